@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.25)
+project(skein VERSION 0.1.0 LANGUAGES C CXX)
+
+# Release by default: the simulator, the MIQP and the ground truth are all hot loops.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SKEIN_BUILD_TESTS "Build the GoogleTest binaries" ON)
+option(SKEIN_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+# --- third-party dependencies: all from Debian 12 packages (see ../shared/design/dependencies.md)
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fcl 0.7 REQUIRED)
+find_package(ccd REQUIRED)
+find_package(Qhull REQUIRED)
+find_package(assimp REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(PNG REQUIRED)
+# Bullet's CMake config is broken as shipped; pkg-config works. Double precision everywhere:
+# every translation unit that includes Bullet gets -DBT_USE_DOUBLE_PRECISION from this target.
+pkg_check_modules(SKEIN_BT REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(SKEIN_OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(SKEIN_CLP REQUIRED IMPORTED_TARGET clp)
+pkg_check_modules(SKEIN_BONMIN REQUIRED IMPORTED_TARGET bonmin)
+
+include(cmake/skein.cmake)
+
+# --- libraries, in dependency order (see ../shared/design/architecture.md)
+add_subdirectory(geometry)
+add_subdirectory(sim)
+add_subdirectory(controller)
+add_subdirectory(render)
+add_subdirectory(cosim)
+add_subdirectory(app)
+
+if(SKEIN_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(SKEIN_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,55 @@
+# Shared build helpers. Every folder is one library, `skein_<folder>`, aliased `skein::<folder>`,
+# built from the *.cc files in that folder; headers are included by path from the repo root.
+
+add_library(skein_warnings INTERFACE)
+target_compile_options(skein_warnings INTERFACE -Wall -Wextra)
+
+# skein_library(<name> [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+function(skein_library name)
+  cmake_parse_arguments(A "" "" "PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+  if(srcs)
+    add_library(skein_${name} STATIC ${srcs})
+    target_include_directories(skein_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+    target_link_libraries(skein_${name} PUBLIC ${A_PUBLIC_DEPS} PRIVATE ${A_PRIVATE_DEPS} skein_warnings)
+  else()
+    add_library(skein_${name} INTERFACE)
+    target_include_directories(skein_${name} INTERFACE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(skein_${name} INTERFACE ${A_PUBLIC_DEPS})
+  endif()
+  add_library(skein::${name} ALIAS skein_${name})
+endfunction()
+
+# skein_tests(<library> LABEL <label> [LIBS ...])
+# One GoogleTest binary per library from tests/<library>/*_test.cc, labelled <label>;
+# files named *_slow_test.cc go into a second binary labelled "slow" (kept out of the default run).
+function(skein_tests lib)
+  cmake_parse_arguments(A "" "LABEL" "LIBS" ${ARGN})
+  file(GLOB all CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+  file(GLOB slow CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_slow_test.cc)
+  file(GLOB support CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_support.cc)
+  set(fast ${all})
+  if(slow)
+    list(REMOVE_ITEM fast ${slow})
+  endif()
+  foreach(kind fast slow)
+    if(NOT ${kind})
+      continue()
+    endif()
+    if(kind STREQUAL "fast")
+      set(exe ${lib}_test)
+      set(label ${A_LABEL})
+    else()
+      set(exe ${lib}_slow_test)
+      set(label slow)
+    endif()
+    add_executable(${exe} ${${kind}} ${support})
+    target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${exe} PRIVATE skein::${lib} ${A_LIBS} GTest::gtest GTest::gtest_main skein_warnings)
+    target_compile_definitions(${exe} PRIVATE SKEIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    gtest_discover_tests(${exe}
+      WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+      PROPERTIES LABELS "${label}"
+      DISCOVERY_TIMEOUT 120)
+  endforeach()
+endfunction()

@@ -1,0 +1,5 @@
+add_subdirectory(geometry)
+add_subdirectory(sim)
+add_subdirectory(controller)
+add_subdirectory(render)
+add_subdirectory(cosim)

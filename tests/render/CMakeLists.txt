@@ -1,0 +1,1 @@
+skein_tests(render LABEL render)

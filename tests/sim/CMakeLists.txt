@@ -1,0 +1,1 @@
+skein_tests(sim LABEL unit)
