@@ -1,9 +1,18 @@
 // Triangle meshes as plain data: what mesh files load into, what the convex hull and the
 // renderer consume. Units are metres in the frame the mesh was authored in.
+//
+// Loading (OBJ, STL, PLY through assimp) validates the file once: finite coordinates, at least
+// four non-coplanar vertices, a vertex-count and extent limit. Obstacles must be convex (the MPC's
+// face disjunction (25) and the FCL ground truth both need a convex polytope): a non-convex or
+// non-watertight mesh is replaced by its convex hull and the report says so and by how much the
+// volume grew. The library never prints; warnings are returned. Scale and pose are the caller's.
 #pragma once
 
 #include <Eigen/Core>
 #include <array>
+#include <cstddef>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace skein::geometry {
@@ -12,5 +21,62 @@ struct TriangleMesh {
   std::vector<Eigen::Vector3d> vertices_m;    // positions, metres
   std::vector<std::array<int, 3>> triangles;  // indices into vertices_m, counter-clockwise seen from outside
 };
+
+// A mesh file that cannot be used: the message names the file and the problem
+// ("mesh file 'x.obj': vertex 3 has a non-finite coordinate (nan)").
+class MeshLoadError : public std::invalid_argument {
+ public:
+  MeshLoadError(const std::string& path, const std::string& problem);
+  const std::string& path() const { return path_; }
+  const std::string& problem() const { return problem_; }
+
+ private:
+  std::string path_;
+  std::string problem_;
+};
+
+// Limits applied at load; defaults are generous for obstacles measured in metres.
+struct MeshLoadOptions {
+  std::size_t max_vertices = 200000;  // more than this is refused (a scanned city block is not an obstacle)
+  double max_extent_m = 10000.0;      // largest bounding-box side allowed, metres
+  // Relative tolerance for "the mesh already is its convex hull": volumes agree to this fraction
+  // and every vertex lies on the hull within this fraction of the bounding-box diagonal.
+  double convexity_rel_tol = 1e-6;
+  // true: the returned `mesh` is convex (the hull if needed) — obstacles and collision bodies.
+  // false: the mesh is returned as authored (render-only meshes such as the vehicle); the
+  // convexity analysis is still done and reported.
+  bool make_convex = true;
+};
+
+struct MeshLoadResult {
+  TriangleMesh mesh;              // convex mesh when options.make_convex, else as authored
+  TriangleMesh source_mesh;       // the triangles as read from the file (vertices welded)
+  bool source_was_convex = true;  // closed, consistently oriented, and equal to its own hull
+  bool hulled = false;            // `mesh` is the convex hull of the source, not the source
+  double source_volume_m3 = 0.0;  // enclosed volume of the source (0 when not watertight)
+  double hull_volume_m3 = 0.0;    // volume of the convex hull of the source vertices
+  // (hull_volume − source_volume) / source_volume; 0 for convex input, +inf if the source
+  // encloses no volume (open surface).
+  double volume_growth_fraction = 0.0;
+  std::vector<std::string> warnings;  // human-readable, each naming the file
+};
+
+// Reads, validates and (by default) convexifies a mesh file. Throws MeshLoadError (an
+// std::invalid_argument) naming the file for: missing/unreadable/truncated file, no vertices,
+// non-finite coordinates, fewer than 4 non-coplanar vertices (flat), limits exceeded.
+MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options = {});
+
+// Enclosed volume by the divergence theorem (positive for outward-facing triangles), m^3.
+double mesh_volume(const TriangleMesh& mesh);
+
+// Axis-aligned bounds of the vertices: {min, max}. Throws std::invalid_argument if empty.
+std::array<Eigen::Vector3d, 2> mesh_bounds(const TriangleMesh& mesh);
+
+// Every undirected edge is used by exactly two triangles, once in each direction.
+bool mesh_is_closed_and_oriented(const TriangleMesh& mesh);
+
+// p_W = p_WB + scale * R_WB * p_B for every vertex (triangle order kept; a negative scale throws).
+TriangleMesh transformed(const TriangleMesh& mesh, const Eigen::Matrix3d& R_WB,
+                         const Eigen::Vector3d& p_WB, double scale = 1.0);
 
 }  // namespace skein::geometry

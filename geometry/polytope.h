@@ -1,0 +1,99 @@
+// Convex polytopes in both representations (paper App. A: "we can either use the half-space
+// form or vertex form"): V = the extreme points, H = {p : A p <= b} with unit-norm rows a_f
+// (one row per geometric face: coplanar hull facets are merged). The MPC's obstacle
+// constraint (25) uses the rows directly: p is safe iff  OR_f  a_f' p >= b_f + r_v.
+// Values are immutable after construction; every operation returns a new polytope.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "geometry/mesh.h"
+
+namespace skein::geometry {
+
+// Face rows of a vertical prism projected to the plane: {p_xy : A_xy p_xy <= b_xy}, rows unit
+// norm in 2D. Horizontal faces (top, bottom) are dropped; they are reported as z bounds.
+struct FacesXY {
+  Eigen::MatrixXd A;  // k x 2, rows unit norm
+  Eigen::VectorXd b;  // k, metres
+  double z_min_m = 0.0;  // the polytope's z extent (the dropped horizontal faces)
+  double z_max_m = 0.0;
+};
+
+class ConvexPolytope {
+ public:
+  // Convex hull of the points (Qhull). Throws std::invalid_argument for fewer than 4 points,
+  // non-finite coordinates, or points that span no volume (coplanar / collinear).
+  static ConvexPolytope from_points(const std::vector<Eigen::Vector3d>& points_m);
+  // Convex hull of a mesh's vertices (the triangles are ignored).
+  static ConvexPolytope from_mesh(const TriangleMesh& mesh);
+  // Vertical prism over a convex polygon (either orientation; collinear points are dropped)
+  // between z_min_m < z_max_m. Throws std::invalid_argument if the polygon is not convex,
+  // has fewer than 3 non-collinear points, or z_min_m >= z_max_m.
+  static ConvexPolytope prism(const std::vector<Eigen::Vector2d>& polygon_xy_m, double z_min_m,
+                              double z_max_m);
+  // Axis-aligned box [lo, hi].
+  static ConvexPolytope box(const Eigen::Vector3d& lo_m, const Eigen::Vector3d& hi_m);
+  // Intersection of half-spaces {p : A p <= b} (rows need not be normalised; redundant rows are
+  // removed). Throws std::invalid_argument if the set is empty, unbounded or flat.
+  static ConvexPolytope from_halfspaces(const Eigen::MatrixXd& A, const Eigen::VectorXd& b);
+
+  // p_W = p_WB + scale * R_WB * p_B applied to the polytope given in frame B. R_WB must be a
+  // rotation (orthonormal, det +1, checked to 1e-9) and scale > 0; both representations follow.
+  ConvexPolytope transformed(const Eigen::Matrix3d& R_WB, const Eigen::Vector3d& p_WB,
+                             double scale = 1.0) const;
+  // {p : a_f' p <= b_f + r} for every face (the MPC's conservative face inflation; r may be
+  // negative as long as the result keeps volume). Note: this is a superset of the Minkowski sum
+  // with a ball of radius r (corners are sharp, not rounded). Vertices are recomputed.
+  ConvexPolytope inflated(double r_m) const;
+
+  const Eigen::MatrixXd& A() const { return A_; }  // F x 3, unit rows
+  const Eigen::VectorXd& b() const { return b_; }  // F, metres
+  int num_faces() const { return static_cast<int>(b_.size()); }
+  const std::vector<Eigen::Vector3d>& vertices() const { return vertices_m_; }  // extreme points
+  // Vertex indices of face f, counter-clockwise seen from outside (along +a_f).
+  const std::vector<std::vector<int>>& face_vertices() const { return faces_; }
+
+  // h(c) = max_{p in P} c' p.
+  double support(const Eigen::Vector3d& c) const;
+  // A vertex attaining the support value (ties broken by lowest index).
+  const Eigen::Vector3d& support_point(const Eigen::Vector3d& c) const;
+  // max_f (a_f' p - b_f) <= tol_m.
+  bool contains(const Eigen::Vector3d& p_m, double tol_m = 0.0) const;
+  // Exact Euclidean signed distance: > 0 outside (distance to the closest boundary point),
+  // < 0 inside (minus the distance to the nearest face), 0 on the boundary.
+  double signed_distance(const Eigen::Vector3d& p_m) const;
+  // The closest point of the polytope to p (p itself if inside).
+  Eigen::Vector3d closest_point(const Eigen::Vector3d& p_m) const;
+
+  // Faces fanned into triangles, outward orientation (for rendering and FCL).
+  TriangleMesh mesh() const;
+  double volume() const;               // m^3
+  Eigen::Vector3d centroid() const;    // centre of mass of the solid (uniform density)
+  Eigen::AlignedBox3d bounding_box() const;
+  // Largest distance of a vertex from `origin` (bounding radius about a body origin).
+  double max_radius(const Eigen::Vector3d& origin = Eigen::Vector3d::Zero()) const;
+
+  // For vertical prisms (planar cases): non-horizontal faces projected on xy and normalised in
+  // 2D, plus the z extent. Throws std::invalid_argument if a face is neither vertical nor
+  // horizontal (within 1e-9), i.e. the polytope is not a vertical prism.
+  FacesXY faces_xy() const;
+  bool is_vertical_prism(double tol = 1e-9) const;
+
+ private:
+  ConvexPolytope() = default;
+  static ConvexPolytope from_hull_points(const std::vector<Eigen::Vector3d>& points_m);
+  void finish();  // face ordering, volume, centroid, bounds from (vertices, A, b)
+
+  Eigen::MatrixXd A_;
+  Eigen::VectorXd b_;
+  std::vector<Eigen::Vector3d> vertices_m_;
+  std::vector<std::vector<int>> faces_;
+  double volume_m3_ = 0.0;
+  Eigen::Vector3d centroid_m_ = Eigen::Vector3d::Zero();
+  Eigen::AlignedBox3d bounds_;
+};
+
+}  // namespace skein::geometry
