@@ -1,0 +1,92 @@
+// The still figures of a whole run, like the paper's Figs. 7-12: top-down x-y trajectories of
+// every vehicle with start/end markers, obstacles as filled top-down outlines of their meshes,
+// targets, a legend, metre gridlines with labelled axes. Inputs are plain data (no simulator
+// types), so a figure can be redrawn from a trajectory log without rerunning anything.
+// compare_figure() overlays several variants of a run (e.g. "robust" vs "nominal") in one plot.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/renderer.h"
+#include "render/scene.h"
+
+namespace skein::render {
+
+// One vehicle's path over the run.
+struct Trajectory {
+  std::string name;                          // legend entry, e.g. "Leader"
+  Rgba color = {0.0f, 0.0f, 0.0f, 1.0f};
+  std::vector<Eigen::Vector3d> positions_m;  // in time order
+  LineStyle style = LineStyle::kSolid;
+  double width_px = 2.5;
+  bool in_legend = true;
+};
+
+// A legend row that is not a trajectory (e.g. a line style standing for a variant).
+struct LegendEntry {
+  enum class Kind : std::uint8_t { kLine, kPatch, kMarker };
+  std::string text;
+  Rgba color = {0.0f, 0.0f, 0.0f, 1.0f};
+  Kind kind = Kind::kLine;
+  LineStyle style = LineStyle::kSolid;
+};
+
+struct FigureObstacle {
+  std::string name;  // legend entry is "Obstacle" (one entry for all) unless names differ by colour
+  std::shared_ptr<const geometry::TriangleMesh> mesh;  // must not be null
+  Pose pose;
+  Rgba color = kObstacleRed;
+  bool popup = false;  // drawn with a dashed outline
+};
+
+struct FigureTarget {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Rgba color = kTargetGreen;
+  std::string label;  // drawn next to the marker, e.g. "(25, 0)"
+};
+
+struct FigureSpec {
+  std::string title;                   // above the plot; may be empty
+  std::vector<Trajectory> trajectories;
+  std::vector<FigureObstacle> obstacles;
+  std::vector<FigureTarget> targets;
+  std::vector<Circle> circles;         // e.g. detection ranges
+  std::vector<Polyline> lines;         // e.g. the commanded V formation (red dotted in Fig. 8)
+  std::vector<TextLabel> labels;
+  // Plotted x-y extent; unset: everything above plus a margin, rounded out to whole ticks.
+  std::optional<Box3> extent_m;
+  std::string x_label = "X position (m)";
+  std::string y_label = "Y position (m)";
+  int width_px = 1600;  // the whole image, axes and legend included
+  int height_px = 1000;
+  bool start_end_markers = true;  // start: open circle, end: filled square
+  bool legend = true;
+  // Legend rows: trajectories (in_legend), then "Obstacle"/"Target" if any, then these.
+  std::vector<LegendEntry> extra_legend;
+};
+
+// Draws the figure with the given renderer's context (its size need not match: the figure
+// uses its own offscreen buffer). Throws std::invalid_argument for bad input (null mesh,
+// non-finite point, size out of range), naming the field.
+Image render_figure(Renderer& renderer, const FigureSpec& spec);
+// Convenience: its own Renderer, then write_png. Throws like render_figure and write_png.
+void write_figure_png(const FigureSpec& spec, const std::filesystem::path& path);
+
+// One variant of a run in a comparison: the same vehicles, another controller/seed/option.
+struct CompareVariant {
+  std::string name;                      // legend entry, e.g. "robust"
+  LineStyle style = LineStyle::kSolid;   // every vehicle of this variant uses this line style
+  std::vector<Trajectory> trajectories;  // their colours identify the vehicles
+};
+
+// A FigureSpec with every variant's trajectories overlaid: colour = vehicle, line style =
+// variant; the legend lists the vehicles (colours) and the variants (styles) separately.
+// Obstacles, targets and everything else are taken from `base` (its trajectories are kept too).
+FigureSpec compare_figure(const FigureSpec& base, const std::vector<CompareVariant>& variants);
+
+}  // namespace skein::render
