@@ -1,0 +1,60 @@
+// The whole formation as the periodic system (9) (paper Sec. 3.2, App. B; controller.md §1, §4).
+//
+// Modelled exactly at the tick tau: the formation state is z = [x_1; c_1; ...; x_m; c_m], where
+// c_i is vehicle i's held command (the autopilot setpoint it keeps between its updates). At tick j
+// the vehicles in sigma(j) get a new command u (the input) and store it; the others keep c_i:
+//   updated:   x_i+ = A_tau x_i + B_tau u_i,   c_i+ = u_i
+//   held:      x_i+ = A_tau x_i + B_tau c_i,   c_i+ = c_i
+// so z+ = A_j z + B_j u_sigma(j), a linear periodic system with period L = |sigma|.
+// Vehicle indices in sigma are 0-based.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "controller/periodic_lq.h"
+#include "controller/vehicle_model.h"
+
+namespace skein::controller {
+
+using UpdateSequence = std::vector<std::vector<int>>;  // sigma: each entry one vehicle or a group
+
+struct FormationPeriodicSystem {
+  std::vector<LinearModel> phases;  // (A_j, B_j), j = 0..L-1, step_s = tau
+  std::vector<int> state_offset;    // per vehicle, start of x_i in z; c_i follows at + 2 d_i
+  std::vector<int> dims;            // d_i
+  int state_dim = 0;
+};
+
+// Throws std::invalid_argument for tick_s <= 0, an empty sequence, an empty group, an index out of
+// range, a vehicle repeated within one group, or a vehicle the sequence never updates.
+FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotModel>& vehicles,
+                                                  double tick_s, const UpdateSequence& sequence);
+
+// Gaps (in ticks) between vehicle i's consecutive updates over one period, starting at its first
+// update in sigma. (1,2,3) -> {3} for every vehicle; (1,2,1,3) -> {2,2} for 1, {4} for 2 and 3.
+std::vector<int> update_gaps_ticks(const UpdateSequence& sequence, int vehicle);
+// Offset (ticks) of vehicle i's first update within the period.
+int first_update_tick(const UpdateSequence& sequence, int vehicle);
+
+struct MonodromyReport {
+  FormationPeriodicSystem system;
+  PeriodicLqResult lq;               // on the formation system, weights Q, R per vehicle
+  Eigen::MatrixXd Psi;               // Phi_{L-1} ... Phi_0, Phi_j = A_j + B_j K_j   (B.6)-(B.7)
+  Eigen::VectorXcd eigenvalues;
+  double spectral_radius = 0.0;
+  bool stable = false;               // spectral_radius < 1
+  int iterations = 0;                // Riccati sweeps
+  double residual = 0.0;
+  bool converged = false;
+};
+
+// Q_vehicle (2d x 2d) weights each vehicle's x at every tick (its held command is not weighted);
+// R_vehicle (d x d) weights the new command of each updated vehicle. All vehicles must share d.
+MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles, double tick_s,
+                                    const UpdateSequence& sequence, const Eigen::MatrixXd& Q_vehicle,
+                                    const Eigen::MatrixXd& R_vehicle,
+                                    const PeriodicLqSettings& settings = {});
+
+}  // namespace skein::controller

@@ -1,0 +1,81 @@
+// The vehicle as the MPC sees it (paper Sec. 3.1, eq. (1)-(6); controller.md §2).
+//
+// Per axis the autopilot's outer loop is modelled as
+//   p' = v,   v' = k_p (u - p) - k_d v,
+// with u the commanded position (the autopilot setpoint). The state is ordered
+// x = [p_1 .. p_d, v_1 .. v_d] (all positions, then all velocities), u in R^d.
+// Discretisation is exact under a zero-order hold on u.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace skein::controller {
+
+// Continuous-time autopilot model (per axis identical). Units: k_p in 1/s^2, k_d in 1/s.
+struct AutopilotModel {
+  double kp_per_s2 = 4.0;
+  double kd_per_s = 3.0;
+  int dims = 2;  // d, number of position axes (1..3; the project flies 2 or 3)
+};
+
+// Continuous-time matrices x' = Ac x + Bc u of the model above.
+struct ContinuousModel {
+  Eigen::MatrixXd Ac, Bc;
+};
+ContinuousModel continuous_model(const AutopilotModel& model);
+
+// Discrete-time model x+ = A x + B u over one step of length step_s.
+struct LinearModel {
+  Eigen::MatrixXd A, B;
+  double step_s = 0.0;
+};
+
+// Exact ZOH discretisation: expm([[Ac, Bc], [0, 0]] * step_s) = [[A, B], [0, I]].
+// step_s = 0 gives A = I, B = 0. Throws std::invalid_argument for step_s < 0 or non-finite,
+// kp_per_s2 <= 0, kd_per_s < 0, dims outside 1..3.
+LinearModel discretize(const AutopilotModel& model, double step_s);
+
+// One model per step length (a vehicle's periodic prediction model when its updates are unevenly
+// spaced). Every step must be > 0.
+std::vector<LinearModel> discretize_steps(const AutopilotModel& model,
+                                          const std::vector<double>& steps_s);
+
+// Condensed prediction over a horizon of N = steps.size() (possibly unequal) steps:
+//   X = Phi x0 + Gamma U,  X = [x_1; ...; x_N],  U = [u_0; ...; u_{N-1}].
+// Phi is (N n) x n, Gamma is (N n) x (N m), block-lower-triangular.
+struct Condensed {
+  Eigen::MatrixXd Phi, Gamma;
+};
+// Throws for an empty horizon, inconsistent dimensions, or a step_s <= 0.
+Condensed condense(const std::vector<LinearModel>& steps);
+
+// Constraints (5)-(6) and the workspace box (26).
+struct VehicleLimits {
+  double v_max_mps = 5.0;     // |v_a| <= v_max per axis (paper Sec. 6)
+  double a_max_mps2 = 10.0;   // |k_p (u_a - p_a) - k_d v_a| <= a_max per axis (paper gives no number)
+  Eigen::VectorXd workspace_lo_m, workspace_hi_m;  // size d; empty = no workspace rows
+};
+
+// Stage constraints over (x, u):  Gx x + Gu u <= h, one row per (kind, axis, sign), in this order:
+//   velocity  +v_a <= v_max, -v_a <= v_max                     (a = 0..d-1, 2d rows)
+//   accel     +(k_p(u_a-p_a) - k_d v_a) <= a_max, -(...) <= a_max  (2d rows)
+//   workspace +p_a <= hi_a, -p_a <= -lo_a                      (2d rows, if a workspace is given)
+// The acceleration is the one at the sample instant (start of the step), as the paper's (6).
+struct StageConstraints {
+  Eigen::MatrixXd Gx, Gu;
+  Eigen::VectorXd h;
+  int velocity_rows = 0, acceleration_rows = 0, workspace_rows = 0;
+};
+// Throws for v_max <= 0, a_max <= 0, workspace of wrong size or lo >= hi.
+StageConstraints stage_constraints(const AutopilotModel& model, const VehicleLimits& limits);
+
+// Only the rows that do not involve u (velocity and workspace), as a state polytope, for x_N.
+struct StateRows {
+  Eigen::MatrixXd G;
+  Eigen::VectorXd h;
+};
+StateRows state_only_rows(const StageConstraints& c);
+
+}  // namespace skein::controller
