@@ -1,0 +1,51 @@
+// A vehicle's broadcast plan: the predicted states and inputs of its latest MPC solve on its own
+// time grid, plus what it does beyond the horizon (controller.md §3, §8). Neighbours re-sample it
+// on their own grids (wingman cost (15), avoidance (13)/(28), connectivity (14)/(29)).
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <cstdint>
+#include <vector>
+
+namespace skein::controller {
+
+struct Plan {
+  int vehicle = -1;                 // index into the controller's vehicle list
+  int64_t start_tick = 0;           // tick at which x[0] was measured and u[0] first applied
+  double tick_s = 0.1;              // tick length τ, s (so absolute times are exact multiples)
+  std::vector<int64_t> t_ticks;     // N+1 grid times, ticks after start_tick (t_ticks[0] = 0)
+  std::vector<Eigen::VectorXd> x;   // N+1 predicted states [p; v] (2d), m and m/s
+  std::vector<Eigen::VectorXd> u;   // N inputs (commanded positions, d), u[t] held on [t, t+1)
+  Eigen::VectorXd terminal_point_m; // p_e: where the terminal law drives the vehicle (d)
+  // Terminal law beyond the horizon as a closed loop at a fixed step: x⁺ = A_cl x + c_cl every
+  // terminal_step_ticks ticks (u = K(x − x_e) + u_e folded in, (19)); empty A_cl means "hold
+  // terminal_point_m" is not modelled and the terminal state is kept constant.
+  Eigen::MatrixXd terminal_A_cl;
+  Eigen::VectorXd terminal_c;
+  int64_t terminal_step_ticks = 1;
+  double cost = 0.0;                // the MPC objective of the solve that produced it
+  bool from_fallback = false;       // true when this plan is the fallback after a failed solve
+
+  bool empty() const { return x.empty(); }
+  int dims() const { return x.empty() ? 0 : static_cast<int>(x.front().size() / 2); }
+  int horizon() const { return static_cast<int>(u.size()); }
+  int64_t end_tick() const { return start_tick + (t_ticks.empty() ? 0 : t_ticks.back()); }
+};
+
+// State [p; v] the plan predicts at absolute tick `tick` (may be fractional: ticks + offset).
+// Before start_tick: x[0]. Between grid points: linear interpolation (the grid is at most a few
+// ticks; documented in docs/mpc.md). Beyond the horizon: the terminal state propagated under the
+// terminal law, interpolated between its steps. Never NaN for a non-empty, finite plan.
+Eigen::VectorXd sample_state(const Plan& plan, double tick);
+Eigen::VectorXd sample_position(const Plan& plan, double tick);
+
+// The command the plan applies at absolute tick `tick`: u[t] on [t_t, t_{t+1}), the terminal point
+// after the horizon (the fallback of controller.md §8).
+Eigen::VectorXd command_at(const Plan& plan, int64_t tick);
+
+// A plan for a vehicle that has not solved yet (or whose solve failed with no previous plan):
+// it commands its current position p0; the predicted positions are p0 at every time.
+Plan hold_plan(int vehicle, int64_t tick, double tick_s, const Eigen::VectorXd& x0);
+
+}  // namespace skein::controller
