@@ -58,6 +58,14 @@ PeriodicLqResult solve_periodic_lq(const std::vector<LinearModel>& period, const
                                    const Eigen::MatrixXd& R, const PeriodicLqTarget& target = {},
                                    const PeriodicLqSettings& settings = {});
 
+// General form: per-phase weights (the formation system's input size changes with the group
+// updated at each tick). Q_per_phase and R_per_phase have L entries each.
+PeriodicLqResult solve_periodic_lq(const std::vector<LinearModel>& period,
+                                   const std::vector<Eigen::MatrixXd>& Q_per_phase,
+                                   const std::vector<Eigen::MatrixXd>& R_per_phase,
+                                   const PeriodicLqTarget& target = {},
+                                   const PeriodicLqSettings& settings = {});
+
 // Throws if (A, B) is not stabilisable: rank [A - lambda I, B] < n for some |lambda| >= 1 - margin.
 void require_stabilisable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const char* what);
 

@@ -52,6 +52,8 @@ class PolyhedronLp {
   PolyhedronLp& operator=(const PolyhedronLp&) = delete;
 
   void add_rows(const Eigen::MatrixXd& A, const Eigen::VectorXd& b);
+  // Changes the right-hand side of one row (+infinity drops it).
+  void set_row_bound(int row, double b);
   SupportResult maximize(const Eigen::VectorXd& c);
   int rows() const;
 

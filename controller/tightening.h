@@ -27,7 +27,9 @@ BoxDisturbance position_disturbance(int dims, double w_bar_m);
 struct TighteningResult {
   std::vector<Eigen::VectorXd> margins;        // margins[t][row], t = 0..N (margins[0] = 0)
   std::vector<double> position_margin_inf_m;   // t = 0..N: inf-norm radius of R_t on position
-  std::vector<Eigen::MatrixXd> error_maps;     // E_s = Phi_(s) ... D, s = 0..N-1 (n x q)
+  // error_maps[t][s], s < t <= N: the map from w_s to the error at step t,
+  // Phi_{t-1} ... Phi_{s+1} D (= Phi^{t-1-s} D for a time-invariant model). n x q each.
+  std::vector<std::vector<Eigen::MatrixXd>> error_maps;
   Eigen::VectorXd w_bar;
   int dims = 0;
 };

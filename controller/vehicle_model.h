@@ -54,13 +54,15 @@ Condensed condense(const std::vector<LinearModel>& steps);
 // Constraints (5)-(6) and the workspace box (26).
 struct VehicleLimits {
   double v_max_mps = 5.0;     // |v_a| <= v_max per axis (paper Sec. 6)
-  double a_max_mps2 = 10.0;   // |k_p (u_a - p_a) - k_d v_a| <= a_max per axis (paper gives no number)
+  // |k_p (u_a - p_a) - k_d v_a| <= a_max per axis. The paper gives no number; 10 m/s^2 is about
+  // a 45 degree tilt. +infinity drops these rows (needed for Case 3's w_bar = 1 m, see docs).
+  double a_max_mps2 = 10.0;
   Eigen::VectorXd workspace_lo_m, workspace_hi_m;  // size d; empty = no workspace rows
 };
 
 // Stage constraints over (x, u):  Gx x + Gu u <= h, one row per (kind, axis, sign), in this order:
 //   velocity  +v_a <= v_max, -v_a <= v_max                     (a = 0..d-1, 2d rows)
-//   accel     +(k_p(u_a-p_a) - k_d v_a) <= a_max, -(...) <= a_max  (2d rows)
+//   accel     +(k_p(u_a-p_a) - k_d v_a) <= a_max, -(...) <= a_max  (2d rows, if a_max finite)
 //   workspace +p_a <= hi_a, -p_a <= -lo_a                      (2d rows, if a workspace is given)
 // The acceleration is the one at the sample instant (start of the step), as the paper's (6).
 struct StageConstraints {
@@ -68,7 +70,7 @@ struct StageConstraints {
   Eigen::VectorXd h;
   int velocity_rows = 0, acceleration_rows = 0, workspace_rows = 0;
 };
-// Throws for v_max <= 0, a_max <= 0, workspace of wrong size or lo >= hi.
+// Throws for v_max <= 0, a_max <= 0 or NaN, workspace of wrong size or lo >= hi.
 StageConstraints stage_constraints(const AutopilotModel& model, const VehicleLimits& limits);
 
 // Only the rows that do not involve u (velocity and workspace), as a state polytope, for x_N.

@@ -1,0 +1,169 @@
+#include "controller/vehicle_model.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include <unsupported/Eigen/MatrixFunctions>
+
+namespace skein::controller {
+namespace {
+
+[[noreturn]] void bad(const std::string& field, double value, const std::string& why) {
+  std::ostringstream os;
+  os << field << " = " << value << ": " << why;
+  throw std::invalid_argument(os.str());
+}
+
+void validate(const AutopilotModel& m) {
+  if (!(m.kp_per_s2 > 0.0) || !std::isfinite(m.kp_per_s2))
+    bad("AutopilotModel.kp_per_s2", m.kp_per_s2, "must be finite and > 0");
+  if (!(m.kd_per_s >= 0.0) || !std::isfinite(m.kd_per_s))
+    bad("AutopilotModel.kd_per_s", m.kd_per_s, "must be finite and >= 0");
+  if (m.dims < 1 || m.dims > 3) bad("AutopilotModel.dims", m.dims, "must be 1, 2 or 3");
+}
+
+}  // namespace
+
+ContinuousModel continuous_model(const AutopilotModel& model) {
+  validate(model);
+  const int d = model.dims;
+  ContinuousModel c;
+  c.Ac = Eigen::MatrixXd::Zero(2 * d, 2 * d);
+  c.Bc = Eigen::MatrixXd::Zero(2 * d, d);
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(d, d);
+  c.Ac.topRightCorner(d, d) = I;                        // p' = v
+  c.Ac.bottomLeftCorner(d, d) = -model.kp_per_s2 * I;   // v' = kp (u - p) - kd v
+  c.Ac.bottomRightCorner(d, d) = -model.kd_per_s * I;
+  c.Bc.bottomRows(d) = model.kp_per_s2 * I;
+  return c;
+}
+
+LinearModel discretize(const AutopilotModel& model, double step_s) {
+  if (!(step_s >= 0.0) || !std::isfinite(step_s))
+    bad("step_s", step_s, "must be finite and >= 0");
+  const ContinuousModel c = continuous_model(model);
+  const int n = static_cast<int>(c.Ac.rows());
+  const int m = static_cast<int>(c.Bc.cols());
+  // exact ZOH: the input is a constant extra state, so one exponential gives both A and B
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + m, n + m);
+  M.topLeftCorner(n, n) = c.Ac * step_s;
+  M.topRightCorner(n, m) = c.Bc * step_s;
+  const Eigen::MatrixXd E = M.exp();
+  LinearModel out;
+  out.A = E.topLeftCorner(n, n);
+  out.B = E.topRightCorner(n, m);
+  out.step_s = step_s;
+  return out;
+}
+
+std::vector<LinearModel> discretize_steps(const AutopilotModel& model,
+                                          const std::vector<double>& steps_s) {
+  if (steps_s.empty()) bad("steps_s.size()", 0, "need at least one step");
+  std::vector<LinearModel> out;
+  out.reserve(steps_s.size());
+  for (size_t i = 0; i < steps_s.size(); ++i) {
+    if (!(steps_s[i] > 0.0) || !std::isfinite(steps_s[i]))
+      bad("steps_s[" + std::to_string(i) + "]", steps_s[i], "must be finite and > 0");
+    out.push_back(discretize(model, steps_s[i]));
+  }
+  return out;
+}
+
+Condensed condense(const std::vector<LinearModel>& steps) {
+  const int N = static_cast<int>(steps.size());
+  if (N < 1) bad("horizon N", N, "must be >= 1");
+  const int n = static_cast<int>(steps[0].A.rows());
+  const int m = static_cast<int>(steps[0].B.cols());
+  for (int t = 0; t < N; ++t) {
+    const LinearModel& s = steps[t];
+    if (!(s.step_s > 0.0) || !std::isfinite(s.step_s))
+      bad("steps[" + std::to_string(t) + "].step_s", s.step_s, "must be finite and > 0");
+    if (s.A.rows() != n || s.A.cols() != n || s.B.rows() != n || s.B.cols() != m)
+      bad("steps[" + std::to_string(t) + "].A/B rows", static_cast<double>(s.A.rows()),
+          "dimensions differ from steps[0]");
+  }
+  Condensed c;
+  c.Phi = Eigen::MatrixXd::Zero(N * n, n);
+  c.Gamma = Eigen::MatrixXd::Zero(N * n, N * m);
+  // row block t holds x_{t+1} = A_t x_t + B_t u_t, expanded recursively
+  Eigen::MatrixXd prev_phi = Eigen::MatrixXd::Identity(n, n);
+  for (int t = 0; t < N; ++t) {
+    const Eigen::MatrixXd& A = steps[t].A;
+    c.Phi.middleRows(t * n, n) = A * prev_phi;
+    if (t > 0)
+      c.Gamma.block(t * n, 0, n, t * m) = A * c.Gamma.block((t - 1) * n, 0, n, t * m);
+    c.Gamma.block(t * n, t * m, n, m) = steps[t].B;
+    prev_phi = c.Phi.middleRows(t * n, n);
+  }
+  return c;
+}
+
+StageConstraints stage_constraints(const AutopilotModel& model, const VehicleLimits& limits) {
+  validate(model);
+  const int d = model.dims;
+  if (!(limits.v_max_mps > 0.0) || !std::isfinite(limits.v_max_mps))
+    bad("VehicleLimits.v_max_mps", limits.v_max_mps, "must be finite and > 0");
+  // +infinity drops the acceleration rows (the paper's Sec. 6 lists no acceleration limit)
+  if (!(limits.a_max_mps2 > 0.0) || std::isnan(limits.a_max_mps2))
+    bad("VehicleLimits.a_max_mps2", limits.a_max_mps2, "must be > 0 (+inf = no rows)");
+  const bool has_acc = std::isfinite(limits.a_max_mps2);
+  const bool has_ws = limits.workspace_lo_m.size() > 0 || limits.workspace_hi_m.size() > 0;
+  if (has_ws) {
+    if (limits.workspace_lo_m.size() != d)
+      bad("VehicleLimits.workspace_lo_m.size()", limits.workspace_lo_m.size(), "must equal dims");
+    if (limits.workspace_hi_m.size() != d)
+      bad("VehicleLimits.workspace_hi_m.size()", limits.workspace_hi_m.size(), "must equal dims");
+    for (int a = 0; a < d; ++a)
+      if (!(limits.workspace_lo_m[a] < limits.workspace_hi_m[a]))
+        bad("VehicleLimits.workspace_lo_m[" + std::to_string(a) + "]", limits.workspace_lo_m[a],
+            "must be < workspace_hi_m (" + std::to_string(limits.workspace_hi_m[a]) + ")");
+  }
+  const int rows = 2 * d + (has_acc ? 2 * d : 0) + (has_ws ? 2 * d : 0);
+  StageConstraints c;
+  c.Gx = Eigen::MatrixXd::Zero(rows, 2 * d);
+  c.Gu = Eigen::MatrixXd::Zero(rows, d);
+  c.h = Eigen::VectorXd::Zero(rows);
+  int r = 0;
+  for (int a = 0; a < d; ++a)
+    for (double sgn : {1.0, -1.0}) {
+      c.Gx(r, d + a) = sgn;
+      c.h(r++) = limits.v_max_mps;
+    }
+  // acceleration at the sample instant: kp (u - p) - kd v, per axis (6)
+  for (int a = 0; a < d && has_acc; ++a)
+    for (double sgn : {1.0, -1.0}) {
+      c.Gx(r, a) = -sgn * model.kp_per_s2;
+      c.Gx(r, d + a) = -sgn * model.kd_per_s;
+      c.Gu(r, a) = sgn * model.kp_per_s2;
+      c.h(r++) = limits.a_max_mps2;
+    }
+  if (has_ws)
+    for (int a = 0; a < d; ++a) {
+      c.Gx(r, a) = 1.0;
+      c.h(r++) = limits.workspace_hi_m[a];
+      c.Gx(r, a) = -1.0;
+      c.h(r++) = -limits.workspace_lo_m[a];
+    }
+  c.velocity_rows = 2 * d;
+  c.acceleration_rows = has_acc ? 2 * d : 0;
+  c.workspace_rows = has_ws ? 2 * d : 0;
+  return c;
+}
+
+StateRows state_only_rows(const StageConstraints& c) {
+  std::vector<int> keep;
+  for (int r = 0; r < c.Gu.rows(); ++r)
+    if (c.Gu.row(r).cwiseAbs().maxCoeff() == 0.0) keep.push_back(r);
+  StateRows s;
+  s.G.resize(static_cast<int>(keep.size()), c.Gx.cols());
+  s.h.resize(static_cast<int>(keep.size()));
+  for (size_t i = 0; i < keep.size(); ++i) {
+    s.G.row(i) = c.Gx.row(keep[i]);
+    s.h(i) = c.h(keep[i]);
+  }
+  return s;
+}
+
+}  // namespace skein::controller
