@@ -52,10 +52,11 @@ struct AutopilotParams {
   // Largest angle between z_B,des and z_W.
   double max_tilt_rad = 0.7853981633974483;  // 45 deg
   // Attitude PD gains, inertia-normalised (tau = J (-k_R e_R - k_w e_w) + w x J w), per body axis
-  // (roll, pitch, yaw). Defaults: natural frequency 20 rad/s, damping 0.9 on roll/pitch, i.e. >= 10x
-  // the 2 rad/s of the translational loop; 8 rad/s, damping 1 on yaw.
-  Eigen::Vector3d k_R_per_s2{400.0, 400.0, 64.0};
-  Eigen::Vector3d k_omega_per_s{36.0, 36.0, 16.0};
+  // (roll, pitch, yaw). Defaults: natural frequency 30 rad/s, damping 0.7 on roll/pitch, i.e. 15x
+  // the 2 rad/s of the translational loop (tuned against the 15 ms motor lag, docs/sim.md);
+  // 8 rad/s, damping 1 on yaw.
+  Eigen::Vector3d k_R_per_s2{900.0, 900.0, 64.0};
+  Eigen::Vector3d k_omega_per_s{42.0, 42.0, 16.0};
   // Add the vehicle's known linear drag (QuadrotorParams::linear_drag_B_Nspmps) to the thrust
   // demand so that the translational closed loop matches the model above.
   bool compensate_drag = true;

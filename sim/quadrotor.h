@@ -34,13 +34,14 @@ struct QuadrotorParams {
   Eigen::Matrix3d inertia_B_kgm2 = Eigen::Vector3d(1.4e-5, 1.4e-5, 2.17e-5).asDiagonal();
   double arm_length_m = 0.0397;        // centre of mass to rotor hub
   double rotor_radius_m = 0.0231348;   // propeller radius
-  double thrust_coeff_N_per_radps2 = 2.8815e-8;        // k_f: f = k_f w^2 per rotor
-  double drag_torque_coeff_Nm_per_radps2 = 7.2404e-10; // k_m: |tau_z| = k_m w^2 per rotor
+  double thrust_coeff_N_per_radps2 = 2.8815744627880866e-08;       // k_f: f = k_f w^2 per rotor
+  double drag_torque_coeff_Nm_per_radps2 = 7.240411783081459e-10;  // k_m: |tau_z| = k_m w^2
   double motor_time_constant_s = 0.015;  // first-order lag from commanded to actual rotor speed
   double rotor_speed_min_radps = 0.0;
-  double rotor_speed_max_radps = 2273.6;  // thrust-to-weight 2.25 (cf2x.urdf) at g = 9.81
+  double rotor_speed_max_radps = 2273.8547844853015;  // thrust-to-weight 2.25 (cf2x.urdf), g = 9.81
   // Linear aerodynamic drag F_B = -diag(c) v_B (v_B: velocity in body axes), N/(m/s).
-  Eigen::Vector3d linear_drag_B_Nspmps{5.565e-3, 5.565e-3, 6.252e-3};
+  Eigen::Vector3d linear_drag_B_Nspmps{0.005565486970506224, 0.005565486970506224,
+                                      0.006252191115420785};
 };
 
 // Throws std::invalid_argument naming the field and the bad value: non-positive or non-finite mass,

@@ -77,6 +77,8 @@ class World {
   const Autopilot& autopilot(int vehicle) const;
   // Steps in which this vehicle's autopilot refused a non-finite input.
   std::int64_t refused_steps(int vehicle) const;
+  // Internal steps Bullet reports having taken; equals step_count() (checked by the tests).
+  std::int64_t bullet_internal_steps() const;
 
  private:
   struct Impl;
