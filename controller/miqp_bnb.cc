@@ -1,0 +1,366 @@
+// Branch-and-bound over disjunctions with Clp node QPs (see miqp_bnb.h for the method).
+#include "controller/miqp_bnb.h"
+
+#include "controller/qp_clp.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <map>
+#include <set>
+#include <utility>
+
+namespace skein::controller {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Node {
+  std::vector<int> fixed;  // per disjunction: −1 undecided, else the alternative that must hold
+  double bound = -kInf;    // lower bound on every point of the subtree
+  int depth = 0;
+};
+
+// What a relaxed solution says about the undecided disjunctions.
+struct Analysis {
+  int branch_on = -1;            // −1: every undecided disjunction holds → feasible leaf
+  std::vector<int> alt_order;    // alternatives of branch_on, cheapest first (possible ones only)
+  std::vector<double> alt_raise; // matching lower-bound raise ½v²/(a'H⁻¹a) (0 if H not PD)
+};
+
+class Search {
+ public:
+  Search(const MiqpProblem& p, const MiqpSettings& s)
+      : p_(p), s_(s), qp_(p, std::min(1e-9, 0.1 * s.feasibility_tol)) {
+    const int D = static_cast<int>(p.disjunctions.size());
+    current_.assign(D, -1);
+    // a'H⁻¹a per alternative row, for the child bounds (only if H is numerically definite)
+    Eigen::LLT<Eigen::MatrixXd> llt(p.H);
+    const double scale = std::max(1.0, p.H.cwiseAbs().maxCoeff());
+    const bool pd = llt.info() == Eigen::Success &&
+                    llt.matrixLLT().diagonal().minCoeff() > 1e-7 * std::sqrt(scale);
+    hinv_.resize(D);
+    possible_.resize(D);
+    for (int d = 0; d < D; ++d) {
+      const auto& alts = p.disjunctions[d].alternatives;
+      hinv_[d].resize(alts.size());
+      possible_[d].resize(alts.size());
+      for (size_t a = 0; a < alts.size(); ++a) {
+        const LinearRows& alt = alts[a];
+        Eigen::VectorXd w = Eigen::VectorXd::Zero(alt.A.rows());
+        if (pd) {
+          const Eigen::MatrixXd X = llt.solve(alt.A.transpose());
+          for (Eigen::Index r = 0; r < alt.A.rows(); ++r) w(r) = alt.A.row(r).dot(X.col(r));
+        }
+        hinv_[d][a] = w;
+        // an alternative whose row cannot hold anywhere in the box is never branched into
+        bool ok = true;
+        for (Eigen::Index r = 0; r < alt.A.rows() && ok; ++r) {
+          double lo = 0.0;
+          for (Eigen::Index j = 0; j < alt.A.cols(); ++j) {
+            const double c = alt.A(r, j);
+            if (c > 0) lo += c * p.lb(j);
+            else if (c < 0) lo += c * p.ub(j);
+          }
+          if (lo > alt.b(r) + s.feasibility_tol) ok = false;  // lo is −inf when unbounded
+        }
+        possible_[d][a] = ok;
+      }
+    }
+  }
+
+  MiqpResult run(const std::vector<int>& warm) {
+    const int D = static_cast<int>(p_.disjunctions.size());
+    for (int d = 0; d < D; ++d) {
+      if (std::none_of(possible_[d].begin(), possible_[d].end(), [](bool b) { return b; })) {
+        return finish(MiqpStatus::infeasible, "disjunction " + std::to_string(d) +
+                                                  " cannot hold anywhere inside lb/ub");
+      }
+    }
+    if (!warm.empty() && std::any_of(warm.begin(), warm.end(), [](int c) { return c >= 0; })) {
+      if (!warm_dive(warm)) return finish(MiqpStatus::error, error_);
+    }
+    // open nodes: by id (dive = largest id, the cheapest child of the latest branching) and by
+    // (bound, id) for best bound; ids make every choice deterministic
+    std::map<int64_t, Node> open;
+    std::set<std::pair<double, int64_t>> by_bound;
+    int64_t next_id = 0;
+    Node root;
+    root.fixed.assign(D, -1);
+    by_bound.insert({root.bound, next_id});
+    open.emplace(next_id++, std::move(root));
+    while (!open.empty()) {
+      if (nodes_ >= s_.node_limit) break;
+      int64_t id;
+      if (s_.search == MiqpSearch::depth_first_then_best_bound && !has_incumbent_) {
+        id = open.rbegin()->first;
+      } else {
+        id = by_bound.begin()->second;
+      }
+      auto it = open.find(id);
+      Node node = std::move(it->second);
+      open.erase(it);
+      by_bound.erase({node.bound, id});
+      if (node.bound >= cutoff()) {
+        pruned_bound_ = std::min(pruned_bound_, node.bound);
+        continue;
+      }
+      Eigen::VectorXd z;
+      double J = 0.0;
+      const QpStatus st = evaluate(node.fixed, z, J);
+      if (st == QpStatus::infeasible) continue;
+      if (st == QpStatus::unbounded) {
+        return finish(MiqpStatus::error, "a QP relaxation is unbounded below (H singular along a "
+                                         "direction the constraints leave open)");
+      }
+      if (st == QpStatus::failed) return finish(MiqpStatus::error, error_);
+      if (J >= cutoff()) {
+        pruned_bound_ = std::min(pruned_bound_, J);
+        continue;
+      }
+      const Analysis an = analyse(node.fixed, z, J);
+      if (an.branch_on < 0) {
+        accept(node.fixed, z, J);
+        continue;
+      }
+      // children, most expensive first so the cheapest gets the largest id (dived into first)
+      const double safety = 1e-7 * (1.0 + std::abs(J));
+      for (int k = static_cast<int>(an.alt_order.size()) - 1; k >= 0; --k) {
+        Node child;
+        child.fixed = node.fixed;
+        child.fixed[an.branch_on] = an.alt_order[k];
+        child.depth = node.depth + 1;
+        child.bound = std::max(J, J + an.alt_raise[k] - safety);
+        if (child.bound >= cutoff()) {
+          pruned_bound_ = std::min(pruned_bound_, child.bound);
+          continue;
+        }
+        by_bound.insert({child.bound, next_id});
+        open.emplace(next_id++, std::move(child));
+      }
+    }
+    if (!open.empty()) {
+      open_bound_ = by_bound.begin()->first;
+      return finish(has_incumbent_ ? MiqpStatus::node_limit : MiqpStatus::node_limit_no_feasible,
+                    "node limit " + std::to_string(s_.node_limit) + " reached with " +
+                        std::to_string(open.size()) + " open nodes");
+    }
+    return finish(has_incumbent_ ? MiqpStatus::optimal : MiqpStatus::infeasible, "");
+  }
+
+ private:
+  double cutoff() const {
+    if (!has_incumbent_) return kInf;
+    return best_J_ - std::max(s_.absolute_gap, s_.relative_gap * std::abs(best_J_));
+  }
+
+  // Switch the model's alternative rows to `fixed` (only the ones that differ) and solve.
+  QpStatus evaluate(const std::vector<int>& fixed, Eigen::VectorXd& z, double& J) {
+    for (size_t d = 0; d < fixed.size(); ++d) {
+      if (fixed[d] == current_[d]) continue;
+      if (current_[d] >= 0) qp_.set_alternative(static_cast<int>(d), current_[d], false);
+      if (fixed[d] >= 0) qp_.set_alternative(static_cast<int>(d), fixed[d], true);
+      current_[d] = fixed[d];
+    }
+    ++nodes_;
+    ++qp_solves_;
+    const QpStatus st = qp_.solve(z, J);
+    if (st == QpStatus::failed) error_ = "a node QP failed in Clp (numerical trouble or iteration limit)";
+    return st;
+  }
+
+  // Worst row violation of one alternative at z.
+  double violation(int d, int a, const Eigen::VectorXd& z, double* raise) const {
+    const LinearRows& alt = p_.disjunctions[d].alternatives[a];
+    const Eigen::VectorXd r = alt.A * z - alt.b;
+    double worst = -kInf, up = 0.0;
+    for (Eigen::Index i = 0; i < r.size(); ++i) {
+      worst = std::max(worst, r(i));
+      const double w = hinv_[d][a](i);
+      if (r(i) > 0 && w > 0) up = std::max(up, 0.5 * r(i) * r(i) / w);
+    }
+    if (raise) *raise = up;
+    return worst;
+  }
+
+  Analysis analyse(const std::vector<int>& fixed, const Eigen::VectorXd& z, double) const {
+    Analysis an;
+    double best_score = -kInf, best_viol = -kInf;
+    const int D = static_cast<int>(fixed.size());
+    for (int d = 0; d < D; ++d) {
+      if (fixed[d] >= 0) continue;
+      const int K = static_cast<int>(p_.disjunctions[d].alternatives.size());
+      double min_viol = kInf, min_raise = kInf;
+      for (int a = 0; a < K; ++a) {
+        double raise = 0.0;
+        const double v = violation(d, a, z, &raise);
+        min_viol = std::min(min_viol, v);
+        if (possible_[d][a]) min_raise = std::min(min_raise, raise);
+      }
+      if (min_viol <= s_.feasibility_tol) continue;  // holds already: no branching needed
+      // the disjunction whose cheapest repair costs most; ties → most violated, then lowest index
+      if (min_raise > best_score || (min_raise == best_score && min_viol > best_viol)) {
+        best_score = min_raise;
+        best_viol = min_viol;
+        an.branch_on = d;
+      }
+    }
+    if (an.branch_on < 0) return an;
+    const int d = an.branch_on;
+    const int K = static_cast<int>(p_.disjunctions[d].alternatives.size());
+    std::vector<std::pair<std::pair<double, double>, int>> order;  // ((raise, violation), a)
+    for (int a = 0; a < K; ++a) {
+      if (!possible_[d][a]) continue;
+      double raise = 0.0;
+      const double v = violation(d, a, z, &raise);
+      order.push_back({{raise, v}, a});
+    }
+    std::sort(order.begin(), order.end());
+    for (const auto& o : order) {
+      an.alt_order.push_back(o.second);
+      an.alt_raise.push_back(o.first.first);
+    }
+    return an;
+  }
+
+  void accept(const std::vector<int>& fixed, const Eigen::VectorXd& z, double J) {
+    // independent re-check: Clp's tolerance is tighter than ours, so this only trips on trouble
+    const SolutionCheck c = check_solution(p_, z, s_.feasibility_tol);
+    if (!c.feasible) {
+      ++rejected_;
+      return;
+    }
+    if (has_incumbent_ && J >= best_J_) return;
+    has_incumbent_ = true;
+    best_J_ = J;
+    best_z_ = z;
+    best_fixed_ = fixed;
+  }
+
+  // Greedy dive from the preferred alternatives; false only on a solver failure.
+  bool warm_dive(const std::vector<int>& warm) {
+    std::vector<int> fixed = warm;
+    for (size_t d = 0; d < fixed.size(); ++d) {
+      if (fixed[d] >= 0 && !possible_[d][fixed[d]]) fixed[d] = -1;
+    }
+    for (size_t step = 0; step <= fixed.size(); ++step) {
+      if (nodes_ >= s_.node_limit) return true;
+      Eigen::VectorXd z;
+      double J = 0.0;
+      const QpStatus st = evaluate(fixed, z, J);
+      if (st == QpStatus::failed) return false;
+      if (st != QpStatus::optimal) return true;  // preferred leaf infeasible: plain search
+      const Analysis an = analyse(fixed, z, J);
+      if (an.branch_on < 0) {
+        accept(fixed, z, J);
+        return true;
+      }
+      if (an.alt_order.empty()) return true;
+      fixed[an.branch_on] = an.alt_order.front();
+    }
+    return true;
+  }
+
+  MiqpResult finish(MiqpStatus status, std::string message) {
+    MiqpResult r;
+    const int n = static_cast<int>(p_.f.size());
+    const int D = static_cast<int>(p_.disjunctions.size());
+    r.status = status;
+    r.nodes = nodes_;
+    r.qp_solves = qp_solves_;
+    r.message = std::move(message);
+    if (rejected_ > 0) {
+      r.message += (r.message.empty() ? "" : "; ") + std::to_string(rejected_) +
+                   " relaxed solutions failed the independent feasibility re-check";
+    }
+    if (has_solution(status)) {
+      r.z = best_z_;
+      r.objective = best_J_;
+      r.best_bound = std::min({best_J_, pruned_bound_, open_bound_});
+      r.chosen.assign(D, -1);
+      for (int d = 0; d < D; ++d) {
+        if (best_fixed_[d] >= 0) {
+          r.chosen[d] = best_fixed_[d];
+          continue;
+        }
+        // the first alternative that holds, else the least violated one
+        double least = kInf;
+        const int K = static_cast<int>(p_.disjunctions[d].alternatives.size());
+        for (int a = 0; a < K; ++a) {
+          const double v = violation(d, a, best_z_, nullptr);
+          if (v <= s_.feasibility_tol) {
+            r.chosen[d] = a;
+            break;
+          }
+          if (v < least) {
+            least = v;
+            r.chosen[d] = a;
+          }
+        }
+      }
+    } else {
+      r.z = Eigen::VectorXd::Zero(n);
+      r.objective = kInf;
+      r.chosen.assign(D, -1);
+      r.best_bound = status == MiqpStatus::infeasible ? kInf : std::min(pruned_bound_, open_bound_);
+      if (status == MiqpStatus::error) r.best_bound = -kInf;
+    }
+    return r;
+  }
+
+  const MiqpProblem& p_;
+  const MiqpSettings& s_;
+  ClpNodeQp qp_;
+  std::vector<int> current_;                         // alternative switched on per disjunction
+  std::vector<std::vector<Eigen::VectorXd>> hinv_;   // [d][a](row) = a'H⁻¹a (0: no bound)
+  std::vector<std::vector<bool>> possible_;          // [d][a]: can hold inside lb/ub
+  bool has_incumbent_ = false;
+  double best_J_ = kInf;
+  Eigen::VectorXd best_z_;
+  std::vector<int> best_fixed_;
+  double pruned_bound_ = kInf;  // smallest bound among nodes pruned against the incumbent
+  double open_bound_ = kInf;    // smallest bound among nodes left open at the node limit
+  int64_t nodes_ = 0;
+  int64_t qp_solves_ = 0;
+  int64_t rejected_ = 0;
+  std::string error_;
+};
+
+}  // namespace
+
+MiqpResult BranchAndBoundSolver::solve(const MiqpProblem& problem, const MiqpSettings& settings,
+                                       const std::vector<int>& warm_start_choices) {
+  // bad data is a programming error: throw before anything is solved
+  validate(settings);
+  validate(problem, warm_start_choices);
+  const auto t0 = std::chrono::steady_clock::now();
+  MiqpResult r;
+  try {
+    Search search(problem, settings);
+    r = search.run(warm_start_choices);
+  } catch (const std::exception& e) {
+    r = MiqpResult{};
+    r.status = MiqpStatus::error;
+    r.message = std::string("branch-and-bound failed: ") + e.what();
+  } catch (...) {
+    r = MiqpResult{};
+    r.status = MiqpStatus::error;
+    r.message = "branch-and-bound failed with an unknown exception";
+  }
+  if (!has_solution(r.status)) {
+    r.z = Eigen::VectorXd::Zero(problem.f.size());
+    r.objective = kInf;
+    r.chosen.assign(problem.disjunctions.size(), -1);
+  }
+  r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+std::unique_ptr<MiqpSolver> make_branch_and_bound_solver() {
+  return std::make_unique<BranchAndBoundSolver>();
+}
+
+}  // namespace skein::controller

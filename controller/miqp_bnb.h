@@ -1,0 +1,35 @@
+// Branch-and-bound over disjunctions (controller.md §7).
+//
+// A node fixes, for some disjunctions, which alternative must hold; its relaxation is the QP with
+// the fixed alternatives' rows and without the undecided disjunctions. Its optimum z* bounds the
+// subtree. If z* satisfies every undecided disjunction (within feasibility_tol) the node is a
+// feasible leaf (→ incumbent); otherwise one violated disjunction is branched on, one child per
+// alternative.
+//
+// Child bounds without a QP: for a strictly convex objective and z* optimal over the parent's
+// convex set P, J(z) ≥ J* + ½(z − z*)'H(z − z*) on P, so adding a row a'z ≤ b that z* violates by
+// v > 0 raises the optimum by at least ½v²/(a'H⁻¹a). That bound orders the children (cheapest
+// first), prunes children against the incumbent before their QP is solved, and picks the
+// branching disjunction (the one whose cheapest alternative costs the most: it is the one that
+// will shape the optimum anyway).
+//
+// Search: depth-first (cheapest child first) until an incumbent exists, then best bound; or best
+// bound throughout. The warm start (preferred alternative per disjunction) is tried first as a
+// greedy dive: fix the preferred alternatives, solve, fix the cheapest alternative of any still
+// violated disjunction, repeat; a feasible end point seeds the incumbent.
+#pragma once
+
+#include "controller/miqp.h"
+
+namespace skein::controller {
+
+class BranchAndBoundSolver final : public MiqpSolver {
+ public:
+  std::string name() const override { return "branch_and_bound(clp)"; }
+  bool available() const override { return true; }
+  MiqpResult solve(const MiqpProblem& problem, const MiqpSettings& settings,
+                   const std::vector<int>& warm_start_choices) override;
+  using MiqpSolver::solve;
+};
+
+}  // namespace skein::controller
