@@ -12,7 +12,7 @@ packages=(
   build-essential cmake pkg-config git
   libeigen3-dev libbullet-dev libfcl-dev libccd-dev libqhull-dev libassimp-dev
   coinor-libclp-dev coinor-libcbc-dev coinor-libbonmin-dev
-  libosmesa6-dev libpng-dev ffmpeg
+  libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core ffmpeg
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
