@@ -157,8 +157,12 @@ AutopilotOutput Autopilot::update(const VehicleState& state, const Setpoint& set
   Rd.col(1) = b2d;
   Rd.col(2) = b3d;
 
-  // collective thrust: F projected on the current body z axis
-  const double thrust = std::max(0.0, F.dot(R * e_z));
+  // collective thrust: whatever gives the demanded vertical force with the current tilt, so that
+  // altitude does not dip while the attitude catches up (the horizontal part then follows the
+  // actual tilt). Beyond 60 deg of actual tilt that would blow up: fall back to F projected on z_B.
+  const Eigen::Vector3d b3 = R * e_z;
+  const double thrust = b3.z() > 0.5 ? std::min(F.z() / b3.z(), 2.0 * F.norm())
+                                     : std::max(0.0, F.dot(b3));
   out.thrust_des_N = thrust;
 
   // 3. attitude PD on SO(3), Lee, Leok & McClamroch (CDC 2010) eq. (10)-(11) with w_d = 0:

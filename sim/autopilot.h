@@ -10,7 +10,8 @@
 //   2. thrust vector F_des = m (a_des + g e_z) + drag compensation, tilt-limited (the vertical part is
 //      kept, the horizontal part shortened), desired attitude R_d from F_des and the yaw setpoint.
 //   3. attitude PD on SO(3) (Lee, Leok, McClamroch, CDC 2010): e_R = 1/2 vee(R_d^T R - R^T R_d),
-//      e_w = w; tau = J (-k_R e_R - k_w e_w) + w x J w; collective thrust = F_des . (R e_z).
+//      e_w = w; tau = J (-k_R e_R - k_w e_w) + w x J w; collective thrust = F_des,z / (R e_z)_z
+//      (altitude first; F_des . R e_z beyond 60 deg of actual tilt).
 //   4. motor mixing with saturation: roll/pitch first, then collective thrust (shifted to make room),
 //      then yaw with what is left; rotor speed commands w_i = sqrt(f_i / k_f) within the rotor limits.
 #pragma once

@@ -1,0 +1,25 @@
+// Shared references for the sim tests: the analytic closed loop of the controller's model.
+#pragma once
+
+#include <cmath>
+
+namespace skein::sim::testing {
+
+// Step response from rest of p' = v, v' = k_p (u - p) - k_d v (controller.md Sec. 2) to a unit step
+// in u at t = 0, by the closed form of the second-order system (independent of the simulator).
+inline double model_step_response(double k_p, double k_d, double t) {
+  const double sigma = 0.5 * k_d;
+  const double disc = k_p - sigma * sigma;
+  if (disc > 1e-12) {  // underdamped (the default k_p = 4, k_d = 3: zeta = 0.75)
+    const double w = std::sqrt(disc);
+    return 1.0 - std::exp(-sigma * t) * (std::cos(w * t) + sigma / w * std::sin(w * t));
+  }
+  if (disc < -1e-12) {  // overdamped
+    const double r = std::sqrt(-disc);
+    const double s1 = -sigma + r, s2 = -sigma - r;
+    return 1.0 - (s2 * std::exp(s1 * t) - s1 * std::exp(s2 * t)) / (s2 - s1);
+  }
+  return 1.0 - std::exp(-sigma * t) * (1.0 + sigma * t);  // critically damped
+}
+
+}  // namespace skein::sim::testing
