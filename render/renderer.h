@@ -77,13 +77,13 @@ struct CameraSpec {
   double margin_fraction = 0.08;  // grows the framed box by this fraction of its size, each side
   // perspective: the eye looks at the box centre from this direction (azimuth from +x towards +y,
   // elevation above the x-y plane), far enough that the whole box fits in the vertical field of view.
-  double azimuth_rad = -2.2;
-  double elevation_rad = 0.75;
+  double azimuth_rad = -1.95;
+  double elevation_rad = 0.62;
   double fov_y_rad = 0.75;
   // chase: which vehicle (index into snapshot.vehicles), how far behind and above it.
   int chase_vehicle = 0;
-  double chase_distance_m = 6.0;
-  double chase_height_m = 2.5;
+  double chase_distance_m = 9.0;
+  double chase_height_m = 5.0;
 };
 
 // --- the renderer ------------------------------------------------------------------------------

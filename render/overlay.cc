@@ -1,0 +1,183 @@
+// Screen-space geometry built on the CPU: the core profile has no wide lines, so every line,
+// dash, marker and glyph becomes triangles in pixel space (with the NDC depth of its ends, so
+// that lines in the 3D views are still hidden behind obstacles).
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "render/draw_internal.h"
+
+namespace skein::render::detail {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// On/off lengths in units of the line width (at least 1.5 px) for each style.
+std::vector<double> dash_pattern(LineStyle style, double width_px) {
+  const double b = std::max(width_px, 1.5);
+  switch (style) {
+    case LineStyle::kDashed:
+      return {5.0 * b, 3.0 * b};
+    case LineStyle::kDotted:
+      return {1.0 * b, 1.8 * b};
+    case LineStyle::kDashDot:
+      return {5.0 * b, 2.2 * b, 1.0 * b, 2.2 * b};
+    case LineStyle::kSolid:
+      break;
+  }
+  return {};
+}
+
+int circle_segments(double radius_px) { return std::clamp(static_cast<int>(std::ceil(radius_px * 1.5)), 10, 96); }
+
+}  // namespace
+
+void Overlay::reset(int width_px, int height_px) {
+  width_px_ = std::max(width_px, 1);
+  height_px_ = std::max(height_px, 1);
+  vertices.clear();
+}
+
+OverlayVertex Overlay::vertex(const Px& p, const Rgba& c, double u, double v) const {
+  return OverlayVertex{static_cast<float>(2.0 * p.x() / width_px_ - 1.0),
+                       static_cast<float>(1.0 - 2.0 * p.y() / height_px_),
+                       static_cast<float>(p.z()),
+                       c.r,
+                       c.g,
+                       c.b,
+                       c.a,
+                       static_cast<float>(u),
+                       static_cast<float>(v)};
+}
+
+void Overlay::triangle(const Px& a, const Px& b, const Px& c, const Rgba& color) {
+  vertices.push_back(vertex(a, color));
+  vertices.push_back(vertex(b, color));
+  vertices.push_back(vertex(c, color));
+}
+
+void Overlay::quad_px(double x0, double y0, double x1, double y1, double z, const Rgba& color) {
+  const Px a(x0, y0, z), b(x1, y0, z), c(x1, y1, z), d(x0, y1, z);
+  triangle(a, b, c, color);
+  triangle(a, c, d, color);
+}
+
+void Overlay::segment(const Px& a, const Px& b, double width_px, const Rgba& color) {
+  const Eigen::Vector2d d = (b - a).head<2>();
+  const double len = d.norm();
+  if (!(len > 1e-9)) return;
+  const Eigen::Vector2d n2 = Eigen::Vector2d(-d.y(), d.x()) * (0.5 * width_px / len);
+  const Px n(n2.x(), n2.y(), 0.0);
+  triangle(a + n, b + n, b - n, color);
+  triangle(a + n, b - n, a - n, color);
+}
+
+void Overlay::polyline(const std::vector<Px>& points, double width_px, const Rgba& color, LineStyle style) {
+  if (points.size() < 2) return;
+  const std::vector<double> pattern = dash_pattern(style, width_px);
+  if (pattern.empty()) {
+    for (size_t i = 0; i + 1 < points.size(); ++i) segment(points[i], points[i + 1], width_px, color);
+    // round joins so that thick polylines do not show notches at their corners
+    if (width_px > 1.6) {
+      for (size_t i = 1; i + 1 < points.size(); ++i) disc(points[i], 0.5 * width_px, color);
+    }
+    return;
+  }
+  // walk the polyline carrying the dash phase across its vertices
+  size_t k = 0;               // current pattern entry (even: on, odd: off)
+  double left = pattern[0];   // pixels left in that entry
+  for (size_t i = 0; i + 1 < points.size(); ++i) {
+    const Px& a = points[i];
+    const Px& b = points[i + 1];
+    const double len = (b - a).head<2>().norm();
+    if (!(len > 1e-9)) continue;
+    double t = 0.0;
+    while (t < len) {
+      const double step = std::min(left, len - t);
+      if (k % 2 == 0) segment(a + (b - a) * (t / len), a + (b - a) * ((t + step) / len), width_px, color);
+      t += step;
+      left -= step;
+      if (left <= 1e-9) {
+        k = (k + 1) % pattern.size();
+        left = pattern[k];
+      }
+    }
+  }
+}
+
+void Overlay::disc(const Px& c, double r, const Rgba& color) {
+  const int n = circle_segments(r);
+  for (int i = 0; i < n; ++i) {
+    const double a0 = 2.0 * kPi * i / n, a1 = 2.0 * kPi * (i + 1) / n;
+    triangle(c, c + Px(r * std::cos(a0), r * std::sin(a0), 0.0), c + Px(r * std::cos(a1), r * std::sin(a1), 0.0),
+             color);
+  }
+}
+
+void Overlay::ring(const Px& c, double r, double w, const Rgba& color) {
+  const int n = circle_segments(r + w);
+  const double ri = std::max(r - 0.5 * w, 0.0), ro = r + 0.5 * w;
+  for (int i = 0; i < n; ++i) {
+    const double a0 = 2.0 * kPi * i / n, a1 = 2.0 * kPi * (i + 1) / n;
+    const Px i0 = c + Px(ri * std::cos(a0), ri * std::sin(a0), 0.0), i1 = c + Px(ri * std::cos(a1), ri * std::sin(a1), 0.0);
+    const Px o0 = c + Px(ro * std::cos(a0), ro * std::sin(a0), 0.0), o1 = c + Px(ro * std::cos(a1), ro * std::sin(a1), 0.0);
+    triangle(i0, o0, o1, color);
+    triangle(i0, o1, i1, color);
+  }
+}
+
+void Overlay::marker(const Px& c, double size, MarkerShape shape, const Rgba& fill, bool outlined,
+                     const Rgba& outline) {
+  const double h = 0.5 * size;
+  const double o = outlined ? std::max(1.0, 0.12 * size) : 0.0;
+  auto polygon = [&](const std::vector<Eigen::Vector2d>& unit, double scale, const Rgba& col) {
+    for (size_t i = 1; i + 1 < unit.size(); ++i) {
+      triangle(c + Px(unit[0].x() * scale, unit[0].y() * scale, 0.0),
+               c + Px(unit[i].x() * scale, unit[i].y() * scale, 0.0),
+               c + Px(unit[i + 1].x() * scale, unit[i + 1].y() * scale, 0.0), col);
+    }
+  };
+  switch (shape) {
+    case MarkerShape::kDisc:
+      if (outlined) disc(c, h + o, outline);
+      disc(c, h, fill);
+      break;
+    case MarkerShape::kSquare: {
+      const std::vector<Eigen::Vector2d> sq{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+      if (outlined) polygon(sq, h + o, outline);
+      polygon(sq, h, fill);
+      break;
+    }
+    case MarkerShape::kDiamond: {
+      const std::vector<Eigen::Vector2d> dm{{0, -1.3}, {1.3, 0}, {0, 1.3}, {-1.3, 0}};
+      if (outlined) polygon(dm, h + 1.4 * o, outline);
+      polygon(dm, h, fill);
+      break;
+    }
+    case MarkerShape::kTriangle: {
+      // pointing up on screen (pixel y grows downwards)
+      const std::vector<Eigen::Vector2d> tr{{0, -1.25}, {1.1, 0.75}, {-1.1, 0.75}};
+      if (outlined) polygon(tr, h + 2.0 * o, outline);
+      polygon(tr, h, fill);
+      break;
+    }
+    case MarkerShape::kCross: {
+      const double w = std::max(1.5, 0.22 * size);
+      if (outlined) {
+        segment(c + Px(-h - o, -h - o, 0), c + Px(h + o, h + o, 0), w + 2 * o, outline);
+        segment(c + Px(-h - o, h + o, 0), c + Px(h + o, -h - o, 0), w + 2 * o, outline);
+      }
+      segment(c + Px(-h, -h, 0), c + Px(h, h, 0), w, fill);
+      segment(c + Px(-h, h, 0), c + Px(h, -h, 0), w, fill);
+      break;
+    }
+  }
+}
+
+void Overlay::textured_quad(const std::array<Px, 4>& p, const std::array<Eigen::Vector2d, 4>& uv,
+                            const Rgba& color) {
+  const int order[6] = {0, 1, 2, 0, 2, 3};
+  for (int i : order) vertices.push_back(vertex(p[i], color, uv[i].x(), uv[i].y()));
+}
+
+}  // namespace skein::render::detail
