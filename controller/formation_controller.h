@@ -130,6 +130,12 @@ class FormationController {
   // (event "fallback"); it never throws. Commands are never NaN.
   TickOutput on_tick(int64_t tick, const std::vector<VehicleMeasurement>& measured);
 
+  // The checks that need the initial states (call once before the loop, at scenario validation):
+  // one measurement per vehicle of size 2·dims, finite; every vehicle inside the workspace and
+  // outside every obstacle inflated by its radius. Throws std::invalid_argument naming the vehicle,
+  // the obstacle and the value. (on_tick itself never throws: there a bad state is an event.)
+  void check_initial_state(const std::vector<VehicleMeasurement>& measured) const;
+
   const std::vector<Plan>& plans() const;   // latest broadcast plan per vehicle (for rendering)
   // Commanded position each vehicle currently holds (its initial position before its first solve).
   const std::vector<Eigen::VectorXd>& commands() const;

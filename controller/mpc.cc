@@ -1,0 +1,582 @@
+// Per-vehicle and centralized MPC as condensed MIQPs (controller.md §3, §5-§7).
+#include "controller/mpc.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+
+namespace skein::controller {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+[[noreturn]] void bad(const std::string& what) {
+  throw std::invalid_argument("build_vehicle_mpc: " + what);
+}
+
+// Rows of inequalities accumulated as a list, turned into one matrix at the end.
+struct RowList {
+  std::vector<Eigen::VectorXd> a;
+  std::vector<double> b;
+  void add(const Eigen::VectorXd& row, double rhs) {
+    a.push_back(row);
+    b.push_back(rhs);
+  }
+  LinearRows to_rows(int n) const {
+    LinearRows r;
+    r.A.resize(static_cast<Eigen::Index>(a.size()), n);
+    r.b.resize(static_cast<Eigen::Index>(b.size()));
+    for (size_t i = 0; i < a.size(); ++i) {
+      r.A.row(static_cast<Eigen::Index>(i)) = a[i].transpose();
+      r.b(static_cast<Eigen::Index>(i)) = b[i];
+    }
+    return r;
+  }
+};
+
+// The affine map z ↦ G z + g of one predicted quantity (position, state or input) in the
+// problem's decision vector z (one vehicle: U; centralized: stacked U's).
+struct Affine {
+  Eigen::MatrixXd G;
+  Eigen::VectorXd g;
+};
+
+// Quadratic cost accumulated as J = z'Hq z + 2 fq'z + c (then H = 2 Hq, f = 2 fq).
+struct Cost {
+  Eigen::MatrixXd Hq;
+  Eigen::VectorXd fq;
+  double c = 0.0;
+  explicit Cost(int n) : Hq(Eigen::MatrixXd::Zero(n, n)), fq(Eigen::VectorXd::Zero(n)) {}
+  // ‖G z + g‖²_W
+  void add(const Affine& e, const Eigen::MatrixXd& W) {
+    Hq += e.G.transpose() * W * e.G;
+    fq += e.G.transpose() * W * e.g;
+    c += e.g.dot(W * e.g);
+  }
+};
+
+// One vehicle's condensed prediction embedded in a decision vector of size n at column offset.
+struct Prediction {
+  int d = 0, nx = 0, N = 0, n = 0, offset = 0;
+  Eigen::MatrixXd Phi, Gamma;
+  Eigen::VectorXd x0;
+  // state x_t, t = 0..N
+  Affine state(int t) const {
+    Affine a{Eigen::MatrixXd::Zero(nx, n), x0};
+    if (t == 0) return a;
+    a.G.block(0, offset, nx, d * N) = Gamma.block((t - 1) * nx, 0, nx, d * N);
+    a.g = Phi.block((t - 1) * nx, 0, nx, nx) * x0;
+    return a;
+  }
+  Affine position(int t) const {
+    Affine s = state(t);
+    return {s.G.topRows(d), s.g.head(d)};
+  }
+  Affine input(int t) const {
+    Affine a{Eigen::MatrixXd::Zero(d, n), Eigen::VectorXd::Zero(d)};
+    a.G.block(0, offset + t * d, d, d).setIdentity();
+    return a;
+  }
+};
+
+Prediction make_prediction(const VehicleMpcInput& in, int n, int offset) {
+  Prediction pr;
+  pr.d = in.model.dims;
+  pr.nx = 2 * pr.d;
+  pr.N = static_cast<int>(in.steps.size());
+  pr.n = n;
+  pr.offset = offset;
+  Condensed c = condense(in.steps);
+  pr.Phi = c.Phi;
+  pr.Gamma = c.Gamma;
+  pr.x0 = in.x0;
+  return pr;
+}
+
+double stage_margin(const VehicleMpcInput& in, int t, int row) {
+  if (in.tightening == nullptr || t <= 0) return 0.0;
+  const auto& m = in.tightening->margins;
+  if (t >= static_cast<int>(m.size()) || row >= m[static_cast<size_t>(t)].size()) return 0.0;
+  return m[static_cast<size_t>(t)](row);
+}
+
+double position_margin(const VehicleMpcInput& in, const Eigen::VectorXd& a_p, int t) {
+  if (in.tightening == nullptr || t <= 0) return 0.0;
+  const int tmax = static_cast<int>(in.tightening->margins.size()) - 1;
+  return position_row_margin(*in.tightening, a_p, std::min(t, tmax));
+}
+
+double own_inf_margin(const VehicleMpcInput& in, int t) {
+  if (in.tightening == nullptr || t <= 0) return 0.0;
+  const auto& m = in.tightening->position_margin_inf_m;
+  if (m.empty()) return 0.0;
+  return m[static_cast<size_t>(std::min<int>(t, static_cast<int>(m.size()) - 1))];
+}
+
+double at_or_zero(const std::vector<double>& v, int t) {
+  if (v.empty()) return 0.0;
+  return v[static_cast<size_t>(std::clamp<int>(t, 0, static_cast<int>(v.size()) - 1))];
+}
+
+void check_input(const VehicleMpcInput& in) {
+  const int d = in.model.dims;
+  const int nx = 2 * d;
+  const int N = static_cast<int>(in.steps.size());
+  if (d < 1 || d > 3) bad("model.dims = " + std::to_string(d));
+  if (N < 1) bad("steps is empty (horizon 0)");
+  if (in.x0.size() != nx || !in.x0.allFinite()) bad("x0 has size " + std::to_string(in.x0.size()) + " or is not finite");
+  if (in.Q.rows() != d || in.Q.cols() != d) bad("Q must be d×d");
+  if (in.R.rows() != d || in.R.cols() != d) bad("R must be d×d");
+  if (static_cast<int>(in.p_ref.size()) != N || static_cast<int>(in.u_ref.size()) != N)
+    bad("p_ref/u_ref must have N = " + std::to_string(N) + " entries");
+  for (int t = 0; t < N; ++t)
+    if (in.p_ref[static_cast<size_t>(t)].size() != d || in.u_ref[static_cast<size_t>(t)].size() != d ||
+        !in.p_ref[static_cast<size_t>(t)].allFinite() || !in.u_ref[static_cast<size_t>(t)].allFinite())
+      bad("p_ref/u_ref[" + std::to_string(t) + "] wrong size or not finite");
+  if (in.P.rows() != nx || in.P.cols() != nx) bad("P must be 2d×2d");
+  if (in.x_e.size() != nx || !in.x_e.allFinite()) bad("x_e must have 2d finite entries");
+  if (in.u_lb.size() != d * N || in.u_ub.size() != d * N) bad("u_lb/u_ub must have dN entries");
+  for (const auto& nb : in.neighbours) {
+    if (static_cast<int>(nb.p_m.size()) != N + 1) bad("neighbour " + std::to_string(nb.vehicle) + ": p_m must have N+1 entries");
+    for (const auto& p : nb.p_m)
+      if (p.size() != d || !p.allFinite()) bad("neighbour " + std::to_string(nb.vehicle) + ": position wrong size or not finite");
+  }
+  for (const auto& o : in.obstacles)
+    if (o.A.cols() != d || o.A.rows() != o.b.size() || o.A.rows() == 0)
+      bad("obstacle " + std::to_string(o.id) + ": A must be faces×d with faces ≥ 1");
+  if (in.polygon_sides < 3) bad("polygon_sides = " + std::to_string(in.polygon_sides) + " (need ≥ 3)");
+}
+
+// Adds the constraints and the cost of one vehicle (everything except the couplings that a
+// centralized problem expresses between decision vectors). `decentralized` adds the neighbour
+// rows from the broadcast plans; the centralized builder adds them itself.
+struct Builder {
+  int n;
+  RowList rows;
+  std::vector<Disjunction> disjunctions;
+  std::vector<DisjunctionChoice> keys;
+  std::vector<std::vector<int>> alt_ids;
+  explicit Builder(int n_) : n(n_) {}
+
+  void add_disjunction(Disjunction dj, DisjunctionChoice key, std::vector<int> ids) {
+    disjunctions.push_back(std::move(dj));
+    keys.push_back(key);
+    alt_ids.push_back(std::move(ids));
+  }
+};
+
+// stage constraints (5), (6), (26), tightened (22); terminal set (11)
+void add_stage_rows(const VehicleMpcInput& in, const Prediction& pr, Builder& B) {
+  const auto& sc = in.stage;
+  for (int t = 0; t <= pr.N; ++t) {
+    Affine x = pr.state(t);
+    for (int r = 0; r < sc.h.size(); ++r) {
+      const bool has_u = sc.Gu.row(r).cwiseAbs().maxCoeff() > 0.0;
+      if (t == pr.N && has_u) continue;   // no input at N
+      if (t == 0 && !has_u) continue;     // x_0 is measured: nothing to decide
+      Eigen::VectorXd row = x.G.transpose() * sc.Gx.row(r).transpose();
+      double rhs = sc.h(r) - stage_margin(in, t, r) - sc.Gx.row(r).dot(x.g);
+      if (has_u && t < pr.N) {
+        Affine u = pr.input(t);
+        row += u.G.transpose() * sc.Gu.row(r).transpose();
+        rhs -= sc.Gu.row(r).dot(u.g);
+      }
+      B.rows.add(row, rhs);
+    }
+  }
+  if (in.terminal_set != nullptr && in.terminal_set->A.rows() > 0) {
+    Affine x = pr.state(pr.N);
+    for (int r = 0; r < in.terminal_set->A.rows(); ++r)
+      B.rows.add(x.G.transpose() * in.terminal_set->A.row(r).transpose(),
+                 in.terminal_set->b(r) - in.terminal_set->A.row(r).dot(x.g));
+  }
+}
+
+// obstacles (25) with r_v and the tightening of each face; inter-sample option
+void add_obstacle_rows(const VehicleMpcInput& in, const Prediction& pr, Builder& B) {
+  const int d = pr.d;
+  for (const auto& o : in.obstacles) {
+    const int F = static_cast<int>(o.A.rows());
+    auto face_row = [&](int f, int t, Eigen::VectorXd* row, double* rhs) {
+      // a_f' p_t ≥ b_f + r_v + m_t(a_f)   ⇔   −a_f' p_t ≤ −(b_f + r_v + m)
+      Affine p = pr.position(t);
+      Eigen::VectorXd a = o.A.row(f).transpose();
+      *row = -(p.G.transpose() * a);
+      *rhs = -(o.b(f) + in.radius_m + position_margin(in, a, t)) + a.dot(p.g);
+    };
+    const Eigen::VectorXd p0 = in.x0.head(d);
+    std::vector<bool> p0_clear(static_cast<size_t>(F));
+    bool any_clear = false;
+    for (int f = 0; f < F; ++f) {
+      p0_clear[static_cast<size_t>(f)] = o.A.row(f).dot(p0) >= o.b(f) + in.radius_m - 1e-9;
+      any_clear = any_clear || p0_clear[static_cast<size_t>(f)];
+    }
+    for (int t = 1; t <= pr.N; ++t) {
+      // point form: one disjunction per predicted point (25)
+      Disjunction dj;
+      std::vector<int> ids;
+      for (int f = 0; f < F; ++f) {
+        LinearRows alt;
+        alt.A.resize(1, B.n);
+        alt.b.resize(1);
+        Eigen::VectorXd row;
+        double rhs;
+        face_row(f, t, &row, &rhs);
+        alt.A.row(0) = row.transpose();
+        alt.b(0) = rhs;
+        dj.alternatives.push_back(alt);
+        ids.push_back(f);
+      }
+      dj.label = "vehicle " + std::to_string(in.vehicle) + " obstacle " + std::to_string(o.id) + " t=" + std::to_string(t);
+      B.add_disjunction(std::move(dj), {1, o.id, t, -1}, std::move(ids));
+      if (!in.inter_sample) continue;
+      // segment [p_{t−1}, p_t] on one face: both ends on its outer side keeps the segment clear
+      // (the half-space is convex). At t−1 = 0 the end is measured: only faces p_0 clears.
+      Disjunction sj;
+      std::vector<int> sids;
+      for (int f = 0; f < F; ++f) {
+        if (t - 1 == 0 && !p0_clear[static_cast<size_t>(f)]) continue;
+        LinearRows alt;
+        const int k = (t - 1 == 0) ? 1 : 2;
+        alt.A.resize(k, B.n);
+        alt.b.resize(k);
+        Eigen::VectorXd row;
+        double rhs;
+        face_row(f, t, &row, &rhs);
+        alt.A.row(0) = row.transpose();
+        alt.b(0) = rhs;
+        if (k == 2) {
+          face_row(f, t - 1, &row, &rhs);
+          alt.A.row(1) = row.transpose();
+          alt.b(1) = rhs;
+        }
+        sj.alternatives.push_back(alt);
+        sids.push_back(f);
+      }
+      if (sj.alternatives.empty()) continue;  // p_0 inside the inflated obstacle: points only
+      (void)any_clear;
+      sj.label = "vehicle " + std::to_string(in.vehicle) + " obstacle " + std::to_string(o.id) + " segment t=" + std::to_string(t - 1);
+      B.add_disjunction(std::move(sj), {2, o.id, t - 1, -1}, std::move(sids));
+    }
+  }
+}
+
+// spatial horizon (27): ‖p_1 − p_0‖₂ ≤ H*, as an inscribed regular polygon (2D) or an inscribed
+// polygon prism (3D: polygon of radius H*/√2 in xy, |Δz| ≤ H*/√2)
+void add_spatial_horizon(const VehicleMpcInput& in, const Prediction& pr, Builder& B) {
+  if (in.spatial_horizon_m < 0.0) return;
+  const int d = pr.d;
+  const double H = std::max(0.0, in.spatial_horizon_m);
+  Affine p1 = pr.position(1);
+  const Eigen::VectorXd p0 = in.x0.head(d);
+  const int sides = in.polygon_sides;
+  const double rho = (d == 3) ? H / std::sqrt(2.0) : H;
+  if (d == 1) {
+    for (int s : {1, -1}) {
+      Eigen::VectorXd c = Eigen::VectorXd::Constant(1, s);
+      B.rows.add(p1.G.transpose() * c, H + c.dot(p0) - c.dot(p1.g));
+    }
+    return;
+  }
+  for (int k = 0; k < sides; ++k) {
+    const double ang = 2.0 * M_PI * k / sides;
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(d);
+    c(0) = std::cos(ang);
+    c(1) = std::sin(ang);
+    // inscribed polygon: vertices on the circle, edges at distance ρ cos(π/n)
+    B.rows.add(p1.G.transpose() * c, rho * std::cos(M_PI / sides) + c.dot(p0) - c.dot(p1.g));
+  }
+  if (d == 3) {
+    for (int s : {1, -1}) {
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(3);
+      c(2) = s;
+      B.rows.add(p1.G.transpose() * c, rho + c.dot(p0) - c.dot(p1.g));
+    }
+  }
+}
+
+// ∞-norm avoidance (13)/(28) between affine positions pi(t), pj(t): 2d alternatives per step
+void add_avoidance(int vehicle, int other, int t, const Affine& pi, const Affine& pj, double bound,
+                   int d, Builder& B) {
+  Disjunction dj;
+  std::vector<int> ids;
+  for (int a = 0; a < d; ++a) {
+    for (int s : {1, -1}) {
+      // s (p_i,a − p_j,a) ≥ bound  ⇔  −s (G_i − G_j)_a z ≤ −bound + s (g_i − g_j)_a
+      LinearRows alt;
+      alt.A = -s * (pi.G.row(a) - pj.G.row(a));
+      alt.b = Eigen::VectorXd::Constant(1, -bound + s * (pi.g(a) - pj.g(a)));
+      dj.alternatives.push_back(alt);
+      ids.push_back(2 * a + (s < 0 ? 1 : 0));
+    }
+  }
+  dj.label = "vehicle " + std::to_string(vehicle) + " neighbour " + std::to_string(other) + " t=" + std::to_string(t);
+  B.add_disjunction(std::move(dj), {0, other, t, -1}, std::move(ids));
+}
+
+// per-axis connectivity (14)/(29)
+void add_connectivity(const Affine& pi, const Affine& pj, double bound, int d, Builder& B) {
+  for (int a = 0; a < d; ++a) {
+    for (int s : {1, -1}) {
+      Eigen::VectorXd row = s * (pi.G.row(a) - pj.G.row(a)).transpose();
+      B.rows.add(row, bound - s * (pi.g(a) - pj.g(a)));
+    }
+  }
+}
+
+void add_own_cost(const VehicleMpcInput& in, const Prediction& pr, bool with_state_ref, Cost& J) {
+  for (int t = 0; t < pr.N; ++t) {
+    if (with_state_ref) {
+      Affine p = pr.position(t);
+      p.g -= in.p_ref[static_cast<size_t>(t)];
+      J.add(p, in.Q);
+    }
+    Affine u = pr.input(t);
+    u.g -= in.u_ref[static_cast<size_t>(t)];
+    J.add(u, in.R);
+  }
+  if (with_state_ref) {
+    Affine x = pr.state(pr.N);
+    x.g -= in.x_e;
+    J.add(x, in.P);
+  }
+}
+
+MiqpProblem finish(const Builder& B, const Cost& J, const Eigen::VectorXd& lb, const Eigen::VectorXd& ub) {
+  MiqpProblem p;
+  p.H = 2.0 * J.Hq;
+  p.H = 0.5 * (p.H + p.H.transpose());
+  p.f = 2.0 * J.fq;
+  p.constant = J.c;
+  p.inequalities = B.rows.to_rows(B.n);
+  p.equalities.A.resize(0, B.n);
+  p.equalities.b.resize(0);
+  p.lb = lb;
+  p.ub = ub;
+  p.disjunctions = B.disjunctions;
+  return p;
+}
+
+}  // namespace
+
+double face_distance(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& p) {
+  return (A * p - b).maxCoeff();
+}
+
+MpcBuild build_vehicle_mpc(const VehicleMpcInput& in) {
+  check_input(in);
+  const int d = in.model.dims;
+  const int N = static_cast<int>(in.steps.size());
+  const int n = d * N;
+  Prediction pr = make_prediction(in, n, 0);
+  Builder B(n);
+  Cost J(n);
+  add_own_cost(in, pr, true, J);
+  add_stage_rows(in, pr, B);
+  add_obstacle_rows(in, pr, B);
+  add_spatial_horizon(in, pr, B);
+  for (const auto& nb : in.neighbours) {
+    for (int t = 1; t <= N; ++t) {
+      Affine pi = pr.position(t);
+      Affine pj{Eigen::MatrixXd::Zero(d, n), nb.p_m[static_cast<size_t>(t)]};
+      const double mi = own_inf_margin(in, t);
+      const double mj = at_or_zero(nb.margin_m, t);
+      if (nb.avoid) add_avoidance(in.vehicle, nb.vehicle, t, pi, pj, in.d_safe_m + mi + mj, d, B);
+      if (nb.connect) add_connectivity(pi, pj, in.d_com_m - mi - mj, d, B);
+    }
+  }
+  MpcBuild out;
+  out.problem = finish(B, J, in.u_lb, in.u_ub);
+  out.Phi = pr.Phi;
+  out.Gamma = pr.Gamma;
+  out.keys = B.keys;
+  out.alternative_ids = B.alt_ids;
+  return out;
+}
+
+std::vector<int> warm_start_choices(const MpcBuild& build, const std::vector<DisjunctionChoice>& previous,
+                                    int shift) {
+  std::vector<int> ws(build.keys.size(), -1);
+  if (previous.empty()) return ws;
+  std::map<std::tuple<int, int, int>, int> prev;
+  int max_step = 0;
+  for (const auto& c : previous) {
+    prev[{c.kind, c.object, c.step}] = c.alternative_id;
+    max_step = std::max(max_step, c.step);
+  }
+  for (size_t k = 0; k < build.keys.size(); ++k) {
+    const auto& key = build.keys[k];
+    // the last step has no shifted predecessor: reuse the previous plan's last choice
+    const int s = std::min(key.step + shift, max_step);
+    auto it = prev.find({key.kind, key.object, s});
+    if (it == prev.end()) continue;
+    const auto& ids = build.alternative_ids[k];
+    auto pos = std::find(ids.begin(), ids.end(), it->second);
+    if (pos != ids.end()) ws[k] = static_cast<int>(pos - ids.begin());
+  }
+  return ws;
+}
+
+MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, MiqpSolver& solver, const MiqpSettings& settings,
+                              const std::vector<DisjunctionChoice>& previous, int shift) {
+  const auto t0 = Clock::now();
+  MpcBuild build = build_vehicle_mpc(in);
+  std::vector<int> ws = warm_start_choices(build, previous, shift);
+  MpcSolution sol;
+  sol.build_time_s = seconds_since(t0);
+  sol.disjunctions = static_cast<int>(build.problem.disjunctions.size());
+  MiqpResult r = solver.solve(build.problem, settings, ws);
+  sol.status = r.status;
+  sol.nodes = r.nodes;
+  sol.solve_time_s = r.solve_time_s;
+  sol.message = r.message;
+  if (!has_solution(r.status) || !r.z.allFinite()) {
+    if (has_solution(r.status)) sol.status = MiqpStatus::error;
+    sol.cost = kInf;
+    return sol;
+  }
+  sol.cost = r.objective;
+  sol.U = r.z;
+  const int d = in.model.dims, nx = 2 * d, N = static_cast<int>(in.steps.size());
+  Eigen::VectorXd X = build.Phi * in.x0 + build.Gamma * r.z;
+  sol.x.push_back(in.x0);
+  for (int t = 1; t <= N; ++t) sol.x.push_back(X.segment((t - 1) * nx, nx));
+  for (int t = 0; t < N; ++t) sol.u.push_back(r.z.segment(t * d, d));
+  for (size_t k = 0; k < build.keys.size(); ++k) {
+    DisjunctionChoice c = build.keys[k];
+    const int ch = k < r.chosen.size() ? r.chosen[k] : -1;
+    if (ch >= 0 && ch < static_cast<int>(build.alternative_ids[k].size()))
+      c.alternative_id = build.alternative_ids[k][static_cast<size_t>(ch)];
+    sol.choices.push_back(c);
+  }
+  return sol;
+}
+
+// ---- centralized
+
+namespace {
+struct CentralLayout {
+  std::vector<Prediction> pred;
+  int n = 0;
+};
+CentralLayout layout(const CentralizedInput& in) {
+  CentralLayout L;
+  if (in.vehicles.empty()) throw std::invalid_argument("build_centralized_mpc: vehicles is empty");
+  const int d = in.vehicles.front().mpc.model.dims;
+  const int N = static_cast<int>(in.vehicles.front().mpc.steps.size());
+  for (size_t i = 0; i < in.vehicles.size(); ++i) {
+    const auto& v = in.vehicles[i].mpc;
+    if (v.model.dims != d || static_cast<int>(v.steps.size()) != N)
+      throw std::invalid_argument("build_centralized_mpc: vehicles[" + std::to_string(i) +
+                                  "] has a different dims or horizon");
+    check_input(v);
+  }
+  L.n = d * N * static_cast<int>(in.vehicles.size());
+  for (size_t i = 0; i < in.vehicles.size(); ++i)
+    L.pred.push_back(make_prediction(in.vehicles[i].mpc, L.n, static_cast<int>(i) * d * N));
+  return L;
+}
+}  // namespace
+
+MiqpProblem build_centralized_mpc(const CentralizedInput& in) {
+  CentralLayout L = layout(in);
+  const int m = static_cast<int>(in.vehicles.size());
+  const int d = L.pred.front().d, N = L.pred.front().N;
+  Builder B(L.n);
+  Cost J(L.n);
+  Eigen::VectorXd lb(L.n), ub(L.n);
+  for (int i = 0; i < m; ++i) {
+    const auto& cv = in.vehicles[static_cast<size_t>(i)];
+    const auto& v = cv.mpc;
+    const Prediction& pr = L.pred[static_cast<size_t>(i)];
+    lb.segment(i * d * N, d * N) = v.u_lb;
+    ub.segment(i * d * N, d * N) = v.u_ub;
+    VehicleMpcInput own = v;
+    own.neighbours.clear();
+    own.vehicle = i;
+    add_stage_rows(own, pr, B);
+    add_obstacle_rows(own, pr, B);
+    add_spatial_horizon(own, pr, B);
+    if (cv.parent < 0) {
+      add_own_cost(own, pr, true, J);
+    } else {
+      if (cv.parent >= m || cv.parent == i)
+        throw std::invalid_argument("build_centralized_mpc: vehicles[" + std::to_string(i) + "].parent = " +
+                                    std::to_string(cv.parent));
+      const Prediction& pj = L.pred[static_cast<size_t>(cv.parent)];
+      // (15) wingman: ‖p^i_t − p^j_t − L‖²_Q + ‖u^i_t − p^j_t − L‖²_R, F(x^i_N − [p^j_N + L; 0])
+      for (int t = 0; t < N; ++t) {
+        Affine e = pr.position(t);
+        Affine q = pj.position(t);
+        e.G -= q.G;
+        e.g -= q.g + cv.separation_m;
+        J.add(e, v.Q);
+        Affine u = pr.input(t);
+        u.G -= q.G;
+        u.g -= q.g + cv.separation_m;
+        J.add(u, v.R);
+      }
+      Affine x = pr.state(N);
+      Affine q = pj.position(N);
+      x.G.topRows(d) -= q.G;
+      x.g.head(d) -= q.g + cv.separation_m;
+      J.add(x, v.P);
+    }
+  }
+  auto margin = [&](int i, int t) { return at_or_zero(in.vehicles[static_cast<size_t>(i)].margin_m, t); };
+  for (auto [i, j] : in.avoid_pairs)
+    for (int t = 1; t <= N; ++t)
+      add_avoidance(i, j, t, L.pred[static_cast<size_t>(i)].position(t), L.pred[static_cast<size_t>(j)].position(t),
+                    in.vehicles[static_cast<size_t>(i)].mpc.d_safe_m + margin(i, t) + margin(j, t), d, B);
+  for (auto [i, j] : in.connect_pairs)
+    for (int t = 1; t <= N; ++t)
+      add_connectivity(L.pred[static_cast<size_t>(i)].position(t), L.pred[static_cast<size_t>(j)].position(t),
+                       in.vehicles[static_cast<size_t>(i)].mpc.d_com_m - margin(i, t) - margin(j, t), d, B);
+  return finish(B, J, lb, ub);
+}
+
+CentralizedSolution solve_centralized_mpc(const CentralizedInput& in, MiqpSolver& solver,
+                                          const MiqpSettings& settings) {
+  const auto t0 = Clock::now();
+  MiqpProblem prob = build_centralized_mpc(in);
+  CentralLayout L = layout(in);
+  CentralizedSolution out;
+  out.build_time_s = seconds_since(t0);
+  out.disjunctions = static_cast<int>(prob.disjunctions.size());
+  MiqpResult r = solver.solve(prob, settings);
+  out.status = r.status;
+  out.nodes = r.nodes;
+  out.solve_time_s = r.solve_time_s;
+  out.message = r.message;
+  if (!has_solution(r.status) || !r.z.allFinite()) {
+    out.cost = kInf;
+    return out;
+  }
+  out.cost = r.objective;
+  for (size_t i = 0; i < L.pred.size(); ++i) {
+    const Prediction& pr = L.pred[i];
+    MpcSolution s;
+    s.status = r.status;
+    s.cost = r.objective;
+    s.U = r.z.segment(pr.offset, pr.d * pr.N);
+    for (int t = 0; t <= pr.N; ++t) {
+      Affine x = pr.state(t);
+      s.x.push_back(x.G * r.z + x.g);
+    }
+    for (int t = 0; t < pr.N; ++t) s.u.push_back(s.U.segment(t * pr.d, pr.d));
+    out.vehicles.push_back(std::move(s));
+  }
+  return out;
+}
+
+}  // namespace skein::controller
