@@ -168,8 +168,9 @@ PeriodicLqResult solve_periodic_lq(const std::vector<LinearModel>& period,
     r = r1 + xdk.dot(Q * xdk) + udk.dot(R * udk) + lin.dot(g);
   };
 
-  // start from P_L = Q (any PSD start converges for a stabilisable, detectable pair)
-  Eigen::MatrixXd P_next = Qs[0];
+  // start from a zero terminal cost, so the sweeps are the finite-horizon costs-to-go and r_k is
+  // the true infinite-horizon constant when that is finite (zero average stage cost)
+  Eigen::MatrixXd P_next = Eigen::MatrixXd::Zero(n, n);
   Eigen::VectorXd q_next = Eigen::VectorXd::Zero(n);
   double r_next = 0.0;
   std::vector<Eigen::MatrixXd> P_prev(L, Eigen::MatrixXd::Constant(n, n, INFINITY));

@@ -49,7 +49,8 @@ struct PeriodicLqResult {
   double spectral_radius = 0.0;    // of Psi; < 1 means the periodic gains stabilise
 };
 
-// Solves the periodic Riccati recursion by backward sweeps from P = Q until it converges.
+// Solves the periodic Riccati recursion by backward sweeps from P = 0, q = 0, r = 0 (the finite-
+// horizon costs-to-go, increasing in the horizon) until P and q converge.
 // Q is n x n, symmetric PSD; R is m x m, symmetric PD (same for every phase).
 // Throws std::invalid_argument (naming the parameter and value) for: an empty period, step_s <= 0,
 // inconsistent dimensions, R not positive definite, Q not PSD, the periodic pair not stabilisable
