@@ -68,10 +68,14 @@ struct PairClearance {
   PairId pair;
   // Smallest clearance seen over the run (metres, negative = penetration). When `exact` is false
   // the pair was never narrowphased and this is a lower bound (the swept AABB gap, > cutoff).
+  // The minimum is over the sampled poses (step ends and bisection samples).
   double min_clearance_m = 0.0;
   bool exact = false;
-  int64_t physics_step = 0;  // where the minimum occurred
+  int64_t physics_step = -1;  // where the minimum occurred (-1: never narrowphased)
   double time_s = 0.0;
+  // Smallest certified lower bound on the clearance along any step of the run (the swept
+  // certificate, after subdivision): the continuous-time minimum is at least this.
+  double min_swept_bound_m = 0.0;
 };
 
 enum class StepStatus {
@@ -114,6 +118,13 @@ class GroundTruth {
 
   // Exact signed clearance of one pair at the last evaluated poses (FCL), metres.
   double clearance(const PairId& pair) const;
+  // FCL signed clearance of vehicle v at an arbitrary pose against obstacle o (or vehicle w at
+  // its own pose), without touching the run state: the same narrowphase as step(). NaN if FCL
+  // failed. For tests and tools.
+  double vehicle_obstacle_clearance(int vehicle, const Eigen::Vector3d& p_W_m, const Eigen::Matrix3d& R_WB,
+                                    int obstacle) const;
+  double vehicle_vehicle_clearance(int vehicle, const Eigen::Vector3d& p_W_m, const Eigen::Matrix3d& R_WB,
+                                   int other, const Eigen::Vector3d& q_W_m, const Eigen::Matrix3d& S_WC) const;
 
   // All contact episodes so far, in order of discovery (then pair order).
   const std::vector<CollisionEvent>& events() const;

@@ -46,6 +46,9 @@ struct MeshLoadOptions {
   // false: the mesh is returned as authored (render-only meshes such as the vehicle); the
   // convexity analysis is still done and reported.
   bool make_convex = true;
+  // With make_convex: an open or inconsistently oriented surface (boundary edges, e.g. a truncated
+  // file) is an error rather than hulled. Render-only meshes (make_convex = false) may be open.
+  bool require_closed = true;
 };
 
 struct MeshLoadResult {
@@ -63,7 +66,8 @@ struct MeshLoadResult {
 
 // Reads, validates and (by default) convexifies a mesh file. Throws MeshLoadError (an
 // std::invalid_argument) naming the file for: missing/unreadable/truncated file, no vertices,
-// non-finite coordinates, fewer than 4 non-coplanar vertices (flat), limits exceeded.
+// non-finite coordinates, fewer than 4 non-coplanar vertices (flat), limits exceeded, and (with
+// make_convex and require_closed) a surface that is not closed.
 MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options = {});
 
 // Enclosed volume by the divergence theorem (positive for outward-facing triangles), m^3.

@@ -37,8 +37,10 @@ class ConvexPolytope {
   // Axis-aligned box [lo, hi].
   static ConvexPolytope box(const Eigen::Vector3d& lo_m, const Eigen::Vector3d& hi_m);
   // Intersection of half-spaces {p : A p <= b} (rows need not be normalised; redundant rows are
-  // removed). Throws std::invalid_argument if the set is empty, unbounded or flat.
-  static ConvexPolytope from_halfspaces(const Eigen::MatrixXd& A, const Eigen::VectorXd& b);
+  // removed), given a point strictly inside (A x < b). Throws std::invalid_argument if the
+  // point is not strictly inside, or the set is unbounded or flat.
+  static ConvexPolytope from_halfspaces(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                                        const Eigen::Vector3d& interior_point_m);
 
   // p_W = p_WB + scale * R_WB * p_B applied to the polytope given in frame B. R_WB must be a
   // rotation (orthonormal, det +1, checked to 1e-9) and scale > 0; both representations follow.

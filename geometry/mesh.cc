@@ -1,0 +1,242 @@
+// Mesh files (OBJ, STL, PLY through assimp) into validated triangle meshes. All checks happen
+// here, once, at load: the rest of the project may assume finite, bounded, solid meshes.
+#include "geometry/mesh.h"
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <utility>
+
+#include "geometry/polytope.h"
+
+namespace skein::geometry {
+
+MeshLoadError::MeshLoadError(const std::string& path, const std::string& problem)
+    : std::invalid_argument("mesh file '" + path + "': " + problem), path_(path), problem_(problem) {}
+
+double mesh_volume(const TriangleMesh& mesh) {
+  // divergence theorem, about the first vertex to limit cancellation
+  if (mesh.vertices_m.empty()) return 0.0;
+  const Eigen::Vector3d o = mesh.vertices_m.front();
+  double v6 = 0.0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.vertices_m[t[0]] - o;
+    const Eigen::Vector3d b = mesh.vertices_m[t[1]] - o;
+    const Eigen::Vector3d c = mesh.vertices_m[t[2]] - o;
+    v6 += a.dot(b.cross(c));
+  }
+  return v6 / 6.0;
+}
+
+std::array<Eigen::Vector3d, 2> mesh_bounds(const TriangleMesh& mesh) {
+  if (mesh.vertices_m.empty()) throw std::invalid_argument("mesh_bounds: mesh has no vertices");
+  Eigen::Vector3d lo = mesh.vertices_m.front(), hi = lo;
+  for (const auto& v : mesh.vertices_m) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  return {lo, hi};
+}
+
+bool mesh_is_closed_and_oriented(const TriangleMesh& mesh) {
+  // each directed edge exactly once, and its reverse exactly once
+  std::map<std::pair<int, int>, int> directed;
+  for (const auto& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) ++directed[{t[k], t[(k + 1) % 3]}];
+  }
+  if (directed.empty()) return false;
+  for (const auto& [e, n] : directed) {
+    if (n != 1) return false;
+    const auto it = directed.find({e.second, e.first});
+    if (it == directed.end() || it->second != 1) return false;
+  }
+  return true;
+}
+
+TriangleMesh transformed(const TriangleMesh& mesh, const Eigen::Matrix3d& R_WB,
+                         const Eigen::Vector3d& p_WB, double scale) {
+  if (!(scale > 0) || !std::isfinite(scale)) {
+    throw std::invalid_argument("transformed(TriangleMesh): scale must be > 0, got " + std::to_string(scale));
+  }
+  TriangleMesh out = mesh;
+  for (auto& v : out.vertices_m) v = p_WB + scale * (R_WB * v);
+  return out;
+}
+
+namespace {
+
+// Weld vertices that are bit-identical (assimp's JoinIdenticalVertices works per mesh and keeps
+// vertices that differ only by normal; STL has none of its own), so closure can be checked.
+TriangleMesh weld(const std::vector<Eigen::Vector3d>& verts, const std::vector<std::array<int, 3>>& tris) {
+  TriangleMesh out;
+  std::map<std::array<double, 3>, int> index;
+  std::vector<int> remap(verts.size());
+  for (std::size_t i = 0; i < verts.size(); ++i) {
+    const std::array<double, 3> key{verts[i].x(), verts[i].y(), verts[i].z()};
+    auto [it, inserted] = index.emplace(key, static_cast<int>(out.vertices_m.size()));
+    if (inserted) out.vertices_m.push_back(verts[i]);
+    remap[i] = it->second;
+  }
+  for (const auto& t : tris) {
+    std::array<int, 3> r{remap[t[0]], remap[t[1]], remap[t[2]]};
+    if (r[0] == r[1] || r[1] == r[2] || r[0] == r[2]) continue;  // zero-area sliver after welding
+    out.triangles.push_back(r);
+  }
+  return out;
+}
+
+int count_bad_edges(const TriangleMesh& mesh) {
+  std::map<std::pair<int, int>, int> directed;
+  for (const auto& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) ++directed[{t[k], t[(k + 1) % 3]}];
+  }
+  int bad = 0;
+  for (const auto& [e, n] : directed) {
+    const auto it = directed.find({e.second, e.first});
+    if (n != 1 || it == directed.end() || it->second != 1) ++bad;
+  }
+  return bad;
+}
+
+std::string fmt(double x) {
+  std::ostringstream s;
+  s.precision(6);
+  s << x;
+  return s.str();
+}
+
+}  // namespace
+
+MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw MeshLoadError(path, "no such file");
+  const auto size = fs::file_size(path, ec);
+  if (ec || size == 0) throw MeshLoadError(path, "file is empty");
+
+  Assimp::Importer importer;
+  // triangulate polygons; drop points and lines (a truncated OBJ face line becomes a line or a
+  // point, which is then reported as missing triangles, not silently kept).
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const aiScene* scene = importer.ReadFile(
+      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  if (scene == nullptr) {
+    throw MeshLoadError(path, std::string("cannot be read (") + importer.GetErrorString() +
+                                  "); truncated or not an OBJ/STL/PLY file?");
+  }
+
+  // flatten all meshes of the scene (node transforms ignored: the scenario places the mesh)
+  std::vector<Eigen::Vector3d> verts;
+  std::vector<std::array<int, 3>> tris;
+  std::size_t raw_vertex_count = 0;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[m];
+    const int base = static_cast<int>(verts.size());
+    raw_vertex_count += mesh->mNumVertices;
+    if (raw_vertex_count > options.max_vertices) {
+      throw MeshLoadError(path, "more than " + std::to_string(options.max_vertices) +
+                                    " vertices (MeshLoadOptions::max_vertices)");
+    }
+    for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
+      const aiVector3D& v = mesh->mVertices[i];
+      const Eigen::Vector3d p(v.x, v.y, v.z);
+      if (!p.allFinite()) {
+        throw MeshLoadError(path, "vertex " + std::to_string(verts.size()) +
+                                      " has a non-finite coordinate (" + fmt(p.x()) + ", " +
+                                      fmt(p.y()) + ", " + fmt(p.z()) + ")");
+      }
+      verts.push_back(p);
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points/lines (already removed by SortByPType)
+      tris.push_back({base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
+                      base + static_cast<int>(face.mIndices[2])});
+    }
+  }
+  if (verts.empty()) throw MeshLoadError(path, "no vertices");
+  if (tris.empty()) throw MeshLoadError(path, "no triangles (truncated file?)");
+
+  MeshLoadResult r;
+  r.source_mesh = weld(verts, tris);
+  const auto [lo, hi] = mesh_bounds(r.source_mesh);
+  const double extent = (hi - lo).maxCoeff();
+  if (extent > options.max_extent_m) {
+    throw MeshLoadError(path, "extent " + fmt(extent) + " m exceeds the limit of " +
+                                  fmt(options.max_extent_m) + " m (MeshLoadOptions::max_extent_m)");
+  }
+  if (r.source_mesh.vertices_m.size() < 4) {
+    throw MeshLoadError(path, "only " + std::to_string(r.source_mesh.vertices_m.size()) +
+                                  " distinct vertices; a solid needs at least 4 non-coplanar ones");
+  }
+
+  // the hull: this also rejects flat (coplanar) and collinear vertex sets.
+  ConvexPolytope hull = [&] {
+    try {
+      return ConvexPolytope::from_mesh(r.source_mesh);
+    } catch (const std::invalid_argument& e) {
+      throw MeshLoadError(path, std::string("degenerate geometry, no volume: ") + e.what());
+    }
+  }();
+  r.hull_volume_m3 = hull.volume();
+
+  const bool closed = mesh_is_closed_and_oriented(r.source_mesh);
+  if (!closed && options.make_convex && options.require_closed) {
+    throw MeshLoadError(path, "not a closed, consistently oriented surface (" +
+                                  std::to_string(count_bad_edges(r.source_mesh)) +
+                                  " edges without exactly one opposite; truncated file or not a solid?)");
+  }
+  const double diag = (hi - lo).norm();
+  if (closed) {
+    r.source_volume_m3 = mesh_volume(r.source_mesh);
+    if (r.source_volume_m3 < 0) {
+      // consistently oriented but inside-out: flip rather than refuse (a common export slip)
+      for (auto& t : r.source_mesh.triangles) std::swap(t[1], t[2]);
+      r.source_volume_m3 = -r.source_volume_m3;
+      r.warnings.push_back("mesh file '" + path + "': triangles were oriented inwards; flipped");
+    }
+  }
+  // convex iff closed, and it encloses the hull's volume, and no vertex is inside the hull
+  bool all_on_hull = true;
+  for (const auto& v : r.source_mesh.vertices_m) {
+    if (hull.signed_distance(v) < -options.convexity_rel_tol * diag) {
+      all_on_hull = false;
+      break;
+    }
+  }
+  r.source_was_convex = closed && all_on_hull &&
+                        std::abs(r.hull_volume_m3 - r.source_volume_m3) <=
+                            options.convexity_rel_tol * r.hull_volume_m3;
+  if (closed && r.source_volume_m3 > 0) {
+    r.volume_growth_fraction = r.source_was_convex ? 0.0 : (r.hull_volume_m3 - r.source_volume_m3) / r.source_volume_m3;
+  } else {
+    r.volume_growth_fraction = std::numeric_limits<double>::infinity();
+  }
+
+  if (!r.source_was_convex) {
+    std::string why = closed ? "is not convex" : "is not a closed, consistently oriented surface";
+    if (options.make_convex) {
+      r.hulled = true;
+      r.mesh = hull.mesh();
+      std::string growth = closed ? "volume grew by " + fmt(100.0 * r.volume_growth_fraction) + "% (" +
+                                        fmt(r.source_volume_m3) + " -> " + fmt(r.hull_volume_m3) + " m^3)"
+                                  : "hull volume " + fmt(r.hull_volume_m3) + " m^3 (source encloses no volume)";
+      r.warnings.push_back("mesh file '" + path + "' " + why + "; replaced by its convex hull: " + growth);
+    } else {
+      r.mesh = r.source_mesh;
+      r.warnings.push_back("mesh file '" + path + "' " + why + " (kept as authored: make_convex = false)");
+    }
+  } else {
+    r.mesh = r.source_mesh;
+  }
+  return r;
+}
+
+}  // namespace skein::geometry
