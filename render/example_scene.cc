@@ -38,7 +38,7 @@ ExampleScene example_formation_split(int samples) {
     // overshoot past (50, 0) as in Fig. 8
     const double xl = 52.0 * smoothstep(0.0, 1.0, u) - 2.0 * smoothstep(0.9, 1.0, u);
     const double yl = 3.0 * std::exp(-std::pow((xl - 22.0) / 5.0, 2)) + 1.5 * std::exp(-std::pow((xl - 36.0) / 4.0, 2));
-    const double into_formation = smoothstep(0.0, 8.0, xl);  // line → formation over the first 8 m
+    const double into_formation = smoothstep(0.0, 12.0, xl);  // line → formation over the first 12 m
     const double split = smoothstep(15.0, 40.0, xl);         // group 2 heads for (50, -15) after (15, 0)
     for (int i = 0; i < 5; ++i) {
       const double x = xl + offset[i].x() * into_formation;

@@ -66,7 +66,7 @@ struct FigureSpec {
   int height_px = 1000;
   bool start_end_markers = true;  // start: open circle, end: filled square
   bool legend = true;
-  // Legend rows: trajectories (in_legend), then "Obstacle"/"Target" if any, then these.
+  // Legend rows: trajectories (in_legend), then these, then "Obstacle"/"Target"/"start / end".
   std::vector<LegendEntry> extra_legend;
 };
 

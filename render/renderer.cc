@@ -402,6 +402,8 @@ void Renderer::Impl::set_camera(const Eigen::Matrix4d& view, const Eigen::Matrix
   orthographic = ortho_camera;
   // the viewing direction is the camera's -z axis in world coordinates
   view_dir_W = -view.block<1, 3>(2, 0).transpose().normalized();
+  glViewport(static_cast<GLint>(std::lround(vp.x0)), static_cast<GLint>(std::lround(frame_height - vp.y1)),
+             static_cast<GLsizei>(std::lround(vp.x1 - vp.x0)), static_cast<GLsizei>(std::lround(vp.y1 - vp.y0)));
   last.view_projection = view_projection;
   last.width_px = static_cast<int>(std::lround(vp.x1 - vp.x0));
   last.height_px = static_cast<int>(std::lround(vp.y1 - vp.y0));
@@ -809,6 +811,28 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
     f.view = look_at(f.eye, centre, Eigen::Vector3d::UnitZ());
     f.projection = perspective(cam.fov_y_rad, aspect, std::max(0.05, 0.5 * dmin), 1.5 * dmax + 1.0);
     f.ortho = false;
+    // the box's far side shrinks in perspective: re-centre and zoom its projected outline into
+    // the picture below the heads-up band (a 2D affine map applied after the projection)
+    Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::Vector4d corner((i & 1) ? box.max_m.x() : box.min_m.x(), (i & 2) ? box.max_m.y() : box.min_m.y(),
+                                   (i & 4) ? box.max_m.z() : box.min_m.z(), 1.0);
+      const Eigen::Vector4d c = f.projection * f.view * corner;
+      const Eigen::Vector2d ndc = c.head<2>() / c.w();
+      lo = lo.cwiseMin(ndc);
+      hi = hi.cwiseMax(ndc);
+    }
+    const double m = 0.03, top_ndc = 1.0 - 2.0 * hud_band / H;
+    const Eigen::Vector2d tlo(-1.0 + m, -1.0 + m), thi(1.0 - m, top_ndc - m);
+    const double k = std::min((thi.x() - tlo.x()) / std::max(hi.x() - lo.x(), 1e-9),
+                              (thi.y() - tlo.y()) / std::max(hi.y() - lo.y(), 1e-9));
+    const Eigen::Vector2d shift = 0.5 * (tlo + thi) - k * 0.5 * (lo + hi);
+    Eigen::Matrix4d fit = Eigen::Matrix4d::Identity();
+    fit(0, 0) = k;
+    fit(1, 1) = k;
+    fit(0, 3) = shift.x();
+    fit(1, 3) = shift.y();
+    f.projection = fit * f.projection;
   } else {
     const VehicleVisual& v = s.vehicles[static_cast<size_t>(cam.chase_vehicle)];
     Eigen::Vector3d heading = v.pose.R_WB.col(0);
@@ -899,8 +923,8 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
           }
         }
         // axis names just past the last tick of each row
-        if (auto p = project({x1 + 0.6 * step, y0, z})) {
-          text(&ov, p->x(), p->y() + 4.0, "x (m)", tick_px, tick_color, HAlign::kCenter, VAlign::kTop);
+        if (auto p = project({0.5 * (x0 + x1), y0, z})) {
+          text(&ov, p->x(), p->y() + 8.0 + 1.2 * tick_px, "x (m)", tick_px, tick_color, HAlign::kCenter, VAlign::kTop);
         }
         if (auto p = project({x1, y1 + 0.6 * step, z})) {
           text(&ov, p->x() + 6.0, p->y(), "y (m)", tick_px, tick_color, HAlign::kLeft, VAlign::kMiddle);

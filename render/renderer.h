@@ -17,6 +17,8 @@
 
 namespace skein::render {
 
+struct FigureSpec;  // render/figure.h
+
 // --- images --------------------------------------------------------------------------------
 // 8-bit RGB, rows top to bottom (row 0 is the top of the picture), no padding.
 struct Image {
@@ -134,9 +136,10 @@ class Renderer {
   const RendererOptions& options() const;
   OsMesaContext& context();
 
-  struct Impl;  // public so that the figure code in this library can draw through it
+  struct Impl;
 
  private:
+  friend Image render_figure(Renderer& renderer, const FigureSpec& spec);  // draws through impl_
   std::unique_ptr<Impl> impl_;
 };
 

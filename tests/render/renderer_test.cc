@@ -116,12 +116,27 @@ TEST(Renderer, PerspectivePixelsMatchProjection) {
   write_png(img, testing::output_dir() / "known_perspective.png");
   const CameraProjection& proj = r.last_projection();
 
-  // independent check of the projection itself: a pinhole camera keeps straight lines straight
-  // and puts the framed box's centre (0, 0, 1.5) at the image centre
-  const auto c = proj.to_pixel(Eigen::Vector3d(0, 0, 1.5));
-  ASSERT_TRUE(c.has_value());
-  EXPECT_NEAR(c->x(), 160.0, 0.5);
-  EXPECT_NEAR(c->y(), 120.0, 0.5);
+  // framing: every corner of the framed box is in the picture, and the box fills it on one axis
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d corner((i & 1) ? 10 : -10, (i & 2) ? 10 : -10, (i & 4) ? 3 : 0);
+    const auto p = proj.to_pixel(corner);
+    ASSERT_TRUE(p.has_value());
+    EXPECT_GE(p->x(), 0.0);
+    EXPECT_LE(p->x(), 320.0);
+    EXPECT_GE(p->y(), 0.0);
+    EXPECT_LE(p->y(), 240.0);
+    lo = lo.cwiseMin(*p);
+    hi = hi.cwiseMax(*p);
+  }
+  EXPECT_TRUE(hi.x() - lo.x() > 0.8 * 320 || hi.y() - lo.y() > 0.8 * 240) << lo.transpose() << " / " << hi.transpose();
+  // a pinhole camera keeps straight lines straight: the midpoint of a segment projects onto
+  // the segment between the projected ends
+  const auto a = proj.to_pixel(Eigen::Vector3d(-8, -8, 0)), b = proj.to_pixel(Eigen::Vector3d(8, 8, 3)),
+             m = proj.to_pixel(Eigen::Vector3d(0, 0, 1.5));
+  ASSERT_TRUE(a && b && m);
+  const Eigen::Vector2d ab = *b - *a, am = *m - *a;
+  EXPECT_NEAR(ab.x() * am.y() - ab.y() * am.x(), 0.0, 1e-6 * ab.squaredNorm());
   // the top face centre of the cube (0, 0, 2) is visible from above
   const auto top = proj.to_pixel(Eigen::Vector3d(0, 0, 2));
   ASSERT_TRUE(top.has_value());

@@ -1,0 +1,449 @@
+// Paper-style still figures (Figs. 7-12 of Zhao & Go 2011): an axes box with equal metres per
+// pixel on x and y, labelled metre ticks, light gridlines, obstacles as filled top-down outlines
+// of their real meshes, trajectories with start/end markers, targets, a legend placed where it
+// covers the least data. Drawn with the same GL machinery as the video frames.
+#include "render/figure.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <stdexcept>
+
+#include "render/draw_internal.h"
+
+namespace skein::render {
+namespace {
+
+using detail::HAlign;
+using detail::Overlay;
+using detail::Px;
+using detail::PxRect;
+using detail::VAlign;
+
+double nice_step(double extent, double max_lines) {
+  if (!(extent > 0.0)) return 1.0;
+  const double raw = extent / max_lines;
+  const double p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0}) {
+    if (m * p >= raw - 1e-12) return m * p;
+  }
+  return 10.0 * p;
+}
+
+std::string tick_text(double v, double step) {
+  const int decimals = step >= 1.0 ? 0 : static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, std::abs(v) < 1e-9 * step ? 0.0 : v);
+  std::string s(buf);
+  // a real minus sign, as typeset figures have
+  if (!s.empty() && s[0] == '-') s = "\u2212" + s.substr(1);
+  return s;
+}
+
+Rgba mix(const Rgba& a, const Rgba& b, float t) {
+  return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t, a.a + (b.a - a.a) * t};
+}
+Rgba darker(const Rgba& c, float k) { return {c.r * k, c.g * k, c.b * k, c.a}; }
+
+Eigen::Vector3d apply(const Pose& p, const Eigen::Vector3d& v) { return p.p_WB_m + p.R_WB * p.scale.cwiseProduct(v); }
+
+void check_spec(const FigureSpec& s) {
+  if (s.width_px < 64 || s.width_px > 8192 || s.height_px < 64 || s.height_px > 8192) {
+    throw std::invalid_argument("figure: size " + std::to_string(s.width_px) + "x" + std::to_string(s.height_px) +
+                                " must be within 64..8192 on each side");
+  }
+  for (size_t i = 0; i < s.trajectories.size(); ++i) {
+    const auto& t = s.trajectories[i];
+    for (size_t k = 0; k < t.positions_m.size(); ++k) {
+      if (!t.positions_m[k].allFinite()) {
+        throw std::invalid_argument("figure.trajectories[" + std::to_string(i) + "] ('" + t.name + "').positions_m[" +
+                                    std::to_string(k) + "] is not finite");
+      }
+    }
+    if (!(t.width_px > 0.0)) {
+      throw std::invalid_argument("figure.trajectories[" + std::to_string(i) + "].width_px must be > 0");
+    }
+  }
+  for (size_t i = 0; i < s.obstacles.size(); ++i) {
+    const auto& o = s.obstacles[i];
+    if (!o.mesh) throw std::invalid_argument("figure.obstacles[" + std::to_string(i) + "].mesh: null");
+    const int n = static_cast<int>(o.mesh->vertices_m.size());
+    for (const auto& t : o.mesh->triangles) {
+      for (int idx : t) {
+        if (idx < 0 || idx >= n) {
+          throw std::invalid_argument("figure.obstacles[" + std::to_string(i) + "].mesh: index " + std::to_string(idx) +
+                                      " out of range (" + std::to_string(n) + " vertices)");
+        }
+      }
+    }
+    if (!o.pose.R_WB.allFinite() || !o.pose.p_WB_m.allFinite() || (o.pose.scale.array() <= 0.0).any()) {
+      throw std::invalid_argument("figure.obstacles[" + std::to_string(i) + "].pose: non-finite or non-positive scale");
+    }
+  }
+  for (size_t i = 0; i < s.targets.size(); ++i) {
+    if (!s.targets[i].position_m.allFinite()) {
+      throw std::invalid_argument("figure.targets[" + std::to_string(i) + "].position_m is not finite");
+    }
+  }
+  if (s.extent_m) {
+    const auto& e = *s.extent_m;
+    if (!e.min_m.allFinite() || !e.max_m.allFinite() || !(e.max_m.x() > e.min_m.x()) || !(e.max_m.y() > e.min_m.y())) {
+      throw std::invalid_argument("figure.extent_m: needs finite min < max in x and y");
+    }
+  }
+}
+
+struct Row {
+  LegendEntry entry;
+  bool start_end = false;  // the "start / end" marker row
+};
+
+}  // namespace
+
+Image render_figure(Renderer& renderer, const FigureSpec& spec) {
+  check_spec(spec);
+  Renderer::Impl& R = *renderer.impl_;
+  const int W = spec.width_px, H = spec.height_px;
+  // text and line sizes follow the picture's area (1600x1000 is the reference)
+  const double s = std::sqrt(static_cast<double>(W) * H / (1600.0 * 1000.0));
+  const double tick_px = std::max(10.0, 19.0 * s), label_px = std::max(11.0, 22.0 * s);
+  const double title_px = std::max(12.0, 25.0 * s), legend_px = std::max(10.0, 19.0 * s);
+  const Rgba ink{0.1f, 0.1f, 0.1f, 1.0f};
+
+  // --- data extent --------------------------------------------------------------------------
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+  auto grow = [&](const Eigen::Vector3d& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  };
+  for (const auto& t : spec.trajectories) {
+    for (const auto& p : t.positions_m) grow(p);
+  }
+  for (const auto& o : spec.obstacles) {
+    for (const auto& v : o.mesh->vertices_m) grow(apply(o.pose, v));
+  }
+  for (const auto& t : spec.targets) grow(t.position_m);
+  for (const auto& c : spec.circles) {
+    grow(c.center_m - Eigen::Vector3d(c.radius_m, c.radius_m, 0));
+    grow(c.center_m + Eigen::Vector3d(c.radius_m, c.radius_m, 0));
+  }
+  for (const auto& l : spec.lines) {
+    for (const auto& p : l.points_m) {
+      if (p.allFinite()) grow(p);
+    }
+  }
+  if (lo.x() > hi.x()) {
+    lo = Eigen::Vector3d(-5, -5, 0);
+    hi = Eigen::Vector3d(5, 5, 1);
+  }
+  double x0, x1, y0, y1;
+  if (spec.extent_m) {
+    x0 = spec.extent_m->min_m.x();
+    x1 = spec.extent_m->max_m.x();
+    y0 = spec.extent_m->min_m.y();
+    y1 = spec.extent_m->max_m.y();
+  } else {
+    const double pad = std::max(0.04 * std::max(hi.x() - lo.x(), hi.y() - lo.y()), 0.5);
+    x0 = lo.x() - pad;
+    x1 = hi.x() + pad;
+    y0 = lo.y() - pad;
+    y1 = hi.y() + pad;
+  }
+  const double step = nice_step(std::max(x1 - x0, y1 - y0), 11.0);
+  if (!spec.extent_m) {
+    // whole ticks at the limits, as a plotting program would choose them
+    x0 = std::floor(x0 / step + 1e-9) * step;
+    x1 = std::ceil(x1 / step - 1e-9) * step;
+    y0 = std::floor(y0 / step + 1e-9) * step;
+    y1 = std::ceil(y1 / step - 1e-9) * step;
+  }
+
+  // --- layout: margins for labels, then equal metres per pixel ----------------------------------
+  double ytick_w = 0.0;
+  for (double k = std::ceil(y0 / step - 1e-9); k * step <= y1 + 1e-9 * step; k += 1.0) {
+    ytick_w = std::max(ytick_w, R.text_width(tick_text(k * step, step), tick_px));
+  }
+  const double left = 18 * s + label_px + 14 * s + ytick_w + 10 * s;
+  const double bottom = 10 * s + tick_px + 16 * s + label_px + 16 * s;
+  const double top = spec.title.empty() ? 24 * s : 30 * s + title_px * 1.4;
+  const double right = 30 * s;
+  const double aw = W - left - right, ah = H - top - bottom;
+  if (aw < 20 || ah < 20) throw std::invalid_argument("figure: size too small for its labels");
+  const double mpp = std::max((x1 - x0) / aw, (y1 - y0) / ah);
+  // the shorter side is widened (axis equal) so that the plot fills the space
+  {
+    const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+    x0 = cx - 0.5 * aw * mpp;
+    x1 = cx + 0.5 * aw * mpp;
+    y0 = cy - 0.5 * ah * mpp;
+    y1 = cy + 0.5 * ah * mpp;
+  }
+  const PxRect plot{left, top, left + aw, top + ah};
+
+  // --- camera: top-down orthographic onto the plot rectangle ------------------------------------
+  const double ztop = hi.z() + 1.0;
+  Eigen::Matrix4d view = Eigen::Matrix4d::Identity();
+  view(2, 3) = -ztop;
+  Eigen::Matrix4d proj = Eigen::Matrix4d::Identity();
+  const double n = 0.5, f = hi.z() - std::min(lo.z(), 0.0) + 2.0;
+  proj(0, 0) = 2.0 / (x1 - x0);
+  proj(1, 1) = 2.0 / (y1 - y0);
+  proj(2, 2) = -2.0 / (f - n);
+  proj(0, 3) = -(x1 + x0) / (x1 - x0);
+  proj(1, 3) = -(y1 + y0) / (y1 - y0);
+  proj(2, 3) = -(f + n) / (f - n);
+
+  R.begin(W, H, Rgba{1, 1, 1, 1});
+  R.set_camera(view, proj, plot, Eigen::Vector3d(0.5 * (x0 + x1), 0.5 * (y0 + y1), ztop), true);
+  Overlay ov;
+  ov.reset(W, H);
+
+  // gridlines at every tick
+  const Rgba grid{0.88f, 0.88f, 0.88f, 1.0f};
+  std::vector<double> xt, yt;
+  for (double k = std::ceil(x0 / step - 1e-9); k * step <= x1 + 1e-9 * step; k += 1.0) xt.push_back(k * step);
+  for (double k = std::ceil(y0 / step - 1e-9); k * step <= y1 + 1e-9 * step; k += 1.0) yt.push_back(k * step);
+  for (double x : xt) {
+    const double px = plot.x0 + (x - x0) / mpp;
+    ov.segment(Px(px, plot.y0, 0), Px(px, plot.y1, 0), std::max(1.0, s), grid);
+  }
+  for (double y : yt) {
+    const double py = plot.y1 - (y - y0) / mpp;
+    ov.segment(Px(plot.x0, py, 0), Px(plot.x1, py, 0), std::max(1.0, s), grid);
+  }
+  R.flush(&ov, false, plot);
+
+  // obstacles: the mesh seen from above, filled flat (its exact top-down silhouette), outlined
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(static_cast<int>(plot.x0), static_cast<int>(H - plot.y1), static_cast<int>(aw), static_cast<int>(ah));
+  for (const auto& o : spec.obstacles) R.mesh_flat(o.mesh, o.pose, mix(o.color, Rgba{1, 1, 1, 1}, o.popup ? 0.45f : 0.12f));
+  glDisable(GL_SCISSOR_TEST);
+  for (const auto& o : spec.obstacles) {
+    R.mesh_outline(o.mesh, o.pose, std::max(1.5, 2.0 * s), darker(o.color, 0.6f),
+                   o.popup ? LineStyle::kDashed : LineStyle::kSolid, &ov);
+  }
+  R.flush(&ov, false, plot);
+
+  // circles, extra lines, trajectories, markers
+  for (const auto& c : spec.circles) {
+    std::vector<Eigen::Vector3d> pts;
+    for (int k = 0; k <= 128; ++k) {
+      const double a = 2.0 * 3.14159265358979323846 * k / 128;
+      pts.push_back(c.center_m + c.radius_m * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0));
+    }
+    if (c.filled) {
+      if (auto pc = R.project(c.center_m)) {
+        for (int k = 0; k < 128; ++k) {
+          const auto a = R.project(pts[k]), b = R.project(pts[k + 1]);
+          if (a && b) ov.triangle(*pc, *a, *b, c.color);
+        }
+      }
+    }
+    for (const auto& run : R.project_polyline(pts)) ov.polyline(run, c.width_px * s, Rgba{c.color.r, c.color.g, c.color.b, 1.0f}, c.style);
+  }
+  for (const auto& l : spec.lines) {
+    for (const auto& run : R.project_polyline(l.points_m)) ov.polyline(run, l.width_px * std::max(s, 0.5), l.color, l.style);
+  }
+  for (const auto& t : spec.trajectories) {
+    for (const auto& run : R.project_polyline(t.positions_m)) ov.polyline(run, t.width_px * std::max(s, 0.5), t.color, t.style);
+  }
+  const double marker_px = std::max(7.0, 13.0 * s);
+  if (spec.start_end_markers) {
+    for (const auto& t : spec.trajectories) {
+      if (t.positions_m.empty()) continue;
+      if (auto p = R.project(t.positions_m.front())) {
+        ov.disc(*p, 0.5 * marker_px + 1.0, t.color);
+        ov.disc(*p, 0.5 * marker_px - 1.2 * std::max(1.0, s), Rgba{1, 1, 1, 1});
+      }
+      if (auto p = R.project(t.positions_m.back())) {
+        ov.marker(*p, marker_px, MarkerShape::kSquare, t.color, true, Rgba{1, 1, 1, 1});
+      }
+    }
+  }
+  for (const auto& t : spec.targets) {
+    if (auto p = R.project(t.position_m)) {
+      const double r = 1.1 * marker_px;
+      ov.ring(*p, r, std::max(2.0, 2.5 * s), t.color);
+      ov.segment(*p + Px(-0.5 * r, 0, 0), *p + Px(0.5 * r, 0, 0), std::max(1.2, 1.6 * s), t.color);
+      ov.segment(*p + Px(0, -0.5 * r, 0), *p + Px(0, 0.5 * r, 0), std::max(1.2, 1.6 * s), t.color);
+    }
+  }
+  R.flush(&ov, false, plot);
+
+  // text inside the plot: target labels and free labels, on a faint white halo
+  const Rgba halo{1, 1, 1, 0.75f};
+  auto boxed_text = [&](const Px& p, const std::string& text, double size, const Rgba& col) {
+    const double w = R.text_width(text, size);
+    ov.quad_px(p.x() - 3, p.y() - 0.85 * size, p.x() + w + 3, p.y() + 0.3 * size, 0, halo);
+    R.text(&ov, p.x(), p.y(), text, size, col, HAlign::kLeft, VAlign::kBaseline);
+  };
+  for (const auto& t : spec.targets) {
+    if (t.label.empty()) continue;
+    if (auto p = R.project(t.position_m)) boxed_text(*p + Px(1.3 * marker_px, -0.9 * marker_px, 0), t.label, tick_px, darker(t.color, 0.8f));
+  }
+  for (const auto& l : spec.labels) {
+    if (auto p = R.project(l.anchor_m)) boxed_text(*p + Px(l.offset_px.x() * s, -l.offset_px.y() * s, 0), l.text, l.size_px * std::max(s, 0.7), l.color);
+  }
+  R.flush(&ov, false, plot);
+
+  // --- axes: box, inward ticks, labels ------------------------------------------------------------
+  const double lw = std::max(1.0, 1.6 * s), tl = 8 * s;
+  ov.segment(Px(plot.x0, plot.y0, 0), Px(plot.x1, plot.y0, 0), lw, ink);
+  ov.segment(Px(plot.x0, plot.y1, 0), Px(plot.x1, plot.y1, 0), lw, ink);
+  ov.segment(Px(plot.x0, plot.y0 - 0.5 * lw, 0), Px(plot.x0, plot.y1 + 0.5 * lw, 0), lw, ink);
+  ov.segment(Px(plot.x1, plot.y0 - 0.5 * lw, 0), Px(plot.x1, plot.y1 + 0.5 * lw, 0), lw, ink);
+  for (double x : xt) {
+    const double px = plot.x0 + (x - x0) / mpp;
+    ov.segment(Px(px, plot.y1, 0), Px(px, plot.y1 - tl, 0), lw, ink);
+    ov.segment(Px(px, plot.y0, 0), Px(px, plot.y0 + tl, 0), lw, ink);
+    R.text(&ov, px, plot.y1 + 10 * s, tick_text(x, step), tick_px, ink, HAlign::kCenter, VAlign::kTop);
+  }
+  for (double y : yt) {
+    const double py = plot.y1 - (y - y0) / mpp;
+    ov.segment(Px(plot.x0, py, 0), Px(plot.x0 + tl, py, 0), lw, ink);
+    ov.segment(Px(plot.x1, py, 0), Px(plot.x1 - tl, py, 0), lw, ink);
+    R.text(&ov, plot.x0 - 10 * s, py, tick_text(y, step), tick_px, ink, HAlign::kRight, VAlign::kMiddle);
+  }
+  R.text(&ov, 0.5 * (plot.x0 + plot.x1), plot.y1 + 10 * s + tick_px + 16 * s, spec.x_label, label_px, ink,
+         HAlign::kCenter, VAlign::kTop);
+  // the y label reads bottom to top; its glyphs' tops face the left edge
+  R.text(&ov, 18 * s + 0.78 * label_px, 0.5 * (plot.y0 + plot.y1), spec.y_label, label_px, ink, HAlign::kCenter,
+         VAlign::kBaseline, true);
+  if (!spec.title.empty()) {
+    R.text(&ov, 0.5 * (plot.x0 + plot.x1), 20 * s, spec.title, title_px, ink, HAlign::kCenter, VAlign::kTop);
+  }
+
+  // --- legend ---------------------------------------------------------------------------------------
+  std::vector<Row> rows;
+  for (const auto& t : spec.trajectories) {
+    if (t.in_legend && !t.name.empty()) rows.push_back({LegendEntry{t.name, t.color, LegendEntry::Kind::kLine, t.style}});
+  }
+  for (const auto& e : spec.extra_legend) rows.push_back({e});
+  bool any_obstacle = false, any_popup = false;
+  Rgba obstacle_color = kObstacleRed, popup_color = kObstacleRed;
+  for (const auto& o : spec.obstacles) {
+    if (o.popup) {
+      if (!any_popup) popup_color = o.color;
+      any_popup = true;
+    } else {
+      if (!any_obstacle) obstacle_color = o.color;
+      any_obstacle = true;
+    }
+  }
+  if (any_obstacle) rows.push_back({LegendEntry{"Obstacle", obstacle_color, LegendEntry::Kind::kPatch}});
+  if (any_popup) rows.push_back({LegendEntry{"Pop-up obstacle", popup_color, LegendEntry::Kind::kPatch, LineStyle::kDashed}});
+  if (!spec.targets.empty()) rows.push_back({LegendEntry{"Target", spec.targets.front().color, LegendEntry::Kind::kMarker}});
+  if (spec.start_end_markers && !spec.trajectories.empty()) {
+    rows.push_back({LegendEntry{"start / end", Rgba{0.35f, 0.35f, 0.35f, 1}, LegendEntry::Kind::kMarker}, true});
+  }
+  if (spec.legend && !rows.empty()) {
+    const double row_h = std::round(1.5 * legend_px), pad = 12 * s, sample = 46 * s;
+    double text_w = 0.0;
+    for (const auto& r : rows) text_w = std::max(text_w, R.text_width(r.entry.text, legend_px));
+    const double bw = pad * 3 + sample + text_w, bh = pad * 2 + row_h * rows.size();
+    // the corner that covers the fewest data points ("best" placement)
+    const double inset = 14 * s;
+    const std::array<Eigen::Vector2d, 4> corners{Eigen::Vector2d(plot.x1 - inset - bw, plot.y0 + inset),
+                                                 Eigen::Vector2d(plot.x0 + inset, plot.y0 + inset),
+                                                 Eigen::Vector2d(plot.x1 - inset - bw, plot.y1 - inset - bh),
+                                                 Eigen::Vector2d(plot.x0 + inset, plot.y1 - inset - bh)};
+    std::array<long, 4> covered{0, 0, 0, 0};
+    auto count = [&](const Eigen::Vector3d& p_W, long weight) {
+      const auto p = R.project(p_W);
+      if (!p) return;
+      for (int c = 0; c < 4; ++c) {
+        if (p->x() >= corners[c].x() - 10 && p->x() <= corners[c].x() + bw + 10 && p->y() >= corners[c].y() - 10 &&
+            p->y() <= corners[c].y() + bh + 10) {
+          covered[c] += weight;
+        }
+      }
+    };
+    for (const auto& t : spec.trajectories) {
+      // resample so that long and short trajectories weigh by their drawn length
+      for (size_t k = 0; k < t.positions_m.size(); k += std::max<size_t>(1, t.positions_m.size() / 400)) count(t.positions_m[k], 1);
+    }
+    for (const auto& o : spec.obstacles) {
+      for (const auto& v : o.mesh->vertices_m) count(apply(o.pose, v), 20);
+    }
+    for (const auto& t : spec.targets) count(t.position_m, 50);
+    int best = 0;
+    for (int c = 1; c < 4; ++c) {
+      if (covered[c] < covered[best]) best = c;
+    }
+    const double bx = corners[best].x(), by = corners[best].y();
+    ov.quad_px(bx - lw, by - lw, bx + bw + lw, by + bh + lw, 0, Rgba{0.45f, 0.45f, 0.45f, 1});
+    ov.quad_px(bx, by, bx + bw, by + bh, 0, Rgba{1, 1, 1, 0.96f});
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const auto& e = rows[i].entry;
+      const double yc = by + pad + row_h * (i + 0.5);
+      const double sx0 = bx + pad, sx1 = bx + pad + sample, sxm = 0.5 * (sx0 + sx1);
+      if (rows[i].start_end) {
+        ov.disc(Px(sx0 + 0.25 * sample, yc, 0), 0.5 * marker_px + 1.0, e.color);
+        ov.disc(Px(sx0 + 0.25 * sample, yc, 0), 0.5 * marker_px - 1.2 * std::max(1.0, s), Rgba{1, 1, 1, 1});
+        ov.marker(Px(sx0 + 0.75 * sample, yc, 0), marker_px, MarkerShape::kSquare, e.color, true, Rgba{1, 1, 1, 1});
+      } else if (e.kind == LegendEntry::Kind::kLine) {
+        ov.polyline({Px(sx0, yc, 0), Px(sx1, yc, 0)}, 2.5 * std::max(s, 0.5), e.color, e.style);
+      } else if (e.kind == LegendEntry::Kind::kPatch) {
+        const double hh = 0.38 * row_h;
+        ov.quad_px(sx0 + 6 * s, yc - hh, sx1 - 6 * s, yc + hh, 0, mix(e.color, Rgba{1, 1, 1, 1}, e.style == LineStyle::kSolid ? 0.12f : 0.45f));
+        ov.polyline({Px(sx0 + 6 * s, yc - hh, 0), Px(sx1 - 6 * s, yc - hh, 0), Px(sx1 - 6 * s, yc + hh, 0),
+                     Px(sx0 + 6 * s, yc + hh, 0), Px(sx0 + 6 * s, yc - hh, 0)},
+                    std::max(1.5, 2.0 * s), darker(e.color, 0.6f), e.style);
+      } else {
+        const double r = 1.1 * marker_px;
+        ov.ring(Px(sxm, yc, 0), r, std::max(2.0, 2.5 * s), e.color);
+        ov.segment(Px(sxm - 0.5 * r, yc, 0), Px(sxm + 0.5 * r, yc, 0), std::max(1.2, 1.6 * s), e.color);
+        ov.segment(Px(sxm, yc - 0.5 * r, 0), Px(sxm, yc + 0.5 * r, 0), std::max(1.2, 1.6 * s), e.color);
+      }
+      R.text(&ov, sx1 + pad, yc, e.text, legend_px, ink, HAlign::kLeft, VAlign::kMiddle);
+    }
+  }
+  R.flush(&ov, false);
+  Image image;
+  R.finish(&image);
+  return image;
+}
+
+void write_figure_png(const FigureSpec& spec, const std::filesystem::path& path) {
+  check_spec(spec);
+  RendererOptions o;
+  o.width_px = 64;  // the context's own buffer is unused: the figure has its own offscreen buffer
+  o.height_px = 64;
+  Renderer renderer(o);
+  write_png(render_figure(renderer, spec), path);
+}
+
+FigureSpec compare_figure(const FigureSpec& base, const std::vector<CompareVariant>& variants) {
+  FigureSpec out = base;
+  std::vector<std::pair<std::string, Rgba>> vehicles;
+  std::set<std::string> seen;
+  for (const auto& t : base.trajectories) {
+    if (t.in_legend && seen.insert(t.name).second) vehicles.emplace_back(t.name, t.color);
+  }
+  for (auto& t : out.trajectories) t.in_legend = false;
+  for (size_t v = 0; v < variants.size(); ++v) {
+    if (variants[v].name.empty()) throw std::invalid_argument("compare_figure: variants[" + std::to_string(v) + "].name is empty");
+    for (const auto& t : variants[v].trajectories) {
+      Trajectory copy = t;
+      copy.style = variants[v].style;
+      copy.in_legend = false;
+      copy.name = variants[v].name + ": " + t.name;
+      out.trajectories.push_back(std::move(copy));
+      if (seen.insert(t.name).second) vehicles.emplace_back(t.name, t.color);
+    }
+  }
+  // legend: colours are vehicles (solid), line styles are variants (neutral grey)
+  std::vector<LegendEntry> legend;
+  for (const auto& [name, color] : vehicles) legend.push_back(LegendEntry{name, color, LegendEntry::Kind::kLine, LineStyle::kSolid});
+  for (const auto& v : variants) {
+    legend.push_back(LegendEntry{v.name, Rgba{0.3f, 0.3f, 0.3f, 1.0f}, LegendEntry::Kind::kLine, v.style});
+  }
+  legend.insert(legend.end(), base.extra_legend.begin(), base.extra_legend.end());
+  out.extra_legend = std::move(legend);
+  return out;
+}
+
+}  // namespace skein::render

@@ -1,0 +1,141 @@
+// figure.png of a whole run: written, readable, and its pixels carry every trajectory colour and
+// the obstacles' colour; compare figures overlay variants with one legend.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <memory>
+
+#include "render/example_scene.h"
+#include "render/figure.h"
+#include "render/primitives.h"
+#include "tests/render/render_support.h"
+
+namespace skein::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+FigureSpec example_figure() {
+  const ExampleScene scene = example_formation_split(600);
+  FigureSpec f;
+  f.title = "Formation split and obstacle avoidance (synthetic example)";
+  for (size_t i = 0; i < scene.paths_m.size(); ++i) {
+    f.trajectories.push_back(Trajectory{scene.names[i], scene.colors[i], scene.paths_m[i]});
+  }
+  for (const auto& o : scene.obstacles) f.obstacles.push_back(FigureObstacle{o.name, o.mesh, o.pose, o.color, o.popup});
+  for (const auto& t : scene.targets) f.targets.push_back(FigureTarget{t.position_m, t.color, t.label});
+  // the commanded V, as the red dotted line of Fig. 8
+  f.lines.push_back(Polyline{{{11, 4, 1}, {15, 0, 1}, {11, -4, 1}}, Rgba{0.85f, 0.1f, 0.1f, 1}, 2.0, LineStyle::kDotted});
+  return f;
+}
+
+// pixels close to a colour in the image (trajectory lines are >= 2 px wide and long)
+int pixels_of(const Image& img, const Rgba& c) { return testing::count_near(img, c, 0.06); }
+
+TEST(Figure, WrittenAndCarriesEveryTrajectoryColour) {
+  const FigureSpec spec = example_figure();
+  const fs::path path = testing::output_dir() / "figure.png";
+  fs::remove(path);
+  write_figure_png(spec, path);
+  ASSERT_TRUE(fs::exists(path));
+  const Image img = read_png(path);
+  EXPECT_EQ(img.width_px, 1600);
+  EXPECT_EQ(img.height_px, 1000);
+  for (const auto& t : spec.trajectories) {
+    EXPECT_GT(pixels_of(img, t.color), 400) << t.name;
+  }
+  // obstacles are filled in their (slightly lightened) colour, white background dominates
+  EXPECT_GT(testing::count_near(img, Rgba{0.87f, 0.26f, 0.23f, 1}, 0.08), 2000);
+  EXPECT_GT(testing::count_near(img, Rgba{1, 1, 1, 1}, 0.01), img.width_px * img.height_px / 3);
+}
+
+TEST(Figure, ObstacleFillMatchesItsTopDownOutline) {
+  // one unit square obstacle rotated 45 degrees: its fill is a diamond of half-diagonal 0.707 m
+  FigureSpec f;
+  f.legend = false;
+  f.start_end_markers = false;
+  f.extent_m = Box3{Eigen::Vector3d(-2, -2, 0), Eigen::Vector3d(2, 2, 1)};
+  f.width_px = 800;
+  f.height_px = 800;
+  FigureObstacle o;
+  o.mesh = std::make_shared<const geometry::TriangleMesh>(box_mesh(Eigen::Vector3d(0.5, 0.5, 0.5)));
+  o.pose.R_WB = Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  o.color = Rgba{0.0f, 0.4f, 0.9f, 1};
+  f.obstacles.push_back(o);
+  Renderer r(RendererOptions{.width_px = 64, .height_px = 64});
+  const Image img = render_figure(r, f);
+  write_png(img, testing::output_dir() / "figure_diamond.png");
+  // find the plot box from the fill itself: count filled pixels, compare with the diamond's area
+  const Rgba fill{0.12f, 0.47f, 0.91f, 1};  // 12% towards white
+  const int n = testing::count_near(img, fill, 0.05);
+  // the widest filled row is the diamond's horizontal diagonal, sqrt(2) m long
+  int xmin = 0, xmax = -1;
+  for (int y = 0; y < img.height_px; ++y) {
+    int lo = 1 << 30, hi = -1;
+    for (int x = 0; x < img.width_px; ++x) {
+      const Rgba c = img.at(x, y);
+      if (std::abs(c.r - fill.r) < 0.05 && std::abs(c.g - fill.g) < 0.05 && std::abs(c.b - fill.b) < 0.05) {
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      }
+    }
+    if (hi - lo > xmax - xmin) {
+      xmin = lo;
+      xmax = hi;
+    }
+  }
+  ASSERT_GT(xmax, xmin);
+  const double diag_px = xmax - xmin + 1;
+  const double ppm = diag_px / std::sqrt(2.0);
+  EXPECT_NEAR(n / (ppm * ppm), 1.0, 0.08) << "filled area in m^2";
+}
+
+TEST(Figure, CompareOverlaysVariantsWithStylesAndOneLegend) {
+  const FigureSpec base = example_figure();
+  FigureSpec empty_base = base;
+  empty_base.trajectories.clear();
+  CompareVariant robust{"robust", LineStyle::kSolid, base.trajectories};
+  CompareVariant nominal{"nominal", LineStyle::kDashed, {}};
+  for (auto t : base.trajectories) {
+    // the nominal run stops early (infeasible at the first obstacle, as in Fig. 9b)
+    t.positions_m.resize(t.positions_m.size() / 3);
+    for (auto& p : t.positions_m) p.y() -= 0.8;
+    nominal.trajectories.push_back(t);
+  }
+  FigureSpec cmp = compare_figure(empty_base, {robust, nominal});
+  cmp.title = "robust vs nominal (synthetic example)";
+  ASSERT_EQ(cmp.trajectories.size(), 10u);
+  EXPECT_EQ(cmp.trajectories[5].style, LineStyle::kDashed);
+  EXPECT_EQ(cmp.trajectories[5].name, "nominal: Leader");
+  // legend: 5 vehicles + 2 variants
+  ASSERT_EQ(cmp.extra_legend.size(), 7u);
+  EXPECT_EQ(cmp.extra_legend[5].text, "robust");
+  EXPECT_EQ(cmp.extra_legend[6].style, LineStyle::kDashed);
+  const fs::path path = testing::output_dir() / "compare.png";
+  write_figure_png(cmp, path);
+  const Image img = read_png(path);
+  for (const auto& t : base.trajectories) EXPECT_GT(pixels_of(img, t.color), 400) << t.name;
+  EXPECT_THROW(compare_figure(empty_base, {CompareVariant{}}), std::invalid_argument);
+}
+
+TEST(Figure, BadInputIsRejectedByField) {
+  FigureSpec f;
+  f.trajectories.push_back(Trajectory{"Leader", Rgba{}, {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(NAN, 0, 0)}});
+  Renderer r(RendererOptions{.width_px = 64, .height_px = 64});
+  try {
+    render_figure(r, f);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("trajectories[0] ('Leader').positions_m[1]"), std::string::npos) << e.what();
+  }
+  FigureSpec g;
+  g.obstacles.push_back(FigureObstacle{});
+  EXPECT_THROW(render_figure(r, g), std::invalid_argument);
+  FigureSpec h;
+  h.width_px = 10;
+  EXPECT_THROW(render_figure(r, h), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace skein::render
