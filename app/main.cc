@@ -1,0 +1,206 @@
+// The `skein` command-line tool: run, compare, check and monodromy (docs/cosim.md).
+//
+// Exit codes: 0 the command ran (for `run`/`compare`: the simulation finished, whatever its
+// verdict, unless --strict); 1 --strict and a success criterion failed; 2 bad input (refused
+// before any run, the message says what and where); 3 an unexpected internal error.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cosim/compare.h"
+#include "cosim/monodromy.h"
+#include "cosim/run.h"
+#include "cosim/scenario.h"
+
+namespace {
+
+using namespace skein::cosim;
+
+std::string default_out(const Scenario& sc) {
+  return "out/" + sc.name + (sc.variant.empty() ? "" : "-" + sc.variant);
+}
+
+void print_run_result(const Scenario& sc, const RunResult& r) {
+  const auto& m = r.metrics;
+  std::printf("%s%s: %s\n", sc.name.c_str(), sc.variant.empty() ? "" : (" [" + sc.variant + "]").c_str(),
+              m.success ? "success" : "criteria NOT met");
+  for (const auto& f : m.failures) std::printf("  - %s\n", f.c_str());
+  std::printf("  collisions (FCL): %lld   min clearance vehicle-vehicle %.3f m, vehicle-obstacle %.3f m\n",
+              static_cast<long long>(m.collisions), m.min_clearance_vehicle_vehicle_m,
+              m.min_clearance_vehicle_obstacle_m);
+  for (const auto& t : m.targets) {
+    if (t.reached_s)
+      std::printf("  target of %s reached at %.2f s (deadline %.2f s)\n", t.vehicle.c_str(), *t.reached_s,
+                  t.deadline_s);
+    else
+      std::printf("  target of %s not reached (closest %.3f m)\n", t.vehicle.c_str(), t.min_distance_m);
+  }
+  std::printf("  solves %lld (infeasible %lld), solve time median %.3f ms, p99 %.3f ms\n",
+              static_cast<long long>(m.solves), static_cast<long long>(m.infeasible_solves),
+              1e3 * m.solve_time_median_s, 1e3 * m.solve_time_p99_s);
+  std::printf("  formation error mean %.3f m, max %.3f m\n", m.formation_error_mean_m, m.formation_error_max_m);
+  std::printf("  %.1f s simulated in %.2f s wall (%.1fx real time), trajectory hash %s\n", m.sim_time_s,
+              m.wall_time_s, m.real_time_factor, m.trajectory_hash.c_str());
+  for (const auto& n : r.notes) std::printf("  note: %s\n", n.c_str());
+  std::printf("  outputs in %s\n", r.out_dir.string().c_str());
+}
+
+std::vector<std::string> split_commas(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ',') {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"skein: multi-UAV formation-flight co-simulation (Bullet physics, FCL ground truth, "
+               "multiplexed robust decentralized MPC, offscreen video)"};
+  app.require_subcommand(1);
+
+  // --- run
+  auto* run = app.add_subcommand("run", "Run one scenario (or one of its variants) and write its outputs to a folder");
+  std::string run_file, run_variant, run_out;
+  std::vector<std::string> run_sets;
+  std::optional<uint64_t> run_seed;
+  bool run_video = false, run_no_render = false, run_overwrite = false, run_quiet = false, run_strict = false;
+  run->add_option("SCENARIO", run_file, "Scenario file (YAML)")->required();
+  run->add_option("--variant", run_variant, "Named variant of the scenario file");
+  auto* v_opt = run->add_flag("--video", run_video, "Record video.mp4 (overrides outputs.video)");
+  auto* nr_opt = run->add_flag("--no-render", run_no_render, "Headless: no video, no figure");
+  v_opt->excludes(nr_opt);
+  run->add_option("--seed", run_seed, "Disturbance seed (overrides disturbances.seed)");
+  run->add_option("--set", run_sets, "Override a field: key.path=value (YAML value; repeatable)");
+  run->add_option("--out", run_out, "Output folder (default out/<scenario>[-<variant>])");
+  run->add_flag("--overwrite", run_overwrite, "Allow a non-empty output folder (replaces a previous run's files)");
+  run->add_flag("--quiet", run_quiet, "No progress lines on stderr");
+  run->add_flag("--strict", run_strict, "Exit with status 1 if a success criterion of the scenario fails");
+
+  // --- compare
+  auto* cmp = app.add_subcommand(
+      "compare", "Run several variants of one scenario (or several scenario files) and write one table and one figure");
+  std::vector<std::string> cmp_files;
+  std::string cmp_variants, cmp_out;
+  std::vector<std::string> cmp_sets;
+  std::optional<uint64_t> cmp_seed;
+  bool cmp_overwrite = false, cmp_quiet = false, cmp_no_render = false;
+  cmp->add_option("SCENARIOS", cmp_files,
+                  "One scenario file (its variants are compared), or several files (FILE or FILE:VARIANT)")
+      ->required();
+  cmp->add_option("--variants", cmp_variants, "Comma-separated variants of the single file (default: all)");
+  cmp->add_option("--seed", cmp_seed, "Disturbance seed for every run");
+  cmp->add_option("--set", cmp_sets, "Override a field in every run: key.path=value (repeatable)");
+  cmp->add_option("--out", cmp_out, "Output folder (default out/compare-<scenario>)");
+  cmp->add_flag("--overwrite", cmp_overwrite, "Allow a non-empty output folder");
+  cmp->add_flag("--quiet", cmp_quiet, "No progress lines on stderr");
+  cmp->add_flag("--no-render", cmp_no_render, "No figures (tables only)");
+
+  // --- check
+  auto* chk = app.add_subcommand("check", "Validate a scenario file and all its variants; print a one-screen description");
+  std::string chk_file, chk_variant;
+  std::vector<std::string> chk_sets;
+  chk->add_option("SCENARIO", chk_file, "Scenario file (YAML)")->required();
+  chk->add_option("--variant", chk_variant, "Describe this variant (all are validated)");
+  chk->add_option("--set", chk_sets, "Override a field: key.path=value (repeatable)");
+
+  // --- monodromy
+  auto* mono = app.add_subcommand("monodromy",
+                                  "Print the monodromy spectrum (B.6)-(B.7) of the scenario's update sequence(s)");
+  std::string mono_file, mono_variant;
+  std::vector<std::string> mono_sets;
+  mono->add_option("SCENARIO", mono_file, "Scenario file (YAML)")->required();
+  mono->add_option("--variant", mono_variant, "Variant of the scenario file");
+  mono->add_option("--set", mono_sets, "Override a field: key.path=value (repeatable)");
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (*run) {
+      LoadOptions lo;
+      lo.variant = run_variant;
+      lo.overrides = run_sets;
+      lo.seed = run_seed;
+      Scenario sc = load_scenario(run_file, lo);
+      RunOptions ro;
+      ro.out_dir = run_out.empty() ? default_out(sc) : run_out;
+      ro.overwrite = run_overwrite;
+      if (run_video) ro.video = true;
+      ro.render = !run_no_render;
+      ro.quiet = run_quiet;
+      RunResult r = run_scenario(sc, ro);
+      print_run_result(sc, r);
+      return (run_strict && !r.metrics.success) ? 1 : 0;
+    }
+    if (*cmp) {
+      std::vector<CompareEntry> entries;
+      if (cmp_files.size() == 1 && cmp_files[0].find(':') == std::string::npos) {
+        std::vector<std::string> vars =
+            cmp_variants.empty() ? list_variants(cmp_files[0]) : split_commas(cmp_variants);
+        if (vars.empty()) vars.push_back("");
+        for (const auto& v : vars) entries.push_back({cmp_files[0], v, v.empty() ? "base" : v});
+      } else {
+        if (!cmp_variants.empty())
+          throw std::invalid_argument("compare: --variants applies to a single scenario file; use FILE:VARIANT");
+        for (const auto& f : cmp_files) {
+          auto colon = f.rfind(':');
+          std::string file = colon == std::string::npos ? f : f.substr(0, colon);
+          std::string var = colon == std::string::npos ? "" : f.substr(colon + 1);
+          std::string label = std::filesystem::path(file).stem().string() + (var.empty() ? "" : "-" + var);
+          entries.push_back({file, var, label});
+        }
+      }
+      CompareOptions co;
+      co.overwrite = cmp_overwrite;
+      co.quiet = cmp_quiet;
+      co.render = !cmp_no_render;
+      co.load.overrides = cmp_sets;
+      co.load.seed = cmp_seed;
+      co.out_dir = cmp_out.empty() ? "out/compare-" + std::filesystem::path(entries[0].file).stem().string() : cmp_out;
+      CompareResult r = run_compare(entries, co);
+      std::printf("%s\n", r.table_markdown.c_str());
+      std::printf("table: %s/compare.csv, %s/compare.md; figure: %s/compare.png\n", co.out_dir.c_str(),
+                  co.out_dir.c_str(), co.out_dir.c_str());
+      return 0;
+    }
+    if (*chk) {
+      LoadOptions lo;
+      lo.variant = chk_variant;
+      lo.overrides = chk_sets;
+      Scenario sc = load_scenario(chk_file, lo);
+      std::printf("%s", describe(sc).c_str());
+      std::printf("OK: %s and its %zu variant(s) are valid\n", chk_file.c_str(), sc.variant_names.size());
+      return 0;
+    }
+    if (*mono) {
+      LoadOptions lo;
+      lo.variant = mono_variant;
+      lo.overrides = mono_sets;
+      lo.check_meshes = false;
+      Scenario sc = load_scenario(mono_file, lo);
+      MonodromySummary m = monodromy_report(sc);
+      std::printf("%s", m.text.c_str());
+      return 0;
+    }
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "skein: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "skein: internal error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

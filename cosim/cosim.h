@@ -1,0 +1,175 @@
+// The co-simulation loop (architecture.md "data flow of one run"): the only place where the
+// physics (sim/), the controller (controller/), the ground truth (geometry/) and the renderer
+// (render/) meet.
+//
+// Time is integer physics steps n = 0, 1, ... and integer ticks k = n / steps_per_tick. At the
+// start of every step n with n mod steps_per_tick = 0 (tick k):
+//   1. timeline events of tick k are applied to the loop's own view of the groups (targets,
+//      formation) — the controller applies the same events itself;
+//   2. position kicks due at tick k are drawn from the run's seeded RNG and applied (so the
+//      controller measures the disturbed state, x⁺ = Ax + Bu + Dw);
+//   3. the controller's on_tick(k) runs from the measured states; its new commands become the
+//      autopilots' setpoints (planar: at the fixed altitude), held until the vehicle's next update.
+// Then every step: World::step (autopilots track, Bullet integrates, wind), GroundTruth::step (FCL
+// clearances and collision episodes), logging, the frame hook.
+//
+// Nothing throws after construction: failures become statuses and events. Same scenario and seed
+// → bit-identical trajectory (the trajectory hash in the summary).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "cosim/scenario.h"
+#include "render/scene.h"
+#include "sim/autopilot.h"
+
+namespace skein::cosim {
+
+// One entry of events.jsonl.
+struct RunEvent {
+  int64_t physics_step = 0;
+  double time_s = 0.0;
+  std::string kind;     // collision, infeasible, fallback, popup_detected, task, target_reached, notice
+  int vehicle = -1;     // −1: fleet-wide
+  int other = -1;       // collisions: the obstacle index (vehicle–obstacle) or the second vehicle
+  std::string other_kind;  // collisions: "obstacle" or "vehicle"
+  double depth_m = 0.0;    // collisions: penetration depth at the first sample
+  std::string detail;
+};
+
+struct SolveLogRow {
+  int vehicle = -1;
+  int64_t tick = 0;
+  std::string status;
+  int64_t nodes = 0;
+  double solve_time_s = 0.0;
+  double build_time_s = 0.0;
+  double cost = 0.0;
+  int disjunctions = 0;
+};
+
+struct CommandLogRow {
+  int64_t tick = 0;
+  int vehicle = 0;
+  Eigen::Vector3d command_m = Eigen::Vector3d::Zero();
+};
+
+struct KickLogRow {
+  int64_t tick = 0;
+  int vehicle = 0;
+  Eigen::Vector3d kick_m = Eigen::Vector3d::Zero();
+};
+
+struct TrajectorySample {
+  int64_t physics_step = 0;
+  std::vector<sim::VehicleState> states;
+};
+
+struct TargetResult {
+  std::string vehicle;
+  Eigen::VectorXd position_m;
+  double tolerance_m = 0.0;
+  double deadline_s = 0.0;
+  std::optional<double> reached_s;   // first time within tolerance
+  bool reached_in_time = false;
+  double final_distance_m = 0.0;
+  double min_distance_m = 0.0;
+};
+
+struct PairMinimum {
+  std::string a, b;            // vehicle names / obstacle name
+  double min_clearance_m = 0;  // FCL signed clearance (negative: penetration)
+  bool exact = false;          // false: a lower bound (never narrowphased, so it stayed far)
+  double time_s = 0;
+};
+
+// What the summary reports; computed from the logs at the end of a run.
+struct RunMetrics {
+  int64_t collisions = 0;                 // FCL contact episodes
+  int64_t vehicle_obstacle_collisions = 0;
+  int64_t vehicle_vehicle_collisions = 0;
+  double max_penetration_m = 0.0;
+  double min_clearance_vehicle_vehicle_m = 0.0;  // +inf if one vehicle
+  double min_clearance_vehicle_obstacle_m = 0.0; // +inf if no obstacles
+  std::vector<PairMinimum> pair_minima;
+  double formation_error_mean_m = 0.0;    // ‖p_i − p_leader − offset_i‖ over wingmen and samples
+  double formation_error_rms_m = 0.0;
+  double formation_error_max_m = 0.0;
+  double formation_error_final_m = 0.0;   // mean over wingmen at the end
+  std::vector<TargetResult> targets;
+  bool all_targets_reached = true;
+  int64_t solves = 0;
+  int64_t infeasible_solves = 0;          // status infeasible / node_limit_no_feasible / error
+  int64_t node_limit_solves = 0;
+  double solve_time_median_s = 0.0, solve_time_p99_s = 0.0, solve_time_max_s = 0.0;
+  int64_t ground_truth_uncertified_steps = 0;
+  int64_t autopilot_refused_steps = 0;
+  double wall_time_s = 0.0;
+  double sim_time_s = 0.0;
+  double real_time_factor = 0.0;
+  std::string trajectory_hash;            // FNV-1a 64 over every physics step's state, hex
+  bool success = false;                   // the scenario's criteria all met
+  std::vector<std::string> failures;      // which criteria failed
+  bool mpc_available = true;              // false: the MPC was not built, the run flew `direct`
+};
+
+// Called every frame period (outputs.fps) with the scene of that instant.
+using FrameHook = std::function<void(const render::SceneSnapshot&)>;
+// Called with progress lines (already formatted, no newline).
+using ProgressHook = std::function<void(const std::string&)>;
+
+class CoSimulation {
+ public:
+  // Builds the world, the ground truth and the controller. Throws std::invalid_argument if a part
+  // refuses the configuration (the message names it); after that nothing throws.
+  explicit CoSimulation(const Scenario& scenario);
+  ~CoSimulation();
+  CoSimulation(const CoSimulation&) = delete;
+  CoSimulation& operator=(const CoSimulation&) = delete;
+
+  void set_frame_hook(FrameHook hook, double fps);
+  void set_progress_hook(ProgressHook hook);
+
+  // One physics step (the tick's work first when a tick starts at this step). False when done.
+  bool step();
+  // All remaining steps, then the metrics.
+  const RunMetrics& run();
+  bool done() const;
+  int64_t physics_step() const;
+  double time_s() const;
+
+  const Scenario& scenario() const;
+  const RunMetrics& metrics() const;  // final after run()
+  const std::vector<TrajectorySample>& trajectory() const;  // decimated, plus the last step
+  const std::vector<RunEvent>& events() const;
+  const std::vector<SolveLogRow>& solves() const;
+  const std::vector<CommandLogRow>& commands() const;
+  const std::vector<KickLogRow>& kicks() const;
+  // The scene at the current instant (what the frame hook receives).
+  render::SceneSnapshot snapshot() const;
+  // The static part of figures: obstacles (as FigureObstacle data) and targets.
+  std::vector<std::shared_ptr<const geometry::TriangleMesh>> obstacle_meshes() const;
+  std::vector<Eigen::Vector3d> all_targets_m() const;  // every target any group had, in order
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The trajectory hash: FNV-1a 64 over the raw bytes of every vehicle's position, quaternion and
+// velocity at every physics step (update one state at a time).
+struct TrajectoryHasher {
+  uint64_t h = 1469598103934665603ULL;
+  void add(const sim::VehicleState& s);
+  std::string hex() const;
+};
+
+}  // namespace skein::cosim

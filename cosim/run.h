@@ -1,0 +1,58 @@
+// One run of a scenario with its outputs in one folder (docs/cosim.md):
+//   trajectory.csv  per vehicle every outputs.trajectory_every_steps physics steps, full precision
+//   commands.csv    every new position command (tick, vehicle, command)
+//   solves.csv      every MPC solve (vehicle, tick, status, nodes, times, cost)
+//   disturbances.csv every position kick (tick, vehicle, kick)
+//   events.jsonl    collisions (with depth), infeasible solves, fallbacks, pop-up detections,
+//                   task events, targets reached, notices — one JSON object per line
+//   summary.json    the metrics (cosim.h RunMetrics) with the scenario's identity and the verdict
+//   figure.png      always (unless rendering is off): the top-down trajectories (render/figure.h)
+//   video.mp4       when asked (render/video.h; PNG frames if ffmpeg is missing)
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cosim/cosim.h"
+#include "cosim/scenario.h"
+#include "render/figure.h"
+
+namespace skein::cosim {
+
+struct RunOptions {
+  std::filesystem::path out_dir;      // required
+  bool overwrite = false;             // allow a non-empty out_dir (our own files are replaced)
+  std::optional<bool> video;          // unset: the scenario's outputs.video
+  bool render = true;                 // false (--no-render): no video, no figure
+  bool quiet = false;                 // no progress lines
+  ProgressHook progress;              // unset and !quiet: progress lines to stderr
+};
+
+struct RunResult {
+  RunMetrics metrics;
+  std::filesystem::path out_dir;
+  std::vector<std::string> notes;     // e.g. "video: ffmpeg not found, PNG frames written"
+  bool figure_written = false;
+  bool video_written = false;
+  render::FigureSpec figure;          // what figure.png shows (compare overlays reuse it)
+};
+
+// Refuses (std::invalid_argument naming the folder) to use an existing non-empty folder unless
+// `overwrite`; creates it otherwise. With overwrite, removes only the files a run writes.
+void prepare_output_dir(const std::filesystem::path& dir, bool overwrite);
+
+// Checks everything that could fail before the physics starts (the output folder, the video
+// path and encoder), then runs, then writes the outputs. Throws std::invalid_argument before
+// the run for bad options; after the run starts failures are notes in the result and summary.
+RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
+
+// The summary as JSON text (what summary.json holds).
+std::string summary_json(const Scenario& scenario, const RunMetrics& metrics,
+                         const std::vector<std::string>& notes);
+
+// The figure of a finished simulation (trajectories, obstacles, targets, detection ranges).
+render::FigureSpec figure_spec(const CoSimulation& sim);
+
+}  // namespace skein::cosim

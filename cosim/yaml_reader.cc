@@ -1,0 +1,340 @@
+#include "cosim/yaml_reader.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace skein::cosim::detail {
+
+std::string show(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "null";
+  if (node.IsScalar()) return node.Scalar().empty() ? "\"\"" : node.Scalar();
+  YAML::Emitter out;
+  out << YAML::Flow << node;
+  std::string s = out.c_str();
+  if (s.size() > 120) s = s.substr(0, 117) + "...";
+  return s;
+}
+
+void fail(const std::string& origin, const std::string& path, const std::string& what) {
+  throw std::invalid_argument(origin + ": " + (path.empty() ? "" : path + ": ") + what);
+}
+
+void fail_value(const std::string& origin, const std::string& path, const std::string& what,
+                const YAML::Node& value) {
+  fail(origin, path, what + ", got " + show(value));
+}
+
+std::string join_path(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+Reader::Reader(YAML::Node node, std::string origin, std::string path)
+    : node_(std::move(node)), origin_(std::move(origin)), path_(std::move(path)) {}
+
+void Reader::fail(const std::string& what) const { fail_value(origin_, path_, what, node_); }
+void Reader::fail_plain(const std::string& what) const { detail::fail(origin_, path_, what); }
+
+void Reader::require_map() const {
+  if (!node_.IsMap()) fail("must be a mapping (key: value)");
+}
+void Reader::require_sequence() const {
+  if (!node_.IsSequence()) fail("must be a list");
+}
+
+bool Reader::has(const std::string& key) {
+  known_.insert(key);
+  if (!node_.IsMap()) return false;
+  YAML::Node v = node_[key];
+  return v.IsDefined() && !v.IsNull();
+}
+
+Reader Reader::child(const std::string& key) {
+  require_map();
+  known_.insert(key);
+  YAML::Node v = node_[key];
+  if (!v.IsDefined() || v.IsNull()) detail::fail(origin_, join_path(path_, key), "is required");
+  return Reader(v, origin_, join_path(path_, key));
+}
+
+Reader Reader::child_or_null(const std::string& key) {
+  known_.insert(key);
+  if (!node_.IsMap()) return Reader(YAML::Node(), origin_, join_path(path_, key));
+  return Reader(node_[key], origin_, join_path(path_, key));
+}
+
+Reader Reader::at(std::size_t i) const {
+  return Reader(node_[i], origin_, path_ + "[" + std::to_string(i) + "]");
+}
+
+double Reader::as_double() const {
+  if (!node_.IsScalar()) fail("must be a number");
+  double v = 0.0;
+  try {
+    v = node_.as<double>();
+  } catch (const YAML::Exception&) {
+    fail("must be a number");
+  }
+  if (!std::isfinite(v)) fail("must be a finite number");
+  return v;
+}
+
+int64_t Reader::as_int() const {
+  if (!node_.IsScalar()) fail("must be an integer");
+  try {
+    return node_.as<int64_t>();
+  } catch (const YAML::Exception&) {
+    fail("must be an integer");
+  }
+}
+
+bool Reader::as_bool() const {
+  if (!node_.IsScalar()) fail("must be true or false");
+  try {
+    return node_.as<bool>();
+  } catch (const YAML::Exception&) {
+    fail("must be true or false");
+  }
+}
+
+std::string Reader::as_string() const {
+  if (!node_.IsScalar() || node_.Scalar().empty()) fail("must be a non-empty string");
+  return node_.Scalar();
+}
+
+std::vector<double> Reader::as_doubles(std::size_t n_min, std::size_t n_max) const {
+  if (!node_.IsSequence()) fail("must be a list of numbers");
+  if (node_.size() < n_min || node_.size() > n_max) {
+    if (n_min == n_max)
+      fail("must have " + std::to_string(n_min) + " numbers");
+    fail("must have " + std::to_string(n_min) + " to " + std::to_string(n_max) + " numbers");
+  }
+  std::vector<double> out;
+  for (std::size_t i = 0; i < node_.size(); ++i) out.push_back(at(i).as_double());
+  return out;
+}
+
+Eigen::VectorXd Reader::as_vector(std::size_t n) const {
+  std::vector<double> v = as_doubles(n, n);
+  return Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+std::vector<std::string> Reader::as_strings() const {
+  if (node_.IsScalar()) return {as_string()};
+  if (!node_.IsSequence()) fail("must be a list of names");
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < node_.size(); ++i) out.push_back(at(i).as_string());
+  return out;
+}
+
+std::string Reader::as_choice(const std::vector<std::string>& choices) const {
+  std::string s;
+  if (node_.IsScalar()) s = node_.Scalar();
+  for (const auto& c : choices)
+    if (c == s) return s;
+  std::string list;
+  for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
+  fail("must be one of " + list);
+}
+
+void Reader::finish(const std::vector<std::string>& also_allowed) const {
+  if (!node_.IsMap()) return;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    std::string key = it->first.Scalar();
+    if (known_.count(key)) continue;
+    bool ok = false;
+    for (const auto& a : also_allowed) ok = ok || a == key;
+    if (ok) continue;
+    std::string list;
+    for (const auto& k : known_) list += (list.empty() ? "" : ", ") + k;
+    for (const auto& k : also_allowed) list += (list.empty() ? "" : ", ") + k;
+    detail::fail(origin_, join_path(path_, key), "unknown key (known here: " + list + ")");
+  }
+}
+
+double Reader::get_double(const std::string& key, double def,
+                          const std::function<std::string(double)>& check) {
+  if (!has(key)) return def;
+  Reader r = child(key);
+  double v = r.as_double();
+  if (check) {
+    std::string msg = check(v);
+    if (!msg.empty()) r.fail(msg);
+  }
+  return v;
+}
+
+double Reader::req_double(const std::string& key, const std::function<std::string(double)>& check) {
+  Reader r = child(key);
+  double v = r.as_double();
+  if (check) {
+    std::string msg = check(v);
+    if (!msg.empty()) r.fail(msg);
+  }
+  return v;
+}
+
+int64_t Reader::get_int(const std::string& key, int64_t def,
+                        const std::function<std::string(int64_t)>& check) {
+  if (!has(key)) return def;
+  Reader r = child(key);
+  int64_t v = r.as_int();
+  if (check) {
+    std::string msg = check(v);
+    if (!msg.empty()) r.fail(msg);
+  }
+  return v;
+}
+
+bool Reader::get_bool(const std::string& key, bool def) {
+  if (!has(key)) return def;
+  return child(key).as_bool();
+}
+
+std::string Reader::get_string(const std::string& key, const std::string& def) {
+  if (!has(key)) return def;
+  return child(key).as_string();
+}
+
+static std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::function<std::string(double)> positive() {
+  return [](double v) { return v > 0 ? std::string() : std::string("must be > 0"); };
+}
+std::function<std::string(double)> non_negative() {
+  return [](double v) { return v >= 0 ? std::string() : std::string("must be >= 0"); };
+}
+std::function<std::string(double)> at_least(double lo) {
+  return [lo](double v) { return v >= lo ? std::string() : "must be >= " + num(lo); };
+}
+std::function<std::string(double)> in_range(double lo, double hi) {
+  return [lo, hi](double v) {
+    return (v >= lo && v <= hi) ? std::string() : "must be in [" + num(lo) + ", " + num(hi) + "]";
+  };
+}
+std::function<std::string(int64_t)> int_at_least(int64_t lo) {
+  return [lo](int64_t v) { return v >= lo ? std::string() : "must be >= " + std::to_string(lo); };
+}
+std::function<std::string(int64_t)> int_in_range(int64_t lo, int64_t hi) {
+  return [lo, hi](int64_t v) {
+    return (v >= lo && v <= hi)
+               ? std::string()
+               : "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  };
+}
+
+void deep_merge(YAML::Node target, const YAML::Node& source) {
+  if (!source.IsMap() || !target.IsMap()) return;
+  for (auto it = source.begin(); it != source.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    YAML::Node t = target[key];
+    if (t.IsDefined() && t.IsMap() && it->second.IsMap()) {
+      deep_merge(t, it->second);
+    } else {
+      target[key] = YAML::Clone(it->second);
+    }
+  }
+}
+
+static std::vector<std::string> split_dots(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == '.') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+static bool all_digits(const std::string& s) {
+  if (s.empty()) return false;
+  for (char c : s)
+    if (c < '0' || c > '9') return false;
+  return true;
+}
+
+void apply_override(YAML::Node root, const std::string& dotted_path, const YAML::Node& value,
+                    const std::string& origin) {
+  std::vector<std::string> parts = split_dots(dotted_path);
+  for (const auto& p : parts)
+    if (p.empty()) fail(origin, dotted_path, "empty element in the key path");
+  YAML::Node cur = root;
+  std::string walked;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const std::string& p = parts[i];
+    const bool last = i + 1 == parts.size();
+    walked = join_path(walked, p);
+    YAML::Node next;
+    if (cur.IsSequence()) {
+      bool found = false;
+      if (all_digits(p)) {
+        std::size_t idx = std::stoul(p);
+        if (idx >= cur.size())
+          fail(origin, walked,
+               "index out of range (the list has " + std::to_string(cur.size()) + " elements)");
+        next = cur[idx];
+        found = true;
+      } else {
+        for (std::size_t k = 0; k < cur.size(); ++k) {
+          if (cur[k].IsMap() && cur[k]["name"].IsDefined() && cur[k]["name"].Scalar() == p) {
+            next = cur[k];
+            found = true;
+            break;
+          }
+        }
+      }
+      if (!found) fail(origin, walked, "no list element with that index or name");
+      if (last) {
+        if (next.IsMap() && value.IsMap()) {
+          deep_merge(next, value);
+        } else {
+          // replace the element in place
+          if (all_digits(p)) {
+            cur[std::stoul(p)] = YAML::Clone(value);
+          } else {
+            for (std::size_t k = 0; k < cur.size(); ++k)
+              if (cur[k].IsMap() && cur[k]["name"].IsDefined() && cur[k]["name"].Scalar() == p) {
+                cur[k] = YAML::Clone(value);
+                break;
+              }
+          }
+        }
+        return;
+      }
+      cur = next;
+      continue;
+    }
+    if (!cur.IsMap()) {
+      if (cur.IsNull() || !cur.IsDefined()) {
+        cur = YAML::Node(YAML::NodeType::Map);
+      } else {
+        fail(origin, walked, "cannot descend into a " + std::string(cur.IsScalar() ? "scalar" : "value") +
+                                 " (" + show(cur) + ")");
+      }
+    }
+    if (last) {
+      YAML::Node t = cur[p];
+      if (t.IsDefined() && t.IsMap() && value.IsMap()) {
+        deep_merge(t, value);
+      } else {
+        cur[p] = YAML::Clone(value);
+      }
+      return;
+    }
+    YAML::Node n = cur[p];
+    if (!n.IsDefined() || n.IsNull()) {
+      cur[p] = YAML::Node(YAML::NodeType::Map);
+    }
+    cur = cur[p];
+  }
+}
+
+}  // namespace skein::cosim::detail

@@ -1,0 +1,60 @@
+# Case 4 of the paper (Sec. 6, Fig. 10): a small obstacle, not known in advance.
+# With a 0.3 s prediction step at 5 m/s the predicted points are 1.5 m apart, more than the
+# obstacle's 1.13 m diagonal, so point-wise avoidance (25) can place consecutive predicted points
+# on both sides of it: the leader flies through (FCL reports it). The spatial-horizon constraint
+# (27), |p_1 - p_0| <= H*, added once the obstacle is detected, prevents that.
+#
+# Numbers the paper leaves out, chosen here:
+#   - leader at (0, 0), wingmen at (0, -2) and (0, -4) (a line, spacing 2 m), sigma = (1, 2, 3);
+#   - the pillar (0.8 m square, diagonal 1.13 m; assets/obstacles/pillar_small.obj) at (7, 0),
+#     on the leader's straight path to its target (14, 0); it is a pop-up obstacle (known: false)
+#     detected within H = 3 m;
+#   - duration 8 s; target tolerance 0.5 m, deadline 7.5 s.
+name: case4
+description: Small pop-up obstacle on the leader's path; with / without the spatial-horizon constraint (27)
+dims: 2
+altitude_m: 1.0
+workspace: {min_m: [-5, -10, 0], max_m: [25, 10, 5]}
+physics: {step_s: 0.0025}
+duration_s: 8
+
+vehicle_defaults: {preset: crazyflie2, detection_range_m: 3.0}
+vehicles:
+  - {name: leader,   position_m: [0, 0]}
+  - {name: wingman1, position_m: [0, -2]}
+  - {name: wingman2, position_m: [0, -4]}
+
+controller:
+  scheme: multiplexed
+  update_sequence: [leader, wingman1, wingman2]
+  tick_s: 0.1
+  horizon: 3
+  weights: {q_target: 1.0, q_formation: 1.0, r: 0.1}
+  limits: {v_max_mps: 5.0, a_max_mps2: 6.0}
+  d_safe_m: 0.5
+  d_com_m: 10.0
+  robust: {enabled: false}
+  popup_constraint: {enabled: true, polygon_sides: 8}
+  solver: {node_limit: 2000}
+
+obstacles:
+  - {name: pillar, mesh: obstacles/pillar_small.obj, position_m: [7, 0, 0], known: false}
+
+groups:
+  - {name: fleet, leader: leader, members: [wingman1, wingman2], shape: line, spacing_m: 2.0, target_m: [14, 0]}
+
+success:
+  targets:
+    - {vehicle: leader, position_m: [14, 0], tolerance_m: 0.5, deadline_s: 7.5}
+  expect_collisions: false
+
+outputs: {video: false, fps: 30, resolution: [1280, 720], camera: top}
+
+variants:
+  with_constraint:
+    description: Spatial-horizon constraint (27) on — no collision expected
+    controller.popup_constraint.enabled: true
+  without_constraint:
+    description: Spatial-horizon constraint (27) off — the leader passes through the pillar (FCL collision expected)
+    controller.popup_constraint.enabled: false
+    success.expect_collisions: true

@@ -1,0 +1,48 @@
+# Case 6 of the paper (Sec. 6, Fig. 12): formation flight in 3D with obstacles.
+# The same controller with dims = 3: positions, targets, avoidance and obstacles in x, y, z.
+#
+# Numbers the paper leaves out, chosen here:
+#   - leader at (0, 0, 2), wingmen at (0, 1.5, 2) and (0, -1.5, 2), a V of spacing 1.5 m in the
+#     horizontal plane; target (20, 0, 3.5);
+#   - obstacles: two 2 m cubes at (7, 0, 2) and (13, -1, 3.5) (one on the path at start height,
+#     one on the climbing path), a 1 m x 6 m x 1 m bar at (10, 0, 0.5) near the ground;
+#   - workspace z in [0.5, 6]; sigma = (1, 2, 3); duration 14 s; tolerance 0.5 m, deadline 13 s.
+name: case6
+description: 3D formation flight (V of three) past cubes to (20, 0, 3.5)
+dims: 3
+workspace: {min_m: [-5, -10, 0.5], max_m: [30, 10, 6]}
+physics: {step_s: 0.0025}
+duration_s: 14
+
+vehicle_defaults: {preset: crazyflie2, detection_range_m: 3.0}
+vehicles:
+  - {name: leader,   position_m: [0, 0, 2]}
+  - {name: wingman1, position_m: [0, 1.5, 2]}
+  - {name: wingman2, position_m: [0, -1.5, 2]}
+
+controller:
+  scheme: multiplexed
+  update_sequence: [leader, wingman1, wingman2]
+  tick_s: 0.1
+  horizon: 3
+  weights: {q_target: 1.0, q_formation: 1.0, r: 0.1}
+  limits: {v_max_mps: 5.0, a_max_mps2: 6.0}
+  d_safe_m: 0.5
+  d_com_m: 10.0
+  robust: {enabled: false}
+  solver: {node_limit: 2000}
+
+obstacles:
+  - {name: cube1, mesh: obstacles/cube.obj, position_m: [7, 0, 2],    scale: 2}
+  - {name: cube2, mesh: obstacles/cube.obj, position_m: [13, -1, 3.5], scale: 2}
+  - {name: bar,   mesh: obstacles/cube.obj, position_m: [10, 0, 0.5], scale: [1, 6, 1]}
+
+groups:
+  - {name: fleet, leader: leader, members: [wingman1, wingman2], shape: v, spacing_m: 1.5, target_m: [20, 0, 3.5]}
+
+success:
+  targets:
+    - {vehicle: leader, position_m: [20, 0, 3.5], tolerance_m: 0.5, deadline_s: 13}
+  expect_collisions: false
+
+outputs: {video: false, fps: 30, resolution: [1280, 720], camera: perspective}
