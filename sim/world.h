@@ -37,6 +37,7 @@ class World {
  public:
   explicit World(const WorldParams& params = {});
   ~World();
+  // Movable (a moved-from World may only be destroyed or assigned to); not copyable.
   World(World&&) noexcept;
   World& operator=(World&&) noexcept;
   World(const World&) = delete;
