@@ -233,7 +233,7 @@ def main():
         ang = math.pi / 4 + k * math.pi / 2
         c, s_ = math.cos(ang), math.sin(ang)
         # an arm: a box along x, rotated by ang about z
-        av, at = box((0.0, -0.006, -0.005), (arm_len, 0.006, 0.005))
+        av, at = box((0.03, -0.006, -0.005), (arm_len, 0.006, 0.005))  # starts inside the body
         av = [(x * c - y * s_, x * s_ + y * c, z) for x, y, z in av]
         parts.append((av, at))
         tip = (arm_len * c, arm_len * s_)

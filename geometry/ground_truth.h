@@ -4,7 +4,13 @@
 //  1. broadphase (FCL dynamic AABB tree) over the swept AABBs of the step, grown by the
 //     clearance cutoff: pairs it does not report have clearance > cutoff over the whole step
 //     (their clearance is bounded below by the AABB gap) and need no narrowphase;
-//  2. narrowphase (FCL, libccd, signed distance) for the remaining pairs at the step's end pose;
+//  2. narrowphase for the remaining pairs at the step's end pose: FCL distance (libccd GJK,
+//     distance_tolerance 1e-10) while apart; a sphere is queried as its centre point and the
+//     radius subtracted (exact, where GJK on the curved sphere is off by ~1e-6 m); on overlap
+//     (FCL returns -1) the exact penetration depth: for a sphere from the half-spaces, for two
+//     polytopes by the separating-axis support over the Minkowski difference's facet normals
+//     (FCL's EPA asserts and aborts in Debian's build on touching poses; libccd's MPR depth is
+//     off by decimetres — both measured, see docs/geometry.md);
 //  3. a swept certificate that nothing was missed between the previous and this step: the signed
 //     clearance of translating shapes is 1-Lipschitz in their relative position, so with end
 //     clearances c0, c1 and relative path length D the clearance along the step is
@@ -38,7 +44,9 @@ struct GroundTruthOptions {
   int max_subdivision_depth = 12;  // bisection levels of the swept certificate (2^12 sub-steps)
   // Optional per-vehicle speed bound (m/s, one per vehicle or empty). When given, the relative
   // path length over a step is taken as max(|relative displacement|, (v_i + v_j) dt): the
-  // certificate then holds for any path within the bound, not just the straight one.
+  // first-level certificate then holds for any path within the bound, not just the straight
+  // one. Bisection samples the straight-line interpolation (the poses between physics steps are
+  // not known), so a step certified only after bisection is certified for that path model.
   std::vector<double> max_speed_mps;
 };
 
@@ -141,8 +149,8 @@ class GroundTruth {
   std::unique_ptr<Impl> impl_;
 };
 
-// One-shot signed distance between two convex polytopes in the world frame by FCL (libccd,
-// distance_tolerance 1e-10, signed distance when overlapping). Exposed for tests and tools.
+// One-shot signed clearance by the same narrowphase as GroundTruth (FCL distance when apart,
+// exact depth when overlapping), world frame. Exposed for tests and tools.
 double fcl_signed_distance(const ConvexPolytope& a, const ConvexPolytope& b);
 double fcl_signed_distance(const ConvexPolytope& a, const Eigen::Vector3d& sphere_center_m, double radius_m);
 

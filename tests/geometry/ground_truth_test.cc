@@ -344,3 +344,36 @@ TEST(GroundTruth, RotatingBodyIsCertifiedWithItsAngularMotion) {
 
 }  // namespace
 }  // namespace skein::geometry
+
+namespace skein::geometry {
+namespace {
+
+TEST(GroundTruth, SpeedBoundWidensTheCertificate) {
+  // a vehicle hovering 5 cm from a wall, but declared able to fly at 100 m/s: the straight-line
+  // path (zero length) would certify trivially; the speed bound (0.25 m per 2.5 ms step) makes
+  // the first-level bound (0.05 + 0.05 - 0.25) / 2 negative, so the step is bisected. Two levels
+  // certify it ((0.1 - 0.0625) / 2 > 0); with only one allowed it stays honestly uncertified.
+  const ConvexPolytope wall = ConvexPolytope::box(Eigen::Vector3d(0, -1, -1), Eigen::Vector3d(0.05, 1, 1));
+  VehicleShape s;
+  s.radius_m = 0.1;
+  for (const int depth : {1, 4}) {
+    GroundTruthOptions opt;
+    opt.max_speed_mps = {100.0};
+    opt.max_subdivision_depth = depth;
+    GroundTruth gt({wall}, {s}, opt);
+    VehiclePoses poses;
+    poses.positions_W_m = {Eigen::Vector3d(-0.15, 0, 0)};
+    gt.step(0, 0.0, poses, 0.0025);
+    const auto r = gt.step(1, 0.0025, poses, 0.0025);
+    EXPECT_TRUE(r.new_events.empty());
+    EXPECT_EQ(r.num_subdivided_pairs, 1);
+    EXPECT_EQ(r.status, depth == 1 ? StepStatus::kUncertified : StepStatus::kOk) << depth;
+    EXPECT_EQ(r.num_uncertified_pairs, depth == 1 ? 1 : 0);
+  }
+  GroundTruthOptions bad;
+  bad.max_speed_mps = {1.0, 2.0};
+  EXPECT_THROW(GroundTruth({wall}, {s}, bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace skein::geometry
