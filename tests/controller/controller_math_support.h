@@ -22,7 +22,7 @@ inline Eigen::MatrixXd dare_by_symplectic_eigenvectors(const Eigen::MatrixXd& A,
   const Eigen::MatrixXd G = B * R.inverse() * B.transpose();
   Eigen::MatrixXd Z(2 * n, 2 * n);
   Z << A + G * Ait * Q, -G * Ait, -Ait * Q, Ait;
-  Eigen::EigenSolver<Eigen::MatrixXd> es(Z);
+  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(Z.cast<std::complex<double>>());
   Eigen::MatrixXcd X(2 * n, n);
   int k = 0;
   for (int i = 0; i < 2 * n; ++i)

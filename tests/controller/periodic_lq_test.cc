@@ -1,4 +1,6 @@
 // Periodic LQ (App. B): period 1 = DARE, period L = lifted DARE with cross terms, affine terms.
+// Eigen 3.4's Hessenberg step trips a GCC 12 -Wmaybe-uninitialized false positive (trmv_selector).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <cmath>
 #include <random>
 
