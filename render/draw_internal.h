@@ -83,6 +83,8 @@ class Overlay {
                      const Rgba& color);
 
   std::vector<OverlayVertex> vertices;
+  // antialias edges with a 1 px alpha fringe (for buffers without multisampling)
+  bool feather = false;
 
  private:
   OverlayVertex vertex(const Px& p, const Rgba& c, double u = -1.0, double v = -1.0) const;

@@ -159,6 +159,35 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
     y1 = std::ceil(y1 / step - 1e-9) * step;
   }
 
+  // --- legend rows (sized first: the layout depends on where the legend goes) ---------------------------------------------------------------------------------------
+  std::vector<Row> rows;
+  for (const auto& t : spec.trajectories) {
+    if (t.in_legend && !t.name.empty()) rows.push_back({LegendEntry{t.name, t.color, LegendEntry::Kind::kLine, t.style}});
+  }
+  for (const auto& e : spec.extra_legend) rows.push_back({e});
+  bool any_obstacle = false, any_popup = false;
+  Rgba obstacle_color = kObstacleRed, popup_color = kObstacleRed;
+  for (const auto& o : spec.obstacles) {
+    if (o.popup) {
+      if (!any_popup) popup_color = o.color;
+      any_popup = true;
+    } else {
+      if (!any_obstacle) obstacle_color = o.color;
+      any_obstacle = true;
+    }
+  }
+  if (any_obstacle) rows.push_back({LegendEntry{"Obstacle", obstacle_color, LegendEntry::Kind::kPatch}});
+  if (any_popup) rows.push_back({LegendEntry{"Pop-up obstacle", popup_color, LegendEntry::Kind::kPatch, LineStyle::kDashed}});
+  if (!spec.targets.empty()) rows.push_back({LegendEntry{"Target", spec.targets.front().color, LegendEntry::Kind::kMarker}});
+  if (spec.start_end_markers && !spec.trajectories.empty()) {
+    rows.push_back({LegendEntry{"start / end", Rgba{0.35f, 0.35f, 0.35f, 1}, LegendEntry::Kind::kMarker}, true});
+  }
+  const double row_h = std::round(1.5 * legend_px), pad = 12 * s, sample = 46 * s;
+  double legend_text_w = 0.0;
+  for (const auto& r : rows) legend_text_w = std::max(legend_text_w, R.text_width(r.entry.text, legend_px));
+  const double bw = pad * 3 + sample + legend_text_w, bh = pad * 2 + row_h * rows.size();
+  const bool want_legend = spec.legend && !rows.empty();
+
   // --- layout: margins for labels, then equal metres per pixel ----------------------------------
   double ytick_w = 0.0;
   for (double k = std::ceil(y0 / step - 1e-9); k * step <= y1 + 1e-9 * step; k += 1.0) {
@@ -167,19 +196,79 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   const double left = 18 * s + label_px + 14 * s + ytick_w + 10 * s;
   const double bottom = 10 * s + tick_px + 16 * s + label_px + 16 * s;
   const double top = spec.title.empty() ? 24 * s : 30 * s + title_px * 1.4;
-  const double right = 30 * s;
-  const double aw = W - left - right, ah = H - top - bottom;
-  if (aw < 20 || ah < 20) throw std::invalid_argument("figure: size too small for its labels");
-  const double mpp = std::max((x1 - x0) / aw, (y1 - y0) / ah);
-  // the shorter side is widened (axis equal) so that the plot fills the space
-  {
-    const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
-    x0 = cx - 0.5 * aw * mpp;
-    x1 = cx + 0.5 * aw * mpp;
-    y0 = cy - 0.5 * ah * mpp;
-    y1 = cy + 0.5 * ah * mpp;
+  struct Layout {
+    double x0, x1, y0, y1, mpp;
+    PxRect plot;
+    Eigen::Vector2d px(const Eigen::Vector3d& p) const {
+      return Eigen::Vector2d(plot.x0 + (p.x() - x0) / mpp, plot.y1 - (p.y() - y0) / mpp);
+    }
+  };
+  const double dx0 = x0, dx1 = x1, dy0 = y0, dy1 = y1;
+  auto make_layout = [&](double right) {
+    const double aw = W - left - right, ah = H - top - bottom;
+    if (aw < 20 || ah < 20) throw std::invalid_argument("figure: size too small for its labels");
+    Layout L;
+    L.mpp = std::max((dx1 - dx0) / aw, (dy1 - dy0) / ah);
+    // the shorter side is widened (axis equal) so that the plot fills the space
+    const double cx = 0.5 * (dx0 + dx1), cy = 0.5 * (dy0 + dy1);
+    L.x0 = cx - 0.5 * aw * L.mpp;
+    L.x1 = cx + 0.5 * aw * L.mpp;
+    L.y0 = cy - 0.5 * ah * L.mpp;
+    L.y1 = cy + 0.5 * ah * L.mpp;
+    L.plot = PxRect{left, top, left + aw, top + ah};
+    return L;
+  };
+  Layout L = make_layout(30 * s);
+
+  // legend placement: the inside corner that covers the least data ("best"); if every corner
+  // covers some, the legend moves outside, to the right of the plot
+  const double inset = 14 * s;
+  auto corners_of = [&](const Layout& l) {
+    return std::array<Eigen::Vector2d, 4>{Eigen::Vector2d(l.plot.x1 - inset - bw, l.plot.y0 + inset),
+                                          Eigen::Vector2d(l.plot.x0 + inset, l.plot.y0 + inset),
+                                          Eigen::Vector2d(l.plot.x1 - inset - bw, l.plot.y1 - inset - bh),
+                                          Eigen::Vector2d(l.plot.x0 + inset, l.plot.y1 - inset - bh)};
+  };
+  Eigen::Vector2d legend_at(0, 0);
+  if (want_legend) {
+    const auto corners = corners_of(L);
+    std::array<long, 4> covered{0, 0, 0, 0};
+    auto count = [&](const Eigen::Vector3d& p_W, long weight) {
+      const Eigen::Vector2d p = L.px(p_W);
+      for (int c = 0; c < 4; ++c) {
+        if (p.x() >= corners[c].x() - 10 && p.x() <= corners[c].x() + bw + 10 && p.y() >= corners[c].y() - 10 &&
+            p.y() <= corners[c].y() + bh + 10) {
+          covered[c] += weight;
+        }
+      }
+    };
+    for (const auto& t : spec.trajectories) {
+      // resampled so that every trajectory weighs about the same
+      for (size_t k = 0; k < t.positions_m.size(); k += std::max<size_t>(1, t.positions_m.size() / 400)) count(t.positions_m[k], 1);
+      if (!t.positions_m.empty()) count(t.positions_m.back(), 50);  // never hide an end marker
+    }
+    for (const auto& o : spec.obstacles) {
+      for (const auto& v : o.mesh->vertices_m) count(apply(o.pose, v), 20);
+    }
+    for (const auto& t : spec.targets) count(t.position_m, 50);
+    int best = 0;
+    for (int c = 1; c < 4; ++c) {
+      if (covered[c] < covered[best]) best = c;
+    }
+    if (covered[best] == 0 || W - left - (30 * s + bw + 30 * s) < 0.55 * W) {
+      legend_at = corners[best];
+    } else {
+      L = make_layout(30 * s + bw + 24 * s);
+      legend_at = Eigen::Vector2d(L.plot.x1 + 24 * s, L.plot.y0);
+    }
   }
-  const PxRect plot{left, top, left + aw, top + ah};
+  x0 = L.x0;
+  x1 = L.x1;
+  y0 = L.y0;
+  y1 = L.y1;
+  const double mpp = L.mpp;
+  const PxRect plot = L.plot;
+  const double aw = plot.x1 - plot.x0, ah = plot.y1 - plot.y0;
 
   // --- camera: top-down orthographic onto the plot rectangle ------------------------------------
   const double ztop = hi.z() + 1.0;
@@ -198,6 +287,7 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   R.set_camera(view, proj, plot, Eigen::Vector3d(0.5 * (x0 + x1), 0.5 * (y0 + y1), ztop), true);
   Overlay ov;
   ov.reset(W, H);
+  ov.feather = R.fbo_samples <= 1;
 
   // gridlines at every tick
   const Rgba grid{0.88f, 0.88f, 0.88f, 1.0f};
@@ -316,64 +406,8 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
     R.text(&ov, 0.5 * (plot.x0 + plot.x1), 20 * s, spec.title, title_px, ink, HAlign::kCenter, VAlign::kTop);
   }
 
-  // --- legend ---------------------------------------------------------------------------------------
-  std::vector<Row> rows;
-  for (const auto& t : spec.trajectories) {
-    if (t.in_legend && !t.name.empty()) rows.push_back({LegendEntry{t.name, t.color, LegendEntry::Kind::kLine, t.style}});
-  }
-  for (const auto& e : spec.extra_legend) rows.push_back({e});
-  bool any_obstacle = false, any_popup = false;
-  Rgba obstacle_color = kObstacleRed, popup_color = kObstacleRed;
-  for (const auto& o : spec.obstacles) {
-    if (o.popup) {
-      if (!any_popup) popup_color = o.color;
-      any_popup = true;
-    } else {
-      if (!any_obstacle) obstacle_color = o.color;
-      any_obstacle = true;
-    }
-  }
-  if (any_obstacle) rows.push_back({LegendEntry{"Obstacle", obstacle_color, LegendEntry::Kind::kPatch}});
-  if (any_popup) rows.push_back({LegendEntry{"Pop-up obstacle", popup_color, LegendEntry::Kind::kPatch, LineStyle::kDashed}});
-  if (!spec.targets.empty()) rows.push_back({LegendEntry{"Target", spec.targets.front().color, LegendEntry::Kind::kMarker}});
-  if (spec.start_end_markers && !spec.trajectories.empty()) {
-    rows.push_back({LegendEntry{"start / end", Rgba{0.35f, 0.35f, 0.35f, 1}, LegendEntry::Kind::kMarker}, true});
-  }
-  if (spec.legend && !rows.empty()) {
-    const double row_h = std::round(1.5 * legend_px), pad = 12 * s, sample = 46 * s;
-    double text_w = 0.0;
-    for (const auto& r : rows) text_w = std::max(text_w, R.text_width(r.entry.text, legend_px));
-    const double bw = pad * 3 + sample + text_w, bh = pad * 2 + row_h * rows.size();
-    // the corner that covers the fewest data points ("best" placement)
-    const double inset = 14 * s;
-    const std::array<Eigen::Vector2d, 4> corners{Eigen::Vector2d(plot.x1 - inset - bw, plot.y0 + inset),
-                                                 Eigen::Vector2d(plot.x0 + inset, plot.y0 + inset),
-                                                 Eigen::Vector2d(plot.x1 - inset - bw, plot.y1 - inset - bh),
-                                                 Eigen::Vector2d(plot.x0 + inset, plot.y1 - inset - bh)};
-    std::array<long, 4> covered{0, 0, 0, 0};
-    auto count = [&](const Eigen::Vector3d& p_W, long weight) {
-      const auto p = R.project(p_W);
-      if (!p) return;
-      for (int c = 0; c < 4; ++c) {
-        if (p->x() >= corners[c].x() - 10 && p->x() <= corners[c].x() + bw + 10 && p->y() >= corners[c].y() - 10 &&
-            p->y() <= corners[c].y() + bh + 10) {
-          covered[c] += weight;
-        }
-      }
-    };
-    for (const auto& t : spec.trajectories) {
-      // resample so that long and short trajectories weigh by their drawn length
-      for (size_t k = 0; k < t.positions_m.size(); k += std::max<size_t>(1, t.positions_m.size() / 400)) count(t.positions_m[k], 1);
-    }
-    for (const auto& o : spec.obstacles) {
-      for (const auto& v : o.mesh->vertices_m) count(apply(o.pose, v), 20);
-    }
-    for (const auto& t : spec.targets) count(t.position_m, 50);
-    int best = 0;
-    for (int c = 1; c < 4; ++c) {
-      if (covered[c] < covered[best]) best = c;
-    }
-    const double bx = corners[best].x(), by = corners[best].y();
+  if (want_legend) {
+    const double bx = legend_at.x(), by = legend_at.y();
     ov.quad_px(bx - lw, by - lw, bx + bw + lw, by + bh + lw, 0, Rgba{0.45f, 0.45f, 0.45f, 1});
     ov.quad_px(bx, by, bx + bw, by + bh, 0, Rgba{1, 1, 1, 0.96f});
     for (size_t i = 0; i < rows.size(); ++i) {
@@ -410,6 +444,7 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
 void write_figure_png(const FigureSpec& spec, const std::filesystem::path& path) {
   check_spec(spec);
   RendererOptions o;
+  o.msaa_samples = 4;  // a still is drawn once: multisample it
   o.width_px = 64;  // the context's own buffer is unused: the figure has its own offscreen buffer
   o.height_px = 64;
   Renderer renderer(o);

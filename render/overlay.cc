@@ -66,10 +66,34 @@ void Overlay::segment(const Px& a, const Px& b, double width_px, const Rgba& col
   const Eigen::Vector2d d = (b - a).head<2>();
   const double len = d.norm();
   if (!(len > 1e-9)) return;
-  const Eigen::Vector2d n2 = Eigen::Vector2d(-d.y(), d.x()) * (0.5 * width_px / len);
-  const Px n(n2.x(), n2.y(), 0.0);
-  triangle(a + n, b + n, b - n, color);
-  triangle(a + n, b - n, a - n, color);
+  const Eigen::Vector2d unit_n = Eigen::Vector2d(-d.y(), d.x()) / len;
+  if (!feather) {
+    const Px n(unit_n.x() * 0.5 * width_px, unit_n.y() * 0.5 * width_px, 0.0);
+    triangle(a + n, b + n, b - n, color);
+    triangle(a + n, b - n, a - n, color);
+    return;
+  }
+  // without multisampling: a solid core and a 1 px fringe fading to transparent on each side,
+  // so that lines are antialiased at the cost of a few triangles (thin lines fade instead)
+  const double core = std::max(0.5 * width_px - 0.5, 0.0), outer = core + 1.0;
+  Rgba c = color;
+  if (width_px < 1.0) c.a *= static_cast<float>(width_px);
+  Rgba clear = c;
+  clear.a = 0.0f;
+  const Px nc(unit_n.x() * core, unit_n.y() * core, 0.0), no(unit_n.x() * outer, unit_n.y() * outer, 0.0);
+  if (core > 0.0) {
+    triangle(a + nc, b + nc, b - nc, c);
+    triangle(a + nc, b - nc, a - nc, c);
+  }
+  for (double side : {1.0, -1.0}) {
+    const Px ic = nc * side, oc = no * side;
+    vertices.push_back(vertex(a + ic, c));
+    vertices.push_back(vertex(b + ic, c));
+    vertices.push_back(vertex(b + oc, clear));
+    vertices.push_back(vertex(a + ic, c));
+    vertices.push_back(vertex(b + oc, clear));
+    vertices.push_back(vertex(a + oc, clear));
+  }
 }
 
 void Overlay::polyline(const std::vector<Px>& points, double width_px, const Rgba& color, LineStyle style) {
@@ -107,22 +131,46 @@ void Overlay::polyline(const std::vector<Px>& points, double width_px, const Rgb
 
 void Overlay::disc(const Px& c, double r, const Rgba& color) {
   const int n = circle_segments(r);
+  const double ri = feather ? std::max(r - 0.5, 0.0) : r, ro = r + 0.5;
+  Rgba clear = color;
+  clear.a = 0.0f;
   for (int i = 0; i < n; ++i) {
     const double a0 = 2.0 * kPi * i / n, a1 = 2.0 * kPi * (i + 1) / n;
-    triangle(c, c + Px(r * std::cos(a0), r * std::sin(a0), 0.0), c + Px(r * std::cos(a1), r * std::sin(a1), 0.0),
-             color);
+    const Px u0(std::cos(a0), std::sin(a0), 0.0), u1(std::cos(a1), std::sin(a1), 0.0);
+    triangle(c, c + u0 * ri, c + u1 * ri, color);
+    if (feather) {
+      vertices.push_back(vertex(c + u0 * ri, color));
+      vertices.push_back(vertex(c + u0 * ro, clear));
+      vertices.push_back(vertex(c + u1 * ro, clear));
+      vertices.push_back(vertex(c + u0 * ri, color));
+      vertices.push_back(vertex(c + u1 * ro, clear));
+      vertices.push_back(vertex(c + u1 * ri, color));
+    }
   }
 }
 
 void Overlay::ring(const Px& c, double r, double w, const Rgba& color) {
   const int n = circle_segments(r + w);
-  const double ri = std::max(r - 0.5 * w, 0.0), ro = r + 0.5 * w;
-  for (int i = 0; i < n; ++i) {
-    const double a0 = 2.0 * kPi * i / n, a1 = 2.0 * kPi * (i + 1) / n;
-    const Px i0 = c + Px(ri * std::cos(a0), ri * std::sin(a0), 0.0), i1 = c + Px(ri * std::cos(a1), ri * std::sin(a1), 0.0);
-    const Px o0 = c + Px(ro * std::cos(a0), ro * std::sin(a0), 0.0), o1 = c + Px(ro * std::cos(a1), ro * std::sin(a1), 0.0);
-    triangle(i0, o0, o1, color);
-    triangle(i0, o1, i1, color);
+  const double f = feather ? 0.5 : 0.0;
+  const double ri = std::max(r - 0.5 * w + f, 0.0), ro = r + 0.5 * w - f;
+  Rgba clear = color;
+  clear.a = 0.0f;
+  auto band = [&](double r0, double r1, const Rgba& c0, const Rgba& c1) {
+    for (int i = 0; i < n; ++i) {
+      const double a0 = 2.0 * kPi * i / n, a1 = 2.0 * kPi * (i + 1) / n;
+      const Px u0(std::cos(a0), std::sin(a0), 0.0), u1(std::cos(a1), std::sin(a1), 0.0);
+      vertices.push_back(vertex(c + u0 * r0, c0));
+      vertices.push_back(vertex(c + u0 * r1, c1));
+      vertices.push_back(vertex(c + u1 * r1, c1));
+      vertices.push_back(vertex(c + u0 * r0, c0));
+      vertices.push_back(vertex(c + u1 * r1, c1));
+      vertices.push_back(vertex(c + u1 * r0, c0));
+    }
+  };
+  if (ro > ri) band(ri, ro, color, color);
+  if (feather) {
+    band(std::max(ri - 1.0, 0.0), ri, clear, color);
+    band(ro, ro + 1.0, color, clear);
   }
 }
 

@@ -852,6 +852,7 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
 
   Overlay ov;
   ov.reset(W, H);
+  ov.feather = fbo_samples <= 1;
   const Rgba grid_color{0.86f, 0.86f, 0.86f, 1.0f}, axis_color{0.62f, 0.62f, 0.62f, 1.0f};
   const Rgba tick_color{0.25f, 0.25f, 0.25f, 1.0f};
   const double tick_px = 0.82 * text_px;

@@ -92,7 +92,10 @@ struct CameraSpec {
 struct RendererOptions {
   int width_px = 1280;  // even, 16..8192 (the video encoder's constraints; checked at construction)
   int height_px = 720;
-  int msaa_samples = 4;  // 1 (off), 2, 4 or 8: multisample antialiasing of the offscreen buffer
+  // 1, 2, 4 or 8. 1: no multisampling, lines and markers are antialiased by a 1 px alpha fringe
+  // (about 5x faster on llvmpipe at 1280x720, the right choice for video). 4: multisampled
+  // buffer, smoother mesh edges (write_figure_png uses 4).
+  int msaa_samples = 1;
   Rgba background = {1.0f, 1.0f, 1.0f, 1.0f};
   bool grid = true;             // ground grid (metre gridlines, spacing chosen 1-2-5 to fit)
   double grid_spacing_m = 0.0;  // > 0 forces the spacing; 0 chooses it from the framed extent

@@ -40,10 +40,8 @@ std::string resolve_program(const std::string& name) {
   std::stringstream dirs(path ? path : "/usr/local/bin:/usr/bin:/bin");
   std::string dir;
   while (std::getline(dirs, dir, ':')) {
-    if (dir.empty()) dir = ".";
-    std::string candidate = dir;
-    candidate.push_back('/');
-    candidate.append(name);
+    // an empty PATH entry means the current folder
+    const std::string candidate = (fs::path(dir.empty() ? std::string(1, '.') : dir) / name).string();
     struct stat st {};
     if (stat(candidate.c_str(), &st) == 0 && S_ISREG(st.st_mode) && access(candidate.c_str(), X_OK) == 0) {
       return candidate;

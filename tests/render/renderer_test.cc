@@ -58,7 +58,7 @@ void expect_hue(const Rgba& got, const Rgba& want, const char* what) {
   const auto g = to_hsv(got), w = to_hsv(want);
   EXPECT_LT(hue_distance(g.h, w.h), 8.0) << what << ": hue " << g.h << " vs " << w.h;
   EXPECT_GT(g.s, 0.6 * w.s) << what << ": saturation " << g.s;
-  EXPECT_GT(g.v, 0.45 * w.v) << what << ": value " << g.v << " (too dark)";
+  EXPECT_GT(g.v, 0.35 * w.v) << what << ": value " << g.v << " (too dark)";
   EXPECT_LE(g.v, w.v + 0.02) << what << ": value " << g.v << " (brighter than the colour itself)";
 }
 

@@ -1,0 +1,108 @@
+// Rendering throughput at 1280x720 on a scene like the paper's Case 2 (5 vehicles, 4 obstacles,
+// trails, grid, HUD, labels, legend): render + read back, and render + read back + H.264 encode
+// through the ffmpeg pipe, frames per second. Target: >= 60 frames/s for the whole pipeline.
+//
+//   build-render/bench/bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//
+// Video frames go to $SKEIN_BENCH_OUT (default: <tmp>/skein_render_bench).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+
+#include "render/example_scene.h"
+#include "render/renderer.h"
+#include "render/video.h"
+
+namespace {
+
+using namespace skein::render;
+
+constexpr int kFrames = 150;  // per encoded video: 5 s at 30 fps
+
+std::filesystem::path out_dir() {
+  const char* env = std::getenv("SKEIN_BENCH_OUT");
+  return env && *env ? std::filesystem::path(env) : std::filesystem::temp_directory_path() / "skein_render_bench";
+}
+
+RendererOptions options(int msaa) {
+  RendererOptions o;
+  o.width_px = 1280;
+  o.height_px = 720;
+  o.msaa_samples = msaa;
+  return o;
+}
+
+// args: camera (0 top_down, 1 perspective, 2 chase), msaa samples
+void BM_RenderReadback(benchmark::State& state) {
+  Renderer renderer(options(static_cast<int>(state.range(1))));
+  const ExampleScene scene = example_formation_split(kFrames);
+  CameraSpec cam;
+  cam.mode = static_cast<CameraMode>(state.range(0));
+  Image frame;
+  int k = 0;
+  for (auto _ : state) {
+    renderer.render(example_snapshot(scene, k), cam, &frame);
+    benchmark::DoNotOptimize(frame.rgb.data());
+    k = (k + 1) % kFrames;
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.SetLabel(std::string(to_string(cam.mode)) + " msaa" + std::to_string(state.range(1)));
+}
+BENCHMARK(BM_RenderReadback)
+    ->Args({0, 4})
+    ->Args({0, 1})
+    ->Args({1, 4})
+    ->Args({2, 4})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// One iteration = a whole 150-frame MP4: render, read back, pipe to ffmpeg, close (waits for
+// the encoder to finish). args: camera, msaa samples, preset (0 veryfast, 1 ultrafast)
+void BM_RenderEncodeVideo(benchmark::State& state) {
+  Renderer renderer(options(static_cast<int>(state.range(1))));
+  const ExampleScene scene = example_formation_split(kFrames);
+  CameraSpec cam;
+  cam.mode = static_cast<CameraMode>(state.range(0));
+  VideoOptions vo;
+  vo.output_dir = out_dir();
+  vo.width_px = 1280;
+  vo.height_px = 720;
+  vo.fps = 30;
+  vo.preset = state.range(2) == 0 ? "veryfast" : "ultrafast";
+  vo.file_name = "bench_" + std::string(to_string(cam.mode)) + "_" + vo.preset + ".mp4";
+  const VideoCheck check = check_video_output(vo);
+  if (!check.ok() || !check.ffmpeg_found) {
+    state.SkipWithError(("video output unavailable: " + check.message()).c_str());
+    return;
+  }
+  Image frame;
+  for (auto _ : state) {
+    VideoWriter writer(vo);
+    for (int k = 0; k < kFrames; ++k) {
+      renderer.render(example_snapshot(scene, k), cam, &frame);
+      if (writer.write(frame) != VideoStatus::kOk) {
+        state.SkipWithError("ffmpeg stopped accepting frames");
+        break;
+      }
+    }
+    const VideoResult r = writer.close();
+    if (!r.ok) state.SkipWithError(r.message.c_str());
+  }
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * kFrames, benchmark::Counter::kIsRate);
+  state.SetLabel(std::string(to_string(cam.mode)) + " msaa" + std::to_string(state.range(1)) + " " + vo.preset);
+}
+BENCHMARK(BM_RenderEncodeVideo)
+    ->Args({0, 4, 0})
+    ->Args({0, 1, 0})
+    ->Args({0, 4, 1})
+    ->Args({1, 4, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();
