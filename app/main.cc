@@ -5,6 +5,7 @@
 // before any run, the message says what and where); 3 an unexpected internal error.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -27,12 +28,20 @@ std::string default_out(const Scenario& sc) {
 
 void print_run_result(const Scenario& sc, const RunResult& r) {
   const auto& m = r.metrics;
-  std::printf("%s%s: %s\n", sc.name.c_str(), sc.variant.empty() ? "" : (" [" + sc.variant + "]").c_str(),
-              m.success ? "success" : "criteria NOT met");
+  std::string label = sc.name;
+  if (!sc.variant.empty()) label += " [" + sc.variant + "]";
+  std::printf("%s: %s\n", label.c_str(), m.success ? "success" : "criteria NOT met");
   for (const auto& f : m.failures) std::printf("  - %s\n", f.c_str());
-  std::printf("  collisions (FCL): %lld   min clearance vehicle-vehicle %.3f m, vehicle-obstacle %.3f m\n",
-              static_cast<long long>(m.collisions), m.min_clearance_vehicle_vehicle_m,
-              m.min_clearance_vehicle_obstacle_m);
+  auto clearance = [](double v, bool exact) {
+    char b[48];
+    if (!std::isfinite(v)) return std::string("none");
+    std::snprintf(b, sizeof(b), "%s%.3f m", exact ? "" : "> ", v);
+    return std::string(b);
+  };
+  std::printf("  collisions (FCL): %lld   min clearance vehicle-vehicle %s, vehicle-obstacle %s\n",
+              static_cast<long long>(m.collisions),
+              clearance(m.min_clearance_vehicle_vehicle_m, m.min_clearance_vehicle_vehicle_exact).c_str(),
+              clearance(m.min_clearance_vehicle_obstacle_m, m.min_clearance_vehicle_obstacle_exact).c_str());
   for (const auto& t : m.targets) {
     if (t.reached_s)
       std::printf("  target of %s reached at %.2f s (deadline %.2f s)\n", t.vehicle.c_str(), *t.reached_s,

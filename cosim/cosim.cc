@@ -655,7 +655,7 @@ struct CoSimulation::Impl {
     }
     if (step % sc.outputs.trajectory_every_steps == 0 || step == sc.total_steps) record_sample(states);
     frame();
-    report_progress(false);
+    if (step < sc.total_steps) report_progress(false);
     if (step == sc.total_steps) finish();
     return step < sc.total_steps;
   }
@@ -686,10 +686,16 @@ struct CoSimulation::Impl {
       pm.exact = p.exact;
       pm.time_s = p.time_s;
       m.pair_minima.push_back(pm);
-      if (p.pair.kind == geometry::PairKind::kVehicleObstacle)
-        m.min_clearance_vehicle_obstacle_m = std::min(m.min_clearance_vehicle_obstacle_m, p.min_clearance_m);
-      else
-        m.min_clearance_vehicle_vehicle_m = std::min(m.min_clearance_vehicle_vehicle_m, p.min_clearance_m);
+      // the minimum over pairs; it is exact if the minimising pair was narrowphased
+      if (p.pair.kind == geometry::PairKind::kVehicleObstacle) {
+        if (p.min_clearance_m < m.min_clearance_vehicle_obstacle_m) {
+          m.min_clearance_vehicle_obstacle_m = p.min_clearance_m;
+          m.min_clearance_vehicle_obstacle_exact = p.exact;
+        }
+      } else if (p.min_clearance_m < m.min_clearance_vehicle_vehicle_m) {
+        m.min_clearance_vehicle_vehicle_m = p.min_clearance_m;
+        m.min_clearance_vehicle_vehicle_exact = p.exact;
+      }
     }
     m.formation_error_mean_m = ferr_count ? ferr_sum / static_cast<double>(ferr_count) : 0.0;
     m.formation_error_rms_m = ferr_count ? std::sqrt(ferr_sq / static_cast<double>(ferr_count)) : 0.0;
@@ -719,8 +725,10 @@ struct CoSimulation::Impl {
       m.failures.push_back(std::to_string(m.collisions) + " FCL collision(s), none expected");
     if (sc.success.expect_collisions && m.collisions == 0)
       m.failures.push_back("a collision was expected, FCL reports none");
+    if (!sc.success.expect_targets_reached && !m.targets.empty() && m.all_targets_reached)
+      m.failures.push_back("the targets were expected NOT to be reached, but all were");
     for (const auto& t : m.targets)
-      if (!t.reached_in_time) {
+      if (sc.success.expect_targets_reached && !t.reached_in_time) {
         char buf[200];
         if (t.reached_s)
           std::snprintf(buf, sizeof(buf), "%s reached its target at %.2f s, after the deadline %.2f s",

@@ -99,6 +99,8 @@ struct RunMetrics {
   double max_penetration_m = 0.0;
   double min_clearance_vehicle_vehicle_m = 0.0;  // +inf if one vehicle
   double min_clearance_vehicle_obstacle_m = 0.0; // +inf if no obstacles
+  bool min_clearance_vehicle_vehicle_exact = false;  // false: no pair came within the FCL
+  bool min_clearance_vehicle_obstacle_exact = false; //   broadphase cutoff; the value is a lower bound
   std::vector<PairMinimum> pair_minima;
   double formation_error_mean_m = 0.0;    // ‖p_i − p_leader − offset_i‖ over wingmen and samples
   double formation_error_rms_m = 0.0;

@@ -151,6 +151,8 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m, const std::vec
                      {"time_s", p.time_s}});
   j["min_clearance"] = {{"vehicle_vehicle_m", num(m.min_clearance_vehicle_vehicle_m)},
                         {"vehicle_obstacle_m", num(m.min_clearance_vehicle_obstacle_m)},
+                        {"vehicle_vehicle_exact", m.min_clearance_vehicle_vehicle_exact},
+                        {"vehicle_obstacle_exact", m.min_clearance_vehicle_obstacle_exact},
                         {"pairs", pairs},
                         {"note", "FCL signed clearance; pairs with exact=false never came within the "
                                  "broadphase cutoff and carry a lower bound"}};

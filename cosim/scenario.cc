@@ -487,7 +487,8 @@ struct Loader {
       for (const auto& v : sc.vehicles) c.update_sequence.push_back({v.name});
     }
     c.tick_s = r.get_double("tick_s", c.tick_s, detail::positive());
-    c.horizon = static_cast<int>(r.get_int("horizon", c.horizon, detail::int_in_range(1, 50)));
+    c.horizon = static_cast<int>(r.get_int("horizon", c.horizon, detail::int_at_least(1)));
+    if (c.horizon > 50) r.child("horizon").fail("must be ≤ 50");
     if (r.has("weights")) {
       Reader w = r.child("weights");
       w.require_map();
@@ -811,6 +812,7 @@ struct Loader {
     }
     sc.success.expect_collisions = r.get_bool("expect_collisions", false);
     sc.success.expect_infeasible = r.get_bool("expect_infeasible", false);
+    sc.success.expect_targets_reached = r.get_bool("expect_targets_reached", true);
     r.finish();
   }
 
@@ -948,7 +950,7 @@ Scenario load_scenario(const std::filesystem::path& file, const LoadOptions& opt
   Scenario sc = parse_checked(YAML::Clone(base), name, file, opt);
 
   // 2. every variant (so that `check` validates them all), errors name the variant
-  YAML::Node chosen = base;
+  YAML::Node chosen = YAML::Clone(base);
   std::string chosen_origin = name;
   for (const auto& v : names) {
     YAML::Node merged = YAML::Clone(base);
@@ -958,7 +960,7 @@ Scenario load_scenario(const std::filesystem::path& file, const LoadOptions& opt
       detail::apply_override(merged, it->first.Scalar(), it->second, origin);
     Scenario vs = parse_checked(YAML::Clone(merged), origin, file, opt);
     if (v == opt.variant) {
-      chosen = merged;
+      chosen.reset(merged);  // rebind: operator= would overwrite `base`
       chosen_origin = origin;
       sc = std::move(vs);
     }

@@ -157,6 +157,7 @@ struct SuccessCriteria {
   std::vector<TargetCriterion> targets;
   bool expect_collisions = false;       // false: zero FCL collisions expected
   bool expect_infeasible = false;       // true: the run is expected to report infeasible solves
+  bool expect_targets_reached = true;   // false: the targets are reported, and expected to be missed
 };
 
 enum class CameraKind { top, perspective };

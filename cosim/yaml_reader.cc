@@ -205,10 +205,10 @@ std::function<std::string(double)> positive() {
   return [](double v) { return v > 0 ? std::string() : std::string("must be > 0"); };
 }
 std::function<std::string(double)> non_negative() {
-  return [](double v) { return v >= 0 ? std::string() : std::string("must be >= 0"); };
+  return [](double v) { return v >= 0 ? std::string() : std::string("must be ≥ 0"); };
 }
 std::function<std::string(double)> at_least(double lo) {
-  return [lo](double v) { return v >= lo ? std::string() : "must be >= " + num(lo); };
+  return [lo](double v) { return v >= lo ? std::string() : "must be ≥ " + num(lo); };
 }
 std::function<std::string(double)> in_range(double lo, double hi) {
   return [lo, hi](double v) {
@@ -216,7 +216,7 @@ std::function<std::string(double)> in_range(double lo, double hi) {
   };
 }
 std::function<std::string(int64_t)> int_at_least(int64_t lo) {
-  return [lo](int64_t v) { return v >= lo ? std::string() : "must be >= " + std::to_string(lo); };
+  return [lo](int64_t v) { return v >= lo ? std::string() : "must be ≥ " + std::to_string(lo); };
 }
 std::function<std::string(int64_t)> int_in_range(int64_t lo, int64_t hi) {
   return [lo, hi](int64_t v) {
@@ -266,7 +266,8 @@ void apply_override(YAML::Node root, const std::string& dotted_path, const YAML:
   std::vector<std::string> parts = split_dots(dotted_path);
   for (const auto& p : parts)
     if (p.empty()) fail(origin, dotted_path, "empty element in the key path");
-  YAML::Node cur = root;
+  YAML::Node cur;
+  cur.reset(root);
   std::string walked;
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const std::string& p = parts[i];
@@ -280,12 +281,12 @@ void apply_override(YAML::Node root, const std::string& dotted_path, const YAML:
         if (idx >= cur.size())
           fail(origin, walked,
                "index out of range (the list has " + std::to_string(cur.size()) + " elements)");
-        next = cur[idx];
+        next.reset(cur[idx]);
         found = true;
       } else {
         for (std::size_t k = 0; k < cur.size(); ++k) {
           if (cur[k].IsMap() && cur[k]["name"].IsDefined() && cur[k]["name"].Scalar() == p) {
-            next = cur[k];
+            next.reset(cur[k]);
             found = true;
             break;
           }
@@ -309,12 +310,12 @@ void apply_override(YAML::Node root, const std::string& dotted_path, const YAML:
         }
         return;
       }
-      cur = next;
+      cur.reset(next);  // rebind (operator= would overwrite the node's content)
       continue;
     }
     if (!cur.IsMap()) {
       if (cur.IsNull() || !cur.IsDefined()) {
-        cur = YAML::Node(YAML::NodeType::Map);
+        cur = YAML::Node(YAML::NodeType::Map);  // assigns into the parent's slot
       } else {
         fail(origin, walked, "cannot descend into a " + std::string(cur.IsScalar() ? "scalar" : "value") +
                                  " (" + show(cur) + ")");
@@ -333,7 +334,8 @@ void apply_override(YAML::Node root, const std::string& dotted_path, const YAML:
     if (!n.IsDefined() || n.IsNull()) {
       cur[p] = YAML::Node(YAML::NodeType::Map);
     }
-    cur = cur[p];
+    YAML::Node child = cur[p];
+    cur.reset(child);
   }
 }
 

@@ -37,6 +37,10 @@ controller:
   d_safe_m: 0.5
   d_com_m: 10.0
   robust: {enabled: false}
+  # Beyond the paper: p_t and p_t+1 on the same obstacle face. With the paper's point-wise
+  # constraint (25) alone, predicted points 1.5 m apart straddle corners and FCL reports the
+  # vehicles cutting them (measured here: docs/scenarios.md). Off in case4, whose point is that.
+  inter_sample: true
   solver: {node_limit: 2000}
 
 obstacles:

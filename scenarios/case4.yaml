@@ -6,7 +6,7 @@
 #
 # Numbers the paper leaves out, chosen here:
 #   - leader at (0, 0), wingmen at (0, -2) and (0, -4) (a line, spacing 2 m), sigma = (1, 2, 3);
-#   - the pillar (0.8 m square, diagonal 1.13 m; assets/obstacles/pillar_small.obj) at (7, 0),
+#   - the pillar (0.8 m square, diagonal 1.13 m; assets/obstacles/pillar_small.obj) at (9, 0),
 #     on the leader's straight path to its target (14, 0); it is a pop-up obstacle (known: false)
 #     detected within H = 3 m;
 #   - duration 8 s; target tolerance 0.5 m, deadline 7.5 s.
@@ -38,7 +38,7 @@ controller:
   solver: {node_limit: 2000}
 
 obstacles:
-  - {name: pillar, mesh: obstacles/pillar_small.obj, position_m: [7, 0, 0], known: false}
+  - {name: pillar, mesh: obstacles/pillar_small.obj, position_m: [9, 0, 0], known: false}
 
 groups:
   - {name: fleet, leader: leader, members: [wingman1, wingman2], shape: line, spacing_m: 2.0, target_m: [14, 0]}

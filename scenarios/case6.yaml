@@ -30,6 +30,7 @@ controller:
   d_safe_m: 0.5
   d_com_m: 10.0
   robust: {enabled: false}
+  inter_sample: false   # on: 1 collision + 35 infeasible solves in 3D (measured 15:50, reported); off: none
   solver: {node_limit: 2000}
 
 obstacles:

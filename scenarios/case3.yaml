@@ -1,0 +1,73 @@
+# Case 3 of the paper (Sec. 6, Fig. 9): robust (constraint tightening) versus nominal MPC under a
+# bounded disturbance. The leader visits two targets past obstacles; the wingman keeps 3 m in y.
+# Both vehicles get position kicks w with |w|_inf <= w_bar injected into x and y, the same
+# sequence (same seed) for both variants.
+#
+# Numbers the paper leaves out, chosen here:
+#   - leader (0, 0), wingman (0, -3) (line, spacing 3 m); target 1 (16, 4) until t = 9 s, then
+#     target 2 (30, -2);
+#   - obstacles: a 2 m x 3 m block at (8, 1.5) and a 2 m x 4 m block at (23, 2.5);
+#   - a kick every 3 ticks (0.3 s: one per prediction step of each vehicle), from t = 0.1 s;
+#   - w_bar: see docs/scenarios.md "Case 3 and the disturbance bound" — the paper's 1 m is kept
+#     only if the robust controller stays feasible with it; the value below is the one used.
+#   - duration 24 s; tolerance 1.0 m (kicks move the vehicle by up to w_bar); deadlines 9 s / 23 s.
+name: case3
+description: Leader + wingman (3 m in y) visit two targets past obstacles under bounded position kicks; robust vs nominal
+dims: 2
+altitude_m: 1.0
+workspace: {min_m: [-5, -15, 0], max_m: [40, 15, 5]}
+physics: {step_s: 0.0025}
+duration_s: 24
+
+vehicle_defaults: {preset: crazyflie2, detection_range_m: 3.0}
+vehicles:
+  - {name: leader,  position_m: [0, 0]}
+  - {name: wingman, position_m: [0, -3]}
+
+controller:
+  scheme: multiplexed
+  update_sequence: [leader, wingman, leader, wingman]   # (1, 2): 0.2 s prediction step each
+  tick_s: 0.1
+  horizon: 3
+  weights: {q_target: 1.0, q_formation: 1.0, r: 0.1}
+  limits: {v_max_mps: 5.0, a_max_mps2: 6.0}
+  d_safe_m: 0.5
+  d_com_m: 10.0
+  robust: {enabled: true, w_bar_m: 0.5, eps: 0.0}
+  # Beyond the paper: p_t and p_t+1 on the same obstacle face. With the paper's point-wise
+  # constraint (25) alone, predicted points 1.5 m apart straddle corners and FCL reports the
+  # vehicles cutting them (measured here: docs/scenarios.md). Off in case4, whose point is that.
+  inter_sample: true
+  solver: {node_limit: 2000}
+
+obstacles:
+  - {name: block1, mesh: obstacles/box_prism.obj, position_m: [8, 1.5, 0],  scale: [2, 3, 1]}
+  - {name: block2, mesh: obstacles/box_prism.obj, position_m: [23, 2.5, 0], scale: [2, 4, 1]}
+
+groups:
+  - {name: pair, leader: leader, members: [wingman], shape: line, spacing_m: 3.0, target_m: [16, 4]}
+
+timeline:
+  - at_s: 9.0
+    set_target: {group: pair, target_m: [30, -2]}
+
+disturbances:
+  seed: 3
+  kicks: {bound_m: 0.5, axes: [x, y], every_ticks: 3, start_s: 0.1}
+
+success:
+  targets:
+    - {vehicle: leader, position_m: [16, 4],  tolerance_m: 1.0, deadline_s: 9}
+    - {vehicle: leader, position_m: [30, -2], tolerance_m: 1.0, deadline_s: 23}
+  expect_collisions: false
+
+outputs: {video: false, fps: 30, resolution: [1280, 720], camera: top}
+
+variants:
+  robust:
+    description: constraint tightening (22) with w_bar = the kick bound; completes the mission
+    controller.robust.enabled: true
+  nominal:
+    description: the same controller with W = {0}; loses feasibility at the first obstacle
+    controller.robust.enabled: false
+    success: {expect_infeasible: true, expect_targets_reached: false}

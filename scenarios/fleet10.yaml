@@ -1,0 +1,60 @@
+# Beyond the paper (Sec. 7, P13): a 10-vehicle V, two vehicles updated per tick, so the period
+# stays at 5 ticks (0.5 s) instead of 10. Used by the benchmark (docs/benchmarks/cosim.md) and the
+# integration tests. One obstacle on the way.
+#
+# Chosen here: V spacing 1.5 m; starts on the V's slots behind the leader at (0, 0); target
+# (40, 0); a hexagon (circumradius 1.5 m) at (20, 8) beside the left arm; duration 16 s.
+name: fleet10
+description: Ten vehicles in a V, update groups of two (Sec. 7), to (40, 0)
+dims: 2
+altitude_m: 1.0
+workspace: {min_m: [-15, -20, 0], max_m: [50, 20, 5]}
+physics: {step_s: 0.0025}
+duration_s: 16
+
+vehicle_defaults: {preset: crazyflie2, detection_range_m: 3.0}
+vehicles:
+  - {name: leader, position_m: [0, 0]}
+  - {name: w1, position_m: [-1.5, 1.5]}
+  - {name: w2, position_m: [-1.5, -1.5]}
+  - {name: w3, position_m: [-3.0, 3.0]}
+  - {name: w4, position_m: [-3.0, -3.0]}
+  - {name: w5, position_m: [-4.5, 4.5]}
+  - {name: w6, position_m: [-4.5, -4.5]}
+  - {name: w7, position_m: [-6.0, 6.0]}
+  - {name: w8, position_m: [-6.0, -6.0]}
+  - {name: w9, position_m: [-7.5, 7.5]}
+
+controller:
+  scheme: multiplexed
+  update_sequence: [[leader, w1], [w2, w3], [w4, w5], [w6, w7], [w8, w9]]
+  tick_s: 0.1
+  horizon: 3
+  weights: {q_target: 1.0, q_formation: 1.0, r: 0.1}
+  limits: {v_max_mps: 5.0, a_max_mps2: 6.0}
+  d_safe_m: 0.5
+  d_com_m: 10.0
+  robust: {enabled: false}
+  # Beyond the paper: p_t and p_t+1 on the same obstacle face. With the paper's point-wise
+  # constraint (25) alone, predicted points 1.5 m apart straddle corners and FCL reports the
+  # vehicles cutting them (measured here: docs/scenarios.md). Off in case4, whose point is that.
+  inter_sample: true
+  solver: {node_limit: 2000}
+
+obstacles:
+  - {name: hexagon, mesh: obstacles/hexagon_prism.obj, position_m: [20, 8, 0], scale: [1.5, 1.5, 1]}
+
+groups:
+  - name: fleet
+    leader: leader
+    members: [w1, w2, w3, w4, w5, w6, w7, w8, w9]
+    shape: v
+    spacing_m: 1.5
+    target_m: [40, 0]
+
+success:
+  targets:
+    - {vehicle: leader, position_m: [40, 0], tolerance_m: 0.5, deadline_s: 15}
+  expect_collisions: false
+
+outputs: {video: false, fps: 30, resolution: [1280, 720], camera: top}
