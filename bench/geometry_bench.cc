@@ -37,7 +37,7 @@ struct World {
   std::vector<double> phase;
 };
 
-World make_world(int nv, int no, uint64_t seed) {
+World make_world(int nv, int no, uint64_t seed, double spacing = 2.5) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const char* names[] = {"triangle_prism.obj", "hex_prism.obj", "box.stl", "pillar.obj", "rock.ply"};
@@ -45,7 +45,6 @@ World make_world(int nv, int no, uint64_t seed) {
   for (const char* n : names) base.push_back(ConvexPolytope::from_mesh(load_mesh(asset(n)).mesh));
   World w;
   const int side_v = static_cast<int>(std::ceil(std::sqrt(nv)));
-  const double spacing = 2.5;
   const double width = side_v * spacing;
   const int side_o = static_cast<int>(std::ceil(std::sqrt(no)));
   const double cell = std::max(4.0, width / side_o);
@@ -82,7 +81,8 @@ void positions_at(const World& w, int64_t k, std::vector<Eigen::Vector3d>* p) {
 void BM_GroundTruthStep(benchmark::State& state) {
   const int nv = static_cast<int>(state.range(0));
   const int no = static_cast<int>(state.range(1));
-  const World w = make_world(nv, no, 42);
+  const double spacing = state.range(2) / 10.0;
+  const World w = make_world(nv, no, 42, spacing);
   // precompute the trajectory so the timed loop is the checker only
   const int64_t steps = 8000;  // 20 s of flight
   std::vector<VehiclePoses> traj(steps);
@@ -110,7 +110,14 @@ void BM_GroundTruthStep(benchmark::State& state) {
   state.counters["subdivided_pairs"] = subdivided / n;
   state.counters["events_total"] = static_cast<double>(gt.events().size());
 }
-BENCHMARK(BM_GroundTruthStep)->Args({10, 10})->Args({100, 50})->Unit(benchmark::kMicrosecond)->Iterations(8000);
+// args: vehicles, obstacles, formation spacing in decimetres (25 = 2.5 m; 8 = a dense 0.8 m
+// formation where every vehicle has neighbours inside the 0.5 m cutoff: a harder case)
+BENCHMARK(BM_GroundTruthStep)
+    ->Args({10, 10, 25})
+    ->Args({100, 50, 25})
+    ->Args({100, 50, 8})
+    ->Unit(benchmark::kMicrosecond)
+    ->Iterations(8000);
 
 void BM_NarrowphaseSphereConvex(benchmark::State& state) {
   const auto rock = ConvexPolytope::from_mesh(load_mesh(asset("rock.ply")).mesh);
