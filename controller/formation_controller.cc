@@ -105,6 +105,8 @@ struct Ingredients {
   std::vector<double> inf_margin;  // t = 0..N, robust ∞ position margin (zeros when nominal)
   bool have_set = false;
   Polyhedron set;
+  bool have_hold = false;
+  Polyhedron hold;                 // hold-law invariant set about the origin (dx)
 };
 
 double now_s() {
@@ -191,6 +193,9 @@ void FormationControllerImpl::validate_and_setup() {
   if (!(cfg.d_com_m > cfg.d_safe_m)) bad("config.d_com_m = " + num(cfg.d_com_m) + " (must exceed d_safe_m)");
   if (cfg.neighbour_count < 0) bad("config.neighbour_count = " + std::to_string(cfg.neighbour_count));
   if (cfg.popup_polygon_sides < 3) bad("config.popup_polygon_sides = " + std::to_string(cfg.popup_polygon_sides) + " (must be ≥ 3)");
+  if (cfg.tightening_feedback != "lq" && cfg.tightening_feedback != "hold")
+    bad("config.tightening_feedback = '" + cfg.tightening_feedback + "' (lq or hold)");
+  if (!(cfg.terminal_hold_radius_m > 0.0)) bad("config.terminal_hold_radius_m = " + num(cfg.terminal_hold_radius_m) + " (must be > 0)");
   if (!(cfg.model_uncertainty_eps >= 0.0)) bad("config.model_uncertainty_eps = " + num(cfg.model_uncertainty_eps));
   try {
     validate(cfg.solver);
@@ -276,12 +281,50 @@ const Ingredients& FormationControllerImpl::ingredients(int i, bool leader, cons
   Ingredients ing;
   ing.period_ticks = period;
   ing.t = build_vehicle_terminal(p);
+  if (cfg.tightening_feedback == "hold") {
+    std::vector<Eigen::MatrixXd> zero(ing.t.models.size(), Eigen::MatrixXd::Zero(d, 2 * d));
+    ing.t.tightening = tighten_periodic(ing.t.models, zero, ing.t.disturbance, ing.t.constraints, cfg.horizon);
+  }
   ing.inf_margin.assign(static_cast<size_t>(cfg.horizon + 1), 0.0);
   for (int t = 0; t <= cfg.horizon && t < static_cast<int>(ing.t.tightening.position_margin_inf_m.size()); ++t)
     ing.inf_margin[static_cast<size_t>(t)] = ing.t.tightening.position_margin_inf_m[static_cast<size_t>(t)];
   if (leader && ing.t.terminal_set.status == InvariantSetStatus::converged && ing.t.terminal_set.set.A.rows() > 0) {
     ing.have_set = true;
     ing.set = ing.t.terminal_set.set;
+  }
+  if (cfg.terminal_hold_set) {
+    // maximal (robust) invariant set of the hold law u = p_e in dx = x − [p_e; 0], inside the
+    // velocity and acceleration rows (the workspace is handled by a box on p_e)
+    try {
+      VehicleLimits nows = cfg.limits;
+      nows.workspace_lo_m.resize(0);
+      nows.workspace_hi_m.resize(0);
+      StageConstraints sc = stage_constraints(v.model, nows);
+      // |dp_a| ≤ ρ for all future steps: the hold trajectory stays within ρ of p_e, so a box on
+      // p_e (workspace tightened by ρ) keeps it inside the workspace after the horizon too
+      const int r0 = static_cast<int>(sc.h.size());
+      sc.Gx.conservativeResize(r0 + 2 * d, Eigen::NoChange);
+      sc.Gu.conservativeResize(r0 + 2 * d, Eigen::NoChange);
+      sc.h.conservativeResize(r0 + 2 * d);
+      sc.Gx.bottomRows(2 * d).setZero();
+      sc.Gu.bottomRows(2 * d).setZero();
+      for (int a = 0; a < d; ++a) {
+        sc.Gx(r0 + 2 * a, a) = 1.0;
+        sc.Gx(r0 + 2 * a + 1, a) = -1.0;
+        sc.h(r0 + 2 * a) = cfg.terminal_hold_radius_m;
+        sc.h(r0 + 2 * a + 1) = cfg.terminal_hold_radius_m;
+      }
+      const size_t ph = static_cast<size_t>(cfg.horizon) % ing.t.models.size();
+      InvariantSetResult r = terminal_set(ing.t.models[ph], Eigen::MatrixXd::Zero(d, 2 * d), sc,
+                                          Eigen::VectorXd::Zero(2 * d), Eigen::VectorXd::Zero(d),
+                                          ing.t.disturbance, cfg.horizon);
+      if (r.status == InvariantSetStatus::converged && r.set.A.rows() > 0) {
+        ing.have_hold = true;
+        ing.hold = r.set;
+      }
+    } catch (const std::exception&) {
+      ing.have_hold = false;  // reported as "no hold set" by the absence of the rows
+    }
   }
   return cache.emplace(key, std::move(ing)).first->second;
 }
@@ -415,6 +458,22 @@ VehicleMpcInput FormationControllerImpl::make_input(int i, int64_t tick, const s
     in.u_lb.segment(t * d, d) = cfg.limits.workspace_lo_m.array() - slack;
     in.u_ub.segment(t * d, d) = cfg.limits.workspace_hi_m.array() + slack;
   }
+  if (ing.have_hold) {
+    in.hold_set = &ing.hold;
+    const int N1 = std::min<int>(N, static_cast<int>(ing.t.tightening.margins.size()) - 1);
+    in.hold_lo_m = cfg.limits.workspace_lo_m;
+    in.hold_hi_m = cfg.limits.workspace_hi_m;
+    if (cfg.robust)
+      for (int a = 0; a < d; ++a) {
+        Eigen::VectorXd e = Eigen::VectorXd::Zero(d);
+        e(a) = 1.0;
+        const double mg = position_row_margin(ing.t.tightening, e, N1);
+        in.hold_lo_m(a) += mg;
+        in.hold_hi_m(a) -= mg;
+      }
+    in.hold_lo_m.array() += cfg.terminal_hold_radius_m;
+    in.hold_hi_m.array() -= cfg.terminal_hold_radius_m;
+  }
   // leader's terminal set about the target, when the target is within reach (docs/mpc.md)
   if (leader && cfg.leader_terminal_set && ing.have_set) {
     const double dist_inf = (p0 - tree.target_m).cwiseAbs().maxCoeff();
@@ -442,6 +501,13 @@ Plan FormationControllerImpl::make_plan(int i, int64_t tick, const MpcSolution& 
   p.terminal_A_cl = M.A + M.B * K;
   p.terminal_c = M.B * (u_e - K * x_e);
   p.terminal_step_ticks = ing.period_ticks[ph % ing.period_ticks.size()];
+  if (ing.have_hold) {
+    // with the hold terminal set the tail is the hold law about u_{N−1}: the vehicle comes to
+    // rest there, which is also what the fallback flies (§8)
+    p.terminal_point_m = s.u.back();
+    p.terminal_A_cl = M.A;
+    p.terminal_c = M.B * s.u.back();
+  }
   return p;
 }
 
@@ -479,6 +545,13 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
     VehicleMpcInput in = make_input(i, tick, snapshot, snap_margin, meas, positions, out, &ing, &grid);
     const double t_build = now_s() - t0;
     MpcSolution s = solve_vehicle_mpc(in, *solver, cfg.solver, choices[static_cast<size_t>(i)], 1);
+    if (s.status == MiqpStatus::error) {
+      // a node QP failure of the backend: once more from scratch, without the warm start
+      MpcSolution s2 = solve_vehicle_mpc(in, *solver, cfg.solver, {}, 1);
+      s2.nodes += s.nodes;
+      s2.solve_time_s += s.solve_time_s;
+      s = std::move(s2);
+    }
     if (!has_solution(s.status) && in.terminal_set != nullptr) {
       // the terminal set is not reachable from here: drop it, keep the terminal cost
       in.terminal_set = nullptr;

@@ -74,6 +74,13 @@ struct ControllerConfig {
   bool inter_sample = false;       // p_t and p_{t+1} on the same face (beyond the paper)
   bool leader_terminal_set = true; // x_N in the tightened terminal set about the target, for the
                                    // leader, when the target is within reach (docs/mpc.md)
+  bool terminal_hold_set = true;   // every vehicle: x_N can come to rest at its last command
+                                   // u_{N−1} within the (tightened) constraints (docs/mpc.md)
+  double terminal_hold_radius_m = 1.0;  // ρ: the hold trajectory stays within ρ of u_{N−1}
+  // Candidate error feedback for the tightening (22): "lq" (the periodic LQ gain, controller.md
+  // §6) or "hold" (K = 0: the autopilot's own loop; with terminal_hold_set this makes the robust
+  // MPC recursively feasible by construction, at larger position margins; docs/mpc.md).
+  std::string tightening_feedback = "hold";
   MiqpSettings solver;             // node limit etc.
   std::vector<GroupSpec> groups;   // initial groups, formations and targets (every vehicle in one)
   std::vector<TaskEvent> timeline; // the task manager (P12)

@@ -194,6 +194,18 @@ void add_stage_rows(const VehicleMpcInput& in, const Prediction& pr, Builder& B)
       B.rows.add(row, rhs);
     }
   }
+  if (in.hold_set != nullptr && in.hold_set->A.rows() > 0) {
+    Affine x = pr.state(pr.N);
+    Affine u = pr.input(pr.N - 1);
+    x.G.topRows(pr.d) -= u.G;
+    x.g.head(pr.d) -= u.g;
+    for (int r = 0; r < in.hold_set->A.rows(); ++r)
+      B.rows.add(x.G.transpose() * in.hold_set->A.row(r).transpose(), in.hold_set->b(r) - in.hold_set->A.row(r).dot(x.g));
+    for (int a = 0; a < pr.d && in.hold_lo_m.size() == pr.d && in.hold_hi_m.size() == pr.d; ++a) {
+      B.rows.add(u.G.row(a).transpose(), in.hold_hi_m(a) - u.g(a));
+      B.rows.add(-u.G.row(a).transpose(), -in.hold_lo_m(a) + u.g(a));
+    }
+  }
   if (in.terminal_set != nullptr && in.terminal_set->A.rows() > 0) {
     Affine x = pr.state(pr.N);
     for (int r = 0; r < in.terminal_set->A.rows(); ++r)

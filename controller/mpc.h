@@ -61,6 +61,11 @@ struct VehicleMpcInput {
   Eigen::MatrixXd P;                  // 2d×2d terminal weight: F = (x_N − x_e)' P (x_N − x_e)
   Eigen::VectorXd x_e;                // terminal equilibrium [p_e; 0]
   const Polyhedron* terminal_set = nullptr;      // optional x_N ∈ X_f (already tightened)
+  // optional "can stop at its last command": x_N − [u_{N−1}; 0] ∈ S, with S the (robust) maximal
+  // invariant set of the hold law u = p_e (the fallback of controller.md §8) about the origin, and
+  // u_{N−1} inside the workspace tightened by the step-N margins (docs/mpc.md, recursive feasibility)
+  const Polyhedron* hold_set = nullptr;
+  Eigen::VectorXd hold_lo_m, hold_hi_m;          // box for u_{N−1} (d each; empty = none)
   std::vector<MpcNeighbour> neighbours;
   double d_safe_m = 0.5;
   double d_com_m = 10.0;

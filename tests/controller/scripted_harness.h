@@ -1,0 +1,134 @@
+// A linear, physics-free loop around FormationController for the controller's scripted tests:
+// every vehicle is the controller's own model x⁺ = A_τ x + B_τ c (c its held command), advanced
+// one tick τ at a time; an optional bounded disturbance enters each vehicle's position once per
+// its own prediction step (just before each of its updates), as in the tightening model (22).
+#pragma once
+
+#include "controller/formation_controller.h"
+#include "controller/vehicle_model.h"
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace skein::controller::testing {
+
+// Signed distance from a 2D point to a convex polygon given by its vertices (counter-clockwise):
+// > 0 outside (Euclidean distance to the boundary), < 0 inside. Independent of the MPC's H-rep.
+inline double polygon_signed_distance(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
+  double best = 1e300;
+  bool inside = true;
+  const size_t n = poly.size();
+  for (size_t k = 0; k < n; ++k) {
+    const Eigen::Vector2d a = poly[k], b = poly[(k + 1) % n];
+    const Eigen::Vector2d ab = b - a;
+    const double s = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (a + s * ab - p).norm());
+    const double cross = ab.x() * (p - a).y() - ab.y() * (p - a).x();
+    if (cross < 0) inside = false;
+  }
+  return inside ? -best : best;
+}
+
+// H-rep {p : A p ≤ b}, unit rows, of a counter-clockwise convex polygon.
+inline ObstacleSpec polygon_obstacle(const std::string& name, const std::vector<Eigen::Vector2d>& poly,
+                                     bool known = true) {
+  ObstacleSpec o;
+  o.name = name;
+  o.known_in_advance = known;
+  const int n = static_cast<int>(poly.size());
+  o.A.resize(n, 2);
+  o.b.resize(n);
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector2d a = poly[static_cast<size_t>(k)], b = poly[static_cast<size_t>((k + 1) % n)];
+    Eigen::Vector2d nrm(b.y() - a.y(), -(b.x() - a.x()));  // outward for CCW
+    nrm.normalize();
+    o.A.row(k) = nrm.transpose();
+    o.b(k) = nrm.dot(a);
+  }
+  return o;
+}
+
+inline std::vector<Eigen::Vector2d> square(const Eigen::Vector2d& c, double side) {
+  const double h = side / 2;
+  return {c + Eigen::Vector2d(-h, -h), c + Eigen::Vector2d(h, -h), c + Eigen::Vector2d(h, h), c + Eigen::Vector2d(-h, h)};
+}
+
+struct LinearFleet {
+  std::vector<Eigen::VectorXd> x;        // true states
+  std::vector<Eigen::VectorXd> command;  // held commands
+  LinearModel tick_model;
+  double w_bar = 0.0;
+  std::mt19937_64 rng{12345};
+  std::vector<std::vector<Eigen::VectorXd>> trajectory;  // per tick, positions
+
+  LinearFleet(const AutopilotModel& model, double tick_s, std::vector<Eigen::VectorXd> x0)
+      : x(std::move(x0)), tick_model(discretize(model, tick_s)) {
+    for (const auto& xi : x) command.push_back(xi.head(xi.size() / 2));
+  }
+  std::vector<VehicleMeasurement> measure() const {
+    std::vector<VehicleMeasurement> m;
+    for (const auto& xi : x) m.push_back({xi});
+    return m;
+  }
+  // One tick: disturb the vehicles about to update, measure, control, advance.
+  TickOutput step(FormationController& c, int64_t tick, const std::vector<int>& updating) {
+    if (w_bar > 0.0) {
+      std::uniform_real_distribution<double> U(-w_bar, w_bar);
+      for (int i : updating) {
+        if (tick == 0) continue;
+        const int d = static_cast<int>(x[static_cast<size_t>(i)].size() / 2);
+        for (int a = 0; a < d; ++a) x[static_cast<size_t>(i)](a) += U(rng);
+      }
+    }
+    TickOutput out = c.on_tick(tick, measure());
+    for (const auto& [i, u] : out.new_commands) command[static_cast<size_t>(i)] = u;
+    std::vector<Eigen::VectorXd> pos;
+    for (size_t i = 0; i < x.size(); ++i) {
+      x[i] = tick_model.A * x[i] + tick_model.B * command[i];
+      pos.push_back(x[i].head(x[i].size() / 2));
+    }
+    trajectory.push_back(pos);
+    return out;
+  }
+};
+
+inline Eigen::VectorXd vec2(double a, double b) { return Eigen::Vector2d(a, b); }
+inline Eigen::VectorXd state2(double px, double py, double vx = 0, double vy = 0) {
+  Eigen::VectorXd x(4);
+  x << px, py, vx, vy;
+  return x;
+}
+
+// The paper's setup (Sec. 6): N = 3, τ = 0.1 s, |v| ≤ 5 m/s, d_safe 0.5 m, d_com 10 m, Q = I, R = 0.1 I.
+inline ControllerConfig paper_config(int vehicles) {
+  ControllerConfig c;
+  c.dims = 2;
+  c.tick_s = 0.1;
+  c.horizon = 3;
+  for (int i = 0; i < vehicles; ++i) c.update_sequence.push_back({i});
+  c.limits.v_max_mps = 5.0;
+  c.limits.a_max_mps2 = 10.0;
+  c.limits.workspace_lo_m = vec2(-20, -20);
+  c.limits.workspace_hi_m = vec2(40, 20);
+  c.robust = false;
+  c.solver.node_limit = 5000;
+  return c;
+}
+
+inline std::vector<VehicleSpec> paper_vehicles(int n, double radius = 0.2) {
+  std::vector<VehicleSpec> v;
+  for (int i = 0; i < n; ++i) {
+    VehicleSpec s;
+    s.name = i == 0 ? "leader" : "wingman" + std::to_string(i);
+    s.model.dims = 2;
+    s.radius_m = radius;
+    s.detection_range_m = 3.0;
+    v.push_back(s);
+  }
+  return v;
+}
+
+}  // namespace skein::controller::testing
