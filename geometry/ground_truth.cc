@@ -451,7 +451,11 @@ StepReport GroundTruth::step(int64_t physics_step, double time_s, const VehicleP
     const double c1 = m.clearance_at(k, 1.0);
     ++rep.num_narrowphase_queries;
     if (std::isnan(c1)) {
+      // FCL failed on this pose: nothing is known; the next step must not assume the cutoff
       ++rep.num_uncertified_pairs;
+      st.last_c = c1;
+      st.last_eval_call = m.call;
+      st.in_contact = false;
       continue;
     }
     rep.min_clearance_m = std::min(rep.min_clearance_m, c1);
@@ -465,12 +469,13 @@ StepReport GroundTruth::step(int64_t physics_step, double time_s, const VehicleP
       // so its clearance at the previous pose exceeded the cutoff.
       const double c0 = (st.last_eval_call == m.call - 1) ? st.last_c : m.options.clearance_cutoff_m;
       const double D = m.path_length(k, physics_step_s);
-      if (c0 >= 0.0 && c1 >= 0.0) {
-        const int before = rep.num_narrowphase_queries;
+      if (std::isnan(c0)) {
+        ++rep.num_uncertified_pairs;  // the previous end pose was not evaluated: no certificate
+        bound = c1;
+      } else if (c0 >= 0.0 && c1 >= 0.0) {
         if (0.5 * (c0 + c1 - D) < 0.0) ++rep.num_subdivided_pairs;
         bound = m.certify(k, 0.0, 1.0, c0, c1, D, 0, &rep.num_narrowphase_queries, &hit_s, &hit_c, &gave_up,
                           &sub_min_c, &sub_min_s);
-        (void)before;
         if (gave_up && hit_s < 0.0) ++rep.num_uncertified_pairs;
       } else {
         bound = std::min(c0, c1);  // in contact at an end: the step is a collision anyway
