@@ -80,8 +80,16 @@ class Search {
                                                   " cannot hold anywhere inside lb/ub");
       }
     }
+    const bool dive = s_.search == MiqpSearch::depth_first_then_best_bound;
     if (!warm.empty() && std::any_of(warm.begin(), warm.end(), [](int c) { return c >= 0; })) {
-      if (!warm_dive(warm)) return finish(MiqpStatus::error, error_);
+      // Depth-first: the first dive follows the preferred alternatives (no extra QP; measured
+      // 3% fewer nodes than cold on the campaign, where solving the preferred leaf separately
+      // first cost 13% more). Best bound has no dive: there the preferred leaf is solved first.
+      if (dive) {
+        prefer_ = warm;
+      } else if (!warm_dive(warm)) {
+        return finish(MiqpStatus::error, error_);
+      }
     }
     // open nodes: by id (dive = largest id, the cheapest child of the latest branching) and by
     // (bound, id) for best bound; ids make every choice deterministic
@@ -121,10 +129,21 @@ class Search {
         pruned_bound_ = std::min(pruned_bound_, J);
         continue;
       }
-      const Analysis an = analyse(node.fixed, z, J);
+      Analysis an = analyse(node.fixed, z, J);
       if (an.branch_on < 0) {
         accept(node.fixed, z, J);
         continue;
+      }
+      // while diving, the preferred alternative (warm start) goes first
+      if (!has_incumbent_ && !prefer_.empty() && prefer_[an.branch_on] >= 0) {
+        auto pos = std::find(an.alt_order.begin(), an.alt_order.end(), prefer_[an.branch_on]);
+        if (pos != an.alt_order.end()) {
+          const size_t k = static_cast<size_t>(pos - an.alt_order.begin());
+          std::rotate(an.alt_order.begin(), pos, pos + 1);
+          const double raise = an.alt_raise[k];
+          std::rotate(an.alt_raise.begin(), an.alt_raise.begin() + k, an.alt_raise.begin() + k + 1);
+          an.alt_raise.front() = raise;
+        }
       }
       // children, most expensive first so the cheapest gets the largest id (dived into first)
       const double safety = 1e-7 * (1.0 + std::abs(J));
@@ -168,7 +187,11 @@ class Search {
     ++nodes_;
     ++qp_solves_;
     const QpStatus st = qp_.solve(z, J);
-    if (st == QpStatus::failed) error_ = "a node QP failed in Clp (numerical trouble or iteration limit)";
+    if (st == QpStatus::failed) {
+      error_ = "a node QP failed in Clp (status " + std::to_string(qp_.last_clp_status()) +
+               ", secondary " + std::to_string(qp_.last_clp_secondary_status()) + ", " +
+               std::to_string(qp_.last_iterations()) + " iterations)";
+    }
     return st;
   }
 
@@ -315,6 +338,7 @@ class Search {
   const MiqpSettings& s_;
   ClpNodeQp qp_;
   std::vector<int> current_;                         // alternative switched on per disjunction
+  std::vector<int> prefer_;                          // warm start: preferred alternatives
   std::vector<std::vector<Eigen::VectorXd>> hinv_;   // [d][a](row) = a'H⁻¹a (0: no bound)
   std::vector<std::vector<bool>> possible_;          // [d][a]: can hold inside lb/ub
   bool has_incumbent_ = false;

@@ -34,6 +34,9 @@ class ClpNodeQp {
   // constant, evaluated by us, not by Clp) are set.
   QpStatus solve(Eigen::VectorXd& z, double& objective);
   int last_iterations() const;
+  // Clp's status and secondary status of the last solve, for messages.
+  int last_clp_status() const;
+  int last_clp_secondary_status() const;
 
  private:
   struct Impl;
