@@ -1,0 +1,151 @@
+// The paper's six cases (mission.md) end to end, headless: Bullet physics, the MPC on ticks, FCL
+// ground truth every physics step. Assertions are on what FCL and the logs say, not on what the
+// controller believes. These depend on the MPC (controller/formation_controller.*).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "cosim/cosim.h"
+#include "cosim/run.h"
+#include "cosim/scenario.h"
+
+namespace fs = std::filesystem;
+using namespace skein::cosim;
+
+namespace {
+
+const fs::path kRepo = SKEIN_SOURCE_DIR;
+
+Scenario load(const std::string& file, const std::string& variant = "", std::vector<std::string> sets = {}) {
+  LoadOptions lo;
+  lo.variant = variant;
+  lo.overrides = std::move(sets);
+  return load_scenario(kRepo / "scenarios" / file, lo);
+}
+
+RunMetrics simulate(const Scenario& s) {
+  CoSimulation sim(s);
+  return sim.run();
+}
+
+std::string failures(const RunMetrics& m) {
+  std::string s;
+  for (const auto& f : m.failures) s += "\n  - " + f;
+  return s;
+}
+
+void expect_clean_success(const RunMetrics& m) {
+  EXPECT_TRUE(m.mpc_available);
+  EXPECT_EQ(m.collisions, 0) << "FCL collisions" << failures(m);
+  EXPECT_TRUE(m.all_targets_reached) << failures(m);
+  EXPECT_EQ(m.infeasible_solves, 0) << failures(m);
+  EXPECT_TRUE(m.success) << failures(m);
+  EXPECT_GT(m.solves, 0);
+  EXPECT_EQ(m.autopilot_refused_steps, 0);
+}
+
+int collisions_between(const CoSimulation& sim, const std::string& vehicle, const std::string& obstacle) {
+  int n = 0;
+  const auto& sc = sim.scenario();
+  for (const auto& e : sim.events())
+    if (e.kind == "collision" && e.other_kind == "obstacle" && sc.vehicles[e.vehicle].name == vehicle &&
+        sc.obstacles[e.other].name == obstacle)
+      ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST(Case1, TriangleObstacleZeroCollisionsTargetReached) { expect_clean_success(simulate(load("case1.yaml"))); }
+
+TEST(Case2, SplitZeroCollisionsBothTargetsReached) {
+  RunMetrics m = simulate(load("case2.yaml"));
+  expect_clean_success(m);
+  ASSERT_EQ(m.targets.size(), 2u);
+}
+
+TEST(Case3, RobustCompletesNominalLosesFeasibility) {
+  RunMetrics robust = simulate(load("case3.yaml", "robust"));
+  RunMetrics nominal = simulate(load("case3.yaml", "nominal"));
+  std::printf("case3 robust: %lld infeasible, targets reached %d; nominal: %lld infeasible, targets reached %d\n",
+              static_cast<long long>(robust.infeasible_solves), robust.all_targets_reached,
+              static_cast<long long>(nominal.infeasible_solves), nominal.all_targets_reached);
+  expect_clean_success(robust);
+  EXPECT_GT(nominal.infeasible_solves, 0);
+  EXPECT_FALSE(nominal.all_targets_reached);
+  EXPECT_TRUE(nominal.success) << "nominal's expected behaviour" << failures(nominal);
+}
+
+TEST(Case4, WithoutTheSpatialHorizonTheLeaderHitsThePillar) {
+  Scenario without = load("case4.yaml", "without_constraint");
+  CoSimulation sim(without);
+  RunMetrics m = sim.run();
+  EXPECT_GE(collisions_between(sim, "leader", "pillar"), 1) << "FCL should report the leader passing through";
+  EXPECT_TRUE(m.success) << failures(m);
+}
+
+TEST(Case4, WithTheSpatialHorizonNoCollision) { expect_clean_success(simulate(load("case4.yaml", "with_constraint"))); }
+
+TEST(Case5, MultiplexedLeaderReachesTarget2Earlier) {
+  RunMetrics mux = simulate(load("case5.yaml", "multiplexed"));
+  RunMetrics sim = simulate(load("case5.yaml", "simultaneous"));
+  ASSERT_EQ(mux.targets.size(), 1u);
+  ASSERT_EQ(sim.targets.size(), 1u);
+  ASSERT_TRUE(mux.targets[0].reached_s.has_value()) << failures(mux);
+  ASSERT_TRUE(sim.targets[0].reached_s.has_value()) << failures(sim);
+  const double t_mux = *mux.targets[0].reached_s, t_sim = *sim.targets[0].reached_s;
+  std::printf("case5: leader at target 2 after %.4f s with (1,2,1,3), %.4f s simultaneous (%.0f ms earlier)\n",
+              t_mux, t_sim, 1e3 * (t_sim - t_mux));
+  // "measurably": at least one physics step per 0.1 s tick of difference (40 steps = 0.1 s)
+  EXPECT_LT(t_mux, t_sim - 0.05);
+  EXPECT_EQ(mux.collisions, 0);
+  EXPECT_EQ(sim.collisions, 0);
+}
+
+TEST(Case6, ThreeDimensionalZeroCollisions) { expect_clean_success(simulate(load("case6.yaml"))); }
+
+TEST(Fleet10, TwoPerTickZeroCollisions) { expect_clean_success(simulate(load("fleet10.yaml"))); }
+
+TEST(Determinism, SameSeedSameTrajectoryHash) {
+  // kicks switched on so the run's RNG is exercised; short run
+  std::vector<std::string> sets = {"disturbances.kicks={bound_m: 0.2, every_ticks: 3}", "disturbances.seed=11"};
+  Scenario s = load("case5.yaml", "multiplexed", sets);
+  RunMetrics a = simulate(s);
+  RunMetrics b = simulate(s);
+  EXPECT_EQ(a.trajectory_hash, b.trajectory_hash);
+  EXPECT_EQ(a.trajectory_hash.size(), 16u);
+  sets.back() = "disturbances.seed=12";
+  RunMetrics c = simulate(load("case5.yaml", "multiplexed", sets));
+  EXPECT_NE(a.trajectory_hash, c.trajectory_hash) << "a different seed must change the kicks";
+}
+
+TEST(RunOutputs, OneFolderWithEveryFile) {
+  std::random_device rd;
+  fs::path out = fs::temp_directory_path() / ("skein_cosim_run_" + std::to_string(rd()));
+  Scenario s = load("case5.yaml", "multiplexed");
+  RunOptions ro;
+  ro.out_dir = out;
+  ro.render = false;
+  ro.quiet = true;
+  RunResult r = run_scenario(s, ro);
+  for (const char* f : {"trajectory.csv", "commands.csv", "solves.csv", "events.jsonl", "summary.json", "disturbances.csv"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  std::ifstream sum(out / "summary.json");
+  std::string text((std::istreambuf_iterator<char>(sum)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"trajectory_hash\": \"" + r.metrics.trajectory_hash + "\""), std::string::npos);
+  EXPECT_NE(text.find("\"real_time_factor\""), std::string::npos);
+  // trajectory.csv: header + one row per vehicle per 10 steps (+ the initial state)
+  std::ifstream traj(out / "trajectory.csv");
+  int lines = 0;
+  for (std::string l; std::getline(traj, l);) ++lines;
+  EXPECT_EQ(lines, 1 + 3 * (static_cast<int>(s.total_steps / 10) + 1));
+  // a second run into the same folder is refused without --overwrite, before anything runs
+  EXPECT_THROW(run_scenario(s, ro), std::invalid_argument);
+  ro.overwrite = true;
+  EXPECT_NO_THROW(run_scenario(s, ro));
+  fs::remove_all(out);
+}
