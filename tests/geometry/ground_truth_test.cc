@@ -377,3 +377,29 @@ TEST(GroundTruth, SpeedBoundWidensTheCertificate) {
 
 }  // namespace
 }  // namespace skein::geometry
+
+namespace skein::geometry {
+namespace {
+
+TEST(GroundTruth, BoxBodyTunnellingThroughTheWallIsCaught) {
+  // a 4 cm box body, tumbling, crosses the 5 cm wall in one step; both end poses clear
+  const ConvexPolytope wall = test::load_obstacle("thin_wall.stl");
+  VehicleShape s;
+  s.body = ConvexPolytope::box(Eigen::Vector3d(-0.02, -0.02, -0.02), Eigen::Vector3d(0.02, 0.02, 0.02));
+  GroundTruth gt({wall}, {s});
+  VehiclePoses poses;
+  poses.positions_W_m = {Eigen::Vector3d(-0.2, 0.5, 0.1)};
+  poses.orientations_W = {Eigen::Matrix3d::Identity()};
+  EXPECT_TRUE(gt.step(10, 0.025, poses, 0.0025).new_events.empty());
+  poses.positions_W_m = {Eigen::Vector3d(0.2, 0.4, 0.1)};
+  poses.orientations_W = {Eigen::AngleAxisd(1.0, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix()};
+  const auto r = gt.step(11, 0.0275, poses, 0.0025);
+  ASSERT_EQ(r.new_events.size(), 1u);
+  EXPECT_TRUE(r.new_events[0].between_steps);
+  EXPECT_EQ(r.new_events[0].physics_step, 11);
+  EXPECT_GT(r.new_events[0].time_s, 0.025);
+  EXPECT_LT(r.new_events[0].time_s, 0.0275);
+}
+
+}  // namespace
+}  // namespace skein::geometry
