@@ -6,6 +6,7 @@
 //
 // Video frames go to $SKEIN_BENCH_OUT (default: <tmp>/skein_render_bench).
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -26,6 +27,15 @@ std::filesystem::path out_dir() {
   return env && *env ? std::filesystem::path(env) : std::filesystem::temp_directory_path() / "skein_render_bench";
 }
 
+// CPU seconds used so far by this process (all threads, llvmpipe's included) or by its
+// waited-for children (ffmpeg): unlike wall time, this does not depend on what else the
+// shared machine is running.
+double cpu_s(int who) {
+  rusage u{};
+  getrusage(who, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 RendererOptions options(int msaa) {
   RendererOptions o;
   o.width_px = 1280;
@@ -42,19 +52,21 @@ void BM_RenderReadback(benchmark::State& state) {
   cam.mode = static_cast<CameraMode>(state.range(0));
   Image frame;
   int k = 0;
+  const double c0 = cpu_s(RUSAGE_SELF);
   for (auto _ : state) {
     renderer.render(example_snapshot(scene, k), cam, &frame);
     benchmark::DoNotOptimize(frame.rgb.data());
     k = (k + 1) % kFrames;
   }
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["render_cpu_ms"] = 1e3 * (cpu_s(RUSAGE_SELF) - c0) / static_cast<double>(state.iterations());
   state.SetLabel(std::string(to_string(cam.mode)) + " msaa" + std::to_string(state.range(1)));
 }
 BENCHMARK(BM_RenderReadback)
-    ->Args({0, 4})
     ->Args({0, 1})
-    ->Args({1, 4})
-    ->Args({2, 4})
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Args({0, 4})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
@@ -78,6 +90,7 @@ void BM_RenderEncodeVideo(benchmark::State& state) {
     return;
   }
   Image frame;
+  const double self0 = cpu_s(RUSAGE_SELF), child0 = cpu_s(RUSAGE_CHILDREN);
   for (auto _ : state) {
     VideoWriter writer(vo);
     for (int k = 0; k < kFrames; ++k) {
@@ -90,15 +103,18 @@ void BM_RenderEncodeVideo(benchmark::State& state) {
     const VideoResult r = writer.close();
     if (!r.ok) state.SkipWithError(r.message.c_str());
   }
-  state.counters["fps"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * kFrames, benchmark::Counter::kIsRate);
+  const double frames = static_cast<double>(state.iterations()) * kFrames;
+  state.counters["fps"] = benchmark::Counter(frames, benchmark::Counter::kIsRate);
+  // per frame: our process (render + read back + send), and ffmpeg (decode raw + x264 encode)
+  state.counters["render_cpu_ms"] = 1e3 * (cpu_s(RUSAGE_SELF) - self0) / frames;
+  state.counters["ffmpeg_cpu_ms"] = 1e3 * (cpu_s(RUSAGE_CHILDREN) - child0) / frames;
   state.SetLabel(std::string(to_string(cam.mode)) + " msaa" + std::to_string(state.range(1)) + " " + vo.preset);
 }
 BENCHMARK(BM_RenderEncodeVideo)
-    ->Args({0, 4, 0})
     ->Args({0, 1, 0})
-    ->Args({0, 4, 1})
-    ->Args({1, 4, 0})
+    ->Args({0, 1, 1})
+    ->Args({1, 1, 0})
+    ->Args({0, 4, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(1);

@@ -100,10 +100,21 @@ void Overlay::polyline(const std::vector<Px>& points, double width_px, const Rgb
   if (points.size() < 2) return;
   const std::vector<double> pattern = dash_pattern(style, width_px);
   if (pattern.empty()) {
-    for (size_t i = 0; i + 1 < points.size(); ++i) segment(points[i], points[i + 1], width_px, color);
-    // round joins so that thick polylines do not show notches at their corners
-    if (width_px > 1.6) {
-      for (size_t i = 1; i + 1 < points.size(); ++i) disc(points[i], 0.5 * width_px, color);
+    // points closer than a pixel to the last kept one add triangles but nothing visible: a trail
+    // of thousands of samples costs what its length on screen costs
+    std::vector<Px> kept;
+    kept.reserve(points.size());
+    kept.push_back(points.front());
+    for (size_t i = 1; i < points.size(); ++i) {
+      if ((points[i] - kept.back()).head<2>().squaredNorm() >= 1.0 || i + 1 == points.size()) kept.push_back(points[i]);
+    }
+    for (size_t i = 0; i + 1 < kept.size(); ++i) segment(kept[i], kept[i + 1], width_px, color);
+    // round joins where thick polylines turn sharply, so that their corners show no notches
+    if (width_px > 2.5) {
+      for (size_t i = 1; i + 1 < kept.size(); ++i) {
+        const Eigen::Vector2d u = (kept[i] - kept[i - 1]).head<2>(), v = (kept[i + 1] - kept[i]).head<2>();
+        if (u.dot(v) < 0.94 * u.norm() * v.norm()) disc(kept[i], 0.5 * width_px, color);
+      }
     }
     return;
   }

@@ -731,17 +731,24 @@ void Renderer::Impl::finish(Image* image) {
     read = resolve_fbo;
   }
   glBindFramebuffer(GL_READ_FRAMEBUFFER, read);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  const size_t row = 3u * static_cast<size_t>(frame_width);
-  readback.resize(row * static_cast<size_t>(frame_height));
-  glReadPixels(0, 0, frame_width, frame_height, GL_RGB, GL_UNSIGNED_BYTE, readback.data());
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  // RGBA is the buffer's own layout, so llvmpipe reads it back with a plain copy; dropping
+  // alpha and flipping rows here is cheaper than asking GL for RGB
+  const size_t w = static_cast<size_t>(frame_width), h = static_cast<size_t>(frame_height);
+  readback.resize(4 * w * h);
+  glReadPixels(0, 0, frame_width, frame_height, GL_RGBA, GL_UNSIGNED_BYTE, readback.data());
   image->width_px = frame_width;
   image->height_px = frame_height;
-  image->rgb.resize(readback.size());
+  image->rgb.resize(3 * w * h);
   // GL rows run bottom to top; Image rows top to bottom
-  for (int y = 0; y < frame_height; ++y) {
-    std::copy_n(readback.data() + row * static_cast<size_t>(frame_height - 1 - y), row,
-                image->rgb.data() + row * static_cast<size_t>(y));
+  for (size_t y = 0; y < h; ++y) {
+    const std::uint8_t* src = readback.data() + 4 * w * (h - 1 - y);
+    std::uint8_t* dst = image->rgb.data() + 3 * w * y;
+    for (size_t x = 0; x < w; ++x) {
+      dst[3 * x] = src[4 * x];
+      dst[3 * x + 1] = src[4 * x + 1];
+      dst[3 * x + 2] = src[4 * x + 2];
+    }
   }
   glBindFramebuffer(GL_FRAMEBUFFER, fbo);
 }
