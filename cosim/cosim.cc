@@ -298,6 +298,11 @@ struct CoSimulation::Impl {
     cc.popup_polygon_sides = c.popup_polygon_sides;
     cc.inter_sample = c.inter_sample;
     cc.solver.node_limit = c.node_limit;
+    cc.neighbour_count = c.neighbour_count;
+    cc.leader_terminal_set = c.leader_terminal_set;
+    cc.terminal_hold_set = c.terminal_hold_set;
+    cc.terminal_hold_radius_m = c.terminal_hold_radius_m;
+    cc.tightening_feedback = c.tightening_feedback;
     for (const auto& g : sc.groups) {
       const auto& v = sc.vehicles[sc.vehicle_index(g.leader)];
       Eigen::VectorXd hold = v.position_m.head(dims);
@@ -368,6 +373,13 @@ struct CoSimulation::Impl {
       ctrl = std::make_unique<controller::FormationController>(cc, vs, os, los);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(sc.file.string() + ": the controller refused the scenario: " + e.what());
+    }
+    std::vector<controller::VehicleMeasurement> meas;
+    for (const auto& s0 : world.states()) meas.push_back({measured_x(s0)});
+    try {
+      ctrl->check_initial_state(meas);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(sc.file.string() + ": the controller refused the initial state: " + e.what());
     }
   }
 #endif

@@ -530,6 +530,16 @@ struct Loader {
       }
     }
     c.inter_sample = r.get_bool("inter_sample", c.inter_sample);
+    c.neighbour_count = static_cast<int>(r.get_int("neighbour_count", c.neighbour_count, detail::int_in_range(1, 16)));
+    if (r.has("terminal")) {
+      Reader t = r.child("terminal");
+      t.require_map();
+      c.leader_terminal_set = t.get_bool("leader_set", c.leader_terminal_set);
+      c.terminal_hold_set = t.get_bool("hold_set", c.terminal_hold_set);
+      c.terminal_hold_radius_m = t.get_double("hold_radius_m", c.terminal_hold_radius_m, detail::positive());
+      t.finish();
+    }
+    if (r.has("tightening_feedback")) c.tightening_feedback = r.child("tightening_feedback").as_choice({"hold", "lq"});
     if (r.has("solver")) {
       Reader s = r.child("solver");
       s.require_map();
@@ -1031,7 +1041,10 @@ std::string describe(const Scenario& s) {
                                                    fmt(c.model_uncertainty_eps) + ")"
                                              : std::string("nominal"))
     << ", pop-up constraint " << (c.popup_constraint ? "on" : "off") << ", inter-sample "
-    << (c.inter_sample ? "on" : "off") << ", node limit " << c.node_limit << "\n";
+    << (c.inter_sample ? "on" : "off") << ", node limit " << c.node_limit << "\n"
+    << "    tightening feedback " << c.tightening_feedback << ", terminal: leader set "
+    << (c.leader_terminal_set ? "on" : "off") << ", hold set " << (c.terminal_hold_set ? "on" : "off")
+    << " (radius " << c.terminal_hold_radius_m << " m), " << c.neighbour_count << " neighbours\n";
   o << "  obstacles (" << s.obstacles.size() << "):\n";
   for (const auto& ob : s.obstacles) {
     o << "    " << ob.name << ": " << ob.mesh << " at " << fmt_vec(ob.position_m) << " scale "

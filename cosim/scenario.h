@@ -109,6 +109,12 @@ struct ControllerSettings {
   int popup_polygon_sides = 8;
   bool inter_sample = false;
   int64_t node_limit = 2000;
+  int neighbour_count = 2;          // "two closest visible neighbours" (P4)
+  // terminal ingredients (docs/mpc.md §3)
+  bool leader_terminal_set = true;  // leader's x_N in the terminal set about the target, near it
+  bool terminal_hold_set = true;    // every vehicle's x_N can come to rest at its last command
+  double terminal_hold_radius_m = 1.0;
+  std::string tightening_feedback = "hold";  // candidate feedback in (22): hold (K = 0) | lq
 };
 
 enum class TaskKind { set_target, set_formation, split, merge, set_sequence };

@@ -26,7 +26,7 @@ vehicles:
 
 controller:
   scheme: multiplexed
-  update_sequence: [leader, wingman, leader, wingman]   # (1, 2): 0.2 s prediction step each
+  update_sequence: [leader, wingman]   # (1, 2): 0.2 s prediction step each
   tick_s: 0.1
   horizon: 3
   weights: {q_target: 1.0, q_formation: 1.0, r: 0.1}

@@ -8,7 +8,8 @@
 #   - leader at (0, 0), wingmen at (0, -2) and (0, -4) (a line, spacing 2 m), sigma = (1, 2, 3);
 #   - the pillar (0.8 m square, diagonal 1.13 m; assets/obstacles/pillar_small.obj) at (9, 0),
 #     on the leader's straight path to its target (14, 0); it is a pop-up obstacle (known: false)
-#     detected within H = 3 m;
+#     detected within H = 4 m (braking from 5 m/s at 6 m/s^2 takes 2.1 m; docs/mpc.md asks for
+#     H >= braking distance + r_v + 1.5 m);
 #   - duration 8 s; target tolerance 0.5 m, deadline 7.5 s.
 name: case4
 description: Small pop-up obstacle on the leader's path; with / without the spatial-horizon constraint (27)
@@ -18,7 +19,7 @@ workspace: {min_m: [-5, -10, 0], max_m: [25, 10, 5]}
 physics: {step_s: 0.0025}
 duration_s: 8
 
-vehicle_defaults: {preset: crazyflie2, detection_range_m: 3.0}
+vehicle_defaults: {preset: crazyflie2, detection_range_m: 4.0}   # >= braking distance + r_v + 1.5 m (docs/mpc.md)
 vehicles:
   - {name: leader,   position_m: [0, 0]}
   - {name: wingman1, position_m: [0, -2]}
