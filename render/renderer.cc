@@ -35,8 +35,9 @@ void main() {
 }
 )";
 
-// Key light from above (so top faces seen from above keep ~93% of their colour, which keeps
-// obstacles recognisably their hue in the top-down view), a weak fill from the other side.
+// Key light from above and from the default 3D camera's side (-x, -y), so that top faces seen
+// from above keep ~93% of their colour (obstacles stay recognisably their hue top-down) and the
+// sides the 3D view shows are lit; a weak fill from the opposite side.
 constexpr const char* kMeshFragment = R"(#version 330 core
 in vec3 v_normal;
 uniform vec4 u_color;
@@ -48,7 +49,7 @@ void main() {
   vec3 n = normalize(v_normal);
   if (!gl_FrontFacing) n = -n;
   float key = max(dot(n, u_light), 0.0);
-  float fill = max(dot(n, normalize(vec3(-0.5, -0.3, 0.4))), 0.0);
+  float fill = max(dot(n, normalize(vec3(0.5, 0.3, 0.4))), 0.0);
   float k = min(0.38 + 0.55 * key + 0.12 * fill, 1.0);
   o_color = vec4(u_color.rgb * k, u_color.a);
 }
@@ -568,7 +569,7 @@ bool Renderer::Impl::draw_mesh(const std::shared_ptr<const geometry::TriangleMes
   // normals transform with the inverse transpose: R * S^-1 for a rotation times a scale
   const Eigen::Matrix3f normal = (pose.R_WB * pose.scale.cwiseInverse().asDiagonal()).cast<float>();
   const Eigen::Matrix4f m = to_float(model), vp = to_float(view_projection);
-  const Eigen::Vector3f light = Eigen::Vector3f(0.35f, 0.45f, 1.0f).normalized();
+  const Eigen::Vector3f light = Eigen::Vector3f(-0.35f, -0.55f, 1.0f).normalized();
   glUseProgram(mesh_program);
   glUniformMatrix4fv(u_model, 1, GL_FALSE, m.data());
   glUniformMatrix3fv(u_normal, 1, GL_FALSE, normal.data());
