@@ -96,18 +96,20 @@ class Search {
     std::map<int64_t, Node> open;
     std::set<std::pair<double, int64_t>> by_bound;
     int64_t next_id = 0;
+    int64_t dive_next = -1;
     Node root;
     root.fixed.assign(D, -1);
     by_bound.insert({root.bound, next_id});
     open.emplace(next_id++, std::move(root));
     while (!open.empty()) {
       if (nodes_ >= s_.node_limit) break;
-      int64_t id;
-      if (s_.search == MiqpSearch::depth_first_then_best_bound && !has_incumbent_) {
-        id = open.rbegin()->first;
-      } else {
-        id = by_bound.begin()->second;
-      }
+      // until an incumbent exists, dive: take the cheapest child of the node just branched;
+      // when a dive ends (infeasible, pruned, leaf), restart from the best-bound node. A plain
+      // depth-first backtrack was tried first: on an instance whose first dive ran into an
+      // infeasible region it needed 96k nodes where this needs 13.
+      int64_t id = by_bound.begin()->second;
+      if (dive && !has_incumbent_ && dive_next >= 0 && open.count(dive_next)) id = dive_next;
+      dive_next = -1;
       auto it = open.find(id);
       Node node = std::move(it->second);
       open.erase(it);
@@ -158,6 +160,7 @@ class Search {
           continue;
         }
         by_bound.insert({child.bound, next_id});
+        dive_next = next_id;  // the last one pushed is the cheapest (or the preferred) child
         open.emplace(next_id++, std::move(child));
       }
     }

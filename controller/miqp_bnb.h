@@ -13,10 +13,17 @@
 // branching disjunction (the one whose cheapest alternative costs the most: it is the one that
 // will shape the optimum anyway).
 //
-// Search: depth-first (cheapest child first) until an incumbent exists, then best bound; or best
-// bound throughout. The warm start (preferred alternative per disjunction) is tried first as a
-// greedy dive: fix the preferred alternatives, solve, fix the cheapest alternative of any still
-// violated disjunction, repeat; a feasible end point seeds the incumbent.
+// Search (MiqpSettings::search):
+//  - depth_first_then_best_bound (default): until an incumbent exists, dive — the next node is the
+//    cheapest child of the node just branched; when a dive ends without a leaf, restart from the
+//    best-bound node; once an incumbent exists, best bound. The warm start (preferred alternative
+//    per disjunction) reorders the children during the dives so the preferred one goes first:
+//    the first dive walks to the preferred leaf, fixing only the disjunctions the relaxations
+//    actually violate, at no extra QP.
+//  - best_bound: the lowest bound first throughout; the warm start's leaf (preferred alternatives
+//    fixed, then the cheapest alternative of any still-violated disjunction, repeated) is solved
+//    before the root to seed the incumbent.
+// Every QP counts as a node (also the warm leaf's), so node_limit bounds the QP work exactly.
 #pragma once
 
 #include "controller/miqp.h"

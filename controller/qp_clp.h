@@ -1,5 +1,6 @@
-// The node QP of the branch-and-bound: one convex QP whose rows are built once per MIQP solve and
-// whose "switchable" rows (the disjunction alternatives) are turned on and off per node.
+// The node QP of the branch-and-bound: the fixed part (H, f, bounds, inequalities, equalities) is
+// loaded into a Clp model once per MIQP solve; the disjunction alternatives' rows are switched on
+// and off per node and each node's QP is that base model plus its switched-on rows.
 // Backed by Clp's primal simplex with a quadratic objective (ClpSimplex + ClpQuadraticObjective);
 // Clp stays private to the .cc (controller links it PRIVATE).
 #pragma once
@@ -17,20 +18,20 @@ enum class QpStatus { optimal, infeasible, unbounded, failed };
 // Not copyable; one per solve (holds the Clp model).
 class ClpNodeQp {
  public:
-  // Rows: inequalities, equalities, then every row of every alternative in order (switched off).
-  // primal_tolerance is handed to Clp (absolute, unscaled: scaling is off).
+  // All alternatives start switched off. primal_tolerance is handed to Clp (absolute, unscaled:
+  // scaling is off).
   ClpNodeQp(const MiqpProblem& problem, double primal_tolerance);
   ~ClpNodeQp();
   ClpNodeQp(const ClpNodeQp&) = delete;
   ClpNodeQp& operator=(const ClpNodeQp&) = delete;
 
-  // Index of the first model row of disjunction d, alternative a (rows are contiguous).
+  // Index of the first row of disjunction d, alternative a among all alternative rows.
   int alternative_row(int d, int a) const;
   // Turn the rows of (d, a) on (A z ≤ b enforced) or off (free rows). Cheap; no re-setup.
   void set_alternative(int d, int a, bool on);
 
-  // Solve the current QP from scratch (all-slack basis: measured faster than Clp's warm basis
-  // for its quadratic primal, see docs/miqp.md). On optimal, z and objective (½z'Hz + f'z +
+  // Solve the current node's QP from the slack basis (Clp's warm basis was measured slower for
+  // its quadratic primal, see docs/miqp.md). On optimal, z and objective (½z'Hz + f'z +
   // constant, evaluated by us, not by Clp) are set.
   QpStatus solve(Eigen::VectorXd& z, double& objective);
   int last_iterations() const;
