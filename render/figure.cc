@@ -31,6 +31,13 @@ double nice_step(double extent, double max_lines) {
   return 10.0 * p;
 }
 
+// The next 1-2-5 step below: 5 → 2, 2 → 1, 1 → 0.5.
+double finer_step(double step) {
+  const double p = std::pow(10.0, std::floor(std::log10(step) + 1e-9));
+  const double m = step / p;
+  return m > 4.0 ? 2.0 * p : (m > 1.5 ? p : 0.5 * p);
+}
+
 std::string tick_text(double v, double step) {
   const int decimals = step >= 1.0 ? 0 : static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
   char buf[32];
@@ -106,7 +113,8 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   Renderer::Impl& R = *renderer.impl_;
   const int W = spec.width_px, H = spec.height_px;
   // text and line sizes follow the picture's area (1600x1000 is the reference)
-  const double s = std::sqrt(static_cast<double>(W) * H / (1600.0 * 1000.0));
+  // (never below 0.75 of it: small figures keep readable text and lines)
+  const double s = std::max(0.75, std::sqrt(static_cast<double>(W) * H / (1600.0 * 1000.0)));
   const double tick_px = std::max(10.0, 19.0 * s), label_px = std::max(11.0, 22.0 * s);
   const double title_px = std::max(12.0, 25.0 * s), legend_px = std::max(10.0, 19.0 * s);
   const Rgba ink{0.1f, 0.1f, 0.1f, 1.0f};
@@ -190,8 +198,11 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
 
   // --- layout: margins for labels, then equal metres per pixel ----------------------------------
   double ytick_w = 0.0;
-  for (double k = std::ceil(y0 / step - 1e-9); k * step <= y1 + 1e-9 * step; k += 1.0) {
-    ytick_w = std::max(ytick_w, R.text_width(tick_text(k * step, step), tick_px));
+  // margins fit the labels of this step and of the next finer one (chosen after the layout)
+  for (double st : {step, finer_step(step)}) {
+    for (double k = std::ceil(y0 / st - 1e-9); k * st <= y1 + 1e-9 * st; k += 1.0) {
+      ytick_w = std::max(ytick_w, R.text_width(tick_text(k * st, st), tick_px));
+    }
   }
   const double left = 18 * s + label_px + 14 * s + ytick_w + 10 * s;
   const double bottom = 10 * s + tick_px + 16 * s + label_px + 16 * s;
@@ -269,6 +280,9 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   const double mpp = L.mpp;
   const PxRect plot = L.plot;
   const double aw = plot.x1 - plot.x0, ah = plot.y1 - plot.y0;
+  // at least 4 ticks on the shorter axis (a long, flat run would otherwise get 2 or 3)
+  double tick = step;
+  if (std::min(x1 - x0, y1 - y0) / tick < 4.0) tick = finer_step(tick);
 
   // --- camera: top-down orthographic onto the plot rectangle ------------------------------------
   const double ztop = hi.z() + 1.0;
@@ -292,8 +306,8 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   // gridlines at every tick
   const Rgba grid{0.88f, 0.88f, 0.88f, 1.0f};
   std::vector<double> xt, yt;
-  for (double k = std::ceil(x0 / step - 1e-9); k * step <= x1 + 1e-9 * step; k += 1.0) xt.push_back(k * step);
-  for (double k = std::ceil(y0 / step - 1e-9); k * step <= y1 + 1e-9 * step; k += 1.0) yt.push_back(k * step);
+  for (double k = std::ceil(x0 / tick - 1e-9); k * tick <= x1 + 1e-9 * tick; k += 1.0) xt.push_back(k * tick);
+  for (double k = std::ceil(y0 / tick - 1e-9); k * tick <= y1 + 1e-9 * tick; k += 1.0) yt.push_back(k * tick);
   for (double x : xt) {
     const double px = plot.x0 + (x - x0) / mpp;
     ov.segment(Px(px, plot.y0, 0), Px(px, plot.y1, 0), std::max(1.0, s), grid);
@@ -335,10 +349,10 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
     for (const auto& run : R.project_polyline(pts)) ov.polyline(run, c.width_px * s, Rgba{c.color.r, c.color.g, c.color.b, 1.0f}, c.style);
   }
   for (const auto& l : spec.lines) {
-    for (const auto& run : R.project_polyline(l.points_m)) ov.polyline(run, l.width_px * std::max(s, 0.5), l.color, l.style);
+    for (const auto& run : R.project_polyline(l.points_m)) ov.polyline(run, l.width_px * s, l.color, l.style);
   }
   for (const auto& t : spec.trajectories) {
-    for (const auto& run : R.project_polyline(t.positions_m)) ov.polyline(run, t.width_px * std::max(s, 0.5), t.color, t.style);
+    for (const auto& run : R.project_polyline(t.positions_m)) ov.polyline(run, t.width_px * s, t.color, t.style);
   }
   const double marker_px = std::max(7.0, 13.0 * s);
   if (spec.start_end_markers) {
@@ -389,13 +403,13 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
     const double px = plot.x0 + (x - x0) / mpp;
     ov.segment(Px(px, plot.y1, 0), Px(px, plot.y1 - tl, 0), lw, ink);
     ov.segment(Px(px, plot.y0, 0), Px(px, plot.y0 + tl, 0), lw, ink);
-    R.text(&ov, px, plot.y1 + 10 * s, tick_text(x, step), tick_px, ink, HAlign::kCenter, VAlign::kTop);
+    R.text(&ov, px, plot.y1 + 10 * s, tick_text(x, tick), tick_px, ink, HAlign::kCenter, VAlign::kTop);
   }
   for (double y : yt) {
     const double py = plot.y1 - (y - y0) / mpp;
     ov.segment(Px(plot.x0, py, 0), Px(plot.x0 + tl, py, 0), lw, ink);
     ov.segment(Px(plot.x1, py, 0), Px(plot.x1 - tl, py, 0), lw, ink);
-    R.text(&ov, plot.x0 - 10 * s, py, tick_text(y, step), tick_px, ink, HAlign::kRight, VAlign::kMiddle);
+    R.text(&ov, plot.x0 - 10 * s, py, tick_text(y, tick), tick_px, ink, HAlign::kRight, VAlign::kMiddle);
   }
   R.text(&ov, 0.5 * (plot.x0 + plot.x1), plot.y1 + 10 * s + tick_px + 16 * s, spec.x_label, label_px, ink,
          HAlign::kCenter, VAlign::kTop);
@@ -419,7 +433,7 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
         ov.disc(Px(sx0 + 0.25 * sample, yc, 0), 0.5 * marker_px - 1.2 * std::max(1.0, s), Rgba{1, 1, 1, 1});
         ov.marker(Px(sx0 + 0.75 * sample, yc, 0), marker_px, MarkerShape::kSquare, e.color, true, Rgba{1, 1, 1, 1});
       } else if (e.kind == LegendEntry::Kind::kLine) {
-        ov.polyline({Px(sx0, yc, 0), Px(sx1, yc, 0)}, 2.5 * std::max(s, 0.5), e.color, e.style);
+        ov.polyline({Px(sx0, yc, 0), Px(sx1, yc, 0)}, 2.5 * s, e.color, e.style);
       } else if (e.kind == LegendEntry::Kind::kPatch) {
         const double hh = 0.38 * row_h;
         ov.quad_px(sx0 + 6 * s, yc - hh, sx1 - 6 * s, yc + hh, 0, mix(e.color, Rgba{1, 1, 1, 1}, e.style == LineStyle::kSolid ? 0.12f : 0.45f));

@@ -331,7 +331,11 @@ Renderer::Impl::Impl(const RendererOptions& o)
 }
 
 Renderer::Impl::~Impl() {
-  context.make_current();
+  try {
+    context.make_current();
+  } catch (const std::exception&) {
+    return;  // the context is destroyed with its objects anyway
+  }
   for (auto& [key, m] : meshes) {
     glDeleteBuffers(1, &m.vbo);
     glDeleteVertexArrays(1, &m.vao);
@@ -1054,14 +1058,25 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
 
   // legend: one row per vehicle, top right
   if (options.legend && !s.vehicles.empty()) {
-    double wmax = 0.0;
-    for (const auto& v : s.vehicles) wmax = std::max(wmax, text_width(v.name.empty() ? "vehicle" : v.name, tick_px));
+    // a large fleet lists its first vehicles and how many more there are
+    const size_t max_rows = 12;
+    const size_t shown = s.vehicles.size() > max_rows ? max_rows - 1 : s.vehicles.size();
+    const std::string more = "+ " + std::to_string(s.vehicles.size() - shown) + " more";
+    double wmax = s.vehicles.size() > shown ? text_width(more, tick_px) : 0.0;
+    for (size_t i = 0; i < shown; ++i) {
+      wmax = std::max(wmax, text_width(s.vehicles[i].name.empty() ? "vehicle" : s.vehicles[i].name, tick_px));
+    }
     const double row = std::round(1.45 * tick_px), pad = 8.0, swatch = 22.0;
-    const double bw = pad * 3 + swatch + wmax, bh = pad * 2 + row * s.vehicles.size();
+    const size_t rows = shown + (s.vehicles.size() > shown ? 1 : 0);
+    const double bw = pad * 3 + swatch + wmax, bh = pad * 2 + row * rows;
     const double x0 = W - bw - 10.0, y0 = hud_band + 8.0;
     ov.quad_px(x0 - 1, y0 - 1, x0 + bw + 1, y0 + bh + 1, -1.0, Rgba{0.6f, 0.6f, 0.6f, 1.0f});
     ov.quad_px(x0, y0, x0 + bw, y0 + bh, -1.0, Rgba{1.0f, 1.0f, 1.0f, 0.92f});
-    for (size_t i = 0; i < s.vehicles.size(); ++i) {
+    if (s.vehicles.size() > shown) {
+      text(&ov, x0 + 2 * pad + swatch, y0 + pad + row * (shown + 0.5), more, tick_px, Rgba{0.3f, 0.3f, 0.3f, 1.0f},
+           HAlign::kLeft, VAlign::kMiddle);
+    }
+    for (size_t i = 0; i < shown; ++i) {
       const double yc = y0 + pad + row * (i + 0.5);
       ov.segment(Px(x0 + pad, yc, -1), Px(x0 + pad + swatch, yc, -1), 3.0, s.vehicles[i].color);
       ov.disc(Px(x0 + pad + 0.5 * swatch, yc, -1), 4.0, s.vehicles[i].color);

@@ -207,6 +207,46 @@ TEST(Renderer, ChaseOfMissingVehicleFallsBackAndSaysSo) {
   EXPECT_EQ(img.width_px, 320);
 }
 
+TEST(Renderer, ChaseViewShowsTheChasedVehicleInItsColour) {
+  Renderer r(plain_options());
+  SceneSnapshot s = known_scene();
+  s.vehicles[0].pose.scale = Eigen::Vector3d::Ones();
+  s.vehicles[0].pose.R_WB = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  CameraSpec cam;
+  cam.mode = CameraMode::kChase;
+  cam.chase_vehicle = 0;
+  Image img;
+  const RenderStats st = r.render(s, cam, &img);
+  EXPECT_EQ(st.items_skipped, 0) << st.first_problem;
+  write_png(img, testing::output_dir() / "known_chase.png");
+  const auto p = r.last_projection().to_pixel(s.vehicles[0].pose.p_WB_m);
+  ASSERT_TRUE(p.has_value());
+  // behind and above, looking along the heading: the vehicle is centred left-right, below the middle
+  EXPECT_NEAR(p->x(), 160.0, 1.0);
+  EXPECT_GT(p->y(), 120.0);
+  EXPECT_LT(p->y(), 240.0);
+  expect_hue(img.at(std::lround(p->x()), std::lround(p->y())), kBlue, "chased vehicle");
+}
+
+TEST(Renderer, LargeFleetRendersWithABoundedLegend) {
+  RendererOptions o = plain_options();
+  o.legend = true;
+  Renderer r(o);
+  SceneSnapshot s;
+  for (int i = 0; i < 120; ++i) {
+    VehicleVisual v;
+    v.name = "uav" + std::to_string(i);
+    v.color = vehicle_color(i);
+    v.pose.p_WB_m = Eigen::Vector3d(i % 12, i / 12, 1.0);
+    s.vehicles.push_back(v);
+    s.trails.push_back(Polyline{{Eigen::Vector3d(i % 12, -2, 1), v.pose.p_WB_m}, v.color});
+  }
+  Image img;
+  const RenderStats st = r.render(s, CameraSpec{}, &img);
+  EXPECT_EQ(st.items_skipped, 0);
+  EXPECT_EQ(st.meshes_drawn, 120);
+}
+
 TEST(Camera, ModesParseByNameAndRejectOthers) {
   EXPECT_EQ(parse_camera_mode("top_down"), CameraMode::kTopDown);
   EXPECT_EQ(parse_camera_mode("perspective"), CameraMode::kPerspective);
