@@ -465,6 +465,35 @@ void write_figure_png(const FigureSpec& spec, const std::filesystem::path& path)
   write_png(render_figure(renderer, spec), path);
 }
 
+FigureSpec figure_from_snapshot(const SceneSnapshot& snap) {
+  FigureSpec f;
+  const bool named = snap.trails.size() == snap.vehicles.size();
+  for (size_t i = 0; i < snap.trails.size(); ++i) {
+    Trajectory t;
+    t.name = named && !snap.vehicles[i].name.empty() ? snap.vehicles[i].name : "trail " + std::to_string(i);
+    t.color = named ? snap.vehicles[i].color : snap.trails[i].color;
+    t.style = snap.trails[i].style;
+    for (const auto& p : snap.trails[i].points_m) {
+      if (p.allFinite()) t.positions_m.push_back(p);
+    }
+    f.trajectories.push_back(std::move(t));
+  }
+  for (const auto& o : snap.obstacles) {
+    if (o.mesh) f.obstacles.push_back(FigureObstacle{o.name, o.mesh, o.pose, o.color, o.popup});
+  }
+  for (const auto& t : snap.targets) {
+    if (t.position_m.allFinite()) f.targets.push_back(FigureTarget{t.position_m, t.color, t.label});
+  }
+  f.circles = snap.circles;
+  f.lines = snap.lines;
+  f.labels = snap.labels;
+  if (snap.framing_m) f.extent_m = snap.framing_m;
+  if (!snap.heads_up.scenario.empty()) {
+    f.title = snap.heads_up.scenario + (snap.heads_up.scheme.empty() ? "" : " (" + snap.heads_up.scheme + ")");
+  }
+  return f;
+}
+
 FigureSpec compare_figure(const FigureSpec& base, const std::vector<CompareVariant>& variants) {
   FigureSpec out = base;
   std::vector<std::pair<std::string, Rgba>> vehicles;

@@ -77,6 +77,12 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec);
 // Convenience: its own Renderer, then write_png. Throws like render_figure and write_png.
 void write_figure_png(const FigureSpec& spec, const std::filesystem::path& path);
 
+// The figure of a run from its last snapshot: trails[i] become trajectories named and coloured
+// after vehicles[i] (when the counts match; else "trail i" in the trail's colour), obstacles,
+// targets (with their labels), circles, lines and labels are carried over, and the framing box,
+// if set, becomes the extent. Keep whole trails in that snapshot.
+FigureSpec figure_from_snapshot(const SceneSnapshot& snapshot);
+
 // One variant of a run in a comparison: the same vehicles, another controller/seed/option.
 struct CompareVariant {
   std::string name;                      // legend entry, e.g. "robust"

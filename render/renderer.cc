@@ -899,7 +899,7 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
         }
         for (const auto& [y, t] : yt) {
           const auto p = project({f.left, y, z});
-          if (p && p->y() > hud_band + tick_px && p->y() < H - 2.5 * tick_px) {
+          if (p && p->y() > hud_band + 2.6 * tick_px && p->y() < H - 2.5 * tick_px) {
             text(&ov, 6.0, p->y(), t, tick_px, tick_color, HAlign::kLeft, VAlign::kMiddle);
           }
         }

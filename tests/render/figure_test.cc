@@ -119,6 +119,24 @@ TEST(Figure, CompareOverlaysVariantsWithStylesAndOneLegend) {
   EXPECT_THROW(compare_figure(empty_base, {CompareVariant{}}), std::invalid_argument);
 }
 
+TEST(Figure, FromSnapshotNamesTrailsAfterVehicles) {
+  const ExampleScene scene = example_formation_split(100);
+  const SceneSnapshot last = example_snapshot(scene, 99);
+  const FigureSpec f = figure_from_snapshot(last);
+  ASSERT_EQ(f.trajectories.size(), 5u);
+  EXPECT_EQ(f.trajectories[3].name, "Wingman3");
+  EXPECT_EQ(f.trajectories[3].color, vehicle_color(3));
+  EXPECT_EQ(f.trajectories[0].positions_m.size(), 100u);
+  EXPECT_EQ(f.obstacles.size(), 4u);
+  EXPECT_TRUE(f.obstacles[3].popup);
+  EXPECT_EQ(f.targets.size(), 3u);
+  ASSERT_TRUE(f.extent_m.has_value());
+  EXPECT_EQ(f.title, "example_formation_split (multiplexed 1,2,3,4,5)");
+  Renderer r(RendererOptions{.width_px = 64, .height_px = 64});
+  const Image img = render_figure(r, f);
+  EXPECT_GT(pixels_of(img, vehicle_color(4)), 300);
+}
+
 TEST(Figure, BadInputIsRejectedByField) {
   FigureSpec f;
   f.trajectories.push_back(Trajectory{"Leader", Rgba{}, {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(NAN, 0, 0)}});
