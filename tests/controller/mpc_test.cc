@@ -208,12 +208,16 @@ TEST(Mpc, CentralizedObjectiveNotAboveDecentralized) {
   EXPECT_LE(cen.cost, joint_dec + 1e-7);
 }
 
-// Independent vehicles coupled only by avoidance: there the sum of the decentralized objectives
-// is the joint cost of their plans, and the centralized optimum is below it.
-TEST(Mpc, CentralizedNotAboveSumOfDecentralizedForCrossingVehicles) {
+// Independent vehicles coupled only by avoidance (three leaders side by side, 0.8 m apart, each to
+// its own target, the middle one drifting slightly towards a neighbour):
+// there the sum of the decentralized objectives is the joint cost of their plans, and when those
+// plans are jointly feasible the centralized optimum is below it. (When they are not — vehicles
+// crossing, each avoiding the others' stale plans — the centralized optimum can be higher: it
+// pays for a joint avoidance the decentralized plans only pretend to have.)
+TEST(Mpc, CentralizedNotAboveSumOfDecentralizedForIndependentVehicles) {
   VehSetup s = ingredients(0.3);
-  const std::vector<Eigen::VectorXd> x0 = {state2(0, 0, 2, 0), state2(2.5, -2.5, 0, 2), state2(5, 0.3, -2, 0)};
-  const std::vector<Eigen::VectorXd> goal = {vec2(6, 0), vec2(2.5, 4), vec2(-1, 0.3)};
+  const std::vector<Eigen::VectorXd> x0 = {state2(0, 0, 2, 0), state2(0, -0.8, 2, 0), state2(0, 0.8, 2, 0)};
+  const std::vector<Eigen::VectorXd> goal = {vec2(6, -0.2), vec2(6, -0.8), vec2(6, 0.8)};
   auto bnb = make_branch_and_bound_solver();
   CentralizedInput ci;
   double sum_dec = 0.0;
@@ -244,7 +248,8 @@ TEST(Mpc, CentralizedNotAboveSumOfDecentralizedForCrossingVehicles) {
   MiqpProblem cp = build_centralized_mpc(ci);
   EXPECT_NEAR(objective_value(cp, stacked), sum_dec, 1e-6 * std::max(1.0, sum_dec));
   const SolutionCheck chk = check_solution(cp, stacked, 1e-6);
-  std::printf("crossing: centralized %.4f (%ld nodes, %d disjunctions), sum of decentralized %.4f (jointly feasible: %s)\n",
+  ASSERT_TRUE(chk.feasible) << chk.worst_constraint;
+  std::printf("side by side: centralized %.4f (%ld nodes, %d disjunctions), sum of decentralized %.4f (jointly feasible: %s)\n",
               cen.cost, (long)cen.nodes, cen.disjunctions, sum_dec, chk.feasible ? "yes" : chk.worst_constraint.c_str());
   EXPECT_LE(cen.cost, sum_dec + 1e-7);
 }
