@@ -31,8 +31,8 @@ int main(int argc, char** argv) {
   const std::string root = SKEIN_SOURCE_DIR;
   if (specs.empty()) specs = {root + "/scenarios/case2.yaml", root + "/scenarios/fleet10.yaml"};
 
-  std::printf("%-22s %8s %8s %9s %10s %10s %9s %9s %7s %6s\n", "scenario", "vehicles", "rate_Hz", "sim_s",
-              "wall_med_s", "rtf_median", "rtf_min", "solve_med", "solves", "coll");
+  std::printf("%-22s %8s %8s %7s %10s %10s %9s %9s %9s %7s %6s\n", "scenario", "vehicles", "rate_Hz", "sim_s",
+              "wall_med_s", "rtf_median", "rtf_min", "rtf_cpu", "solve_med", "solves", "coll");
   for (const auto& spec : specs) {
     auto colon = spec.rfind(':');
     LoadOptions lo;
@@ -48,20 +48,23 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "bench_cosim: %s\n", e.what());
       return 2;
     }
-    std::vector<double> walls, rtfs;
+    std::vector<double> walls, rtfs, cpu_rtfs;
     RunMetrics last;
     for (int r = 0; r < repeats; ++r) {
       CoSimulation sim(sc);
       last = sim.run();
       walls.push_back(last.wall_time_s);
       rtfs.push_back(last.real_time_factor);
+      cpu_rtfs.push_back(last.real_time_factor_cpu);
     }
     std::sort(walls.begin(), walls.end());
     std::sort(rtfs.begin(), rtfs.end());
+    std::sort(cpu_rtfs.begin(), cpu_rtfs.end());
     const double wall_med = walls[walls.size() / 2];
-    std::printf("%-22s %8zu %8.0f %9.1f %10.3f %10.1f %9.1f %8.3fms %7lld %6lld\n",
+    std::printf("%-22s %8zu %8.0f %7.1f %10.3f %10.1f %9.1f %9.1f %7.3fms %7lld %6lld\n",
                 (sc.name + (sc.variant.empty() ? "" : ":" + sc.variant)).c_str(), sc.vehicles.size(),
                 1.0 / sc.physics_step_s, sc.duration_s, wall_med, sc.duration_s / wall_med, rtfs.front(),
+                cpu_rtfs[cpu_rtfs.size() / 2],
                 1e3 * last.solve_time_median_s, static_cast<long long>(last.solves),
                 static_cast<long long>(last.collisions));
   }

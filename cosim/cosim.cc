@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <limits>
 #include <map>
 #include <set>
@@ -166,6 +167,7 @@ struct CoSimulation::Impl {
   int64_t next_frame = 0;
   ProgressHook progress;
   std::chrono::steady_clock::time_point wall_start;
+  std::clock_t cpu_start = 0;
   bool started = false;
   double last_progress_wall = 0;
   int last_progress_decile = 0;
@@ -609,6 +611,7 @@ struct CoSimulation::Impl {
     if (!started) {
       started = true;
       wall_start = std::chrono::steady_clock::now();
+      cpu_start = std::clock();
       std::vector<sim::VehicleState> s0 = world.states();
       geometry::VehiclePoses poses;
       for (const auto& s : s0) poses.positions_W_m.push_back(s.position_W_m);
@@ -679,6 +682,8 @@ struct CoSimulation::Impl {
     m.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     m.sim_time_s = now_s();
     m.real_time_factor = m.wall_time_s > 0 ? m.sim_time_s / m.wall_time_s : 0.0;
+    m.cpu_time_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+    m.real_time_factor_cpu = m.cpu_time_s > 0 ? m.sim_time_s / m.cpu_time_s : 0.0;
     m.trajectory_hash = hasher.hex();
     for (const auto& c : gt->events()) {
       ++m.collisions;

@@ -116,7 +116,9 @@ struct RunMetrics {
   int64_t autopilot_refused_steps = 0;
   double wall_time_s = 0.0;
   double sim_time_s = 0.0;
-  double real_time_factor = 0.0;
+  double real_time_factor = 0.0;          // sim time / wall time
+  double cpu_time_s = 0.0;                // process CPU time over the run (std::clock)
+  double real_time_factor_cpu = 0.0;      // sim time / CPU time (what the code costs on a loaded machine)
   std::string trajectory_hash;            // FNV-1a 64 over every physics step's state, hex
   bool success = false;                   // the scenario's criteria all met
   std::vector<std::string> failures;      // which criteria failed

@@ -187,6 +187,8 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m, const std::vec
   j["physics_step_s"] = sc.physics_step_s;
   j["wall_time_s"] = m.wall_time_s;
   j["real_time_factor"] = m.real_time_factor;
+  j["cpu_time_s"] = m.cpu_time_s;
+  j["real_time_factor_cpu"] = m.real_time_factor_cpu;
   j["trajectory_hash"] = m.trajectory_hash;
   j["notes"] = notes;
   return j.dump(2) + "\n";
