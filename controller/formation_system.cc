@@ -164,4 +164,25 @@ MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles,
   return rep;
 }
 
+std::string describe(const MonodromyReport& r, const UpdateSequence& sequence) {
+  std::ostringstream os;
+  // 1-based in the text, as the paper writes sequences
+  UpdateSequence one_based = sequence;
+  for (auto& g : one_based)
+    for (int& v : g) ++v;
+  os << "update sequence " << seq_str(one_based) << ", period L = " << sequence.size()
+     << ", formation state dimension " << r.system.state_dim << "\n";
+  os << "periodic Riccati: " << (r.converged ? "converged" : "NOT converged") << " in " << r.iterations
+     << " sweeps, residual " << r.residual << "\n";
+  os << "monodromy spectral radius " << r.spectral_radius << (r.stable ? " < 1: stable" : " >= 1: UNSTABLE")
+     << "\neigenvalues:";
+  for (int i = 0; i < r.eigenvalues.size(); ++i) {
+    const auto l = r.eigenvalues(i);
+    os << (i % 4 == 0 ? "\n  " : "  ") << l.real() << (l.imag() < 0 ? " - " : " + ") << std::abs(l.imag())
+       << "i";
+  }
+  os << "\n";
+  return os.str();
+}
+
 }  // namespace skein::controller

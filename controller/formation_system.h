@@ -9,6 +9,7 @@
 // Vehicle indices in sigma are 0-based.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -56,5 +57,8 @@ MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles,
                                     const UpdateSequence& sequence, const Eigen::MatrixXd& Q_vehicle,
                                     const Eigen::MatrixXd& R_vehicle,
                                     const PeriodicLqSettings& settings = {});
+
+// Human-readable summary for the CLI: sequence, sweeps, residual, spectral radius, eigenvalues.
+std::string describe(const MonodromyReport& report, const UpdateSequence& sequence);
 
 }  // namespace skein::controller

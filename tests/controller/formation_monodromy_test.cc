@@ -59,6 +59,9 @@ TEST(FormationMonodromy, PaperSetupIsStable) {
     std::cout << "  sigma of length " << seq.size() << ": spectral radius of Psi = " << r.spectral_radius
               << " (Riccati sweeps " << r.iterations << ", residual " << r.residual << ")\n";
     RecordProperty(seq.size() == 3 ? "rho_123" : "rho_1213", std::to_string(r.spectral_radius));
+    const std::string text = describe(r, seq);
+    EXPECT_NE(text.find(seq.size() == 3 ? "(1,2,3)" : "(1,2,1,3)"), std::string::npos) << text;
+    EXPECT_NE(text.find("stable"), std::string::npos);
   }
 }
 
