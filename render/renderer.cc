@@ -792,11 +792,13 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
     f.right = centre.x() + mpp * 0.5 * W;
     f.top = centre.y() + mpp * row_c;
     f.bottom = f.top - mpp * H;
-    const double ztop = box.max_m.z() + 1.0;
+    // the eye sits far above: a vehicle higher than an explicit framing box is still drawn
+    // (24-bit depth over ~2 km still resolves 0.1 mm)
+    const double ztop = box.max_m.z() + 1000.0;
     f.eye = Eigen::Vector3d(centre.x(), centre.y(), ztop);
     f.view = Eigen::Matrix4d::Identity();
     f.view(2, 3) = -ztop;
-    f.projection = ortho(f.left, f.right, f.bottom, f.top, 0.5, box.max_m.z() - box.min_m.z() + 2.0);
+    f.projection = ortho(f.left, f.right, f.bottom, f.top, 0.5, ztop - box.min_m.z() + 1000.0);
     f.ortho = true;
   } else if (mode == CameraMode::kPerspective) {
     const Eigen::Vector3d dir(std::cos(cam.elevation_rad) * std::cos(cam.azimuth_rad),
@@ -999,6 +1001,7 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
   if (top_down) flush(&ov, false);
 
   // vehicles: their mesh (or the built-in quadrotor) in their colour
+  glEnable(GL_DEPTH_TEST);
   for (size_t i = 0; i < s.vehicles.size(); ++i) {
     const VehicleVisual& v = s.vehicles[i];
     std::string problem;

@@ -106,6 +106,17 @@ TEST(Renderer, TopDownPixelsMatchIndependentProjection) {
   EXPECT_NEAR(p->y(), 120 - 3 * ppm, 0.01);
 }
 
+TEST(Renderer, TopDownDrawsVehiclesAboveAnExplicitFramingBox) {
+  Renderer r(plain_options());
+  SceneSnapshot s = known_scene();
+  s.vehicles[0].pose.p_WB_m.z() = 40.0;  // the framing box stops at z = 3
+  CameraSpec cam;
+  cam.margin_fraction = 0.0;
+  Image img;
+  r.render(s, cam, &img);
+  expect_hue(img.at(160 + 60, 120 - 36), kBlue, "vehicle at 40 m");
+}
+
 TEST(Renderer, PerspectivePixelsMatchProjection) {
   Renderer r(plain_options());
   CameraSpec cam;
