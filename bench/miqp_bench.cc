@@ -78,7 +78,7 @@ void print_row(const char* name, const std::vector<double>& cpu, const std::vect
 void scene(const char* name, int dim, int horizon, int instances, int repeat, uint64_t seed) {
   std::mt19937_64 rng(seed);
   auto bnb = make_branch_and_bound_solver();
-  std::vector<double> cpu, wall, nodes, warm_cpu, warm_nodes;
+  std::vector<double> cpu, wall, nodes, warm_cpu, warm_wall, warm_nodes;
   int non_optimal = 0;
   for (int i = 0; i < instances; ++i) {
     skein::controller::testing::InstanceOptions o;
@@ -97,11 +97,12 @@ void scene(const char* name, int dim, int horizon, int instances, int repeat, ui
     }
     const Timed w = timed_solve(*bnb, p, repeat, t.result.chosen);
     warm_cpu.push_back(w.cpu_s);
+    warm_wall.push_back(w.wall_s);
     warm_nodes.push_back(static_cast<double>(w.result.nodes));
   }
   print_row(name, cpu, wall, nodes, non_optimal);
   const std::string warm_name = std::string(name) + " +warm(opt)";
-  print_row(warm_name.c_str(), warm_cpu, warm_cpu, warm_nodes, 0);
+  print_row(warm_name.c_str(), warm_cpu, warm_wall, warm_nodes, 0);
 }
 
 }  // namespace
