@@ -74,6 +74,22 @@ TEST(Renderer, ContextIsCoreProfileOnLlvmpipe) {
   EXPECT_FALSE(r.context().renderer_name().empty());
 }
 
+TEST(OsMesaContext, BadSizesFailClearlyAndContextsCoexist) {
+  try {
+    OsMesaContext c(0, 10);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("0x10"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(OsMesaContext(20000, 10), std::invalid_argument);
+  // two contexts in one thread: each is made current when used
+  OsMesaContext a(64, 64), b(32, 32);
+  a.make_current();
+  EXPECT_NE(a.version().find("Core Profile"), std::string::npos) << a.version();
+  b.make_current();
+  EXPECT_FALSE(b.renderer_name().empty());
+}
+
 TEST(Renderer, TopDownPixelsMatchIndependentProjection) {
   Renderer r(plain_options());
   CameraSpec cam;
