@@ -19,6 +19,11 @@ std::string f3(double v) {
   return b;
 }
 
+std::string clearance_text(double v, bool exact) {
+  if (!std::isfinite(v)) return "-";
+  return (exact ? "" : "> ") + f3(v);
+}
+
 std::string targets_text(const RunMetrics& m) {
   std::string s;
   for (const auto& t : m.targets) {
@@ -80,8 +85,9 @@ CompareResult run_compare(const std::vector<CompareEntry>& entries, const Compar
         << f3(1e3 * m.solve_time_median_s) << "," << f3(1e3 * m.solve_time_p99_s) << ","
         << f3(m.real_time_factor) << "," << m.trajectory_hash << "\n";
     md << "| " << res.labels[i] << " | " << to_string(sc.controller.scheme) << (sc.controller.robust ? ", robust" : ", nominal")
-       << " | " << (m.success ? "yes" : "no") << " | " << m.collisions << " | " << f3(m.min_clearance_vehicle_vehicle_m)
-       << " | " << f3(m.min_clearance_vehicle_obstacle_m) << " | " << m.infeasible_solves << " / " << m.solves
+       << " | " << (m.success ? "yes" : "no") << " | " << m.collisions << " | "
+       << clearance_text(m.min_clearance_vehicle_vehicle_m, m.min_clearance_vehicle_vehicle_exact) << " | "
+       << clearance_text(m.min_clearance_vehicle_obstacle_m, m.min_clearance_vehicle_obstacle_exact) << " | " << m.infeasible_solves << " / " << m.solves
        << " | " << targets_text(m) << " | " << f3(m.formation_error_mean_m) << " / " << f3(m.formation_error_max_m)
        << " | " << f3(1e3 * m.solve_time_median_s) << " / " << f3(1e3 * m.solve_time_p99_s) << " | "
        << f3(m.real_time_factor) << " |\n";
@@ -108,7 +114,11 @@ CompareResult run_compare(const std::vector<CompareEntry>& entries, const Compar
       base.title += (i ? " vs " : "") + res.labels[i];
       // obstacles and targets of every run (they may differ between files)
       if (i > 0) {
-        for (const auto& t : res.runs[i].figure.targets) base.targets.push_back(t);
+        for (const auto& t : res.runs[i].figure.targets) {
+          bool dup = false;
+          for (const auto& b : base.targets) dup = dup || (b.position_m - t.position_m).norm() < 1e-9;
+          if (!dup) base.targets.push_back(t);
+        }
       }
     }
     try {
