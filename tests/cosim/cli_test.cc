@@ -1,0 +1,108 @@
+// The `skein` command itself: --help on every command, bad input refused before any run with the
+// message on stderr and exit status 2, the README's main job writing its outputs.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kRepo = SKEIN_SOURCE_DIR;
+
+struct Result {
+  int status = -1;
+  std::string out;  // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = "cd '" + kRepo.string() + "' && '" + std::string(SKEIN_EXECUTABLE) + "' " + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+  int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+fs::path temp_dir() {
+  std::random_device rd;
+  fs::path d = fs::temp_directory_path() / ("skein_cli_test_" + std::to_string(rd()));
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(Cli, HelpOnEveryCommand) {
+  for (const char* c : {"", "run", "compare", "check", "monodromy"}) {
+    Result r = run(std::string(c) + " --help");
+    EXPECT_EQ(r.status, 0) << c << "\n" << r.out;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << c << "\n" << r.out;
+  }
+  Result r = run("run --help");
+  for (const char* o : {"--variant", "--video", "--no-render", "--seed", "--set", "--out", "--overwrite", "--quiet"})
+    EXPECT_NE(r.out.find(o), std::string::npos) << o;
+}
+
+TEST(Cli, ReadmeMainJobWritesItsOutputs) {
+  fs::path out = temp_dir() / "case1";
+  Result r = run("run scenarios/case1.yaml --out '" + out.string() + "' --overwrite --quiet");
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const char* f : {"trajectory.csv", "commands.csv", "solves.csv", "events.jsonl", "summary.json", "figure.png"})
+    EXPECT_TRUE(fs::exists(out / f)) << f << "\n" << r.out;
+  EXPECT_NE(r.out.find("trajectory hash"), std::string::npos) << r.out;
+  // the same folder again without --overwrite: refused before the run
+  Result again = run("run scenarios/case1.yaml --out '" + out.string() + "' --quiet");
+  EXPECT_EQ(again.status, 2) << again.out;
+  EXPECT_NE(again.out.find("output folder exists and is not empty (pass --overwrite"), std::string::npos) << again.out;
+}
+
+TEST(Cli, BadInputIsRefusedWithTheFieldPath) {
+  Result r = run("check scenarios/case1.yaml --set controller.horizon=0");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("skein: error: scenarios/case1.yaml (--set controller.horizon=0): controller.horizon: must be ≥ 1, got 0"),
+            std::string::npos)
+      << r.out;
+  r = run("run scenarios/case1.yaml --no-render --quiet --out /tmp/never_written_by_skein --set obstacles.triangle.mesh=nope.obj");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("obstacles[0].mesh: mesh file not found"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists("/tmp/never_written_by_skein"));
+  r = run("run scenarios/case3.yaml --variant robustt --no-render");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("no such variant (defined: robust, nominal)"), std::string::npos) << r.out;
+  r = run("run scenarios/does_not_exist.yaml");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("does_not_exist.yaml: file not found"), std::string::npos) << r.out;
+}
+
+TEST(Cli, CheckAndMonodromyPrintOneScreen) {
+  Result r = run("check scenarios/case5.yaml");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("OK: scenarios/case5.yaml and its 2 variant(s) are valid"), std::string::npos) << r.out;
+  r = run("monodromy scenarios/case5.yaml --variant multiplexed");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("sequence (1,2,1,3)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stable (< 1)"), std::string::npos) << r.out;
+}
+
+TEST(Cli, CompareWritesOneTableAndOneFigure) {
+  fs::path out = temp_dir() / "cmp";
+  Result r = run("compare scenarios/case5.yaml --out '" + out.string() + "' --quiet");
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const char* f : {"compare.csv", "compare.md", "compare.png", "multiplexed/summary.json", "simultaneous/summary.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  std::ifstream csv(out / "compare.csv");
+  int lines = 0;
+  for (std::string l; std::getline(csv, l);) ++lines;
+  EXPECT_EQ(lines, 3);  // header + 2 runs
+}
