@@ -552,6 +552,21 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
       s2.solve_time_s += s.solve_time_s;
       s = std::move(s2);
     }
+    if (s.status == MiqpStatus::infeasible && in.spatial_horizon_m >= 0.0) {
+      // (27) cannot be met (H* shrank below the shortest step the vehicle can brake to): keep
+      // the small obstacle out of the step by the inter-sample face constraints instead
+      VehicleMpcInput relaxed = in;
+      relaxed.spatial_horizon_m = -1.0;
+      relaxed.inter_sample = true;
+      MpcSolution s2 = solve_vehicle_mpc(relaxed, *solver, cfg.solver, {}, 1);
+      s2.nodes += s.nodes;
+      s2.solve_time_s += s.solve_time_s;
+      if (has_solution(s2.status))
+        out.events.push_back(event(tick, "popup_relaxed", i,
+                                   "spatial horizon H* = " + num(in.spatial_horizon_m) +
+                                       " m infeasible; solved with inter-sample face constraints"));
+      s = std::move(s2);
+    }
     if (!has_solution(s.status) && in.terminal_set != nullptr) {
       // the terminal set is not reachable from here: drop it, keep the terminal cost
       in.terminal_set = nullptr;

@@ -71,7 +71,8 @@ struct ControllerConfig {
   double model_uncertainty_eps = 0.0;  // ‖ΔA‖ ≤ ε‖A‖, folded into W over the workspace
   bool popup_constraint = true;    // spatial horizon (27) for pop-up obstacles; Case 4 switches it
   int popup_polygon_sides = 8;     // inscribed regular polygon for ‖p_1 − p_0‖₂ ≤ H*; ≥ 3
-  bool inter_sample = false;       // p_t and p_{t+1} on the same face (beyond the paper)
+  bool inter_sample = false;       // p_t and p_{t+1} on the same face, and neighbours' axis-side
+                                   // held at both ends of each step (beyond the paper)
   bool leader_terminal_set = true; // x_N in the tightened terminal set about the target, for the
                                    // leader, when the target is within reach (docs/mpc.md)
   bool terminal_hold_set = true;   // every vehicle: x_N can come to rest at its last command
@@ -104,7 +105,7 @@ struct SolveRecord {
 struct ControllerEvent {
   int64_t tick = 0;
   double time_s = 0.0;
-  std::string kind;                // infeasible, fallback, popup_detected, task, neighbours
+  std::string kind;                // infeasible, fallback, popup_detected, popup_relaxed, task
   int vehicle = -1;                // −1 for fleet-wide events
   std::string detail;
 };

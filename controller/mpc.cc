@@ -403,7 +403,41 @@ MpcBuild build_vehicle_mpc(const VehicleMpcInput& in) {
       Affine pj{Eigen::MatrixXd::Zero(d, n), nb.p_m[static_cast<size_t>(t)]};
       const double mi = own_inf_margin(in, t);
       const double mj = at_or_zero(nb.margin_m, t);
-      if (nb.avoid) add_avoidance(in.vehicle, nb.vehicle, t, pi, pj, in.d_safe_m + mi + mj, d, B);
+      if (nb.avoid && !in.inter_sample) add_avoidance(in.vehicle, nb.vehicle, t, pi, pj, in.d_safe_m + mi + mj, d, B);
+      if (nb.avoid && in.inter_sample) {
+        // inter-sample: the axis-side must hold at both ends of [t−1, t]; the relative position
+        // of two vehicles moving linearly between samples is then on that side throughout
+        Affine pi0 = pr.position(t - 1);
+        Affine pj0{Eigen::MatrixXd::Zero(d, n), nb.p_m[static_cast<size_t>(t - 1)]};
+        const double bound = in.d_safe_m + mi + mj;
+        const double bound0 = in.d_safe_m + own_inf_margin(in, t - 1) + at_or_zero(nb.margin_m, t - 1);
+        Disjunction dj;
+        std::vector<int> ids;
+        for (int a = 0; a < d; ++a)
+          for (int sg : {1, -1}) {
+            LinearRows alt;
+            const bool end0_fixed = (t - 1 == 0);
+            if (end0_fixed && sg * (pi0.g(a) - pj0.g(a)) < bound0 - 1e-9) continue;  // fails at p_0
+            const int k = end0_fixed ? 1 : 2;
+            alt.A.resize(k, n);
+            alt.b.resize(k);
+            alt.A.row(0) = -sg * (pi.G.row(a) - pj.G.row(a));
+            alt.b(0) = -bound + sg * (pi.g(a) - pj.g(a));
+            if (k == 2) {
+              alt.A.row(1) = -sg * (pi0.G.row(a) - pj0.G.row(a));
+              alt.b(1) = -bound0 + sg * (pi0.g(a) - pj0.g(a));
+            }
+            dj.alternatives.push_back(alt);
+            ids.push_back(2 * a + (sg < 0 ? 1 : 0));
+          }
+        if (dj.alternatives.empty()) {
+          add_avoidance(in.vehicle, nb.vehicle, t, pi, pj, bound, d, B);  // too close at p_0: points only
+        } else {
+          dj.label = "vehicle " + std::to_string(in.vehicle) + " neighbour " + std::to_string(nb.vehicle) +
+                     " segment t=" + std::to_string(t - 1);
+          B.add_disjunction(std::move(dj), {0, nb.vehicle, t, -1}, std::move(ids));
+        }
+      }
       if (nb.connect) add_connectivity(pi, pj, in.d_com_m - mi - mj, d, B);
     }
   }

@@ -73,7 +73,8 @@ struct VehicleMpcInput {
   double radius_m = 0.0;              // r_v (25)
   double spatial_horizon_m = -1.0;    // H* of (27) for ‖p_1 − p_0‖₂; < 0: no constraint
   int polygon_sides = 8;
-  bool inter_sample = false;          // alternatives "p_t and p_{t+1} on face f", t = 0..N−1
+  bool inter_sample = false;          // alternatives "p_t and p_{t+1} on face f", t = 0..N−1, and
+                                      // for neighbours "the axis-side holds at t−1 and t"
   Eigen::VectorXd u_lb, u_ub;         // dN box on U (finite; commanded positions)
 };
 
