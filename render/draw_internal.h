@@ -133,9 +133,12 @@ struct Renderer::Impl {
   // Lit, flat-shaded mesh. Returns false (and sets *problem) if the mesh is unusable.
   bool draw_mesh(const std::shared_ptr<const geometry::TriangleMesh>& mesh, const Pose& pose,
                  const Rgba& color, std::string* problem);
-  // Silhouette edges of a mesh as seen by the current camera, as pixel polylines in *overlay.
+  // Silhouette edges of a mesh as seen by the current camera (and creases: edges between two
+  // visible faces whose normals' cosine is below crease_cos), as pixel lines in *overlay, their
+  // NDC depth reduced by depth_bias.
   void mesh_outline(const std::shared_ptr<const geometry::TriangleMesh>& mesh, const Pose& pose,
-                    double width_px, const Rgba& color, LineStyle style, detail::Overlay* overlay);
+                    double width_px, const Rgba& color, LineStyle style, detail::Overlay* overlay,
+                    double crease_cos = 2.0, double depth_bias = 0.0);
   // Flat top-down fill of the mesh's projection (every triangle, unlit).
   void mesh_flat(const std::shared_ptr<const geometry::TriangleMesh>& mesh, const Pose& pose,
                  const Rgba& color);

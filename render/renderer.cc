@@ -610,25 +610,38 @@ void Renderer::Impl::mesh_flat(const std::shared_ptr<const geometry::TriangleMes
 }
 
 void Renderer::Impl::mesh_outline(const std::shared_ptr<const geometry::TriangleMesh>& mesh, const Pose& pose,
-                                  double width_px, const Rgba& color, LineStyle style, Overlay* overlay) {
+                                  double width_px, const Rgba& color, LineStyle style, Overlay* overlay,
+                                  double crease_cos, double depth_bias) {
   std::string problem;
   if (!pose_ok(pose)) return;
   detail::MeshGpu* g = mesh_gpu(mesh, &problem);
   if (!g) return;
   const Eigen::Matrix3d N = pose.R_WB * pose.scale.cwiseInverse().asDiagonal();
+  auto world = [&](int v) -> Eigen::Vector3d {
+    return pose.p_WB_m + pose.R_WB * pose.scale.cwiseProduct(mesh->vertices_m[static_cast<size_t>(v)]);
+  };
+  std::vector<Eigen::Vector3d> normal_W(g->face_normals_B.size());
   std::vector<int> facing(g->face_normals_B.size());
-  for (size_t f = 0; f < facing.size(); ++f) facing[f] = (N * g->face_normals_B[f]).dot(-view_dir_W) > 1e-6;
-  // a silhouette edge separates a face turned to the camera from one turned away (or is a border)
+  for (size_t f = 0; f < facing.size(); ++f) {
+    normal_W[f] = (N * g->face_normals_B[f]).normalized();
+    // towards the eye: along the view direction for an orthographic camera, else from the face
+    const Eigen::Vector3d to_eye = orthographic ? Eigen::Vector3d(-view_dir_W) : Eigen::Vector3d(eye_W - world(mesh->triangles[f][0]));
+    facing[f] = normal_W[f].dot(to_eye) > 1e-6;
+  }
+  // a silhouette edge separates a face turned to the camera from one turned away (or is a
+  // border); a crease is a sharp edge between two visible faces
   for (size_t e = 0; e < g->edges.size(); ++e) {
     const auto [f0, f1] = g->edge_faces[e];
     const bool sil = f1 < 0 ? facing[f0] : facing[f0] != facing[f1];
-    if (!sil) continue;
-    const Eigen::Vector3d a = pose.p_WB_m + pose.R_WB * pose.scale.cwiseProduct(mesh->vertices_m[g->edges[e][0]]);
-    const Eigen::Vector3d b = pose.p_WB_m + pose.R_WB * pose.scale.cwiseProduct(mesh->vertices_m[g->edges[e][1]]);
-    const auto pa = project(a), pb = project(b);
+    const bool crease = f1 >= 0 && facing[f0] && facing[f1] && normal_W[f0].dot(normal_W[f1]) < crease_cos;
+    if (!sil && !crease) continue;
+    auto pa = project(world(g->edges[e][0])), pb = project(world(g->edges[e][1]));
     if (!pa || !pb) continue;
+    // pulled slightly towards the camera so that the faces the edge lies on do not hide it
+    pa->z() -= depth_bias;
+    pb->z() -= depth_bias;
     overlay->polyline({*pa, *pb}, width_px, color, style);
-    if (style == LineStyle::kSolid) {
+    if (style == LineStyle::kSolid && width_px > 1.2) {
       overlay->disc(*pa, 0.5 * width_px, color);
       overlay->disc(*pb, 0.5 * width_px, color);
     }
@@ -964,7 +977,18 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
       skip("obstacles[" + std::to_string(i) + "]: " + problem);
     }
   }
-  if (top_down) flush(&ov, false);
+  if (top_down) {
+    flush(&ov, false);
+  } else {
+    // the 3D views: thin dark edges on the obstacles' silhouettes and creases
+    for (const auto& o : s.obstacles) {
+      if (o.mesh) {
+        mesh_outline(o.mesh, o.pose, 1.0, Rgba{0.15f, 0.05f, 0.05f, 0.75f},
+                     o.popup ? LineStyle::kDashed : LineStyle::kSolid, &ov, 0.9, 2e-4);
+      }
+    }
+    flush(&ov, true);
+  }
 
   // trails and other lines, circles: under the vehicles in the top-down view
   auto add_lines = [&](const std::vector<Polyline>& lines) {
