@@ -78,12 +78,18 @@ TEST(Case2, SplitZeroCollisionsBothTargetsReached) {
 TEST(Case3, RobustCompletesNominalLosesFeasibility) {
   RunMetrics robust = simulate(load("case3.yaml", "robust"));
   RunMetrics nominal = simulate(load("case3.yaml", "nominal"));
-  std::printf("case3 robust: %lld infeasible, targets reached %d; nominal: %lld infeasible, targets reached %d\n",
-              static_cast<long long>(robust.infeasible_solves), robust.all_targets_reached,
-              static_cast<long long>(nominal.infeasible_solves), nominal.all_targets_reached);
+  std::printf("case3 robust: %lld infeasible, %lld collisions, targets reached %d; nominal: %lld infeasible, "
+              "%lld collisions, targets reached %d\n",
+              static_cast<long long>(robust.infeasible_solves), static_cast<long long>(robust.collisions),
+              robust.all_targets_reached, static_cast<long long>(nominal.infeasible_solves),
+              static_cast<long long>(nominal.collisions), nominal.all_targets_reached);
   expect_clean_success(robust, /*require_no_infeasible=*/true);
+  // Nominal loses feasibility and does not complete the mission. Vehicles do not collide with
+  // obstacles in Bullet (FCL is the judge, not a wall), so a nominal vehicle kicked into a wall
+  // flies on through it: "does not complete" = an FCL collision or a missed target.
   EXPECT_GT(nominal.infeasible_solves, 0);
-  EXPECT_FALSE(nominal.all_targets_reached);
+  EXPECT_TRUE(nominal.collisions > 0 || !nominal.all_targets_reached)
+      << "the nominal controller completed the mission cleanly";
   EXPECT_TRUE(nominal.success) << "nominal's expected behaviour" << failures(nominal);
 }
 
