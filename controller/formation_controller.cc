@@ -107,6 +107,7 @@ struct Ingredients {
   Polyhedron set;
   bool have_hold = false;
   Polyhedron hold;                 // hold-law invariant set about the origin (dx)
+  double hold_radius_m = 0.0;      // ρ it was computed with
 };
 
 double now_s() {
@@ -294,36 +295,41 @@ const Ingredients& FormationControllerImpl::ingredients(int i, bool leader, cons
   }
   if (cfg.terminal_hold_set) {
     // maximal (robust) invariant set of the hold law u = p_e in dx = x − [p_e; 0], inside the
-    // velocity and acceleration rows (the workspace is handled by a box on p_e)
-    try {
-      VehicleLimits nows = cfg.limits;
-      nows.workspace_lo_m.resize(0);
-      nows.workspace_hi_m.resize(0);
-      StageConstraints sc = stage_constraints(v.model, nows);
-      // |dp_a| ≤ ρ for all future steps: the hold trajectory stays within ρ of p_e, so a box on
-      // p_e (workspace tightened by ρ) keeps it inside the workspace after the horizon too
-      const int r0 = static_cast<int>(sc.h.size());
-      sc.Gx.conservativeResize(r0 + 2 * d, Eigen::NoChange);
-      sc.Gu.conservativeResize(r0 + 2 * d, Eigen::NoChange);
-      sc.h.conservativeResize(r0 + 2 * d);
-      sc.Gx.bottomRows(2 * d).setZero();
-      sc.Gu.bottomRows(2 * d).setZero();
-      for (int a = 0; a < d; ++a) {
-        sc.Gx(r0 + 2 * a, a) = 1.0;
-        sc.Gx(r0 + 2 * a + 1, a) = -1.0;
-        sc.h(r0 + 2 * a) = cfg.terminal_hold_radius_m;
-        sc.h(r0 + 2 * a + 1) = cfg.terminal_hold_radius_m;
+    // velocity and acceleration rows and |dp_a| ≤ ρ (the hold trajectory stays within ρ of p_e,
+    // so a box on p_e — the workspace shrunk by ρ — keeps it inside the workspace after the
+    // horizon too). A robust set needs ρ above the accumulated disturbance: if it is empty at the
+    // configured ρ, ρ is doubled (up to 8×) and the radius used is reported (robustness()).
+    VehicleLimits nows = cfg.limits;
+    nows.workspace_lo_m.resize(0);
+    nows.workspace_hi_m.resize(0);
+    const size_t ph = static_cast<size_t>(cfg.horizon) % ing.t.models.size();
+    for (double rho = cfg.terminal_hold_radius_m; rho <= 8.0 * cfg.terminal_hold_radius_m + 1e-12 && !ing.have_hold;
+         rho *= 2.0) {
+      try {
+        StageConstraints sc = stage_constraints(v.model, nows);
+        const int r0 = static_cast<int>(sc.h.size());
+        sc.Gx.conservativeResize(r0 + 2 * d, Eigen::NoChange);
+        sc.Gu.conservativeResize(r0 + 2 * d, Eigen::NoChange);
+        sc.h.conservativeResize(r0 + 2 * d);
+        sc.Gx.bottomRows(2 * d).setZero();
+        sc.Gu.bottomRows(2 * d).setZero();
+        for (int a = 0; a < d; ++a) {
+          sc.Gx(r0 + 2 * a, a) = 1.0;
+          sc.Gx(r0 + 2 * a + 1, a) = -1.0;
+          sc.h(r0 + 2 * a) = rho;
+          sc.h(r0 + 2 * a + 1) = rho;
+        }
+        InvariantSetResult r = terminal_set(ing.t.models[ph], Eigen::MatrixXd::Zero(d, 2 * d), sc,
+                                            Eigen::VectorXd::Zero(2 * d), Eigen::VectorXd::Zero(d),
+                                            ing.t.disturbance, cfg.horizon);
+        if (r.status == InvariantSetStatus::converged && r.set.A.rows() > 0 && !is_empty(r.set)) {
+          ing.have_hold = true;
+          ing.hold = r.set;
+          ing.hold_radius_m = rho;
+        }
+      } catch (const std::exception&) {
+        // no set at this radius; try the next
       }
-      const size_t ph = static_cast<size_t>(cfg.horizon) % ing.t.models.size();
-      InvariantSetResult r = terminal_set(ing.t.models[ph], Eigen::MatrixXd::Zero(d, 2 * d), sc,
-                                          Eigen::VectorXd::Zero(2 * d), Eigen::VectorXd::Zero(d),
-                                          ing.t.disturbance, cfg.horizon);
-      if (r.status == InvariantSetStatus::converged && r.set.A.rows() > 0) {
-        ing.have_hold = true;
-        ing.hold = r.set;
-      }
-    } catch (const std::exception&) {
-      ing.have_hold = false;  // reported as "no hold set" by the absence of the rows
     }
   }
   return cache.emplace(key, std::move(ing)).first->second;
@@ -471,8 +477,11 @@ VehicleMpcInput FormationControllerImpl::make_input(int i, int64_t tick, const s
         in.hold_lo_m(a) += mg;
         in.hold_hi_m(a) -= mg;
       }
-    in.hold_lo_m.array() += cfg.terminal_hold_radius_m;
-    in.hold_hi_m.array() -= cfg.terminal_hold_radius_m;
+    in.hold_lo_m.array() += ing.hold_radius_m;
+    in.hold_hi_m.array() -= ing.hold_radius_m;
+    // a workspace too small for the box: drop the hold constraint rather than make every solve
+    // infeasible (the robustness() report shows it)
+    if ((in.hold_lo_m.array() > in.hold_hi_m.array()).any()) in.hold_set = nullptr;
   }
   // leader's terminal set about the target, when the target is within reach (docs/mpc.md)
   if (leader && cfg.leader_terminal_set && ing.have_set) {
@@ -789,5 +798,37 @@ const std::vector<Eigen::VectorXd>& FormationController::commands() const { retu
 const std::vector<FormationTree>& FormationController::formation() const { return impl_->tasks.formation(); }
 const std::vector<std::vector<int>>& FormationController::neighbours() const { return impl_->neighbour_sets; }
 const ControllerConfig& FormationController::config() const { return impl_->cfg; }
+
+std::vector<VehicleRobustness> FormationController::robustness() {
+  auto& I = *impl_;
+  std::vector<VehicleRobustness> out;
+  for (int i = 0; i < I.m; ++i) {
+    VehicleRobustness r;
+    r.vehicle = i;
+    const int L = I.cfg.scheme == Scheme::multiplexed ? static_cast<int>(I.schedule.gaps(i).size()) : 1;
+    int64_t first = 0;
+    while (first < I.schedule.period()) {
+      const auto who = I.schedule.updating_at(first, Scheme::multiplexed);
+      if (std::find(who.begin(), who.end(), i) != who.end()) break;
+      ++first;
+    }
+    r.step_ticks = I.schedule.step_ticks(i, first, std::max(L, 1), I.cfg.scheme);
+    const FormationTree& tree = I.tasks.tree_of(i);
+    try {
+      const Ingredients& ing = I.ingredients(i, tree.leader == i, r.step_ticks, tree.target_m);
+      r.position_margin_m = I.cfg.robust ? ing.inf_margin : std::vector<double>(ing.inf_margin.size(), 0.0);
+      r.d_safe_tightened_m = I.cfg.d_safe_m + 2.0 * (r.position_margin_m.empty() ? 0.0 : r.position_margin_m.back());
+      r.nominal_spectral_radius = ing.t.uncertainty.nominal_spectral_radius;
+      r.worst_spectral_radius = ing.t.uncertainty.worst_spectral_radius;
+      r.schur_all_vertices = ing.t.uncertainty.schur_all_vertices;
+      r.terminal_set_nonempty = ing.have_hold;
+      r.terminal_hold_radius_m = ing.hold_radius_m;
+    } catch (const std::exception&) {
+      r.schur_all_vertices = false;
+    }
+    out.push_back(r);
+  }
+  return out;
+}
 
 }  // namespace skein::controller

@@ -78,6 +78,7 @@ struct ControllerConfig {
   bool terminal_hold_set = true;   // every vehicle: x_N can come to rest at its last command
                                    // u_{N−1} within the (tightened) constraints (docs/mpc.md)
   double terminal_hold_radius_m = 1.0;  // ρ: the hold trajectory stays within ρ of u_{N−1}
+                                        // (doubled up to 8× when the robust set is empty)
   // Candidate error feedback for the tightening (22): "lq" (the periodic LQ gain, controller.md
   // §6) or "hold" (K = 0: the autopilot's own loop; with terminal_hold_set this makes the robust
   // MPC recursively feasible by construction, at larger position margins; docs/mpc.md).
@@ -120,6 +121,20 @@ struct TickOutput {
 // blocked by an obstacle. In planar runs the caller lifts them to planar_altitude_m.
 using LineOfSight = std::function<bool(const Eigen::VectorXd&, const Eigen::VectorXd&)>;
 
+// The robustness figures of one vehicle's MPC at its first update (controller.md §6): the
+// tightening margins and the Schur check of A + ΔA + BK over the uncertainty vertices (Remark 4).
+struct VehicleRobustness {
+  int vehicle = -1;
+  std::vector<int64_t> step_ticks;          // its prediction period
+  std::vector<double> position_margin_m;    // ∞-norm radius of R_t, t = 0..N
+  double d_safe_tightened_m = 0.0;          // d_safe + 2·m_N (two such vehicles)
+  double nominal_spectral_radius = 0.0;     // A + BK (LQ gain)
+  double worst_spectral_radius = 0.0;       // over the vertices of ‖ΔA‖ ≤ ε‖A‖ (elementwise)
+  bool schur_all_vertices = false;
+  bool terminal_set_nonempty = false;       // the hold-law terminal set (terminal_hold_set)
+  double terminal_hold_radius_m = 0.0;      // ρ used (configured ρ doubled until non-empty, ≤ 8×)
+};
+
 class FormationControllerImpl;
 
 class FormationController {
@@ -152,6 +167,8 @@ class FormationController {
   // Neighbour sets used at each vehicle's latest solve.
   const std::vector<std::vector<int>>& neighbours() const;
   const ControllerConfig& config() const;
+  // Per vehicle, for the schedule at tick 0 (computed on call; not for the per-tick loop).
+  std::vector<VehicleRobustness> robustness();
 
  private:
   std::unique_ptr<FormationControllerImpl> impl_;

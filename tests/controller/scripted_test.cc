@@ -125,6 +125,63 @@ RobustRun run_disturbed(bool robust, int steps, double w_bar, const std::string&
   return r;
 }
 
+TEST(Scripted, RobustnessReportCase3Numbers) {
+  // Case 3's honest numbers: w̄ = 1 m, leader + wingman (σ = (1,2), Δ = 0.2 s), 3 m apart
+  ControllerConfig cfg = paper_config(2);
+  cfg.robust = true;
+  cfg.w_bar_m = Eigen::VectorXd::Constant(2, 1.0);
+  GroupSpec g;
+  g.name = "g";
+  g.members = {0, 1};
+  g.target_m = vec2(10, 0);
+  g.formation.spacing_m = 3.0;
+  cfg.groups = {g};
+  for (const char* fb : {"hold", "lq", "hold+eps"}) {
+    cfg.tightening_feedback = std::string(fb) == "lq" ? "lq" : "hold";
+    // ε = 5 % folded into W over the workspace bounds (|x| ≤ 40 m): very conservative
+    cfg.model_uncertainty_eps = std::string(fb) == "hold+eps" ? 0.05 : 0.0;
+    FormationController c(cfg, paper_vehicles(2), {}, nullptr);
+    for (const auto& r : c.robustness()) {
+      ASSERT_EQ(r.position_margin_m.size(), 4u);
+      std::printf("case 3 (%s): vehicle %d steps %ld ticks, margins %.2f %.2f %.2f m, tightened d_safe %.2f m, "
+                  "rho(A+BK) %.3f, worst vertex %.3f (%s)\n",
+                  fb, r.vehicle, (long)r.step_ticks[0], r.position_margin_m[1], r.position_margin_m[2],
+                  r.position_margin_m[3], r.d_safe_tightened_m, r.nominal_spectral_radius, r.worst_spectral_radius,
+                  r.schur_all_vertices ? "Schur" : "NOT Schur");
+      EXPECT_GT(r.d_safe_tightened_m, 3.0);  // the 3 m spacing does not survive w̄ = 1 m (docs/mpc.md)
+      if (cfg.model_uncertainty_eps == 0.0) {
+        EXPECT_NEAR(r.position_margin_m[1], 1.0, 1e-9);  // one step: exactly w̄
+      }
+      EXPECT_TRUE(r.schur_all_vertices);
+      std::printf("  hold terminal set %s, rho %.1f m\n", r.terminal_set_nonempty ? "non-empty" : "EMPTY",
+                  r.terminal_hold_radius_m);
+    }
+  }
+}
+
+TEST(Scripted, HoldTerminalSetExistsForModerateDisturbances) {
+  for (double w : {0.25, 0.5, 1.0})
+    for (double rho : {1.0, 2.0, 4.0}) {
+      ControllerConfig cfg = paper_config(2);
+      cfg.robust = true;
+      cfg.w_bar_m = Eigen::VectorXd::Constant(2, w);
+      cfg.terminal_hold_radius_m = rho;
+      GroupSpec g;
+      g.name = "g";
+      g.members = {0, 1};
+      g.target_m = vec2(10, 0);
+      g.formation.spacing_m = 3.0;
+      cfg.groups = {g};
+      FormationController c(cfg, paper_vehicles(2), {}, nullptr);
+      const auto r = c.robustness();
+      std::printf("hold terminal set, w_bar %.2f m, configured rho %.1f m: %s (rho used %.1f m)\n", w, rho,
+                  r[0].terminal_set_nonempty ? "non-empty" : "EMPTY", r[0].terminal_hold_radius_m);
+      if (w <= 0.5) {
+        EXPECT_TRUE(r[0].terminal_set_nonempty);
+      }
+    }
+}
+
 TEST(Scripted, RobustNeverLosesFeasibilityNominalDoes) {
   const double w_bar = 0.5;
   RobustRun robust = run_disturbed(true, 1000, w_bar);
@@ -185,6 +242,7 @@ TEST(Scripted, SimultaneousUpdatesAllAtOnce) {
   LinearFleet fleet(veh[0].model, cfg.tick_s, {state2(0, 0), state2(0, -3), state2(0, -6)});
   for (int64_t k = 0; k < 30; ++k) {
     const std::vector<Plan> before = c.plans();
+    const std::vector<VehicleMeasurement> measured = fleet.measure();
     TickOutput out = fleet.step(c, k, {});
     if (k % 3 == 0) {
       ASSERT_EQ(out.solves.size(), 3u);
@@ -193,14 +251,11 @@ TEST(Scripted, SimultaneousUpdatesAllAtOnce) {
         EXPECT_EQ(c.plans()[static_cast<size_t>(i)].start_tick, k);
         EXPECT_EQ(c.plans()[static_cast<size_t>(i)].t_ticks, (std::vector<int64_t>{0, 3, 6, 9}));
       }
-      if (k > 0) {
-        // wingman 1 tracked the leader's plan from the previous cycle, not the fresh one:
-        // its reference at t = 0 is the old leader plan sampled now, + L
-        const Eigen::VectorXd ref_old = sample_position(before[0], double(k)) + vec2(0, -3);
-        const Eigen::VectorXd ref_new = sample_position(c.plans()[0], double(k)) + vec2(0, -3);
-        (void)ref_old;
-        (void)ref_new;
-      }
+      // all from the same measured states of this tick
+      for (int i = 0; i < 3; ++i) EXPECT_TRUE(c.plans()[static_cast<size_t>(i)].x[0].isApprox(measured[static_cast<size_t>(i)].x));
+      // and against the previous cycle's plans: the leader's old plan is what wingman 1 saw, so
+      // the new plans differ from the old ones only by this cycle's solves (all started now)
+      for (int i = 0; i < 3; ++i) EXPECT_LT(before[static_cast<size_t>(i)].start_tick, k + (k == 0 ? 1 : 0));
     } else {
       EXPECT_TRUE(out.solves.empty());
     }
