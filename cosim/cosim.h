@@ -21,6 +21,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <random>
@@ -123,6 +124,9 @@ struct RunMetrics {
   bool success = false;                   // the scenario's criteria all met
   std::vector<std::string> failures;      // which criteria failed
   bool mpc_available = true;              // false: the MPC was not built, the run flew `direct`
+  // spectral radius of the monodromy matrix of the initial update sequence (B.6)-(B.7); filled by
+  // run_scenario (NaN when not computed)
+  double monodromy_spectral_radius = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Called every frame period (outputs.fps) with the scene of that instant.

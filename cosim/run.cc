@@ -10,6 +10,7 @@
 #include <limits>
 #include <memory>
 
+#include "cosim/monodromy.h"
 #include "render/renderer.h"
 #include "render/video.h"
 
@@ -20,7 +21,7 @@ namespace {
 // The files a run writes (and that --overwrite may remove).
 const char* const kOutputFiles[] = {"trajectory.csv", "commands.csv",  "solves.csv", "disturbances.csv",
                                     "events.jsonl",   "summary.json",  "figure.png", "video.mp4",
-                                    "ffmpeg.log",     "scenario.yaml.txt"};
+                                    "ffmpeg.log",     "scenario.txt"};
 
 // %.17g: round-trips every double exactly
 void put(std::FILE* f, double v) { std::fprintf(f, "%.17g", v); }
@@ -190,6 +191,7 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m, const std::vec
   j["cpu_time_s"] = m.cpu_time_s;
   j["real_time_factor_cpu"] = m.real_time_factor_cpu;
   j["trajectory_hash"] = m.trajectory_hash;
+  j["monodromy_spectral_radius"] = num(m.monodromy_spectral_radius);
   j["notes"] = notes;
   return j.dump(2) + "\n";
 }
@@ -357,6 +359,14 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   write_solves(sim, opt.out_dir / "solves.csv");
   write_kicks(sim, opt.out_dir / "disturbances.csv");
   write_events(sim, opt.out_dir / "events.jsonl");
+  // provenance: the validated scenario as run (variant and --set overrides applied)
+  std::ofstream(opt.out_dir / "scenario.txt") << describe(sc);
+  try {
+    MonodromySummary mono = monodromy_report(sc);
+    res.metrics.monodromy_spectral_radius = mono.spectral_radius;
+  } catch (const std::exception& e) {
+    res.notes.push_back(std::string("monodromy not computed: ") + e.what());
+  }
   std::ofstream(opt.out_dir / "summary.json") << summary_json(sc, res.metrics, res.notes);
   return res;
 }

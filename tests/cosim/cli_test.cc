@@ -65,6 +65,8 @@ TEST(Cli, ReadmeMainJobWritesItsOutputs) {
   Result again = run("run scenarios/case1.yaml --out '" + out.string() + "' --quiet");
   EXPECT_EQ(again.status, 2) << again.out;
   EXPECT_NE(again.out.find("output folder exists and is not empty (pass --overwrite"), std::string::npos) << again.out;
+  EXPECT_TRUE(fs::exists(out / "scenario.txt"));
+  fs::remove_all(out.parent_path());
 }
 
 TEST(Cli, BadInputIsRefusedWithTheFieldPath) {
@@ -105,4 +107,5 @@ TEST(Cli, CompareWritesOneTableAndOneFigure) {
   int lines = 0;
   for (std::string l; std::getline(csv, l);) ++lines;
   EXPECT_EQ(lines, 3);  // header + 2 runs
+  fs::remove_all(out.parent_path());
 }
