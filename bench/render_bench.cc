@@ -70,8 +70,8 @@ BENCHMARK(BM_RenderReadback)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// One iteration = a whole 150-frame MP4: render, read back, pipe to ffmpeg, close (waits for
-// the encoder to finish). args: camera, msaa samples, preset (0 veryfast, 1 ultrafast)
+// One iteration = a whole 150-frame MP4: open the writer (pre-run checks, start ffmpeg), render,
+// read back, pipe to ffmpeg, close (waits for the encoder to finish). args: camera, msaa samples, preset (0 veryfast, 1 ultrafast)
 void BM_RenderEncodeVideo(benchmark::State& state) {
   Renderer renderer(options(static_cast<int>(state.range(1))));
   const ExampleScene scene = example_formation_split(kFrames);
@@ -91,8 +91,10 @@ void BM_RenderEncodeVideo(benchmark::State& state) {
   }
   Image frame;
   const double self0 = cpu_s(RUSAGE_SELF), child0 = cpu_s(RUSAGE_CHILDREN);
+  double loop_s = 0.0;
   for (auto _ : state) {
     VideoWriter writer(vo);
+    const auto t0 = std::chrono::steady_clock::now();
     for (int k = 0; k < kFrames; ++k) {
       renderer.render(example_snapshot(scene, k), cam, &frame);
       if (writer.write(frame) != VideoStatus::kOk) {
@@ -100,11 +102,15 @@ void BM_RenderEncodeVideo(benchmark::State& state) {
         break;
       }
     }
+    loop_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const VideoResult r = writer.close();
     if (!r.ok) state.SkipWithError(r.message.c_str());
   }
   const double frames = static_cast<double>(state.iterations()) * kFrames;
+  // fps: the whole video, opening (pre-run checks, ffmpeg start) and closing (x264 flushing its
+  // lookahead) included; stream_fps: the frame loop alone, what a long run sees
   state.counters["fps"] = benchmark::Counter(frames, benchmark::Counter::kIsRate);
+  state.counters["stream_fps"] = frames / loop_s;
   // per frame: our process (render + read back + send), and ffmpeg (decode raw + x264 encode)
   state.counters["render_cpu_ms"] = 1e3 * (cpu_s(RUSAGE_SELF) - self0) / frames;
   state.counters["ffmpeg_cpu_ms"] = 1e3 * (cpu_s(RUSAGE_CHILDREN) - child0) / frames;
