@@ -790,7 +790,18 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
     mode = CameraMode::kPerspective;
   }
 
-  begin(W, H, options.background);
+  begin(W, H, options.background);  // makes the context current
+  // meshes whose last owner is gone free their GPU buffers (a caller that builds new mesh
+  // objects every frame must not grow the cache without bound)
+  for (auto it = meshes.begin(); it != meshes.end();) {
+    if (it->second.owner.expired()) {
+      glDeleteBuffers(1, &it->second.vbo);
+      glDeleteVertexArrays(1, &it->second.vao);
+      it = meshes.erase(it);
+    } else {
+      ++it;
+    }
+  }
   const Box3 box = framed_box(s, cam);
   const Eigen::Vector3d centre = 0.5 * (box.min_m + box.max_m);
   const double aspect = static_cast<double>(W) / H;

@@ -133,6 +133,26 @@ TEST(Renderer, TopDownDrawsVehiclesAboveAnExplicitFramingBox) {
   expect_hue(img.at(160 + 60, 120 - 36), kBlue, "vehicle at 40 m");
 }
 
+TEST(Renderer, MeshesMadeAfreshEveryFrameAreNeverMistakenForOldOnes) {
+  // freed meshes' addresses get reused by new ones: the cache must not draw the old shape
+  Renderer r(plain_options());
+  CameraSpec cam;
+  cam.margin_fraction = 0.0;
+  Image img;
+  for (int k = 0; k < 30; ++k) {
+    SceneSnapshot s = known_scene();
+    const double half = k % 2 == 0 ? 1.0 : 4.0;  // 12 px or 48 px half-size
+    s.obstacles[0].mesh = std::make_shared<const geometry::TriangleMesh>(box_mesh(Eigen::Vector3d(half, half, 1)));
+    r.render(s, cam, &img);
+    const Rgba at30 = img.at(160 + 30, 120);  // inside the big box only
+    if (half > 2.0) {
+      expect_hue(at30, kRed, "big box");
+    } else {
+      expect_white(at30, "small box");
+    }
+  }
+}
+
 TEST(Renderer, PerspectivePixelsMatchProjection) {
   Renderer r(plain_options());
   CameraSpec cam;
