@@ -74,7 +74,7 @@ struct VideoResult {
   std::string message;                // what happened, for the user (mentions ffmpeg.log on failure)
 };
 
-// Writes frames. open() runs check_video_output() and throws std::invalid_argument with its
+// Writes frames. The constructor runs check_video_output() and throws std::invalid_argument with its
 // message if it fails (so call check_video_output() yourself first to report nicely); after
 // that nothing throws: write() returns a status, close() a result.
 // ffmpeg's stderr goes to <output_dir>/ffmpeg.log, never to the terminal.
