@@ -75,7 +75,8 @@ struct VideoResult {
 };
 
 // Writes frames. The constructor runs check_video_output() and throws std::invalid_argument with its
-// message if it fails (so call check_video_output() yourself first to report nicely); after
+// message if it fails (so call check_video_output() yourself first to report nicely), or
+// std::runtime_error if ffmpeg cannot be started; after
 // that nothing throws: write() returns a status, close() a result.
 // ffmpeg's stderr goes to <output_dir>/ffmpeg.log, never to the terminal.
 class VideoWriter {
