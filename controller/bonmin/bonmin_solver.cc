@@ -280,7 +280,10 @@ class BonminSolver final : public MiqpSolver {
         << "bonmin.allowable_fraction_gap " << s.relative_gap << "\n"
         << "bonmin.integer_tolerance " << o_.integer_tolerance << "\n"
         << "tol " << o_.ipopt_tol << "\n"
-        << "bonmin.time_limit 1e9\n";
+        << "bonmin.time_limit 1e9\n"
+        // Bonmin's default cutoff decrement (1e-5) made B-OA stop at a leaf 4e-6 (relative)
+        // above the optimum on 1 of 800 campaign instances; with the gap it agrees on all
+        << "bonmin.cutoff_decr " << std::max(s.absolute_gap, 1e-12) << "\n";
     setup.readOptionsString(opt.str());
     setup.initialize(Ipopt::GetRawPtr(tminlp));
     Bonmin::Bab bab;

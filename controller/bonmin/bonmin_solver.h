@@ -21,7 +21,10 @@
 namespace skein::controller {
 
 struct BonminOptions {
-  std::string algorithm = "B-OA";  // "B-BB" (NLP branch-and-bound), "B-OA", "B-QG", "B-Hyb"
+  // "B-OA" (default), "B-BB" (NLP branch-and-bound: correct but ~4 s on some instances),
+  // "B-QG", "B-Hyb" (both aborted on a Cbc assertion, CbcBranchDynamic.cpp:541, within 60
+  // campaign instances here: not usable)
+  std::string algorithm = "B-OA";
   double integer_tolerance = 1e-9; // on the binaries; with big-M the row error is ≤ this · M
   double ipopt_tol = 1e-10;        // Ipopt's convergence tolerance for the continuous NLPs
 };
