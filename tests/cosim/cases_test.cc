@@ -162,3 +162,26 @@ TEST(RunOutputs, OneFolderWithEveryFile) {
   EXPECT_NO_THROW(run_scenario(s, ro));
   fs::remove_all(out);
 }
+
+TEST(AllScenarios, EveryFileAndVariantRunsHeadless) {
+  // generic: whatever files scenarios/ holds, every variant runs to its end with usable outputs
+  for (const auto& e : fs::directory_iterator(kRepo / "scenarios")) {
+    if (e.path().extension() != ".yaml") continue;
+    std::vector<std::string> variants = list_variants(e.path());
+    if (variants.empty()) variants.push_back("");
+    for (const auto& v : variants) {
+      SCOPED_TRACE(e.path().filename().string() + " " + v);
+      LoadOptions lo;
+      lo.variant = v;
+      Scenario s = load_scenario(e.path(), lo);
+      CoSimulation sim(s);
+      RunMetrics m = sim.run();
+      EXPECT_EQ(sim.physics_step(), s.total_steps);
+      EXPECT_NEAR(m.sim_time_s, s.duration_s, 1e-9);
+      EXPECT_EQ(m.autopilot_refused_steps, 0);
+      EXPECT_EQ(m.trajectory_hash.size(), 16u);
+      EXPECT_FALSE(sim.trajectory().empty());
+      for (const auto& st : sim.trajectory().back().states) EXPECT_TRUE(st.position_W_m.allFinite());
+    }
+  }
+}
