@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "cosim/compare.h"
+#include "cosim/cosim.h"
 #include "cosim/monodromy.h"
 #include "cosim/run.h"
 #include "cosim/scenario.h"
@@ -202,6 +203,16 @@ int main(int argc, char** argv) {
       Scenario sc = load_scenario(mono_file, lo);
       MonodromySummary m = monodromy_report(sc);
       std::printf("%s", m.text.c_str());
+      if (sc.controller.scheme != SchemeKind::direct) {
+        // the tightening (22) and the Schur check need the controller; meshes for its obstacles
+        lo.check_meshes = true;
+        Scenario full = load_scenario(mono_file, lo);
+        CoSimulation sim(full);
+        std::printf("\nrobustness (%s, w = %g m, eps %g; controller.md §6):\n",
+                    full.controller.robust ? "robust" : "nominal: W = {0}", full.controller.w_bar_m,
+                    full.controller.model_uncertainty_eps);
+        for (const auto& line : sim.robustness_lines()) std::printf("  %s\n", line.c_str());
+      }
       return 0;
     }
   } catch (const std::invalid_argument& e) {

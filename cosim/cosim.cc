@@ -874,4 +874,24 @@ std::vector<std::shared_ptr<const geometry::TriangleMesh>> CoSimulation::obstacl
 }
 std::vector<Eigen::Vector3d> CoSimulation::all_targets_m() const { return impl_->targets_seen; }
 
+std::vector<std::string> CoSimulation::robustness_lines() {
+  std::vector<std::string> out;
+#if SKEIN_COSIM_WITH_MPC
+  if (!impl_->ctrl) return out;
+  for (const auto& r : impl_->ctrl->robustness()) {
+    std::ostringstream o;
+    o << impl_->sc.vehicles[r.vehicle].name << ": steps";
+    for (auto t : r.step_ticks) o << " " << static_cast<double>(t) * impl_->sc.controller.tick_s << " s";
+    o << "; position margins m_t (t = 0..N)";
+    for (double m : r.position_margin_m) o << " " << m;
+    o << " m; tightened d_safe " << r.d_safe_tightened_m << " m; spectral radius A+BK " << r.nominal_spectral_radius
+      << ", worst over the uncertainty " << r.worst_spectral_radius << (r.schur_all_vertices ? " (Schur)" : " (NOT Schur)")
+      << "; hold terminal set " << (r.terminal_set_nonempty ? "non-empty" : "EMPTY") << ", radius "
+      << r.terminal_hold_radius_m << " m";
+    out.push_back(o.str());
+  }
+#endif
+  return out;
+}
+
 }  // namespace skein::cosim

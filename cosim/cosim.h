@@ -127,6 +127,7 @@ struct RunMetrics {
   // spectral radius of the monodromy matrix of the initial update sequence (B.6)-(B.7); filled by
   // run_scenario (NaN when not computed)
   double monodromy_spectral_radius = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::string> robustness;    // CoSimulation::robustness_lines() at tick 0 (run_scenario)
 };
 
 // Called every frame period (outputs.fps) with the scene of that instant.
@@ -166,6 +167,10 @@ class CoSimulation {
   // The static part of figures: obstacles (as FigureObstacle data) and targets.
   std::vector<std::shared_ptr<const geometry::TriangleMesh>> obstacle_meshes() const;
   std::vector<Eigen::Vector3d> all_targets_m() const;  // every target any group had, in order
+  // The controller's robustness figures at tick 0 (controller.md §6: tightening margins per
+  // prediction step, tightened d_safe, Schur check of A + ΔA + BK), one line per vehicle; empty
+  // without an MPC.
+  std::vector<std::string> robustness_lines();
 
  private:
   struct Impl;

@@ -192,6 +192,7 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m, const std::vec
   j["real_time_factor_cpu"] = m.real_time_factor_cpu;
   j["trajectory_hash"] = m.trajectory_hash;
   j["monodromy_spectral_radius"] = num(m.monodromy_spectral_radius);
+  j["robustness"] = m.robustness;
   j["notes"] = notes;
   return j.dump(2) + "\n";
 }
@@ -331,8 +332,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       sim.set_progress_hook([](const std::string& line) { std::cerr << line << "\n"; });
   }
 
+  std::vector<std::string> robustness = sim.robustness_lines();
   sim.run();
   res.metrics = sim.metrics();
+  res.metrics.robustness = robustness;
   for (const auto& e : sim.events())
     if (e.kind == "notice") res.notes.push_back(e.detail);
 
