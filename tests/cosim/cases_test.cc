@@ -185,3 +185,24 @@ TEST(AllScenarios, EveryFileAndVariantRunsHeadless) {
     }
   }
 }
+
+TEST(Case3, SeedSweepRobustNeverCollidesNominalDoes) {
+  // The same comparison over 8 disturbance sequences (seeds 1-8): the robust controller must
+  // complete the mission without an FCL collision on every one; the nominal one must lose
+  // feasibility or collide on at least half of them. Infeasible counts are printed.
+  int nominal_failed = 0;
+  for (int seed = 1; seed <= 8; ++seed) {
+    const std::vector<std::string> sets = {"disturbances.seed=" + std::to_string(seed)};
+    RunMetrics r = simulate(load("case3.yaml", "robust", sets));
+    RunMetrics n = simulate(load("case3.yaml", "nominal", sets));
+    std::printf("case3 seed %d: robust %lld infeasible %lld collisions targets %d | nominal %lld infeasible %lld "
+                "collisions targets %d\n",
+                seed, static_cast<long long>(r.infeasible_solves), static_cast<long long>(r.collisions),
+                r.all_targets_reached, static_cast<long long>(n.infeasible_solves),
+                static_cast<long long>(n.collisions), n.all_targets_reached);
+    EXPECT_EQ(r.collisions, 0) << "seed " << seed;
+    EXPECT_TRUE(r.all_targets_reached) << "seed " << seed;
+    if (n.collisions > 0 || n.infeasible_solves > 0 || !n.all_targets_reached) ++nominal_failed;
+  }
+  EXPECT_GE(nominal_failed, 4);
+}
