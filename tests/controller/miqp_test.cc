@@ -460,6 +460,27 @@ TEST(MiqpCampaign, SolversInParallelThreadsAgreeWithSerial) {
   }
 }
 
+TEST(Miqp, UnboundedRelaxationIsAnErrorStatusNotANaN) {
+  // H = 0 (an LP), f = −1 on a free variable: the relaxation is unbounded below
+  MiqpProblem p;
+  p.H = Eigen::MatrixXd::Zero(1, 1);
+  p.f = Eigen::VectorXd::Constant(1, -1.0);
+  p.lb = Eigen::VectorXd::Constant(1, -std::numeric_limits<double>::infinity());
+  p.ub = Eigen::VectorXd::Constant(1, std::numeric_limits<double>::infinity());
+  p.disjunctions.push_back(Disjunction{{row({1.0}, 1.0), row({-1.0}, -5.0)}, "gap"});
+  const MiqpResult r = make_branch_and_bound_solver()->solve(p);
+  EXPECT_EQ(r.status, MiqpStatus::error);
+  EXPECT_NE(r.message.find("unbounded"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.z.allFinite());
+  EXPECT_EQ(r.z.size(), 1);
+  // the same LP with a bound is fine: z = 10 on the z ≥ 5 side
+  p.ub(0) = 10.0;
+  const MiqpResult b = make_branch_and_bound_solver()->solve(p);
+  ASSERT_EQ(b.status, MiqpStatus::optimal) << b.message;
+  EXPECT_NEAR(b.z(0), 10.0, 1e-9);
+  EXPECT_EQ(b.chosen, std::vector<int>({1}));
+}
+
 TEST(Miqp, BonminNeedsFiniteBoundsForBigM) {
   MiqpProblem p = one_dimensional(3.0);
   p.lb(0) = -std::numeric_limits<double>::infinity();
