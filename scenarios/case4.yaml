@@ -6,10 +6,15 @@
 #
 # Numbers the paper leaves out, chosen here:
 #   - leader at (0, 0), wingmen at (0, -2) and (0, -4) (a line, spacing 2 m), sigma = (1, 2, 3);
-#   - the pillar (0.8 m square, diagonal 1.13 m; assets/obstacles/pillar_small.obj) at (9, 0),
-#     on the leader's straight path to its target (14, 0); it is a pop-up obstacle (known: false)
-#     detected within H = 4 m (braking from 5 m/s at 6 m/s^2 takes 2.1 m; docs/mpc.md asks for
-#     H >= braking distance + r_v + 1.5 m);
+#   - the pillar: assets/pillar.obj, a square of diagonal 1.13 m with its diagonals on the x and
+#     y axes, i.e. 1.13 m long along the direction of travel (the paper compares the 1.5 m step
+#     with the diagonal), stretched to 3 m tall, at (9, 0) on the leader's straight path to its
+#     target (14, 0); a pop-up obstacle (known: false) detected within H = 4 m (braking from 5 m/s
+#     at 6 m/s^2 takes 2.1 m; docs/mpc.md asks for H >= braking distance + r_v + 1.5 m);
+#   - whether the point-wise constraint lets the leader through depends on where its 1.5 m-spaced
+#     predicted points fall: measured (16:40) with the pillar at x = 8 and 9 it flies through
+#     (FCL -0.17 m, -0.27 m), at x = 7 and 10 the points happen to avoid it. x = 9 is used;
+#     the same pillar axis-aligned (assets/obstacles/pillar_small.obj) was hit in both variants;
 #   - duration 8 s; target tolerance 0.5 m, deadline 7.5 s.
 name: case4
 description: Small pop-up obstacle on the leader's path; with / without the spatial-horizon constraint (27)
@@ -39,7 +44,7 @@ controller:
   solver: {node_limit: 2000}
 
 obstacles:
-  - {name: pillar, mesh: obstacles/pillar_small.obj, position_m: [9, 0, 0], known: false}
+  - {name: pillar, mesh: pillar.obj, position_m: [9, 0, 1.5], scale: [1, 1, 3], known: false}   # z in [0, 3]
 
 groups:
   - {name: fleet, leader: leader, members: [wingman1, wingman2], shape: line, spacing_m: 2.0, target_m: [14, 0]}
