@@ -35,7 +35,7 @@ void write_trajectory(const CoSimulation& sim, const std::filesystem::path& path
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) return;
   const auto& sc = sim.scenario();
-  std::fprintf(f, "step,time_s,vehicle,name,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,qw,qx,qy,qz\n");
+  std::fprintf(f, "step,time_s,vehicle,name,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,qw,qx,qy,qz,wx_B_radps,wy_B_radps,wz_B_radps\n");
   for (const auto& s : sim.trajectory()) {
     for (std::size_t i = 0; i < s.states.size(); ++i) {
       const auto& x = s.states[i];
@@ -43,7 +43,8 @@ void write_trajectory(const CoSimulation& sim, const std::filesystem::path& path
       put(f, static_cast<double>(s.physics_step) * sc.physics_step_s);
       std::fprintf(f, ",%zu,%s", i, sc.vehicles[i].name.c_str());
       for (double v : {x.position_W_m.x(), x.position_W_m.y(), x.position_W_m.z(), x.velocity_W_mps.x(),
-                       x.velocity_W_mps.y(), x.velocity_W_mps.z(), x.q_WB.w(), x.q_WB.x(), x.q_WB.y(), x.q_WB.z()}) {
+                       x.velocity_W_mps.y(), x.velocity_W_mps.z(), x.q_WB.w(), x.q_WB.x(), x.q_WB.y(), x.q_WB.z(),
+                       x.angular_velocity_B_radps.x(), x.angular_velocity_B_radps.y(), x.angular_velocity_B_radps.z()}) {
         std::fputc(',', f);
         put(f, v);
       }
