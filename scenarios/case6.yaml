@@ -6,7 +6,8 @@
 #     horizontal plane; target (20, 0, 3.5);
 #   - obstacles: two 2 m cubes at (7, 0, 2) and (13, -1, 3.5) (one on the path at start height,
 #     one on the climbing path), a 1 m x 6 m x 1 m bar at (10, 0, 0.5) near the ground;
-#   - workspace z in [0.5, 6]; sigma = (1, 2, 3); duration 14 s; tolerance 0.5 m, deadline 13 s.
+#   - workspace z in [0.5, 6]; sigma = (1, 2, 3); duration 14 s; tolerance 0.5 m, deadline 13 s;
+#   - vehicle margin 0.3 m instead of 0.1 m (below), inter-sample off (on gave collisions, 3D).
 name: case6
 description: 3D formation flight (V of three) past cubes to (20, 0, 3.5)
 dims: 3
@@ -14,7 +15,9 @@ workspace: {min_m: [-5, -10, 0.5], max_m: [30, 10, 6]}
 physics: {step_s: 0.0025}
 duration_s: 14
 
-vehicle_defaults: {preset: crazyflie2, detection_range_m: 3.0}
+# margin_m 0.3 (r_v = radius + 0.3 m): with the default 0.1 m the predicted points, 1.5 m apart,
+# cut the cubes' corners down to 0.03 m true clearance (measured 16:32; 0.3 m gives 0.2 m)
+vehicle_defaults: {preset: crazyflie2, detection_range_m: 3.0, margin_m: 0.3}
 vehicles:
   - {name: leader,   position_m: [0, 0, 2]}
   - {name: wingman1, position_m: [0, 1.5, 2]}
