@@ -31,9 +31,9 @@ nlohmann::json num(double v) {
   return nullptr;  // JSON has no infinity: null means "none" (e.g. no vehicle pair)
 }
 
-void write_trajectory(const CoSimulation& sim, const std::filesystem::path& path) {
+bool write_trajectory(const CoSimulation& sim, const std::filesystem::path& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return;
+  if (!f) return false;
   const auto& sc = sim.scenario();
   std::fprintf(f, "step,time_s,vehicle,name,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,qw,qx,qy,qz,wx_B_radps,wy_B_radps,wz_B_radps\n");
   for (const auto& s : sim.trajectory()) {
@@ -51,12 +51,12 @@ void write_trajectory(const CoSimulation& sim, const std::filesystem::path& path
       std::fputc('\n', f);
     }
   }
-  std::fclose(f);
+  return std::fclose(f) == 0;
 }
 
-void write_commands(const CoSimulation& sim, const std::filesystem::path& path) {
+bool write_commands(const CoSimulation& sim, const std::filesystem::path& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return;
+  if (!f) return false;
   const auto& sc = sim.scenario();
   std::fprintf(f, "tick,time_s,vehicle,name,ux_m,uy_m,uz_m\n");
   for (const auto& c : sim.commands()) {
@@ -69,12 +69,12 @@ void write_commands(const CoSimulation& sim, const std::filesystem::path& path) 
     }
     std::fputc('\n', f);
   }
-  std::fclose(f);
+  return std::fclose(f) == 0;
 }
 
-void write_solves(const CoSimulation& sim, const std::filesystem::path& path) {
+bool write_solves(const CoSimulation& sim, const std::filesystem::path& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return;
+  if (!f) return false;
   const auto& sc = sim.scenario();
   std::fprintf(f, "vehicle,name,tick,time_s,status,nodes,solve_time_s,build_time_s,cost,disjunctions\n");
   for (const auto& s : sim.solves()) {
@@ -90,12 +90,12 @@ void write_solves(const CoSimulation& sim, const std::filesystem::path& path) {
     else std::fprintf(f, "inf");
     std::fprintf(f, ",%d\n", s.disjunctions);
   }
-  std::fclose(f);
+  return std::fclose(f) == 0;
 }
 
-void write_kicks(const CoSimulation& sim, const std::filesystem::path& path) {
+bool write_kicks(const CoSimulation& sim, const std::filesystem::path& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return;
+  if (!f) return false;
   const auto& sc = sim.scenario();
   std::fprintf(f, "tick,time_s,vehicle,name,wx_m,wy_m,wz_m\n");
   for (const auto& k : sim.kicks()) {
@@ -108,11 +108,12 @@ void write_kicks(const CoSimulation& sim, const std::filesystem::path& path) {
     }
     std::fputc('\n', f);
   }
-  std::fclose(f);
+  return std::fclose(f) == 0;
 }
 
-void write_events(const CoSimulation& sim, const std::filesystem::path& path) {
+bool write_events(const CoSimulation& sim, const std::filesystem::path& path) {
   std::ofstream f(path);
+  if (!f) return false;
   const auto& sc = sim.scenario();
   for (const auto& e : sim.events()) {
     nlohmann::json j;
@@ -128,6 +129,7 @@ void write_events(const CoSimulation& sim, const std::filesystem::path& path) {
     if (!e.detail.empty()) j["detail"] = e.detail;
     f << j.dump() << "\n";
   }
+  return static_cast<bool>(f);
 }
 
 }  // namespace
@@ -358,11 +360,15 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       res.notes.push_back(std::string("figure.png not written: ") + e.what());
     }
   }
-  write_trajectory(sim, opt.out_dir / "trajectory.csv");
-  write_commands(sim, opt.out_dir / "commands.csv");
-  write_solves(sim, opt.out_dir / "solves.csv");
-  write_kicks(sim, opt.out_dir / "disturbances.csv");
-  write_events(sim, opt.out_dir / "events.jsonl");
+  // after the run nothing throws: a file that cannot be written is a note in the summary
+  auto check = [&](bool ok, const char* name) {
+    if (!ok) res.notes.push_back(std::string("could not write ") + (opt.out_dir / name).string());
+  };
+  check(write_trajectory(sim, opt.out_dir / "trajectory.csv"), "trajectory.csv");
+  check(write_commands(sim, opt.out_dir / "commands.csv"), "commands.csv");
+  check(write_solves(sim, opt.out_dir / "solves.csv"), "solves.csv");
+  check(write_kicks(sim, opt.out_dir / "disturbances.csv"), "disturbances.csv");
+  check(write_events(sim, opt.out_dir / "events.jsonl"), "events.jsonl");
   // provenance: the validated scenario as run (variant and --set overrides applied)
   std::ofstream(opt.out_dir / "scenario.txt") << describe(sc);
   try {
