@@ -49,7 +49,9 @@ struct MiqpProblem {
 
 enum class MiqpSearch {
   best_bound,                    // always expand the open node with the lowest bound
-  depth_first_then_best_bound,   // dive (cheapest child first) until an incumbent exists, then best bound
+  depth_first_then_best_bound,   // until an incumbent exists dive (cheapest / preferred child
+                                 // first, restarting from the best-bound node when a dive dies),
+                                 // then best bound
 };
 
 struct MiqpSettings {
@@ -82,8 +84,9 @@ struct MiqpResult {
   std::vector<int> chosen;         // per disjunction: the alternative that holds at z (the one the
                                    // search fixed, else the least violated one); −1 when no solution.
                                    // Shift these by one step for the next warm start.
-  int64_t nodes = 0;               // branch-and-bound nodes opened (Bonmin: its own node count)
-  int64_t qp_solves = 0;           // QPs solved (Bonmin: 0, not reported)
+  int64_t nodes = 0;               // nodes evaluated, each one QP (incl. a best-bound warm leaf);
+                                   // this is what node_limit bounds. Bonmin: its own node count
+  int64_t qp_solves = 0;           // QPs solved (= nodes for the branch-and-bound; Bonmin: 0)
   double solve_time_s = 0.0;       // wall clock, for logs only: nothing may depend on it
   std::string message;             // human-readable detail (empty when optimal)
 };
