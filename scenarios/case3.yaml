@@ -42,6 +42,11 @@ controller:
   d_safe_m: 0.5
   d_com_m: 10.0
   robust: {enabled: true, w_bar_m: 0.3, eps: 0.0}
+  # The controller's hold terminal set (docs/mpc.md §3, beyond the paper) is switched off here:
+  # measured 16:35, robust, walls layout, NO kicks: with it the leader stalls in front of wall 1
+  # (113 of 240 solves infeasible, no target reached), without it 7 infeasible and both targets;
+  # with kicks (seeds 1-8) clean runs on 4 of 8 seeds without it, 2 of 8 with it.
+  terminal: {hold_set: false}
   # Beyond the paper: p_t and p_t+1 on the same obstacle face. With the paper's point-wise
   # constraint (25) alone, predicted points 1.5 m apart straddle corners and FCL reports the
   # vehicles cutting them (measured here: docs/scenarios.md). Off in case4, whose point is that.
