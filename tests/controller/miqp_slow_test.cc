@@ -1,5 +1,5 @@
-// Longer MIQP campaigns (label slow): 600 more instances against Bonmin, N = 5 and N = 10 against
-// Bonmin, and brute force on N = 3 instances with one obstacle and one neighbour (4^6 = 4096
+// Longer MIQP campaigns (label slow): 600 more instances against Bonmin, N = 5 against Bonmin,
+// and brute force on N = 3 instances with one obstacle and one neighbour (4^6 = 4096
 // QPs each).
 #include "controller/bonmin/bonmin_solver.h"
 #include "controller/miqp.h"
@@ -57,10 +57,11 @@ TEST(MiqpSlow, SixHundredMoreInstancesAgainstBonmin) {
   against_bonmin(rng, 600, 3);
 }
 
-TEST(MiqpSlow, LongerHorizonsAgainstBonmin) {
+// N = 10 is not cross-checked against Bonmin: B-OA took up to 30 s per instance there and
+// aborted the process on a Cbc assertion (CbcBranchDynamic.cpp:541) within 30 instances.
+TEST(MiqpSlow, HorizonFiveAgainstBonmin) {
   std::mt19937_64 rng(555);
   against_bonmin(rng, 60, 5);
-  against_bonmin(rng, 30, 10);
 }
 
 TEST(MiqpSlow, BruteForceHorizonThree) {
