@@ -820,14 +820,12 @@ struct CoSimulation::Impl {
       }
     }
 #endif
-    int ti = 0;
     for (const auto& g : groups) {
       if (!g.target_m) continue;
       render::TargetMarker t;
       const auto& p = *g.target_m;
       t.position_m = Eigen::Vector3d(p(0), p(1), dims == 3 ? p(2) : sc.altitude_m);
       t.label = g.name;
-      (void)ti;
       s.targets.push_back(t);
     }
     s.heads_up.time_s = now_s();

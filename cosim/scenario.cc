@@ -561,8 +561,6 @@ struct Loader {
   void read_timing(Reader& root) {
     auto spt = exact_ratio(sc.controller.tick_s, sc.physics_step_s);
     if (!spt || *spt < 1) {
-      Reader t = root.has("controller") ? root.child("controller").child_or_null("tick_s")
-                                        : Reader(YAML::Node(sc.controller.tick_s), origin, "controller.tick_s");
       detail::fail(origin, "controller.tick_s",
                    "must be a whole multiple of physics.step_s (" + fmt(sc.physics_step_s) + " s), got " +
                        fmt(sc.controller.tick_s));
