@@ -206,3 +206,39 @@ TEST(Case3, SeedSweepRobustNeverCollidesNominalDoes) {
   }
   EXPECT_GE(nominal_failed, 4);
 }
+
+TEST(Timeline, SplitMergeReshapeResequenceRunThrough) {
+  // every task kind in one run: case 2's split, then merge, set_formation, set_sequence
+  std::ifstream in(kRepo / "scenarios/case2.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string extra = R"(  - at_s: 18.0
+    merge:
+      groups: [group1, group2]
+      into: {name: fleet, leader: leader, members: [wingman1, wingman2, wingman3, wingman4], shape: v, spacing_m: 2.0, target_m: [55, -6]}
+  - at_s: 24.0
+    set_formation: {group: fleet, shape: column, spacing_m: 1.5}
+  - at_s: 26.0
+    set_sequence: [leader, wingman1, leader, wingman2, leader, wingman3, leader, wingman4]
+)";
+  const auto pos = text.find("\nsuccess:");
+  ASSERT_NE(pos, std::string::npos);
+  text.insert(pos + 1, extra + "\n");
+  std::random_device rd;
+  fs::path dir = fs::temp_directory_path() / ("skein_timeline_" + std::to_string(rd()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "case2_merge.yaml") << text;
+  Scenario s = load_scenario(dir / "case2_merge.yaml");
+  ASSERT_EQ(s.timeline.size(), 4u);
+  CoSimulation sim(s);
+  RunMetrics m = sim.run();
+  int task_events = 0;
+  for (const auto& e : sim.events())
+    if (e.kind == "task") ++task_events;
+  std::printf("timeline run: %d task events, %lld collisions, %lld infeasible, formation error final %.2f m\n",
+              task_events, static_cast<long long>(m.collisions), static_cast<long long>(m.infeasible_solves),
+              m.formation_error_final_m);
+  EXPECT_GE(task_events, 4);
+  EXPECT_EQ(sim.physics_step(), s.total_steps);
+  EXPECT_EQ(m.autopilot_refused_steps, 0);
+  fs::remove_all(dir);
+}
