@@ -1,4 +1,5 @@
 #include "controller/formation_system.h"
+#include "controller/errors.h"
 
 #include <algorithm>
 #include <sstream>
@@ -7,10 +8,6 @@
 
 namespace skein::controller {
 namespace {
-
-[[noreturn]] void bad(const std::string& field, const std::string& value, const std::string& why) {
-  throw std::invalid_argument(field + " = " + value + ": " + why);
-}
 
 std::string seq_str(const UpdateSequence& s) {
   std::ostringstream os;
@@ -30,25 +27,25 @@ std::string seq_str(const UpdateSequence& s) {
 }
 
 void validate_sequence(const UpdateSequence& sequence, int vehicles) {
-  if (sequence.empty()) bad("sequence", "()", "must have at least one entry");
+  if (sequence.empty()) throw_invalid("sequence", "()", "must have at least one entry");
   std::vector<int> count(vehicles, 0);
   for (size_t j = 0; j < sequence.size(); ++j) {
     const auto& group = sequence[j];
-    if (group.empty()) bad("sequence[" + std::to_string(j) + "]", "{}", "empty group");
+    if (group.empty()) throw_invalid("sequence[" + std::to_string(j) + "]", "{}", "empty group");
     for (size_t a = 0; a < group.size(); ++a) {
       const int v = group[a];
       if (v < 0 || v >= vehicles)
-        bad("sequence[" + std::to_string(j) + "]", std::to_string(v),
+        throw_invalid("sequence[" + std::to_string(j) + "]", std::to_string(v),
             "vehicle index out of range 0.." + std::to_string(vehicles - 1));
       for (size_t b = 0; b < a; ++b)
         if (group[b] == v)
-          bad("sequence[" + std::to_string(j) + "]", std::to_string(v), "vehicle repeated in group");
+          throw_invalid("sequence[" + std::to_string(j) + "]", std::to_string(v), "vehicle repeated in group");
       ++count[v];
     }
   }
   for (int v = 0; v < vehicles; ++v)
     if (count[v] == 0)
-      bad("sequence", seq_str(sequence), "never updates vehicle " + std::to_string(v));
+      throw_invalid("sequence", seq_str(sequence), "never updates vehicle " + std::to_string(v));
 }
 
 }  // namespace
@@ -57,7 +54,7 @@ int first_update_tick(const UpdateSequence& sequence, int vehicle) {
   for (size_t j = 0; j < sequence.size(); ++j)
     if (std::find(sequence[j].begin(), sequence[j].end(), vehicle) != sequence[j].end())
       return static_cast<int>(j);
-  bad("sequence", seq_str(sequence), "never updates vehicle " + std::to_string(vehicle));
+  throw_invalid("sequence", seq_str(sequence), "never updates vehicle " + std::to_string(vehicle));
 }
 
 std::vector<int> update_gaps_ticks(const UpdateSequence& sequence, int vehicle) {
@@ -67,7 +64,7 @@ std::vector<int> update_gaps_ticks(const UpdateSequence& sequence, int vehicle) 
     if (std::find(sequence[j].begin(), sequence[j].end(), vehicle) != sequence[j].end())
       ticks.push_back(j);
   if (ticks.empty())
-    bad("sequence", seq_str(sequence), "never updates vehicle " + std::to_string(vehicle));
+    throw_invalid("sequence", seq_str(sequence), "never updates vehicle " + std::to_string(vehicle));
   std::vector<int> gaps;
   for (size_t i = 0; i < ticks.size(); ++i) {
     const int next = (i + 1 < ticks.size()) ? ticks[i + 1] : ticks[0] + L;
@@ -81,10 +78,10 @@ FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotMod
   if (!(tick_s > 0.0) || !std::isfinite(tick_s)) {
     std::ostringstream os;
     os << tick_s;
-    bad("tick_s", os.str(), "must be finite and > 0");
+    throw_invalid("tick_s", os.str(), "must be finite and > 0");
   }
   const int m = static_cast<int>(vehicles.size());
-  if (m < 1) bad("vehicles.size()", "0", "need at least one vehicle");
+  if (m < 1) throw_invalid("vehicles.size()", "0", "need at least one vehicle");
   validate_sequence(sequence, m);
 
   FormationPeriodicSystem sys;
@@ -135,13 +132,13 @@ MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles,
   const int d = sys.dims[0];
   for (size_t i = 0; i < sys.dims.size(); ++i)
     if (sys.dims[i] != d)
-      bad("vehicles[" + std::to_string(i) + "].dims", std::to_string(sys.dims[i]),
+      throw_invalid("vehicles[" + std::to_string(i) + "].dims", std::to_string(sys.dims[i]),
           "all vehicles must share dims for common Q_vehicle/R_vehicle (vehicle 0 has " +
               std::to_string(d) + ")");
   if (Q_vehicle.rows() != 2 * d || Q_vehicle.cols() != 2 * d)
-    bad("Q_vehicle.rows()", std::to_string(Q_vehicle.rows()), "must be 2 d = " + std::to_string(2 * d));
+    throw_invalid("Q_vehicle.rows()", std::to_string(Q_vehicle.rows()), "must be 2 d = " + std::to_string(2 * d));
   if (R_vehicle.rows() != d || R_vehicle.cols() != d)
-    bad("R_vehicle.rows()", std::to_string(R_vehicle.rows()), "must be d = " + std::to_string(d));
+    throw_invalid("R_vehicle.rows()", std::to_string(R_vehicle.rows()), "must be d = " + std::to_string(d));
   const int n = sys.state_dim;
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(n, n);
   for (size_t i = 0; i < sys.dims.size(); ++i)

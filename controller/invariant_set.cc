@@ -1,4 +1,5 @@
 #include "controller/invariant_set.h"
+#include "controller/errors.h"
 
 #include <cmath>
 #include <sstream>
@@ -9,30 +10,24 @@
 namespace skein::controller {
 namespace {
 
-[[noreturn]] void bad(const std::string& field, double value, const std::string& why) {
-  std::ostringstream os;
-  os << field << " = " << value << ": " << why;
-  throw std::invalid_argument(os.str());
-}
-
 // Gilbert-Tan with optional step-dependent margins. Block t of rows is
 //   H Phi^t x <= h - m_t,   m_t = sum_{s < N+t} h_W(D' (Phi^s)' H_r')   (m_t = 0 when W is empty).
 InvariantSetResult gilbert_tan(const Eigen::MatrixXd& Phi, const Polyhedron& X, const BoxDisturbance* W,
                                int horizon, const InvariantSetSettings& st) {
   const int n = static_cast<int>(Phi.rows());
-  if (Phi.cols() != n) bad("A_cl.cols()", Phi.cols(), "A_cl must be square");
-  if (X.A.cols() != n) bad("constraints.A.cols()", X.A.cols(), "must equal the state size");
-  if (X.A.rows() != X.b.size()) bad("constraints.b.size()", X.b.size(), "must equal constraints.A.rows()");
-  if (st.max_iterations < 1) bad("max_iterations", st.max_iterations, "must be >= 1");
-  if (!(st.tolerance >= 0.0)) bad("tolerance", st.tolerance, "must be >= 0");
+  if (Phi.cols() != n) throw_invalid("A_cl.cols()", Phi.cols(), "A_cl must be square");
+  if (X.A.cols() != n) throw_invalid("constraints.A.cols()", X.A.cols(), "must equal the state size");
+  if (X.A.rows() != X.b.size()) throw_invalid("constraints.b.size()", X.b.size(), "must equal constraints.A.rows()");
+  if (st.max_iterations < 1) throw_invalid("max_iterations", st.max_iterations, "must be >= 1");
+  if (!(st.tolerance >= 0.0)) throw_invalid("tolerance", st.tolerance, "must be >= 0");
   const bool robust = W != nullptr && W->D.cols() > 0;
   if (robust) {
-    if (W->D.rows() != n) bad("W.D.rows()", W->D.rows(), "must equal the state size");
-    if (W->w_bar.size() != W->D.cols()) bad("W.w_bar.size()", W->w_bar.size(), "must equal W.D.cols()");
+    if (W->D.rows() != n) throw_invalid("W.D.rows()", W->D.rows(), "must equal the state size");
+    if (W->w_bar.size() != W->D.cols()) throw_invalid("W.w_bar.size()", W->w_bar.size(), "must equal W.D.cols()");
     for (int l = 0; l < W->w_bar.size(); ++l)
       if (!(W->w_bar(l) >= 0.0) || !std::isfinite(W->w_bar(l)))
-        bad("w_bar[" + std::to_string(l) + "]", W->w_bar(l), "disturbance bound must be finite and >= 0");
-    if (horizon < 0) bad("horizon N", horizon, "must be >= 0");
+        throw_invalid("w_bar[" + std::to_string(l) + "]", W->w_bar(l), "disturbance bound must be finite and >= 0");
+    if (horizon < 0) throw_invalid("horizon N", horizon, "must be >= 0");
   }
   const Polyhedron base = normalize_rows(X);
   const Eigen::MatrixXd& H = base.A;
@@ -152,11 +147,11 @@ InvariantSetResult terminal_set(const LinearModel& model, const Eigen::MatrixXd&
                                 const InvariantSetSettings& settings) {
   const int n = static_cast<int>(model.A.rows());
   const int m = static_cast<int>(model.B.cols());
-  if (K.rows() != m || K.cols() != n) bad("K.rows()", K.rows(), "K must be m x n");
-  if (x_e.size() != n) bad("x_e.size()", x_e.size(), "must equal the state size");
-  if (u_e.size() != m) bad("u_e.size()", u_e.size(), "must equal the input size");
-  if (c.Gx.cols() != n || c.Gu.cols() != m) bad("constraints.Gx.cols()", c.Gx.cols(), "size mismatch");
-  if (horizon < 1) bad("horizon N", horizon, "must be >= 1");
+  if (K.rows() != m || K.cols() != n) throw_invalid("K.rows()", K.rows(), "K must be m x n");
+  if (x_e.size() != n) throw_invalid("x_e.size()", x_e.size(), "must equal the state size");
+  if (u_e.size() != m) throw_invalid("u_e.size()", u_e.size(), "must equal the input size");
+  if (c.Gx.cols() != n || c.Gu.cols() != m) throw_invalid("constraints.Gx.cols()", c.Gx.cols(), "size mismatch");
+  if (horizon < 1) throw_invalid("horizon N", horizon, "must be >= 1");
   // terminal law u = K (x - x_e) + u_e, in dx = x - x_e
   Polyhedron X;
   X.A = c.Gx + c.Gu * K;

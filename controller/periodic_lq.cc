@@ -1,4 +1,5 @@
 #include "controller/periodic_lq.h"
+#include "controller/errors.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,9 +11,6 @@
 namespace skein::controller {
 namespace {
 
-[[noreturn]] void bad(const std::string& field, const std::string& value, const std::string& why) {
-  throw std::invalid_argument(field + " = " + value + ": " + why);
-}
 std::string num(double v) {
   std::ostringstream os;
   os << v;
@@ -24,24 +22,24 @@ double scale_of(const Eigen::MatrixXd& M) {
 }
 
 void require_psd(const Eigen::MatrixXd& Q, const std::string& name) {
-  if (Q.rows() != Q.cols()) bad(name + ".rows()", num(Q.rows()), "must be square");
+  if (Q.rows() != Q.cols()) throw_invalid(name + ".rows()", num(Q.rows()), "must be square");
   const double s = scale_of(Q);
   if ((Q - Q.transpose()).cwiseAbs().maxCoeff() > 1e-9 * s)
-    bad(name, "non-symmetric", "must be symmetric");
-  if (!Q.allFinite()) bad(name, "non-finite", "must be finite");
+    throw_invalid(name, "non-symmetric", "must be symmetric");
+  if (!Q.allFinite()) throw_invalid(name, "non-finite", "must be finite");
   const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Q).eigenvalues().minCoeff();
-  if (lmin < -1e-10 * s) bad(name + " min eigenvalue", num(lmin), "must be >= 0 (PSD)");
+  if (lmin < -1e-10 * s) throw_invalid(name + " min eigenvalue", num(lmin), "must be >= 0 (PSD)");
 }
 
 void require_pd(const Eigen::MatrixXd& R, const std::string& name) {
   if (R.rows() != R.cols() || R.rows() == 0)
-    bad(name + ".rows()", num(R.rows()), "must be square and non-empty");
+    throw_invalid(name + ".rows()", num(R.rows()), "must be square and non-empty");
   const double s = scale_of(R);
-  if (!R.allFinite()) bad(name, "non-finite", "must be finite");
+  if (!R.allFinite()) throw_invalid(name, "non-finite", "must be finite");
   if ((R - R.transpose()).cwiseAbs().maxCoeff() > 1e-9 * s)
-    bad(name, "non-symmetric", "must be symmetric");
+    throw_invalid(name, "non-symmetric", "must be symmetric");
   const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(R).eigenvalues().minCoeff();
-  if (!(lmin > 1e-12 * s)) bad(name + " min eigenvalue", num(lmin), "must be > 0 (PD)");
+  if (!(lmin > 1e-12 * s)) throw_invalid(name + " min eigenvalue", num(lmin), "must be > 0 (PD)");
 }
 
 double spectral_radius_of(const Eigen::MatrixXd& M) {
@@ -81,38 +79,38 @@ PeriodicLqResult solve_periodic_lq(const std::vector<LinearModel>& period,
                                    const PeriodicLqTarget& target,
                                    const PeriodicLqSettings& settings) {
   const int L = static_cast<int>(period.size());
-  if (L < 1) bad("period.size()", "0", "need at least one phase");
-  if (static_cast<int>(Qs.size()) != L) bad("Q_per_phase.size()", num(Qs.size()), "must equal L");
-  if (static_cast<int>(Rs.size()) != L) bad("R_per_phase.size()", num(Rs.size()), "must equal L");
-  if (settings.max_sweeps < 1) bad("settings.max_sweeps", num(settings.max_sweeps), "must be >= 1");
-  if (!(settings.tolerance > 0.0)) bad("settings.tolerance", num(settings.tolerance), "must be > 0");
+  if (L < 1) throw_invalid("period.size()", "0", "need at least one phase");
+  if (static_cast<int>(Qs.size()) != L) throw_invalid("Q_per_phase.size()", num(Qs.size()), "must equal L");
+  if (static_cast<int>(Rs.size()) != L) throw_invalid("R_per_phase.size()", num(Rs.size()), "must equal L");
+  if (settings.max_sweeps < 1) throw_invalid("settings.max_sweeps", num(settings.max_sweeps), "must be >= 1");
+  if (!(settings.tolerance > 0.0)) throw_invalid("settings.tolerance", num(settings.tolerance), "must be > 0");
   const int n = static_cast<int>(period[0].A.rows());
   for (int k = 0; k < L; ++k) {
     const LinearModel& s = period[k];
     const std::string ph = "period[" + std::to_string(k) + "]";
     if (!(s.step_s > 0.0) || !std::isfinite(s.step_s))
-      bad(ph + ".step_s", num(s.step_s), "must be finite and > 0");
-    if (s.A.rows() != n || s.A.cols() != n) bad(ph + ".A.rows()", num(s.A.rows()), "must be n x n");
-    if (s.B.rows() != n) bad(ph + ".B.rows()", num(s.B.rows()), "must equal n = " + num(n));
-    if (Qs[k].rows() != n) bad("Q[" + std::to_string(k) + "].rows()", num(Qs[k].rows()),
+      throw_invalid(ph + ".step_s", num(s.step_s), "must be finite and > 0");
+    if (s.A.rows() != n || s.A.cols() != n) throw_invalid(ph + ".A.rows()", num(s.A.rows()), "must be n x n");
+    if (s.B.rows() != n) throw_invalid(ph + ".B.rows()", num(s.B.rows()), "must equal n = " + num(n));
+    if (Qs[k].rows() != n) throw_invalid("Q[" + std::to_string(k) + "].rows()", num(Qs[k].rows()),
                                "must equal n = " + num(n));
     if (Rs[k].rows() != s.B.cols())
-      bad("R[" + std::to_string(k) + "].rows()", num(Rs[k].rows()),
+      throw_invalid("R[" + std::to_string(k) + "].rows()", num(Rs[k].rows()),
           "must equal the phase's input size " + num(s.B.cols()));
     require_psd(Qs[k], "Q");
     require_pd(Rs[k], "R");
   }
   if (!target.x_desired.empty() && static_cast<int>(target.x_desired.size()) != L)
-    bad("target.x_desired.size()", num(target.x_desired.size()), "must be 0 or L = " + num(L));
+    throw_invalid("target.x_desired.size()", num(target.x_desired.size()), "must be 0 or L = " + num(L));
   if (!target.u_desired.empty() && static_cast<int>(target.u_desired.size()) != L)
-    bad("target.u_desired.size()", num(target.u_desired.size()), "must be 0 or L = " + num(L));
+    throw_invalid("target.u_desired.size()", num(target.u_desired.size()), "must be 0 or L = " + num(L));
   for (int k = 0; k < static_cast<int>(target.x_desired.size()); ++k)
     if (target.x_desired[k].size() != n)
-      bad("target.x_desired[" + std::to_string(k) + "].size()", num(target.x_desired[k].size()),
+      throw_invalid("target.x_desired[" + std::to_string(k) + "].size()", num(target.x_desired[k].size()),
           "must equal n");
   for (int k = 0; k < static_cast<int>(target.u_desired.size()); ++k)
     if (target.u_desired[k].size() != period[k].B.cols())
-      bad("target.u_desired[" + std::to_string(k) + "].size()", num(target.u_desired[k].size()),
+      throw_invalid("target.u_desired[" + std::to_string(k) + "].size()", num(target.u_desired[k].size()),
           "must equal the phase's input size");
 
   // stabilisability of the periodic pair = of the lifted (monodromy) pair
@@ -237,12 +235,12 @@ PeriodicLqResult solve_periodic_lq(const std::vector<LinearModel>& period, const
 TerminalCost terminal_cost(const std::vector<LinearModel>& period, const Eigen::MatrixXd& Q,
                            const Eigen::MatrixXd& R, const Eigen::VectorXd& target_m,
                            const PeriodicLqSettings& settings) {
-  if (period.empty()) bad("period.size()", "0", "need at least one phase");
+  if (period.empty()) throw_invalid("period.size()", "0", "need at least one phase");
   const int n = static_cast<int>(period[0].A.rows());
   const int d = static_cast<int>(period[0].B.cols());
-  if (n != 2 * d) bad("period[0].A.rows()", num(n), "must be 2 d for the autopilot model");
-  if (target_m.size() != d) bad("target_m.size()", num(target_m.size()), "must equal d = " + num(d));
-  if (!target_m.allFinite()) bad("target_m", "non-finite", "must be finite");
+  if (n != 2 * d) throw_invalid("period[0].A.rows()", num(n), "must be 2 d for the autopilot model");
+  if (target_m.size() != d) throw_invalid("target_m.size()", num(target_m.size()), "must equal d = " + num(d));
+  if (!target_m.allFinite()) throw_invalid("target_m", "non-finite", "must be finite");
   TerminalCost F;
   F.x_e = Eigen::VectorXd::Zero(n);
   F.x_e.head(d) = target_m;
@@ -257,7 +255,7 @@ TerminalCost terminal_cost(const std::vector<LinearModel>& period, const Eigen::
 
 double evaluate_terminal_cost(const TerminalCost& F, const Eigen::VectorXd& x, int phase) {
   const int L = static_cast<int>(F.P.size());
-  if (L == 0) bad("TerminalCost.P.size()", "0", "empty terminal cost");
+  if (L == 0) throw_invalid("TerminalCost.P.size()", "0", "empty terminal cost");
   const int k = ((phase % L) + L) % L;
   const Eigen::VectorXd dx = x - F.x_e;
   return dx.dot(F.P[k] * dx);

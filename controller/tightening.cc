@@ -1,4 +1,5 @@
 #include "controller/tightening.h"
+#include "controller/errors.h"
 
 #include <cmath>
 #include <sstream>
@@ -8,19 +9,13 @@
 namespace skein::controller {
 namespace {
 
-[[noreturn]] void bad(const std::string& field, double value, const std::string& why) {
-  std::ostringstream os;
-  os << field << " = " << value << ": " << why;
-  throw std::invalid_argument(os.str());
-}
-
 void validate_w(const BoxDisturbance& W, int n) {
-  if (W.D.rows() != n) bad("W.D.rows()", W.D.rows(), "must equal the state size " + std::to_string(n));
+  if (W.D.rows() != n) throw_invalid("W.D.rows()", W.D.rows(), "must equal the state size " + std::to_string(n));
   if (W.D.cols() != W.w_bar.size())
-    bad("W.w_bar.size()", W.w_bar.size(), "must equal W.D.cols() = " + std::to_string(W.D.cols()));
+    throw_invalid("W.w_bar.size()", W.w_bar.size(), "must equal W.D.cols() = " + std::to_string(W.D.cols()));
   for (int l = 0; l < W.w_bar.size(); ++l)
     if (!(W.w_bar(l) >= 0.0) || !std::isfinite(W.w_bar(l)))
-      bad("w_bar[" + std::to_string(l) + "]", W.w_bar(l), "disturbance bound must be finite and >= 0");
+      throw_invalid("w_bar[" + std::to_string(l) + "]", W.w_bar(l), "disturbance bound must be finite and >= 0");
 }
 
 // h_W(E' a) = sum_l w_bar_l |(E' a)_l|: the support function of E W in direction a
@@ -32,9 +27,9 @@ double support_box(const Eigen::MatrixXd& E, const Eigen::VectorXd& w_bar, const
 }  // namespace
 
 BoxDisturbance position_disturbance(int dims, double w_bar_m) {
-  if (dims < 1 || dims > 3) bad("dims", dims, "must be 1, 2 or 3");
+  if (dims < 1 || dims > 3) throw_invalid("dims", dims, "must be 1, 2 or 3");
   if (!(w_bar_m >= 0.0) || !std::isfinite(w_bar_m))
-    bad("w_bar_m", w_bar_m, "disturbance bound must be finite and >= 0");
+    throw_invalid("w_bar_m", w_bar_m, "disturbance bound must be finite and >= 0");
   BoxDisturbance W;
   W.D = Eigen::MatrixXd::Zero(2 * dims, dims);
   W.D.topRows(dims).setIdentity();
@@ -45,26 +40,26 @@ BoxDisturbance position_disturbance(int dims, double w_bar_m) {
 TighteningResult tighten_periodic(const std::vector<LinearModel>& models,
                                   const std::vector<Eigen::MatrixXd>& gains, const BoxDisturbance& W,
                                   const StageConstraints& c, int horizon) {
-  if (horizon < 1) bad("horizon N", horizon, "must be >= 1");
-  if (models.empty()) bad("models.size()", 0, "need at least one model");
+  if (horizon < 1) throw_invalid("horizon N", horizon, "must be >= 1");
+  if (models.empty()) throw_invalid("models.size()", 0, "need at least one model");
   if (gains.size() != models.size())
-    bad("gains.size()", static_cast<double>(gains.size()),
+    throw_invalid("gains.size()", static_cast<double>(gains.size()),
         "must equal models.size() = " + std::to_string(models.size()));
   const int n = static_cast<int>(models[0].A.rows());
   const int m = static_cast<int>(models[0].B.cols());
   for (size_t k = 0; k < models.size(); ++k) {
     if (!(models[k].step_s > 0.0) || !std::isfinite(models[k].step_s))
-      bad("models[" + std::to_string(k) + "].step_s", models[k].step_s, "must be finite and > 0");
+      throw_invalid("models[" + std::to_string(k) + "].step_s", models[k].step_s, "must be finite and > 0");
     if (models[k].A.rows() != n || models[k].A.cols() != n || models[k].B.rows() != n ||
         models[k].B.cols() != m)
-      bad("models[" + std::to_string(k) + "].A.rows()", models[k].A.rows(), "inconsistent sizes");
+      throw_invalid("models[" + std::to_string(k) + "].A.rows()", models[k].A.rows(), "inconsistent sizes");
     if (gains[k].rows() != m || gains[k].cols() != n)
-      bad("gains[" + std::to_string(k) + "].rows()", gains[k].rows(),
+      throw_invalid("gains[" + std::to_string(k) + "].rows()", gains[k].rows(),
           "K must be " + std::to_string(m) + " x " + std::to_string(n));
   }
   validate_w(W, n);
   if (c.Gx.cols() != n || c.Gu.cols() != m || c.Gx.rows() != c.h.size() || c.Gu.rows() != c.h.size())
-    bad("constraints.Gx.cols()", c.Gx.cols(), "constraint sizes do not match the model");
+    throw_invalid("constraints.Gx.cols()", c.Gx.cols(), "constraint sizes do not match the model");
 
   const int L = static_cast<int>(models.size());
   const int N = horizon;
@@ -111,17 +106,17 @@ TighteningResult tighten(const LinearModel& model, const Eigen::MatrixXd& K, con
 
 double support_margin(const TighteningResult& tr, const Eigen::VectorXd& row_x, int step) {
   if (step < 0 || step >= static_cast<int>(tr.error_maps.size()))
-    bad("step", step, "must be in 0.." + std::to_string(static_cast<int>(tr.error_maps.size()) - 1));
+    throw_invalid("step", step, "must be in 0.." + std::to_string(static_cast<int>(tr.error_maps.size()) - 1));
   double m = 0.0;
   for (const auto& E : tr.error_maps[step]) {
-    if (E.rows() != row_x.size()) bad("row_x.size()", row_x.size(), "must equal the state size");
+    if (E.rows() != row_x.size()) throw_invalid("row_x.size()", row_x.size(), "must equal the state size");
     m += support_box(E, tr.w_bar, row_x);
   }
   return m;
 }
 
 double position_row_margin(const TighteningResult& tr, const Eigen::VectorXd& a_p, int step) {
-  if (a_p.size() != tr.dims) bad("a_p.size()", a_p.size(), "must equal dims = " + std::to_string(tr.dims));
+  if (a_p.size() != tr.dims) throw_invalid("a_p.size()", a_p.size(), "must equal dims = " + std::to_string(tr.dims));
   Eigen::VectorXd row = Eigen::VectorXd::Zero(2 * tr.dims);
   row.head(tr.dims) = a_p;
   return support_margin(tr, row, step);
@@ -131,12 +126,12 @@ BoxDisturbance fold_model_uncertainty(const BoxDisturbance& W, const Eigen::Matr
                                       double epsilon, const Eigen::VectorXd& x_bar) {
   const int n = static_cast<int>(A.rows());
   if (!(epsilon >= 0.0) || !std::isfinite(epsilon))
-    bad("epsilon", epsilon, "model uncertainty must be finite and >= 0");
+    throw_invalid("epsilon", epsilon, "model uncertainty must be finite and >= 0");
   validate_w(W, n);
-  if (x_bar.size() != n) bad("x_bar.size()", x_bar.size(), "must equal the state size");
+  if (x_bar.size() != n) throw_invalid("x_bar.size()", x_bar.size(), "must equal the state size");
   for (int j = 0; j < n; ++j)
     if (!(x_bar(j) >= 0.0) || !std::isfinite(x_bar(j)))
-      bad("x_bar[" + std::to_string(j) + "]", x_bar(j), "state bound must be finite and >= 0");
+      throw_invalid("x_bar[" + std::to_string(j) + "]", x_bar(j), "state bound must be finite and >= 0");
   if (epsilon == 0.0) return W;
   BoxDisturbance out;
   out.D.resize(n, W.D.cols() + n);
@@ -150,7 +145,7 @@ BoxDisturbance fold_model_uncertainty(const BoxDisturbance& W, const Eigen::Matr
 Eigen::VectorXd state_bound(const AutopilotModel& model, const VehicleLimits& limits) {
   const int d = model.dims;
   if (limits.workspace_lo_m.size() != d || limits.workspace_hi_m.size() != d)
-    bad("VehicleLimits.workspace_lo_m.size()", limits.workspace_lo_m.size(),
+    throw_invalid("VehicleLimits.workspace_lo_m.size()", limits.workspace_lo_m.size(),
         "a workspace of size dims is needed to bound the state");
   Eigen::VectorXd xb(2 * d);
   for (int a = 0; a < d; ++a)
@@ -164,9 +159,9 @@ UncertaintyCheck check_uncertain_closed_loop(const Eigen::MatrixXd& A, const Eig
                                              int max_uncertain_entries) {
   const int n = static_cast<int>(A.rows());
   if (!(epsilon >= 0.0) || !std::isfinite(epsilon))
-    bad("epsilon", epsilon, "model uncertainty must be finite and >= 0");
+    throw_invalid("epsilon", epsilon, "model uncertainty must be finite and >= 0");
   if (A.cols() != n || B.rows() != n || K.rows() != B.cols() || K.cols() != n)
-    bad("K.rows()", K.rows(), "A, B, K sizes do not match");
+    throw_invalid("K.rows()", K.rows(), "A, B, K sizes do not match");
   auto rho = [](const Eigen::MatrixXd& M) {
     return Eigen::EigenSolver<Eigen::MatrixXd>(M, false).eigenvalues().cwiseAbs().maxCoeff();
   };
@@ -180,7 +175,7 @@ UncertaintyCheck check_uncertain_closed_loop(const Eigen::MatrixXd& A, const Eig
       if (A(i, j) != 0.0) entries.emplace_back(i, j);
   const int ne = epsilon > 0.0 ? static_cast<int>(entries.size()) : 0;
   if (ne > max_uncertain_entries)
-    bad("nnz(A)", ne, "too many uncertain entries for vertex enumeration (max_uncertain_entries = " +
+    throw_invalid("nnz(A)", ne, "too many uncertain entries for vertex enumeration (max_uncertain_entries = " +
                           std::to_string(max_uncertain_entries) + ")");
   out.worst_spectral_radius = out.nominal_spectral_radius;
   out.worst_delta_A = Eigen::MatrixXd::Zero(n, n);

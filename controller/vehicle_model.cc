@@ -1,4 +1,5 @@
 #include "controller/vehicle_model.h"
+#include "controller/errors.h"
 
 #include <cmath>
 #include <sstream>
@@ -10,18 +11,12 @@
 namespace skein::controller {
 namespace {
 
-[[noreturn]] void bad(const std::string& field, double value, const std::string& why) {
-  std::ostringstream os;
-  os << field << " = " << value << ": " << why;
-  throw std::invalid_argument(os.str());
-}
-
 void validate(const AutopilotModel& m) {
   if (!(m.kp_per_s2 > 0.0) || !std::isfinite(m.kp_per_s2))
-    bad("AutopilotModel.kp_per_s2", m.kp_per_s2, "must be finite and > 0");
+    throw_invalid("AutopilotModel.kp_per_s2", m.kp_per_s2, "must be finite and > 0");
   if (!(m.kd_per_s >= 0.0) || !std::isfinite(m.kd_per_s))
-    bad("AutopilotModel.kd_per_s", m.kd_per_s, "must be finite and >= 0");
-  if (m.dims < 1 || m.dims > 3) bad("AutopilotModel.dims", m.dims, "must be 1, 2 or 3");
+    throw_invalid("AutopilotModel.kd_per_s", m.kd_per_s, "must be finite and >= 0");
+  if (m.dims < 1 || m.dims > 3) throw_invalid("AutopilotModel.dims", m.dims, "must be 1, 2 or 3");
 }
 
 }  // namespace
@@ -42,7 +37,7 @@ ContinuousModel continuous_model(const AutopilotModel& model) {
 
 LinearModel discretize(const AutopilotModel& model, double step_s) {
   if (!(step_s >= 0.0) || !std::isfinite(step_s))
-    bad("step_s", step_s, "must be finite and >= 0");
+    throw_invalid("step_s", step_s, "must be finite and >= 0");
   const ContinuousModel c = continuous_model(model);
   const int n = static_cast<int>(c.Ac.rows());
   const int m = static_cast<int>(c.Bc.cols());
@@ -60,12 +55,12 @@ LinearModel discretize(const AutopilotModel& model, double step_s) {
 
 std::vector<LinearModel> discretize_steps(const AutopilotModel& model,
                                           const std::vector<double>& steps_s) {
-  if (steps_s.empty()) bad("steps_s.size()", 0, "need at least one step");
+  if (steps_s.empty()) throw_invalid("steps_s.size()", 0, "need at least one step");
   std::vector<LinearModel> out;
   out.reserve(steps_s.size());
   for (size_t i = 0; i < steps_s.size(); ++i) {
     if (!(steps_s[i] > 0.0) || !std::isfinite(steps_s[i]))
-      bad("steps_s[" + std::to_string(i) + "]", steps_s[i], "must be finite and > 0");
+      throw_invalid("steps_s[" + std::to_string(i) + "]", steps_s[i], "must be finite and > 0");
     out.push_back(discretize(model, steps_s[i]));
   }
   return out;
@@ -73,15 +68,15 @@ std::vector<LinearModel> discretize_steps(const AutopilotModel& model,
 
 Condensed condense(const std::vector<LinearModel>& steps) {
   const int N = static_cast<int>(steps.size());
-  if (N < 1) bad("horizon N", N, "must be >= 1");
+  if (N < 1) throw_invalid("horizon N", N, "must be >= 1");
   const int n = static_cast<int>(steps[0].A.rows());
   const int m = static_cast<int>(steps[0].B.cols());
   for (int t = 0; t < N; ++t) {
     const LinearModel& s = steps[t];
     if (!(s.step_s > 0.0) || !std::isfinite(s.step_s))
-      bad("steps[" + std::to_string(t) + "].step_s", s.step_s, "must be finite and > 0");
+      throw_invalid("steps[" + std::to_string(t) + "].step_s", s.step_s, "must be finite and > 0");
     if (s.A.rows() != n || s.A.cols() != n || s.B.rows() != n || s.B.cols() != m)
-      bad("steps[" + std::to_string(t) + "].A/B rows", static_cast<double>(s.A.rows()),
+      throw_invalid("steps[" + std::to_string(t) + "].A/B rows", static_cast<double>(s.A.rows()),
           "dimensions differ from steps[0]");
   }
   Condensed c;
@@ -104,20 +99,20 @@ StageConstraints stage_constraints(const AutopilotModel& model, const VehicleLim
   validate(model);
   const int d = model.dims;
   if (!(limits.v_max_mps > 0.0) || !std::isfinite(limits.v_max_mps))
-    bad("VehicleLimits.v_max_mps", limits.v_max_mps, "must be finite and > 0");
+    throw_invalid("VehicleLimits.v_max_mps", limits.v_max_mps, "must be finite and > 0");
   // +infinity drops the acceleration rows (the paper's Sec. 6 lists no acceleration limit)
   if (!(limits.a_max_mps2 > 0.0) || std::isnan(limits.a_max_mps2))
-    bad("VehicleLimits.a_max_mps2", limits.a_max_mps2, "must be > 0 (+inf = no rows)");
+    throw_invalid("VehicleLimits.a_max_mps2", limits.a_max_mps2, "must be > 0 (+inf = no rows)");
   const bool has_acc = std::isfinite(limits.a_max_mps2);
   const bool has_ws = limits.workspace_lo_m.size() > 0 || limits.workspace_hi_m.size() > 0;
   if (has_ws) {
     if (limits.workspace_lo_m.size() != d)
-      bad("VehicleLimits.workspace_lo_m.size()", limits.workspace_lo_m.size(), "must equal dims");
+      throw_invalid("VehicleLimits.workspace_lo_m.size()", limits.workspace_lo_m.size(), "must equal dims");
     if (limits.workspace_hi_m.size() != d)
-      bad("VehicleLimits.workspace_hi_m.size()", limits.workspace_hi_m.size(), "must equal dims");
+      throw_invalid("VehicleLimits.workspace_hi_m.size()", limits.workspace_hi_m.size(), "must equal dims");
     for (int a = 0; a < d; ++a)
       if (!(limits.workspace_lo_m[a] < limits.workspace_hi_m[a]))
-        bad("VehicleLimits.workspace_lo_m[" + std::to_string(a) + "]", limits.workspace_lo_m[a],
+        throw_invalid("VehicleLimits.workspace_lo_m[" + std::to_string(a) + "]", limits.workspace_lo_m[a],
             "must be < workspace_hi_m (" + std::to_string(limits.workspace_hi_m[a]) + ")");
   }
   const int rows = 2 * d + (has_acc ? 2 * d : 0) + (has_ws ? 2 * d : 0);

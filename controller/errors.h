@@ -1,0 +1,13 @@
+// Bad user input in controller/: one message shape everywhere, "field = value: why", thrown as
+// std::invalid_argument at construction or validation (never inside a solve).
+#pragma once
+
+#include <string>
+
+namespace skein::controller {
+
+[[noreturn]] void throw_invalid(const std::string& field, double value, const std::string& why);
+[[noreturn]] void throw_invalid(const std::string& field, const std::string& value,
+                                const std::string& why);
+
+}  // namespace skein::controller
