@@ -10,3 +10,6 @@ foreach(src ${bench_srcs})
     skein::controller_bonmin skein::geometry skein::render benchmark::benchmark skein_warnings)
   target_compile_definitions(bench_${name} PRIVATE SKEIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+
+# Benchmarks that reuse a test's instance generator link its support file.
+target_sources(bench_miqp PRIVATE ${PROJECT_SOURCE_DIR}/tests/controller/miqp_support.cc)

@@ -13,7 +13,7 @@
 // from the test support file rather than linked.
 #include "controller/bonmin/bonmin_solver.h"
 #include "controller/miqp.h"
-#include "tests/controller/miqp_support.cc"  // NOLINT: single-file benchmark target
+#include "tests/controller/miqp_support.h"
 
 #include <algorithm>
 #include <chrono>
