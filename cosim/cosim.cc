@@ -16,9 +16,7 @@
 #include "sim/disturbance.h"
 #include "sim/world.h"
 
-#if SKEIN_COSIM_WITH_MPC
 #include "controller/formation_controller.h"
-#endif
 
 namespace skein::cosim {
 
@@ -75,7 +73,6 @@ std::string sequence_text(const std::vector<std::vector<std::string>>& seq, cons
   return s;
 }
 
-#if SKEIN_COSIM_WITH_MPC
 controller::FormationSpec to_formation_spec(const GroupConfig& g, const Scenario& sc) {
   controller::FormationSpec f;
   f.spacing_m = g.shape.spacing_m;
@@ -116,7 +113,6 @@ std::vector<std::vector<int>> to_indices(const std::vector<std::vector<std::stri
   }
   return out;
 }
-#endif
 
 }  // namespace
 
@@ -125,9 +121,7 @@ struct CoSimulation::Impl {
   sim::World world;
   std::unique_ptr<geometry::GroundTruth> gt;
   std::vector<geometry::ConvexPolytope> obstacles_W;
-#if SKEIN_COSIM_WITH_MPC
   std::unique_ptr<controller::FormationController> ctrl;
-#endif
   bool use_mpc = false;
   std::mt19937_64 rng;
   int dims = 2;
@@ -240,19 +234,7 @@ struct CoSimulation::Impl {
     framing = render::Box3{lo - Eigen::Vector3d(2, 2, 0), hi + Eigen::Vector3d(2, 2, 0)};
 
     use_mpc = sc.controller.scheme != SchemeKind::direct;
-#if SKEIN_COSIM_WITH_MPC
     if (use_mpc) build_controller();
-#else
-    if (use_mpc) {
-      metrics.mpc_available = false;
-      RunEvent e;
-      e.kind = "notice";
-      e.detail = std::string("the MPC (controller/formation_controller) is not built into this binary: scheme ") +
-                 to_string(sc.controller.scheme) + " flies the direct baseline instead";
-      events.push_back(e);
-      use_mpc = false;
-    }
-#endif
   }
 
   void note_target(const Eigen::VectorXd& t) {
@@ -272,7 +254,6 @@ struct CoSimulation::Impl {
     }
   }
 
-#if SKEIN_COSIM_WITH_MPC
   void build_controller() {
     controller::ControllerConfig cc;
     const auto& c = sc.controller;
@@ -384,7 +365,6 @@ struct CoSimulation::Impl {
       throw std::invalid_argument(sc.file.string() + ": the controller refused the initial state: " + e.what());
     }
   }
-#endif
 
   // the groups as they are at tick k (before the events of tick k are applied)
   std::vector<GroupConfig> groups_at(int64_t tick) const {
@@ -494,7 +474,6 @@ struct CoSimulation::Impl {
       }
     }
     // 3. commands
-#if SKEIN_COSIM_WITH_MPC
     if (use_mpc) {
       std::vector<controller::VehicleMeasurement> meas;
       for (const auto& s : states) meas.push_back({measured_x(s)});
@@ -525,7 +504,6 @@ struct CoSimulation::Impl {
       for (const auto& e : out.events) add_event(e.kind, e.vehicle, e.detail);
       return;
     }
-#endif
     direct_guidance(tick, states);
   }
 
@@ -759,7 +737,6 @@ struct CoSimulation::Impl {
       m.failures.push_back("infeasible solves were expected, none reported");
     if (!sc.success.expect_infeasible && m.infeasible_solves > 0)
       m.failures.push_back(std::to_string(m.infeasible_solves) + " infeasible solve(s), none expected");
-    if (!m.mpc_available) m.failures.push_back("the MPC is not built: the direct baseline flew instead");
     m.success = m.failures.empty();
     report_progress(true);
   }
@@ -805,7 +782,6 @@ struct CoSimulation::Impl {
         s.circles.push_back(c);
       }
     }
-#if SKEIN_COSIM_WITH_MPC
     if (ctrl) {
       const auto& plans = ctrl->plans();
       for (const auto& p : plans) {
@@ -819,7 +795,6 @@ struct CoSimulation::Impl {
         s.lines.push_back(pl);
       }
     }
-#endif
     for (const auto& g : groups) {
       if (!g.target_m) continue;
       render::TargetMarker t;
@@ -874,7 +849,6 @@ std::vector<Eigen::Vector3d> CoSimulation::all_targets_m() const { return impl_-
 
 std::vector<std::string> CoSimulation::robustness_lines() {
   std::vector<std::string> out;
-#if SKEIN_COSIM_WITH_MPC
   if (!impl_->ctrl) return out;
   for (const auto& r : impl_->ctrl->robustness()) {
     std::ostringstream o;
@@ -888,7 +862,6 @@ std::vector<std::string> CoSimulation::robustness_lines() {
       << r.terminal_hold_radius_m << " m";
     out.push_back(o.str());
   }
-#endif
   return out;
 }
 

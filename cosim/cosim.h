@@ -123,7 +123,6 @@ struct RunMetrics {
   std::string trajectory_hash;            // FNV-1a 64 over every physics step's state, hex
   bool success = false;                   // the scenario's criteria all met
   std::vector<std::string> failures;      // which criteria failed
-  bool mpc_available = true;              // false: the MPC was not built, the run flew `direct`
   // spectral radius of the monodromy matrix of the initial update sequence (B.6)-(B.7); filled by
   // run_scenario (NaN when not computed)
   double monodromy_spectral_radius = std::numeric_limits<double>::quiet_NaN();

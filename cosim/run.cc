@@ -142,7 +142,6 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m, const std::vec
   j["seed"] = sc.disturbances.seed;
   j["scheme"] = to_string(sc.controller.scheme);
   j["robust"] = sc.controller.robust;
-  j["mpc_available"] = m.mpc_available;
   j["success"] = m.success;
   j["failures"] = m.failures;
   j["collisions"] = {{"total", m.collisions},

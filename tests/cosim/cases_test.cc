@@ -41,7 +41,6 @@ std::string failures(const RunMetrics& m) {
 // Zero FCL collisions and every target reached within tolerance and deadline. Infeasible solves
 // (with the controller's fallback) are printed; only Case 3 robust requires none.
 void expect_clean_success(const RunMetrics& m, bool require_no_infeasible = false) {
-  EXPECT_TRUE(m.mpc_available);
   EXPECT_EQ(m.collisions, 0) << "FCL collisions" << failures(m);
   EXPECT_TRUE(m.all_targets_reached) << failures(m);
   if (require_no_infeasible) {
