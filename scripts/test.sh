@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
-# The README's test command: installs what is missing, builds, and runs the default test suite
-# (labels unit, integration, render; the "slow" label is left out unless SKEIN_SLOW=1).
+# The README's test command: installs what is missing, builds, and runs the whole test suite
+# (labels unit, integration, render and slow: about a minute of tests on 2 cores today).
+# SKEIN_QUICK=1 leaves out the "slow" label (the 100 000-pose FCL and long MIQP campaigns).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 "$here/scripts/setup.sh"
 build_dir="${SKEIN_BUILD_DIR:-build}"
 jobs="${SKEIN_JOBS:-$(nproc)}"
-exclude=(-LE slow)
-if [ "${SKEIN_SLOW:-0}" = "1" ]; then exclude=(); fi
+exclude=()
+if [ "${SKEIN_QUICK:-0}" = "1" ]; then exclude=(-LE slow); fi
 echo "[test] running ctest ${exclude[*]} in $build_dir"
 ctest --test-dir "$build_dir" "${exclude[@]}" --output-on-failure --timeout 900 -j "$jobs"
