@@ -154,13 +154,7 @@ void Reader::finish(const std::vector<std::string>& also_allowed) const {
 double Reader::get_double(const std::string& key, double def,
                           const std::function<std::string(double)>& check) {
   if (!has(key)) return def;
-  Reader r = child(key);
-  double v = r.as_double();
-  if (check) {
-    std::string msg = check(v);
-    if (!msg.empty()) r.fail(msg);
-  }
-  return v;
+  return req_double(key, check);
 }
 
 double Reader::req_double(const std::string& key, const std::function<std::string(double)>& check) {
