@@ -155,6 +155,7 @@ class FormationControllerImpl {
   void solve_centralized(int64_t tick, const std::vector<VehicleMeasurement>& meas,
                          const std::vector<Eigen::VectorXd>& positions, TickOutput& out);
   void fallback(int i, int64_t tick, const std::string& reason, TickOutput& out);
+  std::string diagnose_infeasible(const VehicleMpcInput& in);
   Plan make_plan(int i, int64_t tick, const MpcSolution& s, const std::vector<int64_t>& grid,
                  const Ingredients& ing, const Eigen::VectorXd& x_e);
   std::vector<double> neighbour_margin(int j, const std::vector<Plan>& snapshot,
@@ -540,6 +541,50 @@ void FormationControllerImpl::fallback(int i, int64_t tick, const std::string& r
   out.events.push_back(event(tick, "fallback", i, reason));
 }
 
+// Which constraint group makes an infeasible solve infeasible: the same instance re-solved with
+// one group removed at a time (cold start). Only runs on an infeasible solve; its result is
+// appended to the `infeasible` event's reason ("feasible without: ..."), nothing else changes.
+std::string FormationControllerImpl::diagnose_infeasible(const VehicleMpcInput& in) {
+  auto feasible = [&](const VehicleMpcInput& v) {
+    try {
+      return has_solution(solve_vehicle_mpc(v, *solver, cfg.solver, {}, 1).status);
+    } catch (const std::exception&) {
+      return false;
+    }
+  };
+  std::vector<std::pair<std::string, VehicleMpcInput>> variants;
+  auto add = [&](const std::string& name, auto&& edit) {
+    VehicleMpcInput v = in;
+    edit(v);
+    variants.emplace_back(name, std::move(v));
+  };
+  add("neighbours", [](VehicleMpcInput& v) { v.neighbours.clear(); });
+  add("obstacles", [](VehicleMpcInput& v) { v.obstacles.clear(); v.spatial_horizon_m = -1.0; });
+  add("inter_sample", [](VehicleMpcInput& v) { v.inter_sample = false; });
+  add("terminal", [](VehicleMpcInput& v) { v.terminal_set = nullptr; v.hold_set = nullptr; });
+  const int d = in.model.dims;
+  auto drop_rows = [d](VehicleMpcInput& v, bool velocity, bool accel) {
+    // stage rows by kind: velocity rows involve only v, acceleration rows involve u
+    for (int r = 0; r < v.stage.h.size(); ++r) {
+      const bool has_u = v.stage.Gu.row(r).cwiseAbs().maxCoeff() > 0.0;
+      const bool has_v = v.stage.Gx.row(r).tail(d).cwiseAbs().maxCoeff() > 0.0;
+      if ((accel && has_u) || (velocity && !has_u && has_v)) v.stage.h(r) = 1e6;
+    }
+  };
+  add("accel_rows", [&](VehicleMpcInput& v) { drop_rows(v, false, true); });
+  add("velocity_rows", [&](VehicleMpcInput& v) { drop_rows(v, true, false); });
+  add("tightening", [](VehicleMpcInput& v) {
+    v.tightening = nullptr;
+    for (auto& n : v.neighbours) n.margin_m.clear();
+  });
+  std::string yes, no;
+  for (const auto& [name, v] : variants) {
+    std::string& list = feasible(v) ? yes : no;
+    list += (list.empty() ? "" : ",") + name;
+  }
+  return "feasible without: [" + yes + "]; still infeasible without: [" + no + "]";
+}
+
 void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vector<Plan>& snapshot,
                                             const std::vector<std::vector<double>>& snap_margin,
                                             const std::vector<VehicleMeasurement>& meas,
@@ -593,7 +638,8 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
     bool ok = has_solution(s.status) && !s.u.empty() && s.u.front().allFinite();
     for (const auto& x : s.x) ok = ok && x.allFinite();
     if (!ok) {
-      const std::string reason = std::string(to_string(s.status)) + (s.message.empty() ? "" : ": " + s.message);
+      std::string reason = std::string(to_string(s.status)) + (s.message.empty() ? "" : ": " + s.message);
+      if (s.status == MiqpStatus::infeasible) reason += "; " + diagnose_infeasible(in);
       out.events.push_back(event(tick, "infeasible", i, reason));
       out.solves.push_back(rec);
       fallback(i, tick, reason, out);
