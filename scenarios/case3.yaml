@@ -14,7 +14,11 @@
 #   - w_bar = 0.3 m for the kicks and the tightening — NOT the paper's 1 m: see docs/scenarios.md
 #     "Case 3 and the disturbance bound" (1 m makes the tightened vehicle-vehicle bound exceed the
 #     3 m spacing; measured, 0.4 m and 0.5 m already left the robust controller infeasible);
-#   - seed 4 (of the seeds 3-6 measured at 0.3 m, robust was clean on 4 and 5; docs/scenarios.md);
+#   - seed 4 (of the seeds 3-6 measured at 0.3 m, robust was clean on 4 and 5; docs/scenarios.md).
+#     KNOWN LIMITATION: over seeds 1-8 the robust controller always completes the mission without
+#     a collision, but it loses feasibility (fallback) on 4 of the 8 seeds (3, 5, 6, 1 solves):
+#     it is not yet recursively feasible, even on its own linear model (docs/mpc.md §8). The test
+#     asserts the issue's claim on this seed only;
 #   - duration 24 s; tolerance 1.0 m; deadlines 9 s / 23 s.
 # The vehicles do not collide with obstacles in Bullet (FCL is the ground truth, not a wall), so
 # "the nominal controller stops at the first obstacle" shows here as: it loses feasibility and
