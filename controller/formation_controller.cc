@@ -37,6 +37,17 @@ ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPoly
 
 namespace {
 
+// The figures every solve record carries, from a per-vehicle or a centralized solution.
+template <class Solution>
+void copy_solve_figures(const Solution& s, double t_build_s, SolveRecord* rec) {
+  rec->status = s.status;
+  rec->nodes = s.nodes;
+  rec->solve_time_s = s.solve_time_s;
+  rec->build_time_s = t_build_s + s.build_time_s;
+  rec->cost = s.cost;
+  rec->disjunctions = s.disjunctions;
+}
+
 [[noreturn]] void bad(const std::string& what) { throw std::invalid_argument(what); }
 
 std::string num(double v) {
@@ -629,12 +640,7 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
       s2.solve_time_s += s.solve_time_s;
       s = std::move(s2);
     }
-    rec.status = s.status;
-    rec.nodes = s.nodes;
-    rec.solve_time_s = s.solve_time_s;
-    rec.build_time_s = t_build + s.build_time_s;
-    rec.cost = s.cost;
-    rec.disjunctions = s.disjunctions;
+    copy_solve_figures(s, t_build, &rec);
     bool ok = has_solution(s.status) && !s.u.empty() && s.u.front().allFinite();
     for (const auto& x : s.x) ok = ok && x.allFinite();
     if (!ok) {
@@ -699,12 +705,7 @@ void FormationControllerImpl::solve_centralized(int64_t tick, const std::vector<
     }
     const double t_build = now_s() - t0;
     CentralizedSolution s = solve_centralized_mpc(ci, *solver, cfg.solver);
-    rec.status = s.status;
-    rec.nodes = s.nodes;
-    rec.solve_time_s = s.solve_time_s;
-    rec.build_time_s = t_build + s.build_time_s;
-    rec.cost = s.cost;
-    rec.disjunctions = s.disjunctions;
+    copy_solve_figures(s, t_build, &rec);
     out.solves.push_back(rec);
     if (!has_solution(s.status) || static_cast<int>(s.vehicles.size()) != m) {
       const std::string reason = std::string("centralized: ") + to_string(s.status) + (s.message.empty() ? "" : ": " + s.message);

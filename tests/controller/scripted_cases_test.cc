@@ -8,6 +8,7 @@
 namespace skein::controller {
 namespace {
 
+using testing::count_events;
 using testing::LinearFleet;
 using testing::paper_config;
 using testing::paper_vehicles;
@@ -15,12 +16,6 @@ using testing::polygon_signed_distance;
 using testing::square;
 using testing::state2;
 using testing::vec2;
-
-int count_kind(const std::vector<ControllerEvent>& ev, const std::string& kind) {
-  int n = 0;
-  for (const auto& e : ev) n += e.kind == kind;
-  return n;
-}
 
 // Case-4-like, through the whole controller: a small pop-up square (diagonal 1.13 m) on the
 // leader's straight path at 5 m/s, detection range 5 m. Detected once; with the spatial-horizon
@@ -50,9 +45,9 @@ PopupRun run_popup(bool constraint) {
   PopupRun r;
   for (int64_t k = 0; k < 100; ++k) {
     TickOutput out = fleet.step(c, k, {});
-    r.detected += count_kind(out.events, "popup_detected");
-    r.infeasible += count_kind(out.events, "infeasible");
-    r.relaxed += count_kind(out.events, "popup_relaxed");
+    r.detected += count_events(out.events, "popup_detected");
+    r.infeasible += count_events(out.events, "infeasible");
+    r.relaxed += count_events(out.events, "popup_relaxed");
   }
   // the flown path, densely: every tick plus 10 sub-steps (the linear model between ticks)
   for (size_t k = 0; k + 1 < fleet.trajectory.size(); ++k)
@@ -118,8 +113,8 @@ TEST(ScriptedCases, SplitIntoTwoGroups) {
   double min_pair = 1e9;
   for (int64_t k = 0; k < 400; ++k) {
     TickOutput out = fleet.step(c, k, {});
-    infeasible += count_kind(out.events, "infeasible");
-    tasks += count_kind(out.events, "task");
+    infeasible += count_events(out.events, "infeasible");
+    tasks += count_events(out.events, "task");
     const auto& pos = fleet.trajectory.back();
     for (int i = 0; i < 5; ++i)
       for (int j = i + 1; j < 5; ++j)
@@ -168,7 +163,7 @@ TEST(ScriptedCases, ThreeDimensionalFormation) {
   double min_clear = 1e9;
   for (int64_t k = 0; k < 300; ++k) {
     TickOutput out = fleet.step(c, k, {});
-    infeasible += count_kind(out.events, "infeasible");
+    infeasible += count_events(out.events, "infeasible");
     for (const auto& p : fleet.trajectory.back()) min_clear = std::min(min_clear, (box.A * p - box.b).maxCoeff());
   }
   const auto& last = fleet.trajectory.back();

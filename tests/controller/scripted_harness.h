@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace skein::controller::testing {
@@ -129,6 +130,13 @@ inline std::vector<VehicleSpec> paper_vehicles(int n, double radius = 0.2) {
     v.push_back(s);
   }
   return v;
+}
+
+// How many events of one kind ("infeasible", "fallback", "popup_detected", ...) a run recorded.
+inline int count_events(const std::vector<ControllerEvent>& events, const std::string& kind) {
+  int n = 0;
+  for (const auto& e : events) n += e.kind == kind;
+  return n;
 }
 
 }  // namespace skein::controller::testing

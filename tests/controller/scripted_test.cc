@@ -9,18 +9,13 @@
 namespace skein::controller {
 namespace {
 
+using testing::count_events;
 using testing::LinearFleet;
 using testing::paper_config;
 using testing::paper_vehicles;
 using testing::polygon_signed_distance;
 using testing::state2;
 using testing::vec2;
-
-int count_events(const std::vector<ControllerEvent>& ev, const std::string& kind) {
-  int n = 0;
-  for (const auto& e : ev) n += e.kind == kind;
-  return n;
-}
 
 // Case-1-like: leader + 2 wingmen in a line (1 m), leader to (25, 0), a triangle in the way.
 TEST(Scripted, ThreeVehiclesPassTriangleObstacleAndReachTarget) {
