@@ -457,7 +457,10 @@ struct CoSimulation::Impl {
             std::find(k.vehicles.begin(), k.vehicles.end(), sc.vehicles[i].name) == k.vehicles.end())
           continue;
         Eigen::Vector3d w = sim::draw_bounded_kick(rng, bound);
-        world.apply_position_kick(i, w);
+        if (!world.apply_position_kick(i, w)) {
+          add_event("notice", i, "position kick not finite; not applied");
+          continue;
+        }
         kicks_log.push_back({tick, i, w});
       }
     }

@@ -209,13 +209,14 @@ void World::set_setpoint(int vehicle, const Setpoint& setpoint) {
 
 const Setpoint& World::setpoint(int vehicle) const { return impl_->at(vehicle).setpoint; }
 
-void World::apply_position_kick(int vehicle, const Eigen::Vector3d& dp_W_m) {
+bool World::apply_position_kick(int vehicle, const Eigen::Vector3d& dp_W_m) {
   Vehicle& v = impl_->at(vehicle);
-  if (!dp_W_m.allFinite()) return;  // a non-finite kick is ignored, never injected into Bullet
+  if (!dp_W_m.allFinite()) return false;
   btTransform X_WB = v.body->getWorldTransform();
   X_WB.setOrigin(X_WB.getOrigin() + to_bt(dp_W_m));
   v.body->setWorldTransform(X_WB);
   v.body->setInterpolationWorldTransform(X_WB);
+  return true;
 }
 
 void World::step() {

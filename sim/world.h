@@ -57,7 +57,8 @@ class World {
   const Setpoint& setpoint(int vehicle) const;
 
   // Moves the vehicle by dp_W_m (attitude, velocity, body rates, rotor speeds unchanged).
-  void apply_position_kick(int vehicle, const Eigen::Vector3d& dp_W_m);
+  // Returns false, and moves nothing, when dp_W_m is not finite (never injected into Bullet).
+  bool apply_position_kick(int vehicle, const Eigen::Vector3d& dp_W_m);
 
   void step();
   void step(std::int64_t count);  // count times step()

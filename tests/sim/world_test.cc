@@ -301,7 +301,7 @@ TEST(World, KickMovesPositionByExactlyTheVectorAndKeepsVelocity) {
   std::mt19937_64 rng(2011);
   const Eigen::Vector3d kick = draw_bounded_kick(rng, Eigen::Vector3d(1.0, 1.0, 0.0));
   const VehicleState before = world.state(0);
-  world.apply_position_kick(0, kick);
+  EXPECT_TRUE(world.apply_position_kick(0, kick));
   const VehicleState after = world.state(0);
   EXPECT_EQ(after.position_W_m, before.position_W_m + kick);
   EXPECT_EQ(after.velocity_W_mps, before.velocity_W_mps);
@@ -312,6 +312,16 @@ TEST(World, KickMovesPositionByExactlyTheVectorAndKeepsVelocity) {
   world.step();
   EXPECT_NEAR((world.state(0).position_W_m - after.position_W_m).norm(),
               after.velocity_W_mps.norm() / 400.0, 1e-4);
+}
+
+TEST(World, NonFiniteKickIsRefusedAndMovesNothing) {
+  World world;
+  world.add_vehicle(QuadrotorParams{}, AutopilotParams{}, Eigen::Vector3d(0, 0, 1), 0.0);
+  world.step(10);
+  const VehicleState before = world.state(0);
+  EXPECT_FALSE(world.apply_position_kick(0, Eigen::Vector3d(std::nan(""), 0, 0)));
+  EXPECT_FALSE(world.apply_position_kick(0, Eigen::Vector3d(0, INFINITY, 0)));
+  EXPECT_EQ(world.state(0).position_W_m, before.position_W_m);
 }
 
 TEST(World, WindForceIsBoundedAndPushes) {
