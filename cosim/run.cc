@@ -21,7 +21,7 @@ namespace {
 // The files a run writes (and that --overwrite may remove).
 const char* const kOutputFiles[] = {"trajectory.csv", "commands.csv",  "solves.csv", "disturbances.csv",
                                     "events.jsonl",   "summary.json",  "figure.png", "video.mp4",
-                                    "ffmpeg.log",     "scenario.txt"};
+                                    "ffmpeg.log",     "scenario.txt", "figure_3d.png"};
 
 // %.17g: round-trips every double exactly
 void put(std::FILE* f, double v) { std::fprintf(f, "%.17g", v); }
@@ -357,6 +357,24 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       res.figure_written = true;
     } catch (const std::exception& e) {
       res.notes.push_back(std::string("figure.png not written: ") + e.what());
+    }
+    // a 3D run also gets a perspective still of the final scene with the whole trails, since
+    // the top-down figure hides what happened in z (flying over or under an obstacle)
+    if (sc.dims == 3) {
+      try {
+        if (!renderer) {
+          render::RendererOptions ro;
+          ro.width_px = sc.outputs.width_px;
+          ro.height_px = sc.outputs.height_px;
+          renderer = std::make_unique<render::Renderer>(ro);
+        }
+        render::CameraSpec perspective;
+        perspective.mode = render::CameraMode::kPerspective;
+        renderer->render(sim.snapshot(), perspective, &image);
+        render::write_png(image, opt.out_dir / "figure_3d.png");
+      } catch (const std::exception& e) {
+        res.notes.push_back(std::string("figure_3d.png not written: ") + e.what());
+      }
     }
   }
   // after the run nothing throws: a file that cannot be written is a note in the summary
