@@ -61,11 +61,22 @@ TEST(Cli, ReadmeMainJobWritesItsOutputs) {
   for (const char* f : {"trajectory.csv", "commands.csv", "solves.csv", "events.jsonl", "summary.json", "figure.png"})
     EXPECT_TRUE(fs::exists(out / f)) << f << "\n" << r.out;
   EXPECT_NE(r.out.find("trajectory hash"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(out / "figure_3d.png")) << "planar runs have only the top-down figure";
   // the same folder again without --overwrite: refused before the run
   Result again = run("run scenarios/case1.yaml --out '" + out.string() + "' --quiet");
   EXPECT_EQ(again.status, 2) << again.out;
   EXPECT_NE(again.out.find("output folder exists and is not empty (pass --overwrite"), std::string::npos) << again.out;
   EXPECT_TRUE(fs::exists(out / "scenario.txt"));
+  fs::remove_all(out.parent_path());
+}
+
+TEST(Cli, ThreeDimensionalRunAlsoWritesAPerspectiveStill) {
+  fs::path out = temp_dir() / "case6";
+  Result r = run("run scenarios/case6.yaml --out '" + out.string() + "' --overwrite --quiet");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(fs::exists(out / "figure.png")) << r.out;
+  ASSERT_TRUE(fs::exists(out / "figure_3d.png")) << r.out;
+  EXPECT_GT(fs::file_size(out / "figure_3d.png"), 10000u);  // a rendered scene, not an empty image
   fs::remove_all(out.parent_path());
 }
 
