@@ -12,6 +12,7 @@ namespace skein::controller {
 namespace {
 
 using testing::LinearFleet;
+using testing::line_group;
 using testing::state2;
 using testing::vec2;
 
@@ -39,13 +40,7 @@ Case3Run run_case3_linear(int kicks, bool hold_set, uint64_t seed) {
   cfg.terminal_hold_set = hold_set;
   cfg.inter_sample = true;
   cfg.solver.node_limit = 2000;
-  GroupSpec g;
-  g.name = "pair";
-  g.members = {0, 1};
-  g.target_m = vec2(16, 0);
-  g.formation.shape = "line";
-  g.formation.spacing_m = 3.0;
-  cfg.groups = {g};
+  cfg.groups = {line_group("pair", {0, 1}, vec2(16, 0), 3.0)};
   TaskEvent t2;
   t2.tick = 90;
   t2.kind = TaskKind::set_target;

@@ -10,6 +10,7 @@ namespace {
 
 using testing::count_events;
 using testing::LinearFleet;
+using testing::line_group;
 using testing::paper_config;
 using testing::paper_vehicles;
 using testing::polygon_signed_distance;
@@ -137,13 +138,7 @@ TEST(ScriptedCases, ThreeDimensionalFormation) {
   cfg.dims = 3;
   cfg.limits.workspace_lo_m = Eigen::Vector3d(-10, -10, 0);
   cfg.limits.workspace_hi_m = Eigen::Vector3d(30, 10, 15);
-  GroupSpec g;
-  g.name = "g";
-  g.members = {0, 1, 2};
-  g.target_m = Eigen::Vector3d(20, 0, 8);
-  g.formation.shape = "line";
-  g.formation.spacing_m = 1.5;
-  cfg.groups = {g};
+  cfg.groups = {line_group("g", {0, 1, 2}, Eigen::Vector3d(20, 0, 8), 1.5)};
   auto veh = paper_vehicles(3);
   for (auto& v : veh) v.model.dims = 3;
   ObstacleSpec box;

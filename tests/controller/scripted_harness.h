@@ -12,6 +12,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace skein::controller::testing {
@@ -130,6 +131,18 @@ inline std::vector<VehicleSpec> paper_vehicles(int n, double radius = 0.2) {
     v.push_back(s);
   }
   return v;
+}
+
+// One group flying a line abreast (the paper's cases 1, 3, 5): members[0] leads.
+inline GroupSpec line_group(const std::string& name, std::vector<int> members, const Eigen::VectorXd& target_m,
+                            double spacing_m) {
+  GroupSpec g;
+  g.name = name;
+  g.members = std::move(members);
+  g.target_m = target_m;
+  g.formation.shape = "line";
+  g.formation.spacing_m = spacing_m;
+  return g;
 }
 
 // How many events of one kind ("infeasible", "fallback", "popup_detected", ...) a run recorded.

@@ -11,6 +11,7 @@ namespace {
 
 using testing::count_events;
 using testing::LinearFleet;
+using testing::line_group;
 using testing::paper_config;
 using testing::paper_vehicles;
 using testing::polygon_signed_distance;
@@ -24,13 +25,7 @@ TEST(Scripted, ThreeVehiclesPassTriangleObstacleAndReachTarget) {
   // segments between predicted points kept clear too: with points only (the paper's (25)) the
   // 1.5 m steps let the wingmen cut the triangle's apex between samples
   cfg.inter_sample = true;
-  GroupSpec g;
-  g.name = "g";
-  g.members = {0, 1, 2};
-  g.target_m = vec2(25, 0);
-  g.formation.shape = "line";
-  g.formation.spacing_m = 1.0;
-  cfg.groups = {g};
+  cfg.groups = {line_group("g", {0, 1, 2}, vec2(25, 0), 1.0)};
   auto veh = paper_vehicles(3, 0.2);
   FormationController c(cfg, veh, {testing::polygon_obstacle("triangle", tri)}, nullptr);
   LinearFleet fleet(veh[0].model, cfg.tick_s, {state2(0, 0), state2(0, -1), state2(0, -2)});
@@ -97,13 +92,7 @@ RobustRun run_disturbed(bool robust, int steps, double w_bar, const std::string&
   cfg.w_bar_m = Eigen::VectorXd::Constant(2, w_bar);
   cfg.limits.workspace_lo_m = vec2(-10, -10);
   cfg.limits.workspace_hi_m = vec2(10, 10);
-  GroupSpec g;
-  g.name = "g";
-  g.members = {0, 1};
-  g.target_m = vec2(10, 0);  // on the workspace edge
-  g.formation.shape = "line";
-  g.formation.spacing_m = 3.0;
-  cfg.groups = {g};
+  cfg.groups = {line_group("g", {0, 1}, vec2(10, 0), 3.0)};  // on the workspace edge
   auto veh = paper_vehicles(2, 0.2);
   FormationController c(cfg, veh, {}, nullptr);
   LinearFleet fleet(veh[0].model, cfg.tick_s, {state2(6, 0), state2(6, -3)});
@@ -194,13 +183,7 @@ TEST(Scripted, RobustNeverLosesFeasibilityNominalDoes) {
 TEST(Scripted, MultiplexedSequenceGivesLeaderTwiceTheRate) {
   ControllerConfig cfg = paper_config(3);
   cfg.update_sequence = {{0}, {1}, {0}, {2}};
-  GroupSpec g;
-  g.name = "g";
-  g.members = {0, 1, 2};
-  g.target_m = vec2(12, 0);
-  g.formation.shape = "line";
-  g.formation.spacing_m = 3.0;
-  cfg.groups = {g};
+  cfg.groups = {line_group("g", {0, 1, 2}, vec2(12, 0), 3.0)};
   auto veh = paper_vehicles(3);
   FormationController c(cfg, veh, {}, nullptr);
   LinearFleet fleet(veh[0].model, cfg.tick_s, {state2(0, 0), state2(0, -3), state2(0, -6)});
@@ -225,13 +208,7 @@ TEST(Scripted, MultiplexedSequenceGivesLeaderTwiceTheRate) {
 TEST(Scripted, SimultaneousUpdatesAllAtOnce) {
   ControllerConfig cfg = paper_config(3);
   cfg.scheme = Scheme::simultaneous;
-  GroupSpec g;
-  g.name = "g";
-  g.members = {0, 1, 2};
-  g.target_m = vec2(12, 0);
-  g.formation.shape = "line";
-  g.formation.spacing_m = 3.0;
-  cfg.groups = {g};
+  cfg.groups = {line_group("g", {0, 1, 2}, vec2(12, 0), 3.0)};
   auto veh = paper_vehicles(3);
   FormationController c(cfg, veh, {}, nullptr);
   LinearFleet fleet(veh[0].model, cfg.tick_s, {state2(0, 0), state2(0, -3), state2(0, -6)});
