@@ -114,12 +114,7 @@ TEST(Scripted, RobustnessReportCase3Numbers) {
   ControllerConfig cfg = paper_config(2);
   cfg.robust = true;
   cfg.w_bar_m = Eigen::VectorXd::Constant(2, 1.0);
-  GroupSpec g;
-  g.name = "g";
-  g.members = {0, 1};
-  g.target_m = vec2(10, 0);
-  g.formation.spacing_m = 3.0;
-  cfg.groups = {g};
+  cfg.groups = {line_group("g", {0, 1}, vec2(10, 0), 3.0)};  // shape defaults to line
   for (const char* fb : {"hold", "lq", "hold+eps"}) {
     cfg.tightening_feedback = std::string(fb) == "lq" ? "lq" : "hold";
     // ε = 5 % folded into W over the workspace bounds (|x| ≤ 40 m): very conservative
@@ -150,12 +145,7 @@ TEST(Scripted, HoldTerminalSetExistsForModerateDisturbances) {
       cfg.robust = true;
       cfg.w_bar_m = Eigen::VectorXd::Constant(2, w);
       cfg.terminal_hold_radius_m = rho;
-      GroupSpec g;
-      g.name = "g";
-      g.members = {0, 1};
-      g.target_m = vec2(10, 0);
-      g.formation.spacing_m = 3.0;
-      cfg.groups = {g};
+      cfg.groups = {line_group("g", {0, 1}, vec2(10, 0), 3.0)};  // shape defaults to line
       FormationController c(cfg, paper_vehicles(2), {}, nullptr);
       const auto r = c.robustness();
       std::printf("hold terminal set, w_bar %.2f m, configured rho %.1f m: %s (rho used %.1f m)\n", w, rho,
@@ -275,12 +265,7 @@ TEST(Scripted, FailedSolveTriggersFallback) {
 
 TEST(Scripted, NeverANaNCommand) {
   ControllerConfig cfg = paper_config(2);
-  GroupSpec g;
-  g.name = "g";
-  g.members = {0, 1};
-  g.target_m = vec2(10, 0);
-  g.formation.spacing_m = 2.0;
-  cfg.groups = {g};
+  cfg.groups = {line_group("g", {0, 1}, vec2(10, 0), 2.0)};  // shape defaults to line
   auto veh = paper_vehicles(2);
   FormationController c(cfg, veh, {}, nullptr);
   const double nan = std::nan("");
@@ -299,12 +284,7 @@ TEST(Scripted, RefusesBadConfigurationNamingTheValue) {
   auto veh = paper_vehicles(3);
   auto base = [] {
     ControllerConfig cfg = paper_config(3);
-    GroupSpec g;
-    g.name = "g";
-    g.members = {0, 1, 2};
-    g.target_m = vec2(10, 0);
-    g.formation.spacing_m = 1.0;
-    cfg.groups = {g};
+    cfg.groups = {line_group("g", {0, 1, 2}, vec2(10, 0), 1.0)};  // shape defaults to line
     return cfg;
   };
   auto message = [&](ControllerConfig cfg, std::vector<ObstacleSpec> obs = {}) -> std::string {

@@ -2,6 +2,10 @@
 // box (the fast binary runs 10 000 of each). Label "slow"; takes about two minutes in Release.
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
 #include "tests/geometry/ground_truth_support.h"
 
 namespace skein::geometry {
@@ -11,27 +15,22 @@ constexpr int kPoses = 100000;
 
 class RandomPosesFull : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(RandomPosesFull, SphereAgreesWithExactReference) {
-  const auto st = test::compare_random_poses(GetParam(), false, kPoses, 99);
+// ≥ 100 000 random poses of one asset against a sphere or a box: FCL vs the exact reference.
+void expect_agreement_on_random_poses(const std::string& asset, bool box, uint64_t seed) {
+  const auto st = test::compare_random_poses(asset, box, kPoses, seed);
   EXPECT_EQ(st.n, kPoses);
   EXPECT_EQ(st.collision_mismatches, 0) << st.first_failure;
   EXPECT_EQ(st.fcl_failures, 0);
   EXPECT_LE(st.max_distance_error_m, 1e-6) << st.first_failure;
   EXPECT_LE(st.max_depth_error_m, 1e-6);
-  std::printf("%s sphere: %d separated, %d overlapping, max distance error %.3g m, max depth error %.3g m\n",
-              GetParam().c_str(), st.separated, st.overlapping, st.max_distance_error_m, st.max_depth_error_m);
+  std::printf("%s %s: %d separated, %d overlapping, max distance error %.3g m, max depth error %.3g m\n",
+              asset.c_str(), box ? "box" : "sphere", st.separated, st.overlapping, st.max_distance_error_m,
+              st.max_depth_error_m);
 }
 
-TEST_P(RandomPosesFull, BoxAgreesWithExactReference) {
-  const auto st = test::compare_random_poses(GetParam(), true, kPoses, 98);
-  EXPECT_EQ(st.n, kPoses);
-  EXPECT_EQ(st.collision_mismatches, 0) << st.first_failure;
-  EXPECT_EQ(st.fcl_failures, 0);
-  EXPECT_LE(st.max_distance_error_m, 1e-6) << st.first_failure;
-  EXPECT_LE(st.max_depth_error_m, 1e-6);
-  std::printf("%s box: %d separated, %d overlapping, max distance error %.3g m, max depth error %.3g m\n",
-              GetParam().c_str(), st.separated, st.overlapping, st.max_distance_error_m, st.max_depth_error_m);
-}
+TEST_P(RandomPosesFull, SphereAgreesWithExactReference) { expect_agreement_on_random_poses(GetParam(), false, 99); }
+
+TEST_P(RandomPosesFull, BoxAgreesWithExactReference) { expect_agreement_on_random_poses(GetParam(), true, 98); }
 
 INSTANTIATE_TEST_SUITE_P(Assets, RandomPosesFull, ::testing::ValuesIn(test::obstacle_assets()),
                          [](const auto& info) {
