@@ -29,7 +29,16 @@ find_package(PNG REQUIRED)
 pkg_check_modules(SKEIN_BT REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(SKEIN_OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(SKEIN_CLP REQUIRED IMPORTED_TARGET clp)
-pkg_check_modules(SKEIN_BONMIN REQUIRED IMPORTED_TARGET bonmin)
+# Bonmin is optional: a reference MIQP backend for tests and benchmarks only.
+option(SKEIN_WITH_BONMIN "Build the Bonmin reference backend when Bonmin is installed" ON)
+set(SKEIN_HAVE_BONMIN OFF)
+if(SKEIN_WITH_BONMIN)
+  pkg_check_modules(SKEIN_BONMIN IMPORTED_TARGET bonmin)
+  if(SKEIN_BONMIN_FOUND)
+    set(SKEIN_HAVE_BONMIN ON)
+  endif()
+endif()
+message(STATUS "skein: Bonmin reference backend: ${SKEIN_HAVE_BONMIN}")
 
 include(cmake/skein.cmake)
 

@@ -7,9 +7,9 @@ foreach(src ${bench_srcs})
   add_executable(bench_${name} ${src})
   target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(bench_${name} PRIVATE skein::cosim skein::sim skein::controller
-    skein::controller_bonmin skein::geometry skein::render benchmark::benchmark skein_warnings)
+    skein::solver_bonmin skein::geometry skein::render benchmark::benchmark skein_warnings)
   target_compile_definitions(bench_${name} PRIVATE SKEIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 
 # Benchmarks that reuse a test's instance generator link its support file.
-target_sources(bench_miqp PRIVATE ${PROJECT_SOURCE_DIR}/tests/controller/miqp_support.cc)
+target_sources(bench_miqp PRIVATE ${PROJECT_SOURCE_DIR}/tests/solver/miqp_support.cc)

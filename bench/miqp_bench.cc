@@ -11,9 +11,9 @@
 //
 // The benchmark binary is built from this one file, so the instance generator is compiled in
 // from the test support file rather than linked.
-#include "controller/bonmin/bonmin_solver.h"
-#include "controller/miqp.h"
-#include "tests/controller/miqp_support.h"
+#include "controller/solver/bonmin/bonmin_solver.h"
+#include "controller/solver/miqp.h"
+#include "tests/solver/miqp_support.h"
 
 #include <algorithm>
 #include <chrono>
@@ -25,7 +25,7 @@
 
 namespace {
 
-using namespace skein::controller;
+using namespace skein;
 
 double thread_cpu_s() {
   timespec ts{};
@@ -38,17 +38,17 @@ double wall_s() {
 }
 
 struct Timed {
-  MiqpResult result;
+  solver::MiqpResult result;
   double cpu_s = 0.0, wall_s = 0.0;
 };
 
-Timed timed_solve(MiqpSolver& solver, const MiqpProblem& p, int repeat,
+Timed timed_solve(solver::MiqpSolver& solver, const solver::MiqpProblem& p, int repeat,
                   const std::vector<int>& warm = {}) {
   std::vector<double> cpu, wall;
   Timed t;
   for (int r = 0; r < repeat; ++r) {
     const double c0 = thread_cpu_s(), w0 = wall_s();
-    t.result = solver.solve(p, MiqpSettings{}, warm);
+    t.result = solver.solve(p, solver::MiqpSettings{}, warm);
     cpu.push_back(thread_cpu_s() - c0);
     wall.push_back(wall_s() - w0);
   }
@@ -77,21 +77,21 @@ void print_row(const char* name, const std::vector<double>& cpu, const std::vect
 
 void scene(const char* name, int dim, int horizon, int instances, int repeat, uint64_t seed) {
   std::mt19937_64 rng(seed);
-  auto bnb = make_branch_and_bound_solver();
+  auto bnb = solver::make_branch_and_bound_solver();
   std::vector<double> cpu, wall, nodes, warm_cpu, warm_wall, warm_nodes;
   int non_optimal = 0;
   for (int i = 0; i < instances; ++i) {
-    skein::controller::testing::InstanceOptions o;
+    skein::solver::testing::InstanceOptions o;
     o.dim = dim;
     o.horizon = horizon;
     o.obstacles = 2;
     o.neighbours = 2;
-    const MiqpProblem p = skein::controller::testing::make_mpc_instance(rng, o);
+    const solver::MiqpProblem p = skein::solver::testing::make_mpc_instance(rng, o);
     const Timed t = timed_solve(*bnb, p, repeat);
     cpu.push_back(t.cpu_s);
     wall.push_back(t.wall_s);
     nodes.push_back(static_cast<double>(t.result.nodes));
-    if (t.result.status != MiqpStatus::optimal) {
+    if (t.result.status != solver::MiqpStatus::optimal) {
       ++non_optimal;
       continue;
     }
@@ -128,23 +128,23 @@ int main(int argc, char** argv) {
   scene("3D N=3 2 obst 2 nbrs", 3, 3, instances, repeat, 2);
   scene("2D N=10 2 obst 2 nbrs", 2, 10, instances / 2, 1, 3);
   scene("3D N=10 2 obst 2 nbrs", 3, 10, instances / 2, 1, 4);
-  if (!bonmin) return 0;
+  if (!bonmin || !solver::bonmin_available()) return 0;
 
   // the test campaign (same seed as tests/controller/miqp_test.cc)
   std::mt19937_64 rng(20110101);
-  auto bnb = make_branch_and_bound_solver();
-  auto bon = make_bonmin_solver();
+  auto bnb = solver::make_branch_and_bound_solver();
+  auto bon = solver::make_bonmin_solver();
   std::vector<double> tb, tm;
   int same = 0, both_infeasible = 0, differ = 0;
   for (int i = 0; i < 200; ++i) {
-    const MiqpProblem p = skein::controller::testing::campaign_instance(rng);
+    const solver::MiqpProblem p = skein::solver::testing::campaign_instance(rng);
     const Timed a = timed_solve(*bnb, p, repeat);
     const Timed b = timed_solve(*bon, p, 1);
     tb.push_back(a.cpu_s);
     tm.push_back(b.cpu_s);
-    if (a.result.status == MiqpStatus::infeasible && b.result.status == MiqpStatus::infeasible) {
+    if (a.result.status == solver::MiqpStatus::infeasible && b.result.status == solver::MiqpStatus::infeasible) {
       ++both_infeasible;
-    } else if (a.result.status == MiqpStatus::optimal && b.result.status == MiqpStatus::optimal &&
+    } else if (a.result.status == solver::MiqpStatus::optimal && b.result.status == solver::MiqpStatus::optimal &&
                std::abs(a.result.objective - b.result.objective) <=
                    1e-6 * std::max(1.0, std::abs(b.result.objective))) {
       ++same;

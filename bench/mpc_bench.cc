@@ -70,12 +70,12 @@ void BM_VehicleMpcUpdate(benchmark::State& state) {
     for (int t = 0; t <= 3; ++t) nb.p_m.push_back(st::vec2(1.0 * t, j == 0 ? 1.5 : -3.5));
     in.neighbours.push_back(nb);
   }
-  auto solver = sc::make_branch_and_bound_solver();
+  auto solver = skein::solver::make_branch_and_bound_solver();
   std::vector<sc::DisjunctionChoice> warm;
   int64_t nodes = 0, n = 0;
   for (auto _ : state) {
     sc::MpcSolution s = sc::solve_vehicle_mpc(in, *solver, {}, warm, 0);
-    if (!sc::has_solution(s.status)) state.SkipWithError("vehicle MPC not solved");
+    if (!skein::solver::has_solution(s.status)) state.SkipWithError("vehicle MPC not solved");
     nodes += s.nodes;
     ++n;
     benchmark::DoNotOptimize(s.U);
@@ -103,11 +103,11 @@ void BM_CentralizedMiqp(benchmark::State& state) {
     if (i > 0) ci.connect_pairs.emplace_back(i, i - 1);
     for (int j = 0; j < i; ++j) ci.avoid_pairs.emplace_back(j, i);
   }
-  auto solver = sc::make_branch_and_bound_solver();
+  auto solver = skein::solver::make_branch_and_bound_solver();
   int64_t nodes = 0, n = 0;
   for (auto _ : state) {
     sc::CentralizedSolution s = sc::solve_centralized_mpc(ci, *solver, {});
-    if (!sc::has_solution(s.status)) state.SkipWithError("centralized MIQP not solved");
+    if (!skein::solver::has_solution(s.status)) state.SkipWithError("centralized MIQP not solved");
     nodes += s.nodes;
     ++n;
     state.counters["disjunctions"] = s.disjunctions;

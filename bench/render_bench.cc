@@ -97,7 +97,7 @@ void BM_RenderEncodeVideo(benchmark::State& state) {
     const auto t0 = std::chrono::steady_clock::now();
     for (int k = 0; k < kFrames; ++k) {
       renderer.render(example_snapshot(scene, k), cam, &frame);
-      if (writer.write(frame) != VideoStatus::kOk) {
+      if (writer.write(frame) != VideoStatus::ok) {
         state.SkipWithError("ffmpeg stopped accepting frames");
         break;
       }

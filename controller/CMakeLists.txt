@@ -1,7 +1,7 @@
-# Vehicle models, periodic LQ, invariant sets, tightening, the MIQP solver, the per-vehicle MPC,
-# neighbour graph, schedules and the task manager. Never includes sim/ or Bullet.
+# The MPC and its mathematics: vehicle models, periodic LQ, invariant sets, tightening, the
+# per-vehicle MPC, neighbour graph, schedules and the task manager. Never includes sim/ or Bullet.
+# The generic MIQP solver it calls lives in its own library, controller/solver/.
+add_subdirectory(solver)
 skein_library(controller
-  PUBLIC_DEPS Eigen3::Eigen skein::geometry
+  PUBLIC_DEPS Eigen3::Eigen skein::geometry skein::solver
   PRIVATE_DEPS PkgConfig::SKEIN_CLP)
-# Bonmin is a reference backend for tests and benchmarks only (slow, not thread-safe).
-add_subdirectory(bonmin)

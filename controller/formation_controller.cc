@@ -18,23 +18,6 @@
 
 namespace skein::controller {
 
-ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPolytope& shape, int dims,
-                                    bool known_in_advance, double altitude_m) {
-  ObstacleSpec o;
-  o.name = std::move(name);
-  o.known_in_advance = known_in_advance;
-  if (dims == 2 && shape.is_vertical_prism()) {
-    geometry::FacesXY f = shape.faces_xy();
-    o.A = f.A;
-    o.b = f.b;
-  } else {
-    o.A = shape.A();
-    o.b = shape.b();
-    (void)altitude_m;  // a non-prism in a planar run is cut at the configured altitude later
-  }
-  return o;
-}
-
 namespace {
 
 // The figures every solve record carries, from a per-vehicle or a centralized solution.
@@ -54,58 +37,6 @@ std::string num(double v) {
   std::ostringstream os;
   os << v;
   return os.str();
-}
-
-// An obstacle in the controller's dims ({p : A p ≤ b}, unit rows); `present` false when the planar
-// cut misses it (the obstacle is entirely above or below the flight altitude).
-struct Obstacle {
-  std::string name;
-  Eigen::MatrixXd A;
-  Eigen::VectorXd b;
-  bool known_in_advance = true;
-  bool present = true;
-};
-
-Obstacle convert_obstacle(const ObstacleSpec& s, int dims, double altitude, size_t index) {
-  const std::string where = "obstacles[" + std::to_string(index) + "] ('" + s.name + "')";
-  if (s.A.rows() == 0 || s.A.rows() != s.b.size() || !s.A.allFinite() || !s.b.allFinite())
-    bad(where + ": A must be faces×dims and b faces, finite (A is " + std::to_string(s.A.rows()) + "×" +
-        std::to_string(s.A.cols()) + ", b " + std::to_string(s.b.size()) + ")");
-  Obstacle o;
-  o.name = s.name;
-  o.known_in_advance = s.known_in_advance;
-  if (s.A.cols() == dims) {
-    o.A = s.A;
-    o.b = s.b;
-  } else if (dims == 2 && s.A.cols() == 3) {
-    // cut at the flight altitude: a'p_xy ≤ b − a_z z0
-    std::vector<int> keep;
-    for (int r = 0; r < s.A.rows(); ++r) {
-      const double nxy = s.A.row(r).head(2).norm();
-      const double rhs = s.b(r) - s.A(r, 2) * altitude;
-      if (nxy < 1e-9) {
-        if (rhs < 0.0) o.present = false;  // the horizontal face excludes this altitude
-        continue;
-      }
-      keep.push_back(r);
-    }
-    o.A.resize(static_cast<Eigen::Index>(keep.size()), 2);
-    o.b.resize(static_cast<Eigen::Index>(keep.size()));
-    for (size_t k = 0; k < keep.size(); ++k) {
-      const int r = keep[k];
-      const double nxy = s.A.row(r).head(2).norm();
-      o.A.row(static_cast<Eigen::Index>(k)) = s.A.row(r).head(2) / nxy;
-      o.b(static_cast<Eigen::Index>(k)) = (s.b(r) - s.A(r, 2) * altitude) / nxy;
-    }
-    if (keep.empty()) o.present = false;
-  } else {
-    bad(where + ": A has " + std::to_string(s.A.cols()) + " columns, controller dims = " + std::to_string(dims));
-  }
-  for (int r = 0; r < o.A.rows(); ++r) {
-    const double nr = o.A.row(r).norm();
-    if (std::abs(nr - 1.0) > 1e-6) bad(where + ": row " + std::to_string(r) + " of A has norm " + num(nr) + " (must be 1)");
-  }
-  return o;
 }
 
 // Per vehicle, role and prediction period: models, constraints, terminal cost, tightening and
@@ -132,11 +63,11 @@ class FormationControllerImpl {
   ControllerConfig cfg;
   std::vector<VehicleSpec> vehicles;
   std::vector<ObstacleSpec> cfg_obstacles_;
-  std::vector<Obstacle> obstacles;
+  std::vector<ControllerObstacle> obstacles;
   LineOfSight los;
   UpdateSchedule schedule;
   TaskManager tasks;
-  std::unique_ptr<MiqpSolver> solver;
+  std::unique_ptr<solver::MiqpSolver> solver;
   int d = 2;
   int m = 0;
   BoxDisturbance W;
@@ -242,7 +173,7 @@ void FormationControllerImpl::validate_and_setup() {
     W.D = Eigen::MatrixXd::Zero(2 * d, 0);
     W.w_bar = Eigen::VectorXd::Zero(0);
   }
-  for (size_t o = 0; o < cfg_obstacles_.size(); ++o) obstacles.push_back(convert_obstacle(cfg_obstacles_[o], d, cfg.planar_altitude_m, o));
+  for (size_t o = 0; o < cfg_obstacles_.size(); ++o) obstacles.push_back(to_controller_obstacle(cfg_obstacles_[o], d, cfg.planar_altitude_m, o));
   schedule = UpdateSchedule(cfg.update_sequence, m);
   // targets inside the workspace (initial groups and every timeline target)
   auto check_target = [&](const Eigen::VectorXd& t, const std::string& where) {
@@ -262,7 +193,7 @@ void FormationControllerImpl::validate_and_setup() {
                    "timeline[" + std::to_string(e) + "].new_groups[" + std::to_string(g) + "].target_m");
   }
   tasks = TaskManager(cfg.groups, cfg.timeline, d, m);
-  solver = make_branch_and_bound_solver();
+  solver = solver::make_branch_and_bound_solver();
   plans.resize(static_cast<size_t>(m));
   plan_margin.assign(static_cast<size_t>(m), {});
   commands.assign(static_cast<size_t>(m), Eigen::VectorXd::Zero(d));
@@ -448,7 +379,7 @@ VehicleMpcInput FormationControllerImpl::make_input(int i, int64_t tick, const s
                        ing.inf_margin.back() * std::sqrt(static_cast<double>(d)) + 1e-6;
   double H_star = -1.0;
   for (size_t o = 0; o < obstacles.size(); ++o) {
-    const Obstacle& ob = obstacles[o];
+    const ControllerObstacle& ob = obstacles[o];
     if (!ob.present) continue;
     const double dist = face_distance(ob.A, ob.b, p0);
     if (!ob.known_in_advance && !known[static_cast<size_t>(i)][o] && dist <= v.detection_range_m) {
@@ -558,7 +489,7 @@ void FormationControllerImpl::fallback(int i, int64_t tick, const std::string& r
 std::string FormationControllerImpl::diagnose_infeasible(const VehicleMpcInput& in) {
   auto feasible = [&](const VehicleMpcInput& v) {
     try {
-      return has_solution(solve_vehicle_mpc(v, *solver, cfg.solver, {}, 1).status);
+      return solver::has_solution(solve_vehicle_mpc(v, *solver, cfg.solver, {}, 1).status);
     } catch (const std::exception&) {
       return false;
     }
@@ -610,14 +541,14 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
     VehicleMpcInput in = make_input(i, tick, snapshot, snap_margin, meas, positions, out, &ing, &grid);
     const double t_build = now_s() - t0;
     MpcSolution s = solve_vehicle_mpc(in, *solver, cfg.solver, choices[static_cast<size_t>(i)], 1);
-    if (s.status == MiqpStatus::error) {
+    if (s.status == solver::MiqpStatus::error) {
       // a node QP failure of the backend: once more from scratch, without the warm start
       MpcSolution s2 = solve_vehicle_mpc(in, *solver, cfg.solver, {}, 1);
       s2.nodes += s.nodes;
       s2.solve_time_s += s.solve_time_s;
       s = std::move(s2);
     }
-    if (s.status == MiqpStatus::infeasible && in.spatial_horizon_m >= 0.0) {
+    if (s.status == solver::MiqpStatus::infeasible && in.spatial_horizon_m >= 0.0) {
       // (27) cannot be met (H* shrank below the shortest step the vehicle can brake to): keep
       // the small obstacle out of the step by the inter-sample face constraints instead
       VehicleMpcInput relaxed = in;
@@ -626,13 +557,13 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
       MpcSolution s2 = solve_vehicle_mpc(relaxed, *solver, cfg.solver, {}, 1);
       s2.nodes += s.nodes;
       s2.solve_time_s += s.solve_time_s;
-      if (has_solution(s2.status))
+      if (solver::has_solution(s2.status))
         out.events.push_back(event(tick, "popup_relaxed", i,
                                    "spatial horizon H* = " + num(in.spatial_horizon_m) +
                                        " m infeasible; solved with inter-sample face constraints"));
       s = std::move(s2);
     }
-    if (!has_solution(s.status) && in.terminal_set != nullptr) {
+    if (!solver::has_solution(s.status) && in.terminal_set != nullptr) {
       // the terminal set is not reachable from here: drop it, keep the terminal cost
       in.terminal_set = nullptr;
       MpcSolution s2 = solve_vehicle_mpc(in, *solver, cfg.solver, choices[static_cast<size_t>(i)], 1);
@@ -641,11 +572,11 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
       s = std::move(s2);
     }
     copy_solve_figures(s, t_build, &rec);
-    bool ok = has_solution(s.status) && !s.u.empty() && s.u.front().allFinite();
+    bool ok = solver::has_solution(s.status) && !s.u.empty() && s.u.front().allFinite();
     for (const auto& x : s.x) ok = ok && x.allFinite();
     if (!ok) {
       std::string reason = std::string(to_string(s.status)) + (s.message.empty() ? "" : ": " + s.message);
-      if (s.status == MiqpStatus::infeasible) reason += "; " + diagnose_infeasible(in);
+      if (s.status == solver::MiqpStatus::infeasible) reason += "; " + diagnose_infeasible(in);
       out.events.push_back(event(tick, "infeasible", i, reason));
       out.solves.push_back(rec);
       fallback(i, tick, reason, out);
@@ -658,7 +589,7 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
     out.new_commands.emplace_back(i, s.u.front());
     out.solves.push_back(rec);
   } catch (const std::exception& e) {
-    rec.status = MiqpStatus::error;
+    rec.status = solver::MiqpStatus::error;
     rec.cost = std::numeric_limits<double>::infinity();
     out.solves.push_back(rec);
     out.events.push_back(event(tick, "infeasible", i, std::string("error: ") + e.what()));
@@ -707,7 +638,7 @@ void FormationControllerImpl::solve_centralized(int64_t tick, const std::vector<
     CentralizedSolution s = solve_centralized_mpc(ci, *solver, cfg.solver);
     copy_solve_figures(s, t_build, &rec);
     out.solves.push_back(rec);
-    if (!has_solution(s.status) || static_cast<int>(s.vehicles.size()) != m) {
+    if (!solver::has_solution(s.status) || static_cast<int>(s.vehicles.size()) != m) {
       const std::string reason = std::string("centralized: ") + to_string(s.status) + (s.message.empty() ? "" : ": " + s.message);
       for (int i = 0; i < m; ++i) {
         out.events.push_back(event(tick, "infeasible", i, reason));
@@ -724,7 +655,7 @@ void FormationControllerImpl::solve_centralized(int64_t tick, const std::vector<
       out.new_commands.emplace_back(i, vs.u.front());
     }
   } catch (const std::exception& e) {
-    rec.status = MiqpStatus::error;
+    rec.status = solver::MiqpStatus::error;
     out.solves.push_back(rec);
     for (int i = 0; i < m; ++i) {
       out.events.push_back(event(tick, "infeasible", i, std::string("error: ") + e.what()));

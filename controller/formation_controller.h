@@ -7,9 +7,9 @@
 // Nothing in here throws after construction: failures are statuses and events (controller.md §8).
 #pragma once
 
-#include "controller/miqp.h"
+#include "controller/solver/miqp.h"
+#include "controller/obstacle.h"
 #include "controller/vehicle_model.h"
-#include "geometry/polytope.h"
 #include "controller/plan.h"
 #include "controller/formation_tree.h"
 #include "controller/schedule.h"
@@ -25,22 +25,6 @@
 #include <vector>
 
 namespace skein::controller {
-
-// A convex obstacle as the controller sees it (world frame, metres): H-representation
-// {p : A p ≤ b}, rows with unit 2-norm (geometry::ConvexPolytope::A(), b()). A has 3 columns (3D)
-// or `dims` columns. In planar runs (dims = 2) a 3D obstacle is cut at planar_altitude_m: faces
-// with a vertical normal are dropped or folded into the offset, the rest renormalised.
-struct ObstacleSpec {
-  std::string name;
-  Eigen::MatrixXd A;               // faces × (3 or dims), unit-norm rows
-  Eigen::VectorXd b;               // faces
-  bool known_in_advance = true;    // false: pop-up, known once inside detection range (eq. (27))
-};
-
-// From a geometry polytope: dims = 3 takes A(), b(); dims = 2 takes faces_xy() of a vertical
-// prism (a non-prism is cut at `altitude_m`).
-ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPolytope& shape,
-                                    int dims, bool known_in_advance = true, double altitude_m = 0.0);
 
 struct VehicleSpec {
   std::string name;
@@ -83,7 +67,7 @@ struct ControllerConfig {
   // §6) or "hold" (K = 0: the autopilot's own loop; with terminal_hold_set this makes the robust
   // MPC recursively feasible by construction, at larger position margins; docs/mpc.md).
   std::string tightening_feedback = "hold";
-  MiqpSettings solver;             // node limit etc.
+  solver::MiqpSettings solver;             // node limit etc.
   std::vector<GroupSpec> groups;   // initial groups, formations and targets (every vehicle in one)
   std::vector<TaskEvent> timeline; // the task manager (P12)
 };
@@ -95,7 +79,7 @@ struct VehicleMeasurement {
 struct SolveRecord {
   int vehicle = -1;                // −1 for the centralized solve (all vehicles)
   int64_t tick = 0;
-  MiqpStatus status = MiqpStatus::error;
+  solver::MiqpStatus status = solver::MiqpStatus::error;
   int64_t nodes = 0;
   double solve_time_s = 0.0;       // wall clock, logs only
   double build_time_s = 0.0;       // problem construction, logs only

@@ -32,8 +32,8 @@ struct RowList {
     a.push_back(row);
     b.push_back(rhs);
   }
-  LinearRows to_rows(int n) const {
-    LinearRows r;
+  solver::LinearRows to_rows(int n) const {
+    solver::LinearRows r;
     r.A.resize(static_cast<Eigen::Index>(a.size()), n);
     r.b.resize(static_cast<Eigen::Index>(b.size()));
     for (size_t i = 0; i < a.size(); ++i) {
@@ -163,12 +163,12 @@ void check_input(const VehicleMpcInput& in) {
 struct Builder {
   int n;
   RowList rows;
-  std::vector<Disjunction> disjunctions;
+  std::vector<solver::Disjunction> disjunctions;
   std::vector<DisjunctionChoice> keys;
   std::vector<std::vector<int>> alt_ids;
   explicit Builder(int n_) : n(n_) {}
 
-  void add_disjunction(Disjunction dj, DisjunctionChoice key, std::vector<int> ids) {
+  void add_disjunction(solver::Disjunction dj, DisjunctionChoice key, std::vector<int> ids) {
     disjunctions.push_back(std::move(dj));
     keys.push_back(key);
     alt_ids.push_back(std::move(ids));
@@ -235,10 +235,10 @@ void add_obstacle_rows(const VehicleMpcInput& in, const Prediction& pr, Builder&
     }
     for (int t = 1; t <= pr.N; ++t) {
       // point form: one disjunction per predicted point (25)
-      Disjunction dj;
+      solver::Disjunction dj;
       std::vector<int> ids;
       for (int f = 0; f < F; ++f) {
-        LinearRows alt;
+        solver::LinearRows alt;
         alt.A.resize(1, B.n);
         alt.b.resize(1);
         Eigen::VectorXd row;
@@ -254,11 +254,11 @@ void add_obstacle_rows(const VehicleMpcInput& in, const Prediction& pr, Builder&
       if (!in.inter_sample) continue;
       // segment [p_{t−1}, p_t] on one face: both ends on its outer side keeps the segment clear
       // (the half-space is convex). At t−1 = 0 the end is measured: only faces p_0 clears.
-      Disjunction sj;
+      solver::Disjunction sj;
       std::vector<int> sids;
       for (int f = 0; f < F; ++f) {
         if (t - 1 == 0 && !p0_clear[static_cast<size_t>(f)]) continue;
-        LinearRows alt;
+        solver::LinearRows alt;
         const int k = (t - 1 == 0) ? 1 : 2;
         alt.A.resize(k, B.n);
         alt.b.resize(k);
@@ -320,12 +320,12 @@ void add_spatial_horizon(const VehicleMpcInput& in, const Prediction& pr, Builde
 // ∞-norm avoidance (13)/(28) between affine positions pi(t), pj(t): 2d alternatives per step
 void add_avoidance(int vehicle, int other, int t, const Affine& pi, const Affine& pj, double bound,
                    int d, Builder& B) {
-  Disjunction dj;
+  solver::Disjunction dj;
   std::vector<int> ids;
   for (int a = 0; a < d; ++a) {
     for (int s : {1, -1}) {
       // s (p_i,a − p_j,a) ≥ bound  ⇔  −s (G_i − G_j)_a z ≤ −bound + s (g_i − g_j)_a
-      LinearRows alt;
+      solver::LinearRows alt;
       alt.A = -s * (pi.G.row(a) - pj.G.row(a));
       alt.b = Eigen::VectorXd::Constant(1, -bound + s * (pi.g(a) - pj.g(a)));
       dj.alternatives.push_back(alt);
@@ -364,8 +364,8 @@ void add_own_cost(const VehicleMpcInput& in, const Prediction& pr, bool with_sta
   }
 }
 
-MiqpProblem finish(const Builder& B, const Cost& J, const Eigen::VectorXd& lb, const Eigen::VectorXd& ub) {
-  MiqpProblem p;
+solver::MiqpProblem finish(const Builder& B, const Cost& J, const Eigen::VectorXd& lb, const Eigen::VectorXd& ub) {
+  solver::MiqpProblem p;
   p.H = 2.0 * J.Hq;
   p.H = 0.5 * (p.H + p.H.transpose());
   p.f = 2.0 * J.fq;
@@ -411,11 +411,11 @@ MpcBuild build_vehicle_mpc(const VehicleMpcInput& in) {
         Affine pj0{Eigen::MatrixXd::Zero(d, n), nb.p_m[static_cast<size_t>(t - 1)]};
         const double bound = in.d_safe_m + mi + mj;
         const double bound0 = in.d_safe_m + own_inf_margin(in, t - 1) + at_or_zero(nb.margin_m, t - 1);
-        Disjunction dj;
+        solver::Disjunction dj;
         std::vector<int> ids;
         for (int a = 0; a < d; ++a)
           for (int sg : {1, -1}) {
-            LinearRows alt;
+            solver::LinearRows alt;
             const bool end0_fixed = (t - 1 == 0);
             if (end0_fixed && sg * (pi0.g(a) - pj0.g(a)) < bound0 - 1e-9) continue;  // fails at p_0
             const int k = end0_fixed ? 1 : 2;
@@ -473,7 +473,7 @@ std::vector<int> warm_start_choices(const MpcBuild& build, const std::vector<Dis
   return ws;
 }
 
-MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, MiqpSolver& solver, const MiqpSettings& settings,
+MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, solver::MiqpSolver& solver, const solver::MiqpSettings& settings,
                               const std::vector<DisjunctionChoice>& previous, int shift) {
   const auto t0 = Clock::now();
   MpcBuild build = build_vehicle_mpc(in);
@@ -481,13 +481,13 @@ MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, MiqpSolver& solver, con
   MpcSolution sol;
   sol.build_time_s = seconds_since(t0);
   sol.disjunctions = static_cast<int>(build.problem.disjunctions.size());
-  MiqpResult r = solver.solve(build.problem, settings, ws);
+  solver::MiqpResult r = solver.solve(build.problem, settings, ws);
   sol.status = r.status;
   sol.nodes = r.nodes;
   sol.solve_time_s = r.solve_time_s;
   sol.message = r.message;
-  if (!has_solution(r.status) || !r.z.allFinite()) {
-    if (has_solution(r.status)) sol.status = MiqpStatus::error;
+  if (!solver::has_solution(r.status) || !r.z.allFinite()) {
+    if (solver::has_solution(r.status)) sol.status = solver::MiqpStatus::error;
     sol.cost = kInf;
     return sol;
   }
@@ -534,7 +534,7 @@ CentralLayout layout(const CentralizedInput& in) {
 }
 }  // namespace
 
-MiqpProblem build_centralized_mpc(const CentralizedInput& in) {
+solver::MiqpProblem build_centralized_mpc(const CentralizedInput& in) {
   CentralLayout L = layout(in);
   const int m = static_cast<int>(in.vehicles.size());
   const int d = L.pred.front().d, N = L.pred.front().N;
@@ -591,20 +591,20 @@ MiqpProblem build_centralized_mpc(const CentralizedInput& in) {
   return finish(B, J, lb, ub);
 }
 
-CentralizedSolution solve_centralized_mpc(const CentralizedInput& in, MiqpSolver& solver,
-                                          const MiqpSettings& settings) {
+CentralizedSolution solve_centralized_mpc(const CentralizedInput& in, solver::MiqpSolver& solver,
+                                          const solver::MiqpSettings& settings) {
   const auto t0 = Clock::now();
-  MiqpProblem prob = build_centralized_mpc(in);
+  solver::MiqpProblem prob = build_centralized_mpc(in);
   CentralLayout L = layout(in);
   CentralizedSolution out;
   out.build_time_s = seconds_since(t0);
   out.disjunctions = static_cast<int>(prob.disjunctions.size());
-  MiqpResult r = solver.solve(prob, settings);
+  solver::MiqpResult r = solver.solve(prob, settings);
   out.status = r.status;
   out.nodes = r.nodes;
   out.solve_time_s = r.solve_time_s;
   out.message = r.message;
-  if (!has_solution(r.status) || !r.z.allFinite()) {
+  if (!solver::has_solution(r.status) || !r.z.allFinite()) {
     out.cost = kInf;
     return out;
   }

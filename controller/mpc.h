@@ -8,7 +8,7 @@
 // Robust vs nominal is only the tightening passed in (null = nominal, all margins zero).
 #pragma once
 
-#include "controller/miqp.h"
+#include "controller/solver/miqp.h"
 #include "controller/polyhedron.h"
 #include "controller/tightening.h"
 #include "controller/vehicle_model.h"
@@ -79,7 +79,7 @@ struct VehicleMpcInput {
 };
 
 struct MpcBuild {
-  MiqpProblem problem;
+  solver::MiqpProblem problem;
   Eigen::MatrixXd Phi, Gamma;         // condensed prediction (N·2d rows)
   std::vector<DisjunctionChoice> keys;        // per disjunction (alternative_id = −1)
   std::vector<std::vector<int>> alternative_ids;  // per disjunction, per alternative
@@ -90,7 +90,7 @@ struct MpcBuild {
 MpcBuild build_vehicle_mpc(const VehicleMpcInput& in);
 
 struct MpcSolution {
-  MiqpStatus status = MiqpStatus::error;
+  solver::MiqpStatus status = solver::MiqpStatus::error;
   double cost = 0.0;                  // the MPC objective (15) incl. constants; +inf if no solution
   int64_t nodes = 0;
   double solve_time_s = 0.0, build_time_s = 0.0;
@@ -109,8 +109,8 @@ std::vector<int> warm_start_choices(const MpcBuild& build,
 
 // Build + solve. Never throws after building; never returns NaN (states are finite or status
 // carries no solution and x/u are empty).
-MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, MiqpSolver& solver,
-                              const MiqpSettings& settings,
+MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, solver::MiqpSolver& solver,
+                              const solver::MiqpSettings& settings,
                               const std::vector<DisjunctionChoice>& previous = {}, int shift = 1);
 
 // ---- centralized MPC over a fleet (controller.md §1, the computational baseline)
@@ -128,7 +128,7 @@ struct CentralizedInput {
   std::vector<std::pair<int, int>> connect_pairs;  // (14)/(29)
 };
 struct CentralizedSolution {
-  MiqpStatus status = MiqpStatus::error;
+  solver::MiqpStatus status = solver::MiqpStatus::error;
   double cost = 0.0;
   int64_t nodes = 0;
   double solve_time_s = 0.0, build_time_s = 0.0;
@@ -136,9 +136,9 @@ struct CentralizedSolution {
   std::vector<MpcSolution> vehicles;  // per vehicle: x, u (status/cost copied from the whole)
   std::string message;
 };
-MiqpProblem build_centralized_mpc(const CentralizedInput& in);
-CentralizedSolution solve_centralized_mpc(const CentralizedInput& in, MiqpSolver& solver,
-                                          const MiqpSettings& settings);
+solver::MiqpProblem build_centralized_mpc(const CentralizedInput& in);
+CentralizedSolution solve_centralized_mpc(const CentralizedInput& in, solver::MiqpSolver& solver,
+                                          const solver::MiqpSettings& settings);
 
 // Independent helpers used by the tests and the controller.
 // Lower bound on the Euclidean distance from p to {A p ≤ b} (unit rows): max_f (a_f'p − b_f).

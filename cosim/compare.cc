@@ -98,8 +98,8 @@ CompareResult run_compare(const std::vector<CompareEntry>& entries, const Compar
 
   // one overlay figure: colour = vehicle, line style = run
   if (opt.render) {
-    const render::LineStyle styles[] = {render::LineStyle::kSolid, render::LineStyle::kDashed,
-                                        render::LineStyle::kDotted, render::LineStyle::kDashDot};
+    const render::LineStyle styles[] = {render::LineStyle::solid, render::LineStyle::dashed,
+                                        render::LineStyle::dotted, render::LineStyle::dash_dot};
     render::FigureSpec base = res.runs.front().figure;
     base.trajectories.clear();
     base.labels.clear();

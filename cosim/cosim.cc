@@ -492,13 +492,13 @@ struct CoSimulation::Impl {
         SolveLogRow r;
         r.vehicle = s.vehicle;
         r.tick = s.tick;
-        r.status = controller::to_string(s.status);
+        r.status = solver::to_string(s.status);
         r.nodes = s.nodes;
         r.solve_time_s = s.solve_time_s;
         r.build_time_s = s.build_time_s;
         r.cost = s.cost;
         r.disjunctions = s.disjunctions;
-        if (!controller::has_solution(s.status)) {
+        if (!solver::has_solution(s.status)) {
           ++infeasible_so_far;
           last_infeasible_note = "infeasible: " + std::to_string(infeasible_so_far);
         }
@@ -608,8 +608,8 @@ struct CoSimulation::Impl {
     geometry::VehiclePoses poses;
     for (const auto& s : states) poses.positions_W_m.push_back(s.position_W_m);
     geometry::StepReport rep = gt->step(step, now_s(), poses, sc.physics_step_s);
-    if (rep.status == geometry::StepStatus::kUncertified) ++uncertified_steps;
-    if (rep.status == geometry::StepStatus::kBadInput) add_event("notice", -1, "ground truth refused non-finite poses");
+    if (rep.status == geometry::StepStatus::uncertified) ++uncertified_steps;
+    if (rep.status == geometry::StepStatus::bad_input) add_event("notice", -1, "ground truth refused non-finite poses");
     for (const auto& c : rep.new_events) {
       RunEvent e;
       e.physics_step = c.physics_step;
@@ -617,10 +617,10 @@ struct CoSimulation::Impl {
       e.kind = "collision";
       e.vehicle = c.pair.vehicle;
       e.other = c.pair.other;
-      e.other_kind = c.pair.kind == geometry::PairKind::kVehicleObstacle ? "obstacle" : "vehicle";
+      e.other_kind = c.pair.kind == geometry::PairKind::vehicle_obstacle ? "obstacle" : "vehicle";
       e.depth_m = c.penetration_depth_m;
       e.detail = sc.vehicles[c.pair.vehicle].name + " – " +
-                 (c.pair.kind == geometry::PairKind::kVehicleObstacle ? sc.obstacles[c.pair.other].name
+                 (c.pair.kind == geometry::PairKind::vehicle_obstacle ? sc.obstacles[c.pair.other].name
                                                                       : sc.vehicles[c.pair.other].name) +
                  (c.between_steps ? " (between steps)" : "");
       events.push_back(e);
@@ -668,7 +668,7 @@ struct CoSimulation::Impl {
     m.trajectory_hash = hasher.hex();
     for (const auto& c : gt->events()) {
       ++m.collisions;
-      if (c.pair.kind == geometry::PairKind::kVehicleObstacle) ++m.vehicle_obstacle_collisions;
+      if (c.pair.kind == geometry::PairKind::vehicle_obstacle) ++m.vehicle_obstacle_collisions;
       else ++m.vehicle_vehicle_collisions;
       m.max_penetration_m = std::max(m.max_penetration_m, c.max_penetration_depth_m);
     }
@@ -678,14 +678,14 @@ struct CoSimulation::Impl {
     for (const auto& p : gt->min_clearances()) {
       PairMinimum pm;
       pm.a = sc.vehicles[p.pair.vehicle].name;
-      pm.b = p.pair.kind == geometry::PairKind::kVehicleObstacle ? sc.obstacles[p.pair.other].name
+      pm.b = p.pair.kind == geometry::PairKind::vehicle_obstacle ? sc.obstacles[p.pair.other].name
                                                                  : sc.vehicles[p.pair.other].name;
       pm.min_clearance_m = p.min_clearance_m;
       pm.exact = p.exact;
       pm.time_s = p.time_s;
       m.pair_minima.push_back(pm);
       // the minimum over pairs; it is exact if the minimising pair was narrowphased
-      if (p.pair.kind == geometry::PairKind::kVehicleObstacle) {
+      if (p.pair.kind == geometry::PairKind::vehicle_obstacle) {
         if (p.min_clearance_m < m.min_clearance_vehicle_obstacle_m) {
           m.min_clearance_vehicle_obstacle_m = p.min_clearance_m;
           m.min_clearance_vehicle_obstacle_exact = p.exact;
@@ -791,7 +791,7 @@ struct CoSimulation::Impl {
         if (p.empty() || p.vehicle < 0 || p.vehicle >= n) continue;
         render::Polyline pl;
         pl.color = render::vehicle_color(p.vehicle);
-        pl.style = render::LineStyle::kDashed;
+        pl.style = render::LineStyle::dashed;
         pl.width_px = 1.5;
         for (const auto& x : p.x)
           pl.points_m.emplace_back(x(0), x(1), dims == 3 ? x(2) : sc.altitude_m);

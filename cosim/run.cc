@@ -306,7 +306,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   std::unique_ptr<render::VideoWriter> writer;
   render::Image image;
   render::CameraSpec cam;
-  cam.mode = sc.outputs.camera == CameraKind::top ? render::CameraMode::kTopDown : render::CameraMode::kPerspective;
+  cam.mode = sc.outputs.camera == CameraKind::top ? render::CameraMode::top_down : render::CameraMode::perspective;
   if (video) {
     render::RendererOptions ro;
     ro.width_px = sc.outputs.width_px;
@@ -369,7 +369,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
           renderer = std::make_unique<render::Renderer>(ro);
         }
         render::CameraSpec perspective;
-        perspective.mode = render::CameraMode::kPerspective;
+        perspective.mode = render::CameraMode::perspective;
         renderer->render(sim.snapshot(), perspective, &image);
         render::write_png(image, opt.out_dir / "figure_3d.png");
       } catch (const std::exception& e) {

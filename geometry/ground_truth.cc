@@ -215,13 +215,13 @@ struct GroundTruth::Impl {
   std::vector<int> candidates;
 
   int pair_index(const PairId& id) const {
-    return id.kind == PairKind::kVehicleObstacle ? id.vehicle * no + id.other
+    return id.kind == PairKind::vehicle_obstacle ? id.vehicle * no + id.other
                                                  : nv * no + id.vehicle * nv + id.other;
   }
   PairId pair_id(int k) const {
-    if (k < nv * no) return {PairKind::kVehicleObstacle, k / no, k % no};
+    if (k < nv * no) return {PairKind::vehicle_obstacle, k / no, k % no};
     k -= nv * no;
-    return {PairKind::kVehicleVehicle, k / nv, k % nv};
+    return {PairKind::vehicle_vehicle, k / nv, k % nv};
   }
 
   fcl::Transform3d tf(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) const {
@@ -239,7 +239,7 @@ struct GroundTruth::Impl {
       const Eigen::Quaterniond q = (s >= 1.0 || !have_prev) ? cur_q[v] : prev_q[v].slerp(s, cur_q[v]);
       return tf(p, q);
     };
-    if (id.kind == PairKind::kVehicleObstacle) {
+    if (id.kind == PairKind::vehicle_obstacle) {
       return body_clearance(vehicle_bodies[id.vehicle], pose(id.vehicle), obstacle_bodies[id.other],
                             fcl::Transform3d::Identity());
     }
@@ -252,7 +252,7 @@ struct GroundTruth::Impl {
     const PairId id = pair_id(k);
     auto rot = [&](int v) { return vehicle_rho[v] * prev_q[v].angularDistance(cur_q[v]); };
     auto speed_path = [&](int v) { return options.max_speed_mps.empty() ? 0.0 : options.max_speed_mps[v] * dt; };
-    if (id.kind == PairKind::kVehicleObstacle) {
+    if (id.kind == PairKind::vehicle_obstacle) {
       const double lin = std::max((cur_p[id.vehicle] - prev_p[id.vehicle]).norm(), speed_path(id.vehicle));
       return lin + rot(id.vehicle);
     }
@@ -387,7 +387,7 @@ StepReport GroundTruth::step(int64_t physics_step, double time_s, const VehicleP
     }
   }
   if (!ok) {
-    rep.status = StepStatus::kBadInput;
+    rep.status = StepStatus::bad_input;
     return rep;
   }
 
@@ -526,7 +526,7 @@ StepReport GroundTruth::step(int64_t physics_step, double time_s, const VehicleP
     st.last_c = c1;
     st.last_eval_call = m.call;
   }
-  if (rep.num_uncertified_pairs > 0) rep.status = StepStatus::kUncertified;
+  if (rep.num_uncertified_pairs > 0) rep.status = StepStatus::uncertified;
 
   m.have_prev = true;
   m.prev_step = physics_step;
@@ -538,7 +538,7 @@ StepReport GroundTruth::step(int64_t physics_step, double time_s, const VehicleP
 double GroundTruth::clearance(const PairId& pair) const {
   const Impl& m = *impl_;
   const bool valid = pair.vehicle >= 0 && pair.vehicle < m.nv &&
-                     (pair.kind == PairKind::kVehicleObstacle ? (pair.other >= 0 && pair.other < m.no)
+                     (pair.kind == PairKind::vehicle_obstacle ? (pair.other >= 0 && pair.other < m.no)
                                                               : (pair.other > pair.vehicle && pair.other < m.nv));
   if (!valid) throw std::invalid_argument("GroundTruth::clearance: no such pair");
   return m.clearance_at(m.pair_index(pair), 1.0);

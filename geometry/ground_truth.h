@@ -50,10 +50,10 @@ struct GroundTruthOptions {
   std::vector<double> max_speed_mps;
 };
 
-enum class PairKind { kVehicleObstacle = 0, kVehicleVehicle = 1 };
+enum class PairKind { vehicle_obstacle = 0, vehicle_vehicle = 1 };
 
 struct PairId {
-  PairKind kind = PairKind::kVehicleObstacle;
+  PairKind kind = PairKind::vehicle_obstacle;
   int vehicle = 0;  // vehicle index
   int other = 0;    // obstacle index, or the second vehicle (> vehicle) for vehicle-vehicle
   friend bool operator==(const PairId&, const PairId&) = default;
@@ -87,13 +87,13 @@ struct PairClearance {
 };
 
 enum class StepStatus {
-  kOk = 0,
-  kBadInput,       // wrong sizes or non-finite poses; nothing evaluated, state unchanged
-  kUncertified,    // some pair's certificate still failed at max subdivision depth (no collision found)
+  ok = 0,
+  bad_input,       // wrong sizes or non-finite poses; nothing evaluated, state unchanged
+  uncertified,    // some pair's certificate still failed at max subdivision depth (no collision found)
 };
 
 struct StepReport {
-  StepStatus status = StepStatus::kOk;
+  StepStatus status = StepStatus::ok;
   int num_candidate_pairs = 0;      // reported by the broadphase
   int num_narrowphase_queries = 0;  // FCL distance calls this step (subdivision included)
   int num_subdivided_pairs = 0;     // pairs whose certificate needed bisection

@@ -92,8 +92,8 @@ class Overlay {
   int height_px_ = 1;
 };
 
-enum class HAlign : std::uint8_t { kLeft, kCenter, kRight };
-enum class VAlign : std::uint8_t { kTop, kMiddle, kBaseline, kBottom };
+enum class HAlign : std::uint8_t { left, center, right };
+enum class VAlign : std::uint8_t { top, middle, baseline, bottom };
 
 // Pixel rectangle, origin top-left.
 struct PxRect {

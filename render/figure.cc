@@ -170,7 +170,7 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   // --- legend rows (sized first: the layout depends on where the legend goes) ---------------------------------------------------------------------------------------
   std::vector<Row> rows;
   for (const auto& t : spec.trajectories) {
-    if (t.in_legend && !t.name.empty()) rows.push_back({LegendEntry{t.name, t.color, LegendEntry::Kind::kLine, t.style}});
+    if (t.in_legend && !t.name.empty()) rows.push_back({LegendEntry{t.name, t.color, LegendEntry::Kind::line, t.style}});
   }
   for (const auto& e : spec.extra_legend) rows.push_back({e});
   bool any_obstacle = false, any_popup = false;
@@ -184,11 +184,11 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
       any_obstacle = true;
     }
   }
-  if (any_obstacle) rows.push_back({LegendEntry{"Obstacle", obstacle_color, LegendEntry::Kind::kPatch}});
-  if (any_popup) rows.push_back({LegendEntry{"Pop-up obstacle", popup_color, LegendEntry::Kind::kPatch, LineStyle::kDashed}});
-  if (!spec.targets.empty()) rows.push_back({LegendEntry{"Target", spec.targets.front().color, LegendEntry::Kind::kMarker}});
+  if (any_obstacle) rows.push_back({LegendEntry{"Obstacle", obstacle_color, LegendEntry::Kind::patch}});
+  if (any_popup) rows.push_back({LegendEntry{"Pop-up obstacle", popup_color, LegendEntry::Kind::patch, LineStyle::dashed}});
+  if (!spec.targets.empty()) rows.push_back({LegendEntry{"Target", spec.targets.front().color, LegendEntry::Kind::marker}});
   if (spec.start_end_markers && !spec.trajectories.empty()) {
-    rows.push_back({LegendEntry{"start / end", Rgba{0.35f, 0.35f, 0.35f, 1}, LegendEntry::Kind::kMarker}, true});
+    rows.push_back({LegendEntry{"start / end", Rgba{0.35f, 0.35f, 0.35f, 1}, LegendEntry::Kind::marker}, true});
   }
   const double row_h = std::round(1.5 * legend_px), pad = 12 * s, sample = 46 * s;
   double legend_text_w = 0.0;
@@ -327,7 +327,7 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   glDisable(GL_SCISSOR_TEST);
   for (const auto& o : spec.obstacles) {
     R.mesh_outline(o.mesh, o.pose, std::max(1.5, 2.0 * s), darker(o.color, 0.6f),
-                   o.popup ? LineStyle::kDashed : LineStyle::kSolid, &ov);
+                   o.popup ? LineStyle::dashed : LineStyle::solid, &ov);
   }
   R.flush(&ov, false, plot);
 
@@ -363,7 +363,7 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
         ov.disc(*p, 0.5 * marker_px - 1.2 * std::max(1.0, s), Rgba{1, 1, 1, 1});
       }
       if (auto p = R.project(t.positions_m.back())) {
-        ov.marker(*p, marker_px, MarkerShape::kSquare, t.color, true, Rgba{1, 1, 1, 1});
+        ov.marker(*p, marker_px, MarkerShape::square, t.color, true, Rgba{1, 1, 1, 1});
       }
     }
   }
@@ -382,7 +382,7 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   auto boxed_text = [&](const Px& p, const std::string& text, double size, const Rgba& col) {
     const double w = R.text_width(text, size);
     ov.quad_px(p.x() - 3, p.y() - 0.85 * size, p.x() + w + 3, p.y() + 0.3 * size, 0, halo);
-    R.text(&ov, p.x(), p.y(), text, size, col, HAlign::kLeft, VAlign::kBaseline);
+    R.text(&ov, p.x(), p.y(), text, size, col, HAlign::left, VAlign::baseline);
   };
   for (const auto& t : spec.targets) {
     if (t.label.empty()) continue;
@@ -403,21 +403,21 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
     const double px = plot.x0 + (x - x0) / mpp;
     ov.segment(Px(px, plot.y1, 0), Px(px, plot.y1 - tl, 0), lw, ink);
     ov.segment(Px(px, plot.y0, 0), Px(px, plot.y0 + tl, 0), lw, ink);
-    R.text(&ov, px, plot.y1 + 10 * s, tick_text(x, tick), tick_px, ink, HAlign::kCenter, VAlign::kTop);
+    R.text(&ov, px, plot.y1 + 10 * s, tick_text(x, tick), tick_px, ink, HAlign::center, VAlign::top);
   }
   for (double y : yt) {
     const double py = plot.y1 - (y - y0) / mpp;
     ov.segment(Px(plot.x0, py, 0), Px(plot.x0 + tl, py, 0), lw, ink);
     ov.segment(Px(plot.x1, py, 0), Px(plot.x1 - tl, py, 0), lw, ink);
-    R.text(&ov, plot.x0 - 10 * s, py, tick_text(y, tick), tick_px, ink, HAlign::kRight, VAlign::kMiddle);
+    R.text(&ov, plot.x0 - 10 * s, py, tick_text(y, tick), tick_px, ink, HAlign::right, VAlign::middle);
   }
   R.text(&ov, 0.5 * (plot.x0 + plot.x1), plot.y1 + 10 * s + tick_px + 16 * s, spec.x_label, label_px, ink,
-         HAlign::kCenter, VAlign::kTop);
+         HAlign::center, VAlign::top);
   // the y label reads bottom to top; its glyphs' tops face the left edge
-  R.text(&ov, 18 * s + 0.78 * label_px, 0.5 * (plot.y0 + plot.y1), spec.y_label, label_px, ink, HAlign::kCenter,
-         VAlign::kBaseline, true);
+  R.text(&ov, 18 * s + 0.78 * label_px, 0.5 * (plot.y0 + plot.y1), spec.y_label, label_px, ink, HAlign::center,
+         VAlign::baseline, true);
   if (!spec.title.empty()) {
-    R.text(&ov, 0.5 * (plot.x0 + plot.x1), 20 * s, spec.title, title_px, ink, HAlign::kCenter, VAlign::kTop);
+    R.text(&ov, 0.5 * (plot.x0 + plot.x1), 20 * s, spec.title, title_px, ink, HAlign::center, VAlign::top);
   }
 
   if (want_legend) {
@@ -431,12 +431,12 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
       if (rows[i].start_end) {
         ov.disc(Px(sx0 + 0.25 * sample, yc, 0), 0.5 * marker_px + 1.0, e.color);
         ov.disc(Px(sx0 + 0.25 * sample, yc, 0), 0.5 * marker_px - 1.2 * std::max(1.0, s), Rgba{1, 1, 1, 1});
-        ov.marker(Px(sx0 + 0.75 * sample, yc, 0), marker_px, MarkerShape::kSquare, e.color, true, Rgba{1, 1, 1, 1});
-      } else if (e.kind == LegendEntry::Kind::kLine) {
+        ov.marker(Px(sx0 + 0.75 * sample, yc, 0), marker_px, MarkerShape::square, e.color, true, Rgba{1, 1, 1, 1});
+      } else if (e.kind == LegendEntry::Kind::line) {
         ov.polyline({Px(sx0, yc, 0), Px(sx1, yc, 0)}, 2.5 * s, e.color, e.style);
-      } else if (e.kind == LegendEntry::Kind::kPatch) {
+      } else if (e.kind == LegendEntry::Kind::patch) {
         const double hh = 0.38 * row_h;
-        ov.quad_px(sx0 + 6 * s, yc - hh, sx1 - 6 * s, yc + hh, 0, mix(e.color, Rgba{1, 1, 1, 1}, e.style == LineStyle::kSolid ? 0.12f : 0.45f));
+        ov.quad_px(sx0 + 6 * s, yc - hh, sx1 - 6 * s, yc + hh, 0, mix(e.color, Rgba{1, 1, 1, 1}, e.style == LineStyle::solid ? 0.12f : 0.45f));
         ov.polyline({Px(sx0 + 6 * s, yc - hh, 0), Px(sx1 - 6 * s, yc - hh, 0), Px(sx1 - 6 * s, yc + hh, 0),
                      Px(sx0 + 6 * s, yc + hh, 0), Px(sx0 + 6 * s, yc - hh, 0)},
                     std::max(1.5, 2.0 * s), darker(e.color, 0.6f), e.style);
@@ -446,7 +446,7 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
         ov.segment(Px(sxm - 0.5 * r, yc, 0), Px(sxm + 0.5 * r, yc, 0), std::max(1.2, 1.6 * s), e.color);
         ov.segment(Px(sxm, yc - 0.5 * r, 0), Px(sxm, yc + 0.5 * r, 0), std::max(1.2, 1.6 * s), e.color);
       }
-      R.text(&ov, sx1 + pad, yc, e.text, legend_px, ink, HAlign::kLeft, VAlign::kMiddle);
+      R.text(&ov, sx1 + pad, yc, e.text, legend_px, ink, HAlign::left, VAlign::middle);
     }
   }
   R.flush(&ov, false);
@@ -515,9 +515,9 @@ FigureSpec compare_figure(const FigureSpec& base, const std::vector<CompareVaria
   }
   // legend: colours are vehicles (solid), line styles are variants (neutral grey)
   std::vector<LegendEntry> legend;
-  for (const auto& [name, color] : vehicles) legend.push_back(LegendEntry{name, color, LegendEntry::Kind::kLine, LineStyle::kSolid});
+  for (const auto& [name, color] : vehicles) legend.push_back(LegendEntry{name, color, LegendEntry::Kind::line, LineStyle::solid});
   for (const auto& v : variants) {
-    legend.push_back(LegendEntry{v.name, Rgba{0.3f, 0.3f, 0.3f, 1.0f}, LegendEntry::Kind::kLine, v.style});
+    legend.push_back(LegendEntry{v.name, Rgba{0.3f, 0.3f, 0.3f, 1.0f}, LegendEntry::Kind::line, v.style});
   }
   legend.insert(legend.end(), base.extra_legend.begin(), base.extra_legend.end());
   out.extra_legend = std::move(legend);

@@ -22,18 +22,18 @@ struct Trajectory {
   std::string name;                          // legend entry, e.g. "Leader"
   Rgba color = {0.0f, 0.0f, 0.0f, 1.0f};
   std::vector<Eigen::Vector3d> positions_m;  // in time order
-  LineStyle style = LineStyle::kSolid;
+  LineStyle style = LineStyle::solid;
   double width_px = 2.5;
   bool in_legend = true;
 };
 
 // A legend row that is not a trajectory (e.g. a line style standing for a variant).
 struct LegendEntry {
-  enum class Kind : std::uint8_t { kLine, kPatch, kMarker };
+  enum class Kind : std::uint8_t { line, patch, marker };
   std::string text;
   Rgba color = {0.0f, 0.0f, 0.0f, 1.0f};
-  Kind kind = Kind::kLine;
-  LineStyle style = LineStyle::kSolid;
+  Kind kind = Kind::line;
+  LineStyle style = LineStyle::solid;
 };
 
 struct FigureObstacle {
@@ -86,7 +86,7 @@ FigureSpec figure_from_snapshot(const SceneSnapshot& snapshot);
 // One variant of a run in a comparison: the same vehicles, another controller/seed/option.
 struct CompareVariant {
   std::string name;                      // legend entry, e.g. "robust"
-  LineStyle style = LineStyle::kSolid;   // every vehicle of this variant uses this line style
+  LineStyle style = LineStyle::solid;   // every vehicle of this variant uses this line style
   std::vector<Trajectory> trajectories;  // their colours identify the vehicles
 };
 

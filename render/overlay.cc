@@ -16,13 +16,13 @@ constexpr double kPi = std::numbers::pi;
 std::vector<double> dash_pattern(LineStyle style, double width_px) {
   const double b = std::max(width_px, 1.5);
   switch (style) {
-    case LineStyle::kDashed:
+    case LineStyle::dashed:
       return {5.0 * b, 3.0 * b};
-    case LineStyle::kDotted:
+    case LineStyle::dotted:
       return {1.0 * b, 1.8 * b};
-    case LineStyle::kDashDot:
+    case LineStyle::dash_dot:
       return {5.0 * b, 2.2 * b, 1.0 * b, 2.2 * b};
-    case LineStyle::kSolid:
+    case LineStyle::solid:
       break;
   }
   return {};
@@ -197,30 +197,30 @@ void Overlay::marker(const Px& c, double size, MarkerShape shape, const Rgba& fi
     }
   };
   switch (shape) {
-    case MarkerShape::kDisc:
+    case MarkerShape::disc:
       if (outlined) disc(c, h + o, outline);
       disc(c, h, fill);
       break;
-    case MarkerShape::kSquare: {
+    case MarkerShape::square: {
       const std::vector<Eigen::Vector2d> sq{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
       if (outlined) polygon(sq, h + o, outline);
       polygon(sq, h, fill);
       break;
     }
-    case MarkerShape::kDiamond: {
+    case MarkerShape::diamond: {
       const std::vector<Eigen::Vector2d> dm{{0, -1.3}, {1.3, 0}, {0, 1.3}, {-1.3, 0}};
       if (outlined) polygon(dm, h + 1.4 * o, outline);
       polygon(dm, h, fill);
       break;
     }
-    case MarkerShape::kTriangle: {
+    case MarkerShape::triangle: {
       // pointing up on screen (pixel y grows downwards)
       const std::vector<Eigen::Vector2d> tr{{0, -1.25}, {1.1, 0.75}, {-1.1, 0.75}};
       if (outlined) polygon(tr, h + 2.0 * o, outline);
       polygon(tr, h, fill);
       break;
     }
-    case MarkerShape::kCross: {
+    case MarkerShape::cross: {
       const double w = std::max(1.5, 0.22 * size);
       if (outlined) {
         segment(c + Px(-h - o, -h - o, 0), c + Px(h + o, h + o, 0), w + 2 * o, outline);

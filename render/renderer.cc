@@ -268,19 +268,19 @@ Box3 framed_box(const SceneSnapshot& s, const CameraSpec& cam) {
 
 // --- public small pieces ------------------------------------------------------------------------
 CameraMode parse_camera_mode(std::string_view name) {
-  if (name == "top_down") return CameraMode::kTopDown;
-  if (name == "perspective") return CameraMode::kPerspective;
-  if (name == "chase") return CameraMode::kChase;
+  if (name == "top_down") return CameraMode::top_down;
+  if (name == "perspective") return CameraMode::perspective;
+  if (name == "chase") return CameraMode::chase;
   throw std::invalid_argument("camera: '" + std::string(name) + "' is not one of top_down, perspective, chase");
 }
 
 std::string_view to_string(CameraMode mode) {
   switch (mode) {
-    case CameraMode::kTopDown:
+    case CameraMode::top_down:
       return "top_down";
-    case CameraMode::kPerspective:
+    case CameraMode::perspective:
       return "perspective";
-    case CameraMode::kChase:
+    case CameraMode::chase:
       return "chase";
   }
   return "top_down";
@@ -641,7 +641,7 @@ void Renderer::Impl::mesh_outline(const std::shared_ptr<const geometry::Triangle
     pa->z() -= depth_bias;
     pb->z() -= depth_bias;
     overlay->polyline({*pa, *pb}, width_px, color, style);
-    if (style == LineStyle::kSolid && width_px > 1.2) {
+    if (style == LineStyle::solid && width_px > 1.2) {
       overlay->disc(*pa, 0.5 * width_px, color);
       overlay->disc(*pb, 0.5 * width_px, color);
     }
@@ -657,19 +657,19 @@ void Renderer::Impl::text(Overlay* overlay, double x, double y, std::string_view
   const int size = std::max(1, static_cast<int>(std::lround(size_px)));
   const double width = font.text_width_px(size, utf8);
   double u0 = 0.0;
-  if (halign == HAlign::kCenter) u0 = -std::round(0.5 * width);
-  if (halign == HAlign::kRight) u0 = -width;
+  if (halign == HAlign::center) u0 = -std::round(0.5 * width);
+  if (halign == HAlign::right) u0 = -width;
   double v0 = 0.0;  // baseline offset (downwards, text space)
   switch (valign) {
-    case VAlign::kTop:
+    case VAlign::top:
       v0 = std::round(0.76 * size);
       break;
-    case VAlign::kMiddle:
+    case VAlign::middle:
       v0 = std::round(0.36 * size);
       break;
-    case VAlign::kBaseline:
+    case VAlign::baseline:
       break;
-    case VAlign::kBottom:
+    case VAlign::bottom:
       v0 = -std::round(0.22 * size);
       break;
   }
@@ -782,12 +782,12 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
   };
 
   CameraMode mode = cam.mode;
-  if (mode == CameraMode::kChase &&
+  if (mode == CameraMode::chase &&
       (cam.chase_vehicle < 0 || cam.chase_vehicle >= static_cast<int>(s.vehicles.size()) ||
        !pose_ok(s.vehicles[static_cast<size_t>(cam.chase_vehicle)].pose))) {
     skip("camera.chase_vehicle " + std::to_string(cam.chase_vehicle) + " is not a vehicle of the snapshot (" +
          std::to_string(s.vehicles.size()) + " vehicles): drawn from the perspective camera");
-    mode = CameraMode::kPerspective;
+    mode = CameraMode::perspective;
   }
 
   begin(W, H, options.background);  // makes the context current
@@ -806,7 +806,7 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
   const Eigen::Vector3d centre = 0.5 * (box.min_m + box.max_m);
   const double aspect = static_cast<double>(W) / H;
   Frame f;
-  if (mode == CameraMode::kTopDown) {
+  if (mode == CameraMode::top_down) {
     // equal metres per pixel on x and y; the box is fitted below the heads-up band
     const double ex = box.max_m.x() - box.min_m.x(), ey = box.max_m.y() - box.min_m.y();
     const double avail_h = std::max(1.0, H - hud_band);
@@ -824,7 +824,7 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
     f.view(2, 3) = -ztop;
     f.projection = ortho(f.left, f.right, f.bottom, f.top, 0.5, ztop - box.min_m.z() + 1000.0);
     f.ortho = true;
-  } else if (mode == CameraMode::kPerspective) {
+  } else if (mode == CameraMode::perspective) {
     const Eigen::Vector3d dir(std::cos(cam.elevation_rad) * std::cos(cam.azimuth_rad),
                               std::cos(cam.elevation_rad) * std::sin(cam.azimuth_rad), std::sin(cam.elevation_rad));
     const Eigen::Matrix4d rot = look_at(dir, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ());
@@ -894,7 +894,7 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
   const Rgba grid_color{0.86f, 0.86f, 0.86f, 1.0f}, axis_color{0.62f, 0.62f, 0.62f, 1.0f};
   const Rgba tick_color{0.25f, 0.25f, 0.25f, 1.0f};
   const double tick_px = 0.82 * text_px;
-  const bool top_down = mode == CameraMode::kTopDown;
+  const bool top_down = mode == CameraMode::top_down;
 
   // grid: metre gridlines on the ground, 1-2-5 spacing, labels in metres
   if (options.grid) {
@@ -920,17 +920,17 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
         for (const auto& [x, t] : xt) {
           const auto p = project({x, f.bottom, z});
           if (p && p->x() > 40 && p->x() < W - 60) {
-            text(&ov, p->x(), H - 6.0, t, tick_px, tick_color, HAlign::kCenter, VAlign::kBottom);
+            text(&ov, p->x(), H - 6.0, t, tick_px, tick_color, HAlign::center, VAlign::bottom);
           }
         }
         for (const auto& [y, t] : yt) {
           const auto p = project({f.left, y, z});
           if (p && p->y() > hud_band + 2.6 * tick_px && p->y() < H - 2.5 * tick_px) {
-            text(&ov, 6.0, p->y(), t, tick_px, tick_color, HAlign::kLeft, VAlign::kMiddle);
+            text(&ov, 6.0, p->y(), t, tick_px, tick_color, HAlign::left, VAlign::middle);
           }
         }
-        text(&ov, W - 8.0, H - 6.0, "x (m)", tick_px, tick_color, HAlign::kRight, VAlign::kBottom);
-        text(&ov, 6.0, hud_band + 6.0, "y (m)", tick_px, tick_color, HAlign::kLeft, VAlign::kTop);
+        text(&ov, W - 8.0, H - 6.0, "x (m)", tick_px, tick_color, HAlign::right, VAlign::bottom);
+        text(&ov, 6.0, hud_band + 6.0, "y (m)", tick_px, tick_color, HAlign::left, VAlign::top);
       }
       flush(&ov, false);
     } else {
@@ -941,32 +941,32 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
       const double z = s.ground_z_m;
       for (double x = x0; x <= x1 + 1e-9; x += step) {
         for (const auto& run : project_polyline({{x, y0, z}, {x, y1, z}})) {
-          ov.polyline(run, 1.0, std::abs(x) < 1e-9 ? axis_color : grid_color, LineStyle::kSolid);
+          ov.polyline(run, 1.0, std::abs(x) < 1e-9 ? axis_color : grid_color, LineStyle::solid);
         }
       }
       for (double y = y0; y <= y1 + 1e-9; y += step) {
         for (const auto& run : project_polyline({{x0, y, z}, {x1, y, z}})) {
-          ov.polyline(run, 1.0, std::abs(y) < 1e-9 ? axis_color : grid_color, LineStyle::kSolid);
+          ov.polyline(run, 1.0, std::abs(y) < 1e-9 ? axis_color : grid_color, LineStyle::solid);
         }
       }
       flush(&ov, true);
       if (options.tick_labels) {
         for (double x = x0; x <= x1 + 1e-9; x += step) {
           if (auto p = project({x, y0, z})) {
-            text(&ov, p->x(), p->y() + 4.0, tick_text(x, step), tick_px, tick_color, HAlign::kCenter, VAlign::kTop);
+            text(&ov, p->x(), p->y() + 4.0, tick_text(x, step), tick_px, tick_color, HAlign::center, VAlign::top);
           }
         }
         for (double y = y0; y <= y1 + 1e-9; y += step) {
           if (auto p = project({x1, y, z})) {
-            text(&ov, p->x() + 6.0, p->y(), tick_text(y, step), tick_px, tick_color, HAlign::kLeft, VAlign::kMiddle);
+            text(&ov, p->x() + 6.0, p->y(), tick_text(y, step), tick_px, tick_color, HAlign::left, VAlign::middle);
           }
         }
         // axis names just past the last tick of each row
         if (auto p = project({0.5 * (x0 + x1), y0, z})) {
-          text(&ov, p->x(), p->y() + 8.0 + 1.2 * tick_px, "x (m)", tick_px, tick_color, HAlign::kCenter, VAlign::kTop);
+          text(&ov, p->x(), p->y() + 8.0 + 1.2 * tick_px, "x (m)", tick_px, tick_color, HAlign::center, VAlign::top);
         }
         if (auto p = project({x1, y1 + 0.6 * step, z})) {
-          text(&ov, p->x() + 6.0, p->y(), "y (m)", tick_px, tick_color, HAlign::kLeft, VAlign::kMiddle);
+          text(&ov, p->x() + 6.0, p->y(), "y (m)", tick_px, tick_color, HAlign::left, VAlign::middle);
         }
         flush(&ov, false);
       }
@@ -981,7 +981,7 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
     if (draw_mesh(o.mesh, o.pose, o.color, &problem)) {
       ++stats->meshes_drawn;
       if (top_down) {
-        mesh_outline(o.mesh, o.pose, 1.6, darker(o.color, 0.55f), o.popup ? LineStyle::kDashed : LineStyle::kSolid,
+        mesh_outline(o.mesh, o.pose, 1.6, darker(o.color, 0.55f), o.popup ? LineStyle::dashed : LineStyle::solid,
                      &ov);
       }
     } else {
@@ -995,7 +995,7 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
     for (const auto& o : s.obstacles) {
       if (o.mesh) {
         mesh_outline(o.mesh, o.pose, 1.0, Rgba{0.15f, 0.05f, 0.05f, 0.75f},
-                     o.popup ? LineStyle::kDashed : LineStyle::kSolid, &ov, 0.9, 2e-4);
+                     o.popup ? LineStyle::dashed : LineStyle::solid, &ov, 0.9, 2e-4);
       }
     }
     flush(&ov, true);
@@ -1047,7 +1047,7 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
         // a dotted drop line to the ground gives the 3D view its depth cue
         const Eigen::Vector3d p = v.pose.p_WB_m;
         for (const auto& run : project_polyline({p, Eigen::Vector3d(p.x(), p.y(), s.ground_z_m)})) {
-          ov.polyline(run, 1.2, Rgba{0.35f, 0.35f, 0.35f, 0.8f}, LineStyle::kDotted);
+          ov.polyline(run, 1.2, Rgba{0.35f, 0.35f, 0.35f, 0.8f}, LineStyle::dotted);
         }
         if (auto g = project(Eigen::Vector3d(p.x(), p.y(), s.ground_z_m))) ov.disc(*g, 3.0, Rgba{0.3f, 0.3f, 0.3f, 0.6f});
       }
@@ -1076,7 +1076,7 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
   auto label_at = [&](const Px& p, const std::string& t, double size, const Rgba& col) {
     const double w = text_width(t, size);
     ov.quad_px(p.x() - 2, p.y() - 0.85 * size, p.x() + w + 2, p.y() + 0.3 * size, -1.0, halo);
-    text(&ov, p.x(), p.y(), t, size, col, HAlign::kLeft, VAlign::kBaseline);
+    text(&ov, p.x(), p.y(), t, size, col, HAlign::left, VAlign::baseline);
   };
   for (const auto& t : s.targets) {
     if (t.label.empty()) continue;
@@ -1112,14 +1112,14 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
     ov.quad_px(x0, y0, x0 + bw, y0 + bh, -1.0, Rgba{1.0f, 1.0f, 1.0f, 0.92f});
     if (s.vehicles.size() > shown) {
       text(&ov, x0 + 2 * pad + swatch, y0 + pad + row * (shown + 0.5), more, tick_px, Rgba{0.3f, 0.3f, 0.3f, 1.0f},
-           HAlign::kLeft, VAlign::kMiddle);
+           HAlign::left, VAlign::middle);
     }
     for (size_t i = 0; i < shown; ++i) {
       const double yc = y0 + pad + row * (i + 0.5);
       ov.segment(Px(x0 + pad, yc, -1), Px(x0 + pad + swatch, yc, -1), 3.0, s.vehicles[i].color);
       ov.disc(Px(x0 + pad + 0.5 * swatch, yc, -1), 4.0, s.vehicles[i].color);
       text(&ov, x0 + 2 * pad + swatch, yc, s.vehicles[i].name.empty() ? "vehicle" : s.vehicles[i].name, tick_px,
-           Rgba{0.1f, 0.1f, 0.1f, 1.0f}, HAlign::kLeft, VAlign::kMiddle);
+           Rgba{0.1f, 0.1f, 0.1f, 1.0f}, HAlign::left, VAlign::middle);
     }
   }
 
@@ -1144,7 +1144,7 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
         ov.quad_px(x + 10, 0.28 * hud_band, x + 11, 0.72 * hud_band, -1.0, Rgba{0.6f, 0.6f, 0.6f, 1.0f});
         x += 22.0;
       }
-      text(&ov, x, 0.5 * hud_band, parts[i].first, text_px, parts[i].second, HAlign::kLeft, VAlign::kMiddle);
+      text(&ov, x, 0.5 * hud_band, parts[i].first, text_px, parts[i].second, HAlign::left, VAlign::middle);
       x += text_width(parts[i].first, text_px);
     }
   }

@@ -66,14 +66,14 @@ class OsMesaContext {
 //             reads like the paper's Figs. 7-11.
 // "perspective": 3D view from azimuth/elevation around the framed box (the paper's Fig. 12).
 // "chase": perspective from behind and above one vehicle, looking along its heading.
-enum class CameraMode : std::uint8_t { kTopDown, kPerspective, kChase };
+enum class CameraMode : std::uint8_t { top_down, perspective, chase };
 
 // Parses "top_down" | "perspective" | "chase". Throws std::invalid_argument listing the choices.
 CameraMode parse_camera_mode(std::string_view name);
 std::string_view to_string(CameraMode mode);
 
 struct CameraSpec {
-  CameraMode mode = CameraMode::kTopDown;
+  CameraMode mode = CameraMode::top_down;
   // Framing: this box if set, else the snapshot's framing_m, else scene_bounds(snapshot).
   std::optional<Box3> framing_m;
   double margin_fraction = 0.08;  // grows the framed box by this fraction of its size, each side

@@ -71,14 +71,14 @@ struct VehicleVisual {
   Rgba color = {0.0f, 0.0f, 0.0f, 1.0f};
 };
 
-enum class LineStyle : std::uint8_t { kSolid, kDashed, kDotted, kDashDot };
+enum class LineStyle : std::uint8_t { solid, dashed, dotted, dash_dot };
 
 // A polyline in the world (trail of past positions, planned trajectory, formation shape...).
 struct Polyline {
   std::vector<Eigen::Vector3d> points_m;
   Rgba color = {0.0f, 0.0f, 0.0f, 1.0f};
   double width_px = 2.0;
-  LineStyle style = LineStyle::kSolid;
+  LineStyle style = LineStyle::solid;
 };
 
 // A target the leader is sent to (the paper's green circles): a ring with a cross at its centre.
@@ -89,14 +89,14 @@ struct TargetMarker {
   std::string label;       // e.g. "target 1"; may be empty
 };
 
-enum class MarkerShape : std::uint8_t { kDisc, kSquare, kTriangle, kDiamond, kCross };
+enum class MarkerShape : std::uint8_t { disc, square, triangle, diamond, cross };
 
 // A point marker of fixed screen size (start/end of a trajectory, a waypoint, a collision...).
 struct PointMarker {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   Rgba color = {0.0f, 0.0f, 0.0f, 1.0f};
   double size_px = 8.0;  // diameter / side length
-  MarkerShape shape = MarkerShape::kDisc;
+  MarkerShape shape = MarkerShape::disc;
   bool outlined = true;  // a thin dark outline so light markers stay visible on white
 };
 
@@ -107,7 +107,7 @@ struct Circle {
   double radius_m = 1.0;  // > 0
   Rgba color = {0.2f, 0.2f, 0.2f, 1.0f};
   double width_px = 1.5;
-  LineStyle style = LineStyle::kDashed;
+  LineStyle style = LineStyle::dashed;
   bool filled = false;  // filled with color (use a low alpha), outline drawn on top
 };
 

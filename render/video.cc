@@ -221,15 +221,15 @@ VideoCheck check_video_output(const VideoOptions& o) {
 
 std::string_view to_string(VideoStatus s) {
   switch (s) {
-    case VideoStatus::kOk:
+    case VideoStatus::ok:
       return "ok";
-    case VideoStatus::kWrongFrameSize:
+    case VideoStatus::wrong_frame_size:
       return "wrong_frame_size";
-    case VideoStatus::kEncoderDied:
+    case VideoStatus::encoder_died:
       return "encoder_died";
-    case VideoStatus::kWriteFailed:
+    case VideoStatus::write_failed:
       return "write_failed";
-    case VideoStatus::kClosed:
+    case VideoStatus::closed:
       return "closed";
   }
   return "ok";
@@ -243,7 +243,7 @@ struct VideoWriter::Impl {
   pid_t pid = -1;
   int fd = -1;  // our end of ffmpeg's stdin
   std::int64_t frames = 0;
-  VideoStatus status = VideoStatus::kOk;
+  VideoStatus status = VideoStatus::ok;
   bool closed = false;
   fs::path log_path, video_path, frames_dir;
 
@@ -318,25 +318,25 @@ VideoWriter::~VideoWriter() {
 
 VideoStatus VideoWriter::write(const Image& frame) {
   Impl& m = *impl_;
-  if (m.closed) return VideoStatus::kClosed;
-  if (m.status != VideoStatus::kOk) return m.status;
+  if (m.closed) return VideoStatus::closed;
+  if (m.status != VideoStatus::ok) return m.status;
   if (frame.width_px != m.options.width_px || frame.height_px != m.options.height_px ||
       frame.rgb.size() != 3u * static_cast<size_t>(frame.width_px) * static_cast<size_t>(frame.height_px)) {
-    return m.status = VideoStatus::kWrongFrameSize;
+    return m.status = VideoStatus::wrong_frame_size;
   }
   if (m.mp4) {
-    if (!m.send_all(frame.rgb.data(), frame.rgb.size())) return m.status = VideoStatus::kEncoderDied;
+    if (!m.send_all(frame.rgb.data(), frame.rgb.size())) return m.status = VideoStatus::encoder_died;
   } else {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%06lld.png", static_cast<long long>(m.frames));
     try {
       write_png(frame, m.frames_dir / name);
     } catch (const std::exception&) {
-      return m.status = VideoStatus::kWriteFailed;
+      return m.status = VideoStatus::write_failed;
     }
   }
   ++m.frames;
-  return VideoStatus::kOk;
+  return VideoStatus::ok;
 }
 
 VideoResult VideoWriter::close() {
@@ -359,7 +359,7 @@ VideoResult VideoWriter::close() {
     while (m.pid > 0 && waitpid(m.pid, &status, 0) < 0 && errno == EINTR) {
     }
     r.ffmpeg_exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.ok = r.ffmpeg_exit_status == 0 && m.status == VideoStatus::kOk;
+    r.ok = r.ffmpeg_exit_status == 0 && m.status == VideoStatus::ok;
     if (r.ok) {
       r.message = std::to_string(m.frames) + " frames encoded to '" + m.video_path.string() + "'";
     } else {
@@ -368,7 +368,7 @@ VideoResult VideoWriter::close() {
     }
   } else {
     r.path = m.frames_dir;
-    r.ok = m.status == VideoStatus::kOk;
+    r.ok = m.status == VideoStatus::ok;
     r.message = m.notice + " (" + std::to_string(m.frames) + " frames" + (r.ok ? "" : ", stopped: " + std::string(to_string(m.status))) + ")";
   }
   return r;

@@ -62,7 +62,7 @@ struct VideoCheck {
 // else a notice. Never throws.
 VideoCheck check_video_output(const VideoOptions& options);
 
-enum class VideoStatus : std::uint8_t { kOk, kWrongFrameSize, kEncoderDied, kWriteFailed, kClosed };
+enum class VideoStatus : std::uint8_t { ok, wrong_frame_size, encoder_died, write_failed, closed };
 std::string_view to_string(VideoStatus status);
 
 struct VideoResult {

@@ -1,5 +1,6 @@
 add_subdirectory(geometry)
 add_subdirectory(sim)
+add_subdirectory(solver)
 add_subdirectory(controller)
 add_subdirectory(render)
 add_subdirectory(cosim)

@@ -1,1 +1,1 @@
-skein_tests(controller LABEL unit LIBS skein::controller_bonmin)
+skein_tests(controller LABEL unit LIBS skein::solver_bonmin)

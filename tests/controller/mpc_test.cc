@@ -2,7 +2,7 @@
 // independently of the H-rep, Bonmin cross-check, spatial horizon (27), warm start, centralized.
 #include "controller/mpc.h"
 
-#include "controller/bonmin/bonmin_solver.h"
+#include "controller/solver/bonmin/bonmin_solver.h"
 #include "controller/terminal_ingredients.h"
 #include "tests/controller/scripted_harness.h"
 
@@ -72,10 +72,10 @@ TEST(Mpc, ObstacleAndNeighbourConstraintsHoldAndMatchBonmin) {
   nb.vehicle = 1;
   for (int t = 0; t <= 3; ++t) nb.p_m.push_back(vec2(1.2 * t, -0.9));
   in.neighbours = {nb};
-  auto bnb = make_branch_and_bound_solver();
-  MiqpSettings st;
+  auto bnb = solver::make_branch_and_bound_solver();
+  solver::MiqpSettings st;
   MpcSolution sol = solve_vehicle_mpc(in, *bnb, st);
-  ASSERT_EQ(sol.status, MiqpStatus::optimal) << sol.message;
+  ASSERT_EQ(sol.status, solver::MiqpStatus::optimal) << sol.message;
   ASSERT_EQ(sol.x.size(), 4u);
   for (int t = 1; t <= 3; ++t) {
     const Eigen::Vector2d p = sol.x[static_cast<size_t>(t)].head<2>();
@@ -90,10 +90,10 @@ TEST(Mpc, ObstacleAndNeighbourConstraintsHoldAndMatchBonmin) {
                                                            s.ing.models[0].B * sol.u[static_cast<size_t>(t)], 1e-9));
   // the same MIQP through Bonmin (big-M): same optimum
   MpcBuild b = build_vehicle_mpc(in);
-  auto bon = make_bonmin_solver();
+  auto bon = solver::make_bonmin_solver();
   if (bon->available()) {
-    MiqpResult rb = bon->solve(b.problem, st);
-    ASSERT_TRUE(has_solution(rb.status)) << rb.message;
+    solver::MiqpResult rb = bon->solve(b.problem, st);
+    ASSERT_TRUE(solver::has_solution(rb.status)) << rb.message;
     EXPECT_NEAR(rb.objective, sol.cost, 1e-4 * std::max(1.0, std::abs(sol.cost)));
   }
   // warm start from the solution's own choices (shift 0): same optimum, no more nodes
@@ -107,15 +107,15 @@ TEST(Mpc, ObstacleAndNeighbourConstraintsHoldAndMatchBonmin) {
 TEST(Mpc, TighteningShrinksTheFeasibleSet) {
   VehSetup s = ingredients(0.3);
   VehicleMpcInput in = leader_input(s, state2(0, 0), vec2(40, 0));  // target on the workspace edge
-  auto bnb = make_branch_and_bound_solver();
+  auto bnb = solver::make_branch_and_bound_solver();
   BoxDisturbance W = position_disturbance(2, 0.5);
   TighteningResult tr = tighten(s.ing.models[0], s.ing.cost.K[0], W, s.ing.constraints, 3);
   in.x0 = state2(34, 0, 2, 0);
   MpcSolution nominal = solve_vehicle_mpc(in, *bnb, {});
   in.tightening = &tr;
   MpcSolution robust = solve_vehicle_mpc(in, *bnb, {});
-  ASSERT_TRUE(has_solution(nominal.status));
-  ASSERT_TRUE(has_solution(robust.status));
+  ASSERT_TRUE(solver::has_solution(nominal.status));
+  ASSERT_TRUE(solver::has_solution(robust.status));
   for (int t = 1; t <= 3; ++t) {
     EXPECT_LE(nominal.x[static_cast<size_t>(t)](0), 40.0 + 1e-6);
     EXPECT_LE(robust.x[static_cast<size_t>(t)](0), 40.0 - tr.position_margin_inf_m[static_cast<size_t>(t)] + 1e-6);
@@ -131,21 +131,21 @@ TEST(Mpc, SpatialHorizonStopsShortOfASmallObstacle) {
   const auto small = square({1.0, 0.0}, 0.8);  // diagonal 1.13 m, as in Case 4
   in.obstacles = {as_obstacle(0, small)};
   in.radius_m = 0.1;
-  auto bnb = make_branch_and_bound_solver();
+  auto bnb = solver::make_branch_and_bound_solver();
   auto crosses = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     for (int k = 0; k <= 200; ++k)
       if (polygon_signed_distance(small, a + (b - a) * (k / 200.0)) < 0.0) return true;
     return false;
   };
   MpcSolution without = solve_vehicle_mpc(in, *bnb, {});
-  ASSERT_TRUE(has_solution(without.status)) << without.message;
+  ASSERT_TRUE(solver::has_solution(without.status)) << without.message;
   const Eigen::Vector2d p0 = in.x0.head<2>();
   const Eigen::Vector2d p1_without = without.x[1].head<2>();
   EXPECT_TRUE(crosses(p0, p1_without)) << "p1 = " << p1_without.transpose();
   const double H = face_distance(in.obstacles[0].A, in.obstacles[0].b, in.x0.head(2)) - in.radius_m;
   in.spatial_horizon_m = H;
   MpcSolution with = solve_vehicle_mpc(in, *bnb, {});
-  ASSERT_TRUE(has_solution(with.status)) << with.message;
+  ASSERT_TRUE(solver::has_solution(with.status)) << with.message;
   const Eigen::Vector2d p1_with = with.x[1].head<2>();
   EXPECT_LE((p1_with - p0).norm(), H + 1e-6);
   EXPECT_FALSE(crosses(p0, p1_with)) << "p1 = " << p1_with.transpose();
@@ -160,7 +160,7 @@ TEST(Mpc, CentralizedObjectiveNotAboveDecentralized) {
   const Eigen::VectorXd target = vec2(4, 0);
   const std::vector<Eigen::VectorXd> L = {vec2(0, 0), vec2(0, -1), vec2(0, -1)};
   const std::vector<int> parent = {-1, 0, 1};
-  auto bnb = make_branch_and_bound_solver();
+  auto bnb = solver::make_branch_and_bound_solver();
   // decentralized, from the same states, each with the others' hold plans (Scheme 1's first cycle)
   std::vector<VehicleMpcInput> dec;
   CentralizedInput ci;
@@ -183,7 +183,7 @@ TEST(Mpc, CentralizedObjectiveNotAboveDecentralized) {
       in.neighbours.push_back(nb);
     }
     MpcSolution sol = solve_vehicle_mpc(in, *bnb, {});
-    ASSERT_TRUE(has_solution(sol.status)) << i;
+    ASSERT_TRUE(solver::has_solution(sol.status)) << i;
     sum_dec += sol.cost;
     stacked.segment(6 * i, 6) = sol.U;
     CentralizedVehicle cv;
@@ -195,10 +195,10 @@ TEST(Mpc, CentralizedObjectiveNotAboveDecentralized) {
   ci.avoid_pairs = {{0, 1}, {0, 2}, {1, 2}};
   ci.connect_pairs = {{1, 0}, {2, 1}};
   CentralizedSolution cen = solve_centralized_mpc(ci, *bnb, {});
-  ASSERT_EQ(cen.status, MiqpStatus::optimal) << cen.message;
-  MiqpProblem cp = build_centralized_mpc(ci);
-  const double joint_dec = objective_value(cp, stacked);
-  const SolutionCheck chk = check_solution(cp, stacked, 1e-6);
+  ASSERT_EQ(cen.status, solver::MiqpStatus::optimal) << cen.message;
+  solver::MiqpProblem cp = build_centralized_mpc(ci);
+  const double joint_dec = solver::objective_value(cp, stacked);
+  const solver::SolutionCheck chk = solver::check_solution(cp, stacked, 1e-6);
   std::printf("centralized %.4f (%ld nodes, %d disjunctions); decentralized: sum of own objectives %.4f, "
               "their plans in the joint objective %.4f (jointly feasible: %s)\n",
               cen.cost, (long)cen.nodes, cen.disjunctions, sum_dec, joint_dec, chk.feasible ? "yes" : chk.worst_constraint.c_str());
@@ -218,7 +218,7 @@ TEST(Mpc, CentralizedNotAboveSumOfDecentralizedForIndependentVehicles) {
   VehSetup s = ingredients(0.3);
   const std::vector<Eigen::VectorXd> x0 = {state2(0, 0, 2, 0), state2(0, -0.8, 2, 0), state2(0, 0.8, 2, 0)};
   const std::vector<Eigen::VectorXd> goal = {vec2(6, -0.2), vec2(6, -0.8), vec2(6, 0.8)};
-  auto bnb = make_branch_and_bound_solver();
+  auto bnb = solver::make_branch_and_bound_solver();
   CentralizedInput ci;
   double sum_dec = 0.0;
   Eigen::VectorXd stacked(18);
@@ -235,7 +235,7 @@ TEST(Mpc, CentralizedNotAboveSumOfDecentralizedForIndependentVehicles) {
       in.neighbours.push_back(nb);
     }
     MpcSolution sol = solve_vehicle_mpc(in, *bnb, {});
-    ASSERT_TRUE(has_solution(sol.status)) << i;
+    ASSERT_TRUE(solver::has_solution(sol.status)) << i;
     sum_dec += sol.cost;
     stacked.segment(6 * i, 6) = sol.U;
     CentralizedVehicle cv;
@@ -244,10 +244,10 @@ TEST(Mpc, CentralizedNotAboveSumOfDecentralizedForIndependentVehicles) {
   }
   ci.avoid_pairs = {{0, 1}, {0, 2}, {1, 2}};
   CentralizedSolution cen = solve_centralized_mpc(ci, *bnb, {});
-  ASSERT_EQ(cen.status, MiqpStatus::optimal) << cen.message;
-  MiqpProblem cp = build_centralized_mpc(ci);
-  EXPECT_NEAR(objective_value(cp, stacked), sum_dec, 1e-6 * std::max(1.0, sum_dec));
-  const SolutionCheck chk = check_solution(cp, stacked, 1e-6);
+  ASSERT_EQ(cen.status, solver::MiqpStatus::optimal) << cen.message;
+  solver::MiqpProblem cp = build_centralized_mpc(ci);
+  EXPECT_NEAR(solver::objective_value(cp, stacked), sum_dec, 1e-6 * std::max(1.0, sum_dec));
+  const solver::SolutionCheck chk = solver::check_solution(cp, stacked, 1e-6);
   ASSERT_TRUE(chk.feasible) << chk.worst_constraint;
   std::printf("side by side: centralized %.4f (%ld nodes, %d disjunctions), sum of decentralized %.4f (jointly feasible: %s)\n",
               cen.cost, (long)cen.nodes, cen.disjunctions, sum_dec, chk.feasible ? "yes" : chk.worst_constraint.c_str());

@@ -38,7 +38,7 @@ TEST(Scripted, ThreeVehiclesPassTriangleObstacleAndReachTarget) {
     events.insert(events.end(), out.events.begin(), out.events.end());
     for (const auto& s : out.solves) {
       ++solves;
-      EXPECT_TRUE(has_solution(s.status)) << "vehicle " << s.vehicle << " tick " << k;
+      EXPECT_TRUE(solver::has_solution(s.status)) << "vehicle " << s.vehicle << " tick " << k;
       const Plan& p = c.plans()[static_cast<size_t>(s.vehicle)];
       for (size_t t = 1; t < p.x.size(); ++t) {
         const Eigen::Vector2d pt = p.x[t].head(2);
@@ -182,7 +182,7 @@ TEST(Scripted, MultiplexedSequenceGivesLeaderTwiceTheRate) {
     TickOutput out = fleet.step(c, k, {});
     for (const auto& s : out.solves) {
       ticks[s.vehicle].push_back(k);
-      EXPECT_TRUE(has_solution(s.status));
+      EXPECT_TRUE(solver::has_solution(s.status));
     }
     ASSERT_LE(out.solves.size(), 1u);
   }

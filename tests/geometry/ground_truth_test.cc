@@ -150,18 +150,18 @@ TEST(GroundTruth, ThinWallTunnellingIsCaughtBetweenSteps) {
   VehiclePoses poses;
   poses.positions_W_m = {Eigen::Vector3d(-0.3, 0.1, 0.0)};
   auto r0 = gt.step(0, 0.0, poses, dt);
-  EXPECT_EQ(r0.status, StepStatus::kOk);
+  EXPECT_EQ(r0.status, StepStatus::ok);
   EXPECT_TRUE(r0.new_events.empty());
   // 0.6 m in 2.5 ms = 240 m/s
   poses.positions_W_m = {Eigen::Vector3d(0.3, 0.1, 0.0)};
   auto r1 = gt.step(1, dt, poses, dt);
-  EXPECT_EQ(r1.status, StepStatus::kOk);
-  EXPECT_GT(gt.clearance({PairKind::kVehicleObstacle, 0, 0}), 0.2);  // the end pose is clear
+  EXPECT_EQ(r1.status, StepStatus::ok);
+  EXPECT_GT(gt.clearance({PairKind::vehicle_obstacle, 0, 0}), 0.2);  // the end pose is clear
   ASSERT_EQ(r1.new_events.size(), 1u);
   const CollisionEvent& e = r1.new_events[0];
   EXPECT_TRUE(e.between_steps);
   EXPECT_EQ(e.physics_step, 1);
-  EXPECT_EQ(e.pair, (PairId{PairKind::kVehicleObstacle, 0, 0}));
+  EXPECT_EQ(e.pair, (PairId{PairKind::vehicle_obstacle, 0, 0}));
   EXPECT_GT(e.time_s, 0.0);
   EXPECT_LT(e.time_s, dt);
   EXPECT_GT(e.penetration_depth_m, 0.0);
@@ -187,7 +187,7 @@ TEST(GroundTruth, GrazingPassIsCertifiedWithoutFalseAlarm) {
   gt.step(0, 0.0, poses, dt);
   poses.positions_W_m = {Eigen::Vector3d(0.3, 1.023, 0.0)};
   const auto r = gt.step(1, dt, poses, dt);
-  EXPECT_EQ(r.status, StepStatus::kOk);
+  EXPECT_EQ(r.status, StepStatus::ok);
   EXPECT_TRUE(r.new_events.empty());
   EXPECT_TRUE(gt.events().empty());
   const auto mins = gt.min_clearances();
@@ -210,12 +210,12 @@ TEST(GroundTruth, CollisionEpisodesAndMinimumClearances) {
     poses.positions_W_m = {Eigen::Vector3d(-1.001 + v * t, 0, 0), Eigen::Vector3d(-1.001 + v * t, 3, 0),
                            Eigen::Vector3d(1.001 - v * t, 3.0, 0)};
     const auto r = gt.step(k, t, poses, dt);
-    ASSERT_EQ(r.status, StepStatus::kOk);
+    ASSERT_EQ(r.status, StepStatus::ok);
   }
   const auto& ev = gt.events();
   ASSERT_EQ(ev.size(), 2u);
-  EXPECT_EQ(ev[0].pair, (PairId{PairKind::kVehicleObstacle, 0, 0}));
-  EXPECT_EQ(ev[1].pair, (PairId{PairKind::kVehicleVehicle, 1, 2}));
+  EXPECT_EQ(ev[0].pair, (PairId{PairKind::vehicle_obstacle, 0, 0}));
+  EXPECT_EQ(ev[1].pair, (PairId{PairKind::vehicle_vehicle, 1, 2}));
   // vehicle 0 touches the box face x = -0.5 when its centre is at -0.6: t = 0.0802 s (step 32.08)
   EXPECT_EQ(ev[0].physics_step, 33);  // first step end with negative clearance
   EXPECT_FALSE(ev[0].between_steps);
@@ -233,8 +233,8 @@ TEST(GroundTruth, CollisionEpisodesAndMinimumClearances) {
   EXPECT_EQ(mins[1].physics_step, -1);
   EXPECT_NEAR(mins[1].min_clearance_m, 0.5, 1e-12);       // the cutoff, as a lower bound
   // the vehicle-vehicle pairs follow, in order (0,1), (0,2), (1,2)
-  EXPECT_EQ(mins[3].pair, (PairId{PairKind::kVehicleVehicle, 0, 1}));
-  EXPECT_EQ(mins[5].pair, (PairId{PairKind::kVehicleVehicle, 1, 2}));
+  EXPECT_EQ(mins[3].pair, (PairId{PairKind::vehicle_vehicle, 0, 1}));
+  EXPECT_EQ(mins[5].pair, (PairId{PairKind::vehicle_vehicle, 1, 2}));
   EXPECT_NEAR(mins[5].min_clearance_m, -0.198, 1e-6);
 }
 
@@ -316,9 +316,9 @@ TEST(GroundTruth, DeterministicAndRejectsBadInput) {
   GroundTruth gt({}, vs);
   VehiclePoses bad;
   bad.positions_W_m = {Eigen::Vector3d::Zero()};
-  EXPECT_EQ(gt.step(0, 0, bad, 0.01).status, StepStatus::kBadInput);
+  EXPECT_EQ(gt.step(0, 0, bad, 0.01).status, StepStatus::bad_input);
   bad.positions_W_m = {Eigen::Vector3d::Zero(), Eigen::Vector3d(NAN, 0, 0)};
-  EXPECT_EQ(gt.step(0, 0, bad, 0.01).status, StepStatus::kBadInput);
+  EXPECT_EQ(gt.step(0, 0, bad, 0.01).status, StepStatus::bad_input);
   vs[0].radius_m = 0;
   EXPECT_THROW(GroundTruth({}, vs), std::invalid_argument);
   EXPECT_THROW(GroundTruth({}, {}), std::invalid_argument);
@@ -337,7 +337,7 @@ TEST(GroundTruth, RotatingBodyIsCertifiedWithItsAngularMotion) {
   gt.step(0, 0.0, poses, 0.01);
   poses.orientations_W = {Eigen::AngleAxisd(-M_PI / 2 + 0.6, Eigen::Vector3d::UnitZ()).toRotationMatrix()};
   const auto r = gt.step(1, 0.01, poses, 0.01);
-  EXPECT_GT(gt.clearance({PairKind::kVehicleObstacle, 0, 0}), 0.0);
+  EXPECT_GT(gt.clearance({PairKind::vehicle_obstacle, 0, 0}), 0.0);
   ASSERT_EQ(r.new_events.size(), 1u);
   EXPECT_TRUE(r.new_events[0].between_steps);
 }
@@ -367,7 +367,7 @@ TEST(GroundTruth, SpeedBoundWidensTheCertificate) {
     const auto r = gt.step(1, 0.0025, poses, 0.0025);
     EXPECT_TRUE(r.new_events.empty());
     EXPECT_EQ(r.num_subdivided_pairs, 1);
-    EXPECT_EQ(r.status, depth == 1 ? StepStatus::kUncertified : StepStatus::kOk) << depth;
+    EXPECT_EQ(r.status, depth == 1 ? StepStatus::uncertified : StepStatus::ok) << depth;
     EXPECT_EQ(r.num_uncertified_pairs, depth == 1 ? 1 : 0);
   }
   GroundTruthOptions bad;

@@ -26,7 +26,7 @@ FigureSpec example_figure() {
   for (const auto& o : scene.obstacles) f.obstacles.push_back(FigureObstacle{o.name, o.mesh, o.pose, o.color, o.popup});
   for (const auto& t : scene.targets) f.targets.push_back(FigureTarget{t.position_m, t.color, t.label});
   // the commanded V, as the red dotted line of Fig. 8
-  f.lines.push_back(Polyline{{{11, 4, 1}, {15, 0, 1}, {11, -4, 1}}, Rgba{0.85f, 0.1f, 0.1f, 1}, 2.0, LineStyle::kDotted});
+  f.lines.push_back(Polyline{{{11, 4, 1}, {15, 0, 1}, {11, -4, 1}}, Rgba{0.85f, 0.1f, 0.1f, 1}, 2.0, LineStyle::dotted});
   return f;
 }
 
@@ -95,8 +95,8 @@ TEST(Figure, CompareOverlaysVariantsWithStylesAndOneLegend) {
   const FigureSpec base = example_figure();
   FigureSpec empty_base = base;
   empty_base.trajectories.clear();
-  CompareVariant robust{"robust", LineStyle::kSolid, base.trajectories};
-  CompareVariant nominal{"nominal", LineStyle::kDashed, {}};
+  CompareVariant robust{"robust", LineStyle::solid, base.trajectories};
+  CompareVariant nominal{"nominal", LineStyle::dashed, {}};
   for (auto t : base.trajectories) {
     // the nominal run stops early (infeasible at the first obstacle, as in Fig. 9b)
     t.positions_m.resize(t.positions_m.size() / 3);
@@ -106,12 +106,12 @@ TEST(Figure, CompareOverlaysVariantsWithStylesAndOneLegend) {
   FigureSpec cmp = compare_figure(empty_base, {robust, nominal});
   cmp.title = "robust vs nominal (synthetic example)";
   ASSERT_EQ(cmp.trajectories.size(), 10u);
-  EXPECT_EQ(cmp.trajectories[5].style, LineStyle::kDashed);
+  EXPECT_EQ(cmp.trajectories[5].style, LineStyle::dashed);
   EXPECT_EQ(cmp.trajectories[5].name, "nominal: Leader");
   // legend: 5 vehicles + 2 variants
   ASSERT_EQ(cmp.extra_legend.size(), 7u);
   EXPECT_EQ(cmp.extra_legend[5].text, "robust");
-  EXPECT_EQ(cmp.extra_legend[6].style, LineStyle::kDashed);
+  EXPECT_EQ(cmp.extra_legend[6].style, LineStyle::dashed);
   const fs::path path = testing::output_dir() / "compare.png";
   write_figure_png(cmp, path);
   const Image img = read_png(path);

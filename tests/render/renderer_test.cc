@@ -93,7 +93,7 @@ TEST(OsMesaContext, BadSizesFailClearlyAndContextsCoexist) {
 TEST(Renderer, TopDownPixelsMatchIndependentProjection) {
   Renderer r(plain_options());
   CameraSpec cam;
-  cam.mode = CameraMode::kTopDown;
+  cam.mode = CameraMode::top_down;
   cam.margin_fraction = 0.0;
   Image img;
   const RenderStats st = r.render(known_scene(), cam, &img);
@@ -156,7 +156,7 @@ TEST(Renderer, MeshesMadeAfreshEveryFrameAreNeverMistakenForOldOnes) {
 TEST(Renderer, PerspectivePixelsMatchProjection) {
   Renderer r(plain_options());
   CameraSpec cam;
-  cam.mode = CameraMode::kPerspective;
+  cam.mode = CameraMode::perspective;
   Image img;
   const RenderStats st = r.render(known_scene(), cam, &img);
   EXPECT_EQ(st.items_skipped, 0) << st.first_problem;
@@ -201,7 +201,7 @@ TEST(Renderer, SameSnapshotGivesByteIdenticalImages) {
   Renderer r;  // default 1280x720, everything on
   const ExampleScene scene = example_formation_split(200);
   const SceneSnapshot snap = example_snapshot(scene, 120);
-  for (CameraMode mode : {CameraMode::kTopDown, CameraMode::kPerspective, CameraMode::kChase}) {
+  for (CameraMode mode : {CameraMode::top_down, CameraMode::perspective, CameraMode::chase}) {
     CameraSpec cam;
     cam.mode = mode;
     Image a, b;
@@ -246,7 +246,7 @@ TEST(Renderer, BadItemsAreSkippedAndCountedNotThrown) {
 TEST(Renderer, ChaseOfMissingVehicleFallsBackAndSaysSo) {
   Renderer r(plain_options());
   CameraSpec cam;
-  cam.mode = CameraMode::kChase;
+  cam.mode = CameraMode::chase;
   cam.chase_vehicle = 4;
   Image img;
   const RenderStats st = r.render(known_scene(), cam, &img);
@@ -260,7 +260,7 @@ TEST(Renderer, ChaseViewShowsTheChasedVehicleInItsColour) {
   s.vehicles[0].pose.scale = Eigen::Vector3d::Ones();
   s.vehicles[0].pose.R_WB = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   CameraSpec cam;
-  cam.mode = CameraMode::kChase;
+  cam.mode = CameraMode::chase;
   cam.chase_vehicle = 0;
   Image img;
   const RenderStats st = r.render(s, cam, &img);
@@ -295,10 +295,10 @@ TEST(Renderer, LargeFleetRendersWithABoundedLegend) {
 }
 
 TEST(Camera, ModesParseByNameAndRejectOthers) {
-  EXPECT_EQ(parse_camera_mode("top_down"), CameraMode::kTopDown);
-  EXPECT_EQ(parse_camera_mode("perspective"), CameraMode::kPerspective);
-  EXPECT_EQ(parse_camera_mode("chase"), CameraMode::kChase);
-  for (CameraMode m : {CameraMode::kTopDown, CameraMode::kPerspective, CameraMode::kChase}) {
+  EXPECT_EQ(parse_camera_mode("top_down"), CameraMode::top_down);
+  EXPECT_EQ(parse_camera_mode("perspective"), CameraMode::perspective);
+  EXPECT_EQ(parse_camera_mode("chase"), CameraMode::chase);
+  for (CameraMode m : {CameraMode::top_down, CameraMode::perspective, CameraMode::chase}) {
     EXPECT_EQ(parse_camera_mode(to_string(m)), m);
   }
   try {

@@ -74,7 +74,7 @@ TEST(Video, ShortSequenceIsAnH264Mp4ThatFfprobeCounts) {
   Image frame;
   for (int k = 0; k < 23; ++k) {
     renderer.render(example_snapshot(scene, k), CameraSpec{}, &frame);
-    ASSERT_EQ(writer.write(frame), VideoStatus::kOk) << k;
+    ASSERT_EQ(writer.write(frame), VideoStatus::ok) << k;
   }
   const VideoResult r = writer.close();
   EXPECT_TRUE(r.ok) << r.message;
@@ -92,7 +92,7 @@ TEST(Video, ShortSequenceIsAnH264Mp4ThatFfprobeCounts) {
   EXPECT_TRUE(fs::exists(vo.output_dir / "ffmpeg.log"));
   EXPECT_GT(fs::file_size(vo.output_dir / "ffmpeg.log"), 0u);
   // after close() nothing more is written
-  EXPECT_EQ(writer.write(frame), VideoStatus::kClosed);
+  EXPECT_EQ(writer.write(frame), VideoStatus::closed);
 }
 
 TEST(Video, WrongFrameSizeIsAStatusNotACrash) {
@@ -102,9 +102,9 @@ TEST(Video, WrongFrameSizeIsAStatusNotACrash) {
   vo.height_px = 48;
   VideoWriter writer(vo);
   Image small{32, 32, std::vector<std::uint8_t>(32 * 32 * 3, 0)};
-  EXPECT_EQ(writer.write(small), VideoStatus::kWrongFrameSize);
+  EXPECT_EQ(writer.write(small), VideoStatus::wrong_frame_size);
   Image right{64, 48, std::vector<std::uint8_t>(64 * 48 * 3, 0)};
-  EXPECT_EQ(writer.write(right), VideoStatus::kWrongFrameSize);  // sticky
+  EXPECT_EQ(writer.write(right), VideoStatus::wrong_frame_size);  // sticky
   const VideoResult r = writer.close();
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.message.find("wrong_frame_size"), std::string::npos) << r.message;
@@ -138,7 +138,7 @@ TEST(VideoCheck, MissingFfmpegIsAnErrorWithoutFallbackAndANoticeWithIt) {
   EXPECT_FALSE(writer.writing_mp4());
   EXPECT_NE(writer.notice().find("PNG frames"), std::string::npos);
   Image f{64, 48, std::vector<std::uint8_t>(64 * 48 * 3, 200)};
-  for (int k = 0; k < 3; ++k) EXPECT_EQ(writer.write(f), VideoStatus::kOk);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(writer.write(f), VideoStatus::ok);
   const VideoResult r = writer.close();
   EXPECT_TRUE(r.ok) << r.message;
   EXPECT_FALSE(r.mp4);
@@ -211,8 +211,8 @@ TEST(Video, EncoderFailureIsReportedWithItsExitStatusAndLog) {
   VideoWriter writer(vo);
   ASSERT_TRUE(writer.writing_mp4());
   Image f{64, 48, std::vector<std::uint8_t>(64 * 48 * 3, 0)};
-  VideoStatus st = VideoStatus::kOk;
-  for (int k = 0; k < 200 && st == VideoStatus::kOk; ++k) st = writer.write(f);  // no SIGPIPE, a status
+  VideoStatus st = VideoStatus::ok;
+  for (int k = 0; k < 200 && st == VideoStatus::ok; ++k) st = writer.write(f);  // no SIGPIPE, a status
   const VideoResult r = writer.close();
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.ffmpeg_exit_status, 3);

@@ -1,5 +1,5 @@
 // Bonmin backend (see bonmin_solver.h).
-#include "controller/bonmin/bonmin_solver.h"
+#include "controller/solver/bonmin/bonmin_solver.h"
 
 #include <coin/BonBonminSetup.hpp>
 #include <coin/BonCbc.hpp>
@@ -13,7 +13,7 @@
 #include <mutex>
 #include <sstream>
 
-namespace skein::controller {
+namespace skein::solver {
 
 namespace {
 
@@ -339,8 +339,10 @@ class BonminSolver final : public MiqpSolver {
 
 }  // namespace
 
+bool bonmin_available() { return true; }
+
 std::unique_ptr<MiqpSolver> make_bonmin_solver(const BonminOptions& options) {
   return std::make_unique<BonminSolver>(options);
 }
 
-}  // namespace skein::controller
+}  // namespace skein::solver

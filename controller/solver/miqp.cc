@@ -1,5 +1,5 @@
 // Problem validation, objective and the independent feasibility check shared by every backend.
-#include "controller/miqp.h"
+#include "controller/solver/miqp.h"
 
 #include <Eigen/Eigenvalues>
 
@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace skein::controller {
+namespace skein::solver {
 
 namespace {
 
@@ -225,4 +225,4 @@ SolutionCheck check_solution(const MiqpProblem& p, const Eigen::VectorXd& z, dou
   return c;
 }
 
-}  // namespace skein::controller
+}  // namespace skein::solver

@@ -9,7 +9,7 @@
 
 #include <memory>
 
-namespace skein::controller {
+namespace skein::solver {
 
 struct MiqpProblem;
 
@@ -44,4 +44,4 @@ class ClpNodeQp {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace skein::controller
+}  // namespace skein::solver

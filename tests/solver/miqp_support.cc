@@ -1,12 +1,12 @@
 // Instance generator and brute force for the MIQP tests (see miqp_support.h).
-#include "tests/controller/miqp_support.h"
+#include "tests/solver/miqp_support.h"
 
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include <cmath>
 #include <vector>
 
-namespace skein::controller::testing {
+namespace skein::solver::testing {
 
 namespace {
 
@@ -298,4 +298,4 @@ BruteForce brute_force(const MiqpProblem& problem) {
   return best;
 }
 
-}  // namespace skein::controller::testing
+}  // namespace skein::solver::testing

@@ -13,12 +13,12 @@
 // printing is switched off by options, and no options file (bonmin.opt) is read.
 #pragma once
 
-#include "controller/miqp.h"
+#include "controller/solver/miqp.h"
 
 #include <memory>
 #include <string>
 
-namespace skein::controller {
+namespace skein::solver {
 
 struct BonminOptions {
   // "B-OA" (default), "B-BB" (NLP branch-and-bound: correct but ~4 s on some instances),
@@ -29,6 +29,11 @@ struct BonminOptions {
   double ipopt_tol = 1e-10;        // Ipopt's convergence tolerance for the continuous NLPs
 };
 
+// True when Skein was built with Bonmin (it is optional: tests and benchmarks that compare against
+// it skip themselves without it). Without it, make_bonmin_solver() returns a solver whose every
+// solve reports status error with the message "built without Bonmin".
+bool bonmin_available();
+
 std::unique_ptr<MiqpSolver> make_bonmin_solver(const BonminOptions& options = {});
 
-}  // namespace skein::controller
+}  // namespace skein::solver

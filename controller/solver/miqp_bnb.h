@@ -26,9 +26,9 @@
 // Every QP counts as a node (also the warm leaf's), so node_limit bounds the QP work exactly.
 #pragma once
 
-#include "controller/miqp.h"
+#include "controller/solver/miqp.h"
 
-namespace skein::controller {
+namespace skein::solver {
 
 class BranchAndBoundSolver final : public MiqpSolver {
  public:
@@ -39,4 +39,4 @@ class BranchAndBoundSolver final : public MiqpSolver {
   using MiqpSolver::solve;
 };
 
-}  // namespace skein::controller
+}  // namespace skein::solver

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-namespace skein::controller {
+namespace skein::solver {
 
 // A block of linear inequalities A z ≤ b (or equalities A z = b where the field says so).
 // A has as many columns as z; zero rows is an empty block.
@@ -132,4 +132,4 @@ struct SolutionCheck {
 };
 SolutionCheck check_solution(const MiqpProblem& problem, const Eigen::VectorXd& z, double tol);
 
-}  // namespace skein::controller
+}  // namespace skein::solver

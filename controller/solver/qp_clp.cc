@@ -1,7 +1,7 @@
 // Clp-backed node QP (see qp_clp.h).
-#include "controller/qp_clp.h"
+#include "controller/solver/qp_clp.h"
 
-#include "controller/miqp.h"
+#include "controller/solver/miqp.h"
 
 #include <coin/ClpSimplex.hpp>
 #include <coin/CoinMessageHandler.hpp>
@@ -9,7 +9,7 @@
 #include <cmath>
 #include <vector>
 
-namespace skein::controller {
+namespace skein::solver {
 
 namespace {
 
@@ -193,4 +193,4 @@ int ClpNodeQp::last_iterations() const { return impl_->iterations; }
 int ClpNodeQp::last_clp_status() const { return impl_->last_status; }
 int ClpNodeQp::last_clp_secondary_status() const { return impl_->last_secondary; }
 
-}  // namespace skein::controller
+}  // namespace skein::solver

@@ -1,9 +1,9 @@
 // MIQP solver tests: validation, small exact cases, the branch-and-bound against Bonmin (200
 // random MPC-like instances) and against brute-force enumeration (tiny instances), independent
 // feasibility of every returned point, node limits, warm starts, determinism.
-#include "controller/bonmin/bonmin_solver.h"
-#include "controller/miqp.h"
-#include "tests/controller/miqp_support.h"
+#include "controller/solver/bonmin/bonmin_solver.h"
+#include "controller/solver/miqp.h"
+#include "tests/solver/miqp_support.h"
 
 #include <gtest/gtest.h>
 
@@ -14,11 +14,19 @@
 #include <stdexcept>
 #include <thread>
 
-namespace skein::controller {
+namespace skein::solver {
 namespace {
 
 using testing::BruteForce;
 using testing::InstanceOptions;
+
+// The branch-and-bound, and Bonmin where it was built (it is optional).
+std::vector<std::unique_ptr<MiqpSolver>> solvers_under_test() {
+  std::vector<std::unique_ptr<MiqpSolver>> s;
+  s.push_back(make_branch_and_bound_solver());
+  if (bonmin_available()) s.push_back(make_bonmin_solver());
+  return s;
+}
 
 // Tolerances stated once: a returned point must satisfy every row, bound and at least one
 // alternative of every disjunction to kCheckTol (the solver works to feasibility_tol = 1e-7;
@@ -89,7 +97,7 @@ TEST(Miqp, InfeasibleWhenNoAlternativeFitsTheBox) {
   MiqpProblem p = one_dimensional(3.0);
   p.lb(0) = 2.0;
   p.ub(0) = 4.0;
-  for (auto& solver : {make_branch_and_bound_solver(), make_bonmin_solver()}) {
+  for (auto& solver : solvers_under_test()) {
     const MiqpResult r = solver->solve(p);
     EXPECT_EQ(r.status, MiqpStatus::infeasible) << solver->name() << ": " << r.message;
     EXPECT_TRUE(r.z.allFinite());
@@ -108,7 +116,9 @@ TEST(Miqp, InfeasibleThroughRows) {
   const MiqpResult r = make_branch_and_bound_solver()->solve(p);
   EXPECT_EQ(r.status, MiqpStatus::infeasible) << r.message;
   EXPECT_GE(r.qp_solves, 2);
-  EXPECT_EQ(make_bonmin_solver()->solve(p).status, MiqpStatus::infeasible);
+  if (bonmin_available()) {
+    EXPECT_EQ(make_bonmin_solver()->solve(p).status, MiqpStatus::infeasible);
+  }
 }
 
 TEST(Miqp, EqualitiesAndTwoRowAlternatives) {
@@ -129,7 +139,7 @@ TEST(Miqp, EqualitiesAndTwoRowAlternatives) {
   d.alternatives = {both, row({-1.0, 0.0}, -3.0)};
   p.disjunctions.push_back(d);
   // alternative 0 with the equality is infeasible (z0 + z1 ≤ 0); alternative 1: z = (3, 1)
-  for (auto& solver : {make_branch_and_bound_solver(), make_bonmin_solver()}) {
+  for (auto& solver : solvers_under_test()) {
     const MiqpResult r = solver->solve(p);
     ASSERT_EQ(r.status, MiqpStatus::optimal) << solver->name() << ": " << r.message;
     EXPECT_NEAR(r.z(0), 3.0, 1e-6);
@@ -204,6 +214,7 @@ TEST(Miqp, BadInputIsRejectedNamingTheField) {
             std::string::npos);
   EXPECT_NE(invalid_message([&] { solver->solve(good, {}, {2}); }).find("warm_start_choices[0] = 2"),
             std::string::npos);
+  // validation comes first in every backend, the stub without Bonmin included
   EXPECT_NE(invalid_message([&] { make_bonmin_solver()->solve(good, {}, {5}); }).find("warm_start_choices"),
             std::string::npos);
 }
@@ -235,6 +246,7 @@ void expect_identical(const MiqpResult& a, const MiqpResult& b) {
 
 // The 200-instance campaign against Bonmin; feasibility of both answers checked independently.
 TEST(MiqpCampaign, BranchAndBoundMatchesBonminOn200Instances) {
+  if (!bonmin_available()) GTEST_SKIP() << "built without Bonmin";
   std::mt19937_64 rng(20110101);
   auto bnb = make_branch_and_bound_solver();
   auto bonmin = make_bonmin_solver();
@@ -430,6 +442,7 @@ TEST(MiqpCampaign, DeterministicBitForBit) {
 }
 
 TEST(MiqpCampaign, SolversInParallelThreadsAgreeWithSerial) {
+  if (!bonmin_available()) GTEST_SKIP() << "built without Bonmin";
   // one branch-and-bound object per thread; Bonmin objects share its internal mutex
   std::mt19937_64 rng(11);
   std::vector<MiqpProblem> problems;
@@ -494,4 +507,4 @@ TEST(Miqp, BonminNeedsFiniteBoundsForBigM) {
 }
 
 }  // namespace
-}  // namespace skein::controller
+}  // namespace skein::solver

@@ -8,12 +8,12 @@
 // (p_t and p_{t+1} on the same face, two rows per alternative).
 #pragma once
 
-#include "controller/miqp.h"
+#include "controller/solver/miqp.h"
 
 #include <cstdint>
 #include <random>
 
-namespace skein::controller::testing {
+namespace skein::solver::testing {
 
 struct InstanceOptions {
   int dim = 2;                  // 2 (planar cases) or 3
@@ -44,4 +44,4 @@ BruteForce brute_force(const MiqpProblem& problem);
 // Number of alternative combinations (product of alternative counts), saturating at 2^62.
 int64_t combinations(const MiqpProblem& problem);
 
-}  // namespace skein::controller::testing
+}  // namespace skein::solver::testing

@@ -1,7 +1,7 @@
 // Branch-and-bound over disjunctions with Clp node QPs (see miqp_bnb.h for the method).
-#include "controller/miqp_bnb.h"
+#include "controller/solver/miqp_bnb.h"
 
-#include "controller/qp_clp.h"
+#include "controller/solver/qp_clp.h"
 
 #include <algorithm>
 #include <chrono>
@@ -12,7 +12,7 @@
 #include <set>
 #include <utility>
 
-namespace skein::controller {
+namespace skein::solver {
 
 namespace {
 
@@ -390,4 +390,4 @@ std::unique_ptr<MiqpSolver> make_branch_and_bound_solver() {
   return std::make_unique<BranchAndBoundSolver>();
 }
 
-}  // namespace skein::controller
+}  // namespace skein::solver

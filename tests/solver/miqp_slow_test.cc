@@ -1,16 +1,16 @@
 // Longer MIQP campaigns (label slow): 600 more instances against Bonmin, N = 5 against Bonmin,
 // and brute force on N = 3 instances with one obstacle and one neighbour (4^6 = 4096
 // QPs each).
-#include "controller/bonmin/bonmin_solver.h"
-#include "controller/miqp.h"
-#include "tests/controller/miqp_support.h"
+#include "controller/solver/bonmin/bonmin_solver.h"
+#include "controller/solver/miqp.h"
+#include "tests/solver/miqp_support.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-namespace skein::controller {
+namespace skein::solver {
 namespace {
 
 bool same_objective(double a, double b) {
@@ -18,6 +18,7 @@ bool same_objective(double a, double b) {
 }
 
 void against_bonmin(std::mt19937_64& rng, int count, int horizon) {
+  if (!bonmin_available()) GTEST_SKIP() << "built without Bonmin";
   auto bnb = make_branch_and_bound_solver();
   auto bonmin = make_bonmin_solver();
   int optimal = 0, infeasible = 0;
@@ -86,4 +87,4 @@ TEST(MiqpSlow, BruteForceHorizonThree) {
 }
 
 }  // namespace
-}  // namespace skein::controller
+}  // namespace skein::solver

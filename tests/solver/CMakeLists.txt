@@ -1,0 +1,1 @@
+skein_tests(solver LABEL unit LIBS skein::solver_bonmin)
