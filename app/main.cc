@@ -203,13 +203,14 @@ int main(int argc, char** argv) {
       Scenario sc = load_scenario(mono_file, lo);
       MonodromySummary m = monodromy_report(sc);
       std::printf("%s", m.text.c_str());
-      if (sc.controller.scheme != SchemeKind::direct) {
+      if (sc.controller.scheme != skein::controller::Scheme::direct) {
         // the tightening (22) and the Schur check need the controller; meshes for its obstacles
         lo.check_meshes = true;
         Scenario full = load_scenario(mono_file, lo);
         CoSimulation sim(full);
         std::printf("\nrobustness (%s, w = %g m, eps %g; controller.md §6):\n",
-                    full.controller.robust ? "robust" : "nominal: W = {0}", full.controller.w_bar_m,
+                    full.controller.robust ? "robust" : "nominal: W = {0}",
+                    full.controller.w_bar_m.size() ? full.controller.w_bar_m.maxCoeff() : 0.0,
                     full.controller.model_uncertainty_eps);
         for (const auto& line : sim.robustness_lines()) std::printf("  %s\n", line.c_str());
       }

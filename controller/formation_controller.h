@@ -7,9 +7,8 @@
 // Nothing in here throws after construction: failures are statuses and events (controller.md §8).
 #pragma once
 
-#include "controller/solver/miqp.h"
+#include "controller/controller_config.h"
 #include "controller/obstacle.h"
-#include "controller/vehicle_model.h"
 #include "controller/plan.h"
 #include "controller/formation_tree.h"
 #include "controller/schedule.h"
@@ -26,52 +25,6 @@
 
 namespace skein::controller {
 
-struct VehicleSpec {
-  std::string name;
-  AutopilotModel model;            // kp, kd (controller/vehicle_model.h); model.dims must equal
-                                   // ControllerConfig::dims
-  double radius_m = 0.3;           // bounding radius + margin (r_v in eq. (25)); ≥ 0
-  double detection_range_m = 5.0;  // H_i (Sec. 5.2); > 0
-};
-
-struct ControllerConfig {
-  int dims = 2;                    // 2 (planar, flown at planar_altitude_m) or 3
-  double planar_altitude_m = 0.0;
-  Scheme scheme = Scheme::multiplexed;
-  std::vector<std::vector<int>> update_sequence;  // σ; entries: one vehicle or a group (indices)
-  double tick_s = 0.1;             // τ
-  int horizon = 3;                 // N
-  Eigen::MatrixXd Q_target;        // d×d, leader's position weight Q_f (empty → I)
-  Eigen::MatrixXd Q_formation;     // d×d, wingman's separation weight Q_l (empty → I)
-  Eigen::MatrixXd R;               // d×d, input weight (empty → 0.1 I)
-  VehicleLimits limits;            // v_max, a_max, workspace box (vehicle_model.h); same for all.
-                                   // A workspace is required (targets are checked against it).
-  double d_safe_m = 0.5;           // (13)/(28), ∞-norm
-  double d_com_m = 10.0;           // (14)/(29), per axis; also the neighbour search radius
-  int neighbour_count = 2;         // "two closest visible" (P4)
-  bool robust = true;              // false: nominal (W = {0}, ε = 0), same code
-  Eigen::VectorXd w_bar_m;         // |w_l| ≤ w̄_l; empty → zero (nominal)
-  Eigen::MatrixXd D;               // 2d × q disturbance input; empty → [I; 0] (into position)
-  double model_uncertainty_eps = 0.0;  // ‖ΔA‖ ≤ ε‖A‖, folded into W over the workspace
-  bool popup_constraint = true;    // spatial horizon (27) for pop-up obstacles; Case 4 switches it
-  int popup_polygon_sides = 8;     // inscribed regular polygon for ‖p_1 − p_0‖₂ ≤ H*; ≥ 3
-  bool inter_sample = false;       // p_t and p_{t+1} on the same face, and neighbours' axis-side
-                                   // held at both ends of each step (beyond the paper)
-  bool leader_terminal_set = true; // x_N in the tightened terminal set about the target, for the
-                                   // leader, when the target is within reach (docs/mpc.md)
-  bool terminal_hold_set = true;   // every vehicle: x_N can come to rest at its last command
-                                   // u_{N−1} within the (tightened) constraints (docs/mpc.md)
-  double terminal_hold_radius_m = 1.0;  // ρ: the hold trajectory stays within ρ of u_{N−1}
-                                        // (doubled up to 8× when the robust set is empty)
-  // Candidate error feedback for the tightening (22): "lq" (the periodic LQ gain, controller.md
-  // §6) or "hold" (K = 0: the autopilot's own loop; with terminal_hold_set this makes the robust
-  // MPC recursively feasible by construction, at larger position margins; docs/mpc.md).
-  std::string tightening_feedback = "hold";
-  solver::MiqpSettings solver;             // node limit etc.
-  std::vector<GroupSpec> groups;   // initial groups, formations and targets (every vehicle in one)
-  std::vector<TaskEvent> timeline; // the task manager (P12)
-};
-
 struct VehicleMeasurement {
   Eigen::VectorXd x;               // [p; v] in the controller's dims (2·dims entries), m, m/s
 };
@@ -87,11 +40,21 @@ struct SolveRecord {
   int disjunctions = 0;
 };
 
+enum class ControllerEventKind {
+  infeasible,      // a solve without a usable solution (status and diagnosis in detail)
+  fallback,        // the vehicle flies its previous plan's remaining inputs, then holds (§8)
+  popup_detected,  // a pop-up obstacle entered the vehicle's detection range (eq. (27))
+  popup_relaxed,   // (27) was infeasible; solved with the inter-sample face constraints instead
+  task,            // a timeline event was applied (P12)
+};
+const char* to_string(ControllerEventKind kind);
+
 struct ControllerEvent {
   int64_t tick = 0;
   double time_s = 0.0;
-  std::string kind;                // infeasible, fallback, popup_detected, popup_relaxed, task
+  ControllerEventKind kind = ControllerEventKind::task;
   int vehicle = -1;                // −1 for fleet-wide events
+  int obstacle = -1;               // popup_detected / popup_relaxed: the obstacle index
   std::string detail;
 };
 
@@ -151,6 +114,8 @@ class FormationController {
   // Neighbour sets used at each vehicle's latest solve.
   const std::vector<std::vector<int>>& neighbours() const;
   const ControllerConfig& config() const;
+  // The update sequence in force (the initial one, or the last set_sequence applied).
+  const UpdateSequence& update_sequence() const;
   // Per vehicle, for the schedule at tick 0 (computed on call; not for the per-tick loop).
   std::vector<VehicleRobustness> robustness();
 

@@ -7,72 +7,6 @@
 #include <string>
 
 namespace skein::controller {
-namespace {
-
-std::string seq_str(const UpdateSequence& s) {
-  std::ostringstream os;
-  os << "(";
-  for (size_t j = 0; j < s.size(); ++j) {
-    if (j) os << ",";
-    if (s[j].size() == 1) {
-      os << s[j][0];
-    } else {
-      os << "{";
-      for (size_t i = 0; i < s[j].size(); ++i) os << (i ? "," : "") << s[j][i];
-      os << "}";
-    }
-  }
-  os << ")";
-  return os.str();
-}
-
-void validate_sequence(const UpdateSequence& sequence, int vehicles) {
-  if (sequence.empty()) throw_invalid("sequence", "()", "must have at least one entry");
-  std::vector<int> count(vehicles, 0);
-  for (size_t j = 0; j < sequence.size(); ++j) {
-    const auto& group = sequence[j];
-    if (group.empty()) throw_invalid("sequence[" + std::to_string(j) + "]", "{}", "empty group");
-    for (size_t a = 0; a < group.size(); ++a) {
-      const int v = group[a];
-      if (v < 0 || v >= vehicles)
-        throw_invalid("sequence[" + std::to_string(j) + "]", std::to_string(v),
-            "vehicle index out of range 0.." + std::to_string(vehicles - 1));
-      for (size_t b = 0; b < a; ++b)
-        if (group[b] == v)
-          throw_invalid("sequence[" + std::to_string(j) + "]", std::to_string(v), "vehicle repeated in group");
-      ++count[v];
-    }
-  }
-  for (int v = 0; v < vehicles; ++v)
-    if (count[v] == 0)
-      throw_invalid("sequence", seq_str(sequence), "never updates vehicle " + std::to_string(v));
-}
-
-}  // namespace
-
-int first_update_tick(const UpdateSequence& sequence, int vehicle) {
-  for (size_t j = 0; j < sequence.size(); ++j)
-    if (std::find(sequence[j].begin(), sequence[j].end(), vehicle) != sequence[j].end())
-      return static_cast<int>(j);
-  throw_invalid("sequence", seq_str(sequence), "never updates vehicle " + std::to_string(vehicle));
-}
-
-std::vector<int> update_gaps_ticks(const UpdateSequence& sequence, int vehicle) {
-  const int L = static_cast<int>(sequence.size());
-  std::vector<int> ticks;
-  for (int j = 0; j < L; ++j)
-    if (std::find(sequence[j].begin(), sequence[j].end(), vehicle) != sequence[j].end())
-      ticks.push_back(j);
-  if (ticks.empty())
-    throw_invalid("sequence", seq_str(sequence), "never updates vehicle " + std::to_string(vehicle));
-  std::vector<int> gaps;
-  for (size_t i = 0; i < ticks.size(); ++i) {
-    const int next = (i + 1 < ticks.size()) ? ticks[i + 1] : ticks[0] + L;
-    gaps.push_back(next - ticks[i]);
-  }
-  return gaps;
-}
-
 FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotModel>& vehicles,
                                                   double tick_s, const UpdateSequence& sequence) {
   if (!(tick_s > 0.0) || !std::isfinite(tick_s)) {
@@ -82,7 +16,9 @@ FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotMod
   }
   const int m = static_cast<int>(vehicles.size());
   if (m < 1) throw_invalid("vehicles.size()", "0", "need at least one vehicle");
-  validate_sequence(sequence, m);
+  if (sequence.vehicle_count() != m)
+    throw_invalid("sequence.vehicle_count()", std::to_string(sequence.vehicle_count()),
+                  "the sequence was built for another fleet (" + std::to_string(m) + " vehicles here)");
 
   FormationPeriodicSystem sys;
   std::vector<LinearModel> per_vehicle;
@@ -95,7 +31,7 @@ FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotMod
   }
   sys.state_dim = off;
   const int n = off;
-  for (const auto& group : sequence) {
+  for (const auto& group : sequence.entries()) {
     int mu = 0;
     for (int v : group) mu += sys.dims[v];
     LinearModel ph;
@@ -143,8 +79,8 @@ MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles,
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(n, n);
   for (size_t i = 0; i < sys.dims.size(); ++i)
     Q.block(sys.state_offset[i], sys.state_offset[i], 2 * d, 2 * d) = Q_vehicle;
-  std::vector<Eigen::MatrixXd> Qs(sequence.size(), Q), Rs;
-  for (const auto& group : sequence) {
+  std::vector<Eigen::MatrixXd> Qs(static_cast<size_t>(sequence.period()), Q), Rs;
+  for (const auto& group : sequence.entries()) {
     const int g = static_cast<int>(group.size());
     Eigen::MatrixXd R = Eigen::MatrixXd::Zero(g * d, g * d);
     for (int a = 0; a < g; ++a) R.block(a * d, a * d, d, d) = R_vehicle;
@@ -163,11 +99,7 @@ MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles,
 
 std::string describe(const MonodromyReport& r, const UpdateSequence& sequence) {
   std::ostringstream os;
-  // 1-based in the text, as the paper writes sequences
-  UpdateSequence one_based = sequence;
-  for (auto& g : one_based)
-    for (int& v : g) ++v;
-  os << "update sequence " << seq_str(one_based) << ", period L = " << sequence.size()
+  os << "update sequence (" << sequence.text() << "), period L = " << sequence.period()
      << ", formation state dimension " << r.system.state_dim << "\n";
   os << "periodic Riccati: " << (r.converged ? "converged" : "NOT converged") << " in " << r.iterations
      << " sweeps, residual " << r.residual << "\n";

@@ -15,11 +15,10 @@
 #include <Eigen/Dense>
 
 #include "controller/periodic_lq.h"
+#include "controller/schedule.h"
 #include "controller/vehicle_model.h"
 
 namespace skein::controller {
-
-using UpdateSequence = std::vector<std::vector<int>>;  // sigma: each entry one vehicle or a group
 
 struct FormationPeriodicSystem {
   std::vector<LinearModel> phases;  // (A_j, B_j), j = 0..L-1, step_s = tau
@@ -28,16 +27,10 @@ struct FormationPeriodicSystem {
   int state_dim = 0;
 };
 
-// Throws std::invalid_argument for tick_s <= 0, an empty sequence, an empty group, an index out of
-// range, a vehicle repeated within one group, or a vehicle the sequence never updates.
+// Throws std::invalid_argument for tick_s <= 0 or a sequence built for another fleet size (the
+// sequence itself is validated when it is made: controller/schedule.h).
 FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotModel>& vehicles,
                                                   double tick_s, const UpdateSequence& sequence);
-
-// Gaps (in ticks) between vehicle i's consecutive updates over one period, starting at its first
-// update in sigma. (1,2,3) -> {3} for every vehicle; (1,2,1,3) -> {2,2} for 1, {4} for 2 and 3.
-std::vector<int> update_gaps_ticks(const UpdateSequence& sequence, int vehicle);
-// Offset (ticks) of vehicle i's first update within the period.
-int first_update_tick(const UpdateSequence& sequence, int vehicle);
 
 struct MonodromyReport {
   FormationPeriodicSystem system;

@@ -22,6 +22,17 @@ Eigen::VectorXd planar(double x, double y, int dims) {
 
 }  // namespace
 
+const char* to_string(FormationShape shape) {
+  switch (shape) {
+    case FormationShape::line: return "line";
+    case FormationShape::column: return "column";
+    case FormationShape::v: return "v";
+    case FormationShape::wedge: return "wedge";
+    case FormationShape::custom: return "custom";
+  }
+  return "unknown";
+}
+
 int FormationTree::parent_of(int vehicle) const {
   for (size_t k = 0; k < members.size(); ++k)
     if (members[k] == vehicle) return parent[k];
@@ -32,6 +43,16 @@ Eigen::VectorXd FormationTree::separation_of(int vehicle) const {
   for (size_t k = 0; k < members.size(); ++k)
     if (members[k] == vehicle) return separation_m[k];
   return Eigen::VectorXd::Zero(target_m.size());
+}
+
+Eigen::VectorXd FormationTree::offset_from_leader(int vehicle) const {
+  Eigen::VectorXd off = Eigen::VectorXd::Zero(target_m.size());
+  int v = vehicle;
+  for (size_t hops = 0; v >= 0 && v != leader && hops <= members.size(); ++hops) {
+    off += separation_of(v);
+    v = parent_of(v);
+  }
+  return off;
 }
 
 bool FormationTree::contains(int vehicle) const {
@@ -58,8 +79,7 @@ FormationTree build_formation_tree(const GroupSpec& g, int dims, int vehicle_cou
   const size_t m = g.members.size();
   t.parent.assign(m, -1);
   t.separation_m.assign(m, Eigen::VectorXd::Zero(dims));
-  const bool named = f.shape == "line" || f.shape == "column" || f.shape == "V" || f.shape == "wedge";
-  if (named) {
+  if (f.shape != FormationShape::custom) {
     if (!(f.spacing_m > 0.0) || !std::isfinite(f.spacing_m))
       bad(g, "formation.spacing_m = " + std::to_string(f.spacing_m) + " (must be > 0)");
     if (!std::isfinite(f.heading_rad)) bad(g, "formation.heading_rad is not finite");
@@ -67,15 +87,15 @@ FormationTree build_formation_tree(const GroupSpec& g, int dims, int vehicle_cou
     const double fx = std::cos(f.heading_rad), fy = std::sin(f.heading_rad);
     const double rx = fy, ry = -fx;  // right of the direction of travel
     for (size_t k = 1; k < m; ++k) {
-      if (f.shape == "line" || f.shape == "column") {
+      if (f.shape == FormationShape::line || f.shape == FormationShape::column) {
         t.parent[k] = g.members[k - 1];
-        t.separation_m[k] = f.shape == "line" ? planar(s * rx, s * ry, dims) : planar(-s * fx, -s * fy, dims);
+        t.separation_m[k] = f.shape == FormationShape::line ? planar(s * rx, s * ry, dims) : planar(-s * fx, -s * fy, dims);
       } else {
         // V / wedge slots: odd wingmen left, even right, at depth n = ceil(k/2)
         const bool left = (k % 2) == 1;
         const double side = left ? -1.0 : 1.0;  // −r is left
         const Eigen::VectorXd step = planar(-s * fx + side * s * rx, -s * fy + side * s * ry, dims);
-        if (f.shape == "V") {
+        if (f.shape == FormationShape::v) {
           t.parent[k] = k <= 2 ? g.members[0] : g.members[k - 2];
           t.separation_m[k] = step;
         } else {
@@ -85,9 +105,9 @@ FormationTree build_formation_tree(const GroupSpec& g, int dims, int vehicle_cou
         }
       }
     }
-  } else if (f.shape == "explicit") {
+  } else {
     if (f.parents.size() != m - 1 || f.separations_m.size() != m - 1)
-      bad(g, "explicit formation needs " + std::to_string(m - 1) + " parents and separations_m (has " +
+      bad(g, "custom formation needs " + std::to_string(m - 1) + " parents and separations_m (has " +
                  std::to_string(f.parents.size()) + ", " + std::to_string(f.separations_m.size()) + ")");
     for (size_t k = 1; k < m; ++k) {
       const int p = f.parents[k - 1];
@@ -98,8 +118,6 @@ FormationTree build_formation_tree(const GroupSpec& g, int dims, int vehicle_cou
       t.parent[k] = p;
       t.separation_m[k] = f.separations_m[k - 1];
     }
-  } else {
-    bad(g, "formation.shape = '" + f.shape + "' (line, column, V, wedge or explicit)");
   }
   // every wingman reaches the leader by following parents (no cycle, no cut-off wingman)
   for (size_t k = 1; k < m; ++k) {

@@ -21,14 +21,18 @@ namespace skein::controller {
 //             (w_1 left of the leader, w_2 right, w_3 left of w_1, ...).
 //   wedge   — the same slots as V, but every wingman's parent is the leader (a star tree):
 //             w at arm depth n has L = n(−s·f ± s·r).
-//   explicit — `parents` and `separations_m` given per wingman (same order as members[1..]).
+//   custom  — `parents` and `separations_m` given per wingman (same order as members[1..]);
+//             the scenario file's custom shape gives offsets from the leader (parent = leader).
 // In 3D (dims = 3) named shapes lie in the horizontal plane (L_z = 0).
+enum class FormationShape { line, column, v, wedge, custom };
+const char* to_string(FormationShape shape);
+
 struct FormationSpec {
-  std::string shape = "line";             // line | column | V | wedge | explicit
+  FormationShape shape = FormationShape::line;
   double spacing_m = 1.0;                 // s > 0 for named shapes
   double heading_rad = 0.0;
-  std::vector<int> parents;               // explicit only: vehicle index of each wingman's parent
-  std::vector<Eigen::VectorXd> separations_m;  // explicit only: L per wingman (dims entries)
+  std::vector<int> parents;               // custom only: vehicle index of each wingman's parent
+  std::vector<Eigen::VectorXd> separations_m;  // custom only: L per wingman (dims entries)
 };
 
 struct GroupSpec {
@@ -48,11 +52,14 @@ struct FormationTree {
   Eigen::VectorXd target_m;
   int parent_of(int vehicle) const;       // −1 if leader or not a member
   Eigen::VectorXd separation_of(int vehicle) const;
+  // The member's slot relative to the leader: the separations summed along its parent chain
+  // (zero for the leader and for a vehicle that is not a member).
+  Eigen::VectorXd offset_from_leader(int vehicle) const;
   bool contains(int vehicle) const;
 };
 
 // Resolve a group's formation into a tree and check it: members distinct and in [0, vehicle_count),
-// target of size dims and finite, shape known, spacing > 0, explicit parents members of the group,
+// target of size dims and finite, spacing > 0, custom parents members of the group,
 // and every wingman reaches the leader by following parents (no cycles, no cut-off wingman).
 // Throws std::invalid_argument naming the group, the field and the bad value.
 FormationTree build_formation_tree(const GroupSpec& group, int dims, int vehicle_count);

@@ -250,7 +250,7 @@ void add_obstacle_rows(const VehicleMpcInput& in, const Prediction& pr, Builder&
         ids.push_back(f);
       }
       dj.label = "vehicle " + std::to_string(in.vehicle) + " obstacle " + std::to_string(o.id) + " t=" + std::to_string(t);
-      B.add_disjunction(std::move(dj), {1, o.id, t, -1}, std::move(ids));
+      B.add_disjunction(std::move(dj), {DisjunctionKind::obstacle_point, o.id, t, -1}, std::move(ids));
       if (!in.inter_sample) continue;
       // segment [p_{t−1}, p_t] on one face: both ends on its outer side keeps the segment clear
       // (the half-space is convex). At t−1 = 0 the end is measured: only faces p_0 clears.
@@ -278,7 +278,7 @@ void add_obstacle_rows(const VehicleMpcInput& in, const Prediction& pr, Builder&
       if (sj.alternatives.empty()) continue;  // p_0 inside the inflated obstacle: points only
       (void)any_clear;
       sj.label = "vehicle " + std::to_string(in.vehicle) + " obstacle " + std::to_string(o.id) + " segment t=" + std::to_string(t - 1);
-      B.add_disjunction(std::move(sj), {2, o.id, t - 1, -1}, std::move(sids));
+      B.add_disjunction(std::move(sj), {DisjunctionKind::obstacle_segment, o.id, t - 1, -1}, std::move(sids));
     }
   }
 }
@@ -333,7 +333,7 @@ void add_avoidance(int vehicle, int other, int t, const Affine& pi, const Affine
     }
   }
   dj.label = "vehicle " + std::to_string(vehicle) + " neighbour " + std::to_string(other) + " t=" + std::to_string(t);
-  B.add_disjunction(std::move(dj), {0, other, t, -1}, std::move(ids));
+  B.add_disjunction(std::move(dj), {DisjunctionKind::neighbour, other, t, -1}, std::move(ids));
 }
 
 // per-axis connectivity (14)/(29)
@@ -435,7 +435,7 @@ MpcBuild build_vehicle_mpc(const VehicleMpcInput& in) {
         } else {
           dj.label = "vehicle " + std::to_string(in.vehicle) + " neighbour " + std::to_string(nb.vehicle) +
                      " segment t=" + std::to_string(t - 1);
-          B.add_disjunction(std::move(dj), {0, nb.vehicle, t, -1}, std::move(ids));
+          B.add_disjunction(std::move(dj), {DisjunctionKind::neighbour, nb.vehicle, t, -1}, std::move(ids));
         }
       }
       if (nb.connect) add_connectivity(pi, pj, in.d_com_m - mi - mj, d, B);
@@ -454,7 +454,7 @@ std::vector<int> warm_start_choices(const MpcBuild& build, const std::vector<Dis
                                     int shift) {
   std::vector<int> ws(build.keys.size(), -1);
   if (previous.empty()) return ws;
-  std::map<std::tuple<int, int, int>, int> prev;
+  std::map<std::tuple<DisjunctionKind, int, int>, int> prev;
   int max_step = 0;
   for (const auto& c : previous) {
     prev[{c.kind, c.object, c.step}] = c.alternative_id;

@@ -41,8 +41,14 @@ struct MpcObstacle {
 
 // What the warm start remembers of a solve: which alternative held for each disjunction, by a key
 // that survives re-building (kind, object, step) and the alternative's own id (face / axis-side).
+enum class DisjunctionKind {
+  neighbour,         // ‖p^i_t − p^j_t‖∞ ≥ d_safe (13)/(28)
+  obstacle_point,    // p_t outside the obstacle (25)
+  obstacle_segment,  // p_t and p_{t+1} outside on one face (inter-sample)
+};
+
 struct DisjunctionChoice {
-  int kind = 0;                       // 0 neighbour avoidance, 1 obstacle point, 2 obstacle segment
+  DisjunctionKind kind = DisjunctionKind::neighbour;
   int object = -1;                    // neighbour vehicle or obstacle id
   int step = 0;                       // t (point) or t of the segment [t, t+1]
   int alternative_id = -1;            // face index, or axis·2 + (sign < 0)

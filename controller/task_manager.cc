@@ -58,7 +58,7 @@ std::string apply_event(std::vector<GroupSpec>& groups, const TaskEvent& e, int 
     case TaskKind::set_formation: {
       size_t g = find_group(groups, e.group, where + ".group");
       groups[g].formation = e.formation;
-      return "set_formation " + e.group + " " + e.formation.shape;
+      return "set_formation " + e.group + " " + to_string(e.formation.shape);
     }
     case TaskKind::split: {
       size_t g = find_group(groups, e.group, where + ".group");
@@ -112,7 +112,9 @@ TaskManager::TaskManager(std::vector<GroupSpec> groups, std::vector<TaskEvent> t
     apply_event(sim, timeline_[i], dims_, where);
     try {
       build_formation(sim, dims_, vehicle_count_);
-      if (timeline_[i].kind == TaskKind::set_sequence) UpdateSchedule(timeline_[i].update_sequence, vehicle_count_);
+      if (timeline_[i].kind == TaskKind::set_sequence && timeline_[i].update_sequence.vehicle_count() != vehicle_count_)
+        throw std::invalid_argument("update_sequence is for " + std::to_string(timeline_[i].update_sequence.vehicle_count()) +
+                                    " vehicles, the fleet has " + std::to_string(vehicle_count_));
     } catch (const std::invalid_argument& ex) {
       throw std::invalid_argument(where + ": " + ex.what());
     }
@@ -126,8 +128,7 @@ void TaskManager::rebuild() {
     for (int v : trees_[g].members) group_of_[static_cast<size_t>(v)] = static_cast<int>(g);
 }
 
-std::vector<std::string> TaskManager::apply(int64_t tick, bool* sequence_changed,
-                                            std::vector<std::vector<int>>* new_sequence) {
+std::vector<std::string> TaskManager::apply(int64_t tick, bool* sequence_changed, UpdateSequence* new_sequence) {
   std::vector<std::string> done;
   if (sequence_changed) *sequence_changed = false;
   for (const auto& e : timeline_) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "controller/formation_tree.h"
+#include "controller/schedule.h"
 
 #include <Eigen/Dense>
 
@@ -26,7 +27,7 @@ struct TaskEvent {
                                            // partition it); merge: exactly one, replacing the
                                            // groups in `merge_groups` (members = their union)
   std::vector<std::string> merge_groups;   // merge only
-  std::vector<std::vector<int>> update_sequence;  // set_sequence only
+  UpdateSequence update_sequence;          // set_sequence only
 };
 
 // Converts a time in seconds to ticks; throws std::invalid_argument (naming `field`) unless the
@@ -45,8 +46,7 @@ class TaskManager {
   // Apply every event with event.tick == tick (in timeline order); returns the applied events'
   // descriptions (for the `task` events of the controller). `sequence_changed` is set when a
   // set_sequence event was applied, with the new sequence in `new_sequence`.
-  std::vector<std::string> apply(int64_t tick, bool* sequence_changed,
-                                 std::vector<std::vector<int>>* new_sequence);
+  std::vector<std::string> apply(int64_t tick, bool* sequence_changed, UpdateSequence* new_sequence);
 
   const std::vector<FormationTree>& formation() const { return trees_; }
   const FormationTree& tree_of(int vehicle) const;   // the vehicle's group

@@ -30,7 +30,12 @@ VehicleTerminalIngredients build_vehicle_terminal(const VehicleTerminalProblem& 
   if (p.model_uncertainty > 0.0)
     W = fold_model_uncertainty(W, out.models[0].A, p.model_uncertainty, state_bound(p.model, p.limits));
   out.disturbance = W;
-  out.tightening = tighten_periodic(out.models, out.cost.K, W, out.constraints, p.horizon);
+  if (p.tightening_feedback == TighteningFeedback::lq) {
+    out.tightening = tighten_periodic(out.models, out.cost.K, W, out.constraints, p.horizon);
+  } else {
+    const std::vector<Eigen::MatrixXd> zero(out.models.size(), Eigen::MatrixXd::Zero(d, 2 * d));
+    out.tightening = tighten_periodic(out.models, zero, W, out.constraints, p.horizon);
+  }
   // the terminal set uses the phase-0 model and gain (exact when the vehicle's updates are evenly
   // spaced, L = 1; see docs/controller_math.md for uneven sequences)
   out.terminal_set = terminal_set(out.models[0], out.cost.K[0], out.constraints, out.cost.x_e,

@@ -20,6 +20,8 @@ struct VehicleTerminalProblem {
   BoxDisturbance disturbance;   // D with 0 columns = nominal
   double model_uncertainty = 0.0;  // epsilon, folded into W over the workspace bounds
   int horizon = 3;
+  // the candidate feedback of the tightening (22): the LQ gain of `cost`, or zero (the hold law)
+  TighteningFeedback tightening_feedback = TighteningFeedback::lq;
   InvariantSetSettings set_settings;
 };
 
@@ -28,7 +30,7 @@ struct VehicleTerminalIngredients {
   StageConstraints constraints;
   TerminalCost cost;                 // F(x) = (x - x_e)' P (x - x_e) per phase
   BoxDisturbance disturbance;        // after folding the model uncertainty
-  TighteningResult tightening;       // steps 0..N
+  TighteningResult tightening;       // steps 0..N, with problem.tightening_feedback
   InvariantSetResult terminal_set;   // robust MPI set about x_e (phase 0 gain)
   UncertaintyCheck uncertainty;      // phase 0 model and gain
 };

@@ -7,6 +7,14 @@
 #include <string>
 
 namespace skein::controller {
+
+const char* to_string(TighteningFeedback feedback) {
+  switch (feedback) {
+    case TighteningFeedback::hold: return "hold";
+    case TighteningFeedback::lq: return "lq";
+  }
+  return "unknown";
+}
 namespace {
 
 void validate_w(const BoxDisturbance& W, int n) {

@@ -16,6 +16,14 @@
 
 namespace skein::controller {
 
+// The candidate error feedback K in the tightening (22).
+enum class TighteningFeedback {
+  hold,  // K = 0: the autopilot's own loop; with the hold terminal set this keeps the candidate
+         // inside the hold set by construction, at larger position margins (docs/mpc.md §3)
+  lq,    // the periodic LQ gain (controller.md §6)
+};
+const char* to_string(TighteningFeedback feedback);
+
 // Box disturbance through D: x+ = ... + D w, |w_l| <= w_bar_l. w_bar >= 0.
 struct BoxDisturbance {
   Eigen::MatrixXd D;       // n x q

@@ -77,14 +77,14 @@ CompareResult run_compare(const std::vector<CompareEntry>& entries, const Compar
   for (std::size_t i = 0; i < res.runs.size(); ++i) {
     const auto& m = res.runs[i].metrics;
     const auto& sc = scenarios[i];
-    csv << res.labels[i] << "," << sc.name << "," << sc.variant << "," << to_string(sc.controller.scheme) << ","
+    csv << res.labels[i] << "," << sc.name << "," << sc.variant << "," << controller::to_string(sc.controller.scheme) << ","
         << (sc.controller.robust ? 1 : 0) << "," << (m.success ? 1 : 0) << "," << m.collisions << ","
         << f3(m.max_penetration_m) << "," << f3(m.min_clearance_vehicle_vehicle_m) << ","
         << f3(m.min_clearance_vehicle_obstacle_m) << "," << m.infeasible_solves << "," << m.solves << ","
         << targets_text(m) << "," << f3(m.formation_error_mean_m) << "," << f3(m.formation_error_max_m) << ","
         << f3(1e3 * m.solve_time_median_s) << "," << f3(1e3 * m.solve_time_p99_s) << ","
         << f3(m.real_time_factor) << "," << m.trajectory_hash << "\n";
-    md << "| " << res.labels[i] << " | " << to_string(sc.controller.scheme) << (sc.controller.robust ? ", robust" : ", nominal")
+    md << "| " << res.labels[i] << " | " << controller::to_string(sc.controller.scheme) << (sc.controller.robust ? ", robust" : ", nominal")
        << " | " << (m.success ? "yes" : "no") << " | " << m.collisions << " | "
        << clearance_text(m.min_clearance_vehicle_vehicle_m, m.min_clearance_vehicle_vehicle_exact) << " | "
        << clearance_text(m.min_clearance_vehicle_obstacle_m, m.min_clearance_vehicle_obstacle_exact) << " | " << m.infeasible_solves << " / " << m.solves

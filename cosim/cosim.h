@@ -4,12 +4,14 @@
 //
 // Time is integer physics steps n = 0, 1, ... and integer ticks k = n / steps_per_tick. At the
 // start of every step n with n mod steps_per_tick = 0 (tick k):
-//   1. timeline events of tick k are applied to the loop's own view of the groups (targets,
-//      formation) — the controller applies the same events itself;
-//   2. position kicks due at tick k are drawn from the run's seeded RNG and applied (so the
+//   1. position kicks due at tick k are drawn from the run's seeded RNG and applied (so the
 //      controller measures the disturbed state, x⁺ = Ax + Bu + Dw);
-//   3. the controller's on_tick(k) runs from the measured states; its new commands become the
-//      autopilots' setpoints (planar: at the fixed altitude), held until the vehicle's next update.
+//   2. the controller's on_tick(k) runs from the measured states (it applies the timeline's events
+//      itself: the loop reads groups, formation and pop-up detections from it, never replays them);
+//      its new commands become the autopilots' setpoints (planar: at the fixed altitude), held
+//      until the vehicle's next update.
+// Rooms: cosim.cc (set-up and the loop), cosim_metrics.cc (what the summary reports),
+// cosim_snapshot.cc (the scene handed to the renderer); cosim_impl.h holds their shared state.
 // Then every step: World::step (autopilots track, Bullet integrates, wind), GroundTruth::step (FCL
 // clearances and collision episodes), logging, the frame hook.
 //
@@ -28,20 +30,36 @@
 #include <string>
 #include <vector>
 
+#include "controller/solver/miqp.h"
 #include "cosim/scenario.h"
 #include "render/scene.h"
 #include "sim/autopilot.h"
 
 namespace skein::cosim {
 
+enum class RunEventKind {
+  collision,       // FCL contact episode (ground truth)
+  infeasible,      // the controller's events (controller/formation_controller.h), same names
+  fallback,
+  popup_detected,
+  popup_relaxed,
+  task,
+  target_reached,  // a success-criterion vehicle came within tolerance of its target
+  notice,          // something the loop refused or could not do (named in detail)
+};
+const char* to_string(RunEventKind kind);
+
+enum class CollisionWith { none, obstacle, vehicle };
+const char* to_string(CollisionWith with);
+
 // One entry of events.jsonl.
 struct RunEvent {
   int64_t physics_step = 0;
   double time_s = 0.0;
-  std::string kind;     // collision, infeasible, fallback, popup_detected, task, target_reached, notice
+  RunEventKind kind = RunEventKind::notice;
   int vehicle = -1;     // −1: fleet-wide
-  int other = -1;       // collisions: the obstacle index (vehicle–obstacle) or the second vehicle
-  std::string other_kind;  // collisions: "obstacle" or "vehicle"
+  int other = -1;       // collisions: the obstacle index or the second vehicle; pop-ups: obstacle
+  CollisionWith other_kind = CollisionWith::none;  // collisions
   double depth_m = 0.0;    // collisions: penetration depth at the first sample
   std::string detail;
 };
@@ -49,7 +67,7 @@ struct RunEvent {
 struct SolveLogRow {
   int vehicle = -1;
   int64_t tick = 0;
-  std::string status;
+  solver::MiqpStatus status = solver::MiqpStatus::error;
   int64_t nodes = 0;
   double solve_time_s = 0.0;
   double build_time_s = 0.0;

@@ -12,55 +12,36 @@ MonodromySummary monodromy_report(const Scenario& sc) {
   MonodromySummary out;
   std::ostringstream o;
   const int d = sc.dims;
+  const auto& c = sc.controller;
   std::vector<controller::AutopilotModel> models;
-  for (const auto& v : sc.vehicles) {
-    controller::AutopilotModel m;
-    m.kp_per_s2 = v.model_kp;
-    m.kd_per_s = v.model_kd;
-    m.dims = d;
-    models.push_back(m);
-  }
+  for (const auto& v : sc.vehicles) models.push_back(v.controller.model);
+  // the same weights as the vehicles' own MPCs (controller_config.h)
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(2 * d, 2 * d);
-  Q.topLeftCorner(d, d) = sc.controller.q_target * Eigen::MatrixXd::Identity(d, d);
-  Eigen::MatrixXd R = sc.controller.r * Eigen::MatrixXd::Identity(d, d);
+  Q.topLeftCorner(d, d) = controller::target_weight(c);
+  const Eigen::MatrixXd R = controller::input_weight(c);
 
-  std::vector<std::pair<std::string, std::vector<std::vector<std::string>>>> seqs;
-  seqs.push_back({"initial", sc.controller.update_sequence});
-  for (const auto& t : sc.timeline)
-    if (t.kind == TaskKind::set_sequence) {
+  std::vector<std::pair<std::string, controller::UpdateSequence>> seqs;
+  seqs.push_back({"initial", c.update_sequence});
+  for (const auto& t : c.timeline)
+    if (t.kind == controller::TaskKind::set_sequence) {
       char buf[64];
-      std::snprintf(buf, sizeof(buf), "from t = %g s", t.at_s);
-      seqs.push_back({buf, t.sequence});
+      std::snprintf(buf, sizeof(buf), "from t = %g s", static_cast<double>(t.tick) * c.tick_s);
+      seqs.push_back({buf, t.update_sequence});
     }
   o << "scenario " << sc.name << (sc.variant.empty() ? "" : " [variant " + sc.variant + "]")
-    << ": formation as the periodic system (9), tick " << sc.controller.tick_s << " s, " << sc.vehicles.size()
-    << " vehicles, Q = diag(" << sc.controller.q_target << " I, 0), R = " << sc.controller.r << " I\n";
-  if (sc.controller.scheme != SchemeKind::multiplexed)
-    o << "note: scheme " << to_string(sc.controller.scheme)
+    << ": formation as the periodic system (9), tick " << c.tick_s << " s, " << sc.vehicles.size()
+    << " vehicles, Q = diag(" << Q(0, 0) << " I, 0), R = " << R(0, 0) << " I\n";
+  if (c.scheme != controller::Scheme::multiplexed)
+    o << "note: scheme " << controller::to_string(c.scheme)
       << " updates every vehicle together every L ticks; the spectrum below is that of the multiplexed sequence\n";
   out.stable = true;
   for (const auto& [label, seq] : seqs) {
-    controller::UpdateSequence idx;
-    std::string text;
-    for (std::size_t k = 0; k < seq.size(); ++k) {
-      std::vector<int> g;
-      text += k ? "," : "";
-      if (seq[k].size() > 1) text += "{";
-      for (std::size_t j = 0; j < seq[k].size(); ++j) {
-        g.push_back(sc.vehicle_index(seq[k][j]));
-        if (j) text += ' ';
-        text += std::to_string(g.back() + 1);
-      }
-      if (seq[k].size() > 1) text += "}";
-      idx.push_back(g);
-    }
-    controller::MonodromyReport rep = controller::formation_monodromy(models, sc.controller.tick_s, idx, Q, R);
-    o << "\nsequence (" << text << ") [" << label << "], period L = " << seq.size() << " ticks = "
-      << sc.controller.tick_s * static_cast<double>(seq.size()) << " s\n";
+    controller::MonodromyReport rep = controller::formation_monodromy(models, c.tick_s, seq, Q, R);
+    o << "\nsequence (" << seq.text() << ") [" << label << "], period L = " << seq.period() << " ticks = "
+      << c.tick_s * static_cast<double>(seq.period()) << " s\n";
     for (std::size_t i = 0; i < sc.vehicles.size(); ++i) {
-      std::vector<int> gaps = controller::update_gaps_ticks(idx, static_cast<int>(i));
       o << "  " << i + 1 << " " << sc.vehicles[i].name << ": prediction steps";
-      for (int g : gaps) o << " " << g * sc.controller.tick_s << " s";
+      for (int64_t g : seq.gaps(static_cast<int>(i))) o << " " << static_cast<double>(g) * c.tick_s << " s";
       o << "\n";
     }
     o << "  periodic Riccati: " << (rep.converged ? "converged" : "NOT converged") << " after " << rep.iterations

@@ -81,7 +81,7 @@ bool write_solves(const CoSimulation& sim, const std::filesystem::path& path) {
     const std::string name = s.vehicle >= 0 ? sc.vehicles[s.vehicle].name : std::string("fleet");
     std::fprintf(f, "%d,%s,%" PRId64 ",", s.vehicle, name.c_str(), s.tick);
     put(f, static_cast<double>(s.tick) * sc.controller.tick_s);
-    std::fprintf(f, ",%s,%" PRId64 ",", s.status.c_str(), s.nodes);
+    std::fprintf(f, ",%s,%" PRId64 ",", solver::to_string(s.status), s.nodes);
     put(f, s.solve_time_s);
     std::fputc(',', f);
     put(f, s.build_time_s);
@@ -119,11 +119,11 @@ bool write_events(const CoSimulation& sim, const std::filesystem::path& path) {
     nlohmann::json j;
     j["time_s"] = e.time_s;
     j["step"] = e.physics_step;
-    j["kind"] = e.kind;
+    j["kind"] = to_string(e.kind);
     if (e.vehicle >= 0 && e.vehicle < static_cast<int>(sc.vehicles.size())) j["vehicle"] = sc.vehicles[e.vehicle].name;
-    if (e.kind == "collision") {
-      j["with"] = e.other_kind == "obstacle" ? sc.obstacles[e.other].name : sc.vehicles[e.other].name;
-      j["with_kind"] = e.other_kind;
+    if (e.kind == RunEventKind::collision) {
+      j["with"] = e.other_kind == CollisionWith::obstacle ? sc.obstacles[e.other].name : sc.vehicles[e.other].name;
+      j["with_kind"] = to_string(e.other_kind);
       j["depth_m"] = e.depth_m;
     }
     if (!e.detail.empty()) j["detail"] = e.detail;
@@ -140,7 +140,7 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m, const std::vec
   j["variant"] = sc.variant;
   j["file"] = sc.file.string();
   j["seed"] = sc.disturbances.seed;
-  j["scheme"] = to_string(sc.controller.scheme);
+  j["scheme"] = controller::to_string(sc.controller.scheme);
   j["robust"] = sc.controller.robust;
   j["success"] = m.success;
   j["failures"] = m.failures;
@@ -231,7 +231,7 @@ render::FigureSpec figure_spec(const CoSimulation& sim) {
   const auto& sc = sim.scenario();
   render::FigureSpec spec;
   spec.title = sc.name + (sc.variant.empty() ? "" : " [" + sc.variant + "]") + "  —  " +
-               to_string(sc.controller.scheme) + (sc.controller.robust ? ", robust" : ", nominal");
+               controller::to_string(sc.controller.scheme) + (sc.controller.robust ? ", robust" : ", nominal");
   const std::size_t n = sc.vehicles.size();
   for (std::size_t i = 0; i < n; ++i) {
     render::Trajectory t;
@@ -267,7 +267,7 @@ render::FigureSpec figure_spec(const CoSimulation& sim) {
   }
   // collisions as red crosses
   for (const auto& e : sim.events()) {
-    if (e.kind != "collision") continue;
+    if (e.kind != RunEventKind::collision) continue;
     for (const auto& s : sim.trajectory()) {
       if (s.physics_step >= e.physics_step) {
         render::TextLabel l;
@@ -339,7 +339,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   res.metrics = sim.metrics();
   res.metrics.robustness = robustness;
   for (const auto& e : sim.events())
-    if (e.kind == "notice") res.notes.push_back(e.detail);
+    if (e.kind == RunEventKind::notice) res.notes.push_back(e.detail);
 
   if (writer) {
     render::VideoResult vr = writer->close();

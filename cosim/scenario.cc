@@ -19,98 +19,21 @@ namespace skein::cosim {
 
 using detail::Reader;
 
-const char* to_string(SchemeKind s) {
-  switch (s) {
-    case SchemeKind::multiplexed: return "multiplexed";
-    case SchemeKind::simultaneous: return "simultaneous";
-    case SchemeKind::centralized: return "centralized";
-    case SchemeKind::direct: return "direct";
-  }
-  return "?";
-}
-
-const char* to_string(ShapeKind s) {
-  switch (s) {
-    case ShapeKind::line: return "line";
-    case ShapeKind::column: return "column";
-    case ShapeKind::v: return "v";
-    case ShapeKind::wedge: return "wedge";
-    case ShapeKind::custom: return "custom";
-  }
-  return "?";
-}
-
-const char* to_string(TaskKind k) {
-  switch (k) {
-    case TaskKind::set_target: return "set_target";
-    case TaskKind::set_formation: return "set_formation";
-    case TaskKind::split: return "split";
-    case TaskKind::merge: return "merge";
-    case TaskKind::set_sequence: return "set_sequence";
-  }
-  return "?";
-}
-
 int Scenario::vehicle_index(const std::string& name) const {
   for (std::size_t i = 0; i < vehicles.size(); ++i)
     if (vehicles[i].name == name) return static_cast<int>(i);
   return -1;
 }
 
-// --- formation shapes ----------------------------------------------------------------------
-std::vector<MemberSlot> formation_slots(const GroupConfig& group, int dims) {
-  std::vector<MemberSlot> out;
-  const double s = group.shape.spacing_m;
-  const double c = std::cos(group.shape.heading_rad), sn = std::sin(group.shape.heading_rad);
-  // (back, right) in the formation frame → world offset. Forward f = (c, sn), right r = (sn, −c).
-  auto world = [&](double forward, double left) {
-    Eigen::VectorXd v = Eigen::VectorXd::Zero(dims);
-    v(0) = forward * c - left * sn;
-    v(1) = forward * sn + left * c;
-    return v;
-  };
-  const std::size_t n = group.members.size();
-  std::vector<Eigen::VectorXd> offs(n);
-  std::vector<std::string> parents(n, group.leader);
-  for (std::size_t k = 0; k < n; ++k) {
-    const double kk = static_cast<double>(k + 1);
-    switch (group.shape.kind) {
-      case ShapeKind::line:  // abreast, to the right of the leader (the paper's Case 5: y = −3, −6)
-        offs[k] = world(0.0, -kk * s);
-        if (k > 0) parents[k] = group.members[k - 1];
-        break;
-      case ShapeKind::column:
-        offs[k] = world(-kk * s, 0.0);
-        if (k > 0) parents[k] = group.members[k - 1];
-        break;
-      case ShapeKind::v:
-      case ShapeKind::wedge: {
-        const double row = static_cast<double>(k / 2 + 1);
-        const double side = (k % 2 == 0) ? 1.0 : -1.0;  // left, right, left, ...
-        offs[k] = world(-row * s, side * row * s);
-        // V: two chained arms; wedge: the same slots, every wingman's parent is the leader
-        // (controller/formation_tree.h)
-        if (group.shape.kind == ShapeKind::v && k >= 2) parents[k] = group.members[k - 2];
-        break;
-      }
-      case ShapeKind::custom: {
-        auto it = group.shape.separations_m.find(group.members[k]);
-        offs[k] = it != group.shape.separations_m.end() ? it->second : Eigen::VectorXd::Zero(dims);
-        break;
-      }
-    }
-  }
-  for (std::size_t k = 0; k < n; ++k) {
-    MemberSlot m;
-    m.vehicle = group.members[k];
-    m.parent = parents[k];
-    m.offset_from_leader_m = offs[k];
-    Eigen::VectorXd parent_off = Eigen::VectorXd::Zero(dims);
-    for (std::size_t j = 0; j < n; ++j)
-      if (group.members[j] == parents[k]) parent_off = offs[j];
-    m.offset_from_parent_m = offs[k] - parent_off;
-    out.push_back(std::move(m));
-  }
+std::vector<std::string> Scenario::vehicle_names() const {
+  std::vector<std::string> out;
+  for (const auto& v : vehicles) out.push_back(v.name);
+  return out;
+}
+
+std::vector<controller::VehicleSpec> Scenario::controller_vehicles() const {
+  std::vector<controller::VehicleSpec> out;
+  for (const auto& v : vehicles) out.push_back(v.controller);
   return out;
 }
 
@@ -164,87 +87,96 @@ struct Loader {
     return i;
   }
 
-  std::vector<std::vector<std::string>> read_sequence(Reader r) const {
+  controller::UpdateSequence read_sequence(Reader r) const {
     r.require_sequence();
     if (r.size() == 0) r.fail("must not be empty");
-    std::vector<std::vector<std::string>> seq;
+    std::vector<std::vector<std::string>> names;
     for (std::size_t i = 0; i < r.size(); ++i) {
       Reader e = r.at(i);
       std::vector<std::string> group = e.as_strings();
       if (group.empty()) e.fail("must name at least one vehicle");
-      std::set<std::string> seen;
-      for (std::size_t k = 0; k < group.size(); ++k) {
-        Reader ek = e.is_sequence() ? e.at(k) : e;
-        vehicle_or_fail(ek, group[k]);
-        if (!seen.insert(group[k]).second) ek.fail("vehicle repeated within one update group");
-      }
-      seq.push_back(group);
+      for (std::size_t k = 0; k < group.size(); ++k) vehicle_or_fail(e.is_sequence() ? e.at(k) : e, group[k]);
+      names.push_back(group);
     }
-    for (const auto& v : sc.vehicles) {
-      bool found = false;
-      for (const auto& g : seq) found = found || std::find(g.begin(), g.end(), v.name) != g.end();
-      if (!found) r.fail("never updates vehicle '" + v.name + "' (every vehicle must appear)");
+    try {
+      return controller::UpdateSequence::from_names(names, sc.vehicle_names());
+    } catch (const std::invalid_argument& ex) {
+      r.fail_plain(ex.what());
     }
-    return seq;
   }
 
-  FormationShape read_shape(Reader& r, const std::vector<std::string>& members) const {
-    FormationShape sh;
+  // A formation for `members` (vehicle indices, leader first). The file's custom shape gives each
+  // wingman's offset from the leader: parent = leader, L = offset (formation_tree.h).
+  controller::FormationSpec read_shape(Reader& r, const std::vector<int>& members) const {
+    controller::FormationSpec sh;
+    using controller::FormationShape;
     if (r.has("shape")) {
       std::string k = r.child("shape").as_choice({"line", "column", "v", "wedge", "custom"});
-      sh.kind = k == "line" ? ShapeKind::line
-                : k == "column" ? ShapeKind::column
-                : k == "v" ? ShapeKind::v
-                : k == "wedge" ? ShapeKind::wedge
-                : ShapeKind::custom;
+      sh.shape = k == "line"     ? FormationShape::line
+                 : k == "column" ? FormationShape::column
+                 : k == "v"      ? FormationShape::v
+                 : k == "wedge"  ? FormationShape::wedge
+                                 : FormationShape::custom;
     }
     sh.spacing_m = r.get_double("spacing_m", 1.0, detail::positive());
     sh.heading_rad = r.get_double("heading_rad", 0.0);
     if (r.has("separations_m")) {
-      if (!r.has("shape")) sh.kind = ShapeKind::custom;
+      if (!r.has("shape")) sh.shape = FormationShape::custom;
       Reader s = r.child("separations_m");
-      if (sh.kind != ShapeKind::custom) s.fail_plain("only allowed with shape: custom");
+      if (sh.shape != FormationShape::custom) s.fail_plain("only allowed with shape: custom");
       s.require_map();
-      for (const auto& m : members) {
+      for (std::size_t k = 1; k < members.size(); ++k) {
+        const std::string& m = sc.vehicles[static_cast<std::size_t>(members[k])].name;
         if (!s.has(m)) s.fail_plain("missing the separation of member '" + m + "'");
-        sh.separations_m[m] = read_point(s.child(m));
+        sh.parents.push_back(members[0]);
+        sh.separations_m.push_back(read_point(s.child(m)));
       }
       s.finish();
-    } else if (sh.kind == ShapeKind::custom) {
+    } else if (sh.shape == FormationShape::custom) {
       r.fail_plain("shape: custom needs separations_m (member: [dx, dy...] from the leader)");
     }
     return sh;
   }
 
-  GroupConfig read_group(Reader r, std::set<std::string>* used) const {
+  // A group: members[0] is the leader; without target_m it holds at its leader's start position.
+  controller::GroupSpec read_group(Reader r, std::set<std::string>* used) {
     r.require_map();
-    GroupConfig g;
+    controller::GroupSpec g;
     g.name = r.child("name").as_string();
     Reader lr = r.child("leader");
-    g.leader = lr.as_string();
-    vehicle_or_fail(lr, g.leader);
-    if (used && !used->insert(g.leader).second) lr.fail("vehicle already belongs to another group");
+    const std::string leader = lr.as_string();
+    g.members.push_back(vehicle_or_fail(lr, leader));
+    if (used && !used->insert(leader).second) lr.fail("vehicle already belongs to another group");
     if (r.has("members")) {
       Reader mr = r.child("members");
-      g.members = mr.as_strings();
-      for (std::size_t k = 0; k < g.members.size(); ++k) {
+      std::vector<std::string> names = mr.as_strings();
+      for (std::size_t k = 0; k < names.size(); ++k) {
         Reader mk = mr.is_sequence() ? mr.at(k) : mr;
-        vehicle_or_fail(mk, g.members[k]);
-        if (g.members[k] == g.leader) mk.fail("the leader is not a member (list wingmen only)");
-        if (used && !used->insert(g.members[k]).second)
-          mk.fail("vehicle already belongs to another group");
-        if (std::count(g.members.begin(), g.members.end(), g.members[k]) > 1)
-          mk.fail("member listed twice");
+        const int i = vehicle_or_fail(mk, names[k]);
+        if (names[k] == leader) mk.fail("the leader is not a member (list wingmen only)");
+        if (used && !used->insert(names[k]).second) mk.fail("vehicle already belongs to another group");
+        if (std::count(names.begin(), names.end(), names[k]) > 1) mk.fail("member listed twice");
+        g.members.push_back(i);
       }
     }
-    g.shape = read_shape(r, g.members);
+    g.formation = read_shape(r, g.members);
     if (r.has("target_m")) {
       Reader t = r.child("target_m");
       g.target_m = read_point(t);
-      check_in_workspace(t, *g.target_m, "target");
+      check_in_workspace(t, g.target_m, "target");
+      note_target(g.target_m);
+    } else {
+      g.target_m = sc.vehicles[static_cast<std::size_t>(g.members[0])].position_m.head(sc.dims);
     }
     r.finish();
     return g;
+  }
+
+  void note_target(const Eigen::VectorXd& t) {
+    const Eigen::Vector3d p(t(0), t(1), sc.dims == 3 ? t(2) : sc.altitude_m);
+    for (const auto& q : sc.targets_m)
+      if ((q - p).norm() < 1e-9) return;
+    sc.targets_m.push_back(p);
   }
 
   // --- sections ------------------------------------------------------------------------
@@ -319,17 +251,18 @@ struct Loader {
       });
       A.compensate_drag = a.get_bool("compensate_drag", A.compensate_drag);
       a.finish();
-      v.model_kp = A.k_p_per_s2(0);
-      v.model_kd = A.k_d_per_s(0);
+      v.controller.model.kp_per_s2 = A.k_p_per_s2(0);
+      v.controller.model.kd_per_s = A.k_d_per_s(0);
     }
     if (r.has("radius_m")) v.radius_m = r.get_double("radius_m", 0.0, detail::positive());
     v.margin_m = r.get_double("margin_m", v.margin_m, detail::non_negative());
-    v.detection_range_m = r.get_double("detection_range_m", v.detection_range_m, detail::positive());
+    v.controller.detection_range_m =
+        r.get_double("detection_range_m", v.controller.detection_range_m, detail::positive());
     if (r.has("model")) {
       Reader m = r.child("model");
       m.require_map();
-      v.model_kp = m.get_double("kp_per_s2", v.model_kp, detail::positive());
-      v.model_kd = m.get_double("kd_per_s", v.model_kd, detail::non_negative());
+      v.controller.model.kp_per_s2 = m.get_double("kp_per_s2", v.controller.model.kp_per_s2, detail::positive());
+      v.controller.model.kd_per_s = m.get_double("kd_per_s", v.controller.model.kd_per_s, detail::non_negative());
       m.finish();
     }
     r.finish();
@@ -354,6 +287,9 @@ struct Loader {
       if (sc.vehicle_index(v.name) >= 0)
         r.child("name").fail("duplicate vehicle name");
       if (v.radius_m <= 0) v.radius_m = sim::bounding_radius_m(v.quadrotor);
+      v.controller.name = v.name;
+      v.controller.model.dims = sc.dims;
+      v.controller.radius_m = v.radius_m + v.margin_m;
       sc.vehicles.push_back(v);
     }
     // vehicles must not start overlapping each other
@@ -466,52 +402,66 @@ struct Loader {
     }
   }
 
+  // The controller section fills the controller's own configuration (controller_config.h): its
+  // defaults are the schema's defaults.
   void read_controller(Reader& root) {
     auto& c = sc.controller;
+    const int d = sc.dims;
+    c.dims = d;
+    c.planar_altitude_m = sc.altitude_m;
+    c.limits.workspace_lo_m = sc.workspace_min_m.head(d);
+    c.limits.workspace_hi_m = sc.workspace_max_m.head(d);
+    std::vector<std::vector<int>> each_alone;
+    for (std::size_t i = 0; i < sc.vehicles.size(); ++i) each_alone.push_back({static_cast<int>(i)});
     if (!root.has("controller")) {
-      for (const auto& v : sc.vehicles) c.update_sequence.push_back({v.name});
+      c.update_sequence = controller::UpdateSequence(each_alone, static_cast<int>(sc.vehicles.size()));
       return;
     }
     Reader r = root.child("controller");
     r.require_map();
+    using controller::Scheme;
     if (r.has("scheme")) {
       std::string s = r.child("scheme").as_choice({"multiplexed", "simultaneous", "centralized", "direct"});
-      c.scheme = s == "multiplexed" ? SchemeKind::multiplexed
-                 : s == "simultaneous" ? SchemeKind::simultaneous
-                 : s == "centralized" ? SchemeKind::centralized
-                 : SchemeKind::direct;
+      c.scheme = s == "multiplexed"    ? Scheme::multiplexed
+                 : s == "simultaneous" ? Scheme::simultaneous
+                 : s == "centralized"  ? Scheme::centralized
+                                       : Scheme::direct;
     }
-    if (r.has("update_sequence")) {
-      c.update_sequence = read_sequence(r.child("update_sequence"));
-    } else {
-      for (const auto& v : sc.vehicles) c.update_sequence.push_back({v.name});
-    }
+    c.update_sequence = r.has("update_sequence")
+                            ? read_sequence(r.child("update_sequence"))
+                            : controller::UpdateSequence(each_alone, static_cast<int>(sc.vehicles.size()));
     c.tick_s = r.get_double("tick_s", c.tick_s, detail::positive());
     c.horizon = static_cast<int>(r.get_int("horizon", c.horizon, detail::int_at_least(1)));
     if (c.horizon > 50) r.child("horizon").fail("must be ≤ 50");
+    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(d, d);
+    double q_target = 1.0, q_formation = 1.0, r_input = 0.1;  // Q_f = q I, Q_l = q I, R = r I (15)
     if (r.has("weights")) {
       Reader w = r.child("weights");
       w.require_map();
-      c.q_target = w.get_double("q_target", c.q_target, detail::non_negative());
-      c.q_formation = w.get_double("q_formation", c.q_formation, detail::non_negative());
-      c.r = w.get_double("r", c.r, detail::positive());
+      q_target = w.get_double("q_target", q_target, detail::non_negative());
+      q_formation = w.get_double("q_formation", q_formation, detail::non_negative());
+      r_input = w.get_double("r", r_input, detail::positive());
       w.finish();
     }
+    c.Q_target = q_target * I;
+    c.Q_formation = q_formation * I;
+    c.R = r_input * I;
     if (r.has("limits")) {
       Reader l = r.child("limits");
       l.require_map();
-      c.v_max_mps = l.get_double("v_max_mps", c.v_max_mps, detail::positive());
-      c.a_max_mps2 = l.get_double("a_max_mps2", c.a_max_mps2, detail::positive());
+      c.limits.v_max_mps = l.get_double("v_max_mps", c.limits.v_max_mps, detail::positive());
+      c.limits.a_max_mps2 = l.get_double("a_max_mps2", c.limits.a_max_mps2, detail::positive());
       l.finish();
     }
-    c.d_safe_m = r.get_double("d_safe_m", c.d_safe_m, detail::non_negative());
+    c.d_safe_m = r.get_double("d_safe_m", c.d_safe_m, detail::positive());
     c.d_com_m = r.get_double("d_com_m", c.d_com_m, detail::positive());
     if (c.d_com_m <= c.d_safe_m) r.child("d_com_m").fail("must be > d_safe_m (" + fmt(c.d_safe_m) + ")");
     if (r.has("robust")) {
       Reader b = r.child("robust");
       b.require_map();
       c.robust = b.get_bool("enabled", true);
-      c.w_bar_m = b.get_double("w_bar_m", c.w_bar_m, detail::non_negative());
+      // W = {|w_a| ≤ w̄ on every position axis} (controller.md §6)
+      c.w_bar_m = Eigen::VectorXd::Constant(d, b.get_double("w_bar_m", 0.0, detail::non_negative()));
       c.model_uncertainty_eps = b.get_double("eps", c.model_uncertainty_eps, [](double x) {
         return (x >= 0 && x < 1) ? std::string() : std::string("must be in [0, 1)");
       });
@@ -530,7 +480,8 @@ struct Loader {
       }
     }
     c.inter_sample = r.get_bool("inter_sample", c.inter_sample);
-    c.neighbour_count = static_cast<int>(r.get_int("neighbour_count", c.neighbour_count, detail::int_in_range(1, 16)));
+    c.neighbour_count =
+        static_cast<int>(r.get_int("neighbour_count", c.neighbour_count, detail::int_in_range(1, 16)));
     if (r.has("terminal")) {
       Reader t = r.child("terminal");
       t.require_map();
@@ -539,11 +490,14 @@ struct Loader {
       c.terminal_hold_radius_m = t.get_double("hold_radius_m", c.terminal_hold_radius_m, detail::positive());
       t.finish();
     }
-    if (r.has("tightening_feedback")) c.tightening_feedback = r.child("tightening_feedback").as_choice({"hold", "lq"});
+    if (r.has("tightening_feedback"))
+      c.tightening_feedback = r.child("tightening_feedback").as_choice({"hold", "lq"}) == "hold"
+                                  ? controller::TighteningFeedback::hold
+                                  : controller::TighteningFeedback::lq;
     if (r.has("solver")) {
       Reader s = r.child("solver");
       s.require_map();
-      c.node_limit = s.get_int("node_limit", c.node_limit, detail::int_at_least(1));
+      c.solver.node_limit = s.get_int("node_limit", c.solver.node_limit, detail::int_at_least(1));
       s.finish();
     }
     r.finish();
@@ -584,44 +538,55 @@ struct Loader {
 
   void read_groups(Reader& root) {
     std::set<std::string> used;
+    auto& groups = sc.controller.groups;
     if (root.has("groups")) {
       Reader gs = root.child("groups");
       gs.require_sequence();
       for (std::size_t i = 0; i < gs.size(); ++i) {
-        GroupConfig g = read_group(gs.at(i), &used);
-        for (const auto& o : sc.groups)
+        controller::GroupSpec g = read_group(gs.at(i), &used);
+        for (const auto& o : groups)
           if (o.name == g.name) gs.at(i).child("name").fail("duplicate group name");
-        sc.groups.push_back(g);
+        groups.push_back(g);
       }
     }
-    // a vehicle in no group flies alone: its own group (leader of itself)
-    for (const auto& v : sc.vehicles)
-      if (!used.count(v.name)) {
-        GroupConfig g;
-        g.name = v.name;
-        g.leader = v.name;
-        sc.groups.push_back(g);
+    // a vehicle in no group flies alone: its own group (leader of itself), holding its start
+    for (std::size_t i = 0; i < sc.vehicles.size(); ++i)
+      if (!used.count(sc.vehicles[i].name)) {
+        controller::GroupSpec g;
+        g.name = sc.vehicles[i].name;
+        g.members = {static_cast<int>(i)};
+        g.target_m = sc.vehicles[i].position_m.head(sc.dims);
+        groups.push_back(g);
       }
   }
 
+  std::set<std::string> member_names(const controller::GroupSpec& g) const {
+    std::set<std::string> out;
+    for (int i : g.members) out.insert(sc.vehicles[static_cast<std::size_t>(i)].name);
+    return out;
+  }
+
+  // The timeline (P12), checked event by event against the groups as they are at its time (so an
+  // error names the event's own field); the controller's task manager applies the same events.
   void read_timeline(Reader& root) {
     if (!root.has("timeline")) return;
     Reader tl = root.child("timeline");
     tl.require_sequence();
-    // the group structure as it evolves, to check each event against the groups of its time
-    std::vector<GroupConfig> groups = sc.groups;
-    std::vector<TaskConfig> events;
+    using controller::TaskKind;
+    std::vector<controller::GroupSpec> groups = sc.controller.groups;
+    std::vector<controller::TaskEvent> events;
     for (std::size_t i = 0; i < tl.size(); ++i) {
       Reader r = tl.at(i);
       r.require_map();
-      TaskConfig t;
+      controller::TaskEvent t;
       Reader at = r.child("at_s");
-      t.at_s = at.as_double();
-      t.at_tick = tick_of(at, t.at_s);
-      if (!events.empty() && t.at_tick < events.back().at_tick)
-        at.fail("events must be in time order (previous at " + fmt(events.back().at_s) + " s)");
+      const double at_s = at.as_double();
+      t.tick = tick_of(at, at_s);
+      if (!events.empty() && t.tick < events.back().tick)
+        at.fail("events must be in time order (previous at " +
+                fmt(static_cast<double>(events.back().tick) * sc.controller.tick_s) + " s)");
       int kinds = 0;
-      auto find_group = [&](Reader gr) -> GroupConfig& {
+      auto find_group = [&](Reader gr) -> controller::GroupSpec& {
         std::string name = gr.as_string();
         for (auto& g : groups)
           if (g.name == name) return g;
@@ -629,16 +594,22 @@ struct Loader {
         for (const auto& g : groups) list += (list.empty() ? "" : ", ") + g.name;
         gr.fail("names no group at this time (groups: " + list + ")");
       };
+      auto remove_group = [&](const std::string& name) {
+        groups.erase(std::remove_if(groups.begin(), groups.end(),
+                                    [&](const controller::GroupSpec& x) { return x.name == name; }),
+                     groups.end());
+      };
       if (r.has("set_target")) {
         ++kinds;
         Reader s = r.child("set_target");
         s.require_map();
         t.kind = TaskKind::set_target;
-        GroupConfig& g = find_group(s.child("group"));
+        controller::GroupSpec& g = find_group(s.child("group"));
         t.group = g.name;
         Reader tr = s.child("target_m");
         t.target_m = read_point(tr);
         check_in_workspace(tr, t.target_m, "target");
+        note_target(t.target_m);
         g.target_m = t.target_m;
         s.finish();
       }
@@ -647,10 +618,10 @@ struct Loader {
         Reader s = r.child("set_formation");
         s.require_map();
         t.kind = TaskKind::set_formation;
-        GroupConfig& g = find_group(s.child("group"));
+        controller::GroupSpec& g = find_group(s.child("group"));
         t.group = g.name;
-        t.shape = read_shape(s, g.members);
-        g.shape = t.shape;
+        t.formation = read_shape(s, g.members);
+        g.formation = t.formation;
         s.finish();
       }
       if (r.has("split")) {
@@ -658,27 +629,24 @@ struct Loader {
         Reader s = r.child("split");
         s.require_map();
         t.kind = TaskKind::split;
-        GroupConfig& g = find_group(s.child("group"));
+        controller::GroupSpec& g = find_group(s.child("group"));
         t.group = g.name;
-        std::set<std::string> old_set(g.members.begin(), g.members.end());
-        old_set.insert(g.leader);
+        const std::set<std::string> old_set = member_names(g);
         Reader into = s.child("into");
         into.require_sequence();
         if (into.size() < 2) into.fail("a split needs at least two new groups");
         std::set<std::string> used;
         for (std::size_t k = 0; k < into.size(); ++k) {
-          GroupConfig ng = read_group(into.at(k), &used);
+          controller::GroupSpec ng = read_group(into.at(k), &used);
           for (const auto& v : used)
             if (!old_set.count(v))
               into.at(k).fail_plain("vehicle '" + v + "' is not in group '" + g.name + "'");
-          t.into.push_back(ng);
+          t.new_groups.push_back(ng);
         }
-        if (used != old_set) into.fail_plain("the new groups must together hold exactly the vehicles of '" + g.name + "'");
-        std::string old_name = g.name;
-        groups.erase(std::remove_if(groups.begin(), groups.end(),
-                                    [&](const GroupConfig& x) { return x.name == old_name; }),
-                     groups.end());
-        for (const auto& ng : t.into) {
+        if (used != old_set)
+          into.fail_plain("the new groups must together hold exactly the vehicles of '" + g.name + "'");
+        remove_group(t.group);
+        for (const auto& ng : t.new_groups) {
           for (const auto& o : groups)
             if (o.name == ng.name) into.fail_plain("group name '" + ng.name + "' is already in use");
           groups.push_back(ng);
@@ -695,19 +663,16 @@ struct Loader {
         if (gr.size() < 2) gr.fail("a merge needs at least two groups");
         std::set<std::string> all;
         for (std::size_t k = 0; k < gr.size(); ++k) {
-          GroupConfig& g = find_group(gr.at(k));
+          controller::GroupSpec& g = find_group(gr.at(k));
           t.merge_groups.push_back(g.name);
-          all.insert(g.leader);
-          all.insert(g.members.begin(), g.members.end());
+          for (const auto& n : member_names(g)) all.insert(n);
         }
         std::set<std::string> used;
-        GroupConfig ng = read_group(s.child("into"), &used);
-        if (used != all) s.child("into").fail_plain("the merged group must hold exactly the vehicles of the merged groups");
-        t.into.push_back(ng);
-        for (const auto& name : t.merge_groups)
-          groups.erase(std::remove_if(groups.begin(), groups.end(),
-                                      [&](const GroupConfig& x) { return x.name == name; }),
-                       groups.end());
+        controller::GroupSpec ng = read_group(s.child("into"), &used);
+        if (used != all)
+          s.child("into").fail_plain("the merged group must hold exactly the vehicles of the merged groups");
+        t.new_groups.push_back(ng);
+        for (const auto& name : t.merge_groups) remove_group(name);
         for (const auto& o : groups)
           if (o.name == ng.name) s.child("into").fail_plain("group name '" + ng.name + "' is already in use");
         groups.push_back(ng);
@@ -716,14 +681,14 @@ struct Loader {
       if (r.has("set_sequence")) {
         ++kinds;
         t.kind = TaskKind::set_sequence;
-        t.sequence = read_sequence(r.child("set_sequence"));
+        t.update_sequence = read_sequence(r.child("set_sequence"));
       }
       if (kinds != 1)
         r.fail_plain("each event needs at_s and exactly one of set_target, set_formation, split, merge, set_sequence");
       r.finish();
       events.push_back(t);
     }
-    sc.timeline = events;
+    sc.controller.timeline = events;
   }
 
   void read_disturbances(Reader& root, const LoadOptions& opt) {
@@ -884,6 +849,12 @@ struct Loader {
     read_outputs(root);
     root.has("variants");  // handled before parsing
     root.finish();
+    // what the controller would refuse at run time, refused here (skein check == skein run)
+    try {
+      controller::validate(sc.controller, sc.controller_vehicles());
+    } catch (const std::invalid_argument& e) {
+      detail::fail(origin, "controller", std::string("the controller refuses the scenario: ") + e.what());
+    }
   }
 };
 
@@ -1021,26 +992,22 @@ std::string describe(const Scenario& s) {
   o << "  vehicles (" << s.vehicles.size() << "):\n";
   for (const auto& v : s.vehicles)
     o << "    " << v.name << " at " << fmt_vec(v.position_m) << " yaw " << v.yaw_rad << ", " << v.preset
-      << " (" << v.quadrotor.mass_kg << " kg), radius " << v.radius_m << " m, H " << v.detection_range_m
+      << " (" << v.quadrotor.mass_kg << " kg), radius " << v.radius_m << " m, H " << v.controller.detection_range_m
       << " m, kp " << v.autopilot.k_p_per_s2(0) << " kd " << v.autopilot.k_d_per_s(0) << "\n";
   const auto& c = s.controller;
-  o << "  controller: " << to_string(c.scheme) << ", sequence (";
-  for (std::size_t i = 0; i < c.update_sequence.size(); ++i) {
-    o << (i ? ", " : "");
-    const auto& g = c.update_sequence[i];
-    if (g.size() > 1) o << "{";
-    for (std::size_t k = 0; k < g.size(); ++k) o << (k ? " " : "") << g[k];
-    if (g.size() > 1) o << "}";
-  }
-  o << "), N = " << c.horizon << ", Q_f = " << c.q_target << " I, Q_l = " << c.q_formation << " I, R = " << c.r
+  const std::vector<std::string> names = s.vehicle_names();
+  o << "  controller: " << controller::to_string(c.scheme) << ", sequence (" << c.update_sequence.text(names)
+    << "), N = " << c.horizon << ", Q_f = " << controller::target_weight(c)(0, 0)
+    << " I, Q_l = " << controller::formation_weight(c)(0, 0) << " I, R = " << controller::input_weight(c)(0, 0)
     << " I\n";
-  o << "    |v| <= " << c.v_max_mps << " m/s, |a| <= " << c.a_max_mps2 << " m/s^2, d_safe " << c.d_safe_m
-    << " m, d_com " << c.d_com_m << " m, " << (c.robust ? "robust (w = " + fmt(c.w_bar_m) + " m, eps " +
-                                                   fmt(c.model_uncertainty_eps) + ")"
-                                             : std::string("nominal"))
+  const double w_bar = c.w_bar_m.size() ? c.w_bar_m.maxCoeff() : 0.0;
+  o << "    |v| <= " << c.limits.v_max_mps << " m/s, |a| <= " << c.limits.a_max_mps2 << " m/s^2, d_safe "
+    << c.d_safe_m << " m, d_com " << c.d_com_m << " m, "
+    << (c.robust ? "robust (w = " + fmt(w_bar) + " m, eps " + fmt(c.model_uncertainty_eps) + ")"
+                 : std::string("nominal"))
     << ", pop-up constraint " << (c.popup_constraint ? "on" : "off") << ", inter-sample "
-    << (c.inter_sample ? "on" : "off") << ", node limit " << c.node_limit << "\n"
-    << "    tightening feedback " << c.tightening_feedback << ", terminal: leader set "
+    << (c.inter_sample ? "on" : "off") << ", node limit " << c.solver.node_limit << "\n"
+    << "    tightening feedback " << controller::to_string(c.tightening_feedback) << ", terminal: leader set "
     << (c.leader_terminal_set ? "on" : "off") << ", hold set " << (c.terminal_hold_set ? "on" : "off")
     << " (radius " << c.terminal_hold_radius_m << " m), " << c.neighbour_count << " neighbours\n";
   o << "  obstacles (" << s.obstacles.size() << "):\n";
@@ -1051,24 +1018,25 @@ std::string describe(const Scenario& s) {
     o << "\n";
     for (const auto& w : ob.mesh_warnings) o << "      warning: " << w << "\n";
   }
-  o << "  groups:\n";
-  for (const auto& g : s.groups) {
-    o << "    " << g.name << ": leader " << g.leader;
-    if (!g.members.empty()) {
-      o << ", members";
-      for (const auto& m : g.members) o << " " << m;
-      o << ", " << to_string(g.shape.kind) << " spacing " << g.shape.spacing_m << " m";
+  auto group_text = [&](const controller::GroupSpec& g) {
+    std::string out = g.name + ": leader " + names[static_cast<std::size_t>(g.members[0])];
+    if (g.members.size() > 1) {
+      out += ", members";
+      for (std::size_t k = 1; k < g.members.size(); ++k) out += " " + names[static_cast<std::size_t>(g.members[k])];
+      out += std::string(", ") + controller::to_string(g.formation.shape) + " spacing " + fmt(g.formation.spacing_m) + " m";
     }
-    if (g.target_m) o << ", target " << fmt_vec(*g.target_m);
-    o << "\n";
-  }
-  if (!s.timeline.empty()) {
+    return out + ", target " + fmt_vec(g.target_m);
+  };
+  o << "  groups:\n";
+  for (const auto& g : c.groups) o << "    " << group_text(g) << "\n";
+  if (!c.timeline.empty()) {
     o << "  timeline:\n";
-    for (const auto& t : s.timeline) {
-      o << "    t = " << t.at_s << " s: " << to_string(t.kind);
+    for (const auto& t : c.timeline) {
+      o << "    t = " << static_cast<double>(t.tick) * c.tick_s << " s: " << controller::to_string(t.kind);
       if (!t.group.empty()) o << " " << t.group;
-      if (t.kind == TaskKind::set_target) o << " -> " << fmt_vec(t.target_m);
-      for (const auto& g : t.into) o << " [" << g.name << ": " << g.leader << " +" << g.members.size() << "]";
+      if (t.kind == controller::TaskKind::set_target) o << " -> " << fmt_vec(t.target_m);
+      if (t.kind == controller::TaskKind::set_sequence) o << " (" << t.update_sequence.text(names) << ")";
+      for (const auto& g : t.new_groups) o << " [" << group_text(g) << "]";
       o << "\n";
     }
   }

@@ -5,7 +5,8 @@
 // Errors are std::invalid_argument with the message "<file>[ (variant V | --set k=v)]: <field
 // path>: <what is wrong>, got <value>", e.g.
 //   scenarios/case1.yaml: controller.horizon: must be >= 1, got 0
-// Unknown keys are errors. Nothing in this header depends on Bullet, FCL, the solver or YAML.
+// Unknown keys are errors. Nothing in this header depends on Bullet, FCL or YAML; the controller's
+// part of a scenario IS the controller's own configuration (controller/controller_config.h).
 #pragma once
 
 #include <Eigen/Core>
@@ -20,48 +21,11 @@
 
 #include "geometry/mesh.h"
 #include "geometry/polytope.h"
+#include "controller/controller_config.h"
 #include "sim/autopilot.h"
 #include "sim/quadrotor.h"
 
 namespace skein::cosim {
-
-// How the fleet's MPCs are scheduled (controller.md §1). `direct` is not an MPC: every tick each
-// leader is commanded straight at its target and each wingman at its leader's position plus its
-// separation vector (no obstacle avoidance). It is the baseline that shows what the MPC adds.
-enum class SchemeKind { multiplexed, simultaneous, centralized, direct };
-const char* to_string(SchemeKind s);
-
-enum class ShapeKind { line, column, v, wedge, custom };
-const char* to_string(ShapeKind s);
-
-// A formation's geometry. Separation vectors are world-frame offsets from the group leader.
-struct FormationShape {
-  ShapeKind kind = ShapeKind::line;
-  double spacing_m = 1.0;        // line/column/v/wedge
-  double heading_rad = 0.0;      // direction of travel the named shapes are laid out for (0: +x)
-  std::map<std::string, Eigen::VectorXd> separations_m;  // custom: member -> offset from leader
-};
-
-struct GroupConfig {
-  std::string name;
-  std::string leader;
-  std::vector<std::string> members;        // wingmen, leader excluded, in shape order
-  FormationShape shape;
-  std::optional<Eigen::VectorXd> target_m;  // the leader's target (dims)
-};
-
-// The separation vector of every member of `group` (world frame, relative to the leader), and the
-// formation parent (a tree rooted at the leader, controller.md §5), with the conventions of
-// controller/formation_tree.h: line (abreast to the right) and column chain member k to member k−1;
-// v: odd wingmen left, even right, each arm a chain; wedge: the V's slots with every parent the
-// leader; custom: the given offsets from the leader, parent the leader.
-struct MemberSlot {
-  std::string vehicle;
-  std::string parent;
-  Eigen::VectorXd offset_from_leader_m;  // dims
-  Eigen::VectorXd offset_from_parent_m;  // dims (L_ij of eq. (15))
-};
-std::vector<MemberSlot> formation_slots(const GroupConfig& group, int dims);
 
 struct VehicleConfig {
   std::string name;
@@ -72,9 +36,10 @@ struct VehicleConfig {
   sim::AutopilotParams autopilot;                  // defaults with the file's overrides
   double radius_m = 0.0;            // FCL sphere radius; 0 in the file = the preset's bounding radius
   double margin_m = 0.1;            // added to radius_m for the MPC's r_v (eq. (25))
-  double detection_range_m = 3.0;   // H_i (Sec. 5.2)
-  double model_kp = 4.0;            // the MPC's model of the autopilot's outer loop (controller.md §2);
-  double model_kd = 3.0;            //   defaults: the autopilot's x-axis gains
+  // What the controller knows of this vehicle: its model of the autopilot's outer loop
+  // (controller.md §2; defaults: the autopilot's x-axis gains), r_v = radius_m + margin_m and H_i.
+  // Filled at load; name and radius_m are kept in step with the fields above.
+  controller::VehicleSpec controller;
 };
 
 struct ObstacleConfig {
@@ -90,46 +55,6 @@ struct ObstacleConfig {
   std::shared_ptr<const geometry::TriangleMesh> mesh_B;
   std::shared_ptr<const geometry::ConvexPolytope> polytope_W;
   std::vector<std::string> mesh_warnings;  // e.g. "hulled: volume grew 12%"
-};
-
-struct ControllerSettings {
-  SchemeKind scheme = SchemeKind::multiplexed;
-  std::vector<std::vector<std::string>> update_sequence;  // by vehicle name; groups per tick
-  double tick_s = 0.1;
-  int horizon = 3;
-  double q_target = 1.0, q_formation = 1.0, r = 0.1;  // Q_f = q I, Q_l = q I, R = r I (eq. (15))
-  double v_max_mps = 5.0;
-  double a_max_mps2 = 10.0;
-  double d_safe_m = 0.5;
-  double d_com_m = 10.0;
-  bool robust = false;
-  double w_bar_m = 0.0;             // disturbance bound per position axis (‖w‖∞ ≤ w̄)
-  double model_uncertainty_eps = 0.0;
-  bool popup_constraint = true;
-  int popup_polygon_sides = 8;
-  bool inter_sample = false;
-  int64_t node_limit = 2000;
-  int neighbour_count = 2;          // "two closest visible neighbours" (P4)
-  // terminal ingredients (docs/mpc.md §3)
-  bool leader_terminal_set = true;  // leader's x_N in the terminal set about the target, near it
-  bool terminal_hold_set = true;    // every vehicle's x_N can come to rest at its last command
-  double terminal_hold_radius_m = 1.0;
-  std::string tightening_feedback = "hold";  // candidate feedback in (22): hold (K = 0) | lq
-};
-
-enum class TaskKind { set_target, set_formation, split, merge, set_sequence };
-const char* to_string(TaskKind k);
-
-struct TaskConfig {
-  double at_s = 0.0;
-  int64_t at_tick = 0;                  // at_s / tick_s, exact (validated)
-  TaskKind kind = TaskKind::set_target;
-  std::string group;                    // set_target, set_formation, split
-  Eigen::VectorXd target_m;             // set_target
-  FormationShape shape;                 // set_formation
-  std::vector<GroupConfig> into;        // split: the new groups; merge: one group
-  std::vector<std::string> merge_groups;  // merge
-  std::vector<std::vector<std::string>> sequence;  // set_sequence
 };
 
 struct KickConfig {
@@ -193,14 +118,19 @@ struct Scenario {
   Eigen::Vector3d workspace_max_m = Eigen::Vector3d::Constant(100);
   std::vector<VehicleConfig> vehicles;
   std::vector<ObstacleConfig> obstacles;
-  ControllerSettings controller;
-  std::vector<GroupConfig> groups;
-  std::vector<TaskConfig> timeline;     // sorted by at_tick (stable)
+  // The controller's configuration, filled directly by the loader (controller_config.h is the one
+  // description: scheme, sequence, horizon, weights, limits, robustness, groups, timeline).
+  controller::ControllerConfig controller;
+  // Every target the file names (groups' and the timeline's), in order, world frame (planar: at
+  // altitude_m): what the pictures mark. A group without a target holds at its leader's start.
+  std::vector<Eigen::Vector3d> targets_m;
   DisturbanceConfig disturbances;
   SuccessCriteria success;
   OutputSettings outputs;
 
   int vehicle_index(const std::string& name) const;  // −1 if absent
+  std::vector<std::string> vehicle_names() const;
+  std::vector<controller::VehicleSpec> controller_vehicles() const;
   double tick_s() const { return controller.tick_s; }
 };
 

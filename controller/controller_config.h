@@ -1,0 +1,82 @@
+// THE description of the fleet's controller (docs/architecture.md): the value types the scenario
+// loader fills and the controller consumes. Every default exists here once; the scenario schema
+// (docs/scenarios.md) documents the same defaults. Units are SI; indices are vehicle indices.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <string>
+#include <vector>
+
+#include "controller/formation_tree.h"
+#include "controller/schedule.h"
+#include "controller/solver/miqp.h"
+#include "controller/task_manager.h"
+#include "controller/tightening.h"
+#include "controller/vehicle_model.h"
+
+namespace skein::controller {
+
+struct VehicleSpec {
+  std::string name;
+  AutopilotModel model;            // kp, kd (controller/vehicle_model.h); model.dims must equal
+                                   // ControllerConfig::dims
+  double radius_m = 0.3;           // bounding radius + margin (r_v in eq. (25)); ≥ 0
+  double detection_range_m = 3.0;  // H_i (Sec. 5.2); > 0
+};
+
+// The MPC's node limit unless the scenario says otherwise: enough for N ≤ 5 with a few
+// neighbours and obstacles (docs/miqp.md), small enough that a pathological tick stays bounded.
+inline solver::MiqpSettings default_mpc_solver_settings() {
+  solver::MiqpSettings s;
+  s.node_limit = 2000;
+  return s;
+}
+
+struct ControllerConfig {
+  int dims = 2;                    // 2 (planar, flown at planar_altitude_m) or 3
+  double planar_altitude_m = 0.0;
+  Scheme scheme = Scheme::multiplexed;
+  UpdateSequence update_sequence;  // σ (validated when made); required
+  double tick_s = 0.1;             // τ
+  int horizon = 3;                 // N
+  Eigen::MatrixXd Q_target;        // d×d, leader's position weight Q_f (empty → I)
+  Eigen::MatrixXd Q_formation;     // d×d, wingman's separation weight Q_l (empty → I)
+  Eigen::MatrixXd R;               // d×d, input weight (empty → 0.1 I)
+  VehicleLimits limits;            // v_max, a_max, workspace box (vehicle_model.h); same for all.
+                                   // A workspace is required (targets are checked against it).
+  double d_safe_m = 0.5;           // (13)/(28), ∞-norm
+  double d_com_m = 10.0;           // (14)/(29), per axis; also the neighbour search radius
+  int neighbour_count = 2;         // "two closest visible" (P4)
+  bool robust = false;             // true: tightened against W (below); false: nominal, W = {0}
+  Eigen::VectorXd w_bar_m;         // |w_l| ≤ w̄_l; empty → zero
+  Eigen::MatrixXd D;               // 2d × q disturbance input; empty → [I; 0] (into position)
+  double model_uncertainty_eps = 0.0;  // ‖ΔA‖ ≤ ε‖A‖, folded into W over the workspace
+  bool popup_constraint = true;    // spatial horizon (27) for pop-up obstacles; Case 4 switches it
+  int popup_polygon_sides = 8;     // inscribed regular polygon for ‖p_1 − p_0‖₂ ≤ H*; ≥ 3
+  bool inter_sample = false;       // p_t and p_{t+1} on the same face, and neighbours' axis-side
+                                   // held at both ends of each step (beyond the paper)
+  bool leader_terminal_set = true; // x_N in the tightened terminal set about the target, for the
+                                   // leader, when the target is within reach (docs/mpc.md)
+  bool terminal_hold_set = true;   // every vehicle: x_N can come to rest at its last command
+                                   // u_{N−1} within the (tightened) constraints (docs/mpc.md)
+  double terminal_hold_radius_m = 1.0;  // ρ: the hold trajectory stays within ρ of u_{N−1}
+                                        // (doubled up to 8× when the robust set is empty)
+  TighteningFeedback tightening_feedback = TighteningFeedback::hold;
+  solver::MiqpSettings solver = default_mpc_solver_settings();
+  std::vector<GroupSpec> groups;   // initial groups, formations and targets (every vehicle in one)
+  std::vector<TaskEvent> timeline; // the task manager (P12)
+};
+
+// The weights with their defaults applied (empty → I, I, 0.1 I), d×d.
+Eigen::MatrixXd target_weight(const ControllerConfig& config);
+Eigen::MatrixXd formation_weight(const ControllerConfig& config);
+Eigen::MatrixXd input_weight(const ControllerConfig& config);
+
+// Checks everything that needs no initial state (throws std::invalid_argument, "field = value:
+// why"): sizes, limits, weights, W, the groups and formation trees, targets inside the workspace,
+// the timeline, the solver settings. The FormationController runs it on construction; the
+// scenario loader runs it at load so that `skein check` refuses what `skein run` would.
+void validate(const ControllerConfig& config, const std::vector<VehicleSpec>& vehicles);
+
+}  // namespace skein::controller

@@ -1,0 +1,105 @@
+// Internal to controller/: the state of the FormationController and its rooms (not installed).
+//   formation_controller.cc — set-up, the tick (schedule, tasks, who solves), solves, direct scheme
+//   controller_config.cc    — validation of the configuration (the one place)
+//   terminal_cache.cc       — per-vehicle terminal ingredients and tightening, cached by period
+//   problem_assembly.cc     — one vehicle's MPC input from plans, tree, neighbours, obstacles; plans
+//   fallback.cc             — the fallback of controller.md §8 and the infeasibility diagnosis
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "controller/errors.h"
+#include "controller/formation_controller.h"
+#include "controller/mpc.h"
+#include "controller/terminal_ingredients.h"
+
+namespace skein::controller {
+
+// Per vehicle, role and prediction period: models, constraints, terminal cost, tightening and
+// (leaders) the terminal set about the target.
+struct Ingredients {
+  std::vector<int64_t> period_ticks;
+  VehicleTerminalIngredients t;
+  std::vector<double> inf_margin;  // t = 0..N, robust ∞ position margin (zeros when nominal)
+  bool have_set = false;
+  Polyhedron set;
+  bool have_hold = false;
+  Polyhedron hold;                 // hold-law invariant set about the origin (dx)
+  double hold_radius_m = 0.0;      // ρ it was computed with
+};
+
+// wall clock for the solve logs only (nothing may depend on it)
+double now_s();
+
+// The figures every solve record carries, from a per-vehicle or a centralized solution.
+template <class Solution>
+void copy_solve_figures(const Solution& s, double t_build_s, SolveRecord* rec) {
+  rec->status = s.status;
+  rec->nodes = s.nodes;
+  rec->solve_time_s = s.solve_time_s;
+  rec->build_time_s = t_build_s + s.build_time_s;
+  rec->cost = s.cost;
+  rec->disjunctions = s.disjunctions;
+}
+
+class FormationControllerImpl {
+ public:
+  ControllerConfig cfg;
+  std::vector<VehicleSpec> vehicles;
+  std::vector<ObstacleSpec> cfg_obstacles_;
+  std::vector<ControllerObstacle> obstacles;
+  LineOfSight los;
+  UpdateSequence schedule;
+  TaskManager tasks;
+  std::unique_ptr<solver::MiqpSolver> solver;
+  int d = 2;
+  int m = 0;
+  BoxDisturbance W;
+  Eigen::MatrixXd Qt, Ql, R;
+
+  bool started = false;
+  std::vector<Plan> plans;
+  std::vector<std::vector<double>> plan_margin;   // per plan grid point, ∞ margin
+  std::vector<Eigen::VectorXd> commands;
+  std::vector<std::vector<DisjunctionChoice>> choices;
+  std::vector<std::vector<bool>> known;            // vehicle × obstacle (pop-ups)
+  std::vector<std::vector<int>> neighbour_sets;
+  std::map<std::tuple<int, int, std::vector<int64_t>, std::vector<double>>, Ingredients> cache;
+
+  void setup();
+  const Ingredients& ingredients(int i, bool leader, const std::vector<int64_t>& period,
+                                 const Eigen::VectorXd& target);
+  VehicleMpcInput make_input(int i, int64_t tick, const std::vector<Plan>& snapshot,
+                             const std::vector<std::vector<double>>& snap_margin,
+                             const std::vector<VehicleMeasurement>& meas,
+                             const std::vector<Eigen::VectorXd>& positions, TickOutput& out,
+                             const Ingredients** ing_out, std::vector<int64_t>* grid);
+  void solve_vehicle(int i, int64_t tick, const std::vector<Plan>& snapshot,
+                     const std::vector<std::vector<double>>& snap_margin,
+                     const std::vector<VehicleMeasurement>& meas, const std::vector<Eigen::VectorXd>& positions,
+                     TickOutput& out);
+  void solve_centralized(int64_t tick, const std::vector<VehicleMeasurement>& meas,
+                         const std::vector<Eigen::VectorXd>& positions, TickOutput& out);
+  void fallback(int i, int64_t tick, const std::string& reason, TickOutput& out);
+  std::string diagnose_infeasible(const VehicleMpcInput& in);
+  Plan make_plan(int i, int64_t tick, const MpcSolution& s, const std::vector<int64_t>& grid,
+                 const Ingredients& ing, const Eigen::VectorXd& x_e);
+  std::vector<double> neighbour_margin(int j, const std::vector<Plan>& snapshot,
+                                       const std::vector<std::vector<double>>& snap_margin,
+                                       const std::vector<double>& times) const;
+  // direct scheme (no MPC): carrot commands for every vehicle
+  void direct_guidance(int64_t tick, const std::vector<Eigen::VectorXd>& positions, TickOutput& out);
+  // pop-up obstacles entering vehicle i's detection range at p0 become known (eq. (27))
+  void detect_popups(int i, int64_t tick, const Eigen::VectorXd& p0, TickOutput& out);
+  ControllerEvent event(int64_t tick, ControllerEventKind kind, int v, const std::string& detail,
+                        int obstacle = -1) const {
+    return {tick, static_cast<double>(tick) * cfg.tick_s, kind, v, obstacle, detail};
+  }
+};
+
+
+}  // namespace skein::controller

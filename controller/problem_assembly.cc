@@ -1,0 +1,207 @@
+// One vehicle's MPC problem from the fleet's state (controller.md §3, §5, §6): references from the
+// formation tree and the parent's broadcast plan, neighbours and their margins, the obstacles it
+// can reach, the spatial horizon (27), the terminal constraints; and the plan it broadcasts.
+#include <algorithm>
+#include <cmath>
+
+#include "controller/formation_controller_impl.h"
+#include "controller/neighbours.h"
+
+namespace skein::controller {
+
+std::vector<double> FormationControllerImpl::neighbour_margin(int j, const std::vector<Plan>& snapshot,
+                                                              const std::vector<std::vector<double>>& snap_margin,
+                                                              const std::vector<double>& times) const {
+  // j's actual position lies within its plan ± R_s, s = the j-steps elapsed since its plan began
+  const Plan& pj = snapshot[static_cast<size_t>(j)];
+  const auto& mj = snap_margin[static_cast<size_t>(j)];
+  std::vector<double> out;
+  for (double tk : times) {
+    if (mj.empty()) {
+      out.push_back(0.0);
+      continue;
+    }
+    const double rel = tk - static_cast<double>(pj.start_tick);
+    size_t s = 0;
+    while (s + 1 < pj.t_ticks.size() && static_cast<double>(pj.t_ticks[s]) < rel - 1e-9) ++s;
+    out.push_back(mj[std::min(s, mj.size() - 1)]);
+  }
+  return out;
+}
+
+VehicleMpcInput FormationControllerImpl::make_input(int i, int64_t tick, const std::vector<Plan>& snapshot,
+                                                    const std::vector<std::vector<double>>& snap_margin,
+                                                    const std::vector<VehicleMeasurement>& meas,
+                                                    const std::vector<Eigen::VectorXd>& positions, TickOutput& out,
+                                                    const Ingredients** ing_out, std::vector<int64_t>* grid) {
+  const auto& v = vehicles[static_cast<size_t>(i)];
+  const int N = cfg.horizon;
+  const FormationTree& tree = tasks.tree_of(i);
+  const bool leader = tree.leader == i;
+  // prediction steps: the gaps to i's next updates (controller.md §1)
+  std::vector<int64_t> steps = schedule.step_ticks(i, tick, N, cfg.scheme);
+  const int Li = cfg.scheme == Scheme::multiplexed ? static_cast<int>(schedule.gaps(i).size()) : 1;
+  std::vector<int64_t> period = schedule.step_ticks(i, tick, std::max(Li, 1), cfg.scheme);
+  const Ingredients& ing = ingredients(i, leader, period, tree.target_m);
+  *ing_out = &ing;
+  grid->assign(1, 0);
+  for (int64_t s : steps) grid->push_back(grid->back() + s);
+  std::vector<double> times;
+  for (int64_t g : *grid) times.push_back(static_cast<double>(tick + g));
+
+  VehicleMpcInput in;
+  in.vehicle = i;
+  in.model = v.model;
+  for (int t = 0; t < N; ++t) in.steps.push_back(ing.t.models[static_cast<size_t>(t) % ing.t.models.size()]);
+  in.stage = ing.t.constraints;
+  in.tightening = cfg.robust ? &ing.t.tightening : nullptr;
+  in.x0 = meas[static_cast<size_t>(i)].x;
+  in.R = R;
+  in.P = ing.t.cost.P[static_cast<size_t>(N) % ing.t.cost.P.size()];
+  in.d_safe_m = cfg.d_safe_m;
+  in.d_com_m = cfg.d_com_m;
+  in.radius_m = v.radius_m;
+  in.polygon_sides = cfg.popup_polygon_sides;
+  in.inter_sample = cfg.inter_sample;
+  // references (15): leader to its target, wingman to the parent's re-sampled plan + L
+  const int parent = leader ? -1 : tree.parent_of(i);
+  in.x_e = Eigen::VectorXd::Zero(2 * d);
+  if (leader) {
+    in.Q = Qt;
+    for (int t = 0; t < N; ++t) {
+      in.p_ref.push_back(tree.target_m);
+      in.u_ref.push_back(tree.target_m);
+    }
+    in.x_e.head(d) = tree.target_m;
+  } else {
+    in.Q = Ql;
+    const Eigen::VectorXd L = tree.separation_of(i);
+    const Plan& pj = snapshot[static_cast<size_t>(parent)];
+    for (int t = 0; t < N; ++t) {
+      Eigen::VectorXd r = sample_position(pj, times[static_cast<size_t>(t)]) + L;
+      in.p_ref.push_back(r);
+      in.u_ref.push_back(r);
+    }
+    in.x_e.head(d) = sample_position(pj, times[static_cast<size_t>(N)]) + L;
+  }
+  // neighbour graph (P4): two closest visible within d_com, plus the formation parent
+  std::vector<int> nb = closest_visible_neighbours(i, positions, cfg.d_com_m, cfg.neighbour_count, los);
+  if (parent >= 0 && std::find(nb.begin(), nb.end(), parent) == nb.end()) nb.push_back(parent);
+  neighbour_sets[static_cast<size_t>(i)] = nb;
+  const Eigen::VectorXd p0 = in.x0.head(d);
+  for (int j : nb) {
+    MpcNeighbour n;
+    n.vehicle = j;
+    for (double tk : times) n.p_m.push_back(sample_position(snapshot[static_cast<size_t>(j)], tk));
+    n.margin_m = neighbour_margin(j, snapshot, snap_margin, times);
+    n.avoid = true;
+    // connectivity with the parent, if the pair is within (tightened) range now; else the cost
+    // term brings the wingman back and the constraint would only make the problem infeasible
+    const double gap = (positions[static_cast<size_t>(j)] - p0).cwiseAbs().maxCoeff();
+    n.connect = (j == parent) && gap <= cfg.d_com_m - ing.inf_margin.back() - n.margin_m.back();
+    in.neighbours.push_back(std::move(n));
+  }
+  // obstacles (25), only those reachable within the horizon; pop-ups once detected (27)
+  double horizon_s = 0.0;
+  for (int64_t s : steps) horizon_s += static_cast<double>(s) * cfg.tick_s;
+  const double speed = std::max(cfg.limits.v_max_mps, in.x0.tail(d).cwiseAbs().maxCoeff()) +
+                       cfg.limits.a_max_mps2 * horizon_s;
+  const double reach = speed * horizon_s * std::sqrt(static_cast<double>(d)) + v.radius_m +
+                       ing.inf_margin.back() * std::sqrt(static_cast<double>(d)) + 1e-6;
+  double H_star = -1.0;
+  detect_popups(i, tick, p0, out);
+  for (size_t o = 0; o < obstacles.size(); ++o) {
+    const ControllerObstacle& ob = obstacles[o];
+    if (!ob.present) continue;
+    const double dist = face_distance(ob.A, ob.b, p0);
+    const bool is_known = ob.known_in_advance || known[static_cast<size_t>(i)][o];
+    if (!is_known) continue;
+    if (!ob.known_in_advance && cfg.popup_constraint && dist <= v.detection_range_m) {
+      // H* = clearance to the obstacle less r_v (face distance: a lower bound, conservative),
+      // less the first-step robust margin (2-norm radius of the ∞-box)
+      double h = dist - v.radius_m - ing.inf_margin[1] * std::sqrt(static_cast<double>(d));
+      h = std::max(0.0, h);
+      H_star = H_star < 0.0 ? h : std::min(H_star, h);
+    }
+    if (dist > reach) continue;
+    in.obstacles.push_back({static_cast<int>(o), ob.A, ob.b});
+  }
+  in.spatial_horizon_m = H_star;
+  // box on the commanded positions: |u − p| ≤ (a_max + kd v_max)/kp around the workspace
+  const double slack = (cfg.limits.a_max_mps2 + v.model.kd_per_s * cfg.limits.v_max_mps) / v.model.kp_per_s2 + 1.0;
+  in.u_lb.resize(d * N);
+  in.u_ub.resize(d * N);
+  for (int t = 0; t < N; ++t) {
+    in.u_lb.segment(t * d, d) = cfg.limits.workspace_lo_m.array() - slack;
+    in.u_ub.segment(t * d, d) = cfg.limits.workspace_hi_m.array() + slack;
+  }
+  if (ing.have_hold) {
+    in.hold_set = &ing.hold;
+    const int N1 = std::min<int>(N, static_cast<int>(ing.t.tightening.margins.size()) - 1);
+    in.hold_lo_m = cfg.limits.workspace_lo_m;
+    in.hold_hi_m = cfg.limits.workspace_hi_m;
+    if (cfg.robust)
+      for (int a = 0; a < d; ++a) {
+        Eigen::VectorXd e = Eigen::VectorXd::Zero(d);
+        e(a) = 1.0;
+        const double mg = position_row_margin(ing.t.tightening, e, N1);
+        in.hold_lo_m(a) += mg;
+        in.hold_hi_m(a) -= mg;
+      }
+    in.hold_lo_m.array() += ing.hold_radius_m;
+    in.hold_hi_m.array() -= ing.hold_radius_m;
+    // a workspace too small for the box: drop the hold constraint rather than make every solve
+    // infeasible (the robustness() report shows it)
+    if ((in.hold_lo_m.array() > in.hold_hi_m.array()).any()) in.hold_set = nullptr;
+  }
+  // leader's terminal set about the target, when the target is within reach (docs/mpc.md)
+  if (leader && cfg.leader_terminal_set && ing.have_set) {
+    const double dist_inf = (p0 - tree.target_m).cwiseAbs().maxCoeff();
+    if (dist_inf <= cfg.limits.v_max_mps * horizon_s) in.terminal_set = &ing.set;
+  }
+  return in;
+}
+
+void FormationControllerImpl::detect_popups(int i, int64_t tick, const Eigen::VectorXd& p0, TickOutput& out) {
+  const auto& v = vehicles[static_cast<size_t>(i)];
+  for (size_t o = 0; o < obstacles.size(); ++o) {
+    const ControllerObstacle& ob = obstacles[o];
+    if (!ob.present || ob.known_in_advance || known[static_cast<size_t>(i)][o]) continue;
+    const double dist = face_distance(ob.A, ob.b, p0);
+    if (dist > v.detection_range_m) continue;
+    known[static_cast<size_t>(i)][o] = true;
+    out.events.push_back(event(tick, ControllerEventKind::popup_detected, i,
+                               "obstacle '" + ob.name + "' at " + num_text(dist) + " m", static_cast<int>(o)));
+  }
+}
+
+Plan FormationControllerImpl::make_plan(int i, int64_t tick, const MpcSolution& s, const std::vector<int64_t>& grid,
+                                        const Ingredients& ing, const Eigen::VectorXd& x_e) {
+  Plan p;
+  p.vehicle = i;
+  p.start_tick = tick;
+  p.tick_s = cfg.tick_s;
+  p.t_ticks = grid;
+  p.x = s.x;
+  p.u = s.u;
+  p.cost = s.cost;
+  p.terminal_point_m = s.x.back().head(d);
+  // terminal law (19) u = K (x − x_e) + u_e at the phase after the horizon
+  const size_t ph = static_cast<size_t>(cfg.horizon) % ing.t.models.size();
+  const LinearModel& M = ing.t.models[ph];
+  const Eigen::MatrixXd& K = ing.t.cost.K[ph % ing.t.cost.K.size()];
+  const Eigen::VectorXd u_e = x_e.head(d);
+  p.terminal_A_cl = M.A + M.B * K;
+  p.terminal_c = M.B * (u_e - K * x_e);
+  p.terminal_step_ticks = ing.period_ticks[ph % ing.period_ticks.size()];
+  if (ing.have_hold) {
+    // with the hold terminal set the tail is the hold law about u_{N−1}: the vehicle comes to
+    // rest there, which is also what the fallback flies (§8)
+    p.terminal_point_m = s.u.back();
+    p.terminal_A_cl = M.A;
+    p.terminal_c = M.B * s.u.back();
+  }
+  return p;
+}
+
+}  // namespace skein::controller

@@ -1,0 +1,92 @@
+// Internal to cosim/: the state one CoSimulation keeps, shared by its rooms (not installed).
+//   cosim.cc          — set-up (world, FCL, controller) and the loop: steps, ticks, kicks, commands
+//   cosim_metrics.cc  — what the summary reports: samples, targets, formation error, the criteria
+//   cosim_snapshot.cc — the scene handed to the renderer every frame
+#pragma once
+
+#include <chrono>
+#include <ctime>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "controller/formation_controller.h"
+#include "cosim/cosim.h"
+#include "geometry/ground_truth.h"
+#include "sim/world.h"
+
+namespace skein::cosim {
+
+struct CoSimulation::Impl {
+  Scenario sc;
+  sim::World world;
+  std::unique_ptr<geometry::GroundTruth> gt;
+  std::vector<geometry::ConvexPolytope> obstacles_W;
+  std::unique_ptr<controller::FormationController> ctrl;
+  std::mt19937_64 rng;
+  int dims = 2;
+  int n = 0;
+  int64_t step = 0;  // physics steps done
+
+  std::vector<Eigen::Vector3d> commands_W;
+  std::vector<bool> popup_detected;     // per obstacle, from the controller's events
+
+  // logs
+  std::vector<TrajectorySample> trajectory;
+  std::vector<RunEvent> events;
+  std::vector<SolveLogRow> solves;
+  std::vector<CommandLogRow> commands_log;
+  std::vector<KickLogRow> kicks_log;
+  std::vector<std::vector<Eigen::Vector3d>> trails;
+  std::vector<int64_t> trail_steps;
+  TrajectoryHasher hasher;
+  std::vector<TargetResult> target_results;
+  double ferr_sum = 0, ferr_sq = 0, ferr_max = 0;
+  int64_t ferr_count = 0;
+  double ferr_last = 0;
+  int64_t uncertified_steps = 0;
+  int64_t collisions_so_far = 0;
+  int64_t infeasible_so_far = 0;
+  std::string last_infeasible_note;
+
+  std::optional<render::Box3> framing;
+  FrameHook frame_hook;
+  double fps = 0;
+  int64_t next_frame = 0;
+  ProgressHook progress;
+  std::chrono::steady_clock::time_point wall_start;
+  std::clock_t cpu_start = 0;
+  bool started = false;
+  double last_progress_wall = 0;
+  int last_progress_decile = 0;
+  RunMetrics metrics;
+  bool finished = false;
+
+  explicit Impl(const Scenario& s);
+
+  // cosim.cc
+  double now_s() const { return static_cast<double>(step) * sc.physics_step_s; }
+  void add_event(RunEventKind kind, int vehicle, const std::string& detail, int other = -1);
+  Eigen::VectorXd measured_x(const sim::VehicleState& s) const;
+  void set_command(int i, const Eigen::VectorXd& u, int64_t tick);
+  void on_tick(int64_t tick);
+  void apply_kicks(int64_t tick);
+  void record_collisions(const geometry::StepReport& rep);
+  void frame();
+  void report_progress(bool force);
+  bool do_step();
+
+  // cosim_metrics.cc
+  void init_targets();
+  void record_sample(const std::vector<sim::VehicleState>& states);
+  void update_targets(const std::vector<sim::VehicleState>& states);
+  void finish();
+
+  // cosim_snapshot.cc
+  render::Box3 compute_framing() const;
+  render::SceneSnapshot make_snapshot() const;
+};
+
+}  // namespace skein::cosim

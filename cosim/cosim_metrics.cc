@@ -1,0 +1,181 @@
+// What the summary reports (cosim.h RunMetrics): trajectory samples, formation error against the
+// controller's own formation trees, targets, and the scenario's success criteria at the end.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "cosim/cosim_impl.h"
+
+namespace skein::cosim {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  const double f = pos - static_cast<double>(lo);
+  return v[lo] * (1 - f) + v[hi] * f;
+}
+
+std::string vec_text(const Eigen::VectorXd& p) {
+  std::string s;
+  for (Eigen::Index a = 0; a < p.size(); ++a) {
+    char b[32];
+    std::snprintf(b, sizeof(b), "%s%g", a ? ", " : "", p(a));
+    s += b;
+  }
+  return s;
+}
+
+}  // namespace
+
+void CoSimulation::Impl::init_targets() {
+  for (const auto& c : sc.success.targets) {
+    TargetResult r;
+    r.vehicle = c.vehicle;
+    r.position_m = c.position_m;
+    r.tolerance_m = c.tolerance_m;
+    r.deadline_s = c.deadline_s;
+    r.final_distance_m = kInf;
+    r.min_distance_m = kInf;
+    target_results.push_back(r);
+  }
+}
+
+void CoSimulation::Impl::update_targets(const std::vector<sim::VehicleState>& states) {
+  for (auto& r : target_results) {
+    const int i = sc.vehicle_index(r.vehicle);
+    const double d = (states[static_cast<std::size_t>(i)].position_W_m.head(dims) - r.position_m).norm();
+    r.min_distance_m = std::min(r.min_distance_m, d);
+    r.final_distance_m = d;
+    if (!r.reached_s && d <= r.tolerance_m) {
+      r.reached_s = now_s();
+      char buf[200];
+      std::snprintf(buf, sizeof(buf), "%s within %.3g m of target (%s)", r.vehicle.c_str(), r.tolerance_m,
+                    vec_text(r.position_m).c_str());
+      add_event(RunEventKind::target_reached, i, buf);
+    }
+  }
+}
+
+void CoSimulation::Impl::record_sample(const std::vector<sim::VehicleState>& states) {
+  trajectory.push_back({step, states});
+  for (int i = 0; i < n; ++i) trails[static_cast<std::size_t>(i)].push_back(states[static_cast<std::size_t>(i)].position_W_m);
+  trail_steps.push_back(step);
+  // formation error of every wingman against its slot relative to its leader, in the groups the
+  // controller flies now
+  double sum_now = 0;
+  int count_now = 0;
+  for (const auto& tree : ctrl->formation()) {
+    const auto& pL = states[static_cast<std::size_t>(tree.leader)].position_W_m;
+    for (int i : tree.members) {
+      if (i == tree.leader) continue;
+      const Eigen::VectorXd e = states[static_cast<std::size_t>(i)].position_W_m.head(dims) - pL.head(dims) -
+                                tree.offset_from_leader(i);
+      const double en = e.norm();
+      ferr_sum += en;
+      ferr_sq += en * en;
+      ferr_max = std::max(ferr_max, en);
+      ++ferr_count;
+      sum_now += en;
+      ++count_now;
+    }
+  }
+  ferr_last = count_now ? sum_now / count_now : 0.0;
+}
+
+void CoSimulation::Impl::finish() {
+  if (finished) return;
+  finished = true;
+  RunMetrics& m = metrics;
+  m.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  m.sim_time_s = now_s();
+  m.real_time_factor = m.wall_time_s > 0 ? m.sim_time_s / m.wall_time_s : 0.0;
+  m.cpu_time_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  m.real_time_factor_cpu = m.cpu_time_s > 0 ? m.sim_time_s / m.cpu_time_s : 0.0;
+  m.trajectory_hash = hasher.hex();
+  for (const auto& c : gt->events()) {
+    ++m.collisions;
+    if (c.pair.kind == geometry::PairKind::vehicle_obstacle) ++m.vehicle_obstacle_collisions;
+    else ++m.vehicle_vehicle_collisions;
+    m.max_penetration_m = std::max(m.max_penetration_m, c.max_penetration_depth_m);
+  }
+  // min clearances (FCL); pairs never narrowphased are lower bounds
+  m.min_clearance_vehicle_vehicle_m = kInf;
+  m.min_clearance_vehicle_obstacle_m = kInf;
+  for (const auto& p : gt->min_clearances()) {
+    PairMinimum pm;
+    pm.a = sc.vehicles[p.pair.vehicle].name;
+    pm.b = p.pair.kind == geometry::PairKind::vehicle_obstacle ? sc.obstacles[p.pair.other].name
+                                                               : sc.vehicles[p.pair.other].name;
+    pm.min_clearance_m = p.min_clearance_m;
+    pm.exact = p.exact;
+    pm.time_s = p.time_s;
+    m.pair_minima.push_back(pm);
+    // the minimum over pairs; it is exact if the minimising pair was narrowphased
+    if (p.pair.kind == geometry::PairKind::vehicle_obstacle) {
+      if (p.min_clearance_m < m.min_clearance_vehicle_obstacle_m) {
+        m.min_clearance_vehicle_obstacle_m = p.min_clearance_m;
+        m.min_clearance_vehicle_obstacle_exact = p.exact;
+      }
+    } else if (p.min_clearance_m < m.min_clearance_vehicle_vehicle_m) {
+      m.min_clearance_vehicle_vehicle_m = p.min_clearance_m;
+      m.min_clearance_vehicle_vehicle_exact = p.exact;
+    }
+  }
+  m.formation_error_mean_m = ferr_count ? ferr_sum / static_cast<double>(ferr_count) : 0.0;
+  m.formation_error_rms_m = ferr_count ? std::sqrt(ferr_sq / static_cast<double>(ferr_count)) : 0.0;
+  m.formation_error_max_m = ferr_max;
+  m.formation_error_final_m = ferr_last;
+  m.targets = target_results;
+  m.all_targets_reached = true;
+  for (auto& t : m.targets) {
+    t.reached_in_time = t.reached_s && *t.reached_s <= t.deadline_s + 1e-12;
+    m.all_targets_reached = m.all_targets_reached && t.reached_in_time;
+  }
+  std::vector<double> times;
+  for (const auto& s : solves) {
+    ++m.solves;
+    if (s.status == solver::MiqpStatus::node_limit) ++m.node_limit_solves;
+    if (!solver::has_solution(s.status)) ++m.infeasible_solves;
+    times.push_back(s.solve_time_s);
+  }
+  m.solve_time_median_s = percentile(times, 0.5);
+  m.solve_time_p99_s = percentile(times, 0.99);
+  m.solve_time_max_s = times.empty() ? 0.0 : *std::max_element(times.begin(), times.end());
+  m.ground_truth_uncertified_steps = uncertified_steps;
+  for (int i = 0; i < n; ++i) m.autopilot_refused_steps += world.refused_steps(i);
+  // the scenario's success criteria
+  m.failures.clear();
+  if (!sc.success.expect_collisions && m.collisions > 0)
+    m.failures.push_back(std::to_string(m.collisions) + " FCL collision(s), none expected");
+  if (sc.success.expect_collisions && m.collisions == 0)
+    m.failures.push_back("a collision was expected, FCL reports none");
+  if (!sc.success.expect_targets_reached && !m.targets.empty() && m.all_targets_reached)
+    m.failures.push_back("the targets were expected NOT to be reached, but all were");
+  for (const auto& t : m.targets)
+    if (sc.success.expect_targets_reached && !t.reached_in_time) {
+      char buf[200];
+      if (t.reached_s)
+        std::snprintf(buf, sizeof(buf), "%s reached its target at %.2f s, after the deadline %.2f s",
+                      t.vehicle.c_str(), *t.reached_s, t.deadline_s);
+      else
+        std::snprintf(buf, sizeof(buf), "%s never came within %.3g m of its target (closest %.3f m)",
+                      t.vehicle.c_str(), t.tolerance_m, t.min_distance_m);
+      m.failures.push_back(buf);
+    }
+  if (sc.success.expect_infeasible && m.infeasible_solves == 0)
+    m.failures.push_back("infeasible solves were expected, none reported");
+  if (!sc.success.expect_infeasible && m.infeasible_solves > 0)
+    m.failures.push_back(std::to_string(m.infeasible_solves) + " infeasible solve(s), none expected");
+  m.success = m.failures.empty();
+  report_progress(true);
+}
+
+}  // namespace skein::cosim
