@@ -28,7 +28,7 @@ Case3Run run_case3_linear(int kicks, bool hold_set, uint64_t seed) {
   cfg.dims = 2;
   cfg.tick_s = 0.1;
   cfg.horizon = 3;
-  cfg.update_sequence = {{0}, {1}};
+  cfg.update_sequence = UpdateSequence({{0}, {1}}, 2);
   cfg.limits.v_max_mps = 5.0;
   cfg.limits.a_max_mps2 = 6.0;
   cfg.limits.workspace_lo_m = vec2(-5, -15);
@@ -76,7 +76,7 @@ Case3Run run_case3_linear(int kicks, bool hold_set, uint64_t seed) {
     TickOutput out = fleet.step(c, k, {});
     r.solves += static_cast<int>(out.solves.size());
     for (const auto& e : out.events)
-      if (e.kind == "infeasible") {
+      if (e.kind == ControllerEventKind::infeasible) {
         if (r.infeasible == 0) {
           char head[64];
           std::snprintf(head, sizeof head, "tick %lld vehicle %d: ", static_cast<long long>(e.tick), e.vehicle);

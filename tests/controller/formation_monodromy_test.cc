@@ -47,32 +47,36 @@ void expect_same_spectrum(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b) 
   EXPECT_NEAR(std::abs(ta2 - tb2), 0.0, 1e-8);
 }
 
+// σ for a fleet of `n` (the sequence type validates on construction)
+UpdateSequence seq_of(std::vector<std::vector<int>> e, int n = 3) { return UpdateSequence(std::move(e), n); }
+
 TEST(FormationMonodromy, PaperSetupIsStable) {
   const std::vector<AutopilotModel> v(3, AutopilotModel{4, 3, 2});
-  for (const UpdateSequence& seq : {UpdateSequence{{0}, {1}, {2}}, UpdateSequence{{0}, {1}, {0}, {2}}}) {
+  for (const UpdateSequence& seq : {seq_of({{0}, {1}, {2}}), seq_of({{0}, {1}, {0}, {2}})}) {
     const MonodromyReport r = formation_monodromy(v, 0.1, seq, kQ, kR);
     EXPECT_TRUE(r.converged);
     EXPECT_LT(r.residual, 1e-9);
     EXPECT_TRUE(r.stable);
     EXPECT_LT(r.spectral_radius, 1.0);
     EXPECT_EQ(r.Psi.rows(), 18);
-    std::cout << "  sigma of length " << seq.size() << ": spectral radius of Psi = " << r.spectral_radius
+    std::cout << "  sigma of length " << seq.period() << ": spectral radius of Psi = " << r.spectral_radius
               << " (Riccati sweeps " << r.iterations << ", residual " << r.residual << ")\n";
-    RecordProperty(seq.size() == 3 ? "rho_123" : "rho_1213", std::to_string(r.spectral_radius));
+    RecordProperty(seq.period() == 3 ? "rho_123" : "rho_1213", std::to_string(r.spectral_radius));
     const std::string text = describe(r, seq);
-    EXPECT_NE(text.find(seq.size() == 3 ? "(1,2,3)" : "(1,2,1,3)"), std::string::npos) << text;
+    EXPECT_NE(text.find(seq.period() == 3 ? "(1,2,3)" : "(1,2,1,3)"), std::string::npos) << text;
     EXPECT_NE(text.find("stable"), std::string::npos);
   }
 }
 
 TEST(FormationMonodromy, SpectrumInvariantUnderCyclicShifts) {
   std::vector<AutopilotModel> v{AutopilotModel{4, 3, 2}, AutopilotModel{6, 2, 2}, AutopilotModel{3, 4, 2}};
-  for (UpdateSequence seq : {UpdateSequence{{0}, {1}, {2}}, UpdateSequence{{0}, {1}, {0}, {2}},
-                             UpdateSequence{{0, 1}, {2}, {1}}}) {
-    const MonodromyReport ref = formation_monodromy(v, 0.1, seq, kQ, kR);
-    for (size_t shift = 1; shift < seq.size(); ++shift) {
-      std::rotate(seq.begin(), seq.begin() + 1, seq.end());
-      const MonodromyReport r = formation_monodromy(v, 0.1, seq, kQ, kR);
+  for (std::vector<std::vector<int>> e : {std::vector<std::vector<int>>{{0}, {1}, {2}},
+                                          std::vector<std::vector<int>>{{0}, {1}, {0}, {2}},
+                                          std::vector<std::vector<int>>{{0, 1}, {2}, {1}}}) {
+    const MonodromyReport ref = formation_monodromy(v, 0.1, seq_of(e), kQ, kR);
+    for (size_t shift = 1; shift < e.size(); ++shift) {
+      std::rotate(e.begin(), e.begin() + 1, e.end());
+      const MonodromyReport r = formation_monodromy(v, 0.1, seq_of(e), kQ, kR);
       expect_same_spectrum(ref.eigenvalues, r.eigenvalues);
       EXPECT_NEAR(ref.spectral_radius, r.spectral_radius, 1e-9);
     }
@@ -83,7 +87,7 @@ TEST(FormationMonodromy, HeldCommandModelIsExact) {
   // vehicle 0 updated at tick 0 then held for two ticks equals one 0.3 s step of its own model
   const AutopilotModel am{4, 3, 2};
   const FormationPeriodicSystem sys =
-      formation_periodic_system({am, am, am}, 0.1, UpdateSequence{{0}, {1}, {2}});
+      formation_periodic_system({am, am, am}, 0.1, seq_of({{0}, {1}, {2}}));
   ASSERT_EQ(sys.state_dim, 18);
   VectorXd z = VectorXd::Zero(18);
   z.head(4) << 1, 2, 0.5, -0.5;
@@ -106,7 +110,7 @@ TEST(FormationMonodromy, SingleVehicleUpdatedEveryTickMatchesItsDare) {
   // sigma = (0): the held command is overwritten every tick, so Psi's spectrum is the DARE closed
   // loop of the tick model plus d zeros
   const AutopilotModel am{4, 3, 2};
-  const MonodromyReport r = formation_monodromy({am}, 0.1, UpdateSequence{{0}}, kQ, kR);
+  const MonodromyReport r = formation_monodromy({am}, 0.1, seq_of({{0}}, 1), kQ, kR);
   const LinearModel lm = discretize(am, 0.1);
   const MatrixXd P = dare_by_symplectic_eigenvectors(lm.A, lm.B, kQ, kR);
   const MatrixXd K = -(kR + lm.B.transpose() * P * lm.B).ldlt().solve(lm.B.transpose() * P * lm.A);
@@ -117,30 +121,30 @@ TEST(FormationMonodromy, SingleVehicleUpdatedEveryTickMatchesItsDare) {
 }
 
 TEST(FormationMonodromy, UpdateGaps) {
-  const UpdateSequence s{{0}, {1}, {0}, {2}};
-  EXPECT_EQ(update_gaps_ticks(s, 0), (std::vector<int>{2, 2}));
-  EXPECT_EQ(update_gaps_ticks(s, 1), (std::vector<int>{4}));
-  EXPECT_EQ(update_gaps_ticks(s, 2), (std::vector<int>{4}));
-  EXPECT_EQ(first_update_tick(s, 2), 3);
-  const UpdateSequence u{{0}, {0}, {1}, {0}, {1}};
-  EXPECT_EQ(update_gaps_ticks(u, 0), (std::vector<int>{1, 2, 2}));
-  EXPECT_EQ(update_gaps_ticks(u, 1), (std::vector<int>{2, 3}));
+  const UpdateSequence s = seq_of({{0}, {1}, {0}, {2}});
+  EXPECT_EQ(s.gaps(0), (std::vector<int64_t>{2, 2}));
+  EXPECT_EQ(s.gaps(1), (std::vector<int64_t>{4}));
+  EXPECT_EQ(s.gaps(2), (std::vector<int64_t>{4}));
+  EXPECT_EQ(s.first_update(2), 3);
+  EXPECT_EQ(s.text(), "1,2,1,3");
+  const UpdateSequence u = seq_of({{0}, {0}, {1}, {0}, {1}}, 2);
+  EXPECT_EQ(u.gaps(0), (std::vector<int64_t>{1, 2, 2}));
+  EXPECT_EQ(u.gaps(1), (std::vector<int64_t>{2, 3}));
+  EXPECT_EQ(seq_of({{0, 1}, {2}}).text(), "{1 2},3");
 }
 
 TEST(FormationMonodromy, BadInputIsRejectedWithNameAndValue) {
   const std::vector<AutopilotModel> v(3, AutopilotModel{});
-  expect_invalid([&] { formation_monodromy(v, 0.1, UpdateSequence{{0}, {1}, {0}}, kQ, kR); }, "sequence",
-                 "never updates vehicle 2");
-  expect_invalid([&] { formation_monodromy(v, 0.0, UpdateSequence{{0}, {1}, {2}}, kQ, kR); }, "tick_s", "0");
-  expect_invalid([&] { formation_monodromy(v, -0.1, UpdateSequence{{0}, {1}, {2}}, kQ, kR); }, "tick_s",
-                 "-0.1");
-  expect_invalid([&] { formation_monodromy(v, 0.1, UpdateSequence{{0}, {3}, {2}}, kQ, kR); }, "sequence[1]",
-                 "3");
-  expect_invalid([&] { formation_monodromy(v, 0.1, UpdateSequence{{0}, {}, {1, 2}}, kQ, kR); },
-                 "sequence[1]", "{}");
-  expect_invalid([&] { formation_monodromy(v, 0.1, UpdateSequence{{0, 0}, {1, 2}}, kQ, kR); },
-                 "sequence[0]", "0");
-  expect_invalid([&] { formation_monodromy(v, 0.1, UpdateSequence{{0}, {1}, {2}}, kQ, MatrixXd::Zero(2, 2)); },
+  // the sequence refuses itself when it is made, naming the entry and the value
+  expect_invalid([&] { seq_of({{0}, {1}, {0}}); }, "update_sequence", "never updates vehicle 3");
+  expect_invalid([&] { seq_of({{0}, {3}, {2}}); }, "update_sequence[1]", "3");
+  expect_invalid([&] { seq_of({{0}, {}, {1, 2}}); }, "update_sequence[1]", "{}");
+  expect_invalid([&] { seq_of({{0, 0}, {1, 2}}); }, "update_sequence[0]", "1");
+  expect_invalid([&] { UpdateSequence::from_names({{"a"}, {"c"}}, {"a", "b"}); }, "update_sequence[1]", "c");
+  expect_invalid([&] { formation_monodromy(v, 0.1, seq_of({{0}, {1}}, 2), kQ, kR); }, "sequence.vehicle_count()", "2");
+  expect_invalid([&] { formation_monodromy(v, 0.0, seq_of({{0}, {1}, {2}}), kQ, kR); }, "tick_s", "0");
+  expect_invalid([&] { formation_monodromy(v, -0.1, seq_of({{0}, {1}, {2}}), kQ, kR); }, "tick_s", "-0.1");
+  expect_invalid([&] { formation_monodromy(v, 0.1, seq_of({{0}, {1}, {2}}), kQ, MatrixXd::Zero(2, 2)); },
                  "R min eigenvalue", "0");
 }
 

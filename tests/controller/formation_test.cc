@@ -10,37 +10,37 @@ namespace {
 
 Eigen::VectorXd v2(double a, double b) { return Eigen::Vector2d(a, b); }
 
-GroupSpec group(std::string name, std::vector<int> members, std::string shape, double s = 1.0) {
+GroupSpec group(std::string name, std::vector<int> members, FormationShape shape, double s = 1.0) {
   GroupSpec g;
   g.name = std::move(name);
   g.members = std::move(members);
   g.target_m = v2(10, 0);
-  g.formation.shape = std::move(shape);
+  g.formation.shape = shape;
   g.formation.spacing_m = s;
   return g;
 }
 
 TEST(Formation, NamedShapesGiveTheDocumentedSeparations) {
-  FormationTree line = build_formation_tree(group("g", {0, 1, 2}, "line", 3.0), 2, 3);
+  FormationTree line = build_formation_tree(group("g", {0, 1, 2}, FormationShape::line, 3.0), 2, 3);
   EXPECT_EQ(line.parent, (std::vector<int>{-1, 0, 1}));
   EXPECT_TRUE(line.separation_of(1).isApprox(v2(0, -3)));  // Case 5: (0,−3), (0,−6)
-  FormationTree col = build_formation_tree(group("g", {0, 1, 2}, "column", 2.0), 2, 3);
+  FormationTree col = build_formation_tree(group("g", {0, 1, 2}, FormationShape::column, 2.0), 2, 3);
   EXPECT_TRUE(col.separation_of(2).isApprox(v2(-2, 0)));
-  FormationTree V = build_formation_tree(group("g", {0, 1, 2, 3, 4}, "V", 1.0), 2, 5);
+  FormationTree V = build_formation_tree(group("g", {0, 1, 2, 3, 4}, FormationShape::v, 1.0), 2, 5);
   EXPECT_EQ(V.parent, (std::vector<int>{-1, 0, 0, 1, 2}));
   EXPECT_TRUE(V.separation_of(1).isApprox(v2(-1, 1)));
   EXPECT_TRUE(V.separation_of(2).isApprox(v2(-1, -1)));
-  FormationTree W = build_formation_tree(group("g", {0, 1, 2, 3, 4}, "wedge", 1.0), 2, 5);
+  FormationTree W = build_formation_tree(group("g", {0, 1, 2, 3, 4}, FormationShape::wedge, 1.0), 2, 5);
   EXPECT_EQ(W.parent, (std::vector<int>{-1, 0, 0, 0, 0}));
   EXPECT_TRUE(W.separation_of(3).isApprox(v2(-2, 2)));
   // heading rotates the shape: flying +y, "right" is +x
-  GroupSpec h = group("g", {0, 1}, "line", 1.0);
+  GroupSpec h = group("g", {0, 1}, FormationShape::line, 1.0);
   h.formation.heading_rad = M_PI / 2;
   EXPECT_TRUE(build_formation_tree(h, 2, 2).separation_of(1).isApprox(v2(1, 0), 1e-12));
 }
 
 TEST(Formation, CutOffWingmanIsRefused) {
-  GroupSpec g = group("g", {0, 1, 2}, "explicit");
+  GroupSpec g = group("g", {0, 1, 2}, FormationShape::custom);
   g.formation.parents = {0, 2};  // 2's parent is 2 itself
   g.formation.separations_m = {v2(0, -1), v2(0, -1)};
   EXPECT_THROW(build_formation_tree(g, 2, 3), std::invalid_argument);
@@ -51,7 +51,7 @@ TEST(Formation, CutOffWingmanIsRefused) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("wingman 1 has no path to leader 0"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(build_formation({group("a", {0, 1}, "line")}, 2, 3), std::invalid_argument);  // 2 in no group
+  EXPECT_THROW(build_formation({group("a", {0, 1}, FormationShape::line)}, 2, 3), std::invalid_argument);  // 2 in no group
 }
 
 TEST(Neighbours, TwoClosestVisibleWithinRange) {
@@ -66,7 +66,7 @@ TEST(Neighbours, TwoClosestVisibleWithinRange) {
 }
 
 TEST(TaskManager, TimelineSplitsMergesAndRetargets) {
-  std::vector<GroupSpec> groups = {group("all", {0, 1, 2, 3, 4}, "V", 1.0)};
+  std::vector<GroupSpec> groups = {group("all", {0, 1, 2, 3, 4}, FormationShape::v, 1.0)};
   std::vector<TaskEvent> tl(4);
   tl[0].tick = ticks_from_seconds(1.3, 0.1, "t0");
   tl[0].kind = TaskKind::set_target;
@@ -75,19 +75,19 @@ TEST(TaskManager, TimelineSplitsMergesAndRetargets) {
   tl[1].tick = 50;
   tl[1].kind = TaskKind::split;
   tl[1].group = "all";
-  tl[1].new_groups = {group("g1", {0, 1, 2}, "line"), group("g2", {3, 4}, "line")};
+  tl[1].new_groups = {group("g1", {0, 1, 2}, FormationShape::line), group("g2", {3, 4}, FormationShape::line)};
   tl[1].new_groups[1].target_m = v2(50, -15);
   tl[2].tick = 80;
   tl[2].kind = TaskKind::merge;
   tl[2].merge_groups = {"g1", "g2"};
-  tl[2].new_groups = {group("all2", {0, 1, 2, 3, 4}, "column")};
+  tl[2].new_groups = {group("all2", {0, 1, 2, 3, 4}, FormationShape::column)};
   tl[3].tick = 80;
   tl[3].kind = TaskKind::set_sequence;
-  tl[3].update_sequence = {{0}, {1, 2}, {3, 4}};
+  tl[3].update_sequence = UpdateSequence({{0}, {1, 2}, {3, 4}}, 5);
   EXPECT_EQ(tl[0].tick, 13);
   TaskManager tm(groups, tl, 2, 5);
   bool changed = false;
-  std::vector<std::vector<int>> seq;
+  UpdateSequence seq;
   EXPECT_TRUE(tm.apply(12, &changed, &seq).empty());
   EXPECT_EQ(tm.apply(13, &changed, &seq).size(), 1u);
   EXPECT_TRUE(tm.tree_of(4).target_m.isApprox(v2(15, 0)));
@@ -98,18 +98,18 @@ TEST(TaskManager, TimelineSplitsMergesAndRetargets) {
   EXPECT_EQ(tm.tree_of(4).parent_of(4), 3);
   tm.apply(80, &changed, &seq);
   EXPECT_TRUE(changed);
-  EXPECT_EQ(seq.size(), 3u);
+  EXPECT_EQ(seq.period(), 3);
   EXPECT_EQ(tm.formation().size(), 1u);
   EXPECT_EQ(tm.tree_of(3).parent_of(3), 2);
 }
 
 TEST(TaskManager, BadTimelineIsRefusedUpFront) {
-  std::vector<GroupSpec> groups = {group("all", {0, 1, 2}, "line")};
+  std::vector<GroupSpec> groups = {group("all", {0, 1, 2}, FormationShape::line)};
   TaskEvent e;
   e.tick = 5;
   e.kind = TaskKind::split;
   e.group = "all";
-  e.new_groups = {group("a", {0, 1}, "line")};  // loses vehicle 2
+  e.new_groups = {group("a", {0, 1}, FormationShape::line)};  // loses vehicle 2
   try {
     TaskManager tm(groups, {e}, 2, 3);
     FAIL();

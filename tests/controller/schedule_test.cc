@@ -8,7 +8,7 @@ namespace skein::controller {
 namespace {
 
 TEST(Schedule, MultiplexedStepsFollowTheGaps) {
-  UpdateSchedule s({{0}, {1}, {0}, {2}}, 3);  // Case 5: (1,2,1,3)
+  UpdateSequence s({{0}, {1}, {0}, {2}}, 3);  // Case 5: (1,2,1,3)
   EXPECT_EQ(s.updating_at(0, Scheme::multiplexed), std::vector<int>{0});
   EXPECT_EQ(s.updating_at(3, Scheme::multiplexed), std::vector<int>{2});
   EXPECT_EQ(s.step_ticks(0, 0, 3, Scheme::multiplexed), (std::vector<int64_t>{2, 2, 2}));
@@ -21,7 +21,7 @@ TEST(Schedule, MultiplexedStepsFollowTheGaps) {
 }
 
 TEST(Schedule, UnevenGapsGiveAPeriodicModelAndGroupsUpdateTogether) {
-  UpdateSchedule s({{0, 1}, {0}, {2}}, 3);  // vehicle 0 at phases 0, 1: gaps 1, 2
+  UpdateSequence s({{0, 1}, {0}, {2}}, 3);  // vehicle 0 at phases 0, 1: gaps 1, 2
   EXPECT_EQ(s.gaps(0), (std::vector<int64_t>{1, 2}));
   EXPECT_EQ(s.step_ticks(0, 0, 4, Scheme::multiplexed), (std::vector<int64_t>{1, 2, 1, 2}));
   EXPECT_EQ(s.step_ticks(0, 1, 3, Scheme::multiplexed), (std::vector<int64_t>{2, 1, 2}));
@@ -31,16 +31,16 @@ TEST(Schedule, UnevenGapsGiveAPeriodicModelAndGroupsUpdateTogether) {
 TEST(Schedule, RefusesBadSequencesNamingTheValue) {
   auto msg = [](std::vector<std::vector<int>> seq) {
     try {
-      UpdateSchedule s(seq, 3);
+      UpdateSequence s(seq, 3);
     } catch (const std::invalid_argument& e) {
       return std::string(e.what());
     }
     return std::string();
   };
-  EXPECT_NE(msg({{0}, {1}}).find("never updates vehicle 2"), std::string::npos);
-  EXPECT_NE(msg({{0}, {1}, {7}}).find("vehicle 7"), std::string::npos);
-  EXPECT_NE(msg({{0}, {}, {1, 2}}).find("update_sequence[1] is empty"), std::string::npos);
-  EXPECT_NE(msg({{0, 0}, {1, 2}}).find("repeats vehicle 0"), std::string::npos);
+  EXPECT_NE(msg({{0}, {1}}).find("never updates vehicle 3"), std::string::npos);  // 1-based, as σ is written
+  EXPECT_NE(msg({{0}, {1}, {7}}).find("update_sequence[2] = 7: vehicle index out of range"), std::string::npos);
+  EXPECT_NE(msg({{0}, {}, {1, 2}}).find("update_sequence[1] = {}"), std::string::npos);
+  EXPECT_NE(msg({{0, 0}, {1, 2}}).find("update_sequence[0] = 1: vehicle repeated"), std::string::npos);
 }
 
 TEST(Plan, SamplingInterpolatesAndPropagatesTheTerminalLaw) {

@@ -46,9 +46,9 @@ PopupRun run_popup(bool constraint) {
   PopupRun r;
   for (int64_t k = 0; k < 100; ++k) {
     TickOutput out = fleet.step(c, k, {});
-    r.detected += count_events(out.events, "popup_detected");
-    r.infeasible += count_events(out.events, "infeasible");
-    r.relaxed += count_events(out.events, "popup_relaxed");
+    r.detected += count_events(out.events, ControllerEventKind::popup_detected);
+    r.infeasible += count_events(out.events, ControllerEventKind::infeasible);
+    r.relaxed += count_events(out.events, ControllerEventKind::popup_relaxed);
   }
   // the flown path, densely: every tick plus 10 sub-steps (the linear model between ticks)
   for (size_t k = 0; k + 1 < fleet.trajectory.size(); ++k)
@@ -84,7 +84,7 @@ TEST(ScriptedCases, SplitIntoTwoGroups) {
   all.name = "all";
   all.members = {0, 1, 2, 3, 4};
   all.target_m = vec2(15, 0);
-  all.formation.shape = "V";
+  all.formation.shape = FormationShape::v;
   all.formation.spacing_m = 1.5;
   cfg.groups = {all};
   TaskEvent split;
@@ -96,14 +96,14 @@ TEST(ScriptedCases, SplitIntoTwoGroups) {
   GroupSpec g1 = all, g2 = all;
   g1.name = "g1";
   g1.members = {0, 1, 3};
-  g1.formation.shape = "explicit";
+  g1.formation.shape = FormationShape::custom;
   g1.formation.parents = {0, 1};
   g1.formation.separations_m = {vec2(0, 1.5), vec2(0, 1.5)};
   g1.target_m = vec2(35, 0);
   g2.name = "g2";
   g2.members = {2, 4};
   g2.target_m = vec2(35, -12);
-  g2.formation.shape = "line";
+  g2.formation.shape = FormationShape::line;
   split.new_groups = {g1, g2};
   cfg.timeline = {split};
   auto veh = paper_vehicles(5);
@@ -114,8 +114,8 @@ TEST(ScriptedCases, SplitIntoTwoGroups) {
   double min_pair = 1e9;
   for (int64_t k = 0; k < 400; ++k) {
     TickOutput out = fleet.step(c, k, {});
-    infeasible += count_events(out.events, "infeasible");
-    tasks += count_events(out.events, "task");
+    infeasible += count_events(out.events, ControllerEventKind::infeasible);
+    tasks += count_events(out.events, ControllerEventKind::task);
     const auto& pos = fleet.trajectory.back();
     for (int i = 0; i < 5; ++i)
       for (int j = i + 1; j < 5; ++j)
@@ -158,7 +158,7 @@ TEST(ScriptedCases, ThreeDimensionalFormation) {
   double min_clear = 1e9;
   for (int64_t k = 0; k < 300; ++k) {
     TickOutput out = fleet.step(c, k, {});
-    infeasible += count_events(out.events, "infeasible");
+    infeasible += count_events(out.events, ControllerEventKind::infeasible);
     for (const auto& p : fleet.trajectory.back()) min_clear = std::min(min_clear, (box.A * p - box.b).maxCoeff());
   }
   const auto& last = fleet.trajectory.back();

@@ -110,7 +110,9 @@ inline ControllerConfig paper_config(int vehicles) {
   c.dims = 2;
   c.tick_s = 0.1;
   c.horizon = 3;
-  for (int i = 0; i < vehicles; ++i) c.update_sequence.push_back({i});
+  std::vector<std::vector<int>> each;
+  for (int i = 0; i < vehicles; ++i) each.push_back({i});
+  c.update_sequence = UpdateSequence(each, vehicles);
   c.limits.v_max_mps = 5.0;
   c.limits.a_max_mps2 = 10.0;
   c.limits.workspace_lo_m = vec2(-20, -20);
@@ -140,13 +142,13 @@ inline GroupSpec line_group(const std::string& name, std::vector<int> members, c
   g.name = name;
   g.members = std::move(members);
   g.target_m = target_m;
-  g.formation.shape = "line";
+  g.formation.shape = FormationShape::line;
   g.formation.spacing_m = spacing_m;
   return g;
 }
 
-// How many events of one kind ("infeasible", "fallback", "popup_detected", ...) a run recorded.
-inline int count_events(const std::vector<ControllerEvent>& events, const std::string& kind) {
+// How many events of one kind (infeasible, fallback, popup_detected, ...) a run recorded.
+inline int count_events(const std::vector<ControllerEvent>& events, ControllerEventKind kind) {
   int n = 0;
   for (const auto& e : events) n += e.kind == kind;
   return n;

@@ -67,9 +67,9 @@ TEST(Scripted, ThreeVehiclesPassTriangleObstacleAndReachTarget) {
   }
   std::printf("triangle run: %d solves, %d infeasible; min predicted clearance-r_v %.3f m, min true clearance %.3f m, "
               "min predicted pair inf-dist %.3f m, min true pair inf-dist %.3f m\n",
-              solves, count_events(events, "infeasible"), worst_pred_obstacle, worst_true_obstacle, worst_pred_pair,
+              solves, count_events(events, ControllerEventKind::infeasible), worst_pred_obstacle, worst_true_obstacle, worst_pred_pair,
               worst_true_pair);
-  EXPECT_EQ(count_events(events, "infeasible"), 0);
+  EXPECT_EQ(count_events(events, ControllerEventKind::infeasible), 0);
   EXPECT_GT(worst_true_obstacle, 0.0);
   EXPECT_GE(worst_true_pair, cfg.d_safe_m - 0.05);
   const auto& last = fleet.trajectory.back();
@@ -85,7 +85,8 @@ struct RobustRun {
   int infeasible = 0;
   int solves = 0;
 };
-RobustRun run_disturbed(bool robust, int steps, double w_bar, const std::string& feedback = "hold") {
+RobustRun run_disturbed(bool robust, int steps, double w_bar,
+                        TighteningFeedback feedback = TighteningFeedback::hold) {
   ControllerConfig cfg = paper_config(2);
   cfg.robust = robust;
   cfg.tightening_feedback = feedback;
@@ -99,10 +100,10 @@ RobustRun run_disturbed(bool robust, int steps, double w_bar, const std::string&
   fleet.w_bar = w_bar;
   fleet.rng.seed(2026);
   RobustRun r;
-  UpdateSchedule sched(cfg.update_sequence, 2);
+  const UpdateSequence& sched = cfg.update_sequence;
   for (int64_t k = 0; k < steps; ++k) {
     TickOutput out = fleet.step(c, k, sched.updating_at(k, cfg.scheme));
-    r.infeasible += count_events(out.events, "infeasible");
+    r.infeasible += count_events(out.events, ControllerEventKind::infeasible);
     r.solves += static_cast<int>(out.solves.size());
     for (const auto& [i, u] : out.new_commands) EXPECT_TRUE(u.allFinite());
   }
@@ -116,7 +117,7 @@ TEST(Scripted, RobustnessReportCase3Numbers) {
   cfg.w_bar_m = Eigen::VectorXd::Constant(2, 1.0);
   cfg.groups = {line_group("g", {0, 1}, vec2(10, 0), 3.0)};  // shape defaults to line
   for (const char* fb : {"hold", "lq", "hold+eps"}) {
-    cfg.tightening_feedback = std::string(fb) == "lq" ? "lq" : "hold";
+    cfg.tightening_feedback = std::string(fb) == "lq" ? TighteningFeedback::lq : TighteningFeedback::hold;
     // ε = 5 % folded into W over the workspace bounds (|x| ≤ 40 m): very conservative
     cfg.model_uncertainty_eps = std::string(fb) == "hold+eps" ? 0.05 : 0.0;
     FormationController c(cfg, paper_vehicles(2), {}, nullptr);
@@ -165,14 +166,14 @@ TEST(Scripted, RobustNeverLosesFeasibilityNominalDoes) {
   EXPECT_EQ(robust.infeasible, 0);
   EXPECT_GT(nominal.infeasible, 0);
   // for the record: the LQ gain as the candidate feedback (smaller margins, no guarantee)
-  RobustRun lq = run_disturbed(true, 1000, w_bar, "lq");
+  RobustRun lq = run_disturbed(true, 1000, w_bar, TighteningFeedback::lq);
   std::printf("  robust with LQ-gain tightening: %d infeasible of %d solves\n", lq.infeasible, lq.solves);
 }
 
 // σ = (1,2,1,3): the leader updates every 2 ticks, the wingmen every 4; prediction steps follow.
 TEST(Scripted, MultiplexedSequenceGivesLeaderTwiceTheRate) {
   ControllerConfig cfg = paper_config(3);
-  cfg.update_sequence = {{0}, {1}, {0}, {2}};
+  cfg.update_sequence = UpdateSequence({{0}, {1}, {0}, {2}}, 3);
   cfg.groups = {line_group("g", {0, 1, 2}, vec2(12, 0), 3.0)};
   auto veh = paper_vehicles(3);
   FormationController c(cfg, veh, {}, nullptr);
@@ -241,12 +242,12 @@ TEST(Scripted, FailedSolveTriggersFallback) {
   // teleport the vehicle far outside the workspace at speed: no input can bring p_1 back
   std::vector<VehicleMeasurement> m = {{state2(30, 25, 5, 5)}};
   TickOutput out = c.on_tick(5, m);
-  ASSERT_EQ(count_events(out.events, "infeasible"), 1);
-  ASSERT_EQ(count_events(out.events, "fallback"), 1);
+  ASSERT_EQ(count_events(out.events, ControllerEventKind::infeasible), 1);
+  ASSERT_EQ(count_events(out.events, ControllerEventKind::fallback), 1);
   ASSERT_EQ(out.new_commands.size(), 1u);
   EXPECT_TRUE(out.new_commands[0].second.isApprox(command_at(before, 5)));
   for (const auto& e : out.events)
-    if (e.kind == "infeasible") {
+    if (e.kind == ControllerEventKind::infeasible) {
       EXPECT_EQ(e.vehicle, 0);
       EXPECT_EQ(e.tick, 5);
       EXPECT_FALSE(e.detail.empty());
@@ -297,7 +298,7 @@ TEST(Scripted, RefusesBadConfigurationNamingTheValue) {
   };
   {  // cut-off wingman: 1 and 2 are each other's parents
     ControllerConfig cfg = base();
-    cfg.groups[0].formation.shape = "explicit";
+    cfg.groups[0].formation.shape = FormationShape::custom;
     cfg.groups[0].formation.parents = {2, 1};
     cfg.groups[0].formation.separations_m = {vec2(0, -1), vec2(0, 1)};
     const std::string msg = message(cfg);
@@ -307,7 +308,7 @@ TEST(Scripted, RefusesBadConfigurationNamingTheValue) {
     ControllerConfig cfg = base();
     cfg.groups[0].target_m = vec2(55, 0);
     const std::string msg = message(cfg);
-    EXPECT_NE(msg.find("target_m = 55"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("target_m = (55, 0): outside the workspace"), std::string::npos) << msg;
   }
   {  // node limit 0
     ControllerConfig cfg = base();

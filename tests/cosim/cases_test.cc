@@ -58,7 +58,7 @@ int collisions_between(const CoSimulation& sim, const std::string& vehicle, cons
   int n = 0;
   const auto& sc = sim.scenario();
   for (const auto& e : sim.events())
-    if (e.kind == "collision" && e.other_kind == "obstacle" && sc.vehicles[e.vehicle].name == vehicle &&
+    if (e.kind == RunEventKind::collision && e.other_kind == CollisionWith::obstacle && sc.vehicles[e.vehicle].name == vehicle &&
         sc.obstacles[e.other].name == obstacle)
       ++n;
   return n;
@@ -227,12 +227,12 @@ TEST(Timeline, SplitMergeReshapeResequenceRunThrough) {
   fs::create_directories(dir);
   std::ofstream(dir / "case2_merge.yaml") << text;
   Scenario s = load_scenario(dir / "case2_merge.yaml");
-  ASSERT_EQ(s.timeline.size(), 4u);
+  ASSERT_EQ(s.controller.timeline.size(), 4u);
   CoSimulation sim(s);
   RunMetrics m = sim.run();
   int task_events = 0;
   for (const auto& e : sim.events())
-    if (e.kind == "task") ++task_events;
+    if (e.kind == RunEventKind::task) ++task_events;
   std::printf("timeline run: %d task events, %lld collisions, %lld infeasible, formation error final %.2f m\n",
               task_events, static_cast<long long>(m.collisions), static_cast<long long>(m.infeasible_solves),
               m.formation_error_final_m);

@@ -105,19 +105,19 @@ TEST(ScenarioFiles, PaperSetupIsWhatTheFilesSay) {
     SCOPED_TRACE(s.name);
     EXPECT_DOUBLE_EQ(s.controller.tick_s, 0.1);
     EXPECT_EQ(s.controller.horizon, 3);
-    EXPECT_DOUBLE_EQ(s.controller.v_max_mps, 5.0);
+    EXPECT_DOUBLE_EQ(s.controller.limits.v_max_mps, 5.0);
     EXPECT_DOUBLE_EQ(s.controller.d_safe_m, 0.5);
     EXPECT_DOUBLE_EQ(s.controller.d_com_m, 10.0);
-    EXPECT_DOUBLE_EQ(s.controller.q_target, 1.0);
-    EXPECT_DOUBLE_EQ(s.controller.q_formation, 1.0);
-    EXPECT_DOUBLE_EQ(s.controller.r, 0.1);
+    EXPECT_TRUE(s.controller.Q_target.isApprox(Eigen::MatrixXd::Identity(s.dims, s.dims)));
+    EXPECT_TRUE(s.controller.Q_formation.isApprox(Eigen::MatrixXd::Identity(s.dims, s.dims)));
+    EXPECT_TRUE(s.controller.R.isApprox(0.1 * Eigen::MatrixXd::Identity(s.dims, s.dims)));
     EXPECT_EQ(s.steps_per_tick, 40);  // 400 Hz physics
   }
   Scenario c5 = load_scenario(kRepo / "scenarios/case5.yaml", variant("multiplexed"));
-  ASSERT_EQ(c5.controller.update_sequence.size(), 4u);
-  EXPECT_EQ(c5.controller.update_sequence[2][0], "leader");  // (1, 2, 1, 3)
-  ASSERT_EQ(c5.timeline.size(), 1u);
-  EXPECT_EQ(c5.timeline[0].at_tick, 13);  // re-targeted at 1.3 s
+  EXPECT_EQ(c5.controller.update_sequence.text(), "1,2,1,3");
+  EXPECT_EQ(c5.controller.update_sequence.text(c5.vehicle_names()).substr(0, 7), "leader,");
+  ASSERT_EQ(c5.controller.timeline.size(), 1u);
+  EXPECT_EQ(c5.controller.timeline[0].tick, 13);  // re-targeted at 1.3 s
 }
 
 TEST(ScenarioFiles, VariantsOverrideTheBase) {
@@ -176,7 +176,7 @@ TEST(ScenarioValidation, UpdateSequenceThatNeverUpdatesAVehicle) {
   fs::path d = temp_dir("seq2");
   fs::path f = write(d, replace(base_yaml(), "update_sequence: [leader, wing]", "update_sequence: [leader]"));
   std::string e = load_error(f);
-  EXPECT_NE(e.find("controller.update_sequence: never updates vehicle 'wing'"), std::string::npos) << e;
+  EXPECT_NE(e.find("controller.update_sequence: update_sequence = leader: never updates vehicle 'wing'"), std::string::npos) << e;
 }
 
 TEST(ScenarioValidation, MalformedValues) {
@@ -268,23 +268,27 @@ TEST(OutputFolder, ExistingNonEmptyFolderIsRefusedWithoutOverwrite) {
   EXPECT_NO_THROW(prepare_output_dir(d / "fresh" / "nested", false));
 }
 
-TEST(FormationShapes, MatchTheControllersConventions) {
-  GroupConfig g;
-  g.leader = "L";
-  g.members = {"a", "b", "c"};
-  g.shape.kind = ShapeKind::line;
-  g.shape.spacing_m = 3.0;
-  auto s = formation_slots(g, 2);
-  EXPECT_NEAR(s[0].offset_from_leader_m(1), -3.0, 1e-12);  // Case 5: wingmen at (0, -3), (0, -6)
-  EXPECT_NEAR(s[1].offset_from_leader_m(1), -6.0, 1e-12);
-  EXPECT_EQ(s[1].parent, "a");
-  g.shape.kind = ShapeKind::v;
-  s = formation_slots(g, 2);
-  EXPECT_NEAR(s[0].offset_from_leader_m(0), -3.0, 1e-12);  // w1 left and back
-  EXPECT_NEAR(s[0].offset_from_leader_m(1), 3.0, 1e-12);
-  EXPECT_NEAR(s[1].offset_from_leader_m(1), -3.0, 1e-12);  // w2 right
-  EXPECT_EQ(s[2].parent, "a");                             // w3 behind w1 on the left arm
-  g.shape.kind = ShapeKind::wedge;
-  s = formation_slots(g, 2);
-  EXPECT_EQ(s[2].parent, "L");
+TEST(FormationShapes, TheFileFillsTheControllersOneDescription) {
+  // named shapes are the controller's own (formation_tree.h); a custom shape's offsets are from the
+  // leader, so every wingman's parent is the leader and L is the offset
+  fs::path d = temp_dir("shapes");
+  std::string y = base_yaml();
+  const auto at = y.find("groups:");
+  ASSERT_NE(at, std::string::npos);
+  y = y.substr(0, at) +
+      "groups:\n  - {name: fleet, leader: leader, members: [wing], shape: custom, separations_m: {wing: [-1, 2]}}\n";
+  const Scenario s = load_scenario(write(d, y, "c.yaml"));
+  ASSERT_EQ(s.controller.groups.size(), 1u);
+  const auto& f = s.controller.groups[0].formation;
+  EXPECT_EQ(f.shape, skein::controller::FormationShape::custom);
+  ASSERT_EQ(f.parents, std::vector<int>{0});
+  EXPECT_TRUE(f.separations_m[0].isApprox(Eigen::Vector2d(-1, 2)));
+  const auto tree = skein::controller::build_formation_tree(s.controller.groups[0], 2, 2);
+  EXPECT_TRUE(tree.offset_from_leader(1).isApprox(Eigen::Vector2d(-1, 2)));
+  // Case 5: a line with spacing 3 puts the wingmen at (0, -3) and (0, -6) from the leader
+  const Scenario c5 = load_scenario(kRepo / "scenarios/case5.yaml", variant("multiplexed"));
+  const auto t5 = skein::controller::build_formation_tree(c5.controller.groups[0], 2, 3);
+  EXPECT_NEAR(t5.offset_from_leader(1)(1), -3.0, 1e-12);
+  EXPECT_NEAR(t5.offset_from_leader(2)(1), -6.0, 1e-12);
+  EXPECT_EQ(t5.parent_of(2), 1);
 }
