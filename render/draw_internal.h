@@ -1,5 +1,15 @@
-// Internal to render/: the GL state behind Renderer, shared by renderer.cc and figure.cc.
+// Internal to render/: the GL state behind Renderer and the declarations its rooms share.
 // Not part of the public API (other folders must not include it): it pulls in OpenGL.
+// Who implements what (docs/render.md has the map):
+//   gl_backend.cc   Renderer::Impl's GL objects: programs, offscreen buffer, mesh buffers, draw calls
+//   outline.cc      obstacle outlines: 3D silhouette/crease edges, the top-down convex outline
+//   font.cc         FreeType glyph atlas, and text laid out as textured quads (Impl::text)
+//   overlay.cc      the CPU batch of screen-space triangles (lines, dashes, markers, glyph quads)
+//   camera.cc       camera modes and where the camera sits for a snapshot (place_camera)
+//   primitives.cc   built-in meshes (box, prism, the quadrotor)
+//   scene_layout.cc what a SceneSnapshot puts where (Impl::draw_scene)
+//   hud.cc          the legend and the heads-up line
+//   renderer.cc     the public Renderer: option checks, render(), accessors
 #pragma once
 
 // libOSMesa exports the GL entry points itself; the prototypes must be declared before gl.h.
@@ -100,6 +110,34 @@ struct PxRect {
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
 };
 
+// A usable pose: finite rotation and translation, positive finite scale.
+inline bool pose_ok(const Pose& p) {
+  return p.R_WB.allFinite() && p.p_WB_m.allFinite() && p.scale.allFinite() && (p.scale.array() > 0.0).all();
+}
+
+// 2D convex hull (Andrew's monotone chain), counter-clockwise, no repeated first point, collinear
+// points dropped. Non-finite points are ignored; fewer than 3 distinct points come back as they are.
+std::vector<Eigen::Vector2d> convex_hull_xy(std::vector<Eigen::Vector2d> points);
+
+// The built-in quadrotor drawn for vehicles without a mesh: body, nose plate, two arms in an X,
+// four rotor discs; 0.5 m across.
+std::shared_ptr<const geometry::TriangleMesh> quadrotor_mesh();
+
+// Where the camera sits for one frame (camera.cc): view and projection, eye, and for the
+// orthographic top-down view the visible world rectangle (metres).
+struct CameraFrame {
+  Eigen::Matrix4d view = Eigen::Matrix4d::Identity(), projection = Eigen::Matrix4d::Identity();
+  Eigen::Vector3d eye = Eigen::Vector3d::Zero();
+  bool ortho = true;
+  double left = 0, right = 0, bottom = 0, top = 0;
+  Box3 box;  // the framed box (explicit, the snapshot's, or its contents), margin included
+};
+// The camera of `mode` for a width_px x height_px frame whose top hud_band_px rows hold the
+// heads-up line. chase needs camera.chase_vehicle to index a vehicle with a usable pose (the
+// caller checks, and falls back to perspective).
+CameraFrame place_camera(const SceneSnapshot& snapshot, const CameraSpec& camera, CameraMode mode, int width_px,
+                         int height_px, double hud_band_px);
+
 struct MeshGpu {
   std::weak_ptr<const geometry::TriangleMesh> owner;
   GLuint vao = 0, vbo = 0;
@@ -139,6 +177,13 @@ struct Renderer::Impl {
   void mesh_outline(const std::shared_ptr<const geometry::TriangleMesh>& mesh, const Pose& pose,
                     double width_px, const Rgba& color, LineStyle style, detail::Overlay* overlay,
                     double crease_cos = 2.0, double depth_bias = 0.0);
+  // The outline of a convex mesh seen from above: the boundary of its top-down projection (the
+  // 2D convex hull of its projected vertices), as a closed pixel polyline in *overlay at the
+  // height of its highest vertex. Returns that hull (world x-y, counter-clockwise; empty if the
+  // pose is unusable). Triangulation edges of flat faces are never drawn.
+  std::vector<Eigen::Vector2d> convex_outline_top_down(const geometry::TriangleMesh& mesh, const Pose& pose,
+                                                       double width_px, const Rgba& color, LineStyle style,
+                                                       detail::Overlay* overlay);
   // Flat top-down fill of the mesh's projection (every triangle, unlit).
   void mesh_flat(const std::shared_ptr<const geometry::TriangleMesh>& mesh, const Pose& pose,
                  const Rgba& color);
@@ -151,6 +196,10 @@ struct Renderer::Impl {
 
   detail::MeshGpu* mesh_gpu(const std::shared_ptr<const geometry::TriangleMesh>& mesh, std::string* problem);
   void draw_scene(const SceneSnapshot& snapshot, const CameraSpec& camera, RenderStats* stats);
+  // hud.cc: one row per vehicle, top right, below the heads-up band.
+  void draw_legend(const SceneSnapshot& snapshot, detail::Overlay* overlay, double text_px, double hud_band_px);
+  // hud.cc: "t = 12.30 s | scenario | scheme | collisions: 0 | extra" across the top band.
+  void draw_heads_up(const HeadsUp& heads_up, detail::Overlay* overlay, double text_px, double hud_band_px);
 
   RendererOptions options;
   OsMesaContext context;

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "render/draw_internal.h"
+#include "render/ticks.h"
 
 namespace skein::render {
 namespace {
@@ -20,38 +21,30 @@ using detail::Overlay;
 using detail::Px;
 using detail::PxRect;
 using detail::VAlign;
-
-double nice_step(double extent, double max_lines) {
-  if (!(extent > 0.0)) return 1.0;
-  const double raw = extent / max_lines;
-  const double p = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0, 10.0}) {
-    if (m * p >= raw - 1e-12) return m * p;
-  }
-  return 10.0 * p;
-}
-
-// The next 1-2-5 step below: 5 → 2, 2 → 1, 1 → 0.5.
-double finer_step(double step) {
-  const double p = std::pow(10.0, std::floor(std::log10(step) + 1e-9));
-  const double m = step / p;
-  return m > 4.0 ? 2.0 * p : (m > 1.5 ? p : 0.5 * p);
-}
-
-std::string tick_text(double v, double step) {
-  const int decimals = step >= 1.0 ? 0 : static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, std::abs(v) < 1e-9 * step ? 0.0 : v);
-  std::string s(buf);
-  // a real minus sign, as typeset figures have
-  if (!s.empty() && s[0] == '-') s = "\u2212" + s.substr(1);
-  return s;
-}
+using detail::finer_tick_step;
+using detail::nice_tick_step;
+using detail::tick_label;
 
 Rgba mix(const Rgba& a, const Rgba& b, float t) {
   return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t, a.a + (b.a - a.a) * t};
 }
 Rgba darker(const Rgba& c, float k) { return {c.r * k, c.g * k, c.b * k, c.a}; }
+
+// Area centroid of a simple polygon (counter-clockwise); the vertex mean if it has no area.
+Eigen::Vector2d polygon_centroid(const std::vector<Eigen::Vector2d>& poly) {
+  double a2 = 0.0;
+  Eigen::Vector2d c = Eigen::Vector2d::Zero(), mean = Eigen::Vector2d::Zero();
+  for (size_t i = 0; i < poly.size(); ++i) {
+    const Eigen::Vector2d& p = poly[i];
+    const Eigen::Vector2d& q = poly[(i + 1) % poly.size()];
+    const double w = p.x() * q.y() - q.x() * p.y();
+    a2 += w;
+    c += w * (p + q);
+    mean += p;
+  }
+  if (std::abs(a2) < 1e-12) return mean / static_cast<double>(std::max<size_t>(poly.size(), 1));
+  return c / (3.0 * a2);
+}
 
 Eigen::Vector3d apply(const Pose& p, const Eigen::Vector3d& v) { return p.p_WB_m + p.R_WB * p.scale.cwiseProduct(v); }
 
@@ -158,7 +151,7 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
     y0 = lo.y() - pad;
     y1 = hi.y() + pad;
   }
-  const double step = nice_step(std::max(x1 - x0, y1 - y0), 11.0);
+  const double step = nice_tick_step(std::max(x1 - x0, y1 - y0), 11.0);
   if (!spec.extent_m) {
     // whole ticks at the limits, as a plotting program would choose them
     x0 = std::floor(x0 / step + 1e-9) * step;
@@ -199,10 +192,8 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   // --- layout: margins for labels, then equal metres per pixel ----------------------------------
   double ytick_w = 0.0;
   // margins fit the labels of this step and of the next finer one (chosen after the layout)
-  for (double st : {step, finer_step(step)}) {
-    for (double k = std::ceil(y0 / st - 1e-9); k * st <= y1 + 1e-9 * st; k += 1.0) {
-      ytick_w = std::max(ytick_w, R.text_width(tick_text(k * st, st), tick_px));
-    }
+  for (double st : {step, finer_tick_step(step)}) {
+    for (const auto& label : detail::axis_ticks(y0, y1, st).labels) ytick_w = std::max(ytick_w, R.text_width(label, tick_px));
   }
   const double left = 18 * s + label_px + 14 * s + ytick_w + 10 * s;
   const double bottom = 10 * s + tick_px + 16 * s + label_px + 16 * s;
@@ -282,7 +273,7 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   const double aw = plot.x1 - plot.x0, ah = plot.y1 - plot.y0;
   // at least 4 ticks on the shorter axis (a long, flat run would otherwise get 2 or 3)
   double tick = step;
-  if (std::min(x1 - x0, y1 - y0) / tick < 4.0) tick = finer_step(tick);
+  if (std::min(x1 - x0, y1 - y0) / tick < 4.0) tick = finer_tick_step(tick);
 
   // --- camera: top-down orthographic onto the plot rectangle ------------------------------------
   const double ztop = hi.z() + 1.0;
@@ -305,29 +296,30 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
 
   // gridlines at every tick
   const Rgba grid{0.88f, 0.88f, 0.88f, 1.0f};
-  std::vector<double> xt, yt;
-  for (double k = std::ceil(x0 / tick - 1e-9); k * tick <= x1 + 1e-9 * tick; k += 1.0) xt.push_back(k * tick);
-  for (double k = std::ceil(y0 / tick - 1e-9); k * tick <= y1 + 1e-9 * tick; k += 1.0) yt.push_back(k * tick);
-  for (double x : xt) {
+  const detail::AxisTicks xt = detail::axis_ticks(x0, x1, tick), yt = detail::axis_ticks(y0, y1, tick);
+  for (double x : xt.values) {
     const double px = plot.x0 + (x - x0) / mpp;
     ov.segment(Px(px, plot.y0, 0), Px(px, plot.y1, 0), std::max(1.0, s), grid);
   }
-  for (double y : yt) {
+  for (double y : yt.values) {
     const double py = plot.y1 - (y - y0) / mpp;
     ov.segment(Px(plot.x0, py, 0), Px(plot.x1, py, 0), std::max(1.0, s), grid);
   }
   R.flush(&ov, false, plot);
 
-  // obstacles: the mesh seen from above, filled flat (its exact top-down silhouette), outlined
+  // obstacles: the mesh seen from above, filled flat (its top-down silhouette), and only the
+  // boundary of that silhouette outlined (the 2D hull of its vertices: obstacles are convex), so
+  // the triangulation of its faces never shows
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glEnable(GL_SCISSOR_TEST);
   glScissor(static_cast<int>(plot.x0), static_cast<int>(H - plot.y1), static_cast<int>(aw), static_cast<int>(ah));
   for (const auto& o : spec.obstacles) R.mesh_flat(o.mesh, o.pose, mix(o.color, Rgba{1, 1, 1, 1}, o.popup ? 0.45f : 0.12f));
   glDisable(GL_SCISSOR_TEST);
+  std::vector<std::vector<Eigen::Vector2d>> outlines;
   for (const auto& o : spec.obstacles) {
-    R.mesh_outline(o.mesh, o.pose, std::max(1.5, 2.0 * s), darker(o.color, 0.6f),
-                   o.popup ? LineStyle::dashed : LineStyle::solid, &ov);
+    outlines.push_back(R.convex_outline_top_down(*o.mesh, o.pose, std::max(1.5, 2.0 * s), darker(o.color, 0.6f),
+                                                 o.popup ? LineStyle::dashed : LineStyle::solid, &ov));
   }
   R.flush(&ov, false, plot);
 
@@ -388,6 +380,18 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
     if (t.label.empty()) continue;
     if (auto p = R.project(t.position_m)) boxed_text(*p + Px(1.3 * marker_px, -0.9 * marker_px, 0), t.label, tick_px, darker(t.color, 0.8f));
   }
+  // each obstacle's name at the centre of its outline (the area centroid of the hull)
+  for (size_t i = 0; i < spec.obstacles.size(); ++i) {
+    const auto& o = spec.obstacles[i];
+    const auto& hull = outlines[i];
+    if (o.name.empty() || hull.size() < 3) continue;
+    const Eigen::Vector2d c = polygon_centroid(hull);
+    if (auto p = R.project(Eigen::Vector3d(c.x(), c.y(), 0.0))) {
+      const double size = 0.85 * tick_px;
+      const double w = R.text_width(o.name, size);
+      boxed_text(Px(p->x() - 0.5 * w, p->y() + 0.3 * size, 0), o.name, size, darker(o.color, 0.45f));
+    }
+  }
   for (const auto& l : spec.labels) {
     if (auto p = R.project(l.anchor_m)) boxed_text(*p + Px(l.offset_px.x() * s, -l.offset_px.y() * s, 0), l.text, l.size_px * std::max(s, 0.7), l.color);
   }
@@ -399,17 +403,17 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   ov.segment(Px(plot.x0, plot.y1, 0), Px(plot.x1, plot.y1, 0), lw, ink);
   ov.segment(Px(plot.x0, plot.y0 - 0.5 * lw, 0), Px(plot.x0, plot.y1 + 0.5 * lw, 0), lw, ink);
   ov.segment(Px(plot.x1, plot.y0 - 0.5 * lw, 0), Px(plot.x1, plot.y1 + 0.5 * lw, 0), lw, ink);
-  for (double x : xt) {
-    const double px = plot.x0 + (x - x0) / mpp;
+  for (size_t i = 0; i < xt.values.size(); ++i) {
+    const double px = plot.x0 + (xt.values[i] - x0) / mpp;
     ov.segment(Px(px, plot.y1, 0), Px(px, plot.y1 - tl, 0), lw, ink);
     ov.segment(Px(px, plot.y0, 0), Px(px, plot.y0 + tl, 0), lw, ink);
-    R.text(&ov, px, plot.y1 + 10 * s, tick_text(x, tick), tick_px, ink, HAlign::center, VAlign::top);
+    R.text(&ov, px, plot.y1 + 10 * s, xt.labels[i], tick_px, ink, HAlign::center, VAlign::top);
   }
-  for (double y : yt) {
-    const double py = plot.y1 - (y - y0) / mpp;
+  for (size_t i = 0; i < yt.values.size(); ++i) {
+    const double py = plot.y1 - (yt.values[i] - y0) / mpp;
     ov.segment(Px(plot.x0, py, 0), Px(plot.x0 + tl, py, 0), lw, ink);
     ov.segment(Px(plot.x1, py, 0), Px(plot.x1 - tl, py, 0), lw, ink);
-    R.text(&ov, plot.x0 - 10 * s, py, tick_text(y, tick), tick_px, ink, HAlign::right, VAlign::middle);
+    R.text(&ov, plot.x0 - 10 * s, py, yt.labels[i], tick_px, ink, HAlign::right, VAlign::middle);
   }
   R.text(&ov, 0.5 * (plot.x0 + plot.x1), plot.y1 + 10 * s + tick_px + 16 * s, spec.x_label, label_px, ink,
          HAlign::center, VAlign::top);

@@ -1,5 +1,6 @@
 // The still figures of a whole run, like the paper's Figs. 7-12: top-down x-y trajectories of
-// every vehicle with start/end markers, obstacles as filled top-down outlines of their meshes,
+// every vehicle with start/end markers, obstacles as filled top-down silhouettes of their meshes
+// (only their outline drawn, their name written at them),
 // targets, a legend, metre gridlines with labelled axes. Inputs are plain data (no simulator
 // types), so a figure can be redrawn from a trajectory log without rerunning anything.
 // compare_figure() overlays several variants of a run (e.g. "robust" vs "nominal") in one plot.
@@ -37,7 +38,7 @@ struct LegendEntry {
 };
 
 struct FigureObstacle {
-  std::string name;  // legend entry is "Obstacle" (one entry for all) unless names differ by colour
+  std::string name;  // written at the obstacle (centre of its outline); empty: no name. Legend row: "Obstacle"
   std::shared_ptr<const geometry::TriangleMesh> mesh;  // must not be null
   Pose pose;
   Rgba color = kObstacleRed;

@@ -1,8 +1,10 @@
 // Text: FreeType rasterises glyphs at the exact pixel size asked for (crisp, hinted), packed on
-// shelves into one single-channel atlas that the overlay shader samples as coverage.
+// shelves into one single-channel atlas that the overlay shader samples as coverage; strings are
+// laid out (alignment, vertical text) as textured quads of that atlas in an overlay batch.
 #include <ft2build.h>
 #include FT_FREETYPE_H
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -158,3 +160,61 @@ bool Font::take_dirty() {
 }
 
 }  // namespace skein::render::detail
+
+namespace skein::render {
+
+using detail::HAlign;
+using detail::Px;
+using detail::VAlign;
+
+// --- text laid out as glyph quads of the atlas, at whole pixels so that glyphs stay crisp ----
+double Renderer::Impl::text_width(std::string_view utf8, double size_px) {
+  return font.text_width_px(std::max(1, static_cast<int>(std::lround(size_px))), utf8);
+}
+
+void Renderer::Impl::text(detail::Overlay* overlay, double x, double y, std::string_view utf8, double size_px,
+                          const Rgba& color, detail::HAlign halign, detail::VAlign valign, bool vertical, double z) {
+  const int size = std::max(1, static_cast<int>(std::lround(size_px)));
+  const double width = font.text_width_px(size, utf8);
+  double u0 = 0.0;
+  if (halign == HAlign::center) u0 = -std::round(0.5 * width);
+  if (halign == HAlign::right) u0 = -width;
+  double v0 = 0.0;  // baseline offset (downwards, text space)
+  switch (valign) {
+    case VAlign::top:
+      v0 = std::round(0.76 * size);
+      break;
+    case VAlign::middle:
+      v0 = std::round(0.36 * size);
+      break;
+    case VAlign::baseline:
+      break;
+    case VAlign::bottom:
+      v0 = -std::round(0.22 * size);
+      break;
+  }
+  x = std::round(x);
+  y = std::round(y);
+  const double A = font.atlas_size();
+  // text space (u along the baseline, v down) → screen; vertical text reads bottom to top
+  auto to_screen = [&](double u, double v) {
+    return vertical ? Px(x + v, y - u, z) : Px(x + u, y + v, z);
+  };
+  double pen = u0;
+  for (char32_t cp : detail::decode_utf8(utf8)) {
+    const auto& g = font.glyph(size, cp);
+    if (g.width > 0 && g.height > 0) {
+      const double gu = pen + g.bearing_x, gv = v0 - g.bearing_y;
+      const std::array<Px, 4> corners{to_screen(gu, gv), to_screen(gu + g.width, gv),
+                                      to_screen(gu + g.width, gv + g.height), to_screen(gu, gv + g.height)};
+      const std::array<Eigen::Vector2d, 4> uv{
+          Eigen::Vector2d(g.atlas_x / A, g.atlas_y / A), Eigen::Vector2d((g.atlas_x + g.width) / A, g.atlas_y / A),
+          Eigen::Vector2d((g.atlas_x + g.width) / A, (g.atlas_y + g.height) / A),
+          Eigen::Vector2d(g.atlas_x / A, (g.atlas_y + g.height) / A)};
+      overlay->textured_quad(corners, uv, color);
+    }
+    pen += std::round(g.advance_px);
+  }
+}
+
+}  // namespace skein::render

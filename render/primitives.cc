@@ -1,10 +1,16 @@
+// Built-in meshes: the box and prism builders of primitives.h, and the quadrotor drawn for a
+// vehicle without a mesh of its own (declared in draw_internal.h).
 #include "render/primitives.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
+#include <numbers>
 #include <stdexcept>
 #include <string>
+
+#include "render/draw_internal.h"
 
 namespace skein::render {
 
@@ -89,5 +95,58 @@ geometry::TriangleMesh prism_mesh(const std::vector<Eigen::Vector2d>& poly_in, d
   }
   return m;
 }
+
+namespace detail {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// the built-in quadrotor's parts
+void add_box(geometry::TriangleMesh* m, const Eigen::Vector3d& c, const Eigen::Vector3d& half, double yaw) {
+  const int base = static_cast<int>(m->vertices_m.size());
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d s((i & 1) ? 1 : -1, (i & 2) ? 1 : -1, (i & 4) ? 1 : -1);
+    m->vertices_m.push_back(c + R * s.cwiseProduct(half));
+  }
+  const int faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                            {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  for (const auto& f : faces) m->triangles.push_back({base + f[0], base + f[1], base + f[2]});
+}
+
+void add_disc(geometry::TriangleMesh* m, const Eigen::Vector3d& c, double r, double h, int n) {
+  const int base = static_cast<int>(m->vertices_m.size());
+  m->vertices_m.push_back(c + Eigen::Vector3d(0, 0, -0.5 * h));
+  m->vertices_m.push_back(c + Eigen::Vector3d(0, 0, 0.5 * h));
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * kPi * i / n;
+    m->vertices_m.push_back(c + Eigen::Vector3d(r * std::cos(a), r * std::sin(a), -0.5 * h));
+    m->vertices_m.push_back(c + Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.5 * h));
+  }
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    const int b0 = base + 2 + 2 * i, t0 = b0 + 1, b1 = base + 2 + 2 * j, t1 = b1 + 1;
+    m->triangles.push_back({base, b1, b0});
+    m->triangles.push_back({base + 1, t0, t1});
+    m->triangles.push_back({b0, b1, t1});
+    m->triangles.push_back({b0, t1, t0});
+  }
+}
+
+}  // namespace
+
+std::shared_ptr<const geometry::TriangleMesh> quadrotor_mesh() {
+  auto m = std::make_shared<geometry::TriangleMesh>();
+  add_box(m.get(), {0, 0, 0}, {0.09, 0.07, 0.04}, 0.0);
+  add_box(m.get(), {0.03, 0, 0.035}, {0.05, 0.035, 0.012}, 0.0);  // a raised nose plate: heading
+  for (int k = 0; k < 2; ++k) add_box(m.get(), {0, 0, 0.01}, {0.2, 0.014, 0.01}, kPi / 4 + k * kPi / 2);
+  for (int k = 0; k < 4; ++k) {
+    const double a = kPi / 4 + k * kPi / 2;
+    add_disc(m.get(), {0.2 * std::cos(a), 0.2 * std::sin(a), 0.03}, 0.095, 0.012, 20);
+  }
+  return m;
+}
+
+}  // namespace detail
 
 }  // namespace skein::render
