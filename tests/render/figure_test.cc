@@ -91,6 +91,92 @@ TEST(Figure, ObstacleFillMatchesItsTopDownOutline) {
   EXPECT_NEAR(n / (ppm * ppm), 1.0, 0.08) << "filled area in m^2";
 }
 
+// One box obstacle (its top face is two triangles sharing a diagonal) rotated 30 degrees, in a
+// fixed 4 m x 4 m extent, optionally named.
+FigureSpec one_box_figure(const std::string& name) {
+  FigureSpec f;
+  f.legend = false;
+  f.start_end_markers = false;
+  f.extent_m = Box3{Eigen::Vector3d(-2, -2, 0), Eigen::Vector3d(2, 2, 1)};
+  f.width_px = 800;
+  f.height_px = 800;
+  FigureObstacle o;
+  o.name = name;
+  o.mesh = std::make_shared<const geometry::TriangleMesh>(box_mesh(Eigen::Vector3d(0.6, 0.4, 0.5)));
+  o.pose.R_WB = Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  o.color = Rgba{0.0f, 0.4f, 0.9f, 1};
+  f.obstacles.push_back(o);
+  return f;
+}
+
+TEST(Figure, ObstacleShowsOnlyItsOutlineNoTriangulationInside) {
+  const FigureSpec f = one_box_figure("");
+  for (int msaa : {1, 4}) {
+    Renderer r(RendererOptions{.width_px = 64, .height_px = 64, .msaa_samples = msaa});
+    const Image img = render_figure(r, f);
+    write_png(img, testing::output_dir() / ("figure_outline_msaa" + std::to_string(msaa) + ".png"));
+    // 6 px in from the outline, the fill is one flat colour: no line crosses the inside
+    const testing::InteriorCheck c = testing::check_interior(img, f.obstacles[0].color, 6);
+    // the 1.2 m x 0.8 m box at ~160 px/m covers ~24 000 px; its interior most of that
+    EXPECT_GT(c.obstacle_px, 15000) << "msaa " << msaa;
+    EXPECT_GT(c.interior_px, 0.7 * c.obstacle_px) << "msaa " << msaa;
+    EXPECT_LT(c.max_deviation, 0.02) << "msaa " << msaa;
+    // and the outline is there: darker pixels of the obstacle's hue along its 4 m perimeter
+    // (the scale from the obstacle's own pixels: 0.96 m^2), at least one per pixel of length
+    // in most places (the rest are blended into the fill by the antialiasing)
+    const double ppm = std::sqrt(c.obstacle_px / 0.96);
+    const Rgba outline{0.0f, 0.24f, 0.54f, 1};  // darker(color, 0.6)
+    EXPECT_GT(testing::count_near(img, outline, 0.08), 0.6 * 4.0 * ppm) << "msaa " << msaa;
+  }
+}
+
+TEST(Figure, ObstacleNameIsWrittenAtItsOutlinesCentre) {
+  Renderer r(RendererOptions{.width_px = 64, .height_px = 64});
+  const Image named = render_figure(r, one_box_figure("Tower"));
+  const Image plain = render_figure(r, one_box_figure(""));
+  write_png(named, testing::output_dir() / "figure_obstacle_name.png");
+  ASSERT_EQ(named.rgb.size(), plain.rgb.size());
+  // where the two differ is the name (glyphs on their halo), and nothing else
+  int n = 0, xmin = 1 << 30, xmax = -1, ymin = 1 << 30, ymax = -1;
+  for (int y = 0; y < named.height_px; ++y) {
+    for (int x = 0; x < named.width_px; ++x) {
+      const Rgba a = named.at(x, y), b = plain.at(x, y);
+      if (std::abs(a.r - b.r) + std::abs(a.g - b.g) + std::abs(a.b - b.b) > 0.05f) {
+        ++n;
+        xmin = std::min(xmin, x);
+        xmax = std::max(xmax, x);
+        ymin = std::min(ymin, y);
+        ymax = std::max(ymax, y);
+      }
+    }
+  }
+  ASSERT_GT(n, 100) << "no name drawn";
+  // the box's centre, where the name goes: the centre of the obstacle's pixels
+  double cx = 0, cy = 0;
+  int m = 0;
+  const double hue = testing::to_hsv(Rgba{0.0f, 0.4f, 0.9f, 1}).h;
+  for (int y = 0; y < plain.height_px; ++y) {
+    for (int x = 0; x < plain.width_px; ++x) {
+      const auto p = testing::to_hsv(plain.at(x, y));
+      if (p.s > 0.35 && testing::hue_distance(p.h, hue) < 20) {
+        cx += x;
+        cy += y;
+        ++m;
+      }
+    }
+  }
+  ASSERT_GT(m, 0);
+  cx /= m;
+  cy /= m;
+  EXPECT_NEAR(0.5 * (xmin + xmax), cx, 4.0);
+  EXPECT_NEAR(0.5 * (ymin + ymax), cy, 6.0);
+  // a short word at ~16 px: a label box, not a change spread over the picture
+  EXPECT_LT(xmax - xmin, 120);
+  EXPECT_LT(ymax - ymin, 40);
+  // its glyphs are dark ink of the obstacle's hue (darker(color, 0.45))
+  EXPECT_GT(testing::count_near(named, Rgba{0.0f, 0.18f, 0.405f, 1}, 0.08), 20);
+}
+
 TEST(Figure, CompareOverlaysVariantsWithStylesAndOneLegend) {
   const FigureSpec base = example_figure();
   FigureSpec empty_base = base;

@@ -122,6 +122,42 @@ TEST(Renderer, TopDownPixelsMatchIndependentProjection) {
   EXPECT_NEAR(p->y(), 120 - 3 * ppm, 0.01);
 }
 
+TEST(Renderer, TopDownObstacleShowsItsOutlineNotItsTriangulation) {
+  // a box (top face: two triangles sharing a diagonal) and a prism whose ear-clipped cap has
+  // four triangles, both turned so that no internal edge runs along a pixel row
+  SceneSnapshot s;
+  MeshInstance box;
+  box.mesh = std::make_shared<const geometry::TriangleMesh>(box_mesh(Eigen::Vector3d(2, 1.2, 1)));
+  box.pose.R_WB = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  box.pose.p_WB_m = Eigen::Vector3d(-4, 0, 1);
+  box.color = kBlue;
+  s.obstacles.push_back(box);
+  s.heads_up.visible = false;
+  s.framing_m = Box3{Eigen::Vector3d(-10, -10, 0), Eigen::Vector3d(10, 10, 3)};
+  RendererOptions o = plain_options();
+  o.grid = true;  // gridlines are under the obstacle, so they must not show through either
+  Renderer r(o);
+  CameraSpec cam;
+  cam.margin_fraction = 0.0;
+  Image img;
+  r.render(s, cam, &img);
+  write_png(img, testing::output_dir() / "top_down_outline.png");
+  const testing::InteriorCheck c = testing::check_interior(img, kBlue, 3);
+  // 4 m x 2.4 m at 12 px/m: ~1400 px
+  EXPECT_GT(c.obstacle_px, 1100);
+  EXPECT_GT(c.interior_px, 600);
+  EXPECT_LT(c.max_deviation, 0.02);
+
+  SceneSnapshot p = s;
+  p.obstacles[0].mesh = std::make_shared<const geometry::TriangleMesh>(
+      prism_mesh({{0, 0}, {4, 0}, {5, 3}, {2, 5}, {-1, 3}, {-1, 1}}, 0.0, 2.0));
+  p.obstacles[0].pose = Pose{};
+  r.render(p, cam, &img);
+  const testing::InteriorCheck q = testing::check_interior(img, kBlue, 3);
+  EXPECT_GT(q.interior_px, 1000);
+  EXPECT_LT(q.max_deviation, 0.02);
+}
+
 TEST(Renderer, TopDownDrawsVehiclesAboveAnExplicitFramingBox) {
   Renderer r(plain_options());
   SceneSnapshot s = known_scene();
