@@ -10,6 +10,7 @@
 //   scene_layout.cc what a SceneSnapshot puts where (Impl::draw_scene)
 //   hud.cc          the legend and the heads-up line
 //   renderer.cc     the public Renderer: option checks, render(), accessors
+//   context.cc      the OSMesa context; image_png.cc: Image and PNG files
 #pragma once
 
 // libOSMesa exports the GL entry points itself; the prototypes must be declared before gl.h.
