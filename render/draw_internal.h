@@ -174,7 +174,9 @@ struct Renderer::Impl {
                  const Rgba& color, std::string* problem);
   // Silhouette edges of a mesh as seen by the current camera (and creases: edges between two
   // visible faces whose normals' cosine is below crease_cos), as pixel lines in *overlay, their
-  // NDC depth reduced by depth_bias.
+  // NDC depth reduced by depth_bias. The default crease_cos = 2 counts every edge between two
+  // visible faces as a crease, triangulation edges of flat faces included: the 3D views pass 0.9;
+  // top-down outlines use convex_outline_top_down instead.
   void mesh_outline(const std::shared_ptr<const geometry::TriangleMesh>& mesh, const Pose& pose,
                     double width_px, const Rgba& color, LineStyle style, detail::Overlay* overlay,
                     double crease_cos = 2.0, double depth_bias = 0.0);
