@@ -1,5 +1,5 @@
 // Obstacles as the controller sees them (eq. (25), controller.md §5): H-representations in the
-// controller's dims, with unit rows. The planar cut of 3D shapes lives here, in one place.
+// controller's dims, with unit rows. The planar footprint of 3D shapes is made here, in one place.
 #pragma once
 
 #include <Eigen/Dense>
@@ -12,23 +12,31 @@
 namespace skein::controller {
 
 // A convex obstacle as the controller sees it (world frame, metres): H-representation
-// {p : A p ≤ b}, rows with unit 2-norm (geometry::ConvexPolytope::A(), b()). A has 3 columns (3D)
-// or `dims` columns. In planar runs (dims = 2) a 3D obstacle is cut at planar_altitude_m: faces
-// with a vertical normal are dropped or folded into the offset, the rest renormalised.
+// {p : A p ≤ b}, rows with unit 2-norm, A with `dims` columns (3D: geometry::ConvexPolytope::A(),
+// b(); planar: the obstacle's footprint over the vehicles' altitude band, see below).
 struct ObstacleSpec {
   std::string name;
-  Eigen::MatrixXd A;               // faces × (3 or dims), unit-norm rows
+  Eigen::MatrixXd A;               // faces × dims, unit-norm rows
   Eigen::VectorXd b;               // faces
   bool known_in_advance = true;    // false: pop-up, known once inside detection range (eq. (27))
+  // false: planar run and the obstacle lies entirely above or below the altitude band, so no
+  // vehicle can meet it (A and b are then empty and the controller ignores the obstacle).
+  bool present = true;
 };
 
-// From a geometry polytope: dims = 3 takes A(), b(); dims = 2 takes faces_xy() of a vertical
-// prism (a non-prism is cut at `altitude_m`).
+// From a geometry polytope. dims = 3 takes A(), b(). dims = 2 takes the footprint
+// shape.footprint_xy(altitude_m − band_half_height_m, altitude_m + band_half_height_m): the
+// xy hull of the part of the obstacle a vehicle flying at altitude_m can touch, with
+// band_half_height_m = the largest vehicle radius (plus margin). Conservative for any convex
+// shape; for a vertical prism that reaches the band it is exactly faces_xy() (bit for bit).
+// band_half_height_m = 0 is the plain cut at altitude_m. Throws std::invalid_argument naming the
+// obstacle for dims not 2 or 3, non-finite altitude_m or a negative/non-finite band.
 ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPolytope& shape,
-                                    int dims, bool known_in_advance = true, double altitude_m = 0.0);
+                                    int dims, bool known_in_advance = true, double altitude_m = 0.0,
+                                    double band_half_height_m = 0.0);
 
-// An obstacle in the controller's dims ({p : A p ≤ b}, unit rows); `present` false when the planar
-// cut misses it (the obstacle is entirely above or below the flight altitude).
+// An obstacle in the controller's dims ({p : A p ≤ b}, unit rows); `present` false when the
+// obstacle is outside the planar altitude band (ObstacleSpec::present).
 struct ControllerObstacle {
   std::string name;
   Eigen::MatrixXd A;
@@ -37,8 +45,11 @@ struct ControllerObstacle {
   bool present = true;
 };
 
-// Validates a spec (sizes, finite, unit rows; throws std::invalid_argument naming
-// obstacles[index]) and brings it to the controller's dims (planar: cut at `altitude`).
+// Validates a spec (sizes, finite, unit rows, A with `dims` columns; throws std::invalid_argument
+// naming obstacles[index]). A planar run needs 2-column specs: a 3D H-representation alone cannot
+// give the footprint over the altitude band (that needs the vertices), so a 3-column spec with
+// dims = 2 is refused, pointing to obstacle_from_polytope. `altitude` is unused (kept so the
+// current caller compiles; it was the height of the old thin planar cut).
 ControllerObstacle to_controller_obstacle(const ObstacleSpec& s, int dims, double altitude, size_t index);
 
 }  // namespace skein::controller

@@ -8,7 +8,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cctype>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -70,6 +73,21 @@ TriangleMesh transformed(const TriangleMesh& mesh, const Eigen::Matrix3d& R_WB,
   return out;
 }
 
+PlacedVolumes placed_volumes(const MeshLoadResult& loaded, const Eigen::Vector3d& scale) {
+  if (!scale.allFinite() || (scale.array() == 0.0).any()) {
+    std::ostringstream msg;
+    msg << "placed_volumes: scale must be finite and non-zero on every axis, got (" << scale.x() << ", "
+        << scale.y() << ", " << scale.z() << ")";
+    throw std::invalid_argument(msg.str());
+  }
+  const double det = std::abs(scale.x() * scale.y() * scale.z());
+  PlacedVolumes v;
+  v.source_volume_m3 = loaded.source_volume_m3 * det;
+  v.hull_volume_m3 = loaded.hull_volume_m3 * det;
+  v.volume_growth_fraction = loaded.volume_growth_fraction;
+  return v;
+}
+
 namespace {
 
 // Weld vertices that are bit-identical (assimp's JoinIdenticalVertices works per mesh and keeps
@@ -112,6 +130,44 @@ std::string fmt(double x) {
   return s.str();
 }
 
+bool has_extension(const std::string& path, const std::string& ext) {
+  std::string e = std::filesystem::path(path).extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
+  return e == ext;
+}
+
+// OBJ 'v x y z [w | r g b]' lines: the first three numbers of each must be finite. Vertices are
+// counted from 0 in file order (the file's own 'f' indices count from 1).
+void check_obj_vertex_lines(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::size_t line_no = 0, vertex = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    std::size_t k = line.find_first_not_of(" \t");
+    if (k == std::string::npos || line[k] != 'v' || k + 1 >= line.size() ||
+        (line[k + 1] != ' ' && line[k + 1] != '\t')) {
+      continue;  // not a position ('vn', 'vt', faces, comments, ...)
+    }
+    const char* c = line.c_str() + k + 1;
+    double x[3];
+    for (double& xi : x) {
+      char* end = nullptr;
+      xi = std::strtod(c, &end);
+      if (end == c) break;  // fewer than 3 numbers: assimp reports malformed lines itself
+      c = end;
+    }
+    for (const double xi : x) {
+      if (!std::isfinite(xi)) {
+        throw MeshLoadError(path, "vertex " + std::to_string(vertex) + " (line " + std::to_string(line_no) +
+                                      ": '" + line.substr(k) + "') has a non-finite coordinate (" +
+                                      fmt(x[0]) + ", " + fmt(x[1]) + ", " + fmt(x[2]) + ")");
+      }
+    }
+    ++vertex;
+  }
+}
+
 }  // namespace
 
 MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options) {
@@ -121,15 +177,42 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
   const auto size = fs::file_size(path, ec);
   if (ec || size == 0) throw MeshLoadError(path, "file is empty");
 
+  // every coordinate is checked as read, before any post-processing: joining identical vertices
+  // compares positions, and a NaN compares unequal to everything, so after joining it may be
+  // merged away or kept depending on the face order. OBJ first, by our own scan of its 'v'
+  // lines, so the message names the file's vertex (assimp unrolls OBJ faces into corners).
+  if (has_extension(path, ".obj")) check_obj_vertex_lines(path);
   Assimp::Importer importer;
   // triangulate polygons; drop points and lines (a truncated OBJ face line becomes a line or a
   // point, which is then reported as missing triangles, not silently kept).
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
-  if (scene == nullptr) {
+  const aiScene* raw = importer.ReadFile(path, 0u);
+  if (raw == nullptr) {
     throw MeshLoadError(path, std::string("cannot be read (") + importer.GetErrorString() +
                                   "); truncated or not an OBJ/STL/PLY file?");
+  }
+  // the raw scene: STL and PLY vertices are in file order (STL: 3 per facet), OBJ's are face
+  // corners (its 'v' lines were checked above; this catches any disagreement of the parsers).
+  for (unsigned m = 0, base = 0; m < raw->mNumMeshes; base += raw->mMeshes[m]->mNumVertices, ++m) {
+    const aiMesh* mesh = raw->mMeshes[m];
+    for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
+      const aiVector3D& v = mesh->mVertices[i];
+      if (!(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z))) {
+        const std::string where = has_extension(path, ".stl")
+                                      ? " (facet " + std::to_string((base + i) / 3) + ", corner " +
+                                            std::to_string((base + i) % 3) + ")"
+                                  : has_extension(path, ".obj") ? " (counted over face corners)"
+                                                                : "";
+        throw MeshLoadError(path, "vertex " + std::to_string(base + i) + where +
+                                      " has a non-finite coordinate (" + fmt(v.x) + ", " + fmt(v.y) +
+                                      ", " + fmt(v.z) + ")");
+      }
+    }
+  }
+  const aiScene* scene =
+      importer.ApplyPostProcessing(aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  if (scene == nullptr) {
+    throw MeshLoadError(path, std::string("cannot be processed (") + importer.GetErrorString() + ")");
   }
 
   // flatten all meshes of the scene (node transforms ignored: the scenario places the mesh)
@@ -200,6 +283,7 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
       // consistently oriented but inside-out: flip rather than refuse (a common export slip)
       for (auto& t : r.source_mesh.triangles) std::swap(t[1], t[2]);
       r.source_volume_m3 = -r.source_volume_m3;
+      r.flipped_inwards = true;
       r.warnings.push_back("mesh file '" + path + "': triangles were oriented inwards; flipped");
     }
   }

@@ -1,7 +1,8 @@
 // Triangle meshes as plain data: what mesh files load into, what the convex hull and the
 // renderer consume. Units are metres in the frame the mesh was authored in.
 //
-// Loading (OBJ, STL, PLY through assimp) validates the file once: finite coordinates, at least
+// Loading (OBJ, STL, PLY through assimp) validates the file once: finite coordinates (checked as
+// read, before assimp joins vertices), at least
 // four non-coplanar vertices, a vertex-count and extent limit. Obstacles must be convex (the MPC's
 // face disjunction (25) and the FCL ground truth both need a convex polytope): a non-convex or
 // non-watertight mesh is replaced by its convex hull and the report says so and by how much the
@@ -61,12 +62,25 @@ struct MeshLoadResult {
   // (hull_volume − source_volume) / source_volume; 0 for convex input, +inf if the source
   // encloses no volume (open surface).
   double volume_growth_fraction = 0.0;
-  std::vector<std::string> warnings;  // human-readable, each naming the file
+  bool flipped_inwards = false;   // the source was oriented inwards and was flipped (also a warning)
+  std::vector<std::string> warnings;  // human-readable, each naming the file; volumes of the file as authored
 };
+
+// Volumes of a loaded mesh as placed in the world, p_W = p_WB + R_WB diag(scale) p_B (any
+// rotation, per-axis scale). Volumes scale by |scale_x scale_y scale_z| (an affine map sends the
+// hull of the points to the hull of the mapped points), so the growth fraction is unchanged.
+struct PlacedVolumes {
+  double source_volume_m3 = 0.0;       // the authored solid, as placed
+  double hull_volume_m3 = 0.0;         // its convex hull (what the MPC and the ground truth use)
+  double volume_growth_fraction = 0.0; // (hull − source) / source, as MeshLoadResult
+};
+// Throws std::invalid_argument if a scale component is zero or not finite.
+PlacedVolumes placed_volumes(const MeshLoadResult& loaded, const Eigen::Vector3d& scale);
 
 // Reads, validates and (by default) convexifies a mesh file. Throws MeshLoadError (an
 // std::invalid_argument) naming the file for: missing/unreadable/truncated file, no vertices,
-// non-finite coordinates, fewer than 4 non-coplanar vertices (flat), limits exceeded, and (with
+// non-finite coordinates (the message names the vertex: OBJ by its 'v' line, STL by facet and
+// corner, PLY by its index), fewer than 4 non-coplanar vertices (flat), limits exceeded, and (with
 // make_convex and require_closed) a surface that is not closed.
 MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options = {});
 

@@ -7,19 +7,24 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 #include <vector>
 
 #include "geometry/mesh.h"
 
 namespace skein::geometry {
 
-// Face rows of a vertical prism projected to the plane: {p_xy : A_xy p_xy <= b_xy}, rows unit
-// norm in 2D. Horizontal faces (top, bottom) are dropped; they are reported as z bounds.
+// A convex polygon in the xy plane, {p_xy : A p_xy <= b}, rows unit norm in 2D, with its corners.
+// faces_xy(): the side faces of a vertical prism (top and bottom reported as z bounds);
+// footprint_xy(): the projection of a horizontal slab of any convex polytope.
 struct FacesXY {
   Eigen::MatrixXd A;  // k x 2, rows unit norm
   Eigen::VectorXd b;  // k, metres
-  double z_min_m = 0.0;  // the polytope's z extent (the dropped horizontal faces)
+  double z_min_m = 0.0;  // faces_xy: the polytope's z extent; footprint_xy: that of P ∩ slab
   double z_max_m = 0.0;
+  // Corners, counter-clockwise, each the projection of a point of the polytope (of P ∩ slab for
+  // a footprint). One or two corners when the slab only touches a vertex or an edge.
+  std::vector<Eigen::Vector2d> vertices_xy_m;
 };
 
 class ConvexPolytope {
@@ -83,6 +88,17 @@ class ConvexPolytope {
   // horizontal (within 1e-9), i.e. the polytope is not a vertical prism.
   FacesXY faces_xy() const;
   bool is_vertical_prism(double tol = 1e-9) const;
+
+  // Footprint of the slab {z_lo_m <= z <= z_hi_m} for planar cases with any convex polytope:
+  // the 2D convex hull of the xy projection of P ∩ slab (the region a vehicle flying anywhere in
+  // the altitude band must avoid, so using it is conservative). Corners are the projected
+  // vertices of P inside the slab and the crossings of P's edges with the two planes; each row's
+  // offset is the support value over all of them, so the polygon contains the whole projection.
+  // std::nullopt when the slab misses P. A vertical prism returns faces_xy()'s rows bit for bit
+  // (z bounds clipped to the slab). A slab touching P only in a vertex (an edge) gives a point
+  // (a segment) as four rows: ±x, ±y (±along, ±across). Throws std::invalid_argument for
+  // non-finite bounds or z_lo_m > z_hi_m. z_lo_m == z_hi_m is the plain horizontal cut.
+  std::optional<FacesXY> footprint_xy(double z_lo_m, double z_hi_m) const;
 
  private:
   ConvexPolytope() = default;
