@@ -1,0 +1,164 @@
+// controller/obstacle: what the planar controller sees of a 3D obstacle. Prisms (the paper's
+// cases) are unchanged bit for bit; any other convex shape is its footprint over the altitude
+// band; an obstacle outside the band is absent; a planar spec with 3 columns is refused.
+#include "controller/obstacle.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "tests/controller/scripted_harness.h"
+
+namespace skein::controller {
+namespace {
+
+using geometry::ConvexPolytope;
+using namespace skein::controller::testing;
+
+bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+}
+
+ConvexPolytope skewed_octahedron() {
+  return ConvexPolytope::from_points({{1, 0, 1}, {-1, 0, 1}, {0, 1, 1}, {0, -1, 1}, {1.2, 0.6, 2}, {-0.4, 0, 0}});
+}
+
+std::string refusal(const ObstacleSpec& s, int dims) {
+  try {
+    to_controller_obstacle(s, dims, 0.0, 4);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Obstacle, PrismIsFacesXYBitForBitWithOrWithoutABand) {
+  const auto P = ConvexPolytope::prism({{10, -3}, {14, -3}, {12, 1.5}}, 0, 3);
+  const geometry::FacesXY f = P.faces_xy();
+  for (const double h : {0.0, 0.35, 2.0}) {
+    const ObstacleSpec s = obstacle_from_polytope("tri", P, 2, true, 1.0, h);
+    EXPECT_TRUE(s.present);
+    EXPECT_TRUE(same_bits(s.A, f.A)) << h;
+    EXPECT_TRUE(same_bits(s.b, f.b)) << h;
+  }
+  // today's call (no band): the same
+  const ObstacleSpec s = obstacle_from_polytope("tri", P, 2, false, 1.0);
+  EXPECT_TRUE(same_bits(s.A, f.A));
+  EXPECT_FALSE(s.known_in_advance);
+  const ControllerObstacle c = to_controller_obstacle(s, 2, 1.0, 0);
+  EXPECT_TRUE(c.present);
+  EXPECT_TRUE(same_bits(c.A, f.A));
+  // 3D: the polytope's own rows
+  const ObstacleSpec s3 = obstacle_from_polytope("tri", P, 3);
+  EXPECT_TRUE(same_bits(s3.A, P.A()));
+  EXPECT_TRUE(same_bits(s3.b, P.b()));
+}
+
+TEST(Obstacle, NonPrismIsItsFootprintOverTheBand) {
+  const auto P = skewed_octahedron();  // equator square |x| + |y| <= 1 at z = 1
+  ASSERT_FALSE(P.is_vertical_prism());
+  const ObstacleSpec s = obstacle_from_polytope("oct", P, 2, true, 1.4, 0.4);
+  const auto f = P.footprint_xy(1.4 - 0.4, 1.4 + 0.4);
+  ASSERT_TRUE(f);
+  EXPECT_TRUE(same_bits(s.A, f->A));
+  EXPECT_TRUE(same_bits(s.b, f->b));
+  // the band reaches the equator: its corners are inside, a point just outside the square is not
+  for (const Eigen::Vector2d& q : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1), Eigen::Vector2d(0, -1)})
+    EXPECT_LE((s.A * q - s.b).maxCoeff(), 1e-12) << q.transpose();
+  EXPECT_GT((s.A * Eigen::Vector2d(-0.51, -0.51) - s.b).maxCoeff(), 0.0);
+  // without a band: the cut at 1.4 only, which misses the equator (the old behaviour, thinner)
+  const ObstacleSpec cut = obstacle_from_polytope("oct", P, 2, true, 1.4);
+  EXPECT_GT((cut.A * Eigen::Vector2d(-1, 0) - cut.b).maxCoeff(), 0.1);
+  const ControllerObstacle c = to_controller_obstacle(s, 2, 1.4, 0);
+  EXPECT_TRUE(c.present);
+  EXPECT_EQ(c.A.cols(), 2);
+}
+
+TEST(Obstacle, OutsideTheBandIsAbsent) {
+  const auto P = skewed_octahedron();  // z in [0, 2]
+  const ObstacleSpec above = obstacle_from_polytope("oct", P, 2, true, 2.5, 0.4);
+  EXPECT_FALSE(above.present);
+  EXPECT_EQ(above.A.rows(), 0);
+  const ObstacleSpec touching = obstacle_from_polytope("oct", P, 2, true, 2.4, 0.4);  // reaches the apex
+  EXPECT_TRUE(touching.present);
+  const ControllerObstacle c = to_controller_obstacle(above, 2, 2.5, 0);
+  EXPECT_FALSE(c.present);
+  EXPECT_EQ(c.A.cols(), 2);
+}
+
+TEST(Obstacle, RefusalsNameTheObstacleAndTheValue) {
+  const auto P = skewed_octahedron();
+  ObstacleSpec s3 = obstacle_from_polytope("oct", P, 3);
+  const std::string m = refusal(s3, 2);
+  EXPECT_NE(m.find("obstacles[4] ('oct')"), std::string::npos) << m;
+  EXPECT_NE(m.find("3 columns"), std::string::npos) << m;
+  EXPECT_NE(m.find("obstacle_from_polytope"), std::string::npos) << m;
+  try {
+    obstacle_from_polytope("oct", P, 2, true, 1.0, -0.1);
+    ADD_FAILURE() << "negative band accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("band_half_height_m = -0.1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'oct'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(obstacle_from_polytope("oct", P, 2, true, NAN, 0.1), std::invalid_argument);
+  EXPECT_THROW(obstacle_from_polytope("oct", P, 4), std::invalid_argument);
+  ObstacleSpec bad = obstacle_from_polytope("oct", P, 2, true, 1.0, 0.1);
+  bad.A(0, 0) *= 2;
+  EXPECT_NE(refusal(bad, 2).find("norm"), std::string::npos);
+}
+
+// A planar formation past a box tilted 30° about x (not a prism; its sides the formation passes
+// lean over, so the thin cut at the altitude is narrower than the band's footprint): with the footprint over the
+// band [alt − r, alt + r] every true position keeps the vehicle's sphere clear of the 3D box
+// (a point of the box within r of the centre would lie in the band, so in the footprint).
+TEST(Obstacle, PlanarFormationClearsATiltedBoxIn3D) {
+  const double alt = 1.0, r = 0.2;
+  const auto B = ConvexPolytope::box(Eigen::Vector3d(-1.5, -1.2, -0.6), Eigen::Vector3d(1.5, 1.2, 0.6));
+  const auto P = B.transformed(Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitX()).toRotationMatrix(),
+                               Eigen::Vector3d(12, -1, 1.2));
+  ASSERT_FALSE(P.is_vertical_prism());
+  ControllerConfig cfg = paper_config(3);
+  cfg.inter_sample = true;
+  cfg.planar_altitude_m = alt;
+  cfg.groups = {line_group("g", {0, 1, 2}, vec2(25, 0), 1.0)};
+  auto veh = paper_vehicles(3, r);
+  const ObstacleSpec o = obstacle_from_polytope("tilted", P, 2, true, alt, r);
+  ASSERT_TRUE(o.present);
+  FormationController c(cfg, veh, {o}, nullptr);
+  LinearFleet fleet(veh[0].model, cfg.tick_s, {state2(0, 0), state2(0, -1), state2(0, -2)});
+  c.check_initial_state(fleet.measure());
+  int infeasible = 0;
+  double worst_pred3d = 1e9;
+  for (int64_t k = 0; k < 300; ++k) {
+    const TickOutput out = fleet.step(c, k, {});
+    infeasible += count_events(out.events, "infeasible");
+    // every predicted point keeps the sphere of radius r clear of the 3D box
+    for (const auto& s : out.solves) {
+      const Plan& p = c.plans()[static_cast<size_t>(s.vehicle)];
+      for (size_t t = 1; t < p.x.size(); ++t)
+        worst_pred3d = std::min(worst_pred3d, P.signed_distance(Eigen::Vector3d(p.x[t](0), p.x[t](1), alt)) - r);
+    }
+  }
+  double worst3d = 1e9, worst_cut = 1e9;
+  const auto cut = P.footprint_xy(alt, alt);  // the old thin cut, for comparison
+  for (const auto& pos : fleet.trajectory) {
+    for (const auto& p : pos) {
+      worst3d = std::min(worst3d, P.signed_distance(Eigen::Vector3d(p(0), p(1), alt)));
+      worst_cut = std::min(worst_cut, (cut->A * p.head<2>() - cut->b).maxCoeff());
+    }
+  }
+  std::printf("tilted box: %d infeasible, min predicted 3D clearance − r %.4f m, min true 3D centre-to-box distance %.3f m "
+              "(r = %.2f), min face distance to the thin cut %.3f m\n",
+              infeasible, worst_pred3d, worst3d, r, worst_cut);
+  EXPECT_EQ(infeasible, 0);
+  EXPECT_GE(worst_pred3d, -1e-6);
+  EXPECT_GT(worst3d, 0.0);  // as the triangle run: true positions between samples are not constrained to r
+  const auto& last = fleet.trajectory.back();
+  EXPECT_LT((last[0] - vec2(25, 0)).norm(), 0.3);
+}
+
+}  // namespace
+}  // namespace skein::controller
