@@ -285,6 +285,32 @@ TEST(Footprint, SlabMissingThePolytopeAndBadBounds) {
   EXPECT_THROW(P.footprint_xy(0.0, INFINITY), std::invalid_argument);
 }
 
+// The shipped non-prism asset, as a scenario would place it.
+TEST(Footprint, SkewOctahedronAsset) {
+  const auto r = load_mesh(test::asset("skew_octahedron.obj"));
+  EXPECT_FALSE(r.hulled);
+  const auto P = ConvexPolytope::from_mesh(r.mesh).transformed(Eigen::Matrix3d::Identity(), Eigen::Vector3d(20, 0, 1));
+  ASSERT_FALSE(P.is_vertical_prism());
+  std::mt19937_64 rng(13);
+  // band [1.2, 1.3] (z 0.2..0.3 in the file): the hull of the two end sections, each the equator
+  // square shrunk towards the top apex by t = z / 0.5
+  const auto f = P.footprint_xy(1.2, 1.3);
+  ASSERT_TRUE(f);
+  std::vector<Eigen::Vector2d> pts;
+  const Eigen::Vector2d apex(0.6, 0.3), off(20, 0);
+  for (const double t : {0.4, 0.6})
+    for (const Eigen::Vector2d& c : {Eigen::Vector2d(0.5, 0), Eigen::Vector2d(-0.5, 0), Eigen::Vector2d(0, 0.5), Eigen::Vector2d(0, -0.5)})
+      pts.push_back(off + (1 - t) * c + t * apex);
+  for (const auto& p : pts) EXPECT_LE((f->A * p - f->b).maxCoeff(), 1e-6) << p.transpose();  // float-rounded file
+  for (const auto& q : f->vertices_xy_m) {
+    double d = 1e300;
+    for (const auto& p : pts) d = std::min(d, (p - q).norm());
+    EXPECT_LT(d, 1e-6) << q.transpose();
+  }
+  expect_footprint_of(P, 1.2, 1.3, rng, "asset band");
+  EXPECT_FALSE(P.footprint_xy(1.5 + 1e-6, 3).has_value());
+}
+
 // Prisms (every paper case): identical rows to faces_xy(), bit for bit, for any slab that meets them.
 TEST(Footprint, VerticalPrismIsFacesXYBitForBit) {
   std::vector<ConvexPolytope> prisms = {ConvexPolytope::prism({{0, 0}, {2, 0}, {0, 1}}, -1, 2),
