@@ -149,20 +149,23 @@ void check_obj_vertex_lines(const std::string& path) {
         (line[k + 1] != ' ' && line[k + 1] != '\t')) {
       continue;  // not a position ('vn', 'vt', faces, comments, ...)
     }
+    // strtod reads "nan", "inf", "-inf", and 1e999 as inf (assimp's float would be inf too)
     const char* c = line.c_str() + k + 1;
-    double x[3];
+    double x[3] = {0.0, 0.0, 0.0};
+    bool bad = false;
     for (double& xi : x) {
       char* end = nullptr;
       xi = std::strtod(c, &end);
       if (end == c) break;  // fewer than 3 numbers: assimp reports malformed lines itself
+      bad = bad || !std::isfinite(xi);
       c = end;
     }
-    for (const double xi : x) {
-      if (!std::isfinite(xi)) {
-        throw MeshLoadError(path, "vertex " + std::to_string(vertex) + " (line " + std::to_string(line_no) +
-                                      ": '" + line.substr(k) + "') has a non-finite coordinate (" +
-                                      fmt(x[0]) + ", " + fmt(x[1]) + ", " + fmt(x[2]) + ")");
-      }
+    if (bad) {
+      std::string text = line.substr(k);
+      while (!text.empty() && (text.back() == '\r' || text.back() == ' ')) text.pop_back();  // CRLF files
+      throw MeshLoadError(path, "vertex " + std::to_string(vertex) + " (line " + std::to_string(line_no) + ": '" +
+                                    text + "') has a non-finite coordinate (" + fmt(x[0]) + ", " + fmt(x[1]) +
+                                    ", " + fmt(x[2]) + ")");
     }
     ++vertex;
   }

@@ -63,7 +63,9 @@ struct MeshLoadResult {
   // encloses no volume (open surface).
   double volume_growth_fraction = 0.0;
   bool flipped_inwards = false;   // the source was oriented inwards and was flipped (also a warning)
-  std::vector<std::string> warnings;  // human-readable, each naming the file; volumes of the file as authored
+  // Human-readable, each naming the file; volumes are the file's as authored (unscaled). When
+  // `hulled`, the hull warning is warnings.back() (a loader printing placed volumes replaces it).
+  std::vector<std::string> warnings;
 };
 
 // Volumes of a loaded mesh as placed in the world, p_W = p_WB + R_WB diag(scale) p_B (any

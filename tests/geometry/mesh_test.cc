@@ -186,6 +186,11 @@ TEST(Mesh, NonFiniteVertexIsRefusedBeforeJoiningNamingTheFileVertex) {
   mid.insert(0, "# comment\n");
   mid.replace(mid.find("v 0 -1 0"), 8, "v 0 -1 NaN");
   expect_error(dir.write("octahedron_mid.obj", mid), "vertex 3 (line 5: 'v 0 -1 NaN')");
+  // CRLF line ends: the quoted line has no trailing '\r'
+  std::string crlf;
+  for (char ch : octahedron_obj("1 0 0")) crlf += ch == '\n' ? std::string("\r\n") : std::string(1, ch);
+  crlf.replace(crlf.find("v 0 0 1"), 7, "v 0 0 inf");
+  expect_error(dir.write("octahedron_crlf.obj", crlf), "vertex 4 (line 5: 'v 0 0 inf') has a non-finite coordinate (0, 0, inf)");
   // the message does not depend on the face order (it did when read after joining)
   std::mt19937_64 rng(42);
   for (int trial = 0; trial < 20; ++trial) {
