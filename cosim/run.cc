@@ -290,6 +290,12 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
 
   // everything that can fail is checked before the physics starts
   prepare_output_dir(opt.out_dir, opt.overwrite);
+  // what `skein check` warns of, a run says too (and keeps in the summary)
+  for (const auto& o : sc.obstacles)
+    for (const auto& w : o.mesh_warnings) {
+      res.notes.push_back("mesh: " + w);
+      if (!opt.quiet) std::cerr << "[skein] warning: " << w << "\n";
+    }
   render::VideoOptions vo;
   vo.output_dir = opt.out_dir;
   vo.width_px = sc.outputs.width_px;

@@ -31,6 +31,12 @@ std::vector<std::string> Scenario::vehicle_names() const {
   return out;
 }
 
+double Scenario::planar_band_half_height_m() const {
+  double h = 0.0;
+  for (const auto& v : vehicles) h = std::max(h, v.controller.radius_m);
+  return h;
+}
+
 std::vector<controller::VehicleSpec> Scenario::controller_vehicles() const {
   std::vector<controller::VehicleSpec> out;
   for (const auto& v : vehicles) out.push_back(v.controller);
@@ -362,6 +368,8 @@ struct Loader {
     }
   }
 
+  double planar_band_half_height_m() const { return sc.planar_band_half_height_m(); }
+
   void load_obstacle_mesh(const Reader& r, ObstacleConfig& o) const {
     Reader mr(r.node()["mesh"], r.origin(), detail::join_path(r.path(), "mesh"));
     geometry::MeshLoadResult res;
@@ -371,6 +379,15 @@ struct Loader {
       mr.fail(std::string("cannot be used: ") + e.what());
     }
     o.mesh_warnings = res.warnings;
+    if (res.hulled) {
+      // load_mesh's hull warning speaks of the file's unscaled volumes: say it as flown
+      o.mesh_warnings.pop_back();
+      const geometry::PlacedVolumes pv = geometry::placed_volumes(res, o.scale);
+      o.mesh_warnings.push_back("obstacle '" + o.name + "' (file " + o.mesh +
+                                "): not convex, replaced by its convex hull: volume " + fmt(pv.source_volume_m3) +
+                                " m³ → " + fmt(pv.hull_volume_m3) + " m³ (+" +
+                                fmt(100 * pv.volume_growth_fraction) + " %)");
+    }
     o.mesh_B = std::make_shared<geometry::TriangleMesh>(res.mesh);
     const Eigen::Matrix3d R = (Eigen::AngleAxisd(o.rpy_rad(2), Eigen::Vector3d::UnitZ()) *
                                Eigen::AngleAxisd(o.rpy_rad(1), Eigen::Vector3d::UnitY()) *
@@ -385,13 +402,15 @@ struct Loader {
     }
     const auto& P = *o.polytope_W;
     if (sc.dims == 2) {
-      if (!P.is_vertical_prism(1e-6))
-        r.fail_plain("planar scenario (dims: 2) needs obstacles that are vertical prisms; '" +
-                     o.mesh + "' with this pose is not");
-      auto box = P.bounding_box();
-      if (!(box.min().z() < sc.altitude_m && box.max().z() > sc.altitude_m))
+      // any convex shape: the planar controller avoids its footprint over the vehicles' altitude
+      // band (controller/obstacle.h); one that misses the band is refused as a likely mistake
+      const double h = planar_band_half_height_m();
+      if (!P.footprint_xy(sc.altitude_m - h, sc.altitude_m + h)) {
+        const auto box = P.bounding_box();
         r.fail_plain("obstacle spans z in [" + fmt(box.min().z()) + ", " + fmt(box.max().z()) +
-                     "] m and does not reach the flight altitude " + fmt(sc.altitude_m) + " m");
+                     "] m and does not reach the vehicles' altitude band [" + fmt(sc.altitude_m - h) + ", " +
+                     fmt(sc.altitude_m + h) + "] m");
+      }
     }
     for (const auto& v : sc.vehicles) {
       const double c = P.signed_distance(v.position_m);
@@ -951,7 +970,10 @@ Scenario load_scenario(const std::filesystem::path& file, const LoadOptions& opt
                                 (names.empty() ? std::string("the file defines none") : "defined: " + list) + ")");
   }
 
-  // 3. --set overrides, one at a time so that an error names the one that caused it
+  // 3. --set overrides, all applied before one validation (an intermediate state may be invalid:
+  //    a new mesh with its new position); a syntax error names its own override, a validation
+  //    error names the field path and every override in force
+  std::string set_origin;
   for (const auto& o : opt.overrides) {
     auto eq = o.find('=');
     if (eq == std::string::npos || eq == 0)
@@ -967,10 +989,12 @@ Scenario load_scenario(const std::filesystem::path& file, const LoadOptions& opt
     if (key == "variants" || key.rfind("variants.", 0) == 0)
       throw std::invalid_argument(origin + ": variants cannot be set; use --variant");
     detail::apply_override(chosen, key, value, origin);
-    sc = parse_checked(YAML::Clone(chosen), origin, file, opt);
+    set_origin += (set_origin.empty() ? "" : ", ") + std::string("--set ") + o;
   }
+  if (!opt.overrides.empty()) sc = parse_checked(YAML::Clone(chosen), name + " (" + set_origin + ")", file, opt);
   sc.variant = opt.variant;
   sc.variant_names = names;
+  sc.overrides = opt.overrides;
   return sc;
 }
 
@@ -980,6 +1004,11 @@ std::string describe(const Scenario& s) {
   o << "scenario " << s.name << (s.variant.empty() ? "" : " [variant " + s.variant + "]") << "  ("
     << s.file.string() << ")\n";
   if (!s.description.empty()) o << "  " << s.description << "\n";
+  if (!s.overrides.empty()) {
+    o << "  overrides (--set):";
+    for (const auto& v : s.overrides) o << " " << v;
+    o << "\n";
+  }
   if (!s.variant_names.empty()) {
     o << "  variants:";
     for (const auto& v : s.variant_names) o << " " << v;
@@ -1012,7 +1041,8 @@ std::string describe(const Scenario& s) {
     << " (radius " << c.terminal_hold_radius_m << " m), " << c.neighbour_count << " neighbours\n";
   o << "  obstacles (" << s.obstacles.size() << "):\n";
   for (const auto& ob : s.obstacles) {
-    o << "    " << ob.name << ": " << ob.mesh << " at " << fmt_vec(ob.position_m) << " scale "
+    o << "    " << ob.name << ": " << ob.mesh << " at " << fmt_vec(ob.position_m) << " rpy " << fmt_vec(ob.rpy_rad)
+      << " rad, scale "
       << fmt_vec(ob.scale) << (ob.known_in_advance ? "" : " (pop-up)");
     if (ob.polytope_W) o << ", " << ob.polytope_W->num_faces() << " faces";
     o << "\n";

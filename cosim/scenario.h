@@ -106,6 +106,7 @@ struct Scenario {
   std::string description;
   std::string variant;                  // "" when the base
   std::vector<std::string> variant_names;  // every variant the file defines
+  std::vector<std::string> overrides;      // the --set overrides applied, in order ("key=value")
   std::filesystem::path file;
   std::filesystem::path assets_dir;
   int dims = 2;                         // 2: planar at altitude_m; 3: full 3D
@@ -131,6 +132,9 @@ struct Scenario {
   int vehicle_index(const std::string& name) const;  // −1 if absent
   std::vector<std::string> vehicle_names() const;
   std::vector<controller::VehicleSpec> controller_vehicles() const;
+  // Planar runs: the vehicles fly in the band altitude_m ± this (the largest r_v = radius + margin);
+  // the controller avoids each obstacle's footprint over the band (controller/obstacle.h).
+  double planar_band_half_height_m() const;
   double tick_s() const { return controller.tick_s; }
 };
 

@@ -134,7 +134,7 @@ TEST(Obstacle, PlanarFormationClearsATiltedBoxIn3D) {
   double worst_pred3d = 1e9;
   for (int64_t k = 0; k < 300; ++k) {
     const TickOutput out = fleet.step(c, k, {});
-    infeasible += count_events(out.events, "infeasible");
+    infeasible += count_events(out.events, ControllerEventKind::infeasible);
     // every predicted point keeps the sphere of radius r clear of the 3D box
     for (const auto& s : out.solves) {
       const Plan& p = c.plans()[static_cast<size_t>(s.vehicle)];

@@ -241,3 +241,45 @@ TEST(Timeline, SplitMergeReshapeResequenceRunThrough) {
   EXPECT_EQ(m.autopilot_refused_steps, 0);
   fs::remove_all(dir);
 }
+
+TEST(Schemes, DirectFliesTheFormationWithoutTheMpcAndTheLoopReadsItsGroups) {
+  // the direct baseline lives in the controller; the loop keeps no task state of its own, so the
+  // split of case 2 and the formation error come from the controller's trees
+  Scenario s = load("case2.yaml", "", {"controller.scheme=direct"});
+  CoSimulation sim(s);
+  const RunMetrics m = sim.run();
+  EXPECT_EQ(m.solves, 0);  // no MPC
+  int tasks = 0;
+  for (const auto& e : sim.events()) tasks += e.kind == RunEventKind::task;
+  EXPECT_GE(tasks, 1);  // the split
+  // the leader moved most of the way to its first target (direct flies at ≈ v_max, no avoidance)
+  const auto& last = sim.trajectory().back().states[0].position_W_m;
+  EXPECT_GT(last.x(), 20.0);
+  EXPECT_LT(m.formation_error_max_m, 50.0);
+  EXPECT_GT(m.formation_error_mean_m, 0.0);
+}
+
+TEST(Obstacles, APlanarScenarioFliesAnyConvexMeshByItsFootprint) {
+  // a skewed octahedron is no vertical prism: the planar controller avoids its footprint over the
+  // vehicles' altitude band; FCL checks the real 3D shape
+  std::ifstream in(kRepo / "scenarios/case1.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::random_device rd;
+  fs::path dir = fs::temp_directory_path() / ("skein_octa_" + std::to_string(rd()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "c1.yaml") << text;
+  LoadOptions lo;
+  lo.overrides = {"obstacles.0.mesh=skew_octahedron.obj", "obstacles.0.scale=[2.5, 2.5, 2.5]",
+                  "obstacles.0.position_m=[12, 0, 1.0]"};
+  Scenario s = load_scenario(dir / "c1.yaml", lo);
+  ASSERT_FALSE(s.obstacles.empty());
+  ASSERT_FALSE(s.obstacles[0].polytope_W->is_vertical_prism(1e-6));
+  CoSimulation sim(s);
+  const RunMetrics m = sim.run();
+  std::printf("skew octahedron in case 1: %lld collisions, %lld infeasible, min clearance %.3f m\n",
+              static_cast<long long>(m.collisions), static_cast<long long>(m.infeasible_solves),
+              m.min_clearance_vehicle_obstacle_m);
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_GT(m.min_clearance_vehicle_obstacle_m, 0.0);
+  fs::remove_all(dir);
+}
