@@ -2,10 +2,15 @@
 //
 // Exit codes: 0 the command ran (for `run`/`compare`: the simulation finished, whatever its
 // verdict, unless --strict); 1 --strict and a success criterion failed; 2 bad input (refused
-// before any run, the message says what and where); 3 an unexpected internal error.
+// before any run, the message says what and where; bad command lines too); 3 an unexpected
+// internal error; 130 a run stopped by SIGINT/SIGTERM (its outputs and summary are written).
 #include <CLI/CLI.hpp>
 
+#include <atomic>
+#include <cerrno>
+#include <csignal>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -23,9 +28,43 @@ namespace {
 
 using namespace skein::cosim;
 
-std::string default_out(const Scenario& sc) {
-  return "out/" + sc.name + (sc.variant.empty() ? "" : "-" + sc.variant);
+// A scenario or variant name as one safe path element: nothing written outside out/ (a name such
+// as "../../escaped" once put the default folder outside it).
+std::string path_element(const std::string& name) {
+  std::string s;
+  for (char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' ||
+                    c == '_' || c == '.';
+    s += ok ? c : '_';
+  }
+  while (!s.empty() && s.front() == '.') s.erase(s.begin());
+  return s.empty() ? "scenario" : s.substr(0, 100);
 }
+
+std::string default_out(const Scenario& sc) {
+  return "out/" + path_element(sc.name) + (sc.variant.empty() ? "" : "-" + path_element(sc.variant));
+}
+
+// --seed: a whole number in [0, 2^64 − 1], refused by name otherwise (CLI11 once wrapped −1 and
+// 99999999999999999999 silently to 18446744073709551615).
+std::optional<uint64_t> parse_seed(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  bool digits = text.size() <= 20;
+  for (char c : text) digits = digits && c >= '0' && c <= '9';
+  errno = 0;
+  char* end = nullptr;
+  const unsigned long long v = digits ? std::strtoull(text.c_str(), &end, 10) : 0;
+  if (!digits || errno == ERANGE || end == nullptr || *end != '\0')
+    throw std::invalid_argument("--seed " + text + ": must be a whole number from 0 to 18446744073709551615");
+  return static_cast<uint64_t>(v);
+}
+
+const char* const kCommands[] = {"run", "compare", "check", "monodromy"};
+
+// SIGINT/SIGTERM end a run cleanly at its next physics step (summary marked "interrupted"). The
+// handler may only touch a lock-free atomic, hence this one process-wide flag (the app's only one).
+std::atomic<bool> g_stop_requested{false};
+extern "C" void request_stop(int) { g_stop_requested.store(true); }
 
 void print_run_result(const Scenario& sc, const RunResult& r) {
   const auto& m = r.metrics;
@@ -86,14 +125,17 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "Run one scenario (or one of its variants) and write its outputs to a folder");
   std::string run_file, run_variant, run_out;
   std::vector<std::string> run_sets;
-  std::optional<uint64_t> run_seed;
+  std::string run_seed;
   bool run_video = false, run_no_render = false, run_overwrite = false, run_quiet = false, run_strict = false;
+  bool run_allow_long = false;
   run->add_option("SCENARIO", run_file, "Scenario file (YAML)")->required();
   run->add_option("--variant", run_variant, "Named variant of the scenario file");
   auto* v_opt = run->add_flag("--video", run_video, "Record video.mp4 (overrides outputs.video)");
   auto* nr_opt = run->add_flag("--no-render", run_no_render, "Headless: no video, no figure");
   v_opt->excludes(nr_opt);
-  run->add_option("--seed", run_seed, "Disturbance seed (overrides disturbances.seed)");
+  run->add_option("--seed", run_seed, "Disturbance seed, 0 .. 2^64-1 (overrides disturbances.seed)");
+  run->add_flag("--allow-long", run_allow_long,
+                "Lift the practical bounds (duration > 1 h, > 200 vehicles); prints the estimated cost first");
   run->add_option("--set", run_sets, "Override a field: key.path=value (YAML value; repeatable)");
   run->add_option("--out", run_out, "Output folder (default out/<scenario>[-<variant>])");
   run->add_flag("--overwrite", run_overwrite, "Allow a non-empty output folder (replaces a previous run's files)");
@@ -106,13 +148,13 @@ int main(int argc, char** argv) {
   std::vector<std::string> cmp_files;
   std::string cmp_variants, cmp_out;
   std::vector<std::string> cmp_sets;
-  std::optional<uint64_t> cmp_seed;
+  std::string cmp_seed;
   bool cmp_overwrite = false, cmp_quiet = false, cmp_no_render = false;
   cmp->add_option("SCENARIOS", cmp_files,
                   "One scenario file (its variants are compared), or several files (FILE or FILE:VARIANT)")
       ->required();
   cmp->add_option("--variants", cmp_variants, "Comma-separated variants of the single file (default: all)");
-  cmp->add_option("--seed", cmp_seed, "Disturbance seed for every run");
+  cmp->add_option("--seed", cmp_seed, "Disturbance seed for every run, 0 .. 2^64-1");
   cmp->add_option("--set", cmp_sets, "Override a field in every run: key.path=value (repeatable)");
   cmp->add_option("--out", cmp_out, "Output folder (default out/compare-<scenario>)");
   cmp->add_flag("--overwrite", cmp_overwrite, "Allow a non-empty output folder");
@@ -126,6 +168,8 @@ int main(int argc, char** argv) {
   chk->add_option("SCENARIO", chk_file, "Scenario file (YAML)")->required();
   chk->add_option("--variant", chk_variant, "Describe this variant (all are validated)");
   chk->add_option("--set", chk_sets, "Override a field: key.path=value (repeatable)");
+  bool chk_allow_long = false;
+  chk->add_flag("--allow-long", chk_allow_long, "Accept what `run --allow-long` accepts (duration > 1 h, > 200 vehicles)");
 
   // --- monodromy
   auto* mono = app.add_subcommand("monodromy",
@@ -136,22 +180,57 @@ int main(int argc, char** argv) {
   mono->add_option("--variant", mono_variant, "Variant of the scenario file");
   mono->add_option("--set", mono_sets, "Override a field: key.path=value (repeatable)");
 
-  CLI11_PARSE(app, argc, argv);
+  // an unknown command is named (CLI11 would only say that a subcommand is required)
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    for (const char* c : kCommands) known = known || std::string(argv[1]) == c;
+    if (!known) {
+      std::fprintf(stderr, "skein: error: unknown command '%s' (commands: run, compare, check, monodromy; see --help)\n",
+                   argv[1]);
+      return 2;
+    }
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // bad command lines are bad input: exit 2, as documented (CLI11's own codes are 100-111)
+    std::fprintf(stderr, "skein: error: %s (see skein --help)\n", e.what());
+    return 2;
+  }
 
   try {
     if (*run) {
       LoadOptions lo;
       lo.variant = run_variant;
       lo.overrides = run_sets;
-      lo.seed = run_seed;
+      lo.seed = parse_seed(run_seed);
+      lo.allow_long = run_allow_long;
       Scenario sc = load_scenario(run_file, lo);
+      if (run_allow_long)
+        std::fprintf(stderr, "[skein] --allow-long: %lld physics steps for %zu vehicles (%.0f s simulated); at the "
+                             "measured ~2 M vehicle-steps/s of the physics alone this is at least %.0f s of wall time\n",
+                     static_cast<long long>(sc.total_steps), sc.vehicles.size(), sc.duration_s,
+                     static_cast<double>(sc.total_steps) * static_cast<double>(sc.vehicles.size()) / 2e6);
       RunOptions ro;
       ro.out_dir = run_out.empty() ? default_out(sc) : run_out;
       ro.overwrite = run_overwrite;
       if (run_video) ro.video = true;
       ro.render = !run_no_render;
       ro.quiet = run_quiet;
+      ro.stop_requested = &g_stop_requested;
+      std::signal(SIGINT, request_stop);
+      std::signal(SIGTERM, request_stop);
       RunResult r = run_scenario(sc, ro);
+      if (r.metrics.interrupted) {
+        print_run_result(sc, r);
+        return 130;
+      }
       print_run_result(sc, r);
       return (run_strict && !r.metrics.success) ? 1 : 0;
     }
@@ -178,7 +257,7 @@ int main(int argc, char** argv) {
       co.quiet = cmp_quiet;
       co.render = !cmp_no_render;
       co.load.overrides = cmp_sets;
-      co.load.seed = cmp_seed;
+      co.load.seed = parse_seed(cmp_seed);
       co.out_dir = cmp_out.empty() ? "out/compare-" + std::filesystem::path(entries[0].file).stem().string() : cmp_out;
       CompareResult r = run_compare(entries, co);
       std::printf("%s\n", r.table_markdown.c_str());
@@ -190,8 +269,10 @@ int main(int argc, char** argv) {
       LoadOptions lo;
       lo.variant = chk_variant;
       lo.overrides = chk_sets;
+      lo.allow_long = chk_allow_long;
       Scenario sc = load_scenario(chk_file, lo);
       std::printf("%s", describe(sc).c_str());
+      for (const auto& note : sc.notes) std::printf("note: %s\n", note.c_str());
       std::printf("OK: %s and its %zu variant(s) are valid\n", chk_file.c_str(), sc.variant_names.size());
       return 0;
     }

@@ -310,6 +310,7 @@ const RunMetrics& CoSimulation::run() {
   impl_->finish();
   return impl_->metrics;
 }
+void CoSimulation::stop() { impl_->finish(); }
 bool CoSimulation::done() const { return impl_->step >= impl_->sc.total_steps; }
 int64_t CoSimulation::physics_step() const { return impl_->step; }
 double CoSimulation::time_s() const { return impl_->now_s(); }

@@ -145,6 +145,7 @@ struct RunMetrics {
   // run_scenario (NaN when not computed)
   double monodromy_spectral_radius = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::string> robustness;    // CoSimulation::robustness_lines() at tick 0 (run_scenario)
+  bool interrupted = false;               // stopped before duration_s (figures are up to then)
 };
 
 // Called every frame period (outputs.fps) with the scene of that instant.
@@ -168,6 +169,8 @@ class CoSimulation {
   bool step();
   // All remaining steps, then the metrics.
   const RunMetrics& run();
+  // Ends the run here (before duration_s): the metrics are computed from what was simulated.
+  void stop();
   bool done() const;
   int64_t physics_step() const;
   double time_s() const;

@@ -2,7 +2,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cerrno>
 #include <cinttypes>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -18,10 +20,14 @@ namespace skein::cosim {
 
 namespace {
 
+// The formation analysis (monodromy_report) is dense: beyond this state dimension it is skipped
+// with a note (100 vehicles: 65 s and 1.2 GB).
+constexpr int kMaxMonodromyStateDim = 300;
+
 // The files a run writes (and that --overwrite may remove).
-const char* const kOutputFiles[] = {"trajectory.csv", "commands.csv",  "solves.csv", "disturbances.csv",
-                                    "events.jsonl",   "summary.json",  "figure.png", "video.mp4",
-                                    "ffmpeg.log",     "scenario.txt", "figure_3d.png"};
+const char* const kOutputFiles[] = {"trajectory.csv", "commands.csv",  "solves.csv",    "disturbances.csv",
+                                    "events.jsonl",   "summary.json",  "figure.png",    "video.mp4",
+                                    "ffmpeg.log",     "scenario.txt",  "figure_3d.png", "summary.json.tmp"};
 
 // %.17g: round-trips every double exactly
 void put(std::FILE* f, double v) { std::fprintf(f, "%.17g", v); }
@@ -31,12 +37,12 @@ nlohmann::json num(double v) {
   return nullptr;  // JSON has no infinity: null means "none" (e.g. no vehicle pair)
 }
 
-bool write_trajectory(const CoSimulation& sim, const std::filesystem::path& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
+const char* const kTrajectoryHeader =
+    "step,time_s,vehicle,name,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,qw,qx,qy,qz,wx_B_radps,wy_B_radps,wz_B_radps\n";
+void write_trajectory(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
-  std::fprintf(f, "step,time_s,vehicle,name,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,qw,qx,qy,qz,wx_B_radps,wy_B_radps,wz_B_radps\n");
-  for (const auto& s : sim.trajectory()) {
+  for (std::size_t r = from; r < sim.trajectory().size(); ++r) {
+    const auto& s = sim.trajectory()[r];
     for (std::size_t i = 0; i < s.states.size(); ++i) {
       const auto& x = s.states[i];
       std::fprintf(f, "%" PRId64 ",", s.physics_step);
@@ -51,15 +57,13 @@ bool write_trajectory(const CoSimulation& sim, const std::filesystem::path& path
       std::fputc('\n', f);
     }
   }
-  return std::fclose(f) == 0;
 }
 
-bool write_commands(const CoSimulation& sim, const std::filesystem::path& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
+const char* const kCommandsHeader = "tick,time_s,vehicle,name,ux_m,uy_m,uz_m\n";
+void write_commands(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
-  std::fprintf(f, "tick,time_s,vehicle,name,ux_m,uy_m,uz_m\n");
-  for (const auto& c : sim.commands()) {
+  for (std::size_t r = from; r < sim.commands().size(); ++r) {
+    const auto& c = sim.commands()[r];
     std::fprintf(f, "%" PRId64 ",", c.tick);
     put(f, static_cast<double>(c.tick) * sc.controller.tick_s);
     std::fprintf(f, ",%d,%s", c.vehicle, sc.vehicles[c.vehicle].name.c_str());
@@ -69,15 +73,13 @@ bool write_commands(const CoSimulation& sim, const std::filesystem::path& path) 
     }
     std::fputc('\n', f);
   }
-  return std::fclose(f) == 0;
 }
 
-bool write_solves(const CoSimulation& sim, const std::filesystem::path& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
+const char* const kSolvesHeader = "vehicle,name,tick,time_s,status,nodes,solve_time_s,build_time_s,cost,disjunctions\n";
+void write_solves(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
-  std::fprintf(f, "vehicle,name,tick,time_s,status,nodes,solve_time_s,build_time_s,cost,disjunctions\n");
-  for (const auto& s : sim.solves()) {
+  for (std::size_t r = from; r < sim.solves().size(); ++r) {
+    const auto& s = sim.solves()[r];
     const std::string name = s.vehicle >= 0 ? sc.vehicles[s.vehicle].name : std::string("fleet");
     std::fprintf(f, "%d,%s,%" PRId64 ",", s.vehicle, name.c_str(), s.tick);
     put(f, static_cast<double>(s.tick) * sc.controller.tick_s);
@@ -90,15 +92,13 @@ bool write_solves(const CoSimulation& sim, const std::filesystem::path& path) {
     else std::fprintf(f, "inf");
     std::fprintf(f, ",%d\n", s.disjunctions);
   }
-  return std::fclose(f) == 0;
 }
 
-bool write_kicks(const CoSimulation& sim, const std::filesystem::path& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
+const char* const kKicksHeader = "tick,time_s,vehicle,name,wx_m,wy_m,wz_m\n";
+void write_kicks(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
-  std::fprintf(f, "tick,time_s,vehicle,name,wx_m,wy_m,wz_m\n");
-  for (const auto& k : sim.kicks()) {
+  for (std::size_t r = from; r < sim.kicks().size(); ++r) {
+    const auto& k = sim.kicks()[r];
     std::fprintf(f, "%" PRId64 ",", k.tick);
     put(f, static_cast<double>(k.tick) * sc.controller.tick_s);
     std::fprintf(f, ",%d,%s", k.vehicle, sc.vehicles[k.vehicle].name.c_str());
@@ -108,14 +108,12 @@ bool write_kicks(const CoSimulation& sim, const std::filesystem::path& path) {
     }
     std::fputc('\n', f);
   }
-  return std::fclose(f) == 0;
 }
 
-bool write_events(const CoSimulation& sim, const std::filesystem::path& path) {
-  std::ofstream f(path);
-  if (!f) return false;
+void write_events(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
-  for (const auto& e : sim.events()) {
+  for (std::size_t r = from; r < sim.events().size(); ++r) {
+    const auto& e = sim.events()[r];
     nlohmann::json j;
     j["time_s"] = e.time_s;
     j["step"] = e.physics_step;
@@ -127,10 +125,121 @@ bool write_events(const CoSimulation& sim, const std::filesystem::path& path) {
       j["depth_m"] = e.depth_m;
     }
     if (!e.detail.empty()) j["detail"] = e.detail;
-    f << j.dump() << "\n";
+    const std::string line = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+    std::fputs(line.c_str(), f);
   }
-  return static_cast<bool>(f);
 }
+
+// The logs, streamed: each file gets the rows that appeared since the last flush, and is flushed,
+// so a run that is killed keeps everything up to its last flush. A file that fails (e.g. the disk
+// is full) stops being written and is named in the summary; the run goes on.
+class OutputStreams {
+ public:
+  using Writer = void (*)(const CoSimulation&, std::FILE*, std::size_t);
+  explicit OutputStreams(const std::filesystem::path& dir) {
+    add(dir, "trajectory.csv", kTrajectoryHeader, write_trajectory, [](const CoSimulation& s) { return s.trajectory().size(); });
+    add(dir, "commands.csv", kCommandsHeader, write_commands, [](const CoSimulation& s) { return s.commands().size(); });
+    add(dir, "solves.csv", kSolvesHeader, write_solves, [](const CoSimulation& s) { return s.solves().size(); });
+    add(dir, "disturbances.csv", kKicksHeader, write_kicks, [](const CoSimulation& s) { return s.kicks().size(); });
+    add(dir, "events.jsonl", "", write_events, [](const CoSimulation& s) { return s.events().size(); });
+  }
+  ~OutputStreams() { close(); }
+  OutputStreams(const OutputStreams&) = delete;
+  OutputStreams& operator=(const OutputStreams&) = delete;
+
+  void flush(const CoSimulation& sim) {
+    for (auto& s : streams_) {
+      if (!s.f) continue;
+      const std::size_t n = s.count(sim);
+      if (n > s.written) s.write(sim, s.f, s.written);
+      s.written = n;
+      if (std::fflush(s.f) != 0 || std::ferror(s.f)) fail(s, std::strerror(errno));
+    }
+  }
+  void close() {
+    for (auto& s : streams_)
+      if (s.f) {
+        if (std::fclose(s.f) != 0) s.error = s.error.empty() ? std::string(std::strerror(errno)) : s.error;
+        s.f = nullptr;
+      }
+  }
+  // one line per file that was not written completely
+  std::vector<std::string> problems() const {
+    std::vector<std::string> out;
+    for (const auto& s : streams_)
+      if (!s.error.empty()) out.push_back(s.path.string() + " incomplete (written up to row " + std::to_string(s.written) +
+                                          "): " + s.error);
+    return out;
+  }
+
+ private:
+  struct Stream {
+    std::filesystem::path path;
+    std::FILE* f = nullptr;
+    Writer write = nullptr;
+    std::size_t (*count)(const CoSimulation&) = nullptr;
+    std::size_t written = 0;
+    std::string error;
+  };
+  std::vector<Stream> streams_;
+
+  void add(const std::filesystem::path& dir, const char* name, const char* header, Writer w,
+           std::size_t (*count)(const CoSimulation&)) {
+    Stream s;
+    s.path = dir / name;
+    s.write = w;
+    s.count = count;
+    s.f = std::fopen(s.path.c_str(), "w");
+    if (!s.f) {
+      s.error = std::string("cannot open: ") + std::strerror(errno);
+    } else if (*header && std::fputs(header, s.f) < 0) {
+      fail(s, std::strerror(errno));
+    }
+    streams_.push_back(std::move(s));
+  }
+  static void fail(Stream& s, const std::string& why) {
+    if (s.error.empty()) s.error = why;
+    if (s.f) std::fclose(s.f);
+    s.f = nullptr;
+  }
+};
+
+// summary.json, atomically: the text goes to summary.json.tmp, which is then renamed. The tmp file
+// is reserved before the run (ReserveSummary) so that a disk that fills during the run still has
+// room for the summary.
+class SummaryFile {
+ public:
+  explicit SummaryFile(std::filesystem::path dir) : dir_(std::move(dir)) {
+    // 1 MiB holds the summary of a 100-vehicle fleet with every pair's minimum clearance
+    std::FILE* f = std::fopen(tmp().c_str(), "w");
+    if (!f) return;
+    static const std::string block(64 * 1024, ' ');
+    for (int i = 0; i < 16 && std::fwrite(block.data(), 1, block.size(), f) == block.size(); ++i) {
+    }
+    reserved_ = std::fflush(f) == 0 && !std::ferror(f);
+    std::fclose(f);
+  }
+  // Returns an empty string when written, else what went wrong.
+  std::string write(const std::string& text) const {
+    // truncating the reservation frees its blocks for the text that follows at once
+    std::FILE* f = std::fopen(tmp().c_str(), "w");
+    if (!f) return std::string("cannot open ") + tmp().string() + ": " + std::strerror(errno);
+    const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
+    const std::string err = ok ? "" : std::strerror(errno);
+    std::fclose(f);
+    if (!ok) return "cannot write " + tmp().string() + ": " + err;
+    std::error_code ec;
+    std::filesystem::rename(tmp(), dir_ / "summary.json", ec);
+    if (ec) return "cannot rename " + tmp().string() + ": " + ec.message();
+    return "";
+  }
+  bool reserved() const { return reserved_; }
+
+ private:
+  std::filesystem::path dir_;
+  bool reserved_ = false;
+  std::filesystem::path tmp() const { return dir_ / "summary.json.tmp"; }
+};
 
 }  // namespace
 
@@ -138,6 +247,7 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m, const std::vec
   nlohmann::json j;
   j["scenario"] = sc.name;
   j["variant"] = sc.variant;
+  j["interrupted"] = m.interrupted;
   j["file"] = sc.file.string();
   j["seed"] = sc.disturbances.seed;
   j["scheme"] = controller::to_string(sc.controller.scheme);
@@ -196,7 +306,8 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m, const std::vec
   j["monodromy_spectral_radius"] = num(m.monodromy_spectral_radius);
   j["robustness"] = m.robustness;
   j["notes"] = notes;
-  return j.dump(2) + "\n";
+  // names are validated UTF-8 at load; replace anything else rather than lose the summary
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 void prepare_output_dir(const std::filesystem::path& dir, bool overwrite) {
@@ -291,6 +402,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   // everything that can fail is checked before the physics starts
   prepare_output_dir(opt.out_dir, opt.overwrite);
   // what `skein check` warns of, a run says too (and keeps in the summary)
+  for (const auto& note : sc.notes) {
+    res.notes.push_back(note);
+    if (!opt.quiet) std::cerr << "[skein] note: " << note << "\n";
+  }
   for (const auto& o : sc.obstacles)
     for (const auto& w : o.mesh_warnings) {
       res.notes.push_back("mesh: " + w);
@@ -341,19 +456,63 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   }
 
   std::vector<std::string> robustness = sim.robustness_lines();
-  sim.run();
+  // the physics, with the logs streamed to disk as it goes (every simulated second) and a stop
+  // request (SIGINT/SIGTERM in the CLI) honoured at the next step
+  SummaryFile summary(opt.out_dir);
+  if (!summary.reserved()) res.notes.push_back("summary.json: could not reserve its space before the run");
+  OutputStreams streams(opt.out_dir);
+  const int64_t flush_every = std::max<int64_t>(1, static_cast<int64_t>(std::llround(1.0 / sc.physics_step_s)));
+  bool interrupted = false;
+  while (sim.step()) {
+    if (opt.stop_requested && opt.stop_requested->load()) {
+      interrupted = true;
+      break;
+    }
+    if (sim.physics_step() % flush_every == 0) streams.flush(sim);
+  }
+  if (interrupted) sim.stop();
+  streams.flush(sim);
+  streams.close();
   res.metrics = sim.metrics();
   res.metrics.robustness = robustness;
+  res.metrics.interrupted = interrupted;
+  if (interrupted)
+    res.notes.push_back("interrupted at t = " + std::to_string(sim.time_s()) + " s: outputs hold everything up to then");
   for (const auto& e : sim.events())
     if (e.kind == RunEventKind::notice) res.notes.push_back(e.detail);
-
-  if (writer) {
+  for (const auto& pbl : streams.problems()) res.notes.push_back(pbl);
+  // provenance: the validated scenario as run (variant and --set overrides applied)
+  {
+    std::ofstream f(opt.out_dir / "scenario.txt");
+    f << describe(sc);
+    if (!f) res.notes.push_back("could not write " + (opt.out_dir / "scenario.txt").string());
+  }
+  // the summary first, then the late stages (video, figures, analysis): a late stage that fails
+  // or never ends costs a note, not the run
+  auto write_summary = [&] {
+    const std::string err = summary.write(summary_json(sc, res.metrics, res.notes));
+    if (!err.empty()) {
+      res.notes.push_back("summary.json: " + err);
+      if (!opt.quiet) std::cerr << "[skein] summary.json not written: " << err << "\n";
+    }
+  };
+  write_summary();
+  auto late = [&](const char* what, auto&& stage) {
+    try {
+      stage();
+    } catch (const std::exception& e) {
+      res.notes.push_back(std::string(what) + " failed: " + e.what());
+    }
+  };
+  late("video", [&] {
+    if (!writer) return;
     render::VideoResult vr = writer->close();
     res.video_written = vr.ok;
     if (!vr.ok || !vr.mp4) res.notes.push_back("video: " + vr.message);
-  }
-  res.figure = figure_spec(sim);
-  if (opt.render) {
+  });
+  late("figure", [&] {
+    res.figure = figure_spec(sim);
+    if (!opt.render) return;
     try {
       if (renderer) {
         render::write_png(render::render_figure(*renderer, res.figure), opt.out_dir / "figure.png");
@@ -382,25 +541,20 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
         res.notes.push_back(std::string("figure_3d.png not written: ") + e.what());
       }
     }
-  }
-  // after the run nothing throws: a file that cannot be written is a note in the summary
-  auto check = [&](bool ok, const char* name) {
-    if (!ok) res.notes.push_back(std::string("could not write ") + (opt.out_dir / name).string());
-  };
-  check(write_trajectory(sim, opt.out_dir / "trajectory.csv"), "trajectory.csv");
-  check(write_commands(sim, opt.out_dir / "commands.csv"), "commands.csv");
-  check(write_solves(sim, opt.out_dir / "solves.csv"), "solves.csv");
-  check(write_kicks(sim, opt.out_dir / "disturbances.csv"), "disturbances.csv");
-  check(write_events(sim, opt.out_dir / "events.jsonl"), "events.jsonl");
-  // provenance: the validated scenario as run (variant and --set overrides applied)
-  std::ofstream(opt.out_dir / "scenario.txt") << describe(sc);
-  try {
+  });
+  late("monodromy", [&] {
+    // the formation analysis is dense in the whole fleet's state (3·d per vehicle): beyond this
+    // size it costs minutes and gigabytes (the solver-and-scale issue makes it structured)
+    const int state_dim = 3 * sc.dims * static_cast<int>(sc.vehicles.size());
+    if (state_dim > kMaxMonodromyStateDim) {
+      res.notes.push_back("monodromy not computed: the formation state has dimension " + std::to_string(state_dim) +
+                          " (> " + std::to_string(kMaxMonodromyStateDim) + "; the dense analysis would not scale)");
+      return;
+    }
     MonodromySummary mono = monodromy_report(sc);
     res.metrics.monodromy_spectral_radius = mono.spectral_radius;
-  } catch (const std::exception& e) {
-    res.notes.push_back(std::string("monodromy not computed: ") + e.what());
-  }
-  std::ofstream(opt.out_dir / "summary.json") << summary_json(sc, res.metrics, res.notes);
+  });
+  write_summary();
   return res;
 }
 

@@ -10,6 +10,7 @@
 //   video.mp4       when asked (render/video.h; PNG frames if ffmpeg is missing)
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -28,6 +29,9 @@ struct RunOptions {
   bool render = true;                 // false (--no-render): no video, no figure
   bool quiet = false;                 // no progress lines
   ProgressHook progress;              // unset and !quiet: progress lines to stderr
+  // Set (e.g. by a SIGINT/SIGTERM handler) to stop the run at the next physics step: the outputs
+  // then hold everything up to that step and summary.json says "interrupted": true.
+  const std::atomic<bool>* stop_requested = nullptr;
 };
 
 struct RunResult {
@@ -44,7 +48,9 @@ struct RunResult {
 void prepare_output_dir(const std::filesystem::path& dir, bool overwrite);
 
 // Checks everything that could fail before the physics starts (the output folder, the video
-// path and encoder), then runs, then writes the outputs. Throws std::invalid_argument before
+// path and encoder), then runs with the logs streamed to the folder as it goes, writes
+// summary.json (atomically: temp file + rename, its space reserved before the run), and only then
+// the late stages (video, figures, monodromy), after which the summary is written again. Throws std::invalid_argument before
 // the run for bad options; after the run starts failures are notes in the result and summary.
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
 

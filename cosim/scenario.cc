@@ -65,8 +65,17 @@ std::optional<int64_t> exact_ratio(double value, double unit) {
   return static_cast<int64_t>(n);
 }
 
+// Practical bounds (hostile-input table in docs/hostile_input.md). A run longer than an hour of
+// simulated time, or a fleet above 200, needs --allow-long (LoadOptions::allow_long).
+constexpr double kMaxDurationS = 3600.0;
+constexpr double kMaxDurationLongS = 30.0 * 86400.0;
+constexpr std::size_t kMaxVehicles = 200;
+constexpr std::size_t kMaxVehiclesLong = 2000;
+constexpr std::size_t kMaxObstacles = 1000;
+
 struct Loader {
   std::string origin;
+  bool allow_long = false;
   std::filesystem::path file;
   std::filesystem::path assets_dir;
   bool check_meshes = true;
@@ -230,6 +239,12 @@ struct Loader {
       } catch (const std::invalid_argument& e) {
         q.fail_plain(e.what());
       }
+      // a vehicle that cannot lift itself cannot fly the scenario (a 1e9 kg mass once passed check)
+      const double max_thrust_N = 4.0 * Q.thrust_coeff_N_per_radps2 * Q.rotor_speed_max_radps * Q.rotor_speed_max_radps;
+      const double weight_N = Q.mass_kg * 9.81;
+      if (!(max_thrust_N > 1.2 * weight_N))
+        q.fail_plain("the rotors lift at most " + fmt(max_thrust_N) + " N, the weight is " + fmt(weight_N) +
+                     " N (mass_kg = " + fmt(Q.mass_kg) + "): thrust-to-weight must exceed 1.2");
     }
     if (r.has("autopilot")) {
       Reader a = r.child("autopilot");
@@ -285,6 +300,10 @@ struct Loader {
     Reader vs = root.child("vehicles");
     vs.require_sequence();
     if (vs.size() == 0) vs.fail("must list at least one vehicle");
+    const std::size_t max_vehicles = allow_long ? kMaxVehiclesLong : kMaxVehicles;
+    if (vs.size() > max_vehicles)
+      vs.fail_plain("lists " + std::to_string(vs.size()) + " vehicles; at most " + std::to_string(max_vehicles) +
+                    (allow_long ? "" : " without --allow-long"));
     for (std::size_t i = 0; i < vs.size(); ++i) {
       Reader r = vs.at(i);
       r.require_map();
@@ -328,6 +347,8 @@ struct Loader {
     if (!root.has("obstacles")) return;
     Reader os = root.child("obstacles");
     os.require_sequence();
+    if (os.size() > kMaxObstacles)
+      os.fail_plain("lists " + std::to_string(os.size()) + " obstacles; at most " + std::to_string(kMaxObstacles));
     for (std::size_t i = 0; i < os.size(); ++i) {
       Reader r = os.at(i);
       r.require_map();
@@ -480,7 +501,13 @@ struct Loader {
       b.require_map();
       c.robust = b.get_bool("enabled", true);
       // W = {|w_a| ≤ w̄ on every position axis} (controller.md §6)
-      c.w_bar_m = Eigen::VectorXd::Constant(d, b.get_double("w_bar_m", 0.0, detail::non_negative()));
+      const double w_bar = b.get_double("w_bar_m", 0.0, detail::non_negative());
+      // a bound beyond the workspace is a typo, not a disturbance: every solve would be infeasible
+      const double span = (sc.workspace_max_m - sc.workspace_min_m).head(d).minCoeff();
+      if (w_bar > 0.25 * span)
+        b.child("w_bar_m").fail("is more than a quarter of the workspace's smallest extent (" + fmt(span) +
+                                " m): the tightened constraints would leave nothing to fly in");
+      c.w_bar_m = Eigen::VectorXd::Constant(d, w_bar);
       c.model_uncertainty_eps = b.get_double("eps", c.model_uncertainty_eps, [](double x) {
         return (x >= 0 && x < 1) ? std::string() : std::string("must be in [0, 1)");
       });
@@ -542,6 +569,12 @@ struct Loader {
     Reader d = root.child("duration_s");
     sc.duration_s = d.as_double();
     if (!(sc.duration_s > 0)) d.fail("must be > 0");
+    // bounded before any integer conversion (1e20 s once overflowed the step count)
+    const double max_s = allow_long ? kMaxDurationLongS : kMaxDurationS;
+    if (sc.duration_s > max_s)
+      d.fail(allow_long ? "must be at most " + fmt(kMaxDurationLongS) + " s"
+                        : "must be at most " + fmt(kMaxDurationS) +
+                              " s without --allow-long (which prints the estimated cost first)");
     auto steps = exact_ratio(sc.duration_s, sc.physics_step_s);
     if (!steps) d.fail("must be a whole multiple of physics.step_s (" + fmt(sc.physics_step_s) + " s)");
     sc.total_steps = *steps;
@@ -726,6 +759,9 @@ struct Loader {
         k.require_map();
         d.kicks.enabled = k.get_bool("enabled", true);
         d.kicks.bound_m = k.req_double("bound_m", detail::non_negative());
+        const double span = (sc.workspace_max_m - sc.workspace_min_m).head(sc.dims).minCoeff();
+        if (d.kicks.bound_m > 0.25 * span)
+          k.child("bound_m").fail("is more than a quarter of the workspace's smallest extent (" + fmt(span) + " m)");
         if (k.has("axes")) {
           Reader a = k.child("axes");
           std::vector<std::string> names = a.as_strings();
@@ -768,6 +804,14 @@ struct Loader {
         Reader w = r.child("wind");
         w.require_map();
         d.wind.max_force_N = w.get_double("max_force_N", 0.0, detail::non_negative());
+        for (const auto& v : sc.vehicles) {
+          const auto& Q = v.quadrotor;
+          const double margin_N =
+              4.0 * Q.thrust_coeff_N_per_radps2 * Q.rotor_speed_max_radps * Q.rotor_speed_max_radps - Q.mass_kg * 9.81;
+          if (d.wind.max_force_N * std::sqrt(3.0) > margin_N)
+            w.child("max_force_N").fail("is more than vehicle '" + v.name + "' can hold against (thrust margin " +
+                                        fmt(margin_N) + " N over its weight)");
+        }
         d.wind.correlation_time_s = w.get_double("correlation_time_s", 1.0, detail::positive());
         w.finish();
       }
@@ -886,14 +930,30 @@ std::filesystem::path default_assets_dir() {
 #endif
 }
 
+// A scenario is a page of text: a file beyond this is refused before it is parsed (a 10 MB list
+// took 48 s and 4 GB to refuse after parsing).
+constexpr std::uintmax_t kMaxScenarioBytes = 1u << 20;
+
 YAML::Node read_yaml(const std::filesystem::path& file) {
   const std::string name = file.string();
-  if (!std::filesystem::exists(file)) throw std::invalid_argument(name + ": file not found");
+  std::error_code ec;
+  const auto st = std::filesystem::status(file, ec);
+  if (ec || !std::filesystem::exists(st)) throw std::invalid_argument(name + ": file not found");
+  if (!std::filesystem::is_regular_file(st))
+    throw std::invalid_argument(name + ": not a regular file (a scenario is one YAML file)");
+  const auto bytes = std::filesystem::file_size(file, ec);
+  if (ec) throw std::invalid_argument(name + ": cannot read its size: " + ec.message());
+  if (bytes > kMaxScenarioBytes)
+    throw std::invalid_argument(name + ": " + std::to_string(bytes) + " bytes; a scenario file may have at most " +
+                                std::to_string(kMaxScenarioBytes) + " bytes");
+  YAML::Node doc;
   try {
-    return YAML::LoadFile(name);
+    doc = YAML::LoadFile(name);
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(name + ": not valid YAML: " + e.what());
   }
+  detail::check_no_duplicate_keys(doc, name, "");
+  return doc;
 }
 
 Scenario parse_checked(YAML::Node doc, const std::string& origin, const std::filesystem::path& file,
@@ -903,6 +963,7 @@ Scenario parse_checked(YAML::Node doc, const std::string& origin, const std::fil
   l.file = file;
   l.assets_dir = opt.assets_dir.empty() ? default_assets_dir() : opt.assets_dir;
   l.check_meshes = opt.check_meshes;
+  l.allow_long = opt.allow_long;
   l.sc.file = file;
   l.sc.assets_dir = l.assets_dir;
   try {
@@ -995,6 +1056,12 @@ Scenario load_scenario(const std::filesystem::path& file, const LoadOptions& opt
   sc.variant = opt.variant;
   sc.variant_names = names;
   sc.overrides = opt.overrides;
+  const auto& dist = sc.disturbances;
+  const bool seeded = (dist.kicks.enabled && dist.kicks.bound_m > 0) || dist.wind.max_force_N > 0;
+  if (opt.seed && !seeded)
+    sc.notes.push_back("--seed " + std::to_string(*opt.seed) +
+                       " has no effect: the scenario has no disturbances (kicks or wind), so every seed flies the "
+                       "same trajectory");
   return sc;
 }
 

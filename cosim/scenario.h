@@ -107,6 +107,7 @@ struct Scenario {
   std::string variant;                  // "" when the base
   std::vector<std::string> variant_names;  // every variant the file defines
   std::vector<std::string> overrides;      // the --set overrides applied, in order ("key=value")
+  std::vector<std::string> notes;          // what the loader accepted but a user should hear of
   std::filesystem::path file;
   std::filesystem::path assets_dir;
   int dims = 2;                         // 2: planar at altitude_m; 3: full 3D
@@ -144,6 +145,7 @@ struct LoadOptions {
   std::optional<uint64_t> seed;         // overrides disturbances.seed
   std::filesystem::path assets_dir;     // "" = <repo>/assets (SKEIN_ASSETS_DIR or compiled default)
   bool check_meshes = true;             // load meshes, check obstacle/start overlaps
+  bool allow_long = false;              // lift the practical bounds (duration > 1 h, > 200 vehicles)
 };
 
 // Load, merge variant and overrides, validate. Throws std::invalid_argument (see top).

@@ -1,5 +1,6 @@
 #include "cosim/yaml_reader.h"
 
+#include <map>
 #include <cmath>
 #include <sstream>
 
@@ -22,6 +23,52 @@ void fail(const std::string& origin, const std::string& path, const std::string&
 void fail_value(const std::string& origin, const std::string& path, const std::string& what,
                 const YAML::Node& value) {
   fail(origin, path, what + ", got " + show(value));
+}
+
+bool is_valid_utf8(const std::string& s) {
+  std::size_t i = 0;
+  const std::size_t n = s.size();
+  while (i < n) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    std::size_t len = 0;
+    uint32_t cp = 0;
+    if (c < 0x80) { len = 1; cp = c; }
+    else if ((c >> 5) == 0x6) { len = 2; cp = c & 0x1F; }
+    else if ((c >> 4) == 0xE) { len = 3; cp = c & 0x0F; }
+    else if ((c >> 3) == 0x1E) { len = 4; cp = c & 0x07; }
+    else return false;
+    if (i + len > n) return false;
+    for (std::size_t k = 1; k < len; ++k) {
+      const auto cc = static_cast<unsigned char>(s[i + k]);
+      if ((cc >> 6) != 0x2) return false;
+      cp = (cp << 6) | (cc & 0x3F);
+    }
+    // overlong forms, surrogates and code points past U+10FFFF are not UTF-8
+    if ((len == 2 && cp < 0x80) || (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000) ||
+        (cp >= 0xD800 && cp <= 0xDFFF) || cp > 0x10FFFF)
+      return false;
+    i += len;
+  }
+  return true;
+}
+
+// Duplicate keys (yaml-cpp keeps both and lookups see the first): an error naming both lines.
+void check_no_duplicate_keys(const YAML::Node& node, const std::string& origin, const std::string& path) {
+  if (node.IsMap()) {
+    std::map<std::string, int> first_line;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const std::string key = it->first.IsScalar() ? it->first.Scalar() : show(it->first);
+      const int line = it->first.Mark().line + 1;
+      auto [pos, inserted] = first_line.emplace(key, line);
+      if (!inserted)
+        fail(origin, join_path(path, key),
+             "key given twice (lines " + std::to_string(pos->second) + " and " + std::to_string(line) + ")");
+      check_no_duplicate_keys(it->second, origin, join_path(path, key));
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      check_no_duplicate_keys(node[i], origin, path + "[" + std::to_string(i) + "]");
+  }
 }
 
 std::string join_path(const std::string& path, const std::string& key) {
@@ -98,6 +145,7 @@ bool Reader::as_bool() const {
 
 std::string Reader::as_string() const {
   if (!node_.IsScalar() || node_.Scalar().empty()) fail("must be a non-empty string");
+  if (!is_valid_utf8(node_.Scalar())) fail_plain("must be valid UTF-8 text (names end up in JSON, CSV and file names)");
   return node_.Scalar();
 }
 
@@ -255,6 +303,13 @@ static bool all_digits(const std::string& s) {
   return true;
 }
 
+// A list index written in a --set path; more digits than any list could need is an error that
+// names the path (std::stoul would throw out_of_range from inside the loader).
+static std::size_t list_index(const std::string& p, const std::string& origin, const std::string& walked) {
+  if (p.size() > 9) fail(origin, walked, "index " + p + " is out of range");
+  return static_cast<std::size_t>(std::stoul(p));
+}
+
 void apply_override(YAML::Node root, const std::string& dotted_path, const YAML::Node& value,
                     const std::string& origin) {
   std::vector<std::string> parts = split_dots(dotted_path);
@@ -271,7 +326,7 @@ void apply_override(YAML::Node root, const std::string& dotted_path, const YAML:
     if (cur.IsSequence()) {
       bool found = false;
       if (all_digits(p)) {
-        std::size_t idx = std::stoul(p);
+        std::size_t idx = list_index(p, origin, walked);
         if (idx >= cur.size())
           fail(origin, walked,
                "index out of range (the list has " + std::to_string(cur.size()) + " elements)");
@@ -293,7 +348,7 @@ void apply_override(YAML::Node root, const std::string& dotted_path, const YAML:
         } else {
           // replace the element in place
           if (all_digits(p)) {
-            cur[std::stoul(p)] = YAML::Clone(value);
+            cur[list_index(p, origin, walked)] = YAML::Clone(value);
           } else {
             for (std::size_t k = 0; k < cur.size(); ++k)
               if (cur[k].IsMap() && cur[k]["name"].IsDefined() && cur[k]["name"].Scalar() == p) {

@@ -77,6 +77,11 @@ class Reader {
 
 std::string join_path(const std::string& path, const std::string& key);
 
+// Strict UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
+bool is_valid_utf8(const std::string& s);
+// Throws (fail) at the first key given twice in a mapping, naming both lines.
+void check_no_duplicate_keys(const YAML::Node& node, const std::string& origin, const std::string& path);
+
 // checks used with the helpers
 std::function<std::string(double)> positive();
 std::function<std::string(double)> non_negative();
