@@ -135,7 +135,17 @@ class Design:
             else: hi = mid
         return hi
 
-    def braking(self, v0, rho):
+    def jerk_margin(self, t):
+        """margin of the row a_t - a_{t-1} (accel change between consecutive steps, K_j = 0 only):
+        sum_{s<t} h_W(arow (L_s - L_{s-1})), L_{-1} = 0 (the previous applied accel is known)"""
+        a = row_vectors(np.zeros((1, 2)))['a']
+        m = 0.0
+        for s in range(t):
+            prev = self.L[s - 1] if s > 0 else np.zeros((2, 2))
+            m += np.abs(a @ (self.L[s] - prev) @ self.G).sum()
+        return m
+
+    def braking(self, v0, rho, jerk=None):
         """Hover reachability from x0 = [0, v0] (moving towards +p): minimise the forward extent
         E = max(max_t p_t + m^p_t, c + rho + m^p_N) subject to the tightened velocity/accel rows at
         every step and x_N - [c;0] in S(rho) (K_f = 0 only: c = u_{N-1}; otherwise c is free).
@@ -163,6 +173,14 @@ class Design:
             arow_c = -KP * c0[0] - KD * c0[1]
             for sg in (1, -1):
                 Aub.append(sg * arow_M); bub.append(AMAX - ma[t] - sg * arow_c)
+        if jerk is not None:   # |a_t - a_{t-1}| <= J - m^J_t, a_{-1} = 0 (cruise)
+            prev_M = np.zeros(nz); prev_c = 0.0
+            for t in range(N):
+                c0, M0 = Xs[t]
+                aM = KP * np.eye(1, nz, t)[0] - KP * M0[0] - KD * M0[1]; ac = -KP * c0[0] - KD * c0[1]
+                for sg in (1, -1):
+                    Aub.append(sg * (aM - prev_M)); bub.append(jerk - self.jerk_margin(t) - sg * (ac - prev_c))
+                prev_M, prev_c = aM, ac
         for t in range(1, N + 1):
             c0, M0 = Xs[t]
             for sg in (1, -1):
@@ -385,6 +403,15 @@ def main():
                 print(f'  W {wm}, {kname}, N={N}: S (ρ = ρ_min + 0.1 = {rmin + 0.1:.2f}) velocity extent {vext:.2f} m/s; '
                       f'accel margins m^a_1..N {" ".join(f"{x:.1f}" for x in ma[1:])}; E(3, 4, 5 m/s) = ' + ', '.join(fmt(x) for x in Es) + ' m')
                 out.setdefault('E_robust', {})[f'{wm} {kname} N={N}'] = dict(E=Es, vext=vext, ma=ma)
+    print('  with jerk rows |a_t - a_t-1| <= 4 m/s^2 per 0.2 s step (W jerk / lag need them), K = 0:')
+    for wm in ('jerk', 'lag'):
+        G = W_model(wm, 0.3)
+        for N in (3, 5, 8):
+            d = Design([h] * N, Z, Z, G); rmin = d.rho_min()
+            Es = [d.braking(v, rmin + 0.1, jerk=4.0) for v in (3.0, 4.0, 5.0)]
+            mj = [d.jerk_margin(t) for t in range(N)]
+            print(f'    W {wm}, N={N}: jerk margins {" ".join(f"{x:.2f}" for x in mj)}; E(3, 4, 5 m/s) = ' + ', '.join(fmt(x) for x in Es) + ' m')
+            out.setdefault('E_jerk', {})[f'{wm} N={N}'] = Es
     # the Pareto front of K for W lag and P, with the numbers that matter for case 3
     for wm in ('P', 'lag'):
         G = W_model(wm, 0.3)
