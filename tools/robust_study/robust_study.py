@@ -539,14 +539,13 @@ def main():
             d = Design(steps, Z, Z, np.zeros((2, 1)))
             E = [d.braking(v, 0.1) for v in vs]
             ax.plot([v for v, e in zip(vs, E) if e is not None], [e for e in E if e is not None], '-o', ms=3, label=pname)
-        for wm in ('jerk', 'lag'):
-            if wm in Kbest and wm in out.get('E_robust', {}):
-                G = W_model(wm, 0.3); d = Design([h] * 8, Kbest[wm], Kbest[wm], G); rmin = d.rho_min()
-                E = [d.braking(v, rmin + 0.1) for v in vs]
-                ax.plot([v for v, e in zip(vs, E) if e is not None], [e for e in E if e is not None], 'k--' if wm == 'lag' else 'k:',
-                        label=f'N=8 ×0.2, robust, W {wm}, K_opt')
+        for N, ls in ((3, 'k:'), (5, 'k--'), (8, 'k-')):
+            G = W_model('lag', 0.3); d = Design([h] * N, Z, Z, G); rmin = d.rho_min()
+            E = [d.braking(v, rmin + 0.1) for v in vs]
+            ax.plot([v for v, e in zip(vs, E) if e is not None], [e for e in E if e is not None], ls,
+                    label=f'robust, W lag, K = 0, N={N} ×0.2 (box {rmin + 0.1 + d.margin("p", N):.2f} m)')
         ax.set_xlabel('speed towards the obstacle v0 (m/s)'); ax.set_ylabel('clear distance needed ahead E (m)')
-        ax.set_title('Hover reachability: distance to come to rest inside the terminal box', fontsize=10)
+        ax.set_title('Hover reachability: clear distance needed ahead (nominal: box 0.1 m)', fontsize=10)
         ax.legend(fontsize=7); ax.grid(alpha=0.3); fig.tight_layout()
         fig.savefig(os.path.join(imgs, 'robust_braking.png'), dpi=120); plt.close(fig)
 
