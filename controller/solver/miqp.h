@@ -54,6 +54,13 @@ enum class MiqpSearch {
                                  // then best bound
 };
 
+// Which QP solves the nodes of the branch-and-bound (docs/miqp.md, docs/benchmarks/solver.md).
+enum class NodeQpBackend {
+  clp,    // Clp's quadratic primal simplex, from the slack basis at every node
+  dense,  // own Goldfarb–Idnani dual active set (qp_dense.h), warm from the parent's active set;
+          // a node it cannot finish (status failed) is re-solved by Clp and counted
+};
+
 struct MiqpSettings {
   int64_t node_limit = 10000;    // nodes (QP relaxations) the search may open; > 0. Deterministic,
                                  // never a wall-clock limit.
@@ -61,6 +68,7 @@ struct MiqpSettings {
   double absolute_gap = 1e-9;    //   relative_gap·|incumbent|); both ≥ 0
   double feasibility_tol = 1e-7; // a row a'z ≤ b counts as satisfied if a'z − b ≤ feasibility_tol; > 0
   MiqpSearch search = MiqpSearch::depth_first_then_best_bound;
+  NodeQpBackend node_qp = NodeQpBackend::clp;  // Bonmin ignores it
 };
 
 enum class MiqpStatus {
@@ -87,6 +95,8 @@ struct MiqpResult {
   int64_t nodes = 0;               // nodes evaluated, each one QP (incl. a best-bound warm leaf);
                                    // this is what node_limit bounds. Bonmin: its own node count
   int64_t qp_solves = 0;           // QPs solved (= nodes for the branch-and-bound; Bonmin: 0)
+  int64_t node_qp_fallbacks = 0;   // node_qp = dense: nodes the dense QP could not finish, re-solved
+                                   // by Clp (also counted in nodes/qp_solves once)
   double solve_time_s = 0.0;       // wall clock, for logs only: nothing may depend on it
   std::string message;             // human-readable detail (empty when optimal)
 };

@@ -2,6 +2,7 @@
 #include "controller/solver/miqp_bnb.h"
 
 #include "controller/solver/qp_clp.h"
+#include "controller/solver/qp_dense.h"
 
 #include <algorithm>
 #include <chrono>
@@ -9,6 +10,7 @@
 #include <exception>
 #include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <utility>
 
@@ -22,6 +24,9 @@ struct Node {
   std::vector<int> fixed;  // per disjunction: −1 undecided, else the alternative that must hold
   double bound = -kInf;    // lower bound on every point of the subtree
   int depth = 0;
+  std::vector<int> warm;   // dense backend: the parent's active set (its optimum is dual feasible
+                           // here, the child only adds rows), the start when the dense QP's
+                           // current state is not (best-bound jumps)
 };
 
 // What a relaxed solution says about the undecided disjunctions.
@@ -34,9 +39,13 @@ struct Analysis {
 class Search {
  public:
   Search(const MiqpProblem& p, const MiqpSettings& s)
-      : p_(p), s_(s), qp_(p, std::min(1e-9, 0.1 * s.feasibility_tol)) {
+      : p_(p), s_(s), qp_tol_(std::min(1e-9, 0.1 * s.feasibility_tol)) {
     const int D = static_cast<int>(p.disjunctions.size());
-    current_.assign(D, -1);
+    clp_current_.assign(D, -1);
+    dense_current_.assign(D, -1);
+    // the dense QP is set up (H factored) once here and reused by every node; Clp's model only
+    // when a node needs it (the Clp backend, or a dense failure), since its load costs ~17 µs
+    if (s.node_qp == NodeQpBackend::dense) dense_ = std::make_unique<DenseNodeQp>(p, qp_tol_);
     // a'H⁻¹a per alternative row, for the child bounds (only if H is numerically definite)
     Eigen::LLT<Eigen::MatrixXd> llt(p.H);
     const double scale = std::max(1.0, p.H.cwiseAbs().maxCoeff());
@@ -120,7 +129,7 @@ class Search {
       }
       Eigen::VectorXd z;
       double J = 0.0;
-      const QpStatus st = evaluate(node.fixed, z, J);
+      const QpStatus st = evaluate(node.fixed, z, J, node.warm.empty() ? nullptr : &node.warm);
       if (st == QpStatus::infeasible) continue;
       if (st == QpStatus::unbounded) {
         return finish(MiqpStatus::error, "a QP relaxation is unbounded below (H singular along a "
@@ -154,6 +163,7 @@ class Search {
         child.fixed = node.fixed;
         child.fixed[an.branch_on] = an.alt_order[k];
         child.depth = node.depth + 1;
+        if (last_active_valid_) child.warm = last_active_;
         child.bound = std::max(J, J + an.alt_raise[k] - safety);
         if (child.bound >= cutoff()) {
           pruned_bound_ = std::min(pruned_bound_, child.bound);
@@ -179,21 +189,46 @@ class Search {
     return best_J_ - std::max(s_.absolute_gap, s_.relative_gap * std::abs(best_J_));
   }
 
-  // Switch the model's alternative rows to `fixed` (only the ones that differ) and solve.
-  QpStatus evaluate(const std::vector<int>& fixed, Eigen::VectorXd& z, double& J) {
+  // Switch a backend's alternative rows to `fixed` (only the ones that differ).
+  template <class Backend>
+  static void switch_rows(Backend& qp, std::vector<int>& current, const std::vector<int>& fixed) {
     for (size_t d = 0; d < fixed.size(); ++d) {
-      if (fixed[d] == current_[d]) continue;
-      if (current_[d] >= 0) qp_.set_alternative(static_cast<int>(d), current_[d], false);
-      if (fixed[d] >= 0) qp_.set_alternative(static_cast<int>(d), fixed[d], true);
-      current_[d] = fixed[d];
+      if (fixed[d] == current[d]) continue;
+      if (current[d] >= 0) qp.set_alternative(static_cast<int>(d), current[d], false);
+      if (fixed[d] >= 0) qp.set_alternative(static_cast<int>(d), fixed[d], true);
+      current[d] = fixed[d];
     }
+  }
+
+  // Solve the node QP of `fixed`: dense (warm, see DenseNodeQp::solve) with Clp behind it, or
+  // Clp alone. `warm` is the parent's active set (dense only). One node, one count, whichever
+  // backend answers. After a dense optimum, last_active_ holds its active set for the children.
+  QpStatus evaluate(const std::vector<int>& fixed, Eigen::VectorXd& z, double& J,
+                    const std::vector<int>* warm = nullptr) {
     ++nodes_;
     ++qp_solves_;
-    const QpStatus st = qp_.solve(z, J);
+    last_active_valid_ = false;
+    if (dense_) {
+      switch_rows(*dense_, dense_current_, fixed);
+      const QpStatus st = dense_->solve(z, J, warm);
+      if (st != QpStatus::failed) {
+        if (st == QpStatus::optimal) {
+          dense_->active_set(last_active_);
+          last_active_valid_ = true;
+        }
+        return st;
+      }
+      ++fallbacks_;
+    }
+    if (!clp_) clp_ = std::make_unique<ClpNodeQp>(p_, qp_tol_);
+    switch_rows(*clp_, clp_current_, fixed);
+    const QpStatus st = clp_->solve(z, J);
     if (st == QpStatus::failed) {
-      error_ = "a node QP failed in Clp (status " + std::to_string(qp_.last_clp_status()) +
-               ", secondary " + std::to_string(qp_.last_clp_secondary_status()) + ", " +
-               std::to_string(qp_.last_iterations()) + " iterations)";
+      error_ = "a node QP failed in Clp (status " + std::to_string(clp_->last_clp_status()) +
+               ", secondary " + std::to_string(clp_->last_clp_secondary_status()) + ", " +
+               std::to_string(clp_->last_iterations()) + " iterations)";
+      if (dense_) error_ += std::string(" after the dense QP failed: ") +
+                            (dense_->usable() ? "iteration limit or breakdown" : dense_->why_unusable());
     }
     return st;
   }
@@ -297,6 +332,7 @@ class Search {
     r.status = status;
     r.nodes = nodes_;
     r.qp_solves = qp_solves_;
+    r.node_qp_fallbacks = fallbacks_;
     r.message = std::move(message);
     if (rejected_ > 0) {
       r.message += (r.message.empty() ? "" : "; ") + std::to_string(rejected_) +
@@ -339,8 +375,13 @@ class Search {
 
   const MiqpProblem& p_;
   const MiqpSettings& s_;
-  ClpNodeQp qp_;
-  std::vector<int> current_;                         // alternative switched on per disjunction
+  double qp_tol_;
+  std::unique_ptr<DenseNodeQp> dense_;               // node_qp = dense
+  std::unique_ptr<ClpNodeQp> clp_;                   // node_qp = clp, or made on a dense failure
+  std::vector<int> dense_current_, clp_current_;     // alternative switched on per disjunction
+  std::vector<int> last_active_;                     // dense active set of the last optimal node
+  bool last_active_valid_ = false;
+  int64_t fallbacks_ = 0;
   std::vector<int> prefer_;                          // warm start: preferred alternatives
   std::vector<std::vector<Eigen::VectorXd>> hinv_;   // [d][a](row) = a'H⁻¹a (0: no bound)
   std::vector<std::vector<bool>> possible_;          // [d][a]: can hold inside lb/ub

@@ -5,6 +5,8 @@
 // Clp stays private to the .cc (controller links it PRIVATE).
 #pragma once
 
+#include "controller/solver/qp_node.h"
+
 #include <Eigen/Dense>
 
 #include <memory>
@@ -12,8 +14,6 @@
 namespace skein::solver {
 
 struct MiqpProblem;
-
-enum class QpStatus { optimal, infeasible, unbounded, failed };
 
 // Not copyable; one per solve (holds the Clp model).
 class ClpNodeQp {
