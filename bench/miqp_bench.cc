@@ -1,13 +1,15 @@
 // MIQP solve times on MPC-like instances (docs/benchmarks/miqp.md).
 //
-//   bench_miqp [--instances K] [--repeat R] [--no-bonmin]
+//   bench_miqp [--instances K] [--repeat R] [--no-bonmin] [--node-qp clp|dense]
 //
 // Scenes (tests/controller/miqp_support.h): 2 obstacles and 2 neighbours in range, N = 3 and
 // N = 10, planar (the paper's cases) and 3D; each instance solved cold R times, the per-instance
 // time is the median of the R (so a preemption by another process does not count), then
 // median / p90 / p99 / max over the instances. Both thread CPU time (what one core spends) and
 // wall time are reported. Then the branch-and-bound against Bonmin on the 200-instance test
-// campaign: identical objectives (1e-6 relative) and the ratio of median times.
+// campaign: identical objectives (1e-6 relative) and the ratio of median times. --node-qp picks
+// the branch-and-bound's node QP backend (MiqpSettings::node_qp, default clp; see
+// docs/benchmarks/solver.md for the dense one).
 //
 // The benchmark binary is built from this one file, so the instance generator is compiled in
 // from the test support file rather than linked.
@@ -43,12 +45,12 @@ struct Timed {
 };
 
 Timed timed_solve(solver::MiqpSolver& solver, const solver::MiqpProblem& p, int repeat,
-                  const std::vector<int>& warm = {}) {
+                  const solver::MiqpSettings& settings, const std::vector<int>& warm = {}) {
   std::vector<double> cpu, wall;
   Timed t;
   for (int r = 0; r < repeat; ++r) {
     const double c0 = thread_cpu_s(), w0 = wall_s();
-    t.result = solver.solve(p, solver::MiqpSettings{}, warm);
+    t.result = solver.solve(p, settings, warm);
     cpu.push_back(thread_cpu_s() - c0);
     wall.push_back(wall_s() - w0);
   }
@@ -75,7 +77,8 @@ void print_row(const char* name, const std::vector<double>& cpu, const std::vect
               quantile(nodes, 1.0), non_optimal);
 }
 
-void scene(const char* name, int dim, int horizon, int instances, int repeat, uint64_t seed) {
+void scene(const char* name, int dim, int horizon, int instances, int repeat, uint64_t seed,
+           const solver::MiqpSettings& settings) {
   std::mt19937_64 rng(seed);
   auto bnb = solver::make_branch_and_bound_solver();
   std::vector<double> cpu, wall, nodes, warm_cpu, warm_wall, warm_nodes;
@@ -87,7 +90,7 @@ void scene(const char* name, int dim, int horizon, int instances, int repeat, ui
     o.obstacles = 2;
     o.neighbours = 2;
     const solver::MiqpProblem p = skein::solver::testing::make_mpc_instance(rng, o);
-    const Timed t = timed_solve(*bnb, p, repeat);
+    const Timed t = timed_solve(*bnb, p, repeat, settings);
     cpu.push_back(t.cpu_s);
     wall.push_back(t.wall_s);
     nodes.push_back(static_cast<double>(t.result.nodes));
@@ -95,7 +98,7 @@ void scene(const char* name, int dim, int horizon, int instances, int repeat, ui
       ++non_optimal;
       continue;
     }
-    const Timed w = timed_solve(*bnb, p, repeat, t.result.chosen);
+    const Timed w = timed_solve(*bnb, p, repeat, settings, t.result.chosen);
     warm_cpu.push_back(w.cpu_s);
     warm_wall.push_back(w.wall_s);
     warm_nodes.push_back(static_cast<double>(w.result.nodes));
@@ -110,24 +113,33 @@ void scene(const char* name, int dim, int horizon, int instances, int repeat, ui
 int main(int argc, char** argv) {
   int instances = 200, repeat = 3;
   bool bonmin = true;
+  solver::MiqpSettings settings;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--instances") && i + 1 < argc) instances = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-bonmin")) bonmin = false;
+    else if (!std::strcmp(argv[i], "--node-qp") && i + 1 < argc && !std::strcmp(argv[i + 1], "dense")) {
+      settings.node_qp = solver::NodeQpBackend::dense;
+      ++i;
+    } else if (!std::strcmp(argv[i], "--node-qp") && i + 1 < argc && !std::strcmp(argv[i + 1], "clp")) {
+      settings.node_qp = solver::NodeQpBackend::clp;
+      ++i;
+    }
     else {
-      std::fprintf(stderr, "usage: %s [--instances K] [--repeat R] [--no-bonmin]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--instances K] [--repeat R] [--no-bonmin] [--node-qp clp|dense]\n",
+                   argv[0]);
       return 2;
     }
   }
-  std::printf("branch-and-bound, cold solves (per instance: median of %d repeats), times in ms\n",
-              repeat);
+  std::printf("branch-and-bound (%s node QPs), cold solves (per instance: median of %d repeats), "
+              "times in ms\n", settings.node_qp == solver::NodeQpBackend::dense ? "dense" : "clp", repeat);
   std::printf("%-28s %5s %8s %8s %8s %8s | %8s %8s | %5s %5s %6s | %s\n", "scene", "inst",
               "cpu p50", "cpu p90", "cpu p99", "cpu max", "wall p50", "wall p99", "nodes",
               "p99", "max", "non-optimal");
-  scene("2D N=3 2 obst 2 nbrs", 2, 3, instances, repeat, 1);
-  scene("3D N=3 2 obst 2 nbrs", 3, 3, instances, repeat, 2);
-  scene("2D N=10 2 obst 2 nbrs", 2, 10, instances / 2, 1, 3);
-  scene("3D N=10 2 obst 2 nbrs", 3, 10, instances / 2, 1, 4);
+  scene("2D N=3 2 obst 2 nbrs", 2, 3, instances, repeat, 1, settings);
+  scene("3D N=3 2 obst 2 nbrs", 3, 3, instances, repeat, 2, settings);
+  scene("2D N=10 2 obst 2 nbrs", 2, 10, instances / 2, 1, 3, settings);
+  scene("3D N=10 2 obst 2 nbrs", 3, 10, instances / 2, 1, 4, settings);
   if (!bonmin || !solver::bonmin_available()) return 0;
 
   // the test campaign (same seed as tests/controller/miqp_test.cc)
@@ -138,8 +150,8 @@ int main(int argc, char** argv) {
   int same = 0, both_infeasible = 0, differ = 0;
   for (int i = 0; i < 200; ++i) {
     const solver::MiqpProblem p = skein::solver::testing::campaign_instance(rng);
-    const Timed a = timed_solve(*bnb, p, repeat);
-    const Timed b = timed_solve(*bon, p, 1);
+    const Timed a = timed_solve(*bnb, p, repeat, settings);
+    const Timed b = timed_solve(*bon, p, 1, settings);
     tb.push_back(a.cpu_s);
     tm.push_back(b.cpu_s);
     if (a.result.status == solver::MiqpStatus::infeasible && b.result.status == solver::MiqpStatus::infeasible) {

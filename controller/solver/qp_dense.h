@@ -55,6 +55,10 @@ class DenseNodeQp {
   // minimum. On optimal, z and objective (½z'Hz + f'z + constant, evaluated directly) are set.
   QpStatus solve(Eigen::VectorXd& z, double& objective, const std::vector<int>* start_active = nullptr);
 
+  // Forget the current state: the next solve starts cold (or from its start_active). For
+  // benchmarks and tests that time or check cold solves.
+  void discard_state() { state_valid_ = false; }
+
   // The row ids of the last optimal solve's active set (equalities included), for warm starts.
   void active_set(std::vector<int>& out) const;
   // Lagrange multipliers of the last optimal solve, per row id (0 for inactive rows), in the
