@@ -280,7 +280,10 @@ BruteForce brute_force(const MiqpProblem& problem) {
                problem.disjunctions[d].alternatives[pick[d]].b);
     }
     ++best.combinations;
-    const MiqpResult r = solver->solve(leaf, MiqpSettings{});
+    // Clp nodes, explicitly: the reference must not be the dense QP it checks, whatever the default
+    MiqpSettings clp;
+    clp.node_qp = NodeQpBackend::clp;
+    const MiqpResult r = solver->solve(leaf, clp);
     if (r.status == MiqpStatus::optimal && (!best.feasible || r.objective < best.objective)) {
       best.feasible = true;
       best.objective = r.objective;

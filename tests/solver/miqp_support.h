@@ -38,7 +38,8 @@ struct BruteForce {
   int64_t combinations = 0;
 };
 // Every combination of alternatives, each a plain QP (the combination's rows appended to the
-// inequalities) solved by the branch-and-bound solver with no disjunctions — i.e. one Clp QP.
+// inequalities) solved by the branch-and-bound solver with no disjunctions and Clp node QPs
+// (explicitly, whatever the default) — i.e. one Clp QP.
 BruteForce brute_force(const MiqpProblem& problem);
 
 // Number of alternative combinations (product of alternative counts), saturating at 2^62.

@@ -496,6 +496,13 @@ MiqpSettings dense_settings() {
   return s;
 }
 
+// the reference, explicit: the default may change
+MiqpSettings clp_settings() {
+  MiqpSettings s;
+  s.node_qp = NodeQpBackend::clp;
+  return s;
+}
+
 bool same(double a, double b) { return std::abs(a - b) <= kObjRel * std::max(1.0, std::abs(b)); }
 
 TEST(DenseMiqp, MatchesClpNodesOnThe200InstanceCampaign) {
@@ -507,7 +514,7 @@ TEST(DenseMiqp, MatchesClpNodesOnThe200InstanceCampaign) {
   double worst = 0.0;
   for (int i = 0; i < 200; ++i) {
     const MiqpProblem p = testing::campaign_instance(rng);
-    const MiqpResult c = bnb->solve(p);
+    const MiqpResult c = bnb->solve(p, clp_settings());
     const MiqpResult d = bnb->solve(p, dense_settings());
     ASSERT_EQ(d.status, c.status) << "instance " << i << ": " << d.message;
     fallbacks += d.node_qp_fallbacks;
@@ -563,7 +570,7 @@ TEST(DenseMiqp, WarmStartChoicesAndBestBoundAgree) {
   auto bnb = make_branch_and_bound_solver();
   for (int i = 0; i < 60; ++i) {
     const MiqpProblem p = testing::campaign_instance(rng);
-    const MiqpResult c = bnb->solve(p);
+    const MiqpResult c = bnb->solve(p, clp_settings());
     MiqpSettings s = dense_settings();
     s.search = MiqpSearch::best_bound;
     const MiqpResult b = bnb->solve(p, s);
@@ -590,7 +597,7 @@ TEST(DenseMiqp, SemidefiniteHFallsBackToClpOnEveryNode) {
   right.b = Eigen::VectorXd::Constant(1, -5.0);
   p.disjunctions.push_back(Disjunction{{left, right}, "gap"});
   auto bnb = make_branch_and_bound_solver();
-  const MiqpResult c = bnb->solve(p);
+  const MiqpResult c = bnb->solve(p, clp_settings());
   const MiqpResult d = bnb->solve(p, dense_settings());
   ASSERT_EQ(c.status, MiqpStatus::optimal) << c.message;
   ASSERT_EQ(d.status, MiqpStatus::optimal) << d.message;
