@@ -27,6 +27,11 @@ constexpr double kDependent = 1e-10;
 // (its square bounds the condition number from below: 1e12 leaves ~4 digits of 1e-16).
 constexpr double kMinPivotRatio = 1e-6;
 
+// √(a² + b²) for the Givens rotations. std::hypot guards against over/underflow at the cost of
+// ~5% of a MIQP solve (measured with perf at N = 10); entries of J and R here are far from
+// 1e±150, so the plain form is exact enough.
+inline double norm2(double a, double b) { return std::sqrt(a * a + b * b); }
+
 }  // namespace
 
 DenseNodeQp::DenseNodeQp(const MiqpProblem& p, double primal_tolerance, int max_iterations)
@@ -144,7 +149,7 @@ bool DenseNodeQp::add_to_qr(int id) {
   for (int j = n - 1; j > q; --j) {
     const double a = d_(j - 1), b = d_(j);
     if (b == 0.0) continue;
-    const double h = std::hypot(a, b);
+    const double h = norm2(a, b);
     const double c = a / h, s = b / h;
     d_(j - 1) = h;
     d_(j) = 0.0;
@@ -174,7 +179,7 @@ void DenseNodeQp::drop_from_qr(int k) {
   for (int j = k; j < q - 1; ++j) {
     const double a = R_(j, j), b = R_(j + 1, j);
     if (b != 0.0) {
-      const double h = std::hypot(a, b);
+      const double h = norm2(a, b);
       const double c = a / h, s = b / h;
       for (int col = j; col < q - 1; ++col) {
         const double x = R_(j, col), y = R_(j + 1, col);
