@@ -22,6 +22,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <limits>
 #include <memory>
 #include <random>
 #include <vector>
@@ -118,6 +119,61 @@ void miqp(benchmark::State& state, int horizon, NodeQpBackend backend) {
   state.counters["fallbacks"] = static_cast<double>(fallbacks);
 }
 
+// The N = 10 tail: the instance with the most nodes among bench_miqp's 100 planar N = 10 ones
+// (same seed and options), solved repeatedly; counters say what the tree looks like.
+void BM_MiqpDense_N10Worst(benchmark::State& state) {
+  std::mt19937_64 rng(3);
+  auto bnb = make_branch_and_bound_solver();
+  MiqpSettings s;
+  s.node_qp = NodeQpBackend::dense;
+  MiqpProblem worst;
+  MiqpResult worst_r;
+  int worst_index = -1;
+  for (int i = 0; i < 100; ++i) {
+    testing::InstanceOptions o;
+    o.dim = 2;
+    o.horizon = 10;
+    o.obstacles = 2;
+    o.neighbours = 2;
+    MiqpProblem p = testing::make_mpc_instance(rng, o);
+    const MiqpResult r = bnb->solve(p, s);
+    if (worst_index < 0 || r.nodes > worst_r.nodes) {
+      worst = std::move(p);
+      worst_r = r;
+      worst_index = i;
+    }
+  }
+  // the root relaxation, and how many disjunctions it violates
+  DenseNodeQp root(worst, 1e-9);
+  Eigen::VectorXd z;
+  double J_root = 0.0;
+  root.solve(z, J_root);
+  int violated = 0;
+  for (const Disjunction& d : worst.disjunctions) {
+    double least = std::numeric_limits<double>::infinity();
+    for (const LinearRows& a : d.alternatives) least = std::min(least, (a.A * z - a.b).maxCoeff());
+    violated += least > 1e-7;
+  }
+  int fixed_at_optimum = 0;
+  for (size_t d = 0; d < worst.disjunctions.size(); ++d) {
+    const LinearRows& a = worst.disjunctions[d].alternatives[worst_r.chosen[d]];
+    fixed_at_optimum += (a.A * worst_r.z - a.b).maxCoeff() > -1e-7;  // an alternative active at z
+  }
+  int64_t nodes = 0;
+  for (auto _ : state) {
+    const MiqpResult r = bnb->solve(worst, s);
+    nodes = r.nodes;
+    benchmark::DoNotOptimize(r.objective);
+  }
+  state.counters["instance"] = worst_index;
+  state.counters["nodes"] = static_cast<double>(nodes);
+  state.counters["J_root"] = J_root;
+  state.counters["J_opt"] = worst_r.objective;
+  state.counters["root_violated_disjunctions"] = violated;
+  state.counters["active_alternatives_at_opt"] = fixed_at_optimum;
+  state.counters["disjunctions"] = static_cast<double>(worst.disjunctions.size());
+}
+
 void BM_NodeQpDense_N3(benchmark::State& s) { node_qp<DenseNodeQp>(s, 3); }
 void BM_NodeQpClp_N3(benchmark::State& s) { node_qp<ClpNodeQp>(s, 3); }
 void BM_NodeQpDense_N10(benchmark::State& s) { node_qp<DenseNodeQp>(s, 10); }
@@ -143,6 +199,7 @@ BENCHMARK(BM_MiqpDense_N3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MiqpClp_N3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MiqpDense_N10)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MiqpClp_N10)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MiqpDense_N10Worst)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
