@@ -138,10 +138,12 @@ void DenseNodeQp::set_alternative(int d, int a, bool on) {
   }
 }
 
-bool DenseNodeQp::add_to_qr(int id) {
+bool DenseNodeQp::add_to_qr(int id, bool d_is_current) {
   const int n = n_, q = q_;
-  np_.noalias() = -A_.row(id).transpose();
-  d_.noalias() = J_.transpose() * np_;
+  if (!d_is_current) {
+    np_.noalias() = -A_.row(id).transpose();
+    d_.noalias() = J_.transpose() * np_;
+  }
   const double tail = d_.tail(n - q).norm();
   if (q >= n || !(tail > kDependent * d_.norm())) return false;
   // Givens rotations from the bottom zero d(q+1..n−1) into d(q); they mix only the columns
@@ -292,7 +294,8 @@ QpStatus DenseNodeQp::iterate() {
       }
       u_plus += t;
       if (t2 <= t1) {
-        if (!add_to_qr(p)) return QpStatus::failed;  // cannot happen unless rounding breaks down
+        // d = J'n+ from this step is still current: J changes only in add/drop
+        if (!add_to_qr(p, true)) return QpStatus::failed;  // only if rounding breaks down
         u_(q_ - 1) = u_plus;
         break;
       }

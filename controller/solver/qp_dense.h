@@ -76,7 +76,8 @@ class DenseNodeQp {
 
  private:
   bool rebuild(const std::vector<int>* start);  // cold (equalities only) or from a row list
-  bool add_to_qr(int id);                       // false: linearly dependent on the active rows
+  // false: linearly dependent on the active rows. d_is_current: d_ = J'n for this row already
+  bool add_to_qr(int id, bool d_is_current = false);
   void drop_from_qr(int k);                     // remove active position k
   QpStatus iterate();
 
