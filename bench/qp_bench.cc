@@ -159,6 +159,9 @@ void BM_MiqpDense_N10Worst(benchmark::State& state) {
     const LinearRows& a = worst.disjunctions[d].alternatives[worst_r.chosen[d]];
     fixed_at_optimum += (a.A * worst_r.z - a.b).maxCoeff() > -1e-7;  // an alternative active at z
   }
+  // warm-started with the optimum's own choices: what is left is the optimality proof
+  const MiqpResult warm = bnb->solve(worst, s, worst_r.chosen);
+  state.counters["nodes_warm_with_optimum"] = static_cast<double>(warm.nodes);
   int64_t nodes = 0;
   for (auto _ : state) {
     const MiqpResult r = bnb->solve(worst, s);
