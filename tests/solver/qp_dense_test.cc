@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -330,6 +331,7 @@ TEST(DenseQp, WarmStartsAgreeWithColdSolves) {
   // the solver's state was discarded (an active row switched off)
   std::mt19937_64 rng(555);
   int warm_child = 0, warm_restart = 0;
+  int64_t warm_iterations = 0, cold_iterations = 0;
   for (int i = 0; i < 400; ++i) {
     const MiqpProblem p = testing::campaign_instance(rng);
     const int D = static_cast<int>(p.disjunctions.size());
@@ -350,6 +352,17 @@ TEST(DenseQp, WarmStartsAgreeWithColdSolves) {
       if (st != QpStatus::optimal) break;
       EXPECT_TRUE(qp.last_was_warm());
       ++warm_child;
+      warm_iterations += qp.last_iterations();
+      {
+        // the same node from cold, for the iteration count
+        DenseNodeQp cold(p, kQpTol);
+        for (int e = 0; e <= d; ++e) cold.set_alternative(e, chosen[e], true);
+        Eigen::VectorXd zc;
+        double Jc = 0.0;
+        ASSERT_EQ(cold.solve(zc, Jc), QpStatus::optimal);
+        EXPECT_FALSE(cold.last_was_warm());
+        cold_iterations += cold.last_iterations();
+      }
       EXPECT_LE(std::abs(J - ref.clp_J), kObjRel * std::max(1.0, std::abs(ref.clp_J)));
       EXPECT_LE(kkt(p, rows_of(p, chosen), z, qp.multipliers()), kKkt);
       // a sibling: switch this alternative off (state discarded if it was active) and another
@@ -373,7 +386,10 @@ TEST(DenseQp, WarmStartsAgreeWithColdSolves) {
       ASSERT_EQ(qp.solve(z, J, &parent_active), QpStatus::optimal);
     }
   }
-  std::printf("[dense qp] warm children %d, warm restarts %d\n", warm_child, warm_restart);
+  std::printf("[dense qp] warm children %d (%lld active-set changes, %lld from cold), warm restarts %d\n",
+              warm_child, static_cast<long long>(warm_iterations), static_cast<long long>(cold_iterations),
+              warm_restart);
+  EXPECT_LT(2 * warm_iterations, cold_iterations);  // the point of the warm start
   EXPECT_GE(warm_child, 250);
   EXPECT_GE(warm_restart, 40);
 }
@@ -581,6 +597,39 @@ TEST(DenseMiqp, WarmStartChoicesAndBestBoundAgree) {
     ASSERT_EQ(w.status, MiqpStatus::optimal) << i;
     EXPECT_TRUE(same(w.objective, c.objective)) << i;
   }
+}
+
+TEST(DenseMiqp, DeterministicBitForBitAndNodeLimits) {
+  std::mt19937_64 rng(5);
+  int limited = 0;
+  for (int i = 0; i < 30; ++i) {
+    const MiqpProblem p = testing::campaign_instance(rng);
+    auto s1 = make_branch_and_bound_solver();
+    const MiqpResult a = s1->solve(p, dense_settings());
+    const MiqpResult b = s1->solve(p, dense_settings());
+    const MiqpResult c = make_branch_and_bound_solver()->solve(p, dense_settings());
+    for (const MiqpResult* r : {&b, &c}) {
+      ASSERT_EQ(a.status, r->status);
+      ASSERT_EQ(a.z.size(), r->z.size());
+      EXPECT_EQ(std::memcmp(a.z.data(), r->z.data(), sizeof(double) * a.z.size()), 0) << i;
+      EXPECT_EQ(std::memcmp(&a.objective, &r->objective, sizeof(double)), 0) << i;
+      EXPECT_EQ(a.chosen, r->chosen);
+      EXPECT_EQ(a.nodes, r->nodes);
+    }
+    if (a.status != MiqpStatus::optimal || a.nodes < 3) continue;
+    // a node limit: the same answer as Clp nodes under the same limit (the trees are the same)
+    MiqpSettings ld = dense_settings(), lc = clp_settings();
+    ld.node_limit = lc.node_limit = a.nodes / 2;
+    const MiqpResult d = s1->solve(p, ld);
+    const MiqpResult e = s1->solve(p, lc);
+    ASSERT_EQ(d.status, e.status) << i;
+    EXPECT_LE(d.nodes, ld.node_limit);
+    if (has_solution(d.status)) {
+      EXPECT_TRUE(same(d.objective, e.objective)) << i;
+    }
+    ++limited;
+  }
+  EXPECT_GE(limited, 3);
 }
 
 TEST(DenseMiqp, SemidefiniteHFallsBackToClpOnEveryNode) {
