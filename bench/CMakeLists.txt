@@ -13,3 +13,4 @@ endforeach()
 
 # Benchmarks that reuse a test's instance generator link its support file.
 target_sources(bench_miqp PRIVATE ${PROJECT_SOURCE_DIR}/tests/solver/miqp_support.cc)
+target_sources(bench_qp PRIVATE ${PROJECT_SOURCE_DIR}/tests/solver/miqp_support.cc)

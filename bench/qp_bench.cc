@@ -15,10 +15,6 @@
 #include "controller/solver/qp_clp.h"
 #include "controller/solver/qp_dense.h"
 #include "tests/solver/miqp_support.h"
-// The instance generator is compiled in here because bench/CMakeLists.txt (not this file's
-// owner) adds tests/solver/miqp_support.cc to bench_miqp only; drop this include once it
-// is added to bench_qp as well.
-#include "tests/solver/miqp_support.cc"
 
 #include <benchmark/benchmark.h>
 
