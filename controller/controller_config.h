@@ -30,6 +30,7 @@ struct VehicleSpec {
 inline solver::MiqpSettings default_mpc_solver_settings() {
   solver::MiqpSettings s;
   s.node_limit = 2000;
+  s.node_qp = solver::NodeQpBackend::dense;
   return s;
 }
 
