@@ -397,7 +397,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   namespace fs = std::filesystem;
   RunResult res;
   res.out_dir = opt.out_dir;
-  const bool video = opt.render && opt.video.value_or(sc.outputs.video);
+  bool video = opt.render && opt.video.value_or(sc.outputs.video);
 
   // everything that can fail is checked before the physics starts
   prepare_output_dir(opt.out_dir, opt.overwrite);
@@ -418,7 +418,12 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   vo.fps = sc.outputs.fps;
   if (video) {
     render::VideoCheck vc = render::check_video_output(vo);
-    if (!vc.ok()) throw std::invalid_argument("video output: " + vc.message());
+    // a video that cannot be recorded costs the video, not the run (nothing else is lost)
+    if (!vc.ok()) {
+      res.notes.push_back("video not recorded: " + vc.message());
+      if (!opt.quiet) std::cerr << "[skein] warning: video not recorded: " << vc.message() << "\n";
+      video = false;
+    }
     for (const auto& n : vc.notices) res.notes.push_back("video: " + n);
   }
   CoSimulation sim(sc);
@@ -436,9 +441,13 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       renderer = std::make_unique<render::Renderer>(ro);
       writer = std::make_unique<render::VideoWriter>(vo);
     } catch (const std::exception& e) {
-      throw std::invalid_argument(std::string("video output: ") + e.what());
+      res.notes.push_back(std::string("video not recorded: ") + e.what());
+      if (!opt.quiet) std::cerr << "[skein] warning: video not recorded: " << e.what() << "\n";
+      writer.reset();
     }
-    if (!writer->notice().empty()) res.notes.push_back("video: " + writer->notice());
+    if (writer && !writer->notice().empty()) res.notes.push_back("video: " + writer->notice());
+  }
+  if (writer) {
     render::Renderer* r = renderer.get();
     render::VideoWriter* w = writer.get();
     sim.set_frame_hook(
