@@ -1,0 +1,367 @@
+// The controller's sections of a scenario: the controller block (filled straight into
+// controller::ControllerConfig), update sequences, groups and formations, the timeline. Part of the
+// loader (scenario_loader.h).
+#include "cosim/scenario_loader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+
+namespace skein::cosim::detail {
+
+controller::UpdateSequence Loader::read_sequence(Reader r) const {
+  r.require_sequence();
+  if (r.size() == 0) r.fail("must not be empty");
+  std::vector<std::vector<std::string>> names;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    Reader e = r.at(i);
+    std::vector<std::string> group = e.as_strings();
+    if (group.empty()) e.fail("must name at least one vehicle");
+    for (std::size_t k = 0; k < group.size(); ++k) vehicle_or_fail(e.is_sequence() ? e.at(k) : e, group[k]);
+    names.push_back(group);
+  }
+  try {
+    return controller::UpdateSequence::from_names(names, sc.vehicle_names());
+  } catch (const std::invalid_argument& ex) {
+    r.fail_plain(ex.what());
+  }
+}
+
+// A formation for `members` (vehicle indices, leader first). The file's custom shape gives each
+// wingman's offset from the leader: parent = leader, L = offset (formation_tree.h).
+controller::FormationSpec Loader::read_shape(Reader& r, const std::vector<int>& members) const {
+  controller::FormationSpec sh;
+  using controller::FormationShape;
+  if (r.has("shape")) {
+    std::string k = r.child("shape").as_choice({"line", "column", "v", "wedge", "custom"});
+    sh.shape = k == "line"     ? FormationShape::line
+               : k == "column" ? FormationShape::column
+               : k == "v"      ? FormationShape::v
+               : k == "wedge"  ? FormationShape::wedge
+                               : FormationShape::custom;
+  }
+  sh.spacing_m = r.get_double("spacing_m", 1.0, detail::positive());
+  sh.heading_rad = r.get_double("heading_rad", 0.0);
+  if (r.has("separations_m")) {
+    if (!r.has("shape")) sh.shape = FormationShape::custom;
+    Reader s = r.child("separations_m");
+    if (sh.shape != FormationShape::custom) s.fail_plain("only allowed with shape: custom");
+    s.require_map();
+    for (std::size_t k = 1; k < members.size(); ++k) {
+      const std::string& m = sc.vehicles[static_cast<std::size_t>(members[k])].name;
+      if (!s.has(m)) s.fail_plain("missing the separation of member '" + m + "'");
+      sh.parents.push_back(members[0]);
+      sh.separations_m.push_back(read_point(s.child(m)));
+    }
+    s.finish();
+  } else if (sh.shape == FormationShape::custom) {
+    r.fail_plain("shape: custom needs separations_m (member: [dx, dy...] from the leader)");
+  }
+  return sh;
+}
+
+// A group: members[0] is the leader; without target_m it holds at its leader's start position.
+controller::GroupSpec Loader::read_group(Reader r, std::set<std::string>* used) {
+  r.require_map();
+  controller::GroupSpec g;
+  g.name = r.child("name").as_string();
+  Reader lr = r.child("leader");
+  const std::string leader = lr.as_string();
+  g.members.push_back(vehicle_or_fail(lr, leader));
+  if (used && !used->insert(leader).second) lr.fail("vehicle already belongs to another group");
+  if (r.has("members")) {
+    Reader mr = r.child("members");
+    std::vector<std::string> names = mr.as_strings();
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      Reader mk = mr.is_sequence() ? mr.at(k) : mr;
+      const int i = vehicle_or_fail(mk, names[k]);
+      if (names[k] == leader) mk.fail("the leader is not a member (list wingmen only)");
+      if (used && !used->insert(names[k]).second) mk.fail("vehicle already belongs to another group");
+      if (std::count(names.begin(), names.end(), names[k]) > 1) mk.fail("member listed twice");
+      g.members.push_back(i);
+    }
+  }
+  g.formation = read_shape(r, g.members);
+  if (r.has("target_m")) {
+    Reader t = r.child("target_m");
+    g.target_m = read_point(t);
+    check_in_workspace(t, g.target_m, "target");
+    note_target(g.target_m);
+  } else {
+    g.target_m = sc.vehicles[static_cast<std::size_t>(g.members[0])].position_m.head(sc.dims);
+  }
+  r.finish();
+  return g;
+}
+
+void Loader::note_target(const Eigen::VectorXd& t) {
+  const Eigen::Vector3d p(t(0), t(1), sc.dims == 3 ? t(2) : sc.altitude_m);
+  for (const auto& q : sc.targets_m)
+    if ((q - p).norm() < 1e-9) return;
+  sc.targets_m.push_back(p);
+}
+
+// The controller section fills the controller's own configuration (controller_config.h): its
+// defaults are the schema's defaults.
+void Loader::read_controller(Reader& root) {
+  auto& c = sc.controller;
+  const int d = sc.dims;
+  c.dims = d;
+  c.planar_altitude_m = sc.altitude_m;
+  c.limits.workspace_lo_m = sc.workspace_min_m.head(d);
+  c.limits.workspace_hi_m = sc.workspace_max_m.head(d);
+  std::vector<std::vector<int>> each_alone;
+  for (std::size_t i = 0; i < sc.vehicles.size(); ++i) each_alone.push_back({static_cast<int>(i)});
+  if (!root.has("controller")) {
+    c.update_sequence = controller::UpdateSequence(each_alone, static_cast<int>(sc.vehicles.size()));
+    return;
+  }
+  Reader r = root.child("controller");
+  r.require_map();
+  using controller::Scheme;
+  if (r.has("scheme")) {
+    std::string s = r.child("scheme").as_choice({"multiplexed", "simultaneous", "centralized", "direct"});
+    c.scheme = s == "multiplexed"    ? Scheme::multiplexed
+               : s == "simultaneous" ? Scheme::simultaneous
+               : s == "centralized"  ? Scheme::centralized
+                                     : Scheme::direct;
+  }
+  c.update_sequence = r.has("update_sequence")
+                          ? read_sequence(r.child("update_sequence"))
+                          : controller::UpdateSequence(each_alone, static_cast<int>(sc.vehicles.size()));
+  c.tick_s = r.get_double("tick_s", c.tick_s, detail::positive());
+  c.horizon = static_cast<int>(r.get_int("horizon", c.horizon, detail::int_at_least(1)));
+  if (c.horizon > 50) r.child("horizon").fail("must be ≤ 50");
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(d, d);
+  double q_target = 1.0, q_formation = 1.0, r_input = 0.1;  // Q_f = q I, Q_l = q I, R = r I (15)
+  if (r.has("weights")) {
+    Reader w = r.child("weights");
+    w.require_map();
+    q_target = w.get_double("q_target", q_target, detail::non_negative());
+    q_formation = w.get_double("q_formation", q_formation, detail::non_negative());
+    r_input = w.get_double("r", r_input, detail::positive());
+    w.finish();
+  }
+  c.Q_target = q_target * I;
+  c.Q_formation = q_formation * I;
+  c.R = r_input * I;
+  if (r.has("limits")) {
+    Reader l = r.child("limits");
+    l.require_map();
+    c.limits.v_max_mps = l.get_double("v_max_mps", c.limits.v_max_mps, detail::positive());
+    c.limits.a_max_mps2 = l.get_double("a_max_mps2", c.limits.a_max_mps2, detail::positive());
+    l.finish();
+  }
+  c.d_safe_m = r.get_double("d_safe_m", c.d_safe_m, detail::positive());
+  c.d_com_m = r.get_double("d_com_m", c.d_com_m, detail::positive());
+  if (c.d_com_m <= c.d_safe_m) r.child("d_com_m").fail("must be > d_safe_m (" + fmt(c.d_safe_m) + ")");
+  if (r.has("robust")) {
+    Reader b = r.child("robust");
+    b.require_map();
+    c.robust = b.get_bool("enabled", true);
+    // W = {|w_a| ≤ w̄ on every position axis} (controller.md §6)
+    const double w_bar = b.get_double("w_bar_m", 0.0, detail::non_negative());
+    // a bound beyond the workspace is a typo, not a disturbance: every solve would be infeasible
+    const double span = (sc.workspace_max_m - sc.workspace_min_m).head(d).minCoeff();
+    if (w_bar > 0.25 * span)
+      b.child("w_bar_m").fail("is more than a quarter of the workspace's smallest extent (" + fmt(span) +
+                              " m): the tightened constraints would leave nothing to fly in");
+    c.w_bar_m = Eigen::VectorXd::Constant(d, w_bar);
+    c.model_uncertainty_eps = b.get_double("eps", c.model_uncertainty_eps, [](double x) {
+      return (x >= 0 && x < 1) ? std::string() : std::string("must be in [0, 1)");
+    });
+    b.finish();
+  }
+  if (r.has("popup_constraint")) {
+    Reader p = r.child("popup_constraint");
+    if (p.is_scalar()) {
+      c.popup_constraint = p.as_bool();
+    } else {
+      p.require_map();
+      c.popup_constraint = p.get_bool("enabled", true);
+      c.popup_polygon_sides =
+          static_cast<int>(p.get_int("polygon_sides", c.popup_polygon_sides, detail::int_in_range(3, 64)));
+      p.finish();
+    }
+  }
+  c.inter_sample = r.get_bool("inter_sample", c.inter_sample);
+  c.neighbour_count =
+      static_cast<int>(r.get_int("neighbour_count", c.neighbour_count, detail::int_in_range(1, 16)));
+  if (r.has("terminal")) {
+    Reader t = r.child("terminal");
+    t.require_map();
+    c.leader_terminal_set = t.get_bool("leader_set", c.leader_terminal_set);
+    c.terminal_hold_set = t.get_bool("hold_set", c.terminal_hold_set);
+    c.terminal_hold_radius_m = t.get_double("hold_radius_m", c.terminal_hold_radius_m, detail::positive());
+    t.finish();
+  }
+  if (r.has("tightening_feedback"))
+    c.tightening_feedback = r.child("tightening_feedback").as_choice({"hold", "lq"}) == "hold"
+                                ? controller::TighteningFeedback::hold
+                                : controller::TighteningFeedback::lq;
+  if (r.has("solver")) {
+    Reader s = r.child("solver");
+    s.require_map();
+    c.solver.node_limit = s.get_int("node_limit", c.solver.node_limit, detail::int_at_least(1));
+    s.finish();
+  }
+  r.finish();
+}
+
+void Loader::read_groups(Reader& root) {
+  std::set<std::string> used;
+  auto& groups = sc.controller.groups;
+  if (root.has("groups")) {
+    Reader gs = root.child("groups");
+    gs.require_sequence();
+    for (std::size_t i = 0; i < gs.size(); ++i) {
+      controller::GroupSpec g = read_group(gs.at(i), &used);
+      for (const auto& o : groups)
+        if (o.name == g.name) gs.at(i).child("name").fail("duplicate group name");
+      groups.push_back(g);
+    }
+  }
+  // a vehicle in no group flies alone: its own group (leader of itself), holding its start
+  for (std::size_t i = 0; i < sc.vehicles.size(); ++i)
+    if (!used.count(sc.vehicles[i].name)) {
+      controller::GroupSpec g;
+      g.name = sc.vehicles[i].name;
+      g.members = {static_cast<int>(i)};
+      g.target_m = sc.vehicles[i].position_m.head(sc.dims);
+      groups.push_back(g);
+    }
+}
+
+std::set<std::string> Loader::member_names(const controller::GroupSpec& g) const {
+  std::set<std::string> out;
+  for (int i : g.members) out.insert(sc.vehicles[static_cast<std::size_t>(i)].name);
+  return out;
+}
+
+// The timeline (P12), checked event by event against the groups as they are at its time (so an
+// error names the event's own field); the controller's task manager applies the same events.
+void Loader::read_timeline(Reader& root) {
+  if (!root.has("timeline")) return;
+  Reader tl = root.child("timeline");
+  tl.require_sequence();
+  using controller::TaskKind;
+  std::vector<controller::GroupSpec> groups = sc.controller.groups;
+  std::vector<controller::TaskEvent> events;
+  for (std::size_t i = 0; i < tl.size(); ++i) {
+    Reader r = tl.at(i);
+    r.require_map();
+    controller::TaskEvent t;
+    Reader at = r.child("at_s");
+    const double at_s = at.as_double();
+    t.tick = tick_of(at, at_s);
+    if (!events.empty() && t.tick < events.back().tick)
+      at.fail("events must be in time order (previous at " +
+              fmt(static_cast<double>(events.back().tick) * sc.controller.tick_s) + " s)");
+    int kinds = 0;
+    auto find_group = [&](Reader gr) -> controller::GroupSpec& {
+      std::string name = gr.as_string();
+      for (auto& g : groups)
+        if (g.name == name) return g;
+      std::string list;
+      for (const auto& g : groups) list += (list.empty() ? "" : ", ") + g.name;
+      gr.fail("names no group at this time (groups: " + list + ")");
+    };
+    auto remove_group = [&](const std::string& name) {
+      groups.erase(std::remove_if(groups.begin(), groups.end(),
+                                  [&](const controller::GroupSpec& x) { return x.name == name; }),
+                   groups.end());
+    };
+    if (r.has("set_target")) {
+      ++kinds;
+      Reader s = r.child("set_target");
+      s.require_map();
+      t.kind = TaskKind::set_target;
+      controller::GroupSpec& g = find_group(s.child("group"));
+      t.group = g.name;
+      Reader tr = s.child("target_m");
+      t.target_m = read_point(tr);
+      check_in_workspace(tr, t.target_m, "target");
+      note_target(t.target_m);
+      g.target_m = t.target_m;
+      s.finish();
+    }
+    if (r.has("set_formation")) {
+      ++kinds;
+      Reader s = r.child("set_formation");
+      s.require_map();
+      t.kind = TaskKind::set_formation;
+      controller::GroupSpec& g = find_group(s.child("group"));
+      t.group = g.name;
+      t.formation = read_shape(s, g.members);
+      g.formation = t.formation;
+      s.finish();
+    }
+    if (r.has("split")) {
+      ++kinds;
+      Reader s = r.child("split");
+      s.require_map();
+      t.kind = TaskKind::split;
+      controller::GroupSpec& g = find_group(s.child("group"));
+      t.group = g.name;
+      const std::set<std::string> old_set = member_names(g);
+      Reader into = s.child("into");
+      into.require_sequence();
+      if (into.size() < 2) into.fail("a split needs at least two new groups");
+      std::set<std::string> used;
+      for (std::size_t k = 0; k < into.size(); ++k) {
+        controller::GroupSpec ng = read_group(into.at(k), &used);
+        for (const auto& v : used)
+          if (!old_set.count(v))
+            into.at(k).fail_plain("vehicle '" + v + "' is not in group '" + g.name + "'");
+        t.new_groups.push_back(ng);
+      }
+      if (used != old_set)
+        into.fail_plain("the new groups must together hold exactly the vehicles of '" + g.name + "'");
+      remove_group(t.group);
+      for (const auto& ng : t.new_groups) {
+        for (const auto& o : groups)
+          if (o.name == ng.name) into.fail_plain("group name '" + ng.name + "' is already in use");
+        groups.push_back(ng);
+      }
+      s.finish();
+    }
+    if (r.has("merge")) {
+      ++kinds;
+      Reader s = r.child("merge");
+      s.require_map();
+      t.kind = TaskKind::merge;
+      Reader gr = s.child("groups");
+      gr.require_sequence();
+      if (gr.size() < 2) gr.fail("a merge needs at least two groups");
+      std::set<std::string> all;
+      for (std::size_t k = 0; k < gr.size(); ++k) {
+        controller::GroupSpec& g = find_group(gr.at(k));
+        t.merge_groups.push_back(g.name);
+        for (const auto& n : member_names(g)) all.insert(n);
+      }
+      std::set<std::string> used;
+      controller::GroupSpec ng = read_group(s.child("into"), &used);
+      if (used != all)
+        s.child("into").fail_plain("the merged group must hold exactly the vehicles of the merged groups");
+      t.new_groups.push_back(ng);
+      for (const auto& name : t.merge_groups) remove_group(name);
+      for (const auto& o : groups)
+        if (o.name == ng.name) s.child("into").fail_plain("group name '" + ng.name + "' is already in use");
+      groups.push_back(ng);
+      s.finish();
+    }
+    if (r.has("set_sequence")) {
+      ++kinds;
+      t.kind = TaskKind::set_sequence;
+      t.update_sequence = read_sequence(r.child("set_sequence"));
+    }
+    if (kinds != 1)
+      r.fail_plain("each event needs at_s and exactly one of set_target, set_formation, split, merge, set_sequence");
+    r.finish();
+    events.push_back(t);
+  }
+  sc.controller.timeline = events;
+}
+
+}  // namespace skein::cosim::detail

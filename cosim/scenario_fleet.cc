@@ -1,0 +1,284 @@
+// The fleet's sections of a scenario: vehicles (preset, quadrotor, autopilot, model) and obstacles
+// (mesh, pose, hull, planar footprint). Part of the loader (scenario_loader.h).
+#include "cosim/scenario_loader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "geometry/mesh.h"
+#include "sim/quadrotor.h"
+
+namespace skein::cosim::detail {
+
+// --- helpers -------------------------------------------------------------------------
+Eigen::VectorXd Loader::read_point(Reader r) const { return r.as_vector(static_cast<std::size_t>(sc.dims)); }
+
+void Loader::check_in_workspace(const Reader& r, const Eigen::VectorXd& p, const std::string& what) const {
+  for (int a = 0; a < sc.dims; ++a) {
+    if (p(a) < sc.workspace_min_m(a) || p(a) > sc.workspace_max_m(a))
+      r.fail(what + " is outside the workspace [" + fmt_vec(sc.workspace_min_m.head(sc.dims)) +
+             ", " + fmt_vec(sc.workspace_max_m.head(sc.dims)) + "]");
+  }
+}
+
+int Loader::vehicle_or_fail(const Reader& r, const std::string& name) const {
+  int i = sc.vehicle_index(name);
+  if (i < 0) {
+    std::string list;
+    for (const auto& v : sc.vehicles) list += (list.empty() ? "" : ", ") + v.name;
+    r.fail("names no vehicle (vehicles: " + list + ")");
+  }
+  return i;
+}
+
+// --- sections ------------------------------------------------------------------------
+void Loader::read_vehicle_fields(Reader& r, VehicleConfig& v, bool is_default) {
+  if (!is_default) {
+    v.name = r.child("name").as_string();
+    Reader p = r.child("position_m");
+    Eigen::VectorXd pos = read_point(p);
+    v.position_m = Eigen::Vector3d(pos(0), pos(1), sc.dims == 3 ? pos(2) : sc.altitude_m);
+    check_in_workspace(p, pos, "start position");
+    v.yaw_rad = r.get_double("yaw_rad", 0.0);
+  }
+  if (r.has("preset")) {
+    Reader pr = r.child("preset");
+    std::vector<std::string> names = sim::quadrotor_preset_names();
+    v.preset = pr.as_choice(names);
+    v.quadrotor = sim::quadrotor_preset(v.preset);
+  }
+  if (r.has("quadrotor")) {
+    Reader q = r.child("quadrotor");
+    q.require_map();
+    auto& Q = v.quadrotor;
+    Q.mass_kg = q.get_double("mass_kg", Q.mass_kg, detail::positive());
+    Q.arm_length_m = q.get_double("arm_length_m", Q.arm_length_m, detail::positive());
+    Q.rotor_radius_m = q.get_double("rotor_radius_m", Q.rotor_radius_m, detail::positive());
+    Q.thrust_coeff_N_per_radps2 =
+        q.get_double("thrust_coeff_N_per_radps2", Q.thrust_coeff_N_per_radps2, detail::positive());
+    Q.drag_torque_coeff_Nm_per_radps2 = q.get_double(
+        "drag_torque_coeff_Nm_per_radps2", Q.drag_torque_coeff_Nm_per_radps2, detail::positive());
+    Q.motor_time_constant_s =
+        q.get_double("motor_time_constant_s", Q.motor_time_constant_s, detail::positive());
+    Q.rotor_speed_min_radps =
+        q.get_double("rotor_speed_min_radps", Q.rotor_speed_min_radps, detail::non_negative());
+    Q.rotor_speed_max_radps =
+        q.get_double("rotor_speed_max_radps", Q.rotor_speed_max_radps, detail::positive());
+    if (q.has("inertia_diag_B_kgm2")) {
+      Eigen::VectorXd d = q.child("inertia_diag_B_kgm2").as_vector(3);
+      Q.inertia_B_kgm2 = d.asDiagonal();
+    }
+    if (q.has("linear_drag_B_Nspmps"))
+      Q.linear_drag_B_Nspmps = q.child("linear_drag_B_Nspmps").as_vector(3);
+    q.finish();
+    try {
+      sim::validate(Q);
+    } catch (const std::invalid_argument& e) {
+      q.fail_plain(e.what());
+    }
+    // a vehicle that cannot lift itself cannot fly the scenario (a 1e9 kg mass once passed check)
+    const double max_thrust_N = 4.0 * Q.thrust_coeff_N_per_radps2 * Q.rotor_speed_max_radps * Q.rotor_speed_max_radps;
+    const double weight_N = Q.mass_kg * 9.81;
+    if (!(max_thrust_N > 1.2 * weight_N))
+      q.fail_plain("the rotors lift at most " + fmt(max_thrust_N) + " N, the weight is " + fmt(weight_N) +
+                   " N (mass_kg = " + fmt(Q.mass_kg) + "): thrust-to-weight must exceed 1.2");
+  }
+  if (r.has("autopilot")) {
+    Reader a = r.child("autopilot");
+    a.require_map();
+    auto& A = v.autopilot;
+    auto vec3 = [&](const std::string& key, Eigen::Vector3d& out) {
+      if (!a.has(key)) return;
+      Reader k = a.child(key);
+      if (k.is_scalar()) {
+        double x = k.as_double();
+        if (!(x > 0)) k.fail("must be > 0");
+        out = Eigen::Vector3d::Constant(x);
+      } else {
+        out = k.as_vector(3);
+        if ((out.array() <= 0).any()) k.fail("every entry must be > 0");
+      }
+    };
+    vec3("k_p_per_s2", A.k_p_per_s2);
+    vec3("k_d_per_s", A.k_d_per_s);
+    vec3("k_R_per_s2", A.k_R_per_s2);
+    vec3("k_omega_per_s", A.k_omega_per_s);
+    A.max_accel_mps2 = a.get_double("max_accel_mps2", A.max_accel_mps2, detail::positive());
+    A.max_tilt_rad = a.get_double("max_tilt_rad", A.max_tilt_rad, [](double x) {
+      return (x > 0 && x < M_PI / 2) ? std::string() : std::string("must be in (0, pi/2)");
+    });
+    A.compensate_drag = a.get_bool("compensate_drag", A.compensate_drag);
+    a.finish();
+    v.controller.model.kp_per_s2 = A.k_p_per_s2(0);
+    v.controller.model.kd_per_s = A.k_d_per_s(0);
+  }
+  if (r.has("radius_m")) v.radius_m = r.get_double("radius_m", 0.0, detail::positive());
+  v.margin_m = r.get_double("margin_m", v.margin_m, detail::non_negative());
+  v.controller.detection_range_m =
+      r.get_double("detection_range_m", v.controller.detection_range_m, detail::positive());
+  if (r.has("model")) {
+    Reader m = r.child("model");
+    m.require_map();
+    v.controller.model.kp_per_s2 = m.get_double("kp_per_s2", v.controller.model.kp_per_s2, detail::positive());
+    v.controller.model.kd_per_s = m.get_double("kd_per_s", v.controller.model.kd_per_s, detail::non_negative());
+    m.finish();
+  }
+  r.finish();
+}
+
+void Loader::read_vehicles(Reader& root) {
+  VehicleConfig def;
+  def.quadrotor = sim::quadrotor_preset(def.preset);
+  if (root.has("vehicle_defaults")) {
+    Reader d = root.child("vehicle_defaults");
+    d.require_map();
+    read_vehicle_fields(d, def, true);
+  }
+  Reader vs = root.child("vehicles");
+  vs.require_sequence();
+  if (vs.size() == 0) vs.fail("must list at least one vehicle");
+  const std::size_t max_vehicles = allow_long ? kMaxVehiclesLong : kMaxVehicles;
+  if (vs.size() > max_vehicles)
+    vs.fail_plain("lists " + std::to_string(vs.size()) + " vehicles; at most " + std::to_string(max_vehicles) +
+                  (allow_long ? "" : " without --allow-long"));
+  for (std::size_t i = 0; i < vs.size(); ++i) {
+    Reader r = vs.at(i);
+    r.require_map();
+    VehicleConfig v = def;
+    read_vehicle_fields(r, v, false);
+    if (sc.vehicle_index(v.name) >= 0)
+      r.child("name").fail("duplicate vehicle name");
+    if (v.radius_m <= 0) v.radius_m = sim::bounding_radius_m(v.quadrotor);
+    v.controller.name = v.name;
+    v.controller.model.dims = sc.dims;
+    v.controller.radius_m = v.radius_m + v.margin_m;
+    sc.vehicles.push_back(v);
+  }
+  // vehicles must not start overlapping each other
+  for (std::size_t i = 0; i < sc.vehicles.size(); ++i)
+    for (std::size_t j = i + 1; j < sc.vehicles.size(); ++j) {
+      const double d = (sc.vehicles[i].position_m - sc.vehicles[j].position_m).norm();
+      if (d <= sc.vehicles[i].radius_m + sc.vehicles[j].radius_m)
+        vs.at(j).child("position_m").fail("starts overlapping vehicle '" + sc.vehicles[i].name +
+                                          "' (centres " + fmt(d) + " m apart)");
+    }
+}
+
+std::filesystem::path Loader::resolve_mesh(const Reader& r, const std::string& mesh) const {
+  std::filesystem::path p(mesh);
+  std::vector<std::filesystem::path> tried;
+  if (p.is_absolute()) {
+    tried.push_back(p);
+  } else {
+    tried.push_back(file.parent_path() / p);
+    tried.push_back(assets_dir / p);
+  }
+  for (const auto& t : tried)
+    if (std::filesystem::is_regular_file(t)) return std::filesystem::weakly_canonical(t);
+  std::string list;
+  for (const auto& t : tried) list += (list.empty() ? "" : ", ") + t.string();
+  r.fail("mesh file not found (looked for " + list + ")");
+}
+
+void Loader::read_obstacles(Reader& root) {
+  if (!root.has("obstacles")) return;
+  Reader os = root.child("obstacles");
+  os.require_sequence();
+  if (os.size() > kMaxObstacles)
+    os.fail_plain("lists " + std::to_string(os.size()) + " obstacles; at most " + std::to_string(kMaxObstacles));
+  for (std::size_t i = 0; i < os.size(); ++i) {
+    Reader r = os.at(i);
+    r.require_map();
+    ObstacleConfig o;
+    o.name = r.get_string("name", "obstacle_" + std::to_string(i + 1));
+    for (const auto& other : sc.obstacles)
+      if (other.name == o.name) r.child("name").fail("duplicate obstacle name");
+    Reader mr = r.child("mesh");
+    o.mesh = mr.as_string();
+    o.mesh_path = resolve_mesh(mr, o.mesh);
+    o.position_m = r.child("position_m").as_vector(3);
+    if (r.has("rpy_rad")) o.rpy_rad = r.child("rpy_rad").as_vector(3);
+    if (r.has("yaw_rad")) {
+      if (r.has("rpy_rad")) r.child("yaw_rad").fail("give either yaw_rad or rpy_rad, not both");
+      o.rpy_rad(2) = r.child("yaw_rad").as_double();
+    }
+    if (r.has("scale")) {
+      Reader s = r.child("scale");
+      if (s.is_scalar()) {
+        o.scale = Eigen::Vector3d::Constant(s.as_double());
+      } else {
+        o.scale = s.as_vector(3);
+      }
+      if ((o.scale.array() <= 0).any()) s.fail("must be > 0");
+    }
+    if (r.has("known")) {
+      Reader k = r.child("known");
+      std::string v = k.is_scalar() ? k.node().Scalar() : "";
+      if (v == "popup" || v == "pop-up") {
+        o.known_in_advance = false;
+      } else {
+        o.known_in_advance = k.as_bool();
+      }
+    }
+    r.finish();
+    if (check_meshes) load_obstacle_mesh(r, o);
+    sc.obstacles.push_back(o);
+  }
+}
+
+double Loader::planar_band_half_height_m() const { return sc.planar_band_half_height_m(); }
+
+void Loader::load_obstacle_mesh(const Reader& r, ObstacleConfig& o) const {
+  Reader mr(r.node()["mesh"], r.origin(), detail::join_path(r.path(), "mesh"));
+  geometry::MeshLoadResult res;
+  try {
+    res = geometry::load_mesh(o.mesh_path.string());
+  } catch (const std::invalid_argument& e) {
+    mr.fail(std::string("cannot be used: ") + e.what());
+  }
+  o.mesh_warnings = res.warnings;
+  if (res.hulled) {
+    // load_mesh's hull warning speaks of the file's unscaled volumes: say it as flown
+    o.mesh_warnings.pop_back();
+    const geometry::PlacedVolumes pv = geometry::placed_volumes(res, o.scale);
+    o.mesh_warnings.push_back("obstacle '" + o.name + "' (file " + o.mesh +
+                              "): not convex, replaced by its convex hull: volume " + fmt(pv.source_volume_m3) +
+                              " m³ → " + fmt(pv.hull_volume_m3) + " m³ (+" +
+                              fmt(100 * pv.volume_growth_fraction) + " %)");
+  }
+  o.mesh_B = std::make_shared<geometry::TriangleMesh>(res.mesh);
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(o.rpy_rad(2), Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(o.rpy_rad(1), Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(o.rpy_rad(0), Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  std::vector<Eigen::Vector3d> pts;
+  for (const auto& v : res.mesh.vertices_m) pts.push_back(o.position_m + R * o.scale.cwiseProduct(v));
+  try {
+    o.polytope_W = std::make_shared<geometry::ConvexPolytope>(geometry::ConvexPolytope::from_points(pts));
+  } catch (const std::invalid_argument& e) {
+    mr.fail(std::string("no convex polytope: ") + e.what());
+  }
+  const auto& P = *o.polytope_W;
+  if (sc.dims == 2) {
+    // any convex shape: the planar controller avoids its footprint over the vehicles' altitude
+    // band (controller/obstacle.h); one that misses the band is refused as a likely mistake
+    const double h = planar_band_half_height_m();
+    if (!P.footprint_xy(sc.altitude_m - h, sc.altitude_m + h)) {
+      const auto box = P.bounding_box();
+      r.fail_plain("obstacle spans z in [" + fmt(box.min().z()) + ", " + fmt(box.max().z()) +
+                   "] m and does not reach the vehicles' altitude band [" + fmt(sc.altitude_m - h) + ", " +
+                   fmt(sc.altitude_m + h) + "] m");
+    }
+  }
+  for (const auto& v : sc.vehicles) {
+    const double c = P.signed_distance(v.position_m);
+    if (c <= v.radius_m)
+      r.fail_plain("obstacle '" + o.name + "' overlaps vehicle '" + v.name + "' at its start " +
+                   fmt_vec(v.position_m) + " (clearance " + fmt(c) + " m <= radius " +
+                   fmt(v.radius_m) + " m)");
+  }
+}
+
+}  // namespace skein::cosim::detail

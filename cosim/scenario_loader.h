@@ -1,0 +1,104 @@
+// Internal to cosim/ (not installed): the scenario loader's one pass over a YAML tree. Its
+// sections live in rooms by subject:
+//   scenario.cc          — entry (load_scenario: variants, --set), timing, disturbances, success, outputs
+//   scenario_fleet.cc    — vehicles (presets, quadrotor, autopilot, model) and obstacles (meshes)
+//   scenario_control.cc  — the controller's configuration, update sequences, groups, the timeline
+//   scenario_describe.cc — the one-screen description (`skein check`, scenario.txt)
+#pragma once
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cosim/scenario.h"
+#include "cosim/yaml_reader.h"
+
+namespace skein::cosim::detail {
+
+inline std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+inline std::string fmt_vec(const Eigen::VectorXd& v) {
+  std::string out = "(";
+  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + fmt(v(i));
+  return out + ")";
+}
+
+// n = value / unit as an exact integer (to 1e-9 relative), else nullopt; also nullopt beyond 2^53,
+// where a double no longer holds every integer (and the cast to int64 could overflow).
+inline std::optional<int64_t> exact_ratio(double value, double unit) {
+  const double r = value / unit;
+  if (!std::isfinite(r) || std::abs(r) > 9007199254740992.0) return std::nullopt;
+  const double n = std::round(r);
+  if (std::abs(r - n) > 1e-9 * std::max(1.0, std::abs(r))) return std::nullopt;
+  return static_cast<int64_t>(n);
+}
+
+// Practical bounds (hostile-input table in docs/hostile_input.md). A run longer than an hour of
+// simulated time, or a fleet above 200, needs --allow-long (LoadOptions::allow_long).
+inline constexpr double kMaxDurationS = 3600.0;
+inline constexpr double kMaxDurationLongS = 30.0 * 86400.0;
+inline constexpr std::size_t kMaxVehicles = 200;
+inline constexpr std::size_t kMaxVehiclesLong = 2000;
+inline constexpr std::size_t kMaxObstacles = 1000;
+
+struct Loader {
+
+  std::string origin;
+
+  bool allow_long = false;
+
+  std::filesystem::path file;
+
+  std::filesystem::path assets_dir;
+
+  bool check_meshes = true;
+
+  Scenario sc;
+  // --- helpers -------------------------------------------------------------------------
+  Eigen::VectorXd read_point(Reader r) const;
+  void check_in_workspace(const Reader& r, const Eigen::VectorXd& p, const std::string& what) const;
+  int vehicle_or_fail(const Reader& r, const std::string& name) const;
+  controller::UpdateSequence read_sequence(Reader r) const;
+  // A formation for `members` (vehicle indices, leader first). The file's custom shape gives each
+  // wingman's offset from the leader: parent = leader, L = offset (formation_tree.h).
+  controller::FormationSpec read_shape(Reader& r, const std::vector<int>& members) const;
+  // A group: members[0] is the leader; without target_m it holds at its leader's start position.
+  controller::GroupSpec read_group(Reader r, std::set<std::string>* used);
+  void note_target(const Eigen::VectorXd& t);
+  // --- sections ------------------------------------------------------------------------
+  void read_vehicle_fields(Reader& r, VehicleConfig& v, bool is_default);
+  void read_vehicles(Reader& root);
+  std::filesystem::path resolve_mesh(const Reader& r, const std::string& mesh) const;
+  void read_obstacles(Reader& root);
+  double planar_band_half_height_m() const;
+  void load_obstacle_mesh(const Reader& r, ObstacleConfig& o) const;
+  // The controller section fills the controller's own configuration (controller_config.h): its
+  // defaults are the schema's defaults.
+  void read_controller(Reader& root);
+  void read_physics(Reader& root);
+  void read_timing(Reader& root);
+  int64_t tick_of(const Reader& r, double t) const;
+  void read_groups(Reader& root);
+  std::set<std::string> member_names(const controller::GroupSpec& g) const;
+  // The timeline (P12), checked event by event against the groups as they are at its time (so an
+  // error names the event's own field); the controller's task manager applies the same events.
+  void read_timeline(Reader& root);
+  void read_disturbances(Reader& root, const LoadOptions& opt);
+  void read_success(Reader& root);
+  void read_outputs(Reader& root);
+  void parse(YAML::Node doc, const LoadOptions& opt);
+};
+
+}  // namespace skein::cosim::detail
