@@ -1,6 +1,8 @@
 // Formation shapes and the formation tree (controller.md §5, §9).
 #include "controller/formation_tree.h"
 
+#include "controller/errors.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -9,8 +11,9 @@
 namespace skein::controller {
 namespace {
 
-[[noreturn]] void bad(const GroupSpec& g, const std::string& what) {
-  throw std::invalid_argument("group '" + g.name + "': " + what);
+// "group 'g'.field = value: why" (errors.h)
+[[noreturn]] void bad(const GroupSpec& g, const std::string& field, const std::string& value, const std::string& why) {
+  throw_invalid("group '" + g.name + "'." + field, value, why);
 }
 
 Eigen::VectorXd planar(double x, double y, int dims) {
@@ -60,16 +63,16 @@ bool FormationTree::contains(int vehicle) const {
 }
 
 FormationTree build_formation_tree(const GroupSpec& g, int dims, int vehicle_count) {
-  if (g.members.empty()) bad(g, "members is empty");
+  if (g.members.empty()) bad(g, "members", "[]", "a group needs its leader");
   for (size_t a = 0; a < g.members.size(); ++a) {
     if (g.members[a] < 0 || g.members[a] >= vehicle_count)
-      bad(g, "members[" + std::to_string(a) + "] = " + std::to_string(g.members[a]) + " is not a vehicle (fleet has " +
-                 std::to_string(vehicle_count) + ")");
+      bad(g, "members[" + std::to_string(a) + "]", std::to_string(g.members[a]),
+          "is not a vehicle (fleet has " + std::to_string(vehicle_count) + ")");
     for (size_t b = 0; b < a; ++b)
-      if (g.members[a] == g.members[b]) bad(g, "members repeats vehicle " + std::to_string(g.members[a]));
+      if (g.members[a] == g.members[b]) bad(g, "members[" + std::to_string(a) + "]", std::to_string(g.members[a]), "repeats a member");
   }
   if (g.target_m.size() != dims || !g.target_m.allFinite())
-    bad(g, "target_m must have " + std::to_string(dims) + " finite entries (has " + std::to_string(g.target_m.size()) + ")");
+    bad(g, "target_m", std::to_string(g.target_m.size()) + " entries", "must have " + std::to_string(dims) + " finite entries");
   const auto& f = g.formation;
   FormationTree t;
   t.group = g.name;
@@ -81,8 +84,8 @@ FormationTree build_formation_tree(const GroupSpec& g, int dims, int vehicle_cou
   t.separation_m.assign(m, Eigen::VectorXd::Zero(dims));
   if (f.shape != FormationShape::custom) {
     if (!(f.spacing_m > 0.0) || !std::isfinite(f.spacing_m))
-      bad(g, "formation.spacing_m = " + std::to_string(f.spacing_m) + " (must be > 0)");
-    if (!std::isfinite(f.heading_rad)) bad(g, "formation.heading_rad is not finite");
+      bad(g, "formation.spacing_m", num_text(f.spacing_m), "must be > 0");
+    if (!std::isfinite(f.heading_rad)) bad(g, "formation.heading_rad", num_text(f.heading_rad), "must be finite");
     const double s = f.spacing_m;
     const double fx = std::cos(f.heading_rad), fy = std::sin(f.heading_rad);
     const double rx = fy, ry = -fx;  // right of the direction of travel
@@ -107,14 +110,16 @@ FormationTree build_formation_tree(const GroupSpec& g, int dims, int vehicle_cou
     }
   } else {
     if (f.parents.size() != m - 1 || f.separations_m.size() != m - 1)
-      bad(g, "custom formation needs " + std::to_string(m - 1) + " parents and separations_m (has " +
-                 std::to_string(f.parents.size()) + ", " + std::to_string(f.separations_m.size()) + ")");
+      bad(g, "formation.parents/separations_m",
+          std::to_string(f.parents.size()) + ", " + std::to_string(f.separations_m.size()) + " entries",
+          "a custom formation needs " + std::to_string(m - 1) + " of each (one per wingman)");
     for (size_t k = 1; k < m; ++k) {
       const int p = f.parents[k - 1];
       if (!t.contains(p) || p == g.members[k])
-        bad(g, "formation.parents[" + std::to_string(k - 1) + "] = " + std::to_string(p) + " is not another member");
+        bad(g, "formation.parents[" + std::to_string(k - 1) + "]", std::to_string(p), "is not another member");
       if (f.separations_m[k - 1].size() != dims || !f.separations_m[k - 1].allFinite())
-        bad(g, "formation.separations_m[" + std::to_string(k - 1) + "] must have " + std::to_string(dims) + " finite entries");
+        bad(g, "formation.separations_m[" + std::to_string(k - 1) + "]", std::to_string(f.separations_m[k - 1].size()) + " entries",
+            "must have " + std::to_string(dims) + " finite entries");
       t.parent[k] = p;
       t.separation_m[k] = f.separations_m[k - 1];
     }
@@ -129,8 +134,8 @@ FormationTree build_formation_tree(const GroupSpec& g, int dims, int vehicle_cou
       if (v < 0) break;
     }
     if (v != t.leader)
-      bad(g, "wingman " + std::to_string(g.members[k]) + " has no path to leader " + std::to_string(t.leader) +
-                 " through the formation parents (cut off or in a cycle)");
+      bad(g, "formation.parents", "wingman " + std::to_string(g.members[k]),
+          "has no path to leader " + std::to_string(t.leader) + " through the formation parents (cut off or in a cycle)");
   }
   return t;
 }

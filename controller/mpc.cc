@@ -1,6 +1,8 @@
 // Per-vehicle and centralized MPC as condensed MIQPs (controller.md §3, §5-§7).
 #include "controller/mpc.h"
 
+#include "controller/errors.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,8 +22,10 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-[[noreturn]] void bad(const std::string& what) {
-  throw std::invalid_argument("build_vehicle_mpc: " + what);
+// Inconsistent sizes in a VehicleMpcInput are the caller's programming error (mpc.h), reported in
+// the one message shape of errors.h: "build_vehicle_mpc: <field> = <value>: <why>".
+[[noreturn]] void bad(const std::string& field, const std::string& value, const std::string& why) {
+  throw_invalid("build_vehicle_mpc: " + field, value, why);
 }
 
 // Rows of inequalities accumulated as a list, turned into one matrix at the end.
@@ -132,29 +136,29 @@ void check_input(const VehicleMpcInput& in) {
   const int d = in.model.dims;
   const int nx = 2 * d;
   const int N = static_cast<int>(in.steps.size());
-  if (d < 1 || d > 3) bad("model.dims = " + std::to_string(d));
-  if (N < 1) bad("steps is empty (horizon 0)");
-  if (in.x0.size() != nx || !in.x0.allFinite()) bad("x0 has size " + std::to_string(in.x0.size()) + " or is not finite");
-  if (in.Q.rows() != d || in.Q.cols() != d) bad("Q must be d×d");
-  if (in.R.rows() != d || in.R.cols() != d) bad("R must be d×d");
+  if (d < 1 || d > 3) bad("model.dims", std::to_string(d), "must be 1..3");
+  if (N < 1) bad("steps", "[]", "needs one model per prediction step (horizon ≥ 1)");
+  if (in.x0.size() != nx || !in.x0.allFinite()) bad("x0", std::to_string(in.x0.size()) + " entries", "must have 2d finite entries");
+  if (in.Q.rows() != d || in.Q.cols() != d) bad("Q", std::to_string(in.Q.rows()) + "×" + std::to_string(in.Q.cols()), "must be d×d");
+  if (in.R.rows() != d || in.R.cols() != d) bad("R", std::to_string(in.R.rows()) + "×" + std::to_string(in.R.cols()), "must be d×d");
   if (static_cast<int>(in.p_ref.size()) != N || static_cast<int>(in.u_ref.size()) != N)
-    bad("p_ref/u_ref must have N = " + std::to_string(N) + " entries");
+    bad("p_ref/u_ref", std::to_string(in.p_ref.size()) + ", " + std::to_string(in.u_ref.size()) + " entries", "must have N = " + std::to_string(N) + " entries");
   for (int t = 0; t < N; ++t)
     if (in.p_ref[static_cast<size_t>(t)].size() != d || in.u_ref[static_cast<size_t>(t)].size() != d ||
         !in.p_ref[static_cast<size_t>(t)].allFinite() || !in.u_ref[static_cast<size_t>(t)].allFinite())
-      bad("p_ref/u_ref[" + std::to_string(t) + "] wrong size or not finite");
-  if (in.P.rows() != nx || in.P.cols() != nx) bad("P must be 2d×2d");
-  if (in.x_e.size() != nx || !in.x_e.allFinite()) bad("x_e must have 2d finite entries");
-  if (in.u_lb.size() != d * N || in.u_ub.size() != d * N) bad("u_lb/u_ub must have dN entries");
+      bad("p_ref/u_ref[" + std::to_string(t) + "]", "", "wrong size or not finite");
+  if (in.P.rows() != nx || in.P.cols() != nx) bad("P", std::to_string(in.P.rows()) + "×" + std::to_string(in.P.cols()), "must be 2d×2d");
+  if (in.x_e.size() != nx || !in.x_e.allFinite()) bad("x_e", std::to_string(in.x_e.size()) + " entries", "must have 2d finite entries");
+  if (in.u_lb.size() != d * N || in.u_ub.size() != d * N) bad("u_lb/u_ub", std::to_string(in.u_lb.size()) + ", " + std::to_string(in.u_ub.size()) + " entries", "must have dN entries");
   for (const auto& nb : in.neighbours) {
-    if (static_cast<int>(nb.p_m.size()) != N + 1) bad("neighbour " + std::to_string(nb.vehicle) + ": p_m must have N+1 entries");
+    if (static_cast<int>(nb.p_m.size()) != N + 1) bad("neighbours[" + std::to_string(nb.vehicle) + "].p_m", std::to_string(nb.p_m.size()) + " entries", "must have N+1 entries");
     for (const auto& p : nb.p_m)
-      if (p.size() != d || !p.allFinite()) bad("neighbour " + std::to_string(nb.vehicle) + ": position wrong size or not finite");
+      if (p.size() != d || !p.allFinite()) bad("neighbours[" + std::to_string(nb.vehicle) + "].p_m", "", "a position of the wrong size or not finite");
   }
   for (const auto& o : in.obstacles)
     if (o.A.cols() != d || o.A.rows() != o.b.size() || o.A.rows() == 0)
-      bad("obstacle " + std::to_string(o.id) + ": A must be faces×d with faces ≥ 1");
-  if (in.polygon_sides < 3) bad("polygon_sides = " + std::to_string(in.polygon_sides) + " (need ≥ 3)");
+      bad("obstacles[" + std::to_string(o.id) + "].A", std::to_string(o.A.rows()) + "×" + std::to_string(o.A.cols()), "must be faces×d with faces ≥ 1");
+  if (in.polygon_sides < 3) bad("polygon_sides", std::to_string(in.polygon_sides), "need ≥ 3");
 }
 
 // Adds the constraints and the cost of one vehicle (everything except the couplings that a

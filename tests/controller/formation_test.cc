@@ -49,7 +49,7 @@ TEST(Formation, CutOffWingmanIsRefused) {
     build_formation_tree(g, 2, 3);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("wingman 1 has no path to leader 0"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("formation.parents = wingman 1: has no path to leader 0"), std::string::npos) << e.what();
   }
   EXPECT_THROW(build_formation({group("a", {0, 1}, FormationShape::line)}, 2, 3), std::invalid_argument);  // 2 in no group
 }

@@ -94,7 +94,7 @@ TEST(Obstacle, RefusalsNameTheObstacleAndTheValue) {
   ObstacleSpec s3 = obstacle_from_polytope("oct", P, 3);
   const std::string m = refusal(s3, 2);
   EXPECT_NE(m.find("obstacles[4] ('oct')"), std::string::npos) << m;
-  EXPECT_NE(m.find("3 columns"), std::string::npos) << m;
+  EXPECT_NE(m.find("A.cols() = 3: controller dims = 2"), std::string::npos) << m;
   EXPECT_NE(m.find("obstacle_from_polytope"), std::string::npos) << m;
   try {
     obstacle_from_polytope("oct", P, 2, true, 1.0, -0.1);

@@ -302,7 +302,7 @@ TEST(Scripted, RefusesBadConfigurationNamingTheValue) {
     cfg.groups[0].formation.parents = {2, 1};
     cfg.groups[0].formation.separations_m = {vec2(0, -1), vec2(0, 1)};
     const std::string msg = message(cfg);
-    EXPECT_NE(msg.find("wingman 1 has no path to leader 0"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("formation.parents = wingman 1: has no path to leader 0"), std::string::npos) << msg;
   }
   {  // target outside the workspace
     ControllerConfig cfg = base();
