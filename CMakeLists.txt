@@ -1,5 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
-project(skein VERSION 0.1.0 LANGUAGES C CXX)
+# The one place the version lives: skein_version.h, `skein --version` and skeinConfigVersion.cmake
+# are all generated from it (CHANGELOG.md says what each version holds).
+project(skein VERSION 0.2.0 LANGUAGES C CXX)
 
 # Release by default: the simulator, the MIQP and the ground truth are all hot loops.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -40,7 +42,10 @@ if(SKEIN_WITH_BONMIN)
 endif()
 message(STATUS "skein: Bonmin reference backend: ${SKEIN_HAVE_BONMIN}")
 
+include(GNUInstallDirs)
 include(cmake/skein.cmake)
+include(cmake/lint.cmake)
+include(cmake/version.cmake)
 
 # --- libraries, in dependency order (see ../shared/design/architecture.md)
 add_subdirectory(geometry)
@@ -55,8 +60,19 @@ if(SKEIN_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+  # install + an out-of-tree find_package(skein) consumer (tests/consumer/), label `install`
+  add_test(NAME install_consumer
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test -DVERSION=${PROJECT_VERSION} -DCONFIG=$<CONFIG>
+            -DCXX_COMPILER=${CMAKE_CXX_COMPILER} "-DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}"
+            "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+            -P ${PROJECT_SOURCE_DIR}/cmake/consumer_test.cmake)
+  set_tests_properties(install_consumer PROPERTIES LABELS install TIMEOUT 600)
 endif()
 if(SKEIN_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# --- install and export: libraries, headers, skeinConfig.cmake (cmake/install.cmake)
+include(cmake/install.cmake)

@@ -18,6 +18,7 @@
 #include "cosim/monodromy.h"
 #include "cosim/run.h"
 #include "cosim/scenario.h"
+#include "skein_version.h"
 
 namespace {
 
@@ -81,6 +82,8 @@ int main(int argc, char** argv) {
   CLI::App app{"skein: multi-UAV formation-flight co-simulation (Bullet physics, FCL ground truth, "
                "multiplexed robust decentralized MPC, offscreen video)"};
   app.require_subcommand(1);
+  // `skein --version` prints "skein X.Y.Z" (the flag's callback runs before the subcommand check)
+  app.set_version_flag("--version", std::string("skein ") + SKEIN_VERSION_STRING);
 
   // --- run
   auto* run = app.add_subcommand("run", "Run one scenario (or one of its variants) and write its outputs to a folder");

@@ -1,23 +1,50 @@
 # Shared build helpers. Every folder is one library, `skein_<folder>`, aliased `skein::<folder>`,
 # built from the *.cc files in that folder; headers are included by path from the repo root.
 
+# Headers install under include/skein/ (not straight into include/): folder names such as
+# geometry/ or sim/ are too generic to share /usr/local/include with other projects.
+set(SKEIN_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/skein)
+set(SKEIN_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/skein)
+
 add_library(skein_warnings INTERFACE)
 target_compile_options(skein_warnings INTERFACE -Wall -Wextra)
 
-# skein_library(<name> [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# skein_library(<name> [PUBLIC_DEPS ...] [PRIVATE_DEPS ...] [PRIVATE_HEADERS ...])
+# PRIVATE_HEADERS: headers of the folder that include a PRIVATE dependency (GL, yaml-cpp) and
+# are used only by its own .cc files; they are not installed.
+# Also installs the library into the export set `skeinTargets` (exported as skein::<name>) and
+# its folder's *.h under include/skein/<folder>/, so a consumer's -I<prefix>/include/skein makes
+# the same `#include "controller/mpc.h"` work as inside the tree (cmake/install.cmake).
 function(skein_library name)
-  cmake_parse_arguments(A "" "" "PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(A "" "" "PUBLIC_DEPS;PRIVATE_DEPS;PRIVATE_HEADERS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+  set(includes $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${SKEIN_INSTALL_INCLUDEDIR}>)
   if(srcs)
     add_library(skein_${name} STATIC ${srcs})
-    target_include_directories(skein_${name} PUBLIC ${PROJECT_SOURCE_DIR})
-    target_link_libraries(skein_${name} PUBLIC ${A_PUBLIC_DEPS} PRIVATE ${A_PRIVATE_DEPS} skein_warnings)
+    target_include_directories(skein_${name} PUBLIC ${includes})
+    # skein_warnings is a build-time choice, not a usage requirement: kept out of the export.
+    target_link_libraries(skein_${name} PUBLIC ${A_PUBLIC_DEPS}
+      PRIVATE ${A_PRIVATE_DEPS} $<BUILD_INTERFACE:skein_warnings>)
+    # The headers use C++20 (designated initialisers, <numbers>, ...): consumers need it too.
+    target_compile_features(skein_${name} PUBLIC cxx_std_20)
   else()
     add_library(skein_${name} INTERFACE)
-    target_include_directories(skein_${name} INTERFACE ${PROJECT_SOURCE_DIR})
+    target_include_directories(skein_${name} INTERFACE ${includes})
     target_link_libraries(skein_${name} INTERFACE ${A_PUBLIC_DEPS})
+    target_compile_features(skein_${name} INTERFACE cxx_std_20)
   endif()
+  set_target_properties(skein_${name} PROPERTIES EXPORT_NAME ${name})
   add_library(skein::${name} ALIAS skein_${name})
+
+  file(RELATIVE_PATH folder ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  file(GLOB headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
+  foreach(h ${A_PRIVATE_HEADERS})
+    list(REMOVE_ITEM headers ${CMAKE_CURRENT_SOURCE_DIR}/${h})
+  endforeach()
+  install(TARGETS skein_${name} EXPORT skeinTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(FILES ${headers} DESTINATION ${SKEIN_INSTALL_INCLUDEDIR}/${folder})
 endfunction()
 
 # skein_tests(<library> LABEL <label> [LIBS ...])
