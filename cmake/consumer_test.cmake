@@ -4,6 +4,7 @@
 #         [-DCXX_COMPILER=...] [-DCXX_FLAGS=...] [-DLINKER_FLAGS=...] [-DLAUNCHER=...] -P consumer_test.cmake
 # The compiler and its flags are forwarded: the libraries are static, so a consumer of a sanitizer
 # build (preset asan-ubsan) must compile and link with the same -fsanitize flags.
+cmake_policy(VERSION 3.25)
 foreach(v BUILD_DIR SOURCE_DIR WORK_DIR VERSION)
   if(NOT DEFINED ${v} OR "${${v}}" STREQUAL "")
     message(FATAL_ERROR "consumer_test.cmake: -D${v}=... is required")

@@ -1,6 +1,7 @@
 # cmake -DCLANG_FORMAT=... -DMODE=format|check -DSOURCE_DIR=... -P run_clang_format.cmake
 # Runs clang-format on the tracked C++ files of SOURCE_DIR. MODE=check changes nothing, prints
 # every file that differs from .clang-format and fails if there is one.
+cmake_policy(VERSION 3.25)
 find_package(Git QUIET)
 set(files "")
 if(GIT_FOUND AND EXISTS ${SOURCE_DIR}/.git)

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages Skein needs (idempotent: skips what is installed),
-# then configures and builds the project in Release mode.
-#   scripts/setup.sh            install + configure + build
+# then configures and builds the project in Release mode (the same as `cmake --preset release`).
+#   scripts/setup.sh            install + configure + build everything (libraries, tool, tests, benchmarks)
+#   scripts/setup.sh TARGET...  install + configure + build only these CMake targets
+#                               (scripts/demo.sh builds just `skein`: a newcomer's first run
+#                               should not wait for every test and benchmark)
 #   SKEIN_BUILD_DIR=dir         build folder (default: build)
 #   SKEIN_JOBS=n                parallel build jobs (default: nproc)
 set -euo pipefail
@@ -37,5 +40,7 @@ build_dir="${SKEIN_BUILD_DIR:-build}"
 jobs="${SKEIN_JOBS:-$(nproc)}"
 echo "[setup] configuring $build_dir (Release)"
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release >/dev/null
-echo "[setup] building with $jobs jobs"
-cmake --build "$build_dir" -j "$jobs"
+targets=()
+for t in "$@"; do targets+=(--target "$t"); done
+echo "[setup] building ${*:-everything} with $jobs jobs"
+cmake --build "$build_dir" -j "$jobs" "${targets[@]}"

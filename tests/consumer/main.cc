@@ -1,10 +1,9 @@
 // Builds and solves one per-vehicle MPC problem (controller/mpc.h) with the branch-and-bound
 // solver against an installed Skein. Exit 0 only if the solve is optimal, the first command is
 // finite and the predicted positions keep clear of the obstacle; 1 otherwise.
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
-
-#include <Eigen/Dense>
 
 #include "controller/mpc.h"
 #include "controller/solver/miqp.h"
@@ -29,7 +28,8 @@ int main() {
   constexpr int horizon = 3;
 
   // a planar vehicle at the origin flying at 4 m/s along x towards (12, 0); the terminal
-  // ingredients (models, stage constraints, terminal cost) as tests/controller/mpc_test.cc builds them
+  // ingredients (models, stage constraints, terminal cost) as tests/controller/mpc_test.cc builds
+  // them
   VehicleTerminalProblem p;
   p.model.dims = 2;
   p.limits.v_max_mps = 5.0;
@@ -69,10 +69,11 @@ int main() {
   auto bnb = solver::make_branch_and_bound_solver();
   const MpcSolution sol = solve_vehicle_mpc(in, *bnb, solver::MiqpSettings{});
 
-  std::printf("skein %s (scheme names from skein::cosim: %s), MPC: status %s, cost %.6g, %lld nodes, "
-              "%d disjunctions\n",
-              version_string, cosim::to_string(cosim::SchemeKind::multiplexed),
-              solver::to_string(sol.status), sol.cost, static_cast<long long>(sol.nodes), sol.disjunctions);
+  std::printf(
+      "skein %s (scheme names from skein::cosim: %s), MPC: status %s, cost %.6g, %lld nodes, "
+      "%d disjunctions\n",
+      version_string, cosim::to_string(cosim::SchemeKind::multiplexed),
+      solver::to_string(sol.status), sol.cost, static_cast<long long>(sol.nodes), sol.disjunctions);
   if (sol.status != solver::MiqpStatus::optimal) {
     std::fprintf(stderr, "skein_consumer: MPC status is not optimal: %s\n", sol.message.c_str());
     return 1;
@@ -85,8 +86,8 @@ int main() {
   for (size_t t = 1; t < sol.x.size(); ++t) {
     const Eigen::VectorXd slack = box.A * sol.x[t].head(2) - box.b;
     if (slack.maxCoeff() < in.radius_m - 1e-6) {
-      std::fprintf(stderr, "skein_consumer: predicted position %zu is %.3f m from the obstacle\n", t,
-                   slack.maxCoeff());
+      std::fprintf(stderr, "skein_consumer: predicted position %zu is %.3f m from the obstacle\n",
+                   t, slack.maxCoeff());
       return 1;
     }
   }
