@@ -38,6 +38,11 @@ if(NOT version_line STREQUAL "skein ${VERSION}")
 endif()
 message(STATUS "${prefix}/bin/skein --version: ${version_line}")
 
+# the installed scenarios validate against the installed meshes (not the source tree's)
+set(ENV{SKEIN_ASSETS_DIR} ${prefix}/share/skein/assets)
+run("skein check on the installed case1.yaml" ${prefix}/bin/skein check ${prefix}/share/skein/scenarios/case1.yaml)
+message(STATUS "installed case1.yaml checks against the installed assets")
+
 set(configure_args -S ${SOURCE_DIR}/tests/consumer -B ${consumer_build}
   -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=${CONFIG})
 if(CXX_COMPILER)

@@ -4,11 +4,17 @@
 #                                    writes `#include "controller/mpc.h"` as the tree does
 #   P/include/skein/skein_version.h  skein::version
 #   P/bin/skein                      the command-line tool
+#   P/share/skein/{assets,scenarios} the meshes and the example scenarios. The tool looks for
+#                                    meshes in the source tree it was built from unless
+#                                    SKEIN_ASSETS_DIR=P/share/skein/assets says otherwise
 #   P/lib/cmake/skein/               skeinConfig.cmake, skeinConfigVersion.cmake, skeinTargets*.cmake
 # The libraries are static, so their PRIVATE dependencies are link dependencies of the consumer:
 # skeinConfig.cmake finds every one of them again (cmake/skeinConfig.cmake.in). The Bonmin
 # reference backend (tests and benchmarks only) is never installed.
 include(CMakePackageConfigHelpers)
+
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/assets ${PROJECT_SOURCE_DIR}/scenarios
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/skein)
 
 install(EXPORT skeinTargets
   NAMESPACE skein::
