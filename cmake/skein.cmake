@@ -25,7 +25,8 @@ function(skein_library name)
     # skein_warnings is a build-time choice, not a usage requirement: kept out of the export.
     target_link_libraries(skein_${name} PUBLIC ${A_PUBLIC_DEPS}
       PRIVATE ${A_PRIVATE_DEPS} $<BUILD_INTERFACE:skein_warnings>)
-    # The headers use C++20 (designated initialisers, <numbers>, ...): consumers need it too.
+    # The headers are C++20 (e.g. the defaulted operator<=> in geometry/ground_truth.h): a
+    # consumer compiles them with at least that standard.
     target_compile_features(skein_${name} PUBLIC cxx_std_20)
   else()
     add_library(skein_${name} INTERFACE)
