@@ -4,4 +4,5 @@
 add_subdirectory(solver)
 skein_library(controller
   PUBLIC_DEPS Eigen3::Eigen skein::geometry skein::solver
-  PRIVATE_DEPS PkgConfig::SKEIN_CLP)
+  PRIVATE_DEPS PkgConfig::SKEIN_CLP
+  PRIVATE_HEADERS formation_controller_impl.h)

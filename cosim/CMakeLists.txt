@@ -3,6 +3,6 @@
 skein_library(cosim
   PUBLIC_DEPS skein::geometry skein::sim skein::controller skein::render
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json
-  PRIVATE_HEADERS yaml_reader.h)
+  PRIVATE_HEADERS yaml_reader.h scenario_loader.h cosim_impl.h)
 # Default folder for mesh files named relative to assets/ (SKEIN_ASSETS_DIR overrides at run time).
 target_compile_definitions(skein_cosim PRIVATE SKEIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
