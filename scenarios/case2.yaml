@@ -11,6 +11,11 @@
 #   - obstacles: a hexagon (circumradius 2 m) at (32, 1) in group 1's way, a 3 m x 3 m block at
 #     (36, -10) in group 2's way;
 #   - duration 32 s; target tolerance 0.6 m, deadline 30 s.
+# Disturbances: none yet, so every seed flies the same trajectory (`--seed` says so). Measured
+# 2026-12-15 with a seeded 0.02 N wind (7 % of a Crazyflie's weight), seeds 1-6: 0 of 6 runs
+# collide, 4 of 6 lose feasibility (`skein run scenarios/case2.yaml --seed S --set
+# 'disturbances={wind: {max_force_N: 0.02}}'`): the controller is not yet robust to them
+# (docs/robust_design.md). The robust-guarantee issue switches them on.
 name: case2
 description: Five vehicles in a V to (15, 0), then split into {leader, w1, w2} -> (50, 0) and {w3, w4} -> (50, -15)
 dims: 2

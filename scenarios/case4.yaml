@@ -16,6 +16,11 @@
 #     (FCL -0.17 m, -0.27 m), at x = 7 and 10 the points happen to avoid it. x = 9 is used;
 #     the same pillar axis-aligned (assets/obstacles/pillar_small.obj) was hit in both variants;
 #   - duration 8 s; target tolerance 0.5 m, deadline 7.5 s.
+# Disturbances: none yet, so every seed flies the same trajectory (`--seed` says so). Measured
+# 2026-12-15 with a seeded 0.02 N wind (7 % of a Crazyflie's weight), seeds 1-6: 0 of 6 runs
+# collide, 1 of 6 lose feasibility (`skein run scenarios/case4.yaml --seed S --set
+# 'disturbances={wind: {max_force_N: 0.02}}'`): the controller is not yet robust to them
+# (docs/robust_design.md). The robust-guarantee issue switches them on.
 name: case4
 description: Small pop-up obstacle on the leader's path; with / without the spatial-horizon constraint (27)
 dims: 2

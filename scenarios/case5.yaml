@@ -10,6 +10,11 @@
 #   - the simultaneous variant uses sigma = (1, 2, 3) (T = 0.3 s) — stated above;
 #   - target tolerance 0.3 m, deadline 3 s (both variants are expected to reach it; the test
 #     compares the times).
+# Disturbances: none yet, so every seed flies the same trajectory (`--seed` says so). Measured
+# 2026-12-15 with a seeded 0.02 N wind (7 % of a Crazyflie's weight), seeds 1-6: 0 of 6 runs
+# collide, 0 of 6 lose feasibility (`skein run scenarios/case5.yaml --seed S --set
+# 'disturbances={wind: {max_force_N: 0.02}}'`): the controller is not yet robust to them
+# (docs/robust_design.md). The robust-guarantee issue switches them on.
 name: case5
 description: Leader re-targeted at 1.3 s; multiplexed (1,2,1,3) vs simultaneous
 dims: 2

@@ -8,6 +8,11 @@
 #     one on the climbing path), a 1 m x 6 m x 1 m bar at (10, 0, 0.5) near the ground;
 #   - workspace z in [0.5, 6]; sigma = (1, 2, 3); duration 14 s; tolerance 0.5 m, deadline 13 s;
 #   - vehicle margin 0.3 m instead of 0.1 m (below), inter-sample off (on gave collisions, 3D).
+# Disturbances: none yet, so every seed flies the same trajectory (`--seed` says so). Measured
+# 2026-12-15 with a seeded 0.02 N wind (7 % of a Crazyflie's weight), seeds 1-6: 2 of 6 runs
+# collide, 1 of 6 lose feasibility (`skein run scenarios/case6.yaml --seed S --set
+# 'disturbances={wind: {max_force_N: 0.02}}'`): the controller is not yet robust to them
+# (docs/robust_design.md). The robust-guarantee issue switches them on.
 name: case6
 description: 3D formation flight (V of three) past cubes to (20, 0, 3.5)
 dims: 3
