@@ -1,4 +1,7 @@
 // Per-vehicle and centralized MPC as condensed MIQPs (controller.md §3, §5-§7).
+// Why one file of ~630 lines: the per-vehicle and the centralized builders share the row builder
+// (RowList/Builder below) and every constraint family's formulation, (13)/(14)/(25)/(27) and the
+// inter-sample rows; splitting them would put one equation's two halves in two files.
 #include "controller/mpc.h"
 
 #include "controller/errors.h"

@@ -1,5 +1,8 @@
 // FCL ground truth: broadphase over swept AABBs, FCL signed distance for the candidates, and a
 // swept certificate with bisection so that nothing is missed between physics steps.
+// Why one file of ~620 lines: the broadphase, the narrowphase and the certificate share one
+// per-pair state (episodes, minima, subdivision) that the step function updates together; the
+// FCL workarounds below are about all three.
 //
 // FCL 0.7 pitfalls handled here (../shared/design/dependencies.md): libccd solver with
 // distance_tolerance = 1e-10 (at the default 1e-6 Convex distances are wrong in ~2% of poses);
