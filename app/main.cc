@@ -1,4 +1,5 @@
-// The `skein` command-line tool: run, compare, check and monodromy (docs/cosim.md).
+// The `skein` command-line tool: run, compare, check, monodromy (docs/cosim.md) and identify
+// (docs/identify.md).
 //
 // Exit codes: 0 the command ran (for `run`/`compare`: the simulation finished, whatever its
 // verdict, unless --strict); 1 --strict and a success criterion failed; 2 bad input (refused
@@ -20,6 +21,7 @@
 
 #include "cosim/compare.h"
 #include "cosim/cosim.h"
+#include "cosim/identify.h"
 #include "cosim/monodromy.h"
 #include "cosim/run.h"
 #include "cosim/scenario.h"
@@ -59,7 +61,7 @@ std::optional<uint64_t> parse_seed(const std::string& text) {
   return static_cast<uint64_t>(v);
 }
 
-const char* const kCommands[] = {"run", "compare", "check", "monodromy"};
+const char* const kCommands[] = {"run", "compare", "check", "monodromy", "identify"};
 
 // SIGINT/SIGTERM end a run cleanly at its next physics step (summary marked "interrupted"). The
 // handler may only touch a lock-free atomic, hence this one process-wide flag (the app's only one).
@@ -180,12 +182,31 @@ int main(int argc, char** argv) {
   mono->add_option("--variant", mono_variant, "Variant of the scenario file");
   mono->add_option("--set", mono_sets, "Override a field: key.path=value (repeatable)");
 
+  // --- identify
+  auto* idf = app.add_subcommand(
+      "identify",
+      "Fly the scenario without position kicks and report the one-step prediction residual of the controller's "
+      "model against the physics, with a suggested W box (docs/identify.md)");
+  std::string idf_file, idf_variant, idf_out, idf_seed;
+  std::vector<std::string> idf_sets;
+  double idf_factor = 1.2;
+  bool idf_quiet = false;
+  idf->add_option("SCENARIO", idf_file, "Scenario file (YAML)")->required();
+  idf->add_option("--variant", idf_variant, "Named variant of the scenario file");
+  idf->add_option("--set", idf_sets, "Override a field: key.path=value (YAML value; repeatable)");
+  idf->add_option("--seed", idf_seed, "Disturbance seed, 0 .. 2^64-1 (overrides disturbances.seed; drives the wind)");
+  idf->add_option("--out", idf_out,
+                  "Output folder for identify.json and identify.csv (default out/identify-<scenario>[-<variant>]; "
+                  "other files in it are left alone)");
+  idf->add_option("--safety-factor", idf_factor, "Suggested W box = max |e| per component times this (default 1.2)");
+  idf->add_flag("--quiet", idf_quiet, "No progress lines on stderr");
+
   // an unknown command is named (CLI11 would only say that a subcommand is required)
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     for (const char* c : kCommands) known = known || std::string(argv[1]) == c;
     if (!known) {
-      std::fprintf(stderr, "skein: error: unknown command '%s' (commands: run, compare, check, monodromy; see --help)\n",
+      std::fprintf(stderr, "skein: error: unknown command '%s' (commands: run, compare, check, monodromy, identify; see --help)\n",
                    argv[1]);
       return 2;
     }
@@ -295,6 +316,27 @@ int main(int argc, char** argv) {
                     full.controller.model_uncertainty_eps);
         for (const auto& line : sim.robustness_lines()) std::printf("  %s\n", line.c_str());
       }
+      return 0;
+    }
+    if (*idf) {
+      LoadOptions lo;
+      lo.variant = idf_variant;
+      lo.overrides = idf_sets;
+      lo.seed = parse_seed(idf_seed);
+      Scenario sc = load_scenario(idf_file, lo);
+      if (!std::isfinite(idf_factor) || idf_factor < 1.0)
+        throw std::invalid_argument("--safety-factor " + std::to_string(idf_factor) + ": must be a number >= 1");
+      const std::filesystem::path out =
+          idf_out.empty() ? "out/identify-" + path_element(sc.name) + (sc.variant.empty() ? "" : "-" + path_element(sc.variant))
+                          : idf_out;
+      prepare_identify_dir(out);
+      IdentifyOptions io;
+      io.safety_factor = idf_factor;
+      if (!idf_quiet) io.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+      IdentifyReport rep = identify(sc, io);
+      write_identify(rep, out);
+      std::printf("%s", identify_table(rep).c_str());
+      std::printf("\nresiduals: %s/identify.csv; report: %s/identify.json\n", out.c_str(), out.c_str());
       return 0;
     }
   } catch (const std::invalid_argument& e) {

@@ -1,0 +1,467 @@
+// `skein identify`: the one-step prediction residual of the controller's model against the physics
+// (identify.h; docs/identify.md).
+#include "cosim/identify.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+#include <nlohmann/json.hpp>
+
+namespace skein::cosim {
+
+namespace {
+
+const char* const kAxis[] = {"x", "y", "z"};
+
+nlohmann::json num(double v) {
+  if (std::isfinite(v)) return v;
+  return nullptr;
+}
+
+// %.17g round-trips every double; NaN as an empty field
+std::string csv_num(double v) {
+  if (!std::isfinite(v)) return "";
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.17g", v);
+  return b;
+}
+
+// statistics of the residuals picked by `take`, per axis
+ResidualGroup make_group(const std::string& kind, const std::string& name, int64_t gap, double tick_s, int dims,
+                         const std::vector<const Residual*>& rows) {
+  ResidualGroup g;
+  g.kind = kind;
+  g.name = name;
+  g.gap_ticks = gap;
+  g.step_s = static_cast<double>(gap) * tick_s;
+  std::vector<std::vector<double>> p(static_cast<size_t>(dims)), v(static_cast<size_t>(dims));
+  for (const Residual* r : rows) {
+    p[static_cast<size_t>(r->axis)].push_back(std::abs(r->position_m));
+    v[static_cast<size_t>(r->axis)].push_back(std::abs(r->velocity_mps));
+  }
+  for (int a = 0; a < dims; ++a) {
+    g.position_m.push_back(abs_quantiles(p[static_cast<size_t>(a)]));
+    g.velocity_mps.push_back(abs_quantiles(v[static_cast<size_t>(a)]));
+  }
+  g.updates = g.position_m.empty() ? 0 : g.position_m[0].count;
+  return g;
+}
+
+// every group of one class of updates: per vehicle × step length, per preset × step length, the fleet
+std::vector<ResidualGroup> make_groups(const IdentifyReport& rep, bool near_fallback) {
+  std::vector<const Residual*> picked;
+  for (const auto& r : rep.residuals)
+    if (r.near_fallback() == near_fallback) picked.push_back(&r);
+  std::vector<ResidualGroup> out;
+  if (picked.empty()) return out;
+  std::set<int64_t> gaps;
+  for (const Residual* r : picked) gaps.insert(r->gap_ticks);
+  auto select = [&](auto&& pred) {
+    std::vector<const Residual*> s;
+    for (const Residual* r : picked)
+      if (pred(*r)) s.push_back(r);
+    return s;
+  };
+  for (size_t i = 0; i < rep.vehicles.size(); ++i)
+    for (int64_t g : gaps) {
+      auto s = select([&](const Residual& r) { return r.vehicle == static_cast<int>(i) && r.gap_ticks == g; });
+      if (!s.empty()) out.push_back(make_group("vehicle", rep.vehicles[i].name, g, rep.tick_s, rep.dims, s));
+    }
+  std::vector<std::string> presets;
+  for (const auto& v : rep.vehicles)
+    if (std::find(presets.begin(), presets.end(), v.preset) == presets.end()) presets.push_back(v.preset);
+  for (const auto& pr : presets)
+    for (int64_t g : gaps) {
+      auto s = select([&](const Residual& r) {
+        return rep.vehicles[static_cast<size_t>(r.vehicle)].preset == pr && r.gap_ticks == g;
+      });
+      if (!s.empty()) out.push_back(make_group("preset", pr, g, rep.tick_s, rep.dims, s));
+    }
+  out.push_back(make_group("fleet", "fleet", 0, rep.tick_s, rep.dims, picked));
+  return out;
+}
+
+ResidualBox max_box(const IdentifyReport& rep, double factor, bool include_fallback, const std::string& preset) {
+  ResidualBox b;
+  b.position_m.assign(static_cast<size_t>(rep.dims), 0.0);
+  b.velocity_mps.assign(static_cast<size_t>(rep.dims), 0.0);
+  std::set<std::pair<int, int64_t>> updates;
+  for (const auto& r : rep.residuals) {
+    if (!include_fallback && r.near_fallback()) continue;
+    if (!preset.empty() && rep.vehicles[static_cast<size_t>(r.vehicle)].preset != preset) continue;
+    auto a = static_cast<size_t>(r.axis);
+    b.position_m[a] = std::max(b.position_m[a], std::abs(r.position_m));
+    b.velocity_mps[a] = std::max(b.velocity_mps[a], std::abs(r.velocity_mps));
+    updates.insert({r.vehicle, r.tick});
+  }
+  for (auto& x : b.position_m) x *= factor;
+  for (auto& x : b.velocity_mps) x *= factor;
+  b.updates = static_cast<int64_t>(updates.size());
+  return b;
+}
+
+nlohmann::json quantiles_json(const AbsQuantiles& q) {
+  return {{"count", q.count}, {"q50", num(q.q50)}, {"q90", num(q.q90)}, {"q99", num(q.q99)}, {"q100", num(q.q100)}};
+}
+
+nlohmann::json group_json(const ResidualGroup& g) {
+  nlohmann::json j;
+  j["kind"] = g.kind;
+  j["name"] = g.name;
+  j["step_ticks"] = g.gap_ticks;
+  j["step_s"] = g.step_s;
+  j["updates"] = g.updates;
+  nlohmann::json p = nlohmann::json::object(), v = nlohmann::json::object();
+  for (size_t a = 0; a < g.position_m.size(); ++a) {
+    p[kAxis[a]] = quantiles_json(g.position_m[a]);
+    v[kAxis[a]] = quantiles_json(g.velocity_mps[a]);
+  }
+  j["position_m"] = p;
+  j["velocity_mps"] = v;
+  return j;
+}
+
+nlohmann::json box_json(const ResidualBox& b) {
+  nlohmann::json j;
+  j["position_m"] = b.position_m;
+  j["velocity_mps"] = b.velocity_mps;
+  j["updates"] = b.updates;
+  return j;
+}
+
+void write_atomically(const std::filesystem::path& file, const std::string& text) {
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+    f << text;
+    f.flush();
+    if (!f) throw std::runtime_error("cannot write " + tmp.string() + " (disk full?)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, file, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error("cannot write " + file.string() + ": " + ec.message());
+  }
+}
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof(b), f, v);
+  return b;
+}
+
+std::string box_text(const ResidualBox& b) {
+  std::string s = "|e_p| ≤ (";
+  for (size_t a = 0; a < b.position_m.size(); ++a) s += (a ? ", " : "") + fmt("%.4f", b.position_m[a]);
+  s += ") m, |e_v| ≤ (";
+  for (size_t a = 0; a < b.velocity_mps.size(); ++a) s += (a ? ", " : "") + fmt("%.4f", b.velocity_mps[a]);
+  return s + ") m/s";
+}
+
+void table_rows(std::ostringstream& o, const std::vector<ResidualGroup>& groups) {
+  o << "| group | step | updates | residual | axis | 50 % | 90 % | 99 % | max |\n";
+  o << "|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& g : groups) {
+    const std::string name = g.kind == "fleet" ? "fleet" : g.kind + " " + g.name;
+    const std::string step = g.gap_ticks > 0 ? fmt("%.2f s", g.step_s) : "all";
+    for (int part = 0; part < 2; ++part) {
+      const auto& qs = part == 0 ? g.position_m : g.velocity_mps;
+      for (size_t a = 0; a < qs.size(); ++a) {
+        const auto& q = qs[a];
+        o << "| " << name << " | " << step << " | " << g.updates << " | " << (part == 0 ? "p (m)" : "v (m/s)")
+          << " | " << kAxis[a] << " | " << fmt("%.4f", q.q50) << " | " << fmt("%.4f", q.q90) << " | "
+          << fmt("%.4f", q.q99) << " | " << fmt("%.4f", q.q100) << " |\n";
+      }
+    }
+  }
+}
+
+}  // namespace
+
+AbsQuantiles abs_quantiles(std::vector<double> values) {
+  AbsQuantiles q;
+  q.count = static_cast<int64_t>(values.size());
+  if (values.empty()) return q;
+  for (auto& v : values) v = std::abs(v);
+  std::sort(values.begin(), values.end());
+  const auto n = values.size();
+  auto rank = [&](double p) {
+    // nearest rank: the ⌈p·n⌉-th smallest (1-based); the small slack keeps 0.5·4 = 2 exact
+    auto r = static_cast<size_t>(std::ceil(p * static_cast<double>(n) - 1e-9));
+    r = std::clamp<size_t>(r, 1, n);
+    return values[r - 1];
+  };
+  q.q50 = rank(0.50);
+  q.q90 = rank(0.90);
+  q.q99 = rank(0.99);
+  q.q100 = values.back();
+  return q;
+}
+
+IdentifyReport identify(const Scenario& scenario, const IdentifyOptions& options) {
+  if (!std::isfinite(options.safety_factor) || options.safety_factor < 1.0)
+    throw std::invalid_argument("identify: safety factor must be a finite number >= 1, got " +
+                                fmt("%g", options.safety_factor));
+  // the scenario as it flies, without the kicks (they are W's known part, not the model's
+  // residual); one trajectory sample per tick, exactly at the ticks
+  Scenario sc = scenario;
+  sc.disturbances.kicks.enabled = false;
+  sc.outputs.trajectory_every_steps = static_cast<int>(sc.steps_per_tick);
+
+  IdentifyReport rep;
+  rep.scenario = sc.name;
+  rep.variant = sc.variant;
+  rep.file = sc.file.string();
+  rep.overrides = sc.overrides;
+  rep.seed = sc.disturbances.seed;
+  rep.dims = sc.dims;
+  rep.tick_s = sc.tick_s();
+  rep.physics_step_s = sc.physics_step_s;
+  rep.duration_s = sc.duration_s;
+  rep.scheme = controller::to_string(sc.controller.scheme);
+  rep.update_sequence = sc.controller.update_sequence.text(sc.vehicle_names());
+  rep.kicks_in_scenario = scenario.disturbances.kicks.enabled && scenario.disturbances.kicks.bound_m > 0;
+  rep.wind_max_force_N = sc.disturbances.wind.max_force_N;
+  rep.robust = sc.controller.robust;
+  rep.w_bar_max_m = sc.controller.w_bar_m.size() ? sc.controller.w_bar_m.maxCoeff() : 0.0;
+  rep.safety_factor = options.safety_factor;
+  for (const auto& v : sc.vehicles) {
+    IdentifiedVehicle iv;
+    iv.name = v.name;
+    iv.preset = v.preset;
+    iv.model = v.controller.model;
+    iv.autopilot_kp_per_s2 = v.autopilot.k_p_per_s2;
+    iv.autopilot_kd_per_s = v.autopilot.k_d_per_s;
+    iv.autopilot_max_accel_mps2 = v.autopilot.max_accel_mps2;
+    rep.vehicles.push_back(iv);
+  }
+
+  CoSimulation sim(sc);
+  if (options.progress) sim.set_progress_hook(options.progress);
+  const RunMetrics& m = sim.run();
+  rep.solves = m.solves;
+  rep.infeasible_solves = m.infeasible_solves;
+  rep.trajectory_hash = m.trajectory_hash;
+
+  // the measured state at every tick (index = tick), from the per-tick trajectory samples
+  const int d = sc.dims;
+  const int64_t spt = sc.steps_per_tick;
+  const int64_t ticks = sc.total_steps / spt + 1;
+  std::vector<const TrajectorySample*> at_tick(static_cast<size_t>(ticks), nullptr);
+  for (const auto& s : sim.trajectory())
+    if (s.physics_step % spt == 0 && s.physics_step / spt < ticks)
+      at_tick[static_cast<size_t>(s.physics_step / spt)] = &s;
+
+  // fallbacks per vehicle, by tick
+  const auto n = static_cast<int>(sc.vehicles.size());
+  std::vector<std::set<int64_t>> fell_back(static_cast<size_t>(n));
+  for (const auto& e : sim.events())
+    if (e.kind == RunEventKind::fallback && e.vehicle >= 0 && e.vehicle < n) {
+      fell_back[static_cast<size_t>(e.vehicle)].insert(e.physics_step / spt);
+      ++rep.fallbacks;
+    }
+
+  // each vehicle's updates in tick order: (tick, command)
+  std::vector<std::vector<std::pair<int64_t, Eigen::VectorXd>>> updates(static_cast<size_t>(n));
+  for (const auto& c : sim.commands())
+    if (c.vehicle >= 0 && c.vehicle < n) updates[static_cast<size_t>(c.vehicle)].emplace_back(c.tick, c.command_m.head(d));
+
+  for (int i = 0; i < n; ++i) {
+    auto& up = updates[static_cast<size_t>(i)];
+    std::stable_sort(up.begin(), up.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    auto& iv = rep.vehicles[static_cast<size_t>(i)];
+    iv.updates = static_cast<int64_t>(up.size());
+    const auto& model = iv.model;
+    std::map<int64_t, controller::LinearModel> models;  // per gap
+    auto state = [&](int64_t tick) {
+      const auto& s = at_tick[static_cast<size_t>(tick)]->states[static_cast<size_t>(i)];
+      Eigen::VectorXd x(2 * d);
+      x.head(d) = s.position_W_m.head(d);
+      x.tail(d) = s.velocity_W_mps.head(d);
+      return x;
+    };
+    Eigen::VectorXd prev_accel;
+    for (size_t j = 0; j + 1 < up.size(); ++j) {
+      const int64_t k = up[j].first, k2 = up[j + 1].first;
+      const int64_t gap = k2 - k;
+      if (gap <= 0 || k < 0 || k2 >= ticks || !at_tick[static_cast<size_t>(k)] || !at_tick[static_cast<size_t>(k2)])
+        continue;
+      const std::vector<int64_t> planned = sc.controller.update_sequence.step_ticks(i, k, 1, sc.controller.scheme);
+      if (planned.empty() || planned[0] != gap) ++rep.schedule_mismatches;
+      auto it = models.find(gap);
+      if (it == models.end())
+        it = models.emplace(gap, controller::discretize(model, static_cast<double>(gap) * sc.tick_s())).first;
+      const Eigen::VectorXd x0 = state(k), x1 = state(k2);
+      const Eigen::VectorXd& u = up[j].second;
+      const Eigen::VectorXd e = x1 - (it->second.A * x0 + it->second.B * u);
+      const Eigen::VectorXd accel = model.kp_per_s2 * (u - x0.head(d)) - model.kd_per_s * x0.tail(d);
+      const bool fb = fell_back[static_cast<size_t>(i)].count(k) > 0;
+      const bool after = j > 0 && fell_back[static_cast<size_t>(i)].count(up[j - 1].first) > 0;
+      for (int a = 0; a < d; ++a) {
+        Residual r;
+        r.vehicle = i;
+        r.tick = k;
+        r.gap_ticks = gap;
+        r.axis = a;
+        r.position_m = e(a);
+        r.velocity_mps = e(d + a);
+        r.command_accel_mps2 = accel(a);
+        if (prev_accel.size() == d) r.previous_accel_mps2 = prev_accel(a);
+        r.fallback = fb;
+        r.after_fallback = after;
+        rep.residuals.push_back(r);
+      }
+      ++iv.residual_updates;
+      prev_accel = accel;
+    }
+  }
+
+  rep.regular = make_groups(rep, false);
+  rep.near_fallback = make_groups(rep, true);
+  rep.max_regular = max_box(rep, 1.0, false, "");
+  rep.suggested_w = max_box(rep, options.safety_factor, false, "");
+  rep.suggested_w_with_fallback = max_box(rep, options.safety_factor, true, "");
+  std::vector<std::string> presets;
+  for (const auto& v : rep.vehicles)
+    if (std::find(presets.begin(), presets.end(), v.preset) == presets.end()) presets.push_back(v.preset);
+  for (const auto& p : presets) rep.suggested_w_per_preset.emplace_back(p, max_box(rep, options.safety_factor, false, p));
+  return rep;
+}
+
+std::string identify_json(const IdentifyReport& rep) {
+  nlohmann::json j;
+  j["scenario"] = rep.scenario;
+  j["variant"] = rep.variant;
+  j["file"] = rep.file;
+  j["overrides"] = rep.overrides;
+  j["seed"] = rep.seed;
+  j["dims"] = rep.dims;
+  j["tick_s"] = rep.tick_s;
+  j["physics_step_s"] = rep.physics_step_s;
+  j["duration_s"] = rep.duration_s;
+  j["scheme"] = rep.scheme;
+  j["update_sequence"] = rep.update_sequence;
+  j["kicks"] = rep.kicks_in_scenario ? "switched off for the identification" : "none in the scenario";
+  j["wind_max_force_N"] = rep.wind_max_force_N;
+  j["controller_robust"] = rep.robust;
+  j["controller_w_bar_max_m"] = rep.w_bar_max_m;
+  j["method"] =
+      "e = x_meas(k+) - (A x_meas(k) + B u_k), (A, B) = discretize(model, (k+ - k) tick), per vehicle update k and its "
+      "next update k+, per axis; |e| quantiles by nearest rank; regular = no fallback at k nor at the update before";
+  nlohmann::json vs = nlohmann::json::array();
+  for (const auto& v : rep.vehicles) {
+    nlohmann::json x;
+    x["name"] = v.name;
+    x["preset"] = v.preset;
+    x["model_kp_per_s2"] = v.model.kp_per_s2;
+    x["model_kd_per_s"] = v.model.kd_per_s;
+    x["autopilot_kp_per_s2"] = {v.autopilot_kp_per_s2.x(), v.autopilot_kp_per_s2.y(), v.autopilot_kp_per_s2.z()};
+    x["autopilot_kd_per_s"] = {v.autopilot_kd_per_s.x(), v.autopilot_kd_per_s.y(), v.autopilot_kd_per_s.z()};
+    x["autopilot_max_accel_mps2"] = v.autopilot_max_accel_mps2;
+    x["updates"] = v.updates;
+    x["residual_updates"] = v.residual_updates;
+    vs.push_back(x);
+  }
+  j["vehicles"] = vs;
+  j["run"] = {{"solves", rep.solves},
+              {"infeasible_solves", rep.infeasible_solves},
+              {"fallbacks", rep.fallbacks},
+              {"schedule_mismatches", rep.schedule_mismatches},
+              {"trajectory_hash", rep.trajectory_hash}};
+  j["quantiles"] = {0.5, 0.9, 0.99, 1.0};
+  nlohmann::json reg = nlohmann::json::array(), nf = nlohmann::json::array();
+  for (const auto& g : rep.regular) reg.push_back(group_json(g));
+  for (const auto& g : rep.near_fallback) nf.push_back(group_json(g));
+  j["regular"] = reg;
+  j["near_fallback"] = nf;
+  nlohmann::json w;
+  w["safety_factor"] = rep.safety_factor;
+  w["max_regular"] = box_json(rep.max_regular);
+  w["suggested"] = box_json(rep.suggested_w);
+  w["suggested_with_fallback"] = box_json(rep.suggested_w_with_fallback);
+  nlohmann::json pp = nlohmann::json::object();
+  for (const auto& [name, b] : rep.suggested_w_per_preset) pp[name] = box_json(b);
+  w["suggested_per_preset"] = pp;
+  j["w_box"] = w;
+  return j.dump(1) + "\n";
+}
+
+std::string identify_csv(const IdentifyReport& rep) {
+  std::ostringstream o;
+  o << "vehicle,name,preset,tick,time_s,step_ticks,step_s,axis,e_p_m,e_v_mps,a_cmd_mps2,a_prev_mps2,fallback,"
+       "after_fallback\n";
+  for (const auto& r : rep.residuals) {
+    const auto& v = rep.vehicles[static_cast<size_t>(r.vehicle)];
+    o << r.vehicle << ',' << v.name << ',' << v.preset << ',' << r.tick << ','
+      << csv_num(static_cast<double>(r.tick) * rep.tick_s) << ',' << r.gap_ticks << ','
+      << csv_num(static_cast<double>(r.gap_ticks) * rep.tick_s) << ',' << kAxis[r.axis] << ','
+      << csv_num(r.position_m) << ',' << csv_num(r.velocity_mps) << ',' << csv_num(r.command_accel_mps2) << ','
+      << csv_num(r.previous_accel_mps2) << ',' << (r.fallback ? 1 : 0) << ',' << (r.after_fallback ? 1 : 0) << '\n';
+  }
+  return o.str();
+}
+
+std::string identify_table(const IdentifyReport& rep) {
+  std::ostringstream o;
+  std::string label = rep.scenario + (rep.variant.empty() ? "" : " [" + rep.variant + "]");
+  o << "identify " << label << ", seed " << rep.seed << ": " << rep.vehicles.size() << " vehicle(s), " << rep.scheme
+    << " σ = (" << rep.update_sequence << "), τ = " << fmt("%g", rep.tick_s) << " s; kicks "
+    << (rep.kicks_in_scenario ? "switched off" : "none") << ", wind "
+    << (rep.wind_max_force_N > 0 ? fmt("%g N", rep.wind_max_force_N) : std::string("none")) << "\n";
+  for (const auto& v : rep.vehicles)
+    o << "  " << v.name << " (" << v.preset << "): model k_p " << fmt("%g", v.model.kp_per_s2) << ", k_d "
+      << fmt("%g", v.model.kd_per_s) << "; autopilot k_p " << fmt("%g", v.autopilot_kp_per_s2.x()) << ", k_d "
+      << fmt("%g", v.autopilot_kd_per_s.x()) << ", |a| ≤ " << fmt("%g", v.autopilot_max_accel_mps2) << " m/s²; "
+      << v.residual_updates << " residual updates\n";
+  o << "  run: " << rep.solves << " solves, " << rep.infeasible_solves << " infeasible, " << rep.fallbacks
+    << " fallbacks; trajectory hash " << rep.trajectory_hash << "\n";
+  if (rep.schedule_mismatches > 0)
+    o << "  note: " << rep.schedule_mismatches
+      << " update(s) came after a gap other than the initial σ's step (the actual gap was used)\n";
+  o << "\none-step residual |e| = |x_meas(k⁺) − (A x_k + B u_k)|, regular updates (no fallback at k or the update "
+       "before):\n\n";
+  table_rows(o, rep.regular);
+  if (!rep.near_fallback.empty()) {
+    o << "\nupdates at or right after a fallback (" << rep.fallbacks << " fallbacks):\n\n";
+    table_rows(o, rep.near_fallback);
+  }
+  o << "\nmax over the regular updates:      " << box_text(rep.max_regular) << "\n";
+  o << "suggested W box (× " << fmt("%g", rep.safety_factor) << "):        " << box_text(rep.suggested_w) << "\n";
+  if (!rep.near_fallback.empty())
+    o << "with the fallback updates (× " << fmt("%g", rep.safety_factor)
+      << "): " << box_text(rep.suggested_w_with_fallback) << "\n";
+  if (rep.robust)
+    o << "the controller assumes: |w_p| ≤ " << fmt("%g", rep.w_bar_max_m) << " m (kicks), no velocity part\n";
+  return o.str();
+}
+
+void prepare_identify_dir(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+    throw std::invalid_argument("output folder " + dir.string() + ": exists and is not a folder");
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::invalid_argument("output folder " + dir.string() + ": cannot create it: " + ec.message());
+  // writable? (a run of minutes should not end in "cannot write")
+  const auto probe = dir / "identify.json.tmp";
+  {
+    std::ofstream f(probe, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::invalid_argument("output folder " + dir.string() + ": not writable");
+  }
+  std::filesystem::remove(probe, ec);
+}
+
+void write_identify(const IdentifyReport& report, const std::filesystem::path& dir) {
+  write_atomically(dir / "identify.json", identify_json(report));
+  write_atomically(dir / "identify.csv", identify_csv(report));
+}
+
+}  // namespace skein::cosim

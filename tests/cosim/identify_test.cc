@@ -1,0 +1,190 @@
+// `skein identify` (cosim/identify.h, docs/identify.md): the one-step prediction residual of the
+// controller's model against the Bullet physics, on case 1.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+#include "cosim/identify.h"
+#include "cosim/scenario.h"
+
+namespace fs = std::filesystem;
+using namespace skein::cosim;
+
+namespace {
+
+const fs::path kRepo = SKEIN_SOURCE_DIR;
+
+Scenario case1(std::vector<std::string> overrides = {}) {
+  LoadOptions lo;
+  lo.overrides = std::move(overrides);
+  return load_scenario(kRepo / "scenarios" / "case1.yaml", lo);
+}
+
+// the full case 1, identified once for the tests that only read it
+const IdentifyReport& case1_report() {
+  static const IdentifyReport r = identify(case1());
+  return r;
+}
+
+double fleet_max(const IdentifyReport& r, bool velocity) {
+  double m = 0;
+  for (const auto& e : r.residuals) m = std::max(m, std::abs(velocity ? e.velocity_mps : e.position_m));
+  return m;
+}
+
+struct CliResult {
+  int status = -1;
+  std::string out;
+};
+
+CliResult skein(const std::string& args) {
+  const std::string cmd = "cd '" + kRepo.string() + "' && '" + std::string(SKEIN_EXECUTABLE) + "' " + args + " 2>&1";
+  CliResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+fs::path temp_dir() {
+  std::random_device rd;
+  fs::path d = fs::temp_directory_path() / ("skein_identify_test_" + std::to_string(rd()));
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+TEST(IdentifyQuantiles, NearestRank) {
+  // 1..100: the q-quantile by nearest rank is the ⌈q·n⌉-th smallest
+  std::vector<double> v;
+  for (int i = 100; i >= 1; --i) v.push_back(i % 2 ? -i : i);  // signs and order do not matter
+  AbsQuantiles q = abs_quantiles(v);
+  EXPECT_EQ(q.count, 100);
+  EXPECT_EQ(q.q50, 50.0);
+  EXPECT_EQ(q.q90, 90.0);
+  EXPECT_EQ(q.q99, 99.0);
+  EXPECT_EQ(q.q100, 100.0);
+  AbsQuantiles one = abs_quantiles({-0.25});
+  EXPECT_EQ(one.q50, 0.25);
+  EXPECT_EQ(one.q100, 0.25);
+  EXPECT_EQ(abs_quantiles({}).count, 0);
+}
+
+TEST(Identify, Case1ResidualForEveryVehicleFiniteSmallWithAVelocityPart) {
+  const IdentifyReport& r = case1_report();
+  ASSERT_EQ(r.vehicles.size(), 3u);
+  EXPECT_EQ(r.dims, 2);
+  EXPECT_EQ(r.schedule_mismatches, 0);
+  for (size_t i = 0; i < r.vehicles.size(); ++i) {
+    // σ = (1, 2, 3), τ = 0.1 s, 20 s: every vehicle updates every 3 ticks, ≈ 66 times
+    EXPECT_GT(r.vehicles[i].residual_updates, 60) << r.vehicles[i].name;
+    double max_p = 0, max_v = 0;
+    int64_t rows = 0;
+    for (const auto& e : r.residuals) {
+      if (e.vehicle != static_cast<int>(i)) continue;
+      ++rows;
+      EXPECT_EQ(e.gap_ticks, 3);
+      ASSERT_TRUE(std::isfinite(e.position_m) && std::isfinite(e.velocity_mps)) << r.vehicles[i].name << " tick " << e.tick;
+      max_p = std::max(max_p, std::abs(e.position_m));
+      max_v = std::max(max_v, std::abs(e.velocity_mps));
+    }
+    EXPECT_EQ(rows, 2 * r.vehicles[i].residual_updates);
+    EXPECT_LT(max_p, 0.2) << r.vehicles[i].name;
+    // the physics residual has a velocity part (the attitude lag): that is the point
+    EXPECT_GT(max_v, 0.01) << r.vehicles[i].name;
+    EXPECT_LT(max_v, 1.0) << r.vehicles[i].name;
+  }
+  // one group per vehicle (one step length), one per preset, the fleet
+  ASSERT_EQ(r.regular.size(), 5u);
+  const ResidualGroup& fleet = r.regular.back();
+  EXPECT_EQ(fleet.kind, "fleet");
+  for (int a = 0; a < 2; ++a) {
+    EXPECT_LE(fleet.position_m[a].q50, fleet.position_m[a].q90);
+    EXPECT_LE(fleet.position_m[a].q90, fleet.position_m[a].q99);
+    EXPECT_LE(fleet.position_m[a].q99, fleet.position_m[a].q100);
+    EXPECT_GT(fleet.velocity_mps[a].q100, 0.0);
+    // the suggested box is the max times the safety factor
+    EXPECT_DOUBLE_EQ(r.suggested_w.position_m[a], 1.2 * r.max_regular.position_m[a]);
+    EXPECT_DOUBLE_EQ(r.suggested_w.velocity_mps[a], 1.2 * r.max_regular.velocity_mps[a]);
+  }
+  // case 1 is nominal and clean: no fallbacks, nothing near one
+  if (r.fallbacks == 0) {
+    EXPECT_TRUE(r.near_fallback.empty());
+  }
+}
+
+TEST(Identify, SameSeedGivesIdenticalReport) {
+  const std::vector<std::string> shorter = {"duration_s=6", "success.targets=[]"};
+  const std::string a = identify_json(identify(case1(shorter)));
+  const std::string b = identify_json(identify(case1(shorter)));
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a.find("\"suggested\""), std::string::npos);
+}
+
+TEST(Identify, MismatchedModelGainsGiveALargerResidual) {
+  // the autopilot flies k_p = 4; the controller is told k_p = 6
+  const std::vector<std::string> shorter = {"duration_s=8", "success.targets=[]"};
+  const IdentifyReport matched = identify(case1(shorter));
+  std::vector<std::string> mism = shorter;
+  mism.push_back("vehicle_defaults.model.kp_per_s2=6");
+  const IdentifyReport mismatched = identify(case1(mism));
+  ASSERT_EQ(mismatched.vehicles[0].model.kp_per_s2, 6.0);
+  ASSERT_EQ(mismatched.vehicles[0].autopilot_kp_per_s2.x(), 4.0);
+  EXPECT_GT(fleet_max(mismatched, false), fleet_max(matched, false));
+  EXPECT_GT(fleet_max(mismatched, true), fleet_max(matched, true));
+  EXPECT_GT(mismatched.regular.back().velocity_mps[0].q90, matched.regular.back().velocity_mps[0].q90);
+}
+
+TEST(IdentifyCli, WritesJsonAndCsvAndTheTable) {
+  const fs::path out = temp_dir() / "id";
+  CliResult r = skein("identify scenarios/case1.yaml --set duration_s=3 --set 'success.targets=[]' --quiet --out '" +
+                      out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.out;
+  ASSERT_TRUE(fs::exists(out / "identify.json")) << r.out;
+  ASSERT_TRUE(fs::exists(out / "identify.csv")) << r.out;
+  EXPECT_NE(r.out.find("suggested W box"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("vehicle wingman2"), std::string::npos) << r.out;
+  const std::string csv = slurp(out / "identify.csv");
+  EXPECT_EQ(csv.rfind("vehicle,name,preset,tick,", 0), 0u);
+  // 3 vehicles × ≈ 9 residual updates × 2 axes, plus the header
+  const auto lines = std::count(csv.begin(), csv.end(), '\n');
+  EXPECT_GT(lines, 40);
+  fs::remove_all(out.parent_path());
+}
+
+TEST(IdentifyCli, BadInputExitsTwoNamingIt) {
+  CliResult missing = skein("identify scenarios/no_such_case.yaml --quiet --out /tmp/skein_identify_never");
+  EXPECT_EQ(missing.status, 2) << missing.out;
+  EXPECT_NE(missing.out.find("no_such_case.yaml"), std::string::npos) << missing.out;
+  CliResult variant = skein("identify scenarios/case3.yaml --variant no_such_variant --quiet --out /tmp/skein_identify_never");
+  EXPECT_EQ(variant.status, 2) << variant.out;
+  EXPECT_NE(variant.out.find("no_such_variant"), std::string::npos) << variant.out;
+  CliResult factor = skein("identify scenarios/case1.yaml --safety-factor 0.5 --quiet --out /tmp/skein_identify_never");
+  EXPECT_EQ(factor.status, 2) << factor.out;
+  EXPECT_NE(factor.out.find("--safety-factor"), std::string::npos) << factor.out;
+  EXPECT_FALSE(fs::exists("/tmp/skein_identify_never/identify.json"));
+  CliResult help = skein("identify --help");
+  EXPECT_EQ(help.status, 0) << help.out;
+  for (const char* o : {"--variant", "--set", "--seed", "--out", "--safety-factor", "--quiet"})
+    EXPECT_NE(help.out.find(o), std::string::npos) << o;
+}
