@@ -46,7 +46,7 @@ struct CliResult {
   std::string out;
 };
 
-CliResult skein(const std::string& args) {
+CliResult run_skein(const std::string& args) {
   const std::string cmd = "cd '" + kRepo.string() + "' && '" + std::string(SKEIN_EXECUTABLE) + "' " + args + " 2>&1";
   CliResult r;
   FILE* p = popen(cmd.c_str(), "r");
@@ -134,20 +134,18 @@ TEST(Identify, Case1ResidualForEveryVehicleFiniteSmallWithAVelocityPart) {
 }
 
 TEST(Identify, SameSeedGivesIdenticalReport) {
-  const std::vector<std::string> shorter = {"duration_s=6", "success.targets=[]"};
-  const std::string a = identify_json(identify(case1(shorter)));
-  const std::string b = identify_json(identify(case1(shorter)));
+  const IdentifyReport again = identify(case1());
+  const std::string a = identify_json(case1_report());
+  const std::string b = identify_json(again);
   EXPECT_EQ(a, b);
+  EXPECT_EQ(identify_csv(case1_report()), identify_csv(again));
   EXPECT_NE(a.find("\"suggested\""), std::string::npos);
 }
 
 TEST(Identify, MismatchedModelGainsGiveALargerResidual) {
   // the autopilot flies k_p = 4; the controller is told k_p = 6
-  const std::vector<std::string> shorter = {"duration_s=8", "success.targets=[]"};
-  const IdentifyReport matched = identify(case1(shorter));
-  std::vector<std::string> mism = shorter;
-  mism.push_back("vehicle_defaults.model.kp_per_s2=6");
-  const IdentifyReport mismatched = identify(case1(mism));
+  const IdentifyReport& matched = case1_report();
+  const IdentifyReport mismatched = identify(case1({"vehicle_defaults.model.kp_per_s2=6"}));
   ASSERT_EQ(mismatched.vehicles[0].model.kp_per_s2, 6.0);
   ASSERT_EQ(mismatched.vehicles[0].autopilot_kp_per_s2.x(), 4.0);
   EXPECT_GT(fleet_max(mismatched, false), fleet_max(matched, false));
@@ -157,7 +155,7 @@ TEST(Identify, MismatchedModelGainsGiveALargerResidual) {
 
 TEST(IdentifyCli, WritesJsonAndCsvAndTheTable) {
   const fs::path out = temp_dir() / "id";
-  CliResult r = skein("identify scenarios/case1.yaml --set duration_s=3 --set 'success.targets=[]' --quiet --out '" +
+  CliResult r = run_skein("identify scenarios/case1.yaml --set duration_s=3 --set 'success.targets=[]' --quiet --out '" +
                       out.string() + "'");
   ASSERT_EQ(r.status, 0) << r.out;
   ASSERT_TRUE(fs::exists(out / "identify.json")) << r.out;
@@ -173,17 +171,17 @@ TEST(IdentifyCli, WritesJsonAndCsvAndTheTable) {
 }
 
 TEST(IdentifyCli, BadInputExitsTwoNamingIt) {
-  CliResult missing = skein("identify scenarios/no_such_case.yaml --quiet --out /tmp/skein_identify_never");
+  CliResult missing = run_skein("identify scenarios/no_such_case.yaml --quiet --out /tmp/skein_identify_never");
   EXPECT_EQ(missing.status, 2) << missing.out;
   EXPECT_NE(missing.out.find("no_such_case.yaml"), std::string::npos) << missing.out;
-  CliResult variant = skein("identify scenarios/case3.yaml --variant no_such_variant --quiet --out /tmp/skein_identify_never");
+  CliResult variant = run_skein("identify scenarios/case3.yaml --variant no_such_variant --quiet --out /tmp/skein_identify_never");
   EXPECT_EQ(variant.status, 2) << variant.out;
   EXPECT_NE(variant.out.find("no_such_variant"), std::string::npos) << variant.out;
-  CliResult factor = skein("identify scenarios/case1.yaml --safety-factor 0.5 --quiet --out /tmp/skein_identify_never");
+  CliResult factor = run_skein("identify scenarios/case1.yaml --safety-factor 0.5 --quiet --out /tmp/skein_identify_never");
   EXPECT_EQ(factor.status, 2) << factor.out;
   EXPECT_NE(factor.out.find("--safety-factor"), std::string::npos) << factor.out;
   EXPECT_FALSE(fs::exists("/tmp/skein_identify_never/identify.json"));
-  CliResult help = skein("identify --help");
+  CliResult help = run_skein("identify --help");
   EXPECT_EQ(help.status, 0) << help.out;
   for (const char* o : {"--variant", "--set", "--seed", "--out", "--safety-factor", "--quiet"})
     EXPECT_NE(help.out.find(o), std::string::npos) << o;
