@@ -424,6 +424,8 @@ std::string identify_table(const IdentifyReport& rep) {
       << v.residual_updates << " residual updates\n";
   o << "  run: " << rep.solves << " solves, " << rep.infeasible_solves << " infeasible, " << rep.fallbacks
     << " fallbacks; trajectory hash " << rep.trajectory_hash << "\n";
+  if (rep.wind_max_force_N <= 0)
+    o << "  note: no wind and the kicks off: nothing in this run is random, every seed flies the same\n";
   if (rep.schedule_mismatches > 0)
     o << "  note: " << rep.schedule_mismatches
       << " update(s) came after a gap other than the initial σ's step (the actual gap was used)\n";
