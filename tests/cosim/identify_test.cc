@@ -186,3 +186,26 @@ TEST(IdentifyCli, BadInputExitsTwoNamingIt) {
   for (const char* o : {"--variant", "--set", "--seed", "--out", "--safety-factor", "--quiet"})
     EXPECT_NE(help.out.find(o), std::string::npos) << o;
 }
+
+TEST(Identify, Case3RobustReportsTheFallbackUpdatesSeparately) {
+  // without kicks the robust case 3 still loses feasibility in front of wall 1 (docs/mpc.md §8)
+  LoadOptions lo;
+  lo.variant = "robust";
+  const IdentifyReport r = identify(load_scenario(kRepo / "scenarios" / "case3.yaml", lo));
+  EXPECT_TRUE(r.kicks_in_scenario);
+  ASSERT_GT(r.infeasible_solves, 0);
+  ASSERT_GT(r.fallbacks, 0);
+  ASSERT_FALSE(r.near_fallback.empty());
+  EXPECT_EQ(r.near_fallback.back().kind, "fleet");
+  int64_t flagged = 0;
+  for (const auto& e : r.residuals) flagged += e.fallback ? 1 : 0;
+  EXPECT_EQ(flagged, 2 * r.fallbacks);  // one residual per axis for every fallback update
+  // the fallback updates are the large ones, and the box with them contains the one without
+  EXPECT_GT(r.near_fallback.back().velocity_mps[0].q100, r.regular.back().velocity_mps[0].q100);
+  for (int a = 0; a < 2; ++a) {
+    EXPECT_GE(r.suggested_w_with_fallback.velocity_mps[a], r.suggested_w.velocity_mps[a]);
+    EXPECT_GE(r.suggested_w_with_fallback.position_m[a], r.suggested_w.position_m[a]);
+  }
+  EXPECT_EQ(r.regular.back().updates + r.near_fallback.back().updates,
+            r.vehicles[0].residual_updates + r.vehicles[1].residual_updates);
+}
