@@ -1,0 +1,3 @@
+# hostile case: bad YAML syntax (an unclosed flow list)
+name: [unclosed
+duration_s: 2

@@ -1,0 +1,23 @@
+# hostile case merge_one_group: a merge of a single group
+name: tiny
+dims: 2
+altitude_m: 1.0
+workspace: {min_m: [-5, -5, 0], max_m: [10, 5, 5]}
+physics: {step_s: 0.0025}
+duration_s: 2
+vehicles:
+  - {name: leader, position_m: [0, 0]}
+  - {name: wing, position_m: [0, -1]}
+controller:
+  update_sequence: [leader, wing]
+  tick_s: 0.1
+  horizon: 3
+obstacles:
+  - {name: block, mesh: obstacles/box_prism.obj, position_m: [4, 0, 0]}
+groups:
+  - {name: fleet, leader: leader, members: [wing], shape: line, spacing_m: 1.0, target_m: [8, 0]}
+timeline:
+  - at_s: 0.5
+    merge:
+      groups: [fleet]
+      into: {name: fleet2, leader: leader, members: [wing], target_m: [8, 0]}

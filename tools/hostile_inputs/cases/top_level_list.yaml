@@ -1,0 +1,3 @@
+# hostile case: the top level is a list
+- name: tiny
+- duration_s: 2

@@ -1,0 +1,2 @@
+# hostile case: the top level is a scalar
+just some text
