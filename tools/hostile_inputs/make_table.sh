@@ -68,13 +68,22 @@ clean_log() {
   done
 }
 
-declare -a ROWS=() OPEN=()
+declare -a ROWS=() OPEN=() NOTED=()
+declare -A NOTES=()
+# notes first (they may come after their case)
+while IFS= read -r raw || [[ -n $raw ]]; do
+  [[ $raw == @note* ]] || continue
+  IFS='|' read -r f_id f_text <<< "${raw#@note}"
+  NOTES[$(trim "$f_id")]=$(trim "${f_text-}")
+done < "$CASES"
+
 n=0
 n_pass=0
 ids=" "
 
 while IFS= read -r raw || [[ -n $raw ]]; do
   [[ -z $(trim "$raw") || $(trim "$raw") == \#* ]] && continue
+  [[ $raw == @note* ]] && continue
   IFS='|' read -r f_id f_class f_exit f_expect f_cmd <<< "$raw"
   id=$(trim "$f_id")
   class=$(trim "${f_class-}")
@@ -133,17 +142,19 @@ while IFS= read -r raw || [[ -n $raw ]]; do
   elif ((msg_ok == 0)); then
     problem="the message does not contain '$expect'"
   fi
+  note=${NOTES[$id]-}
   if [[ -n $problem ]]; then
-    OPEN+=("$id: $problem -- $(cell_text "$msg")")
+    OPEN+=("\`$id\`: $problem; message: $(cell_code "$msg")${note:+. $note}")
     echo "FAIL $id: $problem" >&2
     msg_cell="**open** ($problem): $(cell_code "$msg")"
   else
     n_pass=$((n_pass + 1))
     if [[ $class == open* ]]; then
-      OPEN+=("$id: $(cell_text "$class") -- $(cell_text "$msg")")
+      OPEN+=("\`$id\`: $(cell_text "$class"); message: $(cell_code "$msg")${note:+. $note}")
       msg_cell="**open**: $(cell_code "$msg")"
     else
       msg_cell=$(cell_code "$msg")
+      [[ -n $note ]] && NOTED+=("\`$id\`: $note")
     fi
   fi
   shown_cmd=${cmd//\$ROOT\/\$C\//\$ROOT/cases/}
@@ -166,7 +177,8 @@ The script exits non-zero if any case's exit code differs from the one \`cases.t
 case exits 3 or dies by a signal or runs past its 20 s timeout, or if the message lacks the string
 the case expects. Each case runs from the repository root with a fresh scratch folder (\`\$TMP\`) and
 a 4 GiB address-space limit; the message is the first line of stdout and stderr together that
-contains the case's expected string, with the repository root stripped from paths.
+contains the case's expected string, with the repository root stripped from paths. Rows are
+reproducible except for timings (the interrupted run's stop time).
 
 The exit-code contract of \`skein\` (app/main.cc):
 
@@ -194,6 +206,12 @@ EOF
     echo "## Open cases"
     echo
     for o in "${OPEN[@]}"; do echo "- $o"; done
+  fi
+  if ((${#NOTED[@]} > 0)); then
+    echo
+    echo "## Notes"
+    echo
+    for o in "${NOTED[@]}"; do echo "- $o"; done
   fi
 } > "$DOC"
 

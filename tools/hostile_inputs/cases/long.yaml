@@ -4,7 +4,7 @@ dims: 2
 altitude_m: 1.0
 workspace: {min_m: [-5, -5, 0], max_m: [10, 5, 5]}
 physics: {step_s: 0.0025}
-duration_s: 600
+duration_s: 3600
 vehicles:
   - {name: leader, position_m: [0, 0]}
   - {name: wing, position_m: [0, -1]}

@@ -14,6 +14,6 @@ controller:
   horizon: 3
 obstacles:
   - {name: block, mesh: obstacles/box_prism.obj, position_m: [4, 0, 0]}
+  - {name: block, mesh: obstacles/box_prism.obj, position_m: [4, 3, 0]}
 groups:
   - {name: fleet, leader: leader, members: [wing], shape: line, spacing_m: 1.0, target_m: [8, 0]}
-  - {name: block, mesh: obstacles/box_prism.obj, position_m: [4, 3, 0]}

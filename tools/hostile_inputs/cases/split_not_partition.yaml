@@ -1,4 +1,4 @@
-# hostile case split_not_partition: a split whose new groups do not hold the group's vehicles
+# hostile case split_not_partition: a split whose new groups do not hold all of the group's vehicles
 name: tiny
 dims: 2
 altitude_m: 1.0
@@ -8,18 +8,19 @@ duration_s: 2
 vehicles:
   - {name: leader, position_m: [0, 0]}
   - {name: wing, position_m: [0, -1]}
+  - {name: wing2, position_m: [0, -2]}
 controller:
-  update_sequence: [leader, wing]
+  update_sequence: [leader, wing, wing2]
   tick_s: 0.1
   horizon: 3
 obstacles:
   - {name: block, mesh: obstacles/box_prism.obj, position_m: [4, 0, 0]}
 groups:
-  - {name: fleet, leader: leader, members: [wing], shape: line, spacing_m: 1.0, target_m: [8, 0]}
+  - {name: fleet, leader: leader, members: [wing, wing2], shape: line, spacing_m: 1.0, target_m: [8, 0]}
 timeline:
   - at_s: 0.5
     split:
       group: fleet
       into:
         - {name: a, leader: leader, target_m: [8, 0]}
-        - {name: b, leader: leader, target_m: [8, -2]}
+        - {name: b, leader: wing, target_m: [8, -2]}

@@ -1,4 +1,4 @@
-# hostile case variants_ok: a file with variants
+# hostile case variants_ok: a file with a valid variant
 name: tiny
 dims: 2
 altitude_m: 1.0
@@ -18,4 +18,3 @@ groups:
   - {name: fleet, leader: leader, members: [wing], shape: line, spacing_m: 1.0, target_m: [8, 0]}
 variants:
   slow: {controller.limits.v_max_mps: 1.0}
-  bad: {controller.horizon: 0}

@@ -1,0 +1,21 @@
+# hostile case variant_bad: a file with a valid and an invalid variant
+name: tiny
+dims: 2
+altitude_m: 1.0
+workspace: {min_m: [-5, -5, 0], max_m: [10, 5, 5]}
+physics: {step_s: 0.0025}
+duration_s: 2
+vehicles:
+  - {name: leader, position_m: [0, 0]}
+  - {name: wing, position_m: [0, -1]}
+controller:
+  update_sequence: [leader, wing]
+  tick_s: 0.1
+  horizon: 3
+obstacles:
+  - {name: block, mesh: obstacles/box_prism.obj, position_m: [4, 0, 0]}
+groups:
+  - {name: fleet, leader: leader, members: [wing], shape: line, spacing_m: 1.0, target_m: [8, 0]}
+variants:
+  slow: {controller.limits.v_max_mps: 1.0}
+  bad: {controller.horizon: 0}
