@@ -157,7 +157,7 @@ while IFS= read -r raw || [[ -n $raw ]]; do
       [[ -n $note ]] && NOTED+=("\`$id\`: $note")
     fi
   fi
-  shown_cmd=${cmd//\$ROOT\/\$C\//\$ROOT/cases/}
+  shown_cmd=${cmd//\$ROOT\/\$C\//\$ROOT/$C/}
   shown_cmd=${shown_cmd//\$C\//cases/}
   ROWS+=("| $id | $(cell_text "$class") | $(cell_code "$shown_cmd") | $exit_shown | $msg_cell |")
   printf '%-28s exit %-8s %s\n' "$id" "$exit_shown" "${problem:-ok}"
