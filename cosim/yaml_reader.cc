@@ -52,8 +52,16 @@ bool is_valid_utf8(const std::string& s) {
   return true;
 }
 
-// Duplicate keys (yaml-cpp keeps both and lookups see the first): an error naming both lines.
-void check_no_duplicate_keys(const YAML::Node& node, const std::string& origin, const std::string& path) {
+namespace {
+
+// A scenario of 2000 vehicles has ~40 000 nodes; a document that expands beyond this (YAML aliases
+// nested into a "billion laughs") is refused before anything copies or walks it further.
+constexpr std::size_t kMaxExpandedNodes = 500000;
+
+void check_keys(const YAML::Node& node, const std::string& origin, const std::string& path, std::size_t* visited) {
+  if (++*visited > kMaxExpandedNodes)
+    fail(origin, path, "the document expands to more than " + std::to_string(kMaxExpandedNodes) +
+                           " nodes (nested YAML aliases?); a scenario is far smaller");
   if (node.IsMap()) {
     std::map<std::string, int> first_line;
     for (auto it = node.begin(); it != node.end(); ++it) {
@@ -63,12 +71,20 @@ void check_no_duplicate_keys(const YAML::Node& node, const std::string& origin, 
       if (!inserted)
         fail(origin, join_path(path, key),
              "key given twice (lines " + std::to_string(pos->second) + " and " + std::to_string(line) + ")");
-      check_no_duplicate_keys(it->second, origin, join_path(path, key));
+      check_keys(it->second, origin, join_path(path, key), visited);
     }
   } else if (node.IsSequence()) {
     for (std::size_t i = 0; i < node.size(); ++i)
-      check_no_duplicate_keys(node[i], origin, path + "[" + std::to_string(i) + "]");
+      check_keys(node[i], origin, path + "[" + std::to_string(i) + "]", visited);
   }
+}
+
+}  // namespace
+
+// Duplicate keys (yaml-cpp keeps both and lookups see the first): an error naming both lines.
+void check_no_duplicate_keys(const YAML::Node& node, const std::string& origin, const std::string& path) {
+  std::size_t visited = 0;
+  check_keys(node, origin, path, &visited);
 }
 
 std::string join_path(const std::string& path, const std::string& key) {

@@ -79,7 +79,8 @@ std::string join_path(const std::string& path, const std::string& key);
 
 // Strict UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
 bool is_valid_utf8(const std::string& s);
-// Throws (fail) at the first key given twice in a mapping, naming both lines.
+// Throws (fail) at the first key given twice in a mapping, naming both lines, or when the document
+// expands (through aliases) to more nodes than any scenario has.
 void check_no_duplicate_keys(const YAML::Node& node, const std::string& origin, const std::string& path);
 
 // checks used with the helpers

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every hostile-input case of tools/hostile_inputs/cases.txt against a built `skein` and
-# writes the table docs/hostile_input.md (id | class | input | exit | message).
+# writes the table docs/hostile_input.md (or the second argument; id | class | input | exit | message).
 #
 #   tools/hostile_inputs/make_table.sh [path/to/skein]      (default: build/app/skein)
 #
@@ -24,7 +24,7 @@ fi
 BIN_ABS=$(realpath "$BIN")
 C=tools/hostile_inputs/cases
 CASES=tools/hostile_inputs/cases.txt
-DOC=docs/hostile_input.md
+DOC=${2:-docs/hostile_input.md}   # a second argument writes the table elsewhere (ctest does)
 TIMEOUT_S=20
 MEM_LIMIT_KB=$((4 * 1024 * 1024))
 MSG_MAX=300
