@@ -13,6 +13,28 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(SKEIN_BUILD_TESTS "Build the GoogleTest binaries" ON)
 option(SKEIN_BUILD_BENCH "Build the benchmarks in bench/" ON)
 
+# Sanitizer build (scripts/sanitize.sh, docs/fuzzing.md): every target, tests included, gets
+# ASan + UBSan, and any finding aborts (no recovery), so a test that triggers one fails.
+# -O1 keeps the suite fast enough for CI while leaving stacks readable; it comes after the build
+# type's -O flag on the command line, so it wins.
+option(SKEIN_SANITIZE "Build everything with -fsanitize=address,undefined,float-cast-overflow" OFF)
+if(SKEIN_SANITIZE)
+  set(SKEIN_SANITIZE_FLAGS -fsanitize=address,undefined,float-cast-overflow
+      -fno-sanitize-recover=all -fno-omit-frame-pointer -O1 -g)
+  add_compile_options(${SKEIN_SANITIZE_FLAGS})
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all)
+endif()
+
+# libFuzzer targets in tests/fuzz (scripts/fuzz.sh, docs/fuzzing.md). Needs clang: the whole tree
+# is instrumented for coverage and sanitizers, and only the fuzz executables link libFuzzer.
+option(SKEIN_FUZZ "Build the libFuzzer targets in tests/fuzz (CMAKE_CXX_COMPILER=clang++)" OFF)
+if(SKEIN_FUZZ)
+  if(SKEIN_SANITIZE)
+    message(FATAL_ERROR "SKEIN_FUZZ and SKEIN_SANITIZE are separate builds (build-fuzz/ and build-asan/): enable one")
+  endif()
+  include(cmake/fuzz.cmake)
+endif()
+
 # --- third-party dependencies: all from Debian 12 packages (see ../shared/design/dependencies.md)
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

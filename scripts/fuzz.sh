@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# libFuzzer campaigns (docs/fuzzing.md): builds build-fuzz/ with clang (SKEIN_FUZZ=ON: the
+# whole tree instrumented for coverage, ASan and UBSan) and runs one target or each in turn.
+#   scripts/fuzz.sh [TARGET] [SECONDS]   TARGET: scenario | mesh | all (default all), SECONDS: 60
+#   SKEIN_FUZZ_DIR=dir                   build folder (default: build-fuzz)
+#   SKEIN_JOBS=n                         build jobs (default: nproc)
+#   SKEIN_FUZZ_NO_BUILD=1                run the fuzzers already built
+# Crashing inputs (crash-*, leak-*, timeout-*, oom-*) are written to tests/fuzz/regressions/<target>/,
+# where the regression ctests pick them up; the growing corpus stays in build-fuzz/corpus/<target>/
+# and the log in build-fuzz/logs/<target>.log. Exit status: non-zero if any target found something.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$here"
+target="${1:-all}"
+seconds="${2:-60}"
+build_dir="${SKEIN_FUZZ_DIR:-build-fuzz}"
+jobs="${SKEIN_JOBS:-$(nproc)}"
+all_targets=(scenario mesh)
+case "$target" in
+  all) targets=("${all_targets[@]}") ;;
+  scenario|mesh) targets=("$target") ;;
+  *) echo "fuzz.sh: unknown target '$target' (scenario, mesh or all)" >&2; exit 2 ;;
+esac
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$here}"
+
+if [ "${SKEIN_FUZZ_NO_BUILD:-0}" != "1" ]; then
+  launcher=()
+  if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
+  echo "[fuzz] configuring $build_dir (clang, SKEIN_FUZZ=ON)"
+  nice -n 10 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Debug \
+    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ "${launcher[@]}" \
+    -DSKEIN_FUZZ=ON -DSKEIN_BUILD_BENCH=OFF -DSKEIN_BUILD_TESTS=ON >/dev/null
+  echo "[fuzz] building ${targets[*]/#/fuzz_}"
+  nice -n 10 cmake --build "$build_dir" -j "$jobs" --target "${targets[@]/#/fuzz_}"
+fi
+
+# seed corpus: the repo's own scenarios and meshes, plus hand-made inputs in tests/fuzz/seeds/
+seed_corpus() {
+  local t="$1" dir="$2"
+  mkdir -p "$dir"
+  case "$t" in
+    scenario)
+      cp -n scenarios/*.yaml "$dir"/ ;;
+    mesh)
+      # the first byte picks the extension (mesh_fuzz.cc): '0' obj, '1' stl, '2' ply
+      while IFS= read -r -d '' f; do
+        case "${f##*.}" in obj) sel=0 ;; stl) sel=1 ;; ply) sel=2 ;; esac
+        out="$dir/seed-$(echo "$f" | tr '/' '_')"
+        [ -e "$out" ] || { printf '%s' "$sel"; cat "$f"; } > "$out"
+      done < <(find assets \( -name '*.obj' -o -name '*.stl' -o -name '*.ply' \) -print0)
+      ;;
+  esac
+  find "tests/fuzz/seeds/$t" -type f ! -name 'README*' -exec cp -n {} "$dir"/ \;
+}
+
+# dictionaries: the mesh one is fixed; the scenario one is every key the shipped scenarios use,
+# plus the separators of the input format
+make_dict() {
+  local t="$1"
+  local out="$build_dir/$t.dict"
+  case "$t" in
+    mesh) cp tests/fuzz/mesh.dict "$out" ;;
+    scenario)
+      {
+        printf '"---overrides---"\n"@variant="\n"variants:"\n"nan"\n".inf"\n"1e308"\n"-1"\n"[]"\n"{}"\n'
+        grep -ohE '[a-z_][a-z0-9_]*:' scenarios/*.yaml | sort -u | sed 's/.*/"&"/'
+      } > "$out" ;;
+  esac
+  echo "$out"
+}
+
+export ASAN_OPTIONS="halt_on_error=1:print_stacktrace=1:detect_leaks=1"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+status=0
+for t in "${targets[@]}"; do
+  corpus="$build_dir/corpus/$t"
+  artifacts="tests/fuzz/regressions/$t"
+  mkdir -p "$artifacts" "$build_dir/logs"
+  seed_corpus "$t" "$corpus"
+  log="$build_dir/logs/$t.log"
+  echo "[fuzz] $t for $seconds s (corpus $corpus, findings to $artifacts/, log $log)"
+  rc=0
+  # Open findings in regressions/ are not fed back as corpus: they would stop every run at once.
+  dict="$(make_dict "$t")"
+  nice -n 15 "$build_dir/tests/fuzz/fuzz_$t" "$corpus" -dict="$dict" \
+    -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+    -artifact_prefix="$artifacts/" > "$log" 2>&1 || rc=$?
+  grep -E "^#[0-9]+ +(DONE|INITED)|stat::|SUMMARY|ERROR" "$log" | tail -12 || true
+  if [ "$rc" -ne 0 ]; then
+    echo "[fuzz] $t: FINDING (exit $rc), see $log and $artifacts/"
+    status=1
+  fi
+done
+exit "$status"

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Sanitizer job (docs/fuzzing.md): builds everything but the benchmarks in build-asan/ with gcc,
+# ASan + UBSan (+ float-cast-overflow), no recovery, -O1 -g and assertions on (Debug), then runs
+# the unit and integration tests there. Any sanitizer finding fails the script.
+#   scripts/sanitize.sh              configure + build + ctest -L "unit|integration"
+#   SKEIN_ASAN_DIR=dir               build folder (default: build-asan)
+#   SKEIN_JOBS=n                     build and test jobs (default: nproc)
+#   SKEIN_SANITIZE_TESTS=regex       ctest -R filter (default: all unit|integration tests)
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$here"
+build_dir="${SKEIN_ASAN_DIR:-build-asan}"
+jobs="${SKEIN_JOBS:-$(nproc)}"
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$here}"
+
+launcher=()
+if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
+
+# Any finding is fatal: halt at the first report, with its stack. LeakSanitizer works in this
+# container (ptrace is allowed), so leaks count too. These are also set for the build, because
+# gtest_discover_tests runs every test binary once at build time.
+export ASAN_OPTIONS="halt_on_error=1:abort_on_error=0:print_stacktrace=1:detect_leaks=1:strict_init_order=1:check_initialization_order=1:detect_stack_use_after_return=0"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:print_summary=1"
+# leaks inside uninstrumented system libraries (none needed today) would go in this file
+supp="$here/$build_dir/lsan.supp"
+mkdir -p "$build_dir"
+: > "$supp"
+export LSAN_OPTIONS="suppressions=$supp:print_suppressions=0"
+
+t0=$(date +%s)
+echo "[sanitize] configuring $build_dir (gcc, Debug, SKEIN_SANITIZE=ON, no benchmarks)"
+nice -n 10 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Debug \
+  -DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++ "${launcher[@]}" \
+  -DSKEIN_SANITIZE=ON -DSKEIN_BUILD_BENCH=OFF -DSKEIN_BUILD_TESTS=ON >/dev/null
+echo "[sanitize] building with $jobs jobs"
+nice -n 10 cmake --build "$build_dir" -j "$jobs"
+t1=$(date +%s)
+
+filter=()
+if [ -n "${SKEIN_SANITIZE_TESTS:-}" ]; then filter=(-R "$SKEIN_SANITIZE_TESTS"); fi
+echo "[sanitize] ctest -L 'unit|integration' ${filter[*]}"
+status=0
+nice -n 10 ctest --test-dir "$build_dir" -L "unit|integration" "${filter[@]}" \
+  --output-on-failure --timeout 1800 -j "$jobs" || status=$?
+t2=$(date +%s)
+
+# A report inside a test that still exited 0 (e.g. caught in a forked child) fails the job too.
+log="$build_dir/Testing/Temporary/LastTest.log"
+if [ -f "$log" ] && grep -Eq "ERROR: (AddressSanitizer|LeakSanitizer)|runtime error:" "$log"; then
+  echo "[sanitize] sanitizer reports in $log:"
+  grep -E -A3 "ERROR: (AddressSanitizer|LeakSanitizer)|runtime error:" "$log" | head -60
+  status=1
+fi
+echo "[sanitize] build $((t1 - t0)) s, tests $((t2 - t1)) s, total $((t2 - t0)) s"
+if [ "$status" -ne 0 ]; then
+  echo "[sanitize] FAILED (exit $status)"
+  exit 1
+fi
+echo "[sanitize] clean"
