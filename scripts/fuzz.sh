@@ -71,6 +71,8 @@ make_dict() {
 
 export ASAN_OPTIONS="halt_on_error=1:print_stacktrace=1:detect_leaks=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+# leaks inside uninstrumented dependencies (assimp's error paths), each explained in the file
+export LSAN_OPTIONS="suppressions=$here/tests/fuzz/lsan.supp:print_suppressions=0"
 status=0
 for t in "${targets[@]}"; do
   corpus="$build_dir/corpus/$t"

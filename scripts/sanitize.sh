@@ -21,11 +21,9 @@ if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=cc
 # gtest_discover_tests runs every test binary once at build time.
 export ASAN_OPTIONS="halt_on_error=1:abort_on_error=0:print_stacktrace=1:detect_leaks=1:strict_init_order=1:check_initialization_order=1:detect_stack_use_after_return=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:print_summary=1"
-# leaks inside uninstrumented system libraries (none needed today) would go in this file
-supp="$here/$build_dir/lsan.supp"
-mkdir -p "$build_dir"
-: > "$supp"
-export LSAN_OPTIONS="suppressions=$supp:print_suppressions=0"
+# leaks inside uninstrumented dependencies (assimp's error paths), each explained in the file;
+# the fuzz regression inputs run here too
+export LSAN_OPTIONS="suppressions=$here/tests/fuzz/lsan.supp:print_suppressions=0"
 
 t0=$(date +%s)
 echo "[sanitize] configuring $build_dir (gcc, Debug, SKEIN_SANITIZE=ON, no benchmarks)"
