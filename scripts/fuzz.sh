@@ -5,6 +5,8 @@
 #   SKEIN_FUZZ_DIR=dir                   build folder (default: build-fuzz)
 #   SKEIN_JOBS=n                         build jobs (default: nproc)
 #   SKEIN_FUZZ_NO_BUILD=1                run the fuzzers already built
+#   SKEIN_FUZZ_KEEP_GOING=1              do not stop at the first finding (-fork=1 -ignore_crashes=1
+#                                        ...): for long campaigns; CI stops at the first one
 # Crashing inputs (crash-*, leak-*, timeout-*, oom-*) are written to tests/fuzz/regressions/<target>/,
 # where the regression ctests pick them up; the growing corpus stays in build-fuzz/corpus/<target>/
 # and the log in build-fuzz/logs/<target>.log. Exit status: non-zero if any target found something.
@@ -84,11 +86,15 @@ for t in "${targets[@]}"; do
   rc=0
   # Open findings in regressions/ are not fed back as corpus: they would stop every run at once.
   dict="$(make_dict "$t")"
-  nice -n 15 "$build_dir/tests/fuzz/fuzz_$t" "$corpus" -dict="$dict" \
+  keep_going=()
+  if [ "${SKEIN_FUZZ_KEEP_GOING:-0}" = "1" ]; then
+    keep_going=(-fork=1 -ignore_crashes=1 -ignore_ooms=1 -ignore_timeouts=1)
+  fi
+  nice -n 15 "$build_dir/tests/fuzz/fuzz_$t" "$corpus" -dict="$dict" "${keep_going[@]}" \
     -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
     -artifact_prefix="$artifacts/" > "$log" 2>&1 || rc=$?
-  grep -E "^#[0-9]+ +(DONE|INITED)|stat::|SUMMARY|ERROR" "$log" | tail -12 || true
-  if [ "$rc" -ne 0 ]; then
+  grep -E "^#[0-9]+ +(DONE|INITED)|^#[0-9]+: cov|stat::|SUMMARY|ERROR" "$log" | tail -12 || true
+  if [ "$rc" -ne 0 ] || grep -q "^==[0-9]*==ERROR" "$log"; then
     echo "[fuzz] $t: FINDING (exit $rc), see $log and $artifacts/"
     status=1
   fi

@@ -18,9 +18,23 @@ file(GLOB_RECURSE SKEIN_FUZZ_SEEDS_mesh CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/assets/*.ply)
 
 # Open findings: regression inputs that still fail because the fix belongs to another folder.
-# Each entry is "<target>/<file>" and the comment names the finding; the ctest is marked
+# Each entry is "<target>/<file>|<where>" with a comment naming the finding; the ctest is marked
 # WILL_FAIL so the suite stays green and turns red the day the fix lands (then delete the entry).
+#   where = all:       fails in every build (e.g. an exception other than invalid_argument escapes);
+#   where = sanitized: undefined behaviour only a sanitizer sees: WILL_FAIL in the SKEIN_SANITIZE
+#                      build, DISABLED elsewhere (an unchecked read passes or fails by luck there).
 set(SKEIN_FUZZ_OPEN_FINDINGS
+  # geometry/mesh.cc:88 weld(): face indices from assimp are used unchecked; a PLY face naming
+  # a vertex past the vertex list reads remap[] out of bounds (ASan: SEGV / heap-buffer-overflow
+  # in weld, called from load_mesh mesh.cc:168). Fix: load_mesh refuses a face index >= the
+  # mesh's mNumVertices with a MeshLoadError.
+  "mesh/crash-ply-face-index-out-of-range|sanitized"
+  # cosim/scenario.cc:136 exact_ratio(): static_cast<int64_t>(n) of a ratio beyond int64 range
+  # (duration_s: 1e300, or 1e15 with physics.step_s 1e-5) is undefined (UBSan float-cast-overflow);
+  # on x86 it loads with total_steps = INT64_MIN, which check_loaded() reports. Fix: refuse
+  # |n| > 2^53 (or a duration/step limit) with an invalid_argument naming duration_s.
+  "scenario/duration-1e300-total-steps-overflow|all"
+  "scenario/duration-1e15-step-1e-5-total-steps-overflow|all"
 )
 
 foreach(target IN LISTS SKEIN_FUZZ_TARGETS)
@@ -58,8 +72,14 @@ foreach(target IN LISTS SKEIN_FUZZ_TARGETS)
     set(test fuzz_${target}_regression_${name})
     add_test(NAME ${test} COMMAND ${exe} ${input})
     set_tests_properties(${test} PROPERTIES LABELS unit TIMEOUT 120)
-    if("${target}/${name}" IN_LIST SKEIN_FUZZ_OPEN_FINDINGS)
+    if("${target}/${name}|all" IN_LIST SKEIN_FUZZ_OPEN_FINDINGS)
       set_tests_properties(${test} PROPERTIES WILL_FAIL TRUE)
+    elseif("${target}/${name}|sanitized" IN_LIST SKEIN_FUZZ_OPEN_FINDINGS)
+      if(SKEIN_SANITIZE)
+        set_tests_properties(${test} PROPERTIES WILL_FAIL TRUE)
+      else()
+        set_tests_properties(${test} PROPERTIES DISABLED TRUE)
+      endif()
     endif()
   endforeach()
 endforeach()

@@ -6,6 +6,10 @@
 // loader takes a path) and load_scenario() runs on it with the overrides, meshes checked against
 // the repo's assets/. std::invalid_argument is the documented way to refuse an input; any other
 // exception escapes and, like a crash, a sanitizer report, a timeout or an OOM, is a finding.
+// A scenario that loads must also keep the promises cosim/scenario.h makes about derived fields
+// (check_loaded below): a value the loader let through wrong is a finding too.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -64,6 +68,30 @@ SplitInput split_input(std::string_view in) {
   return s;
 }
 
+// The loader's documented results (cosim/scenario.h): counts are exact ratios, the horizon is in
+// the range the loader enforces (1..50), the timeline is sorted and inside the run.
+void check_loaded(const skein::cosim::Scenario& sc) {
+  auto fail = [&](const std::string& what) {
+    throw std::logic_error("loaded scenario breaks an invariant: " + what);
+  };
+  auto ratio_ok = [](int64_t n, double step, double total) {
+    return n >= 1 && std::abs(static_cast<double>(n) * step - total) <= 1e-9 * std::max(1.0, std::abs(total)) * 2;
+  };
+  if (sc.dims != 2 && sc.dims != 3) fail("dims = " + std::to_string(sc.dims));
+  if (!ratio_ok(sc.steps_per_tick, sc.physics_step_s, sc.controller.tick_s))
+    fail("steps_per_tick = " + std::to_string(sc.steps_per_tick) + " is not tick_s / physics_step_s");
+  if (!ratio_ok(sc.total_steps, sc.physics_step_s, sc.duration_s))
+    fail("total_steps = " + std::to_string(sc.total_steps) + " is not duration_s / physics_step_s");
+  if (sc.controller.horizon < 1 || sc.controller.horizon > 50)
+    fail("controller.horizon = " + std::to_string(sc.controller.horizon));
+  int64_t last = 0;
+  for (const auto& t : sc.timeline) {
+    if (t.at_tick < last || t.at_tick * sc.steps_per_tick > sc.total_steps)
+      fail("timeline at_tick = " + std::to_string(t.at_tick) + " out of order or after the end");
+    last = t.at_tick;
+  }
+}
+
 }  // namespace
 
 namespace skein::fuzz {
@@ -82,8 +110,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     const skein::cosim::Scenario sc = skein::cosim::load_scenario(file, options);
     // what `skein check` prints next: walks every loaded field once more
+    check_loaded(sc);
     (void)skein::cosim::describe(sc);
-    skein::fuzz::note("loaded", sc.name);
+    skein::fuzz::note("loaded", sc.name + " (horizon " + std::to_string(sc.controller.horizon) +
+                                    ", total_steps " + std::to_string(sc.total_steps) + ")");
   } catch (const std::invalid_argument& e) {
     // refused with a message: the expected outcome for most inputs
     skein::fuzz::note("refused", e.what());
