@@ -22,7 +22,9 @@ file(GLOB_RECURSE SKEIN_FUZZ_SEEDS_mesh CONFIGURE_DEPENDS
 # WILL_FAIL so the suite stays green and turns red the day the fix lands (then delete the entry).
 #   where = all:       fails in every build (e.g. an exception other than invalid_argument escapes);
 #   where = sanitized: undefined behaviour only a sanitizer sees: WILL_FAIL in the SKEIN_SANITIZE
-#                      build, DISABLED elsewhere (an unchecked read passes or fails by luck there).
+#                      build, DISABLED elsewhere (an unchecked read passes or fails by luck there);
+# (regression_main.cc runs each input in a child, so crashes, aborts and hangs > 10 s are plain
+# failures that WILL_FAIL can invert.)
 set(SKEIN_FUZZ_OPEN_FINDINGS
   # geometry/mesh.cc:88 weld(): face indices from assimp are used unchecked; a PLY face naming
   # a vertex past the vertex list reads remap[] out of bounds (ASan: SEGV / heap-buffer-overflow
@@ -33,6 +35,18 @@ set(SKEIN_FUZZ_OPEN_FINDINGS
   # (duration_s: 1e300, or 1e15 with physics.step_s 1e-5) is undefined (UBSan float-cast-overflow);
   # on x86 it loads with total_steps = INT64_MIN, which check_loaded() reports. Fix: refuse
   # |n| > 2^53 (or a duration/step limit) with an invalid_argument naming duration_s.
+  # assimp 5.2.5 aborts (ai_assert "numOut != pMesh->mNumFaces", TriangulateProcess.cpp:238)
+  # on a PLY whose face list is malformed, inside Importer::ReadFile from geometry/mesh.cc:128:
+  # the process dies, in every build. Likely fix (geometry/): add aiProcess_ValidateDataStructure
+  # to the ReadFile flags so that assimp refuses the scene before post-processing runs.
+  "mesh/crash-ply-assimp-triangulate-assert|all"
+  # assimp 5.2.5's PLY reader loops for ever (seek/read at the end of the file) on these
+  # truncated/edited ASCII PLY files, inside Importer::ReadFile from geometry/mesh.cc:128; > 60 s
+  # in the Release build (each costs the 10 s timeout here). Not fixable by a flag; geometry/
+  # would have to check the PLY header's element counts against the file size before calling
+  # assimp, or load meshes in a child process. (Two more inputs with the same stack were dropped.)
+  "mesh/timeout-ply-assimp-hang-a|all"
+  "mesh/timeout-ply-assimp-hang-b|all"
   "scenario/duration-1e300-total-steps-overflow|all"
   "scenario/duration-1e15-step-1e-5-total-steps-overflow|all"
 )
