@@ -84,6 +84,7 @@ for t in "${targets[@]}"; do
   log="$build_dir/logs/$t.log"
   echo "[fuzz] $t for $seconds s (corpus $corpus, findings to $artifacts/, log $log)"
   rc=0
+  before=$(find "$artifacts" -maxdepth 1 -type f | wc -l)
   # Open findings in regressions/ are not fed back as corpus: they would stop every run at once.
   dict="$(make_dict "$t")"
   keep_going=()
@@ -94,8 +95,10 @@ for t in "${targets[@]}"; do
     -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
     -artifact_prefix="$artifacts/" > "$log" 2>&1 || rc=$?
   grep -E "^#[0-9]+ +(DONE|INITED)|^#[0-9]+: cov|stat::|SUMMARY|ERROR" "$log" | tail -12 || true
-  if [ "$rc" -ne 0 ] || grep -q "^==[0-9]*==ERROR" "$log"; then
-    echo "[fuzz] $t: FINDING (exit $rc), see $log and $artifacts/"
+  # with -fork the parent exits 0 after ignored crashes: count the new artifacts as well
+  after=$(find "$artifacts" -maxdepth 1 -type f | wc -l)
+  if [ "$rc" -ne 0 ] || [ "$after" -gt "$before" ]; then
+    echo "[fuzz] $t: FINDING (exit $rc, $((after - before)) new inputs), see $log and $artifacts/"
     status=1
   fi
 done
