@@ -23,14 +23,18 @@ file(GLOB_RECURSE SKEIN_FUZZ_SEEDS_mesh CONFIGURE_DEPENDS
 #   where = all:       fails in every build (e.g. an exception other than invalid_argument escapes);
 #   where = sanitized: undefined behaviour only a sanitizer sees: WILL_FAIL in the SKEIN_SANITIZE
 #                      build, DISABLED elsewhere (an unchecked read passes or fails by luck there);
+#   where = fuzzonly:  an out-of-bounds read that only the clang fuzz build happens to catch (in
+#                      gcc's ASan the stray address lands in live heap memory and is not reported):
+#                      DISABLED here; reproduce with build-fuzz/tests/fuzz/fuzz_<target> FILE.
 # (regression_main.cc runs each input in a child, so crashes, aborts and hangs > 10 s are plain
 # failures that WILL_FAIL can invert.)
 set(SKEIN_FUZZ_OPEN_FINDINGS
   # geometry/mesh.cc:88 weld(): face indices from assimp are used unchecked; a PLY face naming
-  # a vertex past the vertex list reads remap[] out of bounds (ASan: SEGV / heap-buffer-overflow
-  # in weld, called from load_mesh mesh.cc:168). Fix: load_mesh refuses a face index >= the
-  # mesh's mNumVertices with a MeshLoadError.
-  "mesh/crash-ply-face-index-out-of-range|sanitized"
+  # a vertex past the vertex list reads remap[] out of bounds (clang ASan: SEGV in weld, called
+  # from load_mesh mesh.cc:168; gcc ASan and Release read garbage silently and refuse the mesh).
+  # Fix: load_mesh refuses a face index >= the mesh's mNumVertices with a MeshLoadError
+  # (aiProcess_ValidateDataStructure would also catch it).
+  "mesh/crash-ply-face-index-out-of-range|fuzzonly"
   # cosim/scenario.cc:136 exact_ratio(): static_cast<int64_t>(n) of a ratio beyond int64 range
   # (duration_s: 1e300, or 1e15 with physics.step_s 1e-5) is undefined (UBSan float-cast-overflow);
   # on x86 it loads with total_steps = INT64_MIN, which check_loaded() reports. Fix: refuse
@@ -88,6 +92,8 @@ foreach(target IN LISTS SKEIN_FUZZ_TARGETS)
     set_tests_properties(${test} PROPERTIES LABELS unit TIMEOUT 120)
     if("${target}/${name}|all" IN_LIST SKEIN_FUZZ_OPEN_FINDINGS)
       set_tests_properties(${test} PROPERTIES WILL_FAIL TRUE)
+    elseif("${target}/${name}|fuzzonly" IN_LIST SKEIN_FUZZ_OPEN_FINDINGS)
+      set_tests_properties(${test} PROPERTIES DISABLED TRUE)
     elseif("${target}/${name}|sanitized" IN_LIST SKEIN_FUZZ_OPEN_FINDINGS)
       if(SKEIN_SANITIZE)
         set_tests_properties(${test} PROPERTIES WILL_FAIL TRUE)
