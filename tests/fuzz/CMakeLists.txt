@@ -23,28 +23,29 @@ file(GLOB_RECURSE SKEIN_FUZZ_SEEDS_mesh CONFIGURE_DEPENDS
 #   where = all:       fails in every build (e.g. an exception other than invalid_argument escapes);
 #   where = sanitized: undefined behaviour only a sanitizer sees: WILL_FAIL in the SKEIN_SANITIZE
 #                      build, DISABLED elsewhere (an unchecked read passes or fails by luck there);
-#   where = fuzzonly:  an out-of-bounds read that only the clang fuzz build happens to catch (in
-#                      gcc's ASan the stray address lands in live heap memory and is not reported):
-#                      DISABLED here; reproduce with build-fuzz/tests/fuzz/fuzz_<target> FILE.
+#   where = fuzzonly:  a crash seen in a campaign that depends on the process's heap (state left
+#                      by earlier inputs): DISABLED here, it would pass or fail by luck.
 # (regression_main.cc runs each input in a child, so crashes, aborts and hangs > 10 s are plain
 # failures that WILL_FAIL can invert.)
 set(SKEIN_FUZZ_OPEN_FINDINGS
-  # geometry/mesh.cc:88 weld(): face indices from assimp are used unchecked; a PLY face naming
-  # a vertex past the vertex list reads remap[] out of bounds (clang ASan: SEGV in weld, called
-  # from load_mesh mesh.cc:168; gcc ASan and Release read garbage silently and refuse the mesh).
-  # Fix: load_mesh refuses a face index >= the mesh's mNumVertices with a MeshLoadError
-  # (aiProcess_ValidateDataStructure would also catch it).
-  "mesh/crash-ply-face-index-out-of-range|fuzzonly"
+  # assimp reads freed memory while post-processing this malformed PLY (valgrind on a plain
+  # assimp program: "Invalid read of size 4" under Importer::ApplyPostProcessing, the block freed
+  # inside BaseImporter::ReadFile), so the face indices it returns depend on the heap; in one
+  # campaign process they were out of range and geometry/mesh.cc:88 weld() read remap[] with
+  # them unchecked (clang ASan: SEGV in weld, from load_mesh mesh.cc:168). Not reproducible
+  # standalone (0 of 15 runs). geometry/ fix: refuse a face index >= mNumVertices with a
+  # MeshLoadError (a defence that holds whatever assimp returns).
+  "mesh/crash-ply-assimp-use-after-free|fuzzonly"
   # cosim/scenario.cc:136 exact_ratio(): static_cast<int64_t>(n) of a ratio beyond int64 range
   # (duration_s: 1e300, or 1e15 with physics.step_s 1e-5) is undefined (UBSan float-cast-overflow);
   # on x86 it loads with total_steps = INT64_MIN, which check_loaded() reports. Fix: refuse
   # |n| > 2^53 (or a duration/step limit) with an invalid_argument naming duration_s.
-  # assimp 5.2.5 aborts (ai_assert "numOut != pMesh->mNumFaces", TriangulateProcess.cpp:238)
+  # assimp 5.2.4 (Debian libassimp5) aborts (ai_assert "numOut != pMesh->mNumFaces", TriangulateProcess.cpp:238)
   # on a PLY whose face list is malformed, inside Importer::ReadFile from geometry/mesh.cc:128:
   # the process dies, in every build. Likely fix (geometry/): add aiProcess_ValidateDataStructure
   # to the ReadFile flags so that assimp refuses the scene before post-processing runs.
   "mesh/crash-ply-assimp-triangulate-assert|all"
-  # assimp 5.2.5's PLY reader loops for ever (seek/read at the end of the file) on these
+  # assimp 5.2.4's PLY reader loops for ever (seek/read at the end of the file) on these
   # truncated/edited ASCII PLY files, inside Importer::ReadFile from geometry/mesh.cc:128; > 60 s
   # in the Release build (each costs the 10 s timeout here). Not fixable by a flag; geometry/
   # would have to check the PLY header's element counts against the file size before calling
