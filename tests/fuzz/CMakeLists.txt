@@ -40,12 +40,12 @@ set(SKEIN_FUZZ_OPEN_FINDINGS
   # (duration_s: 1e300, or 1e15 with physics.step_s 1e-5) is undefined (UBSan float-cast-overflow);
   # on x86 it loads with total_steps = INT64_MIN, which check_loaded() reports. Fix: refuse
   # |n| > 2^53 (or a duration/step limit) with an invalid_argument naming duration_s.
-  # assimp 5.2.4 (Debian libassimp5) aborts (ai_assert "numOut != pMesh->mNumFaces", TriangulateProcess.cpp:238)
+  # assimp 5.2.5 (Debian 5.2.5~ds0-1+b1) aborts (ai_assert "numOut != pMesh->mNumFaces", TriangulateProcess.cpp:238)
   # on a PLY whose face list is malformed, inside Importer::ReadFile from geometry/mesh.cc:128:
   # the process dies, in every build. Likely fix (geometry/): add aiProcess_ValidateDataStructure
   # to the ReadFile flags so that assimp refuses the scene before post-processing runs.
   "mesh/crash-ply-assimp-triangulate-assert|all"
-  # assimp 5.2.4's PLY reader loops for ever (seek/read at the end of the file) on these
+  # assimp 5.2.5's PLY reader loops for ever (seek/read at the end of the file) on these
   # truncated/edited ASCII PLY files, inside Importer::ReadFile from geometry/mesh.cc:128; > 60 s
   # in the Release build (each costs the 10 s timeout here). Not fixable by a flag; geometry/
   # would have to check the PLY header's element counts against the file size before calling
