@@ -43,11 +43,29 @@ nice -n 10 ctest --test-dir "$build_dir" -L "unit|integration" "${filter[@]}" \
 t2=$(date +%s)
 
 # A report inside a test that still exited 0 (e.g. caught in a forked child) fails the job too.
-log="$build_dir/Testing/Temporary/LastTest.log"
-if [ -f "$log" ] && grep -Eq "ERROR: (AddressSanitizer|LeakSanitizer)|runtime error:" "$log"; then
-  echo "[sanitize] sanitizer reports in $log:"
-  grep -E -A3 "ERROR: (AddressSanitizer|LeakSanitizer)|runtime error:" "$log" | head -60
-  status=1
+# Tests marked WILL_FAIL (open fuzz findings, tests/fuzz/CMakeLists.txt) are expected to report.
+# (copied first: any ctest call, --show-only too, rewrites LastTest.log)
+log="$build_dir/sanitize-tests.log"
+if cp "$build_dir/Testing/Temporary/LastTest.log" "$log" 2>/dev/null; then
+  reports="$(ctest --test-dir "$build_dir" --show-only=json-v1 | python3 -c '
+import json, re, sys
+will_fail = {t["name"] for t in json.load(sys.stdin)["tests"]
+             if any(p["name"] == "WILL_FAIL" and p["value"] for p in t.get("properties", []))}
+name, hits = None, []
+pattern = re.compile(r"ERROR: (AddressSanitizer|LeakSanitizer)|runtime error:")
+for line in open(sys.argv[1], errors="replace"):
+    m = re.match(r"^\d+/\d+ Test: (.+)$", line.rstrip("\n"))
+    if m:
+        name = m.group(1)
+    elif name not in will_fail and pattern.search(line):
+        hits.append(f"{name}: {line.rstrip()}")
+print("\n".join(hits[:60]))
+' "$log")"
+  if [ -n "$reports" ]; then
+    echo "[sanitize] sanitizer reports in $log:"
+    echo "$reports"
+    status=1
+  fi
 fi
 echo "[sanitize] build $((t1 - t0)) s, tests $((t2 - t1)) s, total $((t2 - t0)) s"
 if [ "$status" -ne 0 ]; then
