@@ -26,6 +26,18 @@ esac
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$here}"
 
 if [ "${SKEIN_FUZZ_NO_BUILD:-0}" != "1" ]; then
+  # clang and its libFuzzer runtime come from Debian's packages, installed here when missing (a
+  # bare machine has neither; scripts/setup.sh leaves them out since only fuzzing needs them)
+  missing=()
+  for p in clang libclang-rt-14-dev; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "[fuzz] installing ${missing[*]}"
+    sudo_cmd=""
+    if [ "$(id -u)" -ne 0 ]; then sudo_cmd="sudo"; fi
+    DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -q --no-install-recommends "${missing[@]}" >/dev/null
+  fi
   launcher=()
   if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
   echo "[fuzz] configuring $build_dir (clang, SKEIN_FUZZ=ON)"
