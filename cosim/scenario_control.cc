@@ -131,8 +131,8 @@ void Loader::read_controller(Reader& root) {
                           ? read_sequence(r.child("update_sequence"))
                           : controller::UpdateSequence(each_alone, static_cast<int>(sc.vehicles.size()));
   c.tick_s = r.get_double("tick_s", c.tick_s, detail::positive());
-  c.horizon = static_cast<int>(r.get_int("horizon", c.horizon, detail::int_at_least(1)));
-  if (c.horizon > 50) r.child("horizon").fail("must be ≤ 50");
+  // checked in int64 before the narrowing (4294967299 once became a horizon of 3)
+  c.horizon = static_cast<int>(r.get_int("horizon", c.horizon, detail::int_in_range(1, 50)));
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(d, d);
   double q_target = 1.0, q_formation = 1.0, r_input = 0.1;  // Q_f = q I, Q_l = q I, R = r I (15)
   if (r.has("weights")) {

@@ -6,8 +6,18 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <cctype>
 #include <cstdlib>
 #include <filesystem>
@@ -171,20 +181,14 @@ void check_obj_vertex_lines(const std::string& path) {
   }
 }
 
-}  // namespace
 
-MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw MeshLoadError(path, "no such file");
-  const auto size = fs::file_size(path, ec);
-  if (ec || size == 0) throw MeshLoadError(path, "file is empty");
+struct RawMesh {
+  std::vector<Eigen::Vector3d> verts;
+  std::vector<std::array<int, 3>> tris;
+};
 
-  // every coordinate is checked as read, before any post-processing: joining identical vertices
-  // compares positions, and a NaN compares unequal to everything, so after joining it may be
-  // merged away or kept depending on the face order. OBJ first, by our own scan of its 'v'
-  // lines, so the message names the file's vertex (assimp unrolls OBJ faces into corners).
-  if (has_extension(path, ".obj")) check_obj_vertex_lines(path);
+// The triangles as assimp reads them (every coordinate checked before any post-processing).
+RawMesh read_with_assimp(const std::string& path, const MeshLoadOptions& options) {
   Assimp::Importer importer;
   // triangulate polygons; drop points and lines (a truncated OBJ face line becomes a line or a
   // point, which is then reported as missing triangles, not silently kept).
@@ -213,14 +217,16 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
     }
   }
   const aiScene* scene =
-      importer.ApplyPostProcessing(aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+      importer.ApplyPostProcessing(aiProcess_ValidateDataStructure | aiProcess_Triangulate |
+                                   aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (scene == nullptr) {
     throw MeshLoadError(path, std::string("cannot be processed (") + importer.GetErrorString() + ")");
   }
 
   // flatten all meshes of the scene (node transforms ignored: the scenario places the mesh)
-  std::vector<Eigen::Vector3d> verts;
-  std::vector<std::array<int, 3>> tris;
+  RawMesh out;
+  std::vector<Eigen::Vector3d>& verts = out.verts;
+  std::vector<std::array<int, 3>>& tris = out.tris;
   std::size_t raw_vertex_count = 0;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh* mesh = scene->mMeshes[m];
@@ -243,12 +249,158 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
       if (face.mNumIndices != 3) continue;  // points/lines (already removed by SortByPType)
+      for (unsigned k = 0; k < 3; ++k)
+        if (face.mIndices[k] >= mesh->mNumVertices)
+          throw MeshLoadError(path, "face " + std::to_string(f) + " names vertex " + std::to_string(face.mIndices[k]) +
+                                        " of " + std::to_string(mesh->mNumVertices) + " (corrupt file)");
       tris.push_back({base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
                       base + static_cast<int>(face.mIndices[2])});
     }
   }
   if (verts.empty()) throw MeshLoadError(path, "no vertices");
   if (tris.empty()) throw MeshLoadError(path, "no triangles (truncated file?)");
+  return out;
+}
+
+// assimp is a large parser of hostile bytes: on malformed PLY files Debian's 5.2 aborts on an
+// internal assertion, loops forever, or reads freed memory (docs/fuzzing.md). It therefore runs in
+// a child process with a time limit, and only plain arrays come back through a pipe: a crash or a
+// hang of the reader is a refusal of the file, never of the run. (Scenario loading is
+// single-threaded, so forking here is safe.)
+constexpr int kReaderTimeoutS = 10;
+
+bool write_all(int fd, const void* data, std::size_t n) {
+  const char* p = static_cast<const char*>(data);
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+RawMesh read_isolated(const std::string& path, const MeshLoadOptions& options) {
+  int fds[2];
+  if (::pipe(fds) != 0) return read_with_assimp(path, options);  // no pipe: read in-process
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    return read_with_assimp(path, options);
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    std::string msg;
+    RawMesh m;
+    char status = 0;
+    try {
+      m = read_with_assimp(path, options);
+    } catch (const MeshLoadError& e) {
+      status = 1;
+      msg = e.problem();
+    } catch (const std::exception& e) {
+      status = 1;
+      msg = std::string("cannot be read: ") + e.what();
+    }
+    bool ok = write_all(fds[1], &status, 1);
+    if (status) {
+      const uint64_t n = msg.size();
+      ok = ok && write_all(fds[1], &n, sizeof n) && write_all(fds[1], msg.data(), msg.size());
+    } else {
+      const uint64_t nv = m.verts.size(), nt = m.tris.size();
+      ok = ok && write_all(fds[1], &nv, sizeof nv) && write_all(fds[1], &nt, sizeof nt);
+      for (const auto& v : m.verts) ok = ok && write_all(fds[1], v.data(), 3 * sizeof(double));
+      for (const auto& tr : m.tris) ok = ok && write_all(fds[1], tr.data(), 3 * sizeof(int));
+    }
+    ::close(fds[1]);
+    ::_exit(ok ? 0 : 3);
+  }
+  ::close(fds[1]);
+  // read everything the child sends, within the time limit
+  std::string bytes;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(kReaderTimeoutS);
+  bool timed_out = false;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd pfd{fds[0], POLLIN, 0};
+    const int r = ::poll(&pfd, 1, static_cast<int>(left.count()));
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) {
+      timed_out = r == 0;
+      break;
+    }
+    char buf[65536];
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // end of the child's output
+    bytes.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fds[0]);
+  if (timed_out) ::kill(pid, SIGKILL);
+  int st = 0;
+  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  }
+  if (timed_out)
+    throw MeshLoadError(path, "the mesh reader (assimp) did not finish within " + std::to_string(kReaderTimeoutS) +
+                                  " s on this file: malformed or truncated?");
+  if (WIFSIGNALED(st))
+    throw MeshLoadError(path, "the mesh reader (assimp) crashed on this file (signal " + std::to_string(WTERMSIG(st)) +
+                                  "): malformed or truncated?");
+  std::size_t at = 0;
+  auto take = [&](void* dst, std::size_t n) {
+    if (at + n > bytes.size()) return false;
+    std::memcpy(dst, bytes.data() + at, n);
+    at += n;
+    return true;
+  };
+  char status = 0;
+  if (!WIFEXITED(st) || WEXITSTATUS(st) != 0 || !take(&status, 1))
+    throw MeshLoadError(path, "the mesh reader (assimp) failed on this file (exit " +
+                                  std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + "): malformed or truncated?");
+  if (status) {
+    uint64_t n = 0;
+    std::string msg;
+    if (take(&n, sizeof n) && n <= bytes.size()) {
+      msg.resize(n);
+      take(msg.data(), n);
+    }
+    throw MeshLoadError(path, msg);
+  }
+  RawMesh m;
+  uint64_t nv = 0, nt = 0;
+  if (!take(&nv, sizeof nv) || !take(&nt, sizeof nt) || nv * 3 * sizeof(double) + nt * 3 * sizeof(int) > bytes.size())
+    throw MeshLoadError(path, "the mesh reader (assimp) returned a truncated answer");
+  m.verts.resize(nv);
+  m.tris.resize(nt);
+  for (auto& v : m.verts) take(v.data(), 3 * sizeof(double));
+  for (auto& tr : m.tris) take(tr.data(), 3 * sizeof(int));
+  return m;
+}
+
+}  // namespace
+
+MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw MeshLoadError(path, "no such file");
+  const auto size = fs::file_size(path, ec);
+  if (ec || size == 0) throw MeshLoadError(path, "file is empty");
+
+  // every coordinate is checked as read, before any post-processing: joining identical vertices
+  // compares positions, and a NaN compares unequal to everything, so after joining it may be
+  // merged away or kept depending on the face order. OBJ first, by our own scan of its 'v'
+  // lines, so the message names the file's vertex (assimp unrolls OBJ faces into corners).
+  if (has_extension(path, ".obj")) check_obj_vertex_lines(path);
+  const RawMesh raw_mesh = read_isolated(path, options);
+  const std::vector<Eigen::Vector3d>& verts = raw_mesh.verts;
+  const std::vector<std::array<int, 3>>& tris = raw_mesh.tris;
 
   MeshLoadResult r;
   r.source_mesh = weld(verts, tris);

@@ -83,7 +83,7 @@ TEST(Cli, ThreeDimensionalRunAlsoWritesAPerspectiveStill) {
 TEST(Cli, BadInputIsRefusedWithTheFieldPath) {
   Result r = run("check scenarios/case1.yaml --set controller.horizon=0");
   EXPECT_EQ(r.status, 2) << r.out;
-  EXPECT_NE(r.out.find("skein: error: scenarios/case1.yaml (--set controller.horizon=0): controller.horizon: must be ≥ 1, got 0"),
+  EXPECT_NE(r.out.find("skein: error: scenarios/case1.yaml (--set controller.horizon=0): controller.horizon: must be in [1, 50], got 0"),
             std::string::npos)
       << r.out;
   r = run("run scenarios/case1.yaml --no-render --quiet --out /tmp/never_written_by_skein --set obstacles.triangle.mesh=nope.obj");

@@ -272,6 +272,14 @@ TEST(HostileInput, ASeedWithoutDisturbancesIsSaid) {
   EXPECT_EQ(r.out.find("has no effect"), std::string::npos);
 }
 
+TEST(HostileInput, AnIntegerIsCheckedBeforeItIsNarrowed) {
+  // the fuzz campaign's finding: 4294967299 passed "≥ 1", became int 3 and loaded as horizon 3
+  const fs::path d = temp_dir("narrow");
+  LoadOptions lo;
+  lo.overrides = {"controller.horizon=4294967299"};
+  EXPECT_HAS(load_error(write(d, base()), lo), "controller.horizon: must be in [1, 50], got 4294967299");
+}
+
 TEST(HostileInput, CheckRefusesWhatTheControllerWouldRefuse) {
   // d_safe_m = 0 passed the loader once and was refused by the controller at run time
   const fs::path d = temp_dir("agree");
@@ -331,11 +339,12 @@ TEST(LostResults, AStopRequestHalfwayWritesAnInterruptedSummaryWithEverythingUpT
 TEST(LostResults, SigtermOnTheCliWritesTheSummary) {
   const fs::path d = temp_dir("sigterm");
   std::string y = base();
-  y.replace(y.find("duration_s: 2"), 13, "duration_s: 600");
+  // an hour of simulated time: minutes of wall time even at several hundred times real time
+  y.replace(y.find("duration_s: 2"), 13, "duration_s: 3600");
   const fs::path f = write(d, y);
   const fs::path out = d / "out";
   const std::string cmd = "'" + std::string(SKEIN_EXECUTABLE) + "' run '" + f.string() + "' --no-render --quiet --out '" +
-                          out.string() + "' > /dev/null 2>&1 & pid=$!; sleep 1.5; kill -TERM $pid; wait $pid; echo $?";
+                          out.string() + "' > /dev/null 2>&1 & pid=$!; sleep 1; kill -TERM $pid; wait $pid; echo $?";
   Cli r;
   FILE* p = popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);

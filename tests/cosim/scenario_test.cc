@@ -183,7 +183,7 @@ TEST(ScenarioValidation, MalformedValues) {
   fs::path d = temp_dir("malformed");
   {
     std::string e = load_error(write(d, replace(base_yaml(), "horizon: 3", "horizon: 0"), "a.yaml"));
-    EXPECT_NE(e.find("a.yaml: controller.horizon: must be ≥ 1, got 0"), std::string::npos) << e;
+    EXPECT_NE(e.find("a.yaml: controller.horizon: must be in [1, 50], got 0"), std::string::npos) << e;
   }
   {
     std::string e = load_error(write(d, replace(base_yaml(), "horizon: 3", "horizon: three"), "b.yaml"));
@@ -218,7 +218,7 @@ TEST(ScenarioValidation, SetOverridesUseTheSameValidation) {
   LoadOptions lo;
   lo.overrides = {"controller.horizon=0"};
   std::string e = load_error(f, lo);
-  EXPECT_NE(e.find("(--set controller.horizon=0): controller.horizon: must be ≥ 1, got 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("(--set controller.horizon=0): controller.horizon: must be in [1, 50], got 0"), std::string::npos) << e;
   lo.overrides = {"controller.horizn=4"};
   e = load_error(f, lo);
   EXPECT_NE(e.find("controller.horizn: unknown key"), std::string::npos) << e;

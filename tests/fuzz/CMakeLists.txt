@@ -27,34 +27,12 @@ file(GLOB_RECURSE SKEIN_FUZZ_SEEDS_mesh CONFIGURE_DEPENDS
 #                      by earlier inputs): DISABLED here, it would pass or fail by luck.
 # (regression_main.cc runs each input in a child, so crashes, aborts and hangs > 10 s are plain
 # failures that WILL_FAIL can invert.)
-set(SKEIN_FUZZ_OPEN_FINDINGS
-  # assimp reads freed memory while post-processing this malformed PLY (valgrind on a plain
-  # assimp program: "Invalid read of size 4" under Importer::ApplyPostProcessing, the block freed
-  # inside BaseImporter::ReadFile), so the face indices it returns depend on the heap; in one
-  # campaign process they were out of range and geometry/mesh.cc:88 weld() read remap[] with
-  # them unchecked (clang ASan: SEGV in weld, from load_mesh mesh.cc:168). Not reproducible
-  # standalone (0 of 15 runs). geometry/ fix: refuse a face index >= mNumVertices with a
-  # MeshLoadError (a defence that holds whatever assimp returns).
-  "mesh/crash-ply-assimp-use-after-free|fuzzonly"
-  # cosim/scenario.cc:136 exact_ratio(): static_cast<int64_t>(n) of a ratio beyond int64 range
-  # (duration_s: 1e300, or 1e15 with physics.step_s 1e-5) is undefined (UBSan float-cast-overflow);
-  # on x86 it loads with total_steps = INT64_MIN, which check_loaded() reports. Fix: refuse
-  # |n| > 2^53 (or a duration/step limit) with an invalid_argument naming duration_s.
-  # assimp 5.2.5 (Debian 5.2.5~ds0-1+b1) aborts (ai_assert "numOut != pMesh->mNumFaces", TriangulateProcess.cpp:238)
-  # on a PLY whose face list is malformed, inside Importer::ReadFile from geometry/mesh.cc:128:
-  # the process dies, in every build. Likely fix (geometry/): add aiProcess_ValidateDataStructure
-  # to the ReadFile flags so that assimp refuses the scene before post-processing runs.
-  "mesh/crash-ply-assimp-triangulate-assert|all"
-  # assimp 5.2.5's PLY reader loops for ever (seek/read at the end of the file) on these
-  # truncated/edited ASCII PLY files, inside Importer::ReadFile from geometry/mesh.cc:128; > 60 s
-  # in the Release build (each costs the 10 s timeout here). Not fixable by a flag; geometry/
-  # would have to check the PLY header's element counts against the file size before calling
-  # assimp, or load meshes in a child process. (Two more inputs with the same stack were dropped.)
-  "mesh/timeout-ply-assimp-hang-a|all"
-  "mesh/timeout-ply-assimp-hang-b|all"
-  "scenario/duration-1e300-total-steps-overflow|all"
-  "scenario/duration-1e15-step-1e-5-total-steps-overflow|all"
-)
+# Open fuzz findings: "target/input|all" (WILL_FAIL), "|fuzzonly" (DISABLED: needs the fuzz build),
+# "|sanitized". Empty: every finding so far is fixed (docs/fuzzing.md lists them: the assimp
+# abort, hang and use-after-free on malformed PLY are contained by reading meshes in a child
+# process with a time limit and checking face indices, geometry/mesh.cc; the step-count overflow
+# by exact_ratio's 2^53 bound and the duration bound, cosim/).
+set(SKEIN_FUZZ_OPEN_FINDINGS)
 
 foreach(target IN LISTS SKEIN_FUZZ_TARGETS)
   if(SKEIN_FUZZ)

@@ -85,10 +85,10 @@ void check_loaded(const skein::cosim::Scenario& sc) {
   if (sc.controller.horizon < 1 || sc.controller.horizon > 50)
     fail("controller.horizon = " + std::to_string(sc.controller.horizon));
   int64_t last = 0;
-  for (const auto& t : sc.timeline) {
-    if (t.at_tick < last || t.at_tick * sc.steps_per_tick > sc.total_steps)
-      fail("timeline at_tick = " + std::to_string(t.at_tick) + " out of order or after the end");
-    last = t.at_tick;
+  for (const auto& t : sc.controller.timeline) {
+    if (t.tick < last || t.tick * sc.steps_per_tick > sc.total_steps)
+      fail("timeline tick = " + std::to_string(t.tick) + " out of order or after the end");
+    last = t.tick;
   }
 }
 
