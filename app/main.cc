@@ -128,6 +128,7 @@ int main(int argc, char** argv) {
   std::string run_seed;
   bool run_video = false, run_no_render = false, run_overwrite = false, run_quiet = false, run_strict = false;
   bool run_allow_long = false;
+  int run_threads = 1;
   run->add_option("SCENARIO", run_file, "Scenario file (YAML)")->required();
   run->add_option("--variant", run_variant, "Named variant of the scenario file");
   auto* v_opt = run->add_flag("--video", run_video, "Record video.mp4 (overrides outputs.video)");
@@ -140,6 +141,9 @@ int main(int argc, char** argv) {
   run->add_option("--out", run_out, "Output folder (default out/<scenario>[-<variant>])");
   run->add_flag("--overwrite", run_overwrite, "Allow a non-empty output folder (replaces a previous run's files)");
   run->add_flag("--quiet", run_quiet, "No progress lines on stderr");
+  run->add_option("--threads", run_threads,
+                  "Workers for the MPC solves of one tick (default 1); the trajectory does not depend on it")
+      ->check(CLI::Range(1, 256));
   run->add_flag("--strict", run_strict, "Exit with status 1 if a success criterion of the scenario fails");
 
   // --- compare
@@ -212,6 +216,7 @@ int main(int argc, char** argv) {
       lo.seed = parse_seed(run_seed);
       lo.allow_long = run_allow_long;
       Scenario sc = load_scenario(run_file, lo);
+      sc.controller.threads = run_threads;
       if (run_allow_long)
         std::fprintf(stderr, "[skein] --allow-long: %lld physics steps for %zu vehicles (%.0f s simulated); at the "
                              "measured ~2 M vehicle-steps/s of the physics alone this is at least %.0f s of wall time\n",

@@ -65,6 +65,10 @@ struct ControllerConfig {
                                         // (doubled up to 8× when the robust set is empty)
   TighteningFeedback tightening_feedback = TighteningFeedback::hold;
   solver::MiqpSettings solver = default_mpc_solver_settings();
+  int threads = 1;                 // workers for the solves of one tick (a group entry, or the
+                                   // whole fleet in the simultaneous scheme); results do not
+                                   // depend on it. < 1 is read as 1. Not a scenario key: set by
+                                   // the caller (`skein run --threads N`).
   std::vector<GroupSpec> groups;   // initial groups, formations and targets (every vehicle in one)
   std::vector<TaskEvent> timeline; // the task manager (P12)
 };

@@ -5,10 +5,13 @@
 #include "controller/formation_controller.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <latch>
 #include <limits>
 #include <stdexcept>
+#include <thread>
 
 #include "controller/formation_controller_impl.h"
 
@@ -27,6 +30,103 @@ const char* to_string(ControllerEventKind kind) {
 
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void SolverSet::resize(int n) {
+  solvers_.clear();
+  for (int k = 0; k < std::max(n, 1); ++k) solvers_.push_back(solver::make_branch_and_bound_solver());
+  ids_.assign(solvers_.size(), std::thread::id());
+}
+
+solver::MiqpSolver& SolverSet::operator*() const {
+  const std::thread::id me = std::this_thread::get_id();
+  for (size_t k = 1; k < ids_.size(); ++k)
+    if (ids_[k] == me) return *solvers_[k];
+  return *solvers_[0];
+}
+
+namespace {
+
+// Runs job(0..n-1) on `workers` threads (the caller and workers − 1 spawned ones), each job once,
+// taken in order from a shared counter; worker k binds solver k for the duration. Threads are
+// spawned per call: a few tens of µs per tick, against solves of ~0.1-1 ms each.
+template <class Job>
+void run_parallel(int n, int workers, SolverSet& solvers, const Job& job) {
+  workers = std::min({workers, n, solvers.size()});
+  if (workers <= 1) {
+    for (int k = 0; k < n; ++k) job(k);
+    return;
+  }
+  std::atomic<int> next{0};
+  std::latch bound(1);
+  auto work = [&] {
+    bound.wait();  // the bindings are in place before any look-up
+    for (int k = next.fetch_add(1); k < n; k = next.fetch_add(1)) job(k);
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<size_t>(workers - 1));
+  for (int w = 1; w < workers; ++w) {
+    pool.emplace_back(work);
+    solvers.bind(w, pool.back().get_id());
+  }
+  bound.count_down();
+  work();
+  for (auto& t : pool) t.join();
+  solvers.unbind_all();
+}
+
+void append(TickOutput& to, TickOutput&& from) {
+  for (auto& c : from.new_commands) to.new_commands.push_back(std::move(c));
+  for (auto& r : from.solves) to.solves.push_back(std::move(r));
+  for (auto& e : from.events) to.events.push_back(std::move(e));
+}
+
+}  // namespace
+
+bool FormationControllerImpl::prefill_ingredients(int i, int64_t tick) {
+  // the same key as make_input's (problem_assembly.cc)
+  try {
+    const FormationTree& tree = tasks.tree_of(i);
+    const int Li = cfg.scheme == Scheme::multiplexed ? static_cast<int>(schedule.gaps(i).size()) : 1;
+    const std::vector<int64_t> period = schedule.step_ticks(i, tick, std::max(Li, 1), cfg.scheme);
+    ingredients(i, tree.leader == i, period, tree.target_m);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+void FormationControllerImpl::solve_group(const std::vector<int>& who, const std::vector<bool>& usable, int64_t tick,
+                                          const std::vector<VehicleMeasurement>& meas,
+                                          const std::vector<Eigen::VectorXd>& positions, TickOutput& out) {
+  // everyone solving at this tick uses the plans broadcast before it (a group entry, Scheme 1)
+  const std::vector<Plan> snapshot = plans;
+  const std::vector<std::vector<double>> snap_margin = plan_margin;
+  auto one = [&](int i, TickOutput& o) {
+    if (!usable[static_cast<size_t>(i)]) {
+      fallback(i, tick, "measurement missing, wrong size or not finite", o);
+      return;
+    }
+    solve_vehicle(i, tick, snapshot, snap_margin, meas, positions, o);
+  };
+  const int workers = std::max(cfg.threads, 1);
+  bool parallel = workers > 1 && who.size() > 1;
+  // the terminal-ingredient cache is a std::map filled lazily: every entry this tick needs is
+  // made here, serially, so the parallel solves only read it. If one cannot be made, the tick
+  // runs serially (its solve throws again and reports the error, and nothing is inserted).
+  if (parallel)
+    for (int i : who)
+      if (usable[static_cast<size_t>(i)] && !prefill_ingredients(i, tick)) parallel = false;
+  if (!parallel) {
+    for (int i : who) one(i, out);
+    return;
+  }
+  // each vehicle writes its own output and its own elements of the per-vehicle state (plans,
+  // commands, choices, known pop-ups, neighbour sets); merged in the order of `who`
+  std::vector<TickOutput> part(who.size());
+  run_parallel(static_cast<int>(who.size()), workers, solver,
+               [&](int k) { one(who[static_cast<size_t>(k)], part[static_cast<size_t>(k)]); });
+  for (auto& p : part) append(out, std::move(p));
 }
 
 void FormationControllerImpl::setup() {
@@ -51,7 +151,7 @@ void FormationControllerImpl::setup() {
     obstacles.push_back(to_controller_obstacle(cfg_obstacles_[o], d, cfg.planar_altitude_m, o));
   schedule = cfg.update_sequence;
   tasks = TaskManager(cfg.groups, cfg.timeline, d, m);
-  solver = solver::make_branch_and_bound_solver();
+  solver.resize(std::max(cfg.threads, 1));
   plans.resize(static_cast<size_t>(m));
   plan_margin.assign(static_cast<size_t>(m), {});
   commands.assign(static_cast<size_t>(m), Eigen::VectorXd::Zero(d));
@@ -316,16 +416,7 @@ TickOutput FormationController::on_tick(int64_t tick, const std::vector<VehicleM
     I.solve_centralized(tick, meas, positions, out);
     return out;
   }
-  // everyone solving at this tick uses the plans broadcast before it (a group entry, Scheme 1)
-  const std::vector<Plan> snapshot = I.plans;
-  const std::vector<std::vector<double>> snap_margin = I.plan_margin;
-  for (int i : who) {
-    if (!usable[static_cast<size_t>(i)]) {
-      I.fallback(i, tick, "measurement missing, wrong size or not finite", out);
-      continue;
-    }
-    I.solve_vehicle(i, tick, snapshot, snap_margin, meas, positions, out);
-  }
+  I.solve_group(who, usable, tick, meas, positions, out);
   return out;
 }
 

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <thread>
 #include <tuple>
 #include <vector>
 
@@ -46,6 +47,24 @@ void copy_solve_figures(const Solution& s, double t_build_s, SolveRecord* rec) {
   rec->disjunctions = s.disjunctions;
 }
 
+// One MIQP solver per worker (a solver object is not thread-safe). `*solvers` is the calling
+// thread's own: the bound worker threads get theirs, every other thread (the one calling
+// on_tick) gets solver 0. Bindings change only between parallel sections (run_parallel), so the
+// look-up during one only reads.
+class SolverSet {
+ public:
+  void resize(int n);
+  int size() const { return static_cast<int>(solvers_.size()); }
+  void bind(int k, std::thread::id id) { ids_[static_cast<size_t>(k)] = id; }
+  void unbind_all() { ids_.assign(ids_.size(), std::thread::id()); }
+  solver::MiqpSolver& operator*() const;
+  solver::MiqpSolver* operator->() const { return &**this; }
+
+ private:
+  std::vector<std::unique_ptr<solver::MiqpSolver>> solvers_;
+  std::vector<std::thread::id> ids_;
+};
+
 class FormationControllerImpl {
  public:
   ControllerConfig cfg;
@@ -55,7 +74,7 @@ class FormationControllerImpl {
   LineOfSight los;
   UpdateSequence schedule;
   TaskManager tasks;
-  std::unique_ptr<solver::MiqpSolver> solver;
+  SolverSet solver;                 // one per worker (ControllerConfig::threads)
   int d = 2;
   int m = 0;
   BoxDisturbance W;
@@ -82,6 +101,14 @@ class FormationControllerImpl {
                      const std::vector<std::vector<double>>& snap_margin,
                      const std::vector<VehicleMeasurement>& meas, const std::vector<Eigen::VectorXd>& positions,
                      TickOutput& out);
+  // the solves of one tick (vehicles `who`), serially or on the worker pool; outputs merged into
+  // `out` in the order of `who`, so the result does not depend on the number of threads
+  void solve_group(const std::vector<int>& who, const std::vector<bool>& usable, int64_t tick,
+                   const std::vector<VehicleMeasurement>& meas, const std::vector<Eigen::VectorXd>& positions,
+                   TickOutput& out);
+  // fills the terminal-ingredient cache for vehicle i's solve at `tick` (serially, before the
+  // parallel section); false if building them throws (the solve will report it)
+  bool prefill_ingredients(int i, int64_t tick);
   void solve_centralized(int64_t tick, const std::vector<VehicleMeasurement>& meas,
                          const std::vector<Eigen::VectorXd>& positions, TickOutput& out);
   void fallback(int i, int64_t tick, const std::string& reason, TickOutput& out);

@@ -2,7 +2,10 @@
 #include "controller/errors.h"
 
 #include <algorithm>
+#include <cmath>
+#include <map>
 #include <sstream>
+#include <tuple>
 #include <stdexcept>
 #include <string>
 
@@ -95,6 +98,110 @@ MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles,
   rep.residual = rep.lq.residual;
   rep.converged = rep.lq.converged;
   return rep;
+}
+
+BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel>& vehicles, double tick_s,
+                                                const UpdateSequence& sequence, const Eigen::MatrixXd& Q_vehicle,
+                                                const Eigen::MatrixXd& R_vehicle,
+                                                const PeriodicLqSettings& settings) {
+  // the dense path's checks, in its order and with its messages
+  if (!(tick_s > 0.0) || !std::isfinite(tick_s)) {
+    std::ostringstream os;
+    os << tick_s;
+    throw_invalid("tick_s", os.str(), "must be finite and > 0");
+  }
+  const int m = static_cast<int>(vehicles.size());
+  if (m < 1) throw_invalid("vehicles.size()", "0", "need at least one vehicle");
+  if (sequence.vehicle_count() != m)
+    throw_invalid("sequence.vehicle_count()", std::to_string(sequence.vehicle_count()),
+                  "the sequence was built for another fleet (" + std::to_string(m) + " vehicles here)");
+  const int d = vehicles[0].dims;
+  for (int i = 0; i < m; ++i)
+    if (vehicles[static_cast<size_t>(i)].dims != d)
+      throw_invalid("vehicles[" + std::to_string(i) + "].dims", std::to_string(vehicles[static_cast<size_t>(i)].dims),
+          "all vehicles must share dims for common Q_vehicle/R_vehicle (vehicle 0 has " + std::to_string(d) + ")");
+  if (Q_vehicle.rows() != 2 * d || Q_vehicle.cols() != 2 * d)
+    throw_invalid("Q_vehicle.rows()", std::to_string(Q_vehicle.rows()), "must be 2 d = " + std::to_string(2 * d));
+  if (R_vehicle.rows() != d || R_vehicle.cols() != d)
+    throw_invalid("R_vehicle.rows()", std::to_string(R_vehicle.rows()), "must be d = " + std::to_string(d));
+
+  BlockMonodromyReport rep;
+  const int L = sequence.period();
+  rep.blocks.resize(static_cast<size_t>(m));
+  for (int i = 0; i < m; ++i) rep.blocks[static_cast<size_t>(i)].vehicle = i;
+  for (int j = 0; j < L; ++j)
+    for (int v : sequence.entries()[static_cast<size_t>(j)]) rep.blocks[static_cast<size_t>(v)].update_phases.push_back(j);
+  rep.state_dim = 3 * d * m;
+
+  // vehicle i's own periodic problem, z_i = [x_i; c_i] (3d); one solve per distinct key
+  using Key = std::tuple<double, double, std::vector<int>>;
+  std::map<Key, int> solved;
+  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(3 * d, 3 * d);
+  Q.topLeftCorner(2 * d, 2 * d) = Q_vehicle;
+  for (int i = 0; i < m; ++i) {
+    VehicleMonodromyBlock& b = rep.blocks[static_cast<size_t>(i)];
+    const AutopilotModel& am = vehicles[static_cast<size_t>(i)];
+    const Key key{am.kp_per_s2, am.kd_per_s, b.update_phases};
+    auto it = solved.find(key);
+    if (it != solved.end()) {
+      b.solution = it->second;
+      continue;
+    }
+    const LinearModel tau = discretize(am, tick_s);
+    std::vector<LinearModel> phases(static_cast<size_t>(L));
+    for (int j = 0; j < L; ++j) {
+      LinearModel& ph = phases[static_cast<size_t>(j)];
+      ph.step_s = tick_s;
+      ph.A = Eigen::MatrixXd::Zero(3 * d, 3 * d);
+      ph.B = Eigen::MatrixXd::Zero(3 * d, d);
+      ph.A.topLeftCorner(2 * d, 2 * d) = tau.A;
+      if (std::find(b.update_phases.begin(), b.update_phases.end(), j) != b.update_phases.end()) {
+        ph.B.topRows(2 * d) = tau.B;
+        ph.B.bottomRows(d).setIdentity();  // the new command is stored
+      } else {
+        // held: tracks c_i, which stays; B = 0 (with R > 0 the gain is exactly 0)
+        ph.A.block(0, 2 * d, 2 * d, d) = tau.B;
+        ph.A.bottomRightCorner(d, d).setIdentity();
+      }
+    }
+    const PeriodicLqResult lq = solve_periodic_lq(phases, std::vector<Eigen::MatrixXd>(static_cast<size_t>(L), Q),
+                                                  std::vector<Eigen::MatrixXd>(static_cast<size_t>(L), R_vehicle), {},
+                                                  settings);
+    VehicleMonodromySolution s;
+    s.Psi = lq.monodromy;
+    s.eigenvalues = Eigen::EigenSolver<Eigen::MatrixXd>(s.Psi, false).eigenvalues();
+    s.spectral_radius = s.eigenvalues.cwiseAbs().maxCoeff();
+    s.iterations = lq.iterations;
+    s.residual = lq.residual;
+    s.converged = lq.converged;
+    b.solution = static_cast<int>(rep.solutions.size());
+    solved.emplace(key, b.solution);
+    rep.solutions.push_back(std::move(s));
+  }
+
+  // the report: union of the spectra, max of the radii
+  rep.eigenvalues.resize(rep.state_dim);
+  rep.converged = true;
+  rep.spectral_radius = -1.0;
+  for (int i = 0; i < m; ++i) {
+    const VehicleMonodromySolution& s = rep.solutions[static_cast<size_t>(rep.blocks[static_cast<size_t>(i)].solution)];
+    rep.eigenvalues.segment(3 * d * i, 3 * d) = s.eigenvalues;
+    if (s.spectral_radius > rep.spectral_radius) {
+      rep.spectral_radius = s.spectral_radius;
+      rep.worst_vehicle = i;
+    }
+  }
+  for (const auto& s : rep.solutions) {
+    rep.iterations = std::max(rep.iterations, s.iterations);
+    rep.residual = std::max(rep.residual, s.residual);
+    rep.converged = rep.converged && s.converged;
+  }
+  rep.stable = rep.spectral_radius < 1.0;
+  return rep;
+}
+
+const Eigen::MatrixXd& block_psi(const BlockMonodromyReport& report, int vehicle) {
+  return report.solutions[static_cast<size_t>(report.blocks.at(static_cast<size_t>(vehicle)).solution)].Psi;
 }
 
 std::string describe(const MonodromyReport& r, const UpdateSequence& sequence) {

@@ -54,4 +54,53 @@ MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles,
 // Human-readable summary for the CLI: sequence, sweeps, residual, spectral radius, eigenvalues.
 std::string describe(const MonodromyReport& report, const UpdateSequence& sequence);
 
+// ---- the same analysis per vehicle (what scales)
+//
+// In (9) vehicle i's [x_i; c_i] evolves on its own: the phase matrices are block diagonal over
+// the vehicles (A_j) and B_j's columns for vehicle i touch only i's rows; Q and R are block
+// diagonal per vehicle. So the periodic Riccati solution stays block diagonal (induction over
+// the backward sweep: R + B'PB is block diagonal over the group's vehicles), the gains K_j act
+// per vehicle, and Psi = blockdiag(Psi_1, ..., Psi_m), Psi_i the monodromy of vehicle i's own
+// periodic problem: at phase j, if i is in sigma(j), x+ = A x + B u, c+ = u (input weighted by
+// R); else x+ = A x + B c, c+ = c (no input: a zero B column block, so K_j = 0). Checked against
+// the dense formation_monodromy in tests/controller/formation_monodromy_test.cc.
+// Vehicles with the same model and the same update phases share one solve.
+struct VehicleMonodromyBlock {
+  int vehicle = -1;
+  std::vector<int> update_phases;    // the phases j with i in sigma(j)
+  int solution = -1;                 // index into BlockMonodromyReport::solutions
+};
+
+struct VehicleMonodromySolution {
+  Eigen::MatrixXd Psi;               // 3d x 3d, over [x_i; c_i] at phase 0
+  Eigen::VectorXcd eigenvalues;
+  double spectral_radius = 0.0;
+  int iterations = 0;
+  double residual = 0.0;
+  bool converged = false;
+};
+
+struct BlockMonodromyReport {
+  std::vector<VehicleMonodromyBlock> blocks;        // one per vehicle, in vehicle order
+  std::vector<VehicleMonodromySolution> solutions;  // one per distinct (model, update phases)
+  int state_dim = 0;                 // sum of 3 d_i, as the dense system's
+  Eigen::VectorXcd eigenvalues;      // the union over the vehicles' blocks, in vehicle order
+  double spectral_radius = 0.0;      // max over the blocks
+  int worst_vehicle = -1;            // a vehicle whose block attains it
+  bool stable = false;               // spectral_radius < 1
+  int iterations = 0;                // max Riccati sweeps over the solves
+  double residual = 0.0;             // max residual
+  bool converged = false;            // every solve converged
+};
+
+// Same arguments, same validation and errors as formation_monodromy; memory and time linear in
+// the number of vehicles (times the distinct update patterns' period).
+BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel>& vehicles, double tick_s,
+                                                const UpdateSequence& sequence, const Eigen::MatrixXd& Q_vehicle,
+                                                const Eigen::MatrixXd& R_vehicle,
+                                                const PeriodicLqSettings& settings = {});
+
+// Vehicle i's block of the dense Psi (for comparisons with the dense report).
+const Eigen::MatrixXd& block_psi(const BlockMonodromyReport& report, int vehicle);
+
 }  // namespace skein::controller

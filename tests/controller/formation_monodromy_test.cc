@@ -2,6 +2,7 @@
 // Eigen 3.4's Hessenberg step trips a GCC 12 -Wmaybe-uninitialized false positive (trmv_selector).
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <algorithm>
+#include <chrono>
 #include <complex>
 #include <iostream>
 
@@ -145,6 +146,99 @@ TEST(FormationMonodromy, BadInputIsRejectedWithNameAndValue) {
   expect_invalid([&] { formation_monodromy(v, 0.0, seq_of({{0}, {1}, {2}}), kQ, kR); }, "tick_s", "0");
   expect_invalid([&] { formation_monodromy(v, -0.1, seq_of({{0}, {1}, {2}}), kQ, kR); }, "tick_s", "-0.1");
   expect_invalid([&] { formation_monodromy(v, 0.1, seq_of({{0}, {1}, {2}}), kQ, MatrixXd::Zero(2, 2)); },
+                 "R min eigenvalue", "0");
+}
+
+// ---- the per-vehicle (block) analysis against the dense reference
+
+// The claim formation_monodromy_blocks rests on: the dense Psi is block diagonal over the
+// vehicles' [x_i; c_i], each block is that vehicle's own periodic monodromy, and the spectrum is
+// the union. Checked on small fleets with distinct models, group entries and uneven sequences.
+TEST(FormationMonodromyBlocks, MatchDenseComputation) {
+  const std::vector<AutopilotModel> models{AutopilotModel{4, 3, 2}, AutopilotModel{6, 2, 2}, AutopilotModel{3, 4, 2},
+                                           AutopilotModel{5, 3.5, 2}};
+  struct Case {
+    std::vector<std::vector<int>> entries;
+    int n;
+  };
+  const std::vector<Case> cases{
+      {{{0}, {1}, {2}}, 3},
+      {{{0}, {1}, {0}, {2}}, 3},               // (1,2,1,3): uneven gaps for the leader... and period 4
+      {{{0, 1}, {2}}, 3},                      // a group entry
+      {{{0, 1}, {2}, {1}}, 3},                 // group entry and an uneven vehicle
+      {{{0}, {0}, {1}, {0}, {1}}, 2},          // gaps (1,2,2) and (2,3)
+      {{{0, 2}, {1, 3}, {0}, {3}, {2, 1}}, 4}, // groups of two, uneven for everyone
+      {{{0, 1, 2, 3}}, 4},                     // simultaneous-like: all every tick
+  };
+  for (const Case& c : cases) {
+    const std::vector<AutopilotModel> v(models.begin(), models.begin() + c.n);
+    const UpdateSequence seq = seq_of(c.entries, c.n);
+    SCOPED_TRACE("sigma = (" + seq.text() + ")");
+    const MonodromyReport dense = formation_monodromy(v, 0.1, seq, kQ, kR);
+    const BlockMonodromyReport blocks = formation_monodromy_blocks(v, 0.1, seq, kQ, kR);
+    ASSERT_EQ(blocks.state_dim, dense.system.state_dim);
+    ASSERT_EQ(static_cast<int>(blocks.blocks.size()), c.n);
+    EXPECT_TRUE(blocks.converged);
+    EXPECT_LT(blocks.residual, 1e-9);
+    const double scale = std::max(1.0, dense.Psi.cwiseAbs().maxCoeff());
+    for (int i = 0; i < c.n; ++i) {
+      const int oi = dense.system.state_offset[static_cast<size_t>(i)];
+      // the diagonal block equals vehicle i's own monodromy
+      EXPECT_LT((dense.Psi.block(oi, oi, 6, 6) - block_psi(blocks, i)).cwiseAbs().maxCoeff(), 1e-8 * scale)
+          << "vehicle " << i << "\ndense block:\n" << dense.Psi.block(oi, oi, 6, 6) << "\nper vehicle:\n"
+          << block_psi(blocks, i);
+      // and nothing couples it to the others
+      for (int j = 0; j < c.n; ++j) {
+        if (j == i) continue;
+        const int oj = dense.system.state_offset[static_cast<size_t>(j)];
+        EXPECT_LT(dense.Psi.block(oi, oj, 6, 6).cwiseAbs().maxCoeff(), 1e-10 * scale) << i << "," << j;
+      }
+    }
+    expect_same_spectrum(dense.eigenvalues, blocks.eigenvalues);
+    EXPECT_NEAR(dense.spectral_radius, blocks.spectral_radius, 1e-9);
+    EXPECT_EQ(dense.stable, blocks.stable);
+  }
+}
+
+TEST(FormationMonodromyBlocks, IdenticalPatternsShareOneSolve) {
+  // ten vehicles, two per entry: five update patterns, one model
+  std::vector<std::vector<int>> e;
+  for (int j = 0; j < 5; ++j) e.push_back({j, j + 5});
+  const std::vector<AutopilotModel> v(10, AutopilotModel{4, 3, 2});
+  const BlockMonodromyReport r = formation_monodromy_blocks(v, 0.1, seq_of(e, 10), kQ, kR);
+  EXPECT_EQ(r.solutions.size(), 5u);
+  EXPECT_EQ(r.blocks[2].solution, r.blocks[7].solution);
+  EXPECT_NE(r.blocks[2].solution, r.blocks[3].solution);
+  // the phase-shifted patterns have the same spectrum (cyclic invariance)
+  expect_same_spectrum(r.solutions[0].eigenvalues, r.solutions[3].eigenvalues);
+  EXPECT_TRUE(r.stable);
+}
+
+TEST(FormationMonodromyBlocks, ScalesToAThousandVehicles) {
+  // 1000 vehicles in 100 entries of 10 (one per group): dense would be 9000 x 9000 per phase
+  const int m = 1000, L = 100;
+  std::vector<std::vector<int>> e(static_cast<size_t>(L));
+  for (int i = 0; i < m; ++i) e[static_cast<size_t>(i % L)].push_back(i);
+  const std::vector<AutopilotModel> v(static_cast<size_t>(m), AutopilotModel{4, 3, 3});
+  const auto t0 = std::chrono::steady_clock::now();
+  const BlockMonodromyReport r =
+      formation_monodromy_blocks(v, 0.1, seq_of(e, m), MatrixXd::Identity(6, 6), 0.1 * MatrixXd::Identity(3, 3));
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.state_dim, 9000);
+  EXPECT_EQ(r.eigenvalues.size(), 9000);
+  EXPECT_TRUE(r.converged);
+  EXPECT_TRUE(r.stable);
+  std::cout << "  1000 vehicles, L = 100: " << r.solutions.size() << " distinct blocks, " << s << " s, rho = "
+            << r.spectral_radius << "\n";
+  EXPECT_LT(s, 10.0);
+}
+
+TEST(FormationMonodromyBlocks, BadInputIsRejectedLikeTheDensePath) {
+  const std::vector<AutopilotModel> v(3, AutopilotModel{});
+  expect_invalid([&] { formation_monodromy_blocks(v, 0.1, seq_of({{0}, {1}}, 2), kQ, kR); }, "sequence.vehicle_count()",
+                 "2");
+  expect_invalid([&] { formation_monodromy_blocks(v, 0.0, seq_of({{0}, {1}, {2}}), kQ, kR); }, "tick_s", "0");
+  expect_invalid([&] { formation_monodromy_blocks(v, 0.1, seq_of({{0}, {1}, {2}}), kQ, MatrixXd::Zero(2, 2)); },
                  "R min eigenvalue", "0");
 }
 
