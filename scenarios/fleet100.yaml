@@ -13,7 +13,8 @@
 # 10-entry sequence are long; at 5 m/s a step is 5 m). Disturbances on at a stated level: position
 # kicks |w| <= 0.05 m on x and y every 10 ticks plus wind up to 0.002 N per vehicle (about
 # 0.07 m/s^2 on a Crazyflie); the realisation varies with the seed (--seed), the level does not.
-# Duration 30 s.
+# r_v = radius + 0.2 m (margin_m): with the default 0.1 m a wingman grazed a triangle by 0.5 mm at
+# 21 s (seed 1; the PD loop lags the plan by more than 0.1 m near the corner). Duration 30 s.
 name: fleet100
 description: Ten 10-vehicle V formations crossing an obstacle field, one vehicle of every group per update (10 solves per tick)
 dims: 2
@@ -22,7 +23,7 @@ workspace: {min_m: [-15, -102, 0], max_m: [60, 102, 5]}
 physics: {step_s: 0.0025}
 duration_s: 30
 
-vehicle_defaults: {preset: crazyflie2, detection_range_m: 3.0}
+vehicle_defaults: {preset: crazyflie2, detection_range_m: 3.0, margin_m: 0.2}
 vehicles:
   - {name: g0_leader, position_m: [0, -90]}
   - {name: g0_w1, position_m: [-1.5, -88.5]}

@@ -3,10 +3,13 @@
 // and the run's trajectory does not depend on the number of solve threads. The whole mission
 // (targets reached) is in fleet100_slow_test.cc.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "cosim/cosim.h"
@@ -65,6 +68,56 @@ TEST(Fleet100, FewSecondsOfFlightZeroCollisionsSameWithTwoThreads) {
   std::printf("  4 s: %lld solves (%lld infeasible), rtf %.1f (1 thread) / %.1f (2 threads)\n",
               static_cast<long long>(m1.solves), static_cast<long long>(m1.infeasible_solves), m1.real_time_factor,
               m2.real_time_factor);
+}
+
+// 1000 vehicles (100 groups of 10 in lanes, 10 entries of 100): the file loads with --allow-long,
+// the per-vehicle analysis runs, and the co-simulation builds and flies its first ticks.
+TEST(Fleet1000, LoadsAnalysesAndStarts) {
+  const int G = 100;
+  std::ostringstream y;
+  y << "name: fleet1000\ndims: 2\naltitude_m: 1.0\n"
+    << "workspace: {min_m: [-15, -1010, 0], max_m: [60, 1010, 5]}\nphysics: {step_s: 0.0025}\nduration_s: 0.5\n"
+    << "vehicle_defaults: {preset: crazyflie2}\nvehicles:\n";
+  auto lane = [](int g) { return -990.0 + 20.0 * g; };
+  for (int g = 0; g < G; ++g)
+    for (int k = 0; k < 10; ++k) {
+      const int r = (k + 1) / 2, sgn = k % 2 ? 1 : -1;
+      y << "  - {name: g" << g << "_v" << k << ", position_m: [" << -1.5 * r << ", " << lane(g) + sgn * 1.5 * r
+        << "]}\n";
+    }
+  y << "controller:\n  scheme: multiplexed\n  update_sequence:\n";
+  for (int k = 0; k < 10; ++k) {
+    y << "    - [";
+    for (int g = 0; g < G; ++g) y << (g ? ", " : "") << "g" << g << "_v" << k;
+    y << "]\n";
+  }
+  y << "  limits: {v_max_mps: 3.0, a_max_mps2: 6.0}\ngroups:\n";
+  for (int g = 0; g < G; ++g) {
+    y << "  - {name: g" << g << ", leader: g" << g << "_v0, members: [";
+    for (int k = 1; k < 10; ++k) y << (k > 1 ? ", " : "") << "g" << g << "_v" << k;
+    y << "], shape: v, spacing_m: 1.5, target_m: [45, " << lane(g) << "]}\n";
+  }
+  const fs::path dir = fs::temp_directory_path() / ("skein_fleet1000_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "fleet1000.yaml";
+  std::ofstream(file) << y.str();
+
+  LoadOptions lo;
+  lo.allow_long = true;
+  const auto t0 = std::chrono::steady_clock::now();
+  const Scenario s = load_scenario(file, lo);
+  ASSERT_EQ(s.vehicles.size(), 1000u);
+  const MonodromySummary m = monodromy_report(s);
+  const double t_analyse = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_TRUE(m.stable) << m.text;
+  EXPECT_NE(m.text.find("block diagonal: 1000 blocks"), std::string::npos);
+  CoSimulation sim(s);
+  int steps = 0;
+  while (steps < 2 * s.steps_per_tick + 1 && sim.step()) ++steps;  // ticks 0, 1, 2: 300 solves
+  const double t_start = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(sim.solves().size(), 300u);
+  std::printf("  1000 vehicles: load + analysis %.2f s, + build + 3 ticks %.2f s\n", t_analyse, t_start);
+  fs::remove_all(dir);
 }
 
 }  // namespace
