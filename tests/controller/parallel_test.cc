@@ -70,15 +70,15 @@ void expect_same_output(const TickOutput& a, const TickOutput& b, const std::str
 
 // Three groups of three crossing two known squares and a pop-up; robust against a small
 // disturbance; σ's entries each hold one vehicle of every group (three solve per tick).
-struct Setup {
+struct FleetSetup {
   ControllerConfig cfg;
   std::vector<VehicleSpec> vehicles;
   std::vector<ObstacleSpec> obstacles;
   std::vector<Eigen::VectorXd> x0;
 };
 
-Setup fleet_setup(Scheme scheme) {
-  Setup s;
+FleetSetup fleet_setup(Scheme scheme) {
+  FleetSetup s;
   s.cfg = paper_config(9);
   s.cfg.scheme = scheme;
   s.cfg.update_sequence = UpdateSequence({{0, 3, 6}, {1, 4, 7}, {2, 5, 8}}, 9);
@@ -97,7 +97,7 @@ Setup fleet_setup(Scheme scheme) {
 
 // Runs the same fleet with 1, 2 and 4 threads side by side and compares every tick.
 void compare_threads(Scheme scheme, int64_t ticks, int unusable_vehicle = -1, int64_t unusable_tick = -1) {
-  const Setup s = fleet_setup(scheme);
+  const FleetSetup s = fleet_setup(scheme);
   const std::vector<int> threads{1, 2, 4};
   std::vector<FormationController> ctrl;
   std::vector<LinearFleet> fleet;
@@ -160,7 +160,7 @@ TEST(Parallel, LostMeasurementInAGroupEntryFallsBackTheSameWay) {
 }
 
 TEST(Parallel, ThreadsBelowOneMeanOne) {
-  Setup s = fleet_setup(Scheme::multiplexed);
+  FleetSetup s = fleet_setup(Scheme::multiplexed);
   s.cfg.threads = 0;
   FormationController c(s.cfg, s.vehicles, s.obstacles, nullptr);
   LinearFleet f(s.vehicles[0].model, s.cfg.tick_s, s.x0);
