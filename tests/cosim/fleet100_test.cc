@@ -26,6 +26,7 @@ const fs::path kRepo = SKEIN_SOURCE_DIR;
 Scenario load_fleet100(double duration_s, int threads) {
   LoadOptions lo;
   lo.overrides = {"duration_s=" + std::to_string(duration_s)};
+  if (duration_s < 28) lo.overrides.push_back("success.targets=[]");  // the deadlines are 28 s
   Scenario s = load_scenario(kRepo / "scenarios" / "fleet100.yaml", lo);
   s.controller.threads = threads;
   return s;
