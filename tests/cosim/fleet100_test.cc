@@ -1,7 +1,8 @@
-// scenarios/fleet100.yaml (ten 10-vehicle formations, 10 solves per tick), short smoke runs in the
-// fast label: the scenario loads and analyses, a few seconds of flight stay collision free (FCL),
-// and the run's trajectory does not depend on the number of solve threads. The whole mission
-// (targets reached) is in fleet100_slow_test.cc.
+// scenarios/fleet100.yaml (ten 10-vehicle formations, 10 solves per tick): the scenario loads and
+// analyses; a few seconds of flight stay collision free (FCL) and do not depend on the number of
+// solve threads; the whole mission, headless, on two seeds: zero FCL collisions, every leader on
+// its target by the deadline. A whole run takes ~3 s on this machine (docs/benchmarks/scale.md),
+// so it stays in the fast label (no *_slow_test.cc). Also 1000 vehicles: load, analyse, start.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -70,6 +71,29 @@ TEST(Fleet100, FewSecondsOfFlightZeroCollisionsSameWithTwoThreads) {
               static_cast<long long>(m1.solves), static_cast<long long>(m1.infeasible_solves), m1.real_time_factor,
               m2.real_time_factor);
 }
+
+void run_and_check(const std::string& seed) {
+  LoadOptions lo;
+  if (!seed.empty()) lo.overrides = {"disturbances.seed=" + seed};
+  Scenario s = load_scenario(kRepo / "scenarios" / "fleet100.yaml", lo);
+  s.controller.threads = 2;  // the same trajectory as one thread (tests/controller/parallel_test.cc)
+  CoSimulation sim(s);
+  const RunMetrics& m = sim.run();
+  std::string f;
+  for (const auto& x : m.failures) f += "\n  - " + x;
+  EXPECT_EQ(m.collisions, 0) << "FCL collisions" << f;
+  EXPECT_TRUE(m.all_targets_reached) << f;
+  EXPECT_TRUE(m.success) << f;
+  EXPECT_EQ(m.autopilot_refused_steps, 0);
+  std::printf("  seed %s: %lld solves, %lld infeasible, min clearance v-o %.3f m v-v %.3f m, rtf %.1f\n",
+              seed.empty() ? "(file)" : seed.c_str(), static_cast<long long>(m.solves),
+              static_cast<long long>(m.infeasible_solves), m.min_clearance_vehicle_obstacle_m,
+              m.min_clearance_vehicle_vehicle_m, m.real_time_factor);
+}
+
+TEST(Fleet100, WholeMissionZeroCollisionsTargetsReached) { run_and_check(""); }
+
+TEST(Fleet100, AnotherSeedZeroCollisionsTargetsReached) { run_and_check("2"); }
 
 // 1000 vehicles (100 groups of 10 in lanes, 10 entries of 100): the file loads with --allow-long,
 // the per-vehicle analysis runs, and the co-simulation builds and flies its first ticks.
