@@ -8,9 +8,12 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <latch>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 
 #include "controller/formation_controller_impl.h"
@@ -59,20 +62,34 @@ void run_parallel(int n, int workers, SolverSet& solvers, const Job& job) {
   }
   std::atomic<int> next{0};
   std::latch bound(1);
+  std::mutex failed_mutex;
+  std::exception_ptr failed;  // the first exception a worker's job threw, rethrown here
   auto work = [&] {
     bound.wait();  // the bindings are in place before any look-up
-    for (int k = next.fetch_add(1); k < n; k = next.fetch_add(1)) job(k);
+    for (int k = next.fetch_add(1); k < n; k = next.fetch_add(1)) {
+      try {
+        job(k);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(failed_mutex);
+        if (!failed) failed = std::current_exception();
+      }
+    }
   };
   std::vector<std::thread> pool;
   pool.reserve(static_cast<size_t>(workers - 1));
-  for (int w = 1; w < workers; ++w) {
-    pool.emplace_back(work);
-    solvers.bind(w, pool.back().get_id());
+  try {
+    for (int w = 1; w < workers; ++w) {
+      pool.emplace_back(work);
+      solvers.bind(w, pool.back().get_id());
+    }
+  } catch (const std::system_error&) {
+    // no more threads to be had: the ones that started and this one share the jobs
   }
   bound.count_down();
   work();
   for (auto& t : pool) t.join();
   solvers.unbind_all();
+  if (failed) std::rethrow_exception(failed);
 }
 
 void append(TickOutput& to, TickOutput&& from) {

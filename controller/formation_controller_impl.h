@@ -47,9 +47,10 @@ void copy_solve_figures(const Solution& s, double t_build_s, SolveRecord* rec) {
   rec->disjunctions = s.disjunctions;
 }
 
-// One MIQP solver per worker (a solver object is not thread-safe). `*solvers` is the calling
+// One MIQP solver per worker (a solver object is not thread-safe). `*solver` is the calling
 // thread's own: the bound worker threads get theirs, every other thread (the one calling
-// on_tick) gets solver 0. Bindings change only between parallel sections (run_parallel), so the
+// on_tick) gets solver 0. Bindings change only around a parallel section (run_parallel in
+// formation_controller.cc: bound before the workers start, cleared after they are joined), so the
 // look-up during one only reads.
 class SolverSet {
  public:
