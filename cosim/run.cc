@@ -20,10 +20,6 @@ namespace skein::cosim {
 
 namespace {
 
-// The formation analysis (monodromy_report) is dense: beyond this state dimension it is skipped
-// with a note (100 vehicles: 65 s and 1.2 GB).
-constexpr int kMaxMonodromyStateDim = 300;
-
 // The files a run writes (and that --overwrite may remove).
 const char* const kOutputFiles[] = {"trajectory.csv", "commands.csv",  "solves.csv",    "disturbances.csv",
                                     "events.jsonl",   "summary.json",  "figure.png",    "video.mp4",
@@ -552,14 +548,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     }
   });
   late("monodromy", [&] {
-    // the formation analysis is dense in the whole fleet's state (3·d per vehicle): beyond this
-    // size it costs minutes and gigabytes (the solver-and-scale issue makes it structured)
-    const int state_dim = 3 * sc.dims * static_cast<int>(sc.vehicles.size());
-    if (state_dim > kMaxMonodromyStateDim) {
-      res.notes.push_back("monodromy not computed: the formation state has dimension " + std::to_string(state_dim) +
-                          " (> " + std::to_string(kMaxMonodromyStateDim) + "; the dense analysis would not scale)");
-      return;
-    }
+    // per vehicle (the formation system is block diagonal): linear in the fleet, 100 vehicles ~0.1 s
     MonodromySummary mono = monodromy_report(sc);
     res.metrics.monodromy_spectral_radius = mono.spectral_radius;
   });

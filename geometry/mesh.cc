@@ -8,6 +8,7 @@
 
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -267,7 +268,9 @@ RawMesh read_with_assimp(const std::string& path, const MeshLoadOptions& options
 // a child process with a time limit, and only plain arrays come back through a pipe: a crash or a
 // hang of the reader is a refusal of the file, never of the run. (Scenario loading is
 // single-threaded, so forking here is safe.)
-constexpr int kReaderTimeoutS = 10;
+// Shorter than the fuzz regression driver's 10 s per input, so the reader is always the one that
+// stops a hung read.
+constexpr int kReaderTimeoutS = 5;
 
 bool write_all(int fd, const void* data, std::size_t n) {
   const char* p = static_cast<const char*>(data);
@@ -292,6 +295,9 @@ RawMesh read_isolated(const std::string& path, const MeshLoadOptions& options) {
     return read_with_assimp(path, options);
   }
   if (pid == 0) {
+    // a reader whose parent is gone (killed, or timed out itself) must not live on
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() == 1) ::_exit(4);
     ::close(fds[0]);
     std::string msg;
     RawMesh m;

@@ -159,7 +159,8 @@ TEST(HostileInput, AFleetBeyondTheBoundNeedsAllowLongAndALargeOneKeepsItsResults
     return y;
   };
   EXPECT_HAS(load_error(write(d, fleet(201))), "vehicles: lists 201 vehicles; at most 200 without --allow-long");
-  // 120 vehicles: valid; the dense formation analysis is skipped with a note, the results stay
+  // 120 vehicles: valid; the formation analysis (per vehicle, linear in the fleet) no longer
+  // costs minutes after the run, and the results are written
   Scenario s = load_scenario(write(d, fleet(120), "ok.yaml"));
   RunOptions ro;
   ro.out_dir = d / "out";
@@ -170,9 +171,8 @@ TEST(HostileInput, AFleetBeyondTheBoundNeedsAllowLongAndALargeOneKeepsItsResults
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_LT(wall, 60.0);
   const auto j = read_summary(ro.out_dir);
-  bool noted = false;
-  for (const auto& n : j["notes"]) noted = noted || n.get<std::string>().find("monodromy not computed") != std::string::npos;
-  EXPECT_TRUE(noted) << j["notes"];
+  EXPECT_TRUE(j["monodromy_spectral_radius"].is_number()) << j["notes"];
+  EXPECT_LT(j["monodromy_spectral_radius"].get<double>(), 1.0);
   EXPECT_TRUE(fs::exists(ro.out_dir / "trajectory.csv"));
 }
 
