@@ -6,13 +6,12 @@
 // before any run, the message says what and where; bad command lines too); 3 an unexpected
 // internal error; 130 a run stopped by SIGINT/SIGTERM (its outputs and summary are written).
 #include <CLI/CLI.hpp>
-
 #include <atomic>
 #include <cerrno>
-#include <csignal>
 #include <cmath>
-#include <cstdlib>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -36,8 +35,8 @@ using namespace skein::cosim;
 std::string path_element(const std::string& name) {
   std::string s;
   for (char c : name) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' ||
-                    c == '_' || c == '.';
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '-' || c == '_' || c == '.';
     s += ok ? c : '_';
   }
   while (!s.empty() && s.front() == '.') s.erase(s.begin());
@@ -45,7 +44,8 @@ std::string path_element(const std::string& name) {
 }
 
 std::string default_out(const Scenario& sc) {
-  return "out/" + path_element(sc.name) + (sc.variant.empty() ? "" : "-" + path_element(sc.variant));
+  return "out/" + path_element(sc.name) +
+         (sc.variant.empty() ? "" : "-" + path_element(sc.variant));
 }
 
 // --seed: a whole number in [0, 2^64 − 1], refused by name otherwise (CLI11 once wrapped −1 and
@@ -58,7 +58,8 @@ std::optional<uint64_t> parse_seed(const std::string& text) {
   char* end = nullptr;
   const unsigned long long v = digits ? std::strtoull(text.c_str(), &end, 10) : 0;
   if (!digits || errno == ERANGE || end == nullptr || *end != '\0')
-    throw std::invalid_argument("--seed " + text + ": must be a whole number from 0 to 18446744073709551615");
+    throw std::invalid_argument("--seed " + text +
+                                ": must be a whole number from 0 to 18446744073709551615");
   return static_cast<uint64_t>(v);
 }
 
@@ -81,23 +82,27 @@ void print_run_result(const Scenario& sc, const RunResult& r) {
     std::snprintf(b, sizeof(b), "%s%.3f m", exact ? "" : "> ", v);
     return std::string(b);
   };
-  std::printf("  collisions (FCL): %lld   min clearance vehicle-vehicle %s, vehicle-obstacle %s\n",
-              static_cast<long long>(m.collisions),
-              clearance(m.min_clearance_vehicle_vehicle_m, m.min_clearance_vehicle_vehicle_exact).c_str(),
-              clearance(m.min_clearance_vehicle_obstacle_m, m.min_clearance_vehicle_obstacle_exact).c_str());
+  std::printf(
+      "  collisions (FCL): %lld   min clearance vehicle-vehicle %s, vehicle-obstacle %s\n",
+      static_cast<long long>(m.collisions),
+      clearance(m.min_clearance_vehicle_vehicle_m, m.min_clearance_vehicle_vehicle_exact).c_str(),
+      clearance(m.min_clearance_vehicle_obstacle_m, m.min_clearance_vehicle_obstacle_exact)
+          .c_str());
   for (const auto& t : m.targets) {
     if (t.reached_s)
-      std::printf("  target of %s reached at %.2f s (deadline %.2f s)\n", t.vehicle.c_str(), *t.reached_s,
-                  t.deadline_s);
+      std::printf("  target of %s reached at %.2f s (deadline %.2f s)\n", t.vehicle.c_str(),
+                  *t.reached_s, t.deadline_s);
     else
-      std::printf("  target of %s not reached (closest %.3f m)\n", t.vehicle.c_str(), t.min_distance_m);
+      std::printf("  target of %s not reached (closest %.3f m)\n", t.vehicle.c_str(),
+                  t.min_distance_m);
   }
   std::printf("  solves %lld (infeasible %lld), solve time median %.3f ms, p99 %.3f ms\n",
               static_cast<long long>(m.solves), static_cast<long long>(m.infeasible_solves),
               1e3 * m.solve_time_median_s, 1e3 * m.solve_time_p99_s);
-  std::printf("  formation error mean %.3f m, max %.3f m\n", m.formation_error_mean_m, m.formation_error_max_m);
-  std::printf("  %.1f s simulated in %.2f s wall (%.1fx real time), trajectory hash %s\n", m.sim_time_s,
-              m.wall_time_s, m.real_time_factor, m.trajectory_hash.c_str());
+  std::printf("  formation error mean %.3f m, max %.3f m\n", m.formation_error_mean_m,
+              m.formation_error_max_m);
+  std::printf("  %.1f s simulated in %.2f s wall (%.1fx real time), trajectory hash %s\n",
+              m.sim_time_s, m.wall_time_s, m.real_time_factor, m.trajectory_hash.c_str());
   for (const auto& n : r.notes) std::printf("  note: %s\n", n.c_str());
   std::printf("  outputs in %s\n", r.out_dir.string().c_str());
 }
@@ -120,18 +125,21 @@ std::vector<std::string> split_commas(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"skein: multi-UAV formation-flight co-simulation (Bullet physics, FCL ground truth, "
-               "multiplexed robust decentralized MPC, offscreen video)"};
+  CLI::App app{
+      "skein: multi-UAV formation-flight co-simulation (Bullet physics, FCL ground truth, "
+      "multiplexed robust decentralized MPC, offscreen video)"};
   app.require_subcommand(1);
   // `skein --version` prints "skein X.Y.Z" (the flag's callback runs before the subcommand check)
   app.set_version_flag("--version", std::string("skein ") + SKEIN_VERSION_STRING);
 
   // --- run
-  auto* run = app.add_subcommand("run", "Run one scenario (or one of its variants) and write its outputs to a folder");
+  auto* run = app.add_subcommand(
+      "run", "Run one scenario (or one of its variants) and write its outputs to a folder");
   std::string run_file, run_variant, run_out;
   std::vector<std::string> run_sets;
   std::string run_seed;
-  bool run_video = false, run_no_render = false, run_overwrite = false, run_quiet = false, run_strict = false;
+  bool run_video = false, run_no_render = false, run_overwrite = false, run_quiet = false,
+       run_strict = false;
   bool run_allow_long = false;
   int run_threads = 1;
   run->add_option("SCENARIO", run_file, "Scenario file (YAML)")->required();
@@ -139,30 +147,38 @@ int main(int argc, char** argv) {
   auto* v_opt = run->add_flag("--video", run_video, "Record video.mp4 (overrides outputs.video)");
   auto* nr_opt = run->add_flag("--no-render", run_no_render, "Headless: no video, no figure");
   v_opt->excludes(nr_opt);
-  run->add_option("--seed", run_seed, "Disturbance seed, 0 .. 2^64-1 (overrides disturbances.seed)");
+  run->add_option("--seed", run_seed,
+                  "Disturbance seed, 0 .. 2^64-1 (overrides disturbances.seed)");
   run->add_flag("--allow-long", run_allow_long,
-                "Lift the practical bounds (duration > 1 h, > 200 vehicles); prints the estimated cost first");
+                "Lift the practical bounds (duration > 1 h, > 200 vehicles); prints the estimated "
+                "cost first");
   run->add_option("--set", run_sets, "Override a field: key.path=value (YAML value; repeatable)");
   run->add_option("--out", run_out, "Output folder (default out/<scenario>[-<variant>])");
-  run->add_flag("--overwrite", run_overwrite, "Allow a non-empty output folder (replaces a previous run's files)");
+  run->add_flag("--overwrite", run_overwrite,
+                "Allow a non-empty output folder (replaces a previous run's files)");
   run->add_flag("--quiet", run_quiet, "No progress lines on stderr");
-  run->add_option("--threads", run_threads,
-                  "Workers for the MPC solves of one tick (default 1); the trajectory does not depend on it")
+  run->add_option(
+         "--threads", run_threads,
+         "Workers for the MPC solves of one tick (default 1); the trajectory does not depend on it")
       ->check(CLI::Range(1, 256));
-  run->add_flag("--strict", run_strict, "Exit with status 1 if a success criterion of the scenario fails");
+  run->add_flag("--strict", run_strict,
+                "Exit with status 1 if a success criterion of the scenario fails");
 
   // --- compare
-  auto* cmp = app.add_subcommand(
-      "compare", "Run several variants of one scenario (or several scenario files) and write one table and one figure");
+  auto* cmp = app.add_subcommand("compare",
+                                 "Run several variants of one scenario (or several scenario files) "
+                                 "and write one table and one figure");
   std::vector<std::string> cmp_files;
   std::string cmp_variants, cmp_out;
   std::vector<std::string> cmp_sets;
   std::string cmp_seed;
   bool cmp_overwrite = false, cmp_quiet = false, cmp_no_render = false;
-  cmp->add_option("SCENARIOS", cmp_files,
-                  "One scenario file (its variants are compared), or several files (FILE or FILE:VARIANT)")
+  cmp->add_option(
+         "SCENARIOS", cmp_files,
+         "One scenario file (its variants are compared), or several files (FILE or FILE:VARIANT)")
       ->required();
-  cmp->add_option("--variants", cmp_variants, "Comma-separated variants of the single file (default: all)");
+  cmp->add_option("--variants", cmp_variants,
+                  "Comma-separated variants of the single file (default: all)");
   cmp->add_option("--seed", cmp_seed, "Disturbance seed for every run, 0 .. 2^64-1");
   cmp->add_option("--set", cmp_sets, "Override a field in every run: key.path=value (repeatable)");
   cmp->add_option("--out", cmp_out, "Output folder (default out/compare-<scenario>)");
@@ -171,18 +187,20 @@ int main(int argc, char** argv) {
   cmp->add_flag("--no-render", cmp_no_render, "No figures (tables only)");
 
   // --- check
-  auto* chk = app.add_subcommand("check", "Validate a scenario file and all its variants; print a one-screen description");
+  auto* chk = app.add_subcommand(
+      "check", "Validate a scenario file and all its variants; print a one-screen description");
   std::string chk_file, chk_variant;
   std::vector<std::string> chk_sets;
   chk->add_option("SCENARIO", chk_file, "Scenario file (YAML)")->required();
   chk->add_option("--variant", chk_variant, "Describe this variant (all are validated)");
   chk->add_option("--set", chk_sets, "Override a field: key.path=value (repeatable)");
   bool chk_allow_long = false;
-  chk->add_flag("--allow-long", chk_allow_long, "Accept what `run --allow-long` accepts (duration > 1 h, > 200 vehicles)");
+  chk->add_flag("--allow-long", chk_allow_long,
+                "Accept what `run --allow-long` accepts (duration > 1 h, > 200 vehicles)");
 
   // --- monodromy
-  auto* mono = app.add_subcommand("monodromy",
-                                  "Print the monodromy spectrum (B.6)-(B.7) of the scenario's update sequence(s)");
+  auto* mono = app.add_subcommand(
+      "monodromy", "Print the monodromy spectrum (B.6)-(B.7) of the scenario's update sequence(s)");
   std::string mono_file, mono_variant;
   std::vector<std::string> mono_sets;
   mono->add_option("SCENARIO", mono_file, "Scenario file (YAML)")->required();
@@ -190,10 +208,11 @@ int main(int argc, char** argv) {
   mono->add_option("--set", mono_sets, "Override a field: key.path=value (repeatable)");
 
   // --- identify
-  auto* idf = app.add_subcommand(
-      "identify",
-      "Fly the scenario without position kicks and report the one-step prediction residual of the controller's "
-      "model against the physics, with a suggested W box (docs/identify.md)");
+  auto* idf =
+      app.add_subcommand("identify",
+                         "Fly the scenario without position kicks and report the one-step "
+                         "prediction residual of the controller's "
+                         "model against the physics, with a suggested W box (docs/identify.md)");
   std::string idf_file, idf_variant, idf_out, idf_seed;
   std::vector<std::string> idf_sets;
   double idf_factor = 1.2;
@@ -201,11 +220,14 @@ int main(int argc, char** argv) {
   idf->add_option("SCENARIO", idf_file, "Scenario file (YAML)")->required();
   idf->add_option("--variant", idf_variant, "Named variant of the scenario file");
   idf->add_option("--set", idf_sets, "Override a field: key.path=value (YAML value; repeatable)");
-  idf->add_option("--seed", idf_seed, "Disturbance seed, 0 .. 2^64-1 (overrides disturbances.seed; drives the wind)");
+  idf->add_option("--seed", idf_seed,
+                  "Disturbance seed, 0 .. 2^64-1 (overrides disturbances.seed; drives the wind)");
   idf->add_option("--out", idf_out,
-                  "Output folder for identify.json and identify.csv (default out/identify-<scenario>[-<variant>]; "
+                  "Output folder for identify.json and identify.csv (default "
+                  "out/identify-<scenario>[-<variant>]; "
                   "other files in it are left alone)");
-  idf->add_option("--safety-factor", idf_factor, "Suggested W box = max |e| per component times this (default 1.2)");
+  idf->add_option("--safety-factor", idf_factor,
+                  "Suggested W box = max |e| per component times this (default 1.2)");
   idf->add_flag("--quiet", idf_quiet, "No progress lines on stderr");
 
   // an unknown command is named (CLI11 would only say that a subcommand is required)
@@ -213,7 +235,9 @@ int main(int argc, char** argv) {
     bool known = false;
     for (const char* c : kCommands) known = known || std::string(argv[1]) == c;
     if (!known) {
-      std::fprintf(stderr, "skein: error: unknown command '%s' (commands: run, compare, check, monodromy, identify; see --help)\n",
+      std::fprintf(stderr,
+                   "skein: error: unknown command '%s' (commands: run, compare, check, monodromy, "
+                   "identify; see --help)\n",
                    argv[1]);
       return 2;
     }
@@ -242,10 +266,13 @@ int main(int argc, char** argv) {
       Scenario sc = load_scenario(run_file, lo);
       sc.controller.threads = run_threads;
       if (run_allow_long)
-        std::fprintf(stderr, "[skein] --allow-long: %lld physics steps for %zu vehicles (%.0f s simulated); at the "
-                             "measured ~2 M vehicle-steps/s of the physics alone this is at least %.0f s of wall time\n",
-                     static_cast<long long>(sc.total_steps), sc.vehicles.size(), sc.duration_s,
-                     static_cast<double>(sc.total_steps) * static_cast<double>(sc.vehicles.size()) / 2e6);
+        std::fprintf(
+            stderr,
+            "[skein] --allow-long: %lld physics steps for %zu vehicles (%.0f s simulated); at the "
+            "measured ~2 M vehicle-steps/s of the physics alone this is at least %.0f s of wall "
+            "time\n",
+            static_cast<long long>(sc.total_steps), sc.vehicles.size(), sc.duration_s,
+            static_cast<double>(sc.total_steps) * static_cast<double>(sc.vehicles.size()) / 2e6);
       RunOptions ro;
       ro.out_dir = run_out.empty() ? default_out(sc) : run_out;
       ro.overwrite = run_overwrite;
@@ -272,12 +299,14 @@ int main(int argc, char** argv) {
         for (const auto& v : vars) entries.push_back({cmp_files[0], v, v.empty() ? "base" : v});
       } else {
         if (!cmp_variants.empty())
-          throw std::invalid_argument("compare: --variants applies to a single scenario file; use FILE:VARIANT");
+          throw std::invalid_argument(
+              "compare: --variants applies to a single scenario file; use FILE:VARIANT");
         for (const auto& f : cmp_files) {
           auto colon = f.rfind(':');
           std::string file = colon == std::string::npos ? f : f.substr(0, colon);
           std::string var = colon == std::string::npos ? "" : f.substr(colon + 1);
-          std::string label = std::filesystem::path(file).stem().string() + (var.empty() ? "" : "-" + var);
+          std::string label =
+              std::filesystem::path(file).stem().string() + (var.empty() ? "" : "-" + var);
           entries.push_back({file, var, label});
         }
       }
@@ -287,11 +316,13 @@ int main(int argc, char** argv) {
       co.render = !cmp_no_render;
       co.load.overrides = cmp_sets;
       co.load.seed = parse_seed(cmp_seed);
-      co.out_dir = cmp_out.empty() ? "out/compare-" + std::filesystem::path(entries[0].file).stem().string() : cmp_out;
+      co.out_dir = cmp_out.empty()
+                       ? "out/compare-" + std::filesystem::path(entries[0].file).stem().string()
+                       : cmp_out;
       CompareResult r = run_compare(entries, co);
       std::printf("%s\n", r.table_markdown.c_str());
-      std::printf("table: %s/compare.csv, %s/compare.md; figure: %s/compare.png\n", co.out_dir.c_str(),
-                  co.out_dir.c_str(), co.out_dir.c_str());
+      std::printf("table: %s/compare.csv, %s/compare.md; figure: %s/compare.png\n",
+                  co.out_dir.c_str(), co.out_dir.c_str(), co.out_dir.c_str());
       return 0;
     }
     if (*chk) {
@@ -302,7 +333,8 @@ int main(int argc, char** argv) {
       Scenario sc = load_scenario(chk_file, lo);
       std::printf("%s", describe(sc).c_str());
       for (const auto& note : sc.notes) std::printf("note: %s\n", note.c_str());
-      std::printf("OK: %s and its %zu variant(s) are valid\n", chk_file.c_str(), sc.variant_names.size());
+      std::printf("OK: %s and its %zu variant(s) are valid\n", chk_file.c_str(),
+                  sc.variant_names.size());
       return 0;
     }
     if (*mono) {
@@ -333,18 +365,22 @@ int main(int argc, char** argv) {
       lo.seed = parse_seed(idf_seed);
       Scenario sc = load_scenario(idf_file, lo);
       if (!std::isfinite(idf_factor) || idf_factor < 1.0)
-        throw std::invalid_argument("--safety-factor " + std::to_string(idf_factor) + ": must be a number >= 1");
+        throw std::invalid_argument("--safety-factor " + std::to_string(idf_factor) +
+                                    ": must be a number >= 1");
       const std::filesystem::path out =
-          idf_out.empty() ? "out/identify-" + path_element(sc.name) + (sc.variant.empty() ? "" : "-" + path_element(sc.variant))
+          idf_out.empty() ? "out/identify-" + path_element(sc.name) +
+                                (sc.variant.empty() ? "" : "-" + path_element(sc.variant))
                           : idf_out;
       prepare_identify_dir(out);
       IdentifyOptions io;
       io.safety_factor = idf_factor;
-      if (!idf_quiet) io.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+      if (!idf_quiet)
+        io.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
       IdentifyReport rep = identify(sc, io);
       write_identify(rep, out);
       std::printf("%s", identify_table(rep).c_str());
-      std::printf("\nresiduals: %s/identify.csv; report: %s/identify.json\n", out.c_str(), out.c_str());
+      std::printf("\nresiduals: %s/identify.csv; report: %s/identify.json\n", out.c_str(),
+                  out.c_str());
       return 0;
     }
   } catch (const std::invalid_argument& e) {

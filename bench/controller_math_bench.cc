@@ -1,6 +1,7 @@
 // Time to build one vehicle's terminal ingredients: periodic-LQ terminal cost, robust terminal
 // set (Gilbert-Tan + Clp) and the tightened constraints over the horizon.
-//   build-ctrl/bench/bench_controller_math --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build-ctrl/bench/bench_controller_math --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include "controller/terminal_ingredients.h"

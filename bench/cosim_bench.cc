@@ -125,9 +125,9 @@ int main(int argc, char** argv) {
   const std::string root = SKEIN_SOURCE_DIR;
   if (specs.empty()) specs = {root + "/scenarios/case2.yaml", root + "/scenarios/fleet10.yaml"};
 
-  std::printf("%-22s %8s %7s %8s %7s %10s %10s %9s %9s %9s %7s %6s %s\n", "scenario", "vehicles", "threads",
-              "rate_Hz", "sim_s", "wall_med_s", "rtf_median", "rtf_min", "rtf_cpu", "solve_med", "solves", "coll",
-              "hash");
+  std::printf("%-22s %8s %7s %8s %7s %10s %10s %9s %9s %9s %7s %6s %s\n", "scenario", "vehicles",
+              "threads", "rate_Hz", "sim_s", "wall_med_s", "rtf_median", "rtf_min", "rtf_cpu",
+              "solve_med", "solves", "coll", "hash");
   for (const auto& spec : specs) {
     auto colon = spec.rfind(':');
     LoadOptions lo;
@@ -158,9 +158,10 @@ int main(int argc, char** argv) {
       std::sort(rtfs.begin(), rtfs.end());
       const double wall_med = walls[walls.size() / 2];
       std::printf("%-22s %8zu %7d %8.0f %7.1f %10.3f %10.1f %9.1f %9.1f %7.3fms %7lld %6lld %s\n",
-                  (sc.name + (sc.variant.empty() ? "" : ":" + sc.variant)).c_str(), sc.vehicles.size(), th,
-                  1.0 / sc.physics_step_s, sc.duration_s, wall_med, sc.duration_s / wall_med, rtfs.front(),
-                  median(cpu_rtfs), 1e3 * last.solve_time_median_s, static_cast<long long>(last.solves),
+                  (sc.name + (sc.variant.empty() ? "" : ":" + sc.variant)).c_str(),
+                  sc.vehicles.size(), th, 1.0 / sc.physics_step_s, sc.duration_s, wall_med,
+                  sc.duration_s / wall_med, rtfs.front(), median(cpu_rtfs),
+                  1e3 * last.solve_time_median_s, static_cast<long long>(last.solves),
                   static_cast<long long>(last.collisions), last.trajectory_hash.c_str());
       std::fflush(stdout);
     }
@@ -168,10 +169,12 @@ int main(int argc, char** argv) {
       sc.controller.threads = 1;
       const Split s = split_run(sc);
       const double tot = s.mpc_s + s.ground_s + s.physics_s;
-      std::printf("  split (instrumented run, 1 thread, %.2f s stepping): mpc %.2f s (%.0f%%), ground truth %.2f s "
-                  "(%.0f%%), physics+rest %.2f s (%.0f%%)\n",
-                  s.total_s, s.mpc_s, 100 * s.mpc_s / tot, s.ground_s, 100 * s.ground_s / tot, s.physics_s,
-                  100 * s.physics_s / tot);
+      std::printf(
+          "  split (instrumented run, 1 thread, %.2f s stepping): mpc %.2f s (%.0f%%), ground "
+          "truth %.2f s "
+          "(%.0f%%), physics+rest %.2f s (%.0f%%)\n",
+          s.total_s, s.mpc_s, 100 * s.mpc_s / tot, s.ground_s, 100 * s.ground_s / tot, s.physics_s,
+          100 * s.physics_s / tot);
       std::fflush(stdout);
     }
   }

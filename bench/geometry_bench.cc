@@ -3,7 +3,8 @@
 // 10 x 10 <= 20 us, one core, vehicles at 5 m/s and 400 Hz (0.0125 m per step).
 //
 //   cmake --build build-geometry --target bench_geometry -j1
-//   ./build-geometry/bench/bench_geometry --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   ./build-geometry/bench/bench_geometry --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
@@ -40,7 +41,8 @@ struct World {
 World make_world(int nv, int no, uint64_t seed, double spacing = 2.5) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  const char* names[] = {"triangle_prism.obj", "hex_prism.obj", "box.stl", "pillar.obj", "rock.ply"};
+  const char* names[] = {"triangle_prism.obj", "hex_prism.obj", "box.stl", "pillar.obj",
+                         "rock.ply"};
   std::vector<ConvexPolytope> base;
   for (const char* n : names) base.push_back(ConvexPolytope::from_mesh(load_mesh(asset(n)).mesh));
   World w;
@@ -51,19 +53,20 @@ World make_world(int nv, int no, uint64_t seed, double spacing = 2.5) {
   for (int o = 0; o < no; ++o) {
     const int i = o % side_o, j = o / side_o;
     const double s = 1.0 + 2.0 * u(rng);
-    const Eigen::Matrix3d R = Eigen::AngleAxisd(2 * M_PI * u(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(2 * M_PI * u(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     // scale x/y by s, z to 3 m: transformed() scales uniformly, so build the base at unit height
     // and place its centre at 1.5 m (a 3 m tall obstacle when s = 3; shorter ones are fine too)
-    const Eigen::Vector3d c(10.0 + (i + 0.2 + 0.6 * u(rng)) * cell, (j + 0.2 + 0.6 * u(rng)) * cell - 0.5 * width,
-                            1.5);
+    const Eigen::Vector3d c(10.0 + (i + 0.2 + 0.6 * u(rng)) * cell,
+                            (j + 0.2 + 0.6 * u(rng)) * cell - 0.5 * width, 1.5);
     w.obstacles.push_back(base[o % base.size()].transformed(R, c, s));
   }
   for (int v = 0; v < nv; ++v) {
     VehicleShape s;
     s.radius_m = 0.15;
     w.vehicles.push_back(s);
-    w.start.emplace_back(-(v % side_v) * spacing, (v / side_v) * spacing - 0.5 * width + 0.3 * u(rng),
-                         1.5 + 0.2 * u(rng));
+    w.start.emplace_back(-(v % side_v) * spacing,
+                         (v / side_v) * spacing - 0.5 * width + 0.3 * u(rng), 1.5 + 0.2 * u(rng));
     w.phase.push_back(2 * M_PI * u(rng));
   }
   return w;
@@ -130,7 +133,8 @@ void BM_NarrowphaseSphereConvex(benchmark::State& state) {
   for (auto& p : pts) p = Eigen::Vector3d(u(rng), u(rng), u(rng));
   std::size_t i = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(gt.vehicle_obstacle_clearance(0, pts[i++ & 1023], Eigen::Matrix3d::Identity(), 0));
+    benchmark::DoNotOptimize(
+        gt.vehicle_obstacle_clearance(0, pts[i++ & 1023], Eigen::Matrix3d::Identity(), 0));
   }
 }
 BENCHMARK(BM_NarrowphaseSphereConvex);
@@ -138,15 +142,18 @@ BENCHMARK(BM_NarrowphaseSphereConvex);
 void BM_NarrowphaseBoxConvex(benchmark::State& state) {
   const auto rock = ConvexPolytope::from_mesh(load_mesh(asset("rock.ply")).mesh);
   VehicleShape s;
-  s.body = ConvexPolytope::box(Eigen::Vector3d(-0.15, -0.1, -0.05), Eigen::Vector3d(0.15, 0.1, 0.05));
+  s.body =
+      ConvexPolytope::box(Eigen::Vector3d(-0.15, -0.1, -0.05), Eigen::Vector3d(0.15, 0.1, 0.05));
   GroundTruth gt({rock}, {s});
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> u(-1, 1);
   std::vector<Eigen::Vector3d> pts(1024);
   for (auto& p : pts) p = Eigen::Vector3d(u(rng), u(rng), u(rng));
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   std::size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(gt.vehicle_obstacle_clearance(0, pts[i++ & 1023], R, 0));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(gt.vehicle_obstacle_clearance(0, pts[i++ & 1023], R, 0));
 }
 BENCHMARK(BM_NarrowphaseBoxConvex);
 

@@ -13,10 +13,6 @@
 //
 // The benchmark binary is built from this one file, so the instance generator is compiled in
 // from the test support file rather than linked.
-#include "controller/solver/bonmin/bonmin_solver.h"
-#include "controller/solver/miqp.h"
-#include "tests/solver/miqp_support.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -24,6 +20,10 @@
 #include <ctime>
 #include <string>
 #include <vector>
+
+#include "controller/solver/bonmin/bonmin_solver.h"
+#include "controller/solver/miqp.h"
+#include "tests/solver/miqp_support.h"
 
 namespace {
 
@@ -115,27 +115,34 @@ int main(int argc, char** argv) {
   bool bonmin = true;
   solver::MiqpSettings settings;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--instances") && i + 1 < argc) instances = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--no-bonmin")) bonmin = false;
-    else if (!std::strcmp(argv[i], "--node-qp") && i + 1 < argc && !std::strcmp(argv[i + 1], "dense")) {
+    if (!std::strcmp(argv[i], "--instances") && i + 1 < argc)
+      instances = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc)
+      repeat = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--no-bonmin"))
+      bonmin = false;
+    else if (!std::strcmp(argv[i], "--node-qp") && i + 1 < argc &&
+             !std::strcmp(argv[i + 1], "dense")) {
       settings.node_qp = solver::NodeQpBackend::dense;
       ++i;
-    } else if (!std::strcmp(argv[i], "--node-qp") && i + 1 < argc && !std::strcmp(argv[i + 1], "clp")) {
+    } else if (!std::strcmp(argv[i], "--node-qp") && i + 1 < argc &&
+               !std::strcmp(argv[i + 1], "clp")) {
       settings.node_qp = solver::NodeQpBackend::clp;
       ++i;
-    }
-    else {
-      std::fprintf(stderr, "usage: %s [--instances K] [--repeat R] [--no-bonmin] [--node-qp clp|dense]\n",
+    } else {
+      std::fprintf(stderr,
+                   "usage: %s [--instances K] [--repeat R] [--no-bonmin] [--node-qp clp|dense]\n",
                    argv[0]);
       return 2;
     }
   }
-  std::printf("branch-and-bound (%s node QPs), cold solves (per instance: median of %d repeats), "
-              "times in ms\n", settings.node_qp == solver::NodeQpBackend::dense ? "dense" : "clp", repeat);
+  std::printf(
+      "branch-and-bound (%s node QPs), cold solves (per instance: median of %d repeats), "
+      "times in ms\n",
+      settings.node_qp == solver::NodeQpBackend::dense ? "dense" : "clp", repeat);
   std::printf("%-28s %5s %8s %8s %8s %8s | %8s %8s | %5s %5s %6s | %s\n", "scene", "inst",
-              "cpu p50", "cpu p90", "cpu p99", "cpu max", "wall p50", "wall p99", "nodes",
-              "p99", "max", "non-optimal");
+              "cpu p50", "cpu p90", "cpu p99", "cpu max", "wall p50", "wall p99", "nodes", "p99",
+              "max", "non-optimal");
   scene("2D N=3 2 obst 2 nbrs", 2, 3, instances, repeat, 1, settings);
   scene("3D N=3 2 obst 2 nbrs", 3, 3, instances, repeat, 2, settings);
   scene("2D N=10 2 obst 2 nbrs", 2, 10, instances / 2, 1, 3, settings);
@@ -154,9 +161,11 @@ int main(int argc, char** argv) {
     const Timed b = timed_solve(*bon, p, 1, settings);
     tb.push_back(a.cpu_s);
     tm.push_back(b.cpu_s);
-    if (a.result.status == solver::MiqpStatus::infeasible && b.result.status == solver::MiqpStatus::infeasible) {
+    if (a.result.status == solver::MiqpStatus::infeasible &&
+        b.result.status == solver::MiqpStatus::infeasible) {
       ++both_infeasible;
-    } else if (a.result.status == solver::MiqpStatus::optimal && b.result.status == solver::MiqpStatus::optimal &&
+    } else if (a.result.status == solver::MiqpStatus::optimal &&
+               b.result.status == solver::MiqpStatus::optimal &&
                std::abs(a.result.objective - b.result.objective) <=
                    1e-6 * std::max(1.0, std::abs(b.result.objective))) {
       ++same;
@@ -165,10 +174,11 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("\nagainst Bonmin (B-OA) on the 200-instance test campaign (cpu ms):\n");
-  std::printf("  branch-and-bound median %.3f p99 %.3f | bonmin median %.3f p99 %.3f | "
-              "ratio of medians %.0fx\n",
-              1e3 * quantile(tb, 0.5), 1e3 * quantile(tb, 0.99), 1e3 * quantile(tm, 0.5),
-              1e3 * quantile(tm, 0.99), quantile(tm, 0.5) / quantile(tb, 0.5));
+  std::printf(
+      "  branch-and-bound median %.3f p99 %.3f | bonmin median %.3f p99 %.3f | "
+      "ratio of medians %.0fx\n",
+      1e3 * quantile(tb, 0.5), 1e3 * quantile(tb, 0.99), 1e3 * quantile(tm, 0.5),
+      1e3 * quantile(tm, 0.99), quantile(tm, 0.5) / quantile(tb, 0.5));
   std::printf("  identical objective (1e-6 rel) %d, both infeasible %d, different %d\n", same,
               both_infeasible, differ);
   return 0;

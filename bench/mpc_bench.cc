@@ -1,12 +1,12 @@
 // MPC update costs (docs/benchmarks/mpc.md): one per-vehicle MPC update (build + solve) at N = 3
 // with 2 neighbours and 2 obstacles; the centralized MIQP for 3 and 5 vehicles; and the whole
 // FormationController tick (multiplexed, one vehicle per tick; centralized every L ticks).
+#include <benchmark/benchmark.h>
+
 #include "controller/formation_controller.h"
 #include "controller/mpc.h"
 #include "controller/terminal_ingredients.h"
 #include "tests/controller/scripted_harness.h"
-
-#include <benchmark/benchmark.h>
 
 namespace sc = skein::controller;
 namespace st = skein::controller::testing;
@@ -32,8 +32,8 @@ sc::MpcObstacle obstacle(int id, const std::vector<Eigen::Vector2d>& poly) {
 }
 
 // A wingman of a line formation next to a triangle and a box, two neighbours, robust margins.
-sc::VehicleMpcInput vehicle_instance(const sc::VehicleTerminalIngredients& ing, int vehicle, const Eigen::VectorXd& x0,
-                                     const Eigen::VectorXd& ref) {
+sc::VehicleMpcInput vehicle_instance(const sc::VehicleTerminalIngredients& ing, int vehicle,
+                                     const Eigen::VectorXd& x0, const Eigen::VectorXd& ref) {
   sc::VehicleMpcInput in;
   in.vehicle = vehicle;
   in.model.dims = 2;
@@ -51,8 +51,9 @@ sc::VehicleMpcInput vehicle_instance(const sc::VehicleTerminalIngredients& ing, 
   in.x_e = Eigen::VectorXd::Zero(4);
   in.x_e.head(2) = ref + st::vec2(3.6, 0);
   // both within reach of the horizon, beside the straight path (active disjunctions, not blocking)
-  in.obstacles = {obstacle(0, {{x0(0) + 3, x0(1) - 4}, {x0(0) + 5, x0(1) - 4}, {x0(0) + 4, x0(1) - 1.3}}),
-                  obstacle(1, st::square({x0(0) + 2.5, x0(1) + 1.6}, 1.0))};
+  in.obstacles = {
+      obstacle(0, {{x0(0) + 3, x0(1) - 4}, {x0(0) + 5, x0(1) - 4}, {x0(0) + 4, x0(1) - 1.3}}),
+      obstacle(1, st::square({x0(0) + 2.5, x0(1) + 1.6}, 1.0))};
   in.radius_m = 0.2;
   in.u_lb = Eigen::VectorXd::Constant(6, -40);
   in.u_ub = Eigen::VectorXd::Constant(6, 60);
@@ -82,7 +83,8 @@ void BM_VehicleMpcUpdate(benchmark::State& state) {
     state.counters["disjunctions"] = s.disjunctions;
     if (state.range(0) == 1) warm = s.choices;  // warm start from the previous solve's choices
   }
-  state.counters["nodes"] = static_cast<double>(nodes) / static_cast<double>(std::max<int64_t>(n, 1));
+  state.counters["nodes"] =
+      static_cast<double>(nodes) / static_cast<double>(std::max<int64_t>(n, 1));
 }
 BENCHMARK(BM_VehicleMpcUpdate)->Arg(0)->Arg(1)->ArgName("warm")->Unit(benchmark::kMicrosecond);
 
@@ -93,8 +95,10 @@ void BM_CentralizedMiqp(benchmark::State& state) {
   for (int i = 0; i < m; ++i) {
     sc::CentralizedVehicle cv;
     cv.mpc = vehicle_instance(ing, i, st::state2(0, -1.0 * i, 3, 0), st::vec2(0, -1.0 * i));
-    cv.mpc.obstacles = {obstacle(0, {{3, -2.5 - m}, {5, -2.5 - m}, {4, 0.6}}), obstacle(1, st::square({2.5, 2.2}, 1.2))};
-    for (int t = 0; t < 3; ++t) cv.mpc.p_ref[static_cast<size_t>(t)] = cv.mpc.u_ref[static_cast<size_t>(t)] = st::vec2(12, 0);
+    cv.mpc.obstacles = {obstacle(0, {{3, -2.5 - m}, {5, -2.5 - m}, {4, 0.6}}),
+                        obstacle(1, st::square({2.5, 2.2}, 1.2))};
+    for (int t = 0; t < 3; ++t)
+      cv.mpc.p_ref[static_cast<size_t>(t)] = cv.mpc.u_ref[static_cast<size_t>(t)] = st::vec2(12, 0);
     cv.mpc.x_e.head(2) = st::vec2(12, 0);
     cv.parent = i == 0 ? -1 : i - 1;
     cv.separation_m = st::vec2(0, -1);
@@ -112,7 +116,8 @@ void BM_CentralizedMiqp(benchmark::State& state) {
     ++n;
     state.counters["disjunctions"] = s.disjunctions;
   }
-  state.counters["nodes"] = static_cast<double>(nodes) / static_cast<double>(std::max<int64_t>(n, 1));
+  state.counters["nodes"] =
+      static_cast<double>(nodes) / static_cast<double>(std::max<int64_t>(n, 1));
 }
 BENCHMARK(BM_CentralizedMiqp)->Arg(3)->Arg(5)->ArgName("vehicles")->Unit(benchmark::kMillisecond);
 
@@ -147,12 +152,21 @@ void BM_ControllerTick(benchmark::State& state) {
       ++ticks;
     }
   }
-  state.counters["ticks_per_run"] = static_cast<double>(ticks) / static_cast<double>(state.iterations());
-  state.counters["solves_per_run"] = static_cast<double>(solves) / static_cast<double>(state.iterations());
-  state.counters["ms_per_solve"] = 1e3 * solve_s / static_cast<double>(std::max<int64_t>(solves, 1));
+  state.counters["ticks_per_run"] =
+      static_cast<double>(ticks) / static_cast<double>(state.iterations());
+  state.counters["solves_per_run"] =
+      static_cast<double>(solves) / static_cast<double>(state.iterations());
+  state.counters["ms_per_solve"] =
+      1e3 * solve_s / static_cast<double>(std::max<int64_t>(solves, 1));
 }
-BENCHMARK(BM_ControllerTick)->Args({3, 0})->Args({5, 0})->Args({3, 1})->Args({5, 1})->ArgNames({"vehicles", "centralized"})
-    ->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_ControllerTick)
+    ->Args({3, 0})
+    ->Args({5, 0})
+    ->Args({3, 1})
+    ->Args({5, 1})
+    ->ArgNames({"vehicles", "centralized"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 }  // namespace
 

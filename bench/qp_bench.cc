@@ -11,17 +11,17 @@
 // iteration is the mean node QP time over that mix. Setup (the dense QP's Cholesky and row copy,
 // Clp's model load) is measured apart: it is paid once per MIQP. The MIQP benchmarks solve the
 // 20 instances round-robin; their per-node time (time / nodes) includes the dense warm starts.
-#include "controller/solver/miqp.h"
-#include "controller/solver/qp_clp.h"
-#include "controller/solver/qp_dense.h"
-#include "tests/solver/miqp_support.h"
-
 #include <benchmark/benchmark.h>
 
 #include <limits>
 #include <memory>
 #include <random>
 #include <vector>
+
+#include "controller/solver/miqp.h"
+#include "controller/solver/qp_clp.h"
+#include "controller/solver/qp_dense.h"
+#include "tests/solver/miqp_support.h"
 
 namespace {
 
@@ -55,7 +55,8 @@ const std::vector<Case>& cases(int horizon) {
 
 template <class Backend>
 void switch_on(Backend& qp, const std::vector<int>& chosen) {
-  for (size_t d = 0; d < chosen.size(); ++d) qp.set_alternative(static_cast<int>(d), chosen[d], true);
+  for (size_t d = 0; d < chosen.size(); ++d)
+    qp.set_alternative(static_cast<int>(d), chosen[d], true);
 }
 
 // Root and leaf of each instance, each its own prepared backend object.
@@ -110,8 +111,8 @@ void miqp(benchmark::State& state, int horizon, NodeQpBackend backend) {
     i = (i + 1) % cs.size();
   }
   state.counters["nodes_per_solve"] = static_cast<double>(nodes) / static_cast<double>(solves);
-  state.counters["time_per_node"] =
-      benchmark::Counter(static_cast<double>(nodes), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["time_per_node"] = benchmark::Counter(
+      static_cast<double>(nodes), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["fallbacks"] = static_cast<double>(fallbacks);
 }
 

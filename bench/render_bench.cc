@@ -2,7 +2,8 @@
 // trails, grid, HUD, labels, legend): render + read back, and render + read back + H.264 encode
 // through the ffmpeg pipe, frames per second. Target: >= 60 frames/s for the whole pipeline.
 //
-//   build-render/bench/bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build-render/bench/bench_render --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only=true
 //
 // Video frames go to $SKEIN_BENCH_OUT (default: <tmp>/skein_render_bench).
 #include <benchmark/benchmark.h>
@@ -24,7 +25,8 @@ constexpr int kFrames = 150;  // per encoded video: 5 s at 30 fps
 
 std::filesystem::path out_dir() {
   const char* env = std::getenv("SKEIN_BENCH_OUT");
-  return env && *env ? std::filesystem::path(env) : std::filesystem::temp_directory_path() / "skein_render_bench";
+  return env && *env ? std::filesystem::path(env)
+                     : std::filesystem::temp_directory_path() / "skein_render_bench";
 }
 
 // CPU seconds used so far by this process (all threads, llvmpipe's included) or by its
@@ -58,8 +60,10 @@ void BM_RenderReadback(benchmark::State& state) {
     benchmark::DoNotOptimize(frame.rgb.data());
     k = (k + 1) % kFrames;
   }
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.counters["render_cpu_ms"] = 1e3 * (cpu_s(RUSAGE_SELF) - c0) / static_cast<double>(state.iterations());
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["render_cpu_ms"] =
+      1e3 * (cpu_s(RUSAGE_SELF) - c0) / static_cast<double>(state.iterations());
   state.SetLabel(std::string(to_string(cam.mode)) + " msaa" + std::to_string(state.range(1)));
 }
 BENCHMARK(BM_RenderReadback)
@@ -71,7 +75,8 @@ BENCHMARK(BM_RenderReadback)
     ->UseRealTime();
 
 // One iteration = a whole 150-frame MP4: open the writer (pre-run checks, start ffmpeg), render,
-// read back, pipe to ffmpeg, close (waits for the encoder to finish). args: camera, msaa samples, preset (0 veryfast, 1 ultrafast)
+// read back, pipe to ffmpeg, close (waits for the encoder to finish). args: camera, msaa samples,
+// preset (0 veryfast, 1 ultrafast)
 void BM_RenderEncodeVideo(benchmark::State& state) {
   Renderer renderer(options(static_cast<int>(state.range(1))));
   const ExampleScene scene = example_formation_split(kFrames);
@@ -114,7 +119,8 @@ void BM_RenderEncodeVideo(benchmark::State& state) {
   // per frame: our process (render + read back + send), and ffmpeg (decode raw + x264 encode)
   state.counters["render_cpu_ms"] = 1e3 * (cpu_s(RUSAGE_SELF) - self0) / frames;
   state.counters["ffmpeg_cpu_ms"] = 1e3 * (cpu_s(RUSAGE_CHILDREN) - child0) / frames;
-  state.SetLabel(std::string(to_string(cam.mode)) + " msaa" + std::to_string(state.range(1)) + " " + vo.preset);
+  state.SetLabel(std::string(to_string(cam.mode)) + " msaa" + std::to_string(state.range(1)) + " " +
+                 vo.preset);
 }
 BENCHMARK(BM_RenderEncodeVideo)
     ->Args({0, 1, 0})

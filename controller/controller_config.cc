@@ -24,16 +24,19 @@ std::string vec_text(const Eigen::VectorXd& v) {
 void check_weight(const Eigen::MatrixXd& M, int d, const char* name) {
   if (M.size() == 0) return;  // the default
   if (M.rows() != d || M.cols() != d || !M.allFinite())
-    throw_invalid(std::string("config.") + name, std::to_string(M.rows()) + "×" + std::to_string(M.cols()),
+    throw_invalid(std::string("config.") + name,
+                  std::to_string(M.rows()) + "×" + std::to_string(M.cols()),
                   "must be a finite " + std::to_string(d) + "×" + std::to_string(d) + " matrix");
 }
 
-void check_target(const Eigen::VectorXd& t, const VehicleLimits& L, int d, const std::string& field) {
+void check_target(const Eigen::VectorXd& t, const VehicleLimits& L, int d,
+                  const std::string& field) {
   if (t.size() != d) return;  // the task manager names the size error
   for (int a = 0; a < d; ++a)
     if (!(t(a) >= L.workspace_lo_m(a) && t(a) <= L.workspace_hi_m(a)))
-      throw_invalid(field, vec_text(t), "outside the workspace " + vec_text(L.workspace_lo_m) + " .. " +
-                                            vec_text(L.workspace_hi_m));
+      throw_invalid(field, vec_text(t),
+                    "outside the workspace " + vec_text(L.workspace_lo_m) + " .. " +
+                        vec_text(L.workspace_hi_m));
 }
 
 Eigen::MatrixXd weight_or(const Eigen::MatrixXd& M, double dflt, int d) {
@@ -42,26 +45,34 @@ Eigen::MatrixXd weight_or(const Eigen::MatrixXd& M, double dflt, int d) {
 
 }  // namespace
 
-Eigen::MatrixXd target_weight(const ControllerConfig& c) { return weight_or(c.Q_target, 1.0, c.dims); }
-Eigen::MatrixXd formation_weight(const ControllerConfig& c) { return weight_or(c.Q_formation, 1.0, c.dims); }
+Eigen::MatrixXd target_weight(const ControllerConfig& c) {
+  return weight_or(c.Q_target, 1.0, c.dims);
+}
+Eigen::MatrixXd formation_weight(const ControllerConfig& c) {
+  return weight_or(c.Q_formation, 1.0, c.dims);
+}
 Eigen::MatrixXd input_weight(const ControllerConfig& c) { return weight_or(c.R, 0.1, c.dims); }
 
 void validate(const ControllerConfig& cfg, const std::vector<VehicleSpec>& vehicles) {
   const int d = cfg.dims;
   const int m = static_cast<int>(vehicles.size());
   if (d != 2 && d != 3) throw_invalid("config.dims", d, "must be 2 or 3");
-  if (!(cfg.tick_s > 0.0) || !std::isfinite(cfg.tick_s)) throw_invalid("config.tick_s", cfg.tick_s, "must be > 0");
+  if (!(cfg.tick_s > 0.0) || !std::isfinite(cfg.tick_s))
+    throw_invalid("config.tick_s", cfg.tick_s, "must be > 0");
   if (cfg.horizon < 1) throw_invalid("config.horizon", cfg.horizon, "must be ≥ 1");
   if (m == 0) throw_invalid("vehicles", "[]", "at least one vehicle");
   for (int i = 0; i < m; ++i) {
     const auto& v = vehicles[static_cast<size_t>(i)];
     const std::string w = "vehicles[" + std::to_string(i) + "] ('" + v.name + "')";
-    if (v.model.dims != d) throw_invalid(w + ".model.dims", v.model.dims, "must equal config.dims = " + std::to_string(d));
+    if (v.model.dims != d)
+      throw_invalid(w + ".model.dims", v.model.dims,
+                    "must equal config.dims = " + std::to_string(d));
     if (!(v.model.kp_per_s2 > 0.0) || !std::isfinite(v.model.kp_per_s2))
       throw_invalid(w + ".model.kp_per_s2", v.model.kp_per_s2, "must be > 0");
     if (!(v.model.kd_per_s >= 0.0) || !std::isfinite(v.model.kd_per_s))
       throw_invalid(w + ".model.kd_per_s", v.model.kd_per_s, "must be ≥ 0");
-    if (!(v.radius_m >= 0.0) || !std::isfinite(v.radius_m)) throw_invalid(w + ".radius_m", v.radius_m, "must be ≥ 0");
+    if (!(v.radius_m >= 0.0) || !std::isfinite(v.radius_m))
+      throw_invalid(w + ".radius_m", v.radius_m, "must be ≥ 0");
     if (!(v.detection_range_m > 0.0) || !std::isfinite(v.detection_range_m))
       throw_invalid(w + ".detection_range_m", v.detection_range_m, "must be > 0");
   }
@@ -75,11 +86,15 @@ void validate(const ControllerConfig& cfg, const std::vector<VehicleSpec>& vehic
     if (!(L.workspace_lo_m(a) < L.workspace_hi_m(a)))
       throw_invalid("config.limits.workspace_lo_m[" + std::to_string(a) + "]", L.workspace_lo_m(a),
                     "must be below workspace_hi_m = " + num_text(L.workspace_hi_m(a)));
-  if (!(cfg.d_safe_m > 0.0) || !std::isfinite(cfg.d_safe_m)) throw_invalid("config.d_safe_m", cfg.d_safe_m, "must be > 0");
+  if (!(cfg.d_safe_m > 0.0) || !std::isfinite(cfg.d_safe_m))
+    throw_invalid("config.d_safe_m", cfg.d_safe_m, "must be > 0");
   if (!(cfg.d_com_m > cfg.d_safe_m) || !std::isfinite(cfg.d_com_m))
-    throw_invalid("config.d_com_m", cfg.d_com_m, "must exceed d_safe_m = " + num_text(cfg.d_safe_m));
-  if (cfg.neighbour_count < 0) throw_invalid("config.neighbour_count", cfg.neighbour_count, "must be ≥ 0");
-  if (cfg.popup_polygon_sides < 3) throw_invalid("config.popup_polygon_sides", cfg.popup_polygon_sides, "must be ≥ 3");
+    throw_invalid("config.d_com_m", cfg.d_com_m,
+                  "must exceed d_safe_m = " + num_text(cfg.d_safe_m));
+  if (cfg.neighbour_count < 0)
+    throw_invalid("config.neighbour_count", cfg.neighbour_count, "must be ≥ 0");
+  if (cfg.popup_polygon_sides < 3)
+    throw_invalid("config.popup_polygon_sides", cfg.popup_polygon_sides, "must be ≥ 3");
   if (!(cfg.terminal_hold_radius_m > 0.0) || !std::isfinite(cfg.terminal_hold_radius_m))
     throw_invalid("config.terminal_hold_radius_m", cfg.terminal_hold_radius_m, "must be > 0");
   if (!(cfg.model_uncertainty_eps >= 0.0 && cfg.model_uncertainty_eps < 1.0))
@@ -95,26 +110,32 @@ void validate(const ControllerConfig& cfg, const std::vector<VehicleSpec>& vehic
   if (cfg.robust) {
     const Eigen::Index rows = cfg.D.size() ? cfg.D.rows() : 2 * d;
     const Eigen::Index q = cfg.D.size() ? cfg.D.cols() : d;
-    if (rows != 2 * d) throw_invalid("config.D.rows()", static_cast<double>(rows), "must be 2·dims");
+    if (rows != 2 * d)
+      throw_invalid("config.D.rows()", static_cast<double>(rows), "must be 2·dims");
     if (cfg.w_bar_m.size() != 0 && cfg.w_bar_m.size() != q)
-      throw_invalid("config.w_bar_m", vec_text(cfg.w_bar_m), "must have " + std::to_string(q) + " entries (D's columns)");
+      throw_invalid("config.w_bar_m", vec_text(cfg.w_bar_m),
+                    "must have " + std::to_string(q) + " entries (D's columns)");
     for (Eigen::Index l = 0; l < cfg.w_bar_m.size(); ++l)
       if (!(cfg.w_bar_m(l) >= 0.0) || !std::isfinite(cfg.w_bar_m(l)))
-        throw_invalid("config.w_bar_m[" + std::to_string(l) + "]", cfg.w_bar_m(l), "must be finite and ≥ 0");
+        throw_invalid("config.w_bar_m[" + std::to_string(l) + "]", cfg.w_bar_m(l),
+                      "must be finite and ≥ 0");
   }
   if (cfg.update_sequence.empty()) throw_invalid("config.update_sequence", "()", "is required");
   if (cfg.update_sequence.vehicle_count() != m)
     throw_invalid("config.update_sequence", cfg.update_sequence.text(),
-                  "was made for " + std::to_string(cfg.update_sequence.vehicle_count()) + " vehicles, the fleet has " +
-                      std::to_string(m));
+                  "was made for " + std::to_string(cfg.update_sequence.vehicle_count()) +
+                      " vehicles, the fleet has " + std::to_string(m));
   for (size_t g = 0; g < cfg.groups.size(); ++g)
-    check_target(cfg.groups[g].target_m, L, d, "groups[" + std::to_string(g) + "] ('" + cfg.groups[g].name + "').target_m");
+    check_target(cfg.groups[g].target_m, L, d,
+                 "groups[" + std::to_string(g) + "] ('" + cfg.groups[g].name + "').target_m");
   for (size_t e = 0; e < cfg.timeline.size(); ++e) {
     const auto& ev = cfg.timeline[e];
-    if (ev.kind == TaskKind::set_target) check_target(ev.target_m, L, d, "timeline[" + std::to_string(e) + "].target_m");
+    if (ev.kind == TaskKind::set_target)
+      check_target(ev.target_m, L, d, "timeline[" + std::to_string(e) + "].target_m");
     for (size_t g = 0; g < ev.new_groups.size(); ++g)
-      check_target(ev.new_groups[g].target_m, L, d,
-                   "timeline[" + std::to_string(e) + "].new_groups[" + std::to_string(g) + "].target_m");
+      check_target(
+          ev.new_groups[g].target_m, L, d,
+          "timeline[" + std::to_string(e) + "].new_groups[" + std::to_string(g) + "].target_m");
   }
   // groups, formation trees and the whole timeline, dry-run by the task manager
   TaskManager(cfg.groups, cfg.timeline, d, m);

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <string>
 #include <vector>
 
@@ -35,7 +34,7 @@ inline solver::MiqpSettings default_mpc_solver_settings() {
 }
 
 struct ControllerConfig {
-  int dims = 2;                    // 2 (planar, flown at planar_altitude_m) or 3
+  int dims = 2;  // 2 (planar, flown at planar_altitude_m) or 3
   double planar_altitude_m = 0.0;
   Scheme scheme = Scheme::multiplexed;
   UpdateSequence update_sequence;  // σ (validated when made); required
@@ -53,24 +52,24 @@ struct ControllerConfig {
   Eigen::VectorXd w_bar_m;         // |w_l| ≤ w̄_l; empty → zero
   Eigen::MatrixXd D;               // 2d × q disturbance input; empty → [I; 0] (into position)
   double model_uncertainty_eps = 0.0;  // ‖ΔA‖ ≤ ε‖A‖, folded into W over the workspace
-  bool popup_constraint = true;    // spatial horizon (27) for pop-up obstacles; Case 4 switches it
-  int popup_polygon_sides = 8;     // inscribed regular polygon for ‖p_1 − p_0‖₂ ≤ H*; ≥ 3
-  bool inter_sample = false;       // p_t and p_{t+1} on the same face, and neighbours' axis-side
-                                   // held at both ends of each step (beyond the paper)
-  bool leader_terminal_set = true; // x_N in the tightened terminal set about the target, for the
-                                   // leader, when the target is within reach (docs/mpc.md)
-  bool terminal_hold_set = true;   // every vehicle: x_N can come to rest at its last command
-                                   // u_{N−1} within the (tightened) constraints (docs/mpc.md)
+  bool popup_constraint = true;  // spatial horizon (27) for pop-up obstacles; Case 4 switches it
+  int popup_polygon_sides = 8;   // inscribed regular polygon for ‖p_1 − p_0‖₂ ≤ H*; ≥ 3
+  bool inter_sample = false;     // p_t and p_{t+1} on the same face, and neighbours' axis-side
+                                 // held at both ends of each step (beyond the paper)
+  bool leader_terminal_set = true;  // x_N in the tightened terminal set about the target, for the
+                                    // leader, when the target is within reach (docs/mpc.md)
+  bool terminal_hold_set = true;    // every vehicle: x_N can come to rest at its last command
+                                    // u_{N−1} within the (tightened) constraints (docs/mpc.md)
   double terminal_hold_radius_m = 1.0;  // ρ: the hold trajectory stays within ρ of u_{N−1}
                                         // (doubled up to 8× when the robust set is empty)
   TighteningFeedback tightening_feedback = TighteningFeedback::hold;
   solver::MiqpSettings solver = default_mpc_solver_settings();
-  int threads = 1;                 // workers for the solves of one tick (a group entry, or the
-                                   // whole fleet in the simultaneous scheme); results do not
-                                   // depend on it. < 1 is read as 1. Not a scenario key: set by
-                                   // the caller (`skein run --threads N`).
-  std::vector<GroupSpec> groups;   // initial groups, formations and targets (every vehicle in one)
-  std::vector<TaskEvent> timeline; // the task manager (P12)
+  int threads = 1;                  // workers for the solves of one tick (a group entry, or the
+                                    // whole fleet in the simultaneous scheme); results do not
+                                    // depend on it. < 1 is read as 1. Not a scenario key: set by
+                                    // the caller (`skein run --threads N`).
+  std::vector<GroupSpec> groups;    // initial groups, formations and targets (every vehicle in one)
+  std::vector<TaskEvent> timeline;  // the task manager (P12)
 };
 
 // The weights with their defaults applied (empty → I, I, 0.1 I), d×d.

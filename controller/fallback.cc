@@ -7,7 +7,8 @@
 
 namespace skein::controller {
 
-void FormationControllerImpl::fallback(int i, int64_t tick, const std::string& reason, TickOutput& out) {
+void FormationControllerImpl::fallback(int i, int64_t tick, const std::string& reason,
+                                       TickOutput& out) {
   // keep flying the previous plan's remaining inputs, then hold its terminal point (§8)
   Plan& p = plans[static_cast<size_t>(i)];
   Eigen::VectorXd u = command_at(p, tick);
@@ -45,9 +46,15 @@ std::string FormationControllerImpl::diagnose_infeasible(const VehicleMpcInput& 
     variants.emplace_back(name, std::move(v));
   };
   add("neighbours", [](VehicleMpcInput& v) { v.neighbours.clear(); });
-  add("obstacles", [](VehicleMpcInput& v) { v.obstacles.clear(); v.spatial_horizon_m = -1.0; });
+  add("obstacles", [](VehicleMpcInput& v) {
+    v.obstacles.clear();
+    v.spatial_horizon_m = -1.0;
+  });
   add("inter_sample", [](VehicleMpcInput& v) { v.inter_sample = false; });
-  add("terminal", [](VehicleMpcInput& v) { v.terminal_set = nullptr; v.hold_set = nullptr; });
+  add("terminal", [](VehicleMpcInput& v) {
+    v.terminal_set = nullptr;
+    v.hold_set = nullptr;
+  });
   const int d = in.model.dims;
   auto drop_rows = [d](VehicleMpcInput& v, bool velocity, bool accel) {
     // stage rows by kind: velocity rows involve only v, acceleration rows involve u

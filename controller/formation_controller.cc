@@ -22,11 +22,16 @@ namespace skein::controller {
 
 const char* to_string(ControllerEventKind kind) {
   switch (kind) {
-    case ControllerEventKind::infeasible: return "infeasible";
-    case ControllerEventKind::fallback: return "fallback";
-    case ControllerEventKind::popup_detected: return "popup_detected";
-    case ControllerEventKind::popup_relaxed: return "popup_relaxed";
-    case ControllerEventKind::task: return "task";
+    case ControllerEventKind::infeasible:
+      return "infeasible";
+    case ControllerEventKind::fallback:
+      return "fallback";
+    case ControllerEventKind::popup_detected:
+      return "popup_detected";
+    case ControllerEventKind::popup_relaxed:
+      return "popup_relaxed";
+    case ControllerEventKind::task:
+      return "task";
   }
   return "unknown";
 }
@@ -37,7 +42,8 @@ double now_s() {
 
 void SolverSet::resize(int n) {
   solvers_.clear();
-  for (int k = 0; k < std::max(n, 1); ++k) solvers_.push_back(solver::make_branch_and_bound_solver());
+  for (int k = 0; k < std::max(n, 1); ++k)
+    solvers_.push_back(solver::make_branch_and_bound_solver());
   ids_.assign(solvers_.size(), std::thread::id());
 }
 
@@ -104,7 +110,8 @@ bool FormationControllerImpl::prefill_ingredients(int i, int64_t tick) {
   // the same key as make_input's (problem_assembly.cc)
   try {
     const FormationTree& tree = tasks.tree_of(i);
-    const int Li = cfg.scheme == Scheme::multiplexed ? static_cast<int>(schedule.gaps(i).size()) : 1;
+    const int Li =
+        cfg.scheme == Scheme::multiplexed ? static_cast<int>(schedule.gaps(i).size()) : 1;
     const std::vector<int64_t> period = schedule.step_ticks(i, tick, std::max(Li, 1), cfg.scheme);
     ingredients(i, tree.leader == i, period, tree.target_m);
     return true;
@@ -113,9 +120,11 @@ bool FormationControllerImpl::prefill_ingredients(int i, int64_t tick) {
   }
 }
 
-void FormationControllerImpl::solve_group(const std::vector<int>& who, const std::vector<bool>& usable, int64_t tick,
+void FormationControllerImpl::solve_group(const std::vector<int>& who,
+                                          const std::vector<bool>& usable, int64_t tick,
                                           const std::vector<VehicleMeasurement>& meas,
-                                          const std::vector<Eigen::VectorXd>& positions, TickOutput& out) {
+                                          const std::vector<Eigen::VectorXd>& positions,
+                                          TickOutput& out) {
   // everyone solving at this tick uses the plans broadcast before it (a group entry, Scheme 1)
   const std::vector<Plan> snapshot = plans;
   const std::vector<std::vector<double>> snap_margin = plan_margin;
@@ -178,8 +187,10 @@ void FormationControllerImpl::setup() {
 }
 
 // The direct baseline: a carrot at most v_max·k_d/k_p ahead per axis (the PD loop's steady-state
-// lag at v_max, so the vehicle cruises at ≈ v_max), wingmen at their slots from the leader's carrot.
-void FormationControllerImpl::direct_guidance(int64_t tick, const std::vector<Eigen::VectorXd>& positions,
+// lag at v_max, so the vehicle cruises at ≈ v_max), wingmen at their slots from the leader's
+// carrot.
+void FormationControllerImpl::direct_guidance(int64_t tick,
+                                              const std::vector<Eigen::VectorXd>& positions,
                                               TickOutput& out) {
   for (int i = 0; i < m; ++i) detect_popups(i, tick, positions[static_cast<size_t>(i)], out);
   for (const FormationTree& tree : tasks.formation()) {
@@ -204,7 +215,8 @@ void FormationControllerImpl::direct_guidance(int64_t tick, const std::vector<Ei
 void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vector<Plan>& snapshot,
                                             const std::vector<std::vector<double>>& snap_margin,
                                             const std::vector<VehicleMeasurement>& meas,
-                                            const std::vector<Eigen::VectorXd>& positions, TickOutput& out) {
+                                            const std::vector<Eigen::VectorXd>& positions,
+                                            TickOutput& out) {
   SolveRecord rec;
   rec.vehicle = i;
   rec.tick = tick;
@@ -212,7 +224,8 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
     const Ingredients* ing = nullptr;
     std::vector<int64_t> grid;
     const double t0 = now_s();
-    VehicleMpcInput in = make_input(i, tick, snapshot, snap_margin, meas, positions, out, &ing, &grid);
+    VehicleMpcInput in =
+        make_input(i, tick, snapshot, snap_margin, meas, positions, out, &ing, &grid);
     const double t_build = now_s() - t0;
     MpcSolution s = solve_vehicle_mpc(in, *solver, cfg.solver, choices[static_cast<size_t>(i)], 1);
     if (s.status == solver::MiqpStatus::error) {
@@ -240,7 +253,8 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
     if (!solver::has_solution(s.status) && in.terminal_set != nullptr) {
       // the terminal set is not reachable from here: drop it, keep the terminal cost
       in.terminal_set = nullptr;
-      MpcSolution s2 = solve_vehicle_mpc(in, *solver, cfg.solver, choices[static_cast<size_t>(i)], 1);
+      MpcSolution s2 =
+          solve_vehicle_mpc(in, *solver, cfg.solver, choices[static_cast<size_t>(i)], 1);
       s2.nodes += s.nodes;
       s2.solve_time_s += s.solve_time_s;
       s = std::move(s2);
@@ -249,7 +263,8 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
     bool ok = solver::has_solution(s.status) && !s.u.empty() && s.u.front().allFinite();
     for (const auto& x : s.x) ok = ok && x.allFinite();
     if (!ok) {
-      std::string reason = std::string(to_string(s.status)) + (s.message.empty() ? "" : ": " + s.message);
+      std::string reason =
+          std::string(to_string(s.status)) + (s.message.empty() ? "" : ": " + s.message);
       if (s.status == solver::MiqpStatus::infeasible) reason += "; " + diagnose_infeasible(in);
       out.events.push_back(event(tick, ControllerEventKind::infeasible, i, reason));
       out.solves.push_back(rec);
@@ -266,13 +281,16 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
     rec.status = solver::MiqpStatus::error;
     rec.cost = std::numeric_limits<double>::infinity();
     out.solves.push_back(rec);
-    out.events.push_back(event(tick, ControllerEventKind::infeasible, i, std::string("error: ") + e.what()));
+    out.events.push_back(
+        event(tick, ControllerEventKind::infeasible, i, std::string("error: ") + e.what()));
     fallback(i, tick, std::string("error: ") + e.what(), out);
   }
 }
 
-void FormationControllerImpl::solve_centralized(int64_t tick, const std::vector<VehicleMeasurement>& meas,
-                                                const std::vector<Eigen::VectorXd>& positions, TickOutput& out) {
+void FormationControllerImpl::solve_centralized(int64_t tick,
+                                                const std::vector<VehicleMeasurement>& meas,
+                                                const std::vector<Eigen::VectorXd>& positions,
+                                                TickOutput& out) {
   SolveRecord rec;
   rec.vehicle = -1;
   rec.tick = tick;
@@ -286,8 +304,8 @@ void FormationControllerImpl::solve_centralized(int64_t tick, const std::vector<
     const std::vector<std::vector<double>> snap_margin = plan_margin;
     for (int i = 0; i < m; ++i) {
       CentralizedVehicle cv;
-      cv.mpc = make_input(i, tick, snapshot, snap_margin, meas, positions, out, &ings[static_cast<size_t>(i)],
-                          &grids[static_cast<size_t>(i)]);
+      cv.mpc = make_input(i, tick, snapshot, snap_margin, meas, positions, out,
+                          &ings[static_cast<size_t>(i)], &grids[static_cast<size_t>(i)]);
       cv.mpc.neighbours.clear();
       const FormationTree& tree = tasks.tree_of(i);
       cv.parent = tree.leader == i ? -1 : tree.parent_of(i);
@@ -296,24 +314,31 @@ void FormationControllerImpl::solve_centralized(int64_t tick, const std::vector<
       xes[static_cast<size_t>(i)] = cv.mpc.x_e;
       ci.vehicles.push_back(std::move(cv));
     }
-    const double reach = 2.0 * cfg.limits.v_max_mps * static_cast<double>(cfg.horizon * schedule.period()) * cfg.tick_s;
+    const double reach = 2.0 * cfg.limits.v_max_mps *
+                         static_cast<double>(cfg.horizon * schedule.period()) * cfg.tick_s;
     for (int i = 0; i < m; ++i)
       for (int j = i + 1; j < m; ++j) {
-        const double gap = (positions[static_cast<size_t>(i)] - positions[static_cast<size_t>(j)]).cwiseAbs().maxCoeff();
+        const double gap = (positions[static_cast<size_t>(i)] - positions[static_cast<size_t>(j)])
+                               .cwiseAbs()
+                               .maxCoeff();
         if (gap <= cfg.d_com_m + reach) ci.avoid_pairs.emplace_back(i, j);
       }
     for (int i = 0; i < m; ++i) {
       const int p = ci.vehicles[static_cast<size_t>(i)].parent;
       if (p < 0) continue;
-      const double gap = (positions[static_cast<size_t>(i)] - positions[static_cast<size_t>(p)]).cwiseAbs().maxCoeff();
-      if (gap <= cfg.d_com_m - 2.0 * ings[static_cast<size_t>(i)]->inf_margin.back()) ci.connect_pairs.emplace_back(i, p);
+      const double gap = (positions[static_cast<size_t>(i)] - positions[static_cast<size_t>(p)])
+                             .cwiseAbs()
+                             .maxCoeff();
+      if (gap <= cfg.d_com_m - 2.0 * ings[static_cast<size_t>(i)]->inf_margin.back())
+        ci.connect_pairs.emplace_back(i, p);
     }
     const double t_build = now_s() - t0;
     CentralizedSolution s = solve_centralized_mpc(ci, *solver, cfg.solver);
     copy_solve_figures(s, t_build, &rec);
     out.solves.push_back(rec);
     if (!solver::has_solution(s.status) || static_cast<int>(s.vehicles.size()) != m) {
-      const std::string reason = std::string("centralized: ") + to_string(s.status) + (s.message.empty() ? "" : ": " + s.message);
+      const std::string reason = std::string("centralized: ") + to_string(s.status) +
+                                 (s.message.empty() ? "" : ": " + s.message);
       for (int i = 0; i < m; ++i) {
         out.events.push_back(event(tick, ControllerEventKind::infeasible, i, reason));
         fallback(i, tick, reason, out);
@@ -322,9 +347,11 @@ void FormationControllerImpl::solve_centralized(int64_t tick, const std::vector<
     }
     for (int i = 0; i < m; ++i) {
       const MpcSolution& vs = s.vehicles[static_cast<size_t>(i)];
-      plans[static_cast<size_t>(i)] = make_plan(i, tick, vs, grids[static_cast<size_t>(i)], *ings[static_cast<size_t>(i)],
-                                                xes[static_cast<size_t>(i)]);
-      plan_margin[static_cast<size_t>(i)] = cfg.robust ? ings[static_cast<size_t>(i)]->inf_margin : std::vector<double>();
+      plans[static_cast<size_t>(i)] =
+          make_plan(i, tick, vs, grids[static_cast<size_t>(i)], *ings[static_cast<size_t>(i)],
+                    xes[static_cast<size_t>(i)]);
+      plan_margin[static_cast<size_t>(i)] =
+          cfg.robust ? ings[static_cast<size_t>(i)]->inf_margin : std::vector<double>();
       commands[static_cast<size_t>(i)] = vs.u.front();
       out.new_commands.emplace_back(i, vs.u.front());
     }
@@ -332,7 +359,8 @@ void FormationControllerImpl::solve_centralized(int64_t tick, const std::vector<
     rec.status = solver::MiqpStatus::error;
     out.solves.push_back(rec);
     for (int i = 0; i < m; ++i) {
-      out.events.push_back(event(tick, ControllerEventKind::infeasible, i, std::string("error: ") + e.what()));
+      out.events.push_back(
+          event(tick, ControllerEventKind::infeasible, i, std::string("error: ") + e.what()));
       fallback(i, tick, std::string("error: ") + e.what(), out);
     }
   }
@@ -341,7 +369,8 @@ void FormationControllerImpl::solve_centralized(int64_t tick, const std::vector<
 // ---- public
 
 FormationController::FormationController(ControllerConfig config, std::vector<VehicleSpec> vehicles,
-                                         std::vector<ObstacleSpec> obstacles, LineOfSight line_of_sight)
+                                         std::vector<ObstacleSpec> obstacles,
+                                         LineOfSight line_of_sight)
     : impl_(std::make_unique<FormationControllerImpl>()) {
   impl_->cfg = std::move(config);
   impl_->vehicles = std::move(vehicles);
@@ -355,32 +384,37 @@ FormationController::~FormationController() = default;
 FormationController::FormationController(FormationController&&) noexcept = default;
 FormationController& FormationController::operator=(FormationController&&) noexcept = default;
 
-void FormationController::check_initial_state(const std::vector<VehicleMeasurement>& measured) const {
+void FormationController::check_initial_state(
+    const std::vector<VehicleMeasurement>& measured) const {
   const auto& I = *impl_;
   if (static_cast<int>(measured.size()) != I.m)
     throw_invalid("initial state", std::to_string(measured.size()) + " measurements",
                   "one per vehicle (" + std::to_string(I.m) + ")");
   for (int i = 0; i < I.m; ++i) {
     const Eigen::VectorXd& x = measured[static_cast<size_t>(i)].x;
-    const std::string w = "vehicle " + std::to_string(i) + " ('" + I.vehicles[static_cast<size_t>(i)].name + "')";
+    const std::string w =
+        "vehicle " + std::to_string(i) + " ('" + I.vehicles[static_cast<size_t>(i)].name + "')";
     if (x.size() != 2 * I.d || !x.allFinite())
       throw_invalid(w + " initial state", std::to_string(x.size()) + " entries",
                     "must have " + std::to_string(2 * I.d) + " finite entries");
     for (int a = 0; a < I.d; ++a)
       if (x(a) < I.cfg.limits.workspace_lo_m(a) || x(a) > I.cfg.limits.workspace_hi_m(a))
-        throw_invalid(w + " initial position[" + std::to_string(a) + "]", x(a), "outside the workspace");
+        throw_invalid(w + " initial position[" + std::to_string(a) + "]", x(a),
+                      "outside the workspace");
     const double r = I.vehicles[static_cast<size_t>(i)].radius_m;
     for (const auto& o : I.obstacles) {
       if (!o.present) continue;
       const double dist = face_distance(o.A, o.b, x.head(I.d));
       if (dist < r)
-        throw_invalid(w + " initial position", num_text(dist) + " m from obstacle '" + o.name + "'",
-                      "inside the obstacle inflated by r_v = " + num_text(r) + " m (face distance)");
+        throw_invalid(
+            w + " initial position", num_text(dist) + " m from obstacle '" + o.name + "'",
+            "inside the obstacle inflated by r_v = " + num_text(r) + " m (face distance)");
     }
   }
 }
 
-TickOutput FormationController::on_tick(int64_t tick, const std::vector<VehicleMeasurement>& measured) {
+TickOutput FormationController::on_tick(int64_t tick,
+                                        const std::vector<VehicleMeasurement>& measured) {
   auto& I = *impl_;
   TickOutput out;
   const int d = I.d, m = I.m;
@@ -388,18 +422,22 @@ TickOutput FormationController::on_tick(int64_t tick, const std::vector<VehicleM
   std::vector<bool> usable(static_cast<size_t>(m), false);
   std::vector<Eigen::VectorXd> positions(static_cast<size_t>(m));
   for (int i = 0; i < m; ++i) {
-    const bool ok = i < static_cast<int>(measured.size()) && measured[static_cast<size_t>(i)].x.size() == 2 * d &&
+    const bool ok = i < static_cast<int>(measured.size()) &&
+                    measured[static_cast<size_t>(i)].x.size() == 2 * d &&
                     measured[static_cast<size_t>(i)].x.allFinite();
     usable[static_cast<size_t>(i)] = ok;
     positions[static_cast<size_t>(i)] =
         ok ? Eigen::VectorXd(measured[static_cast<size_t>(i)].x.head(d))
-           : (I.plans[static_cast<size_t>(i)].empty() ? Eigen::VectorXd(Eigen::VectorXd::Constant(d, std::nan("")))
-                                                      : sample_position(I.plans[static_cast<size_t>(i)], static_cast<double>(tick)));
+           : (I.plans[static_cast<size_t>(i)].empty()
+                  ? Eigen::VectorXd(Eigen::VectorXd::Constant(d, std::nan("")))
+                  : sample_position(I.plans[static_cast<size_t>(i)], static_cast<double>(tick)));
   }
   if (!I.started) {
     // before its first solve each vehicle holds its initial position
     for (int i = 0; i < m; ++i) {
-      Eigen::VectorXd x = usable[static_cast<size_t>(i)] ? measured[static_cast<size_t>(i)].x : Eigen::VectorXd(Eigen::VectorXd::Zero(2 * d));
+      Eigen::VectorXd x = usable[static_cast<size_t>(i)]
+                              ? measured[static_cast<size_t>(i)].x
+                              : Eigen::VectorXd(Eigen::VectorXd::Zero(2 * d));
       I.plans[static_cast<size_t>(i)] = hold_plan(i, tick, I.cfg.tick_s, x);
       I.commands[static_cast<size_t>(i)] = x.head(d);
       if (!usable[static_cast<size_t>(i)]) positions[static_cast<size_t>(i)] = x.head(d);
@@ -407,11 +445,13 @@ TickOutput FormationController::on_tick(int64_t tick, const std::vector<VehicleM
     I.started = true;
   }
   for (int i = 0; i < m; ++i)
-    if (!positions[static_cast<size_t>(i)].allFinite()) positions[static_cast<size_t>(i)] = I.commands[static_cast<size_t>(i)];
+    if (!positions[static_cast<size_t>(i)].allFinite())
+      positions[static_cast<size_t>(i)] = I.commands[static_cast<size_t>(i)];
   // task manager: events at this tick; vehicles see them at their next update
   bool seq_changed = false;
   UpdateSequence seq;
-  for (const auto& s : I.tasks.apply(tick, &seq_changed, &seq)) out.events.push_back(I.event(tick, ControllerEventKind::task, -1, s));
+  for (const auto& s : I.tasks.apply(tick, &seq_changed, &seq))
+    out.events.push_back(I.event(tick, ControllerEventKind::task, -1, s));
   if (seq_changed) I.schedule = seq;  // validated when the timeline was made
   if (I.cfg.scheme == Scheme::direct) {
     I.direct_guidance(tick, positions, out);
@@ -421,8 +461,10 @@ TickOutput FormationController::on_tick(int64_t tick, const std::vector<VehicleM
   if (who.empty()) return out;
   std::vector<VehicleMeasurement> meas(static_cast<size_t>(m));
   for (int i = 0; i < m; ++i)
-    meas[static_cast<size_t>(i)].x = usable[static_cast<size_t>(i)] ? measured[static_cast<size_t>(i)].x
-                                                                    : sample_state(I.plans[static_cast<size_t>(i)], static_cast<double>(tick));
+    meas[static_cast<size_t>(i)].x =
+        usable[static_cast<size_t>(i)]
+            ? measured[static_cast<size_t>(i)].x
+            : sample_state(I.plans[static_cast<size_t>(i)], static_cast<double>(tick));
   if (I.cfg.scheme == Scheme::centralized) {
     bool all = true;
     for (int i = 0; i < m; ++i) all = all && usable[static_cast<size_t>(i)];
@@ -438,9 +480,15 @@ TickOutput FormationController::on_tick(int64_t tick, const std::vector<VehicleM
 }
 
 const std::vector<Plan>& FormationController::plans() const { return impl_->plans; }
-const std::vector<Eigen::VectorXd>& FormationController::commands() const { return impl_->commands; }
-const std::vector<FormationTree>& FormationController::formation() const { return impl_->tasks.formation(); }
-const std::vector<std::vector<int>>& FormationController::neighbours() const { return impl_->neighbour_sets; }
+const std::vector<Eigen::VectorXd>& FormationController::commands() const {
+  return impl_->commands;
+}
+const std::vector<FormationTree>& FormationController::formation() const {
+  return impl_->tasks.formation();
+}
+const std::vector<std::vector<int>>& FormationController::neighbours() const {
+  return impl_->neighbour_sets;
+}
 const ControllerConfig& FormationController::config() const { return impl_->cfg; }
 const UpdateSequence& FormationController::update_sequence() const { return impl_->schedule; }
 
@@ -450,7 +498,8 @@ std::vector<VehicleRobustness> FormationController::robustness() {
   for (int i = 0; i < I.m; ++i) {
     VehicleRobustness r;
     r.vehicle = i;
-    const int L = I.cfg.scheme == Scheme::multiplexed ? static_cast<int>(I.schedule.gaps(i).size()) : 1;
+    const int L =
+        I.cfg.scheme == Scheme::multiplexed ? static_cast<int>(I.schedule.gaps(i).size()) : 1;
     int64_t first = 0;
     while (first < I.schedule.period()) {
       const auto who = I.schedule.updating_at(first, Scheme::multiplexed);
@@ -461,8 +510,10 @@ std::vector<VehicleRobustness> FormationController::robustness() {
     const FormationTree& tree = I.tasks.tree_of(i);
     try {
       const Ingredients& ing = I.ingredients(i, tree.leader == i, r.step_ticks, tree.target_m);
-      r.position_margin_m = I.cfg.robust ? ing.inf_margin : std::vector<double>(ing.inf_margin.size(), 0.0);
-      r.d_safe_tightened_m = I.cfg.d_safe_m + 2.0 * (r.position_margin_m.empty() ? 0.0 : r.position_margin_m.back());
+      r.position_margin_m =
+          I.cfg.robust ? ing.inf_margin : std::vector<double>(ing.inf_margin.size(), 0.0);
+      r.d_safe_tightened_m =
+          I.cfg.d_safe_m + 2.0 * (r.position_margin_m.empty() ? 0.0 : r.position_margin_m.back());
       r.nominal_spectral_radius = ing.t.uncertainty.nominal_spectral_radius;
       r.worst_spectral_radius = ing.t.uncertainty.worst_spectral_radius;
       r.schur_all_vertices = ing.t.uncertainty.schur_all_vertices;

@@ -7,15 +7,7 @@
 // Nothing in here throws after construction: failures are statuses and events (controller.md §8).
 #pragma once
 
-#include "controller/controller_config.h"
-#include "controller/obstacle.h"
-#include "controller/plan.h"
-#include "controller/formation_tree.h"
-#include "controller/schedule.h"
-#include "controller/task_manager.h"
-
 #include <Eigen/Dense>
-
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -23,20 +15,27 @@
 #include <utility>
 #include <vector>
 
+#include "controller/controller_config.h"
+#include "controller/formation_tree.h"
+#include "controller/obstacle.h"
+#include "controller/plan.h"
+#include "controller/schedule.h"
+#include "controller/task_manager.h"
+
 namespace skein::controller {
 
 struct VehicleMeasurement {
-  Eigen::VectorXd x;               // [p; v] in the controller's dims (2·dims entries), m, m/s
+  Eigen::VectorXd x;  // [p; v] in the controller's dims (2·dims entries), m, m/s
 };
 
 struct SolveRecord {
-  int vehicle = -1;                // −1 for the centralized solve (all vehicles)
+  int vehicle = -1;  // −1 for the centralized solve (all vehicles)
   int64_t tick = 0;
   solver::MiqpStatus status = solver::MiqpStatus::error;
   int64_t nodes = 0;
-  double solve_time_s = 0.0;       // wall clock, logs only
-  double build_time_s = 0.0;       // problem construction, logs only
-  double cost = 0.0;               // objective (+inf without a solution)
+  double solve_time_s = 0.0;  // wall clock, logs only
+  double build_time_s = 0.0;  // problem construction, logs only
+  double cost = 0.0;          // objective (+inf without a solution)
   int disjunctions = 0;
 };
 
@@ -53,8 +52,8 @@ struct ControllerEvent {
   int64_t tick = 0;
   double time_s = 0.0;
   ControllerEventKind kind = ControllerEventKind::task;
-  int vehicle = -1;                // −1 for fleet-wide events
-  int obstacle = -1;               // popup_detected / popup_relaxed: the obstacle index
+  int vehicle = -1;   // −1 for fleet-wide events
+  int obstacle = -1;  // popup_detected / popup_relaxed: the obstacle index
   std::string detail;
 };
 
@@ -72,14 +71,14 @@ using LineOfSight = std::function<bool(const Eigen::VectorXd&, const Eigen::Vect
 // tightening margins and the Schur check of A + ΔA + BK over the uncertainty vertices (Remark 4).
 struct VehicleRobustness {
   int vehicle = -1;
-  std::vector<int64_t> step_ticks;          // its prediction period
-  std::vector<double> position_margin_m;    // ∞-norm radius of R_t, t = 0..N
-  double d_safe_tightened_m = 0.0;          // d_safe + 2·m_N (two such vehicles)
-  double nominal_spectral_radius = 0.0;     // A + BK (LQ gain)
-  double worst_spectral_radius = 0.0;       // over the vertices of ‖ΔA‖ ≤ ε‖A‖ (elementwise)
+  std::vector<int64_t> step_ticks;        // its prediction period
+  std::vector<double> position_margin_m;  // ∞-norm radius of R_t, t = 0..N
+  double d_safe_tightened_m = 0.0;        // d_safe + 2·m_N (two such vehicles)
+  double nominal_spectral_radius = 0.0;   // A + BK (LQ gain)
+  double worst_spectral_radius = 0.0;  // over the vertices of ‖ΔA‖ ≤ ε‖A‖ (elementwise)
   bool schur_all_vertices = false;
-  bool terminal_set_nonempty = false;       // the hold-law terminal set (terminal_hold_set)
-  double terminal_hold_radius_m = 0.0;      // ρ used (configured ρ doubled until non-empty, ≤ 8×)
+  bool terminal_set_nonempty = false;   // the hold-law terminal set (terminal_hold_set)
+  double terminal_hold_radius_m = 0.0;  // ρ used (configured ρ doubled until non-empty, ≤ 8×)
 };
 
 class FormationControllerImpl;
@@ -106,7 +105,7 @@ class FormationController {
   // the obstacle and the value. (on_tick itself never throws: there a bad state is an event.)
   void check_initial_state(const std::vector<VehicleMeasurement>& measured) const;
 
-  const std::vector<Plan>& plans() const;   // latest broadcast plan per vehicle (for rendering)
+  const std::vector<Plan>& plans() const;  // latest broadcast plan per vehicle (for rendering)
   // Commanded position each vehicle currently holds (its initial position before its first solve).
   const std::vector<Eigen::VectorXd>& commands() const;
   // The current groups and formation trees (after the timeline events applied so far).

@@ -2,8 +2,9 @@
 //   formation_controller.cc — set-up, the tick (schedule, tasks, who solves), solves, direct scheme
 //   controller_config.cc    — validation of the configuration (the one place)
 //   terminal_cache.cc       — per-vehicle terminal ingredients and tightening, cached by period
-//   problem_assembly.cc     — one vehicle's MPC input from plans, tree, neighbours, obstacles; plans
-//   fallback.cc             — the fallback of controller.md §8 and the infeasibility diagnosis
+//   problem_assembly.cc     — one vehicle's MPC input from plans, tree, neighbours, obstacles;
+//   plans fallback.cc             — the fallback of controller.md §8 and the infeasibility
+//   diagnosis
 #pragma once
 
 #include <map>
@@ -29,8 +30,8 @@ struct Ingredients {
   bool have_set = false;
   Polyhedron set;
   bool have_hold = false;
-  Polyhedron hold;                 // hold-law invariant set about the origin (dx)
-  double hold_radius_m = 0.0;      // ρ it was computed with
+  Polyhedron hold;             // hold-law invariant set about the origin (dx)
+  double hold_radius_m = 0.0;  // ρ it was computed with
 };
 
 // wall clock for the solve logs only (nothing may depend on it)
@@ -75,7 +76,7 @@ class FormationControllerImpl {
   LineOfSight los;
   UpdateSequence schedule;
   TaskManager tasks;
-  SolverSet solver;                 // one per worker (ControllerConfig::threads)
+  SolverSet solver;  // one per worker (ControllerConfig::threads)
   int d = 2;
   int m = 0;
   BoxDisturbance W;
@@ -83,10 +84,10 @@ class FormationControllerImpl {
 
   bool started = false;
   std::vector<Plan> plans;
-  std::vector<std::vector<double>> plan_margin;   // per plan grid point, ∞ margin
+  std::vector<std::vector<double>> plan_margin;  // per plan grid point, ∞ margin
   std::vector<Eigen::VectorXd> commands;
   std::vector<std::vector<DisjunctionChoice>> choices;
-  std::vector<std::vector<bool>> known;            // vehicle × obstacle (pop-ups)
+  std::vector<std::vector<bool>> known;  // vehicle × obstacle (pop-ups)
   std::vector<std::vector<int>> neighbour_sets;
   std::map<std::tuple<int, int, std::vector<int64_t>, std::vector<double>>, Ingredients> cache;
 
@@ -100,13 +101,13 @@ class FormationControllerImpl {
                              const Ingredients** ing_out, std::vector<int64_t>* grid);
   void solve_vehicle(int i, int64_t tick, const std::vector<Plan>& snapshot,
                      const std::vector<std::vector<double>>& snap_margin,
-                     const std::vector<VehicleMeasurement>& meas, const std::vector<Eigen::VectorXd>& positions,
-                     TickOutput& out);
+                     const std::vector<VehicleMeasurement>& meas,
+                     const std::vector<Eigen::VectorXd>& positions, TickOutput& out);
   // the solves of one tick (vehicles `who`), serially or on the worker pool; outputs merged into
   // `out` in the order of `who`, so the result does not depend on the number of threads
   void solve_group(const std::vector<int>& who, const std::vector<bool>& usable, int64_t tick,
-                   const std::vector<VehicleMeasurement>& meas, const std::vector<Eigen::VectorXd>& positions,
-                   TickOutput& out);
+                   const std::vector<VehicleMeasurement>& meas,
+                   const std::vector<Eigen::VectorXd>& positions, TickOutput& out);
   // fills the terminal-ingredient cache for vehicle i's solve at `tick` (serially, before the
   // parallel section); false if building them throws (the solve will report it)
   bool prefill_ingredients(int i, int64_t tick);
@@ -120,7 +121,8 @@ class FormationControllerImpl {
                                        const std::vector<std::vector<double>>& snap_margin,
                                        const std::vector<double>& times) const;
   // direct scheme (no MPC): carrot commands for every vehicle
-  void direct_guidance(int64_t tick, const std::vector<Eigen::VectorXd>& positions, TickOutput& out);
+  void direct_guidance(int64_t tick, const std::vector<Eigen::VectorXd>& positions,
+                       TickOutput& out);
   // pop-up obstacles entering vehicle i's detection range at p0 become known (eq. (27))
   void detect_popups(int i, int64_t tick, const Eigen::VectorXd& p0, TickOutput& out);
   ControllerEvent event(int64_t tick, ControllerEventKind kind, int v, const std::string& detail,
@@ -128,6 +130,5 @@ class FormationControllerImpl {
     return {tick, static_cast<double>(tick) * cfg.tick_s, kind, v, obstacle, detail};
   }
 };
-
 
 }  // namespace skein::controller

@@ -1,13 +1,14 @@
 #include "controller/formation_system.h"
-#include "controller/errors.h"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
-#include <tuple>
 #include <stdexcept>
 #include <string>
+#include <tuple>
+
+#include "controller/errors.h"
 
 namespace skein::controller {
 FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotModel>& vehicles,
@@ -20,8 +21,9 @@ FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotMod
   const int m = static_cast<int>(vehicles.size());
   if (m < 1) throw_invalid("vehicles.size()", "0", "need at least one vehicle");
   if (sequence.vehicle_count() != m)
-    throw_invalid("sequence.vehicle_count()", std::to_string(sequence.vehicle_count()),
-                  "the sequence was built for another fleet (" + std::to_string(m) + " vehicles here)");
+    throw_invalid(
+        "sequence.vehicle_count()", std::to_string(sequence.vehicle_count()),
+        "the sequence was built for another fleet (" + std::to_string(m) + " vehicles here)");
 
   FormationPeriodicSystem sys;
   std::vector<LinearModel> per_vehicle;
@@ -62,7 +64,8 @@ FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotMod
 }
 
 MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles, double tick_s,
-                                    const UpdateSequence& sequence, const Eigen::MatrixXd& Q_vehicle,
+                                    const UpdateSequence& sequence,
+                                    const Eigen::MatrixXd& Q_vehicle,
                                     const Eigen::MatrixXd& R_vehicle,
                                     const PeriodicLqSettings& settings) {
   MonodromyReport rep;
@@ -72,12 +75,14 @@ MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles,
   for (size_t i = 0; i < sys.dims.size(); ++i)
     if (sys.dims[i] != d)
       throw_invalid("vehicles[" + std::to_string(i) + "].dims", std::to_string(sys.dims[i]),
-          "all vehicles must share dims for common Q_vehicle/R_vehicle (vehicle 0 has " +
-              std::to_string(d) + ")");
+                    "all vehicles must share dims for common Q_vehicle/R_vehicle (vehicle 0 has " +
+                        std::to_string(d) + ")");
   if (Q_vehicle.rows() != 2 * d || Q_vehicle.cols() != 2 * d)
-    throw_invalid("Q_vehicle.rows()", std::to_string(Q_vehicle.rows()), "must be 2 d = " + std::to_string(2 * d));
+    throw_invalid("Q_vehicle.rows()", std::to_string(Q_vehicle.rows()),
+                  "must be 2 d = " + std::to_string(2 * d));
   if (R_vehicle.rows() != d || R_vehicle.cols() != d)
-    throw_invalid("R_vehicle.rows()", std::to_string(R_vehicle.rows()), "must be d = " + std::to_string(d));
+    throw_invalid("R_vehicle.rows()", std::to_string(R_vehicle.rows()),
+                  "must be d = " + std::to_string(d));
   const int n = sys.state_dim;
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(n, n);
   for (size_t i = 0; i < sys.dims.size(); ++i)
@@ -100,8 +105,9 @@ MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles,
   return rep;
 }
 
-BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel>& vehicles, double tick_s,
-                                                const UpdateSequence& sequence, const Eigen::MatrixXd& Q_vehicle,
+BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel>& vehicles,
+                                                double tick_s, const UpdateSequence& sequence,
+                                                const Eigen::MatrixXd& Q_vehicle,
                                                 const Eigen::MatrixXd& R_vehicle,
                                                 const PeriodicLqSettings& settings) {
   // the dense path's checks, in its order and with its messages
@@ -113,24 +119,30 @@ BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel
   const int m = static_cast<int>(vehicles.size());
   if (m < 1) throw_invalid("vehicles.size()", "0", "need at least one vehicle");
   if (sequence.vehicle_count() != m)
-    throw_invalid("sequence.vehicle_count()", std::to_string(sequence.vehicle_count()),
-                  "the sequence was built for another fleet (" + std::to_string(m) + " vehicles here)");
+    throw_invalid(
+        "sequence.vehicle_count()", std::to_string(sequence.vehicle_count()),
+        "the sequence was built for another fleet (" + std::to_string(m) + " vehicles here)");
   const int d = vehicles[0].dims;
   for (int i = 0; i < m; ++i)
     if (vehicles[static_cast<size_t>(i)].dims != d)
-      throw_invalid("vehicles[" + std::to_string(i) + "].dims", std::to_string(vehicles[static_cast<size_t>(i)].dims),
-          "all vehicles must share dims for common Q_vehicle/R_vehicle (vehicle 0 has " + std::to_string(d) + ")");
+      throw_invalid("vehicles[" + std::to_string(i) + "].dims",
+                    std::to_string(vehicles[static_cast<size_t>(i)].dims),
+                    "all vehicles must share dims for common Q_vehicle/R_vehicle (vehicle 0 has " +
+                        std::to_string(d) + ")");
   if (Q_vehicle.rows() != 2 * d || Q_vehicle.cols() != 2 * d)
-    throw_invalid("Q_vehicle.rows()", std::to_string(Q_vehicle.rows()), "must be 2 d = " + std::to_string(2 * d));
+    throw_invalid("Q_vehicle.rows()", std::to_string(Q_vehicle.rows()),
+                  "must be 2 d = " + std::to_string(2 * d));
   if (R_vehicle.rows() != d || R_vehicle.cols() != d)
-    throw_invalid("R_vehicle.rows()", std::to_string(R_vehicle.rows()), "must be d = " + std::to_string(d));
+    throw_invalid("R_vehicle.rows()", std::to_string(R_vehicle.rows()),
+                  "must be d = " + std::to_string(d));
 
   BlockMonodromyReport rep;
   const int L = sequence.period();
   rep.blocks.resize(static_cast<size_t>(m));
   for (int i = 0; i < m; ++i) rep.blocks[static_cast<size_t>(i)].vehicle = i;
   for (int j = 0; j < L; ++j)
-    for (int v : sequence.entries()[static_cast<size_t>(j)]) rep.blocks[static_cast<size_t>(v)].update_phases.push_back(j);
+    for (int v : sequence.entries()[static_cast<size_t>(j)])
+      rep.blocks[static_cast<size_t>(v)].update_phases.push_back(j);
   rep.state_dim = 3 * d * m;
 
   // vehicle i's own periodic problem, z_i = [x_i; c_i] (3d); one solve per distinct key
@@ -164,9 +176,9 @@ BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel
         ph.A.bottomRightCorner(d, d).setIdentity();
       }
     }
-    const PeriodicLqResult lq = solve_periodic_lq(phases, std::vector<Eigen::MatrixXd>(static_cast<size_t>(L), Q),
-                                                  std::vector<Eigen::MatrixXd>(static_cast<size_t>(L), R_vehicle), {},
-                                                  settings);
+    const PeriodicLqResult lq = solve_periodic_lq(
+        phases, std::vector<Eigen::MatrixXd>(static_cast<size_t>(L), Q),
+        std::vector<Eigen::MatrixXd>(static_cast<size_t>(L), R_vehicle), {}, settings);
     VehicleMonodromySolution s;
     s.Psi = lq.monodromy;
     s.eigenvalues = Eigen::EigenSolver<Eigen::MatrixXd>(s.Psi, false).eigenvalues();
@@ -184,7 +196,8 @@ BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel
   rep.converged = true;
   rep.spectral_radius = -1.0;
   for (int i = 0; i < m; ++i) {
-    const VehicleMonodromySolution& s = rep.solutions[static_cast<size_t>(rep.blocks[static_cast<size_t>(i)].solution)];
+    const VehicleMonodromySolution& s =
+        rep.solutions[static_cast<size_t>(rep.blocks[static_cast<size_t>(i)].solution)];
     rep.eigenvalues.segment(3 * d * i, 3 * d) = s.eigenvalues;
     if (s.spectral_radius > rep.spectral_radius) {
       rep.spectral_radius = s.spectral_radius;
@@ -201,21 +214,23 @@ BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel
 }
 
 const Eigen::MatrixXd& block_psi(const BlockMonodromyReport& report, int vehicle) {
-  return report.solutions[static_cast<size_t>(report.blocks.at(static_cast<size_t>(vehicle)).solution)].Psi;
+  return report
+      .solutions[static_cast<size_t>(report.blocks.at(static_cast<size_t>(vehicle)).solution)]
+      .Psi;
 }
 
 std::string describe(const MonodromyReport& r, const UpdateSequence& sequence) {
   std::ostringstream os;
   os << "update sequence (" << sequence.text() << "), period L = " << sequence.period()
      << ", formation state dimension " << r.system.state_dim << "\n";
-  os << "periodic Riccati: " << (r.converged ? "converged" : "NOT converged") << " in " << r.iterations
-     << " sweeps, residual " << r.residual << "\n";
-  os << "monodromy spectral radius " << r.spectral_radius << (r.stable ? " < 1: stable" : " >= 1: UNSTABLE")
-     << "\neigenvalues:";
+  os << "periodic Riccati: " << (r.converged ? "converged" : "NOT converged") << " in "
+     << r.iterations << " sweeps, residual " << r.residual << "\n";
+  os << "monodromy spectral radius " << r.spectral_radius
+     << (r.stable ? " < 1: stable" : " >= 1: UNSTABLE") << "\neigenvalues:";
   for (int i = 0; i < r.eigenvalues.size(); ++i) {
     const auto l = r.eigenvalues(i);
-    os << (i % 4 == 0 ? "\n  " : "  ") << l.real() << (l.imag() < 0 ? " - " : " + ") << std::abs(l.imag())
-       << "i";
+    os << (i % 4 == 0 ? "\n  " : "  ") << l.real() << (l.imag() < 0 ? " - " : " + ")
+       << std::abs(l.imag()) << "i";
   }
   os << "\n";
   return os.str();

@@ -9,10 +9,9 @@
 // Vehicle indices in sigma are 0-based.
 #pragma once
 
+#include <Eigen/Dense>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "controller/periodic_lq.h"
 #include "controller/schedule.h"
@@ -34,12 +33,12 @@ FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotMod
 
 struct MonodromyReport {
   FormationPeriodicSystem system;
-  PeriodicLqResult lq;               // on the formation system, weights Q, R per vehicle
-  Eigen::MatrixXd Psi;               // Phi_{L-1} ... Phi_0, Phi_j = A_j + B_j K_j   (B.6)-(B.7)
+  PeriodicLqResult lq;  // on the formation system, weights Q, R per vehicle
+  Eigen::MatrixXd Psi;  // Phi_{L-1} ... Phi_0, Phi_j = A_j + B_j K_j   (B.6)-(B.7)
   Eigen::VectorXcd eigenvalues;
   double spectral_radius = 0.0;
-  bool stable = false;               // spectral_radius < 1
-  int iterations = 0;                // Riccati sweeps
+  bool stable = false;  // spectral_radius < 1
+  int iterations = 0;   // Riccati sweeps
   double residual = 0.0;
   bool converged = false;
 };
@@ -47,7 +46,8 @@ struct MonodromyReport {
 // Q_vehicle (2d x 2d) weights each vehicle's x at every tick (its held command is not weighted);
 // R_vehicle (d x d) weights the new command of each updated vehicle. All vehicles must share d.
 MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles, double tick_s,
-                                    const UpdateSequence& sequence, const Eigen::MatrixXd& Q_vehicle,
+                                    const UpdateSequence& sequence,
+                                    const Eigen::MatrixXd& Q_vehicle,
                                     const Eigen::MatrixXd& R_vehicle,
                                     const PeriodicLqSettings& settings = {});
 
@@ -67,12 +67,12 @@ std::string describe(const MonodromyReport& report, const UpdateSequence& sequen
 // Vehicles with the same model and the same update phases share one solve.
 struct VehicleMonodromyBlock {
   int vehicle = -1;
-  std::vector<int> update_phases;    // the phases j with i in sigma(j)
-  int solution = -1;                 // index into BlockMonodromyReport::solutions
+  std::vector<int> update_phases;  // the phases j with i in sigma(j)
+  int solution = -1;               // index into BlockMonodromyReport::solutions
 };
 
 struct VehicleMonodromySolution {
-  Eigen::MatrixXd Psi;               // 3d x 3d, over [x_i; c_i] at phase 0
+  Eigen::MatrixXd Psi;  // 3d x 3d, over [x_i; c_i] at phase 0
   Eigen::VectorXcd eigenvalues;
   double spectral_radius = 0.0;
   int iterations = 0;
@@ -83,20 +83,21 @@ struct VehicleMonodromySolution {
 struct BlockMonodromyReport {
   std::vector<VehicleMonodromyBlock> blocks;        // one per vehicle, in vehicle order
   std::vector<VehicleMonodromySolution> solutions;  // one per distinct (model, update phases)
-  int state_dim = 0;                 // sum of 3 d_i, as the dense system's
-  Eigen::VectorXcd eigenvalues;      // the union over the vehicles' blocks, in vehicle order
-  double spectral_radius = 0.0;      // max over the blocks
-  int worst_vehicle = -1;            // a vehicle whose block attains it
-  bool stable = false;               // spectral_radius < 1
-  int iterations = 0;                // max Riccati sweeps over the solves
-  double residual = 0.0;             // max residual
-  bool converged = false;            // every solve converged
+  int state_dim = 0;                                // sum of 3 d_i, as the dense system's
+  Eigen::VectorXcd eigenvalues;  // the union over the vehicles' blocks, in vehicle order
+  double spectral_radius = 0.0;  // max over the blocks
+  int worst_vehicle = -1;        // a vehicle whose block attains it
+  bool stable = false;           // spectral_radius < 1
+  int iterations = 0;            // max Riccati sweeps over the solves
+  double residual = 0.0;         // max residual
+  bool converged = false;        // every solve converged
 };
 
 // Same arguments, same validation and errors as formation_monodromy; memory and time linear in
 // the number of vehicles (times the distinct update patterns' period).
-BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel>& vehicles, double tick_s,
-                                                const UpdateSequence& sequence, const Eigen::MatrixXd& Q_vehicle,
+BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel>& vehicles,
+                                                double tick_s, const UpdateSequence& sequence,
+                                                const Eigen::MatrixXd& Q_vehicle,
                                                 const Eigen::MatrixXd& R_vehicle,
                                                 const PeriodicLqSettings& settings = {});
 

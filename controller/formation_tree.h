@@ -5,7 +5,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <string>
 #include <vector>
 
@@ -29,16 +28,16 @@ const char* to_string(FormationShape shape);
 
 struct FormationSpec {
   FormationShape shape = FormationShape::line;
-  double spacing_m = 1.0;                 // s > 0 for named shapes
+  double spacing_m = 1.0;  // s > 0 for named shapes
   double heading_rad = 0.0;
-  std::vector<int> parents;               // custom only: vehicle index of each wingman's parent
+  std::vector<int> parents;  // custom only: vehicle index of each wingman's parent
   std::vector<Eigen::VectorXd> separations_m;  // custom only: L per wingman (dims entries)
 };
 
 struct GroupSpec {
   std::string name;
-  std::vector<int> members;               // vehicle indices; members[0] is the leader
-  Eigen::VectorXd target_m;               // the leader's target p_f (dims entries)
+  std::vector<int> members;  // vehicle indices; members[0] is the leader
+  Eigen::VectorXd target_m;  // the leader's target p_f (dims entries)
   FormationSpec formation;
 };
 
@@ -47,10 +46,10 @@ struct FormationTree {
   std::string group;
   int leader = -1;
   std::vector<int> members;
-  std::vector<int> parent;                // parallel to members
+  std::vector<int> parent;                    // parallel to members
   std::vector<Eigen::VectorXd> separation_m;  // parallel to members (zero for the leader)
   Eigen::VectorXd target_m;
-  int parent_of(int vehicle) const;       // −1 if leader or not a member
+  int parent_of(int vehicle) const;  // −1 if leader or not a member
   Eigen::VectorXd separation_of(int vehicle) const;
   // The member's slot relative to the leader: the separations summed along its parent chain
   // (zero for the leader and for a vehicle that is not a member).

@@ -1,5 +1,4 @@
 #include "controller/invariant_set.h"
-#include "controller/errors.h"
 
 #include <cmath>
 #include <sstream>
@@ -7,26 +6,33 @@
 #include <string>
 #include <vector>
 
+#include "controller/errors.h"
+
 namespace skein::controller {
 namespace {
 
 // Gilbert-Tan with optional step-dependent margins. Block t of rows is
 //   H Phi^t x <= h - m_t,   m_t = sum_{s < N+t} h_W(D' (Phi^s)' H_r')   (m_t = 0 when W is empty).
-InvariantSetResult gilbert_tan(const Eigen::MatrixXd& Phi, const Polyhedron& X, const BoxDisturbance* W,
-                               int horizon, const InvariantSetSettings& st) {
+InvariantSetResult gilbert_tan(const Eigen::MatrixXd& Phi, const Polyhedron& X,
+                               const BoxDisturbance* W, int horizon,
+                               const InvariantSetSettings& st) {
   const int n = static_cast<int>(Phi.rows());
   if (Phi.cols() != n) throw_invalid("A_cl.cols()", Phi.cols(), "A_cl must be square");
-  if (X.A.cols() != n) throw_invalid("constraints.A.cols()", X.A.cols(), "must equal the state size");
-  if (X.A.rows() != X.b.size()) throw_invalid("constraints.b.size()", X.b.size(), "must equal constraints.A.rows()");
+  if (X.A.cols() != n)
+    throw_invalid("constraints.A.cols()", X.A.cols(), "must equal the state size");
+  if (X.A.rows() != X.b.size())
+    throw_invalid("constraints.b.size()", X.b.size(), "must equal constraints.A.rows()");
   if (st.max_iterations < 1) throw_invalid("max_iterations", st.max_iterations, "must be >= 1");
   if (!(st.tolerance >= 0.0)) throw_invalid("tolerance", st.tolerance, "must be >= 0");
   const bool robust = W != nullptr && W->D.cols() > 0;
   if (robust) {
     if (W->D.rows() != n) throw_invalid("W.D.rows()", W->D.rows(), "must equal the state size");
-    if (W->w_bar.size() != W->D.cols()) throw_invalid("W.w_bar.size()", W->w_bar.size(), "must equal W.D.cols()");
+    if (W->w_bar.size() != W->D.cols())
+      throw_invalid("W.w_bar.size()", W->w_bar.size(), "must equal W.D.cols()");
     for (int l = 0; l < W->w_bar.size(); ++l)
       if (!(W->w_bar(l) >= 0.0) || !std::isfinite(W->w_bar(l)))
-        throw_invalid("w_bar[" + std::to_string(l) + "]", W->w_bar(l), "disturbance bound must be finite and >= 0");
+        throw_invalid("w_bar[" + std::to_string(l) + "]", W->w_bar(l),
+                      "disturbance bound must be finite and >= 0");
     if (horizon < 0) throw_invalid("horizon N", horizon, "must be >= 0");
   }
   const Polyhedron base = normalize_rows(X);
@@ -35,7 +41,7 @@ InvariantSetResult gilbert_tan(const Eigen::MatrixXd& Phi, const Polyhedron& X, 
 
   // margins: m accumulates h_W over s < N + t; HPhi_s = H Phi^s
   Eigen::VectorXd m = Eigen::VectorXd::Zero(rows);
-  Eigen::MatrixXd HPhi = H;  // H Phi^s for the margin sum
+  Eigen::MatrixXd HPhi = H;       // H Phi^s for the margin sum
   auto add_margin_term = [&]() {  // adds s = current, then advances HPhi
     if (robust) m += (HPhi * W->D).cwiseAbs() * W->w_bar;
     HPhi = HPhi * Phi;
@@ -88,7 +94,8 @@ InvariantSetResult gilbert_tan(const Eigen::MatrixXd& Phi, const Polyhedron& X, 
         res.status = InvariantSetStatus::lp_failure;
         return res;
       }
-      if (s.status == LpStatus::optimal && s.value <= ht(r) + st.tolerance * std::max(1.0, nr)) continue;
+      if (s.status == LpStatus::optimal && s.value <= ht(r) + st.tolerance * std::max(1.0, nr))
+        continue;
       added.push_back(r);
     }
     if (added.empty()) {
@@ -150,7 +157,8 @@ InvariantSetResult terminal_set(const LinearModel& model, const Eigen::MatrixXd&
   if (K.rows() != m || K.cols() != n) throw_invalid("K.rows()", K.rows(), "K must be m x n");
   if (x_e.size() != n) throw_invalid("x_e.size()", x_e.size(), "must equal the state size");
   if (u_e.size() != m) throw_invalid("u_e.size()", u_e.size(), "must equal the input size");
-  if (c.Gx.cols() != n || c.Gu.cols() != m) throw_invalid("constraints.Gx.cols()", c.Gx.cols(), "size mismatch");
+  if (c.Gx.cols() != n || c.Gu.cols() != m)
+    throw_invalid("constraints.Gx.cols()", c.Gx.cols(), "size mismatch");
   if (horizon < 1) throw_invalid("horizon N", horizon, "must be >= 1");
   // terminal law u = K (x - x_e) + u_e, in dx = x - x_e
   Polyhedron X;

@@ -1,9 +1,8 @@
 // Maximal (robust) positively invariant sets: the terminal set X_I(K) of (11) (controller.md §4).
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Dense>
+#include <vector>
 
 #include "controller/polyhedron.h"
 #include "controller/tightening.h"
@@ -23,7 +22,7 @@ struct InvariantSetResult {
 
 struct InvariantSetSettings {
   int max_iterations = 200;
-  double tolerance = 1e-9;   // redundancy tolerance on row values
+  double tolerance = 1e-9;  // redundancy tolerance on row values
   bool remove_redundant = true;
 };
 

@@ -4,8 +4,6 @@
 // inter-sample rows; splitting them would put one equation's two halves in two files.
 #include "controller/mpc.h"
 
-#include "controller/errors.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,6 +12,8 @@
 #include <stdexcept>
 #include <string>
 #include <tuple>
+
+#include "controller/errors.h"
 
 namespace skein::controller {
 namespace {
@@ -141,26 +141,44 @@ void check_input(const VehicleMpcInput& in) {
   const int N = static_cast<int>(in.steps.size());
   if (d < 1 || d > 3) bad("model.dims", std::to_string(d), "must be 1..3");
   if (N < 1) bad("steps", "[]", "needs one model per prediction step (horizon ≥ 1)");
-  if (in.x0.size() != nx || !in.x0.allFinite()) bad("x0", std::to_string(in.x0.size()) + " entries", "must have 2d finite entries");
-  if (in.Q.rows() != d || in.Q.cols() != d) bad("Q", std::to_string(in.Q.rows()) + "×" + std::to_string(in.Q.cols()), "must be d×d");
-  if (in.R.rows() != d || in.R.cols() != d) bad("R", std::to_string(in.R.rows()) + "×" + std::to_string(in.R.cols()), "must be d×d");
+  if (in.x0.size() != nx || !in.x0.allFinite())
+    bad("x0", std::to_string(in.x0.size()) + " entries", "must have 2d finite entries");
+  if (in.Q.rows() != d || in.Q.cols() != d)
+    bad("Q", std::to_string(in.Q.rows()) + "×" + std::to_string(in.Q.cols()), "must be d×d");
+  if (in.R.rows() != d || in.R.cols() != d)
+    bad("R", std::to_string(in.R.rows()) + "×" + std::to_string(in.R.cols()), "must be d×d");
   if (static_cast<int>(in.p_ref.size()) != N || static_cast<int>(in.u_ref.size()) != N)
-    bad("p_ref/u_ref", std::to_string(in.p_ref.size()) + ", " + std::to_string(in.u_ref.size()) + " entries", "must have N = " + std::to_string(N) + " entries");
+    bad("p_ref/u_ref",
+        std::to_string(in.p_ref.size()) + ", " + std::to_string(in.u_ref.size()) + " entries",
+        "must have N = " + std::to_string(N) + " entries");
   for (int t = 0; t < N; ++t)
-    if (in.p_ref[static_cast<size_t>(t)].size() != d || in.u_ref[static_cast<size_t>(t)].size() != d ||
-        !in.p_ref[static_cast<size_t>(t)].allFinite() || !in.u_ref[static_cast<size_t>(t)].allFinite())
+    if (in.p_ref[static_cast<size_t>(t)].size() != d ||
+        in.u_ref[static_cast<size_t>(t)].size() != d ||
+        !in.p_ref[static_cast<size_t>(t)].allFinite() ||
+        !in.u_ref[static_cast<size_t>(t)].allFinite())
       bad("p_ref/u_ref[" + std::to_string(t) + "]", "", "wrong size or not finite");
-  if (in.P.rows() != nx || in.P.cols() != nx) bad("P", std::to_string(in.P.rows()) + "×" + std::to_string(in.P.cols()), "must be 2d×2d");
-  if (in.x_e.size() != nx || !in.x_e.allFinite()) bad("x_e", std::to_string(in.x_e.size()) + " entries", "must have 2d finite entries");
-  if (in.u_lb.size() != d * N || in.u_ub.size() != d * N) bad("u_lb/u_ub", std::to_string(in.u_lb.size()) + ", " + std::to_string(in.u_ub.size()) + " entries", "must have dN entries");
+  if (in.P.rows() != nx || in.P.cols() != nx)
+    bad("P", std::to_string(in.P.rows()) + "×" + std::to_string(in.P.cols()), "must be 2d×2d");
+  if (in.x_e.size() != nx || !in.x_e.allFinite())
+    bad("x_e", std::to_string(in.x_e.size()) + " entries", "must have 2d finite entries");
+  if (in.u_lb.size() != d * N || in.u_ub.size() != d * N)
+    bad("u_lb/u_ub",
+        std::to_string(in.u_lb.size()) + ", " + std::to_string(in.u_ub.size()) + " entries",
+        "must have dN entries");
   for (const auto& nb : in.neighbours) {
-    if (static_cast<int>(nb.p_m.size()) != N + 1) bad("neighbours[" + std::to_string(nb.vehicle) + "].p_m", std::to_string(nb.p_m.size()) + " entries", "must have N+1 entries");
+    if (static_cast<int>(nb.p_m.size()) != N + 1)
+      bad("neighbours[" + std::to_string(nb.vehicle) + "].p_m",
+          std::to_string(nb.p_m.size()) + " entries", "must have N+1 entries");
     for (const auto& p : nb.p_m)
-      if (p.size() != d || !p.allFinite()) bad("neighbours[" + std::to_string(nb.vehicle) + "].p_m", "", "a position of the wrong size or not finite");
+      if (p.size() != d || !p.allFinite())
+        bad("neighbours[" + std::to_string(nb.vehicle) + "].p_m", "",
+            "a position of the wrong size or not finite");
   }
   for (const auto& o : in.obstacles)
     if (o.A.cols() != d || o.A.rows() != o.b.size() || o.A.rows() == 0)
-      bad("obstacles[" + std::to_string(o.id) + "].A", std::to_string(o.A.rows()) + "×" + std::to_string(o.A.cols()), "must be faces×d with faces ≥ 1");
+      bad("obstacles[" + std::to_string(o.id) + "].A",
+          std::to_string(o.A.rows()) + "×" + std::to_string(o.A.cols()),
+          "must be faces×d with faces ≥ 1");
   if (in.polygon_sides < 3) bad("polygon_sides", std::to_string(in.polygon_sides), "need ≥ 3");
 }
 
@@ -189,8 +207,8 @@ void add_stage_rows(const VehicleMpcInput& in, const Prediction& pr, Builder& B)
     Affine x = pr.state(t);
     for (int r = 0; r < sc.h.size(); ++r) {
       const bool has_u = sc.Gu.row(r).cwiseAbs().maxCoeff() > 0.0;
-      if (t == pr.N && has_u) continue;   // no input at N
-      if (t == 0 && !has_u) continue;     // x_0 is measured: nothing to decide
+      if (t == pr.N && has_u) continue;  // no input at N
+      if (t == 0 && !has_u) continue;    // x_0 is measured: nothing to decide
       Eigen::VectorXd row = x.G.transpose() * sc.Gx.row(r).transpose();
       double rhs = sc.h(r) - stage_margin(in, t, r) - sc.Gx.row(r).dot(x.g);
       if (has_u && t < pr.N) {
@@ -207,7 +225,8 @@ void add_stage_rows(const VehicleMpcInput& in, const Prediction& pr, Builder& B)
     x.G.topRows(pr.d) -= u.G;
     x.g.head(pr.d) -= u.g;
     for (int r = 0; r < in.hold_set->A.rows(); ++r)
-      B.rows.add(x.G.transpose() * in.hold_set->A.row(r).transpose(), in.hold_set->b(r) - in.hold_set->A.row(r).dot(x.g));
+      B.rows.add(x.G.transpose() * in.hold_set->A.row(r).transpose(),
+                 in.hold_set->b(r) - in.hold_set->A.row(r).dot(x.g));
     for (int a = 0; a < pr.d && in.hold_lo_m.size() == pr.d && in.hold_hi_m.size() == pr.d; ++a) {
       B.rows.add(u.G.row(a).transpose(), in.hold_hi_m(a) - u.g(a));
       B.rows.add(-u.G.row(a).transpose(), -in.hold_lo_m(a) + u.g(a));
@@ -256,8 +275,10 @@ void add_obstacle_rows(const VehicleMpcInput& in, const Prediction& pr, Builder&
         dj.alternatives.push_back(alt);
         ids.push_back(f);
       }
-      dj.label = "vehicle " + std::to_string(in.vehicle) + " obstacle " + std::to_string(o.id) + " t=" + std::to_string(t);
-      B.add_disjunction(std::move(dj), {DisjunctionKind::obstacle_point, o.id, t, -1}, std::move(ids));
+      dj.label = "vehicle " + std::to_string(in.vehicle) + " obstacle " + std::to_string(o.id) +
+                 " t=" + std::to_string(t);
+      B.add_disjunction(std::move(dj), {DisjunctionKind::obstacle_point, o.id, t, -1},
+                        std::move(ids));
       if (!in.inter_sample) continue;
       // segment [p_{t−1}, p_t] on one face: both ends on its outer side keeps the segment clear
       // (the half-space is convex). At t−1 = 0 the end is measured: only faces p_0 clears.
@@ -284,8 +305,10 @@ void add_obstacle_rows(const VehicleMpcInput& in, const Prediction& pr, Builder&
       }
       if (sj.alternatives.empty()) continue;  // p_0 inside the inflated obstacle: points only
       (void)any_clear;
-      sj.label = "vehicle " + std::to_string(in.vehicle) + " obstacle " + std::to_string(o.id) + " segment t=" + std::to_string(t - 1);
-      B.add_disjunction(std::move(sj), {DisjunctionKind::obstacle_segment, o.id, t - 1, -1}, std::move(sids));
+      sj.label = "vehicle " + std::to_string(in.vehicle) + " obstacle " + std::to_string(o.id) +
+                 " segment t=" + std::to_string(t - 1);
+      B.add_disjunction(std::move(sj), {DisjunctionKind::obstacle_segment, o.id, t - 1, -1},
+                        std::move(sids));
     }
   }
 }
@@ -339,7 +362,8 @@ void add_avoidance(int vehicle, int other, int t, const Affine& pi, const Affine
       ids.push_back(2 * a + (s < 0 ? 1 : 0));
     }
   }
-  dj.label = "vehicle " + std::to_string(vehicle) + " neighbour " + std::to_string(other) + " t=" + std::to_string(t);
+  dj.label = "vehicle " + std::to_string(vehicle) + " neighbour " + std::to_string(other) +
+             " t=" + std::to_string(t);
   B.add_disjunction(std::move(dj), {DisjunctionKind::neighbour, other, t, -1}, std::move(ids));
 }
 
@@ -371,7 +395,8 @@ void add_own_cost(const VehicleMpcInput& in, const Prediction& pr, bool with_sta
   }
 }
 
-solver::MiqpProblem finish(const Builder& B, const Cost& J, const Eigen::VectorXd& lb, const Eigen::VectorXd& ub) {
+solver::MiqpProblem finish(const Builder& B, const Cost& J, const Eigen::VectorXd& lb,
+                           const Eigen::VectorXd& ub) {
   solver::MiqpProblem p;
   p.H = 2.0 * J.Hq;
   p.H = 0.5 * (p.H + p.H.transpose());
@@ -410,14 +435,16 @@ MpcBuild build_vehicle_mpc(const VehicleMpcInput& in) {
       Affine pj{Eigen::MatrixXd::Zero(d, n), nb.p_m[static_cast<size_t>(t)]};
       const double mi = own_inf_margin(in, t);
       const double mj = at_or_zero(nb.margin_m, t);
-      if (nb.avoid && !in.inter_sample) add_avoidance(in.vehicle, nb.vehicle, t, pi, pj, in.d_safe_m + mi + mj, d, B);
+      if (nb.avoid && !in.inter_sample)
+        add_avoidance(in.vehicle, nb.vehicle, t, pi, pj, in.d_safe_m + mi + mj, d, B);
       if (nb.avoid && in.inter_sample) {
         // inter-sample: the axis-side must hold at both ends of [t−1, t]; the relative position
         // of two vehicles moving linearly between samples is then on that side throughout
         Affine pi0 = pr.position(t - 1);
         Affine pj0{Eigen::MatrixXd::Zero(d, n), nb.p_m[static_cast<size_t>(t - 1)]};
         const double bound = in.d_safe_m + mi + mj;
-        const double bound0 = in.d_safe_m + own_inf_margin(in, t - 1) + at_or_zero(nb.margin_m, t - 1);
+        const double bound0 =
+            in.d_safe_m + own_inf_margin(in, t - 1) + at_or_zero(nb.margin_m, t - 1);
         solver::Disjunction dj;
         std::vector<int> ids;
         for (int a = 0; a < d; ++a)
@@ -438,11 +465,13 @@ MpcBuild build_vehicle_mpc(const VehicleMpcInput& in) {
             ids.push_back(2 * a + (sg < 0 ? 1 : 0));
           }
         if (dj.alternatives.empty()) {
-          add_avoidance(in.vehicle, nb.vehicle, t, pi, pj, bound, d, B);  // too close at p_0: points only
+          add_avoidance(in.vehicle, nb.vehicle, t, pi, pj, bound, d,
+                        B);  // too close at p_0: points only
         } else {
-          dj.label = "vehicle " + std::to_string(in.vehicle) + " neighbour " + std::to_string(nb.vehicle) +
-                     " segment t=" + std::to_string(t - 1);
-          B.add_disjunction(std::move(dj), {DisjunctionKind::neighbour, nb.vehicle, t, -1}, std::move(ids));
+          dj.label = "vehicle " + std::to_string(in.vehicle) + " neighbour " +
+                     std::to_string(nb.vehicle) + " segment t=" + std::to_string(t - 1);
+          B.add_disjunction(std::move(dj), {DisjunctionKind::neighbour, nb.vehicle, t, -1},
+                            std::move(ids));
         }
       }
       if (nb.connect) add_connectivity(pi, pj, in.d_com_m - mi - mj, d, B);
@@ -457,8 +486,8 @@ MpcBuild build_vehicle_mpc(const VehicleMpcInput& in) {
   return out;
 }
 
-std::vector<int> warm_start_choices(const MpcBuild& build, const std::vector<DisjunctionChoice>& previous,
-                                    int shift) {
+std::vector<int> warm_start_choices(const MpcBuild& build,
+                                    const std::vector<DisjunctionChoice>& previous, int shift) {
   std::vector<int> ws(build.keys.size(), -1);
   if (previous.empty()) return ws;
   std::map<std::tuple<DisjunctionKind, int, int>, int> prev;
@@ -480,7 +509,8 @@ std::vector<int> warm_start_choices(const MpcBuild& build, const std::vector<Dis
   return ws;
 }
 
-MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, solver::MiqpSolver& solver, const solver::MiqpSettings& settings,
+MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, solver::MiqpSolver& solver,
+                              const solver::MiqpSettings& settings,
                               const std::vector<DisjunctionChoice>& previous, int shift) {
   const auto t0 = Clock::now();
   MpcBuild build = build_vehicle_mpc(in);
@@ -564,8 +594,8 @@ solver::MiqpProblem build_centralized_mpc(const CentralizedInput& in) {
       add_own_cost(own, pr, true, J);
     } else {
       if (cv.parent >= m || cv.parent == i)
-        throw std::invalid_argument("build_centralized_mpc: vehicles[" + std::to_string(i) + "].parent = " +
-                                    std::to_string(cv.parent));
+        throw std::invalid_argument("build_centralized_mpc: vehicles[" + std::to_string(i) +
+                                    "].parent = " + std::to_string(cv.parent));
       const Prediction& pj = L.pred[static_cast<size_t>(cv.parent)];
       // (15) wingman: ‖p^i_t − p^j_t − L‖²_Q + ‖u^i_t − p^j_t − L‖²_R, F(x^i_N − [p^j_N + L; 0])
       for (int t = 0; t < N; ++t) {
@@ -586,15 +616,20 @@ solver::MiqpProblem build_centralized_mpc(const CentralizedInput& in) {
       J.add(x, v.P);
     }
   }
-  auto margin = [&](int i, int t) { return at_or_zero(in.vehicles[static_cast<size_t>(i)].margin_m, t); };
+  auto margin = [&](int i, int t) {
+    return at_or_zero(in.vehicles[static_cast<size_t>(i)].margin_m, t);
+  };
   for (auto [i, j] : in.avoid_pairs)
     for (int t = 1; t <= N; ++t)
-      add_avoidance(i, j, t, L.pred[static_cast<size_t>(i)].position(t), L.pred[static_cast<size_t>(j)].position(t),
-                    in.vehicles[static_cast<size_t>(i)].mpc.d_safe_m + margin(i, t) + margin(j, t), d, B);
+      add_avoidance(i, j, t, L.pred[static_cast<size_t>(i)].position(t),
+                    L.pred[static_cast<size_t>(j)].position(t),
+                    in.vehicles[static_cast<size_t>(i)].mpc.d_safe_m + margin(i, t) + margin(j, t),
+                    d, B);
   for (auto [i, j] : in.connect_pairs)
     for (int t = 1; t <= N; ++t)
-      add_connectivity(L.pred[static_cast<size_t>(i)].position(t), L.pred[static_cast<size_t>(j)].position(t),
-                       in.vehicles[static_cast<size_t>(i)].mpc.d_com_m - margin(i, t) - margin(j, t), d, B);
+      add_connectivity(
+          L.pred[static_cast<size_t>(i)].position(t), L.pred[static_cast<size_t>(j)].position(t),
+          in.vehicles[static_cast<size_t>(i)].mpc.d_com_m - margin(i, t) - margin(j, t), d, B);
   return finish(B, J, lb, ub);
 }
 

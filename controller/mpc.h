@@ -1,23 +1,22 @@
 // The per-vehicle MPC (P4-P7, P9, P10; controller.md §3, §5, §6): builds the condensed MIQP of one
 // vehicle's robust decentralized MPC (16)-(20) from plain data and solves it; and the centralized
-// MIQP over a whole fleet (the baseline of controller.md §1). Decision U = [u_0; …; u_{N−1}] ∈ R^{dN}
-// (commanded positions), prediction X = Φ x_0 + Γ U (vehicle_model.h condense()).
+// MIQP over a whole fleet (the baseline of controller.md §1). Decision U = [u_0; …; u_{N−1}] ∈
+// R^{dN} (commanded positions), prediction X = Φ x_0 + Γ U (vehicle_model.h condense()).
 //
 // Everything the builder needs is in VehicleMpcInput: the coordination layer (formation_controller)
 // fills it from broadcast plans, the formation tree, the neighbour graph and the obstacle list.
 // Robust vs nominal is only the tightening passed in (null = nominal, all margins zero).
 #pragma once
 
-#include "controller/solver/miqp.h"
-#include "controller/polyhedron.h"
-#include "controller/tightening.h"
-#include "controller/vehicle_model.h"
-
 #include <Eigen/Dense>
-
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "controller/polyhedron.h"
+#include "controller/solver/miqp.h"
+#include "controller/tightening.h"
+#include "controller/vehicle_model.h"
 
 namespace skein::controller {
 
@@ -26,15 +25,15 @@ namespace skein::controller {
 // each of those times: the pair's avoidance and connectivity bounds are tightened by both.
 struct MpcNeighbour {
   int vehicle = -1;
-  std::vector<Eigen::VectorXd> p_m;   // N+1 positions (p_m[0] unused by the constraints)
-  std::vector<double> margin_m;       // N+1 (empty = zeros)
-  bool avoid = true;                  // ‖p^i_t − p^j_t‖∞ ≥ d_safe, t = 1..N      (13)/(28)
-  bool connect = false;               // |p^i_t,a − p^j_t,a| ≤ d_com, t = 1..N    (14)/(29)
+  std::vector<Eigen::VectorXd> p_m;  // N+1 positions (p_m[0] unused by the constraints)
+  std::vector<double> margin_m;      // N+1 (empty = zeros)
+  bool avoid = true;                 // ‖p^i_t − p^j_t‖∞ ≥ d_safe, t = 1..N      (13)/(28)
+  bool connect = false;              // |p^i_t,a − p^j_t,a| ≤ d_com, t = 1..N    (14)/(29)
 };
 
 // A convex obstacle {p : A p ≤ b}, unit rows, in the vehicle's dims.
 struct MpcObstacle {
-  int id = -1;                        // stable id (warm-start keys, labels)
+  int id = -1;  // stable id (warm-start keys, labels)
   Eigen::MatrixXd A;
   Eigen::VectorXd b;
 };
@@ -49,45 +48,46 @@ enum class DisjunctionKind {
 
 struct DisjunctionChoice {
   DisjunctionKind kind = DisjunctionKind::neighbour;
-  int object = -1;                    // neighbour vehicle or obstacle id
-  int step = 0;                       // t (point) or t of the segment [t, t+1]
-  int alternative_id = -1;            // face index, or axis·2 + (sign < 0)
+  int object = -1;          // neighbour vehicle or obstacle id
+  int step = 0;             // t (point) or t of the segment [t, t+1]
+  int alternative_id = -1;  // face index, or axis·2 + (sign < 0)
 };
 
 struct VehicleMpcInput {
   int vehicle = 0;
   AutopilotModel model;
-  std::vector<LinearModel> steps;     // N step models (Δ_t may differ: periodic)
-  StageConstraints stage;             // (5), (6), (26), from stage_constraints()
+  std::vector<LinearModel> steps;                // N step models (Δ_t may differ: periodic)
+  StageConstraints stage;                        // (5), (6), (26), from stage_constraints()
   const TighteningResult* tightening = nullptr;  // null: nominal. Else margins for t = 0..N
-  Eigen::VectorXd x0;                 // measured state [p; v]
-  Eigen::MatrixXd Q, R;               // d×d position and input weights (15)
-  std::vector<Eigen::VectorXd> p_ref; // t = 0..N−1: p_f (leader) or p^j_t + L_ij (wingman)
-  std::vector<Eigen::VectorXd> u_ref; // t = 0..N−1: u_f
-  Eigen::MatrixXd P;                  // 2d×2d terminal weight: F = (x_N − x_e)' P (x_N − x_e)
-  Eigen::VectorXd x_e;                // terminal equilibrium [p_e; 0]
-  const Polyhedron* terminal_set = nullptr;      // optional x_N ∈ X_f (already tightened)
+  Eigen::VectorXd x0;                            // measured state [p; v]
+  Eigen::MatrixXd Q, R;                          // d×d position and input weights (15)
+  std::vector<Eigen::VectorXd> p_ref;  // t = 0..N−1: p_f (leader) or p^j_t + L_ij (wingman)
+  std::vector<Eigen::VectorXd> u_ref;  // t = 0..N−1: u_f
+  Eigen::MatrixXd P;                   // 2d×2d terminal weight: F = (x_N − x_e)' P (x_N − x_e)
+  Eigen::VectorXd x_e;                 // terminal equilibrium [p_e; 0]
+  const Polyhedron* terminal_set = nullptr;  // optional x_N ∈ X_f (already tightened)
   // optional "can stop at its last command": x_N − [u_{N−1}; 0] ∈ S, with S the (robust) maximal
   // invariant set of the hold law u = p_e (the fallback of controller.md §8) about the origin, and
-  // u_{N−1} inside the workspace tightened by the step-N margins (docs/mpc.md, recursive feasibility)
+  // u_{N−1} inside the workspace tightened by the step-N margins (docs/mpc.md, recursive
+  // feasibility)
   const Polyhedron* hold_set = nullptr;
-  Eigen::VectorXd hold_lo_m, hold_hi_m;          // box for u_{N−1} (d each; empty = none)
+  Eigen::VectorXd hold_lo_m, hold_hi_m;  // box for u_{N−1} (d each; empty = none)
   std::vector<MpcNeighbour> neighbours;
   double d_safe_m = 0.5;
   double d_com_m = 10.0;
-  std::vector<MpcObstacle> obstacles; // only those reachable within the horizon (caller filters)
-  double radius_m = 0.0;              // r_v (25)
-  double spatial_horizon_m = -1.0;    // H* of (27) for ‖p_1 − p_0‖₂; < 0: no constraint
+  std::vector<MpcObstacle> obstacles;  // only those reachable within the horizon (caller filters)
+  double radius_m = 0.0;               // r_v (25)
+  double spatial_horizon_m = -1.0;     // H* of (27) for ‖p_1 − p_0‖₂; < 0: no constraint
   int polygon_sides = 8;
-  bool inter_sample = false;          // alternatives "p_t and p_{t+1} on face f", t = 0..N−1, and
-                                      // for neighbours "the axis-side holds at t−1 and t"
-  Eigen::VectorXd u_lb, u_ub;         // dN box on U (finite; commanded positions)
+  bool inter_sample = false;   // alternatives "p_t and p_{t+1} on face f", t = 0..N−1, and
+                               // for neighbours "the axis-side holds at t−1 and t"
+  Eigen::VectorXd u_lb, u_ub;  // dN box on U (finite; commanded positions)
 };
 
 struct MpcBuild {
   solver::MiqpProblem problem;
-  Eigen::MatrixXd Phi, Gamma;         // condensed prediction (N·2d rows)
-  std::vector<DisjunctionChoice> keys;        // per disjunction (alternative_id = −1)
+  Eigen::MatrixXd Phi, Gamma;                     // condensed prediction (N·2d rows)
+  std::vector<DisjunctionChoice> keys;            // per disjunction (alternative_id = −1)
   std::vector<std::vector<int>> alternative_ids;  // per disjunction, per alternative
 };
 
@@ -97,14 +97,14 @@ MpcBuild build_vehicle_mpc(const VehicleMpcInput& in);
 
 struct MpcSolution {
   solver::MiqpStatus status = solver::MiqpStatus::error;
-  double cost = 0.0;                  // the MPC objective (15) incl. constants; +inf if no solution
+  double cost = 0.0;  // the MPC objective (15) incl. constants; +inf if no solution
   int64_t nodes = 0;
   double solve_time_s = 0.0, build_time_s = 0.0;
   int disjunctions = 0;
   Eigen::VectorXd U;
-  std::vector<Eigen::VectorXd> x;     // N+1 predicted states (x[0] = x0)
-  std::vector<Eigen::VectorXd> u;     // N inputs
-  std::vector<DisjunctionChoice> choices;   // what held (for the next warm start)
+  std::vector<Eigen::VectorXd> x;          // N+1 predicted states (x[0] = x0)
+  std::vector<Eigen::VectorXd> u;          // N inputs
+  std::vector<DisjunctionChoice> choices;  // what held (for the next warm start)
   std::string message;
 };
 
@@ -123,13 +123,13 @@ MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, solver::MiqpSolver& sol
 // Each vehicle's input as above, with its neighbours ignored: the pairs below couple the decision
 // vectors instead. A wingman's reference is then its parent's *decision* positions + L.
 struct CentralizedVehicle {
-  VehicleMpcInput mpc;                // p_ref/u_ref used for leaders only; neighbours ignored
-  int parent = -1;                    // index into the fleet vector (−1: leader, cost to p_ref)
-  Eigen::VectorXd separation_m;       // L (wingmen)
-  std::vector<double> margin_m;       // own ∞ position margin, t = 0..N (empty = zeros)
+  VehicleMpcInput mpc;           // p_ref/u_ref used for leaders only; neighbours ignored
+  int parent = -1;               // index into the fleet vector (−1: leader, cost to p_ref)
+  Eigen::VectorXd separation_m;  // L (wingmen)
+  std::vector<double> margin_m;  // own ∞ position margin, t = 0..N (empty = zeros)
 };
 struct CentralizedInput {
-  std::vector<CentralizedVehicle> vehicles;   // all must share N, dims and step lengths
+  std::vector<CentralizedVehicle> vehicles;        // all must share N, dims and step lengths
   std::vector<std::pair<int, int>> avoid_pairs;    // (13)/(28) between decision vectors
   std::vector<std::pair<int, int>> connect_pairs;  // (14)/(29)
 };

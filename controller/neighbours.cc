@@ -5,8 +5,10 @@
 
 namespace skein::controller {
 
-std::vector<int> closest_visible_neighbours(int vehicle, const std::vector<Eigen::VectorXd>& positions,
-                                            double d_com_m, int count, const VisibilityFn& visible) {
+std::vector<int> closest_visible_neighbours(int vehicle,
+                                            const std::vector<Eigen::VectorXd>& positions,
+                                            double d_com_m, int count,
+                                            const VisibilityFn& visible) {
   std::vector<std::pair<double, int>> cand;
   const Eigen::VectorXd& pi = positions[static_cast<size_t>(vehicle)];
   for (size_t j = 0; j < positions.size(); ++j) {

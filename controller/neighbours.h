@@ -5,7 +5,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <functional>
 #include <vector>
 
@@ -15,7 +14,8 @@ using VisibilityFn = std::function<bool(const Eigen::VectorXd&, const Eigen::Vec
 
 // positions[j] for every vehicle (index = vehicle).
 // An empty `visible` means everything is visible.
-std::vector<int> closest_visible_neighbours(int vehicle, const std::vector<Eigen::VectorXd>& positions,
+std::vector<int> closest_visible_neighbours(int vehicle,
+                                            const std::vector<Eigen::VectorXd>& positions,
                                             double d_com_m, int count, const VisibilityFn& visible);
 
 }  // namespace skein::controller

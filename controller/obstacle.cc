@@ -1,17 +1,18 @@
 #include "controller/obstacle.h"
 
-#include "controller/errors.h"
-
 #include <cmath>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
+#include "controller/errors.h"
+
 namespace skein::controller {
 
-ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPolytope& shape, int dims,
-                                    bool known_in_advance, double altitude_m, double band_half_height_m) {
+ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPolytope& shape,
+                                    int dims, bool known_in_advance, double altitude_m,
+                                    double band_half_height_m) {
   const std::string where = "obstacle_from_polytope('" + name + "')";
   if (dims != 2 && dims != 3) throw_invalid(where + ".dims", dims, "must be 2 or 3");
   ObstacleSpec o;
@@ -22,11 +23,13 @@ ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPoly
     o.b = shape.b();
     return o;
   }
-  if (!std::isfinite(altitude_m)) throw_invalid(where + ".altitude_m", altitude_m, "must be finite");
+  if (!std::isfinite(altitude_m))
+    throw_invalid(where + ".altitude_m", altitude_m, "must be finite");
   if (!(band_half_height_m >= 0.0) || !std::isfinite(band_half_height_m))
     throw_invalid(where + ".band_half_height_m", band_half_height_m, "must be finite and >= 0");
   // planar: every point of the obstacle a vehicle centred in [alt − h, alt + h] could reach is in
-  // the footprint's projection, so avoiding the footprint (inflated by the radius) avoids the solid.
+  // the footprint's projection, so avoiding the footprint (inflated by the radius) avoids the
+  // solid.
   const std::optional<geometry::FacesXY> f =
       shape.footprint_xy(altitude_m - band_half_height_m, altitude_m + band_half_height_m);
   if (!f) {
@@ -40,7 +43,8 @@ ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPoly
   return o;
 }
 
-ControllerObstacle to_controller_obstacle(const ObstacleSpec& s, int dims, double /*altitude*/, size_t index) {
+ControllerObstacle to_controller_obstacle(const ObstacleSpec& s, int dims, double /*altitude*/,
+                                          size_t index) {
   const std::string where = "obstacles[" + std::to_string(index) + "] ('" + s.name + "')";
   ControllerObstacle o;
   o.name = s.name;
@@ -53,21 +57,26 @@ ControllerObstacle to_controller_obstacle(const ObstacleSpec& s, int dims, doubl
     return o;
   }
   if (s.A.rows() == 0 || s.A.rows() != s.b.size() || !s.A.allFinite() || !s.b.allFinite())
-    throw_invalid(where + ".A", std::to_string(s.A.rows()) + "×" + std::to_string(s.A.cols()) + ", b " +
-                                    std::to_string(s.b.size()),
+    throw_invalid(where + ".A",
+                  std::to_string(s.A.rows()) + "×" + std::to_string(s.A.cols()) + ", b " +
+                      std::to_string(s.b.size()),
                   "A must be faces×dims and b faces, finite");
   if (s.A.cols() != dims) {
     std::string hint;
     if (dims == 2 && s.A.cols() == 3)
-      hint = " (a planar run needs the obstacle's 2D footprint over the altitude band: build the spec with "
-             "obstacle_from_polytope(name, polytope, 2, known, altitude_m, band_half_height_m))";
-    throw_invalid(where + ".A.cols()", s.A.cols(), "controller dims = " + std::to_string(dims) + hint);
+      hint =
+          " (a planar run needs the obstacle's 2D footprint over the altitude band: build the spec "
+          "with "
+          "obstacle_from_polytope(name, polytope, 2, known, altitude_m, band_half_height_m))";
+    throw_invalid(where + ".A.cols()", s.A.cols(),
+                  "controller dims = " + std::to_string(dims) + hint);
   }
   o.A = s.A;
   o.b = s.b;
   for (int r = 0; r < o.A.rows(); ++r) {
     const double nr = o.A.row(r).norm();
-    if (std::abs(nr - 1.0) > 1e-6) throw_invalid(where + ".A.row(" + std::to_string(r) + ").norm()", nr, "must be 1");
+    if (std::abs(nr - 1.0) > 1e-6)
+      throw_invalid(where + ".A.row(" + std::to_string(r) + ").norm()", nr, "must be 1");
   }
   return o;
 }

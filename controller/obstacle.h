@@ -3,7 +3,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <cstddef>
 #include <string>
 
@@ -16,9 +15,9 @@ namespace skein::controller {
 // b(); planar: the obstacle's footprint over the vehicles' altitude band, see below).
 struct ObstacleSpec {
   std::string name;
-  Eigen::MatrixXd A;               // faces × dims, unit-norm rows
-  Eigen::VectorXd b;               // faces
-  bool known_in_advance = true;    // false: pop-up, known once inside detection range (eq. (27))
+  Eigen::MatrixXd A;             // faces × dims, unit-norm rows
+  Eigen::VectorXd b;             // faces
+  bool known_in_advance = true;  // false: pop-up, known once inside detection range (eq. (27))
   // false: planar run and the obstacle lies entirely above or below the altitude band, so no
   // vehicle can meet it (A and b are then empty and the controller ignores the obstacle).
   bool present = true;
@@ -50,6 +49,7 @@ struct ControllerObstacle {
 // give the footprint over the altitude band (that needs the vertices), so a 3-column spec with
 // dims = 2 is refused, pointing to obstacle_from_polytope. `altitude` is unused (kept so the
 // current caller compiles; it was the height of the old thin planar cut).
-ControllerObstacle to_controller_obstacle(const ObstacleSpec& s, int dims, double altitude, size_t index);
+ControllerObstacle to_controller_obstacle(const ObstacleSpec& s, int dims, double altitude,
+                                          size_t index);
 
 }  // namespace skein::controller

@@ -1,5 +1,4 @@
 #include "controller/periodic_lq.h"
-#include "controller/errors.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "controller/errors.h"
 
 namespace skein::controller {
 namespace {
@@ -58,8 +59,7 @@ void require_stabilisable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, co
     if (std::abs(lambda) < 1.0 - 1e-9) continue;
     // PBH: an unstable mode must be reachable
     Eigen::MatrixXcd M(n, n + B.cols());
-    M.leftCols(n) = A.cast<std::complex<double>>() -
-                    lambda * Eigen::MatrixXcd::Identity(n, n);
+    M.leftCols(n) = A.cast<std::complex<double>>() - lambda * Eigen::MatrixXcd::Identity(n, n);
     M.rightCols(B.cols()) = B.cast<std::complex<double>>();
     Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
     const double smin = svd.singularValues()(n - 1);
@@ -80,38 +80,47 @@ PeriodicLqResult solve_periodic_lq(const std::vector<LinearModel>& period,
                                    const PeriodicLqSettings& settings) {
   const int L = static_cast<int>(period.size());
   if (L < 1) throw_invalid("period.size()", "0", "need at least one phase");
-  if (static_cast<int>(Qs.size()) != L) throw_invalid("Q_per_phase.size()", num(Qs.size()), "must equal L");
-  if (static_cast<int>(Rs.size()) != L) throw_invalid("R_per_phase.size()", num(Rs.size()), "must equal L");
-  if (settings.max_sweeps < 1) throw_invalid("settings.max_sweeps", num(settings.max_sweeps), "must be >= 1");
-  if (!(settings.tolerance > 0.0)) throw_invalid("settings.tolerance", num(settings.tolerance), "must be > 0");
+  if (static_cast<int>(Qs.size()) != L)
+    throw_invalid("Q_per_phase.size()", num(Qs.size()), "must equal L");
+  if (static_cast<int>(Rs.size()) != L)
+    throw_invalid("R_per_phase.size()", num(Rs.size()), "must equal L");
+  if (settings.max_sweeps < 1)
+    throw_invalid("settings.max_sweeps", num(settings.max_sweeps), "must be >= 1");
+  if (!(settings.tolerance > 0.0))
+    throw_invalid("settings.tolerance", num(settings.tolerance), "must be > 0");
   const int n = static_cast<int>(period[0].A.rows());
   for (int k = 0; k < L; ++k) {
     const LinearModel& s = period[k];
     const std::string ph = "period[" + std::to_string(k) + "]";
     if (!(s.step_s > 0.0) || !std::isfinite(s.step_s))
       throw_invalid(ph + ".step_s", num(s.step_s), "must be finite and > 0");
-    if (s.A.rows() != n || s.A.cols() != n) throw_invalid(ph + ".A.rows()", num(s.A.rows()), "must be n x n");
-    if (s.B.rows() != n) throw_invalid(ph + ".B.rows()", num(s.B.rows()), "must equal n = " + num(n));
-    if (Qs[k].rows() != n) throw_invalid("Q[" + std::to_string(k) + "].rows()", num(Qs[k].rows()),
-                               "must equal n = " + num(n));
+    if (s.A.rows() != n || s.A.cols() != n)
+      throw_invalid(ph + ".A.rows()", num(s.A.rows()), "must be n x n");
+    if (s.B.rows() != n)
+      throw_invalid(ph + ".B.rows()", num(s.B.rows()), "must equal n = " + num(n));
+    if (Qs[k].rows() != n)
+      throw_invalid("Q[" + std::to_string(k) + "].rows()", num(Qs[k].rows()),
+                    "must equal n = " + num(n));
     if (Rs[k].rows() != s.B.cols())
       throw_invalid("R[" + std::to_string(k) + "].rows()", num(Rs[k].rows()),
-          "must equal the phase's input size " + num(s.B.cols()));
+                    "must equal the phase's input size " + num(s.B.cols()));
     require_psd(Qs[k], "Q");
     require_pd(Rs[k], "R");
   }
   if (!target.x_desired.empty() && static_cast<int>(target.x_desired.size()) != L)
-    throw_invalid("target.x_desired.size()", num(target.x_desired.size()), "must be 0 or L = " + num(L));
+    throw_invalid("target.x_desired.size()", num(target.x_desired.size()),
+                  "must be 0 or L = " + num(L));
   if (!target.u_desired.empty() && static_cast<int>(target.u_desired.size()) != L)
-    throw_invalid("target.u_desired.size()", num(target.u_desired.size()), "must be 0 or L = " + num(L));
+    throw_invalid("target.u_desired.size()", num(target.u_desired.size()),
+                  "must be 0 or L = " + num(L));
   for (int k = 0; k < static_cast<int>(target.x_desired.size()); ++k)
     if (target.x_desired[k].size() != n)
-      throw_invalid("target.x_desired[" + std::to_string(k) + "].size()", num(target.x_desired[k].size()),
-          "must equal n");
+      throw_invalid("target.x_desired[" + std::to_string(k) + "].size()",
+                    num(target.x_desired[k].size()), "must equal n");
   for (int k = 0; k < static_cast<int>(target.u_desired.size()); ++k)
     if (target.u_desired[k].size() != period[k].B.cols())
-      throw_invalid("target.u_desired[" + std::to_string(k) + "].size()", num(target.u_desired[k].size()),
-          "must equal the phase's input size");
+      throw_invalid("target.u_desired[" + std::to_string(k) + "].size()",
+                    num(target.u_desired[k].size()), "must equal the phase's input size");
 
   // stabilisability of the periodic pair = of the lifted (monodromy) pair
   {
@@ -207,7 +216,8 @@ PeriodicLqResult solve_periodic_lq(const std::vector<LinearModel>& period,
     Eigen::MatrixXd K;
     double r;
     step(k, res.P[(k + 1) % L], res.q[(k + 1) % L], 0.0, P, q, r, K, g);
-    res.residual = std::max(res.residual, (P - res.P[k]).cwiseAbs().maxCoeff() / scale_of(res.P[k]));
+    res.residual =
+        std::max(res.residual, (P - res.P[k]).cwiseAbs().maxCoeff() / scale_of(res.P[k]));
   }
   // gains consistent with the stored periodic P (K_k uses P_{k+1 mod L})
   for (int k = 0; k < L; ++k) {
@@ -238,8 +248,10 @@ TerminalCost terminal_cost(const std::vector<LinearModel>& period, const Eigen::
   if (period.empty()) throw_invalid("period.size()", "0", "need at least one phase");
   const int n = static_cast<int>(period[0].A.rows());
   const int d = static_cast<int>(period[0].B.cols());
-  if (n != 2 * d) throw_invalid("period[0].A.rows()", num(n), "must be 2 d for the autopilot model");
-  if (target_m.size() != d) throw_invalid("target_m.size()", num(target_m.size()), "must equal d = " + num(d));
+  if (n != 2 * d)
+    throw_invalid("period[0].A.rows()", num(n), "must be 2 d for the autopilot model");
+  if (target_m.size() != d)
+    throw_invalid("target_m.size()", num(target_m.size()), "must equal d = " + num(d));
   if (!target_m.allFinite()) throw_invalid("target_m", "non-finite", "must be finite");
   TerminalCost F;
   F.x_e = Eigen::VectorXd::Zero(n);

@@ -16,17 +16,16 @@
 // state cost on x_{k+i+1}; we weight x_k at phase k, the standard form its (B.3) actually solves.)
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Dense>
+#include <vector>
 
 #include "controller/vehicle_model.h"
 
 namespace skein::controller {
 
 struct PeriodicLqSettings {
-  int max_sweeps = 100000;         // one sweep = one backward pass over the whole period
-  double tolerance = 1e-11;        // on max_k ||P_k - P_k^prev||_max / max(1, ||P_k||_max), and q
+  int max_sweeps = 100000;   // one sweep = one backward pass over the whole period
+  double tolerance = 1e-11;  // on max_k ||P_k - P_k^prev||_max / max(1, ||P_k||_max), and q
 };
 
 // Optional desired trajectory (periodic, one entry per phase; empty = zero).
@@ -40,13 +39,13 @@ struct PeriodicLqResult {
   std::vector<Eigen::MatrixXd> K;  // K_k: u_k = K_k x_k + g_k
   std::vector<Eigen::VectorXd> g;
   std::vector<Eigen::VectorXd> q;
-  std::vector<double> r;           // only finite in the limit if the target is reachable at zero
-                                   // average cost (e.g. an equilibrium); else grows per sweep
-  int iterations = 0;              // sweeps used
+  std::vector<double> r;  // only finite in the limit if the target is reachable at zero
+                          // average cost (e.g. an equilibrium); else grows per sweep
+  int iterations = 0;     // sweeps used
   bool converged = false;
-  double residual = 0.0;           // max_k ||P_k - Ric_k(P_{k+1})||_max / max(1, ||P_k||_max)
-  Eigen::MatrixXd monodromy;       // Psi = (A+BK)_{L-1} ... (A+BK)_0   (B.6)
-  double spectral_radius = 0.0;    // of Psi; < 1 means the periodic gains stabilise
+  double residual = 0.0;         // max_k ||P_k - Ric_k(P_{k+1})||_max / max(1, ||P_k||_max)
+  Eigen::MatrixXd monodromy;     // Psi = (A+BK)_{L-1} ... (A+BK)_0   (B.6)
+  double spectral_radius = 0.0;  // of Psi; < 1 means the periodic gains stabilise
 };
 
 // Solves the periodic Riccati recursion by backward sweeps from P = 0, q = 0, r = 0 (the finite-
@@ -76,7 +75,7 @@ struct TerminalCost {
   std::vector<Eigen::MatrixXd> P;  // per phase of the vehicle's prediction period
   std::vector<Eigen::MatrixXd> K;
   Eigen::VectorXd x_e, u_e;
-  PeriodicLqResult lq;             // the full solution it came from
+  PeriodicLqResult lq;  // the full solution it came from
 };
 // period: the vehicle's prediction models (one per update gap). target_m: size d.
 TerminalCost terminal_cost(const std::vector<LinearModel>& period, const Eigen::MatrixXd& Q,

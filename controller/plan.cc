@@ -47,7 +47,7 @@ Eigen::VectorXd command_at(const Plan& plan, int64_t tick) {
   if (rel < 0) return plan.u.front();
   for (size_t t = 0; t + 1 < plan.t_ticks.size() && t < plan.u.size(); ++t)
     if (rel < plan.t_ticks[t + 1]) return plan.u[t];
-  return plan.terminal_point_m;   // after the horizon: hold the plan's terminal point (§8)
+  return plan.terminal_point_m;  // after the horizon: hold the plan's terminal point (§8)
 }
 
 Plan hold_plan(int vehicle, int64_t tick, double tick_s, const Eigen::VectorXd& x0) {

@@ -4,28 +4,27 @@
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <cstdint>
 #include <vector>
 
 namespace skein::controller {
 
 struct Plan {
-  int vehicle = -1;                 // index into the controller's vehicle list
-  int64_t start_tick = 0;           // tick at which x[0] was measured and u[0] first applied
-  double tick_s = 0.1;              // tick length τ, s (so absolute times are exact multiples)
-  std::vector<int64_t> t_ticks;     // N+1 grid times, ticks after start_tick (t_ticks[0] = 0)
-  std::vector<Eigen::VectorXd> x;   // N+1 predicted states [p; v] (2d), m and m/s
-  std::vector<Eigen::VectorXd> u;   // N inputs (commanded positions, d), u[t] held on [t, t+1)
-  Eigen::VectorXd terminal_point_m; // p_e: where the terminal law drives the vehicle (d)
+  int vehicle = -1;                  // index into the controller's vehicle list
+  int64_t start_tick = 0;            // tick at which x[0] was measured and u[0] first applied
+  double tick_s = 0.1;               // tick length τ, s (so absolute times are exact multiples)
+  std::vector<int64_t> t_ticks;      // N+1 grid times, ticks after start_tick (t_ticks[0] = 0)
+  std::vector<Eigen::VectorXd> x;    // N+1 predicted states [p; v] (2d), m and m/s
+  std::vector<Eigen::VectorXd> u;    // N inputs (commanded positions, d), u[t] held on [t, t+1)
+  Eigen::VectorXd terminal_point_m;  // p_e: where the terminal law drives the vehicle (d)
   // Terminal law beyond the horizon as a closed loop at a fixed step: x⁺ = A_cl x + c_cl every
   // terminal_step_ticks ticks (u = K(x − x_e) + u_e folded in, (19)); empty A_cl means "hold
   // terminal_point_m" is not modelled and the terminal state is kept constant.
   Eigen::MatrixXd terminal_A_cl;
   Eigen::VectorXd terminal_c;
   int64_t terminal_step_ticks = 1;
-  double cost = 0.0;                // the MPC objective of the solve that produced it
-  bool from_fallback = false;       // true when this plan is the fallback after a failed solve
+  double cost = 0.0;           // the MPC objective of the solve that produced it
+  bool from_fallback = false;  // true when this plan is the fallback after a failed solve
 
   bool empty() const { return x.empty(); }
   int dims() const { return x.empty() ? 0 : static_cast<int>(x.front().size() / 2); }

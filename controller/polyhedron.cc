@@ -1,12 +1,11 @@
 #include "controller/polyhedron.h"
 
 #include <cmath>
+#include <coin/ClpSimplex.hpp>
+#include <coin/CoinPackedMatrix.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
-
-#include <coin/ClpSimplex.hpp>
-#include <coin/CoinPackedMatrix.hpp>
 
 namespace skein::controller {
 namespace {

@@ -1,9 +1,8 @@
 // H-representation polyhedra {x : A x <= b} and the LPs needed on them (Clp, kept private).
 #pragma once
 
-#include <memory>
-
 #include <Eigen/Dense>
+#include <memory>
 
 namespace skein::controller {
 

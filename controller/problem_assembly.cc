@@ -9,9 +9,9 @@
 
 namespace skein::controller {
 
-std::vector<double> FormationControllerImpl::neighbour_margin(int j, const std::vector<Plan>& snapshot,
-                                                              const std::vector<std::vector<double>>& snap_margin,
-                                                              const std::vector<double>& times) const {
+std::vector<double> FormationControllerImpl::neighbour_margin(
+    int j, const std::vector<Plan>& snapshot, const std::vector<std::vector<double>>& snap_margin,
+    const std::vector<double>& times) const {
   // j's actual position lies within its plan ± R_s, s = the j-steps elapsed since its plan began
   const Plan& pj = snapshot[static_cast<size_t>(j)];
   const auto& mj = snap_margin[static_cast<size_t>(j)];
@@ -29,11 +29,11 @@ std::vector<double> FormationControllerImpl::neighbour_margin(int j, const std::
   return out;
 }
 
-VehicleMpcInput FormationControllerImpl::make_input(int i, int64_t tick, const std::vector<Plan>& snapshot,
-                                                    const std::vector<std::vector<double>>& snap_margin,
-                                                    const std::vector<VehicleMeasurement>& meas,
-                                                    const std::vector<Eigen::VectorXd>& positions, TickOutput& out,
-                                                    const Ingredients** ing_out, std::vector<int64_t>* grid) {
+VehicleMpcInput FormationControllerImpl::make_input(
+    int i, int64_t tick, const std::vector<Plan>& snapshot,
+    const std::vector<std::vector<double>>& snap_margin,
+    const std::vector<VehicleMeasurement>& meas, const std::vector<Eigen::VectorXd>& positions,
+    TickOutput& out, const Ingredients** ing_out, std::vector<int64_t>* grid) {
   const auto& v = vehicles[static_cast<size_t>(i)];
   const int N = cfg.horizon;
   const FormationTree& tree = tasks.tree_of(i);
@@ -52,7 +52,8 @@ VehicleMpcInput FormationControllerImpl::make_input(int i, int64_t tick, const s
   VehicleMpcInput in;
   in.vehicle = i;
   in.model = v.model;
-  for (int t = 0; t < N; ++t) in.steps.push_back(ing.t.models[static_cast<size_t>(t) % ing.t.models.size()]);
+  for (int t = 0; t < N; ++t)
+    in.steps.push_back(ing.t.models[static_cast<size_t>(t) % ing.t.models.size()]);
   in.stage = ing.t.constraints;
   in.tightening = cfg.robust ? &ing.t.tightening : nullptr;
   in.x0 = meas[static_cast<size_t>(i)].x;
@@ -85,7 +86,8 @@ VehicleMpcInput FormationControllerImpl::make_input(int i, int64_t tick, const s
     in.x_e.head(d) = sample_position(pj, times[static_cast<size_t>(N)]) + L;
   }
   // neighbour graph (P4): two closest visible within d_com, plus the formation parent
-  std::vector<int> nb = closest_visible_neighbours(i, positions, cfg.d_com_m, cfg.neighbour_count, los);
+  std::vector<int> nb =
+      closest_visible_neighbours(i, positions, cfg.d_com_m, cfg.neighbour_count, los);
   if (parent >= 0 && std::find(nb.begin(), nb.end(), parent) == nb.end()) nb.push_back(parent);
   neighbour_sets[static_cast<size_t>(i)] = nb;
   const Eigen::VectorXd p0 = in.x0.head(d);
@@ -128,7 +130,8 @@ VehicleMpcInput FormationControllerImpl::make_input(int i, int64_t tick, const s
   }
   in.spatial_horizon_m = H_star;
   // box on the commanded positions: |u − p| ≤ (a_max + kd v_max)/kp around the workspace
-  const double slack = (cfg.limits.a_max_mps2 + v.model.kd_per_s * cfg.limits.v_max_mps) / v.model.kp_per_s2 + 1.0;
+  const double slack =
+      (cfg.limits.a_max_mps2 + v.model.kd_per_s * cfg.limits.v_max_mps) / v.model.kp_per_s2 + 1.0;
   in.u_lb.resize(d * N);
   in.u_ub.resize(d * N);
   for (int t = 0; t < N; ++t) {
@@ -162,7 +165,8 @@ VehicleMpcInput FormationControllerImpl::make_input(int i, int64_t tick, const s
   return in;
 }
 
-void FormationControllerImpl::detect_popups(int i, int64_t tick, const Eigen::VectorXd& p0, TickOutput& out) {
+void FormationControllerImpl::detect_popups(int i, int64_t tick, const Eigen::VectorXd& p0,
+                                            TickOutput& out) {
   const auto& v = vehicles[static_cast<size_t>(i)];
   for (size_t o = 0; o < obstacles.size(); ++o) {
     const ControllerObstacle& ob = obstacles[o];
@@ -171,12 +175,14 @@ void FormationControllerImpl::detect_popups(int i, int64_t tick, const Eigen::Ve
     if (dist > v.detection_range_m) continue;
     known[static_cast<size_t>(i)][o] = true;
     out.events.push_back(event(tick, ControllerEventKind::popup_detected, i,
-                               "obstacle '" + ob.name + "' at " + num_text(dist) + " m", static_cast<int>(o)));
+                               "obstacle '" + ob.name + "' at " + num_text(dist) + " m",
+                               static_cast<int>(o)));
   }
 }
 
-Plan FormationControllerImpl::make_plan(int i, int64_t tick, const MpcSolution& s, const std::vector<int64_t>& grid,
-                                        const Ingredients& ing, const Eigen::VectorXd& x_e) {
+Plan FormationControllerImpl::make_plan(int i, int64_t tick, const MpcSolution& s,
+                                        const std::vector<int64_t>& grid, const Ingredients& ing,
+                                        const Eigen::VectorXd& x_e) {
   Plan p;
   p.vehicle = i;
   p.start_tick = tick;

@@ -11,17 +11,23 @@ namespace skein::controller {
 
 const char* to_string(Scheme scheme) {
   switch (scheme) {
-    case Scheme::multiplexed: return "multiplexed";
-    case Scheme::simultaneous: return "simultaneous";
-    case Scheme::centralized: return "centralized";
-    case Scheme::direct: return "direct";
+    case Scheme::multiplexed:
+      return "multiplexed";
+    case Scheme::simultaneous:
+      return "simultaneous";
+    case Scheme::centralized:
+      return "centralized";
+    case Scheme::direct:
+      return "direct";
   }
   return "unknown";
 }
 
 namespace {
 
-bool in_entry(const std::vector<int>& e, int v) { return std::find(e.begin(), e.end(), v) != e.end(); }
+bool in_entry(const std::vector<int>& e, int v) {
+  return std::find(e.begin(), e.end(), v) != e.end();
+}
 
 std::string entry_field(std::size_t j) { return "update_sequence[" + std::to_string(j) + "]"; }
 
@@ -47,13 +53,15 @@ UpdateSequence::UpdateSequence(std::vector<std::vector<int>> entries, int vehicl
         throw_invalid(entry_field(j), std::to_string(e[a]),
                       "vehicle index out of range 0.." + std::to_string(vehicle_count - 1));
       for (size_t b = 0; b < a; ++b)
-        if (e[b] == e[a]) throw_invalid(entry_field(j), label(e[a]), "vehicle repeated within one entry");
+        if (e[b] == e[a])
+          throw_invalid(entry_field(j), label(e[a]), "vehicle repeated within one entry");
       seen[static_cast<size_t>(e[a])] = 1;
     }
   }
   for (int i = 0; i < vehicle_count; ++i)
     if (!seen[static_cast<size_t>(i)])
-      throw_invalid("update_sequence", text(names), "never updates vehicle " + label(i) + " (every vehicle must appear)");
+      throw_invalid("update_sequence", text(names),
+                    "never updates vehicle " + label(i) + " (every vehicle must appear)");
 }
 
 UpdateSequence UpdateSequence::from_names(const std::vector<std::vector<std::string>>& entries,
@@ -85,7 +93,8 @@ std::vector<int> UpdateSequence::updating_at(int64_t tick, Scheme scheme) const 
   return all;
 }
 
-std::vector<int64_t> UpdateSequence::step_ticks(int vehicle, int64_t tick, int count, Scheme scheme) const {
+std::vector<int64_t> UpdateSequence::step_ticks(int vehicle, int64_t tick, int count,
+                                                Scheme scheme) const {
   const int64_t L = period();
   std::vector<int64_t> out;
   if (scheme != Scheme::multiplexed) {
@@ -112,9 +121,11 @@ int UpdateSequence::first_update(int vehicle) const {
 std::vector<int64_t> UpdateSequence::gaps(int vehicle) const {
   const int first = first_update(vehicle);
   if (first < 0) return {};
-  return step_ticks(vehicle, first, static_cast<int>(std::count_if(entries_.begin(), entries_.end(),
-                                                                   [&](const auto& e) { return in_entry(e, vehicle); })),
-                    Scheme::multiplexed);
+  return step_ticks(
+      vehicle, first,
+      static_cast<int>(std::count_if(entries_.begin(), entries_.end(),
+                                     [&](const auto& e) { return in_entry(e, vehicle); })),
+      Scheme::multiplexed);
 }
 
 std::string UpdateSequence::text() const {
@@ -125,8 +136,9 @@ std::string UpdateSequence::text() const {
 
 std::string UpdateSequence::text(const std::vector<std::string>& vehicle_names) const {
   auto name = [&](int i) {
-    return i >= 0 && i < static_cast<int>(vehicle_names.size()) ? vehicle_names[static_cast<size_t>(i)]
-                                                                  : std::to_string(i + 1);
+    return i >= 0 && i < static_cast<int>(vehicle_names.size())
+               ? vehicle_names[static_cast<size_t>(i)]
+               : std::to_string(i + 1);
   };
   std::string s;
   for (size_t j = 0; j < entries_.size(); ++j) {

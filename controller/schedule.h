@@ -35,7 +35,7 @@ class UpdateSequence {
   static UpdateSequence from_names(const std::vector<std::vector<std::string>>& entries,
                                    const std::vector<std::string>& vehicle_names);
 
-  int period() const { return static_cast<int>(entries_.size()); }   // L
+  int period() const { return static_cast<int>(entries_.size()); }  // L
   int vehicle_count() const { return vehicle_count_; }
   const std::vector<std::vector<int>>& entries() const { return entries_; }
   bool empty() const { return entries_.empty(); }
@@ -57,7 +57,8 @@ class UpdateSequence {
   std::string text(const std::vector<std::string>& vehicle_names) const;
 
  private:
-  UpdateSequence(std::vector<std::vector<int>> entries, int vehicle_count, const std::vector<std::string>& names);
+  UpdateSequence(std::vector<std::vector<int>> entries, int vehicle_count,
+                 const std::vector<std::string>& names);
   std::vector<std::vector<int>> entries_;
   int vehicle_count_ = 0;
 };

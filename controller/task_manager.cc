@@ -1,40 +1,48 @@
 // The task manager's timeline (controller.md §9).
 #include "controller/task_manager.h"
 
-#include "controller/schedule.h"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
+#include "controller/schedule.h"
+
 namespace skein::controller {
 
 const char* to_string(TaskKind kind) {
   switch (kind) {
-    case TaskKind::set_target: return "set_target";
-    case TaskKind::set_formation: return "set_formation";
-    case TaskKind::split: return "split";
-    case TaskKind::merge: return "merge";
-    case TaskKind::set_sequence: return "set_sequence";
+    case TaskKind::set_target:
+      return "set_target";
+    case TaskKind::set_formation:
+      return "set_formation";
+    case TaskKind::split:
+      return "split";
+    case TaskKind::merge:
+      return "merge";
+    case TaskKind::set_sequence:
+      return "set_sequence";
   }
   return "unknown";
 }
 
 int64_t ticks_from_seconds(double time_s, double tick_s, const char* field) {
   if (!(tick_s > 0.0) || !std::isfinite(time_s) || time_s < 0.0)
-    throw std::invalid_argument(std::string(field) + " = " + std::to_string(time_s) + " s (must be finite and ≥ 0)");
+    throw std::invalid_argument(std::string(field) + " = " + std::to_string(time_s) +
+                                " s (must be finite and ≥ 0)");
   const double k = time_s / tick_s;
   const double r = std::round(k);
   if (std::abs(k - r) > 1e-6)
-    throw std::invalid_argument(std::string(field) + " = " + std::to_string(time_s) + " s is not a multiple of the tick " +
-                                std::to_string(tick_s) + " s");
+    throw std::invalid_argument(std::string(field) + " = " + std::to_string(time_s) +
+                                " s is not a multiple of the tick " + std::to_string(tick_s) +
+                                " s");
   return static_cast<int64_t>(r);
 }
 
 namespace {
 
-size_t find_group(const std::vector<GroupSpec>& groups, const std::string& name, const std::string& where) {
+size_t find_group(const std::vector<GroupSpec>& groups, const std::string& name,
+                  const std::string& where) {
   for (size_t i = 0; i < groups.size(); ++i)
     if (groups[i].name == name) return i;
   throw std::invalid_argument(where + ": no group named '" + name + "' at that time");
@@ -46,12 +54,14 @@ std::vector<int> sorted(std::vector<int> v) {
 }
 
 // Applies one event to the group list; throws std::invalid_argument naming `where` on bad data.
-std::string apply_event(std::vector<GroupSpec>& groups, const TaskEvent& e, int dims, const std::string& where) {
+std::string apply_event(std::vector<GroupSpec>& groups, const TaskEvent& e, int dims,
+                        const std::string& where) {
   switch (e.kind) {
     case TaskKind::set_target: {
       size_t g = find_group(groups, e.group, where + ".group");
       if (e.target_m.size() != dims || !e.target_m.allFinite())
-        throw std::invalid_argument(where + ".target_m must have " + std::to_string(dims) + " finite entries");
+        throw std::invalid_argument(where + ".target_m must have " + std::to_string(dims) +
+                                    " finite entries");
       groups[g].target_m = e.target_m;
       return "set_target " + e.group;
     }
@@ -63,9 +73,11 @@ std::string apply_event(std::vector<GroupSpec>& groups, const TaskEvent& e, int 
     case TaskKind::split: {
       size_t g = find_group(groups, e.group, where + ".group");
       std::vector<int> all;
-      for (const auto& ng : e.new_groups) all.insert(all.end(), ng.members.begin(), ng.members.end());
+      for (const auto& ng : e.new_groups)
+        all.insert(all.end(), ng.members.begin(), ng.members.end());
       if (e.new_groups.empty() || sorted(all) != sorted(groups[g].members))
-        throw std::invalid_argument(where + ".new_groups: members must partition group '" + e.group + "'");
+        throw std::invalid_argument(where + ".new_groups: members must partition group '" +
+                                    e.group + "'");
       std::string d = "split " + e.group + " →";
       groups.erase(groups.begin() + static_cast<long>(g));
       for (const auto& ng : e.new_groups) {
@@ -83,9 +95,11 @@ std::string apply_event(std::vector<GroupSpec>& groups, const TaskEvent& e, int 
         all.insert(all.end(), groups[g].members.begin(), groups[g].members.end());
       }
       if (sorted(all) != sorted(e.new_groups[0].members))
-        throw std::invalid_argument(where + ".new_groups[0]: members must be the union of merge_groups");
+        throw std::invalid_argument(where +
+                                    ".new_groups[0]: members must be the union of merge_groups");
       std::string d = "merge →" + e.new_groups[0].name;
-      for (const auto& name : e.merge_groups) groups.erase(groups.begin() + static_cast<long>(find_group(groups, name, where)));
+      for (const auto& name : e.merge_groups)
+        groups.erase(groups.begin() + static_cast<long>(find_group(groups, name, where)));
       groups.push_back(e.new_groups[0]);
       return d;
     }
@@ -97,23 +111,32 @@ std::string apply_event(std::vector<GroupSpec>& groups, const TaskEvent& e, int 
 
 }  // namespace
 
-TaskManager::TaskManager(std::vector<GroupSpec> groups, std::vector<TaskEvent> timeline, int dims, int vehicle_count)
-    : groups_(std::move(groups)), timeline_(std::move(timeline)), dims_(dims), vehicle_count_(vehicle_count) {
+TaskManager::TaskManager(std::vector<GroupSpec> groups, std::vector<TaskEvent> timeline, int dims,
+                         int vehicle_count)
+    : groups_(std::move(groups)),
+      timeline_(std::move(timeline)),
+      dims_(dims),
+      vehicle_count_(vehicle_count) {
   for (size_t i = 0; i < timeline_.size(); ++i)
     if (timeline_[i].tick < 0)
-      throw std::invalid_argument("timeline[" + std::to_string(i) + "].tick = " + std::to_string(timeline_[i].tick));
-  std::stable_sort(timeline_.begin(), timeline_.end(), [](const TaskEvent& a, const TaskEvent& b) { return a.tick < b.tick; });
+      throw std::invalid_argument("timeline[" + std::to_string(i) +
+                                  "].tick = " + std::to_string(timeline_[i].tick));
+  std::stable_sort(timeline_.begin(), timeline_.end(),
+                   [](const TaskEvent& a, const TaskEvent& b) { return a.tick < b.tick; });
   rebuild();
   // dry run of the whole timeline so that nothing can fail in flight
   std::vector<GroupSpec> sim = groups_;
   for (size_t i = 0; i < timeline_.size(); ++i) {
-    const std::string where = "timeline[" + std::to_string(i) + "] (" + to_string(timeline_[i].kind) + " at tick " +
+    const std::string where = "timeline[" + std::to_string(i) + "] (" +
+                              to_string(timeline_[i].kind) + " at tick " +
                               std::to_string(timeline_[i].tick) + ")";
     apply_event(sim, timeline_[i], dims_, where);
     try {
       build_formation(sim, dims_, vehicle_count_);
-      if (timeline_[i].kind == TaskKind::set_sequence && timeline_[i].update_sequence.vehicle_count() != vehicle_count_)
-        throw std::invalid_argument("update_sequence is for " + std::to_string(timeline_[i].update_sequence.vehicle_count()) +
+      if (timeline_[i].kind == TaskKind::set_sequence &&
+          timeline_[i].update_sequence.vehicle_count() != vehicle_count_)
+        throw std::invalid_argument("update_sequence is for " +
+                                    std::to_string(timeline_[i].update_sequence.vehicle_count()) +
                                     " vehicles, the fleet has " + std::to_string(vehicle_count_));
     } catch (const std::invalid_argument& ex) {
       throw std::invalid_argument(where + ": " + ex.what());
@@ -128,7 +151,8 @@ void TaskManager::rebuild() {
     for (int v : trees_[g].members) group_of_[static_cast<size_t>(v)] = static_cast<int>(g);
 }
 
-std::vector<std::string> TaskManager::apply(int64_t tick, bool* sequence_changed, UpdateSequence* new_sequence) {
+std::vector<std::string> TaskManager::apply(int64_t tick, bool* sequence_changed,
+                                            UpdateSequence* new_sequence) {
   std::vector<std::string> done;
   if (sequence_changed) *sequence_changed = false;
   for (const auto& e : timeline_) {

@@ -3,14 +3,13 @@
 // applies an event to the group state at its tick; each vehicle reads the state when it solves).
 #pragma once
 
-#include "controller/formation_tree.h"
-#include "controller/schedule.h"
-
 #include <Eigen/Dense>
-
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "controller/formation_tree.h"
+#include "controller/schedule.h"
 
 namespace skein::controller {
 
@@ -18,16 +17,16 @@ enum class TaskKind { set_target, set_formation, split, merge, set_sequence };
 const char* to_string(TaskKind kind);
 
 struct TaskEvent {
-  int64_t tick = 0;                        // applied before the solves of this tick (ticks_from_seconds)
+  int64_t tick = 0;  // applied before the solves of this tick (ticks_from_seconds)
   TaskKind kind = TaskKind::set_target;
-  std::string group;                       // set_target, set_formation, split: the group acted on
-  Eigen::VectorXd target_m;                // set_target: the leader's new target
-  FormationSpec formation;                 // set_formation: the new shape
-  std::vector<GroupSpec> new_groups;       // split: the groups replacing `group` (members must
-                                           // partition it); merge: exactly one, replacing the
-                                           // groups in `merge_groups` (members = their union)
-  std::vector<std::string> merge_groups;   // merge only
-  UpdateSequence update_sequence;          // set_sequence only
+  std::string group;                      // set_target, set_formation, split: the group acted on
+  Eigen::VectorXd target_m;               // set_target: the leader's new target
+  FormationSpec formation;                // set_formation: the new shape
+  std::vector<GroupSpec> new_groups;      // split: the groups replacing `group` (members must
+                                          // partition it); merge: exactly one, replacing the
+                                          // groups in `merge_groups` (members = their union)
+  std::vector<std::string> merge_groups;  // merge only
+  UpdateSequence update_sequence;         // set_sequence only
 };
 
 // Converts a time in seconds to ticks; throws std::invalid_argument (naming `field`) unless the
@@ -46,17 +45,18 @@ class TaskManager {
   // Apply every event with event.tick == tick (in timeline order); returns the applied events'
   // descriptions (for the `task` events of the controller). `sequence_changed` is set when a
   // set_sequence event was applied, with the new sequence in `new_sequence`.
-  std::vector<std::string> apply(int64_t tick, bool* sequence_changed, UpdateSequence* new_sequence);
+  std::vector<std::string> apply(int64_t tick, bool* sequence_changed,
+                                 UpdateSequence* new_sequence);
 
   const std::vector<FormationTree>& formation() const { return trees_; }
-  const FormationTree& tree_of(int vehicle) const;   // the vehicle's group
+  const FormationTree& tree_of(int vehicle) const;  // the vehicle's group
   bool is_leader(int vehicle) const;
 
  private:
   std::vector<GroupSpec> groups_;
   std::vector<TaskEvent> timeline_;
   std::vector<FormationTree> trees_;
-  std::vector<int> group_of_;   // vehicle → index into trees_
+  std::vector<int> group_of_;  // vehicle → index into trees_
   int dims_ = 2;
   int vehicle_count_ = 0;
   void rebuild();

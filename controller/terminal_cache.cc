@@ -8,7 +8,8 @@
 
 namespace skein::controller {
 
-const Ingredients& FormationControllerImpl::ingredients(int i, bool leader, const std::vector<int64_t>& period,
+const Ingredients& FormationControllerImpl::ingredients(int i, bool leader,
+                                                        const std::vector<int64_t>& period,
                                                         const Eigen::VectorXd& target) {
   std::vector<double> tkey;
   if (leader) tkey.assign(target.data(), target.data() + target.size());
@@ -33,9 +34,12 @@ const Ingredients& FormationControllerImpl::ingredients(int i, bool leader, cons
   p.tightening_feedback = cfg.tightening_feedback;
   ing.t = build_vehicle_terminal(p);
   ing.inf_margin.assign(static_cast<size_t>(cfg.horizon + 1), 0.0);
-  for (int t = 0; t <= cfg.horizon && t < static_cast<int>(ing.t.tightening.position_margin_inf_m.size()); ++t)
-    ing.inf_margin[static_cast<size_t>(t)] = ing.t.tightening.position_margin_inf_m[static_cast<size_t>(t)];
-  if (leader && ing.t.terminal_set.status == InvariantSetStatus::converged && ing.t.terminal_set.set.A.rows() > 0) {
+  for (int t = 0;
+       t <= cfg.horizon && t < static_cast<int>(ing.t.tightening.position_margin_inf_m.size()); ++t)
+    ing.inf_margin[static_cast<size_t>(t)] =
+        ing.t.tightening.position_margin_inf_m[static_cast<size_t>(t)];
+  if (leader && ing.t.terminal_set.status == InvariantSetStatus::converged &&
+      ing.t.terminal_set.set.A.rows() > 0) {
     ing.have_set = true;
     ing.set = ing.t.terminal_set.set;
   }
@@ -49,8 +53,8 @@ const Ingredients& FormationControllerImpl::ingredients(int i, bool leader, cons
     nows.workspace_lo_m.resize(0);
     nows.workspace_hi_m.resize(0);
     const size_t ph = static_cast<size_t>(cfg.horizon) % ing.t.models.size();
-    for (double rho = cfg.terminal_hold_radius_m; rho <= 8.0 * cfg.terminal_hold_radius_m + 1e-12 && !ing.have_hold;
-         rho *= 2.0) {
+    for (double rho = cfg.terminal_hold_radius_m;
+         rho <= 8.0 * cfg.terminal_hold_radius_m + 1e-12 && !ing.have_hold; rho *= 2.0) {
       try {
         StageConstraints sc = stage_constraints(v.model, nows);
         const int r0 = static_cast<int>(sc.h.size());

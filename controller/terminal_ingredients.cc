@@ -28,7 +28,8 @@ VehicleTerminalIngredients build_vehicle_terminal(const VehicleTerminalProblem& 
     W.w_bar = Eigen::VectorXd::Zero(0);
   }
   if (p.model_uncertainty > 0.0)
-    W = fold_model_uncertainty(W, out.models[0].A, p.model_uncertainty, state_bound(p.model, p.limits));
+    W = fold_model_uncertainty(W, out.models[0].A, p.model_uncertainty,
+                               state_bound(p.model, p.limits));
   out.disturbance = W;
   if (p.tightening_feedback == TighteningFeedback::lq) {
     out.tightening = tighten_periodic(out.models, out.cost.K, W, out.constraints, p.horizon);
@@ -44,7 +45,8 @@ VehicleTerminalIngredients build_vehicle_terminal(const VehicleTerminalProblem& 
     out.uncertainty = check_uncertain_closed_loop(out.models[0].A, out.models[0].B, out.cost.K[0],
                                                   p.model_uncertainty);
   else
-    out.uncertainty = check_uncertain_closed_loop(out.models[0].A, out.models[0].B, out.cost.K[0], 0.0);
+    out.uncertainty =
+        check_uncertain_closed_loop(out.models[0].A, out.models[0].B, out.cost.K[0], 0.0);
   return out;
 }
 

@@ -14,10 +14,10 @@ struct VehicleTerminalProblem {
   AutopilotModel model;
   VehicleLimits limits;
   std::vector<double> prediction_steps_s{0.3};  // one per update gap (periodic if several)
-  Eigen::MatrixXd Q;        // 2d x 2d (empty = identity on positions, 0 on velocities)
-  Eigen::MatrixXd R;        // d x d (empty = 0.1 I)
-  Eigen::VectorXd target_m; // equilibrium position, size d
-  BoxDisturbance disturbance;   // D with 0 columns = nominal
+  Eigen::MatrixXd Q;               // 2d x 2d (empty = identity on positions, 0 on velocities)
+  Eigen::MatrixXd R;               // d x d (empty = 0.1 I)
+  Eigen::VectorXd target_m;        // equilibrium position, size d
+  BoxDisturbance disturbance;      // D with 0 columns = nominal
   double model_uncertainty = 0.0;  // epsilon, folded into W over the workspace bounds
   int horizon = 3;
   // the candidate feedback of the tightening (22): the LQ gain of `cost`, or zero (the hold law)
@@ -28,11 +28,11 @@ struct VehicleTerminalProblem {
 struct VehicleTerminalIngredients {
   std::vector<LinearModel> models;
   StageConstraints constraints;
-  TerminalCost cost;                 // F(x) = (x - x_e)' P (x - x_e) per phase
-  BoxDisturbance disturbance;        // after folding the model uncertainty
-  TighteningResult tightening;       // steps 0..N, with problem.tightening_feedback
-  InvariantSetResult terminal_set;   // robust MPI set about x_e (phase 0 gain)
-  UncertaintyCheck uncertainty;      // phase 0 model and gain
+  TerminalCost cost;                // F(x) = (x - x_e)' P (x - x_e) per phase
+  BoxDisturbance disturbance;       // after folding the model uncertainty
+  TighteningResult tightening;      // steps 0..N, with problem.tightening_feedback
+  InvariantSetResult terminal_set;  // robust MPI set about x_e (phase 0 gain)
+  UncertaintyCheck uncertainty;     // phase 0 model and gain
 };
 
 VehicleTerminalIngredients build_vehicle_terminal(const VehicleTerminalProblem& problem);

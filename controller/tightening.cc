@@ -1,33 +1,40 @@
 #include "controller/tightening.h"
-#include "controller/errors.h"
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "controller/errors.h"
+
 namespace skein::controller {
 
 const char* to_string(TighteningFeedback feedback) {
   switch (feedback) {
-    case TighteningFeedback::hold: return "hold";
-    case TighteningFeedback::lq: return "lq";
+    case TighteningFeedback::hold:
+      return "hold";
+    case TighteningFeedback::lq:
+      return "lq";
   }
   return "unknown";
 }
 namespace {
 
 void validate_w(const BoxDisturbance& W, int n) {
-  if (W.D.rows() != n) throw_invalid("W.D.rows()", W.D.rows(), "must equal the state size " + std::to_string(n));
+  if (W.D.rows() != n)
+    throw_invalid("W.D.rows()", W.D.rows(), "must equal the state size " + std::to_string(n));
   if (W.D.cols() != W.w_bar.size())
-    throw_invalid("W.w_bar.size()", W.w_bar.size(), "must equal W.D.cols() = " + std::to_string(W.D.cols()));
+    throw_invalid("W.w_bar.size()", W.w_bar.size(),
+                  "must equal W.D.cols() = " + std::to_string(W.D.cols()));
   for (int l = 0; l < W.w_bar.size(); ++l)
     if (!(W.w_bar(l) >= 0.0) || !std::isfinite(W.w_bar(l)))
-      throw_invalid("w_bar[" + std::to_string(l) + "]", W.w_bar(l), "disturbance bound must be finite and >= 0");
+      throw_invalid("w_bar[" + std::to_string(l) + "]", W.w_bar(l),
+                    "disturbance bound must be finite and >= 0");
 }
 
 // h_W(E' a) = sum_l w_bar_l |(E' a)_l|: the support function of E W in direction a
-double support_box(const Eigen::MatrixXd& E, const Eigen::VectorXd& w_bar, const Eigen::VectorXd& a) {
+double support_box(const Eigen::MatrixXd& E, const Eigen::VectorXd& w_bar,
+                   const Eigen::VectorXd& a) {
   if (E.cols() == 0) return 0.0;
   return (E.transpose() * a).cwiseAbs().dot(w_bar);
 }
@@ -46,27 +53,30 @@ BoxDisturbance position_disturbance(int dims, double w_bar_m) {
 }
 
 TighteningResult tighten_periodic(const std::vector<LinearModel>& models,
-                                  const std::vector<Eigen::MatrixXd>& gains, const BoxDisturbance& W,
-                                  const StageConstraints& c, int horizon) {
+                                  const std::vector<Eigen::MatrixXd>& gains,
+                                  const BoxDisturbance& W, const StageConstraints& c, int horizon) {
   if (horizon < 1) throw_invalid("horizon N", horizon, "must be >= 1");
   if (models.empty()) throw_invalid("models.size()", 0, "need at least one model");
   if (gains.size() != models.size())
     throw_invalid("gains.size()", static_cast<double>(gains.size()),
-        "must equal models.size() = " + std::to_string(models.size()));
+                  "must equal models.size() = " + std::to_string(models.size()));
   const int n = static_cast<int>(models[0].A.rows());
   const int m = static_cast<int>(models[0].B.cols());
   for (size_t k = 0; k < models.size(); ++k) {
     if (!(models[k].step_s > 0.0) || !std::isfinite(models[k].step_s))
-      throw_invalid("models[" + std::to_string(k) + "].step_s", models[k].step_s, "must be finite and > 0");
+      throw_invalid("models[" + std::to_string(k) + "].step_s", models[k].step_s,
+                    "must be finite and > 0");
     if (models[k].A.rows() != n || models[k].A.cols() != n || models[k].B.rows() != n ||
         models[k].B.cols() != m)
-      throw_invalid("models[" + std::to_string(k) + "].A.rows()", models[k].A.rows(), "inconsistent sizes");
+      throw_invalid("models[" + std::to_string(k) + "].A.rows()", models[k].A.rows(),
+                    "inconsistent sizes");
     if (gains[k].rows() != m || gains[k].cols() != n)
       throw_invalid("gains[" + std::to_string(k) + "].rows()", gains[k].rows(),
-          "K must be " + std::to_string(m) + " x " + std::to_string(n));
+                    "K must be " + std::to_string(m) + " x " + std::to_string(n));
   }
   validate_w(W, n);
-  if (c.Gx.cols() != n || c.Gu.cols() != m || c.Gx.rows() != c.h.size() || c.Gu.rows() != c.h.size())
+  if (c.Gx.cols() != n || c.Gu.cols() != m || c.Gx.rows() != c.h.size() ||
+      c.Gu.rows() != c.h.size())
     throw_invalid("constraints.Gx.cols()", c.Gx.cols(), "constraint sizes do not match the model");
 
   const int L = static_cast<int>(models.size());
@@ -76,7 +86,8 @@ TighteningResult tighten_periodic(const std::vector<LinearModel>& models,
   tr.w_bar = W.w_bar;
   tr.dims = d;
   tr.error_maps.resize(N + 1);
-  // error_maps[t][s] = Phi_{t-1} ... Phi_{s+1} D, built forwards: E[t+1][s] = Phi_t E[t][s], E[t+1][t] = D
+  // error_maps[t][s] = Phi_{t-1} ... Phi_{s+1} D, built forwards: E[t+1][s] = Phi_t E[t][s],
+  // E[t+1][t] = D
   for (int t = 0; t < N; ++t) {
     const int k = t % L;
     const Eigen::MatrixXd Phi = models[k].A + models[k].B * gains[k];
@@ -107,24 +118,28 @@ TighteningResult tighten_periodic(const std::vector<LinearModel>& models,
   return tr;
 }
 
-TighteningResult tighten(const LinearModel& model, const Eigen::MatrixXd& K, const BoxDisturbance& W,
-                         const StageConstraints& constraints, int horizon) {
+TighteningResult tighten(const LinearModel& model, const Eigen::MatrixXd& K,
+                         const BoxDisturbance& W, const StageConstraints& constraints,
+                         int horizon) {
   return tighten_periodic({model}, {K}, W, constraints, horizon);
 }
 
 double support_margin(const TighteningResult& tr, const Eigen::VectorXd& row_x, int step) {
   if (step < 0 || step >= static_cast<int>(tr.error_maps.size()))
-    throw_invalid("step", step, "must be in 0.." + std::to_string(static_cast<int>(tr.error_maps.size()) - 1));
+    throw_invalid("step", step,
+                  "must be in 0.." + std::to_string(static_cast<int>(tr.error_maps.size()) - 1));
   double m = 0.0;
   for (const auto& E : tr.error_maps[step]) {
-    if (E.rows() != row_x.size()) throw_invalid("row_x.size()", row_x.size(), "must equal the state size");
+    if (E.rows() != row_x.size())
+      throw_invalid("row_x.size()", row_x.size(), "must equal the state size");
     m += support_box(E, tr.w_bar, row_x);
   }
   return m;
 }
 
 double position_row_margin(const TighteningResult& tr, const Eigen::VectorXd& a_p, int step) {
-  if (a_p.size() != tr.dims) throw_invalid("a_p.size()", a_p.size(), "must equal dims = " + std::to_string(tr.dims));
+  if (a_p.size() != tr.dims)
+    throw_invalid("a_p.size()", a_p.size(), "must equal dims = " + std::to_string(tr.dims));
   Eigen::VectorXd row = Eigen::VectorXd::Zero(2 * tr.dims);
   row.head(tr.dims) = a_p;
   return support_margin(tr, row, step);
@@ -139,7 +154,8 @@ BoxDisturbance fold_model_uncertainty(const BoxDisturbance& W, const Eigen::Matr
   if (x_bar.size() != n) throw_invalid("x_bar.size()", x_bar.size(), "must equal the state size");
   for (int j = 0; j < n; ++j)
     if (!(x_bar(j) >= 0.0) || !std::isfinite(x_bar(j)))
-      throw_invalid("x_bar[" + std::to_string(j) + "]", x_bar(j), "state bound must be finite and >= 0");
+      throw_invalid("x_bar[" + std::to_string(j) + "]", x_bar(j),
+                    "state bound must be finite and >= 0");
   if (epsilon == 0.0) return W;
   BoxDisturbance out;
   out.D.resize(n, W.D.cols() + n);
@@ -154,7 +170,7 @@ Eigen::VectorXd state_bound(const AutopilotModel& model, const VehicleLimits& li
   const int d = model.dims;
   if (limits.workspace_lo_m.size() != d || limits.workspace_hi_m.size() != d)
     throw_invalid("VehicleLimits.workspace_lo_m.size()", limits.workspace_lo_m.size(),
-        "a workspace of size dims is needed to bound the state");
+                  "a workspace of size dims is needed to bound the state");
   Eigen::VectorXd xb(2 * d);
   for (int a = 0; a < d; ++a)
     xb(a) = std::max(std::abs(limits.workspace_lo_m(a)), std::abs(limits.workspace_hi_m(a)));
@@ -183,8 +199,9 @@ UncertaintyCheck check_uncertain_closed_loop(const Eigen::MatrixXd& A, const Eig
       if (A(i, j) != 0.0) entries.emplace_back(i, j);
   const int ne = epsilon > 0.0 ? static_cast<int>(entries.size()) : 0;
   if (ne > max_uncertain_entries)
-    throw_invalid("nnz(A)", ne, "too many uncertain entries for vertex enumeration (max_uncertain_entries = " +
-                          std::to_string(max_uncertain_entries) + ")");
+    throw_invalid("nnz(A)", ne,
+                  "too many uncertain entries for vertex enumeration (max_uncertain_entries = " +
+                      std::to_string(max_uncertain_entries) + ")");
   out.worst_spectral_radius = out.nominal_spectral_radius;
   out.worst_delta_A = Eigen::MatrixXd::Zero(n, n);
   const long count = 1L << ne;

@@ -8,9 +8,8 @@
 // (The error in u is K e, so an input row acts on the error through a + K'c.)
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Dense>
+#include <vector>
 
 #include "controller/vehicle_model.h"
 
@@ -26,15 +25,15 @@ const char* to_string(TighteningFeedback feedback);
 
 // Box disturbance through D: x+ = ... + D w, |w_l| <= w_bar_l. w_bar >= 0.
 struct BoxDisturbance {
-  Eigen::MatrixXd D;       // n x q
-  Eigen::VectorXd w_bar;   // q
+  Eigen::MatrixXd D;      // n x q
+  Eigen::VectorXd w_bar;  // q
 };
 // D injecting into every position axis (x = [p; v]), |w| <= w_bar_m per axis (Case 3).
 BoxDisturbance position_disturbance(int dims, double w_bar_m);
 
 struct TighteningResult {
-  std::vector<Eigen::VectorXd> margins;        // margins[t][row], t = 0..N (margins[0] = 0)
-  std::vector<double> position_margin_inf_m;   // t = 0..N: inf-norm radius of R_t on position
+  std::vector<Eigen::VectorXd> margins;       // margins[t][row], t = 0..N (margins[0] = 0)
+  std::vector<double> position_margin_inf_m;  // t = 0..N: inf-norm radius of R_t on position
   // error_maps[t][s], s < t <= N: the map from w_s to the error at step t,
   // Phi_{t-1} ... Phi_{s+1} D (= Phi^{t-1-s} D for a time-invariant model). n x q each.
   std::vector<std::vector<Eigen::MatrixXd>> error_maps;
@@ -44,14 +43,15 @@ struct TighteningResult {
 
 // Time-invariant model (one step length). horizon N >= 1. Throws std::invalid_argument for
 // N < 1, step_s <= 0, a negative or non-finite w_bar entry, mismatched dimensions.
-TighteningResult tighten(const LinearModel& model, const Eigen::MatrixXd& K, const BoxDisturbance& W,
-                         const StageConstraints& constraints, int horizon);
+TighteningResult tighten(const LinearModel& model, const Eigen::MatrixXd& K,
+                         const BoxDisturbance& W, const StageConstraints& constraints, int horizon);
 
 // Periodic model: step t uses models[t % L] and gains[t % L] (a vehicle with uneven gaps).
 // The error after t steps is sum_{s<t} Phi_{t-1} ... Phi_{s+1} D w_s.
 TighteningResult tighten_periodic(const std::vector<LinearModel>& models,
-                                  const std::vector<Eigen::MatrixXd>& gains, const BoxDisturbance& W,
-                                  const StageConstraints& constraints, int horizon);
+                                  const std::vector<Eigen::MatrixXd>& gains,
+                                  const BoxDisturbance& W, const StageConstraints& constraints,
+                                  int horizon);
 
 // Margin for an arbitrary state row a'x at step t (0..N) of a tightening result, e.g. an obstacle
 // face: pass row_x = [a_p; 0]. Same formula as above.
@@ -74,8 +74,8 @@ Eigen::VectorXd state_bound(const AutopilotModel& model, const VehicleLimits& li
 // nnz counted on |A_ij| > 0). The spectral radius is not convex in dA, so this is the paper's
 // check (Remark 4), a necessary condition, not a proof for the interior or time-varying dA.
 struct UncertaintyCheck {
-  double nominal_spectral_radius = 0.0;    // of A + B K
-  double worst_spectral_radius = 0.0;      // max over vertices
+  double nominal_spectral_radius = 0.0;  // of A + B K
+  double worst_spectral_radius = 0.0;    // max over vertices
   Eigen::MatrixXd worst_delta_A;
   long vertices_checked = 0;
   bool schur_nominal = false;

@@ -1,12 +1,12 @@
 #include "controller/vehicle_model.h"
-#include "controller/errors.h"
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
-
 #include <unsupported/Eigen/MatrixFunctions>
+
+#include "controller/errors.h"
 
 namespace skein::controller {
 namespace {
@@ -28,8 +28,8 @@ ContinuousModel continuous_model(const AutopilotModel& model) {
   c.Ac = Eigen::MatrixXd::Zero(2 * d, 2 * d);
   c.Bc = Eigen::MatrixXd::Zero(2 * d, d);
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(d, d);
-  c.Ac.topRightCorner(d, d) = I;                        // p' = v
-  c.Ac.bottomLeftCorner(d, d) = -model.kp_per_s2 * I;   // v' = kp (u - p) - kd v
+  c.Ac.topRightCorner(d, d) = I;                       // p' = v
+  c.Ac.bottomLeftCorner(d, d) = -model.kp_per_s2 * I;  // v' = kp (u - p) - kd v
   c.Ac.bottomRightCorner(d, d) = -model.kd_per_s * I;
   c.Bc.bottomRows(d) = model.kp_per_s2 * I;
   return c;
@@ -77,7 +77,7 @@ Condensed condense(const std::vector<LinearModel>& steps) {
       throw_invalid("steps[" + std::to_string(t) + "].step_s", s.step_s, "must be finite and > 0");
     if (s.A.rows() != n || s.A.cols() != n || s.B.rows() != n || s.B.cols() != m)
       throw_invalid("steps[" + std::to_string(t) + "].A/B rows", static_cast<double>(s.A.rows()),
-          "dimensions differ from steps[0]");
+                    "dimensions differ from steps[0]");
   }
   Condensed c;
   c.Phi = Eigen::MatrixXd::Zero(N * n, n);
@@ -87,8 +87,7 @@ Condensed condense(const std::vector<LinearModel>& steps) {
   for (int t = 0; t < N; ++t) {
     const Eigen::MatrixXd& A = steps[t].A;
     c.Phi.middleRows(t * n, n) = A * prev_phi;
-    if (t > 0)
-      c.Gamma.block(t * n, 0, n, t * m) = A * c.Gamma.block((t - 1) * n, 0, n, t * m);
+    if (t > 0) c.Gamma.block(t * n, 0, n, t * m) = A * c.Gamma.block((t - 1) * n, 0, n, t * m);
     c.Gamma.block(t * n, t * m, n, m) = steps[t].B;
     prev_phi = c.Phi.middleRows(t * n, n);
   }
@@ -107,12 +106,15 @@ StageConstraints stage_constraints(const AutopilotModel& model, const VehicleLim
   const bool has_ws = limits.workspace_lo_m.size() > 0 || limits.workspace_hi_m.size() > 0;
   if (has_ws) {
     if (limits.workspace_lo_m.size() != d)
-      throw_invalid("VehicleLimits.workspace_lo_m.size()", limits.workspace_lo_m.size(), "must equal dims");
+      throw_invalid("VehicleLimits.workspace_lo_m.size()", limits.workspace_lo_m.size(),
+                    "must equal dims");
     if (limits.workspace_hi_m.size() != d)
-      throw_invalid("VehicleLimits.workspace_hi_m.size()", limits.workspace_hi_m.size(), "must equal dims");
+      throw_invalid("VehicleLimits.workspace_hi_m.size()", limits.workspace_hi_m.size(),
+                    "must equal dims");
     for (int a = 0; a < d; ++a)
       if (!(limits.workspace_lo_m[a] < limits.workspace_hi_m[a]))
-        throw_invalid("VehicleLimits.workspace_lo_m[" + std::to_string(a) + "]", limits.workspace_lo_m[a],
+        throw_invalid(
+            "VehicleLimits.workspace_lo_m[" + std::to_string(a) + "]", limits.workspace_lo_m[a],
             "must be < workspace_hi_m (" + std::to_string(limits.workspace_hi_m[a]) + ")");
   }
   const int rows = 2 * d + (has_acc ? 2 * d : 0) + (has_ws ? 2 * d : 0);

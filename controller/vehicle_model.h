@@ -7,9 +7,8 @@
 // Discretisation is exact under a zero-order hold on u.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Dense>
+#include <vector>
 
 namespace skein::controller {
 
@@ -53,7 +52,7 @@ Condensed condense(const std::vector<LinearModel>& steps);
 
 // Constraints (5)-(6) and the workspace box (26).
 struct VehicleLimits {
-  double v_max_mps = 5.0;     // |v_a| <= v_max per axis (paper Sec. 6)
+  double v_max_mps = 5.0;  // |v_a| <= v_max per axis (paper Sec. 6)
   // |k_p (u_a - p_a) - k_d v_a| <= a_max per axis. The paper gives no number; 10 m/s^2 is about
   // a 45 degree tilt. +infinity drops these rows (needed for Case 3's w_bar = 1 m, see docs).
   double a_max_mps2 = 10.0;

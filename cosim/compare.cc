@@ -51,7 +51,8 @@ CompareResult run_compare(const std::vector<CompareEntry>& entries, const Compar
     std::error_code ec;
     const auto sub = opt.out_dir / e.label;
     if (std::filesystem::exists(sub, ec) && !std::filesystem::is_empty(sub, ec) && !opt.overwrite)
-      throw std::invalid_argument("--out " + sub.string() + ": output folder exists and is not empty (pass --overwrite)");
+      throw std::invalid_argument("--out " + sub.string() +
+                                  ": output folder exists and is not empty (pass --overwrite)");
   }
 
   CompareResult res;
@@ -68,28 +69,36 @@ CompareResult run_compare(const std::vector<CompareEntry>& entries, const Compar
 
   // the table
   std::ostringstream md, csv;
-  csv << "label,scenario,variant,scheme,robust,success,collisions,max_penetration_m,min_clearance_vv_m,"
+  csv << "label,scenario,variant,scheme,robust,success,collisions,max_penetration_m,min_clearance_"
+         "vv_m,"
          "min_clearance_vo_m,infeasible_solves,solves,targets_reached_s,formation_error_mean_m,"
          "formation_error_max_m,solve_median_ms,solve_p99_ms,real_time_factor,trajectory_hash\n";
-  md << "| run | scheme | success | collisions | min clearance v-v (m) | min clearance v-obst (m) | "
-        "infeasible / solves | targets reached (s) | formation error mean / max (m) | solve median / p99 (ms) | "
+  md << "| run | scheme | success | collisions | min clearance v-v (m) | min clearance v-obst (m) "
+        "| "
+        "infeasible / solves | targets reached (s) | formation error mean / max (m) | solve median "
+        "/ p99 (ms) | "
         "real-time factor |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < res.runs.size(); ++i) {
     const auto& m = res.runs[i].metrics;
     const auto& sc = scenarios[i];
-    csv << res.labels[i] << "," << sc.name << "," << sc.variant << "," << controller::to_string(sc.controller.scheme) << ","
-        << (sc.controller.robust ? 1 : 0) << "," << (m.success ? 1 : 0) << "," << m.collisions << ","
-        << f3(m.max_penetration_m) << "," << f3(m.min_clearance_vehicle_vehicle_m) << ","
-        << f3(m.min_clearance_vehicle_obstacle_m) << "," << m.infeasible_solves << "," << m.solves << ","
-        << targets_text(m) << "," << f3(m.formation_error_mean_m) << "," << f3(m.formation_error_max_m) << ","
-        << f3(1e3 * m.solve_time_median_s) << "," << f3(1e3 * m.solve_time_p99_s) << ","
-        << f3(m.real_time_factor) << "," << m.trajectory_hash << "\n";
-    md << "| " << res.labels[i] << " | " << controller::to_string(sc.controller.scheme) << (sc.controller.robust ? ", robust" : ", nominal")
-       << " | " << (m.success ? "yes" : "no") << " | " << m.collisions << " | "
-       << clearance_text(m.min_clearance_vehicle_vehicle_m, m.min_clearance_vehicle_vehicle_exact) << " | "
-       << clearance_text(m.min_clearance_vehicle_obstacle_m, m.min_clearance_vehicle_obstacle_exact) << " | " << m.infeasible_solves << " / " << m.solves
-       << " | " << targets_text(m) << " | " << f3(m.formation_error_mean_m) << " / " << f3(m.formation_error_max_m)
-       << " | " << f3(1e3 * m.solve_time_median_s) << " / " << f3(1e3 * m.solve_time_p99_s) << " | "
+    csv << res.labels[i] << "," << sc.name << "," << sc.variant << ","
+        << controller::to_string(sc.controller.scheme) << "," << (sc.controller.robust ? 1 : 0)
+        << "," << (m.success ? 1 : 0) << "," << m.collisions << "," << f3(m.max_penetration_m)
+        << "," << f3(m.min_clearance_vehicle_vehicle_m) << ","
+        << f3(m.min_clearance_vehicle_obstacle_m) << "," << m.infeasible_solves << "," << m.solves
+        << "," << targets_text(m) << "," << f3(m.formation_error_mean_m) << ","
+        << f3(m.formation_error_max_m) << "," << f3(1e3 * m.solve_time_median_s) << ","
+        << f3(1e3 * m.solve_time_p99_s) << "," << f3(m.real_time_factor) << "," << m.trajectory_hash
+        << "\n";
+    md << "| " << res.labels[i] << " | " << controller::to_string(sc.controller.scheme)
+       << (sc.controller.robust ? ", robust" : ", nominal") << " | " << (m.success ? "yes" : "no")
+       << " | " << m.collisions << " | "
+       << clearance_text(m.min_clearance_vehicle_vehicle_m, m.min_clearance_vehicle_vehicle_exact)
+       << " | "
+       << clearance_text(m.min_clearance_vehicle_obstacle_m, m.min_clearance_vehicle_obstacle_exact)
+       << " | " << m.infeasible_solves << " / " << m.solves << " | " << targets_text(m) << " | "
+       << f3(m.formation_error_mean_m) << " / " << f3(m.formation_error_max_m) << " | "
+       << f3(1e3 * m.solve_time_median_s) << " / " << f3(1e3 * m.solve_time_p99_s) << " | "
        << f3(m.real_time_factor) << " |\n";
   }
   std::ofstream(opt.out_dir / "compare.csv") << csv.str();
@@ -116,7 +125,8 @@ CompareResult run_compare(const std::vector<CompareEntry>& entries, const Compar
       if (i > 0) {
         for (const auto& t : res.runs[i].figure.targets) {
           bool dup = false;
-          for (const auto& b : base.targets) dup = dup || (b.position_m - t.position_m).norm() < 1e-9;
+          for (const auto& b : base.targets)
+            dup = dup || (b.position_m - t.position_m).norm() < 1e-9;
           if (!dup) base.targets.push_back(t);
         }
       }
@@ -124,7 +134,8 @@ CompareResult run_compare(const std::vector<CompareEntry>& entries, const Compar
     try {
       render::write_figure_png(render::compare_figure(base, vars), opt.out_dir / "compare.png");
     } catch (const std::exception& e) {
-      std::ofstream(opt.out_dir / "compare.md", std::ios::app) << "\ncompare.png not written: " << e.what() << "\n";
+      std::ofstream(opt.out_dir / "compare.md", std::ios::app)
+          << "\ncompare.png not written: " << e.what() << "\n";
     }
   }
   return res;

@@ -23,7 +23,7 @@ struct CompareOptions {
   bool overwrite = false;
   bool render = true;
   bool quiet = false;
-  LoadOptions load;     // overrides and seed applied to every entry (variant taken from the entry)
+  LoadOptions load;  // overrides and seed applied to every entry (variant taken from the entry)
 };
 
 struct CompareResult {

@@ -17,31 +17,43 @@ namespace skein::cosim {
 
 const char* to_string(RunEventKind kind) {
   switch (kind) {
-    case RunEventKind::collision: return "collision";
-    case RunEventKind::infeasible: return "infeasible";
-    case RunEventKind::fallback: return "fallback";
-    case RunEventKind::popup_detected: return "popup_detected";
-    case RunEventKind::popup_relaxed: return "popup_relaxed";
-    case RunEventKind::task: return "task";
-    case RunEventKind::target_reached: return "target_reached";
-    case RunEventKind::notice: return "notice";
+    case RunEventKind::collision:
+      return "collision";
+    case RunEventKind::infeasible:
+      return "infeasible";
+    case RunEventKind::fallback:
+      return "fallback";
+    case RunEventKind::popup_detected:
+      return "popup_detected";
+    case RunEventKind::popup_relaxed:
+      return "popup_relaxed";
+    case RunEventKind::task:
+      return "task";
+    case RunEventKind::target_reached:
+      return "target_reached";
+    case RunEventKind::notice:
+      return "notice";
   }
   return "unknown";
 }
 
 const char* to_string(CollisionWith with) {
   switch (with) {
-    case CollisionWith::none: return "none";
-    case CollisionWith::obstacle: return "obstacle";
-    case CollisionWith::vehicle: return "vehicle";
+    case CollisionWith::none:
+      return "none";
+    case CollisionWith::obstacle:
+      return "obstacle";
+    case CollisionWith::vehicle:
+      return "vehicle";
   }
   return "unknown";
 }
 
 void TrajectoryHasher::add(const sim::VehicleState& s) {
-  double v[10] = {s.position_W_m.x(),   s.position_W_m.y(),   s.position_W_m.z(),   s.q_WB.w(),
-                  s.q_WB.x(),           s.q_WB.y(),           s.q_WB.z(),           s.velocity_W_mps.x(),
-                  s.velocity_W_mps.y(), s.velocity_W_mps.z()};
+  double v[10] = {s.position_W_m.x(),  s.position_W_m.y(),   s.position_W_m.z(),
+                  s.q_WB.w(),          s.q_WB.x(),           s.q_WB.y(),
+                  s.q_WB.z(),          s.velocity_W_mps.x(), s.velocity_W_mps.y(),
+                  s.velocity_W_mps.z()};
   unsigned char bytes[sizeof(v)];
   std::memcpy(bytes, v, sizeof(v));
   for (unsigned char b : bytes) {
@@ -61,11 +73,16 @@ namespace {
 RunEventKind run_event_kind(controller::ControllerEventKind k) {
   using K = controller::ControllerEventKind;
   switch (k) {
-    case K::infeasible: return RunEventKind::infeasible;
-    case K::fallback: return RunEventKind::fallback;
-    case K::popup_detected: return RunEventKind::popup_detected;
-    case K::popup_relaxed: return RunEventKind::popup_relaxed;
-    case K::task: return RunEventKind::task;
+    case K::infeasible:
+      return RunEventKind::infeasible;
+    case K::fallback:
+      return RunEventKind::fallback;
+    case K::popup_detected:
+      return RunEventKind::popup_detected;
+    case K::popup_relaxed:
+      return RunEventKind::popup_relaxed;
+    case K::task:
+      return RunEventKind::task;
   }
   return RunEventKind::notice;
 }
@@ -118,20 +135,24 @@ CoSimulation::Impl::Impl(const Scenario& s)
     return geometry::line_of_sight(pa, pb, *obs);
   };
   try {
-    ctrl = std::make_unique<controller::FormationController>(sc.controller, sc.controller_vehicles(), os, los);
+    ctrl = std::make_unique<controller::FormationController>(sc.controller,
+                                                             sc.controller_vehicles(), os, los);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(sc.file.string() + ": the controller refused the scenario: " + e.what());
+    throw std::invalid_argument(sc.file.string() +
+                                ": the controller refused the scenario: " + e.what());
   }
   std::vector<controller::VehicleMeasurement> meas;
   for (const auto& s0 : world.states()) meas.push_back({measured_x(s0)});
   try {
     ctrl->check_initial_state(meas);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(sc.file.string() + ": the controller refused the initial state: " + e.what());
+    throw std::invalid_argument(sc.file.string() +
+                                ": the controller refused the initial state: " + e.what());
   }
 }
 
-void CoSimulation::Impl::add_event(RunEventKind kind, int vehicle, const std::string& detail, int other) {
+void CoSimulation::Impl::add_event(RunEventKind kind, int vehicle, const std::string& detail,
+                                   int other) {
   RunEvent e;
   e.physics_step = step;
   e.time_s = now_s();
@@ -162,12 +183,16 @@ void CoSimulation::Impl::set_command(int i, const Eigen::VectorXd& u, int64_t ti
 // position kicks (w of eq. (21)), injected into x, y[, z] just before the tick's solves
 void CoSimulation::Impl::apply_kicks(int64_t tick) {
   const auto& k = sc.disturbances.kicks;
-  if (!(k.enabled && k.bound_m > 0 && tick >= k.start_tick && (tick - k.start_tick) % k.every_ticks == 0)) return;
+  if (!(k.enabled && k.bound_m > 0 && tick >= k.start_tick &&
+        (tick - k.start_tick) % k.every_ticks == 0))
+    return;
   Eigen::Vector3d bound = Eigen::Vector3d::Zero();
   for (int a : k.axes) bound(a) = k.bound_m;
   for (int i = 0; i < n; ++i) {
     const auto& name = sc.vehicles[static_cast<std::size_t>(i)].name;
-    if (!k.vehicles.empty() && std::find(k.vehicles.begin(), k.vehicles.end(), name) == k.vehicles.end()) continue;
+    if (!k.vehicles.empty() &&
+        std::find(k.vehicles.begin(), k.vehicles.end(), name) == k.vehicles.end())
+      continue;
     Eigen::Vector3d w = sim::draw_bounded_kick(rng, bound);
     if (!world.apply_position_kick(i, w)) {
       add_event(RunEventKind::notice, i, "position kick not finite; not applied");
@@ -237,7 +262,8 @@ void CoSimulation::Impl::record_collisions(const geometry::StepReport& rep) {
 void CoSimulation::Impl::frame() {
   if (!frame_hook) return;
   // frame k is due at the first step n with n·dt ≥ k/fps (integer schedule, no drift)
-  while (static_cast<double>(step) * sc.physics_step_s * fps + 1e-9 >= static_cast<double>(next_frame)) {
+  while (static_cast<double>(step) * sc.physics_step_s * fps + 1e-9 >=
+         static_cast<double>(next_frame)) {
     ++next_frame;
     frame_hook(make_snapshot());
   }
@@ -245,7 +271,8 @@ void CoSimulation::Impl::frame() {
 
 void CoSimulation::Impl::report_progress(bool force) {
   if (!progress) return;
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const int decile = static_cast<int>(10 * step / std::max<int64_t>(1, sc.total_steps));
   if (!force && decile == last_progress_decile && wall - last_progress_wall < 5.0) return;
   last_progress_decile = decile;
@@ -254,11 +281,13 @@ void CoSimulation::Impl::report_progress(bool force) {
   const double t = now_s();
   std::string label = sc.name;
   if (!sc.variant.empty()) label += " [" + sc.variant + "]";
-  std::snprintf(buf, sizeof(buf),
-                "[skein] %s: %3.0f%%  t = %.1f / %.1f s  (%.1fx real time)  collisions %lld  infeasible %lld",
-                label.c_str(), 100.0 * static_cast<double>(step) / static_cast<double>(std::max<int64_t>(1, sc.total_steps)),
-                t, sc.duration_s, wall > 0 ? t / wall : 0.0, static_cast<long long>(collisions_so_far),
-                static_cast<long long>(infeasible_so_far));
+  std::snprintf(
+      buf, sizeof(buf),
+      "[skein] %s: %3.0f%%  t = %.1f / %.1f s  (%.1fx real time)  collisions %lld  infeasible %lld",
+      label.c_str(),
+      100.0 * static_cast<double>(step) / static_cast<double>(std::max<int64_t>(1, sc.total_steps)),
+      t, sc.duration_s, wall > 0 ? t / wall : 0.0, static_cast<long long>(collisions_so_far),
+      static_cast<long long>(infeasible_so_far));
   progress(buf);
 }
 
@@ -288,7 +317,8 @@ bool CoSimulation::Impl::do_step() {
     add_event(RunEventKind::notice, -1, "ground truth refused non-finite poses");
   record_collisions(rep);
   update_targets(states);
-  if (step % sc.outputs.trajectory_every_steps == 0 || step == sc.total_steps) record_sample(states);
+  if (step % sc.outputs.trajectory_every_steps == 0 || step == sc.total_steps)
+    record_sample(states);
   frame();
   if (step < sc.total_steps) report_progress(false);
   if (step == sc.total_steps) finish();
@@ -334,12 +364,14 @@ std::vector<std::string> CoSimulation::robustness_lines() {
   for (const auto& r : impl_->ctrl->robustness()) {
     std::ostringstream o;
     o << impl_->sc.vehicles[static_cast<std::size_t>(r.vehicle)].name << ": steps";
-    for (auto t : r.step_ticks) o << " " << static_cast<double>(t) * impl_->sc.controller.tick_s << " s";
+    for (auto t : r.step_ticks)
+      o << " " << static_cast<double>(t) * impl_->sc.controller.tick_s << " s";
     o << "; position margins m_t (t = 0..N)";
     for (double m : r.position_margin_m) o << " " << m;
-    o << " m; tightened d_safe " << r.d_safe_tightened_m << " m; spectral radius A+BK " << r.nominal_spectral_radius
-      << ", worst over the uncertainty " << r.worst_spectral_radius << (r.schur_all_vertices ? " (Schur)" : " (NOT Schur)")
-      << "; hold terminal set " << (r.terminal_set_nonempty ? "non-empty" : "EMPTY") << ", radius "
+    o << " m; tightened d_safe " << r.d_safe_tightened_m << " m; spectral radius A+BK "
+      << r.nominal_spectral_radius << ", worst over the uncertainty " << r.worst_spectral_radius
+      << (r.schur_all_vertices ? " (Schur)" : " (NOT Schur)") << "; hold terminal set "
+      << (r.terminal_set_nonempty ? "non-empty" : "EMPTY") << ", radius "
       << r.terminal_hold_radius_m << " m";
     out.push_back(o.str());
   }

@@ -20,7 +20,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -38,8 +37,8 @@
 namespace skein::cosim {
 
 enum class RunEventKind {
-  collision,       // FCL contact episode (ground truth)
-  infeasible,      // the controller's events (controller/formation_controller.h), same names
+  collision,   // FCL contact episode (ground truth)
+  infeasible,  // the controller's events (controller/formation_controller.h), same names
   fallback,
   popup_detected,
   popup_relaxed,
@@ -57,10 +56,10 @@ struct RunEvent {
   int64_t physics_step = 0;
   double time_s = 0.0;
   RunEventKind kind = RunEventKind::notice;
-  int vehicle = -1;     // −1: fleet-wide
-  int other = -1;       // collisions: the obstacle index or the second vehicle; pop-ups: obstacle
+  int vehicle = -1;  // −1: fleet-wide
+  int other = -1;    // collisions: the obstacle index or the second vehicle; pop-ups: obstacle
   CollisionWith other_kind = CollisionWith::none;  // collisions
-  double depth_m = 0.0;    // collisions: penetration depth at the first sample
+  double depth_m = 0.0;  // collisions: penetration depth at the first sample
   std::string detail;
 };
 
@@ -97,7 +96,7 @@ struct TargetResult {
   Eigen::VectorXd position_m;
   double tolerance_m = 0.0;
   double deadline_s = 0.0;
-  std::optional<double> reached_s;   // first time within tolerance
+  std::optional<double> reached_s;  // first time within tolerance
   bool reached_in_time = false;
   double final_distance_m = 0.0;
   double min_distance_m = 0.0;
@@ -112,40 +111,42 @@ struct PairMinimum {
 
 // What the summary reports; computed from the logs at the end of a run.
 struct RunMetrics {
-  int64_t collisions = 0;                 // FCL contact episodes
+  int64_t collisions = 0;  // FCL contact episodes
   int64_t vehicle_obstacle_collisions = 0;
   int64_t vehicle_vehicle_collisions = 0;
   double max_penetration_m = 0.0;
-  double min_clearance_vehicle_vehicle_m = 0.0;  // +inf if one vehicle
-  double min_clearance_vehicle_obstacle_m = 0.0; // +inf if no obstacles
+  double min_clearance_vehicle_vehicle_m = 0.0;      // +inf if one vehicle
+  double min_clearance_vehicle_obstacle_m = 0.0;     // +inf if no obstacles
   bool min_clearance_vehicle_vehicle_exact = false;  // false: no pair came within the FCL
-  bool min_clearance_vehicle_obstacle_exact = false; //   broadphase cutoff; the value is a lower bound
+  bool min_clearance_vehicle_obstacle_exact =
+      false;  //   broadphase cutoff; the value is a lower bound
   std::vector<PairMinimum> pair_minima;
-  double formation_error_mean_m = 0.0;    // ‖p_i − p_leader − offset_i‖ over wingmen and samples
+  double formation_error_mean_m = 0.0;  // ‖p_i − p_leader − offset_i‖ over wingmen and samples
   double formation_error_rms_m = 0.0;
   double formation_error_max_m = 0.0;
-  double formation_error_final_m = 0.0;   // mean over wingmen at the end
+  double formation_error_final_m = 0.0;  // mean over wingmen at the end
   std::vector<TargetResult> targets;
   bool all_targets_reached = true;
   int64_t solves = 0;
-  int64_t infeasible_solves = 0;          // status infeasible / node_limit_no_feasible / error
+  int64_t infeasible_solves = 0;  // status infeasible / node_limit_no_feasible / error
   int64_t node_limit_solves = 0;
   double solve_time_median_s = 0.0, solve_time_p99_s = 0.0, solve_time_max_s = 0.0;
   int64_t ground_truth_uncertified_steps = 0;
   int64_t autopilot_refused_steps = 0;
   double wall_time_s = 0.0;
   double sim_time_s = 0.0;
-  double real_time_factor = 0.0;          // sim time / wall time
-  double cpu_time_s = 0.0;                // process CPU time over the run (std::clock)
-  double real_time_factor_cpu = 0.0;      // sim time / CPU time (what the code costs on a loaded machine)
-  std::string trajectory_hash;            // FNV-1a 64 over every physics step's state, hex
-  bool success = false;                   // the scenario's criteria all met
-  std::vector<std::string> failures;      // which criteria failed
+  double real_time_factor = 0.0;  // sim time / wall time
+  double cpu_time_s = 0.0;        // process CPU time over the run (std::clock)
+  double real_time_factor_cpu =
+      0.0;                      // sim time / CPU time (what the code costs on a loaded machine)
+  std::string trajectory_hash;  // FNV-1a 64 over every physics step's state, hex
+  bool success = false;         // the scenario's criteria all met
+  std::vector<std::string> failures;  // which criteria failed
   // spectral radius of the monodromy matrix of the initial update sequence (B.6)-(B.7); filled by
   // run_scenario (NaN when not computed)
   double monodromy_spectral_radius = std::numeric_limits<double>::quiet_NaN();
-  std::vector<std::string> robustness;    // CoSimulation::robustness_lines() at tick 0 (run_scenario)
-  bool interrupted = false;               // stopped before duration_s (figures are up to then)
+  std::vector<std::string> robustness;  // CoSimulation::robustness_lines() at tick 0 (run_scenario)
+  bool interrupted = false;             // stopped before duration_s (figures are up to then)
 };
 
 // Called every frame period (outputs.fps) with the scene of that instant.
@@ -176,7 +177,7 @@ class CoSimulation {
   double time_s() const;
 
   const Scenario& scenario() const;
-  const RunMetrics& metrics() const;  // final after run()
+  const RunMetrics& metrics() const;                        // final after run()
   const std::vector<TrajectorySample>& trajectory() const;  // decimated, plus the last step
   const std::vector<RunEvent>& events() const;
   const std::vector<SolveLogRow>& solves() const;

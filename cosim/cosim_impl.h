@@ -31,7 +31,7 @@ struct CoSimulation::Impl {
   int64_t step = 0;  // physics steps done
 
   std::vector<Eigen::Vector3d> commands_W;
-  std::vector<bool> popup_detected;     // per obstacle, from the controller's events
+  std::vector<bool> popup_detected;  // per obstacle, from the controller's events
 
   // logs
   std::vector<TrajectorySample> trajectory;

@@ -51,14 +51,15 @@ void CoSimulation::Impl::init_targets() {
 void CoSimulation::Impl::update_targets(const std::vector<sim::VehicleState>& states) {
   for (auto& r : target_results) {
     const int i = sc.vehicle_index(r.vehicle);
-    const double d = (states[static_cast<std::size_t>(i)].position_W_m.head(dims) - r.position_m).norm();
+    const double d =
+        (states[static_cast<std::size_t>(i)].position_W_m.head(dims) - r.position_m).norm();
     r.min_distance_m = std::min(r.min_distance_m, d);
     r.final_distance_m = d;
     if (!r.reached_s && d <= r.tolerance_m) {
       r.reached_s = now_s();
       char buf[200];
-      std::snprintf(buf, sizeof(buf), "%s within %.3g m of target (%s)", r.vehicle.c_str(), r.tolerance_m,
-                    vec_text(r.position_m).c_str());
+      std::snprintf(buf, sizeof(buf), "%s within %.3g m of target (%s)", r.vehicle.c_str(),
+                    r.tolerance_m, vec_text(r.position_m).c_str());
       add_event(RunEventKind::target_reached, i, buf);
     }
   }
@@ -66,7 +67,8 @@ void CoSimulation::Impl::update_targets(const std::vector<sim::VehicleState>& st
 
 void CoSimulation::Impl::record_sample(const std::vector<sim::VehicleState>& states) {
   trajectory.push_back({step, states});
-  for (int i = 0; i < n; ++i) trails[static_cast<std::size_t>(i)].push_back(states[static_cast<std::size_t>(i)].position_W_m);
+  for (int i = 0; i < n; ++i)
+    trails[static_cast<std::size_t>(i)].push_back(states[static_cast<std::size_t>(i)].position_W_m);
   trail_steps.push_back(step);
   // formation error of every wingman against its slot relative to its leader, in the groups the
   // controller flies now
@@ -76,8 +78,8 @@ void CoSimulation::Impl::record_sample(const std::vector<sim::VehicleState>& sta
     const auto& pL = states[static_cast<std::size_t>(tree.leader)].position_W_m;
     for (int i : tree.members) {
       if (i == tree.leader) continue;
-      const Eigen::VectorXd e = states[static_cast<std::size_t>(i)].position_W_m.head(dims) - pL.head(dims) -
-                                tree.offset_from_leader(i);
+      const Eigen::VectorXd e = states[static_cast<std::size_t>(i)].position_W_m.head(dims) -
+                                pL.head(dims) - tree.offset_from_leader(i);
       const double en = e.norm();
       ferr_sum += en;
       ferr_sq += en * en;
@@ -94,7 +96,8 @@ void CoSimulation::Impl::finish() {
   if (finished) return;
   finished = true;
   RunMetrics& m = metrics;
-  m.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  m.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   m.sim_time_s = now_s();
   m.real_time_factor = m.wall_time_s > 0 ? m.sim_time_s / m.wall_time_s : 0.0;
   m.cpu_time_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
@@ -102,8 +105,10 @@ void CoSimulation::Impl::finish() {
   m.trajectory_hash = hasher.hex();
   for (const auto& c : gt->events()) {
     ++m.collisions;
-    if (c.pair.kind == geometry::PairKind::vehicle_obstacle) ++m.vehicle_obstacle_collisions;
-    else ++m.vehicle_vehicle_collisions;
+    if (c.pair.kind == geometry::PairKind::vehicle_obstacle)
+      ++m.vehicle_obstacle_collisions;
+    else
+      ++m.vehicle_vehicle_collisions;
     m.max_penetration_m = std::max(m.max_penetration_m, c.max_penetration_depth_m);
   }
   // min clearances (FCL); pairs never narrowphased are lower bounds
@@ -163,17 +168,20 @@ void CoSimulation::Impl::finish() {
     if (sc.success.expect_targets_reached && !t.reached_in_time) {
       char buf[200];
       if (t.reached_s)
-        std::snprintf(buf, sizeof(buf), "%s reached its target at %.2f s, after the deadline %.2f s",
+        std::snprintf(buf, sizeof(buf),
+                      "%s reached its target at %.2f s, after the deadline %.2f s",
                       t.vehicle.c_str(), *t.reached_s, t.deadline_s);
       else
-        std::snprintf(buf, sizeof(buf), "%s never came within %.3g m of its target (closest %.3f m)",
+        std::snprintf(buf, sizeof(buf),
+                      "%s never came within %.3g m of its target (closest %.3f m)",
                       t.vehicle.c_str(), t.tolerance_m, t.min_distance_m);
       m.failures.push_back(buf);
     }
   if (sc.success.expect_infeasible && m.infeasible_solves == 0)
     m.failures.push_back("infeasible solves were expected, none reported");
   if (!sc.success.expect_infeasible && m.infeasible_solves > 0)
-    m.failures.push_back(std::to_string(m.infeasible_solves) + " infeasible solve(s), none expected");
+    m.failures.push_back(std::to_string(m.infeasible_solves) +
+                         " infeasible solve(s), none expected");
   m.success = m.failures.empty();
   report_progress(true);
 }

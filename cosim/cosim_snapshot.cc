@@ -9,7 +9,8 @@ namespace skein::cosim {
 namespace {
 
 Eigen::Matrix3d rotation_rpy(const Eigen::Vector3d& rpy) {
-  return (Eigen::AngleAxisd(rpy(2), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy(1), Eigen::Vector3d::UnitY()) *
+  return (Eigen::AngleAxisd(rpy(2), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy(1), Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(rpy(0), Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }
@@ -58,12 +59,14 @@ render::SceneSnapshot CoSimulation::Impl::make_snapshot() const {
     render::Polyline tr;
     tr.color = vv.color;
     for (std::size_t k = 0; k < trails[i].size(); ++k)
-      if (static_cast<double>(trail_steps[k]) * sc.physics_step_s >= trail_from) tr.points_m.push_back(trails[i][k]);
+      if (static_cast<double>(trail_steps[k]) * sc.physics_step_s >= trail_from)
+        tr.points_m.push_back(trails[i][k]);
     tr.points_m.push_back(states[i].position_W_m);
     s.trails.push_back(tr);
     // detection range H_i once a pop-up obstacle has been detected
     bool any_popup_detected = false;
-    for (std::size_t o = 0; o < popup_detected.size(); ++o) any_popup_detected = any_popup_detected || popup_detected[o];
+    for (std::size_t o = 0; o < popup_detected.size(); ++o)
+      any_popup_detected = any_popup_detected || popup_detected[o];
     if (any_popup_detected) {
       render::Circle c;
       c.center_m = states[i].position_W_m;
@@ -88,7 +91,8 @@ render::SceneSnapshot CoSimulation::Impl::make_snapshot() const {
   }
   for (const auto& tree : ctrl->formation()) {
     // mark the targets the file names (a group without one holds at its leader's start)
-    const Eigen::Vector3d p(tree.target_m(0), tree.target_m(1), dims == 3 ? tree.target_m(2) : sc.altitude_m);
+    const Eigen::Vector3d p(tree.target_m(0), tree.target_m(1),
+                            dims == 3 ? tree.target_m(2) : sc.altitude_m);
     const bool named = std::any_of(sc.targets_m.begin(), sc.targets_m.end(),
                                    [&](const Eigen::Vector3d& q) { return (q - p).norm() < 1e-9; });
     if (!named) continue;
@@ -99,7 +103,8 @@ render::SceneSnapshot CoSimulation::Impl::make_snapshot() const {
   }
   s.heads_up.time_s = now_s();
   s.heads_up.scenario = sc.name + (sc.variant.empty() ? "" : " [" + sc.variant + "]");
-  s.heads_up.scheme = std::string(controller::to_string(sc.controller.scheme)) + " " + ctrl->update_sequence().text();
+  s.heads_up.scheme = std::string(controller::to_string(sc.controller.scheme)) + " " +
+                      ctrl->update_sequence().text();
   s.heads_up.collisions = static_cast<int>(collisions_so_far);
   s.heads_up.extra = last_infeasible_note;
   s.framing_m = framing;

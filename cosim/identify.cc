@@ -7,12 +7,11 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
-
-#include <nlohmann/json.hpp>
 
 namespace skein::cosim {
 
@@ -34,8 +33,8 @@ std::string csv_num(double v) {
 }
 
 // statistics of the residuals picked by `take`, per axis
-ResidualGroup make_group(const std::string& kind, const std::string& name, int64_t gap, double tick_s, int dims,
-                         const std::vector<const Residual*>& rows) {
+ResidualGroup make_group(const std::string& kind, const std::string& name, int64_t gap,
+                         double tick_s, int dims, const std::vector<const Residual*>& rows) {
   ResidualGroup g;
   g.kind = kind;
   g.name = name;
@@ -54,7 +53,8 @@ ResidualGroup make_group(const std::string& kind, const std::string& name, int64
   return g;
 }
 
-// every group of one class of updates: per vehicle × step length, per preset × step length, the fleet
+// every group of one class of updates: per vehicle × step length, per preset × step length, the
+// fleet
 std::vector<ResidualGroup> make_groups(const IdentifyReport& rep, bool near_fallback) {
   std::vector<const Residual*> picked;
   for (const auto& r : rep.residuals)
@@ -71,12 +71,15 @@ std::vector<ResidualGroup> make_groups(const IdentifyReport& rep, bool near_fall
   };
   for (size_t i = 0; i < rep.vehicles.size(); ++i)
     for (int64_t g : gaps) {
-      auto s = select([&](const Residual& r) { return r.vehicle == static_cast<int>(i) && r.gap_ticks == g; });
-      if (!s.empty()) out.push_back(make_group("vehicle", rep.vehicles[i].name, g, rep.tick_s, rep.dims, s));
+      auto s = select(
+          [&](const Residual& r) { return r.vehicle == static_cast<int>(i) && r.gap_ticks == g; });
+      if (!s.empty())
+        out.push_back(make_group("vehicle", rep.vehicles[i].name, g, rep.tick_s, rep.dims, s));
     }
   std::vector<std::string> presets;
   for (const auto& v : rep.vehicles)
-    if (std::find(presets.begin(), presets.end(), v.preset) == presets.end()) presets.push_back(v.preset);
+    if (std::find(presets.begin(), presets.end(), v.preset) == presets.end())
+      presets.push_back(v.preset);
   for (const auto& pr : presets)
     for (int64_t g : gaps) {
       auto s = select([&](const Residual& r) {
@@ -88,7 +91,8 @@ std::vector<ResidualGroup> make_groups(const IdentifyReport& rep, bool near_fall
   return out;
 }
 
-ResidualBox max_box(const IdentifyReport& rep, double factor, bool include_fallback, const std::string& preset) {
+ResidualBox max_box(const IdentifyReport& rep, double factor, bool include_fallback,
+                    const std::string& preset) {
   ResidualBox b;
   b.position_m.assign(static_cast<size_t>(rep.dims), 0.0);
   b.velocity_mps.assign(static_cast<size_t>(rep.dims), 0.0);
@@ -108,7 +112,11 @@ ResidualBox max_box(const IdentifyReport& rep, double factor, bool include_fallb
 }
 
 nlohmann::json quantiles_json(const AbsQuantiles& q) {
-  return {{"count", q.count}, {"q50", num(q.q50)}, {"q90", num(q.q90)}, {"q99", num(q.q99)}, {"q100", num(q.q100)}};
+  return {{"count", q.count},
+          {"q50", num(q.q50)},
+          {"q90", num(q.q90)},
+          {"q99", num(q.q99)},
+          {"q100", num(q.q100)}};
 }
 
 nlohmann::json group_json(const ResidualGroup& g) {
@@ -161,9 +169,11 @@ std::string fmt(const char* f, double v) {
 
 std::string box_text(const ResidualBox& b) {
   std::string s = "|e_p| ≤ (";
-  for (size_t a = 0; a < b.position_m.size(); ++a) s += (a ? ", " : "") + fmt("%.4f", b.position_m[a]);
+  for (size_t a = 0; a < b.position_m.size(); ++a)
+    s += (a ? ", " : "") + fmt("%.4f", b.position_m[a]);
   s += ") m, |e_v| ≤ (";
-  for (size_t a = 0; a < b.velocity_mps.size(); ++a) s += (a ? ", " : "") + fmt("%.4f", b.velocity_mps[a]);
+  for (size_t a = 0; a < b.velocity_mps.size(); ++a)
+    s += (a ? ", " : "") + fmt("%.4f", b.velocity_mps[a]);
   return s + ") m/s";
 }
 
@@ -177,9 +187,10 @@ void table_rows(std::ostringstream& o, const std::vector<ResidualGroup>& groups)
       const auto& qs = part == 0 ? g.position_m : g.velocity_mps;
       for (size_t a = 0; a < qs.size(); ++a) {
         const auto& q = qs[a];
-        o << "| " << name << " | " << step << " | " << g.updates << " | " << (part == 0 ? "p (m)" : "v (m/s)")
-          << " | " << kAxis[a] << " | " << fmt("%.4f", q.q50) << " | " << fmt("%.4f", q.q90) << " | "
-          << fmt("%.4f", q.q99) << " | " << fmt("%.4f", q.q100) << " |\n";
+        o << "| " << name << " | " << step << " | " << g.updates << " | "
+          << (part == 0 ? "p (m)" : "v (m/s)") << " | " << kAxis[a] << " | " << fmt("%.4f", q.q50)
+          << " | " << fmt("%.4f", q.q90) << " | " << fmt("%.4f", q.q99) << " | "
+          << fmt("%.4f", q.q100) << " |\n";
       }
     }
   }
@@ -229,7 +240,8 @@ IdentifyReport identify(const Scenario& scenario, const IdentifyOptions& options
   rep.duration_s = sc.duration_s;
   rep.scheme = controller::to_string(sc.controller.scheme);
   rep.update_sequence = sc.controller.update_sequence.text(sc.vehicle_names());
-  rep.kicks_in_scenario = scenario.disturbances.kicks.enabled && scenario.disturbances.kicks.bound_m > 0;
+  rep.kicks_in_scenario =
+      scenario.disturbances.kicks.enabled && scenario.disturbances.kicks.bound_m > 0;
   rep.wind_max_force_N = sc.disturbances.wind.max_force_N;
   rep.robust = sc.controller.robust;
   rep.w_bar_max_m = sc.controller.w_bar_m.size() ? sc.controller.w_bar_m.maxCoeff() : 0.0;
@@ -273,11 +285,13 @@ IdentifyReport identify(const Scenario& scenario, const IdentifyOptions& options
   // each vehicle's updates in tick order: (tick, command)
   std::vector<std::vector<std::pair<int64_t, Eigen::VectorXd>>> updates(static_cast<size_t>(n));
   for (const auto& c : sim.commands())
-    if (c.vehicle >= 0 && c.vehicle < n) updates[static_cast<size_t>(c.vehicle)].emplace_back(c.tick, c.command_m.head(d));
+    if (c.vehicle >= 0 && c.vehicle < n)
+      updates[static_cast<size_t>(c.vehicle)].emplace_back(c.tick, c.command_m.head(d));
 
   for (int i = 0; i < n; ++i) {
     auto& up = updates[static_cast<size_t>(i)];
-    std::stable_sort(up.begin(), up.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::stable_sort(up.begin(), up.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
     auto& iv = rep.vehicles[static_cast<size_t>(i)];
     iv.updates = static_cast<int64_t>(up.size());
     const auto& model = iv.model;
@@ -293,17 +307,23 @@ IdentifyReport identify(const Scenario& scenario, const IdentifyOptions& options
     for (size_t j = 0; j + 1 < up.size(); ++j) {
       const int64_t k = up[j].first, k2 = up[j + 1].first;
       const int64_t gap = k2 - k;
-      if (gap <= 0 || k < 0 || k2 >= ticks || !at_tick[static_cast<size_t>(k)] || !at_tick[static_cast<size_t>(k2)])
+      if (gap <= 0 || k < 0 || k2 >= ticks || !at_tick[static_cast<size_t>(k)] ||
+          !at_tick[static_cast<size_t>(k2)])
         continue;
-      const std::vector<int64_t> planned = sc.controller.update_sequence.step_ticks(i, k, 1, sc.controller.scheme);
+      const std::vector<int64_t> planned =
+          sc.controller.update_sequence.step_ticks(i, k, 1, sc.controller.scheme);
       if (planned.empty() || planned[0] != gap) ++rep.schedule_mismatches;
       auto it = models.find(gap);
       if (it == models.end())
-        it = models.emplace(gap, controller::discretize(model, static_cast<double>(gap) * sc.tick_s())).first;
+        it =
+            models
+                .emplace(gap, controller::discretize(model, static_cast<double>(gap) * sc.tick_s()))
+                .first;
       const Eigen::VectorXd x0 = state(k), x1 = state(k2);
       const Eigen::VectorXd& u = up[j].second;
       const Eigen::VectorXd e = x1 - (it->second.A * x0 + it->second.B * u);
-      const Eigen::VectorXd accel = model.kp_per_s2 * (u - x0.head(d)) - model.kd_per_s * x0.tail(d);
+      const Eigen::VectorXd accel =
+          model.kp_per_s2 * (u - x0.head(d)) - model.kd_per_s * x0.tail(d);
       const bool fb = fell_back[static_cast<size_t>(i)].count(k) > 0;
       const bool after = j > 0 && fell_back[static_cast<size_t>(i)].count(up[j - 1].first) > 0;
       for (int a = 0; a < d; ++a) {
@@ -332,8 +352,10 @@ IdentifyReport identify(const Scenario& scenario, const IdentifyOptions& options
   rep.suggested_w_with_fallback = max_box(rep, options.safety_factor, true, "");
   std::vector<std::string> presets;
   for (const auto& v : rep.vehicles)
-    if (std::find(presets.begin(), presets.end(), v.preset) == presets.end()) presets.push_back(v.preset);
-  for (const auto& p : presets) rep.suggested_w_per_preset.emplace_back(p, max_box(rep, options.safety_factor, false, p));
+    if (std::find(presets.begin(), presets.end(), v.preset) == presets.end())
+      presets.push_back(v.preset);
+  for (const auto& p : presets)
+    rep.suggested_w_per_preset.emplace_back(p, max_box(rep, options.safety_factor, false, p));
   return rep;
 }
 
@@ -350,13 +372,16 @@ std::string identify_json(const IdentifyReport& rep) {
   j["duration_s"] = rep.duration_s;
   j["scheme"] = rep.scheme;
   j["update_sequence"] = rep.update_sequence;
-  j["kicks"] = rep.kicks_in_scenario ? "switched off for the identification" : "none in the scenario";
+  j["kicks"] =
+      rep.kicks_in_scenario ? "switched off for the identification" : "none in the scenario";
   j["wind_max_force_N"] = rep.wind_max_force_N;
   j["controller_robust"] = rep.robust;
   j["controller_w_bar_max_m"] = rep.w_bar_max_m;
   j["method"] =
-      "e = x_meas(k+) - (A x_meas(k) + B u_k), (A, B) = discretize(model, (k+ - k) tick), per vehicle update k and its "
-      "next update k+, per axis; |e| quantiles by nearest rank; regular = no fallback at k nor at the update before";
+      "e = x_meas(k+) - (A x_meas(k) + B u_k), (A, B) = discretize(model, (k+ - k) tick), per "
+      "vehicle update k and its "
+      "next update k+, per axis; |e| quantiles by nearest rank; regular = no fallback at k nor at "
+      "the update before";
   nlohmann::json vs = nlohmann::json::array();
   for (const auto& v : rep.vehicles) {
     nlohmann::json x;
@@ -364,8 +389,10 @@ std::string identify_json(const IdentifyReport& rep) {
     x["preset"] = v.preset;
     x["model_kp_per_s2"] = v.model.kp_per_s2;
     x["model_kd_per_s"] = v.model.kd_per_s;
-    x["autopilot_kp_per_s2"] = {v.autopilot_kp_per_s2.x(), v.autopilot_kp_per_s2.y(), v.autopilot_kp_per_s2.z()};
-    x["autopilot_kd_per_s"] = {v.autopilot_kd_per_s.x(), v.autopilot_kd_per_s.y(), v.autopilot_kd_per_s.z()};
+    x["autopilot_kp_per_s2"] = {v.autopilot_kp_per_s2.x(), v.autopilot_kp_per_s2.y(),
+                                v.autopilot_kp_per_s2.z()};
+    x["autopilot_kd_per_s"] = {v.autopilot_kd_per_s.x(), v.autopilot_kd_per_s.y(),
+                               v.autopilot_kd_per_s.z()};
     x["autopilot_max_accel_mps2"] = v.autopilot_max_accel_mps2;
     x["updates"] = v.updates;
     x["residual_updates"] = v.residual_updates;
@@ -397,15 +424,17 @@ std::string identify_json(const IdentifyReport& rep) {
 
 std::string identify_csv(const IdentifyReport& rep) {
   std::ostringstream o;
-  o << "vehicle,name,preset,tick,time_s,step_ticks,step_s,axis,e_p_m,e_v_mps,a_cmd_mps2,a_prev_mps2,fallback,"
+  o << "vehicle,name,preset,tick,time_s,step_ticks,step_s,axis,e_p_m,e_v_mps,a_cmd_mps2,a_prev_"
+       "mps2,fallback,"
        "after_fallback\n";
   for (const auto& r : rep.residuals) {
     const auto& v = rep.vehicles[static_cast<size_t>(r.vehicle)];
     o << r.vehicle << ',' << v.name << ',' << v.preset << ',' << r.tick << ','
       << csv_num(static_cast<double>(r.tick) * rep.tick_s) << ',' << r.gap_ticks << ','
       << csv_num(static_cast<double>(r.gap_ticks) * rep.tick_s) << ',' << kAxis[r.axis] << ','
-      << csv_num(r.position_m) << ',' << csv_num(r.velocity_mps) << ',' << csv_num(r.command_accel_mps2) << ','
-      << csv_num(r.previous_accel_mps2) << ',' << (r.fallback ? 1 : 0) << ',' << (r.after_fallback ? 1 : 0) << '\n';
+      << csv_num(r.position_m) << ',' << csv_num(r.velocity_mps) << ','
+      << csv_num(r.command_accel_mps2) << ',' << csv_num(r.previous_accel_mps2) << ','
+      << (r.fallback ? 1 : 0) << ',' << (r.after_fallback ? 1 : 0) << '\n';
   }
   return o.str();
 }
@@ -413,23 +442,27 @@ std::string identify_csv(const IdentifyReport& rep) {
 std::string identify_table(const IdentifyReport& rep) {
   std::ostringstream o;
   std::string label = rep.scenario + (rep.variant.empty() ? "" : " [" + rep.variant + "]");
-  o << "identify " << label << ", seed " << rep.seed << ": " << rep.vehicles.size() << " vehicle(s), " << rep.scheme
-    << " σ = (" << rep.update_sequence << "), τ = " << fmt("%g", rep.tick_s) << " s; kicks "
+  o << "identify " << label << ", seed " << rep.seed << ": " << rep.vehicles.size()
+    << " vehicle(s), " << rep.scheme << " σ = (" << rep.update_sequence
+    << "), τ = " << fmt("%g", rep.tick_s) << " s; kicks "
     << (rep.kicks_in_scenario ? "switched off" : "none") << ", wind "
     << (rep.wind_max_force_N > 0 ? fmt("%g N", rep.wind_max_force_N) : std::string("none")) << "\n";
   for (const auto& v : rep.vehicles)
-    o << "  " << v.name << " (" << v.preset << "): model k_p " << fmt("%g", v.model.kp_per_s2) << ", k_d "
-      << fmt("%g", v.model.kd_per_s) << "; autopilot k_p " << fmt("%g", v.autopilot_kp_per_s2.x()) << ", k_d "
-      << fmt("%g", v.autopilot_kd_per_s.x()) << ", |a| ≤ " << fmt("%g", v.autopilot_max_accel_mps2) << " m/s²; "
-      << v.residual_updates << " residual updates\n";
-  o << "  run: " << rep.solves << " solves, " << rep.infeasible_solves << " infeasible, " << rep.fallbacks
-    << " fallbacks; trajectory hash " << rep.trajectory_hash << "\n";
+    o << "  " << v.name << " (" << v.preset << "): model k_p " << fmt("%g", v.model.kp_per_s2)
+      << ", k_d " << fmt("%g", v.model.kd_per_s) << "; autopilot k_p "
+      << fmt("%g", v.autopilot_kp_per_s2.x()) << ", k_d " << fmt("%g", v.autopilot_kd_per_s.x())
+      << ", |a| ≤ " << fmt("%g", v.autopilot_max_accel_mps2) << " m/s²; " << v.residual_updates
+      << " residual updates\n";
+  o << "  run: " << rep.solves << " solves, " << rep.infeasible_solves << " infeasible, "
+    << rep.fallbacks << " fallbacks; trajectory hash " << rep.trajectory_hash << "\n";
   if (rep.wind_max_force_N <= 0)
-    o << "  note: no wind and the kicks off: nothing in this run is random, every seed flies the same\n";
+    o << "  note: no wind and the kicks off: nothing in this run is random, every seed flies the "
+         "same\n";
   if (rep.schedule_mismatches > 0)
     o << "  note: " << rep.schedule_mismatches
       << " update(s) came after a gap other than the initial σ's step (the actual gap was used)\n";
-  o << "\none-step residual |e| = |x_meas(k⁺) − (A x_k + B u_k)|, regular updates (no fallback at k or the update "
+  o << "\none-step residual |e| = |x_meas(k⁺) − (A x_k + B u_k)|, regular updates (no fallback at "
+       "k or the update "
        "before):\n\n";
   table_rows(o, rep.regular);
   if (!rep.near_fallback.empty()) {
@@ -437,12 +470,14 @@ std::string identify_table(const IdentifyReport& rep) {
     table_rows(o, rep.near_fallback);
   }
   o << "\nmax over the regular updates:      " << box_text(rep.max_regular) << "\n";
-  o << "suggested W box (× " << fmt("%g", rep.safety_factor) << "):        " << box_text(rep.suggested_w) << "\n";
+  o << "suggested W box (× " << fmt("%g", rep.safety_factor)
+    << "):        " << box_text(rep.suggested_w) << "\n";
   if (!rep.near_fallback.empty())
     o << "with the fallback updates (× " << fmt("%g", rep.safety_factor)
       << "): " << box_text(rep.suggested_w_with_fallback) << "\n";
   if (rep.robust)
-    o << "the controller assumes: |w_p| ≤ " << fmt("%g", rep.w_bar_max_m) << " m (kicks), no velocity part\n";
+    o << "the controller assumes: |w_p| ≤ " << fmt("%g", rep.w_bar_max_m)
+      << " m (kicks), no velocity part\n";
   return o.str();
 }
 
@@ -451,7 +486,9 @@ void prepare_identify_dir(const std::filesystem::path& dir) {
   if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
     throw std::invalid_argument("output folder " + dir.string() + ": exists and is not a folder");
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::invalid_argument("output folder " + dir.string() + ": cannot create it: " + ec.message());
+  if (ec)
+    throw std::invalid_argument("output folder " + dir.string() +
+                                ": cannot create it: " + ec.message());
   // writable? (a run of minutes should not end in "cannot write")
   const auto probe = dir / "identify.json.tmp";
   {

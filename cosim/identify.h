@@ -6,7 +6,7 @@
 // one-step prediction residual of the controller's model against the physics. At each update k of
 // vehicle i (a tick at which it received a new command u_k) the controller's own model predicts
 // its state at its next update k⁺:
-//   x_pred = A x_k + B u_k,   (A, B) = discretize(model_i, (k⁺ − k)·τ)   (controller/vehicle_model.h)
+//   x_pred = A x_k + B u_k,   (A, B) = discretize(model_i, (k⁺ − k)·τ) (controller/vehicle_model.h)
 // with x_k = [p; v] the state the controller measured at k and k⁺ − k its prediction step
 // (UpdateSequence::step_ticks). The residual is e = x_meas(k⁺) − x_pred, per axis, position and
 // velocity: what the disturbance set W must contain for the tightening (22) to hold on the physics.
@@ -18,7 +18,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -32,25 +31,25 @@
 namespace skein::cosim {
 
 struct IdentifyOptions {
-  double safety_factor = 1.2;   // suggested W box = max |e| per component × this (≥ 1)
-  ProgressHook progress;        // progress lines of the run (unset: none)
+  double safety_factor = 1.2;  // suggested W box = max |e| per component × this (≥ 1)
+  ProgressHook progress;       // progress lines of the run (unset: none)
 };
 
 // One residual: vehicle i, its update at tick k → its next update at k + gap_ticks, one axis.
 struct Residual {
   int vehicle = 0;
-  int64_t tick = 0;                  // k
-  int64_t gap_ticks = 0;             // prediction step in ticks (the actual gap to the next update)
-  int axis = 0;                      // 0 = x, 1 = y, 2 = z
-  double position_m = 0.0;           // e_p = p_meas(k⁺) − p_pred
-  double velocity_mps = 0.0;         // e_v = v_meas(k⁺) − v_pred
+  int64_t tick = 0;           // k
+  int64_t gap_ticks = 0;      // prediction step in ticks (the actual gap to the next update)
+  int axis = 0;               // 0 = x, 1 = y, 2 = z
+  double position_m = 0.0;    // e_p = p_meas(k⁺) − p_pred
+  double velocity_mps = 0.0;  // e_v = v_meas(k⁺) − v_pred
   // the model's acceleration at k, k_p (u_k − p_k) − k_d v_k (what the autopilot is asked for), and
   // the same at the vehicle's previous update (NaN at its first): the residual's main regressor
   // (an attitude lag, docs/robust_design.md §4)
   double command_accel_mps2 = 0.0;
   double previous_accel_mps2 = std::numeric_limits<double>::quiet_NaN();
-  bool fallback = false;             // u_k came from a fallback (the solve at k failed)
-  bool after_fallback = false;       // the vehicle fell back at its previous update
+  bool fallback = false;        // u_k came from a fallback (the solve at k failed)
+  bool after_fallback = false;  // the vehicle fell back at its previous update
   bool near_fallback() const { return fallback || after_fallback; }
 };
 
@@ -64,18 +63,18 @@ AbsQuantiles abs_quantiles(std::vector<double> values);
 // The residual statistics of one group of updates: one vehicle, one preset or the fleet, at one
 // prediction step length (gap_ticks = 0: every step length pooled).
 struct ResidualGroup {
-  std::string kind;                  // "vehicle", "preset", "fleet"
-  std::string name;                  // the vehicle's or preset's name, "fleet"
+  std::string kind;  // "vehicle", "preset", "fleet"
+  std::string name;  // the vehicle's or preset's name, "fleet"
   int64_t gap_ticks = 0;
-  double step_s = 0.0;               // gap_ticks · τ (0 when pooled)
-  int64_t updates = 0;               // one residual per axis each
+  double step_s = 0.0;                                 // gap_ticks · τ (0 when pooled)
+  int64_t updates = 0;                                 // one residual per axis each
   std::vector<AbsQuantiles> position_m, velocity_mps;  // per axis
 };
 
 // A box W = {w : |w_p,a| ≤ position_m[a], |w_v,a| ≤ velocity_mps[a]}, per axis half-widths.
 struct ResidualBox {
   std::vector<double> position_m, velocity_mps;
-  int64_t updates = 0;               // how many updates it was taken over
+  int64_t updates = 0;  // how many updates it was taken over
 };
 
 struct IdentifiedVehicle {
@@ -84,8 +83,8 @@ struct IdentifiedVehicle {
   Eigen::Vector3d autopilot_kp_per_s2 = Eigen::Vector3d::Zero();  // what the physics flies
   Eigen::Vector3d autopilot_kd_per_s = Eigen::Vector3d::Zero();
   double autopilot_max_accel_mps2 = 0.0;
-  int64_t updates = 0;               // commands received
-  int64_t residual_updates = 0;      // updates with a next update in the run (the residuals)
+  int64_t updates = 0;           // commands received
+  int64_t residual_updates = 0;  // updates with a next update in the run (the residuals)
 };
 
 struct IdentifyReport {
@@ -96,23 +95,23 @@ struct IdentifyReport {
   int dims = 2;
   double tick_s = 0.0, physics_step_s = 0.0, duration_s = 0.0;
   std::string scheme, update_sequence;
-  bool kicks_in_scenario = false;    // the scenario had kicks (switched off for the identification)
+  bool kicks_in_scenario = false;  // the scenario had kicks (switched off for the identification)
   double wind_max_force_N = 0.0;
   bool robust = false;
-  double w_bar_max_m = 0.0;          // the controller's assumed W (position only), largest entry
+  double w_bar_max_m = 0.0;  // the controller's assumed W (position only), largest entry
   std::vector<IdentifiedVehicle> vehicles;
   // the run
   int64_t solves = 0, infeasible_solves = 0, fallbacks = 0;
-  int64_t schedule_mismatches = 0;   // updates whose actual gap ≠ step_ticks of the initial σ
+  int64_t schedule_mismatches = 0;  // updates whose actual gap ≠ step_ticks of the initial σ
   std::string trajectory_hash;
   // the residuals, in (vehicle, tick, axis) order, and their statistics
   std::vector<Residual> residuals;
-  std::vector<ResidualGroup> regular;        // updates with no fallback at k or at the update before
+  std::vector<ResidualGroup> regular;  // updates with no fallback at k or at the update before
   std::vector<ResidualGroup> near_fallback;  // the others (empty without fallbacks)
   double safety_factor = 1.2;
-  ResidualBox max_regular;                   // max |e| over the regular updates, fleet-wide
-  ResidualBox suggested_w;                   // max_regular × safety_factor
-  ResidualBox suggested_w_with_fallback;     // the same over every update (equal without fallbacks)
+  ResidualBox max_regular;                // max |e| over the regular updates, fleet-wide
+  ResidualBox suggested_w;                // max_regular × safety_factor
+  ResidualBox suggested_w_with_fallback;  // the same over every update (equal without fallbacks)
   std::vector<std::pair<std::string, ResidualBox>> suggested_w_per_preset;  // regular updates
 };
 

@@ -34,27 +34,33 @@ MonodromySummary monodromy_report(const Scenario& sc) {
     << " vehicles, Q = diag(" << Q(0, 0) << " I, 0), R = " << R(0, 0) << " I\n";
   if (c.scheme != controller::Scheme::multiplexed)
     o << "note: scheme " << controller::to_string(c.scheme)
-      << " updates every vehicle together every L ticks; the spectrum below is that of the multiplexed sequence\n";
+      << " updates every vehicle together every L ticks; the spectrum below is that of the "
+         "multiplexed sequence\n";
   out.stable = true;
   for (const auto& [label, seq] : seqs) {
     // per vehicle: Psi of (9) is block diagonal (controller/formation_system.h), so the analysis
     // is linear in the fleet; the dense formation_monodromy stays the reference in the tests
-    controller::BlockMonodromyReport rep = controller::formation_monodromy_blocks(models, c.tick_s, seq, Q, R);
-    o << "\nsequence (" << seq.text() << ") [" << label << "], period L = " << seq.period() << " ticks = "
-      << c.tick_s * static_cast<double>(seq.period()) << " s\n";
+    controller::BlockMonodromyReport rep =
+        controller::formation_monodromy_blocks(models, c.tick_s, seq, Q, R);
+    o << "\nsequence (" << seq.text() << ") [" << label << "], period L = " << seq.period()
+      << " ticks = " << c.tick_s * static_cast<double>(seq.period()) << " s\n";
     constexpr std::size_t kListed = 24;  // beyond this, the vehicles' gaps are summarised
     for (std::size_t i = 0; i < sc.vehicles.size() && i < kListed; ++i) {
       o << "  " << i + 1 << " " << sc.vehicles[i].name << ": prediction steps";
-      for (int64_t g : seq.gaps(static_cast<int>(i))) o << " " << static_cast<double>(g) * c.tick_s << " s";
+      for (int64_t g : seq.gaps(static_cast<int>(i)))
+        o << " " << static_cast<double>(g) * c.tick_s << " s";
       o << "\n";
     }
-    if (sc.vehicles.size() > kListed) o << "  ... (" << sc.vehicles.size() - kListed << " more vehicles)\n";
-    o << "  periodic Riccati per vehicle (" << rep.solutions.size() << " distinct update patterns): "
-      << (rep.converged ? "converged" : "NOT converged") << " after at most " << rep.iterations
-      << " sweeps (residual " << rep.residual << ")\n";
-    o << "  monodromy Psi = Phi_L ... Phi_1 (" << rep.state_dim << "x" << rep.state_dim << ", block diagonal: "
-      << rep.blocks.size() << " blocks of " << 3 * d << "x" << 3 * d << "), eigenvalues by modulus:\n";
-    std::vector<std::complex<double>> ev(rep.eigenvalues.data(), rep.eigenvalues.data() + rep.eigenvalues.size());
+    if (sc.vehicles.size() > kListed)
+      o << "  ... (" << sc.vehicles.size() - kListed << " more vehicles)\n";
+    o << "  periodic Riccati per vehicle (" << rep.solutions.size()
+      << " distinct update patterns): " << (rep.converged ? "converged" : "NOT converged")
+      << " after at most " << rep.iterations << " sweeps (residual " << rep.residual << ")\n";
+    o << "  monodromy Psi = Phi_L ... Phi_1 (" << rep.state_dim << "x" << rep.state_dim
+      << ", block diagonal: " << rep.blocks.size() << " blocks of " << 3 * d << "x" << 3 * d
+      << "), eigenvalues by modulus:\n";
+    std::vector<std::complex<double>> ev(rep.eigenvalues.data(),
+                                         rep.eigenvalues.data() + rep.eigenvalues.size());
     std::sort(ev.begin(), ev.end(), [](auto a, auto b) { return std::abs(a) > std::abs(b); });
     int shown = 0;
     for (const auto& e : ev) {
@@ -63,13 +69,15 @@ MonodromySummary monodromy_report(const Scenario& sc) {
         break;
       }
       char buf[96];
-      std::snprintf(buf, sizeof(buf), "    |%.6f|  %+.6f %+.6fi\n", std::abs(e), e.real(), e.imag());
+      std::snprintf(buf, sizeof(buf), "    |%.6f|  %+.6f %+.6fi\n", std::abs(e), e.real(),
+                    e.imag());
       o << buf;
       ++shown;
     }
     char buf[160];
-    std::snprintf(buf, sizeof(buf), "  spectral radius %.6f (vehicle %d's block): %s\n", rep.spectral_radius,
-                  rep.worst_vehicle + 1, rep.stable ? "stable (< 1)" : "NOT stable (>= 1)");
+    std::snprintf(buf, sizeof(buf), "  spectral radius %.6f (vehicle %d's block): %s\n",
+                  rep.spectral_radius, rep.worst_vehicle + 1,
+                  rep.stable ? "stable (< 1)" : "NOT stable (>= 1)");
     o << buf;
     if (label == "initial") out.spectral_radius = rep.spectral_radius;
     out.stable = out.stable && rep.stable;

@@ -11,7 +11,7 @@ namespace skein::cosim {
 struct MonodromySummary {
   double spectral_radius = 0.0;
   bool stable = false;
-  std::string text;   // one screen: the sequence, gaps, the eigenvalues, the verdict
+  std::string text;  // one screen: the sequence, gaps, the eigenvalues, the verdict
 };
 
 // The initial sequence and every set_sequence of the timeline. Weights: Q = diag(q_target I, 0)

@@ -1,16 +1,15 @@
 #include "cosim/run.h"
 
-#include <nlohmann/json.hpp>
-
 #include <cerrno>
 #include <cinttypes>
-#include <cstring>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "cosim/monodromy.h"
 #include "render/renderer.h"
@@ -21,9 +20,10 @@ namespace skein::cosim {
 namespace {
 
 // The files a run writes (and that --overwrite may remove).
-const char* const kOutputFiles[] = {"trajectory.csv", "commands.csv",  "solves.csv",    "disturbances.csv",
-                                    "events.jsonl",   "summary.json",  "figure.png",    "video.mp4",
-                                    "ffmpeg.log",     "scenario.txt",  "figure_3d.png", "summary.json.tmp"};
+const char* const kOutputFiles[] = {"trajectory.csv",   "commands.csv",  "solves.csv",
+                                    "disturbances.csv", "events.jsonl",  "summary.json",
+                                    "figure.png",       "video.mp4",     "ffmpeg.log",
+                                    "scenario.txt",     "figure_3d.png", "summary.json.tmp"};
 
 // %.17g: round-trips every double exactly
 void put(std::FILE* f, double v) { std::fprintf(f, "%.17g", v); }
@@ -34,7 +34,8 @@ nlohmann::json num(double v) {
 }
 
 const char* const kTrajectoryHeader =
-    "step,time_s,vehicle,name,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,qw,qx,qy,qz,wx_B_radps,wy_B_radps,wz_B_radps\n";
+    "step,time_s,vehicle,name,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,qw,qx,qy,qz,wx_B_radps,wy_B_radps,"
+    "wz_B_radps\n";
 void write_trajectory(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
   for (std::size_t r = from; r < sim.trajectory().size(); ++r) {
@@ -44,9 +45,10 @@ void write_trajectory(const CoSimulation& sim, std::FILE* f, std::size_t from) {
       std::fprintf(f, "%" PRId64 ",", s.physics_step);
       put(f, static_cast<double>(s.physics_step) * sc.physics_step_s);
       std::fprintf(f, ",%zu,%s", i, sc.vehicles[i].name.c_str());
-      for (double v : {x.position_W_m.x(), x.position_W_m.y(), x.position_W_m.z(), x.velocity_W_mps.x(),
-                       x.velocity_W_mps.y(), x.velocity_W_mps.z(), x.q_WB.w(), x.q_WB.x(), x.q_WB.y(), x.q_WB.z(),
-                       x.angular_velocity_B_radps.x(), x.angular_velocity_B_radps.y(), x.angular_velocity_B_radps.z()}) {
+      for (double v : {x.position_W_m.x(), x.position_W_m.y(), x.position_W_m.z(),
+                       x.velocity_W_mps.x(), x.velocity_W_mps.y(), x.velocity_W_mps.z(), x.q_WB.w(),
+                       x.q_WB.x(), x.q_WB.y(), x.q_WB.z(), x.angular_velocity_B_radps.x(),
+                       x.angular_velocity_B_radps.y(), x.angular_velocity_B_radps.z()}) {
         std::fputc(',', f);
         put(f, v);
       }
@@ -71,7 +73,8 @@ void write_commands(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   }
 }
 
-const char* const kSolvesHeader = "vehicle,name,tick,time_s,status,nodes,solve_time_s,build_time_s,cost,disjunctions\n";
+const char* const kSolvesHeader =
+    "vehicle,name,tick,time_s,status,nodes,solve_time_s,build_time_s,cost,disjunctions\n";
 void write_solves(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
   for (std::size_t r = from; r < sim.solves().size(); ++r) {
@@ -84,8 +87,10 @@ void write_solves(const CoSimulation& sim, std::FILE* f, std::size_t from) {
     std::fputc(',', f);
     put(f, s.build_time_s);
     std::fputc(',', f);
-    if (std::isfinite(s.cost)) put(f, s.cost);
-    else std::fprintf(f, "inf");
+    if (std::isfinite(s.cost))
+      put(f, s.cost);
+    else
+      std::fprintf(f, "inf");
     std::fprintf(f, ",%d\n", s.disjunctions);
   }
 }
@@ -114,14 +119,17 @@ void write_events(const CoSimulation& sim, std::FILE* f, std::size_t from) {
     j["time_s"] = e.time_s;
     j["step"] = e.physics_step;
     j["kind"] = to_string(e.kind);
-    if (e.vehicle >= 0 && e.vehicle < static_cast<int>(sc.vehicles.size())) j["vehicle"] = sc.vehicles[e.vehicle].name;
+    if (e.vehicle >= 0 && e.vehicle < static_cast<int>(sc.vehicles.size()))
+      j["vehicle"] = sc.vehicles[e.vehicle].name;
     if (e.kind == RunEventKind::collision) {
-      j["with"] = e.other_kind == CollisionWith::obstacle ? sc.obstacles[e.other].name : sc.vehicles[e.other].name;
+      j["with"] = e.other_kind == CollisionWith::obstacle ? sc.obstacles[e.other].name
+                                                          : sc.vehicles[e.other].name;
       j["with_kind"] = to_string(e.other_kind);
       j["depth_m"] = e.depth_m;
     }
     if (!e.detail.empty()) j["detail"] = e.detail;
-    const std::string line = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+    const std::string line =
+        j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
     std::fputs(line.c_str(), f);
   }
 }
@@ -133,11 +141,16 @@ class OutputStreams {
  public:
   using Writer = void (*)(const CoSimulation&, std::FILE*, std::size_t);
   explicit OutputStreams(const std::filesystem::path& dir) {
-    add(dir, "trajectory.csv", kTrajectoryHeader, write_trajectory, [](const CoSimulation& s) { return s.trajectory().size(); });
-    add(dir, "commands.csv", kCommandsHeader, write_commands, [](const CoSimulation& s) { return s.commands().size(); });
-    add(dir, "solves.csv", kSolvesHeader, write_solves, [](const CoSimulation& s) { return s.solves().size(); });
-    add(dir, "disturbances.csv", kKicksHeader, write_kicks, [](const CoSimulation& s) { return s.kicks().size(); });
-    add(dir, "events.jsonl", "", write_events, [](const CoSimulation& s) { return s.events().size(); });
+    add(dir, "trajectory.csv", kTrajectoryHeader, write_trajectory,
+        [](const CoSimulation& s) { return s.trajectory().size(); });
+    add(dir, "commands.csv", kCommandsHeader, write_commands,
+        [](const CoSimulation& s) { return s.commands().size(); });
+    add(dir, "solves.csv", kSolvesHeader, write_solves,
+        [](const CoSimulation& s) { return s.solves().size(); });
+    add(dir, "disturbances.csv", kKicksHeader, write_kicks,
+        [](const CoSimulation& s) { return s.kicks().size(); });
+    add(dir, "events.jsonl", "", write_events,
+        [](const CoSimulation& s) { return s.events().size(); });
   }
   ~OutputStreams() { close(); }
   OutputStreams(const OutputStreams&) = delete;
@@ -155,7 +168,8 @@ class OutputStreams {
   void close() {
     for (auto& s : streams_)
       if (s.f) {
-        if (std::fclose(s.f) != 0) s.error = s.error.empty() ? std::string(std::strerror(errno)) : s.error;
+        if (std::fclose(s.f) != 0)
+          s.error = s.error.empty() ? std::string(std::strerror(errno)) : s.error;
         s.f = nullptr;
       }
   }
@@ -163,8 +177,9 @@ class OutputStreams {
   std::vector<std::string> problems() const {
     std::vector<std::string> out;
     for (const auto& s : streams_)
-      if (!s.error.empty()) out.push_back(s.path.string() + " incomplete (written up to row " + std::to_string(s.written) +
-                                          "): " + s.error);
+      if (!s.error.empty())
+        out.push_back(s.path.string() + " incomplete (written up to row " +
+                      std::to_string(s.written) + "): " + s.error);
     return out;
   }
 
@@ -220,7 +235,8 @@ class SummaryFile {
     // truncating the reservation frees its blocks for the text that follows at once
     std::FILE* f = std::fopen(tmp().c_str(), "w");
     if (!f) return std::string("cannot open ") + tmp().string() + ": " + std::strerror(errno);
-    const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
+    const bool ok =
+        std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
     const std::string err = ok ? "" : std::strerror(errno);
     std::fclose(f);
     if (!ok) return "cannot write " + tmp().string() + ": " + err;
@@ -239,7 +255,8 @@ class SummaryFile {
 
 }  // namespace
 
-std::string summary_json(const Scenario& sc, const RunMetrics& m, const std::vector<std::string>& notes) {
+std::string summary_json(const Scenario& sc, const RunMetrics& m,
+                         const std::vector<std::string>& notes) {
   nlohmann::json j;
   j["scenario"] = sc.name;
   j["variant"] = sc.variant;
@@ -256,15 +273,19 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m, const std::vec
                      {"max_penetration_m", m.max_penetration_m}};
   nlohmann::json pairs = nlohmann::json::array();
   for (const auto& p : m.pair_minima)
-    pairs.push_back({{"a", p.a}, {"b", p.b}, {"min_clearance_m", num(p.min_clearance_m)}, {"exact", p.exact},
+    pairs.push_back({{"a", p.a},
+                     {"b", p.b},
+                     {"min_clearance_m", num(p.min_clearance_m)},
+                     {"exact", p.exact},
                      {"time_s", p.time_s}});
   j["min_clearance"] = {{"vehicle_vehicle_m", num(m.min_clearance_vehicle_vehicle_m)},
                         {"vehicle_obstacle_m", num(m.min_clearance_vehicle_obstacle_m)},
                         {"vehicle_vehicle_exact", m.min_clearance_vehicle_vehicle_exact},
                         {"vehicle_obstacle_exact", m.min_clearance_vehicle_obstacle_exact},
                         {"pairs", pairs},
-                        {"note", "FCL signed clearance; pairs with exact=false never came within the "
-                                 "broadphase cutoff and carry a lower bound"}};
+                        {"note",
+                         "FCL signed clearance; pairs with exact=false never came within the "
+                         "broadphase cutoff and carry a lower bound"}};
   j["formation_error_m"] = {{"mean", m.formation_error_mean_m},
                             {"rms", m.formation_error_rms_m},
                             {"max", m.formation_error_max_m},
@@ -272,14 +293,15 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m, const std::vec
   nlohmann::json targets = nlohmann::json::array();
   for (const auto& t : m.targets) {
     std::vector<double> p(t.position_m.data(), t.position_m.data() + t.position_m.size());
-    targets.push_back({{"vehicle", t.vehicle},
-                       {"position_m", p},
-                       {"tolerance_m", t.tolerance_m},
-                       {"deadline_s", t.deadline_s},
-                       {"reached", t.reached_in_time},
-                       {"reached_s", t.reached_s ? nlohmann::json(*t.reached_s) : nlohmann::json(nullptr)},
-                       {"min_distance_m", num(t.min_distance_m)},
-                       {"final_distance_m", num(t.final_distance_m)}});
+    targets.push_back(
+        {{"vehicle", t.vehicle},
+         {"position_m", p},
+         {"tolerance_m", t.tolerance_m},
+         {"deadline_s", t.deadline_s},
+         {"reached", t.reached_in_time},
+         {"reached_s", t.reached_s ? nlohmann::json(*t.reached_s) : nlohmann::json(nullptr)},
+         {"min_distance_m", num(t.min_distance_m)},
+         {"final_distance_m", num(t.final_distance_m)}});
   }
   j["targets"] = targets;
   j["all_targets_reached"] = m.all_targets_reached;
@@ -315,15 +337,18 @@ void prepare_output_dir(const std::filesystem::path& dir, bool overwrite) {
       throw std::invalid_argument("--out " + dir.string() + ": exists and is not a folder");
     if (!fs::is_empty(dir, ec)) {
       if (!overwrite)
-        throw std::invalid_argument("--out " + dir.string() +
-                                    ": output folder exists and is not empty (pass --overwrite to replace a "
-                                    "previous run's files)");
+        throw std::invalid_argument(
+            "--out " + dir.string() +
+            ": output folder exists and is not empty (pass --overwrite to replace a "
+            "previous run's files)");
       for (const char* name : kOutputFiles) fs::remove(dir / name, ec);
       fs::remove_all(dir / "frames", ec);
     }
   } else {
     fs::create_directories(dir, ec);
-    if (ec) throw std::invalid_argument("--out " + dir.string() + ": cannot create the folder: " + ec.message());
+    if (ec)
+      throw std::invalid_argument("--out " + dir.string() +
+                                  ": cannot create the folder: " + ec.message());
   }
   // the folder must be writable before an hour of physics finds out otherwise
   const fs::path probe = dir / ".skein_write_probe";
@@ -338,7 +363,8 @@ render::FigureSpec figure_spec(const CoSimulation& sim) {
   const auto& sc = sim.scenario();
   render::FigureSpec spec;
   spec.title = sc.name + (sc.variant.empty() ? "" : " [" + sc.variant + "]") + "  —  " +
-               controller::to_string(sc.controller.scheme) + (sc.controller.robust ? ", robust" : ", nominal");
+               controller::to_string(sc.controller.scheme) +
+               (sc.controller.robust ? ", robust" : ", nominal");
   const std::size_t n = sc.vehicles.size();
   for (std::size_t i = 0; i < n; ++i) {
     render::Trajectory t;
@@ -428,7 +454,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   std::unique_ptr<render::VideoWriter> writer;
   render::Image image;
   render::CameraSpec cam;
-  cam.mode = sc.outputs.camera == CameraKind::top ? render::CameraMode::top_down : render::CameraMode::perspective;
+  cam.mode = sc.outputs.camera == CameraKind::top ? render::CameraMode::top_down
+                                                  : render::CameraMode::perspective;
   if (video) {
     render::RendererOptions ro;
     ro.width_px = sc.outputs.width_px;
@@ -464,9 +491,11 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   // the physics, with the logs streamed to disk as it goes (every simulated second) and a stop
   // request (SIGINT/SIGTERM in the CLI) honoured at the next step
   SummaryFile summary(opt.out_dir);
-  if (!summary.reserved()) res.notes.push_back("summary.json: could not reserve its space before the run");
+  if (!summary.reserved())
+    res.notes.push_back("summary.json: could not reserve its space before the run");
   OutputStreams streams(opt.out_dir);
-  const int64_t flush_every = std::max<int64_t>(1, static_cast<int64_t>(std::llround(1.0 / sc.physics_step_s)));
+  const int64_t flush_every =
+      std::max<int64_t>(1, static_cast<int64_t>(std::llround(1.0 / sc.physics_step_s)));
   bool interrupted = false;
   while (sim.step()) {
     if (opt.stop_requested && opt.stop_requested->load()) {
@@ -482,7 +511,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   res.metrics.robustness = robustness;
   res.metrics.interrupted = interrupted;
   if (interrupted)
-    res.notes.push_back("interrupted at t = " + std::to_string(sim.time_s()) + " s: outputs hold everything up to then");
+    res.notes.push_back("interrupted at t = " + std::to_string(sim.time_s()) +
+                        " s: outputs hold everything up to then");
   for (const auto& e : sim.events())
     if (e.kind == RunEventKind::notice) res.notes.push_back(e.detail);
   for (const auto& pbl : streams.problems()) res.notes.push_back(pbl);
@@ -548,7 +578,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     }
   });
   late("monodromy", [&] {
-    // per vehicle (the formation system is block diagonal): linear in the fleet, 100 vehicles ~0.1 s
+    // per vehicle (the formation system is block diagonal): linear in the fleet, 100 vehicles ~0.1
+    // s
     MonodromySummary mono = monodromy_report(sc);
     res.metrics.monodromy_spectral_radius = mono.spectral_radius;
   });

@@ -23,12 +23,12 @@
 namespace skein::cosim {
 
 struct RunOptions {
-  std::filesystem::path out_dir;      // required
-  bool overwrite = false;             // allow a non-empty out_dir (our own files are replaced)
-  std::optional<bool> video;          // unset: the scenario's outputs.video
-  bool render = true;                 // false (--no-render): no video, no figure
-  bool quiet = false;                 // no progress lines
-  ProgressHook progress;              // unset and !quiet: progress lines to stderr
+  std::filesystem::path out_dir;  // required
+  bool overwrite = false;         // allow a non-empty out_dir (our own files are replaced)
+  std::optional<bool> video;      // unset: the scenario's outputs.video
+  bool render = true;             // false (--no-render): no video, no figure
+  bool quiet = false;             // no progress lines
+  ProgressHook progress;          // unset and !quiet: progress lines to stderr
   // Set (e.g. by a SIGINT/SIGTERM handler) to stop the run at the next physics step: the outputs
   // then hold everything up to that step and summary.json says "interrupted": true.
   const std::atomic<bool>* stop_requested = nullptr;
@@ -37,10 +37,10 @@ struct RunOptions {
 struct RunResult {
   RunMetrics metrics;
   std::filesystem::path out_dir;
-  std::vector<std::string> notes;     // e.g. "video: ffmpeg not found, PNG frames written"
+  std::vector<std::string> notes;  // e.g. "video: ffmpeg not found, PNG frames written"
   bool figure_written = false;
   bool video_written = false;
-  render::FigureSpec figure;          // what figure.png shows (compare overlays reuse it)
+  render::FigureSpec figure;  // what figure.png shows (compare overlays reuse it)
 };
 
 // Refuses (std::invalid_argument naming the folder) to use an existing non-empty folder unless
@@ -50,8 +50,9 @@ void prepare_output_dir(const std::filesystem::path& dir, bool overwrite);
 // Checks everything that could fail before the physics starts (the output folder, the video
 // path and encoder), then runs with the logs streamed to the folder as it goes, writes
 // summary.json (atomically: temp file + rename, its space reserved before the run), and only then
-// the late stages (video, figures, monodromy), after which the summary is written again. Throws std::invalid_argument before
-// the run for bad options; after the run starts failures are notes in the result and summary.
+// the late stages (video, figures, monodromy), after which the summary is written again. Throws
+// std::invalid_argument before the run for bad options; after the run starts failures are notes in
+// the result and summary.
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
 
 // The summary as JSON text (what summary.json holds).

@@ -60,8 +60,8 @@ void Loader::read_timing(Reader& root) {
   auto spt = exact_ratio(sc.controller.tick_s, sc.physics_step_s);
   if (!spt || *spt < 1) {
     detail::fail(origin, "controller.tick_s",
-                 "must be a whole multiple of physics.step_s (" + fmt(sc.physics_step_s) + " s), got " +
-                     fmt(sc.controller.tick_s));
+                 "must be a whole multiple of physics.step_s (" + fmt(sc.physics_step_s) +
+                     " s), got " + fmt(sc.controller.tick_s));
   }
   sc.steps_per_tick = *spt;
   Reader d = root.child("duration_s");
@@ -74,15 +74,18 @@ void Loader::read_timing(Reader& root) {
                       : "must be at most " + fmt(kMaxDurationS) +
                             " s without --allow-long (which prints the estimated cost first)");
   auto steps = exact_ratio(sc.duration_s, sc.physics_step_s);
-  if (!steps) d.fail("must be a whole multiple of physics.step_s (" + fmt(sc.physics_step_s) + " s)");
+  if (!steps)
+    d.fail("must be a whole multiple of physics.step_s (" + fmt(sc.physics_step_s) + " s)");
   sc.total_steps = *steps;
 }
 
 int64_t Loader::tick_of(const Reader& r, double t) const {
   if (t < 0) r.fail("must be >= 0");
-  if (t > sc.duration_s) r.fail("is after the end of the run (duration_s = " + fmt(sc.duration_s) + ")");
+  if (t > sc.duration_s)
+    r.fail("is after the end of the run (duration_s = " + fmt(sc.duration_s) + ")");
   auto k = exact_ratio(t, sc.controller.tick_s);
-  if (!k) r.fail("must be a whole multiple of controller.tick_s (" + fmt(sc.controller.tick_s) + " s)");
+  if (!k)
+    r.fail("must be a whole multiple of controller.tick_s (" + fmt(sc.controller.tick_s) + " s)");
   return *k;
 }
 
@@ -104,14 +107,15 @@ void Loader::read_disturbances(Reader& root, const LoadOptions& opt) {
       d.kicks.bound_m = k.req_double("bound_m", detail::non_negative());
       const double span = (sc.workspace_max_m - sc.workspace_min_m).head(sc.dims).minCoeff();
       if (d.kicks.bound_m > 0.25 * span)
-        k.child("bound_m").fail("is more than a quarter of the workspace's smallest extent (" + fmt(span) + " m)");
+        k.child("bound_m").fail("is more than a quarter of the workspace's smallest extent (" +
+                                fmt(span) + " m)");
       if (k.has("axes")) {
         Reader a = k.child("axes");
         std::vector<std::string> names = a.as_strings();
         for (std::size_t i = 0; i < names.size(); ++i) {
           Reader ai = a.is_sequence() ? a.at(i) : a;
           std::string n = ai.as_choice(sc.dims == 3 ? std::vector<std::string>{"x", "y", "z"}
-                                                     : std::vector<std::string>{"x", "y"});
+                                                    : std::vector<std::string>{"x", "y"});
           int ax = n == "x" ? 0 : n == "y" ? 1 : 2;
           if (std::find(d.kicks.axes.begin(), d.kicks.axes.end(), ax) != d.kicks.axes.end())
             ai.fail("axis listed twice");
@@ -129,7 +133,8 @@ void Loader::read_disturbances(Reader& root, const LoadOptions& opt) {
         d.kicks.every_ticks = tick_of(e, s);
         if (d.kicks.every_ticks < 1) e.fail("must be at least one tick");
       } else {
-        d.kicks.every_ticks = k.get_int("every_ticks", d.kicks.every_ticks, detail::int_at_least(1));
+        d.kicks.every_ticks =
+            k.get_int("every_ticks", d.kicks.every_ticks, detail::int_at_least(1));
       }
       if (k.has("start_s")) {
         Reader e = k.child("start_s");
@@ -150,10 +155,12 @@ void Loader::read_disturbances(Reader& root, const LoadOptions& opt) {
       for (const auto& v : sc.vehicles) {
         const auto& Q = v.quadrotor;
         const double margin_N =
-            4.0 * Q.thrust_coeff_N_per_radps2 * Q.rotor_speed_max_radps * Q.rotor_speed_max_radps - Q.mass_kg * 9.81;
+            4.0 * Q.thrust_coeff_N_per_radps2 * Q.rotor_speed_max_radps * Q.rotor_speed_max_radps -
+            Q.mass_kg * 9.81;
         if (d.wind.max_force_N * std::sqrt(3.0) > margin_N)
-          w.child("max_force_N").fail("is more than vehicle '" + v.name + "' can hold against (thrust margin " +
-                                      fmt(margin_N) + " N over its weight)");
+          w.child("max_force_N")
+              .fail("is more than vehicle '" + v.name + "' can hold against (thrust margin " +
+                    fmt(margin_N) + " N over its weight)");
       }
       d.wind.correlation_time_s = w.get_double("correlation_time_s", 1.0, detail::positive());
       w.finish();
@@ -215,8 +222,8 @@ void Loader::read_outputs(Reader& root) {
     std::string c = r.child("camera").as_choice({"top", "perspective"});
     o.camera = c == "top" ? CameraKind::top : CameraKind::perspective;
   }
-  o.trajectory_every_steps =
-      static_cast<int>(r.get_int("trajectory_every_steps", o.trajectory_every_steps, detail::int_in_range(1, 100000)));
+  o.trajectory_every_steps = static_cast<int>(r.get_int(
+      "trajectory_every_steps", o.trajectory_every_steps, detail::int_in_range(1, 100000)));
   o.trail_s = r.get_double("trail_s", o.trail_s, detail::non_negative());
   r.finish();
 }
@@ -241,7 +248,8 @@ void Loader::parse(YAML::Node doc, const LoadOptions& opt) {
     sc.workspace_max_m = h;
     w.finish();
   }
-  if (sc.dims == 2 && !(sc.altitude_m > sc.workspace_min_m.z() && sc.altitude_m < sc.workspace_max_m.z()))
+  if (sc.dims == 2 &&
+      !(sc.altitude_m > sc.workspace_min_m.z() && sc.altitude_m < sc.workspace_max_m.z()))
     root.child("altitude_m").fail("must be inside the workspace's z range");
   read_physics(root);
   read_vehicles(root);
@@ -259,7 +267,8 @@ void Loader::parse(YAML::Node doc, const LoadOptions& opt) {
   try {
     controller::validate(sc.controller, sc.controller_vehicles());
   } catch (const std::invalid_argument& e) {
-    detail::fail(origin, "controller", std::string("the controller refuses the scenario: ") + e.what());
+    detail::fail(origin, "controller",
+                 std::string("the controller refuses the scenario: ") + e.what());
   }
 }
 
@@ -268,7 +277,6 @@ void Loader::parse(YAML::Node doc, const LoadOptions& opt) {
 namespace {
 
 using detail::Loader;
-
 
 std::filesystem::path default_assets_dir() {
   if (const char* e = std::getenv("SKEIN_ASSETS_DIR"); e && *e) return e;
@@ -293,7 +301,8 @@ YAML::Node read_yaml(const std::filesystem::path& file) {
   const auto bytes = std::filesystem::file_size(file, ec);
   if (ec) throw std::invalid_argument(name + ": cannot read its size: " + ec.message());
   if (bytes > kMaxScenarioBytes)
-    throw std::invalid_argument(name + ": " + std::to_string(bytes) + " bytes; a scenario file may have at most " +
+    throw std::invalid_argument(name + ": " + std::to_string(bytes) +
+                                " bytes; a scenario file may have at most " +
                                 std::to_string(kMaxScenarioBytes) + " bytes");
   YAML::Node doc;
   try {
@@ -337,7 +346,8 @@ std::vector<std::string> list_variants(const std::filesystem::path& file) {
 Scenario load_scenario(const std::filesystem::path& file, const LoadOptions& opt) {
   const std::string name = file.string();
   YAML::Node doc = read_yaml(file);
-  if (!doc.IsMap()) throw std::invalid_argument(name + ": the file must be a YAML mapping at the top level");
+  if (!doc.IsMap())
+    throw std::invalid_argument(name + ": the file must be a YAML mapping at the top level");
 
   // variants: a mapping name → overrides (keys may be dotted paths)
   YAML::Node variants = doc["variants"];
@@ -347,7 +357,8 @@ Scenario load_scenario(const std::filesystem::path& file, const LoadOptions& opt
       detail::fail_value(name, "variants", "must be a mapping (variant name: overrides)", variants);
     for (auto it = variants.begin(); it != variants.end(); ++it) {
       if (!it->second.IsMap())
-        detail::fail_value(name, "variants." + it->first.Scalar(), "must be a mapping of overrides", it->second);
+        detail::fail_value(name, "variants." + it->first.Scalar(), "must be a mapping of overrides",
+                           it->second);
       names.push_back(it->first.Scalar());
     }
   }
@@ -376,8 +387,9 @@ Scenario load_scenario(const std::filesystem::path& file, const LoadOptions& opt
   if (!opt.variant.empty() && std::find(names.begin(), names.end(), opt.variant) == names.end()) {
     std::string list;
     for (const auto& v : names) list += (list.empty() ? "" : ", ") + v;
-    throw std::invalid_argument(name + ": --variant " + opt.variant + ": no such variant (" +
-                                (names.empty() ? std::string("the file defines none") : "defined: " + list) + ")");
+    throw std::invalid_argument(
+        name + ": --variant " + opt.variant + ": no such variant (" +
+        (names.empty() ? std::string("the file defines none") : "defined: " + list) + ")");
   }
 
   // 3. --set overrides, all applied before one validation (an intermediate state may be invalid:
@@ -401,16 +413,18 @@ Scenario load_scenario(const std::filesystem::path& file, const LoadOptions& opt
     detail::apply_override(chosen, key, value, origin);
     set_origin += (set_origin.empty() ? "" : ", ") + std::string("--set ") + o;
   }
-  if (!opt.overrides.empty()) sc = parse_checked(YAML::Clone(chosen), name + " (" + set_origin + ")", file, opt);
+  if (!opt.overrides.empty())
+    sc = parse_checked(YAML::Clone(chosen), name + " (" + set_origin + ")", file, opt);
   sc.variant = opt.variant;
   sc.variant_names = names;
   sc.overrides = opt.overrides;
   const auto& dist = sc.disturbances;
   const bool seeded = (dist.kicks.enabled && dist.kicks.bound_m > 0) || dist.wind.max_force_N > 0;
   if (opt.seed && !seeded)
-    sc.notes.push_back("--seed " + std::to_string(*opt.seed) +
-                       " has no effect: the scenario has no disturbances (kicks or wind), so every seed flies the "
-                       "same trajectory");
+    sc.notes.push_back(
+        "--seed " + std::to_string(*opt.seed) +
+        " has no effect: the scenario has no disturbances (kicks or wind), so every seed flies the "
+        "same trajectory");
   return sc;
 }
 

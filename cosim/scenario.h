@@ -10,7 +10,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -19,9 +18,9 @@
 #include <string>
 #include <vector>
 
+#include "controller/controller_config.h"
 #include "geometry/mesh.h"
 #include "geometry/polytope.h"
-#include "controller/controller_config.h"
 #include "sim/autopilot.h"
 #include "sim/quadrotor.h"
 
@@ -31,11 +30,11 @@ struct VehicleConfig {
   std::string name;
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // planar: z = altitude_m
   double yaw_rad = 0.0;
-  std::string preset = "crazyflie2";               // sim/quadrotor.h preset name
-  sim::QuadrotorParams quadrotor;                  // the preset with the file's overrides
-  sim::AutopilotParams autopilot;                  // defaults with the file's overrides
-  double radius_m = 0.0;            // FCL sphere radius; 0 in the file = the preset's bounding radius
-  double margin_m = 0.1;            // added to radius_m for the MPC's r_v (eq. (25))
+  std::string preset = "crazyflie2";  // sim/quadrotor.h preset name
+  sim::QuadrotorParams quadrotor;     // the preset with the file's overrides
+  sim::AutopilotParams autopilot;     // defaults with the file's overrides
+  double radius_m = 0.0;  // FCL sphere radius; 0 in the file = the preset's bounding radius
+  double margin_m = 0.1;  // added to radius_m for the MPC's r_v (eq. (25))
   // What the controller knows of this vehicle: its model of the autopilot's outer loop
   // (controller.md §2; defaults: the autopilot's x-axis gains), r_v = radius_m + margin_m and H_i.
   // Filled at load; name and radius_m are kept in step with the fields above.
@@ -49,7 +48,7 @@ struct ObstacleConfig {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d rpy_rad = Eigen::Vector3d::Zero();  // roll, pitch, yaw (applied z·y·x)
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
-  bool known_in_advance = true;     // false: pop-up, known inside the detection range (eq. (27))
+  bool known_in_advance = true;  // false: pop-up, known inside the detection range (eq. (27))
   // Filled at load (LoadOptions::check_meshes): the convex mesh in its own frame, as loaded, and
   // the obstacle in the world frame (pose and scale applied).
   std::shared_ptr<const geometry::TriangleMesh> mesh_B;
@@ -59,15 +58,15 @@ struct ObstacleConfig {
 
 struct KickConfig {
   bool enabled = false;
-  double bound_m = 0.0;                 // each kicked axis gets U(−bound, bound)
-  std::vector<int> axes;                // 0 = x, 1 = y, 2 = z
-  int64_t every_ticks = 3;              // period in controller ticks
-  int64_t start_tick = 1;               // first kick (ticks); kicks land just before a tick's solves
-  std::vector<std::string> vehicles;    // empty: all
+  double bound_m = 0.0;               // each kicked axis gets U(−bound, bound)
+  std::vector<int> axes;              // 0 = x, 1 = y, 2 = z
+  int64_t every_ticks = 3;            // period in controller ticks
+  int64_t start_tick = 1;             // first kick (ticks); kicks land just before a tick's solves
+  std::vector<std::string> vehicles;  // empty: all
 };
 
-struct WindConfig {                    // sim/disturbance.h WindParams, same vehicles for all
-  double max_force_N = 0.0;             // per-axis bound of the random force; 0 = no wind
+struct WindConfig {          // sim/disturbance.h WindParams, same vehicles for all
+  double max_force_N = 0.0;  // per-axis bound of the random force; 0 = no wind
   double correlation_time_s = 1.0;
 };
 
@@ -79,16 +78,16 @@ struct DisturbanceConfig {
 
 struct TargetCriterion {
   std::string vehicle;
-  Eigen::VectorXd position_m;           // dims
+  Eigen::VectorXd position_m;  // dims
   double tolerance_m = 0.5;
   double deadline_s = 0.0;
 };
 
 struct SuccessCriteria {
   std::vector<TargetCriterion> targets;
-  bool expect_collisions = false;       // false: zero FCL collisions expected
-  bool expect_infeasible = false;       // true: the run is expected to report infeasible solves
-  bool expect_targets_reached = true;   // false: the targets are reported, and expected to be missed
+  bool expect_collisions = false;      // false: zero FCL collisions expected
+  bool expect_infeasible = false;      // true: the run is expected to report infeasible solves
+  bool expect_targets_reached = true;  // false: the targets are reported, and expected to be missed
 };
 
 enum class CameraKind { top, perspective };
@@ -97,25 +96,25 @@ struct OutputSettings {
   int fps = 30;
   int width_px = 1280, height_px = 720;
   CameraKind camera = CameraKind::top;
-  int trajectory_every_steps = 10;      // trajectory.csv decimation (physics steps)
-  double trail_s = 0.0;                 // trail length in the video (0: whole run)
+  int trajectory_every_steps = 10;  // trajectory.csv decimation (physics steps)
+  double trail_s = 0.0;             // trail length in the video (0: whole run)
 };
 
 struct Scenario {
   std::string name;
   std::string description;
-  std::string variant;                  // "" when the base
+  std::string variant;                     // "" when the base
   std::vector<std::string> variant_names;  // every variant the file defines
   std::vector<std::string> overrides;      // the --set overrides applied, in order ("key=value")
   std::vector<std::string> notes;          // what the loader accepted but a user should hear of
   std::filesystem::path file;
   std::filesystem::path assets_dir;
-  int dims = 2;                         // 2: planar at altitude_m; 3: full 3D
+  int dims = 2;  // 2: planar at altitude_m; 3: full 3D
   double altitude_m = 1.0;
   double physics_step_s = 0.0025;
-  int64_t steps_per_tick = 40;          // tick_s / physics_step_s, exact (validated)
+  int64_t steps_per_tick = 40;  // tick_s / physics_step_s, exact (validated)
   double duration_s = 10.0;
-  int64_t total_steps = 4000;           // duration_s / physics_step_s, rounded (validated exact)
+  int64_t total_steps = 4000;  // duration_s / physics_step_s, rounded (validated exact)
   Eigen::Vector3d workspace_min_m = Eigen::Vector3d::Constant(-100);
   Eigen::Vector3d workspace_max_m = Eigen::Vector3d::Constant(100);
   std::vector<VehicleConfig> vehicles;
@@ -133,19 +132,19 @@ struct Scenario {
   int vehicle_index(const std::string& name) const;  // −1 if absent
   std::vector<std::string> vehicle_names() const;
   std::vector<controller::VehicleSpec> controller_vehicles() const;
-  // Planar runs: the vehicles fly in the band altitude_m ± this (the largest r_v = radius + margin);
-  // the controller avoids each obstacle's footprint over the band (controller/obstacle.h).
+  // Planar runs: the vehicles fly in the band altitude_m ± this (the largest r_v = radius +
+  // margin); the controller avoids each obstacle's footprint over the band (controller/obstacle.h).
   double planar_band_half_height_m() const;
   double tick_s() const { return controller.tick_s; }
 };
 
 struct LoadOptions {
-  std::string variant;                  // "" = base
-  std::vector<std::string> overrides;   // "key.path=value" (value parsed as YAML)
-  std::optional<uint64_t> seed;         // overrides disturbances.seed
-  std::filesystem::path assets_dir;     // "" = <repo>/assets (SKEIN_ASSETS_DIR or compiled default)
-  bool check_meshes = true;             // load meshes, check obstacle/start overlaps
-  bool allow_long = false;              // lift the practical bounds (duration > 1 h, > 200 vehicles)
+  std::string variant;                 // "" = base
+  std::vector<std::string> overrides;  // "key.path=value" (value parsed as YAML)
+  std::optional<uint64_t> seed;        // overrides disturbances.seed
+  std::filesystem::path assets_dir;    // "" = <repo>/assets (SKEIN_ASSETS_DIR or compiled default)
+  bool check_meshes = true;            // load meshes, check obstacle/start overlaps
+  bool allow_long = false;             // lift the practical bounds (duration > 1 h, > 200 vehicles)
 };
 
 // Load, merge variant and overrides, validate. Throws std::invalid_argument (see top).

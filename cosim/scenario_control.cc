@@ -1,12 +1,12 @@
 // The controller's sections of a scenario: the controller block (filled straight into
 // controller::ControllerConfig), update sequences, groups and formations, the timeline. Part of the
 // loader (scenario_loader.h).
-#include "cosim/scenario_loader.h"
-
 #include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
+
+#include "cosim/scenario_loader.h"
 
 namespace skein::cosim::detail {
 
@@ -18,7 +18,8 @@ controller::UpdateSequence Loader::read_sequence(Reader r) const {
     Reader e = r.at(i);
     std::vector<std::string> group = e.as_strings();
     if (group.empty()) e.fail("must name at least one vehicle");
-    for (std::size_t k = 0; k < group.size(); ++k) vehicle_or_fail(e.is_sequence() ? e.at(k) : e, group[k]);
+    for (std::size_t k = 0; k < group.size(); ++k)
+      vehicle_or_fail(e.is_sequence() ? e.at(k) : e, group[k]);
     names.push_back(group);
   }
   try {
@@ -77,7 +78,8 @@ controller::GroupSpec Loader::read_group(Reader r, std::set<std::string>* used) 
       Reader mk = mr.is_sequence() ? mr.at(k) : mr;
       const int i = vehicle_or_fail(mk, names[k]);
       if (names[k] == leader) mk.fail("the leader is not a member (list wingmen only)");
-      if (used && !used->insert(names[k]).second) mk.fail("vehicle already belongs to another group");
+      if (used && !used->insert(names[k]).second)
+        mk.fail("vehicle already belongs to another group");
       if (std::count(names.begin(), names.end(), names[k]) > 1) mk.fail("member listed twice");
       g.members.push_back(i);
     }
@@ -114,22 +116,25 @@ void Loader::read_controller(Reader& root) {
   std::vector<std::vector<int>> each_alone;
   for (std::size_t i = 0; i < sc.vehicles.size(); ++i) each_alone.push_back({static_cast<int>(i)});
   if (!root.has("controller")) {
-    c.update_sequence = controller::UpdateSequence(each_alone, static_cast<int>(sc.vehicles.size()));
+    c.update_sequence =
+        controller::UpdateSequence(each_alone, static_cast<int>(sc.vehicles.size()));
     return;
   }
   Reader r = root.child("controller");
   r.require_map();
   using controller::Scheme;
   if (r.has("scheme")) {
-    std::string s = r.child("scheme").as_choice({"multiplexed", "simultaneous", "centralized", "direct"});
+    std::string s =
+        r.child("scheme").as_choice({"multiplexed", "simultaneous", "centralized", "direct"});
     c.scheme = s == "multiplexed"    ? Scheme::multiplexed
                : s == "simultaneous" ? Scheme::simultaneous
                : s == "centralized"  ? Scheme::centralized
                                      : Scheme::direct;
   }
-  c.update_sequence = r.has("update_sequence")
-                          ? read_sequence(r.child("update_sequence"))
-                          : controller::UpdateSequence(each_alone, static_cast<int>(sc.vehicles.size()));
+  c.update_sequence =
+      r.has("update_sequence")
+          ? read_sequence(r.child("update_sequence"))
+          : controller::UpdateSequence(each_alone, static_cast<int>(sc.vehicles.size()));
   c.tick_s = r.get_double("tick_s", c.tick_s, detail::positive());
   // checked in int64 before the narrowing (4294967299 once became a horizon of 3)
   c.horizon = static_cast<int>(r.get_int("horizon", c.horizon, detail::int_in_range(1, 50)));
@@ -155,7 +160,8 @@ void Loader::read_controller(Reader& root) {
   }
   c.d_safe_m = r.get_double("d_safe_m", c.d_safe_m, detail::positive());
   c.d_com_m = r.get_double("d_com_m", c.d_com_m, detail::positive());
-  if (c.d_com_m <= c.d_safe_m) r.child("d_com_m").fail("must be > d_safe_m (" + fmt(c.d_safe_m) + ")");
+  if (c.d_com_m <= c.d_safe_m)
+    r.child("d_com_m").fail("must be > d_safe_m (" + fmt(c.d_safe_m) + ")");
   if (r.has("robust")) {
     Reader b = r.child("robust");
     b.require_map();
@@ -165,7 +171,8 @@ void Loader::read_controller(Reader& root) {
     // a bound beyond the workspace is a typo, not a disturbance: every solve would be infeasible
     const double span = (sc.workspace_max_m - sc.workspace_min_m).head(d).minCoeff();
     if (w_bar > 0.25 * span)
-      b.child("w_bar_m").fail("is more than a quarter of the workspace's smallest extent (" + fmt(span) +
+      b.child("w_bar_m").fail("is more than a quarter of the workspace's smallest extent (" +
+                              fmt(span) +
                               " m): the tightened constraints would leave nothing to fly in");
     c.w_bar_m = Eigen::VectorXd::Constant(d, w_bar);
     c.model_uncertainty_eps = b.get_double("eps", c.model_uncertainty_eps, [](double x) {
@@ -180,20 +187,21 @@ void Loader::read_controller(Reader& root) {
     } else {
       p.require_map();
       c.popup_constraint = p.get_bool("enabled", true);
-      c.popup_polygon_sides =
-          static_cast<int>(p.get_int("polygon_sides", c.popup_polygon_sides, detail::int_in_range(3, 64)));
+      c.popup_polygon_sides = static_cast<int>(
+          p.get_int("polygon_sides", c.popup_polygon_sides, detail::int_in_range(3, 64)));
       p.finish();
     }
   }
   c.inter_sample = r.get_bool("inter_sample", c.inter_sample);
-  c.neighbour_count =
-      static_cast<int>(r.get_int("neighbour_count", c.neighbour_count, detail::int_in_range(1, 16)));
+  c.neighbour_count = static_cast<int>(
+      r.get_int("neighbour_count", c.neighbour_count, detail::int_in_range(1, 16)));
   if (r.has("terminal")) {
     Reader t = r.child("terminal");
     t.require_map();
     c.leader_terminal_set = t.get_bool("leader_set", c.leader_terminal_set);
     c.terminal_hold_set = t.get_bool("hold_set", c.terminal_hold_set);
-    c.terminal_hold_radius_m = t.get_double("hold_radius_m", c.terminal_hold_radius_m, detail::positive());
+    c.terminal_hold_radius_m =
+        t.get_double("hold_radius_m", c.terminal_hold_radius_m, detail::positive());
     t.finish();
   }
   if (r.has("tightening_feedback"))
@@ -317,7 +325,8 @@ void Loader::read_timeline(Reader& root) {
         t.new_groups.push_back(ng);
       }
       if (used != old_set)
-        into.fail_plain("the new groups must together hold exactly the vehicles of '" + g.name + "'");
+        into.fail_plain("the new groups must together hold exactly the vehicles of '" + g.name +
+                        "'");
       remove_group(t.group);
       for (const auto& ng : t.new_groups) {
         for (const auto& o : groups)
@@ -343,11 +352,13 @@ void Loader::read_timeline(Reader& root) {
       std::set<std::string> used;
       controller::GroupSpec ng = read_group(s.child("into"), &used);
       if (used != all)
-        s.child("into").fail_plain("the merged group must hold exactly the vehicles of the merged groups");
+        s.child("into").fail_plain(
+            "the merged group must hold exactly the vehicles of the merged groups");
       t.new_groups.push_back(ng);
       for (const auto& name : t.merge_groups) remove_group(name);
       for (const auto& o : groups)
-        if (o.name == ng.name) s.child("into").fail_plain("group name '" + ng.name + "' is already in use");
+        if (o.name == ng.name)
+          s.child("into").fail_plain("group name '" + ng.name + "' is already in use");
       groups.push_back(ng);
       s.finish();
     }
@@ -357,7 +368,9 @@ void Loader::read_timeline(Reader& root) {
       t.update_sequence = read_sequence(r.child("set_sequence"));
     }
     if (kinds != 1)
-      r.fail_plain("each event needs at_s and exactly one of set_target, set_formation, split, merge, set_sequence");
+      r.fail_plain(
+          "each event needs at_s and exactly one of set_target, set_formation, split, merge, "
+          "set_sequence");
     r.finish();
     events.push_back(t);
   }

@@ -25,36 +25,40 @@ std::string describe(const Scenario& s) {
     for (const auto& v : s.variant_names) o << " " << v;
     o << "\n";
   }
-  o << "  " << (s.dims == 2 ? "planar at z = " + fmt(s.altitude_m) + " m" : std::string("3D")) << ", duration "
-    << s.duration_s << " s, physics step " << s.physics_step_s << " s (" << s.total_steps << " steps), tick "
-    << s.controller.tick_s << " s (" << s.steps_per_tick << " steps)\n";
+  o << "  " << (s.dims == 2 ? "planar at z = " + fmt(s.altitude_m) + " m" : std::string("3D"))
+    << ", duration " << s.duration_s << " s, physics step " << s.physics_step_s << " s ("
+    << s.total_steps << " steps), tick " << s.controller.tick_s << " s (" << s.steps_per_tick
+    << " steps)\n";
   o << "  workspace " << fmt_vec(s.workspace_min_m) << " .. " << fmt_vec(s.workspace_max_m) << "\n";
   o << "  vehicles (" << s.vehicles.size() << "):\n";
   for (const auto& v : s.vehicles)
-    o << "    " << v.name << " at " << fmt_vec(v.position_m) << " yaw " << v.yaw_rad << ", " << v.preset
-      << " (" << v.quadrotor.mass_kg << " kg), radius " << v.radius_m << " m, H " << v.controller.detection_range_m
-      << " m, kp " << v.autopilot.k_p_per_s2(0) << " kd " << v.autopilot.k_d_per_s(0) << "\n";
+    o << "    " << v.name << " at " << fmt_vec(v.position_m) << " yaw " << v.yaw_rad << ", "
+      << v.preset << " (" << v.quadrotor.mass_kg << " kg), radius " << v.radius_m << " m, H "
+      << v.controller.detection_range_m << " m, kp " << v.autopilot.k_p_per_s2(0) << " kd "
+      << v.autopilot.k_d_per_s(0) << "\n";
   const auto& c = s.controller;
   const std::vector<std::string> names = s.vehicle_names();
-  o << "  controller: " << controller::to_string(c.scheme) << ", sequence (" << c.update_sequence.text(names)
-    << "), N = " << c.horizon << ", Q_f = " << controller::target_weight(c)(0, 0)
-    << " I, Q_l = " << controller::formation_weight(c)(0, 0) << " I, R = " << controller::input_weight(c)(0, 0)
-    << " I\n";
+  o << "  controller: " << controller::to_string(c.scheme) << ", sequence ("
+    << c.update_sequence.text(names) << "), N = " << c.horizon
+    << ", Q_f = " << controller::target_weight(c)(0, 0)
+    << " I, Q_l = " << controller::formation_weight(c)(0, 0)
+    << " I, R = " << controller::input_weight(c)(0, 0) << " I\n";
   const double w_bar = c.w_bar_m.size() ? c.w_bar_m.maxCoeff() : 0.0;
-  o << "    |v| <= " << c.limits.v_max_mps << " m/s, |a| <= " << c.limits.a_max_mps2 << " m/s^2, d_safe "
-    << c.d_safe_m << " m, d_com " << c.d_com_m << " m, "
+  o << "    |v| <= " << c.limits.v_max_mps << " m/s, |a| <= " << c.limits.a_max_mps2
+    << " m/s^2, d_safe " << c.d_safe_m << " m, d_com " << c.d_com_m << " m, "
     << (c.robust ? "robust (w = " + fmt(w_bar) + " m, eps " + fmt(c.model_uncertainty_eps) + ")"
                  : std::string("nominal"))
     << ", pop-up constraint " << (c.popup_constraint ? "on" : "off") << ", inter-sample "
     << (c.inter_sample ? "on" : "off") << ", node limit " << c.solver.node_limit << "\n"
-    << "    tightening feedback " << controller::to_string(c.tightening_feedback) << ", terminal: leader set "
-    << (c.leader_terminal_set ? "on" : "off") << ", hold set " << (c.terminal_hold_set ? "on" : "off")
-    << " (radius " << c.terminal_hold_radius_m << " m), " << c.neighbour_count << " neighbours\n";
+    << "    tightening feedback " << controller::to_string(c.tightening_feedback)
+    << ", terminal: leader set " << (c.leader_terminal_set ? "on" : "off") << ", hold set "
+    << (c.terminal_hold_set ? "on" : "off") << " (radius " << c.terminal_hold_radius_m << " m), "
+    << c.neighbour_count << " neighbours\n";
   o << "  obstacles (" << s.obstacles.size() << "):\n";
   for (const auto& ob : s.obstacles) {
-    o << "    " << ob.name << ": " << ob.mesh << " at " << fmt_vec(ob.position_m) << " rpy " << fmt_vec(ob.rpy_rad)
-      << " rad, scale "
-      << fmt_vec(ob.scale) << (ob.known_in_advance ? "" : " (pop-up)");
+    o << "    " << ob.name << ": " << ob.mesh << " at " << fmt_vec(ob.position_m) << " rpy "
+      << fmt_vec(ob.rpy_rad) << " rad, scale " << fmt_vec(ob.scale)
+      << (ob.known_in_advance ? "" : " (pop-up)");
     if (ob.polytope_W) o << ", " << ob.polytope_W->num_faces() << " faces";
     o << "\n";
     for (const auto& w : ob.mesh_warnings) o << "      warning: " << w << "\n";
@@ -63,8 +67,10 @@ std::string describe(const Scenario& s) {
     std::string out = g.name + ": leader " + names[static_cast<std::size_t>(g.members[0])];
     if (g.members.size() > 1) {
       out += ", members";
-      for (std::size_t k = 1; k < g.members.size(); ++k) out += " " + names[static_cast<std::size_t>(g.members[k])];
-      out += std::string(", ") + controller::to_string(g.formation.shape) + " spacing " + fmt(g.formation.spacing_m) + " m";
+      for (std::size_t k = 1; k < g.members.size(); ++k)
+        out += " " + names[static_cast<std::size_t>(g.members[k])];
+      out += std::string(", ") + controller::to_string(g.formation.shape) + " spacing " +
+             fmt(g.formation.spacing_m) + " m";
     }
     return out + ", target " + fmt_vec(g.target_m);
   };
@@ -73,10 +79,12 @@ std::string describe(const Scenario& s) {
   if (!c.timeline.empty()) {
     o << "  timeline:\n";
     for (const auto& t : c.timeline) {
-      o << "    t = " << static_cast<double>(t.tick) * c.tick_s << " s: " << controller::to_string(t.kind);
+      o << "    t = " << static_cast<double>(t.tick) * c.tick_s
+        << " s: " << controller::to_string(t.kind);
       if (!t.group.empty()) o << " " << t.group;
       if (t.kind == controller::TaskKind::set_target) o << " -> " << fmt_vec(t.target_m);
-      if (t.kind == controller::TaskKind::set_sequence) o << " (" << t.update_sequence.text(names) << ")";
+      if (t.kind == controller::TaskKind::set_sequence)
+        o << " (" << t.update_sequence.text(names) << ")";
       for (const auto& g : t.new_groups) o << " [" << group_text(g) << "]";
       o << "\n";
     }
@@ -90,8 +98,9 @@ std::string describe(const Scenario& s) {
     << (s.success.expect_collisions ? "collisions expected" : "zero collisions expected")
     << (s.success.expect_infeasible ? ", infeasible solves expected" : "") << "\n";
   o << "  outputs: video " << (s.outputs.video ? "on" : "off") << " (" << s.outputs.width_px << "x"
-    << s.outputs.height_px << " @ " << s.outputs.fps << " fps, " << (s.outputs.camera == CameraKind::top ? "top" : "perspective")
-    << "), trajectory every " << s.outputs.trajectory_every_steps << " steps\n";
+    << s.outputs.height_px << " @ " << s.outputs.fps << " fps, "
+    << (s.outputs.camera == CameraKind::top ? "top" : "perspective") << "), trajectory every "
+    << s.outputs.trajectory_every_steps << " steps\n";
   return o.str();
 }
 

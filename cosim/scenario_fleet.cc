@@ -1,21 +1,23 @@
 // The fleet's sections of a scenario: vehicles (preset, quadrotor, autopilot, model) and obstacles
 // (mesh, pose, hull, planar footprint). Part of the loader (scenario_loader.h).
-#include "cosim/scenario_loader.h"
-
 #include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
 
+#include "cosim/scenario_loader.h"
 #include "geometry/mesh.h"
 #include "sim/quadrotor.h"
 
 namespace skein::cosim::detail {
 
 // --- helpers -------------------------------------------------------------------------
-Eigen::VectorXd Loader::read_point(Reader r) const { return r.as_vector(static_cast<std::size_t>(sc.dims)); }
+Eigen::VectorXd Loader::read_point(Reader r) const {
+  return r.as_vector(static_cast<std::size_t>(sc.dims));
+}
 
-void Loader::check_in_workspace(const Reader& r, const Eigen::VectorXd& p, const std::string& what) const {
+void Loader::check_in_workspace(const Reader& r, const Eigen::VectorXd& p,
+                                const std::string& what) const {
   for (int a = 0; a < sc.dims; ++a) {
     if (p(a) < sc.workspace_min_m(a) || p(a) > sc.workspace_max_m(a))
       r.fail(what + " is outside the workspace [" + fmt_vec(sc.workspace_min_m.head(sc.dims)) +
@@ -79,11 +81,13 @@ void Loader::read_vehicle_fields(Reader& r, VehicleConfig& v, bool is_default) {
       q.fail_plain(e.what());
     }
     // a vehicle that cannot lift itself cannot fly the scenario (a 1e9 kg mass once passed check)
-    const double max_thrust_N = 4.0 * Q.thrust_coeff_N_per_radps2 * Q.rotor_speed_max_radps * Q.rotor_speed_max_radps;
+    const double max_thrust_N =
+        4.0 * Q.thrust_coeff_N_per_radps2 * Q.rotor_speed_max_radps * Q.rotor_speed_max_radps;
     const double weight_N = Q.mass_kg * 9.81;
     if (!(max_thrust_N > 1.2 * weight_N))
-      q.fail_plain("the rotors lift at most " + fmt(max_thrust_N) + " N, the weight is " + fmt(weight_N) +
-                   " N (mass_kg = " + fmt(Q.mass_kg) + "): thrust-to-weight must exceed 1.2");
+      q.fail_plain("the rotors lift at most " + fmt(max_thrust_N) + " N, the weight is " +
+                   fmt(weight_N) + " N (mass_kg = " + fmt(Q.mass_kg) +
+                   "): thrust-to-weight must exceed 1.2");
   }
   if (r.has("autopilot")) {
     Reader a = r.child("autopilot");
@@ -121,8 +125,10 @@ void Loader::read_vehicle_fields(Reader& r, VehicleConfig& v, bool is_default) {
   if (r.has("model")) {
     Reader m = r.child("model");
     m.require_map();
-    v.controller.model.kp_per_s2 = m.get_double("kp_per_s2", v.controller.model.kp_per_s2, detail::positive());
-    v.controller.model.kd_per_s = m.get_double("kd_per_s", v.controller.model.kd_per_s, detail::non_negative());
+    v.controller.model.kp_per_s2 =
+        m.get_double("kp_per_s2", v.controller.model.kp_per_s2, detail::positive());
+    v.controller.model.kd_per_s =
+        m.get_double("kd_per_s", v.controller.model.kd_per_s, detail::non_negative());
     m.finish();
   }
   r.finish();
@@ -141,15 +147,14 @@ void Loader::read_vehicles(Reader& root) {
   if (vs.size() == 0) vs.fail("must list at least one vehicle");
   const std::size_t max_vehicles = allow_long ? kMaxVehiclesLong : kMaxVehicles;
   if (vs.size() > max_vehicles)
-    vs.fail_plain("lists " + std::to_string(vs.size()) + " vehicles; at most " + std::to_string(max_vehicles) +
-                  (allow_long ? "" : " without --allow-long"));
+    vs.fail_plain("lists " + std::to_string(vs.size()) + " vehicles; at most " +
+                  std::to_string(max_vehicles) + (allow_long ? "" : " without --allow-long"));
   for (std::size_t i = 0; i < vs.size(); ++i) {
     Reader r = vs.at(i);
     r.require_map();
     VehicleConfig v = def;
     read_vehicle_fields(r, v, false);
-    if (sc.vehicle_index(v.name) >= 0)
-      r.child("name").fail("duplicate vehicle name");
+    if (sc.vehicle_index(v.name) >= 0) r.child("name").fail("duplicate vehicle name");
     if (v.radius_m <= 0) v.radius_m = sim::bounding_radius_m(v.quadrotor);
     v.controller.name = v.name;
     v.controller.model.dims = sc.dims;
@@ -161,8 +166,10 @@ void Loader::read_vehicles(Reader& root) {
     for (std::size_t j = i + 1; j < sc.vehicles.size(); ++j) {
       const double d = (sc.vehicles[i].position_m - sc.vehicles[j].position_m).norm();
       if (d <= sc.vehicles[i].radius_m + sc.vehicles[j].radius_m)
-        vs.at(j).child("position_m").fail("starts overlapping vehicle '" + sc.vehicles[i].name +
-                                          "' (centres " + fmt(d) + " m apart)");
+        vs.at(j)
+            .child("position_m")
+            .fail("starts overlapping vehicle '" + sc.vehicles[i].name + "' (centres " + fmt(d) +
+                  " m apart)");
     }
 }
 
@@ -187,7 +194,8 @@ void Loader::read_obstacles(Reader& root) {
   Reader os = root.child("obstacles");
   os.require_sequence();
   if (os.size() > kMaxObstacles)
-    os.fail_plain("lists " + std::to_string(os.size()) + " obstacles; at most " + std::to_string(kMaxObstacles));
+    os.fail_plain("lists " + std::to_string(os.size()) + " obstacles; at most " +
+                  std::to_string(kMaxObstacles));
   for (std::size_t i = 0; i < os.size(); ++i) {
     Reader r = os.at(i);
     r.require_map();
@@ -244,9 +252,9 @@ void Loader::load_obstacle_mesh(const Reader& r, ObstacleConfig& o) const {
     o.mesh_warnings.pop_back();
     const geometry::PlacedVolumes pv = geometry::placed_volumes(res, o.scale);
     o.mesh_warnings.push_back("obstacle '" + o.name + "' (file " + o.mesh +
-                              "): not convex, replaced by its convex hull: volume " + fmt(pv.source_volume_m3) +
-                              " m³ → " + fmt(pv.hull_volume_m3) + " m³ (+" +
-                              fmt(100 * pv.volume_growth_fraction) + " %)");
+                              "): not convex, replaced by its convex hull: volume " +
+                              fmt(pv.source_volume_m3) + " m³ → " + fmt(pv.hull_volume_m3) +
+                              " m³ (+" + fmt(100 * pv.volume_growth_fraction) + " %)");
   }
   o.mesh_B = std::make_shared<geometry::TriangleMesh>(res.mesh);
   const Eigen::Matrix3d R = (Eigen::AngleAxisd(o.rpy_rad(2), Eigen::Vector3d::UnitZ()) *
@@ -254,9 +262,11 @@ void Loader::load_obstacle_mesh(const Reader& r, ObstacleConfig& o) const {
                              Eigen::AngleAxisd(o.rpy_rad(0), Eigen::Vector3d::UnitX()))
                                 .toRotationMatrix();
   std::vector<Eigen::Vector3d> pts;
-  for (const auto& v : res.mesh.vertices_m) pts.push_back(o.position_m + R * o.scale.cwiseProduct(v));
+  for (const auto& v : res.mesh.vertices_m)
+    pts.push_back(o.position_m + R * o.scale.cwiseProduct(v));
   try {
-    o.polytope_W = std::make_shared<geometry::ConvexPolytope>(geometry::ConvexPolytope::from_points(pts));
+    o.polytope_W =
+        std::make_shared<geometry::ConvexPolytope>(geometry::ConvexPolytope::from_points(pts));
   } catch (const std::invalid_argument& e) {
     mr.fail(std::string("no convex polytope: ") + e.what());
   }
@@ -268,8 +278,8 @@ void Loader::load_obstacle_mesh(const Reader& r, ObstacleConfig& o) const {
     if (!P.footprint_xy(sc.altitude_m - h, sc.altitude_m + h)) {
       const auto box = P.bounding_box();
       r.fail_plain("obstacle spans z in [" + fmt(box.min().z()) + ", " + fmt(box.max().z()) +
-                   "] m and does not reach the vehicles' altitude band [" + fmt(sc.altitude_m - h) + ", " +
-                   fmt(sc.altitude_m + h) + "] m");
+                   "] m and does not reach the vehicles' altitude band [" + fmt(sc.altitude_m - h) +
+                   ", " + fmt(sc.altitude_m + h) + "] m");
     }
   }
   for (const auto& v : sc.vehicles) {

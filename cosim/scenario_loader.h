@@ -1,13 +1,12 @@
 // Internal to cosim/ (not installed): the scenario loader's one pass over a YAML tree. Its
 // sections live in rooms by subject:
-//   scenario.cc          — entry (load_scenario: variants, --set), timing, disturbances, success, outputs
-//   scenario_fleet.cc    — vehicles (presets, quadrotor, autopilot, model) and obstacles (meshes)
-//   scenario_control.cc  — the controller's configuration, update sequences, groups, the timeline
-//   scenario_describe.cc — the one-screen description (`skein check`, scenario.txt)
+//   scenario.cc          — entry (load_scenario: variants, --set), timing, disturbances, success,
+//   outputs scenario_fleet.cc    — vehicles (presets, quadrotor, autopilot, model) and obstacles
+//   (meshes) scenario_control.cc  — the controller's configuration, update sequences, groups, the
+//   timeline scenario_describe.cc — the one-screen description (`skein check`, scenario.txt)
 #pragma once
 
 #include <Eigen/Core>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -54,7 +53,6 @@ inline constexpr std::size_t kMaxVehiclesLong = 2000;
 inline constexpr std::size_t kMaxObstacles = 1000;
 
 struct Loader {
-
   std::string origin;
 
   bool allow_long = false;

@@ -1,7 +1,7 @@
 #include "cosim/yaml_reader.h"
 
-#include <map>
 #include <cmath>
+#include <map>
 #include <sstream>
 
 namespace skein::cosim::detail {
@@ -32,11 +32,20 @@ bool is_valid_utf8(const std::string& s) {
     const auto c = static_cast<unsigned char>(s[i]);
     std::size_t len = 0;
     uint32_t cp = 0;
-    if (c < 0x80) { len = 1; cp = c; }
-    else if ((c >> 5) == 0x6) { len = 2; cp = c & 0x1F; }
-    else if ((c >> 4) == 0xE) { len = 3; cp = c & 0x0F; }
-    else if ((c >> 3) == 0x1E) { len = 4; cp = c & 0x07; }
-    else return false;
+    if (c < 0x80) {
+      len = 1;
+      cp = c;
+    } else if ((c >> 5) == 0x6) {
+      len = 2;
+      cp = c & 0x1F;
+    } else if ((c >> 4) == 0xE) {
+      len = 3;
+      cp = c & 0x0F;
+    } else if ((c >> 3) == 0x1E) {
+      len = 4;
+      cp = c & 0x07;
+    } else
+      return false;
     if (i + len > n) return false;
     for (std::size_t k = 1; k < len; ++k) {
       const auto cc = static_cast<unsigned char>(s[i + k]);
@@ -58,10 +67,12 @@ namespace {
 // nested into a "billion laughs") is refused before anything copies or walks it further.
 constexpr std::size_t kMaxExpandedNodes = 500000;
 
-void check_keys(const YAML::Node& node, const std::string& origin, const std::string& path, std::size_t* visited) {
+void check_keys(const YAML::Node& node, const std::string& origin, const std::string& path,
+                std::size_t* visited) {
   if (++*visited > kMaxExpandedNodes)
-    fail(origin, path, "the document expands to more than " + std::to_string(kMaxExpandedNodes) +
-                           " nodes (nested YAML aliases?); a scenario is far smaller");
+    fail(origin, path,
+         "the document expands to more than " + std::to_string(kMaxExpandedNodes) +
+             " nodes (nested YAML aliases?); a scenario is far smaller");
   if (node.IsMap()) {
     std::map<std::string, int> first_line;
     for (auto it = node.begin(); it != node.end(); ++it) {
@@ -70,7 +81,8 @@ void check_keys(const YAML::Node& node, const std::string& origin, const std::st
       auto [pos, inserted] = first_line.emplace(key, line);
       if (!inserted)
         fail(origin, join_path(path, key),
-             "key given twice (lines " + std::to_string(pos->second) + " and " + std::to_string(line) + ")");
+             "key given twice (lines " + std::to_string(pos->second) + " and " +
+                 std::to_string(line) + ")");
       check_keys(it->second, origin, join_path(path, key), visited);
     }
   } else if (node.IsSequence()) {
@@ -82,7 +94,8 @@ void check_keys(const YAML::Node& node, const std::string& origin, const std::st
 }  // namespace
 
 // Duplicate keys (yaml-cpp keeps both and lookups see the first): an error naming both lines.
-void check_no_duplicate_keys(const YAML::Node& node, const std::string& origin, const std::string& path) {
+void check_no_duplicate_keys(const YAML::Node& node, const std::string& origin,
+                             const std::string& path) {
   std::size_t visited = 0;
   check_keys(node, origin, path, &visited);
 }
@@ -161,15 +174,15 @@ bool Reader::as_bool() const {
 
 std::string Reader::as_string() const {
   if (!node_.IsScalar() || node_.Scalar().empty()) fail("must be a non-empty string");
-  if (!is_valid_utf8(node_.Scalar())) fail_plain("must be valid UTF-8 text (names end up in JSON, CSV and file names)");
+  if (!is_valid_utf8(node_.Scalar()))
+    fail_plain("must be valid UTF-8 text (names end up in JSON, CSV and file names)");
   return node_.Scalar();
 }
 
 std::vector<double> Reader::as_doubles(std::size_t n_min, std::size_t n_max) const {
   if (!node_.IsSequence()) fail("must be a list of numbers");
   if (node_.size() < n_min || node_.size() > n_max) {
-    if (n_min == n_max)
-      fail("must have " + std::to_string(n_min) + " numbers");
+    if (n_min == n_max) fail("must have " + std::to_string(n_min) + " numbers");
     fail("must have " + std::to_string(n_min) + " to " + std::to_string(n_max) + " numbers");
   }
   std::vector<double> out;
@@ -321,7 +334,8 @@ static bool all_digits(const std::string& s) {
 
 // A list index written in a --set path; more digits than any list could need is an error that
 // names the path (std::stoul would throw out_of_range from inside the loader).
-static std::size_t list_index(const std::string& p, const std::string& origin, const std::string& walked) {
+static std::size_t list_index(const std::string& p, const std::string& origin,
+                              const std::string& walked) {
   if (p.size() > 9) fail(origin, walked, "index " + p + " is out of range");
   return static_cast<std::size_t>(std::stoul(p));
 }
@@ -382,8 +396,9 @@ void apply_override(YAML::Node root, const std::string& dotted_path, const YAML:
       if (cur.IsNull() || !cur.IsDefined()) {
         cur = YAML::Node(YAML::NodeType::Map);  // assigns into the parent's slot
       } else {
-        fail(origin, walked, "cannot descend into a " + std::string(cur.IsScalar() ? "scalar" : "value") +
-                                 " (" + show(cur) + ")");
+        fail(origin, walked,
+             "cannot descend into a " + std::string(cur.IsScalar() ? "scalar" : "value") + " (" +
+                 show(cur) + ")");
       }
     }
     if (last) {

@@ -6,7 +6,6 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <functional>
 #include <set>
@@ -37,20 +36,20 @@ class Reader {
 
   // mapping access: marks the key as known
   bool has(const std::string& key);
-  Reader child(const std::string& key);           // must exist
-  Reader child_or_null(const std::string& key);   // may be absent (then is_null())
+  Reader child(const std::string& key);          // must exist
+  Reader child_or_null(const std::string& key);  // may be absent (then is_null())
   // sequence access
   std::size_t size() const { return node_.size(); }
   Reader at(std::size_t i) const;
 
   // scalars (this node)
-  double as_double() const;                         // finite
+  double as_double() const;  // finite
   int64_t as_int() const;
   bool as_bool() const;
-  std::string as_string() const;                    // non-empty scalar
+  std::string as_string() const;  // non-empty scalar
   std::vector<double> as_doubles(std::size_t n_min, std::size_t n_max) const;
-  Eigen::VectorXd as_vector(std::size_t n) const;   // exactly n finite numbers
-  std::vector<std::string> as_strings() const;      // a sequence of strings (or one string)
+  Eigen::VectorXd as_vector(std::size_t n) const;  // exactly n finite numbers
+  std::vector<std::string> as_strings() const;     // a sequence of strings (or one string)
   std::string as_choice(const std::vector<std::string>& choices) const;
 
   // a mapping's keys that were never asked for are errors
@@ -58,13 +57,15 @@ class Reader {
   void require_map() const;
   void require_sequence() const;
 
-  [[noreturn]] void fail(const std::string& what) const;       // "..., got <value>"
-  [[noreturn]] void fail_plain(const std::string& what) const; // no value shown
+  [[noreturn]] void fail(const std::string& what) const;        // "..., got <value>"
+  [[noreturn]] void fail_plain(const std::string& what) const;  // no value shown
 
   // helpers: optional field with default, checked by `check` (returns "" if fine, else message)
-  double get_double(const std::string& key, double def, const std::function<std::string(double)>& check = {});
+  double get_double(const std::string& key, double def,
+                    const std::function<std::string(double)>& check = {});
   double req_double(const std::string& key, const std::function<std::string(double)>& check = {});
-  int64_t get_int(const std::string& key, int64_t def, const std::function<std::string(int64_t)>& check = {});
+  int64_t get_int(const std::string& key, int64_t def,
+                  const std::function<std::string(int64_t)>& check = {});
   bool get_bool(const std::string& key, bool def);
   std::string get_string(const std::string& key, const std::string& def);
 
@@ -81,7 +82,8 @@ std::string join_path(const std::string& path, const std::string& key);
 bool is_valid_utf8(const std::string& s);
 // Throws (fail) at the first key given twice in a mapping, naming both lines, or when the document
 // expands (through aliases) to more nodes than any scenario has.
-void check_no_duplicate_keys(const YAML::Node& node, const std::string& origin, const std::string& path);
+void check_no_duplicate_keys(const YAML::Node& node, const std::string& origin,
+                             const std::string& path);
 
 // checks used with the helpers
 std::function<std::string(double)> positive();

@@ -64,9 +64,9 @@ double fcl_distance(const fcl::CollisionGeometryd* g1, const fcl::Transform3d& t
 struct Body {
   bool is_sphere = true;
   double radius_m = 0.0;
-  const ConvexPolytope* poly = nullptr;          // local frame (nullptr for a sphere)
-  std::shared_ptr<fcl::CollisionGeometryd> geom; // FCL point or Convex
-  std::vector<Eigen::Vector3d> edge_dirs;        // unique edge directions (local), for the SAT depth
+  const ConvexPolytope* poly = nullptr;           // local frame (nullptr for a sphere)
+  std::shared_ptr<fcl::CollisionGeometryd> geom;  // FCL point or Convex
+  std::vector<Eigen::Vector3d> edge_dirs;  // unique edge directions (local), for the SAT depth
 };
 
 std::vector<Eigen::Vector3d> edge_directions(const ConvexPolytope& P) {
@@ -74,7 +74,8 @@ std::vector<Eigen::Vector3d> edge_directions(const ConvexPolytope& P) {
   for (const auto& f : P.face_vertices()) {
     for (std::size_t k = 0; k < f.size(); ++k) {
       const int a = f[k], b = f[(k + 1) % f.size()];
-      if (a > b) continue;  // each edge once (it appears as (a,b) in one face and (b,a) in the other)
+      if (a > b)
+        continue;  // each edge once (it appears as (a,b) in one face and (b,a) in the other)
       const Eigen::Vector3d d = (P.vertices()[b] - P.vertices()[a]).normalized();
       bool dup = false;
       for (const auto& e : dirs) dup = dup || std::abs(e.dot(d)) > 1.0 - 1e-12;
@@ -90,7 +91,8 @@ std::vector<Eigen::Vector3d> edge_directions(const ConvexPolytope& P) {
 // cross products of edge directions. Used instead of FCL's EPA: Debian's FCL aborts in EPA
 // (an assert in ComputeVisiblePatch) on touching configurations, and libccd's MPR depth is off
 // by decimetres (measured).
-double sat_depth(const Body& a, const fcl::Transform3d& Ta, const Body& b, const fcl::Transform3d& Tb) {
+double sat_depth(const Body& a, const fcl::Transform3d& Ta, const Body& b,
+                 const fcl::Transform3d& Tb) {
   std::vector<Eigen::Vector3d> va, vb;
   for (const auto& v : a.poly->vertices()) va.push_back(Ta * v);
   for (const auto& v : b.poly->vertices()) vb.push_back(Tb * v);
@@ -101,8 +103,10 @@ double sat_depth(const Body& a, const fcl::Transform3d& Ta, const Body& b, const
   };
   double depth = kInf;
   auto consider = [&](const Eigen::Vector3d& u) { depth = std::min(depth, h(va, u) + h(vb, -u)); };
-  for (Eigen::Index f = 0; f < a.poly->A().rows(); ++f) consider(Ta.linear() * a.poly->A().row(f).transpose());
-  for (Eigen::Index f = 0; f < b.poly->A().rows(); ++f) consider(-(Tb.linear() * b.poly->A().row(f).transpose()));
+  for (Eigen::Index f = 0; f < a.poly->A().rows(); ++f)
+    consider(Ta.linear() * a.poly->A().row(f).transpose());
+  for (Eigen::Index f = 0; f < b.poly->A().rows(); ++f)
+    consider(-(Tb.linear() * b.poly->A().row(f).transpose()));
   for (const auto& ea : a.edge_dirs) {
     const Eigen::Vector3d wa = Ta.linear() * ea;
     for (const auto& eb : b.edge_dirs) {
@@ -119,7 +123,8 @@ double sat_depth(const Body& a, const fcl::Transform3d& Ta, const Body& b, const
 
 // Signed clearance between two bodies at their poses: FCL distance when apart; when FCL reports
 // an overlap (-1) the exact depth (sphere: from the half-spaces; polytopes: sat_depth).
-double body_clearance(const Body& a, const fcl::Transform3d& Ta, const Body& b, const fcl::Transform3d& Tb) {
+double body_clearance(const Body& a, const fcl::Transform3d& Ta, const Body& b,
+                      const fcl::Transform3d& Tb) {
   if (a.is_sphere && b.is_sphere) {
     return (Ta.translation() - Tb.translation()).norm() - a.radius_m - b.radius_m;
   }
@@ -173,10 +178,10 @@ class Proxy : public fcl::CollisionObjectd {
 };
 
 struct PairState {
-  double last_c = kInf;          // clearance at the last evaluation
-  int64_t last_eval_call = -1;   // call counter of that evaluation
-  bool in_contact = false;       // last evaluation (or a sample in its step) was negative
-  int open_event = -1;           // index into events_ of the episode in progress
+  double last_c = kInf;         // clearance at the last evaluation
+  int64_t last_eval_call = -1;  // call counter of that evaluation
+  bool in_contact = false;      // last evaluation (or a sample in its step) was negative
+  int open_event = -1;          // index into events_ of the episode in progress
   double min_c = kInf;
   int64_t min_step = -1;
   double min_time_s = 0.0;
@@ -238,15 +243,19 @@ struct GroundTruth::Impl {
   double clearance_at(int k, double s) const {
     const PairId id = pair_id(k);
     auto pose = [&](int v) {
-      const Eigen::Vector3d p = (s >= 1.0 || !have_prev) ? cur_p[v] : Eigen::Vector3d(prev_p[v] + s * (cur_p[v] - prev_p[v]));
-      const Eigen::Quaterniond q = (s >= 1.0 || !have_prev) ? cur_q[v] : prev_q[v].slerp(s, cur_q[v]);
+      const Eigen::Vector3d p = (s >= 1.0 || !have_prev)
+                                    ? cur_p[v]
+                                    : Eigen::Vector3d(prev_p[v] + s * (cur_p[v] - prev_p[v]));
+      const Eigen::Quaterniond q =
+          (s >= 1.0 || !have_prev) ? cur_q[v] : prev_q[v].slerp(s, cur_q[v]);
       return tf(p, q);
     };
     if (id.kind == PairKind::vehicle_obstacle) {
       return body_clearance(vehicle_bodies[id.vehicle], pose(id.vehicle), obstacle_bodies[id.other],
                             fcl::Transform3d::Identity());
     }
-    return body_clearance(vehicle_bodies[id.vehicle], pose(id.vehicle), vehicle_bodies[id.other], pose(id.other));
+    return body_clearance(vehicle_bodies[id.vehicle], pose(id.vehicle), vehicle_bodies[id.other],
+                          pose(id.other));
   }
 
   // relative path length bound over the whole step (Lipschitz constant 1 in relative position,
@@ -254,20 +263,25 @@ struct GroundTruth::Impl {
   double path_length(int k, double dt) const {
     const PairId id = pair_id(k);
     auto rot = [&](int v) { return vehicle_rho[v] * prev_q[v].angularDistance(cur_q[v]); };
-    auto speed_path = [&](int v) { return options.max_speed_mps.empty() ? 0.0 : options.max_speed_mps[v] * dt; };
+    auto speed_path = [&](int v) {
+      return options.max_speed_mps.empty() ? 0.0 : options.max_speed_mps[v] * dt;
+    };
     if (id.kind == PairKind::vehicle_obstacle) {
-      const double lin = std::max((cur_p[id.vehicle] - prev_p[id.vehicle]).norm(), speed_path(id.vehicle));
+      const double lin =
+          std::max((cur_p[id.vehicle] - prev_p[id.vehicle]).norm(), speed_path(id.vehicle));
       return lin + rot(id.vehicle);
     }
-    const Eigen::Vector3d rel = (cur_p[id.vehicle] - prev_p[id.vehicle]) - (cur_p[id.other] - prev_p[id.other]);
+    const Eigen::Vector3d rel =
+        (cur_p[id.vehicle] - prev_p[id.vehicle]) - (cur_p[id.other] - prev_p[id.other]);
     const double lin = std::max(rel.norm(), speed_path(id.vehicle) + speed_path(id.other));
     return lin + rot(id.vehicle) + rot(id.other);
   }
 
   // Bisection of [s0, s1] with end clearances c0, c1 >= 0 and path length D over it. Returns the
   // certified lower bound; sets *hit_s / *hit_c at the first (leftmost) negative sample found.
-  double certify(int k, double s0, double s1, double c0, double c1, double D, int depth, int* queries,
-                 double* hit_s, double* hit_c, bool* gave_up, double* min_c, double* min_s) const {
+  double certify(int k, double s0, double s1, double c0, double c1, double D, int depth,
+                 int* queries, double* hit_s, double* hit_c, bool* gave_up, double* min_c,
+                 double* min_s) const {
     const double bound = 0.5 * (c0 + c1 - D);
     if (bound >= 0.0) return bound;
     if (depth >= options.max_subdivision_depth) {
@@ -290,31 +304,36 @@ struct GroundTruth::Impl {
       *hit_c = cm;
       return cm;
     }
-    const double left = certify(k, s0, sm, c0, cm, 0.5 * D, depth + 1, queries, hit_s, hit_c, gave_up, min_c, min_s);
+    const double left = certify(k, s0, sm, c0, cm, 0.5 * D, depth + 1, queries, hit_s, hit_c,
+                                gave_up, min_c, min_s);
     if (*hit_s >= 0.0) return left;
-    const double right = certify(k, sm, s1, cm, c1, 0.5 * D, depth + 1, queries, hit_s, hit_c, gave_up, min_c, min_s);
+    const double right = certify(k, sm, s1, cm, c1, 0.5 * D, depth + 1, queries, hit_s, hit_c,
+                                 gave_up, min_c, min_s);
     return std::min(left, right);
   }
 
-  void vehicle_box(int v, const Eigen::Vector3d& p, Eigen::Vector3d* lo, Eigen::Vector3d* hi) const {
+  void vehicle_box(int v, const Eigen::Vector3d& p, Eigen::Vector3d* lo,
+                   Eigen::Vector3d* hi) const {
     const double r = vehicle_rho[v];
     *lo = p.array() - r;
     *hi = p.array() + r;
   }
 };
 
-GroundTruth::GroundTruth(std::vector<ConvexPolytope> obstacles_W, std::vector<VehicleShape> vehicles,
-                         GroundTruthOptions options)
+GroundTruth::GroundTruth(std::vector<ConvexPolytope> obstacles_W,
+                         std::vector<VehicleShape> vehicles, GroundTruthOptions options)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   if (vehicles.empty()) throw std::invalid_argument("GroundTruth: vehicles is empty");
   if (!(options.clearance_cutoff_m >= 0.0) || !std::isfinite(options.clearance_cutoff_m)) {
-    throw std::invalid_argument("GroundTruth: options.clearance_cutoff_m must be finite and >= 0, got " +
-                                std::to_string(options.clearance_cutoff_m));
+    throw std::invalid_argument(
+        "GroundTruth: options.clearance_cutoff_m must be finite and >= 0, got " +
+        std::to_string(options.clearance_cutoff_m));
   }
   if (options.max_subdivision_depth < 0 || options.max_subdivision_depth > 30) {
-    throw std::invalid_argument("GroundTruth: options.max_subdivision_depth must be in [0, 30], got " +
-                                std::to_string(options.max_subdivision_depth));
+    throw std::invalid_argument(
+        "GroundTruth: options.max_subdivision_depth must be in [0, 30], got " +
+        std::to_string(options.max_subdivision_depth));
   }
   if (!options.max_speed_mps.empty() && options.max_speed_mps.size() != vehicles.size()) {
     throw std::invalid_argument("GroundTruth: options.max_speed_mps has " +
@@ -324,7 +343,8 @@ GroundTruth::GroundTruth(std::vector<ConvexPolytope> obstacles_W, std::vector<Ve
   for (std::size_t i = 0; i < options.max_speed_mps.size(); ++i) {
     if (!(options.max_speed_mps[i] >= 0) || !std::isfinite(options.max_speed_mps[i])) {
       throw std::invalid_argument("GroundTruth: options.max_speed_mps[" + std::to_string(i) +
-                                  "] must be finite and >= 0, got " + std::to_string(options.max_speed_mps[i]));
+                                  "] must be finite and >= 0, got " +
+                                  std::to_string(options.max_speed_mps[i]));
     }
   }
   m.obstacles = std::move(obstacles_W);
@@ -382,11 +402,13 @@ StepReport GroundTruth::step(int64_t physics_step, double time_s, const VehicleP
 
   // validate (no throwing inside the loop: a status)
   bool ok = poses.positions_W_m.size() == static_cast<std::size_t>(m.nv) &&
-            (poses.orientations_W.empty() || poses.orientations_W.size() == static_cast<std::size_t>(m.nv)) &&
+            (poses.orientations_W.empty() ||
+             poses.orientations_W.size() == static_cast<std::size_t>(m.nv)) &&
             std::isfinite(time_s) && std::isfinite(physics_step_s) && physics_step_s > 0;
   if (ok) {
     for (int v = 0; v < m.nv && ok; ++v) {
-      ok = poses.positions_W_m[v].allFinite() && (poses.orientations_W.empty() || poses.orientations_W[v].allFinite());
+      ok = poses.positions_W_m[v].allFinite() &&
+           (poses.orientations_W.empty() || poses.orientations_W[v].allFinite());
     }
   }
   if (!ok) {
@@ -398,8 +420,9 @@ StepReport GroundTruth::step(int64_t physics_step, double time_s, const VehicleP
   m.prev_q.swap(m.cur_q);
   for (int v = 0; v < m.nv; ++v) {
     m.cur_p[v] = poses.positions_W_m[v];
-    m.cur_q[v] = poses.orientations_W.empty() ? Eigen::Quaterniond::Identity()
-                                              : Eigen::Quaterniond(poses.orientations_W[v]).normalized();
+    m.cur_q[v] = poses.orientations_W.empty()
+                     ? Eigen::Quaterniond::Identity()
+                     : Eigen::Quaterniond(poses.orientations_W[v]).normalized();
   }
   if (!m.have_prev) {
     m.prev_p = m.cur_p;
@@ -415,7 +438,8 @@ StepReport GroundTruth::step(int64_t physics_step, double time_s, const VehicleP
     // a path longer than the straight line (speed bound) can bulge out by half the excess
     double bulge = 0.0;
     if (!m.options.max_speed_mps.empty() && m.have_prev) {
-      bulge = 0.5 * std::max(0.0, m.options.max_speed_mps[v] * physics_step_s - (m.cur_p[v] - m.prev_p[v]).norm());
+      bulge = 0.5 * std::max(0.0, m.options.max_speed_mps[v] * physics_step_s -
+                                      (m.cur_p[v] - m.prev_p[v]).norm());
     }
     const Eigen::Vector3d lo = lo0.cwiseMin(lo1).array() - half_cut - bulge;
     const Eigen::Vector3d hi = hi0.cwiseMax(hi1).array() + half_cut + bulge;
@@ -470,15 +494,16 @@ StepReport GroundTruth::step(int64_t physics_step, double time_s, const VehicleP
     if (m.have_prev) {
       // c0: exact if this pair was evaluated at the previous call; otherwise it was culled then,
       // so its clearance at the previous pose exceeded the cutoff.
-      const double c0 = (st.last_eval_call == m.call - 1) ? st.last_c : m.options.clearance_cutoff_m;
+      const double c0 =
+          (st.last_eval_call == m.call - 1) ? st.last_c : m.options.clearance_cutoff_m;
       const double D = m.path_length(k, physics_step_s);
       if (std::isnan(c0)) {
         ++rep.num_uncertified_pairs;  // the previous end pose was not evaluated: no certificate
         bound = c1;
       } else if (c0 >= 0.0 && c1 >= 0.0) {
         if (0.5 * (c0 + c1 - D) < 0.0) ++rep.num_subdivided_pairs;
-        bound = m.certify(k, 0.0, 1.0, c0, c1, D, 0, &rep.num_narrowphase_queries, &hit_s, &hit_c, &gave_up,
-                          &sub_min_c, &sub_min_s);
+        bound = m.certify(k, 0.0, 1.0, c0, c1, D, 0, &rep.num_narrowphase_queries, &hit_s, &hit_c,
+                          &gave_up, &sub_min_c, &sub_min_s);
         if (gave_up && hit_s < 0.0) ++rep.num_uncertified_pairs;
       } else {
         bound = std::min(c0, c1);  // in contact at an end: the step is a collision anyway
@@ -502,7 +527,8 @@ StepReport GroundTruth::step(int64_t physics_step, double time_s, const VehicleP
     st.min_bound = std::min(st.min_bound, bound);
 
     if (contact_end || contact_between) {
-      const bool continuing = st.in_contact && st.last_eval_call == m.call - 1 && st.open_event >= 0;
+      const bool continuing =
+          st.in_contact && st.last_eval_call == m.call - 1 && st.open_event >= 0;
       const double depth = -(contact_between ? hit_c : c1);
       if (continuing) {
         CollisionEvent& e = m.events[st.open_event];
@@ -540,9 +566,10 @@ StepReport GroundTruth::step(int64_t physics_step, double time_s, const VehicleP
 
 double GroundTruth::clearance(const PairId& pair) const {
   const Impl& m = *impl_;
-  const bool valid = pair.vehicle >= 0 && pair.vehicle < m.nv &&
-                     (pair.kind == PairKind::vehicle_obstacle ? (pair.other >= 0 && pair.other < m.no)
-                                                              : (pair.other > pair.vehicle && pair.other < m.nv));
+  const bool valid =
+      pair.vehicle >= 0 && pair.vehicle < m.nv &&
+      (pair.kind == PairKind::vehicle_obstacle ? (pair.other >= 0 && pair.other < m.no)
+                                               : (pair.other > pair.vehicle && pair.other < m.nv));
   if (!valid) throw std::invalid_argument("GroundTruth::clearance: no such pair");
   return m.clearance_at(m.pair_index(pair), 1.0);
 }
@@ -553,19 +580,22 @@ double GroundTruth::vehicle_obstacle_clearance(int vehicle, const Eigen::Vector3
   if (vehicle < 0 || vehicle >= m.nv || obstacle < 0 || obstacle >= m.no) {
     throw std::invalid_argument("GroundTruth::vehicle_obstacle_clearance: index out of range");
   }
-  return body_clearance(m.vehicle_bodies[vehicle], m.tf(p_W_m, Eigen::Quaterniond(R_WB).normalized()),
+  return body_clearance(m.vehicle_bodies[vehicle],
+                        m.tf(p_W_m, Eigen::Quaterniond(R_WB).normalized()),
                         m.obstacle_bodies[obstacle], fcl::Transform3d::Identity());
 }
 
-double GroundTruth::vehicle_vehicle_clearance(int vehicle, const Eigen::Vector3d& p_W_m, const Eigen::Matrix3d& R_WB,
-                                              int other, const Eigen::Vector3d& q_W_m,
+double GroundTruth::vehicle_vehicle_clearance(int vehicle, const Eigen::Vector3d& p_W_m,
+                                              const Eigen::Matrix3d& R_WB, int other,
+                                              const Eigen::Vector3d& q_W_m,
                                               const Eigen::Matrix3d& S_WC) const {
   const Impl& m = *impl_;
   if (vehicle < 0 || vehicle >= m.nv || other < 0 || other >= m.nv) {
     throw std::invalid_argument("GroundTruth::vehicle_vehicle_clearance: index out of range");
   }
-  return body_clearance(m.vehicle_bodies[vehicle], m.tf(p_W_m, Eigen::Quaterniond(R_WB).normalized()),
-                        m.vehicle_bodies[other], m.tf(q_W_m, Eigen::Quaterniond(S_WC).normalized()));
+  return body_clearance(m.vehicle_bodies[vehicle],
+                        m.tf(p_W_m, Eigen::Quaterniond(R_WB).normalized()), m.vehicle_bodies[other],
+                        m.tf(q_W_m, Eigen::Quaterniond(S_WC).normalized()));
 }
 
 const std::vector<CollisionEvent>& GroundTruth::events() const { return impl_->events; }
@@ -614,10 +644,12 @@ double fcl_signed_distance(const ConvexPolytope& a, const ConvexPolytope& b) {
                         fcl::Transform3d::Identity());
 }
 
-double fcl_signed_distance(const ConvexPolytope& a, const Eigen::Vector3d& sphere_center_m, double radius_m) {
+double fcl_signed_distance(const ConvexPolytope& a, const Eigen::Vector3d& sphere_center_m,
+                           double radius_m) {
   fcl::Transform3d t = fcl::Transform3d::Identity();
   t.translation() = sphere_center_m;
-  return body_clearance(make_sphere_body(radius_m), t, make_poly_body(&a), fcl::Transform3d::Identity());
+  return body_clearance(make_sphere_body(radius_m), t, make_poly_body(&a),
+                        fcl::Transform3d::Identity());
 }
 
 }  // namespace skein::geometry

@@ -32,8 +32,8 @@
 namespace skein::geometry {
 
 struct VehicleShape {
-  double radius_m = 0.15;               // sphere radius (used when `body` is empty)
-  std::optional<ConvexPolytope> body;   // convex body in the vehicle frame B (origin = body origin)
+  double radius_m = 0.15;              // sphere radius (used when `body` is empty)
+  std::optional<ConvexPolytope> body;  // convex body in the vehicle frame B (origin = body origin)
 };
 
 struct GroundTruthOptions {
@@ -64,9 +64,9 @@ struct PairId {
 // extends while the pair keeps overlapping on consecutive steps.
 struct CollisionEvent {
   PairId pair;
-  int64_t physics_step = 0;       // the step in which the contact was found (its end pose)
-  double time_s = 0.0;            // time of the first negative sample (inside the step if between)
-  double penetration_depth_m = 0; // depth at that first sample (> 0)
+  int64_t physics_step = 0;        // the step in which the contact was found (its end pose)
+  double time_s = 0.0;             // time of the first negative sample (inside the step if between)
+  double penetration_depth_m = 0;  // depth at that first sample (> 0)
   bool between_steps = false;     // found by the swept certificate's subdivision, not at a step end
   int64_t last_physics_step = 0;  // last step of the episode so far
   double max_penetration_depth_m = 0;  // deepest sample of the episode so far
@@ -88,8 +88,9 @@ struct PairClearance {
 
 enum class StepStatus {
   ok = 0,
-  bad_input,       // wrong sizes or non-finite poses; nothing evaluated, state unchanged
-  uncertified,    // some pair's certificate still failed at max subdivision depth (no collision found)
+  bad_input,    // wrong sizes or non-finite poses; nothing evaluated, state unchanged
+  uncertified,  // some pair's certificate still failed at max subdivision depth (no collision
+                // found)
 };
 
 struct StepReport {
@@ -98,7 +99,7 @@ struct StepReport {
   int num_narrowphase_queries = 0;  // FCL distance calls this step (subdivision included)
   int num_subdivided_pairs = 0;     // pairs whose certificate needed bisection
   int num_uncertified_pairs = 0;
-  double min_clearance_m = 0.0;     // smallest exact clearance this step (+inf if no candidates)
+  double min_clearance_m = 0.0;  // smallest exact clearance this step (+inf if no candidates)
   std::vector<CollisionEvent> new_events;  // episodes started this step
 };
 
@@ -110,7 +111,8 @@ struct VehiclePoses {
 
 class GroundTruth {
  public:
-  // Throws std::invalid_argument for no vehicles, radius <= 0, or a max_speed list of the wrong size.
+  // Throws std::invalid_argument for no vehicles, radius <= 0, or a max_speed list of the wrong
+  // size.
   GroundTruth(std::vector<ConvexPolytope> obstacles_W, std::vector<VehicleShape> vehicles,
               GroundTruthOptions options = {});
   ~GroundTruth();
@@ -122,17 +124,19 @@ class GroundTruth {
   // Evaluate the poses at the end of physics step `physics_step` (time time_s), certifying the
   // interval from the previous call's poses (the first call has no interval). physics_step_s is
   // the step length (used for speed bounds and sub-step times).
-  StepReport step(int64_t physics_step, double time_s, const VehiclePoses& poses, double physics_step_s);
+  StepReport step(int64_t physics_step, double time_s, const VehiclePoses& poses,
+                  double physics_step_s);
 
   // Exact signed clearance of one pair at the last evaluated poses (FCL), metres.
   double clearance(const PairId& pair) const;
   // FCL signed clearance of vehicle v at an arbitrary pose against obstacle o (or vehicle w at
   // its own pose), without touching the run state: the same narrowphase as step(). NaN if FCL
   // failed. For tests and tools.
-  double vehicle_obstacle_clearance(int vehicle, const Eigen::Vector3d& p_W_m, const Eigen::Matrix3d& R_WB,
-                                    int obstacle) const;
-  double vehicle_vehicle_clearance(int vehicle, const Eigen::Vector3d& p_W_m, const Eigen::Matrix3d& R_WB,
-                                   int other, const Eigen::Vector3d& q_W_m, const Eigen::Matrix3d& S_WC) const;
+  double vehicle_obstacle_clearance(int vehicle, const Eigen::Vector3d& p_W_m,
+                                    const Eigen::Matrix3d& R_WB, int obstacle) const;
+  double vehicle_vehicle_clearance(int vehicle, const Eigen::Vector3d& p_W_m,
+                                   const Eigen::Matrix3d& R_WB, int other,
+                                   const Eigen::Vector3d& q_W_m, const Eigen::Matrix3d& S_WC) const;
 
   // All contact episodes so far, in order of discovery (then pair order).
   const std::vector<CollisionEvent>& events() const;
@@ -152,6 +156,7 @@ class GroundTruth {
 // One-shot signed clearance by the same narrowphase as GroundTruth (FCL distance when apart,
 // exact depth when overlapping), world frame. Exposed for tests and tools.
 double fcl_signed_distance(const ConvexPolytope& a, const ConvexPolytope& b);
-double fcl_signed_distance(const ConvexPolytope& a, const Eigen::Vector3d& sphere_center_m, double radius_m);
+double fcl_signed_distance(const ConvexPolytope& a, const Eigen::Vector3d& sphere_center_m,
+                           double radius_m);
 
 }  // namespace skein::geometry

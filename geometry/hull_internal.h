@@ -9,7 +9,7 @@ namespace skein::geometry::internal {
 struct RawHull {
   std::vector<Eigen::Vector3d> normals;  // unit outward facet normals (facets as Qhull merged them)
   std::vector<double> offsets;           // facet f is {x : normals[f]' x <= offsets[f]}
-  std::vector<Eigen::Vector3d> vertices; // hull vertices
+  std::vector<Eigen::Vector3d> vertices;  // hull vertices
 };
 
 // 3D convex hull of the points (Qhull, default precision merging). Throws std::invalid_argument

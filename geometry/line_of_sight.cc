@@ -42,7 +42,8 @@ int first_blocking_obstacle(const Eigen::Vector3d& a_m, const Eigen::Vector3d& b
     box.max().array() += std::max(0.0, margin_m);
     const Eigen::Vector3d lo = a_m.cwiseMin(b_m), hi = a_m.cwiseMax(b_m);
     if ((hi.array() < box.min().array()).any() || (lo.array() > box.max().array()).any()) continue;
-    if (segment_polytope_intersection(a_m, b_m, obstacles[o], margin_m).hit) return static_cast<int>(o);
+    if (segment_polytope_intersection(a_m, b_m, obstacles[o], margin_m).hit)
+      return static_cast<int>(o);
   }
   return -1;
 }

@@ -2,10 +2,8 @@
 // here, once, at load: the rest of the project may assume finite, bounded, solid meshes.
 #include "geometry/mesh.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
-
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -13,14 +11,15 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <assimp/Importer.hpp>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
-#include <cctype>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -33,7 +32,9 @@
 namespace skein::geometry {
 
 MeshLoadError::MeshLoadError(const std::string& path, const std::string& problem)
-    : std::invalid_argument("mesh file '" + path + "': " + problem), path_(path), problem_(problem) {}
+    : std::invalid_argument("mesh file '" + path + "': " + problem),
+      path_(path),
+      problem_(problem) {}
 
 double mesh_volume(const TriangleMesh& mesh) {
   // divergence theorem, about the first vertex to limit cancellation
@@ -77,7 +78,8 @@ bool mesh_is_closed_and_oriented(const TriangleMesh& mesh) {
 TriangleMesh transformed(const TriangleMesh& mesh, const Eigen::Matrix3d& R_WB,
                          const Eigen::Vector3d& p_WB, double scale) {
   if (!(scale > 0) || !std::isfinite(scale)) {
-    throw std::invalid_argument("transformed(TriangleMesh): scale must be > 0, got " + std::to_string(scale));
+    throw std::invalid_argument("transformed(TriangleMesh): scale must be > 0, got " +
+                                std::to_string(scale));
   }
   TriangleMesh out = mesh;
   for (auto& v : out.vertices_m) v = p_WB + scale * (R_WB * v);
@@ -87,8 +89,8 @@ TriangleMesh transformed(const TriangleMesh& mesh, const Eigen::Matrix3d& R_WB,
 PlacedVolumes placed_volumes(const MeshLoadResult& loaded, const Eigen::Vector3d& scale) {
   if (!scale.allFinite() || (scale.array() == 0.0).any()) {
     std::ostringstream msg;
-    msg << "placed_volumes: scale must be finite and non-zero on every axis, got (" << scale.x() << ", "
-        << scale.y() << ", " << scale.z() << ")";
+    msg << "placed_volumes: scale must be finite and non-zero on every axis, got (" << scale.x()
+        << ", " << scale.y() << ", " << scale.z() << ")";
     throw std::invalid_argument(msg.str());
   }
   const double det = std::abs(scale.x() * scale.y() * scale.z());
@@ -103,7 +105,8 @@ namespace {
 
 // Weld vertices that are bit-identical (assimp's JoinIdenticalVertices works per mesh and keeps
 // vertices that differ only by normal; STL has none of its own), so closure can be checked.
-TriangleMesh weld(const std::vector<Eigen::Vector3d>& verts, const std::vector<std::array<int, 3>>& tris) {
+TriangleMesh weld(const std::vector<Eigen::Vector3d>& verts,
+                  const std::vector<std::array<int, 3>>& tris) {
   TriangleMesh out;
   std::map<std::array<double, 3>, int> index;
   std::vector<int> remap(verts.size());
@@ -173,15 +176,16 @@ void check_obj_vertex_lines(const std::string& path) {
     }
     if (bad) {
       std::string text = line.substr(k);
-      while (!text.empty() && (text.back() == '\r' || text.back() == ' ')) text.pop_back();  // CRLF files
-      throw MeshLoadError(path, "vertex " + std::to_string(vertex) + " (line " + std::to_string(line_no) + ": '" +
-                                    text + "') has a non-finite coordinate (" + fmt(x[0]) + ", " + fmt(x[1]) +
-                                    ", " + fmt(x[2]) + ")");
+      while (!text.empty() && (text.back() == '\r' || text.back() == ' '))
+        text.pop_back();  // CRLF files
+      throw MeshLoadError(path, "vertex " + std::to_string(vertex) + " (line " +
+                                    std::to_string(line_no) + ": '" + text +
+                                    "') has a non-finite coordinate (" + fmt(x[0]) + ", " +
+                                    fmt(x[1]) + ", " + fmt(x[2]) + ")");
     }
     ++vertex;
   }
 }
-
 
 struct RawMesh {
   std::vector<Eigen::Vector3d> verts;
@@ -193,7 +197,8 @@ RawMesh read_with_assimp(const std::string& path, const MeshLoadOptions& options
   Assimp::Importer importer;
   // triangulate polygons; drop points and lines (a truncated OBJ face line becomes a line or a
   // point, which is then reported as missing triangles, not silently kept).
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const aiScene* raw = importer.ReadFile(path, 0u);
   if (raw == nullptr) {
     throw MeshLoadError(path, std::string("cannot be read (") + importer.GetErrorString() +
@@ -212,8 +217,8 @@ RawMesh read_with_assimp(const std::string& path, const MeshLoadOptions& options
                                   : has_extension(path, ".obj") ? " (counted over face corners)"
                                                                 : "";
         throw MeshLoadError(path, "vertex " + std::to_string(base + i) + where +
-                                      " has a non-finite coordinate (" + fmt(v.x) + ", " + fmt(v.y) +
-                                      ", " + fmt(v.z) + ")");
+                                      " has a non-finite coordinate (" + fmt(v.x) + ", " +
+                                      fmt(v.y) + ", " + fmt(v.z) + ")");
       }
     }
   }
@@ -221,7 +226,8 @@ RawMesh read_with_assimp(const std::string& path, const MeshLoadOptions& options
       importer.ApplyPostProcessing(aiProcess_ValidateDataStructure | aiProcess_Triangulate |
                                    aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (scene == nullptr) {
-    throw MeshLoadError(path, std::string("cannot be processed (") + importer.GetErrorString() + ")");
+    throw MeshLoadError(path,
+                        std::string("cannot be processed (") + importer.GetErrorString() + ")");
   }
 
   // flatten all meshes of the scene (node transforms ignored: the scenario places the mesh)
@@ -252,9 +258,11 @@ RawMesh read_with_assimp(const std::string& path, const MeshLoadOptions& options
       if (face.mNumIndices != 3) continue;  // points/lines (already removed by SortByPType)
       for (unsigned k = 0; k < 3; ++k)
         if (face.mIndices[k] >= mesh->mNumVertices)
-          throw MeshLoadError(path, "face " + std::to_string(f) + " names vertex " + std::to_string(face.mIndices[k]) +
-                                        " of " + std::to_string(mesh->mNumVertices) + " (corrupt file)");
-      tris.push_back({base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
+          throw MeshLoadError(path, "face " + std::to_string(f) + " names vertex " +
+                                        std::to_string(face.mIndices[k]) + " of " +
+                                        std::to_string(mesh->mNumVertices) + " (corrupt file)");
+      tris.push_back({base + static_cast<int>(face.mIndices[0]),
+                      base + static_cast<int>(face.mIndices[1]),
                       base + static_cast<int>(face.mIndices[2])});
     }
   }
@@ -330,7 +338,8 @@ RawMesh read_isolated(const std::string& path, const MeshLoadOptions& options) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(kReaderTimeoutS);
   bool timed_out = false;
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) {
       timed_out = true;
       break;
@@ -354,11 +363,12 @@ RawMesh read_isolated(const std::string& path, const MeshLoadOptions& options) {
   while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
   }
   if (timed_out)
-    throw MeshLoadError(path, "the mesh reader (assimp) did not finish within " + std::to_string(kReaderTimeoutS) +
+    throw MeshLoadError(path, "the mesh reader (assimp) did not finish within " +
+                                  std::to_string(kReaderTimeoutS) +
                                   " s on this file: malformed or truncated?");
   if (WIFSIGNALED(st))
-    throw MeshLoadError(path, "the mesh reader (assimp) crashed on this file (signal " + std::to_string(WTERMSIG(st)) +
-                                  "): malformed or truncated?");
+    throw MeshLoadError(path, "the mesh reader (assimp) crashed on this file (signal " +
+                                  std::to_string(WTERMSIG(st)) + "): malformed or truncated?");
   std::size_t at = 0;
   auto take = [&](void* dst, std::size_t n) {
     if (at + n > bytes.size()) return false;
@@ -369,7 +379,8 @@ RawMesh read_isolated(const std::string& path, const MeshLoadOptions& options) {
   char status = 0;
   if (!WIFEXITED(st) || WEXITSTATUS(st) != 0 || !take(&status, 1))
     throw MeshLoadError(path, "the mesh reader (assimp) failed on this file (exit " +
-                                  std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + "): malformed or truncated?");
+                                  std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) +
+                                  "): malformed or truncated?");
   if (status) {
     uint64_t n = 0;
     std::string msg;
@@ -381,7 +392,8 @@ RawMesh read_isolated(const std::string& path, const MeshLoadOptions& options) {
   }
   RawMesh m;
   uint64_t nv = 0, nt = 0;
-  if (!take(&nv, sizeof nv) || !take(&nt, sizeof nt) || nv * 3 * sizeof(double) + nt * 3 * sizeof(int) > bytes.size())
+  if (!take(&nv, sizeof nv) || !take(&nt, sizeof nt) ||
+      nv * 3 * sizeof(double) + nt * 3 * sizeof(int) > bytes.size())
     throw MeshLoadError(path, "the mesh reader (assimp) returned a truncated answer");
   m.verts.resize(nv);
   m.tris.resize(nt);
@@ -433,9 +445,10 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
 
   const bool closed = mesh_is_closed_and_oriented(r.source_mesh);
   if (!closed && options.make_convex && options.require_closed) {
-    throw MeshLoadError(path, "not a closed, consistently oriented surface (" +
-                                  std::to_string(count_bad_edges(r.source_mesh)) +
-                                  " edges without exactly one opposite; truncated file or not a solid?)");
+    throw MeshLoadError(path,
+                        "not a closed, consistently oriented surface (" +
+                            std::to_string(count_bad_edges(r.source_mesh)) +
+                            " edges without exactly one opposite; truncated file or not a solid?)");
   }
   const double diag = (hi - lo).norm();
   if (closed) {
@@ -460,7 +473,8 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
                         std::abs(r.hull_volume_m3 - r.source_volume_m3) <=
                             options.convexity_rel_tol * r.hull_volume_m3;
   if (closed && r.source_volume_m3 > 0) {
-    r.volume_growth_fraction = r.source_was_convex ? 0.0 : (r.hull_volume_m3 - r.source_volume_m3) / r.source_volume_m3;
+    r.volume_growth_fraction =
+        r.source_was_convex ? 0.0 : (r.hull_volume_m3 - r.source_volume_m3) / r.source_volume_m3;
   } else {
     r.volume_growth_fraction = std::numeric_limits<double>::infinity();
   }
@@ -470,13 +484,16 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
     if (options.make_convex) {
       r.hulled = true;
       r.mesh = hull.mesh();
-      std::string growth = closed ? "volume grew by " + fmt(100.0 * r.volume_growth_fraction) + "% (" +
-                                        fmt(r.source_volume_m3) + " -> " + fmt(r.hull_volume_m3) + " m^3)"
-                                  : "hull volume " + fmt(r.hull_volume_m3) + " m^3 (source encloses no volume)";
-      r.warnings.push_back("mesh file '" + path + "' " + why + "; replaced by its convex hull: " + growth);
+      std::string growth =
+          closed ? "volume grew by " + fmt(100.0 * r.volume_growth_fraction) + "% (" +
+                       fmt(r.source_volume_m3) + " -> " + fmt(r.hull_volume_m3) + " m^3)"
+                 : "hull volume " + fmt(r.hull_volume_m3) + " m^3 (source encloses no volume)";
+      r.warnings.push_back("mesh file '" + path + "' " + why +
+                           "; replaced by its convex hull: " + growth);
     } else {
       r.mesh = r.source_mesh;
-      r.warnings.push_back("mesh file '" + path + "' " + why + " (kept as authored: make_convex = false)");
+      r.warnings.push_back("mesh file '" + path + "' " + why +
+                           " (kept as authored: make_convex = false)");
     }
   } else {
     r.mesh = r.source_mesh;

@@ -19,8 +19,9 @@
 namespace skein::geometry {
 
 struct TriangleMesh {
-  std::vector<Eigen::Vector3d> vertices_m;    // positions, metres
-  std::vector<std::array<int, 3>> triangles;  // indices into vertices_m, counter-clockwise seen from outside
+  std::vector<Eigen::Vector3d> vertices_m;  // positions, metres
+  std::vector<std::array<int, 3>>
+      triangles;  // indices into vertices_m, counter-clockwise seen from outside
 };
 
 // A mesh file that cannot be used: the message names the file and the problem
@@ -38,8 +39,9 @@ class MeshLoadError : public std::invalid_argument {
 
 // Limits applied at load; defaults are generous for obstacles measured in metres.
 struct MeshLoadOptions {
-  std::size_t max_vertices = 200000;  // more than this is refused (a scanned city block is not an obstacle)
-  double max_extent_m = 10000.0;      // largest bounding-box side allowed, metres
+  std::size_t max_vertices =
+      200000;  // more than this is refused (a scanned city block is not an obstacle)
+  double max_extent_m = 10000.0;  // largest bounding-box side allowed, metres
   // Relative tolerance for "the mesh already is its convex hull": volumes agree to this fraction
   // and every vertex lies on the hull within this fraction of the bounding-box diagonal.
   double convexity_rel_tol = 1e-6;
@@ -62,7 +64,7 @@ struct MeshLoadResult {
   // (hull_volume − source_volume) / source_volume; 0 for convex input, +inf if the source
   // encloses no volume (open surface).
   double volume_growth_fraction = 0.0;
-  bool flipped_inwards = false;   // the source was oriented inwards and was flipped (also a warning)
+  bool flipped_inwards = false;  // the source was oriented inwards and was flipped (also a warning)
   // Human-readable, each naming the file; volumes are the file's as authored (unscaled). When
   // `hulled`, the hull warning is warnings.back() (a loader printing placed volumes replaces it).
   std::vector<std::string> warnings;
@@ -72,9 +74,9 @@ struct MeshLoadResult {
 // rotation, per-axis scale). Volumes scale by |scale_x scale_y scale_z| (an affine map sends the
 // hull of the points to the hull of the mapped points), so the growth fraction is unchanged.
 struct PlacedVolumes {
-  double source_volume_m3 = 0.0;       // the authored solid, as placed
-  double hull_volume_m3 = 0.0;         // its convex hull (what the MPC and the ground truth use)
-  double volume_growth_fraction = 0.0; // (hull − source) / source, as MeshLoadResult
+  double source_volume_m3 = 0.0;        // the authored solid, as placed
+  double hull_volume_m3 = 0.0;          // its convex hull (what the MPC and the ground truth use)
+  double volume_growth_fraction = 0.0;  // (hull − source) / source, as MeshLoadResult
 };
 // Throws std::invalid_argument if a scale component is zero or not finite.
 PlacedVolumes placed_volumes(const MeshLoadResult& loaded, const Eigen::Vector3d& scale);

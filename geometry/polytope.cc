@@ -54,8 +54,8 @@ void check_points(const std::vector<Eigen::Vector3d>& pts, const char* what) {
   if (!(s(0) > 0.0) || s(2) <= 1e-9 * s(0)) {
     std::ostringstream msg;
     msg << what << ": the " << pts.size()
-        << " points span no volume (coplanar or collinear; singular values " << s(0) << ", "
-        << s(1) << ", " << s(2) << ")";
+        << " points span no volume (coplanar or collinear; singular values " << s(0) << ", " << s(1)
+        << ", " << s(2) << ")";
     throw std::invalid_argument(msg.str());
   }
 }
@@ -332,8 +332,9 @@ ConvexPolytope ConvexPolytope::prism(const std::vector<Eigen::Vector2d>& polygon
 
 ConvexPolytope ConvexPolytope::box(const Eigen::Vector3d& lo_m, const Eigen::Vector3d& hi_m) {
   if (!(lo_m.allFinite() && hi_m.allFinite() && (lo_m.array() < hi_m.array()).all())) {
-    throw std::invalid_argument("ConvexPolytope::box: need finite lo < hi on every axis, got lo = " +
-                                vec_str(lo_m) + ", hi = " + vec_str(hi_m));
+    throw std::invalid_argument(
+        "ConvexPolytope::box: need finite lo < hi on every axis, got lo = " + vec_str(lo_m) +
+        ", hi = " + vec_str(hi_m));
   }
   std::vector<Eigen::Vector3d> c;
   for (int i = 0; i < 8; ++i) {
@@ -346,12 +347,14 @@ ConvexPolytope ConvexPolytope::box(const Eigen::Vector3d& lo_m, const Eigen::Vec
 ConvexPolytope ConvexPolytope::from_halfspaces(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                                                const Eigen::Vector3d& interior_point_m) {
   if (A.cols() != 3 || A.rows() != b.size() || A.rows() < 4) {
-    throw std::invalid_argument("ConvexPolytope::from_halfspaces: need A (F x 3, F >= 4) and b (F), got A " +
-                                std::to_string(A.rows()) + " x " + std::to_string(A.cols()) +
-                                ", b " + std::to_string(b.size()));
+    throw std::invalid_argument(
+        "ConvexPolytope::from_halfspaces: need A (F x 3, F >= 4) and b (F), got A " +
+        std::to_string(A.rows()) + " x " + std::to_string(A.cols()) + ", b " +
+        std::to_string(b.size()));
   }
   if (!A.allFinite() || !b.allFinite() || !interior_point_m.allFinite()) {
-    throw std::invalid_argument("ConvexPolytope::from_halfspaces: non-finite A, b or interior point");
+    throw std::invalid_argument(
+        "ConvexPolytope::from_halfspaces: non-finite A, b or interior point");
   }
   // polar duality about the interior point c: face a'p <= b maps to the dual point
   // a / (b - a'c); a facet n'x <= h of the dual hull maps back to the primal vertex c + n / h.
@@ -373,7 +376,8 @@ ConvexPolytope ConvexPolytope::from_halfspaces(const Eigen::MatrixXd& A, const E
   std::vector<Eigen::Vector3d> verts;
   for (std::size_t f = 0; f < dh.normals.size(); ++f) {
     if (!(dh.offsets[f] > 0)) {
-      throw std::invalid_argument("ConvexPolytope::from_halfspaces: the half-spaces do not bound a set");
+      throw std::invalid_argument(
+          "ConvexPolytope::from_halfspaces: the half-spaces do not bound a set");
     }
     verts.push_back(interior_point_m + dh.normals[f] / dh.offsets[f]);
   }
@@ -386,7 +390,8 @@ ConvexPolytope ConvexPolytope::transformed(const Eigen::Matrix3d& R_WB, const Ei
   if (!R_WB.allFinite() || !p_WB.allFinite() ||
       (R_WB.transpose() * R_WB - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-9 ||
       std::abs(R_WB.determinant() - 1.0) > 1e-9) {
-    throw std::invalid_argument("ConvexPolytope::transformed: R_WB is not a rotation matrix (or p_WB not finite)");
+    throw std::invalid_argument(
+        "ConvexPolytope::transformed: R_WB is not a rotation matrix (or p_WB not finite)");
   }
   if (!(scale > 0) || !std::isfinite(scale)) {
     throw std::invalid_argument("ConvexPolytope::transformed: scale must be > 0, got " +
@@ -423,9 +428,7 @@ ConvexPolytope ConvexPolytope::inflated(double r_m) const {
   return P;
 }
 
-double ConvexPolytope::support(const Eigen::Vector3d& c) const {
-  return c.dot(support_point(c));
-}
+double ConvexPolytope::support(const Eigen::Vector3d& c) const { return c.dot(support_point(c)); }
 
 const Eigen::Vector3d& ConvexPolytope::support_point(const Eigen::Vector3d& c) const {
   std::size_t best = 0;
@@ -498,7 +501,8 @@ TriangleMesh ConvexPolytope::mesh() const {
   TriangleMesh m;
   m.vertices_m = vertices_m_;
   for (const auto& face : faces_) {
-    for (std::size_t k = 1; k + 1 < face.size(); ++k) m.triangles.push_back({face[0], face[k], face[k + 1]});
+    for (std::size_t k = 1; k + 1 < face.size(); ++k)
+      m.triangles.push_back({face[0], face[k], face[k + 1]});
   }
   return m;
 }
@@ -523,7 +527,9 @@ bool ConvexPolytope::is_vertical_prism(double tol) const {
 
 FacesXY ConvexPolytope::faces_xy() const {
   if (!is_vertical_prism(1e-9)) {
-    throw std::invalid_argument("ConvexPolytope::faces_xy: the polytope is not a vertical prism (a face is neither vertical nor horizontal)");
+    throw std::invalid_argument(
+        "ConvexPolytope::faces_xy: the polytope is not a vertical prism (a face is neither "
+        "vertical nor horizontal)");
   }
   FacesXY out;
   std::vector<Eigen::Index> rows;

@@ -18,8 +18,8 @@ namespace skein::geometry {
 // faces_xy(): the side faces of a vertical prism (top and bottom reported as z bounds);
 // footprint_xy(): the projection of a horizontal slab of any convex polytope.
 struct FacesXY {
-  Eigen::MatrixXd A;  // k x 2, rows unit norm
-  Eigen::VectorXd b;  // k, metres
+  Eigen::MatrixXd A;     // k x 2, rows unit norm
+  Eigen::VectorXd b;     // k, metres
   double z_min_m = 0.0;  // faces_xy: the polytope's z extent; footprint_xy: that of P ∩ slab
   double z_max_m = 0.0;
   // Corners, counter-clockwise, each the projection of a point of the polytope (of P ∩ slab for
@@ -77,8 +77,8 @@ class ConvexPolytope {
 
   // Faces fanned into triangles, outward orientation (for rendering and FCL).
   TriangleMesh mesh() const;
-  double volume() const;               // m^3
-  Eigen::Vector3d centroid() const;    // centre of mass of the solid (uniform density)
+  double volume() const;             // m^3
+  Eigen::Vector3d centroid() const;  // centre of mass of the solid (uniform density)
   Eigen::AlignedBox3d bounding_box() const;
   // Largest distance of a vertex from `origin` (bounding radius about a body origin).
   double max_radius(const Eigen::Vector3d& origin = Eigen::Vector3d::Zero()) const;

@@ -13,7 +13,8 @@ namespace skein::render {
 namespace {
 
 // --- matrices (column vectors, OpenGL clip conventions) -----------------------------------------
-Eigen::Matrix4d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up) {
+Eigen::Matrix4d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                        const Eigen::Vector3d& up) {
   const Eigen::Vector3d f = (target - eye).normalized();
   Eigen::Vector3d s = f.cross(up);
   if (s.norm() < 1e-9) s = f.cross(Eigen::Vector3d::UnitY());
@@ -62,7 +63,8 @@ Box3 framed_box(const SceneSnapshot& s, const CameraSpec& cam) {
   } else {
     box = Box3{Eigen::Vector3d(-5, -5, 0), Eigen::Vector3d(5, 5, 1)};
   }
-  if (!box.min_m.allFinite() || !box.max_m.allFinite()) box = Box3{Eigen::Vector3d(-5, -5, 0), Eigen::Vector3d(5, 5, 1)};
+  if (!box.min_m.allFinite() || !box.max_m.allFinite())
+    box = Box3{Eigen::Vector3d(-5, -5, 0), Eigen::Vector3d(5, 5, 1)};
   box.min_m = box.min_m.cwiseMin(box.max_m);
   box.min_m.z() = std::min(box.min_m.z(), s.ground_z_m);
   box.max_m.z() = std::max(box.max_m.z(), s.ground_z_m);
@@ -89,7 +91,8 @@ CameraMode parse_camera_mode(std::string_view name) {
   if (name == "top_down") return CameraMode::top_down;
   if (name == "perspective") return CameraMode::perspective;
   if (name == "chase") return CameraMode::chase;
-  throw std::invalid_argument("camera: '" + std::string(name) + "' is not one of top_down, perspective, chase");
+  throw std::invalid_argument("camera: '" + std::string(name) +
+                              "' is not one of top_down, perspective, chase");
 }
 
 std::string_view to_string(CameraMode mode) {
@@ -107,13 +110,14 @@ std::string_view to_string(CameraMode mode) {
 std::optional<Eigen::Vector2d> CameraProjection::to_pixel(const Eigen::Vector3d& p) const {
   const Eigen::Vector4d c = view_projection * Eigen::Vector4d(p.x(), p.y(), p.z(), 1.0);
   if (!(c.w() > 1e-12)) return std::nullopt;
-  return Eigen::Vector2d((c.x() / c.w() + 1.0) * 0.5 * width_px, (1.0 - c.y() / c.w()) * 0.5 * height_px);
+  return Eigen::Vector2d((c.x() / c.w() + 1.0) * 0.5 * width_px,
+                         (1.0 - c.y() / c.w()) * 0.5 * height_px);
 }
 
 namespace detail {
 
-CameraFrame place_camera(const SceneSnapshot& s, const CameraSpec& cam, CameraMode mode, int W, int H,
-                         double hud_band) {
+CameraFrame place_camera(const SceneSnapshot& s, const CameraSpec& cam, CameraMode mode, int W,
+                         int H, double hud_band) {
   const Box3 box = framed_box(s, cam);
   const Eigen::Vector3d centre = 0.5 * (box.min_m + box.max_m);
   const double aspect = static_cast<double>(W) / H;
@@ -139,21 +143,26 @@ CameraFrame place_camera(const SceneSnapshot& s, const CameraSpec& cam, CameraMo
     f.ortho = true;
   } else if (mode == CameraMode::perspective) {
     const Eigen::Vector3d dir(std::cos(cam.elevation_rad) * std::cos(cam.azimuth_rad),
-                              std::cos(cam.elevation_rad) * std::sin(cam.azimuth_rad), std::sin(cam.elevation_rad));
+                              std::cos(cam.elevation_rad) * std::sin(cam.azimuth_rad),
+                              std::sin(cam.elevation_rad));
     const Eigen::Matrix4d rot = look_at(dir, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ());
-    const Eigen::Vector3d right = rot.block<1, 3>(0, 0).transpose(), up = rot.block<1, 3>(1, 0).transpose();
+    const Eigen::Vector3d right = rot.block<1, 3>(0, 0).transpose(),
+                          up = rot.block<1, 3>(1, 0).transpose();
     const double ty = std::tan(0.5 * cam.fov_y_rad), tx = ty * aspect;
     // the nearest eye distance along `dir` at which every corner of the box is inside the view
     double d = 1.0, dmin = 1e300, dmax = 0.0;
     for (int i = 0; i < 8; ++i) {
-      const Eigen::Vector3d corner((i & 1) ? box.max_m.x() : box.min_m.x(), (i & 2) ? box.max_m.y() : box.min_m.y(),
+      const Eigen::Vector3d corner((i & 1) ? box.max_m.x() : box.min_m.x(),
+                                   (i & 2) ? box.max_m.y() : box.min_m.y(),
                                    (i & 4) ? box.max_m.z() : box.min_m.z());
       const Eigen::Vector3d q = corner - centre;
-      d = std::max({d, q.dot(dir) + std::abs(q.dot(right)) / tx, q.dot(dir) + std::abs(q.dot(up)) / ty});
+      d = std::max(
+          {d, q.dot(dir) + std::abs(q.dot(right)) / tx, q.dot(dir) + std::abs(q.dot(up)) / ty});
     }
     f.eye = centre + d * dir;
     for (int i = 0; i < 8; ++i) {
-      const Eigen::Vector3d corner((i & 1) ? box.max_m.x() : box.min_m.x(), (i & 2) ? box.max_m.y() : box.min_m.y(),
+      const Eigen::Vector3d corner((i & 1) ? box.max_m.x() : box.min_m.x(),
+                                   (i & 2) ? box.max_m.y() : box.min_m.y(),
                                    (i & 4) ? box.max_m.z() : box.min_m.z());
       const double depth = (f.eye - corner).dot(dir);
       dmin = std::min(dmin, depth);
@@ -166,7 +175,8 @@ CameraFrame place_camera(const SceneSnapshot& s, const CameraSpec& cam, CameraMo
     // the picture below the heads-up band (a 2D affine map applied after the projection)
     Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
     for (int i = 0; i < 8; ++i) {
-      const Eigen::Vector4d corner((i & 1) ? box.max_m.x() : box.min_m.x(), (i & 2) ? box.max_m.y() : box.min_m.y(),
+      const Eigen::Vector4d corner((i & 1) ? box.max_m.x() : box.min_m.x(),
+                                   (i & 2) ? box.max_m.y() : box.min_m.y(),
                                    (i & 4) ? box.max_m.z() : box.min_m.z(), 1.0);
       const Eigen::Vector4d c = f.projection * f.view * corner;
       const Eigen::Vector2d ndc = c.head<2>() / c.w();

@@ -1,9 +1,9 @@
 // Internal to render/: the GL state behind Renderer and the declarations its rooms share.
 // Not part of the public API (other folders must not include it): it pulls in OpenGL.
 // Who implements what (docs/render.md has the map):
-//   gl_backend.cc   Renderer::Impl's GL objects: programs, offscreen buffer, mesh buffers, draw calls
-//   outline.cc      obstacle outlines: 3D silhouette/crease edges, the top-down convex outline
-//   font.cc         FreeType glyph atlas, and text laid out as textured quads (Impl::text)
+//   gl_backend.cc   Renderer::Impl's GL objects: programs, offscreen buffer, mesh buffers, draw
+//   calls outline.cc      obstacle outlines: 3D silhouette/crease edges, the top-down convex
+//   outline font.cc         FreeType glyph atlas, and text laid out as textured quads (Impl::text)
 //   overlay.cc      the CPU batch of screen-space triangles (lines, dashes, markers, glyph quads)
 //   camera.cc       camera modes and where the camera sits for a snapshot (place_camera)
 //   primitives.cc   built-in meshes (box, prism, the quadrotor)
@@ -88,8 +88,8 @@ class Overlay {
   void polyline(const std::vector<Px>& points, double width_px, const Rgba& color, LineStyle style);
   void disc(const Px& center, double radius_px, const Rgba& color);
   void ring(const Px& center, double radius_px, double width_px, const Rgba& color);
-  void marker(const Px& center, double size_px, MarkerShape shape, const Rgba& fill,
-              bool outlined, const Rgba& outline);
+  void marker(const Px& center, double size_px, MarkerShape shape, const Rgba& fill, bool outlined,
+              const Rgba& outline);
   void textured_quad(const std::array<Px, 4>& corners, const std::array<Eigen::Vector2d, 4>& uv,
                      const Rgba& color);
 
@@ -113,11 +113,13 @@ struct PxRect {
 
 // A usable pose: finite rotation and translation, positive finite scale.
 inline bool pose_ok(const Pose& p) {
-  return p.R_WB.allFinite() && p.p_WB_m.allFinite() && p.scale.allFinite() && (p.scale.array() > 0.0).all();
+  return p.R_WB.allFinite() && p.p_WB_m.allFinite() && p.scale.allFinite() &&
+         (p.scale.array() > 0.0).all();
 }
 
 // 2D convex hull (Andrew's monotone chain), counter-clockwise, no repeated first point, collinear
-// points dropped. Non-finite points are ignored; fewer than 3 distinct points come back as they are.
+// points dropped. Non-finite points are ignored; fewer than 3 distinct points come back as they
+// are.
 std::vector<Eigen::Vector2d> convex_hull_xy(std::vector<Eigen::Vector2d> points);
 
 // The built-in quadrotor drawn for vehicles without a mesh: body, nose plate, two arms in an X,
@@ -136,8 +138,8 @@ struct CameraFrame {
 // The camera of `mode` for a width_px x height_px frame whose top hud_band_px rows hold the
 // heads-up line. chase needs camera.chase_vehicle to index a vehicle with a usable pose (the
 // caller checks, and falls back to perspective).
-CameraFrame place_camera(const SceneSnapshot& snapshot, const CameraSpec& camera, CameraMode mode, int width_px,
-                         int height_px, double hud_band_px);
+CameraFrame place_camera(const SceneSnapshot& snapshot, const CameraSpec& camera, CameraMode mode,
+                         int width_px, int height_px, double hud_band_px);
 
 struct MeshGpu {
   std::weak_ptr<const geometry::TriangleMesh> owner;
@@ -164,7 +166,8 @@ struct Renderer::Impl {
                   const detail::PxRect& viewport, const Eigen::Vector3d& eye_W, bool orthographic);
   std::optional<detail::Px> project(const Eigen::Vector3d& p_W) const;
   // Projects a world polyline, clipping at the near plane and breaking at non-finite points.
-  std::vector<std::vector<detail::Px>> project_polyline(const std::vector<Eigen::Vector3d>& points_W) const;
+  std::vector<std::vector<detail::Px>> project_polyline(
+      const std::vector<Eigen::Vector3d>& points_W) const;
   // Resolves the multisampled buffer and reads it into *image (rows top to bottom).
   void finish(Image* image);
 
@@ -184,25 +187,30 @@ struct Renderer::Impl {
   // 2D convex hull of its projected vertices), as a closed pixel polyline in *overlay at the
   // height of its highest vertex. Returns that hull (world x-y, counter-clockwise; empty if the
   // pose is unusable). Triangulation edges of flat faces are never drawn.
-  std::vector<Eigen::Vector2d> convex_outline_top_down(const geometry::TriangleMesh& mesh, const Pose& pose,
-                                                       double width_px, const Rgba& color, LineStyle style,
+  std::vector<Eigen::Vector2d> convex_outline_top_down(const geometry::TriangleMesh& mesh,
+                                                       const Pose& pose, double width_px,
+                                                       const Rgba& color, LineStyle style,
                                                        detail::Overlay* overlay);
   // Flat top-down fill of the mesh's projection (every triangle, unlit).
   void mesh_flat(const std::shared_ptr<const geometry::TriangleMesh>& mesh, const Pose& pose,
                  const Rgba& color);
-  void text(detail::Overlay* overlay, double x_px, double y_px, std::string_view utf8, double size_px,
-            const Rgba& color, detail::HAlign halign, detail::VAlign valign, bool vertical = false,
-            double z = -1.0);
+  void text(detail::Overlay* overlay, double x_px, double y_px, std::string_view utf8,
+            double size_px, const Rgba& color, detail::HAlign halign, detail::VAlign valign,
+            bool vertical = false, double z = -1.0);
   double text_width(std::string_view utf8, double size_px);
   // Draws the batch (one draw call) and empties it. clip: scissor to that rectangle.
-  void flush(detail::Overlay* overlay, bool depth_test, const std::optional<detail::PxRect>& clip = {});
+  void flush(detail::Overlay* overlay, bool depth_test,
+             const std::optional<detail::PxRect>& clip = {});
 
-  detail::MeshGpu* mesh_gpu(const std::shared_ptr<const geometry::TriangleMesh>& mesh, std::string* problem);
+  detail::MeshGpu* mesh_gpu(const std::shared_ptr<const geometry::TriangleMesh>& mesh,
+                            std::string* problem);
   void draw_scene(const SceneSnapshot& snapshot, const CameraSpec& camera, RenderStats* stats);
   // hud.cc: one row per vehicle, top right, below the heads-up band.
-  void draw_legend(const SceneSnapshot& snapshot, detail::Overlay* overlay, double text_px, double hud_band_px);
+  void draw_legend(const SceneSnapshot& snapshot, detail::Overlay* overlay, double text_px,
+                   double hud_band_px);
   // hud.cc: "t = 12.30 s | scenario | scheme | collisions: 0 | extra" across the top band.
-  void draw_heads_up(const HeadsUp& heads_up, detail::Overlay* overlay, double text_px, double hud_band_px);
+  void draw_heads_up(const HeadsUp& heads_up, detail::Overlay* overlay, double text_px,
+                     double hud_band_px);
 
   RendererOptions options;
   OsMesaContext context;
@@ -210,7 +218,8 @@ struct Renderer::Impl {
   std::shared_ptr<const geometry::TriangleMesh> quadrotor;
 
   GLuint mesh_program = 0, overlay_program = 0;
-  GLint u_model = -1, u_normal = -1, u_view_projection = -1, u_color = -1, u_light = -1, u_flat = -1;
+  GLint u_model = -1, u_normal = -1, u_view_projection = -1, u_color = -1, u_light = -1,
+        u_flat = -1;
   GLuint overlay_vao = 0, overlay_vbo = 0, atlas_texture = 0;
   GLuint fbo = 0, color_rb = 0, depth_rb = 0, resolve_fbo = 0, resolve_rb = 0;
   int fbo_width = 0, fbo_height = 0, fbo_samples = 0;

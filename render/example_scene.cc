@@ -16,14 +16,17 @@ double smoothstep(double a, double b, double x) {
   return t * t * (3.0 - 2.0 * t);
 }
 
-std::shared_ptr<const geometry::TriangleMesh> prism(std::vector<Eigen::Vector2d> outline, double height) {
+std::shared_ptr<const geometry::TriangleMesh> prism(std::vector<Eigen::Vector2d> outline,
+                                                    double height) {
   return std::make_shared<const geometry::TriangleMesh>(prism_mesh(outline, 0.0, height));
 }
 
 }  // namespace
 
 ExampleScene example_formation_split(int samples) {
-  if (samples < 2) throw std::invalid_argument("example_formation_split: samples must be >= 2, got " + std::to_string(samples));
+  if (samples < 2)
+    throw std::invalid_argument("example_formation_split: samples must be >= 2, got " +
+                                std::to_string(samples));
   ExampleScene s;
   s.names = {"Leader", "Wingman1", "Wingman2", "Wingman3", "Wingman4"};
   for (int i = 0; i < 5; ++i) s.colors.push_back(vehicle_color(i));
@@ -37,9 +40,11 @@ ExampleScene example_formation_split(int samples) {
     // leader: along x with detours over the obstacles near (22.5, -2.5) and (36, -4.3), a small
     // overshoot past (50, 0) as in Fig. 8
     const double xl = 52.0 * smoothstep(0.0, 1.0, u) - 2.0 * smoothstep(0.9, 1.0, u);
-    const double yl = 3.0 * std::exp(-std::pow((xl - 22.0) / 5.0, 2)) + 1.5 * std::exp(-std::pow((xl - 36.0) / 4.0, 2));
-    const double into_formation = smoothstep(0.0, 12.0, xl);  // line → formation over the first 12 m
-    const double split = smoothstep(15.0, 40.0, xl);         // group 2 heads for (50, -15) after (15, 0)
+    const double yl = 3.0 * std::exp(-std::pow((xl - 22.0) / 5.0, 2)) +
+                      1.5 * std::exp(-std::pow((xl - 36.0) / 4.0, 2));
+    const double into_formation =
+        smoothstep(0.0, 12.0, xl);                    // line → formation over the first 12 m
+    const double split = smoothstep(15.0, 40.0, xl);  // group 2 heads for (50, -15) after (15, 0)
     for (int i = 0; i < 5; ++i) {
       const double x = xl + offset[i].x() * into_formation;
       double y = (1.0 - into_formation) * y0[i] + into_formation * (yl + offset[i].y());
@@ -49,7 +54,8 @@ ExampleScene example_formation_split(int samples) {
       s.paths_m[i].emplace_back(x, y, 1.0 + 0.05 * i);
     }
   }
-  auto add = [&](const std::string& name, std::vector<Eigen::Vector2d> outline, double h, bool popup) {
+  auto add = [&](const std::string& name, std::vector<Eigen::Vector2d> outline, double h,
+                 bool popup) {
     MeshInstance m;
     m.name = name;
     m.mesh = prism(std::move(outline), h);
@@ -58,7 +64,8 @@ ExampleScene example_formation_split(int samples) {
     s.obstacles.push_back(m);
   };
   // placed in the gaps of the paths above: >= 1.3 m clearance from every path
-  add("obstacle1", {{20.5, -4.0}, {24.5, -4.0}, {22.5, -1.3}}, 2.5, false);  // the triangle between the groups
+  add("obstacle1", {{20.5, -4.0}, {24.5, -4.0}, {22.5, -1.3}}, 2.5,
+      false);  // the triangle between the groups
   add("obstacle2", {{34.5, -5.5}, {37.5, -5.5}, {37.5, -3.2}, {34.5, -3.2}}, 3.0, false);
   add("obstacle3", {{18.0, 6.8}, {23.0, 6.6}, {23.5, 9.5}, {18.5, 10.0}}, 2.0, false);
   add("popup1", {{38.4, -12.9}, {39.6, -12.9}, {39.6, -11.7}, {38.4, -11.7}}, 2.0, true);
@@ -81,7 +88,8 @@ SceneSnapshot example_snapshot(const ExampleScene& scene, int k, int trail_sampl
     v.name = scene.names[i];
     v.color = scene.colors[i];
     v.pose.p_WB_m = path[static_cast<size_t>(k)];
-    const Eigen::Vector3d d = path[static_cast<size_t>(std::min(k + 1, n - 1))] - path[static_cast<size_t>(std::max(k - 1, 0))];
+    const Eigen::Vector3d d = path[static_cast<size_t>(std::min(k + 1, n - 1))] -
+                              path[static_cast<size_t>(std::max(k - 1, 0))];
     const double yaw = d.head<2>().norm() > 1e-9 ? std::atan2(d.y(), d.x()) : 0.0;
     v.pose.R_WB = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     v.pose.scale = Eigen::Vector3d::Constant(1.6);  // visible at the whole-run zoom

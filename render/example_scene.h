@@ -12,13 +12,13 @@
 namespace skein::render {
 
 struct ExampleScene {
-  std::vector<std::string> names;                       // "Leader", "Wingman1", ...
-  std::vector<Rgba> colors;                             // vehicle_color(i)
-  std::vector<std::vector<Eigen::Vector3d>> paths_m;    // per vehicle, `samples` positions
-  std::vector<MeshInstance> obstacles;                  // 4 prisms (one pop-up)
-  std::vector<TargetMarker> targets;                    // (15, 0), (50, 0), (50, -15)
+  std::vector<std::string> names;                     // "Leader", "Wingman1", ...
+  std::vector<Rgba> colors;                           // vehicle_color(i)
+  std::vector<std::vector<Eigen::Vector3d>> paths_m;  // per vehicle, `samples` positions
+  std::vector<MeshInstance> obstacles;                // 4 prisms (one pop-up)
+  std::vector<TargetMarker> targets;                  // (15, 0), (50, 0), (50, -15)
   double duration_s = 40.0;
-  Box3 extent_m;                                        // framing for the whole run
+  Box3 extent_m;  // framing for the whole run
 };
 
 // samples >= 2 positions per vehicle over duration_s.

@@ -16,17 +16,18 @@
 namespace skein::render {
 namespace {
 
+using detail::finer_tick_step;
 using detail::HAlign;
+using detail::nice_tick_step;
 using detail::Overlay;
 using detail::Px;
 using detail::PxRect;
-using detail::VAlign;
-using detail::finer_tick_step;
-using detail::nice_tick_step;
 using detail::tick_label;
+using detail::VAlign;
 
 Rgba mix(const Rgba& a, const Rgba& b, float t) {
-  return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t, a.a + (b.a - a.a) * t};
+  return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t,
+          a.a + (b.a - a.a) * t};
 }
 Rgba darker(const Rgba& c, float k) { return {c.r * k, c.g * k, c.b * k, c.a}; }
 
@@ -46,49 +47,59 @@ Eigen::Vector2d polygon_centroid(const std::vector<Eigen::Vector2d>& poly) {
   return c / (3.0 * a2);
 }
 
-Eigen::Vector3d apply(const Pose& p, const Eigen::Vector3d& v) { return p.p_WB_m + p.R_WB * p.scale.cwiseProduct(v); }
+Eigen::Vector3d apply(const Pose& p, const Eigen::Vector3d& v) {
+  return p.p_WB_m + p.R_WB * p.scale.cwiseProduct(v);
+}
 
 void check_spec(const FigureSpec& s) {
   if (s.width_px < 64 || s.width_px > 8192 || s.height_px < 64 || s.height_px > 8192) {
-    throw std::invalid_argument("figure: size " + std::to_string(s.width_px) + "x" + std::to_string(s.height_px) +
+    throw std::invalid_argument("figure: size " + std::to_string(s.width_px) + "x" +
+                                std::to_string(s.height_px) +
                                 " must be within 64..8192 on each side");
   }
   for (size_t i = 0; i < s.trajectories.size(); ++i) {
     const auto& t = s.trajectories[i];
     for (size_t k = 0; k < t.positions_m.size(); ++k) {
       if (!t.positions_m[k].allFinite()) {
-        throw std::invalid_argument("figure.trajectories[" + std::to_string(i) + "] ('" + t.name + "').positions_m[" +
-                                    std::to_string(k) + "] is not finite");
+        throw std::invalid_argument("figure.trajectories[" + std::to_string(i) + "] ('" + t.name +
+                                    "').positions_m[" + std::to_string(k) + "] is not finite");
       }
     }
     if (!(t.width_px > 0.0)) {
-      throw std::invalid_argument("figure.trajectories[" + std::to_string(i) + "].width_px must be > 0");
+      throw std::invalid_argument("figure.trajectories[" + std::to_string(i) +
+                                  "].width_px must be > 0");
     }
   }
   for (size_t i = 0; i < s.obstacles.size(); ++i) {
     const auto& o = s.obstacles[i];
-    if (!o.mesh) throw std::invalid_argument("figure.obstacles[" + std::to_string(i) + "].mesh: null");
+    if (!o.mesh)
+      throw std::invalid_argument("figure.obstacles[" + std::to_string(i) + "].mesh: null");
     const int n = static_cast<int>(o.mesh->vertices_m.size());
     for (const auto& t : o.mesh->triangles) {
       for (int idx : t) {
         if (idx < 0 || idx >= n) {
-          throw std::invalid_argument("figure.obstacles[" + std::to_string(i) + "].mesh: index " + std::to_string(idx) +
-                                      " out of range (" + std::to_string(n) + " vertices)");
+          throw std::invalid_argument("figure.obstacles[" + std::to_string(i) + "].mesh: index " +
+                                      std::to_string(idx) + " out of range (" + std::to_string(n) +
+                                      " vertices)");
         }
       }
     }
-    if (!o.pose.R_WB.allFinite() || !o.pose.p_WB_m.allFinite() || (o.pose.scale.array() <= 0.0).any()) {
-      throw std::invalid_argument("figure.obstacles[" + std::to_string(i) + "].pose: non-finite or non-positive scale");
+    if (!o.pose.R_WB.allFinite() || !o.pose.p_WB_m.allFinite() ||
+        (o.pose.scale.array() <= 0.0).any()) {
+      throw std::invalid_argument("figure.obstacles[" + std::to_string(i) +
+                                  "].pose: non-finite or non-positive scale");
     }
   }
   for (size_t i = 0; i < s.targets.size(); ++i) {
     if (!s.targets[i].position_m.allFinite()) {
-      throw std::invalid_argument("figure.targets[" + std::to_string(i) + "].position_m is not finite");
+      throw std::invalid_argument("figure.targets[" + std::to_string(i) +
+                                  "].position_m is not finite");
     }
   }
   if (s.extent_m) {
     const auto& e = *s.extent_m;
-    if (!e.min_m.allFinite() || !e.max_m.allFinite() || !(e.max_m.x() > e.min_m.x()) || !(e.max_m.y() > e.min_m.y())) {
+    if (!e.min_m.allFinite() || !e.max_m.allFinite() || !(e.max_m.x() > e.min_m.x()) ||
+        !(e.max_m.y() > e.min_m.y())) {
       throw std::invalid_argument("figure.extent_m: needs finite min < max in x and y");
     }
   }
@@ -160,10 +171,12 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
     y1 = std::ceil(y1 / step - 1e-9) * step;
   }
 
-  // --- legend rows (sized first: the layout depends on where the legend goes) ---------------------------------------------------------------------------------------
+  // --- legend rows (sized first: the layout depends on where the legend goes)
+  // ---------------------------------------------------------------------------------------
   std::vector<Row> rows;
   for (const auto& t : spec.trajectories) {
-    if (t.in_legend && !t.name.empty()) rows.push_back({LegendEntry{t.name, t.color, LegendEntry::Kind::line, t.style}});
+    if (t.in_legend && !t.name.empty())
+      rows.push_back({LegendEntry{t.name, t.color, LegendEntry::Kind::line, t.style}});
   }
   for (const auto& e : spec.extra_legend) rows.push_back({e});
   bool any_obstacle = false, any_popup = false;
@@ -177,15 +190,22 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
       any_obstacle = true;
     }
   }
-  if (any_obstacle) rows.push_back({LegendEntry{"Obstacle", obstacle_color, LegendEntry::Kind::patch}});
-  if (any_popup) rows.push_back({LegendEntry{"Pop-up obstacle", popup_color, LegendEntry::Kind::patch, LineStyle::dashed}});
-  if (!spec.targets.empty()) rows.push_back({LegendEntry{"Target", spec.targets.front().color, LegendEntry::Kind::marker}});
+  if (any_obstacle)
+    rows.push_back({LegendEntry{"Obstacle", obstacle_color, LegendEntry::Kind::patch}});
+  if (any_popup)
+    rows.push_back(
+        {LegendEntry{"Pop-up obstacle", popup_color, LegendEntry::Kind::patch, LineStyle::dashed}});
+  if (!spec.targets.empty())
+    rows.push_back({LegendEntry{"Target", spec.targets.front().color, LegendEntry::Kind::marker}});
   if (spec.start_end_markers && !spec.trajectories.empty()) {
-    rows.push_back({LegendEntry{"start / end", Rgba{0.35f, 0.35f, 0.35f, 1}, LegendEntry::Kind::marker}, true});
+    rows.push_back(
+        {LegendEntry{"start / end", Rgba{0.35f, 0.35f, 0.35f, 1}, LegendEntry::Kind::marker},
+         true});
   }
   const double row_h = std::round(1.5 * legend_px), pad = 12 * s, sample = 46 * s;
   double legend_text_w = 0.0;
-  for (const auto& r : rows) legend_text_w = std::max(legend_text_w, R.text_width(r.entry.text, legend_px));
+  for (const auto& r : rows)
+    legend_text_w = std::max(legend_text_w, R.text_width(r.entry.text, legend_px));
   const double bw = pad * 3 + sample + legend_text_w, bh = pad * 2 + row_h * rows.size();
   const bool want_legend = spec.legend && !rows.empty();
 
@@ -193,7 +213,8 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   double ytick_w = 0.0;
   // margins fit the labels of this step and of the next finer one (chosen after the layout)
   for (double st : {step, finer_tick_step(step)}) {
-    for (const auto& label : detail::axis_ticks(y0, y1, st).labels) ytick_w = std::max(ytick_w, R.text_width(label, tick_px));
+    for (const auto& label : detail::axis_ticks(y0, y1, st).labels)
+      ytick_w = std::max(ytick_w, R.text_width(label, tick_px));
   }
   const double left = 18 * s + label_px + 14 * s + ytick_w + 10 * s;
   const double bottom = 10 * s + tick_px + 16 * s + label_px + 16 * s;
@@ -226,10 +247,11 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   // covers some, the legend moves outside, to the right of the plot
   const double inset = 14 * s;
   auto corners_of = [&](const Layout& l) {
-    return std::array<Eigen::Vector2d, 4>{Eigen::Vector2d(l.plot.x1 - inset - bw, l.plot.y0 + inset),
-                                          Eigen::Vector2d(l.plot.x0 + inset, l.plot.y0 + inset),
-                                          Eigen::Vector2d(l.plot.x1 - inset - bw, l.plot.y1 - inset - bh),
-                                          Eigen::Vector2d(l.plot.x0 + inset, l.plot.y1 - inset - bh)};
+    return std::array<Eigen::Vector2d, 4>{
+        Eigen::Vector2d(l.plot.x1 - inset - bw, l.plot.y0 + inset),
+        Eigen::Vector2d(l.plot.x0 + inset, l.plot.y0 + inset),
+        Eigen::Vector2d(l.plot.x1 - inset - bw, l.plot.y1 - inset - bh),
+        Eigen::Vector2d(l.plot.x0 + inset, l.plot.y1 - inset - bh)};
   };
   Eigen::Vector2d legend_at(0, 0);
   if (want_legend) {
@@ -238,15 +260,17 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
     auto count = [&](const Eigen::Vector3d& p_W, long weight) {
       const Eigen::Vector2d p = L.px(p_W);
       for (int c = 0; c < 4; ++c) {
-        if (p.x() >= corners[c].x() - 10 && p.x() <= corners[c].x() + bw + 10 && p.y() >= corners[c].y() - 10 &&
-            p.y() <= corners[c].y() + bh + 10) {
+        if (p.x() >= corners[c].x() - 10 && p.x() <= corners[c].x() + bw + 10 &&
+            p.y() >= corners[c].y() - 10 && p.y() <= corners[c].y() + bh + 10) {
           covered[c] += weight;
         }
       }
     };
     for (const auto& t : spec.trajectories) {
       // resampled so that every trajectory weighs about the same
-      for (size_t k = 0; k < t.positions_m.size(); k += std::max<size_t>(1, t.positions_m.size() / 400)) count(t.positions_m[k], 1);
+      for (size_t k = 0; k < t.positions_m.size();
+           k += std::max<size_t>(1, t.positions_m.size() / 400))
+        count(t.positions_m[k], 1);
       if (!t.positions_m.empty()) count(t.positions_m.back(), 50);  // never hide an end marker
     }
     for (const auto& o : spec.obstacles) {
@@ -296,7 +320,8 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
 
   // gridlines at every tick
   const Rgba grid{0.88f, 0.88f, 0.88f, 1.0f};
-  const detail::AxisTicks xt = detail::axis_ticks(x0, x1, tick), yt = detail::axis_ticks(y0, y1, tick);
+  const detail::AxisTicks xt = detail::axis_ticks(x0, x1, tick),
+                          yt = detail::axis_ticks(y0, y1, tick);
   for (double x : xt.values) {
     const double px = plot.x0 + (x - x0) / mpp;
     ov.segment(Px(px, plot.y0, 0), Px(px, plot.y1, 0), std::max(1.0, s), grid);
@@ -313,13 +338,16 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glEnable(GL_SCISSOR_TEST);
-  glScissor(static_cast<int>(plot.x0), static_cast<int>(H - plot.y1), static_cast<int>(aw), static_cast<int>(ah));
-  for (const auto& o : spec.obstacles) R.mesh_flat(o.mesh, o.pose, mix(o.color, Rgba{1, 1, 1, 1}, o.popup ? 0.45f : 0.12f));
+  glScissor(static_cast<int>(plot.x0), static_cast<int>(H - plot.y1), static_cast<int>(aw),
+            static_cast<int>(ah));
+  for (const auto& o : spec.obstacles)
+    R.mesh_flat(o.mesh, o.pose, mix(o.color, Rgba{1, 1, 1, 1}, o.popup ? 0.45f : 0.12f));
   glDisable(GL_SCISSOR_TEST);
   std::vector<std::vector<Eigen::Vector2d>> outlines;
   for (const auto& o : spec.obstacles) {
-    outlines.push_back(R.convex_outline_top_down(*o.mesh, o.pose, std::max(1.5, 2.0 * s), darker(o.color, 0.6f),
-                                                 o.popup ? LineStyle::dashed : LineStyle::solid, &ov));
+    outlines.push_back(
+        R.convex_outline_top_down(*o.mesh, o.pose, std::max(1.5, 2.0 * s), darker(o.color, 0.6f),
+                                  o.popup ? LineStyle::dashed : LineStyle::solid, &ov));
   }
   R.flush(&ov, false, plot);
 
@@ -338,13 +366,16 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
         }
       }
     }
-    for (const auto& run : R.project_polyline(pts)) ov.polyline(run, c.width_px * s, Rgba{c.color.r, c.color.g, c.color.b, 1.0f}, c.style);
+    for (const auto& run : R.project_polyline(pts))
+      ov.polyline(run, c.width_px * s, Rgba{c.color.r, c.color.g, c.color.b, 1.0f}, c.style);
   }
   for (const auto& l : spec.lines) {
-    for (const auto& run : R.project_polyline(l.points_m)) ov.polyline(run, l.width_px * s, l.color, l.style);
+    for (const auto& run : R.project_polyline(l.points_m))
+      ov.polyline(run, l.width_px * s, l.color, l.style);
   }
   for (const auto& t : spec.trajectories) {
-    for (const auto& run : R.project_polyline(t.positions_m)) ov.polyline(run, t.width_px * s, t.color, t.style);
+    for (const auto& run : R.project_polyline(t.positions_m))
+      ov.polyline(run, t.width_px * s, t.color, t.style);
   }
   const double marker_px = std::max(7.0, 13.0 * s);
   if (spec.start_end_markers) {
@@ -378,7 +409,9 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   };
   for (const auto& t : spec.targets) {
     if (t.label.empty()) continue;
-    if (auto p = R.project(t.position_m)) boxed_text(*p + Px(1.3 * marker_px, -0.9 * marker_px, 0), t.label, tick_px, darker(t.color, 0.8f));
+    if (auto p = R.project(t.position_m))
+      boxed_text(*p + Px(1.3 * marker_px, -0.9 * marker_px, 0), t.label, tick_px,
+                 darker(t.color, 0.8f));
   }
   // each obstacle's name at the centre of its outline (the area centroid of the hull)
   for (size_t i = 0; i < spec.obstacles.size(); ++i) {
@@ -389,15 +422,19 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
     if (auto p = R.project(Eigen::Vector3d(c.x(), c.y(), 0.0))) {
       const double size = 0.85 * tick_px;
       const double w = R.text_width(o.name, size);
-      boxed_text(Px(p->x() - 0.5 * w, p->y() + 0.3 * size, 0), o.name, size, darker(o.color, 0.45f));
+      boxed_text(Px(p->x() - 0.5 * w, p->y() + 0.3 * size, 0), o.name, size,
+                 darker(o.color, 0.45f));
     }
   }
   for (const auto& l : spec.labels) {
-    if (auto p = R.project(l.anchor_m)) boxed_text(*p + Px(l.offset_px.x() * s, -l.offset_px.y() * s, 0), l.text, l.size_px * std::max(s, 0.7), l.color);
+    if (auto p = R.project(l.anchor_m))
+      boxed_text(*p + Px(l.offset_px.x() * s, -l.offset_px.y() * s, 0), l.text,
+                 l.size_px * std::max(s, 0.7), l.color);
   }
   R.flush(&ov, false, plot);
 
-  // --- axes: box, inward ticks, labels ------------------------------------------------------------
+  // --- axes: box, inward ticks, labels
+  // ------------------------------------------------------------
   const double lw = std::max(1.0, 1.6 * s), tl = 8 * s;
   ov.segment(Px(plot.x0, plot.y0, 0), Px(plot.x1, plot.y0, 0), lw, ink);
   ov.segment(Px(plot.x0, plot.y1, 0), Px(plot.x1, plot.y1, 0), lw, ink);
@@ -415,13 +452,14 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
     ov.segment(Px(plot.x1, py, 0), Px(plot.x1 - tl, py, 0), lw, ink);
     R.text(&ov, plot.x0 - 10 * s, py, yt.labels[i], tick_px, ink, HAlign::right, VAlign::middle);
   }
-  R.text(&ov, 0.5 * (plot.x0 + plot.x1), plot.y1 + 10 * s + tick_px + 16 * s, spec.x_label, label_px, ink,
-         HAlign::center, VAlign::top);
+  R.text(&ov, 0.5 * (plot.x0 + plot.x1), plot.y1 + 10 * s + tick_px + 16 * s, spec.x_label,
+         label_px, ink, HAlign::center, VAlign::top);
   // the y label reads bottom to top; its glyphs' tops face the left edge
-  R.text(&ov, 18 * s + 0.78 * label_px, 0.5 * (plot.y0 + plot.y1), spec.y_label, label_px, ink, HAlign::center,
-         VAlign::baseline, true);
+  R.text(&ov, 18 * s + 0.78 * label_px, 0.5 * (plot.y0 + plot.y1), spec.y_label, label_px, ink,
+         HAlign::center, VAlign::baseline, true);
   if (!spec.title.empty()) {
-    R.text(&ov, 0.5 * (plot.x0 + plot.x1), 20 * s, spec.title, title_px, ink, HAlign::center, VAlign::top);
+    R.text(&ov, 0.5 * (plot.x0 + plot.x1), 20 * s, spec.title, title_px, ink, HAlign::center,
+           VAlign::top);
   }
 
   if (want_legend) {
@@ -434,21 +472,27 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
       const double sx0 = bx + pad, sx1 = bx + pad + sample, sxm = 0.5 * (sx0 + sx1);
       if (rows[i].start_end) {
         ov.disc(Px(sx0 + 0.25 * sample, yc, 0), 0.5 * marker_px + 1.0, e.color);
-        ov.disc(Px(sx0 + 0.25 * sample, yc, 0), 0.5 * marker_px - 1.2 * std::max(1.0, s), Rgba{1, 1, 1, 1});
-        ov.marker(Px(sx0 + 0.75 * sample, yc, 0), marker_px, MarkerShape::square, e.color, true, Rgba{1, 1, 1, 1});
+        ov.disc(Px(sx0 + 0.25 * sample, yc, 0), 0.5 * marker_px - 1.2 * std::max(1.0, s),
+                Rgba{1, 1, 1, 1});
+        ov.marker(Px(sx0 + 0.75 * sample, yc, 0), marker_px, MarkerShape::square, e.color, true,
+                  Rgba{1, 1, 1, 1});
       } else if (e.kind == LegendEntry::Kind::line) {
         ov.polyline({Px(sx0, yc, 0), Px(sx1, yc, 0)}, 2.5 * s, e.color, e.style);
       } else if (e.kind == LegendEntry::Kind::patch) {
         const double hh = 0.38 * row_h;
-        ov.quad_px(sx0 + 6 * s, yc - hh, sx1 - 6 * s, yc + hh, 0, mix(e.color, Rgba{1, 1, 1, 1}, e.style == LineStyle::solid ? 0.12f : 0.45f));
-        ov.polyline({Px(sx0 + 6 * s, yc - hh, 0), Px(sx1 - 6 * s, yc - hh, 0), Px(sx1 - 6 * s, yc + hh, 0),
-                     Px(sx0 + 6 * s, yc + hh, 0), Px(sx0 + 6 * s, yc - hh, 0)},
-                    std::max(1.5, 2.0 * s), darker(e.color, 0.6f), e.style);
+        ov.quad_px(sx0 + 6 * s, yc - hh, sx1 - 6 * s, yc + hh, 0,
+                   mix(e.color, Rgba{1, 1, 1, 1}, e.style == LineStyle::solid ? 0.12f : 0.45f));
+        ov.polyline(
+            {Px(sx0 + 6 * s, yc - hh, 0), Px(sx1 - 6 * s, yc - hh, 0), Px(sx1 - 6 * s, yc + hh, 0),
+             Px(sx0 + 6 * s, yc + hh, 0), Px(sx0 + 6 * s, yc - hh, 0)},
+            std::max(1.5, 2.0 * s), darker(e.color, 0.6f), e.style);
       } else {
         const double r = 1.1 * marker_px;
         ov.ring(Px(sxm, yc, 0), r, std::max(2.0, 2.5 * s), e.color);
-        ov.segment(Px(sxm - 0.5 * r, yc, 0), Px(sxm + 0.5 * r, yc, 0), std::max(1.2, 1.6 * s), e.color);
-        ov.segment(Px(sxm, yc - 0.5 * r, 0), Px(sxm, yc + 0.5 * r, 0), std::max(1.2, 1.6 * s), e.color);
+        ov.segment(Px(sxm - 0.5 * r, yc, 0), Px(sxm + 0.5 * r, yc, 0), std::max(1.2, 1.6 * s),
+                   e.color);
+        ov.segment(Px(sxm, yc - 0.5 * r, 0), Px(sxm, yc + 0.5 * r, 0), std::max(1.2, 1.6 * s),
+                   e.color);
       }
       R.text(&ov, sx1 + pad, yc, e.text, legend_px, ink, HAlign::left, VAlign::middle);
     }
@@ -474,7 +518,8 @@ FigureSpec figure_from_snapshot(const SceneSnapshot& snap) {
   const bool named = snap.trails.size() == snap.vehicles.size();
   for (size_t i = 0; i < snap.trails.size(); ++i) {
     Trajectory t;
-    t.name = named && !snap.vehicles[i].name.empty() ? snap.vehicles[i].name : "trail " + std::to_string(i);
+    t.name = named && !snap.vehicles[i].name.empty() ? snap.vehicles[i].name
+                                                     : "trail " + std::to_string(i);
     t.color = named ? snap.vehicles[i].color : snap.trails[i].color;
     t.style = snap.trails[i].style;
     for (const auto& p : snap.trails[i].points_m) {
@@ -493,7 +538,8 @@ FigureSpec figure_from_snapshot(const SceneSnapshot& snap) {
   f.labels = snap.labels;
   if (snap.framing_m) f.extent_m = snap.framing_m;
   if (!snap.heads_up.scenario.empty()) {
-    f.title = snap.heads_up.scenario + (snap.heads_up.scheme.empty() ? "" : " (" + snap.heads_up.scheme + ")");
+    f.title = snap.heads_up.scenario +
+              (snap.heads_up.scheme.empty() ? "" : " (" + snap.heads_up.scheme + ")");
   }
   return f;
 }
@@ -507,7 +553,9 @@ FigureSpec compare_figure(const FigureSpec& base, const std::vector<CompareVaria
   }
   for (auto& t : out.trajectories) t.in_legend = false;
   for (size_t v = 0; v < variants.size(); ++v) {
-    if (variants[v].name.empty()) throw std::invalid_argument("compare_figure: variants[" + std::to_string(v) + "].name is empty");
+    if (variants[v].name.empty())
+      throw std::invalid_argument("compare_figure: variants[" + std::to_string(v) +
+                                  "].name is empty");
     for (const auto& t : variants[v].trajectories) {
       Trajectory copy = t;
       copy.style = variants[v].style;
@@ -519,9 +567,11 @@ FigureSpec compare_figure(const FigureSpec& base, const std::vector<CompareVaria
   }
   // legend: colours are vehicles (solid), line styles are variants (neutral grey)
   std::vector<LegendEntry> legend;
-  for (const auto& [name, color] : vehicles) legend.push_back(LegendEntry{name, color, LegendEntry::Kind::line, LineStyle::solid});
+  for (const auto& [name, color] : vehicles)
+    legend.push_back(LegendEntry{name, color, LegendEntry::Kind::line, LineStyle::solid});
   for (const auto& v : variants) {
-    legend.push_back(LegendEntry{v.name, Rgba{0.3f, 0.3f, 0.3f, 1.0f}, LegendEntry::Kind::line, v.style});
+    legend.push_back(
+        LegendEntry{v.name, Rgba{0.3f, 0.3f, 0.3f, 1.0f}, LegendEntry::Kind::line, v.style});
   }
   legend.insert(legend.end(), base.extra_legend.begin(), base.extra_legend.end());
   out.extra_legend = std::move(legend);

@@ -20,7 +20,7 @@ namespace skein::render {
 
 // One vehicle's path over the run.
 struct Trajectory {
-  std::string name;                          // legend entry, e.g. "Leader"
+  std::string name;  // legend entry, e.g. "Leader"
   Rgba color = {0.0f, 0.0f, 0.0f, 1.0f};
   std::vector<Eigen::Vector3d> positions_m;  // in time order
   LineStyle style = LineStyle::solid;
@@ -38,7 +38,8 @@ struct LegendEntry {
 };
 
 struct FigureObstacle {
-  std::string name;  // written at the obstacle (centre of its outline); empty: no name. Legend row: "Obstacle"
+  std::string name;  // written at the obstacle (centre of its outline); empty: no name. Legend row:
+                     // "Obstacle"
   std::shared_ptr<const geometry::TriangleMesh> mesh;  // must not be null
   Pose pose;
   Rgba color = kObstacleRed;
@@ -52,12 +53,12 @@ struct FigureTarget {
 };
 
 struct FigureSpec {
-  std::string title;                   // above the plot; may be empty
+  std::string title;  // above the plot; may be empty
   std::vector<Trajectory> trajectories;
   std::vector<FigureObstacle> obstacles;
   std::vector<FigureTarget> targets;
-  std::vector<Circle> circles;         // e.g. detection ranges
-  std::vector<Polyline> lines;         // e.g. the commanded V formation (red dotted in Fig. 8)
+  std::vector<Circle> circles;  // e.g. detection ranges
+  std::vector<Polyline> lines;  // e.g. the commanded V formation (red dotted in Fig. 8)
   std::vector<TextLabel> labels;
   // Plotted x-y extent; unset: everything above plus a margin, rounded out to whole ticks.
   std::optional<Box3> extent_m;
@@ -87,7 +88,7 @@ FigureSpec figure_from_snapshot(const SceneSnapshot& snapshot);
 // One variant of a run in a comparison: the same vehicles, another controller/seed/option.
 struct CompareVariant {
   std::string name;                      // legend entry, e.g. "robust"
-  LineStyle style = LineStyle::solid;   // every vehicle of this variant uses this line style
+  LineStyle style = LineStyle::solid;    // every vehicle of this variant uses this line style
   std::vector<Trajectory> trajectories;  // their colours identify the vehicles
 };
 

@@ -103,8 +103,8 @@ struct Font::Impl {
     g.atlas_y = shelf_y;
     for (int r = 0; r < g.height; ++r) {
       for (int c = 0; c < g.width; ++c) {
-        atlas[static_cast<size_t>(g.atlas_y + r) * kAtlasSize + static_cast<size_t>(g.atlas_x + c)] =
-            bm.buffer[r * bm.pitch + c];
+        atlas[static_cast<size_t>(g.atlas_y + r) * kAtlasSize +
+              static_cast<size_t>(g.atlas_x + c)] = bm.buffer[r * bm.pitch + c];
       }
     }
     shelf_x += g.width + 1;
@@ -115,12 +115,14 @@ struct Font::Impl {
 };
 
 Font::Font(const std::filesystem::path& path) : impl_(std::make_unique<Impl>()) {
-  if (FT_Init_FreeType(&impl_->library) != 0) throw std::runtime_error("Font: FreeType could not be initialised");
+  if (FT_Init_FreeType(&impl_->library) != 0)
+    throw std::runtime_error("Font: FreeType could not be initialised");
   if (FT_New_Face(impl_->library, path.c_str(), 0, &impl_->face) != 0) {
     FT_Done_FreeType(impl_->library);
     impl_->library = nullptr;
-    throw std::runtime_error("Font: cannot load TrueType font '" + path.string() +
-                             "' (Debian: apt-get install fonts-dejavu-core, or set RendererOptions::font_path)");
+    throw std::runtime_error(
+        "Font: cannot load TrueType font '" + path.string() +
+        "' (Debian: apt-get install fonts-dejavu-core, or set RendererOptions::font_path)");
   }
 }
 
@@ -132,7 +134,8 @@ Font::~Font() {
 const Font::Glyph& Font::glyph(int size_px, char32_t cp) {
   const auto key = std::make_pair(size_px, cp);
   auto it = impl_->glyphs.find(key);
-  if (it == impl_->glyphs.end()) it = impl_->glyphs.emplace(key, impl_->rasterise(size_px, cp)).first;
+  if (it == impl_->glyphs.end())
+    it = impl_->glyphs.emplace(key, impl_->rasterise(size_px, cp)).first;
   return it->second;
 }
 
@@ -172,8 +175,9 @@ double Renderer::Impl::text_width(std::string_view utf8, double size_px) {
   return font.text_width_px(std::max(1, static_cast<int>(std::lround(size_px))), utf8);
 }
 
-void Renderer::Impl::text(detail::Overlay* overlay, double x, double y, std::string_view utf8, double size_px,
-                          const Rgba& color, detail::HAlign halign, detail::VAlign valign, bool vertical, double z) {
+void Renderer::Impl::text(detail::Overlay* overlay, double x, double y, std::string_view utf8,
+                          double size_px, const Rgba& color, detail::HAlign halign,
+                          detail::VAlign valign, bool vertical, double z) {
   const int size = std::max(1, static_cast<int>(std::lround(size_px)));
   const double width = font.text_width_px(size, utf8);
   double u0 = 0.0;
@@ -206,9 +210,11 @@ void Renderer::Impl::text(detail::Overlay* overlay, double x, double y, std::str
     if (g.width > 0 && g.height > 0) {
       const double gu = pen + g.bearing_x, gv = v0 - g.bearing_y;
       const std::array<Px, 4> corners{to_screen(gu, gv), to_screen(gu + g.width, gv),
-                                      to_screen(gu + g.width, gv + g.height), to_screen(gu, gv + g.height)};
+                                      to_screen(gu + g.width, gv + g.height),
+                                      to_screen(gu, gv + g.height)};
       const std::array<Eigen::Vector2d, 4> uv{
-          Eigen::Vector2d(g.atlas_x / A, g.atlas_y / A), Eigen::Vector2d((g.atlas_x + g.width) / A, g.atlas_y / A),
+          Eigen::Vector2d(g.atlas_x / A, g.atlas_y / A),
+          Eigen::Vector2d((g.atlas_x + g.width) / A, g.atlas_y / A),
           Eigen::Vector2d((g.atlas_x + g.width) / A, (g.atlas_y + g.height) / A),
           Eigen::Vector2d(g.atlas_x / A, (g.atlas_y + g.height) / A)};
       overlay->textured_quad(corners, uv, color);

@@ -112,7 +112,10 @@ using detail::PxRect;
 
 // --- Impl: GL objects ----------------------------------------------------------------------------
 Renderer::Impl::Impl(const RendererOptions& o)
-    : options(o), context(o.width_px, o.height_px), font(o.font_path), quadrotor(detail::quadrotor_mesh()) {
+    : options(o),
+      context(o.width_px, o.height_px),
+      font(o.font_path),
+      quadrotor(detail::quadrotor_mesh()) {
   mesh_program = link(kMeshVertex, kMeshFragment);
   u_model = glGetUniformLocation(mesh_program, "u_model");
   u_normal = glGetUniformLocation(mesh_program, "u_normal");
@@ -130,9 +133,11 @@ Renderer::Impl::Impl(const RendererOptions& o)
   glEnableVertexAttribArray(0);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(0));
   glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(3 * sizeof(float)));
+  glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<void*>(3 * sizeof(float)));
   glEnableVertexAttribArray(2);
-  glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(7 * sizeof(float)));
+  glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<void*>(7 * sizeof(float)));
   glBindVertexArray(0);
 
   glGenTextures(1, &atlas_texture);
@@ -142,10 +147,11 @@ Renderer::Impl::Impl(const RendererOptions& o)
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, font.atlas_size(), font.atlas_size(), 0, GL_RED, GL_UNSIGNED_BYTE,
-               font.atlas().data());
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, font.atlas_size(), font.atlas_size(), 0, GL_RED,
+               GL_UNSIGNED_BYTE, font.atlas().data());
   font.take_dirty();
-  if (glGetError() != GL_NO_ERROR) throw std::runtime_error("Renderer: OpenGL error while creating GL objects");
+  if (glGetError() != GL_NO_ERROR)
+    throw std::runtime_error("Renderer: OpenGL error while creating GL objects");
 }
 
 Renderer::Impl::~Impl() {
@@ -187,7 +193,8 @@ void Renderer::Impl::begin(int w, int h, const Rgba& bg) {
     glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples > 1 ? samples : 0, GL_RGBA8, w, h);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rb);
     glBindRenderbuffer(GL_RENDERBUFFER, depth_rb);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples > 1 ? samples : 0, GL_DEPTH_COMPONENT24, w, h);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples > 1 ? samples : 0,
+                                     GL_DEPTH_COMPONENT24, w, h);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb);
     resolve_fbo = 0;
     resolve_rb = 0;
@@ -217,16 +224,18 @@ void Renderer::Impl::begin(int w, int h, const Rgba& bg) {
   glDisable(GL_CULL_FACE);
 }
 
-void Renderer::Impl::set_camera(const Eigen::Matrix4d& view, const Eigen::Matrix4d& projection, const PxRect& vp,
-                                const Eigen::Vector3d& eye, bool ortho_camera) {
+void Renderer::Impl::set_camera(const Eigen::Matrix4d& view, const Eigen::Matrix4d& projection,
+                                const PxRect& vp, const Eigen::Vector3d& eye, bool ortho_camera) {
   view_projection = projection * view;
   viewport = vp;
   eye_W = eye;
   orthographic = ortho_camera;
   // the viewing direction is the camera's -z axis in world coordinates
   view_dir_W = -view.block<1, 3>(2, 0).transpose().normalized();
-  glViewport(static_cast<GLint>(std::lround(vp.x0)), static_cast<GLint>(std::lround(frame_height - vp.y1)),
-             static_cast<GLsizei>(std::lround(vp.x1 - vp.x0)), static_cast<GLsizei>(std::lround(vp.y1 - vp.y0)));
+  glViewport(static_cast<GLint>(std::lround(vp.x0)),
+             static_cast<GLint>(std::lround(frame_height - vp.y1)),
+             static_cast<GLsizei>(std::lround(vp.x1 - vp.x0)),
+             static_cast<GLsizei>(std::lround(vp.y1 - vp.y0)));
   last.view_projection = view_projection;
   last.width_px = static_cast<int>(std::lround(vp.x1 - vp.x0));
   last.height_px = static_cast<int>(std::lround(vp.y1 - vp.y0));
@@ -237,16 +246,17 @@ std::optional<Px> Renderer::Impl::project(const Eigen::Vector3d& p) const {
   const Eigen::Vector4d c = view_projection * Eigen::Vector4d(p.x(), p.y(), p.z(), 1.0);
   if (!(c.w() > 1e-9) || c.z() < -c.w()) return std::nullopt;
   const double w = viewport.x1 - viewport.x0, h = viewport.y1 - viewport.y0;
-  return Px(viewport.x0 + (c.x() / c.w() + 1.0) * 0.5 * w, viewport.y0 + (1.0 - c.y() / c.w()) * 0.5 * h,
-            c.z() / c.w());
+  return Px(viewport.x0 + (c.x() / c.w() + 1.0) * 0.5 * w,
+            viewport.y0 + (1.0 - c.y() / c.w()) * 0.5 * h, c.z() / c.w());
 }
 
-std::vector<std::vector<Px>> Renderer::Impl::project_polyline(const std::vector<Eigen::Vector3d>& pts) const {
+std::vector<std::vector<Px>> Renderer::Impl::project_polyline(
+    const std::vector<Eigen::Vector3d>& pts) const {
   std::vector<std::vector<Px>> runs(1);
   const double w = viewport.x1 - viewport.x0, h = viewport.y1 - viewport.y0;
   auto to_px = [&](const Eigen::Vector4d& c) {
-    return Px(viewport.x0 + (c.x() / c.w() + 1.0) * 0.5 * w, viewport.y0 + (1.0 - c.y() / c.w()) * 0.5 * h,
-              c.z() / c.w());
+    return Px(viewport.x0 + (c.x() / c.w() + 1.0) * 0.5 * w,
+              viewport.y0 + (1.0 - c.y() / c.w()) * 0.5 * h, c.z() / c.w());
   };
   auto inside = [](const Eigen::Vector4d& c) { return c.z() + c.w() >= 0.0 && c.w() > 1e-9; };
   Eigen::Vector4d prev = Eigen::Vector4d::Zero();
@@ -315,8 +325,8 @@ detail::MeshGpu* Renderer::Impl::mesh_gpu(const std::shared_ptr<const geometry::
     const auto& tri = mesh->triangles[t];
     for (int idx : tri) {
       if (idx < 0 || idx >= n) {
-        *problem = "triangle " + std::to_string(t) + " index " + std::to_string(idx) + " out of range (" +
-                   std::to_string(n) + " vertices)";
+        *problem = "triangle " + std::to_string(t) + " index " + std::to_string(idx) +
+                   " out of range (" + std::to_string(n) + " vertices)";
         return nullptr;
       }
     }
@@ -328,13 +338,15 @@ detail::MeshGpu* Renderer::Impl::mesh_gpu(const std::shared_ptr<const geometry::
     const int face = static_cast<int>(g.face_normals_B.size());
     g.face_normals_B.push_back(nrm);
     for (const auto* v : {&a, &b, &c}) {
-      data.insert(data.end(), {static_cast<float>(v->x()), static_cast<float>(v->y()), static_cast<float>(v->z()),
-                               static_cast<float>(nrm.x()), static_cast<float>(nrm.y()), static_cast<float>(nrm.z())});
+      data.insert(data.end(), {static_cast<float>(v->x()), static_cast<float>(v->y()),
+                               static_cast<float>(v->z()), static_cast<float>(nrm.x()),
+                               static_cast<float>(nrm.y()), static_cast<float>(nrm.z())});
     }
     for (int k = 0; k < 3; ++k) {
       int i0 = tri[k], i1 = tri[(k + 1) % 3];
       if (i0 > i1) std::swap(i0, i1);
-      const std::uint64_t key = (static_cast<std::uint64_t>(i0) << 32) | static_cast<std::uint32_t>(i1);
+      const std::uint64_t key =
+          (static_cast<std::uint64_t>(i0) << 32) | static_cast<std::uint32_t>(i1);
       auto [e, inserted] = edge_index.emplace(key, static_cast<int>(g.edges.size()));
       if (inserted) {
         g.edges.push_back({i0, i1});
@@ -360,18 +372,20 @@ detail::MeshGpu* Renderer::Impl::mesh_gpu(const std::shared_ptr<const geometry::
   glGenBuffers(1, &g.vbo);
   glBindVertexArray(g.vao);
   glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(),
+               GL_STATIC_DRAW);
   glEnableVertexAttribArray(0);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(0));
   glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
+                        reinterpret_cast<void*>(3 * sizeof(float)));
   glBindVertexArray(0);
   g.vertex_count = static_cast<GLsizei>(data.size() / 6);
   return &meshes.emplace(mesh.get(), std::move(g)).first->second;
 }
 
-bool Renderer::Impl::draw_mesh(const std::shared_ptr<const geometry::TriangleMesh>& mesh, const Pose& pose,
-                               const Rgba& color, std::string* problem) {
+bool Renderer::Impl::draw_mesh(const std::shared_ptr<const geometry::TriangleMesh>& mesh,
+                               const Pose& pose, const Rgba& color, std::string* problem) {
   if (!pose_ok(pose)) {
     *problem = "non-finite pose or non-positive scale";
     return false;
@@ -399,8 +413,8 @@ bool Renderer::Impl::draw_mesh(const std::shared_ptr<const geometry::TriangleMes
   return true;
 }
 
-void Renderer::Impl::mesh_flat(const std::shared_ptr<const geometry::TriangleMesh>& mesh, const Pose& pose,
-                               const Rgba& color) {
+void Renderer::Impl::mesh_flat(const std::shared_ptr<const geometry::TriangleMesh>& mesh,
+                               const Pose& pose, const Rgba& color) {
   std::string problem;
   if (!pose_ok(pose)) return;
   detail::MeshGpu* g = mesh_gpu(mesh, &problem);
@@ -421,19 +435,22 @@ void Renderer::Impl::mesh_flat(const std::shared_ptr<const geometry::TriangleMes
   glBindVertexArray(0);
 }
 
-void Renderer::Impl::flush(detail::Overlay* overlay, bool depth_test, const std::optional<PxRect>& clip) {
+void Renderer::Impl::flush(detail::Overlay* overlay, bool depth_test,
+                           const std::optional<PxRect>& clip) {
   if (overlay->empty()) return;
   if (font.take_dirty()) {
     glBindTexture(GL_TEXTURE_2D, atlas_texture);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, font.atlas_size(), font.atlas_size(), GL_RED, GL_UNSIGNED_BYTE,
-                    font.atlas().data());
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, font.atlas_size(), font.atlas_size(), GL_RED,
+                    GL_UNSIGNED_BYTE, font.atlas().data());
   }
   glViewport(0, 0, frame_width, frame_height);
   if (clip) {
     glEnable(GL_SCISSOR_TEST);
-    const int x0 = static_cast<int>(std::floor(clip->x0)), x1 = static_cast<int>(std::ceil(clip->x1));
-    const int y0 = static_cast<int>(std::floor(clip->y0)), y1 = static_cast<int>(std::ceil(clip->y1));
+    const int x0 = static_cast<int>(std::floor(clip->x0)),
+              x1 = static_cast<int>(std::ceil(clip->x1));
+    const int y0 = static_cast<int>(std::floor(clip->y0)),
+              y1 = static_cast<int>(std::ceil(clip->y1));
     glScissor(x0, frame_height - y1, x1 - x0, y1 - y0);
   }
   if (depth_test) {
@@ -449,7 +466,8 @@ void Renderer::Impl::flush(detail::Overlay* overlay, bool depth_test, const std:
   glUniform1i(glGetUniformLocation(overlay_program, "u_atlas"), 0);
   glBindVertexArray(overlay_vao);
   glBindBuffer(GL_ARRAY_BUFFER, overlay_vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(overlay->vertices.size() * sizeof(detail::OverlayVertex)),
+  glBufferData(GL_ARRAY_BUFFER,
+               static_cast<GLsizeiptr>(overlay->vertices.size() * sizeof(detail::OverlayVertex)),
                overlay->vertices.data(), GL_STREAM_DRAW);
   glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(overlay->vertices.size()));
   glBindVertexArray(0);
@@ -457,7 +475,8 @@ void Renderer::Impl::flush(detail::Overlay* overlay, bool depth_test, const std:
   glDisable(GL_SCISSOR_TEST);
   overlay->vertices.clear();
   // the mesh pass draws into the camera's viewport again
-  const int vx = static_cast<int>(std::lround(viewport.x0)), vy = static_cast<int>(std::lround(viewport.y0));
+  const int vx = static_cast<int>(std::lround(viewport.x0)),
+            vy = static_cast<int>(std::lround(viewport.y0));
   const int vw = static_cast<int>(std::lround(viewport.x1 - viewport.x0));
   const int vh = static_cast<int>(std::lround(viewport.y1 - viewport.y0));
   glViewport(vx, frame_height - vy - vh, vw, vh);
@@ -468,8 +487,8 @@ void Renderer::Impl::finish(Image* image) {
   if (fbo_samples > 1) {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo);
-    glBlitFramebuffer(0, 0, frame_width, frame_height, 0, 0, frame_width, frame_height, GL_COLOR_BUFFER_BIT,
-                      GL_NEAREST);
+    glBlitFramebuffer(0, 0, frame_width, frame_height, 0, 0, frame_width, frame_height,
+                      GL_COLOR_BUFFER_BIT, GL_NEAREST);
     read = resolve_fbo;
   }
   glBindFramebuffer(GL_READ_FRAMEBUFFER, read);

@@ -26,7 +26,8 @@ void Renderer::Impl::draw_legend(const SceneSnapshot& s, detail::Overlay* overla
   const std::string more = "+ " + std::to_string(s.vehicles.size() - shown) + " more";
   double wmax = s.vehicles.size() > shown ? text_width(more, text_px) : 0.0;
   for (size_t i = 0; i < shown; ++i) {
-    wmax = std::max(wmax, text_width(s.vehicles[i].name.empty() ? "vehicle" : s.vehicles[i].name, text_px));
+    wmax = std::max(
+        wmax, text_width(s.vehicles[i].name.empty() ? "vehicle" : s.vehicles[i].name, text_px));
   }
   const double row = std::round(1.45 * text_px), pad = 8.0, swatch = 22.0;
   const size_t rows = shown + (s.vehicles.size() > shown ? 1 : 0);
@@ -35,19 +36,21 @@ void Renderer::Impl::draw_legend(const SceneSnapshot& s, detail::Overlay* overla
   overlay->quad_px(x0 - 1, y0 - 1, x0 + bw + 1, y0 + bh + 1, -1.0, Rgba{0.6f, 0.6f, 0.6f, 1.0f});
   overlay->quad_px(x0, y0, x0 + bw, y0 + bh, -1.0, Rgba{1.0f, 1.0f, 1.0f, 0.92f});
   if (s.vehicles.size() > shown) {
-    text(overlay, x0 + 2 * pad + swatch, y0 + pad + row * (shown + 0.5), more, text_px, Rgba{0.3f, 0.3f, 0.3f, 1.0f},
-         HAlign::left, VAlign::middle);
+    text(overlay, x0 + 2 * pad + swatch, y0 + pad + row * (shown + 0.5), more, text_px,
+         Rgba{0.3f, 0.3f, 0.3f, 1.0f}, HAlign::left, VAlign::middle);
   }
   for (size_t i = 0; i < shown; ++i) {
     const double yc = y0 + pad + row * (i + 0.5);
     overlay->segment(Px(x0 + pad, yc, -1), Px(x0 + pad + swatch, yc, -1), 3.0, s.vehicles[i].color);
     overlay->disc(Px(x0 + pad + 0.5 * swatch, yc, -1), 4.0, s.vehicles[i].color);
-    text(overlay, x0 + 2 * pad + swatch, yc, s.vehicles[i].name.empty() ? "vehicle" : s.vehicles[i].name, text_px,
+    text(overlay, x0 + 2 * pad + swatch, yc,
+         s.vehicles[i].name.empty() ? "vehicle" : s.vehicles[i].name, text_px,
          Rgba{0.1f, 0.1f, 0.1f, 1.0f}, HAlign::left, VAlign::middle);
   }
 }
 
-void Renderer::Impl::draw_heads_up(const HeadsUp& h, detail::Overlay* overlay, double text_px, double hud_band_px) {
+void Renderer::Impl::draw_heads_up(const HeadsUp& h, detail::Overlay* overlay, double text_px,
+                                   double hud_band_px) {
   if (!h.visible) return;
   const double W = options.width_px;
   char tbuf[64];
@@ -65,10 +68,12 @@ void Renderer::Impl::draw_heads_up(const HeadsUp& h, detail::Overlay* overlay, d
   double x = 12.0;
   for (size_t i = 0; i < parts.size(); ++i) {
     if (i > 0) {
-      overlay->quad_px(x + 10, 0.28 * hud_band_px, x + 11, 0.72 * hud_band_px, -1.0, Rgba{0.6f, 0.6f, 0.6f, 1.0f});
+      overlay->quad_px(x + 10, 0.28 * hud_band_px, x + 11, 0.72 * hud_band_px, -1.0,
+                       Rgba{0.6f, 0.6f, 0.6f, 1.0f});
       x += 22.0;
     }
-    text(overlay, x, 0.5 * hud_band_px, parts[i].first, text_px, parts[i].second, HAlign::left, VAlign::middle);
+    text(overlay, x, 0.5 * hud_band_px, parts[i].first, text_px, parts[i].second, HAlign::left,
+         VAlign::middle);
     x += text_width(parts[i].first, text_px);
   }
 }

@@ -11,7 +11,8 @@
 namespace skein::render {
 
 Rgba Image::at(int x, int y) const {
-  const size_t i = 3 * (static_cast<size_t>(y) * static_cast<size_t>(width_px) + static_cast<size_t>(x));
+  const size_t i =
+      3 * (static_cast<size_t>(y) * static_cast<size_t>(width_px) + static_cast<size_t>(x));
   return {rgb[i] / 255.0f, rgb[i + 1] / 255.0f, rgb[i + 2] / 255.0f, 1.0f};
 }
 
@@ -26,7 +27,8 @@ using File = std::unique_ptr<std::FILE, FileCloser>;
 
 void write_png(const Image& image, const std::filesystem::path& path) {
   if (image.width_px <= 0 || image.height_px <= 0 ||
-      image.rgb.size() != 3u * static_cast<size_t>(image.width_px) * static_cast<size_t>(image.height_px)) {
+      image.rgb.size() !=
+          3u * static_cast<size_t>(image.width_px) * static_cast<size_t>(image.height_px)) {
     throw std::invalid_argument("write_png: image size " + std::to_string(image.width_px) + "x" +
                                 std::to_string(image.height_px) + " does not match its " +
                                 std::to_string(image.rgb.size()) + " bytes");
@@ -45,16 +47,19 @@ void write_png(const Image& image, const std::filesystem::path& path) {
     throw std::runtime_error("write_png: libpng failed while writing '" + path.string() + "'");
   }
   png_init_io(png, file.get());
-  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width_px), static_cast<png_uint_32>(image.height_px), 8,
-               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width_px),
+               static_cast<png_uint_32>(image.height_px), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(png, 6);
   png_write_info(png, info);
   for (int y = 0; y < image.height_px; ++y) {
-    png_write_row(png, image.rgb.data() + 3 * static_cast<size_t>(y) * static_cast<size_t>(image.width_px));
+    png_write_row(
+        png, image.rgb.data() + 3 * static_cast<size_t>(y) * static_cast<size_t>(image.width_px));
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  if (std::fflush(file.get()) != 0) throw std::runtime_error("write_png: write to '" + path.string() + "' failed");
+  if (std::fflush(file.get()) != 0)
+    throw std::runtime_error("write_png: write to '" + path.string() + "' failed");
 }
 
 Image read_png(const std::filesystem::path& path) {
@@ -85,7 +90,8 @@ Image read_png(const std::filesystem::path& path) {
   image.width_px = w;
   image.height_px = h;
   image.rgb.resize(3u * static_cast<size_t>(w) * static_cast<size_t>(h));
-  for (int y = 0; y < h; ++y) png_read_row(png, image.rgb.data() + 3 * static_cast<size_t>(y) * w, nullptr);
+  for (int y = 0; y < h; ++y)
+    png_read_row(png, image.rgb.data() + 3 * static_cast<size_t>(y) * w, nullptr);
   png_read_end(png, nullptr);
   png_destroy_read_struct(&png, &info, nullptr);
   return image;

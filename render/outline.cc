@@ -44,23 +44,27 @@ std::vector<Eigen::Vector2d> convex_hull_xy(std::vector<Eigen::Vector2d> p) {
 
 }  // namespace detail
 
-void Renderer::Impl::mesh_outline(const std::shared_ptr<const geometry::TriangleMesh>& mesh, const Pose& pose,
-                                  double width_px, const Rgba& color, LineStyle style, detail::Overlay* overlay,
-                                  double crease_cos, double depth_bias) {
+void Renderer::Impl::mesh_outline(const std::shared_ptr<const geometry::TriangleMesh>& mesh,
+                                  const Pose& pose, double width_px, const Rgba& color,
+                                  LineStyle style, detail::Overlay* overlay, double crease_cos,
+                                  double depth_bias) {
   std::string problem;
   if (!pose_ok(pose)) return;
   detail::MeshGpu* g = mesh_gpu(mesh, &problem);
   if (!g) return;
   const Eigen::Matrix3d N = pose.R_WB * pose.scale.cwiseInverse().asDiagonal();
   auto world = [&](int v) -> Eigen::Vector3d {
-    return pose.p_WB_m + pose.R_WB * pose.scale.cwiseProduct(mesh->vertices_m[static_cast<size_t>(v)]);
+    return pose.p_WB_m +
+           pose.R_WB * pose.scale.cwiseProduct(mesh->vertices_m[static_cast<size_t>(v)]);
   };
   std::vector<Eigen::Vector3d> normal_W(g->face_normals_B.size());
   std::vector<int> facing(g->face_normals_B.size());
   for (size_t f = 0; f < facing.size(); ++f) {
     normal_W[f] = (N * g->face_normals_B[f]).normalized();
     // towards the eye: along the view direction for an orthographic camera, else from the face
-    const Eigen::Vector3d to_eye = orthographic ? Eigen::Vector3d(-view_dir_W) : Eigen::Vector3d(eye_W - world(mesh->triangles[f][0]));
+    const Eigen::Vector3d to_eye = orthographic
+                                       ? Eigen::Vector3d(-view_dir_W)
+                                       : Eigen::Vector3d(eye_W - world(mesh->triangles[f][0]));
     facing[f] = normal_W[f].dot(to_eye) > 1e-6;
   }
   // a silhouette edge separates a face turned to the camera from one turned away (or is a
@@ -68,7 +72,8 @@ void Renderer::Impl::mesh_outline(const std::shared_ptr<const geometry::Triangle
   for (size_t e = 0; e < g->edges.size(); ++e) {
     const auto [f0, f1] = g->edge_faces[e];
     const bool sil = f1 < 0 ? facing[f0] : facing[f0] != facing[f1];
-    const bool crease = f1 >= 0 && facing[f0] && facing[f1] && normal_W[f0].dot(normal_W[f1]) < crease_cos;
+    const bool crease =
+        f1 >= 0 && facing[f0] && facing[f1] && normal_W[f0].dot(normal_W[f1]) < crease_cos;
     if (!sil && !crease) continue;
     auto pa = project(world(g->edges[e][0])), pb = project(world(g->edges[e][1]));
     if (!pa || !pb) continue;
@@ -83,10 +88,9 @@ void Renderer::Impl::mesh_outline(const std::shared_ptr<const geometry::Triangle
   }
 }
 
-std::vector<Eigen::Vector2d> Renderer::Impl::convex_outline_top_down(const geometry::TriangleMesh& mesh,
-                                                                     const Pose& pose, double width_px,
-                                                                     const Rgba& color, LineStyle style,
-                                                                     detail::Overlay* overlay) {
+std::vector<Eigen::Vector2d> Renderer::Impl::convex_outline_top_down(
+    const geometry::TriangleMesh& mesh, const Pose& pose, double width_px, const Rgba& color,
+    LineStyle style, detail::Overlay* overlay) {
   if (!pose_ok(pose) || mesh.vertices_m.empty()) return {};
   std::vector<Eigen::Vector2d> xy;
   xy.reserve(mesh.vertices_m.size());

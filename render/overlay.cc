@@ -28,7 +28,9 @@ std::vector<double> dash_pattern(LineStyle style, double width_px) {
   return {};
 }
 
-int circle_segments(double radius_px) { return std::clamp(static_cast<int>(std::ceil(radius_px * 1.5)), 10, 96); }
+int circle_segments(double radius_px) {
+  return std::clamp(static_cast<int>(std::ceil(radius_px * 1.5)), 10, 96);
+}
 
 }  // namespace
 
@@ -80,7 +82,8 @@ void Overlay::segment(const Px& a, const Px& b, double width_px, const Rgba& col
   if (width_px < 1.0) c.a *= static_cast<float>(width_px);
   Rgba clear = c;
   clear.a = 0.0f;
-  const Px nc(unit_n.x() * core, unit_n.y() * core, 0.0), no(unit_n.x() * outer, unit_n.y() * outer, 0.0);
+  const Px nc(unit_n.x() * core, unit_n.y() * core, 0.0),
+      no(unit_n.x() * outer, unit_n.y() * outer, 0.0);
   if (core > 0.0) {
     triangle(a + nc, b + nc, b - nc, c);
     triangle(a + nc, b - nc, a - nc, c);
@@ -96,7 +99,8 @@ void Overlay::segment(const Px& a, const Px& b, double width_px, const Rgba& col
   }
 }
 
-void Overlay::polyline(const std::vector<Px>& points, double width_px, const Rgba& color, LineStyle style) {
+void Overlay::polyline(const std::vector<Px>& points, double width_px, const Rgba& color,
+                       LineStyle style) {
   if (points.size() < 2) return;
   const std::vector<double> pattern = dash_pattern(style, width_px);
   if (pattern.empty()) {
@@ -106,21 +110,23 @@ void Overlay::polyline(const std::vector<Px>& points, double width_px, const Rgb
     kept.reserve(points.size());
     kept.push_back(points.front());
     for (size_t i = 1; i < points.size(); ++i) {
-      if ((points[i] - kept.back()).head<2>().squaredNorm() >= 1.0 || i + 1 == points.size()) kept.push_back(points[i]);
+      if ((points[i] - kept.back()).head<2>().squaredNorm() >= 1.0 || i + 1 == points.size())
+        kept.push_back(points[i]);
     }
     for (size_t i = 0; i + 1 < kept.size(); ++i) segment(kept[i], kept[i + 1], width_px, color);
     // round joins where thick polylines turn sharply, so that their corners show no notches
     if (width_px > 2.5) {
       for (size_t i = 1; i + 1 < kept.size(); ++i) {
-        const Eigen::Vector2d u = (kept[i] - kept[i - 1]).head<2>(), v = (kept[i + 1] - kept[i]).head<2>();
+        const Eigen::Vector2d u = (kept[i] - kept[i - 1]).head<2>(),
+                              v = (kept[i + 1] - kept[i]).head<2>();
         if (u.dot(v) < 0.94 * u.norm() * v.norm()) disc(kept[i], 0.5 * width_px, color);
       }
     }
     return;
   }
   // walk the polyline carrying the dash phase across its vertices
-  size_t k = 0;               // current pattern entry (even: on, odd: off)
-  double left = pattern[0];   // pixels left in that entry
+  size_t k = 0;              // current pattern entry (even: on, odd: off)
+  double left = pattern[0];  // pixels left in that entry
   for (size_t i = 0; i + 1 < points.size(); ++i) {
     const Px& a = points[i];
     const Px& b = points[i + 1];
@@ -129,7 +135,8 @@ void Overlay::polyline(const std::vector<Px>& points, double width_px, const Rgb
     double t = 0.0;
     while (t < len) {
       const double step = std::min(left, len - t);
-      if (k % 2 == 0) segment(a + (b - a) * (t / len), a + (b - a) * ((t + step) / len), width_px, color);
+      if (k % 2 == 0)
+        segment(a + (b - a) * (t / len), a + (b - a) * ((t + step) / len), width_px, color);
       t += step;
       left -= step;
       if (left <= 1e-9) {

@@ -20,7 +20,8 @@ geometry::TriangleMesh box_mesh(const Eigen::Vector3d& h) {
   }
   geometry::TriangleMesh m;
   for (int i = 0; i < 8; ++i) {
-    m.vertices_m.emplace_back((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(), (i & 4) ? h.z() : -h.z());
+    m.vertices_m.emplace_back((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(),
+                              (i & 4) ? h.z() : -h.z());
   }
   // counter-clockwise seen from outside
   m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
@@ -34,23 +35,28 @@ double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::V
 }
 }  // namespace
 
-geometry::TriangleMesh prism_mesh(const std::vector<Eigen::Vector2d>& poly_in, double z0, double z1) {
+geometry::TriangleMesh prism_mesh(const std::vector<Eigen::Vector2d>& poly_in, double z0,
+                                  double z1) {
   if (poly_in.size() < 3) {
-    throw std::invalid_argument("prism_mesh: outline_xy_m needs >= 3 points, got " + std::to_string(poly_in.size()));
+    throw std::invalid_argument("prism_mesh: outline_xy_m needs >= 3 points, got " +
+                                std::to_string(poly_in.size()));
   }
   if (!std::isfinite(z0) || !std::isfinite(z1) || !(z1 > z0)) {
-    throw std::invalid_argument("prism_mesh: need z_top_m > z_bottom_m, got " + std::to_string(z0) + ".." +
-                                std::to_string(z1));
+    throw std::invalid_argument("prism_mesh: need z_top_m > z_bottom_m, got " + std::to_string(z0) +
+                                ".." + std::to_string(z1));
   }
   std::vector<Eigen::Vector2d> poly = poly_in;
   double area2 = 0.0;
   for (size_t i = 0; i < poly.size(); ++i) {
-    if (!poly[i].allFinite()) throw std::invalid_argument("prism_mesh: outline_xy_m[" + std::to_string(i) + "] is not finite");
+    if (!poly[i].allFinite())
+      throw std::invalid_argument("prism_mesh: outline_xy_m[" + std::to_string(i) +
+                                  "] is not finite");
     const auto& a = poly[i];
     const auto& b = poly[(i + 1) % poly.size()];
     area2 += a.x() * b.y() - b.x() * a.y();
   }
-  if (std::abs(area2) < 1e-12) throw std::invalid_argument("prism_mesh: outline_xy_m has zero area");
+  if (std::abs(area2) < 1e-12)
+    throw std::invalid_argument("prism_mesh: outline_xy_m has zero area");
   if (area2 < 0.0) std::reverse(poly.begin(), poly.end());  // accept either orientation
   const int n = static_cast<int>(poly.size());
   geometry::TriangleMesh m;
@@ -64,7 +70,8 @@ geometry::TriangleMesh prism_mesh(const std::vector<Eigen::Vector2d>& poly_in, d
   while (idx.size() > 3 && guard++ < 10 * n * n) {
     bool clipped = false;
     for (size_t k = 0; k < idx.size(); ++k) {
-      const int ia = idx[(k + idx.size() - 1) % idx.size()], ib = idx[k], ic = idx[(k + 1) % idx.size()];
+      const int ia = idx[(k + idx.size() - 1) % idx.size()], ib = idx[k],
+                ic = idx[(k + 1) % idx.size()];
       if (cross2(poly[ia], poly[ib], poly[ic]) <= 1e-15) continue;  // reflex or flat
       bool empty = true;
       for (int j : idx) {
@@ -102,7 +109,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 // the built-in quadrotor's parts
-void add_box(geometry::TriangleMesh* m, const Eigen::Vector3d& c, const Eigen::Vector3d& half, double yaw) {
+void add_box(geometry::TriangleMesh* m, const Eigen::Vector3d& c, const Eigen::Vector3d& half,
+             double yaw) {
   const int base = static_cast<int>(m->vertices_m.size());
   const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   for (int i = 0; i < 8; ++i) {
@@ -139,7 +147,8 @@ std::shared_ptr<const geometry::TriangleMesh> quadrotor_mesh() {
   auto m = std::make_shared<geometry::TriangleMesh>();
   add_box(m.get(), {0, 0, 0}, {0.09, 0.07, 0.04}, 0.0);
   add_box(m.get(), {0.03, 0, 0.035}, {0.05, 0.035, 0.012}, 0.0);  // a raised nose plate: heading
-  for (int k = 0; k < 2; ++k) add_box(m.get(), {0, 0, 0.01}, {0.2, 0.014, 0.01}, kPi / 4 + k * kPi / 2);
+  for (int k = 0; k < 2; ++k)
+    add_box(m.get(), {0, 0, 0.01}, {0.2, 0.014, 0.01}, kPi / 4 + k * kPi / 2);
   for (int k = 0; k < 4; ++k) {
     const double a = kPi / 4 + k * kPi / 2;
     add_disc(m.get(), {0.2 * std::cos(a), 0.2 * std::sin(a), 0.03}, 0.095, 0.012, 20);

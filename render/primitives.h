@@ -16,7 +16,7 @@ geometry::TriangleMesh box_mesh(const Eigen::Vector3d& half_extents_m);
 // points, convex or not: the caps are ear-clipped) extruded from z_bottom_m to z_top_m.
 // The paper's obstacles (Figs. 7-10) are such prisms seen from above.
 // Throws std::invalid_argument for fewer than 3 points, z_top_m <= z_bottom_m or non-finite input.
-geometry::TriangleMesh prism_mesh(const std::vector<Eigen::Vector2d>& outline_xy_m, double z_bottom_m,
-                                  double z_top_m);
+geometry::TriangleMesh prism_mesh(const std::vector<Eigen::Vector2d>& outline_xy_m,
+                                  double z_bottom_m, double z_top_m);
 
 }  // namespace skein::render

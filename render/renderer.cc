@@ -27,20 +27,24 @@ RendererOptions checked(const RendererOptions& o) {
   if (!(o.grid_spacing_m >= 0.0) || !std::isfinite(o.grid_spacing_m)) {
     bad("grid_spacing_m", std::to_string(o.grid_spacing_m), "must be >= 0 (0: automatic)");
   }
-  if (!(o.text_scale > 0.0) || o.text_scale > 10.0) bad("text_scale", std::to_string(o.text_scale), "must be in (0, 10]");
+  if (!(o.text_scale > 0.0) || o.text_scale > 10.0)
+    bad("text_scale", std::to_string(o.text_scale), "must be in (0, 10]");
   return o;
 }
 }  // namespace
 
-Renderer::Renderer(const RendererOptions& options) : impl_(std::make_unique<Impl>(checked(options))) {
+Renderer::Renderer(const RendererOptions& options)
+    : impl_(std::make_unique<Impl>(checked(options))) {
   GLint max_samples = 0;
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
-  if (impl_->options.msaa_samples > max_samples) impl_->options.msaa_samples = std::max(1, max_samples);
+  if (impl_->options.msaa_samples > max_samples)
+    impl_->options.msaa_samples = std::max(1, max_samples);
 }
 
 Renderer::~Renderer() = default;
 
-RenderStats Renderer::render(const SceneSnapshot& snapshot, const CameraSpec& camera, Image* image) {
+RenderStats Renderer::render(const SceneSnapshot& snapshot, const CameraSpec& camera,
+                             Image* image) {
   RenderStats stats;
   try {
     impl_->draw_scene(snapshot, camera, &stats);

@@ -50,7 +50,8 @@ class OsMesaContext {
   void make_current();
   int width_px() const { return width_px_; }
   int height_px() const { return height_px_; }
-  // GL_RENDERER / GL_VERSION strings, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)", "4.5 (Core Profile) Mesa 22.3.6".
+  // GL_RENDERER / GL_VERSION strings, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)", "4.5 (Core Profile)
+  // Mesa 22.3.6".
   std::string renderer_name() const;
   std::string version() const;
 
@@ -78,7 +79,8 @@ struct CameraSpec {
   std::optional<Box3> framing_m;
   double margin_fraction = 0.08;  // grows the framed box by this fraction of its size, each side
   // perspective: the eye looks at the box centre from this direction (azimuth from +x towards +y,
-  // elevation above the x-y plane), far enough that the whole box fits in the vertical field of view.
+  // elevation above the x-y plane), far enough that the whole box fits in the vertical field of
+  // view.
   double azimuth_rad = -1.95;
   double elevation_rad = 0.62;
   double fov_y_rad = 0.75;

@@ -75,8 +75,8 @@ void pose_problems(const Pose& pose, const std::string& where, std::vector<std::
   }
 }
 
-void mesh_problems(const std::shared_ptr<const geometry::TriangleMesh>& mesh, const std::string& where,
-                   bool allow_null, std::vector<std::string>* out) {
+void mesh_problems(const std::shared_ptr<const geometry::TriangleMesh>& mesh,
+                   const std::string& where, bool allow_null, std::vector<std::string>* out) {
   if (!mesh) {
     if (!allow_null) out->push_back(where + ".mesh: null");
     return;
@@ -91,8 +91,8 @@ void mesh_problems(const std::shared_ptr<const geometry::TriangleMesh>& mesh, co
   for (size_t t = 0; t < mesh->triangles.size(); ++t) {
     for (int idx : mesh->triangles[t]) {
       if (idx < 0 || idx >= n) {
-        out->push_back(where + ".mesh: triangle " + std::to_string(t) + " index " + std::to_string(idx) +
-                       " out of range (" + std::to_string(n) + " vertices)");
+        out->push_back(where + ".mesh: triangle " + std::to_string(t) + " index " +
+                       std::to_string(idx) + " out of range (" + std::to_string(n) + " vertices)");
         return;
       }
     }
@@ -122,9 +122,10 @@ Rgba parse_color(std::string_view text) {
   for (const auto& named : kNamedColors) {
     if (named.name == lower) return named.color;
   }
-  throw std::invalid_argument("colour: '" + std::string(text) +
-                              "' is neither #rrggbb, #rrggbbaa nor a known name (black, white, red, green, "
-                              "blue, cyan, magenta, yellow, orange, grey, purple, brown)");
+  throw std::invalid_argument(
+      "colour: '" + std::string(text) +
+      "' is neither #rrggbb, #rrggbbaa nor a known name (black, white, red, green, "
+      "blue, cyan, magenta, yellow, orange, grey, purple, brown)");
 }
 
 Rgba vehicle_color(int vehicle_index) {
@@ -155,7 +156,8 @@ std::optional<Box3> scene_bounds(const SceneSnapshot& s) {
     if (v.mesh) {
       for (const auto& p : v.mesh->vertices_m) grow(&box, apply(v.pose, p));
     } else if (finite(v.pose.p_WB_m)) {
-      const Eigen::Vector3d r = Eigen::Vector3d::Constant(kDefaultVehicleRadiusM * v.pose.scale.maxCoeff());
+      const Eigen::Vector3d r =
+          Eigen::Vector3d::Constant(kDefaultVehicleRadiusM * v.pose.scale.maxCoeff());
       grow(&box, v.pose.p_WB_m - r);
       grow(&box, v.pose.p_WB_m + r);
     }
@@ -203,13 +205,16 @@ std::vector<std::string> validate_snapshot(const SceneSnapshot& s) {
       out.push_back("circles[" + std::to_string(i) + "].radius_m: must be > 0, got " +
                     std::to_string(s.circles[i].radius_m));
     }
-    if (!finite(s.circles[i].center_m)) out.push_back("circles[" + std::to_string(i) + "].center_m: non-finite");
+    if (!finite(s.circles[i].center_m))
+      out.push_back("circles[" + std::to_string(i) + "].center_m: non-finite");
   }
   for (size_t i = 0; i < s.targets.size(); ++i) {
-    if (!finite(s.targets[i].position_m)) out.push_back("targets[" + std::to_string(i) + "].position_m: non-finite");
+    if (!finite(s.targets[i].position_m))
+      out.push_back("targets[" + std::to_string(i) + "].position_m: non-finite");
   }
   for (size_t i = 0; i < s.points.size(); ++i) {
-    if (!finite(s.points[i].position_m)) out.push_back("points[" + std::to_string(i) + "].position_m: non-finite");
+    if (!finite(s.points[i].position_m))
+      out.push_back("points[" + std::to_string(i) + "].position_m: non-finite");
   }
   if (s.framing_m) {
     const Box3& b = *s.framing_m;

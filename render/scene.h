@@ -56,11 +56,12 @@ struct Box3 {
 // The mesh is shared and immutable so that a snapshot per frame copies a pointer, not vertices;
 // the renderer caches its GPU buffers per mesh object.
 struct MeshInstance {
-  std::string name;                                   // e.g. "obstacle_1"; may be empty
+  std::string name;                                    // e.g. "obstacle_1"; may be empty
   std::shared_ptr<const geometry::TriangleMesh> mesh;  // must not be null
   Pose pose;
   Rgba color = kObstacleRed;
-  bool popup = false;  // a pop-up / not-known-in-advance obstacle (drawn with a dashed outline top-down)
+  bool popup =
+      false;  // a pop-up / not-known-in-advance obstacle (drawn with a dashed outline top-down)
 };
 
 // A vehicle. mesh == nullptr draws the built-in quadrotor (0.5 m across, arms along body x/y).

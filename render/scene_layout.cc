@@ -46,8 +46,9 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
   if (mode == CameraMode::chase &&
       (cam.chase_vehicle < 0 || cam.chase_vehicle >= static_cast<int>(s.vehicles.size()) ||
        !pose_ok(s.vehicles[static_cast<size_t>(cam.chase_vehicle)].pose))) {
-    skip("camera.chase_vehicle " + std::to_string(cam.chase_vehicle) + " is not a vehicle of the snapshot (" +
-         std::to_string(s.vehicles.size()) + " vehicles): drawn from the perspective camera");
+    skip("camera.chase_vehicle " + std::to_string(cam.chase_vehicle) +
+         " is not a vehicle of the snapshot (" + std::to_string(s.vehicles.size()) +
+         " vehicles): drawn from the perspective camera");
     mode = CameraMode::perspective;
   }
 
@@ -64,7 +65,8 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
     }
   }
   const detail::CameraFrame f = detail::place_camera(s, cam, mode, W, H, hud_band);
-  set_camera(f.view, f.projection, PxRect{0, 0, static_cast<double>(W), static_cast<double>(H)}, f.eye, f.ortho);
+  set_camera(f.view, f.projection, PxRect{0, 0, static_cast<double>(W), static_cast<double>(H)},
+             f.eye, f.ortho);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
 
@@ -81,9 +83,10 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
     const double z = s.ground_z_m;
     if (top_down) {
       // the visible rectangle: gridlines at every multiple of the step inside it
-      const double step = options.grid_spacing_m > 0.0
-                              ? options.grid_spacing_m
-                              : detail::nice_tick_step(std::max(f.right - f.left, f.top - f.bottom), 14.0);
+      const double step =
+          options.grid_spacing_m > 0.0
+              ? options.grid_spacing_m
+              : detail::nice_tick_step(std::max(f.right - f.left, f.top - f.bottom), 14.0);
       const detail::AxisTicks xt = detail::axis_ticks(f.left, f.right, step);
       const detail::AxisTicks yt = detail::axis_ticks(f.bottom, f.top, step);
       for (double x : xt.values) {
@@ -98,7 +101,8 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
         for (size_t i = 0; i < xt.values.size(); ++i) {
           const auto p = project({xt.values[i], f.bottom, z});
           if (p && p->x() > 40 && p->x() < W - 60) {
-            text(&ov, p->x(), H - 6.0, xt.labels[i], tick_px, tick_color, HAlign::center, VAlign::bottom);
+            text(&ov, p->x(), H - 6.0, xt.labels[i], tick_px, tick_color, HAlign::center,
+                 VAlign::bottom);
           }
         }
         for (size_t i = 0; i < yt.values.size(); ++i) {
@@ -115,9 +119,12 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
       // the 3D views: a ground grid that covers the framed box, labelled along its near edges
       const Box3& box = f.box;
       const double ext = std::max(box.max_m.x() - box.min_m.x(), box.max_m.y() - box.min_m.y());
-      const double step = options.grid_spacing_m > 0.0 ? options.grid_spacing_m : detail::nice_tick_step(ext, 14.0);
-      const detail::AxisTicks xt = detail::axis_ticks(box.min_m.x(), box.max_m.x(), step, detail::TickRange::covering);
-      const detail::AxisTicks yt = detail::axis_ticks(box.min_m.y(), box.max_m.y(), step, detail::TickRange::covering);
+      const double step =
+          options.grid_spacing_m > 0.0 ? options.grid_spacing_m : detail::nice_tick_step(ext, 14.0);
+      const detail::AxisTicks xt =
+          detail::axis_ticks(box.min_m.x(), box.max_m.x(), step, detail::TickRange::covering);
+      const detail::AxisTicks yt =
+          detail::axis_ticks(box.min_m.y(), box.max_m.y(), step, detail::TickRange::covering);
       if (!xt.values.empty() && !yt.values.empty()) {
         const double x0 = xt.values.front(), x1 = xt.values.back();
         const double y0 = yt.values.front(), y1 = yt.values.back();
@@ -135,20 +142,24 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
         if (options.tick_labels) {
           for (size_t i = 0; i < xt.values.size(); ++i) {
             if (auto p = project({xt.values[i], y0, z})) {
-              text(&ov, p->x(), p->y() + 4.0, xt.labels[i], tick_px, tick_color, HAlign::center, VAlign::top);
+              text(&ov, p->x(), p->y() + 4.0, xt.labels[i], tick_px, tick_color, HAlign::center,
+                   VAlign::top);
             }
           }
           for (size_t i = 0; i < yt.values.size(); ++i) {
             if (auto p = project({x1, yt.values[i], z})) {
-              text(&ov, p->x() + 6.0, p->y(), yt.labels[i], tick_px, tick_color, HAlign::left, VAlign::middle);
+              text(&ov, p->x() + 6.0, p->y(), yt.labels[i], tick_px, tick_color, HAlign::left,
+                   VAlign::middle);
             }
           }
           // axis names just past the last tick of each row
           if (auto p = project({0.5 * (x0 + x1), y0, z})) {
-            text(&ov, p->x(), p->y() + 8.0 + 1.2 * tick_px, "x (m)", tick_px, tick_color, HAlign::center, VAlign::top);
+            text(&ov, p->x(), p->y() + 8.0 + 1.2 * tick_px, "x (m)", tick_px, tick_color,
+                 HAlign::center, VAlign::top);
           }
           if (auto p = project({x1, y1 + 0.6 * step, z})) {
-            text(&ov, p->x() + 6.0, p->y(), "y (m)", tick_px, tick_color, HAlign::left, VAlign::middle);
+            text(&ov, p->x() + 6.0, p->y(), "y (m)", tick_px, tick_color, HAlign::left,
+                 VAlign::middle);
           }
           flush(&ov, false);
         }
@@ -233,7 +244,8 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
         for (const auto& run : project_polyline({p, Eigen::Vector3d(p.x(), p.y(), s.ground_z_m)})) {
           ov.polyline(run, 1.2, Rgba{0.35f, 0.35f, 0.35f, 0.8f}, LineStyle::dotted);
         }
-        if (auto g = project(Eigen::Vector3d(p.x(), p.y(), s.ground_z_m))) ov.disc(*g, 3.0, Rgba{0.3f, 0.3f, 0.3f, 0.6f});
+        if (auto g = project(Eigen::Vector3d(p.x(), p.y(), s.ground_z_m)))
+          ov.disc(*g, 3.0, Rgba{0.3f, 0.3f, 0.3f, 0.6f});
       }
     } else {
       skip("vehicles[" + std::to_string(i) + "]: " + problem);
@@ -244,8 +256,10 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
   for (const auto& t : s.targets) {
     if (auto p = project(t.position_m)) {
       ov.ring(*p, t.radius_px, 2.5, t.color);
-      ov.segment(*p + Px(-0.45 * t.radius_px, 0, 0), *p + Px(0.45 * t.radius_px, 0, 0), 1.5, t.color);
-      ov.segment(*p + Px(0, -0.45 * t.radius_px, 0), *p + Px(0, 0.45 * t.radius_px, 0), 1.5, t.color);
+      ov.segment(*p + Px(-0.45 * t.radius_px, 0, 0), *p + Px(0.45 * t.radius_px, 0, 0), 1.5,
+                 t.color);
+      ov.segment(*p + Px(0, -0.45 * t.radius_px, 0), *p + Px(0, 0.45 * t.radius_px, 0), 1.5,
+                 t.color);
     }
   }
   for (const auto& m : s.points) {
@@ -264,7 +278,8 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
   };
   for (const auto& t : s.targets) {
     if (t.label.empty()) continue;
-    if (auto p = project(t.position_m)) label_at(*p + Px(t.radius_px + 4, -t.radius_px, 0), t.label, tick_px, t.color);
+    if (auto p = project(t.position_m))
+      label_at(*p + Px(t.radius_px + 4, -t.radius_px, 0), t.label, tick_px, t.color);
   }
   if (s.label_vehicles) {
     for (const auto& v : s.vehicles) {
@@ -274,7 +289,8 @@ void Renderer::Impl::draw_scene(const SceneSnapshot& s, const CameraSpec& cam, R
   }
   for (const auto& l : s.labels) {
     if (auto p = project(l.anchor_m)) {
-      label_at(*p + Px(l.offset_px.x(), -l.offset_px.y(), 0), l.text, l.size_px * options.text_scale, l.color);
+      label_at(*p + Px(l.offset_px.x(), -l.offset_px.y(), 0), l.text,
+               l.size_px * options.text_scale, l.color);
     }
   }
 

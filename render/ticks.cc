@@ -8,7 +8,8 @@
 namespace skein::render::detail {
 
 double nice_tick_step(double span, double max_ticks) {
-  if (!(span > 0.0) || !std::isfinite(span) || !(max_ticks > 0.0) || !std::isfinite(max_ticks)) return 1.0;
+  if (!(span > 0.0) || !std::isfinite(span) || !(max_ticks > 0.0) || !std::isfinite(max_ticks))
+    return 1.0;
   const double raw = span / max_ticks;
   const double p = std::pow(10.0, std::floor(std::log10(raw)));
   // the relative slack keeps 7 m / 7 at 1 m although the division may land a rounding above it
@@ -30,8 +31,10 @@ AxisTicks axis_ticks(double lo, double hi, double step, TickRange range) {
   if (!(step > 0.0) || !std::isfinite(step) || !std::isfinite(lo) || !std::isfinite(hi)) return t;
   if (lo > hi) std::swap(lo, hi);
   // 1e-9 of a step: a limit that is a multiple of the step up to rounding still gets its tick
-  const double k0 = range == TickRange::inside ? std::ceil(lo / step - 1e-9) : std::floor(lo / step + 1e-9);
-  const double k1 = range == TickRange::inside ? std::floor(hi / step + 1e-9) : std::ceil(hi / step - 1e-9);
+  const double k0 =
+      range == TickRange::inside ? std::ceil(lo / step - 1e-9) : std::floor(lo / step + 1e-9);
+  const double k1 =
+      range == TickRange::inside ? std::floor(hi / step + 1e-9) : std::ceil(hi / step - 1e-9);
   if (!(k1 >= k0) || k1 - k0 > 10000.0) return t;
   for (double k = k0; k <= k1; k += 1.0) {
     const double v = k == 0.0 ? 0.0 : k * step;  // k * step, never -0

@@ -29,21 +29,25 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::array<std::string_view, 10> kPresets{"ultrafast", "superfast", "veryfast", "faster", "fast",
-                                                    "medium",    "slow",      "slower",   "veryslow", "placebo"};
+constexpr std::array<std::string_view, 10> kPresets{"ultrafast", "superfast", "veryfast", "faster",
+                                                    "fast",      "medium",    "slow",     "slower",
+                                                    "veryslow",  "placebo"};
 
 // Where `name` runs from: itself if it contains a '/', else the first executable match in PATH.
 std::string resolve_program(const std::string& name) {
   if (name.empty()) return {};
-  if (name.find('/') != std::string::npos) return access(name.c_str(), X_OK) == 0 ? name : std::string();
+  if (name.find('/') != std::string::npos)
+    return access(name.c_str(), X_OK) == 0 ? name : std::string();
   const char* path = std::getenv("PATH");
   std::stringstream dirs(path ? path : "/usr/local/bin:/usr/bin:/bin");
   std::string dir;
   while (std::getline(dirs, dir, ':')) {
     // an empty PATH entry means the current folder
-    const std::string candidate = (fs::path(dir.empty() ? std::string(1, '.') : dir) / name).string();
+    const std::string candidate =
+        (fs::path(dir.empty() ? std::string(1, '.') : dir) / name).string();
     struct stat st {};
-    if (stat(candidate.c_str(), &st) == 0 && S_ISREG(st.st_mode) && access(candidate.c_str(), X_OK) == 0) {
+    if (stat(candidate.c_str(), &st) == 0 && S_ISREG(st.st_mode) &&
+        access(candidate.c_str(), X_OK) == 0) {
       return candidate;
     }
   }
@@ -52,7 +56,8 @@ std::string resolve_program(const std::string& name) {
 
 // Runs a program with arguments, captures its stdout (stderr discarded), returns the exit code
 // (-1 if it could not run or was killed).
-int run_capture(const std::string& program, const std::vector<std::string>& args, std::string* out) {
+int run_capture(const std::string& program, const std::vector<std::string>& args,
+                std::string* out) {
   int fds[2];
   if (pipe2(fds, O_CLOEXEC) != 0) return -1;
   posix_spawn_file_actions_t fa;
@@ -107,24 +112,29 @@ std::string tail_of(const fs::path& path, size_t max_lines) {
 
 }  // namespace
 
-// --- FrameSchedule ---------------------------------------------------------------------------------
+// --- FrameSchedule
+// ---------------------------------------------------------------------------------
 FrameSchedule::FrameSchedule(double fps, double dt) : fps_(fps), dt_s_(dt) {
-  if (!std::isfinite(fps) || !(fps > 0.0)) throw std::invalid_argument("FrameSchedule: fps must be > 0, got " + std::to_string(fps));
+  if (!std::isfinite(fps) || !(fps > 0.0))
+    throw std::invalid_argument("FrameSchedule: fps must be > 0, got " + std::to_string(fps));
   if (!std::isfinite(dt) || !(dt > 0.0)) {
-    throw std::invalid_argument("FrameSchedule: physics_dt_s must be > 0, got " + std::to_string(dt));
+    throw std::invalid_argument("FrameSchedule: physics_dt_s must be > 0, got " +
+                                std::to_string(dt));
   }
 }
 
 bool FrameSchedule::due(std::int64_t step) {
   // frame index whose time k/fps has been reached at this step; the 1e-9 absorbs the rounding of
   // step*dt*fps when the frame period is a whole number of physics steps
-  const auto k = static_cast<std::int64_t>(std::floor(static_cast<double>(step) * dt_s_ * fps_ + 1e-9));
+  const auto k =
+      static_cast<std::int64_t>(std::floor(static_cast<double>(step) * dt_s_ * fps_ + 1e-9));
   if (k < next_frame_) return false;
   next_frame_ = k + 1;
   return true;
 }
 
-// --- pre-run checks --------------------------------------------------------------------------------
+// --- pre-run checks
+// --------------------------------------------------------------------------------
 std::string VideoCheck::message() const {
   std::string m;
   auto add = [&m](const char* kind, const std::string& text) {
@@ -141,8 +151,9 @@ VideoCheck check_video_output(const VideoOptions& o) {
   VideoCheck c;
   auto size_ok = [&](const char* field, int v) {
     if (v < 16 || v > kMaxVideoSizePx || v % 2 != 0) {
-      c.errors.push_back(std::string("video.") + field + ": " + std::to_string(v) + " must be even and within 16.." +
-                         std::to_string(kMaxVideoSizePx) + " (H.264 with yuv420p needs even sizes)");
+      c.errors.push_back(std::string("video.") + field + ": " + std::to_string(v) +
+                         " must be even and within 16.." + std::to_string(kMaxVideoSizePx) +
+                         " (H.264 with yuv420p needs even sizes)");
     }
   };
   size_ok("width_px", o.width_px);
@@ -150,12 +161,17 @@ VideoCheck check_video_output(const VideoOptions& o) {
   if (!std::isfinite(o.fps) || !(o.fps > 0.0) || o.fps > 240.0) {
     c.errors.push_back("video.fps: " + std::to_string(o.fps) + " must be in (0, 240]");
   }
-  if (o.crf < 0 || o.crf > 51) c.errors.push_back("video.crf: " + std::to_string(o.crf) + " must be within 0..51");
+  if (o.crf < 0 || o.crf > 51)
+    c.errors.push_back("video.crf: " + std::to_string(o.crf) + " must be within 0..51");
   bool preset_ok = false;
   for (auto p : kPresets) preset_ok = preset_ok || p == o.preset;
-  if (!preset_ok) c.errors.push_back("video.preset: '" + o.preset + "' is not a libx264 preset (ultrafast ... veryslow)");
-  if (o.file_name.empty() || o.file_name.find('/') != std::string::npos || o.file_name == "." || o.file_name == "..") {
-    c.errors.push_back("video.file_name: '" + o.file_name + "' must be a plain file name inside output_dir");
+  if (!preset_ok)
+    c.errors.push_back("video.preset: '" + o.preset +
+                       "' is not a libx264 preset (ultrafast ... veryslow)");
+  if (o.file_name.empty() || o.file_name.find('/') != std::string::npos || o.file_name == "." ||
+      o.file_name == "..") {
+    c.errors.push_back("video.file_name: '" + o.file_name +
+                       "' must be a plain file name inside output_dir");
   } else if (fs::path(o.file_name).extension() != ".mp4") {
     c.errors.push_back("video.file_name: '" + o.file_name + "' must end in .mp4");
   }
@@ -198,18 +214,21 @@ VideoCheck check_video_output(const VideoOptions& o) {
       run_capture(c.ffmpeg_resolved, {"-hide_banner", "-encoders"}, &enc);
       if (enc.find(" libx264 ") == std::string::npos) {
         c.ffmpeg_found = false;
-        c.errors.push_back("video.ffmpeg_path: '" + c.ffmpeg_resolved + "' has no libx264 encoder (Debian's ffmpeg has it)");
+        c.errors.push_back("video.ffmpeg_path: '" + c.ffmpeg_resolved +
+                           "' has no libx264 encoder (Debian's ffmpeg has it)");
       }
     }
   }
   if (!c.ffmpeg_found && c.ffmpeg_version.empty()) {
     const bool missing = c.ffmpeg_resolved.empty();
     {
-      const std::string why = missing ? "ffmpeg not found ('" + o.ffmpeg_path + "' is not an executable" +
-                                            (o.ffmpeg_path.find('/') == std::string::npos ? " in PATH" : "") + ")"
-                                      : "ffmpeg '" + c.ffmpeg_resolved + "' does not run (-version failed)";
+      const std::string why =
+          missing ? "ffmpeg not found ('" + o.ffmpeg_path + "' is not an executable" +
+                        (o.ffmpeg_path.find('/') == std::string::npos ? " in PATH" : "") + ")"
+                  : "ffmpeg '" + c.ffmpeg_resolved + "' does not run (-version failed)";
       if (o.png_fallback) {
-        c.notices.push_back(why + ": PNG frames will be written to '" + (o.output_dir / "frames").string() +
+        c.notices.push_back(why + ": PNG frames will be written to '" +
+                            (o.output_dir / "frames").string() +
                             "' instead of an MP4 (Debian: apt-get install ffmpeg)");
       } else {
         c.errors.push_back("video.ffmpeg_path: " + why + " (Debian: apt-get install ffmpeg)");
@@ -235,7 +254,8 @@ std::string_view to_string(VideoStatus s) {
   return "ok";
 }
 
-// --- the writer --------------------------------------------------------------------------------------
+// --- the writer
+// --------------------------------------------------------------------------------------
 struct VideoWriter::Impl {
   VideoOptions options;
   bool mp4 = false;
@@ -250,17 +270,40 @@ struct VideoWriter::Impl {
   void start_ffmpeg(const std::string& program) {
     int sv[2];
     if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0) {
-      throw std::runtime_error(std::string("VideoWriter: socketpair failed: ") + std::strerror(errno));
+      throw std::runtime_error(std::string("VideoWriter: socketpair failed: ") +
+                               std::strerror(errno));
     }
     // a larger buffer lets ffmpeg encode while we render the next frame
     const int size = 4 << 20;
     setsockopt(sv[0], SOL_SOCKET, SO_SNDBUF, &size, sizeof size);
     const std::string W = std::to_string(options.width_px), H = std::to_string(options.height_px);
-    std::vector<std::string> args{program, "-hide_banner", "-loglevel", "info", "-y",
-                                  "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", W + "x" + H,
-                                  "-r", fps_text(options.fps), "-i", "-", "-an",
-                                  "-c:v", "libx264", "-preset", options.preset, "-crf", std::to_string(options.crf),
-                                  "-pix_fmt", "yuv420p", "-movflags", "+faststart", video_path.string()};
+    std::vector<std::string> args{program,
+                                  "-hide_banner",
+                                  "-loglevel",
+                                  "info",
+                                  "-y",
+                                  "-f",
+                                  "rawvideo",
+                                  "-pix_fmt",
+                                  "rgb24",
+                                  "-s",
+                                  W + "x" + H,
+                                  "-r",
+                                  fps_text(options.fps),
+                                  "-i",
+                                  "-",
+                                  "-an",
+                                  "-c:v",
+                                  "libx264",
+                                  "-preset",
+                                  options.preset,
+                                  "-crf",
+                                  std::to_string(options.crf),
+                                  "-pix_fmt",
+                                  "yuv420p",
+                                  "-movflags",
+                                  "+faststart",
+                                  video_path.string()};
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_adddup2(&fa, sv[1], 0);
@@ -275,7 +318,8 @@ struct VideoWriter::Impl {
     if (rc != 0) {
       ::close(sv[0]);
       pid = -1;
-      throw std::runtime_error("VideoWriter: could not start '" + program + "': " + std::strerror(rc));
+      throw std::runtime_error("VideoWriter: could not start '" + program +
+                               "': " + std::strerror(rc));
     }
     fd = sv[0];
   }
@@ -307,7 +351,8 @@ VideoWriter::VideoWriter(const VideoOptions& options) : impl_(std::make_unique<I
     impl_->start_ffmpeg(check.ffmpeg_resolved);
     impl_->mp4 = true;
   } else {
-    impl_->notice = check.notices.empty() ? "ffmpeg not available: writing PNG frames" : check.notices.front();
+    impl_->notice =
+        check.notices.empty() ? "ffmpeg not available: writing PNG frames" : check.notices.front();
     fs::create_directories(impl_->frames_dir);
   }
 }
@@ -321,11 +366,13 @@ VideoStatus VideoWriter::write(const Image& frame) {
   if (m.closed) return VideoStatus::closed;
   if (m.status != VideoStatus::ok) return m.status;
   if (frame.width_px != m.options.width_px || frame.height_px != m.options.height_px ||
-      frame.rgb.size() != 3u * static_cast<size_t>(frame.width_px) * static_cast<size_t>(frame.height_px)) {
+      frame.rgb.size() !=
+          3u * static_cast<size_t>(frame.width_px) * static_cast<size_t>(frame.height_px)) {
     return m.status = VideoStatus::wrong_frame_size;
   }
   if (m.mp4) {
-    if (!m.send_all(frame.rgb.data(), frame.rgb.size())) return m.status = VideoStatus::encoder_died;
+    if (!m.send_all(frame.rgb.data(), frame.rgb.size()))
+      return m.status = VideoStatus::encoder_died;
   } else {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%06lld.png", static_cast<long long>(m.frames));
@@ -363,13 +410,15 @@ VideoResult VideoWriter::close() {
     if (r.ok) {
       r.message = std::to_string(m.frames) + " frames encoded to '" + m.video_path.string() + "'";
     } else {
-      r.message = "ffmpeg failed (exit status " + std::to_string(r.ffmpeg_exit_status) + ", writer status " +
-                  std::string(to_string(m.status)) + "); see '" + m.log_path.string() + "':" + tail_of(m.log_path, 4);
+      r.message = "ffmpeg failed (exit status " + std::to_string(r.ffmpeg_exit_status) +
+                  ", writer status " + std::string(to_string(m.status)) + "); see '" +
+                  m.log_path.string() + "':" + tail_of(m.log_path, 4);
     }
   } else {
     r.path = m.frames_dir;
     r.ok = m.status == VideoStatus::ok;
-    r.message = m.notice + " (" + std::to_string(m.frames) + " frames" + (r.ok ? "" : ", stopped: " + std::string(to_string(m.status))) + ")";
+    r.message = m.notice + " (" + std::to_string(m.frames) + " frames" +
+                (r.ok ? "" : ", stopped: " + std::string(to_string(m.status))) + ")";
   }
   return r;
 }

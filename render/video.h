@@ -33,27 +33,27 @@ class FrameSchedule {
 };
 
 struct VideoOptions {
-  std::filesystem::path output_dir;        // created if missing; holds the video, ffmpeg.log, frames/
-  std::string file_name = "video.mp4";     // inside output_dir
-  int width_px = 1280;                     // even, 16..kMaxVideoSizePx
+  std::filesystem::path output_dir;     // created if missing; holds the video, ffmpeg.log, frames/
+  std::string file_name = "video.mp4";  // inside output_dir
+  int width_px = 1280;                  // even, 16..kMaxVideoSizePx
   int height_px = 720;
-  double fps = 30.0;                       // (0, 240]
-  std::string ffmpeg_path = "ffmpeg";      // a program name looked up in PATH, or a path
-  std::string preset = "veryfast";         // libx264 preset: speed against file size
-  int crf = 20;                            // libx264 quality, 0..51 (lower is better)
-  bool png_fallback = true;                // no ffmpeg: write frames/frame_000000.png ... instead
+  double fps = 30.0;                   // (0, 240]
+  std::string ffmpeg_path = "ffmpeg";  // a program name looked up in PATH, or a path
+  std::string preset = "veryfast";     // libx264 preset: speed against file size
+  int crf = 20;                        // libx264 quality, 0..51 (lower is better)
+  bool png_fallback = true;            // no ffmpeg: write frames/frame_000000.png ... instead
 };
 
 inline constexpr int kMaxVideoSizePx = 8192;  // H.264 level 6.2 tops out near 8192x4320
 
 struct VideoCheck {
-  std::vector<std::string> errors;    // each one stops the run before it starts
-  std::vector<std::string> notices;   // e.g. "ffmpeg not found ...: PNG frames will be written"
+  std::vector<std::string> errors;   // each one stops the run before it starts
+  std::vector<std::string> notices;  // e.g. "ffmpeg not found ...: PNG frames will be written"
   bool ffmpeg_found = false;
-  std::string ffmpeg_resolved;        // absolute path of the ffmpeg program, if found
-  std::string ffmpeg_version;         // first line of `ffmpeg -version`, if found
+  std::string ffmpeg_resolved;  // absolute path of the ffmpeg program, if found
+  std::string ffmpeg_version;   // first line of `ffmpeg -version`, if found
   bool ok() const { return errors.empty(); }
-  std::string message() const;        // errors and notices joined, one per line
+  std::string message() const;  // errors and notices joined, one per line
 };
 
 // Checks, without starting a run: the size (even, 16..kMaxVideoSizePx), fps, crf, the output
@@ -67,15 +67,15 @@ std::string_view to_string(VideoStatus status);
 
 struct VideoResult {
   bool ok = false;
-  bool mp4 = false;                   // true: an MP4 was written; false: PNG frames (or nothing)
-  std::filesystem::path path;         // the MP4 file, or the frames/ folder
+  bool mp4 = false;            // true: an MP4 was written; false: PNG frames (or nothing)
+  std::filesystem::path path;  // the MP4 file, or the frames/ folder
   std::int64_t frames_written = 0;
-  int ffmpeg_exit_status = -1;        // exit code of ffmpeg, -1 if it did not run
-  std::string message;                // what happened, for the user (mentions ffmpeg.log on failure)
+  int ffmpeg_exit_status = -1;  // exit code of ffmpeg, -1 if it did not run
+  std::string message;          // what happened, for the user (mentions ffmpeg.log on failure)
 };
 
-// Writes frames. The constructor runs check_video_output() and throws std::invalid_argument with its
-// message if it fails (so call check_video_output() yourself first to report nicely), or
+// Writes frames. The constructor runs check_video_output() and throws std::invalid_argument with
+// its message if it fails (so call check_video_output() yourself first to report nicely), or
 // std::runtime_error if ffmpeg cannot be started; after
 // that nothing throws: write() returns a status, close() a result.
 // ffmpeg's stderr goes to <output_dir>/ffmpeg.log, never to the terminal.
@@ -91,7 +91,7 @@ class VideoWriter {
   VideoStatus write(const Image& frame);
   // Finishes the file: closes the pipe, waits for ffmpeg and checks its exit status.
   VideoResult close();
-  bool writing_mp4() const;  // false when falling back to PNG frames
+  bool writing_mp4() const;           // false when falling back to PNG frames
   const std::string& notice() const;  // non-empty when falling back (why, and where the PNGs go)
 
  private:

@@ -27,9 +27,8 @@ void require_positive3(const std::string& field, const Eigen::Vector3d& v) {
 bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
 bool finite_state(const VehicleState& s) {
-  return finite(s.position_W_m) && finite(s.velocity_W_mps) &&
-         finite(s.angular_velocity_B_radps) && s.q_WB.coeffs().allFinite() &&
-         s.q_WB.coeffs().norm() > 0.5;
+  return finite(s.position_W_m) && finite(s.velocity_W_mps) && finite(s.angular_velocity_B_radps) &&
+         s.q_WB.coeffs().allFinite() && s.q_WB.coeffs().norm() > 0.5;
 }
 
 bool finite_setpoint(const Setpoint& sp) {
@@ -161,8 +160,8 @@ AutopilotOutput Autopilot::update(const VehicleState& state, const Setpoint& set
   // altitude does not dip while the attitude catches up (the horizontal part then follows the
   // actual tilt). Beyond 60 deg of actual tilt that would blow up: fall back to F projected on z_B.
   const Eigen::Vector3d b3 = R * e_z;
-  const double thrust = b3.z() > 0.5 ? std::min(F.z() / b3.z(), 2.0 * F.norm())
-                                     : std::max(0.0, F.dot(b3));
+  const double thrust =
+      b3.z() > 0.5 ? std::min(F.z() / b3.z(), 2.0 * F.norm()) : std::max(0.0, F.dot(b3));
   out.thrust_des_N = thrust;
 
   // 3. attitude PD on SO(3), Lee, Leok & McClamroch (CDC 2010) eq. (10)-(11) with w_d = 0:

@@ -1,19 +1,22 @@
-// PD autopilot for one quadrotor, PX4 PositionControl style: const parameters, the vehicle state and
-// the setpoint go in, rotor speed commands and a status come out; update() is const and keeps no
-// state, so one Autopilot can serve any number of identical vehicles.
+// PD autopilot for one quadrotor, PX4 PositionControl style: const parameters, the vehicle state
+// and the setpoint go in, rotor speed commands and a status come out; update() is const and keeps
+// no state, so one Autopilot can serve any number of identical vehicles.
 //
 // Cascade (docs/sim.md):
 //   1. position/velocity PD: a_des = k_p (p_sp - p) + k_d (v_sp - v) + a_ff, clipped per axis to
 //      +-max_accel. Unsaturated and with v_sp = a_ff = 0 this is exactly the controller's
 //      prediction model, per axis  p' = v,  v' = k_p (u - p) - k_d v  (controller.md Sec. 2,
 //      paper eq. (1)); defaults k_p = 4 s^-2, k_d = 3 s^-1.
-//   2. thrust vector F_des = m (a_des + g e_z) + drag compensation, tilt-limited (the vertical part is
+//   2. thrust vector F_des = m (a_des + g e_z) + drag compensation, tilt-limited (the vertical part
+//   is
 //      kept, the horizontal part shortened), desired attitude R_d from F_des and the yaw setpoint.
 //   3. attitude PD on SO(3) (Lee, Leok, McClamroch, CDC 2010): e_R = 1/2 vee(R_d^T R - R^T R_d),
 //      e_w = w; tau = J (-k_R e_R - k_w e_w) + w x J w; collective thrust = F_des,z / (R e_z)_z
 //      (altitude first; F_des . R e_z beyond 60 deg of actual tilt).
-//   4. motor mixing with saturation: roll/pitch first, then collective thrust (shifted to make room),
-//      then yaw with what is left; rotor speed commands w_i = sqrt(f_i / k_f) within the rotor limits.
+//   4. motor mixing with saturation: roll/pitch first, then collective thrust (shifted to make
+//   room),
+//      then yaw with what is left; rotor speed commands w_i = sqrt(f_i / k_f) within the rotor
+//      limits.
 #pragma once
 
 #include <Eigen/Core>
@@ -83,12 +86,12 @@ struct AutopilotSaturation {
 };
 
 struct AutopilotOutput {
-  std::array<double, kRotorCount> rotor_speed_cmd_radps{};  // always finite, within rotor limits
+  std::array<double, kRotorCount> rotor_speed_cmd_radps{};     // always finite, within rotor limits
   Eigen::Vector3d accel_des_W_mps2 = Eigen::Vector3d::Zero();  // after the per-axis limit
-  double thrust_des_N = 0.0;                                    // collective thrust demanded
-  Eigen::Vector3d torque_des_B_Nm = Eigen::Vector3d::Zero();    // body torque demanded
-  double thrust_cmd_N = 0.0;                                    // what the mixer can deliver
-  Eigen::Vector3d torque_cmd_B_Nm = Eigen::Vector3d::Zero();    // what the mixer can deliver
+  double thrust_des_N = 0.0;                                   // collective thrust demanded
+  Eigen::Vector3d torque_des_B_Nm = Eigen::Vector3d::Zero();   // body torque demanded
+  double thrust_cmd_N = 0.0;                                   // what the mixer can deliver
+  Eigen::Vector3d torque_cmd_B_Nm = Eigen::Vector3d::Zero();   // what the mixer can deliver
   AutopilotStatus status = AutopilotStatus::ok;
   AutopilotSaturation saturation;
 };
@@ -114,8 +117,8 @@ class Autopilot {
   AutopilotParams params_;
   double gravity_mps2_;
   double hover_speed_radps_;
-  Eigen::Matrix4d mix_;      // [f_0..f_3] -> [thrust, tau_x, tau_y, tau_z]
-  Eigen::Matrix4d unmix_;    // its inverse
+  Eigen::Matrix4d mix_;    // [f_0..f_3] -> [thrust, tau_x, tau_y, tau_z]
+  Eigen::Matrix4d unmix_;  // its inverse
 };
 
 }  // namespace skein::sim

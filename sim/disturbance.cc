@@ -20,7 +20,9 @@ namespace {
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 // Uniform in [-b, b); exactly 0 when b == 0 (the draw is still taken, to keep streams aligned).
-double uniform_symmetric(std::mt19937_64& rng, double b) { return b * (2.0 * uniform01(rng) - 1.0); }
+double uniform_symmetric(std::mt19937_64& rng, double b) {
+  return b * (2.0 * uniform01(rng) - 1.0);
+}
 
 }  // namespace
 

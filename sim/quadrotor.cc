@@ -21,10 +21,10 @@ void require_positive(const std::string& field, double value) {
 }
 
 QuadrotorParams crazyflie2() {
-  // Bitcraze Crazyflie 2.x, as in gym-pybullet-drones assets/cf2x.urdf (Panerati et al., IROS 2021),
-  // who take it from Foerster (ETH 2015) and Luis & Le Ny (arXiv:1608.05786):
-  //   mass 0.027 kg, ixx = iyy = 1.4e-5, izz = 2.17e-5 kg m^2, arm 0.0397 m, prop radius 0.0231348 m,
-  //   kf = 3.16e-10 N/rpm^2, km = 7.94e-12 N m/rpm^2, thrust2weight 2.25, max speed 30 km/h,
+  // Bitcraze Crazyflie 2.x, as in gym-pybullet-drones assets/cf2x.urdf (Panerati et al., IROS
+  // 2021), who take it from Foerster (ETH 2015) and Luis & Le Ny (arXiv:1608.05786):
+  //   mass 0.027 kg, ixx = iyy = 1.4e-5, izz = 2.17e-5 kg m^2, arm 0.0397 m, prop radius 0.0231348
+  //   m, kf = 3.16e-10 N/rpm^2, km = 7.94e-12 N m/rpm^2, thrust2weight 2.25, max speed 30 km/h,
   //   drag_coeff_xy = 9.1785e-7, drag_coeff_z = 10.311e-7 kg/rad (their drag is
   //   -drag_coeff * sum_i(w_i) * v_B, w in rad/s).
   // Ours: k_f, k_m converted to (rad/s)^2; rotor_speed_max from thrust2weight; the rotor drag
@@ -92,9 +92,10 @@ void validate(const QuadrotorParams& p) {
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) {
       if (r != c && std::abs(J(r, c)) > 1e-9 * scale) {
-        fail("inertia_B_kgm2(" + std::to_string(r) + "," + std::to_string(c) + ")",
-             "must be diagonal (B must be the principal frame; Bullet integrates in principal axes)",
-             J(r, c));
+        fail(
+            "inertia_B_kgm2(" + std::to_string(r) + "," + std::to_string(c) + ")",
+            "must be diagonal (B must be the principal frame; Bullet integrates in principal axes)",
+            J(r, c));
       }
     }
   }

@@ -22,18 +22,19 @@ inline constexpr int kRotorCount = 4;
 
 struct QuadrotorParams {
   // Defaults: Bitcraze Crazyflie 2.x ("crazyflie2" preset). Mass, inertia, arm, rotor radius,
-  // k_f, k_m and the linear drag come from gym-pybullet-drones' cf2x.urdf (Panerati et al., "Learning
-  // to Fly", IROS 2021), which takes them from Foerster, "System Identification of the Crazyflie 2.0
-  // Nano Quadrocopter", ETH Zurich BSc thesis, 2015, and Luis & Le Ny, arXiv:1608.05786, 2016.
-  // cf2x.urdf gives k_f, k_m per rpm^2; here they are converted to (rad/s)^2 (factor (60/2pi)^2).
-  // See quadrotor.cc and docs/sim.md for the derivations and the values that are our assumptions.
+  // k_f, k_m and the linear drag come from gym-pybullet-drones' cf2x.urdf (Panerati et al.,
+  // "Learning to Fly", IROS 2021), which takes them from Foerster, "System Identification of the
+  // Crazyflie 2.0 Nano Quadrocopter", ETH Zurich BSc thesis, 2015, and Luis & Le Ny,
+  // arXiv:1608.05786, 2016. cf2x.urdf gives k_f, k_m per rpm^2; here they are converted to
+  // (rad/s)^2 (factor (60/2pi)^2). See quadrotor.cc and docs/sim.md for the derivations and the
+  // values that are our assumptions.
   std::string name = "crazyflie2";
   double mass_kg = 0.027;
   // Inertia about the centre of mass in B, kg m^2. Must be symmetric positive definite and,
   // because Bullet integrates in principal axes, diagonal (B is the principal frame).
   Eigen::Matrix3d inertia_B_kgm2 = Eigen::Vector3d(1.4e-5, 1.4e-5, 2.17e-5).asDiagonal();
-  double arm_length_m = 0.0397;        // centre of mass to rotor hub
-  double rotor_radius_m = 0.0231348;   // propeller radius
+  double arm_length_m = 0.0397;                                    // centre of mass to rotor hub
+  double rotor_radius_m = 0.0231348;                               // propeller radius
   double thrust_coeff_N_per_radps2 = 2.8815744627880866e-08;       // k_f: f = k_f w^2 per rotor
   double drag_torque_coeff_Nm_per_radps2 = 7.240411783081459e-10;  // k_m: |tau_z| = k_m w^2
   double motor_time_constant_s = 0.015;  // first-order lag from commanded to actual rotor speed
@@ -41,7 +42,7 @@ struct QuadrotorParams {
   double rotor_speed_max_radps = 2273.8547844853015;  // thrust-to-weight 2.25 (cf2x.urdf), g = 9.81
   // Linear aerodynamic drag F_B = -diag(c) v_B (v_B: velocity in body axes), N/(m/s).
   Eigen::Vector3d linear_drag_B_Nspmps{0.005565486970506224, 0.005565486970506224,
-                                      0.006252191115420785};
+                                       0.006252191115420785};
 };
 
 // Throws std::invalid_argument naming the field and the bad value: non-positive or non-finite mass,

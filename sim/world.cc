@@ -84,8 +84,8 @@ struct World::Impl {
 
   Vehicle& at(int i) {
     if (i < 0 || i >= static_cast<int>(vehicles.size())) {
-      throw std::out_of_range("sim::World: vehicle index " + std::to_string(i) + " out of range [0, " +
-                              std::to_string(vehicles.size()) + ")");
+      throw std::out_of_range("sim::World: vehicle index " + std::to_string(i) +
+                              " out of range [0, " + std::to_string(vehicles.size()) + ")");
     }
     return *vehicles[i];
   }
@@ -144,8 +144,7 @@ World::World(World&&) noexcept = default;
 World& World::operator=(World&&) noexcept = default;
 
 int World::add_vehicle(const QuadrotorParams& vehicle, const AutopilotParams& autopilot,
-                       const Eigen::Vector3d& position_W_m, double yaw,
-                       const WindParams& wind) {
+                       const Eigen::Vector3d& position_W_m, double yaw, const WindParams& wind) {
   validate(vehicle);
   validate(autopilot);
   validate(wind);
@@ -169,12 +168,19 @@ int World::add_vehicle(const QuadrotorParams& vehicle, const AutopilotParams& au
 
   const int index = static_cast<int>(impl_->vehicles.size());
   const double dt = impl_->params.physics_step_s;
-  auto v = std::make_unique<Vehicle>(Vehicle{
-      vehicle, Autopilot(vehicle, autopilot, g),
-      WindModel(wind, dt, mix_seed(impl_->params.seed, static_cast<std::uint64_t>(index))),
-      -std::expm1(-dt / vehicle.motor_time_constant_s), {}, nullptr, nullptr,
-      Setpoint{position_W_m, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), yaw}, {}, {},
-      Eigen::Vector3d::Zero(), 0});
+  auto v = std::make_unique<Vehicle>(
+      Vehicle{vehicle,
+              Autopilot(vehicle, autopilot, g),
+              WindModel(wind, dt, mix_seed(impl_->params.seed, static_cast<std::uint64_t>(index))),
+              -std::expm1(-dt / vehicle.motor_time_constant_s),
+              {},
+              nullptr,
+              nullptr,
+              Setpoint{position_W_m, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), yaw},
+              {},
+              {},
+              Eigen::Vector3d::Zero(),
+              0});
   for (int i = 0; i < kRotorCount; ++i) v->rotor_B_m[i] = rotor_position_B_m(vehicle, i);
   v->rotor_speed_radps.fill(hover_rotor_speed_radps(vehicle, g));
 
@@ -186,8 +192,7 @@ int World::add_vehicle(const QuadrotorParams& vehicle, const AutopilotParams& au
   X_WB.setIdentity();
   X_WB.setOrigin(to_bt(position_W_m));
   X_WB.setRotation(btQuaternion(btVector3(0.0, 0.0, 1.0), yaw));
-  btRigidBody::btRigidBodyConstructionInfo info(vehicle.mass_kg, nullptr, v->shape.get(),
-                                                to_bt(J));
+  btRigidBody::btRigidBodyConstructionInfo info(vehicle.mass_kg, nullptr, v->shape.get(), to_bt(J));
   info.m_startWorldTransform = X_WB;
   info.m_linearDamping = 0.0;
   info.m_angularDamping = 0.0;

@@ -48,8 +48,7 @@ class World {
   // Throws std::invalid_argument on invalid parameters, a non-finite pose, or a vehicle that
   // cannot hover in this gravity (thrust-to-weight <= 1).
   int add_vehicle(const QuadrotorParams& vehicle, const AutopilotParams& autopilot,
-                  const Eigen::Vector3d& position_W_m, double yaw_rad,
-                  const WindParams& wind = {});
+                  const Eigen::Vector3d& position_W_m, double yaw_rad, const WindParams& wind = {});
 
   // Held until the next call. A non-finite setpoint is stored but refused by the autopilot each
   // step (it holds position; see refused_steps()). Throws std::out_of_range on a bad index.

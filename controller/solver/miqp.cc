@@ -2,7 +2,6 @@
 #include "controller/solver/miqp.h"
 
 #include <Eigen/Eigenvalues>
-
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -12,7 +11,9 @@ namespace skein::solver {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument("MiqpProblem: " + what); }
+[[noreturn]] void fail(const std::string& what) {
+  throw std::invalid_argument("MiqpProblem: " + what);
+}
 
 std::string dims(Eigen::Index r, Eigen::Index c) {
   return std::to_string(r) + "x" + std::to_string(c);
@@ -72,11 +73,16 @@ double row_violation(const LinearRows& rows, const Eigen::VectorXd& z, Eigen::In
 
 const char* to_string(MiqpStatus status) {
   switch (status) {
-    case MiqpStatus::optimal: return "optimal";
-    case MiqpStatus::node_limit: return "node_limit";
-    case MiqpStatus::node_limit_no_feasible: return "node_limit_no_feasible";
-    case MiqpStatus::infeasible: return "infeasible";
-    case MiqpStatus::error: return "error";
+    case MiqpStatus::optimal:
+      return "optimal";
+    case MiqpStatus::node_limit:
+      return "node_limit";
+    case MiqpStatus::node_limit_no_feasible:
+      return "node_limit_no_feasible";
+    case MiqpStatus::infeasible:
+      return "infeasible";
+    case MiqpStatus::error:
+      return "error";
   }
   return "unknown";
 }
@@ -93,7 +99,8 @@ void validate(const MiqpProblem& p) {
   }
   require_finite(p.H, "H");
   require_finite(p.f, "f");
-  if (!std::isfinite(p.constant)) fail("constant = " + std::to_string(p.constant) + " is not finite");
+  if (!std::isfinite(p.constant))
+    fail("constant = " + std::to_string(p.constant) + " is not finite");
   // symmetric up to rounding, relative to the largest entry
   const double scale = std::max(1.0, p.H.cwiseAbs().maxCoeff());
   const double asym = (p.H - p.H.transpose()).cwiseAbs().maxCoeff();
@@ -115,8 +122,10 @@ void validate(const MiqpProblem& p) {
   }
   validate_rows(p.inequalities, n, "inequalities");
   validate_rows(p.equalities, n, "equalities");
-  if (p.lb.size() != n) fail("lb has size " + std::to_string(p.lb.size()) + ", expected " + std::to_string(n));
-  if (p.ub.size() != n) fail("ub has size " + std::to_string(p.ub.size()) + ", expected " + std::to_string(n));
+  if (p.lb.size() != n)
+    fail("lb has size " + std::to_string(p.lb.size()) + ", expected " + std::to_string(n));
+  if (p.ub.size() != n)
+    fail("ub has size " + std::to_string(p.ub.size()) + ", expected " + std::to_string(n));
   for (Eigen::Index i = 0; i < n; ++i) {
     std::ostringstream os;
     if (std::isnan(p.lb(i)) || p.lb(i) == std::numeric_limits<double>::infinity()) {
@@ -171,8 +180,8 @@ void validate(const MiqpProblem& p, const std::vector<int>& warm) {
   for (size_t d = 0; d < warm.size(); ++d) {
     const int k = static_cast<int>(p.disjunctions[d].alternatives.size());
     if (warm[d] < -1 || warm[d] >= k) {
-      throw std::invalid_argument("warm_start_choices[" + std::to_string(d) + "] = " +
-                                  std::to_string(warm[d]) + ", expected -1 or 0.." +
+      throw std::invalid_argument("warm_start_choices[" + std::to_string(d) +
+                                  "] = " + std::to_string(warm[d]) + ", expected -1 or 0.." +
                                   std::to_string(k - 1));
     }
   }
@@ -187,7 +196,8 @@ SolutionCheck check_solution(const MiqpProblem& p, const Eigen::VectorXd& z, dou
   const Eigen::Index n = p.f.size();
   if (z.size() != n) {
     c.worst_violation = std::numeric_limits<double>::infinity();
-    c.worst_constraint = "z has size " + std::to_string(z.size()) + ", expected " + std::to_string(n);
+    c.worst_constraint =
+        "z has size " + std::to_string(z.size()) + ", expected " + std::to_string(n);
     return c;
   }
   if (!z.allFinite()) {
@@ -218,8 +228,9 @@ SolutionCheck check_solution(const MiqpProblem& p, const Eigen::VectorXd& z, dou
     for (const LinearRows& alt : p.disjunctions[d].alternatives) {
       best = std::min(best, row_violation(alt, z, nullptr));
     }
-    consider(best, "disjunction " + std::to_string(d) +
-                       (p.disjunctions[d].label.empty() ? "" : " (" + p.disjunctions[d].label + ")"));
+    consider(best,
+             "disjunction " + std::to_string(d) +
+                 (p.disjunctions[d].label.empty() ? "" : " (" + p.disjunctions[d].label + ")"));
   }
   c.feasible = c.worst_violation <= tol;
   return c;

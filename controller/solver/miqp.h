@@ -14,7 +14,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -36,22 +35,22 @@ struct Disjunction {
 };
 
 struct MiqpProblem {
-  Eigen::MatrixXd H;           // n×n, symmetric positive semidefinite (usually definite)
-  Eigen::VectorXd f;           // n
-  double constant = 0.0;       // added to the reported objective only
-  LinearRows inequalities;     // A_in z ≤ b_in (may have 0 rows)
-  LinearRows equalities;       // A_eq z = b_eq (may have 0 rows)
-  Eigen::VectorXd lb, ub;      // n each; ±infinity allowed; lb ≤ ub. The Bonmin backend needs
-                               // them finite wherever a disjunction row has a nonzero coefficient
-                               // (its big-M comes from them).
+  Eigen::MatrixXd H;        // n×n, symmetric positive semidefinite (usually definite)
+  Eigen::VectorXd f;        // n
+  double constant = 0.0;    // added to the reported objective only
+  LinearRows inequalities;  // A_in z ≤ b_in (may have 0 rows)
+  LinearRows equalities;    // A_eq z = b_eq (may have 0 rows)
+  Eigen::VectorXd lb, ub;   // n each; ±infinity allowed; lb ≤ ub. The Bonmin backend needs
+                            // them finite wherever a disjunction row has a nonzero coefficient
+                            // (its big-M comes from them).
   std::vector<Disjunction> disjunctions;
 };
 
 enum class MiqpSearch {
-  best_bound,                    // always expand the open node with the lowest bound
-  depth_first_then_best_bound,   // until an incumbent exists dive (cheapest / preferred child
-                                 // first, restarting from the best-bound node when a dive dies),
-                                 // then best bound
+  best_bound,                   // always expand the open node with the lowest bound
+  depth_first_then_best_bound,  // until an incumbent exists dive (cheapest / preferred child
+                                // first, restarting from the best-bound node when a dive dies),
+                                // then best bound
 };
 
 // Which QP solves the nodes of the branch-and-bound (docs/miqp.md, docs/benchmarks/solver.md).
@@ -62,11 +61,12 @@ enum class NodeQpBackend {
 };
 
 struct MiqpSettings {
-  int64_t node_limit = 10000;    // nodes (QP relaxations) the search may open; > 0. Deterministic,
-                                 // never a wall-clock limit.
-  double relative_gap = 1e-9;    // stop when incumbent − bound ≤ max(absolute_gap,
-  double absolute_gap = 1e-9;    //   relative_gap·|incumbent|); both ≥ 0
-  double feasibility_tol = 1e-7; // a row a'z ≤ b counts as satisfied if a'z − b ≤ feasibility_tol; > 0
+  int64_t node_limit = 10000;  // nodes (QP relaxations) the search may open; > 0. Deterministic,
+                               // never a wall-clock limit.
+  double relative_gap = 1e-9;  // stop when incumbent − bound ≤ max(absolute_gap,
+  double absolute_gap = 1e-9;  //   relative_gap·|incumbent|); both ≥ 0
+  double feasibility_tol =
+      1e-7;  // a row a'z ≤ b counts as satisfied if a'z − b ≤ feasibility_tol; > 0
   MiqpSearch search = MiqpSearch::depth_first_then_best_bound;
   NodeQpBackend node_qp = NodeQpBackend::clp;  // Bonmin ignores it
 };
@@ -86,19 +86,19 @@ bool has_solution(MiqpStatus status);
 
 struct MiqpResult {
   MiqpStatus status = MiqpStatus::error;
-  Eigen::VectorXd z;               // size n always, never NaN; zero when !has_solution(status)
-  double objective = 0.0;          // ½ z'Hz + f'z + constant at z (+inf when no solution)
-  double best_bound = 0.0;         // proven lower bound on the optimum (+inf if infeasible)
-  std::vector<int> chosen;         // per disjunction: the alternative that holds at z (the one the
-                                   // search fixed, else the least violated one); −1 when no solution.
-                                   // Shift these by one step for the next warm start.
-  int64_t nodes = 0;               // nodes evaluated, each one QP (incl. a best-bound warm leaf);
-                                   // this is what node_limit bounds. Bonmin: its own node count
-  int64_t qp_solves = 0;           // QPs solved (= nodes for the branch-and-bound; Bonmin: 0)
-  int64_t node_qp_fallbacks = 0;   // node_qp = dense: nodes the dense QP could not finish, re-solved
-                                   // by Clp (also counted in nodes/qp_solves once)
-  double solve_time_s = 0.0;       // wall clock, for logs only: nothing may depend on it
-  std::string message;             // human-readable detail (empty when optimal)
+  Eigen::VectorXd z;        // size n always, never NaN; zero when !has_solution(status)
+  double objective = 0.0;   // ½ z'Hz + f'z + constant at z (+inf when no solution)
+  double best_bound = 0.0;  // proven lower bound on the optimum (+inf if infeasible)
+  std::vector<int> chosen;  // per disjunction: the alternative that holds at z (the one the
+                            // search fixed, else the least violated one); −1 when no solution.
+                            // Shift these by one step for the next warm start.
+  int64_t nodes = 0;        // nodes evaluated, each one QP (incl. a best-bound warm leaf);
+                            // this is what node_limit bounds. Bonmin: its own node count
+  int64_t qp_solves = 0;    // QPs solved (= nodes for the branch-and-bound; Bonmin: 0)
+  int64_t node_qp_fallbacks = 0;  // node_qp = dense: nodes the dense QP could not finish, re-solved
+                                  // by Clp (also counted in nodes/qp_solves once)
+  double solve_time_s = 0.0;      // wall clock, for logs only: nothing may depend on it
+  std::string message;            // human-readable detail (empty when optimal)
 };
 
 // Solver interface. `solve` validates the problem and settings first (std::invalid_argument on bad
@@ -136,9 +136,11 @@ double objective_value(const MiqpProblem& problem, const Eigen::VectorXd& z);
 // Independent feasibility check of a point. A disjunction's violation is the minimum over its
 // alternatives of that alternative's worst row violation. All violations are max(0, lhs − rhs).
 struct SolutionCheck {
-  double worst_violation = 0.0;  // over all rows, bounds, equalities (|A_eq z − b_eq|), disjunctions
-  std::string worst_constraint;  // e.g. "inequalities row 4", "ub[2]", "disjunction 3 (obstacle 1 t=2)"
-  bool feasible = false;         // worst_violation ≤ tol and z has the right size and no NaN
+  double worst_violation =
+      0.0;  // over all rows, bounds, equalities (|A_eq z − b_eq|), disjunctions
+  std::string
+      worst_constraint;   // e.g. "inequalities row 4", "ub[2]", "disjunction 3 (obstacle 1 t=2)"
+  bool feasible = false;  // worst_violation ≤ tol and z has the right size and no NaN
 };
 SolutionCheck check_solution(const MiqpProblem& problem, const Eigen::VectorXd& z, double tol);
 

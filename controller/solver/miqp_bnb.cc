@@ -1,9 +1,6 @@
 // Branch-and-bound over disjunctions with Clp node QPs (see miqp_bnb.h for the method).
 #include "controller/solver/miqp_bnb.h"
 
-#include "controller/solver/qp_clp.h"
-#include "controller/solver/qp_dense.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,6 +10,9 @@
 #include <memory>
 #include <set>
 #include <utility>
+
+#include "controller/solver/qp_clp.h"
+#include "controller/solver/qp_dense.h"
 
 namespace skein::solver {
 
@@ -24,16 +24,16 @@ struct Node {
   std::vector<int> fixed;  // per disjunction: −1 undecided, else the alternative that must hold
   double bound = -kInf;    // lower bound on every point of the subtree
   int depth = 0;
-  std::vector<int> warm;   // dense backend: the parent's active set (its optimum is dual feasible
-                           // here, the child only adds rows), the start when the dense QP's
-                           // current state is not (best-bound jumps)
+  std::vector<int> warm;  // dense backend: the parent's active set (its optimum is dual feasible
+                          // here, the child only adds rows), the start when the dense QP's
+                          // current state is not (best-bound jumps)
 };
 
 // What a relaxed solution says about the undecided disjunctions.
 struct Analysis {
-  int branch_on = -1;            // −1: every undecided disjunction holds → feasible leaf
-  std::vector<int> alt_order;    // alternatives of branch_on, cheapest first (possible ones only)
-  std::vector<double> alt_raise; // matching lower-bound raise ½v²/(a'H⁻¹a) (0 if H not PD)
+  int branch_on = -1;             // −1: every undecided disjunction holds → feasible leaf
+  std::vector<int> alt_order;     // alternatives of branch_on, cheapest first (possible ones only)
+  std::vector<double> alt_raise;  // matching lower-bound raise ½v²/(a'H⁻¹a) (0 if H not PD)
 };
 
 class Search {
@@ -71,8 +71,10 @@ class Search {
           double lo = 0.0;
           for (Eigen::Index j = 0; j < alt.A.cols(); ++j) {
             const double c = alt.A(r, j);
-            if (c > 0) lo += c * p.lb(j);
-            else if (c < 0) lo += c * p.ub(j);
+            if (c > 0)
+              lo += c * p.lb(j);
+            else if (c < 0)
+              lo += c * p.ub(j);
           }
           if (lo > alt.b(r) + s.feasibility_tol) ok = false;  // lo is −inf when unbounded
         }
@@ -85,8 +87,8 @@ class Search {
     const int D = static_cast<int>(p_.disjunctions.size());
     for (int d = 0; d < D; ++d) {
       if (std::none_of(possible_[d].begin(), possible_[d].end(), [](bool b) { return b; })) {
-        return finish(MiqpStatus::infeasible, "disjunction " + std::to_string(d) +
-                                                  " cannot hold anywhere inside lb/ub");
+        return finish(MiqpStatus::infeasible,
+                      "disjunction " + std::to_string(d) + " cannot hold anywhere inside lb/ub");
       }
     }
     const bool dive = s_.search == MiqpSearch::depth_first_then_best_bound;
@@ -132,8 +134,9 @@ class Search {
       const QpStatus st = evaluate(node.fixed, z, J, node.warm.empty() ? nullptr : &node.warm);
       if (st == QpStatus::infeasible) continue;
       if (st == QpStatus::unbounded) {
-        return finish(MiqpStatus::error, "a QP relaxation is unbounded below (H singular along a "
-                                         "direction the constraints leave open)");
+        return finish(MiqpStatus::error,
+                      "a QP relaxation is unbounded below (H singular along a "
+                      "direction the constraints leave open)");
       }
       if (st == QpStatus::failed) return finish(MiqpStatus::error, error_);
       if (J >= cutoff()) {
@@ -227,8 +230,9 @@ class Search {
       error_ = "a node QP failed in Clp (status " + std::to_string(clp_->last_clp_status()) +
                ", secondary " + std::to_string(clp_->last_clp_secondary_status()) + ", " +
                std::to_string(clp_->last_iterations()) + " iterations)";
-      if (dense_) error_ += std::string(" after the dense QP failed: ") +
-                            (dense_->usable() ? "iteration limit or breakdown" : dense_->why_unusable());
+      if (dense_)
+        error_ += std::string(" after the dense QP failed: ") +
+                  (dense_->usable() ? "iteration limit or breakdown" : dense_->why_unusable());
     }
     return st;
   }
@@ -376,15 +380,15 @@ class Search {
   const MiqpProblem& p_;
   const MiqpSettings& s_;
   double qp_tol_;
-  std::unique_ptr<DenseNodeQp> dense_;               // node_qp = dense
-  std::unique_ptr<ClpNodeQp> clp_;                   // node_qp = clp, or made on a dense failure
-  std::vector<int> dense_current_, clp_current_;     // alternative switched on per disjunction
-  std::vector<int> last_active_;                     // dense active set of the last optimal node
+  std::unique_ptr<DenseNodeQp> dense_;            // node_qp = dense
+  std::unique_ptr<ClpNodeQp> clp_;                // node_qp = clp, or made on a dense failure
+  std::vector<int> dense_current_, clp_current_;  // alternative switched on per disjunction
+  std::vector<int> last_active_;                  // dense active set of the last optimal node
   bool last_active_valid_ = false;
   int64_t fallbacks_ = 0;
-  std::vector<int> prefer_;                          // warm start: preferred alternatives
-  std::vector<std::vector<Eigen::VectorXd>> hinv_;   // [d][a](row) = a'H⁻¹a (0: no bound)
-  std::vector<std::vector<bool>> possible_;          // [d][a]: can hold inside lb/ub
+  std::vector<int> prefer_;                         // warm start: preferred alternatives
+  std::vector<std::vector<Eigen::VectorXd>> hinv_;  // [d][a](row) = a'H⁻¹a (0: no bound)
+  std::vector<std::vector<bool>> possible_;         // [d][a]: can hold inside lb/ub
   bool has_incumbent_ = false;
   double best_J_ = kInf;
   Eigen::VectorXd best_z_;

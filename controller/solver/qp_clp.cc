@@ -1,13 +1,12 @@
 // Clp-backed node QP (see qp_clp.h).
 #include "controller/solver/qp_clp.h"
 
-#include "controller/solver/miqp.h"
-
+#include <cmath>
 #include <coin/ClpSimplex.hpp>
 #include <coin/CoinMessageHandler.hpp>
-
-#include <cmath>
 #include <vector>
+
+#include "controller/solver/miqp.h"
 
 namespace skein::solver {
 
@@ -43,7 +42,8 @@ struct ClpNodeQp::Impl {
   int last_secondary = 0;
 };
 
-ClpNodeQp::ClpNodeQp(const MiqpProblem& p, double primal_tolerance) : impl_(std::make_unique<Impl>()) {
+ClpNodeQp::ClpNodeQp(const MiqpProblem& p, double primal_tolerance)
+    : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.problem = &p;
   m.primal_tolerance = primal_tolerance;
@@ -100,7 +100,8 @@ ClpNodeQp::ClpNodeQp(const MiqpProblem& p, double primal_tolerance) : impl_(std:
     }
   }
   q_start[n] = static_cast<CoinBigIndex>(q_index.size());
-  if (!q_index.empty()) m.base.loadQuadraticObjective(n, q_start.data(), q_index.data(), q_value.data());
+  if (!q_index.empty())
+    m.base.loadQuadraticObjective(n, q_start.data(), q_index.data(), q_value.data());
   // no scaling: tolerances then mean what they say in the problem's own units
   m.base.scaling(0);
   m.base.setPrimalTolerance(primal_tolerance);

@@ -5,11 +5,10 @@
 // Clp stays private to the .cc (controller links it PRIVATE).
 #pragma once
 
-#include "controller/solver/qp_node.h"
-
 #include <Eigen/Dense>
-
 #include <memory>
+
+#include "controller/solver/qp_node.h"
 
 namespace skein::solver {
 

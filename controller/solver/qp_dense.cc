@@ -9,11 +9,11 @@
 // and the partial step (an active multiplier reaches 0: that row leaves).
 #include "controller/solver/qp_dense.h"
 
-#include "controller/solver/miqp.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "controller/solver/miqp.h"
 
 namespace skein::solver {
 
@@ -41,7 +41,8 @@ DenseNodeQp::DenseNodeQp(const MiqpProblem& p, double primal_tolerance, int max_
   n_eq_ = static_cast<int>(p.equalities.A.rows());
   const int n_in = static_cast<int>(p.inequalities.A.rows());
   int n_bound = 0;
-  for (int j = 0; j < n; ++j) n_bound += (std::isfinite(p.lb(j)) ? 1 : 0) + (std::isfinite(p.ub(j)) ? 1 : 0);
+  for (int j = 0; j < n; ++j)
+    n_bound += (std::isfinite(p.lb(j)) ? 1 : 0) + (std::isfinite(p.ub(j)) ? 1 : 0);
   int n_alt = 0;
   for (const Disjunction& dj : p.disjunctions) {
     for (const LinearRows& alt : dj.alternatives) n_alt += static_cast<int>(alt.A.rows());
@@ -305,7 +306,8 @@ QpStatus DenseNodeQp::iterate() {
   }
 }
 
-QpStatus DenseNodeQp::solve(Eigen::VectorXd& z, double& objective, const std::vector<int>* start_active) {
+QpStatus DenseNodeQp::solve(Eigen::VectorXd& z, double& objective,
+                            const std::vector<int>* start_active) {
   iterations_ = 0;
   last_warm_ = false;
   if (!usable_) return QpStatus::failed;
@@ -320,7 +322,8 @@ QpStatus DenseNodeQp::solve(Eigen::VectorXd& z, double& objective, const std::ve
   state_valid_ = false;
   // equalities that were skipped as dependent must hold at the point: else contradictory
   for (int i = 0; i < n_eq_; ++i) {
-    if (!in_active_[i] && !(std::abs(A_.row(i).dot(z_) - b_(i)) <= tol_ * (1.0 + std::abs(b_(i))))) {
+    if (!in_active_[i] &&
+        !(std::abs(A_.row(i).dot(z_) - b_(i)) <= tol_ * (1.0 + std::abs(b_(i))))) {
       return QpStatus::infeasible;
     }
   }

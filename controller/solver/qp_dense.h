@@ -18,12 +18,11 @@
 // one per MIQP solve. Everything is allocated in the constructor: solve() does not allocate.
 #pragma once
 
-#include "controller/solver/qp_node.h"
-
 #include <Eigen/Dense>
-
 #include <cstdint>
 #include <vector>
+
+#include "controller/solver/qp_node.h"
 
 namespace skein::solver {
 
@@ -53,7 +52,8 @@ class DenseNodeQp {
   // feasible, else from `start_active` (active-set row ids from active_set() of an ancestor
   // node: rebuilt and used if its multipliers are still ≥ 0), else from the unconstrained
   // minimum. On optimal, z and objective (½z'Hz + f'z + constant, evaluated directly) are set.
-  QpStatus solve(Eigen::VectorXd& z, double& objective, const std::vector<int>* start_active = nullptr);
+  QpStatus solve(Eigen::VectorXd& z, double& objective,
+                 const std::vector<int>* start_active = nullptr);
 
   // Forget the current state: the next solve starts cold (or from its start_active). For
   // benchmarks and tests that time or check cold solves.
@@ -78,7 +78,7 @@ class DenseNodeQp {
   bool rebuild(const std::vector<int>* start);  // cold (equalities only) or from a row list
   // false: linearly dependent on the active rows. d_is_current: d_ = J'n for this row already
   bool add_to_qr(int id, bool d_is_current = false);
-  void drop_from_qr(int k);                     // remove active position k
+  void drop_from_qr(int k);  // remove active position k
   QpStatus iterate();
 
   int n_ = 0, n_eq_ = 0;
@@ -95,8 +95,8 @@ class DenseNodeQp {
   std::vector<char> on_;         // row switched on (fixed rows always on)
   std::vector<char> in_active_;  // row in the active set
   std::vector<std::vector<int>> alt_first_, alt_count_;
-  Eigen::MatrixXd J0_;           // L⁻ᵀ
-  Eigen::VectorXd z0_;           // −H⁻¹f
+  Eigen::MatrixXd J0_;  // L⁻ᵀ
+  Eigen::VectorXd z0_;  // −H⁻¹f
   // state: J, R (q×q upper part used), active row ids and multipliers (u ≥ 0 for inequalities,
   // in the ≥ form −a'z ≥ −b of GI), the point z
   Eigen::MatrixXd J_, R_;

@@ -70,7 +70,8 @@ int main() {
   const MpcSolution sol = solve_vehicle_mpc(in, *bnb, solver::MiqpSettings{});
 
   std::printf(
-      "skein %s (scheme names from the controller config: %s), MPC: status %s, cost %.6g, %lld nodes, "
+      "skein %s (scheme names from the controller config: %s), MPC: status %s, cost %.6g, %lld "
+      "nodes, "
       "%d disjunctions\n",
       version_string, controller::to_string(controller::Scheme::multiplexed),
       solver::to_string(sol.status), sol.cost, static_cast<long long>(sol.nodes), sol.disjunctions);

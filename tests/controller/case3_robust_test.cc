@@ -1,18 +1,18 @@
 // Case 3's layout (scenarios/case3.yaml) on the controller's own linear model, no physics: which
 // part of the robust controller's loss of feasibility in the Bullet run is the formulation's own
 // (docs/mpc.md "Case 3: why the robust controller lost feasibility").
-#include "tests/controller/scripted_harness.h"
-
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <random>
 
+#include "tests/controller/scripted_harness.h"
+
 namespace skein::controller {
 namespace {
 
-using testing::LinearFleet;
 using testing::line_group;
+using testing::LinearFleet;
 using testing::state2;
 using testing::vec2;
 
@@ -69,7 +69,8 @@ Case3Run run_case3_linear(int kicks, bool hold_set, uint64_t seed) {
   Case3Run r;
   for (int64_t k = 0; k < 240; ++k) {
     for (int i = 0; i < 2; ++i) {
-      const bool kick = (kicks == 1 && k >= 1 && (k - 1) % 3 == 0) || (kicks == 2 && k >= 1 && k % 2 == i);
+      const bool kick =
+          (kicks == 1 && k >= 1 && (k - 1) % 3 == 0) || (kicks == 2 && k >= 1 && k % 2 == i);
       if (kick)
         for (int a = 0; a < 2; ++a) fleet.x[static_cast<size_t>(i)](a) += U(rng);
     }
@@ -79,7 +80,8 @@ Case3Run run_case3_linear(int kicks, bool hold_set, uint64_t seed) {
       if (e.kind == ControllerEventKind::infeasible) {
         if (r.infeasible == 0) {
           char head[64];
-          std::snprintf(head, sizeof head, "tick %lld vehicle %d: ", static_cast<long long>(e.tick), e.vehicle);
+          std::snprintf(head, sizeof head, "tick %lld vehicle %d: ", static_cast<long long>(e.tick),
+                        e.vehicle);
           r.first_reason = head;
           r.first_reason += e.detail;
         }
@@ -107,10 +109,12 @@ TEST(Case3Robust, LinearModelDiagnosis) {
         const Case3Run r = run_case3_linear(kicks, hold, seed);
         per += ' ';
         per += std::to_string(r.infeasible);
-        if (r.infeasible) std::printf("    seed %d first: %s\n", static_cast<int>(seed), r.first_reason.c_str());
+        if (r.infeasible)
+          std::printf("    seed %d first: %s\n", static_cast<int>(seed), r.first_reason.c_str());
       }
       std::printf("hold_set=%d kicks %s: infeasible per seed 1-8:%s\n", hold ? 1 : 0,
-                  kicks == 1 ? "every 3 ticks (case3)" : "once per step before the update (22)", per.c_str());
+                  kicks == 1 ? "every 3 ticks (case3)" : "once per step before the update (22)",
+                  per.c_str());
     }
   }
 }

@@ -1,12 +1,12 @@
 // Shared helpers for the controller-math tests (independent references; not library code).
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
 #include <complex>
 #include <stdexcept>
 #include <string>
-
-#include <Eigen/Dense>
-#include <gtest/gtest.h>
 
 namespace skein::controller::testing {
 
@@ -42,8 +42,10 @@ void expect_invalid(F&& f, const std::string& name, const std::string& value) {
     ADD_FAILURE() << "expected std::invalid_argument naming " << name;
   } catch (const std::invalid_argument& e) {
     const std::string msg = e.what();
-    EXPECT_NE(msg.find(name), std::string::npos) << "message: " << msg << " (wanted " << name << ")";
-    EXPECT_NE(msg.find(value), std::string::npos) << "message: " << msg << " (wanted " << value << ")";
+    EXPECT_NE(msg.find(name), std::string::npos)
+        << "message: " << msg << " (wanted " << name << ")";
+    EXPECT_NE(msg.find(value), std::string::npos)
+        << "message: " << msg << " (wanted " << value << ")";
   }
 }
 

@@ -1,12 +1,12 @@
 // The formation as the periodic system (9): exact held-command model, monodromy (B.6)-(B.7).
 // Eigen 3.4's Hessenberg step trips a GCC 12 -Wmaybe-uninitialized false positive (trmv_selector).
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <chrono>
 #include <complex>
 #include <iostream>
-
-#include <gtest/gtest.h>
 
 #include "controller/formation_system.h"
 #include "tests/controller/controller_math_support.h"
@@ -49,7 +49,9 @@ void expect_same_spectrum(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b) 
 }
 
 // σ for a fleet of `n` (the sequence type validates on construction)
-UpdateSequence seq_of(std::vector<std::vector<int>> e, int n = 3) { return UpdateSequence(std::move(e), n); }
+UpdateSequence seq_of(std::vector<std::vector<int>> e, int n = 3) {
+  return UpdateSequence(std::move(e), n);
+}
 
 TEST(FormationMonodromy, PaperSetupIsStable) {
   const std::vector<AutopilotModel> v(3, AutopilotModel{4, 3, 2});
@@ -60,8 +62,9 @@ TEST(FormationMonodromy, PaperSetupIsStable) {
     EXPECT_TRUE(r.stable);
     EXPECT_LT(r.spectral_radius, 1.0);
     EXPECT_EQ(r.Psi.rows(), 18);
-    std::cout << "  sigma of length " << seq.period() << ": spectral radius of Psi = " << r.spectral_radius
-              << " (Riccati sweeps " << r.iterations << ", residual " << r.residual << ")\n";
+    std::cout << "  sigma of length " << seq.period()
+              << ": spectral radius of Psi = " << r.spectral_radius << " (Riccati sweeps "
+              << r.iterations << ", residual " << r.residual << ")\n";
     RecordProperty(seq.period() == 3 ? "rho_123" : "rho_1213", std::to_string(r.spectral_radius));
     const std::string text = describe(r, seq);
     EXPECT_NE(text.find(seq.period() == 3 ? "(1,2,3)" : "(1,2,1,3)"), std::string::npos) << text;
@@ -70,7 +73,8 @@ TEST(FormationMonodromy, PaperSetupIsStable) {
 }
 
 TEST(FormationMonodromy, SpectrumInvariantUnderCyclicShifts) {
-  std::vector<AutopilotModel> v{AutopilotModel{4, 3, 2}, AutopilotModel{6, 2, 2}, AutopilotModel{3, 4, 2}};
+  std::vector<AutopilotModel> v{AutopilotModel{4, 3, 2}, AutopilotModel{6, 2, 2},
+                                AutopilotModel{3, 4, 2}};
   for (std::vector<std::vector<int>> e : {std::vector<std::vector<int>>{{0}, {1}, {2}},
                                           std::vector<std::vector<int>>{{0}, {1}, {0}, {2}},
                                           std::vector<std::vector<int>>{{0, 1}, {2}, {1}}}) {
@@ -141,12 +145,31 @@ TEST(FormationMonodromy, BadInputIsRejectedWithNameAndValue) {
   expect_invalid([&] { seq_of({{0}, {3}, {2}}); }, "update_sequence[1]", "3");
   expect_invalid([&] { seq_of({{0}, {}, {1, 2}}); }, "update_sequence[1]", "{}");
   expect_invalid([&] { seq_of({{0, 0}, {1, 2}}); }, "update_sequence[0]", "1");
-  expect_invalid([&] { UpdateSequence::from_names({{"a"}, {"c"}}, {"a", "b"}); }, "update_sequence[1]", "c");
-  expect_invalid([&] { formation_monodromy(v, 0.1, seq_of({{0}, {1}}, 2), kQ, kR); }, "sequence.vehicle_count()", "2");
-  expect_invalid([&] { formation_monodromy(v, 0.0, seq_of({{0}, {1}, {2}}), kQ, kR); }, "tick_s", "0");
-  expect_invalid([&] { formation_monodromy(v, -0.1, seq_of({{0}, {1}, {2}}), kQ, kR); }, "tick_s", "-0.1");
-  expect_invalid([&] { formation_monodromy(v, 0.1, seq_of({{0}, {1}, {2}}), kQ, MatrixXd::Zero(2, 2)); },
-                 "R min eigenvalue", "0");
+  expect_invalid(
+      [&] {
+        UpdateSequence::from_names({{"a"}, {"c"}}, {"a", "b"});
+      },
+      "update_sequence[1]", "c");
+  expect_invalid(
+      [&] {
+        formation_monodromy(v, 0.1, seq_of({{0}, {1}}, 2), kQ, kR);
+      },
+      "sequence.vehicle_count()", "2");
+  expect_invalid(
+      [&] {
+        formation_monodromy(v, 0.0, seq_of({{0}, {1}, {2}}), kQ, kR);
+      },
+      "tick_s", "0");
+  expect_invalid(
+      [&] {
+        formation_monodromy(v, -0.1, seq_of({{0}, {1}, {2}}), kQ, kR);
+      },
+      "tick_s", "-0.1");
+  expect_invalid(
+      [&] {
+        formation_monodromy(v, 0.1, seq_of({{0}, {1}, {2}}), kQ, MatrixXd::Zero(2, 2));
+      },
+      "R min eigenvalue", "0");
 }
 
 // ---- the per-vehicle (block) analysis against the dense reference
@@ -155,20 +178,20 @@ TEST(FormationMonodromy, BadInputIsRejectedWithNameAndValue) {
 // vehicles' [x_i; c_i], each block is that vehicle's own periodic monodromy, and the spectrum is
 // the union. Checked on small fleets with distinct models, group entries and uneven sequences.
 TEST(FormationMonodromyBlocks, MatchDenseComputation) {
-  const std::vector<AutopilotModel> models{AutopilotModel{4, 3, 2}, AutopilotModel{6, 2, 2}, AutopilotModel{3, 4, 2},
-                                           AutopilotModel{5, 3.5, 2}};
+  const std::vector<AutopilotModel> models{AutopilotModel{4, 3, 2}, AutopilotModel{6, 2, 2},
+                                           AutopilotModel{3, 4, 2}, AutopilotModel{5, 3.5, 2}};
   struct Case {
     std::vector<std::vector<int>> entries;
     int n;
   };
   const std::vector<Case> cases{
       {{{0}, {1}, {2}}, 3},
-      {{{0}, {1}, {0}, {2}}, 3},               // (1,2,1,3): uneven gaps for the leader... and period 4
-      {{{0, 1}, {2}}, 3},                      // a group entry
-      {{{0, 1}, {2}, {1}}, 3},                 // group entry and an uneven vehicle
-      {{{0}, {0}, {1}, {0}, {1}}, 2},          // gaps (1,2,2) and (2,3)
-      {{{0, 2}, {1, 3}, {0}, {3}, {2, 1}}, 4}, // groups of two, uneven for everyone
-      {{{0, 1, 2, 3}}, 4},                     // simultaneous-like: all every tick
+      {{{0}, {1}, {0}, {2}}, 3},       // (1,2,1,3): uneven gaps for the leader... and period 4
+      {{{0, 1}, {2}}, 3},              // a group entry
+      {{{0, 1}, {2}, {1}}, 3},         // group entry and an uneven vehicle
+      {{{0}, {0}, {1}, {0}, {1}}, 2},  // gaps (1,2,2) and (2,3)
+      {{{0, 2}, {1, 3}, {0}, {3}, {2, 1}}, 4},  // groups of two, uneven for everyone
+      {{{0, 1, 2, 3}}, 4},                      // simultaneous-like: all every tick
   };
   for (const Case& c : cases) {
     const std::vector<AutopilotModel> v(models.begin(), models.begin() + c.n);
@@ -184,14 +207,17 @@ TEST(FormationMonodromyBlocks, MatchDenseComputation) {
     for (int i = 0; i < c.n; ++i) {
       const int oi = dense.system.state_offset[static_cast<size_t>(i)];
       // the diagonal block equals vehicle i's own monodromy
-      EXPECT_LT((dense.Psi.block(oi, oi, 6, 6) - block_psi(blocks, i)).cwiseAbs().maxCoeff(), 1e-8 * scale)
-          << "vehicle " << i << "\ndense block:\n" << dense.Psi.block(oi, oi, 6, 6) << "\nper vehicle:\n"
+      EXPECT_LT((dense.Psi.block(oi, oi, 6, 6) - block_psi(blocks, i)).cwiseAbs().maxCoeff(),
+                1e-8 * scale)
+          << "vehicle " << i << "\ndense block:\n"
+          << dense.Psi.block(oi, oi, 6, 6) << "\nper vehicle:\n"
           << block_psi(blocks, i);
       // and nothing couples it to the others
       for (int j = 0; j < c.n; ++j) {
         if (j == i) continue;
         const int oj = dense.system.state_offset[static_cast<size_t>(j)];
-        EXPECT_LT(dense.Psi.block(oi, oj, 6, 6).cwiseAbs().maxCoeff(), 1e-10 * scale) << i << "," << j;
+        EXPECT_LT(dense.Psi.block(oi, oj, 6, 6).cwiseAbs().maxCoeff(), 1e-10 * scale)
+            << i << "," << j;
       }
     }
     expect_same_spectrum(dense.eigenvalues, blocks.eigenvalues);
@@ -221,25 +247,35 @@ TEST(FormationMonodromyBlocks, ScalesToAThousandVehicles) {
   for (int i = 0; i < m; ++i) e[static_cast<size_t>(i % L)].push_back(i);
   const std::vector<AutopilotModel> v(static_cast<size_t>(m), AutopilotModel{4, 3, 3});
   const auto t0 = std::chrono::steady_clock::now();
-  const BlockMonodromyReport r =
-      formation_monodromy_blocks(v, 0.1, seq_of(e, m), MatrixXd::Identity(6, 6), 0.1 * MatrixXd::Identity(3, 3));
+  const BlockMonodromyReport r = formation_monodromy_blocks(
+      v, 0.1, seq_of(e, m), MatrixXd::Identity(6, 6), 0.1 * MatrixXd::Identity(3, 3));
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.state_dim, 9000);
   EXPECT_EQ(r.eigenvalues.size(), 9000);
   EXPECT_TRUE(r.converged);
   EXPECT_TRUE(r.stable);
-  std::cout << "  1000 vehicles, L = 100: " << r.solutions.size() << " distinct blocks, " << s << " s, rho = "
-            << r.spectral_radius << "\n";
+  std::cout << "  1000 vehicles, L = 100: " << r.solutions.size() << " distinct blocks, " << s
+            << " s, rho = " << r.spectral_radius << "\n";
   EXPECT_LT(s, 10.0);
 }
 
 TEST(FormationMonodromyBlocks, BadInputIsRejectedLikeTheDensePath) {
   const std::vector<AutopilotModel> v(3, AutopilotModel{});
-  expect_invalid([&] { formation_monodromy_blocks(v, 0.1, seq_of({{0}, {1}}, 2), kQ, kR); }, "sequence.vehicle_count()",
-                 "2");
-  expect_invalid([&] { formation_monodromy_blocks(v, 0.0, seq_of({{0}, {1}, {2}}), kQ, kR); }, "tick_s", "0");
-  expect_invalid([&] { formation_monodromy_blocks(v, 0.1, seq_of({{0}, {1}, {2}}), kQ, MatrixXd::Zero(2, 2)); },
-                 "R min eigenvalue", "0");
+  expect_invalid(
+      [&] {
+        formation_monodromy_blocks(v, 0.1, seq_of({{0}, {1}}, 2), kQ, kR);
+      },
+      "sequence.vehicle_count()", "2");
+  expect_invalid(
+      [&] {
+        formation_monodromy_blocks(v, 0.0, seq_of({{0}, {1}, {2}}), kQ, kR);
+      },
+      "tick_s", "0");
+  expect_invalid(
+      [&] {
+        formation_monodromy_blocks(v, 0.1, seq_of({{0}, {1}, {2}}), kQ, MatrixXd::Zero(2, 2));
+      },
+      "R min eigenvalue", "0");
 }
 
 }  // namespace

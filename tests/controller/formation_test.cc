@@ -1,9 +1,9 @@
 // Formation shapes, the formation tree, the neighbour graph and the task manager (P4, P12).
+#include <gtest/gtest.h>
+
 #include "controller/formation_tree.h"
 #include "controller/neighbours.h"
 #include "controller/task_manager.h"
-
-#include <gtest/gtest.h>
 
 namespace skein::controller {
 namespace {
@@ -24,13 +24,15 @@ TEST(Formation, NamedShapesGiveTheDocumentedSeparations) {
   FormationTree line = build_formation_tree(group("g", {0, 1, 2}, FormationShape::line, 3.0), 2, 3);
   EXPECT_EQ(line.parent, (std::vector<int>{-1, 0, 1}));
   EXPECT_TRUE(line.separation_of(1).isApprox(v2(0, -3)));  // Case 5: (0,−3), (0,−6)
-  FormationTree col = build_formation_tree(group("g", {0, 1, 2}, FormationShape::column, 2.0), 2, 3);
+  FormationTree col =
+      build_formation_tree(group("g", {0, 1, 2}, FormationShape::column, 2.0), 2, 3);
   EXPECT_TRUE(col.separation_of(2).isApprox(v2(-2, 0)));
   FormationTree V = build_formation_tree(group("g", {0, 1, 2, 3, 4}, FormationShape::v, 1.0), 2, 5);
   EXPECT_EQ(V.parent, (std::vector<int>{-1, 0, 0, 1, 2}));
   EXPECT_TRUE(V.separation_of(1).isApprox(v2(-1, 1)));
   EXPECT_TRUE(V.separation_of(2).isApprox(v2(-1, -1)));
-  FormationTree W = build_formation_tree(group("g", {0, 1, 2, 3, 4}, FormationShape::wedge, 1.0), 2, 5);
+  FormationTree W =
+      build_formation_tree(group("g", {0, 1, 2, 3, 4}, FormationShape::wedge, 1.0), 2, 5);
   EXPECT_EQ(W.parent, (std::vector<int>{-1, 0, 0, 0, 0}));
   EXPECT_TRUE(W.separation_of(3).isApprox(v2(-2, 2)));
   // heading rotates the shape: flying +y, "right" is +x
@@ -49,9 +51,12 @@ TEST(Formation, CutOffWingmanIsRefused) {
     build_formation_tree(g, 2, 3);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("formation.parents = wingman 1: has no path to leader 0"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("formation.parents = wingman 1: has no path to leader 0"),
+              std::string::npos)
+        << e.what();
   }
-  EXPECT_THROW(build_formation({group("a", {0, 1}, FormationShape::line)}, 2, 3), std::invalid_argument);  // 2 in no group
+  EXPECT_THROW(build_formation({group("a", {0, 1}, FormationShape::line)}, 2, 3),
+               std::invalid_argument);  // 2 in no group
 }
 
 TEST(Neighbours, TwoClosestVisibleWithinRange) {
@@ -75,7 +80,8 @@ TEST(TaskManager, TimelineSplitsMergesAndRetargets) {
   tl[1].tick = 50;
   tl[1].kind = TaskKind::split;
   tl[1].group = "all";
-  tl[1].new_groups = {group("g1", {0, 1, 2}, FormationShape::line), group("g2", {3, 4}, FormationShape::line)};
+  tl[1].new_groups = {group("g1", {0, 1, 2}, FormationShape::line),
+                      group("g2", {3, 4}, FormationShape::line)};
   tl[1].new_groups[1].target_m = v2(50, -15);
   tl[2].tick = 80;
   tl[2].kind = TaskKind::merge;

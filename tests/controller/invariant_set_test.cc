@@ -1,10 +1,11 @@
 // Terminal set (11): maximal (robust) positively invariant sets by Gilbert-Tan with Clp.
-#include <cmath>
-#include <random>
+#include "controller/invariant_set.h"
 
 #include <gtest/gtest.h>
 
-#include "controller/invariant_set.h"
+#include <cmath>
+#include <random>
+
 #include "controller/periodic_lq.h"
 #include "controller/polyhedron.h"
 #include "tests/controller/controller_math_support.h"
@@ -104,7 +105,8 @@ TEST(InvariantSet, StatesJustOutsideAFacetViolateAConstraintWithinTheIndex) {
     int used = 0;
     for (int k = 0; k < 8; ++k) {
       VectorXd c = a;
-      if (k) for (int i = 0; i < 4; ++i) c(i) += 0.05 * n01(rng);
+      if (k)
+        for (int i = 0; i < 4; ++i) c(i) += 0.05 * n01(rng);
       const SupportResult s = support(r.set, c);
       ASSERT_EQ(s.status, LpStatus::optimal);
       if (std::abs(a.dot(s.argmax) - r.set.b(f)) < 1e-7) {
@@ -208,7 +210,8 @@ TEST(InvariantSet, ReportsIterationLimitAndEmptySets) {
   EXPECT_EQ(r.determinedness_index, -1);
   // margins larger than the constraints: empty
   VehicleCase v = vehicle_case();
-  const InvariantSetResult e = terminal_set(v.lm, v.K, v.c, v.xe, v.ue, position_disturbance(2, 5.0), 3);
+  const InvariantSetResult e =
+      terminal_set(v.lm, v.K, v.c, v.xe, v.ue, position_disturbance(2, 5.0), 3);
   EXPECT_EQ(e.status, InvariantSetStatus::empty);  // v_max = 5, a_max = 10 cannot absorb 5 m kicks
   EXPECT_FALSE(e.converged);
 }
@@ -221,7 +224,8 @@ TEST(InvariantSet, ShiftedSetsAreTranslates) {
   lim.workspace_lo_m = VectorXd::Constant(2, -500.0);
   lim.workspace_hi_m = VectorXd::Constant(2, 500.0);
   v.c = stage_constraints(v.am, lim);
-  const InvariantSetResult r0 = terminal_set(v.lm, v.K, v.c, VectorXd::Zero(4), VectorXd::Zero(2), none, 3);
+  const InvariantSetResult r0 =
+      terminal_set(v.lm, v.K, v.c, VectorXd::Zero(4), VectorXd::Zero(2), none, 3);
   const InvariantSetResult r1 = terminal_set(v.lm, v.K, v.c, v.xe, v.ue, none, 3);
   ASSERT_TRUE(r0.converged && r1.converged);
   ASSERT_EQ(r0.set.A.rows(), r1.set.A.rows());
@@ -241,11 +245,13 @@ TEST(InvariantSet, RedundancyRemovalKeepsTheSet) {
 
 TEST(InvariantSet, BadInputIsRejectedWithNameAndValue) {
   Polyhedron X{MatrixXd::Identity(2, 2), VectorXd::Ones(2)};
-  expect_invalid([&] { maximal_invariant_set(MatrixXd::Identity(2, 2), X, 0); }, "max_iterations", "0");
-  expect_invalid([&] { maximal_invariant_set(MatrixXd::Identity(3, 3), X, 10); }, "constraints.A.cols()", "2");
+  expect_invalid([&] { maximal_invariant_set(MatrixXd::Identity(2, 2), X, 0); }, "max_iterations",
+                 "0");
+  expect_invalid([&] { maximal_invariant_set(MatrixXd::Identity(3, 3), X, 10); },
+                 "constraints.A.cols()", "2");
   BoxDisturbance W{MatrixXd::Identity(2, 1), VectorXd::Constant(1, -1.0)};
-  expect_invalid([&] { maximal_robust_invariant_set(0.5 * MatrixXd::Identity(2, 2), X, W, 3); }, "w_bar[0]",
-                 "-1");
+  expect_invalid([&] { maximal_robust_invariant_set(0.5 * MatrixXd::Identity(2, 2), X, W, 3); },
+                 "w_bar[0]", "-1");
   VehicleCase v = vehicle_case();
   expect_invalid([&] { terminal_set(v.lm, v.K, v.c, v.xe, v.ue, position_disturbance(2, 0.1), 0); },
                  "horizon N", "0");

@@ -1,10 +1,10 @@
 // Vehicle model (P1): exact ZOH discretisation, condensed prediction, stage constraints.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
 #include <stdexcept>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "controller/vehicle_model.h"
 
@@ -44,7 +44,8 @@ VectorXd simulate_rk4(const AutopilotModel& m, const VectorXd& x0, const VectorX
   const double h = T / steps;
   VectorXd x = x0;
   for (int i = 0; i < steps; ++i) {
-    const VectorXd k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2), k4 = f(x + h * k3);
+    const VectorXd k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2),
+                   k4 = f(x + h * k3);
     x += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
   }
   return x;
@@ -102,10 +103,10 @@ TEST(VehicleModel, ZeroStepIsIdentity) {
 
 TEST(VehicleModel, StateOrderingPositionsThenVelocitiesAndAxesDecoupled) {
   const LinearModel lm = discretize(AutopilotModel{4, 3, 2}, 0.3);
-  EXPECT_GT(lm.A(0, 2), 0.0);     // p_x driven by v_x
-  EXPECT_EQ(lm.A(0, 1), 0.0);     // not by p_y
-  EXPECT_EQ(lm.A(0, 3), 0.0);     // nor v_y
-  EXPECT_GT(lm.B(2, 0), 0.0);     // u_x accelerates v_x
+  EXPECT_GT(lm.A(0, 2), 0.0);  // p_x driven by v_x
+  EXPECT_EQ(lm.A(0, 1), 0.0);  // not by p_y
+  EXPECT_EQ(lm.A(0, 3), 0.0);  // nor v_y
+  EXPECT_GT(lm.B(2, 0), 0.0);  // u_x accelerates v_x
   EXPECT_EQ(lm.B(2, 1), 0.0);
   // the commanded position is an equilibrium: x = [u; 0] stays
   VectorXd u(2);
@@ -161,8 +162,8 @@ TEST(VehicleModel, StageConstraintsEncodeVelocityAccelerationWorkspace) {
     bool ok = true;
     for (int a = 0; a < 3; ++a) {
       const double acc = am.kp_per_s2 * (u(a) - x(a)) - am.kd_per_s * x(3 + a);
-      ok = ok && std::abs(x(3 + a)) <= 5.0 && std::abs(acc) <= 8.0 && x(a) >= lim.workspace_lo_m(a) &&
-           x(a) <= lim.workspace_hi_m(a);
+      ok = ok && std::abs(x(3 + a)) <= 5.0 && std::abs(acc) <= 8.0 &&
+           x(a) >= lim.workspace_lo_m(a) && x(a) <= lim.workspace_hi_m(a);
     }
     const bool rows_ok = ((c.Gx * x + c.Gu * u - c.h).array() <= 0.0).all();
     EXPECT_EQ(ok, rows_ok);
@@ -183,8 +184,11 @@ TEST(VehicleModel, BadInputIsRejectedWithNameAndValue) {
   expect_invalid([] { discretize(AutopilotModel{4.0, 3.0, 5}, 0.1); }, "dims", "5");
   expect_invalid([] { discretize_steps(AutopilotModel{}, {0.3, 0.0}); }, "steps_s[1]", "0");
   expect_invalid([] { condense({}); }, "horizon N", "0");
-  expect_invalid([] { condense({discretize(AutopilotModel{}, 0.3), discretize(AutopilotModel{}, 0.0)}); },
-                 "steps[1].step_s", "0");
+  expect_invalid(
+      [] {
+        condense({discretize(AutopilotModel{}, 0.3), discretize(AutopilotModel{}, 0.0)});
+      },
+      "steps[1].step_s", "0");
   expect_invalid(
       [] {
         VehicleLimits l;

@@ -2,13 +2,13 @@
 // independently of the H-rep, Bonmin cross-check, spatial horizon (27), warm start, centralized.
 #include "controller/mpc.h"
 
-#include "controller/solver/bonmin/bonmin_solver.h"
-#include "controller/terminal_ingredients.h"
-#include "tests/controller/scripted_harness.h"
-
 #include <gtest/gtest.h>
 
 #include <cstdio>
+
+#include "controller/solver/bonmin/bonmin_solver.h"
+#include "controller/terminal_ingredients.h"
+#include "tests/controller/scripted_harness.h"
 
 namespace skein::controller {
 namespace {
@@ -36,7 +36,8 @@ VehSetup ingredients(double step_s, double a_max = 10.0, double v_max = 5.0) {
   return {build_vehicle_terminal(p), p.model};
 }
 
-VehicleMpcInput leader_input(const VehSetup& s, const Eigen::VectorXd& x0, const Eigen::VectorXd& target) {
+VehicleMpcInput leader_input(const VehSetup& s, const Eigen::VectorXd& x0,
+                             const Eigen::VectorXd& target) {
   VehicleMpcInput in;
   in.model = s.model;
   in.steps = {s.ing.models[0], s.ing.models[0], s.ing.models[0]};
@@ -81,13 +82,16 @@ TEST(Mpc, ObstacleAndNeighbourConstraintsHoldAndMatchBonmin) {
     const Eigen::Vector2d p = sol.x[static_cast<size_t>(t)].head<2>();
     EXPECT_GE(polygon_signed_distance(box, p), in.radius_m - 1e-6) << "t=" << t;
     EXPECT_GE(polygon_signed_distance(tri, p), in.radius_m - 1e-6) << "t=" << t;
-    EXPECT_GE((p - nb.p_m[static_cast<size_t>(t)].head<2>()).cwiseAbs().maxCoeff(), in.d_safe_m - 1e-6);
+    EXPECT_GE((p - nb.p_m[static_cast<size_t>(t)].head<2>()).cwiseAbs().maxCoeff(),
+              in.d_safe_m - 1e-6);
     EXPECT_LE(sol.x[static_cast<size_t>(t)].tail(2).cwiseAbs().maxCoeff(), 5.0 + 1e-6);
   }
   // the predicted states are the model's: x_{t+1} = A x_t + B u_t
   for (int t = 0; t < 3; ++t)
-    EXPECT_TRUE(sol.x[static_cast<size_t>(t) + 1].isApprox(s.ing.models[0].A * sol.x[static_cast<size_t>(t)] +
-                                                           s.ing.models[0].B * sol.u[static_cast<size_t>(t)], 1e-9));
+    EXPECT_TRUE(sol.x[static_cast<size_t>(t) + 1].isApprox(
+        s.ing.models[0].A * sol.x[static_cast<size_t>(t)] +
+            s.ing.models[0].B * sol.u[static_cast<size_t>(t)],
+        1e-9));
   // the same MIQP through Bonmin (big-M): same optimum
   MpcBuild b = build_vehicle_mpc(in);
   auto bon = solver::make_bonmin_solver();
@@ -100,8 +104,8 @@ TEST(Mpc, ObstacleAndNeighbourConstraintsHoldAndMatchBonmin) {
   MpcSolution warm = solve_vehicle_mpc(in, *bnb, st, sol.choices, 0);
   EXPECT_NEAR(warm.cost, sol.cost, 1e-7 * std::max(1.0, std::abs(sol.cost)));
   EXPECT_LE(warm.nodes, sol.nodes);
-  std::printf("mpc instance: %d disjunctions, %ld nodes cold, %ld warm\n", sol.disjunctions, (long)sol.nodes,
-              (long)warm.nodes);
+  std::printf("mpc instance: %d disjunctions, %ld nodes cold, %ld warm\n", sol.disjunctions,
+              (long)sol.nodes, (long)warm.nodes);
 }
 
 TEST(Mpc, TighteningShrinksTheFeasibleSet) {
@@ -118,7 +122,8 @@ TEST(Mpc, TighteningShrinksTheFeasibleSet) {
   ASSERT_TRUE(solver::has_solution(robust.status));
   for (int t = 1; t <= 3; ++t) {
     EXPECT_LE(nominal.x[static_cast<size_t>(t)](0), 40.0 + 1e-6);
-    EXPECT_LE(robust.x[static_cast<size_t>(t)](0), 40.0 - tr.position_margin_inf_m[static_cast<size_t>(t)] + 1e-6);
+    EXPECT_LE(robust.x[static_cast<size_t>(t)](0),
+              40.0 - tr.position_margin_inf_m[static_cast<size_t>(t)] + 1e-6);
   }
   EXPECT_GE(robust.cost, nominal.cost - 1e-9);
 }
@@ -149,8 +154,8 @@ TEST(Mpc, SpatialHorizonStopsShortOfASmallObstacle) {
   const Eigen::Vector2d p1_with = with.x[1].head<2>();
   EXPECT_LE((p1_with - p0).norm(), H + 1e-6);
   EXPECT_FALSE(crosses(p0, p1_with)) << "p1 = " << p1_with.transpose();
-  std::printf("spatial horizon H* = %.3f m: first step %.3f m without, %.3f m with\n", H, (p1_without - p0).norm(),
-              (p1_with - p0).norm());
+  std::printf("spatial horizon H* = %.3f m: first step %.3f m without, %.3f m with\n", H,
+              (p1_without - p0).norm(), (p1_with - p0).norm());
 }
 
 // The centralized MIQP optimum is no worse than the decentralized plans evaluated jointly.
@@ -170,8 +175,10 @@ TEST(Mpc, CentralizedObjectiveNotAboveDecentralized) {
     VehicleMpcInput in = leader_input(s, x0[static_cast<size_t>(i)], target);
     in.vehicle = i;
     if (parent[static_cast<size_t>(i)] >= 0) {
-      const Eigen::VectorXd r = x0[static_cast<size_t>(parent[static_cast<size_t>(i)])].head(2) + L[static_cast<size_t>(i)];
-      for (int t = 0; t < 3; ++t) in.p_ref[static_cast<size_t>(t)] = in.u_ref[static_cast<size_t>(t)] = r;
+      const Eigen::VectorXd r = x0[static_cast<size_t>(parent[static_cast<size_t>(i)])].head(2) +
+                                L[static_cast<size_t>(i)];
+      for (int t = 0; t < 3; ++t)
+        in.p_ref[static_cast<size_t>(t)] = in.u_ref[static_cast<size_t>(t)] = r;
       in.x_e.head(2) = r;
     }
     for (int j = 0; j < 3; ++j) {
@@ -199,9 +206,11 @@ TEST(Mpc, CentralizedObjectiveNotAboveDecentralized) {
   solver::MiqpProblem cp = build_centralized_mpc(ci);
   const double joint_dec = solver::objective_value(cp, stacked);
   const solver::SolutionCheck chk = solver::check_solution(cp, stacked, 1e-6);
-  std::printf("centralized %.4f (%ld nodes, %d disjunctions); decentralized: sum of own objectives %.4f, "
-              "their plans in the joint objective %.4f (jointly feasible: %s)\n",
-              cen.cost, (long)cen.nodes, cen.disjunctions, sum_dec, joint_dec, chk.feasible ? "yes" : chk.worst_constraint.c_str());
+  std::printf(
+      "centralized %.4f (%ld nodes, %d disjunctions); decentralized: sum of own objectives %.4f, "
+      "their plans in the joint objective %.4f (jointly feasible: %s)\n",
+      cen.cost, (long)cen.nodes, cen.disjunctions, sum_dec, joint_dec,
+      chk.feasible ? "yes" : chk.worst_constraint.c_str());
   // a wingman's own objective measures it against the leader's *old* plan, so the sum of the
   // own objectives is not an upper bound in a formation; the decentralized plans' joint cost is
   ASSERT_TRUE(chk.feasible) << chk.worst_constraint;
@@ -216,7 +225,8 @@ TEST(Mpc, CentralizedObjectiveNotAboveDecentralized) {
 // pays for a joint avoidance the decentralized plans only pretend to have.)
 TEST(Mpc, CentralizedNotAboveSumOfDecentralizedForIndependentVehicles) {
   VehSetup s = ingredients(0.3);
-  const std::vector<Eigen::VectorXd> x0 = {state2(0, 0, 2, 0), state2(0, -0.8, 2, 0), state2(0, 0.8, 2, 0)};
+  const std::vector<Eigen::VectorXd> x0 = {state2(0, 0, 2, 0), state2(0, -0.8, 2, 0),
+                                           state2(0, 0.8, 2, 0)};
   const std::vector<Eigen::VectorXd> goal = {vec2(6, -0.2), vec2(6, -0.8), vec2(6, 0.8)};
   auto bnb = solver::make_branch_and_bound_solver();
   CentralizedInput ci;
@@ -231,7 +241,8 @@ TEST(Mpc, CentralizedNotAboveSumOfDecentralizedForIndependentVehicles) {
       nb.vehicle = j;
       // the neighbours' broadcast plans: constant velocity from their states
       for (int t = 0; t <= 3; ++t)
-        nb.p_m.push_back(x0[static_cast<size_t>(j)].head(2) + 0.3 * t * x0[static_cast<size_t>(j)].tail(2));
+        nb.p_m.push_back(x0[static_cast<size_t>(j)].head(2) +
+                         0.3 * t * x0[static_cast<size_t>(j)].tail(2));
       in.neighbours.push_back(nb);
     }
     MpcSolution sol = solve_vehicle_mpc(in, *bnb, {});
@@ -249,8 +260,11 @@ TEST(Mpc, CentralizedNotAboveSumOfDecentralizedForIndependentVehicles) {
   EXPECT_NEAR(solver::objective_value(cp, stacked), sum_dec, 1e-6 * std::max(1.0, sum_dec));
   const solver::SolutionCheck chk = solver::check_solution(cp, stacked, 1e-6);
   ASSERT_TRUE(chk.feasible) << chk.worst_constraint;
-  std::printf("side by side: centralized %.4f (%ld nodes, %d disjunctions), sum of decentralized %.4f (jointly feasible: %s)\n",
-              cen.cost, (long)cen.nodes, cen.disjunctions, sum_dec, chk.feasible ? "yes" : chk.worst_constraint.c_str());
+  std::printf(
+      "side by side: centralized %.4f (%ld nodes, %d disjunctions), sum of decentralized %.4f "
+      "(jointly feasible: %s)\n",
+      cen.cost, (long)cen.nodes, cen.disjunctions, sum_dec,
+      chk.feasible ? "yes" : chk.worst_constraint.c_str());
   EXPECT_LE(cen.cost, sum_dec + 1e-7);
 }
 

@@ -19,11 +19,13 @@ using geometry::ConvexPolytope;
 using namespace skein::controller::testing;
 
 bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
 }
 
 ConvexPolytope skewed_octahedron() {
-  return ConvexPolytope::from_points({{1, 0, 1}, {-1, 0, 1}, {0, 1, 1}, {0, -1, 1}, {1.2, 0.6, 2}, {-0.4, 0, 0}});
+  return ConvexPolytope::from_points(
+      {{1, 0, 1}, {-1, 0, 1}, {0, 1, 1}, {0, -1, 1}, {1.2, 0.6, 2}, {-0.4, 0, 0}});
 }
 
 std::string refusal(const ObstacleSpec& s, int dims) {
@@ -66,7 +68,8 @@ TEST(Obstacle, NonPrismIsItsFootprintOverTheBand) {
   EXPECT_TRUE(same_bits(s.A, f->A));
   EXPECT_TRUE(same_bits(s.b, f->b));
   // the band reaches the equator: its corners are inside, a point just outside the square is not
-  for (const Eigen::Vector2d& q : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1), Eigen::Vector2d(0, -1)})
+  for (const Eigen::Vector2d& q : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0),
+                                   Eigen::Vector2d(0, 1), Eigen::Vector2d(0, -1)})
     EXPECT_LE((s.A * q - s.b).maxCoeff(), 1e-12) << q.transpose();
   EXPECT_GT((s.A * Eigen::Vector2d(-0.51, -0.51) - s.b).maxCoeff(), 0.0);
   // without a band: the cut at 1.4 only, which misses the equator (the old behaviour, thinner)
@@ -82,7 +85,8 @@ TEST(Obstacle, OutsideTheBandIsAbsent) {
   const ObstacleSpec above = obstacle_from_polytope("oct", P, 2, true, 2.5, 0.4);
   EXPECT_FALSE(above.present);
   EXPECT_EQ(above.A.rows(), 0);
-  const ObstacleSpec touching = obstacle_from_polytope("oct", P, 2, true, 2.4, 0.4);  // reaches the apex
+  const ObstacleSpec touching =
+      obstacle_from_polytope("oct", P, 2, true, 2.4, 0.4);  // reaches the apex
   EXPECT_TRUE(touching.present);
   const ControllerObstacle c = to_controller_obstacle(above, 2, 2.5, 0);
   EXPECT_FALSE(c.present);
@@ -100,7 +104,8 @@ TEST(Obstacle, RefusalsNameTheObstacleAndTheValue) {
     obstacle_from_polytope("oct", P, 2, true, 1.0, -0.1);
     ADD_FAILURE() << "negative band accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("band_half_height_m = -0.1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("band_half_height_m = -0.1"), std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find("'oct'"), std::string::npos) << e.what();
   }
   EXPECT_THROW(obstacle_from_polytope("oct", P, 2, true, NAN, 0.1), std::invalid_argument);
@@ -111,14 +116,17 @@ TEST(Obstacle, RefusalsNameTheObstacleAndTheValue) {
 }
 
 // A planar formation past a box tilted 30° about x (not a prism; its sides the formation passes
-// lean over, so the thin cut at the altitude is narrower than the band's footprint): with the footprint over the
-// band [alt − r, alt + r] every true position keeps the vehicle's sphere clear of the 3D box
-// (a point of the box within r of the centre would lie in the band, so in the footprint).
+// lean over, so the thin cut at the altitude is narrower than the band's footprint): with the
+// footprint over the band [alt − r, alt + r] every true position keeps the vehicle's sphere clear
+// of the 3D box (a point of the box within r of the centre would lie in the band, so in the
+// footprint).
 TEST(Obstacle, PlanarFormationClearsATiltedBoxIn3D) {
   const double alt = 1.0, r = 0.2;
-  const auto B = ConvexPolytope::box(Eigen::Vector3d(-1.5, -1.2, -0.6), Eigen::Vector3d(1.5, 1.2, 0.6));
-  const auto P = B.transformed(Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitX()).toRotationMatrix(),
-                               Eigen::Vector3d(12, -1, 1.2));
+  const auto B =
+      ConvexPolytope::box(Eigen::Vector3d(-1.5, -1.2, -0.6), Eigen::Vector3d(1.5, 1.2, 0.6));
+  const auto P =
+      B.transformed(Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitX()).toRotationMatrix(),
+                    Eigen::Vector3d(12, -1, 1.2));
   ASSERT_FALSE(P.is_vertical_prism());
   ControllerConfig cfg = paper_config(3);
   cfg.inter_sample = true;
@@ -139,7 +147,8 @@ TEST(Obstacle, PlanarFormationClearsATiltedBoxIn3D) {
     for (const auto& s : out.solves) {
       const Plan& p = c.plans()[static_cast<size_t>(s.vehicle)];
       for (size_t t = 1; t < p.x.size(); ++t)
-        worst_pred3d = std::min(worst_pred3d, P.signed_distance(Eigen::Vector3d(p.x[t](0), p.x[t](1), alt)) - r);
+        worst_pred3d = std::min(worst_pred3d,
+                                P.signed_distance(Eigen::Vector3d(p.x[t](0), p.x[t](1), alt)) - r);
     }
   }
   double worst3d = 1e9, worst_cut = 1e9;
@@ -150,12 +159,15 @@ TEST(Obstacle, PlanarFormationClearsATiltedBoxIn3D) {
       worst_cut = std::min(worst_cut, (cut->A * p.head<2>() - cut->b).maxCoeff());
     }
   }
-  std::printf("tilted box: %d infeasible, min predicted 3D clearance − r %.4f m, min true 3D centre-to-box distance %.3f m "
-              "(r = %.2f), min face distance to the thin cut %.3f m\n",
-              infeasible, worst_pred3d, worst3d, r, worst_cut);
+  std::printf(
+      "tilted box: %d infeasible, min predicted 3D clearance − r %.4f m, min true 3D centre-to-box "
+      "distance %.3f m "
+      "(r = %.2f), min face distance to the thin cut %.3f m\n",
+      infeasible, worst_pred3d, worst3d, r, worst_cut);
   EXPECT_EQ(infeasible, 0);
   EXPECT_GE(worst_pred3d, -1e-6);
-  EXPECT_GT(worst3d, 0.0);  // as the triangle run: true positions between samples are not constrained to r
+  EXPECT_GT(worst3d,
+            0.0);  // as the triangle run: true positions between samples are not constrained to r
   const auto& last = fleet.trajectory.back();
   EXPECT_LT((last[0] - vec2(25, 0)).norm(), 0.3);
 }

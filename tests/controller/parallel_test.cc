@@ -13,8 +13,8 @@
 namespace skein::controller {
 namespace {
 
-using testing::LinearFleet;
 using testing::line_group;
+using testing::LinearFleet;
 using testing::paper_config;
 using testing::paper_vehicles;
 using testing::polygon_obstacle;
@@ -27,7 +27,8 @@ bool same(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return a.size() == b.size() && (a.size() == 0 || (a.array() == b.array()).all());
 }
 bool same(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() && (a.size() == 0 || (a.array() == b.array()).all());
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         (a.size() == 0 || (a.array() == b.array()).all());
 }
 
 void expect_same_plan(const Plan& a, const Plan& b, const std::string& where) {
@@ -35,8 +36,10 @@ void expect_same_plan(const Plan& a, const Plan& b, const std::string& where) {
   EXPECT_EQ(a.t_ticks, b.t_ticks) << where;
   ASSERT_EQ(a.x.size(), b.x.size()) << where;
   ASSERT_EQ(a.u.size(), b.u.size()) << where;
-  for (size_t t = 0; t < a.x.size(); ++t) EXPECT_TRUE(same(a.x[t], b.x[t])) << where << " x[" << t << "]";
-  for (size_t t = 0; t < a.u.size(); ++t) EXPECT_TRUE(same(a.u[t], b.u[t])) << where << " u[" << t << "]";
+  for (size_t t = 0; t < a.x.size(); ++t)
+    EXPECT_TRUE(same(a.x[t], b.x[t])) << where << " x[" << t << "]";
+  for (size_t t = 0; t < a.u.size(); ++t)
+    EXPECT_TRUE(same(a.u[t], b.u[t])) << where << " u[" << t << "]";
   EXPECT_TRUE(same(a.terminal_point_m, b.terminal_point_m)) << where;
   EXPECT_TRUE(same(a.terminal_A_cl, b.terminal_A_cl)) << where;
   EXPECT_TRUE(same(a.terminal_c, b.terminal_c)) << where;
@@ -49,7 +52,8 @@ void expect_same_output(const TickOutput& a, const TickOutput& b, const std::str
   ASSERT_EQ(a.new_commands.size(), b.new_commands.size()) << where;
   for (size_t k = 0; k < a.new_commands.size(); ++k) {
     EXPECT_EQ(a.new_commands[k].first, b.new_commands[k].first) << where;
-    EXPECT_TRUE(same(a.new_commands[k].second, b.new_commands[k].second)) << where << " command " << k;
+    EXPECT_TRUE(same(a.new_commands[k].second, b.new_commands[k].second))
+        << where << " command " << k;
   }
   ASSERT_EQ(a.solves.size(), b.solves.size()) << where;
   for (size_t k = 0; k < a.solves.size(); ++k) {
@@ -84,11 +88,13 @@ FleetSetup fleet_setup(Scheme scheme) {
   s.cfg.update_sequence = UpdateSequence({{0, 3, 6}, {1, 4, 7}, {2, 5, 8}}, 9);
   s.cfg.robust = true;
   s.cfg.w_bar_m = Eigen::VectorXd::Constant(2, 0.05);
-  s.cfg.groups = {line_group("a", {0, 1, 2}, vec2(30, -8), 1.5), line_group("b", {3, 4, 5}, vec2(30, 0), 1.5),
+  s.cfg.groups = {line_group("a", {0, 1, 2}, vec2(30, -8), 1.5),
+                  line_group("b", {3, 4, 5}, vec2(30, 0), 1.5),
                   line_group("c", {6, 7, 8}, vec2(30, 8), 1.5)};
   s.vehicles = paper_vehicles(9, 0.2);
   for (int i = 0; i < 9; ++i) s.vehicles[static_cast<size_t>(i)].name = "v" + std::to_string(i);
-  s.obstacles = {polygon_obstacle("sq1", square({12, -4}, 3)), polygon_obstacle("sq2", square({14, 5}, 3)),
+  s.obstacles = {polygon_obstacle("sq1", square({12, -4}, 3)),
+                 polygon_obstacle("sq2", square({14, 5}, 3)),
                  polygon_obstacle("popup", square({20, 0.5}, 1.5), false)};
   for (int g = 0; g < 3; ++g)
     for (int k = 0; k < 3; ++k) s.x0.push_back(state2(0, -8.0 + 8.0 * g - 1.5 * k));
@@ -96,7 +102,8 @@ FleetSetup fleet_setup(Scheme scheme) {
 }
 
 // Runs the same fleet with 1, 2 and 4 threads side by side and compares every tick.
-void compare_threads(Scheme scheme, int64_t ticks, int unusable_vehicle = -1, int64_t unusable_tick = -1) {
+void compare_threads(Scheme scheme, int64_t ticks, int unusable_vehicle = -1,
+                     int64_t unusable_tick = -1) {
   const FleetSetup s = fleet_setup(scheme);
   const std::vector<int> threads{1, 2, 4};
   std::vector<FormationController> ctrl;
@@ -119,7 +126,8 @@ void compare_threads(Scheme scheme, int64_t ticks, int unusable_vehicle = -1, in
         TickOutput o = ctrl[r].on_tick(k, m);
         for (const auto& [i, u] : o.new_commands) fleet[r].command[static_cast<size_t>(i)] = u;
         for (size_t i = 0; i < fleet[r].x.size(); ++i)
-          fleet[r].x[i] = fleet[r].tick_model.A * fleet[r].x[i] + fleet[r].tick_model.B * fleet[r].command[i];
+          fleet[r].x[i] =
+              fleet[r].tick_model.A * fleet[r].x[i] + fleet[r].tick_model.B * fleet[r].command[i];
         out.push_back(std::move(o));
       } else {
         out.push_back(fleet[r].step(ctrl[r], k, ctrl[r].update_sequence().updating_at(k, scheme)));
@@ -128,15 +136,22 @@ void compare_threads(Scheme scheme, int64_t ticks, int unusable_vehicle = -1, in
     solves += static_cast<int>(out[0].solves.size());
     popups += testing::count_events(out[0].events, ControllerEventKind::popup_detected);
     for (size_t r = 1; r < threads.size(); ++r) {
-      const std::string where = "tick " + std::to_string(k) + ", threads " + std::to_string(threads[r]);
+      const std::string where =
+          "tick " + std::to_string(k) + ", threads " + std::to_string(threads[r]);
       expect_same_output(out[0], out[r], where);
       for (int i = 0; i < 9; ++i) {
-        expect_same_plan(ctrl[0].plans()[static_cast<size_t>(i)], ctrl[r].plans()[static_cast<size_t>(i)],
+        expect_same_plan(ctrl[0].plans()[static_cast<size_t>(i)],
+                         ctrl[r].plans()[static_cast<size_t>(i)],
                          where + " vehicle " + std::to_string(i));
-        EXPECT_TRUE(same(ctrl[0].commands()[static_cast<size_t>(i)], ctrl[r].commands()[static_cast<size_t>(i)])) << where;
-        EXPECT_EQ(ctrl[0].neighbours()[static_cast<size_t>(i)], ctrl[r].neighbours()[static_cast<size_t>(i)]) << where;
+        EXPECT_TRUE(same(ctrl[0].commands()[static_cast<size_t>(i)],
+                         ctrl[r].commands()[static_cast<size_t>(i)]))
+            << where;
+        EXPECT_EQ(ctrl[0].neighbours()[static_cast<size_t>(i)],
+                  ctrl[r].neighbours()[static_cast<size_t>(i)])
+            << where;
       }
-      for (size_t i = 0; i < fleet[0].x.size(); ++i) ASSERT_TRUE(same(fleet[0].x[i], fleet[r].x[i])) << where;
+      for (size_t i = 0; i < fleet[0].x.size(); ++i)
+        ASSERT_TRUE(same(fleet[0].x[i], fleet[r].x[i])) << where;
     }
     if (::testing::Test::HasFatalFailure()) return;
   }
@@ -144,7 +159,8 @@ void compare_threads(Scheme scheme, int64_t ticks, int unusable_vehicle = -1, in
   EXPECT_GE(solves, 9 * 10);
   EXPECT_GT(popups, 0);
   // and the fleet moved towards its targets
-  for (size_t i = 0; i < fleet[0].x.size(); ++i) EXPECT_GT(fleet[0].x[i](0), 10.0) << "vehicle " << i;
+  for (size_t i = 0; i < fleet[0].x.size(); ++i)
+    EXPECT_GT(fleet[0].x[i](0), 10.0) << "vehicle " << i;
 }
 
 TEST(Parallel, GroupEntriesGiveTheSameResultsWithOneTwoAndFourThreads) {

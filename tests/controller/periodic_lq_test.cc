@@ -1,12 +1,13 @@
 // Periodic LQ (App. B): period 1 = DARE, period L = lifted DARE with cross terms, affine terms.
 // Eigen 3.4's Hessenberg step trips a GCC 12 -Wmaybe-uninitialized false positive (trmv_selector).
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include <cmath>
-#include <random>
+#include "controller/periodic_lq.h"
 
 #include <gtest/gtest.h>
 
-#include "controller/periodic_lq.h"
+#include <cmath>
+#include <random>
+
 #include "controller/vehicle_model.h"
 #include "tests/controller/controller_math_support.h"
 
@@ -34,8 +35,10 @@ TEST(PeriodicLq, PeriodOneEqualsDare) {
     Q(0, 0) = 1.0;
     cases.push_back({AutopilotModel{4, 3, 1}, 0.3, Q, 0.1 * MatrixXd::Identity(1, 1)});
   }
-  cases.push_back({AutopilotModel{4, 3, 2}, 0.3, MatrixXd::Identity(4, 4), 0.1 * MatrixXd::Identity(2, 2)});
-  cases.push_back({AutopilotModel{9, 1, 3}, 0.1, MatrixXd::Identity(6, 6), 2.0 * MatrixXd::Identity(3, 3)});
+  cases.push_back(
+      {AutopilotModel{4, 3, 2}, 0.3, MatrixXd::Identity(4, 4), 0.1 * MatrixXd::Identity(2, 2)});
+  cases.push_back(
+      {AutopilotModel{9, 1, 3}, 0.1, MatrixXd::Identity(6, 6), 2.0 * MatrixXd::Identity(3, 3)});
   for (const Case& c : cases) {
     const LinearModel lm = discretize(c.m, c.h);
     const PeriodicLqResult r = solve_periodic_lq({lm}, c.Q, c.R);
@@ -43,7 +46,8 @@ TEST(PeriodicLq, PeriodOneEqualsDare) {
     EXPECT_LT(r.residual, 1e-9);
     const MatrixXd P = dare_by_symplectic_eigenvectors(lm.A, lm.B, c.Q, c.R);
     EXPECT_LT(rel_err(r.P[0], P), 1e-8) << r.P[0] << "\nvs\n" << P;
-    const MatrixXd K = -(c.R + lm.B.transpose() * P * lm.B).ldlt().solve(lm.B.transpose() * P * lm.A);
+    const MatrixXd K =
+        -(c.R + lm.B.transpose() * P * lm.B).ldlt().solve(lm.B.transpose() * P * lm.A);
     EXPECT_LT(rel_err(r.K[0], K), 1e-7);
     EXPECT_LT(r.spectral_radius, 1.0);
   }
@@ -103,7 +107,8 @@ TEST(PeriodicLq, PeriodLEqualsLiftedDareAtPhaseZero) {
   const MatrixXd P = dare_by_symplectic_eigenvectors(Abar, BL, Qbar, RL);
   EXPECT_LT(rel_err(res.P[0], P), 1e-8) << res.P[0] << "\nvs\n" << P;
   // and the first block of the lifted optimal U is the phase-0 gain
-  const MatrixXd KL = -(RL + BL.transpose() * P * BL).ldlt().solve(BL.transpose() * P * AL + SL.transpose());
+  const MatrixXd KL =
+      -(RL + BL.transpose() * P * BL).ldlt().solve(BL.transpose() * P * AL + SL.transpose());
   EXPECT_LT(rel_err(res.K[0], KL.topRows(m)), 1e-7);
 }
 
@@ -189,11 +194,20 @@ TEST(PeriodicLq, BadInputIsRejectedWithNameAndValue) {
   const LinearModel lm = discretize(AutopilotModel{4, 3, 1}, 0.3);
   const MatrixXd Q = MatrixXd::Identity(2, 2), R = 0.1 * MatrixXd::Identity(1, 1);
   expect_invalid([&] { solve_periodic_lq({}, Q, R); }, "period.size()", "0");
-  expect_invalid([&] { solve_periodic_lq({LinearModel{lm.A, lm.B, 0.0}}, Q, R); }, "period[0].step_s", "0");
-  expect_invalid([&] { solve_periodic_lq({lm, LinearModel{lm.A, lm.B, -0.2}}, Q, R); }, "period[1].step_s",
-                 "-0.2");
-  expect_invalid([&] { solve_periodic_lq({lm}, Q, MatrixXd::Zero(1, 1)); }, "R min eigenvalue", "0");
-  expect_invalid([&] { solve_periodic_lq({lm}, Q, -MatrixXd::Identity(1, 1)); }, "R min eigenvalue", "-1");
+  expect_invalid(
+      [&] {
+        solve_periodic_lq({LinearModel{lm.A, lm.B, 0.0}}, Q, R);
+      },
+      "period[0].step_s", "0");
+  expect_invalid(
+      [&] {
+        solve_periodic_lq({lm, LinearModel{lm.A, lm.B, -0.2}}, Q, R);
+      },
+      "period[1].step_s", "-0.2");
+  expect_invalid([&] { solve_periodic_lq({lm}, Q, MatrixXd::Zero(1, 1)); }, "R min eigenvalue",
+                 "0");
+  expect_invalid([&] { solve_periodic_lq({lm}, Q, -MatrixXd::Identity(1, 1)); }, "R min eigenvalue",
+                 "-1");
   MatrixXd Qbad = Q;
   Qbad(1, 1) = -0.5;
   expect_invalid([&] { solve_periodic_lq({lm}, Qbad, R); }, "Q min eigenvalue", "-0.5");
@@ -201,7 +215,11 @@ TEST(PeriodicLq, BadInputIsRejectedWithNameAndValue) {
   MatrixXd A(2, 2), B(2, 1);
   A << 1.2, 0, 0, 0.5;
   B << 0, 1;
-  expect_invalid([&] { solve_periodic_lq({LinearModel{A, B, 1.0}}, Q, R); }, "not stabilisable", "1.2");
+  expect_invalid(
+      [&] {
+        solve_periodic_lq({LinearModel{A, B, 1.0}}, Q, R);
+      },
+      "not stabilisable", "1.2");
 }
 
 }  // namespace

@@ -1,8 +1,9 @@
 // Update schedules and plan sampling (controller.md §1, §3).
-#include "controller/plan.h"
 #include "controller/schedule.h"
 
 #include <gtest/gtest.h>
+
+#include "controller/plan.h"
 
 namespace skein::controller {
 namespace {
@@ -37,10 +38,13 @@ TEST(Schedule, RefusesBadSequencesNamingTheValue) {
     }
     return std::string();
   };
-  EXPECT_NE(msg({{0}, {1}}).find("never updates vehicle 3"), std::string::npos);  // 1-based, as σ is written
-  EXPECT_NE(msg({{0}, {1}, {7}}).find("update_sequence[2] = 7: vehicle index out of range"), std::string::npos);
+  EXPECT_NE(msg({{0}, {1}}).find("never updates vehicle 3"),
+            std::string::npos);  // 1-based, as σ is written
+  EXPECT_NE(msg({{0}, {1}, {7}}).find("update_sequence[2] = 7: vehicle index out of range"),
+            std::string::npos);
   EXPECT_NE(msg({{0}, {}, {1, 2}}).find("update_sequence[1] = {}"), std::string::npos);
-  EXPECT_NE(msg({{0, 0}, {1, 2}}).find("update_sequence[0] = 1: vehicle repeated"), std::string::npos);
+  EXPECT_NE(msg({{0, 0}, {1, 2}}).find("update_sequence[0] = 1: vehicle repeated"),
+            std::string::npos);
 }
 
 TEST(Plan, SamplingInterpolatesAndPropagatesTheTerminalLaw) {
@@ -58,8 +62,8 @@ TEST(Plan, SamplingInterpolatesAndPropagatesTheTerminalLaw) {
   p.terminal_A_cl(0, 1) = 1.0;  // p⁺ = p + v, v⁺ = v (every 2 ticks)
   p.terminal_c = Eigen::VectorXd::Zero(2);
   p.terminal_step_ticks = 2;
-  EXPECT_NEAR(sample_position(p, 5)(0), 0.0, 1e-12);    // before the start: x0
-  EXPECT_NEAR(sample_position(p, 11)(0), 1.0, 1e-12);   // interpolated
+  EXPECT_NEAR(sample_position(p, 5)(0), 0.0, 1e-12);   // before the start: x0
+  EXPECT_NEAR(sample_position(p, 11)(0), 1.0, 1e-12);  // interpolated
   EXPECT_NEAR(sample_position(p, 16)(0), 6.0, 1e-12);
   Eigen::VectorXd x2b = x2;
   x2b(1) = 0.5;

@@ -1,16 +1,16 @@
 // Scripted runs shaped like the paper's cases 2, 4 and 6 (linear model, no physics).
-#include "tests/controller/scripted_harness.h"
-
 #include <gtest/gtest.h>
 
 #include <cstdio>
+
+#include "tests/controller/scripted_harness.h"
 
 namespace skein::controller {
 namespace {
 
 using testing::count_events;
-using testing::LinearFleet;
 using testing::line_group;
+using testing::LinearFleet;
 using testing::paper_config;
 using testing::paper_vehicles;
 using testing::polygon_signed_distance;
@@ -41,7 +41,8 @@ PopupRun run_popup(bool constraint) {
   auto veh = paper_vehicles(1, 0.25);
   veh[0].detection_range_m = 5.0;
   const auto sq = square({8.0, 0.0}, 0.8);
-  FormationController c(cfg, veh, {testing::polygon_obstacle("small", sq, /*known=*/false)}, nullptr);
+  FormationController c(cfg, veh, {testing::polygon_obstacle("small", sq, /*known=*/false)},
+                        nullptr);
   LinearFleet fleet(veh[0].model, cfg.tick_s, {state2(0, 0, 5, 0)});
   PopupRun r;
   for (int64_t k = 0; k < 100; ++k) {
@@ -53,8 +54,9 @@ PopupRun run_popup(bool constraint) {
   // the flown path, densely: every tick plus 10 sub-steps (the linear model between ticks)
   for (size_t k = 0; k + 1 < fleet.trajectory.size(); ++k)
     for (int s = 0; s <= 10; ++s) {
-      const Eigen::Vector2d p = fleet.trajectory[k][0].head<2>() +
-                                (fleet.trajectory[k + 1][0].head<2>() - fleet.trajectory[k][0].head<2>()) * (s / 10.0);
+      const Eigen::Vector2d p =
+          fleet.trajectory[k][0].head<2>() +
+          (fleet.trajectory[k + 1][0].head<2>() - fleet.trajectory[k][0].head<2>()) * (s / 10.0);
       r.min_clearance = std::min(r.min_clearance, polygon_signed_distance(sq, p));
     }
   r.final_p = fleet.trajectory.back()[0];
@@ -64,19 +66,22 @@ PopupRun run_popup(bool constraint) {
 TEST(ScriptedCases, PopupObstacleSpatialHorizon) {
   PopupRun without = run_popup(false);
   PopupRun with = run_popup(true);
-  std::printf("pop-up square: min clearance %.3f m without the spatial horizon, %.3f m with (detected %d/%d, "
-              "infeasible %d/%d)\n",
-              without.min_clearance, with.min_clearance, without.detected, with.detected, without.infeasible,
-              with.infeasible);
+  std::printf(
+      "pop-up square: min clearance %.3f m without the spatial horizon, %.3f m with (detected "
+      "%d/%d, "
+      "infeasible %d/%d)\n",
+      without.min_clearance, with.min_clearance, without.detected, with.detected,
+      without.infeasible, with.infeasible);
   EXPECT_EQ(with.detected, 1);
   EXPECT_EQ(without.detected, 1);
   EXPECT_GT(with.min_clearance, 0.0);  // never inside
-  EXPECT_LE(with.infeasible, 2);       // braking to H* can fail once near the obstacle (docs/mpc.md)
+  EXPECT_LE(with.infeasible, 2);  // braking to H* can fail once near the obstacle (docs/mpc.md)
   std::printf("  (spatial horizon relaxed to inter-sample in %d solves)\n", with.relaxed);
   EXPECT_LT((with.final_p - vec2(20, 0.0)).norm(), 0.5);
 }
 
-// Case-2-like: five vehicles in a V to (15, 0), then split into {0,1,2} → (40, 0) and {3,4} → (40, −12).
+// Case-2-like: five vehicles in a V to (15, 0), then split into {0,1,2} → (40, 0) and {3,4} → (40,
+// −12).
 TEST(ScriptedCases, SplitIntoTwoGroups) {
   ControllerConfig cfg = paper_config(5);
   cfg.inter_sample = true;
@@ -107,7 +112,8 @@ TEST(ScriptedCases, SplitIntoTwoGroups) {
   split.new_groups = {g1, g2};
   cfg.timeline = {split};
   auto veh = paper_vehicles(5);
-  FormationController c(cfg, veh, {testing::polygon_obstacle("block", square({24, -6}, 3.0))}, nullptr);
+  FormationController c(cfg, veh, {testing::polygon_obstacle("block", square({24, -6}, 3.0))},
+                        nullptr);
   LinearFleet fleet(veh[0].model, cfg.tick_s,
                     {state2(0, 0), state2(0, 1.5), state2(0, -1.5), state2(0, 3), state2(0, -3)});
   int infeasible = 0, tasks = 0;
@@ -119,11 +125,15 @@ TEST(ScriptedCases, SplitIntoTwoGroups) {
     const auto& pos = fleet.trajectory.back();
     for (int i = 0; i < 5; ++i)
       for (int j = i + 1; j < 5; ++j)
-        min_pair = std::min(min_pair, (pos[static_cast<size_t>(i)] - pos[static_cast<size_t>(j)]).cwiseAbs().maxCoeff());
+        min_pair = std::min(
+            min_pair,
+            (pos[static_cast<size_t>(i)] - pos[static_cast<size_t>(j)]).cwiseAbs().maxCoeff());
   }
   const auto& last = fleet.trajectory.back();
-  std::printf("split: %d infeasible, min pair inf-distance %.3f m, leaders at (%.2f %.2f) and (%.2f %.2f)\n", infeasible,
-              min_pair, last[0](0), last[0](1), last[2](0), last[2](1));
+  std::printf(
+      "split: %d infeasible, min pair inf-distance %.3f m, leaders at (%.2f %.2f) and (%.2f "
+      "%.2f)\n",
+      infeasible, min_pair, last[0](0), last[0](1), last[2](0), last[2](1));
   EXPECT_EQ(tasks, 1);
   EXPECT_EQ(c.formation().size(), 2u);
   EXPECT_EQ(infeasible, 0);
@@ -159,11 +169,13 @@ TEST(ScriptedCases, ThreeDimensionalFormation) {
   for (int64_t k = 0; k < 300; ++k) {
     TickOutput out = fleet.step(c, k, {});
     infeasible += count_events(out.events, ControllerEventKind::infeasible);
-    for (const auto& p : fleet.trajectory.back()) min_clear = std::min(min_clear, (box.A * p - box.b).maxCoeff());
+    for (const auto& p : fleet.trajectory.back())
+      min_clear = std::min(min_clear, (box.A * p - box.b).maxCoeff());
   }
   const auto& last = fleet.trajectory.back();
-  std::printf("3D: %d infeasible, min face distance to the box %.3f m, leader at (%.2f %.2f %.2f)\n", infeasible, min_clear,
-              last[0](0), last[0](1), last[0](2));
+  std::printf(
+      "3D: %d infeasible, min face distance to the box %.3f m, leader at (%.2f %.2f %.2f)\n",
+      infeasible, min_clear, last[0](0), last[0](1), last[0](2));
   EXPECT_EQ(infeasible, 0);
   EXPECT_GT(min_clear, 0.0);
   EXPECT_LT((last[0] - Eigen::Vector3d(20, 0, 8)).norm(), 0.5);

@@ -4,22 +4,22 @@
 // its own prediction step (just before each of its updates), as in the tightening model (22).
 #pragma once
 
-#include "controller/formation_controller.h"
-#include "controller/vehicle_model.h"
-
 #include <Eigen/Dense>
-
 #include <cmath>
 #include <random>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "controller/formation_controller.h"
+#include "controller/vehicle_model.h"
+
 namespace skein::controller::testing {
 
 // Signed distance from a 2D point to a convex polygon given by its vertices (counter-clockwise):
 // > 0 outside (Euclidean distance to the boundary), < 0 inside. Independent of the MPC's H-rep.
-inline double polygon_signed_distance(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
+inline double polygon_signed_distance(const std::vector<Eigen::Vector2d>& poly,
+                                      const Eigen::Vector2d& p) {
   double best = 1e300;
   bool inside = true;
   const size_t n = poly.size();
@@ -35,8 +35,8 @@ inline double polygon_signed_distance(const std::vector<Eigen::Vector2d>& poly, 
 }
 
 // H-rep {p : A p ≤ b}, unit rows, of a counter-clockwise convex polygon.
-inline ObstacleSpec polygon_obstacle(const std::string& name, const std::vector<Eigen::Vector2d>& poly,
-                                     bool known = true) {
+inline ObstacleSpec polygon_obstacle(const std::string& name,
+                                     const std::vector<Eigen::Vector2d>& poly, bool known = true) {
   ObstacleSpec o;
   o.name = name;
   o.known_in_advance = known;
@@ -44,7 +44,8 @@ inline ObstacleSpec polygon_obstacle(const std::string& name, const std::vector<
   o.A.resize(n, 2);
   o.b.resize(n);
   for (int k = 0; k < n; ++k) {
-    const Eigen::Vector2d a = poly[static_cast<size_t>(k)], b = poly[static_cast<size_t>((k + 1) % n)];
+    const Eigen::Vector2d a = poly[static_cast<size_t>(k)],
+                          b = poly[static_cast<size_t>((k + 1) % n)];
     Eigen::Vector2d nrm(b.y() - a.y(), -(b.x() - a.x()));  // outward for CCW
     nrm.normalize();
     o.A.row(k) = nrm.transpose();
@@ -55,7 +56,8 @@ inline ObstacleSpec polygon_obstacle(const std::string& name, const std::vector<
 
 inline std::vector<Eigen::Vector2d> square(const Eigen::Vector2d& c, double side) {
   const double h = side / 2;
-  return {c + Eigen::Vector2d(-h, -h), c + Eigen::Vector2d(h, -h), c + Eigen::Vector2d(h, h), c + Eigen::Vector2d(-h, h)};
+  return {c + Eigen::Vector2d(-h, -h), c + Eigen::Vector2d(h, -h), c + Eigen::Vector2d(h, h),
+          c + Eigen::Vector2d(-h, h)};
 }
 
 struct LinearFleet {
@@ -104,7 +106,8 @@ inline Eigen::VectorXd state2(double px, double py, double vx = 0, double vy = 0
   return x;
 }
 
-// The paper's setup (Sec. 6): N = 3, τ = 0.1 s, |v| ≤ 5 m/s, d_safe 0.5 m, d_com 10 m, Q = I, R = 0.1 I.
+// The paper's setup (Sec. 6): N = 3, τ = 0.1 s, |v| ≤ 5 m/s, d_safe 0.5 m, d_com 10 m, Q = I, R =
+// 0.1 I.
 inline ControllerConfig paper_config(int vehicles) {
   ControllerConfig c;
   c.dims = 2;
@@ -136,8 +139,8 @@ inline std::vector<VehicleSpec> paper_vehicles(int n, double radius = 0.2) {
 }
 
 // One group flying a line abreast (the paper's cases 1, 3, 5): members[0] leads.
-inline GroupSpec line_group(const std::string& name, std::vector<int> members, const Eigen::VectorXd& target_m,
-                            double spacing_m) {
+inline GroupSpec line_group(const std::string& name, std::vector<int> members,
+                            const Eigen::VectorXd& target_m, double spacing_m) {
   GroupSpec g;
   g.name = name;
   g.members = std::move(members);

@@ -1,17 +1,17 @@
 // Scripted runs of FormationController on the linear model, no physics (controller.md §1, §5-§9).
-#include "tests/controller/scripted_harness.h"
-
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <map>
 
+#include "tests/controller/scripted_harness.h"
+
 namespace skein::controller {
 namespace {
 
 using testing::count_events;
-using testing::LinearFleet;
 using testing::line_group;
+using testing::LinearFleet;
 using testing::paper_config;
 using testing::paper_vehicles;
 using testing::polygon_signed_distance;
@@ -42,11 +42,13 @@ TEST(Scripted, ThreeVehiclesPassTriangleObstacleAndReachTarget) {
       const Plan& p = c.plans()[static_cast<size_t>(s.vehicle)];
       for (size_t t = 1; t < p.x.size(); ++t) {
         const Eigen::Vector2d pt = p.x[t].head(2);
-        worst_pred_obstacle = std::min(worst_pred_obstacle, polygon_signed_distance(tri, pt) - veh[0].radius_m);
+        worst_pred_obstacle =
+            std::min(worst_pred_obstacle, polygon_signed_distance(tri, pt) - veh[0].radius_m);
         // against the other vehicles' broadcast plans at the same instant
         for (int j = 0; j < 3; ++j) {
           if (j == s.vehicle) continue;
-          const Eigen::VectorXd q = sample_position(c.plans()[static_cast<size_t>(j)], double(p.start_tick + p.t_ticks[t]));
+          const Eigen::VectorXd q = sample_position(c.plans()[static_cast<size_t>(j)],
+                                                    double(p.start_tick + p.t_ticks[t]));
           worst_pred_pair = std::min(worst_pred_pair, (pt - q).cwiseAbs().maxCoeff());
         }
       }
@@ -60,15 +62,20 @@ TEST(Scripted, ThreeVehiclesPassTriangleObstacleAndReachTarget) {
   double worst_true_obstacle = 1e9, worst_true_pair = 1e9;
   for (const auto& pos : fleet.trajectory) {
     for (int i = 0; i < 3; ++i) {
-      worst_true_obstacle = std::min(worst_true_obstacle, polygon_signed_distance(tri, pos[static_cast<size_t>(i)].head<2>()));
+      worst_true_obstacle = std::min(
+          worst_true_obstacle, polygon_signed_distance(tri, pos[static_cast<size_t>(i)].head<2>()));
       for (int j = i + 1; j < 3; ++j)
-        worst_true_pair = std::min(worst_true_pair, (pos[static_cast<size_t>(i)] - pos[static_cast<size_t>(j)]).cwiseAbs().maxCoeff());
+        worst_true_pair = std::min(
+            worst_true_pair,
+            (pos[static_cast<size_t>(i)] - pos[static_cast<size_t>(j)]).cwiseAbs().maxCoeff());
     }
   }
-  std::printf("triangle run: %d solves, %d infeasible; min predicted clearance-r_v %.3f m, min true clearance %.3f m, "
-              "min predicted pair inf-dist %.3f m, min true pair inf-dist %.3f m\n",
-              solves, count_events(events, ControllerEventKind::infeasible), worst_pred_obstacle, worst_true_obstacle, worst_pred_pair,
-              worst_true_pair);
+  std::printf(
+      "triangle run: %d solves, %d infeasible; min predicted clearance-r_v %.3f m, min true "
+      "clearance %.3f m, "
+      "min predicted pair inf-dist %.3f m, min true pair inf-dist %.3f m\n",
+      solves, count_events(events, ControllerEventKind::infeasible), worst_pred_obstacle,
+      worst_true_obstacle, worst_pred_pair, worst_true_pair);
   EXPECT_EQ(count_events(events, ControllerEventKind::infeasible), 0);
   EXPECT_GT(worst_true_obstacle, 0.0);
   EXPECT_GE(worst_true_pair, cfg.d_safe_m - 0.05);
@@ -117,24 +124,28 @@ TEST(Scripted, RobustnessReportCase3Numbers) {
   cfg.w_bar_m = Eigen::VectorXd::Constant(2, 1.0);
   cfg.groups = {line_group("g", {0, 1}, vec2(10, 0), 3.0)};  // shape defaults to line
   for (const char* fb : {"hold", "lq", "hold+eps"}) {
-    cfg.tightening_feedback = std::string(fb) == "lq" ? TighteningFeedback::lq : TighteningFeedback::hold;
+    cfg.tightening_feedback =
+        std::string(fb) == "lq" ? TighteningFeedback::lq : TighteningFeedback::hold;
     // ε = 5 % folded into W over the workspace bounds (|x| ≤ 40 m): very conservative
     cfg.model_uncertainty_eps = std::string(fb) == "hold+eps" ? 0.05 : 0.0;
     FormationController c(cfg, paper_vehicles(2), {}, nullptr);
     for (const auto& r : c.robustness()) {
       ASSERT_EQ(r.position_margin_m.size(), 4u);
-      std::printf("case 3 (%s): vehicle %d steps %ld ticks, margins %.2f %.2f %.2f m, tightened d_safe %.2f m, "
-                  "rho(A+BK) %.3f, worst vertex %.3f (%s)\n",
-                  fb, r.vehicle, (long)r.step_ticks[0], r.position_margin_m[1], r.position_margin_m[2],
-                  r.position_margin_m[3], r.d_safe_tightened_m, r.nominal_spectral_radius, r.worst_spectral_radius,
-                  r.schur_all_vertices ? "Schur" : "NOT Schur");
-      EXPECT_GT(r.d_safe_tightened_m, 3.0);  // the 3 m spacing does not survive w̄ = 1 m (docs/mpc.md)
+      std::printf(
+          "case 3 (%s): vehicle %d steps %ld ticks, margins %.2f %.2f %.2f m, tightened d_safe "
+          "%.2f m, "
+          "rho(A+BK) %.3f, worst vertex %.3f (%s)\n",
+          fb, r.vehicle, (long)r.step_ticks[0], r.position_margin_m[1], r.position_margin_m[2],
+          r.position_margin_m[3], r.d_safe_tightened_m, r.nominal_spectral_radius,
+          r.worst_spectral_radius, r.schur_all_vertices ? "Schur" : "NOT Schur");
+      EXPECT_GT(r.d_safe_tightened_m,
+                3.0);  // the 3 m spacing does not survive w̄ = 1 m (docs/mpc.md)
       if (cfg.model_uncertainty_eps == 0.0) {
         EXPECT_NEAR(r.position_margin_m[1], 1.0, 1e-9);  // one step: exactly w̄
       }
       EXPECT_TRUE(r.schur_all_vertices);
-      std::printf("  hold terminal set %s, rho %.1f m\n", r.terminal_set_nonempty ? "non-empty" : "EMPTY",
-                  r.terminal_hold_radius_m);
+      std::printf("  hold terminal set %s, rho %.1f m\n",
+                  r.terminal_set_nonempty ? "non-empty" : "EMPTY", r.terminal_hold_radius_m);
     }
   }
 }
@@ -149,8 +160,9 @@ TEST(Scripted, HoldTerminalSetExistsForModerateDisturbances) {
       cfg.groups = {line_group("g", {0, 1}, vec2(10, 0), 3.0)};  // shape defaults to line
       FormationController c(cfg, paper_vehicles(2), {}, nullptr);
       const auto r = c.robustness();
-      std::printf("hold terminal set, w_bar %.2f m, configured rho %.1f m: %s (rho used %.1f m)\n", w, rho,
-                  r[0].terminal_set_nonempty ? "non-empty" : "EMPTY", r[0].terminal_hold_radius_m);
+      std::printf("hold terminal set, w_bar %.2f m, configured rho %.1f m: %s (rho used %.1f m)\n",
+                  w, rho, r[0].terminal_set_nonempty ? "non-empty" : "EMPTY",
+                  r[0].terminal_hold_radius_m);
       if (w <= 0.5) {
         EXPECT_TRUE(r[0].terminal_set_nonempty);
       }
@@ -161,13 +173,16 @@ TEST(Scripted, RobustNeverLosesFeasibilityNominalDoes) {
   const double w_bar = 0.5;
   RobustRun robust = run_disturbed(true, 1000, w_bar);
   RobustRun nominal = run_disturbed(false, 1000, w_bar);
-  std::printf("1000 ticks, w_bar = %.2f m: robust %d infeasible of %d solves, nominal %d infeasible of %d solves\n",
-              w_bar, robust.infeasible, robust.solves, nominal.infeasible, nominal.solves);
+  std::printf(
+      "1000 ticks, w_bar = %.2f m: robust %d infeasible of %d solves, nominal %d infeasible of %d "
+      "solves\n",
+      w_bar, robust.infeasible, robust.solves, nominal.infeasible, nominal.solves);
   EXPECT_EQ(robust.infeasible, 0);
   EXPECT_GT(nominal.infeasible, 0);
   // for the record: the LQ gain as the candidate feedback (smaller margins, no guarantee)
   RobustRun lq = run_disturbed(true, 1000, w_bar, TighteningFeedback::lq);
-  std::printf("  robust with LQ-gain tightening: %d infeasible of %d solves\n", lq.infeasible, lq.solves);
+  std::printf("  robust with LQ-gain tightening: %d infeasible of %d solves\n", lq.infeasible,
+              lq.solves);
 }
 
 // σ = (1,2,1,3): the leader updates every 2 ticks, the wingmen every 4; prediction steps follow.
@@ -215,10 +230,13 @@ TEST(Scripted, SimultaneousUpdatesAllAtOnce) {
         EXPECT_EQ(c.plans()[static_cast<size_t>(i)].t_ticks, (std::vector<int64_t>{0, 3, 6, 9}));
       }
       // all from the same measured states of this tick
-      for (int i = 0; i < 3; ++i) EXPECT_TRUE(c.plans()[static_cast<size_t>(i)].x[0].isApprox(measured[static_cast<size_t>(i)].x));
+      for (int i = 0; i < 3; ++i)
+        EXPECT_TRUE(
+            c.plans()[static_cast<size_t>(i)].x[0].isApprox(measured[static_cast<size_t>(i)].x));
       // and against the previous cycle's plans: the leader's old plan is what wingman 1 saw, so
       // the new plans differ from the old ones only by this cycle's solves (all started now)
-      for (int i = 0; i < 3; ++i) EXPECT_LT(before[static_cast<size_t>(i)].start_tick, k + (k == 0 ? 1 : 0));
+      for (int i = 0; i < 3; ++i)
+        EXPECT_LT(before[static_cast<size_t>(i)].start_tick, k + (k == 0 ? 1 : 0));
     } else {
       EXPECT_TRUE(out.solves.empty());
     }
@@ -302,7 +320,8 @@ TEST(Scripted, RefusesBadConfigurationNamingTheValue) {
     cfg.groups[0].formation.parents = {2, 1};
     cfg.groups[0].formation.separations_m = {vec2(0, -1), vec2(0, 1)};
     const std::string msg = message(cfg);
-    EXPECT_NE(msg.find("formation.parents = wingman 1: has no path to leader 0"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("formation.parents = wingman 1: has no path to leader 0"), std::string::npos)
+        << msg;
   }
   {  // target outside the workspace
     ControllerConfig cfg = base();
@@ -319,7 +338,8 @@ TEST(Scripted, RefusesBadConfigurationNamingTheValue) {
   }
   {  // an obstacle containing a vehicle's position
     ControllerConfig cfg = base();
-    FormationController c(cfg, veh, {testing::polygon_obstacle("box", testing::square({0, -1}, 1.0))}, nullptr);
+    FormationController c(
+        cfg, veh, {testing::polygon_obstacle("box", testing::square({0, -1}, 1.0))}, nullptr);
     std::string msg;
     try {
       c.check_initial_state({{state2(0, 0)}, {state2(0, -1)}, {state2(0, -2)}});

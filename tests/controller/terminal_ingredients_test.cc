@@ -1,9 +1,10 @@
 // build_vehicle_terminal: the pieces agree with the individual functions.
-#include <cmath>
+#include "controller/terminal_ingredients.h"
 
 #include <gtest/gtest.h>
 
-#include "controller/terminal_ingredients.h"
+#include <cmath>
+
 #include "tests/controller/controller_math_support.h"
 
 namespace skein::controller {
@@ -33,8 +34,10 @@ TEST(TerminalIngredients, PiecesAgreeWithTheIndividualFunctions) {
   EXPECT_TRUE(out.terminal_set.converged);
   EXPECT_TRUE(contains(out.terminal_set.set, out.cost.x_e));
   EXPECT_NEAR(evaluate_terminal_cost(out.cost, out.cost.x_e), 0.0, 1e-12);
-  const TighteningResult tr = tighten(out.models[0], out.cost.K[0], p.disturbance, out.constraints, 3);
-  for (int t = 0; t <= 3; ++t) EXPECT_LT((tr.margins[t] - out.tightening.margins[t]).cwiseAbs().maxCoeff(), 1e-12);
+  const TighteningResult tr =
+      tighten(out.models[0], out.cost.K[0], p.disturbance, out.constraints, 3);
+  for (int t = 0; t <= 3; ++t)
+    EXPECT_LT((tr.margins[t] - out.tightening.margins[t]).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_TRUE(out.uncertainty.schur_nominal);
 }
 

@@ -1,13 +1,15 @@
 // Robust tightening (21)-(22): support-function margins vs brute force over W's vertices,
 // the mission.md reference margins, model uncertainty folding and the Schur vertex check.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // Eigen 3.4 EigenSolver + GCC 12 false positive
-#include <cmath>
-#include <random>
+#pragma GCC diagnostic ignored \
+    "-Wmaybe-uninitialized"  // Eigen 3.4 EigenSolver + GCC 12 false positive
+#include "controller/tightening.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
+
 #include "controller/periodic_lq.h"
-#include "controller/tightening.h"
 #include "controller/vehicle_model.h"
 #include "tests/controller/controller_math_support.h"
 
@@ -47,15 +49,15 @@ TEST(Tightening, ReproducesMissionReferencePositionMargins) {
     if (d == 2) {
       std::cout << "  position margins (m): " << tr.position_margin_inf_m[1] << ", "
                 << tr.position_margin_inf_m[2] << ", " << tr.position_margin_inf_m[3]
-                << "; tightened d_safe at step 3: 0.5 + 2 x " << tr.position_margin_inf_m[3] << " = "
-                << 0.5 + 2 * tr.position_margin_inf_m[3] << " m\n";
+                << "; tightened d_safe at step 3: 0.5 + 2 x " << tr.position_margin_inf_m[3]
+                << " = " << 0.5 + 2 * tr.position_margin_inf_m[3] << " m\n";
     }
   }
 }
 
 // brute force: max over every vertex sequence (w_0..w_{t-1}) of row'(x error) + row_u'(K error)
-double brute_force_margin(const std::vector<MatrixXd>& Phi, const MatrixXd& D, const VectorXd& w_bar,
-                          const VectorXd& a, int t) {
+double brute_force_margin(const std::vector<MatrixXd>& Phi, const MatrixXd& D,
+                          const VectorXd& w_bar, const VectorXd& a, int t) {
   const int q = static_cast<int>(D.cols());
   const long count = 1L << (q * t);
   double best = 0.0;
@@ -84,10 +86,11 @@ TEST(Tightening, MarginsEqualBruteForceOverDisturbanceVertices) {
     for (int i = 0; i < 8; ++i) D(i) = n01(rng);
     VectorXd w_bar(2);
     w_bar << 0.3 + std::abs(n01(rng)), 0.1 + std::abs(n01(rng));
-    const std::vector<double> steps = trial == 0 ? std::vector<double>{0.3}
-                                                 : std::vector<double>{0.2, 0.4};  // periodic
+    const std::vector<double> steps =
+        trial == 0 ? std::vector<double>{0.3} : std::vector<double>{0.2, 0.4};  // periodic
     const auto models = discretize_steps(am, steps);
-    const PeriodicLqResult lq = solve_periodic_lq(models, MatrixXd::Identity(4, 4), 0.1 * MatrixXd::Identity(2, 2));
+    const PeriodicLqResult lq =
+        solve_periodic_lq(models, MatrixXd::Identity(4, 4), 0.1 * MatrixXd::Identity(2, 2));
     const int N = 4;
     const TighteningResult tr = tighten_periodic(models, lq.K, BoxDisturbance{D, w_bar}, c, N);
     const int L = static_cast<int>(models.size());
@@ -125,7 +128,8 @@ TEST(Tightening, ZeroDisturbanceGivesZeroMargins) {
   const AutopilotModel am{4, 3, 2};
   const LinearModel lm = discretize(am, 0.3);
   const MatrixXd K = lq_gain(lm, MatrixXd::Identity(4, 4), 0.1 * MatrixXd::Identity(2, 2));
-  const TighteningResult tr = tighten(lm, K, position_disturbance(2, 0.0), stage_constraints(am, limits(2)), 3);
+  const TighteningResult tr =
+      tighten(lm, K, position_disturbance(2, 0.0), stage_constraints(am, limits(2)), 3);
   for (const auto& m : tr.margins) EXPECT_EQ(m.cwiseAbs().maxCoeff(), 0.0);
 }
 
@@ -144,7 +148,8 @@ TEST(Tightening, FoldedModelUncertaintyBoundsEveryRealisation) {
   for (int trial = 0; trial < 2000; ++trial) {
     MatrixXd dA(4, 4);
     for (int i = 0; i < 16; ++i) dA(i) = eps * std::abs(lm.A(i)) * U(rng);
-    EXPECT_LE(dA.cwiseAbs().rowwise().sum().maxCoeff(), eps * lm.A.cwiseAbs().rowwise().sum().maxCoeff());
+    EXPECT_LE(dA.cwiseAbs().rowwise().sum().maxCoeff(),
+              eps * lm.A.cwiseAbs().rowwise().sum().maxCoeff());
     VectorXd x(4);
     for (int i = 0; i < 4; ++i) x(i) = xb(i) * U(rng);
     const VectorXd dx = dA * x;
@@ -187,8 +192,9 @@ TEST(Tightening, BadInputIsRejectedWithNameAndValue) {
   expect_invalid([&] { tighten(lm, K, W, c, 3); }, "w_bar[1]", "-0.5");
   expect_invalid([&] { position_disturbance(2, -1.0); }, "w_bar_m", "-1");
   expect_invalid([&] { check_uncertain_closed_loop(lm.A, lm.B, K, -0.1); }, "epsilon", "-0.1");
-  expect_invalid([&] { fold_model_uncertainty(position_disturbance(2, 1.0), lm.A, -0.2, VectorXd::Ones(4)); },
-                 "epsilon", "-0.2");
+  expect_invalid(
+      [&] { fold_model_uncertainty(position_disturbance(2, 1.0), lm.A, -0.2, VectorXd::Ones(4)); },
+      "epsilon", "-0.2");
 }
 
 }  // namespace

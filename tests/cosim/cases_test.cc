@@ -20,7 +20,8 @@ namespace {
 
 const fs::path kRepo = SKEIN_SOURCE_DIR;
 
-Scenario load(const std::string& file, const std::string& variant = "", std::vector<std::string> sets = {}) {
+Scenario load(const std::string& file, const std::string& variant = "",
+              std::vector<std::string> sets = {}) {
   LoadOptions lo;
   lo.variant = variant;
   lo.overrides = std::move(sets);
@@ -46,27 +47,31 @@ void expect_clean_success(const RunMetrics& m, bool require_no_infeasible = fals
   if (require_no_infeasible) {
     EXPECT_EQ(m.infeasible_solves, 0) << failures(m);
   }
-  std::printf("  %lld solves, %lld infeasible, %lld collisions, min clearance v-o %.3f m v-v %.3f m\n",
-              static_cast<long long>(m.solves), static_cast<long long>(m.infeasible_solves),
-              static_cast<long long>(m.collisions), m.min_clearance_vehicle_obstacle_m,
-              m.min_clearance_vehicle_vehicle_m);
+  std::printf(
+      "  %lld solves, %lld infeasible, %lld collisions, min clearance v-o %.3f m v-v %.3f m\n",
+      static_cast<long long>(m.solves), static_cast<long long>(m.infeasible_solves),
+      static_cast<long long>(m.collisions), m.min_clearance_vehicle_obstacle_m,
+      m.min_clearance_vehicle_vehicle_m);
   EXPECT_GT(m.solves, 0);
   EXPECT_EQ(m.autopilot_refused_steps, 0);
 }
 
-int collisions_between(const CoSimulation& sim, const std::string& vehicle, const std::string& obstacle) {
+int collisions_between(const CoSimulation& sim, const std::string& vehicle,
+                       const std::string& obstacle) {
   int n = 0;
   const auto& sc = sim.scenario();
   for (const auto& e : sim.events())
-    if (e.kind == RunEventKind::collision && e.other_kind == CollisionWith::obstacle && sc.vehicles[e.vehicle].name == vehicle &&
-        sc.obstacles[e.other].name == obstacle)
+    if (e.kind == RunEventKind::collision && e.other_kind == CollisionWith::obstacle &&
+        sc.vehicles[e.vehicle].name == vehicle && sc.obstacles[e.other].name == obstacle)
       ++n;
   return n;
 }
 
 }  // namespace
 
-TEST(Case1, TriangleObstacleZeroCollisionsTargetReached) { expect_clean_success(simulate(load("case1.yaml"))); }
+TEST(Case1, TriangleObstacleZeroCollisionsTargetReached) {
+  expect_clean_success(simulate(load("case1.yaml")));
+}
 
 TEST(Case2, SplitZeroCollisionsBothTargetsReached) {
   RunMetrics m = simulate(load("case2.yaml"));
@@ -77,11 +82,13 @@ TEST(Case2, SplitZeroCollisionsBothTargetsReached) {
 TEST(Case3, RobustCompletesNominalLosesFeasibility) {
   RunMetrics robust = simulate(load("case3.yaml", "robust"));
   RunMetrics nominal = simulate(load("case3.yaml", "nominal"));
-  std::printf("case3 robust: %lld infeasible, %lld collisions, targets reached %d; nominal: %lld infeasible, "
-              "%lld collisions, targets reached %d\n",
-              static_cast<long long>(robust.infeasible_solves), static_cast<long long>(robust.collisions),
-              robust.all_targets_reached, static_cast<long long>(nominal.infeasible_solves),
-              static_cast<long long>(nominal.collisions), nominal.all_targets_reached);
+  std::printf(
+      "case3 robust: %lld infeasible, %lld collisions, targets reached %d; nominal: %lld "
+      "infeasible, "
+      "%lld collisions, targets reached %d\n",
+      static_cast<long long>(robust.infeasible_solves), static_cast<long long>(robust.collisions),
+      robust.all_targets_reached, static_cast<long long>(nominal.infeasible_solves),
+      static_cast<long long>(nominal.collisions), nominal.all_targets_reached);
   expect_clean_success(robust, /*require_no_infeasible=*/true);
   // Nominal loses feasibility and does not complete the mission. Vehicles do not collide with
   // obstacles in Bullet (FCL is the judge, not a wall), so a nominal vehicle kicked into a wall
@@ -96,11 +103,14 @@ TEST(Case4, WithoutTheSpatialHorizonTheLeaderHitsThePillar) {
   Scenario without = load("case4.yaml", "without_constraint");
   CoSimulation sim(without);
   RunMetrics m = sim.run();
-  EXPECT_GE(collisions_between(sim, "leader", "pillar"), 1) << "FCL should report the leader passing through";
+  EXPECT_GE(collisions_between(sim, "leader", "pillar"), 1)
+      << "FCL should report the leader passing through";
   EXPECT_TRUE(m.success) << failures(m);
 }
 
-TEST(Case4, WithTheSpatialHorizonNoCollision) { expect_clean_success(simulate(load("case4.yaml", "with_constraint"))); }
+TEST(Case4, WithTheSpatialHorizonNoCollision) {
+  expect_clean_success(simulate(load("case4.yaml", "with_constraint")));
+}
 
 TEST(Case5, MultiplexedLeaderReachesTarget2Earlier) {
   RunMetrics mux = simulate(load("case5.yaml", "multiplexed"));
@@ -110,8 +120,10 @@ TEST(Case5, MultiplexedLeaderReachesTarget2Earlier) {
   ASSERT_TRUE(mux.targets[0].reached_s.has_value()) << failures(mux);
   ASSERT_TRUE(sim.targets[0].reached_s.has_value()) << failures(sim);
   const double t_mux = *mux.targets[0].reached_s, t_sim = *sim.targets[0].reached_s;
-  std::printf("case5: leader at target 2 after %.4f s with (1,2,1,3), %.4f s simultaneous (%.0f ms earlier)\n",
-              t_mux, t_sim, 1e3 * (t_sim - t_mux));
+  std::printf(
+      "case5: leader at target 2 after %.4f s with (1,2,1,3), %.4f s simultaneous (%.0f ms "
+      "earlier)\n",
+      t_mux, t_sim, 1e3 * (t_sim - t_mux));
   // "measurably": at least one physics step per 0.1 s tick of difference (40 steps = 0.1 s)
   EXPECT_LT(t_mux, t_sim - 0.05);
   EXPECT_EQ(mux.collisions, 0);
@@ -124,7 +136,8 @@ TEST(Fleet10, TwoPerTickZeroCollisions) { expect_clean_success(simulate(load("fl
 
 TEST(Determinism, SameSeedSameTrajectoryHash) {
   // kicks switched on so the run's RNG is exercised; short run
-  std::vector<std::string> sets = {"disturbances.kicks={bound_m: 0.2, every_ticks: 3}", "disturbances.seed=11"};
+  std::vector<std::string> sets = {"disturbances.kicks={bound_m: 0.2, every_ticks: 3}",
+                                   "disturbances.seed=11"};
   Scenario s = load("case5.yaml", "multiplexed", sets);
   RunMetrics a = simulate(s);
   RunMetrics b = simulate(s);
@@ -144,11 +157,13 @@ TEST(RunOutputs, OneFolderWithEveryFile) {
   ro.render = false;
   ro.quiet = true;
   RunResult r = run_scenario(s, ro);
-  for (const char* f : {"trajectory.csv", "commands.csv", "solves.csv", "events.jsonl", "summary.json", "disturbances.csv"})
+  for (const char* f : {"trajectory.csv", "commands.csv", "solves.csv", "events.jsonl",
+                        "summary.json", "disturbances.csv"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   std::ifstream sum(out / "summary.json");
   std::string text((std::istreambuf_iterator<char>(sum)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("\"trajectory_hash\": \"" + r.metrics.trajectory_hash + "\""), std::string::npos);
+  EXPECT_NE(text.find("\"trajectory_hash\": \"" + r.metrics.trajectory_hash + "\""),
+            std::string::npos);
   EXPECT_NE(text.find("\"real_time_factor\""), std::string::npos);
   // trajectory.csv: header + one row per vehicle per 10 steps (+ the initial state)
   std::ifstream traj(out / "trajectory.csv");
@@ -180,7 +195,8 @@ TEST(AllScenarios, EveryFileAndVariantRunsHeadless) {
       EXPECT_EQ(m.autopilot_refused_steps, 0);
       EXPECT_EQ(m.trajectory_hash.size(), 16u);
       EXPECT_FALSE(sim.trajectory().empty());
-      for (const auto& st : sim.trajectory().back().states) EXPECT_TRUE(st.position_W_m.allFinite());
+      for (const auto& st : sim.trajectory().back().states)
+        EXPECT_TRUE(st.position_W_m.allFinite());
     }
   }
 }
@@ -194,11 +210,13 @@ TEST(Case3, SeedSweepRobustNeverCollidesNominalDoes) {
     const std::vector<std::string> sets = {"disturbances.seed=" + std::to_string(seed)};
     RunMetrics r = simulate(load("case3.yaml", "robust", sets));
     RunMetrics n = simulate(load("case3.yaml", "nominal", sets));
-    std::printf("case3 seed %d: robust %lld infeasible %lld collisions targets %d | nominal %lld infeasible %lld "
-                "collisions targets %d\n",
-                seed, static_cast<long long>(r.infeasible_solves), static_cast<long long>(r.collisions),
-                r.all_targets_reached, static_cast<long long>(n.infeasible_solves),
-                static_cast<long long>(n.collisions), n.all_targets_reached);
+    std::printf(
+        "case3 seed %d: robust %lld infeasible %lld collisions targets %d | nominal %lld "
+        "infeasible %lld "
+        "collisions targets %d\n",
+        seed, static_cast<long long>(r.infeasible_solves), static_cast<long long>(r.collisions),
+        r.all_targets_reached, static_cast<long long>(n.infeasible_solves),
+        static_cast<long long>(n.collisions), n.all_targets_reached);
     EXPECT_EQ(r.collisions, 0) << "seed " << seed;
     EXPECT_TRUE(r.all_targets_reached) << "seed " << seed;
     if (n.collisions > 0 || n.infeasible_solves > 0 || !n.all_targets_reached) ++nominal_failed;
@@ -233,9 +251,11 @@ TEST(Timeline, SplitMergeReshapeResequenceRunThrough) {
   int task_events = 0;
   for (const auto& e : sim.events())
     if (e.kind == RunEventKind::task) ++task_events;
-  std::printf("timeline run: %d task events, %lld collisions, %lld infeasible, formation error final %.2f m\n",
-              task_events, static_cast<long long>(m.collisions), static_cast<long long>(m.infeasible_solves),
-              m.formation_error_final_m);
+  std::printf(
+      "timeline run: %d task events, %lld collisions, %lld infeasible, formation error final %.2f "
+      "m\n",
+      task_events, static_cast<long long>(m.collisions),
+      static_cast<long long>(m.infeasible_solves), m.formation_error_final_m);
   EXPECT_GE(task_events, 4);
   EXPECT_EQ(sim.physics_step(), s.total_steps);
   EXPECT_EQ(m.autopilot_refused_steps, 0);

@@ -1,6 +1,7 @@
 // The `skein` command itself: --help on every command, bad input refused before any run with the
 // message on stderr and exit status 2, the README's main job writing its outputs.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
@@ -9,7 +10,6 @@
 #include <fstream>
 #include <random>
 #include <string>
-#include <sys/wait.h>
 
 namespace fs = std::filesystem;
 
@@ -23,7 +23,8 @@ struct Result {
 };
 
 Result run(const std::string& args) {
-  const std::string cmd = "cd '" + kRepo.string() + "' && '" + std::string(SKEIN_EXECUTABLE) + "' " + args + " 2>&1";
+  const std::string cmd =
+      "cd '" + kRepo.string() + "' && '" + std::string(SKEIN_EXECUTABLE) + "' " + args + " 2>&1";
   Result r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -50,7 +51,8 @@ TEST(Cli, HelpOnEveryCommand) {
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << c << "\n" << r.out;
   }
   Result r = run("run --help");
-  for (const char* o : {"--variant", "--video", "--no-render", "--seed", "--set", "--out", "--overwrite", "--quiet"})
+  for (const char* o : {"--variant", "--video", "--no-render", "--seed", "--set", "--out",
+                        "--overwrite", "--quiet"})
     EXPECT_NE(r.out.find(o), std::string::npos) << o;
 }
 
@@ -58,14 +60,17 @@ TEST(Cli, ReadmeMainJobWritesItsOutputs) {
   fs::path out = temp_dir() / "case1";
   Result r = run("run scenarios/case1.yaml --out '" + out.string() + "' --overwrite --quiet");
   ASSERT_EQ(r.status, 0) << r.out;
-  for (const char* f : {"trajectory.csv", "commands.csv", "solves.csv", "events.jsonl", "summary.json", "figure.png"})
+  for (const char* f : {"trajectory.csv", "commands.csv", "solves.csv", "events.jsonl",
+                        "summary.json", "figure.png"})
     EXPECT_TRUE(fs::exists(out / f)) << f << "\n" << r.out;
   EXPECT_NE(r.out.find("trajectory hash"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(out / "figure_3d.png")) << "planar runs have only the top-down figure";
   // the same folder again without --overwrite: refused before the run
   Result again = run("run scenarios/case1.yaml --out '" + out.string() + "' --quiet");
   EXPECT_EQ(again.status, 2) << again.out;
-  EXPECT_NE(again.out.find("output folder exists and is not empty (pass --overwrite"), std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("output folder exists and is not empty (pass --overwrite"),
+            std::string::npos)
+      << again.out;
   EXPECT_TRUE(fs::exists(out / "scenario.txt"));
   fs::remove_all(out.parent_path());
 }
@@ -83,10 +88,13 @@ TEST(Cli, ThreeDimensionalRunAlsoWritesAPerspectiveStill) {
 TEST(Cli, BadInputIsRefusedWithTheFieldPath) {
   Result r = run("check scenarios/case1.yaml --set controller.horizon=0");
   EXPECT_EQ(r.status, 2) << r.out;
-  EXPECT_NE(r.out.find("skein: error: scenarios/case1.yaml (--set controller.horizon=0): controller.horizon: must be in [1, 50], got 0"),
+  EXPECT_NE(r.out.find("skein: error: scenarios/case1.yaml (--set controller.horizon=0): "
+                       "controller.horizon: must be in [1, 50], got 0"),
             std::string::npos)
       << r.out;
-  r = run("run scenarios/case1.yaml --no-render --quiet --out /tmp/never_written_by_skein --set obstacles.triangle.mesh=nope.obj");
+  r =
+      run("run scenarios/case1.yaml --no-render --quiet --out /tmp/never_written_by_skein --set "
+          "obstacles.triangle.mesh=nope.obj");
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("obstacles[0].mesh: mesh file not found"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists("/tmp/never_written_by_skein"));
@@ -101,7 +109,9 @@ TEST(Cli, BadInputIsRefusedWithTheFieldPath) {
 TEST(Cli, CheckAndMonodromyPrintOneScreen) {
   Result r = run("check scenarios/case5.yaml");
   EXPECT_EQ(r.status, 0) << r.out;
-  EXPECT_NE(r.out.find("OK: scenarios/case5.yaml and its 2 variant(s) are valid"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("OK: scenarios/case5.yaml and its 2 variant(s) are valid"),
+            std::string::npos)
+      << r.out;
   r = run("monodromy scenarios/case5.yaml --variant multiplexed");
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("sequence (1,2,1,3)"), std::string::npos) << r.out;
@@ -112,7 +122,8 @@ TEST(Cli, CompareWritesOneTableAndOneFigure) {
   fs::path out = temp_dir() / "cmp";
   Result r = run("compare scenarios/case5.yaml --out '" + out.string() + "' --quiet");
   ASSERT_EQ(r.status, 0) << r.out;
-  for (const char* f : {"compare.csv", "compare.md", "compare.png", "multiplexed/summary.json", "simultaneous/summary.json"})
+  for (const char* f : {"compare.csv", "compare.md", "compare.png", "multiplexed/summary.json",
+                        "simultaneous/summary.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   std::ifstream csv(out / "compare.csv");
   int lines = 0;

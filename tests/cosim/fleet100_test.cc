@@ -47,7 +47,8 @@ TEST(Fleet100, LoadsWithTenSolvesPerTickAndAStableSequence) {
   EXPECT_LT(m.spectral_radius, 1.0);
   EXPECT_NE(m.text.find("block diagonal: 100 blocks"), std::string::npos) << m.text;
   std::printf("  load + monodromy: %.3f s, spectral radius %.6f\n", wall, m.spectral_radius);
-  EXPECT_LT(wall, 5.0);  // measured ~0.1-0.2 s (docs/benchmarks/scale.md); generous for a loaded machine
+  EXPECT_LT(wall,
+            5.0);  // measured ~0.1-0.2 s (docs/benchmarks/scale.md); generous for a loaded machine
 }
 
 TEST(Fleet100, FewSecondsOfFlightZeroCollisionsSameWithTwoThreads) {
@@ -68,15 +69,16 @@ TEST(Fleet100, FewSecondsOfFlightZeroCollisionsSameWithTwoThreads) {
   EXPECT_EQ(m1.solves, m2.solves);
   EXPECT_EQ(m1.infeasible_solves, m2.infeasible_solves);
   std::printf("  4 s: %lld solves (%lld infeasible), rtf %.1f (1 thread) / %.1f (2 threads)\n",
-              static_cast<long long>(m1.solves), static_cast<long long>(m1.infeasible_solves), m1.real_time_factor,
-              m2.real_time_factor);
+              static_cast<long long>(m1.solves), static_cast<long long>(m1.infeasible_solves),
+              m1.real_time_factor, m2.real_time_factor);
 }
 
 void run_and_check(const std::string& seed) {
   LoadOptions lo;
   if (!seed.empty()) lo.overrides = {"disturbances.seed=" + seed};
   Scenario s = load_scenario(kRepo / "scenarios" / "fleet100.yaml", lo);
-  s.controller.threads = 2;  // the same trajectory as one thread (tests/controller/parallel_test.cc)
+  s.controller.threads =
+      2;  // the same trajectory as one thread (tests/controller/parallel_test.cc)
   CoSimulation sim(s);
   const RunMetrics& m = sim.run();
   std::string f;
@@ -85,10 +87,11 @@ void run_and_check(const std::string& seed) {
   EXPECT_TRUE(m.all_targets_reached) << f;
   EXPECT_TRUE(m.success) << f;
   EXPECT_EQ(m.autopilot_refused_steps, 0);
-  std::printf("  seed %s: %lld solves, %lld infeasible, min clearance v-o %.3f m v-v %.3f m, rtf %.1f\n",
-              seed.empty() ? "(file)" : seed.c_str(), static_cast<long long>(m.solves),
-              static_cast<long long>(m.infeasible_solves), m.min_clearance_vehicle_obstacle_m,
-              m.min_clearance_vehicle_vehicle_m, m.real_time_factor);
+  std::printf(
+      "  seed %s: %lld solves, %lld infeasible, min clearance v-o %.3f m v-v %.3f m, rtf %.1f\n",
+      seed.empty() ? "(file)" : seed.c_str(), static_cast<long long>(m.solves),
+      static_cast<long long>(m.infeasible_solves), m.min_clearance_vehicle_obstacle_m,
+      m.min_clearance_vehicle_vehicle_m, m.real_time_factor);
 }
 
 TEST(Fleet100, WholeMissionZeroCollisionsTargetsReached) { run_and_check(""); }
@@ -101,14 +104,15 @@ TEST(Fleet1000, LoadsAnalysesAndStarts) {
   const int G = 100;
   std::ostringstream y;
   y << "name: fleet1000\ndims: 2\naltitude_m: 1.0\n"
-    << "workspace: {min_m: [-15, -1010, 0], max_m: [60, 1010, 5]}\nphysics: {step_s: 0.0025}\nduration_s: 0.5\n"
+    << "workspace: {min_m: [-15, -1010, 0], max_m: [60, 1010, 5]}\nphysics: {step_s: "
+       "0.0025}\nduration_s: 0.5\n"
     << "vehicle_defaults: {preset: crazyflie2}\nvehicles:\n";
   auto lane = [](int g) { return -990.0 + 20.0 * g; };
   for (int g = 0; g < G; ++g)
     for (int k = 0; k < 10; ++k) {
       const int r = (k + 1) / 2, sgn = k % 2 ? 1 : -1;
-      y << "  - {name: g" << g << "_v" << k << ", position_m: [" << -1.5 * r << ", " << lane(g) + sgn * 1.5 * r
-        << "]}\n";
+      y << "  - {name: g" << g << "_v" << k << ", position_m: [" << -1.5 * r << ", "
+        << lane(g) + sgn * 1.5 * r << "]}\n";
     }
   y << "controller:\n  scheme: multiplexed\n  update_sequence:\n";
   for (int k = 0; k < 10; ++k) {
@@ -122,7 +126,8 @@ TEST(Fleet1000, LoadsAnalysesAndStarts) {
     for (int k = 1; k < 10; ++k) y << (k > 1 ? ", " : "") << "g" << g << "_v" << k;
     y << "], shape: v, spacing_m: 1.5, target_m: [45, " << lane(g) << "]}\n";
   }
-  const fs::path dir = fs::temp_directory_path() / ("skein_fleet1000_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("skein_fleet1000_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path file = dir / "fleet1000.yaml";
   std::ofstream(file) << y.str();
@@ -133,15 +138,18 @@ TEST(Fleet1000, LoadsAnalysesAndStarts) {
   const Scenario s = load_scenario(file, lo);
   ASSERT_EQ(s.vehicles.size(), 1000u);
   const MonodromySummary m = monodromy_report(s);
-  const double t_analyse = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double t_analyse =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_TRUE(m.stable) << m.text;
   EXPECT_NE(m.text.find("block diagonal: 1000 blocks"), std::string::npos);
   CoSimulation sim(s);
   int steps = 0;
   while (steps < 2 * s.steps_per_tick + 1 && sim.step()) ++steps;  // ticks 0, 1, 2: 300 solves
-  const double t_start = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double t_start =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(sim.solves().size(), 300u);
-  std::printf("  1000 vehicles: load + analysis %.2f s, + build + 3 ticks %.2f s\n", t_analyse, t_start);
+  std::printf("  1000 vehicles: load + analysis %.2f s, + build + 3 ticks %.2f s\n", t_analyse,
+              t_start);
   fs::remove_all(dir);
 }
 

@@ -1,8 +1,8 @@
 // Hostile input and lost outputs (docs/hostile_input.md): every input class the independent check
 // found wanting, fed exactly, and the outputs a run must never lose. Each test names its row.
 #include <gtest/gtest.h>
-
-#include <nlohmann/json.hpp>
+#include <sys/mount.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <atomic>
@@ -11,10 +11,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
-#include <sys/mount.h>
-#include <sys/wait.h>
 
 #include "cosim/cosim.h"
 #include "cosim/run.h"
@@ -43,7 +42,8 @@ fs::path write(const fs::path& dir, const std::string& text, const std::string& 
 // A small valid planar scenario (2 vehicles, one obstacle), 2 s.
 std::string base(const std::string& extra_top = "", const std::string& vehicle_name = "wing") {
   return "name: tiny\n" + extra_top +
-         "dims: 2\naltitude_m: 1.0\nworkspace: {min_m: [-5, -5, 0], max_m: [10, 5, 5]}\nduration_s: 2\n"
+         "dims: 2\naltitude_m: 1.0\nworkspace: {min_m: [-5, -5, 0], max_m: [10, 5, "
+         "5]}\nduration_s: 2\n"
          "vehicles:\n  - {name: leader, position_m: [0, 0]}\n  - {name: " +
          vehicle_name +
          ", position_m: [0, -1]}\n"
@@ -70,7 +70,8 @@ struct Cli {
 };
 
 Cli cli(const std::string& args) {
-  const std::string cmd = "cd '" + kRepo.string() + "' && '" + std::string(SKEIN_EXECUTABLE) + "' " + args + " 2>&1";
+  const std::string cmd =
+      "cd '" + kRepo.string() + "' && '" + std::string(SKEIN_EXECUTABLE) + "' " + args + " 2>&1";
   Cli r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -127,7 +128,8 @@ TEST(HostileInput, ADuplicateKeyIsAnErrorNamingBothLines) {
   // a repeated field inside one mapping
   std::string y = base();
   y.replace(y.find("horizon: 3}"), 11, "horizon: 3, horizon: 5}");
-  EXPECT_HAS(load_error(write(d, y, "b.yaml")), "controller.horizon: key given twice (lines 9 and 9)");
+  EXPECT_HAS(load_error(write(d, y, "b.yaml")),
+             "controller.horizon: key given twice (lines 9 and 9)");
 }
 
 TEST(HostileInput, NamesMustBeUtf8) {
@@ -151,14 +153,17 @@ TEST(HostileInput, NamesMustBeUtf8) {
 TEST(HostileInput, AFleetBeyondTheBoundNeedsAllowLongAndALargeOneKeepsItsResults) {
   const fs::path d = temp_dir("fleet");
   auto fleet = [](int n) {
-    std::string y = "name: many\ndims: 2\naltitude_m: 1.0\nworkspace: {min_m: [-5, -5, 0], max_m: [400, 400, 5]}\n"
-                    "duration_s: 0.2\nvehicles:\n";
+    std::string y =
+        "name: many\ndims: 2\naltitude_m: 1.0\nworkspace: {min_m: [-5, -5, 0], max_m: [400, 400, "
+        "5]}\n"
+        "duration_s: 0.2\nvehicles:\n";
     for (int i = 0; i < n; ++i)
-      y += "  - {name: v" + std::to_string(i) + ", position_m: [" + std::to_string(2 * (i % 20)) + ", " +
-           std::to_string(2 * (i / 20)) + "]}\n";
+      y += "  - {name: v" + std::to_string(i) + ", position_m: [" + std::to_string(2 * (i % 20)) +
+           ", " + std::to_string(2 * (i / 20)) + "]}\n";
     return y;
   };
-  EXPECT_HAS(load_error(write(d, fleet(201))), "vehicles: lists 201 vehicles; at most 200 without --allow-long");
+  EXPECT_HAS(load_error(write(d, fleet(201))),
+             "vehicles: lists 201 vehicles; at most 200 without --allow-long");
   // 120 vehicles: valid; the formation analysis (per vehicle, linear in the fleet) no longer
   // costs minutes after the run, and the results are written
   Scenario s = load_scenario(write(d, fleet(120), "ok.yaml"));
@@ -195,8 +200,8 @@ TEST(HostileInput, TheDefaultOutputFolderStaysInsideOut) {
   // run from a scratch folder so that out/ is created there
   const fs::path work = d / "work";
   fs::create_directories(work);
-  const std::string cmd = "cd '" + work.string() + "' && '" + std::string(SKEIN_EXECUTABLE) + "' run '" + f.string() +
-                          "' --no-render --quiet > /dev/null 2>&1";
+  const std::string cmd = "cd '" + work.string() + "' && '" + std::string(SKEIN_EXECUTABLE) +
+                          "' run '" + f.string() + "' --no-render --quiet > /dev/null 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_TRUE(fs::exists(work / "out" / "_.._escaped" / "summary.json"));
   EXPECT_FALSE(fs::exists(d / "escaped"));
@@ -221,7 +226,8 @@ TEST(HostileInput, AHugeListIndexInSetIsNamed) {
   lo.overrides = {"vehicles.99999999999999999999.position_m=[1,1]"};
   const std::string e = load_error(write(d, base()), lo);
   EXPECT_HAS(e, "vehicles.99999999999999999999: index 99999999999999999999 is out of range");
-  Cli r = cli("check '" + (d / "s.yaml").string() + "' --set 'vehicles.99999999999999999999.position_m=[1,1]'");
+  Cli r = cli("check '" + (d / "s.yaml").string() +
+              "' --set 'vehicles.99999999999999999999.position_m=[1,1]'");
   EXPECT_EQ(r.status, 2) << r.out;
 }
 
@@ -233,7 +239,9 @@ TEST(HostileInput, AFolderIsNotAScenario) {
 
 TEST(HostileInput, BadSeedsAreRefusedByName) {
   for (const char* s : {"-1", "99999999999999999999", "7x", "1e3"}) {
-    Cli r = cli(std::string("run scenarios/case1.yaml --no-render --quiet --out /tmp/skein_never --seed ") + s);
+    Cli r = cli(
+        std::string("run scenarios/case1.yaml --no-render --quiet --out /tmp/skein_never --seed ") +
+        s);
     EXPECT_EQ(r.status, 2) << s << ": " << r.out;
     EXPECT_HAS(r.out, "--seed");
   }
@@ -255,11 +263,14 @@ TEST(HostileInput, DisturbancesBeyondReasonAreRefused) {
   const fs::path d = temp_dir("dist");
   LoadOptions lo;
   lo.overrides = {"controller.robust={enabled: true, w_bar_m: 1e6}"};
-  EXPECT_HAS(load_error(write(d, base()), lo), "controller.robust.w_bar_m: is more than a quarter of the workspace");
+  EXPECT_HAS(load_error(write(d, base()), lo),
+             "controller.robust.w_bar_m: is more than a quarter of the workspace");
   lo.overrides = {"disturbances={wind: {max_force_N: 1e9}}"};
-  EXPECT_HAS(load_error(write(d, base(), "b.yaml"), lo), "disturbances.wind.max_force_N: is more than vehicle 'leader'");
+  EXPECT_HAS(load_error(write(d, base(), "b.yaml"), lo),
+             "disturbances.wind.max_force_N: is more than vehicle 'leader'");
   lo.overrides = {"disturbances={kicks: {bound_m: 1e3}}"};
-  EXPECT_HAS(load_error(write(d, base(), "c.yaml"), lo), "disturbances.kicks.bound_m: is more than a quarter");
+  EXPECT_HAS(load_error(write(d, base(), "c.yaml"), lo),
+             "disturbances.kicks.bound_m: is more than a quarter");
 }
 
 TEST(HostileInput, ASeedWithoutDisturbancesIsSaid) {
@@ -277,7 +288,8 @@ TEST(HostileInput, AnIntegerIsCheckedBeforeItIsNarrowed) {
   const fs::path d = temp_dir("narrow");
   LoadOptions lo;
   lo.overrides = {"controller.horizon=4294967299"};
-  EXPECT_HAS(load_error(write(d, base()), lo), "controller.horizon: must be in [1, 50], got 4294967299");
+  EXPECT_HAS(load_error(write(d, base()), lo),
+             "controller.horizon: must be in [1, 50], got 4294967299");
 }
 
 TEST(HostileInput, CheckRefusesWhatTheControllerWouldRefuse) {
@@ -303,7 +315,8 @@ TEST(LostResults, ALateStageFailureIsANoteAndTheSummaryStays) {
   const auto j = read_summary(ro.out_dir);
   EXPECT_EQ(j["interrupted"], false);
   bool noted = false;
-  for (const auto& n : j["notes"]) noted = noted || n.get<std::string>().find("figure.png not written") != std::string::npos;
+  for (const auto& n : j["notes"])
+    noted = noted || n.get<std::string>().find("figure.png not written") != std::string::npos;
   EXPECT_TRUE(noted) << j["notes"];
   EXPECT_FALSE(fs::exists(ro.out_dir / "summary.json.tmp"));
 }
@@ -343,8 +356,10 @@ TEST(LostResults, SigtermOnTheCliWritesTheSummary) {
   y.replace(y.find("duration_s: 2"), 13, "duration_s: 3600");
   const fs::path f = write(d, y);
   const fs::path out = d / "out";
-  const std::string cmd = "'" + std::string(SKEIN_EXECUTABLE) + "' run '" + f.string() + "' --no-render --quiet --out '" +
-                          out.string() + "' > /dev/null 2>&1 & pid=$!; sleep 1; kill -TERM $pid; wait $pid; echo $?";
+  const std::string cmd =
+      "'" + std::string(SKEIN_EXECUTABLE) + "' run '" + f.string() +
+      "' --no-render --quiet --out '" + out.string() +
+      "' > /dev/null 2>&1 & pid=$!; sleep 1; kill -TERM $pid; wait $pid; echo $?";
   Cli r;
   FILE* p = popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);
@@ -362,7 +377,8 @@ TEST(LostResults, AFullDiskKeepsAValidSummary) {
   const fs::path mnt = d / "small";
   fs::create_directories(mnt);
   // 1.5 MiB: room for the reserved summary (1 MiB) and a little of the logs
-  if (mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=1536k") != 0) GTEST_SKIP() << "cannot mount a tmpfs here";
+  if (mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=1536k") != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs here";
   std::string y = base();
   y.replace(y.find("duration_s: 2"), 13, "duration_s: 30");
   Scenario s = load_scenario(write(d, y));
@@ -374,7 +390,8 @@ TEST(LostResults, AFullDiskKeepsAValidSummary) {
   RunResult r = run_scenario(s, ro);
   const auto j = read_summary(ro.out_dir);
   bool noted = false;
-  for (const auto& n : j["notes"]) noted = noted || n.get<std::string>().find("trajectory.csv incomplete") != std::string::npos;
+  for (const auto& n : j["notes"])
+    noted = noted || n.get<std::string>().find("trajectory.csv incomplete") != std::string::npos;
   EXPECT_TRUE(noted) << j["notes"];
   EXPECT_EQ(j["physics_steps"], s.total_steps);
   umount(mnt.c_str());
@@ -393,7 +410,8 @@ TEST(LostResults, AnUnwritableVideoPathCostsTheVideoNotTheRun) {
   RunResult r = run_scenario(s, ro);
   const auto j = read_summary(ro.out_dir);
   bool noted = false;
-  for (const auto& n : j["notes"]) noted = noted || n.get<std::string>().find("video") != std::string::npos;
+  for (const auto& n : j["notes"])
+    noted = noted || n.get<std::string>().find("video") != std::string::npos;
   EXPECT_TRUE(noted) << j["notes"];
   EXPECT_EQ(j["physics_steps"], s.total_steps);
 }

@@ -1,6 +1,9 @@
 // `skein identify` (cosim/identify.h, docs/identify.md): the one-step prediction residual of the
 // controller's model against the Bullet physics, on case 1.
+#include "cosim/identify.h"
+
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <array>
@@ -11,9 +14,7 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 
-#include "cosim/identify.h"
 #include "cosim/scenario.h"
 
 namespace fs = std::filesystem;
@@ -37,7 +38,8 @@ const IdentifyReport& case1_report() {
 
 double fleet_max(const IdentifyReport& r, bool velocity) {
   double m = 0;
-  for (const auto& e : r.residuals) m = std::max(m, std::abs(velocity ? e.velocity_mps : e.position_m));
+  for (const auto& e : r.residuals)
+    m = std::max(m, std::abs(velocity ? e.velocity_mps : e.position_m));
   return m;
 }
 
@@ -47,7 +49,8 @@ struct CliResult {
 };
 
 CliResult run_skein(const std::string& args) {
-  const std::string cmd = "cd '" + kRepo.string() + "' && '" + std::string(SKEIN_EXECUTABLE) + "' " + args + " 2>&1";
+  const std::string cmd =
+      "cd '" + kRepo.string() + "' && '" + std::string(SKEIN_EXECUTABLE) + "' " + args + " 2>&1";
   CliResult r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -104,7 +107,8 @@ TEST(Identify, Case1ResidualForEveryVehicleFiniteSmallWithAVelocityPart) {
       if (e.vehicle != static_cast<int>(i)) continue;
       ++rows;
       EXPECT_EQ(e.gap_ticks, 3);
-      ASSERT_TRUE(std::isfinite(e.position_m) && std::isfinite(e.velocity_mps)) << r.vehicles[i].name << " tick " << e.tick;
+      ASSERT_TRUE(std::isfinite(e.position_m) && std::isfinite(e.velocity_mps))
+          << r.vehicles[i].name << " tick " << e.tick;
       max_p = std::max(max_p, std::abs(e.position_m));
       max_v = std::max(max_v, std::abs(e.velocity_mps));
     }
@@ -150,13 +154,16 @@ TEST(Identify, MismatchedModelGainsGiveALargerResidual) {
   ASSERT_EQ(mismatched.vehicles[0].autopilot_kp_per_s2.x(), 4.0);
   EXPECT_GT(fleet_max(mismatched, false), fleet_max(matched, false));
   EXPECT_GT(fleet_max(mismatched, true), fleet_max(matched, true));
-  EXPECT_GT(mismatched.regular.back().velocity_mps[0].q90, matched.regular.back().velocity_mps[0].q90);
+  EXPECT_GT(mismatched.regular.back().velocity_mps[0].q90,
+            matched.regular.back().velocity_mps[0].q90);
 }
 
 TEST(IdentifyCli, WritesJsonAndCsvAndTheTable) {
   const fs::path out = temp_dir() / "id";
-  CliResult r = run_skein("identify scenarios/case1.yaml --set duration_s=3 --set 'success.targets=[]' --quiet --out '" +
-                      out.string() + "'");
+  CliResult r = run_skein(
+      "identify scenarios/case1.yaml --set duration_s=3 --set 'success.targets=[]' --quiet --out "
+      "'" +
+      out.string() + "'");
   ASSERT_EQ(r.status, 0) << r.out;
   ASSERT_TRUE(fs::exists(out / "identify.json")) << r.out;
   ASSERT_TRUE(fs::exists(out / "identify.csv")) << r.out;
@@ -171,13 +178,17 @@ TEST(IdentifyCli, WritesJsonAndCsvAndTheTable) {
 }
 
 TEST(IdentifyCli, BadInputExitsTwoNamingIt) {
-  CliResult missing = run_skein("identify scenarios/no_such_case.yaml --quiet --out /tmp/skein_identify_never");
+  CliResult missing =
+      run_skein("identify scenarios/no_such_case.yaml --quiet --out /tmp/skein_identify_never");
   EXPECT_EQ(missing.status, 2) << missing.out;
   EXPECT_NE(missing.out.find("no_such_case.yaml"), std::string::npos) << missing.out;
-  CliResult variant = run_skein("identify scenarios/case3.yaml --variant no_such_variant --quiet --out /tmp/skein_identify_never");
+  CliResult variant = run_skein(
+      "identify scenarios/case3.yaml --variant no_such_variant --quiet --out "
+      "/tmp/skein_identify_never");
   EXPECT_EQ(variant.status, 2) << variant.out;
   EXPECT_NE(variant.out.find("no_such_variant"), std::string::npos) << variant.out;
-  CliResult factor = run_skein("identify scenarios/case1.yaml --safety-factor 0.5 --quiet --out /tmp/skein_identify_never");
+  CliResult factor = run_skein(
+      "identify scenarios/case1.yaml --safety-factor 0.5 --quiet --out /tmp/skein_identify_never");
   EXPECT_EQ(factor.status, 2) << factor.out;
   EXPECT_NE(factor.out.find("--safety-factor"), std::string::npos) << factor.out;
   EXPECT_FALSE(fs::exists("/tmp/skein_identify_never/identify.json"));

@@ -1,5 +1,7 @@
 // Scenario loading and validation: every file in scenarios/ loads with every variant, and bad
 // input is refused before any run with a message naming the file, the field path and the value.
+#include "cosim/scenario.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -8,7 +10,6 @@
 #include <string>
 
 #include "cosim/run.h"
-#include "cosim/scenario.h"
 
 namespace fs = std::filesystem;
 using namespace skein::cosim;
@@ -20,7 +21,8 @@ const fs::path kRepo = SKEIN_SOURCE_DIR;
 // A fresh folder under the system temp dir (unique per test).
 fs::path temp_dir(const std::string& name) {
   std::random_device rd;
-  fs::path d = fs::temp_directory_path() / ("skein_cosim_test_" + name + "_" + std::to_string(rd()));
+  fs::path d =
+      fs::temp_directory_path() / ("skein_cosim_test_" + name + "_" + std::to_string(rd()));
   fs::create_directories(d);
   return d;
 }
@@ -141,9 +143,11 @@ TEST(ScenarioValidation, BaseIsValid) {
 
 TEST(ScenarioValidation, MissingMeshNamesFieldAndFile) {
   fs::path d = temp_dir("mesh");
-  fs::path f = write(d, replace(base_yaml(), "obstacles/box_prism.obj", "obstacles/no_such_mesh.obj"));
+  fs::path f =
+      write(d, replace(base_yaml(), "obstacles/box_prism.obj", "obstacles/no_such_mesh.obj"));
   std::string e = load_error(f);
-  EXPECT_NE(e.find(f.string() + ": obstacles[0].mesh: mesh file not found"), std::string::npos) << e;
+  EXPECT_NE(e.find(f.string() + ": obstacles[0].mesh: mesh file not found"), std::string::npos)
+      << e;
   EXPECT_NE(e.find("no_such_mesh.obj"), std::string::npos) << e;
 }
 
@@ -165,38 +169,54 @@ TEST(ScenarioValidation, TargetOutsideTheWorkspace) {
 
 TEST(ScenarioValidation, UpdateSequenceNamingAMissingVehicle) {
   fs::path d = temp_dir("seq");
-  fs::path f = write(d, replace(base_yaml(), "update_sequence: [leader, wing]", "update_sequence: [leader, wingman7]"));
+  fs::path f = write(d, replace(base_yaml(), "update_sequence: [leader, wing]",
+                                "update_sequence: [leader, wingman7]"));
   std::string e = load_error(f);
-  EXPECT_NE(e.find("controller.update_sequence[1]: names no vehicle (vehicles: leader, wing), got wingman7"),
-            std::string::npos)
+  EXPECT_NE(
+      e.find(
+          "controller.update_sequence[1]: names no vehicle (vehicles: leader, wing), got wingman7"),
+      std::string::npos)
       << e;
 }
 
 TEST(ScenarioValidation, UpdateSequenceThatNeverUpdatesAVehicle) {
   fs::path d = temp_dir("seq2");
-  fs::path f = write(d, replace(base_yaml(), "update_sequence: [leader, wing]", "update_sequence: [leader]"));
+  fs::path f = write(
+      d, replace(base_yaml(), "update_sequence: [leader, wing]", "update_sequence: [leader]"));
   std::string e = load_error(f);
-  EXPECT_NE(e.find("controller.update_sequence: update_sequence = leader: never updates vehicle 'wing'"), std::string::npos) << e;
+  EXPECT_NE(
+      e.find("controller.update_sequence: update_sequence = leader: never updates vehicle 'wing'"),
+      std::string::npos)
+      << e;
 }
 
 TEST(ScenarioValidation, MalformedValues) {
   fs::path d = temp_dir("malformed");
   {
-    std::string e = load_error(write(d, replace(base_yaml(), "horizon: 3", "horizon: 0"), "a.yaml"));
-    EXPECT_NE(e.find("a.yaml: controller.horizon: must be in [1, 50], got 0"), std::string::npos) << e;
+    std::string e =
+        load_error(write(d, replace(base_yaml(), "horizon: 3", "horizon: 0"), "a.yaml"));
+    EXPECT_NE(e.find("a.yaml: controller.horizon: must be in [1, 50], got 0"), std::string::npos)
+        << e;
   }
   {
-    std::string e = load_error(write(d, replace(base_yaml(), "horizon: 3", "horizon: three"), "b.yaml"));
+    std::string e =
+        load_error(write(d, replace(base_yaml(), "horizon: 3", "horizon: three"), "b.yaml"));
     EXPECT_NE(e.find("controller.horizon: must be an integer, got three"), std::string::npos) << e;
   }
   {
-    std::string e = load_error(write(d, replace(base_yaml(), "position_m: [0, -1]", "position_m: [0, -1, 2, 3]"), "c.yaml"));
-    EXPECT_NE(e.find("vehicles[1].position_m: must have 2 numbers, got [0, -1, 2, 3]"), std::string::npos) << e;
+    std::string e = load_error(write(
+        d, replace(base_yaml(), "position_m: [0, -1]", "position_m: [0, -1, 2, 3]"), "c.yaml"));
+    EXPECT_NE(e.find("vehicles[1].position_m: must have 2 numbers, got [0, -1, 2, 3]"),
+              std::string::npos)
+        << e;
   }
   {
     // the physics step must divide the tick exactly
-    std::string e = load_error(write(d, replace(base_yaml(), "step_s: 0.0025", "step_s: 0.003"), "d.yaml"));
-    EXPECT_NE(e.find("controller.tick_s: must be a whole multiple of physics.step_s"), std::string::npos) << e;
+    std::string e =
+        load_error(write(d, replace(base_yaml(), "step_s: 0.0025", "step_s: 0.003"), "d.yaml"));
+    EXPECT_NE(e.find("controller.tick_s: must be a whole multiple of physics.step_s"),
+              std::string::npos)
+        << e;
   }
   {
     std::string e = load_error(write(d, "name: [unclosed\n", "e.yaml"));
@@ -206,7 +226,8 @@ TEST(ScenarioValidation, MalformedValues) {
 
 TEST(ScenarioValidation, UnknownKeysAreErrors) {
   fs::path d = temp_dir("unknown");
-  std::string e = load_error(write(d, replace(base_yaml(), "horizon: 3", "horizon: 3\n  horizn: 4")));
+  std::string e =
+      load_error(write(d, replace(base_yaml(), "horizon: 3", "horizon: 3\n  horizn: 4")));
   EXPECT_NE(e.find("controller.horizn: unknown key"), std::string::npos) << e;
   e = load_error(write(d, base_yaml() + "colour: red\n", "top.yaml"));
   EXPECT_NE(e.find("top.yaml: colour: unknown key"), std::string::npos) << e;
@@ -218,7 +239,9 @@ TEST(ScenarioValidation, SetOverridesUseTheSameValidation) {
   LoadOptions lo;
   lo.overrides = {"controller.horizon=0"};
   std::string e = load_error(f, lo);
-  EXPECT_NE(e.find("(--set controller.horizon=0): controller.horizon: must be in [1, 50], got 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("(--set controller.horizon=0): controller.horizon: must be in [1, 50], got 0"),
+            std::string::npos)
+      << e;
   lo.overrides = {"controller.horizn=4"};
   e = load_error(f, lo);
   EXPECT_NE(e.find("controller.horizn: unknown key"), std::string::npos) << e;
@@ -241,13 +264,17 @@ TEST(ScenarioValidation, UnknownVariantListsTheKnownOnes) {
 
 TEST(ScenarioValidation, TimelineChecksGroupsAndTicks) {
   fs::path d = temp_dir("timeline");
-  std::string y = base_yaml() + "timeline:\n  - at_s: 0.55\n    set_target: {group: fleet, target_m: [5, 0]}\n";
+  std::string y =
+      base_yaml() + "timeline:\n  - at_s: 0.55\n    set_target: {group: fleet, target_m: [5, 0]}\n";
   std::string e = load_error(write(d, y, "a.yaml"));
-  EXPECT_NE(e.find("timeline[0].at_s: must be a whole multiple of controller.tick_s"), std::string::npos) << e;
+  EXPECT_NE(e.find("timeline[0].at_s: must be a whole multiple of controller.tick_s"),
+            std::string::npos)
+      << e;
   y = base_yaml() + "timeline:\n  - at_s: 0.5\n    set_target: {group: flet, target_m: [5, 0]}\n";
   e = load_error(write(d, y, "b.yaml"));
-  EXPECT_NE(e.find("timeline[0].set_target.group: names no group at this time (groups: fleet), got flet"),
-            std::string::npos)
+  EXPECT_NE(
+      e.find("timeline[0].set_target.group: names no group at this time (groups: fleet), got flet"),
+      std::string::npos)
       << e;
 }
 
@@ -258,7 +285,8 @@ TEST(OutputFolder, ExistingNonEmptyFolderIsRefusedWithoutOverwrite) {
     prepare_output_dir(d, false);
     FAIL() << "expected a refusal";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("output folder exists and is not empty (pass --overwrite"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("output folder exists and is not empty (pass --overwrite"),
+              std::string::npos)
         << e.what();
   }
   std::ofstream(d / "notes.txt") << "mine";
@@ -276,7 +304,8 @@ TEST(FormationShapes, TheFileFillsTheControllersOneDescription) {
   const auto at = y.find("groups:");
   ASSERT_NE(at, std::string::npos);
   y = y.substr(0, at) +
-      "groups:\n  - {name: fleet, leader: leader, members: [wing], shape: custom, separations_m: {wing: [-1, 2]}}\n";
+      "groups:\n  - {name: fleet, leader: leader, members: [wing], shape: custom, separations_m: "
+      "{wing: [-1, 2]}}\n";
   const Scenario s = load_scenario(write(d, y, "c.yaml"));
   ASSERT_EQ(s.controller.groups.size(), 1u);
   const auto& f = s.controller.groups[0].formation;

@@ -3,7 +3,8 @@
 //
 // Input: the first byte picks the file extension (byte % 3: 0 obj, 1 stl, 2 ply; the seeds use
 // '0', '1', '2'), the remaining bytes are the file. std::invalid_argument (MeshLoadError is one)
-// is the documented refusal; anything else that escapes, a crash or a sanitizer report is a finding.
+// is the documented refusal; anything else that escapes, a crash or a sanitizer report is a
+// finding.
 #include <array>
 #include <cstdint>
 #include <stdexcept>

@@ -78,7 +78,8 @@ bool run_isolated(const Input& in, double timeout_s, long rss_limit_mb) {
   }
   bool clean = true;
   if (WIFSIGNALED(status)) {
-    std::fprintf(stderr, "  FINDING: killed by signal %d (%s)\n", WTERMSIG(status), strsignal(WTERMSIG(status)));
+    std::fprintf(stderr, "  FINDING: killed by signal %d (%s)\n", WTERMSIG(status),
+                 strsignal(WTERMSIG(status)));
     clean = false;
   } else if (WEXITSTATUS(status) != 0) {
     // 1 is also what ASan/UBSan exit with after a report (printed above by the child)

@@ -2,12 +2,12 @@
 //
 // Input: YAML bytes, optionally followed by a line "---overrides---" and then one `--set`
 // override "key.path=value" per line; a line "@variant=NAME" there selects a variant instead
-// (so the variant merge is fuzzed too; "@" cannot start a key path). The YAML goes to a file in a private temp folder (the
-// loader takes a path) and load_scenario() runs on it with the overrides, meshes checked against
-// the repo's assets/. std::invalid_argument is the documented way to refuse an input; any other
-// exception escapes and, like a crash, a sanitizer report, a timeout or an OOM, is a finding.
-// A scenario that loads must also keep the promises cosim/scenario.h makes about derived fields
-// (check_loaded below): a value the loader let through wrong is a finding too.
+// (so the variant merge is fuzzed too; "@" cannot start a key path). The YAML goes to a file in a
+// private temp folder (the loader takes a path) and load_scenario() runs on it with the overrides,
+// meshes checked against the repo's assets/. std::invalid_argument is the documented way to refuse
+// an input; any other exception escapes and, like a crash, a sanitizer report, a timeout or an OOM,
+// is a finding. A scenario that loads must also keep the promises cosim/scenario.h makes about
+// derived fields (check_loaded below): a value the loader let through wrong is a finding too.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -75,11 +75,13 @@ void check_loaded(const skein::cosim::Scenario& sc) {
     throw std::logic_error("loaded scenario breaks an invariant: " + what);
   };
   auto ratio_ok = [](int64_t n, double step, double total) {
-    return n >= 1 && std::abs(static_cast<double>(n) * step - total) <= 1e-9 * std::max(1.0, std::abs(total)) * 2;
+    return n >= 1 && std::abs(static_cast<double>(n) * step - total) <=
+                         1e-9 * std::max(1.0, std::abs(total)) * 2;
   };
   if (sc.dims != 2 && sc.dims != 3) fail("dims = " + std::to_string(sc.dims));
   if (!ratio_ok(sc.steps_per_tick, sc.physics_step_s, sc.controller.tick_s))
-    fail("steps_per_tick = " + std::to_string(sc.steps_per_tick) + " is not tick_s / physics_step_s");
+    fail("steps_per_tick = " + std::to_string(sc.steps_per_tick) +
+         " is not tick_s / physics_step_s");
   if (!ratio_ok(sc.total_steps, sc.physics_step_s, sc.duration_s))
     fail("total_steps = " + std::to_string(sc.total_steps) + " is not duration_s / physics_step_s");
   if (sc.controller.horizon < 1 || sc.controller.horizon > 50)

@@ -22,13 +22,17 @@ using test::random_rotation;
 
 // min over z in [z_lo, z_hi] of max_f (a_f'(q, z) − b_f): ≤ 0 iff the vertical line through q
 // meets P inside the slab. The function is convex in z: golden-section search.
-double vertical_line_violation(const ConvexPolytope& P, const Eigen::Vector2d& q, double z_lo, double z_hi) {
+double vertical_line_violation(const ConvexPolytope& P, const Eigen::Vector2d& q, double z_lo,
+                               double z_hi) {
   auto g = [&](double z) { return (P.A() * Eigen::Vector3d(q.x(), q.y(), z) - P.b()).maxCoeff(); };
   double lo = z_lo, hi = z_hi;
   const double r = (std::sqrt(5.0) - 1) / 2;
   for (int it = 0; it < 200 && hi - lo > 0; ++it) {
     const double a = hi - r * (hi - lo), b = lo + r * (hi - lo);
-    if (g(a) <= g(b)) hi = b; else lo = a;
+    if (g(a) <= g(b))
+      hi = b;
+    else
+      lo = a;
   }
   return std::min({g(lo), g(hi), g(z_lo), g(z_hi)});
 }
@@ -55,7 +59,8 @@ std::vector<Eigen::Vector3d> sample_slab(const ConvexPolytope& P, double z_lo, d
     }
     return Eigen::Vector3d(p / w);
   };
-  const double zmin = std::max(z_lo, P.bounding_box().min().z()), zmax = std::min(z_hi, P.bounding_box().max().z());
+  const double zmin = std::max(z_lo, P.bounding_box().min().z()),
+               zmax = std::min(z_hi, P.bounding_box().max().z());
   for (int tries = 0; static_cast<int>(out.size()) < n && tries < 50 * n; ++tries) {
     const double z0 = zmin + u(rng) * (zmax - zmin);
     const Eigen::Vector3d a = random_point(), b = random_point();
@@ -89,7 +94,8 @@ void expect_footprint_of(const ConvexPolytope& P, double z_lo, double z_hi, std:
   for (const auto& p : pts) worst = std::max(worst, (f->A * p.head<2>() - f->b).maxCoeff());
   EXPECT_LE(worst, 1e-12 * scale);
   // (2) every corner is the projection of a point of P ∩ slab
-  for (const auto& q : f->vertices_xy_m) EXPECT_LE(vertical_line_violation(P, q, z_lo, z_hi), 1e-9 * scale) << q.transpose();
+  for (const auto& q : f->vertices_xy_m)
+    EXPECT_LE(vertical_line_violation(P, q, z_lo, z_hi), 1e-9 * scale) << q.transpose();
   // the rows are tight on the corners (the polygon is their hull, not bigger), corners CCW
   for (int r = 0; r < f->A.rows(); ++r) {
     double h = -1e300;
@@ -99,7 +105,8 @@ void expect_footprint_of(const ConvexPolytope& P, double z_lo, double z_hi, std:
   const auto& V = f->vertices_xy_m;
   if (V.size() >= 3) {
     for (std::size_t k = 0; k < V.size(); ++k) {
-      const Eigen::Vector2d a = V[(k + 1) % V.size()] - V[k], b = V[(k + 2) % V.size()] - V[(k + 1) % V.size()];
+      const Eigen::Vector2d a = V[(k + 1) % V.size()] - V[k],
+                            b = V[(k + 2) % V.size()] - V[(k + 1) % V.size()];
       EXPECT_GT(a.x() * b.y() - a.y() * b.x(), 0.0) << "corner " << k + 1 << " is not a left turn";
     }
   }
@@ -131,10 +138,12 @@ TEST(Footprint, RandomPolytopesPosesAndSlabsAgainstSampledReference) {
     const int n = 5 + trial % 30;
     const Eigen::Vector3d half(0.2 + 2 * pos(rng), 0.2 + 2 * pos(rng), 0.2 + 2 * pos(rng));
     std::vector<Eigen::Vector3d> pts;
-    for (int i = 0; i < n; ++i) pts.emplace_back(half.x() * u(rng), half.y() * u(rng), half.z() * u(rng));
+    for (int i = 0; i < n; ++i)
+      pts.emplace_back(half.x() * u(rng), half.y() * u(rng), half.z() * u(rng));
     const auto P0 = ConvexPolytope::from_points(pts);
-    const auto P = P0.transformed(random_rotation(rng), Eigen::Vector3d(10 * u(rng), 10 * u(rng), 5 * u(rng)),
-                                  0.5 + 2 * pos(rng));
+    const auto P =
+        P0.transformed(random_rotation(rng), Eigen::Vector3d(10 * u(rng), 10 * u(rng), 5 * u(rng)),
+                       0.5 + 2 * pos(rng));
     const auto box = P.bounding_box();
     const double zmin = box.min().z(), zmax = box.max().z(), H = zmax - zmin;
     // slabs: inside, straddling the bottom or top, covering everything, of zero thickness
@@ -145,15 +154,18 @@ TEST(Footprint, RandomPolytopesPosesAndSlabsAgainstSampledReference) {
                                {zmin - 1, zmax + 1},
                                {a, a}};
     for (const auto& s : kinds) {
-      expect_footprint_of(P, s[0], s[1], rng, "trial " + std::to_string(trial) + " slab [" + std::to_string(s[0]) +
-                                                   ", " + std::to_string(s[1]) + "]", 600);
+      expect_footprint_of(P, s[0], s[1], rng,
+                          "trial " + std::to_string(trial) + " slab [" + std::to_string(s[0]) +
+                              ", " + std::to_string(s[1]) + "]",
+                          600);
       thin += s[0] == s[1];
     }
     // the zero-thickness slab is the horizontal cut: equal to {p_xy : A_xy p_xy <= b − a_z z0}
     // evaluated from P's half-spaces (the planar cut the controller used to make)
     const auto f = P.footprint_xy(a, a);
     for (const auto& q : f->vertices_xy_m) {
-      EXPECT_LE((P.A() * Eigen::Vector3d(q.x(), q.y(), a) - P.b()).maxCoeff(), 1e-9 * std::max(1.0, box.diagonal().norm()));
+      EXPECT_LE((P.A() * Eigen::Vector3d(q.x(), q.y(), a) - P.b()).maxCoeff(),
+                1e-9 * std::max(1.0, box.diagonal().norm()));
       ++cut;
     }
   }
@@ -163,7 +175,8 @@ TEST(Footprint, RandomPolytopesPosesAndSlabsAgainstSampledReference) {
 
 TEST(Footprint, OctahedronAnalytic) {
   // |x| + |y| + |z| <= 1
-  const auto P = ConvexPolytope::from_points({{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}});
+  const auto P = ConvexPolytope::from_points(
+      {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}});
   std::mt19937_64 rng(3);
   {  // a band through the equator: the widest cross-section, the square |x| + |y| <= 1
     const auto f = P.footprint_xy(-0.2, 0.6);
@@ -198,7 +211,8 @@ TEST(Footprint, SkewedOctahedronAnalytic) {
   // equator square |x| + |y| <= 1 at z = 0, apexes (1.2, 0.6, 1) (outside the square's shadow)
   // and (-0.4, 0, -1) (inside it)
   const Eigen::Vector3d top(1.2, 0.6, 1), bottom(-0.4, 0, -1);
-  const auto P = ConvexPolytope::from_points({{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, top, bottom});
+  const auto P =
+      ConvexPolytope::from_points({{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, top, bottom});
   ASSERT_FALSE(P.is_vertical_prism());
   EXPECT_THROW(P.faces_xy(), std::invalid_argument);
   std::mt19937_64 rng(5);
@@ -213,7 +227,8 @@ TEST(Footprint, SkewedOctahedronAnalytic) {
     const auto f = P.footprint_xy(0.5, 0.5);
     ASSERT_TRUE(f);
     std::vector<Eigen::Vector2d> e;
-    for (const Eigen::Vector2d& c : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1), Eigen::Vector2d(0, -1)})
+    for (const Eigen::Vector2d& c : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0),
+                                     Eigen::Vector2d(0, 1), Eigen::Vector2d(0, -1)})
       e.push_back(0.5 * c + 0.5 * top.head<2>());
     expect_corners(*f, e);
     expect_footprint_of(P, 0.5, 0.5, rng, "cut at 0.5");
@@ -223,7 +238,8 @@ TEST(Footprint, SkewedOctahedronAnalytic) {
     ASSERT_TRUE(f);
     std::vector<Eigen::Vector2d> pts;
     for (const double t : {0.25, 0.75})
-      for (const Eigen::Vector2d& c : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1), Eigen::Vector2d(0, -1)})
+      for (const Eigen::Vector2d& c : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0),
+                                       Eigen::Vector2d(0, 1), Eigen::Vector2d(0, -1)})
         pts.push_back((1 - t) * c + t * top.head<2>());
     // which of the 8 are corners: those not inside the hull of the others; the footprint's
     // polygon must contain all 8 and its corners must be among them
@@ -241,7 +257,8 @@ TEST(Footprint, TiltedBoxAnalytic) {
   // [-1, 1] x [-0.5, 0.5] x [-0.5, 0.5] rotated 45° about y: at z = 0 the section spans
   // x in ±0.5·√2; its whole shadow spans x in ±(cos + 0.5 sin) = ±0.75·√2; y stays ±0.5.
   const auto B = ConvexPolytope::box(Eigen::Vector3d(-1, -0.5, -0.5), Eigen::Vector3d(1, 0.5, 0.5));
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const Eigen::Vector3d p(3, -2, 1);
   const auto P = B.transformed(R, p);
   ASSERT_FALSE(P.is_vertical_prism());
@@ -250,25 +267,32 @@ TEST(Footprint, TiltedBoxAnalytic) {
   {
     const auto f = P.footprint_xy(1.0, 1.0);
     ASSERT_TRUE(f);
-    expect_corners(*f, {{3 - 0.5 * s, -2.5}, {3 + 0.5 * s, -2.5}, {3 + 0.5 * s, -1.5}, {3 - 0.5 * s, -1.5}});
+    expect_corners(
+        *f, {{3 - 0.5 * s, -2.5}, {3 + 0.5 * s, -2.5}, {3 + 0.5 * s, -1.5}, {3 - 0.5 * s, -1.5}});
     expect_footprint_of(P, 1.0, 1.0, rng, "cut through the centre");
   }
   {
     const auto f = P.footprint_xy(-10, 10);
     ASSERT_TRUE(f);
-    expect_corners(*f, {{3 - 0.75 * s, -2.5}, {3 + 0.75 * s, -2.5}, {3 + 0.75 * s, -1.5}, {3 - 0.75 * s, -1.5}});
+    expect_corners(
+        *f,
+        {{3 - 0.75 * s, -2.5}, {3 + 0.75 * s, -2.5}, {3 + 0.75 * s, -1.5}, {3 - 0.75 * s, -1.5}});
   }
   {  // a band of half-height 0.2 about the centre: x in ±(0.5·√2 + 0.2) (the section slides
      // 1 m in x per metre of z along the 45° faces)
     const auto f = P.footprint_xy(0.8, 1.2);
     ASSERT_TRUE(f);
-    expect_corners(*f, {{3 - 0.5 * s - 0.2, -2.5}, {3 + 0.5 * s + 0.2, -2.5}, {3 + 0.5 * s + 0.2, -1.5}, {3 - 0.5 * s - 0.2, -1.5}});
+    expect_corners(*f, {{3 - 0.5 * s - 0.2, -2.5},
+                        {3 + 0.5 * s + 0.2, -2.5},
+                        {3 + 0.5 * s + 0.2, -1.5},
+                        {3 - 0.5 * s - 0.2, -1.5}});
     expect_footprint_of(P, 0.8, 1.2, rng, "band about the centre");
   }
 }
 
 TEST(Footprint, SlabMissingThePolytopeAndBadBounds) {
-  const auto P = ConvexPolytope::from_points({{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0.3, 0, 1}, {0, 0, -1}});
+  const auto P = ConvexPolytope::from_points(
+      {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0.3, 0, 1}, {0, 0, -1}});
   EXPECT_FALSE(P.footprint_xy(1.0 + 1e-9, 3.0).has_value());
   EXPECT_FALSE(P.footprint_xy(-5.0, -1.0 - 1e-9).has_value());
   EXPECT_TRUE(P.footprint_xy(1.0, 3.0).has_value());
@@ -289,7 +313,8 @@ TEST(Footprint, SlabMissingThePolytopeAndBadBounds) {
 TEST(Footprint, SkewOctahedronAsset) {
   const auto r = load_mesh(test::asset("skew_octahedron.obj"));
   EXPECT_FALSE(r.hulled);
-  const auto P = ConvexPolytope::from_mesh(r.mesh).transformed(Eigen::Matrix3d::Identity(), Eigen::Vector3d(20, 0, 1));
+  const auto P = ConvexPolytope::from_mesh(r.mesh).transformed(Eigen::Matrix3d::Identity(),
+                                                               Eigen::Vector3d(20, 0, 1));
   ASSERT_FALSE(P.is_vertical_prism());
   std::mt19937_64 rng(13);
   // band [1.2, 1.3] (z 0.2..0.3 in the file): the hull of the two end sections, each the equator
@@ -299,9 +324,11 @@ TEST(Footprint, SkewOctahedronAsset) {
   std::vector<Eigen::Vector2d> pts;
   const Eigen::Vector2d apex(0.6, 0.3), off(20, 0);
   for (const double t : {0.4, 0.6})
-    for (const Eigen::Vector2d& c : {Eigen::Vector2d(0.5, 0), Eigen::Vector2d(-0.5, 0), Eigen::Vector2d(0, 0.5), Eigen::Vector2d(0, -0.5)})
+    for (const Eigen::Vector2d& c : {Eigen::Vector2d(0.5, 0), Eigen::Vector2d(-0.5, 0),
+                                     Eigen::Vector2d(0, 0.5), Eigen::Vector2d(0, -0.5)})
       pts.push_back(off + (1 - t) * c + t * apex);
-  for (const auto& p : pts) EXPECT_LE((f->A * p - f->b).maxCoeff(), 1e-6) << p.transpose();  // float-rounded file
+  for (const auto& p : pts)
+    EXPECT_LE((f->A * p - f->b).maxCoeff(), 1e-6) << p.transpose();  // float-rounded file
   for (const auto& q : f->vertices_xy_m) {
     double d = 1e300;
     for (const auto& p : pts) d = std::min(d, (p - q).norm());
@@ -311,15 +338,19 @@ TEST(Footprint, SkewOctahedronAsset) {
   EXPECT_FALSE(P.footprint_xy(1.5 + 1e-6, 3).has_value());
 }
 
-// Prisms (every paper case): identical rows to faces_xy(), bit for bit, for any slab that meets them.
+// Prisms (every paper case): identical rows to faces_xy(), bit for bit, for any slab that meets
+// them.
 TEST(Footprint, VerticalPrismIsFacesXYBitForBit) {
-  std::vector<ConvexPolytope> prisms = {ConvexPolytope::prism({{0, 0}, {2, 0}, {0, 1}}, -1, 2),
-                                        ConvexPolytope::box(Eigen::Vector3d(-1, -2, 0), Eigen::Vector3d(3, 1, 3))};
-  for (const char* name : {"triangle_prism.obj", "hex_prism.obj", "pillar.obj", "obstacles/hexagon_prism.obj",
-                           "obstacles/box_prism.obj", "obstacles/triangle_prism.obj"}) {
+  std::vector<ConvexPolytope> prisms = {
+      ConvexPolytope::prism({{0, 0}, {2, 0}, {0, 1}}, -1, 2),
+      ConvexPolytope::box(Eigen::Vector3d(-1, -2, 0), Eigen::Vector3d(3, 1, 3))};
+  for (const char* name :
+       {"triangle_prism.obj", "hex_prism.obj", "pillar.obj", "obstacles/hexagon_prism.obj",
+        "obstacles/box_prism.obj", "obstacles/triangle_prism.obj"}) {
     const auto r = load_mesh(test::asset(name));
     std::vector<Eigen::Vector3d> pts;  // as the scenario places them: per-axis scale, then offset
-    for (const auto& v : r.mesh.vertices_m) pts.push_back(Eigen::Vector3d(32, 1, 0) + Eigen::Vector3d(2, 3, 1.5).cwiseProduct(v));
+    for (const auto& v : r.mesh.vertices_m)
+      pts.push_back(Eigen::Vector3d(32, 1, 0) + Eigen::Vector3d(2, 3, 1.5).cwiseProduct(v));
     prisms.push_back(ConvexPolytope::from_points(pts));
   }
   for (std::size_t i = 0; i < prisms.size(); ++i) {
@@ -327,8 +358,11 @@ TEST(Footprint, VerticalPrismIsFacesXYBitForBit) {
     ASSERT_TRUE(P.is_vertical_prism()) << i;
     const FacesXY g = P.faces_xy();
     const double z0 = P.bounding_box().min().z(), z1 = P.bounding_box().max().z();
-    for (const auto& [lo, hi] : std::vector<std::pair<double, double>>{{z0, z1}, {0.5 * (z0 + z1) - 0.1, 0.5 * (z0 + z1) + 0.1},
-                                                                        {z1 - 0.01, z1 + 5}, {z0 - 5, z0}}) {
+    for (const auto& [lo, hi] :
+         std::vector<std::pair<double, double>>{{z0, z1},
+                                                {0.5 * (z0 + z1) - 0.1, 0.5 * (z0 + z1) + 0.1},
+                                                {z1 - 0.01, z1 + 5},
+                                                {z0 - 5, z0}}) {
       const auto f = P.footprint_xy(lo, hi);
       ASSERT_TRUE(f) << i;
       ASSERT_EQ(f->A.rows(), g.A.rows());

@@ -23,14 +23,19 @@ void expect_agreement_on_random_poses(const std::string& asset, bool box, uint64
   EXPECT_EQ(st.fcl_failures, 0);
   EXPECT_LE(st.max_distance_error_m, 1e-6) << st.first_failure;
   EXPECT_LE(st.max_depth_error_m, 1e-6);
-  std::printf("%s %s: %d separated, %d overlapping, max distance error %.3g m, max depth error %.3g m\n",
-              asset.c_str(), box ? "box" : "sphere", st.separated, st.overlapping, st.max_distance_error_m,
-              st.max_depth_error_m);
+  std::printf(
+      "%s %s: %d separated, %d overlapping, max distance error %.3g m, max depth error %.3g m\n",
+      asset.c_str(), box ? "box" : "sphere", st.separated, st.overlapping, st.max_distance_error_m,
+      st.max_depth_error_m);
 }
 
-TEST_P(RandomPosesFull, SphereAgreesWithExactReference) { expect_agreement_on_random_poses(GetParam(), false, 99); }
+TEST_P(RandomPosesFull, SphereAgreesWithExactReference) {
+  expect_agreement_on_random_poses(GetParam(), false, 99);
+}
 
-TEST_P(RandomPosesFull, BoxAgreesWithExactReference) { expect_agreement_on_random_poses(GetParam(), true, 98); }
+TEST_P(RandomPosesFull, BoxAgreesWithExactReference) {
+  expect_agreement_on_random_poses(GetParam(), true, 98);
+}
 
 INSTANTIATE_TEST_SUITE_P(Assets, RandomPosesFull, ::testing::ValuesIn(test::obstacle_assets()),
                          [](const auto& info) {

@@ -8,8 +8,9 @@
 namespace skein::geometry::test {
 
 const std::vector<std::string>& obstacle_assets() {
-  static const std::vector<std::string> names{"triangle_prism.obj", "hex_prism.obj", "box.stl", "pillar.obj",
-                                              "rock.ply", "thin_wall.stl", "l_shape.obj"};
+  static const std::vector<std::string> names{
+      "triangle_prism.obj", "hex_prism.obj", "box.stl",    "pillar.obj",
+      "rock.ply",           "thin_wall.stl", "l_shape.obj"};
   return names;
 }
 
@@ -17,10 +18,12 @@ ConvexPolytope load_obstacle(const std::string& name) {
   return ConvexPolytope::from_mesh(load_mesh(asset(name)).mesh);
 }
 
-AgreementStats compare_random_poses(const std::string& asset_name, bool box_vehicle, int n, uint64_t seed) {
+AgreementStats compare_random_poses(const std::string& asset_name, bool box_vehicle, int n,
+                                    uint64_t seed) {
   const ConvexPolytope obstacle = load_obstacle(asset_name);
   const double radius = 0.15;
-  const ConvexPolytope body = ConvexPolytope::box(Eigen::Vector3d(-0.15, -0.1, -0.05), Eigen::Vector3d(0.15, 0.1, 0.05));
+  const ConvexPolytope body =
+      ConvexPolytope::box(Eigen::Vector3d(-0.15, -0.1, -0.05), Eigen::Vector3d(0.15, 0.1, 0.05));
   VehicleShape shape;
   shape.radius_m = radius;
   if (box_vehicle) shape.body = body;
@@ -41,8 +44,9 @@ AgreementStats compare_random_poses(const std::string& asset_name, bool box_vehi
     const Eigen::Vector3d p(ux(rng), uy(rng), uz(rng));
     const Eigen::Matrix3d R = box_vehicle ? random_rotation(rng) : Eigen::Matrix3d::Identity();
     const double got = gt.vehicle_obstacle_clearance(0, p, R, 0);
-    const double ref = box_vehicle ? ref_convex_signed_distance(transformed(ref_body, R, p), ref_obstacle)
-                                   : ref_point_signed_distance(ref_obstacle, p) - radius;
+    const double ref = box_vehicle
+                           ? ref_convex_signed_distance(transformed(ref_body, R, p), ref_obstacle)
+                           : ref_point_signed_distance(ref_obstacle, p) - radius;
     ++st.n;
     if (std::isnan(got)) {
       ++st.fcl_failures;
@@ -62,7 +66,8 @@ AgreementStats compare_random_poses(const std::string& asset_name, bool box_vehi
       st.max_distance_error_m = std::max(st.max_distance_error_m, err);
       if (err > 1e-6 && st.first_failure.empty()) {
         std::ostringstream s;
-        s << "distance error " << err << " at p = " << p.transpose() << ": fcl " << got << ", ref " << ref;
+        s << "distance error " << err << " at p = " << p.transpose() << ": fcl " << got << ", ref "
+          << ref;
         st.first_failure = s.str();
       }
     } else {

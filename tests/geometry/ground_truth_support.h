@@ -27,6 +27,7 @@ ConvexPolytope load_obstacle(const std::string& name);
 
 // n poses of a sphere (r = 0.15 m) or a box (0.3 x 0.2 x 0.1 m, random orientation) around the
 // asset, FCL (through GroundTruth) against the exact reference.
-AgreementStats compare_random_poses(const std::string& asset_name, bool box_vehicle, int n, uint64_t seed);
+AgreementStats compare_random_poses(const std::string& asset_name, bool box_vehicle, int n,
+                                    uint64_t seed);
 
 }  // namespace skein::geometry::test

@@ -56,12 +56,14 @@ INSTANTIATE_TEST_SUITE_P(Assets, RandomPoses, ::testing::ValuesIn(obstacle_asset
 
 TEST(GroundTruth, AnswerUnchangedWhenObjectsAreSwapped) {
   std::mt19937_64 rng(77);
-  const ConvexPolytope body = ConvexPolytope::box(Eigen::Vector3d(-0.15, -0.1, -0.05), Eigen::Vector3d(0.15, 0.1, 0.05));
+  const ConvexPolytope body =
+      ConvexPolytope::box(Eigen::Vector3d(-0.15, -0.1, -0.05), Eigen::Vector3d(0.15, 0.1, 0.05));
   for (const auto& name : obstacle_assets()) {
     const ConvexPolytope obstacle = load_obstacle(name);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     for (int i = 0; i < 300; ++i) {
-      const auto B = body.transformed(test::random_rotation(rng), Eigen::Vector3d(u(rng), u(rng), u(rng) * 0.8));
+      const auto B = body.transformed(test::random_rotation(rng),
+                                      Eigen::Vector3d(u(rng), u(rng), u(rng) * 0.8));
       const double ab = fcl_signed_distance(B, obstacle);
       const double ba = fcl_signed_distance(obstacle, B);
       ASSERT_NEAR(ab, ba, 1e-8) << name;
@@ -72,8 +74,10 @@ TEST(GroundTruth, AnswerUnchangedWhenObjectsAreSwapped) {
       s2.radius_m = 0.2;
       GroundTruth gt({}, {s1, s2});
       const Eigen::Matrix3d R = test::random_rotation(rng);
-      const double vw = gt.vehicle_vehicle_clearance(0, c, R, 1, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
-      const double wv = gt.vehicle_vehicle_clearance(1, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), 0, c, R);
+      const double vw = gt.vehicle_vehicle_clearance(0, c, R, 1, Eigen::Vector3d::Zero(),
+                                                     Eigen::Matrix3d::Identity());
+      const double wv = gt.vehicle_vehicle_clearance(1, Eigen::Vector3d::Zero(),
+                                                     Eigen::Matrix3d::Identity(), 0, c, R);
       ASSERT_NEAR(vw, wv, 1e-8);
     }
   }
@@ -87,10 +91,12 @@ TEST(GroundTruth, AnswerUnchangedUnderSymmetricRotations) {
   };
   std::mt19937_64 rng(91);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (const Sym s : {Sym{"box.stl", M_PI / 2}, Sym{"hex_prism.obj", M_PI / 3}, Sym{"triangle_prism.obj", 2 * M_PI / 3},
-                      Sym{"pillar.obj", M_PI / 2}, Sym{"thin_wall.stl", M_PI}}) {
+  for (const Sym s : {Sym{"box.stl", M_PI / 2}, Sym{"hex_prism.obj", M_PI / 3},
+                      Sym{"triangle_prism.obj", 2 * M_PI / 3}, Sym{"pillar.obj", M_PI / 2},
+                      Sym{"thin_wall.stl", M_PI}}) {
     const ConvexPolytope P = load_obstacle(s.name);
-    const Eigen::Matrix3d Rs = Eigen::AngleAxisd(s.angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Matrix3d Rs =
+        Eigen::AngleAxisd(s.angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     const ConvexPolytope Q = P.transformed(Rs, Eigen::Vector3d::Zero());
     VehicleShape sphere;
     sphere.radius_m = 0.15;
@@ -114,7 +120,8 @@ TEST(GroundTruth, TouchingOneMillimetreApartAndPenetratingHaveTheRightSign) {
     VehicleShape sphere;
     sphere.radius_m = 0.1;
     VehicleShape box;
-    box.body = ConvexPolytope::box(Eigen::Vector3d(-0.1, -0.1, -0.1), Eigen::Vector3d(0.1, 0.1, 0.1));
+    box.body =
+        ConvexPolytope::box(Eigen::Vector3d(-0.1, -0.1, -0.1), Eigen::Vector3d(0.1, 0.1, 0.1));
     GroundTruth gt({P}, {sphere, box});
     for (int f = 0; f < P.num_faces(); ++f) {
       // a point in the middle of face f, then the shape placed along its normal
@@ -123,7 +130,8 @@ TEST(GroundTruth, TouchingOneMillimetreApartAndPenetratingHaveTheRightSign) {
       c /= static_cast<double>(P.face_vertices()[f].size());
       const Eigen::Vector3d n = P.A().row(f).transpose();
       // the box aligned with the face: rotate its +z onto n, so a whole face touches
-      const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), n).toRotationMatrix();
+      const Eigen::Matrix3d R =
+          Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), n).toRotationMatrix();
       for (int shape = 0; shape < 2; ++shape) {
         for (const double gap : {0.0, 1e-3, -1e-3}) {
           const Eigen::Vector3d p = c + n * (0.1 + gap);
@@ -131,7 +139,8 @@ TEST(GroundTruth, TouchingOneMillimetreApartAndPenetratingHaveTheRightSign) {
           if (gap == 0.0) {
             EXPECT_NEAR(d, 0.0, 1e-6) << name << " face " << f << " shape " << shape;
           } else {
-            EXPECT_NEAR(d, gap, 1e-6) << name << " face " << f << " shape " << shape << " gap " << gap;
+            EXPECT_NEAR(d, gap, 1e-6)
+                << name << " face " << f << " shape " << shape << " gap " << gap;
           }
         }
       }
@@ -207,7 +216,8 @@ TEST(GroundTruth, CollisionEpisodesAndMinimumClearances) {
     const double t = k * dt;
     VehiclePoses poses;
     // (start 1 mm off the round numbers so no sample lands exactly on a touching pose)
-    poses.positions_W_m = {Eigen::Vector3d(-1.001 + v * t, 0, 0), Eigen::Vector3d(-1.001 + v * t, 3, 0),
+    poses.positions_W_m = {Eigen::Vector3d(-1.001 + v * t, 0, 0),
+                           Eigen::Vector3d(-1.001 + v * t, 3, 0),
                            Eigen::Vector3d(1.001 - v * t, 3.0, 0)};
     const auto r = gt.step(k, t, poses, dt);
     ASSERT_EQ(r.status, StepStatus::ok);
@@ -227,11 +237,11 @@ TEST(GroundTruth, CollisionEpisodesAndMinimumClearances) {
   EXPECT_NEAR(ev[1].max_penetration_depth_m, 0.198, 1e-6);
   const auto mins = gt.min_clearances();
   ASSERT_EQ(mins.size(), 3u * 1 + 3u);
-  EXPECT_NEAR(mins[0].min_clearance_m, -0.599, 1e-6);     // v0 - box
+  EXPECT_NEAR(mins[0].min_clearance_m, -0.599, 1e-6);  // v0 - box
   EXPECT_NEAR(mins[0].time_s, 0.2, 1e-9);
-  EXPECT_FALSE(mins[1].exact);                            // v1 - box: 3 m away, never narrowphased
+  EXPECT_FALSE(mins[1].exact);  // v1 - box: 3 m away, never narrowphased
   EXPECT_EQ(mins[1].physics_step, -1);
-  EXPECT_NEAR(mins[1].min_clearance_m, 0.5, 1e-12);       // the cutoff, as a lower bound
+  EXPECT_NEAR(mins[1].min_clearance_m, 0.5, 1e-12);  // the cutoff, as a lower bound
   // the vehicle-vehicle pairs follow, in order (0,1), (0,2), (1,2)
   EXPECT_EQ(mins[3].pair, (PairId{PairKind::vehicle_vehicle, 0, 1}));
   EXPECT_EQ(mins[5].pair, (PairId{PairKind::vehicle_vehicle, 1, 2}));
@@ -246,8 +256,9 @@ TEST(GroundTruth, CullingNeverHidesAPairWithinTheCutoff) {
   std::uniform_real_distribution<double> u(-4, 4);
   const auto names = obstacle_assets();
   for (int o = 0; o < 12; ++o) {
-    obstacles.push_back(load_obstacle(names[o % names.size()]).transformed(test::random_rotation(rng),
-                                                                          Eigen::Vector3d(u(rng), u(rng), u(rng) * 0.3)));
+    obstacles.push_back(load_obstacle(names[o % names.size()])
+                            .transformed(test::random_rotation(rng),
+                                         Eigen::Vector3d(u(rng), u(rng), u(rng) * 0.3)));
   }
   const int nv = 20;
   std::vector<VehicleShape> vs(nv);
@@ -266,8 +277,8 @@ TEST(GroundTruth, CullingNeverHidesAPairWithinTheCutoff) {
     gt.step(k, k * 0.0025, poses, 0.0025);
     for (int v = 0; v < nv; ++v) {
       for (std::size_t o = 0; o < obstacles.size(); ++o) {
-        brute_min[v * obstacles.size() + o] =
-            std::min(brute_min[v * obstacles.size() + o], obstacles[o].signed_distance(p[v]) - 0.15);
+        brute_min[v * obstacles.size() + o] = std::min(brute_min[v * obstacles.size() + o],
+                                                       obstacles[o].signed_distance(p[v]) - 0.15);
       }
     }
   }
@@ -278,7 +289,8 @@ TEST(GroundTruth, CullingNeverHidesAPairWithinTheCutoff) {
       const double b = brute_min[v * obstacles.size() + o];
       if (b <= opt.clearance_cutoff_m) {
         EXPECT_TRUE(m.exact) << v << " " << o;
-        EXPECT_LE(m.min_clearance_m, b + 1e-6) << v << " " << o;  // sub-step samples can only lower it
+        EXPECT_LE(m.min_clearance_m, b + 1e-6)
+            << v << " " << o;  // sub-step samples can only lower it
       } else {
         EXPECT_LE(m.min_clearance_m, b + 1e-6);
       }
@@ -294,7 +306,8 @@ TEST(GroundTruth, DeterministicAndRejectsBadInput) {
     std::vector<CollisionEvent> all;
     for (int k = 0; k < 100; ++k) {
       VehiclePoses poses;
-      for (int v = 0; v < 5; ++v) poses.positions_W_m.emplace_back(-1.0 + 0.02 * k, 0.3 * v - 0.6, 0.0);
+      for (int v = 0; v < 5; ++v)
+        poses.positions_W_m.emplace_back(-1.0 + 0.02 * k, 0.3 * v - 0.6, 0.0);
       const auto r = gt.step(k, k * 0.01, poses, 0.01);
       all.insert(all.end(), r.new_events.begin(), r.new_events.end());
     }
@@ -327,15 +340,19 @@ TEST(GroundTruth, DeterministicAndRejectsBadInput) {
 TEST(GroundTruth, RotatingBodyIsCertifiedWithItsAngularMotion) {
   // a long thin body spinning fast next to a wall: its tip sweeps into the wall between steps
   // while both end poses (tip away from the wall) are clear.
-  const ConvexPolytope wall = ConvexPolytope::box(Eigen::Vector3d(0.3, -1, -1), Eigen::Vector3d(0.35, 1, 1));
+  const ConvexPolytope wall =
+      ConvexPolytope::box(Eigen::Vector3d(0.3, -1, -1), Eigen::Vector3d(0.35, 1, 1));
   VehicleShape rod;
-  rod.body = ConvexPolytope::box(Eigen::Vector3d(-0.5, -0.01, -0.01), Eigen::Vector3d(0.5, 0.01, 0.01));
+  rod.body =
+      ConvexPolytope::box(Eigen::Vector3d(-0.5, -0.01, -0.01), Eigen::Vector3d(0.5, 0.01, 0.01));
   GroundTruth gt({wall}, {rod});
   VehiclePoses poses;
   poses.positions_W_m = {Eigen::Vector3d::Zero()};
-  poses.orientations_W = {Eigen::AngleAxisd(M_PI / 2 - 0.6, Eigen::Vector3d::UnitZ()).toRotationMatrix()};
+  poses.orientations_W = {
+      Eigen::AngleAxisd(M_PI / 2 - 0.6, Eigen::Vector3d::UnitZ()).toRotationMatrix()};
   gt.step(0, 0.0, poses, 0.01);
-  poses.orientations_W = {Eigen::AngleAxisd(-M_PI / 2 + 0.6, Eigen::Vector3d::UnitZ()).toRotationMatrix()};
+  poses.orientations_W = {
+      Eigen::AngleAxisd(-M_PI / 2 + 0.6, Eigen::Vector3d::UnitZ()).toRotationMatrix()};
   const auto r = gt.step(1, 0.01, poses, 0.01);
   EXPECT_GT(gt.clearance({PairKind::vehicle_obstacle, 0, 0}), 0.0);
   ASSERT_EQ(r.new_events.size(), 1u);
@@ -353,7 +370,8 @@ TEST(GroundTruth, SpeedBoundWidensTheCertificate) {
   // path (zero length) would certify trivially; the speed bound (0.25 m per 2.5 ms step) makes
   // the first-level bound (0.05 + 0.05 - 0.25) / 2 negative, so the step is bisected. Two levels
   // certify it ((0.1 - 0.0625) / 2 > 0); with only one allowed it stays honestly uncertified.
-  const ConvexPolytope wall = ConvexPolytope::box(Eigen::Vector3d(0, -1, -1), Eigen::Vector3d(0.05, 1, 1));
+  const ConvexPolytope wall =
+      ConvexPolytope::box(Eigen::Vector3d(0, -1, -1), Eigen::Vector3d(0.05, 1, 1));
   VehicleShape s;
   s.radius_m = 0.1;
   for (const int depth : {1, 4}) {
@@ -385,14 +403,16 @@ TEST(GroundTruth, BoxBodyTunnellingThroughTheWallIsCaught) {
   // a 4 cm box body, tumbling, crosses the 5 cm wall in one step; both end poses clear
   const ConvexPolytope wall = test::load_obstacle("thin_wall.stl");
   VehicleShape s;
-  s.body = ConvexPolytope::box(Eigen::Vector3d(-0.02, -0.02, -0.02), Eigen::Vector3d(0.02, 0.02, 0.02));
+  s.body =
+      ConvexPolytope::box(Eigen::Vector3d(-0.02, -0.02, -0.02), Eigen::Vector3d(0.02, 0.02, 0.02));
   GroundTruth gt({wall}, {s});
   VehiclePoses poses;
   poses.positions_W_m = {Eigen::Vector3d(-0.2, 0.5, 0.1)};
   poses.orientations_W = {Eigen::Matrix3d::Identity()};
   EXPECT_TRUE(gt.step(10, 0.025, poses, 0.0025).new_events.empty());
   poses.positions_W_m = {Eigen::Vector3d(0.2, 0.4, 0.1)};
-  poses.orientations_W = {Eigen::AngleAxisd(1.0, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix()};
+  poses.orientations_W = {
+      Eigen::AngleAxisd(1.0, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix()};
   const auto r = gt.step(11, 0.0275, poses, 0.0025);
   ASSERT_EQ(r.new_events.size(), 1u);
   EXPECT_TRUE(r.new_events[0].between_steps);

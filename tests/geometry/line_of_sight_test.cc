@@ -12,8 +12,9 @@ namespace skein::geometry {
 namespace {
 
 // Möller-Trumbore, closed triangle and closed segment; returns the segment parameter or -1.
-double segment_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p0,
-                        const Eigen::Vector3d& p1, const Eigen::Vector3d& p2) {
+double segment_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                        const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                        const Eigen::Vector3d& p2) {
   const Eigen::Vector3d d = b - a, e1 = p1 - p0, e2 = p2 - p0;
   const Eigen::Vector3d h = d.cross(e2);
   const double det = e1.dot(h);
@@ -29,9 +30,11 @@ double segment_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, cons
 }
 
 bool ref_blocked(const test::RefShape& s, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  if (test::ref_point_signed_distance(s, a) <= 0 || test::ref_point_signed_distance(s, b) <= 0) return true;
+  if (test::ref_point_signed_distance(s, a) <= 0 || test::ref_point_signed_distance(s, b) <= 0)
+    return true;
   for (const auto& t : s.triangles) {
-    if (segment_triangle(a, b, s.vertices[t[0]], s.vertices[t[1]], s.vertices[t[2]]) >= 0) return true;
+    if (segment_triangle(a, b, s.vertices[t[0]], s.vertices[t[1]], s.vertices[t[2]]) >= 0)
+      return true;
   }
   return false;
 }
@@ -60,7 +63,8 @@ TEST(LineOfSight, AgreesWithExactSegmentTriangleReference) {
       const bool got_visible = line_of_sight(a, b, {P});
       if (want_blocked == got_visible) {
         // allowed only for grazing segments, within rounding of the boundary
-        ASSERT_LT(std::abs(graze_margin(P, a, b)), 1e-6) << name << " " << a.transpose() << " -> " << b.transpose();
+        ASSERT_LT(std::abs(graze_margin(P, a, b)), 1e-6)
+            << name << " " << a.transpose() << " -> " << b.transpose();
         ++skipped;
       }
       (want_blocked ? blocked : clear)++;
@@ -78,12 +82,14 @@ TEST(LineOfSight, AgreesWithExactSegmentTriangleReference) {
 }
 
 TEST(LineOfSight, MarginGrowsTheObstacleAndVisibilityIsSymmetric) {
-  const ConvexPolytope box = ConvexPolytope::box(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1));
+  const ConvexPolytope box =
+      ConvexPolytope::box(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1));
   const Eigen::Vector3d a(-3, 1.2, 0), b(3, 1.2, 0);
   EXPECT_TRUE(line_of_sight(a, b, {box}));
   EXPECT_FALSE(line_of_sight(a, b, {box}, 0.25));
   EXPECT_EQ(first_blocking_obstacle(a, b, {box, box.inflated(0.5)}), 1);
-  EXPECT_FALSE(line_of_sight(Eigen::Vector3d(-3, 1, 0), Eigen::Vector3d(3, 1, 0), {box}));  // touching blocks
+  EXPECT_FALSE(line_of_sight(Eigen::Vector3d(-3, 1, 0), Eigen::Vector3d(3, 1, 0),
+                             {box}));  // touching blocks
   const std::vector<Eigen::Vector3d> pts{{-3, 0, 0}, {3, 0, 0}, {0, 3, 0}, {-3, 3, 0}};
   const auto vis = visibility_matrix(pts, {box});
   EXPECT_FALSE(vis[0][1]);

@@ -3,6 +3,7 @@
 #include "geometry/mesh.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,8 +13,6 @@
 #include <fstream>
 #include <random>
 #include <sstream>
-
-#include <unistd.h>
 
 #include "geometry/polytope.h"
 #include "tests/geometry/reference_support.h"
@@ -82,12 +81,14 @@ TEST(Mesh, AssetDimensionsAreAsDocumented) {
     const auto r = load_mesh(test::asset(e.name));
     const auto [lo, hi] = mesh_bounds(r.mesh);
     EXPECT_LT(((hi - lo) - e.size).norm(), 1e-6) << e.name;
-    EXPECT_LT(ConvexPolytope::from_mesh(r.mesh).centroid().norm(), 1e-6) << e.name << " is not centred";
+    EXPECT_LT(ConvexPolytope::from_mesh(r.mesh).centroid().norm(), 1e-6)
+        << e.name << " is not centred";
     EXPECT_NEAR(r.source_volume_m3, e.volume, 1e-6) << e.name;
   }
   // the pillar's diagonal (Case 4)
   const auto P = ConvexPolytope::from_mesh(load_mesh(test::asset("pillar.obj")).mesh);
-  EXPECT_NEAR(P.support(Eigen::Vector3d::UnitX()) + P.support(-Eigen::Vector3d::UnitX()), 1.13, 1e-6);
+  EXPECT_NEAR(P.support(Eigen::Vector3d::UnitX()) + P.support(-Eigen::Vector3d::UnitX()), 1.13,
+              1e-6);
   // the quadcopter: 250 mm class, motor-to-motor diagonal 0.25 m, rotors overhang to ~0.38 m
   MeshLoadOptions opt;
   opt.make_convex = false;
@@ -113,7 +114,7 @@ TEST(Mesh, NonConvexLShapeIsHulledWithTheRightVolumeGrowth) {
   EXPECT_NE(w.find("convex hull"), std::string::npos) << w;
   EXPECT_NE(w.find("16.6667%"), std::string::npos) << w;
   const auto P = ConvexPolytope::from_mesh(r.mesh);
-  EXPECT_EQ(P.num_faces(), 7);  // pentagonal prism
+  EXPECT_EQ(P.num_faces(), 7);                            // pentagonal prism
   EXPECT_TRUE(P.contains(Eigen::Vector3d(0.2, 0.2, 0)));  // the filled-in notch
 }
 
@@ -124,7 +125,8 @@ void expect_error(const std::string& path, const std::string& fragment) {
   } catch (const MeshLoadError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find(path), std::string::npos) << what;
-    EXPECT_NE(what.find(fragment), std::string::npos) << "expected '" << fragment << "' in: " << what;
+    EXPECT_NE(what.find(fragment), std::string::npos)
+        << "expected '" << fragment << "' in: " << what;
     EXPECT_EQ(e.path(), path);
   }
 }
@@ -134,32 +136,45 @@ TEST(Mesh, MalformedFilesGiveAClearErrorNamingTheFile) {
   const std::string cube_v =
       "v -1 -1 -1\nv 1 -1 -1\nv -1 1 -1\nv 1 1 -1\nv -1 -1 1\nv 1 -1 1\nv -1 1 1\nv 1 1 1\n";
   const std::string cube_f =
-      "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\nf 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
+      "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\nf 1 5 7\nf 1 7 3\nf "
+      "2 4 8\nf 2 8 6\n";
   // sanity: the well-formed cube loads
   EXPECT_NO_THROW(load_mesh(dir.write("cube.obj", cube_v + cube_f)));
 
   expect_error(dir.write("empty.obj", ""), "empty");
   expect_error(dir.path_for_missing(), "no such file");
   expect_error(dir.write("comments.obj", "# nothing here\n"), "");
-  expect_error(dir.write("nan.obj", "v -1 -1 -1\nv 1 -1 -1\nv -1 1 -1\nv nan 1 -1\nv -1 -1 1\nv 1 -1 1\nv -1 1 1\nv 1 1 1\n" + cube_f),
-               "non-finite");
-  expect_error(dir.write("flat.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\nf 1 3 2\nf 1 4 3\n"),
-               "coplanar");
+  expect_error(
+      dir.write(
+          "nan.obj",
+          "v -1 -1 -1\nv 1 -1 -1\nv -1 1 -1\nv nan 1 -1\nv -1 -1 1\nv 1 -1 1\nv -1 1 1\nv 1 1 1\n" +
+              cube_f),
+      "non-finite");
+  expect_error(
+      dir.write("flat.obj",
+                "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\nf 1 3 2\nf 1 4 3\n"),
+      "coplanar");
   // truncated: the face list stops half-way (OBJ), and a binary STL whose header promises more
-  expect_error(dir.write("truncated.obj", cube_v + cube_f.substr(0, cube_f.size() / 2)), "not a closed");
+  expect_error(dir.write("truncated.obj", cube_v + cube_f.substr(0, cube_f.size() / 2)),
+               "not a closed");
   std::string stl(80, ' ');
   const uint32_t n = 12;
   stl.append(reinterpret_cast<const char*>(&n), 4);
   stl.append(std::string(50 * 3, '\0'));
   expect_error(dir.write("truncated.stl", stl), "");
   // binary garbage
-  expect_error(dir.write("garbage.ply", "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nend_header\n1 2\n"), "");
+  expect_error(
+      dir.write("garbage.ply",
+                "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nend_header\n1 2\n"),
+      "");
 }
 
 // The file from the independent check: an octahedron whose first vertex is NaN. Refused before
 // assimp joins vertices, naming the file's vertex 0 (its line 1), whatever the face order.
-const char* const kOctahedronVertices[] = {"0 0.1 0", "-1 0 0", "0 1 0", "0 -1 0", "0 0 1", "0 0 -1"};
-const int kOctahedronFaces[8][3] = {{1, 3, 5}, {3, 2, 5}, {2, 4, 5}, {4, 1, 5}, {3, 1, 6}, {2, 3, 6}, {4, 2, 6}, {1, 4, 6}};
+const char* const kOctahedronVertices[] = {"0 0.1 0", "-1 0 0", "0 1 0",
+                                           "0 -1 0",  "0 0 1",  "0 0 -1"};
+const int kOctahedronFaces[8][3] = {{1, 3, 5}, {3, 2, 5}, {2, 4, 5}, {4, 1, 5},
+                                    {3, 1, 6}, {2, 3, 6}, {4, 2, 6}, {1, 4, 6}};
 
 std::string octahedron_obj(const std::string& first_vertex, std::mt19937_64* shuffle = nullptr) {
   std::string s = "v " + first_vertex + "\n";
@@ -168,7 +183,8 @@ std::string octahedron_obj(const std::string& first_vertex, std::mt19937_64* shu
   if (shuffle) std::shuffle(order.begin(), order.end(), *shuffle);
   for (int f : order) {
     const int r = shuffle ? static_cast<int>((*shuffle)() % 3) : 0;  // rotate the corners too
-    s += "f " + std::to_string(kOctahedronFaces[f][r]) + " " + std::to_string(kOctahedronFaces[f][(r + 1) % 3]) + " " +
+    s += "f " + std::to_string(kOctahedronFaces[f][r]) + " " +
+         std::to_string(kOctahedronFaces[f][(r + 1) % 3]) + " " +
          std::to_string(kOctahedronFaces[f][(r + 2) % 3]) + "\n";
   }
   return s;
@@ -177,9 +193,12 @@ std::string octahedron_obj(const std::string& first_vertex, std::mt19937_64* shu
 TEST(Mesh, NonFiniteVertexIsRefusedBeforeJoiningNamingTheFileVertex) {
   TempDir dir;
   EXPECT_NO_THROW(load_mesh(dir.write("octahedron.obj", octahedron_obj("1 0 0"))));
-  expect_error(dir.write("octahedron_nan.obj", octahedron_obj("nan 0.1 0")), "vertex 0 (line 1: 'v nan 0.1 0') has a non-finite coordinate (nan, 0.1, 0)");
-  expect_error(dir.write("octahedron_inf.obj", octahedron_obj("inf 0.1 0")), "vertex 0 (line 1: 'v inf 0.1 0') has a non-finite coordinate (inf, 0.1, 0)");
-  expect_error(dir.write("octahedron_ninf.obj", octahedron_obj("0 -inf 0")), "vertex 0 (line 1: 'v 0 -inf 0') has a non-finite coordinate (0, -inf, 0)");
+  expect_error(dir.write("octahedron_nan.obj", octahedron_obj("nan 0.1 0")),
+               "vertex 0 (line 1: 'v nan 0.1 0') has a non-finite coordinate (nan, 0.1, 0)");
+  expect_error(dir.write("octahedron_inf.obj", octahedron_obj("inf 0.1 0")),
+               "vertex 0 (line 1: 'v inf 0.1 0') has a non-finite coordinate (inf, 0.1, 0)");
+  expect_error(dir.write("octahedron_ninf.obj", octahedron_obj("0 -inf 0")),
+               "vertex 0 (line 1: 'v 0 -inf 0') has a non-finite coordinate (0, -inf, 0)");
   expect_error(dir.write("octahedron_big.obj", octahedron_obj("1e999 0.1 0")), "vertex 0 (line 1");
   // the 4th vertex, after a comment line: line 5
   std::string mid = octahedron_obj("1 0 0");
@@ -188,13 +207,16 @@ TEST(Mesh, NonFiniteVertexIsRefusedBeforeJoiningNamingTheFileVertex) {
   expect_error(dir.write("octahedron_mid.obj", mid), "vertex 3 (line 5: 'v 0 -1 NaN')");
   // CRLF line ends: the quoted line has no trailing '\r'
   std::string crlf;
-  for (char ch : octahedron_obj("1 0 0")) crlf += ch == '\n' ? std::string("\r\n") : std::string(1, ch);
+  for (char ch : octahedron_obj("1 0 0"))
+    crlf += ch == '\n' ? std::string("\r\n") : std::string(1, ch);
   crlf.replace(crlf.find("v 0 0 1"), 7, "v 0 0 inf");
-  expect_error(dir.write("octahedron_crlf.obj", crlf), "vertex 4 (line 5: 'v 0 0 inf') has a non-finite coordinate (0, 0, inf)");
+  expect_error(dir.write("octahedron_crlf.obj", crlf),
+               "vertex 4 (line 5: 'v 0 0 inf') has a non-finite coordinate (0, 0, inf)");
   // the message does not depend on the face order (it did when read after joining)
   std::mt19937_64 rng(42);
   for (int trial = 0; trial < 20; ++trial) {
-    expect_error(dir.write("octahedron_nan_" + std::to_string(trial) + ".obj", octahedron_obj("nan 0.1 0", &rng)),
+    expect_error(dir.write("octahedron_nan_" + std::to_string(trial) + ".obj",
+                           octahedron_obj("nan 0.1 0", &rng)),
                  "vertex 0 (line 1: 'v nan 0.1 0')");
   }
 }
@@ -204,7 +226,9 @@ std::string octahedron_stl(int bad_vertex, const std::string& bad_text) {
   std::string s = "solid octahedron\n";
   for (const auto& f : kOctahedronFaces) {
     s += " facet normal 0 0 0\n  outer loop\n";
-    for (int k = 0; k < 3; ++k) s += std::string("   vertex ") + (f[k] - 1 == bad_vertex ? bad_text.c_str() : V[f[k] - 1]) + "\n";
+    for (int k = 0; k < 3; ++k)
+      s += std::string("   vertex ") + (f[k] - 1 == bad_vertex ? bad_text.c_str() : V[f[k] - 1]) +
+           "\n";
     s += "  endloop\n endfacet\n";
   }
   return s + "endsolid octahedron\n";
@@ -212,10 +236,14 @@ std::string octahedron_stl(int bad_vertex, const std::string& bad_text) {
 
 std::string octahedron_ply(int bad_vertex, const std::string& bad_text) {
   const char* V[] = {"1 0 0", "-1 0 0", "0 1 0", "0 -1 0", "0 0 1", "0 0 -1"};
-  std::string s = "ply\nformat ascii 1.0\nelement vertex 6\nproperty float x\nproperty float y\nproperty float z\n"
-                  "element face 8\nproperty list uchar int vertex_indices\nend_header\n";
+  std::string s =
+      "ply\nformat ascii 1.0\nelement vertex 6\nproperty float x\nproperty float y\nproperty float "
+      "z\n"
+      "element face 8\nproperty list uchar int vertex_indices\nend_header\n";
   for (int i = 0; i < 6; ++i) s += (i == bad_vertex ? bad_text : std::string(V[i])) + "\n";
-  for (const auto& f : kOctahedronFaces) s += "3 " + std::to_string(f[0] - 1) + " " + std::to_string(f[1] - 1) + " " + std::to_string(f[2] - 1) + "\n";
+  for (const auto& f : kOctahedronFaces)
+    s += "3 " + std::to_string(f[0] - 1) + " " + std::to_string(f[1] - 1) + " " +
+         std::to_string(f[2] - 1) + "\n";
   return s;
 }
 
@@ -223,11 +251,16 @@ TEST(Mesh, NonFiniteVertexInStlAndPlyIsRefusedNamingTheVertex) {
   TempDir dir;
   EXPECT_NO_THROW(load_mesh(dir.write("octahedron.stl", octahedron_stl(-1, ""))));
   EXPECT_NO_THROW(load_mesh(dir.write("octahedron.ply", octahedron_ply(-1, ""))));
-  // STL: vertex 3 (0, −1, 0) first appears in facet 2 (faces 2 4 5), corner 1 (file order: the 8th 'vertex')
-  expect_error(dir.write("octahedron_nan.stl", octahedron_stl(3, "0 nan 0")), "vertex 7 (facet 2, corner 1) has a non-finite coordinate (0, nan, 0)");
-  expect_error(dir.write("octahedron_inf.stl", octahedron_stl(0, "inf 0 0")), "vertex 0 (facet 0, corner 0) has a non-finite coordinate (inf, 0, 0)");
-  expect_error(dir.write("octahedron_nan.ply", octahedron_ply(4, "0 0 nan")), "vertex 4 has a non-finite coordinate (0, 0, nan)");
-  expect_error(dir.write("octahedron_nan0.ply", octahedron_ply(0, "nan 0.1 0")), "vertex 0 has a non-finite coordinate (nan, 0.1, 0)");
+  // STL: vertex 3 (0, −1, 0) first appears in facet 2 (faces 2 4 5), corner 1 (file order: the 8th
+  // 'vertex')
+  expect_error(dir.write("octahedron_nan.stl", octahedron_stl(3, "0 nan 0")),
+               "vertex 7 (facet 2, corner 1) has a non-finite coordinate (0, nan, 0)");
+  expect_error(dir.write("octahedron_inf.stl", octahedron_stl(0, "inf 0 0")),
+               "vertex 0 (facet 0, corner 0) has a non-finite coordinate (inf, 0, 0)");
+  expect_error(dir.write("octahedron_nan.ply", octahedron_ply(4, "0 0 nan")),
+               "vertex 4 has a non-finite coordinate (0, 0, nan)");
+  expect_error(dir.write("octahedron_nan0.ply", octahedron_ply(0, "nan 0.1 0")),
+               "vertex 0 has a non-finite coordinate (nan, 0.1, 0)");
 }
 
 // Volumes as flown: per-axis scale and a rotation, against the transformed mesh itself.
@@ -291,7 +324,8 @@ std::vector<Eigen::Vector3d> text_coordinates(const std::string& path) {
     }
     std::string c[3];
     ls >> c[0] >> c[1] >> c[2];
-    out.emplace_back(std::strtod(c[0].c_str(), nullptr), std::strtod(c[1].c_str(), nullptr), std::strtod(c[2].c_str(), nullptr));
+    out.emplace_back(std::strtod(c[0].c_str(), nullptr), std::strtod(c[1].c_str(), nullptr),
+                     std::strtod(c[2].c_str(), nullptr));
   }
   return out;
 }
@@ -304,7 +338,8 @@ TEST(Mesh, CoordinatesAreTheFilesRoundedToFloat) {
     std::ifstream probe(f, std::ios::binary);
     std::string head(5, '\0');
     probe.read(head.data(), 5);
-    if (f.size() > 4 && f.substr(f.size() - 4) == ".stl" && head != "solid") continue;  // binary STL: floats already
+    if (f.size() > 4 && f.substr(f.size() - 4) == ".stl" && head != "solid")
+      continue;  // binary STL: floats already
     const auto ref = text_coordinates(f);
     ASSERT_FALSE(ref.empty()) << f;
     MeshLoadOptions opt;
@@ -316,7 +351,8 @@ TEST(Mesh, CoordinatesAreTheFilesRoundedToFloat) {
     for (const auto& v : r.source_mesh.vertices_m) {
       // the file's vertex this came from: the nearest one
       const Eigen::Vector3d* best = &ref.front();
-      for (const auto& d : ref) if ((d - v).norm() < (*best - v).norm()) best = &d;
+      for (const auto& d : ref)
+        if ((d - v).norm() < (*best - v).norm()) best = &d;
       for (int a = 0; a < 3; ++a) {
         const double d = (*best)(a);
         ++coordinates;
@@ -337,9 +373,11 @@ TEST(Mesh, CoordinatesAreTheFilesRoundedToFloat) {
   // two float ulps (2^-23 = 1.2e-7 relative); measured 6.5e-8 (hex_prism.obj, the value 6.1e-17)
   EXPECT_LE(worst_rel, std::ldexp(1.0, -23));
   EXPECT_LE(worst_rel_extent, std::ldexp(1.0, -24));
-  std::printf("float rounding over %d text assets (%d coordinates, %d not the nearest float): max relative %.3g (%s), "
-              "max / bounding-box diagonal %.3g\n",
-              files, coordinates, not_nearest, worst_rel, worst_file.c_str(), worst_rel_extent);
+  std::printf(
+      "float rounding over %d text assets (%d coordinates, %d not the nearest float): max relative "
+      "%.3g (%s), "
+      "max / bounding-box diagonal %.3g\n",
+      files, coordinates, not_nearest, worst_rel, worst_file.c_str(), worst_rel_extent);
 }
 
 TEST(Mesh, LimitsAreEnforced) {

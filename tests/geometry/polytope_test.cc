@@ -24,12 +24,14 @@ void expect_consistent(const ConvexPolytope& P) {
   for (int f = 0; f < P.num_faces(); ++f) {
     EXPECT_NEAR(P.A().row(f).norm(), 1.0, 1e-12);
     ASSERT_GE(P.face_vertices()[f].size(), 3u);
-    for (int i : P.face_vertices()[f]) EXPECT_NEAR(P.A().row(f).dot(P.vertices()[i]), P.b()(f), 1e-9);
+    for (int i : P.face_vertices()[f])
+      EXPECT_NEAR(P.A().row(f).dot(P.vertices()[i]), P.b()(f), 1e-9);
   }
   for (const auto& v : P.vertices()) EXPECT_LE((P.A() * v - P.b()).maxCoeff(), 1e-9);
   // no two faces share a plane
   for (int f = 0; f < P.num_faces(); ++f) {
-    for (int g = f + 1; g < P.num_faces(); ++g) EXPECT_LT(P.A().row(f).dot(P.A().row(g)), 1.0 - 1e-9);
+    for (int g = f + 1; g < P.num_faces(); ++g)
+      EXPECT_LT(P.A().row(f).dot(P.A().row(g)), 1.0 - 1e-9);
   }
   // Euler: V - E + F = 2
   int edges2 = 0;
@@ -58,10 +60,11 @@ TEST(Polytope, PointCloudHullDropsInteriorAndEdgePointsAndMergesCoplanarFacets) 
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
   std::vector<Eigen::Vector3d> pts;
-  for (int i = 0; i < 8; ++i) pts.emplace_back((i & 1) ? 1 : -1, (i & 2) ? 1 : -1, (i & 4) ? 1 : -1);
-  for (int i = 0; i < 200; ++i) pts.emplace_back(u(rng), u(rng), u(rng));   // interior
-  for (int i = 0; i < 50; ++i) pts.emplace_back(1.0, u(rng), u(rng));       // on a face
-  pts.emplace_back(0.0, 1.0, 1.0);                                          // on an edge
+  for (int i = 0; i < 8; ++i)
+    pts.emplace_back((i & 1) ? 1 : -1, (i & 2) ? 1 : -1, (i & 4) ? 1 : -1);
+  for (int i = 0; i < 200; ++i) pts.emplace_back(u(rng), u(rng), u(rng));  // interior
+  for (int i = 0; i < 50; ++i) pts.emplace_back(1.0, u(rng), u(rng));      // on a face
+  pts.emplace_back(0.0, 1.0, 1.0);                                         // on an edge
   const auto P = ConvexPolytope::from_points(pts);
   expect_consistent(P);
   EXPECT_EQ(P.num_faces(), 6);
@@ -91,7 +94,8 @@ TEST(Polytope, PrismFromPolygonInEitherOrientation) {
 }
 
 TEST(Polytope, BadInputThrowsNamingTheProblem) {
-  EXPECT_THROW(ConvexPolytope::prism({{0, 0}, {1, 0}, {1, 1}, {0.8, 0.2}, {0, 1}}, 0, 1), std::invalid_argument);
+  EXPECT_THROW(ConvexPolytope::prism({{0, 0}, {1, 0}, {1, 1}, {0.8, 0.2}, {0, 1}}, 0, 1),
+               std::invalid_argument);
   EXPECT_THROW(ConvexPolytope::prism({{0, 0}, {1, 0}, {2, 0}}, 0, 1), std::invalid_argument);
   EXPECT_THROW(ConvexPolytope::prism({{0, 0}, {1, 0}, {0, 1}}, 1, 1), std::invalid_argument);
   std::vector<Eigen::Vector3d> flat{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0.3, 0.2, 0}};
@@ -107,13 +111,15 @@ TEST(Polytope, BadInputThrowsNamingTheProblem) {
   Eigen::Matrix3d notR = Eigen::Matrix3d::Identity();
   notR(0, 0) = -1;
   EXPECT_THROW(B.transformed(notR, Eigen::Vector3d::Zero()), std::invalid_argument);
-  EXPECT_THROW(B.transformed(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), 0.0), std::invalid_argument);
+  EXPECT_THROW(B.transformed(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), 0.0),
+               std::invalid_argument);
   EXPECT_NO_THROW(B.faces_xy());  // a box is a vertical prism
 }
 
 TEST(Polytope, TransformMapsBothRepresentations) {
   std::mt19937_64 rng(11);
-  const auto P = ConvexPolytope::prism({{0.5, 0}, {0, 0.5}, {-0.5, 0}, {0, -0.5}, {0.4, -0.4}}, -0.5, 0.5);
+  const auto P =
+      ConvexPolytope::prism({{0.5, 0}, {0, 0.5}, {-0.5, 0}, {0, -0.5}, {0.4, -0.4}}, -0.5, 0.5);
   for (int trial = 0; trial < 50; ++trial) {
     const Eigen::Matrix3d R = random_rotation(rng);
     const Eigen::Vector3d p = Eigen::Vector3d::Random() * 3;
@@ -128,7 +134,8 @@ TEST(Polytope, TransformMapsBothRepresentations) {
     for (int f = 0; f < Q.num_faces(); ++f) {
       double best = 1e9;
       for (int g = 0; g < Q2.num_faces(); ++g) {
-        best = std::min(best, (Q.A().row(f) - Q2.A().row(g)).norm() + std::abs(Q.b()(f) - Q2.b()(g)));
+        best =
+            std::min(best, (Q.A().row(f) - Q2.A().row(g)).norm() + std::abs(Q.b()(f) - Q2.b()(g)));
       }
       EXPECT_LT(best, 1e-9);
     }
@@ -144,14 +151,17 @@ TEST(Polytope, InflationOffsetsEveryFaceAndRecomputesVertices) {
   expect_consistent(S);
   EXPECT_NEAR(S.volume(), 1.0, 1e-12);
   // a square pyramid (4 faces meet at the apex, a non-simple vertex): the rows are kept exactly
-  const auto T = ConvexPolytope::from_points({{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}, {0, 0, 1}});
+  const auto T =
+      ConvexPolytope::from_points({{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}, {0, 0, 1}});
   const auto Ti = T.inflated(0.1);
   expect_consistent(Ti);
   for (int f = 0; f < T.num_faces(); ++f) {
     // the same rows, b + r
     bool found = false;
     for (int g = 0; g < Ti.num_faces(); ++g) {
-      if ((T.A().row(f) - Ti.A().row(g)).norm() < 1e-12 && std::abs(T.b()(f) + 0.1 - Ti.b()(g)) < 1e-12) found = true;
+      if ((T.A().row(f) - Ti.A().row(g)).norm() < 1e-12 &&
+          std::abs(T.b()(f) + 0.1 - Ti.b()(g)) < 1e-12)
+        found = true;
     }
     EXPECT_TRUE(found) << "face " << f;
   }
@@ -175,7 +185,8 @@ TEST(Polytope, FromHalfspacesMatchesTheBoxAndDropsRedundantRows) {
   expect_consistent(P);
   EXPECT_EQ(P.num_faces(), 6);
   EXPECT_NEAR(P.volume(), 8.0, 1e-12);
-  EXPECT_THROW(ConvexPolytope::from_halfspaces(A, b, Eigen::Vector3d(5, 0, 0)), std::invalid_argument);
+  EXPECT_THROW(ConvexPolytope::from_halfspaces(A, b, Eigen::Vector3d(5, 0, 0)),
+               std::invalid_argument);
 }
 
 TEST(Polytope, SupportEqualsBruteForceOverVertices) {
@@ -192,13 +203,15 @@ TEST(Polytope, SupportEqualsBruteForceOverVertices) {
 TEST(Polytope, SignedDistanceMatchesTriangleReference) {
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (const char* name : {"triangle_prism.obj", "hex_prism.obj", "box.stl", "pillar.obj", "rock.ply", "thin_wall.stl"}) {
+  for (const char* name : {"triangle_prism.obj", "hex_prism.obj", "box.stl", "pillar.obj",
+                           "rock.ply", "thin_wall.stl"}) {
     const auto P = ConvexPolytope::from_mesh(load_mesh(test::asset(name)).mesh);
     expect_consistent(P);
     const auto ref = make_ref_shape(P.mesh());
     for (int i = 0; i < 5000; ++i) {
       const Eigen::Vector3d p(u(rng) * 1.5, u(rng) * 1.5, u(rng) * 1.0);
-      ASSERT_NEAR(P.signed_distance(p), ref_point_signed_distance(ref, p), 1e-12) << name << " at " << p.transpose();
+      ASSERT_NEAR(P.signed_distance(p), ref_point_signed_distance(ref, p), 1e-12)
+          << name << " at " << p.transpose();
       EXPECT_NEAR((P.closest_point(p) - p).norm(), std::max(0.0, P.signed_distance(p)), 1e-12);
     }
   }

@@ -14,7 +14,8 @@ RefShape make_ref_shape(const TriangleMesh& mesh) {
   s.triangles = mesh.triangles;
   std::set<std::pair<int, int>> edges;
   for (const auto& t : mesh.triangles) {
-    const Eigen::Vector3d n = (s.vertices[t[1]] - s.vertices[t[0]]).cross(s.vertices[t[2]] - s.vertices[t[0]]);
+    const Eigen::Vector3d n =
+        (s.vertices[t[1]] - s.vertices[t[0]]).cross(s.vertices[t[2]] - s.vertices[t[0]]);
     s.face_normals.push_back(n.normalized());
     for (int k = 0; k < 3; ++k) {
       int a = t[k], b = t[(k + 1) % 3];
@@ -50,7 +51,8 @@ Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen:
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
   const double denom = 1.0 / (va + vb + vc);
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
@@ -91,7 +93,9 @@ double ref_point_signed_distance(const RefShape& s, const Eigen::Vector3d& p) {
   bool inside = true;
   for (std::size_t i = 0; i < s.triangles.size(); ++i) {
     const auto& t = s.triangles[i];
-    d = std::min(d, (p - closest_point_on_triangle(p, s.vertices[t[0]], s.vertices[t[1]], s.vertices[t[2]])).norm());
+    d = std::min(
+        d, (p - closest_point_on_triangle(p, s.vertices[t[0]], s.vertices[t[1]], s.vertices[t[2]]))
+               .norm());
     if (s.face_normals[i].dot(p - s.vertices[t[0]]) > 0) inside = false;
   }
   return inside ? -d : d;
@@ -130,17 +134,22 @@ double ref_convex_signed_distance(const RefShape& a, const RefShape& b) {
   double d = std::numeric_limits<double>::infinity();
   for (const auto& v : a.vertices) {
     for (const auto& t : b.triangles) {
-      d = std::min(d, (v - closest_point_on_triangle(v, b.vertices[t[0]], b.vertices[t[1]], b.vertices[t[2]])).norm());
+      d = std::min(d, (v - closest_point_on_triangle(v, b.vertices[t[0]], b.vertices[t[1]],
+                                                     b.vertices[t[2]]))
+                          .norm());
     }
   }
   for (const auto& v : b.vertices) {
     for (const auto& t : a.triangles) {
-      d = std::min(d, (v - closest_point_on_triangle(v, a.vertices[t[0]], a.vertices[t[1]], a.vertices[t[2]])).norm());
+      d = std::min(d, (v - closest_point_on_triangle(v, a.vertices[t[0]], a.vertices[t[1]],
+                                                     a.vertices[t[2]]))
+                          .norm());
     }
   }
   for (const auto& [i, j] : a.edges) {
     for (const auto& [k, l] : b.edges) {
-      d = std::min(d, segment_segment_distance(a.vertices[i], a.vertices[j], b.vertices[k], b.vertices[l]));
+      d = std::min(
+          d, segment_segment_distance(a.vertices[i], a.vertices[j], b.vertices[k], b.vertices[l]));
     }
   }
   return d;
@@ -155,14 +164,18 @@ Eigen::Matrix3d random_rotation(std::mt19937_64& rng) {
 
 std::vector<std::string> asset_files() {
   std::vector<std::string> out;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(SKEIN_SOURCE_DIR) + "/assets")) {
+  for (const auto& e :
+       std::filesystem::recursive_directory_iterator(std::string(SKEIN_SOURCE_DIR) + "/assets")) {
     const auto ext = e.path().extension().string();
-    if (e.is_regular_file() && (ext == ".obj" || ext == ".stl" || ext == ".ply")) out.push_back(e.path().string());
+    if (e.is_regular_file() && (ext == ".obj" || ext == ".stl" || ext == ".ply"))
+      out.push_back(e.path().string());
   }
   std::sort(out.begin(), out.end());
   return out;
 }
 
-std::string asset(const std::string& name) { return std::string(SKEIN_SOURCE_DIR) + "/assets/" + name; }
+std::string asset(const std::string& name) {
+  return std::string(SKEIN_SOURCE_DIR) + "/assets/" + name;
+}
 
 }  // namespace skein::geometry::test

@@ -17,9 +17,9 @@ namespace skein::geometry::test {
 
 struct RefShape {
   std::vector<Eigen::Vector3d> vertices;
-  std::vector<std::array<int, 3>> triangles;   // outward
-  std::vector<Eigen::Vector3d> face_normals;   // unit, one per triangle (duplicates kept)
-  std::vector<std::pair<int, int>> edges;      // unique undirected edges
+  std::vector<std::array<int, 3>> triangles;  // outward
+  std::vector<Eigen::Vector3d> face_normals;  // unit, one per triangle (duplicates kept)
+  std::vector<std::pair<int, int>> edges;     // unique undirected edges
 };
 RefShape make_ref_shape(const TriangleMesh& mesh);
 RefShape transformed(const RefShape& s, const Eigen::Matrix3d& R, const Eigen::Vector3d& p);

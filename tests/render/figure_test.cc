@@ -1,5 +1,7 @@
 // figure.png of a whole run: written, readable, and its pixels carry every trajectory colour and
 // the obstacles' colour; compare figures overlay variants with one legend.
+#include "render/figure.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -7,7 +9,6 @@
 #include <memory>
 
 #include "render/example_scene.h"
-#include "render/figure.h"
 #include "render/primitives.h"
 #include "tests/render/render_support.h"
 
@@ -23,10 +24,13 @@ FigureSpec example_figure() {
   for (size_t i = 0; i < scene.paths_m.size(); ++i) {
     f.trajectories.push_back(Trajectory{scene.names[i], scene.colors[i], scene.paths_m[i]});
   }
-  for (const auto& o : scene.obstacles) f.obstacles.push_back(FigureObstacle{o.name, o.mesh, o.pose, o.color, o.popup});
-  for (const auto& t : scene.targets) f.targets.push_back(FigureTarget{t.position_m, t.color, t.label});
+  for (const auto& o : scene.obstacles)
+    f.obstacles.push_back(FigureObstacle{o.name, o.mesh, o.pose, o.color, o.popup});
+  for (const auto& t : scene.targets)
+    f.targets.push_back(FigureTarget{t.position_m, t.color, t.label});
   // the commanded V, as the red dotted line of Fig. 8
-  f.lines.push_back(Polyline{{{11, 4, 1}, {15, 0, 1}, {11, -4, 1}}, Rgba{0.85f, 0.1f, 0.1f, 1}, 2.0, LineStyle::dotted});
+  f.lines.push_back(Polyline{
+      {{11, 4, 1}, {15, 0, 1}, {11, -4, 1}}, Rgba{0.85f, 0.1f, 0.1f, 1}, 2.0, LineStyle::dotted});
   return f;
 }
 
@@ -75,7 +79,8 @@ TEST(Figure, ObstacleFillMatchesItsTopDownOutline) {
     int lo = 1 << 30, hi = -1;
     for (int x = 0; x < img.width_px; ++x) {
       const Rgba c = img.at(x, y);
-      if (std::abs(c.r - fill.r) < 0.05 && std::abs(c.g - fill.g) < 0.05 && std::abs(c.b - fill.b) < 0.05) {
+      if (std::abs(c.r - fill.r) < 0.05 && std::abs(c.g - fill.g) < 0.05 &&
+          std::abs(c.b - fill.b) < 0.05) {
         lo = std::min(lo, x);
         hi = std::max(hi, x);
       }
@@ -225,13 +230,16 @@ TEST(Figure, FromSnapshotNamesTrailsAfterVehicles) {
 
 TEST(Figure, BadInputIsRejectedByField) {
   FigureSpec f;
-  f.trajectories.push_back(Trajectory{"Leader", Rgba{}, {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(NAN, 0, 0)}});
+  f.trajectories.push_back(
+      Trajectory{"Leader", Rgba{}, {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(NAN, 0, 0)}});
   Renderer r(RendererOptions{.width_px = 64, .height_px = 64});
   try {
     render_figure(r, f);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("trajectories[0] ('Leader').positions_m[1]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("trajectories[0] ('Leader').positions_m[1]"),
+              std::string::npos)
+        << e.what();
   }
   FigureSpec g;
   g.obstacles.push_back(FigureObstacle{});

@@ -34,8 +34,9 @@ double hue_distance(double a, double b) {
 
 std::filesystem::path output_dir() {
   const char* env = std::getenv("SKEIN_RENDER_TEST_OUT");
-  std::filesystem::path dir = env && *env ? std::filesystem::path(env)
-                                          : std::filesystem::temp_directory_path() / "skein_render_test";
+  std::filesystem::path dir = env && *env
+                                  ? std::filesystem::path(env)
+                                  : std::filesystem::temp_directory_path() / "skein_render_test";
   std::filesystem::create_directories(dir);
   return dir;
 }
@@ -43,7 +44,8 @@ std::filesystem::path output_dir() {
 int count_near(const Image& image, const Rgba& c, double tol) {
   int n = 0;
   for (size_t i = 0; i + 2 < image.rgb.size(); i += 3) {
-    if (std::abs(image.rgb[i] / 255.0 - c.r) <= tol && std::abs(image.rgb[i + 1] / 255.0 - c.g) <= tol &&
+    if (std::abs(image.rgb[i] / 255.0 - c.r) <= tol &&
+        std::abs(image.rgb[i + 1] / 255.0 - c.g) <= tol &&
         std::abs(image.rgb[i + 2] / 255.0 - c.b) <= tol) {
       ++n;
     }
@@ -74,7 +76,8 @@ InteriorCheck check_interior(const Image& image, const Rgba& c, int r) {
     for (int x = r; x + r < W; ++x) {
       bool all = true;
       for (int dy = -r; dy <= r && all; ++dy) {
-        for (int dx = -r; dx <= r && all; ++dx) all = mask[static_cast<size_t>(y + dy) * W + x + dx] != 0;
+        for (int dx = -r; dx <= r && all; ++dx)
+          all = mask[static_cast<size_t>(y + dy) * W + x + dx] != 0;
       }
       if (all) interior.emplace_back(x, y);
     }
@@ -83,11 +86,14 @@ InteriorCheck check_interior(const Image& image, const Rgba& c, int r) {
   if (interior.empty()) return out;
   std::map<std::array<int, 3>, int> histogram;
   for (const auto& [x, y] : interior) ++histogram[rgb_at(x, y)];
-  const auto mode = std::max_element(histogram.begin(), histogram.end(),
-                                     [](const auto& a, const auto& b) { return a.second < b.second; })->first;
+  const auto mode =
+      std::max_element(histogram.begin(), histogram.end(), [](const auto& a, const auto& b) {
+        return a.second < b.second;
+      })->first;
   for (const auto& [x, y] : interior) {
     const auto p = rgb_at(x, y);
-    for (int k = 0; k < 3; ++k) out.max_deviation = std::max(out.max_deviation, std::abs(p[k] - mode[k]) / 255.0);
+    for (int k = 0; k < 3; ++k)
+      out.max_deviation = std::max(out.max_deviation, std::abs(p[k] - mode[k]) / 255.0);
   }
   return out;
 }

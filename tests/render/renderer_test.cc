@@ -1,6 +1,8 @@
 // A known scene rendered offscreen has the expected pixels where an independent computation
 // says they should be: background where nothing is, the obstacle's hue at its projected centre,
 // the vehicle's colour at its projected position, in the top-down and the perspective view.
+#include "render/renderer.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -9,7 +11,6 @@
 
 #include "render/example_scene.h"
 #include "render/primitives.h"
-#include "render/renderer.h"
 #include "render/scene.h"
 #include "tests/render/render_support.h"
 
@@ -105,7 +106,9 @@ TEST(Renderer, TopDownPixelsMatchIndependentProjection) {
 
   // independent reference: a 20 m square framed in 240 rows gives 12 px/m, centred, y up
   const double ppm = 240.0 / 20.0;
-  auto px = [&](double x, double y) { return Eigen::Vector2i(std::lround(160 + x * ppm), std::lround(120 - y * ppm)); };
+  auto px = [&](double x, double y) {
+    return Eigen::Vector2i(std::lround(160 + x * ppm), std::lround(120 - y * ppm));
+  };
   const Eigen::Vector2i cube = px(0, 0), vehicle = px(5, 3), empty = px(-6, -6);
   expect_hue(img.at(cube.x(), cube.y()), kRed, "cube centre");
   // the cube spans +-1 m = +-12 px: inside at 9 px, background at 15 px
@@ -178,7 +181,8 @@ TEST(Renderer, MeshesMadeAfreshEveryFrameAreNeverMistakenForOldOnes) {
   for (int k = 0; k < 30; ++k) {
     SceneSnapshot s = known_scene();
     const double half = k % 2 == 0 ? 1.0 : 4.0;  // 12 px or 48 px half-size
-    s.obstacles[0].mesh = std::make_shared<const geometry::TriangleMesh>(box_mesh(Eigen::Vector3d(half, half, 1)));
+    s.obstacles[0].mesh =
+        std::make_shared<const geometry::TriangleMesh>(box_mesh(Eigen::Vector3d(half, half, 1)));
     r.render(s, cam, &img);
     const Rgba at30 = img.at(160 + 30, 120);  // inside the big box only
     if (half > 2.0) {
@@ -212,10 +216,12 @@ TEST(Renderer, PerspectivePixelsMatchProjection) {
     lo = lo.cwiseMin(*p);
     hi = hi.cwiseMax(*p);
   }
-  EXPECT_TRUE(hi.x() - lo.x() > 0.8 * 320 || hi.y() - lo.y() > 0.8 * 240) << lo.transpose() << " / " << hi.transpose();
+  EXPECT_TRUE(hi.x() - lo.x() > 0.8 * 320 || hi.y() - lo.y() > 0.8 * 240)
+      << lo.transpose() << " / " << hi.transpose();
   // a pinhole camera keeps straight lines straight: the midpoint of a segment projects onto
   // the segment between the projected ends
-  const auto a = proj.to_pixel(Eigen::Vector3d(-8, -8, 0)), b = proj.to_pixel(Eigen::Vector3d(8, 8, 3)),
+  const auto a = proj.to_pixel(Eigen::Vector3d(-8, -8, 0)),
+             b = proj.to_pixel(Eigen::Vector3d(8, 8, 3)),
              m = proj.to_pixel(Eigen::Vector3d(0, 0, 1.5));
   ASSERT_TRUE(a && b && m);
   const Eigen::Vector2d ab = *b - *a, am = *m - *a;
@@ -267,7 +273,8 @@ TEST(Renderer, BadItemsAreSkippedAndCountedNotThrown) {
   VehicleVisual nan_vehicle;
   nan_vehicle.pose.p_WB_m = Eigen::Vector3d(std::nan(""), 0, 0);
   s.vehicles.push_back(nan_vehicle);
-  s.trails.push_back(Polyline{{Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(std::nan(""), 0, 0), Eigen::Vector3d(3, 3, 1)}});
+  s.trails.push_back(Polyline{
+      {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(std::nan(""), 0, 0), Eigen::Vector3d(3, 3, 1)}});
   Image img;
   RenderStats st;
   EXPECT_NO_THROW(st = r.render(s, CameraSpec{}, &img));
@@ -276,7 +283,8 @@ TEST(Renderer, BadItemsAreSkippedAndCountedNotThrown) {
   EXPECT_EQ(st.meshes_drawn, 2);
   const auto problems = validate_snapshot(s);
   ASSERT_GE(problems.size(), 3u);
-  EXPECT_NE(problems[0].find("index 7 out of range (2 vertices)"), std::string::npos) << problems[0];
+  EXPECT_NE(problems[0].find("index 7 out of range (2 vertices)"), std::string::npos)
+      << problems[0];
 }
 
 TEST(Renderer, ChaseOfMissingVehicleFallsBackAndSaysSo) {
@@ -304,7 +312,8 @@ TEST(Renderer, ChaseViewShowsTheChasedVehicleInItsColour) {
   write_png(img, testing::output_dir() / "known_chase.png");
   const auto p = r.last_projection().to_pixel(s.vehicles[0].pose.p_WB_m);
   ASSERT_TRUE(p.has_value());
-  // behind and above, looking along the heading: the vehicle is centred left-right, below the middle
+  // behind and above, looking along the heading: the vehicle is centred left-right, below the
+  // middle
   EXPECT_NEAR(p->x(), 160.0, 1.0);
   EXPECT_GT(p->y(), 120.0);
   EXPECT_LT(p->y(), 240.0);

@@ -1,6 +1,8 @@
 // Axis ticks (render/ticks.h), the one copy behind the video grid and the figure axes: 1-2-5
 // steps checked against a brute-force reference, ticks that cover (or stay inside) the range at
 // exact multiples of the step, labels that read back as their values.
+#include "render/ticks.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,8 +11,6 @@
 #include <set>
 #include <string>
 #include <vector>
-
-#include "render/ticks.h"
 
 namespace skein::render::detail {
 namespace {
@@ -79,8 +79,9 @@ TEST(Ticks, InsideTicksAreEveryMultipleWithinTheRange) {
     double lo, hi, n;
   };
   // spans 0.3 m, 7 m, 63 m, negative ranges, ranges across zero, limits on a multiple
-  for (const Case c : {Case{0.0, 0.3, 11}, Case{1.1, 1.4, 11}, Case{-3.5, 3.5, 7}, Case{0, 63, 11},
-                       Case{-63, -7, 10}, Case{-0.3, 0.0, 6}, Case{-1234.5, -1000.25, 8}, Case{12.0, 19.0, 14}}) {
+  for (const Case c :
+       {Case{0.0, 0.3, 11}, Case{1.1, 1.4, 11}, Case{-3.5, 3.5, 7}, Case{0, 63, 11},
+        Case{-63, -7, 10}, Case{-0.3, 0.0, 6}, Case{-1234.5, -1000.25, 8}, Case{12.0, 19.0, 14}}) {
     const double step = nice_tick_step(c.hi - c.lo, c.n);
     const AxisTicks t = axis_ticks(c.lo, c.hi, step);
     ASSERT_GE(t.values.size(), 2u) << c.lo << ".." << c.hi;
@@ -98,9 +99,11 @@ TEST(Ticks, InsideTicksAreEveryMultipleWithinTheRange) {
       const double k = t.values[i] / step;
       EXPECT_NEAR(k, std::round(k), 1e-9) << t.values[i];
       if (i > 0) {
-        EXPECT_NEAR(t.values[i] - t.values[i - 1], step, 1e-9 * std::max(1.0, std::abs(t.values[i])));
+        EXPECT_NEAR(t.values[i] - t.values[i - 1], step,
+                    1e-9 * std::max(1.0, std::abs(t.values[i])));
       }
-      EXPECT_NEAR(parse_label(t.labels[i]), t.values[i], 1e-9 * std::max(1.0, std::abs(t.values[i])))
+      EXPECT_NEAR(parse_label(t.labels[i]), t.values[i],
+                  1e-9 * std::max(1.0, std::abs(t.values[i])))
           << t.labels[i];
       distinct.insert(t.labels[i]);
     }
@@ -115,7 +118,8 @@ TEST(Ticks, InsideTicksAreEveryMultipleWithinTheRange) {
 }
 
 TEST(Ticks, CoveringTicksEncloseTheRange) {
-  for (const auto& [lo, hi] : {std::pair{0.07, 0.37}, std::pair{-6.8, 0.2}, std::pair{-70.0, -7.0}, std::pair{3.0, 66.0}}) {
+  for (const auto& [lo, hi] : {std::pair{0.07, 0.37}, std::pair{-6.8, 0.2}, std::pair{-70.0, -7.0},
+                               std::pair{3.0, 66.0}}) {
     const double step = nice_tick_step(hi - lo, 10.0);
     const AxisTicks t = axis_ticks(lo, hi, step, TickRange::covering);
     ASSERT_GE(t.values.size(), 2u);

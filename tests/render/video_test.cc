@@ -1,5 +1,7 @@
 // Video: an MP4 that ffprobe reads back with the expected frame count, size and codec; the
 // pre-run checks refuse what would fail later; the PNG fallback; the exit status is checked.
+#include "render/video.h"
+
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
@@ -10,7 +12,6 @@
 
 #include "render/example_scene.h"
 #include "render/renderer.h"
-#include "render/video.h"
 #include "tests/render/render_support.h"
 
 namespace skein::render {
@@ -30,14 +31,16 @@ std::string run(const std::string& cmd) {
 
 // key=value lines from ffprobe
 std::map<std::string, std::string> probe(const fs::path& file) {
-  const std::string out = run("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-                              "stream=codec_name,width,height,nb_read_frames,pix_fmt -of default=nw=1 '" +
-                              file.string() + "' 2>&1");
+  const std::string out =
+      run("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+          "stream=codec_name,width,height,nb_read_frames,pix_fmt -of default=nw=1 '" +
+          file.string() + "' 2>&1");
   std::map<std::string, std::string> kv;
   size_t start = 0;
   while (start < out.size()) {
     const size_t end = out.find('\n', start);
-    const std::string line = out.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    const std::string line =
+        out.substr(start, end == std::string::npos ? std::string::npos : end - start);
     const size_t eq = line.find('=');
     if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
     if (end == std::string::npos) break;
@@ -212,7 +215,8 @@ TEST(Video, EncoderFailureIsReportedWithItsExitStatusAndLog) {
   ASSERT_TRUE(writer.writing_mp4());
   Image f{64, 48, std::vector<std::uint8_t>(64 * 48 * 3, 0)};
   VideoStatus st = VideoStatus::ok;
-  for (int k = 0; k < 200 && st == VideoStatus::ok; ++k) st = writer.write(f);  // no SIGPIPE, a status
+  for (int k = 0; k < 200 && st == VideoStatus::ok; ++k)
+    st = writer.write(f);  // no SIGPIPE, a status
   const VideoResult r = writer.close();
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.ffmpeg_exit_status, 3);

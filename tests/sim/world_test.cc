@@ -116,8 +116,8 @@ StepResult run_step(const QuadrotorParams& q, int axis, double seconds = 6.0) {
     r.saturated |= world.last_output(0).saturation.any();
     for (int other = 0; other < 3; ++other) {
       if (other != axis) {
-        r.max_cross_axis_m = std::max(
-            r.max_cross_axis_m, std::abs(world.state(0).position_W_m(other) - start(other)));
+        r.max_cross_axis_m = std::max(r.max_cross_axis_m,
+                                      std::abs(world.state(0).position_W_m(other) - start(other)));
       }
     }
   }
@@ -139,8 +139,9 @@ TEST(World, OneMetreStepSettlesAndTracksTheControllerModel) {
     EXPECT_LE(r.max_model_error_m, axis == 2 ? 0.01 : 0.03);
     EXPECT_LE(r.max_cross_axis_m, 0.005);
     EXPECT_FALSE(r.saturated);  // the linear regime
-    std::printf("crazyflie2 axis %d: settle %.3f s overshoot %.4f m model error %.4f m cross %.4f m\n",
-                axis, r.settle_time_s, r.overshoot_m, r.max_model_error_m, r.max_cross_axis_m);
+    std::printf(
+        "crazyflie2 axis %d: settle %.3f s overshoot %.4f m model error %.4f m cross %.4f m\n",
+        axis, r.settle_time_s, r.overshoot_m, r.max_model_error_m, r.max_cross_axis_m);
   }
 }
 
@@ -156,8 +157,9 @@ TEST(World, HummingbirdStepSettlesToo) {
     EXPECT_LE(r.overshoot_m, 0.035);
     EXPECT_LE(r.max_model_error_m, 0.035);
     EXPECT_LE(r.max_cross_axis_m, 0.03);
-    std::printf("hummingbird axis %d: settle %.3f s overshoot %.4f m model error %.4f m cross %.4f m\n",
-                axis, r.settle_time_s, r.overshoot_m, r.max_model_error_m, r.max_cross_axis_m);
+    std::printf(
+        "hummingbird axis %d: settle %.3f s overshoot %.4f m model error %.4f m cross %.4f m\n",
+        axis, r.settle_time_s, r.overshoot_m, r.max_model_error_m, r.max_cross_axis_m);
   }
 }
 
@@ -208,8 +210,8 @@ TEST(World, FeedforwardTracksACircle) {
   };
   const double with_ff = run(true), without_ff = run(false);
   EXPECT_LT(with_ff, 0.03);
-  // Without feedforward the model itself lags: H(jw) = k_p / (k_p - w^2 + j k_d w) = 4 / (3 + 3j) at
-  // w = 1, so the steady error on the circle is |1 - H| = |1/3 + 2j/3| = 0.745 m. The simulated
+  // Without feedforward the model itself lags: H(jw) = k_p / (k_p - w^2 + j k_d w) = 4 / (3 + 3j)
+  // at w = 1, so the steady error on the circle is |1 - H| = |1/3 + 2j/3| = 0.745 m. The simulated
   // vehicle reproduces the model's number.
   EXPECT_NEAR(without_ff, std::abs(1.0 - 4.0 / std::complex<double>(3.0, 3.0)), 0.02);
   std::printf("circle tracking error: %.4f m with feedforward, %.4f m without\n", with_ff,
@@ -332,7 +334,8 @@ TEST(World, WindForceIsBoundedAndPushes) {
   for (int k = 0; k < 20 * kStepsPerSecond; ++k) {
     world.step();
     EXPECT_LE(world.wind_force_W_N(0).cwiseAbs().maxCoeff(), wind.max_force_N);
-    max_offset = std::max(max_offset, (world.state(0).position_W_m - Eigen::Vector3d(0, 0, 1)).norm());
+    max_offset =
+        std::max(max_offset, (world.state(0).position_W_m - Eigen::Vector3d(0, 0, 1)).norm());
   }
   // a PD loop has no integrator: a force F offsets it by at most F / (m k_p) per axis at rest
   const double bound = wind.max_force_N / (QuadrotorParams{}.mass_kg * 4.0);

@@ -1,14 +1,14 @@
 // Longer MIQP campaigns (label slow): 600 more instances against Bonmin, N = 5 against Bonmin,
 // and brute force on N = 3 instances with one obstacle and one neighbour (4^6 = 4096
 // QPs each).
-#include "controller/solver/bonmin/bonmin_solver.h"
-#include "controller/solver/miqp.h"
-#include "tests/solver/miqp_support.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+
+#include "controller/solver/bonmin/bonmin_solver.h"
+#include "controller/solver/miqp.h"
+#include "tests/solver/miqp_support.h"
 
 namespace skein::solver {
 namespace {

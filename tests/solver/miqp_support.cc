@@ -1,9 +1,8 @@
 // Instance generator and brute force for the MIQP tests (see miqp_support.h).
 #include "tests/solver/miqp_support.h"
 
-#include <unsupported/Eigen/MatrixFunctions>
-
 #include <cmath>
+#include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
 namespace skein::solver::testing {

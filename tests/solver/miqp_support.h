@@ -8,21 +8,21 @@
 // (p_t and p_{t+1} on the same face, two rows per alternative).
 #pragma once
 
-#include "controller/solver/miqp.h"
-
 #include <cstdint>
 #include <random>
+
+#include "controller/solver/miqp.h"
 
 namespace skein::solver::testing {
 
 struct InstanceOptions {
-  int dim = 2;                  // 2 (planar cases) or 3
-  int horizon = 3;              // N
-  int obstacles = 2;            // boxes placed between the start and the target
-  int neighbours = 2;           // vehicles with a predicted straight-line plan near the path
-  bool inter_sample = false;    // obstacle alternatives with 2 rows (p_t, p_{t+1} on one face)
-  bool force_infeasible = false;// a neighbour parked on the start, acceleration nearly zero
-  double step_s = 0.3;          // prediction step Δ (paper: 0.3 s for σ = (1,2,3))
+  int dim = 2;                    // 2 (planar cases) or 3
+  int horizon = 3;                // N
+  int obstacles = 2;              // boxes placed between the start and the target
+  int neighbours = 2;             // vehicles with a predicted straight-line plan near the path
+  bool inter_sample = false;      // obstacle alternatives with 2 rows (p_t, p_{t+1} on one face)
+  bool force_infeasible = false;  // a neighbour parked on the start, acceleration nearly zero
+  double step_s = 0.3;            // prediction step Δ (paper: 0.3 s for σ = (1,2,3))
 };
 
 MiqpProblem make_mpc_instance(std::mt19937_64& rng, const InstanceOptions& options);

@@ -1,9 +1,7 @@
 // MIQP solver tests: validation, small exact cases, the branch-and-bound against Bonmin (200
 // random MPC-like instances) and against brute-force enumeration (tiny instances), independent
 // feasibility of every returned point, node limits, warm starts, determinism.
-#include "controller/solver/bonmin/bonmin_solver.h"
 #include "controller/solver/miqp.h"
-#include "tests/solver/miqp_support.h"
 
 #include <gtest/gtest.h>
 
@@ -13,6 +11,9 @@
 #include <random>
 #include <stdexcept>
 #include <thread>
+
+#include "controller/solver/bonmin/bonmin_solver.h"
+#include "tests/solver/miqp_support.h"
 
 namespace skein::solver {
 namespace {
@@ -156,7 +157,8 @@ TEST(Miqp, BadInputIsRejectedNamingTheField) {
   {
     MiqpProblem p = good;
     p.H = Eigen::MatrixXd::Identity(2, 2);
-    EXPECT_NE(invalid_message([&] { solver->solve(p); }).find("H is 2x2, expected 1x1"), std::string::npos);
+    EXPECT_NE(invalid_message([&] { solver->solve(p); }).find("H is 2x2, expected 1x1"),
+              std::string::npos);
   }
   {
     MiqpProblem p = good;
@@ -172,14 +174,16 @@ TEST(Miqp, BadInputIsRejectedNamingTheField) {
     p.ub = Eigen::Vector2d::Constant(1);
     EXPECT_NE(invalid_message([&] { validate(p); }).find("H is not symmetric"), std::string::npos);
     p.H << 1.0, 2.0, 2.0, 1.0;  // eigenvalues 3, −1
-    EXPECT_NE(invalid_message([&] { validate(p); }).find("not positive semidefinite"), std::string::npos);
+    EXPECT_NE(invalid_message([&] { validate(p); }).find("not positive semidefinite"),
+              std::string::npos);
   }
   {
     MiqpProblem p = good;
     p.disjunctions[0].alternatives[1].A.resize(1, 2);
     p.disjunctions[0].alternatives[1].A.setZero();
-    EXPECT_NE(invalid_message([&] { validate(p); })
-                  .find("disjunctions[0] (gap).alternatives[1].A is 1x2, expected 1 columns"),
+    EXPECT_NE(invalid_message([&] {
+                validate(p);
+              }).find("disjunctions[0] (gap).alternatives[1].A is 1x2, expected 1 columns"),
               std::string::npos);
   }
   {
@@ -190,7 +194,8 @@ TEST(Miqp, BadInputIsRejectedNamingTheField) {
   {
     MiqpProblem p = good;
     p.lb(0) = 11.0;
-    EXPECT_NE(invalid_message([&] { validate(p); }).find("lb[0] = 11 > ub[0] = 10"), std::string::npos);
+    EXPECT_NE(invalid_message([&] { validate(p); }).find("lb[0] = 11 > ub[0] = 10"),
+              std::string::npos);
   }
   {
     MiqpProblem p = good;
@@ -202,20 +207,27 @@ TEST(Miqp, BadInputIsRejectedNamingTheField) {
   {
     MiqpSettings s;
     s.node_limit = 0;
-    EXPECT_NE(invalid_message([&] { solver->solve(good, s); }).find("node_limit = 0"), std::string::npos);
+    EXPECT_NE(invalid_message([&] { solver->solve(good, s); }).find("node_limit = 0"),
+              std::string::npos);
     s = MiqpSettings{};
     s.feasibility_tol = 0.0;
-    EXPECT_NE(invalid_message([&] { solver->solve(good, s); }).find("feasibility_tol"), std::string::npos);
+    EXPECT_NE(invalid_message([&] { solver->solve(good, s); }).find("feasibility_tol"),
+              std::string::npos);
     s = MiqpSettings{};
     s.relative_gap = -1.0;
     EXPECT_NE(invalid_message([&] { validate(s); }).find("relative_gap"), std::string::npos);
   }
-  EXPECT_NE(invalid_message([&] { solver->solve(good, {}, {0, 1}); }).find("warm_start_choices has size 2"),
+  EXPECT_NE(invalid_message([&] {
+              solver->solve(good, {}, {0, 1});
+            }).find("warm_start_choices has size 2"),
             std::string::npos);
-  EXPECT_NE(invalid_message([&] { solver->solve(good, {}, {2}); }).find("warm_start_choices[0] = 2"),
-            std::string::npos);
+  EXPECT_NE(
+      invalid_message([&] { solver->solve(good, {}, {2}); }).find("warm_start_choices[0] = 2"),
+      std::string::npos);
   // validation comes first in every backend, the stub without Bonmin included
-  EXPECT_NE(invalid_message([&] { make_bonmin_solver()->solve(good, {}, {5}); }).find("warm_start_choices"),
+  EXPECT_NE(invalid_message([&] {
+              make_bonmin_solver()->solve(good, {}, {5});
+            }).find("warm_start_choices"),
             std::string::npos);
 }
 
@@ -230,7 +242,8 @@ TEST(Miqp, CheckSolutionIsIndependentOfTheSolver) {
   EXPECT_FALSE(check_solution(p, Eigen::VectorXd::Constant(1, 11.0), 1e-9).feasible);
   EXPECT_FALSE(check_solution(p, Eigen::VectorXd::Constant(2, 1.0), 1e-9).feasible);
   EXPECT_FALSE(
-      check_solution(p, Eigen::VectorXd::Constant(1, std::numeric_limits<double>::quiet_NaN()), 1).feasible);
+      check_solution(p, Eigen::VectorXd::Constant(1, std::numeric_limits<double>::quiet_NaN()), 1)
+          .feasible);
 }
 
 // Every field of two results equal bit for bit (except the wall clock).
@@ -257,7 +270,8 @@ TEST(MiqpCampaign, BranchAndBoundMatchesBonminOn200Instances) {
     const MiqpProblem p = testing::campaign_instance(rng, &o);
     SCOPED_TRACE("instance " + std::to_string(i) + " dim " + std::to_string(o.dim) + " obstacles " +
                  std::to_string(o.obstacles) + " neighbours " + std::to_string(o.neighbours) +
-                 (o.inter_sample ? " inter-sample" : "") + (o.force_infeasible ? " forced-infeasible" : ""));
+                 (o.inter_sample ? " inter-sample" : "") +
+                 (o.force_infeasible ? " forced-infeasible" : ""));
     const MiqpResult a = bnb->solve(p);
     const MiqpResult b = bonmin->solve(p);
     ASSERT_TRUE(a.status == MiqpStatus::optimal || a.status == MiqpStatus::infeasible) << a.message;
@@ -277,11 +291,12 @@ TEST(MiqpCampaign, BranchAndBoundMatchesBonminOn200Instances) {
     EXPECT_LE(a.best_bound, a.objective);
     ASSERT_EQ(b.status, MiqpStatus::optimal) << b.message;
     const SolutionCheck cb = check_solution(p, b.z, kCheckTol);
-    EXPECT_TRUE(cb.feasible) << "bonmin: " << cb.worst_constraint << " violated by " << cb.worst_violation;
+    EXPECT_TRUE(cb.feasible) << "bonmin: " << cb.worst_constraint << " violated by "
+                             << cb.worst_violation;
     EXPECT_TRUE(same_objective(a.objective, b.objective))
         << "bnb " << a.objective << " bonmin " << b.objective;
-    worst_rel = std::max(worst_rel, std::abs(a.objective - b.objective) /
-                                        std::max(1.0, std::abs(b.objective)));
+    worst_rel = std::max(
+        worst_rel, std::abs(a.objective - b.objective) / std::max(1.0, std::abs(b.objective)));
     if (b.objective > a.objective) ++bonmin_worse;
     // chosen alternatives hold at z
     for (size_t d = 0; d < p.disjunctions.size(); ++d) {
@@ -291,8 +306,10 @@ TEST(MiqpCampaign, BranchAndBoundMatchesBonminOn200Instances) {
   }
   RecordProperty("optimal", optimal);
   RecordProperty("infeasible", infeasible);
-  std::printf("[campaign] %d optimal, %d infeasible, worst relative objective difference %.2e, "
-              "bonmin above bnb on %d\n", optimal, infeasible, worst_rel, bonmin_worse);
+  std::printf(
+      "[campaign] %d optimal, %d infeasible, worst relative objective difference %.2e, "
+      "bonmin above bnb on %d\n",
+      optimal, infeasible, worst_rel, bonmin_worse);
   EXPECT_GE(infeasible, 5);
   EXPECT_GE(optimal, 150);
 }
@@ -322,7 +339,8 @@ TEST(MiqpCampaign, BranchAndBoundMatchesBruteForceOnTinyInstances) {
         continue;
       }
       ASSERT_EQ(r.status, MiqpStatus::optimal) << r.message;
-      EXPECT_TRUE(same_objective(r.objective, ref.objective)) << r.objective << " vs " << ref.objective;
+      EXPECT_TRUE(same_objective(r.objective, ref.objective))
+          << r.objective << " vs " << ref.objective;
       EXPECT_LT(r.qp_solves, ref.combinations);
     }
     feasible += ref.feasible;

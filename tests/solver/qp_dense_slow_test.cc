@@ -1,14 +1,14 @@
 // Longer dense-vs-Clp node QP campaigns for the branch-and-bound (label slow): the 600 + 60
 // instances of miqp_slow_test.cc (same seeds) and 100 at N = 10, where Bonmin cannot be the
 // reference (docs/miqp.md). Same status, objective within 1e-9 relative, no Clp fallback.
-#include "controller/solver/miqp.h"
-#include "tests/solver/miqp_support.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <random>
+
+#include "controller/solver/miqp.h"
+#include "tests/solver/miqp_support.h"
 
 namespace skein::solver {
 namespace {
@@ -52,10 +52,11 @@ void dense_against_clp(std::mt19937_64& rng, int count, int horizon) {
     EXPECT_LE(rel, 1e-9) << "dense " << d.objective << " clp " << c.objective;
     EXPECT_TRUE(check_solution(p, d.z, 1e-7).feasible);
   }
-  std::printf("[dense vs clp N=%d] %d optimal, %d infeasible, worst |ΔJ|/max(1,|J|) %.1e, nodes dense %lld "
-              "clp %lld (equal on %d), fallbacks %lld\n", horizon, optimal, infeasible, worst,
-              static_cast<long long>(nodes_dense), static_cast<long long>(nodes_clp), same_nodes,
-              static_cast<long long>(fallbacks));
+  std::printf(
+      "[dense vs clp N=%d] %d optimal, %d infeasible, worst |ΔJ|/max(1,|J|) %.1e, nodes dense %lld "
+      "clp %lld (equal on %d), fallbacks %lld\n",
+      horizon, optimal, infeasible, worst, static_cast<long long>(nodes_dense),
+      static_cast<long long>(nodes_clp), same_nodes, static_cast<long long>(fallbacks));
   EXPECT_EQ(fallbacks, 0);
 }
 

@@ -1,10 +1,7 @@
 // The dense Goldfarb–Idnani node QP against Clp (the reference) and an independent KKT check, on
 // random QPs (incl. degenerate and infeasible ones) and on node QPs of MPC-shaped MIQPs; bad
 // input; warm starts; and the branch-and-bound with dense nodes against Clp nodes and brute force.
-#include "controller/solver/miqp.h"
-#include "controller/solver/qp_clp.h"
 #include "controller/solver/qp_dense.h"
-#include "tests/solver/miqp_support.h"
 
 #include <gtest/gtest.h>
 
@@ -13,6 +10,10 @@
 #include <cstring>
 #include <limits>
 #include <random>
+
+#include "controller/solver/miqp.h"
+#include "controller/solver/qp_clp.h"
+#include "tests/solver/miqp_support.h"
 
 namespace skein::solver {
 namespace {
@@ -42,8 +43,10 @@ Rows rows_of(const MiqpProblem& p, const std::vector<int>& chosen) {
     b.push_back(rhs);
     on.push_back(is_on ? 1 : 0);
   };
-  for (Eigen::Index i = 0; i < p.equalities.A.rows(); ++i) push(p.equalities.A.row(i), p.equalities.b(i), true);
-  for (Eigen::Index i = 0; i < p.inequalities.A.rows(); ++i) push(p.inequalities.A.row(i), p.inequalities.b(i), true);
+  for (Eigen::Index i = 0; i < p.equalities.A.rows(); ++i)
+    push(p.equalities.A.row(i), p.equalities.b(i), true);
+  for (Eigen::Index i = 0; i < p.inequalities.A.rows(); ++i)
+    push(p.inequalities.A.row(i), p.inequalities.b(i), true);
   for (int j = 0; j < n; ++j) {
     Eigen::RowVectorXd e = Eigen::RowVectorXd::Zero(n);
     e(j) = 1.0;
@@ -73,7 +76,8 @@ Rows rows_of(const MiqpProblem& p, const std::vector<int>& chosen) {
 //  stationarity ‖Hz + f + A'λ‖∞ / (1 + ‖f‖∞ + ‖Hz‖∞ + max_i ‖λ_i a_i‖∞),
 //  primal (a'z − b)₊ / (1 + |b|) (equalities |a'z − b|), dual (−λ_i)₊ for inequalities,
 //  complementarity |λ_i (a_i'z − b_i)| / ((1 + |b_i|)(1 + ‖λ‖∞)); switched-off rows need λ = 0.
-double kkt(const MiqpProblem& p, const Rows& r, const Eigen::VectorXd& z, const Eigen::VectorXd& lambda) {
+double kkt(const MiqpProblem& p, const Rows& r, const Eigen::VectorXd& z,
+           const Eigen::VectorXd& lambda) {
   const Eigen::VectorXd Hz = p.H * z;
   Eigen::VectorXd g = Hz + p.f;
   double lam_scale = 0.0;
@@ -81,7 +85,8 @@ double kkt(const MiqpProblem& p, const Rows& r, const Eigen::VectorXd& z, const 
     g += lambda(i) * r.A.row(i).transpose();
     lam_scale = std::max(lam_scale, std::abs(lambda(i)) * r.A.row(i).cwiseAbs().maxCoeff());
   }
-  double worst = g.cwiseAbs().maxCoeff() / (1.0 + p.f.cwiseAbs().maxCoeff() + Hz.cwiseAbs().maxCoeff() + lam_scale);
+  double worst = g.cwiseAbs().maxCoeff() /
+                 (1.0 + p.f.cwiseAbs().maxCoeff() + Hz.cwiseAbs().maxCoeff() + lam_scale);
   const double lmax = lambda.size() ? lambda.cwiseAbs().maxCoeff() : 0.0;
   for (Eigen::Index i = 0; i < r.A.rows(); ++i) {
     const double s = r.A.row(i).dot(z) - r.b(i);
@@ -180,7 +185,8 @@ MiqpProblem random_qp(std::mt19937_64& rng, Kind kind) {
     case Kind::plain:
       break;
     case Kind::duplicates:  // exact copies of rows (several of them through z_feas)
-      for (int i = 0; i < m; i += 2) append(p.inequalities, p.inequalities.A.row(i), p.inequalities.b(i));
+      for (int i = 0; i < m; i += 2)
+        append(p.inequalities, p.inequalities.A.row(i), p.inequalities.b(i));
       break;
     case Kind::parallel:  // the same half-space scaled, and a parallel row further out
       for (int i = 0; i < m; i += 2) {
@@ -235,17 +241,21 @@ MiqpProblem random_qp(std::mt19937_64& rng, Kind kind) {
 // Clp being wrong, proven: the dense point has the KKT certificate AND passes check_solution (so
 // the QP is feasible), and Clp said infeasible, failed, or returned a higher objective. Such
 // cases are counted and reported by the campaigns (docs/benchmarks/solver.md).
-void expect_agree(const MiqpProblem& p, const Compared& c, const std::string& what, int* clp_wrong) {
+void expect_agree(const MiqpProblem& p, const Compared& c, const std::string& what,
+                  int* clp_wrong) {
   ASSERT_NE(c.dense, QpStatus::failed) << what;
-  const bool dense_proven = c.dense == QpStatus::optimal && c.kkt <= kKkt &&
-                            check_solution(p, c.z, 1e-7).feasible;  // the B&B default feasibility_tol
+  const bool dense_proven =
+      c.dense == QpStatus::optimal && c.kkt <= kKkt &&
+      check_solution(p, c.z, 1e-7).feasible;  // the B&B default feasibility_tol
   const bool clp_worse = c.clp == QpStatus::infeasible || c.clp == QpStatus::failed ||
-                         (c.clp == QpStatus::optimal && c.clp_J - c.dense_J > kObjRel * std::max(1.0, std::abs(c.clp_J)));
+                         (c.clp == QpStatus::optimal &&
+                          c.clp_J - c.dense_J > kObjRel * std::max(1.0, std::abs(c.clp_J)));
   if (dense_proven && clp_worse) {
     ++*clp_wrong;
     if (*clp_wrong <= 5) {
-      std::printf("[dense qp] %s: Clp status %d objective %.12g, dense %.12g with KKT residual %.1e\n",
-                  what.c_str(), static_cast<int>(c.clp), c.clp_J, c.dense_J, c.kkt);
+      std::printf(
+          "[dense qp] %s: Clp status %d objective %.12g, dense %.12g with KKT residual %.1e\n",
+          what.c_str(), static_cast<int>(c.clp), c.clp_J, c.dense_J, c.kkt);
     }
     return;
   }
@@ -258,7 +268,8 @@ void expect_agree(const MiqpProblem& p, const Compared& c, const std::string& wh
 
 TEST(DenseQp, MatchesClpOnTwelveThousandRandomQps) {
   std::mt19937_64 rng(19830101);
-  const Kind kinds[] = {Kind::plain, Kind::duplicates, Kind::parallel, Kind::redundant_equalities,
+  const Kind kinds[] = {Kind::plain,         Kind::duplicates,
+                        Kind::parallel,      Kind::redundant_equalities,
                         Kind::active_bounds, Kind::infeasible};
   int optimal = 0, infeasible = 0, clp_wrong = 0;
   double worst_rel = 0.0, worst_kkt = 0.0;
@@ -267,21 +278,26 @@ TEST(DenseQp, MatchesClpOnTwelveThousandRandomQps) {
     const MiqpProblem p = random_qp(rng, kind);
     const Compared c = compare(p, {});
     const int wrong_before = clp_wrong;
-    expect_agree(p, c, "random QP " + std::to_string(i) + " kind " + std::to_string(i % 6) + " n " +
-                        std::to_string(p.f.size()), &clp_wrong);
+    expect_agree(p, c,
+                 "random QP " + std::to_string(i) + " kind " + std::to_string(i % 6) + " n " +
+                     std::to_string(p.f.size()),
+                 &clp_wrong);
     if (kind == Kind::infeasible) {
       EXPECT_EQ(c.dense, QpStatus::infeasible) << i;
     }
     if (c.dense == QpStatus::optimal && c.clp == QpStatus::optimal && clp_wrong == wrong_before) {
       ++optimal;
-      worst_rel = std::max(worst_rel, std::abs(c.dense_J - c.clp_J) / std::max(1.0, std::abs(c.clp_J)));
+      worst_rel =
+          std::max(worst_rel, std::abs(c.dense_J - c.clp_J) / std::max(1.0, std::abs(c.clp_J)));
       worst_kkt = std::max(worst_kkt, c.kkt);
     }
     infeasible += c.dense == QpStatus::infeasible;
     if (::testing::Test::HasFatalFailure()) return;
   }
-  std::printf("[dense qp] random: %d optimal, %d infeasible, worst |ΔJ|/max(1,|J|) %.1e, worst KKT %.1e, "
-              "Clp wrongly infeasible %d\n", optimal, infeasible, worst_rel, worst_kkt, clp_wrong);
+  std::printf(
+      "[dense qp] random: %d optimal, %d infeasible, worst |ΔJ|/max(1,|J|) %.1e, worst KKT %.1e, "
+      "Clp wrongly infeasible %d\n",
+      optimal, infeasible, worst_rel, worst_kkt, clp_wrong);
   // measured: 201 of 12000 (Clp infeasible, failed or above the certified optimum; none on the
   // MPC node QPs below); the bound only catches a change in kind
   EXPECT_LE(clp_wrong, 300) << "more than 2.5% proven Clp errors: look at them";
@@ -308,18 +324,23 @@ TEST(DenseQp, MatchesClpOnMpcNodeQps) {
         }
       }
       const Compared c = compare(p, chosen);
-      expect_agree(p, c, "instance " + std::to_string(i) + " node " + std::to_string(k), &clp_wrong);
+      expect_agree(p, c, "instance " + std::to_string(i) + " node " + std::to_string(k),
+                   &clp_wrong);
       if (::testing::Test::HasFatalFailure()) return;
       if (c.dense == QpStatus::optimal) {
         ++optimal;
-        worst_rel = std::max(worst_rel, std::abs(c.dense_J - c.clp_J) / std::max(1.0, std::abs(c.clp_J)));
+        worst_rel =
+            std::max(worst_rel, std::abs(c.dense_J - c.clp_J) / std::max(1.0, std::abs(c.clp_J)));
         worst_kkt = std::max(worst_kkt, c.kkt);
       }
       infeasible += c.dense == QpStatus::infeasible;
     }
   }
-  std::printf("[dense qp] MPC nodes: %d optimal, %d infeasible, worst |ΔJ|/max(1,|J|) %.1e, worst KKT %.1e, "
-              "Clp wrongly infeasible %d\n", optimal, infeasible, worst_rel, worst_kkt, clp_wrong);
+  std::printf(
+      "[dense qp] MPC nodes: %d optimal, %d infeasible, worst |ΔJ|/max(1,|J|) %.1e, worst KKT "
+      "%.1e, "
+      "Clp wrongly infeasible %d\n",
+      optimal, infeasible, worst_rel, worst_kkt, clp_wrong);
   EXPECT_EQ(clp_wrong, 0);
   EXPECT_GE(optimal, 800);
   EXPECT_GE(infeasible, 3000);
@@ -386,9 +407,10 @@ TEST(DenseQp, WarmStartsAgreeWithColdSolves) {
       ASSERT_EQ(qp.solve(z, J, &parent_active), QpStatus::optimal);
     }
   }
-  std::printf("[dense qp] warm children %d (%lld active-set changes, %lld from cold), warm restarts %d\n",
-              warm_child, static_cast<long long>(warm_iterations), static_cast<long long>(cold_iterations),
-              warm_restart);
+  std::printf(
+      "[dense qp] warm children %d (%lld active-set changes, %lld from cold), warm restarts %d\n",
+      warm_child, static_cast<long long>(warm_iterations), static_cast<long long>(cold_iterations),
+      warm_restart);
   EXPECT_LT(2 * warm_iterations, cold_iterations);  // the point of the warm start
   EXPECT_GE(warm_child, 250);
   EXPECT_GE(warm_restart, 40);
@@ -539,15 +561,18 @@ TEST(DenseMiqp, MatchesClpNodesOnThe200InstanceCampaign) {
     same_nodes += d.nodes == c.nodes;
     if (!has_solution(c.status)) continue;
     ++optimal;
-    EXPECT_TRUE(same(d.objective, c.objective)) << "instance " << i << ": dense " << d.objective
-                                                << " clp " << c.objective;
-    worst = std::max(worst, std::abs(d.objective - c.objective) / std::max(1.0, std::abs(c.objective)));
+    EXPECT_TRUE(same(d.objective, c.objective))
+        << "instance " << i << ": dense " << d.objective << " clp " << c.objective;
+    worst =
+        std::max(worst, std::abs(d.objective - c.objective) / std::max(1.0, std::abs(c.objective)));
     EXPECT_TRUE(check_solution(p, d.z, 1e-7).feasible);
     EXPECT_LE(d.best_bound, d.objective);
   }
-  std::printf("[dense miqp] campaign: %d optimal, worst |ΔJ|/max(1,|J|) %.1e, nodes dense %lld clp %lld "
-              "(equal on %d), fallbacks %lld\n", optimal, worst, static_cast<long long>(nodes_dense),
-              static_cast<long long>(nodes_clp), same_nodes, static_cast<long long>(fallbacks));
+  std::printf(
+      "[dense miqp] campaign: %d optimal, worst |ΔJ|/max(1,|J|) %.1e, nodes dense %lld clp %lld "
+      "(equal on %d), fallbacks %lld\n",
+      optimal, worst, static_cast<long long>(nodes_dense), static_cast<long long>(nodes_clp),
+      same_nodes, static_cast<long long>(fallbacks));
   EXPECT_EQ(fallbacks, 0);
 }
 
@@ -574,7 +599,8 @@ TEST(DenseMiqp, MatchesBruteForceOnTinyInstances) {
         continue;
       }
       ASSERT_EQ(r.status, MiqpStatus::optimal) << r.message;
-      EXPECT_TRUE(same(r.objective, ref.objective)) << i << ": " << r.objective << " vs " << ref.objective;
+      EXPECT_TRUE(same(r.objective, ref.objective))
+          << i << ": " << r.objective << " vs " << ref.objective;
     }
     feasible += ref.feasible;
   }

@@ -1,13 +1,12 @@
 // Bonmin backend (see bonmin_solver.h).
 #include "controller/solver/bonmin/bonmin_solver.h"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <coin/BonBonminSetup.hpp>
 #include <coin/BonCbc.hpp>
 #include <coin/BonTMINLP.hpp>
-
-#include <chrono>
-#include <algorithm>
-#include <cmath>
 #include <exception>
 #include <limits>
 #include <mutex>
@@ -144,7 +143,8 @@ class BigMTminlp : public Bonmin::TMINLP {
     for (int j = 0; j < nb_; ++j) g[n_ + j] = 0.0;
     return true;
   }
-  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Number* g) override {
+  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index m,
+              Ipopt::Number* g) override {
     for (int i = 0; i < m; ++i) g[i] = 0.0;
     for (const Entry& e : jac_) g[e.row] += e.value * x[e.col];
     return true;
@@ -247,8 +247,10 @@ class BonminSolver final : public MiqpSolver {
           double hi = 0.0;
           for (Eigen::Index j = 0; j < row.a.size(); ++j) {
             const double c = row.a(j);
-            if (c > 0) hi += c * p.ub(j);
-            else if (c < 0) hi += c * p.lb(j);
+            if (c > 0)
+              hi += c * p.ub(j);
+            else if (c < 0)
+              hi += c * p.lb(j);
           }
           if (!std::isfinite(hi)) {
             r.status = MiqpStatus::error;
@@ -292,10 +294,18 @@ class BonminSolver final : public MiqpSolver {
     const int n = static_cast<int>(p.f.size());
     const double* x = bab.bestSolution();
     switch (bab.mipStatus()) {
-      case Bonmin::Bab::FeasibleOptimal: r.status = MiqpStatus::optimal; break;
-      case Bonmin::Bab::Feasible: r.status = MiqpStatus::node_limit; break;
-      case Bonmin::Bab::ProvenInfeasible: r.status = MiqpStatus::infeasible; break;
-      case Bonmin::Bab::NoSolutionKnown: r.status = MiqpStatus::node_limit_no_feasible; break;
+      case Bonmin::Bab::FeasibleOptimal:
+        r.status = MiqpStatus::optimal;
+        break;
+      case Bonmin::Bab::Feasible:
+        r.status = MiqpStatus::node_limit;
+        break;
+      case Bonmin::Bab::ProvenInfeasible:
+        r.status = MiqpStatus::infeasible;
+        break;
+      case Bonmin::Bab::NoSolutionKnown:
+        r.status = MiqpStatus::node_limit_no_feasible;
+        break;
       default:
         r.status = MiqpStatus::error;
         r.message = "bonmin: continuous relaxation unbounded or infeasible";

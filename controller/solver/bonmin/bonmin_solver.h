@@ -13,10 +13,10 @@
 // printing is switched off by options, and no options file (bonmin.opt) is read.
 #pragma once
 
-#include "controller/solver/miqp.h"
-
 #include <memory>
 #include <string>
+
+#include "controller/solver/miqp.h"
 
 namespace skein::solver {
 
@@ -25,8 +25,8 @@ struct BonminOptions {
   // "B-QG", "B-Hyb" (both aborted on a Cbc assertion, CbcBranchDynamic.cpp:541, within 60
   // campaign instances here: not usable)
   std::string algorithm = "B-OA";
-  double integer_tolerance = 1e-9; // on the binaries; with big-M the row error is ≤ this · M
-  double ipopt_tol = 1e-10;        // Ipopt's convergence tolerance for the continuous NLPs
+  double integer_tolerance = 1e-9;  // on the binaries; with big-M the row error is ≤ this · M
+  double ipopt_tol = 1e-10;         // Ipopt's convergence tolerance for the continuous NLPs
 };
 
 // True when Skein was built with Bonmin (it is optional: tests and benchmarks that compare against

@@ -1,8 +1,8 @@
 // Built instead of bonmin_solver.cc when Bonmin is not installed (it is optional: only tests and
 // benchmarks use it). The solver reports itself unavailable and every solve returns status error.
-#include "controller/solver/bonmin/bonmin_solver.h"
-
 #include <limits>
+
+#include "controller/solver/bonmin/bonmin_solver.h"
 
 namespace skein::solver {
 namespace {
