@@ -11,8 +11,11 @@
 #include "controller/errors.h"
 
 namespace skein::controller {
-FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotModel>& vehicles,
-                                                  double tick_s, const UpdateSequence& sequence) {
+
+namespace {
+
+// The checks both the dense and the per-vehicle analysis make first (same order, same messages).
+int checked_fleet_size(const std::vector<AutopilotModel>& vehicles, double tick_s, const UpdateSequence& sequence) {
   if (!(tick_s > 0.0) || !std::isfinite(tick_s)) {
     std::ostringstream os;
     os << tick_s;
@@ -24,6 +27,14 @@ FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotMod
     throw_invalid(
         "sequence.vehicle_count()", std::to_string(sequence.vehicle_count()),
         "the sequence was built for another fleet (" + std::to_string(m) + " vehicles here)");
+  return m;
+}
+
+}  // namespace
+
+FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotModel>& vehicles,
+                                                  double tick_s, const UpdateSequence& sequence) {
+  const int m = checked_fleet_size(vehicles, tick_s, sequence);
 
   FormationPeriodicSystem sys;
   std::vector<LinearModel> per_vehicle;
@@ -110,18 +121,7 @@ BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel
                                                 const Eigen::MatrixXd& Q_vehicle,
                                                 const Eigen::MatrixXd& R_vehicle,
                                                 const PeriodicLqSettings& settings) {
-  // the dense path's checks, in its order and with its messages
-  if (!(tick_s > 0.0) || !std::isfinite(tick_s)) {
-    std::ostringstream os;
-    os << tick_s;
-    throw_invalid("tick_s", os.str(), "must be finite and > 0");
-  }
-  const int m = static_cast<int>(vehicles.size());
-  if (m < 1) throw_invalid("vehicles.size()", "0", "need at least one vehicle");
-  if (sequence.vehicle_count() != m)
-    throw_invalid(
-        "sequence.vehicle_count()", std::to_string(sequence.vehicle_count()),
-        "the sequence was built for another fleet (" + std::to_string(m) + " vehicles here)");
+  const int m = checked_fleet_size(vehicles, tick_s, sequence);
   const int d = vehicles[0].dims;
   for (int i = 0; i < m; ++i)
     if (vehicles[static_cast<size_t>(i)].dims != d)
