@@ -15,7 +15,8 @@ namespace skein::controller {
 namespace {
 
 // The checks both the dense and the per-vehicle analysis make first (same order, same messages).
-int checked_fleet_size(const std::vector<AutopilotModel>& vehicles, double tick_s, const UpdateSequence& sequence) {
+int checked_fleet_size(const std::vector<AutopilotModel>& vehicles, double tick_s,
+                       const UpdateSequence& sequence) {
   if (!(tick_s > 0.0) || !std::isfinite(tick_s)) {
     std::ostringstream os;
     os << tick_s;
