@@ -64,7 +64,10 @@ seed_corpus() {
       done < <(find assets \( -name '*.obj' -o -name '*.stl' -o -name '*.ply' \) -print0)
       ;;
   esac
-  find "tests/fuzz/seeds/$t" -type f ! -name 'README*' -exec cp -n {} "$dir"/ \;
+  # hand-made seeds, where a target has any (git keeps no empty folder)
+  if [ -d "tests/fuzz/seeds/$t" ]; then
+    find "tests/fuzz/seeds/$t" -type f ! -name 'README*' -exec cp -n {} "$dir"/ \;
+  fi
 }
 
 # dictionaries: the mesh one is fixed; the scenario one is every key the shipped scenarios use,
