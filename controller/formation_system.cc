@@ -31,6 +31,24 @@ int checked_fleet_size(const std::vector<AutopilotModel>& vehicles, double tick_
   return m;
 }
 
+// Both analyses weight every vehicle with one Q_vehicle/R_vehicle: all must share dims.
+int checked_common_dims(const std::vector<AutopilotModel>& vehicles,
+                        const Eigen::MatrixXd& Q_vehicle, const Eigen::MatrixXd& R_vehicle) {
+  const int d = vehicles[0].dims;
+  for (size_t i = 0; i < vehicles.size(); ++i)
+    if (vehicles[i].dims != d)
+      throw_invalid("vehicles[" + std::to_string(i) + "].dims", std::to_string(vehicles[i].dims),
+                    "all vehicles must share dims for common Q_vehicle/R_vehicle (vehicle 0 has " +
+                        std::to_string(d) + ")");
+  if (Q_vehicle.rows() != 2 * d || Q_vehicle.cols() != 2 * d)
+    throw_invalid("Q_vehicle.rows()", std::to_string(Q_vehicle.rows()),
+                  "must be 2 d = " + std::to_string(2 * d));
+  if (R_vehicle.rows() != d || R_vehicle.cols() != d)
+    throw_invalid("R_vehicle.rows()", std::to_string(R_vehicle.rows()),
+                  "must be d = " + std::to_string(d));
+  return d;
+}
+
 }  // namespace
 
 FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotModel>& vehicles,
@@ -83,18 +101,7 @@ MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles,
   MonodromyReport rep;
   rep.system = formation_periodic_system(vehicles, tick_s, sequence);
   const auto& sys = rep.system;
-  const int d = sys.dims[0];
-  for (size_t i = 0; i < sys.dims.size(); ++i)
-    if (sys.dims[i] != d)
-      throw_invalid("vehicles[" + std::to_string(i) + "].dims", std::to_string(sys.dims[i]),
-                    "all vehicles must share dims for common Q_vehicle/R_vehicle (vehicle 0 has " +
-                        std::to_string(d) + ")");
-  if (Q_vehicle.rows() != 2 * d || Q_vehicle.cols() != 2 * d)
-    throw_invalid("Q_vehicle.rows()", std::to_string(Q_vehicle.rows()),
-                  "must be 2 d = " + std::to_string(2 * d));
-  if (R_vehicle.rows() != d || R_vehicle.cols() != d)
-    throw_invalid("R_vehicle.rows()", std::to_string(R_vehicle.rows()),
-                  "must be d = " + std::to_string(d));
+  const int d = checked_common_dims(vehicles, Q_vehicle, R_vehicle);
   const int n = sys.state_dim;
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(n, n);
   for (size_t i = 0; i < sys.dims.size(); ++i)
@@ -123,19 +130,7 @@ BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel
                                                 const Eigen::MatrixXd& R_vehicle,
                                                 const PeriodicLqSettings& settings) {
   const int m = checked_fleet_size(vehicles, tick_s, sequence);
-  const int d = vehicles[0].dims;
-  for (int i = 0; i < m; ++i)
-    if (vehicles[static_cast<size_t>(i)].dims != d)
-      throw_invalid("vehicles[" + std::to_string(i) + "].dims",
-                    std::to_string(vehicles[static_cast<size_t>(i)].dims),
-                    "all vehicles must share dims for common Q_vehicle/R_vehicle (vehicle 0 has " +
-                        std::to_string(d) + ")");
-  if (Q_vehicle.rows() != 2 * d || Q_vehicle.cols() != 2 * d)
-    throw_invalid("Q_vehicle.rows()", std::to_string(Q_vehicle.rows()),
-                  "must be 2 d = " + std::to_string(2 * d));
-  if (R_vehicle.rows() != d || R_vehicle.cols() != d)
-    throw_invalid("R_vehicle.rows()", std::to_string(R_vehicle.rows()),
-                  "must be d = " + std::to_string(d));
+  const int d = checked_common_dims(vehicles, Q_vehicle, R_vehicle);
 
   BlockMonodromyReport rep;
   const int L = sequence.period();
