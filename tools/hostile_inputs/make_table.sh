@@ -27,6 +27,13 @@ CASES=tools/hostile_inputs/cases.txt
 DOC=${2:-docs/hostile_input.md}   # a second argument writes the table elsewhere (ctest does)
 TIMEOUT_S=20
 MEM_LIMIT_KB=$((4 * 1024 * 1024))
+# An ASan build reserves terabytes of shadow address space at start-up, which `ulimit -v` refuses
+# on some kernels (CI: "AddressSanitizer failed to allocate 0xdfff0001000 bytes"). There the same
+# 4 GiB cap is ASan's own resident-memory limit instead of an address-space limit.
+if ldd "$BIN_ABS" 2>/dev/null | grep -q 'libasan'; then
+  MEM_LIMIT_KB=unlimited
+  export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}hard_rss_limit_mb=4096"
+fi
 MSG_MAX=300
 
 TMPROOT=$(mktemp -d "${TMPDIR:-/tmp}/skein_hostile.XXXXXX") || exit 2
