@@ -30,6 +30,8 @@ const char* to_string(ControllerEventKind kind) {
       return "popup_detected";
     case ControllerEventKind::popup_relaxed:
       return "popup_relaxed";
+    case ControllerEventKind::candidate_used:
+      return "candidate_used";
     case ControllerEventKind::task:
       return "task";
   }
@@ -227,7 +229,17 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
     VehicleMpcInput in =
         make_input(i, tick, snapshot, snap_margin, meas, positions, out, &ing, &grid);
     const double t_build = now_s() - t0;
-    MpcSolution s = solve_vehicle_mpc(in, *solver, cfg.solver, choices[static_cast<size_t>(i)], 1);
+    // the shifted previous plan (robust_design.md §1.2, A9), when this update is the step after
+    // the one that planned it: returned if the search ends without a point
+    const Plan& prev = plans[static_cast<size_t>(i)];
+    Eigen::VectorXd candidate;
+    if (in.hold_set != nullptr && !prev.from_fallback && !prev.u.empty() &&
+        prev.horizon() == cfg.horizon && prev.t_ticks.size() > 1 &&
+        prev.start_tick + prev.t_ticks[1] == tick)
+      candidate = shifted_candidate(prev.u);
+    const Eigen::VectorXd* cand = candidate.size() ? &candidate : nullptr;
+    MpcSolution s =
+        solve_vehicle_mpc(in, *solver, cfg.solver, choices[static_cast<size_t>(i)], 1, cand);
     if (s.status == solver::MiqpStatus::error) {
       // a node QP failure of the backend: once more from scratch, without the warm start
       MpcSolution s2 = solve_vehicle_mpc(in, *solver, cfg.solver, {}, 1);
@@ -260,6 +272,8 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
       s = std::move(s2);
     }
     copy_solve_figures(s, t_build, &rec);
+    if (s.from_candidate)
+      out.events.push_back(event(tick, ControllerEventKind::candidate_used, i, s.message));
     bool ok = solver::has_solution(s.status) && !s.u.empty() && s.u.front().allFinite();
     for (const auto& x : s.x) ok = ok && x.allFinite();
     if (!ok) {
@@ -439,6 +453,14 @@ TickOutput FormationController::on_tick(int64_t tick,
                               ? measured[static_cast<size_t>(i)].x
                               : Eigen::VectorXd(Eigen::VectorXd::Zero(2 * d));
       I.plans[static_cast<size_t>(i)] = hold_plan(i, tick, I.cfg.tick_s, x);
+      // at rest at p(0): dx = 0 ∈ S, so the hover box about p(0) holds from the start (A8)
+      try {
+        const Ingredients& ing = I.first_ingredients(i);
+        if (ing.have_hold && I.cfg.robust)
+          I.plans[static_cast<size_t>(i)].hold_box_m = ing.hold_radius_m;
+      } catch (const std::exception&) {
+        // no ingredients: the first solve reports it
+      }
       I.commands[static_cast<size_t>(i)] = x.head(d);
       if (!usable[static_cast<size_t>(i)]) positions[static_cast<size_t>(i)] = x.head(d);
     }
@@ -492,24 +514,28 @@ const std::vector<std::vector<int>>& FormationController::neighbours() const {
 const ControllerConfig& FormationController::config() const { return impl_->cfg; }
 const UpdateSequence& FormationController::update_sequence() const { return impl_->schedule; }
 
+const Ingredients& FormationControllerImpl::first_ingredients(int i, std::vector<int64_t>* period) {
+  const int L = cfg.scheme == Scheme::multiplexed ? static_cast<int>(schedule.gaps(i).size()) : 1;
+  int64_t first = 0;
+  while (first < schedule.period()) {
+    const auto who = schedule.updating_at(first, Scheme::multiplexed);
+    if (std::find(who.begin(), who.end(), i) != who.end()) break;
+    ++first;
+  }
+  std::vector<int64_t> steps = schedule.step_ticks(i, first, std::max(L, 1), cfg.scheme);
+  if (period != nullptr) *period = steps;
+  const FormationTree& tree = tasks.tree_of(i);
+  return ingredients(i, tree.leader == i, steps, tree.target_m);
+}
+
 std::vector<VehicleRobustness> FormationController::robustness() {
   auto& I = *impl_;
   std::vector<VehicleRobustness> out;
   for (int i = 0; i < I.m; ++i) {
     VehicleRobustness r;
     r.vehicle = i;
-    const int L =
-        I.cfg.scheme == Scheme::multiplexed ? static_cast<int>(I.schedule.gaps(i).size()) : 1;
-    int64_t first = 0;
-    while (first < I.schedule.period()) {
-      const auto who = I.schedule.updating_at(first, Scheme::multiplexed);
-      if (std::find(who.begin(), who.end(), i) != who.end()) break;
-      ++first;
-    }
-    r.step_ticks = I.schedule.step_ticks(i, first, std::max(L, 1), I.cfg.scheme);
-    const FormationTree& tree = I.tasks.tree_of(i);
     try {
-      const Ingredients& ing = I.ingredients(i, tree.leader == i, r.step_ticks, tree.target_m);
+      const Ingredients& ing = I.first_ingredients(i, &r.step_ticks);
       r.position_margin_m =
           I.cfg.robust ? ing.inf_margin : std::vector<double>(ing.inf_margin.size(), 0.0);
       r.d_safe_tightened_m =
@@ -519,6 +545,7 @@ std::vector<VehicleRobustness> FormationController::robustness() {
       r.schur_all_vertices = ing.t.uncertainty.schur_all_vertices;
       r.terminal_set_nonempty = ing.have_hold;
       r.terminal_hold_radius_m = ing.hold_radius_m;
+      r.terminal_hold_radius_min_m = ing.hold_radius_min_m;
     } catch (const std::exception&) {
       r.schur_all_vertices = false;
     }

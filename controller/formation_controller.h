@@ -44,6 +44,8 @@ enum class ControllerEventKind {
   fallback,        // the vehicle flies its previous plan's remaining inputs, then holds (§8)
   popup_detected,  // a pop-up obstacle entered the vehicle's detection range (eq. (27))
   popup_relaxed,   // (27) was infeasible; solved with the inter-sample face constraints instead
+  candidate_used,  // the search ended without a point; the shifted previous plan (feasible by
+                   // check_solution) was flown instead (robust_design.md A9)
   task,            // a timeline event was applied (P12)
 };
 const char* to_string(ControllerEventKind kind);
@@ -77,8 +79,10 @@ struct VehicleRobustness {
   double nominal_spectral_radius = 0.0;   // A + BK (LQ gain)
   double worst_spectral_radius = 0.0;  // over the vertices of ‖ΔA‖ ≤ ε‖A‖ (elementwise)
   bool schur_all_vertices = false;
-  bool terminal_set_nonempty = false;   // the hold-law terminal set (terminal_hold_set)
-  double terminal_hold_radius_m = 0.0;  // ρ used (configured ρ doubled until non-empty, ≤ 8×)
+  bool terminal_set_nonempty = false;       // the hold-law terminal set (terminal_hold_set)
+  double terminal_hold_radius_m = 0.0;      // b used: the hover box's half-width (actual position)
+  double terminal_hold_radius_min_m = 0.0;  // robust: the smallest b with a non-empty set, when
+                                            // the configured radius was too small (b = it + 0.1)
 };
 
 class FormationControllerImpl;

@@ -30,8 +30,9 @@ struct Ingredients {
   bool have_set = false;
   Polyhedron set;
   bool have_hold = false;
-  Polyhedron hold;             // hold-law invariant set about the origin (dx)
-  double hold_radius_m = 0.0;  // ρ it was computed with
+  Polyhedron hold;                 // hold-law invariant set about the origin (dx)
+  double hold_radius_m = 0.0;      // b: the bound on the actual deviation from the held point
+  double hold_radius_min_m = 0.0;  // robust: the smallest b with a non-empty set (bisection)
 };
 
 // wall clock for the solve logs only (nothing may depend on it)
@@ -94,6 +95,8 @@ class FormationControllerImpl {
   void setup();
   const Ingredients& ingredients(int i, bool leader, const std::vector<int64_t>& period,
                                  const Eigen::VectorXd& target);
+  // vehicle i's ingredients for its first update of the period (robustness report, initial box)
+  const Ingredients& first_ingredients(int i, std::vector<int64_t>* period = nullptr);
   VehicleMpcInput make_input(int i, int64_t tick, const std::vector<Plan>& snapshot,
                              const std::vector<std::vector<double>>& snap_margin,
                              const std::vector<VehicleMeasurement>& meas,

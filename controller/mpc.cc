@@ -349,7 +349,7 @@ void add_spatial_horizon(const VehicleMpcInput& in, const Prediction& pr, Builde
 
 // ∞-norm avoidance (13)/(28) between affine positions pi(t), pj(t): 2d alternatives per step
 void add_avoidance(int vehicle, int other, int t, const Affine& pi, const Affine& pj, double bound,
-                   int d, Builder& B) {
+                   int d, Builder& B, DisjunctionKind kind = DisjunctionKind::neighbour) {
   solver::Disjunction dj;
   std::vector<int> ids;
   for (int a = 0; a < d; ++a) {
@@ -363,8 +363,53 @@ void add_avoidance(int vehicle, int other, int t, const Affine& pi, const Affine
     }
   }
   dj.label = "vehicle " + std::to_string(vehicle) + " neighbour " + std::to_string(other) +
-             " t=" + std::to_string(t);
-  B.add_disjunction(std::move(dj), {DisjunctionKind::neighbour, other, t, -1}, std::move(ids));
+             (kind == DisjunctionKind::neighbour ? " t=" : " terminal k=") + std::to_string(t);
+  B.add_disjunction(std::move(dj), {kind, other, t, -1}, std::move(ids));
+}
+
+// The hover box c ± b (c = u_{N−1}) clear of every obstacle (docs/robust_design.md §1.3-§1.4):
+// one disjunction per obstacle, a_f'c ≥ b_f + r_v + b‖a_f‖₁. b already contains the step-N
+// margin (it bounds the actual deviation from c), so no tightening is added on top.
+void add_terminal_obstacle_rows(const VehicleMpcInput& in, const Prediction& pr, Builder& B) {
+  if (in.hold_set == nullptr) return;
+  const Affine c = pr.input(pr.N - 1);
+  for (const auto& o : in.obstacles) {
+    solver::Disjunction dj;
+    std::vector<int> ids;
+    for (int f = 0; f < o.A.rows(); ++f) {
+      const Eigen::VectorXd a = o.A.row(f).transpose();
+      solver::LinearRows alt;
+      alt.A = -(c.G.transpose() * a).transpose();
+      alt.b = Eigen::VectorXd::Constant(
+          1, -(o.b(f) + in.radius_m + in.hold_box_m * a.lpNorm<1>()) + a.dot(c.g));
+      dj.alternatives.push_back(alt);
+      ids.push_back(f);
+    }
+    dj.label = "vehicle " + std::to_string(in.vehicle) + " obstacle " + std::to_string(o.id) +
+               " hover box";
+    B.add_disjunction(std::move(dj), {DisjunctionKind::obstacle_terminal, o.id, pr.N, -1},
+                      std::move(ids));
+  }
+}
+
+// The hover box against a neighbour's box and against its plan points after this vehicle's
+// horizon (RSBK, docs/robust_design.md §1.5).
+void add_terminal_neighbour_rows(const VehicleMpcInput& in, const Prediction& pr,
+                                 const MpcNeighbour& nb, Builder& B) {
+  if (in.hold_set == nullptr || !nb.avoid) return;
+  const int d = pr.d;
+  const Affine c = pr.input(pr.N - 1);
+  if (nb.box_m >= 0.0 && nb.box_center_m.size() == d) {
+    const Affine cj{Eigen::MatrixXd::Zero(d, pr.n), nb.box_center_m};
+    add_avoidance(in.vehicle, nb.vehicle, pr.N, c, cj, in.d_safe_m + in.hold_box_m + nb.box_m, d, B,
+                  DisjunctionKind::neighbour_terminal);
+  }
+  for (size_t k = 0; k < nb.after_p_m.size(); ++k) {
+    const Affine q{Eigen::MatrixXd::Zero(d, pr.n), nb.after_p_m[k]};
+    add_avoidance(in.vehicle, nb.vehicle, pr.N + 1 + static_cast<int>(k), c, q,
+                  in.d_safe_m + in.hold_box_m + at_or_zero(nb.after_margin_m, static_cast<int>(k)),
+                  d, B, DisjunctionKind::neighbour_terminal);
+  }
 }
 
 // per-axis connectivity (14)/(29)
@@ -411,6 +456,22 @@ solver::MiqpProblem finish(const Builder& B, const Cost& J, const Eigen::VectorX
   return p;
 }
 
+// Per disjunction the first alternative that holds at z (within tol); −1 if none.
+std::vector<int> satisfied_alternatives(const solver::MiqpProblem& p, const Eigen::VectorXd& z,
+                                        double tol) {
+  std::vector<int> out;
+  for (const auto& dj : p.disjunctions) {
+    int found = -1;
+    for (size_t a = 0; a < dj.alternatives.size() && found < 0; ++a) {
+      const auto& alt = dj.alternatives[a];
+      if (alt.A.rows() == 0 || ((alt.A * z - alt.b).array() <= tol).all())
+        found = static_cast<int>(a);
+    }
+    out.push_back(found);
+  }
+  return out;
+}
+
 }  // namespace
 
 double face_distance(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& p) {
@@ -428,8 +489,10 @@ MpcBuild build_vehicle_mpc(const VehicleMpcInput& in) {
   add_own_cost(in, pr, true, J);
   add_stage_rows(in, pr, B);
   add_obstacle_rows(in, pr, B);
+  add_terminal_obstacle_rows(in, pr, B);
   add_spatial_horizon(in, pr, B);
   for (const auto& nb : in.neighbours) {
+    add_terminal_neighbour_rows(in, pr, nb, B);
     for (int t = 1; t <= N; ++t) {
       Affine pi = pr.position(t);
       Affine pj{Eigen::MatrixXd::Zero(d, n), nb.p_m[static_cast<size_t>(t)]};
@@ -491,27 +554,69 @@ std::vector<int> warm_start_choices(const MpcBuild& build,
   std::vector<int> ws(build.keys.size(), -1);
   if (previous.empty()) return ws;
   std::map<std::tuple<DisjunctionKind, int, int>, int> prev;
-  int max_step = 0;
+  std::map<DisjunctionKind, int> max_step;  // per stepped kind: the previous plan's last step
+  auto terminal = [](DisjunctionKind k) {
+    return k == DisjunctionKind::obstacle_terminal || k == DisjunctionKind::neighbour_terminal;
+  };
+  // per (terminal kind, object): the box's own choice (the smallest step: N; after-points > N)
+  std::map<std::pair<DisjunctionKind, int>, std::pair<int, int>> box_choice;
   for (const auto& c : previous) {
     prev[{c.kind, c.object, c.step}] = c.alternative_id;
-    max_step = std::max(max_step, c.step);
+    if (!terminal(c.kind)) {
+      max_step[c.kind] = std::max(max_step[c.kind], c.step);
+    } else {
+      auto [it, fresh] = box_choice.try_emplace({c.kind, c.object}, c.step, c.alternative_id);
+      if (!fresh && c.step < it->second.first) it->second = {c.step, c.alternative_id};
+    }
   }
+  auto lookup = [&](DisjunctionKind kind, int object, int step) {
+    auto it = prev.find({kind, object, step});
+    return it == prev.end() ? -1 : it->second;
+  };
   for (size_t k = 0; k < build.keys.size(); ++k) {
     const auto& key = build.keys[k];
-    // the last step has no shifted predecessor: reuse the previous plan's last choice
-    const int s = std::min(key.step + shift, max_step);
-    auto it = prev.find({key.kind, key.object, s});
-    if (it == prev.end()) continue;
+    int id = -1;
+    if (terminal(key.kind)) {
+      // the candidate keeps its hover point c: the same alternative as before
+      id = lookup(key.kind, key.object, key.step);
+    } else {
+      const int last = max_step.count(key.kind) ? max_step[key.kind] : 0;
+      if (key.step + shift <= last) {
+        id = lookup(key.kind, key.object, key.step + shift);
+      } else {
+        // beyond the previous horizon the candidate holds c: the face (obstacles) or axis-side
+        // (neighbours' boxes) that kept the hover box clear keeps these steps clear too
+        const DisjunctionKind tk = key.kind == DisjunctionKind::neighbour
+                                       ? DisjunctionKind::neighbour_terminal
+                                       : DisjunctionKind::obstacle_terminal;
+        auto box = box_choice.find({tk, key.object});
+        if (box != box_choice.end()) id = box->second.second;
+        // no hover box before: reuse the previous plan's last choice
+        if (id < 0) id = lookup(key.kind, key.object, last);
+      }
+    }
+    if (id < 0) continue;
     const auto& ids = build.alternative_ids[k];
-    auto pos = std::find(ids.begin(), ids.end(), it->second);
+    auto pos = std::find(ids.begin(), ids.end(), id);
     if (pos != ids.end()) ws[k] = static_cast<int>(pos - ids.begin());
   }
   return ws;
 }
 
+Eigen::VectorXd shifted_candidate(const std::vector<Eigen::VectorXd>& previous_u) {
+  if (previous_u.empty()) return {};
+  const Eigen::Index d = previous_u.front().size();
+  const size_t N = previous_u.size();
+  Eigen::VectorXd U(d * static_cast<Eigen::Index>(N));
+  for (size_t t = 0; t < N; ++t)
+    U.segment(static_cast<Eigen::Index>(t) * d, d) = previous_u[std::min(t + 1, N - 1)];
+  return U;
+}
+
 MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, solver::MiqpSolver& solver,
                               const solver::MiqpSettings& settings,
-                              const std::vector<DisjunctionChoice>& previous, int shift) {
+                              const std::vector<DisjunctionChoice>& previous, int shift,
+                              const Eigen::VectorXd* candidate) {
   const auto t0 = Clock::now();
   MpcBuild build = build_vehicle_mpc(in);
   std::vector<int> ws = warm_start_choices(build, previous, shift);
@@ -523,6 +628,21 @@ MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, solver::MiqpSolver& sol
   sol.nodes = r.nodes;
   sol.solve_time_s = r.solve_time_s;
   sol.message = r.message;
+  if (!solver::has_solution(r.status) && candidate != nullptr &&
+      candidate->size() == build.problem.H.rows() &&
+      solver::check_solution(build.problem, *candidate, settings.feasibility_tol).feasible) {
+    // A9: the search ended without a point although the shifted candidate is one (a node limit
+    // before the first incumbent): fly the candidate, say so
+    sol.message = std::string("solver: ") + solver::to_string(r.status) +
+                  (r.message.empty() ? "" : " (" + r.message + ")") +
+                  "; flying the shifted candidate";
+    sol.status = solver::MiqpStatus::node_limit;
+    sol.from_candidate = true;
+    r.z = *candidate;
+    r.objective = solver::objective_value(build.problem, r.z);
+    r.chosen = satisfied_alternatives(build.problem, r.z, settings.feasibility_tol);
+    r.status = sol.status;
+  }
   if (!solver::has_solution(r.status) || !r.z.allFinite()) {
     if (solver::has_solution(r.status)) sol.status = solver::MiqpStatus::error;
     sol.cost = kInf;
@@ -589,6 +709,7 @@ solver::MiqpProblem build_centralized_mpc(const CentralizedInput& in) {
     own.vehicle = i;
     add_stage_rows(own, pr, B);
     add_obstacle_rows(own, pr, B);
+    add_terminal_obstacle_rows(own, pr, B);
     add_spatial_horizon(own, pr, B);
     if (cv.parent < 0) {
       add_own_cost(own, pr, true, J);

@@ -29,6 +29,17 @@ struct MpcNeighbour {
   std::vector<double> margin_m;      // N+1 (empty = zeros)
   bool avoid = true;                 // ‖p^i_t − p^j_t‖∞ ≥ d_safe, t = 1..N      (13)/(28)
   bool connect = false;              // |p^i_t,a − p^j_t,a| ≤ d_com, t = 1..N    (14)/(29)
+  // Its hover box (docs/robust_design.md §1.5, RSBK): beyond its own horizon the neighbour stays
+  // within box_center_m ± box_m for ever (box_m < 0: it broadcasts none). The caller samples p_m
+  // beyond that horizon as box_center_m with margin box_m. With this vehicle's own hover box
+  // (VehicleMpcInput::hold_box_m) the builder adds ‖c − c_j‖∞ ≥ d_safe + b + b_j.
+  Eigen::VectorXd box_center_m;
+  double box_m = -1.0;
+  // Its plan points at its own grid instants after this vehicle's horizon, with its margins there:
+  // this vehicle's box must avoid them (‖c − q_k‖∞ ≥ d_safe + b + m_k), since it sits in its box
+  // while the neighbour still flies that plan.
+  std::vector<Eigen::VectorXd> after_p_m;
+  std::vector<double> after_margin_m;
 };
 
 // A convex obstacle {p : A p ≤ b}, unit rows, in the vehicle's dims.
@@ -41,9 +52,12 @@ struct MpcObstacle {
 // What the warm start remembers of a solve: which alternative held for each disjunction, by a key
 // that survives re-building (kind, object, step) and the alternative's own id (face / axis-side).
 enum class DisjunctionKind {
-  neighbour,         // ‖p^i_t − p^j_t‖∞ ≥ d_safe (13)/(28)
-  obstacle_point,    // p_t outside the obstacle (25)
-  obstacle_segment,  // p_t and p_{t+1} outside on one face (inter-sample)
+  neighbour,           // ‖p^i_t − p^j_t‖∞ ≥ d_safe (13)/(28)
+  obstacle_point,      // p_t outside the obstacle (25)
+  obstacle_segment,    // p_t and p_{t+1} outside on one face (inter-sample)
+  obstacle_terminal,   // the hover box c ± b outside the obstacle on one face (step = N)
+  neighbour_terminal,  // the hover box vs a neighbour's box (step = N) or its plan point after
+                       // this vehicle's horizon (step = N + 1 + k)
 };
 
 struct DisjunctionChoice {
@@ -72,6 +86,12 @@ struct VehicleMpcInput {
   // feasibility)
   const Polyhedron* hold_set = nullptr;
   Eigen::VectorXd hold_lo_m, hold_hi_m;  // box for u_{N−1} (d each; empty = none)
+  // The hover terminal ingredient (docs/robust_design.md §1.4): with hold_set, c = u_{N−1} is the
+  // basis state and hold_box_m = b ≥ 0 bounds the actual deviation from c for ever (S's position
+  // rows are |dp| ≤ b, tightened by the step-N margin inside S: nothing is added on top). The
+  // builder then adds, on c, one disjunction per obstacle a_f'c ≥ b_f + r_v + b‖a_f‖₁ and the
+  // neighbour box rows (MpcNeighbour::box_m); the caller shrinks hold_lo/hi_m by b.
+  double hold_box_m = 0.0;
   std::vector<MpcNeighbour> neighbours;
   double d_safe_m = 0.5;
   double d_com_m = 10.0;
@@ -106,7 +126,13 @@ struct MpcSolution {
   std::vector<Eigen::VectorXd> u;          // N inputs
   std::vector<DisjunctionChoice> choices;  // what held (for the next warm start)
   std::string message;
+  bool from_candidate = false;  // the solver found no point and the shifted candidate (given to
+                                // solve_vehicle_mpc, feasible by check_solution) was returned
 };
+
+// The shifted candidate of docs/robust_design.md §1.2 with K = 0: the previous solve's inputs
+// shifted by one step, the last one held, [u_1; …; u_{N−1}; u_{N−1}] (dN). Empty for an empty u.
+Eigen::VectorXd shifted_candidate(const std::vector<Eigen::VectorXd>& previous_u);
 
 // Warm start from a previous solve's choices shifted by `shift` steps (1 in the receding horizon):
 // disjunction (kind, object, t) prefers the alternative that held at (kind, object, t + shift).
@@ -115,9 +141,15 @@ std::vector<int> warm_start_choices(const MpcBuild& build,
 
 // Build + solve. Never throws after building; never returns NaN (states are finite or status
 // carries no solution and x/u are empty).
+// `candidate` (optional, dN): the shifted previous plan (shifted_candidate). If the solver returns
+// no point and the candidate satisfies every row and one alternative of every disjunction
+// (solver::check_solution at settings.feasibility_tol), it is returned with status node_limit and
+// from_candidate = true (docs/robust_design.md A9: a node limit must never leave a vehicle without
+// the point the recursive-feasibility argument guarantees).
 MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, solver::MiqpSolver& solver,
                               const solver::MiqpSettings& settings,
-                              const std::vector<DisjunctionChoice>& previous = {}, int shift = 1);
+                              const std::vector<DisjunctionChoice>& previous = {}, int shift = 1,
+                              const Eigen::VectorXd* candidate = nullptr);
 
 // ---- centralized MPC over a fleet (controller.md §1, the computational baseline)
 // Each vehicle's input as above, with its neighbours ignored: the pairs below couple the decision

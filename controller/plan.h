@@ -23,6 +23,10 @@ struct Plan {
   Eigen::MatrixXd terminal_A_cl;
   Eigen::VectorXd terminal_c;
   int64_t terminal_step_ticks = 1;
+  // The hover box (docs/robust_design.md §1.4-§1.5): with the hover terminal ingredient the
+  // vehicle stays within terminal_point_m ± hold_box_m (∞-norm, actual position under W) from the
+  // end of the horizon on, for ever. < 0: no box is promised (neighbours see the terminal law).
+  double hold_box_m = -1.0;
   double cost = 0.0;           // the MPC objective of the solve that produced it
   bool from_fallback = false;  // true when this plan is the fallback after a failed solve
 

@@ -91,11 +91,35 @@ VehicleMpcInput FormationControllerImpl::make_input(
   if (parent >= 0 && std::find(nb.begin(), nb.end(), parent) == nb.end()) nb.push_back(parent);
   neighbour_sets[static_cast<size_t>(i)] = nb;
   const Eigen::VectorXd p0 = in.x0.head(d);
+  const bool hover = ing.have_hold;
+  const double b_own = hover ? ing.hold_radius_m : 0.0;
   for (int j : nb) {
     MpcNeighbour n;
     n.vehicle = j;
-    for (double tk : times) n.p_m.push_back(sample_position(snapshot[static_cast<size_t>(j)], tk));
+    const Plan& pj = snapshot[static_cast<size_t>(j)];
     n.margin_m = neighbour_margin(j, snapshot, snap_margin, times);
+    // beyond j's horizon j is somewhere in its hover box, if it promised one (§1.5)
+    const bool j_box = pj.hold_box_m >= 0.0 && pj.terminal_point_m.size() == d;
+    for (size_t k = 0; k < times.size(); ++k) {
+      if (j_box && times[k] > static_cast<double>(pj.end_tick()) + 1e-9) {
+        n.p_m.push_back(pj.terminal_point_m);
+        n.margin_m[k] = pj.hold_box_m;
+      } else {
+        n.p_m.push_back(sample_position(pj, times[k]));
+      }
+    }
+    if (j_box && hover) {
+      n.box_center_m = pj.terminal_point_m;
+      n.box_m = pj.hold_box_m;
+      // j's plan points after i's horizon: i sits in its box while j still flies them
+      const auto& mj = snap_margin[static_cast<size_t>(j)];
+      for (size_t s = 0; s < pj.t_ticks.size(); ++s) {
+        const double tk = static_cast<double>(pj.start_tick + pj.t_ticks[s]);
+        if (tk <= times.back() + 1e-9) continue;
+        n.after_p_m.push_back(pj.x[s].head(d));
+        n.after_margin_m.push_back(mj.empty() ? 0.0 : mj[std::min(s, mj.size() - 1)]);
+      }
+    }
     n.avoid = true;
     // connectivity with the parent, if the pair is within (tightened) range now; else the cost
     // term brings the wingman back and the constraint would only make the problem infeasible
@@ -108,8 +132,10 @@ VehicleMpcInput FormationControllerImpl::make_input(
   for (int64_t s : steps) horizon_s += static_cast<double>(s) * cfg.tick_s;
   const double speed = std::max(cfg.limits.v_max_mps, in.x0.tail(d).cwiseAbs().maxCoeff()) +
                        cfg.limits.a_max_mps2 * horizon_s;
+  // (the hover box's rows need every obstacle within reach + b of the terminal point: a
+  // silently dropped one would break the recursive-feasibility argument, robust_design.md §6)
   const double reach = speed * horizon_s * std::sqrt(static_cast<double>(d)) + v.radius_m +
-                       ing.inf_margin.back() * std::sqrt(static_cast<double>(d)) + 1e-6;
+                       (ing.inf_margin.back() + b_own) * std::sqrt(static_cast<double>(d)) + 1e-6;
   double H_star = -1.0;
   detect_popups(i, tick, p0, out);
   for (size_t o = 0; o < obstacles.size(); ++o) {
@@ -138,27 +164,19 @@ VehicleMpcInput FormationControllerImpl::make_input(
     in.u_lb.segment(t * d, d) = cfg.limits.workspace_lo_m.array() - slack;
     in.u_ub.segment(t * d, d) = cfg.limits.workspace_hi_m.array() + slack;
   }
-  if (ing.have_hold) {
+  if (hover) {
+    // the hover box c ± b inside the workspace; b already contains the step-N margin
     in.hold_set = &ing.hold;
-    const int N1 = std::min<int>(N, static_cast<int>(ing.t.tightening.margins.size()) - 1);
-    in.hold_lo_m = cfg.limits.workspace_lo_m;
-    in.hold_hi_m = cfg.limits.workspace_hi_m;
-    if (cfg.robust)
-      for (int a = 0; a < d; ++a) {
-        Eigen::VectorXd e = Eigen::VectorXd::Zero(d);
-        e(a) = 1.0;
-        const double mg = position_row_margin(ing.t.tightening, e, N1);
-        in.hold_lo_m(a) += mg;
-        in.hold_hi_m(a) -= mg;
-      }
-    in.hold_lo_m.array() += ing.hold_radius_m;
-    in.hold_hi_m.array() -= ing.hold_radius_m;
+    in.hold_box_m = b_own;
+    in.hold_lo_m = cfg.limits.workspace_lo_m.array() + b_own;
+    in.hold_hi_m = cfg.limits.workspace_hi_m.array() - b_own;
     // a workspace too small for the box: drop the hold constraint rather than make every solve
     // infeasible (the robustness() report shows it)
     if ((in.hold_lo_m.array() > in.hold_hi_m.array()).any()) in.hold_set = nullptr;
   }
   // leader's terminal set about the target, when the target is within reach (docs/mpc.md)
-  if (leader && cfg.leader_terminal_set && ing.have_set) {
+  // (not with the hover ingredient: a row switched on by a state test breaks the recursion, A7)
+  if (leader && cfg.leader_terminal_set && ing.have_set && in.hold_set == nullptr) {
     const double dist_inf = (p0 - tree.target_m).cwiseAbs().maxCoeff();
     if (dist_inf <= cfg.limits.v_max_mps * horizon_s) in.terminal_set = &ing.set;
   }
@@ -202,10 +220,13 @@ Plan FormationControllerImpl::make_plan(int i, int64_t tick, const MpcSolution& 
   p.terminal_step_ticks = ing.period_ticks[ph % ing.period_ticks.size()];
   if (ing.have_hold) {
     // with the hold terminal set the tail is the hold law about u_{N−1}: the vehicle comes to
-    // rest there, which is also what the fallback flies (§8)
+    // rest there, within its hover box, which is also what the fallback flies (§8)
     p.terminal_point_m = s.u.back();
     p.terminal_A_cl = M.A;
     p.terminal_c = M.B * s.u.back();
+    // a box is promised only under W ≠ {0}: nominal, the tail is the deterministic hold law and
+    // neighbours sample it exactly (boxes would only keep them further apart)
+    if (cfg.robust) p.hold_box_m = ing.hold_radius_m;
   }
   return p;
 }

@@ -27,6 +27,8 @@ const char* to_string(RunEventKind kind) {
       return "popup_detected";
     case RunEventKind::popup_relaxed:
       return "popup_relaxed";
+    case RunEventKind::candidate_used:
+      return "candidate_used";
     case RunEventKind::task:
       return "task";
     case RunEventKind::target_reached:
@@ -81,6 +83,8 @@ RunEventKind run_event_kind(controller::ControllerEventKind k) {
       return RunEventKind::popup_detected;
     case K::popup_relaxed:
       return RunEventKind::popup_relaxed;
+    case K::candidate_used:
+      return RunEventKind::candidate_used;
     case K::task:
       return RunEventKind::task;
   }

@@ -42,6 +42,7 @@ enum class RunEventKind {
   fallback,
   popup_detected,
   popup_relaxed,
+  candidate_used,
   task,
   target_reached,  // a success-criterion vehicle came within tolerance of its target
   notice,          // something the loop refused or could not do (named in detail)

@@ -188,6 +188,15 @@ ConvexPolytope ConvexPolytope::from_hull_points(const std::vector<Eigen::Vector3
     if (!dup) corners.push_back(v);
   }
 
+  // a solid has at least 4 faces and 4 corners; fewer means Qhull met a (nearly) flat or
+  // degenerate point set it did not refuse itself (found by the mesh fuzz target: a prism with
+  // coordinates at 7e-17 gave a hull without faces, and signed_distance() then read no rows)
+  if (normals.size() < 4 || corners.size() < 4)
+    throw std::invalid_argument("ConvexPolytope: the hull of " + std::to_string(points_m.size()) +
+                                " points has " + std::to_string(normals.size()) + " faces and " +
+                                std::to_string(corners.size()) +
+                                " corners; a solid needs at least 4 of each (flat or degenerate "
+                                "point set)");
   P.A_.resize(static_cast<Eigen::Index>(normals.size()), 3);
   P.b_.resize(static_cast<Eigen::Index>(normals.size()));
   for (std::size_t g = 0; g < normals.size(); ++g) {

@@ -100,10 +100,12 @@ RobustRun run_disturbed(bool robust, int steps, double w_bar,
   cfg.w_bar_m = Eigen::VectorXd::Constant(2, w_bar);
   cfg.limits.workspace_lo_m = vec2(-10, -10);
   cfg.limits.workspace_hi_m = vec2(10, 10);
-  cfg.groups = {line_group("g", {0, 1}, vec2(10, 0), 3.0)};  // on the workspace edge
+  // target on the workspace edge. 6 m apart: at w̄ = 0.5 m the hover boxes (b ≈ 2.4 m) need
+  // d_safe + 2b ≈ 5.3 m between the vehicles (robust_design.md §1.5, A8), which 3 m would not give
+  cfg.groups = {line_group("g", {0, 1}, vec2(10, 0), 6.0)};
   auto veh = paper_vehicles(2, 0.2);
   FormationController c(cfg, veh, {}, nullptr);
-  LinearFleet fleet(veh[0].model, cfg.tick_s, {state2(6, 0), state2(6, -3)});
+  LinearFleet fleet(veh[0].model, cfg.tick_s, {state2(6, 0), state2(6, -6)});
   fleet.w_bar = w_bar;
   fleet.rng.seed(2026);
   RobustRun r;
