@@ -1,5 +1,7 @@
 #include "controller/terminal_ingredients.h"
 
+#include <cmath>
+#include <exception>
 #include <sstream>
 #include <stdexcept>
 
@@ -48,6 +50,78 @@ VehicleTerminalIngredients build_vehicle_terminal(const VehicleTerminalProblem& 
     out.uncertainty =
         check_uncertain_closed_loop(out.models[0].A, out.models[0].B, out.cost.K[0], 0.0);
   return out;
+}
+
+namespace {
+// S for one box half-width b, or false when it is empty (or cannot be computed)
+bool hold_set_at(const AutopilotModel& model, const LinearModel& step, const VehicleLimits& nows,
+                 const BoxDisturbance& W, int horizon, double b, Polyhedron* set) {
+  const int d = model.dims;
+  try {
+    StageConstraints sc = stage_constraints(model, nows);
+    const int r0 = static_cast<int>(sc.h.size());
+    sc.Gx.conservativeResize(r0 + 2 * d, Eigen::NoChange);
+    sc.Gu.conservativeResize(r0 + 2 * d, Eigen::NoChange);
+    sc.h.conservativeResize(r0 + 2 * d);
+    sc.Gx.bottomRows(2 * d).setZero();
+    sc.Gu.bottomRows(2 * d).setZero();
+    for (int a = 0; a < d; ++a) {
+      sc.Gx(r0 + 2 * a, a) = 1.0;
+      sc.Gx(r0 + 2 * a + 1, a) = -1.0;
+      sc.h(r0 + 2 * a) = b;
+      sc.h(r0 + 2 * a + 1) = b;
+    }
+    InvariantSetResult r =
+        terminal_set(step, Eigen::MatrixXd::Zero(d, 2 * d), sc, Eigen::VectorXd::Zero(2 * d),
+                     Eigen::VectorXd::Zero(d), W, horizon);
+    if (r.status != InvariantSetStatus::converged || r.set.A.rows() == 0 || is_empty(r.set))
+      return false;
+    *set = std::move(r.set);
+    return true;
+  } catch (const std::exception&) {
+    return false;  // no set at this radius
+  }
+}
+}  // namespace
+
+HoverTerminal hover_terminal(const AutopilotModel& model, const LinearModel& step,
+                             const VehicleLimits& limits, const BoxDisturbance& W, int horizon,
+                             double min_box_m) {
+  constexpr double kMaxBox = 64.0;     // m: beyond this no scenario fits a hover box
+  constexpr double kBisectTol = 1e-3;  // m
+  constexpr double kExtra = 0.1;       // m above b_min (§1.4)
+  if (!(min_box_m > 0.0) || !std::isfinite(min_box_m))
+    throw std::invalid_argument("hover_terminal: min_box_m = " + std::to_string(min_box_m) +
+                                ": must be > 0");
+  VehicleLimits nows = limits;
+  nows.workspace_lo_m.resize(0);
+  nows.workspace_hi_m.resize(0);
+  HoverTerminal h;
+  if (hold_set_at(model, step, nows, W, horizon, min_box_m, &h.set)) {
+    h.exists = true;
+    h.box_m = min_box_m;
+    return h;
+  }
+  double lo = min_box_m, hi = min_box_m;
+  bool found = false;
+  while (hi < kMaxBox && !found) {
+    lo = hi;
+    hi = std::min(2.0 * hi, kMaxBox);
+    found = hold_set_at(model, step, nows, W, horizon, hi, &h.set);
+  }
+  if (!found) return h;
+  while (hi - lo > kBisectTol) {
+    const double mid = 0.5 * (lo + hi);
+    Polyhedron s_mid;
+    if (hold_set_at(model, step, nows, W, horizon, mid, &s_mid))
+      hi = mid;
+    else
+      lo = mid;
+  }
+  h.box_min_m = hi;
+  h.box_m = hi + kExtra;
+  h.exists = hold_set_at(model, step, nows, W, horizon, h.box_m, &h.set);
+  return h;
 }
 
 }  // namespace skein::controller

@@ -37,4 +37,23 @@ struct VehicleTerminalIngredients {
 
 VehicleTerminalIngredients build_vehicle_terminal(const VehicleTerminalProblem& problem);
 
+// The hover terminal ingredient (docs/robust_design.md §1.4): S = the maximal (robust) invariant
+// set of the hold law u = c (K = 0) in dx = x − [c; 0] for the step model `step`, inside the
+// velocity and acceleration rows of `limits` (its workspace is ignored) and |dp_a| ≤ b, with the
+// disturbance W entering after `horizon` steps (terminal_set()). terminal_set() tightens every
+// row, the b rows too, by the step-N margin and the error accumulated after it, so b bounds the
+// *actual* deviation from c for ever: the box c ± b is what obstacles, the workspace and the
+// neighbours' boxes must clear. With min_box_m the set is non-empty, b = min_box_m; else the
+// smallest b with a set is found by doubling and bisection (to 1 mm, up to 64 m) and
+// b = b_min + 0.1 m, which gives S a velocity extent short horizons can reach (§2.4).
+struct HoverTerminal {
+  bool exists = false;     // false: no set up to a 64 m box (W too large for these limits)
+  Polyhedron set;          // S, rows over dx (2d)
+  double box_m = 0.0;      // b
+  double box_min_m = 0.0;  // the bisection's b_min (0 when min_box_m already worked)
+};
+HoverTerminal hover_terminal(const AutopilotModel& model, const LinearModel& step,
+                             const VehicleLimits& limits, const BoxDisturbance& W, int horizon,
+                             double min_box_m);
+
 }  // namespace skein::controller
