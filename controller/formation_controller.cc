@@ -400,7 +400,7 @@ FormationController& FormationController::operator=(FormationController&&) noexc
 
 void FormationController::check_initial_state(
     const std::vector<VehicleMeasurement>& measured) const {
-  const auto& I = *impl_;
+  auto& I = *impl_;  // (the ingredient cache fills on demand; nothing observable changes)
   if (static_cast<int>(measured.size()) != I.m)
     throw_invalid("initial state", std::to_string(measured.size()) + " measurements",
                   "one per vehicle (" + std::to_string(I.m) + ")");
@@ -423,6 +423,81 @@ void FormationController::check_initial_state(
         throw_invalid(
             w + " initial position", num_text(dist) + " m from obstacle '" + o.name + "'",
             "inside the obstacle inflated by r_v = " + num_text(r) + " m (face distance)");
+    }
+  }
+  if (I.cfg.robust && I.cfg.terminal_hold_set) I.check_hover_guarantee(measured);
+}
+
+// What the recursive-feasibility argument needs at tick 0 (robust_design.md §1.6 A8) and what
+// makes it impossible at all: refused with the number that breaks it, never a fallback later.
+void FormationControllerImpl::check_hover_guarantee(const std::vector<VehicleMeasurement>& meas) {
+  const std::string w_text = "controller.robust.w_bar_m";
+  std::vector<double> b(static_cast<size_t>(m), 0.0);
+  for (int i = 0; i < m; ++i) {
+    const Ingredients& ing = first_ingredients(i);
+    const std::string who = "vehicle '" + vehicles[static_cast<size_t>(i)].name + "'";
+    if (!ing.have_hold)
+      throw_invalid(w_text, num_text(w_bar_max()),
+                    "no hover terminal set exists for " + who +
+                        " with a box up to 64 m: W is larger than the tightening admits with "
+                        "v_max = " +
+                        num_text(cfg.limits.v_max_mps) +
+                        " m/s, a_max = " + num_text(cfg.limits.a_max_mps2) + " m/s^2");
+    b[static_cast<size_t>(i)] = ing.hold_radius_m;
+  }
+  auto box_clear = [&](int i, const Eigen::VectorXd& c, const ControllerObstacle& o) {
+    // the box c ± b inflated by r_v is outside the obstacle on one face
+    const double bi = b[static_cast<size_t>(i)], r = vehicles[static_cast<size_t>(i)].radius_m;
+    double best = -std::numeric_limits<double>::infinity();
+    for (int f = 0; f < o.A.rows(); ++f)
+      best = std::max(best, o.A.row(f).dot(c) - o.b(f) - r - bi * o.A.row(f).lpNorm<1>());
+    return best;
+  };
+  for (int i = 0; i < m; ++i) {
+    const std::string who = "vehicle '" + vehicles[static_cast<size_t>(i)].name + "'";
+    const Eigen::VectorXd p = meas[static_cast<size_t>(i)].x.head(d);
+    for (int j = i + 1; j < m; ++j) {
+      const double need = cfg.d_safe_m + b[static_cast<size_t>(i)] + b[static_cast<size_t>(j)];
+      const double gap = (p - meas[static_cast<size_t>(j)].x.head(d)).cwiseAbs().maxCoeff();
+      if (gap < need - 1e-9)
+        throw_invalid(w_text, num_text(w_bar_max()),
+                      who + " starts " + num_text(gap) + " m (inf-norm) from vehicle '" +
+                          vehicles[static_cast<size_t>(j)].name +
+                          "'; their hover boxes need d_safe + b_i + b_j = " + num_text(need) +
+                          " m (b = " + num_text(b[static_cast<size_t>(i)]) +
+                          " m): move them apart or lower w_bar_m");
+    }
+    for (const auto& o : obstacles) {
+      if (!o.present || !o.known_in_advance) continue;
+      if (box_clear(i, p, o) < -1e-9)
+        throw_invalid(w_text, num_text(w_bar_max()),
+                      who +
+                          " starts with its hover box (b = " + num_text(b[static_cast<size_t>(i)]) +
+                          " m, + r_v) inside obstacle '" + o.name + "'");
+    }
+    const FormationTree& tree = tasks.tree_of(i);
+    const int parent = tree.parent_of(i);
+    if (parent >= 0) {
+      const double spacing = tree.separation_of(i).cwiseAbs().maxCoeff();
+      const double need = cfg.d_safe_m + b[static_cast<size_t>(i)] + b[static_cast<size_t>(parent)];
+      if (spacing < need - 1e-9)
+        throw_invalid(w_text, num_text(w_bar_max()),
+                      "the formation puts " + who + " " + num_text(spacing) +
+                          " m (inf-norm) from its parent '" +
+                          vehicles[static_cast<size_t>(parent)].name +
+                          "', below d_safe + b_i + b_j = " + num_text(need) +
+                          " m: the slot can never be held; widen the spacing or lower w_bar_m");
+    }
+    if (tree.leader == i && tree.target_m.size() == d) {
+      for (const auto& o : obstacles) {
+        if (!o.present || !o.known_in_advance) continue;
+        if (box_clear(i, tree.target_m, o) < -1e-9)
+          throw_invalid(
+              w_text, num_text(w_bar_max()),
+              "the target of " + who + " is within b + r_v = " +
+                  num_text(b[static_cast<size_t>(i)] + vehicles[static_cast<size_t>(i)].radius_m) +
+                  " m of obstacle '" + o.name + "': it can never hover there");
+      }
     }
   }
 }

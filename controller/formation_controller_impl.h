@@ -97,6 +97,9 @@ class FormationControllerImpl {
                                  const Eigen::VectorXd& target);
   // vehicle i's ingredients for its first update of the period (robustness report, initial box)
   const Ingredients& first_ingredients(int i, std::vector<int64_t>* period = nullptr);
+  // robust with the hover ingredient: refuses what makes the guarantee impossible (A8)
+  void check_hover_guarantee(const std::vector<VehicleMeasurement>& meas);
+  double w_bar_max() const { return cfg.w_bar_m.size() ? cfg.w_bar_m.maxCoeff() : 0.0; }
   VehicleMpcInput make_input(int i, int64_t tick, const std::vector<Plan>& snapshot,
                              const std::vector<std::vector<double>>& snap_margin,
                              const std::vector<VehicleMeasurement>& meas,
