@@ -52,6 +52,8 @@ struct ControllerConfig {
   Eigen::VectorXd w_bar_m;         // |w_l| ≤ w̄_l; empty → zero
   Eigen::MatrixXd D;               // 2d × q disturbance input; empty → [I; 0] (into position)
   double model_uncertainty_eps = 0.0;  // ‖ΔA‖ ≤ ε‖A‖, folded into W over the workspace
+  std::string w_description;           // what W is and where it came from, in words (the scenario
+                              // loader's; messages, `skein check`, summary.json). Empty: "w̄"
   bool popup_constraint = true;  // spatial horizon (27) for pop-up obstacles; Case 4 switches it
   int popup_polygon_sides = 8;   // inscribed regular polygon for ‖p_1 − p_0‖₂ ≤ H*; ≥ 3
   bool inter_sample = false;     // p_t and p_{t+1} on the same face, and neighbours' axis-side

@@ -431,13 +431,13 @@ void FormationController::check_initial_state(
 // What the recursive-feasibility argument needs at tick 0 (robust_design.md §1.6 A8) and what
 // makes it impossible at all: refused with the number that breaks it, never a fallback later.
 void FormationControllerImpl::check_hover_guarantee(const std::vector<VehicleMeasurement>& meas) {
-  const std::string w_text = "controller.robust.w_bar_m";
+  const std::string field = "controller.robust";
   std::vector<double> b(static_cast<size_t>(m), 0.0);
   for (int i = 0; i < m; ++i) {
     const Ingredients& ing = first_ingredients(i);
     const std::string who = "vehicle '" + vehicles[static_cast<size_t>(i)].name + "'";
     if (!ing.have_hold)
-      throw_invalid(w_text, num_text(w_bar_max()),
+      throw_invalid(field, w_text(),
                     "no hover terminal set exists for " + who +
                         " with a box up to 64 m: W is larger than the tightening admits with "
                         "v_max = " +
@@ -460,7 +460,7 @@ void FormationControllerImpl::check_hover_guarantee(const std::vector<VehicleMea
       const double need = cfg.d_safe_m + b[static_cast<size_t>(i)] + b[static_cast<size_t>(j)];
       const double gap = (p - meas[static_cast<size_t>(j)].x.head(d)).cwiseAbs().maxCoeff();
       if (gap < need - 1e-9)
-        throw_invalid(w_text, num_text(w_bar_max()),
+        throw_invalid(field, w_text(),
                       who + " starts " + num_text(gap) + " m (inf-norm) from vehicle '" +
                           vehicles[static_cast<size_t>(j)].name +
                           "'; their hover boxes need d_safe + b_i + b_j = " + num_text(need) +
@@ -470,7 +470,7 @@ void FormationControllerImpl::check_hover_guarantee(const std::vector<VehicleMea
     for (const auto& o : obstacles) {
       if (!o.present || !o.known_in_advance) continue;
       if (box_clear(i, p, o) < -1e-9)
-        throw_invalid(w_text, num_text(w_bar_max()),
+        throw_invalid(field, w_text(),
                       who +
                           " starts with its hover box (b = " + num_text(b[static_cast<size_t>(i)]) +
                           " m, + r_v) inside obstacle '" + o.name + "'");
@@ -481,7 +481,7 @@ void FormationControllerImpl::check_hover_guarantee(const std::vector<VehicleMea
       const double spacing = tree.separation_of(i).cwiseAbs().maxCoeff();
       const double need = cfg.d_safe_m + b[static_cast<size_t>(i)] + b[static_cast<size_t>(parent)];
       if (spacing < need - 1e-9)
-        throw_invalid(w_text, num_text(w_bar_max()),
+        throw_invalid(field, w_text(),
                       "the formation puts " + who + " " + num_text(spacing) +
                           " m (inf-norm) from its parent '" +
                           vehicles[static_cast<size_t>(parent)].name +
@@ -493,7 +493,7 @@ void FormationControllerImpl::check_hover_guarantee(const std::vector<VehicleMea
         if (!o.present || !o.known_in_advance) continue;
         if (box_clear(i, tree.target_m, o) < -1e-9)
           throw_invalid(
-              w_text, num_text(w_bar_max()),
+              field, w_text(),
               "the target of " + who + " is within b + r_v = " +
                   num_text(b[static_cast<size_t>(i)] + vehicles[static_cast<size_t>(i)].radius_m) +
                   " m of obstacle '" + o.name + "': it can never hover there");

@@ -99,7 +99,11 @@ class FormationControllerImpl {
   const Ingredients& first_ingredients(int i, std::vector<int64_t>* period = nullptr);
   // robust with the hover ingredient: refuses what makes the guarantee impossible (A8)
   void check_hover_guarantee(const std::vector<VehicleMeasurement>& meas);
-  double w_bar_max() const { return cfg.w_bar_m.size() ? cfg.w_bar_m.maxCoeff() : 0.0; }
+  std::string w_text() const {
+    return cfg.w_description.empty()
+               ? "max w_bar " + std::to_string(cfg.w_bar_m.size() ? cfg.w_bar_m.maxCoeff() : 0.0)
+               : cfg.w_description;
+  }
   VehicleMpcInput make_input(int i, int64_t tick, const std::vector<Plan>& snapshot,
                              const std::vector<std::vector<double>>& snap_margin,
                              const std::vector<VehicleMeasurement>& meas,

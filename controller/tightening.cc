@@ -52,6 +52,56 @@ BoxDisturbance position_disturbance(int dims, double w_bar_m) {
   return W;
 }
 
+BoxDisturbance kick_residual_disturbance(const AutopilotModel& model, double tick_s, double w_bar_m,
+                                         int kick_lag_ticks, double residual_p_m,
+                                         double residual_v_mps) {
+  const int d = model.dims;
+  if (d < 1 || d > 3) throw_invalid("dims", d, "must be 1, 2 or 3");
+  if (!(tick_s > 0.0) || !std::isfinite(tick_s)) throw_invalid("tick_s", tick_s, "must be > 0");
+  if (kick_lag_ticks < 0 || kick_lag_ticks > 16)
+    throw_invalid("kick_lag_ticks", kick_lag_ticks, "must be 0..16");
+  for (auto [name, v] : {std::pair<const char*, double>{"w_bar_m", w_bar_m},
+                         {"residual_p_m", residual_p_m},
+                         {"residual_v_mps", residual_v_mps}})
+    if (!(v >= 0.0) || !std::isfinite(v)) throw_invalid(name, v, "must be finite and >= 0");
+  // per-axis response of a unit position kick after l ticks: [p; v] = e^{A_c l τ}[1; 0]
+  std::vector<Eigen::Vector2d> v;
+  for (int l = 0; l <= kick_lag_ticks; ++l) {
+    const Eigen::MatrixXd A =
+        l == 0 ? Eigen::MatrixXd::Identity(2 * d, 2 * d) : discretize(model, l * tick_s).A;
+    v.emplace_back(A(0, 0), A(d, 0));
+  }
+  std::vector<Eigen::Vector2d> cols;
+  std::vector<double> bars;
+  if (w_bar_m > 0.0) {
+    if (v.size() == 2) {
+      cols = {0.5 * (v[0] + v[1]), 0.5 * (v[0] - v[1])};
+    } else {
+      cols = v;
+    }
+    bars.assign(cols.size(), w_bar_m);
+  }
+  if (residual_p_m > 0.0) {
+    cols.emplace_back(1.0, 0.0);
+    bars.push_back(residual_p_m);
+  }
+  if (residual_v_mps > 0.0) {
+    cols.emplace_back(0.0, 1.0);
+    bars.push_back(residual_v_mps);
+  }
+  const int q = static_cast<int>(cols.size());
+  BoxDisturbance W;
+  W.D = Eigen::MatrixXd::Zero(2 * d, q * d);
+  W.w_bar.resize(q * d);
+  for (int a = 0; a < d; ++a)
+    for (int k = 0; k < q; ++k) {
+      W.D(a, a * q + k) = cols[static_cast<size_t>(k)](0);
+      W.D(d + a, a * q + k) = cols[static_cast<size_t>(k)](1);
+      W.w_bar(a * q + k) = bars[static_cast<size_t>(k)];
+    }
+  return W;
+}
+
 TighteningResult tighten_periodic(const std::vector<LinearModel>& models,
                                   const std::vector<Eigen::MatrixXd>& gains,
                                   const BoxDisturbance& W, const StageConstraints& c, int horizon) {

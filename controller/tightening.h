@@ -31,6 +31,20 @@ struct BoxDisturbance {
 // D injecting into every position axis (x = [p; v]), |w| <= w_bar_m per axis (Case 3).
 BoxDisturbance position_disturbance(int dims, double w_bar_m);
 
+// W with a velocity part (docs/robust_design.md §1.1), per axis:
+//   kicks: a position kick |w| ≤ w_bar_m may land 0..kick_lag_ticks ticks before an update; it
+//     then reaches the update as e^{A_c·l·τ}[w; 0] (the hold law carries it on). lag 0 is the
+//     position-only W; lag 1 gives the parallelogram hull of ±[w; 0] and ±e^{A_c τ}[w; 0]
+//     exactly (generators (v0 ± v1)/2); more lags give the zonotope Σ_l α_l v_l, |α_l| ≤ 1,
+//     which contains their hull (conservative);
+//   residual: the identified one-step model residual (skein identify), a box |e_p| ≤ r_p,
+//     |e_v| ≤ r_v on every axis (zero: no columns).
+// Throws std::invalid_argument naming the argument for negative, non-finite or out-of-range
+// values (kick_lag_ticks 0..16, tick_s > 0).
+BoxDisturbance kick_residual_disturbance(const AutopilotModel& model, double tick_s, double w_bar_m,
+                                         int kick_lag_ticks, double residual_p_m,
+                                         double residual_v_mps);
+
 struct TighteningResult {
   std::vector<Eigen::VectorXd> margins;       // margins[t][row], t = 0..N (margins[0] = 0)
   std::vector<double> position_margin_inf_m;  // t = 0..N: inf-norm radius of R_t on position

@@ -375,8 +375,10 @@ std::vector<std::string> CoSimulation::robustness_lines() {
     o << " m; tightened d_safe " << r.d_safe_tightened_m << " m; spectral radius A+BK "
       << r.nominal_spectral_radius << ", worst over the uncertainty " << r.worst_spectral_radius
       << (r.schur_all_vertices ? " (Schur)" : " (NOT Schur)") << "; hold terminal set "
-      << (r.terminal_set_nonempty ? "non-empty" : "EMPTY") << ", radius "
+      << (r.terminal_set_nonempty ? "non-empty" : "EMPTY") << ", hover box b "
       << r.terminal_hold_radius_m << " m";
+    if (r.terminal_hold_radius_min_m > 0)
+      o << " (smallest with a set " << r.terminal_hold_radius_min_m << " m, + 0.1 m)";
     out.push_back(o.str());
   }
   return out;

@@ -265,6 +265,7 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m,
   j["seed"] = sc.disturbances.seed;
   j["scheme"] = controller::to_string(sc.controller.scheme);
   j["robust"] = sc.controller.robust;
+  if (sc.controller.robust) j["disturbance_set"] = sc.controller.w_description;
   j["success"] = m.success;
   j["failures"] = m.failures;
   j["collisions"] = {{"total", m.collisions},

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include "cosim/scenario_loader.h"
@@ -175,6 +176,39 @@ void Loader::read_controller(Reader& root) {
                               fmt(span) +
                               " m): the tightened constraints would leave nothing to fly in");
     c.w_bar_m = Eigen::VectorXd::Constant(d, w_bar);
+    // W's velocity part (robust_design.md §1.1): kicks landing up to kick_lag_ticks before an
+    // update, and the identified model residual (skein identify)
+    const int lag = static_cast<int>(b.get_int("kick_lag_ticks", 0, detail::int_in_range(0, 16)));
+    const double r_p = b.get_double("residual_p_m", 0.0, detail::non_negative());
+    const double r_v = b.get_double("residual_v_mps", 0.0, detail::non_negative());
+    if (r_p > 0.25 * span)
+      b.child("residual_p_m")
+          .fail("is more than a quarter of the workspace's smallest extent (" + fmt(span) + " m)");
+    if (r_v > 0.5 * sc.controller.limits.v_max_mps)
+      b.child("residual_v_mps")
+          .fail("is more than half of v_max_mps (" + fmt(sc.controller.limits.v_max_mps) +
+                " m/s): no velocity constraint would be left");
+    if (lag > 0 || r_p > 0.0 || r_v > 0.0) {
+      const auto specs = sc.controller_vehicles();
+      for (const auto& v : specs)
+        if (v.model.kp_per_s2 != specs.front().model.kp_per_s2 ||
+            v.model.kd_per_s != specs.front().model.kd_per_s)
+          b.child("kick_lag_ticks")
+              .fail("needs one autopilot model for the fleet (vehicle '" + v.name +
+                    "' differs from '" + specs.front().name + "'): W is one set");
+      const controller::BoxDisturbance W = controller::kick_residual_disturbance(
+          specs.front().model, c.tick_s, w_bar, lag, r_p, r_v);
+      c.D = W.D;
+      c.w_bar_m = W.w_bar;
+    }
+    std::ostringstream wd;
+    wd << "W: kicks |w|inf <= " << fmt(w_bar) << " m"
+       << (lag > 0 ? " landing up to " + std::to_string(lag) + " tick(s) before an update" : "")
+       << (r_p > 0 || r_v > 0
+               ? " + model residual box " + fmt(r_p) + " m, " + fmt(r_v) + " m/s per axis"
+               : "")
+       << " (controller.robust in the scenario file)";
+    c.w_description = wd.str();
     c.model_uncertainty_eps = b.get_double("eps", c.model_uncertainty_eps, [](double x) {
       return (x >= 0 && x < 1) ? std::string() : std::string("must be in [0, 1)");
     });

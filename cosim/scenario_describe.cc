@@ -54,6 +54,7 @@ std::string describe(const Scenario& s) {
     << ", terminal: leader set " << (c.leader_terminal_set ? "on" : "off") << ", hold set "
     << (c.terminal_hold_set ? "on" : "off") << " (radius " << c.terminal_hold_radius_m << " m), "
     << c.neighbour_count << " neighbours\n";
+  if (c.robust && !c.w_description.empty()) o << "    " << c.w_description << "\n";
   o << "  obstacles (" << s.obstacles.size() << "):\n";
   for (const auto& ob : s.obstacles) {
     o << "    " << ob.name << ": " << ob.mesh << " at " << fmt_vec(ob.position_m) << " rpy "

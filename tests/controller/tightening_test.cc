@@ -7,9 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <random>
 
 #include "controller/periodic_lq.h"
+#include "controller/terminal_ingredients.h"
 #include "controller/vehicle_model.h"
 #include "tests/controller/controller_math_support.h"
 
@@ -195,6 +197,71 @@ TEST(Tightening, BadInputIsRejectedWithNameAndValue) {
   expect_invalid(
       [&] { fold_model_uncertainty(position_disturbance(2, 1.0), lm.A, -0.2, VectorXd::Ones(4)); },
       "epsilon", "-0.2");
+}
+
+}  // namespace
+}  // namespace skein::controller
+
+namespace skein::controller {
+namespace {
+
+// W with a velocity part (robust_design.md §1.1, §2.2): the kick parallelogram ⊕ residual box of
+// case 3 (w̄ = 0.3 m, kicks up to one tick before a 0.2 s update, r_p = 0.018 m, r_v = 0.108 m/s)
+// against the design study's independent numbers (tools/robust_study/robust_study.py, "lag, K = 0":
+// m^p_1..3 = 0.32 0.63 0.90 m; b_min = 1.60 m), and the parallelogram against its definition.
+TEST(Tightening, KickParallelogramWithResidualMatchesTheDesignStudy) {
+  AutopilotModel am;  // kp 4, kd 3: case 3's autopilot
+  const double tick = 0.1;
+  const BoxDisturbance W = kick_residual_disturbance(am, tick, 0.3, 1, 0.018, 0.108);
+  ASSERT_EQ(W.D.rows(), 4);
+  ASSERT_EQ(W.D.cols(), 8);  // per axis: g1, g2, e_p, e_v
+  // the parallelogram's vertices g1 ± g2 are exactly the two kick responses [1; 0], e^{A_c τ}[1; 0]
+  const LinearModel one_tick = discretize(am, tick);
+  const Eigen::Vector2d v0(1.0, 0.0), v1(one_tick.A(0, 0), one_tick.A(2, 0));
+  const Eigen::Vector2d g1(W.D(0, 0), W.D(2, 0)), g2(W.D(0, 1), W.D(2, 1));
+  EXPECT_LT((g1 + g2 - v0).norm(), 1e-15);
+  EXPECT_LT((g1 - g2 - v1).norm(), 1e-15);
+  EXPECT_NEAR(v1(0), 0.9819, 5e-5);  // robust_design.md §1.1: k = [0.9819; −0.3433]
+  EXPECT_NEAR(v1(1), -0.3433, 5e-5);
+  // the axes do not mix
+  EXPECT_EQ(W.D.block(1, 0, 1, 4).norm(), 0.0);
+  EXPECT_EQ(W.D.block(3, 0, 1, 4).norm(), 0.0);
+  const LinearModel step = discretize(am, 2 * tick);
+  const MatrixXd K0 = MatrixXd::Zero(2, 4);
+  const TighteningResult tr = tighten(step, K0, W, stage_constraints(am, limits(2)), 3);
+  EXPECT_NEAR(tr.position_margin_inf_m[1], 0.32, 0.005);
+  EXPECT_NEAR(tr.position_margin_inf_m[2], 0.63, 0.005);
+  EXPECT_NEAR(tr.position_margin_inf_m[3], 0.90, 0.005);
+  VehicleLimits lim = limits(2);
+  lim.v_max_mps = 5.0;
+  lim.a_max_mps2 = 6.0;
+  const HoverTerminal h = hover_terminal(am, step, lim, W, 3, 0.5);
+  ASSERT_TRUE(h.exists);
+  EXPECT_NEAR(h.box_min_m, 1.60, 0.005);
+  EXPECT_NEAR(h.box_m, h.box_min_m + 0.1, 1e-12);
+  // the position-only W of today's case 3: b_min = 1.37 m (§1.4)
+  const HoverTerminal hp = hover_terminal(am, step, lim, position_disturbance(2, 0.3), 3, 0.5);
+  ASSERT_TRUE(hp.exists);
+  EXPECT_NEAR(hp.box_min_m, 1.37, 0.006);
+  // the raw identified residual (0.087 m, 0.43 m/s) admits no hover set (§0): refused, not faked
+  const HoverTerminal raw = hover_terminal(
+      am, step, lim, kick_residual_disturbance(am, tick, 0.3, 1, 0.087, 0.43), 3, 0.5);
+  EXPECT_FALSE(raw.exists);
+  std::cout << "  W lag: margins " << tr.position_margin_inf_m[1] << " "
+            << tr.position_margin_inf_m[2] << " " << tr.position_margin_inf_m[3] << " m, b_min "
+            << h.box_min_m << " m; W position-only b_min " << hp.box_min_m << " m\n";
+}
+
+TEST(Tightening, KickResidualDisturbanceRejectsBadInput) {
+  AutopilotModel am;
+  expect_invalid([&] { kick_residual_disturbance(am, 0.0, 0.3, 1, 0, 0); }, "tick_s", "0");
+  expect_invalid([&] { kick_residual_disturbance(am, 0.1, -0.3, 1, 0, 0); }, "w_bar_m", "-0.3");
+  expect_invalid([&] { kick_residual_disturbance(am, 0.1, 0.3, 17, 0, 0); }, "kick_lag_ticks",
+                 "17");
+  expect_invalid([&] { kick_residual_disturbance(am, 0.1, 0.3, 1, std::nan(""), 0); },
+                 "residual_p_m", "nan");
+  expect_invalid([&] { kick_residual_disturbance(am, 0.1, 0.3, 1, 0, -1); }, "residual_v_mps",
+                 "-1");
 }
 
 }  // namespace
