@@ -64,6 +64,11 @@ struct ControllerConfig {
                                     // u_{N−1} within the (tightened) constraints (docs/mpc.md)
   double terminal_hold_radius_m = 1.0;  // ρ: the hold trajectory stays within ρ of u_{N−1}
                                         // (doubled up to 8× when the robust set is empty)
+  // Obstacle-aware cost-to-go beyond the horizon for leaders whose target is hidden (mpc.h
+  // CostToGoTerm; with the hold set only). weight ≤ 0: 2 q_target v_max T (T the horizon's
+  // length), the slope of the quadratic terms at the horizon's reach (robust_design.md §3).
+  bool cost_to_go = true;
+  double cost_to_go_weight = 0.0;
   TighteningFeedback tightening_feedback = TighteningFeedback::hold;
   solver::MiqpSettings solver = default_mpc_solver_settings();
   int threads = 1;                  // workers for the solves of one tick (a group entry, or the

@@ -14,6 +14,7 @@
 #include <tuple>
 #include <vector>
 
+#include "controller/cost_to_go.h"
 #include "controller/errors.h"
 #include "controller/formation_controller.h"
 #include "controller/mpc.h"
@@ -82,6 +83,11 @@ class FormationControllerImpl {
   int m = 0;
   BoxDisturbance W;
   Eigen::MatrixXd Qt, Ql, R;
+  // visibility graphs for the cost-to-go, per (vehicle, target, known obstacles, box b)
+  std::map<std::tuple<int, std::vector<double>, std::vector<bool>, double>, CostToGoGraph>
+      ctg_graphs;
+  // fills in.cost_to_go for leader i (hidden target, hover ingredient on)
+  void add_cost_to_go(int i, const Eigen::VectorXd& target, double horizon_s, VehicleMpcInput& in);
 
   bool started = false;
   std::vector<Plan> plans;

@@ -456,6 +456,100 @@ solver::MiqpProblem finish(const Builder& B, const Cost& J, const Eigen::VectorX
   return p;
 }
 
+constexpr double kTauMax = 1e6;    // m: τ's bound (finite for the branch-and-bound's big-M)
+constexpr double kTauQuad = 1e-6;  // the τ² weight that keeps the node QP strictly convex
+
+bool cost_to_go_active(const VehicleMpcInput& in) {
+  return in.cost_to_go.weight > 0.0 && in.hold_set != nullptr;
+}
+
+// Directions of the octagon that underestimates ‖c − n‖₂ (±e_z added in 3D).
+std::vector<Eigen::VectorXd> ctg_directions(int d) {
+  std::vector<Eigen::VectorXd> g;
+  if (d == 1) {
+    for (int s : {1, -1}) g.push_back(Eigen::VectorXd::Constant(1, s));
+    return g;
+  }
+  for (int k = 0; k < 8; ++k) {
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(d);
+    v(0) = std::cos(k * M_PI / 4.0);
+    v(1) = std::sin(k * M_PI / 4.0);
+    g.push_back(v);
+  }
+  if (d == 3)
+    for (int s : {1, -1}) {
+      Eigen::VectorXd v = Eigen::VectorXd::Zero(3);
+      v(2) = s;
+      g.push_back(v);
+    }
+  return g;
+}
+
+// The cost-to-go term (mpc.h CostToGoTerm): τ = z(n−1), cost weight·τ, the node-choice
+// disjunction. Face rows are those of the hover box (add_terminal_obstacle_rows).
+void add_cost_to_go(const VehicleMpcInput& in, const Prediction& pr, Builder& B, Cost& J) {
+  const int n = B.n, d = pr.d;
+  J.fq(n - 1) += 0.5 * in.cost_to_go.weight;  // f = 2 fq
+  J.Hq(n - 1, n - 1) += kTauQuad;
+  const Affine c = pr.input(pr.N - 1);
+  const auto dirs = ctg_directions(d);
+  solver::Disjunction dj;
+  std::vector<int> ids;
+  for (const auto& ch : in.cost_to_go.choices) {
+    solver::LinearRows alt;
+    const int rows = static_cast<int>(ch.faces.size() + dirs.size());
+    alt.A = Eigen::MatrixXd::Zero(rows, n);
+    alt.b.resize(rows);
+    int r = 0;
+    for (const auto& [k, f] : ch.faces) {
+      const MpcObstacle& o = in.obstacles[static_cast<size_t>(k)];
+      const Eigen::VectorXd a = o.A.row(f).transpose();
+      alt.A.row(r) = -(c.G.transpose() * a).transpose();
+      alt.b(r) = -(o.b(f) + in.radius_m + in.hold_box_m * a.lpNorm<1>()) + a.dot(c.g);
+      ++r;
+    }
+    for (const auto& g : dirs) {
+      // g'(c − node) + dist ≤ τ  ⇔  g'G_c z − τ ≤ g'node − dist − g'g_c
+      alt.A.row(r) = (c.G.transpose() * g).transpose();
+      alt.A(r, n - 1) -= 1.0;
+      alt.b(r) = g.dot(ch.p_m) - ch.dist_m - g.dot(c.g);
+      ++r;
+    }
+    dj.alternatives.push_back(std::move(alt));
+    ids.push_back(ch.node);
+  }
+  solver::LinearRows none;  // τ ≥ fallback_tau
+  none.A = Eigen::MatrixXd::Zero(1, n);
+  none.A(0, n - 1) = -1.0;
+  none.b = Eigen::VectorXd::Constant(1, -in.cost_to_go.fallback_tau);
+  dj.alternatives.push_back(std::move(none));
+  ids.push_back(-2);
+  dj.label = "vehicle " + std::to_string(in.vehicle) + " cost-to-go node";
+  B.add_disjunction(std::move(dj), {DisjunctionKind::cost_to_go, -1, pr.N, -1}, std::move(ids));
+}
+
+// τ for a candidate U (dN): the smallest over the node choices whose face rows c satisfies
+// (tol), else fallback_tau.
+double candidate_tau(const VehicleMpcInput& in, const Eigen::VectorXd& U, double tol) {
+  const int d = in.model.dims, N = static_cast<int>(in.steps.size());
+  const Eigen::VectorXd c = U.segment((N - 1) * d, d);
+  double tau = in.cost_to_go.fallback_tau;
+  const auto dirs = ctg_directions(d);
+  for (const auto& ch : in.cost_to_go.choices) {
+    bool ok = true;
+    for (const auto& [k, f] : ch.faces) {
+      const MpcObstacle& o = in.obstacles[static_cast<size_t>(k)];
+      const Eigen::VectorXd a = o.A.row(f).transpose();
+      ok = ok && a.dot(c) >= o.b(f) + in.radius_m + in.hold_box_m * a.lpNorm<1>() - tol;
+    }
+    if (!ok) continue;
+    double t = -kInf;
+    for (const auto& g : dirs) t = std::max(t, g.dot(c - ch.p_m) + ch.dist_m);
+    tau = std::min(tau, t);
+  }
+  return std::clamp(tau, 0.0, kTauMax);
+}
+
 // Per disjunction the first alternative that holds at z (within tol); −1 if none.
 std::vector<int> satisfied_alternatives(const solver::MiqpProblem& p, const Eigen::VectorXd& z,
                                         double tol) {
@@ -482,11 +576,13 @@ MpcBuild build_vehicle_mpc(const VehicleMpcInput& in) {
   check_input(in);
   const int d = in.model.dims;
   const int N = static_cast<int>(in.steps.size());
-  const int n = d * N;
+  const bool ctg = cost_to_go_active(in);
+  const int n = d * N + (ctg ? 1 : 0);  // [U; τ]
   Prediction pr = make_prediction(in, n, 0);
   Builder B(n);
   Cost J(n);
   add_own_cost(in, pr, true, J);
+  if (ctg) add_cost_to_go(in, pr, B, J);
   add_stage_rows(in, pr, B);
   add_obstacle_rows(in, pr, B);
   add_terminal_obstacle_rows(in, pr, B);
@@ -541,7 +637,14 @@ MpcBuild build_vehicle_mpc(const VehicleMpcInput& in) {
     }
   }
   MpcBuild out;
-  out.problem = finish(B, J, in.u_lb, in.u_ub);
+  Eigen::VectorXd lb = in.u_lb, ub = in.u_ub;
+  if (ctg) {
+    lb.conservativeResize(n);
+    ub.conservativeResize(n);
+    lb(n - 1) = 0.0;
+    ub(n - 1) = kTauMax;
+  }
+  out.problem = finish(B, J, lb, ub);
   out.Phi = pr.Phi;
   out.Gamma = pr.Gamma;
   out.keys = B.keys;
@@ -556,7 +659,8 @@ std::vector<int> warm_start_choices(const MpcBuild& build,
   std::map<std::tuple<DisjunctionKind, int, int>, int> prev;
   std::map<DisjunctionKind, int> max_step;  // per stepped kind: the previous plan's last step
   auto terminal = [](DisjunctionKind k) {
-    return k == DisjunctionKind::obstacle_terminal || k == DisjunctionKind::neighbour_terminal;
+    return k == DisjunctionKind::obstacle_terminal || k == DisjunctionKind::neighbour_terminal ||
+           k == DisjunctionKind::cost_to_go;
   };
   // per (terminal kind, object): the box's own choice (the smallest step: N; after-points > N)
   std::map<std::pair<DisjunctionKind, int>, std::pair<int, int>> box_choice;
@@ -628,9 +732,16 @@ MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, solver::MiqpSolver& sol
   sol.nodes = r.nodes;
   sol.solve_time_s = r.solve_time_s;
   sol.message = r.message;
-  if (!solver::has_solution(r.status) && candidate != nullptr &&
-      candidate->size() == build.problem.H.rows() &&
-      solver::check_solution(build.problem, *candidate, settings.feasibility_tol).feasible) {
+  Eigen::VectorXd cand;
+  if (candidate != nullptr) {
+    cand = *candidate;
+    if (cost_to_go_active(in) && cand.size() + 1 == build.problem.H.rows()) {
+      cand.conservativeResize(cand.size() + 1);
+      cand(cand.size() - 1) = candidate_tau(in, *candidate, settings.feasibility_tol);
+    }
+  }
+  if (!solver::has_solution(r.status) && cand.size() == build.problem.H.rows() &&
+      solver::check_solution(build.problem, cand, settings.feasibility_tol).feasible) {
     // A9: the search ended without a point although the shifted candidate is one (a node limit
     // before the first incumbent): fly the candidate, say so
     sol.message = std::string("solver: ") + solver::to_string(r.status) +
@@ -638,7 +749,7 @@ MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, solver::MiqpSolver& sol
                   "; flying the shifted candidate";
     sol.status = solver::MiqpStatus::node_limit;
     sol.from_candidate = true;
-    r.z = *candidate;
+    r.z = cand;
     r.objective = solver::objective_value(build.problem, r.z);
     r.chosen = satisfied_alternatives(build.problem, r.z, settings.feasibility_tol);
     r.status = sol.status;
@@ -649,9 +760,9 @@ MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, solver::MiqpSolver& sol
     return sol;
   }
   sol.cost = r.objective;
-  sol.U = r.z;
   const int d = in.model.dims, nx = 2 * d, N = static_cast<int>(in.steps.size());
-  Eigen::VectorXd X = build.Phi * in.x0 + build.Gamma * r.z;
+  sol.U = r.z.head(d * N);  // (without τ, the cost-to-go's extra variable)
+  Eigen::VectorXd X = build.Phi * in.x0 + build.Gamma * sol.U;
   sol.x.push_back(in.x0);
   for (int t = 1; t <= N; ++t) sol.x.push_back(X.segment((t - 1) * nx, nx));
   for (int t = 0; t < N; ++t) sol.u.push_back(r.z.segment(t * d, d));

@@ -174,6 +174,8 @@ VehicleMpcInput FormationControllerImpl::make_input(
     // infeasible (the robustness() report shows it)
     if ((in.hold_lo_m.array() > in.hold_hi_m.array()).any()) in.hold_set = nullptr;
   }
+  if (leader && cfg.cost_to_go && in.hold_set != nullptr)
+    add_cost_to_go(i, tree.target_m, horizon_s, in);
   // leader's terminal set about the target, when the target is within reach (docs/mpc.md)
   // (not with the hover ingredient: a row switched on by a state test breaks the recursion, A7)
   if (leader && cfg.leader_terminal_set && ing.have_set && in.hold_set == nullptr) {
@@ -181,6 +183,101 @@ VehicleMpcInput FormationControllerImpl::make_input(
     if (dist_inf <= cfg.limits.v_max_mps * horizon_s) in.terminal_set = &ing.set;
   }
   return in;
+}
+
+void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& target, double horizon_s,
+                                             VehicleMpcInput& in) {
+  const auto& v = vehicles[static_cast<size_t>(i)];
+  const double b = in.hold_box_m;
+  // the graph over the known obstacles, inflated like the hover box: a node is a hover point
+  std::vector<bool> known_now(obstacles.size());
+  for (size_t o = 0; o < obstacles.size(); ++o)
+    known_now[o] =
+        obstacles[o].present && (obstacles[o].known_in_advance || known[static_cast<size_t>(i)][o]);
+  auto key = std::make_tuple(i, std::vector<double>(target.data(), target.data() + target.size()),
+                             known_now, b);
+  auto it = ctg_graphs.find(key);
+  if (it == ctg_graphs.end()) {
+    std::vector<CostToGoObstacle> inflated;
+    for (size_t o = 0; o < obstacles.size(); ++o) {
+      if (!known_now[o]) continue;
+      CostToGoObstacle c{static_cast<int>(o), obstacles[o].A, obstacles[o].b};
+      for (int f = 0; f < c.A.rows(); ++f) c.b(f) += v.radius_m + b * c.A.row(f).lpNorm<1>();
+      inflated.push_back(std::move(c));
+    }
+    try {
+      it = ctg_graphs.emplace(key, CostToGoGraph::build(d, target, inflated)).first;
+    } catch (const std::invalid_argument&) {
+      return;  // e.g. the target inside an inflated obstacle: no cost-to-go (check refuses it)
+    }
+  }
+  const CostToGoGraph& g = it->second;
+  // The vehicle itself may be inside an inflated obstacle (only its hover box must be outside:
+  // plan points keep r_v + m_t), from where no node is visible: query from p0 pushed out of it
+  // across its least-violated face instead (a few passes for overlapping obstacles).
+  Eigen::VectorXd p0 = in.x0.head(d);
+  for (int pass = 0; pass < 4; ++pass) {
+    bool moved = false;
+    for (const auto& o : g.obstacles()) {
+      Eigen::Index f = 0;
+      const double depth = (o.A * p0 - o.b).maxCoeff(&f);
+      if (depth >= 0.0) continue;
+      p0 += (-depth + 1e-3) * o.A.row(f).transpose();
+      moved = true;
+    }
+    if (!moved) break;
+  }
+  if (g.visible(p0, target)) return;  // the target is in sight: the ordinary costs
+  // candidate nodes: the 3 best visible from p0, and the node the previous plan chose (so the
+  // shifted candidate keeps an alternative it satisfies)
+  std::vector<int> nodes = g.best_visible(p0, 3);
+  for (const auto& ch : choices[static_cast<size_t>(i)])
+    if (ch.kind == DisjunctionKind::cost_to_go && ch.alternative_id >= 0 &&
+        ch.alternative_id < static_cast<int>(g.nodes().size()) &&
+        std::find(nodes.begin(), nodes.end(), ch.alternative_id) == nodes.end())
+      nodes.push_back(ch.alternative_id);
+  if (nodes.empty()) return;
+  // graph obstacle order → index into in.obstacles (the reach-filtered list the rows refer to)
+  std::vector<int> in_index(g.obstacles().size(), -1);
+  for (size_t k = 0; k < g.obstacles().size(); ++k)
+    for (size_t j = 0; j < in.obstacles.size(); ++j)
+      if (in.obstacles[j].id == g.obstacles()[k].id) in_index[k] = static_cast<int>(j);
+  constexpr size_t kMaxFaceSets = 16;  // per node: one face per obstacle, all combinations
+  for (int nid : nodes) {
+    const CostToGoNode& node = g.nodes()[static_cast<size_t>(nid)];
+    if (!std::isfinite(node.dist_m)) continue;
+    std::vector<std::vector<std::pair<int, int>>> sets{{}};
+    for (size_t k = 0; k < g.obstacles().size(); ++k) {
+      if (in_index[k] < 0) continue;  // beyond reach: c cannot come near it
+      std::vector<std::vector<std::pair<int, int>>> next;
+      for (const auto& s : sets)
+        for (int f : node.clear_faces[k]) {
+          if (next.size() >= kMaxFaceSets) break;
+          auto t = s;
+          t.emplace_back(in_index[k], f);
+          next.push_back(std::move(t));
+        }
+      sets = std::move(next);
+    }
+    for (auto& s : sets) in.cost_to_go.choices.push_back({nid, node.p, node.dist_m, std::move(s)});
+  }
+  if (in.cost_to_go.choices.empty()) return;
+  const double T = horizon_s;
+  in.cost_to_go.weight = cfg.cost_to_go_weight > 0.0
+                             ? cfg.cost_to_go_weight
+                             : 2.0 * Qt.diagonal().maxCoeff() * cfg.limits.v_max_mps * T;
+  // "no node": dominated by every node c can see (τ ≤ cost_to_go(p0) + reach there)
+  in.cost_to_go.fallback_tau = g.cost_to_go(p0) + 2.0 * cfg.limits.v_max_mps * T + 1.0;
+  if (!std::isfinite(in.cost_to_go.fallback_tau)) in.cost_to_go.fallback_tau = 1e5;
+  // stage references: the first node of p0's shortest path (visible from p0), not the target
+  // behind the obstacle; the terminal LQ cost about the target gives way to weight·τ
+  const int carrot = g.carrot(p0);
+  if (carrot >= 0) {
+    const Eigen::VectorXd& cp = g.nodes()[static_cast<size_t>(carrot)].p;
+    for (auto& r : in.p_ref) r = cp;
+    for (auto& r : in.u_ref) r = cp;
+  }
+  in.P.setZero();
 }
 
 void FormationControllerImpl::detect_popups(int i, int64_t tick, const Eigen::VectorXd& p0,

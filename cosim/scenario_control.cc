@@ -227,6 +227,18 @@ void Loader::read_controller(Reader& root) {
     }
   }
   c.inter_sample = r.get_bool("inter_sample", c.inter_sample);
+  if (r.has("cost_to_go")) {
+    // the obstacle-aware cost-to-go beyond the horizon (robust_design.md §3)
+    Reader g = r.child("cost_to_go");
+    if (g.is_scalar()) {
+      c.cost_to_go = g.as_bool();
+    } else {
+      g.require_map();
+      c.cost_to_go = g.get_bool("enabled", true);
+      c.cost_to_go_weight = g.get_double("weight", c.cost_to_go_weight, detail::positive());
+      g.finish();
+    }
+  }
   c.neighbour_count = static_cast<int>(
       r.get_int("neighbour_count", c.neighbour_count, detail::int_in_range(1, 16)));
   if (r.has("terminal")) {
