@@ -269,13 +269,34 @@ void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& targe
   // "no node": dominated by every node c can see (τ ≤ cost_to_go(p0) + reach there)
   in.cost_to_go.fallback_tau = g.cost_to_go(p0) + 2.0 * cfg.limits.v_max_mps * T + 1.0;
   if (!std::isfinite(in.cost_to_go.fallback_tau)) in.cost_to_go.fallback_tau = 1e5;
-  // stage references: the first node of p0's shortest path (visible from p0), not the target
-  // behind the obstacle; the terminal LQ cost about the target gives way to weight·τ
-  const int carrot = g.carrot(p0);
-  if (carrot >= 0) {
-    const Eigen::VectorXd& cp = g.nodes()[static_cast<size_t>(carrot)].p;
-    for (auto& r : in.p_ref) r = cp;
-    for (auto& r : in.u_ref) r = cp;
+  // stage references: a point running along p0's shortest path at 0.9 v_max (p0 → first node,
+  // visible from p0 → … → target), not the target behind the obstacle: a fixed "carrot" at the
+  // next node would make every plan brake towards that corner. The terminal LQ cost about the
+  // target gives way to weight·τ.
+  int node = g.carrot(p0);
+  if (node >= 0) {
+    std::vector<Eigen::VectorXd> path{p0};
+    for (int k = 0; node >= 0 && k < static_cast<int>(g.nodes().size()); ++k) {
+      path.push_back(g.nodes()[static_cast<size_t>(node)].p);
+      node = g.nodes()[static_cast<size_t>(node)].next;
+    }
+    const double v_ref = 0.9 * cfg.limits.v_max_mps;
+    double t_s = 0.0;
+    for (size_t t = 0; t < in.p_ref.size(); ++t) {
+      if (t > 0) t_s += in.steps[t - 1].step_s;
+      double s = v_ref * t_s;
+      Eigen::VectorXd r = path.back();
+      for (size_t k = 0; k + 1 < path.size(); ++k) {
+        const double len = (path[k + 1] - path[k]).norm();
+        if (s <= len) {
+          r = len > 0.0 ? Eigen::VectorXd(path[k] + (s / len) * (path[k + 1] - path[k])) : path[k];
+          break;
+        }
+        s -= len;
+      }
+      in.p_ref[t] = r;
+      in.u_ref[t] = r;
+    }
   }
   in.P.setZero();
 }
