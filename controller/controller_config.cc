@@ -95,8 +95,9 @@ void validate(const ControllerConfig& cfg, const std::vector<VehicleSpec>& vehic
     throw_invalid("config.neighbour_count", cfg.neighbour_count, "must be ≥ 0");
   if (cfg.popup_polygon_sides < 3)
     throw_invalid("config.popup_polygon_sides", cfg.popup_polygon_sides, "must be ≥ 3");
-  if (!(cfg.terminal_hold_radius_m > 0.0) || !std::isfinite(cfg.terminal_hold_radius_m))
-    throw_invalid("config.terminal_hold_radius_m", cfg.terminal_hold_radius_m, "must be > 0");
+  if (!(cfg.terminal_hold_radius_m >= 0.0) || !std::isfinite(cfg.terminal_hold_radius_m))
+    throw_invalid("config.terminal_hold_radius_m", cfg.terminal_hold_radius_m,
+                  "must be >= 0 (0: the smallest box with a set + 0.1 m)");
   if (!(cfg.model_uncertainty_eps >= 0.0 && cfg.model_uncertainty_eps < 1.0))
     throw_invalid("config.model_uncertainty_eps", cfg.model_uncertainty_eps, "must be in [0, 1)");
   try {

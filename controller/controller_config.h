@@ -62,8 +62,10 @@ struct ControllerConfig {
                                     // leader, when the target is within reach (docs/mpc.md)
   bool terminal_hold_set = true;    // every vehicle: x_N can come to rest at its last command
                                     // u_{N−1} within the (tightened) constraints (docs/mpc.md)
-  double terminal_hold_radius_m = 1.0;  // ρ: the hold trajectory stays within ρ of u_{N−1}
-                                        // (doubled up to 8× when the robust set is empty)
+  double terminal_hold_radius_m = 1.0;  // b, the hover box: the hold trajectory stays within b
+                                        // of u_{N−1}. > 0: this b if it admits a set, else the
+                                        // smallest b with one + 0.1 m (bisection); 0: always the
+                                        // latter (~0.1 m nominal: a near stop at N, slow at N = 3)
   // Obstacle-aware cost-to-go beyond the horizon for leaders whose target is hidden (mpc.h
   // CostToGoTerm; with the hold set only). weight ≤ 0: 2 q_target v_max T (T the horizon's
   // length), the slope of the quadratic terms at the horizon's reach (robust_design.md §3).

@@ -90,24 +90,27 @@ HoverTerminal hover_terminal(const AutopilotModel& model, const LinearModel& ste
   constexpr double kMaxBox = 64.0;     // m: beyond this no scenario fits a hover box
   constexpr double kBisectTol = 1e-3;  // m
   constexpr double kExtra = 0.1;       // m above b_min (§1.4)
-  if (!(min_box_m > 0.0) || !std::isfinite(min_box_m))
+  if (!(min_box_m >= 0.0) || !std::isfinite(min_box_m))
     throw std::invalid_argument("hover_terminal: min_box_m = " + std::to_string(min_box_m) +
-                                ": must be > 0");
+                                ": must be >= 0");
   VehicleLimits nows = limits;
   nows.workspace_lo_m.resize(0);
   nows.workspace_hi_m.resize(0);
   HoverTerminal h;
-  if (hold_set_at(model, step, nows, W, horizon, min_box_m, &h.set)) {
+  if (min_box_m > 0.0 && hold_set_at(model, step, nows, W, horizon, min_box_m, &h.set)) {
     h.exists = true;
     h.box_m = min_box_m;
     return h;
   }
-  double lo = min_box_m, hi = min_box_m;
+  constexpr double kFirst = 0.05;  // m: the first box tried by doubling when min_box_m = 0
+  double lo = min_box_m;           // no set at lo (or lo = 0)
+  double hi = std::max(min_box_m, kFirst / 2.0);
   bool found = false;
   while (hi < kMaxBox && !found) {
-    lo = hi;
-    hi = std::min(2.0 * hi, kMaxBox);
-    found = hold_set_at(model, step, nows, W, horizon, hi, &h.set);
+    const double next = std::min(2.0 * hi, kMaxBox);
+    found = hold_set_at(model, step, nows, W, horizon, next, &h.set);
+    if (!found) lo = next;
+    hi = next;
   }
   if (!found) return h;
   while (hi - lo > kBisectTol) {

@@ -43,9 +43,10 @@ VehicleTerminalIngredients build_vehicle_terminal(const VehicleTerminalProblem& 
 // disturbance W entering after `horizon` steps (terminal_set()). terminal_set() tightens every
 // row, the b rows too, by the step-N margin and the error accumulated after it, so b bounds the
 // *actual* deviation from c for ever: the box c ± b is what obstacles, the workspace and the
-// neighbours' boxes must clear. With min_box_m the set is non-empty, b = min_box_m; else the
-// smallest b with a set is found by doubling and bisection (to 1 mm, up to 64 m) and
-// b = b_min + 0.1 m, which gives S a velocity extent short horizons can reach (§2.4).
+// neighbours' boxes must clear. If min_box_m > 0 and the set is non-empty there, b = min_box_m;
+// else (min_box_m = 0 included) the smallest b with a set is found by doubling and bisection (to
+// 1 mm, up to 64 m) and b = b_min + 0.1 m, which gives S a velocity extent short horizons can
+// reach (§2.4). With W = {0} b_min is ~0, so b ≈ 0.1 m.
 struct HoverTerminal {
   bool exists = false;     // false: no set up to a 64 m box (W too large for these limits)
   Polyhedron set;          // S, rows over dx (2d)

@@ -247,7 +247,7 @@ void Loader::read_controller(Reader& root) {
     c.leader_terminal_set = t.get_bool("leader_set", c.leader_terminal_set);
     c.terminal_hold_set = t.get_bool("hold_set", c.terminal_hold_set);
     c.terminal_hold_radius_m =
-        t.get_double("hold_radius_m", c.terminal_hold_radius_m, detail::positive());
+        t.get_double("hold_radius_m", c.terminal_hold_radius_m, detail::non_negative());
     t.finish();
   }
   if (r.has("tightening_feedback"))

@@ -52,8 +52,9 @@ std::string describe(const Scenario& s) {
     << (c.inter_sample ? "on" : "off") << ", node limit " << c.solver.node_limit << "\n"
     << "    tightening feedback " << controller::to_string(c.tightening_feedback)
     << ", terminal: leader set " << (c.leader_terminal_set ? "on" : "off") << ", hold set "
-    << (c.terminal_hold_set ? "on" : "off") << " (radius " << c.terminal_hold_radius_m << " m), "
-    << c.neighbour_count << " neighbours\n";
+    << (c.terminal_hold_set ? "on" : "off") << " (box "
+    << (c.terminal_hold_radius_m > 0 ? fmt(c.terminal_hold_radius_m) + " m" : std::string("auto"))
+    << "), " << c.neighbour_count << " neighbours\n";
   if (c.robust && !c.w_description.empty()) o << "    " << c.w_description << "\n";
   o << "  obstacles (" << s.obstacles.size() << "):\n";
   for (const auto& ob : s.obstacles) {

@@ -32,13 +32,18 @@ controller:
   scheme: multiplexed
   update_sequence: [leader, wingman1, wingman2]
   tick_s: 0.1
-  horizon: 3
+  horizon: 5   # with the hover terminal ingredient a plan must end able to hold; N = 5 (1.0 s) keeps
+               # the pace (robust_design.md §2.4)
   weights: {q_target: 1.0, q_formation: 1.0, r: 0.1}
   limits: {v_max_mps: 5.0, a_max_mps2: 6.0}
   d_safe_m: 0.5
   d_com_m: 10.0
   robust: {enabled: false}
-  inter_sample: false   # on: 1 collision + 35 infeasible solves in 3D (measured 15:50, reported); off: none
+  # segments between predicted points kept clear too. Measured 2026-12-16 with the hover terminal
+  # ingredient: off (N = 3) a wingman cuts cube2 between samples (FCL -0.086 m); on with N = 5:
+  # 0 collisions, 0 infeasible solves, min clearance 0.27 m (before the hover ingredient, on gave
+  # 1 collision + 35 infeasible solves)
+  inter_sample: true
   solver: {node_limit: 2000}
 
 obstacles:
