@@ -68,4 +68,8 @@ variants:
   without_constraint:
     description: Spatial-horizon constraint (27) off — the leader passes through the pillar (FCL collision expected)
     controller.popup_constraint.enabled: false
+    # the paper's controller without (27): also without the hover terminal ingredient, whose box
+    # rows on the last command would otherwise keep the leader off the pillar once detected
+    # (measured 2026-12-16: 0 collisions with it on) and hide what (27) is for
+    controller.terminal.hold_set: false
     success.expect_collisions: true
