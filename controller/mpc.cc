@@ -367,6 +367,75 @@ void add_avoidance(int vehicle, int other, int t, const Affine& pi, const Affine
   B.add_disjunction(std::move(dj), {kind, other, t, -1}, std::move(ids));
 }
 
+// Inter-sample avoidance on the union of both grids, for the segments inside own step t
+// (MpcNeighbour::union_samples): one disjunction per union segment, an axis-side that holds at
+// both of its ends. Own position and margin are linear between own grid points; the neighbour's
+// come with the samples. A segment starting at the measured p_0 keeps only the sides p_0 meets.
+void add_union_avoidance(const VehicleMpcInput& in, const Prediction& pr, const MpcNeighbour& nb,
+                         int t, Builder& B) {
+  const int d = pr.d;
+  auto own = [&](double u, Affine* p, double* m) {
+    const int k = std::clamp(static_cast<int>(std::floor(u + 1e-12)), 0, pr.N - 1);
+    const double w = std::clamp(u - k, 0.0, 1.0);
+    const Affine a = pr.position(k), b = pr.position(k + 1);
+    p->G = (1.0 - w) * a.G + w * b.G;
+    p->g = (1.0 - w) * a.g + w * b.g;
+    *m = (1.0 - w) * own_inf_margin(in, k) + w * own_inf_margin(in, k + 1);
+  };
+  int sub = 0;
+  const auto& S = nb.union_samples;
+  for (size_t s = 0; s + 1 < S.size(); ++s) {
+    const double u0 = S[s].own_step, u1 = S[s + 1].own_step;
+    if (u0 < t - 1 - 1e-9 || u1 > t + 1e-9) continue;  // not inside own step t
+    struct End {
+      Affine p;
+      double bound;
+      const Eigen::VectorXd* q;
+    };
+    End e0, e1;
+    double m0 = 0.0, m1 = 0.0;
+    own(u0, &e0.p, &m0);
+    own(u1, &e1.p, &m1);
+    e0.bound = in.d_safe_m + m0 + S[s].margin_m;
+    e1.bound = in.d_safe_m + m1 + S[s + 1].margin_m;
+    e0.q = &S[s].p_m;
+    e1.q = &S[s + 1].p_m;
+    const bool fixed0 = u0 <= 1e-9;
+    solver::Disjunction dj;
+    std::vector<int> ids;
+    for (int a = 0; a < d; ++a)
+      for (int sg : {1, -1}) {
+        if (fixed0 && sg * (e0.p.g(a) - (*e0.q)(a)) < e0.bound - 1e-9) continue;  // fails at p_0
+        const int k = fixed0 ? 1 : 2;
+        solver::LinearRows alt;
+        alt.A.resize(k, B.n);
+        alt.b.resize(k);
+        // sg (p_a − q_a) ≥ bound  ⇔  −sg G_a z ≤ −bound + sg (g_a − q_a)
+        alt.A.row(0) = -sg * e1.p.G.row(a);
+        alt.b(0) = -e1.bound + sg * (e1.p.g(a) - (*e1.q)(a));
+        if (k == 2) {
+          alt.A.row(1) = -sg * e0.p.G.row(a);
+          alt.b(1) = -e0.bound + sg * (e0.p.g(a) - (*e0.q)(a));
+        }
+        dj.alternatives.push_back(alt);
+        ids.push_back(2 * a + (sg < 0 ? 1 : 0));
+      }
+    if (dj.alternatives.empty()) {
+      // too close at p_0: the far end only, any side
+      const Affine q{Eigen::MatrixXd::Zero(d, B.n), *e1.q};
+      add_avoidance(in.vehicle, nb.vehicle, t, e1.p, q, e1.bound, d, B);
+      B.keys.back().sub = sub++;
+      continue;
+    }
+    dj.label = "vehicle " + std::to_string(in.vehicle) + " neighbour " +
+               std::to_string(nb.vehicle) + " union segment t=" + std::to_string(t) + "." +
+               std::to_string(sub);
+    DisjunctionChoice key{DisjunctionKind::neighbour, nb.vehicle, t, -1};
+    key.sub = sub++;
+    B.add_disjunction(std::move(dj), key, std::move(ids));
+  }
+}
+
 // The hover box c ± b (c = u_{N−1}) clear of every obstacle (docs/robust_design.md §1.3-§1.4):
 // one disjunction per obstacle, a_f'c ≥ b_f + r_v + b‖a_f‖₁. b already contains the step-N
 // margin (it bounds the actual deviation from c), so no tightening is added on top.
@@ -596,7 +665,9 @@ MpcBuild build_vehicle_mpc(const VehicleMpcInput& in) {
       const double mj = at_or_zero(nb.margin_m, t);
       if (nb.avoid && !in.inter_sample)
         add_avoidance(in.vehicle, nb.vehicle, t, pi, pj, in.d_safe_m + mi + mj, d, B);
-      if (nb.avoid && in.inter_sample) {
+      if (nb.avoid && in.inter_sample && !nb.union_samples.empty()) {
+        add_union_avoidance(in, pr, nb, t, B);
+      } else if (nb.avoid && in.inter_sample) {
         // inter-sample: the axis-side must hold at both ends of [t−1, t]; the relative position
         // of two vehicles moving linearly between samples is then on that side throughout
         Affine pi0 = pr.position(t - 1);
@@ -656,7 +727,7 @@ std::vector<int> warm_start_choices(const MpcBuild& build,
                                     const std::vector<DisjunctionChoice>& previous, int shift) {
   std::vector<int> ws(build.keys.size(), -1);
   if (previous.empty()) return ws;
-  std::map<std::tuple<DisjunctionKind, int, int>, int> prev;
+  std::map<std::tuple<DisjunctionKind, int, int, int>, int> prev;
   std::map<DisjunctionKind, int> max_step;  // per stepped kind: the previous plan's last step
   auto terminal = [](DisjunctionKind k) {
     return k == DisjunctionKind::obstacle_terminal || k == DisjunctionKind::neighbour_terminal ||
@@ -665,7 +736,7 @@ std::vector<int> warm_start_choices(const MpcBuild& build,
   // per (terminal kind, object): the box's own choice (the smallest step: N; after-points > N)
   std::map<std::pair<DisjunctionKind, int>, std::pair<int, int>> box_choice;
   for (const auto& c : previous) {
-    prev[{c.kind, c.object, c.step}] = c.alternative_id;
+    prev[{c.kind, c.object, c.step, c.sub}] = c.alternative_id;
     if (!terminal(c.kind)) {
       max_step[c.kind] = std::max(max_step[c.kind], c.step);
     } else {
@@ -673,8 +744,8 @@ std::vector<int> warm_start_choices(const MpcBuild& build,
       if (!fresh && c.step < it->second.first) it->second = {c.step, c.alternative_id};
     }
   }
-  auto lookup = [&](DisjunctionKind kind, int object, int step) {
-    auto it = prev.find({kind, object, step});
+  auto lookup = [&](DisjunctionKind kind, int object, int step, int sub = 0) {
+    auto it = prev.find({kind, object, step, sub});
     return it == prev.end() ? -1 : it->second;
   };
   for (size_t k = 0; k < build.keys.size(); ++k) {
@@ -686,7 +757,7 @@ std::vector<int> warm_start_choices(const MpcBuild& build,
     } else {
       const int last = max_step.count(key.kind) ? max_step[key.kind] : 0;
       if (key.step + shift <= last) {
-        id = lookup(key.kind, key.object, key.step + shift);
+        id = lookup(key.kind, key.object, key.step + shift, key.sub);
       } else {
         // beyond the previous horizon the candidate holds c: the face (obstacles) or axis-side
         // (neighbours' boxes) that kept the hover box clear keeps these steps clear too
@@ -696,7 +767,7 @@ std::vector<int> warm_start_choices(const MpcBuild& build,
         auto box = box_choice.find({tk, key.object});
         if (box != box_choice.end()) id = box->second.second;
         // no hover box before: reuse the previous plan's last choice
-        if (id < 0) id = lookup(key.kind, key.object, last);
+        if (id < 0) id = lookup(key.kind, key.object, last, key.sub);
       }
     }
     if (id < 0) continue;

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "controller/plan.h"
 #include "controller/polyhedron.h"
 #include "controller/solver/miqp.h"
 #include "controller/tightening.h"
@@ -40,6 +41,11 @@ struct MpcNeighbour {
   // while the neighbour still flies that plan.
   std::vector<Eigen::VectorXd> after_p_m;
   std::vector<double> after_margin_m;
+  // With inter_sample: the neighbour on the union of both grids (plan.h union_samples). Non-empty:
+  // the avoidance is one disjunction per union segment (one axis-side at both ends, own position
+  // and margin interpolated linearly between own grid points) instead of one per own step; p_m and
+  // margin_m still serve the connectivity rows.
+  std::vector<PlanSample> union_samples;
 };
 
 // A convex obstacle {p : A p ≤ b}, unit rows, in the vehicle's dims.
@@ -88,6 +94,7 @@ struct DisjunctionChoice {
   int object = -1;          // neighbour vehicle or obstacle id
   int step = 0;             // t (point) or t of the segment [t, t+1]
   int alternative_id = -1;  // face index, or axis·2 + (sign < 0)
+  int sub = 0;              // union-grid neighbour rows: the segment's index within own step t
 };
 
 struct VehicleMpcInput {

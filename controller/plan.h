@@ -47,6 +47,22 @@ Eigen::VectorXd sample_position(const Plan& plan, double tick);
 // after the horizon (the fallback of controller.md §8).
 Eigen::VectorXd command_at(const Plan& plan, int64_t tick);
 
+// A neighbour's plan sampled on the union of its grid and another vehicle's grid (robust_design.md
+// §1.5; the hole the recursive-feasibility test found with offset grids, σ = (1, 2)): at every
+// own grid instant and every instant of the plan's own grid (and its horizon's end) inside the
+// own horizon. own_step is the instant in own steps (k + fraction, 0..N); position and margin are
+// the plan's linear interpolation between its grid points, and after its horizon its hover box
+// (terminal_point_m, hold_box_m) when it promised one.
+struct PlanSample {
+  double own_step = 0.0;
+  Eigen::VectorXd p_m;
+  double margin_m = 0.0;
+};
+// own_times: the own grid, absolute ticks (N+1, increasing). margins: the plan's robust ∞ position
+// margin per grid point (empty = zeros).
+std::vector<PlanSample> union_samples(const Plan& plan, const std::vector<double>& own_times,
+                                      const std::vector<double>& margins);
+
 // A plan for a vehicle that has not solved yet (or whose solve failed with no previous plan):
 // it commands its current position p0; the predicted positions are p0 at every time.
 Plan hold_plan(int vehicle, int64_t tick, double tick_s, const Eigen::VectorXd& x0);

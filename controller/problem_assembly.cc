@@ -108,6 +108,9 @@ VehicleMpcInput FormationControllerImpl::make_input(
         n.p_m.push_back(sample_position(pj, times[k]));
       }
     }
+    // with inter-sample rows: avoidance on the union of both grids (plan.h union_samples)
+    if (cfg.inter_sample)
+      n.union_samples = union_samples(pj, times, snap_margin[static_cast<size_t>(j)]);
     if (j_box && hover) {
       n.box_center_m = pj.terminal_point_m;
       n.box_m = pj.hold_box_m;

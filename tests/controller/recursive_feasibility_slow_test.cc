@@ -1,0 +1,11 @@
+// The 1000-instance versions of recursive_feasibility_test.cc (label "slow", ~3 min).
+#include "tests/controller/recursive_feasibility_support.h"
+
+namespace skein::controller {
+namespace {
+
+TEST(RecursiveFeasibility, CandidateFeasibleAtEveryVertex1000) { candidate_feasible_over(1000); }
+TEST(RecursiveFeasibility, IndependentUnionGridRowsAgree1000) { union_grid_over(1000); }
+
+}  // namespace
+}  // namespace skein::controller
