@@ -728,7 +728,7 @@ std::vector<int> warm_start_choices(const MpcBuild& build,
   std::vector<int> ws(build.keys.size(), -1);
   if (previous.empty()) return ws;
   std::map<std::tuple<DisjunctionKind, int, int, int>, int> prev;
-  std::map<DisjunctionKind, int> max_step;  // per stepped kind: the previous plan's last step
+  int last_step = 0;  // the previous plan's largest step over the stepped kinds
   auto terminal = [](DisjunctionKind k) {
     return k == DisjunctionKind::obstacle_terminal || k == DisjunctionKind::neighbour_terminal ||
            k == DisjunctionKind::cost_to_go;
@@ -738,7 +738,7 @@ std::vector<int> warm_start_choices(const MpcBuild& build,
   for (const auto& c : previous) {
     prev[{c.kind, c.object, c.step, c.sub}] = c.alternative_id;
     if (!terminal(c.kind)) {
-      max_step[c.kind] = std::max(max_step[c.kind], c.step);
+      last_step = std::max(last_step, c.step);
     } else {
       auto [it, fresh] = box_choice.try_emplace({c.kind, c.object}, c.step, c.alternative_id);
       if (!fresh && c.step < it->second.first) it->second = {c.step, c.alternative_id};
@@ -755,10 +755,11 @@ std::vector<int> warm_start_choices(const MpcBuild& build,
       // the candidate keeps its hover point c: the same alternative as before
       id = lookup(key.kind, key.object, key.step);
     } else {
-      const int last = max_step.count(key.kind) ? max_step[key.kind] : 0;
-      if (key.step + shift <= last) {
-        id = lookup(key.kind, key.object, key.step + shift, key.sub);
-      } else {
+      // the shifted step; the last step has no shifted predecessor (as before the hover box:
+      // the previous plan's choice at the largest step of any kind, if it has one)
+      const int s = std::min(key.step + shift, last_step);
+      if (key.step + shift <= last_step) id = lookup(key.kind, key.object, s, key.sub);
+      if (id < 0) {
         // beyond the previous horizon the candidate holds c: the face (obstacles) or axis-side
         // (neighbours' boxes) that kept the hover box clear keeps these steps clear too
         const DisjunctionKind tk = key.kind == DisjunctionKind::neighbour
@@ -766,9 +767,8 @@ std::vector<int> warm_start_choices(const MpcBuild& build,
                                        : DisjunctionKind::obstacle_terminal;
         auto box = box_choice.find({tk, key.object});
         if (box != box_choice.end()) id = box->second.second;
-        // no hover box before: reuse the previous plan's last choice
-        if (id < 0) id = lookup(key.kind, key.object, last, key.sub);
       }
+      if (id < 0 && key.step + shift > last_step) id = lookup(key.kind, key.object, s, key.sub);
     }
     if (id < 0) continue;
     const auto& ids = build.alternative_ids[k];

@@ -147,6 +147,11 @@ controller:
   d_com_m: 10.0
   robust: {enabled: false}
   inter_sample: true
+  # the hover terminal box at its automatic size (nominal: ~0.1 m, a near stop at the horizon's
+  # end). Measured 2026-12-16: with the 1 m default box the last commands keep 1 m + r_v off the
+  # obstacles and the bent paths let a wingman graze hex7 by 0.09 m between 1 s samples (seeds 1,
+  # 2); with the automatic box seeds 1-3 keep >= 0.12 m
+  terminal: {hold_radius_m: 0}
   solver: {node_limit: 2000}
 
 obstacles:

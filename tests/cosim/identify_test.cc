@@ -199,9 +199,14 @@ TEST(IdentifyCli, BadInputExitsTwoNamingIt) {
 }
 
 TEST(Identify, Case3RobustReportsTheFallbackUpdatesSeparately) {
-  // without kicks the robust case 3 still loses feasibility in front of wall 1 (docs/mpc.md §8)
+  // case 3's former robust configuration (no hover ingredient, N = 3, W without its velocity
+  // part) still loses feasibility in front of wall 1 without kicks (docs/mpc.md §8)
   LoadOptions lo;
   lo.variant = "robust";
+  lo.overrides = {"controller.terminal.hold_set=false", "controller.horizon=3",
+                  "controller.robust.kick_lag_ticks=0", "controller.robust.residual_p_m=0",
+                  "controller.robust.residual_v_mps=0", "controller.robust.w_bar_m=0.3",
+                  "disturbances.kicks.bound_m=0.3"};
   const IdentifyReport r = identify(load_scenario(kRepo / "scenarios" / "case3.yaml", lo));
   EXPECT_TRUE(r.kicks_in_scenario);
   ASSERT_GT(r.infeasible_solves, 0);

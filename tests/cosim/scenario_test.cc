@@ -101,12 +101,15 @@ TEST(ScenarioFiles, EveryFileAndVariantLoads) {
 }
 
 TEST(ScenarioFiles, PaperSetupIsWhatTheFilesSay) {
-  // Sec. 6: tick 0.1 s, N = 3, |v| <= 5 m/s, d_safe 0.5 m, d_com 10 m, Q = I, R = 0.1 I
+  // Sec. 6: tick 0.1 s, N = 3, |v| <= 5 m/s, d_safe 0.5 m, d_com 10 m, Q = I, R = 0.1 I; except
+  // the horizons the hover terminal ingredient needs to keep the pace, each said in its file:
+  // case 3 N = 10 (2 s), case 6 N = 5
+  const int horizon[] = {3, 3, 10, 3, 3, 5};
   for (int c = 1; c <= 6; ++c) {
     Scenario s = load_scenario(kRepo / "scenarios" / ("case" + std::to_string(c) + ".yaml"));
     SCOPED_TRACE(s.name);
     EXPECT_DOUBLE_EQ(s.controller.tick_s, 0.1);
-    EXPECT_EQ(s.controller.horizon, 3);
+    EXPECT_EQ(s.controller.horizon, horizon[c - 1]);
     EXPECT_DOUBLE_EQ(s.controller.limits.v_max_mps, 5.0);
     EXPECT_DOUBLE_EQ(s.controller.d_safe_m, 0.5);
     EXPECT_DOUBLE_EQ(s.controller.d_com_m, 10.0);
@@ -127,7 +130,9 @@ TEST(ScenarioFiles, VariantsOverrideTheBase) {
   Scenario nominal = load_scenario(kRepo / "scenarios/case3.yaml", variant("nominal"));
   EXPECT_TRUE(robust.controller.robust);
   EXPECT_FALSE(nominal.controller.robust);
-  EXPECT_TRUE(nominal.success.expect_infeasible);
+  EXPECT_TRUE(robust.controller.terminal_hold_set);    // the hover ingredient: the guarantee
+  EXPECT_FALSE(nominal.controller.terminal_hold_set);  // the paper's nominal MPC
+  EXPECT_GT(robust.controller.w_bar_m.size(), 2);      // W with its velocity part
   EXPECT_EQ(robust.disturbances.seed, nominal.disturbances.seed);  // same disturbance sequence
   Scenario with = load_scenario(kRepo / "scenarios/case4.yaml", variant("with_constraint"));
   Scenario without = load_scenario(kRepo / "scenarios/case4.yaml", variant("without_constraint"));
