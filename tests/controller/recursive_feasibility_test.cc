@@ -14,6 +14,13 @@ TEST(RecursiveFeasibility, DisturbanceAndIngredientsMatchTheDesignStudy) {
   EXPECT_NEAR(k(1), -0.3433, 1e-4);
   // W lag at w̄ = 0.3: box hull per axis |e_p| ≤ 0.318 m, |e_v| ≤ 0.211 m/s (§1.1 table)
   const BoxDisturbance W = kick_lag_disturbance(paper_model(), 0.3, kResidualP, kResidualV);
+  // the production W (controller/tightening.h, what `controller.robust.kick_lag_ticks: 1` and the
+  // residual keys give a scenario) is this test's own construction, column for column
+  const BoxDisturbance P =
+      kick_residual_disturbance(paper_model(), 0.1, 0.3, 1, kResidualP, kResidualV);
+  ASSERT_EQ(P.D.cols(), W.D.cols());
+  EXPECT_LT((P.D - W.D).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT((P.w_bar - W.w_bar).cwiseAbs().maxCoeff(), 1e-15);
   const VectorXd hull = W.D.cwiseAbs() * W.w_bar;
   EXPECT_NEAR(hull(0), 0.318, 5e-4);
   EXPECT_NEAR(hull(2), 0.211, 5e-4);
