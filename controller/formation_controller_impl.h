@@ -133,9 +133,6 @@ class FormationControllerImpl {
   std::string diagnose_infeasible(const VehicleMpcInput& in);
   Plan make_plan(int i, int64_t tick, const MpcSolution& s, const std::vector<int64_t>& grid,
                  const Ingredients& ing, const Eigen::VectorXd& x_e);
-  std::vector<double> neighbour_margin(int j, const std::vector<Plan>& snapshot,
-                                       const std::vector<std::vector<double>>& snap_margin,
-                                       const std::vector<double>& times) const;
   // direct scheme (no MPC): carrot commands for every vehicle
   void direct_guidance(int64_t tick, const std::vector<Eigen::VectorXd>& positions,
                        TickOutput& out);

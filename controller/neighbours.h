@@ -8,6 +8,9 @@
 #include <functional>
 #include <vector>
 
+#include "controller/mpc.h"
+#include "controller/plan.h"
+
 namespace skein::controller {
 
 using VisibilityFn = std::function<bool(const Eigen::VectorXd&, const Eigen::VectorXd&)>;
@@ -17,5 +20,17 @@ using VisibilityFn = std::function<bool(const Eigen::VectorXd&, const Eigen::Vec
 std::vector<int> closest_visible_neighbours(int vehicle,
                                             const std::vector<Eigen::VectorXd>& positions,
                                             double d_com_m, int count, const VisibilityFn& visible);
+
+// Neighbour j as vehicle i's MPC sees it (the controller's make_input and the recursive-
+// feasibility test use this one function): j's plan sampled at i's grid times `own_times`
+// (absolute ticks, N+1) with j's robust margin there (`margins_j` per grid point of j's plan, empty
+// = nominal: rounded up to j's next grid point); beyond j's horizon, when j promised a hover box,
+// its box centre with margin b_j (robust_design.md §1.5). With `own_hover` the box itself and j's
+// plan points after i's horizon (i sits in its box while j still flies them); with `inter_sample`
+// the union-grid samples (plan.h union_samples). `avoid` is true, `connect` false: the caller
+// decides connectivity.
+MpcNeighbour neighbour_from_plan(const Plan& pj, const std::vector<double>& margins_j,
+                                 const std::vector<double>& own_times, bool own_hover,
+                                 bool inter_sample);
 
 }  // namespace skein::controller

@@ -9,26 +9,6 @@
 
 namespace skein::controller {
 
-std::vector<double> FormationControllerImpl::neighbour_margin(
-    int j, const std::vector<Plan>& snapshot, const std::vector<std::vector<double>>& snap_margin,
-    const std::vector<double>& times) const {
-  // j's actual position lies within its plan ± R_s, s = the j-steps elapsed since its plan began
-  const Plan& pj = snapshot[static_cast<size_t>(j)];
-  const auto& mj = snap_margin[static_cast<size_t>(j)];
-  std::vector<double> out;
-  for (double tk : times) {
-    if (mj.empty()) {
-      out.push_back(0.0);
-      continue;
-    }
-    const double rel = tk - static_cast<double>(pj.start_tick);
-    size_t s = 0;
-    while (s + 1 < pj.t_ticks.size() && static_cast<double>(pj.t_ticks[s]) < rel - 1e-9) ++s;
-    out.push_back(mj[std::min(s, mj.size() - 1)]);
-  }
-  return out;
-}
-
 VehicleMpcInput FormationControllerImpl::make_input(
     int i, int64_t tick, const std::vector<Plan>& snapshot,
     const std::vector<std::vector<double>>& snap_margin,
@@ -94,35 +74,9 @@ VehicleMpcInput FormationControllerImpl::make_input(
   const bool hover = ing.have_hold;
   const double b_own = hover ? ing.hold_radius_m : 0.0;
   for (int j : nb) {
-    MpcNeighbour n;
-    n.vehicle = j;
-    const Plan& pj = snapshot[static_cast<size_t>(j)];
-    n.margin_m = neighbour_margin(j, snapshot, snap_margin, times);
-    // beyond j's horizon j is somewhere in its hover box, if it promised one (§1.5)
-    const bool j_box = pj.hold_box_m >= 0.0 && pj.terminal_point_m.size() == d;
-    for (size_t k = 0; k < times.size(); ++k) {
-      if (j_box && times[k] > static_cast<double>(pj.end_tick()) + 1e-9) {
-        n.p_m.push_back(pj.terminal_point_m);
-        n.margin_m[k] = pj.hold_box_m;
-      } else {
-        n.p_m.push_back(sample_position(pj, times[k]));
-      }
-    }
-    // with inter-sample rows: avoidance on the union of both grids (plan.h union_samples)
-    if (cfg.inter_sample)
-      n.union_samples = union_samples(pj, times, snap_margin[static_cast<size_t>(j)]);
-    if (j_box && hover) {
-      n.box_center_m = pj.terminal_point_m;
-      n.box_m = pj.hold_box_m;
-      // j's plan points after i's horizon: i sits in its box while j still flies them
-      const auto& mj = snap_margin[static_cast<size_t>(j)];
-      for (size_t s = 0; s < pj.t_ticks.size(); ++s) {
-        const double tk = static_cast<double>(pj.start_tick + pj.t_ticks[s]);
-        if (tk <= times.back() + 1e-9) continue;
-        n.after_p_m.push_back(pj.x[s].head(d));
-        n.after_margin_m.push_back(mj.empty() ? 0.0 : mj[std::min(s, mj.size() - 1)]);
-      }
-    }
+    MpcNeighbour n =
+        neighbour_from_plan(snapshot[static_cast<size_t>(j)], snap_margin[static_cast<size_t>(j)],
+                            times, hover, cfg.inter_sample);
     n.avoid = true;
     // connectivity with the parent, if the pair is within (tightened) range now; else the cost
     // term brings the wingman back and the constraint would only make the problem infeasible

@@ -37,6 +37,7 @@
 
 #include "controller/controller_config.h"
 #include "controller/mpc.h"
+#include "controller/neighbours.h"
 #include "controller/plan.h"
 #include "controller/terminal_ingredients.h"
 
@@ -334,24 +335,6 @@ Instance draw_instance(int id, const Config& c) {
 
 // ---- plans and problems as the production controller fills them
 
-// The margins a neighbour's plan carries at this vehicle's grid times (make_input's
-// neighbour_margin: rounded up to j's next grid point).
-std::vector<double> neighbour_margin(const Plan& pj, const std::vector<double>& mj,
-                                     const std::vector<double>& times) {
-  std::vector<double> out;
-  for (double tk : times) {
-    if (mj.empty()) {
-      out.push_back(0.0);
-      continue;
-    }
-    const double rel = tk - static_cast<double>(pj.start_tick);
-    size_t s = 0;
-    while (s + 1 < pj.t_ticks.size() && static_cast<double>(pj.t_ticks[s]) < rel - 1e-9) ++s;
-    out.push_back(mj[std::min(s, mj.size() - 1)]);
-  }
-  return out;
-}
-
 // The wingman's initial plan: made at tick −1 (one tick before the leader's first update), at rest
 // at p_w with the hold law, its box p_w ± b.
 Plan initial_hold_plan(const Config& c, const Variant& v, const VectorXd& p_w) {
@@ -436,30 +419,8 @@ VehicleMpcInput make_input(const Config& c, const Variant& v, const Agent& me, i
   const double b_own = hover ? c.hover.box_m : 0.0;
   // the other vehicle (always a neighbour here, A5), its margins and box
   {
-    MpcNeighbour n;
-    n.vehicle = other.vehicle;
-    n.margin_m = neighbour_margin(other, c.inf_margin, times);
-    const bool j_box = other.hold_box_m >= 0.0 && other.terminal_point_m.size() == d;
-    for (size_t k = 0; k < times.size(); ++k) {
-      if (j_box && times[k] > static_cast<double>(other.end_tick()) + 1e-9) {
-        n.p_m.push_back(other.terminal_point_m);
-        n.margin_m[k] = other.hold_box_m;
-      } else {
-        n.p_m.push_back(sample_position(other, times[k]));
-      }
-    }
-    if (j_box && hover) {
-      n.box_center_m = other.terminal_point_m;
-      n.box_m = other.hold_box_m;
-      for (size_t s = 0; s < other.t_ticks.size(); ++s) {
-        const double tk = static_cast<double>(other.start_tick + other.t_ticks[s]);
-        if (tk <= times.back() + 1e-9) continue;
-        n.after_p_m.push_back(other.x[s].head(d));
-        n.after_margin_m.push_back(c.inf_margin[std::min(s, c.inf_margin.size() - 1)]);
-      }
-    }
-    // production (problem_assembly.cc): the neighbour on the union of both grids
-    if (!v.own_grid_rows) n.union_samples = union_samples(other, times, c.inf_margin);
+    // production's own function (controller/neighbours.h), as make_input calls it
+    MpcNeighbour n = neighbour_from_plan(other, c.inf_margin, times, hover, !v.own_grid_rows);
     n.avoid = true;
     n.connect = false;  // A7: a row switched on by a state test is not part of the argument
     in.neighbours.push_back(std::move(n));
