@@ -24,6 +24,9 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:print_summary=1"
 # leaks inside uninstrumented dependencies (assimp's error paths), each explained in the file;
 # the fuzz regression inputs run here too
 export LSAN_OPTIONS="suppressions=$here/tests/fuzz/lsan.supp:print_suppressions=0"
+# the recursive-feasibility tests draw 200 instances each in Release; 24 here (the code paths are
+# the same, ~1.7 s an instance under ASan; tests/controller/recursive_feasibility_support.h)
+export SKEIN_RF_INSTANCES="${SKEIN_RF_INSTANCES:-24}"
 
 t0=$(date +%s)
 echo "[sanitize] configuring $build_dir (gcc, Debug, SKEIN_SANITIZE=ON, no benchmarks)"

@@ -943,6 +943,16 @@ Counts run_suite(const std::vector<Config>& configs, const Variant& v, int count
   return n;
 }
 
+// The instance count of the default tests: `count`, or SKEIN_RF_INSTANCES (≥ 20) when set — the
+// sanitizer job (scripts/sanitize.sh) sets 24, since under ASan one instance costs ~1.7 s; the
+// Release suite and the slow label always run the full counts.
+int instances(int count) {
+  const char* env = std::getenv("SKEIN_RF_INSTANCES");
+  if (env == nullptr) return count;
+  const int n = std::atoi(env);
+  return n >= 20 ? std::min(n, count) : count;
+}
+
 long failures_in(const Counts& n, const std::string& round) {
   auto it = n.round_failures.find(round);
   return it == n.round_failures.end() ? 0 : it->second;

@@ -38,15 +38,17 @@ TEST(RecursiveFeasibility, DisturbanceAndIngredientsMatchTheDesignStudy) {
   }
 }
 
-TEST(RecursiveFeasibility, CandidateFeasibleAtEveryVertex) { candidate_feasible_over(200); }
+TEST(RecursiveFeasibility, CandidateFeasibleAtEveryVertex) {
+  candidate_feasible_over(instances(200));
+}
 
-TEST(RecursiveFeasibility, UnionGridNeighbourRowsCloseTheHole) { union_grid_over(200); }
+TEST(RecursiveFeasibility, UnionGridNeighbourRowsCloseTheHole) { union_grid_over(instances(200)); }
 
 // (a) hover ingredient off: the candidate's hold tail is unconstrained and runs into obstacles.
 TEST(RecursiveFeasibility, NegativeControlWithoutHoverIngredientFails) {
   Variant v;
   v.hover = false;
-  const Counts n = run_suite(main_configs(), v, 200, false, false);
+  const Counts n = run_suite(main_configs(), v, instances(200), false, false);
   print_counts("control (a): hold_set = nullptr", n);
   EXPECT_GT(n.failed_instances, 0);
   EXPECT_GT(n.failed_aimed, 0);
@@ -54,7 +56,7 @@ TEST(RecursiveFeasibility, NegativeControlWithoutHoverIngredientFails) {
 
 // (b) tightening and hover set designed without W's velocity part, e applied with it.
 TEST(RecursiveFeasibility, NegativeControlWithoutVelocityDisturbanceFails) {
-  const Counts n = run_suite(no_velocity_configs(), Variant{}, 200, false, false);
+  const Counts n = run_suite(no_velocity_configs(), Variant{}, instances(200), false, false);
   print_counts("control (b): design W without its velocity part", n);
   EXPECT_GT(n.failed_instances, 0);
 }
@@ -63,7 +65,7 @@ TEST(RecursiveFeasibility, NegativeControlWithoutVelocityDisturbanceFails) {
 TEST(RecursiveFeasibility, NegativeControlWithZeroBoxFails) {
   Variant v;
   v.zero_box = true;
-  const Counts n = run_suite(main_configs(), v, 200, false, false);
+  const Counts n = run_suite(main_configs(), v, instances(200), false, false);
   print_counts("control (c): hold_box_m = 0", n);
   EXPECT_GT(n.failed_instances, 0);
 }
