@@ -1,6 +1,11 @@
 // MIQP solve times on MPC-like instances (docs/benchmarks/miqp.md).
 //
 //   bench_miqp [--instances K] [--repeat R] [--no-bonmin] [--node-qp clp|dense]
+//              [--horizons N1,N2,... [--dim 2|3]]
+//
+// --horizons replaces the four default scenes by one scene per horizon (same family: 2 obstacles,
+// 2 neighbours; planar unless --dim 3), K instances each for N ≤ 5 (median of R repeats) and K/2
+// from N = 10 (one solve each), seeds as the default scenes for N = 3 and 10, else 100 + N.
 //
 // Scenes (tests/controller/miqp_support.h): 2 obstacles and 2 neighbours in range, N = 3 and
 // N = 10, planar (the paper's cases) and 3D; each instance solved cold R times, the per-instance
@@ -114,6 +119,8 @@ int main(int argc, char** argv) {
   int instances = 200, repeat = 3;
   bool bonmin = true;
   solver::MiqpSettings settings;
+  std::vector<int> horizons;
+  int dim = 2;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--instances") && i + 1 < argc)
       instances = std::atoi(argv[++i]);
@@ -121,8 +128,20 @@ int main(int argc, char** argv) {
       repeat = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-bonmin"))
       bonmin = false;
-    else if (!std::strcmp(argv[i], "--node-qp") && i + 1 < argc &&
-             !std::strcmp(argv[i + 1], "dense")) {
+    else if (!std::strcmp(argv[i], "--dim") && i + 1 < argc)
+      dim = std::atoi(argv[++i]) == 3 ? 3 : 2;
+    else if (!std::strcmp(argv[i], "--horizons") && i + 1 < argc) {
+      const std::string list = argv[++i];
+      size_t pos = 0;
+      while (pos < list.size()) {
+        const size_t comma = list.find(',', pos);
+        const int n = std::atoi(list.substr(pos, comma - pos).c_str());
+        if (n >= 1) horizons.push_back(n);
+        if (comma == std::string::npos) break;
+        pos = comma + 1;
+      }
+    } else if (!std::strcmp(argv[i], "--node-qp") && i + 1 < argc &&
+               !std::strcmp(argv[i + 1], "dense")) {
       settings.node_qp = solver::NodeQpBackend::dense;
       ++i;
     } else if (!std::strcmp(argv[i], "--node-qp") && i + 1 < argc &&
@@ -131,7 +150,8 @@ int main(int argc, char** argv) {
       ++i;
     } else {
       std::fprintf(stderr,
-                   "usage: %s [--instances K] [--repeat R] [--no-bonmin] [--node-qp clp|dense]\n",
+                   "usage: %s [--instances K] [--repeat R] [--no-bonmin] [--node-qp clp|dense] "
+                   "[--horizons N1,N2,... [--dim 2|3]]\n",
                    argv[0]);
       return 2;
     }
@@ -143,6 +163,16 @@ int main(int argc, char** argv) {
   std::printf("%-28s %5s %8s %8s %8s %8s | %8s %8s | %5s %5s %6s | %s\n", "scene", "inst",
               "cpu p50", "cpu p90", "cpu p99", "cpu max", "wall p50", "wall p99", "nodes", "p99",
               "max", "non-optimal");
+  if (!horizons.empty()) {
+    for (int n : horizons) {
+      const uint64_t seed = n == 3 ? (dim == 2 ? 1 : 2) : n == 10 ? (dim == 2 ? 3 : 4) : 100 + n;
+      const std::string name = std::to_string(dim) + "D N=" + std::to_string(n) + " 2 obst 2 nbrs";
+      scene(name.c_str(), dim, n, n <= 5 ? instances : instances / 2, n <= 5 ? repeat : 1, seed,
+            settings);
+      std::fflush(stdout);
+    }
+    return 0;
+  }
   scene("2D N=3 2 obst 2 nbrs", 2, 3, instances, repeat, 1, settings);
   scene("3D N=3 2 obst 2 nbrs", 3, 3, instances, repeat, 2, settings);
   scene("2D N=10 2 obst 2 nbrs", 2, 10, instances / 2, 1, 3, settings);
