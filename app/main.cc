@@ -173,6 +173,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> cmp_sets;
   std::string cmp_seed;
   bool cmp_overwrite = false, cmp_quiet = false, cmp_no_render = false;
+  int cmp_threads = 1;
   cmp->add_option(
          "SCENARIOS", cmp_files,
          "One scenario file (its variants are compared), or several files (FILE or FILE:VARIANT)")
@@ -185,6 +186,10 @@ int main(int argc, char** argv) {
   cmp->add_flag("--overwrite", cmp_overwrite, "Allow a non-empty output folder");
   cmp->add_flag("--quiet", cmp_quiet, "No progress lines on stderr");
   cmp->add_flag("--no-render", cmp_no_render, "No figures (tables only)");
+  cmp->add_option("--threads", cmp_threads,
+                  "Workers for the MPC solves of one tick in every run (default 1); the "
+                  "trajectories do not depend on it")
+      ->check(CLI::Range(1, 256));
 
   // --- check
   auto* chk = app.add_subcommand(
@@ -316,6 +321,7 @@ int main(int argc, char** argv) {
       co.render = !cmp_no_render;
       co.load.overrides = cmp_sets;
       co.load.seed = parse_seed(cmp_seed);
+      co.threads = cmp_threads;
       co.out_dir = cmp_out.empty()
                        ? "out/compare-" + std::filesystem::path(entries[0].file).stem().string()
                        : cmp_out;

@@ -118,12 +118,16 @@ void BM_VehicleMpcUpdateController(benchmark::State& state) {
   const skein::solver::MiqpSettings settings = sc::default_mpc_solver_settings();
   auto solver = skein::solver::make_branch_and_bound_solver();
   std::vector<sc::DisjunctionChoice> warm;
-  std::vector<double> us;
+  std::vector<double> us, build_us;
   int64_t nodes = 0, n = 0, max_nodes = 0;
   for (auto _ : state) {
     const double t0 = now_s();
     sc::MpcSolution s = sc::solve_vehicle_mpc(in, *solver, settings, warm, 0);
-    us.push_back(1e6 * (now_s() - t0));
+    // the first call of a run (cold caches, no warm start yet) is not in the per-call figures
+    if (n > 0) {
+      us.push_back(1e6 * (now_s() - t0));
+      build_us.push_back(1e6 * s.build_time_s);
+    }
     if (!skein::solver::has_solution(s.status)) state.SkipWithError("vehicle MPC not solved");
     nodes += s.nodes;
     max_nodes = std::max(max_nodes, s.nodes);
@@ -135,6 +139,7 @@ void BM_VehicleMpcUpdateController(benchmark::State& state) {
   state.counters["nodes"] =
       static_cast<double>(nodes) / static_cast<double>(std::max<int64_t>(n, 1));
   state.counters["max_nodes"] = static_cast<double>(max_nodes);
+  state.counters["build_p50_us"] = quantile(build_us, 0.5);
   per_call_counters(state, us);
 }
 BENCHMARK(BM_VehicleMpcUpdateController)

@@ -6,8 +6,8 @@
 
 Runs the scenario headless once per value of the swept key (or once), then reads solves.csv,
 events.jsonl and summary.json of each run and prints one row: solves, per-update solve time
-(solve_time_s) median / p99 / max, build time median, nodes median / p99 / max, infeasible
-solves, candidate_used events (the shifted previous plan flown because the search found no
+(solve_time_s) median / p99 / max, update (build + solve) median / p99, nodes median / p99 /
+max, infeasible and node-limit solves, candidate_used events (the shifted previous plan flown because the search found no
 point), collisions, real-time factor. Times are wall clock inside the run (the machine's load
 counts): measure on a quiet machine and repeat.
 """
@@ -53,17 +53,6 @@ def one_run(skein, scenario, variant, sets, threads, out):
     return solve, build, nodes, cand, summary
 
 
-def find(d, key):
-    if isinstance(d, dict):
-        for k, v in d.items():
-            if k == key:
-                return v
-            r = find(v, key)
-            if r is not None:
-                return r
-    return None
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("scenario")
@@ -78,9 +67,10 @@ def main():
     if a.sweep:
         key, _, vals = a.sweep.partition("=")
         values = vals.split(",")
-    print("| run | solves | solve p50 / p99 / max (ms) | build p50 (ms) | nodes p50 / p99 / max "
-          "| infeasible | candidate used | collisions | RTF |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| run | solves | solve p50 / p99 / max (ms) | update (build + solve) p50 / p99 (ms) "
+          "| nodes p50 / p99 / max | infeasible / node limit | candidate used | collisions "
+          "| success | RTF |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for v in values:
             sets = list(a.set) + ([key + "=" + v] if key else [])
@@ -88,11 +78,14 @@ def main():
                                                    os.path.join(tmp, "run"))
             label = os.path.basename(scenario) + (":" + variant if variant else "") + \
                 (" " + key + "=" + v if key else "")
-            print("| %s | %d | %.3f / %.3f / %.3f | %.3f | %d / %d / %d | %s | %d | %s | %.1f |" % (
-                label, len(solve), 1e3 * quantile(solve, 0.5), 1e3 * quantile(solve, 0.99),
-                1e3 * max(solve), 1e3 * quantile(build, 0.5), quantile(nodes, 0.5),
-                quantile(nodes, 0.99), max(nodes), find(s, "infeasible_solves"), cand,
-                find(s, "collisions"), find(s, "real_time_factor") or float("nan")))
+            upd = [a + b for a, b in zip(solve, build)]
+            print("| %s | %d | %.3f / %.3f / %.3f | %.3f / %.3f | %d / %d / %d | %d / %d | %d "
+                  "| %d | %s | %.1f |" % (
+                      label, len(solve), 1e3 * quantile(solve, 0.5), 1e3 * quantile(solve, 0.99),
+                      1e3 * max(solve), 1e3 * quantile(upd, 0.5), 1e3 * quantile(upd, 0.99),
+                      quantile(nodes, 0.5), quantile(nodes, 0.99), max(nodes),
+                      s["solves"]["infeasible"], s["solves"]["node_limit"], cand,
+                      s["collisions"]["total"], s["success"], s["real_time_factor"]))
             sys.stdout.flush()
 
 

@@ -37,12 +37,16 @@ std::string targets_text(const RunMetrics& m) {
 
 CompareResult run_compare(const std::vector<CompareEntry>& entries, const CompareOptions& opt) {
   if (entries.empty()) throw std::invalid_argument("compare: nothing to compare");
+  if (opt.threads < 1)
+    throw std::invalid_argument("compare: --threads " + std::to_string(opt.threads) +
+                                " must be >= 1");
   std::vector<Scenario> scenarios;
   std::set<std::string> labels;
   for (const auto& e : entries) {
     LoadOptions lo = opt.load;
     lo.variant = e.variant;
     scenarios.push_back(load_scenario(e.file, lo));
+    scenarios.back().controller.threads = opt.threads;  // not a scenario key (like `run`)
     if (!labels.insert(e.label).second)
       throw std::invalid_argument("compare: two entries share the label '" + e.label + "'");
   }

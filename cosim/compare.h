@@ -24,6 +24,7 @@ struct CompareOptions {
   bool render = true;
   bool quiet = false;
   LoadOptions load;  // overrides and seed applied to every entry (variant taken from the entry)
+  int threads = 1;   // ControllerConfig::threads of every run (`skein compare --threads N`); ≥ 1
 };
 
 struct CompareResult {

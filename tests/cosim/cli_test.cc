@@ -10,6 +10,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -130,4 +131,37 @@ TEST(Cli, CompareWritesOneTableAndOneFigure) {
   for (std::string l; std::getline(csv, l);) ++lines;
   EXPECT_EQ(lines, 3);  // header + 2 runs
   fs::remove_all(out.parent_path());
+}
+
+// `compare --threads N` reaches every run (ControllerConfig::threads): same trajectory hashes as
+// with one thread, since the results do not depend on the workers.
+TEST(Cli, CompareThreadsReachEveryRunWithTheSameTrajectories) {
+  const fs::path dir = temp_dir();
+  auto hashes = [&](const std::string& threads) {
+    const fs::path out = dir / ("t" + threads);
+    Result r = run("compare scenarios/case5.yaml --no-render --quiet --threads " + threads +
+                   " --out '" + out.string() + "'");
+    EXPECT_EQ(r.status, 0) << r.out;
+    std::ifstream csv(out / "compare.csv");
+    std::vector<std::string> h;
+    for (std::string l; std::getline(csv, l);) h.push_back(l.substr(l.rfind(',') + 1));
+    return h;
+  };
+  const std::vector<std::string> one = hashes("1"), two = hashes("2");
+  ASSERT_EQ(one.size(), 3u);  // header + 2 runs
+  EXPECT_EQ(one, two);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, BadThreadsAreRefusedNamingTheOption) {
+  for (const char* cmd : {"run scenarios/case1.yaml", "compare scenarios/case5.yaml"}) {
+    for (const char* v : {"0", "-1", "x"}) {
+      Result r =
+          run(std::string(cmd) +
+              " --no-render --quiet --out /tmp/never_written_by_skein_threads --threads " + v);
+      EXPECT_EQ(r.status, 2) << cmd << " --threads " << v << "\n" << r.out;
+      EXPECT_NE(r.out.find("--threads"), std::string::npos) << cmd << " " << v << "\n" << r.out;
+    }
+  }
+  EXPECT_FALSE(fs::exists("/tmp/never_written_by_skein_threads"));
 }
