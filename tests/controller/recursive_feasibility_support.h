@@ -43,6 +43,9 @@
 
 // (helpers shared by recursive_feasibility_test.cc and recursive_feasibility_slow_test.cc; each
 // includes this once, so the unnamed namespace gives every test binary its own copy)
+// Each including test file uses only some of these helpers (the slow file two of them).
+#pragma GCC diagnostic ignored "-Wunused-function"
+
 namespace skein::controller {
 namespace {
 
