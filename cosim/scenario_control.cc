@@ -107,6 +107,24 @@ void Loader::note_target(const Eigen::VectorXd& t) {
 
 // The controller section fills the controller's own configuration (controller_config.h): its
 // defaults are the schema's defaults.
+namespace {
+// A feature switch: `key: true|false`, or a map with `enabled` (default true) and the feature's
+// own options, which `options` reads; unknown keys in the map are errors (finish()).
+template <class Options>
+void read_switch(Reader& parent, const char* key, bool* enabled, Options options) {
+  if (!parent.has(key)) return;
+  Reader r = parent.child(key);
+  if (r.is_scalar()) {
+    *enabled = r.as_bool();
+    return;
+  }
+  r.require_map();
+  *enabled = r.get_bool("enabled", true);
+  options(r);
+  r.finish();
+}
+}  // namespace
+
 void Loader::read_controller(Reader& root) {
   auto& c = sc.controller;
   const int d = sc.dims;
@@ -214,31 +232,17 @@ void Loader::read_controller(Reader& root) {
     });
     b.finish();
   }
-  if (r.has("popup_constraint")) {
-    Reader p = r.child("popup_constraint");
-    if (p.is_scalar()) {
-      c.popup_constraint = p.as_bool();
-    } else {
-      p.require_map();
-      c.popup_constraint = p.get_bool("enabled", true);
-      c.popup_polygon_sides = static_cast<int>(
-          p.get_int("polygon_sides", c.popup_polygon_sides, detail::int_in_range(3, 64)));
-      p.finish();
-    }
-  }
+  // spatial horizon (27): `popup_constraint: true` or a map with `enabled` and its options
+  read_switch(r, "popup_constraint", &c.popup_constraint, [&](Reader& p) {
+    c.popup_polygon_sides = static_cast<int>(
+        p.get_int("polygon_sides", c.popup_polygon_sides, detail::int_in_range(3, 64)));
+  });
   c.inter_sample = r.get_bool("inter_sample", c.inter_sample);
-  if (r.has("cost_to_go")) {
-    // the obstacle-aware cost-to-go beyond the horizon (robust_design.md §3)
-    Reader g = r.child("cost_to_go");
-    if (g.is_scalar()) {
-      c.cost_to_go = g.as_bool();
-    } else {
-      g.require_map();
-      c.cost_to_go = g.get_bool("enabled", true);
-      c.cost_to_go_weight = g.get_double("weight", c.cost_to_go_weight, detail::positive());
-      g.finish();
-    }
-  }
+  // the obstacle-aware cost-to-go beyond the horizon (robust_design.md §3)
+  read_switch(r, "cost_to_go", &c.cost_to_go, [&](Reader& g) {
+    c.cost_to_go_weight = g.get_double("weight", c.cost_to_go_weight, detail::positive());
+  });
+
   c.neighbour_count = static_cast<int>(
       r.get_int("neighbour_count", c.neighbour_count, detail::int_in_range(1, 16)));
   if (r.has("terminal")) {

@@ -51,6 +51,10 @@ controller:
   # the hover terminal ingredient (docs/robust_design.md §1.4) and the cost-to-go round the walls
   # (§3): what makes the robust controller recursively feasible without stalling
   terminal: {hold_set: true, hold_radius_m: 0}
+  # the cost-to-go's weight per metre of path beyond the horizon, chosen here: with the default
+  # (2 q v_max T = 20 at N = 10) the leader hesitates at the corners; measured 2026-12-16, seeds
+  # 1-10: weight 40 / 20 / 5 / 2.5 / 1 -> target 1 median 4.70 / 4.33 / 4.04 / 4.03 / 4.04 s
+  cost_to_go: {weight: 4}
   # Beyond the paper: p_t and p_t+1 on the same obstacle face. With the paper's point-wise
   # constraint (25) alone, predicted points 1.5 m apart straddle corners and FCL reports the
   # vehicles cutting them (measured here: docs/scenarios.md). Off in case4, whose point is that.
