@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <limits>
 
 #include "controller/solver/bonmin/bonmin_solver.h"
 #include "controller/terminal_ingredients.h"
@@ -266,6 +267,53 @@ TEST(Mpc, CentralizedNotAboveSumOfDecentralizedForIndependentVehicles) {
       cen.cost, (long)cen.nodes, cen.disjunctions, sum_dec,
       chk.feasible ? "yes" : chk.worst_constraint.c_str());
   EXPECT_LE(cen.cost, sum_dec + 1e-7);
+}
+
+// A solver that finds nothing (a node limit before the first incumbent, say): the A9 safety net
+// of solve_vehicle_mpc returns the shifted candidate when check_solution accepts it, and nothing
+// when it does not (robust_design.md A9).
+class NothingFound : public solver::MiqpSolver {
+ public:
+  std::string name() const override { return "nothing"; }
+  bool available() const override { return true; }
+  solver::MiqpResult solve(const solver::MiqpProblem& problem, const solver::MiqpSettings&,
+                           const std::vector<int>&) override {
+    solver::MiqpResult r;
+    r.status = solver::MiqpStatus::node_limit_no_feasible;
+    r.z = Eigen::VectorXd::Zero(problem.H.rows());
+    r.objective = std::numeric_limits<double>::infinity();
+    return r;
+  }
+};
+
+TEST(Mpc, ShiftedCandidateIsFlownWhenTheSearchFindsNothing) {
+  VehSetup s = ingredients(0.3);
+  VehicleMpcInput in = leader_input(s, state2(0, 0), vec2(10, 0));
+  auto bnb = solver::make_branch_and_bound_solver();
+  const MpcSolution first = solve_vehicle_mpc(in, *bnb, {});
+  ASSERT_TRUE(solver::has_solution(first.status));
+  // the next update: the state the plan predicted, the candidate = its inputs shifted
+  in.x0 = first.x[1];
+  const Eigen::VectorXd cand = shifted_candidate(first.u);
+  ASSERT_EQ(cand.size(), 6);
+  EXPECT_TRUE(cand.segment(0, 2).isApprox(first.u[1]));
+  EXPECT_TRUE(cand.segment(4, 2).isApprox(first.u[2]));  // the last one held
+  NothingFound none;
+  const MpcSolution flown = solve_vehicle_mpc(in, none, {}, {}, 1, &cand);
+  EXPECT_TRUE(flown.from_candidate);
+  EXPECT_TRUE(solver::has_solution(flown.status));
+  ASSERT_EQ(flown.u.size(), 3u);
+  EXPECT_TRUE(flown.u[0].isApprox(first.u[1]));
+  EXPECT_NE(flown.message.find("shifted candidate"), std::string::npos) << flown.message;
+  // without a candidate, or with one that violates a row, the solve reports no solution
+  const MpcSolution bare = solve_vehicle_mpc(in, none, {}, {}, 1, nullptr);
+  EXPECT_FALSE(solver::has_solution(bare.status));
+  EXPECT_FALSE(bare.from_candidate);
+  Eigen::VectorXd bad = cand;
+  bad.setConstant(1e3);  // far outside u_ub
+  const MpcSolution refused = solve_vehicle_mpc(in, none, {}, {}, 1, &bad);
+  EXPECT_FALSE(solver::has_solution(refused.status));
+  EXPECT_FALSE(refused.from_candidate);
 }
 
 TEST(Mpc, BadInputIsRefusedNamingTheField) {
