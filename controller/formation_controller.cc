@@ -450,7 +450,8 @@ void FormationControllerImpl::check_hover_guarantee(const std::vector<VehicleMea
     const double bi = b[static_cast<size_t>(i)], r = vehicles[static_cast<size_t>(i)].radius_m;
     double best = -std::numeric_limits<double>::infinity();
     for (int f = 0; f < o.A.rows(); ++f)
-      best = std::max(best, o.A.row(f).dot(c) - o.b(f) - r - bi * o.A.row(f).lpNorm<1>());
+      best = std::max(best,
+                      o.A.row(f).dot(c) - hover_face_offset(o.A.row(f).transpose(), o.b(f), r, bi));
     return best;
   };
   for (int i = 0; i < m; ++i) {

@@ -450,7 +450,7 @@ void add_terminal_obstacle_rows(const VehicleMpcInput& in, const Prediction& pr,
       solver::LinearRows alt;
       alt.A = -(c.G.transpose() * a).transpose();
       alt.b = Eigen::VectorXd::Constant(
-          1, -(o.b(f) + in.radius_m + in.hold_box_m * a.lpNorm<1>()) + a.dot(c.g));
+          1, -hover_face_offset(a, o.b(f), in.radius_m, in.hold_box_m) + a.dot(c.g));
       dj.alternatives.push_back(alt);
       ids.push_back(f);
     }
@@ -574,7 +574,7 @@ void add_cost_to_go(const VehicleMpcInput& in, const Prediction& pr, Builder& B,
       const MpcObstacle& o = in.obstacles[static_cast<size_t>(k)];
       const Eigen::VectorXd a = o.A.row(f).transpose();
       alt.A.row(r) = -(c.G.transpose() * a).transpose();
-      alt.b(r) = -(o.b(f) + in.radius_m + in.hold_box_m * a.lpNorm<1>()) + a.dot(c.g);
+      alt.b(r) = -hover_face_offset(a, o.b(f), in.radius_m, in.hold_box_m) + a.dot(c.g);
       ++r;
     }
     for (const auto& g : dirs) {
@@ -609,7 +609,7 @@ double candidate_tau(const VehicleMpcInput& in, const Eigen::VectorXd& U, double
     for (const auto& [k, f] : ch.faces) {
       const MpcObstacle& o = in.obstacles[static_cast<size_t>(k)];
       const Eigen::VectorXd a = o.A.row(f).transpose();
-      ok = ok && a.dot(c) >= o.b(f) + in.radius_m + in.hold_box_m * a.lpNorm<1>() - tol;
+      ok = ok && a.dot(c) >= hover_face_offset(a, o.b(f), in.radius_m, in.hold_box_m) - tol;
     }
     if (!ok) continue;
     double t = -kInf;

@@ -209,6 +209,14 @@ solver::MiqpProblem build_centralized_mpc(const CentralizedInput& in);
 CentralizedSolution solve_centralized_mpc(const CentralizedInput& in, solver::MiqpSolver& solver,
                                           const solver::MiqpSettings& settings);
 
+// The hover box's face offset (robust_design.md §1.3): c ± b (∞-norm) plus r_v is outside face
+// a'p ≤ b_f iff a'c ≥ hover_face_offset(a, b_f, r_v, b) = b_f + r_v + b‖a‖₁. The one place this
+// inflation is written: the MPC's rows, the cost-to-go graph and the start-up check use it.
+inline double hover_face_offset(const Eigen::VectorXd& a, double b_f, double radius_m,
+                                double box_m) {
+  return b_f + radius_m + box_m * a.lpNorm<1>();
+}
+
 // Independent helpers used by the tests and the controller.
 // Lower bound on the Euclidean distance from p to {A p ≤ b} (unit rows): max_f (a_f'p − b_f).
 double face_distance(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& p);

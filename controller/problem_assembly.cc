@@ -77,7 +77,6 @@ VehicleMpcInput FormationControllerImpl::make_input(
     MpcNeighbour n =
         neighbour_from_plan(snapshot[static_cast<size_t>(j)], snap_margin[static_cast<size_t>(j)],
                             times, hover, cfg.inter_sample);
-    n.avoid = true;
     // connectivity with the parent, if the pair is within (tightened) range now; else the cost
     // term brings the wingman back and the constraint would only make the problem infeasible
     const double gap = (positions[static_cast<size_t>(j)] - p0).cwiseAbs().maxCoeff();
@@ -159,6 +158,8 @@ void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& targe
     for (size_t o = 0; o < obstacles.size(); ++o) {
       if (!known_now[o]) continue;
       CostToGoObstacle c{static_cast<int>(o), obstacles[o].A, obstacles[o].b};
+      // hover_face_offset(), associated as b_f + (r_v + b‖a‖₁): the same value to rounding; the
+      // trajectories measured in docs/results.md were flown with this association
       for (int f = 0; f < c.A.rows(); ++f) c.b(f) += v.radius_m + b * c.A.row(f).lpNorm<1>();
       inflated.push_back(std::move(c));
     }
