@@ -1,7 +1,9 @@
 // Per-vehicle and centralized MPC as condensed MIQPs (controller.md §3, §5-§7).
-// Why one file of ~630 lines: the per-vehicle and the centralized builders share the row builder
-// (RowList/Builder below) and every constraint family's formulation, (13)/(14)/(25)/(27) and the
-// inter-sample rows; splitting them would put one equation's two halves in two files.
+// Why one file of ~970 lines: the per-vehicle and the centralized builders share the row builder
+// (RowList/Builder below) and every constraint family's formulation, (13)/(14)/(25)/(27), the
+// inter-sample rows, the hover terminal rows (robust_design.md §1.4) and the cost-to-go rows (§3);
+// each family is one function below, and splitting them into files would put one equation's
+// halves (its rows and the candidate check that mirrors them) in two places.
 #include "controller/mpc.h"
 
 #include <algorithm>
