@@ -75,6 +75,7 @@ add_subdirectory(sim)
 add_subdirectory(controller)
 add_subdirectory(render)
 add_subdirectory(cosim)
+add_subdirectory(sweep)
 add_subdirectory(app)
 
 if(SKEIN_BUILD_TESTS)

@@ -1,5 +1,5 @@
 // The `skein` command-line tool: run, compare, check, monodromy (docs/cosim.md) and identify
-// (docs/identify.md).
+// (docs/identify.md), sweep (docs/sweep.md).
 //
 // Exit codes: 0 the command ran (for `run`/`compare`: the simulation finished, whatever its
 // verdict, unless --strict); 1 --strict and a success criterion failed; 2 bad input (refused
@@ -16,6 +16,7 @@
 #include <iostream>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cosim/compare.h"
@@ -25,6 +26,10 @@
 #include "cosim/run.h"
 #include "cosim/scenario.h"
 #include "skein_version.h"
+#include "sweep/engine.h"
+#include "sweep/report.h"
+#include "sweep/spec.h"
+#include "sweep/validate.h"
 
 namespace {
 
@@ -63,7 +68,7 @@ std::optional<uint64_t> parse_seed(const std::string& text) {
   return static_cast<uint64_t>(v);
 }
 
-const char* const kCommands[] = {"run", "compare", "check", "monodromy", "identify"};
+const char* const kCommands[] = {"run", "compare", "check", "monodromy", "identify", "sweep"};
 
 // SIGINT/SIGTERM end a run cleanly at its next physics step (summary marked "interrupted"). The
 // handler may only touch a lock-free atomic, hence this one process-wide flag (the app's only one).
@@ -235,6 +240,41 @@ int main(int argc, char** argv) {
                   "Suggested W box = max |e| per component times this (default 1.2)");
   idf->add_flag("--quiet", idf_quiet, "No progress lines on stderr");
 
+  // --- sweep
+  auto* swp = app.add_subcommand(
+      "sweep",
+      "Run a Monte Carlo campaign: every variant x grid point x seed, on local workers or MPI "
+      "ranks (mpirun -np K skein sweep ...), resumable, with tables and figures (docs/sweep.md)");
+  std::string swp_file, swp_variants = "all", swp_seeds, swp_out, swp_keep = "failing";
+  std::vector<std::string> swp_grid, swp_sets;
+  int swp_jobs = 0;
+  double swp_timeout = 0.0;
+  bool swp_quiet = false, swp_no_plots = false;
+  swp->add_option("SCENARIO", swp_file, "Scenario file (YAML)")->required();
+  swp->add_option("--variants", swp_variants,
+                  "all (default), or a comma-separated list of the file's variants ('base' = the "
+                  "file as written)");
+  swp->add_option("--seeds", swp_seeds,
+                  "Seeds: ranges and single seeds, e.g. 1..1000 or 1..10,20,30..35")
+      ->required();
+  swp->add_option("--grid", swp_grid,
+                  "A grid axis key.path=v1,v2,... (YAML values, --set semantics; repeatable: the "
+                  "cartesian product is swept)");
+  swp->add_option("--set", swp_sets,
+                  "Override a field in every run: key.path=value (repeatable)");
+  swp->add_option("--out", swp_out, "Sweep folder (default out/sweep-<scenario>)");
+  swp->add_option("--jobs", swp_jobs,
+                  "Local worker processes (default: all cores); not with mpirun, where the ranks "
+                  "are the workers");
+  swp->add_option("--run-timeout", swp_timeout,
+                  "Seconds after which a run is killed and recorded as timed out (default 0: no "
+                  "limit)");
+  swp->add_option("--keep-runs", swp_keep,
+                  "Which run folders to keep in kept/: none, failing (default: any run that did "
+                  "not succeed), all");
+  swp->add_flag("--no-plots", swp_no_plots, "Tables only (no PNG figures)");
+  swp->add_flag("--quiet", swp_quiet, "No progress lines on stderr");
+
   // an unknown command is named (CLI11 would only say that a subcommand is required)
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
@@ -242,7 +282,7 @@ int main(int argc, char** argv) {
     if (!known) {
       std::fprintf(stderr,
                    "skein: error: unknown command '%s' (commands: run, compare, check, monodromy, "
-                   "identify; see --help)\n",
+                   "identify, sweep; see --help)\n",
                    argv[1]);
       return 2;
     }
@@ -381,6 +421,82 @@ int main(int argc, char** argv) {
         for (const auto& line : sim.robustness_lines()) std::printf("  %s\n", line.c_str());
       }
       return 0;
+    }
+    if (*swp) {
+      namespace sw = skein::sweep;
+      sw::SweepSpec spec;
+      spec.scenario = swp_file;
+      spec.seeds = sw::parse_seeds(swp_seeds);
+      for (const auto& g : swp_grid) spec.grid.push_back(sw::parse_grid_axis(g));
+      spec.sets = swp_sets;
+      spec.keep_runs = sw::parse_keep_runs(swp_keep);
+      spec.run_timeout_s = swp_timeout;
+      spec.plots = !swp_no_plots;
+      bool mpi = false;
+#ifdef SKEIN_HAVE_MPI
+      mpi = sw::launched_by_mpi();
+#endif
+      if (mpi && swp_jobs != 0)
+        throw std::invalid_argument(
+            "--jobs " + std::to_string(swp_jobs) +
+            ": under mpirun the ranks are the workers (one run each at a time); leave --jobs out");
+      if (swp_jobs < 0 || swp_jobs > 4096)
+        throw std::invalid_argument("--jobs " + std::to_string(swp_jobs) +
+                                    ": must be from 1 to 4096");
+      spec.jobs = swp_jobs == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))
+                                : swp_jobs;
+      std::vector<std::string> asked = split_commas(swp_variants);
+      sw::EngineOptions eo;
+      eo.skein_exe = std::filesystem::read_symlink("/proc/self/exe");
+      eo.stop = &g_stop_requested;
+      eo.quiet = swp_quiet;
+      std::signal(SIGINT, request_stop);
+      std::signal(SIGTERM, request_stop);
+      // refused before any run: the definition, every (variant, grid point), the folder
+      auto resolve = [&](sw::SweepSpec& sp) {
+        sw::resolve_spec(sp, asked);
+        sp.out_dir = swp_out.empty() ? "out/sweep-" + path_element(sp.scenario.stem().string())
+                                     : swp_out;
+        sp.out_dir = std::filesystem::absolute(sp.out_dir).lexically_normal();
+      };
+      auto prepare = [&](const sw::SweepSpec& sp) {
+        sw::validate_runs(sp);
+        sw::prepare_sweep_dir(sp.out_dir, sw::definition_json(sp, SKEIN_VERSION_STRING));
+      };
+      sw::SweepOutcome o;
+      std::string engine;
+#ifdef SKEIN_HAVE_MPI
+      if (mpi) {
+        o = sw::run_mpi(spec, eo, resolve, prepare);
+        if (o.total == -2) return 2;  // refused; rank 0 printed why
+        if (o.total == -1) return 0;  // a worker rank: rank 0 writes the report
+        engine = "MPI";
+      }
+#endif
+      if (!mpi) {
+        resolve(spec);
+        prepare(spec);
+        if (!swp_quiet)
+          std::fprintf(stderr, "[sweep] %zu runs (%zu variant(s) x %zu grid point(s) x %zu seeds), "
+                       "%d local workers, folder %s\n",
+                       sw::enumerate_runs(spec).size(), spec.variants.size(),
+                       sw::grid_points(spec).size(), spec.seeds.size(), spec.jobs,
+                       spec.out_dir.c_str());
+        o = sw::run_local(spec, eo);
+        engine = "local, " + std::to_string(spec.jobs) + " worker(s)";
+      }
+      sw::ReportInfo info;
+      info.total_runs = o.total;
+      info.wall_s = o.wall_s;
+      info.partial = o.interrupted;
+      info.engine = engine;
+      const std::string md = sw::write_report(spec, sw::records_in_order(spec), info);
+      std::printf("%s\n", md.c_str());
+      std::printf("sweep: %d runs (%d skipped as already recorded, %d run now, %d not finished) in "
+                  "%.1f s; tables: %s/sweep.csv, %s/sweep.md\n",
+                  o.total, o.skipped, o.ran, o.not_finished, o.wall_s, spec.out_dir.c_str(),
+                  spec.out_dir.c_str());
+      return o.interrupted ? 130 : 0;
     }
     if (*idf) {
       LoadOptions lo;

@@ -162,13 +162,16 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
     y0 = lo.y() - pad;
     y1 = hi.y() + pad;
   }
+  // one tick step for both axes (equal metres per pixel), or one per axis (a chart)
   const double step = nice_tick_step(std::max(x1 - x0, y1 - y0), 11.0);
+  const double step_x = spec.equal_axes ? step : nice_tick_step(x1 - x0, 11.0);
+  const double step_y = spec.equal_axes ? step : nice_tick_step(y1 - y0, 8.0);
   if (!spec.extent_m) {
     // whole ticks at the limits, as a plotting program would choose them
-    x0 = std::floor(x0 / step + 1e-9) * step;
-    x1 = std::ceil(x1 / step - 1e-9) * step;
-    y0 = std::floor(y0 / step + 1e-9) * step;
-    y1 = std::ceil(y1 / step - 1e-9) * step;
+    x0 = std::floor(x0 / step_x + 1e-9) * step_x;
+    x1 = std::ceil(x1 / step_x - 1e-9) * step_x;
+    y0 = std::floor(y0 / step_y + 1e-9) * step_y;
+    y1 = std::ceil(y1 / step_y - 1e-9) * step_y;
   }
 
   // --- legend rows (sized first: the layout depends on where the legend goes)
@@ -212,7 +215,7 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   // --- layout: margins for labels, then equal metres per pixel ----------------------------------
   double ytick_w = 0.0;
   // margins fit the labels of this step and of the next finer one (chosen after the layout)
-  for (double st : {step, finer_tick_step(step)}) {
+  for (double st : {step_y, finer_tick_step(step_y)}) {
     for (const auto& label : detail::axis_ticks(y0, y1, st).labels)
       ytick_w = std::max(ytick_w, R.text_width(label, tick_px));
   }
@@ -220,10 +223,10 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   const double bottom = 10 * s + tick_px + 16 * s + label_px + 16 * s;
   const double top = spec.title.empty() ? 24 * s : 30 * s + title_px * 1.4;
   struct Layout {
-    double x0, x1, y0, y1, mpp;
+    double x0, x1, y0, y1, mppx, mppy;  // metres (data units) per pixel, per axis
     PxRect plot;
     Eigen::Vector2d px(const Eigen::Vector3d& p) const {
-      return Eigen::Vector2d(plot.x0 + (p.x() - x0) / mpp, plot.y1 - (p.y() - y0) / mpp);
+      return Eigen::Vector2d(plot.x0 + (p.x() - x0) / mppx, plot.y1 - (p.y() - y0) / mppy);
     }
   };
   const double dx0 = x0, dx1 = x1, dy0 = y0, dy1 = y1;
@@ -231,13 +234,23 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
     const double aw = W - left - right, ah = H - top - bottom;
     if (aw < 20 || ah < 20) throw std::invalid_argument("figure: size too small for its labels");
     Layout L;
-    L.mpp = std::max((dx1 - dx0) / aw, (dy1 - dy0) / ah);
-    // the shorter side is widened (axis equal) so that the plot fills the space
-    const double cx = 0.5 * (dx0 + dx1), cy = 0.5 * (dy0 + dy1);
-    L.x0 = cx - 0.5 * aw * L.mpp;
-    L.x1 = cx + 0.5 * aw * L.mpp;
-    L.y0 = cy - 0.5 * ah * L.mpp;
-    L.y1 = cy + 0.5 * ah * L.mpp;
+    if (spec.equal_axes) {
+      const double mpp = std::max((dx1 - dx0) / aw, (dy1 - dy0) / ah);
+      // the shorter side is widened (axis equal) so that the plot fills the space
+      const double cx = 0.5 * (dx0 + dx1), cy = 0.5 * (dy0 + dy1);
+      L.mppx = L.mppy = mpp;
+      L.x0 = cx - 0.5 * aw * mpp;
+      L.x1 = cx + 0.5 * aw * mpp;
+      L.y0 = cy - 0.5 * ah * mpp;
+      L.y1 = cy + 0.5 * ah * mpp;
+    } else {
+      L.mppx = (dx1 - dx0) / aw;
+      L.mppy = (dy1 - dy0) / ah;
+      L.x0 = dx0;
+      L.x1 = dx1;
+      L.y0 = dy0;
+      L.y1 = dy1;
+    }
     L.plot = PxRect{left, top, left + aw, top + ah};
     return L;
   };
@@ -292,12 +305,17 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   x1 = L.x1;
   y0 = L.y0;
   y1 = L.y1;
-  const double mpp = L.mpp;
+  const double mppx = L.mppx, mppy = L.mppy;
   const PxRect plot = L.plot;
   const double aw = plot.x1 - plot.x0, ah = plot.y1 - plot.y0;
   // at least 4 ticks on the shorter axis (a long, flat run would otherwise get 2 or 3)
-  double tick = step;
-  if (std::min(x1 - x0, y1 - y0) / tick < 4.0) tick = finer_tick_step(tick);
+  double tick_x = step, tick_y = step;
+  if (spec.equal_axes) {
+    if (std::min(x1 - x0, y1 - y0) / step < 4.0) tick_x = tick_y = finer_tick_step(step);
+  } else {
+    tick_x = (x1 - x0) / step_x < 4.0 ? finer_tick_step(step_x) : step_x;
+    tick_y = (y1 - y0) / step_y < 4.0 ? finer_tick_step(step_y) : step_y;
+  }
 
   // --- camera: top-down orthographic onto the plot rectangle ------------------------------------
   const double ztop = hi.z() + 1.0;
@@ -320,14 +338,14 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
 
   // gridlines at every tick
   const Rgba grid{0.88f, 0.88f, 0.88f, 1.0f};
-  const detail::AxisTicks xt = detail::axis_ticks(x0, x1, tick),
-                          yt = detail::axis_ticks(y0, y1, tick);
+  const detail::AxisTicks xt = detail::axis_ticks(x0, x1, tick_x),
+                          yt = detail::axis_ticks(y0, y1, tick_y);
   for (double x : xt.values) {
-    const double px = plot.x0 + (x - x0) / mpp;
+    const double px = plot.x0 + (x - x0) / mppx;
     ov.segment(Px(px, plot.y0, 0), Px(px, plot.y1, 0), std::max(1.0, s), grid);
   }
   for (double y : yt.values) {
-    const double py = plot.y1 - (y - y0) / mpp;
+    const double py = plot.y1 - (y - y0) / mppy;
     ov.segment(Px(plot.x0, py, 0), Px(plot.x1, py, 0), std::max(1.0, s), grid);
   }
   R.flush(&ov, false, plot);
@@ -441,13 +459,13 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
   ov.segment(Px(plot.x0, plot.y0 - 0.5 * lw, 0), Px(plot.x0, plot.y1 + 0.5 * lw, 0), lw, ink);
   ov.segment(Px(plot.x1, plot.y0 - 0.5 * lw, 0), Px(plot.x1, plot.y1 + 0.5 * lw, 0), lw, ink);
   for (size_t i = 0; i < xt.values.size(); ++i) {
-    const double px = plot.x0 + (xt.values[i] - x0) / mpp;
+    const double px = plot.x0 + (xt.values[i] - x0) / mppx;
     ov.segment(Px(px, plot.y1, 0), Px(px, plot.y1 - tl, 0), lw, ink);
     ov.segment(Px(px, plot.y0, 0), Px(px, plot.y0 + tl, 0), lw, ink);
     R.text(&ov, px, plot.y1 + 10 * s, xt.labels[i], tick_px, ink, HAlign::center, VAlign::top);
   }
   for (size_t i = 0; i < yt.values.size(); ++i) {
-    const double py = plot.y1 - (yt.values[i] - y0) / mpp;
+    const double py = plot.y1 - (yt.values[i] - y0) / mppy;
     ov.segment(Px(plot.x0, py, 0), Px(plot.x0 + tl, py, 0), lw, ink);
     ov.segment(Px(plot.x1, py, 0), Px(plot.x1 - tl, py, 0), lw, ink);
     R.text(&ov, plot.x0 - 10 * s, py, yt.labels[i], tick_px, ink, HAlign::right, VAlign::middle);

@@ -67,6 +67,9 @@ struct FigureSpec {
   int width_px = 1600;  // the whole image, axes and legend included
   int height_px = 1000;
   bool start_end_markers = true;  // start: open circle, end: filled square
+  // true: equal metres per pixel on both axes (a map); false: each axis spans its own range (a
+  // chart, e.g. a rate against a parameter), with its own tick step
+  bool equal_axes = true;
   bool legend = true;
   // Legend rows: trajectories (in_legend), then these, then "Obstacle"/"Target"/"start / end".
   std::vector<LegendEntry> extra_legend;

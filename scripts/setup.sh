@@ -18,6 +18,7 @@ packages=(
   libosmesa6-dev libpng-dev libfreetype-dev fonts-dejavu-core ffmpeg
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libopenmpi-dev openmpi-bin
 )
 
 missing=()

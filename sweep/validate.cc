@@ -1,0 +1,74 @@
+#include "sweep/validate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "cosim/cosim.h"
+#include "cosim/scenario.h"
+
+namespace skein::sweep {
+
+void resolve_spec(SweepSpec& spec, const std::vector<std::string>& asked) {
+  if (!std::filesystem::exists(spec.scenario))
+    throw std::invalid_argument(spec.scenario.string() + ": no such file");
+  spec.scenario = std::filesystem::absolute(spec.scenario).lexically_normal();
+  const std::vector<std::string> names = cosim::list_variants(spec.scenario);
+  spec.variants.clear();
+  const bool all = asked.empty() || (asked.size() == 1 && asked[0] == "all");
+  if (all) {
+    spec.variants = names;
+    if (spec.variants.empty()) spec.variants.push_back("");
+  } else {
+    for (const auto& v : asked) {
+      if (v != "base" && std::find(names.begin(), names.end(), v) == names.end()) {
+        std::string known;
+        for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+        throw std::invalid_argument("--variants " + v + ": " + spec.scenario.string() +
+                                    " has no such variant (it has: " +
+                                    (known.empty() ? "none" : known) + "; 'base' = the file as written)");
+      }
+      if (std::find(spec.variants.begin(), spec.variants.end(), v == "base" ? "" : v) !=
+          spec.variants.end())
+        throw std::invalid_argument("--variants: " + v + " is given twice");
+      spec.variants.push_back(v == "base" ? "" : v);
+    }
+  }
+  if (spec.seeds.empty()) throw std::invalid_argument("--seeds: no seed given");
+  if (spec.jobs < 1) throw std::invalid_argument("--jobs " + std::to_string(spec.jobs) + ": must be >= 1");
+  if (!(spec.run_timeout_s >= 0.0) || !std::isfinite(spec.run_timeout_s))
+    throw std::invalid_argument("--run-timeout " + std::to_string(spec.run_timeout_s) +
+                                ": must be a number of seconds >= 0 (0 = no limit)");
+  {
+    std::vector<std::string> keys;
+    for (const auto& a : spec.grid) {
+      if (std::find(keys.begin(), keys.end(), a.key) != keys.end())
+        throw std::invalid_argument("--grid " + a.key + ": the key is given twice");
+      keys.push_back(a.key);
+    }
+  }
+}
+
+void validate_runs(const SweepSpec& spec) {
+  const auto points = grid_points(spec);
+  for (size_t v = 0; v < spec.variants.size(); ++v) {
+    for (size_t g = 0; g < points.size(); ++g) {
+      RunKey key{0, static_cast<int>(v), static_cast<int>(g), spec.seeds.front()};
+      cosim::LoadOptions lo;
+      lo.variant = spec.variants[v];
+      lo.overrides = run_overrides(spec, key);
+      lo.seed = spec.seeds.front();
+      std::string where = spec.variants[v].empty() ? "" : "variant " + spec.variants[v];
+      for (const auto& kv : points[g]) where += (where.empty() ? "grid " : ", grid ") + kv;
+      try {
+        const cosim::Scenario sc = cosim::load_scenario(spec.scenario, lo);
+        cosim::CoSimulation probe(sc);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(std::string(e.what()) +
+                                    (where.empty() ? "" : " (" + where + ")"));
+      }
+    }
+  }
+}
+
+}  // namespace skein::sweep
