@@ -470,7 +470,7 @@ int main(int argc, char** argv) {
         o = sw::run_mpi(spec, eo, resolve, prepare);
         if (o.total == -2) return 2;  // refused; rank 0 printed why
         if (o.total == -1) return 0;  // a worker rank: rank 0 writes the report
-        engine = "MPI";
+        engine = "MPI, " + std::to_string(o.workers) + " worker ranks";
       }
 #endif
       if (!mpi) {

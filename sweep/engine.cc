@@ -177,6 +177,7 @@ SweepOutcome run_local(const SweepSpec& spec, const EngineOptions& options) {
   };
   std::vector<std::thread> pool;
   const int k = std::max(1, std::min<int>(spec.jobs, static_cast<int>(todo.size())));
+  out.workers = k;
   for (int i = 0; i < k; ++i) pool.emplace_back(worker);
   for (auto& th : pool) th.join();
   if (options.stop && options.stop->load()) out.interrupted = true;

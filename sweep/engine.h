@@ -29,6 +29,7 @@ struct SweepOutcome {
   int not_finished = 0; // error / crashed / timed out (recorded, counted in the report)
   bool interrupted = false;
   double wall_s = 0.0;
+  int workers = 0;      // local jobs or MPI worker ranks
 };
 
 // The argv of one run: `skein run FILE [--variant V] --seed S --set ... --out DIR --overwrite

@@ -123,6 +123,7 @@ SweepOutcome run_mpi(SweepSpec& spec, const EngineOptions& options,
   if (out.skipped > 0)
     say("[sweep] " + std::to_string(out.skipped) + " of " + std::to_string(out.total) +
         " runs already recorded in " + spec.out_dir.string() + ": skipped");
+  out.workers = size - 1;
   say("[sweep] MPI: " + std::to_string(size - 1) + " worker ranks");
   size_t next = 0;
   int active = size - 1;
