@@ -436,10 +436,15 @@ int main(int argc, char** argv) {
 #ifdef SKEIN_HAVE_MPI
       mpi = sw::launched_by_mpi();
 #endif
-      if (mpi && swp_jobs != 0)
+      if (mpi && swp_jobs != 0) {
+        // said once, by rank 0 (every rank parses the same command line)
+        const char* r = std::getenv("OMPI_COMM_WORLD_RANK");
+        if (r == nullptr) r = std::getenv("PMI_RANK");
+        if (r != nullptr && std::string(r) != "0") return 2;
         throw std::invalid_argument(
             "--jobs " + std::to_string(swp_jobs) +
             ": under mpirun the ranks are the workers (one run each at a time); leave --jobs out");
+      }
       if (swp_jobs < 0 || swp_jobs > 4096)
         throw std::invalid_argument("--jobs " + std::to_string(swp_jobs) +
                                     ": must be from 1 to 4096");

@@ -79,7 +79,7 @@ RunRecord execute_run(const SweepSpec& spec, const RunKey& key, const EngineOpti
       break;
     case ProcessResult::End::timed_out:
       r.status = RunStatus::timed_out;
-      r.error = "still running after --run-timeout " + std::to_string(spec.run_timeout_s) + " s";
+      r.error = "still running after --run-timeout " + nlohmann::json(spec.run_timeout_s).dump() + " s";
       break;
     case ProcessResult::End::interrupted:
       r.status = RunStatus::error;

@@ -2,12 +2,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "cosim/cosim.h"
 #include "cosim/scenario.h"
 
 namespace skein::sweep {
+namespace {
+
+std::string number_text(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%g", v);
+  return b;
+}
+
+}  // namespace
 
 void resolve_spec(SweepSpec& spec, const std::vector<std::string>& asked) {
   if (!std::filesystem::exists(spec.scenario))
@@ -37,7 +47,7 @@ void resolve_spec(SweepSpec& spec, const std::vector<std::string>& asked) {
   if (spec.seeds.empty()) throw std::invalid_argument("--seeds: no seed given");
   if (spec.jobs < 1) throw std::invalid_argument("--jobs " + std::to_string(spec.jobs) + ": must be >= 1");
   if (!(spec.run_timeout_s >= 0.0) || !std::isfinite(spec.run_timeout_s))
-    throw std::invalid_argument("--run-timeout " + std::to_string(spec.run_timeout_s) +
+    throw std::invalid_argument("--run-timeout " + number_text(spec.run_timeout_s) +
                                 ": must be a number of seconds >= 0 (0 = no limit)");
   {
     std::vector<std::string> keys;
