@@ -260,8 +260,7 @@ int main(int argc, char** argv) {
   swp->add_option("--grid", swp_grid,
                   "A grid axis key.path=v1,v2,... (YAML values, --set semantics; repeatable: the "
                   "cartesian product is swept)");
-  swp->add_option("--set", swp_sets,
-                  "Override a field in every run: key.path=value (repeatable)");
+  swp->add_option("--set", swp_sets, "Override a field in every run: key.path=value (repeatable)");
   swp->add_option("--out", swp_out, "Sweep folder (default out/sweep-<scenario>)");
   swp->add_option("--jobs", swp_jobs,
                   "Local worker processes (default: all cores); not with mpirun, where the ranks "
@@ -448,8 +447,9 @@ int main(int argc, char** argv) {
       if (swp_jobs < 0 || swp_jobs > 4096)
         throw std::invalid_argument("--jobs " + std::to_string(swp_jobs) +
                                     ": must be from 1 to 4096");
-      spec.jobs = swp_jobs == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))
-                                : swp_jobs;
+      spec.jobs = swp_jobs == 0
+                      ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))
+                      : swp_jobs;
       std::vector<std::string> asked = split_commas(swp_variants);
       sw::EngineOptions eo;
       eo.skein_exe = std::filesystem::read_symlink("/proc/self/exe");
@@ -460,8 +460,8 @@ int main(int argc, char** argv) {
       // refused before any run: the definition, every (variant, grid point), the folder
       auto resolve = [&](sw::SweepSpec& sp) {
         sw::resolve_spec(sp, asked);
-        sp.out_dir = swp_out.empty() ? "out/sweep-" + path_element(sp.scenario.stem().string())
-                                     : swp_out;
+        sp.out_dir =
+            swp_out.empty() ? "out/sweep-" + path_element(sp.scenario.stem().string()) : swp_out;
         sp.out_dir = std::filesystem::absolute(sp.out_dir).lexically_normal();
       };
       auto prepare = [&](const sw::SweepSpec& sp) {
@@ -482,7 +482,8 @@ int main(int argc, char** argv) {
         resolve(spec);
         prepare(spec);
         if (!swp_quiet)
-          std::fprintf(stderr, "[sweep] %zu runs (%zu variant(s) x %zu grid point(s) x %zu seeds), "
+          std::fprintf(stderr,
+                       "[sweep] %zu runs (%zu variant(s) x %zu grid point(s) x %zu seeds), "
                        "%d local workers, folder %s\n",
                        sw::enumerate_runs(spec).size(), spec.variants.size(),
                        sw::grid_points(spec).size(), spec.seeds.size(), spec.jobs,
@@ -497,10 +498,11 @@ int main(int argc, char** argv) {
       info.engine = engine;
       const std::string md = sw::write_report(spec, sw::records_in_order(spec), info);
       std::printf("%s\n", md.c_str());
-      std::printf("sweep: %d runs (%d skipped as already recorded, %d run now, %d not finished) in "
-                  "%.1f s; tables: %s/sweep.csv, %s/sweep.md\n",
-                  o.total, o.skipped, o.ran, o.not_finished, o.wall_s, spec.out_dir.c_str(),
-                  spec.out_dir.c_str());
+      std::printf(
+          "sweep: %d runs (%d skipped as already recorded, %d run now, %d not finished) in "
+          "%.1f s; tables: %s/sweep.csv, %s/sweep.md\n",
+          o.total, o.skipped, o.ran, o.not_finished, o.wall_s, spec.out_dir.c_str(),
+          spec.out_dir.c_str());
       return o.interrupted ? 130 : 0;
     }
     if (*idf) {

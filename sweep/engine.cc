@@ -79,7 +79,8 @@ RunRecord execute_run(const SweepSpec& spec, const RunKey& key, const EngineOpti
       break;
     case ProcessResult::End::timed_out:
       r.status = RunStatus::timed_out;
-      r.error = "still running after --run-timeout " + nlohmann::json(spec.run_timeout_s).dump() + " s";
+      r.error =
+          "still running after --run-timeout " + nlohmann::json(spec.run_timeout_s).dump() + " s";
       break;
     case ProcessResult::End::interrupted:
       r.status = RunStatus::error;
@@ -125,6 +126,34 @@ std::string progress_line(int done, int total, int not_finished, double rate) {
   return b;
 }
 
+Progress::Progress(const EngineOptions& options, SweepOutcome* outcome)
+    : options_(options), out_(outcome) {}
+
+void Progress::say(const std::string& line) const {
+  if (options_.quiet) return;
+  if (options_.progress)
+    options_.progress(line);
+  else
+    std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+void Progress::announce_skipped(const SweepSpec& spec) const {
+  if (out_->skipped > 0)
+    say("[sweep] " + std::to_string(out_->skipped) + " of " + std::to_string(out_->total) +
+        " runs already recorded in " + spec.out_dir.string() + ": skipped");
+}
+
+void Progress::record(const SweepSpec& spec, const RunRecord& r) {
+  write_record(spec.out_dir, r);
+  ++out_->ran;
+  if (r.status != RunStatus::ok && r.status != RunStatus::criteria_not_met) ++out_->not_finished;
+  const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  if (t - last_print_s_ >= 1.0 || out_->skipped + out_->ran == out_->total) {
+    last_print_s_ = t;
+    say(progress_line(out_->skipped + out_->ran, out_->total, out_->not_finished, out_->ran / t));
+  }
+}
+
 SweepOutcome run_local(const SweepSpec& spec, const EngineOptions& options) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -139,17 +168,8 @@ SweepOutcome run_local(const SweepSpec& spec, const EngineOptions& options) {
   out.skipped = out.total - static_cast<int>(todo.size());
   std::mutex m;
   size_t next = 0;
-  double last_print = -1e9;
-  auto say = [&](const std::string& line) {
-    if (options.quiet) return;
-    if (options.progress)
-      options.progress(line);
-    else
-      std::fprintf(stderr, "%s\n", line.c_str());
-  };
-  if (out.skipped > 0)
-    say("[sweep] " + std::to_string(out.skipped) + " of " + std::to_string(out.total) +
-        " runs already recorded in " + spec.out_dir.string() + ": skipped");
+  Progress progress(options, &out);
+  progress.announce_skipped(spec);
   auto worker = [&] {
     for (;;) {
       RunKey key;
@@ -165,14 +185,7 @@ SweepOutcome run_local(const SweepSpec& spec, const EngineOptions& options) {
         out.interrupted = true;
         continue;
       }
-      write_record(spec.out_dir, r);
-      ++out.ran;
-      if (r.status != RunStatus::ok && r.status != RunStatus::criteria_not_met) ++out.not_finished;
-      const double t = std::chrono::duration<double>(Clock::now() - t0).count();
-      if (t - last_print >= 1.0 || next >= todo.size()) {
-        last_print = t;
-        say(progress_line(out.skipped + out.ran, out.total, out.not_finished, out.ran / t));
-      }
+      progress.record(spec, r);
     }
   };
   std::vector<std::thread> pool;

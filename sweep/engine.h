@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -16,20 +17,20 @@
 namespace skein::sweep {
 
 struct EngineOptions {
-  std::filesystem::path skein_exe;            // the executable whose `run` the workers call
-  const std::atomic<bool>* stop = nullptr;    // set by SIGINT/SIGTERM: no new runs, running ones end
-  bool quiet = false;                         // no progress lines
+  std::filesystem::path skein_exe;          // the executable whose `run` the workers call
+  const std::atomic<bool>* stop = nullptr;  // set by SIGINT/SIGTERM: no new runs, running ones end
+  bool quiet = false;                       // no progress lines
   std::function<void(const std::string&)> progress;  // default: stderr
 };
 
 struct SweepOutcome {
-  int total = 0;        // runs in the sweep
-  int skipped = 0;      // already recorded by an earlier, interrupted invocation
-  int ran = 0;          // finished in this invocation
-  int not_finished = 0; // error / crashed / timed out (recorded, counted in the report)
+  int total = 0;         // runs in the sweep
+  int skipped = 0;       // already recorded by an earlier, interrupted invocation
+  int ran = 0;           // finished in this invocation
+  int not_finished = 0;  // error / crashed / timed out (recorded, counted in the report)
   bool interrupted = false;
   double wall_s = 0.0;
-  int workers = 0;      // local jobs or MPI worker ranks
+  int workers = 0;  // local jobs or MPI worker ranks
 };
 
 // The argv of one run: `skein run FILE [--variant V] --seed S --set ... --out DIR --overwrite
@@ -49,6 +50,23 @@ SweepOutcome run_local(const SweepSpec& spec, const EngineOptions& options);
 
 // Progress text: "[sweep] 120/2000 runs (3 not finished), 3.2 runs/s, ETA 9m47s".
 std::string progress_line(int done, int total, int not_finished, double rate_per_s);
+
+// What both engines do with a finished run and with their progress: the record written, the
+// outcome counted, a progress line at most once a second (and for the last run).
+class Progress {
+ public:
+  Progress(const EngineOptions& options, SweepOutcome* outcome);
+  void say(const std::string& line) const;
+  // "[sweep] K of N runs already recorded in DIR: skipped" when K > 0
+  void announce_skipped(const SweepSpec& spec) const;
+  void record(const SweepSpec& spec, const RunRecord& record);
+
+ private:
+  const EngineOptions& options_;
+  SweepOutcome* out_;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  double last_print_s_ = -1e9;
+};
 
 #ifdef SKEIN_HAVE_MPI
 // True when this process was started by an MPI launcher (mpirun, srun: OMPI_*/PMI_*/PMIX_*).

@@ -113,36 +113,20 @@ SweepOutcome run_mpi(SweepSpec& spec, const EngineOptions& options,
   }
 
   // master
-  auto say = [&](const std::string& line) {
-    if (options.quiet) return;
-    if (options.progress)
-      options.progress(line);
-    else
-      std::fprintf(stderr, "%s\n", line.c_str());
-  };
-  if (out.skipped > 0)
-    say("[sweep] " + std::to_string(out.skipped) + " of " + std::to_string(out.total) +
-        " runs already recorded in " + spec.out_dir.string() + ": skipped");
+  Progress progress(options, &out);
+  progress.announce_skipped(spec);
   out.workers = size - 1;
-  say("[sweep] MPI: " + std::to_string(size - 1) + " worker ranks");
+  progress.say("[sweep] MPI: " + std::to_string(size - 1) + " worker ranks");
   size_t next = 0;
   int active = size - 1;
-  double last_print = -1e9;
   while (active > 0) {
     int from = 0;
     const std::string report = recv_text(&from);
     if (report == "interrupted") {
       out.interrupted = true;
     } else if (!report.empty()) {
-      const RunRecord r = record_from_json(report, "MPI message from rank " + std::to_string(from));
-      write_record(spec.out_dir, r);
-      ++out.ran;
-      if (r.status != RunStatus::ok && r.status != RunStatus::criteria_not_met) ++out.not_finished;
-      const double t = std::chrono::duration<double>(Clock::now() - t0).count();
-      if (t - last_print >= 1.0 || out.skipped + out.ran == out.total) {
-        last_print = t;
-        say(progress_line(out.skipped + out.ran, out.total, out.not_finished, out.ran / t));
-      }
+      progress.record(spec,
+                      record_from_json(report, "MPI message from rank " + std::to_string(from)));
     }
     const bool stopping = out.interrupted || (options.stop && options.stop->load());
     int index = -1;

@@ -12,7 +12,7 @@ namespace skein::sweep {
 struct ProcessResult {
   enum class End : std::uint8_t { exited, signalled, timed_out, interrupted, spawn_failed };
   End end = End::spawn_failed;
-  int code = 0;        // the exit status (exited) or the signal number (signalled)
+  int code = 0;         // the exit status (exited) or the signal number (signalled)
   double wall_s = 0.0;  // from fork to reaped
   std::string error;    // spawn_failed: why
 };

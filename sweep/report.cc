@@ -43,15 +43,18 @@ std::string scalar_text(const json& v) {
   return v.dump();  // numbers: shortest text that reads back to the same double
 }
 
-void flatten(const json& j, const std::string& prefix, std::vector<std::pair<std::string, std::string>>* out) {
+void flatten(const json& j, const std::string& prefix,
+             std::vector<std::pair<std::string, std::string>>* out) {
   if (j.is_object()) {
     for (const auto& [k, v] : j.items()) flatten(v, prefix.empty() ? k : prefix + "." + k, out);
   } else if (j.is_array()) {
-    const bool scalars = std::all_of(j.begin(), j.end(), [](const json& e) { return !e.is_structured(); });
+    const bool scalars =
+        std::all_of(j.begin(), j.end(), [](const json& e) { return !e.is_structured(); });
     if (skipped_field(prefix)) return;
     if (scalars) {
       std::string s;
-      for (const auto& e : j) s += (s.empty() ? "" : prefix == "failures" ? "; " : " ") + scalar_text(e);
+      for (const auto& e : j)
+        s += (s.empty() ? "" : prefix == "failures" ? "; " : " ") + scalar_text(e);
       out->emplace_back(prefix, s);
     } else {
       for (size_t i = 0; i < j.size(); ++i) flatten(j[i], prefix + "." + std::to_string(i), out);
@@ -309,11 +312,14 @@ std::string write_report(const SweepSpec& spec, const std::vector<RunRecord>& re
   }
   for (const auto& s : spec.sets) md << "; --set " << s;
   md << "\n- runs recorded: " << records.size() << " of " << info.total_runs;
-  if (info.partial) md << " (**partial**: the sweep was interrupted; re-run the same command to finish it)";
+  if (info.partial)
+    md << " (**partial**: the sweep was interrupted; re-run the same command to finish it)";
   md << "\n";
   if (!info.engine.empty()) md << "- engine: " << info.engine << "\n";
-  if (info.wall_s > 0) md << "- wall time of this invocation: " << fmt(info.wall_s, "%.1f") << " s\n";
-  md << "\nCounts are runs; the rate follows with its 95 % Wilson interval. Collision: FCL reported "
+  if (info.wall_s > 0)
+    md << "- wall time of this invocation: " << fmt(info.wall_s, "%.1f") << " s\n";
+  md << "\nCounts are runs; the rate follows with its 95 % Wilson interval. Collision: FCL "
+        "reported "
         "a contact; infeasible: at least one MPC solve had no feasible point; missed: a success "
         "target not reached by its deadline. Not finished: the run errored, crashed or timed out "
         "(its record holds why) and is left out of the rates.\n\n";
@@ -354,8 +360,8 @@ std::string write_report(const SweepSpec& spec, const std::vector<RunRecord>& re
       for (const auto& G : groups) bound = bound || G.clearance_bound;
       auto f = chart("Minimum clearance per run (" + std::to_string(records.size()) + " runs" +
                          (bound ? "; runs at 1 m never came within the 1 m broadphase" : "") + ")",
-                     "Minimum clearance over the run (m)", "Fraction of runs ≤ x", c_lo, c_hi,
-                     0.0, 1.02);
+                     "Minimum clearance over the run (m)", "Fraction of runs ≤ x", c_lo, c_hi, 0.0,
+                     1.02);
       for (size_t i = 0; i < groups.size(); ++i) {
         render::Trajectory t;
         t.name = groups[i].label;
@@ -364,7 +370,9 @@ std::string write_report(const SweepSpec& spec, const std::vector<RunRecord>& re
         f.trajectories.push_back(t);
       }
       f.lines.push_back({{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 1.02, 0)},
-                         render::kObstacleRed, 1.5, render::LineStyle::dashed});
+                         render::kObstacleRed,
+                         1.5,
+                         render::LineStyle::dashed});
       render::write_figure_png(f, spec.out_dir / "clearance_cdf.png");
       plots.push_back("clearance_cdf.png");
 
@@ -377,8 +385,8 @@ std::string write_report(const SweepSpec& spec, const std::vector<RunRecord>& re
       }
       if (n_targets > 0 && t_hi > 0) {
         auto ft = chart("Time to each target (solid: target 1, dashed: 2, dotted: 3, …)",
-                        "Time the target was reached (s)", "Fraction of runs ≤ x", 0.0,
-                        t_hi * 1.05, 0.0, 1.02);
+                        "Time the target was reached (s)", "Fraction of runs ≤ x", 0.0, t_hi * 1.05,
+                        0.0, 1.02);
         const render::LineStyle styles[] = {render::LineStyle::solid, render::LineStyle::dashed,
                                             render::LineStyle::dotted, render::LineStyle::dash_dot};
         for (size_t i = 0; i < groups.size(); ++i)
@@ -392,9 +400,8 @@ std::string write_report(const SweepSpec& spec, const std::vector<RunRecord>& re
             // runs that missed the target count as never (the curve stays below 1)
             std::vector<double> v = groups[i].target_s[t];
             auto pts = cdf_points(v, 0.0, t_hi * 1.05);
-            const double scale = groups[i].finished > 0
-                                     ? static_cast<double>(v.size()) / groups[i].finished
-                                     : 0.0;
+            const double scale =
+                groups[i].finished > 0 ? static_cast<double>(v.size()) / groups[i].finished : 0.0;
             for (auto& p : pts) p.y() *= scale;
             tr.positions_m = pts;
             ft.trajectories.push_back(tr);
@@ -443,7 +450,9 @@ std::string write_report(const SweepSpec& spec, const std::vector<RunRecord>& re
               tr.positions_m.emplace_back(xs[x], rate, 0);
               const auto [lo, hi] = wilson_interval(k, n);
               fr.lines.push_back({{Eigen::Vector3d(xs[x], lo, 0), Eigen::Vector3d(xs[x], hi, 0)},
-                                  tr.color, 1.5, render::LineStyle::solid});
+                                  tr.color,
+                                  1.5,
+                                  render::LineStyle::solid});
             }
             std::vector<std::pair<double, Eigen::Vector3d>> order;
             for (const auto& p : tr.positions_m) order.emplace_back(p.x(), p);
@@ -455,7 +464,8 @@ std::string write_report(const SweepSpec& spec, const std::vector<RunRecord>& re
           }
         }
         std::string name;
-        for (char c : spec.grid[a].key) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+        for (char c : spec.grid[a].key)
+          name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
         render::write_figure_png(fr, spec.out_dir / ("rates_" + name + ".png"));
         plots.push_back("rates_" + name + ".png");
       }

@@ -26,10 +26,10 @@ namespace skein::sweep {
 std::pair<double, double> wilson_interval(long k, long n, double z = 1.959963984540054);
 
 struct ReportInfo {
-  int total_runs = 0;       // in the definition
-  double wall_s = 0.0;      // of this invocation (0 = not stated)
-  bool partial = false;     // interrupted: the tables hold the finished runs only
-  std::string engine;       // e.g. "local, 2 jobs" or "MPI, 3 ranks"
+  int total_runs = 0;    // in the definition
+  double wall_s = 0.0;   // of this invocation (0 = not stated)
+  bool partial = false;  // interrupted: the tables hold the finished runs only
+  std::string engine;    // e.g. "local, 2 jobs" or "MPI, 3 ranks"
 };
 
 // Writes the files above into spec.out_dir; records in run-index order. Returns sweep.md's text.

@@ -151,8 +151,8 @@ std::vector<RunKey> enumerate_runs(const SweepSpec& spec) {
   for (size_t v = 0; v < spec.variants.size(); ++v)
     for (size_t g = 0; g < points; ++g)
       for (std::uint64_t seed : spec.seeds)
-        runs.push_back({static_cast<int>(runs.size()), static_cast<int>(v), static_cast<int>(g),
-                        seed});
+        runs.push_back(
+            {static_cast<int>(runs.size()), static_cast<int>(v), static_cast<int>(g), seed});
   return runs;
 }
 

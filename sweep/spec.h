@@ -30,17 +30,17 @@ struct SweepSpec {
   std::vector<GridAxis> grid;         // cartesian product, first axis slowest
   std::vector<std::string> sets;      // `--set` overrides applied to every run, before the grid
   std::filesystem::path out_dir;
-  int jobs = 1;                   // local worker processes
-  double run_timeout_s = 0.0;     // 0 = none; a run still going after it is killed and recorded
+  int jobs = 1;                // local worker processes
+  double run_timeout_s = 0.0;  // 0 = none; a run still going after it is killed and recorded
   KeepRuns keep_runs = KeepRuns::failing;
-  bool plots = true;              // the report's PNG figures (need the renderer)
+  bool plots = true;  // the report's PNG figures (need the renderer)
 };
 
 // One run of the sweep.
 struct RunKey {
-  int index = 0;          // position in the fixed order
-  int variant = 0;        // into SweepSpec::variants
-  int grid_point = 0;     // into grid_points()
+  int index = 0;       // position in the fixed order
+  int variant = 0;     // into SweepSpec::variants
+  int grid_point = 0;  // into grid_points()
   std::uint64_t seed = 0;
 };
 

@@ -114,8 +114,8 @@ void prepare_sweep_dir(const fs::path& dir, const std::string& definition) {
       } catch (const nlohmann::json::exception&) {
         what = "sweep.json (unreadable)";
       }
-      throw std::invalid_argument("--out " + dir.string() +
-                                  ": holds another sweep's results (" + what +
+      throw std::invalid_argument("--out " + dir.string() + ": holds another sweep's results (" +
+                                  what +
                                   " differs from this command's); a sweep never mixes two "
                                   "definitions in one folder: choose another --out");
     }

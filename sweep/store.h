@@ -30,10 +30,10 @@ struct RunRecord {
   std::vector<std::string> grid;  // "key=value" per axis
   std::uint64_t seed = 0;
   RunStatus status = RunStatus::error;
-  int exit_code = 0;            // or the signal number (crashed)
-  std::string error;            // the end of the run's log when it did not finish
-  std::string summary_json;     // summary.json's text ("" when the run wrote none)
-  double elapsed_s = 0.0;       // process wall time seen by the sweep (timing, not a result)
+  int exit_code = 0;         // or the signal number (crashed)
+  std::string error;         // the end of the run's log when it did not finish
+  std::string summary_json;  // summary.json's text ("" when the run wrote none)
+  double elapsed_s = 0.0;    // process wall time seen by the sweep (timing, not a result)
   bool failing() const { return status != RunStatus::ok; }
 };
 

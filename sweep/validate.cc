@@ -34,9 +34,9 @@ void resolve_spec(SweepSpec& spec, const std::vector<std::string>& asked) {
       if (v != "base" && std::find(names.begin(), names.end(), v) == names.end()) {
         std::string known;
         for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-        throw std::invalid_argument("--variants " + v + ": " + spec.scenario.string() +
-                                    " has no such variant (it has: " +
-                                    (known.empty() ? "none" : known) + "; 'base' = the file as written)");
+        throw std::invalid_argument(
+            "--variants " + v + ": " + spec.scenario.string() + " has no such variant (it has: " +
+            (known.empty() ? "none" : known) + "; 'base' = the file as written)");
       }
       if (std::find(spec.variants.begin(), spec.variants.end(), v == "base" ? "" : v) !=
           spec.variants.end())
@@ -45,7 +45,8 @@ void resolve_spec(SweepSpec& spec, const std::vector<std::string>& asked) {
     }
   }
   if (spec.seeds.empty()) throw std::invalid_argument("--seeds: no seed given");
-  if (spec.jobs < 1) throw std::invalid_argument("--jobs " + std::to_string(spec.jobs) + ": must be >= 1");
+  if (spec.jobs < 1)
+    throw std::invalid_argument("--jobs " + std::to_string(spec.jobs) + ": must be >= 1");
   if (!(spec.run_timeout_s >= 0.0) || !std::isfinite(spec.run_timeout_s))
     throw std::invalid_argument("--run-timeout " + number_text(spec.run_timeout_s) +
                                 ": must be a number of seconds >= 0 (0 = no limit)");

@@ -12,36 +12,17 @@
 #include <string>
 #include <vector>
 
+#include "tests/cli_support.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
 const fs::path kRepo = SKEIN_SOURCE_DIR;
 
-struct Result {
-  int status = -1;
-  std::string out;  // stdout and stderr together
-};
-
-Result run(const std::string& args) {
-  const std::string cmd =
-      "cd '" + kRepo.string() + "' && '" + std::string(SKEIN_EXECUTABLE) + "' " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-fs::path temp_dir() {
-  std::random_device rd;
-  fs::path d = fs::temp_directory_path() / ("skein_cli_test_" + std::to_string(rd()));
-  fs::create_directories(d);
-  return d;
-}
+using Result = skein::test::CliResult;
+Result run(const std::string& args) { return skein::test::run_skein(args); }
+fs::path temp_dir() { return skein::test::scratch_dir("cli_test"); }
 
 }  // namespace
 

@@ -18,6 +18,7 @@
 #include "cosim/cosim.h"
 #include "cosim/run.h"
 #include "cosim/scenario.h"
+#include "tests/cli_support.h"
 
 namespace fs = std::filesystem;
 using namespace skein::cosim;
@@ -26,12 +27,7 @@ namespace {
 
 const fs::path kRepo = SKEIN_SOURCE_DIR;
 
-fs::path temp_dir(const std::string& tag) {
-  std::random_device rd;
-  fs::path d = fs::temp_directory_path() / ("skein_hostile_" + tag + "_" + std::to_string(rd()));
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& tag) { return skein::test::scratch_dir("hostile_" + tag); }
 
 fs::path write(const fs::path& dir, const std::string& text, const std::string& name = "s.yaml") {
   fs::path p = dir / name;
@@ -64,23 +60,8 @@ std::string load_error(const fs::path& file, LoadOptions lo = {}) {
   return "";
 }
 
-struct Cli {
-  int status = -1;
-  std::string out;
-};
-
-Cli cli(const std::string& args) {
-  const std::string cmd =
-      "cd '" + kRepo.string() + "' && '" + std::string(SKEIN_EXECUTABLE) + "' " + args + " 2>&1";
-  Cli r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using Cli = skein::test::CliResult;
+Cli cli(const std::string& args) { return skein::test::run_skein(args); }
 
 nlohmann::json read_summary(const fs::path& dir) {
   std::ifstream f(dir / "summary.json");
@@ -360,12 +341,7 @@ TEST(LostResults, SigtermOnTheCliWritesTheSummary) {
       "'" + std::string(SKEIN_EXECUTABLE) + "' run '" + f.string() +
       "' --no-render --quiet --out '" + out.string() +
       "' > /dev/null 2>&1 & pid=$!; sleep 1; kill -TERM $pid; wait $pid; echo $?";
-  Cli r;
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::array<char, 256> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  pclose(p);
+  const Cli r = skein::test::run_shell(cmd);
   EXPECT_EQ(std::atoi(r.out.c_str()), 130) << r.out;
   const auto j = read_summary(out);
   EXPECT_EQ(j["interrupted"], true);

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "cosim/scenario.h"
+#include "tests/cli_support.h"
 
 namespace fs = std::filesystem;
 using namespace skein::cosim;
@@ -43,30 +44,9 @@ double fleet_max(const IdentifyReport& r, bool velocity) {
   return m;
 }
 
-struct CliResult {
-  int status = -1;
-  std::string out;
-};
-
-CliResult run_skein(const std::string& args) {
-  const std::string cmd =
-      "cd '" + kRepo.string() + "' && '" + std::string(SKEIN_EXECUTABLE) + "' " + args + " 2>&1";
-  CliResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-fs::path temp_dir() {
-  std::random_device rd;
-  fs::path d = fs::temp_directory_path() / ("skein_identify_test_" + std::to_string(rd()));
-  fs::create_directories(d);
-  return d;
-}
+using skein::test::CliResult;
+using skein::test::run_skein;
+fs::path temp_dir() { return skein::test::scratch_dir("identify_test"); }
 
 std::string slurp(const fs::path& f) {
   std::ifstream in(f, std::ios::binary);

@@ -23,6 +23,7 @@
 #include "sweep/report.h"
 #include "sweep/spec.h"
 #include "sweep/store.h"
+#include "tests/cli_support.h"
 
 namespace fs = std::filesystem;
 using namespace skein::sweep;
@@ -31,12 +32,7 @@ namespace {
 
 const fs::path kRepo = SKEIN_SOURCE_DIR;
 
-fs::path temp_dir(const std::string& tag) {
-  std::random_device rd;
-  fs::path d = fs::temp_directory_path() / ("skein_sweep_test_" + tag + std::to_string(rd()));
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& tag) { return skein::test::scratch_dir("sweep_test_" + tag); }
 
 std::string read(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -45,23 +41,8 @@ std::string read(const fs::path& p) {
   return ss.str();
 }
 
-struct Result {
-  int status = -1;
-  std::string out;
-};
-
-Result run_skein(const std::string& args) {
-  const std::string cmd =
-      "cd '" + kRepo.string() + "' && '" + std::string(SKEIN_EXECUTABLE) + "' " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using Result = skein::test::CliResult;
+using skein::test::run_skein;
 
 // A short case 3 (8 s, no target switch): its kicks vary with the seed and the nominal variant
 // collides on some seeds, so the rows differ from run to run.
@@ -128,8 +109,7 @@ TEST(SweepSpec, RunsInOneFixedOrderWithStableIds) {
   std::set<std::string> ids;
   for (const auto& k : runs) ids.insert(run_id(s, k));
   EXPECT_EQ(ids.size(), runs.size());
-  EXPECT_EQ(run_overrides(s, runs[3]),
-            (std::vector<std::string>{"duration_s=5", "a=1", "b=y"}));
+  EXPECT_EQ(run_overrides(s, runs[3]), (std::vector<std::string>{"duration_s=5", "a=1", "b=y"}));
   // the definition names what changes a result, not how the sweep is run
   s.scenario = kRepo / "scenarios/case1.yaml";
   const std::string d = definition_json(s, "0.0.0");
@@ -149,7 +129,9 @@ TEST(SweepReport, WilsonIntervalMatchesNewcombe1998) {
   const struct {
     long k, n;
     double lo, hi;
-  } ref[] = {{81, 263, 0.2553, 0.3662}, {15, 148, 0.0624, 0.1605}, {0, 20, 0.0, 0.1611},
+  } ref[] = {{81, 263, 0.2553, 0.3662},
+             {15, 148, 0.0624, 0.1605},
+             {0, 20, 0.0, 0.1611},
              {1, 29, 0.0061, 0.1718}};
   for (const auto& r : ref) {
     const auto [lo, hi] = wilson_interval(r.k, r.n);
@@ -247,7 +229,8 @@ TEST(SweepCli, SameCsvWhateverTheWorkerCountAndResumedAfterSigkill) {
   // SIGKILL mid-way, then the same command: the same sweep.csv
   const fs::path k = d / "killed";
   const std::string cmd = "cd '" + kRepo.string() + "' && exec '" + std::string(SKEIN_EXECUTABLE) +
-                          "' " + kShort + seeds + "--jobs 2 --out '" + k.string() + "' >/dev/null 2>&1";
+                          "' " + kShort + seeds + "--jobs 2 --out '" + k.string() +
+                          "' >/dev/null 2>&1";
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -282,7 +265,7 @@ TEST(SweepCli, SameCsvWhateverTheWorkerCountAndResumedAfterSigkill) {
 TEST(SweepCli, TimedOutRunsAreRecordedAndTheSweepGoesOn) {
   const fs::path d = temp_dir("timeout");
   Result r = run_skein(kShort + "--seeds 1..2 --variants robust --run-timeout 0.001 --out '" +
-                   (d / "t").string() + "'");
+                       (d / "t").string() + "'");
   ASSERT_EQ(r.status, 0) << r.out;
   const std::string csv = read(d / "t" / "sweep.csv");
   EXPECT_NE(csv.find("robust.g0.s1,robust,1,timed_out"), std::string::npos) << csv;
@@ -295,8 +278,10 @@ TEST(SweepCli, TimedOutRunsAreRecordedAndTheSweepGoesOn) {
 
 TEST(SweepCli, GridPointsAreRunsAndTheReportHasTheirRates) {
   const fs::path d = temp_dir("grid");
-  Result r = run_skein(kShort + "--seeds 1..2 --variants nominal --grid controller.horizon=3,5 "
-                            "--out '" + (d / "g").string() + "'");
+  Result r = run_skein(kShort +
+                       "--seeds 1..2 --variants nominal --grid controller.horizon=3,5 "
+                       "--out '" +
+                       (d / "g").string() + "'");
   ASSERT_EQ(r.status, 0) << r.out;
   const std::string csv = read(d / "g" / "sweep.csv");
   EXPECT_NE(csv.find("id,variant,controller.horizon,seed,"), std::string::npos) << csv;
