@@ -116,6 +116,8 @@ CompareResult run_compare(const std::vector<CompareEntry>& entries, const Compar
     render::FigureSpec base = res.runs.front().figure;
     base.trajectories.clear();
     base.labels.clear();
+    base.snapshots.clear();  // each variant's own, in its line style
+    base.marks.clear();
     base.title = "compare: ";
     std::vector<render::CompareVariant> vars;
     for (std::size_t i = 0; i < res.runs.size(); ++i) {
@@ -123,6 +125,8 @@ CompareResult run_compare(const std::vector<CompareEntry>& entries, const Compar
       v.name = res.labels[i];
       v.style = styles[i % 4];
       v.trajectories = res.runs[i].figure.trajectories;
+      v.snapshots = res.runs[i].figure.snapshots;
+      v.marks = res.runs[i].figure.marks;
       vars.push_back(v);
       base.title += (i ? " vs " : "") + res.labels[i];
       // obstacles and targets of every run (they may differ between files)

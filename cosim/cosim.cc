@@ -362,6 +362,10 @@ std::vector<std::shared_ptr<const geometry::TriangleMesh>> CoSimulation::obstacl
   return out;
 }
 std::vector<Eigen::Vector3d> CoSimulation::all_targets_m() const { return impl_->sc.targets_m; }
+std::vector<sim::VehicleState> CoSimulation::states() const { return impl_->world.states(); }
+std::vector<controller::FormationTree> CoSimulation::formation() const {
+  return impl_->ctrl ? impl_->ctrl->formation() : std::vector<controller::FormationTree>{};
+}
 
 std::vector<std::string> CoSimulation::robustness_lines() {
   std::vector<std::string> out;

@@ -189,6 +189,10 @@ class CoSimulation {
   // The static part of figures: obstacles (as FigureObstacle data) and targets.
   std::vector<std::shared_ptr<const geometry::TriangleMesh>> obstacle_meshes() const;
   std::vector<Eigen::Vector3d> all_targets_m() const;  // every target any group had, in order
+  // Now: every vehicle's state, and the controller's groups (empty without a controller). What
+  // the run's figure snapshots record at outputs.snapshots_s.
+  std::vector<sim::VehicleState> states() const;
+  std::vector<controller::FormationTree> formation() const;
   // The controller's robustness figures at tick 0 (controller.md §6: tightening margins per
   // prediction step, tightened d_safe, Schur check of A + ΔA + BK), one line per vehicle; empty
   // without an MPC.

@@ -360,7 +360,45 @@ void prepare_output_dir(const std::filesystem::path& dir, bool overwrite) {
   fs::remove(probe, ec);
 }
 
-render::FigureSpec figure_spec(const CoSimulation& sim) {
+render::FigureSnapshot formation_snapshot(const CoSimulation& sim) {
+  render::FigureSnapshot sn;
+  sn.time_s = sim.time_s();
+  const auto states = sim.states();
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    sn.positions_m.push_back(states[i].position_W_m);
+    sn.colors.push_back(render::vehicle_color(static_cast<int>(i)));
+  }
+  for (const auto& tree : sim.formation())
+    for (std::size_t k = 0; k < tree.members.size(); ++k)
+      if (tree.parent[k] >= 0) sn.links.push_back({tree.members[k], tree.parent[k]});
+  return sn;
+}
+
+std::vector<double> snapshot_times(const Scenario& sc) {
+  if (sc.outputs.snapshots_s) return *sc.outputs.snapshots_s;
+  return {0.25 * sc.duration_s, 0.5 * sc.duration_s, 0.75 * sc.duration_s};
+}
+
+namespace {
+
+// A round step (1, 2 or 5 × 10^k s) giving at most 10 marks over the run.
+double time_mark_step(const Scenario& sc) {
+  if (sc.outputs.time_marks_s) return *sc.outputs.time_marks_s;
+  for (double mag = 0.1;; mag *= 10.0)
+    for (double f : {1.0, 2.0, 5.0})
+      if (sc.duration_s / (f * mag) <= 10.0) return f * mag;
+}
+
+std::string seconds_text(double t) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%g s", std::round(t * 100.0) / 100.0);
+  return b;
+}
+
+}  // namespace
+
+render::FigureSpec figure_spec(const CoSimulation& sim,
+                               const std::vector<render::FigureSnapshot>& snapshots) {
   const auto& sc = sim.scenario();
   render::FigureSpec spec;
   spec.title = sc.name + (sc.variant.empty() ? "" : " [" + sc.variant + "]") + "  —  " +
@@ -399,18 +437,57 @@ render::FigureSpec figure_spec(const CoSimulation& sim) {
     ft.label = buf;
     spec.targets.push_back(ft);
   }
-  // collisions as red crosses
-  for (const auto& e : sim.events()) {
-    if (e.kind != RunEventKind::collision) continue;
-    for (const auto& s : sim.trajectory()) {
-      if (s.physics_step >= e.physics_step) {
-        render::TextLabel l;
-        l.anchor_m = s.states[e.vehicle].position_W_m;
-        l.text = "x collision";
-        l.color = render::Rgba{0.9f, 0.0f, 0.0f, 1.0f};
-        spec.labels.push_back(l);
-        break;
+  // where a vehicle was at a physics step (the first trajectory sample at or after it)
+  auto position_at = [&](int vehicle, int64_t step) -> std::optional<Eigen::Vector3d> {
+    if (vehicle < 0 || vehicle >= static_cast<int>(n)) return std::nullopt;
+    for (const auto& s : sim.trajectory())
+      if (s.physics_step >= step) return s.states[static_cast<std::size_t>(vehicle)].position_W_m;
+    return std::nullopt;
+  };
+  // time marks along every trail, the time written on the first vehicle's
+  if (const double dt = time_mark_step(sc); dt > 0.0 && n > 0) {
+    for (int k = 1; k * dt < sim.time_s() - 1e-9; ++k) {
+      const auto step = static_cast<int64_t>(std::llround(k * dt / sc.physics_step_s));
+      for (std::size_t i = 0; i < n; ++i) {
+        if (auto p = position_at(static_cast<int>(i), step)) {
+          render::FigureMark m;
+          m.position_m = *p;
+          m.color = render::vehicle_color(static_cast<int>(i));
+          m.size_px = 5.0;
+          m.role = render::FigureMark::Role::time;
+          if (i == 0) m.text = seconds_text(k * dt);
+          spec.marks.push_back(m);
+        }
       }
+    }
+  }
+  spec.snapshots = snapshots;
+  // task events (at the fleet's first vehicle), arrivals (diamonds) and collisions (red crosses)
+  for (const auto& e : sim.events()) {
+    render::FigureMark m;
+    if (e.kind == RunEventKind::task) {
+      m.shape = render::MarkerShape::square;
+      m.color = render::Rgba{0.35f, 0.2f, 0.6f, 1.0f};
+      m.size_px = 10.0;
+      m.role = render::FigureMark::Role::task;
+      m.text = e.detail + " (" + seconds_text(e.time_s) + ")";
+    } else if (e.kind == RunEventKind::target_reached) {
+      m.shape = render::MarkerShape::diamond;
+      m.color = render::vehicle_color(e.vehicle);
+      m.size_px = 11.0;
+      m.text = sc.vehicles[static_cast<std::size_t>(e.vehicle)].name + " arrives " +
+               seconds_text(e.time_s);
+    } else if (e.kind == RunEventKind::collision) {
+      m.shape = render::MarkerShape::cross;
+      m.color = render::Rgba{0.9f, 0.0f, 0.0f, 1.0f};
+      m.size_px = 13.0;
+      m.text = "collision " + seconds_text(e.time_s);
+    } else {
+      continue;
+    }
+    if (auto p = position_at(e.vehicle >= 0 ? e.vehicle : 0, e.physics_step)) {
+      m.position_m = *p;
+      spec.marks.push_back(m);
     }
   }
   return spec;
@@ -498,7 +575,19 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   const int64_t flush_every =
       std::max<int64_t>(1, static_cast<int64_t>(std::llround(1.0 / sc.physics_step_s)));
   bool interrupted = false;
+  // the figure's formation snapshots, taken as the run passes their times
+  const std::vector<double> snap_times = snapshot_times(sc);
+  std::vector<render::FigureSnapshot> snapshots;
+  std::size_t next_snap = 0;
+  auto take_snapshots = [&] {
+    while (next_snap < snap_times.size() && sim.time_s() >= snap_times[next_snap] - 1e-9) {
+      snapshots.push_back(formation_snapshot(sim));
+      ++next_snap;
+    }
+  };
+  take_snapshots();
   while (sim.step()) {
+    take_snapshots();
     if (opt.stop_requested && opt.stop_requested->load()) {
       interrupted = true;
       break;
@@ -547,7 +636,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     if (!vr.ok || !vr.mp4) res.notes.push_back("video: " + vr.message);
   });
   late("figure", [&] {
-    res.figure = figure_spec(sim);
+    res.figure = figure_spec(sim, snapshots);
     if (!opt.render) return;
     try {
       if (renderer) {
@@ -575,6 +664,13 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
         render::write_png(image, opt.out_dir / "figure_3d.png");
       } catch (const std::exception& e) {
         res.notes.push_back(std::string("figure_3d.png not written: ") + e.what());
+      }
+      // and the same figure from the side, with the z axis and its scale
+      try {
+        render::write_png(render::render_figure(*renderer, render::side_view(res.figure)),
+                          opt.out_dir / "figure_side.png");
+      } catch (const std::exception& e) {
+        res.notes.push_back(std::string("figure_side.png not written: ") + e.what());
       }
     }
   });

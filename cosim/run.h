@@ -59,7 +59,17 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
 std::string summary_json(const Scenario& scenario, const RunMetrics& metrics,
                          const std::vector<std::string>& notes);
 
-// The figure of a finished simulation (trajectories, obstacles, targets, detection ranges).
-render::FigureSpec figure_spec(const CoSimulation& sim);
+// The formation snapshot of the fleet now (render::FigureSnapshot: positions, colours, each
+// wingman linked to its parent in its group's tree), for the figure.
+render::FigureSnapshot formation_snapshot(const CoSimulation& sim);
+
+// The times of the figure's snapshots: outputs.snapshots_s, or 1/4, 1/2, 3/4 of the run.
+std::vector<double> snapshot_times(const Scenario& scenario);
+
+// The figure of a finished simulation: trajectories with time marks, obstacles with names,
+// targets, the formation `snapshots` (taken during the run: formation_snapshot), where task
+// events, collisions and arrivals happened.
+render::FigureSpec figure_spec(const CoSimulation& sim,
+                               const std::vector<render::FigureSnapshot>& snapshots = {});
 
 }  // namespace skein::cosim

@@ -225,6 +225,17 @@ void Loader::read_outputs(Reader& root) {
   o.trajectory_every_steps = static_cast<int>(r.get_int(
       "trajectory_every_steps", o.trajectory_every_steps, detail::int_in_range(1, 100000)));
   o.trail_s = r.get_double("trail_s", o.trail_s, detail::non_negative());
+  if (r.has("snapshots_s")) {
+    Reader t = r.child("snapshots_s");
+    std::vector<double> v = t.as_doubles(0, 20);
+    for (double x : v)
+      if (!(x >= 0.0 && x <= sc.duration_s))
+        t.fail("every time must be in [0, duration_s]");
+    std::sort(v.begin(), v.end());
+    o.snapshots_s = v;
+  }
+  if (r.has("time_marks_s"))
+    o.time_marks_s = r.get_double("time_marks_s", 0.0, detail::non_negative());
   r.finish();
 }
 

@@ -98,6 +98,12 @@ struct OutputSettings {
   CameraKind camera = CameraKind::top;
   int trajectory_every_steps = 10;  // trajectory.csv decimation (physics steps)
   double trail_s = 0.0;             // trail length in the video (0: whole run)
+  // The figure's formation snapshots (the vehicles joined along their formation's links, the
+  // time written beside them). Unset: at 1/4, 1/2 and 3/4 of the run; empty: none.
+  std::optional<std::vector<double>> snapshots_s;
+  // Time marks along every trail, labelled on the first vehicle's. Unset: a round step giving
+  // at most 10 marks; 0: none.
+  std::optional<double> time_marks_s;
 };
 
 struct Scenario {

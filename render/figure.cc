@@ -96,6 +96,28 @@ void check_spec(const FigureSpec& s) {
                                   "].position_m is not finite");
     }
   }
+  for (size_t i = 0; i < s.snapshots.size(); ++i) {
+    const auto& sn = s.snapshots[i];
+    const std::string at = "figure.snapshots[" + std::to_string(i) + "]";
+    if (sn.colors.size() != sn.positions_m.size())
+      throw std::invalid_argument(at + ": " + std::to_string(sn.colors.size()) + " colors for " +
+                                  std::to_string(sn.positions_m.size()) + " positions");
+    for (size_t k = 0; k < sn.positions_m.size(); ++k)
+      if (!sn.positions_m[k].allFinite())
+        throw std::invalid_argument(at + ".positions_m[" + std::to_string(k) + "] is not finite");
+    for (const auto& l : sn.links)
+      for (int v : l)
+        if (v < 0 || v >= static_cast<int>(sn.positions_m.size()))
+          throw std::invalid_argument(at + ".links: index " + std::to_string(v) + " out of range");
+    if (!sn.positions_m.empty() &&
+        (sn.label_at < 0 || sn.label_at >= static_cast<int>(sn.positions_m.size())))
+      throw std::invalid_argument(at + ".label_at " + std::to_string(sn.label_at) +
+                                  " out of range");
+  }
+  for (size_t i = 0; i < s.marks.size(); ++i)
+    if (!s.marks[i].position_m.allFinite() || !(s.marks[i].size_px > 0.0))
+      throw std::invalid_argument("figure.marks[" + std::to_string(i) +
+                                  "]: position not finite or size not > 0");
   if (s.extent_m) {
     const auto& e = *s.extent_m;
     if (!e.min_m.allFinite() || !e.max_m.allFinite() || !(e.max_m.x() > e.min_m.x()) ||
@@ -136,6 +158,9 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
     for (const auto& v : o.mesh->vertices_m) grow(apply(o.pose, v));
   }
   for (const auto& t : spec.targets) grow(t.position_m);
+  for (const auto& sn : spec.snapshots)
+    for (const auto& p : sn.positions_m) grow(p);
+  for (const auto& m : spec.marks) grow(m.position_m);
   for (const auto& c : spec.circles) {
     grow(c.center_m - Eigen::Vector3d(c.radius_m, c.radius_m, 0));
     grow(c.center_m + Eigen::Vector3d(c.radius_m, c.radius_m, 0));
@@ -408,6 +433,24 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
       }
     }
   }
+  // formation snapshots: links, then the vehicles as discs; then the marks (time ticks, events)
+  for (const auto& sn : spec.snapshots) {
+    for (const auto& l : sn.links) {
+      const auto a = R.project(sn.positions_m[l[0]]), b = R.project(sn.positions_m[l[1]]);
+      if (a && b)
+        ov.polyline({*a, *b}, std::max(1.2, 1.8 * s), Rgba{0.25f, 0.25f, 0.25f, 1}, sn.link_style);
+    }
+    for (size_t k = 0; k < sn.positions_m.size(); ++k) {
+      if (auto p = R.project(sn.positions_m[k])) {
+        ov.disc(*p, 0.45 * marker_px + 1.4 * std::max(1.0, s), Rgba{0.1f, 0.1f, 0.1f, 1});
+        ov.disc(*p, 0.45 * marker_px, sn.colors[k]);
+      }
+    }
+  }
+  for (const auto& m : spec.marks) {
+    if (auto p = R.project(m.position_m))
+      ov.marker(*p, m.size_px * std::max(s, 0.75), m.shape, m.color, true, Rgba{1, 1, 1, 1});
+  }
   for (const auto& t : spec.targets) {
     if (auto p = R.project(t.position_m)) {
       const double r = 1.1 * marker_px;
@@ -443,6 +486,20 @@ Image render_figure(Renderer& renderer, const FigureSpec& spec) {
       boxed_text(Px(p->x() - 0.5 * w, p->y() + 0.3 * size, 0), o.name, size,
                  darker(o.color, 0.45f));
     }
+  }
+  for (const auto& sn : spec.snapshots) {
+    if (sn.positions_m.empty() || !sn.labelled) continue;
+    char t[48];
+    std::snprintf(t, sizeof(t), "t = %g s", std::round(sn.time_s * 100.0) / 100.0);
+    if (auto p = R.project(sn.positions_m[sn.label_at]))
+      boxed_text(*p + Px(0.9 * marker_px, 1.6 * marker_px, 0), sn.label.empty() ? t : sn.label,
+                 0.85 * tick_px, ink);
+  }
+  for (const auto& m : spec.marks) {
+    if (m.text.empty()) continue;
+    if (auto p = R.project(m.position_m))
+      boxed_text(*p + Px(0.6 * m.size_px * std::max(s, 0.75) + 3, -0.4 * m.size_px, 0), m.text,
+                 0.75 * tick_px, darker(m.color, 0.7f));
   }
   for (const auto& l : spec.labels) {
     if (auto p = R.project(l.anchor_m))
@@ -574,6 +631,19 @@ FigureSpec compare_figure(const FigureSpec& base, const std::vector<CompareVaria
     if (variants[v].name.empty())
       throw std::invalid_argument("compare_figure: variants[" + std::to_string(v) +
                                   "].name is empty");
+    for (auto sn : variants[v].snapshots) {
+      sn.link_style = variants[v].style;
+      sn.labelled = sn.labelled && v == 0;
+      out.snapshots.push_back(std::move(sn));
+    }
+    for (auto m : variants[v].marks) {
+      if (m.role != FigureMark::Role::event) {
+        if (v > 0) m.text.clear();
+      } else if (!m.text.empty()) {
+        m.text = variants[v].name + ": " + m.text;
+      }
+      out.marks.push_back(std::move(m));
+    }
     for (const auto& t : variants[v].trajectories) {
       Trajectory copy = t;
       copy.style = variants[v].style;
@@ -594,6 +664,32 @@ FigureSpec compare_figure(const FigureSpec& base, const std::vector<CompareVaria
   legend.insert(legend.end(), base.extra_legend.begin(), base.extra_legend.end());
   out.extra_legend = std::move(legend);
   return out;
+}
+
+FigureSpec side_view(const FigureSpec& top) {
+  FigureSpec f = top;
+  Eigen::Matrix3d M;
+  M << 1, 0, 0, 0, 0, 1, 0, -1, 0;  // a rotation (det 1): x stays, z becomes the plot's y
+  auto map = [&](Eigen::Vector3d& p) { p = M * p; };
+  for (auto& t : f.trajectories)
+    for (auto& p : t.positions_m) map(p);
+  for (auto& o : f.obstacles) {
+    o.pose.R_WB = M * o.pose.R_WB;
+    o.pose.p_WB_m = M * o.pose.p_WB_m;
+  }
+  for (auto& t : f.targets) map(t.position_m);
+  for (auto& c : f.circles) map(c.center_m);
+  for (auto& l : f.lines)
+    for (auto& p : l.points_m) map(p);
+  for (auto& l : f.labels) map(l.anchor_m);
+  for (auto& sn : f.snapshots)
+    for (auto& p : sn.positions_m) map(p);
+  for (auto& m : f.marks) map(m.position_m);
+  f.circles.clear();  // horizontal circles (detection ranges) are lines from the side
+  f.extent_m.reset();
+  f.y_label = "Z position (m)";
+  if (!f.title.empty()) f.title += "  (side view)";
+  return f;
 }
 
 }  // namespace skein::render

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -52,6 +53,34 @@ struct FigureTarget {
   std::string label;  // drawn next to the marker, e.g. "(25, 0)"
 };
 
+// The fleet at one instant, as the paper's figures show it along the trails (Figs. 7-10): every
+// vehicle a disc in its colour, the formation's links (each wingman to its parent in the group's
+// tree) as lines, and the time written beside vehicle `label_at`.
+struct FigureSnapshot {
+  double time_s = 0.0;
+  std::vector<Eigen::Vector3d> positions_m;
+  std::vector<Rgba> colors;               // parallel to positions_m
+  std::vector<std::array<int, 2>> links;  // indices into positions_m
+  int label_at = 0;
+  LineStyle link_style = LineStyle::dotted;
+  std::string label;     // drawn beside the label vehicle; empty: "t = <time> s"
+  bool labelled = true;  // false: no text (compare overlays label the first variant's only)
+};
+
+// A point that says something: a time mark on a trail, where a task event or a collision
+// happened. `shape` in `color` (white outline), `text` beside it (empty: none).
+struct FigureMark {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Rgba color = {0.0f, 0.0f, 0.0f, 1.0f};
+  MarkerShape shape = MarkerShape::disc;
+  double size_px = 7.0;
+  std::string text;
+  // what the mark is, for overlays: time marks and task events are the same in every variant
+  // (compare_figure keeps the first variant's texts only); other events are per variant
+  enum class Role : std::uint8_t { time, task, event };
+  Role role = Role::event;
+};
+
 struct FigureSpec {
   std::string title;  // above the plot; may be empty
   std::vector<Trajectory> trajectories;
@@ -60,6 +89,8 @@ struct FigureSpec {
   std::vector<Circle> circles;  // e.g. detection ranges
   std::vector<Polyline> lines;  // e.g. the commanded V formation (red dotted in Fig. 8)
   std::vector<TextLabel> labels;
+  std::vector<FigureSnapshot> snapshots;
+  std::vector<FigureMark> marks;
   // Plotted x-y extent; unset: everything above plus a margin, rounded out to whole ticks.
   std::optional<Box3> extent_m;
   std::string x_label = "X position (m)";
@@ -93,11 +124,20 @@ struct CompareVariant {
   std::string name;                      // legend entry, e.g. "robust"
   LineStyle style = LineStyle::solid;    // every vehicle of this variant uses this line style
   std::vector<Trajectory> trajectories;  // their colours identify the vehicles
+  // this variant's snapshots (drawn with its line style; only the first variant's are labelled)
+  // and marks (event texts prefixed "<name>: "; time and task texts kept for the first variant)
+  std::vector<FigureSnapshot> snapshots;
+  std::vector<FigureMark> marks;
 };
 
 // A FigureSpec with every variant's trajectories overlaid: colour = vehicle, line style =
 // variant; the legend lists the vehicles (colours) and the variants (styles) separately.
 // Obstacles, targets and everything else are taken from `base` (its trajectories are kept too).
 FigureSpec compare_figure(const FigureSpec& base, const std::vector<CompareVariant>& variants);
+
+// The same figure seen from the side (along +y): x to the right, z up, with the z axis labelled —
+// what a 3D run's top-down figure cannot show (flying over or under an obstacle). Every point and
+// pose is rotated by (x, y, z) → (x, z, −y); the extent, if set, is dropped.
+FigureSpec side_view(const FigureSpec& top);
 
 }  // namespace skein::render

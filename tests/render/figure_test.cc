@@ -249,5 +249,118 @@ TEST(Figure, BadInputIsRejectedByField) {
   EXPECT_THROW(render_figure(r, h), std::invalid_argument);
 }
 
+
+// The paper's snapshots: at a given time the vehicles as discs joined by the formation's links,
+// with the time written; marks (time ticks, events) in their colours.
+TEST(Figure, SnapshotsAndMarksAreDrawnAndChecked) {
+  FigureSpec f = example_figure();
+  const Rgba magenta{0.9f, 0.1f, 0.85f, 1};
+  FigureSnapshot sn;
+  sn.time_s = 4.0;
+  sn.positions_m = {{5, 0, 1}, {3, 2, 1}, {3, -2, 1}};
+  sn.colors = {magenta, magenta, magenta};
+  sn.links = {{{1, 0}}, {{2, 0}}};
+  f.snapshots.push_back(sn);
+  const Rgba teal{0.0f, 0.55f, 0.55f, 1};
+  f.marks.push_back(FigureMark{Eigen::Vector3d(20, 5, 1), teal, MarkerShape::diamond, 30.0, "arrival 9 s"});
+  Renderer r(RendererOptions{.width_px = 64, .height_px = 64});
+  const Image with = render_figure(r, f);
+  FigureSpec plain = example_figure();
+  const Image without = render_figure(r, plain);
+  // the three discs and the diamond are there, in their colours, and nowhere without them
+  EXPECT_GT(pixels_of(with, magenta), 150);
+  EXPECT_LT(pixels_of(without, magenta), 10);
+  EXPECT_GT(pixels_of(with, teal), 250);
+  EXPECT_LT(pixels_of(without, teal), 10);
+  // bad input, by field
+  FigureSpec bad = plain;
+  sn.links = {{{0, 3}}};
+  bad.snapshots = {sn};
+  try {
+    render_figure(r, bad);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("snapshots[0].links: index 3"), std::string::npos)
+        << e.what();
+  }
+  sn.links.clear();
+  sn.colors.pop_back();
+  bad.snapshots = {sn};
+  EXPECT_THROW(render_figure(r, bad), std::invalid_argument);
+  bad.snapshots.clear();
+  bad.marks = {FigureMark{Eigen::Vector3d(NAN, 0, 0)}};
+  EXPECT_THROW(render_figure(r, bad), std::invalid_argument);
+}
+
+// Overlays: every variant's snapshots in its line style, only the first labelled; event texts
+// prefixed with the variant, time and task texts kept once.
+TEST(Figure, CompareCarriesEachVariantsSnapshotsAndMarks) {
+  FigureSpec base = example_figure();
+  base.trajectories.clear();
+  FigureSnapshot sn;
+  sn.positions_m = {{0, 0, 1}};
+  sn.colors = {Rgba{}};
+  FigureMark time{Eigen::Vector3d(1, 0, 1), Rgba{}, MarkerShape::disc, 5.0, "2 s",
+                  FigureMark::Role::time};
+  FigureMark arrive{Eigen::Vector3d(2, 0, 1), Rgba{}, MarkerShape::diamond, 9.0,
+                    "leader arrives 2.7 s", FigureMark::Role::event};
+  CompareVariant a{"multiplexed", LineStyle::solid, {}, {sn}, {time, arrive}};
+  CompareVariant b{"simultaneous", LineStyle::dashed, {}, {sn}, {time, arrive}};
+  const FigureSpec cmp = compare_figure(base, {a, b});
+  ASSERT_EQ(cmp.snapshots.size(), 2u);
+  EXPECT_TRUE(cmp.snapshots[0].labelled);
+  EXPECT_FALSE(cmp.snapshots[1].labelled);
+  EXPECT_EQ(cmp.snapshots[1].link_style, LineStyle::dashed);
+  ASSERT_EQ(cmp.marks.size(), 4u);
+  EXPECT_EQ(cmp.marks[0].text, "2 s");
+  EXPECT_EQ(cmp.marks[1].text, "multiplexed: leader arrives 2.7 s");
+  EXPECT_EQ(cmp.marks[2].text, "");
+  EXPECT_EQ(cmp.marks[3].text, "simultaneous: leader arrives 2.7 s");
+}
+
+// A chart: each axis its own scale (a rate against a parameter), unlike the map's equal metres.
+TEST(Figure, ChartsScaleEachAxisOnItsOwn) {
+  FigureSpec f;
+  f.equal_axes = false;
+  f.start_end_markers = false;
+  f.extent_m = Box3{Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.3, 1, 0)};
+  const Rgba blue{0.1f, 0.3f, 0.9f, 1};
+  // a rising line corner to corner: on a chart it spans the plot's diagonal; with equal axes
+  // the 0.2-wide x range would make it a near-vertical sliver
+  f.trajectories.push_back(Trajectory{"rate", blue, {{0.1, 0, 0}, {0.3, 1, 0}}, LineStyle::solid, 4.0});
+  f.width_px = 800;
+  f.height_px = 600;
+  Renderer r(RendererOptions{.width_px = 64, .height_px = 64});
+  const Image img = render_figure(r, f);
+  int min_col = img.width_px, max_col = 0;
+  for (int y = 0; y < img.height_px; ++y)
+    for (int x = 0; x < img.width_px; ++x) {
+      const Rgba p = img.at(x, y);
+      if (std::abs(p.r - blue.r) < 0.08 && std::abs(p.g - blue.g) < 0.08 &&
+          std::abs(p.b - blue.b) < 0.08) {
+        min_col = std::min(min_col, x);
+        max_col = std::max(max_col, x);
+      }
+    }
+  EXPECT_GT(max_col - min_col, img.width_px / 2) << "the line spans the plot's width";
+}
+
+// The side view: (x, y, z) → (x, z, −y) for every point and pose, z labelled.
+TEST(Figure, SideViewShowsHeight) {
+  FigureSpec f = example_figure();
+  f.marks.push_back(FigureMark{Eigen::Vector3d(1, 2, 3)});
+  const FigureSpec s = side_view(f);
+  EXPECT_EQ(s.y_label, "Z position (m)");
+  EXPECT_TRUE((s.marks.back().position_m - Eigen::Vector3d(1, 3, -2)).norm() < 1e-12);
+  EXPECT_TRUE((s.trajectories[0].positions_m[0] -
+               Eigen::Vector3d(f.trajectories[0].positions_m[0].x(),
+                               f.trajectories[0].positions_m[0].z(),
+                               -f.trajectories[0].positions_m[0].y()))
+                  .norm() < 1e-12);
+  EXPECT_NEAR(s.obstacles[0].pose.R_WB.determinant(), 1.0, 1e-12);
+  Renderer r(RendererOptions{.width_px = 64, .height_px = 64});
+  EXPECT_NO_THROW(render_figure(r, s));
+}
+
 }  // namespace
 }  // namespace skein::render
