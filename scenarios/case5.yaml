@@ -10,11 +10,21 @@
 #   - the simultaneous variant uses sigma = (1, 2, 3) (T = 0.3 s) — stated above;
 #   - target tolerance 0.3 m, deadline 3 s (both variants are expected to reach it; the test
 #     compares the times).
-# Disturbances: none yet, so every seed flies the same trajectory (`--seed` says so). Measured
-# 2026-12-15 with a seeded 0.02 N wind (7 % of a Crazyflie's weight), seeds 1-6: 0 of 6 runs
-# collide, 0 of 6 lose feasibility (`skein run scenarios/case5.yaml --seed S --set
-# 'disturbances={wind: {max_force_N: 0.02}}'`): the controller is not yet robust to them
-# (docs/robust_design.md). The robust-guarantee issue switches them on.
+# Disturbances: position kicks |w|inf <= 0.08 m on x and y, every 4 ticks from t = 0.1 s, the
+# sequence drawn from the seed (`--seed N` varies it; docs/results.md sweeps seeds 1-200). The
+# robust controller (tightening (22) and the hover terminal ingredient, as in case 3) is
+# admissible here because the vehicles start 3 m apart. W = kicks ⊕ the identified residual box:
+#   - one kick per update step at most: every 4 ticks, i.e. exactly one in each of the wingmen's
+#     0.4 s steps (multiplexed) and at most one in every 0.2 s / 0.3 s step; it lands 0, 1 or 2
+#     ticks before the vehicle's next update (wingman2 updates 2 ticks after the kick that lands
+#     on wingman1's update tick), hence kick_lag_ticks: 2;
+#   - the residual box 0.05 m, 0.18 m/s per axis: the kick-removed one-step residual of this
+#     robust controller on kicked runs (seeds 101-108, both variants,
+#     tools/robust_study/identify.py) is at most 0.040 m, 0.151 m/s, without kicks (`skein
+#     identify`) 0.036 m, 0.122 m/s; x 1.2, rounded up;
+#   - w̄ = 0.08 m is the largest w̄ (in 0.01 m steps) whose hover boxes the initial 3 m spacing
+#     holds: at 0.09 m `skein check --set controller.robust.w_bar_m=0.09 --set
+#     disturbances.kicks.bound_m=0.09` refuses it (d_safe + 2b > 3 m).
 name: case5
 description: Leader re-targeted at 1.3 s; multiplexed (1,2,1,3) vs simultaneous
 dims: 2
@@ -38,7 +48,9 @@ controller:
   limits: {v_max_mps: 5.0, a_max_mps2: 6.0}
   d_safe_m: 0.5
   d_com_m: 10.0
-  robust: {enabled: false}
+  # W = kicks (w̄ = 0.08 m, landing up to 2 ticks before an update) + the identified residual box
+  robust: {enabled: true, w_bar_m: 0.08, kick_lag_ticks: 2, residual_p_m: 0.05, residual_v_mps: 0.18, eps: 0.0}
+  terminal: {hold_set: true, hold_radius_m: 0}   # the hover box b from W (smallest + 0.1 m)
   solver: {node_limit: 2000}
 
 groups:
@@ -47,6 +59,10 @@ groups:
 timeline:
   - at_s: 1.3
     set_target: {group: fleet, target_m: [6, 3]}
+
+disturbances:
+  seed: 1   # any seed: `--seed N` varies the kick sequence
+  kicks: {bound_m: 0.08, axes: [x, y], every_ticks: 4, start_s: 0.1}
 
 success:
   targets:
