@@ -9,11 +9,18 @@
 #   - flight altitude 1 m, workspace x in [-5, 35], y in [-15, 15], z in [0, 5];
 #   - a_max 6 m/s^2 per axis (the autopilot's own acceleration clip);
 #   - duration 20 s, target tolerance 0.5 m, deadline 18 s.
-# Disturbances: none yet, so every seed flies the same trajectory (`--seed` says so). Measured
-# 2026-12-15 with a seeded 0.02 N wind (7 % of a Crazyflie's weight), seeds 1-6: 0 of 6 runs
-# collide, 0 of 6 lose feasibility (`skein run scenarios/case1.yaml --seed S --set
-# 'disturbances={wind: {max_force_N: 0.02}}'`): the controller is not yet robust to them
-# (docs/robust_design.md). The robust-guarantee issue switches them on.
+# Disturbances: position kicks |w|inf <= 0.1 m on x and y every 3 ticks from t = 0.1 s, the
+# sequence drawn from the seed (`--seed N` varies it; docs/results.md sweeps seeds 1-200).
+# Controller: the paper's nominal MPC with the hover terminal ingredient (the default box b = 1 m),
+# NOT the robust one: the 1 m formation spacing (the paper's) is smaller than d_safe + 2b for any
+# W that contains the model residual. Identified (`skein identify`, no kicks) the residual is
+# 0.046 m, 0.156 m/s; even the smaller box 0.03 m, 0.1 m/s with no kicks at all needs b = 0.28 m,
+# i.e. 1.07 m between the vehicles (`skein check scenarios/case1.yaml --set
+# controller.robust.enabled=true --set controller.terminal.hold_radius_m=0 --set
+# controller.robust.residual_p_m=0.03 --set controller.robust.residual_v_mps=0.1` refuses it).
+# So "clean at 0.1 m" is an empirical population result over seeds 1-200, not a guarantee.
+# 0.1 m is the strongest level of the ladder 0.05 / 0.1 / 0.15 / 0.2 m that stays clean: at
+# 0.15 m 5 of seeds 1-40 lose feasibility once (a vehicle kicked against its obstacle rows).
 name: case1
 description: Leader + 2 wingmen in line (1 m in y) to (25, 0) past a triangular obstacle
 dims: 2
@@ -64,6 +71,10 @@ success:
   targets:
     - {vehicle: leader, position_m: [25, 0], tolerance_m: 0.5, deadline_s: 18}
   expect_collisions: false
+
+disturbances:
+  seed: 1   # any seed: `--seed N` varies the kick sequence
+  kicks: {bound_m: 0.1, axes: [x, y], every_ticks: 3, start_s: 0.1}
 
 outputs:
   video: false

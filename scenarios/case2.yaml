@@ -11,11 +11,21 @@
 #   - obstacles: a hexagon (circumradius 2 m) at (32, 1) in group 1's way, a 3 m x 3 m block at
 #     (36, -10) in group 2's way;
 #   - duration 32 s; target tolerance 0.6 m, deadline 30 s.
-# Disturbances: none yet, so every seed flies the same trajectory (`--seed` says so). Measured
-# 2026-12-15 with a seeded 0.02 N wind (7 % of a Crazyflie's weight), seeds 1-6: 0 of 6 runs
-# collide, 4 of 6 lose feasibility (`skein run scenarios/case2.yaml --seed S --set
-# 'disturbances={wind: {max_force_N: 0.02}}'`): the controller is not yet robust to them
-# (docs/robust_design.md). The robust-guarantee issue switches them on.
+# Disturbances: position kicks |w|inf <= 0.03 m on x and y, every 5 ticks from t = 0.1 s, the
+# sequence drawn from the seed (`--seed N` varies it; docs/results.md sweeps seeds 1-200). The
+# robust controller (tightening (22) and the hover terminal ingredient, as in case 3), with
+# W = kicks ⊕ the identified residual box:
+#   - one kick per update step: every vehicle updates every 5 ticks (sigma of five) and a kick
+#     comes every 5 ticks, landing 0..4 ticks before a vehicle's next update: kick_lag_ticks: 4;
+#   - the residual box 0.1 m, 0.19 m/s per axis: the one-step residual of this robust controller
+#     without kicks (`skein identify`) is at most 0.081 m, 0.154 m/s, kick-removed on kicked runs
+#     (seeds 101-106, tools/robust_study/identify.py) 0.080 m, 0.156 m/s; x 1.2, rounded up;
+#   - w̄ = 0.03 m is the largest w̄ (0.01 m steps) whose hover boxes (b = 0.67 m) the V's 2 m
+#     spacing holds: at 0.04 m `skein check --set controller.robust.w_bar_m=0.04 --set
+#     disturbances.kicks.bound_m=0.04` refuses it (b = 0.75 m, d_safe + 2b = 2.01 m > 2 m). The
+#     paper's w̄ is not reachable with this spacing; the residual alone takes most of the box.
+# (Before this, the nominal controller lost feasibility once without disturbances and on 3 of
+# seeds 1-40 with 0.05 m kicks; the hover ingredient removed the undisturbed one.)
 name: case2
 description: Five vehicles in a V to (15, 0), then split into {leader, w1, w2} -> (50, 0) and {w3, w4} -> (50, -15)
 dims: 2
@@ -41,7 +51,9 @@ controller:
   limits: {v_max_mps: 5.0, a_max_mps2: 6.0}
   d_safe_m: 0.5
   d_com_m: 10.0
-  robust: {enabled: false}
+  # W = kicks (w̄ = 0.03 m, landing up to 4 ticks before an update) + the identified residual box
+  robust: {enabled: true, w_bar_m: 0.03, kick_lag_ticks: 4, residual_p_m: 0.1, residual_v_mps: 0.19, eps: 0.0}
+  terminal: {hold_set: true, hold_radius_m: 0}   # the hover box b from W (smallest + 0.1 m)
   # Beyond the paper: p_t and p_t+1 on the same obstacle face. With the paper's point-wise
   # constraint (25) alone, predicted points 1.5 m apart straddle corners and FCL reports the
   # vehicles cutting them (measured here: docs/scenarios.md). Off in case4, whose point is that.
@@ -67,6 +79,10 @@ timeline:
       into:
         - {name: group1, leader: leader,   members: [wingman1, wingman2], shape: v,    spacing_m: 2.0, target_m: [50, 0]}
         - {name: group2, leader: wingman3, members: [wingman4],           shape: line, spacing_m: 2.0, target_m: [50, -15]}
+
+disturbances:
+  seed: 1   # any seed: `--seed N` varies the kick sequence
+  kicks: {bound_m: 0.03, axes: [x, y], every_ticks: 5, start_s: 0.1}
 
 success:
   targets:

@@ -16,11 +16,28 @@
 #     (FCL -0.17 m, -0.27 m), at x = 7 and 10 the points happen to avoid it. x = 9 is used;
 #     the same pillar axis-aligned (assets/obstacles/pillar_small.obj) was hit in both variants;
 #   - duration 8 s; target tolerance 0.5 m, deadline 7.5 s.
-# Disturbances: none yet, so every seed flies the same trajectory (`--seed` says so). Measured
-# 2026-12-15 with a seeded 0.02 N wind (7 % of a Crazyflie's weight), seeds 1-6: 0 of 6 runs
-# collide, 1 of 6 lose feasibility (`skein run scenarios/case4.yaml --seed S --set
-# 'disturbances={wind: {max_force_N: 0.02}}'`): the controller is not yet robust to them
-# (docs/robust_design.md). The robust-guarantee issue switches them on.
+# Disturbances: position kicks |w|inf <= 0.03 m on x and y, every 3 ticks from t = 0.1 s, the
+# sequence drawn from the seed (`--seed N` varies it; docs/results.md sweeps seeds 1-200), the
+# same in both variants. The main variant (with_constraint) is the robust controller (tightening
+# (22) and the hover terminal ingredient, as in case 3) with (27); W = kicks ⊕ the identified
+# residual box:
+#   - one kick per update step (every vehicle updates every 3 ticks); it lands 0..2 ticks before
+#     a vehicle's next update (the three vehicles update on consecutive ticks): kick_lag_ticks: 2;
+#   - the residual box 0.08 m, 0.12 m/s per axis: the one-step residual of this robust controller
+#     without kicks (`skein identify --variant with_constraint`) is at most 0.053 m, 0.093 m/s,
+#     kick-removed on kicked runs (seeds 101-106, tools/robust_study/identify.py) 0.066 m,
+#     0.094 m/s; x 1.2, rounded up;
+#   - w̄ = 0.03 m is the largest w̄ (0.01 m steps) whose hover boxes (b = 0.72 m) the 2 m line
+#     spacing holds: at 0.04 m `skein check --set controller.robust.w_bar_m=0.04 --set
+#     disturbances.kicks.bound_m=0.04` refuses it (b = 0.81 m, d_safe + 2b = 2.11 m > 2 m).
+# The without_constraint variant is the paper's nominal controller without (27), W = {0}: it is
+# expected to fly through the pillar. Note: the robust controller with its hover boxes keeps the
+# leader off the pillar even without (27) (measured: seeds 1-10 with `--variant with_constraint
+# --set controller.popup_constraint.enabled=false`, 0 collisions), so the contrast is the
+# paper's point-wise controller with vs. without (27) in spirit, not one switch of this file. (The nominal controller with (27) and the default 0.1 m
+# vehicle margin was not clean under kicks: at 0.05 m wingman1, whose slot the leader drags
+# across the pillar when a kick sends the leader round its top side, grazed it on 3 of seeds
+# 1-40, FCL -0.04 m.)
 name: case4
 description: Small pop-up obstacle on the leader's path; with / without the spatial-horizon constraint (27)
 dims: 2
@@ -44,7 +61,9 @@ controller:
   limits: {v_max_mps: 5.0, a_max_mps2: 6.0}
   d_safe_m: 0.5
   d_com_m: 10.0
-  robust: {enabled: false}
+  # W = kicks (w̄ = 0.03 m, landing up to 2 ticks before an update) + the identified residual box
+  robust: {enabled: true, w_bar_m: 0.03, kick_lag_ticks: 2, residual_p_m: 0.08, residual_v_mps: 0.12, eps: 0.0}
+  terminal: {hold_set: true, hold_radius_m: 0}   # the hover box b from W (smallest + 0.1 m)
   popup_constraint: {enabled: true, polygon_sides: 8}
   solver: {node_limit: 2000}
 
@@ -53,6 +72,10 @@ obstacles:
 
 groups:
   - {name: fleet, leader: leader, members: [wingman1, wingman2], shape: line, spacing_m: 2.0, target_m: [14, 0]}
+
+disturbances:
+  seed: 1   # any seed: `--seed N` varies the kick sequence
+  kicks: {bound_m: 0.03, axes: [x, y], every_ticks: 3, start_s: 0.1}
 
 success:
   targets:
@@ -63,11 +86,12 @@ outputs: {video: false, fps: 30, resolution: [1280, 720], camera: top}
 
 variants:
   with_constraint:
-    description: Spatial-horizon constraint (27) on — no collision expected
+    description: Robust MPC with the spatial-horizon constraint (27) — no collision expected
     controller.popup_constraint.enabled: true
   without_constraint:
-    description: Spatial-horizon constraint (27) off — the leader passes through the pillar (FCL collision expected)
+    description: The paper's nominal MPC without (27) — the leader passes through the pillar (FCL collision expected)
     controller.popup_constraint.enabled: false
+    controller.robust.enabled: false
     # the paper's controller without (27): also without the hover terminal ingredient, whose box
     # rows on the last command would otherwise keep the leader off the pillar once detected
     # (measured 2026-12-16: 0 collisions with it on) and hide what (27) is for
