@@ -8,11 +8,24 @@
 #     one on the climbing path), a 1 m x 6 m x 1 m bar at (10, 0, 0.5) near the ground;
 #   - workspace z in [0.5, 6]; sigma = (1, 2, 3); duration 14 s; tolerance 0.5 m, deadline 13 s;
 #   - vehicle margin 0.3 m instead of 0.1 m (below), inter-sample off (on gave collisions, 3D).
-# Disturbances: none yet, so every seed flies the same trajectory (`--seed` says so). Measured
-# 2026-12-15 with a seeded 0.02 N wind (7 % of a Crazyflie's weight), seeds 1-6: 2 of 6 runs
-# collide, 1 of 6 lose feasibility (`skein run scenarios/case6.yaml --seed S --set
-# 'disturbances={wind: {max_force_N: 0.02}}'`): the controller is not yet robust to them
-# (docs/robust_design.md). The robust-guarantee issue switches them on.
+# Disturbances: position kicks |w|inf <= 0.01 m on x, y and z every 3 ticks from t = 0.1 s, the
+# sequence drawn from the seed (`--seed N` varies it; docs/results.md sweeps seeds 1-200).
+# Controller: the paper's nominal MPC with the hover terminal ingredient (the default box b = 1 m),
+# NOT the robust one: the V's 1.5 m spacing (chosen here, but the case's layout) is smaller than
+# d_safe + 2b for any W that contains this controller's model residual, 3D at N = 5: identified
+# on the robust controller without kicks (`skein identify`) at most 0.113 m, 0.206 m/s, and that
+# box alone (0.12 m, 0.21 m/s, no kicks) needs b = 0.67 m, i.e. 1.83 m between the vehicles
+# (`skein check scenarios/case6.yaml --set controller.robust.enabled=true --set
+# controller.terminal.hold_radius_m=0 --set controller.robust.residual_p_m=0.12 --set
+# controller.robust.residual_v_mps=0.21` refuses it). So "clean at 0.01 m" is an empirical
+# population result over seeds 1-200, not a guarantee, and the level is small: on the ladder
+# 0.01 / 0.02 / 0.05 / 0.1 m it is the only clean one; at 0.02 m 2 of seeds 1-40 lose
+# feasibility once (wingman2 at t = 4.4 s, kicked against its obstacle and acceleration rows:
+# "feasible without obstacles / inter_sample / accel_rows"), the nominal controller having no
+# tightening to absorb a kick. (The spacing is a free choice of this file: at 2.5 m the robust
+# controller is admissible, but only up to w̄ ≈ 0.02 m with that residual box (0.03 m is refused),
+# no stronger than the level here; measured once, seed 1, w̄ = 0.01 m: clean, target at 5.75 s.
+# Not adopted: it changes the case's layout and buys no larger disturbance.)
 name: case6
 description: 3D formation flight (V of three) past cubes to (20, 0, 3.5)
 dims: 3
@@ -53,6 +66,10 @@ obstacles:
 
 groups:
   - {name: fleet, leader: leader, members: [wingman1, wingman2], shape: v, spacing_m: 1.5, target_m: [20, 0, 3.5]}
+
+disturbances:
+  seed: 1   # any seed: `--seed N` varies the kick sequence
+  kicks: {bound_m: 0.01, axes: [x, y, z], every_ticks: 3, start_s: 0.1}
 
 success:
   targets:

@@ -276,10 +276,11 @@ TEST(HostileInput, DisturbancesBeyondReasonAreRefused) {
 TEST(HostileInput, ASeedWithoutDisturbancesIsSaid) {
   LoadOptions lo;
   lo.seed = 7;
-  Scenario s = load_scenario(kRepo / "scenarios/case1.yaml", lo);
+  // fleet10.yaml has no disturbances (cases 1-6 all have seeded kicks now)
+  Scenario s = load_scenario(kRepo / "scenarios/fleet10.yaml", lo);
   ASSERT_EQ(s.notes.size(), 1u);
   EXPECT_HAS(s.notes[0], "--seed 7 has no effect");
-  Cli r = cli("check scenarios/case1.yaml");  // no --seed, no note
+  Cli r = cli("check scenarios/fleet10.yaml");  // no --seed, no note
   EXPECT_EQ(r.out.find("has no effect"), std::string::npos);
 }
 
