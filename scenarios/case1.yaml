@@ -9,7 +9,7 @@
 #   - flight altitude 1 m, workspace x in [-5, 35], y in [-15, 15], z in [0, 5];
 #   - a_max 6 m/s^2 per axis (the autopilot's own acceleration clip);
 #   - duration 20 s, target tolerance 0.5 m, deadline 18 s.
-# Disturbances: position kicks |w|inf <= 0.1 m on x and y every 3 ticks from t = 0.1 s, the
+# Disturbances: position kicks |w|inf <= 0.075 m on x and y every 3 ticks from t = 0.1 s, the
 # sequence drawn from the seed (`--seed N` varies it; docs/results.md sweeps seeds 1-200).
 # Controller: the paper's nominal MPC with the hover terminal ingredient (the default box b = 1 m),
 # NOT the robust one: the 1 m formation spacing (the paper's) is smaller than d_safe + 2b for any
@@ -18,9 +18,11 @@
 # i.e. 1.07 m between the vehicles (`skein check scenarios/case1.yaml --set
 # controller.robust.enabled=true --set controller.terminal.hold_radius_m=0 --set
 # controller.robust.residual_p_m=0.03 --set controller.robust.residual_v_mps=0.1` refuses it).
-# So "clean at 0.1 m" is an empirical population result over seeds 1-200, not a guarantee.
-# 0.1 m is the strongest level of the ladder 0.05 / 0.1 / 0.15 / 0.2 m that stays clean: at
-# 0.15 m 5 of seeds 1-40 lose feasibility once (a vehicle kicked against its obstacle rows).
+# So "clean at 0.075 m" is an empirical population result over seeds 1-200, not a guarantee.
+# 0.075 m is the strongest level of the ladder 0.05 / 0.075 / 0.1 / 0.15 / 0.2 m that stays
+# clean on seeds 1-200: at 0.1 m seed 139 loses feasibility once (wingman2 at t = 4.4 s, "feasible
+# without neighbours / inter_sample / accel_rows": a kick against the 1 m formation's neighbour
+# rows, which the nominal controller does not tighten), at 0.15 m 5 of seeds 1-40 do.
 name: case1
 description: Leader + 2 wingmen in line (1 m in y) to (25, 0) past a triangular obstacle
 dims: 2
@@ -74,7 +76,7 @@ success:
 
 disturbances:
   seed: 1   # any seed: `--seed N` varies the kick sequence
-  kicks: {bound_m: 0.1, axes: [x, y], every_ticks: 3, start_s: 0.1}
+  kicks: {bound_m: 0.075, axes: [x, y], every_ticks: 3, start_s: 0.1}
 
 outputs:
   video: false
