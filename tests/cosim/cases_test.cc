@@ -40,7 +40,8 @@ std::string failures(const RunMetrics& m) {
 }
 
 // Zero FCL collisions and every target reached within tolerance and deadline. Infeasible solves
-// (with the controller's fallback) are printed; only Case 3 robust requires none.
+// (with the controller's fallback) are printed, and required to be none where asked (cases 1, 2,
+// 4, 5, 6 on their files' seed: their seed populations are clean, cases_sweep_slow_test.cc).
 void expect_clean_success(const RunMetrics& m, bool require_no_infeasible = false) {
   EXPECT_EQ(m.collisions, 0) << "FCL collisions" << failures(m);
   EXPECT_TRUE(m.all_targets_reached) << failures(m);
@@ -70,12 +71,12 @@ int collisions_between(const CoSimulation& sim, const std::string& vehicle,
 }  // namespace
 
 TEST(Case1, TriangleObstacleZeroCollisionsTargetReached) {
-  expect_clean_success(simulate(load("case1.yaml")));
+  expect_clean_success(simulate(load("case1.yaml")), true);
 }
 
 TEST(Case2, SplitZeroCollisionsBothTargetsReached) {
   RunMetrics m = simulate(load("case2.yaml"));
-  expect_clean_success(m);
+  expect_clean_success(m, true);  // the former infeasible solve after the split is gone
   ASSERT_EQ(m.targets.size(), 2u);
 }
 
@@ -109,7 +110,7 @@ TEST(Case4, WithoutTheSpatialHorizonTheLeaderHitsThePillar) {
 }
 
 TEST(Case4, WithTheSpatialHorizonNoCollision) {
-  expect_clean_success(simulate(load("case4.yaml", "with_constraint")));
+  expect_clean_success(simulate(load("case4.yaml", "with_constraint")), true);
 }
 
 TEST(Case5, MultiplexedLeaderReachesTarget2Earlier) {
@@ -128,9 +129,13 @@ TEST(Case5, MultiplexedLeaderReachesTarget2Earlier) {
   EXPECT_LT(t_mux, t_sim - 0.05);
   EXPECT_EQ(mux.collisions, 0);
   EXPECT_EQ(sim.collisions, 0);
+  EXPECT_EQ(mux.infeasible_solves, 0);
+  EXPECT_EQ(sim.infeasible_solves, 0);
 }
 
-TEST(Case6, ThreeDimensionalZeroCollisions) { expect_clean_success(simulate(load("case6.yaml"))); }
+TEST(Case6, ThreeDimensionalZeroCollisions) {
+  expect_clean_success(simulate(load("case6.yaml")), true);
+}
 
 TEST(Fleet10, TwoPerTickZeroCollisions) { expect_clean_success(simulate(load("fleet10.yaml"))); }
 
@@ -214,7 +219,13 @@ TEST(Timeline, SplitMergeReshapeResequenceRunThrough) {
   - at_s: 26.0
     set_sequence: [leader, wingman1, leader, wingman2, leader, wingman3, leader, wingman4]
 )";
-  const auto pos = text.find("\nsuccess:");
+  // append to the timeline list: before the next top-level key after `timeline:`
+  const auto tl = text.find("\ntimeline:");
+  ASSERT_NE(tl, std::string::npos);
+  auto pos = text.find('\n', tl + 1);
+  while (pos != std::string::npos && pos + 1 < text.size() &&
+         (text[pos + 1] == ' ' || text[pos + 1] == '\n' || text[pos + 1] == '#'))
+    pos = text.find('\n', pos + 1);
   ASSERT_NE(pos, std::string::npos);
   text.insert(pos + 1, extra + "\n");
   std::random_device rd;
@@ -242,7 +253,9 @@ TEST(Timeline, SplitMergeReshapeResequenceRunThrough) {
 TEST(Schemes, DirectFliesTheFormationWithoutTheMpcAndTheLoopReadsItsGroups) {
   // the direct baseline lives in the controller; the loop keeps no task state of its own, so the
   // split of case 2 and the formation error come from the controller's trees
-  Scenario s = load("case2.yaml", "", {"controller.scheme=direct"});
+  // (robust off: the direct baseline solves no MPC, and case 2's W is identified for its 0.5 s
+  // MPC steps, not for direct's every-tick updates, for which no hover set exists)
+  Scenario s = load("case2.yaml", "", {"controller.scheme=direct", "controller.robust.enabled=false"});
   CoSimulation sim(s);
   const RunMetrics m = sim.run();
   EXPECT_EQ(m.solves, 0);  // no MPC
