@@ -21,7 +21,9 @@ namespace {
 
 const fs::path kCase3 = fs::path(SKEIN_SOURCE_DIR) / "scenarios" / "case3.yaml";
 
-std::vector<SeedResult> sweep(const char* variant, int n) { return sweep_seeds(kCase3, variant, n); }
+std::vector<SeedResult> sweep(const char* variant, int n) {
+  return sweep_seeds(kCase3, variant, n);
+}
 
 TEST(Case3Sweep, RobustCleanOnSeeds1To200NominalIsNot) {
   constexpr int kSeeds = 200;

@@ -255,7 +255,8 @@ TEST(Schemes, DirectFliesTheFormationWithoutTheMpcAndTheLoopReadsItsGroups) {
   // split of case 2 and the formation error come from the controller's trees
   // (robust off: the direct baseline solves no MPC, and case 2's W is identified for its 0.5 s
   // MPC steps, not for direct's every-tick updates, for which no hover set exists)
-  Scenario s = load("case2.yaml", "", {"controller.scheme=direct", "controller.robust.enabled=false"});
+  Scenario s =
+      load("case2.yaml", "", {"controller.scheme=direct", "controller.robust.enabled=false"});
   CoSimulation sim(s);
   const RunMetrics m = sim.run();
   EXPECT_EQ(m.solves, 0);  // no MPC

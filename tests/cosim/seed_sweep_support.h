@@ -21,7 +21,7 @@ namespace skein::cosim::testing {
 struct SeedResult {
   int seed = 0;
   long long infeasible = 0, collisions = 0;
-  bool targets = false;          // every success target reached
+  bool targets = false;           // every success target reached
   std::vector<double> reached_s;  // per target, -1 = not reached
 };
 
