@@ -7,7 +7,7 @@
 // still do so on some seeds (the contrast). Cases 2, 4 (with_constraint) and 5 run the robust
 // controller; cases 1 and 6 the nominal one with the hover ingredient (their spacing admits no
 // robust box): for those two the result is empirical, not a guarantee (docs/results.md, "Cases 1,
-// 2, 4, 5, 6 over seeds"). Label "slow"; each case well under 2 minutes on 2 threads.
+// 2, 4, 5, 6 over seeds"). Label "slow"; 0.5-2 minutes per case on 2 (shared) threads.
 #include <gtest/gtest.h>
 
 #include <cstdio>
