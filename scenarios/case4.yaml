@@ -24,9 +24,9 @@
 #   - one kick per update step (every vehicle updates every 3 ticks); it lands 0..2 ticks before
 #     a vehicle's next update (the three vehicles update on consecutive ticks): kick_lag_ticks: 2;
 #   - the residual box 0.08 m, 0.12 m/s per axis: the one-step residual of this robust controller
-#     without kicks (`skein identify --variant with_constraint`) is at most 0.053 m, 0.093 m/s,
-#     kick-removed on kicked runs (seeds 101-106, tools/robust_study/identify.py) 0.066 m,
-#     0.094 m/s; x 1.2, rounded up;
+#     without kicks (`skein identify --variant with_constraint`) is at most 0.062 m, 0.092 m/s,
+#     kick-removed on kicked runs (seeds 101-104, tools/robust_study/identify.py) 0.064 m,
+#     0.092 m/s (measured first with a 0.07 m, 0.18 m/s box: 0.066 m, 0.094 m/s); x 1.2, rounded up;
 #   - w̄ = 0.03 m is the largest w̄ (0.01 m steps) whose hover boxes (b = 0.72 m) the 2 m line
 #     spacing holds: at 0.04 m `skein check --set controller.robust.w_bar_m=0.04 --set
 #     disturbances.kicks.bound_m=0.04` refuses it (b = 0.81 m, d_safe + 2b = 2.11 m > 2 m).
