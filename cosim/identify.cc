@@ -245,6 +245,7 @@ IdentifyReport identify(const Scenario& scenario, const IdentifyOptions& options
   rep.wind_max_force_N = sc.disturbances.wind.max_force_N;
   rep.robust = sc.controller.robust;
   rep.w_bar_max_m = sc.controller.w_bar_m.size() ? sc.controller.w_bar_m.maxCoeff() : 0.0;
+  rep.w_description = sc.controller.w_description;
   rep.safety_factor = options.safety_factor;
   for (const auto& v : sc.vehicles) {
     IdentifiedVehicle iv;
@@ -476,8 +477,10 @@ std::string identify_table(const IdentifyReport& rep) {
     o << "with the fallback updates (× " << fmt("%g", rep.safety_factor)
       << "): " << box_text(rep.suggested_w_with_fallback) << "\n";
   if (rep.robust)
-    o << "the controller assumes: |w_p| ≤ " << fmt("%g", rep.w_bar_max_m)
-      << " m (kicks), no velocity part\n";
+    o << "the controller assumes: "
+      << (rep.w_description.empty() ? "|w| ≤ " + fmt("%g", rep.w_bar_max_m) + " m per component"
+                                    : rep.w_description)
+      << "\n";
   return o.str();
 }
 

@@ -43,10 +43,9 @@ std::string describe(const Scenario& s) {
     << ", Q_f = " << controller::target_weight(c)(0, 0)
     << " I, Q_l = " << controller::formation_weight(c)(0, 0)
     << " I, R = " << controller::input_weight(c)(0, 0) << " I\n";
-  const double w_bar = c.w_bar_m.size() ? c.w_bar_m.maxCoeff() : 0.0;
   o << "    |v| <= " << c.limits.v_max_mps << " m/s, |a| <= " << c.limits.a_max_mps2
     << " m/s^2, d_safe " << c.d_safe_m << " m, d_com " << c.d_com_m << " m, "
-    << (c.robust ? "robust (w = " + fmt(w_bar) + " m, eps " + fmt(c.model_uncertainty_eps) + ")"
+    << (c.robust ? "robust (W below, eps " + fmt(c.model_uncertainty_eps) + ")"
                  : std::string("nominal"))
     << ", pop-up constraint " << (c.popup_constraint ? "on" : "off") << ", inter-sample "
     << (c.inter_sample ? "on" : "off") << ", node limit " << c.solver.node_limit << "\n"
