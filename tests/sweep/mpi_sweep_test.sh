@@ -9,6 +9,12 @@ mpiexec=${2:-mpirun}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # containers often lack the shared-memory single-copy mechanism: plain copies
 export OMPI_MCA_btl_vader_single_copy_mechanism=none
+# Under the sanitizer job (scripts/sanitize.sh): OpenMPI 4.1 keeps what MPI_Init allocated past
+# MPI_Finalize, from uninstrumented, dlopen'ed components whose one-frame stacks LeakSanitizer
+# cannot name, so no suppression matches them (measured: 117 kB in 3354 allocations per rank).
+# Leak checking is therefore off for the MPI ranks only; the sweep's own code (the engine minus the
+# MPI loop, the records, the report) is leak-checked by the local-pool tests SweepCli.*.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 args=(sweep scenarios/case3.yaml --seeds 1..6 --set duration_s=8 --set 'timeline=[]'
