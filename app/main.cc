@@ -6,6 +6,7 @@
 // before any run, the message says what and where; bad command lines too); 3 an unexpected
 // internal error; 130 a run stopped by SIGINT/SIGTERM (its outputs and summary are written).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
@@ -93,6 +94,17 @@ void print_run_result(const Scenario& sc, const RunResult& r) {
       clearance(m.min_clearance_vehicle_vehicle_m, m.min_clearance_vehicle_vehicle_exact).c_str(),
       clearance(m.min_clearance_vehicle_obstacle_m, m.min_clearance_vehicle_obstacle_exact)
           .c_str());
+  for (const auto& c : m.crashes) {
+    const std::string with =
+        c.with_kind == CollisionWith::obstacle
+            ? sc.obstacles[static_cast<std::size_t>(c.with)].name
+        : c.with_kind == CollisionWith::vehicle
+            ? sc.vehicles[static_cast<std::size_t>(c.with)].name
+            : std::string("the ground");
+    std::printf("  crash: %s into %s at %.2f s, %.2f m/s (FCL depth %.4f m)\n",
+                sc.vehicles[static_cast<std::size_t>(c.vehicle)].name.c_str(), with.c_str(),
+                c.time_s, c.relative_speed_mps, std::max(0.0, -c.fcl_clearance_m));
+  }
   for (const auto& t : m.targets) {
     if (t.reached_s)
       std::printf("  target of %s reached at %.2f s (deadline %.2f s)\n", t.vehicle.c_str(),

@@ -34,6 +34,8 @@ const char* to_string(ControllerEventKind kind) {
       return "candidate_used";
     case ControllerEventKind::task:
       return "task";
+    case ControllerEventKind::vehicle_lost:
+      return "vehicle_lost";
   }
   return "unknown";
 }
@@ -186,6 +188,7 @@ void FormationControllerImpl::setup() {
   choices.assign(static_cast<size_t>(m), {});
   known.assign(static_cast<size_t>(m), std::vector<bool>(obstacles.size(), false));
   neighbour_sets.assign(static_cast<size_t>(m), {});
+  lost.assign(static_cast<size_t>(m), false);
 }
 
 // The direct baseline: a carrot at most v_max·k_d/k_p ahead per axis (the PD loop's steady-state
@@ -194,7 +197,8 @@ void FormationControllerImpl::setup() {
 void FormationControllerImpl::direct_guidance(int64_t tick,
                                               const std::vector<Eigen::VectorXd>& positions,
                                               TickOutput& out) {
-  for (int i = 0; i < m; ++i) detect_popups(i, tick, positions[static_cast<size_t>(i)], out);
+  for (int i = 0; i < m; ++i)
+    if (!lost[static_cast<size_t>(i)]) detect_popups(i, tick, positions[static_cast<size_t>(i)], out);
   for (const FormationTree& tree : tasks.formation()) {
     const int L = tree.leader;
     const auto& v = vehicles[static_cast<size_t>(L)];
@@ -308,71 +312,81 @@ void FormationControllerImpl::solve_centralized(int64_t tick,
   SolveRecord rec;
   rec.vehicle = -1;
   rec.tick = tick;
+  // one problem over the vehicles still in the mission; k indexes them (alive[k] = vehicle)
+  std::vector<int> alive, slot(static_cast<size_t>(m), -1);
+  for (int i = 0; i < m; ++i)
+    if (!lost[static_cast<size_t>(i)]) {
+      slot[static_cast<size_t>(i)] = static_cast<int>(alive.size());
+      alive.push_back(i);
+    }
+  const int n = static_cast<int>(alive.size());
+  if (n == 0) return;
   try {
     const double t0 = now_s();
     CentralizedInput ci;
-    std::vector<const Ingredients*> ings(static_cast<size_t>(m));
-    std::vector<std::vector<int64_t>> grids(static_cast<size_t>(m));
-    std::vector<Eigen::VectorXd> xes(static_cast<size_t>(m));
+    std::vector<const Ingredients*> ings(static_cast<size_t>(n));
+    std::vector<std::vector<int64_t>> grids(static_cast<size_t>(n));
+    std::vector<Eigen::VectorXd> xes(static_cast<size_t>(n));
     const std::vector<Plan> snapshot = plans;
     const std::vector<std::vector<double>> snap_margin = plan_margin;
-    for (int i = 0; i < m; ++i) {
+    for (int k = 0; k < n; ++k) {
+      const int i = alive[static_cast<size_t>(k)];
       CentralizedVehicle cv;
       cv.mpc = make_input(i, tick, snapshot, snap_margin, meas, positions, out,
-                          &ings[static_cast<size_t>(i)], &grids[static_cast<size_t>(i)]);
+                          &ings[static_cast<size_t>(k)], &grids[static_cast<size_t>(k)]);
       cv.mpc.neighbours.clear();
       const FormationTree& tree = tasks.tree_of(i);
-      cv.parent = tree.leader == i ? -1 : tree.parent_of(i);
+      cv.parent = tree.leader == i ? -1 : slot[static_cast<size_t>(tree.parent_of(i))];
       cv.separation_m = tree.separation_of(i);
-      cv.margin_m = cfg.robust ? ings[static_cast<size_t>(i)]->inf_margin : std::vector<double>();
-      xes[static_cast<size_t>(i)] = cv.mpc.x_e;
+      cv.margin_m = cfg.robust ? ings[static_cast<size_t>(k)]->inf_margin : std::vector<double>();
+      xes[static_cast<size_t>(k)] = cv.mpc.x_e;
       ci.vehicles.push_back(std::move(cv));
     }
     const double reach = 2.0 * cfg.limits.v_max_mps *
                          static_cast<double>(cfg.horizon * schedule.period()) * cfg.tick_s;
-    for (int i = 0; i < m; ++i)
-      for (int j = i + 1; j < m; ++j) {
-        const double gap = (positions[static_cast<size_t>(i)] - positions[static_cast<size_t>(j)])
-                               .cwiseAbs()
-                               .maxCoeff();
-        if (gap <= cfg.d_com_m + reach) ci.avoid_pairs.emplace_back(i, j);
+    auto pos = [&](int k) -> const Eigen::VectorXd& {
+      return positions[static_cast<size_t>(alive[static_cast<size_t>(k)])];
+    };
+    for (int k = 0; k < n; ++k)
+      for (int l = k + 1; l < n; ++l) {
+        const double gap = (pos(k) - pos(l)).cwiseAbs().maxCoeff();
+        if (gap <= cfg.d_com_m + reach) ci.avoid_pairs.emplace_back(k, l);
       }
-    for (int i = 0; i < m; ++i) {
-      const int p = ci.vehicles[static_cast<size_t>(i)].parent;
+    for (int k = 0; k < n; ++k) {
+      const int p = ci.vehicles[static_cast<size_t>(k)].parent;
       if (p < 0) continue;
-      const double gap = (positions[static_cast<size_t>(i)] - positions[static_cast<size_t>(p)])
-                             .cwiseAbs()
-                             .maxCoeff();
-      if (gap <= cfg.d_com_m - 2.0 * ings[static_cast<size_t>(i)]->inf_margin.back())
-        ci.connect_pairs.emplace_back(i, p);
+      const double gap = (pos(k) - pos(p)).cwiseAbs().maxCoeff();
+      if (gap <= cfg.d_com_m - 2.0 * ings[static_cast<size_t>(k)]->inf_margin.back())
+        ci.connect_pairs.emplace_back(k, p);
     }
     const double t_build = now_s() - t0;
     CentralizedSolution s = solve_centralized_mpc(ci, *solver, cfg.solver);
     copy_solve_figures(s, t_build, &rec);
     out.solves.push_back(rec);
-    if (!solver::has_solution(s.status) || static_cast<int>(s.vehicles.size()) != m) {
+    if (!solver::has_solution(s.status) || static_cast<int>(s.vehicles.size()) != n) {
       const std::string reason = std::string("centralized: ") + to_string(s.status) +
                                  (s.message.empty() ? "" : ": " + s.message);
-      for (int i = 0; i < m; ++i) {
+      for (int i : alive) {
         out.events.push_back(event(tick, ControllerEventKind::infeasible, i, reason));
         fallback(i, tick, reason, out);
       }
       return;
     }
-    for (int i = 0; i < m; ++i) {
-      const MpcSolution& vs = s.vehicles[static_cast<size_t>(i)];
+    for (int k = 0; k < n; ++k) {
+      const int i = alive[static_cast<size_t>(k)];
+      const MpcSolution& vs = s.vehicles[static_cast<size_t>(k)];
       plans[static_cast<size_t>(i)] =
-          make_plan(i, tick, vs, grids[static_cast<size_t>(i)], *ings[static_cast<size_t>(i)],
-                    xes[static_cast<size_t>(i)]);
+          make_plan(i, tick, vs, grids[static_cast<size_t>(k)], *ings[static_cast<size_t>(k)],
+                    xes[static_cast<size_t>(k)]);
       plan_margin[static_cast<size_t>(i)] =
-          cfg.robust ? ings[static_cast<size_t>(i)]->inf_margin : std::vector<double>();
+          cfg.robust ? ings[static_cast<size_t>(k)]->inf_margin : std::vector<double>();
       commands[static_cast<size_t>(i)] = vs.u.front();
       out.new_commands.emplace_back(i, vs.u.front());
     }
   } catch (const std::exception& e) {
     rec.status = solver::MiqpStatus::error;
     out.solves.push_back(rec);
-    for (int i = 0; i < m; ++i) {
+    for (int i : alive) {
       out.events.push_back(
           event(tick, ControllerEventKind::infeasible, i, std::string("error: ") + e.what()));
       fallback(i, tick, std::string("error: ") + e.what(), out);
@@ -525,6 +539,7 @@ TickOutput FormationController::on_tick(int64_t tick,
   if (!I.started) {
     // before its first solve each vehicle holds its initial position
     for (int i = 0; i < m; ++i) {
+      if (I.lost[static_cast<size_t>(i)]) continue;  // lost before the first tick: no plan
       Eigen::VectorXd x = usable[static_cast<size_t>(i)]
                               ? measured[static_cast<size_t>(i)].x
                               : Eigen::VectorXd(Eigen::VectorXd::Zero(2 * d));
@@ -545,6 +560,13 @@ TickOutput FormationController::on_tick(int64_t tick,
   for (int i = 0; i < m; ++i)
     if (!positions[static_cast<size_t>(i)].allFinite())
       positions[static_cast<size_t>(i)] = I.commands[static_cast<size_t>(i)];
+  // lost vehicles (mark_lost): out of the neighbour search (it drops NaN positions), never solved
+  for (int i = 0; i < m; ++i)
+    if (I.lost[static_cast<size_t>(i)])
+      positions[static_cast<size_t>(i)] = Eigen::VectorXd::Constant(d, std::nan(""));
+  for (auto& [v, text] : I.lost_notes)
+    out.events.push_back(I.event(tick, ControllerEventKind::vehicle_lost, v, text));
+  I.lost_notes.clear();
   // task manager: events at this tick; vehicles see them at their next update
   bool seq_changed = false;
   UpdateSequence seq;
@@ -556,6 +578,7 @@ TickOutput FormationController::on_tick(int64_t tick,
     return out;
   }
   std::vector<int> who = I.schedule.updating_at(tick, I.cfg.scheme);
+  std::erase_if(who, [&](int i) { return I.lost[static_cast<size_t>(i)]; });
   if (who.empty()) return out;
   std::vector<VehicleMeasurement> meas(static_cast<size_t>(m));
   for (int i = 0; i < m; ++i)
@@ -565,9 +588,12 @@ TickOutput FormationController::on_tick(int64_t tick,
             : sample_state(I.plans[static_cast<size_t>(i)], static_cast<double>(tick));
   if (I.cfg.scheme == Scheme::centralized) {
     bool all = true;
-    for (int i = 0; i < m; ++i) all = all && usable[static_cast<size_t>(i)];
+    for (int i = 0; i < m; ++i)
+      all = all && (usable[static_cast<size_t>(i)] || I.lost[static_cast<size_t>(i)]);
     if (!all) {
-      for (int i = 0; i < m; ++i) I.fallback(i, tick, "unusable measurement in the fleet", out);
+      for (int i = 0; i < m; ++i)
+        if (!I.lost[static_cast<size_t>(i)])
+          I.fallback(i, tick, "unusable measurement in the fleet", out);
       return out;
     }
     I.solve_centralized(tick, meas, positions, out);
@@ -575,6 +601,41 @@ TickOutput FormationController::on_tick(int64_t tick,
   }
   I.solve_group(who, usable, tick, meas, positions, out);
   return out;
+}
+
+void FormationController::mark_lost(int vehicle) {
+  auto& I = *impl_;
+  if (vehicle < 0 || vehicle >= I.m)
+    throw std::out_of_range("FormationController::mark_lost: vehicle " + std::to_string(vehicle) +
+                            " out of range [0, " + std::to_string(I.m) + ")");
+  const size_t v = static_cast<size_t>(vehicle);
+  if (I.lost[v]) return;
+  const FormationTree before = I.tasks.tree_of(vehicle);
+  I.lost[v] = true;
+  I.tasks.remove_vehicle(vehicle);
+  // its broadcast plan is gone: nobody samples it, nothing draws it
+  I.plans[v] = Plan{};
+  I.plan_margin[v].clear();
+  I.choices[v].clear();
+  I.neighbour_sets[v].clear();
+  auto name = [&](int i) { return "'" + I.vehicles[static_cast<size_t>(i)].name + "'"; };
+  std::string text = name(vehicle) + " lost: ";
+  if (before.members.size() == 1) {
+    text += "it was the last of group '" + before.group + "', which is gone";
+  } else {
+    const int other = before.members[before.members[0] == vehicle ? 1 : 0];
+    const FormationTree& after = I.tasks.tree_of(other);
+    if (before.leader == vehicle)
+      text += "leader of group '" + before.group + "'; " + name(after.leader) +
+              " leads it to its target, the others keep their slots";
+    else
+      text += "removed from group '" + before.group + "', the others keep their slots";
+  }
+  I.lost_notes.emplace_back(vehicle, text);
+}
+
+bool FormationController::is_lost(int vehicle) const {
+  return vehicle >= 0 && vehicle < impl_->m && impl_->lost[static_cast<size_t>(vehicle)];
 }
 
 const std::vector<Plan>& FormationController::plans() const { return impl_->plans; }

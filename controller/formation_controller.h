@@ -47,6 +47,7 @@ enum class ControllerEventKind {
   candidate_used,  // the search ended without a point; the shifted previous plan (feasible by
                    // check_solution) was flown instead (robust_design.md A9)
   task,            // a timeline event was applied (P12)
+  vehicle_lost,    // mark_lost(): the vehicle left the mission; detail says how its group changed
 };
 const char* to_string(ControllerEventKind kind);
 
@@ -108,6 +109,17 @@ class FormationController {
   // outside every obstacle inflated by its radius. Throws std::invalid_argument naming the vehicle,
   // the obstacle and the value. (on_tick itself never throws: there a bad state is an event.)
   void check_initial_state(const std::vector<VehicleMeasurement>& measured) const;
+
+  // The vehicle is out of the mission for good (it crashed: docs/cosim.md "Crashes"). From the
+  // next tick on it is never solved for (its slot in the update sequence stays, idle), its plan
+  // is dropped (plans()[v] empty), no neighbour includes it and its measurements are ignored.
+  // Its group flies on without it (TaskManager::remove_vehicle): the other members keep their
+  // slots; a lost wingman's children follow its nearest remaining ancestor; a lost leader is
+  // replaced by the group's first remaining member, which flies the group's target. The next
+  // on_tick reports a `vehicle_lost` event saying so. Calling it again for the same vehicle does
+  // nothing. Throws std::out_of_range for a bad index (a caller's bug, never a run-time state).
+  void mark_lost(int vehicle);
+  bool is_lost(int vehicle) const;
 
   const std::vector<Plan>& plans() const;  // latest broadcast plan per vehicle (for rendering)
   // Commanded position each vehicle currently holds (its initial position before its first solve).

@@ -111,10 +111,47 @@ std::string apply_event(std::vector<GroupSpec>& groups, const TaskEvent& e, int 
 
 }  // namespace
 
+std::optional<FormationTree> formation_without(const FormationTree& tree,
+                                               const std::vector<bool>& removed) {
+  auto gone = [&](int v) {
+    return v >= 0 && static_cast<size_t>(v) < removed.size() && removed[static_cast<size_t>(v)];
+  };
+  std::vector<int> left;
+  for (int v : tree.members)
+    if (!gone(v)) left.push_back(v);
+  if (left.empty()) return std::nullopt;
+  if (left.size() == tree.members.size()) return tree;
+  // the new root: the leader, or the first remaining member in member order
+  const int root = gone(tree.leader) ? left.front() : tree.leader;
+  FormationTree out;
+  out.group = tree.group;
+  out.leader = root;
+  out.target_m = tree.target_m;
+  out.members.push_back(root);
+  out.parent.push_back(-1);
+  out.separation_m.push_back(Eigen::VectorXd::Zero(tree.target_m.size()));
+  const Eigen::VectorXd root_offset = tree.offset_from_leader(root);
+  for (int v : left) {
+    if (v == root) continue;
+    // nearest remaining ancestor (parent_of(leader) = −1: walked past a removed leader)
+    int a = tree.parent_of(v);
+    for (size_t hops = 0; a >= 0 && gone(a) && hops <= tree.members.size(); ++hops)
+      a = tree.parent_of(a);
+    if (a < 0 || gone(a)) a = root;
+    out.members.push_back(v);
+    out.parent.push_back(a);
+    // slots are offsets from the old leader: the separation is their difference
+    out.separation_m.push_back(tree.offset_from_leader(v) -
+                               (a == root ? root_offset : tree.offset_from_leader(a)));
+  }
+  return out;
+}
+
 TaskManager::TaskManager(std::vector<GroupSpec> groups, std::vector<TaskEvent> timeline, int dims,
                          int vehicle_count)
     : groups_(std::move(groups)),
       timeline_(std::move(timeline)),
+      removed_(static_cast<size_t>(std::max(vehicle_count, 0)), false),
       dims_(dims),
       vehicle_count_(vehicle_count) {
   for (size_t i = 0; i < timeline_.size(); ++i)
@@ -145,10 +182,28 @@ TaskManager::TaskManager(std::vector<GroupSpec> groups, std::vector<TaskEvent> t
 }
 
 void TaskManager::rebuild() {
-  trees_ = build_formation(groups_, dims_, vehicle_count_);
+  // the groups as validated (every vehicle in one), then without the removed vehicles
+  std::vector<FormationTree> full = build_formation(groups_, dims_, vehicle_count_);
+  trees_.clear();
+  for (const auto& t : full)
+    if (auto kept = formation_without(t, removed_)) trees_.push_back(std::move(*kept));
   group_of_.assign(static_cast<size_t>(vehicle_count_), -1);
   for (size_t g = 0; g < trees_.size(); ++g)
     for (int v : trees_[g].members) group_of_[static_cast<size_t>(v)] = static_cast<int>(g);
+}
+
+bool TaskManager::remove_vehicle(int vehicle) {
+  if (vehicle < 0 || vehicle >= vehicle_count_)
+    throw std::out_of_range("TaskManager::remove_vehicle: vehicle " + std::to_string(vehicle) +
+                            " out of range [0, " + std::to_string(vehicle_count_) + ")");
+  if (removed_[static_cast<size_t>(vehicle)]) return false;
+  removed_[static_cast<size_t>(vehicle)] = true;
+  rebuild();
+  return true;
+}
+
+bool TaskManager::is_removed(int vehicle) const {
+  return vehicle >= 0 && vehicle < vehicle_count_ && removed_[static_cast<size_t>(vehicle)];
 }
 
 std::vector<std::string> TaskManager::apply(int64_t tick, bool* sequence_changed,
@@ -178,6 +233,9 @@ std::vector<std::string> TaskManager::apply(int64_t tick, bool* sequence_changed
 }
 
 const FormationTree& TaskManager::tree_of(int vehicle) const {
+  if (vehicle < 0 || vehicle >= vehicle_count_ || group_of_[static_cast<size_t>(vehicle)] < 0)
+    throw std::out_of_range("TaskManager::tree_of: vehicle " + std::to_string(vehicle) +
+                            " is in no group (removed or out of range)");
   return trees_[static_cast<size_t>(group_of_[static_cast<size_t>(vehicle)])];
 }
 

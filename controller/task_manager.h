@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,18 +49,36 @@ class TaskManager {
   std::vector<std::string> apply(int64_t tick, bool* sequence_changed,
                                  UpdateSequence* new_sequence);
 
+  // Takes a vehicle out of the formation for good (a crash: FormationController::mark_lost).
+  // The groups as the timeline makes them are unchanged (later events are applied as validated);
+  // what the vehicles fly is those groups without the removed vehicles (formation_without):
+  // every remaining member keeps its slot, i.e. its offset from the group's leader; a wingman
+  // whose parent was removed follows its nearest remaining ancestor instead; a removed leader is
+  // replaced by the group's first remaining member (in member order), the others keeping their
+  // slots relative to the old leader's; a group with no member left is gone. Returns false if the
+  // vehicle was already removed. Throws std::out_of_range for a bad index.
+  bool remove_vehicle(int vehicle);
+  bool is_removed(int vehicle) const;
+
   const std::vector<FormationTree>& formation() const { return trees_; }
-  const FormationTree& tree_of(int vehicle) const;  // the vehicle's group
+  // The vehicle's group; std::out_of_range for a removed vehicle (it belongs to none).
+  const FormationTree& tree_of(int vehicle) const;
   bool is_leader(int vehicle) const;
 
  private:
   std::vector<GroupSpec> groups_;
   std::vector<TaskEvent> timeline_;
   std::vector<FormationTree> trees_;
-  std::vector<int> group_of_;  // vehicle → index into trees_
+  std::vector<int> group_of_;  // vehicle → index into trees_ (−1: removed)
+  std::vector<bool> removed_;
   int dims_ = 2;
   int vehicle_count_ = 0;
   void rebuild();
 };
+
+// A formation tree without the `removed` vehicles (indexed by vehicle), by the rule of
+// TaskManager::remove_vehicle; nullopt when no member is left.
+std::optional<FormationTree> formation_without(const FormationTree& tree,
+                                               const std::vector<bool>& removed);
 
 }  // namespace skein::controller

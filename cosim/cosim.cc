@@ -35,6 +35,10 @@ const char* to_string(RunEventKind kind) {
       return "target_reached";
     case RunEventKind::notice:
       return "notice";
+    case RunEventKind::crash:
+      return "crash";
+    case RunEventKind::vehicle_lost:
+      return "vehicle_lost";
   }
   return "unknown";
 }
@@ -47,6 +51,8 @@ const char* to_string(CollisionWith with) {
       return "obstacle";
     case CollisionWith::vehicle:
       return "vehicle";
+    case CollisionWith::ground:
+      return "ground";
   }
   return "unknown";
 }
@@ -87,6 +93,8 @@ RunEventKind run_event_kind(controller::ControllerEventKind k) {
       return RunEventKind::candidate_used;
     case K::task:
       return RunEventKind::task;
+    case K::vehicle_lost:
+      return RunEventKind::vehicle_lost;
   }
   return RunEventKind::notice;
 }
@@ -94,16 +102,21 @@ RunEventKind run_event_kind(controller::ControllerEventKind k) {
 }  // namespace
 
 CoSimulation::Impl::Impl(const Scenario& s)
-    : sc(s), world(sim::WorldParams{s.physics_step_s, 9.81, s.disturbances.seed}) {
+    : sc(s),
+      world(sim::WorldParams{s.physics_step_s, 9.81, s.disturbances.seed,
+                             s.obstacle_mode == ObstacleMode::solid}) {
   dims = sc.dims;
   n = static_cast<int>(sc.vehicles.size());
+  solid = sc.obstacle_mode == ObstacleMode::solid;
+  crashed.assign(static_cast<std::size_t>(n), false);
   // the run's RNG for position kicks: seeded from the scenario's seed only (determinism)
   rng.seed(sc.disturbances.seed * 0x9E3779B97F4A7C15ULL + 0x5EED);
   sim::WindParams wind;
   wind.max_force_N = sc.disturbances.wind.max_force_N;
   wind.correlation_time_s = sc.disturbances.wind.correlation_time_s;
+  // the Bullet sphere is the FCL sphere (radius_m): a crash and an FCL collision are about one body
   for (const auto& v : sc.vehicles) {
-    world.add_vehicle(v.quadrotor, v.autopilot, v.position_m, v.yaw_rad, wind);
+    world.add_vehicle(v.quadrotor, v.autopilot, v.position_m, v.yaw_rad, wind, v.radius_m);
     commands_W.push_back(v.position_m);
   }
   // FCL ground truth: obstacles as world-frame polytopes, vehicles as spheres
@@ -116,6 +129,12 @@ CoSimulation::Impl::Impl(const Scenario& s)
   for (const auto& o : sc.obstacles) {
     if (!o.polytope_W) throw std::invalid_argument("obstacle '" + o.name + "': mesh not loaded");
     obstacles_W.push_back(*o.polytope_W);
+  }
+  // solid world: every obstacle a static body, the very polytope FCL and the controller use (a
+  // pop-up too: it is there whether or not the controller knows it yet), and the ground
+  if (solid) {
+    for (const auto& P : obstacles_W) world.add_obstacle(P.vertices());
+    world.add_ground(kGroundZ_m);
   }
   geometry::GroundTruthOptions go;
   go.clearance_cutoff_m = std::max(1.0, 2 * sc.controller.d_safe_m);
@@ -198,6 +217,9 @@ void CoSimulation::Impl::apply_kicks(int64_t tick) {
         std::find(k.vehicles.begin(), k.vehicles.end(), name) == k.vehicles.end())
       continue;
     Eigen::Vector3d w = sim::draw_bounded_kick(rng, bound);
+    // a wreck is not kicked (the kicks model the controller's disturbance); the draw is still
+    // made, so the other vehicles' kicks are those of a run without the crash
+    if (crashed[static_cast<std::size_t>(i)]) continue;
     if (!world.apply_position_kick(i, w)) {
       add_event(RunEventKind::notice, i, "position kick not finite; not applied");
       continue;
@@ -209,6 +231,7 @@ void CoSimulation::Impl::apply_kicks(int64_t tick) {
 void CoSimulation::Impl::on_tick(int64_t tick) {
   apply_kicks(tick);
   const std::vector<sim::VehicleState> states = world.states();
+  pre_step = states;  // the poses this step starts from, kicks included
   std::vector<controller::VehicleMeasurement> meas;
   for (const auto& s : states) meas.push_back({measured_x(s)});
   controller::TickOutput out = ctrl->on_tick(tick, meas);
@@ -263,6 +286,82 @@ void CoSimulation::Impl::record_collisions(const geometry::StepReport& rep) {
   }
 }
 
+// Bullet's contacts of the step just taken: the first contact of a vehicle still in the mission is
+// its crash (docs/cosim.md "Crashes"). A vehicle–vehicle contact crashes both if both still fly; a
+// flying vehicle touching a wreck crashes, the wreck has crashed already.
+void CoSimulation::Impl::record_crashes() {
+  for (const auto& c : world.contacts()) {
+    switch (c.other_kind) {
+      case sim::ContactBody::obstacle:
+        crash(c.vehicle, c, CollisionWith::obstacle, c.other);
+        break;
+      case sim::ContactBody::ground:
+        crash(c.vehicle, c, CollisionWith::ground, -1);
+        break;
+      case sim::ContactBody::vehicle:
+        crash(c.vehicle, c, CollisionWith::vehicle, c.other);
+        crash(c.other, c, CollisionWith::vehicle, c.vehicle);
+        break;
+    }
+  }
+}
+
+void CoSimulation::Impl::crash(int i, const sim::Contact& c, CollisionWith with_kind, int with) {
+  const auto iu = static_cast<std::size_t>(i);
+  if (i < 0 || i >= n || crashed[iu]) return;
+  crashed[iu] = true;
+  // what FCL says of the pair at the pose Bullet found the contact at (the step's start)
+  const sim::VehicleState& a = pre_step[iu];
+  const Eigen::Matrix3d Ra = a.q_WB.toRotationMatrix();
+  double clearance = 0.0;
+  Eigen::Vector3d v_rel = a.velocity_W_mps;
+  std::string what;
+  if (with_kind == CollisionWith::obstacle) {
+    clearance = gt->vehicle_obstacle_clearance(i, a.position_W_m, Ra, with);
+    what = "obstacle '" + sc.obstacles[static_cast<std::size_t>(with)].name + "'";
+  } else if (with_kind == CollisionWith::vehicle) {
+    const sim::VehicleState& b = pre_step[static_cast<std::size_t>(with)];
+    clearance = gt->vehicle_vehicle_clearance(i, a.position_W_m, Ra, with, b.position_W_m,
+                                              b.q_WB.toRotationMatrix());
+    v_rel -= b.velocity_W_mps;
+    what = "vehicle '" + sc.vehicles[static_cast<std::size_t>(with)].name + "'";
+  } else {
+    clearance = a.position_W_m.z() - kGroundZ_m - sc.vehicles[iu].radius_m;
+    what = "the ground";
+  }
+  CrashRecord r;
+  r.vehicle = i;
+  r.with_kind = with_kind;
+  r.with = with;
+  r.physics_step = step;
+  r.time_s = now_s();
+  r.relative_speed_mps = v_rel.norm();
+  r.fcl_clearance_m = clearance;
+  r.bullet_distance_m = c.distance_m;
+  r.impulse_Ns = c.impulse_Ns;
+  r.position_W_m = a.position_W_m;
+  crashes.push_back(r);
+  char buf[160];
+  std::snprintf(buf, sizeof(buf), " at %.2f m/s (FCL clearance %.4f m): motors off, out of the mission",
+                r.relative_speed_mps, clearance);
+  RunEvent e;
+  e.physics_step = step;
+  e.time_s = r.time_s;
+  e.kind = RunEventKind::crash;
+  e.vehicle = i;
+  e.other = with;
+  e.other_kind = with_kind;
+  e.depth_m = std::max(0.0, -clearance);
+  e.relative_speed_mps = r.relative_speed_mps;
+  e.fcl_clearance_m = clearance;
+  e.detail = sc.vehicles[iu].name + " crashed into " + what + buf;
+  events.push_back(e);
+  // the vehicle is a wreck: no thrust, no commands, no plan, no more FCL pairs with obstacles
+  world.stop_motors(i);
+  ctrl->mark_lost(i);
+  gt->retire_vehicle(i);
+}
+
 void CoSimulation::Impl::frame() {
   if (!frame_hook) return;
   // frame k is due at the first step n with n·dt ≥ k/fps (integer schedule, no drift)
@@ -306,6 +405,7 @@ bool CoSimulation::Impl::do_step() {
     for (const auto& s : s0) poses.positions_W_m.push_back(s.position_W_m);
     gt->step(0, 0.0, poses, sc.physics_step_s);
     record_sample(s0);
+    pre_step = s0;
     frame();
   }
   if (step % sc.steps_per_tick == 0) on_tick(step / sc.steps_per_tick);
@@ -320,9 +420,11 @@ bool CoSimulation::Impl::do_step() {
   if (rep.status == geometry::StepStatus::bad_input)
     add_event(RunEventKind::notice, -1, "ground truth refused non-finite poses");
   record_collisions(rep);
+  if (solid) record_crashes();
   update_targets(states);
   if (step % sc.outputs.trajectory_every_steps == 0 || step == sc.total_steps)
     record_sample(states);
+  pre_step = std::move(states);
   frame();
   if (step < sc.total_steps) report_progress(false);
   if (step == sc.total_steps) finish();

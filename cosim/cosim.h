@@ -46,10 +46,12 @@ enum class RunEventKind {
   task,
   target_reached,  // a success-criterion vehicle came within tolerance of its target
   notice,          // something the loop refused or could not do (named in detail)
+  crash,           // solid world: a vehicle touched an obstacle, the ground or a vehicle in Bullet
+  vehicle_lost,    // the controller's answer to a crash (its group without the vehicle)
 };
 const char* to_string(RunEventKind kind);
 
-enum class CollisionWith { none, obstacle, vehicle };
+enum class CollisionWith { none, obstacle, vehicle, ground };
 const char* to_string(CollisionWith with);
 
 // One entry of events.jsonl.
@@ -59,9 +61,28 @@ struct RunEvent {
   RunEventKind kind = RunEventKind::notice;
   int vehicle = -1;  // −1: fleet-wide
   int other = -1;    // collisions: the obstacle index or the second vehicle; pop-ups: obstacle
-  CollisionWith other_kind = CollisionWith::none;  // collisions
+  CollisionWith other_kind = CollisionWith::none;  // collisions and crashes
   double depth_m = 0.0;  // collisions: penetration depth at the first sample
+  // crashes: |v_vehicle − v_other| and FCL's signed clearance of the pair (negative: penetration;
+  // the ground: z − r, exact) at the pose Bullet found the contact at (the start of the step)
+  double relative_speed_mps = 0.0;
+  double fcl_clearance_m = 0.0;
   std::string detail;
+};
+
+// One crash (solid world, docs/cosim.md "Crashes"): the first contact of a vehicle in Bullet. From
+// then on its motors are off, it falls, and it is out of the mission (the controller is told).
+struct CrashRecord {
+  int vehicle = -1;
+  CollisionWith with_kind = CollisionWith::none;
+  int with = -1;                  // obstacle index or the other vehicle; −1: the ground
+  int64_t physics_step = 0;       // the step whose solver answered the contact
+  double time_s = 0.0;            // its end
+  double relative_speed_mps = 0;  // at the contact pose (the step's start)
+  double fcl_clearance_m = 0;     // FCL at the contact pose (ground: z − r)
+  double bullet_distance_m = 0;   // Bullet's smallest contact distance (same pose)
+  double impulse_Ns = 0;          // the normal impulse Bullet's solver applied in the step
+  Eigen::Vector3d position_W_m = Eigen::Vector3d::Zero();  // the vehicle at the contact pose
 };
 
 struct SolveLogRow {
@@ -126,6 +147,7 @@ struct RunMetrics {
   double formation_error_rms_m = 0.0;
   double formation_error_max_m = 0.0;
   double formation_error_final_m = 0.0;  // mean over wingmen at the end
+  std::vector<CrashRecord> crashes;  // in order (solid world)
   std::vector<TargetResult> targets;
   bool all_targets_reached = true;
   int64_t solves = 0;

@@ -32,6 +32,12 @@ struct CoSimulation::Impl {
 
   std::vector<Eigen::Vector3d> commands_W;
   std::vector<bool> popup_detected;  // per obstacle, from the controller's events
+  // solid world: crashes (a vehicle's first contact in Bullet), the states each step started from
+  // (after kicks: the poses Bullet finds contacts at)
+  bool solid = true;
+  std::vector<bool> crashed;
+  std::vector<CrashRecord> crashes;
+  std::vector<sim::VehicleState> pre_step;
 
   // logs
   std::vector<TrajectorySample> trajectory;
@@ -74,6 +80,8 @@ struct CoSimulation::Impl {
   void on_tick(int64_t tick);
   void apply_kicks(int64_t tick);
   void record_collisions(const geometry::StepReport& rep);
+  void record_crashes();
+  void crash(int i, const sim::Contact& c, CollisionWith with_kind, int with);
   void frame();
   void report_progress(bool force);
   bool do_step();

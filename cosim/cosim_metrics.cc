@@ -53,8 +53,10 @@ void CoSimulation::Impl::update_targets(const std::vector<sim::VehicleState>& st
     const int i = sc.vehicle_index(r.vehicle);
     const double d =
         (states[static_cast<std::size_t>(i)].position_W_m.head(dims) - r.position_m).norm();
-    r.min_distance_m = std::min(r.min_distance_m, d);
     r.final_distance_m = d;
+    // a wreck reaches nothing: where it falls or slides is not the mission
+    if (crashed[static_cast<std::size_t>(i)]) continue;
+    r.min_distance_m = std::min(r.min_distance_m, d);
     if (!r.reached_s && d <= r.tolerance_m) {
       r.reached_s = now_s();
       char buf[200];
@@ -138,6 +140,7 @@ void CoSimulation::Impl::finish() {
   m.formation_error_rms_m = ferr_count ? std::sqrt(ferr_sq / static_cast<double>(ferr_count)) : 0.0;
   m.formation_error_max_m = ferr_max;
   m.formation_error_final_m = ferr_last;
+  m.crashes = crashes;
   m.targets = target_results;
   m.all_targets_reached = true;
   for (auto& t : m.targets) {
@@ -162,15 +165,37 @@ void CoSimulation::Impl::finish() {
     m.failures.push_back(std::to_string(m.collisions) + " FCL collision(s), none expected");
   if (sc.success.expect_collisions && m.collisions == 0)
     m.failures.push_back("a collision was expected, FCL reports none");
+  for (const auto& c : m.crashes)
+    if (!sc.success.expect_crashes) {
+      const std::string with =
+          c.with_kind == CollisionWith::obstacle
+              ? "obstacle '" + sc.obstacles[static_cast<std::size_t>(c.with)].name + "'"
+          : c.with_kind == CollisionWith::vehicle
+              ? "vehicle '" + sc.vehicles[static_cast<std::size_t>(c.with)].name + "'"
+              : std::string("the ground");
+      char buf[240];
+      std::snprintf(buf, sizeof(buf), "%s crashed into %s at %.2f s (%.2f m/s)",
+                    sc.vehicles[static_cast<std::size_t>(c.vehicle)].name.c_str(), with.c_str(),
+                    c.time_s, c.relative_speed_mps);
+      m.failures.push_back(buf);
+    }
+  if (sc.success.expect_crashes && m.crashes.empty())
+    m.failures.push_back("a crash was expected, none happened");
   if (!sc.success.expect_targets_reached && !m.targets.empty() && m.all_targets_reached)
     m.failures.push_back("the targets were expected NOT to be reached, but all were");
   for (const auto& t : m.targets)
     if (sc.success.expect_targets_reached && !t.reached_in_time) {
       char buf[200];
+      const int vi = sc.vehicle_index(t.vehicle);
+      const bool wreck = vi >= 0 && crashed[static_cast<std::size_t>(vi)];
       if (t.reached_s)
         std::snprintf(buf, sizeof(buf),
                       "%s reached its target at %.2f s, after the deadline %.2f s",
                       t.vehicle.c_str(), *t.reached_s, t.deadline_s);
+      else if (wreck)
+        std::snprintf(buf, sizeof(buf),
+                      "%s never came within %.3g m of its target (closest %.3f m): it crashed",
+                      t.vehicle.c_str(), t.tolerance_m, t.min_distance_m);
       else
         std::snprintf(buf, sizeof(buf),
                       "%s never came within %.3g m of its target (closest %.3f m)",

@@ -101,12 +101,33 @@ render::SceneSnapshot CoSimulation::Impl::make_snapshot() const {
     t.label = tree.group;
     s.targets.push_back(t);
   }
+  // crashes: a red cross where each happened (the wreck itself is drawn where Bullet has it)
+  std::string crashed_names;
+  for (std::size_t k = 0; k < crashes.size(); ++k) {
+    const std::string& name = sc.vehicles[static_cast<std::size_t>(crashes[k].vehicle)].name;
+    render::PointMarker pm;
+    pm.position_m = crashes[k].position_W_m;
+    pm.color = render::Rgba{0.9f, 0.0f, 0.0f, 1.0f};
+    pm.shape = render::MarkerShape::cross;
+    pm.size_px = 16.0;
+    s.points.push_back(pm);
+    render::TextLabel l;
+    l.anchor_m = crashes[k].position_W_m;
+    l.text = "crash: " + name;
+    l.color = pm.color;
+    l.offset_px = Eigen::Vector2d(-120.0, 14.0);  // up-left: clear of the wreck's own name
+    s.labels.push_back(l);
+    crashed_names += (crashed_names.empty() ? "" : ", ") + name;
+  }
   s.heads_up.time_s = now_s();
   s.heads_up.scenario = sc.name + (sc.variant.empty() ? "" : " [" + sc.variant + "]");
   s.heads_up.scheme = std::string(controller::to_string(sc.controller.scheme)) + " " +
                       ctrl->update_sequence().text();
   s.heads_up.collisions = static_cast<int>(collisions_so_far);
   s.heads_up.extra = last_infeasible_note;
+  if (!crashed_names.empty())
+    s.heads_up.extra += (s.heads_up.extra.empty() ? "" : "   ") + std::string("crashed: ") +
+                        crashed_names;
   s.framing_m = framing;
   s.ground_z_m = 0.0;
   return s;

@@ -1,6 +1,7 @@
 #include "cosim/run.h"
 
 #include <cerrno>
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -111,6 +112,16 @@ void write_kicks(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   }
 }
 
+// what a crash or a collision was with, by name ("ground" for the ground)
+std::string body_name(const Scenario& sc, CollisionWith kind, int index) {
+  if (kind == CollisionWith::obstacle && index >= 0 &&
+      index < static_cast<int>(sc.obstacles.size()))
+    return sc.obstacles[static_cast<std::size_t>(index)].name;
+  if (kind == CollisionWith::vehicle && index >= 0 && index < static_cast<int>(sc.vehicles.size()))
+    return sc.vehicles[static_cast<std::size_t>(index)].name;
+  return kind == CollisionWith::ground ? "ground" : "";
+}
+
 void write_events(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
   for (std::size_t r = from; r < sim.events().size(); ++r) {
@@ -126,6 +137,13 @@ void write_events(const CoSimulation& sim, std::FILE* f, std::size_t from) {
                                                           : sc.vehicles[e.other].name;
       j["with_kind"] = to_string(e.other_kind);
       j["depth_m"] = e.depth_m;
+    }
+    if (e.kind == RunEventKind::crash) {
+      j["with"] = body_name(sc, e.other_kind, e.other);
+      j["with_kind"] = to_string(e.other_kind);
+      j["relative_speed_mps"] = e.relative_speed_mps;
+      j["fcl_depth_m"] = e.depth_m;
+      j["fcl_clearance_m"] = e.fcl_clearance_m;
     }
     if (!e.detail.empty()) j["detail"] = e.detail;
     const std::string line =
@@ -268,6 +286,20 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m,
   if (sc.controller.robust) j["disturbance_set"] = sc.controller.w_description;
   j["success"] = m.success;
   j["failures"] = m.failures;
+  j["physics_obstacles"] = to_string(sc.obstacle_mode);
+  nlohmann::json crash_list = nlohmann::json::array();
+  for (const auto& c : m.crashes)
+    crash_list.push_back({{"vehicle", sc.vehicles[static_cast<std::size_t>(c.vehicle)].name},
+                          {"time_s", c.time_s},
+                          {"step", c.physics_step},
+                          {"with", body_name(sc, c.with_kind, c.with)},
+                          {"with_kind", to_string(c.with_kind)},
+                          {"relative_speed_mps", c.relative_speed_mps},
+                          {"fcl_depth_m", std::max(0.0, -c.fcl_clearance_m)},
+                          {"fcl_clearance_m", c.fcl_clearance_m},
+                          {"bullet_distance_m", c.bullet_distance_m},
+                          {"impulse_Ns", c.impulse_Ns}});
+  j["crashes"] = {{"count", m.crashes.size()}, {"list", crash_list}};
   j["collisions"] = {{"total", m.collisions},
                      {"vehicle_obstacle", m.vehicle_obstacle_collisions},
                      {"vehicle_vehicle", m.vehicle_vehicle_collisions},
@@ -398,6 +430,23 @@ render::FigureSpec figure_spec(const CoSimulation& sim) {
       std::snprintf(buf, sizeof(buf), "(%g, %g)", t.x(), t.y());
     ft.label = buf;
     spec.targets.push_back(ft);
+  }
+  // crashes: a red ring where the vehicle was when Bullet found the contact, named
+  for (const auto& c : sim.metrics().crashes) {
+    render::Circle ring;
+    ring.center_m = c.position_W_m;
+    ring.radius_m = 0.35;
+    ring.color = render::Rgba{0.9f, 0.0f, 0.0f, 1.0f};
+    ring.style = render::LineStyle::solid;
+    ring.width_px = 3.0;
+    spec.circles.push_back(ring);
+    render::TextLabel l;
+    l.anchor_m = c.position_W_m;
+    l.text = "crash: " + sc.vehicles[static_cast<std::size_t>(c.vehicle)].name + " - " +
+             body_name(sc, c.with_kind, c.with);
+    l.color = ring.color;
+    l.offset_px = Eigen::Vector2d(12.0, -20.0);
+    spec.labels.push_back(l);
   }
   // collisions as red crosses
   for (const auto& e : sim.events()) {

@@ -21,6 +21,10 @@ namespace skein::cosim {
 
 using detail::Reader;
 
+const char* to_string(ObstacleMode mode) {
+  return mode == ObstacleMode::solid ? "solid" : "ghost";
+}
+
 int Scenario::vehicle_index(const std::string& name) const {
   for (std::size_t i = 0; i < vehicles.size(); ++i)
     if (vehicles[i].name == name) return static_cast<int>(i);
@@ -52,6 +56,10 @@ void Loader::read_physics(Reader& root) {
     Reader p = root.child("physics");
     p.require_map();
     sc.physics_step_s = p.get_double("step_s", sc.physics_step_s, detail::in_range(1e-5, 0.05));
+    if (p.has("obstacles")) {
+      const std::string m = p.child("obstacles").as_choice({"solid", "ghost"});
+      sc.obstacle_mode = m == "solid" ? ObstacleMode::solid : ObstacleMode::ghost;
+    }
     p.finish();
   }
 }
@@ -197,6 +205,7 @@ void Loader::read_success(Reader& root) {
     }
   }
   sc.success.expect_collisions = r.get_bool("expect_collisions", false);
+  sc.success.expect_crashes = r.get_bool("expect_crashes", false);
   sc.success.expect_infeasible = r.get_bool("expect_infeasible", false);
   sc.success.expect_targets_reached = r.get_bool("expect_targets_reached", true);
   r.finish();

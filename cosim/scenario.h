@@ -86,9 +86,19 @@ struct TargetCriterion {
 struct SuccessCriteria {
   std::vector<TargetCriterion> targets;
   bool expect_collisions = false;      // false: zero FCL collisions expected
+  bool expect_crashes = false;         // false: no vehicle expected to crash (solid world)
   bool expect_infeasible = false;      // true: the run is expected to report infeasible solves
   bool expect_targets_reached = true;  // false: the targets are reported, and expected to be missed
 };
+
+// `physics.obstacles` (docs/sim.md "Solid world"): solid — obstacles are static Bullet bodies (the
+// same polytopes FCL and the controller use), the ground z = 0 is a plane, vehicles collide with
+// them and with each other, and a contact is a crash; ghost — nothing collides in Bullet (the
+// world before issue 13; FCL still measures everything), for analysis.
+enum class ObstacleMode { solid, ghost };
+const char* to_string(ObstacleMode mode);
+// The ground plane of a solid world (z up; the renderer's ground grid is drawn there too).
+inline constexpr double kGroundZ_m = 0.0;
 
 enum class CameraKind { top, perspective };
 struct OutputSettings {
@@ -112,6 +122,7 @@ struct Scenario {
   int dims = 2;  // 2: planar at altitude_m; 3: full 3D
   double altitude_m = 1.0;
   double physics_step_s = 0.0025;
+  ObstacleMode obstacle_mode = ObstacleMode::solid;  // physics.obstacles
   int64_t steps_per_tick = 40;  // tick_s / physics_step_s, exact (validated)
   double duration_s = 10.0;
   int64_t total_steps = 4000;  // duration_s / physics_step_s, rounded (validated exact)

@@ -29,6 +29,11 @@ std::string describe(const Scenario& s) {
     << ", duration " << s.duration_s << " s, physics step " << s.physics_step_s << " s ("
     << s.total_steps << " steps), tick " << s.controller.tick_s << " s (" << s.steps_per_tick
     << " steps)\n";
+  o << "  world: "
+    << (s.obstacle_mode == ObstacleMode::solid
+            ? "solid (obstacles, ground z = 0 and vehicles collide in Bullet; a contact is a crash)"
+            : "ghost (nothing collides in Bullet; FCL measures)")
+    << "\n";
   o << "  workspace " << fmt_vec(s.workspace_min_m) << " .. " << fmt_vec(s.workspace_max_m) << "\n";
   o << "  vehicles (" << s.vehicles.size() << "):\n";
   for (const auto& v : s.vehicles)

@@ -161,6 +161,24 @@ void Loader::read_vehicles(Reader& root) {
     v.controller.radius_m = v.radius_m + v.margin_m;
     sc.vehicles.push_back(v);
   }
+  // solid world: the ground is a body, and a vehicle touching it at the start would crash before
+  // the first tick. Every scenario starts in the air (there is no take-off phase), so that is the
+  // rule: the start must clear the ground by more than the vehicle's radius (docs/sim.md).
+  if (sc.obstacle_mode == ObstacleMode::solid)
+    for (std::size_t i = 0; i < sc.vehicles.size(); ++i) {
+      const auto& v = sc.vehicles[i];
+      const double clearance = v.position_m.z() - kGroundZ_m - v.radius_m;
+      if (clearance > 0) continue;
+      const std::string why = "vehicle '" + v.name + "' starts touching the ground (z = " +
+                              fmt(v.position_m.z()) + " m, radius " + fmt(v.radius_m) +
+                              " m: clearance " + fmt(clearance) +
+                              " m); with physics.obstacles: solid the ground z = " +
+                              fmt(kGroundZ_m) + " is a body, start above it (or use ghost)";
+      if (sc.dims == 3)
+        vs.at(i).child("position_m").fail(why);
+      else
+        detail::fail(origin, "altitude_m", why + ", got " + fmt(sc.altitude_m));
+    }
   // vehicles must not start overlapping each other
   for (std::size_t i = 0; i < sc.vehicles.size(); ++i)
     for (std::size_t j = i + 1; j < sc.vehicles.size(); ++j) {

@@ -212,6 +212,7 @@ struct GroundTruth::Impl {
   fcl::DynamicAABBTreeCollisionManagerd vehicle_tree, obstacle_tree;
 
   std::vector<PairState> pairs;  // vo pairs: v * no + o; vv pairs: nv * no + v * nv + w (v < w)
+  std::vector<bool> retired;     // retire_vehicle()
   std::vector<CollisionEvent> events;
 
   bool have_prev = false;
@@ -384,6 +385,7 @@ GroundTruth::GroundTruth(std::vector<ConvexPolytope> obstacles_W,
   }
   m.vehicle_tree.setup();
   m.pairs.resize(static_cast<std::size_t>(m.nv) * m.no + static_cast<std::size_t>(m.nv) * m.nv);
+  m.retired.assign(m.nv, false);
   m.prev_p.assign(m.nv, Eigen::Vector3d::Zero());
   m.cur_p = m.prev_p;
   m.prev_q.assign(m.nv, Eigen::Quaterniond::Identity());
@@ -475,6 +477,12 @@ StepReport GroundTruth::step(int64_t physics_step, double time_s, const VehicleP
   // 2. narrowphase at the end pose, 3. swept certificate over the step
   for (int k : m.candidates) {
     PairState& st = m.pairs[k];
+    if (const PairId id = m.pair_id(k);
+        m.retired[id.vehicle] &&
+        (id.kind == PairKind::vehicle_obstacle || m.retired[id.other])) {
+      st.in_contact = false;  // a wreck's pair: not evaluated (retire_vehicle)
+      continue;
+    }
     const double c1 = m.clearance_at(k, 1.0);
     ++rep.num_narrowphase_queries;
     if (std::isnan(c1)) {
@@ -596,6 +604,17 @@ double GroundTruth::vehicle_vehicle_clearance(int vehicle, const Eigen::Vector3d
   return body_clearance(m.vehicle_bodies[vehicle],
                         m.tf(p_W_m, Eigen::Quaterniond(R_WB).normalized()), m.vehicle_bodies[other],
                         m.tf(q_W_m, Eigen::Quaterniond(S_WC).normalized()));
+}
+
+void GroundTruth::retire_vehicle(int vehicle) {
+  if (vehicle < 0 || vehicle >= impl_->nv)
+    throw std::invalid_argument("GroundTruth::retire_vehicle: vehicle " + std::to_string(vehicle) +
+                                " out of range");
+  impl_->retired[vehicle] = true;
+}
+
+bool GroundTruth::is_retired(int vehicle) const {
+  return vehicle >= 0 && vehicle < impl_->nv && impl_->retired[vehicle];
 }
 
 const std::vector<CollisionEvent>& GroundTruth::events() const { return impl_->events; }

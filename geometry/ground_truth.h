@@ -138,6 +138,14 @@ class GroundTruth {
                                    const Eigen::Matrix3d& R_WB, int other,
                                    const Eigen::Vector3d& q_W_m, const Eigen::Matrix3d& S_WC) const;
 
+  // A vehicle out of the run (a wreck after a crash, docs/cosim.md): from the next step on its
+  // pairs with obstacles, and with other retired vehicles, are no longer evaluated (a wreck lying
+  // against a wall is no new collision); its pairs with vehicles that still fly are (flying into a
+  // wreck is one). Its minima so far are kept; an episode in progress ends. Throws
+  // std::invalid_argument for a bad index.
+  void retire_vehicle(int vehicle);
+  bool is_retired(int vehicle) const;
+
   // All contact episodes so far, in order of discovery (then pair order).
   const std::vector<CollisionEvent>& events() const;
   // One entry per pair that was ever within the broadphase (plus culled pairs as lower bounds),

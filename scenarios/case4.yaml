@@ -1,8 +1,10 @@
 # Case 4 of the paper (Sec. 6, Fig. 10): a small obstacle, not known in advance.
 # With a 0.3 s prediction step at 5 m/s the predicted points are 1.5 m apart, more than the
 # obstacle's 1.13 m diagonal, so point-wise avoidance (25) can place consecutive predicted points
-# on both sides of it: the leader flies through (FCL reports it). The spatial-horizon constraint
-# (27), |p_1 - p_0| <= H*, added once the obstacle is detected, prevents that.
+# on both sides of it: the leader flies into it (FCL reports the collision; in the solid world,
+# the default, the leader crashes into the pillar, falls and misses its target). The
+# spatial-horizon constraint (27), |p_1 - p_0| <= H*, added once the obstacle is detected,
+# prevents that.
 #
 # Numbers the paper leaves out, chosen here:
 #   - leader at (0, 0), wingmen at (0, -2) and (0, -4) (a line, spacing 2 m), sigma = (1, 2, 3);
@@ -66,10 +68,14 @@ variants:
     description: Spatial-horizon constraint (27) on — no collision expected
     controller.popup_constraint.enabled: true
   without_constraint:
-    description: Spatial-horizon constraint (27) off — the leader passes through the pillar (FCL collision expected)
+    description: Spatial-horizon constraint (27) off — the leader crashes into the pillar (FCL collision and crash expected)
     controller.popup_constraint.enabled: false
     # the paper's controller without (27): also without the hover terminal ingredient, whose box
     # rows on the last command would otherwise keep the leader off the pillar once detected
     # (measured 2026-12-16: 0 collisions with it on) and hide what (27) is for
     controller.terminal.hold_set: false
     success.expect_collisions: true
+    # the solid world (issue 13): the leader crashes into the pillar at 2.44 s and falls, so it
+    # never reaches its target; with physics.obstacles: ghost it passes through and does (3.50 s)
+    success.expect_crashes: true
+    success.expect_targets_reached: false

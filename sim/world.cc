@@ -3,8 +3,12 @@
 // Bullet stays in this file: sim/ links it PRIVATE and no public header includes it.
 #include <btBulletDynamicsCommon.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <sstream>
+#include <tuple>
 #include <stdexcept>
 #include <string>
 
@@ -22,6 +26,24 @@ std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t index) {
   return z ^ (z >> 31);
 }
 
+// Collision filter groups of a solid world (a world that is not solid adds its vehicles with
+// group 1 and mask 0: the broadphase never pairs them).
+constexpr int kVehicleGroup = 1 << 6;
+constexpr int kObstacleGroup = 1 << 7;
+constexpr int kGroundGroup = 1 << 8;
+
+// Contact materials of a solid world: no bounce; a wreck slides and comes to rest (the rolling
+// friction keeps a sphere from rolling away on the ground for ever).
+constexpr double kVehicleFriction = 0.8;
+constexpr double kVehicleRollingFriction = 0.1;
+constexpr double kObstacleFriction = 0.5;
+constexpr double kGroundFriction = 1.0;
+
+struct StaticBody {
+  std::unique_ptr<btCollisionShape> shape;
+  std::unique_ptr<btRigidBody> body;
+};
+
 struct Vehicle {
   QuadrotorParams params;
   Autopilot autopilot;
@@ -35,9 +57,22 @@ struct Vehicle {
   AutopilotOutput last_output;
   Eigen::Vector3d last_wind_W_N = Eigen::Vector3d::Zero();
   std::int64_t refused_steps = 0;
+  bool motors_stopped = false;
 };
 
 }  // namespace
+
+const char* to_string(ContactBody body) {
+  switch (body) {
+    case ContactBody::vehicle:
+      return "vehicle";
+    case ContactBody::obstacle:
+      return "obstacle";
+    case ContactBody::ground:
+      return "ground";
+  }
+  return "unknown";
+}
 
 void validate(const WorldParams& p) {
   if (!std::isfinite(p.physics_step_s) || !(p.physics_step_s > 0.0) || p.physics_step_s > 0.1) {
@@ -65,6 +100,9 @@ struct World::Impl {
   std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
   std::unique_ptr<btDiscreteDynamicsWorld> world;
   std::vector<std::unique_ptr<Vehicle>> vehicles;
+  std::vector<StaticBody> obstacles;
+  std::optional<StaticBody> ground;
+  std::vector<Contact> contacts;
 
   explicit Impl(const WorldParams& p) : params(p) {
     collision_config = std::make_unique<btDefaultCollisionConfiguration>();
@@ -78,7 +116,11 @@ struct World::Impl {
 
   ~Impl() {
     for (auto& v : vehicles) world->removeRigidBody(v->body.get());
+    for (auto& o : obstacles) world->removeRigidBody(o.body.get());
+    if (ground) world->removeRigidBody(ground->body.get());
     vehicles.clear();
+    obstacles.clear();
+    ground.reset();
     world.reset();
   }
 
@@ -106,9 +148,13 @@ struct World::Impl {
 
   // autopilot -> motor lag -> forces and torques on the body (Bullet integrates them afterwards)
   void drive(Vehicle& v) {
-    const VehicleState s = state_of(v);
-    v.last_output = v.autopilot.update(s, v.setpoint);
-    if (v.last_output.status == AutopilotStatus::refused_nan) ++v.refused_steps;
+    if (v.motors_stopped) {
+      v.last_output = AutopilotOutput{};  // every rotor commanded to 0: the motors spin down
+    } else {
+      const VehicleState s = state_of(v);
+      v.last_output = v.autopilot.update(s, v.setpoint);
+      if (v.last_output.status == AutopilotStatus::refused_nan) ++v.refused_steps;
+    }
     for (int i = 0; i < kRotorCount; ++i) {
       v.rotor_speed_radps[i] +=
           v.motor_blend * (v.last_output.rotor_speed_cmd_radps[i] - v.rotor_speed_radps[i]);
@@ -133,6 +179,55 @@ struct World::Impl {
     v.body->applyCentralForce(R * to_bt(drag_B));
     v.body->applyCentralForce(to_bt(v.last_wind_W_N));
   }
+
+  // The touching pairs after a step: Bullet's persistent manifolds, whose points were found (and
+  // their distances refreshed) at the start of the step and answered by the solver in it.
+  void collect_contacts() {
+    contacts.clear();
+    const int n = dispatcher->getNumManifolds();
+    for (int k = 0; k < n; ++k) {
+      const btPersistentManifold* mf = dispatcher->getManifoldByIndexInternal(k);
+      if (mf->getNumContacts() == 0) continue;
+      double dmin = std::numeric_limits<double>::infinity(), impulse = 0.0;
+      for (int p = 0; p < mf->getNumContacts(); ++p) {
+        const btManifoldPoint& pt = mf->getContactPoint(p);
+        dmin = std::min(dmin, static_cast<double>(pt.getDistance()));
+        impulse += pt.getAppliedImpulse();
+      }
+      if (!(dmin < 0.0 || impulse > 0.0)) continue;  // near, but neither touching nor pushed
+      const btCollisionObject* a = mf->getBody0();
+      const btCollisionObject* b = mf->getBody1();
+      if (a->getUserIndex2() != static_cast<int>(ContactBody::vehicle)) std::swap(a, b);
+      if (a->getUserIndex2() != static_cast<int>(ContactBody::vehicle)) continue;  // static pair
+      Contact c;
+      c.vehicle = a->getUserIndex();
+      c.other_kind = static_cast<ContactBody>(b->getUserIndex2());
+      c.other = b->getUserIndex();
+      if (c.other_kind == ContactBody::vehicle && c.other < c.vehicle) std::swap(c.vehicle, c.other);
+      c.distance_m = dmin;
+      c.impulse_Ns = impulse;
+      contacts.push_back(c);
+    }
+    // the manifolds' order is the pair cache's: sort for a documented, stable order
+    std::sort(contacts.begin(), contacts.end(), [](const Contact& x, const Contact& y) {
+      return std::tie(x.vehicle, x.other_kind, x.other) < std::tie(y.vehicle, y.other_kind, y.other);
+    });
+  }
+
+  void add_static(StaticBody&& sb, const btTransform& X_WB, int group, ContactBody kind, int index,
+                  double friction) {
+    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, sb.shape.get());
+    info.m_startWorldTransform = X_WB;
+    info.m_friction = friction;
+    sb.body = std::make_unique<btRigidBody>(info);
+    sb.body->setUserIndex(index);
+    sb.body->setUserIndex2(static_cast<int>(kind));
+    world->addRigidBody(sb.body.get(), group, kVehicleGroup);
+    if (kind == ContactBody::ground)
+      ground = std::move(sb);
+    else
+      obstacles.push_back(std::move(sb));
+  }
 };
 
 World::World(const WorldParams& params) {
@@ -144,12 +239,19 @@ World::World(World&&) noexcept = default;
 World& World::operator=(World&&) noexcept = default;
 
 int World::add_vehicle(const QuadrotorParams& vehicle, const AutopilotParams& autopilot,
-                       const Eigen::Vector3d& position_W_m, double yaw, const WindParams& wind) {
+                       const Eigen::Vector3d& position_W_m, double yaw, const WindParams& wind,
+                       double collision_radius_m) {
   validate(vehicle);
   validate(autopilot);
   validate(wind);
   if (!position_W_m.allFinite() || !std::isfinite(yaw)) {
     throw std::invalid_argument("sim::World::add_vehicle: position_W_m and yaw_rad must be finite");
+  }
+  if (!std::isfinite(collision_radius_m) || collision_radius_m < 0.0) {
+    std::ostringstream s;
+    s << "sim::World::add_vehicle: collision_radius_m = " << collision_radius_m
+      << ": must be finite and >= 0 (0: the bounding radius)";
+    throw std::invalid_argument(s.str());
   }
   const double g = impl_->params.gravity_mps2;
   if (g > 0.0 && !(thrust_to_weight(vehicle, g) > 1.0)) {
@@ -184,9 +286,11 @@ int World::add_vehicle(const QuadrotorParams& vehicle, const AutopilotParams& au
   for (int i = 0; i < kRotorCount; ++i) v->rotor_B_m[i] = rotor_position_B_m(vehicle, i);
   v->rotor_speed_radps.fill(hover_rotor_speed_radps(vehicle, g));
 
-  // The shape only gives the body an AABB; the mask 0 below means no pair is ever formed, so there
-  // is no collision response: FCL in geometry/ is the ground truth for collisions.
-  v->shape = std::make_unique<btSphereShape>(bounding_radius_m(vehicle));
+  // Solid world: the sphere is the vehicle's collision body (the FCL sphere when the caller passes
+  // its radius). Otherwise it only gives the body an AABB: the mask 0 below means no pair is ever
+  // formed, so there is no collision response.
+  v->shape = std::make_unique<btSphereShape>(
+      collision_radius_m > 0.0 ? collision_radius_m : bounding_radius_m(vehicle));
   const Eigen::Vector3d J = vehicle.inertia_B_kgm2.diagonal();
   btTransform X_WB;
   X_WB.setIdentity();
@@ -203,10 +307,70 @@ int World::add_vehicle(const QuadrotorParams& vehicle, const AutopilotParams& au
   v->body->setActivationState(DISABLE_DEACTIVATION);
   // The w x J w term, integrated implicitly by Bullet (its default, made explicit here).
   v->body->setFlags(BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY);
-  impl_->world->addRigidBody(v->body.get(), /*group=*/1, /*mask=*/0);
+  v->body->setUserIndex(index);
+  v->body->setUserIndex2(static_cast<int>(ContactBody::vehicle));
+  if (impl_->params.solid) {
+    v->body->setFriction(kVehicleFriction);
+    v->body->setRollingFriction(kVehicleRollingFriction);
+    v->body->setSpinningFriction(kVehicleRollingFriction);
+    impl_->world->addRigidBody(v->body.get(), kVehicleGroup,
+                               kVehicleGroup | kObstacleGroup | kGroundGroup);
+  } else {
+    impl_->world->addRigidBody(v->body.get(), /*group=*/1, /*mask=*/0);
+  }
   impl_->vehicles.push_back(std::move(v));
   return index;
 }
+
+int World::add_obstacle(const std::vector<Eigen::Vector3d>& vertices_W_m) {
+  if (vertices_W_m.size() < 4) {
+    throw std::invalid_argument("sim::World::add_obstacle: " +
+                                std::to_string(vertices_W_m.size()) +
+                                " vertices; a convex obstacle needs at least 4");
+  }
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < vertices_W_m.size(); ++k) {
+    if (!vertices_W_m[k].allFinite()) {
+      throw std::invalid_argument("sim::World::add_obstacle: vertex " + std::to_string(k) +
+                                  " is not finite");
+    }
+    centroid += vertices_W_m[k];
+  }
+  centroid /= static_cast<double>(vertices_W_m.size());
+  // the hull about its centroid (Bullet's GJK works in the shape's frame), no margin: the body is
+  // exactly the polytope that FCL and the controller use
+  auto hull = std::make_unique<btConvexHullShape>();
+  for (const auto& p : vertices_W_m) hull->addPoint(to_bt(p - centroid), false);
+  hull->recalcLocalAabb();
+  hull->setMargin(0.0);
+  btTransform X_WB;
+  X_WB.setIdentity();
+  X_WB.setOrigin(to_bt(centroid));
+  const int index = static_cast<int>(impl_->obstacles.size());
+  StaticBody sb;
+  sb.shape = std::move(hull);
+  impl_->add_static(std::move(sb), X_WB, kObstacleGroup, ContactBody::obstacle, index,
+                    kObstacleFriction);
+  return index;
+}
+
+void World::add_ground(double z_m) {
+  if (impl_->ground) throw std::logic_error("sim::World::add_ground: the world has a ground");
+  if (!std::isfinite(z_m))
+    throw std::invalid_argument("sim::World::add_ground: z_m must be finite");
+  StaticBody sb;
+  sb.shape = std::make_unique<btStaticPlaneShape>(btVector3(0.0, 0.0, 1.0), z_m);
+  btTransform X;
+  X.setIdentity();
+  impl_->add_static(std::move(sb), X, kGroundGroup, ContactBody::ground, -1, kGroundFriction);
+}
+
+int World::obstacle_count() const { return static_cast<int>(impl_->obstacles.size()); }
+bool World::has_ground() const { return impl_->ground.has_value(); }
+
+void World::stop_motors(int vehicle) { impl_->at(vehicle).motors_stopped = true; }
+bool World::motors_stopped(int vehicle) const { return impl_->at(vehicle).motors_stopped; }
+const std::vector<Contact>& World::contacts() const { return impl_->contacts; }
 
 void World::set_setpoint(int vehicle, const Setpoint& setpoint) {
   impl_->at(vehicle).setpoint = setpoint;
@@ -230,6 +394,7 @@ void World::step() {
   // no interpolation), then clears the applied forces.
   impl_->bullet_steps += impl_->world->stepSimulation(impl_->params.physics_step_s, 0);
   ++impl_->steps;
+  if (impl_->params.solid) impl_->collect_contacts();
 }
 
 void World::step(std::int64_t count) {
