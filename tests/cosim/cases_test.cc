@@ -103,8 +103,13 @@ TEST(Case4, WithoutTheSpatialHorizonTheLeaderHitsThePillar) {
   Scenario without = load("case4.yaml", "without_constraint");
   CoSimulation sim(without);
   RunMetrics m = sim.run();
-  EXPECT_GE(collisions_between(sim, "leader", "pillar"), 1)
-      << "FCL should report the leader passing through";
+  EXPECT_GE(collisions_between(sim, "leader", "pillar"), 1) << "FCL should report the leader in it";
+  // the solid world: it crashes there, falls and never reaches its target (what the file expects)
+  ASSERT_EQ(m.crashes.size(), 1u);
+  EXPECT_EQ(without.vehicles[static_cast<std::size_t>(m.crashes[0].vehicle)].name, "leader");
+  EXPECT_EQ(m.crashes[0].with_kind, CollisionWith::obstacle);
+  EXPECT_EQ(without.obstacles[static_cast<std::size_t>(m.crashes[0].with)].name, "pillar");
+  EXPECT_FALSE(m.all_targets_reached);
   EXPECT_TRUE(m.success) << failures(m);
 }
 
