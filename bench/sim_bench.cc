@@ -1,9 +1,11 @@
 // Vehicle-steps per second of sim::World: N quadrotors, each with its PD autopilot in the loop,
 // motors, drag and wind, stepped at 400 Hz on one thread. Target (issue 2): >= 300 000
-// vehicle-steps/s at 10 vehicles. Results and the command: docs/benchmarks/sim.md.
+// vehicle-steps/s at 10 vehicles. Results and the command: docs/benchmarks/sim.md; the solid
+// world's effects (BM_WorldStepSolid, issue 13): docs/benchmarks.md 2026-12-16.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <vector>
 
 #include "sim/world.h"
 
@@ -54,6 +56,69 @@ void BM_WorldStep(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()) * n, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_WorldStep)->Arg(1)->Arg(10)->Arg(100)->Unit(benchmark::kMicrosecond);
+
+// The solid world's cost (issue 13), same fleet and motion as BM_WorldStep. range(1) says which
+// effects are on:
+//   0 ghost            the world as before issue 13 (nothing collides; obstacles are FCL's only)
+//   1 solid            vehicles collide with each other (broadphase pairs, contact collection)
+//   2 solid + ground   the ground plane: its box covers every vehicle, so every vehicle is
+//                      narrowphased against it every step
+//   3 solid + walls    two static walls whose bounding boxes cover the whole fleet (diagonal
+//                      slabs along x + y = -1.6 and -2.6, >= 0.7 m from every vehicle): every
+//                      vehicle is narrowphased against both every step, the worst case
+//   4 solid + walls + ground   everything (what `physics.obstacles: solid` builds)
+// Nothing touches (counter "contacts" = 0), so the trajectories are those of 0 bit for bit.
+void BM_WorldStepSolid(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int effects = static_cast<int>(state.range(1));
+  WorldParams params{1.0 / 400.0, 9.81, 1};
+  params.solid = effects >= 1;
+  World world(params);
+  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
+  if (effects == 3 || effects == 4) {
+    for (double k : {-1.6, -2.6}) {
+      const double t = side + 2.0;  // the slab runs from (k + t, -t) to (k - t, t), 0.2 m thick
+      std::vector<Eigen::Vector3d> slab;
+      for (double z : {0.0, 3.0})
+        for (double e : {0.0, -0.2}) {
+          slab.emplace_back(k + e + t, -t, z);
+          slab.emplace_back(k + e - t, t, z);
+        }
+      world.add_obstacle(slab);
+    }
+  }
+  if (effects == 2 || effects == 4) world.add_ground(0.0);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d p(i % side, i / side, 1.0);
+    world.add_vehicle(QuadrotorParams{}, AutopilotParams{}, p, 0.0, WindParams{0.002, 0.5});
+    Setpoint sp;
+    sp.position_W_m = p + Eigen::Vector3d(1.0, -0.5, 0.3);
+    sp.yaw_rad = 0.5;
+    world.set_setpoint(i, sp);
+  }
+  std::int64_t steps = 0, contacts = 0;
+  for (auto _ : state) {
+    world.step();
+    ++steps;
+    contacts += static_cast<std::int64_t>(world.contacts().size());
+    if (steps % 1600 == 0) {
+      for (int i = 0; i < n; ++i) {
+        Setpoint sp = world.setpoint(i);
+        sp.position_W_m.x() += (steps / 1600) % 2 == 0 ? 1.0 : -1.0;
+        world.set_setpoint(i, sp);
+      }
+    }
+  }
+  benchmark::DoNotOptimize(world.state(0));
+  state.SetItemsProcessed(state.iterations() * n);
+  state.counters["vehicle_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * n, benchmark::Counter::kIsRate);
+  state.counters["contacts"] = static_cast<double>(contacts);
+}
+BENCHMARK(BM_WorldStepSolid)
+    ->ArgsProduct({{10, 100}, {0, 1, 2, 3, 4}})
+    ->ArgNames({"vehicles", "effects"})
+    ->Unit(benchmark::kMicrosecond);
 
 // The autopilot alone (one update), for the share of the step it takes.
 void BM_AutopilotUpdate(benchmark::State& state) {

@@ -23,8 +23,10 @@
 #   - the robust variant ends every plan in a hover box (b = 1.61 m, `skein monodromy`), so the
 #     wingman's slot is 4 m below the leader (d_safe + 2b = 3.72 m; `skein check` refuses 3 m);
 #   - duration 24 s; tolerance 1.0 m; deadlines 9 s / 23 s.
-# The vehicles do not collide with obstacles in Bullet (FCL is the ground truth, not a wall), so
-# "the nominal controller hits the wall" shows here as FCL collisions and infeasible solves.
+# The world is solid (physics.obstacles defaults to solid): the walls are Bullet bodies, so when a
+# kick pushes the nominal leader into wall 1 it crashes there, falls and misses both targets (seed
+# 4, for one: docs/results.md "Case 3 nominal in the solid world"); FCL reports the collision too.
+# With --set physics.obstacles=ghost it flies through the wall as before.
 name: case3
 description: Leader + wingman (3 m in y) visit two targets past obstacles under bounded position kicks; robust vs nominal
 dims: 2

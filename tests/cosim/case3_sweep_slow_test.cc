@@ -26,7 +26,7 @@ const fs::path kRepo = SKEIN_SOURCE_DIR;
 
 struct SeedResult {
   int seed = 0;
-  long long infeasible = 0, collisions = 0;
+  long long infeasible = 0, collisions = 0, crashes = 0;
   bool targets = false;
   double t1 = -1.0, t2 = -1.0;
 };
@@ -48,6 +48,7 @@ std::vector<SeedResult> sweep(const std::string& variant, int n) {
       r.seed = seed;
       r.infeasible = m.infeasible_solves;
       r.collisions = m.collisions;
+      r.crashes = static_cast<long long>(m.crashes.size());
       r.targets = m.all_targets_reached;
       if (m.targets.size() == 2) {
         r.t1 = m.targets[0].reached_s.value_or(-1.0);
@@ -71,22 +72,24 @@ TEST(Case3Sweep, RobustCleanOnSeeds1To200NominalIsNot) {
   for (const auto& r : robust) {
     EXPECT_EQ(r.infeasible, 0) << "robust seed " << r.seed;
     EXPECT_EQ(r.collisions, 0) << "robust seed " << r.seed;
+    EXPECT_EQ(r.crashes, 0) << "robust seed " << r.seed;  // the solid world (the default)
     EXPECT_TRUE(r.targets) << "robust seed " << r.seed;
     if (r.infeasible || r.collisions || !r.targets) ++r_bad;
     t1_max = std::max(t1_max, r.t1);
     t2_max = std::max(t2_max, r.t2);
   }
   const auto nominal = sweep("nominal", kSeeds);
-  int n_bad = 0, n_coll = 0, n_inf = 0;
+  int n_bad = 0, n_coll = 0, n_inf = 0, n_crash = 0;
   for (const auto& r : nominal) {
     n_coll += r.collisions > 0;
+    n_crash += r.crashes > 0;
     n_inf += r.infeasible > 0;
     n_bad += r.collisions > 0 || r.infeasible > 0 || !r.targets;
   }
   std::printf(
       "case3 seeds 1-%d: robust %d not clean (latest targets %.3f s, %.3f s); nominal %d "
-      "collide, %d infeasible, %d not clean\n",
-      kSeeds, r_bad, t1_max, t2_max, n_coll, n_inf, n_bad);
+      "collide, %d crash, %d infeasible, %d not clean\n",
+      kSeeds, r_bad, t1_max, t2_max, n_coll, n_crash, n_inf, n_bad);
   EXPECT_GT(n_bad, 0) << "the nominal controller was clean on every seed: no contrast";
 }
 
