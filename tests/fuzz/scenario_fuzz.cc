@@ -69,7 +69,8 @@ SplitInput split_input(std::string_view in) {
 }
 
 // The loader's documented results (cosim/scenario.h): counts are exact ratios, the horizon is in
-// the range the loader enforces (1..50), the timeline is sorted and inside the run.
+// the range the loader enforces (1..50), the timeline is sorted and inside the run, a solid world's
+// vehicles start clear of the ground.
 void check_loaded(const skein::cosim::Scenario& sc) {
   auto fail = [&](const std::string& what) {
     throw std::logic_error("loaded scenario breaks an invariant: " + what);
@@ -86,6 +87,11 @@ void check_loaded(const skein::cosim::Scenario& sc) {
     fail("total_steps = " + std::to_string(sc.total_steps) + " is not duration_s / physics_step_s");
   if (sc.controller.horizon < 1 || sc.controller.horizon > 50)
     fail("controller.horizon = " + std::to_string(sc.controller.horizon));
+  // a solid world never starts a vehicle touching the ground (docs/sim.md "Solid world")
+  if (sc.obstacle_mode == skein::cosim::ObstacleMode::solid)
+    for (const auto& v : sc.vehicles)
+      if (!(v.position_m.z() - skein::cosim::kGroundZ_m - v.radius_m > 0))
+        fail("vehicle '" + v.name + "' starts touching the ground in a solid world");
   int64_t last = 0;
   for (const auto& t : sc.controller.timeline) {
     if (t.tick < last || t.tick * sc.steps_per_tick > sc.total_steps)
