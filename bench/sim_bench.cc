@@ -66,7 +66,10 @@ BENCHMARK(BM_WorldStep)->Arg(1)->Arg(10)->Arg(100)->Unit(benchmark::kMicrosecond
 //   3 solid + walls    two static walls whose bounding boxes cover the whole fleet (diagonal
 //                      slabs along x + y = -1.6 and -2.6, >= 0.7 m from every vehicle): every
 //                      vehicle is narrowphased against both every step, the worst case
-//   4 solid + walls + ground   everything (what `physics.obstacles: solid` builds)
+//   4 solid + walls + ground   everything, worst case
+//   5 solid + ground + two axis-aligned walls along the fleet's outer rows, 0.25 m from them
+//                      (case 3's walls run 0.3 m beside the straight paths): what a scene with
+//                      obstacles costs while no vehicle is within Bullet's bounding-box margin
 // Nothing touches (counter "contacts" = 0), so the trajectories are those of 0 bit for bit.
 void BM_WorldStepSolid(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
@@ -87,7 +90,19 @@ void BM_WorldStepSolid(benchmark::State& state) {
       world.add_obstacle(slab);
     }
   }
-  if (effects == 2 || effects == 4) world.add_ground(0.0);
+  if (effects == 5) {
+    // the rows fly y in [row - 0.5, row]: walls at y in [side - 0.75, side - 0.55] and
+    // [-0.75, -0.95], 3 m tall, as long as the fleet's x range
+    auto wall = [&](double y0, double y1) {
+      std::vector<Eigen::Vector3d> v;
+      for (int k = 0; k < 8; ++k)
+        v.emplace_back(k & 1 ? side + 1.0 : -1.0, k & 2 ? y1 : y0, k & 4 ? 3.0 : 0.0);
+      world.add_obstacle(v);
+    };
+    wall(side - 0.75, side - 0.55);
+    wall(-0.95, -0.75);
+  }
+  if (effects == 2 || effects == 4 || effects == 5) world.add_ground(0.0);
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d p(i % side, i / side, 1.0);
     world.add_vehicle(QuadrotorParams{}, AutopilotParams{}, p, 0.0, WindParams{0.002, 0.5});
@@ -116,7 +131,7 @@ void BM_WorldStepSolid(benchmark::State& state) {
   state.counters["contacts"] = static_cast<double>(contacts);
 }
 BENCHMARK(BM_WorldStepSolid)
-    ->ArgsProduct({{10, 100}, {0, 1, 2, 3, 4}})
+    ->ArgsProduct({{10, 100}, {0, 1, 2, 3, 4, 5}})
     ->ArgNames({"vehicles", "effects"})
     ->Unit(benchmark::kMicrosecond);
 
