@@ -96,11 +96,9 @@ void print_run_result(const Scenario& sc, const RunResult& r) {
           .c_str());
   for (const auto& c : m.crashes) {
     const std::string with =
-        c.with_kind == CollisionWith::obstacle
-            ? sc.obstacles[static_cast<std::size_t>(c.with)].name
-        : c.with_kind == CollisionWith::vehicle
-            ? sc.vehicles[static_cast<std::size_t>(c.with)].name
-            : std::string("the ground");
+        c.with_kind == CollisionWith::obstacle ? sc.obstacles[static_cast<std::size_t>(c.with)].name
+        : c.with_kind == CollisionWith::vehicle ? sc.vehicles[static_cast<std::size_t>(c.with)].name
+                                                : std::string("the ground");
     std::printf("  crash: %s into %s at %.2f s, %.2f m/s (FCL depth %.4f m)\n",
                 sc.vehicles[static_cast<std::size_t>(c.vehicle)].name.c_str(), with.c_str(),
                 c.time_s, c.relative_speed_mps, std::max(0.0, -c.fcl_clearance_m));

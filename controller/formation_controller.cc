@@ -198,7 +198,8 @@ void FormationControllerImpl::direct_guidance(int64_t tick,
                                               const std::vector<Eigen::VectorXd>& positions,
                                               TickOutput& out) {
   for (int i = 0; i < m; ++i)
-    if (!lost[static_cast<size_t>(i)]) detect_popups(i, tick, positions[static_cast<size_t>(i)], out);
+    if (!lost[static_cast<size_t>(i)])
+      detect_popups(i, tick, positions[static_cast<size_t>(i)], out);
   for (const FormationTree& tree : tasks.formation()) {
     const int L = tree.leader;
     const auto& v = vehicles[static_cast<size_t>(L)];

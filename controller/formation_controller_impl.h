@@ -97,7 +97,7 @@ class FormationControllerImpl {
   std::vector<std::vector<DisjunctionChoice>> choices;
   std::vector<std::vector<bool>> known;  // vehicle × obstacle (pop-ups)
   std::vector<std::vector<int>> neighbour_sets;
-  std::vector<bool> lost;                        // mark_lost()
+  std::vector<bool> lost;                               // mark_lost()
   std::vector<std::pair<int, std::string>> lost_notes;  // vehicle_lost events for the next tick
   std::map<std::tuple<int, int, std::vector<int64_t>, std::vector<double>>, Ingredients> cache;
 

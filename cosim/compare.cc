@@ -73,11 +73,13 @@ CompareResult run_compare(const std::vector<CompareEntry>& entries, const Compar
 
   // the table
   std::ostringstream md, csv;
-  csv << "label,scenario,variant,scheme,robust,success,crashes,collisions,max_penetration_m,min_clearance_"
+  csv << "label,scenario,variant,scheme,robust,success,crashes,collisions,max_penetration_m,min_"
+         "clearance_"
          "vv_m,"
          "min_clearance_vo_m,infeasible_solves,solves,targets_reached_s,formation_error_mean_m,"
          "formation_error_max_m,solve_median_ms,solve_p99_ms,real_time_factor,trajectory_hash\n";
-  md << "| run | scheme | success | crashes | collisions | min clearance v-v (m) | min clearance v-obst (m) "
+  md << "| run | scheme | success | crashes | collisions | min clearance v-v (m) | min clearance "
+        "v-obst (m) "
         "| "
         "infeasible / solves | targets reached (s) | formation error mean / max (m) | solve median "
         "/ p99 (ms) | "
@@ -88,8 +90,7 @@ CompareResult run_compare(const std::vector<CompareEntry>& entries, const Compar
     csv << res.labels[i] << "," << sc.name << "," << sc.variant << ","
         << controller::to_string(sc.controller.scheme) << "," << (sc.controller.robust ? 1 : 0)
         << "," << (m.success ? 1 : 0) << "," << m.crashes.size() << "," << m.collisions << ","
-        << f3(m.max_penetration_m)
-        << "," << f3(m.min_clearance_vehicle_vehicle_m) << ","
+        << f3(m.max_penetration_m) << "," << f3(m.min_clearance_vehicle_vehicle_m) << ","
         << f3(m.min_clearance_vehicle_obstacle_m) << "," << m.infeasible_solves << "," << m.solves
         << "," << targets_text(m) << "," << f3(m.formation_error_mean_m) << ","
         << f3(m.formation_error_max_m) << "," << f3(1e3 * m.solve_time_median_s) << ","

@@ -342,7 +342,8 @@ void CoSimulation::Impl::crash(int i, const sim::Contact& c, CollisionWith with_
   r.position_W_m = a.position_W_m;
   crashes.push_back(r);
   char buf[160];
-  std::snprintf(buf, sizeof(buf), " at %.2f m/s (FCL clearance %.4f m): motors off, out of the mission",
+  std::snprintf(buf, sizeof(buf),
+                " at %.2f m/s (FCL clearance %.4f m): motors off, out of the mission",
                 r.relative_speed_mps, clearance);
   RunEvent e;
   e.physics_step = step;

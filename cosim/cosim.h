@@ -147,7 +147,7 @@ struct RunMetrics {
   double formation_error_rms_m = 0.0;
   double formation_error_max_m = 0.0;
   double formation_error_final_m = 0.0;  // mean over wingmen at the end
-  std::vector<CrashRecord> crashes;  // in order (solid world)
+  std::vector<CrashRecord> crashes;      // in order (solid world)
   std::vector<TargetResult> targets;
   bool all_targets_reached = true;
   int64_t solves = 0;

@@ -126,8 +126,8 @@ render::SceneSnapshot CoSimulation::Impl::make_snapshot() const {
   s.heads_up.collisions = static_cast<int>(collisions_so_far);
   s.heads_up.extra = last_infeasible_note;
   if (!crashed_names.empty())
-    s.heads_up.extra += (s.heads_up.extra.empty() ? "" : "   ") + std::string("crashed: ") +
-                        crashed_names;
+    s.heads_up.extra +=
+        (s.heads_up.extra.empty() ? "" : "   ") + std::string("crashed: ") + crashed_names;
   s.framing_m = framing;
   s.ground_z_m = 0.0;
   return s;

@@ -1,7 +1,7 @@
 #include "cosim/run.h"
 
-#include <cerrno>
 #include <algorithm>
+#include <cerrno>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>

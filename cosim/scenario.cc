@@ -21,9 +21,7 @@ namespace skein::cosim {
 
 using detail::Reader;
 
-const char* to_string(ObstacleMode mode) {
-  return mode == ObstacleMode::solid ? "solid" : "ghost";
-}
+const char* to_string(ObstacleMode mode) { return mode == ObstacleMode::solid ? "solid" : "ghost"; }
 
 int Scenario::vehicle_index(const std::string& name) const {
   for (std::size_t i = 0; i < vehicles.size(); ++i)

@@ -123,7 +123,7 @@ struct Scenario {
   double altitude_m = 1.0;
   double physics_step_s = 0.0025;
   ObstacleMode obstacle_mode = ObstacleMode::solid;  // physics.obstacles
-  int64_t steps_per_tick = 40;  // tick_s / physics_step_s, exact (validated)
+  int64_t steps_per_tick = 40;                       // tick_s / physics_step_s, exact (validated)
   double duration_s = 10.0;
   int64_t total_steps = 4000;  // duration_s / physics_step_s, rounded (validated exact)
   Eigen::Vector3d workspace_min_m = Eigen::Vector3d::Constant(-100);

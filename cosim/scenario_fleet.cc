@@ -169,11 +169,11 @@ void Loader::read_vehicles(Reader& root) {
       const auto& v = sc.vehicles[i];
       const double clearance = v.position_m.z() - kGroundZ_m - v.radius_m;
       if (clearance > 0) continue;
-      const std::string why = "vehicle '" + v.name + "' starts touching the ground (z = " +
-                              fmt(v.position_m.z()) + " m, radius " + fmt(v.radius_m) +
-                              " m: clearance " + fmt(clearance) +
-                              " m); with physics.obstacles: solid the ground z = " +
-                              fmt(kGroundZ_m) + " is a body, start above it (or use ghost)";
+      const std::string why =
+          "vehicle '" + v.name + "' starts touching the ground (z = " + fmt(v.position_m.z()) +
+          " m, radius " + fmt(v.radius_m) + " m: clearance " + fmt(clearance) +
+          " m); with physics.obstacles: solid the ground z = " + fmt(kGroundZ_m) +
+          " is a body, start above it (or use ghost)";
       if (sc.dims == 3)
         vs.at(i).child("position_m").fail(why);
       else

@@ -478,8 +478,7 @@ StepReport GroundTruth::step(int64_t physics_step, double time_s, const VehicleP
   for (int k : m.candidates) {
     PairState& st = m.pairs[k];
     if (const PairId id = m.pair_id(k);
-        m.retired[id.vehicle] &&
-        (id.kind == PairKind::vehicle_obstacle || m.retired[id.other])) {
+        m.retired[id.vehicle] && (id.kind == PairKind::vehicle_obstacle || m.retired[id.other])) {
       st.in_contact = false;  // a wreck's pair: not evaluated (retire_vehicle)
       continue;
     }

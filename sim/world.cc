@@ -8,9 +8,9 @@
 #include <limits>
 #include <optional>
 #include <sstream>
-#include <tuple>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 namespace skein::sim {
 namespace {
@@ -203,14 +203,16 @@ struct World::Impl {
       c.vehicle = a->getUserIndex();
       c.other_kind = static_cast<ContactBody>(b->getUserIndex2());
       c.other = b->getUserIndex();
-      if (c.other_kind == ContactBody::vehicle && c.other < c.vehicle) std::swap(c.vehicle, c.other);
+      if (c.other_kind == ContactBody::vehicle && c.other < c.vehicle)
+        std::swap(c.vehicle, c.other);
       c.distance_m = dmin;
       c.impulse_Ns = impulse;
       contacts.push_back(c);
     }
     // the manifolds' order is the pair cache's: sort for a documented, stable order
     std::sort(contacts.begin(), contacts.end(), [](const Contact& x, const Contact& y) {
-      return std::tie(x.vehicle, x.other_kind, x.other) < std::tie(y.vehicle, y.other_kind, y.other);
+      return std::tie(x.vehicle, x.other_kind, x.other) <
+             std::tie(y.vehicle, y.other_kind, y.other);
     });
   }
 
@@ -289,8 +291,8 @@ int World::add_vehicle(const QuadrotorParams& vehicle, const AutopilotParams& au
   // Solid world: the sphere is the vehicle's collision body (the FCL sphere when the caller passes
   // its radius). Otherwise it only gives the body an AABB: the mask 0 below means no pair is ever
   // formed, so there is no collision response.
-  v->shape = std::make_unique<btSphereShape>(
-      collision_radius_m > 0.0 ? collision_radius_m : bounding_radius_m(vehicle));
+  v->shape = std::make_unique<btSphereShape>(collision_radius_m > 0.0 ? collision_radius_m
+                                                                      : bounding_radius_m(vehicle));
   const Eigen::Vector3d J = vehicle.inertia_B_kgm2.diagonal();
   btTransform X_WB;
   X_WB.setIdentity();
@@ -324,8 +326,7 @@ int World::add_vehicle(const QuadrotorParams& vehicle, const AutopilotParams& au
 
 int World::add_obstacle(const std::vector<Eigen::Vector3d>& vertices_W_m) {
   if (vertices_W_m.size() < 4) {
-    throw std::invalid_argument("sim::World::add_obstacle: " +
-                                std::to_string(vertices_W_m.size()) +
+    throw std::invalid_argument("sim::World::add_obstacle: " + std::to_string(vertices_W_m.size()) +
                                 " vertices; a convex obstacle needs at least 4");
   }
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();

@@ -48,9 +48,9 @@ const char* to_string(ContactBody body);
 struct Contact {
   int vehicle = -1;  // vehicle index (the smaller one of a vehicle-vehicle pair)
   ContactBody other_kind = ContactBody::obstacle;
-  int other = -1;          // obstacle index (add_obstacle order), the second vehicle, -1: ground
-  double distance_m = 0;   // Bullet's smallest signed distance over the pair's contact points
-  double impulse_Ns = 0;   // normal impulse Bullet's solver applied to the pair in the step
+  int other = -1;         // obstacle index (add_obstacle order), the second vehicle, -1: ground
+  double distance_m = 0;  // Bullet's smallest signed distance over the pair's contact points
+  double impulse_Ns = 0;  // normal impulse Bullet's solver applied to the pair in the step
   friend bool operator==(const Contact&, const Contact&) = default;
 };
 

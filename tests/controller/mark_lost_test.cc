@@ -61,8 +61,8 @@ TEST(RemoveVehicle, ALostLeaderIsReplacedByTheFirstRemainingMemberSlotsKept) {
   EXPECT_TRUE(near(t.target_m, vec2(20, 0)));  // the group's target
   EXPECT_EQ(t.members.front(), 1);
   for (int v : {2, 3, 4})  // slots relative to the new leader = the old slots' differences
-    EXPECT_TRUE(near(t.offset_from_leader(v), full.offset_from_leader(v) - full.offset_from_leader(1),
-                     1e-12))
+    EXPECT_TRUE(near(t.offset_from_leader(v),
+                     full.offset_from_leader(v) - full.offset_from_leader(1), 1e-12))
         << v;
   EXPECT_EQ(t.parent_of(3), 1);  // 3 followed 1 before, still does
   EXPECT_EQ(t.parent_of(2), 1);  // 2 followed the lost leader: now the new one
@@ -71,8 +71,10 @@ TEST(RemoveVehicle, ALostLeaderIsReplacedByTheFirstRemainingMemberSlotsKept) {
   tm.remove_vehicle(1);
   const FormationTree& u = tm.formation()[0];
   EXPECT_EQ(u.leader, 2);
-  EXPECT_TRUE(near(u.offset_from_leader(3), full.offset_from_leader(3) - full.offset_from_leader(2)));
-  EXPECT_TRUE(near(u.offset_from_leader(4), full.offset_from_leader(4) - full.offset_from_leader(2)));
+  EXPECT_TRUE(
+      near(u.offset_from_leader(3), full.offset_from_leader(3) - full.offset_from_leader(2)));
+  EXPECT_TRUE(
+      near(u.offset_from_leader(4), full.offset_from_leader(4) - full.offset_from_leader(2)));
 }
 
 TEST(RemoveVehicle, AGroupWithNobodyLeftIsGoneAndTheTimelineStillApplies) {

@@ -65,8 +65,8 @@ constexpr int kScanSeeds = 30;
 std::optional<int> first_colliding_nominal_seed() {
   static const std::optional<int> seed = []() -> std::optional<int> {
     for (int s = 1; s <= kScanSeeds; ++s) {
-      CoSimulation sim(load("case3.yaml", "nominal", "ghost", {"disturbances.seed=" +
-                                                                std::to_string(s)}));
+      CoSimulation sim(
+          load("case3.yaml", "nominal", "ghost", {"disturbances.seed=" + std::to_string(s)}));
       if (sim.run().vehicle_obstacle_collisions > 0) return s;
     }
     return std::nullopt;
@@ -84,12 +84,16 @@ TEST(SolidWorld, EqualsGhostBitForBitWhileNothingTouches) {
     std::string file, variant;
     bool must_not_crash;
   };
-  const std::vector<Run> runs = {
-      {"case1.yaml", "", true},           {"case2.yaml", "", true},
-      {"case5.yaml", "multiplexed", true}, {"case5.yaml", "simultaneous", true},
-      {"case3.yaml", "robust", false},    {"case3.yaml", "nominal", false},
-      {"case4.yaml", "with_constraint", false}, {"case4.yaml", "without_constraint", false},
-      {"case6.yaml", "", false},          {"fleet10.yaml", "", false}};
+  const std::vector<Run> runs = {{"case1.yaml", "", true},
+                                 {"case2.yaml", "", true},
+                                 {"case5.yaml", "multiplexed", true},
+                                 {"case5.yaml", "simultaneous", true},
+                                 {"case3.yaml", "robust", false},
+                                 {"case3.yaml", "nominal", false},
+                                 {"case4.yaml", "with_constraint", false},
+                                 {"case4.yaml", "without_constraint", false},
+                                 {"case6.yaml", "", false},
+                                 {"fleet10.yaml", "", false}};
   int compared_whole = 0, compared_until_crash = 0;
   for (const auto& r : runs) {
     SCOPED_TRACE(r.file + " " + r.variant);
@@ -221,8 +225,8 @@ TEST(RunOutputs, ACrashIsInTheEventsAndTheSummaryAndEveryFileIsWritten) {
   EXPECT_FALSE(j["success"].get<bool>());
   bool failure_says_crash = false;
   for (const auto& f : j["failures"])
-    failure_says_crash |= f.get<std::string>().find("leader crashed into obstacle 'wall1'") !=
-                          std::string::npos;
+    failure_says_crash |=
+        f.get<std::string>().find("leader crashed into obstacle 'wall1'") != std::string::npos;
   EXPECT_TRUE(failure_says_crash) << j["failures"].dump();
   EXPECT_TRUE(j.contains("collisions"));  // the FCL fields stay
   EXPECT_TRUE(j.contains("trajectory_hash"));

@@ -64,8 +64,8 @@ TEST(SolidWorld, WithoutContactIsBitIdenticalToGhost) {
   // a diagonal slab along x − y = 2.4: its axis-aligned box holds the vehicles' end points, the
   // slab itself stays ≥ 0.24 m from their paths
   const std::vector<Eigen::Vector3d> slab = {{2.0, -0.4, 0.0}, {2.2, -0.4, 0.0}, {3.5, 1.1, 0.0},
-                                             {3.7, 1.1, 0.0}, {2.0, -0.4, 3.0}, {2.2, -0.4, 3.0},
-                                             {3.5, 1.1, 3.0}, {3.7, 1.1, 3.0}};
+                                             {3.7, 1.1, 0.0},  {2.0, -0.4, 3.0}, {2.2, -0.4, 3.0},
+                                             {3.5, 1.1, 3.0},  {3.7, 1.1, 3.0}};
   solid.add_obstacle(slab);
   solid.add_obstacle(box({5.0, -1.0, 0.0}, {6.0, 1.0, 3.0}));  // never reached
   solid.add_ground(0.0);
@@ -88,10 +88,10 @@ TEST(SolidWorld, WithoutContactIsBitIdenticalToGhost) {
     solid.step();
     ASSERT_TRUE(solid.contacts().empty()) << "step " << k;
     for (int i = 0; i < 2; ++i)
-      ASSERT_EQ(bytes_of(ghost.state(i)), bytes_of(solid.state(i))) << "vehicle " << i << " step "
-                                                                     << k;
-    closest_vv = std::min(closest_vv,
-                          (solid.state(0).position_W_m - solid.state(1).position_W_m).norm());
+      ASSERT_EQ(bytes_of(ghost.state(i)), bytes_of(solid.state(i)))
+          << "vehicle " << i << " step " << k;
+    closest_vv =
+        std::min(closest_vv, (solid.state(0).position_W_m - solid.state(1).position_W_m).norm());
   }
   EXPECT_LT(closest_vv, 0.2);  // they did fly close together
   EXPECT_EQ(solid.obstacle_count(), 2);
@@ -223,9 +223,9 @@ TEST(SolidWorld, RejectsBadInputs) {
   EXPECT_THROW(w.add_ground(std::numeric_limits<double>::infinity()), std::invalid_argument);
   w.add_ground(0.0);
   EXPECT_THROW(w.add_ground(0.0), std::logic_error);
-  EXPECT_THROW(w.add_vehicle(QuadrotorParams{}, AutopilotParams{}, Eigen::Vector3d(0, 0, 1), 0.0,
-                             {}, -0.1),
-               std::invalid_argument);
+  EXPECT_THROW(
+      w.add_vehicle(QuadrotorParams{}, AutopilotParams{}, Eigen::Vector3d(0, 0, 1), 0.0, {}, -0.1),
+      std::invalid_argument);
   EXPECT_THROW(w.stop_motors(0), std::out_of_range);
   EXPECT_THROW(w.motors_stopped(3), std::out_of_range);
   EXPECT_EQ(to_string(ContactBody::ground), std::string("ground"));
