@@ -1,5 +1,6 @@
 #include "cosim/run.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cinttypes>
 #include <cmath>
@@ -111,6 +112,16 @@ void write_kicks(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   }
 }
 
+// what a crash or a collision was with, by name ("ground" for the ground)
+std::string body_name(const Scenario& sc, CollisionWith kind, int index) {
+  if (kind == CollisionWith::obstacle && index >= 0 &&
+      index < static_cast<int>(sc.obstacles.size()))
+    return sc.obstacles[static_cast<std::size_t>(index)].name;
+  if (kind == CollisionWith::vehicle && index >= 0 && index < static_cast<int>(sc.vehicles.size()))
+    return sc.vehicles[static_cast<std::size_t>(index)].name;
+  return kind == CollisionWith::ground ? "ground" : "";
+}
+
 void write_events(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
   for (std::size_t r = from; r < sim.events().size(); ++r) {
@@ -126,6 +137,13 @@ void write_events(const CoSimulation& sim, std::FILE* f, std::size_t from) {
                                                           : sc.vehicles[e.other].name;
       j["with_kind"] = to_string(e.other_kind);
       j["depth_m"] = e.depth_m;
+    }
+    if (e.kind == RunEventKind::crash) {
+      j["with"] = body_name(sc, e.other_kind, e.other);
+      j["with_kind"] = to_string(e.other_kind);
+      j["relative_speed_mps"] = e.relative_speed_mps;
+      j["fcl_depth_m"] = e.depth_m;
+      j["fcl_clearance_m"] = e.fcl_clearance_m;
     }
     if (!e.detail.empty()) j["detail"] = e.detail;
     const std::string line =
@@ -268,6 +286,20 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m,
   if (sc.controller.robust) j["disturbance_set"] = sc.controller.w_description;
   j["success"] = m.success;
   j["failures"] = m.failures;
+  j["physics_obstacles"] = to_string(sc.obstacle_mode);
+  nlohmann::json crash_list = nlohmann::json::array();
+  for (const auto& c : m.crashes)
+    crash_list.push_back({{"vehicle", sc.vehicles[static_cast<std::size_t>(c.vehicle)].name},
+                          {"time_s", c.time_s},
+                          {"step", c.physics_step},
+                          {"with", body_name(sc, c.with_kind, c.with)},
+                          {"with_kind", to_string(c.with_kind)},
+                          {"relative_speed_mps", c.relative_speed_mps},
+                          {"fcl_depth_m", std::max(0.0, -c.fcl_clearance_m)},
+                          {"fcl_clearance_m", c.fcl_clearance_m},
+                          {"bullet_distance_m", c.bullet_distance_m},
+                          {"impulse_Ns", c.impulse_Ns}});
+  j["crashes"] = {{"count", m.crashes.size()}, {"list", crash_list}};
   j["collisions"] = {{"total", m.collisions},
                      {"vehicle_obstacle", m.vehicle_obstacle_collisions},
                      {"vehicle_vehicle", m.vehicle_vehicle_collisions},
@@ -460,6 +492,18 @@ render::FigureSpec figure_spec(const CoSimulation& sim,
         }
       }
     }
+  }
+  // crashes (the solid world): a red triangle where Bullet found the contact, named; a mark, so
+  // that compare overlays show each variant's own
+  for (const auto& c : sim.metrics().crashes) {
+    render::FigureMark mk;
+    mk.position_m = c.position_W_m;
+    mk.color = render::Rgba{0.9f, 0.0f, 0.0f, 1.0f};
+    mk.shape = render::MarkerShape::triangle;
+    mk.size_px = 15.0;
+    mk.text = "crash: " + sc.vehicles[static_cast<std::size_t>(c.vehicle)].name + " - " +
+              body_name(sc, c.with_kind, c.with) + " " + seconds_text(c.time_s);
+    spec.marks.push_back(mk);
   }
   spec.snapshots = snapshots;
   // task events (at the fleet's first vehicle), arrivals (diamonds) and collisions (red crosses)

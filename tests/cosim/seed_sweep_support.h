@@ -1,6 +1,6 @@
 // Seed sweeps for the slow tests (case3_sweep_slow_test.cc, cases_sweep_slow_test.cc): run
 // seeds [1, n] of one scenario file and variant on up to 2 threads, Bullet physics and FCL as in
-// `skein run`, and keep per seed what the population claims are about (collisions, infeasible
+// `skein run`, and keep per seed what the population claims are about (collisions, crashes, infeasible
 // solves, targets and their reach times). `skein sweep` (docs/sweep.md) is the command-line equivalent.
 #pragma once
 
@@ -21,6 +21,7 @@ namespace skein::cosim::testing {
 struct SeedResult {
   int seed = 0;
   long long infeasible = 0, collisions = 0;
+  long long crashes = 0;          // vehicles that hit something in the solid world
   bool targets = false;           // every success target reached
   std::vector<double> reached_s;  // per target, -1 = not reached
 };
@@ -43,6 +44,7 @@ inline std::vector<SeedResult> sweep_seeds(const std::filesystem::path& file,
       r.seed = seed;
       r.infeasible = m.infeasible_solves;
       r.collisions = m.collisions;
+      r.crashes = static_cast<long long>(m.crashes.size());
       r.targets = m.all_targets_reached;
       for (const auto& t : m.targets) r.reached_s.push_back(t.reached_s.value_or(-1.0));
       out[static_cast<size_t>(seed - 1)] = r;
