@@ -98,7 +98,7 @@ struct IdentifyReport {
   bool kicks_in_scenario = false;  // the scenario had kicks (switched off for the identification)
   double wind_max_force_N = 0.0;
   bool robust = false;
-  double w_bar_max_m = 0.0;  // the largest entry of the controller's W bounds (kick or residual)
+  double w_bar_max_m = 0.0;   // the largest entry of the controller's W bounds (kick or residual)
   std::string w_description;  // the controller's W in words (ControllerConfig::w_description)
   std::vector<IdentifiedVehicle> vehicles;
   // the run

@@ -236,8 +236,7 @@ void Loader::read_outputs(Reader& root) {
     Reader t = r.child("snapshots_s");
     std::vector<double> v = t.as_doubles(0, 20);
     for (double x : v)
-      if (!(x >= 0.0 && x <= sc.duration_s))
-        t.fail("every time must be in [0, duration_s]");
+      if (!(x >= 0.0 && x <= sc.duration_s)) t.fail("every time must be in [0, duration_s]");
     std::sort(v.begin(), v.end());
     o.snapshots_s = v;
   }

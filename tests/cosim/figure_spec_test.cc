@@ -78,8 +78,10 @@ TEST(FigureSpec, DefaultsAndRefusals) {
   LoadOptions none;
   none.overrides = {"outputs.snapshots_s=[]", "outputs.time_marks_s=0"};
   EXPECT_TRUE(snapshot_times(load_scenario(kRepo / "scenarios/case2.yaml", none)).empty());
-  EXPECT_NE(load_error({"outputs.snapshots_s=[-1]"}).find("outputs.snapshots_s"), std::string::npos);
+  EXPECT_NE(load_error({"outputs.snapshots_s=[-1]"}).find("outputs.snapshots_s"),
+            std::string::npos);
   EXPECT_NE(load_error({"outputs.snapshots_s=[40]"}).find("[0, duration_s]"), std::string::npos);
   EXPECT_NE(load_error({"outputs.snapshots_s=7"}).find("outputs.snapshots_s"), std::string::npos);
-  EXPECT_NE(load_error({"outputs.time_marks_s=-2"}).find("outputs.time_marks_s"), std::string::npos);
+  EXPECT_NE(load_error({"outputs.time_marks_s=-2"}).find("outputs.time_marks_s"),
+            std::string::npos);
 }

@@ -1,7 +1,8 @@
 // Seed sweeps for the slow tests (case3_sweep_slow_test.cc, cases_sweep_slow_test.cc): run
 // seeds [1, n] of one scenario file and variant on up to 2 threads, Bullet physics and FCL as in
-// `skein run`, and keep per seed what the population claims are about (collisions, crashes, infeasible
-// solves, targets and their reach times). `skein sweep` (docs/sweep.md) is the command-line equivalent.
+// `skein run`, and keep per seed what the population claims are about (collisions, crashes,
+// infeasible solves, targets and their reach times). `skein sweep` (docs/sweep.md) is the
+// command-line equivalent.
 #pragma once
 
 #include <algorithm>

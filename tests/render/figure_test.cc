@@ -249,7 +249,6 @@ TEST(Figure, BadInputIsRejectedByField) {
   EXPECT_THROW(render_figure(r, h), std::invalid_argument);
 }
 
-
 // The paper's snapshots: at a given time the vehicles as discs joined by the formation's links,
 // with the time written; marks (time ticks, events) in their colours.
 TEST(Figure, SnapshotsAndMarksAreDrawnAndChecked) {
@@ -262,7 +261,8 @@ TEST(Figure, SnapshotsAndMarksAreDrawnAndChecked) {
   sn.links = {{{1, 0}}, {{2, 0}}};
   f.snapshots.push_back(sn);
   const Rgba teal{0.0f, 0.55f, 0.55f, 1};
-  f.marks.push_back(FigureMark{Eigen::Vector3d(20, 5, 1), teal, MarkerShape::diamond, 30.0, "arrival 9 s"});
+  f.marks.push_back(
+      FigureMark{Eigen::Vector3d(20, 5, 1), teal, MarkerShape::diamond, 30.0, "arrival 9 s"});
   Renderer r(RendererOptions{.width_px = 64, .height_px = 64});
   const Image with = render_figure(r, f);
   FigureSpec plain = example_figure();
@@ -302,8 +302,9 @@ TEST(Figure, CompareCarriesEachVariantsSnapshotsAndMarks) {
   sn.colors = {Rgba{}};
   FigureMark time{Eigen::Vector3d(1, 0, 1), Rgba{}, MarkerShape::disc, 5.0, "2 s",
                   FigureMark::Role::time};
-  FigureMark arrive{Eigen::Vector3d(2, 0, 1), Rgba{}, MarkerShape::diamond, 9.0,
-                    "leader arrives 2.7 s", FigureMark::Role::event};
+  FigureMark arrive{Eigen::Vector3d(2, 0, 1), Rgba{},
+                    MarkerShape::diamond,     9.0,
+                    "leader arrives 2.7 s",   FigureMark::Role::event};
   CompareVariant a{"multiplexed", LineStyle::solid, {}, {sn}, {time, arrive}};
   CompareVariant b{"simultaneous", LineStyle::dashed, {}, {sn}, {time, arrive}};
   const FigureSpec cmp = compare_figure(base, {a, b});
@@ -327,7 +328,8 @@ TEST(Figure, ChartsScaleEachAxisOnItsOwn) {
   const Rgba blue{0.1f, 0.3f, 0.9f, 1};
   // a rising line corner to corner: on a chart it spans the plot's diagonal; with equal axes
   // the 0.2-wide x range would make it a near-vertical sliver
-  f.trajectories.push_back(Trajectory{"rate", blue, {{0.1, 0, 0}, {0.3, 1, 0}}, LineStyle::solid, 4.0});
+  f.trajectories.push_back(
+      Trajectory{"rate", blue, {{0.1, 0, 0}, {0.3, 1, 0}}, LineStyle::solid, 4.0});
   f.width_px = 800;
   f.height_px = 600;
   Renderer r(RendererOptions{.width_px = 64, .height_px = 64});
@@ -352,11 +354,11 @@ TEST(Figure, SideViewShowsHeight) {
   const FigureSpec s = side_view(f);
   EXPECT_EQ(s.y_label, "Z position (m)");
   EXPECT_TRUE((s.marks.back().position_m - Eigen::Vector3d(1, 3, -2)).norm() < 1e-12);
-  EXPECT_TRUE((s.trajectories[0].positions_m[0] -
-               Eigen::Vector3d(f.trajectories[0].positions_m[0].x(),
-                               f.trajectories[0].positions_m[0].z(),
-                               -f.trajectories[0].positions_m[0].y()))
-                  .norm() < 1e-12);
+  EXPECT_TRUE(
+      (s.trajectories[0].positions_m[0] - Eigen::Vector3d(f.trajectories[0].positions_m[0].x(),
+                                                          f.trajectories[0].positions_m[0].z(),
+                                                          -f.trajectories[0].positions_m[0].y()))
+          .norm() < 1e-12);
   EXPECT_NEAR(s.obstacles[0].pose.R_WB.determinant(), 1.0, 1e-12);
   Renderer r(RendererOptions{.width_px = 64, .height_px = 64});
   EXPECT_NO_THROW(render_figure(r, s));
