@@ -74,7 +74,7 @@ std::string csv_cell(const std::string& s) {
 // A run's summary as the numbers the report counts.
 struct RunFacts {
   bool finished = false;
-  bool collided = false, infeasible = false, missed = false;
+  bool collided = false, crashed = false, infeasible = false, missed = false;
   double clearance = NAN;  // min over vehicle-obstacle and vehicle-vehicle pairs
   bool clearance_exact = true;
   std::vector<double> target_s;  // per target, NAN if not reached
@@ -98,6 +98,7 @@ RunFacts facts(const RunRecord& r) {
   const json j = json::parse(r.summary_json);
   f.finished = true;
   f.collided = num(j, "collisions", "total") > 0;
+  f.crashed = num(j, "crashes", "count") > 0;  // the solid world (summary.json "crashes")
   f.infeasible = num(j, "solves", "infeasible") > 0;
   f.missed = j.contains("all_targets_reached") && !j["all_targets_reached"].get<bool>();
   const double vo = num(j, "min_clearance", "vehicle_obstacle_m"),
@@ -143,7 +144,8 @@ std::string rate_cell(long k, long n) {
 struct Group {
   std::string label;  // "robust" or "robust, key=v"
   int variant = 0, grid_point = 0;
-  long runs = 0, finished = 0, collided = 0, infeasible = 0, missed = 0, not_finished = 0;
+  long runs = 0, finished = 0, collided = 0, crashed = 0, infeasible = 0, missed = 0,
+       not_finished = 0;
   std::vector<double> clearance;
   bool clearance_bound = false;  // some value is a lower bound (never within the broadphase cutoff)
   std::vector<std::vector<double>> target_s;
@@ -280,6 +282,7 @@ std::string write_report(const SweepSpec& spec, const std::vector<RunRecord>& re
     }
     ++G.finished;
     G.collided += f.collided;
+    G.crashed += f.crashed;
     G.infeasible += f.infeasible;
     G.missed += f.missed;
     if (std::isfinite(f.clearance)) {
@@ -320,15 +323,16 @@ std::string write_report(const SweepSpec& spec, const std::vector<RunRecord>& re
     md << "- wall time of this invocation: " << fmt(info.wall_s, "%.1f") << " s\n";
   md << "\nCounts are runs; the rate follows with its 95 % Wilson interval. Collision: FCL "
         "reported "
-        "a contact; infeasible: at least one MPC solve had no feasible point; missed: a success "
+        "a contact; crash: a vehicle hit something in the solid world and fell; infeasible: at "
+        "least one MPC solve had no feasible point; missed: a success "
         "target not reached by its deadline. Not finished: the run errored, crashed or timed out "
         "(its record holds why) and is left out of the rates.\n\n";
-  md << "| variant | runs | collision | infeasible solve | missed target | not finished |\n"
-        "|---|---|---|---|---|---|\n";
+  md << "| variant | runs | collision | crash | infeasible solve | missed target | not finished "
+        "|\n|---|---|---|---|---|---|---|\n";
   for (const auto& G : groups)
     md << "| " << G.label << " | " << G.runs << " | " << rate_cell(G.collided, G.finished) << " | "
-       << rate_cell(G.infeasible, G.finished) << " | " << rate_cell(G.missed, G.finished) << " | "
-       << G.not_finished << " |\n";
+       << rate_cell(G.crashed, G.finished) << " | " << rate_cell(G.infeasible, G.finished) << " | "
+       << rate_cell(G.missed, G.finished) << " | " << G.not_finished << " |\n";
   md << "\n| variant | clearance min / p1 / median (m) | time to target (median / max, s) | "
         "real-time factor (median) |\n|---|---|---|---|\n";
   for (const auto& G : groups) {

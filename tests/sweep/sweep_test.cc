@@ -270,7 +270,8 @@ TEST(SweepCli, TimedOutRunsAreRecordedAndTheSweepGoesOn) {
   const std::string csv = read(d / "t" / "sweep.csv");
   EXPECT_NE(csv.find("robust.g0.s1,robust,1,timed_out"), std::string::npos) << csv;
   EXPECT_NE(csv.find("robust.g0.s2,robust,2,timed_out"), std::string::npos) << csv;
-  EXPECT_NE(read(d / "t" / "sweep.md").find("| robust | 2 | – | – | – | 2 |"), std::string::npos)
+  EXPECT_NE(read(d / "t" / "sweep.md").find("| robust | 2 | – | – | – | – | 2 |"),
+            std::string::npos)
       << read(d / "t" / "sweep.md");
   EXPECT_TRUE(fs::exists(d / "t" / "kept" / "robust.g0.s1")) << "failing runs are kept";
   fs::remove_all(d);
