@@ -2,6 +2,9 @@
 #pragma once
 
 #include <cmath>
+#include <vector>
+
+#include "sim/autopilot.h"
 
 namespace skein::sim::testing {
 
@@ -20,6 +23,21 @@ inline double model_step_response(double k_p, double k_d, double t) {
     return 1.0 - (s2 * std::exp(s1 * t) - s1 * std::exp(s2 * t)) / (s2 - s1);
   }
   return 1.0 - std::exp(-sigma * t) * (1.0 + sigma * t);  // critically damped
+}
+
+// Raw bytes of everything in a state, for bit-identity checks.
+inline std::vector<unsigned char> bytes_of(const VehicleState& s) {
+  std::vector<unsigned char> b;
+  auto put = [&](const double* d, int n) {
+    const auto* c = reinterpret_cast<const unsigned char*>(d);
+    b.insert(b.end(), c, c + sizeof(double) * n);
+  };
+  put(s.position_W_m.data(), 3);
+  put(s.q_WB.coeffs().data(), 4);
+  put(s.velocity_W_mps.data(), 3);
+  put(s.angular_velocity_B_radps.data(), 3);
+  put(s.rotor_speed_radps.data(), 4);
+  return b;
 }
 
 }  // namespace skein::sim::testing

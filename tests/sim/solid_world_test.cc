@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "sim/world.h"
+#include "tests/sim/sim_test_support.h"
 
 namespace skein::sim {
 namespace {
@@ -18,19 +19,7 @@ namespace {
 constexpr double kG = 9.81;
 constexpr int kStepsPerSecond = 400;
 
-std::vector<unsigned char> bytes_of(const VehicleState& s) {
-  std::vector<unsigned char> b;
-  auto put = [&](const double* d, int n) {
-    const auto* c = reinterpret_cast<const unsigned char*>(d);
-    b.insert(b.end(), c, c + sizeof(double) * n);
-  };
-  put(s.position_W_m.data(), 3);
-  put(s.q_WB.coeffs().data(), 4);
-  put(s.velocity_W_mps.data(), 3);
-  put(s.angular_velocity_B_radps.data(), 3);
-  put(s.rotor_speed_radps.data(), 4);
-  return b;
-}
+using testing::bytes_of;
 
 // the 8 corners of the axis-aligned box [lo, hi]
 std::vector<Eigen::Vector3d> box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {

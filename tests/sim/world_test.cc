@@ -26,20 +26,7 @@ double total_thrust_N(const QuadrotorParams& q, const VehicleState& s) {
   return t;
 }
 
-// Raw bytes of everything in a state, for bit-identity checks.
-std::vector<unsigned char> bytes_of(const VehicleState& s) {
-  std::vector<unsigned char> b;
-  auto put = [&](const double* d, int n) {
-    const auto* c = reinterpret_cast<const unsigned char*>(d);
-    b.insert(b.end(), c, c + sizeof(double) * n);
-  };
-  put(s.position_W_m.data(), 3);
-  put(s.q_WB.coeffs().data(), 4);
-  put(s.velocity_W_mps.data(), 3);
-  put(s.angular_velocity_B_radps.data(), 3);
-  put(s.rotor_speed_radps.data(), 4);
-  return b;
-}
+using testing::bytes_of;
 
 TEST(World, CountsTimeInIntegerStepsAndBulletTakesExactlyOneStepEach) {
   World world;
