@@ -64,6 +64,51 @@ if(SKEIN_WITH_BONMIN)
 endif()
 message(STATUS "skein: Bonmin reference backend: ${SKEIN_HAVE_BONMIN}")
 
+# The Python package (python/, docs/python.md): optional, built when pybind11 and Python 3 with its
+# headers are found (scripts/setup.sh installs both: pybind11-dev, python3-dev, python3-numpy).
+# Not in the fuzz and sanitizer builds: an ASan extension needs libasan preloaded into python3,
+# and neither job runs the `python` label.
+option(SKEIN_WITH_PYTHON "Build the Python package when pybind11 and Python 3 are found" ON)
+set(SKEIN_HAVE_PYTHON OFF)
+if(SKEIN_WITH_PYTHON AND NOT SKEIN_FUZZ AND NOT SKEIN_SANITIZE)
+  # The interpreter: -DPython3_EXECUTABLE=... if given, else the python3 on PATH if it has numpy,
+  # else Debian's own /usr/bin/python3 (the one python3-numpy and python3-pytest install into; a
+  # pyenv or other python3 first on PATH often has neither).
+  if(NOT Python3_EXECUTABLE)
+    find_program(SKEIN_PATH_PYTHON3 python3)
+    foreach(candidate ${SKEIN_PATH_PYTHON3} /usr/bin/python3)
+      if(EXISTS ${candidate})
+        execute_process(COMMAND ${candidate} -c "import numpy" RESULT_VARIABLE rc
+          OUTPUT_QUIET ERROR_QUIET)
+        if(rc EQUAL 0)
+          set(Python3_EXECUTABLE ${candidate} CACHE FILEPATH "Python for the skein package")
+          break()
+        endif()
+      endif()
+    endforeach()
+  endif()
+  find_package(Python3 3.8 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 2.6 CONFIG QUIET)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(SKEIN_HAVE_PYTHON ON)
+    # the extension module is a shared object linking the static libraries: they are compiled
+    # position-independent, without semantic interposition (nothing interposes our symbols, and
+    # it keeps -fPIC from blocking inlining in the hot loops)
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fno-semantic-interposition>)
+    endif()
+  endif()
+endif()
+if(SKEIN_HAVE_PYTHON)
+  message(STATUS "skein: Python package: ON (${Python3_EXECUTABLE}, pybind11 ${pybind11_VERSION})")
+else()
+  message(STATUS "skein: Python package: OFF (needs pybind11-dev, python3-dev and python3-numpy)")
+endif()
+
 include(GNUInstallDirs)
 include(cmake/skein.cmake)
 include(cmake/lint.cmake)
@@ -77,6 +122,9 @@ add_subdirectory(render)
 add_subdirectory(cosim)
 add_subdirectory(sweep)
 add_subdirectory(app)
+if(SKEIN_HAVE_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(SKEIN_BUILD_TESTS)
   enable_testing()

@@ -376,29 +376,7 @@ int main(int argc, char** argv) {
       lo.variant = chk_variant;
       lo.overrides = chk_sets;
       lo.allow_long = chk_allow_long;
-      Scenario sc = load_scenario(chk_file, lo);
-      // what `run` would refuse at start-up (the controller's checks of the initial state, e.g.
-      // hover boxes that W makes too large for the spacing) is refused here first, per variant
-      {
-        std::vector<std::string> to_build{lo.variant};
-        if (lo.variant.empty())
-          for (const auto& v : sc.variant_names) to_build.push_back(v);
-        for (const auto& v : to_build) {
-          LoadOptions lv = lo;
-          lv.variant = v;
-          Scenario sv = v == lo.variant ? sc : load_scenario(chk_file, lv);
-          try {
-            CoSimulation probe(sv);
-          } catch (const std::invalid_argument& e) {
-            throw std::invalid_argument(std::string(e.what()) +
-                                        (v.empty() ? "" : " (variant '" + v + "')"));
-          }
-        }
-      }
-      std::printf("%s", describe(sc).c_str());
-      for (const auto& note : sc.notes) std::printf("note: %s\n", note.c_str());
-      std::printf("OK: %s and its %zu variant(s) are valid\n", chk_file.c_str(),
-                  sc.variant_names.size());
+      std::printf("%s", check_scenario(chk_file, lo).c_str());
       return 0;
     }
     if (*mono) {

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include "cosim/cosim_impl.h"
 #include "geometry/line_of_sight.h"
@@ -206,8 +208,13 @@ void CoSimulation::Impl::apply_kicks(int64_t tick) {
   }
 }
 
-void CoSimulation::Impl::on_tick(int64_t tick) {
-  apply_kicks(tick);
+// The controller's part of a tick, run at most once per tick (controller_commands() may run it
+// before the tick's physics): unusable commands are refused here, in the order a run always had
+// (notices, solves, then the controller's events); the usable ones wait for command_tick.
+void CoSimulation::Impl::run_controller(int64_t tick) {
+  if (controller_tick == tick) return;
+  controller_tick = tick;
+  pending_commands.clear();
   const std::vector<sim::VehicleState> states = world.states();
   std::vector<controller::VehicleMeasurement> meas;
   for (const auto& s : states) meas.push_back({measured_x(s)});
@@ -217,7 +224,7 @@ void CoSimulation::Impl::on_tick(int64_t tick) {
       add_event(RunEventKind::notice, i, "controller returned an unusable command; ignored");
       continue;
     }
-    set_command(i, u, tick);
+    pending_commands.emplace_back(i, u);
   }
   for (const auto& s : out.solves) {
     SolveLogRow r;
@@ -241,6 +248,62 @@ void CoSimulation::Impl::on_tick(int64_t tick) {
       popup_detected[static_cast<std::size_t>(e.obstacle)] = true;
     add_event(run_event_kind(e.kind), e.vehicle, e.detail, e.obstacle);
   }
+}
+
+// The tick's commands become the autopilots' setpoints: the step API's when it gave some for this
+// tick (the controller is then consulted only if controller_commands() asked it), else the
+// controller's. An external command is logged only when it changes what the vehicle holds, so
+// forwarding the controller's commands logs what the controller's own run logs.
+void CoSimulation::Impl::command_tick(int64_t tick) {
+  if (external_tick == tick) {
+    ++external_ticks;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::VectorXd& u = external_commands[static_cast<std::size_t>(i)];
+      const Eigen::Vector3d c(u(0), u(1), dims == 3 ? u(2) : sc.altitude_m);
+      if (c != commands_W[static_cast<std::size_t>(i)]) set_command(i, u, tick);
+    }
+  } else {
+    run_controller(tick);
+    for (const auto& [i, u] : pending_commands) set_command(i, u, tick);
+  }
+  pending_commands.clear();
+}
+
+void CoSimulation::Impl::start() {
+  if (started) return;
+  started = true;
+  wall_start = std::chrono::steady_clock::now();
+  cpu_start = std::clock();
+  std::vector<sim::VehicleState> s0 = world.states();
+  geometry::VehiclePoses poses;
+  for (const auto& s : s0) poses.positions_W_m.push_back(s.position_W_m);
+  gt->step(0, 0.0, poses, sc.physics_step_s);
+  record_sample(s0);
+  frame();
+}
+
+// position kicks land just before the tick's controller measures (x⁺ = Ax + Bu + Dw)
+void CoSimulation::Impl::prepare_tick() {
+  if (step >= sc.total_steps || finished) return;
+  start();
+  if (step % sc.steps_per_tick != 0) return;
+  const int64_t k = step / sc.steps_per_tick;
+  if (prepared_tick == k) return;
+  prepared_tick = k;
+  apply_kicks(k);
+}
+
+void CoSimulation::Impl::require_boundary(const char* what) const {
+  if (step >= sc.total_steps || finished) {
+    char buf[160];
+    std::snprintf(buf, sizeof(buf), ": the run has ended (%s at t = %g s of duration_s %g s)",
+                  step >= sc.total_steps ? "finished" : "stopped", now_s(), sc.duration_s);
+    throw std::logic_error(what + std::string(buf));
+  }
+  if (step % sc.steps_per_tick != 0)
+    throw std::logic_error(std::string(what) + ": inside tick " +
+                           std::to_string(step / sc.steps_per_tick) + " (physics step " +
+                           std::to_string(step) + "); finish it with step_tick() first");
 }
 
 void CoSimulation::Impl::record_collisions(const geometry::StepReport& rep) {
@@ -296,19 +359,12 @@ void CoSimulation::Impl::report_progress(bool force) {
 }
 
 bool CoSimulation::Impl::do_step() {
-  if (step >= sc.total_steps) return false;
-  if (!started) {
-    started = true;
-    wall_start = std::chrono::steady_clock::now();
-    cpu_start = std::clock();
-    std::vector<sim::VehicleState> s0 = world.states();
-    geometry::VehiclePoses poses;
-    for (const auto& s : s0) poses.positions_W_m.push_back(s.position_W_m);
-    gt->step(0, 0.0, poses, sc.physics_step_s);
-    record_sample(s0);
-    frame();
+  if (step >= sc.total_steps || finished) return false;  // finished: the end, or stop()
+  start();
+  if (step % sc.steps_per_tick == 0) {
+    prepare_tick();
+    command_tick(step / sc.steps_per_tick);
   }
-  if (step % sc.steps_per_tick == 0) on_tick(step / sc.steps_per_tick);
   world.step();
   ++step;
   std::vector<sim::VehicleState> states = world.states();
@@ -345,7 +401,88 @@ const RunMetrics& CoSimulation::run() {
   return impl_->metrics;
 }
 void CoSimulation::stop() { impl_->finish(); }
-bool CoSimulation::done() const { return impl_->step >= impl_->sc.total_steps; }
+
+void CoSimulation::prepare_tick() { impl_->prepare_tick(); }
+bool CoSimulation::step_tick() {
+  Impl& m = *impl_;
+  if (m.step >= m.sc.total_steps || m.finished) return false;
+  m.prepare_tick();
+  do {
+    m.do_step();
+  } while (m.step < m.sc.total_steps && m.step % m.sc.steps_per_tick != 0);
+  m.prepare_tick();
+  return m.step < m.sc.total_steps;
+}
+bool CoSimulation::at_tick_boundary() const {
+  return !done() && impl_->step % impl_->sc.steps_per_tick == 0;
+}
+int64_t CoSimulation::tick() const { return impl_->step / impl_->sc.steps_per_tick; }
+
+std::vector<Eigen::VectorXd> CoSimulation::controller_commands() {
+  Impl& m = *impl_;
+  m.require_boundary("controller_commands");
+  m.prepare_tick();
+  m.run_controller(m.step / m.sc.steps_per_tick);
+  std::vector<Eigen::VectorXd> out;
+  for (const auto& c : m.commands_W) out.push_back(c.head(m.dims));
+  for (const auto& [i, u] : m.pending_commands) out[static_cast<std::size_t>(i)] = u;
+  return out;
+}
+
+void CoSimulation::set_external_commands(const std::vector<Eigen::VectorXd>& commands) {
+  Impl& m = *impl_;
+  m.require_boundary("set_commands");
+  if (static_cast<int>(commands.size()) != m.n)
+    throw std::invalid_argument("set_commands: " + std::to_string(commands.size()) +
+                                " commands for " + std::to_string(m.n) + " vehicles");
+  for (int i = 0; i < m.n; ++i) {
+    const Eigen::VectorXd& u = commands[static_cast<std::size_t>(i)];
+    const std::string who = "set_commands: vehicle " + std::to_string(i) + " (" +
+                            m.sc.vehicles[static_cast<std::size_t>(i)].name + ")";
+    if (u.size() != m.dims)
+      throw std::invalid_argument(who + ": " + std::to_string(u.size()) +
+                                  " coordinates, the scenario has dims " + std::to_string(m.dims));
+    if (!u.allFinite()) {
+      std::ostringstream o;
+      o << who << ": command (";
+      for (Eigen::Index a = 0; a < u.size(); ++a) o << (a ? ", " : "") << u(a);
+      o << ") is not finite";
+      throw std::invalid_argument(o.str());
+    }
+  }
+  m.prepare_tick();
+  m.external_commands = commands;
+  m.external_tick = m.step / m.sc.steps_per_tick;
+}
+
+int64_t CoSimulation::external_command_ticks() const { return impl_->external_ticks; }
+std::vector<sim::VehicleState> CoSimulation::states() const { return impl_->world.states(); }
+std::string CoSimulation::trajectory_hash() const { return impl_->hasher.hex(); }
+
+Clearances CoSimulation::clearances() const {
+  const Impl& m = *impl_;
+  const std::vector<sim::VehicleState> st = m.world.states();
+  const int no = static_cast<int>(m.obstacles_W.size());
+  Clearances c;
+  c.vehicle_obstacle_m.resize(m.n, no);
+  c.vehicle_vehicle_m.setConstant(m.n, m.n, std::numeric_limits<double>::infinity());
+  // identity attitudes, as the run's ground truth evaluates the vehicles (spheres)
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  for (int i = 0; i < m.n; ++i) {
+    const Eigen::Vector3d& p = st[static_cast<std::size_t>(i)].position_W_m;
+    for (int o = 0; o < no; ++o)
+      c.vehicle_obstacle_m(i, o) = m.gt->vehicle_obstacle_clearance(i, p, I, o);
+    for (int j = i + 1; j < m.n; ++j) {
+      const double d = m.gt->vehicle_vehicle_clearance(
+          i, p, I, j, st[static_cast<std::size_t>(j)].position_W_m, I);
+      c.vehicle_vehicle_m(i, j) = c.vehicle_vehicle_m(j, i) = d;
+    }
+  }
+  return c;
+}
+bool CoSimulation::done() const {
+  return impl_->step >= impl_->sc.total_steps || impl_->finished;
+}
 int64_t CoSimulation::physics_step() const { return impl_->step; }
 double CoSimulation::time_s() const { return impl_->now_s(); }
 const Scenario& CoSimulation::scenario() const { return impl_->sc; }

@@ -15,7 +15,8 @@
 // Then every step: World::step (autopilots track, Bullet integrates, wind), GroundTruth::step (FCL
 // clearances and collision episodes), logging, the frame hook.
 //
-// Nothing throws after construction: failures become statuses and events. Same scenario and seed
+// Nothing throws after construction: failures become statuses and events (only the step API's
+// set_external_commands and controller_commands refuse a bad call). Same scenario and seed
 // → bit-identical trajectory (the trajectory hash in the summary).
 #pragma once
 
@@ -150,6 +151,13 @@ struct RunMetrics {
   bool interrupted = false;             // stopped before duration_s (figures are up to then)
 };
 
+// FCL signed clearances at the current poses (metres, negative = penetration): the same
+// narrowphase as the ground truth's step, evaluated now (CoSimulation::clearances).
+struct Clearances {
+  Eigen::MatrixXd vehicle_obstacle_m;  // vehicles x obstacles
+  Eigen::MatrixXd vehicle_vehicle_m;   // vehicles x vehicles, symmetric, +inf on the diagonal
+};
+
 // Called every frame period (outputs.fps) with the scene of that instant.
 using FrameHook = std::function<void(const render::SceneSnapshot&)>;
 // Called with progress lines (already formatted, no newline).
@@ -171,11 +179,46 @@ class CoSimulation {
   bool step();
   // All remaining steps, then the metrics.
   const RunMetrics& run();
-  // Ends the run here (before duration_s): the metrics are computed from what was simulated.
+  // Ends the run here (before duration_s): the metrics are computed from what was simulated;
+  // nothing steps after it (done() is then true).
   void stop();
   bool done() const;
   int64_t physics_step() const;
   double time_s() const;
+
+  // --- The step API (python/, docs/python.md): a run driven one controller tick at a time, with
+  // the commands optionally coming from outside the controller. A tick boundary is the instant
+  // just before a tick's controller runs: the tick's position kicks are already applied, so the
+  // states there are what the controller measures. Stepping tick by tick and letting the
+  // controller command is bit-identical to step()/run(); so is forwarding its commands.
+
+  // Brings a fresh simulation to its first tick boundary (the initial sample, tick 0's kicks).
+  // Idempotent; step_tick() and the calls below do it themselves.
+  void prepare_tick();
+  // The current tick's commands (the controller's, or those of set_external_commands), its
+  // physics steps up to the next tick boundary, and that tick's kicks. False when the run has
+  // ended (then nothing is done). From inside a tick (after step()), finishes that tick.
+  bool step_tick();
+  // True at a tick boundary (always between step_tick() calls; not after a step() inside a tick).
+  bool at_tick_boundary() const;
+  int64_t tick() const;  // the tick about to run (at a boundary) or running
+  // The controller's commands for the tick about to run, one per vehicle (dims coordinates): its
+  // new command where it gave one, else the one the vehicle holds. Runs the controller's on_tick
+  // now (once per tick; solves and events are logged as in a run); unless set_external_commands
+  // replaces them, these are what the tick flies. Throws std::logic_error when the run has ended
+  // or the simulation is inside a tick.
+  std::vector<Eigen::VectorXd> controller_commands();
+  // Fly the tick about to run with these position commands (one per vehicle, dims coordinates;
+  // planar: flown at altitude_m) instead of the controller's, which is then not consulted unless
+  // controller_commands() was called. Ground truth, kicks, wind and logs are unchanged; a command
+  // enters commands() when it differs from what the vehicle held. Throws std::invalid_argument
+  // naming the vehicle and value for a wrong count, size or a non-finite value (nothing changes
+  // then), std::logic_error when the run has ended or the simulation is inside a tick.
+  void set_external_commands(const std::vector<Eigen::VectorXd>& commands);
+  int64_t external_command_ticks() const;  // ticks flown on set_external_commands so far
+  std::vector<sim::VehicleState> states() const;  // every vehicle, now
+  Clearances clearances() const;                  // FCL, at the current poses
+  std::string trajectory_hash() const;            // of the steps so far (metrics() at the end)
 
   const Scenario& scenario() const;
   const RunMetrics& metrics() const;                        // final after run()

@@ -64,6 +64,14 @@ struct CoSimulation::Impl {
   RunMetrics metrics;
   bool finished = false;
 
+  // a tick's work is split at its boundary (the step API stops there): kicks, then the commands
+  int64_t prepared_tick = -1;    // the tick whose kicks have been applied
+  int64_t controller_tick = -1;  // the tick whose controller ran (its commands pending below)
+  std::vector<std::pair<int, Eigen::VectorXd>> pending_commands;
+  int64_t external_tick = -1;  // the tick set_external_commands was given for
+  std::vector<Eigen::VectorXd> external_commands;
+  int64_t external_ticks = 0;
+
   explicit Impl(const Scenario& s);
 
   // cosim.cc
@@ -71,7 +79,11 @@ struct CoSimulation::Impl {
   void add_event(RunEventKind kind, int vehicle, const std::string& detail, int other = -1);
   Eigen::VectorXd measured_x(const sim::VehicleState& s) const;
   void set_command(int i, const Eigen::VectorXd& u, int64_t tick);
-  void on_tick(int64_t tick);
+  void start();                     // the first call: wall clock, ground truth at step 0, sample
+  void prepare_tick();              // at a boundary: the tick's kicks (once)
+  void run_controller(int64_t tick);  // the controller's on_tick (once), logs, pending commands
+  void command_tick(int64_t tick);    // the tick's commands to the autopilots
+  void require_boundary(const char* what) const;
   void apply_kicks(int64_t tick);
   void record_collisions(const geometry::StepReport& rep);
   void frame();

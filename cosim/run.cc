@@ -10,6 +10,8 @@
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
 
 #include "cosim/monodromy.h"
 #include "render/renderer.h"
@@ -420,10 +422,11 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   namespace fs = std::filesystem;
   RunResult res;
   res.out_dir = opt.out_dir;
-  bool video = opt.render && opt.video.value_or(sc.outputs.video);
+  const bool files = opt.write_files;
+  bool video = files && opt.render && opt.video.value_or(sc.outputs.video);
 
   // everything that can fail is checked before the physics starts
-  prepare_output_dir(opt.out_dir, opt.overwrite);
+  if (files) prepare_output_dir(opt.out_dir, opt.overwrite);
   // what `skein check` warns of, a run says too (and keeps in the summary)
   for (const auto& note : sc.notes) {
     res.notes.push_back(note);
@@ -491,10 +494,14 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   std::vector<std::string> robustness = sim.robustness_lines();
   // the physics, with the logs streamed to disk as it goes (every simulated second) and a stop
   // request (SIGINT/SIGTERM in the CLI) honoured at the next step
-  SummaryFile summary(opt.out_dir);
-  if (!summary.reserved())
-    res.notes.push_back("summary.json: could not reserve its space before the run");
-  OutputStreams streams(opt.out_dir);
+  std::optional<SummaryFile> summary;
+  std::optional<OutputStreams> streams;
+  if (files) {
+    summary.emplace(opt.out_dir);
+    if (!summary->reserved())
+      res.notes.push_back("summary.json: could not reserve its space before the run");
+    streams.emplace(opt.out_dir);
+  }
   const int64_t flush_every =
       std::max<int64_t>(1, static_cast<int64_t>(std::llround(1.0 / sc.physics_step_s)));
   bool interrupted = false;
@@ -503,11 +510,13 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       interrupted = true;
       break;
     }
-    if (sim.physics_step() % flush_every == 0) streams.flush(sim);
+    if (streams && sim.physics_step() % flush_every == 0) streams->flush(sim);
   }
   if (interrupted) sim.stop();
-  streams.flush(sim);
-  streams.close();
+  if (streams) {
+    streams->flush(sim);
+    streams->close();
+  }
   res.metrics = sim.metrics();
   res.metrics.robustness = robustness;
   res.metrics.interrupted = interrupted;
@@ -516,9 +525,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
                         " s: outputs hold everything up to then");
   for (const auto& e : sim.events())
     if (e.kind == RunEventKind::notice) res.notes.push_back(e.detail);
-  for (const auto& pbl : streams.problems()) res.notes.push_back(pbl);
+  if (streams)
+    for (const auto& pbl : streams->problems()) res.notes.push_back(pbl);
   // provenance: the validated scenario as run (variant and --set overrides applied)
-  {
+  if (files) {
     std::ofstream f(opt.out_dir / "scenario.txt");
     f << describe(sc);
     if (!f) res.notes.push_back("could not write " + (opt.out_dir / "scenario.txt").string());
@@ -526,7 +536,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   // the summary first, then the late stages (video, figures, analysis): a late stage that fails
   // or never ends costs a note, not the run
   auto write_summary = [&] {
-    const std::string err = summary.write(summary_json(sc, res.metrics, res.notes));
+    if (!summary) return;
+    const std::string err = summary->write(summary_json(sc, res.metrics, res.notes));
     if (!err.empty()) {
       res.notes.push_back("summary.json: " + err);
       if (!opt.quiet) std::cerr << "[skein] summary.json not written: " << err << "\n";
@@ -548,7 +559,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   });
   late("figure", [&] {
     res.figure = figure_spec(sim);
-    if (!opt.render) return;
+    if (!opt.render || !files) return;
     try {
       if (renderer) {
         render::write_png(render::render_figure(*renderer, res.figure), opt.out_dir / "figure.png");
@@ -585,7 +596,33 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     res.metrics.monodromy_spectral_radius = mono.spectral_radius;
   });
   write_summary();
+  if (opt.on_finished) opt.on_finished(sim);
   return res;
+}
+
+std::string check_scenario(const std::filesystem::path& file, const LoadOptions& lo) {
+  Scenario sc = load_scenario(file, lo);
+  // what `run` would refuse at start-up (the controller's checks of the initial state, e.g.
+  // hover boxes that W makes too large for the spacing) is refused here first, per variant
+  std::vector<std::string> to_build{lo.variant};
+  if (lo.variant.empty())
+    for (const auto& v : sc.variant_names) to_build.push_back(v);
+  for (const auto& v : to_build) {
+    LoadOptions lv = lo;
+    lv.variant = v;
+    Scenario sv = v == lo.variant ? sc : load_scenario(file, lv);
+    try {
+      CoSimulation probe(sv);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string(e.what()) +
+                                  (v.empty() ? "" : " (variant '" + v + "')"));
+    }
+  }
+  std::string text = describe(sc);
+  for (const auto& note : sc.notes) text += "note: " + note + "\n";
+  text += "OK: " + file.string() + " and its " + std::to_string(sc.variant_names.size()) +
+          " variant(s) are valid\n";
+  return text;
 }
 
 }  // namespace skein::cosim

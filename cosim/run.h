@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,7 +24,10 @@
 namespace skein::cosim {
 
 struct RunOptions {
-  std::filesystem::path out_dir;  // required
+  std::filesystem::path out_dir;  // required unless write_files is false
+  // false: nothing is written and no folder is needed (the Python binding's skein.run(out=None)
+  // keeps the logs in memory); video and figures are then off, the monodromy is still computed.
+  bool write_files = true;
   bool overwrite = false;         // allow a non-empty out_dir (our own files are replaced)
   std::optional<bool> video;      // unset: the scenario's outputs.video
   bool render = true;             // false (--no-render): no video, no figure
@@ -32,6 +36,10 @@ struct RunOptions {
   // Set (e.g. by a SIGINT/SIGTERM handler) to stop the run at the next physics step: the outputs
   // then hold everything up to that step and summary.json says "interrupted": true.
   const std::atomic<bool>* stop_requested = nullptr;
+  // Called once at the end, after the late stages, with the finished simulation: its in-memory
+  // logs (trajectory, commands, solves, kicks, events) for a caller that wants more than the
+  // folder (the Python binding copies them into arrays here). Must not throw.
+  std::function<void(const CoSimulation&)> on_finished;
 };
 
 struct RunResult {
@@ -54,6 +62,12 @@ void prepare_output_dir(const std::filesystem::path& dir, bool overwrite);
 // std::invalid_argument before the run for bad options; after the run starts failures are notes in
 // the result and summary.
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
+
+// What `skein check` does: loads the file with `options` and every variant it defines (or only
+// options.variant), builds each one's simulation once (so the controller's start-up checks
+// refuse here what `run` would refuse), and returns the text `skein check` prints (description,
+// notes, the OK line). Throws std::invalid_argument with the message `skein check` prints.
+std::string check_scenario(const std::filesystem::path& file, const LoadOptions& options);
 
 // The summary as JSON text (what summary.json holds).
 std::string summary_json(const Scenario& scenario, const RunMetrics& metrics,

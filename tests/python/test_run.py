@@ -1,0 +1,72 @@
+"""skein.run is `skein run`: the same trajectory hash and summary, the same files, and the logs
+as arrays equal to the CSVs."""
+
+import json
+
+import numpy as np
+import pytest
+
+import skein
+from conftest import cli_run, without_timing
+
+
+@pytest.mark.parametrize("args", [("scenarios/case2.yaml",),
+                                  ("scenarios/case3.yaml", "--variant", "robust", "--seed", "5")])
+def test_in_memory_run_is_the_cli_run(tmp_path, args):
+    ref = cli_run(tmp_path / "cli", *args)
+    variant = args[2] if len(args) > 2 else None
+    seed = int(args[4]) if len(args) > 4 else None
+    r = skein.run(skein.Scenario.load(args[0], variant=variant, seed=seed))
+    assert r.out_dir is None
+    assert r.trajectory_hash == ref["trajectory_hash"]
+    assert without_timing(r.summary) == without_timing(ref)
+
+
+def test_run_into_a_folder_writes_the_cli_files(tmp_path):
+    args = ("scenarios/case3.yaml", "--variant", "nominal", "--seed", "7")
+    cli_run(tmp_path / "cli", *args)
+    sc = skein.Scenario.load("scenarios/case3.yaml", variant="nominal", seed=7)
+    r = skein.run(sc, out=tmp_path / "py", render=False)
+    assert r.out_dir == tmp_path / "py"
+    # byte for byte, except solves.csv (solve times are wall clock)
+    for f in ("trajectory.csv", "commands.csv", "disturbances.csv", "events.jsonl", "scenario.txt"):
+        assert (tmp_path / "py" / f).read_bytes() == (tmp_path / "cli" / f).read_bytes(), f
+    assert json.loads((tmp_path / "py" / "summary.json").read_text()) == r.summary
+
+
+def test_logs_are_arrays_equal_to_the_csv_files(tmp_path):
+    sc = skein.Scenario.load("scenarios/case3.yaml", variant="robust", seed=3)
+    r = skein.run(sc, out=tmp_path / "o", render=False)
+    n = len(sc.vehicles)
+    traj = np.loadtxt(tmp_path / "o" / "trajectory.csv", delimiter=",", skiprows=1,
+                      usecols=range(4, 17))
+    assert r.trajectory.state.shape == (len(traj) // n, n, 13)
+    assert np.array_equal(r.trajectory.state.reshape(-1, 13), traj)  # %.17g round-trips
+    assert np.array_equal(r.trajectory.position, r.trajectory.state[:, :, 0:3])
+    assert r.trajectory.position.base is not None, "a view, not a copy"
+    assert r.trajectory.step[-1] == sc.total_steps
+    cmds = np.loadtxt(tmp_path / "o" / "commands.csv", delimiter=",", skiprows=1,
+                      usecols=(0, 2, 4, 5, 6), ndmin=2)
+    assert np.array_equal(r.commands["tick"], cmds[:, 0])
+    assert np.array_equal(r.commands["vehicle"], cmds[:, 1])
+    assert np.array_equal(r.commands["command_m"], cmds[:, 2:5])
+    kicks = np.loadtxt(tmp_path / "o" / "disturbances.csv", delimiter=",", skiprows=1,
+                       usecols=(0, 2, 4, 5, 6), ndmin=2)
+    assert len(kicks) > 0
+    assert np.array_equal(r.kicks["kick_m"], kicks[:, 2:5])
+    events = [json.loads(line) for line in (tmp_path / "o" / "events.jsonl").read_text().splitlines()]
+    assert r.events == events
+    assert len(r.solves["tick"]) == r.summary["solves"]["count"] == len(r.solves["status"])
+    assert set(r.solves["status"]) <= {"optimal", "node_limit", "node_limit_no_feasible",
+                                       "infeasible", "error"}
+
+
+def test_scenario_fields_and_check():
+    sc = skein.Scenario.load("scenarios/case1.yaml", overrides={"controller.horizon": 4})
+    assert sc.name == "case1" and sc.dims == 2 and sc.vehicles == ["leader", "wingman1", "wingman2"]
+    assert sc.overrides == ["controller.horizon=4"]
+    assert sc.ticks == 200 and sc.tick_s == pytest.approx(0.1)
+    assert sc.targets[0]["vehicle"] == "leader"
+    assert "OK: scenarios/case1.yaml and its 0 variant(s) are valid" in sc.check()
+    assert "case3" in repr(skein.Scenario.load("scenarios/case3.yaml", variant="robust"))
+    assert skein.Scenario.variants_of("scenarios/case3.yaml") == ["robust", "nominal"]

@@ -1,0 +1,124 @@
+"""The step API: tick by tick it is `skein run` bit for bit (letting the MPC command, or forwarding
+its commands); a user's controller flies the vehicles with FCL still the judge; the
+Gymnasium-shaped wrapper."""
+
+import numpy as np
+import pytest
+
+import skein
+from conftest import cli_run, without_timing
+
+CASE3 = ("scenarios/case3.yaml", "--variant", "robust", "--seed", "5")
+
+
+@pytest.fixture(scope="module")
+def case3_ref(tmp_path_factory):
+    return cli_run(tmp_path_factory.mktemp("case3") / "cli", *CASE3)
+
+
+def case3():
+    return skein.Scenario.load("scenarios/case3.yaml", variant="robust", seed=5)
+
+
+def test_stepping_with_the_mpc_is_the_cli_run(case3_ref):
+    sim = skein.Simulation(case3())
+    assert sim.tick == 0 and not sim.done
+    ticks = 0
+    while sim.step():
+        ticks += 1
+    assert sim.done and ticks + 1 == sim.scenario.ticks
+    r = sim.result()
+    assert r.trajectory_hash == case3_ref["trajectory_hash"] == sim.trajectory_hash
+    assert without_timing(r.summary) == without_timing(case3_ref)
+
+
+def test_forwarding_the_mpc_commands_is_the_cli_run(case3_ref):
+    sim = skein.Simulation(case3())
+    while not sim.done:
+        u = sim.mpc_commands()
+        assert u.shape == (2, 2)
+        sim.set_commands(u)
+        sim.step()
+    r = sim.result()
+    assert sim.external_ticks == sim.scenario.ticks
+    assert r.trajectory_hash == case3_ref["trajectory_hash"]
+    assert without_timing(r.summary, drop={"notes"}) == without_timing(case3_ref, drop={"notes"})
+    assert any("ticks flown on set_commands" in n for n in r.summary["notes"])
+
+
+def test_a_user_controller_that_crashes_is_reported_by_fcl():
+    sc = skein.Scenario.load("scenarios/case1.yaml")
+    sim = skein.Simulation(sc)
+    start = np.array(sc.start_positions_m)[:, :2]
+    aim = np.array([12.0, -1.0])  # inside the triangle
+    lowest = np.inf
+    while sim.tick < 80:
+        s = sim.state()
+        u = start.copy()
+        # PD on the leader's position command: towards the obstacle, damped by its velocity
+        u[0] = s.position[0, :2] + 0.8 * (aim - s.position[0, :2]) - 0.3 * s.velocity[0, :2]
+        sim.set_commands(u)
+        sim.step()
+        lowest = min(lowest, sim.clearances()["vehicle_obstacle_m"][0, 0])
+    assert lowest < 0
+    assert sim.collisions >= 1
+    r = sim.result()
+    crash = r.collisions()
+    assert crash and crash[0]["vehicle"] == "leader" and crash[0]["with"] == "triangle"
+    assert crash[0]["depth_m"] > 0
+    assert r.summary["collisions"]["vehicle_obstacle"] >= 1
+    assert r.summary["interrupted"] is True  # stopped at tick 80 of 200
+    assert r.summary["solves"]["count"] == 0, "the MPC was never consulted"
+
+
+def test_state_clearances_and_reset():
+    sc = skein.Scenario.load("scenarios/case1.yaml")
+    sim = skein.Simulation(sc)
+    s = sim.state()
+    assert s.position.shape == (3, 3) and s.velocity.shape == (3, 3)
+    assert s.attitude.shape == (3, 4) and s.angular_velocity.shape == (3, 3)
+    assert s.measured.shape == (3, 4)
+    assert np.allclose(s.position[:, 2], sc.altitude_m)
+    c = sim.clearances()
+    assert c["vehicle_obstacle_m"].shape == (3, 1) and c["vehicle_vehicle_m"].shape == (3, 3)
+    assert np.isinf(np.diag(c["vehicle_vehicle_m"])).all()
+    for _ in range(30):
+        sim.step()
+    h30 = sim.trajectory_hash
+    assert sim.tick == 30 and sim.time_s == pytest.approx(3.0)
+    s0 = sim.reset()
+    assert sim.tick == 0 and np.array_equal(s0.position, s.position)
+    for _ in range(30):
+        sim.step()
+    assert sim.trajectory_hash == h30, "same scenario, same seed: the same flight"
+
+
+def test_reset_with_a_seed_is_the_cli_with_that_seed(tmp_path):
+    ref = cli_run(tmp_path / "cli", "scenarios/case3.yaml", "--variant", "robust", "--seed", "9")
+    sim = skein.Simulation(case3())
+    sim.reset(seed=9)
+    assert sim.run().trajectory_hash == ref["trajectory_hash"]
+
+
+def test_gym_shaped_wrapper():
+    env = skein.FormationEnv("scenarios/case1.yaml")
+    obs, info = env.reset()
+    assert obs.shape == (3, 4) and env.observation_space.shape == (3, 4)
+    assert env.action_space.shape == (3, 2)
+    hover = np.array(env.scenario.start_positions_m)[:, :2]
+    assert env.action_space.contains(hover)
+    obs, reward, terminated, truncated, info = env.step(hover)
+    assert np.isfinite(reward) and reward < 0 and not terminated and not truncated
+    assert info["tick"] == 1 and info["collisions"] == 0
+    # into the triangle: terminated by FCL's collision, penalised
+    into = hover.copy()
+    into[0] = [12.0, -1.0]
+    for _ in range(100):
+        obs, reward, terminated, truncated, info = env.step(into)
+        if terminated or truncated:
+            break
+    assert terminated and not truncated
+    assert any(e["kind"] == "collision" for e in info["new_events"])
+    assert reward < -50
+    obs, info = env.reset(seed=2)
+    assert info["tick"] == 0 and info["collisions"] == 0
