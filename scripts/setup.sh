@@ -46,3 +46,23 @@ targets=()
 for t in "$@"; do targets+=(--target "$t"); done
 echo "[setup] building ${*:-everything} with $jobs jobs"
 cmake --build "$build_dir" -j "$jobs" "${targets[@]}"
+
+# `import skein` from anywhere (docs/python.md): a skein.pth file in the user's site folder of the
+# interpreter the package is built for (and of the python3 on PATH, when that is the same Python
+# version) points at $build_dir/python. No root needed, nothing copied: the package is the build's,
+# so a rebuild is seen at once, and the last scripts/setup.sh run decides which build is imported.
+# SKEIN_PYTHON_PTH=0 leaves the file alone (then use PYTHONPATH=$build_dir/python).
+if grep -q '^SKEIN_PYTHON_PACKAGE:INTERNAL=ON' "$build_dir/CMakeCache.txt" 2>/dev/null \
+    && [ "${SKEIN_PYTHON_PTH:-1}" != "0" ]; then
+  pkg_dir="$(cd "$build_dir" && pwd)/python"
+  built_for="$(sed -n 's/^Python3_EXECUTABLE:[A-Z]*=//p' "$build_dir/CMakeCache.txt")"
+  version="$("$built_for" -c 'import sys; print(sys.version_info[:2])')"
+  for py in "$built_for" python3; do
+    command -v "$py" >/dev/null || continue
+    [ "$("$py" -c 'import sys; print(sys.version_info[:2])' 2>/dev/null)" = "$version" ] || continue
+    site="$("$py" -c 'import site; print(site.getusersitepackages() if site.ENABLE_USER_SITE else "")' 2>/dev/null || true)"
+    [ -n "$site" ] || continue
+    mkdir -p "$site" && echo "$pkg_dir" > "$site/skein.pth"
+  done
+  echo "[setup] python: import skein -> $pkg_dir (skein.pth in the user site folder)"
+fi

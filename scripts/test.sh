@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's test command: installs what is missing, builds, and runs the whole test suite
-# (labels unit, integration, render, install and slow: about a minute of tests on 2 cores today;
+# (labels unit, integration, render, install, python and slow: about a minute of tests on 2 cores today;
 # `install` installs the build into build/install-test/ and builds tests/consumer/ against it).
 # SKEIN_QUICK=1 leaves out the "slow" label (the 100 000-pose FCL and long MIQP campaigns).
 set -euo pipefail

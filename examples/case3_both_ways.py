@@ -1,0 +1,13 @@
+"""Case 3 both ways, robust and nominal controller, one table: python3 examples/case3_both_ways.py [SEED]"""
+import sys
+
+import skein
+
+seed = int(sys.argv[1]) if len(sys.argv) > 1 else None
+print(f"{'variant':<9}{'collisions':>11}{'min clearance v-o':>19}{'infeasible':>11}  targets reached at")
+for variant in skein.Scenario.variants_of("scenarios/case3.yaml"):
+    s = skein.run(skein.Scenario.load("scenarios/case3.yaml", variant=variant, seed=seed)).summary
+    reached = ", ".join("missed" if t["reached_s"] is None else f"{t['reached_s']:.2f} s"
+                        for t in s["targets"])
+    print(f"{variant:<9}{s['collisions']['total']:>11}{s['min_clearance']['vehicle_obstacle_m']:>17.3f} m"
+          f"{s['solves']['infeasible']:>11}  {reached}   (seed {s['seed']}, hash {s['trajectory_hash']})")
