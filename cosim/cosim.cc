@@ -480,9 +480,7 @@ Clearances CoSimulation::clearances() const {
   }
   return c;
 }
-bool CoSimulation::done() const {
-  return impl_->step >= impl_->sc.total_steps || impl_->finished;
-}
+bool CoSimulation::done() const { return impl_->step >= impl_->sc.total_steps || impl_->finished; }
 int64_t CoSimulation::physics_step() const { return impl_->step; }
 double CoSimulation::time_s() const { return impl_->now_s(); }
 const Scenario& CoSimulation::scenario() const { return impl_->sc; }

@@ -215,7 +215,7 @@ class CoSimulation {
   // naming the vehicle and value for a wrong count, size or a non-finite value (nothing changes
   // then), std::logic_error when the run has ended or the simulation is inside a tick.
   void set_external_commands(const std::vector<Eigen::VectorXd>& commands);
-  int64_t external_command_ticks() const;  // ticks flown on set_external_commands so far
+  int64_t external_command_ticks() const;         // ticks flown on set_external_commands so far
   std::vector<sim::VehicleState> states() const;  // every vehicle, now
   Clearances clearances() const;                  // FCL, at the current poses
   std::string trajectory_hash() const;            // of the steps so far (metrics() at the end)

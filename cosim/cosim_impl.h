@@ -79,8 +79,8 @@ struct CoSimulation::Impl {
   void add_event(RunEventKind kind, int vehicle, const std::string& detail, int other = -1);
   Eigen::VectorXd measured_x(const sim::VehicleState& s) const;
   void set_command(int i, const Eigen::VectorXd& u, int64_t tick);
-  void start();                     // the first call: wall clock, ground truth at step 0, sample
-  void prepare_tick();              // at a boundary: the tick's kicks (once)
+  void start();                       // the first call: wall clock, ground truth at step 0, sample
+  void prepare_tick();                // at a boundary: the tick's kicks (once)
   void run_controller(int64_t tick);  // the controller's on_tick (once), logs, pending commands
   void command_tick(int64_t tick);    // the tick's commands to the autopilots
   void require_boundary(const char* what) const;

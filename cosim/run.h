@@ -28,11 +28,11 @@ struct RunOptions {
   // false: nothing is written and no folder is needed (the Python binding's skein.run(out=None)
   // keeps the logs in memory); video and figures are then off, the monodromy is still computed.
   bool write_files = true;
-  bool overwrite = false;         // allow a non-empty out_dir (our own files are replaced)
-  std::optional<bool> video;      // unset: the scenario's outputs.video
-  bool render = true;             // false (--no-render): no video, no figure
-  bool quiet = false;             // no progress lines
-  ProgressHook progress;          // unset and !quiet: progress lines to stderr
+  bool overwrite = false;     // allow a non-empty out_dir (our own files are replaced)
+  std::optional<bool> video;  // unset: the scenario's outputs.video
+  bool render = true;         // false (--no-render): no video, no figure
+  bool quiet = false;         // no progress lines
+  ProgressHook progress;      // unset and !quiet: progress lines to stderr
   // Set (e.g. by a SIGINT/SIGTERM handler) to stop the run at the next physics step: the outputs
   // then hold everything up to that step and summary.json says "interrupted": true.
   const std::atomic<bool>* stop_requested = nullptr;

@@ -9,5 +9,7 @@ for variant in skein.Scenario.variants_of("scenarios/case3.yaml"):
     s = skein.run(skein.Scenario.load("scenarios/case3.yaml", variant=variant, seed=seed)).summary
     reached = ", ".join("missed" if t["reached_s"] is None else f"{t['reached_s']:.2f} s"
                         for t in s["targets"])
-    print(f"{variant:<9}{s['collisions']['total']:>11}{s['min_clearance']['vehicle_obstacle_m']:>17.3f} m"
+    c = s["min_clearance"]
+    clear = ("" if c["vehicle_obstacle_exact"] else "> ") + f"{c['vehicle_obstacle_m']:.3f} m"
+    print(f"{variant:<9}{s['collisions']['total']:>11}{clear:>19}"
           f"{s['solves']['infeasible']:>11}  {reached}   (seed {s['seed']}, hash {s['trajectory_hash']})")

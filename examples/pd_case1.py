@@ -16,7 +16,7 @@ import numpy as np
 import skein
 
 KP, KD, REACH = 0.8, 0.35, 1.5          # gain on the position error, damping on the velocity, m
-WAYPOINT = np.array([12.0, 3.0])         # above the triangle's apex (12, 1)
+WAYPOINT = np.array([12.0, 3.0])         # 2 m above the triangle's apex (12, 1)
 SLOTS = np.array([[0.0, 0.0], [0.0, -1.0], [0.0, -2.0]])   # the line of case 1, leader first
 
 
@@ -29,7 +29,9 @@ def carrot(p, v, r):
 def pd_controller(sim, state):
     p, v = state.position[:, :2], state.velocity[:, :2]
     target = np.array(sim.scenario.targets[0]["position_m"])
-    leader_goal = WAYPOINT if p[0, 0] < WAYPOINT[0] else target
+    if np.linalg.norm(p[0] - WAYPOINT) < 0.5:
+        sim.waypoint_passed = True
+    leader_goal = target if getattr(sim, "waypoint_passed", False) else WAYPOINT
     u = np.empty((3, 2))
     u[0] = carrot(p[0], v[0], leader_goal)
     for i in (1, 2):
@@ -41,12 +43,14 @@ def report(label, r, wall):
     s = r.summary
     t = s["targets"][0]
     reached = "missed" if t["reached_s"] is None else f"{t['reached_s']:.2f} s"
-    print(f"{label:<14}{s['collisions']['total']:>11}{s['min_clearance']['vehicle_obstacle_m']:>12.3f}"
-          f"{s['min_clearance']['vehicle_vehicle_m']:>12.3f}{s['formation_error_m']['mean']:>12.3f}"
+    c = s["min_clearance"]
+    vo = ("" if c["vehicle_obstacle_exact"] else "> ") + f"{c['vehicle_obstacle_m']:.3f}"
+    vv = ("" if c["vehicle_vehicle_exact"] else "> ") + f"{c['vehicle_vehicle_m']:.3f}"
+    print(f"{label:<14}{s['collisions']['total']:>11}{vo:>12}{vv:>12}{s['formation_error_m']['mean']:>12.3f}"
           f"{reached:>12}{s['sim_time_s'] / wall:>10.0f}x")
     for e in r.collisions():
         print(f"{'':<14}FCL: {e['vehicle']} hit {e['with']} at t = {e['time_s']:.2f} s, "
-              f"depth {100 * e['depth_m']:.1f} cm")
+              f"depth {1000 * e['depth_m']:.1f} mm")
 
 
 sc = skein.Scenario.load("scenarios/case1.yaml")

@@ -29,6 +29,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <typeinfo>
 #include <utility>
 #include <vector>
 
@@ -207,7 +208,8 @@ py::list targets_of(const Scenario& sc) {
   for (const auto& t : sc.success.targets) {
     py::dict d;
     d["vehicle"] = t.vehicle;
-    d["position_m"] = std::vector<double>(t.position_m.data(), t.position_m.data() + t.position_m.size());
+    d["position_m"] =
+        std::vector<double>(t.position_m.data(), t.position_m.data() + t.position_m.size());
     d["tolerance_m"] = t.tolerance_m;
     d["deadline_s"] = t.deadline_s;
     out.append(d);
@@ -422,7 +424,8 @@ class PySimulation {
     for (const auto& o : sim_->scenario().obstacles) obstacles.push_back(o.name);
     py::list out;
     const auto& ev = sim_->events();
-    for (std::size_t i = from; i < ev.size(); ++i) out.append(event_dict(ev[i], vehicles, obstacles));
+    for (std::size_t i = from; i < ev.size(); ++i)
+      out.append(event_dict(ev[i], vehicles, obstacles));
     return out;
   }
   std::size_t event_count() const { return sim_->events().size(); }
@@ -457,9 +460,10 @@ PYBIND11_MODULE(_skein, m) {
       if (p) std::rethrow_exception(p);
     } catch (const std::invalid_argument& e) {
       input_error(e.what());
-    } catch (const std::out_of_range&) {
-      throw;  // a bug, not a state: pybind11's IndexError
     } catch (const std::logic_error& e) {
+      // only the step API's own refusals (exactly std::logic_error): out_of_range, length_error
+      // and the like are bugs and keep pybind11's translation
+      if (typeid(e) != typeid(std::logic_error)) throw;
       ended(e.what());
     }
   });
@@ -482,13 +486,14 @@ PYBIND11_MODULE(_skein, m) {
       .def_property_readonly("duration_s", [](const PyScenario& s) { return s.sc->duration_s; })
       .def_property_readonly("total_steps", [](const PyScenario& s) { return s.sc->total_steps; })
       .def_property_readonly("vehicles", [](const PyScenario& s) { return s.sc->vehicle_names(); })
-      .def_property_readonly("start_positions_m",
-                             [](const PyScenario& s) {
-                               std::vector<std::vector<double>> p;
-                               for (const auto& v : s.sc->vehicles)
-                                 p.push_back({v.position_m.x(), v.position_m.y(), v.position_m.z()});
-                               return p;
-                             })
+      .def_property_readonly(
+          "start_positions_m",
+          [](const PyScenario& s) {
+            std::vector<std::vector<double>> p;
+            for (const auto& v : s.sc->vehicles)
+              p.push_back({v.position_m.x(), v.position_m.y(), v.position_m.z()});
+            return p;
+          })
       .def_property_readonly("obstacles",
                              [](const PyScenario& s) {
                                std::vector<std::string> names;
@@ -509,11 +514,11 @@ PYBIND11_MODULE(_skein, m) {
         return check_scenario(s.file, s.options);
       });
 
-  m.def("_load", &load, py::arg("file"), py::arg("variant"), py::arg("seed"),
-        py::arg("overrides"), py::arg("assets_dir"), py::arg("allow_long"));
+  m.def("_load", &load, py::arg("file"), py::arg("variant"), py::arg("seed"), py::arg("overrides"),
+        py::arg("assets_dir"), py::arg("allow_long"));
   m.def("_list_variants", [](const std::filesystem::path& file) { return list_variants(file); });
-  m.def("_run", &run, py::arg("scenario"), py::arg("out"), py::arg("overwrite"),
-        py::arg("render"), py::arg("video"), py::arg("quiet"), py::arg("threads"));
+  m.def("_run", &run, py::arg("scenario"), py::arg("out"), py::arg("overwrite"), py::arg("render"),
+        py::arg("video"), py::arg("quiet"), py::arg("threads"));
 
   py::class_<PySimulation>(m, "_Simulation")
       .def(py::init<const PyScenario&, int>(), py::arg("scenario"), py::arg("threads"))
