@@ -284,6 +284,23 @@ py::dict run(const PyScenario& s, const std::optional<std::filesystem::path>& ou
 
 // --- the step API -------------------------------------------------------------------------------
 
+// One call at a time on a Simulation: the long ones release the GIL, so without this a second
+// Python thread could step the same simulation concurrently (a data race, not an exception).
+class BusyGuard {
+ public:
+  explicit BusyGuard(std::atomic<bool>& busy) : busy_(busy) {
+    if (busy_.exchange(true))
+      throw std::runtime_error(
+          "skein.Simulation: busy with a call from another thread (one call at a time)");
+  }
+  ~BusyGuard() { busy_.store(false); }
+  BusyGuard(const BusyGuard&) = delete;
+  BusyGuard& operator=(const BusyGuard&) = delete;
+
+ private:
+  std::atomic<bool>& busy_;
+};
+
 class PySimulation {
  public:
   PySimulation(const PyScenario& s, int threads) : base_(*s.sc) {
@@ -291,15 +308,23 @@ class PySimulation {
     build(std::nullopt);
   }
 
-  void reset(std::optional<uint64_t> seed) { build(seed); }
+  void reset(std::optional<uint64_t> seed) {
+    BusyGuard guard(busy_);
+    build(seed);
+  }
 
   bool step() {
+    BusyGuard guard(busy_);
     py::gil_scoped_release release;
     return sim_->step_tick();
   }
-  void stop() { sim_->stop(); }
+  void stop() {
+    BusyGuard guard(busy_);
+    sim_->stop();
+  }
 
   py::dict state() const {
+    BusyGuard guard(busy_);
     const std::vector<skein::sim::VehicleState> st = sim_->states();
     const py::ssize_t n = static_cast<py::ssize_t>(st.size());
     std::vector<double> p, v, q, w;
@@ -322,6 +347,7 @@ class PySimulation {
   }
 
   py::dict clearances() const {
+    BusyGuard guard(busy_);
     Clearances c;
     {
       py::gil_scoped_release release;
@@ -342,6 +368,7 @@ class PySimulation {
 
   // rows of a C-contiguous float64 array already checked for shape by the Python layer
   void set_commands(const py::array_t<double, py::array::c_style | py::array::forcecast>& u) {
+    BusyGuard guard(busy_);
     if (u.ndim() != 2)
       throw std::invalid_argument("set_commands: commands must be a 2-D array (vehicles x dims)");
     std::vector<Eigen::VectorXd> cmds;
@@ -355,6 +382,7 @@ class PySimulation {
   }
 
   py::array_t<double> mpc_commands() {
+    BusyGuard guard(busy_);
     std::vector<Eigen::VectorXd> u;
     {
       py::gil_scoped_release release;  // the MPC solves
@@ -369,6 +397,7 @@ class PySimulation {
 
   // The logs so far and the summary (the run is ended first if it has not ended: as stop()).
   py::dict result() {
+    BusyGuard guard(busy_);
     sim_->stop();
     RunMetrics m = sim_->metrics();
     m.robustness = robustness_;
@@ -387,14 +416,14 @@ class PySimulation {
       notes.push_back("step API: " + std::to_string(sim_->external_command_ticks()) + " of " +
                       std::to_string(sim_->tick()) +
                       " ticks flown on set_commands, not on the controller's commands");
-    try {
-      m.monodromy_spectral_radius = monodromy_report(sc).spectral_radius;
-    } catch (const std::exception& e) {
-      notes.push_back(std::string("monodromy failed: ") + e.what());
-    }
     Logs logs;
     {
       py::gil_scoped_release release;
+      try {
+        m.monodromy_spectral_radius = monodromy_report(sc).spectral_radius;
+      } catch (const std::exception& e) {
+        notes.push_back(std::string("monodromy failed: ") + e.what());
+      }
       logs = collect(*sim_);
     }
     py::dict d = to_python(std::move(logs));
@@ -419,6 +448,7 @@ class PySimulation {
   }
   // events from index `from` on (the Gymnasium wrapper reads each tick's new ones)
   py::list events_since(std::size_t from) const {
+    BusyGuard guard(busy_);
     std::vector<std::string> vehicles, obstacles;
     for (const auto& v : sim_->scenario().vehicles) vehicles.push_back(v.name);
     for (const auto& o : sim_->scenario().obstacles) obstacles.push_back(o.name);
@@ -433,6 +463,7 @@ class PySimulation {
  private:
   Scenario base_;
   std::unique_ptr<CoSimulation> sim_;
+  mutable std::atomic<bool> busy_{false};
   std::vector<std::string> robustness_;
 
   void build(std::optional<uint64_t> seed) {
