@@ -13,6 +13,7 @@ import argparse
 import json
 import os
 import pathlib
+import resource
 import statistics
 import subprocess
 import sys
@@ -41,43 +42,58 @@ def main():
     a = ap.parse_args()
     os.chdir(REPO)
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="skein_python_bench_"))
-    cli_wall, cli_loop, py_wall, py_loop, mem_wall = [], [], [], [], []
+    cli_wall, cli_loop, cli_cpu, py_wall, py_loop, py_cpu, mem_wall = [], [], [], [], [], [], []
+    cli_loop_cpu, py_loop_cpu = [], []
+
+    def children_cpu():
+        u = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return u.ru_utime + u.ru_stime
+
+    skein.run(skein.Scenario.load("scenarios/case2.yaml"))  # warm: page cache, first numpy use
     for _ in range(a.repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), children_cpu()
         subprocess.run([a.skein, "run", "scenarios/case2.yaml", "--no-render", "--quiet",
                         "--overwrite", "--out", str(tmp / "cli")], check=True,
                        stdout=subprocess.DEVNULL)
         cli_wall.append(time.perf_counter() - t0)
-        cli_loop.append(json.loads((tmp / "cli" / "summary.json").read_text())["wall_time_s"])
-        t0 = time.perf_counter()
+        cli_cpu.append(children_cpu() - c0)
+        summary = json.loads((tmp / "cli" / "summary.json").read_text())
+        cli_loop.append(summary["wall_time_s"])
+        cli_loop_cpu.append(summary["cpu_time_s"])
+        t0, c0 = time.perf_counter(), time.process_time()
         r = skein.run(skein.Scenario.load("scenarios/case2.yaml"), out=tmp / "py", overwrite=True,
                       render=False)
         py_wall.append(time.perf_counter() - t0)
+        py_cpu.append(time.process_time() - c0)
         py_loop.append(r.summary["wall_time_s"])
+        py_loop_cpu.append(r.summary["cpu_time_s"])
         t0 = time.perf_counter()
         skein.run(skein.Scenario.load("scenarios/case2.yaml"))
         mem_wall.append(time.perf_counter() - t0)
     med = statistics.median
     print(f"(a) case 2, median of {a.repeats}, wall clock:")
-    print(f"    skein run (process: start, load, run, files)   {med(cli_wall):.3f} s   (loop {med(cli_loop):.3f} s)")
-    print(f"    skein.run(out=...) (load, run, files)           {med(py_wall):.3f} s   (loop {med(py_loop):.3f} s)"
-          f"   -> {100 * (med(py_wall) / med(cli_wall) - 1):+.1f} % against the CLI, loop {100 * (med(py_loop) / med(cli_loop) - 1):+.1f} %")
+    print(f"    skein run (process: start, load, run, files)   {med(cli_wall):.3f} s wall, {med(cli_cpu):.3f} s CPU   (loop {med(cli_loop):.3f} s wall, {med(cli_loop_cpu):.3f} s CPU)")
+    print(f"    skein.run(out=...) (load, run, files)           {med(py_wall):.3f} s wall, {med(py_cpu):.3f} s CPU   (loop {med(py_loop):.3f} s wall, {med(py_loop_cpu):.3f} s CPU)")
+    print(f"    Python against the CLI: wall {100 * (med(py_wall) / med(cli_wall) - 1):+.1f} %, CPU "
+          f"{100 * (med(py_cpu) / med(cli_cpu) - 1):+.1f} %; the simulation loop alone: wall "
+          f"{100 * (med(py_loop) / med(cli_loop) - 1):+.1f} %, CPU {100 * (med(py_loop_cpu) / med(cli_loop_cpu) - 1):+.1f} %")
     print(f"    skein.run(out=None) (load, run, in memory)      {med(mem_wall):.3f} s")
 
     sc = skein.Scenario.load("scenarios/case1.yaml")
-    rtf, per_tick = [], []
+    rtf, rtf_cpu, per_tick = [], [], []
     for _ in range(a.repeats):
         sim = skein.Simulation(sc)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         while not sim.done:
             sim.set_commands(pd_controller(sim, sim.state()))
             sim.step()
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         rtf.append(sc.duration_s / wall)
+        rtf_cpu.append(sc.duration_s / cpu)
         per_tick.append(wall / sc.ticks)
     print(f"(b) case 1 ({len(sc.vehicles)} vehicles, {sc.tick_s:g} s ticks, {sc.ticks} ticks) flown by a Python PD "
           f"controller through the step API, median of {a.repeats}:")
-    print(f"    real-time factor {med(rtf):.0f}x   ({1e3 * med(per_tick):.3f} ms a tick: state, PD in numpy, set_commands, step)")
+    print(f"    real-time factor {med(rtf):.0f}x wall, {med(rtf_cpu):.0f}x CPU   ({1e3 * med(per_tick):.3f} ms wall a tick: state, PD in numpy, set_commands, step)")
     print(f"load average {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f}; python {sys.version.split()[0]}")
 
 
