@@ -2,6 +2,10 @@
 as arrays equal to the CSVs."""
 
 import json
+import os
+import signal
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -70,3 +74,37 @@ def test_scenario_fields_and_check():
     assert "OK: scenarios/case1.yaml and its 0 variant(s) are valid" in sc.check()
     assert "case3" in repr(skein.Scenario.load("scenarios/case3.yaml", variant="robust"))
     assert skein.Scenario.variants_of("scenarios/case3.yaml") == ["robust", "nominal"]
+
+
+def test_the_gil_is_released_while_a_run_goes_on():
+    sc = skein.Scenario.load("scenarios/case3.yaml", variant="robust", seed=2)
+    done = threading.Event()
+    wall = {}
+
+    def work():
+        t0 = time.perf_counter()
+        skein.run(sc)
+        wall["s"] = time.perf_counter() - t0
+        done.set()
+
+    t = threading.Thread(target=work)
+    last, gap = time.perf_counter(), 0.0
+    t.start()
+    while not done.is_set():  # this thread keeps running Python while the other one runs C++
+        now = time.perf_counter()
+        gap, last = max(gap, now - last), now
+        time.sleep(0.001)
+    t.join()
+    assert gap < 0.5 * wall["s"], (gap, wall["s"])
+
+
+def test_ctrl_c_stops_a_run_and_keeps_its_outputs(tmp_path):
+    sc = skein.Scenario.load("scenarios/case2.yaml")
+    timer = threading.Timer(0.05, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        skein.run(sc, out=tmp_path / "o", render=False)
+    timer.join()
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["interrupted"] is True
+    assert 0 < summary["sim_time_s"] < sc.duration_s
