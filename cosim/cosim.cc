@@ -435,16 +435,18 @@ void CoSimulation::set_external_commands(const std::vector<Eigen::VectorXd>& com
   if (static_cast<int>(commands.size()) != m.n)
     throw std::invalid_argument("set_commands: " + std::to_string(commands.size()) +
                                 " commands for " + std::to_string(m.n) + " vehicles");
+  auto who = [&m](int i) {
+    return "set_commands: vehicle " + std::to_string(i) + " (" +
+           m.sc.vehicles[static_cast<std::size_t>(i)].name + ")";
+  };
   for (int i = 0; i < m.n; ++i) {
     const Eigen::VectorXd& u = commands[static_cast<std::size_t>(i)];
-    const std::string who = "set_commands: vehicle " + std::to_string(i) + " (" +
-                            m.sc.vehicles[static_cast<std::size_t>(i)].name + ")";
     if (u.size() != m.dims)
-      throw std::invalid_argument(who + ": " + std::to_string(u.size()) +
+      throw std::invalid_argument(who(i) + ": " + std::to_string(u.size()) +
                                   " coordinates, the scenario has dims " + std::to_string(m.dims));
     if (!u.allFinite()) {
       std::ostringstream o;
-      o << who << ": command (";
+      o << who(i) << ": command (";
       for (Eigen::Index a = 0; a < u.size(); ++a) o << (a ? ", " : "") << u(a);
       o << ") is not finite";
       throw std::invalid_argument(o.str());
