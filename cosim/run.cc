@@ -255,6 +255,44 @@ class SummaryFile {
   std::filesystem::path tmp() const { return dir_ / "summary.json.tmp"; }
 };
 
+// figure.png of a finished simulation and, for 3D scenarios, figure_3d.png: the perspective still
+// of the final scene with the whole trails, since the top-down figure hides what happened in z
+// (flying over or under an obstacle). The renderer is the video's when there is one, made here
+// when the 3D still needs it. Failures become notes; returns whether figure.png was written.
+bool write_figures(const CoSimulation& sim, const render::FigureSpec& spec,
+                   const std::filesystem::path& dir, std::unique_ptr<render::Renderer>& renderer,
+                   render::Image& image, std::vector<std::string>& notes) {
+  const Scenario& sc = sim.scenario();
+  bool written = false;
+  try {
+    if (renderer) {
+      render::write_png(render::render_figure(*renderer, spec), dir / "figure.png");
+    } else {
+      render::write_figure_png(spec, dir / "figure.png");
+    }
+    written = true;
+  } catch (const std::exception& e) {
+    notes.push_back(std::string("figure.png not written: ") + e.what());
+  }
+  if (sc.dims == 3) {
+    try {
+      if (!renderer) {
+        render::RendererOptions ro;
+        ro.width_px = sc.outputs.width_px;
+        ro.height_px = sc.outputs.height_px;
+        renderer = std::make_unique<render::Renderer>(ro);
+      }
+      render::CameraSpec perspective;
+      perspective.mode = render::CameraMode::perspective;
+      renderer->render(sim.snapshot(), perspective, &image);
+      render::write_png(image, dir / "figure_3d.png");
+    } catch (const std::exception& e) {
+      notes.push_back(std::string("figure_3d.png not written: ") + e.what());
+    }
+  }
+  return written;
+}
+
 }  // namespace
 
 std::string summary_json(const Scenario& sc, const RunMetrics& m,
@@ -368,6 +406,8 @@ render::FigureSpec figure_spec(const CoSimulation& sim) {
   spec.title = sc.name + (sc.variant.empty() ? "" : " [" + sc.variant + "]") + "  —  " +
                controller::to_string(sc.controller.scheme) +
                (sc.controller.robust ? ", robust" : ", nominal");
+  // a run flown (partly) on the step API's commands must not look like the controller's
+  if (sim.external_command_ticks() > 0) spec.title += ", commands from the step API";
   const std::size_t n = sc.vehicles.size();
   for (std::size_t i = 0; i < n; ++i) {
     render::Trajectory t;
@@ -560,34 +600,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   late("figure", [&] {
     res.figure = figure_spec(sim);
     if (!opt.render || !files) return;
-    try {
-      if (renderer) {
-        render::write_png(render::render_figure(*renderer, res.figure), opt.out_dir / "figure.png");
-      } else {
-        render::write_figure_png(res.figure, opt.out_dir / "figure.png");
-      }
-      res.figure_written = true;
-    } catch (const std::exception& e) {
-      res.notes.push_back(std::string("figure.png not written: ") + e.what());
-    }
-    // a 3D run also gets a perspective still of the final scene with the whole trails, since
-    // the top-down figure hides what happened in z (flying over or under an obstacle)
-    if (sc.dims == 3) {
-      try {
-        if (!renderer) {
-          render::RendererOptions ro;
-          ro.width_px = sc.outputs.width_px;
-          ro.height_px = sc.outputs.height_px;
-          renderer = std::make_unique<render::Renderer>(ro);
-        }
-        render::CameraSpec perspective;
-        perspective.mode = render::CameraMode::perspective;
-        renderer->render(sim.snapshot(), perspective, &image);
-        render::write_png(image, opt.out_dir / "figure_3d.png");
-      } catch (const std::exception& e) {
-        res.notes.push_back(std::string("figure_3d.png not written: ") + e.what());
-      }
-    }
+    res.figure_written = write_figures(sim, res.figure, opt.out_dir, renderer, image, res.notes);
   });
   late("monodromy", [&] {
     // per vehicle (the formation system is block diagonal): linear in the fleet, 100 vehicles ~0.1
@@ -623,6 +636,33 @@ std::string check_scenario(const std::filesystem::path& file, const LoadOptions&
   text += "OK: " + file.string() + " and its " + std::to_string(sc.variant_names.size()) +
           " variant(s) are valid\n";
   return text;
+}
+
+std::vector<std::string> write_outputs(const CoSimulation& sim, const RunMetrics& metrics,
+                                       std::vector<std::string> notes,
+                                       const std::filesystem::path& dir, bool overwrite,
+                                       bool render) {
+  prepare_output_dir(dir, overwrite);
+  SummaryFile summary(dir);
+  {
+    OutputStreams streams(dir);
+    streams.flush(sim);
+    streams.close();
+    for (const auto& pbl : streams.problems()) notes.push_back(pbl);
+  }
+  {
+    std::ofstream f(dir / "scenario.txt");
+    f << describe(sim.scenario());
+    if (!f) notes.push_back("could not write " + (dir / "scenario.txt").string());
+  }
+  if (render) {
+    std::unique_ptr<render::Renderer> renderer;
+    render::Image image;
+    write_figures(sim, figure_spec(sim), dir, renderer, image, notes);
+  }
+  const std::string err = summary.write(summary_json(sim.scenario(), metrics, notes));
+  if (!err.empty()) notes.push_back("summary.json: " + err);
+  return notes;
 }
 
 }  // namespace skein::cosim

@@ -69,6 +69,16 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
 // notes, the OK line). Throws std::invalid_argument with the message `skein check` prints.
 std::string check_scenario(const std::filesystem::path& file, const LoadOptions& options);
 
+// The folder of a simulation that was not run by run_scenario (the step API's, python/): the logs,
+// scenario.txt, figure.png (figure_3d.png in 3D) when `render`, and summary.json from `metrics`
+// and `notes`, as run_scenario writes them (no video). The folder is refused as by
+// prepare_output_dir (std::invalid_argument); later failures are added to the notes, which are
+// returned (the summary written holds them).
+std::vector<std::string> write_outputs(const CoSimulation& sim, const RunMetrics& metrics,
+                                       std::vector<std::string> notes,
+                                       const std::filesystem::path& dir, bool overwrite,
+                                       bool render);
+
 // The summary as JSON text (what summary.json holds).
 std::string summary_json(const Scenario& scenario, const RunMetrics& metrics,
                          const std::vector<std::string>& notes);

@@ -395,8 +395,9 @@ class PySimulation {
     return owned_array(std::move(buf), {n, d});
   }
 
-  // The logs so far and the summary (the run is ended first if it has not ended: as stop()).
-  py::dict result() {
+  // The logs so far and the summary (the run is ended first if it has not ended: as stop()); with
+  // `out`, also the folder a run writes (write_outputs: the same files, no video).
+  py::dict result(const std::optional<std::filesystem::path>& out, bool overwrite, bool render) {
     BusyGuard guard(busy_);
     sim_->stop();
     RunMetrics m = sim_->metrics();
@@ -424,13 +425,14 @@ class PySimulation {
       } catch (const std::exception& e) {
         notes.push_back(std::string("monodromy failed: ") + e.what());
       }
+      if (out) notes = write_outputs(*sim_, m, notes, *out, overwrite, render);
       logs = collect(*sim_);
     }
     py::dict d = to_python(std::move(logs));
     d["summary_json"] = summary_json(sc, m, notes);
     d["notes"] = notes;
-    d["out_dir"] = py::none();
-    d["figure_written"] = false;
+    d["out_dir"] = out ? py::cast(*out) : py::none();
+    d["figure_written"] = out && render && std::filesystem::exists(*out / "figure.png");
     d["video_written"] = false;
     return d;
   }
@@ -560,7 +562,7 @@ PYBIND11_MODULE(_skein, m) {
       .def("clearances", &PySimulation::clearances)
       .def("set_commands", &PySimulation::set_commands, py::arg("commands"))
       .def("mpc_commands", &PySimulation::mpc_commands)
-      .def("result", &PySimulation::result)
+      .def("result", &PySimulation::result, py::arg("out"), py::arg("overwrite"), py::arg("render"))
       .def("events_since", &PySimulation::events_since, py::arg("start"))
       .def_property_readonly("event_count", &PySimulation::event_count)
       .def_property_readonly("time_s", &PySimulation::time_s)

@@ -355,16 +355,16 @@ class Simulation:
             raise self._ended("step")
         return self._core.step()
 
-    def run(self, controller=None):
+    def run(self, controller=None, out=None, *, overwrite=False, render=True):
         """Steps to the end; controller(sim, state) -> commands (or None: the MPC's) each tick.
-        Returns the Result."""
+        Returns the Result (out, overwrite, render: as for result())."""
         while not self._core.done:
             if controller is not None:
                 u = controller(self, self.state())
                 if u is not None:
                     self.set_commands(u)
             self._core.step()
-        return self.result()
+        return self.result(out, overwrite=overwrite, render=render)
 
     def stop(self):
         """Ends the run here (the summary then says interrupted)."""
@@ -407,9 +407,13 @@ class Simulation:
                 f"({'x, y' if self.dims == 2 else 'x, y, z'}, m)")
         self._core.set_commands(np.ascontiguousarray(u))
 
-    def result(self):
-        """The summary and logs so far as a Result (ends the run first if it has not ended)."""
-        return Result(self._core.result())
+    def result(self, out=None, *, overwrite=False, render=True):
+        """The summary and logs so far as a Result (ends the run first if it has not ended).
+
+        out: also write the folder `skein run --out` writes (logs, scenario.txt, summary.json,
+        figure.png when render; no video), refused when not empty unless overwrite=True."""
+        out_path = None if out is None else _path(out, "out")
+        return Result(self._core.result(out_path, bool(overwrite), bool(render)))
 
     def events(self, start=0):
         """The run's events (the keys of events.jsonl) from index start on."""

@@ -2,6 +2,8 @@
 its commands); a user's controller flies the vehicles with FCL still the judge; the
 Gymnasium-shaped wrapper."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -12,24 +14,35 @@ CASE3 = ("scenarios/case3.yaml", "--variant", "robust", "--seed", "5")
 
 
 @pytest.fixture(scope="module")
-def case3_ref(tmp_path_factory):
-    return cli_run(tmp_path_factory.mktemp("case3") / "cli", *CASE3)
+def case3_cli_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("case3") / "cli"
+    cli_run(out, *CASE3)
+    return out
+
+
+@pytest.fixture(scope="module")
+def case3_ref(case3_cli_dir):
+    return json.loads((case3_cli_dir / "summary.json").read_text())
 
 
 def case3():
     return skein.Scenario.load("scenarios/case3.yaml", variant="robust", seed=5)
 
 
-def test_stepping_with_the_mpc_is_the_cli_run(case3_ref):
+def test_stepping_with_the_mpc_is_the_cli_run(case3_ref, case3_cli_dir, tmp_path):
     sim = skein.Simulation(case3())
     assert sim.tick == 0 and not sim.done
     ticks = 0
     while sim.step():
         ticks += 1
     assert sim.done and ticks + 1 == sim.scenario.ticks
-    r = sim.result()
+    r = sim.result(tmp_path / "py", render=False)
     assert r.trajectory_hash == case3_ref["trajectory_hash"] == sim.trajectory_hash
     assert without_timing(r.summary) == without_timing(case3_ref)
+    # the folder too, byte for byte (solves.csv has wall-clock solve times)
+    for f in ("trajectory.csv", "commands.csv", "disturbances.csv", "events.jsonl", "scenario.txt"):
+        assert (tmp_path / "py" / f).read_bytes() == (case3_cli_dir / f).read_bytes(), f
+    assert json.loads((tmp_path / "py" / "summary.json").read_text()) == r.summary
 
 
 def test_forwarding_the_mpc_commands_is_the_cli_run(case3_ref):
@@ -46,7 +59,7 @@ def test_forwarding_the_mpc_commands_is_the_cli_run(case3_ref):
     assert any("ticks flown on set_commands" in n for n in r.summary["notes"])
 
 
-def test_a_user_controller_that_crashes_is_reported_by_fcl():
+def test_a_user_controller_that_crashes_is_reported_by_fcl(tmp_path):
     sc = skein.Scenario.load("scenarios/case1.yaml")
     sim = skein.Simulation(sc)
     start = np.array(sc.start_positions_m)[:, :2]
@@ -62,7 +75,10 @@ def test_a_user_controller_that_crashes_is_reported_by_fcl():
         lowest = min(lowest, sim.clearances()["vehicle_obstacle_m"][0, 0])
     assert lowest < 0
     assert sim.collisions >= 1
-    r = sim.result()
+    r = sim.result(tmp_path / "crash")
+    assert r.figure_written and (tmp_path / "crash" / "figure.png").stat().st_size > 10000
+    logged = [json.loads(x) for x in (tmp_path / "crash" / "events.jsonl").read_text().splitlines()]
+    assert logged == r.events
     crash = r.collisions()
     assert crash and crash[0]["vehicle"] == "leader" and crash[0]["with"] == "triangle"
     assert crash[0]["depth_m"] > 0
