@@ -56,13 +56,19 @@ if grep -q '^SKEIN_PYTHON_PACKAGE:INTERNAL=ON' "$build_dir/CMakeCache.txt" 2>/de
     && [ "${SKEIN_PYTHON_PTH:-1}" != "0" ]; then
   pkg_dir="$(cd "$build_dir" && pwd)/python"
   built_for="$(sed -n 's/^Python3_EXECUTABLE:[A-Z]*=//p' "$build_dir/CMakeCache.txt")"
-  version="$("$built_for" -c 'import sys; print(sys.version_info[:2])')"
+  version="$("$built_for" -c 'import sys; print(sys.version_info[:2])' 2>/dev/null || true)"
   for py in "$built_for" python3; do
     command -v "$py" >/dev/null || continue
     [ "$("$py" -c 'import sys; print(sys.version_info[:2])' 2>/dev/null)" = "$version" ] || continue
     site="$("$py" -c 'import site; print(site.getusersitepackages() if site.ENABLE_USER_SITE else "")' 2>/dev/null || true)"
     [ -n "$site" ] || continue
-    mkdir -p "$site" && echo "$pkg_dir" > "$site/skein.pth"
+    case " ${written:-} " in *" $site "*) continue ;; esac
+    written="${written:-} $site"
+    # never fatal: a read-only home costs the convenience, not the build
+    if mkdir -p "$site" 2>/dev/null && echo "$pkg_dir" > "$site/skein.pth" 2>/dev/null; then
+      echo "[setup] python: import skein ($py) -> $pkg_dir, by $site/skein.pth"
+    else
+      echo "[setup] python: could not write $site/skein.pth; use PYTHONPATH=$pkg_dir"
+    fi
   done
-  echo "[setup] python: import skein -> $pkg_dir (skein.pth in the user site folder)"
 fi
