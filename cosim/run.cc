@@ -11,6 +11,8 @@
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
 
 #include "cosim/monodromy.h"
 #include "render/renderer.h"
@@ -123,31 +125,8 @@ std::string body_name(const Scenario& sc, CollisionWith kind, int index) {
 }
 
 void write_events(const CoSimulation& sim, std::FILE* f, std::size_t from) {
-  const auto& sc = sim.scenario();
   for (std::size_t r = from; r < sim.events().size(); ++r) {
-    const auto& e = sim.events()[r];
-    nlohmann::json j;
-    j["time_s"] = e.time_s;
-    j["step"] = e.physics_step;
-    j["kind"] = to_string(e.kind);
-    if (e.vehicle >= 0 && e.vehicle < static_cast<int>(sc.vehicles.size()))
-      j["vehicle"] = sc.vehicles[e.vehicle].name;
-    if (e.kind == RunEventKind::collision) {
-      j["with"] = e.other_kind == CollisionWith::obstacle ? sc.obstacles[e.other].name
-                                                          : sc.vehicles[e.other].name;
-      j["with_kind"] = to_string(e.other_kind);
-      j["depth_m"] = e.depth_m;
-    }
-    if (e.kind == RunEventKind::crash) {
-      j["with"] = body_name(sc, e.other_kind, e.other);
-      j["with_kind"] = to_string(e.other_kind);
-      j["relative_speed_mps"] = e.relative_speed_mps;
-      j["fcl_depth_m"] = e.depth_m;
-      j["fcl_clearance_m"] = e.fcl_clearance_m;
-    }
-    if (!e.detail.empty()) j["detail"] = e.detail;
-    const std::string line =
-        j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+    const std::string line = event_json(sim.scenario(), sim.events()[r]) + "\n";
     std::fputs(line.c_str(), f);
   }
 }
@@ -271,7 +250,76 @@ class SummaryFile {
   std::filesystem::path tmp() const { return dir_ / "summary.json.tmp"; }
 };
 
+// figure.png of a finished simulation and, for 3D scenarios, figure_3d.png (the perspective still
+// of the final scene with the whole trails, since the top-down figure hides what happened in z:
+// flying over or under an obstacle) and figure_side.png (the figure seen from the side, z with a
+// scale). The renderer is the video's when there is one, made here
+// when the 3D still needs it. Failures become notes; returns whether figure.png was written.
+bool write_figures(const CoSimulation& sim, const render::FigureSpec& spec,
+                   const std::filesystem::path& dir, std::unique_ptr<render::Renderer>& renderer,
+                   render::Image& image, std::vector<std::string>& notes) {
+  const Scenario& sc = sim.scenario();
+  bool written = false;
+  try {
+    if (renderer) {
+      render::write_png(render::render_figure(*renderer, spec), dir / "figure.png");
+    } else {
+      render::write_figure_png(spec, dir / "figure.png");
+    }
+    written = true;
+  } catch (const std::exception& e) {
+    notes.push_back(std::string("figure.png not written: ") + e.what());
+  }
+  if (sc.dims == 3) {
+    try {
+      if (!renderer) {
+        render::RendererOptions ro;
+        ro.width_px = sc.outputs.width_px;
+        ro.height_px = sc.outputs.height_px;
+        renderer = std::make_unique<render::Renderer>(ro);
+      }
+      render::CameraSpec perspective;
+      perspective.mode = render::CameraMode::perspective;
+      renderer->render(sim.snapshot(), perspective, &image);
+      render::write_png(image, dir / "figure_3d.png");
+    } catch (const std::exception& e) {
+      notes.push_back(std::string("figure_3d.png not written: ") + e.what());
+    }
+    // and the same figure from the side, with the z axis and its scale
+    try {
+      render::write_png(render::render_figure(*renderer, render::side_view(spec)),
+                        dir / "figure_side.png");
+    } catch (const std::exception& e) {
+      notes.push_back(std::string("figure_side.png not written: ") + e.what());
+    }
+  }
+  return written;
+}
+
 }  // namespace
+
+std::string event_json(const Scenario& sc, const RunEvent& e) {
+  nlohmann::json j;
+  j["time_s"] = e.time_s;
+  j["step"] = e.physics_step;
+  j["kind"] = to_string(e.kind);
+  if (e.vehicle >= 0 && e.vehicle < static_cast<int>(sc.vehicles.size()))
+    j["vehicle"] = sc.vehicles[static_cast<std::size_t>(e.vehicle)].name;
+  if (e.kind == RunEventKind::collision) {
+    j["with"] = body_name(sc, e.other_kind, e.other);
+    j["with_kind"] = to_string(e.other_kind);
+    j["depth_m"] = e.depth_m;
+  }
+  if (e.kind == RunEventKind::crash) {
+    j["with"] = body_name(sc, e.other_kind, e.other);
+    j["with_kind"] = to_string(e.other_kind);
+    j["relative_speed_mps"] = e.relative_speed_mps;
+    j["fcl_depth_m"] = e.depth_m;
+    j["fcl_clearance_m"] = e.fcl_clearance_m;
+  }
+  if (!e.detail.empty()) j["detail"] = e.detail;
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
 
 std::string summary_json(const Scenario& sc, const RunMetrics& m,
                          const std::vector<std::string>& notes) {
@@ -393,14 +441,19 @@ void prepare_output_dir(const std::filesystem::path& dir, bool overwrite) {
 }
 
 render::FigureSnapshot formation_snapshot(const CoSimulation& sim) {
+  return formation_snapshot(sim.time_s(), sim.states(), sim.formation());
+}
+
+render::FigureSnapshot formation_snapshot(double time_s,
+                                          const std::vector<sim::VehicleState>& states,
+                                          const std::vector<controller::FormationTree>& groups) {
   render::FigureSnapshot sn;
-  sn.time_s = sim.time_s();
-  const auto states = sim.states();
+  sn.time_s = time_s;
   for (std::size_t i = 0; i < states.size(); ++i) {
     sn.positions_m.push_back(states[i].position_W_m);
     sn.colors.push_back(render::vehicle_color(static_cast<int>(i)));
   }
-  for (const auto& tree : sim.formation())
+  for (const auto& tree : groups)
     for (std::size_t k = 0; k < tree.members.size(); ++k)
       if (tree.parent[k] >= 0) sn.links.push_back({tree.members[k], tree.parent[k]});
   return sn;
@@ -429,13 +482,14 @@ std::string seconds_text(double t) {
 
 }  // namespace
 
-render::FigureSpec figure_spec(const CoSimulation& sim,
-                               const std::vector<render::FigureSnapshot>& snapshots) {
+render::FigureSpec figure_spec(const CoSimulation& sim) {
   const auto& sc = sim.scenario();
   render::FigureSpec spec;
   spec.title = sc.name + (sc.variant.empty() ? "" : " [" + sc.variant + "]") + "  —  " +
                controller::to_string(sc.controller.scheme) +
                (sc.controller.robust ? ", robust" : ", nominal");
+  // a run flown (partly) on the step API's commands must not look like the controller's
+  if (sim.external_command_ticks() > 0) spec.title += ", commands from the step API";
   const std::size_t n = sc.vehicles.size();
   for (std::size_t i = 0; i < n; ++i) {
     render::Trajectory t;
@@ -505,7 +559,7 @@ render::FigureSpec figure_spec(const CoSimulation& sim,
               body_name(sc, c.with_kind, c.with) + " " + seconds_text(c.time_s);
     spec.marks.push_back(mk);
   }
-  spec.snapshots = snapshots;
+  spec.snapshots = sim.figure_snapshots();
   // task events (at the fleet's first vehicle), arrivals (diamonds) and collisions (red crosses)
   for (const auto& e : sim.events()) {
     render::FigureMark m;
@@ -541,10 +595,11 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   namespace fs = std::filesystem;
   RunResult res;
   res.out_dir = opt.out_dir;
-  bool video = opt.render && opt.video.value_or(sc.outputs.video);
+  const bool files = opt.write_files;
+  bool video = files && opt.render && opt.video.value_or(sc.outputs.video);
 
   // everything that can fail is checked before the physics starts
-  prepare_output_dir(opt.out_dir, opt.overwrite);
+  if (files) prepare_output_dir(opt.out_dir, opt.overwrite);
   // what `skein check` warns of, a run says too (and keeps in the summary)
   for (const auto& note : sc.notes) {
     res.notes.push_back(note);
@@ -612,35 +667,29 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   std::vector<std::string> robustness = sim.robustness_lines();
   // the physics, with the logs streamed to disk as it goes (every simulated second) and a stop
   // request (SIGINT/SIGTERM in the CLI) honoured at the next step
-  SummaryFile summary(opt.out_dir);
-  if (!summary.reserved())
-    res.notes.push_back("summary.json: could not reserve its space before the run");
-  OutputStreams streams(opt.out_dir);
+  std::optional<SummaryFile> summary;
+  std::optional<OutputStreams> streams;
+  if (files) {
+    summary.emplace(opt.out_dir);
+    if (!summary->reserved())
+      res.notes.push_back("summary.json: could not reserve its space before the run");
+    streams.emplace(opt.out_dir);
+  }
   const int64_t flush_every =
       std::max<int64_t>(1, static_cast<int64_t>(std::llround(1.0 / sc.physics_step_s)));
   bool interrupted = false;
-  // the figure's formation snapshots, taken as the run passes their times
-  const std::vector<double> snap_times = snapshot_times(sc);
-  std::vector<render::FigureSnapshot> snapshots;
-  std::size_t next_snap = 0;
-  auto take_snapshots = [&] {
-    while (next_snap < snap_times.size() && sim.time_s() >= snap_times[next_snap] - 1e-9) {
-      snapshots.push_back(formation_snapshot(sim));
-      ++next_snap;
-    }
-  };
-  take_snapshots();
   while (sim.step()) {
-    take_snapshots();
     if (opt.stop_requested && opt.stop_requested->load()) {
       interrupted = true;
       break;
     }
-    if (sim.physics_step() % flush_every == 0) streams.flush(sim);
+    if (streams && sim.physics_step() % flush_every == 0) streams->flush(sim);
   }
   if (interrupted) sim.stop();
-  streams.flush(sim);
-  streams.close();
+  if (streams) {
+    streams->flush(sim);
+    streams->close();
+  }
   res.metrics = sim.metrics();
   res.metrics.robustness = robustness;
   res.metrics.interrupted = interrupted;
@@ -649,9 +698,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
                         " s: outputs hold everything up to then");
   for (const auto& e : sim.events())
     if (e.kind == RunEventKind::notice) res.notes.push_back(e.detail);
-  for (const auto& pbl : streams.problems()) res.notes.push_back(pbl);
+  if (streams)
+    for (const auto& pbl : streams->problems()) res.notes.push_back(pbl);
   // provenance: the validated scenario as run (variant and --set overrides applied)
-  {
+  if (files) {
     std::ofstream f(opt.out_dir / "scenario.txt");
     f << describe(sc);
     if (!f) res.notes.push_back("could not write " + (opt.out_dir / "scenario.txt").string());
@@ -659,7 +709,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   // the summary first, then the late stages (video, figures, analysis): a late stage that fails
   // or never ends costs a note, not the run
   auto write_summary = [&] {
-    const std::string err = summary.write(summary_json(sc, res.metrics, res.notes));
+    if (!summary) return;
+    const std::string err = summary->write(summary_json(sc, res.metrics, res.notes));
     if (!err.empty()) {
       res.notes.push_back("summary.json: " + err);
       if (!opt.quiet) std::cerr << "[skein] summary.json not written: " << err << "\n";
@@ -680,43 +731,9 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     if (!vr.ok || !vr.mp4) res.notes.push_back("video: " + vr.message);
   });
   late("figure", [&] {
-    res.figure = figure_spec(sim, snapshots);
-    if (!opt.render) return;
-    try {
-      if (renderer) {
-        render::write_png(render::render_figure(*renderer, res.figure), opt.out_dir / "figure.png");
-      } else {
-        render::write_figure_png(res.figure, opt.out_dir / "figure.png");
-      }
-      res.figure_written = true;
-    } catch (const std::exception& e) {
-      res.notes.push_back(std::string("figure.png not written: ") + e.what());
-    }
-    // a 3D run also gets a perspective still of the final scene with the whole trails, since
-    // the top-down figure hides what happened in z (flying over or under an obstacle)
-    if (sc.dims == 3) {
-      try {
-        if (!renderer) {
-          render::RendererOptions ro;
-          ro.width_px = sc.outputs.width_px;
-          ro.height_px = sc.outputs.height_px;
-          renderer = std::make_unique<render::Renderer>(ro);
-        }
-        render::CameraSpec perspective;
-        perspective.mode = render::CameraMode::perspective;
-        renderer->render(sim.snapshot(), perspective, &image);
-        render::write_png(image, opt.out_dir / "figure_3d.png");
-      } catch (const std::exception& e) {
-        res.notes.push_back(std::string("figure_3d.png not written: ") + e.what());
-      }
-      // and the same figure from the side, with the z axis and its scale
-      try {
-        render::write_png(render::render_figure(*renderer, render::side_view(res.figure)),
-                          opt.out_dir / "figure_side.png");
-      } catch (const std::exception& e) {
-        res.notes.push_back(std::string("figure_side.png not written: ") + e.what());
-      }
-    }
+    res.figure = figure_spec(sim);
+    if (!opt.render || !files) return;
+    res.figure_written = write_figures(sim, res.figure, opt.out_dir, renderer, image, res.notes);
   });
   late("monodromy", [&] {
     // per vehicle (the formation system is block diagonal): linear in the fleet, 100 vehicles ~0.1
@@ -725,7 +742,60 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     res.metrics.monodromy_spectral_radius = mono.spectral_radius;
   });
   write_summary();
+  if (opt.on_finished) opt.on_finished(sim);
   return res;
+}
+
+std::string check_scenario(const std::filesystem::path& file, const LoadOptions& lo) {
+  Scenario sc = load_scenario(file, lo);
+  // what `run` would refuse at start-up (the controller's checks of the initial state, e.g.
+  // hover boxes that W makes too large for the spacing) is refused here first, per variant
+  std::vector<std::string> to_build{lo.variant};
+  if (lo.variant.empty())
+    for (const auto& v : sc.variant_names) to_build.push_back(v);
+  for (const auto& v : to_build) {
+    LoadOptions lv = lo;
+    lv.variant = v;
+    Scenario sv = v == lo.variant ? sc : load_scenario(file, lv);
+    try {
+      CoSimulation probe(sv);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string(e.what()) +
+                                  (v.empty() ? "" : " (variant '" + v + "')"));
+    }
+  }
+  std::string text = describe(sc);
+  for (const auto& note : sc.notes) text += "note: " + note + "\n";
+  text += "OK: " + file.string() + " and its " + std::to_string(sc.variant_names.size()) +
+          " variant(s) are valid\n";
+  return text;
+}
+
+std::vector<std::string> write_outputs(const CoSimulation& sim, const RunMetrics& metrics,
+                                       std::vector<std::string> notes,
+                                       const std::filesystem::path& dir, bool overwrite,
+                                       bool render) {
+  prepare_output_dir(dir, overwrite);
+  SummaryFile summary(dir);
+  {
+    OutputStreams streams(dir);
+    streams.flush(sim);
+    streams.close();
+    for (const auto& pbl : streams.problems()) notes.push_back(pbl);
+  }
+  {
+    std::ofstream f(dir / "scenario.txt");
+    f << describe(sim.scenario());
+    if (!f) notes.push_back("could not write " + (dir / "scenario.txt").string());
+  }
+  if (render) {
+    std::unique_ptr<render::Renderer> renderer;
+    render::Image image;
+    write_figures(sim, figure_spec(sim), dir, renderer, image, notes);
+  }
+  const std::string err = summary.write(summary_json(sim.scenario(), metrics, notes));
+  if (!err.empty()) notes.push_back("summary.json: " + err);
+  return notes;
 }
 
 }  // namespace skein::cosim

@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,15 +24,22 @@
 namespace skein::cosim {
 
 struct RunOptions {
-  std::filesystem::path out_dir;  // required
-  bool overwrite = false;         // allow a non-empty out_dir (our own files are replaced)
-  std::optional<bool> video;      // unset: the scenario's outputs.video
-  bool render = true;             // false (--no-render): no video, no figure
-  bool quiet = false;             // no progress lines
-  ProgressHook progress;          // unset and !quiet: progress lines to stderr
+  std::filesystem::path out_dir;  // required unless write_files is false
+  // false: nothing is written and no folder is needed (the Python binding's skein.run(out=None)
+  // keeps the logs in memory); video and figures are then off, the monodromy is still computed.
+  bool write_files = true;
+  bool overwrite = false;     // allow a non-empty out_dir (our own files are replaced)
+  std::optional<bool> video;  // unset: the scenario's outputs.video
+  bool render = true;         // false (--no-render): no video, no figure
+  bool quiet = false;         // no progress lines
+  ProgressHook progress;      // unset and !quiet: progress lines to stderr
   // Set (e.g. by a SIGINT/SIGTERM handler) to stop the run at the next physics step: the outputs
   // then hold everything up to that step and summary.json says "interrupted": true.
   const std::atomic<bool>* stop_requested = nullptr;
+  // Called once at the end, after the late stages, with the finished simulation: its in-memory
+  // logs (trajectory, commands, solves, kicks, events) for a caller that wants more than the
+  // folder (the Python binding copies them into arrays here). Must not throw.
+  std::function<void(const CoSimulation&)> on_finished;
 };
 
 struct RunResult {
@@ -55,6 +63,25 @@ void prepare_output_dir(const std::filesystem::path& dir, bool overwrite);
 // the result and summary.
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
 
+// What `skein check` does: loads the file with `options` and every variant it defines (or only
+// options.variant), builds each one's simulation once (so the controller's start-up checks
+// refuse here what `run` would refuse), and returns the text `skein check` prints (description,
+// notes, the OK line). Throws std::invalid_argument with the message `skein check` prints.
+std::string check_scenario(const std::filesystem::path& file, const LoadOptions& options);
+
+// The folder of a simulation that was not run by run_scenario (the step API's, python/): the logs,
+// scenario.txt, figure.png (figure_3d.png in 3D) when `render`, and summary.json from `metrics`
+// and `notes`, as run_scenario writes them (no video). The folder is refused as by
+// prepare_output_dir (std::invalid_argument); later failures are added to the notes, which are
+// returned (the summary written holds them).
+std::vector<std::string> write_outputs(const CoSimulation& sim, const RunMetrics& metrics,
+                                       std::vector<std::string> notes,
+                                       const std::filesystem::path& dir, bool overwrite,
+                                       bool render);
+
+// One event as a line of events.jsonl (JSON without the newline; bodies by name).
+std::string event_json(const Scenario& scenario, const RunEvent& event);
+
 // The summary as JSON text (what summary.json holds).
 std::string summary_json(const Scenario& scenario, const RunMetrics& metrics,
                          const std::vector<std::string>& notes);
@@ -62,14 +89,16 @@ std::string summary_json(const Scenario& scenario, const RunMetrics& metrics,
 // The formation snapshot of the fleet now (render::FigureSnapshot: positions, colours, each
 // wingman linked to its parent in its group's tree), for the figure.
 render::FigureSnapshot formation_snapshot(const CoSimulation& sim);
+render::FigureSnapshot formation_snapshot(double time_s,
+                                          const std::vector<sim::VehicleState>& states,
+                                          const std::vector<controller::FormationTree>& groups);
 
 // The times of the figure's snapshots: outputs.snapshots_s, or 1/4, 1/2, 3/4 of the run.
 std::vector<double> snapshot_times(const Scenario& scenario);
 
 // The figure of a finished simulation: trajectories with time marks, obstacles with names,
-// targets, the formation `snapshots` (taken during the run: formation_snapshot), where task
-// events, collisions and arrivals happened.
-render::FigureSpec figure_spec(const CoSimulation& sim,
-                               const std::vector<render::FigureSnapshot>& snapshots = {});
+// targets, the formation snapshots the simulation took (CoSimulation::figure_snapshots), where
+// task events, collisions and arrivals happened.
+render::FigureSpec figure_spec(const CoSimulation& sim);
 
 }  // namespace skein::cosim

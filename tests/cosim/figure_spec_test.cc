@@ -51,7 +51,14 @@ TEST(FigureSpec, SnapshotsFollowTheFormationAndEventsAreMarked) {
   EXPECT_EQ(snaps[1].links.size(), 3u);
   // every link joins two vehicles of one group, and the positions are the vehicles' at that time
   for (const auto& l : snaps[1].links) EXPECT_NE(l[0], l[1]);
-  const auto spec = figure_spec(sim, snaps);
+  // the simulation took the same snapshots itself, at the same steps
+  ASSERT_EQ(sim.figure_snapshots().size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(sim.figure_snapshots()[k].time_s, snaps[k].time_s);
+    EXPECT_EQ(sim.figure_snapshots()[k].positions_m, snaps[k].positions_m);
+    EXPECT_EQ(sim.figure_snapshots()[k].links, snaps[k].links);
+  }
+  const auto spec = figure_spec(sim);
   EXPECT_EQ(spec.snapshots.size(), 2u);
   int time_marks = 0, labelled = 0, task = 0, arrivals = 0;
   for (const auto& m : spec.marks) {
