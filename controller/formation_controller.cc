@@ -189,6 +189,7 @@ void FormationControllerImpl::setup() {
   known.assign(static_cast<size_t>(m), std::vector<bool>(obstacles.size(), false));
   neighbour_sets.assign(static_cast<size_t>(m), {});
   lost.assign(static_cast<size_t>(m), false);
+  connect_engaged.assign(static_cast<size_t>(m), -1);
 }
 
 // The direct baseline: a carrot at most v_max·k_d/k_p ahead per axis (the PD loop's steady-state
@@ -245,6 +246,8 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
     const Eigen::VectorXd* cand = candidate.size() ? &candidate : nullptr;
     MpcSolution s =
         solve_vehicle_mpc(in, *solver, cfg.solver, choices[static_cast<size_t>(i)], 1, cand);
+    // what broke the argument, if the candidate was refused (the retries below have none)
+    const std::string candidate_violation = s.candidate_violation;
     if (s.status == solver::MiqpStatus::error) {
       // a node QP failure of the backend: once more from scratch, without the warm start
       MpcSolution s2 = solve_vehicle_mpc(in, *solver, cfg.solver, {}, 1);
@@ -285,6 +288,10 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
       std::string reason =
           std::string(to_string(s.status)) + (s.message.empty() ? "" : ": " + s.message);
       if (s.status == solver::MiqpStatus::infeasible) reason += "; " + diagnose_infeasible(in);
+      if (!candidate_violation.empty())
+        reason += "; " + candidate_violation;
+      else if (in.hold_set != nullptr && cand == nullptr)
+        reason += "; no shifted candidate (the previous plan is not from the update before)";
       out.events.push_back(event(tick, ControllerEventKind::infeasible, i, reason));
       out.solves.push_back(rec);
       fallback(i, tick, reason, out);

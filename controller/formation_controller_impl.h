@@ -97,7 +97,12 @@ class FormationControllerImpl {
   std::vector<std::vector<DisjunctionChoice>> choices;
   std::vector<std::vector<bool>> known;  // vehicle × obstacle (pop-ups)
   std::vector<std::vector<int>> neighbour_sets;
-  std::vector<bool> lost;                               // mark_lost()
+  std::vector<bool> lost;  // mark_lost()
+  // with the hover ingredient: the parent each vehicle's connectivity is switched on with (−1:
+  // none yet). Switched on once both broadcast plans keep the pair within range, then kept while
+  // the parent stays the same, on both sides (robust_design.md A7: a row switched on by a state
+  // test alone breaks the recursion)
+  std::vector<int> connect_engaged;
   std::vector<std::pair<int, std::string>> lost_notes;  // vehicle_lost events for the next tick
   std::map<std::tuple<int, int, std::vector<int64_t>, std::vector<double>>, Ingredients> cache;
 

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <stdexcept>
@@ -37,9 +38,11 @@ double seconds_since(Clock::time_point t0) {
 struct RowList {
   std::vector<Eigen::VectorXd> a;
   std::vector<double> b;
-  void add(const Eigen::VectorXd& row, double rhs) {
+  std::vector<InequalityTag> tags;
+  void add(const Eigen::VectorXd& row, double rhs, InequalityTag tag = {}) {
     a.push_back(row);
     b.push_back(rhs);
+    tags.push_back(tag);
   }
   solver::LinearRows to_rows(int n) const {
     solver::LinearRows r;
@@ -218,7 +221,7 @@ void add_stage_rows(const VehicleMpcInput& in, const Prediction& pr, Builder& B)
         row += u.G.transpose() * sc.Gu.row(r).transpose();
         rhs -= sc.Gu.row(r).dot(u.g);
       }
-      B.rows.add(row, rhs);
+      B.rows.add(row, rhs, {InequalityTag::Kind::stage, t, r, -1});
     }
   }
   if (in.hold_set != nullptr && in.hold_set->A.rows() > 0) {
@@ -228,17 +231,21 @@ void add_stage_rows(const VehicleMpcInput& in, const Prediction& pr, Builder& B)
     x.g.head(pr.d) -= u.g;
     for (int r = 0; r < in.hold_set->A.rows(); ++r)
       B.rows.add(x.G.transpose() * in.hold_set->A.row(r).transpose(),
-                 in.hold_set->b(r) - in.hold_set->A.row(r).dot(x.g));
+                 in.hold_set->b(r) - in.hold_set->A.row(r).dot(x.g),
+                 {InequalityTag::Kind::hold_set, pr.N, r, -1});
     for (int a = 0; a < pr.d && in.hold_lo_m.size() == pr.d && in.hold_hi_m.size() == pr.d; ++a) {
-      B.rows.add(u.G.row(a).transpose(), in.hold_hi_m(a) - u.g(a));
-      B.rows.add(-u.G.row(a).transpose(), -in.hold_lo_m(a) + u.g(a));
+      B.rows.add(u.G.row(a).transpose(), in.hold_hi_m(a) - u.g(a),
+                 {InequalityTag::Kind::hold_box, pr.N, 2 * a, -1});
+      B.rows.add(-u.G.row(a).transpose(), -in.hold_lo_m(a) + u.g(a),
+                 {InequalityTag::Kind::hold_box, pr.N, 2 * a + 1, -1});
     }
   }
   if (in.terminal_set != nullptr && in.terminal_set->A.rows() > 0) {
     Affine x = pr.state(pr.N);
     for (int r = 0; r < in.terminal_set->A.rows(); ++r)
       B.rows.add(x.G.transpose() * in.terminal_set->A.row(r).transpose(),
-                 in.terminal_set->b(r) - in.terminal_set->A.row(r).dot(x.g));
+                 in.terminal_set->b(r) - in.terminal_set->A.row(r).dot(x.g),
+                 {InequalityTag::Kind::terminal_set, pr.N, r, -1});
   }
 }
 
@@ -328,7 +335,8 @@ void add_spatial_horizon(const VehicleMpcInput& in, const Prediction& pr, Builde
   if (d == 1) {
     for (int s : {1, -1}) {
       Eigen::VectorXd c = Eigen::VectorXd::Constant(1, s);
-      B.rows.add(p1.G.transpose() * c, H + c.dot(p0) - c.dot(p1.g));
+      B.rows.add(p1.G.transpose() * c, H + c.dot(p0) - c.dot(p1.g),
+                 {InequalityTag::Kind::spatial_horizon, 1});
     }
     return;
   }
@@ -338,13 +346,15 @@ void add_spatial_horizon(const VehicleMpcInput& in, const Prediction& pr, Builde
     c(0) = std::cos(ang);
     c(1) = std::sin(ang);
     // inscribed polygon: vertices on the circle, edges at distance ρ cos(π/n)
-    B.rows.add(p1.G.transpose() * c, rho * std::cos(M_PI / sides) + c.dot(p0) - c.dot(p1.g));
+    B.rows.add(p1.G.transpose() * c, rho * std::cos(M_PI / sides) + c.dot(p0) - c.dot(p1.g),
+               {InequalityTag::Kind::spatial_horizon, 1, k});
   }
   if (d == 3) {
     for (int s : {1, -1}) {
       Eigen::VectorXd c = Eigen::VectorXd::Zero(3);
       c(2) = s;
-      B.rows.add(p1.G.transpose() * c, rho + c.dot(p0) - c.dot(p1.g));
+      B.rows.add(p1.G.transpose() * c, rho + c.dot(p0) - c.dot(p1.g),
+                 {InequalityTag::Kind::spatial_horizon, 1});
     }
   }
 }
@@ -465,11 +475,39 @@ void add_terminal_obstacle_rows(const VehicleMpcInput& in, const Prediction& pr,
 
 // The hover box against a neighbour's box and against its plan points after this vehicle's
 // horizon (RSBK, docs/robust_design.md §1.5).
+// per-axis connectivity (14)/(29)
+void add_connectivity(const Affine& pi, const Affine& pj, double bound, int d, Builder& B, int j,
+                      int t) {
+  for (int a = 0; a < d; ++a) {
+    for (int s : {1, -1}) {
+      Eigen::VectorXd row = s * (pi.G.row(a) - pj.G.row(a)).transpose();
+      B.rows.add(row, bound - s * (pi.g(a) - pj.g(a)),
+                 {InequalityTag::Kind::connectivity, t, 2 * a + (s > 0 ? 0 : 1), j});
+    }
+  }
+}
+
 void add_terminal_neighbour_rows(const VehicleMpcInput& in, const Prediction& pr,
                                  const MpcNeighbour& nb, Builder& B) {
-  if (in.hold_set == nullptr || !nb.avoid) return;
+  if (in.hold_set == nullptr) return;
   const int d = pr.d;
   const Affine c = pr.input(pr.N - 1);
+  if (nb.connect) {
+    // connectivity beyond the horizon (robust_design.md A7): i sits in c ± b for ever, so its box
+    // must stay within d_com of j's box and of j's plan points after i's horizon; without these
+    // rows the candidate's new last step has nothing that keeps j in range
+    if (nb.box_m >= 0.0 && nb.box_center_m.size() == d) {
+      const Affine cj{Eigen::MatrixXd::Zero(d, pr.n), nb.box_center_m};
+      add_connectivity(c, cj, in.d_com_m - in.hold_box_m - nb.box_m, d, B, nb.vehicle, pr.N);
+    }
+    for (size_t k = 0; k < nb.after_p_m.size(); ++k) {
+      const Affine q{Eigen::MatrixXd::Zero(d, pr.n), nb.after_p_m[k]};
+      add_connectivity(
+          c, q, in.d_com_m - in.hold_box_m - at_or_zero(nb.after_margin_m, static_cast<int>(k)), d,
+          B, nb.vehicle, pr.N + 1 + static_cast<int>(k));
+    }
+  }
+  if (!nb.avoid) return;
   if (nb.box_m >= 0.0 && nb.box_center_m.size() == d) {
     const Affine cj{Eigen::MatrixXd::Zero(d, pr.n), nb.box_center_m};
     add_avoidance(in.vehicle, nb.vehicle, pr.N, c, cj, in.d_safe_m + in.hold_box_m + nb.box_m, d, B,
@@ -480,16 +518,6 @@ void add_terminal_neighbour_rows(const VehicleMpcInput& in, const Prediction& pr
     add_avoidance(in.vehicle, nb.vehicle, pr.N + 1 + static_cast<int>(k), c, q,
                   in.d_safe_m + in.hold_box_m + at_or_zero(nb.after_margin_m, static_cast<int>(k)),
                   d, B, DisjunctionKind::neighbour_terminal);
-  }
-}
-
-// per-axis connectivity (14)/(29)
-void add_connectivity(const Affine& pi, const Affine& pj, double bound, int d, Builder& B) {
-  for (int a = 0; a < d; ++a) {
-    for (int s : {1, -1}) {
-      Eigen::VectorXd row = s * (pi.G.row(a) - pj.G.row(a)).transpose();
-      B.rows.add(row, bound - s * (pi.g(a) - pj.g(a)));
-    }
   }
 }
 
@@ -706,7 +734,7 @@ MpcBuild build_vehicle_mpc(const VehicleMpcInput& in) {
                             std::move(ids));
         }
       }
-      if (nb.connect) add_connectivity(pi, pj, in.d_com_m - mi - mj, d, B);
+      if (nb.connect) add_connectivity(pi, pj, in.d_com_m - mi - mj, d, B, nb.vehicle, t);
     }
   }
   MpcBuild out;
@@ -718,6 +746,7 @@ MpcBuild build_vehicle_mpc(const VehicleMpcInput& in) {
     ub(n - 1) = kTauMax;
   }
   out.problem = finish(B, J, lb, ub);
+  out.inequality_tags = B.rows.tags;
   out.Phi = pr.Phi;
   out.Gamma = pr.Gamma;
   out.keys = B.keys;
@@ -780,6 +809,40 @@ std::vector<int> warm_start_choices(const MpcBuild& build,
   return ws;
 }
 
+std::string describe_inequality(const VehicleMpcInput& in, const InequalityTag& tag) {
+  using Kind = InequalityTag::Kind;
+  static const char* const kAxis[] = {"x", "y", "z"};
+  auto axis_sign = [](int r) {
+    return std::string(r % 2 == 0 ? "+" : "-") + kAxis[std::min(2, std::max(0, r / 2))];
+  };
+  const std::string at = " at t=" + std::to_string(tag.t);
+  switch (tag.kind) {
+    case Kind::stage: {
+      const auto& sc = in.stage;
+      int r = tag.r;
+      if (r < sc.velocity_rows) return "velocity " + axis_sign(r) + at;
+      r -= sc.velocity_rows;
+      if (r < sc.acceleration_rows) return "acceleration " + axis_sign(r) + at;
+      r -= sc.acceleration_rows;
+      if (r < sc.workspace_rows) return "workspace " + axis_sign(r) + at;
+      return "stage row " + std::to_string(tag.r) + at;
+    }
+    case Kind::hold_set:
+      return "hover set row " + std::to_string(tag.r) + at;
+    case Kind::hold_box:
+      return "hover point inside the workspace " + axis_sign(tag.r) + at;
+    case Kind::terminal_set:
+      return "terminal set row " + std::to_string(tag.r) + at;
+    case Kind::spatial_horizon:
+      return "spatial horizon (27) face " + std::to_string(tag.r) + at;
+    case Kind::connectivity:
+      return "connectivity to vehicle " + std::to_string(tag.other) + " " + axis_sign(tag.r) + at;
+    case Kind::unknown:
+      break;
+  }
+  return "inequality" + at;
+}
+
 Eigen::VectorXd shifted_candidate(const std::vector<Eigen::VectorXd>& previous_u) {
   if (previous_u.empty()) return {};
   const Eigen::Index d = previous_u.front().size();
@@ -813,8 +876,22 @@ MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, solver::MiqpSolver& sol
       cand(cand.size() - 1) = candidate_tau(in, *candidate, settings.feasibility_tol);
     }
   }
-  if (!solver::has_solution(r.status) && cand.size() == build.problem.H.rows() &&
-      solver::check_solution(build.problem, cand, settings.feasibility_tol).feasible) {
+  solver::SolutionCheck cand_check;
+  if (!solver::has_solution(r.status) && cand.size() == build.problem.H.rows()) {
+    cand_check = solver::check_solution(build.problem, cand, settings.feasibility_tol);
+    if (!cand_check.feasible) {
+      char b[64];
+      std::snprintf(b, sizeof(b), " by %.3g", cand_check.worst_violation);
+      const int row = cand_check.worst_inequality;
+      sol.candidate_violation =
+          "shifted candidate violates " +
+          (row >= 0 && row < static_cast<int>(build.inequality_tags.size())
+               ? describe_inequality(in, build.inequality_tags[static_cast<size_t>(row)])
+               : cand_check.worst_constraint) +
+          b;
+    }
+  }
+  if (cand_check.feasible) {
     // A9: the search ended without a point although the shifted candidate is one (a node limit
     // before the first incumbent): fly the candidate, say so
     sol.message = std::string("solver: ") + solver::to_string(r.status) +
@@ -934,7 +1011,8 @@ solver::MiqpProblem build_centralized_mpc(const CentralizedInput& in) {
     for (int t = 1; t <= N; ++t)
       add_connectivity(
           L.pred[static_cast<size_t>(i)].position(t), L.pred[static_cast<size_t>(j)].position(t),
-          in.vehicles[static_cast<size_t>(i)].mpc.d_com_m - margin(i, t) - margin(j, t), d, B);
+          in.vehicles[static_cast<size_t>(i)].mpc.d_com_m - margin(i, t) - margin(j, t), d, B, j,
+          t);
   return finish(B, J, lb, ub);
 }
 

@@ -135,8 +135,28 @@ struct VehicleMpcInput {
   Eigen::VectorXd u_lb, u_ub;  // dN box on U (finite; commanded positions)
 };
 
+// What an inequality row of the MIQP is, for messages (describe_inequality): kind, prediction step
+// t, the row r within its block (stage rows: mpc's stage order; hold box: 2a + (0 hi, 1 lo)) and
+// the other vehicle (connectivity).
+struct InequalityTag {
+  enum class Kind : std::uint8_t {
+    unknown,
+    stage,
+    hold_set,
+    hold_box,
+    terminal_set,
+    spatial_horizon,
+    connectivity
+  };
+  Kind kind = Kind::unknown;
+  int t = -1, r = -1, other = -1;
+};
+// e.g. "acceleration +y at t=2", "hover set row 3 at t=N", "connectivity to vehicle 2 −x at t=4".
+std::string describe_inequality(const VehicleMpcInput& in, const InequalityTag& tag);
+
 struct MpcBuild {
   solver::MiqpProblem problem;
+  std::vector<InequalityTag> inequality_tags;     // per row of problem.inequalities
   Eigen::MatrixXd Phi, Gamma;                     // condensed prediction (N·2d rows)
   std::vector<DisjunctionChoice> keys;            // per disjunction (alternative_id = −1)
   std::vector<std::vector<int>> alternative_ids;  // per disjunction, per alternative
@@ -159,6 +179,10 @@ struct MpcSolution {
   std::string message;
   bool from_candidate = false;  // the solver found no point and the shifted candidate (given to
                                 // solve_vehicle_mpc, feasible by check_solution) was returned
+  // without a solution and with a candidate that check_solution refuses: its worst constraint and
+  // violation ("candidate violates <constraint> by <v>"), the recursive-feasibility argument's
+  // broken link (robust_design.md §1.6); empty otherwise
+  std::string candidate_violation;
 };
 
 // The shifted candidate of docs/robust_design.md §1.2 with K = 0: the previous solve's inputs

@@ -69,4 +69,42 @@ MpcNeighbour neighbour_from_plan(const Plan& pj, const std::vector<double>& marg
   return n;
 }
 
+namespace {
+
+// a's points (grid instants 1..N) against b as a's MPC sees it, and a's box beyond its horizon
+bool one_way_within_range(const Plan& a, const std::vector<double>& ma, const Plan& b,
+                          const std::vector<double>& mb, double d_com_m) {
+  std::vector<double> times;
+  for (int64_t t : a.t_ticks) times.push_back(static_cast<double>(a.start_tick + t));
+  const MpcNeighbour q = neighbour_from_plan(b, mb, times, true, false);
+  const int d = a.dims();
+  auto margin = [](const std::vector<double>& m, size_t s) {
+    return m.empty() ? 0.0 : m[std::min(s, m.size() - 1)];
+  };
+  for (size_t s = 1; s < a.x.size() && s < q.p_m.size(); ++s) {
+    const double gap = (a.x[s].head(d) - q.p_m[s]).cwiseAbs().maxCoeff();
+    if (gap > d_com_m - margin(ma, s) - q.margin_m[s]) return false;
+  }
+  if (q.box_m >= 0.0 && (a.terminal_point_m - q.box_center_m).cwiseAbs().maxCoeff() >
+                            d_com_m - a.hold_box_m - q.box_m)
+    return false;
+  for (size_t k = 0; k < q.after_p_m.size(); ++k)
+    if ((a.terminal_point_m - q.after_p_m[k]).cwiseAbs().maxCoeff() >
+        d_com_m - a.hold_box_m - q.after_margin_m[k])
+      return false;
+  return true;
+}
+
+}  // namespace
+
+bool plans_within_range(const Plan& pi, const std::vector<double>& margins_i, const Plan& pj,
+                        const std::vector<double>& margins_j, double d_com_m) {
+  const int d = pi.dims();
+  if (pi.empty() || pj.empty() || pj.dims() != d || pi.hold_box_m < 0.0 || pj.hold_box_m < 0.0 ||
+      pi.terminal_point_m.size() != d || pj.terminal_point_m.size() != d)
+    return false;
+  return one_way_within_range(pi, margins_i, pj, margins_j, d_com_m) &&
+         one_way_within_range(pj, margins_j, pi, margins_i, d_com_m);
+}
+
 }  // namespace skein::controller

@@ -33,4 +33,13 @@ MpcNeighbour neighbour_from_plan(const Plan& pj, const std::vector<double>& marg
                                  const std::vector<double>& own_times, bool own_hover,
                                  bool inter_sample);
 
+// Whether two broadcast plans keep within d_com of each other (∞-norm per axis) at every grid
+// instant of either, each tightened by both robust margins, and beyond the horizons by the hover
+// boxes (a box centre with margin b against the other's points and box). This is the condition
+// under which connectivity between the pair can be switched on without making either vehicle's
+// next problem infeasible: both shifted candidates then satisfy the pair's rows (robust_design.md
+// A7). Plans without a hover box: false (nothing is promised beyond the horizon).
+bool plans_within_range(const Plan& pi, const std::vector<double>& margins_i, const Plan& pj,
+                        const std::vector<double>& margins_j, double d_com_m);
+
 }  // namespace skein::controller

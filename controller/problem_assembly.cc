@@ -69,18 +69,48 @@ VehicleMpcInput FormationControllerImpl::make_input(
   std::vector<int> nb =
       closest_visible_neighbours(i, positions, cfg.d_com_m, cfg.neighbour_count, los);
   if (parent >= 0 && std::find(nb.begin(), nb.end(), parent) == nb.end()) nb.push_back(parent);
-  neighbour_sets[static_cast<size_t>(i)] = nb;
   const Eigen::VectorXd p0 = in.x0.head(d);
   const bool hover = ing.have_hold;
   const double b_own = hover ? ing.hold_radius_m : 0.0;
+  // connectivity with the hover ingredient (robust_design.md A7): a pair (wingman, parent) is
+  // switched on once both broadcast plans keep it within range (plans_within_range: then both
+  // shifted candidates satisfy the pair's rows) and stays on, on both sides, while the parent is
+  // the same; the parent then also keeps its engaged wingmen within range, so neither can leave
+  // the other's candidate behind
+  auto engaged_child = [&](int k) {
+    return k != i && !lost[static_cast<size_t>(k)] &&
+           connect_engaged[static_cast<size_t>(k)] == i && tasks.tree_of(k).parent_of(k) == i;
+  };
+  if (hover) {
+    if (parent >= 0) {
+      int& e = connect_engaged[static_cast<size_t>(i)];
+      if (e != parent) e = -1;
+      if (e < 0 &&
+          plans_within_range(snapshot[static_cast<size_t>(i)], snap_margin[static_cast<size_t>(i)],
+                             snapshot[static_cast<size_t>(parent)],
+                             snap_margin[static_cast<size_t>(parent)], cfg.d_com_m))
+        e = parent;
+    } else {
+      connect_engaged[static_cast<size_t>(i)] = -1;
+    }
+    for (int k = 0; k < static_cast<int>(vehicles.size()); ++k)
+      if (engaged_child(k) && std::find(nb.begin(), nb.end(), k) == nb.end()) nb.push_back(k);
+  }
+  neighbour_sets[static_cast<size_t>(i)] = nb;
   for (int j : nb) {
     MpcNeighbour n =
         neighbour_from_plan(snapshot[static_cast<size_t>(j)], snap_margin[static_cast<size_t>(j)],
                             times, hover, cfg.inter_sample);
-    // connectivity with the parent, if the pair is within (tightened) range now; else the cost
-    // term brings the wingman back and the constraint would only make the problem infeasible
-    const double gap = (positions[static_cast<size_t>(j)] - p0).cwiseAbs().maxCoeff();
-    n.connect = (j == parent) && gap <= cfg.d_com_m - ing.inf_margin.back() - n.margin_m.back();
+    if (hover) {
+      n.connect =
+          (j == parent && connect_engaged[static_cast<size_t>(i)] == parent) || engaged_child(j);
+    } else {
+      // connectivity with the parent, if the pair is within (tightened) range now; else the
+      // cost term brings the wingman back and the constraint would only make the problem
+      // infeasible (the paper's rule; a switched row, outside the recursive argument)
+      const double gap = (positions[static_cast<size_t>(j)] - p0).cwiseAbs().maxCoeff();
+      n.connect = (j == parent) && gap <= cfg.d_com_m - ing.inf_margin.back() - n.margin_m.back();
+    }
     in.neighbours.push_back(std::move(n));
   }
   // obstacles (25), only those reachable within the horizon; pop-ups once detected (27)

@@ -11,7 +11,7 @@
 #   - obstacles: a hexagon (circumradius 2 m) at (32, 1) in group 1's way, a 3 m x 3 m block at
 #     (36, -10) in group 2's way;
 #   - duration 32 s; target tolerance 0.6 m, deadline 30 s.
-# Disturbances: position kicks |w|inf <= 0.02 m on x and y, every 5 ticks from t = 0.1 s, the
+# Disturbances: position kicks |w|inf <= 0.03 m on x and y, every 5 ticks from t = 0.1 s, the
 # sequence drawn from the seed (`--seed N` varies it; docs/results.md sweeps seeds 1-200). The
 # robust controller (tightening (22) and the hover terminal ingredient, as in case 3), with
 # W = kicks ⊕ the identified residual box:
@@ -21,14 +21,15 @@
 #     without kicks (`skein identify`) is at most 0.072 m, 0.155 m/s, kick-removed on kicked runs
 #     (seeds 101-103, tools/robust_study/identify.py) 0.073 m, 0.156 m/s (at w̄ = 0.03 m with the
 #     default cost-to-go: 0.081 m, 0.156 m/s); x 1.2, rounded up;
-#   - w̄ = 0.02 m: the V's 2 m spacing holds the hover boxes up to w̄ = 0.03 m (at 0.04 m `skein
+#   - w̄ = 0.03 m, the largest the V's 2 m spacing holds the hover boxes for (at 0.04 m `skein
 #     check --set controller.robust.w_bar_m=0.04 --set disturbances.kicks.bound_m=0.04` refuses
-#     it: b = 0.75 m, d_safe + 2b = 2.01 m > 2 m), but at 0.03 m the controller lost feasibility
-#     once on 2 of seeds 1-200 (71, 161: wingman1 at t = 14.1 s catching up with its slot past
-#     the hexagon, "feasible without neighbours / terminal / accel_rows / tightening", with the
-#     residual of that run inside W's box: a gap in the decentralized argument, not in W; with
-#     cost-to-go weight 4, 37 of seeds 1-60). The paper's w̄ is far out of reach: the residual
-#     alone takes most of the box.
+#     it: b = 0.75 m, d_safe + 2b = 2.01 m > 2 m). Until 2026-12-16 the file ran 0.02 m: at 0.03 m
+#     the controller lost feasibility on 2 of seeds 1-200 (wingman1 catching up with its slot past
+#     the hexagon while the leader flew on): connectivity was a row switched on by a state test,
+#     on the wingman only, so the leader could leave the wingman's shifted candidate out of range
+#     (robust_design.md A7). Connectivity is now switched on once both plans keep the pair in
+#     range and then kept on both sides; seeds 1-200 are clean at 0.03 m. The paper's w̄ is far
+#     out of reach: the residual alone takes most of the box.
 #   - cost-to-go weight 4 (as case 3): with the default weight wingman3 reaches its target at
 #     18.08 s (median, max 21.24 s) over seeds 1-200, with 4 at 17.09 s (max 17.11 s), both clean.
 # (Before this, the nominal controller lost feasibility once without disturbances, and on 3 of
@@ -58,8 +59,8 @@ controller:
   limits: {v_max_mps: 5.0, a_max_mps2: 6.0}
   d_safe_m: 0.5
   d_com_m: 10.0
-  # W = kicks (w̄ = 0.02 m, landing up to 4 ticks before an update) + the identified residual box
-  robust: {enabled: true, w_bar_m: 0.02, kick_lag_ticks: 4, residual_p_m: 0.1, residual_v_mps: 0.19, eps: 0.0}
+  # W = kicks (w̄ = 0.03 m, landing up to 4 ticks before an update) + the identified residual box
+  robust: {enabled: true, w_bar_m: 0.03, kick_lag_ticks: 4, residual_p_m: 0.1, residual_v_mps: 0.19, eps: 0.0}
   terminal: {hold_set: true, hold_radius_m: 0}   # the hover box b from W (smallest + 0.1 m)
   cost_to_go: {weight: 4}   # per metre of path beyond the horizon (header: measured)
   # Beyond the paper: p_t and p_t+1 on the same obstacle face. With the paper's point-wise
@@ -90,7 +91,7 @@ timeline:
 
 disturbances:
   seed: 1   # any seed: `--seed N` varies the kick sequence
-  kicks: {bound_m: 0.02, axes: [x, y], every_ticks: 5, start_s: 0.1}
+  kicks: {bound_m: 0.03, axes: [x, y], every_ticks: 5, start_s: 0.1}
 
 success:
   targets:

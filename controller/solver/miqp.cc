@@ -209,6 +209,7 @@ SolutionCheck check_solution(const MiqpProblem& p, const Eigen::VectorXd& z, dou
     if (v > c.worst_violation) {
       c.worst_violation = v;
       c.worst_constraint = what;
+      c.worst_inequality = -1;
     }
   };
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -217,7 +218,10 @@ SolutionCheck check_solution(const MiqpProblem& p, const Eigen::VectorXd& z, dou
   }
   Eigen::Index row = -1;
   double v = row_violation(p.inequalities, z, &row);
-  if (row >= 0) consider(v, "inequalities row " + std::to_string(row));
+  if (row >= 0 && v > c.worst_violation) {
+    consider(v, "inequalities row " + std::to_string(row));
+    c.worst_inequality = static_cast<int>(row);
+  }
   if (p.equalities.A.rows() > 0) {
     const Eigen::VectorXd r = (p.equalities.A * z - p.equalities.b).cwiseAbs();
     Eigen::Index i = 0;

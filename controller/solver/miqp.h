@@ -141,6 +141,7 @@ struct SolutionCheck {
   std::string
       worst_constraint;   // e.g. "inequalities row 4", "ub[2]", "disjunction 3 (obstacle 1 t=2)"
   bool feasible = false;  // worst_violation ≤ tol and z has the right size and no NaN
+  int worst_inequality = -1;  // the inequality row when that is the worst constraint, else −1
 };
 SolutionCheck check_solution(const MiqpProblem& problem, const Eigen::VectorXd& z, double tol);
 

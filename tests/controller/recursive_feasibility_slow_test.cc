@@ -6,6 +6,9 @@ namespace {
 
 TEST(RecursiveFeasibility, CandidateFeasibleAtEveryVertex1000) { candidate_feasible_over(1000); }
 TEST(RecursiveFeasibility, IndependentUnionGridRowsAgree1000) { union_grid_over(1000); }
+TEST(RecursiveFeasibility, ConnectivityOnBothSidesKeepsTheCandidate1000) {
+  connectivity_over(1000, false);
+}
 
 }  // namespace
 }  // namespace skein::controller

@@ -196,6 +196,12 @@ struct Variant {
   // the test's own, independent implementation of the union-grid rows (union_grid_neighbour_rows,
   // the prototype the production rows were ported from), as a reference for them
   bool union_grid = false;
+  // connectivity between the pair (robust_design.md A7): ≥ 0 switches the rows on for both
+  // vehicles with d_com = the pair's start gap + 2 b + 2 m_N + connect_extra_m (binding: the
+  // leader's target is 5-20 m away); one_sided_connect gives the rows to the wingman only (the
+  // paper's rule, negative control (d))
+  double connect_extra_m = -1.0;
+  bool one_sided_connect = false;
 };
 
 // ---- the random instance
@@ -380,6 +386,7 @@ Plan make_plan(const Config& c, const Variant& v, int vehicle, int64_t tick, con
 
 struct Agent {
   int vehicle = 0;
+  double d_com_m = -1.0;              // > 0: connectivity rows with the other vehicle (Variant)
   const Plan* leader_plan = nullptr;  // wingman: its reference is this plan + slot
   VectorXd target, slot;
 };
@@ -425,7 +432,9 @@ VehicleMpcInput make_input(const Config& c, const Variant& v, const Agent& me, i
     // production's own function (controller/neighbours.h), as make_input calls it
     MpcNeighbour n = neighbour_from_plan(other, c.inf_margin, times, hover, !v.own_grid_rows);
     n.avoid = true;
-    n.connect = false;  // A7: a row switched on by a state test is not part of the argument
+    // A7: connectivity only as an always-on pair constraint (Variant::connect_extra_m)
+    n.connect = me.d_com_m > 0.0 && !(v.one_sided_connect && me.leader_plan == nullptr);
+    in.d_com_m = me.d_com_m > 0.0 ? me.d_com_m : in.d_com_m;
     in.neighbours.push_back(std::move(n));
   }
   // obstacles within reach (make_input's filter, + b·√d for the hover box rows)
@@ -733,6 +742,11 @@ void run_instance(const Config& c, const Variant& v, const Instance& I, bool win
   Agent leader;
   leader.vehicle = 0;
   leader.target = I.target;
+  const double d_com = v.connect_extra_m < 0.0 ? -1.0
+                                               : (I.x0.head(kDims) - I.p_w).cwiseAbs().maxCoeff() +
+                                                     2.0 * c.hover.box_m +
+                                                     2.0 * c.inf_margin.back() + v.connect_extra_m;
+  leader.d_com_m = d_com;
   const VehicleMpcInput in0 = make_input(c, v, leader, 0, I.x0, w0, I.obstacles);
   const MpcSolution s0 = solve(c, v, in0, 0, w0, bnb, {}, nullptr);
   if (s0.status == solver::MiqpStatus::infeasible) {
@@ -763,6 +777,7 @@ void run_instance(const Config& c, const Variant& v, const Instance& I, bool win
     wing.vehicle = 1;
     wing.leader_plan = &l0;
     wing.slot = I.slot;
+    wing.d_com_m = d_com;
     const VectorXd zw = shifted_candidate(w0.u);
     const VectorXd xw_pred = w0.x[1];
     for (size_t k = 0; k < c.vertices.size(); ++k) {
@@ -862,6 +877,7 @@ void run_instance(const Config& c, const Variant& v, const Instance& I, bool win
     wing.vehicle = 1;
     wing.leader_plan = &l2;
     wing.slot = I.slot;
+    wing.d_com_m = d_com;
     const VectorXd zw = shifted_candidate(w1.u);
     for (size_t k = 0; k < c.vertices.size(); ++k) {
       const VehicleMpcInput inw =
@@ -975,6 +991,25 @@ void candidate_feasible_over(int count) {
   EXPECT_EQ(n.wingman_no_solution, 0);
   EXPECT_EQ(n.next_no_solution, 0);
   EXPECT_EQ(n.incumbent_worse, 0);
+}
+
+// Connectivity as an always-on pair constraint on both vehicles (robust_design.md A7, the
+// controller's plans_within_range latch): the candidates stay feasible; control (d), the rows on
+// the wingman only (the paper's rule), fails: the leader runs away from the wingman's candidate.
+void connectivity_over(int count, bool with_control) {
+  Variant v;
+  v.connect_extra_m = 1.0;
+  const Counts n = run_suite(main_configs(), v, count, true, true);
+  print_counts("connectivity on both sides (d_com = gap + 2b + 2m_N + 1 m)", n);
+  EXPECT_GE(n.solved, count / 2);
+  EXPECT_EQ(n.failed_checks, 0);
+  EXPECT_EQ(n.wingman_no_solution, 0);
+  EXPECT_EQ(n.next_no_solution, 0);
+  if (!with_control) return;
+  v.one_sided_connect = true;
+  const Counts one = run_suite(main_configs(), v, count, true, true);
+  print_counts("control (d): connectivity rows on the wingman only", one);
+  EXPECT_GT(one.failed_instances, 0);
 }
 
 // The test's independent implementation of the union-grid rows (union_grid_neighbour_rows) on the

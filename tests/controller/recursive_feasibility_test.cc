@@ -44,6 +44,10 @@ TEST(RecursiveFeasibility, CandidateFeasibleAtEveryVertex) {
 
 TEST(RecursiveFeasibility, UnionGridNeighbourRowsCloseTheHole) { union_grid_over(instances(200)); }
 
+TEST(RecursiveFeasibility, ConnectivityOnBothSidesKeepsTheCandidate) {
+  connectivity_over(instances(200), true);
+}
+
 // (a) hover ingredient off: the candidate's hold tail is unconstrained and runs into obstacles.
 TEST(RecursiveFeasibility, NegativeControlWithoutHoverIngredientFails) {
   Variant v;
