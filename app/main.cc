@@ -1,10 +1,13 @@
 // The `skein` command-line tool: run, compare, check, monodromy (docs/cosim.md) and identify
-// (docs/identify.md), sweep (docs/sweep.md).
+// (docs/identify.md), sweep (docs/sweep.md), plot (docs/python.md: the Python package's
+// skein.plot, run by the interpreter the package was built for).
 //
 // Exit codes: 0 the command ran (for `run`/`compare`: the simulation finished, whatever its
 // verdict, unless --strict); 1 --strict and a success criterion failed; 2 bad input (refused
 // before any run, the message says what and where; bad command lines too); 3 an unexpected
 // internal error; 130 a run stopped by SIGINT/SIGTERM (its outputs and summary are written).
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
@@ -13,6 +16,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -69,7 +73,57 @@ std::optional<uint64_t> parse_seed(const std::string& text) {
   return static_cast<uint64_t>(v);
 }
 
-const char* const kCommands[] = {"run", "compare", "check", "monodromy", "identify", "sweep"};
+const char* const kCommands[] = {"run",      "compare", "check", "monodromy",
+                                 "identify", "sweep",   "plot"};
+
+// `skein plot`: the time-series plots are the Python package's (skein.plot, matplotlib), so this
+// replaces the process with that interpreter: SKEIN_PYTHON if set, else the one the package was
+// built for, with this build's package first on PYTHONPATH (as scripts/setup.sh's skein.pth
+// points at it). Returns only when the interpreter cannot be started (exit 2, said why).
+int exec_plot(const std::vector<std::string>& args) {
+#ifdef SKEIN_PYTHON_EXECUTABLE
+  std::string python = SKEIN_PYTHON_EXECUTABLE;
+#else
+  std::string python = "python3";
+#endif
+  if (const char* p = std::getenv("SKEIN_PYTHON"); p != nullptr && *p != '\0') python = p;
+#ifdef SKEIN_PYTHON_DIR
+  const std::string pkg = SKEIN_PYTHON_DIR;
+  if (std::filesystem::exists(std::filesystem::path(pkg) / "skein" / "plot.py")) {
+    const char* old = std::getenv("PYTHONPATH");
+    const std::string path = old != nullptr && *old != '\0' ? pkg + ":" + old : pkg;
+    setenv("PYTHONPATH", path.c_str(), 1);
+  }
+#endif
+  // an import that fails (package not built, numpy or matplotlib missing) is said in one line
+  static const char* const kScript =
+      "import sys\n"
+      "try:\n"
+      "    import skein.plot as p\n"
+      "except ImportError as e:\n"
+      "    sys.stderr.write('skein: error: plot: cannot import the skein Python package with '\n"
+      "        + sys.executable + ' (' + str(e) + '); build it (cmake --build build --target '\n"
+      "        'skein_python, or scripts/setup.sh) or set SKEIN_PYTHON to an interpreter that '\n"
+      "        'has it\\n')\n"
+      "    sys.exit(2)\n"
+      "sys.exit(p.main(sys.argv[1:], prog='skein plot'))\n";
+  std::vector<char*> argv;
+  argv.push_back(python.data());
+  std::string dash_c = "-c", script = kScript;
+  argv.push_back(dash_c.data());
+  argv.push_back(script.data());
+  std::vector<std::string> copy = args;
+  for (auto& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::fflush(stdout);
+  execvp(python.c_str(), argv.data());
+  const int err = errno;
+  std::fprintf(stderr,
+               "skein: error: plot needs Python 3 with numpy and matplotlib (Debian: apt-get "
+               "install python3-matplotlib, or scripts/setup.sh): cannot run '%s': %s\n",
+               python.c_str(), std::strerror(err));
+  return 2;
+}
 
 // SIGINT/SIGTERM end a run cleanly at its next physics step (summary marked "interrupted"). The
 // handler may only touch a lock-free atomic, hence this one process-wide flag (the app's only one).
@@ -284,6 +338,22 @@ int main(int argc, char** argv) {
   swp->add_flag("--no-plots", swp_no_plots, "Tables only (no PNG figures)");
   swp->add_flag("--quiet", swp_quiet, "No progress lines on stderr");
 
+  // --- plot
+  auto* plt = app.add_subcommand(
+      "plot",
+      "Time-series plots of a run folder: clearances with the tightened margins, formation "
+      "error, speed and acceleration against their limits, solve times, commanded against flown "
+      "position, kicks; one PNG each and an index.html with the summary table (Python package "
+      "and python3-matplotlib; docs/python.md)");
+  std::string plt_run, plt_out, plt_format;
+  plt->add_option("RUN", plt_run,
+                  "Run folder (written by skein run --out, or skein.run(..., out=...))")
+      ->required();
+  plt->add_option("--out", plt_out, "Folder for the plots and index.html (default RUN/plots)");
+  plt->add_option("--format", plt_format,
+                  "Image format of the plots: png (default) or svg (index.html shows either)")
+      ->check(CLI::IsMember({"png", "svg"}));
+
   // an unknown command is named (CLI11 would only say that a subcommand is required)
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
@@ -291,7 +361,7 @@ int main(int argc, char** argv) {
     if (!known) {
       std::fprintf(stderr,
                    "skein: error: unknown command '%s' (commands: run, compare, check, monodromy, "
-                   "identify, sweep; see --help)\n",
+                   "identify, sweep, plot; see --help)\n",
                    argv[1]);
       return 2;
     }
@@ -310,6 +380,14 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  if (*plt) {
+    // options first, then "--": a run folder whose name starts with '-' stays a folder
+    std::vector<std::string> args;
+    if (!plt_out.empty()) args.insert(args.end(), {"--out", plt_out});
+    if (!plt_format.empty()) args.insert(args.end(), {"--format", plt_format});
+    args.insert(args.end(), {"--", plt_run});
+    return exec_plot(args);
+  }
   try {
     if (*run) {
       LoadOptions lo;

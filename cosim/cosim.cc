@@ -608,6 +608,9 @@ const std::vector<RunEvent>& CoSimulation::events() const { return impl_->events
 const std::vector<SolveLogRow>& CoSimulation::solves() const { return impl_->solves; }
 const std::vector<CommandLogRow>& CoSimulation::commands() const { return impl_->commands_log; }
 const std::vector<KickLogRow>& CoSimulation::kicks() const { return impl_->kicks_log; }
+const std::vector<ClearanceLogRow>& CoSimulation::clearance_log() const {
+  return impl_->clearance_log;
+}
 render::SceneSnapshot CoSimulation::snapshot() const { return impl_->make_snapshot(); }
 std::vector<std::shared_ptr<const geometry::TriangleMesh>> CoSimulation::obstacle_meshes() const {
   std::vector<std::shared_ptr<const geometry::TriangleMesh>> out;
@@ -621,6 +624,20 @@ const std::vector<render::FigureSnapshot>& CoSimulation::figure_snapshots() cons
 }
 std::vector<controller::FormationTree> CoSimulation::formation() const {
   return impl_->ctrl ? impl_->ctrl->formation() : std::vector<controller::FormationTree>{};
+}
+
+std::vector<TighteningFigures> CoSimulation::tightening() {
+  std::vector<TighteningFigures> out;
+  for (const auto& r : impl_->ctrl->robustness()) {
+    TighteningFigures f;
+    f.vehicle = impl_->sc.vehicles[static_cast<std::size_t>(r.vehicle)].name;
+    for (auto t : r.step_ticks)
+      f.step_s.push_back(static_cast<double>(t) * impl_->sc.controller.tick_s);
+    f.position_margin_m = r.position_margin_m;
+    f.d_safe_tightened_m = r.d_safe_tightened_m;
+    out.push_back(f);
+  }
+  return out;
 }
 
 std::vector<std::string> CoSimulation::robustness_lines() {

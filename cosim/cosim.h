@@ -115,6 +115,28 @@ struct TrajectorySample {
   std::vector<sim::VehicleState> states;
 };
 
+// One row of clearances.csv: a vehicle at a trajectory sample (the same physics steps as
+// trajectory.csv), what the time-series plots need that the other logs do not hold.
+struct ClearanceLogRow {
+  int64_t physics_step = 0;
+  int vehicle = 0;
+  // ‖p_i − p_leader − offset_i‖ in the group the controller flies at the sample (the summary's
+  // formation error is the mean / max of these); NaN for a leader or a vehicle in no group
+  double formation_error_m = std::numeric_limits<double>::quiet_NaN();
+  int nearest_vehicle = -1;  // the closest other vehicle (sphere clearance); −1: no other vehicle
+  double nearest_vehicle_clearance_m = std::numeric_limits<double>::infinity();  // FCL, signed
+  std::vector<double> obstacle_clearance_m;  // FCL signed clearance to each obstacle, in order
+};
+
+// The controller's constraint tightening of one vehicle at tick 0 (controller.md §6), as numbers:
+// what the summary's robustness lines say in words.
+struct TighteningFigures {
+  std::string vehicle;
+  std::vector<double> step_s;             // its prediction steps
+  std::vector<double> position_margin_m;  // m_t, ∞-norm, t = 0..N (zeros when nominal)
+  double d_safe_tightened_m = 0.0;        // d_safe + 2·m_N
+};
+
 struct TargetResult {
   std::string vehicle;
   Eigen::VectorXd position_m;
@@ -171,7 +193,8 @@ struct RunMetrics {
   // run_scenario (NaN when not computed)
   double monodromy_spectral_radius = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::string> robustness;  // CoSimulation::robustness_lines() at tick 0 (run_scenario)
-  bool interrupted = false;             // stopped before duration_s (figures are up to then)
+  std::vector<TighteningFigures> tightening;  // CoSimulation::tightening() at tick 0 (run_scenario)
+  bool interrupted = false;                   // stopped before duration_s (figures are up to then)
 };
 
 // FCL signed clearances at the current poses (metres, negative = penetration): the same
@@ -249,6 +272,7 @@ class CoSimulation {
   const std::vector<SolveLogRow>& solves() const;
   const std::vector<CommandLogRow>& commands() const;
   const std::vector<KickLogRow>& kicks() const;
+  const std::vector<ClearanceLogRow>& clearance_log() const;  // one row per vehicle per sample
   // The scene at the current instant (what the frame hook receives).
   render::SceneSnapshot snapshot() const;
   // The static part of figures: obstacles (as FigureObstacle data) and targets.
@@ -265,6 +289,8 @@ class CoSimulation {
   // prediction step, tightened d_safe, Schur check of A + ΔA + BK), one line per vehicle; empty
   // without an MPC.
   std::vector<std::string> robustness_lines();
+  // The same figures as numbers (the margins and tightened d_safe); empty without an MPC.
+  std::vector<TighteningFigures> tightening();
 
  private:
   struct Impl;

@@ -49,6 +49,7 @@ struct CoSimulation::Impl {
   std::vector<SolveLogRow> solves;
   std::vector<CommandLogRow> commands_log;
   std::vector<KickLogRow> kicks_log;
+  std::vector<ClearanceLogRow> clearance_log;
   std::vector<std::vector<Eigen::Vector3d>> trails;
   std::vector<int64_t> trail_steps;
   TrajectoryHasher hasher;
@@ -105,6 +106,7 @@ struct CoSimulation::Impl {
   // cosim_metrics.cc
   void init_targets();
   void record_sample(const std::vector<sim::VehicleState>& states);
+  ClearanceLogRow clearance_row(const std::vector<sim::VehicleState>& states, int i) const;
   void update_targets(const std::vector<sim::VehicleState>& states);
   void finish();
 

@@ -72,6 +72,9 @@ void CoSimulation::Impl::record_sample(const std::vector<sim::VehicleState>& sta
   for (int i = 0; i < n; ++i)
     trails[static_cast<std::size_t>(i)].push_back(states[static_cast<std::size_t>(i)].position_W_m);
   trail_steps.push_back(step);
+  // clearances.csv's rows of this sample (the formation errors are filled below)
+  const std::size_t first_row = clearance_log.size();
+  for (int i = 0; i < n; ++i) clearance_log.push_back(clearance_row(states, i));
   // formation error of every wingman against its slot relative to its leader, in the groups the
   // controller flies now
   double sum_now = 0;
@@ -89,9 +92,41 @@ void CoSimulation::Impl::record_sample(const std::vector<sim::VehicleState>& sta
       ++ferr_count;
       sum_now += en;
       ++count_now;
+      clearance_log[first_row + static_cast<std::size_t>(i)].formation_error_m = en;
     }
   }
   ferr_last = count_now ? sum_now / count_now : 0.0;
+}
+
+// FCL's signed clearances of vehicle i at a sample (identity attitudes: the ground truth's
+// spheres): to every obstacle, and to the closest other vehicle (chosen by the spheres' gap, then
+// measured by FCL). Read-only queries: the run does not depend on them.
+ClearanceLogRow CoSimulation::Impl::clearance_row(const std::vector<sim::VehicleState>& states,
+                                                  int i) const {
+  const auto iu = static_cast<std::size_t>(i);
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d& p = states[iu].position_W_m;
+  ClearanceLogRow r;
+  r.physics_step = step;
+  r.vehicle = i;
+  for (int o = 0; o < static_cast<int>(obstacles_W.size()); ++o)
+    r.obstacle_clearance_m.push_back(gt->vehicle_obstacle_clearance(i, p, I, o));
+  double best = kInf;
+  for (int j = 0; j < n; ++j) {
+    if (j == i) continue;
+    const auto ju = static_cast<std::size_t>(j);
+    const double gap =
+        (states[ju].position_W_m - p).norm() - sc.vehicles[iu].radius_m - sc.vehicles[ju].radius_m;
+    if (gap < best) {
+      best = gap;
+      r.nearest_vehicle = j;
+    }
+  }
+  if (r.nearest_vehicle >= 0)
+    r.nearest_vehicle_clearance_m = gt->vehicle_vehicle_clearance(
+        i, p, I, r.nearest_vehicle,
+        states[static_cast<std::size_t>(r.nearest_vehicle)].position_W_m, I);
+  return r;
 }
 
 void CoSimulation::Impl::finish() {

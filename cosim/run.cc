@@ -23,10 +23,10 @@ namespace skein::cosim {
 namespace {
 
 // The files a run writes (and that --overwrite may remove).
-const char* const kOutputFiles[] = {"trajectory.csv",   "commands.csv",  "solves.csv",
-                                    "disturbances.csv", "events.jsonl",  "summary.json",
-                                    "figure.png",       "video.mp4",     "ffmpeg.log",
-                                    "scenario.txt",     "figure_3d.png", "summary.json.tmp"};
+const char* const kOutputFiles[] = {
+    "trajectory.csv", "commands.csv",     "solves.csv",     "disturbances.csv", "events.jsonl",
+    "summary.json",   "figure.png",       "video.mp4",      "ffmpeg.log",       "scenario.txt",
+    "figure_3d.png",  "summary.json.tmp", "clearances.csv", "figure_side.png"};
 
 // %.17g: round-trips every double exactly
 void put(std::FILE* f, double v) { std::fprintf(f, "%.17g", v); }
@@ -114,6 +114,35 @@ void write_kicks(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   }
 }
 
+// clearances.csv: one column per obstacle, named by its index (the names are summary.json's
+// "obstacles", in the same order: a name may hold a comma)
+std::string clearances_header(const Scenario& sc) {
+  std::string h =
+      "step,time_s,vehicle,name,formation_error_m,nearest_vehicle,"
+      "nearest_vehicle_clearance_m";
+  for (std::size_t o = 0; o < sc.obstacles.size(); ++o)
+    h += ",obstacle" + std::to_string(o) + "_clearance_m";
+  return h + "\n";
+}
+void write_clearances(const CoSimulation& sim, std::FILE* f, std::size_t from) {
+  const auto& sc = sim.scenario();
+  for (std::size_t r = from; r < sim.clearance_log().size(); ++r) {
+    const auto& c = sim.clearance_log()[r];
+    std::fprintf(f, "%" PRId64 ",", c.physics_step);
+    put(f, static_cast<double>(c.physics_step) * sc.physics_step_s);
+    std::fprintf(f, ",%d,%s,", c.vehicle,
+                 sc.vehicles[static_cast<std::size_t>(c.vehicle)].name.c_str());
+    put(f, c.formation_error_m);
+    std::fprintf(f, ",%d,", c.nearest_vehicle);
+    put(f, c.nearest_vehicle_clearance_m);
+    for (double v : c.obstacle_clearance_m) {
+      std::fputc(',', f);
+      put(f, v);
+    }
+    std::fputc('\n', f);
+  }
+}
+
 // what a crash or a collision was with, by name ("ground" for the ground)
 std::string body_name(const Scenario& sc, CollisionWith kind, int index) {
   if (kind == CollisionWith::obstacle && index >= 0 &&
@@ -137,7 +166,7 @@ void write_events(const CoSimulation& sim, std::FILE* f, std::size_t from) {
 class OutputStreams {
  public:
   using Writer = void (*)(const CoSimulation&, std::FILE*, std::size_t);
-  explicit OutputStreams(const std::filesystem::path& dir) {
+  OutputStreams(const std::filesystem::path& dir, const CoSimulation& sim) {
     add(dir, "trajectory.csv", kTrajectoryHeader, write_trajectory,
         [](const CoSimulation& s) { return s.trajectory().size(); });
     add(dir, "commands.csv", kCommandsHeader, write_commands,
@@ -148,6 +177,8 @@ class OutputStreams {
         [](const CoSimulation& s) { return s.kicks().size(); });
     add(dir, "events.jsonl", "", write_events,
         [](const CoSimulation& s) { return s.events().size(); });
+    add(dir, "clearances.csv", clearances_header(sim.scenario()), write_clearances,
+        [](const CoSimulation& s) { return s.clearance_log().size(); });
   }
   ~OutputStreams() { close(); }
   OutputStreams(const OutputStreams&) = delete;
@@ -191,7 +222,7 @@ class OutputStreams {
   };
   std::vector<Stream> streams_;
 
-  void add(const std::filesystem::path& dir, const char* name, const char* header, Writer w,
+  void add(const std::filesystem::path& dir, const char* name, const std::string& header, Writer w,
            std::size_t (*count)(const CoSimulation&)) {
     Stream s;
     s.path = dir / name;
@@ -200,7 +231,7 @@ class OutputStreams {
     s.f = std::fopen(s.path.c_str(), "w");
     if (!s.f) {
       s.error = std::string("cannot open: ") + std::strerror(errno);
-    } else if (*header && std::fputs(header, s.f) < 0) {
+    } else if (!header.empty() && std::fputs(header.c_str(), s.f) < 0) {
       fail(s, std::strerror(errno));
     }
     streams_.push_back(std::move(s));
@@ -404,6 +435,33 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m,
   j["trajectory_hash"] = m.trajectory_hash;
   j["monodromy_spectral_radius"] = num(m.monodromy_spectral_radius);
   j["robustness"] = m.robustness;
+  // the same as numbers, and what the time-series plots (skein plot) draw their limits from
+  nlohmann::json tight = nlohmann::json::array();
+  for (const auto& t : m.tightening)
+    tight.push_back({{"vehicle", t.vehicle},
+                     {"step_s", t.step_s},
+                     {"position_margin_m", t.position_margin_m},
+                     {"d_safe_tightened_m", t.d_safe_tightened_m}});
+  j["tightening"] = tight;
+  j["dims"] = sc.dims;
+  j["tick_s"] = sc.controller.tick_s;
+  j["duration_s"] = sc.duration_s;
+  j["limits"] = {{"v_max_mps", num(sc.controller.limits.v_max_mps)},
+                 {"a_max_mps2", num(sc.controller.limits.a_max_mps2)},
+                 {"d_safe_m", sc.controller.d_safe_m},
+                 {"note", "per axis (infinity norm), as the MPC bounds them; null: no bound"}};
+  nlohmann::json vehicles = nlohmann::json::array();
+  for (const auto& v : sc.vehicles)
+    vehicles.push_back({{"name", v.name},
+                        {"radius_m", v.radius_m},
+                        {"margin_m", v.margin_m},
+                        {"kp_per_s2", v.controller.model.kp_per_s2},
+                        {"kd_per_s", v.controller.model.kd_per_s}});
+  j["vehicles"] = vehicles;
+  nlohmann::json obstacles = nlohmann::json::array();
+  for (const auto& o : sc.obstacles)
+    obstacles.push_back({{"name", o.name}, {"known_in_advance", o.known_in_advance}});
+  j["obstacles"] = obstacles;
   j["notes"] = notes;
   // names are validated UTF-8 at load; replace anything else rather than lose the summary
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
@@ -424,6 +482,7 @@ void prepare_output_dir(const std::filesystem::path& dir, bool overwrite) {
             "previous run's files)");
       for (const char* name : kOutputFiles) fs::remove(dir / name, ec);
       fs::remove_all(dir / "frames", ec);
+      fs::remove_all(dir / "plots", ec);  // skein plot's default folder: of the old run
     }
   } else {
     fs::create_directories(dir, ec);
@@ -665,6 +724,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   }
 
   std::vector<std::string> robustness = sim.robustness_lines();
+  std::vector<TighteningFigures> tightening = sim.tightening();
   // the physics, with the logs streamed to disk as it goes (every simulated second) and a stop
   // request (SIGINT/SIGTERM in the CLI) honoured at the next step
   std::optional<SummaryFile> summary;
@@ -673,7 +733,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     summary.emplace(opt.out_dir);
     if (!summary->reserved())
       res.notes.push_back("summary.json: could not reserve its space before the run");
-    streams.emplace(opt.out_dir);
+    streams.emplace(opt.out_dir, sim);
   }
   const int64_t flush_every =
       std::max<int64_t>(1, static_cast<int64_t>(std::llround(1.0 / sc.physics_step_s)));
@@ -692,6 +752,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   }
   res.metrics = sim.metrics();
   res.metrics.robustness = robustness;
+  res.metrics.tightening = tightening;
   res.metrics.interrupted = interrupted;
   if (interrupted)
     res.notes.push_back("interrupted at t = " + std::to_string(sim.time_s()) +
@@ -778,7 +839,7 @@ std::vector<std::string> write_outputs(const CoSimulation& sim, const RunMetrics
   prepare_output_dir(dir, overwrite);
   SummaryFile summary(dir);
   {
-    OutputStreams streams(dir);
+    OutputStreams streams(dir, sim);
     streams.flush(sim);
     streams.close();
     for (const auto& pbl : streams.problems()) notes.push_back(pbl);

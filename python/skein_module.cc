@@ -390,6 +390,7 @@ class PySimulation {
     sim_->stop();
     RunMetrics m = sim_->metrics();
     m.robustness = robustness_;
+    m.tightening = tightening_;
     m.interrupted = sim_->physics_step() < sim_->scenario().total_steps;
     std::vector<std::string> notes;
     const Scenario& sc = sim_->scenario();
@@ -457,6 +458,7 @@ class PySimulation {
   std::unique_ptr<CoSimulation> sim_;
   mutable std::atomic<bool> busy_{false};
   std::vector<std::string> robustness_;
+  std::vector<TighteningFigures> tightening_;
 
   void build(std::optional<uint64_t> seed) {
     Scenario sc = base_;
@@ -465,6 +467,7 @@ class PySimulation {
     auto sim = std::make_unique<CoSimulation>(sc);
     // as run_scenario does, before the first step
     robustness_ = sim->robustness_lines();
+    tightening_ = sim->tightening();
     sim->prepare_tick();
     sim_ = std::move(sim);
   }
