@@ -80,6 +80,27 @@ const char* const kCommands[] = {"run",      "compare", "check", "monodromy",
 // replaces the process with that interpreter: SKEIN_PYTHON if set, else the one the package was
 // built for, with this build's package first on PYTHONPATH (as scripts/setup.sh's skein.pth
 // points at it). Returns only when the interpreter cannot be started (exit 2, said why).
+// The folder is checked here first, with skein.plot's words, so that these refusals do not depend
+// on Python (the sanitizer build has no package; docs/hostile_input.md runs there too).
+void check_plot_folder(const std::string& run) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(run, ec)) throw std::invalid_argument(run + ": no such folder");
+  if (!fs::is_directory(run, ec))
+    throw std::invalid_argument(
+        run + ": not a folder (expected a run folder: skein run --out DIR writes one)");
+  static const char* const kRunFiles[] = {"summary.json", "trajectory.csv", "clearances.csv",
+                                          "commands.csv", "solves.csv",     "disturbances.csv",
+                                          "events.jsonl"};
+  std::string names;
+  for (const char* f : kRunFiles) {
+    if (fs::exists(fs::path(run) / f, ec)) return;
+    names += std::string(names.empty() ? "" : ", ") + f;
+  }
+  throw std::invalid_argument(run + ": not a run folder (none of " + names +
+                              "; skein run --out DIR writes one)");
+}
+
 int exec_plot(const std::vector<std::string>& args) {
 #ifdef SKEIN_PYTHON_EXECUTABLE
   std::string python = SKEIN_PYTHON_EXECUTABLE;
@@ -386,6 +407,12 @@ int main(int argc, char** argv) {
     if (!plt_out.empty()) args.insert(args.end(), {"--out", plt_out});
     if (!plt_format.empty()) args.insert(args.end(), {"--format", plt_format});
     args.insert(args.end(), {"--", plt_run});
+    try {
+      check_plot_folder(plt_run);
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "skein: error: %s\n", e.what());
+      return 2;
+    }
     return exec_plot(args);
   }
   try {

@@ -133,6 +133,13 @@ CoSimulation::Impl::Impl(const Scenario& s)
   for (const auto& o : sc.obstacles) {
     if (!o.polytope_W) throw std::invalid_argument("obstacle '" + o.name + "': mesh not loaded");
     obstacles_W.push_back(*o.polytope_W);
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()),
+                    hi = -lo;
+    for (const auto& v : obstacles_W.back().vertices()) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    obstacle_boxes_W.emplace_back(lo, hi);
   }
   // solid world: every obstacle a static body, the very polytope FCL and the controller use (a
   // pop-up too: it is there whether or not the controller knows it yet), and the ground

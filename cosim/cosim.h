@@ -125,8 +125,12 @@ struct ClearanceLogRow {
   double formation_error_m = std::numeric_limits<double>::quiet_NaN();
   int nearest_vehicle = -1;  // the closest other vehicle (sphere clearance); −1: no other vehicle
   double nearest_vehicle_clearance_m = std::numeric_limits<double>::infinity();  // FCL, signed
-  std::vector<double> obstacle_clearance_m;  // FCL signed clearance to each obstacle, in order
+  // FCL signed clearance to each obstacle, in order; +inf when the vehicle's sphere is more than
+  // kClearanceLogRange_m from the obstacle's bounding box (not measured: far, and a 100-vehicle
+  // fleet among 20 obstacles would otherwise spend more time here than in the physics)
+  std::vector<double> obstacle_clearance_m;
 };
+inline constexpr double kClearanceLogRange_m = 5.0;
 
 // The controller's constraint tightening of one vehicle at tick 0 (controller.md §6), as numbers:
 // what the summary's robustness lines say in words.

@@ -50,6 +50,9 @@ struct CoSimulation::Impl {
   std::vector<CommandLogRow> commands_log;
   std::vector<KickLogRow> kicks_log;
   std::vector<ClearanceLogRow> clearance_log;
+  // the obstacles' world boxes (min, max corner): clearances.csv measures an obstacle only when
+  // the vehicle's sphere is within kClearanceLogRange_m of its box
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> obstacle_boxes_W;
   std::vector<std::vector<Eigen::Vector3d>> trails;
   std::vector<int64_t> trail_steps;
   TrajectoryHasher hasher;

@@ -109,8 +109,12 @@ ClearanceLogRow CoSimulation::Impl::clearance_row(const std::vector<sim::Vehicle
   ClearanceLogRow r;
   r.physics_step = step;
   r.vehicle = i;
-  for (int o = 0; o < static_cast<int>(obstacles_W.size()); ++o)
-    r.obstacle_clearance_m.push_back(gt->vehicle_obstacle_clearance(i, p, I, o));
+  for (int o = 0; o < static_cast<int>(obstacles_W.size()); ++o) {
+    const auto& [lo, hi] = obstacle_boxes_W[static_cast<std::size_t>(o)];
+    const double box_gap = (p - p.cwiseMax(lo).cwiseMin(hi)).norm() - sc.vehicles[iu].radius_m;
+    r.obstacle_clearance_m.push_back(
+        box_gap > kClearanceLogRange_m ? kInf : gt->vehicle_obstacle_clearance(i, p, I, o));
+  }
   double best = kInf;
   for (int j = 0; j < n; ++j) {
     if (j == i) continue;

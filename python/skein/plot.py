@@ -187,18 +187,21 @@ class Run:
             raise PlotError(f"{path}: expected a JSON object, got {type(s).__name__}")
         self.summary = s
 
-        def get(key, kinds, allow_none=False, where=None):
-            d, name = (where if where is not None else s), key
+        what = {int: "a whole number", str: "a string", list: "a list"}
+
+        def get(key, kinds, allow_none=False, where=None, prefix=""):
+            d, name = (where if where is not None else s), prefix + key
             for part in key.split("."):
                 if not isinstance(d, dict) or part not in d:
-                    raise PlotError(f"{path}: field '{key}' is missing (written by runs of skein "
-                                    "since skein plot; run it again)")
+                    raise PlotError(f"{path}: field '{name}' is missing (summary.json has it since "
+                                    "skein plot exists: was the run written by an older skein? run "
+                                    "it again)")
                 d = d[part]
             if d is None and allow_none:
                 return None
-            if not isinstance(d, kinds) or isinstance(d, bool) and bool not in kinds:
+            if not isinstance(d, kinds) or isinstance(d, bool):
                 raise PlotError(f"{path}: field '{name}': {json.dumps(d)[:80]} is not "
-                                f"{'a number' if kinds == (int, float) else kinds[0].__name__}")
+                                f"{'a number' if kinds == (int, float) else what[kinds[0]]}")
             if isinstance(d, float) and not math.isfinite(d):
                 raise PlotError(f"{path}: field '{name}': {d} is not finite")
             return d
@@ -223,30 +226,36 @@ class Run:
         for i, v in enumerate(vehicles):
             if not isinstance(v, dict):
                 raise PlotError(f"{path}: field 'vehicles[{i}]': not an object")
-            self.vehicles.append(str(get("name", (str,), where=v)))
-            self.radius_m.append(get("radius_m", num, where=v))
-            self.margin_m.append(get("margin_m", num, where=v))
-            self.kp.append(get("kp_per_s2", num, where=v))
-            self.kd.append(get("kd_per_s", num, where=v))
+            pre = f"vehicles[{i}]."
+            self.vehicles.append(get("name", (str,), where=v, prefix=pre))
+            self.radius_m.append(get("radius_m", num, where=v, prefix=pre))
+            self.margin_m.append(get("margin_m", num, where=v, prefix=pre))
+            self.kp.append(get("kp_per_s2", num, where=v, prefix=pre))
+            self.kd.append(get("kd_per_s", num, where=v, prefix=pre))
         obstacles = get("obstacles", (list,))
         self.obstacles = []
         for i, o in enumerate(obstacles):
             if not isinstance(o, dict):
                 raise PlotError(f"{path}: field 'obstacles[{i}]': not an object")
-            self.obstacles.append(str(get("name", (str,), where=o)))
+            self.obstacles.append(get("name", (str,), where=o, prefix=f"obstacles[{i}]."))
         # the tightening per vehicle (empty without an MPC; zeros when nominal)
         self.tightening = {}
         for i, t in enumerate(get("tightening", (list,))):
             if not isinstance(t, dict):
                 raise PlotError(f"{path}: field 'tightening[{i}]': not an object")
-            name = get("vehicle", (str,), where=t)
-            margins = get("position_margin_m", (list,), where=t)
+            pre = f"tightening[{i}]."
+            name = get("vehicle", (str,), where=t, prefix=pre)
+            if name not in self.vehicles:
+                raise PlotError(f"{path}: field '{pre}vehicle': '{name}' is not one of the "
+                                f"vehicles ({', '.join(self.vehicles)})")
+            margins = get("position_margin_m", (list,), where=t, prefix=pre)
             for m in margins:
                 if isinstance(m, bool) or not isinstance(m, num) or not math.isfinite(m):
                     raise PlotError(f"{path}: field 'tightening[{i}].position_margin_m': "
                                     f"{json.dumps(m)} is not a number")
-            self.tightening[name] = {"position_margin_m": list(margins),
-                                     "d_safe_tightened_m": get("d_safe_tightened_m", num, where=t)}
+            self.tightening[name] = {
+                "position_margin_m": list(margins),
+                "d_safe_tightened_m": get("d_safe_tightened_m", num, where=t, prefix=pre)}
         self.robust = bool(s.get("robust", False))
 
     def _trajectory(self, np):
@@ -644,7 +653,7 @@ def plot_clearance(run, path, fmt):
                               f"{d['min_vehicle_m']:.3f} m between vehicles)"), fontsize=10)
     _clip(ax, [x for x in d["obstacle_m"]], lines_top)
     _mark_events(ax, run)
-    ax.legend(fontsize=7, loc="upper right", ncol=2)
+    ax.legend(fontsize=7, loc="best", ncol=2)
     ax = axes[1]
     if n == 1:
         ax.text(0.5, 0.5, "one vehicle: no vehicle pairs", transform=ax.transAxes, ha="center")
@@ -663,16 +672,16 @@ def plot_clearance(run, path, fmt):
                     label="tightened d_safe + 2 m_N − r_i − r_j")
         _clip(ax, d["nearest_m"], [0.0, float(_np().nanmax(tt)) if have.any() else 0.0,
                                    float(_np().nanmax(b))])
-        ax.legend(fontsize=7, loc="upper right", ncol=2)
+        ax.legend(fontsize=7, loc="best", ncol=2)
     ax.set_ylabel("clearance to nearest vehicle [m]")
     ax.set_xlabel("time [s]")
     _mark_events(ax, run, legend=False)
     _finish(fig, axes, run, path, fmt)
 
 
-def _clip(ax, series, lines):
-    """A y range that shows the lines near zero: far clearances (30 m to a wall at the other end)
-    are cut at three times the highest line (at least 3 m), said on the axis."""
+def _clip(ax, series, lines, cap=None, unit="m"):
+    """A y range that shows the lines near zero: far values (30 m to a wall at the other end) are
+    cut at `cap`, by default three times the highest line (at least 3), said on the axis."""
     np = _np()
     vals = np.concatenate([np.asarray(s, dtype=float).ravel() for s in series]) if series else \
         np.zeros(1)
@@ -680,12 +689,13 @@ def _clip(ax, series, lines):
     if not vals.size:
         return
     lo = min(float(vals.min()), min(lines, default=0.0))
-    cap = max(3.0, 3.0 * max(lines, default=0.0))
+    if cap is None:
+        cap = max(3.0, 3.0 * max(lines, default=0.0))
     hi = float(vals.max())
     pad = 0.05 * (min(hi, cap) - lo + 1e-9)
     if hi > cap:
         ax.set_ylim(lo - pad, cap)
-        ax.text(0.005, 0.98, f"axis cut at {cap:.2g} m (largest {hi:.3g} m)",
+        ax.text(0.005, 0.98, f"axis cut at {cap:.3g} {unit} (largest {hi:.3g} {unit})",
                 transform=ax.transAxes, fontsize=7, va="top", color="gray")
     else:
         ax.set_ylim(lo - pad, hi + pad)
@@ -712,7 +722,7 @@ def plot_formation(run, path, fmt):
     ax.set_xlabel("time [s]")
     ax.set_title(_title(run, f"formation error (max {d['max_m']:.3f} m)"), fontsize=10)
     _mark_events(ax, run)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="best")
     _finish(fig, [ax], run, path, fmt)
 
 
@@ -729,7 +739,7 @@ def plot_speed(run, path, fmt):
     ax.set_title(_title(run, "speed: largest axis component (what v_max bounds) and norm"),
                  fontsize=10)
     _mark_events(ax, run)
-    ax.legend(fontsize=7, loc="upper right", ncol=2)
+    ax.legend(fontsize=7, loc="best", ncol=2)
     _finish(fig, [ax], run, path, fmt)
 
 
@@ -739,16 +749,16 @@ def plot_acceleration(run, path, fmt):
     fig, ax = plt.subplots(figsize=(10, 4.2))
     _per_vehicle(ax, d["time_s"], d["model_mps2"], run, "{} model |k_p(u−p) − k_d v|")
     _per_vehicle(ax, d["time_s"], d["flown_mps2"], run, "{} flown |Δv/Δt|", lw=0.6, ls=":")
-    lines = [0.0]
+    cap = None
     if d["a_max_mps2"] is not None:
         ax.axhline(d["a_max_mps2"], color="red", lw=1.2, label=f"a_max {d['a_max_mps2']:g} m/s²")
-        lines.append(d["a_max_mps2"])
-    _clip(ax, [d["model_mps2"], d["flown_mps2"]], [x / 3 * 1.5 for x in lines])
+        cap = 2.0 * d["a_max_mps2"]  # the flown acceleration spikes at kicks and contacts
+    _clip(ax, [d["model_mps2"], d["flown_mps2"]], [0.0], cap=cap, unit="m/s²")
     ax.set_ylabel("acceleration, largest axis component [m/s²]")
     ax.set_xlabel("time [s]")
     ax.set_title(_title(run, "acceleration against a_max (per axis)"), fontsize=10)
     _mark_events(ax, run)
-    ax.legend(fontsize=7, loc="upper right", ncol=2)
+    ax.legend(fontsize=7, loc="best", ncol=2)
     _finish(fig, [ax], run, path, fmt)
 
 
@@ -781,7 +791,7 @@ def plot_solves(run, path, fmt):
     ax.set_xlabel("time [s]")
     ax.set_title(_title(run, f"{len(ms)} solves, {int(bad.sum())} infeasible"), fontsize=10)
     _mark_events(ax, run)
-    ax.legend(fontsize=7, loc="upper right", ncol=2)
+    ax.legend(fontsize=7, loc="best", ncol=2)
     _finish(fig, [ax], run, path, fmt)
 
 
@@ -797,12 +807,12 @@ def plot_position(run, path, fmt):
             lab = len(run.vehicles) <= 10 and a == 0
             ax.plot(d["time_s"], d["flown_m"][:, i, a], color=col[i], lw=1.2,
                     label=f"{name} flown" if lab else None)
-            ax.step(d["time_s"], d["commanded_m"][:, i, a], where="post", color=col[i], lw=0.8,
+            ax.step(d["time_s"], d["commanded_m"][:, i, a], where="pre", color=col[i], lw=0.8,
                     ls="--", label=f"{name} commanded" if lab else None)
         ax.set_ylabel(f"{axes_names[a]} [m]")
         _mark_events(ax, run, legend=a == 0)
     axes[0].set_title(_title(run, "commanded (dashed, held) against flown position"), fontsize=10)
-    axes[0].legend(fontsize=7, loc="upper right", ncol=2)
+    axes[0].legend(fontsize=7, loc="best", ncol=2)
     axes[-1].set_xlabel("time [s]")
     _finish(fig, axes, run, path, fmt)
 
@@ -826,7 +836,7 @@ def plot_kicks(run, path, fmt):
     ax.set_xlabel("time [s]")
     ax.set_title(_title(run, f"position kicks ({len(d['tick'])})"), fontsize=10)
     _mark_events(ax, run)
-    ax.legend(fontsize=7, loc="upper right", ncol=3)
+    ax.legend(fontsize=7, loc="best", ncol=3)
     _finish(fig, [ax], run, path, fmt)
 
 

@@ -4,7 +4,6 @@ every physics step, not from the plotted samples), crashes are marked, and bad f
 with a message naming the file, never a traceback."""
 
 import json
-import pathlib
 import shutil
 
 import numpy as np
@@ -17,19 +16,29 @@ from conftest import cli, cli_run
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
+# whole runs (under a second each): a shortened case 3 would lose its timeline and deadlines
+
 @pytest.fixture(scope="module")
 def case3_run(tmp_path_factory):
-    """Case 3, robust, 6 s: two vehicles past two walls, kicks, a summary with tightening."""
+    """Case 3, robust: two vehicles past two walls, kicks, a summary with tightening."""
     out = tmp_path_factory.mktemp("c3") / "run"
-    cli_run(out, "scenarios/case3.yaml", "--variant", "robust", "--set", "duration_s=6")
+    cli_run(out, "scenarios/case3.yaml", "--variant", "robust")
+    return out
+
+
+@pytest.fixture(scope="module")
+def case3_nominal_run(tmp_path_factory):
+    """Case 3, nominal: the leader passes 0.14 m from wall 1, so FCL's minima are exact."""
+    out = tmp_path_factory.mktemp("c3n") / "run"
+    cli_run(out, "scenarios/case3.yaml", "--variant", "nominal")
     return out
 
 
 @pytest.fixture(scope="module")
 def case6_run(tmp_path_factory):
-    """Case 6, 3D: a V of three past cubes, 3 s."""
+    """Case 6, 3D: a V of three past cubes."""
     out = tmp_path_factory.mktemp("c6") / "run"
-    cli_run(out, "scenarios/case6.yaml", "--set", "duration_s=3")
+    cli_run(out, "scenarios/case6.yaml")
     return out
 
 
@@ -62,18 +71,22 @@ def test_case3_plots_and_index(case3_run, capsys):
     assert f"{summary['solves']['count']} ({summary['solves']['infeasible']})" in page
 
 
-def test_clearance_data_agrees_with_the_summary(case3_run):
-    run = plot.load_run(case3_run)
+@pytest.mark.parametrize("which", ["case3_nominal_run", "case6_run"])
+def test_clearance_data_agrees_with_the_summary(which, request):
+    run = plot.load_run(request.getfixturevalue(which))
     s = run.summary
     d = plot.clearance_data(run)
     # FCL's minimum over every physics step is at most the minimum over the samples, and the
     # clearance is 1-Lipschitz in the position: the samples miss it by at most speed x interval
     speed = np.linalg.norm(run.velocity_mps, axis=2).max()
     tol = speed * sample_interval_s(run) + 1e-9
-    mo = s["min_clearance"]["vehicle_obstacle_m"]
-    assert mo - 1e-9 <= d["min_obstacle_m"] <= mo + tol
-    mv = s["min_clearance"]["vehicle_vehicle_m"]
-    assert mv - 1e-9 <= d["min_vehicle_m"] <= mv + 2 * tol
+    # (a minimum that is not exact is a lower bound: the pair never came within FCL's cutoff)
+    mc = s["min_clearance"]
+    assert mc["vehicle_obstacle_exact"], "the cases pass close by an obstacle"
+    assert mc["vehicle_obstacle_m"] - 1e-9 <= d["min_obstacle_m"] <= mc["vehicle_obstacle_m"] + tol
+    assert d["min_vehicle_m"] >= mc["vehicle_vehicle_m"] - 1e-9
+    if mc["vehicle_vehicle_exact"]:
+        assert d["min_vehicle_m"] <= mc["vehicle_vehicle_m"] + 2 * tol
     # and pair by pair (exact pairs within the tolerance; the others are lower bounds)
     checked = 0
     for p in s["min_clearance"]["pairs"]:
@@ -82,13 +95,19 @@ def test_clearance_data_agrees_with_the_summary(case3_run):
             plotted = np.nanmin(d["obstacle_m"][i][:, run.obstacles.index(p["b"])])
         else:
             j = run.vehicles.index(p["b"])
-            plotted = d["nearest_m"][i][d["nearest_vehicle"][i] == j].min()
+            sel = d["nearest_vehicle"][i] == j
+            plotted = d["nearest_m"][i][sel].min() if sel.any() else np.inf
         assert plotted >= p["min_clearance_m"] - 1e-9, p
         if p["exact"]:
             assert plotted <= p["min_clearance_m"] + 2 * tol, (p, plotted)
             checked += 1
-    assert checked >= 2
-    # the margins drawn are the summary's: MPC margin + m_t
+    assert checked >= 2, "exact pairs to compare"
+
+
+def test_clearance_margins_are_the_summary_tightening(case3_run):
+    run = plot.load_run(case3_run)
+    s = run.summary
+    d = plot.clearance_data(run)
     t = {x["vehicle"]: x for x in s["tightening"]}
     for i, name in enumerate(run.vehicles):
         want = [s["vehicles"][i]["margin_m"] + m for m in t[name]["position_margin_m"][1:]]
@@ -147,8 +166,6 @@ def test_3d_run(case6_run, tmp_path):
     # 3D: v_max bounds all three axes
     v = plot.speed_data(run)["speed_inf_mps"]
     assert np.array_equal(v, np.abs(run.velocity_mps).max(axis=2))
-    d = plot.clearance_data(run)
-    assert run.summary["min_clearance"]["vehicle_obstacle_m"] - 1e-9 <= d["min_obstacle_m"]
 
 
 def fly_into_the_triangle(sim, sc, ticks=60):
@@ -180,8 +197,9 @@ def test_a_crash_is_marked(tmp_path):
     d = plot.clearance_data(run)
     after = run.step >= crash["step"]
     assert after.any() and np.isnan(d["obstacle_m"][0][after]).all()
-    assert np.isfinite(d["obstacle_m"][0][~after]).all()
-    assert np.isfinite(d["obstacle_m"][1]).all()
+    assert not np.isnan(d["obstacle_m"][0][~after]).any()
+    assert not np.isnan(d["obstacle_m"][1]).any(), "the wingmen did not crash"
+    assert np.nanmin(d["obstacle_m"][0]) < 0.05, "measured up to the crash"
 
 
 def test_a_collision_is_marked(tmp_path):
