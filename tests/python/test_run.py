@@ -33,7 +33,8 @@ def test_run_into_a_folder_writes_the_cli_files(tmp_path):
     r = skein.run(sc, out=tmp_path / "py", render=False)
     assert r.out_dir == tmp_path / "py"
     # byte for byte, except solves.csv (solve times are wall clock)
-    for f in ("trajectory.csv", "commands.csv", "disturbances.csv", "events.jsonl", "scenario.txt"):
+    for f in ("trajectory.csv", "commands.csv", "disturbances.csv", "events.jsonl", "scenario.txt",
+              "clearances.csv"):
         assert (tmp_path / "py" / f).read_bytes() == (tmp_path / "cli" / f).read_bytes(), f
     assert json.loads((tmp_path / "py" / "summary.json").read_text()) == r.summary
 

@@ -40,7 +40,8 @@ def test_stepping_with_the_mpc_is_the_cli_run(case3_ref, case3_cli_dir, tmp_path
     assert r.trajectory_hash == case3_ref["trajectory_hash"] == sim.trajectory_hash
     assert without_timing(r.summary) == without_timing(case3_ref)
     # the folder too, byte for byte (solves.csv has wall-clock solve times)
-    for f in ("trajectory.csv", "commands.csv", "disturbances.csv", "events.jsonl", "scenario.txt"):
+    for f in ("trajectory.csv", "commands.csv", "disturbances.csv", "events.jsonl", "scenario.txt",
+              "clearances.csv"):
         assert (tmp_path / "py" / f).read_bytes() == (case3_cli_dir / f).read_bytes(), f
     assert json.loads((tmp_path / "py" / "summary.json").read_text()) == r.summary
 
