@@ -3,10 +3,12 @@
 // controller believes. These depend on the MPC (controller/formation_controller.*).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "cosim/cosim.h"
@@ -180,6 +182,33 @@ TEST(RunOutputs, OneFolderWithEveryFile) {
   int lines = 0;
   for (std::string l; std::getline(traj, l);) ++lines;
   EXPECT_EQ(lines, 1 + 3 * (static_cast<int>(s.total_steps / 10) + 1));
+  // clearances.csv: the same samples, one column per obstacle, and the formation errors whose
+  // mean and max the summary reports
+  std::ifstream cl(out / "clearances.csv");
+  std::string header;
+  std::getline(cl, header);
+  std::string want =
+      "step,time_s,vehicle,name,formation_error_m,nearest_vehicle,"
+      "nearest_vehicle_clearance_m";
+  for (std::size_t o = 0; o < s.obstacles.size(); ++o)
+    want += ",obstacle" + std::to_string(o) + "_clearance_m";
+  EXPECT_EQ(header, want);
+  int rows = 0, wingman_rows = 0;
+  double err_sum = 0.0, err_max = 0.0;
+  for (std::string l; std::getline(cl, l); ++rows) {
+    std::vector<std::string> f;
+    std::stringstream ls(l);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    ASSERT_EQ(f.size(), 7 + s.obstacles.size()) << l;
+    if (f[4] == "nan") continue;
+    ++wingman_rows;
+    err_sum += std::stod(f[4]);
+    err_max = std::max(err_max, std::stod(f[4]));
+  }
+  EXPECT_EQ(rows, lines - 1);
+  ASSERT_GT(wingman_rows, 0);
+  EXPECT_NEAR(err_sum / wingman_rows, r.metrics.formation_error_mean_m, 1e-9);
+  EXPECT_EQ(err_max, r.metrics.formation_error_max_m);
   // a second run into the same folder is refused without --overwrite, before anything runs
   EXPECT_THROW(run_scenario(s, ro), std::invalid_argument);
   ro.overwrite = true;
