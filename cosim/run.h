@@ -3,6 +3,8 @@
 //   commands.csv    every new position command (tick, vehicle, command)
 //   solves.csv      every MPC solve (vehicle, tick, status, nodes, times, cost)
 //   disturbances.csv every position kick (tick, vehicle, kick)
+//   clearances.csv  at the trajectory samples: FCL clearance to every obstacle and the nearest
+//                   vehicle, formation error (what `skein plot` draws)
 //   events.jsonl    collisions (with depth), infeasible solves, fallbacks, pop-up detections,
 //                   task events, targets reached, notices — one JSON object per line
 //   summary.json    the metrics (cosim.h RunMetrics) with the scenario's identity and the verdict
