@@ -35,6 +35,7 @@ import json
 import math
 import os
 import sys
+import warnings
 
 __all__ = [
     "PlotError", "Run", "load_run", "clearance_data", "formation_data", "speed_data",
@@ -616,6 +617,7 @@ def _title(run, what):
 
 def plot_clearance(run, path, fmt):
     plt = _plt()
+    np = _np()
     d = clearance_data(run)
     n, no = len(run.vehicles), len(run.obstacles)
     col = _colors(max(n, no))
@@ -632,10 +634,14 @@ def plot_clearance(run, path, fmt):
                 ax.plot(t, d["obstacle_m"][i][:, o], color=col[o], ls=styles[i % 4], lw=1.3,
                         label=f"{run.vehicles[i]} – {run.obstacles[o]}")
     else:
+        per_obstacle = np.nanmin(np.stack(d["obstacle_m"]), axis=0)  # (S, obstacles)
+        oc = _colors(no)
         for o in range(no):
-            m = _np().nanmin(_np().stack([x[:, o] for x in d["obstacle_m"]]), axis=0)
-            ax.plot(t, m, color=col[o % len(col)], lw=1.2,
+            ax.plot(t, per_obstacle[:, o], color=oc[o], lw=1.2 if no <= 12 else 0.6,
                     label=f"{run.obstacles[o]} (closest vehicle)" if no <= 12 else None)
+        if no > 12:
+            ax.plot(t, np.nanmin(per_obstacle, axis=1), color="black", lw=1.2,
+                    label="closest obstacle, any vehicle")
     ax.axhline(0.0, color="red", lw=1.2, label="contact (0)")
     margins = sorted(set(d["margin_m"]))
     for k, m in enumerate(margins):
@@ -653,14 +659,13 @@ def plot_clearance(run, path, fmt):
                               f"{d['min_vehicle_m']:.3f} m between vehicles)"), fontsize=10)
     _clip(ax, [x for x in d["obstacle_m"]], lines_top)
     _mark_events(ax, run)
-    ax.legend(fontsize=7, loc="best", ncol=2)
+    _legend(ax, ncol=2)
     ax = axes[1]
     if n == 1:
         ax.text(0.5, 0.5, "one vehicle: no vehicle pairs", transform=ax.transAxes, ha="center")
     else:
-        for i in range(n):
-            ax.plot(t, d["nearest_m"][i], color=col[i], lw=1.2,
-                    label=f"{run.vehicles[i]} to its nearest" if n <= 10 else None)
+        _per_vehicle(ax, t, np.stack(d["nearest_m"], axis=1), run, "{} to its nearest",
+                     fleet="min")
         ax.axhline(0.0, color="red", lw=1.2, label="contact (0)")
         b = d["vehicle_bound_m"]
         ax.plot(t, _np().nanmin(b, axis=1), color="black", ls=":", lw=1.0,
@@ -672,7 +677,7 @@ def plot_clearance(run, path, fmt):
                     label="tightened d_safe + 2 m_N − r_i − r_j")
         _clip(ax, d["nearest_m"], [0.0, float(_np().nanmax(tt)) if have.any() else 0.0,
                                    float(_np().nanmax(b))])
-        ax.legend(fontsize=7, loc="best", ncol=2)
+        _legend(ax, ncol=2)
     ax.set_ylabel("clearance to nearest vehicle [m]")
     ax.set_xlabel("time [s]")
     _mark_events(ax, run, legend=False)
@@ -695,17 +700,30 @@ def _clip(ax, series, lines, cap=None, unit="m"):
     pad = 0.05 * (min(hi, cap) - lo + 1e-9)
     if hi > cap:
         ax.set_ylim(lo - pad, cap)
-        ax.text(0.005, 0.98, f"axis cut at {cap:.3g} {unit} (largest {hi:.3g} {unit})",
-                transform=ax.transAxes, fontsize=7, va="top", color="gray")
+        ax.text(0.995, 0.02, f"axis cut at {cap:.3g} {unit} (largest {hi:.3g} {unit})",
+                transform=ax.transAxes, fontsize=7, va="bottom", ha="right", color="gray")
     else:
         ax.set_ylim(lo - pad, hi + pad)
 
 
-def _per_vehicle(ax, t, y, run, label_fmt="{}", lw=1.2, ls="-"):
+def _legend(ax, ncol=1):
+    """A legend when something is labelled (more than 10 vehicles are drawn without labels)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="best", ncol=ncol)
+
+
+def _per_vehicle(ax, t, y, run, label_fmt="{}", lw=1.2, ls="-", fleet="max"):
+    """One line per vehicle, labelled up to 10 vehicles; beyond, thin lines and the fleet's
+    max (or min) in black."""
+    np = _np()
     col = _colors(len(run.vehicles))
+    many = len(run.vehicles) > 10
     for i, name in enumerate(run.vehicles):
-        ax.plot(t, y[:, i], color=col[i], lw=lw, ls=ls,
-                label=label_fmt.format(name) if len(run.vehicles) <= 10 else None)
+        ax.plot(t, y[:, i], color=col[i], lw=0.5 if many else lw, ls=ls, alpha=0.6 if many else 1,
+                label=None if many else label_fmt.format(name))
+    if many and fleet and np.isfinite(y).any(axis=1).any():
+        agg = np.nanmax(y, axis=1) if fleet == "max" else np.nanmin(y, axis=1)
+        ax.plot(t, agg, color="black", lw=1.2, ls=ls, label=label_fmt.format(f"fleet {fleet}"))
 
 
 def plot_formation(run, path, fmt):
@@ -722,7 +740,7 @@ def plot_formation(run, path, fmt):
     ax.set_xlabel("time [s]")
     ax.set_title(_title(run, f"formation error (max {d['max_m']:.3f} m)"), fontsize=10)
     _mark_events(ax, run)
-    ax.legend(fontsize=7, loc="best")
+    _legend(ax)
     _finish(fig, [ax], run, path, fmt)
 
 
@@ -739,7 +757,7 @@ def plot_speed(run, path, fmt):
     ax.set_title(_title(run, "speed: largest axis component (what v_max bounds) and norm"),
                  fontsize=10)
     _mark_events(ax, run)
-    ax.legend(fontsize=7, loc="best", ncol=2)
+    _legend(ax, ncol=2)
     _finish(fig, [ax], run, path, fmt)
 
 
@@ -758,7 +776,7 @@ def plot_acceleration(run, path, fmt):
     ax.set_xlabel("time [s]")
     ax.set_title(_title(run, "acceleration against a_max (per axis)"), fontsize=10)
     _mark_events(ax, run)
-    ax.legend(fontsize=7, loc="best", ncol=2)
+    _legend(ax, ncol=2)
     _finish(fig, [ax], run, path, fmt)
 
 
@@ -791,7 +809,7 @@ def plot_solves(run, path, fmt):
     ax.set_xlabel("time [s]")
     ax.set_title(_title(run, f"{len(ms)} solves, {int(bad.sum())} infeasible"), fontsize=10)
     _mark_events(ax, run)
-    ax.legend(fontsize=7, loc="best", ncol=2)
+    _legend(ax, ncol=2)
     _finish(fig, [ax], run, path, fmt)
 
 
@@ -812,7 +830,7 @@ def plot_position(run, path, fmt):
         ax.set_ylabel(f"{axes_names[a]} [m]")
         _mark_events(ax, run, legend=a == 0)
     axes[0].set_title(_title(run, "commanded (dashed, held) against flown position"), fontsize=10)
-    axes[0].legend(fontsize=7, loc="best", ncol=2)
+    _legend(axes[0], ncol=2)
     axes[-1].set_xlabel("time [s]")
     _finish(fig, axes, run, path, fmt)
 
@@ -836,7 +854,7 @@ def plot_kicks(run, path, fmt):
     ax.set_xlabel("time [s]")
     ax.set_title(_title(run, f"position kicks ({len(d['tick'])})"), fontsize=10)
     _mark_events(ax, run)
-    ax.legend(fontsize=7, loc="best", ncol=3)
+    _legend(ax, ncol=3)
     _finish(fig, [ax], run, path, fmt)
 
 
@@ -966,10 +984,13 @@ def write_plots(run_dir, out=None, fmt="png"):
     if not os.access(out, os.W_OK):
         raise PlotError(f"--out {out}: folder is not writable")
     files = []
-    for name in PLOTS:
-        path = os.path.join(out, f"{name}.{fmt}")
-        DRAW[name](run, path, fmt)
-        files.append((name, path))
+    with warnings.catch_warnings():
+        # numpy's "All-NaN slice" where no vehicle is measured at a sample (NaN is meant there)
+        warnings.simplefilter("ignore", RuntimeWarning)
+        for name in PLOTS:
+            path = os.path.join(out, f"{name}.{fmt}")
+            DRAW[name](run, path, fmt)
+            files.append((name, path))
     index = write_index(run, out, files)
     return [p for _, p in files] + [index]
 
