@@ -6,6 +6,8 @@
 // verdict, unless --strict); 1 --strict and a success criterion failed; 2 bad input (refused
 // before any run, the message says what and where; bad command lines too); 3 an unexpected
 // internal error; 130 a run stopped by SIGINT/SIGTERM (its outputs and summary are written).
+// `plot`: 0 written, 2 a bad run folder or no usable Python (numpy, matplotlib, the package), 3
+// an internal error of skein.plot.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -97,8 +99,18 @@ void check_plot_folder(const std::string& run) {
     if (fs::exists(fs::path(run) / f, ec)) return;
     names += std::string(names.empty() ? "" : ", ") + f;
   }
+  // a compare or sweep folder holds run folders: name them
+  std::vector<std::string> runs;
+  for (const auto& e : fs::directory_iterator(run, ec))
+    if (e.is_directory(ec) && fs::exists(e.path() / "summary.json", ec))
+      runs.push_back(e.path().filename().string());
+  std::sort(runs.begin(), runs.end());
+  std::string hint;
+  for (std::size_t i = 0; i < runs.size() && i < 5; ++i)
+    hint += (i ? ", " : "; it holds run folders: ") + runs[i];
+  if (runs.size() > 5) hint += ", ...";
   throw std::invalid_argument(run + ": not a run folder (none of " + names +
-                              "; skein run --out DIR writes one)");
+                              "; skein run --out DIR writes one)" + hint);
 }
 
 int exec_plot(const std::vector<std::string>& args) {

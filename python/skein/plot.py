@@ -162,8 +162,13 @@ class Run:
             raise PlotError(f"{self.path}: not a folder (expected a run folder: skein run --out "
                             "DIR writes one)")
         if not any(os.path.exists(os.path.join(self.path, f)) for f in RUN_FILES):
+            # a compare or sweep folder holds run folders: name them
+            runs = sorted(e.name for e in os.scandir(self.path)
+                          if e.is_dir() and os.path.exists(os.path.join(e.path, "summary.json")))
+            hint = (f"; it holds run folders: {', '.join(runs[:5])}{', ...' if len(runs) > 5 else ''}"
+                    if runs else "")
             raise PlotError(f"{self.path}: not a run folder (none of {', '.join(RUN_FILES)}; "
-                            "skein run --out DIR writes one)")
+                            f"skein run --out DIR writes one){hint}")
         self._summary()
         self._trajectory(np)
         self._clearances(np)

@@ -244,6 +244,13 @@ def test_not_a_run_folder(capsys, tmp_path):
     assert msg.startswith(f"{tmp_path}: not a run folder")
     msg = refused(capsys, tmp_path / "notes.txt")
     assert "not a folder" in msg
+    # a compare folder: its runs are named
+    for name in ("robust", "nominal"):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "summary.json").write_text("{}")
+    assert refused(capsys, tmp_path).endswith("; it holds run folders: nominal, robust")
+    r = cli("plot", tmp_path)
+    assert r.returncode == 2 and r.stderr.strip().endswith("; it holds run folders: nominal, robust")
 
 
 def test_corrupt_summary(capsys, copy_of):
