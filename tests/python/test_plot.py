@@ -216,6 +216,38 @@ def test_a_collision_is_marked(tmp_path):
     assert d["min_obstacle_m"] >= run.summary["min_clearance"]["vehicle_obstacle_m"] - 1e-9
 
 
+def test_infeasible_solves_are_marked(tmp_path):
+    # case 3 nominal, seed 3: one solve without a solution
+    cli_run(tmp_path / "run", "scenarios/case3.yaml", "--variant", "nominal", "--seed", "3")
+    run = plot.load_run(tmp_path / "run")
+    d = plot.solve_data(run)
+    assert int(d["infeasible"].sum()) == run.summary["solves"]["infeasible"] == 1
+    bad = [st for st, b in zip(d["status"], d["infeasible"]) if b]
+    assert bad[0] in ("infeasible", "node_limit_no_feasible", "error")
+    plot.DRAW["solves"](run, str(tmp_path / "solves.png"), "png")
+    assert (tmp_path / "solves.png").read_bytes()[:8] == PNG
+
+
+def test_a_crash_of_the_mpc_in_the_solid_world(tmp_path):
+    # case 3 nominal, seed 4: a kick pushes the leader into wall 1 (docs/results.md); FCL reports
+    # the collision, Bullet the crash
+    cli_run(tmp_path / "run", "scenarios/case3.yaml", "--variant", "nominal", "--seed", "4")
+    run = plot.load_run(tmp_path / "run")
+    assert run.summary["crashes"]["count"] == 1
+    marks = plot.event_marks(run)
+    assert [k for _, k, _ in marks].count("crash") == 1
+    assert "collision" in [k for _, k, _ in marks]
+    crash = run.crashes()[0]
+    assert (crash["time_s"], "crash", f"crash: leader into {crash['with']}") in marks
+    d = plot.clearance_data(run)
+    after = run.step >= crash["step"]
+    assert np.isnan(d["obstacle_m"][0][after]).all()
+    # up to the crash, the minimum is the summary's (within what the samples miss)
+    speed = np.linalg.norm(run.velocity_mps, axis=2).max()
+    mo = run.summary["min_clearance"]["vehicle_obstacle_m"]
+    assert mo - 1e-9 <= d["min_obstacle_m"] <= mo + speed * sample_interval_s(run) + 1e-9
+
+
 # --- bad input: exit 2, one line naming the file, no traceback
 
 def refused(capsys, *argv):
