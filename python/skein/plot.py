@@ -979,24 +979,29 @@ def write_plots(run_dir, out=None, fmt="png"):
         raise PlotError(f"--format {fmt}: must be png or svg")
     _plt()
     run = load_run(run_dir)
-    out = os.fspath(out) if out is not None else os.path.join(run.path, "plots")
+    given = out is not None
+    out = os.fspath(out) if given else os.path.join(run.path, "plots")
+    what = f"--out {out}" if given else f"{out} (the default folder; --out DIR for another)"
     if os.path.exists(out) and not os.path.isdir(out):
-        raise PlotError(f"--out {out}: exists and is not a folder")
+        raise PlotError(f"{what}: exists and is not a folder")
     try:
         os.makedirs(out, exist_ok=True)
     except OSError as e:
-        raise PlotError(f"--out {out}: cannot create the folder: {e.strerror}") from None
+        raise PlotError(f"{what}: cannot create the folder: {e.strerror}") from None
     if not os.access(out, os.W_OK):
-        raise PlotError(f"--out {out}: folder is not writable")
+        raise PlotError(f"{what}: folder is not writable")
     files = []
-    with warnings.catch_warnings():
-        # numpy's "All-NaN slice" where no vehicle is measured at a sample (NaN is meant there)
-        warnings.simplefilter("ignore", RuntimeWarning)
-        for name in PLOTS:
-            path = os.path.join(out, f"{name}.{fmt}")
-            DRAW[name](run, path, fmt)
-            files.append((name, path))
-    index = write_index(run, out, files)
+    try:
+        with warnings.catch_warnings():
+            # numpy's "All-NaN slice" where no vehicle is measured at a sample (NaN is meant there)
+            warnings.simplefilter("ignore", RuntimeWarning)
+            for name in PLOTS:
+                path = os.path.join(out, f"{name}.{fmt}")
+                DRAW[name](run, path, fmt)
+                files.append((name, path))
+        index = write_index(run, out, files)
+    except OSError as e:
+        raise PlotError(f"{e.filename or out}: cannot write: {e.strerror}") from None
     return [p for _, p in files] + [index]
 
 
