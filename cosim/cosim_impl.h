@@ -49,6 +49,10 @@ struct CoSimulation::Impl {
   std::vector<SolveLogRow> solves;
   std::vector<CommandLogRow> commands_log;
   std::vector<KickLogRow> kicks_log;
+  std::vector<ClearanceLogRow> clearance_log;
+  // the obstacles' world boxes (min, max corner): clearances.csv measures an obstacle only when
+  // the vehicle's sphere is within kClearanceLogRange_m of its box
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> obstacle_boxes_W;
   std::vector<std::vector<Eigen::Vector3d>> trails;
   std::vector<int64_t> trail_steps;
   TrajectoryHasher hasher;
@@ -105,6 +109,7 @@ struct CoSimulation::Impl {
   // cosim_metrics.cc
   void init_targets();
   void record_sample(const std::vector<sim::VehicleState>& states);
+  ClearanceLogRow clearance_row(const std::vector<sim::VehicleState>& states, int i) const;
   void update_targets(const std::vector<sim::VehicleState>& states);
   void finish();
 
