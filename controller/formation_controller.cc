@@ -132,9 +132,19 @@ void FormationControllerImpl::solve_group(const std::vector<int>& who,
   // everyone solving at this tick uses the plans broadcast before it (a group entry, Scheme 1)
   const std::vector<Plan> snapshot = plans;
   const std::vector<std::vector<double>> snap_margin = plan_margin;
+  // over a radio: each solver's own view (its mailbox), made here serially before any solve
+  std::vector<std::vector<Plan>> views(channel ? who.size() : 0);
+  std::vector<std::vector<std::vector<double>>> view_margins(views.size());
+  for (size_t k = 0; k < views.size(); ++k)
+    receiver_view(who[k], snapshot, snap_margin, &views[k], &view_margins[k]);
   auto one = [&](int i, TickOutput& o) {
     if (!usable[static_cast<size_t>(i)]) {
       fallback(i, tick, "measurement missing, wrong size or not finite", o);
+      return;
+    }
+    if (channel) {
+      const size_t k = static_cast<size_t>(std::find(who.begin(), who.end(), i) - who.begin());
+      solve_vehicle(i, tick, views[k], view_margins[k], meas, positions, o);
       return;
     }
     solve_vehicle(i, tick, snapshot, snap_margin, meas, positions, o);
@@ -518,9 +528,132 @@ void FormationControllerImpl::check_hover_guarantee(const std::vector<VehicleMea
   }
 }
 
+namespace {
+
+bool same_vectors(const std::vector<Eigen::VectorXd>& a, const std::vector<Eigen::VectorXd>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t k = 0; k < a.size(); ++k)
+    if (a[k].size() != b[k].size() || a[k] != b[k]) return false;
+  return true;
+}
+
+// what a neighbour could tell apart: a new solve, a fallback's changed tail
+bool same_plan(const Plan& a, const Plan& b) {
+  return a.start_tick == b.start_tick && a.from_fallback == b.from_fallback &&
+         a.t_ticks == b.t_ticks && a.hold_box_m == b.hold_box_m && same_vectors(a.x, b.x) &&
+         same_vectors(a.u, b.u) && a.terminal_point_m.size() == b.terminal_point_m.size() &&
+         a.terminal_point_m == b.terminal_point_m;
+}
+
+}  // namespace
+
+void FormationControllerImpl::seed_mailbox(int64_t tick) {
+  mailbox.assign(static_cast<size_t>(m), std::vector<ReceivedPlan>(static_cast<size_t>(m)));
+  sent_plan = plans;
+  last_sent_tick.assign(static_cast<size_t>(m), -1);
+  for (int j = 0; j < m; ++j)
+    for (int r = 0; r < m; ++r)
+      if (r != j)
+        mailbox[static_cast<size_t>(r)][static_cast<size_t>(j)] = {
+            plans[static_cast<size_t>(j)], plan_margin[static_cast<size_t>(j)], tick, -1};
+}
+
+void FormationControllerImpl::deliver(int64_t tick) {
+  if (mailbox.empty()) return;
+  std::vector<InFlight> waiting;
+  for (auto& f : in_flight) {
+    if (f.received.usable_tick > tick) {
+      waiting.push_back(std::move(f));
+      continue;
+    }
+    ReceivedPlan& box = mailbox[static_cast<size_t>(f.receiver)][static_cast<size_t>(f.sender)];
+    // the newest wins (with varying delays an older broadcast can arrive after a newer one)
+    if (box.plan.empty() || f.received.sent_tick > box.sent_tick) box = std::move(f.received);
+  }
+  in_flight = std::move(waiting);
+}
+
+void FormationControllerImpl::broadcast(int64_t tick) {
+  if (mailbox.empty()) return;
+  for (int j = 0; j < m; ++j) {
+    const Plan& p = plans[static_cast<size_t>(j)];
+    if (lost[static_cast<size_t>(j)] || p.empty()) continue;
+    if (same_plan(p, sent_plan[static_cast<size_t>(j)])) continue;
+    sent_plan[static_cast<size_t>(j)] = p;
+    last_sent_tick[static_cast<size_t>(j)] = tick;
+    ++radio.broadcasts;
+    for (int r = 0; r < m; ++r) {
+      if (r == j || lost[static_cast<size_t>(r)]) continue;
+      const PlanDelivery dl = channel(j, r, tick);
+      if (!dl.delivered) {
+        ++radio.dropped;
+        continue;
+      }
+      in_flight.push_back({r,
+                           j,
+                           {p, plan_margin[static_cast<size_t>(j)],
+                            tick + 1 + std::max<int64_t>(0, dl.delay_ticks), tick}});
+    }
+  }
+}
+
+void FormationControllerImpl::receiver_view(int i, const std::vector<Plan>& snapshot,
+                                            const std::vector<std::vector<double>>& snap_margin,
+                                            std::vector<Plan>* view,
+                                            std::vector<std::vector<double>>* view_margin) {
+  *view = snapshot;
+  *view_margin = snap_margin;
+  if (mailbox.empty()) return;
+  for (int j = 0; j < m; ++j) {
+    if (j == i || lost[static_cast<size_t>(j)]) continue;
+    const ReceivedPlan& got = mailbox[static_cast<size_t>(i)][static_cast<size_t>(j)];
+    Plan& v = (*view)[static_cast<size_t>(j)];
+    std::vector<double>& vm = (*view_margin)[static_cast<size_t>(j)];
+    const Plan& latest = snapshot[static_cast<size_t>(j)];
+    if (got.plan.empty() || latest.empty()) continue;
+    // ticks by which i's plan of j is older than the one it would hold with a perfect radio
+    // (j's latest broadcast before this tick; the receiver can tell from the update sequence)
+    const int64_t stale = last_sent_tick[static_cast<size_t>(j)] - got.sent_tick;
+    v = got.plan;
+    vm = got.margin_m;
+    if (stale > 0) {
+      ++radio.stale_views;
+      radio.max_stale_ticks = std::max(radio.max_stale_ticks, stale);
+      widen_for_staleness(v, vm, stale);
+    }
+  }
+}
+
+void FormationController::set_plan_channel(PlanChannel channel) {
+  impl_->channel = std::move(channel);
+  // a channel set after the first tick: everyone starts from the plans broadcast so far
+  if (impl_->channel && impl_->started && impl_->mailbox.empty()) impl_->seed_mailbox(0);
+  if (!impl_->channel) {
+    impl_->mailbox.clear();
+    impl_->in_flight.clear();
+  }
+}
+const RadioStats& FormationController::radio_stats() const { return impl_->radio; }
+const Plan& FormationController::received_plan(int receiver, int sender) const {
+  const auto& I = *impl_;
+  if (receiver < 0 || receiver >= I.m || sender < 0 || sender >= I.m)
+    throw std::out_of_range("FormationController::received_plan: vehicle out of range [0, " +
+                            std::to_string(I.m) + ")");
+  if (I.mailbox.empty() || receiver == sender) return I.plans[static_cast<size_t>(sender)];
+  return I.mailbox[static_cast<size_t>(receiver)][static_cast<size_t>(sender)].plan;
+}
+
 TickOutput FormationController::on_tick(int64_t tick,
                                         const std::vector<VehicleMeasurement>& measured) {
   auto& I = *impl_;
+  if (I.channel) I.deliver(tick);
+  TickOutput out = tick_body(I, tick, measured);
+  if (I.channel) I.broadcast(tick);
+  return out;
+}
+
+TickOutput FormationController::tick_body(FormationControllerImpl& I, int64_t tick,
+                                          const std::vector<VehicleMeasurement>& measured) {
   TickOutput out;
   const int d = I.d, m = I.m;
   // usable measurements; an unusable one makes that vehicle fall back instead of solving
@@ -557,6 +690,7 @@ TickOutput FormationController::on_tick(int64_t tick,
       if (!usable[static_cast<size_t>(i)]) positions[static_cast<size_t>(i)] = x.head(d);
     }
     I.started = true;
+    if (I.channel) I.seed_mailbox(tick);
   }
   for (int i = 0; i < m; ++i)
     if (!positions[static_cast<size_t>(i)].allFinite())
@@ -617,6 +751,11 @@ void FormationController::mark_lost(int vehicle) {
   // its broadcast plan is gone: nobody samples it, nothing draws it
   I.plans[v] = Plan{};
   I.plan_margin[v].clear();
+  // nobody hears from it any more; what it had received does not matter
+  std::erase_if(I.in_flight, [vehicle](const FormationControllerImpl::InFlight& f) {
+    return f.sender == vehicle || f.receiver == vehicle;
+  });
+  for (auto& box : I.mailbox) box[v] = ReceivedPlan{};
   I.choices[v].clear();
   I.neighbour_sets[v].clear();
   auto name = [&](int i) { return "'" + I.vehicles[static_cast<size_t>(i)].name + "'"; };

@@ -19,6 +19,7 @@
 #include "controller/formation_tree.h"
 #include "controller/obstacle.h"
 #include "controller/plan.h"
+#include "controller/plan_mailbox.h"
 #include "controller/schedule.h"
 #include "controller/task_manager.h"
 
@@ -121,6 +122,19 @@ class FormationController {
   void mark_lost(int vehicle);
   bool is_lost(int vehicle) const;
 
+  // Plans over a radio (plan_mailbox.h, docs/mpc.md "Stale plans"). Without a channel (the
+  // default) every vehicle plans against the others' latest broadcasts. With one, each new or
+  // changed plan goes through channel(sender, receiver, tick) to every other vehicle still in the
+  // mission, and each vehicle's MPC uses the newest plan in its mailbox (the tick-0 hold plans
+  // are known to all before the flight), its margins widened for staleness. A channel that
+  // delivers everything with delay 0 flies bit-identically to no channel. Call before the first
+  // on_tick (later calls apply from the next broadcast on).
+  void set_plan_channel(PlanChannel channel);
+  const RadioStats& radio_stats() const;
+  // The newest plan `receiver` holds from `sender` (the latest broadcast without a channel).
+  // Throws std::out_of_range for a bad index.
+  const Plan& received_plan(int receiver, int sender) const;
+
   const std::vector<Plan>& plans() const;  // latest broadcast plan per vehicle (for rendering)
   // Commanded position each vehicle currently holds (its initial position before its first solve).
   const std::vector<Eigen::VectorXd>& commands() const;
@@ -135,6 +149,8 @@ class FormationController {
   std::vector<VehicleRobustness> robustness();
 
  private:
+  static TickOutput tick_body(FormationControllerImpl& impl, int64_t tick,
+                              const std::vector<VehicleMeasurement>& measured);
   std::unique_ptr<FormationControllerImpl> impl_;
 };
 

@@ -101,6 +101,27 @@ class FormationControllerImpl {
   std::vector<std::pair<int, std::string>> lost_notes;  // vehicle_lost events for the next tick
   std::map<std::tuple<int, int, std::vector<int64_t>, std::vector<double>>, Ingredients> cache;
 
+  // plans over a radio (plan_mailbox.h): mailbox[receiver][sender], the broadcasts on their way,
+  // the plan each vehicle last sent and when (−1: before the flight)
+  PlanChannel channel;
+  struct InFlight {
+    int receiver = -1, sender = -1;
+    ReceivedPlan received;
+  };
+  std::vector<std::vector<ReceivedPlan>> mailbox;
+  std::vector<InFlight> in_flight;
+  std::vector<Plan> sent_plan;
+  std::vector<int64_t> last_sent_tick;
+  RadioStats radio;
+  void seed_mailbox(int64_t tick);  // the tick-0 hold plans: known to all before the flight
+  void deliver(int64_t tick);       // broadcasts usable from `tick` into the mailboxes
+  void broadcast(int64_t tick);     // new or changed plans into the channel
+  // what receiver i plans against: the snapshot with the others' plans from its mailbox, widened
+  // for staleness (plan_mailbox.h)
+  void receiver_view(int i, const std::vector<Plan>& snapshot,
+                     const std::vector<std::vector<double>>& snap_margin, std::vector<Plan>* view,
+                     std::vector<std::vector<double>>* view_margin);
+
   void setup();
   const Ingredients& ingredients(int i, bool leader, const std::vector<int64_t>& period,
                                  const Eigen::VectorXd& target);

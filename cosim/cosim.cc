@@ -42,6 +42,8 @@ const char* to_string(RunEventKind kind) {
       return "crash";
     case RunEventKind::vehicle_lost:
       return "vehicle_lost";
+    case RunEventKind::fault:
+      return "fault";
   }
   return "unknown";
 }
@@ -168,6 +170,7 @@ CoSimulation::Impl::Impl(const Scenario& s)
     throw std::invalid_argument(sc.file.string() +
                                 ": the controller refused the scenario: " + e.what());
   }
+  setup_faults();
   std::vector<controller::VehicleMeasurement> meas;
   for (const auto& s0 : world.states()) meas.push_back({measured_x(s0)});
   try {
@@ -207,6 +210,106 @@ void CoSimulation::Impl::set_command(int i, const Eigen::VectorXd& u, int64_t ti
   commands_log.push_back({tick, i, c});
 }
 
+// Faults (docs/cosim.md "Faults"). Entry k draws from its own stream, seeded from the scenario's
+// seed and k only: adding a fault changes neither the kicks nor another entry's draws.
+void CoSimulation::Impl::setup_faults() {
+  for (std::size_t k = 0; k < sc.faults.size(); ++k) {
+    const FaultConfig& f = sc.faults[k];
+    std::seed_seq seq{static_cast<uint32_t>(sc.disturbances.seed),
+                      static_cast<uint32_t>(sc.disturbances.seed >> 32), 0xFA17u,
+                      static_cast<uint32_t>(k)};
+    fault_rng.emplace_back(seq);
+    // a rotor fault happens with its probability, drawn once at set-up (always drawn)
+    const double u = std::uniform_real_distribution<double>(0.0, 1.0)(fault_rng.back());
+    rotor_fires.push_back(f.kind == FaultKind::rotor && u < f.probability);
+    measurement_faults = measurement_faults || f.kind == FaultKind::measurement_noise ||
+                         f.kind == FaultKind::measurement_bias;
+    radio_faults = radio_faults || is_radio(f.kind);
+  }
+  // the radio: plans reach the other vehicles through the channel only when a radio fault exists
+  // (without one the controller reads the latest broadcasts, as it always has)
+  if (radio_faults)
+    ctrl->set_plan_channel(
+        [this](int sender, int receiver, int64_t tick) { return radio(sender, receiver, tick); });
+}
+
+void CoSimulation::Impl::apply_rotor_faults(int64_t tick) {
+  for (std::size_t k = 0; k < sc.faults.size(); ++k) {
+    const FaultConfig& f = sc.faults[k];
+    if (f.kind != FaultKind::rotor || !rotor_fires[k]) continue;
+    const int i = f.vehicles.front();
+    const std::string who = "'" + sc.vehicles[static_cast<std::size_t>(i)].name + "' rotor " +
+                            std::to_string(f.rotor) + " (" + f.field + ")";
+    if (tick == f.start_tick) {
+      world.set_rotor_thrust_factor(i, f.rotor, f.factor);
+      fault_metrics.rotor_failures.push_back({i, f.rotor, f.factor, now_s()});
+      char buf[64];
+      std::snprintf(buf, sizeof(buf), " at %g of its thrust", f.factor);
+      add_event(RunEventKind::fault, i, who + buf);
+    } else if (tick == f.end_tick) {
+      world.set_rotor_thrust_factor(i, f.rotor, 1.0);
+      add_event(RunEventKind::fault, i, who + " healthy again");
+    }
+  }
+}
+
+// What the controller measures: the true [p; v] plus the active biases and noises (FCL, the
+// logs and the hash keep the true state). Noise is drawn for every vehicle an entry applies to,
+// a wreck too, so the draws do not depend on crashes.
+Eigen::VectorXd CoSimulation::Impl::faulty_measurement(int i, const sim::VehicleState& s,
+                                                       int64_t tick) {
+  Eigen::VectorXd x = measured_x(s);
+  bool touched = false;
+  for (std::size_t k = 0; k < sc.faults.size(); ++k) {
+    const FaultConfig& f = sc.faults[k];
+    if (!f.active_at(tick) || !f.applies_to(i)) continue;
+    if (f.kind == FaultKind::measurement_bias) {
+      x.head(dims) += f.position_m.head(dims);
+      x.tail(dims) += f.velocity_mps.head(dims);
+      touched = true;
+    } else if (f.kind == FaultKind::measurement_noise) {
+      const Eigen::Vector3d np = sim::draw_bounded_kick(fault_rng[k], f.position_m);
+      const Eigen::Vector3d nv = sim::draw_bounded_kick(fault_rng[k], f.velocity_mps);
+      x.head(dims) += np.head(dims);
+      x.tail(dims) += nv.head(dims);
+      touched = true;
+    }
+  }
+  if (touched) ++fault_metrics.noisy_measurements;
+  return x;
+}
+
+// The plan channel: every active radio fault of the link, in list order; a loss is drawn whenever
+// its entry is active on the link (also when the plan is already lost), so draws do not depend on
+// the other entries.
+controller::PlanDelivery CoSimulation::Impl::radio(int sender, int receiver, int64_t tick) {
+  controller::PlanDelivery dl;
+  ++fault_metrics.link_sends;
+  bool lost = false, cut = false;
+  for (std::size_t k = 0; k < sc.faults.size(); ++k) {
+    const FaultConfig& f = sc.faults[k];
+    if (!is_radio(f.kind) || !f.active_at(tick) || !f.applies_to_link(sender, receiver)) continue;
+    if (f.kind == FaultKind::radio_loss) {
+      const double u = std::uniform_real_distribution<double>(0.0, 1.0)(fault_rng[k]);
+      lost = lost || u < f.probability;
+    } else if (f.kind == FaultKind::radio_range) {
+      const auto& a = tick_states[static_cast<std::size_t>(sender)].position_W_m;
+      const auto& b = tick_states[static_cast<std::size_t>(receiver)].position_W_m;
+      cut = cut || (a - b).norm() > f.range_m;
+    } else {
+      dl.delay_ticks = std::max(dl.delay_ticks, f.delay_ticks);
+    }
+  }
+  if (lost)
+    ++fault_metrics.lost;
+  else if (cut)
+    ++fault_metrics.out_of_range;
+  else if (dl.delay_ticks > 0)
+    ++fault_metrics.delayed;
+  dl.delivered = !lost && !cut;
+  return dl;
+}
+
 // position kicks (w of eq. (21)), injected into x, y[, z] just before the tick's solves
 void CoSimulation::Impl::apply_kicks(int64_t tick) {
   const auto& k = sc.disturbances.kicks;
@@ -241,7 +344,13 @@ void CoSimulation::Impl::run_controller(int64_t tick) {
   pending_commands.clear();
   const std::vector<sim::VehicleState> states = world.states();
   std::vector<controller::VehicleMeasurement> meas;
-  for (const auto& s : states) meas.push_back({measured_x(s)});
+  if (measurement_faults) {
+    for (int i = 0; i < n; ++i)
+      meas.push_back({faulty_measurement(i, states[static_cast<std::size_t>(i)], tick)});
+  } else {
+    for (const auto& s : states) meas.push_back({measured_x(s)});
+  }
+  if (radio_faults) tick_states = states;
   controller::TickOutput out = ctrl->on_tick(tick, meas);
   for (const auto& [i, u] : out.new_commands) {
     if (i < 0 || i >= n || u.size() != dims || !u.allFinite()) {
@@ -317,6 +426,7 @@ void CoSimulation::Impl::prepare_tick() {
   const int64_t k = step / sc.steps_per_tick;
   if (prepared_tick == k) return;
   prepared_tick = k;
+  apply_rotor_faults(k);
   apply_kicks(k);
 }
 

@@ -50,6 +50,7 @@ enum class RunEventKind {
   notice,          // something the loop refused or could not do (named in detail)
   crash,           // solid world: a vehicle touched an obstacle, the ground or a vehicle in Bullet
   vehicle_lost,    // the controller's answer to a crash (its group without the vehicle)
+  fault,           // a scheduled fault began or ended (`faults:`, docs/cosim.md "Faults")
 };
 const char* to_string(RunEventKind kind);
 
@@ -134,6 +135,26 @@ struct PairMinimum {
 };
 
 // What the summary reports; computed from the logs at the end of a run.
+// What the scenario's faults did (docs/cosim.md "Faults"); in summary.json only when it has any.
+struct FaultMetrics {
+  struct RotorFailure {
+    int vehicle = -1;
+    int rotor = 0;
+    double factor = 0.0;
+    double time_s = 0.0;
+  };
+  std::vector<RotorFailure> rotor_failures;  // the rotor faults that happened (probability drawn)
+  int64_t noisy_measurements = 0;            // controller measurements with noise or bias added
+  // radio: the controller's counts (controller/plan_mailbox.h RadioStats) and the channel's
+  int64_t broadcasts = 0;
+  int64_t link_sends = 0;    // (broadcast, receiver) pairs handed to the channel
+  int64_t lost = 0;          // by radio_loss
+  int64_t out_of_range = 0;  // by radio_range (and not lost before)
+  int64_t delayed = 0;       // delivered with a delay > 0
+  int64_t stale_views = 0;
+  int64_t max_stale_ticks = 0;
+};
+
 struct RunMetrics {
   int64_t collisions = 0;  // FCL contact episodes
   int64_t vehicle_obstacle_collisions = 0;
@@ -172,6 +193,7 @@ struct RunMetrics {
   double monodromy_spectral_radius = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::string> robustness;  // CoSimulation::robustness_lines() at tick 0 (run_scenario)
   bool interrupted = false;             // stopped before duration_s (figures are up to then)
+  FaultMetrics faults;
 };
 
 // FCL signed clearances at the current poses (metres, negative = penetration): the same

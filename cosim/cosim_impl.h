@@ -26,6 +26,12 @@ struct CoSimulation::Impl {
   std::vector<geometry::ConvexPolytope> obstacles_W;
   std::unique_ptr<controller::FormationController> ctrl;
   std::mt19937_64 rng;
+  // faults (docs/cosim.md "Faults"): one RNG stream per `faults:` entry, apart from the kicks'
+  std::vector<std::mt19937_64> fault_rng;
+  std::vector<bool> rotor_fires;  // per entry: the rotor fault happens in this run
+  bool measurement_faults = false, radio_faults = false;
+  std::vector<sim::VehicleState> tick_states;  // true states at the tick (radio range)
+  FaultMetrics fault_metrics;
   int dims = 2;
   int n = 0;
   int64_t step = 0;  // physics steps done
@@ -88,6 +94,11 @@ struct CoSimulation::Impl {
   double now_s() const { return static_cast<double>(step) * sc.physics_step_s; }
   void add_event(RunEventKind kind, int vehicle, const std::string& detail, int other = -1);
   Eigen::VectorXd measured_x(const sim::VehicleState& s) const;
+  // faults: set-up (draws, the plan channel), the tick's rotor faults, what the controller measures
+  void setup_faults();
+  void apply_rotor_faults(int64_t tick);
+  Eigen::VectorXd faulty_measurement(int i, const sim::VehicleState& s, int64_t tick);
+  controller::PlanDelivery radio(int sender, int receiver, int64_t tick);
   void set_command(int i, const Eigen::VectorXd& u, int64_t tick);
   void start();                       // the first call: wall clock, ground truth at step 0, sample
   void prepare_tick();                // at a boundary: the tick's kicks (once)

@@ -105,6 +105,13 @@ void CoSimulation::Impl::finish() {
   m.cpu_time_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   m.real_time_factor_cpu = m.cpu_time_s > 0 ? m.sim_time_s / m.cpu_time_s : 0.0;
   m.trajectory_hash = hasher.hex();
+  m.faults = fault_metrics;
+  if (ctrl) {
+    const controller::RadioStats& r = ctrl->radio_stats();
+    m.faults.broadcasts = r.broadcasts;
+    m.faults.stale_views = r.stale_views;
+    m.faults.max_stale_ticks = r.max_stale_ticks;
+  }
   for (const auto& c : gt->events()) {
     ++m.collisions;
     if (c.pair.kind == geometry::PairKind::vehicle_obstacle)

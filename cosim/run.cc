@@ -348,6 +348,26 @@ std::string summary_json(const Scenario& sc, const RunMetrics& m,
                           {"bullet_distance_m", c.bullet_distance_m},
                           {"impulse_Ns", c.impulse_Ns}});
   j["crashes"] = {{"count", m.crashes.size()}, {"list", crash_list}};
+  if (!sc.faults.empty()) {
+    const FaultMetrics& f = m.faults;
+    nlohmann::json rotors = nlohmann::json::array();
+    for (const auto& r : f.rotor_failures)
+      rotors.push_back({{"vehicle", sc.vehicles[static_cast<std::size_t>(r.vehicle)].name},
+                        {"rotor", r.rotor},
+                        {"factor", r.factor},
+                        {"time_s", r.time_s}});
+    j["faults"] = {{"count", sc.faults.size()},
+                   {"rotor_failures", rotors},
+                   {"noisy_measurements", f.noisy_measurements},
+                   {"radio",
+                    {{"broadcasts", f.broadcasts},
+                     {"link_sends", f.link_sends},
+                     {"lost", f.lost},
+                     {"out_of_range", f.out_of_range},
+                     {"delayed", f.delayed},
+                     {"stale_views", f.stale_views},
+                     {"max_stale_ticks", f.max_stale_ticks}}}};
+  }
   j["collisions"] = {{"total", m.collisions},
                      {"vehicle_obstacle", m.vehicle_obstacle_collisions},
                      {"vehicle_vehicle", m.vehicle_vehicle_collisions},

@@ -276,6 +276,7 @@ void Loader::parse(YAML::Node doc, const LoadOptions& opt) {
   read_groups(root);
   read_timeline(root);
   read_disturbances(root, opt);
+  read_faults(root);
   read_success(root);
   read_outputs(root);
   root.has("variants");  // handled before parsing
@@ -436,7 +437,11 @@ Scenario load_scenario(const std::filesystem::path& file, const LoadOptions& opt
   sc.variant_names = names;
   sc.overrides = opt.overrides;
   const auto& dist = sc.disturbances;
-  const bool seeded = (dist.kicks.enabled && dist.kicks.bound_m > 0) || dist.wind.max_force_N > 0;
+  bool seeded = (dist.kicks.enabled && dist.kicks.bound_m > 0) || dist.wind.max_force_N > 0;
+  for (const auto& f : sc.faults)  // the faults that draw from the seed
+    seeded = seeded || f.kind == FaultKind::measurement_noise ||
+             (f.kind == FaultKind::radio_loss && f.probability > 0 && f.probability < 1) ||
+             (f.kind == FaultKind::rotor && f.probability > 0 && f.probability < 1);
   if (opt.seed && !seeded)
     sc.notes.push_back(
         "--seed " + std::to_string(*opt.seed) +

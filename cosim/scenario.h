@@ -76,6 +76,50 @@ struct DisturbanceConfig {
   WindConfig wind;
 };
 
+// `faults:` (docs/cosim.md "Faults"): seeded and scheduled faults, each entry one of these kinds.
+// Times are whole ticks [start_tick, end_tick) (end_tick −1: to the end of the run); every entry
+// draws from its own RNG stream, seeded from disturbances.seed and the entry's index, so a fault
+// never changes the kicks, the wind or another fault's draws.
+enum class FaultKind {
+  rotor,  // a rotor delivers `factor` of its thrust (sim::World::set_rotor_thrust_factor)
+  measurement_noise,  // uniform noise |n_a| ≤ bound on the position and velocity the controller
+                      // gets
+  measurement_bias,   // a constant offset on them
+  radio_delay,        // a broadcast plan is usable `delay_ticks` ticks later than without the fault
+  radio_loss,         // a broadcast plan is lost on a link with `probability`
+  radio_range,  // a broadcast plan is lost on a link whose ends are further apart than range_m
+};
+const char* to_string(FaultKind kind);
+bool is_radio(FaultKind kind);
+
+struct FaultConfig {
+  FaultKind kind = FaultKind::rotor;
+  std::string field;  // "faults[3]": what messages and notes call it
+  int64_t start_tick = 0;
+  int64_t end_tick = -1;  // exclusive; −1: never ends
+  // rotor and measurement faults: the vehicles it applies to (rotor: exactly one); radio faults:
+  // the senders (`from`). Empty: every vehicle.
+  std::vector<int> vehicles;
+  std::vector<int> receivers;  // radio faults (`to`); empty: every vehicle
+  // rotor
+  int rotor = 0;
+  double factor = 0.0;       // the share of thrust left, [0, 1]
+  double probability = 1.0;  // rotor: that the failure happens in this run; radio_loss: per link
+                             // per broadcast
+  // measurement (planar: x, y used): noise bounds (≥ 0) or bias (any sign)
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
+  // radio
+  int64_t delay_ticks = 0;
+  double range_m = 0.0;
+
+  bool active_at(int64_t tick) const {
+    return tick >= start_tick && (end_tick < 0 || tick < end_tick);
+  }
+  bool applies_to(int vehicle) const;
+  bool applies_to_link(int sender, int receiver) const;
+};
+
 struct TargetCriterion {
   std::string vehicle;
   Eigen::VectorXd position_m;  // dims
@@ -143,6 +187,7 @@ struct Scenario {
   // altitude_m): what the pictures mark. A group without a target holds at its leader's start.
   std::vector<Eigen::Vector3d> targets_m;
   DisturbanceConfig disturbances;
+  std::vector<FaultConfig> faults;  // `faults:`; empty: the run of a healthy fleet
   SuccessCriteria success;
   OutputSettings outputs;
 

@@ -100,6 +100,37 @@ std::string describe(const Scenario& s) {
   if (d.kicks.enabled)
     o << ", kicks |w|inf <= " << d.kicks.bound_m << " m every " << d.kicks.every_ticks << " ticks";
   if (d.wind.max_force_N > 0) o << ", wind |F| <= " << d.wind.max_force_N << " N";
+  for (const auto& f : s.faults) {
+    auto names = [&s](const std::vector<int>& v) {
+      if (v.empty()) return std::string("all");
+      std::string t;
+      for (int i : v) t += (t.empty() ? "" : ",") + s.vehicles[static_cast<std::size_t>(i)].name;
+      return t;
+    };
+    o << "\n  fault " << f.field << ": " << to_string(f.kind) << " from tick " << f.start_tick;
+    if (f.end_tick >= 0) o << " to " << f.end_tick;
+    switch (f.kind) {
+      case FaultKind::rotor:
+        o << ", " << names(f.vehicles) << " rotor " << f.rotor << " at " << f.factor
+          << " of its thrust, probability " << f.probability;
+        break;
+      case FaultKind::measurement_noise:
+      case FaultKind::measurement_bias:
+        o << ", vehicles " << names(f.vehicles) << ", position "
+          << f.position_m.head(s.dims).transpose() << " m, velocity "
+          << f.velocity_mps.head(s.dims).transpose() << " m/s"
+          << (f.kind == FaultKind::measurement_noise ? " (uniform bounds)" : " (offset)");
+        break;
+      case FaultKind::radio_delay:
+      case FaultKind::radio_loss:
+      case FaultKind::radio_range:
+        o << ", links " << names(f.vehicles) << " -> " << names(f.receivers);
+        if (f.kind == FaultKind::radio_delay) o << ", delay " << f.delay_ticks << " ticks";
+        if (f.kind == FaultKind::radio_loss) o << ", loss probability " << f.probability;
+        if (f.kind == FaultKind::radio_range) o << ", range " << f.range_m << " m";
+        break;
+    }
+  }
   o << "\n  success: " << s.success.targets.size() << " target(s), "
     << (s.success.expect_collisions ? "collisions expected" : "zero collisions expected")
     << (s.success.expect_infeasible ? ", infeasible solves expected" : "") << "\n";

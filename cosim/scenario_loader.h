@@ -94,6 +94,9 @@ struct Loader {
   // error names the event's own field); the controller's task manager applies the same events.
   void read_timeline(Reader& root);
   void read_disturbances(Reader& root, const LoadOptions& opt);
+  // `faults:` (scenario_faults.cc): each entry's kind, vehicles or links, times and parameters
+  void read_faults(Reader& root);
+  std::vector<int> read_vehicle_set(Reader& r, const std::string& key) const;
   void read_success(Reader& root);
   void read_outputs(Reader& root);
   void parse(YAML::Node doc, const LoadOptions& opt);

@@ -58,6 +58,8 @@ struct Vehicle {
   Eigen::Vector3d last_wind_W_N = Eigen::Vector3d::Zero();
   std::int64_t refused_steps = 0;
   bool motors_stopped = false;
+  // a rotor fault (set_rotor_thrust_factor): the share of k_f w^2 (and k_m w^2) the rotor delivers
+  std::array<double, kRotorCount> rotor_thrust_factor{1.0, 1.0, 1.0, 1.0};
 };
 
 }  // namespace
@@ -167,7 +169,8 @@ struct World::Impl {
     const double km = v.params.drag_torque_coeff_Nm_per_radps2;
     double yaw_torque_B = 0.0;
     for (int i = 0; i < kRotorCount; ++i) {
-      const double w2 = v.rotor_speed_radps[i] * v.rotor_speed_radps[i];
+      // a damaged rotor delivers a share of its thrust and drag torque (× 1.0 exactly when healthy)
+      const double w2 = v.rotor_speed_radps[i] * v.rotor_speed_radps[i] * v.rotor_thrust_factor[i];
       // thrust at the rotor hub (rel. position in W axes), so the arm torque comes from Bullet
       v.body->applyForce(z_W * (kf * w2), R * to_bt(v.rotor_B_m[i]));
       yaw_torque_B -= rotor_spin_direction(i) * km * w2;
@@ -371,6 +374,24 @@ bool World::has_ground() const { return impl_->ground.has_value(); }
 
 void World::stop_motors(int vehicle) { impl_->at(vehicle).motors_stopped = true; }
 bool World::motors_stopped(int vehicle) const { return impl_->at(vehicle).motors_stopped; }
+void World::set_rotor_thrust_factor(int vehicle, int rotor, double factor) {
+  Vehicle& v = impl_->at(vehicle);
+  if (rotor < 0 || rotor >= kRotorCount)
+    throw std::out_of_range("World::set_rotor_thrust_factor: rotor " + std::to_string(rotor) +
+                            " out of range [0, " + std::to_string(kRotorCount) + ")");
+  if (!(factor >= 0.0 && factor <= 1.0)) {
+    std::ostringstream s;
+    s << "World::set_rotor_thrust_factor: factor = " << factor << ": must be in [0, 1]";
+    throw std::invalid_argument(s.str());
+  }
+  v.rotor_thrust_factor[static_cast<std::size_t>(rotor)] = factor;
+}
+double World::rotor_thrust_factor(int vehicle, int rotor) const {
+  if (rotor < 0 || rotor >= kRotorCount)
+    throw std::out_of_range("World::rotor_thrust_factor: rotor " + std::to_string(rotor) +
+                            " out of range [0, " + std::to_string(kRotorCount) + ")");
+  return impl_->at(vehicle).rotor_thrust_factor[static_cast<std::size_t>(rotor)];
+}
 const std::vector<Contact>& World::contacts() const { return impl_->contacts; }
 
 void World::set_setpoint(int vehicle, const Setpoint& setpoint) {

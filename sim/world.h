@@ -98,6 +98,15 @@ class World {
   void stop_motors(int vehicle);
   bool motors_stopped(int vehicle) const;
 
+  // A rotor fault from the next step on: the rotor delivers `factor` of its thrust k_f w^2 and of
+  // its drag torque k_m w^2 (0: the rotor is gone, e.g. a broken propeller; 1: healthy, the
+  // default). The autopilot is not told: it keeps commanding the four rotors as if they were
+  // healthy, so the vehicle degrades or tumbles as the physics says. Can be set again (e.g. back to
+  // 1 at a fault's end). Throws std::out_of_range on a bad vehicle or rotor index,
+  // std::invalid_argument on a factor outside [0, 1] or NaN.
+  void set_rotor_thrust_factor(int vehicle, int rotor, double factor);
+  double rotor_thrust_factor(int vehicle, int rotor) const;
+
   // The touching pairs of the last step, sorted by (vehicle, other_kind, other); empty before the
   // first step and in a world that is not solid.
   const std::vector<Contact>& contacts() const;

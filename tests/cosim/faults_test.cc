@@ -1,0 +1,225 @@
+// Faults in the scenario (docs/cosim.md "Faults"): the loader's refusals (field and value), faults
+// that change nothing fly bit-identically, a fault does not change the kicks, determinism with
+// faults, a rotor failure in a 3-vehicle run, measurement faults, radio faults in case 2.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "cosim/cosim.h"
+#include "cosim/scenario.h"
+
+namespace fs = std::filesystem;
+using namespace skein::cosim;
+
+namespace {
+
+const fs::path kRepo = SKEIN_SOURCE_DIR;
+
+Scenario load(const std::string& file, std::vector<std::string> sets,
+              const std::string& variant = "") {
+  LoadOptions lo;
+  lo.variant = variant;
+  lo.overrides = std::move(sets);
+  return load_scenario(kRepo / "scenarios" / file, lo);
+}
+
+std::string load_error(const std::string& file, std::vector<std::string> sets) {
+  try {
+    load(file, std::move(sets));
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+struct Refusal {
+  std::string faults;                 // the --set value of `faults`
+  std::vector<std::string> expected;  // pieces of the message
+};
+
+TEST(FaultsLoad, EveryRefusalNamesTheFileTheFieldAndTheValue) {
+  const std::vector<Refusal> cases = {
+      {"[{kind: rotor, vehicle: nobody, rotor: 0, at_s: 1}]",
+       {"faults[0].vehicle", "names no vehicle", "nobody"}},
+      {"[{kind: rotor, vehicle: wingman1, rotor: 4, at_s: 1}]",
+       {"faults[0].rotor", "rotor index 0..3", "got 4"}},
+      {"[{kind: rotor, vehicle: wingman1, rotor: -1, at_s: 1}]", {"faults[0].rotor", "got -1"}},
+      {"[{kind: rotor, vehicle: wingman1, rotor: 0, at_s: 1, probability: 1.5}]",
+       {"faults[0].probability", "got 1.5"}},
+      {"[{kind: rotor, vehicle: wingman1, rotor: 0, at_s: 1, factor: 1.2}]",
+       {"faults[0].factor", "got 1.2"}},
+      {"[{kind: rotor, vehicle: wingman1, rotor: 0}]", {"faults[0].at_s", "is required"}},
+      {"[{kind: rotor, vehicle: wingman1, rotor: 0, at_s: 1.05}]",
+       {"faults[0].at_s", "whole multiple of controller.tick_s", "1.05"}},
+      {"[{kind: radio_loss, probability: -0.1}]", {"faults[0].probability", "got -0.1"}},
+      {"[{kind: radio_loss, probability: 2}]", {"faults[0].probability", "got 2"}},
+      {"[{kind: radio_delay, ticks: 2}, {kind: radio_delay, ticks: -1}]",
+       {"faults[1].ticks", "must be >= 0", "got -1"}},
+      {"[{kind: radio_delay, ticks: 1.5}]", {"faults[0].ticks", "integer", "1.5"}},
+      {"[{kind: radio_range, range_m: 0}]", {"faults[0].range_m", "got 0"}},
+      {"[{kind: radio_loss, probability: 0.2, from: ghost}]",
+       {"faults[0].from", "names no vehicle", "ghost"}},
+      {"[{kind: radio_loss, probability: 0.2, to: [leader, ghost]}]", {"faults[0].to[1]", "ghost"}},
+      {"[{kind: measurement_noise, position_bound_m: -0.1}]",
+       {"faults[0].position_bound_m", "must be >= 0"}},
+      {"[{kind: measurement_noise, vehicles: [wingman9], position_bound_m: 0.1}]",
+       {"faults[0].vehicles[0]", "wingman9"}},
+      {"[{kind: measurement_bias, position_m: [0.1, 0.2, 0.3]}]",
+       {"faults[0].position_m", "must have 2 numbers"}},
+      {"[{kind: measurement_noise, start_s: 2, end_s: 1, position_bound_m: 0.1}]",
+       {"faults[0].end_s", "must be after start_s", "got 1"}},
+      {"[{kind: meteor}]", {"faults[0].kind", "must be one of", "meteor"}},
+      {"[{kind: radio_delay, ticks: 1, delay: 2}]", {"faults[0]", "delay"}},
+      {"{kind: radio_delay, ticks: 1}", {"faults", "must be a list"}},
+  };
+  for (const auto& c : cases) {
+    const std::string msg = load_error("case1.yaml", {"faults=" + c.faults});
+    ASSERT_FALSE(msg.empty()) << "accepted: " << c.faults;
+    EXPECT_NE(msg.find("case1.yaml"), std::string::npos) << msg;
+    for (const auto& piece : c.expected)
+      EXPECT_NE(msg.find(piece), std::string::npos) << c.faults << "\n  -> " << msg;
+  }
+  // a radio fault where no plans are broadcast
+  const std::string msg = load_error(
+      "case1.yaml",
+      {"controller.scheme=centralized", "faults=[{kind: radio_loss, probability: 0.2}]"});
+  EXPECT_NE(msg.find("faults[0].kind"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("centralized"), std::string::npos) << msg;
+}
+
+TEST(FaultsLoad, AcceptedFaultsAreWhatTheFileSays) {
+  const Scenario s = load(
+      "case1.yaml",
+      {"faults=[{kind: rotor, vehicle: wingman1, rotor: 2, at_s: 2.5, factor: 0.4, probability: "
+       "0.5}, {kind: measurement_noise, vehicles: [leader, wingman2], position_bound_m: [0.1, "
+       "0.2], velocity_bound_mps: 0.3, start_s: 1, end_s: 3}, {kind: radio_delay, ticks: 2, from: "
+       "leader, to: all}, {kind: radio_range, range_m: 4.5}]"});
+  ASSERT_EQ(s.faults.size(), 4u);
+  EXPECT_EQ(s.faults[0].kind, FaultKind::rotor);
+  EXPECT_EQ(s.faults[0].vehicles, std::vector<int>{1});
+  EXPECT_EQ(s.faults[0].rotor, 2);
+  EXPECT_EQ(s.faults[0].start_tick, 25);
+  EXPECT_EQ(s.faults[0].end_tick, -1);
+  EXPECT_DOUBLE_EQ(s.faults[0].factor, 0.4);
+  EXPECT_DOUBLE_EQ(s.faults[0].probability, 0.5);
+  EXPECT_EQ(s.faults[1].vehicles, (std::vector<int>{0, 2}));
+  EXPECT_DOUBLE_EQ(s.faults[1].position_m.y(), 0.2);
+  EXPECT_DOUBLE_EQ(s.faults[1].velocity_mps.x(), 0.3);
+  EXPECT_EQ(s.faults[1].velocity_mps.z(), 0.0);  // planar
+  EXPECT_EQ(s.faults[1].start_tick, 10);
+  EXPECT_EQ(s.faults[1].end_tick, 30);
+  EXPECT_TRUE(s.faults[1].active_at(10));
+  EXPECT_FALSE(s.faults[1].active_at(30));
+  EXPECT_EQ(s.faults[2].delay_ticks, 2);
+  EXPECT_TRUE(s.faults[2].applies_to_link(0, 2));
+  EXPECT_FALSE(s.faults[2].applies_to_link(1, 2));
+  EXPECT_DOUBLE_EQ(s.faults[3].range_m, 4.5);
+  EXPECT_TRUE(s.faults[3].applies_to_link(2, 1));
+  EXPECT_TRUE(load("case1.yaml", {}).faults.empty());
+}
+
+RunMetrics run_of(const Scenario& s) {
+  CoSimulation sim(s);
+  return sim.run();
+}
+
+// Faults that change nothing fly bit for bit like no fault: a perfect radio (the plans then go
+// through the controller's mailbox), a zero bias, a rotor "failing" to its full thrust.
+TEST(Faults, FaultsThatChangeNothingFlyBitIdentically) {
+  const std::vector<std::string> base = {"duration_s=4"};
+  const std::string h0 = run_of(load("case1.yaml", base)).trajectory_hash;
+  for (const std::string f :
+       {"[{kind: radio_delay, ticks: 0}]", "[{kind: radio_loss, probability: 0}]",
+        "[{kind: radio_range, range_m: 1000}]", "[{kind: measurement_bias, position_m: 0}]",
+        "[{kind: rotor, vehicle: wingman1, rotor: 1, at_s: 1, factor: 1}]",
+        "[{kind: rotor, vehicle: wingman1, rotor: 1, at_s: 1, probability: 0}]"}) {
+    std::vector<std::string> sets = base;
+    sets.push_back("faults=" + f);
+    EXPECT_EQ(run_of(load("case1.yaml", sets)).trajectory_hash, h0) << f;
+  }
+}
+
+TEST(Faults, AFaultChangesNeitherTheKicksNorTheDeterminism) {
+  const std::vector<std::string> base = {"duration_s=4"};
+  std::vector<std::string> noisy = base;
+  noisy.push_back(
+      "faults=[{kind: measurement_noise, position_bound_m: 0.05, velocity_bound_mps: 0.1}]");
+  CoSimulation a(load("case1.yaml", base)), b(load("case1.yaml", noisy)),
+      c(load("case1.yaml", noisy));
+  const RunMetrics ma = a.run(), mb = b.run(), mc = c.run();
+  ASSERT_EQ(a.kicks().size(), b.kicks().size());
+  ASSERT_FALSE(a.kicks().empty());
+  for (std::size_t k = 0; k < a.kicks().size(); ++k) {
+    EXPECT_EQ(a.kicks()[k].tick, b.kicks()[k].tick);
+    EXPECT_EQ(a.kicks()[k].kick_m, b.kicks()[k].kick_m) << k;
+  }
+  EXPECT_NE(ma.trajectory_hash, mb.trajectory_hash);  // the noise does change the flight
+  EXPECT_EQ(mb.trajectory_hash, mc.trajectory_hash);  // the same way every time
+  EXPECT_EQ(mb.faults.noisy_measurements, 3 * 40);    // 3 vehicles x 40 ticks
+  EXPECT_EQ(ma.faults.noisy_measurements, 0);
+  // another seed draws other noise
+  std::vector<std::string> other = noisy;
+  other.push_back("disturbances.seed=2");
+  std::vector<std::string> other_clean = base;
+  other_clean.push_back("disturbances.seed=2");
+  EXPECT_NE(run_of(load("case1.yaml", other)).trajectory_hash,
+            run_of(load("case1.yaml", other_clean)).trajectory_hash);
+}
+
+// A bias on one vehicle's measured position: the controller flies the measured position to the
+// slot, so the true vehicle ends up off by the bias (what a biased sensor does).
+TEST(Faults, AMeasurementBiasMovesTheVehicleByTheBias) {
+  const std::vector<std::string> base = {"duration_s=10", "disturbances.kicks.enabled=false"};
+  std::vector<std::string> biased = base;
+  biased.push_back("faults=[{kind: measurement_bias, vehicles: leader, position_m: [0, 0.3]}]");
+  CoSimulation a(load("case1.yaml", base)), b(load("case1.yaml", biased));
+  a.run();
+  b.run();
+  const double dy = b.states()[0].position_W_m.y() - a.states()[0].position_W_m.y();
+  std::printf("leader biased by +0.3 m on y: ends %.4f m off the unbiased run\n", dy);
+  EXPECT_NEAR(dy, -0.3, 0.05);
+}
+
+// A rotor failing to 0 in a 3-vehicle run (case 1, solid world): the vehicle tumbles and falls
+// (a ground crash) and neither FCL nor Bullet sees another vehicle touch it. Seeds tried: 1-3.
+TEST(Faults, ARotorFailingToZeroFallsAndTheOthersDoNotHitIt) {
+  for (int seed : {1, 2, 3}) {
+    const Scenario s =
+        load("case1.yaml", {"duration_s=8", "disturbances.seed=" + std::to_string(seed),
+                            "faults=[{kind: rotor, vehicle: wingman1, rotor: 0, at_s: 2}]"});
+    CoSimulation sim(s);
+    const RunMetrics m = sim.run();
+    ASSERT_EQ(m.faults.rotor_failures.size(), 1u);
+    EXPECT_DOUBLE_EQ(m.faults.rotor_failures[0].time_s, 2.0);
+    ASSERT_EQ(m.crashes.size(), 1u) << "seed " << seed;
+    EXPECT_EQ(m.crashes[0].vehicle, 1);
+    EXPECT_EQ(m.crashes[0].with_kind, CollisionWith::ground) << "seed " << seed;
+    EXPECT_GT(m.crashes[0].time_s, 2.0);
+    EXPECT_EQ(m.vehicle_vehicle_collisions, 0) << "seed " << seed;
+    std::printf(
+        "seed %d: wingman1 loses rotor 0 at 2 s, hits the ground at %.3f s (%.2f m/s); "
+        "min vehicle-vehicle clearance %.3f m\n",
+        seed, m.crashes[0].time_s, m.crashes[0].relative_speed_mps,
+        m.min_clearance_vehicle_vehicle_m);
+    bool fault_event = false;
+    for (const auto& e : sim.events()) fault_event = fault_event || e.kind == RunEventKind::fault;
+    EXPECT_TRUE(fault_event);
+  }
+}
+
+// A rotor at a fraction: the vehicle degrades but flies on (no crash) in the same run.
+TEST(Faults, ARotorAtAFractionDegradesTheVehicleButItFliesOn) {
+  const std::vector<std::string> base = {"duration_s=8"};
+  std::vector<std::string> weak = base;
+  weak.push_back("faults=[{kind: rotor, vehicle: wingman1, rotor: 0, at_s: 2, factor: 0.7}]");
+  const RunMetrics a = run_of(load("case1.yaml", base));
+  const RunMetrics b = run_of(load("case1.yaml", weak));
+  EXPECT_NE(a.trajectory_hash, b.trajectory_hash);
+  EXPECT_TRUE(b.crashes.empty());
+  EXPECT_EQ(b.collisions, 0);
+}
+
+}  // namespace
