@@ -58,6 +58,10 @@ struct ControllerConfig {
   int popup_polygon_sides = 8;   // inscribed regular polygon for ‖p_1 − p_0‖₂ ≤ H*; ≥ 3
   bool inter_sample = false;     // p_t and p_{t+1} on the same face, and neighbours' axis-side
                                  // held at both ends of each step (beyond the paper)
+  // Plans over a radio (plan_mailbox.h; only with a PlanChannel): a neighbour's plan older than
+  // its latest broadcast is widened by its speed × age (docs/mpc.md "Stale plans"); false: used
+  // as received (re-sampled, its own margins), for comparison.
+  bool stale_plan_margin = true;
   bool leader_terminal_set = true;  // x_N in the tightened terminal set about the target, for the
                                     // leader, when the target is within reach (docs/mpc.md)
   bool terminal_hold_set = true;    // every vehicle: x_N can come to rest at its last command

@@ -619,7 +619,7 @@ void FormationControllerImpl::receiver_view(int i, const std::vector<Plan>& snap
     if (stale > 0) {
       ++radio.stale_views;
       radio.max_stale_ticks = std::max(radio.max_stale_ticks, stale);
-      widen_for_staleness(v, vm, stale);
+      if (cfg.stale_plan_margin) widen_for_staleness(v, vm, stale);
     }
   }
 }

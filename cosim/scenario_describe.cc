@@ -108,6 +108,8 @@ std::string describe(const Scenario& s) {
       return t;
     };
     o << "\n  fault " << f.field << ": " << to_string(f.kind) << " from tick " << f.start_tick;
+    if (is_radio(f.kind) && !s.controller.stale_plan_margin)
+      o << " (controller.stale_plan_margin: false)";
     if (f.end_tick >= 0) o << " to " << f.end_tick;
     switch (f.kind) {
       case FaultKind::rotor:
