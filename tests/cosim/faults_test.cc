@@ -3,6 +3,7 @@
 // faults, a rotor failure in a 3-vehicle run, measurement faults, radio faults in case 2.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -225,6 +226,57 @@ TEST(Faults, ARotorAtAFractionDegradesTheVehicleButItFliesOn) {
   EXPECT_NE(a.trajectory_hash, b.trajectory_hash);
   EXPECT_TRUE(b.crashes.empty());
   EXPECT_EQ(b.collisions, 0);
+}
+
+// The radio in case 2 (5 vehicles, σ of five): every broadcast goes to the 4 others; a loss of
+// 0.2 drops about a fifth of them (binomial, within 4 standard deviations), a delay of 2 applies to
+// every delivered one, and receivers do plan against stale plans. (Whether that is safe is
+// measured over seeds in docs/results.md "Radio faults", not asserted on a chosen seed.)
+TEST(Faults, TheRadioLosesAndDelaysWhatTheScenarioSays) {
+  const Scenario s = load("case2.yaml", {"duration_s=8", "success.targets=[]",
+                                         "faults=[{kind: radio_loss, probability: 0.2}, {kind: "
+                                         "radio_delay, ticks: 2}]"});
+  CoSimulation sim(s);
+  const RunMetrics m = sim.run();
+  const FaultMetrics& f = m.faults;
+  std::printf(
+      "case 2, 8 s: %lld broadcasts, %lld link sends, %lld lost, %lld delayed, %lld stale "
+      "views, max age %lld ticks\n",
+      static_cast<long long>(f.broadcasts), static_cast<long long>(f.link_sends),
+      static_cast<long long>(f.lost), static_cast<long long>(f.delayed),
+      static_cast<long long>(f.stale_views), static_cast<long long>(f.max_stale_ticks));
+  ASSERT_GT(f.broadcasts, 70);  // 80 ticks, one solve per tick
+  if (m.crashes.empty()) EXPECT_EQ(f.link_sends, 4 * f.broadcasts);
+  const double n = static_cast<double>(f.link_sends);
+  EXPECT_NEAR(static_cast<double>(f.lost), 0.2 * n, 4.0 * std::sqrt(n * 0.2 * 0.8));
+  EXPECT_EQ(f.delayed + f.lost, f.link_sends);
+  EXPECT_EQ(f.out_of_range, 0);
+  EXPECT_GT(f.stale_views, 0);
+  EXPECT_GE(f.max_stale_ticks, 5);  // at least one missed update of a neighbour
+  // the kicks are those of the run without faults
+  CoSimulation clean(load("case2.yaml", {"duration_s=8", "success.targets=[]"}));
+  clean.run();
+  ASSERT_EQ(clean.kicks().size(), sim.kicks().size());
+  for (std::size_t k = 0; k < sim.kicks().size(); ++k)
+    EXPECT_EQ(clean.kicks()[k].kick_m, sim.kicks()[k].kick_m) << k;
+}
+
+// A range cut: links longer than range_m lose every plan, shorter ones none.
+TEST(Faults, ARangeCutLosesOnlyTheLongLinks) {
+  // case 1: vehicles 1 m apart in a line (leader, wingman1 1 m, wingman2 2 m): a 1.5 m range cuts
+  // the leader–wingman2 link only, both ways
+  const Scenario s = load("case1.yaml", {"duration_s=3", "success.targets=[]",
+                                         "faults=[{kind: radio_range, range_m: 1.5}]"});
+  const RunMetrics m = run_of(s);
+  std::printf("case 1, 3 s, range 1.5 m: %lld of %lld link sends cut\n",
+              static_cast<long long>(m.faults.out_of_range),
+              static_cast<long long>(m.faults.link_sends));
+  EXPECT_GT(m.faults.out_of_range, 0);
+  EXPECT_LT(m.faults.out_of_range, m.faults.link_sends);
+  EXPECT_EQ(m.faults.lost, 0);
+  const RunMetrics far = run_of(load("case1.yaml", {"duration_s=3", "success.targets=[]",
+                                                    "faults=[{kind: radio_range, range_m: 0.5}]"}));
+  EXPECT_EQ(far.faults.out_of_range, far.faults.link_sends);  // every link is longer than 0.5 m
 }
 
 }  // namespace
