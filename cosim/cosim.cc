@@ -215,6 +215,27 @@ void CoSimulation::Impl::set_command(int i, const Eigen::VectorXd& u, int64_t ti
 void CoSimulation::Impl::setup_faults() {
   for (std::size_t k = 0; k < sc.faults.size(); ++k) {
     const FaultConfig& f = sc.faults[k];
+    // the loader validated these; a Scenario built by hand is refused here, before the first step
+    // (inside the loop nothing throws)
+    auto refuse = [&](const std::string& what) {
+      throw std::invalid_argument(sc.file.string() + ": faults[" + std::to_string(k) + "] (" +
+                                  to_string(f.kind) + "): " + what);
+    };
+    for (int v : f.vehicles)
+      if (v < 0 || v >= n) refuse("vehicle index " + std::to_string(v) + " out of range");
+    for (int v : f.receivers)
+      if (v < 0 || v >= n) refuse("receiver index " + std::to_string(v) + " out of range");
+    if (f.kind == FaultKind::rotor &&
+        (f.vehicles.size() != 1 || f.rotor < 0 || f.rotor >= sim::kRotorCount ||
+         !(f.factor >= 0.0 && f.factor <= 1.0)))
+      refuse("needs one vehicle, a rotor 0.." + std::to_string(sim::kRotorCount - 1) +
+             " and a factor in [0, 1]");
+    if (!(f.probability >= 0.0 && f.probability <= 1.0)) refuse("probability must be in [0, 1]");
+    if (f.delay_ticks < 0) refuse("delay_ticks must be >= 0");
+    if (!f.position_m.allFinite() || !f.velocity_mps.allFinite() ||
+        (f.kind == FaultKind::measurement_noise &&
+         ((f.position_m.array() < 0).any() || (f.velocity_mps.array() < 0).any())))
+      refuse("measurement bounds must be finite (and >= 0 for noise)");
     std::seed_seq seq{static_cast<uint32_t>(sc.disturbances.seed),
                       static_cast<uint32_t>(sc.disturbances.seed >> 32), 0xFA17u,
                       static_cast<uint32_t>(k)};
