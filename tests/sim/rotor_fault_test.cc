@@ -1,6 +1,6 @@
 // A rotor fault in the world (World::set_rotor_thrust_factor, docs/sim.md "Rotor faults"): a rotor
-// at 0 makes the vehicle lose its attitude and fall, a rotor at a fraction degrades it, a factor of 1 is bit
-// for bit the healthy vehicle, bad indices and factors are refused.
+// at 0 makes the vehicle lose its attitude and fall, a rotor at a fraction degrades it, a factor of
+// 1 is bit for bit the healthy vehicle, bad indices and factors are refused.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,9 +40,10 @@ TEST(RotorFault, ARotorAtZeroLosesTheAttitudeAndTheVehicleFalls) {
       max_yaw_rate = std::max(max_yaw_rate, std::abs(w.state(0).angular_velocity_B_radps.z()));
     }
     const VehicleState s = w.state(0);
-    std::printf("rotor %d at 0: after 2 s z = %.2f m (from 20), max tilt %.0f deg, max yaw rate "
-                "%.0f rad/s\n",
-                rotor, s.position_W_m.z(), max_tilt * 180.0 / M_PI, max_yaw_rate);
+    std::printf(
+        "rotor %d at 0: after 2 s z = %.2f m (from 20), max tilt %.0f deg, max yaw rate "
+        "%.0f rad/s\n",
+        rotor, s.position_W_m.z(), max_tilt * 180.0 / M_PI, max_yaw_rate);
     // three rotors cannot hold the attitude: the tilt goes past the autopilot's own limit (45
     // deg), the body spins about z, and it falls many metres (hover would hold z = 20)
     EXPECT_GT(max_tilt, AutopilotParams{}.max_tilt_rad + 0.1) << rotor;
