@@ -33,6 +33,7 @@ void validate(const WindParams& p) {
   if (!std::isfinite(p.correlation_time_s) || !(p.correlation_time_s > 0.0)) {
     fail("WindParams.correlation_time_s", p.correlation_time_s, "must be finite and positive");
   }
+  validate(p.turbulence);
 }
 
 WindModel::WindModel(const WindParams& params, double step_s, std::uint64_t seed)

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <random>
 
+#include "sim/aero.h"
+
 namespace skein::sim {
 
 struct WindParams {
@@ -14,10 +16,13 @@ struct WindParams {
   // Time between redraws of the random target force, and the time constant with which the
   // force follows it.
   double correlation_time_s = 1.0;
+  // Dryden turbulence and its mean wind (sim/aero.h), felt through the vehicle's linear drag;
+  // off by default. Its gusts come from their own seeded stream (World: from (seed, i)).
+  TurbulenceParams turbulence{};
 };
 
 // Throws std::invalid_argument naming the field: max_force_N < 0 or non-finite,
-// correlation_time_s <= 0 or non-finite.
+// correlation_time_s <= 0 or non-finite, invalid turbulence (when enabled).
 void validate(const WindParams& params);
 
 // Bounded, first-order-filtered random force in W. Every round(correlation_time_s / step_s) steps a

@@ -58,6 +58,10 @@ struct Vehicle {
   Eigen::Vector3d last_wind_W_N = Eigen::Vector3d::Zero();
   std::int64_t refused_steps = 0;
   bool motors_stopped = false;
+  // aerodynamic interaction (sim/aero.h), when switched on
+  std::optional<DrydenTurbulence> turbulence{};
+  Eigen::Vector3d last_downwash_W_N = Eigen::Vector3d::Zero();
+  Eigen::Vector3d last_turbulence_wind_W_mps = Eigen::Vector3d::Zero();
 };
 
 }  // namespace
@@ -87,6 +91,8 @@ void validate(const WorldParams& p) {
     s << "WorldParams.gravity_mps2 = " << p.gravity_mps2 << ": must be finite and >= 0";
     throw std::invalid_argument(s.str());
   }
+  validate(p.downwash);
+  validate(p.ground_effect);
 }
 
 struct World::Impl {
@@ -146,6 +152,20 @@ struct World::Impl {
     return s;
   }
 
+  // Downwash on vehicle `self` from every vehicle above it (sim/aero.h), from the poses at the
+  // start of the step (nobody has moved yet: Bullet steps after every vehicle is driven). A
+  // vehicle whose motors are stopped has no wake.
+  Eigen::Vector3d downwash_on(const Vehicle& self) const {
+    const Eigen::Vector3d p = from_bt(self.body->getWorldTransform().getOrigin());
+    double fz = 0.0;
+    for (const auto& other : vehicles) {
+      if (other.get() == &self || other->motors_stopped) continue;
+      fz += downwash_force_z_N(params.downwash, other->params.rotor_radius_m, p,
+                               from_bt(other->body->getWorldTransform().getOrigin()));
+    }
+    return Eigen::Vector3d(0.0, 0.0, fz);
+  }
+
   // autopilot -> motor lag -> forces and torques on the body (Bullet integrates them afterwards)
   void drive(Vehicle& v) {
     if (v.motors_stopped) {
@@ -166,10 +186,19 @@ struct World::Impl {
     const double kf = v.params.thrust_coeff_N_per_radps2;
     const double km = v.params.drag_torque_coeff_Nm_per_radps2;
     double yaw_torque_B = 0.0;
+    const bool ground_effect = params.ground_effect.enabled;
     for (int i = 0; i < kRotorCount; ++i) {
       const double w2 = v.rotor_speed_radps[i] * v.rotor_speed_radps[i];
+      const btVector3 hub_W = R * to_bt(v.rotor_B_m[i]);
+      double thrust = kf * w2;
+      if (ground_effect) {
+        // Cheeseman-Bennett on this rotor: its hub's height above the ground plane
+        const double hub_z = v.body->getWorldTransform().getOrigin().z() + hub_W.z();
+        thrust *= ground_effect_factor(params.ground_effect, v.params.rotor_radius_m,
+                                       hub_z - params.ground_effect.ground_z_m);
+      }
       // thrust at the rotor hub (rel. position in W axes), so the arm torque comes from Bullet
-      v.body->applyForce(z_W * (kf * w2), R * to_bt(v.rotor_B_m[i]));
+      v.body->applyForce(z_W * thrust, hub_W);
       yaw_torque_B -= rotor_spin_direction(i) * km * w2;
     }
     v.body->applyTorque(z_W * yaw_torque_B);
@@ -178,6 +207,15 @@ struct World::Impl {
     const Eigen::Vector3d drag_B = -v.params.linear_drag_B_Nspmps.cwiseProduct(from_bt(v_B));
     v.body->applyCentralForce(R * to_bt(drag_B));
     v.body->applyCentralForce(to_bt(v.last_wind_W_N));
+    if (v.turbulence) {
+      // the drag of the moving air: the same body-axis law as the drag above, on the air's velocity
+      v.turbulence->step();
+      v.last_turbulence_wind_W_mps = v.turbulence->wind_W_mps();
+      const btVector3 w_B = R.transpose() * to_bt(v.last_turbulence_wind_W_mps);
+      const Eigen::Vector3d f_B = v.params.linear_drag_B_Nspmps.cwiseProduct(from_bt(w_B));
+      v.body->applyCentralForce(R * to_bt(f_B));
+    }
+    if (params.downwash.enabled) v.body->applyCentralForce(to_bt(v.last_downwash_W_N));
   }
 
   // The touching pairs after a step: Bullet's persistent manifolds, whose points were found (and
@@ -285,6 +323,12 @@ int World::add_vehicle(const QuadrotorParams& vehicle, const AutopilotParams& au
               {},
               Eigen::Vector3d::Zero(),
               0});
+  if (wind.turbulence.enabled) {
+    // its own stream, decorrelated from the bounded wind's (which keeps its seeds as before)
+    v->turbulence.emplace(
+        wind.turbulence, dt,
+        mix_seed(impl_->params.seed ^ 0xD2D2'7E5B'0A3C'1F97ull, static_cast<std::uint64_t>(index)));
+  }
   for (int i = 0; i < kRotorCount; ++i) v->rotor_B_m[i] = rotor_position_B_m(vehicle, i);
   v->rotor_speed_radps.fill(hover_rotor_speed_radps(vehicle, g));
 
@@ -390,6 +434,9 @@ bool World::apply_position_kick(int vehicle, const Eigen::Vector3d& dp_W_m) {
 }
 
 void World::step() {
+  // the downwash from the poses at the start of the step, for all before anyone is driven
+  if (impl_->params.downwash.enabled)
+    for (auto& v : impl_->vehicles) v->last_downwash_W_N = impl_->downwash_on(*v);
   for (auto& v : impl_->vehicles) impl_->drive(*v);
   // maxSubSteps = 0: Bullet takes exactly one internal step of physics_step_s (no accumulator,
   // no interpolation), then clears the applied forces.
@@ -424,6 +471,12 @@ const AutopilotOutput& World::last_output(int vehicle) const {
 }
 Eigen::Vector3d World::wind_force_W_N(int vehicle) const {
   return impl_->at(vehicle).last_wind_W_N;
+}
+Eigen::Vector3d World::downwash_force_W_N(int vehicle) const {
+  return impl_->at(vehicle).last_downwash_W_N;
+}
+Eigen::Vector3d World::turbulence_wind_W_mps(int vehicle) const {
+  return impl_->at(vehicle).last_turbulence_wind_W_mps;
 }
 const QuadrotorParams& World::vehicle_params(int vehicle) const {
   return impl_->at(vehicle).params;

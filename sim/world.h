@@ -3,7 +3,9 @@
 // One step() is one fixed physics step of WorldParams::physics_step_s, in this order for every
 // vehicle (in index order): autopilot update from the vehicle's current setpoint and state ->
 // first-order motor lag -> rotor thrusts at the rotor positions, rotor drag torques, linear
-// aerodynamic drag and wind applied to the body -> one Bullet step (exactly one internal step).
+// aerodynamic drag and wind applied to the body (and, when switched on, downwash from the
+// vehicles above, ground effect on each rotor's thrust, Dryden turbulence) -> one Bullet step
+// (exactly one internal step).
 // Time is counted in integer steps; time_s() = step_count() * physics_step_s.
 //
 // Frames: W is ENU (x east, y north, z up), gravity -z.
@@ -22,6 +24,7 @@
 #include <memory>
 #include <vector>
 
+#include "sim/aero.h"
 #include "sim/autopilot.h"
 #include "sim/disturbance.h"
 #include "sim/quadrotor.h"
@@ -35,6 +38,11 @@ struct WorldParams {
   // Vehicles collide with each other, with add_obstacle()'s bodies and add_ground()'s plane
   // (Bullet contact response: no restitution, friction; see docs/sim.md "Solid world").
   bool solid = false;
+  // Aerodynamic interaction (sim/aero.h, docs/sim.md "Aerodynamic interaction"), both off by
+  // default (then the world applies exactly the forces it did without them): the downwash of
+  // every vehicle on the vehicles below it, and the ground effect on every rotor.
+  DownwashParams downwash{};
+  GroundEffectParams ground_effect{};
 };
 
 // What a vehicle touched.
@@ -55,7 +63,7 @@ struct Contact {
 };
 
 // Throws std::invalid_argument naming the field: physics_step_s not in (0, 0.1], gravity < 0 or
-// non-finite.
+// non-finite, invalid downwash or ground-effect parameters.
 void validate(const WorldParams& params);
 
 class World {
@@ -126,6 +134,11 @@ class World {
   const AutopilotOutput& last_output(int vehicle) const;
   // Wind force applied during the last step, N in W.
   Eigen::Vector3d wind_force_W_N(int vehicle) const;
+  // Downwash force from the vehicles above applied during the last step, N in W (0 when off).
+  Eigen::Vector3d downwash_force_W_N(int vehicle) const;
+  // The turbulence model's air velocity (mean wind + gust) during the last step, m/s in W (0 when
+  // off); the vehicle felt R diag(c) R^T times it.
+  Eigen::Vector3d turbulence_wind_W_mps(int vehicle) const;
   const QuadrotorParams& vehicle_params(int vehicle) const;
   const Autopilot& autopilot(int vehicle) const;
   // Steps in which this vehicle's autopilot refused a non-finite input.
