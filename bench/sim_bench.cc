@@ -1,7 +1,8 @@
 // Vehicle-steps per second of sim::World: N quadrotors, each with its PD autopilot in the loop,
 // motors, drag and wind, stepped at 400 Hz on one thread. Target (issue 2): >= 300 000
 // vehicle-steps/s at 10 vehicles. Results and the command: docs/benchmarks/sim.md; the solid
-// world's effects (BM_WorldStepSolid, issue 13): docs/benchmarks.md 2026-12-16.
+// world's effects (BM_WorldStepSolid, issue 13) and the aerodynamic interaction's
+// (BM_WorldStepAero, issue 13 part 2): docs/benchmarks.md 2026-12-16.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -132,6 +133,59 @@ void BM_WorldStepSolid(benchmark::State& state) {
 }
 BENCHMARK(BM_WorldStepSolid)
     ->ArgsProduct({{10, 100}, {0, 1, 2, 3, 4, 5}})
+    ->ArgNames({"vehicles", "effects"})
+    ->Unit(benchmark::kMicrosecond);
+
+// The aerodynamic interaction's cost (issue 13 part 2, sim/aero.h), the fleet of BM_WorldStep in
+// two layers (odd vehicles 0.5 m higher, so that half the pairs have a vehicle above the other
+// and the downwash's Gaussian is evaluated, the worst case for its pair loop). range(1):
+//   0 every effect off (the same layered fleet: the reference)
+//   1 downwash       every pair, every step (N^2)
+//   2 ground effect  Cheeseman-Bennett on every rotor (one factor per rotor per step)
+//   3 turbulence     a Dryden generator per vehicle (5 Gaussian variates per step) and its drag
+//   4 all three
+void BM_WorldStepAero(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int effects = static_cast<int>(state.range(1));
+  WorldParams params{1.0 / 400.0, 9.81, 1};
+  params.downwash.enabled = effects == 1 || effects == 4;
+  params.ground_effect.enabled = effects == 2 || effects == 4;
+  World world(params);
+  WindParams wind{0.002, 0.5};
+  if (effects == 3 || effects == 4) {
+    wind.turbulence.enabled = true;
+    wind.turbulence.mean_wind_mps = 2.0;
+    wind.turbulence.sigma_mps = Eigen::Vector3d(1.5, 1.5, 0.77);
+    wind.turbulence.scale_length_m = Eigen::Vector3d(15.4, 15.4, 2.0);
+  }
+  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d p(i % side, i / side, 1.0 + 0.5 * (i % 2));
+    world.add_vehicle(QuadrotorParams{}, AutopilotParams{}, p, 0.0, wind);
+    Setpoint sp;
+    sp.position_W_m = p + Eigen::Vector3d(1.0, -0.5, 0.3);
+    sp.yaw_rad = 0.5;
+    world.set_setpoint(i, sp);
+  }
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    world.step();
+    ++steps;
+    if (steps % 1600 == 0) {
+      for (int i = 0; i < n; ++i) {
+        Setpoint sp = world.setpoint(i);
+        sp.position_W_m.x() += (steps / 1600) % 2 == 0 ? 1.0 : -1.0;
+        world.set_setpoint(i, sp);
+      }
+    }
+  }
+  benchmark::DoNotOptimize(world.state(0));
+  state.SetItemsProcessed(state.iterations() * n);
+  state.counters["vehicle_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * n, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_WorldStepAero)
+    ->ArgsProduct({{10, 100}, {0, 1, 2, 3, 4}})
     ->ArgNames({"vehicles", "effects"})
     ->Unit(benchmark::kMicrosecond);
 

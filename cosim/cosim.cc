@@ -107,7 +107,8 @@ RunEventKind run_event_kind(controller::ControllerEventKind k) {
 CoSimulation::Impl::Impl(const Scenario& s)
     : sc(s),
       world(sim::WorldParams{s.physics_step_s, 9.81, s.disturbances.seed,
-                             s.obstacle_mode == ObstacleMode::solid}) {
+                             s.obstacle_mode == ObstacleMode::solid, s.aero.downwash,
+                             s.aero.ground_effect}) {
   dims = sc.dims;
   n = static_cast<int>(sc.vehicles.size());
   solid = sc.obstacle_mode == ObstacleMode::solid;
@@ -118,6 +119,7 @@ CoSimulation::Impl::Impl(const Scenario& s)
   sim::WindParams wind;
   wind.max_force_N = sc.disturbances.wind.max_force_N;
   wind.correlation_time_s = sc.disturbances.wind.correlation_time_s;
+  wind.turbulence = sc.disturbances.wind.turbulence;
   // the Bullet sphere is the FCL sphere (radius_m): a crash and an FCL collision are about one body
   for (const auto& v : sc.vehicles) {
     world.add_vehicle(v.quadrotor, v.autopilot, v.position_m, v.yaw_rad, wind, v.radius_m);

@@ -58,8 +58,116 @@ void Loader::read_physics(Reader& root) {
       const std::string m = p.child("obstacles").as_choice({"solid", "ghost"});
       sc.obstacle_mode = m == "solid" ? ObstacleMode::solid : ObstacleMode::ghost;
     }
+    if (p.has("aero")) read_aero(p.child("aero"));
     p.finish();
   }
+}
+
+// `physics.aero` (docs/sim.md "Aerodynamic interaction"): each block switches its effect on
+// (`enabled` defaults to true once the block is written) and may set the model's parameters;
+// `model` names the model (one each today), so a file says which one it relies on.
+void Loader::read_aero(Reader a) {
+  a.require_map();
+  auto& aero = sc.aero;
+  if (a.has("downwash")) {
+    Reader d = a.child("downwash");
+    d.require_map();
+    auto& dw = aero.downwash;
+    dw.enabled = d.get_bool("enabled", true);
+    if (d.has("model")) d.child("model").as_choice({"gym_pybullet_drones"});
+    dw.coeff_1_N = d.get_double("coeff_1_N", dw.coeff_1_N, detail::in_range(0.0, 1e6));
+    dw.coeff_2 = d.get_double("coeff_2", dw.coeff_2, detail::in_range(-100.0, 100.0));
+    dw.coeff_3_m = d.get_double("coeff_3_m", dw.coeff_3_m, detail::in_range(-100.0, 100.0));
+    dw.min_vertical_m =
+        d.get_double("min_vertical_m", dw.min_vertical_m, detail::in_range(1e-3, 100.0));
+    dw.max_horizontal_m =
+        d.get_double("max_horizontal_m", dw.max_horizontal_m, detail::in_range(1e-3, 1e4));
+    d.finish();
+  }
+  if (a.has("ground_effect")) {
+    Reader g = a.child("ground_effect");
+    g.require_map();
+    auto& ge = aero.ground_effect;
+    ge.enabled = g.get_bool("enabled", true);
+    if (g.has("model")) g.child("model").as_choice({"cheeseman_bennett"});
+    ge.min_height_over_radius = g.get_double(
+        "min_height_over_radius", ge.min_height_over_radius, [](double v) -> std::string {
+          if (!(v > 0.25))
+            return "must be > 0.25 (the Cheeseman-Bennett factor diverges at z = R/4)";
+          if (v > 100.0) return "must be at most 100";
+          return "";
+        });
+    ge.ground_z_m = kGroundZ_m;
+    g.finish();
+  }
+  a.finish();
+}
+
+// `disturbances.wind.turbulence`: Dryden gusts (sim/aero.h) with either explicit intensities and
+// scale lengths or MIL-F-8785C's low-altitude ones from the wind at 20 ft and a height.
+void Loader::read_turbulence(Reader t) {
+  t.require_map();
+  auto& w = sc.disturbances.wind;
+  auto& tp = w.turbulence;
+  tp.enabled = t.get_bool("enabled", true);
+  t.child("model").as_choice({"dryden"});
+  tp.mean_wind_mps = t.req_double("mean_wind_mps", [](double v) -> std::string {
+    if (!(v > 0))
+      return "must be > 0 (the mean wind carries the frozen turbulence past the vehicle)";
+    if (v > 50.0) return "must be at most 50 m/s";
+    return "";
+  });
+  tp.direction_rad = t.get_double("direction_rad", 0.0, detail::in_range(-10.0, 10.0));
+  const bool explicit_ = t.has("sigma_mps") || t.has("scale_length_m");
+  const bool low_alt = t.has("wind_at_6m_mps") || t.has("altitude_m");
+  if (explicit_ && low_alt)
+    t.child(t.has("wind_at_6m_mps") ? "wind_at_6m_mps" : "altitude_m")
+        .fail("give either sigma_mps and scale_length_m, or wind_at_6m_mps and altitude_m");
+  if (!explicit_ && !low_alt)
+    t.fail_plain("needs sigma_mps and scale_length_m, or wind_at_6m_mps and altitude_m");
+  if (explicit_) {
+    auto read3 = [&](const std::string& key, double lo, double hi, bool open_lo) {
+      Reader r = t.child(key);
+      Eigen::VectorXd v = r.as_vector(3);
+      for (int a = 0; a < 3; ++a) {
+        const bool ok = (open_lo ? v(a) > lo : v(a) >= lo) && v(a) <= hi;
+        if (!ok)
+          r.fail(std::string("component ") + "uvw"[a] + " must be in " + (open_lo ? "(" : "[") +
+                 fmt(lo) + ", " + fmt(hi) + "]");
+      }
+      return Eigen::Vector3d(v(0), v(1), v(2));
+    };
+    tp.sigma_mps = read3("sigma_mps", 0.0, 20.0, false);
+    tp.scale_length_m = read3("scale_length_m", 0.01, 1e4, false);
+    w.turbulence_source.clear();
+  } else {
+    const double w20 = t.req_double("wind_at_6m_mps", detail::in_range(0.0, 50.0));
+    const double h = t.req_double("altitude_m", [](double v) -> std::string {
+      if (!(v > 0) || v > 304.8)
+        return "must be in (0, 304.8] m (MIL-F-8785C's low-altitude model: below 1000 ft)";
+      return "";
+    });
+    const sim::TurbulenceParams la = sim::dryden_low_altitude(w20, h);
+    tp.sigma_mps = la.sigma_mps;
+    tp.scale_length_m = la.scale_length_m;
+    w.turbulence_source =
+        "MIL-F-8785C low altitude, W20 " + fmt(w20) + " m/s at h " + fmt(h) + " m";
+  }
+  // what the vehicles must hold against: the drag of the mean wind plus three sigma of gust
+  const double air_mps = tp.mean_wind_mps + 3.0 * tp.sigma_mps.maxCoeff();
+  for (const auto& v : sc.vehicles) {
+    const auto& Q = v.quadrotor;
+    const double margin_N =
+        4.0 * Q.thrust_coeff_N_per_radps2 * Q.rotor_speed_max_radps * Q.rotor_speed_max_radps -
+        Q.mass_kg * 9.81;
+    const double drag_N = Q.linear_drag_B_Nspmps.maxCoeff() * air_mps;
+    if (drag_N > margin_N)
+      t.child("mean_wind_mps")
+          .fail("with 3 sigma of gust (" + fmt(air_mps) + " m/s) drags vehicle '" + v.name +
+                "' with " + fmt(drag_N) + " N, more than its thrust margin " + fmt(margin_N) +
+                " N over its weight");
+  }
+  t.finish();
 }
 
 void Loader::read_timing(Reader& root) {
@@ -169,6 +277,7 @@ void Loader::read_disturbances(Reader& root, const LoadOptions& opt) {
                     fmt(margin_N) + " N over its weight)");
       }
       d.wind.correlation_time_s = w.get_double("correlation_time_s", 1.0, detail::positive());
+      if (w.has("turbulence")) read_turbulence(w.child("turbulence"));
       w.finish();
     }
     r.finish();
@@ -436,12 +545,13 @@ Scenario load_scenario(const std::filesystem::path& file, const LoadOptions& opt
   sc.variant_names = names;
   sc.overrides = opt.overrides;
   const auto& dist = sc.disturbances;
-  const bool seeded = (dist.kicks.enabled && dist.kicks.bound_m > 0) || dist.wind.max_force_N > 0;
+  const bool seeded = (dist.kicks.enabled && dist.kicks.bound_m > 0) || dist.wind.max_force_N > 0 ||
+                      dist.wind.turbulence.enabled;
   if (opt.seed && !seeded)
-    sc.notes.push_back(
-        "--seed " + std::to_string(*opt.seed) +
-        " has no effect: the scenario has no disturbances (kicks or wind), so every seed flies the "
-        "same trajectory");
+    sc.notes.push_back("--seed " + std::to_string(*opt.seed) +
+                       " has no effect: the scenario has no disturbances (kicks, wind or "
+                       "turbulence), so every seed flies the "
+                       "same trajectory");
   return sc;
 }
 

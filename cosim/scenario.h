@@ -21,6 +21,7 @@
 #include "controller/controller_config.h"
 #include "geometry/mesh.h"
 #include "geometry/polytope.h"
+#include "sim/aero.h"
 #include "sim/autopilot.h"
 #include "sim/quadrotor.h"
 
@@ -68,6 +69,12 @@ struct KickConfig {
 struct WindConfig {          // sim/disturbance.h WindParams, same vehicles for all
   double max_force_N = 0.0;  // per-axis bound of the random force; 0 = no wind
   double correlation_time_s = 1.0;
+  // `disturbances.wind.turbulence` (sim/aero.h): Dryden gusts and their mean wind, every vehicle
+  // its own seeded gusts. Filled from the file's sigma_mps / scale_length_m, or from
+  // wind_at_6m_mps and altitude_m through MIL-F-8785C's low-altitude formulas (then `source` says
+  // so, for the description).
+  sim::TurbulenceParams turbulence;
+  std::string turbulence_source;
 };
 
 struct DisturbanceConfig {
@@ -100,6 +107,14 @@ const char* to_string(ObstacleMode mode);
 // The ground plane of a solid world (z up; the renderer's ground grid is drawn there too).
 inline constexpr double kGroundZ_m = 0.0;
 
+// `physics.aero` (docs/sim.md "Aerodynamic interaction"): each effect off unless the file
+// switches it on. The ground effect's ground is kGroundZ_m, in solid and ghost worlds alike (it is
+// aerodynamics, not a collision).
+struct AeroConfig {
+  sim::DownwashParams downwash;           // model gym_pybullet_drones
+  sim::GroundEffectParams ground_effect;  // model cheeseman_bennett
+};
+
 enum class CameraKind { top, perspective };
 struct OutputSettings {
   bool video = false;
@@ -129,6 +144,7 @@ struct Scenario {
   double altitude_m = 1.0;
   double physics_step_s = 0.0025;
   ObstacleMode obstacle_mode = ObstacleMode::solid;  // physics.obstacles
+  AeroConfig aero;                                   // physics.aero
   int64_t steps_per_tick = 40;                       // tick_s / physics_step_s, exact (validated)
   double duration_s = 10.0;
   int64_t total_steps = 4000;  // duration_s / physics_step_s, rounded (validated exact)

@@ -34,6 +34,22 @@ std::string describe(const Scenario& s) {
             ? "solid (obstacles, ground z = 0 and vehicles collide in Bullet; a contact is a crash)"
             : "ghost (nothing collides in Bullet; FCL measures)")
     << "\n";
+  const auto& a = s.aero;
+  if (a.downwash.enabled || a.ground_effect.enabled) {
+    o << "  aero:";
+    if (a.downwash.enabled)
+      o << " downwash gym_pybullet_drones (C1 " << a.downwash.coeff_1_N << " N, C2 "
+        << a.downwash.coeff_2 << ", C3 " << a.downwash.coeff_3_m
+        << " m, dz >= " << a.downwash.min_vertical_m << " m, r < " << a.downwash.max_horizontal_m
+        << " m)";
+    if (a.downwash.enabled && a.ground_effect.enabled) o << ",";
+    if (a.ground_effect.enabled)
+      o << " ground effect cheeseman_bennett (z/R >= " << a.ground_effect.min_height_over_radius
+        << ", ground z = " << a.ground_effect.ground_z_m << " m)";
+    o << "\n";
+  } else {
+    o << "  aero: off (no downwash, no ground effect)\n";
+  }
   o << "  workspace " << fmt_vec(s.workspace_min_m) << " .. " << fmt_vec(s.workspace_max_m) << "\n";
   o << "  vehicles (" << s.vehicles.size() << "):\n";
   for (const auto& v : s.vehicles)
@@ -100,6 +116,12 @@ std::string describe(const Scenario& s) {
   if (d.kicks.enabled)
     o << ", kicks |w|inf <= " << d.kicks.bound_m << " m every " << d.kicks.every_ticks << " ticks";
   if (d.wind.max_force_N > 0) o << ", wind |F| <= " << d.wind.max_force_N << " N";
+  if (d.wind.turbulence.enabled) {
+    const auto& t = d.wind.turbulence;
+    o << ", Dryden turbulence: mean wind " << t.mean_wind_mps << " m/s towards " << t.direction_rad
+      << " rad, sigma " << fmt_vec(t.sigma_mps) << " m/s, L " << fmt_vec(t.scale_length_m) << " m";
+    if (!d.wind.turbulence_source.empty()) o << " (" << d.wind.turbulence_source << ")";
+  }
   o << "\n  success: " << s.success.targets.size() << " target(s), "
     << (s.success.expect_collisions ? "collisions expected" : "zero collisions expected")
     << (s.success.expect_infeasible ? ", infeasible solves expected" : "") << "\n";

@@ -86,6 +86,8 @@ struct Loader {
   // defaults are the schema's defaults.
   void read_controller(Reader& root);
   void read_physics(Reader& root);
+  void read_aero(Reader aero);              // physics.aero
+  void read_turbulence(Reader turbulence);  // disturbances.wind.turbulence
   void read_timing(Reader& root);
   int64_t tick_of(const Reader& r, double t) const;
   void read_groups(Reader& root);
