@@ -53,7 +53,10 @@ double downwash_force_z_N(const DownwashParams& p, double rotor_radius_above_m,
   const double beta2 = beta * beta;
   double gauss;
   if (beta2 > 0.0) {
-    gauss = std::exp(-0.5 * r2 / beta2);
+    // exp(-e) underflows to exactly +0 for e > 745.2 (below half the smallest subnormal): skip
+    // the call there (most far pairs), with the same result bit for bit
+    const double e = 0.5 * r2 / beta2;
+    gauss = e > 746.0 ? 0.0 : std::exp(-e);
   } else {
     gauss = r2 == 0.0 ? 1.0 : 0.0;  // the pointwise limit as beta -> 0
   }

@@ -64,6 +64,12 @@ TEST(Downwash, OnlyAVehicleAboveBlowsAndOnlyWithinRange) {
   // 10 m aside: gym-pybullet-drones' cut-off (exactly 0, not just small)
   EXPECT_EQ(downwash_force_z_N(p, kR_cf2, x, x + Eigen::Vector3d(10.0, 0, 1.0)), 0.0);
   EXPECT_LT(downwash_force_z_N(p, kR_cf2, x, x + Eigen::Vector3d(0, 0, 3.0)), 0.0);
+  // far aside the Gaussian underflows: downwash_force_z_N skips exp where it would give +0 (the
+  // premise, checked on this libm), so the result is what the formula gives
+  EXPECT_EQ(std::exp(-746.0), 0.0);
+  const Eigen::Vector3d far = x + Eigen::Vector3d(1.2, 0, 0.5);  // 0.5 (1.2 / 0.03)^2 = 800
+  EXPECT_EQ(downwash_force_z_N(p, kR_cf2, x, far),
+            -p.coeff_1_N * std::pow(kR_cf2 / 2.0, 2) * std::exp(-0.5 * 1.44 / 9e-4));
 }
 
 TEST(Downwash, WhereBetaVanishesTheGaussianIsItsLimit) {
