@@ -6,7 +6,8 @@
 #   - downwash (gym-pybullet-drones' PYB_DW model, its cf2x.urdf coefficients) and ground effect
 #     (Cheeseman-Bennett) on; at dz = 1 m the wake pushes down with 0.076 N (29 % of a Crazyflie's
 #     weight) on its axis, in a Gaussian of width beta = 0.05 m: the runner dips as it crosses
-#     (tests/cosim/aero_scenario_test.cc compares the base with the variant aero_off);
+#     (tests/cosim/aero_scenario_test.cc compares the base with the variant aero_off; seed 1:
+#     min z 1.954 m under the upper vehicle, 1.994 m with aero_off);
 #   - the ground effect is negligible at 2 m (factor 1 + 8e-6); it is on to exercise it in a run;
 #   - the controller is case 6's (3D, multiplexed, nominal, hover terminal ingredient, N = 5).
 # Disturbances: position kicks |w|inf <= 0.01 m on x, y and z every 3 ticks from t = 0.1 s, drawn
