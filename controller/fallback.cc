@@ -49,6 +49,9 @@ std::string FormationControllerImpl::diagnose_infeasible(const VehicleMpcInput& 
   add("obstacles", [](VehicleMpcInput& v) {
     v.obstacles.clear();
     v.spatial_horizon_m = -1.0;
+    // the cost-to-go's node choices name the obstacles' faces: they go with them (a cost, and
+    // its disjunction only restricts)
+    v.cost_to_go = CostToGoTerm{};
   });
   add("inter_sample", [](VehicleMpcInput& v) { v.inter_sample = false; });
   add("terminal", [](VehicleMpcInput& v) {

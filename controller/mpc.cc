@@ -184,6 +184,15 @@ void check_input(const VehicleMpcInput& in) {
       bad("obstacles[" + std::to_string(o.id) + "].A",
           std::to_string(o.A.rows()) + "×" + std::to_string(o.A.cols()),
           "must be faces×d with faces ≥ 1");
+  // the cost-to-go's node choices name obstacles by their index in `obstacles`
+  for (size_t c = 0; c < in.cost_to_go.choices.size(); ++c)
+    for (const auto& [k, f] : in.cost_to_go.choices[c].faces)
+      if (k < 0 || k >= static_cast<int>(in.obstacles.size()) || f < 0 ||
+          f >= in.obstacles[static_cast<size_t>(k)].A.rows())
+        bad("cost_to_go.choices[" + std::to_string(c) + "].faces",
+            "(" + std::to_string(k) + ", " + std::to_string(f) + ")",
+            "names an obstacle or face not in obstacles (" + std::to_string(in.obstacles.size()) +
+                " obstacles)");
   if (in.polygon_sides < 3) bad("polygon_sides", std::to_string(in.polygon_sides), "need ≥ 3");
 }
 

@@ -326,6 +326,23 @@ TEST(Mpc, BadInputIsRefusedNamingTheField) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("x0"), std::string::npos);
   }
+  // a cost-to-go node choice naming an obstacle the input does not have (diagnose_infeasible once
+  // cleared the obstacles and kept the choices: a read of freed memory, found by ASan)
+  VehicleMpcInput ctg = leader_input(s, state2(0, 0), vec2(1, 0));
+  ctg.cost_to_go.weight = 1.0;
+  CostToGoChoice ch;
+  ch.node = 0;
+  ch.p_m = vec2(5, 0);
+  ch.faces = {{0, 0}};
+  ctg.cost_to_go.choices = {ch};
+  ctg.obstacles.clear();
+  try {
+    build_vehicle_mpc(ctg);
+    FAIL() << "a choice naming obstacle 0 of none was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("cost_to_go.choices[0].faces"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
