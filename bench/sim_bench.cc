@@ -19,30 +19,36 @@ using skein::sim::WindParams;
 using skein::sim::World;
 using skein::sim::WorldParams;
 
-// N vehicles on a grid 1 m apart, each flying towards a setpoint 1 m away (so the autopilot does
-// real work: tilting, mixing), with wind on.
-World make_world(int n) {
-  World world(WorldParams{1.0 / 400.0, 9.81, 1});
+// N vehicles on a grid 1 m apart (odd ones `odd_dz_m` higher), each flying towards a setpoint 1 m
+// away (so the autopilot does real work: tilting, mixing), with `wind`.
+void add_fleet(World& world, int n, const WindParams& wind, double odd_dz_m = 0.0) {
   const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d p(i % side, i / side, 1.0);
-    world.add_vehicle(QuadrotorParams{}, AutopilotParams{}, p, 0.0, WindParams{0.002, 0.5});
+    const Eigen::Vector3d p(i % side, i / side, 1.0 + odd_dz_m * (i % 2));
+    world.add_vehicle(QuadrotorParams{}, AutopilotParams{}, p, 0.0, wind);
     Setpoint sp;
     sp.position_W_m = p + Eigen::Vector3d(1.0, -0.5, 0.3);
     sp.yaw_rad = 0.5;
     world.set_setpoint(i, sp);
   }
+}
+
+World make_world(int n) {
+  World world(WorldParams{1.0 / 400.0, 9.81, 1});
+  add_fleet(world, n, WindParams{0.002, 0.5});
   return world;
 }
 
-void BM_WorldStep(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  World world = make_world(n);
+// The timed loop of every benchmark here: one world step per iteration, after_step(world) after
+// each (a template, so nothing is added when it is empty), and every 4 s of simulated time
+// everyone sent back and forth so the loop never idles at hover; items = vehicle-steps.
+template <class AfterStep>
+void fly_fleet(benchmark::State& state, World& world, int n, AfterStep after_step) {
   std::int64_t steps = 0;
   for (auto _ : state) {
     world.step();
     ++steps;
-    // every 4 s of simulated time, send everyone back and forth so the loop never idles at hover
+    after_step(world);
     if (steps % 1600 == 0) {
       for (int i = 0; i < n; ++i) {
         Setpoint sp = world.setpoint(i);
@@ -52,9 +58,15 @@ void BM_WorldStep(benchmark::State& state) {
     }
   }
   benchmark::DoNotOptimize(world.state(0));
-  state.SetItemsProcessed(state.iterations() * n);  // items = vehicle-steps
+  state.SetItemsProcessed(state.iterations() * n);
   state.counters["vehicle_steps_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * n, benchmark::Counter::kIsRate);
+}
+
+void BM_WorldStep(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  World world = make_world(n);
+  fly_fleet(state, world, n, [](const World&) {});
 }
 BENCHMARK(BM_WorldStep)->Arg(1)->Arg(10)->Arg(100)->Unit(benchmark::kMicrosecond);
 
@@ -104,31 +116,11 @@ void BM_WorldStepSolid(benchmark::State& state) {
     wall(-0.95, -0.75);
   }
   if (effects == 2 || effects == 4 || effects == 5) world.add_ground(0.0);
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d p(i % side, i / side, 1.0);
-    world.add_vehicle(QuadrotorParams{}, AutopilotParams{}, p, 0.0, WindParams{0.002, 0.5});
-    Setpoint sp;
-    sp.position_W_m = p + Eigen::Vector3d(1.0, -0.5, 0.3);
-    sp.yaw_rad = 0.5;
-    world.set_setpoint(i, sp);
-  }
-  std::int64_t steps = 0, contacts = 0;
-  for (auto _ : state) {
-    world.step();
-    ++steps;
-    contacts += static_cast<std::int64_t>(world.contacts().size());
-    if (steps % 1600 == 0) {
-      for (int i = 0; i < n; ++i) {
-        Setpoint sp = world.setpoint(i);
-        sp.position_W_m.x() += (steps / 1600) % 2 == 0 ? 1.0 : -1.0;
-        world.set_setpoint(i, sp);
-      }
-    }
-  }
-  benchmark::DoNotOptimize(world.state(0));
-  state.SetItemsProcessed(state.iterations() * n);
-  state.counters["vehicle_steps_per_s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * n, benchmark::Counter::kIsRate);
+  add_fleet(world, n, WindParams{0.002, 0.5});
+  std::int64_t contacts = 0;
+  fly_fleet(state, world, n, [&contacts](const World& w) {
+    contacts += static_cast<std::int64_t>(w.contacts().size());
+  });
   state.counters["contacts"] = static_cast<double>(contacts);
 }
 BENCHMARK(BM_WorldStepSolid)
@@ -158,31 +150,8 @@ void BM_WorldStepAero(benchmark::State& state) {
     wind.turbulence.sigma_mps = Eigen::Vector3d(1.5, 1.5, 0.77);
     wind.turbulence.scale_length_m = Eigen::Vector3d(15.4, 15.4, 2.0);
   }
-  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d p(i % side, i / side, 1.0 + 0.5 * (i % 2));
-    world.add_vehicle(QuadrotorParams{}, AutopilotParams{}, p, 0.0, wind);
-    Setpoint sp;
-    sp.position_W_m = p + Eigen::Vector3d(1.0, -0.5, 0.3);
-    sp.yaw_rad = 0.5;
-    world.set_setpoint(i, sp);
-  }
-  std::int64_t steps = 0;
-  for (auto _ : state) {
-    world.step();
-    ++steps;
-    if (steps % 1600 == 0) {
-      for (int i = 0; i < n; ++i) {
-        Setpoint sp = world.setpoint(i);
-        sp.position_W_m.x() += (steps / 1600) % 2 == 0 ? 1.0 : -1.0;
-        world.set_setpoint(i, sp);
-      }
-    }
-  }
-  benchmark::DoNotOptimize(world.state(0));
-  state.SetItemsProcessed(state.iterations() * n);
-  state.counters["vehicle_steps_per_s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * n, benchmark::Counter::kIsRate);
+  add_fleet(world, n, wind, 0.5);
+  fly_fleet(state, world, n, [](const World&) {});
 }
 BENCHMARK(BM_WorldStepAero)
     ->ArgsProduct({{10, 100}, {0, 1, 2, 3, 4}})

@@ -267,6 +267,7 @@ void CoSimulation::Impl::apply_rotor_faults(int64_t tick) {
   for (std::size_t k = 0; k < sc.faults.size(); ++k) {
     const FaultConfig& f = sc.faults[k];
     if (f.kind != FaultKind::rotor || !rotor_fires[k]) continue;
+    if (tick != f.start_tick && tick != f.end_tick) continue;
     const int i = f.vehicles.front();
     const std::string who = "'" + sc.vehicles[static_cast<std::size_t>(i)].name + "' rotor " +
                             std::to_string(f.rotor) + " (" + f.field + ")";

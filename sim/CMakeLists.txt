@@ -4,4 +4,5 @@
 # sim/ uses no geometry/ header today, so it does not link skein::geometry (add it back when it does).
 skein_library(sim
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS PkgConfig::SKEIN_BT)
+  PRIVATE_DEPS PkgConfig::SKEIN_BT
+  PRIVATE_HEADERS errors.h)

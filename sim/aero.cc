@@ -4,18 +4,16 @@
 #include <array>
 #include <cmath>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "sim/errors.h"
 
 namespace skein::sim {
 namespace {
 
 [[noreturn]] void fail(const std::string& what, double value, const std::string& why) {
-  std::ostringstream s;
-  s.precision(17);
-  s << what << " = " << value << ": " << why;
-  throw std::invalid_argument(s.str());
+  throw_invalid_value(what, value, why);
 }
 
 bool finite_positive(double x) { return std::isfinite(x) && x > 0.0; }

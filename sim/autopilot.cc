@@ -6,14 +6,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sim/errors.h"
+
 namespace skein::sim {
 namespace {
 
 [[noreturn]] void fail(const std::string& field, const std::string& why, double value) {
-  std::ostringstream s;
-  s.precision(17);
-  s << "AutopilotParams." << field << " = " << value << ": " << why;
-  throw std::invalid_argument(s.str());
+  throw_invalid_value("AutopilotParams." + field, value, why);
 }
 
 void require_positive3(const std::string& field, const Eigen::Vector3d& v) {

@@ -2,17 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
+
+#include "sim/errors.h"
 
 namespace skein::sim {
 namespace {
 
 [[noreturn]] void fail(const std::string& what, double value, const std::string& why) {
-  std::ostringstream s;
-  s.precision(17);
-  s << what << " = " << value << ": " << why;
-  throw std::invalid_argument(s.str());
+  throw_invalid_value(what, value, why);
 }
 
 // Uniform in [0, 1) from the top 53 bits: the same sequence with every standard library

@@ -2,17 +2,15 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
+
+#include "sim/errors.h"
 
 namespace skein::sim {
 namespace {
 
 [[noreturn]] void fail(const std::string& field, const std::string& why, double value) {
-  std::ostringstream s;
-  s.precision(17);
-  s << "QuadrotorParams." << field << " = " << value << ": " << why;
-  throw std::invalid_argument(s.str());
+  throw_invalid_value("QuadrotorParams." + field, value, why);
 }
 
 void require_positive(const std::string& field, double value) {

@@ -11,20 +11,15 @@
 
 #include "cosim/cosim.h"
 #include "cosim/scenario.h"
+#include "tests/cosim/scenario_test_support.h"
 
-namespace fs = std::filesystem;
 using namespace skein::cosim;
 
 namespace {
 
-const fs::path kRepo = SKEIN_SOURCE_DIR;
-
 Scenario load(const std::string& file, std::vector<std::string> sets,
               const std::string& variant = "") {
-  LoadOptions lo;
-  lo.variant = variant;
-  lo.overrides = std::move(sets);
-  return load_scenario(kRepo / "scenarios" / file, lo);
+  return skein::cosim::testing::load_repo_scenario(file, variant, std::move(sets));
 }
 
 std::string load_error(const std::string& file, std::vector<std::string> sets) {

@@ -17,6 +17,7 @@
 #include "cosim/cosim.h"
 #include "cosim/run.h"
 #include "cosim/scenario.h"
+#include "tests/cosim/scenario_test_support.h"
 
 namespace fs = std::filesystem;
 using namespace skein::cosim;
@@ -27,11 +28,8 @@ const fs::path kRepo = SKEIN_SOURCE_DIR;
 
 Scenario load(const std::string& file, const std::string& variant, const std::string& mode,
               std::vector<std::string> sets = {}) {
-  LoadOptions lo;
-  lo.variant = variant;
-  lo.overrides = std::move(sets);
-  lo.overrides.push_back("physics.obstacles=" + mode);
-  return load_scenario(kRepo / "scenarios" / file, lo);
+  sets.push_back("physics.obstacles=" + mode);
+  return skein::cosim::testing::load_repo_scenario(file, variant, std::move(sets));
 }
 
 fs::path temp_dir(const std::string& name) {

@@ -14,20 +14,15 @@
 
 #include "cosim/cosim.h"
 #include "cosim/scenario.h"
+#include "tests/cosim/scenario_test_support.h"
 
-namespace fs = std::filesystem;
 using namespace skein::cosim;
 
 namespace {
 
-const fs::path kRepo = SKEIN_SOURCE_DIR;
-
 Scenario load(const std::string& file, const std::string& variant = "",
               std::vector<std::string> sets = {}) {
-  LoadOptions lo;
-  lo.variant = variant;
-  lo.overrides = std::move(sets);
-  return load_scenario(kRepo / "scenarios" / file, lo);
+  return skein::cosim::testing::load_repo_scenario(file, variant, std::move(sets));
 }
 
 // Case 5 with seeded kicks: the run's RNG, the controller's schedule and the timeline all play.

@@ -6,6 +6,7 @@ import os
 import pathlib
 import subprocess
 
+import numpy as np
 import pytest
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
@@ -47,3 +48,19 @@ def without_timing(summary, drop=()):
 def in_repo(monkeypatch):
     # scenario paths as the CLI's tests give them (relative), so the messages match too
     monkeypatch.chdir(REPO)
+
+
+def fly_into_the_triangle(sim, sc, ticks=80):
+    """A hand-written PD on the leader's position command, towards the inside of case 1's
+    triangle; returns the lowest FCL clearance of the leader to it at the tick boundaries."""
+    start = np.array(sc.start_positions_m)[:, :2]
+    aim = np.array([12.0, -1.0])  # inside the triangle
+    lowest = np.inf
+    while sim.tick < ticks:
+        s = sim.state()
+        u = start.copy()
+        u[0] = s.position[0, :2] + 0.8 * (aim - s.position[0, :2]) - 0.3 * s.velocity[0, :2]
+        sim.set_commands(u)
+        sim.step()
+        lowest = min(lowest, sim.clearances()["vehicle_obstacle_m"][0, 0])
+    return lowest

@@ -11,7 +11,7 @@ import pytest
 
 import skein
 from skein import plot
-from conftest import cli, cli_run
+from conftest import cli, cli_run, fly_into_the_triangle
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -168,22 +168,11 @@ def test_3d_run(case6_run, tmp_path):
     assert np.array_equal(v, np.abs(run.velocity_mps).max(axis=2))
 
 
-def fly_into_the_triangle(sim, sc, ticks=60):
-    start = np.array(sc.start_positions_m)[:, :2]
-    aim = np.array([12.0, -1.0])  # inside case 1's triangle
-    while sim.tick < ticks:
-        s = sim.state()
-        u = start.copy()
-        u[0] = s.position[0, :2] + 0.8 * (aim - s.position[0, :2]) - 0.3 * s.velocity[0, :2]
-        sim.set_commands(u)
-        sim.step()
-
-
 def test_a_crash_is_marked(tmp_path):
     # the solid world: the leader flown into the triangle by the step API crashes
     sc = skein.Scenario.load("scenarios/case1.yaml")
     sim = skein.Simulation(sc)
-    fly_into_the_triangle(sim, sc)
+    fly_into_the_triangle(sim, sc, ticks=60)
     assert sim.crashes == 1
     sim.result(tmp_path / "run", render=False)
     assert plot.main([str(tmp_path / "run")]) == 0
@@ -206,7 +195,7 @@ def test_a_collision_is_marked(tmp_path):
     # the ghost world: FCL's collision episode, no crash
     sc = skein.Scenario.load("scenarios/case1.yaml", overrides={"physics.obstacles": "ghost"})
     sim = skein.Simulation(sc)
-    fly_into_the_triangle(sim, sc)
+    fly_into_the_triangle(sim, sc, ticks=60)
     sim.result(tmp_path / "run", render=False)
     run = plot.load_run(tmp_path / "run")
     kinds = [k for _, k, _ in plot.event_marks(run)]

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import skein
-from conftest import cli_run, without_timing
+from conftest import cli_run, fly_into_the_triangle, without_timing
 
 CASE3 = ("scenarios/case3.yaml", "--variant", "robust", "--seed", "5")
 
@@ -58,22 +58,6 @@ def test_forwarding_the_mpc_commands_is_the_cli_run(case3_ref):
     assert r.trajectory_hash == case3_ref["trajectory_hash"]
     assert without_timing(r.summary, drop={"notes"}) == without_timing(case3_ref, drop={"notes"})
     assert any("ticks flown on set_commands" in n for n in r.summary["notes"])
-
-
-def fly_into_the_triangle(sim, sc, ticks=80):
-    """A hand-written PD on the leader's position command, towards the inside of case 1's
-    triangle; returns the lowest FCL clearance of the leader to it at the tick boundaries."""
-    start = np.array(sc.start_positions_m)[:, :2]
-    aim = np.array([12.0, -1.0])  # inside the triangle
-    lowest = np.inf
-    while sim.tick < ticks:
-        s = sim.state()
-        u = start.copy()
-        u[0] = s.position[0, :2] + 0.8 * (aim - s.position[0, :2]) - 0.3 * s.velocity[0, :2]
-        sim.set_commands(u)
-        sim.step()
-        lowest = min(lowest, sim.clearances()["vehicle_obstacle_m"][0, 0])
-    return lowest
 
 
 def test_a_user_controller_that_flies_into_an_obstacle_is_reported_by_fcl(tmp_path):
