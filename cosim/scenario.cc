@@ -380,6 +380,7 @@ void Loader::parse(YAML::Node doc, const LoadOptions& opt) {
   read_physics(root);
   read_vehicles(root);
   read_controller(root);
+  check_accel_clamp(root);
   read_timing(root);
   read_obstacles(root);
   read_groups(root);

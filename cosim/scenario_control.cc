@@ -125,6 +125,30 @@ void read_switch(Reader& parent, const char* key, bool* enabled, Options options
 }
 }  // namespace
 
+// The plan's |a| bound is what the autopilot is asked to deliver (controller.md §2 (6)): above a
+// vehicle's own clamp the model promises accelerations the autopilot cuts off, and the robust
+// margins no longer bound the error. Unset, it is the smallest clamp of the fleet (the
+// autopilot's default 6 m/s^2); set above a vehicle's clamp, it is refused.
+void Loader::check_accel_clamp(Reader& root) {
+  auto& a_max = sc.controller.limits.a_max_mps2;
+  const bool given = root.has("controller") && root.child("controller").has("limits") &&
+                     root.child("controller").child("limits").has("a_max_mps2");
+  if (!given) {
+    if (!sc.vehicles.empty()) {
+      a_max = sc.vehicles.front().autopilot.max_accel_mps2;
+      for (const auto& v : sc.vehicles) a_max = std::min(a_max, v.autopilot.max_accel_mps2);
+    }
+    return;
+  }
+  for (const auto& v : sc.vehicles) {
+    if (a_max <= v.autopilot.max_accel_mps2) continue;
+    root.child("controller").child("limits").child("a_max_mps2")
+        .fail("exceeds vehicle '" + v.name + "''s autopilot.max_accel_mps2 (" +
+              fmt(v.autopilot.max_accel_mps2) +
+              " m/s^2): raise the autopilot's clamp or lower the plan's bound");
+  }
+}
+
 void Loader::read_controller(Reader& root) {
   auto& c = sc.controller;
   const int d = sc.dims;

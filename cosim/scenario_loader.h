@@ -85,6 +85,7 @@ struct Loader {
   // The controller section fills the controller's own configuration (controller_config.h): its
   // defaults are the schema's defaults.
   void read_controller(Reader& root);
+  void check_accel_clamp(Reader& root);  // controller.limits.a_max_mps2 vs the autopilots
   void read_physics(Reader& root);
   void read_aero(Reader aero);              // physics.aero
   void read_turbulence(Reader turbulence);  // disturbances.wind.turbulence

@@ -229,6 +229,42 @@ TEST(ScenarioValidation, MalformedValues) {
   }
 }
 
+TEST(ScenarioValidation, PlanAccelerationAboveTheAutopilotClampIsRefused) {
+  // The plan's |a| bound is what the autopilot must deliver: above its clamp the model (and the
+  // robust margins) promise what the vehicle cuts off.
+  fs::path d = temp_dir("accel_clamp");
+  {
+    std::string e = load_error(write(
+        d, replace(base_yaml(), "  horizon: 3", "  horizon: 3\n  limits: {a_max_mps2: 8}"),
+        "a.yaml"));
+    EXPECT_NE(e.find("a.yaml: controller.limits.a_max_mps2: exceeds vehicle 'leader''s "
+                     "autopilot.max_accel_mps2 (6 m/s^2)"),
+              std::string::npos)
+        << e;
+    EXPECT_NE(e.find("got 8"), std::string::npos) << e;
+  }
+  {
+    // unset, the bound is the fleet's smallest clamp
+    Scenario s = load_scenario(write(d,
+                                     replace(base_yaml(), "{name: wing, position_m: [0, -1]}",
+                                             "{name: wing, position_m: [0, -1], autopilot: "
+                                             "{max_accel_mps2: 4}}"),
+                                     "b.yaml"));
+    EXPECT_DOUBLE_EQ(s.controller.limits.a_max_mps2, 4.0);
+    EXPECT_DOUBLE_EQ(load_scenario(write(d, base_yaml(), "b2.yaml")).controller.limits.a_max_mps2,
+                     6.0);
+  }
+  {
+    // raising both together is accepted
+    std::string e = load_error(write(
+        d,
+        replace(replace(base_yaml(), "  horizon: 3", "  horizon: 3\n  limits: {a_max_mps2: 8}"),
+                "vehicles:\n", "vehicle_defaults: {autopilot: {max_accel_mps2: 9}}\nvehicles:\n"),
+        "c.yaml"));
+    EXPECT_EQ(e, "");
+  }
+}
+
 TEST(ScenarioValidation, UnknownKeysAreErrors) {
   fs::path d = temp_dir("unknown");
   std::string e =
