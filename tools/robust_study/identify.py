@@ -25,7 +25,7 @@ def zoh(kp, kd, h):
     return E[:2, :2], E[:2, 2], Ac
 
 
-def load(run):
+def load(run, tick=0.1):
     traj = defaultdict(dict)   # vehicle -> time key (ms) -> (p[2], v[2])
     with open(os.path.join(run, 'trajectory.csv')) as f:
         for r in csv.DictReader(f):
@@ -51,13 +51,13 @@ def load(run):
             for line in f:
                 e = json.loads(line)
                 if e.get('kind') == 'fallback' and 'vehicle' in e:
-                    fallback[e['vehicle']].add(int(round(e['time_s'] / 0.1)))
+                    fallback[e['vehicle']].add(int(round(e['time_s'] / tick)))
     fallback = {v: fallback.get(n, set()) for v, n in names.items()}
     return traj, cmds, kicks, fallback
 
 
 def residuals(run, kp=4.0, kd=3.0, tick=0.1):
-    traj, cmds, kicks, fallback = load(run)
+    traj, cmds, kicks, fallback = load(run, tick)
     out = {}
     for veh in sorted(cmds):
         ticks = sorted(cmds[veh])
