@@ -26,6 +26,26 @@
 # controller is admissible, but only up to w̄ ≈ 0.02 m with that residual box (0.03 m is refused),
 # no stronger than the level here; measured once, seed 1, w̄ = 0.01 m: clean, target at 5.75 s.
 # Not adopted: it changes the case's layout and buys no larger disturbance.)
+# Cost-to-go weight 1 (below), chosen here for issue 10's 15 % target-time criterion (first pass,
+# undisturbed: 4.69 s, so <= 5.39 s). With the default weight (2 q v_max T = 15 at N = 5, 0.3 s
+# steps) the leader reached its target at 5.812 s median / 5.825 s max over seeds 1-200 (+24 %):
+# the cost-to-go's graph has only the inflated cubes' corners as nodes, so its path goes round
+# cube1's side (y = +3.9 m) instead of over it, and the leader slows near x = 15 where the target
+# comes into view past cube2. Measured 2026-12-17 (`skein sweep scenarios/case6.yaml --seeds 1..20
+# --grid controller.cost_to_go.weight=...`, the file otherwise as committed): weight 0.5 / 1 /
+# 1.5 / 2 / 3 / 4 / 8 / 15 -> median / max 5.360/5.367, 5.365/5.373, 5.370/5.375, 5.373/5.815,
+# 5.380/5.825, 5.815/5.825, 5.333/5.808, 5.810/5.822 s, all clean; over seeds 1-200
+# (`--set controller.cost_to_go.weight=1 --seeds 1..200`): 0 collisions, 0 infeasible, 0 missed,
+# 5.365 / 5.375 s (+14.4 % / +14.6 %), min clearance 0.309 m (was 0.251 m); seeds 201-600 the
+# same (0 / 0 / 0, 5.365 / 5.375 s); weight 0.75 5.362 / 5.373 s and 1.25 5.367 / 5.817 s (one
+# seed back in the slow mode) on seeds 1-200, all clean. The margin to 5.39 s is small (15 ms).
+# Tried and not adopted (seeds 1-20 unless said): hold_radius_m 0.5 / 0.75 / 1.5 with weights
+# 0.5-3: 4-5 of 20 infeasible at 0.5, 5.55-5.58 s at 0.75, 5.76-5.99 s at 1.5; horizon 4 (every
+# seed infeasible), 6, 7 (5.83-5.87 s); q_target 0.25 / 0.5 (6.1-6.3 s; 0.5 every seed
+# infeasible), q_target 2 / 4 (5.14-5.23 s but 1-4 of 20 infeasible at 2); r 0.02 with weight 4:
+# 5.085 / 5.093 s, clean on seeds 1-200, but its neighbours are not (r 0.015 with weight 5 or 6:
+# 4 of 20 infeasible; r 0.01 with weight 4: 13 of 20; r 0.05 with weight 1: 4 of 20, wingman2 at
+# 4.1 s against cube2), so the paper's weights are kept.
 name: case6
 description: 3D formation flight (V of three) past cubes to (20, 0, 3.5)
 dims: 3
@@ -57,6 +77,7 @@ controller:
   # 0 collisions, 0 infeasible solves, min clearance 0.27 m (before the hover ingredient, on gave
   # 1 collision + 35 infeasible solves)
   inter_sample: true
+  cost_to_go: {weight: 1}   # per metre of path beyond the horizon (header: measured)
   solver: {node_limit: 2000}
 
 obstacles:
