@@ -49,7 +49,7 @@
 # lets it carry more speed; 0.75 m is the largest the 2 m line spacing holds (d_safe + 2b = 2 m;
 # `skein check --set controller.terminal.hold_radius_m=0.76` refuses it: 2.02 m). No margin is
 # lowered: the box is where the vehicle stays under W, and it must clear the obstacles (+ r_v)
-# and the neighbours' boxes (+ d_safe) as before. Measured 2026-12-17 (`skein sweep
+# and the neighbours' boxes (+ d_safe) as before. Measured 2026-12-16 (`skein sweep
 # scenarios/case4.yaml --variants with_constraint --seeds 1..200 --grid
 # controller.terminal.hold_radius_m=0.73,0.74,0.75`, q_formation 1): b 0.73 m clean, 4.825 /
 # 4.883 s; 0.74 m 69 of 200 infeasible; 0.75 m 4.788 / 4.815 s but 1 of 200 infeasible (seed

@@ -31,7 +31,7 @@
 # steps) the leader reached its target at 5.812 s median / 5.825 s max over seeds 1-200 (+24 %):
 # the cost-to-go's graph has only the inflated cubes' corners as nodes, so its path goes round
 # cube1's side (y = +3.9 m) instead of over it, and the leader slows near x = 15 where the target
-# comes into view past cube2. Measured 2026-12-17 (`skein sweep scenarios/case6.yaml --seeds 1..20
+# comes into view past cube2. Measured 2026-12-16 (`skein sweep scenarios/case6.yaml --seeds 1..20
 # --grid controller.cost_to_go.weight=...`, the file otherwise as committed): weight 0.5 / 1 /
 # 1.5 / 2 / 3 / 4 / 8 / 15 -> median / max 5.360/5.367, 5.365/5.373, 5.370/5.375, 5.373/5.815,
 # 5.380/5.825, 5.815/5.825, 5.333/5.808, 5.810/5.822 s, all clean; over seeds 1-200
