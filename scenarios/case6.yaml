@@ -7,7 +7,8 @@
 #   - obstacles: two 2 m cubes at (7, 0, 2) and (13, -1, 3.5) (one on the path at start height,
 #     one on the climbing path), a 1 m x 6 m x 1 m bar at (10, 0, 0.5) near the ground;
 #   - workspace z in [0.5, 6]; sigma = (1, 2, 3); duration 14 s; tolerance 0.5 m, deadline 13 s;
-#   - vehicle margin 0.3 m instead of 0.1 m (below), inter-sample off (on gave collisions, 3D).
+#   - vehicle margin 0.3 m instead of 0.1 m (below); inter-sample on with N = 5 (below: before
+#     the hover ingredient it gave collisions in 3D, with it the wingmen no longer cut cube2).
 # Disturbances: position kicks |w|inf <= 0.01 m on x, y and z every 3 ticks from t = 0.1 s, the
 # sequence drawn from the seed (`--seed N` varies it; docs/results.md sweeps seeds 1-200).
 # Controller: the paper's nominal MPC with the hover terminal ingredient (the default box b = 1 m),
