@@ -15,7 +15,8 @@
 #     kick lands 0 or 1 tick before an update: W = the hull of both (kick_lag_ticks: 1);
 #   - w_bar = 0.15 m, NOT the paper's 1 m (docs/robust_design.md §2.3: with the kick's velocity
 #     part no terminal set exists at 1 m for any feedback; `skein check --set
-#     controller.robust.w_bar_m=1 --set disturbances.kicks.bound_m=1` says so). W also contains
+#     controller.robust.w_bar_m=1 --set disturbances.kicks.bound_m=1` says so; the layout that
+#     admits 1 m is scenarios/case3_w1m.yaml: 0.6 s steps, a_max 10). W also contains
 #     the physics residual of the controller's model, identified with `skein identify` and
 #     tools/robust_study/identify.py on kicked runs of this file (max 0.063 m, 0.177 m/s over
 #     seeds 1-20): the box 0.09 m, 0.31 m/s. With that residual the largest w_bar that still has a
