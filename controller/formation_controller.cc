@@ -524,12 +524,17 @@ void FormationControllerImpl::check_hover_guarantee(const std::vector<VehicleMea
     if (tree.leader == i && tree.target_m.size() == d) {
       for (const auto& o : obstacles) {
         if (!o.present || !o.known_in_advance) continue;
-        if (box_clear(i, tree.target_m, o) < -1e-9)
+        // One face at a time, as the avoidance rows (25) hold it: near a sharp corner a target
+        // can be metres from the obstacle and still on no face's far side by b + r_v.
+        const double clear = box_clear(i, tree.target_m, o);
+        if (clear < -1e-9)
           throw_invalid(
               field, w_text(),
-              "the target of " + who + " is within b + r_v = " +
+              "the target of " + who + " is not b + r_v = " +
                   num_text(b[static_cast<size_t>(i)] + vehicles[static_cast<size_t>(i)].radius_m) +
-                  " m of obstacle '" + o.name + "': it can never hover there");
+                  " m beyond any single face of obstacle '" + o.name + "' (the best face leaves " +
+                  num_text(-clear) + " m short; the avoidance rows hold one face at a time): it " +
+                  "can never hover there");
       }
     }
   }
