@@ -56,6 +56,10 @@ struct ControllerConfig {
                               // loader's; messages, `skein check`, summary.json). Empty: "w̄"
   bool popup_constraint = true;  // spatial horizon (27) for pop-up obstacles; Case 4 switches it
   int popup_polygon_sides = 8;   // inscribed regular polygon for ‖p_1 − p_0‖₂ ≤ H*; ≥ 3
+  // Beyond the paper: every obstacle also gets its axis-aligned supporting halfspaces as faces
+  // (obstacle_from_polytope's bevel_faces): sound separating rows that cut the spike a sharp corner
+  // makes when faces are inflated one at a time (docs/mpc.md "Bevel faces").
+  bool bevel_faces = false;
   bool inter_sample = false;     // p_t and p_{t+1} on the same face, and neighbours' axis-side
                                  // held at both ends of each step (beyond the paper)
   // Plans over a radio (plan_mailbox.h; only with a PlanChannel): a neighbour's plan older than

@@ -1,6 +1,8 @@
 #include "controller/obstacle.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -10,9 +12,34 @@
 
 namespace skein::controller {
 
+namespace {
+
+// The axis-aligned supporting halfspaces the face list lacks (obstacle.h, bevel_faces).
+void add_bevel_faces(ObstacleSpec& o, const std::vector<Eigen::VectorXd>& vertices) {
+  const int d = static_cast<int>(o.A.cols());
+  if (vertices.empty()) return;
+  for (int k = 0; k < d; ++k) {
+    for (const double sign : {1.0, -1.0}) {
+      Eigen::VectorXd e = Eigen::VectorXd::Zero(d);
+      e(k) = sign;
+      bool have = false;
+      for (int r = 0; r < o.A.rows() && !have; ++r) have = o.A.row(r).dot(e) > 1.0 - 1e-9;
+      if (have) continue;
+      double h = -std::numeric_limits<double>::infinity();
+      for (const auto& v : vertices) h = std::max(h, e.dot(v));
+      o.A.conservativeResize(o.A.rows() + 1, Eigen::NoChange);
+      o.b.conservativeResize(o.b.size() + 1);
+      o.A.row(o.A.rows() - 1) = e.transpose();
+      o.b(o.b.size() - 1) = h;
+    }
+  }
+}
+
+}  // namespace
+
 ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPolytope& shape,
                                     int dims, bool known_in_advance, double altitude_m,
-                                    double band_half_height_m) {
+                                    double band_half_height_m, bool bevel_faces) {
   const std::string where = "obstacle_from_polytope('" + name + "')";
   if (dims != 2 && dims != 3) throw_invalid(where + ".dims", dims, "must be 2 or 3");
   ObstacleSpec o;
@@ -21,6 +48,11 @@ ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPoly
   if (dims == 3) {
     o.A = shape.A();
     o.b = shape.b();
+    if (bevel_faces) {
+      std::vector<Eigen::VectorXd> v;
+      for (const auto& p : shape.vertices()) v.emplace_back(p);
+      add_bevel_faces(o, v);
+    }
     return o;
   }
   if (!std::isfinite(altitude_m))
@@ -40,6 +72,11 @@ ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPoly
   }
   o.A = f->A;
   o.b = f->b;
+  if (bevel_faces) {
+    std::vector<Eigen::VectorXd> v;
+    for (const auto& p : f->vertices_xy_m) v.emplace_back(p);
+    add_bevel_faces(o, v);
+  }
   return o;
 }
 

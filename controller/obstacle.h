@@ -30,9 +30,16 @@ struct ObstacleSpec {
 // shape; for a vertical prism that reaches the band it is exactly faces_xy() (bit for bit).
 // band_half_height_m = 0 is the plain cut at altitude_m. Throws std::invalid_argument naming the
 // obstacle for dims not 2 or 3, non-finite altitude_m or a negative/non-finite band.
+// bevel_faces (beyond the paper): append, for each axis direction ±e_k with no face of that
+// normal, the supporting halfspace e_k'p ≤ max over the shape's (footprint's) vertices — each a
+// valid separating halfspace, so avoidance rows stay sound. Avoidance holds one face at a time
+// with a per-face inflation (r_v, or r_v + b‖a‖₁ for a hover box, robust_design.md §1.3): near a
+// sharp corner the region no single face clears then reaches far along the corner's bisector;
+// with the bevels it is, in 2D, exactly the obstacle ⊕ the box (tighter in 3D). Boxes already
+// have these faces: nothing is added.
 ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPolytope& shape,
                                     int dims, bool known_in_advance = true, double altitude_m = 0.0,
-                                    double band_half_height_m = 0.0);
+                                    double band_half_height_m = 0.0, bool bevel_faces = false);
 
 // An obstacle in the controller's dims ({p : A p ≤ b}, unit rows); `present` false when the
 // obstacle is outside the planar altitude band (ObstacleSpec::present).

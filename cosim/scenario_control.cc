@@ -262,6 +262,7 @@ void Loader::read_controller(Reader& root) {
         p.get_int("polygon_sides", c.popup_polygon_sides, detail::int_in_range(3, 64)));
   });
   c.inter_sample = r.get_bool("inter_sample", c.inter_sample);
+  c.bevel_faces = r.get_bool("bevel_faces", c.bevel_faces);
   c.stale_plan_margin = r.get_bool("stale_plan_margin", c.stale_plan_margin);
   // the obstacle-aware cost-to-go beyond the horizon (robust_design.md §3)
   read_switch(r, "cost_to_go", &c.cost_to_go, [&](Reader& g) {

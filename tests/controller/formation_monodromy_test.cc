@@ -254,9 +254,10 @@ TEST(FormationMonodromyBlocks, ScalesToAThousandVehicles) {
   EXPECT_EQ(r.eigenvalues.size(), 9000);
   EXPECT_TRUE(r.converged);
   EXPECT_TRUE(r.stable);
+  // printed, not asserted: a wall-clock bound fails on a loaded machine or under a sanitizer
+  // (53 s under ASan at load 6); the figure belongs to the benchmarks (docs/benchmarks.md)
   std::cout << "  1000 vehicles, L = 100: " << r.solutions.size() << " distinct blocks, " << s
             << " s, rho = " << r.spectral_radius << "\n";
-  EXPECT_LT(s, 10.0);
 }
 
 TEST(FormationMonodromyBlocks, BadInputIsRejectedLikeTheDensePath) {

@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "tests/controller/scripted_harness.h"
 
@@ -35,6 +37,53 @@ std::string refusal(const ObstacleSpec& s, int dims) {
     return e.what();
   }
   return "";
+}
+
+// Bevel faces: the axis-aligned supporting halfspaces a shape lacks, nothing for a box; each
+// valid (every vertex inside, one on it); and they cut the spike a sharp corner makes when the
+// faces are inflated one at a time (robust_design.md §1.3: a hover box b costs b‖a‖₁ per face).
+TEST(Obstacle, BevelFacesAreSupportingHalfspacesAndCutTheCornerSpike) {
+  // a box: it has all four axis faces already
+  const auto box = ConvexPolytope::prism({{0, 0}, {2, 0}, {2, 1}, {0, 1}}, 0, 3);
+  const ObstacleSpec sb = obstacle_from_polytope("box", box, 2, true, 1.0, 0.2, true);
+  EXPECT_TRUE(same_bits(sb.A, box.faces_xy().A));
+  // a thin wedge whose 20-degree tip at the origin points to -x
+  const double half = 10.0 * M_PI / 180.0;
+  const std::vector<Eigen::Vector2d> wedge = {
+      {0, 0}, {6 * std::cos(half), -6 * std::sin(half)}, {6 * std::cos(half), 6 * std::sin(half)}};
+  const auto W = ConvexPolytope::prism(wedge, 0, 3);
+  const ObstacleSpec plain = obstacle_from_polytope("wedge", W, 2, true, 1.0, 0.2);
+  const ObstacleSpec bev = obstacle_from_polytope("wedge", W, 2, true, 1.0, 0.2, true);
+  ASSERT_EQ(plain.A.rows(), 3);
+  ASSERT_EQ(bev.A.rows(), 3 + 3);  // -x, +y, -y (the +x face exists)
+  for (int r = 3; r < bev.A.rows(); ++r) {
+    EXPECT_NEAR(bev.A.row(r).norm(), 1.0, 0.0);
+    double worst = -1e9;
+    for (const auto& v : wedge) worst = std::max(worst, bev.A.row(r).dot(v) - bev.b(r));
+    EXPECT_NEAR(worst, 0.0, 1e-9) << "row " << r << " is not a supporting halfspace";
+  }
+  EXPECT_NO_THROW(to_controller_obstacle(bev, 2, 1.0, 0));
+  // a point 2.5 m in front of the tip, with a hover box b = 1.5 m and r_v = 0.2 m: no face of the
+  // wedge clears it by r_v + b‖a‖₁ (the spike), the -x bevel does (2.5 >= 1.7)
+  const double b_box = 1.5, r_v = 0.2;
+  const Eigen::Vector2d q(-2.5, 0.0);
+  auto best_clearance = [&](const ObstacleSpec& o) {
+    double best = -1e9;
+    for (int r = 0; r < o.A.rows(); ++r)
+      best = std::max(best, o.A.row(r).dot(q) - o.b(r) - r_v - b_box * o.A.row(r).lpNorm<1>());
+    return best;
+  };
+  EXPECT_LT(best_clearance(plain), 0.0);
+  EXPECT_NEAR(best_clearance(bev), 2.5 - r_v - b_box, 1e-9);
+  // 3D: the skewed octahedron gets the axis faces it lacks, each supporting
+  const auto oct = skewed_octahedron();
+  const ObstacleSpec s3 = obstacle_from_polytope("oct", oct, 3, true, 0.0, 0.0, true);
+  EXPECT_GT(s3.A.rows(), oct.A().rows());
+  for (int r = static_cast<int>(oct.A().rows()); r < s3.A.rows(); ++r) {
+    double worst = -1e9;
+    for (const auto& v : oct.vertices()) worst = std::max(worst, s3.A.row(r).dot(v) - s3.b(r));
+    EXPECT_NEAR(worst, 0.0, 1e-9);
+  }
 }
 
 TEST(Obstacle, PrismIsFacesXYBitForBitWithOrWithoutABand) {

@@ -338,10 +338,14 @@ TEST(LostResults, SigtermOnTheCliWritesTheSummary) {
   y.replace(y.find("duration_s: 2"), 13, "duration_s: 3600");
   const fs::path f = write(d, y);
   const fs::path out = d / "out";
+  // SIGTERM once the run has begun (its handler is installed before the output files are
+  // opened): a fixed sleep raced the start-up of a sanitizer build on a loaded machine (exit 143)
   const std::string cmd =
       "'" + std::string(SKEIN_EXECUTABLE) + "' run '" + f.string() +
       "' --no-render --quiet --out '" + out.string() +
-      "' > /dev/null 2>&1 & pid=$!; sleep 1; kill -TERM $pid; wait $pid; echo $?";
+      "' > /dev/null 2>&1 & pid=$!; for i in $(seq 1200); do [ -e '" + out.string() +
+      "/trajectory.csv' ] && break; sleep 0.05; done; sleep 0.2; kill -TERM $pid; wait $pid; "
+      "echo $?";
   const Cli r = skein::test::run_shell(cmd);
   EXPECT_EQ(std::atoi(r.out.c_str()), 130) << r.out;
   const auto j = read_summary(out);

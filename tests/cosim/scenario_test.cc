@@ -114,10 +114,16 @@ TEST(ScenarioFiles, PaperSetupIsWhatTheFilesSay) {
     EXPECT_DOUBLE_EQ(s.controller.d_safe_m, 0.5);
     EXPECT_DOUBLE_EQ(s.controller.d_com_m, 10.0);
     EXPECT_TRUE(s.controller.Q_target.isApprox(Eigen::MatrixXd::Identity(s.dims, s.dims)));
-    EXPECT_TRUE(s.controller.Q_formation.isApprox(Eigen::MatrixXd::Identity(s.dims, s.dims)));
+    // case 4's main variant: q_formation 0.25 for issue 10's target time (its header says why);
+    // its without_constraint variant keeps the paper's I (below)
+    const double q_l = c == 4 ? 0.25 : 1.0;
+    EXPECT_TRUE(
+        s.controller.Q_formation.isApprox(q_l * Eigen::MatrixXd::Identity(s.dims, s.dims)));
     EXPECT_TRUE(s.controller.R.isApprox(0.1 * Eigen::MatrixXd::Identity(s.dims, s.dims)));
     EXPECT_EQ(s.steps_per_tick, 40);  // 400 Hz physics
   }
+  Scenario c4 = load_scenario(kRepo / "scenarios/case4.yaml", variant("without_constraint"));
+  EXPECT_TRUE(c4.controller.Q_formation.isApprox(Eigen::MatrixXd::Identity(2, 2)));
   Scenario c5 = load_scenario(kRepo / "scenarios/case5.yaml", variant("multiplexed"));
   EXPECT_EQ(c5.controller.update_sequence.text(), "1,2,1,3");
   EXPECT_EQ(c5.controller.update_sequence.text(c5.vehicle_names()).substr(0, 7), "leader,");
