@@ -96,6 +96,29 @@ VehicleMpcInput FormationControllerImpl::make_input(
     for (int k = 0; k < static_cast<int>(vehicles.size()); ++k)
       if (engaged_child(k) && std::find(nb.begin(), nb.end(), k) == nb.end()) nb.push_back(k);
   }
+  if (hover && cfg.robust) {
+    // A5 (robust_design.md §1.6): the guarantee needs avoidance sets that are symmetric and
+    // persistent, and "the two closest visible" is neither: an obstacle between two vehicles
+    // hides them from each other (measured with random prisms in case 2: two wingmen each
+    // planning without the other, the shifted candidate 1.1 m inside the pair's bound, then a
+    // collision). So every vehicle whose plan or box could come within d_safe of this one's is
+    // avoided: each plan stays within `travel` of its vehicle for the horizon (and the update
+    // gap), its actual position within its margin and box; beyond that no pair row can bind.
+    double span_s = 0.0;
+    for (int64_t s : steps) span_s += static_cast<double>(s) * cfg.tick_s;
+    const double sq = std::sqrt(static_cast<double>(d));
+    const double gap_s = steps.empty() ? 0.0 : static_cast<double>(steps.front()) * cfg.tick_s;
+    const double travel =
+        (cfg.limits.v_max_mps + cfg.limits.a_max_mps2 * span_s) * (span_s + gap_s) * sq;
+    double box = b_own;
+    for (const Plan& q : snapshot) box = std::max(box, q.hold_box_m);
+    const double reach_pair = cfg.d_safe_m + 2.0 * (travel + (ing.inf_margin.back() + box) * sq);
+    for (int k = 0; k < static_cast<int>(vehicles.size()); ++k) {
+      if (k == i || lost[static_cast<size_t>(k)]) continue;
+      if (std::find(nb.begin(), nb.end(), k) != nb.end()) continue;
+      if ((positions[static_cast<size_t>(k)] - p0).norm() <= reach_pair) nb.push_back(k);
+    }
+  }
   neighbour_sets[static_cast<size_t>(i)] = nb;
   for (int j : nb) {
     MpcNeighbour n =

@@ -5,9 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <utility>
 #include <vector>
 
 #include "controller/plan.h"
+#include "tests/controller/scripted_harness.h"
 
 namespace skein::controller {
 namespace {
@@ -65,6 +68,41 @@ TEST(PlansWithinRange, NothingPromisedBeyondTheHorizonIsNeverInRange) {
   EXPECT_FALSE(plans_within_range(pi, {}, pj, {}, 100.0));
   EXPECT_FALSE(plans_within_range(pj, {}, pi, {}, 100.0));
   EXPECT_FALSE(plans_within_range(pi, {}, Plan{}, {}, 100.0));
+}
+
+// A5 (robust_design.md §1.6): with the robust guarantee every vehicle whose plan or box could come
+// within d_safe is avoided, whether or not an obstacle hides it; the nominal controller keeps the
+// paper's "closest visible" (here one) plus the formation links. Two groups: {0, 1} (1 the
+// wingman 3 m below) and {2} alone, 3 m right of 1; 1 and 2 cannot see each other and are not
+// linked, so only the robust controller has them avoid each other.
+TEST(AvoidanceSet, RobustAvoidsAVehicleAnObstacleHidesNominalDoesNot) {
+  using testing::line_group;
+  using testing::LinearFleet;
+  using testing::paper_config;
+  using testing::paper_vehicles;
+  using testing::state2;
+  using testing::vec2;
+  for (const bool robust : {false, true}) {
+    ControllerConfig cfg = paper_config(3);
+    cfg.neighbour_count = 1;
+    cfg.robust = robust;
+    if (robust) cfg.w_bar_m = VectorXd::Constant(2, 0.01);
+    cfg.groups = {line_group("a", {0, 1}, vec2(12, 0), 3.0), line_group("b", {2}, vec2(15, -3), 3.0)};
+    auto veh = paper_vehicles(3);
+    // the segment between the lower-left (vehicle 1) and the lower-right (vehicle 2) is blocked
+    const LineOfSight los = [](const VectorXd& p, const VectorXd& q) {
+      const bool p1 = p(1) < -1.5 && p(0) < q(0) - 1.5, q1 = q(1) < -1.5 && q(0) < p(0) - 1.5;
+      return !((p1 && q(1) < -1.5) || (q1 && p(1) < -1.5));
+    };
+    FormationController c(cfg, veh, {}, los);
+    LinearFleet fleet(veh[0].model, cfg.tick_s, {state2(0, 0), state2(0, -3), state2(3, -3)});
+    for (int64_t k = 0; k < 6; ++k) fleet.step(c, k, {});
+    for (const auto& [i, j] : {std::pair{1, 2}, std::pair{2, 1}}) {
+      const auto& nb = c.neighbours()[static_cast<size_t>(i)];
+      EXPECT_EQ(std::find(nb.begin(), nb.end(), j) != nb.end(), robust)
+          << (robust ? "robust" : "nominal") << ": vehicle " << i << " and " << j;
+    }
+  }
 }
 
 }  // namespace
