@@ -60,8 +60,8 @@ struct ControllerConfig {
   // (obstacle_from_polytope's bevel_faces): sound separating rows that cut the spike a sharp corner
   // makes when faces are inflated one at a time (docs/mpc.md "Bevel faces").
   bool bevel_faces = false;
-  bool inter_sample = false;     // p_t and p_{t+1} on the same face, and neighbours' axis-side
-                                 // held at both ends of each step (beyond the paper)
+  bool inter_sample = false;  // p_t and p_{t+1} on the same face, and neighbours' axis-side
+                              // held at both ends of each step (beyond the paper)
   // Plans over a radio (plan_mailbox.h; only with a PlanChannel): a neighbour's plan older than
   // its latest broadcast is widened by its speed × age (docs/mpc.md "Stale plans"); false: used
   // as received (re-sampled, its own margins), for comparison.

@@ -142,7 +142,9 @@ void Loader::check_accel_clamp(Reader& root) {
   }
   for (const auto& v : sc.vehicles) {
     if (a_max <= v.autopilot.max_accel_mps2) continue;
-    root.child("controller").child("limits").child("a_max_mps2")
+    root.child("controller")
+        .child("limits")
+        .child("a_max_mps2")
         .fail("exceeds vehicle '" + v.name + "''s autopilot.max_accel_mps2 (" +
               fmt(v.autopilot.max_accel_mps2) +
               " m/s^2): raise the autopilot's clamp or lower the plan's bound");

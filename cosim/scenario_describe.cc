@@ -69,8 +69,8 @@ std::string describe(const Scenario& s) {
     << (c.robust ? "robust (W below, eps " + fmt(c.model_uncertainty_eps) + ")"
                  : std::string("nominal"))
     << ", pop-up constraint " << (c.popup_constraint ? "on" : "off") << ", inter-sample "
-    << (c.inter_sample ? "on" : "off") << (c.bevel_faces ? ", bevel faces" : "")
-    << ", node limit " << c.solver.node_limit << "\n"
+    << (c.inter_sample ? "on" : "off") << (c.bevel_faces ? ", bevel faces" : "") << ", node limit "
+    << c.solver.node_limit << "\n"
     << "    tightening feedback " << controller::to_string(c.tightening_feedback)
     << ", terminal: leader set " << (c.leader_terminal_set ? "on" : "off") << ", hold set "
     << (c.terminal_hold_set ? "on" : "off") << " (box "

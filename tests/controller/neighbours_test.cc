@@ -87,7 +87,8 @@ TEST(AvoidanceSet, RobustAvoidsAVehicleAnObstacleHidesNominalDoesNot) {
     cfg.neighbour_count = 1;
     cfg.robust = robust;
     if (robust) cfg.w_bar_m = VectorXd::Constant(2, 0.01);
-    cfg.groups = {line_group("a", {0, 1}, vec2(12, 0), 3.0), line_group("b", {2}, vec2(15, -3), 3.0)};
+    cfg.groups = {line_group("a", {0, 1}, vec2(12, 0), 3.0),
+                  line_group("b", {2}, vec2(15, -3), 3.0)};
     auto veh = paper_vehicles(3);
     // the segment between the lower-left (vehicle 1) and the lower-right (vehicle 2) is blocked
     const LineOfSight los = [](const VectorXd& p, const VectorXd& q) {

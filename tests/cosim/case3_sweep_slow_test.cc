@@ -1,9 +1,10 @@
 // The robust guarantee over a population (issue 10): case 3 on seeds 1-200, Bullet physics, FCL
 // ground truth, the W of the file; and the same for case3_w1m.yaml, case 3 at the paper's
-// w_bar = 1 m in the layout its tightening admits (0.6 s steps, a_max 10, wingman 5.5 m below). Robust: 0 infeasible solves, 0 FCL collisions, both targets
-// reached on every seed. Nominal (the paper's, no hover ingredient): the fraction that collides,
-// loses feasibility or misses a target is reported and must be > 0 (the paper's contrast). The
-// 1000-seed campaigns are commands in docs/results.md. Label "slow" (a few minutes on 2 cores).
+// w_bar = 1 m in the layout its tightening admits (0.6 s steps, a_max 10, wingman 5.5 m below).
+// Robust: 0 infeasible solves, 0 FCL collisions, both targets reached on every seed. Nominal (the
+// paper's, no hover ingredient): the fraction that collides, loses feasibility or misses a target
+// is reported and must be > 0 (the paper's contrast). The 1000-seed campaigns are commands in
+// docs/results.md. Label "slow" (a few minutes on 2 cores).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -51,8 +52,7 @@ TEST(Case3Sweep, RobustCleanOnSeeds1To200NominalIsNot) {
 }
 
 TEST(Case3Sweep, PapersWBarOf1mRobustCleanOnSeeds1To200NominalIsNot) {
-  expect_robust_clean_nominal_not(fs::path(SKEIN_SOURCE_DIR) / "scenarios" / "case3_w1m.yaml",
-                                  200);
+  expect_robust_clean_nominal_not(fs::path(SKEIN_SOURCE_DIR) / "scenarios" / "case3_w1m.yaml", 200);
 }
 
 }  // namespace

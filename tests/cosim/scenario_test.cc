@@ -117,8 +117,7 @@ TEST(ScenarioFiles, PaperSetupIsWhatTheFilesSay) {
     // case 4's main variant: q_formation 0.25 for issue 10's target time (its header says why);
     // its without_constraint variant keeps the paper's I (below)
     const double q_l = c == 4 ? 0.25 : 1.0;
-    EXPECT_TRUE(
-        s.controller.Q_formation.isApprox(q_l * Eigen::MatrixXd::Identity(s.dims, s.dims)));
+    EXPECT_TRUE(s.controller.Q_formation.isApprox(q_l * Eigen::MatrixXd::Identity(s.dims, s.dims)));
     EXPECT_TRUE(s.controller.R.isApprox(0.1 * Eigen::MatrixXd::Identity(s.dims, s.dims)));
     EXPECT_EQ(s.steps_per_tick, 40);  // 400 Hz physics
   }
@@ -240,9 +239,9 @@ TEST(ScenarioValidation, PlanAccelerationAboveTheAutopilotClampIsRefused) {
   // robust margins) promise what the vehicle cuts off.
   fs::path d = temp_dir("accel_clamp");
   {
-    std::string e = load_error(write(
-        d, replace(base_yaml(), "  horizon: 3", "  horizon: 3\n  limits: {a_max_mps2: 8}"),
-        "a.yaml"));
+    std::string e = load_error(
+        write(d, replace(base_yaml(), "  horizon: 3", "  horizon: 3\n  limits: {a_max_mps2: 8}"),
+              "a.yaml"));
     EXPECT_NE(e.find("a.yaml: controller.limits.a_max_mps2: exceeds vehicle 'leader''s "
                      "autopilot.max_accel_mps2 (6 m/s^2)"),
               std::string::npos)
