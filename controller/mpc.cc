@@ -482,8 +482,6 @@ void add_terminal_obstacle_rows(const VehicleMpcInput& in, const Prediction& pr,
   }
 }
 
-// The hover box against a neighbour's box and against its plan points after this vehicle's
-// horizon (RSBK, docs/robust_design.md §1.5).
 // per-axis connectivity (14)/(29)
 void add_connectivity(const Affine& pi, const Affine& pj, double bound, int d, Builder& B, int j,
                       int t) {
@@ -496,6 +494,8 @@ void add_connectivity(const Affine& pi, const Affine& pj, double bound, int d, B
   }
 }
 
+// The hover box against a neighbour's box and against its plan points after this vehicle's
+// horizon (RSBK, docs/robust_design.md §1.5), for avoidance and, once engaged, connectivity.
 void add_terminal_neighbour_rows(const VehicleMpcInput& in, const Prediction& pr,
                                  const MpcNeighbour& nb, Builder& B) {
   if (in.hold_set == nullptr) return;

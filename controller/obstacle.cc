@@ -14,8 +14,10 @@ namespace skein::controller {
 
 namespace {
 
-// The axis-aligned supporting halfspaces the face list lacks (obstacle.h, bevel_faces).
-void add_bevel_faces(ObstacleSpec& o, const std::vector<Eigen::VectorXd>& vertices) {
+// The axis-aligned supporting halfspaces the face list lacks (obstacle.h, bevel_faces); the
+// vertices are the shape's (3D) or its footprint's (2D), fixed-size vectors of the spec's dims.
+template <class Vertices>
+void add_bevel_faces(ObstacleSpec& o, const Vertices& vertices) {
   const int d = static_cast<int>(o.A.cols());
   if (vertices.empty()) return;
   for (int k = 0; k < d; ++k) {
@@ -48,11 +50,7 @@ ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPoly
   if (dims == 3) {
     o.A = shape.A();
     o.b = shape.b();
-    if (bevel_faces) {
-      std::vector<Eigen::VectorXd> v;
-      for (const auto& p : shape.vertices()) v.emplace_back(p);
-      add_bevel_faces(o, v);
-    }
+    if (bevel_faces) add_bevel_faces(o, shape.vertices());
     return o;
   }
   if (!std::isfinite(altitude_m))
@@ -72,11 +70,7 @@ ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPoly
   }
   o.A = f->A;
   o.b = f->b;
-  if (bevel_faces) {
-    std::vector<Eigen::VectorXd> v;
-    for (const auto& p : f->vertices_xy_m) v.emplace_back(p);
-    add_bevel_faces(o, v);
-  }
+  if (bevel_faces) add_bevel_faces(o, f->vertices_xy_m);
   return o;
 }
 

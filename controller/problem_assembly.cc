@@ -20,6 +20,8 @@ VehicleMpcInput FormationControllerImpl::make_input(
   const bool leader = tree.leader == i;
   // prediction steps: the gaps to i's next updates (controller.md §1)
   std::vector<int64_t> steps = schedule.step_ticks(i, tick, N, cfg.scheme);
+  double horizon_s = 0.0;
+  for (int64_t s : steps) horizon_s += static_cast<double>(s) * cfg.tick_s;
   const int Li = cfg.scheme == Scheme::multiplexed ? static_cast<int>(schedule.gaps(i).size()) : 1;
   std::vector<int64_t> period = schedule.step_ticks(i, tick, std::max(Li, 1), cfg.scheme);
   const Ingredients& ing = ingredients(i, leader, period, tree.target_m);
@@ -104,12 +106,10 @@ VehicleMpcInput FormationControllerImpl::make_input(
     // collision). So every vehicle whose plan or box could come within d_safe of this one's is
     // avoided: each plan stays within `travel` of its vehicle for the horizon (and the update
     // gap), its actual position within its margin and box; beyond that no pair row can bind.
-    double span_s = 0.0;
-    for (int64_t s : steps) span_s += static_cast<double>(s) * cfg.tick_s;
     const double sq = std::sqrt(static_cast<double>(d));
     const double gap_s = steps.empty() ? 0.0 : static_cast<double>(steps.front()) * cfg.tick_s;
     const double travel =
-        (cfg.limits.v_max_mps + cfg.limits.a_max_mps2 * span_s) * (span_s + gap_s) * sq;
+        (cfg.limits.v_max_mps + cfg.limits.a_max_mps2 * horizon_s) * (horizon_s + gap_s) * sq;
     double box = b_own;
     for (const Plan& q : snapshot) box = std::max(box, q.hold_box_m);
     const double reach_pair = cfg.d_safe_m + 2.0 * (travel + (ing.inf_margin.back() + box) * sq);
@@ -137,8 +137,6 @@ VehicleMpcInput FormationControllerImpl::make_input(
     in.neighbours.push_back(std::move(n));
   }
   // obstacles (25), only those reachable within the horizon; pop-ups once detected (27)
-  double horizon_s = 0.0;
-  for (int64_t s : steps) horizon_s += static_cast<double>(s) * cfg.tick_s;
   const double speed = std::max(cfg.limits.v_max_mps, in.x0.tail(d).cwiseAbs().maxCoeff()) +
                        cfg.limits.a_max_mps2 * horizon_s;
   // (the hover box's rows need every obstacle within reach + b of the terminal point: a
