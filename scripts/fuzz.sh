@@ -30,7 +30,7 @@ if [ "${SKEIN_FUZZ_NO_BUILD:-0}" != "1" ]; then
   # bare machine has neither; scripts/setup.sh leaves them out since only fuzzing needs them)
   missing=()
   for p in clang libclang-rt-14-dev; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+    [[ $(dpkg-query -W -f='${Status}' "$p" 2>/dev/null) == "install ok installed" ]] || missing+=("$p")
   done
   if [ ${#missing[@]} -gt 0 ]; then
     echo "[fuzz] installing ${missing[*]}"

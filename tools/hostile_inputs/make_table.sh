@@ -30,7 +30,10 @@ MEM_LIMIT_KB=$((4 * 1024 * 1024))
 # An ASan build reserves terabytes of shadow address space at start-up, which `ulimit -v` refuses
 # on some kernels (CI: "AddressSanitizer failed to allocate 0xdfff0001000 bytes"). There the same
 # 4 GiB cap is ASan's own resident-memory limit instead of an address-space limit.
-if ldd "$BIN_ABS" 2>/dev/null | grep -q 'libasan'; then
+# (ldd's output is captured first: under pipefail, `ldd | grep -q` fails whenever grep exits at the
+# first match while ldd is still writing, ldd dies of SIGPIPE, and the ASan build got the ulimit.)
+ldd_out=$(ldd "$BIN_ABS" 2>/dev/null || true)
+if [[ $ldd_out == *libasan* ]]; then
   MEM_LIMIT_KB=unlimited
   export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}hard_rss_limit_mb=4096"
 fi
