@@ -197,51 +197,82 @@ CostToGoGraph CostToGoGraph::build(int dims, const Eigen::VectorXd& target,
   const int V = static_cast<int>(pts.size());
   g.nodes_.resize(V);
   for (int i = 0; i < V; ++i) {
-    CostToGoNode& node = g.nodes_[i];
-    node.p = pts[i];
-    node.dist_m = kInf;
-    node.next = -1;
-    node.clear_faces.resize(obstacles.size());
-    for (size_t k = 0; k < obstacles.size(); ++k) {
-      const CostToGoObstacle& o = obstacles[k];
-      for (Eigen::Index f = 0; f < o.A.rows(); ++f)
-        if (o.A.row(f).dot(pts[i]) >= o.b[f] - kCostToGoTolM)
-          node.clear_faces[k].push_back(static_cast<int>(f));
-    }
+    g.nodes_[i].p = pts[i];
+    g.set_clear_faces(g.nodes_[i]);
   }
 
   // Edges (symmetric): V²/2 clipping tests; the lengths with them.
-  std::vector<double> len(static_cast<size_t>(V) * V, kInf);
+  g.len_.assign(static_cast<size_t>(V) * V, kInf);
   for (int i = 0; i < V; ++i)
     for (int j = i + 1; j < V; ++j)
       if (g.visible_unchecked(pts[i].data(), pts[j].data()))
-        len[static_cast<size_t>(i) * V + j] = len[static_cast<size_t>(j) * V + i] =
+        g.len_[static_cast<size_t>(i) * V + j] = g.len_[static_cast<size_t>(j) * V + i] =
             (pts[i] - pts[j]).norm();
+  g.shortest_paths();
+  return g;
+}
 
-  // Dijkstra from the target, dense O(V²) (the graph is dense): settle the unsettled node of least
-  // distance, lowest index on ties, and relax with a strict < so the first settled predecessor
-  // keeps a tie. Deterministic by construction.
+CostToGoGraph CostToGoGraph::with_target(const Eigen::VectorXd& target) const {
+  const std::string fn = "CostToGoGraph::with_target: ";
+  check_point(target, "target");
+  for (size_t i = 0; i < obstacles_.size(); ++i) {
+    const double d = depth(obstacles_[i], target);
+    if (d > kCostToGoTolM)
+      throw_invalid(fn + "target", point_text(target),
+                    "strictly inside " + where_obstacle(i, obstacles_[i].id) + " (by " +
+                        num_text(d) + " m); project it out of the inflated obstacle first");
+  }
+  CostToGoGraph g = *this;
+  const int V = static_cast<int>(g.nodes_.size());
+  g.nodes_[0].p = target;
+  g.set_clear_faces(g.nodes_[0]);
+  for (int j = 1; j < V; ++j) {
+    const Eigen::VectorXd& q = g.nodes_[j].p;
+    g.len_[j] = g.len_[static_cast<size_t>(j) * V] =
+        g.visible_unchecked(target.data(), q.data()) ? (target - q).norm() : kInf;
+  }
+  g.shortest_paths();
+  return g;
+}
+
+void CostToGoGraph::set_clear_faces(CostToGoNode& node) const {
+  node.clear_faces.assign(obstacles_.size(), {});
+  for (size_t k = 0; k < obstacles_.size(); ++k) {
+    const CostToGoObstacle& o = obstacles_[k];
+    for (Eigen::Index f = 0; f < o.A.rows(); ++f)
+      if (o.A.row(f).dot(node.p) >= o.b[f] - kCostToGoTolM)
+        node.clear_faces[k].push_back(static_cast<int>(f));
+  }
+}
+
+// Dijkstra from the target, dense O(V²) (the graph is dense): settle the unsettled node of least
+// distance, lowest index on ties, and relax with a strict < so the first settled predecessor keeps
+// a tie. Deterministic by construction.
+void CostToGoGraph::shortest_paths() {
+  const int V = static_cast<int>(nodes_.size());
+  for (CostToGoNode& n : nodes_) {
+    n.dist_m = kInf;
+    n.next = -1;
+  }
   std::vector<char> settled(V, 0);
-  g.nodes_[0].dist_m = 0.0;
+  nodes_[0].dist_m = 0.0;
   for (int round = 0; round < V; ++round) {
     int u = -1;
     for (int i = 0; i < V; ++i)
-      if (!settled[i] && g.nodes_[i].dist_m < kInf &&
-          (u < 0 || g.nodes_[i].dist_m < g.nodes_[u].dist_m))
+      if (!settled[i] && nodes_[i].dist_m < kInf && (u < 0 || nodes_[i].dist_m < nodes_[u].dist_m))
         u = i;
     if (u < 0) break;  // the rest is unreachable
     settled[u] = 1;
     for (int j = 0; j < V; ++j) {
-      const double l = len[static_cast<size_t>(u) * V + j];
+      const double l = len_[static_cast<size_t>(u) * V + j];
       if (settled[j] || l == kInf) continue;
-      const double d = g.nodes_[u].dist_m + l;
-      if (d < g.nodes_[j].dist_m) {
-        g.nodes_[j].dist_m = d;
-        g.nodes_[j].next = u;
+      const double d = nodes_[u].dist_m + l;
+      if (d < nodes_[j].dist_m) {
+        nodes_[j].dist_m = d;
+        nodes_[j].next = u;
       }
     }
   }
-  return g;
 }
 
 void CostToGoGraph::check_point(const Eigen::VectorXd& p, const char* name) const {

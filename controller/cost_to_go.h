@@ -60,6 +60,13 @@ class CostToGoGraph {
   static CostToGoGraph build(int dims, const Eigen::VectorXd& target,
                              const std::vector<CostToGoObstacle>& obstacles, double push_m = 0.05);
 
+  // The same obstacles and vertex nodes (their edges are kept: they do not depend on the target)
+  // with node 0 moved to `target`, its edges and every node's dist_m / next recomputed: O(V·ΣF +
+  // V²) instead of build()'s O(V²·ΣF). For a target that moves every solve (a wingman's slot).
+  // Equals build(dims, target, obstacles, push_m) node for node. Throws std::invalid_argument as
+  // build() does for a target of the wrong size, non-finite, or strictly inside an obstacle.
+  CostToGoGraph with_target(const Eigen::VectorXd& target) const;
+
   int dims() const { return dims_; }
   const std::vector<CostToGoNode>& nodes() const { return nodes_; }
   const std::vector<CostToGoObstacle>& obstacles() const { return obstacles_; }
@@ -95,12 +102,15 @@ class CostToGoGraph {
   };
 
   void check_point(const Eigen::VectorXd& p, const char* name) const;
+  void set_clear_faces(CostToGoNode& node) const;  // from node.p
+  void shortest_paths();                           // dist_m, next from len_ (Dijkstra)
   bool visible_unchecked(const double* a, const double* b) const;
 
   int dims_ = 2;
   std::vector<CostToGoObstacle> obstacles_;
   std::vector<Faces> faces_;
   std::vector<CostToGoNode> nodes_;
+  std::vector<double> len_;  // V × V edge lengths, +inf where two nodes do not see each other
 };
 
 }  // namespace skein::controller

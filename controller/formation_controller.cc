@@ -200,6 +200,7 @@ void FormationControllerImpl::setup() {
   neighbour_sets.assign(static_cast<size_t>(m), {});
   lost.assign(static_cast<size_t>(m), false);
   connect_engaged.assign(static_cast<size_t>(m), -1);
+  wingman_stalled.assign(static_cast<size_t>(m), 0);
 }
 
 // The direct baseline: a carrot at most v_max·k_d/k_p ahead per axis (the PD loop's steady-state

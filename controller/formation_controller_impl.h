@@ -87,8 +87,11 @@ class FormationControllerImpl {
   // visibility graphs for the cost-to-go, per (vehicle, target, known obstacles, box b)
   std::map<std::tuple<int, std::vector<double>, std::vector<bool>, double>, CostToGoGraph>
       ctg_graphs;
-  // fills in.cost_to_go for leader i (hidden target, hover ingredient on)
-  void add_cost_to_go(int i, const Eigen::VectorXd& target, double horizon_s, VehicleMpcInput& in);
+  // fills in.cost_to_go for vehicle i when `target` is hidden (hover ingredient on): a leader's
+  // target (moving = false: one graph per target, cached), or a wingman's slot (moving = true:
+  // the graph cached without a target and moved to the slot at each solve, with_target)
+  void add_cost_to_go(int i, const Eigen::VectorXd& target, bool moving, double horizon_s,
+                      VehicleMpcInput& in);
 
   bool started = false;
   std::vector<Plan> plans;
@@ -103,6 +106,9 @@ class FormationControllerImpl {
   // the parent stays the same, on both sides (robust_design.md A7: a row switched on by a state
   // test alone breaks the recursion)
   std::vector<int> connect_engaged;
+  // per vehicle: a wingman at rest with its slot hidden follows the cost-to-go to its slot until
+  // it sees the slot again (add_cost_to_go)
+  std::vector<char> wingman_stalled;
   std::vector<std::pair<int, std::string>> lost_notes;  // vehicle_lost events for the next tick
   std::map<std::tuple<int, int, std::vector<int64_t>, std::vector<double>>, Ingredients> cache;
 

@@ -69,12 +69,12 @@ enum class DisjunctionKind {
 };
 
 // Obstacle-aware cost-to-go beyond the horizon (Bellingham, Kuwata & How 2003; robust_design.md
-// §3), for a leader with the hover terminal ingredient whose target is hidden: one extra decision
-// τ (the last entry of z, 0 ≤ τ ≤ 1e6), the cost weight·τ (+ 1e-6 τ² to keep the node QP strictly
-// convex), and one disjunction: either c = u_{N−1} sees node n of the visibility graph — c on the
-// outer side of one given face per obstacle that n also clears (inflated like the hover box:
-// a_f'c ≥ b_f + r_v + b‖a_f‖₁), so the segment c–n is clear — with τ ≥ g_k'(c − n) + dist(n) for
-// the 8 directions g_k of an inscribed octagon of the 2-norm in xy (±e_z too in 3D; an
+// §3), for a vehicle with the hover terminal ingredient whose target (a wingman: slot) is hidden:
+// one extra decision τ (the last entry of z, 0 ≤ τ ≤ 1e6), the cost weight·τ (+ 1e-6 τ² to keep the
+// node QP strictly convex), and one disjunction: either c = u_{N−1} sees node n of the visibility
+// graph — c on the outer side of one given face per obstacle that n also clears (inflated like the
+// hover box: a_f'c ≥ b_f + r_v + b‖a_f‖₁), so the segment c–n is clear — with τ ≥ g_k'(c − n) +
+// dist(n) for the 8 directions g_k of an inscribed octagon of the 2-norm in xy (±e_z too in 3D; an
 // underestimate of ‖c − n‖ by ≤ 7.6 %); or τ ≥ fallback_tau, which keeps every problem feasible
 // whatever the nodes (the term is a cost: it must never decide feasibility).
 struct CostToGoChoice {
@@ -122,7 +122,8 @@ struct VehicleMpcInput {
   // builder then adds, on c, one disjunction per obstacle a_f'c ≥ b_f + r_v + b‖a_f‖₁ and the
   // neighbour box rows (MpcNeighbour::box_m); the caller shrinks hold_lo/hi_m by b.
   double hold_box_m = 0.0;
-  CostToGoTerm cost_to_go;  // leaders only; weight 0 = off (needs hold_set)
+  CostToGoTerm cost_to_go;  // a leader's hidden target or a wingman's hidden slot; weight 0 = off
+                            // (needs hold_set)
   std::vector<MpcNeighbour> neighbours;
   double d_safe_m = 0.5;
   double d_com_m = 10.0;

@@ -8,6 +8,15 @@
 #include "controller/neighbours.h"
 
 namespace skein::controller {
+namespace {
+
+// "At rest" for a wingman whose slot is hidden (add_cost_to_go): speed below this fraction of
+// v_max. Measured (case 2, the L-prism of docs/results.md): a wingman pressed against the face
+// moves at 0.02-0.07 m/s under the kicks; hidden-slot wingmen that are passing an obstacle, in
+// cases 1, 2, 4 and 6, at 0.30 m/s and more (v_max 5 m/s: the threshold is 0.25 m/s).
+constexpr double kWingmanStallSpeedFraction = 0.05;
+
+}  // namespace
 
 VehicleMpcInput FormationControllerImpl::make_input(
     int i, int64_t tick, const std::vector<Plan>& snapshot,
@@ -181,8 +190,12 @@ VehicleMpcInput FormationControllerImpl::make_input(
     // infeasible (the robustness() report shows it)
     if ((in.hold_lo_m.array() > in.hold_hi_m.array()).any()) in.hold_set = nullptr;
   }
-  if (leader && cfg.cost_to_go && in.hold_set != nullptr)
-    add_cost_to_go(i, tree.target_m, horizon_s, in);
+  if (cfg.cost_to_go && in.hold_set != nullptr) {
+    if (leader)
+      add_cost_to_go(i, tree.target_m, false, horizon_s, in);
+    else if (cfg.cost_to_go_wingmen)
+      add_cost_to_go(i, in.x_e.head(d), true, horizon_s, in);
+  }
   // leader's terminal set about the target, when the target is within reach (docs/mpc.md)
   // (not with the hover ingredient: a row switched on by a state test breaks the recursion, A7)
   if (leader && cfg.leader_terminal_set && ing.have_set && in.hold_set == nullptr) {
@@ -192,8 +205,8 @@ VehicleMpcInput FormationControllerImpl::make_input(
   return in;
 }
 
-void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& target, double horizon_s,
-                                             VehicleMpcInput& in) {
+void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& target, bool moving,
+                                             double horizon_s, VehicleMpcInput& in) {
   const auto& v = vehicles[static_cast<size_t>(i)];
   const double b = in.hold_box_m;
   // the graph over the known obstacles, inflated like the hover box: a node is a hover point
@@ -201,8 +214,11 @@ void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& targe
   for (size_t o = 0; o < obstacles.size(); ++o)
     known_now[o] =
         obstacles[o].present && (obstacles[o].known_in_advance || known[static_cast<size_t>(i)][o]);
-  auto key = std::make_tuple(i, std::vector<double>(target.data(), target.data() + target.size()),
-                             known_now, b);
+  auto key =
+      std::make_tuple(i,
+                      moving ? std::vector<double>{}
+                             : std::vector<double>(target.data(), target.data() + target.size()),
+                      known_now, b);
   auto it = ctg_graphs.find(key);
   if (it == ctg_graphs.end()) {
     std::vector<CostToGoObstacle> inflated;
@@ -220,14 +236,14 @@ void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& targe
       return;  // e.g. the target inside an inflated obstacle: no cost-to-go (check refuses it)
     }
   }
-  const CostToGoGraph& g = it->second;
+  const CostToGoGraph& base = it->second;
   // The vehicle itself may be inside an inflated obstacle (only its hover box must be outside:
   // plan points keep r_v + m_t), from where no node is visible: query from p0 pushed out of it
   // across its least-violated face instead (a few passes for overlapping obstacles).
   Eigen::VectorXd p0 = in.x0.head(d);
   for (int pass = 0; pass < 4; ++pass) {
     bool moved = false;
-    for (const auto& o : g.obstacles()) {
+    for (const auto& o : base.obstacles()) {
       Eigen::Index f = 0;
       const double depth = (o.A * p0 - o.b).maxCoeff(&f);
       if (depth >= 0.0) continue;
@@ -236,7 +252,33 @@ void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& targe
     }
     if (!moved) break;
   }
-  if (g.visible(p0, target)) return;  // the target is in sight: the ordinary costs
+  // (visibility depends on the obstacles only, not on where node 0 is)
+  char& stalled = wingman_stalled[static_cast<size_t>(i)];
+  if (base.visible(p0, target)) {  // the target is in sight: the ordinary costs
+    if (moving) stalled = 0;
+    return;
+  }
+  if (moving) {
+    // A wingman keeps its formation cost (the paper's (15)) while its slot is hidden and it is
+    // moving: passing an obstacle, the slot is often behind a corner for a few updates, and the
+    // path-following costs below would trade formation-keeping for a detour (measured on cases 1,
+    // 2, 4, 6: formation error up to +50 %). Only a wingman that has come to rest with its slot
+    // hidden — pressed against a face that stands across the straight line to its slot, where the
+    // formation cost's gradient is normal to the face — follows the shortest path, and keeps it
+    // until it sees its slot again (latched: leaving the face it speeds up again).
+    if (!stalled && in.x0.tail(d).norm() >= kWingmanStallSpeedFraction * cfg.limits.v_max_mps)
+      return;
+    stalled = 1;
+  }
+  CostToGoGraph retargeted;
+  if (moving) {
+    try {
+      retargeted = base.with_target(target);
+    } catch (const std::invalid_argument&) {
+      return;  // the slot inside an inflated obstacle: no hover point there, the ordinary costs
+    }
+  }
+  const CostToGoGraph& g = moving ? retargeted : base;
   // candidate nodes: the 3 best visible from p0, and the node the previous plan chose (so the
   // shifted candidate keeps an alternative it satisfies)
   std::vector<int> nodes = g.best_visible(p0, 3);
@@ -274,7 +316,7 @@ void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& targe
   const double T = horizon_s;
   in.cost_to_go.weight = cfg.cost_to_go_weight > 0.0
                              ? cfg.cost_to_go_weight
-                             : 2.0 * Qt.diagonal().maxCoeff() * cfg.limits.v_max_mps * T;
+                             : 2.0 * in.Q.diagonal().maxCoeff() * cfg.limits.v_max_mps * T;
   // "no node": dominated by every node c can see (τ ≤ cost_to_go(p0) + reach there)
   in.cost_to_go.fallback_tau = g.cost_to_go(p0) + 2.0 * cfg.limits.v_max_mps * T + 1.0;
   if (!std::isfinite(in.cost_to_go.fallback_tau)) in.cost_to_go.fallback_tau = 1e5;

@@ -269,6 +269,7 @@ void Loader::read_controller(Reader& root) {
   // the obstacle-aware cost-to-go beyond the horizon (robust_design.md §3)
   read_switch(r, "cost_to_go", &c.cost_to_go, [&](Reader& g) {
     c.cost_to_go_weight = g.get_double("weight", c.cost_to_go_weight, detail::positive());
+    c.cost_to_go_wingmen = g.get_bool("wingmen", c.cost_to_go_wingmen);
   });
 
   c.neighbour_count = static_cast<int>(

@@ -638,6 +638,61 @@ std::string refusal(int dims, const Eigen::VectorXd& target, const std::vector<C
   return "";
 }
 
+// with_target (a wingman's moving slot) against a graph built from scratch at the new target: the
+// same nodes, edges, distances, successors and clear faces, exactly (the same arithmetic), on
+// random fields in 2D and on boxes in 3D; and the same refusals.
+TEST(CostToGo, WithTargetIsTheGraphBuiltAtTheNewTarget) {
+  int compared = 0, multi_hop = 0;
+  const auto same = [&](const CostToGoGraph& a, const CostToGoGraph& b, unsigned seed) {
+    ASSERT_EQ(a.nodes().size(), b.nodes().size()) << seed;
+    for (size_t k = 0; k < a.nodes().size(); ++k) {
+      const CostToGoNode &x = a.nodes()[k], &y = b.nodes()[k];
+      EXPECT_EQ(x.p, y.p) << seed << " node " << k;
+      EXPECT_EQ(x.dist_m, y.dist_m) << seed << " node " << k;
+      EXPECT_EQ(x.next, y.next) << seed << " node " << k;
+      EXPECT_EQ(x.clear_faces, y.clear_faces) << seed << " node " << k;
+      if (x.next > 0) ++multi_hop;
+      ++compared;
+    }
+  };
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    std::mt19937 rng(seed);
+    const int m = std::uniform_int_distribution<int>(1, 10)(rng);
+    const auto obs = random_field(rng, m, 0, 20);
+    const CostToGoGraph g0 = CostToGoGraph::build(2, random_free_point(rng, obs, -2, 22), obs);
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::VectorXd t = random_free_point(rng, obs, -2, 22);
+      same(g0.with_target(t), CostToGoGraph::build(2, t, obs), seed);
+      // and again from the moved graph (a slot that moves every solve)
+      const Eigen::VectorXd t2 = random_free_point(rng, obs, -2, 22);
+      same(g0.with_target(t).with_target(t2), CostToGoGraph::build(2, t2, obs), seed);
+    }
+  }
+  const std::vector<CostToGoObstacle> cubes{box3(0, {0, 0, 0}, {1, 1, 1}),
+                                            box3(1, {2, -1, 0}, {3, 2, 2})};
+  const CostToGoGraph g3 = CostToGoGraph::build(3, v3(-1, 0.5, 0.5), cubes);
+  same(g3.with_target(v3(4, 0.5, 0.5)), CostToGoGraph::build(3, v3(4, 0.5, 0.5), cubes), 0);
+  EXPECT_GT(compared, 1000);
+  EXPECT_GT(multi_hop, 100);  // paths that go round obstacles, not only straight lines
+
+  const auto query = [&](const Eigen::VectorXd& t) {
+    try {
+      (void)g3.with_target(t);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(query(v3(2.5, 0.5, 1.0))
+                .find("with_target: target = (2.5, 0.5, 1): strictly inside obstacles[1] (id 1) "
+                      "(by 0.5 m)"),
+            std::string::npos)
+      << query(v3(2.5, 0.5, 1.0));
+  EXPECT_NE(query(v2(0, 0)).find("target.size() = 2"), std::string::npos) << query(v2(0, 0));
+  EXPECT_NE(query(v3(0, kInf, 0)).find("target = (0, inf, 0)"), std::string::npos);
+  EXPECT_EQ(query(v3(1, 0.5, 0.5)), "");  // on a face: accepted, as build() does
+}
+
 TEST(CostToGo, RefusesBadInputNamingTheField) {
   const auto ok = box2(5, 0, 1, 0, 1, 0);
   const auto has = [](const std::string& msg, const std::string& part) {

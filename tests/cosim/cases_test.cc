@@ -302,6 +302,30 @@ TEST(Schemes, DirectFliesTheFormationWithoutTheMpcAndTheLoopReadsItsGroups) {
   EXPECT_GT(m.formation_error_mean_m, 0.0);
 }
 
+// The L-prism (flown as its convex hull) in place of case 2's hexagon, unrotated: its flat
+// left face stands across wingman1's straight line to its slot. With the formation cost alone the
+// wingman comes to rest against the face and the leader, whose connectivity to it is latched,
+// waits 9 m ahead for the rest of the run; a wingman at rest with its slot hidden follows the
+// cost-to-go to the slot (controller.cost_to_go.wingmen), goes round, and the leader arrives.
+TEST(Obstacles, AWingmanStoppedBehindAFaceGoesRoundItAndTheLeaderArrives) {
+  const std::string mesh = (kRepo / "tools/hostile_inputs/cases/l_prism.obj").string();
+  for (int seed : {5, 17}) {
+    const std::vector<std::string> sets = {"obstacles.0.mesh=" + mesh,
+                                           "obstacles.0.scale=[4, 4, 1]",
+                                           "disturbances.seed=" + std::to_string(seed)};
+    std::printf("case 2, L-prism, seed %d:", seed);
+    expect_clean_success(simulate(load("case2.yaml", "", sets)), /*require_no_infeasible=*/true);
+    if (seed != 5) continue;
+    std::vector<std::string> off = sets;
+    off.push_back("controller.cost_to_go.wingmen=false");
+    const RunMetrics m = simulate(load("case2.yaml", "", off));
+    EXPECT_EQ(m.collisions, 0) << failures(m);
+    ASSERT_EQ(m.targets.size(), 2u);
+    EXPECT_FALSE(m.targets[0].reached_s.has_value())
+        << "without the wingmen's cost-to-go the leader should stall";
+  }
+}
+
 TEST(Obstacles, APlanarScenarioFliesAnyConvexMeshByItsFootprint) {
   // a skewed octahedron is no vertical prism: the planar controller avoids its footprint over the
   // vehicles' altitude band; FCL checks the real 3D shape
