@@ -66,4 +66,30 @@ TEST(CasesSweep, Case5BothSchemesCleanOnSeeds1To200) {
 
 TEST(CasesSweep, Case6CleanOnSeeds1To200) { expect_clean("case6.yaml", ""); }
 
+// The L-prism (its convex hull) in case 2's hexagon place, unrotated and turned 1.6 rad,
+// seeds 1-60 each: clean and every target reached — at yaw 0 only because a wingman at rest with
+// its slot hidden follows its cost-to-go (controller.cost_to_go.wingmen; without it the leader
+// missed target 1 on all 60: docs/results.md "Case 2 with the L-prism").
+TEST(CasesSweep, Case2WithTheLPrismCleanAndLiveOnSeeds1To60) {
+  const std::string mesh =
+      (fs::path(SKEIN_SOURCE_DIR) / "tools/hostile_inputs/cases/l_prism.obj").string();
+  for (const char* yaw : {"[0, 0, 0]", "[0, 0, 1.6]"}) {
+    const auto runs = sweep_seeds(scenario("case2.yaml"), "", 60,
+                                  {"obstacles.0.mesh=" + mesh, "obstacles.0.scale=[4, 4, 1]",
+                                   std::string("obstacles.0.rpy_rad=") + yaw});
+    int bad = 0;
+    for (const auto& r : runs) {
+      EXPECT_EQ(r.collisions, 0) << "yaw " << yaw << " seed " << r.seed;
+      EXPECT_EQ(r.crashes, 0) << "yaw " << yaw << " seed " << r.seed;
+      EXPECT_EQ(r.infeasible, 0) << "yaw " << yaw << " seed " << r.seed;
+      EXPECT_TRUE(r.targets) << "yaw " << yaw << " seed " << r.seed;
+      bad += r.collisions > 0 || r.crashes > 0 || r.infeasible > 0 || !r.targets;
+    }
+    std::printf(
+        "case2 with the L-prism, rpy %s, seeds 1-60: %d not clean; latest reach %.3f s, "
+        "%.3f s\n",
+        yaw, bad, latest_reach_s(runs, 0), latest_reach_s(runs, 1));
+  }
+}
+
 }  // namespace

@@ -28,9 +28,11 @@ struct SeedResult {
 };
 
 // Seeds [1, n] of `file` (a path under the repository's scenarios/) and `variant` ("" = the file
-// as it is). The simulations are independent: the result of each does not depend on the threads.
+// as it is), with `overrides` (--set semantics) on every run. The simulations are independent: the
+// result of each does not depend on the threads.
 inline std::vector<SeedResult> sweep_seeds(const std::filesystem::path& file,
-                                           const std::string& variant, int n) {
+                                           const std::string& variant, int n,
+                                           const std::vector<std::string>& overrides = {}) {
   std::vector<SeedResult> out(static_cast<size_t>(n));
   std::atomic<int> next{1};
   auto work = [&] {
@@ -38,6 +40,7 @@ inline std::vector<SeedResult> sweep_seeds(const std::filesystem::path& file,
       LoadOptions lo;
       lo.variant = variant;
       lo.seed = static_cast<uint64_t>(seed);
+      lo.overrides = overrides;
       Scenario s = load_scenario(file, lo);
       CoSimulation sim(s);
       RunMetrics m = sim.run();
