@@ -79,11 +79,11 @@ struct ControllerConfig {
   // length), the slope of the quadratic terms at the horizon's reach (robust_design.md §3).
   bool cost_to_go = true;
   double cost_to_go_weight = 0.0;
-  // The same term for a formation member whose slot (the parent's plan at step N + L) is hidden
-  // behind an obstacle: the wingman's terminal cost and references follow the shortest path to
-  // the slot instead of the straight line into the face (else it stops against it, and a leader
-  // whose connectivity to it is latched stops too). Its formation cost is unchanged while the
-  // slot is in sight.
+  // The same term for a formation member that has come to rest (speed < 5 % of v_max) with its
+  // slot (the parent's plan at step N, + L) hidden behind an obstacle: its terminal cost and
+  // references follow the shortest path to the slot instead of the straight line into the face
+  // (else it stays pressed against the face, and a leader whose connectivity to it is latched
+  // stops too), until it sees the slot again. A moving wingman keeps its formation cost.
   bool cost_to_go_wingmen = true;
   TighteningFeedback tightening_feedback = TighteningFeedback::hold;
   solver::MiqpSettings solver = default_mpc_solver_settings();
