@@ -346,7 +346,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> swp_grid, swp_sets;
   int swp_jobs = 0;
   double swp_timeout = 0.0;
-  bool swp_quiet = false, swp_no_plots = false;
+  bool swp_quiet = false, swp_no_plots = false, swp_keep_going = false;
   swp->add_option("SCENARIO", swp_file, "Scenario file (YAML)")->required();
   swp->add_option("--variants", swp_variants,
                   "all (default), or a comma-separated list of the file's variants ('base' = the "
@@ -370,6 +370,10 @@ int main(int argc, char** argv) {
                   "not succeed), all");
   swp->add_flag("--no-plots", swp_no_plots, "Tables only (no PNG figures)");
   swp->add_flag("--quiet", swp_quiet, "No progress lines on stderr");
+  swp->add_flag("--keep-going", swp_keep_going,
+                "A (variant, grid point) the scenario loader refuses does not stop the sweep: its "
+                "refusal is printed and its runs are recorded as errors with the loader's message "
+                "(default: refuse the whole sweep before any run)");
 
   // --- plot
   auto* plt = app.add_subcommand(
@@ -570,7 +574,10 @@ int main(int argc, char** argv) {
         sp.out_dir = std::filesystem::absolute(sp.out_dir).lexically_normal();
       };
       auto prepare = [&](const sw::SweepSpec& sp) {
-        sw::validate_runs(sp);
+        for (const std::string& m : sw::validate_runs(sp, swp_keep_going))
+          std::fprintf(stderr,
+                       "[sweep] refused (--keep-going: its runs are recorded as errors): %s\n",
+                       m.c_str());
         sw::prepare_sweep_dir(sp.out_dir, sw::definition_json(sp, SKEIN_VERSION_STRING));
       };
       sw::SweepOutcome o;

@@ -60,8 +60,9 @@ void resolve_spec(SweepSpec& spec, const std::vector<std::string>& asked) {
   }
 }
 
-void validate_runs(const SweepSpec& spec) {
+std::vector<std::string> validate_runs(const SweepSpec& spec, bool keep_going) {
   const auto points = grid_points(spec);
+  std::vector<std::string> refused;
   for (size_t v = 0; v < spec.variants.size(); ++v) {
     for (size_t g = 0; g < points.size(); ++g) {
       RunKey key{0, static_cast<int>(v), static_cast<int>(g), spec.seeds.front()};
@@ -75,11 +76,18 @@ void validate_runs(const SweepSpec& spec) {
         const cosim::Scenario sc = cosim::load_scenario(spec.scenario, lo);
         cosim::CoSimulation probe(sc);
       } catch (const std::invalid_argument& e) {
-        throw std::invalid_argument(std::string(e.what()) +
-                                    (where.empty() ? "" : " (" + where + ")"));
+        std::string msg = std::string(e.what()) + (where.empty() ? "" : " (" + where + ")");
+        if (!keep_going) throw std::invalid_argument(msg);
+        refused.push_back(std::move(msg));
       }
     }
   }
+  if (!refused.empty() && refused.size() == spec.variants.size() * points.size())
+    throw std::invalid_argument(
+        "every (variant, grid point) is refused, nothing would run; the "
+        "first: " +
+        refused.front());
+  return refused;
 }
 
 }  // namespace skein::sweep

@@ -14,7 +14,12 @@ namespace skein::sweep {
 void resolve_spec(SweepSpec& spec, const std::vector<std::string>& variant_names);
 
 // Loads and builds every (variant, grid point) once with the first seed, as `skein check` does.
-// Throws std::invalid_argument with the loader's message and the variant and grid point.
-void validate_runs(const SweepSpec& spec);
+// keep_going = false: throws std::invalid_argument at the first refused point, with the loader's
+// message and the variant and grid point. keep_going = true (`skein sweep --keep-going`, e.g. a
+// campaign over meshes some of which a controller refuses): returns those messages, one per
+// refused point, and throws only if every point is refused (nothing would run). The refused
+// points' runs are not skipped: each `skein run` exits 2 with the same message, recorded as the
+// run's error, so the tables say which points could not fly and why.
+std::vector<std::string> validate_runs(const SweepSpec& spec, bool keep_going = false);
 
 }  // namespace skein::sweep

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -293,6 +294,61 @@ TEST(SweepCli, GridPointsAreRunsAndTheReportHasTheirRates) {
   fs::remove_all(d);
 }
 
+// --keep-going: a grid point the loader refuses (horizon 0) is printed with the loader's message
+// and its runs are recorded as errors carrying it; the other point's runs are as without the
+// refused one. Every point refused: still refused before any run.
+TEST(SweepCli, KeepGoingRecordsARefusedGridPointsRunsAsErrors) {
+  const fs::path d = temp_dir("keep_going");
+  Result r = run_skein(kShort +
+                       "--seeds 1..2 --variants robust --grid controller.horizon=0,10 --keep-going "
+                       "--out '" +
+                       (d / "k").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("[sweep] refused (--keep-going: its runs are recorded as errors): "),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("controller.horizon"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(variant robust, grid controller.horizon=0)"), std::string::npos) << r.out;
+  const std::string csv = read(d / "k" / "sweep.csv");
+  for (const char* id : {"robust.g0.s1,robust,0,1,error,2,", "robust.g0.s2,robust,0,2,error,2,"})
+    EXPECT_NE(csv.find(id), std::string::npos) << id << "\n" << csv;
+  EXPECT_NE(csv.find("robust.g1.s1,robust,10,1,ok,0,"), std::string::npos) << csv;
+  EXPECT_NE(
+      read(d / "k" / "sweep.md").find("| robust, controller.horizon=0 | 2 | – | – | – | – | 2 |"),
+      std::string::npos)
+      << read(d / "k" / "sweep.md");
+  // the same sweep without the refused point flies the same trajectories for the other one
+  Result alone = run_skein(kShort +
+                           "--seeds 1..2 --variants robust --grid controller.horizon=10 "
+                           "--out '" +
+                           (d / "a").string() + "'");
+  ASSERT_EQ(alone.status, 0) << alone.out;
+  const std::string a = read(d / "a" / "sweep.csv");
+  const auto hash_of = [](const std::string& text, const std::string& id) {
+    const size_t at = text.find("\n" + id + ",");
+    if (at == std::string::npos) return std::string();
+    const std::string row = text.substr(at + 1, text.find('\n', at + 1) - at - 1);
+    std::smatch m;  // the trajectory hash: the row's one 16-hex-digit cell
+    return std::regex_search(row, m, std::regex(",([0-9a-f]{16}),")) ? m[1].str() : std::string();
+  };
+  for (const char* s : {"1", "2"}) {
+    const std::string h = hash_of(csv, std::string("robust.g1.s") + s);
+    EXPECT_FALSE(h.empty()) << csv;
+    EXPECT_EQ(h, hash_of(a, std::string("robust.g0.s") + s)) << "seed " << s;
+  }
+  // every point refused: nothing would run, refused before any run
+  Result none = run_skein(kShort +
+                          "--seeds 1 --variants robust --grid controller.horizon=0,-1 "
+                          "--keep-going --out '" +
+                          (d / "n").string() + "'");
+  EXPECT_EQ(none.status, 2) << none.out;
+  EXPECT_NE(none.out.find("every (variant, grid point) is refused, nothing would run"),
+            std::string::npos)
+      << none.out;
+  EXPECT_FALSE(fs::exists(d / "n"));
+  fs::remove_all(d);
+}
+
 TEST(SweepCli, BadInputIsRefusedBeforeAnyRun) {
   const fs::path d = temp_dir("bad");
   const std::string out = " --out '" + (d / "o").string() + "'";
@@ -333,7 +389,7 @@ TEST(SweepCli, BadInputIsRefusedBeforeAnyRun) {
   Result help = run_skein("sweep --help");
   EXPECT_EQ(help.status, 0);
   for (const char* o : {"--variants", "--seeds", "--grid", "--set", "--out", "--jobs",
-                        "--run-timeout", "--keep-runs", "--no-plots", "--quiet"})
+                        "--run-timeout", "--keep-runs", "--no-plots", "--quiet", "--keep-going"})
     EXPECT_NE(help.out.find(o), std::string::npos) << o;
   fs::remove_all(d);
 }
