@@ -92,6 +92,13 @@ void validate(const ControllerConfig& cfg, const std::vector<VehicleSpec>& vehic
       throw_invalid(w + ".model.kp_per_s2", v.model.kp_per_s2, "must be > 0");
     if (!(v.model.kd_per_s >= 0.0) || !std::isfinite(v.model.kd_per_s))
       throw_invalid(w + ".model.kd_per_s", v.model.kd_per_s, "must be ≥ 0");
+    if (!(v.model.lag_s >= 0.0) || !std::isfinite(v.model.lag_s))
+      throw_invalid(w + ".model.lag_s", v.model.lag_s, "must be finite and ≥ 0");
+    // one W and one state layout for the fleet (the disturbance D has state_size() rows)
+    if (v.model.lag_s != vehicles.front().model.lag_s)
+      throw_invalid(w + ".model.lag_s", v.model.lag_s,
+                    "must equal vehicles[0]'s (" + num_text(vehicles.front().model.lag_s) +
+                        "): the fleet shares one state layout");
     if (!(v.radius_m >= 0.0) || !std::isfinite(v.radius_m))
       throw_invalid(w + ".radius_m", v.radius_m, "must be ≥ 0");
     if (!(v.detection_range_m > 0.0) || !std::isfinite(v.detection_range_m))
@@ -118,9 +125,10 @@ void validate(const ControllerConfig& cfg, const std::vector<VehicleSpec>& vehic
   check_weight(cfg.R, d, "R");
   if (cfg.robust) {
     const BoxDisturbance& W = cfg.disturbance;
-    if (W.D.size() != 0 && W.D.rows() != static_cast<Eigen::Index>(2) * d)
+    const int nx = vehicles.front().model.state_size();
+    if (W.D.size() != 0 && W.D.rows() != nx)
       throw_invalid("config.disturbance.D.rows()", static_cast<double>(W.D.rows()),
-                    "must be 2·dims");
+                    "must be the state size " + std::to_string(nx) + " (2·dims, 3·dims with a lag)");
     if (W.w_bar.size() != W.D.cols())
       throw_invalid("config.disturbance.w_bar", vec_text(W.w_bar),
                     "must have " + std::to_string(W.D.cols()) + " entries (D's columns)");

@@ -72,7 +72,7 @@ std::string FormationControllerImpl::diagnose_infeasible(const VehicleMpcInput& 
     // stage rows by kind: velocity rows involve only v, acceleration rows involve u
     for (int r = 0; r < v.stage.h.size(); ++r) {
       const bool has_u = v.stage.Gu.row(r).cwiseAbs().maxCoeff() > 0.0;
-      const bool has_v = v.stage.Gx.row(r).tail(d).cwiseAbs().maxCoeff() > 0.0;
+      const bool has_v = v.stage.Gx.row(r).segment(d, d).cwiseAbs().maxCoeff() > 0.0;
       if ((accel && has_u) || (velocity && !has_u && has_v)) v.stage.h(r) = 1e6;
     }
   };

@@ -45,6 +45,7 @@ double now_s() {
 void FormationControllerImpl::setup() {
   d = cfg.dims;
   m = static_cast<int>(vehicles.size());
+  nx = vehicles.empty() ? 2 * d : vehicles.front().model.state_size();
   Qt = target_weight(cfg);
   Ql = formation_weight(cfg);
   R = input_weight(cfg);
@@ -82,11 +83,8 @@ void FormationControllerImpl::direct_guidance(int64_t tick,
     for (int member : tree.members) {
       const Eigen::VectorXd u = carrot + tree.offset_from_leader(member);
       commands[static_cast<size_t>(member)] = u;
-      plans[static_cast<size_t>(member)] = hold_plan(member, tick, cfg.tick_s, [&] {
-        Eigen::VectorXd x = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(2) * d);
-        x.head(d) = u;
-        return x;
-      }());
+      plans[static_cast<size_t>(member)] =
+          hold_plan(member, tick, cfg.tick_s, rest_state(v.model, u), d);
       out.new_commands.emplace_back(member, u);
     }
   }
@@ -120,9 +118,9 @@ void FormationController::check_initial_state(
     const Eigen::VectorXd& x = measured[static_cast<size_t>(i)].x;
     const std::string w =
         "vehicle " + std::to_string(i) + " ('" + I.vehicles[static_cast<size_t>(i)].name + "')";
-    if (x.size() != static_cast<Eigen::Index>(2) * I.d || !x.allFinite())
+    if (x.size() != I.nx || !x.allFinite())
       throw_invalid(w + " initial state", std::to_string(x.size()) + " entries",
-                    "must have " + std::to_string(2 * I.d) + " finite entries");
+                    "must have " + std::to_string(I.nx) + " finite entries");
     for (int a = 0; a < I.d; ++a)
       if (x(a) < I.cfg.limits.workspace_lo_m(a) || x(a) > I.cfg.limits.workspace_hi_m(a))
         throw_invalid(w + " initial position[" + std::to_string(a) + "]", x(a),
@@ -177,7 +175,7 @@ TickOutput FormationController::tick_body(FormationControllerImpl& I, int64_t ti
   std::vector<Eigen::VectorXd> positions(static_cast<size_t>(m));
   for (int i = 0; i < m; ++i) {
     const bool ok = i < static_cast<int>(measured.size()) &&
-                    measured[static_cast<size_t>(i)].x.size() == static_cast<Eigen::Index>(2) * d &&
+                    measured[static_cast<size_t>(i)].x.size() == I.nx &&
                     measured[static_cast<size_t>(i)].x.allFinite();
     usable[static_cast<size_t>(i)] = ok;
     positions[static_cast<size_t>(i)] =
@@ -193,8 +191,8 @@ TickOutput FormationController::tick_body(FormationControllerImpl& I, int64_t ti
       Eigen::VectorXd x =
           usable[static_cast<size_t>(i)]
               ? measured[static_cast<size_t>(i)].x
-              : Eigen::VectorXd(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(2) * d));
-      I.plans[static_cast<size_t>(i)] = hold_plan(i, tick, I.cfg.tick_s, x);
+              : Eigen::VectorXd(Eigen::VectorXd::Zero(I.nx));
+      I.plans[static_cast<size_t>(i)] = hold_plan(i, tick, I.cfg.tick_s, x, d);
       // at rest at p(0): dx = 0 ∈ S, so the hover box about p(0) holds from the start (A8)
       try {
         const Ingredients& ing = I.first_ingredients(i);

@@ -79,6 +79,7 @@ class FormationControllerImpl {
   TaskManager tasks;
   SolverSet solver;  // one per worker (ControllerConfig::threads)
   int d = 2;
+  int nx = 4;  // the vehicles' state size (AutopilotModel::state_size(), the same for all)
   int m = 0;
   Eigen::MatrixXd Qt, Ql, R;
   // visibility graphs for the cost-to-go, per (vehicle, target, known obstacles, box b)

@@ -34,15 +34,16 @@ int checked_fleet_size(const std::vector<AutopilotModel>& vehicles, double tick_
 // Both analyses weight every vehicle with one Q_vehicle/R_vehicle: all must share dims.
 int checked_common_dims(const std::vector<AutopilotModel>& vehicles,
                         const Eigen::MatrixXd& Q_vehicle, const Eigen::MatrixXd& R_vehicle) {
-  const int d = vehicles[0].dims;
+  const int d = vehicles[0].dims, nx = vehicles[0].state_size();
   for (size_t i = 0; i < vehicles.size(); ++i)
-    if (vehicles[i].dims != d)
+    if (vehicles[i].dims != d || vehicles[i].state_size() != nx)
       throw_invalid("vehicles[" + std::to_string(i) + "].dims", std::to_string(vehicles[i].dims),
-                    "all vehicles must share dims for common Q_vehicle/R_vehicle (vehicle 0 has " +
-                        std::to_string(d) + ")");
-  if (Q_vehicle.rows() != 2 * d || Q_vehicle.cols() != 2 * d)
+                    "all vehicles must share dims and the state layout for common "
+                    "Q_vehicle/R_vehicle (vehicle 0 has " +
+                        std::to_string(d) + " dims, state size " + std::to_string(nx) + ")");
+  if (Q_vehicle.rows() != nx || Q_vehicle.cols() != nx)
     throw_invalid("Q_vehicle.rows()", std::to_string(Q_vehicle.rows()),
-                  "must be 2 d = " + std::to_string(2 * d));
+                  "must be the state size " + std::to_string(nx));
   if (R_vehicle.rows() != d || R_vehicle.cols() != d)
     throw_invalid("R_vehicle.rows()", std::to_string(R_vehicle.rows()),
                   "must be d = " + std::to_string(d));
@@ -62,7 +63,7 @@ FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotMod
     per_vehicle.push_back(discretize(vehicles[i], tick_s));
     sys.state_offset.push_back(off);
     sys.dims.push_back(vehicles[i].dims);
-    off += 3 * vehicles[i].dims;  // x_i (2d) then the held command c_i (d)
+    off += vehicles[i].state_size() + vehicles[i].dims;  // x_i then the held command c_i (d)
   }
   sys.state_dim = off;
   const int n = off;
@@ -74,18 +75,18 @@ FormationPeriodicSystem formation_periodic_system(const std::vector<AutopilotMod
     ph.B = Eigen::MatrixXd::Zero(n, mu);
     ph.step_s = tick_s;
     for (int i = 0; i < m; ++i) {
-      const int d = sys.dims[i], o = sys.state_offset[i];
+      const int d = sys.dims[i], o = sys.state_offset[i], nx = vehicles[i].state_size();
       const auto col = std::find(group.begin(), group.end(), i);
-      ph.A.block(o, o, 2 * d, 2 * d) = per_vehicle[i].A;
+      ph.A.block(o, o, nx, nx) = per_vehicle[i].A;
       if (col == group.end()) {
         // held: the autopilot keeps tracking c_i, which stays
-        ph.A.block(o, o + 2 * d, 2 * d, d) = per_vehicle[i].B;
-        ph.A.block(o + 2 * d, o + 2 * d, d, d).setIdentity();
+        ph.A.block(o, o + nx, nx, d) = per_vehicle[i].B;
+        ph.A.block(o + nx, o + nx, d, d).setIdentity();
       } else {
         int uo = 0;
         for (auto it = group.begin(); it != col; ++it) uo += sys.dims[*it];
-        ph.B.block(o, uo, 2 * d, d) = per_vehicle[i].B;
-        ph.B.block(o + 2 * d, uo, d, d).setIdentity();  // the new command is stored
+        ph.B.block(o, uo, nx, d) = per_vehicle[i].B;
+        ph.B.block(o + nx, uo, d, d).setIdentity();  // the new command is stored
       }
     }
     sys.phases.push_back(std::move(ph));
@@ -105,7 +106,8 @@ MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles,
   const int n = sys.state_dim;
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(n, n);
   for (size_t i = 0; i < sys.dims.size(); ++i)
-    Q.block(sys.state_offset[i], sys.state_offset[i], 2 * d, 2 * d) = Q_vehicle;
+    Q.block(sys.state_offset[i], sys.state_offset[i], Q_vehicle.rows(), Q_vehicle.cols()) =
+        Q_vehicle;
   std::vector<Eigen::MatrixXd> Qs(static_cast<size_t>(sequence.period()), Q), Rs;
   for (const auto& group : sequence.entries()) {
     const int g = static_cast<int>(group.size());
@@ -139,17 +141,18 @@ BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel
   for (int j = 0; j < L; ++j)
     for (int v : sequence.entries()[static_cast<size_t>(j)])
       rep.blocks[static_cast<size_t>(v)].update_phases.push_back(j);
-  rep.state_dim = 3 * d * m;
+  const int nx = vehicles[0].state_size(), nz = nx + d;  // z_i = [x_i; c_i]
+  rep.state_dim = nz * m;
 
-  // vehicle i's own periodic problem, z_i = [x_i; c_i] (3d); one solve per distinct key
-  using Key = std::tuple<double, double, std::vector<int>>;
+  // vehicle i's own periodic problem, z_i = [x_i; c_i]; one solve per distinct key
+  using Key = std::tuple<double, double, double, std::vector<int>>;
   std::map<Key, int> solved;
-  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(3 * d, 3 * d);
-  Q.topLeftCorner(2 * d, 2 * d) = Q_vehicle;
+  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(nz, nz);
+  Q.topLeftCorner(nx, nx) = Q_vehicle;
   for (int i = 0; i < m; ++i) {
     VehicleMonodromyBlock& b = rep.blocks[static_cast<size_t>(i)];
     const AutopilotModel& am = vehicles[static_cast<size_t>(i)];
-    const Key key{am.kp_per_s2, am.kd_per_s, b.update_phases};
+    const Key key{am.kp_per_s2, am.kd_per_s, am.lag_s, b.update_phases};
     auto it = solved.find(key);
     if (it != solved.end()) {
       b.solution = it->second;
@@ -160,15 +163,15 @@ BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel
     for (int j = 0; j < L; ++j) {
       LinearModel& ph = phases[static_cast<size_t>(j)];
       ph.step_s = tick_s;
-      ph.A = Eigen::MatrixXd::Zero(3 * d, 3 * d);
-      ph.B = Eigen::MatrixXd::Zero(3 * d, d);
-      ph.A.topLeftCorner(2 * d, 2 * d) = tau.A;
+      ph.A = Eigen::MatrixXd::Zero(nz, nz);
+      ph.B = Eigen::MatrixXd::Zero(nz, d);
+      ph.A.topLeftCorner(nx, nx) = tau.A;
       if (std::find(b.update_phases.begin(), b.update_phases.end(), j) != b.update_phases.end()) {
-        ph.B.topRows(2 * d) = tau.B;
+        ph.B.topRows(nx) = tau.B;
         ph.B.bottomRows(d).setIdentity();  // the new command is stored
       } else {
         // held: tracks c_i, which stays; B = 0 (with R > 0 the gain is exactly 0)
-        ph.A.block(0, 2 * d, 2 * d, d) = tau.B;
+        ph.A.block(0, nx, nx, d) = tau.B;
         ph.A.bottomRightCorner(d, d).setIdentity();
       }
     }
@@ -194,7 +197,7 @@ BlockMonodromyReport formation_monodromy_blocks(const std::vector<AutopilotModel
   for (int i = 0; i < m; ++i) {
     const VehicleMonodromySolution& s =
         rep.solutions[static_cast<size_t>(rep.blocks[static_cast<size_t>(i)].solution)];
-    rep.eigenvalues.segment(3 * d * i, 3 * d) = s.eigenvalues;
+    rep.eigenvalues.segment(static_cast<Eigen::Index>(nz) * i, nz) = s.eigenvalues;
     if (s.spectral_radius > rep.spectral_radius) {
       rep.spectral_radius = s.spectral_radius;
       rep.worst_vehicle = i;

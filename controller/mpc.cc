@@ -25,7 +25,7 @@ namespace {
 Prediction make_prediction(const VehicleMpcInput& in, int n, int offset) {
   Prediction pr;
   pr.d = in.model.dims;
-  pr.nx = 2 * pr.d;
+  pr.nx = in.model.state_size();
   pr.N = static_cast<int>(in.steps.size());
   pr.n = n;
   pr.offset = offset;
@@ -63,12 +63,12 @@ double at_or_zero(const std::vector<double>& v, int t) {
 
 void check_input(const VehicleMpcInput& in) {
   const int d = in.model.dims;
-  const int nx = 2 * d;
-  const int N = static_cast<int>(in.steps.size());
   if (d < 1 || d > 3) bad("model.dims", std::to_string(d), "must be 1..3");
+  const int nx = in.model.state_size();
+  const int N = static_cast<int>(in.steps.size());
   if (N < 1) bad("steps", "[]", "needs one model per prediction step (horizon ≥ 1)");
   if (in.x0.size() != nx || !in.x0.allFinite())
-    bad("x0", std::to_string(in.x0.size()) + " entries", "must have 2d finite entries");
+    bad("x0", std::to_string(in.x0.size()) + " entries", "must have state_size() finite entries");
   if (in.Q.rows() != d || in.Q.cols() != d)
     bad("Q", std::to_string(in.Q.rows()) + "×" + std::to_string(in.Q.cols()), "must be d×d");
   if (in.R.rows() != d || in.R.cols() != d)
@@ -84,9 +84,9 @@ void check_input(const VehicleMpcInput& in) {
         !in.u_ref[static_cast<size_t>(t)].allFinite())
       bad("p_ref/u_ref[" + std::to_string(t) + "]", "", "wrong size or not finite");
   if (in.P.rows() != nx || in.P.cols() != nx)
-    bad("P", std::to_string(in.P.rows()) + "×" + std::to_string(in.P.cols()), "must be 2d×2d");
+    bad("P", std::to_string(in.P.rows()) + "×" + std::to_string(in.P.cols()), "must be state_size()×state_size()");
   if (in.x_e.size() != nx || !in.x_e.allFinite())
-    bad("x_e", std::to_string(in.x_e.size()) + " entries", "must have 2d finite entries");
+    bad("x_e", std::to_string(in.x_e.size()) + " entries", "must have state_size() finite entries");
   if (in.u_lb.size() != static_cast<Eigen::Index>(d) * N ||
       in.u_ub.size() != static_cast<Eigen::Index>(d) * N)
     bad("u_lb/u_ub",

@@ -123,7 +123,7 @@ MpcSolution solve_vehicle_mpc(const VehicleMpcInput& in, solver::MiqpSolver& sol
     return sol;
   }
   sol.cost = r.objective;
-  const int d = in.model.dims, nx = 2 * d, N = static_cast<int>(in.steps.size());
+  const int d = in.model.dims, nx = in.model.state_size(), N = static_cast<int>(in.steps.size());
   sol.U = r.z.head(d * N);  // (without τ, the cost-to-go's extra variable)
   Eigen::VectorXd X = build.Phi * in.x0 + build.Gamma * sol.U;
   sol.x.push_back(in.x0);

@@ -294,8 +294,9 @@ TerminalCost terminal_cost(const std::vector<LinearModel>& period, const Eigen::
   if (period.empty()) throw_invalid("period.size()", "0", "need at least one phase");
   const int n = static_cast<int>(period[0].A.rows());
   const int d = static_cast<int>(period[0].B.cols());
-  if (n != 2 * d)
-    throw_invalid("period[0].A.rows()", num(n), "must be 2 d for the autopilot model");
+  if (n != 2 * d && n != 3 * d)
+    throw_invalid("period[0].A.rows()", num(n),
+                  "must be 2 d ([p; v]) or 3 d ([p; v; a]) for the autopilot model");
   if (target_m.size() != d)
     throw_invalid("target_m.size()", num(target_m.size()), "must equal d = " + num(d));
   if (!target_m.allFinite()) throw_invalid("target_m", "non-finite", "must be finite");

@@ -38,7 +38,7 @@ Eigen::VectorXd sample_state(const Plan& plan, double tick) {
 
 Eigen::VectorXd sample_position(const Plan& plan, double tick) {
   Eigen::VectorXd x = sample_state(plan, tick);
-  return x.head(x.size() / 2);
+  return x.head(plan.dims());
 }
 
 Eigen::VectorXd command_at(const Plan& plan, int64_t tick) {
@@ -100,14 +100,14 @@ std::vector<PlanSample> union_samples(const Plan& plan, const std::vector<double
   return out;
 }
 
-Plan hold_plan(int vehicle, int64_t tick, double tick_s, const Eigen::VectorXd& x0) {
+Plan hold_plan(int vehicle, int64_t tick, double tick_s, const Eigen::VectorXd& x0, int dims) {
   Plan p;
   p.vehicle = vehicle;
   p.start_tick = tick;
   p.tick_s = tick_s;
-  const int d = static_cast<int>(x0.size() / 2);
+  const int d = dims;
   Eigen::VectorXd x = x0;
-  x.tail(d).setZero();
+  x.tail(x0.size() - d).setZero();
   p.t_ticks = {0, 1};
   p.x = {x0, x};
   p.u = {x0.head(d)};

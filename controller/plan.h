@@ -14,7 +14,8 @@ struct Plan {
   int64_t start_tick = 0;            // tick at which x[0] was measured and u[0] first applied
   double tick_s = 0.1;               // tick length τ, s (so absolute times are exact multiples)
   std::vector<int64_t> t_ticks;      // N+1 grid times, ticks after start_tick (t_ticks[0] = 0)
-  std::vector<Eigen::VectorXd> x;    // N+1 predicted states [p; v] (2d), m and m/s
+  std::vector<Eigen::VectorXd> x;    // N+1 predicted states [p; v] or [p; v; a] (the vehicle
+                                     // model's state_size(); positions first, then velocities)
   std::vector<Eigen::VectorXd> u;    // N inputs (commanded positions, d), u[t] held on [t, t+1)
   Eigen::VectorXd terminal_point_m;  // p_e: where the terminal law drives the vehicle (d)
   // Terminal law beyond the horizon as a closed loop at a fixed step: x⁺ = A_cl x + c_cl every
@@ -31,7 +32,11 @@ struct Plan {
   bool from_fallback = false;  // true when this plan is the fallback after a failed solve
 
   bool empty() const { return x.empty(); }
-  int dims() const { return x.empty() ? 0 : static_cast<int>(x.front().size() / 2); }
+  // d, from the inputs (the state's size depends on the model: 2d or 3d)
+  int dims() const {
+    if (!u.empty()) return static_cast<int>(u.front().size());
+    return static_cast<int>(terminal_point_m.size());
+  }
   int horizon() const { return static_cast<int>(u.size()); }
   int64_t end_tick() const { return start_tick + (t_ticks.empty() ? 0 : t_ticks.back()); }
 };
@@ -64,7 +69,8 @@ std::vector<PlanSample> union_samples(const Plan& plan, const std::vector<double
                                       const std::vector<double>& margins);
 
 // A plan for a vehicle that has not solved yet (or whose solve failed with no previous plan):
-// it commands its current position p0; the predicted positions are p0 at every time.
-Plan hold_plan(int vehicle, int64_t tick, double tick_s, const Eigen::VectorXd& x0);
+// it commands its current position p0 = x0's first `dims` entries; the predicted positions are p0
+// at every time, at rest from the second grid point on.
+Plan hold_plan(int vehicle, int64_t tick, double tick_s, const Eigen::VectorXd& x0, int dims);
 
 }  // namespace skein::controller

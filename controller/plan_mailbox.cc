@@ -11,7 +11,7 @@ double plan_max_speed_mps(const Plan& plan) {
   if (plan.empty()) return 0.0;
   const int d = plan.dims();
   double v = 0.0;
-  for (const auto& x : plan.x) v = std::max(v, x.tail(d).cwiseAbs().maxCoeff());
+  for (const auto& x : plan.x) v = std::max(v, x.segment(d, d).cwiseAbs().maxCoeff());
   for (size_t k = 0; k + 1 < plan.x.size() && k + 1 < plan.t_ticks.size(); ++k) {
     const double dt = static_cast<double>(plan.t_ticks[k + 1] - plan.t_ticks[k]) * plan.tick_s;
     if (dt > 0.0)

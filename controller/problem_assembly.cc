@@ -122,7 +122,7 @@ VehicleMpcInput FormationControllerImpl::make_input(
   in.inter_sample = cfg.inter_sample;
   // references (15): leader to its target, wingman to the parent's re-sampled plan + L
   const int parent = leader ? -1 : tree.parent_of(i);
-  in.x_e = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(2) * d);
+  in.x_e = Eigen::VectorXd::Zero(nx);
   if (leader) {
     in.Q = Qt;
     for (int t = 0; t < N; ++t) {
@@ -305,7 +305,8 @@ void FormationControllerImpl::add_obstacles(int i, int64_t tick, const Ingredien
                                             VehicleMpcInput& in) {
   const auto& v = vehicles[static_cast<size_t>(i)];
   const Eigen::VectorXd p0 = in.x0.head(d);
-  const double speed = std::max(cfg.limits.v_max_mps, in.x0.tail(d).cwiseAbs().maxCoeff()) +
+  const double speed =
+      std::max(cfg.limits.v_max_mps, velocity_of(v.model, in.x0).cwiseAbs().maxCoeff()) +
                        cfg.limits.a_max_mps2 * horizon_s;
   // (the hover box's rows need every obstacle within reach + b of the terminal point: a
   // silently dropped one would break the recursive-feasibility argument, robust_design.md §6)
@@ -394,7 +395,8 @@ void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& targe
     // formation cost's gradient is normal to the face — follows the shortest path, and keeps it
     // until it sees its slot again (latched: leaving the face it speeds up again).
     if (!stalled &&
-        in.x0.tail(d).norm() >= cfg.cost_to_go_wingmen_rest_speed * cfg.limits.v_max_mps)
+        velocity_of(vehicles[static_cast<size_t>(i)].model, in.x0).norm() >=
+            cfg.cost_to_go_wingmen_rest_speed * cfg.limits.v_max_mps)
       return;
     stalled = 1;
   }

@@ -22,7 +22,7 @@ const Ingredients& FormationControllerImpl::ingredients(int i, bool leader,
   p.limits = cfg.limits;
   p.prediction_steps_s.clear();
   for (int64_t g : period) p.prediction_steps_s.push_back(static_cast<double>(g) * cfg.tick_s);
-  p.Q = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(2) * d, static_cast<Eigen::Index>(2) * d);
+  p.Q = Eigen::MatrixXd::Zero(v.model.state_size(), v.model.state_size());
   p.Q.topLeftCorner(d, d) = leader ? Qt : Ql;
   p.R = R;
   p.target_m = leader ? target : Eigen::VectorXd(Eigen::VectorXd::Zero(d));

@@ -8,13 +8,13 @@
 namespace skein::controller {
 
 VehicleTerminalIngredients build_vehicle_terminal(const VehicleTerminalProblem& p) {
-  const int d = p.model.dims;
+  const int d = p.model.dims, nx = p.model.state_size();
   VehicleTerminalIngredients out;
   out.models = discretize_steps(p.model, p.prediction_steps_s);
   out.constraints = stage_constraints(p.model, p.limits);
   Eigen::MatrixXd Q = p.Q, R = p.R;
   if (Q.size() == 0) {
-    Q = Eigen::MatrixXd::Zero(2 * d, 2 * d);
+    Q = Eigen::MatrixXd::Zero(nx, nx);
     Q.topLeftCorner(d, d).setIdentity();
   }
   if (R.size() == 0) R = 0.1 * Eigen::MatrixXd::Identity(d, d);
@@ -26,7 +26,7 @@ VehicleTerminalIngredients build_vehicle_terminal(const VehicleTerminalProblem& 
   out.cost = terminal_cost(out.models, Q, R, p.target_m);
   BoxDisturbance W = p.disturbance;
   if (W.D.size() == 0 && W.w_bar.size() == 0) {
-    W.D = Eigen::MatrixXd::Zero(2 * d, 0);
+    W.D = Eigen::MatrixXd::Zero(nx, 0);
     W.w_bar = Eigen::VectorXd::Zero(0);
   }
   if (p.model_uncertainty > 0.0)
@@ -36,7 +36,7 @@ VehicleTerminalIngredients build_vehicle_terminal(const VehicleTerminalProblem& 
   if (p.tightening_feedback == TighteningFeedback::lq) {
     out.tightening = tighten_periodic(out.models, out.cost.K, W, out.constraints, p.horizon);
   } else {
-    const std::vector<Eigen::MatrixXd> zero(out.models.size(), Eigen::MatrixXd::Zero(d, 2 * d));
+    const std::vector<Eigen::MatrixXd> zero(out.models.size(), Eigen::MatrixXd::Zero(d, nx));
     out.tightening = tighten_periodic(out.models, zero, W, out.constraints, p.horizon);
   }
   // the terminal set uses the phase-0 model and gain (exact when the vehicle's updates are evenly
@@ -56,7 +56,7 @@ namespace {
 // S for one box half-width b, or false when it is empty (or cannot be computed)
 bool hold_set_at(const AutopilotModel& model, const LinearModel& step, const VehicleLimits& nows,
                  const BoxDisturbance& W, int horizon, double b, Polyhedron* set) {
-  const int d = model.dims;
+  const int d = model.dims, nx = model.state_size();
   try {
     StageConstraints sc = stage_constraints(model, nows);
     const int r0 = static_cast<int>(sc.h.size());
@@ -72,7 +72,7 @@ bool hold_set_at(const AutopilotModel& model, const LinearModel& step, const Veh
       sc.h(r0 + 2 * a + 1) = b;
     }
     InvariantSetResult r =
-        terminal_set(step, Eigen::MatrixXd::Zero(d, 2 * d), sc, Eigen::VectorXd::Zero(2 * d),
+        terminal_set(step, Eigen::MatrixXd::Zero(d, nx), sc, Eigen::VectorXd::Zero(nx),
                      Eigen::VectorXd::Zero(d), W, horizon);
     if (r.status != InvariantSetStatus::converged || r.set.A.rows() == 0 || is_empty(r.set))
       return false;

@@ -41,12 +41,14 @@ double support_box(const Eigen::MatrixXd& E, const Eigen::VectorXd& w_bar,
 
 }  // namespace
 
-BoxDisturbance position_disturbance(int dims, double w_bar_m) {
+BoxDisturbance position_disturbance(int dims, double w_bar_m, int state_blocks) {
   if (dims < 1 || dims > 3) throw_invalid("dims", dims, "must be 1, 2 or 3");
+  if (state_blocks != 2 && state_blocks != 3)
+    throw_invalid("state_blocks", state_blocks, "must be 2 ([p; v]) or 3 ([p; v; a])");
   if (!(w_bar_m >= 0.0) || !std::isfinite(w_bar_m))
     throw_invalid("w_bar_m", w_bar_m, "disturbance bound must be finite and >= 0");
   BoxDisturbance W;
-  W.D = Eigen::MatrixXd::Zero(2 * dims, dims);
+  W.D = Eigen::MatrixXd::Zero(state_blocks * dims, dims);
   W.D.topRows(dims).setIdentity();
   W.w_bar = Eigen::VectorXd::Constant(dims, w_bar_m);
   return W;
@@ -54,24 +56,29 @@ BoxDisturbance position_disturbance(int dims, double w_bar_m) {
 
 BoxDisturbance kick_residual_disturbance(const AutopilotModel& model, double tick_s, double w_bar_m,
                                          int kick_lag_ticks, double residual_p_m,
-                                         double residual_v_mps) {
-  const int d = model.dims;
+                                         double residual_v_mps, double residual_a_mps2) {
+  const int d = model.dims, nb = model.state_blocks();
   if (d < 1 || d > 3) throw_invalid("dims", d, "must be 1, 2 or 3");
   if (!(tick_s > 0.0) || !std::isfinite(tick_s)) throw_invalid("tick_s", tick_s, "must be > 0");
   if (kick_lag_ticks < 0 || kick_lag_ticks > 16)
     throw_invalid("kick_lag_ticks", kick_lag_ticks, "must be 0..16");
   for (auto [name, v] : {std::pair<const char*, double>{"w_bar_m", w_bar_m},
                          {"residual_p_m", residual_p_m},
-                         {"residual_v_mps", residual_v_mps}})
+                         {"residual_v_mps", residual_v_mps},
+                         {"residual_a_mps2", residual_a_mps2}})
     if (!(v >= 0.0) || !std::isfinite(v)) throw_invalid(name, v, "must be finite and >= 0");
-  // per-axis response of a unit position kick after l ticks: [p; v] = e^{A_c l τ}[1; 0]
-  std::vector<Eigen::Vector2d> v;
+  if (residual_a_mps2 > 0.0 && !model.has_lag())
+    throw_invalid("residual_a_mps2", residual_a_mps2,
+                  "needs the lag state (model.lag_s > 0): without it the state has no acceleration");
+  // per-axis response of a unit position kick after l ticks: [p; v(; a)] = e^{A_c l τ}[1; 0(; 0)]
+  using Col = Eigen::Vector3d;  // per axis (p, v, a); a unused without the lag state
+  std::vector<Col> v;
   for (int l = 0; l <= kick_lag_ticks; ++l) {
-    const Eigen::MatrixXd A =
-        l == 0 ? Eigen::MatrixXd::Identity(2 * d, 2 * d) : discretize(model, l * tick_s).A;
-    v.emplace_back(A(0, 0), A(d, 0));
+    const Eigen::MatrixXd A = l == 0 ? Eigen::MatrixXd::Identity(nb * d, nb * d)
+                                     : discretize(model, l * tick_s).A;
+    v.emplace_back(A(0, 0), A(d, 0), nb == 3 ? A(2 * d, 0) : 0.0);
   }
-  std::vector<Eigen::Vector2d> cols;
+  std::vector<Col> cols;
   std::vector<double> bars;
   if (w_bar_m > 0.0) {
     if (v.size() == 2) {
@@ -82,21 +89,25 @@ BoxDisturbance kick_residual_disturbance(const AutopilotModel& model, double tic
     bars.assign(cols.size(), w_bar_m);
   }
   if (residual_p_m > 0.0) {
-    cols.emplace_back(1.0, 0.0);
+    cols.emplace_back(1.0, 0.0, 0.0);
     bars.push_back(residual_p_m);
   }
   if (residual_v_mps > 0.0) {
-    cols.emplace_back(0.0, 1.0);
+    cols.emplace_back(0.0, 1.0, 0.0);
     bars.push_back(residual_v_mps);
+  }
+  if (residual_a_mps2 > 0.0) {
+    cols.emplace_back(0.0, 0.0, 1.0);
+    bars.push_back(residual_a_mps2);
   }
   const int q = static_cast<int>(cols.size());
   BoxDisturbance W;
-  W.D = Eigen::MatrixXd::Zero(2 * d, q * d);
+  W.D = Eigen::MatrixXd::Zero(nb * d, q * d);
   W.w_bar.resize(q * d);
   for (int a = 0; a < d; ++a)
     for (int k = 0; k < q; ++k) {
-      W.D(a, a * q + k) = cols[static_cast<size_t>(k)](0);
-      W.D(d + a, a * q + k) = cols[static_cast<size_t>(k)](1);
+      for (int blk = 0; blk < nb; ++blk)
+        W.D(blk * d + a, a * q + k) = cols[static_cast<size_t>(k)](blk);
       W.w_bar(a * q + k) = bars[static_cast<size_t>(k)];
     }
   return W;
@@ -135,6 +146,7 @@ TighteningResult tighten_periodic(const std::vector<LinearModel>& models,
   TighteningResult tr;
   tr.w_bar = W.w_bar;
   tr.dims = d;
+  tr.state_size = n;
   tr.error_maps.resize(N + 1);
   // error_maps[t][s] = Phi_{t-1} ... Phi_{s+1} D, built forwards: E[t+1][s] = Phi_t E[t][s],
   // E[t+1][t] = D
@@ -190,7 +202,7 @@ double support_margin(const TighteningResult& tr, const Eigen::VectorXd& row_x, 
 double position_row_margin(const TighteningResult& tr, const Eigen::VectorXd& a_p, int step) {
   if (a_p.size() != tr.dims)
     throw_invalid("a_p.size()", a_p.size(), "must equal dims = " + std::to_string(tr.dims));
-  Eigen::VectorXd row = Eigen::VectorXd::Zero(2 * tr.dims);
+  Eigen::VectorXd row = Eigen::VectorXd::Zero(tr.state_size);
   row.head(tr.dims) = a_p;
   return support_margin(tr, row, step);
 }
@@ -221,10 +233,12 @@ Eigen::VectorXd state_bound(const AutopilotModel& model, const VehicleLimits& li
   if (limits.workspace_lo_m.size() != d || limits.workspace_hi_m.size() != d)
     throw_invalid("VehicleLimits.workspace_lo_m.size()", limits.workspace_lo_m.size(),
                   "a workspace of size dims is needed to bound the state");
-  Eigen::VectorXd xb(2 * d);
+  Eigen::VectorXd xb(model.state_size());
   for (int a = 0; a < d; ++a)
     xb(a) = std::max(std::abs(limits.workspace_lo_m(a)), std::abs(limits.workspace_hi_m(a)));
-  xb.tail(d).setConstant(limits.v_max_mps);
+  xb.segment(d, d).setConstant(limits.v_max_mps);
+  // the lag state is a filter of the commanded acceleration, which the rows bound by a_max
+  if (model.has_lag()) xb.tail(d).setConstant(limits.a_max_mps2);
   return xb;
 }
 

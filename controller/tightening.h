@@ -28,8 +28,9 @@ struct BoxDisturbance {
   Eigen::MatrixXd D;      // n x q
   Eigen::VectorXd w_bar;  // q
 };
-// D injecting into every position axis (x = [p; v]), |w| <= w_bar_m per axis (Case 3).
-BoxDisturbance position_disturbance(int dims, double w_bar_m);
+// D injecting into every position axis (x = [p; v], or [p; v; a] with state_blocks = 3),
+// |w| <= w_bar_m per axis (Case 3).
+BoxDisturbance position_disturbance(int dims, double w_bar_m, int state_blocks = 2);
 
 // W with a velocity part (docs/robust_design.md §1.1), per axis:
 //   kicks: a position kick |w| ≤ w_bar_m may land 0..kick_lag_ticks ticks before an update; it
@@ -38,12 +39,14 @@ BoxDisturbance position_disturbance(int dims, double w_bar_m);
 //     exactly (generators (v0 ± v1)/2); more lags give the zonotope Σ_l α_l v_l, |α_l| ≤ 1,
 //     which contains their hull (conservative);
 //   residual: the identified one-step model residual (skein identify), a box |e_p| ≤ r_p,
-//     |e_v| ≤ r_v on every axis (zero: no columns).
+//     |e_v| ≤ r_v (and with the lag state |e_a| ≤ r_a) on every axis (zero: no columns).
+// With the lag state (model.lag_s > 0) the columns have a third block per axis (the kick's
+// response of a; robust_design.md §9.2).
 // Throws std::invalid_argument naming the argument for negative, non-finite or out-of-range
 // values (kick_lag_ticks 0..16, tick_s > 0).
 BoxDisturbance kick_residual_disturbance(const AutopilotModel& model, double tick_s, double w_bar_m,
                                          int kick_lag_ticks, double residual_p_m,
-                                         double residual_v_mps);
+                                         double residual_v_mps, double residual_a_mps2 = 0.0);
 
 struct TighteningResult {
   std::vector<Eigen::VectorXd> margins;       // margins[t][row], t = 0..N (margins[0] = 0)
@@ -53,6 +56,7 @@ struct TighteningResult {
   std::vector<std::vector<Eigen::MatrixXd>> error_maps;
   Eigen::VectorXd w_bar;
   int dims = 0;
+  int state_size = 0;  // n (2 dims, or 3 dims with the lag state)
 };
 
 // Time-invariant model (one step length). horizon N >= 1. Throws std::invalid_argument for

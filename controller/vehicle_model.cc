@@ -16,22 +16,60 @@ void validate(const AutopilotModel& m) {
     throw_invalid("AutopilotModel.kp_per_s2", m.kp_per_s2, "must be finite and > 0");
   if (!(m.kd_per_s >= 0.0) || !std::isfinite(m.kd_per_s))
     throw_invalid("AutopilotModel.kd_per_s", m.kd_per_s, "must be finite and >= 0");
+  if (!(m.lag_s >= 0.0) || !std::isfinite(m.lag_s))
+    throw_invalid("AutopilotModel.lag_s", m.lag_s, "must be finite and >= 0");
   if (m.dims < 1 || m.dims > 3) throw_invalid("AutopilotModel.dims", m.dims, "must be 1, 2 or 3");
 }
 
 }  // namespace
 
+Eigen::VectorXd rest_state(const AutopilotModel& model, const Eigen::VectorXd& p) {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(model.state_size());
+  x.head(model.dims) = p;
+  return x;
+}
+
+Eigen::VectorXd make_state(const AutopilotModel& model, const Eigen::VectorXd& p,
+                           const Eigen::VectorXd& v, const Eigen::VectorXd& a) {
+  const int d = model.dims;
+  Eigen::VectorXd x(model.state_size());
+  x.head(d) = p.head(d);
+  x.segment(d, d) = v.head(d);
+  if (model.has_lag()) x.tail(d) = a.head(d);
+  return x;
+}
+
+Eigen::RowVectorXd position_row(const AutopilotModel& model, int axis) {
+  Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(model.state_size());
+  r(axis) = 1.0;
+  return r;
+}
+
+Eigen::RowVectorXd velocity_row(const AutopilotModel& model, int axis) {
+  Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(model.state_size());
+  r(model.dims + axis) = 1.0;
+  return r;
+}
+
 ContinuousModel continuous_model(const AutopilotModel& model) {
   validate(model);
-  const int d = model.dims;
+  const int d = model.dims, n = model.state_size();
   ContinuousModel c;
-  c.Ac = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(2) * d, static_cast<Eigen::Index>(2) * d);
-  c.Bc = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(2) * d, d);
+  c.Ac = Eigen::MatrixXd::Zero(n, n);
+  c.Bc = Eigen::MatrixXd::Zero(n, d);
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(d, d);
-  c.Ac.topRightCorner(d, d) = I;                       // p' = v
-  c.Ac.bottomLeftCorner(d, d) = -model.kp_per_s2 * I;  // v' = kp (u - p) - kd v
-  c.Ac.bottomRightCorner(d, d) = -model.kd_per_s * I;
-  c.Bc.bottomRows(d) = model.kp_per_s2 * I;
+  c.Ac.block(0, d, d, d) = I;  // p' = v
+  // the commanded acceleration kp (u - p) - kd v is v' itself, or with a lag the input of
+  // a' = (kp (u - p) - kd v - a) / lag_s
+  const double g = model.has_lag() ? 1.0 / model.lag_s : 1.0;
+  const int acc = model.has_lag() ? 2 * d : d;  // the block the commanded acceleration drives
+  c.Ac.block(acc, 0, d, d) = -g * model.kp_per_s2 * I;
+  c.Ac.block(acc, d, d, d) = -g * model.kd_per_s * I;
+  if (model.has_lag()) {
+    c.Ac.block(d, 2 * d, d, d) = I;          // v' = a
+    c.Ac.block(2 * d, 2 * d, d, d) = -g * I;  // a' = (... - a) / lag_s
+  }
+  c.Bc.block(acc, 0, d, d) = g * model.kp_per_s2 * I;
   return c;
 }
 
@@ -123,7 +161,7 @@ StageConstraints stage_constraints(const AutopilotModel& model, const VehicleLim
   }
   const int rows = 2 * d + (has_acc ? 2 * d : 0) + (has_ws ? 2 * d : 0);
   StageConstraints c;
-  c.Gx = Eigen::MatrixXd::Zero(rows, static_cast<Eigen::Index>(2) * d);
+  c.Gx = Eigen::MatrixXd::Zero(rows, model.state_size());
   c.Gu = Eigen::MatrixXd::Zero(rows, d);
   c.h = Eigen::VectorXd::Zero(rows);
   int r = 0;

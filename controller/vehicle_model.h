@@ -4,6 +4,11 @@
 //   p' = v,   v' = k_p (u - p) - k_d v,
 // with u the commanded position (the autopilot setpoint). The state is ordered
 // x = [p_1 .. p_d, v_1 .. v_d] (all positions, then all velocities), u in R^d.
+// With a lag (lag_s > 0, docs/robust_design.md §9.2) the real acceleration a follows the commanded
+// one through a first-order lag, and the state gains a third block:
+//   p' = v,   v' = a,   a' = (k_p (u - p) - k_d v - a) / lag_s,   x = [p; v; a].
+// Every size, selector and rest state of the controller goes through AutopilotModel (state_size,
+// position_of, velocity_of, rest_state): nothing else may assume 2d states.
 // Discretisation is exact under a zero-order hold on u.
 #pragma once
 
@@ -17,7 +22,31 @@ struct AutopilotModel {
   double kp_per_s2 = 4.0;
   double kd_per_s = 3.0;
   int dims = 2;  // d, number of position axes (1..3; the project flies 2 or 3)
+  // time constant of the real acceleration behind the commanded one, s (attitude loop and motors;
+  // robust_design.md §9.2). 0 = no lag state: x = [p; v], the paper's model. (Last, so that
+  // {kp, kd, dims} initialisers keep their meaning.)
+  double lag_s = 0.0;
+
+  bool has_lag() const { return lag_s > 0.0; }
+  int state_blocks() const { return has_lag() ? 3 : 2; }
+  int state_size() const { return state_blocks() * dims; }
 };
+
+// Views of a state x of `model` (x.size() == model.state_size()).
+inline Eigen::VectorXd position_of(const AutopilotModel& model, const Eigen::VectorXd& x) {
+  return x.head(model.dims);
+}
+inline Eigen::VectorXd velocity_of(const AutopilotModel& model, const Eigen::VectorXd& x) {
+  return x.segment(model.dims, model.dims);
+}
+// At rest at p: [p; 0] or [p; 0; 0] (the equilibrium of "hold u = p").
+Eigen::VectorXd rest_state(const AutopilotModel& model, const Eigen::VectorXd& p);
+// The state of `model` from a measured position, velocity and (with a lag) acceleration.
+Eigen::VectorXd make_state(const AutopilotModel& model, const Eigen::VectorXd& p,
+                           const Eigen::VectorXd& v, const Eigen::VectorXd& a);
+// Row selecting position axis `axis` / velocity axis `axis` of a state (size state_size()).
+Eigen::RowVectorXd position_row(const AutopilotModel& model, int axis);
+Eigen::RowVectorXd velocity_row(const AutopilotModel& model, int axis);
 
 // Continuous-time matrices x' = Ac x + Bc u of the model above.
 struct ContinuousModel {
@@ -70,7 +99,9 @@ struct VehicleLimits {
 
 // Stage constraints over (x, u):  Gx x + Gu u <= h, one row per (kind, axis, sign), in this order:
 //   velocity  +v_a <= v_max, -v_a <= v_max                     (a = 0..d-1, 2d rows)
-//   accel     +(k_p(u_a-p_a) - k_d v_a) <= a_max, -(...) <= a_max  (2d rows, if a_max finite)
+//   accel     +(k_p(u_a-p_a) - k_d v_a) <= a_max, -(...) <= a_max  (2d rows, if a_max finite):
+//             the commanded acceleration; with a lag the real one is a first-order filter of it
+//             and stays within the same bound (robust_design.md §9.2)
 //   workspace +p_a <= hi_a, -p_a <= -lo_a                      (2d rows, if a workspace is given)
 // The acceleration is the one at the sample instant (start of the step), as the paper's (6).
 struct StageConstraints {

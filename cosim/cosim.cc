@@ -129,7 +129,10 @@ CoSimulation::Impl::Impl(const Scenario& s)
       return faults.deliver(sender, receiver, tick);
     });
   std::vector<controller::VehicleMeasurement> meas;
-  for (const auto& s0 : world.states()) meas.push_back({measured_x(s0)});
+  {
+    const std::vector<sim::VehicleState> s0 = world.states();
+    for (int i = 0; i < n; ++i) meas.push_back({measured_x(i, s0[static_cast<std::size_t>(i)])});
+  }
   try {
     ctrl->check_initial_state(meas);
   } catch (const std::invalid_argument& e) {
@@ -143,11 +146,15 @@ void CoSimulation::Impl::add_event(RunEventKind kind, int vehicle, const std::st
   logs.add_event(step, now_s(), kind, vehicle, detail, other);
 }
 
-Eigen::VectorXd CoSimulation::Impl::measured_x(const sim::VehicleState& s) const {
-  Eigen::VectorXd x(2 * dims);
-  x.head(dims) = s.position_W_m.head(dims);
-  x.tail(dims) = s.velocity_W_mps.head(dims);
-  return x;
+// the state the controller's model has: [p; v], or [p; v; a] with the lag state (a = what the
+// rotors deliver, robust_design.md §9.2)
+Eigen::VectorXd CoSimulation::Impl::measured_x(int i, const sim::VehicleState& s) const {
+  const controller::AutopilotModel& m = sc.vehicles[static_cast<std::size_t>(i)].controller.model;
+  const Eigen::Vector3d a =
+      m.has_lag() ? sim::thrust_acceleration_W(s, world.vehicle_params(i), world.params().gravity_mps2)
+                  : Eigen::Vector3d::Zero();
+  return controller::make_state(m, s.position_W_m.head(dims), s.velocity_W_mps.head(dims),
+                                a.head(dims));
 }
 
 void CoSimulation::Impl::set_command(int i, const Eigen::VectorXd& u, int64_t tick) {
@@ -204,9 +211,10 @@ void CoSimulation::Impl::run_controller(int64_t tick) {
   std::vector<controller::VehicleMeasurement> meas;
   if (faults.has_measurement_faults()) {
     for (int i = 0; i < n; ++i)
-      meas.push_back({faults.measure(i, measured_x(states[static_cast<std::size_t>(i)]), tick)});
+      meas.push_back(
+          {faults.measure(i, measured_x(i, states[static_cast<std::size_t>(i)]), tick)});
   } else {
-    for (const auto& s : states) meas.push_back({measured_x(s)});
+    for (int i = 0; i < n; ++i) meas.push_back({measured_x(i, states[static_cast<std::size_t>(i)])});
   }
   if (faults.has_radio_faults()) faults.set_tick_states(states);
   controller::TickOutput out = ctrl->on_tick(tick, meas);

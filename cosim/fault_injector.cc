@@ -81,13 +81,13 @@ Eigen::VectorXd FaultInjector::measure(int i, Eigen::VectorXd x, int64_t tick) {
     if (!f.active_at(tick) || !f.applies_to(i)) continue;
     if (f.kind == FaultKind::measurement_bias) {
       x.head(dims_) += f.position_m.head(dims_);
-      x.tail(dims_) += f.velocity_mps.head(dims_);
+      x.segment(dims_, dims_) += f.velocity_mps.head(dims_);
       touched = true;
     } else if (f.kind == FaultKind::measurement_noise) {
       const Eigen::Vector3d np = sim::draw_bounded_kick(rng_[k], f.position_m);
       const Eigen::Vector3d nv = sim::draw_bounded_kick(rng_[k], f.velocity_mps);
       x.head(dims_) += np.head(dims_);
-      x.tail(dims_) += nv.head(dims_);
+      x.segment(dims_, dims_) += nv.head(dims_);
       touched = true;
     }
   }

@@ -14,6 +14,8 @@
 #include <system_error>
 
 #include "core/input_error.h"
+#include "sim/autopilot.h"
+#include "sim/world.h"
 
 namespace skein::cosim {
 
@@ -98,6 +100,8 @@ ResidualBox max_box(const IdentifyReport& rep, double factor, bool include_fallb
   ResidualBox b;
   b.position_m.assign(static_cast<size_t>(rep.dims), 0.0);
   b.velocity_mps.assign(static_cast<size_t>(rep.dims), 0.0);
+  const bool lag = !rep.vehicles.empty() && rep.vehicles.front().model.has_lag();
+  if (lag) b.acceleration_mps2.assign(static_cast<size_t>(rep.dims), 0.0);
   std::set<std::pair<int, int64_t>> updates;
   for (const auto& r : rep.residuals) {
     if (!include_fallback && r.near_fallback()) continue;
@@ -105,10 +109,12 @@ ResidualBox max_box(const IdentifyReport& rep, double factor, bool include_fallb
     auto a = static_cast<size_t>(r.axis);
     b.position_m[a] = std::max(b.position_m[a], std::abs(r.position_m));
     b.velocity_mps[a] = std::max(b.velocity_mps[a], std::abs(r.velocity_mps));
+    if (lag) b.acceleration_mps2[a] = std::max(b.acceleration_mps2[a], std::abs(r.accel_mps2));
     updates.insert({r.vehicle, r.tick});
   }
   for (auto& x : b.position_m) x *= factor;
   for (auto& x : b.velocity_mps) x *= factor;
+  for (auto& x : b.acceleration_mps2) x *= factor;
   b.updates = static_cast<int64_t>(updates.size());
   return b;
 }
@@ -146,6 +152,7 @@ nlohmann::json box_json(const ResidualBox& b) {
   nlohmann::json j;
   j["position_m"] = b.position_m;
   j["velocity_mps"] = b.velocity_mps;
+  if (!b.acceleration_mps2.empty()) j["acceleration_mps2"] = b.acceleration_mps2;
   j["updates"] = b.updates;
   return j;
 }
@@ -180,7 +187,12 @@ std::string box_text(const ResidualBox& b) {
   s += ") m, |e_v| ≤ (";
   for (size_t a = 0; a < b.velocity_mps.size(); ++a)
     s += (a ? ", " : "") + fmt("%.4f", b.velocity_mps[a]);
-  return s + ") m/s";
+  s += ") m/s";
+  if (b.acceleration_mps2.empty()) return s;
+  s += ", |e_a| ≤ (";
+  for (size_t a = 0; a < b.acceleration_mps2.size(); ++a)
+    s += (a ? ", " : "") + fmt("%.3f", b.acceleration_mps2[a]);
+  return s + ") m/s² (the lag state)";
 }
 
 void table_rows(std::ostringstream& o, const std::vector<ResidualGroup>& groups) {
@@ -305,12 +317,15 @@ void vehicle_residuals(IdentifyReport& rep, const Scenario& sc, int i, VehicleUp
   iv.updates = static_cast<int64_t>(up.size());
   const auto& model = iv.model;
   std::map<int64_t, controller::LinearModel> models;  // per gap
+  // the controller's state: with the lag state, a = what the rotors deliver (as the cosim measures)
+  const sim::QuadrotorParams& qp = sc.vehicles[static_cast<size_t>(i)].quadrotor;
+  const double gravity_mps2 = sim::WorldParams{}.gravity_mps2;  // the co-simulation's
   auto state = [&](int64_t tick) {
     const auto& s = at_tick[static_cast<size_t>(tick)]->states[static_cast<size_t>(i)];
-    Eigen::VectorXd x(2 * d);
-    x.head(d) = s.position_W_m.head(d);
-    x.tail(d) = s.velocity_W_mps.head(d);
-    return x;
+    const Eigen::Vector3d a =
+        model.has_lag() ? sim::thrust_acceleration_W(s, qp, gravity_mps2) : Eigen::Vector3d::Zero();
+    return controller::make_state(model, s.position_W_m.head(d), s.velocity_W_mps.head(d),
+                                  a.head(d));
   };
   Eigen::VectorXd prev_accel;
   for (size_t j = 0; j + 1 < up.size(); ++j) {
@@ -330,7 +345,8 @@ void vehicle_residuals(IdentifyReport& rep, const Scenario& sc, int i, VehicleUp
     const Eigen::VectorXd x0 = state(k), x1 = state(k2);
     const Eigen::VectorXd& u = up[j].second;
     const Eigen::VectorXd e = x1 - (it->second.A * x0 + it->second.B * u);
-    const Eigen::VectorXd accel = model.kp_per_s2 * (u - x0.head(d)) - model.kd_per_s * x0.tail(d);
+    const Eigen::VectorXd accel = model.kp_per_s2 * (u - x0.head(d)) -
+                                  model.kd_per_s * controller::velocity_of(model, x0);
     const bool fb = fell_back[static_cast<size_t>(i)].count(k) > 0;
     const bool after = j > 0 && fell_back[static_cast<size_t>(i)].count(up[j - 1].first) > 0;
     for (int a = 0; a < d; ++a) {
@@ -341,6 +357,7 @@ void vehicle_residuals(IdentifyReport& rep, const Scenario& sc, int i, VehicleUp
       r.axis = a;
       r.position_m = e(a);
       r.velocity_mps = e(d + a);
+      if (model.has_lag()) r.accel_mps2 = e(2 * d + a);
       r.command_accel_mps2 = accel(a);
       if (prev_accel.size() == d) r.previous_accel_mps2 = prev_accel(a);
       r.fallback = fb;

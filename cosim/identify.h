@@ -43,6 +43,7 @@ struct Residual {
   int axis = 0;               // 0 = x, 1 = y, 2 = z
   double position_m = 0.0;    // e_p = p_meas(k⁺) − p_pred
   double velocity_mps = 0.0;  // e_v = v_meas(k⁺) − v_pred
+  double accel_mps2 = 0.0;    // e_a = a_meas(k⁺) − a_pred with the lag state (0 without it)
   // the model's acceleration at k, k_p (u_k − p_k) − k_d v_k (what the autopilot is asked for), and
   // the same at the vehicle's previous update (NaN at its first): the residual's main regressor
   // (an attitude lag, docs/robust_design.md §4)
@@ -74,6 +75,7 @@ struct ResidualGroup {
 // A box W = {w : |w_p,a| ≤ position_m[a], |w_v,a| ≤ velocity_mps[a]}, per axis half-widths.
 struct ResidualBox {
   std::vector<double> position_m, velocity_mps;
+  std::vector<double> acceleration_mps2;  // the lag state's part (empty without it)
   int64_t updates = 0;  // how many updates it was taken over
 };
 

@@ -17,7 +17,8 @@ MonodromySummary monodromy_report(const Scenario& sc) {
   std::vector<controller::AutopilotModel> models;
   for (const auto& v : sc.vehicles) models.push_back(v.controller.model);
   // the same weights as the vehicles' own MPCs (controller_config.h)
-  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(2 * d, 2 * d);
+  const int nx = models.empty() ? 2 * d : models.front().state_size();
+  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(nx, nx);
   Q.topLeftCorner(d, d) = controller::target_weight(c);
   const Eigen::MatrixXd R = controller::input_weight(c);
 
@@ -57,7 +58,7 @@ MonodromySummary monodromy_report(const Scenario& sc) {
       << " distinct update patterns): " << (rep.converged ? "converged" : "NOT converged")
       << " after at most " << rep.iterations << " sweeps (residual " << rep.residual << ")\n";
     o << "  monodromy Psi = Phi_L ... Phi_1 (" << rep.state_dim << "x" << rep.state_dim
-      << ", block diagonal: " << rep.blocks.size() << " blocks of " << 3 * d << "x" << 3 * d
+      << ", block diagonal: " << rep.blocks.size() << " blocks of " << nx + d << "x" << nx + d
       << "), eigenvalues by modulus:\n";
     std::vector<std::complex<double>> ev(rep.eigenvalues.data(),
                                          rep.eigenvalues.data() + rep.eigenvalues.size());

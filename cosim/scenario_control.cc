@@ -227,6 +227,7 @@ void Loader::read_disturbance_set(Reader& b) {
   const int lag = static_cast<int>(b.get_int("kick_lag_ticks", 0, detail::int_in_range(0, 16)));
   const double r_p = b.get_double("residual_p_m", 0.0, detail::non_negative());
   const double r_v = b.get_double("residual_v_mps", 0.0, detail::non_negative());
+  const double r_a = b.get_double("residual_a_mps2", 0.0, detail::non_negative());
   if (r_p > 0.25 * span)
     b.child("residual_p_m")
         .fail("is more than a quarter of the workspace's smallest extent (" + fmt(span) + " m)");
@@ -234,16 +235,26 @@ void Loader::read_disturbance_set(Reader& b) {
     b.child("residual_v_mps")
         .fail("is more than half of v_max_mps (" + fmt(c.limits.v_max_mps) +
               " m/s): no velocity constraint would be left");
-  if (lag > 0 || r_p > 0.0 || r_v > 0.0) {
-    const auto specs = sc.controller_vehicles();
+  const auto specs = sc.controller_vehicles();
+  const bool lag_state = !specs.empty() && specs.front().model.has_lag();
+  if (r_a > 0.0 && !lag_state)
+    b.child("residual_a_mps2")
+        .fail("needs the lag state (vehicles' model.lag_s > 0): without it the controller's state "
+              "has no acceleration");
+  if (r_a > 2.0 * c.limits.a_max_mps2)
+    b.child("residual_a_mps2")
+        .fail("is more than twice a_max_mps2 (" + fmt(c.limits.a_max_mps2) +
+              " m/s^2): a typo, not a residual");
+  if (lag > 0 || r_p > 0.0 || r_v > 0.0 || r_a > 0.0 || lag_state) {
     for (const auto& v : specs)
       if (v.model.kp_per_s2 != specs.front().model.kp_per_s2 ||
-          v.model.kd_per_s != specs.front().model.kd_per_s)
+          v.model.kd_per_s != specs.front().model.kd_per_s ||
+          v.model.lag_s != specs.front().model.lag_s)
         b.child("kick_lag_ticks")
             .fail("needs one autopilot model for the fleet (vehicle '" + v.name +
                   "' differs from '" + specs.front().name + "'): W is one set");
-    c.disturbance =
-        controller::kick_residual_disturbance(specs.front().model, c.tick_s, w_bar, lag, r_p, r_v);
+    c.disturbance = controller::kick_residual_disturbance(specs.front().model, c.tick_s, w_bar,
+                                                          lag, r_p, r_v, r_a);
   } else {
     c.disturbance = controller::position_disturbance(d, w_bar);
   }
@@ -251,8 +262,10 @@ void Loader::read_disturbance_set(Reader& b) {
   wd << "W: kicks |w|inf <= " << fmt(w_bar) << " m"
      << (lag > 0 ? " landing up to " + std::to_string(lag) + " tick(s) before an update" : "")
      << (r_p > 0 || r_v > 0
-             ? " + model residual box " + fmt(r_p) + " m, " + fmt(r_v) + " m/s per axis"
+             ? " + model residual box " + fmt(r_p) + " m, " + fmt(r_v) + " m/s" +
+                   (r_a > 0 ? ", " + fmt(r_a) + " m/s^2" : "") + " per axis"
              : "")
+     << (lag_state ? " (the lag state [p; v; a])" : "")
      << " (controller.robust in the scenario file)";
   c.w_description = wd.str();
 }

@@ -89,6 +89,14 @@ double yaw_rad(const Eigen::Quaterniond& q_WB) {
   return std::atan2(R(1, 0), R(0, 0));
 }
 
+Eigen::Vector3d thrust_acceleration_W(const VehicleState& state, const QuadrotorParams& params,
+                                      double gravity_mps2) {
+  double thrust_N = 0.0;
+  for (double w : state.rotor_speed_radps) thrust_N += params.thrust_coeff_N_per_radps2 * w * w;
+  const Eigen::Vector3d z_B = state.q_WB.normalized().toRotationMatrix().col(2);
+  return (thrust_N / params.mass_kg) * z_B - Eigen::Vector3d(0.0, 0.0, gravity_mps2);
+}
+
 void validate(const AutopilotParams& p) {
   require_positive3("k_p_per_s2", p.k_p_per_s2);
   require_positive3("k_d_per_s", p.k_d_per_s);

@@ -39,6 +39,13 @@ struct VehicleState {
 // Yaw (rotation about z_W of the body x axis, ENU: 0 = facing east, +pi/2 = facing north), rad.
 double yaw_rad(const Eigen::Quaterniond& q_WB);
 
+// The acceleration the rotors give the body, in W: (sum_i k_f w_i^2 / m) R e_z - g e_z, from the
+// actual rotor speeds and attitude (drag and contacts not included). What the attitude loop
+// delivers of the commanded acceleration: the controller's lag state measures it
+// (controller/vehicle_model.h, docs/robust_design.md §9.2).
+Eigen::Vector3d thrust_acceleration_W(const VehicleState& state, const QuadrotorParams& params,
+                                      double gravity_mps2);
+
 // What the autopilot is asked to track. Velocity and acceleration are feedforward terms.
 struct Setpoint {
   Eigen::Vector3d position_W_m = Eigen::Vector3d::Zero();
