@@ -127,8 +127,9 @@ void validate(const ControllerConfig& cfg, const std::vector<VehicleSpec>& vehic
     const BoxDisturbance& W = cfg.disturbance;
     const int nx = vehicles.front().model.state_size();
     if (W.D.size() != 0 && W.D.rows() != nx)
-      throw_invalid("config.disturbance.D.rows()", static_cast<double>(W.D.rows()),
-                    "must be the state size " + std::to_string(nx) + " (2·dims, 3·dims with a lag)");
+      throw_invalid(
+          "config.disturbance.D.rows()", static_cast<double>(W.D.rows()),
+          "must be the state size " + std::to_string(nx) + " (2·dims, 3·dims with a lag)");
     if (W.w_bar.size() != W.D.cols())
       throw_invalid("config.disturbance.w_bar", vec_text(W.w_bar),
                     "must have " + std::to_string(W.D.cols()) + " entries (D's columns)");

@@ -188,10 +188,9 @@ TickOutput FormationController::tick_body(FormationControllerImpl& I, int64_t ti
     // before its first solve each vehicle holds its initial position
     for (int i = 0; i < m; ++i) {
       if (I.lost[static_cast<size_t>(i)]) continue;  // lost before the first tick: no plan
-      Eigen::VectorXd x =
-          usable[static_cast<size_t>(i)]
-              ? measured[static_cast<size_t>(i)].x
-              : Eigen::VectorXd(Eigen::VectorXd::Zero(I.nx));
+      Eigen::VectorXd x = usable[static_cast<size_t>(i)]
+                              ? measured[static_cast<size_t>(i)].x
+                              : Eigen::VectorXd(Eigen::VectorXd::Zero(I.nx));
       I.plans[static_cast<size_t>(i)] = hold_plan(i, tick, I.cfg.tick_s, x, d);
       // at rest at p(0): dx = 0 ∈ S, so the hover box about p(0) holds from the start (A8)
       try {

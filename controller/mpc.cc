@@ -84,7 +84,8 @@ void check_input(const VehicleMpcInput& in) {
         !in.u_ref[static_cast<size_t>(t)].allFinite())
       bad("p_ref/u_ref[" + std::to_string(t) + "]", "", "wrong size or not finite");
   if (in.P.rows() != nx || in.P.cols() != nx)
-    bad("P", std::to_string(in.P.rows()) + "×" + std::to_string(in.P.cols()), "must be state_size()×state_size()");
+    bad("P", std::to_string(in.P.rows()) + "×" + std::to_string(in.P.cols()),
+        "must be state_size()×state_size()");
   if (in.x_e.size() != nx || !in.x_e.allFinite())
     bad("x_e", std::to_string(in.x_e.size()) + " entries", "must have state_size() finite entries");
   if (in.u_lb.size() != static_cast<Eigen::Index>(d) * N ||

@@ -307,7 +307,7 @@ void FormationControllerImpl::add_obstacles(int i, int64_t tick, const Ingredien
   const Eigen::VectorXd p0 = in.x0.head(d);
   const double speed =
       std::max(cfg.limits.v_max_mps, velocity_of(v.model, in.x0).cwiseAbs().maxCoeff()) +
-                       cfg.limits.a_max_mps2 * horizon_s;
+      cfg.limits.a_max_mps2 * horizon_s;
   // (the hover box's rows need every obstacle within reach + b of the terminal point: a
   // silently dropped one would break the recursive-feasibility argument, robust_design.md §6)
   const double reach = speed * horizon_s * std::sqrt(static_cast<double>(d)) + v.radius_m +
@@ -394,9 +394,8 @@ void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& targe
     // hidden — pressed against a face that stands across the straight line to its slot, where the
     // formation cost's gradient is normal to the face — follows the shortest path, and keeps it
     // until it sees its slot again (latched: leaving the face it speeds up again).
-    if (!stalled &&
-        velocity_of(vehicles[static_cast<size_t>(i)].model, in.x0).norm() >=
-            cfg.cost_to_go_wingmen_rest_speed * cfg.limits.v_max_mps)
+    if (!stalled && velocity_of(vehicles[static_cast<size_t>(i)].model, in.x0).norm() >=
+                        cfg.cost_to_go_wingmen_rest_speed * cfg.limits.v_max_mps)
       return;
     stalled = 1;
   }

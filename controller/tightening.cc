@@ -68,14 +68,15 @@ BoxDisturbance kick_residual_disturbance(const AutopilotModel& model, double tic
                          {"residual_a_mps2", residual_a_mps2}})
     if (!(v >= 0.0) || !std::isfinite(v)) throw_invalid(name, v, "must be finite and >= 0");
   if (residual_a_mps2 > 0.0 && !model.has_lag())
-    throw_invalid("residual_a_mps2", residual_a_mps2,
-                  "needs the lag state (model.lag_s > 0): without it the state has no acceleration");
+    throw_invalid(
+        "residual_a_mps2", residual_a_mps2,
+        "needs the lag state (model.lag_s > 0): without it the state has no acceleration");
   // per-axis response of a unit position kick after l ticks: [p; v(; a)] = e^{A_c l τ}[1; 0(; 0)]
   using Col = Eigen::Vector3d;  // per axis (p, v, a); a unused without the lag state
   std::vector<Col> v;
   for (int l = 0; l <= kick_lag_ticks; ++l) {
-    const Eigen::MatrixXd A = l == 0 ? Eigen::MatrixXd::Identity(nb * d, nb * d)
-                                     : discretize(model, l * tick_s).A;
+    const Eigen::MatrixXd A =
+        l == 0 ? Eigen::MatrixXd::Identity(nb * d, nb * d) : discretize(model, l * tick_s).A;
     v.emplace_back(A(0, 0), A(d, 0), nb == 3 ? A(2 * d, 0) : 0.0);
   }
   std::vector<Col> cols;

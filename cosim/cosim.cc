@@ -150,9 +150,9 @@ void CoSimulation::Impl::add_event(RunEventKind kind, int vehicle, const std::st
 // rotors deliver, robust_design.md §9.2)
 Eigen::VectorXd CoSimulation::Impl::measured_x(int i, const sim::VehicleState& s) const {
   const controller::AutopilotModel& m = sc.vehicles[static_cast<std::size_t>(i)].controller.model;
-  const Eigen::Vector3d a =
-      m.has_lag() ? sim::thrust_acceleration_W(s, world.vehicle_params(i), world.params().gravity_mps2)
-                  : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d a = m.has_lag() ? sim::thrust_acceleration_W(s, world.vehicle_params(i),
+                                                                     world.params().gravity_mps2)
+                                        : Eigen::Vector3d::Zero();
   return controller::make_state(m, s.position_W_m.head(dims), s.velocity_W_mps.head(dims),
                                 a.head(dims));
 }
@@ -211,10 +211,10 @@ void CoSimulation::Impl::run_controller(int64_t tick) {
   std::vector<controller::VehicleMeasurement> meas;
   if (faults.has_measurement_faults()) {
     for (int i = 0; i < n; ++i)
-      meas.push_back(
-          {faults.measure(i, measured_x(i, states[static_cast<std::size_t>(i)]), tick)});
+      meas.push_back({faults.measure(i, measured_x(i, states[static_cast<std::size_t>(i)]), tick)});
   } else {
-    for (int i = 0; i < n; ++i) meas.push_back({measured_x(i, states[static_cast<std::size_t>(i)])});
+    for (int i = 0; i < n; ++i)
+      meas.push_back({measured_x(i, states[static_cast<std::size_t>(i)])});
   }
   if (faults.has_radio_faults()) faults.set_tick_states(states);
   controller::TickOutput out = ctrl->on_tick(tick, meas);

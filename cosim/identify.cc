@@ -345,8 +345,8 @@ void vehicle_residuals(IdentifyReport& rep, const Scenario& sc, int i, VehicleUp
     const Eigen::VectorXd x0 = state(k), x1 = state(k2);
     const Eigen::VectorXd& u = up[j].second;
     const Eigen::VectorXd e = x1 - (it->second.A * x0 + it->second.B * u);
-    const Eigen::VectorXd accel = model.kp_per_s2 * (u - x0.head(d)) -
-                                  model.kd_per_s * controller::velocity_of(model, x0);
+    const Eigen::VectorXd accel =
+        model.kp_per_s2 * (u - x0.head(d)) - model.kd_per_s * controller::velocity_of(model, x0);
     const bool fb = fell_back[static_cast<size_t>(i)].count(k) > 0;
     const bool after = j > 0 && fell_back[static_cast<size_t>(i)].count(up[j - 1].first) > 0;
     for (int a = 0; a < d; ++a) {

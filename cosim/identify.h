@@ -76,7 +76,7 @@ struct ResidualGroup {
 struct ResidualBox {
   std::vector<double> position_m, velocity_mps;
   std::vector<double> acceleration_mps2;  // the lag state's part (empty without it)
-  int64_t updates = 0;  // how many updates it was taken over
+  int64_t updates = 0;                    // how many updates it was taken over
 };
 
 struct IdentifiedVehicle {

@@ -239,8 +239,9 @@ void Loader::read_disturbance_set(Reader& b) {
   const bool lag_state = !specs.empty() && specs.front().model.has_lag();
   if (r_a > 0.0 && !lag_state)
     b.child("residual_a_mps2")
-        .fail("needs the lag state (vehicles' model.lag_s > 0): without it the controller's state "
-              "has no acceleration");
+        .fail(
+            "needs the lag state (vehicles' model.lag_s > 0): without it the controller's state "
+            "has no acceleration");
   if (r_a > 2.0 * c.limits.a_max_mps2)
     b.child("residual_a_mps2")
         .fail("is more than twice a_max_mps2 (" + fmt(c.limits.a_max_mps2) +
@@ -253,18 +254,17 @@ void Loader::read_disturbance_set(Reader& b) {
         b.child("kick_lag_ticks")
             .fail("needs one autopilot model for the fleet (vehicle '" + v.name +
                   "' differs from '" + specs.front().name + "'): W is one set");
-    c.disturbance = controller::kick_residual_disturbance(specs.front().model, c.tick_s, w_bar,
-                                                          lag, r_p, r_v, r_a);
+    c.disturbance = controller::kick_residual_disturbance(specs.front().model, c.tick_s, w_bar, lag,
+                                                          r_p, r_v, r_a);
   } else {
     c.disturbance = controller::position_disturbance(d, w_bar);
   }
   std::ostringstream wd;
   wd << "W: kicks |w|inf <= " << fmt(w_bar) << " m"
      << (lag > 0 ? " landing up to " + std::to_string(lag) + " tick(s) before an update" : "")
-     << (r_p > 0 || r_v > 0
-             ? " + model residual box " + fmt(r_p) + " m, " + fmt(r_v) + " m/s" +
-                   (r_a > 0 ? ", " + fmt(r_a) + " m/s^2" : "") + " per axis"
-             : "")
+     << (r_p > 0 || r_v > 0 ? " + model residual box " + fmt(r_p) + " m, " + fmt(r_v) + " m/s" +
+                                  (r_a > 0 ? ", " + fmt(r_a) + " m/s^2" : "") + " per axis"
+                            : "")
      << (lag_state ? " (the lag state [p; v; a])" : "")
      << " (controller.robust in the scenario file)";
   c.w_description = wd.str();

@@ -131,10 +131,9 @@ void Loader::read_vehicle_fields(Reader& r, VehicleConfig& v, bool is_default) {
         m.get_double("kd_per_s", v.controller.model.kd_per_s, detail::non_negative());
     // the lag state (robust_design.md §9.2): at most a second, a lag longer than the update gap
     // is a typo of milliseconds
-    v.controller.model.lag_s =
-        m.get_double("lag_s", v.controller.model.lag_s, [](double x) {
-          return (x >= 0.0 && x <= 1.0) ? std::string() : std::string("must be in [0, 1] s");
-        });
+    v.controller.model.lag_s = m.get_double("lag_s", v.controller.model.lag_s, [](double x) {
+      return (x >= 0.0 && x <= 1.0) ? std::string() : std::string("must be in [0, 1] s");
+    });
     m.finish();
   }
   r.finish();
