@@ -63,6 +63,96 @@ void expect_invalid(F&& f, const std::string& name, const std::string& value) {
   }
 }
 
+// The lag state (robust_design.md §9.2): x = [p; v; a], a' = (kp (u − p) − kd v − a) / lag_s.
+// Reference: RK4 on that ODE written out here, independently of continuous_model().
+VectorXd simulate_lag_rk4(const AutopilotModel& m, const VectorXd& x0, const VectorXd& u,
+                          double T) {
+  const int d = m.dims;
+  auto f = [&](const VectorXd& x) {
+    VectorXd dx(3 * d);
+    dx.head(d) = x.segment(d, d);
+    dx.segment(d, d) = x.tail(d);
+    dx.tail(d) =
+        (m.kp_per_s2 * (u - x.head(d)) - m.kd_per_s * x.segment(d, d) - x.tail(d)) / m.lag_s;
+    return dx;
+  };
+  const int steps = 40000;
+  const double h = T / steps;
+  VectorXd x = x0;
+  for (int i = 0; i < steps; ++i) {
+    const VectorXd k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2),
+                   k4 = f(x + h * k3);
+    x += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  return x;
+}
+
+TEST(VehicleModel, LagStateDiscretisationMatchesItsOdeAndTheTaylorSeries) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-2.0, 2.0);
+  for (int d : {1, 2, 3})
+    for (double lag : {0.02, 0.045, 0.2})
+      for (double h : {0.1, 0.2, 0.6}) {
+        AutopilotModel am{4.0, 3.0, d};
+        am.lag_s = lag;
+        ASSERT_EQ(am.state_size(), 3 * d);
+        const LinearModel lm = discretize(am, h);
+        ASSERT_EQ(lm.A.rows(), 3 * d);
+        ASSERT_EQ(lm.B.cols(), d);
+        const ContinuousModel c = continuous_model(am);
+        MatrixXd M = MatrixXd::Zero(4 * d, 4 * d);
+        M.topLeftCorner(3 * d, 3 * d) = c.Ac * h;
+        M.topRightCorner(3 * d, d) = c.Bc * h;
+        const MatrixXd E = expm_taylor(M).cast<double>();
+        EXPECT_LT((lm.A - E.topLeftCorner(3 * d, 3 * d)).cwiseAbs().maxCoeff(), 1e-11);
+        EXPECT_LT((lm.B - E.topRightCorner(3 * d, d)).cwiseAbs().maxCoeff(), 1e-11);
+        VectorXd x0(3 * d), u(d);
+        for (int i = 0; i < 3 * d; ++i) x0(i) = U(rng);
+        for (int i = 0; i < d; ++i) u(i) = U(rng);
+        const VectorXd ref = simulate_lag_rk4(am, x0, u, h);
+        EXPECT_LT((lm.A * x0 + lm.B * u - ref).cwiseAbs().maxCoeff(), 1e-8)
+            << "d=" << d << " lag=" << lag << " h=" << h;
+      }
+}
+
+TEST(VehicleModel, LagStateRestsAtItsPositionAndTendsToThePaperModel) {
+  AutopilotModel am{4.0, 3.0, 2};
+  am.lag_s = 0.045;
+  const VectorXd p = (VectorXd(2) << 1.5, -2.0).finished();
+  const VectorXd xr = rest_state(am, p);
+  ASSERT_EQ(xr.size(), 6);
+  EXPECT_EQ(position_of(am, xr), p);
+  EXPECT_EQ(velocity_of(am, xr).norm(), 0.0);
+  const LinearModel lm = discretize(am, 0.2);
+  EXPECT_LT((lm.A * xr + lm.B * p - xr).cwiseAbs().maxCoeff(), 1e-12);  // hold u = p: at rest
+  // a lag of 1e-5 s: p and v as the [p; v] model's, a = the commanded acceleration
+  AutopilotModel fast = am;
+  fast.lag_s = 1e-5;
+  const AutopilotModel paper{4.0, 3.0, 2};
+  const LinearModel lf = discretize(fast, 0.2), lp = discretize(paper, 0.2);
+  const VectorXd v = (VectorXd(2) << 0.7, -0.3).finished();
+  // from p0 = 0 with u = p, a starts at the commanded kp (u − p0) − kd v (the lag has settled)
+  const VectorXd a_cmd = paper.kp_per_s2 * p - paper.kd_per_s * v;
+  const VectorXd x3 = make_state(fast, VectorXd::Zero(2), v, a_cmd);
+  VectorXd x2(4);
+  x2 << 0.0, 0.0, v;
+  const VectorXd y3 = lf.A * x3 + lf.B * p, y2 = lp.A * x2 + lp.B * p;
+  EXPECT_LT((y3.head(4) - y2).cwiseAbs().maxCoeff(), 1e-3);
+  // the accel row bounds the commanded acceleration only: zero on the lag block
+  VehicleLimits lim;
+  lim.a_max_mps2 = 6.0;
+  const StageConstraints sc = stage_constraints(am, lim);
+  ASSERT_EQ(sc.Gx.cols(), 6);
+  EXPECT_EQ(sc.Gx.rightCols(2).cwiseAbs().maxCoeff(), 0.0);
+  expect_invalid(
+      [&] {
+        AutopilotModel bad = am;
+        bad.lag_s = -0.01;
+        discretize(bad, 0.1);
+      },
+      "lag_s", "-0.01");
+}
+
 TEST(VehicleModel, DiscretisationEqualsAugmentedExponentialBySeries) {
   for (int d : {1, 2, 3})
     for (double kp : {4.0, 1.5, 25.0})

@@ -111,9 +111,31 @@ BoxDisturbance without_velocity(BoxDisturbance W) {
   return W;
 }
 
+// The lag state (robust_design.md §9.2): case 3's autopilot with a 45 ms lag of the real behind the
+// commanded acceleration, and its W (production's construction; its columns are checked against
+// their definition in Tightening.LagStateDisturbanceAndHoverBoxMatchTheStudy).
+constexpr double kLagS = 0.045;
+constexpr double kLagResidualP = 0.025, kLagResidualV = 0.055, kLagResidualA = 1.7;  // case3.yaml
+AutopilotModel lag_model() {
+  AutopilotModel m = paper_model();
+  m.lag_s = kLagS;
+  return m;
+}
+BoxDisturbance lag_state_disturbance(double w) {
+  return kick_residual_disturbance(lag_model(), kTick, w, 1, kLagResidualP, kLagResidualV,
+                                   kLagResidualA);
+}
+// The same W without its acceleration rows (negative control (e): designed as if the measured
+// acceleration never differed from the prediction, applied with it).
+BoxDisturbance without_acceleration(BoxDisturbance W) {
+  W.D.bottomRows(W.D.rows() / 3).setZero();
+  return W;
+}
+
 // One setting of the test: horizon, the W the ingredients are designed for, the W applied.
 struct Config {
   std::string name;
+  AutopilotModel model = paper_model();  // [p; v], or the lag state [p; v; a]
   int N = 3;
   BoxDisturbance W_design, W_applied;
   VehicleTerminalIngredients ing;
@@ -123,17 +145,18 @@ struct Config {
 };
 
 Config make_config(const std::string& name, int N, const BoxDisturbance& W_design,
-                   const BoxDisturbance& W_applied) {
+                   const BoxDisturbance& W_applied, const AutopilotModel& model = paper_model()) {
   Config c;
   c.name = name;
+  c.model = model;
   c.N = N;
   c.W_design = W_design;
   c.W_applied = W_applied;
   VehicleTerminalProblem p;
-  p.model = paper_model();
+  p.model = model;
   p.limits = limits();
   p.prediction_steps_s = {kStep};
-  p.Q = MatrixXd::Zero(2 * kDims, 2 * kDims);
+  p.Q = MatrixXd::Zero(model.state_size(), model.state_size());
   p.Q.topLeftCorner(kDims, kDims).setIdentity();
   p.R = 0.1 * MatrixXd::Identity(kDims, kDims);
   p.target_m = VectorXd::Zero(kDims);
@@ -180,6 +203,37 @@ const std::vector<Config>& no_velocity_configs() {
       const BoxDisturbance W = kick_lag_disturbance(m, 0.3, kResidualP, kResidualV);
       out.push_back(make_config("N=" + std::to_string(N) + " design W lag w=0.3 w/o velocity", N,
                                 without_velocity(W), W));
+    }
+    return out;
+  }();
+  return configs;
+}
+
+// The lag state's settings: N ∈ {3, 5} × w̄ ∈ {0.15, 0.3} (1024 vertices of W per check).
+const std::vector<Config>& lag_configs() {
+  static const std::vector<Config> configs = [] {
+    std::vector<Config> out;
+    for (int N : {3, 5})
+      for (double w : {0.15, 0.3}) {
+        const BoxDisturbance W = lag_state_disturbance(w);
+        out.push_back(
+            make_config("N=" + std::to_string(N) + " lag state w=" + std::to_string(w).substr(0, 4),
+                        N, W, W, lag_model()));
+      }
+    return out;
+  }();
+  return configs;
+}
+
+// Negative control (e): the lag state's tightening and hover set designed without W's
+// acceleration part, e applied with it.
+const std::vector<Config>& no_acceleration_configs() {
+  static const std::vector<Config> configs = [] {
+    std::vector<Config> out;
+    for (int N : {3, 5}) {
+      const BoxDisturbance W = lag_state_disturbance(0.3);
+      out.push_back(make_config("N=" + std::to_string(N) + " lag state w=0.3 w/o acceleration", N,
+                                without_acceleration(W), W, lag_model()));
     }
     return out;
   }();
@@ -262,7 +316,8 @@ struct Instance {
 double reach_radius(const Config& c, const VectorXd& x0, double b_own) {
   // make_input's filter (problem_assembly.cc), uniform steps of kStep
   const double horizon_s = c.N * kStep;
-  const double speed = std::max(kVmax, x0.tail(kDims).cwiseAbs().maxCoeff()) + kAmax * horizon_s;
+  const double speed =
+      std::max(kVmax, x0.segment(kDims, kDims).cwiseAbs().maxCoeff()) + kAmax * horizon_s;
   const double sd = std::sqrt(static_cast<double>(kDims));
   return speed * horizon_s * sd + kRadius + (c.inf_margin.back() + b_own) * sd + 1e-6;
 }
@@ -300,9 +355,7 @@ Instance draw_instance(int id, const Config& c) {
       dir = Vector2d(normal(rng), normal(rng));
     }
     dir.normalize();
-    in.x0 = VectorXd::Zero(2 * kDims);
-    in.x0.head(kDims) = p0;
-    in.x0.tail(kDims) = speed * dir;
+    in.x0 = make_state(c.model, p0, speed * dir, VectorXd::Zero(kDims));
     // the target: behind obstacle 0 when aimed (through it), else anywhere 5-20 m away
     const double tdist = in.aimed ? U(10.0, 20.0) : U(5.0, 20.0);
     const Vector2d tdir = in.aimed ? dir : Vector2d(normal(rng), normal(rng)).normalized();
@@ -339,6 +392,10 @@ Instance draw_instance(int id, const Config& c) {
     if (placed) break;
   }
   in.wingman_vertex = static_cast<int>(rng() % c.vertices.size());
+  // the lag state: the leader's acceleration anywhere within ±a_max/2 (drawn last, so that the
+  // [p; v] settings draw the instances they always drew)
+  if (c.model.has_lag())
+    for (int a = 0; a < kDims; ++a) in.x0(2 * kDims + a) = U(-0.5 * kAmax, 0.5 * kAmax);
   return in;
 }
 
@@ -351,8 +408,7 @@ Plan initial_hold_plan(const Config& c, const Variant& v, const VectorXd& p_w) {
   p.vehicle = 1;
   p.start_tick = -1;
   p.tick_s = kTick;
-  VectorXd x = VectorXd::Zero(2 * kDims);
-  x.head(kDims) = p_w;
+  const VectorXd x = rest_state(c.model, p_w);
   for (int t = 0; t <= c.N; ++t) {
     p.t_ticks.push_back(t * kStepTicks);
     p.x.push_back(x);
@@ -399,7 +455,7 @@ VehicleMpcInput make_input(const Config& c, const Variant& v, const Agent& me, i
   for (int t = 0; t <= N; ++t) times.push_back(static_cast<double>(tick + t * kStepTicks));
   VehicleMpcInput in;
   in.vehicle = me.vehicle;
-  in.model = paper_model();
+  in.model = c.model;
   for (int t = 0; t < N; ++t) in.steps.push_back(c.ing.models[0]);
   in.stage = c.ing.constraints;
   in.tightening = &c.ing.tightening;
@@ -410,7 +466,7 @@ VehicleMpcInput make_input(const Config& c, const Variant& v, const Agent& me, i
   in.d_safe_m = kDsafe;
   in.radius_m = kRadius;
   in.inter_sample = true;  // as case 3
-  in.x_e = VectorXd::Zero(2 * d);
+  in.x_e = VectorXd::Zero(c.model.state_size());
   if (me.leader_plan == nullptr) {
     for (int t = 0; t < N; ++t) {
       in.p_ref.push_back(me.target);
@@ -524,8 +580,9 @@ void union_grid_neighbour_rows(const Config& c, const VehicleMpcInput& in, int64
       *g = in.x0.head(d);
       return;
     }
-    *G = b->Gamma.block((t - 1) * 2 * d, 0, d, n);
-    *g = b->Phi.block((t - 1) * 2 * d, 0, d, 2 * d) * in.x0;
+    const int nx = in.model.state_size();
+    *G = b->Gamma.block((t - 1) * nx, 0, d, n);
+    *g = b->Phi.block((t - 1) * nx, 0, d, nx) * in.x0;
   };
   const bool j_box = other.hold_box_m >= 0.0 && other.terminal_point_m.size() == d;
   struct At {
@@ -642,7 +699,8 @@ MpcSolution solve(const Config& c, const Variant& v, const VehicleMpcInput& in, 
   const int d = kDims;
   const VectorXd X = b.Phi * in.x0 + b.Gamma * r.z;
   sol.x.push_back(in.x0);
-  for (int t = 1; t <= c.N; ++t) sol.x.push_back(X.segment((t - 1) * 2 * d, 2 * d));
+  const int nx = c.model.state_size();
+  for (int t = 1; t <= c.N; ++t) sol.x.push_back(X.segment((t - 1) * nx, nx));
   for (int t = 0; t < c.N; ++t) sol.u.push_back(r.z.segment(t * d, d));
   return sol;
 }
@@ -977,10 +1035,11 @@ long failures_in(const Counts& n, const std::string& round) {
   return it == n.round_failures.end() ? 0 : it->second;
 }
 
-void candidate_feasible_over(int count) {
-  const Counts n = run_suite(main_configs(), Variant{}, count, /*wingman_turn=*/true,
+void candidate_feasible_over(int count, const std::vector<Config>& configs = main_configs(),
+                             const char* label = "hover ingredient on") {
+  const Counts n = run_suite(configs, Variant{}, count, /*wingman_turn=*/true,
                              /*incumbent_check=*/true);
-  print_counts("hover ingredient on", n);
+  print_counts(label, n);
   EXPECT_GE(n.solved, count);
   // the one-vehicle argument (the other's plan unchanged)
   EXPECT_EQ(failures_in(n, kRound1), 0);

@@ -42,6 +42,24 @@ TEST(RecursiveFeasibility, CandidateFeasibleAtEveryVertex) {
   candidate_feasible_over(instances(200));
 }
 
+// The lag state [p; v; a] (robust_design.md §9.2): the same argument on the larger state, with
+// W's acceleration part and a random initial acceleration; control (e): designed without W's
+// acceleration part, it fails.
+TEST(RecursiveFeasibility, LagStateCandidateFeasibleAtEveryVertex) {
+  for (const auto& c : lag_configs()) {
+    print_config(c);
+    ASSERT_TRUE(c.hover.exists) << c.name;
+    ASSERT_EQ(c.vertices.size(), 1024u);  // 2^10: per axis the kick pair and three residuals
+  }
+  candidate_feasible_over(instances(60), lag_configs(), "lag state, hover ingredient on");
+}
+
+TEST(RecursiveFeasibility, NegativeControlLagStateWithoutAccelerationDisturbanceFails) {
+  const Counts n = run_suite(no_acceleration_configs(), Variant{}, instances(60), false, false);
+  print_counts("control (e): lag state designed without W's acceleration part", n);
+  EXPECT_GT(n.failed_instances, 0);
+}
+
 TEST(RecursiveFeasibility, UnionGridNeighbourRowsCloseTheHole) { union_grid_over(instances(200)); }
 
 TEST(RecursiveFeasibility, ConnectivityOnBothSidesKeepsTheCandidate) {

@@ -252,6 +252,48 @@ TEST(Tightening, KickParallelogramWithResidualMatchesTheDesignStudy) {
             << h.box_min_m << " m; W position-only b_min " << hp.box_min_m << " m\n";
 }
 
+// W for the lag state (robust_design.md §9.2, §9.5): a third block per axis, the kick's response
+// of a, and a residual a-column; case 3's numbers against tools/robust_study/tube_study.py ("lag
+// model, hold law": b_min = 0.915 m at w̄ = 0.15 m, residual 0.02 m, 0.045 m/s, 1.4 m/s²).
+TEST(Tightening, LagStateDisturbanceAndHoverBoxMatchTheStudy) {
+  AutopilotModel am;
+  am.lag_s = 0.045;
+  const double tick = 0.1;
+  const BoxDisturbance W = kick_residual_disturbance(am, tick, 0.15, 1, 0.02, 0.045, 1.4);
+  ASSERT_EQ(W.D.rows(), 6);
+  ASSERT_EQ(W.D.cols(), 10);  // per axis: g1, g2, e_p, e_v, e_a
+  const LinearModel one_tick = discretize(am, tick);
+  const Eigen::Vector3d v0(1.0, 0.0, 0.0), v1(one_tick.A(0, 0), one_tick.A(2, 0), one_tick.A(4, 0));
+  const Eigen::Vector3d g1(W.D(0, 0), W.D(2, 0), W.D(4, 0)), g2(W.D(0, 1), W.D(2, 1), W.D(4, 1));
+  EXPECT_LT((g1 + g2 - v0).norm(), 1e-15);
+  EXPECT_LT((g1 - g2 - v1).norm(), 1e-15);
+  EXPECT_EQ(W.D(4, 4), 1.0);  // the a residual on axis x's a
+  EXPECT_EQ(
+      W.D.block(1, 0, 1, 5).norm() + W.D.block(3, 0, 1, 5).norm() + W.D.block(5, 0, 1, 5).norm(),
+      0.0);  // the axes do not mix
+  VehicleLimits lim = limits(2);
+  lim.v_max_mps = 5.0;
+  lim.a_max_mps2 = 6.0;
+  const LinearModel step = discretize(am, 2 * tick);
+  const HoverTerminal h = hover_terminal(am, step, lim, W, 10, 0.0);
+  ASSERT_TRUE(h.exists);
+  EXPECT_NEAR(h.box_min_m, 0.915, 0.01);
+  // the [p; v] model with today's case 3 residual: 1.51 m (the same study)
+  const AutopilotModel paper;
+  const HoverTerminal h2 =
+      hover_terminal(paper, discretize(paper, 2 * tick), lim,
+                     kick_residual_disturbance(paper, tick, 0.15, 1, 0.09, 0.31), 10, 0.0);
+  ASSERT_TRUE(h2.exists);
+  EXPECT_NEAR(h2.box_min_m, 1.51, 0.01);
+  std::cout << "  lag state b_min " << h.box_min_m << " m, [p; v] b_min " << h2.box_min_m
+            << " m (w̄ 0.15 m)\n";
+  // an a residual needs the lag state; negative and non-finite values are refused by name
+  expect_invalid([&] { kick_residual_disturbance(paper, 0.1, 0.15, 1, 0, 0, 1.0); },
+                 "residual_a_mps2", "1");
+  expect_invalid([&] { kick_residual_disturbance(am, 0.1, 0.15, 1, 0, 0, -1.0); },
+                 "residual_a_mps2", "-1");
+}
+
 TEST(Tightening, KickResidualDisturbanceRejectsBadInput) {
   AutopilotModel am;
   expect_invalid([&] { kick_residual_disturbance(am, 0.0, 0.3, 1, 0, 0); }, "tick_s", "0");

@@ -371,3 +371,39 @@ TEST(FormationShapes, TheFileFillsTheControllersOneDescription) {
   EXPECT_NEAR(t5.offset_from_leader(2)(1), -6.0, 1e-12);
   EXPECT_EQ(t5.parent_of(2), 1);
 }
+
+// The lag state's fields (robust_design.md §9.2): each bad value refused by the file, field and
+// value; the shipped robust variant of case 3 flies it (state [p; v; a]).
+TEST(ScenarioLoad, LagStateFieldsAreCheckedByName) {
+  const fs::path f = kRepo / "scenarios" / "case3.yaml";
+  auto err = [&](const std::vector<std::string>& overrides) {
+    LoadOptions opt;
+    opt.variant = "robust";
+    opt.overrides = overrides;
+    opt.check_meshes = false;
+    return load_error(f, opt);
+  };
+  LoadOptions ok;
+  ok.variant = "robust";
+  ok.check_meshes = false;
+  const Scenario sc = load_scenario(f, ok);
+  for (const auto& v : sc.vehicles) {
+    EXPECT_EQ(v.controller.model.lag_s, 0.045);
+    EXPECT_EQ(v.controller.model.state_size(), 6);
+  }
+  EXPECT_EQ(sc.controller.disturbance.D.rows(), 6);
+  const auto expect_has = [](const std::string& e, std::initializer_list<const char*> parts) {
+    EXPECT_NE(e.find("case3.yaml"), std::string::npos) << e;
+    for (const char* p : parts) EXPECT_NE(e.find(p), std::string::npos) << "'" << p << "' in " << e;
+  };
+  expect_has(err({"vehicle_defaults.model.lag_s=-0.01"}), {"model.lag_s", "-0.01"});
+  expect_has(err({"vehicle_defaults.model.lag_s=2"}), {"model.lag_s", "[0, 1]", "2"});
+  expect_has(err({"vehicle_defaults.model.lag_s=fast"}), {"model.lag_s", "fast"});
+  // an a residual without the lag state has nothing to act on
+  expect_has(err({"vehicle_defaults.model.lag_s=0"}), {"residual_a_mps2", "needs the lag state"});
+  expect_has(err({"controller.robust.residual_a_mps2=50"}),
+             {"residual_a_mps2", "more than twice", "50"});
+  expect_has(err({"controller.robust.residual_a_mps2=-1"}), {"residual_a_mps2", "-1"});
+  // one W for the fleet: every vehicle's model the same
+  expect_has(err({"vehicles.1.model={lag_s: 0.03}"}), {"one autopilot model", "wingman"});
+}
