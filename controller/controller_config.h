@@ -87,6 +87,9 @@ void visit_settings(Config& c, Visitor&& v) {
   v("terminal.hold_set", c.terminal_hold_set, Bound::any());
   v("terminal.hold_radius_m", c.terminal_hold_radius_m, Bound::at_least(0));
   v("solver.node_limit", c.solver.node_limit, Bound::at_least(1));
+  v("tube.gain_p", c.tube_gain_p, Bound::in(-10, 0.99));
+  v("tube.gain_v", c.tube_gain_v, Bound::in(-10, 10));
+  v("tube.gain_a", c.tube_gain_a, Bound::in(-2, 2));
 }
 
 struct ControllerConfig {
@@ -133,6 +136,12 @@ struct ControllerConfig {
   // it holds of each other vehicle (a mesh).
   bool plan_commit = true;
   bool plan_relay = true;
+  // The tube (docs/robust_design.md §9.3): at every tick each vehicle's setpoint corrects its
+  // measured state against its own plan, u = r + K (x − [r; 0; 0]), K = [gain_p, gain_v, gain_a]
+  // per axis (gain_a with the lag state); the vehicles' models become that closed loop. All
+  // zero: the hold law (the paper's). The loader copies them into every vehicle's
+  // AutopilotModel (feedback_*), with feedback_tick_s = tick_s.
+  double tube_gain_p = 0.0, tube_gain_v = 0.0, tube_gain_a = 0.0;
   bool leader_terminal_set = true;  // x_N in the tightened terminal set about the target, for the
                                     // leader, when the target is within reach (docs/mpc.md)
   bool terminal_hold_set = true;    // every vehicle: x_N can come to rest at its last command

@@ -42,6 +42,32 @@ double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+// The tube's feedback (robust_design.md §9.3): at every tick every vehicle's setpoint corrects
+// its measured state against its own plan, u = r + K (x − [r; 0; 0]), r the reference in force
+// (the one its latest update or fallback issued, held over the step). The controller's model is
+// this closed loop, so what it predicted is what the vehicle flies; commands[] keeps r.
+void FormationControllerImpl::apply_feedback(int64_t tick,
+                                             const std::vector<VehicleMeasurement>& measured,
+                                             TickOutput& out) const {
+  if (m == 0 || !vehicles.front().model.has_feedback() || !started) return;
+  (void)tick;
+  for (int i = 0; i < m; ++i) {
+    const size_t si = static_cast<size_t>(i);
+    if (lost[si] || si >= measured.size()) continue;
+    const Eigen::VectorXd& x = measured[si].x;
+    const Eigen::VectorXd& r = commands[si];
+    if (x.size() != nx || !x.allFinite() || r.size() != d || !r.allFinite()) continue;
+    const Eigen::VectorXd u = setpoint_of(vehicles[si].model, r, x);
+    bool replaced = false;
+    for (auto& [v, c] : out.new_commands)
+      if (v == i) {
+        c = u;
+        replaced = true;
+      }
+    if (!replaced) out.new_commands.emplace_back(i, u);
+  }
+}
+
 void FormationControllerImpl::setup() {
   d = cfg.dims;
   m = static_cast<int>(vehicles.size());
@@ -159,6 +185,7 @@ TickOutput FormationController::on_tick(int64_t tick,
   auto& I = *impl_;
   if (I.mailbox.has_channel()) I.mailbox.deliver(tick);
   TickOutput out = tick_body(I, tick, measured);
+  I.apply_feedback(tick, measured, out);
   if (I.commit)
     I.mailbox.transmit(tick, I.lost);
   else if (I.mailbox.has_channel())

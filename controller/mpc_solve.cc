@@ -48,6 +48,10 @@ std::string describe_inequality(const VehicleMpcInput& in, const InequalityTag& 
       if (r < sc.acceleration_rows) return "acceleration " + axis_sign(r) + at;
       r -= sc.acceleration_rows;
       if (r < sc.workspace_rows) return "workspace " + axis_sign(r) + at;
+      r -= sc.workspace_rows;
+      if (r < sc.inner_acceleration_rows && sc.acceleration_rows > 0)
+        return "acceleration " + axis_sign(r % sc.acceleration_rows) + " at inner tick " +
+               std::to_string(r / sc.acceleration_rows + 1) + " of step " + std::to_string(tag.t);
       return "stage row " + std::to_string(tag.r) + at;
     }
     case Kind::hold_set:

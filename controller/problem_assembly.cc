@@ -152,9 +152,18 @@ VehicleMpcInput FormationControllerImpl::make_input(
   const bool hover = ing.have_hold;
   const double b_own = hover ? ing.hold_radius_m : 0.0;
   add_obstacles(i, tick, ing, horizon_s, b_own, out, in);
-  // box on the commanded positions: |u − p| ≤ (a_max + kd v_max)/kp around the workspace
+  // box on the commanded positions: |u − p| ≤ (a_max + kd v_max)/kp around the workspace;
+  // with the tube's feedback u is the reference r, and the acceleration
+  // kp (1 − k_p)(r − p) + (kp k_v − kd) v + kp k_a a bounds it the same way
+  const AutopilotModel& am = v.model;
   const double slack =
-      (cfg.limits.a_max_mps2 + v.model.kd_per_s * cfg.limits.v_max_mps) / v.model.kp_per_s2 + 1.0;
+      am.has_feedback()
+          ? (cfg.limits.a_max_mps2 +
+             std::abs(am.kp_per_s2 * am.feedback_v - am.kd_per_s) * cfg.limits.v_max_mps +
+             am.kp_per_s2 * std::abs(am.feedback_a) * cfg.limits.a_max_mps2) /
+                    (am.kp_per_s2 * (1.0 - am.feedback_p)) +
+                1.0
+          : (cfg.limits.a_max_mps2 + am.kd_per_s * cfg.limits.v_max_mps) / am.kp_per_s2 + 1.0;
   in.u_lb.resize(static_cast<Eigen::Index>(d) * N);
   in.u_ub.resize(static_cast<Eigen::Index>(d) * N);
   for (int t = 0; t < N; ++t) {

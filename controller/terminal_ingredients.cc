@@ -11,7 +11,17 @@ VehicleTerminalIngredients build_vehicle_terminal(const VehicleTerminalProblem& 
   const int d = p.model.dims, nx = p.model.state_size();
   VehicleTerminalIngredients out;
   out.models = discretize_steps(p.model, p.prediction_steps_s);
-  out.constraints = stage_constraints(p.model, p.limits);
+  // the tube's rows at the inner ticks need one step length (robust_design.md §9.3, A10)
+  double inner_step_s = 0.0;
+  if (p.model.has_feedback()) {
+    for (double s : p.prediction_steps_s)
+      if (s != p.prediction_steps_s.front())
+        throw std::invalid_argument(
+            "the tube's feedback needs evenly spaced updates (every prediction step the same); "
+            "this vehicle's steps differ");
+    inner_step_s = p.prediction_steps_s.front();
+  }
+  out.constraints = stage_constraints(p.model, p.limits, inner_step_s);
   Eigen::MatrixXd Q = p.Q, R = p.R;
   if (Q.size() == 0) {
     Q = Eigen::MatrixXd::Zero(nx, nx);
@@ -58,7 +68,7 @@ bool hold_set_at(const AutopilotModel& model, const LinearModel& step, const Veh
                  const BoxDisturbance& W, int horizon, double b, Polyhedron* set) {
   const int d = model.dims, nx = model.state_size();
   try {
-    StageConstraints sc = stage_constraints(model, nows);
+    StageConstraints sc = stage_constraints(model, nows, model.has_feedback() ? step.step_s : 0.0);
     const int r0 = static_cast<int>(sc.h.size());
     sc.Gx.conservativeResize(r0 + 2 * d, Eigen::NoChange);
     sc.Gu.conservativeResize(r0 + 2 * d, Eigen::NoChange);

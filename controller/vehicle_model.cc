@@ -19,9 +19,57 @@ void validate(const AutopilotModel& m) {
   if (!(m.lag_s >= 0.0) || !std::isfinite(m.lag_s))
     throw_invalid("AutopilotModel.lag_s", m.lag_s, "must be finite and >= 0");
   if (m.dims < 1 || m.dims > 3) throw_invalid("AutopilotModel.dims", m.dims, "must be 1, 2 or 3");
+  for (auto [name, k] : {std::pair<const char*, double>{"AutopilotModel.feedback_p", m.feedback_p},
+                         {"AutopilotModel.feedback_v", m.feedback_v},
+                         {"AutopilotModel.feedback_a", m.feedback_a}})
+    if (!std::isfinite(k)) throw_invalid(name, k, "must be finite");
+  if (m.feedback_a != 0.0 && !m.has_lag())
+    throw_invalid(
+        "AutopilotModel.feedback_a", m.feedback_a,
+        "needs the lag state (lag_s > 0): without it there is no acceleration to feed back");
+  if (m.has_feedback() && (!(m.feedback_tick_s > 0.0) || !std::isfinite(m.feedback_tick_s)))
+    throw_invalid("AutopilotModel.feedback_tick_s", m.feedback_tick_s,
+                  "must be > 0 with a feedback (the tick at which the setpoint is corrected)");
+  if (m.has_feedback() && m.feedback_p == 1.0)
+    throw_invalid("AutopilotModel.feedback_p", m.feedback_p,
+                  "must not be 1: the reference would no longer move the vehicle");
+}
+
+// the open-loop ZOH of the continuous model over step_s
+LinearModel open_loop(const AutopilotModel& model, double step_s);
+
+// K (d × n): u − r = K (x − rest(r)) on every axis
+Eigen::MatrixXd feedback_matrix(const AutopilotModel& m) {
+  const int d = m.dims;
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(d, m.state_size());
+  for (int a = 0; a < d; ++a) {
+    K(a, a) = m.feedback_p;
+    K(a, d + a) = m.feedback_v;
+    if (m.has_lag()) K(a, 2 * d + a) = m.feedback_a;
+  }
+  return K;
 }
 
 }  // namespace
+
+Eigen::VectorXd setpoint_of(const AutopilotModel& model, const Eigen::VectorXd& r,
+                            const Eigen::VectorXd& x) {
+  if (!model.has_feedback()) return r;
+  return r + feedback_matrix(model) * (x - rest_state(model, r));
+}
+
+TickLoop tick_loop(const AutopilotModel& model) {
+  validate(model);
+  if (!(model.feedback_tick_s > 0.0))
+    throw_invalid("AutopilotModel.feedback_tick_s", model.feedback_tick_s, "must be > 0");
+  const LinearModel t = open_loop(model, model.feedback_tick_s);
+  const Eigen::MatrixXd K = feedback_matrix(model);
+  TickLoop l;
+  l.Phi = t.A + t.B * K;
+  // u = K x + (I − K_p) r: K_p = K's position block = feedback_p I
+  l.Gamma = t.B * (1.0 - model.feedback_p);
+  return l;
+}
 
 Eigen::VectorXd rest_state(const AutopilotModel& model, const Eigen::VectorXd& p) {
   Eigen::VectorXd x = Eigen::VectorXd::Zero(model.state_size());
@@ -76,6 +124,29 @@ ContinuousModel continuous_model(const AutopilotModel& model) {
 LinearModel discretize(const AutopilotModel& model, double step_s) {
   if (!(step_s >= 0.0) || !std::isfinite(step_s))
     throw_invalid("step_s", step_s, "must be finite and >= 0");
+  if (!model.has_feedback()) return open_loop(model, step_s);
+  validate(model);
+  const double g_real = step_s / model.feedback_tick_s;
+  const long g = std::lround(g_real);
+  if (std::abs(g_real - static_cast<double>(g)) > 1e-9 * std::max(1.0, g_real))
+    throw_invalid("step_s", step_s,
+                  "must be a whole number of feedback ticks (" +
+                      std::to_string(model.feedback_tick_s) + " s) with the tube's feedback");
+  const TickLoop l = tick_loop(model);
+  const int n = model.state_size();
+  LinearModel out;
+  out.A = Eigen::MatrixXd::Identity(n, n);
+  out.B = Eigen::MatrixXd::Zero(n, model.dims);
+  for (long i = 0; i < g; ++i) {  // x_{i+1} = Φ x_i + Γ r
+    out.B = l.Phi * out.B + l.Gamma;
+    out.A = l.Phi * out.A;
+  }
+  out.step_s = step_s;
+  return out;
+}
+
+namespace {
+LinearModel open_loop(const AutopilotModel& model, double step_s) {
   const ContinuousModel c = continuous_model(model);
   const int n = static_cast<int>(c.Ac.rows());
   const int m = static_cast<int>(c.Bc.cols());
@@ -90,6 +161,7 @@ LinearModel discretize(const AutopilotModel& model, double step_s) {
   out.step_s = step_s;
   return out;
 }
+}  // namespace
 
 std::vector<LinearModel> discretize_steps(const AutopilotModel& model,
                                           const std::vector<double>& steps_s) {
@@ -136,7 +208,8 @@ Condensed condense(const std::vector<LinearModel>& steps) {
   return c;
 }
 
-StageConstraints stage_constraints(const AutopilotModel& model, const VehicleLimits& limits) {
+StageConstraints stage_constraints(const AutopilotModel& model, const VehicleLimits& limits,
+                                   double step_s) {
   validate(model);
   const int d = model.dims;
   if (!(limits.v_max_mps > 0.0) || !std::isfinite(limits.v_max_mps))
@@ -170,12 +243,22 @@ StageConstraints stage_constraints(const AutopilotModel& model, const VehicleLim
       c.Gx(r, d + a) = sgn;
       c.h(r++) = limits.v_max_mps;
     }
-  // acceleration at the sample instant: kp (u - p) - kd v, per axis (6)
+  // acceleration at the sample instant: kp (u - p) - kd v, per axis (6); with the tube's
+  // feedback u = r + K (x − [r; 0; 0]), so the row is on (x, r):
+  //   kp (1 − k_p) r + kp (k_p − 1) p + (kp k_v − kd) v + kp k_a a
+  const int acc_first = r;
   for (int a = 0; a < d && has_acc; ++a)
     for (double sgn : {1.0, -1.0}) {
-      c.Gx(r, a) = -sgn * model.kp_per_s2;
-      c.Gx(r, d + a) = -sgn * model.kd_per_s;
-      c.Gu(r, a) = sgn * model.kp_per_s2;
+      if (model.has_feedback()) {
+        c.Gx(r, a) = sgn * model.kp_per_s2 * (model.feedback_p - 1.0);
+        c.Gx(r, d + a) = sgn * (model.kp_per_s2 * model.feedback_v - model.kd_per_s);
+        if (model.has_lag()) c.Gx(r, 2 * d + a) = sgn * model.kp_per_s2 * model.feedback_a;
+        c.Gu(r, a) = sgn * model.kp_per_s2 * (1.0 - model.feedback_p);
+      } else {
+        c.Gx(r, a) = -sgn * model.kp_per_s2;
+        c.Gx(r, d + a) = -sgn * model.kd_per_s;
+        c.Gu(r, a) = sgn * model.kp_per_s2;
+      }
       c.h(r++) = limits.a_max_mps2;
     }
   if (has_ws)
@@ -188,6 +271,29 @@ StageConstraints stage_constraints(const AutopilotModel& model, const VehicleLim
   c.velocity_rows = 2 * d;
   c.acceleration_rows = has_acc ? 2 * d : 0;
   c.workspace_rows = has_ws ? 2 * d : 0;
+  // the setpoint jumps at every tick by K e: the acceleration rows at the step's inner ticks,
+  // expressed on the step's start (x_i = Φ^i x + Σ_{l<i} Φ^l Γ r)
+  const long g =
+      model.has_feedback() && step_s > 0.0 ? std::lround(step_s / model.feedback_tick_s) : 1;
+  if (!has_acc || g <= 1) return c;
+  const TickLoop l = tick_loop(model);
+  const int n = model.state_size();
+  const int inner = static_cast<int>(g - 1) * 2 * d;
+  const Eigen::MatrixXd ax = c.Gx.middleRows(acc_first, 2 * d);
+  const Eigen::MatrixXd au = c.Gu.middleRows(acc_first, 2 * d);
+  c.Gx.conservativeResize(rows + inner, Eigen::NoChange);
+  c.Gu.conservativeResize(rows + inner, Eigen::NoChange);
+  c.h.conservativeResize(rows + inner);
+  Eigen::MatrixXd M = Eigen::MatrixXd::Identity(n, n), Nr = Eigen::MatrixXd::Zero(n, d);
+  for (long i = 1; i < g; ++i) {
+    Nr = l.Phi * Nr + l.Gamma;
+    M = l.Phi * M;
+    const int o = rows + static_cast<int>(i - 1) * 2 * d;
+    c.Gx.middleRows(o, 2 * d) = ax * M;
+    c.Gu.middleRows(o, 2 * d) = ax * Nr + au;
+    c.h.segment(o, 2 * d).setConstant(limits.a_max_mps2);
+  }
+  c.inner_acceleration_rows = inner;
   return c;
 }
 

@@ -26,8 +26,16 @@ struct AutopilotModel {
   // robust_design.md §9.2). 0 = no lag state: x = [p; v], the paper's model. (Last, so that
   // {kp, kd, dims} initialisers keep their meaning.)
   double lag_s = 0.0;
+  // The tube's feedback between updates (robust_design.md §9.3): at every tick of length
+  // feedback_tick_s the setpoint is u = r + K (x − [r; 0; 0]), K = [feedback_p, feedback_v,
+  // feedback_a] on every axis (feedback_a with the lag state only), r the plan's reference held
+  // over its step. All zero: the hold law u = r. With a feedback, the model below is the closed
+  // loop: what the MPC plans is r, and its prediction is exactly what the vehicle flies.
+  double feedback_p = 0.0, feedback_v = 0.0, feedback_a = 0.0;
+  double feedback_tick_s = 0.0;
 
   bool has_lag() const { return lag_s > 0.0; }
+  bool has_feedback() const { return feedback_p != 0.0 || feedback_v != 0.0 || feedback_a != 0.0; }
   int state_blocks() const { return has_lag() ? 3 : 2; }
   int state_size() const { return state_blocks() * dims; }
 };
@@ -44,6 +52,16 @@ Eigen::VectorXd rest_state(const AutopilotModel& model, const Eigen::VectorXd& p
 // The state of `model` from a measured position, velocity and (with a lag) acceleration.
 Eigen::VectorXd make_state(const AutopilotModel& model, const Eigen::VectorXd& p,
                            const Eigen::VectorXd& v, const Eigen::VectorXd& a);
+// The setpoint the vehicle flies at a tick with reference r and measured state x:
+// u = r + K (x − rest_state(r)) (= r without a feedback).
+Eigen::VectorXd setpoint_of(const AutopilotModel& model, const Eigen::VectorXd& r,
+                            const Eigen::VectorXd& x);
+// The open loop over one tick of the feedback and its closed loop: Φ = A_τ + B_τ K (the error
+// map of a tick), Γ = B_τ (I − K_p) (the reference's input). Throws without a feedback tick.
+struct TickLoop {
+  Eigen::MatrixXd Phi, Gamma;
+};
+TickLoop tick_loop(const AutopilotModel& model);
 // Row selecting position axis `axis` / velocity axis `axis` of a state (size state_size()).
 Eigen::RowVectorXd position_row(const AutopilotModel& model, int axis);
 Eigen::RowVectorXd velocity_row(const AutopilotModel& model, int axis);
@@ -60,7 +78,9 @@ struct LinearModel {
   double step_s = 0.0;
 };
 
-// Exact ZOH discretisation: expm([[Ac, Bc], [0, 0]] * step_s) = [[A, B], [0, I]].
+// Exact ZOH discretisation: expm([[Ac, Bc], [0, 0]] * step_s) = [[A, B], [0, I]]. With a
+// feedback (has_feedback()) the closed loop over step_s / feedback_tick_s ticks, the reference
+// held: A = Φ^g, B = Σ_{i<g} Φ^i Γ (step_s must be a whole number of ticks).
 // step_s = 0 gives A = I, B = 0. Throws std::invalid_argument for step_s < 0 or non-finite,
 // kp_per_s2 <= 0, kd_per_s < 0, dims outside 1..3.
 LinearModel discretize(const AutopilotModel& model, double step_s);
@@ -107,10 +127,15 @@ struct VehicleLimits {
 struct StageConstraints {
   Eigen::MatrixXd Gx, Gu;
   Eigen::VectorXd h;
-  int velocity_rows = 0, acceleration_rows = 0, workspace_rows = 0;
+  int velocity_rows = 0, acceleration_rows = 0, workspace_rows = 0, inner_acceleration_rows = 0;
 };
 // Throws for v_max <= 0, a_max <= 0 or NaN, workspace of wrong size or lo >= hi.
-StageConstraints stage_constraints(const AutopilotModel& model, const VehicleLimits& limits);
+// With a feedback the setpoint moves at every tick: the acceleration rows then hold at the
+// update instant through the feedback (the rows on (x, r)), and — when step_s spans g > 1 ticks —
+// at each inner tick too, as rows on (x, r) at the step's start (`inner_acceleration_rows`, after
+// the workspace rows).
+StageConstraints stage_constraints(const AutopilotModel& model, const VehicleLimits& limits,
+                                   double step_s = 0.0);
 
 // Only the rows that do not involve u (velocity and workspace), as a state polytope, for x_N.
 struct StateRows {

@@ -270,6 +270,35 @@ void Loader::read_disturbance_set(Reader& b) {
   c.w_description = wd.str();
 }
 
+// The tube's feedback (robust_design.md §9.3) goes into every vehicle's model: the controller's
+// prediction, W's kick response, the hover set and the cosim's measurement all use that model.
+// Refused here, by the setting: an acceleration gain without the lag state, the centralized
+// scheme, and a gain whose closed loop is not Schur at the tick.
+void Loader::read_tube(Reader& r) {
+  auto& c = sc.controller;
+  if (c.tube_gain_p == 0.0 && c.tube_gain_v == 0.0 && c.tube_gain_a == 0.0) return;
+  auto fail = [&](const std::string& why) { (r.has("tube") ? r.child("tube") : r).fail(why); };
+  if (c.scheme == controller::Scheme::centralized || c.scheme == controller::Scheme::direct)
+    fail("the tube's feedback is built for the decentralized schemes (multiplexed, simultaneous)");
+  for (auto& v : sc.vehicles) {
+    auto& m = v.controller.model;
+    if (c.tube_gain_a != 0.0 && !m.has_lag())
+      r.child("tube").child("gain_a").fail(
+          "needs the lag state (vehicles' model.lag_s > 0): without it there is no acceleration "
+          "to feed back");
+    m.feedback_p = c.tube_gain_p;
+    m.feedback_v = c.tube_gain_v;
+    m.feedback_a = c.tube_gain_a;
+    m.feedback_tick_s = c.tick_s;
+    const controller::TickLoop l = controller::tick_loop(m);
+    const double rho = l.Phi.eigenvalues().cwiseAbs().maxCoeff();
+    if (!(rho < 1.0))
+      fail("gains (" + fmt(c.tube_gain_p) + ", " + fmt(c.tube_gain_v) + ", " + fmt(c.tube_gain_a) +
+           ") make vehicle '" + v.name + "''s loop unstable at the tick: spectral radius " +
+           fmt(rho) + " ≥ 1");
+  }
+}
+
 void Loader::read_controller(Reader& root) {
   auto& c = sc.controller;
   const int d = sc.dims;
@@ -309,6 +338,7 @@ void Loader::read_controller(Reader& root) {
       c.Q_formation = w->req_double("q_formation", detail::non_negative()) * I;
     if (w->has("r")) c.R = w->req_double("r", detail::positive()) * I;
   }
+  read_tube(r);
   if (Reader* b = settings.section("robust", true); b != nullptr && b->is_map())
     read_disturbance_set(*b);
   if (r.has("tightening_feedback"))

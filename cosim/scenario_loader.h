@@ -80,6 +80,7 @@ struct Loader {
   void read_controller(Reader& root);
   void check_accel_clamp(Reader& root);  // controller.limits.a_max_mps2 vs the autopilots
   void read_disturbance_set(Reader& b);  // controller.robust → ControllerConfig::disturbance
+  void read_tube(Reader& controller);    // controller.tube → every vehicle's model (§9.3)
   void read_physics(Reader& root);
   void read_aero(Reader aero);              // physics.aero
   void read_turbulence(Reader turbulence);  // disturbances.wind.turbulence

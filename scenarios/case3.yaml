@@ -20,10 +20,10 @@
 #     the physics residual of the controller's model, identified with `skein identify` and
 #     tools/robust_study/identify.py on kicked runs of this file (max 0.063 m, 0.177 m/s over
 #     seeds 1-20): the box 0.09 m, 0.31 m/s for the [p; v] model; the robust variant flies the
-#     lag state, whose residual is 0.025 m, 0.055 m/s, 1.7 m/s^2 (below);
-#   - the robust variant ends every plan in a hover box (b = 1.07 m with the lag state, `skein
-#     monodromy`; 1.61 m without it): d_safe + 2b = 2.64 m, so the paper's 3 m spacing is
-#     admitted; the file keeps 4 m so that the nominal variant flies as it always has;
+#     lag state and the tube, whose residual is 0.03 m, 0.05 m/s, 1.55 m/s^2 (below);
+#   - the robust variant ends every plan in a hover box (b = 0.78 m with the lag state and the
+#     tube, `skein monodromy`; 1.61 m with neither): d_safe + 2b = 2.06 m, so the paper's 3 m
+#     spacing is admitted; the file keeps 4 m so that the nominal variant flies as it always has;
 #   - duration 24 s; tolerance 1.0 m; deadlines 9 s / 23 s.
 # The world is solid (physics.obstacles defaults to solid): the walls are Bullet bodies, so when a
 # kick pushes the nominal leader into wall 1 it crashes there, falls and misses both targets (seed
@@ -90,18 +90,22 @@ outputs: {video: false, fps: 30, resolution: [1280, 720], camera: top}
 
 variants:
   robust:
-    description: tightening (22) against W (kicks + identified residual), hover terminal ingredient, cost-to-go, the lag state
+    description: tightening (22) against W (kicks + identified residual), hover terminal ingredient, cost-to-go, the lag state and the tube
     controller.robust.enabled: true
     # the lag state [p; v; a] (docs/robust_design.md §9.2): the real acceleration follows the
-    # commanded one with 45 ms; with it the physics residual shrinks from 0.09 m, 0.31 m/s to
-    # 0.025 m, 0.055 m/s (+ 1.7 m/s^2 on a) and the hover box from 1.61 m to 1.07 m
-    # (`skein monodromy`). Residual: max over kicked runs of this variant, seeds 1-20 (0.020 m,
-    # 0.045 m/s, 1.38 m/s^2, tools/robust_study/lag_fit.py) x 1.2; held out on seeds 21-40:
-    # 0.021 m, 0.044 m/s, 1.30 m/s^2, inside.
+    # commanded one with 45 ms; and the tube (§9.3): at every tick the setpoint corrects the
+    # measured state against the plan, u = r + K (x - [r; 0; 0]), K = (-1.0, -0.45) per axis
+    # (tools/robust_study/tube_study.py: the smallest box whose feedback leaves the plan
+    # ~2 m/s^2 of a_max). Together the physics residual shrinks from 0.09 m, 0.31 m/s to
+    # 0.03 m, 0.05 m/s (+ 1.55 m/s^2 on a) and the hover box from 1.61 m to 0.78 m (`skein
+    # monodromy`; the lag state alone: 1.07 m). Residual: max over kicked runs of this variant,
+    # seeds 1-20 (0.0253 m, 0.0404 m/s, 1.27 m/s^2, tools/robust_study/lag_fit.py --tube) x 1.2;
+    # held out on seeds 21-40: 0.021 m, 0.036 m/s, 1.21 m/s^2, inside.
     vehicle_defaults.model.lag_s: 0.045
-    controller.robust.residual_p_m: 0.025
-    controller.robust.residual_v_mps: 0.055
-    controller.robust.residual_a_mps2: 1.7
+    controller.tube: {gain_p: -1.0, gain_v: -0.45}
+    controller.robust.residual_p_m: 0.03
+    controller.robust.residual_v_mps: 0.05
+    controller.robust.residual_a_mps2: 1.55
   nominal:
     description: the paper's nominal MPC, W = {0} and no hover ingredient; a kick can push it into a wall
     controller.robust.enabled: false

@@ -153,6 +153,77 @@ TEST(VehicleModel, LagStateRestsAtItsPositionAndTendsToThePaperModel) {
       "lag_s", "-0.01");
 }
 
+// The tube (robust_design.md §9.3): with a feedback the model is the closed loop the vehicle
+// flies — at every tick the setpoint u = r + K (x − [r; 0; 0]) goes into the open-loop tick model.
+// Reference: that loop written out, tick by tick, with the open-loop model (feedback cleared).
+TEST(VehicleModel, TubeModelIsTheTickLoopTheVehicleFlies) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-2.0, 2.0);
+  for (double lag : {0.0, 0.045})
+    for (int g : {1, 2, 3}) {
+      AutopilotModel am{4.0, 3.0, 2};
+      am.lag_s = lag;
+      am.feedback_p = -1.0;
+      am.feedback_v = -0.45;
+      am.feedback_a = lag > 0 ? 0.05 : 0.0;
+      am.feedback_tick_s = 0.1;
+      AutopilotModel open = am;
+      open.feedback_p = open.feedback_v = open.feedback_a = 0.0;
+      const LinearModel tick = discretize(open, 0.1);
+      const LinearModel step = discretize(am, 0.1 * g);
+      const int n = am.state_size();
+      VectorXd x0(n), r(2);
+      for (int i = 0; i < n; ++i) x0(i) = U(rng);
+      for (int i = 0; i < 2; ++i) r(i) = U(rng);
+      VehicleLimits lim;
+      lim.a_max_mps2 = 6.0;
+      const StageConstraints sc = stage_constraints(am, lim, 0.1 * g);
+      EXPECT_EQ(sc.inner_acceleration_rows, (g - 1) * 4);
+      const int acc0 = sc.velocity_rows;
+      VectorXd x = x0;
+      for (int i = 0; i < g; ++i) {
+        const VectorXd u = setpoint_of(am, r, x);
+        // the setpoint is r corrected by K (x − rest(r)), per axis
+        for (int a = 0; a < 2; ++a) {
+          const double e_a = lag > 0 ? x(4 + a) : 0.0;
+          EXPECT_NEAR(
+              u(a),
+              r(a) + am.feedback_p * (x(a) - r(a)) + am.feedback_v * x(2 + a) + am.feedback_a * e_a,
+              1e-12);
+        }
+        // the acceleration rows (at the step's start, then at each inner tick) are the
+        // commanded acceleration kp (u − p) − kd v at that tick
+        const VectorXd acc = 4.0 * (u - x.head(2)) - 3.0 * x.segment(2, 2);
+        const int base = i == 0 ? acc0 : sc.h.size() - sc.inner_acceleration_rows + (i - 1) * 4;
+        for (int a = 0; a < 2; ++a) {
+          EXPECT_NEAR(sc.Gx.row(base + 2 * a).dot(x0) + sc.Gu.row(base + 2 * a).dot(r), acc(a),
+                      1e-9)
+              << "lag " << lag << " g " << g << " tick " << i;
+          EXPECT_NEAR(sc.Gx.row(base + 2 * a + 1).dot(x0) + sc.Gu.row(base + 2 * a + 1).dot(r),
+                      -acc(a), 1e-9);
+        }
+        x = tick.A * x + tick.B * u;
+      }
+      EXPECT_LT((step.A * x0 + step.B * r - x).cwiseAbs().maxCoeff(), 1e-10)
+          << "lag " << lag << " g " << g;
+      // held r: at rest at r (the loop's equilibrium, k_p ≠ 1)
+      const VectorXd xr = rest_state(am, r);
+      EXPECT_LT((step.A * xr + step.B * r - xr).cwiseAbs().maxCoeff(), 1e-12);
+    }
+  AutopilotModel bad{4.0, 3.0, 2};
+  bad.feedback_p = -1.0;
+  bad.feedback_tick_s = 0.1;
+  expect_invalid([&] { discretize(bad, 0.25); }, "step_s", "0.25");  // not a whole tick count
+  bad.feedback_a = 0.1;
+  expect_invalid([&] { discretize(bad, 0.2); }, "feedback_a", "0.1");  // no lag state
+  bad.feedback_a = 0.0;
+  bad.feedback_tick_s = 0.0;
+  expect_invalid([&] { discretize(bad, 0.2); }, "feedback_tick_s", "0");
+  bad.feedback_tick_s = 0.1;
+  bad.feedback_p = 1.0;
+  expect_invalid([&] { discretize(bad, 0.2); }, "feedback_p", "1");
+}
+
 TEST(VehicleModel, DiscretisationEqualsAugmentedExponentialBySeries) {
   for (int d : {1, 2, 3})
     for (double kp : {4.0, 1.5, 25.0})

@@ -225,6 +225,29 @@ const std::vector<Config>& lag_configs() {
   return configs;
 }
 
+// The tube (robust_design.md §9.3): the lag state with case 3's feedback K = (−1.0, −0.45) at
+// every tick; the model, W's kick response, the tightening, the hover set and the candidate all
+// are the closed loop's.
+AutopilotModel tube_model() {
+  AutopilotModel m = lag_model();
+  m.feedback_p = -1.0;
+  m.feedback_v = -0.45;
+  m.feedback_tick_s = kTick;
+  return m;
+}
+const std::vector<Config>& tube_configs() {
+  static const std::vector<Config> configs = [] {
+    std::vector<Config> out;
+    for (int N : {3, 5}) {
+      const BoxDisturbance W =
+          kick_residual_disturbance(tube_model(), kTick, 0.15, 1, 0.03, 0.05, 1.55);
+      out.push_back(make_config("N=" + std::to_string(N) + " tube w=0.15", N, W, W, tube_model()));
+    }
+    return out;
+  }();
+  return configs;
+}
+
 // Negative control (e): the lag state's tightening and hover set designed without W's
 // acceleration part, e applied with it.
 const std::vector<Config>& no_acceleration_configs() {

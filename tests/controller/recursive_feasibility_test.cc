@@ -54,6 +54,14 @@ TEST(RecursiveFeasibility, LagStateCandidateFeasibleAtEveryVertex) {
   candidate_feasible_over(instances(60), lag_configs(), "lag state, hover ingredient on");
 }
 
+TEST(RecursiveFeasibility, TubeCandidateFeasibleAtEveryVertex) {
+  for (const auto& c : tube_configs()) {
+    print_config(c);
+    ASSERT_TRUE(c.hover.exists) << c.name;
+  }
+  candidate_feasible_over(instances(40), tube_configs(), "the tube, hover ingredient on");
+}
+
 TEST(RecursiveFeasibility, NegativeControlLagStateWithoutAccelerationDisturbanceFails) {
   const Counts n = run_suite(no_acceleration_configs(), Variant{}, instances(60), false, false);
   print_counts("control (e): lag state designed without W's acceleration part", n);

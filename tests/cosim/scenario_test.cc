@@ -407,3 +407,40 @@ TEST(ScenarioLoad, LagStateFieldsAreCheckedByName) {
   // one W for the fleet: every vehicle's model the same
   expect_has(err({"vehicles.1.model={lag_s: 0.03}"}), {"one autopilot model", "wingman"});
 }
+
+// The tube's gains (robust_design.md §9.3): into every vehicle's model; refused by the setting
+// when unstable, out of bounds, an acceleration gain without the lag state, or a centralized run.
+TEST(ScenarioLoad, TubeGainsAreCheckedByName) {
+  const fs::path f = kRepo / "scenarios" / "case3.yaml";
+  LoadOptions ok;
+  ok.variant = "robust";
+  ok.check_meshes = false;
+  const Scenario sc = load_scenario(f, ok);
+  for (const auto& v : sc.vehicles) {
+    EXPECT_EQ(v.controller.model.feedback_p, -1.0);
+    EXPECT_EQ(v.controller.model.feedback_v, -0.45);
+    EXPECT_EQ(v.controller.model.feedback_tick_s, sc.controller.tick_s);
+  }
+  auto err = [&](const std::vector<std::string>& overrides) {
+    LoadOptions opt = ok;
+    opt.overrides = overrides;
+    return load_error(f, opt);
+  };
+  const auto expect_has = [](const std::string& e, std::initializer_list<const char*> parts) {
+    EXPECT_NE(e.find("case3.yaml"), std::string::npos) << e;
+    for (const char* p : parts) EXPECT_NE(e.find(p), std::string::npos) << "'" << p << "' in " << e;
+  };
+  expect_has(err({"controller.tube.gain_v=5"}), {"controller.tube", "unstable", "spectral radius"});
+  expect_has(err({"controller.tube.gain_p=1.5"}), {"tube.gain_p", "[-10, 0.99]", "1.5"});
+  expect_has(err({"controller.tube.gain_v=nan"}), {"tube.gain_v"});
+  expect_has(err({"vehicle_defaults.model.lag_s=0", "controller.robust.residual_a_mps2=0",
+                  "controller.tube.gain_a=0.1"}),
+             {"tube.gain_a", "needs the lag state"});
+  expect_has(err({"controller.scheme=centralized"}), {"controller.tube", "decentralized"});
+  // the nominal variant flies without it, as it always did
+  LoadOptions nom = ok;
+  nom.variant = "nominal";
+  const Scenario n = load_scenario(f, nom);
+  EXPECT_FALSE(n.vehicles.front().controller.model.has_feedback());
+  EXPECT_FALSE(n.vehicles.front().controller.model.has_lag());
+}

@@ -10,7 +10,11 @@ under the held command, with the kicks inside the step added where they land, an
 the state logged at the second. Planar runs (x, y) only.
 
     /usr/bin/python3 tools/robust_study/lag_fit.py RUN_DIR... [--lags 0,0.035,0.04,0.045,0.05]
-RUN_DIR: `skein run ... --out RUN_DIR` folders (trajectory.csv, commands.csv, disturbances.csv).
+    /usr/bin/python3 tools/robust_study/lag_fit.py RUN_DIR... --lags 0.045 --tube KP KV
+RUN_DIR: `skein run ... --out RUN_DIR` folders (trajectory.csv, commands.csv, disturbances.csv,
+solves.csv). With --tube (controller.tube.gain_p/gain_v, §9.3) the setpoint moves at every tick:
+the steps are a vehicle's updates (solves.csv), the reference r of a step is recovered from the
+setpoint of its first tick, u = r + kp (p - r) + kv v, and the prediction is the closed loop.
 """
 import argparse, csv
 import numpy as np
@@ -49,12 +53,35 @@ def tick_model(lag_s):
     return E[:3, :3], E[:3, 3]
 
 
-def residuals(runs, lag_s):
+def update_ticks(run):
+    ups = {}
+    for r in csv.DictReader(open(run + '/solves.csv')):
+        ups.setdefault(int(r['vehicle']), []).append(int(r['tick']))
+    return ups
+
+
+def residuals(runs, lag_s, tube=None):
     A, B = tick_model(lag_s)
+    K = np.zeros(3) if tube is None else np.array([tube[0], tube[1], 0.0])
     per = int(round(TICK / LOG_DT))
     out = []
     for run in runs:
         tr, cmds, kicks = load(run)
+        if tube is not None:
+            # the reference of each update, from the setpoint at its tick
+            ups = update_ticks(run)
+            at = {(v, k): u for v, lst in cmds.items() for k, u in lst}
+            refs = {}
+            for v, ticks in ups.items():
+                lst = []
+                for k in ticks:
+                    if (v, k) not in at or (v, per * k) not in tr:
+                        continue
+                    p, vel, _ = tr[(v, per * k)]
+                    p = p + kicks.get((v, k), 0.0)
+                    lst.append((k, (at[(v, k)] - K[0] * p - K[1] * vel) / (1.0 - K[0])))
+                refs[v] = lst
+            cmds = refs
         for v, lst in cmds.items():
             for (k, u), (k2, _) in zip(lst[:-1], lst[1:]):
                 if (v, per * k) not in tr or (v, per * k2) not in tr:
@@ -64,7 +91,9 @@ def residuals(runs, lag_s):
                 X = [np.array([p[i], vel[i], a[i] if lag_s > 0 else 0.0]) for i in range(2)]
                 for j in range(k + 1, k2 + 1):
                     for i in range(2):
-                        X[i] = A @ X[i] + B * u[i]
+                        # the hold law, or the tube's setpoint r + K (x - [r; 0; 0])
+                        ui = u[i] + K @ (X[i] - np.array([u[i], 0.0, 0.0]))
+                        X[i] = A @ X[i] + B * ui
                         if j < k2 and (v, j) in kicks:
                             X[i][0] += kicks[(v, j)][i]
                 p2, v2, a2 = tr[(v, per * k2)]
@@ -77,9 +106,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('runs', nargs='+')
     ap.add_argument('--lags', default='0,0.035,0.04,0.045,0.05')
+    ap.add_argument('--tube', nargs=2, type=float, metavar=('KP', 'KV'))
     args = ap.parse_args()
     for lag in (float(s) for s in args.lags.split(',')):
-        R = np.abs(residuals(args.runs, lag))
+        R = np.abs(residuals(args.runs, lag, args.tube))
         print(f'tau_l = {lag:.3f} s, {len(R)} axis-steps: |r_p| max {R[:, 0].max():.4f} '
               f'p99 {np.percentile(R[:, 0], 99):.4f} m, |r_v| max {R[:, 1].max():.4f} '
               f'p99 {np.percentile(R[:, 1], 99):.4f} m/s' +
