@@ -43,6 +43,7 @@ VehicleTerminalIngredients build_vehicle_terminal(const VehicleTerminalProblem& 
     W = fold_model_uncertainty(W, out.models[0].A, p.model_uncertainty,
                                state_bound(p.model, p.limits));
   out.disturbance = W;
+  reserve_inner_tick_disturbance(out.constraints, W);
   if (p.tightening_feedback == TighteningFeedback::lq) {
     out.tightening = tighten_periodic(out.models, out.cost.K, W, out.constraints, p.horizon);
   } else {
@@ -69,6 +70,7 @@ bool hold_set_at(const AutopilotModel& model, const LinearModel& step, const Veh
   const int d = model.dims, nx = model.state_size();
   try {
     StageConstraints sc = stage_constraints(model, nows, model.has_feedback() ? step.step_s : 0.0);
+    reserve_inner_tick_disturbance(sc, W);
     const int r0 = static_cast<int>(sc.h.size());
     sc.Gx.conservativeResize(r0 + 2 * d, Eigen::NoChange);
     sc.Gu.conservativeResize(r0 + 2 * d, Eigen::NoChange);

@@ -114,6 +114,19 @@ BoxDisturbance kick_residual_disturbance(const AutopilotModel& model, double tic
   return W;
 }
 
+void reserve_inner_tick_disturbance(StageConstraints& c, const BoxDisturbance& W) {
+  if (c.inner_acceleration_rows == 0 || c.acceleration_rows == 0 || W.D.cols() == 0) return;
+  if (W.D.rows() != c.Gx.cols())
+    throw_invalid("W.D.rows()", W.D.rows(),
+                  "must equal the state size " + std::to_string(c.Gx.cols()));
+  const int inner0 = static_cast<int>(c.h.size()) - c.inner_acceleration_rows;
+  for (int r = inner0; r < c.h.size(); ++r) {
+    // the acceleration row at the inner tick's own state: the update instant's row
+    const int acc = c.velocity_rows + (r - inner0) % c.acceleration_rows;
+    c.h(r) -= support_box(W.D, W.w_bar, c.Gx.row(acc).transpose());
+  }
+}
+
 TighteningResult tighten_periodic(const std::vector<LinearModel>& models,
                                   const std::vector<Eigen::MatrixXd>& gains,
                                   const BoxDisturbance& W, const StageConstraints& c, int horizon) {

@@ -48,6 +48,13 @@ BoxDisturbance kick_residual_disturbance(const AutopilotModel& model, double tic
                                          int kick_lag_ticks, double residual_p_m,
                                          double residual_v_mps, double residual_a_mps2 = 0.0);
 
+// The tube's acceleration rows at a step's inner ticks (stage_constraints with a step): a kick or
+// residual can land inside the step, after the update that made the plan and before that tick,
+// which the margins (W at the updates, propagated) do not see. W's support on the acceleration row
+// at the tick's own state is reserved from their bound (robust_design.md §9.3). No inner rows: no
+// change.
+void reserve_inner_tick_disturbance(StageConstraints& c, const BoxDisturbance& W);
+
 struct TighteningResult {
   std::vector<Eigen::VectorXd> margins;       // margins[t][row], t = 0..N (margins[0] = 0)
   std::vector<double> position_margin_inf_m;  // t = 0..N: inf-norm radius of R_t on position

@@ -11,6 +11,9 @@
 #include <limits>
 #include <stdexcept>
 
+#include "controller/formation_tree.h"
+#include "controller/terminal_ingredients.h"
+#include "controller/tightening.h"
 #include "core/input_error.h"
 #include "cosim/cosim_impl.h"
 #include "cosim/run.h"
@@ -41,6 +44,69 @@ RunEventKind run_event_kind(controller::ControllerEventKind k) {
       return RunEventKind::plan_aborted;
   }
   return RunEventKind::notice;
+}
+
+// When the hover guarantee is refused: the largest kick bound w̄ whose hover box fits the file's
+// tightest spacing (the start gaps and the groups' spacings, ∞-norm), with everything else of W
+// (kick timing, residual, lag state, tube) as the file has it — "what w̄ would work"
+// (robust_design.md §9.5). Bisection on w̄ over hover_terminal, 0.005 m.
+std::string w_bar_hint(const Scenario& sc) {
+  const auto& c = sc.controller;
+  if (!c.robust || !c.terminal_hold_set || sc.vehicles.empty()) return "";
+  double spacing = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < sc.vehicles.size(); ++i)
+    for (std::size_t j = i + 1; j < sc.vehicles.size(); ++j)
+      spacing = std::min(spacing, (sc.vehicles[i].position_m - sc.vehicles[j].position_m)
+                                      .head(sc.dims)
+                                      .cwiseAbs()
+                                      .maxCoeff());
+  try {
+    // every slot's distance to its parent (the formation trees the controller flies)
+    for (const auto& g : c.groups) {
+      const controller::FormationTree t =
+          controller::build_formation_tree(g, sc.dims, static_cast<int>(sc.vehicles.size()));
+      for (int v : t.members)
+        if (t.parent_of(v) >= 0)
+          spacing = std::min(spacing, t.separation_of(v).cwiseAbs().maxCoeff());
+    }
+    if (!std::isfinite(spacing)) return "";
+    const controller::AutopilotModel& m = sc.vehicles.front().controller.model;
+    const std::vector<int64_t> st = c.update_sequence.step_ticks(0, 0, 1, c.scheme);
+    if (st.empty()) return "";
+    const controller::LinearModel step =
+        controller::discretize(m, static_cast<double>(st[0]) * c.tick_s);
+    auto box = [&](double w) {
+      const controller::BoxDisturbance W = controller::kick_residual_disturbance(
+          m, c.tick_s, w, sc.robust_w.kick_lag_ticks, sc.robust_w.residual_p_m,
+          sc.robust_w.residual_v_mps, sc.robust_w.residual_a_mps2);
+      const controller::HoverTerminal h =
+          controller::hover_terminal(m, step, c.limits, W, c.horizon, c.terminal_hold_radius_m);
+      return h.exists ? h.box_m : std::numeric_limits<double>::infinity();
+    };
+    auto fits = [&](double w) { return c.d_safe_m + 2.0 * box(w) <= spacing + 1e-9; };
+    char buf[320];
+    if (!fits(0.0)) {
+      const double b0 = box(0.0);
+      std::snprintf(buf, sizeof(buf),
+                    "; no kick bound fits the tightest spacing %g m: without kicks the residual "
+                    "alone needs b = %.3g m (d_safe + 2b = %.3g m)",
+                    spacing, b0, c.d_safe_m + 2.0 * b0);
+      return buf;
+    }
+    double lo = 0.0, hi = sc.robust_w.w_bar_m;
+    if (hi <= 0.0 || fits(hi)) return "";  // refused for another reason (an obstacle, a target)
+    while (hi - lo > 0.005) {
+      const double mid = 0.5 * (lo + hi);
+      (fits(mid) ? lo : hi) = mid;
+    }
+    std::snprintf(
+        buf, sizeof(buf),
+        "; at the tightest spacing %g m the largest w_bar_m that fits is %.3g m (b = %.3g m)",
+        spacing, lo, box(lo));
+    return buf;
+  } catch (const std::exception&) {
+    return "";
+  }
 }
 
 }  // namespace
@@ -136,8 +202,8 @@ CoSimulation::Impl::Impl(const Scenario& s)
   try {
     ctrl->check_initial_state(meas);
   } catch (const std::invalid_argument& e) {
-    throw skein::InputError(sc.file.string() +
-                            ": the controller refused the initial state: " + e.what());
+    throw skein::InputError(sc.file.string() + ": the controller refused the initial state: " +
+                            e.what() + w_bar_hint(sc));
   }
 }
 

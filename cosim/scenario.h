@@ -194,6 +194,12 @@ struct Scenario {
   // The controller's configuration, filled directly by the loader (controller_config.h is the one
   // description: scheme, sequence, horizon, weights, limits, robustness, groups, timeline).
   controller::ControllerConfig controller;
+  // controller.robust's W as the file gives it (controller.disturbance is built from these): what
+  // `skein check` varies to say which w̄ would fit (cosim.cc w_bar_hint)
+  struct RobustW {
+    double w_bar_m = 0.0, residual_p_m = 0.0, residual_v_mps = 0.0, residual_a_mps2 = 0.0;
+    int kick_lag_ticks = 0;
+  } robust_w;
   // Every target the file names (groups' and the timeline's), in order, world frame (planar: at
   // altitude_m): what the pictures mark. A group without a target holds at its leader's start.
   std::vector<Eigen::Vector3d> targets_m;

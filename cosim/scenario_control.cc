@@ -228,6 +228,7 @@ void Loader::read_disturbance_set(Reader& b) {
   const double r_p = b.get_double("residual_p_m", 0.0, detail::non_negative());
   const double r_v = b.get_double("residual_v_mps", 0.0, detail::non_negative());
   const double r_a = b.get_double("residual_a_mps2", 0.0, detail::non_negative());
+  sc.robust_w = {w_bar, r_p, r_v, r_a, lag};
   if (r_p > 0.25 * span)
     b.child("residual_p_m")
         .fail("is more than a quarter of the workspace's smallest extent (" + fmt(span) + " m)");

@@ -350,3 +350,39 @@ TEST(Obstacles, APlanarScenarioFliesAnyConvexMeshByItsFootprint) {
   EXPECT_GT(m.min_clearance_vehicle_obstacle_m, 0.0);
   fs::remove_all(dir);
 }
+
+// `skein check` says which w̄ would fit when the hover guarantee is refused for the spacing
+// (robust_design.md §9.5), and the number is right: at it the file is accepted, 0.01 m above
+// refused.
+TEST(RobustLimits, RefusalNamesTheLargestKickBoundThatFitsAndItDoes) {
+  const fs::path f = kRepo / "scenarios" / "case3.yaml";
+  auto construct = [&](const std::vector<std::string>& extra) -> std::string {
+    LoadOptions o;
+    o.variant = "robust";
+    o.overrides = {"groups.0.spacing_m=1.5", "vehicles.1.position_m=[0, -1.5]"};
+    o.overrides.insert(o.overrides.end(), extra.begin(), extra.end());
+    try {
+      const Scenario sc = load_scenario(f, o);
+      CoSimulation sim(sc);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string e = construct({});
+  const std::string key = "the largest w_bar_m that fits is ";
+  const auto at = e.find(key);
+  ASSERT_NE(at, std::string::npos) << e;
+  EXPECT_NE(e.find("tightest spacing 1.5 m"), std::string::npos) << e;
+  const double w = std::stod(e.substr(at + key.size()));
+  EXPECT_GT(w, 0.01);
+  EXPECT_LT(w, 0.15);
+  char ok[64], over[64];
+  std::snprintf(ok, sizeof(ok), "controller.robust.w_bar_m=%.4f", w);
+  std::snprintf(over, sizeof(over), "controller.robust.w_bar_m=%.4f", w + 0.01);
+  EXPECT_EQ(construct({ok}), "") << "the suggested w̄ " << w << " must be accepted";
+  EXPECT_NE(construct({over}), "");
+  // a spacing no kick bound fits: the residual alone is named
+  const std::string r = construct({"groups.0.spacing_m=0.8", "vehicles.1.position_m=[0, -0.8]"});
+  EXPECT_NE(r.find("no kick bound fits the tightest spacing 0.8 m"), std::string::npos) << r;
+}
