@@ -327,9 +327,30 @@ void vehicle_residuals(IdentifyReport& rep, const Scenario& sc, int i, VehicleUp
     return controller::make_state(model, s.position_W_m.head(d), s.velocity_W_mps.head(d),
                                   a.head(d));
   };
+  // With the tube's feedback the setpoint moves at every tick (robust_design.md §9.3): the steps
+  // are the vehicle's updates (the schedule), and the residual over a step is the closed loop's,
+  // Σ_j Φ^{k⁺−1−j} e_j with e_j the open-loop residual of tick j under the setpoint it flew —
+  // x(k⁺) minus the closed-loop prediction, without needing the plan's reference.
+  std::map<int64_t, Eigen::VectorXd> tube_u;  // tick → setpoint
+  std::vector<std::pair<int64_t, Eigen::VectorXd>> steps;
+  if (model.has_feedback()) {
+    for (const auto& [t, u] : up) tube_u[t] = u;
+    for (int64_t t = 0; t < ticks; ++t) {
+      const std::vector<int> who =
+          sc.controller.update_sequence.updating_at(t, sc.controller.scheme);
+      if (std::find(who.begin(), who.end(), i) != who.end() && tube_u.count(t))
+        steps.emplace_back(t, tube_u[t]);
+    }
+  }
+  const std::vector<std::pair<int64_t, Eigen::VectorXd>>& seq = model.has_feedback() ? steps : up;
+  controller::AutopilotModel open = model;
+  open.feedback_p = open.feedback_v = open.feedback_a = 0.0;
+  const controller::LinearModel tick_open = controller::discretize(open, sc.tick_s());
+  const Eigen::MatrixXd Phi =
+      model.has_feedback() ? controller::tick_loop(model).Phi : Eigen::MatrixXd();
   Eigen::VectorXd prev_accel;
-  for (size_t j = 0; j + 1 < up.size(); ++j) {
-    const int64_t k = up[j].first, k2 = up[j + 1].first;
+  for (size_t j = 0; j + 1 < seq.size(); ++j) {
+    const int64_t k = seq[j].first, k2 = seq[j + 1].first;
     const int64_t gap = k2 - k;
     if (gap <= 0 || k < 0 || k2 >= ticks || !at_tick[static_cast<size_t>(k)] ||
         !at_tick[static_cast<size_t>(k2)])
@@ -343,12 +364,25 @@ void vehicle_residuals(IdentifyReport& rep, const Scenario& sc, int i, VehicleUp
           models.emplace(gap, controller::discretize(model, static_cast<double>(gap) * sc.tick_s()))
               .first;
     const Eigen::VectorXd x0 = state(k), x1 = state(k2);
-    const Eigen::VectorXd& u = up[j].second;
-    const Eigen::VectorXd e = x1 - (it->second.A * x0 + it->second.B * u);
+    const Eigen::VectorXd& u = seq[j].second;
+    Eigen::VectorXd e;
+    if (model.has_feedback()) {
+      bool complete = true;
+      e = Eigen::VectorXd::Zero(x0.size());
+      for (int64_t t = k; t < k2 && complete; ++t) {
+        complete = tube_u.count(t) > 0 && at_tick[static_cast<size_t>(t)] != nullptr &&
+                   at_tick[static_cast<size_t>(t) + 1] != nullptr;
+        if (complete)
+          e = Phi * e + (state(t + 1) - (tick_open.A * state(t) + tick_open.B * tube_u[t]));
+      }
+      if (!complete) continue;
+    } else {
+      e = x1 - (it->second.A * x0 + it->second.B * u);
+    }
     const Eigen::VectorXd accel =
         model.kp_per_s2 * (u - x0.head(d)) - model.kd_per_s * controller::velocity_of(model, x0);
     const bool fb = fell_back[static_cast<size_t>(i)].count(k) > 0;
-    const bool after = j > 0 && fell_back[static_cast<size_t>(i)].count(up[j - 1].first) > 0;
+    const bool after = j > 0 && fell_back[static_cast<size_t>(i)].count(seq[j - 1].first) > 0;
     for (int a = 0; a < d; ++a) {
       Residual r;
       r.vehicle = i;
@@ -509,10 +543,16 @@ std::string identify_table(const IdentifyReport& rep) {
     << (rep.wind_max_force_N > 0 ? fmt("%g N", rep.wind_max_force_N) : std::string("none")) << "\n";
   for (const auto& v : rep.vehicles)
     o << "  " << v.name << " (" << v.preset << "): model k_p " << fmt("%g", v.model.kp_per_s2)
-      << ", k_d " << fmt("%g", v.model.kd_per_s) << "; autopilot k_p "
-      << fmt("%g", v.autopilot_kp_per_s2.x()) << ", k_d " << fmt("%g", v.autopilot_kd_per_s.x())
-      << ", |a| ≤ " << fmt("%g", v.autopilot_max_accel_mps2) << " m/s²; " << v.residual_updates
-      << " residual updates\n";
+      << ", k_d " << fmt("%g", v.model.kd_per_s)
+      << (v.model.has_lag() ? ", lag " + fmt("%g", v.model.lag_s) + " s" : std::string())
+      << (v.model.has_feedback()
+              ? ", tube K (" + fmt("%g", v.model.feedback_p) + ", " +
+                    fmt("%g", v.model.feedback_v) + ", " + fmt("%g", v.model.feedback_a) +
+                    ") per tick: residuals of the closed loop over each update step"
+              : std::string())
+      << "; autopilot k_p " << fmt("%g", v.autopilot_kp_per_s2.x()) << ", k_d "
+      << fmt("%g", v.autopilot_kd_per_s.x()) << ", |a| ≤ " << fmt("%g", v.autopilot_max_accel_mps2)
+      << " m/s²; " << v.residual_updates << " residual updates\n";
   o << "  run: " << rep.solves << " solves, " << rep.infeasible_solves << " infeasible, "
     << rep.fallbacks << " fallbacks; trajectory hash " << rep.trajectory_hash << "\n";
   if (rep.wind_max_force_N <= 0)

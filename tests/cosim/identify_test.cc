@@ -205,3 +205,30 @@ TEST(Identify, Case3RobustReportsTheFallbackUpdatesSeparately) {
   EXPECT_EQ(r.regular.back().updates + r.near_fallback.back().updates,
             r.vehicles[0].residual_updates + r.vehicles[1].residual_updates);
 }
+
+// The lag state and the tube (robust_design.md §9.2-9.3): case 3's robust variant identified with
+// its own closed loop, over each update step, inside the residual box the file's W assumes.
+TEST(Identify, Case3TubeResidualIsInsideTheFilesW) {
+  LoadOptions lo;
+  lo.variant = "robust";
+  const Scenario sc = load_scenario(kRepo / "scenarios" / "case3.yaml", lo);
+  ASSERT_TRUE(sc.vehicles.front().controller.model.has_feedback());
+  const IdentifyReport r = identify(sc);
+  EXPECT_EQ(r.schedule_mismatches, 0);
+  double mp = 0, mv = 0, ma = 0;
+  for (const auto& v : r.vehicles) EXPECT_GT(v.residual_updates, 100) << v.name;
+  for (const auto& e : r.residuals) {
+    EXPECT_EQ(e.gap_ticks, 2);
+    if (e.near_fallback()) continue;
+    mp = std::max(mp, std::abs(e.position_m));
+    mv = std::max(mv, std::abs(e.velocity_mps));
+    ma = std::max(ma, std::abs(e.accel_mps2));
+  }
+  EXPECT_GT(ma, 0.0);  // the lag state's part is measured
+  EXPECT_LT(mp, sc.robust_w.residual_p_m);
+  EXPECT_LT(mv, sc.robust_w.residual_v_mps);
+  EXPECT_LT(ma, sc.robust_w.residual_a_mps2);
+  ASSERT_EQ(r.suggested_w.acceleration_mps2.size(), 2u);
+  std::printf("  case 3 tube, no kicks: |e_p| %.4f m, |e_v| %.4f m/s, |e_a| %.3f m/s^2\n", mp, mv,
+              ma);
+}
