@@ -83,6 +83,7 @@ struct IdentifyCommand {
   std::string file, variant, out, seed;
   std::vector<std::string> sets;
   double safety_factor = 1.2;
+  bool keep_kicks = false;
   bool quiet = false;
 };
 void add_identify(CLI::App& app, IdentifyCommand& c);

@@ -117,8 +117,8 @@ int monodromy_main(const MonodromyCommand& c) {
 void add_identify(CLI::App& app, IdentifyCommand& c) {
   auto* idf =
       app.add_subcommand("identify",
-                         "Fly the scenario without position kicks and report the one-step "
-                         "prediction residual of the controller's "
+                         "Fly the scenario (without position kicks, or with --keep-kicks) and "
+                         "report the one-step prediction residual of the controller's "
                          "model against the physics, with a suggested W box (docs/identify.md)");
   c.cmd = idf;
   idf->add_option("SCENARIO", c.file, "Scenario file (YAML)")->required();
@@ -132,6 +132,9 @@ void add_identify(CLI::App& app, IdentifyCommand& c) {
                   "other files in it are left alone)");
   idf->add_option("--safety-factor", c.safety_factor,
                   "Suggested W box = max |e| per component times this (default 1.2)");
+  idf->add_flag("--keep-kicks", c.keep_kicks,
+                "Fly the scenario's kicks and remove each from the residual exactly (W's residual "
+                "must hold on kicked runs too; default: kicks off)");
   idf->add_flag("--quiet", c.quiet, "No progress lines on stderr");
 }
 
@@ -148,6 +151,7 @@ int identify_main(const IdentifyCommand& c) {
   prepare_identify_dir(out);
   IdentifyOptions io;
   io.safety_factor = c.safety_factor;
+  io.keep_kicks = c.keep_kicks;
   if (!c.quiet)
     io.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
   IdentifyReport rep = identify(sc, io);

@@ -306,9 +306,12 @@ VehicleUpdates updates_by_vehicle(const CoSimulation& sim, int n, int d) {
 }
 
 // Vehicle i's one-step prediction residuals, one per update gap and axis, into rep.residuals.
+using KickMap = std::map<std::pair<int, int64_t>, Eigen::VectorXd>;  // (vehicle, tick) → w
+
 void vehicle_residuals(IdentifyReport& rep, const Scenario& sc, int i, VehicleUpdates& updates,
                        const std::vector<const TrajectorySample*>& at_tick,
-                       const std::vector<std::set<int64_t>>& fell_back, int64_t ticks) {
+                       const std::vector<std::set<int64_t>>& fell_back, int64_t ticks,
+                       const KickMap& kicks) {
   const int d = sc.dims;
   auto& up = updates[static_cast<size_t>(i)];
   std::stable_sort(up.begin(), up.end(),
@@ -346,8 +349,16 @@ void vehicle_residuals(IdentifyReport& rep, const Scenario& sc, int i, VehicleUp
   controller::AutopilotModel open = model;
   open.feedback_p = open.feedback_v = open.feedback_a = 0.0;
   const controller::LinearModel tick_open = controller::discretize(open, sc.tick_s());
-  const Eigen::MatrixXd Phi =
-      model.has_feedback() ? controller::tick_loop(model).Phi : Eigen::MatrixXd();
+  // tick by tick over the step: the tube (its setpoint moves) or kicked runs (a kick is removed
+  // from the tick it lands in); Φ the step's tick map (closed loop, or the open loop under a held
+  // command)
+  const bool by_tick = model.has_feedback() || !kicks.empty();
+  const Eigen::MatrixXd Phi = model.has_feedback() ? controller::tick_loop(model).Phi : tick_open.A;
+  auto kick = [&](int64_t t) {
+    const auto it = kicks.find({i, t});
+    return it == kicks.end() ? Eigen::VectorXd(Eigen::VectorXd::Zero(model.state_size()))
+                             : controller::rest_state(model, it->second);
+  };
   Eigen::VectorXd prev_accel;
   for (size_t j = 0; j + 1 < seq.size(); ++j) {
     const int64_t k = seq[j].first, k2 = seq[j + 1].first;
@@ -363,17 +374,22 @@ void vehicle_residuals(IdentifyReport& rep, const Scenario& sc, int i, VehicleUp
       it =
           models.emplace(gap, controller::discretize(model, static_cast<double>(gap) * sc.tick_s()))
               .first;
-    const Eigen::VectorXd x0 = state(k), x1 = state(k2);
+    // the state the controller measured at k (the log holds the pre-kick pose of a kick tick)
+    const Eigen::VectorXd x0 = state(k) + kick(k), x1 = state(k2);
     const Eigen::VectorXd& u = seq[j].second;
     Eigen::VectorXd e;
-    if (model.has_feedback()) {
+    if (by_tick) {
+      // e_t = x(t+1) − (A_τ x(t) + B_τ u_t), x(t) as measured (its kick in), x(t+1) before its
+      // kick (which belongs to W, not to the model); the step's e = Σ Φ^(k⁺−1−t) e_t
       bool complete = true;
       e = Eigen::VectorXd::Zero(x0.size());
       for (int64_t t = k; t < k2 && complete; ++t) {
-        complete = tube_u.count(t) > 0 && at_tick[static_cast<size_t>(t)] != nullptr &&
+        complete = (!model.has_feedback() || tube_u.count(t) > 0) &&
+                   at_tick[static_cast<size_t>(t)] != nullptr &&
                    at_tick[static_cast<size_t>(t) + 1] != nullptr;
-        if (complete)
-          e = Phi * e + (state(t + 1) - (tick_open.A * state(t) + tick_open.B * tube_u[t]));
+        if (!complete) break;
+        const Eigen::VectorXd& ut = model.has_feedback() ? tube_u[t] : u;
+        e = Phi * e + (state(t + 1) - (tick_open.A * (state(t) + kick(t)) + tick_open.B * ut));
       }
       if (!complete) continue;
     } else {
@@ -427,7 +443,7 @@ IdentifyReport identify(const Scenario& scenario, const IdentifyOptions& options
   // the scenario as it flies, without the kicks (they are W's known part, not the model's
   // residual); one trajectory sample per tick, exactly at the ticks
   Scenario sc = scenario;
-  sc.disturbances.kicks.enabled = false;
+  sc.disturbances.kicks.enabled = options.keep_kicks && scenario.disturbances.kicks.enabled;
   sc.outputs.trajectory_every_steps = static_cast<int>(sc.steps_per_tick);
 
   IdentifyReport rep;
@@ -447,7 +463,11 @@ IdentifyReport identify(const Scenario& scenario, const IdentifyOptions& options
   const auto n = static_cast<int>(sc.vehicles.size());
   const std::vector<std::set<int64_t>> fell_back = fallback_ticks(rep, sim, n, spt);
   VehicleUpdates updates = updates_by_vehicle(sim, n, d);
-  for (int i = 0; i < n; ++i) vehicle_residuals(rep, sc, i, updates, at_tick, fell_back, ticks);
+  rep.kicks_kept = sc.disturbances.kicks.enabled;
+  KickMap kicks;
+  for (const auto& k : sim.kicks()) kicks[{k.vehicle, k.tick}] = k.kick_m.head(d);
+  for (int i = 0; i < n; ++i)
+    vehicle_residuals(rep, sc, i, updates, at_tick, fell_back, ticks, kicks);
 
   summarize(rep, options);
   return rep;
@@ -466,8 +486,9 @@ std::string identify_json(const IdentifyReport& rep) {
   j["duration_s"] = rep.duration_s;
   j["scheme"] = rep.scheme;
   j["update_sequence"] = rep.update_sequence;
-  j["kicks"] =
-      rep.kicks_in_scenario ? "switched off for the identification" : "none in the scenario";
+  j["kicks"] = !rep.kicks_in_scenario ? "none in the scenario"
+               : rep.kicks_kept       ? "kept, each removed from the tick it lands in"
+                                      : "switched off for the identification";
   j["wind_max_force_N"] = rep.wind_max_force_N;
   j["controller_robust"] = rep.robust;
   j["controller_w_bar_max_m"] = rep.w_bar_max_m;
@@ -539,7 +560,10 @@ std::string identify_table(const IdentifyReport& rep) {
   o << "identify " << label << ", seed " << rep.seed << ": " << rep.vehicles.size()
     << " vehicle(s), " << rep.scheme << " σ = (" << rep.update_sequence
     << "), τ = " << fmt("%g", rep.tick_s) << " s; kicks "
-    << (rep.kicks_in_scenario ? "switched off" : "none") << ", wind "
+    << (!rep.kicks_in_scenario ? "none"
+        : rep.kicks_kept       ? "kept (removed from the residual)"
+                               : "switched off")
+    << ", wind "
     << (rep.wind_max_force_N > 0 ? fmt("%g N", rep.wind_max_force_N) : std::string("none")) << "\n";
   for (const auto& v : rep.vehicles)
     o << "  " << v.name << " (" << v.preset << "): model k_p " << fmt("%g", v.model.kp_per_s2)
@@ -555,7 +579,7 @@ std::string identify_table(const IdentifyReport& rep) {
       << " m/s²; " << v.residual_updates << " residual updates\n";
   o << "  run: " << rep.solves << " solves, " << rep.infeasible_solves << " infeasible, "
     << rep.fallbacks << " fallbacks; trajectory hash " << rep.trajectory_hash << "\n";
-  if (rep.wind_max_force_N <= 0)
+  if (rep.wind_max_force_N <= 0 && !rep.kicks_kept)
     o << "  note: no wind and the kicks off: nothing in this run is random, every seed flies the "
          "same\n";
   if (rep.schedule_mismatches > 0)

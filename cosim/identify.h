@@ -32,7 +32,11 @@ namespace skein::cosim {
 
 struct IdentifyOptions {
   double safety_factor = 1.2;  // suggested W box = max |e| per component × this (≥ 1)
-  ProgressHook progress;       // progress lines of the run (unset: none)
+  // fly the scenario's kicks and remove each from the residual exactly (a kick is a position jump
+  // at a tick: the residual is taken tick by tick over the step and the kick left out of the tick
+  // it lands in). W's residual must hold on kicked runs, whose commands differ (§9.2).
+  bool keep_kicks = false;
+  ProgressHook progress;  // progress lines of the run (unset: none)
 };
 
 // One residual: vehicle i, its update at tick k → its next update at k + gap_ticks, one axis.
@@ -90,6 +94,7 @@ struct IdentifiedVehicle {
 };
 
 struct IdentifyReport {
+  bool kicks_kept = false;  // IdentifyOptions::keep_kicks
   std::string scenario, variant;
   std::string file;
   std::vector<std::string> overrides;

@@ -20,9 +20,9 @@
 #     the physics residual of the controller's model, identified with `skein identify` and
 #     tools/robust_study/identify.py on kicked runs of this file (max 0.063 m, 0.177 m/s over
 #     seeds 1-20): the box 0.09 m, 0.31 m/s for the [p; v] model; the robust variant flies the
-#     lag state and the tube, whose residual is 0.03 m, 0.05 m/s, 1.55 m/s^2 (below);
-#   - the robust variant ends every plan in a hover box (b = 0.78 m with the lag state and the
-#     tube, `skein monodromy`; 1.61 m with neither): d_safe + 2b = 2.06 m, so the paper's 3 m
+#     lag state and the tube, whose residual is 0.018 m, 0.044 m/s, 0.85 m/s^2 (below);
+#   - the robust variant ends every plan in a hover box (b = 0.72 m with the lag state and the
+#     tube, `skein monodromy`; 1.61 m with neither): d_safe + 2b = 1.94 m, so the paper's 3 m
 #     spacing is admitted; the file keeps 4 m so that the nominal variant flies as it always has;
 #   - duration 24 s; tolerance 1.0 m; deadlines 9 s / 23 s.
 # The world is solid (physics.obstacles defaults to solid): the walls are Bullet bodies, so when a
@@ -97,15 +97,17 @@ variants:
     # measured state against the plan, u = r + K (x - [r; 0; 0]), K = (-1.0, -0.45) per axis
     # (tools/robust_study/tube_study.py: the smallest box whose feedback leaves the plan
     # ~2 m/s^2 of a_max). Together the physics residual shrinks from 0.09 m, 0.31 m/s to
-    # 0.03 m, 0.05 m/s (+ 1.55 m/s^2 on a) and the hover box from 1.61 m to 0.78 m (`skein
-    # monodromy`; the lag state alone: 1.07 m). Residual: max over kicked runs of this variant,
-    # seeds 1-20 (0.0253 m, 0.0404 m/s, 1.27 m/s^2, tools/robust_study/lag_fit.py --tube) x 1.2;
-    # held out on seeds 21-40: 0.021 m, 0.036 m/s, 1.21 m/s^2, inside.
+    # 0.018 m, 0.044 m/s (+ 0.85 m/s^2 on a) and the hover box from 1.61 m to 0.72 m (`skein
+    # monodromy`). Residual: `skein identify --variant robust --keep-kicks`, max over seeds 1-20
+    # (0.0147 m, 0.0368 m/s, 0.707 m/s^2) x 1.2; held out on seeds 21-40: 0.0152 m, 0.033 m/s,
+    # 0.65 m/s^2, inside. The price: the feedback takes acceleration the plan no longer has, so
+    # target 1 comes later (docs/results.md; a softer K, (-0.6, -0.35), keeps the time within
+    # 8 % of nominal at b = 0.90 m).
     vehicle_defaults.model.lag_s: 0.045
     controller.tube: {gain_p: -1.0, gain_v: -0.45}
-    controller.robust.residual_p_m: 0.03
-    controller.robust.residual_v_mps: 0.05
-    controller.robust.residual_a_mps2: 1.55
+    controller.robust.residual_p_m: 0.018
+    controller.robust.residual_v_mps: 0.044
+    controller.robust.residual_a_mps2: 0.85
   nominal:
     description: the paper's nominal MPC, W = {0} and no hover ingredient; a kick can push it into a wall
     controller.robust.enabled: false

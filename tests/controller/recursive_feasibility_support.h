@@ -115,7 +115,8 @@ BoxDisturbance without_velocity(BoxDisturbance W) {
 // commanded acceleration, and its W (production's construction; its columns are checked against
 // their definition in Tightening.LagStateDisturbanceAndHoverBoxMatchTheStudy).
 constexpr double kLagS = 0.045;
-constexpr double kLagResidualP = 0.025, kLagResidualV = 0.055, kLagResidualA = 1.7;  // case3.yaml
+// the lag state's residual without the tube (tools/robust_study/lag_fit.py on kicked case 3 runs)
+constexpr double kLagResidualP = 0.025, kLagResidualV = 0.055, kLagResidualA = 1.7;
 AutopilotModel lag_model() {
   AutopilotModel m = paper_model();
   m.lag_s = kLagS;
@@ -239,8 +240,8 @@ const std::vector<Config>& tube_configs() {
   static const std::vector<Config> configs = [] {
     std::vector<Config> out;
     for (int N : {3, 5}) {
-      const BoxDisturbance W =
-          kick_residual_disturbance(tube_model(), kTick, 0.15, 1, 0.03, 0.05, 1.55);
+      const BoxDisturbance W = kick_residual_disturbance(tube_model(), kTick, 0.15, 1, 0.018, 0.044,
+                                                         0.85);  // case3.yaml
       out.push_back(make_config("N=" + std::to_string(N) + " tube w=0.15", N, W, W, tube_model()));
     }
     return out;

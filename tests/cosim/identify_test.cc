@@ -232,3 +232,22 @@ TEST(Identify, Case3TubeResidualIsInsideTheFilesW) {
   std::printf("  case 3 tube, no kicks: |e_p| %.4f m, |e_v| %.4f m/s, |e_a| %.3f m/s^2\n", mp, mv,
               ma);
 }
+
+// --keep-kicks: the kicks (up to 0.15 m) fly and are removed exactly from the residual — one left
+// in would show as a position residual of its size.
+TEST(Identify, KeptKicksAreRemovedFromTheResidual) {
+  LoadOptions lo;
+  lo.variant = "robust";
+  lo.seed = 3;
+  const Scenario sc = load_scenario(kRepo / "scenarios" / "case3.yaml", lo);
+  IdentifyOptions o;
+  o.keep_kicks = true;
+  const IdentifyReport r = identify(sc, o);
+  EXPECT_TRUE(r.kicks_kept);
+  EXPECT_NE(r.trajectory_hash, identify(sc).trajectory_hash);  // the kicks did fly
+  double mp = 0;
+  for (const auto& e : r.residuals)
+    if (!e.near_fallback()) mp = std::max(mp, std::abs(e.position_m));
+  EXPECT_GT(mp, 0.0);
+  EXPECT_LT(mp, sc.robust_w.residual_p_m);  // ≪ the 0.15 m kicks
+}
