@@ -31,6 +31,18 @@ Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic> expm_taylor(const Mat
   return sum;
 }
 
+// Classical RK4 of x' = f(x) over T in `steps` steps (the ODE references below).
+template <typename F>
+VectorXd rk4(F&& f, VectorXd x, double T, int steps) {
+  const double h = T / steps;
+  for (int i = 0; i < steps; ++i) {
+    const VectorXd k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2),
+                   k4 = f(x + h * k3);
+    x += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  return x;
+}
+
 // Second independent reference: RK4 on the ODE p' = v, v' = kp (u - p) - kd v.
 VectorXd simulate_rk4(const AutopilotModel& m, const VectorXd& x0, const VectorXd& u, double T) {
   const int d = m.dims;
@@ -40,15 +52,7 @@ VectorXd simulate_rk4(const AutopilotModel& m, const VectorXd& x0, const VectorX
     dx.tail(d) = m.kp_per_s2 * (u - x.head(d)) - m.kd_per_s * x.tail(d);
     return dx;
   };
-  const int steps = 20000;
-  const double h = T / steps;
-  VectorXd x = x0;
-  for (int i = 0; i < steps; ++i) {
-    const VectorXd k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2),
-                   k4 = f(x + h * k3);
-    x += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
-  }
-  return x;
+  return rk4(f, x0, T, 20000);
 }
 
 template <typename F>
@@ -76,15 +80,7 @@ VectorXd simulate_lag_rk4(const AutopilotModel& m, const VectorXd& x0, const Vec
         (m.kp_per_s2 * (u - x.head(d)) - m.kd_per_s * x.segment(d, d) - x.tail(d)) / m.lag_s;
     return dx;
   };
-  const int steps = 40000;
-  const double h = T / steps;
-  VectorXd x = x0;
-  for (int i = 0; i < steps; ++i) {
-    const VectorXd k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2),
-                   k4 = f(x + h * k3);
-    x += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
-  }
-  return x;
+  return rk4(f, x0, T, 40000);
 }
 
 TEST(VehicleModel, LagStateDiscretisationMatchesItsOdeAndTheTaylorSeries) {
