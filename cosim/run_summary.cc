@@ -113,7 +113,11 @@ nlohmann::json vehicles_json(const Scenario& sc) {
                         {"radius_m", v.radius_m},
                         {"margin_m", v.margin_m},
                         {"kp_per_s2", v.controller.model.kp_per_s2},
-                        {"kd_per_s", v.controller.model.kd_per_s}});
+                        {"kd_per_s", v.controller.model.kd_per_s},
+                        // the lag state and the tube (robust_design.md §9); 0 = off
+                        {"lag_s", v.controller.model.lag_s},
+                        {"tube_gain", {v.controller.model.feedback_p, v.controller.model.feedback_v,
+                                       v.controller.model.feedback_a}}});
   return vehicles;
 }
 
