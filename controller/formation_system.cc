@@ -111,8 +111,9 @@ MonodromyReport formation_monodromy(const std::vector<AutopilotModel>& vehicles,
   std::vector<Eigen::MatrixXd> Qs(static_cast<size_t>(sequence.period()), Q), Rs;
   for (const auto& group : sequence.entries()) {
     const int g = static_cast<int>(group.size());
-    Eigen::MatrixXd R = Eigen::MatrixXd::Zero(g * d, g * d);
-    for (int a = 0; a < g; ++a) R.block(a * d, a * d, d, d) = R_vehicle;
+    const Eigen::Index gd = static_cast<Eigen::Index>(g) * d;
+    Eigen::MatrixXd R = Eigen::MatrixXd::Zero(gd, gd);
+    for (Eigen::Index a = 0; a < g; ++a) R.block(a * d, a * d, d, d) = R_vehicle;
     Rs.push_back(R);
   }
   rep.lq = solve_periodic_lq(sys.phases, Qs, Rs, {}, settings);

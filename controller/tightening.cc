@@ -48,7 +48,7 @@ BoxDisturbance position_disturbance(int dims, double w_bar_m, int state_blocks) 
   if (!(w_bar_m >= 0.0) || !std::isfinite(w_bar_m))
     throw_invalid("w_bar_m", w_bar_m, "disturbance bound must be finite and >= 0");
   BoxDisturbance W;
-  W.D = Eigen::MatrixXd::Zero(state_blocks * dims, dims);
+  W.D = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(state_blocks) * dims, dims);
   W.D.topRows(dims).setIdentity();
   W.w_bar = Eigen::VectorXd::Constant(dims, w_bar_m);
   return W;
@@ -58,6 +58,7 @@ BoxDisturbance kick_residual_disturbance(const AutopilotModel& model, double tic
                                          int kick_lag_ticks, double residual_p_m,
                                          double residual_v_mps, double residual_a_mps2) {
   const int d = model.dims, nb = model.state_blocks();
+  const Eigen::Index n = model.state_size(), d2 = static_cast<Eigen::Index>(2) * d;
   if (d < 1 || d > 3) throw_invalid("dims", d, "must be 1, 2 or 3");
   if (!(tick_s > 0.0) || !std::isfinite(tick_s)) throw_invalid("tick_s", tick_s, "must be > 0");
   if (kick_lag_ticks < 0 || kick_lag_ticks > 16)
@@ -76,8 +77,8 @@ BoxDisturbance kick_residual_disturbance(const AutopilotModel& model, double tic
   std::vector<Col> v;
   for (int l = 0; l <= kick_lag_ticks; ++l) {
     const Eigen::MatrixXd A =
-        l == 0 ? Eigen::MatrixXd::Identity(nb * d, nb * d) : discretize(model, l * tick_s).A;
-    v.emplace_back(A(0, 0), A(d, 0), nb == 3 ? A(2 * d, 0) : 0.0);
+        l == 0 ? Eigen::MatrixXd::Identity(n, n) : discretize(model, l * tick_s).A;
+    v.emplace_back(A(0, 0), A(d, 0), nb == 3 ? A(d2, 0) : 0.0);
   }
   std::vector<Col> cols;
   std::vector<double> bars;
@@ -103,8 +104,9 @@ BoxDisturbance kick_residual_disturbance(const AutopilotModel& model, double tic
   }
   const int q = static_cast<int>(cols.size());
   BoxDisturbance W;
-  W.D = Eigen::MatrixXd::Zero(nb * d, q * d);
-  W.w_bar.resize(q * d);
+  const Eigen::Index qd = static_cast<Eigen::Index>(q) * d;
+  W.D = Eigen::MatrixXd::Zero(n, qd);
+  W.w_bar.resize(qd);
   for (int a = 0; a < d; ++a)
     for (int k = 0; k < q; ++k) {
       for (int blk = 0; blk < nb; ++blk)

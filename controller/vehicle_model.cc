@@ -114,8 +114,9 @@ ContinuousModel continuous_model(const AutopilotModel& model) {
   c.Ac.block(acc, 0, d, d) = -g * model.kp_per_s2 * I;
   c.Ac.block(acc, d, d, d) = -g * model.kd_per_s * I;
   if (model.has_lag()) {
-    c.Ac.block(d, 2 * d, d, d) = I;           // v' = a
-    c.Ac.block(2 * d, 2 * d, d, d) = -g * I;  // a' = (... - a) / lag_s
+    const Eigen::Index a0 = static_cast<Eigen::Index>(2) * d;  // the a block
+    c.Ac.block(d, a0, d, d) = I;                               // v' = a
+    c.Ac.block(a0, a0, d, d) = -g * I;                         // a' = (... - a) / lag_s
   }
   c.Bc.block(acc, 0, d, d) = g * model.kp_per_s2 * I;
   return c;

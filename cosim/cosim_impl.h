@@ -90,7 +90,7 @@ struct CoSimulation::Impl {
   // cosim.cc
   double now_s() const { return static_cast<double>(step) * sc.physics_step_s; }
   void add_event(RunEventKind kind, int vehicle, const std::string& detail, int other = -1);
-  Eigen::VectorXd measured_x(int vehicle, const sim::VehicleState& s) const;
+  Eigen::VectorXd measured_x(int i, const sim::VehicleState& s) const;
   void set_command(int i, const Eigen::VectorXd& u, int64_t tick);
   void start();                       // the first call: wall clock, ground truth at step 0, sample
   void prepare_tick();                // at a boundary: the tick's rotor faults and kicks (once)

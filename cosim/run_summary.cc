@@ -116,8 +116,9 @@ nlohmann::json vehicles_json(const Scenario& sc) {
                         {"kd_per_s", v.controller.model.kd_per_s},
                         // the lag state and the tube (robust_design.md §9); 0 = off
                         {"lag_s", v.controller.model.lag_s},
-                        {"tube_gain", {v.controller.model.feedback_p, v.controller.model.feedback_v,
-                                       v.controller.model.feedback_a}}});
+                        {"tube_gain",
+                         {v.controller.model.feedback_p, v.controller.model.feedback_v,
+                          v.controller.model.feedback_a}}});
   return vehicles;
 }
 

@@ -12,7 +12,7 @@
 namespace skein::cosim::detail {
 
 // --- helpers -------------------------------------------------------------------------
-Eigen::VectorXd Loader::read_point(Reader r) const {
+Eigen::VectorXd Loader::read_point(const Reader& r) const {
   return r.as_vector(static_cast<std::size_t>(sc.dims));
 }
 

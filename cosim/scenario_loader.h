@@ -58,7 +58,7 @@ struct Loader {
 
   Scenario sc;
   // --- helpers -------------------------------------------------------------------------
-  Eigen::VectorXd read_point(Reader r) const;
+  Eigen::VectorXd read_point(const Reader& r) const;
   void check_in_workspace(const Reader& r, const Eigen::VectorXd& p, const std::string& what) const;
   int vehicle_or_fail(const Reader& r, const std::string& name) const;
   controller::UpdateSequence read_sequence(const Reader& r) const;

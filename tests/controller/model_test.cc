@@ -96,7 +96,8 @@ TEST(VehicleModel, LagStateDiscretisationMatchesItsOdeAndTheTaylorSeries) {
         ASSERT_EQ(lm.A.rows(), 3 * d);
         ASSERT_EQ(lm.B.cols(), d);
         const ContinuousModel c = continuous_model(am);
-        MatrixXd M = MatrixXd::Zero(4 * d, 4 * d);
+        const Eigen::Index n4 = static_cast<Eigen::Index>(4) * d;
+        MatrixXd M = MatrixXd::Zero(n4, n4);
         M.topLeftCorner(3 * d, 3 * d) = c.Ac * h;
         M.topRightCorner(3 * d, d) = c.Bc * h;
         const MatrixXd E = expm_taylor(M).cast<double>();
@@ -190,7 +191,9 @@ TEST(VehicleModel, TubeModelIsTheTickLoopTheVehicleFlies) {
         // the acceleration rows (at the step's start, then at each inner tick) are the
         // commanded acceleration kp (u − p) − kd v at that tick
         const VectorXd acc = 4.0 * (u - x.head(2)) - 3.0 * x.segment(2, 2);
-        const int base = i == 0 ? acc0 : sc.h.size() - sc.inner_acceleration_rows + (i - 1) * 4;
+        const Eigen::Index base = i == 0 ? acc0
+                                         : sc.h.size() - sc.inner_acceleration_rows +
+                                               static_cast<Eigen::Index>(i - 1) * 4;
         for (int a = 0; a < 2; ++a) {
           EXPECT_NEAR(sc.Gx.row(base + 2 * a).dot(x0) + sc.Gu.row(base + 2 * a).dot(r), acc(a),
                       1e-9)
@@ -228,7 +231,8 @@ TEST(VehicleModel, DiscretisationEqualsAugmentedExponentialBySeries) {
           const AutopilotModel am{kp, kd, d};
           const LinearModel lm = discretize(am, h);
           const ContinuousModel c = continuous_model(am);
-          MatrixXd M = MatrixXd::Zero(3 * d, 3 * d);
+          const Eigen::Index n3 = static_cast<Eigen::Index>(3) * d;
+          MatrixXd M = MatrixXd::Zero(n3, n3);
           M.topLeftCorner(2 * d, 2 * d) = c.Ac * h;
           M.topRightCorner(2 * d, d) = c.Bc * h;
           const MatrixXd E = expm_taylor(M).cast<double>();
@@ -289,8 +293,8 @@ TEST(VehicleModel, CondensedPredictionEqualsRolloutWithUnequalSteps) {
     const VectorXd X = c.Phi * x0 + c.Gamma * U;
     VectorXd x = x0;
     for (int t = 0; t < 5; ++t) {
-      x = models[t].A * x + models[t].B * U.segment(2 * t, 2);
-      EXPECT_LT((X.segment(4 * t, 4) - x).norm(), 1e-12);
+      x = models[t].A * x + models[t].B * U.segment(static_cast<Eigen::Index>(2) * t, 2);
+      EXPECT_LT((X.segment(static_cast<Eigen::Index>(4) * t, 4) - x).norm(), 1e-12);
     }
   }
   // Gamma is block lower triangular: x_1 does not depend on u_1..

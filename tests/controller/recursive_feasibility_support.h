@@ -90,8 +90,8 @@ BoxDisturbance kick_lag_disturbance(const AutopilotModel& m, double w, double rp
   const Vector2d k = kick_one_tick_late(m);
   const Vector2d g1 = 0.5 * (Vector2d(1, 0) + k), g2 = 0.5 * (Vector2d(1, 0) - k);
   BoxDisturbance W;
-  W.D = MatrixXd::Zero(2 * d, 4 * d);
-  W.w_bar = VectorXd::Zero(4 * d);
+  W.D = MatrixXd::Zero(static_cast<Eigen::Index>(2) * d, static_cast<Eigen::Index>(4) * d);
+  W.w_bar = VectorXd::Zero(static_cast<Eigen::Index>(4) * d);
   for (int a = 0; a < d; ++a) {
     const int c = 4 * a;
     W.D(a, c) = g1(0);
@@ -522,8 +522,8 @@ VehicleMpcInput make_input(const Config& c, const Variant& v, const Agent& me, i
   for (const auto& o : obstacles)
     if (face_distance(o.A, o.b, x0.head(d)) <= reach) in.obstacles.push_back(o);
   const double slack = (kAmax + in.model.kd_per_s * kVmax) / in.model.kp_per_s2 + 1.0;
-  in.u_lb = VectorXd::Constant(d * N, -kWorkspace - slack);
-  in.u_ub = VectorXd::Constant(d * N, kWorkspace + slack);
+  in.u_lb = VectorXd::Constant(static_cast<Eigen::Index>(d) * N, -kWorkspace - slack);
+  in.u_ub = VectorXd::Constant(static_cast<Eigen::Index>(d) * N, kWorkspace + slack);
   if (hover) {
     in.hold_set = &c.hover.set;
     in.hold_box_m = v.zero_box ? 0.0 : b_own;
@@ -605,8 +605,8 @@ void union_grid_neighbour_rows(const Config& c, const VehicleMpcInput& in, int64
       return;
     }
     const int nx = in.model.state_size();
-    *G = b->Gamma.block((t - 1) * nx, 0, d, n);
-    *g = b->Phi.block((t - 1) * nx, 0, d, nx) * in.x0;
+    *G = b->Gamma.block(static_cast<Eigen::Index>(t - 1) * nx, 0, d, n);
+    *g = b->Phi.block(static_cast<Eigen::Index>(t - 1) * nx, 0, d, nx) * in.x0;
   };
   const bool j_box = other.hold_box_m >= 0.0 && other.terminal_point_m.size() == d;
   struct At {
@@ -724,8 +724,9 @@ MpcSolution solve(const Config& c, const Variant& v, const VehicleMpcInput& in, 
   const VectorXd X = b.Phi * in.x0 + b.Gamma * r.z;
   sol.x.push_back(in.x0);
   const int nx = c.model.state_size();
-  for (int t = 1; t <= c.N; ++t) sol.x.push_back(X.segment((t - 1) * nx, nx));
-  for (int t = 0; t < c.N; ++t) sol.u.push_back(r.z.segment(t * d, d));
+  for (int t = 1; t <= c.N; ++t)
+    sol.x.push_back(X.segment(static_cast<Eigen::Index>(t - 1) * nx, nx));
+  for (int t = 0; t < c.N; ++t) sol.u.push_back(r.z.segment(static_cast<Eigen::Index>(t) * d, d));
   return sol;
 }
 
@@ -817,6 +818,7 @@ constexpr const char* kRound1 = "leader tick 2, wingman unchanged";
 // every vertex of W (round 1); with `wingman_turn` also the wingman at tick 1 (its candidate for
 // every vertex, then a solve at one vertex) and the leader's candidate at tick 2 against the
 // wingman's new plan for every vertex (round 2).
+// NOLINTNEXTLINE(readability-function-size): the rounds of one instance in the order §5 gives them
 void run_instance(const Config& c, const Variant& v, const Instance& I, bool wingman_turn,
                   bool incumbent_check, solver::MiqpSolver& bnb, Counts* n) {
   ++n->drawn;

@@ -156,7 +156,8 @@ void explain(const Config& c, const Instance& I, int vtx, int wv) {
     const VectorXd X = bw.Phi * xw + bw.Gamma * zw;
     for (int t = 0; t <= c.N; ++t) {
       const VectorXd p =
-          t == 0 ? VectorXd(xw.head(kDims)) : VectorXd(X.segment((t - 1) * 2 * kDims, kDims));
+          t == 0 ? VectorXd(xw.head(kDims))
+                 : VectorXd(X.segment(static_cast<Eigen::Index>(t - 1) * 2 * kDims, kDims));
       const VectorXd q = inw.neighbours[0].p_m[static_cast<size_t>(t)];
       const double m_j = inw.neighbours[0].margin_m[static_cast<size_t>(t)];
       std::printf(
@@ -202,7 +203,8 @@ void explain(const Config& c, const Instance& I, int vtx, int wv) {
   const MpcNeighbour& nl = in2.neighbours[0];
   for (int t = 0; t <= c.N; ++t) {
     const VectorXd p =
-        t == 0 ? VectorXd(x1.head(kDims)) : VectorXd(X.segment((t - 1) * 2 * kDims, kDims));
+        t == 0 ? VectorXd(x1.head(kDims))
+               : VectorXd(X.segment(static_cast<Eigen::Index>(t - 1) * 2 * kDims, kDims));
     const VectorXd q = nl.p_m[static_cast<size_t>(t)];
     const double bound =
         kDsafe + c.inf_margin[static_cast<size_t>(t)] + nl.margin_m[static_cast<size_t>(t)];

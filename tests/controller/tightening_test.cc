@@ -38,7 +38,7 @@ TEST(Tightening, ReproducesMissionReferencePositionMargins) {
   for (int d : {1, 2, 3}) {
     const AutopilotModel am{4, 3, d};
     const LinearModel lm = discretize(am, 0.3);
-    MatrixXd Q = MatrixXd::Zero(2 * d, 2 * d);
+    MatrixXd Q = MatrixXd::Zero(static_cast<Eigen::Index>(2) * d, static_cast<Eigen::Index>(2) * d);
     Q.topLeftCorner(d, d).setIdentity();
     const MatrixXd K = lq_gain(lm, Q, 0.1 * MatrixXd::Identity(d, d));
     const TighteningResult tr =
