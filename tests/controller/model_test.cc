@@ -194,12 +194,11 @@ TEST(VehicleModel, TubeModelIsTheTickLoopTheVehicleFlies) {
         const Eigen::Index base = i == 0 ? acc0
                                          : sc.h.size() - sc.inner_acceleration_rows +
                                                static_cast<Eigen::Index>(i - 1) * 4;
-        for (int a = 0; a < 2; ++a) {
-          EXPECT_NEAR(sc.Gx.row(base + 2 * a).dot(x0) + sc.Gu.row(base + 2 * a).dot(r), acc(a),
-                      1e-9)
+        for (Eigen::Index a = 0; a < 2; ++a) {
+          const Eigen::Index up = base + 2 * a, down = up + 1;  // +a_cmd ≤ a_max, −a_cmd ≤ a_max
+          EXPECT_NEAR(sc.Gx.row(up).dot(x0) + sc.Gu.row(up).dot(r), acc(a), 1e-9)
               << "lag " << lag << " g " << g << " tick " << i;
-          EXPECT_NEAR(sc.Gx.row(base + 2 * a + 1).dot(x0) + sc.Gu.row(base + 2 * a + 1).dot(r),
-                      -acc(a), 1e-9);
+          EXPECT_NEAR(sc.Gx.row(down).dot(x0) + sc.Gu.row(down).dot(r), -acc(a), 1e-9);
         }
         x = tick.A * x + tick.B * u;
       }
