@@ -42,6 +42,13 @@ TEST(RecursiveFeasibility, CandidateFeasibleAtEveryVertex) {
   candidate_feasible_over(instances(200));
 }
 
+// The lag state's and the tube's settings check 1024 vertices per instance, 4× the others: under
+// the sanitizer's instance cap (SKEIN_RF_INSTANCES) a quarter of it, at least 6.
+int instances_1024(int count) {
+  const int n = instances(count);
+  return n == count ? count : std::max(6, n / 4);
+}
+
 // The lag state [p; v; a] (robust_design.md §9.2): the same argument on the larger state, with
 // W's acceleration part and a random initial acceleration; control (e): designed without W's
 // acceleration part, it fails.
@@ -51,7 +58,7 @@ TEST(RecursiveFeasibility, LagStateCandidateFeasibleAtEveryVertex) {
     ASSERT_TRUE(c.hover.exists) << c.name;
     ASSERT_EQ(c.vertices.size(), 1024u);  // 2^10: per axis the kick pair and three residuals
   }
-  candidate_feasible_over(instances(60), lag_configs(), "lag state, hover ingredient on");
+  candidate_feasible_over(instances_1024(60), lag_configs(), "lag state, hover ingredient on");
 }
 
 TEST(RecursiveFeasibility, TubeCandidateFeasibleAtEveryVertex) {
@@ -59,11 +66,12 @@ TEST(RecursiveFeasibility, TubeCandidateFeasibleAtEveryVertex) {
     print_config(c);
     ASSERT_TRUE(c.hover.exists) << c.name;
   }
-  candidate_feasible_over(instances(40), tube_configs(), "the tube, hover ingredient on");
+  candidate_feasible_over(instances_1024(40), tube_configs(), "the tube, hover ingredient on");
 }
 
 TEST(RecursiveFeasibility, NegativeControlLagStateWithoutAccelerationDisturbanceFails) {
-  const Counts n = run_suite(no_acceleration_configs(), Variant{}, instances(60), false, false);
+  const Counts n =
+      run_suite(no_acceleration_configs(), Variant{}, instances_1024(60), false, false);
   print_counts("control (e): lag state designed without W's acceleration part", n);
   EXPECT_GT(n.failed_instances, 0);
 }
