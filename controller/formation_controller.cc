@@ -46,11 +46,9 @@ double now_s() {
 // its measured state against its own plan, u = r + K (x − [r; 0; 0]), r the reference in force
 // (the one its latest update or fallback issued, held over the step). The controller's model is
 // this closed loop, so what it predicted is what the vehicle flies; commands[] keeps r.
-void FormationControllerImpl::apply_feedback(int64_t tick,
-                                             const std::vector<VehicleMeasurement>& measured,
+void FormationControllerImpl::apply_feedback(const std::vector<VehicleMeasurement>& measured,
                                              TickOutput& out) const {
   if (m == 0 || !vehicles.front().model.has_feedback() || !started) return;
-  (void)tick;
   for (int i = 0; i < m; ++i) {
     const size_t si = static_cast<size_t>(i);
     if (lost[si] || si >= measured.size()) continue;
@@ -185,7 +183,7 @@ TickOutput FormationController::on_tick(int64_t tick,
   auto& I = *impl_;
   if (I.mailbox.has_channel()) I.mailbox.deliver(tick);
   TickOutput out = tick_body(I, tick, measured);
-  I.apply_feedback(tick, measured, out);
+  I.apply_feedback(measured, out);
   if (I.commit)
     I.mailbox.transmit(tick, I.lost);
   else if (I.mailbox.has_channel())

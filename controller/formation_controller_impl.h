@@ -91,8 +91,7 @@ class FormationControllerImpl {
   void add_cost_to_go(int i, const Eigen::VectorXd& target, bool moving, double horizon_s,
                       VehicleMpcInput& in);
 
-  void apply_feedback(int64_t tick, const std::vector<VehicleMeasurement>& measured,
-                      TickOutput& out) const;
+  void apply_feedback(const std::vector<VehicleMeasurement>& measured, TickOutput& out) const;
 
   bool started = false;
   std::vector<Plan> plans;

@@ -36,7 +36,32 @@ void validate(const AutopilotModel& m) {
 }
 
 // the open-loop ZOH of the continuous model over step_s
-LinearModel open_loop(const AutopilotModel& model, double step_s);
+LinearModel open_loop(const AutopilotModel& model, double step_s) {
+  const ContinuousModel c = continuous_model(model);
+  const int n = static_cast<int>(c.Ac.rows());
+  const int m = static_cast<int>(c.Bc.cols());
+  // exact ZOH: the input is a constant extra state, so one exponential gives both A and B
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + m, n + m);
+  M.topLeftCorner(n, n) = c.Ac * step_s;
+  M.topRightCorner(n, m) = c.Bc * step_s;
+  const Eigen::MatrixXd E = M.exp();
+  LinearModel out;
+  out.A = E.topLeftCorner(n, n);
+  out.B = E.topRightCorner(n, m);
+  out.step_s = step_s;
+  return out;
+}
+
+// step_s as a whole number of feedback ticks (the tube's steps are made of ticks)
+long feedback_ticks(const AutopilotModel& model, double step_s) {
+  const double g_real = step_s / model.feedback_tick_s;
+  const long g = std::lround(g_real);
+  if (std::abs(g_real - static_cast<double>(g)) > 1e-9 * std::max(1.0, g_real))
+    throw_invalid("step_s", step_s,
+                  "must be a whole number of feedback ticks (" +
+                      std::to_string(model.feedback_tick_s) + " s) with the tube's feedback");
+  return g;
+}
 
 // K (d × n): u − r = K (x − rest(r)) on every axis
 Eigen::MatrixXd feedback_matrix(const AutopilotModel& m) {
@@ -127,12 +152,7 @@ LinearModel discretize(const AutopilotModel& model, double step_s) {
     throw_invalid("step_s", step_s, "must be finite and >= 0");
   if (!model.has_feedback()) return open_loop(model, step_s);
   validate(model);
-  const double g_real = step_s / model.feedback_tick_s;
-  const long g = std::lround(g_real);
-  if (std::abs(g_real - static_cast<double>(g)) > 1e-9 * std::max(1.0, g_real))
-    throw_invalid("step_s", step_s,
-                  "must be a whole number of feedback ticks (" +
-                      std::to_string(model.feedback_tick_s) + " s) with the tube's feedback");
+  const long g = feedback_ticks(model, step_s);
   const TickLoop l = tick_loop(model);
   const int n = model.state_size();
   LinearModel out;
@@ -145,24 +165,6 @@ LinearModel discretize(const AutopilotModel& model, double step_s) {
   out.step_s = step_s;
   return out;
 }
-
-namespace {
-LinearModel open_loop(const AutopilotModel& model, double step_s) {
-  const ContinuousModel c = continuous_model(model);
-  const int n = static_cast<int>(c.Ac.rows());
-  const int m = static_cast<int>(c.Bc.cols());
-  // exact ZOH: the input is a constant extra state, so one exponential gives both A and B
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + m, n + m);
-  M.topLeftCorner(n, n) = c.Ac * step_s;
-  M.topRightCorner(n, m) = c.Bc * step_s;
-  const Eigen::MatrixXd E = M.exp();
-  LinearModel out;
-  out.A = E.topLeftCorner(n, n);
-  out.B = E.topRightCorner(n, m);
-  out.step_s = step_s;
-  return out;
-}
-}  // namespace
 
 std::vector<LinearModel> discretize_steps(const AutopilotModel& model,
                                           const std::vector<double>& steps_s) {
@@ -274,8 +276,7 @@ StageConstraints stage_constraints(const AutopilotModel& model, const VehicleLim
   c.workspace_rows = has_ws ? 2 * d : 0;
   // the setpoint jumps at every tick by K e: the acceleration rows at the step's inner ticks,
   // expressed on the step's start (x_i = Φ^i x + Σ_{l<i} Φ^l Γ r)
-  const long g =
-      model.has_feedback() && step_s > 0.0 ? std::lround(step_s / model.feedback_tick_s) : 1;
+  const long g = model.has_feedback() && step_s > 0.0 ? feedback_ticks(model, step_s) : 1;
   if (!has_acc || g <= 1) return c;
   const TickLoop l = tick_loop(model);
   const int n = model.state_size();

@@ -55,6 +55,15 @@ VectorXd simulate_rk4(const AutopilotModel& m, const VectorXd& x0, const VectorX
   return rk4(f, x0, T, 20000);
 }
 
+// [A, B] of the exact ZOH by the series: expm([[Ac, Bc], [0, 0]] h) = [[A, B], [0, I]].
+MatrixXd zoh_by_series(const ContinuousModel& c, double h) {
+  const Eigen::Index n = c.Ac.rows(), m = c.Bc.cols();
+  MatrixXd M = MatrixXd::Zero(n + m, n + m);
+  M.topLeftCorner(n, n) = c.Ac * h;
+  M.topRightCorner(n, m) = c.Bc * h;
+  return expm_taylor(M).cast<double>().topRows(n);
+}
+
 template <typename F>
 void expect_invalid(F&& f, const std::string& name, const std::string& value) {
   try {
@@ -95,12 +104,7 @@ TEST(VehicleModel, LagStateDiscretisationMatchesItsOdeAndTheTaylorSeries) {
         const LinearModel lm = discretize(am, h);
         ASSERT_EQ(lm.A.rows(), 3 * d);
         ASSERT_EQ(lm.B.cols(), d);
-        const ContinuousModel c = continuous_model(am);
-        const Eigen::Index n4 = static_cast<Eigen::Index>(4) * d;
-        MatrixXd M = MatrixXd::Zero(n4, n4);
-        M.topLeftCorner(3 * d, 3 * d) = c.Ac * h;
-        M.topRightCorner(3 * d, d) = c.Bc * h;
-        const MatrixXd E = expm_taylor(M).cast<double>();
+        const MatrixXd E = zoh_by_series(continuous_model(am), h);
         EXPECT_LT((lm.A - E.topLeftCorner(3 * d, 3 * d)).cwiseAbs().maxCoeff(), 1e-11);
         EXPECT_LT((lm.B - E.topRightCorner(3 * d, d)).cwiseAbs().maxCoeff(), 1e-11);
         VectorXd x0(3 * d), u(d);
@@ -229,12 +233,7 @@ TEST(VehicleModel, DiscretisationEqualsAugmentedExponentialBySeries) {
         for (double h : {0.01, 0.1, 0.3, 1.0, 2.5}) {
           const AutopilotModel am{kp, kd, d};
           const LinearModel lm = discretize(am, h);
-          const ContinuousModel c = continuous_model(am);
-          const Eigen::Index n3 = static_cast<Eigen::Index>(3) * d;
-          MatrixXd M = MatrixXd::Zero(n3, n3);
-          M.topLeftCorner(2 * d, 2 * d) = c.Ac * h;
-          M.topRightCorner(2 * d, d) = c.Bc * h;
-          const MatrixXd E = expm_taylor(M).cast<double>();
+          const MatrixXd E = zoh_by_series(continuous_model(am), h);
           EXPECT_LT((lm.A - E.topLeftCorner(2 * d, 2 * d)).cwiseAbs().maxCoeff(), 1e-12)
               << "d=" << d << " kp=" << kp << " kd=" << kd << " h=" << h;
           EXPECT_LT((lm.B - E.topRightCorner(2 * d, d)).cwiseAbs().maxCoeff(), 1e-12);
