@@ -7,9 +7,12 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace CLI {  // NOLINT(readability-identifier-naming): CLI11's own namespace
@@ -35,6 +38,25 @@ std::vector<std::string> split_commas(const std::string& s);
 extern std::atomic<bool> g_stop_requested;
 void stop_on_signals();
 
+// `--max-wall-s`: a thread that sets g_stop_requested once `seconds` of wall time have passed
+// (the run then ends as on SIGTERM: summary written, marked interrupted). seconds <= 0: no limit.
+// Ends its thread when destroyed.
+class WallClockLimit {
+ public:
+  explicit WallClockLimit(double seconds);
+  ~WallClockLimit();
+  WallClockLimit(const WallClockLimit&) = delete;
+  WallClockLimit& operator=(const WallClockLimit&) = delete;
+  bool fired() const { return fired_.load(); }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool done_ = false;
+  std::atomic<bool> fired_{false};
+  std::thread thread_;
+};
+
 // --- the commands, in the order `skein --help` lists them
 
 struct RunCommand {
@@ -45,6 +67,7 @@ struct RunCommand {
   bool video = false, no_render = false, overwrite = false, quiet = false, strict = false;
   bool allow_long = false;
   int threads = 1;
+  double max_wall_s = 0.0;  // 0: no limit
 };
 void add_run(CLI::App& app, RunCommand& c);
 int run_main(const RunCommand& c);

@@ -1,5 +1,6 @@
 // What several `skein` commands share: safe folder names, --seed, comma lists, the stop flag.
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <stdexcept>
@@ -76,6 +77,26 @@ extern "C" void request_stop(int) { g_stop_requested.store(true); }
 void stop_on_signals() {
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
+}
+
+WallClockLimit::WallClockLimit(double seconds) {
+  if (!(seconds > 0)) return;
+  thread_ = std::thread([this, seconds] {
+    std::unique_lock<std::mutex> lock(m_);
+    if (!cv_.wait_for(lock, std::chrono::duration<double>(seconds), [this] { return done_; })) {
+      fired_.store(true);
+      g_stop_requested.store(true);
+    }
+  });
+}
+
+WallClockLimit::~WallClockLimit() {
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    done_ = true;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
 }
 
 }  // namespace skein::cli

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "app/cli.h"
@@ -89,6 +90,11 @@ void add_run(CLI::App& app, RunCommand& c) {
       ->check(CLI::Range(1, 256));
   run->add_flag("--strict", c.strict,
                 "Exit with status 1 if a success criterion of the scenario fails");
+  run->add_option("--max-wall-s", c.max_wall_s,
+                  "Stop the run after this many seconds of wall time, wherever it is (mesh "
+                  "loading, a solve, the physics): outputs and summary written, marked "
+                  "interrupted, exit 130")
+      ->check(CLI::PositiveNumber);
 }
 
 int run_main(const RunCommand& c) {
@@ -97,7 +103,31 @@ int run_main(const RunCommand& c) {
   lo.overrides = c.sets;
   lo.seed = parse_seed(c.seed);
   lo.allow_long = c.allow_long;
-  Scenario sc = load_scenario(c.file, lo);
+  // a stop (signal or --max-wall-s) is honoured from the start: a large mesh loads for seconds
+  stop_on_signals();
+  const WallClockLimit wall(c.max_wall_s);
+  auto stop_reason = [&wall, &c] {
+    char b[96];
+    std::snprintf(b, sizeof b, "stopped by --max-wall-s %g", c.max_wall_s);
+    return wall.fired() ? std::string(b) : std::string("stopped by SIGINT/SIGTERM");
+  };
+  lo.stop = StopToken{&g_stop_requested};
+  Scenario sc;
+  try {
+    sc = load_scenario(c.file, lo);
+  } catch (const skein::Interrupted& e) {
+    // the summary still says what was run and why it stopped: the file without its meshes
+    LoadOptions light = lo;
+    light.check_meshes = false;
+    light.stop = {};
+    const Scenario id = load_scenario(c.file, light);
+    const std::filesystem::path out = c.out.empty() ? default_out(id) : c.out;
+    write_interrupted_summary(id, out, c.overwrite,
+                              {std::string(e.what()) + ": nothing was simulated", stop_reason()});
+    std::fprintf(stderr, "[skein] %s (%s); summary in %s\n", e.what(), stop_reason().c_str(),
+                 (out / "summary.json").string().c_str());
+    return 130;
+  }
   sc.controller.threads = c.threads;
   if (c.allow_long)
     std::fprintf(
@@ -114,7 +144,7 @@ int run_main(const RunCommand& c) {
   ro.render = !c.no_render;
   ro.quiet = c.quiet;
   ro.stop_requested = &g_stop_requested;
-  stop_on_signals();
+  ro.stop_reason = stop_reason;
   RunResult r = run_scenario(sc, ro);
   if (r.metrics.interrupted) {
     print_run_result(sc, r);

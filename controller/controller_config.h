@@ -75,6 +75,7 @@ void visit_settings(Config& c, Visitor&& v) {
   v("popup_constraint.polygon_sides", c.popup_polygon_sides, Bound::in(3, 64));
   v("inter_sample", c.inter_sample, Bound::any());
   v("bevel_faces", c.bevel_faces, Bound::any());
+  v("obstacle_max_faces", c.obstacle_max_faces, Bound::in(6, 4096));
   v("stale_plan_margin", c.stale_plan_margin, Bound::any());
   v("plan_commit.enabled", c.plan_commit, Bound::any());
   v("plan_commit.relay", c.plan_relay, Bound::any());
@@ -122,6 +123,12 @@ struct ControllerConfig {
   // (obstacle_from_polytope's bevel_faces): sound separating rows that cut the spike a sharp corner
   // makes when faces are inflated one at a time (docs/mpc.md "Bevel faces").
   bool bevel_faces = false;
+  // At most this many faces per obstacle in the MPC and the cost-to-go (beyond the paper): a shape
+  // with more (a scanned rock, a fine mesh) is replaced by an outer approximation that contains
+  // it (obstacle_from_polytope's max_faces; the ground truth keeps the exact shape), so the
+  // controller's cost does not grow with the mesh. 6 is a box; `skein check` prints what it gives
+  // away (docs/mpc.md "Bounded obstacle polytopes").
+  int obstacle_max_faces = 32;
   bool inter_sample = false;  // p_t and p_{t+1} on the same face, and neighbours' axis-side
                               // held at both ends of each step (beyond the paper)
   // Plans over a radio (plan_mailbox.h; only with a PlanChannel): a neighbour's plan older than

@@ -170,7 +170,8 @@ CoSimulation::Impl::Impl(const Scenario& s)
   for (std::size_t i = 0; i < sc.obstacles.size(); ++i)
     os.push_back(controller::obstacle_from_polytope(
         sc.obstacles[i].name, obstacles_W[i], dims, sc.obstacles[i].known_in_advance, sc.altitude_m,
-        sc.planar_band_half_height_m(), sc.controller.bevel_faces));
+        sc.planar_band_half_height_m(), sc.controller.bevel_faces,
+        sc.controller.obstacle_max_faces));
   const std::vector<geometry::ConvexPolytope>* obs = &obstacles_W;
   const int d = dims;
   const double alt = sc.altitude_m;

@@ -169,7 +169,10 @@ void write_scenario_txt(const Scenario& sc, const std::filesystem::path& dir,
 
 }  // namespace
 
-RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
+RunResult run_scenario(const Scenario& scenario, const RunOptions& opt) {
+  // the solver polls the same stop request: a long solve ends at its next node (miqp.h)
+  Scenario sc = scenario;
+  sc.controller.solver.stop = StopToken{opt.stop_requested};
   RunResult res;
   res.out_dir = opt.out_dir;
   const bool files = opt.write_files;
@@ -227,7 +230,15 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     }
   };
   write_summary();
+  // a stop request during the late stages skips the rest (the video is still closed: its frames
+  // are on disk, and closing only finishes the file); the summary then says so
+  const auto stop_requested = [&] { return opt.stop_requested && opt.stop_requested->load(); };
+  std::vector<std::string> skipped;
   auto late = [&](const char* what, auto&& stage) {
+    if (stop_requested() && std::string(what) != "video") {
+      skipped.emplace_back(what);
+      return;
+    }
     try {
       stage();
     } catch (const std::exception& e) {
@@ -252,6 +263,14 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     MonodromySummary mono = monodromy_report(sc);
     res.metrics.monodromy_spectral_radius = mono.spectral_radius;
   });
+  if (!skipped.empty()) {
+    std::string list;
+    for (const auto& w : skipped) list += (list.empty() ? "" : ", ") + w;
+    res.metrics.interrupted = true;
+    res.notes.push_back("stopped after the run, before its late stages: " + list +
+                        " skipped (the logs and the summary are complete)");
+  }
+  if (res.metrics.interrupted && opt.stop_reason) res.notes.push_back(opt.stop_reason());
   write_summary();
   if (opt.on_finished) opt.on_finished(sim);
   return res;
@@ -279,6 +298,20 @@ std::string check_scenario(const std::filesystem::path& file, const LoadOptions&
   text += "OK: " + file.string() + " and its " + std::to_string(sc.variant_names.size()) +
           " variant(s) are valid\n";
   return text;
+}
+
+std::vector<std::string> write_interrupted_summary(const Scenario& scenario,
+                                                   const std::filesystem::path& dir, bool overwrite,
+                                                   std::vector<std::string> notes) {
+  prepare_output_dir(dir, overwrite);
+  RunMetrics m;
+  m.interrupted = true;
+  m.success = false;
+  m.failures.emplace_back("stopped before the physics began");
+  SummaryFile summary(dir);
+  const std::string err = summary.write(summary_json(scenario, m, notes));
+  if (!err.empty()) notes.push_back("summary.json: " + err);
+  return notes;
 }
 
 std::vector<std::string> write_outputs(const CoSimulation& sim, const RunMetrics& metrics,

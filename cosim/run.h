@@ -37,7 +37,12 @@ struct RunOptions {
   ProgressHook progress;      // unset and !quiet: progress lines to stderr
   // Set (e.g. by a SIGINT/SIGTERM handler) to stop the run at the next physics step: the outputs
   // then hold everything up to that step and summary.json says "interrupted": true.
+  // The solver polls it too (a long solve ends at its next node, miqp.h), and so do the late
+  // stages (the rest are skipped, the summary says which).
   const std::atomic<bool>* stop_requested = nullptr;
+  // When the run was stopped: why, as a note for the summary (e.g. "stopped by --max-wall-s 60");
+  // unset: no note beyond "interrupted".
+  std::function<std::string()> stop_reason;
   // Called once at the end, after the late stages, with the finished simulation: its in-memory
   // logs (trajectory, commands, solves, kicks, events) for a caller that wants more than the
   // folder (the Python binding copies them into arrays here). Must not throw.
@@ -70,6 +75,14 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
 // refuse here what `run` would refuse), and returns the text `skein check` prints (description,
 // notes, the OK line). Throws std::invalid_argument with the message `skein check` prints.
 std::string check_scenario(const std::filesystem::path& file, const LoadOptions& lo);
+
+// A run stopped before its physics began (SIGTERM while its meshes load): `dir` gets a
+// summary.json for `scenario` (its fields as loaded without meshes) with "interrupted": true, no
+// steps, and the notes (the stage, the reason). The folder is prepared as for a run (refused as
+// by prepare_output_dir). Returns the notes written.
+std::vector<std::string> write_interrupted_summary(const Scenario& scenario,
+                                                   const std::filesystem::path& dir, bool overwrite,
+                                                   std::vector<std::string> notes);
 
 // The folder of a simulation that was not run by run_scenario (the step API's, python/): the logs,
 // scenario.txt, figure.png (figure_3d.png in 3D) when `render`, and summary.json from `metrics`

@@ -461,6 +461,7 @@ Scenario parse_checked(const YAML::Node& doc, const std::string& origin,
   l.file = file;
   l.assets_dir = opt.assets_dir.empty() ? default_assets_dir() : opt.assets_dir;
   l.check_meshes = opt.check_meshes;
+  l.stop = opt.stop;
   l.allow_long = opt.allow_long;
   l.sc.file = file;
   l.sc.assets_dir = l.assets_dir;

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "core/stop.h"
 #include "controller/controller_config.h"
 #include "geometry/mesh.h"
 #include "geometry/polytope.h"
@@ -224,6 +225,9 @@ struct LoadOptions {
   std::filesystem::path assets_dir;    // "" = <repo>/assets (SKEIN_ASSETS_DIR or compiled default)
   bool check_meshes = true;            // load meshes, check obstacle/start overlaps
   bool allow_long = false;             // lift the practical bounds (duration > 1 h, > 200 vehicles)
+  // polled while meshes load (a 1 M-triangle file takes seconds): a stop request throws
+  // skein::Interrupted naming the file (core/stop.h)
+  StopToken stop;
 };
 
 // Load, merge variant and overrides, validate. Throws std::invalid_argument (see top).

@@ -265,7 +265,9 @@ void Loader::load_obstacle_mesh(const Reader& r, ObstacleConfig& o) const {
   Reader mr(r.node()["mesh"], r.origin(), detail::join_path(r.path(), "mesh"));
   geometry::MeshLoadResult res;
   try {
-    res = geometry::load_mesh(o.mesh_path.string());
+    geometry::MeshLoadOptions mo;
+    mo.stop = stop;
+    res = geometry::load_mesh(o.mesh_path.string(), mo);
   } catch (const std::invalid_argument& e) {
     mr.fail(std::string("cannot be used: ") + e.what());
   }
@@ -284,12 +286,19 @@ void Loader::load_obstacle_mesh(const Reader& r, ObstacleConfig& o) const {
                              Eigen::AngleAxisd(o.rpy_rad(1), Eigen::Vector3d::UnitY()) *
                              Eigen::AngleAxisd(o.rpy_rad(0), Eigen::Vector3d::UnitX()))
                                 .toRotationMatrix();
-  std::vector<Eigen::Vector3d> pts;
-  for (const auto& v : res.mesh.vertices_m)
-    pts.push_back(o.position_m + R * o.scale.cwiseProduct(v));
   try {
-    o.polytope_W =
-        std::make_shared<geometry::ConvexPolytope>(geometry::ConvexPolytope::from_points(pts));
+    if (res.hull && static_cast<std::size_t>(res.hull->num_faces()) >
+                        geometry::ConvexPolytope::kScanFacets) {
+      // a large hull is placed, not hulled again (qhull takes seconds at 10⁶ points)
+      o.polytope_W = std::make_shared<geometry::ConvexPolytope>(
+          res.hull->affine_image(R * o.scale.asDiagonal(), o.position_m));
+    } else {
+      std::vector<Eigen::Vector3d> pts;
+      for (const auto& v : res.mesh.vertices_m)
+        pts.push_back(o.position_m + R * o.scale.cwiseProduct(v));
+      o.polytope_W =
+          std::make_shared<geometry::ConvexPolytope>(geometry::ConvexPolytope::from_points(pts));
+    }
   } catch (const std::invalid_argument& e) {
     mr.fail(std::string("no convex polytope: ") + e.what());
   }

@@ -55,6 +55,7 @@ struct Loader {
   std::filesystem::path assets_dir;
 
   bool check_meshes = true;
+  StopToken stop;  // LoadOptions::stop
 
   Scenario sc;
   // --- helpers -------------------------------------------------------------------------

@@ -55,7 +55,11 @@ double fcl_distance(const fcl::CollisionGeometryd* g1, const fcl::Transform3d& t
   }
 }
 
+// Each edge's direction once; parallel edges are folded into one by a search over the
+// directions so far, which is quadratic: on large polytopes (more faces than the hull's own scan
+// threshold) every edge is kept (a parallel pair only repeats a SAT axis, never misses one).
 std::vector<Eigen::Vector3d> edge_directions(const ConvexPolytope& P) {
+  const bool fold = static_cast<std::size_t>(P.num_faces()) <= ConvexPolytope::kScanFacets;
   std::vector<Eigen::Vector3d> dirs;
   for (const auto& f : P.face_vertices()) {
     for (std::size_t k = 0; k < f.size(); ++k) {
@@ -64,7 +68,8 @@ std::vector<Eigen::Vector3d> edge_directions(const ConvexPolytope& P) {
         continue;  // each edge once (it appears as (a,b) in one face and (b,a) in the other)
       const Eigen::Vector3d d = (P.vertices()[b] - P.vertices()[a]).normalized();
       bool dup = false;
-      for (const auto& e : dirs) dup = dup || std::abs(e.dot(d)) > 1.0 - 1e-12;
+      if (fold)
+        for (const auto& e : dirs) dup = dup || std::abs(e.dot(d)) > 1.0 - 1e-12;
       if (!dup) dirs.push_back(d);
     }
   }

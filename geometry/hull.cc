@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
 #include "geometry/hull_internal.h"
 
@@ -32,17 +33,24 @@ RawHull qhull_3d(const std::vector<Eigen::Vector3d>& points) {
     // Default options: Qhull merges facets that are coplanar within its precision, so a cube
     // comes back with 6 facets, not 12 triangles.
     qh.runQhull("skein", 3, static_cast<int>(points.size()), coords.data(), "");
+    // vertex ids are Qhull's own (not the input order); map them to positions in `vertices`
+    std::unordered_map<unsigned, int> index;
+    for (const auto& vertex : qh.vertexList()) {
+      const double* c = vertex.point().coordinates();
+      index.emplace(vertex.id(), static_cast<int>(out.vertices.size()));
+      out.vertices.emplace_back(c[0], c[1], c[2]);
+    }
     for (const auto& facet : qh.facetList()) {
       const auto plane = facet.hyperplane();
       const double* n = plane.coordinates();
       out.normals.emplace_back(n[0], n[1], n[2]);
       // Qhull: n'x + offset <= 0 inside.
       out.offsets.push_back(-plane.offset());
+      std::vector<int> on;
+      for (const auto& vertex : facet.vertices()) on.push_back(index.at(vertex.id()));
+      out.facet_vertices.push_back(std::move(on));
     }
-    for (const auto& vertex : qh.vertexList()) {
-      const double* c = vertex.point().coordinates();
-      out.vertices.emplace_back(c[0], c[1], c[2]);
-    }
+    out.volume_m3 = qh.volume();
   } catch (const orgQhull::QhullError& e) {
     throw std::invalid_argument(std::string("convex hull failed (Qhull): ") + e.what());
   }

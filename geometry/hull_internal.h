@@ -10,6 +10,10 @@ struct RawHull {
   std::vector<Eigen::Vector3d> normals;  // unit outward facet normals (facets as Qhull merged them)
   std::vector<double> offsets;           // facet f is {x : normals[f]' x <= offsets[f]}
   std::vector<Eigen::Vector3d> vertices;  // hull vertices
+  // facet f's vertices as indices into `vertices` (unordered): the hull's own adjacency, so a
+  // large hull's faces need no search over every vertex (ConvexPolytope's adjacency path)
+  std::vector<std::vector<int>> facet_vertices;
+  double volume_m3 = 0.0;  // Qhull's volume of the hull
 };
 
 // 3D convex hull of the points (Qhull, default precision merging). Throws std::invalid_argument

@@ -58,19 +58,48 @@ std::array<Eigen::Vector3d, 2> mesh_bounds(const TriangleMesh& mesh) {
   return {lo, hi};
 }
 
+namespace {
+
+// The directed edges (a -> b) of every triangle as sorted 64-bit keys: the closure and orientation
+// checks are a sort and binary searches, O(E log E) in time and 8 bytes per edge in memory
+// (a std::map of pairs was ~100 bytes per edge: 300 MB at a million triangles).
+uint64_t edge_key(int a, int b) {
+  return (static_cast<uint64_t>(static_cast<uint32_t>(a)) << 32) | static_cast<uint32_t>(b);
+}
+
+std::vector<uint64_t> directed_edges(const TriangleMesh& mesh) {
+  std::vector<uint64_t> e;
+  e.reserve(3 * mesh.triangles.size());
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) e.push_back(edge_key(t[k], t[(k + 1) % 3]));
+  std::sort(e.begin(), e.end());
+  return e;
+}
+
+// Directed edges that are not used exactly once, or whose reverse is not used exactly once.
+std::size_t bad_edge_count(const std::vector<uint64_t>& sorted) {
+  auto count = [&](uint64_t key) {
+    const auto [lo, hi] = std::equal_range(sorted.begin(), sorted.end(), key);
+    return hi - lo;
+  };
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < sorted.size();) {
+    std::size_t j = i;
+    while (j < sorted.size() && sorted[j] == sorted[i]) ++j;
+    const uint64_t k = sorted[i];
+    const uint64_t reverse = (k << 32) | (k >> 32);
+    if (j - i != 1 || count(reverse) != 1) ++bad;
+    i = j;
+  }
+  return bad;
+}
+
+}  // namespace
+
 bool mesh_is_closed_and_oriented(const TriangleMesh& mesh) {
   // each directed edge exactly once, and its reverse exactly once
-  std::map<std::pair<int, int>, int> directed;
-  for (const auto& t : mesh.triangles) {
-    for (int k = 0; k < 3; ++k) ++directed[{t[k], t[(k + 1) % 3]}];
-  }
-  if (directed.empty()) return false;
-  for (const auto& [e, n] : directed) {
-    if (n != 1) return false;
-    const auto it = directed.find({e.second, e.first});
-    if (it == directed.end() || it->second != 1) return false;
-  }
-  return true;
+  const std::vector<uint64_t> e = directed_edges(mesh);
+  return !e.empty() && bad_edge_count(e) == 0;
 }
 
 TriangleMesh transformed(const TriangleMesh& mesh, const Eigen::Matrix3d& R_WB,
@@ -122,17 +151,38 @@ TriangleMesh weld(const std::vector<Eigen::Vector3d>& verts,
   return out;
 }
 
-int count_bad_edges(const TriangleMesh& mesh) {
-  std::map<std::pair<int, int>, int> directed;
-  for (const auto& t : mesh.triangles) {
-    for (int k = 0; k < 3; ++k) ++directed[{t[k], t[(k + 1) % 3]}];
+// A closed, consistently oriented surface is convex iff every edge is convex: the far corner of
+// each triangle lies on or below the plane of the triangle across each of its edges (within tol).
+// Linear in the triangles (the edge's other triangle is found by a binary search), unlike testing
+// every vertex against every hull face. Together with "encloses the hull's volume" this also rules
+// out a surface that winds round twice.
+bool edges_are_convex(const TriangleMesh& mesh, double tol_m) {
+  std::vector<std::pair<uint64_t, int>> by_edge;  // directed edge -> its triangle
+  by_edge.reserve(3 * mesh.triangles.size());
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      by_edge.emplace_back(edge_key(mesh.triangles[t][k], mesh.triangles[t][(k + 1) % 3]),
+                           static_cast<int>(t));
+  std::sort(by_edge.begin(), by_edge.end());
+  const auto& V = mesh.vertices_m;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tr = mesh.triangles[t];
+    const Eigen::Vector3d n = (V[tr[1]] - V[tr[0]]).cross(V[tr[2]] - V[tr[0]]);
+    const double len = n.norm();
+    if (!(len > 0)) continue;  // a sliver has no plane; its neighbours' planes decide
+    for (int k = 0; k < 3; ++k) {
+      // the triangle across edge (a, b) uses (b, a)
+      const uint64_t reverse = edge_key(tr[(k + 1) % 3], tr[k]);
+      const auto it = std::lower_bound(by_edge.begin(), by_edge.end(),
+                                       std::make_pair(reverse, std::numeric_limits<int>::min()));
+      if (it == by_edge.end() || it->first != reverse) return false;
+      const auto& other = mesh.triangles[static_cast<std::size_t>(it->second)];
+      for (int c : other) {
+        if (n.dot(V[c] - V[tr[0]]) / len > tol_m) return false;
+      }
+    }
   }
-  int bad = 0;
-  for (const auto& [e, n] : directed) {
-    const auto it = directed.find({e.second, e.first});
-    if (n != 1 || it == directed.end() || it->second != 1) ++bad;
-  }
-  return bad;
+  return true;
 }
 
 std::string fmt(double x) {
@@ -222,7 +272,7 @@ RawMesh read_with_assimp(const std::string& path, const MeshLoadOptions& options
   }
   const aiScene* scene =
       importer.ApplyPostProcessing(aiProcess_ValidateDataStructure | aiProcess_Triangulate |
-                                   aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+                                   aiProcess_SortByPType);
   if (scene == nullptr) {
     throw MeshLoadError(path,
                         std::string("cannot be processed (") + importer.GetErrorString() + ")");
@@ -237,9 +287,11 @@ RawMesh read_with_assimp(const std::string& path, const MeshLoadOptions& options
     const aiMesh* mesh = scene->mMeshes[m];
     const int base = static_cast<int>(verts.size());
     raw_vertex_count += mesh->mNumVertices;
-    if (raw_vertex_count > options.max_vertices) {
-      throw MeshLoadError(path, "more than " + std::to_string(options.max_vertices) +
-                                    " vertices (MeshLoadOptions::max_vertices)");
+    // STL stores every triangle's corners (assimp keeps them apart by their facet normals), so
+    // the reader allows 3 corners per distinct vertex; the distinct count is checked after welding
+    if (raw_vertex_count / 3 > options.max_vertices) {
+      throw MeshLoadError(path, "more than " + std::to_string(3 * options.max_vertices) +
+                                    " vertex records (3 x MeshLoadOptions::max_vertices)");
     }
     for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
       const aiVector3D& v = mesh->mVertices[i];
@@ -276,7 +328,10 @@ RawMesh read_with_assimp(const std::string& path, const MeshLoadOptions& options
 // single-threaded, so forking here is safe.)
 // Shorter than the fuzz regression driver's 10 s per input, so the reader is always the one that
 // stops a hung read.
+// A large file gets more: one more second per 10 MB (a 1 M-triangle binary STL, 50 MB, reads in
+// about 2 s here), so the limit stops a hang, not a big mesh.
 constexpr int kReaderTimeoutS = 5;
+constexpr std::uintmax_t kReaderBytesPerExtraS = 10u << 20;
 
 bool write_all(int fd, const void* data, std::size_t n) {
   const char* p = static_cast<const char*>(data);
@@ -290,7 +345,8 @@ bool write_all(int fd, const void* data, std::size_t n) {
   return true;
 }
 
-RawMesh read_isolated(const std::string& path, const MeshLoadOptions& options) {
+RawMesh read_isolated(const std::string& path, const MeshLoadOptions& options,
+                      std::uintmax_t file_bytes) {
   int fds[2];
   if (::pipe(fds) != 0) return read_with_assimp(path, options);  // no pipe: read in-process
   std::fflush(nullptr);
@@ -322,10 +378,18 @@ RawMesh read_isolated(const std::string& path, const MeshLoadOptions& options) {
       const uint64_t n = msg.size();
       ok = ok && write_all(fds[1], &n, sizeof n) && write_all(fds[1], msg.data(), msg.size());
     } else {
+      // one buffer, written in large pieces (a write per vertex was millions of system calls)
       const uint64_t nv = m.verts.size(), nt = m.tris.size();
-      ok = ok && write_all(fds[1], &nv, sizeof nv) && write_all(fds[1], &nt, sizeof nt);
-      for (const auto& v : m.verts) ok = ok && write_all(fds[1], v.data(), 3 * sizeof(double));
-      for (const auto& tr : m.tris) ok = ok && write_all(fds[1], tr.data(), 3 * sizeof(int));
+      std::string out;
+      out.reserve(2 * sizeof(uint64_t) + nv * 3 * sizeof(double) + nt * 3 * sizeof(int));
+      out.append(reinterpret_cast<const char*>(&nv), sizeof nv);
+      out.append(reinterpret_cast<const char*>(&nt), sizeof nt);
+      for (const auto& v : m.verts)
+        out.append(reinterpret_cast<const char*>(v.data()), 3 * sizeof(double));
+      for (const auto& tr : m.tris)
+        out.append(reinterpret_cast<const char*>(tr.data()), 3 * sizeof(int));
+      m = RawMesh{};
+      ok = ok && write_all(fds[1], out.data(), out.size());
     }
     ::close(fds[1]);
     ::_exit(ok ? 0 : 3);
@@ -333,37 +397,43 @@ RawMesh read_isolated(const std::string& path, const MeshLoadOptions& options) {
   ::close(fds[1]);
   // read everything the child sends, within the time limit
   std::string bytes;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(kReaderTimeoutS);
-  bool timed_out = false;
+  const long timeout_s = kReaderTimeoutS + static_cast<long>(file_bytes / kReaderBytesPerExtraS);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
+  bool timed_out = false, stopped = false;
+  std::vector<char> buf(std::size_t{1} << 20);
   for (;;) {
+    if (options.stop.requested()) {
+      stopped = true;
+      break;
+    }
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
         deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) {
       timed_out = true;
       break;
     }
+    // short waits, so a stop request is seen within 0.1 s
     pollfd pfd{fds[0], POLLIN, 0};
-    const int r = ::poll(&pfd, 1, static_cast<int>(left.count()));
+    const int r = ::poll(&pfd, 1, static_cast<int>(std::min<long long>(left.count(), 100)));
     if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) {
-      timed_out = r == 0;
-      break;
-    }
-    char buf[65536];
-    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (r < 0) break;
+    if (r == 0) continue;
+    const ssize_t n = ::read(fds[0], buf.data(), buf.size());
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) break;  // end of the child's output
-    bytes.append(buf, static_cast<std::size_t>(n));
+    bytes.append(buf.data(), static_cast<std::size_t>(n));
   }
   ::close(fds[0]);
-  if (timed_out) ::kill(pid, SIGKILL);
+  if (timed_out || stopped) ::kill(pid, SIGKILL);
   int st = 0;
   while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
   }
+  if (stopped) throw Interrupted("reading mesh file '" + path + "'");
   if (timed_out)
     throw MeshLoadError(path, "the mesh reader (assimp) did not finish within " +
-                                  std::to_string(kReaderTimeoutS) +
-                                  " s on this file: malformed or truncated?");
+                                  std::to_string(timeout_s) + " s on this file (" +
+                                  std::to_string(file_bytes) +
+                                  " bytes): malformed or truncated?");
   if (WIFSIGNALED(st))
     throw MeshLoadError(path, "the mesh reader (assimp) crashed on this file (signal " +
                                   std::to_string(WTERMSIG(st)) + "): malformed or truncated?");
@@ -408,18 +478,29 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
   if (!fs::is_regular_file(path, ec)) throw MeshLoadError(path, "no such file");
   const auto size = fs::file_size(path, ec);
   if (ec || size == 0) throw MeshLoadError(path, "file is empty");
+  if (size > options.max_file_bytes)
+    throw MeshLoadError(path, std::to_string(size) + " bytes exceeds the limit of " +
+                                  std::to_string(options.max_file_bytes) +
+                                  " bytes (MeshLoadOptions::max_file_bytes)");
 
   // every coordinate is checked as read, before any post-processing: joining identical vertices
   // compares positions, and a NaN compares unequal to everything, so after joining it may be
   // merged away or kept depending on the face order. OBJ first, by our own scan of its 'v'
   // lines, so the message names the file's vertex (assimp unrolls OBJ faces into corners).
   if (has_extension(path, ".obj")) check_obj_vertex_lines(path);
-  const RawMesh raw_mesh = read_isolated(path, options);
+  const RawMesh raw_mesh = read_isolated(path, options, size);
+  const std::string stage = "loading mesh file '" + path + "'";
+  options.stop.check(stage);
   const std::vector<Eigen::Vector3d>& verts = raw_mesh.verts;
   const std::vector<std::array<int, 3>>& tris = raw_mesh.tris;
 
   MeshLoadResult r;
   r.source_mesh = weld(verts, tris);
+  if (r.source_mesh.vertices_m.size() > options.max_vertices)
+    throw MeshLoadError(path, std::to_string(r.source_mesh.vertices_m.size()) +
+                                  " distinct vertices exceeds the limit of " +
+                                  std::to_string(options.max_vertices) +
+                                  " (MeshLoadOptions::max_vertices)");
   const auto [lo, hi] = mesh_bounds(r.source_mesh);
   const double extent = (hi - lo).maxCoeff();
   if (extent > options.max_extent_m) {
@@ -432,6 +513,7 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
   }
 
   // the hull: this also rejects flat (coplanar) and collinear vertex sets.
+  options.stop.check(stage);
   ConvexPolytope hull = [&] {
     try {
       return ConvexPolytope::from_mesh(r.source_mesh);
@@ -440,12 +522,14 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
     }
   }();
   r.hull_volume_m3 = hull.volume();
+  r.hull = std::make_shared<const ConvexPolytope>(hull);
 
+  options.stop.check(stage);
   const bool closed = mesh_is_closed_and_oriented(r.source_mesh);
   if (!closed && options.make_convex && options.require_closed) {
     throw MeshLoadError(path,
                         "not a closed, consistently oriented surface (" +
-                            std::to_string(count_bad_edges(r.source_mesh)) +
+                            std::to_string(bad_edge_count(directed_edges(r.source_mesh))) +
                             " edges without exactly one opposite; truncated file or not a solid?)");
   }
   const double diag = (hi - lo).norm();
@@ -459,15 +543,10 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
       r.warnings.push_back("mesh file '" + path + "': triangles were oriented inwards; flipped");
     }
   }
-  // convex iff closed, and it encloses the hull's volume, and no vertex is inside the hull
-  bool all_on_hull = true;
-  for (const auto& v : r.source_mesh.vertices_m) {
-    if (hull.signed_distance(v) < -options.convexity_rel_tol * diag) {
-      all_on_hull = false;
-      break;
-    }
-  }
-  r.source_was_convex = closed && all_on_hull &&
+  // convex iff closed, every edge convex (no vertex inside the hull: a dent has a reflex edge),
+  // and it encloses the hull's volume
+  r.source_was_convex = closed &&
+                        edges_are_convex(r.source_mesh, options.convexity_rel_tol * diag) &&
                         std::abs(r.hull_volume_m3 - r.source_volume_m3) <=
                             options.convexity_rel_tol * r.hull_volume_m3;
   if (closed && r.source_volume_m3 > 0) {

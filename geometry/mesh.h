@@ -12,11 +12,14 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstddef>
+#include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "core/input_error.h"
+#include "core/stop.h"
 
 namespace skein::geometry {
 
@@ -41,8 +44,10 @@ class MeshLoadError : public skein::InputError {
 
 // Limits applied at load; defaults are generous for obstacles measured in metres.
 struct MeshLoadOptions {
-  std::size_t max_vertices =
-      200000;  // more than this is refused (a scanned city block is not an obstacle)
+  // more than this many vertices is refused (a 1 M-triangle closed mesh has ~0.5 M)
+  std::size_t max_vertices = 2000000;
+  // a larger file is refused before it is read (a 1 M-triangle binary STL is 50 MB, OBJ ~60 MB)
+  std::uintmax_t max_file_bytes = std::uintmax_t{1} << 30;
   double max_extent_m = 10000.0;  // largest bounding-box side allowed, metres
   // Relative tolerance for "the mesh already is its convex hull": volumes agree to this fraction
   // and every vertex lies on the hull within this fraction of the bounding-box diagonal.
@@ -54,10 +59,18 @@ struct MeshLoadOptions {
   // With make_convex: an open or inconsistently oriented surface (boundary edges, e.g. a truncated
   // file) is an error rather than hulled. Render-only meshes (make_convex = false) may be open.
   bool require_closed = true;
+  // Polled while the file is read and between the stages after it: a stop throws
+  // skein::Interrupted naming the file (core/stop.h). Default: never stops.
+  StopToken stop;
 };
+
+class ConvexPolytope;
 
 struct MeshLoadResult {
   TriangleMesh mesh;              // convex mesh when options.make_convex, else as authored
+  // The convex hull of the source's vertices in the file's frame (geometry/polytope.h), as
+  // computed once here: a large mesh's placed polytope is its affine image, not a second hull.
+  std::shared_ptr<const ConvexPolytope> hull;
   TriangleMesh source_mesh;       // the triangles as read from the file (vertices welded)
   bool source_was_convex = true;  // closed, consistently oriented, and equal to its own hull
   bool hulled = false;            // `mesh` is the convex hull of the source, not the source

@@ -80,6 +80,7 @@ ConvexPolytope ConvexPolytope::from_mesh(const TriangleMesh& mesh) {
 
 ConvexPolytope ConvexPolytope::from_hull_points(const std::vector<Eigen::Vector3d>& points_m) {
   const internal::RawHull raw = internal::qhull_3d(points_m);
+  if (raw.normals.size() > kScanFacets) return from_hull_adjacency(raw);
   const double tol = 1e-9 * length_scale(points_m);
 
   // merge facets lying in the same plane (Qhull merges within its precision, this catches the
@@ -153,14 +154,36 @@ ConvexPolytope ConvexPolytope::from_hull_points(const std::vector<Eigen::Vector3
   return P;
 }
 
+// A large hull (a scanned rock, a 1 M-triangle export) through Qhull's own adjacency: each
+// facet's vertices are Qhull's, so nothing is searched over every vertex or face (the scan of
+// from_hull_points is O(F·V): minutes at 10⁵ faces). Qhull has already merged the facets that are
+// coplanar within its precision; each offset is re-fitted to its own vertices' support value
+// (the face touches the hull), and every Qhull vertex is a corner (it lies on ≥ 3 facets).
+ConvexPolytope ConvexPolytope::from_hull_adjacency(const internal::RawHull& raw) {
+  ConvexPolytope P;
+  const auto F = static_cast<Eigen::Index>(raw.normals.size());
+  P.A_.resize(F, 3);
+  P.b_.resize(F);
+  std::vector<std::vector<int>> faces;
+  faces.reserve(raw.normals.size());
+  for (Eigen::Index f = 0; f < F; ++f) {
+    const auto fi = static_cast<std::size_t>(f);
+    const Eigen::Vector3d n = raw.normals[fi].normalized();
+    double h = -std::numeric_limits<double>::infinity();
+    for (int i : raw.facet_vertices[fi]) h = std::max(h, n.dot(raw.vertices[static_cast<std::size_t>(i)]));
+    P.A_.row(f) = n.transpose();
+    P.b_(f) = h;
+    faces.push_back(raw.facet_vertices[fi]);
+  }
+  P.vertices_m_ = raw.vertices;
+  P.finish_faces(std::move(faces));
+  return P;
+}
+
 void ConvexPolytope::finish() {
   const double tol = 1e-9 * length_scale(vertices_m_);
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& v : vertices_m_) mean += v;
-  mean /= static_cast<double>(vertices_m_.size());
-
-  // faces: the vertices on each plane, sorted by angle around the face's mean, seen from +a_f.
-  // Planes touching the hull in fewer than 3 corners are redundant (an edge or a vertex), drop.
+  // faces: the vertices on each plane. Planes touching the hull in fewer than 3 corners are
+  // redundant (an edge or a vertex), drop.
   std::vector<std::vector<int>> faces;
   std::vector<Eigen::Index> kept_rows;
   for (Eigen::Index f = 0; f < A_.rows(); ++f) {
@@ -170,24 +193,7 @@ void ConvexPolytope::finish() {
       if (std::abs(n.dot(vertices_m_[i]) - b_(f)) <= tol) on.push_back(static_cast<int>(i));
     }
     if (on.size() < 3) continue;
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (int i : on) c += vertices_m_[i];
-    c /= static_cast<double>(on.size());
-    // an orthonormal frame (u, w) in the face plane with u x w = n, so increasing angle is CCW
-    // seen from outside.
-    Eigen::Vector3d u = (vertices_m_[on[0]] - c);
-    u = (u - n * n.dot(u)).normalized();
-    const Eigen::Vector3d w = n.cross(u);
-    std::vector<std::pair<double, int>> ang;
-    for (int i : on) {
-      const Eigen::Vector3d d = vertices_m_[i] - c;
-      ang.emplace_back(std::atan2(d.dot(w), d.dot(u)), i);
-    }
-    std::sort(ang.begin(), ang.end());
-    std::vector<int> face;
-    face.reserve(ang.size());
-    for (const auto& [a, i] : ang) face.push_back(i);
-    faces.push_back(std::move(face));
+    faces.push_back(std::move(on));
     kept_rows.push_back(f);
   }
   Eigen::MatrixXd A(static_cast<Eigen::Index>(kept_rows.size()), 3);
@@ -198,7 +204,35 @@ void ConvexPolytope::finish() {
   }
   A_ = std::move(A);
   b_ = std::move(b);
-  faces_ = std::move(faces);
+  finish_faces(std::move(faces));
+}
+
+void ConvexPolytope::finish_faces(std::vector<std::vector<int>> faces_on) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& v : vertices_m_) mean += v;
+  mean /= static_cast<double>(vertices_m_.size());
+  // each face's vertices sorted by angle around the face's mean, seen from +a_f
+  for (std::size_t f = 0; f < faces_on.size(); ++f) {
+    std::vector<int>& on = faces_on[f];
+    const Eigen::Vector3d n = A_.row(static_cast<Eigen::Index>(f)).transpose();
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int i : on) c += vertices_m_[i];
+    c /= static_cast<double>(on.size());
+    // an orthonormal frame (u, w) in the face plane with u x w = n, so increasing angle is CCW
+    // seen from outside.
+    Eigen::Vector3d u = (vertices_m_[on[0]] - c);
+    u = (u - n * n.dot(u)).normalized();
+    const Eigen::Vector3d w = n.cross(u);
+    std::vector<std::pair<double, int>> ang;
+    ang.reserve(on.size());
+    for (int i : on) {
+      const Eigen::Vector3d d = vertices_m_[i] - c;
+      ang.emplace_back(std::atan2(d.dot(w), d.dot(u)), i);
+    }
+    std::sort(ang.begin(), ang.end());
+    for (std::size_t k = 0; k < ang.size(); ++k) on[k] = ang[k].second;
+  }
+  faces_ = std::move(faces_on);
 
   // volume and centroid from tetrahedra (mean, fan triangle): the mean is inside.
   double vol = 0.0;
@@ -362,6 +396,32 @@ ConvexPolytope ConvexPolytope::transformed(const Eigen::Matrix3d& R_WB, const Ei
   for (Eigen::Index f = 0; f < P.A_.rows(); ++f) P.A_.row(f).normalize();
   P.volume_m3_ = volume_m3_ * scale * scale * scale;
   P.centroid_m_ = p_WB + scale * (R_WB * centroid_m_);
+  P.bounds_.setEmpty();
+  for (const auto& v : P.vertices_m_) P.bounds_.extend(v);
+  return P;
+}
+
+ConvexPolytope ConvexPolytope::affine_image(const Eigen::Matrix3d& M,
+                                            const Eigen::Vector3d& t) const {
+  const double det = M.determinant();
+  if (!M.allFinite() || !t.allFinite() || !(det > 0)) {
+    std::ostringstream msg;
+    msg << "ConvexPolytope::affine_image: need a finite M with det M > 0 and a finite t (det "
+        << det << ")";
+    throw std::invalid_argument(msg.str());
+  }
+  ConvexPolytope P = *this;
+  for (auto& v : P.vertices_m_) v = M * v + t;
+  const Eigen::Matrix3d N = M.inverse().transpose();
+  for (Eigen::Index f = 0; f < P.A_.rows(); ++f) {
+    const Eigen::Vector3d a = (N * A_.row(f).transpose()).normalized();
+    double h = -std::numeric_limits<double>::infinity();
+    for (int i : P.faces_[static_cast<std::size_t>(f)]) h = std::max(h, a.dot(P.vertices_m_[i]));
+    P.A_.row(f) = a.transpose();
+    P.b_(f) = h;
+  }
+  P.volume_m3_ = volume_m3_ * det;
+  P.centroid_m_ = M * centroid_m_ + t;  // an affine map keeps the centre of a uniform solid
   P.bounds_.setEmpty();
   for (const auto& v : P.vertices_m_) P.bounds_.extend(v);
   return P;

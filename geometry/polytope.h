@@ -7,12 +7,17 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstddef>
 #include <optional>
 #include <vector>
 
 #include "geometry/mesh.h"
 
 namespace skein::geometry {
+
+namespace internal {
+struct RawHull;
+}  // namespace internal
 
 // A convex polygon in the xy plane, {p_xy : A p_xy <= b}, rows unit norm in 2D, with its corners.
 // faces_xy(): the side faces of a vertical prism (top and bottom reported as z bounds);
@@ -51,6 +56,11 @@ class ConvexPolytope {
   // rotation (orthonormal, det +1, checked to 1e-9) and scale > 0; both representations follow.
   ConvexPolytope transformed(const Eigen::Matrix3d& R_WB, const Eigen::Vector3d& p_WB,
                              double scale = 1.0) const;
+  // p_W = M p_B + t for any M with det M > 0 (a rotation times a per-axis scale: a scenario's
+  // placement). Faces map to faces, so the combinatorics are kept and nothing is re-hulled
+  // (linear in the size): normals by M^{-T} (renormalised), offsets by each face's own vertices,
+  // volume by det M. Throws std::invalid_argument for a non-finite M or t or det M <= 0.
+  ConvexPolytope affine_image(const Eigen::Matrix3d& M, const Eigen::Vector3d& t) const;
   // {p : a_f' p <= b_f + r} for every face (the MPC's conservative face inflation; r may be
   // negative as long as the result keeps volume). Note: this is a superset of the Minkowski sum
   // with a ball of radius r (corners are sharp, not rounded). Vertices are recomputed.
@@ -62,6 +72,12 @@ class ConvexPolytope {
   const std::vector<Eigen::Vector3d>& vertices() const { return vertices_m_; }  // extreme points
   // Vertex indices of face f, counter-clockwise seen from outside (along +a_f).
   const std::vector<std::vector<int>>& face_vertices() const { return faces_; }
+
+  // Hulls with more Qhull facets than this are built from Qhull's adjacency (linear in the size)
+  // rather than by the exact scan of every vertex against every plane (which also re-merges
+  // planes Qhull left apart); below it the scan is cheap and its results are what every shipped
+  // scenario was measured with. Other quadratic folds (ground truth's edge directions) use it too.
+  static constexpr std::size_t kScanFacets = 512;
 
   // h(c) = max_{p in P} c' p.
   double support(const Eigen::Vector3d& c) const;
@@ -103,7 +119,10 @@ class ConvexPolytope {
  private:
   ConvexPolytope() = default;
   static ConvexPolytope from_hull_points(const std::vector<Eigen::Vector3d>& points_m);
-  void finish();  // face ordering, volume, centroid, bounds from (vertices, A, b)
+  static ConvexPolytope from_hull_adjacency(const internal::RawHull& raw);
+  void finish();  // the faces from (vertices, A, b) by scan, then finish_faces
+  // faces_on[f]: the vertices on row f (any order): ordering, volume, centroid, bounds
+  void finish_faces(std::vector<std::vector<int>> faces_on);
 
   Eigen::MatrixXd A_;
   Eigen::VectorXd b_;

@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "core/stop.h"
+
 namespace skein::solver {
 
 // A block of linear inequalities A z ≤ b (or equalities A z = b where the field says so).
@@ -69,6 +71,11 @@ struct MiqpSettings {
       1e-7;  // a row a'z ≤ b counts as satisfied if a'z − b ≤ feasibility_tol; > 0
   MiqpSearch search = MiqpSearch::depth_first_then_best_bound;
   NodeQpBackend node_qp = NodeQpBackend::clp;  // Bonmin ignores it
+  // A stop request (core/stop.h; SIGINT/SIGTERM, --max-wall-s) ends the search as the node limit
+  // does (node_limit / node_limit_no_feasible, the message says "stopped"), so a run ends within
+  // one node QP of the request; the branch-and-bound polls it at every node, Bonmin ignores it.
+  // An uninterrupted search never looks at anything but the nodes: still deterministic.
+  StopToken stop;
 };
 
 enum class MiqpStatus {

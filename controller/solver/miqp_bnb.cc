@@ -111,7 +111,7 @@ class Search {
     by_bound.insert({root.bound, next_id});
     open.emplace(next_id++, std::move(root));
     while (!open.empty()) {
-      if (nodes_ >= s_.node_limit) break;
+      if (nodes_ >= s_.node_limit || s_.stop.requested()) break;
       // until an incumbent exists, dive: take the cheapest child of the node just branched;
       // when a dive ends (infeasible, pruned, leaf), restart from the best-bound node. A plain
       // depth-first backtrack was tried first: on an instance whose first dive ran into an
@@ -178,8 +178,11 @@ class Search {
     if (!open.empty()) {
       open_bound_ = by_bound.begin()->first;
       return finish(has_incumbent_ ? MiqpStatus::node_limit : MiqpStatus::node_limit_no_feasible,
-                    "node limit " + std::to_string(s_.node_limit) + " reached with " +
-                        std::to_string(open.size()) + " open nodes");
+                    (nodes_ < s_.node_limit ? std::string("stopped on request after ") +
+                                                  std::to_string(nodes_) + " nodes"
+                                            : "node limit " + std::to_string(s_.node_limit) +
+                                                  " reached") +
+                        " with " + std::to_string(open.size()) + " open nodes");
     }
     return finish(has_incumbent_ ? MiqpStatus::optimal : MiqpStatus::infeasible, "");
   }
@@ -310,7 +313,7 @@ class Search {
       if (fixed[d] >= 0 && !possible_[d][fixed[d]]) fixed[d] = -1;
     }
     for (size_t step = 0; step <= fixed.size(); ++step) {
-      if (nodes_ >= s_.node_limit) return true;
+      if (nodes_ >= s_.node_limit || s_.stop.requested()) return true;
       Eigen::VectorXd z;
       double J = 0.0;
       const QpStatus st = evaluate(fixed, z, J);

@@ -1,0 +1,111 @@
+#!/usr/bin/env python3
+"""Test meshes as users have them (issue 24; docs/benchmarks.md "Large meshes").
+
+  make_meshes.py sphere  FACES OUT.stl   convex: the hull of FACES/2 + 2 Fibonacci points on the
+                                         ellipsoid with semi-axes 0.5, 0.45, 0.4 m (binary STL)
+  make_meshes.py shuffled FACES OUT.stl  the same hull with every other triangle's winding reversed
+                                         (a CAD export whose faces are not consistently wound)
+  make_meshes.py torus   FACES OUT.stl   non-convex, one connected closed surface: a torus, major
+                                         radius 0.35 m, minor 0.15 m, about FACES triangles
+  make_meshes.py gate    OUT.obj         a gate frame as three bodies in one OBJ (two posts, a beam):
+                                         posts 0.5 x 0.5 x 4 m at y = +-1.75 m, beam 0.5 x 4 x 0.5 m on
+                                         top; the opening is 3 m wide and 3.5 m tall; z from 0
+
+Deterministic (no random numbers). Needs numpy, and scipy for `sphere`/`shuffled`.
+"""
+import struct
+import sys
+
+import numpy as np
+
+
+def write_stl(path, vertices, triangles):
+    v = np.asarray(vertices, dtype=np.float64)
+    t = np.asarray(triangles, dtype=np.int64)
+    a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
+    n = np.cross(b - a, c - a)
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+    rec = np.zeros(len(t), dtype=[("n", "<f4", 3), ("a", "<f4", 3), ("b", "<f4", 3),
+                                  ("c", "<f4", 3), ("attr", "<u2")])
+    rec["n"], rec["a"], rec["b"], rec["c"] = n, a, b, c
+    with open(path, "wb") as f:
+        f.write(b"skein test mesh".ljust(80, b" "))
+        f.write(struct.pack("<I", len(t)))
+        f.write(rec.tobytes())
+
+
+def sphere(faces):
+    from scipy.spatial import ConvexHull
+    n = max(4, faces // 2 + 2)
+    i = np.arange(n) + 0.5
+    z = 1 - 2 * i / n
+    r = np.sqrt(1 - z * z)
+    phi = np.pi * (1 + 5 ** 0.5) * i
+    # float32 positions (what a binary STL holds), so the hull is of the points written
+    p = (np.c_[r * np.cos(phi), r * np.sin(phi), z] * [0.5, 0.45, 0.4]).astype(np.float32)
+    p = p.astype(np.float64)
+    hull = ConvexHull(p)
+    tri = hull.simplices.copy()
+    # outward winding: the normal points away from the centre
+    a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
+    flip = np.einsum("ij,ij->i", np.cross(b - a, c - a), a) < 0
+    tri[flip] = tri[flip][:, [0, 2, 1]]
+    return p, tri
+
+
+def torus(faces, R=0.35, r=0.15):
+    m = max(3, int(round((faces / 2) ** 0.5 * 1.6)))  # around the major circle
+    k = max(3, faces // (2 * m))                        # around the tube
+    u = 2 * np.pi * np.arange(m) / m
+    w = 2 * np.pi * np.arange(k) / k
+    U, W = np.meshgrid(u, w, indexing="ij")
+    p = np.c_[((R + r * np.cos(W)) * np.cos(U)).ravel(), ((R + r * np.cos(W)) * np.sin(U)).ravel(),
+              (r * np.sin(W)).ravel()]
+    idx = lambda a, b: (a % m) * k + (b % k)
+    tri = []
+    for a in range(m):
+        for b in range(k):
+            tri.append((idx(a, b), idx(a + 1, b), idx(a + 1, b + 1)))
+            tri.append((idx(a, b), idx(a + 1, b + 1), idx(a, b + 1)))
+    return p, np.array(tri)
+
+
+def gate(path):
+    boxes = [((-0.25, -2.0, 0.0), (0.25, -1.5, 4.0)), ((-0.25, 1.5, 0.0), (0.25, 2.0, 4.0)),
+             ((-0.25, -2.0, 3.5), (0.25, 2.0, 4.0))]
+    quads = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+    with open(path, "w") as f:
+        f.write("# gate frame: two posts and a beam, three closed bodies (tools/meshes/make_meshes.py)\n")
+        for n, (lo, hi) in enumerate(boxes):
+            f.write(f"o {['post_left', 'post_right', 'beam'][n]}\n")
+            for c in range(8):
+                x = hi[0] if c & 1 else lo[0]
+                y = hi[1] if c & 2 else lo[1]
+                z = hi[2] if c & 4 else lo[2]
+                f.write(f"v {x} {y} {z}\n")
+            for q in quads:
+                f.write("f " + " ".join(str(8 * n + i + 1) for i in q) + "\n")
+
+
+def main(argv):
+    if len(argv) < 3 or argv[1] not in ("sphere", "shuffled", "torus", "gate"):
+        sys.exit(__doc__)
+    kind = argv[1]
+    if kind == "gate":
+        gate(argv[2])
+        return
+    if len(argv) != 4:
+        sys.exit(__doc__)
+    faces = int(argv[2])
+    if kind == "torus":
+        p, t = torus(faces)
+    else:
+        p, t = sphere(faces)
+        if kind == "shuffled":
+            t[1::2] = t[1::2][:, [0, 2, 1]]
+    write_stl(argv[3], p, t)
+    print(f"{argv[3]}: {len(p)} vertices, {len(t)} triangles")
+
+
+if __name__ == "__main__":
+    main(sys.argv)
