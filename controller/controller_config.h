@@ -128,7 +128,7 @@ struct ControllerConfig {
   // it (obstacle_from_polytope's max_faces; the ground truth keeps the exact shape), so the
   // controller's cost does not grow with the mesh. 6 is a box; `skein check` prints what it gives
   // away (docs/mpc.md "Bounded obstacle polytopes").
-  int obstacle_max_faces = 32;
+  int obstacle_max_faces = 20;
   bool inter_sample = false;  // p_t and p_{t+1} on the same face, and neighbours' axis-side
                               // held at both ends of each step (beyond the paper)
   // Plans over a radio (plan_mailbox.h; only with a PlanChannel): a neighbour's plan older than

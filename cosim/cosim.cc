@@ -167,11 +167,7 @@ CoSimulation::Impl::Impl(const Scenario& s)
 
   // the controller, from the scenario's own controller configuration
   std::vector<controller::ObstacleSpec> os;
-  for (std::size_t i = 0; i < sc.obstacles.size(); ++i)
-    os.push_back(controller::obstacle_from_polytope(
-        sc.obstacles[i].name, obstacles_W[i], dims, sc.obstacles[i].known_in_advance, sc.altitude_m,
-        sc.planar_band_half_height_m(), sc.controller.bevel_faces,
-        sc.controller.obstacle_max_faces));
+  for (std::size_t i = 0; i < sc.obstacles.size(); ++i) os.push_back(sc.controller_obstacle(i));
   const std::vector<geometry::ConvexPolytope>* obs = &obstacles_W;
   const int d = dims;
   const double alt = sc.altitude_m;

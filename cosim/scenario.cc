@@ -43,6 +43,14 @@ double Scenario::planar_band_half_height_m() const {
   return h;
 }
 
+controller::ObstacleSpec Scenario::controller_obstacle(std::size_t i) const {
+  const ObstacleConfig& o = obstacles.at(i);
+  if (!o.polytope_W) throw std::logic_error("obstacle '" + o.name + "': mesh not loaded");
+  return controller::obstacle_from_polytope(o.name, *o.polytope_W, dims, o.known_in_advance,
+                                            altitude_m, planar_band_half_height_m(),
+                                            controller.bevel_faces, controller.obstacle_max_faces);
+}
+
 std::vector<controller::VehicleSpec> Scenario::controller_vehicles() const {
   std::vector<controller::VehicleSpec> out;
   for (const auto& v : vehicles) out.push_back(v.controller);

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "core/stop.h"
+#include "controller/obstacle.h"
 #include "controller/controller_config.h"
 #include "geometry/mesh.h"
 #include "geometry/polytope.h"
@@ -52,6 +53,12 @@ struct ObstacleConfig {
   Eigen::Vector3d rpy_rad = Eigen::Vector3d::Zero();  // roll, pitch, yaw (applied z·y·x)
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
   bool known_in_advance = true;  // false: pop-up, known inside the detection range (eq. (27))
+  // `pieces`: "bodies" (default) — a file holding several separate closed bodies (a gate's posts
+  // and beam) becomes one obstacle per body, named "<name>#1", "#2", ... with piece_of = name, each
+  // convex (or its own hull), so the union stays the authored shape; "hull" — the whole file is
+  // replaced by one convex hull (as a single body always is when it is not convex).
+  bool split_bodies = true;
+  std::string piece_of;  // the obstacle as written in the file, when this is one of its bodies
   // Filled at load (LoadOptions::check_meshes): the convex mesh in its own frame, as loaded, and
   // the obstacle in the world frame (pose and scale applied).
   std::shared_ptr<const geometry::TriangleMesh> mesh_B;
@@ -215,6 +222,9 @@ struct Scenario {
   // Planar runs: the vehicles fly in the band altitude_m ± this (the largest r_v = radius +
   // margin); the controller avoids each obstacle's footprint over the band (controller/obstacle.h).
   double planar_band_half_height_m() const;
+  // Obstacle i as the controller sees it (controller/obstacle.h: its footprint in planar runs,
+  // the bevels, the bounded polytope of controller.obstacle_max_faces). Needs the meshes loaded.
+  controller::ObstacleSpec controller_obstacle(std::size_t i) const;
   double tick_s() const { return controller.tick_s; }
 };
 

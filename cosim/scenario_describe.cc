@@ -104,6 +104,20 @@ void describe_obstacles(std::ostringstream& o, const Scenario& s) {
     o << "\n";
     for (const auto& w : ob.mesh_warnings) o << "      warning: " << w << "\n";
   }
+  // what the controller's bounded polytopes give away (the ground truth keeps the exact shapes)
+  for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
+    if (!s.obstacles[i].polytope_W) continue;
+    const controller::ObstacleSpec spec = s.controller_obstacle(i);
+    if (!spec.bounded) continue;
+    const controller::FaceBound& b = *spec.bounded;
+    const char* unit = s.dims == 3 ? " m³" : " m²";
+    o << "    " << s.obstacles[i].name << ": the controller avoids an outer polytope of " << b.faces
+      << " of its " << b.exact_faces << (s.dims == 3 ? " faces" : " footprint edges")
+      << " (controller.obstacle_max_faces " << s.controller.obstacle_max_faces << "): "
+      << (s.dims == 3 ? "volume " : "footprint area ") << fmt(b.exact_size) << unit << " → "
+      << fmt(b.size) << unit << " (+" << fmt(100.0 * (b.size / b.exact_size - 1.0))
+      << " %), at most " << fmt(b.clearance_given_m) << " m of clearance given away\n";
+  }
 }
 
 // "name: leader L, members ..., shape spacing S m, target T" for one group.

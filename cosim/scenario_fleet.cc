@@ -253,24 +253,69 @@ void Loader::read_obstacles(Reader& root) {
         o.known_in_advance = k.as_bool();
       }
     }
+    if (r.has("pieces")) {
+      Reader p = r.child("pieces");
+      const std::string v = p.as_string();
+      if (v == "bodies") {
+        o.split_bodies = true;
+      } else if (v == "hull") {
+        o.split_bodies = false;
+      } else {
+        p.fail("must be 'bodies' (each closed body of the file a convex piece) or 'hull' (the "
+               "whole file one convex hull), got '" + v + "'");
+      }
+    }
     r.finish();
-    if (check_meshes) load_obstacle_mesh(r, o);
-    sc.obstacles.push_back(o);
+    if (!check_meshes) {
+      sc.obstacles.push_back(o);
+      continue;
+    }
+    for (ObstacleConfig& piece : load_obstacle_pieces(r, o)) {
+      for (const auto& other : sc.obstacles)
+        if (other.name == piece.name)
+          r.child("name").fail("obstacle '" + piece.name + "' (a body of this file) has the name of "
+                               "an obstacle before it");
+      sc.obstacles.push_back(std::move(piece));
+    }
+    if (sc.obstacles.size() > kMaxObstacles)
+      os.fail_plain("has " + std::to_string(sc.obstacles.size()) +
+                    " obstacles once the files' bodies are counted; at most " +
+                    std::to_string(kMaxObstacles));
   }
 }
 
 double Loader::planar_band_half_height_m() const { return sc.planar_band_half_height_m(); }
 
-void Loader::load_obstacle_mesh(const Reader& r, ObstacleConfig& o) const {
+std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
+                                                         const ObstacleConfig& o) const {
   Reader mr(r.node()["mesh"], r.origin(), detail::join_path(r.path(), "mesh"));
-  geometry::MeshLoadResult res;
+  std::vector<geometry::MeshLoadResult> bodies;
   try {
     geometry::MeshLoadOptions mo;
     mo.stop = stop;
-    res = geometry::load_mesh(o.mesh_path.string(), mo);
+    if (o.split_bodies)
+      bodies = geometry::load_mesh_bodies(o.mesh_path.string(), mo);
+    else
+      bodies.push_back(geometry::load_mesh(o.mesh_path.string(), mo));
   } catch (const std::invalid_argument& e) {
     mr.fail(std::string("cannot be used: ") + e.what());
   }
+  std::vector<ObstacleConfig> out;
+  for (std::size_t k = 0; k < bodies.size(); ++k) {
+    ObstacleConfig piece = o;
+    if (bodies.size() > 1) {
+      piece.name = o.name + "#" + std::to_string(k + 1);
+      piece.piece_of = o.name;
+    }
+    place_obstacle_mesh(r, piece, bodies[k]);
+    out.push_back(std::move(piece));
+  }
+  return out;
+}
+
+void Loader::place_obstacle_mesh(const Reader& r, ObstacleConfig& o,
+                                 const geometry::MeshLoadResult& res) const {
+  Reader mr(r.node()["mesh"], r.origin(), detail::join_path(r.path(), "mesh"));
   o.mesh_warnings = res.warnings;
   if (res.hulled) {
     // load_mesh's hull warning speaks of the file's unscaled volumes: say it as flown

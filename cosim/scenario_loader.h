@@ -75,7 +75,11 @@ struct Loader {
   std::filesystem::path resolve_mesh(const Reader& r, const std::string& mesh) const;
   void read_obstacles(Reader& root);
   double planar_band_half_height_m() const;
-  void load_obstacle_mesh(const Reader& r, ObstacleConfig& o) const;
+  // The obstacle's mesh loaded: one obstacle, or one per body of the file (ObstacleConfig::
+  // split_bodies), each with its placed polytope, checked against the band and the starts.
+  std::vector<ObstacleConfig> load_obstacle_pieces(const Reader& r, const ObstacleConfig& o) const;
+  void place_obstacle_mesh(const Reader& r, ObstacleConfig& o,
+                           const geometry::MeshLoadResult& res) const;
   // The controller section fills the controller's own configuration (controller_config.h): its
   // defaults are the schema's defaults.
   void read_controller(Reader& root);

@@ -22,11 +22,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <sstream>
 #include <utility>
 
+#include "geometry/hull_internal.h"
 #include "geometry/polytope.h"
 
 namespace skein::geometry {
@@ -321,6 +323,117 @@ RawMesh read_with_assimp(const std::string& path, const MeshLoadOptions& options
   return out;
 }
 
+// What the reader hands back: the welded triangles and their vertices' hull (Qhull's raw
+// output), or why Qhull refused them. Both run in the reader's process too, so a stop request or
+// the time limit ends them (Qhull takes seconds at 10⁶ points and cannot be interrupted).
+struct ReadResult {
+  TriangleMesh mesh;
+  internal::RawHull hull;
+  std::string hull_error;  // non-empty: Qhull failed (flat or degenerate input)
+};
+
+ReadResult read_weld_hull(const std::string& path, const MeshLoadOptions& options) {
+  const RawMesh raw = read_with_assimp(path, options);
+  ReadResult r;
+  r.mesh = weld(raw.verts, raw.tris);
+  if (r.mesh.vertices_m.size() >= 4 && r.mesh.vertices_m.size() <= options.max_vertices) {
+    try {
+      r.hull = internal::qhull_3d(r.mesh.vertices_m);
+    } catch (const std::invalid_argument& e) {
+      r.hull_error = e.what();
+    }
+  }
+  return r;
+}
+
+// The reader's answer as bytes: plain arrays, each preceded by its length.
+template <class T>
+void put(std::string& out, const T& v) {
+  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+template <class T>
+void put_vector(std::string& out, const std::vector<T>& v) {
+  put<uint64_t>(out, v.size());
+  out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+
+std::string serialize(const ReadResult& r) {
+  std::vector<int> counts, indices;
+  for (const auto& f : r.hull.facet_vertices) {
+    counts.push_back(static_cast<int>(f.size()));
+    indices.insert(indices.end(), f.begin(), f.end());
+  }
+  std::string out;
+  out.reserve(r.mesh.vertices_m.size() * 24 + r.mesh.triangles.size() * 12 +
+              r.hull.normals.size() * 32 + r.hull.vertices.size() * 24 + indices.size() * 4 + 256);
+  put_vector(out, r.mesh.vertices_m);
+  put_vector(out, r.mesh.triangles);
+  put_vector(out, r.hull.normals);
+  put_vector(out, r.hull.offsets);
+  put_vector(out, r.hull.vertices);
+  put_vector(out, counts);
+  put_vector(out, indices);
+  put(out, r.hull.volume_m3);
+  put_vector(out, std::vector<char>(r.hull_error.begin(), r.hull_error.end()));
+  return out;
+}
+
+// Reads what serialize wrote; false if the bytes end early or a length does not fit them.
+class Bytes {
+ public:
+  explicit Bytes(const std::string& b, std::size_t at = 0) : b_(b), at_(at) {}
+  template <class T>
+  bool get(T& v) {
+    if (at_ + sizeof v > b_.size()) return false;
+    std::memcpy(&v, b_.data() + at_, sizeof v);
+    at_ += sizeof v;
+    return true;
+  }
+  template <class T>
+  bool get_vector(std::vector<T>& v) {
+    uint64_t n = 0;
+    if (!get(n) || n > (b_.size() - at_) / sizeof(T)) return false;
+    v.resize(n);
+    std::memcpy(static_cast<void*>(v.data()), b_.data() + at_, n * sizeof(T));
+    at_ += n * sizeof(T);
+    return true;
+  }
+
+ private:
+  const std::string& b_;
+  std::size_t at_;
+};
+
+bool deserialize(const std::string& bytes, std::size_t at, ReadResult& r) {
+  Bytes in(bytes, at);
+  std::vector<int> counts, indices;
+  std::vector<char> err;
+  if (!(in.get_vector(r.mesh.vertices_m) && in.get_vector(r.mesh.triangles) &&
+        in.get_vector(r.hull.normals) && in.get_vector(r.hull.offsets) &&
+        in.get_vector(r.hull.vertices) && in.get_vector(counts) && in.get_vector(indices) &&
+        in.get(r.hull.volume_m3) && in.get_vector(err)))
+    return false;
+  const auto nv = static_cast<int>(r.mesh.vertices_m.size());
+  for (const auto& t : r.mesh.triangles)
+    for (int i : t)
+      if (i < 0 || i >= nv) return false;
+  if (r.hull.offsets.size() != r.hull.normals.size() || counts.size() != r.hull.normals.size())
+    return false;
+  std::size_t k = 0;
+  const auto hv = static_cast<int>(r.hull.vertices.size());
+  for (int c : counts) {
+    if (c < 0 || k + static_cast<std::size_t>(c) > indices.size()) return false;
+    std::vector<int> f(indices.begin() + static_cast<std::ptrdiff_t>(k),
+                       indices.begin() + static_cast<std::ptrdiff_t>(k + static_cast<std::size_t>(c)));
+    for (int i : f)
+      if (i < 0 || i >= hv) return false;
+    r.hull.facet_vertices.push_back(std::move(f));
+    k += static_cast<std::size_t>(c);
+  }
+  r.hull_error.assign(err.begin(), err.end());
+  return true;
+}
+
 // assimp is a large parser of hostile bytes: on malformed PLY files Debian's 5.2 aborts on an
 // internal assertion, loops forever, or reads freed memory (docs/fuzzing.md). It therefore runs in
 // a child process with a time limit, and only plain arrays come back through a pipe: a crash or a
@@ -345,16 +458,16 @@ bool write_all(int fd, const void* data, std::size_t n) {
   return true;
 }
 
-RawMesh read_isolated(const std::string& path, const MeshLoadOptions& options,
-                      std::uintmax_t file_bytes) {
+ReadResult read_isolated(const std::string& path, const MeshLoadOptions& options,
+                         std::uintmax_t file_bytes) {
   int fds[2];
-  if (::pipe(fds) != 0) return read_with_assimp(path, options);  // no pipe: read in-process
+  if (::pipe(fds) != 0) return read_weld_hull(path, options);  // no pipe: read in-process
   std::fflush(nullptr);
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fds[0]);
     ::close(fds[1]);
-    return read_with_assimp(path, options);
+    return read_weld_hull(path, options);
   }
   if (pid == 0) {
     // a reader whose parent is gone (killed, or timed out itself) must not live on
@@ -362,10 +475,10 @@ RawMesh read_isolated(const std::string& path, const MeshLoadOptions& options,
     if (::getppid() == 1) ::_exit(4);
     ::close(fds[0]);
     std::string msg;
-    RawMesh m;
+    ReadResult m;
     char status = 0;
     try {
-      m = read_with_assimp(path, options);
+      m = read_weld_hull(path, options);
     } catch (const MeshLoadError& e) {
       status = 1;
       msg = e.problem();
@@ -379,16 +492,8 @@ RawMesh read_isolated(const std::string& path, const MeshLoadOptions& options,
       ok = ok && write_all(fds[1], &n, sizeof n) && write_all(fds[1], msg.data(), msg.size());
     } else {
       // one buffer, written in large pieces (a write per vertex was millions of system calls)
-      const uint64_t nv = m.verts.size(), nt = m.tris.size();
-      std::string out;
-      out.reserve(2 * sizeof(uint64_t) + nv * 3 * sizeof(double) + nt * 3 * sizeof(int));
-      out.append(reinterpret_cast<const char*>(&nv), sizeof nv);
-      out.append(reinterpret_cast<const char*>(&nt), sizeof nt);
-      for (const auto& v : m.verts)
-        out.append(reinterpret_cast<const char*>(v.data()), 3 * sizeof(double));
-      for (const auto& tr : m.tris)
-        out.append(reinterpret_cast<const char*>(tr.data()), 3 * sizeof(int));
-      m = RawMesh{};
+      const std::string out = serialize(m);
+      m = ReadResult{};
       ok = ok && write_all(fds[1], out.data(), out.size());
     }
     ::close(fds[1]);
@@ -458,21 +563,122 @@ RawMesh read_isolated(const std::string& path, const MeshLoadOptions& options,
     }
     throw MeshLoadError(path, msg);
   }
-  RawMesh m;
-  uint64_t nv = 0, nt = 0;
-  if (!take(&nv, sizeof nv) || !take(&nt, sizeof nt) ||
-      nv * 3 * sizeof(double) + nt * 3 * sizeof(int) > bytes.size())
+  ReadResult m;
+  if (!deserialize(bytes, at, m))
     throw MeshLoadError(path, "the mesh reader (assimp) returned a truncated answer");
-  m.verts.resize(nv);
-  m.tris.resize(nt);
-  for (auto& v : m.verts) take(v.data(), 3 * sizeof(double));
-  for (auto& tr : m.tris) take(tr.data(), 3 * sizeof(int));
   return m;
 }
 
 }  // namespace
 
-MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options) {
+namespace {
+
+// The surface's triangles made consistently oriented where it is a closed 2-manifold whose
+// winding is mixed (a CAD export): every undirected edge in exactly two triangles. A breadth-first
+// walk over edge neighbours flips each triangle to run its shared edge opposite to the triangle it
+// was reached from (linear in the triangles: sorted undirected edge keys). Returns the number of
+// triangles flipped, or −1 (nothing changed) if the surface is not such a manifold or a component
+// is not orientable.
+long orient_consistently(TriangleMesh& mesh) {
+  const std::size_t T = mesh.triangles.size();
+  std::vector<std::pair<uint64_t, int>> by_edge;  // undirected edge -> triangle
+  by_edge.reserve(3 * T);
+  for (std::size_t t = 0; t < T; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh.triangles[t][k], b = mesh.triangles[t][(k + 1) % 3];
+      by_edge.emplace_back(edge_key(std::min(a, b), std::max(a, b)), static_cast<int>(t));
+    }
+  std::sort(by_edge.begin(), by_edge.end());
+  for (std::size_t i = 0; i < by_edge.size(); i += 2)
+    if (i + 1 >= by_edge.size() || by_edge[i].first != by_edge[i + 1].first ||
+        (i + 2 < by_edge.size() && by_edge[i + 2].first == by_edge[i].first))
+      return -1;
+  auto other = [&](int a, int b, int t) {
+    const uint64_t key = edge_key(std::min(a, b), std::max(a, b));
+    const auto it = std::lower_bound(by_edge.begin(), by_edge.end(),
+                                     std::make_pair(key, std::numeric_limits<int>::min()));
+    return it->second == t ? (it + 1)->second : it->second;
+  };
+  std::vector<char> seen(T, 0);
+  std::vector<std::array<int, 3>> out = mesh.triangles;
+  long flipped = 0;
+  std::vector<int> queue;
+  for (std::size_t start = 0; start < T; ++start) {
+    if (seen[start]) continue;
+    seen[start] = 1;
+    queue.assign(1, static_cast<int>(start));
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const int t = queue[q];
+      const auto tr = out[static_cast<std::size_t>(t)];  // as oriented now
+      for (int k = 0; k < 3; ++k) {
+        const int a = tr[k], b = tr[(k + 1) % 3];
+        const int n = other(a, b, t);
+        // the neighbour must run b -> a, as it is in `out`
+        const auto& nt = out[static_cast<std::size_t>(n)];
+        bool runs_ab = false;
+        for (int j = 0; j < 3; ++j) runs_ab = runs_ab || (nt[j] == a && nt[(j + 1) % 3] == b);
+        if (!seen[static_cast<std::size_t>(n)]) {
+          seen[static_cast<std::size_t>(n)] = 1;
+          if (runs_ab) {
+            std::swap(out[static_cast<std::size_t>(n)][1], out[static_cast<std::size_t>(n)][2]);
+            ++flipped;
+          }
+          queue.push_back(n);
+        } else if (runs_ab) {
+          return -1;  // a Möbius-like component: no consistent orientation
+        }
+      }
+    }
+  }
+  mesh.triangles = std::move(out);
+  return flipped;
+}
+
+// Each connected set of triangles (sharing vertices) as its own mesh, its vertices renumbered in
+// the order first used; the pieces in the order of their first triangle.
+std::vector<TriangleMesh> connected_bodies(const TriangleMesh& mesh) {
+  const std::size_t V = mesh.vertices_m.size();
+  std::vector<int> parent(V);
+  for (std::size_t i = 0; i < V; ++i) parent[i] = static_cast<int>(i);
+  auto find = [&](int x) {
+    while (parent[static_cast<std::size_t>(x)] != x) {
+      parent[static_cast<std::size_t>(x)] =
+          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+      x = parent[static_cast<std::size_t>(x)];
+    }
+    return x;
+  };
+  for (const auto& t : mesh.triangles)
+    for (int k = 1; k < 3; ++k) {
+      const int a = find(t[0]), b = find(t[k]);
+      if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+    }
+  std::vector<int> body_of_root(V, -1), new_index(V, -1);
+  std::vector<TriangleMesh> bodies;
+  for (const auto& t : mesh.triangles) {
+    const int root = find(t[0]);
+    int& b = body_of_root[static_cast<std::size_t>(root)];
+    if (b < 0) {
+      b = static_cast<int>(bodies.size());
+      bodies.emplace_back();
+    }
+    TriangleMesh& m = bodies[static_cast<std::size_t>(b)];
+    std::array<int, 3> r{};
+    for (int k = 0; k < 3; ++k) {
+      int& ni = new_index[static_cast<std::size_t>(t[k])];
+      if (ni < 0) {
+        ni = static_cast<int>(m.vertices_m.size());
+        m.vertices_m.push_back(mesh.vertices_m[static_cast<std::size_t>(t[k])]);
+      }
+      r[k] = ni;
+    }
+    m.triangles.push_back(r);
+  }
+  return bodies;
+}
+
+// The file read and checked as a whole: the welded triangles and Qhull's answer for them.
+ReadResult read_checked(const std::string& path, const MeshLoadOptions& options) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw MeshLoadError(path, "no such file");
@@ -488,47 +694,66 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
   // merged away or kept depending on the face order. OBJ first, by our own scan of its 'v'
   // lines, so the message names the file's vertex (assimp unrolls OBJ faces into corners).
   if (has_extension(path, ".obj")) check_obj_vertex_lines(path);
-  const RawMesh raw_mesh = read_isolated(path, options, size);
-  const std::string stage = "loading mesh file '" + path + "'";
-  options.stop.check(stage);
-  const std::vector<Eigen::Vector3d>& verts = raw_mesh.verts;
-  const std::vector<std::array<int, 3>>& tris = raw_mesh.tris;
-
-  MeshLoadResult r;
-  r.source_mesh = weld(verts, tris);
-  if (r.source_mesh.vertices_m.size() > options.max_vertices)
-    throw MeshLoadError(path, std::to_string(r.source_mesh.vertices_m.size()) +
+  ReadResult read = read_isolated(path, options, size);
+  options.stop.check("loading mesh file '" + path + "'");
+  const TriangleMesh& m = read.mesh;
+  if (m.vertices_m.size() > options.max_vertices)
+    throw MeshLoadError(path, std::to_string(m.vertices_m.size()) +
                                   " distinct vertices exceeds the limit of " +
                                   std::to_string(options.max_vertices) +
                                   " (MeshLoadOptions::max_vertices)");
-  const auto [lo, hi] = mesh_bounds(r.source_mesh);
+  const auto [lo, hi] = mesh_bounds(m);
   const double extent = (hi - lo).maxCoeff();
   if (extent > options.max_extent_m) {
     throw MeshLoadError(path, "extent " + fmt(extent) + " m exceeds the limit of " +
                                   fmt(options.max_extent_m) + " m (MeshLoadOptions::max_extent_m)");
   }
+  return read;
+}
+
+// Everything after reading, for the whole file or one of its bodies (`body`: "" or "body 2 of
+// 3", named in every message): orientation, the hull, convexity, the hull in place of a
+// non-convex solid.
+MeshLoadResult finish_load(const std::string& path, const std::string& body, TriangleMesh source,
+                           const std::function<ConvexPolytope(const TriangleMesh&)>& make_hull,
+                           const MeshLoadOptions& options) {
+  const std::string stage = "loading mesh file '" + path + "'";
+  const std::string what = body.empty() ? "" : body + ": ";
+  const std::string named = "mesh file '" + path + "'" + (body.empty() ? "" : " " + body);
+  MeshLoadResult r;
+  r.source_mesh = std::move(source);
   if (r.source_mesh.vertices_m.size() < 4) {
-    throw MeshLoadError(path, "only " + std::to_string(r.source_mesh.vertices_m.size()) +
+    throw MeshLoadError(path, what + "only " + std::to_string(r.source_mesh.vertices_m.size()) +
                                   " distinct vertices; a solid needs at least 4 non-coplanar ones");
   }
+  const auto [lo, hi] = mesh_bounds(r.source_mesh);
 
   // the hull: this also rejects flat (coplanar) and collinear vertex sets.
   options.stop.check(stage);
   ConvexPolytope hull = [&] {
     try {
-      return ConvexPolytope::from_mesh(r.source_mesh);
+      return make_hull(r.source_mesh);
     } catch (const std::invalid_argument& e) {
-      throw MeshLoadError(path, std::string("degenerate geometry, no volume: ") + e.what());
+      throw MeshLoadError(path, what + "degenerate geometry, no volume: " + e.what());
     }
   }();
   r.hull_volume_m3 = hull.volume();
   r.hull = std::make_shared<const ConvexPolytope>(hull);
 
   options.stop.check(stage);
-  const bool closed = mesh_is_closed_and_oriented(r.source_mesh);
+  bool closed = mesh_is_closed_and_oriented(r.source_mesh);
+  if (!closed) {
+    // a closed surface whose triangles are wound both ways (a CAD export) is repaired
+    const long flipped = orient_consistently(r.source_mesh);
+    if (flipped > 0) {
+      closed = mesh_is_closed_and_oriented(r.source_mesh);
+      r.warnings.push_back(named + ": " + std::to_string(flipped) +
+                           " triangles were wound against their neighbours; re-oriented");
+    }
+  }
   if (!closed && options.make_convex && options.require_closed) {
     throw MeshLoadError(path,
-                        "not a closed, consistently oriented surface (" +
+                        what + "not a closed, consistently oriented surface (" +
                             std::to_string(bad_edge_count(directed_edges(r.source_mesh))) +
                             " edges without exactly one opposite; truncated file or not a solid?)");
   }
@@ -540,7 +765,7 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
       for (auto& t : r.source_mesh.triangles) std::swap(t[1], t[2]);
       r.source_volume_m3 = -r.source_volume_m3;
       r.flipped_inwards = true;
-      r.warnings.push_back("mesh file '" + path + "': triangles were oriented inwards; flipped");
+      r.warnings.push_back(named + ": triangles were oriented inwards; flipped");
     }
   }
   // convex iff closed, every edge convex (no vertex inside the hull: a dent has a reflex edge),
@@ -565,17 +790,58 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
           closed ? "volume grew by " + fmt(100.0 * r.volume_growth_fraction) + "% (" +
                        fmt(r.source_volume_m3) + " -> " + fmt(r.hull_volume_m3) + " m^3)"
                  : "hull volume " + fmt(r.hull_volume_m3) + " m^3 (source encloses no volume)";
-      r.warnings.push_back("mesh file '" + path + "' " + why +
-                           "; replaced by its convex hull: " + growth);
+      r.warnings.push_back(named + " " + why + "; replaced by its convex hull: " + growth);
     } else {
       r.mesh = r.source_mesh;
-      r.warnings.push_back("mesh file '" + path + "' " + why +
-                           " (kept as authored: make_convex = false)");
+      r.warnings.push_back(named + " " + why + " (kept as authored: make_convex = false)");
     }
   } else {
     r.mesh = r.source_mesh;
   }
   return r;
+}
+
+
+// The file as one solid, with the hull its reader computed.
+MeshLoadResult whole_file(const std::string& path, ReadResult read, const MeshLoadOptions& options) {
+  const internal::RawHull raw = std::move(read.hull);
+  const std::string err = read.hull_error;
+  return finish_load(
+      path, "", std::move(read.mesh),
+      [&](const TriangleMesh& m) { return ConvexPolytope::from_mesh_hull(m, raw, err); }, options);
+}
+
+}  // namespace
+
+MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options) {
+  ReadResult read = read_checked(path, options);
+  return whole_file(path, std::move(read), options);
+}
+
+std::vector<MeshLoadResult> load_mesh_bodies(const std::string& path,
+                                             const MeshLoadOptions& options) {
+  ReadResult read = read_checked(path, options);
+  std::vector<TriangleMesh> bodies = connected_bodies(read.mesh);
+  if (bodies.size() <= 1) {
+    std::vector<MeshLoadResult> one;
+    one.push_back(whole_file(path, std::move(read), options));
+    return one;
+  }
+  if (bodies.size() > options.max_bodies)
+    throw MeshLoadError(path, std::to_string(bodies.size()) +
+                                  " separate bodies; at most " +
+                                  std::to_string(options.max_bodies) +
+                                  " pieces per obstacle (MeshLoadOptions::max_bodies)");
+  std::vector<MeshLoadResult> out;
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    const std::string label =
+        "body " + std::to_string(b + 1) + " of " + std::to_string(bodies.size());
+    const TriangleMesh& m = bodies[b];
+    out.push_back(finish_load(
+        path, label, m, [](const TriangleMesh& b) { return ConvexPolytope::from_mesh(b); },
+        options));
+  }
+  return out;
 }
 
 }  // namespace skein::geometry

@@ -59,6 +59,9 @@ struct MeshLoadOptions {
   // With make_convex: an open or inconsistently oriented surface (boundary edges, e.g. a truncated
   // file) is an error rather than hulled. Render-only meshes (make_convex = false) may be open.
   bool require_closed = true;
+  // load_mesh_bodies: a file with more separate bodies than this is refused (each becomes an
+  // obstacle piece, one disjunction of the MPC each)
+  std::size_t max_bodies = 64;
   // Polled while the file is read and between the stages after it: a stop throws
   // skein::Interrupted naming the file (core/stop.h). Default: never stops.
   StopToken stop;
@@ -100,8 +103,17 @@ PlacedVolumes placed_volumes(const MeshLoadResult& loaded, const Eigen::Vector3d
 // std::invalid_argument) naming the file for: missing/unreadable/truncated file, no vertices,
 // non-finite coordinates (the message names the vertex: OBJ by its 'v' line, STL by facet and
 // corner, PLY by its index), fewer than 4 non-coplanar vertices (flat), limits exceeded, and (with
-// make_convex and require_closed) a surface that is not closed.
+// make_convex and require_closed) a surface that is not closed. A closed surface whose triangles
+// are wound both ways is re-oriented (a warning says how many were flipped).
 MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options = {});
+
+// The same for a file that may hold several separate bodies (two posts and a beam: a gate): each
+// connected set of triangles is loaded as load_mesh loads a file (closed, oriented, convex or
+// hulled, its messages naming "body k of n"), so a non-convex obstacle given as convex bodies
+// stays exact. One body: exactly load_mesh's result. Throws MeshLoadError as load_mesh, and for
+// more than options.max_bodies bodies.
+std::vector<MeshLoadResult> load_mesh_bodies(const std::string& path,
+                                             const MeshLoadOptions& options = {});
 
 // Enclosed volume by the divergence theorem (positive for outward-facing triangles), m^3.
 double mesh_volume(const TriangleMesh& mesh);

@@ -78,8 +78,20 @@ ConvexPolytope ConvexPolytope::from_mesh(const TriangleMesh& mesh) {
   return from_hull_points(mesh.vertices_m);
 }
 
+ConvexPolytope ConvexPolytope::from_mesh_hull(const TriangleMesh& mesh,
+                                              const internal::RawHull& raw,
+                                              const std::string& qhull_error) {
+  check_points(mesh.vertices_m, "ConvexPolytope::from_mesh");
+  if (!qhull_error.empty()) throw std::invalid_argument(qhull_error);
+  return from_raw_hull(mesh.vertices_m, raw);
+}
+
 ConvexPolytope ConvexPolytope::from_hull_points(const std::vector<Eigen::Vector3d>& points_m) {
-  const internal::RawHull raw = internal::qhull_3d(points_m);
+  return from_raw_hull(points_m, internal::qhull_3d(points_m));
+}
+
+ConvexPolytope ConvexPolytope::from_raw_hull(const std::vector<Eigen::Vector3d>& points_m,
+                                             const internal::RawHull& raw) {
   if (raw.normals.size() > kScanFacets) return from_hull_adjacency(raw);
   const double tol = 1e-9 * length_scale(points_m);
 

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "geometry/mesh.h"
@@ -39,6 +40,11 @@ class ConvexPolytope {
   static ConvexPolytope from_points(const std::vector<Eigen::Vector3d>& points_m);
   // Convex hull of a mesh's vertices (the triangles are ignored).
   static ConvexPolytope from_mesh(const TriangleMesh& mesh);
+  // The same from Qhull's output for those vertices, computed elsewhere (the mesh loader runs
+  // Qhull in its reader process, where a stop can end it); `qhull_error` non-empty: Qhull
+  // refused them, thrown as from_mesh would. The mesh's vertices are checked as from_mesh does.
+  static ConvexPolytope from_mesh_hull(const TriangleMesh& mesh, const internal::RawHull& raw,
+                                       const std::string& qhull_error);
   // Vertical prism over a convex polygon (either orientation; collinear points are dropped)
   // between z_min_m < z_max_m. Throws std::invalid_argument if the polygon is not convex,
   // has fewer than 3 non-collinear points, or z_min_m >= z_max_m.
@@ -119,6 +125,8 @@ class ConvexPolytope {
  private:
   ConvexPolytope() = default;
   static ConvexPolytope from_hull_points(const std::vector<Eigen::Vector3d>& points_m);
+  static ConvexPolytope from_raw_hull(const std::vector<Eigen::Vector3d>& points_m,
+                                      const internal::RawHull& raw);
   static ConvexPolytope from_hull_adjacency(const internal::RawHull& raw);
   void finish();  // the faces from (vertices, A, b) by scan, then finish_faces
   // faces_on[f]: the vertices on row f (any order): ordering, volume, centroid, bounds

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "geometry/ground_truth.h"
 #include "tests/controller/scripted_harness.h"
 
 namespace skein::controller {
@@ -219,6 +220,86 @@ TEST(Obstacle, PlanarFormationClearsATiltedBoxIn3D) {
             0.0);  // as the triangle run: true positions between samples are not constrained to r
   const auto& last = fleet.trajectory.back();
   EXPECT_LT((last[0] - vec2(25, 0)).norm(), 0.3);
+}
+
+
+// ---- bounded controller polytopes (max_faces; issue 24) ----
+
+std::vector<Eigen::Vector3d> ellipsoid_points(int n) {
+  std::vector<Eigen::Vector3d> p;
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / n;
+    const double r = std::sqrt(1.0 - z * z);
+    const double phi = M_PI * (1.0 + std::sqrt(5.0)) * (i + 0.5);
+    p.emplace_back(7.0 + 1.0 * r * std::cos(phi), 0.9 * r * std::sin(phi), 2.0 + 0.8 * z);
+  }
+  return p;
+}
+
+TEST(ObstacleBound, ThreeDimensionalApproximationContainsTheShapeWithAtMostKFaces) {
+  const ConvexPolytope P = ConvexPolytope::from_points(ellipsoid_points(3000));
+  ASSERT_GT(P.num_faces(), 5000);
+  for (const int K : {6, 12, 32}) {
+    const ObstacleSpec s = obstacle_from_polytope("rock", P, 3, true, 0, 0, false, K);
+    ASSERT_TRUE(s.bounded) << K;
+    EXPECT_LE(s.A.rows(), K);
+    EXPECT_EQ(s.bounded->exact_faces, P.num_faces());
+    for (Eigen::Index r = 0; r < s.A.rows(); ++r) {
+      EXPECT_NEAR(s.A.row(r).norm(), 1.0, 1e-12);
+      // supporting: the offset is the exact support value (brute force over the vertices)
+      double h = -1e300;
+      for (const auto& v : P.vertices()) h = std::max(h, s.A.row(r).dot(v));
+      EXPECT_EQ(s.b(r), h) << K << " row " << r;
+    }
+    // contains the shape: every vertex of the exact hull satisfies every row
+    for (const auto& v : P.vertices()) EXPECT_LE((s.A * v - s.b).maxCoeff(), 1e-12);
+    const ConvexPolytope outer = ConvexPolytope::from_halfspaces(s.A, s.b, P.centroid());
+    EXPECT_NEAR(s.bounded->size, outer.volume(), 1e-9);
+    EXPECT_GE(s.bounded->size, s.bounded->exact_size);
+    // what it gives away, against FCL's distance from each corner of the approximation to the
+    // exact shape (an independent computation): the largest is the reported one
+    double worst = 0.0;
+    for (const auto& v : outer.vertices())
+      worst = std::max(worst, geometry::fcl_signed_distance(P, v, 1e-9) + 1e-9);
+    EXPECT_NEAR(s.bounded->clearance_given_m, worst, 1e-6) << K;
+    if (K == 32) {
+      EXPECT_LT(s.bounded->clearance_given_m, 0.2);  // of a ~1 m radius rock
+    }
+  }
+}
+
+TEST(ObstacleBound, PlanarFootprintIsBoundedToo) {
+  // a 200-sided prism standing on z = 0 through the band at 1 m
+  std::vector<Eigen::Vector2d> poly;
+  for (int i = 0; i < 200; ++i)
+    poly.emplace_back(3.0 + std::cos(2 * M_PI * i / 200), 0.6 * std::sin(2 * M_PI * i / 200));
+  const ConvexPolytope P = ConvexPolytope::prism(poly, 0.0, 3.0);
+  const ObstacleSpec s = obstacle_from_polytope("silo", P, 2, true, 1.0, 0.2, false, 12);
+  ASSERT_TRUE(s.bounded);
+  EXPECT_LE(s.A.rows(), 12);
+  EXPECT_EQ(s.bounded->exact_faces, 200);
+  for (const auto& q : poly) EXPECT_LE((s.A * q - s.b).maxCoeff(), 1e-12);
+  const double exact_area = 0.5 * 200 * 0.6 * std::sin(2 * M_PI / 200);
+  EXPECT_NEAR(s.bounded->exact_size, exact_area, 1e-9);
+  EXPECT_GT(s.bounded->size, exact_area);
+  EXPECT_LT(s.bounded->size, 1.1 * exact_area);
+  EXPECT_GT(s.bounded->clearance_given_m, 0.0);
+  EXPECT_LT(s.bounded->clearance_given_m, 0.1);
+}
+
+TEST(ObstacleBound, ShapesWithinTheBoundAreUntouchedAndSmallBoundsAreRefused) {
+  const ConvexPolytope oct = skewed_octahedron();
+  const ObstacleSpec plain = obstacle_from_polytope("oct", oct, 3);
+  const ObstacleSpec capped = obstacle_from_polytope("oct", oct, 3, true, 0, 0, false, 8);
+  EXPECT_FALSE(capped.bounded);
+  EXPECT_TRUE(same_bits(plain.A, capped.A));
+  EXPECT_TRUE(same_bits(plain.b, capped.b));
+  try {
+    obstacle_from_polytope("oct", oct, 3, true, 0, 0, false, 4);
+    ADD_FAILURE() << "max_faces 4 accepted in 3D";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_faces"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -8,8 +8,9 @@
   make_meshes.py torus   FACES OUT.stl   non-convex, one connected closed surface: a torus, major
                                          radius 0.35 m, minor 0.15 m, about FACES triangles
   make_meshes.py gate    OUT.obj         a gate frame as three bodies in one OBJ (two posts, a beam):
-                                         posts 0.5 x 0.5 x 4 m at y = +-1.75 m, beam 0.5 x 4 x 0.5 m on
-                                         top; the opening is 3 m wide and 3.5 m tall; z from 0
+                                         posts 0.5 x 0.5 x 5 m with inner faces at y = +-2.5 m, a beam
+                                         0.5 x 6 x 0.5 m on top; the opening is 5 m wide and 4.5 m
+                                         tall; z from 0 (assets/gate.obj)
 
 Deterministic (no random numbers). Needs numpy, and scipy for `sphere`/`shuffled`.
 """
@@ -71,13 +72,18 @@ def torus(faces, R=0.35, r=0.15):
 
 
 def gate(path):
-    boxes = [((-0.25, -2.0, 0.0), (0.25, -1.5, 4.0)), ((-0.25, 1.5, 0.0), (0.25, 2.0, 4.0)),
-             ((-0.25, -2.0, 3.5), (0.25, 2.0, 4.0))]
+    # posts 0.5 x 0.5 x 5 m with inner faces at y = +-2.5, a beam 0.5 x 6 x 0.5 m on top (z 4.5-5):
+    # an opening 5 m wide and 4.5 m tall; three closed boxes, the posts ending inside the beam
+    # (z 4.75) so that no corner is shared (bodies are told apart by shared vertices)
+    boxes = [((-0.25, -3.0, 0.0), (0.25, -2.5, 4.75)), ((-0.25, 2.5, 0.0), (0.25, 3.0, 4.75)),
+             ((-0.25, -3.0, 4.5), (0.25, 3.0, 5.0))]
+    names = ["post_left", "post_right", "beam"]
     quads = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
     with open(path, "w") as f:
-        f.write("# gate frame: two posts and a beam, three closed bodies (tools/meshes/make_meshes.py)\n")
+        f.write("# gate frame: two posts and a beam, three closed bodies in one file\n")
+        f.write("# (tools/meshes/make_meshes.py gate); opening 5 m wide (|y| < 2.5), 4.5 m tall\n")
         for n, (lo, hi) in enumerate(boxes):
-            f.write(f"o {['post_left', 'post_right', 'beam'][n]}\n")
+            f.write(f"o {names[n]}\n")
             for c in range(8):
                 x = hi[0] if c & 1 else lo[0]
                 y = hi[1] if c & 2 else lo[1]

@@ -1,0 +1,201 @@
+// Meshes as users have them (issue 24): a large convex mesh goes through Qhull's adjacency (not
+// the O(F·V) scan), is checked convex by its edges, placed by its affine image, and refused by
+// name when it is too big; every claim is checked against an independent computation (Qhull's own
+// volume, the divergence theorem, FCL's topology check, brute-force support values).
+#include <fcl/geometry/shape/convex.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "geometry/mesh.h"
+#include "geometry/polytope.h"
+
+namespace skein::geometry {
+namespace {
+
+namespace fs = std::filesystem;
+
+// n points on the ellipsoid with semi-axes (0.5, 0.45, 0.4) m (a Fibonacci lattice), rounded to
+// float as a binary STL stores them.
+std::vector<Eigen::Vector3d> ellipsoid_points(int n) {
+  std::vector<Eigen::Vector3d> p;
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / n;
+    const double r = std::sqrt(1.0 - z * z);
+    const double phi = M_PI * (1.0 + std::sqrt(5.0)) * (i + 0.5);
+    p.emplace_back(static_cast<float>(0.5 * r * std::cos(phi)),
+                   static_cast<float>(0.45 * r * std::sin(phi)), static_cast<float>(0.4 * z));
+  }
+  return p;
+}
+
+std::string write_binary_stl(const fs::path& file, const TriangleMesh& m, bool alternate_winding) {
+  std::ofstream f(file, std::ios::binary);
+  const std::string header(80, ' ');
+  f.write(header.data(), 80);
+  const auto n = static_cast<uint32_t>(m.triangles.size());
+  f.write(reinterpret_cast<const char*>(&n), 4);
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    auto tri = m.triangles[t];
+    if (alternate_winding && t % 2 == 1) std::swap(tri[1], tri[2]);
+    float rec[12] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c)
+        rec[3 + 3 * k + c] = static_cast<float>(m.vertices_m[static_cast<std::size_t>(tri[k])](c));
+    f.write(reinterpret_cast<const char*>(rec), sizeof rec);
+    const uint16_t attr = 0;
+    f.write(reinterpret_cast<const char*>(&attr), 2);
+  }
+  return file.string();
+}
+
+class LargeMesh : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("skein_large_mesh_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST(LargeHull, AdjacencyPathIsAWatertightHullOfThePoints) {
+  // 4 000 points: ~8 000 facets, far above the scan threshold
+  const std::vector<Eigen::Vector3d> pts = ellipsoid_points(4000);
+  const ConvexPolytope P = ConvexPolytope::from_points(pts);
+  ASSERT_GT(static_cast<std::size_t>(P.num_faces()), ConvexPolytope::kScanFacets);
+  // every input point is inside (to rounding), every face's vertices lie on its plane
+  for (const auto& p : pts) EXPECT_LE((P.A() * p - P.b()).maxCoeff(), 1e-12);
+  for (int f = 0; f < P.num_faces(); ++f)
+    for (int i : P.face_vertices()[static_cast<std::size_t>(f)])
+      EXPECT_NEAR(P.A().row(f).dot(P.vertices()[static_cast<std::size_t>(i)]), P.b()(f), 1e-12);
+  // the volume by the divergence theorem over the faces' triangles, and the ellipsoid's bound
+  EXPECT_NEAR(mesh_volume(P.mesh()), P.volume(), 1e-12);
+  const double ellipsoid = 4.0 / 3.0 * M_PI * 0.5 * 0.45 * 0.4;
+  EXPECT_LT(P.volume(), ellipsoid);
+  EXPECT_GT(P.volume(), 0.995 * ellipsoid);
+  EXPECT_TRUE(mesh_is_closed_and_oriented(P.mesh()));
+  // FCL's own topology check (what the ground truth builds) accepts it
+  auto verts = std::make_shared<std::vector<fcl::Vector3d>>(P.vertices().begin(), P.vertices().end());
+  auto faces = std::make_shared<std::vector<int>>();
+  for (const auto& f : P.face_vertices()) {
+    faces->push_back(static_cast<int>(f.size()));
+    faces->insert(faces->end(), f.begin(), f.end());
+  }
+  EXPECT_NO_THROW(fcl::Convexd(verts, P.num_faces(), faces, /*throw_if_invalid=*/true));
+  // support values against brute force over the input points
+  std::mt19937 rng(7);
+  std::normal_distribution<double> g;
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Vector3d c = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    double h = -1e300;
+    for (const auto& p : pts) h = std::max(h, c.dot(p));
+    EXPECT_NEAR(P.support(c), h, 1e-12);
+  }
+}
+
+TEST(LargeHull, AffineImageIsTheHullOfTheMappedPoints) {
+  for (const int n : {60, 2000}) {  // below and above the scan threshold
+    const std::vector<Eigen::Vector3d> pts = ellipsoid_points(n);
+    const ConvexPolytope P = ConvexPolytope::from_points(pts);
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    const Eigen::Matrix3d M = R * Eigen::Vector3d(2.0, 0.5, 3.0).asDiagonal();
+    const Eigen::Vector3d t(7, -1, 2);
+    const ConvexPolytope Q = P.affine_image(M, t);
+    std::vector<Eigen::Vector3d> mapped;
+    for (const auto& p : pts) mapped.push_back(M * p + t);
+    const ConvexPolytope ref = ConvexPolytope::from_points(mapped);
+    EXPECT_NEAR(Q.volume(), ref.volume(), 1e-9 * ref.volume()) << n;
+    EXPECT_NEAR(Q.volume(), P.volume() * M.determinant(), 1e-9 * ref.volume()) << n;
+    EXPECT_LT((Q.centroid() - ref.centroid()).norm(), 1e-9) << n;
+    std::mt19937 rng(3);
+    std::normal_distribution<double> g;
+    for (int k = 0; k < 100; ++k) {
+      const Eigen::Vector3d c = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+      EXPECT_NEAR(Q.support(c), ref.support(c), 1e-9) << n;
+    }
+    // rows are unit and supporting
+    for (int f = 0; f < Q.num_faces(); ++f) {
+      EXPECT_NEAR(Q.A().row(f).norm(), 1.0, 1e-12);
+      EXPECT_NEAR(Q.support(Q.A().row(f).transpose()), Q.b()(f), 1e-9);
+    }
+  }
+  const ConvexPolytope P = ConvexPolytope::from_points(ellipsoid_points(60));
+  EXPECT_THROW(P.affine_image(Eigen::Vector3d(1, -1, 1).asDiagonal(), Eigen::Vector3d::Zero()),
+               std::invalid_argument);
+}
+
+TEST_F(LargeMesh, AHundredThousandTriangleSphereLoadsConvexAndIsNotHulled) {
+  const ConvexPolytope hull = ConvexPolytope::from_points(ellipsoid_points(50000));
+  const TriangleMesh m = hull.mesh();
+  ASSERT_GT(m.triangles.size(), 90000u);
+  const std::string file = write_binary_stl(dir_ / "sphere.stl", m, false);
+  const MeshLoadResult r = load_mesh(file);
+  EXPECT_TRUE(r.source_was_convex);
+  EXPECT_FALSE(r.hulled);
+  EXPECT_TRUE(r.warnings.empty());
+  EXPECT_EQ(r.mesh.triangles.size(), m.triangles.size());
+  ASSERT_TRUE(r.hull);
+  EXPECT_NEAR(r.hull_volume_m3, hull.volume(), 1e-6 * hull.volume());
+  EXPECT_NEAR(r.source_volume_m3, r.hull_volume_m3, 1e-6 * hull.volume());
+}
+
+TEST_F(LargeMesh, ADentedSphereIsNotConvex) {
+  // one vertex pushed 1 % of the radius inwards: its edges turn reflex
+  const ConvexPolytope hull = ConvexPolytope::from_points(ellipsoid_points(3000));
+  TriangleMesh m = hull.mesh();
+  m.vertices_m[17] *= 0.99;
+  const MeshLoadResult r = load_mesh(write_binary_stl(dir_ / "dent.stl", m, false));
+  EXPECT_FALSE(r.source_was_convex);
+  EXPECT_TRUE(r.hulled);
+  EXPECT_GT(r.volume_growth_fraction, 0.0);
+}
+
+TEST_F(LargeMesh, LimitsAreRefusedByName) {
+  const ConvexPolytope hull = ConvexPolytope::from_points(ellipsoid_points(2000));
+  const std::string file = write_binary_stl(dir_ / "s.stl", hull.mesh(), false);
+  MeshLoadOptions small_file;
+  small_file.max_file_bytes = 1000;
+  try {
+    load_mesh(file, small_file);
+    ADD_FAILURE() << "a file above max_file_bytes loaded";
+  } catch (const MeshLoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_file_bytes"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("s.stl"), std::string::npos) << e.what();
+  }
+  MeshLoadOptions few;
+  few.max_vertices = 500;
+  try {
+    load_mesh(file, few);
+    ADD_FAILURE() << "a mesh above max_vertices loaded";
+  } catch (const MeshLoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_vertices"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(LargeMesh, AStopRequestEndsTheLoadNamingTheFile) {
+  const ConvexPolytope hull = ConvexPolytope::from_points(ellipsoid_points(2000));
+  const std::string file = write_binary_stl(dir_ / "s.stl", hull.mesh(), false);
+  std::atomic<bool> stop{true};
+  MeshLoadOptions o;
+  o.stop = StopToken{&stop};
+  try {
+    load_mesh(file, o);
+    ADD_FAILURE() << "a stopped load finished";
+  } catch (const Interrupted& e) {
+    EXPECT_NE(e.stage().find("s.stl"), std::string::npos) << e.stage();
+  }
+}
+
+}  // namespace
+}  // namespace skein::geometry
