@@ -230,12 +230,13 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& opt) {
     }
   };
   write_summary();
-  // a stop request during the late stages skips the rest (the video is still closed: its frames
-  // are on disk, and closing only finishes the file); the summary then says so
+  // a stop request skips the analysis (the video is still closed, its frames are on disk and
+  // closing only finishes the file; the figure is what the user looks at first, and takes well
+  // under a second); the summary then says so
   const auto stop_requested = [&] { return opt.stop_requested && opt.stop_requested->load(); };
   std::vector<std::string> skipped;
   auto late = [&](const char* what, auto&& stage) {
-    if (stop_requested() && std::string(what) != "video") {
+    if (stop_requested() && std::string(what) == "monodromy") {
       skipped.emplace_back(what);
       return;
     }
@@ -267,8 +268,8 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& opt) {
     std::string list;
     for (const auto& w : skipped) list += (list.empty() ? "" : ", ") + w;
     res.metrics.interrupted = true;
-    res.notes.push_back("stopped after the run, before its late stages: " + list +
-                        " skipped (the logs and the summary are complete)");
+    res.notes.push_back("the stop request skipped: " + list +
+                        " (the logs and the summary are complete)");
   }
   if (res.metrics.interrupted && opt.stop_reason) res.notes.push_back(opt.stop_reason());
   write_summary();

@@ -1,0 +1,299 @@
+// Meshes as users have them, end to end (issue 24): the gate file's three bodies keep the opening
+// open (and its hull closes it), the FCL ground truth on the pieces equals an exact point-to-
+// triangle distance to the authored mesh, a 10 000-face sphere in case 6 flies with the bounded
+// controller polytope, and a stop request during a large load or a long solve leaves a valid
+// summary within 2 s. The 20-seed and 100-seed campaigns are in docs/results.md "Large meshes"
+// and "The gate".
+#include <gtest/gtest.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cosim/cosim.h"
+#include "cosim/run.h"
+#include "cosim/scenario.h"
+#include "geometry/mesh.h"
+#include "tests/cli_support.h"
+#include "tests/cosim/scenario_test_support.h"
+
+namespace fs = std::filesystem;
+using namespace skein::cosim;
+
+namespace {
+
+const fs::path kRepo = SKEIN_SOURCE_DIR;
+
+// The first trajectory sample of `vehicle` at or past x = x0 (world frame).
+Eigen::Vector3d crossing(const CoSimulation& sim, int vehicle, double x0) {
+  for (const auto& s : sim.trajectory()) {
+    const Eigen::Vector3d p = s.states[static_cast<std::size_t>(vehicle)].position_W_m;
+    if (p.x() >= x0) return p;
+  }
+  return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+}
+
+// Exact distance from p to a triangle (Ericson, Real-Time Collision Detection §5.1.5).
+double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                               const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return (p - a).norm();
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return (p - b).norm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + d1 / (d1 - d3) * ab)).norm();
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return (p - c).norm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + d2 / (d2 - d6) * ac)).norm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return (p - (b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b))).norm();
+  const double denom = 1.0 / (va + vb + vc);
+  return (p - (a + ab * (vb * denom) + ac * (vc * denom))).norm();
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string f;
+  while (std::getline(ss, f, ',')) out.push_back(f);
+  return out;
+}
+
+// A UV sphere (rings × segments, convex: every face is planar and the vertices lie on one
+// sphere) of radius 0.5 m as a binary STL: about 2·rings·segments triangles, written fast.
+void write_uv_sphere(const fs::path& file, int rings, int segments) {
+  std::vector<Eigen::Vector3f> v;
+  v.emplace_back(0.f, 0.f, 0.5f);
+  for (int i = 1; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const double th = M_PI * i / rings, ph = 2 * M_PI * j / segments;
+      v.emplace_back(static_cast<float>(0.5 * std::sin(th) * std::cos(ph)),
+                     static_cast<float>(0.5 * std::sin(th) * std::sin(ph)),
+                     static_cast<float>(0.5 * std::cos(th)));
+    }
+  v.emplace_back(0.f, 0.f, -0.5f);
+  const int south = static_cast<int>(v.size()) - 1;
+  auto at = [&](int i, int j) { return 1 + (i - 1) * segments + (j % segments); };
+  std::vector<std::array<int, 3>> t;
+  for (int j = 0; j < segments; ++j) {
+    t.push_back({0, at(1, j), at(1, j + 1)});
+    t.push_back({south, at(rings - 1, j + 1), at(rings - 1, j)});
+  }
+  for (int i = 1; i + 1 < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      t.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      t.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  std::ofstream f(file, std::ios::binary);
+  const std::string header(80, ' ');
+  f.write(header.data(), 80);
+  const auto n = static_cast<uint32_t>(t.size());
+  f.write(reinterpret_cast<const char*>(&n), 4);
+  std::vector<char> buf(t.size() * 50);
+  char* p = buf.data();
+  for (const auto& tr : t) {
+    float rec[12] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c) rec[3 + 3 * k + c] = v[static_cast<std::size_t>(tr[k])](c);
+    std::memcpy(p, rec, 48);
+    p += 50;  // 2 attribute bytes, zero
+  }
+  f.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+}
+
+nlohmann::json read_summary(const fs::path& dir) {
+  std::ifstream f(dir / "summary.json");
+  nlohmann::json j;
+  try {
+    f >> j;
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "summary.json is not valid JSON: " << e.what();
+  }
+  return j;
+}
+
+}  // namespace
+
+TEST(Gate, TheFormationFliesThroughTheOpeningAndTheHullClosesIt) {
+  for (int seed = 1; seed <= 10; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    LoadOptions lo;
+    lo.seed = static_cast<uint64_t>(seed);
+    Scenario s = load_scenario(kRepo / "scenarios/gate.yaml", lo);
+    ASSERT_EQ(s.obstacles.size(), 3u);  // the file's three bodies
+    EXPECT_EQ(s.obstacles[0].piece_of, "gate");
+    CoSimulation sim(s);
+    const RunMetrics m = sim.run();
+    EXPECT_EQ(m.collisions, 0);
+    EXPECT_TRUE(m.crashes.empty());
+    EXPECT_TRUE(m.all_targets_reached);
+    // every vehicle crosses the gate's plane inside the opening (|y| < 2.5 m, z < 4.5 m)
+    for (int v = 0; v < 3; ++v) {
+      const Eigen::Vector3d p = crossing(sim, v, 8.0);
+      EXPECT_LT(std::abs(p.y()), 2.5) << v;
+      EXPECT_LT(p.z(), 4.5) << v;
+    }
+  }
+  for (int seed = 1; seed <= 5; ++seed) {
+    SCOPED_TRACE("hulled, seed " + std::to_string(seed));
+    LoadOptions lo;
+    lo.seed = static_cast<uint64_t>(seed);
+    lo.variant = "hulled";
+    Scenario s = load_scenario(kRepo / "scenarios/gate.yaml", lo);
+    ASSERT_EQ(s.obstacles.size(), 1u);
+    CoSimulation sim(s);
+    const RunMetrics m = sim.run();
+    EXPECT_EQ(m.collisions, 0);
+    EXPECT_TRUE(m.all_targets_reached);
+    // the hull spans |y| <= 3, z <= 5: the leader goes round or over it
+    const Eigen::Vector3d p = crossing(sim, 0, 8.0);
+    EXPECT_TRUE(std::abs(p.y()) > 3.0 || p.z() > 5.0) << p.transpose();
+  }
+}
+
+TEST(Gate, GroundTruthOnThePiecesIsTheExactDistanceToTheAuthoredMesh) {
+  const fs::path out = skein::test::scratch_dir("meshes_gate_gt");
+  LoadOptions lo;
+  lo.seed = 3;
+  Scenario s = load_scenario(kRepo / "scenarios/gate.yaml", lo);
+  s.outputs.trajectory_every_steps = 4;
+  RunOptions ro;
+  ro.out_dir = out;
+  ro.overwrite = true;
+  ro.render = false;
+  ro.quiet = true;
+  run_scenario(s, ro);
+  // the authored triangles, as the file holds them, placed at the obstacle's position
+  skein::geometry::MeshLoadOptions mo;
+  mo.make_convex = false;
+  const skein::geometry::TriangleMesh raw =
+      skein::geometry::load_mesh((kRepo / "assets/gate.obj").string(), mo)
+                                         .source_mesh;
+  const Eigen::Vector3d at = s.obstacles[0].position_m;
+  // positions per (step, vehicle)
+  std::map<std::pair<long, int>, Eigen::Vector3d> pos;
+  {
+    std::ifstream f(out / "trajectory.csv");
+    std::string line;
+    std::getline(f, line);
+    while (std::getline(f, line)) {
+      const auto c = split(line);
+      pos[{std::stol(c[0]), std::stoi(c[2])}] =
+          Eigen::Vector3d(std::stod(c[4]), std::stod(c[5]), std::stod(c[6]));
+    }
+  }
+  std::ifstream f(out / "clearances.csv");
+  std::string line;
+  std::getline(f, line);
+  const auto header = split(line);
+  std::vector<std::size_t> obstacle_cols;
+  for (std::size_t k = 0; k < header.size(); ++k)
+    if (header[k].rfind("obstacle", 0) == 0) obstacle_cols.push_back(k);
+  ASSERT_EQ(obstacle_cols.size(), 3u);
+  long compared = 0, beyond = 0;
+  while (std::getline(f, line)) {
+    const auto c = split(line);
+    const int v = std::stoi(c[2]);
+    const auto it = pos.find({std::stol(c[0]), v});
+    ASSERT_NE(it, pos.end()) << line;
+    double fcl = std::numeric_limits<double>::infinity();
+    for (std::size_t k : obstacle_cols) fcl = std::min(fcl, std::stod(c[k]));
+    double exact = std::numeric_limits<double>::infinity();
+    for (const auto& t : raw.triangles)
+      exact = std::min(exact, point_triangle_distance(it->second - at, raw.vertices_m[t[0]],
+                                                      raw.vertices_m[t[1]], raw.vertices_m[t[2]]));
+    exact -= s.vehicles[static_cast<std::size_t>(v)].radius_m;
+    if (std::isfinite(fcl)) {
+      EXPECT_NEAR(fcl, exact, 1e-6) << line;
+      ++compared;
+    } else {
+      EXPECT_GT(exact, 0.5) << line;  // beyond the ground truth's cutoff: far from every body
+      ++beyond;
+    }
+  }
+  EXPECT_GT(compared, 100);  // the samples near the gate, where it matters
+  std::printf("  %ld samples compared, %ld beyond the cutoff\n", compared, beyond);
+}
+
+TEST(LargeMeshes, ATenThousandFaceSphereInCase6FliesCleanWithTheBoundedPolytope) {
+  const fs::path d = skein::test::scratch_dir("meshes_sphere");
+  write_uv_sphere(d / "sphere.stl", 50, 100);  // 9 900 triangles
+  for (int seed = 1; seed <= 5; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    LoadOptions lo;
+    lo.seed = static_cast<uint64_t>(seed);
+    lo.overrides = {"obstacles.0.mesh=" + (d / "sphere.stl").string()};
+    Scenario s = load_scenario(kRepo / "scenarios/case6.yaml", lo);
+    ASSERT_GT(s.obstacles[0].polytope_W->num_faces(), 9000);
+    const auto spec = s.controller_obstacle(0);
+    ASSERT_TRUE(spec.bounded);
+    EXPECT_LE(spec.A.rows(), s.controller.obstacle_max_faces);
+    CoSimulation sim(s);
+    const RunMetrics m = sim.run();
+    EXPECT_EQ(m.collisions, 0);
+    EXPECT_TRUE(m.crashes.empty());
+    EXPECT_TRUE(m.all_targets_reached);
+  }
+}
+
+// SIGTERM while a 1 M-triangle file loads and while a long solve runs: exit 130 and a valid
+// summary, marked interrupted, within 2 s of the signal.
+TEST(StopRequests, SigtermDuringALargeLoadAndALongSolveWritesTheSummaryWithinTwoSeconds) {
+  const fs::path d = skein::test::scratch_dir("meshes_stop");
+  write_uv_sphere(d / "big.stl", 500, 1000);  // 998 000 triangles, 50 MB
+  struct Stage {
+    std::string name, sets, wait_for;
+    double after_s;
+  };
+  const std::vector<Stage> stages = {
+      {"load", "--set obstacles.0.mesh='" + (d / "big.stl").string() + "'", "", 1.0},
+      // N = 30 in 3D: each solve takes seconds (node limit lifted); the signal lands in one
+      {"solve",
+       "--set controller.horizon=30 --set controller.solver.node_limit=100000000 "
+       "--set duration_s=2 --set success.targets.0.deadline_s=2",
+       "solves.csv", 1.5},
+  };
+  for (const Stage& st : stages) {
+    SCOPED_TRACE(st.name);
+    const fs::path out = d / ("out_" + st.name);
+    fs::remove_all(out);
+    const std::string wait =
+        st.wait_for.empty() ? ""
+                            : "for i in $(seq 1200); do [ -e '" + (out / st.wait_for).string() +
+                                  "' ] && break; sleep 0.05; done; ";
+    // the time from the signal to the exit, measured by the shell (date +%s%N, nanoseconds)
+    const std::string cmd = "'" + std::string(SKEIN_EXECUTABLE) + "' run '" +
+                            (kRepo / "scenarios/case6.yaml").string() + "' " + st.sets +
+                            " --no-render --quiet --out '" + out.string() +
+                            "' > /dev/null 2>&1 & pid=$!; " + wait + "sleep " +
+                            std::to_string(st.after_s) +
+                            "; t0=$(date +%s%N); kill -TERM $pid; wait $pid; rc=$?; "
+                            "t1=$(date +%s%N); echo $rc $(( (t1 - t0) / 1000000 ))";
+    const auto r = skein::test::run_shell(cmd);
+    int rc = -1;
+    long ms = -1;
+    std::istringstream(r.out) >> rc >> ms;
+    EXPECT_EQ(rc, 130) << r.out;
+    EXPECT_GE(ms, 0) << r.out;
+    EXPECT_LT(ms, 2000) << r.out;
+    const auto j = read_summary(out);
+    EXPECT_EQ(j["interrupted"], true) << j.dump();
+    EXPECT_EQ(j["success"], false);
+  }
+}
