@@ -177,6 +177,51 @@ struct PyScenario {
   std::filesystem::path file;
 };
 
+// Runs `work` on a worker thread with the GIL released while the calling (main) thread runs
+// Python's signal handlers every 0.1 s: Ctrl-C sets `stop` (the work polls it: a load, a run)
+// and the KeyboardInterrupt is raised once the work has ended; an exception of the work is
+// re-raised here (skein::Interrupted, the stop's own, gives way to the KeyboardInterrupt).
+template <class Work>
+void with_keyboard_interrupt(std::atomic<bool>& stop, Work&& work) {
+  std::exception_ptr failure;
+  std::mutex mu;
+  std::condition_variable cv;
+  bool finished = false;
+  std::optional<py::error_already_set> interrupt;
+  {
+    py::gil_scoped_release release;
+    std::thread worker([&] {
+      try {
+        work();
+      } catch (...) {
+        failure = std::current_exception();
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      finished = true;
+      cv.notify_all();
+    });
+    std::unique_lock<std::mutex> lock(mu);
+    while (!finished) {
+      cv.wait_for(lock, std::chrono::milliseconds(100));
+      if (finished || interrupt) continue;
+      lock.unlock();
+      {
+        py::gil_scoped_acquire gil;
+        // runs Python's signal handlers (main thread only): Ctrl-C raises KeyboardInterrupt here
+        if (PyErr_CheckSignals() != 0) {
+          interrupt.emplace();  // fetches the pending exception, re-raised after the work stops
+          stop.store(true);
+        }
+      }
+      lock.lock();
+    }
+    lock.unlock();
+    worker.join();
+  }
+  if (interrupt) throw *interrupt;
+  if (failure) std::rethrow_exception(failure);
+}
+
 PyScenario load(const std::filesystem::path& file, const std::string& variant,
                 std::optional<uint64_t> seed, const std::vector<std::string>& overrides,
                 const std::filesystem::path& assets_dir, bool allow_long) {
@@ -187,8 +232,11 @@ PyScenario load(const std::filesystem::path& file, const std::string& variant,
   s.options.overrides = overrides;
   s.options.assets_dir = assets_dir;
   s.options.allow_long = allow_long;
-  py::gil_scoped_release release;  // meshes, hulls, the controller's validation
-  s.sc = std::make_shared<const Scenario>(load_scenario(file, s.options));
+  // meshes, hulls, the controller's validation: seconds for a large mesh, so Ctrl-C is honoured
+  std::atomic<bool> stop{false};
+  LoadOptions lo = s.options;
+  lo.stop = skein::StopToken{&stop};
+  with_keyboard_interrupt(stop, [&] { s.sc = std::make_shared<const Scenario>(load_scenario(file, lo)); });
   return s;
 }
 
@@ -225,43 +273,7 @@ py::dict run(const PyScenario& s, const std::optional<std::filesystem::path>& ou
   ro.on_finished = [&logs](const CoSimulation& sim) { logs = collect(sim); };
 
   RunResult res;
-  std::exception_ptr failure;
-  std::mutex mu;
-  std::condition_variable cv;
-  bool finished = false;
-  std::optional<py::error_already_set> interrupt;
-  {
-    py::gil_scoped_release release;
-    std::thread worker([&] {
-      try {
-        res = run_scenario(sc, ro);
-      } catch (...) {
-        failure = std::current_exception();
-      }
-      std::lock_guard<std::mutex> lock(mu);
-      finished = true;
-      cv.notify_all();
-    });
-    std::unique_lock<std::mutex> lock(mu);
-    while (!finished) {
-      cv.wait_for(lock, std::chrono::milliseconds(100));
-      if (finished || interrupt) continue;
-      lock.unlock();
-      {
-        py::gil_scoped_acquire gil;
-        // runs Python's signal handlers (main thread only): Ctrl-C raises KeyboardInterrupt here
-        if (PyErr_CheckSignals() != 0) {
-          interrupt.emplace();  // fetches the pending exception, re-raised after the run stops
-          stop.store(true);
-        }
-      }
-      lock.lock();
-    }
-    lock.unlock();
-    worker.join();
-  }
-  if (failure) std::rethrow_exception(failure);
-  if (interrupt) throw *interrupt;
+  with_keyboard_interrupt(stop, [&] { res = run_scenario(sc, ro); });
   py::dict d = to_python(std::move(logs));
   d["summary_json"] = summary_json(sc, res.metrics, res.notes);
   d["notes"] = res.notes;

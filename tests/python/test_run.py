@@ -109,3 +109,38 @@ def test_ctrl_c_stops_a_run_and_keeps_its_outputs(tmp_path):
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["interrupted"] is True
     assert 0 < summary["sim_time_s"] < sc.duration_s
+
+
+def _uv_sphere_stl(path, rings, segments):
+    """A convex UV sphere (radius 0.5 m) as a binary STL: about 2 rings x segments triangles."""
+    import numpy as np
+    th = np.pi * np.arange(1, rings) / rings
+    ph = 2 * np.pi * np.arange(segments) / segments
+    T, P = np.meshgrid(th, ph, indexing="ij")
+    ring = 0.5 * np.stack([np.sin(T) * np.cos(P), np.sin(T) * np.sin(P), np.cos(T)], -1)
+    v = np.concatenate([[[0, 0, 0.5]], ring.reshape(-1, 3), [[0, 0, -0.5]]]).astype(np.float32)
+    at = lambda i, j: 1 + (i - 1) * segments + (j % segments)
+    j = np.arange(segments)
+    tris = [np.stack([np.zeros(segments, int), at(1, j), at(1, j + 1)], 1),
+            np.stack([np.full(segments, len(v) - 1), at(rings - 1, j + 1), at(rings - 1, j)], 1)]
+    for i in range(1, rings - 1):
+        tris.append(np.stack([at(i, j), at(i + 1, j), at(i + 1, j + 1)], 1))
+        tris.append(np.stack([at(i, j), at(i + 1, j + 1), at(i, j + 1)], 1))
+    t = np.concatenate(tris)
+    rec = np.zeros(len(t), dtype=[("n", "<f4", 3), ("c", "<f4", (3, 3)), ("a", "<u2")])
+    rec["c"] = v[t]
+    with open(path, "wb") as f:
+        f.write(b" " * 80 + np.uint32(len(t)).tobytes() + rec.tobytes())
+
+
+def test_ctrl_c_stops_a_large_mesh_load_promptly(tmp_path):
+    big = tmp_path / "big.stl"
+    _uv_sphere_stl(big, 500, 1000)  # ~1 M triangles: seconds to load
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        skein.Scenario.load("scenarios/case6.yaml", overrides=[f"obstacles.0.mesh={big}"])
+    took = time.perf_counter() - t0
+    timer.join()
+    assert took < 0.5 + 1.0, took  # within a second of the signal
