@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -94,7 +95,15 @@ void add_run(CLI::App& app, RunCommand& c) {
                   "Stop the run after this many seconds of wall time, wherever it is (mesh "
                   "loading, a solve, the physics): outputs and summary written, marked "
                   "interrupted, exit 130")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            char* end = nullptr;
+            const double v = std::strtod(text.c_str(), &end);
+            if (end == text.c_str() || *end != '\0' || !(v > 0) || !std::isfinite(v))
+              return "must be a number of seconds > 0, got '" + text + "'";
+            return std::string();
+          },
+          "SECONDS > 0"));
 }
 
 int run_main(const RunCommand& c) {
