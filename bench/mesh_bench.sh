@@ -33,7 +33,7 @@ for m in cube sphere1000 sphere10000 sphere100000 sphere1000000 torus100000; do
       --no-render --quiet --overwrite --out "$tmp/out" > "$tmp/run.txt"
     read -r w k < "$tmp/t"; rw+=("$w")
     rt+=("$(grep -oE '\(([0-9.]+)x real time' "$tmp/run.txt" | grep -oE '[0-9.]+')")
-    p99+=("$(grep -oE 'p99 [0-9.]+ ms' "$tmp/run.txt" | grep -oE '[0-9.]+')")
+    p99+=("$(grep -oE 'p99 [0-9.]+ ms' "$tmp/run.txt" | awk '{print $2}')")
   done
   printf '| %s | %s | %s | %s | %s | %s | %s |\n' "$m" "$tris" \
     "$(printf '%s\n' "${cw[@]}" | median)" "$(printf '%s\n' "${cm[@]}" | median)" \

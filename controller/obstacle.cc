@@ -77,7 +77,8 @@ Eigen::MatrixXd distinct_rows(const Eigen::MatrixXd& C) {
     if (!dup) keep.push_back(k);
   }
   Eigen::MatrixXd out(static_cast<Eigen::Index>(keep.size()), C.cols());
-  for (std::size_t i = 0; i < keep.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = C.row(keep[i]);
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    out.row(static_cast<Eigen::Index>(i)) = C.row(keep[i]);
   return out;
 }
 
@@ -107,7 +108,8 @@ Eigen::MatrixXd with_axes(const Eigen::MatrixXd& N, const Eigen::VectorXd& w, in
 std::optional<std::vector<Eigen::Vector2d>> halfplane_polygon(const Eigen::MatrixXd& A,
                                                               const Eigen::VectorXd& b) {
   std::vector<std::pair<double, Eigen::Index>> by_angle;
-  for (Eigen::Index k = 0; k < A.rows(); ++k) by_angle.emplace_back(std::atan2(A(k, 1), A(k, 0)), k);
+  for (Eigen::Index k = 0; k < A.rows(); ++k)
+    by_angle.emplace_back(std::atan2(A(k, 1), A(k, 0)), k);
   std::sort(by_angle.begin(), by_angle.end());
   const std::size_t n = by_angle.size();
   std::vector<Eigen::Vector2d> out;
@@ -196,7 +198,8 @@ void bound_faces_2d(ObstacleSpec& o, const std::vector<Eigen::Vector2d>& corners
     const Eigen::Vector2d e = corners[(i + 1) % n] - corners[i];
     const auto r = static_cast<Eigen::Index>(i);
     w(r) = e.norm();
-    N.row(r) = w(r) > 0 ? Eigen::RowVector2d(e.y() / w(r), -e.x() / w(r)) : Eigen::RowVector2d(1, 0);
+    N.row(r) =
+        w(r) > 0 ? Eigen::RowVector2d(e.y() / w(r), -e.x() / w(r)) : Eigen::RowVector2d(1, 0);
     P.row(r) = corners[i].transpose();
   }
   std::optional<std::vector<Eigen::Vector2d>> outer;
@@ -220,8 +223,7 @@ void bound_faces_2d(ObstacleSpec& o, const std::vector<Eigen::Vector2d>& corners
 
 ObstacleSpec obstacle_from_polytope(std::string name, const geometry::ConvexPolytope& shape,
                                     int dims, bool known_in_advance, double altitude_m,
-                                    double band_half_height_m, bool bevel_faces,
-                                    int max_faces) {
+                                    double band_half_height_m, bool bevel_faces, int max_faces) {
   const std::string where = "obstacle_from_polytope('" + name + "')";
   if (dims != 2 && dims != 3) throw_invalid(where + ".dims", dims, "must be 2 or 3");
   if (max_faces != 0 && max_faces < 2 * dims)

@@ -18,9 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "core/stop.h"
-#include "controller/obstacle.h"
 #include "controller/controller_config.h"
+#include "controller/obstacle.h"
+#include "core/stop.h"
 #include "geometry/mesh.h"
 #include "geometry/polytope.h"
 #include "sim/aero.h"

@@ -113,9 +113,9 @@ void describe_obstacles(std::ostringstream& o, const Scenario& s) {
     const char* unit = s.dims == 3 ? " m³" : " m²";
     o << "    " << s.obstacles[i].name << ": the controller avoids an outer polytope of " << b.faces
       << " of its " << b.exact_faces << (s.dims == 3 ? " faces" : " footprint edges")
-      << " (controller.obstacle_max_faces " << s.controller.obstacle_max_faces << "): "
-      << (s.dims == 3 ? "volume " : "footprint area ") << fmt(b.exact_size) << unit << " → "
-      << fmt(b.size) << unit << " (+" << fmt(100.0 * (b.size / b.exact_size - 1.0))
+      << " (controller.obstacle_max_faces " << s.controller.obstacle_max_faces
+      << "): " << (s.dims == 3 ? "volume " : "footprint area ") << fmt(b.exact_size) << unit
+      << " → " << fmt(b.size) << unit << " (+" << fmt(100.0 * (b.size / b.exact_size - 1.0))
       << " %), at most " << fmt(b.clearance_given_m) << " m of clearance given away\n";
   }
 }

@@ -261,8 +261,10 @@ void Loader::read_obstacles(Reader& root) {
       } else if (v == "hull") {
         o.split_bodies = false;
       } else {
-        p.fail("must be 'bodies' (each closed body of the file a convex piece) or 'hull' (the "
-               "whole file one convex hull), got '" + v + "'");
+        p.fail(
+            "must be 'bodies' (each closed body of the file a convex piece) or 'hull' (the "
+            "whole file one convex hull), got '" +
+            v + "'");
       }
     }
     r.finish();
@@ -273,7 +275,8 @@ void Loader::read_obstacles(Reader& root) {
     for (ObstacleConfig& piece : load_obstacle_pieces(r, o)) {
       for (const auto& other : sc.obstacles)
         if (other.name == piece.name)
-          r.child("name").fail("obstacle '" + piece.name + "' (a body of this file) has the name of "
+          r.child("name").fail("obstacle '" + piece.name +
+                               "' (a body of this file) has the name of "
                                "an obstacle before it");
       sc.obstacles.push_back(std::move(piece));
     }
@@ -332,8 +335,8 @@ void Loader::place_obstacle_mesh(const Reader& r, ObstacleConfig& o,
                              Eigen::AngleAxisd(o.rpy_rad(0), Eigen::Vector3d::UnitX()))
                                 .toRotationMatrix();
   try {
-    if (res.hull && static_cast<std::size_t>(res.hull->num_faces()) >
-                        geometry::ConvexPolytope::kScanFacets) {
+    if (res.hull &&
+        static_cast<std::size_t>(res.hull->num_faces()) > geometry::ConvexPolytope::kScanFacets) {
       // a large hull is placed, not hulled again (qhull takes seconds at 10⁶ points)
       o.polytope_W = std::make_shared<geometry::ConvexPolytope>(
           res.hull->affine_image(R * o.scale.asDiagonal(), o.position_m));

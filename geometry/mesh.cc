@@ -272,9 +272,8 @@ RawMesh read_with_assimp(const std::string& path, const MeshLoadOptions& options
       }
     }
   }
-  const aiScene* scene =
-      importer.ApplyPostProcessing(aiProcess_ValidateDataStructure | aiProcess_Triangulate |
-                                   aiProcess_SortByPType);
+  const aiScene* scene = importer.ApplyPostProcessing(
+      aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_SortByPType);
   if (scene == nullptr) {
     throw MeshLoadError(path,
                         std::string("cannot be processed (") + importer.GetErrorString() + ")");
@@ -423,8 +422,9 @@ bool deserialize(const std::string& bytes, std::size_t at, ReadResult& r) {
   const auto hv = static_cast<int>(r.hull.vertices.size());
   for (int c : counts) {
     if (c < 0 || k + static_cast<std::size_t>(c) > indices.size()) return false;
-    std::vector<int> f(indices.begin() + static_cast<std::ptrdiff_t>(k),
-                       indices.begin() + static_cast<std::ptrdiff_t>(k + static_cast<std::size_t>(c)));
+    std::vector<int> f(
+        indices.begin() + static_cast<std::ptrdiff_t>(k),
+        indices.begin() + static_cast<std::ptrdiff_t>(k + static_cast<std::size_t>(c)));
     for (int i : f)
       if (i < 0 || i >= hv) return false;
     r.hull.facet_vertices.push_back(std::move(f));
@@ -537,8 +537,7 @@ ReadResult read_isolated(const std::string& path, const MeshLoadOptions& options
   if (timed_out)
     throw MeshLoadError(path, "the mesh reader (assimp) did not finish within " +
                                   std::to_string(timeout_s) + " s on this file (" +
-                                  std::to_string(file_bytes) +
-                                  " bytes): malformed or truncated?");
+                                  std::to_string(file_bytes) + " bytes): malformed or truncated?");
   if (WIFSIGNALED(st))
     throw MeshLoadError(path, "the mesh reader (assimp) crashed on this file (signal " +
                                   std::to_string(WTERMSIG(st)) + "): malformed or truncated?");
@@ -698,10 +697,9 @@ ReadResult read_checked(const std::string& path, const MeshLoadOptions& options)
   options.stop.check("loading mesh file '" + path + "'");
   const TriangleMesh& m = read.mesh;
   if (m.vertices_m.size() > options.max_vertices)
-    throw MeshLoadError(path, std::to_string(m.vertices_m.size()) +
-                                  " distinct vertices exceeds the limit of " +
-                                  std::to_string(options.max_vertices) +
-                                  " (MeshLoadOptions::max_vertices)");
+    throw MeshLoadError(
+        path, std::to_string(m.vertices_m.size()) + " distinct vertices exceeds the limit of " +
+                  std::to_string(options.max_vertices) + " (MeshLoadOptions::max_vertices)");
   const auto [lo, hi] = mesh_bounds(m);
   const double extent = (hi - lo).maxCoeff();
   if (extent > options.max_extent_m) {
@@ -801,9 +799,9 @@ MeshLoadResult finish_load(const std::string& path, const std::string& body, Tri
   return r;
 }
 
-
 // The file as one solid, with the hull its reader computed.
-MeshLoadResult whole_file(const std::string& path, ReadResult read, const MeshLoadOptions& options) {
+MeshLoadResult whole_file(const std::string& path, ReadResult read,
+                          const MeshLoadOptions& options) {
   const internal::RawHull raw = std::move(read.hull);
   const std::string err = read.hull_error;
   return finish_load(
@@ -828,8 +826,7 @@ std::vector<MeshLoadResult> load_mesh_bodies(const std::string& path,
     return one;
   }
   if (bodies.size() > options.max_bodies)
-    throw MeshLoadError(path, std::to_string(bodies.size()) +
-                                  " separate bodies; at most " +
+    throw MeshLoadError(path, std::to_string(bodies.size()) + " separate bodies; at most " +
                                   std::to_string(options.max_bodies) +
                                   " pieces per obstacle (MeshLoadOptions::max_bodies)");
   std::vector<MeshLoadResult> out;

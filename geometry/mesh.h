@@ -70,7 +70,7 @@ struct MeshLoadOptions {
 class ConvexPolytope;
 
 struct MeshLoadResult {
-  TriangleMesh mesh;              // convex mesh when options.make_convex, else as authored
+  TriangleMesh mesh;  // convex mesh when options.make_convex, else as authored
   // The convex hull of the source's vertices in the file's frame (geometry/polytope.h), as
   // computed once here: a large mesh's placed polytope is its affine image, not a second hull.
   std::shared_ptr<const ConvexPolytope> hull;

@@ -182,7 +182,8 @@ ConvexPolytope ConvexPolytope::from_hull_adjacency(const internal::RawHull& raw)
     const auto fi = static_cast<std::size_t>(f);
     const Eigen::Vector3d n = raw.normals[fi].normalized();
     double h = -std::numeric_limits<double>::infinity();
-    for (int i : raw.facet_vertices[fi]) h = std::max(h, n.dot(raw.vertices[static_cast<std::size_t>(i)]));
+    for (int i : raw.facet_vertices[fi])
+      h = std::max(h, n.dot(raw.vertices[static_cast<std::size_t>(i)]));
     P.A_.row(f) = n.transpose();
     P.b_(f) = h;
     faces.push_back(raw.facet_vertices[fi]);

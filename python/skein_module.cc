@@ -236,7 +236,8 @@ PyScenario load(const std::filesystem::path& file, const std::string& variant,
   std::atomic<bool> stop{false};
   LoadOptions lo = s.options;
   lo.stop = skein::StopToken{&stop};
-  with_keyboard_interrupt(stop, [&] { s.sc = std::make_shared<const Scenario>(load_scenario(file, lo)); });
+  with_keyboard_interrupt(
+      stop, [&] { s.sc = std::make_shared<const Scenario>(load_scenario(file, lo)); });
   return s;
 }
 

@@ -177,12 +177,12 @@ class Search {
     }
     if (!open.empty()) {
       open_bound_ = by_bound.begin()->first;
-      return finish(has_incumbent_ ? MiqpStatus::node_limit : MiqpStatus::node_limit_no_feasible,
-                    (nodes_ < s_.node_limit ? std::string("stopped on request after ") +
-                                                  std::to_string(nodes_) + " nodes"
-                                            : "node limit " + std::to_string(s_.node_limit) +
-                                                  " reached") +
-                        " with " + std::to_string(open.size()) + " open nodes");
+      return finish(
+          has_incumbent_ ? MiqpStatus::node_limit : MiqpStatus::node_limit_no_feasible,
+          (nodes_ < s_.node_limit
+               ? std::string("stopped on request after ") + std::to_string(nodes_) + " nodes"
+               : "node limit " + std::to_string(s_.node_limit) + " reached") +
+              " with " + std::to_string(open.size()) + " open nodes");
     }
     return finish(has_incumbent_ ? MiqpStatus::optimal : MiqpStatus::infeasible, "");
   }

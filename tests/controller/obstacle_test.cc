@@ -222,7 +222,6 @@ TEST(Obstacle, PlanarFormationClearsATiltedBoxIn3D) {
   EXPECT_LT((last[0] - vec2(25, 0)).norm(), 0.3);
 }
 
-
 // ---- bounded controller polytopes (max_faces; issue 24) ----
 
 std::vector<Eigen::Vector3d> ellipsoid_points(int n) {

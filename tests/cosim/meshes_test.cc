@@ -183,8 +183,7 @@ TEST(Gate, GroundTruthOnThePiecesIsTheExactDistanceToTheAuthoredMesh) {
   skein::geometry::MeshLoadOptions mo;
   mo.make_convex = false;
   const skein::geometry::TriangleMesh raw =
-      skein::geometry::load_mesh((kRepo / "assets/gate.obj").string(), mo)
-                                         .source_mesh;
+      skein::geometry::load_mesh((kRepo / "assets/gate.obj").string(), mo).source_mesh;
   const Eigen::Vector3d at = s.obstacles[0].position_m;
   // positions per (step, vehicle)
   std::map<std::pair<long, int>, Eigen::Vector3d> pos;
@@ -273,10 +272,10 @@ TEST(StopRequests, SigtermDuringALargeLoadAndALongSolveWritesTheSummaryWithinTwo
     SCOPED_TRACE(st.name);
     const fs::path out = d / ("out_" + st.name);
     fs::remove_all(out);
-    const std::string wait =
-        st.wait_for.empty() ? ""
-                            : "for i in $(seq 1200); do [ -e '" + (out / st.wait_for).string() +
-                                  "' ] && break; sleep 0.05; done; ";
+    const std::string wait = st.wait_for.empty() ? ""
+                                                 : "for i in $(seq 1200); do [ -e '" +
+                                                       (out / st.wait_for).string() +
+                                                       "' ] && break; sleep 0.05; done; ";
     // the time from the signal to the exit, measured by the shell (date +%s%N, nanoseconds)
     const std::string cmd = "'" + std::string(SKEIN_EXECUTABLE) + "' run '" +
                             (kRepo / "scenarios/case6.yaml").string() + "' " + st.sets +

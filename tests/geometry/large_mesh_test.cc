@@ -85,7 +85,8 @@ TEST(LargeHull, AdjacencyPathIsAWatertightHullOfThePoints) {
   EXPECT_GT(P.volume(), 0.995 * ellipsoid);
   EXPECT_TRUE(mesh_is_closed_and_oriented(P.mesh()));
   // FCL's own topology check (what the ground truth builds) accepts it
-  auto verts = std::make_shared<std::vector<fcl::Vector3d>>(P.vertices().begin(), P.vertices().end());
+  auto verts =
+      std::make_shared<std::vector<fcl::Vector3d>>(P.vertices().begin(), P.vertices().end());
   auto faces = std::make_shared<std::vector<int>>();
   for (const auto& f : P.face_vertices()) {
     faces->push_back(static_cast<int>(f.size()));
