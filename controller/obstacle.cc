@@ -91,10 +91,10 @@ Eigen::VectorXd support_values(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
 
 // The axis directions ±e_k and K − 2d clustered ones: bounded whatever the clusters.
 Eigen::MatrixXd with_axes(const Eigen::MatrixXd& N, const Eigen::VectorXd& w, int K) {
-  const auto d = static_cast<int>(N.cols());
+  const Eigen::Index d = N.cols();
   Eigen::MatrixXd C(K, d);
   C.topRows(2 * d).setZero();
-  for (int k = 0; k < d; ++k) {
+  for (Eigen::Index k = 0; k < d; ++k) {
     C(2 * k, k) = 1.0;
     C(2 * k + 1, k) = -1.0;
   }
@@ -141,7 +141,8 @@ double polygon_distance(const std::vector<Eigen::Vector2d>& v, const Eigen::Vect
   bool inside = v.size() >= 3;
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < v.size(); ++i) {
-    const Eigen::Vector2d a = v[i], e = v[(i + 1) % v.size()] - a;
+    const Eigen::Vector2d& a = v[i];
+    const Eigen::Vector2d e = v[(i + 1) % v.size()] - a;
     const double cross = e.x() * (q - a).y() - e.y() * (q - a).x();
     if (cross < 0) inside = false;
     const double len2 = e.squaredNorm();

@@ -124,8 +124,21 @@ nlohmann::json vehicles_json(const Scenario& sc) {
 
 nlohmann::json obstacles_json(const Scenario& sc) {
   nlohmann::json obstacles = nlohmann::json::array();
-  for (const auto& o : sc.obstacles)
-    obstacles.push_back({{"name", o.name}, {"known_in_advance", o.known_in_advance}});
+  for (std::size_t i = 0; i < sc.obstacles.size(); ++i) {
+    const ObstacleConfig& o = sc.obstacles[i];
+    nlohmann::json ob = {{"name", o.name}, {"known_in_advance", o.known_in_advance}};
+    // a body of a file of several (ObstacleConfig::piece_of), and the controller's bounded polytope
+    if (!o.piece_of.empty()) ob["piece_of"] = o.piece_of;
+    if (o.polytope_W) {
+      const controller::ObstacleSpec spec = sc.controller_obstacle(i);
+      if (spec.bounded)
+        ob["controller_polytope"] = {{"faces", spec.bounded->faces},
+                                     {"exact_faces", spec.bounded->exact_faces},
+                                     {"size_added", spec.bounded->size - spec.bounded->exact_size},
+                                     {"clearance_given_m", spec.bounded->clearance_given_m}};
+    }
+    obstacles.push_back(ob);
+  }
   return obstacles;
 }
 

@@ -441,10 +441,11 @@ bool deserialize(const std::string& bytes, std::size_t at, ReadResult& r) {
 // single-threaded, so forking here is safe.)
 // Shorter than the fuzz regression driver's 10 s per input, so the reader is always the one that
 // stops a hung read.
-// A large file gets more: one more second per 10 MB (a 1 M-triangle binary STL, 50 MB, reads in
-// about 2 s here), so the limit stops a hang, not a big mesh.
+// A large file gets more: one more second per MB (a 1 M-triangle binary STL, 50 MB, is read,
+// welded and hulled in ~9 s here, ~20 s on a loaded machine; the limit is 55 s), so the limit
+// stops a hang, not a big mesh on a busy machine (a stop request ends it at any time).
 constexpr int kReaderTimeoutS = 5;
-constexpr std::uintmax_t kReaderBytesPerExtraS = 10u << 20;
+constexpr std::uintmax_t kReaderBytesPerExtraS = 1u << 20;
 
 bool write_all(int fd, const void* data, std::size_t n) {
   const char* p = static_cast<const char*>(data);

@@ -201,6 +201,7 @@ void with_keyboard_interrupt(std::atomic<bool>& stop, Work&& work) {
       cv.notify_all();
     });
     std::unique_lock<std::mutex> lock(mu);
+    // NOLINTNEXTLINE(bugprone-infinite-loop): `finished` is set by the worker, under mu
     while (!finished) {
       cv.wait_for(lock, std::chrono::milliseconds(100));
       if (finished || interrupt) continue;
@@ -495,18 +496,20 @@ PYBIND11_MODULE(_skein, m) {
 
   static py::exception<std::invalid_argument> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<std::logic_error> ended(m, "SimulationEnded", PyExc_RuntimeError);
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const std::invalid_argument& e) {
-      input_error(e.what());
-    } catch (const std::logic_error& e) {
-      // only the step API's own refusals (exactly std::logic_error): out_of_range, length_error
-      // and the like are bugs and keep pybind11's translation
-      if (typeid(e) != typeid(std::logic_error)) throw;
-      ended(e.what());
-    }
-  });
+  // pybind11's translator type is void(*)(std::exception_ptr): the parameter is by value
+  py::register_exception_translator(
+      [](std::exception_ptr p) {  // NOLINT(performance-unnecessary-value-param)
+        try {
+          if (p) std::rethrow_exception(p);
+        } catch (const std::invalid_argument& e) {
+          input_error(e.what());
+        } catch (const std::logic_error& e) {
+          // only the step API's own refusals (exactly std::logic_error): out_of_range, length_error
+          // and the like are bugs and keep pybind11's translation
+          if (typeid(e) != typeid(std::logic_error)) throw;
+          ended(e.what());
+        }
+      });
 
   py::class_<PyScenario>(m, "_Scenario")
       .def_property_readonly("name", [](const PyScenario& s) { return s.sc->name; })

@@ -14,6 +14,7 @@
 
 #include "geometry/ground_truth.h"
 #include "tests/controller/scripted_harness.h"
+#include "tests/mesh_support.h"
 
 namespace skein::controller {
 namespace {
@@ -225,14 +226,8 @@ TEST(Obstacle, PlanarFormationClearsATiltedBoxIn3D) {
 // ---- bounded controller polytopes (max_faces; issue 24) ----
 
 std::vector<Eigen::Vector3d> ellipsoid_points(int n) {
-  std::vector<Eigen::Vector3d> p;
-  for (int i = 0; i < n; ++i) {
-    const double z = 1.0 - 2.0 * (i + 0.5) / n;
-    const double r = std::sqrt(1.0 - z * z);
-    const double phi = M_PI * (1.0 + std::sqrt(5.0)) * (i + 0.5);
-    p.emplace_back(7.0 + 1.0 * r * std::cos(phi), 0.9 * r * std::sin(phi), 2.0 + 0.8 * z);
-  }
-  return p;
+  return skein::test::ellipsoid_points(n, Eigen::Vector3d(1.0, 0.9, 0.8), Eigen::Vector3d(7, 0, 2),
+                                       /*as_float=*/false);
 }
 
 TEST(ObstacleBound, ThreeDimensionalApproximationContainsTheShapeWithAtMostKFaces) {
@@ -270,6 +265,7 @@ TEST(ObstacleBound, ThreeDimensionalApproximationContainsTheShapeWithAtMostKFace
 TEST(ObstacleBound, PlanarFootprintIsBoundedToo) {
   // a 200-sided prism standing on z = 0 through the band at 1 m
   std::vector<Eigen::Vector2d> poly;
+  poly.reserve(200);
   for (int i = 0; i < 200; ++i)
     poly.emplace_back(3.0 + std::cos(2 * M_PI * i / 200), 0.6 * std::sin(2 * M_PI * i / 200));
   const ConvexPolytope P = ConvexPolytope::prism(poly, 0.0, 3.0);

@@ -19,6 +19,7 @@
 #include "cosim/run.h"
 #include "cosim/scenario.h"
 #include "tests/cli_support.h"
+#include "tests/cosim/summary_support.h"
 
 namespace fs = std::filesystem;
 using namespace skein::cosim;
@@ -63,17 +64,7 @@ std::string load_error(const fs::path& file, const LoadOptions& lo = {}) {
 using Cli = skein::test::CliResult;
 Cli cli(const std::string& args) { return skein::test::run_skein(args); }
 
-nlohmann::json read_summary(const fs::path& dir) {
-  std::ifstream f(dir / "summary.json");
-  EXPECT_TRUE(f.good()) << (dir / "summary.json");
-  nlohmann::json j;
-  try {
-    f >> j;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "summary.json is not valid JSON: " << e.what();
-  }
-  return j;
-}
+using skein::test::read_summary;
 
 #define EXPECT_HAS(text, part) EXPECT_NE(std::string(text).find(part), std::string::npos) << (text)
 

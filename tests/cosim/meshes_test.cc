@@ -27,6 +27,8 @@
 #include "geometry/mesh.h"
 #include "tests/cli_support.h"
 #include "tests/cosim/scenario_test_support.h"
+#include "tests/cosim/summary_support.h"
+#include "tests/mesh_support.h"
 
 namespace fs = std::filesystem;
 using namespace skein::cosim;
@@ -38,7 +40,7 @@ const fs::path kRepo = SKEIN_SOURCE_DIR;
 // The first trajectory sample of `vehicle` at or past x = x0 (world frame).
 Eigen::Vector3d crossing(const CoSimulation& sim, int vehicle, double x0) {
   for (const auto& s : sim.trajectory()) {
-    const Eigen::Vector3d p = s.states[static_cast<std::size_t>(vehicle)].position_W_m;
+    const Eigen::Vector3d& p = s.states[static_cast<std::size_t>(vehicle)].position_W_m;
     if (p.x() >= x0) return p;
   }
   return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -75,57 +77,11 @@ std::vector<std::string> split(const std::string& line) {
   return out;
 }
 
-// A UV sphere (rings × segments, convex: every face is planar and the vertices lie on one
-// sphere) of radius 0.5 m as a binary STL: about 2·rings·segments triangles, written fast.
 void write_uv_sphere(const fs::path& file, int rings, int segments) {
-  std::vector<Eigen::Vector3f> v;
-  v.emplace_back(0.f, 0.f, 0.5f);
-  for (int i = 1; i < rings; ++i)
-    for (int j = 0; j < segments; ++j) {
-      const double th = M_PI * i / rings, ph = 2 * M_PI * j / segments;
-      v.emplace_back(static_cast<float>(0.5 * std::sin(th) * std::cos(ph)),
-                     static_cast<float>(0.5 * std::sin(th) * std::sin(ph)),
-                     static_cast<float>(0.5 * std::cos(th)));
-    }
-  v.emplace_back(0.f, 0.f, -0.5f);
-  const int south = static_cast<int>(v.size()) - 1;
-  auto at = [&](int i, int j) { return 1 + (i - 1) * segments + (j % segments); };
+  std::vector<Eigen::Vector3d> v;
   std::vector<std::array<int, 3>> t;
-  for (int j = 0; j < segments; ++j) {
-    t.push_back({0, at(1, j), at(1, j + 1)});
-    t.push_back({south, at(rings - 1, j + 1), at(rings - 1, j)});
-  }
-  for (int i = 1; i + 1 < rings; ++i)
-    for (int j = 0; j < segments; ++j) {
-      t.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-      t.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
-    }
-  std::ofstream f(file, std::ios::binary);
-  const std::string header(80, ' ');
-  f.write(header.data(), 80);
-  const auto n = static_cast<uint32_t>(t.size());
-  f.write(reinterpret_cast<const char*>(&n), 4);
-  std::vector<char> buf(t.size() * 50);
-  char* p = buf.data();
-  for (const auto& tr : t) {
-    float rec[12] = {0, 0, 0};
-    for (int k = 0; k < 3; ++k)
-      for (int c = 0; c < 3; ++c) rec[3 + 3 * k + c] = v[static_cast<std::size_t>(tr[k])](c);
-    std::memcpy(p, rec, 48);
-    p += 50;  // 2 attribute bytes, zero
-  }
-  f.write(buf.data(), static_cast<std::streamsize>(buf.size()));
-}
-
-nlohmann::json read_summary(const fs::path& dir) {
-  std::ifstream f(dir / "summary.json");
-  nlohmann::json j;
-  try {
-    f >> j;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "summary.json is not valid JSON: " << e.what();
-  }
-  return j;
+  skein::test::uv_sphere(rings, segments, v, t);
+  skein::test::write_binary_stl(file, v, t);
 }
 
 }  // namespace
@@ -291,7 +247,7 @@ TEST(StopRequests, SigtermDuringALargeLoadAndALongSolveWritesTheSummaryWithinTwo
     EXPECT_EQ(rc, 130) << r.out;
     EXPECT_GE(ms, 0) << r.out;
     EXPECT_LT(ms, 2000) << r.out;
-    const auto j = read_summary(out);
+    const auto j = skein::test::read_summary(out);
     EXPECT_EQ(j["interrupted"], true) << j.dump();
     EXPECT_EQ(j["success"], false);
   }

@@ -18,43 +18,19 @@
 
 #include "geometry/mesh.h"
 #include "geometry/polytope.h"
+#include "tests/mesh_support.h"
 
 namespace skein::geometry {
 namespace {
 
 namespace fs = std::filesystem;
 
-// n points on the ellipsoid with semi-axes (0.5, 0.45, 0.4) m (a Fibonacci lattice), rounded to
-// float as a binary STL stores them.
 std::vector<Eigen::Vector3d> ellipsoid_points(int n) {
-  std::vector<Eigen::Vector3d> p;
-  for (int i = 0; i < n; ++i) {
-    const double z = 1.0 - 2.0 * (i + 0.5) / n;
-    const double r = std::sqrt(1.0 - z * z);
-    const double phi = M_PI * (1.0 + std::sqrt(5.0)) * (i + 0.5);
-    p.emplace_back(static_cast<float>(0.5 * r * std::cos(phi)),
-                   static_cast<float>(0.45 * r * std::sin(phi)), static_cast<float>(0.4 * z));
-  }
-  return p;
+  return test::ellipsoid_points(n, Eigen::Vector3d(0.5, 0.45, 0.4), Eigen::Vector3d::Zero());
 }
 
 std::string write_binary_stl(const fs::path& file, const TriangleMesh& m, bool alternate_winding) {
-  std::ofstream f(file, std::ios::binary);
-  const std::string header(80, ' ');
-  f.write(header.data(), 80);
-  const auto n = static_cast<uint32_t>(m.triangles.size());
-  f.write(reinterpret_cast<const char*>(&n), 4);
-  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-    auto tri = m.triangles[t];
-    if (alternate_winding && t % 2 == 1) std::swap(tri[1], tri[2]);
-    float rec[12] = {0, 0, 0};
-    for (int k = 0; k < 3; ++k)
-      for (int c = 0; c < 3; ++c)
-        rec[3 + 3 * k + c] = static_cast<float>(m.vertices_m[static_cast<std::size_t>(tri[k])](c));
-    f.write(reinterpret_cast<const char*>(rec), sizeof rec);
-    const uint16_t attr = 0;
-    f.write(reinterpret_cast<const char*>(&attr), 2);
-  }
+  test::write_binary_stl(file, m.vertices_m, m.triangles, alternate_winding);
   return file.string();
 }
 
@@ -114,6 +90,7 @@ TEST(LargeHull, AffineImageIsTheHullOfTheMappedPoints) {
     const Eigen::Vector3d t(7, -1, 2);
     const ConvexPolytope Q = P.affine_image(M, t);
     std::vector<Eigen::Vector3d> mapped;
+    mapped.reserve(pts.size());
     for (const auto& p : pts) mapped.push_back(M * p + t);
     const ConvexPolytope ref = ConvexPolytope::from_points(mapped);
     EXPECT_NEAR(Q.volume(), ref.volume(), 1e-9 * ref.volume()) << n;

@@ -56,9 +56,22 @@ TEST(Mesh, EveryAssetLoads) {
       EXPECT_TRUE(mesh_is_closed_and_oriented(r.mesh)) << f;
       EXPECT_NEAR(mesh_volume(r.mesh), r.hull_volume_m3, 1e-9) << f;
       const bool l_shape = f.find("l_shape") != std::string::npos;
-      EXPECT_EQ(r.hulled, l_shape) << f;
-      EXPECT_EQ(r.source_was_convex, !l_shape) << f;
-      EXPECT_EQ(r.warnings.empty(), !l_shape) << f;
+      // a file of several convex bodies (the gate): as one solid it is their hull, body by body
+      // each is convex as authored
+      const std::vector<MeshLoadResult> bodies = load_mesh_bodies(f, opt);
+      const bool several = bodies.size() > 1;
+      EXPECT_EQ(r.hulled, l_shape || several) << f;
+      EXPECT_EQ(r.source_was_convex, !(l_shape || several)) << f;
+      EXPECT_EQ(r.warnings.empty(), !(l_shape || several)) << f;
+      for (const auto& b : bodies) {
+        EXPECT_EQ(b.hulled, l_shape) << f;
+        EXPECT_EQ(b.warnings.empty(), !l_shape) << f;
+      }
+      if (several) {
+        double sum = 0.0;
+        for (const auto& b : bodies) sum += b.source_volume_m3;
+        EXPECT_NEAR(sum, mesh_volume(r.source_mesh), 1e-9) << f;
+      }
     }
   }
 }
