@@ -15,8 +15,8 @@
 
 namespace skein::test {
 
-// n points on the ellipsoid centre + diag(semi_axes) · unit sphere, each coordinate rounded to float
-// when `as_float` (what a binary STL stores).
+// n points on the ellipsoid centre + diag(semi_axes) · unit sphere, each coordinate rounded to
+// float when `as_float` (what a binary STL stores).
 inline std::vector<Eigen::Vector3d> ellipsoid_points(int n, const Eigen::Vector3d& semi_axes,
                                                      const Eigen::Vector3d& centre,
                                                      bool as_float = true) {
@@ -25,8 +25,8 @@ inline std::vector<Eigen::Vector3d> ellipsoid_points(int n, const Eigen::Vector3
     const double z = 1.0 - 2.0 * (i + 0.5) / n;
     const double r = std::sqrt(1.0 - z * z);
     const double phi = M_PI * (1.0 + std::sqrt(5.0)) * (i + 0.5);
-    Eigen::Vector3d q = centre + Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z)
-                                     .cwiseProduct(semi_axes);
+    Eigen::Vector3d q =
+        centre + Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z).cwiseProduct(semi_axes);
     if (as_float) q = q.cast<float>().cast<double>();
     p.push_back(q);
   }

@@ -128,6 +128,24 @@ TEST_F(LargeMesh, AHundredThousandTriangleSphereLoadsConvexAndIsNotHulled) {
   EXPECT_NEAR(r.source_volume_m3, r.hull_volume_m3, 1e-6 * hull.volume());
 }
 
+TEST_F(LargeMesh, TrianglesWoundBothWaysAreReorientedNotRefused) {
+  const ConvexPolytope hull = ConvexPolytope::from_points(ellipsoid_points(3000));
+  const TriangleMesh m = hull.mesh();
+  const MeshLoadResult r = load_mesh(write_binary_stl(dir_ / "mixed.stl", m, true));
+  EXPECT_TRUE(r.source_was_convex);
+  EXPECT_FALSE(r.hulled);
+  EXPECT_TRUE(mesh_is_closed_and_oriented(r.source_mesh));
+  EXPECT_NEAR(r.source_volume_m3, hull.volume(), 1e-6 * hull.volume());
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("re-oriented"), std::string::npos) << r.warnings[0];
+  EXPECT_NE(r.warnings[0].find(std::to_string(m.triangles.size() / 2)), std::string::npos)
+      << r.warnings[0];
+  // an open surface stays refused: one triangle removed
+  TriangleMesh open = m;
+  open.triangles.pop_back();
+  EXPECT_THROW(load_mesh(write_binary_stl(dir_ / "open.stl", open, true)), MeshLoadError);
+}
+
 TEST_F(LargeMesh, ADentedSphereIsNotConvex) {
   // one vertex pushed 1 % of the radius inwards: its edges turn reflex
   const ConvexPolytope hull = ConvexPolytope::from_points(ellipsoid_points(3000));

@@ -30,7 +30,7 @@ class TempDir {
   }
   ~TempDir() { fs::remove_all(path_); }
   std::string write(const std::string& name, const std::string& text) const {
-    const auto p = (path_ / name).string();
+    auto p = (path_ / name).string();
     std::ofstream(p, std::ios::binary) << text;
     return p;
   }
@@ -173,7 +173,7 @@ TEST(Mesh, MalformedFilesGiveAClearErrorNamingTheFile) {
   std::string stl(80, ' ');
   const uint32_t n = 12;
   stl.append(reinterpret_cast<const char*>(&n), 4);
-  stl.append(std::string(50 * 3, '\0'));
+  stl.append(std::string(std::size_t{50} * 3, '\0'));
   expect_error(dir.write("truncated.stl", stl), "");
   // binary garbage
   expect_error(
@@ -239,9 +239,9 @@ std::string octahedron_stl(int bad_vertex, const std::string& bad_text) {
   std::string s = "solid octahedron\n";
   for (const auto& f : kOctahedronFaces) {
     s += " facet normal 0 0 0\n  outer loop\n";
-    for (int k = 0; k < 3; ++k)
-      s += std::string("   vertex ") + (f[k] - 1 == bad_vertex ? bad_text.c_str() : V[f[k] - 1]) +
-           "\n";
+    for (const int corner : f)
+      s += std::string("   vertex ") +
+           (corner - 1 == bad_vertex ? bad_text.c_str() : V[corner - 1]) + "\n";
     s += "  endloop\n endfacet\n";
   }
   return s + "endsolid octahedron\n";
