@@ -26,6 +26,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <unordered_map>
 #include <utility>
 
 #include "geometry/hull_internal.h"
@@ -634,12 +635,22 @@ long orient_consistently(TriangleMesh& mesh) {
   return flipped;
 }
 
-// Each connected set of triangles (sharing vertices) as its own mesh, its vertices renumbered in
-// the order first used; the pieces in the order of their first triangle.
+// Each connected set of triangles as its own mesh: triangles are joined across an edge that
+// exactly two triangles use (a manifold edge), so bodies that only touch — a shared corner, or an
+// edge used by four triangles where a beam sits on a post — come apart. Vertices are renumbered per
+// body in the order first used; the bodies come in the order of their first triangle.
 std::vector<TriangleMesh> connected_bodies(const TriangleMesh& mesh) {
-  const std::size_t V = mesh.vertices_m.size();
-  std::vector<int> parent(V);
-  for (std::size_t i = 0; i < V; ++i) parent[i] = static_cast<int>(i);
+  const std::size_t T = mesh.triangles.size();
+  std::vector<std::pair<uint64_t, int>> by_edge;  // undirected edge -> triangle
+  by_edge.reserve(3 * T);
+  for (std::size_t t = 0; t < T; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh.triangles[t][k], b = mesh.triangles[t][(k + 1) % 3];
+      by_edge.emplace_back(edge_key(std::min(a, b), std::max(a, b)), static_cast<int>(t));
+    }
+  std::sort(by_edge.begin(), by_edge.end());
+  std::vector<int> parent(T);
+  for (std::size_t i = 0; i < T; ++i) parent[i] = static_cast<int>(i);
   auto find = [&](int x) {
     while (parent[static_cast<std::size_t>(x)] != x) {
       parent[static_cast<std::size_t>(x)] =
@@ -648,16 +659,20 @@ std::vector<TriangleMesh> connected_bodies(const TriangleMesh& mesh) {
     }
     return x;
   };
-  for (const auto& t : mesh.triangles)
-    for (int k = 1; k < 3; ++k) {
-      const int a = find(t[0]), b = find(t[k]);
+  for (std::size_t i = 0; i < by_edge.size();) {
+    std::size_t j = i;
+    while (j < by_edge.size() && by_edge[j].first == by_edge[i].first) ++j;
+    if (j - i == 2) {
+      const int a = find(by_edge[i].second), b = find(by_edge[i + 1].second);
       if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
     }
-  std::vector<int> body_of_root(V, -1), new_index(V, -1);
+    i = j;
+  }
+  std::vector<int> body_of_root(T, -1);
+  std::unordered_map<uint64_t, int> new_index;  // (body, vertex) -> index in the body
   std::vector<TriangleMesh> bodies;
-  for (const auto& t : mesh.triangles) {
-    const int root = find(t[0]);
-    int& b = body_of_root[static_cast<std::size_t>(root)];
+  for (std::size_t t = 0; t < T; ++t) {
+    int& b = body_of_root[static_cast<std::size_t>(find(static_cast<int>(t)))];
     if (b < 0) {
       b = static_cast<int>(bodies.size());
       bodies.emplace_back();
@@ -665,12 +680,11 @@ std::vector<TriangleMesh> connected_bodies(const TriangleMesh& mesh) {
     TriangleMesh& m = bodies[static_cast<std::size_t>(b)];
     std::array<int, 3> r{};
     for (int k = 0; k < 3; ++k) {
-      int& ni = new_index[static_cast<std::size_t>(t[k])];
-      if (ni < 0) {
-        ni = static_cast<int>(m.vertices_m.size());
-        m.vertices_m.push_back(mesh.vertices_m[static_cast<std::size_t>(t[k])]);
-      }
-      r[k] = ni;
+      const int v = mesh.triangles[t][k];
+      const auto [it, added] =
+          new_index.emplace(edge_key(b, v), static_cast<int>(m.vertices_m.size()));
+      if (added) m.vertices_m.push_back(mesh.vertices_m[static_cast<std::size_t>(v)]);
+      r[k] = it->second;
     }
     m.triangles.push_back(r);
   }

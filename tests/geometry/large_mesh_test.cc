@@ -146,6 +146,36 @@ TEST_F(LargeMesh, TrianglesWoundBothWaysAreReorientedNotRefused) {
   EXPECT_THROW(load_mesh(write_binary_stl(dir_ / "open.stl", open, true)), MeshLoadError);
 }
 
+TEST_F(LargeMesh, BodiesThatTouchComeApart) {
+  // a beam resting on two posts, sharing their top corners and edges (edges used by 4 triangles),
+  // and a box touching the beam in one corner: four bodies, each a convex box
+  auto box = [](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    std::vector<Eigen::Vector3d> c;
+    for (int i = 0; i < 8; ++i)
+      c.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z());
+    return ConvexPolytope::from_points(c).mesh();
+  };
+  const std::vector<TriangleMesh> parts = {box({0, 0, 0}, {1, 1, 3}), box({0, 4, 0}, {1, 5, 3}),
+                                           box({0, 0, 3}, {1, 5, 4}), box({1, 5, 4}, {2, 6, 5})};
+  std::vector<Eigen::Vector3d> v;
+  std::vector<std::array<int, 3>> t;
+  for (const auto& p : parts) {
+    const int base = static_cast<int>(v.size());
+    v.insert(v.end(), p.vertices_m.begin(), p.vertices_m.end());
+    for (const auto& tr : p.triangles) t.push_back({base + tr[0], base + tr[1], base + tr[2]});
+  }
+  const fs::path file = dir_ / "frame.stl";
+  test::write_binary_stl(file, v, t);  // STL: the shared corners are welded into one vertex
+  const std::vector<MeshLoadResult> bodies = load_mesh_bodies(file.string());
+  ASSERT_EQ(bodies.size(), 4u);
+  const double volumes[] = {3, 3, 5, 1};
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_TRUE(bodies[k].source_was_convex) << k;
+    EXPECT_FALSE(bodies[k].hulled) << k;
+    EXPECT_NEAR(bodies[k].source_volume_m3, volumes[k], 1e-9) << k;
+  }
+}
+
 TEST_F(LargeMesh, ADentedSphereIsNotConvex) {
   // one vertex pushed 1 % of the radius inwards: its edges turn reflex
   const ConvexPolytope hull = ConvexPolytope::from_points(ellipsoid_points(3000));

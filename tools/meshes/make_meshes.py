@@ -74,7 +74,7 @@ def torus(faces, R=0.35, r=0.15):
 def gate(path):
     # posts 0.5 x 0.5 x 5 m with inner faces at y = +-2.5, a beam 0.5 x 6 x 0.5 m on top (z 4.5-5):
     # an opening 5 m wide and 4.5 m tall; three closed boxes, the posts ending inside the beam
-    # (z 4.75) so that no corner is shared (bodies are told apart by shared vertices)
+    # (z 4.75; touching bodies would come apart too, at their non-manifold edges)
     boxes = [((-0.25, -3.0, 0.0), (0.25, -2.5, 4.75)), ((-0.25, 2.5, 0.0), (0.25, 3.0, 4.75)),
              ((-0.25, -3.0, 4.5), (0.25, 3.0, 5.0))]
     names = ["post_left", "post_right", "beam"]
