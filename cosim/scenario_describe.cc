@@ -99,7 +99,8 @@ void describe_obstacles(std::ostringstream& o, const Scenario& s) {
   for (const auto& ob : s.obstacles) {
     o << "    " << ob.name << ": " << ob.mesh << " at " << fmt_vec(ob.position_m) << " rpy "
       << fmt_vec(ob.rpy_rad) << " rad, scale " << fmt_vec(ob.scale)
-      << (ob.known_in_advance ? "" : " (pop-up)");
+      << (ob.known_in_advance ? "" : " (pop-up)")
+      << (ob.piece_of.empty() ? "" : ", a body of '" + ob.piece_of + "'");
     if (ob.polytope_W) o << ", " << ob.polytope_W->num_faces() << " faces";
     o << "\n";
     for (const auto& w : ob.mesh_warnings) o << "      warning: " << w << "\n";
