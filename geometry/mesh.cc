@@ -354,7 +354,7 @@ void put(std::string& out, const T& v) {
 template <class T>
 void put_vector(std::string& out, const std::vector<T>& v) {
   put<uint64_t>(out, v.size());
-  out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
 }
 
 std::string serialize(const ReadResult& r) {
@@ -394,7 +394,7 @@ class Bytes {
     uint64_t n = 0;
     if (!get(n) || n > (b_.size() - at_) / sizeof(T)) return false;
     v.resize(n);
-    std::memcpy(static_cast<void*>(v.data()), b_.data() + at_, n * sizeof(T));
+    if (n > 0) std::memcpy(static_cast<void*>(v.data()), b_.data() + at_, n * sizeof(T));
     at_ += n * sizeof(T);
     return true;
   }
