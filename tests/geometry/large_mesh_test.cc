@@ -14,6 +14,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "geometry/mesh.h"
@@ -151,6 +152,7 @@ TEST_F(LargeMesh, BodiesThatTouchComeApart) {
   // and a box touching the beam in one corner: four bodies, each a convex box
   auto box = [](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
     std::vector<Eigen::Vector3d> c;
+    c.reserve(8);
     for (int i = 0; i < 8; ++i)
       c.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z());
     return ConvexPolytope::from_points(c).mesh();
@@ -173,6 +175,36 @@ TEST_F(LargeMesh, BodiesThatTouchComeApart) {
     EXPECT_TRUE(bodies[k].source_was_convex) << k;
     EXPECT_FALSE(bodies[k].hulled) << k;
     EXPECT_NEAR(bodies[k].source_volume_m3, volumes[k], 1e-9) << k;
+  }
+}
+
+TEST_F(LargeMesh, GltfAndColladaFilesLoadAsAssimpReadsThem) {
+  // a unit cube (8 vertices, 12 outward triangles) as glTF 2.0 with an embedded buffer, and as
+  // COLLADA: the formats users export from Blender or CAD tools besides OBJ/STL/PLY
+  const std::string gltf =
+      R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}], "buffers": [{"byteLength": 168, "uri": "data:application/octet-stream;base64,AAAAvwAAAL8AAAC/AAAAPwAAAL8AAAC/AAAAvwAAAD8AAAC/AAAAPwAAAD8AAAC/AAAAvwAAAL8AAAA/AAAAPwAAAL8AAAA/AAAAvwAAAD8AAAA/AAAAPwAAAD8AAAA/AAACAAMAAAADAAEABAAFAAcABAAHAAYAAAABAAUAAAAFAAQAAgAGAAcAAgAHAAMAAAAEAAYAAAAGAAIAAQADAAcAAQAHAAUA"}], "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 96}, {"buffer": 0, "byteOffset": 96, "byteLength": 72}], "accessors": [{"bufferView": 0, "componentType": 5126, "count": 8, "type": "VEC3", "min": [-0.5, -0.5, -0.5], "max": [0.5, 0.5, 0.5]}, {"bufferView": 1, "componentType": 5123, "count": 36, "type": "SCALAR"}]})";
+  const std::string dae = R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+<asset><unit meter="1"/><up_axis>Z_UP</up_axis></asset>
+<library_geometries><geometry id="cube"><mesh>
+<source id="p"><float_array id="pa" count="24">-0.5 -0.5 -0.5 0.5 -0.5 -0.5 -0.5 0.5 -0.5 0.5 0.5 -0.5 -0.5 -0.5 0.5 0.5 -0.5 0.5 -0.5 0.5 0.5 0.5 0.5 0.5</float_array>
+<technique_common><accessor source="#pa" count="8" stride="3"><param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common></source>
+<vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+<triangles count="12"><input semantic="VERTEX" source="#v" offset="0"/><p>0 2 3 0 3 1 4 5 7 4 7 6 0 1 5 0 5 4 2 6 7 2 7 3 0 4 6 0 6 2 1 3 7 1 7 5</p></triangles>
+</mesh></geometry></library_geometries>
+<library_visual_scenes><visual_scene id="s"><node id="n"><instance_geometry url="#cube"/></node></visual_scene></library_visual_scenes>
+<scene><instance_visual_scene url="#s"/></scene></COLLADA>
+)";
+  for (const auto& [name, text] :
+       {std::pair<std::string, std::string>{"cube.gltf", gltf}, {"cube.dae", dae}}) {
+    const fs::path file = dir_ / name;
+    std::ofstream(file, std::ios::binary) << text;
+    const MeshLoadResult r = load_mesh(file.string());
+    EXPECT_TRUE(r.source_was_convex) << name;
+    EXPECT_FALSE(r.hulled) << name;
+    EXPECT_TRUE(r.warnings.empty()) << name;
+    EXPECT_NEAR(r.source_volume_m3, 1.0, 1e-9) << name;
+    EXPECT_EQ(r.hull->num_faces(), 6) << name;
   }
 }
 
