@@ -40,7 +40,8 @@ void add_bevel_faces(ObstacleSpec& o, const Vertices& vertices) {
 // Weighted spherical k-means of the unit rows of N (weights w ≥ 0) into K unit directions:
 // farthest-point seeds (the heaviest normal first, then each time the normal least aligned with
 // the chosen ones), then Lloyd passes (each normal to its most aligned direction, each direction
-// the normalised weighted sum of its normals). O(passes · K · rows); no m × K matrix is formed.
+// the normalised weighted sum of its normals). O(passes · K · rows), the alignments taken a block
+// of rows at a time (no m × K matrix, no temporary per row).
 Eigen::MatrixXd kmeans_directions(const Eigen::MatrixXd& N, const Eigen::VectorXd& w, int K) {
   const Eigen::Index m = N.rows(), d = N.cols();
   Eigen::MatrixXd C(K, d);
@@ -55,12 +56,18 @@ Eigen::MatrixXd kmeans_directions(const Eigen::MatrixXd& N, const Eigen::VectorX
     best = best.cwiseMax(N * C.row(k).transpose());
   }
   constexpr int kPasses = 6;
+  constexpr Eigen::Index kBlock = 4096;
+  Eigen::MatrixXd aligned;  // kBlock × K
   for (int pass = 0; pass < kPasses; ++pass) {
     Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(K, d);
-    for (Eigen::Index i = 0; i < m; ++i) {
-      Eigen::Index k = 0;
-      (C * N.row(i).transpose()).maxCoeff(&k);
-      sum.row(k) += w(i) * N.row(i);
+    for (Eigen::Index i0 = 0; i0 < m; i0 += kBlock) {
+      const Eigen::Index n = std::min(kBlock, m - i0);
+      aligned.noalias() = N.middleRows(i0, n) * C.transpose();
+      for (Eigen::Index r = 0; r < n; ++r) {
+        Eigen::Index k = 0;
+        aligned.row(r).maxCoeff(&k);
+        sum.row(k) += w(i0 + r) * N.row(i0 + r);
+      }
     }
     for (int k = 0; k < K; ++k)
       if (sum.row(k).norm() > 0) C.row(k) = sum.row(k).normalized();  // an empty cluster stays

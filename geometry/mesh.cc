@@ -26,7 +26,6 @@
 #include <limits>
 #include <map>
 #include <sstream>
-#include <unordered_map>
 #include <utility>
 
 #include "geometry/hull_internal.h"
@@ -77,6 +76,31 @@ std::vector<uint64_t> directed_edges(const TriangleMesh& mesh) {
     for (int k = 0; k < 3; ++k) e.push_back(edge_key(t[k], t[(k + 1) % 3]));
   std::sort(e.begin(), e.end());
   return e;
+}
+
+using EdgeTriangles = std::vector<std::pair<uint64_t, int>>;
+
+// Every triangle under each of its edges, sorted by edge: directed (a -> b as the triangle runs it)
+// or undirected (min, max). The convexity, orientation and body checks are a sort and binary
+// searches over it.
+EdgeTriangles edge_triangles(const TriangleMesh& mesh, bool directed) {
+  EdgeTriangles e;
+  e.reserve(3 * mesh.triangles.size());
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh.triangles[t][k], b = mesh.triangles[t][(k + 1) % 3];
+      e.emplace_back(directed ? edge_key(a, b) : edge_key(std::min(a, b), std::max(a, b)),
+                     static_cast<int>(t));
+    }
+  std::sort(e.begin(), e.end());
+  return e;
+}
+
+// The first entry of `edges` under `key` (end() if none).
+EdgeTriangles::const_iterator first_with(const EdgeTriangles& edges, uint64_t key) {
+  const auto it = std::lower_bound(edges.begin(), edges.end(),
+                                   std::make_pair(key, std::numeric_limits<int>::min()));
+  return it != edges.end() && it->first == key ? it : edges.end();
 }
 
 // Directed edges that are not used exactly once, or whose reverse is not used exactly once.
@@ -160,13 +184,7 @@ TriangleMesh weld(const std::vector<Eigen::Vector3d>& verts,
 // every vertex against every hull face. Together with "encloses the hull's volume" this also rules
 // out a surface that winds round twice.
 bool edges_are_convex(const TriangleMesh& mesh, double tol_m) {
-  std::vector<std::pair<uint64_t, int>> by_edge;  // directed edge -> its triangle
-  by_edge.reserve(3 * mesh.triangles.size());
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k)
-      by_edge.emplace_back(edge_key(mesh.triangles[t][k], mesh.triangles[t][(k + 1) % 3]),
-                           static_cast<int>(t));
-  std::sort(by_edge.begin(), by_edge.end());
+  const EdgeTriangles by_edge = edge_triangles(mesh, /*directed=*/true);
   const auto& V = mesh.vertices_m;
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const auto& tr = mesh.triangles[t];
@@ -175,10 +193,8 @@ bool edges_are_convex(const TriangleMesh& mesh, double tol_m) {
     if (!(len > 0)) continue;  // a sliver has no plane; its neighbours' planes decide
     for (int k = 0; k < 3; ++k) {
       // the triangle across edge (a, b) uses (b, a)
-      const uint64_t reverse = edge_key(tr[(k + 1) % 3], tr[k]);
-      const auto it = std::lower_bound(by_edge.begin(), by_edge.end(),
-                                       std::make_pair(reverse, std::numeric_limits<int>::min()));
-      if (it == by_edge.end() || it->first != reverse) return false;
+      const auto it = first_with(by_edge, edge_key(tr[(k + 1) % 3], tr[k]));
+      if (it == by_edge.end()) return false;
       const auto& other = mesh.triangles[static_cast<std::size_t>(it->second)];
       for (int c : other) {
         if (n.dot(V[c] - V[tr[0]]) / len > tol_m) return false;
@@ -582,22 +598,14 @@ namespace {
 // is not orientable.
 long orient_consistently(TriangleMesh& mesh) {
   const std::size_t T = mesh.triangles.size();
-  std::vector<std::pair<uint64_t, int>> by_edge;  // undirected edge -> triangle
-  by_edge.reserve(3 * T);
-  for (std::size_t t = 0; t < T; ++t)
-    for (int k = 0; k < 3; ++k) {
-      const int a = mesh.triangles[t][k], b = mesh.triangles[t][(k + 1) % 3];
-      by_edge.emplace_back(edge_key(std::min(a, b), std::max(a, b)), static_cast<int>(t));
-    }
-  std::sort(by_edge.begin(), by_edge.end());
+  const EdgeTriangles by_edge = edge_triangles(mesh, /*directed=*/false);
   for (std::size_t i = 0; i < by_edge.size(); i += 2)
     if (i + 1 >= by_edge.size() || by_edge[i].first != by_edge[i + 1].first ||
         (i + 2 < by_edge.size() && by_edge[i + 2].first == by_edge[i].first))
       return -1;
+  // the other triangle on edge (a, b): every edge has exactly two (checked above)
   auto other = [&](int a, int b, int t) {
-    const uint64_t key = edge_key(std::min(a, b), std::max(a, b));
-    const auto it = std::lower_bound(by_edge.begin(), by_edge.end(),
-                                     std::make_pair(key, std::numeric_limits<int>::min()));
+    const auto it = first_with(by_edge, edge_key(std::min(a, b), std::max(a, b)));
     return it->second == t ? (it + 1)->second : it->second;
   };
   std::vector<char> seen(T, 0);
@@ -635,20 +643,13 @@ long orient_consistently(TriangleMesh& mesh) {
   return flipped;
 }
 
-// Each connected set of triangles as its own mesh: triangles are joined across an edge that
-// exactly two triangles use (a manifold edge), so bodies that only touch — a shared corner, or an
-// edge used by four triangles where a beam sits on a post — come apart. Vertices are renumbered per
-// body in the order first used; the bodies come in the order of their first triangle.
-std::vector<TriangleMesh> connected_bodies(const TriangleMesh& mesh) {
+// Each triangle's body (0, 1, ... in the order of their first triangle) and the number of bodies.
+// Triangles are joined across an edge that exactly two triangles use (a manifold edge), so bodies
+// that only touch — a shared corner, or an edge used by four triangles where a beam sits on a
+// post — come apart.
+std::pair<std::vector<int>, int> body_labels(const TriangleMesh& mesh) {
   const std::size_t T = mesh.triangles.size();
-  std::vector<std::pair<uint64_t, int>> by_edge;  // undirected edge -> triangle
-  by_edge.reserve(3 * T);
-  for (std::size_t t = 0; t < T; ++t)
-    for (int k = 0; k < 3; ++k) {
-      const int a = mesh.triangles[t][k], b = mesh.triangles[t][(k + 1) % 3];
-      by_edge.emplace_back(edge_key(std::min(a, b), std::max(a, b)), static_cast<int>(t));
-    }
-  std::sort(by_edge.begin(), by_edge.end());
+  const EdgeTriangles by_edge = edge_triangles(mesh, /*directed=*/false);
   std::vector<int> parent(T);
   for (std::size_t i = 0; i < T; ++i) parent[i] = static_cast<int>(i);
   auto find = [&](int x) {
@@ -668,25 +669,43 @@ std::vector<TriangleMesh> connected_bodies(const TriangleMesh& mesh) {
     }
     i = j;
   }
-  std::vector<int> body_of_root(T, -1);
-  std::unordered_map<uint64_t, int> new_index;  // (body, vertex) -> index in the body
-  std::vector<TriangleMesh> bodies;
+  std::vector<int> label_of_root(T, -1), label(T);
+  int count = 0;
   for (std::size_t t = 0; t < T; ++t) {
-    int& b = body_of_root[static_cast<std::size_t>(find(static_cast<int>(t)))];
-    if (b < 0) {
-      b = static_cast<int>(bodies.size());
-      bodies.emplace_back();
+    int& l = label_of_root[static_cast<std::size_t>(find(static_cast<int>(t)))];
+    if (l < 0) l = count++;
+    label[t] = l;
+  }
+  return {std::move(label), count};
+}
+
+// The bodies as meshes of their own, vertices renumbered per body in the order first used (one
+// index array over the vertices, reset after each body: linear in the triangles).
+std::vector<TriangleMesh> split_bodies(const TriangleMesh& mesh, const std::vector<int>& label,
+                                       int count) {
+  std::vector<std::vector<int>> triangles_of(static_cast<std::size_t>(count));
+  for (std::size_t t = 0; t < label.size(); ++t)
+    triangles_of[static_cast<std::size_t>(label[t])].push_back(static_cast<int>(t));
+  std::vector<int> new_index(mesh.vertices_m.size(), -1);
+  std::vector<TriangleMesh> bodies(static_cast<std::size_t>(count));
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    TriangleMesh& m = bodies[b];
+    std::vector<int> used;
+    for (const int t : triangles_of[b]) {
+      std::array<int, 3> r{};
+      for (int k = 0; k < 3; ++k) {
+        const int v = mesh.triangles[static_cast<std::size_t>(t)][k];
+        int& ni = new_index[static_cast<std::size_t>(v)];
+        if (ni < 0) {
+          ni = static_cast<int>(m.vertices_m.size());
+          m.vertices_m.push_back(mesh.vertices_m[static_cast<std::size_t>(v)]);
+          used.push_back(v);
+        }
+        r[k] = ni;
+      }
+      m.triangles.push_back(r);
     }
-    TriangleMesh& m = bodies[static_cast<std::size_t>(b)];
-    std::array<int, 3> r{};
-    for (int k = 0; k < 3; ++k) {
-      const int v = mesh.triangles[t][k];
-      const auto [it, added] =
-          new_index.emplace(edge_key(b, v), static_cast<int>(m.vertices_m.size()));
-      if (added) m.vertices_m.push_back(mesh.vertices_m[static_cast<std::size_t>(v)]);
-      r[k] = it->second;
-    }
-    m.triangles.push_back(r);
+    for (const int v : used) new_index[static_cast<std::size_t>(v)] = -1;
   }
   return bodies;
 }
@@ -834,16 +853,18 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
 std::vector<MeshLoadResult> load_mesh_bodies(const std::string& path,
                                              const MeshLoadOptions& options) {
   ReadResult read = read_checked(path, options);
-  std::vector<TriangleMesh> bodies = connected_bodies(read.mesh);
-  if (bodies.size() <= 1) {
+  const auto [label, count] = body_labels(read.mesh);
+  if (count <= 1) {
     std::vector<MeshLoadResult> one;
     one.push_back(whole_file(path, std::move(read), options));
     return one;
   }
-  if (bodies.size() > options.max_bodies)
-    throw MeshLoadError(path, std::to_string(bodies.size()) + " separate bodies; at most " +
+  // counted before any body is copied: a file of a million loose triangles is refused cheaply
+  if (static_cast<std::size_t>(count) > options.max_bodies)
+    throw MeshLoadError(path, std::to_string(count) + " separate bodies; at most " +
                                   std::to_string(options.max_bodies) +
                                   " pieces per obstacle (MeshLoadOptions::max_bodies)");
+  const std::vector<TriangleMesh> bodies = split_bodies(read.mesh, label, count);
   std::vector<MeshLoadResult> out;
   for (std::size_t b = 0; b < bodies.size(); ++b) {
     const std::string label =
