@@ -230,16 +230,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& opt) {
     }
   };
   write_summary();
-  // a stop request skips the analysis (the video is still closed, its frames are on disk and
-  // closing only finishes the file; the figure is what the user looks at first, and takes well
-  // under a second); the summary then says so
-  const auto stop_requested = [&] { return opt.stop_requested && opt.stop_requested->load(); };
-  std::vector<std::string> skipped;
   auto late = [&](const char* what, auto&& stage) {
-    if (stop_requested() && std::string(what) == "monodromy") {
-      skipped.emplace_back(what);
-      return;
-    }
     try {
       stage();
     } catch (const std::exception& e) {
@@ -258,18 +249,20 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& opt) {
     res.figure_written =
         write_figures(sim, res.figure, opt.out_dir, rec.renderer, rec.image, res.notes);
   });
-  late("monodromy", [&] {
-    // per vehicle (the formation system is block diagonal): linear in the fleet, 100 vehicles ~0.1
-    // s
-    MonodromySummary mono = monodromy_report(sc);
-    res.metrics.monodromy_spectral_radius = mono.spectral_radius;
-  });
-  if (!skipped.empty()) {
-    std::string list;
-    for (const auto& w : skipped) list += (list.empty() ? "" : ", ") + w;
+  // a stop request skips the analysis (the video above is still closed: its frames are on disk
+  // and closing only finishes the file; the figure is what the user looks at first, and takes
+  // well under a second); the summary then says so
+  if (opt.stop_requested && opt.stop_requested->load()) {
     res.metrics.interrupted = true;
-    res.notes.push_back("the stop request skipped: " + list +
-                        " (the logs and the summary are complete)");
+    res.notes.push_back(
+        "the stop request skipped: monodromy (the logs and the summary are complete)");
+  } else {
+    late("monodromy", [&] {
+      // per vehicle (the formation system is block diagonal): linear in the fleet, 100 vehicles
+      // ~0.1 s
+      MonodromySummary mono = monodromy_report(sc);
+      res.metrics.monodromy_spectral_radius = mono.spectral_radius;
+    });
   }
   if (res.metrics.interrupted && opt.stop_reason) res.notes.push_back(opt.stop_reason());
   write_summary();

@@ -50,7 +50,6 @@ RawHull qhull_3d(const std::vector<Eigen::Vector3d>& points) {
       for (const auto& vertex : facet.vertices()) on.push_back(index.at(vertex.id()));
       out.facet_vertices.push_back(std::move(on));
     }
-    out.volume_m3 = qh.volume();
   } catch (const orgQhull::QhullError& e) {
     throw std::invalid_argument(std::string("convex hull failed (Qhull): ") + e.what());
   }

@@ -13,7 +13,6 @@ struct RawHull {
   // facet f's vertices as indices into `vertices` (unordered): the hull's own adjacency, so a
   // large hull's faces need no search over every vertex (ConvexPolytope's adjacency path)
   std::vector<std::vector<int>> facet_vertices;
-  double volume_m3 = 0.0;  // Qhull's volume of the hull
 };
 
 // 3D convex hull of the points (Qhull, default precision merging). Throws std::invalid_argument

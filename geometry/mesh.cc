@@ -389,7 +389,6 @@ std::string serialize(const ReadResult& r) {
   put_vector(out, r.hull.vertices);
   put_vector(out, counts);
   put_vector(out, indices);
-  put(out, r.hull.volume_m3);
   put_vector(out, std::vector<char>(r.hull_error.begin(), r.hull_error.end()));
   return out;
 }
@@ -427,7 +426,7 @@ bool deserialize(const std::string& bytes, std::size_t at, ReadResult& r) {
   if (!(in.get_vector(r.mesh.vertices_m) && in.get_vector(r.mesh.triangles) &&
         in.get_vector(r.hull.normals) && in.get_vector(r.hull.offsets) &&
         in.get_vector(r.hull.vertices) && in.get_vector(counts) && in.get_vector(indices) &&
-        in.get(r.hull.volume_m3) && in.get_vector(err)))
+        in.get_vector(err)))
     return false;
   const auto nv = static_cast<int>(r.mesh.vertices_m.size());
   for (const auto& t : r.mesh.triangles)

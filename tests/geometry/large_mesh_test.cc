@@ -1,7 +1,7 @@
 // Meshes as users have them (issue 24): a large convex mesh goes through Qhull's adjacency (not
 // the O(F·V) scan), is checked convex by its edges, placed by its affine image, and refused by
-// name when it is too big; every claim is checked against an independent computation (Qhull's own
-// volume, the divergence theorem, FCL's topology check, brute-force support values).
+// name when it is too big; every claim is checked against an independent computation (the
+// divergence theorem, the ellipsoid's volume, FCL's topology check, brute-force support values).
 #include <fcl/geometry/shape/convex.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
