@@ -169,6 +169,11 @@ void FormationController::set_plan_channel(PlanChannel channel) {
   // a channel set after the first tick: everyone starts from the plans broadcast so far
   if (I.mailbox.has_channel() && I.started && !I.mailbox.seeded()) I.seed_radio(0);
 }
+void FormationController::set_clock_offset(int vehicle, int64_t ticks) {
+  if (vehicle < 0 || vehicle >= impl_->m)
+    throw std::out_of_range("set_clock_offset: vehicle index " + std::to_string(vehicle));
+  impl_->mailbox.set_clock_offset(vehicle, ticks);
+}
 const RadioStats& FormationController::radio_stats() const { return impl_->mailbox.stats(); }
 const Plan& FormationController::received_plan(int receiver, int sender) const {
   const auto& I = *impl_;

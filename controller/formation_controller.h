@@ -132,6 +132,13 @@ class FormationController {
   // delivers everything with delay 0 flies bit-identically to no channel. Call before the first
   // on_tick (later calls apply from the next broadcast on).
   void set_plan_channel(PlanChannel channel);
+  // A vehicle whose clock reads `ticks` ticks off the common one (a fault; docs/cosim.md
+  // "Faults"): with a channel, the messages and plans it sends are dated by its clock (stamps,
+  // plan start ticks, send ticks shifted by `ticks`); its updates stay on the common schedule.
+  // What the receivers make of them is theirs. The commit protocol assumes agreeing clocks
+  // (robust_design.md §8.1 R4): the scenario loader refuses the fault with it. Throws
+  // std::out_of_range for a bad index.
+  void set_clock_offset(int vehicle, int64_t ticks);
   const RadioStats& radio_stats() const;
   // The newest plan `receiver` holds from `sender` (the latest broadcast without a channel).
   // Throws std::out_of_range for a bad index.

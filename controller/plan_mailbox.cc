@@ -88,9 +88,22 @@ void PlanMailbox::set_commit(bool relay) {
   relay_ = relay;
 }
 
+void PlanMailbox::set_clock_offset(int vehicle, int64_t ticks) {
+  if (ticks == clock_of(vehicle)) return;
+  if (clock_offset_.size() <= static_cast<size_t>(vehicle))
+    clock_offset_.resize(static_cast<size_t>(vehicle) + 1, 0);
+  clock_offset_[static_cast<size_t>(vehicle)] = ticks;
+}
+
 void PlanMailbox::post(PlanMessage message) {
   if (newest_.empty()) return;
   const size_t i = static_cast<size_t>(message.sender);
+  // dated by the sender's clock (a clock_offset fault; 0 otherwise)
+  if (const int64_t off = clock_of(message.sender); off != 0) {
+    message.stamp += off;
+    if (!message.committed.empty()) message.committed.start_tick += off;
+    if (!message.pending.empty()) message.pending.start_tick += off;
+  }
   ++radio_.broadcasts;
   newest_[i][i] = std::make_shared<const PlanMessage>(std::move(message));
 }
@@ -169,6 +182,15 @@ void PlanMailbox::broadcast(int64_t tick, const std::vector<Plan>& plans,
     sent_plan_[static_cast<size_t>(j)] = p;
     last_sent_tick_[static_cast<size_t>(j)] = tick;
     ++radio_.broadcasts;
+    // dated by the sender's clock (a clock_offset fault; 0 otherwise): the plan's times and the
+    // tick the receivers judge its age by
+    const int64_t off = clock_of(j);
+    Plan dated;
+    if (off != 0) {
+      dated = p;
+      dated.start_tick += off;
+    }
+    const Plan& sent = off != 0 ? dated : p;
     for (int r = 0; r < m_; ++r) {
       if (r == j || lost[static_cast<size_t>(r)]) continue;
       const PlanDelivery dl = channel_(j, r, tick);
@@ -178,8 +200,8 @@ void PlanMailbox::broadcast(int64_t tick, const std::vector<Plan>& plans,
       }
       in_flight_.push_back({r,
                             j,
-                            {p, plan_margin[static_cast<size_t>(j)],
-                             tick + 1 + std::max<int64_t>(0, dl.delay_ticks), tick}});
+                            {sent, plan_margin[static_cast<size_t>(j)],
+                             tick + 1 + std::max<int64_t>(0, dl.delay_ticks), tick + off}});
     }
   }
 }

@@ -98,6 +98,8 @@ class PlanMailbox {
                      const std::vector<std::vector<double>>& snap_margin,
                      const std::vector<bool>& lost, bool stale_plan_margin, std::vector<Plan>* view,
                      std::vector<std::vector<double>>* view_margin);
+  // the sender's clock minus the common tick: what it sends from now on is dated by its clock
+  void set_clock_offset(int vehicle, int64_t ticks);
   // the vehicle is gone (FormationController::mark_lost): nothing more to or from it
   void remove_vehicle(int vehicle);
   // the newest plan `receiver` holds from `sender`; `latest` (the broadcasts) when not seeded
@@ -126,6 +128,12 @@ class PlanMailbox {
   std::vector<InFlight> in_flight_;
   std::vector<Plan> sent_plan_;
   std::vector<int64_t> last_sent_tick_;
+  std::vector<int64_t> clock_offset_;  // per sender (empty: every clock agrees)
+  int64_t clock_of(int vehicle) const {
+    return static_cast<size_t>(vehicle) < clock_offset_.size()
+               ? clock_offset_[static_cast<size_t>(vehicle)]
+               : 0;
+  }
   RadioStats radio_;
   // commit protocol
   using MessagePtr = std::shared_ptr<const PlanMessage>;

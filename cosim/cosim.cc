@@ -280,6 +280,8 @@ void CoSimulation::Impl::run_controller(int64_t tick) {
       meas.push_back({measured_x(i, states[static_cast<std::size_t>(i)])});
   }
   if (faults.has_radio_faults()) faults.set_tick_states(states);
+  if (faults.has_clock_faults())
+    for (int i = 0; i < n; ++i) ctrl->set_clock_offset(i, faults.clock_offset(i, tick));
   controller::TickOutput out = ctrl->on_tick(tick, meas);
   for (const auto& [i, u] : out.new_commands) {
     if (i < 0 || i >= n || u.size() != dims || !u.allFinite()) {

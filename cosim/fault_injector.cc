@@ -33,6 +33,8 @@ FaultInjector::FaultInjector(const Scenario& sc) : faults_(sc.faults), dims_(sc.
              " and a factor in [0, 1]");
     if (!(f.probability >= 0.0 && f.probability <= 1.0)) refuse("probability must be in [0, 1]");
     if (f.delay_ticks < 0) refuse("delay_ticks must be >= 0");
+    if (f.kind == FaultKind::clock_offset && controller::plan_commit_applies(sc.controller))
+      refuse("a clock offset breaks the commit protocol's agreeing clocks (R4)");
     if (!f.position_m.allFinite() || !f.velocity_mps.allFinite() ||
         (f.kind == FaultKind::measurement_noise &&
          ((f.position_m.array() < 0).any() || (f.velocity_mps.array() < 0).any())))
@@ -47,7 +49,16 @@ FaultInjector::FaultInjector(const Scenario& sc) : faults_(sc.faults), dims_(sc.
     measurement_faults_ = measurement_faults_ || f.kind == FaultKind::measurement_noise ||
                           f.kind == FaultKind::measurement_bias;
     radio_faults_ = radio_faults_ || is_radio(f.kind);
+    clock_faults_ = clock_faults_ || f.kind == FaultKind::clock_offset;
   }
+}
+
+int64_t FaultInjector::clock_offset(int i, int64_t tick) const {
+  int64_t o = 0;
+  for (const FaultConfig& f : faults_)
+    if (f.kind == FaultKind::clock_offset && f.active_at(tick) && f.applies_to(i))
+      o += f.offset_ticks;
+  return o;
 }
 
 std::vector<FaultInjector::RotorChange> FaultInjector::rotor_changes(int64_t tick, double time_s) {
@@ -104,7 +115,9 @@ controller::PlanDelivery FaultInjector::deliver(int sender, int receiver, int64_
   bool lost = false, cut = false;
   for (std::size_t k = 0; k < faults_.size(); ++k) {
     const FaultConfig& f = faults_[k];
-    if (!is_radio(f.kind) || !f.active_at(tick) || !f.applies_to_link(sender, receiver)) continue;
+    if (!is_radio(f.kind) || f.kind == FaultKind::clock_offset || !f.active_at(tick) ||
+        !f.applies_to_link(sender, receiver))
+      continue;
     if (f.kind == FaultKind::radio_loss) {
       const double u = std::uniform_real_distribution<double>(0.0, 1.0)(rng_[k]);
       lost = lost || u < f.probability;

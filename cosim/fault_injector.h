@@ -44,6 +44,11 @@ class FaultInjector {
   Eigen::VectorXd measure(int i, Eigen::VectorXd x, int64_t tick);
   // The true states at the tick, what the radio range is measured on (before the controller runs).
   void set_tick_states(std::vector<sim::VehicleState> states) { tick_states_ = std::move(states); }
+  // true: some vehicle's clock is off at some tick (clock_offset)
+  bool has_clock_faults() const { return clock_faults_; }
+  // What vehicle i's clock reads minus the common tick, at `tick`: the sum of the active
+  // clock_offset entries that name it.
+  int64_t clock_offset(int i, int64_t tick) const;
   // The plan channel: what becomes of the plan `sender` broadcasts to `receiver` at `tick`.
   controller::PlanDelivery deliver(int sender, int receiver, int64_t tick);
 
@@ -56,7 +61,7 @@ class FaultInjector {
   int dims_ = 2;
   std::vector<std::mt19937_64> rng_;  // one stream per `faults:` entry, apart from the kicks'
   std::vector<bool> rotor_fires_;     // per entry: the rotor fault happens in this run
-  bool measurement_faults_ = false, radio_faults_ = false;
+  bool measurement_faults_ = false, radio_faults_ = false, clock_faults_ = false;
   std::vector<sim::VehicleState> tick_states_;  // true states at the tick (radio range)
   FaultMetrics metrics_;
 };

@@ -97,7 +97,8 @@ enum class FaultKind {
   measurement_bias,   // a constant offset on them
   radio_delay,        // a broadcast plan is usable `delay_ticks` ticks later than without the fault
   radio_loss,         // a broadcast plan is lost on a link with `probability`
-  radio_range,  // a broadcast plan is lost on a link whose ends are further apart than range_m
+  radio_range,   // a broadcast plan is lost on a link whose ends are further apart than range_m
+  clock_offset,  // the vehicles date their messages and plans `offset_ticks` ticks off the others'
 };
 const char* to_string(FaultKind kind);
 bool is_radio(FaultKind kind);
@@ -122,6 +123,7 @@ struct FaultConfig {
   // radio
   int64_t delay_ticks = 0;
   double range_m = 0.0;
+  int64_t offset_ticks = 0;  // clock_offset: what the vehicles' clocks read minus the common tick
 
   bool active_at(int64_t tick) const {
     return tick >= start_tick && (end_tick < 0 || tick < end_tick);

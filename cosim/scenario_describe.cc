@@ -201,6 +201,10 @@ void describe_faults(std::ostringstream& o, const Scenario& s) {
         if (f.kind == FaultKind::radio_loss) o << ", loss probability " << f.probability;
         if (f.kind == FaultKind::radio_range) o << ", range " << f.range_m << " m";
         break;
+      case FaultKind::clock_offset:
+        o << ", vehicles " << names(f.vehicles) << " date their messages and plans "
+          << f.offset_ticks << " ticks off";
+        break;
     }
   }
   if (std::any_of(s.faults.begin(), s.faults.end(),

@@ -27,13 +27,15 @@ const char* to_string(FaultKind kind) {
       return "radio_loss";
     case FaultKind::radio_range:
       return "radio_range";
+    case FaultKind::clock_offset:
+      return "clock_offset";
   }
   return "unknown";
 }
 
 bool is_radio(FaultKind kind) {
   return kind == FaultKind::radio_delay || kind == FaultKind::radio_loss ||
-         kind == FaultKind::radio_range;
+         kind == FaultKind::radio_range || kind == FaultKind::clock_offset;
 }
 
 bool FaultConfig::applies_to(int vehicle) const {
@@ -95,13 +97,14 @@ void Loader::read_faults(Reader& root) {
     f.field = r.path();
     const std::string kind =
         r.child("kind").as_choice({"rotor", "measurement_noise", "measurement_bias", "radio_delay",
-                                   "radio_loss", "radio_range"});
+                                   "radio_loss", "radio_range", "clock_offset"});
     f.kind = kind == "rotor"               ? FaultKind::rotor
              : kind == "measurement_noise" ? FaultKind::measurement_noise
              : kind == "measurement_bias"  ? FaultKind::measurement_bias
              : kind == "radio_delay"       ? FaultKind::radio_delay
              : kind == "radio_loss"        ? FaultKind::radio_loss
-                                           : FaultKind::radio_range;
+             : kind == "radio_range"       ? FaultKind::radio_range
+                                           : FaultKind::clock_offset;
     // times: a rotor fails `at_s`; the others act on [start_s, end_s)
     const std::string start_key = f.kind == FaultKind::rotor ? "at_s" : "start_s";
     if (f.kind == FaultKind::rotor) {
@@ -135,6 +138,30 @@ void Loader::read_faults(Reader& root) {
         f.position_m = read_axes(r, noise ? "position_bound_m" : "position_m", sc.dims, noise);
         f.velocity_mps =
             read_axes(r, noise ? "velocity_bound_mps" : "velocity_mps", sc.dims, noise);
+        break;
+      }
+      case FaultKind::clock_offset: {
+        if (sc.controller.scheme == controller::Scheme::centralized ||
+            sc.controller.scheme == controller::Scheme::direct)
+          r.child("kind").fail(std::string("has no effect with controller.scheme ") +
+                               controller::to_string(sc.controller.scheme) +
+                               " (no plans are broadcast)");
+        // R4 of docs/robust_design.md §8.1: the commit protocol decides from a message's stamp
+        // whether it is a neighbour's latest; a clock ahead of the others makes an old message
+        // look like the latest one, and its plans' times place the vehicle where it is not.
+        // Nothing in the argument bounds that, so the run is refused rather than flown without
+        // the guarantee it claims.
+        if (controller::plan_commit_applies(sc.controller))
+          r.child("kind").fail(
+              "breaks the commit protocol's agreeing clocks (docs/robust_design.md §8.1 R4: a "
+              "receiver could take an old message for the sender's latest and place its plans "
+              "at the wrong times); fly it with controller.plan_commit=false (plans as received, "
+              "no guarantee) or without controller.robust");
+        f.vehicles = read_vehicle_set(r, "vehicles");
+        Reader t = r.child("ticks");
+        f.offset_ticks = t.as_int();
+        if (f.offset_ticks < -100000 || f.offset_ticks > 100000)
+          t.fail("must be within ±100000 ticks");
         break;
       }
       case FaultKind::radio_delay:

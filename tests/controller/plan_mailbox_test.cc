@@ -89,6 +89,35 @@ TEST(PlanMailbox, ALostLinkLeavesTheReceiverWithTheNewestPlanItGot) {
   EXPECT_THROW(r.c.received_plan(3, 0), std::out_of_range);
 }
 
+// A clock offset (a fault: the sender's clock reads `ticks` off the common one): what the sender
+// sends from then on is dated by its clock — the receivers hold its plans with their start
+// shifted by the offset — and nothing else changes: the others' plans are as sent, and the
+// sender flies its own plan undated.
+TEST(PlanMailbox, AClockOffsetDatesWhatTheSenderSends) {
+  for (int64_t off : {-4, 3}) {
+    Fleet3 r;
+    r.c.set_plan_channel([](int, int, int64_t) { return PlanDelivery{true, 0}; });
+    EXPECT_THROW(r.c.set_clock_offset(3, 1), std::out_of_range);
+    int checked = 0;
+    for (int64_t k = 0; k < 30; ++k) {
+      if (k == 10) r.c.set_clock_offset(0, off);
+      // broadcast before tick k: usable at k
+      const int64_t own = r.c.plans()[0].start_tick, other = r.c.plans()[1].start_tick;
+      r.fleet.step(r.c, k, {});
+      // a plan sent once the clock is off (a clock set back sends plans that look older than
+      // the last one sent before: the receivers keep that one until the clock catches up)
+      if (own >= 10 && own + off > 9) {
+        ++checked;
+        EXPECT_EQ(r.c.received_plan(1, 0).start_tick, own + off) << "tick " << k;
+        EXPECT_EQ(r.c.received_plan(2, 0).start_tick, own + off) << "tick " << k;
+        EXPECT_EQ(r.c.received_plan(0, 1).start_tick, other) << "tick " << k;
+      }
+    }
+    EXPECT_GT(checked, 3) << off;
+    EXPECT_EQ(r.c.radio_stats().dropped, 0);
+  }
+}
+
 TEST(PlanMailbox, ADelayOfKTicksShiftsThePlanTheReceiverHoldsByKTicks) {
   for (int64_t delay : {1, 2, 5}) {
     Fleet3 r;

@@ -3,6 +3,7 @@
 // faults, a rotor failure in a 3-vehicle run, measurement faults, radio faults in case 2.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -71,6 +72,11 @@ TEST(FaultsLoad, EveryRefusalNamesTheFileTheFieldAndTheValue) {
        {"faults[0].end_s", "must be after start_s", "got 1"}},
       {"[{kind: meteor}]", {"faults[0].kind", "must be one of", "meteor"}},
       {"[{kind: radio_delay, ticks: 1, delay: 2}]", {"faults[0]", "delay"}},
+      {"[{kind: clock_offset}]", {"faults[0].ticks", "is required"}},
+      {"[{kind: clock_offset, ticks: 0.5}]", {"faults[0].ticks", "integer", "0.5"}},
+      {"[{kind: clock_offset, ticks: -200000}]", {"faults[0].ticks", "100000", "-200000"}},
+      {"[{kind: clock_offset, ticks: 2, vehicles: [leader, ghost]}]",
+       {"faults[0].vehicles[1]", "ghost"}},
       {"{kind: radio_delay, ticks: 1}", {"faults", "must be a list"}},
   };
   for (const auto& c : cases) {
@@ -86,6 +92,18 @@ TEST(FaultsLoad, EveryRefusalNamesTheFileTheFieldAndTheValue) {
       {"controller.scheme=centralized", "faults=[{kind: radio_loss, probability: 0.2}]"});
   EXPECT_NE(msg.find("faults[0].kind"), std::string::npos) << msg;
   EXPECT_NE(msg.find("centralized"), std::string::npos) << msg;
+  // a clock offset where the commit protocol runs (a robust file, plan_commit on by default):
+  // the protocol assumes agreeing clocks (robust_design.md §8.1 R4), so it is refused with that
+  // reason and the two ways to fly it anyway
+  const std::string clk = load_error(
+      "case2.yaml", {"faults=[{kind: radio_loss, probability: 0.2}, {kind: clock_offset, "
+                     "vehicles: wingman1, ticks: 2}]"});
+  for (const char* piece :
+       {"case2.yaml", "faults[1].kind", "clock_offset", "R4", "controller.plan_commit=false"})
+    EXPECT_NE(clk.find(piece), std::string::npos) << piece << "\n  -> " << clk;
+  EXPECT_TRUE(load_error("case2.yaml", {"controller.plan_commit=false",
+                                        "faults=[{kind: clock_offset, ticks: 2}]"})
+                  .empty());
 }
 
 TEST(FaultsLoad, AcceptedFaultsAreWhatTheFileSays) {
@@ -133,7 +151,8 @@ TEST(Faults, FaultsThatChangeNothingFlyBitIdentically) {
        {"[{kind: radio_delay, ticks: 0}]", "[{kind: radio_loss, probability: 0}]",
         "[{kind: radio_range, range_m: 1000}]", "[{kind: measurement_bias, position_m: 0}]",
         "[{kind: rotor, vehicle: wingman1, rotor: 1, at_s: 1, factor: 1}]",
-        "[{kind: rotor, vehicle: wingman1, rotor: 1, at_s: 1, probability: 0}]"}) {
+        "[{kind: rotor, vehicle: wingman1, rotor: 1, at_s: 1, probability: 0}]",
+        "[{kind: clock_offset, vehicles: [wingman1], ticks: 0}]"}) {
     std::vector<std::string> sets = base;
     sets.push_back("faults=" + f);
     EXPECT_EQ(run_of(load("case1.yaml", sets)).trajectory_hash, h0) << f;
@@ -285,6 +304,59 @@ TEST(Faults, TheCommitProtocolResendsEveryTickAndCommitsPlans) {
   EXPECT_NEAR(static_cast<double>(f.lost), 0.2 * n, 4.0 * std::sqrt(n * 0.2 * 0.8));
   EXPECT_GT(f.commits, 40);
   EXPECT_EQ(f.stale_views, 0);  // (the staleness widening is not used)
+}
+
+// Contact lost and regained (robust_design.md §8.6, issue 22 part 4): the whole formation loses
+// its radio from 8 to 12 s (every packet), then a 6 m range splits it into its groups from 12 to
+// 16 s. While a relevant neighbour's message cannot arrive every check aborts and the vehicles fly
+// their committed plans into their hover boxes (no infeasible solve, no contact); once contact
+// returns the re-sent messages arrive, plans commit again and the targets are reached. Seeds 1-3
+// (the kicks vary with the seed); the 60-seed figures are in docs/results.md "Radio faults".
+TEST(Faults, AFormationThatLosesContactWaitsSafelyAndRejoinsWhenItReturns) {
+  for (int seed = 1; seed <= 3; ++seed) {
+    const Scenario s =
+        load("case2.yaml", {"disturbances.seed=" + std::to_string(seed),
+                            "faults=[{kind: radio_loss, probability: 1.0, start_s: 8, end_s: 12}, "
+                            "{kind: radio_range, range_m: 6, start_s: 12, end_s: 16}]"});
+    CoSimulation sim(s);
+    const RunMetrics m = sim.run();
+    const FaultMetrics& f = m.faults;
+    std::printf(
+        "case 2 seed %d, blackout 8-12 s + 6 m range 12-16 s: %lld commits, %lld aborted "
+        "(missing), %lld (conflict)\n",
+        seed, static_cast<long long>(f.commits), static_cast<long long>(f.aborts_missing),
+        static_cast<long long>(f.aborts_conflict));
+    EXPECT_EQ(m.collisions, 0) << seed;
+    EXPECT_TRUE(m.crashes.empty()) << seed;
+    EXPECT_EQ(m.infeasible_solves, 0) << seed;
+    // the blackout's updates (4 s, one per tick) cannot commit: at least half of them abort
+    EXPECT_GE(f.aborts_missing, 20) << seed;
+    double first = 1e9, last = -1.0;
+    for (const RunEvent& e : sim.events())
+      if (e.kind == RunEventKind::plan_aborted) {
+        first = std::min(first, e.time_s);
+        last = std::max(last, e.time_s);
+      }
+    // nothing aborts before the radio goes, and the checks pass again within a second of its
+    // return (one update gap of the relevant neighbours, plus the re-sent messages' arrival)
+    EXPECT_GE(first, 8.0) << seed;
+    EXPECT_LE(last, 17.0) << seed;
+    EXPECT_TRUE(m.all_targets_reached) << seed;  // re-joined: each group reaches its target
+  }
+}
+
+// A clock offset in the co-simulation (nominal case 2, wingman1 3 ticks ahead from 1 s): the flight
+// differs from the one with a perfect radio (its neighbours place it 3 ticks along its plan).
+// The dating itself is PlanMailbox.AClockOffsetDatesWhatTheSenderSends; what it does over seeds
+// is measured in docs/results.md "Radio faults", not asserted here.
+TEST(Faults, AClockOffsetChangesWhatTheNeighboursBelieve) {
+  const std::vector<std::string> base = {"duration_s=4", "success.targets=[]", "timeline=[]",
+                                         "controller.robust.enabled=false"};
+  std::vector<std::string> off = base, none = base;
+  off.push_back("faults=[{kind: clock_offset, vehicles: wingman1, ticks: 3, start_s: 1}]");
+  none.push_back("faults=[{kind: radio_loss, probability: 0}]");
+  EXPECT_NE(run_of(load("case2.yaml", off)).trajectory_hash,
+            run_of(load("case2.yaml", none)).trajectory_hash);
 }
 
 // A range cut: links longer than range_m lose every plan, shorter ones none.
