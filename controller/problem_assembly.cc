@@ -222,26 +222,27 @@ void FormationControllerImpl::add_neighbours(int i, int parent, const Ingredient
     return k != i && !lost[static_cast<size_t>(k)] &&
            connect_engaged[static_cast<size_t>(k)] == i && tasks.tree_of(k).parent_of(k) == i;
   };
+  // whether a's plan, as this vehicle holds it, keeps b's plans (committed, and pending with the
+  // commit protocol) within range: the test on which a pair is switched on
+  auto pair_in_range = [&](int a, int b) {
+    const size_t sa = static_cast<size_t>(a), sb = static_cast<size_t>(b);
+    if (pending_views == nullptr)
+      return plans_within_range(snapshot[sa], snap_margin[sa], snapshot[sb], snap_margin[sb],
+                                cfg.d_com_m);
+    return plans_in_range_from(snapshot[sa], snap_margin[sa], snapshot[sb], snap_margin[sb],
+                               cfg.d_com_m, static_cast<int64_t>(times.front())) &&
+           (pending_views->plans[sb].empty() ||
+            plans_in_range_from(snapshot[sa], snap_margin[sa], pending_views->plans[sb],
+                                pending_views->margins[sb], cfg.d_com_m,
+                                pending_views->from_tick[sb]));
+  };
   if (hover) {
     if (parent >= 0) {
       int& e = connect_engaged[static_cast<size_t>(i)];
       if (e != parent) e = -1;
       // (the commit protocol: on its own pair edges, the construction its rows use, robust_design
       // §8.2; and against the parent's pending plan too, which it may fly next)
-      const size_t si = static_cast<size_t>(i), sp = static_cast<size_t>(parent);
-      auto in_range = [&] {
-        return pending_views == nullptr
-                   ? plans_within_range(snapshot[si], snap_margin[si], snapshot[sp],
-                                        snap_margin[sp], cfg.d_com_m)
-                   : plans_in_range_from(snapshot[si], snap_margin[si], snapshot[sp],
-                                         snap_margin[sp], cfg.d_com_m,
-                                         static_cast<int64_t>(times.front())) &&
-                         (pending_views->plans[sp].empty() ||
-                          plans_in_range_from(snapshot[si], snap_margin[si],
-                                              pending_views->plans[sp], pending_views->margins[sp],
-                                              cfg.d_com_m, pending_views->from_tick[sp]));
-      };
-      if (e < 0 && in_range()) e = parent;
+      if (e < 0 && pair_in_range(i, parent)) e = parent;
     } else {
       connect_engaged[static_cast<size_t>(i)] = -1;
     }
@@ -281,8 +282,19 @@ void FormationControllerImpl::add_neighbours(int i, int parent, const Ingredient
       n.commit_from_tick = times.front();
     }
     if (hover) {
-      n.connect =
-          (j == parent && connect_engaged[static_cast<size_t>(i)] == parent) || engaged_child(j);
+      // An engaged pair's rows hold on each side only while the other's plans as this vehicle
+      // holds them are within range of its own, i.e. while its shifted plan — the candidate —
+      // satisfies them. The wingman switches the pair on from its view of the parent; over a
+      // radio either may still hold an older message of the other (the parent one of the
+      // wingman made before it came within range), against which the candidate can violate the
+      // rows (measured: case 2 at loss 0.5, group 2's pair after the split, infeasible at every
+      // update from then on). Meanwhile the commits of both are checked for range against the
+      // other's latest message (commit_engaged), so they come back within range as messages
+      // arrive. With a perfect radio each holds the other's plan, and the test holds whenever
+      // the pair is on (A7): the fault-free trajectories are unchanged.
+      n.connect = (j == parent && connect_engaged[static_cast<size_t>(i)] == parent &&
+                   pair_in_range(i, parent)) ||
+                  (engaged_child(j) && pair_in_range(i, j));
     } else {
       // connectivity with the parent, if the pair is within (tightened) range now; else the
       // cost term brings the wingman back and the constraint would only make the problem

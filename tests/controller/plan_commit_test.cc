@@ -176,6 +176,44 @@ TEST(RadioCommit, EveryVehicleFallingBackAtOnceStaysClear) {
   EXPECT_GE(min_gap, 0.5);
 }
 
+// Connectivity over a radio (robust_design.md A7, §8.2): a wingman starting out of range of its
+// hovering leader (8 m, d_com 5 m) switches the pair on once it holds the leader's plans within
+// range; the leader then holds only the wingman's message of tick 2 (every packet wingman ->
+// leader is lost from tick 3 to 60), from when it was still far. Rows against that message make
+// the leader's own shifted plan — the candidate — infeasible at every update (without the test
+// of the other's plans as each side holds them: 24 infeasible solves here, and in case 2 group
+// 2's pair after the split at loss 0.5); they must wait for a message within range.
+TEST(RadioCommit, APairComesIntoRangeWhileTheParentHoldsAnOldMessageOfTheWingman) {
+  ControllerConfig k = testing::paper_config(2);
+  k.groups = {testing::line_group("g", {0, 1}, testing::vec2(0, 0), 2.0)};  // the leader holds
+  k.robust = true;
+  k.disturbance = position_disturbance(2, 0.02);
+  k.stale_plan_margin = false;
+  k.d_com_m = 5.0;
+  const std::vector<VehicleSpec> veh = testing::paper_vehicles(2);
+  FormationController c(k, veh, {}, nullptr);
+  testing::LinearFleet fleet(veh[0].model, k.tick_s,
+                             {testing::state2(0, 0), testing::state2(0, -8)});
+  c.set_plan_channel([](int sender, int, int64_t t) {
+    return PlanDelivery{sender != 1 || t < 3 || t >= 60, 0};
+  });
+  int infeasible = 0;
+  std::string why;
+  double closest = 1e9;
+  for (int64_t t = 0; t < 150; ++t) {
+    const TickOutput out = fleet.step(c, t, k.update_sequence.updating_at(t, k.scheme));
+    for (const auto& e : out.events)
+      if (e.kind == ControllerEventKind::infeasible) {
+        ++infeasible;
+        if (why.empty()) why = "tick " + std::to_string(t) + ": " + e.detail;
+      }
+    closest = std::min(closest, (fleet.x[0].head(2) - fleet.x[1].head(2)).cwiseAbs().maxCoeff());
+  }
+  EXPECT_EQ(infeasible, 0) << why;
+  EXPECT_LE(closest, 2.5);  // the wingman came within range (the pair was switched on)
+  EXPECT_GE(closest, k.d_safe_m);
+}
+
 TEST(RadioCommit, APerfectChannelCommitsEveryPlanAtOnce) {
   Crossing s(true, false);
   s.c.set_plan_channel([](int, int, int64_t) { return PlanDelivery{true, 0}; });
