@@ -119,6 +119,12 @@ void Loader::read_faults(Reader& root) {
       f.end_tick = tick_of(e, e.as_double());
       if (f.end_tick <= f.start_tick) e.fail("must be after " + start_key);
     }
+    // the radio and the clocks it dates plans by exist only where plans are broadcast
+    if (is_radio(f.kind) && (sc.controller.scheme == controller::Scheme::centralized ||
+                             sc.controller.scheme == controller::Scheme::direct))
+      r.child("kind").fail(std::string("has no effect with controller.scheme ") +
+                           controller::to_string(sc.controller.scheme) +
+                           " (no plans are broadcast)");
     switch (f.kind) {
       case FaultKind::rotor: {
         Reader v = r.child("vehicle");
@@ -141,11 +147,6 @@ void Loader::read_faults(Reader& root) {
         break;
       }
       case FaultKind::clock_offset: {
-        if (sc.controller.scheme == controller::Scheme::centralized ||
-            sc.controller.scheme == controller::Scheme::direct)
-          r.child("kind").fail(std::string("has no effect with controller.scheme ") +
-                               controller::to_string(sc.controller.scheme) +
-                               " (no plans are broadcast)");
         // R4 of docs/robust_design.md §8.1: the commit protocol decides from a message's stamp
         // whether it is a neighbour's latest; a clock ahead of the others makes an old message
         // look like the latest one, and its plans' times place the vehicle where it is not.
@@ -167,11 +168,6 @@ void Loader::read_faults(Reader& root) {
       case FaultKind::radio_delay:
       case FaultKind::radio_loss:
       case FaultKind::radio_range: {
-        if (sc.controller.scheme == controller::Scheme::centralized ||
-            sc.controller.scheme == controller::Scheme::direct)
-          r.child("kind").fail(std::string("has no effect with controller.scheme ") +
-                               controller::to_string(sc.controller.scheme) +
-                               " (no plans are broadcast)");
         f.vehicles = read_vehicle_set(r, "from");
         f.receivers = read_vehicle_set(r, "to");
         if (f.kind == FaultKind::radio_delay)

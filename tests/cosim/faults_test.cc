@@ -92,6 +92,10 @@ TEST(FaultsLoad, EveryRefusalNamesTheFileTheFieldAndTheValue) {
       {"controller.scheme=centralized", "faults=[{kind: radio_loss, probability: 0.2}]"});
   EXPECT_NE(msg.find("faults[0].kind"), std::string::npos) << msg;
   EXPECT_NE(msg.find("centralized"), std::string::npos) << msg;
+  const std::string direct = load_error(
+      "case1.yaml", {"controller.scheme=direct", "faults=[{kind: clock_offset, ticks: 1}]"});
+  EXPECT_NE(direct.find("faults[0].kind"), std::string::npos) << direct;
+  EXPECT_NE(direct.find("no plans are broadcast"), std::string::npos) << direct;
   // a clock offset where the commit protocol runs (a robust file, plan_commit on by default):
   // the protocol assumes agreeing clocks (robust_design.md §8.1 R4), so it is refused with that
   // reason and the two ways to fly it anyway
