@@ -3,7 +3,8 @@
 // help texts, defaults) and <command>_main runs it and returns its exit code. main.cc builds the
 // app, dispatches, and is the one place an exception becomes an exit code (its top comment lists
 // the codes). Files: cli_run.cc (run, check), cli_tools.cc (compare, monodromy, identify),
-// cli_sweep.cc (sweep), cli_plot.cc (plot), cli_common.cc (what several commands share).
+// cli_sweep.cc (sweep), cli_generate.cc (generate), cli_plot.cc (plot), cli_common.cc (what several
+// commands share).
 #pragma once
 
 #include <atomic>
@@ -14,6 +15,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "cosim/generate.h"
 
 namespace CLI {  // NOLINT(readability-identifier-naming): CLI11's own namespace
 class App;
@@ -122,6 +125,18 @@ struct SweepCommand {
 };
 void add_sweep(CLI::App& app, SweepCommand& c);
 int sweep_main(const SweepCommand& c);
+
+struct GenerateCommand {
+  CLI::App* cmd = nullptr;
+  CLI::App* fleet = nullptr;
+  CLI::App* city = nullptr;
+  cosim::FleetGenSpec f;
+  cosim::CityGenSpec c;
+  std::string out, seed;
+  bool overwrite = false;
+};
+void add_generate(CLI::App& app, GenerateCommand& c);
+int generate_main(const GenerateCommand& c);
 
 struct PlotCommand {
   CLI::App* cmd = nullptr;

@@ -1,8 +1,8 @@
 // The `skein` command-line tool: run, compare, check, monodromy (docs/cosim.md) and identify
-// (docs/identify.md), sweep (docs/sweep.md), plot (docs/python.md: the Python package's
-// skein.plot, run by the interpreter the package was built for). This file builds the CLI11 app,
-// dispatches to the commands (app/cli.h: one file per command group) and maps exceptions to exit
-// codes (exit_code_of).
+// (docs/identify.md), sweep (docs/sweep.md), generate (docs/scenarios.md), plot (docs/python.md:
+// the Python package's skein.plot, run by the interpreter the package was built for). This file
+// builds the CLI11 app, dispatches to the commands (app/cli.h: one file per command group) and maps
+// exceptions to exit codes (exit_code_of).
 //
 // Exit codes: 0 the command ran (for `run`/`compare`: the simulation finished, whatever its
 // verdict, unless --strict); 1 --strict and a success criterion failed; 2 bad input (refused
@@ -24,8 +24,8 @@ namespace {
 
 using namespace skein::cli;
 
-const char* const kCommands[] = {"run",      "compare", "check", "monodromy",
-                                 "identify", "sweep",   "plot"};
+const char* const kCommands[] = {"run",      "compare", "check",    "monodromy",
+                                 "identify", "sweep",   "generate", "plot"};
 
 // The one place an exception of a command becomes its exit code (the contract above): bad input
 // (skein::InputError, core/input_error.h) 2, anything else an internal error, 3 — a broken
@@ -54,7 +54,7 @@ int parse_command_line(CLI::App& app, int argc, char** argv) {
     if (!known) {
       std::fprintf(stderr,
                    "skein: error: unknown command '%s' (commands: run, compare, check, monodromy, "
-                   "identify, sweep, plot; see --help)\n",
+                   "identify, sweep, generate, plot; see --help)\n",
                    argv[1]);
       return 2;
     }
@@ -91,6 +91,7 @@ int run_cli(int argc, char** argv) {
   MonodromyCommand mono;
   IdentifyCommand idf;
   SweepCommand swp;
+  GenerateCommand gen;
   PlotCommand plt;
   add_run(app, run);
   add_compare(app, cmp);
@@ -98,6 +99,7 @@ int run_cli(int argc, char** argv) {
   add_monodromy(app, mono);
   add_identify(app, idf);
   add_sweep(app, swp);
+  add_generate(app, gen);
   add_plot(app, plt);
 
   if (const int code = parse_command_line(app, argc, argv); code >= 0) return code;
@@ -109,6 +111,7 @@ int run_cli(int argc, char** argv) {
     if (*mono.cmd) return monodromy_main(mono);
     if (*swp.cmd) return sweep_main(swp);
     if (*idf.cmd) return identify_main(idf);
+    if (*gen.cmd) return generate_main(gen);
     return 0;
   });
 }

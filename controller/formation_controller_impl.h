@@ -110,7 +110,11 @@ class FormationControllerImpl {
   // it sees the slot again (add_cost_to_go)
   std::vector<char> wingman_stalled;
   std::vector<std::pair<int, std::string>> lost_notes;  // vehicle_lost events for the next tick
-  std::map<std::tuple<int, int, std::vector<int64_t>, std::vector<double>>, Ingredients> cache;
+  // by what they are computed from (the vehicle's model, leader or wingman, the period, a leader's
+  // target), not by vehicle: identical vehicles share them (a fleet of 1000 builds a few, not 1000)
+  std::map<std::tuple<std::vector<double>, int, std::vector<int64_t>, std::vector<double>>,
+           Ingredients>
+      cache;
 
   // plans over a radio (plan_mailbox.h): inert until a channel is set and the flight starts
   PlanMailbox mailbox;

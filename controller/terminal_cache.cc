@@ -13,7 +13,14 @@ const Ingredients& FormationControllerImpl::ingredients(int i, bool leader,
                                                         const Eigen::VectorXd& target) {
   std::vector<double> tkey;
   if (leader) tkey.assign(target.data(), target.data() + target.size());
-  auto key = std::make_tuple(i, leader ? 1 : 0, period, tkey);
+  // everything below reads of vehicle i only its model (AutopilotModel's fields, all of them: a
+  // new field changes the struct's size and stops the build here until it joins the key)
+  static_assert(sizeof(AutopilotModel) == 7 * sizeof(double) + 8, "AutopilotModel changed");
+  const AutopilotModel& am = vehicles[static_cast<size_t>(i)].model;
+  std::vector<double> mkey = {am.kp_per_s2,  am.kd_per_s,       static_cast<double>(am.dims),
+                              am.lag_s,      am.feedback_p,     am.feedback_v,
+                              am.feedback_a, am.feedback_tick_s};
+  auto key = std::make_tuple(std::move(mkey), leader ? 1 : 0, period, tkey);
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   const auto& v = vehicles[static_cast<size_t>(i)];

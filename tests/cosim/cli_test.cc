@@ -27,7 +27,7 @@ fs::path temp_dir() { return skein::test::scratch_dir("cli_test"); }
 }  // namespace
 
 TEST(Cli, HelpOnEveryCommand) {
-  for (const char* c : {"", "run", "compare", "check", "monodromy", "plot"}) {
+  for (const char* c : {"", "run", "compare", "check", "monodromy", "generate", "plot"}) {
     Result r = run(std::string(c) + " --help");
     EXPECT_EQ(r.status, 0) << c << "\n" << r.out;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << c << "\n" << r.out;

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "cosim/cosim.h"
+#include "cosim/generate.h"
 #include "cosim/monodromy.h"
 #include "cosim/scenario.h"
 
@@ -98,34 +99,15 @@ TEST(Fleet100, WholeMissionZeroCollisionsTargetsReached) { run_and_check(""); }
 
 TEST(Fleet100, AnotherSeedZeroCollisionsTargetsReached) { run_and_check("2"); }
 
-// 1000 vehicles (100 groups of 10 in lanes, 10 entries of 100): the file loads with --allow-long,
-// the per-vehicle analysis runs, and the co-simulation builds and flies its first ticks.
+// 1000 vehicles (`skein generate fleet --vehicles 1000 --obstacles-per-lane 0`: 100 groups of 10
+// in lanes, 10 entries of 100): the file loads with --allow-long, the per-vehicle analysis runs,
+// and the co-simulation builds and flies its first ticks.
 TEST(Fleet1000, LoadsAnalysesAndStarts) {
-  const int G = 100;
+  FleetGenSpec spec;
+  spec.vehicles = 1000;
+  spec.obstacles_per_lane = 0;
   std::ostringstream y;
-  y << "name: fleet1000\ndims: 2\naltitude_m: 1.0\n"
-    << "workspace: {min_m: [-15, -1010, 0], max_m: [60, 1010, 5]}\nphysics: {step_s: "
-       "0.0025}\nduration_s: 0.5\n"
-    << "vehicle_defaults: {preset: crazyflie2}\nvehicles:\n";
-  auto lane = [](int g) { return -990.0 + 20.0 * g; };
-  for (int g = 0; g < G; ++g)
-    for (int k = 0; k < 10; ++k) {
-      const int r = (k + 1) / 2, sgn = k % 2 ? 1 : -1;
-      y << "  - {name: g" << g << "_v" << k << ", position_m: [" << -1.5 * r << ", "
-        << lane(g) + sgn * 1.5 * r << "]}\n";
-    }
-  y << "controller:\n  scheme: multiplexed\n  update_sequence:\n";
-  for (int k = 0; k < 10; ++k) {
-    y << "    - [";
-    for (int g = 0; g < G; ++g) y << (g ? ", " : "") << "g" << g << "_v" << k;
-    y << "]\n";
-  }
-  y << "  limits: {v_max_mps: 3.0, a_max_mps2: 6.0}\ngroups:\n";
-  for (int g = 0; g < G; ++g) {
-    y << "  - {name: g" << g << ", leader: g" << g << "_v0, members: [";
-    for (int k = 1; k < 10; ++k) y << (k > 1 ? ", " : "") << "g" << g << "_v" << k;
-    y << "], shape: v, spacing_m: 1.5, target_m: [45, " << lane(g) << "]}\n";
-  }
+  y << generate_fleet(spec);
   const fs::path dir =
       fs::temp_directory_path() / ("skein_fleet1000_" + std::to_string(::getpid()));
   fs::create_directories(dir);
