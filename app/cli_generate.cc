@@ -1,12 +1,13 @@
 // `skein generate fleet|city` (cosim/generate.h, docs/scenarios.md "Generated scenarios"): large
 // fleets and maps as scenario files. The text is loaded back (as `skein check` would, with
 // --allow-long) before it is written, so a file the generator writes is one the loader accepts.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 #include "app/cli.h"
 #include "core/input_error.h"
@@ -35,8 +36,9 @@ void add_generate(CLI::App& app, GenerateCommand& c) {
       "obstacles) or a city (a V through seeded box buildings); docs/scenarios.md");
   c.cmd = gen;
   gen->require_subcommand(1);
-  auto* fl = gen->add_subcommand("fleet", "V formations of up to 10 in parallel lanes, hexagon "
-                                          "pillars in every lane's path");
+  auto* fl = gen->add_subcommand("fleet",
+                                 "V formations of up to 10 in parallel lanes, hexagon "
+                                 "pillars in every lane's path");
   c.fleet = fl;
   fl->add_option("--vehicles", c.f.vehicles, "Vehicles in total (1 .. 2000)")->required();
   fl->add_option("--group-size", c.f.group_size, "Vehicles per formation (1 .. 10)")
@@ -46,7 +48,8 @@ void add_generate(CLI::App& app, GenerateCommand& c) {
   fl->add_option("--lane-m", c.f.lane_m, "Distance between lanes, m")->default_val(c.f.lane_m);
   fl->add_option("--length-m", c.f.length_m, "Flight length, start to target, m")
       ->default_val(c.f.length_m);
-  fl->add_option("--obstacles-per-lane", c.f.obstacles_per_lane, "Hexagon pillars per lane (0 .. 3)")
+  fl->add_option("--obstacles-per-lane", c.f.obstacles_per_lane,
+                 "Hexagon pillars per lane (0 .. 3)")
       ->default_val(c.f.obstacles_per_lane);
   fl->add_option("--duration-s", c.f.duration_s,
                  "Simulated time, s (default: twice the flight at v_max, at least 30 s)");
@@ -85,10 +88,10 @@ int generate_main(const GenerateCommand& c) {
     text = cosim::generate_city(s);
   }
   if (!c.out.empty() && fs::exists(c.out) && !c.overwrite)
-    throw skein::InputError("generate: --out " + c.out +
-                            " exists (--overwrite replaces it)");
+    throw skein::InputError("generate: --out " + c.out + " exists (--overwrite replaces it)");
   // load it back before it is written: a file the generator writes is one the loader accepts
-  const fs::path dir = c.out.empty() ? fs::temp_directory_path() : fs::absolute(c.out).parent_path();
+  const fs::path dir =
+      c.out.empty() ? fs::temp_directory_path() : fs::absolute(c.out).parent_path();
   if (!c.out.empty() && !fs::is_directory(dir))
     throw skein::InputError("generate: --out " + c.out + ": no folder " + dir.string());
   const fs::path tmp = dir / (".skein-generate-" + std::to_string(::getpid()) + ".yaml");
@@ -112,11 +115,11 @@ int generate_main(const GenerateCommand& c) {
   } else {
     fs::rename(tmp, c.out);
   }
-  std::fprintf(stderr, "generate: %s%s: %zu vehicles, %zu obstacles, %g s%s\n",
-               c.out.empty() ? "stdout" : "wrote ", c.out.c_str(), sc.vehicles.size(),
-               sc.obstacles.size(), sc.duration_s,
-               sc.vehicles.size() > 200 ? " (above 200 vehicles: run and check with --allow-long)"
-                                        : "");
+  std::fprintf(
+      stderr, "generate: %s%s: %zu vehicles, %zu obstacles, %g s%s\n",
+      c.out.empty() ? "stdout" : "wrote ", c.out.c_str(), sc.vehicles.size(), sc.obstacles.size(),
+      sc.duration_s,
+      sc.vehicles.size() > 200 ? " (above 200 vehicles: run and check with --allow-long)" : "");
   return 0;
 }
 

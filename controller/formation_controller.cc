@@ -86,6 +86,7 @@ void FormationControllerImpl::setup() {
   neighbour_sets.assign(static_cast<size_t>(m), {});
   lost.assign(static_cast<size_t>(m), false);
   connect_engaged.assign(static_cast<size_t>(m), -1);
+  connect_since.assign(static_cast<size_t>(m), 0);
   wingman_stalled.assign(static_cast<size_t>(m), 0);
 }
 

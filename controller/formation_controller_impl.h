@@ -106,6 +106,7 @@ class FormationControllerImpl {
   // the parent stays the same, on both sides (robust_design.md A7: a row switched on by a state
   // test alone breaks the recursion)
   std::vector<int> connect_engaged;
+  std::vector<int64_t> connect_since;  // the tick the wingman switched its pair on
   // per vehicle: a wingman at rest with its slot hidden follows the cost-to-go to its slot until
   // it sees the slot again (add_cost_to_go)
   std::vector<char> wingman_stalled;

@@ -222,19 +222,19 @@ void FormationControllerImpl::add_neighbours(int i, int parent, const Ingredient
     return k != i && !lost[static_cast<size_t>(k)] &&
            connect_engaged[static_cast<size_t>(k)] == i && tasks.tree_of(k).parent_of(k) == i;
   };
-  // whether a's plan, as this vehicle holds it, keeps b's plans (committed, and pending with the
-  // commit protocol) within range: the test on which a pair is switched on
-  auto pair_in_range = [&](int a, int b) {
-    const size_t sa = static_cast<size_t>(a), sb = static_cast<size_t>(b);
-    if (pending_views == nullptr)
-      return plans_within_range(snapshot[sa], snap_margin[sa], snapshot[sb], snap_margin[sb],
-                                cfg.d_com_m);
-    return plans_in_range_from(snapshot[sa], snap_margin[sa], snapshot[sb], snap_margin[sb],
-                               cfg.d_com_m, static_cast<int64_t>(times.front())) &&
-           (pending_views->plans[sb].empty() ||
-            plans_in_range_from(snapshot[sa], snap_margin[sa], pending_views->plans[sb],
-                                pending_views->margins[sb], cfg.d_com_m,
-                                pending_views->from_tick[sb]));
+  // The parent keeps an engaged wingman within range only once it holds a message the wingman
+  // sent since it switched the pair on (commit protocol): the wingman switches it on from its view
+  // of the parent, and over a radio the parent may still hold an older message of the wingman,
+  // made before the pair came within range, against which its own shifted plan — the candidate —
+  // violates the rows (measured: case 2 at loss 0.5, group 2's pair after the split, infeasible
+  // at every update). From that message on, the wingman's plans are within range of every plan
+  // of the parent they were checked against, and the parent's commits are checked for range
+  // against the wingman's latest (commit_engaged). With a perfect radio (no commit views) the
+  // parent always holds the wingman's latest plan: nothing changes there.
+  auto parent_holds_engaged_message = [&](int k) {
+    if (pending_views == nullptr) return true;
+    const PlanMessage* msg = mailbox.newest(i, k);
+    return msg != nullptr && msg->stamp >= connect_since[static_cast<size_t>(k)];
   };
   if (hover) {
     if (parent >= 0) {
@@ -242,7 +242,23 @@ void FormationControllerImpl::add_neighbours(int i, int parent, const Ingredient
       if (e != parent) e = -1;
       // (the commit protocol: on its own pair edges, the construction its rows use, robust_design
       // §8.2; and against the parent's pending plan too, which it may fly next)
-      if (e < 0 && pair_in_range(i, parent)) e = parent;
+      const size_t si = static_cast<size_t>(i), sp = static_cast<size_t>(parent);
+      auto in_range = [&] {
+        return pending_views == nullptr
+                   ? plans_within_range(snapshot[si], snap_margin[si], snapshot[sp],
+                                        snap_margin[sp], cfg.d_com_m)
+                   : plans_in_range_from(snapshot[si], snap_margin[si], snapshot[sp],
+                                         snap_margin[sp], cfg.d_com_m,
+                                         static_cast<int64_t>(times.front())) &&
+                         (pending_views->plans[sp].empty() ||
+                          plans_in_range_from(snapshot[si], snap_margin[si],
+                                              pending_views->plans[sp], pending_views->margins[sp],
+                                              cfg.d_com_m, pending_views->from_tick[sp]));
+      };
+      if (e < 0 && in_range()) {
+        e = parent;
+        connect_since[si] = static_cast<int64_t>(times.front());
+      }
     } else {
       connect_engaged[static_cast<size_t>(i)] = -1;
     }
@@ -282,19 +298,8 @@ void FormationControllerImpl::add_neighbours(int i, int parent, const Ingredient
       n.commit_from_tick = times.front();
     }
     if (hover) {
-      // An engaged pair's rows hold on each side only while the other's plans as this vehicle
-      // holds them are within range of its own, i.e. while its shifted plan — the candidate —
-      // satisfies them. The wingman switches the pair on from its view of the parent; over a
-      // radio either may still hold an older message of the other (the parent one of the
-      // wingman made before it came within range), against which the candidate can violate the
-      // rows (measured: case 2 at loss 0.5, group 2's pair after the split, infeasible at every
-      // update from then on). Meanwhile the commits of both are checked for range against the
-      // other's latest message (commit_engaged), so they come back within range as messages
-      // arrive. With a perfect radio each holds the other's plan, and the test holds whenever
-      // the pair is on (A7): the fault-free trajectories are unchanged.
-      n.connect = (j == parent && connect_engaged[static_cast<size_t>(i)] == parent &&
-                   pair_in_range(i, parent)) ||
-                  (engaged_child(j) && pair_in_range(i, j));
+      n.connect = (j == parent && connect_engaged[static_cast<size_t>(i)] == parent) ||
+                  (engaged_child(j) && parent_holds_engaged_message(j));
     } else {
       // connectivity with the parent, if the pair is within (tightened) range now; else the
       // cost term brings the wingman back and the constraint would only make the problem

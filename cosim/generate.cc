@@ -33,9 +33,7 @@ std::string mm(double v) {
   return s;
 }
 
-[[noreturn]] void refuse(const std::string& what) {
-  throw skein::InputError("generate: " + what);
-}
+[[noreturn]] void refuse(const std::string& what) { throw skein::InputError("generate: " + what); }
 
 std::string num(double v) { return detail::fmt(v); }
 
@@ -93,8 +91,9 @@ void write_header(std::ostringstream& y, const std::string& name, const std::str
 }
 
 void write_disturbances(std::ostringstream& y, uint64_t seed, int every_ticks) {
-  y << "disturbances:\n  seed: " << seed << "\n  kicks: {bound_m: 0.05, axes: [x, y], every_ticks: "
-    << every_ticks << ", start_s: 0.1}\n  wind: {max_force_N: 0.002, correlation_time_s: 1.0}\n\n";
+  y << "disturbances:\n  seed: " << seed
+    << "\n  kicks: {bound_m: 0.05, axes: [x, y], every_ticks: " << every_ticks
+    << ", start_s: 0.1}\n  wind: {max_force_N: 0.002, correlation_time_s: 1.0}\n\n";
 }
 
 struct Target {
@@ -126,8 +125,9 @@ std::string generate_fleet(const FleetGenSpec& s) {
   require_in("--group-size", s.group_size, 1, 10);
   require_in("--obstacles-per-lane", s.obstacles_per_lane, 0, 3);
   if (!(s.spacing_m >= kDSafeM) || !std::isfinite(s.spacing_m) || s.spacing_m > 100.0)
-    refuse("--spacing-m " + num(s.spacing_m) + ": the V's neighbouring slots would be closer than " +
-           "controller.d_safe_m " + num(kDSafeM) + " m (at most 100 m)");
+    refuse("--spacing-m " + num(s.spacing_m) +
+           ": the V's neighbouring slots would be closer than " + "controller.d_safe_m " +
+           num(kDSafeM) + " m (at most 100 m)");
   const int groups = (s.vehicles + s.group_size - 1) / s.group_size;
   const double half = v_half_width(std::min(s.group_size, s.vehicles), s.spacing_m);
   // two neighbouring V's keep at least one spacing between their arms
@@ -153,11 +153,11 @@ std::string generate_fleet(const FleetGenSpec& s) {
   const double xlo = -s.spacing_m * ((slots_max + 1) / 2) - 10.0, xhi = s.length_m + 15.0;
 
   std::ostringstream y;
-  const std::string what = std::to_string(s.vehicles) + " vehicles in " +
-                           std::to_string(groups) + " V formation(s) of up to " +
-                           std::to_string(s.group_size) + " in lanes " + num(s.lane_m) +
-                           " m apart, " + std::to_string(s.obstacles_per_lane) +
-                           " hexagon(s) per lane, seed " + std::to_string(s.seed);
+  const std::string what = std::to_string(s.vehicles) + " vehicles in " + std::to_string(groups) +
+                           " V formation(s) of up to " + std::to_string(s.group_size) +
+                           " in lanes " + num(s.lane_m) + " m apart, " +
+                           std::to_string(s.obstacles_per_lane) + " hexagon(s) per lane, seed " +
+                           std::to_string(s.seed);
   write_header(y, "fleet" + std::to_string(s.vehicles), what, xlo, ylo, xhi, yhi, duration_s);
   y << "vehicles:\n";
   std::vector<std::vector<std::string>> seq(static_cast<std::size_t>(slots_max));
@@ -186,8 +186,8 @@ std::string generate_fleet(const FleetGenSpec& s) {
         const double dy = (2.0 * U(rng) - 1.0) * std::max(half, kHexRadiusM);
         y << "  - {name: hex" << g << "_" << o
           << ", mesh: obstacles/hexagon_prism.obj, position_m: [" << mm(x) << ", "
-          << mm(lane_y(g) + dy) << ", 0], scale: [" << mm(kHexRadiusM) << ", "
-          << mm(kHexRadiusM) << ", 1]}\n";
+          << mm(lane_y(g) + dy) << ", 0], scale: [" << mm(kHexRadiusM) << ", " << mm(kHexRadiusM)
+          << ", 1]}\n";
       }
     y << "\n";
   }
@@ -198,8 +198,8 @@ std::string generate_fleet(const FleetGenSpec& s) {
     y << "  - {name: g" << g << ", leader: " << leader << ", members: [";
     const auto& mem = members[static_cast<std::size_t>(g)];
     for (std::size_t k = 0; k < mem.size(); ++k) y << (k ? ", " : "") << mem[k];
-    y << "], shape: v, spacing_m: " << mm(s.spacing_m) << ", target_m: [" << mm(s.length_m)
-      << ", " << mm(lane_y(g)) << "]}\n";
+    y << "], shape: v, spacing_m: " << mm(s.spacing_m) << ", target_m: [" << mm(s.length_m) << ", "
+      << mm(lane_y(g)) << "]}\n";
     targets.push_back({leader, s.length_m, lane_y(g)});
   }
   y << "\n";
@@ -212,8 +212,9 @@ std::string generate_city(const CityGenSpec& s) {
   require_in("--buildings", s.buildings, 0, static_cast<double>(detail::kMaxObstacles));
   require_in("--vehicles", s.vehicles, 1, 10);
   if (!(s.spacing_m >= kDSafeM) || !std::isfinite(s.spacing_m) || s.spacing_m > 100.0)
-    refuse("--spacing-m " + num(s.spacing_m) + ": the V's neighbouring slots would be closer than " +
-           "controller.d_safe_m " + num(kDSafeM) + " m (at most 100 m)");
+    refuse("--spacing-m " + num(s.spacing_m) +
+           ": the V's neighbouring slots would be closer than " + "controller.d_safe_m " +
+           num(kDSafeM) + " m (at most 100 m)");
   require_in("--block-length-m", s.block_length_m, 10.0, 10000.0);
   require_in("--block-width-m", s.block_width_m, 10.0, 10000.0);
   require_in("--building-size-m", s.building_size_m, 0.5, 1000.0);
@@ -249,8 +250,8 @@ std::string generate_city(const CityGenSpec& s) {
       refuse("--buildings " + std::to_string(s.buildings) + ": only " + std::to_string(b) +
              " buildings of " + num(0.5 * s.building_size_m) + "-" + num(s.building_size_m) +
              " m with " + num(s.street_m) + " m streets fit in a " + num(L) + " m x " + num(W) +
-             " m block (" + std::to_string(kTriesPerBuilding) +
-             " tries each, seed " + std::to_string(s.seed) +
+             " m block (" + std::to_string(kTriesPerBuilding) + " tries each, seed " +
+             std::to_string(s.seed) +
              "); make the block larger (--block-length-m, --block-width-m) or the buildings or "
              "streets smaller");
   }
@@ -261,8 +262,8 @@ std::string generate_city(const CityGenSpec& s) {
   const double duration_s = duration_of(s.duration_s, target_x);
   std::ostringstream y;
   const std::string what = "a V of " + std::to_string(s.vehicles) + " through a city of " +
-                           std::to_string(s.buildings) + " box buildings in a " + num(L) +
-                           " m x " + num(W) + " m block, seed " + std::to_string(s.seed);
+                           std::to_string(s.buildings) + " box buildings in a " + num(L) + " m x " +
+                           num(W) + " m block, seed " + std::to_string(s.seed);
   write_header(y, "city" + std::to_string(s.buildings), what, xlo, ylo, xhi, yhi, duration_s);
   y << "vehicles:\n";
   std::vector<std::vector<std::string>> seq;

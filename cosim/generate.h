@@ -29,15 +29,15 @@ std::string generate_fleet(const FleetGenSpec& spec);
 // between its start and its target, none overlapping another or the corridors around the start
 // and the target.
 struct CityGenSpec {
-  int buildings = 20;             // [0, 2000]
-  int vehicles = 5;               // [1, 10], one V
-  double spacing_m = 2.0;         // the V's slot spacing
-  double block_length_m = 80.0;   // the city's extent along x (the flight direction)
-  double block_width_m = 40.0;    // and across it
-  double building_size_m = 4.0;   // a building's footprint side, drawn in [0.5, 1] × this
-  double street_m = 3.0;          // the least gap between two buildings
-  uint64_t seed = 1;              // the buildings' placement and disturbances.seed
-  double duration_s = 0.0;        // 0: twice the flight at v_max, at least 30 s, whole 10 s
+  int buildings = 20;            // [0, 2000]
+  int vehicles = 5;              // [1, 10], one V
+  double spacing_m = 2.0;        // the V's slot spacing
+  double block_length_m = 80.0;  // the city's extent along x (the flight direction)
+  double block_width_m = 40.0;   // and across it
+  double building_size_m = 4.0;  // a building's footprint side, drawn in [0.5, 1] × this
+  double street_m = 3.0;         // the least gap between two buildings
+  uint64_t seed = 1;             // the buildings' placement and disturbances.seed
+  double duration_s = 0.0;       // 0: twice the flight at v_max, at least 30 s, whole 10 s
 };
 std::string generate_city(const CityGenSpec& spec);
 

@@ -180,9 +180,9 @@ TEST(RadioCommit, EveryVehicleFallingBackAtOnceStaysClear) {
 // hovering leader (8 m, d_com 5 m) switches the pair on once it holds the leader's plans within
 // range; the leader then holds only the wingman's message of tick 2 (every packet wingman ->
 // leader is lost from tick 3 to 60), from when it was still far. Rows against that message make
-// the leader's own shifted plan — the candidate — infeasible at every update (without the test
-// of the other's plans as each side holds them: 24 infeasible solves here, and in case 2 group
-// 2's pair after the split at loss 0.5); they must wait for a message within range.
+// the leader's own shifted plan — the candidate — infeasible at every update (before the leader
+// waited for a message the wingman sent since switching the pair on: 24 infeasible solves here,
+// and in case 2 group 2's pair after the split at loss 0.5).
 TEST(RadioCommit, APairComesIntoRangeWhileTheParentHoldsAnOldMessageOfTheWingman) {
   ControllerConfig k = testing::paper_config(2);
   k.groups = {testing::line_group("g", {0, 1}, testing::vec2(0, 0), 2.0)};  // the leader holds

@@ -58,7 +58,7 @@ TEST(Generate, AFleetLoadsAsAskedWithEveryVehicleInOneUpdateEntry) {
     ASSERT_EQ(sc.controller.groups.size(), static_cast<std::size_t>(groups));
     for (const auto& g : sc.controller.groups)
       EXPECT_LE(g.members.size(), static_cast<std::size_t>(s.group_size));  // the leader too
-    EXPECT_EQ(sc.obstacles.size(), static_cast<std::size_t>(groups));  // one per lane
+    EXPECT_EQ(sc.obstacles.size(), static_cast<std::size_t>(groups));       // one per lane
     // the update sequence: entry k holds vehicle k of every group, each vehicle once
     std::multiset<int> seen;
     for (const auto& entry : sc.controller.update_sequence.entries())
@@ -77,7 +77,8 @@ TEST(Generate, TheSameSeedGivesTheSameFileAndAnotherSeedOtherObstacles) {
   FleetGenSpec b = a;
   b.seed = 2;
   EXPECT_EQ(generate_fleet(a), generate_fleet(a));
-  const Scenario sa = load_text(generate_fleet(a), "seed1"), sb = load_text(generate_fleet(b), "seed2");
+  const Scenario sa = load_text(generate_fleet(a), "seed1"),
+                 sb = load_text(generate_fleet(b), "seed2");
   ASSERT_EQ(sa.obstacles.size(), 6u);
   ASSERT_EQ(sb.obstacles.size(), 6u);
   int moved = 0;
@@ -109,10 +110,10 @@ TEST(Generate, ACitysBuildingsKeepTheirStreets) {
       EXPECT_LE(p.scale.x(), c.building_size_m + 1e-3);
       for (std::size_t j = i + 1; j < sc.obstacles.size(); ++j) {
         const auto& q = sc.obstacles[j];
-        const double gx = std::abs(p.position_m.x() - q.position_m.x()) -
-                          0.5 * (p.scale.x() + q.scale.x());
-        const double gy = std::abs(p.position_m.y() - q.position_m.y()) -
-                          0.5 * (p.scale.y() + q.scale.y());
+        const double gx =
+            std::abs(p.position_m.x() - q.position_m.x()) - 0.5 * (p.scale.x() + q.scale.x());
+        const double gy =
+            std::abs(p.position_m.y() - q.position_m.y()) - 0.5 * (p.scale.y() + q.scale.y());
         EXPECT_GE(std::max(gx, gy), c.street_m - 2e-3) << seed << ": b" << i << " b" << j;
       }
     }
@@ -185,10 +186,10 @@ TEST(Generate, TheCliWritesRefusesAndLoadsBack) {
                                   out + "'");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("12 vehicles, 2 obstacles"), std::string::npos) << r.out;
-  EXPECT_EQ(load_text(std::string(std::istreambuf_iterator<char>(std::ifstream(out).rdbuf()), {}),
-                      "back")
-                .vehicles.size(),
-            12u);
+  EXPECT_EQ(
+      load_text(std::string(std::istreambuf_iterator<char>(std::ifstream(out).rdbuf()), {}), "back")
+          .vehicles.size(),
+      12u);
   r = skein::test::run_skein("generate fleet --vehicles 12 --out '" + out + "'");
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("exists (--overwrite replaces it)"), std::string::npos) << r.out;
