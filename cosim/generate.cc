@@ -66,7 +66,13 @@ std::string vehicle_name(int g, int k) {
 }
 
 // the V's half-width across the flight direction
-double v_half_width(int size, double spacing) { return spacing * (size / 2); }
+double v_half_width(int size, double spacing) {
+  const int rows = size / 2;  // the widest row of the V: its wingmen `rows` slots out
+  return spacing * rows;
+}
+
+// how far the V's last row is behind its leader, in slots
+int v_depth(int size) { return size / 2; }
 
 void write_controller(std::ostringstream& y, const std::vector<std::vector<std::string>>& seq) {
   y << "controller:\n  scheme: multiplexed\n  update_sequence:\n";
@@ -150,7 +156,7 @@ std::string generate_fleet(const FleetGenSpec& s) {
   const double duration_s = duration_of(s.duration_s, s.length_m);
   auto lane_y = [&](int g) { return (g - 0.5 * (groups - 1)) * s.lane_m; };
   const double ylo = lane_y(0) - half - 10.0, yhi = lane_y(groups - 1) + half + 10.0;
-  const double xlo = -s.spacing_m * ((slots_max + 1) / 2) - 10.0, xhi = s.length_m + 15.0;
+  const double xlo = -s.spacing_m * v_depth(slots_max + 1) - 10.0, xhi = s.length_m + 15.0;
 
   std::ostringstream y;
   const std::string what = std::to_string(s.vehicles) + " vehicles in " + std::to_string(groups) +
@@ -256,7 +262,7 @@ std::string generate_city(const CityGenSpec& s) {
              "streets smaller");
   }
   const double half = v_half_width(s.vehicles, s.spacing_m);
-  const double xlo = -s.spacing_m * ((s.vehicles + 1) / 2) - 10.0, xhi = x0 + L + 25.0;
+  const double xlo = -s.spacing_m * v_depth(s.vehicles + 1) - 10.0, xhi = x0 + L + 25.0;
   const double ylo = -0.5 * W - half - 10.0, yhi = 0.5 * W + half + 10.0;
   const double target_x = x0 + L + 15.0;
   const double duration_s = duration_of(s.duration_s, target_x);
