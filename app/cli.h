@@ -20,7 +20,8 @@
 
 namespace CLI {  // NOLINT(readability-identifier-naming): CLI11's own namespace
 class App;
-}
+class Validator;
+}  // namespace CLI
 namespace skein::cosim {
 struct Scenario;
 }
@@ -35,6 +36,10 @@ std::string path_element(const std::string& name);
 std::string default_out(const cosim::Scenario& sc, const std::string& prefix = "");
 // --seed: a whole number in [0, 2^64 − 1]; empty text = not given; std::invalid_argument otherwise.
 std::optional<uint64_t> parse_seed(const std::string& text);
+// --threads: a whole number from 1 to the machine's cores (std::thread::hardware_concurrency;
+// 256 when it is unknown): more workers than cores only add overhead (issue 26), so they are
+// refused with both numbers.
+CLI::Validator threads_validator();
 // "a,b,,c" → {a, b, c} (empty items dropped).
 std::vector<std::string> split_commas(const std::string& s);
 // Set by SIGINT/SIGTERM once stop_on_signals() ran: a run (or sweep) ends at its next step.

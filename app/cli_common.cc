@@ -1,9 +1,12 @@
 // What several `skein` commands share: safe folder names, --seed, comma lists, the stop flag.
+#include <CLI/CLI.hpp>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <stdexcept>
+#include <string>
+#include <thread>
 
 #include "app/cli.h"
 #include "core/input_error.h"
@@ -49,6 +52,25 @@ std::optional<uint64_t> parse_seed(const std::string& text) {
     throw skein::InputError("--seed " + text +
                             ": must be a whole number from 0 to 18446744073709551615");
   return static_cast<uint64_t>(v);
+}
+
+CLI::Validator threads_validator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const unsigned hw = std::thread::hardware_concurrency();
+        const long cores = hw > 0 ? static_cast<long>(hw) : 256;
+        char* end = nullptr;
+        errno = 0;
+        const long n = std::strtol(text.c_str(), &end, 10);
+        if (text.empty() || *end != '\0' || errno != 0 || n < 1)
+          return "must be a whole number of workers, at least 1, got " + text;
+        if (n > cores)
+          return "must be at most the " + std::to_string(cores) + " cores of this machine (" +
+                 (hw > 0 ? "std::thread::hardware_concurrency" : "unknown: at most 256") +
+                 "), got " + text + ": more workers than cores only add overhead";
+        return "";
+      },
+      "1..cores");
 }
 
 std::vector<std::string> split_commas(const std::string& s) {

@@ -87,8 +87,9 @@ void add_run(CLI::App& app, RunCommand& c) {
   run->add_flag("--quiet", c.quiet, "No progress lines on stderr");
   run->add_option(
          "--threads", c.threads,
-         "Workers for the MPC solves of one tick (default 1); the trajectory does not depend on it")
-      ->check(CLI::Range(1, 256));
+         "Workers for the MPC solves of one tick (default 1, at most the machine's cores); the "
+         "trajectory does not depend on it")
+      ->check(threads_validator());
   run->add_flag("--strict", c.strict,
                 "Exit with status 1 if a success criterion of the scenario fails");
   run->add_option("--max-wall-s", c.max_wall_s,

@@ -39,9 +39,9 @@ void add_compare(CLI::App& app, CompareCommand& c) {
   cmp->add_flag("--quiet", c.quiet, "No progress lines on stderr");
   cmp->add_flag("--no-render", c.no_render, "No figures (tables only)");
   cmp->add_option("--threads", c.threads,
-                  "Workers for the MPC solves of one tick in every run (default 1); the "
-                  "trajectories do not depend on it")
-      ->check(CLI::Range(1, 256));
+                  "Workers for the MPC solves of one tick in every run (default 1, at most the "
+                  "machine's cores); the trajectories do not depend on it")
+      ->check(threads_validator());
 }
 
 int compare_main(const CompareCommand& c) {

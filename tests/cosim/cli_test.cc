@@ -10,6 +10,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tests/cli_support.h"
@@ -86,6 +87,29 @@ TEST(Cli, BadInputIsRefusedWithTheFieldPath) {
   r = run("run scenarios/does_not_exist.yaml");
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("does_not_exist.yaml: file not found"), std::string::npos) << r.out;
+  // --threads: at least 1, at most the machine's cores, refused with both numbers
+  const unsigned hw = std::thread::hardware_concurrency();
+  const std::string too_many = std::to_string(hw > 0 ? hw + 1 : 257);
+  for (const std::string& t : {std::string("0"), too_many, std::string("two")}) {
+    r =
+        run("run scenarios/case1.yaml --no-render --quiet --out /tmp/never_written_by_skein "
+            "--threads " +
+            t);
+    EXPECT_EQ(r.status, 2) << t << ": " << r.out;
+    EXPECT_NE(r.out.find("--threads"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("got " + t), std::string::npos) << r.out;
+    r = run("compare scenarios/case1.yaml --no-render --quiet --threads " + t);
+    EXPECT_EQ(r.status, 2) << t << ": " << r.out;
+  }
+  if (hw > 0) {
+    r =
+        run("run scenarios/case1.yaml --no-render --quiet --out /tmp/never_written_by_skein "
+            "--threads " +
+            too_many);
+    EXPECT_NE(r.out.find("the " + std::to_string(hw) + " cores of this machine"), std::string::npos)
+        << r.out;
+  }
+  EXPECT_FALSE(fs::exists("/tmp/never_written_by_skein"));
 }
 
 TEST(Cli, CheckAndMonodromyPrintOneScreen) {
