@@ -82,8 +82,10 @@ class FormationControllerImpl {
   int nx = 4;  // the vehicles' state size (AutopilotModel::state_size(), the same for all)
   int m = 0;
   Eigen::MatrixXd Qt, Ql, R;
-  // visibility graphs for the cost-to-go, per (vehicle, target, known obstacles, box b)
-  std::map<std::tuple<int, std::vector<double>, std::vector<bool>, double>, CostToGoGraph>
+  // visibility graphs for the cost-to-go, by what they are built from: (the vehicle's radius,
+  // target, known obstacles, box b), not by vehicle, so identical vehicles share them (a fleet of
+  // 1000 with 100 pillars built 1000 graphs of 100 obstacles at its first updates)
+  std::map<std::tuple<double, std::vector<double>, std::vector<bool>, double>, CostToGoGraph>
       ctg_graphs;
   // fills in.cost_to_go for vehicle i when `target` is hidden (hover ingredient on): a leader's
   // target (moving = false: one graph per target, cached), or a wingman's slot (moving = true:

@@ -368,8 +368,9 @@ void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& targe
   for (size_t o = 0; o < obstacles.size(); ++o)
     known_now[o] =
         obstacles[o].present && (obstacles[o].known_in_advance || known[static_cast<size_t>(i)][o]);
+  // (the graph reads of vehicle i only its radius, below)
   auto key =
-      std::make_tuple(i,
+      std::make_tuple(v.radius_m,
                       moving ? std::vector<double>{}
                              : std::vector<double>(target.data(), target.data() + target.size()),
                       known_now, b);
