@@ -71,8 +71,8 @@ void check_plot_folder(const std::string& run) {
 }  // namespace
 
 // This replaces the process with the interpreter: SKEIN_PYTHON if set, else the one the package
-// was built for, with this build's package first on PYTHONPATH (as scripts/setup.sh's skein.pth
-// points at it). Returns only when the interpreter cannot be started (exit 2, said why).
+// was built for, with this build's package (or SKEIN_PYTHON_PACKAGE_DIR's) first on PYTHONPATH (as
+// scripts/setup.sh's skein.pth points at it). Returns only when the interpreter cannot be started (exit 2, said why).
 int plot_main(const PlotCommand& c) {
   // options first, then "--": a run folder whose name starts with '-' stays a folder
   std::vector<std::string> args;
@@ -86,14 +86,19 @@ int plot_main(const PlotCommand& c) {
   std::string python = "python3";
 #endif
   if (const char* p = std::getenv("SKEIN_PYTHON"); p != nullptr && *p != '\0') python = p;
+  // the folder holding the package: this build's, unless SKEIN_PYTHON_PACKAGE_DIR names
+  // another (the wheel's launcher names the installed package, so that a wheel's `skein plot`
+  // never imports the build tree it was made from)
+  std::string pkg;
 #ifdef SKEIN_PYTHON_DIR
-  const std::string pkg = SKEIN_PYTHON_DIR;
-  if (std::filesystem::exists(std::filesystem::path(pkg) / "skein" / "plot.py")) {
+  pkg = SKEIN_PYTHON_DIR;
+#endif
+  if (const char* d = std::getenv("SKEIN_PYTHON_PACKAGE_DIR"); d != nullptr && *d != '\0') pkg = d;
+  if (!pkg.empty() && std::filesystem::exists(std::filesystem::path(pkg) / "skein" / "plot.py")) {
     const char* old = std::getenv("PYTHONPATH");
     const std::string path = old != nullptr && *old != '\0' ? pkg + ":" + old : pkg;
     setenv("PYTHONPATH", path.c_str(), 1);
   }
-#endif
   // an import that fails (package not built, numpy or matplotlib missing) is said in one line
   static const char* const kScript =
       "import sys\n"

@@ -10,7 +10,7 @@ set(allowed
   README.md CHANGELOG.md LICENSE
   CMakeLists.txt CMakePresets.json
   .clang-format .clang-tidy .gitignore .gitattributes
-  pyproject.toml)
+  pyproject.toml setup.py)
 
 if(NOT SOURCE_DIR)
   message(FATAL_ERROR "root_files_test.cmake: -DSOURCE_DIR=... is required")

@@ -5,8 +5,9 @@ import skein
 
 seed = int(sys.argv[1]) if len(sys.argv) > 1 else None
 print(f"{'variant':<9}{'collisions':>11}{'min clearance v-o':>19}{'infeasible':>11}  targets reached at")
-for variant in skein.Scenario.variants_of("scenarios/case3.yaml"):
-    s = skein.run(skein.Scenario.load("scenarios/case3.yaml", variant=variant, seed=seed)).summary
+case3 = skein.scenarios.path("case3")  # the package's own file: runs from any folder, installed or not
+for variant in skein.Scenario.variants_of(case3):
+    s = skein.run(skein.Scenario.load(case3, variant=variant, seed=seed)).summary
     reached = ", ".join("missed" if t["reached_s"] is None else f"{t['reached_s']:.2f} s"
                         for t in s["targets"])
     c = s["min_clearance"]

@@ -1,6 +1,6 @@
 """Case 1 flown by a hand-written Python PD controller through the step API, against the MPC.
 
-    python3 examples/pd_case1.py            # from the repository root, after scripts/setup.sh
+    python3 examples/pd_case1.py            # after scripts/setup.sh, or in a venv with the wheel
 
 The PD controller commands position setpoints (what the MPC commands too): the leader aims at a
 carrot c = p + Kp (r - p) - Kd v, at most `reach` ahead, where r is a waypoint above the
@@ -53,7 +53,7 @@ def report(label, r, wall):
               f"depth {1000 * e['depth_m']:.1f} mm")
 
 
-sc = skein.Scenario.load("scenarios/case1.yaml")
+sc = skein.Scenario.load(skein.scenarios.path("case1"))
 print(f"{'controller':<14}{'collisions':>11}{'v-o [m]':>12}{'v-v [m]':>12}{'formation':>12}"
       f"{'target':>12}{'speed':>11}")
 t0 = time.perf_counter()

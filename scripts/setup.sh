@@ -20,6 +20,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  # the wheel (docs/python.md "Installing as a wheel"; ctest label wheel): python3 -m build
+  # --no-isolation with Debian's setuptools and wheel, and a venv with pip to install it into
+  python3-build python3-setuptools python3-wheel python3-venv
 )
 
 missing=()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's test command: installs what is missing, builds, and runs the whole test suite
-# (labels unit, integration, render, install, python and slow: about a minute of tests on 2 cores today;
-# `install` installs the build into build/install-test/ and builds tests/consumer/ against it).
+# (labels unit, integration, render, install, python, wheel and slow: about a minute of tests on 2
+# cores today; `install` installs the build into build/install-test/ and builds tests/consumer/
+# against it; `wheel` packs build/ as a wheel and runs an example from it in a fresh venv).
 # SKEIN_QUICK=1 leaves out the "slow" label (the 100 000-pose FCL and long MIQP campaigns).
 # CI=true (set by .ci/run) builds with -Werror (SKEIN_WERROR=ON, cmake/skein.cmake), unless
 # SKEIN_WERROR says otherwise: a warning of gcc in any of our files fails CI.

@@ -1,7 +1,7 @@
 """Skein from Python: scenarios, whole runs and a step API over the C++ co-simulation.
 
     import skein
-    sc = skein.Scenario.load("scenarios/case3.yaml", variant="robust", seed=7)
+    sc = skein.Scenario.load(skein.scenarios.path("case3"), variant="robust", seed=7)
     r = skein.run(sc)                      # the same run as `skein run` (same trajectory hash)
     r.summary["collisions"]["total"], r.trajectory.position.shape
 
@@ -20,7 +20,8 @@ import json as _json  # stdlib under private names: `dir(skein)` lists the API o
 import numbers as _numbers
 import os as _os
 
-from . import _skein
+from . import _installation, _skein
+from . import scenarios  # the packaged scenario files by name: skein.scenarios.path("case3")
 from ._skein import InputError, SimulationEnded
 
 try:  # numpy is needed for arrays only: `import skein` and scenarios work without it
@@ -121,7 +122,9 @@ class Scenario:
         variant    one of the file's variants (None: the file as written)
         seed       disturbance seed, 0 .. 2^64 - 1 (None: the file's disturbances.seed)
         overrides  {'controller.horizon': 5, ...} or ['controller.horizon=5', ...]: `--set`
-        assets_dir where obstacle meshes are looked up (None: SKEIN_ASSETS_DIR or the repo's)
+        assets_dir where obstacle meshes are looked up (None: SKEIN_ASSETS_DIR if set, else
+                   skein.scenarios.assets_dir(): the repository's assets/ for a build tree,
+                   the package's own copy for a wheel)
         allow_long accept > 1 h of simulated time or > 200 vehicles (`--allow-long`)
 
         Raises InputError (a ValueError) with the CLI's message: a missing file, an unknown
@@ -130,7 +133,14 @@ class Scenario:
         path = _path(path, "path")
         if variant is not None and not isinstance(variant, str):
             raise InputError(f"variant {variant!r}: must be a string naming one of the file's variants")
-        assets = "" if assets_dir is None else _path(assets_dir, "assets_dir")
+        if assets_dir is not None:
+            assets = _path(assets_dir, "assets_dir")
+        elif _os.environ.get("SKEIN_ASSETS_DIR"):
+            assets = ""  # the loader reads it itself, as the CLI's does
+        else:
+            # this installation's meshes: a wheel's extension must not look in the source tree
+            # it was built from (compiled into it), which a fresh machine does not have
+            assets = _installation.ASSETS_DIR
         core = _skein._load(path, variant or "", _seed(seed), _overrides(overrides), assets,
                             bool(allow_long))
         return cls(core)

@@ -1,0 +1,267 @@
+"""ctest `python_wheel` (label `wheel`): the wheel, installed the way a user installs it, runs
+examples/case3_both_ways.py with the build tree's trajectory hashes (docs/python.md, "Installing
+as a wheel").
+
+    python3 tests/python/wheel_test.py --build-dir build     # from the repository root
+
+1. packs Debian's numpy as a wheel (tools/debian_numpy_wheel.py): the venv's only dependency,
+   offline;
+2. builds the skein wheel with `python3 -m build --wheel --no-isolation`, reusing the build
+   folder (SKEIN_WHEEL_BUILD_DIR: nothing is compiled again when it is up to date), and checks
+   what it holds;
+3. makes a venv without system site packages, pip-installs the wheel from the local wheelhouse
+   only (--no-index), and checks that numpy and skein resolve inside the venv, that no system,
+   user, source or build folder is on its sys.path, and that the shared libraries of the
+   extension and the tool resolve to none of the build tree (ldd, RPATH);
+4. runs the example from a folder outside the repository, in an environment without PYTHONPATH
+   or SKEIN_* variables, and the same example in the build tree (PYTHONPATH=build/python), side
+   by side; their outputs (the table with every variant's trajectory hash) must be equal;
+5. runs the `skein` entry point: --version, `check` of a packaged scenario, and a bad file's
+   exit code 2 passed through.
+
+Each step's wall time is printed. Everything is written to a temporary folder, removed after a
+pass (kept after a failure, and its path printed).
+"""
+
+import argparse
+import concurrent.futures
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import zipfile
+from pathlib import Path
+
+SOURCE = Path(__file__).resolve().parents[2]
+SKEIN_VARIABLES = ("PYTHONPATH", "PYTHONHOME", "PYTHONSTARTUP", "PYTHONUSERBASE", "VIRTUAL_ENV")
+
+
+class Failure(Exception):
+    pass
+
+
+def check(cond, msg):
+    if not cond:
+        raise Failure(msg)
+
+
+def clean_env(extra_path=None):
+    """The environment of a user's shell: none of the variables that would let the build tree
+    or the system's packages in."""
+    env = {k: v for k, v in os.environ.items()
+           if k not in SKEIN_VARIABLES and not k.startswith("SKEIN_")}
+    env["PATH"] = os.pathsep.join(([str(extra_path)] if extra_path else []) + ["/usr/bin", "/bin"])
+    env["PYTHONDONTWRITEBYTECODE"] = "1"
+    return env
+
+
+def sh(args, *, cwd, env, what, timeout=600):
+    r = subprocess.run([str(a) for a in args], cwd=cwd, env=env, capture_output=True, text=True,
+                       timeout=timeout)
+    if r.returncode != 0:
+        raise Failure(f"{what}: {' '.join(map(str, args))} exited {r.returncode}\n"
+                      f"--- stdout\n{r.stdout[-4000:]}\n--- stderr\n{r.stderr[-4000:]}")
+    return r
+
+
+class Steps:
+    def __init__(self):
+        self.t0 = time.perf_counter()
+        self.last = self.t0
+
+    def done(self, what):
+        now = time.perf_counter()
+        print(f"[wheel] {what}: {now - self.last:.1f} s", flush=True)
+        self.last = now
+
+
+def check_wheel_contents(whl, version):
+    with zipfile.ZipFile(whl) as z:
+        names = set(z.namelist())
+        infos = {i.filename: i for i in z.infolist()}
+        dist_info = f"skein-{version}.dist-info"
+        metadata = z.read(f"{dist_info}/METADATA").decode()
+        entry_points = z.read(f"{dist_info}/entry_points.txt").decode()
+        installation = z.read("skein/_installation.py").decode()
+    for need in ("skein/__init__.py", "skein/scenarios.py", "skein/_launcher.py", "skein/plot.py",
+                 "skein/bin/skein", "skein/data/scenarios/case3.yaml",
+                 "skein/data/assets/obstacles/triangle_prism.obj", "skein/data/assets/gate.obj"):
+        check(need in names, f"{whl.name}: has no {need}")
+    ext = [n for n in names if re.fullmatch(r"skein/_skein\.cpython-[^/]*\.so", n)]
+    check(len(ext) == 1, f"{whl.name}: expected one extension skein/_skein.cpython-*.so, has {ext}")
+    mode = infos["skein/bin/skein"].external_attr >> 16
+    check(mode & 0o111, f"{whl.name}: skein/bin/skein is not executable (mode {oct(mode)})")
+    # every scenario file of the repository, and nothing else, is packaged
+    packaged = sorted(n.split("/")[-1] for n in names if n.startswith("skein/data/scenarios/"))
+    repo = sorted(p.name for p in (SOURCE / "scenarios").iterdir() if p.is_file())
+    check(packaged == repo, f"{whl.name}: scenarios {packaged}, the repository has {repo}")
+    requires = [ln for ln in metadata.splitlines() if ln.startswith("Requires-Dist:")]
+    check(requires == ["Requires-Dist: numpy"], f"{whl.name}: run-time dependencies {requires}, "
+          "expected numpy alone")
+    check(re.search(r"^skein\s*=\s*skein\._launcher:main$", entry_points, re.M),
+          f"{whl.name}: no console script skein = skein._launcher:main in {entry_points!r}")
+    check('KIND = "wheel"' in installation and str(SOURCE) not in installation,
+          f"{whl.name}: skein/_installation.py is not the wheel's own: {installation!r}")
+    return ext[0]
+
+
+INTROSPECT = r"""
+import json, os, site, sys, sysconfig
+import numpy, skein, skein._skein
+print(json.dumps({
+    "prefix": sys.prefix, "base_prefix": sys.base_prefix, "path": sys.path,
+    "user_site_enabled": bool(site.ENABLE_USER_SITE),
+    "site_packages": site.getsitepackages(), "purelib": sysconfig.get_paths()["purelib"],
+    "no_site_flag": sys.flags.no_site, "no_user_site_flag": sys.flags.no_user_site,
+    "numpy": numpy.__file__, "skein": skein.__file__, "extension": skein._skein.__file__,
+    "version": skein.__version__,
+    "case3": str(skein.scenarios.path("case3")), "assets": str(skein.scenarios.assets_dir()),
+    "names": skein.scenarios.names(),
+}))
+"""
+
+
+def check_isolation(info, venv, forbidden):
+    venv = str(venv.resolve())
+    for key in ("numpy", "skein", "extension", "case3", "assets"):
+        check(os.path.realpath(info[key]).startswith(venv + os.sep),
+              f"in the venv, {key} resolves to {info[key]}, not inside {venv}")
+    check(info["prefix"] != info["base_prefix"], f"not a venv: sys.prefix {info['prefix']}")
+    check(not info["user_site_enabled"], "the venv reads the user's site folder (a skein.pth there "
+          "would point at a build tree)")
+    for p in info["path"]:
+        real = os.path.realpath(p) if p else p
+        check("dist-packages" not in real, f"a system site folder is on the venv's sys.path: {p}")
+        for f in forbidden:
+            check(not (real + os.sep).startswith(str(f) + os.sep),
+                  f"{p} (inside {f}) is on the venv's sys.path")
+    check(Path(info["case3"]).name == "case3.yaml", f"skein.scenarios.path('case3') = {info['case3']}")
+
+
+def check_linking(files, forbidden):
+    for f in files:
+        r = subprocess.run(["ldd", str(f)], capture_output=True, text=True)
+        check(r.returncode == 0, f"ldd {f}: {r.stderr}")
+        check("not found" not in r.stdout, f"{f}: a shared library is not found:\n{r.stdout}")
+        d = subprocess.run(["readelf", "-d", str(f)], capture_output=True, text=True)
+        check(d.returncode == 0, f"readelf -d {f}: {d.stderr}")
+        for place in forbidden:
+            check(str(place) not in r.stdout, f"{f} links a library in {place}:\n{r.stdout}")
+            check(str(place) not in d.stdout, f"{f} has an RPATH/RUNPATH into {place}:\n{d.stdout}")
+
+
+def table(output):
+    """The example's rows with their hashes: {variant: hash}."""
+    rows = re.findall(r"^(\S+)\s.*\(seed \d+, hash ([0-9a-f]+)\)$", output, re.M)
+    return dict(rows)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--build-dir", required=True, type=Path, help="the configured, built build folder")
+    ap.add_argument("--keep", action="store_true", help="keep the temporary folder")
+    a = ap.parse_args()
+    build = a.build_dir.resolve()
+    py = sys.executable
+    version = re.search(r"project\(\s*skein\s+VERSION\s+([0-9.]+)",
+                        (SOURCE / "CMakeLists.txt").read_text()).group(1)
+    work = Path(tempfile.mkdtemp(prefix="skein-wheel-test-"))
+    check(not (str(work) + os.sep).startswith(str(SOURCE) + os.sep),
+          f"the temporary folder {work} is inside the repository {SOURCE}: set TMPDIR elsewhere")
+    steps = Steps()
+    ok = False
+    try:
+        env = clean_env()
+        # 1. numpy for a venv without PyPI
+        sh([py, SOURCE / "tools" / "debian_numpy_wheel.py", work / "wheelhouse"], cwd=work, env=env,
+           what="packing Debian's numpy")
+        steps.done("numpy wheelhouse (tools/debian_numpy_wheel.py)")
+
+        # 2. the wheel, from the build folder as it is
+        benv = dict(env, SKEIN_WHEEL_BUILD_DIR=str(build), CMAKE_BUILD_PARALLEL_LEVEL="2")
+        sh([py, "-m", "build", "--wheel", "--no-isolation", "--outdir", work / "dist", SOURCE],
+           cwd=SOURCE, env=benv, what="building the wheel")
+        wheels = sorted((work / "dist").glob("skein-*.whl"))
+        check(len(wheels) == 1, f"expected one skein wheel in {work / 'dist'}, found {wheels}")
+        whl = wheels[0]
+        check(whl.name.startswith(f"skein-{version}-cp"), f"{whl.name}: not skein {version} for CPython")
+        check_wheel_contents(whl, version)
+        steps.done(f"python3 -m build --wheel --no-isolation ({whl.name}, "
+                   f"{whl.stat().st_size / 1e6:.1f} MB)")
+
+        # 3. a fresh venv, no system site packages, installed from the wheelhouse alone
+        venv = work / "venv"
+        sh([py, "-m", "venv", venv], cwd=work, env=env, what="making the venv")
+        cfg = (venv / "pyvenv.cfg").read_text()
+        check(re.search(r"^include-system-site-packages\s*=\s*false$", cfg, re.M),
+              f"{venv}/pyvenv.cfg: {cfg!r}")
+        venv_env = clean_env(venv / "bin")
+        sh([venv / "bin" / "pip", "install", "--no-index", "--find-links", work / "wheelhouse",
+            "--disable-pip-version-check", whl], cwd=work, env=venv_env, what="pip install")
+        steps.done("venv + pip install --no-index (numpy from the wheelhouse)")
+
+        outside = work / "outside"
+        outside.mkdir()
+        vpy = venv / "bin" / "python"
+        forbidden = [SOURCE, build]
+        info = json.loads(sh([vpy, "-c", INTROSPECT], cwd=outside, env=venv_env,
+                             what="importing skein in the venv").stdout)
+        check_isolation(info, venv, forbidden)
+        check(info["version"] == version, f"skein.__version__ {info['version']}, expected {version}")
+        check(info["names"] == sorted(p.stem for p in (SOURCE / "scenarios").glob("*.yaml")),
+              f"skein.scenarios.names() = {info['names']}")
+        pkg = Path(info["skein"]).parent
+        check_linking([Path(info["extension"]), pkg / "bin" / "skein"], forbidden)
+        steps.done("isolation (sys.path, numpy, user site) and linking (ldd, readelf -d)")
+
+        # 4. the example, installed and in the build tree, side by side (2 cores)
+        example = outside / "case3_both_ways.py"
+        shutil.copy(SOURCE / "examples" / "case3_both_ways.py", example)
+        tree_env = dict(clean_env(), PYTHONPATH=str(build / "python"))
+        with concurrent.futures.ThreadPoolExecutor(2) as pool:
+            installed = pool.submit(sh, [vpy, example], cwd=outside, env=venv_env,
+                                    what="the example in the venv")
+            tree = pool.submit(sh, [py, SOURCE / "examples" / "case3_both_ways.py"], cwd=SOURCE,
+                               env=tree_env, what="the example in the build tree")
+            installed, tree = installed.result().stdout, tree.result().stdout
+        print("[wheel] installed:\n" + installed + "[wheel] build tree:\n" + tree, end="")
+        hashes = table(installed)
+        check(set(hashes) == {"robust", "nominal"} and all(hashes.values()),
+              f"the installed example's table has no hash per variant: {hashes}")
+        check(installed == tree, "the installed package's output differs from the build tree's")
+        steps.done(f"examples/case3_both_ways.py, installed and build tree: equal ({hashes})")
+
+        # 5. the console script: the bundled tool, its exit codes passed through
+        skein = venv / "bin" / "skein"
+        got = sh([skein, "--version"], cwd=outside, env=venv_env, what="skein --version").stdout
+        ref = sh([build / "app" / "skein", "--version"], cwd=outside, env=env,
+                 what="build/app/skein --version").stdout
+        check(got == ref and got.strip() == f"skein {version}", f"skein --version: {got!r}, build "
+              f"tree {ref!r}")
+        r = sh([skein, "check", info["case3"]], cwd=outside, env=venv_env, what="skein check (packaged)")
+        check("robust" in r.stdout and "nominal" in r.stdout,
+              f"skein check {info['case3']} does not list the variants:\n{r.stdout}")
+        bad = subprocess.run([skein, "check", "nope.yaml"], cwd=outside, env=venv_env,
+                             capture_output=True, text=True)
+        check(bad.returncode == 2 and "nope.yaml: file not found" in bad.stderr,
+              f"skein check nope.yaml: exit {bad.returncode}, {bad.stderr!r} (expected 2)")
+        steps.done("skein --version, skein check (packaged case3), exit code 2 passed through")
+        ok = True
+    except Failure as e:
+        print(f"[wheel] FAILED: {e}", flush=True)
+    finally:
+        total = time.perf_counter() - steps.t0
+        if ok and not a.keep:
+            shutil.rmtree(work, ignore_errors=True)
+        else:
+            print(f"[wheel] the files are in {work}")
+        print(f"[wheel] total {total:.1f} s")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
