@@ -12,10 +12,11 @@ import pytest
 import skein
 import skein.gym
 import skein.plot
+import skein.scenarios
 from conftest import REPO
 
 # the public submodules (docs/python.md, "API"); every other module of the package is private
-SUBMODULES = {"plot": skein.plot, "gym": skein.gym}
+SUBMODULES = {"plot": skein.plot, "gym": skein.gym, "scenarios": skein.scenarios}
 
 
 def documented_names():
