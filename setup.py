@@ -82,8 +82,11 @@ def run(args, what):
     rc = p.wait()
     sys.stdout.flush()
     if rc != 0:
-        errors = [ln for ln in lines if re.search(r"error|Error|ERROR", ln)]
-        shown = (errors or lines)[-20:]
+        # from the first error on (CMake's message follows its "CMake Error at" line; a
+        # compiler's context follows its "error:" line), else the last lines
+        first = next((i for i, ln in enumerate(lines) if re.search(r"CMake Error|error:|Error ", ln)),
+                     max(0, len(lines) - 25))
+        shown = lines[first:first + 25]
         raise ExecError(f"skein: {what} failed (exit {rc}): {printable}\n" + "\n".join(shown))
 
 

@@ -57,14 +57,15 @@ def test_no_helper_module_is_public():
 
 def test_star_import_and_dir_of_a_fresh_interpreter():
     # in a new interpreter (nothing imported but skein): `from skein import *` gives __all__,
-    # and dir(skein) lists FormationEnv although it is imported on first use
+    # and dir(skein) lists FormationEnv although it is imported on first use, and the one
+    # submodule `import skein` imports itself (skein.scenarios.path works without an import)
     code = ("import skein; names = sorted(n for n in dir(skein) if not n.startswith('_')); "
             "ns = {}; exec('from skein import *', ns); ns.pop('__builtins__'); "
             "print(sorted(ns) == sorted(skein.__all__), 'FormationEnv' in dir(skein), names)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     star, lazy, names = r.stdout.split(" ", 2)
     assert star == "True" and lazy == "True", r.stdout
-    assert eval(names) == sorted(set(skein.__all__) - {"__version__"}), r.stdout
+    assert eval(names) == sorted(set(skein.__all__) - {"__version__"} | {"scenarios"}), r.stdout
 
 
 def test_plot_entry_points_are_kept():

@@ -72,7 +72,8 @@ def test_setup_surfaces_the_cmake_error(tmp_path):
     # in the failure's message (not a Python stack trace)
     out = build_wheel(tmp_path, tmp_path / "b", CC="/nonexistent/cc", CXX="/nonexistent/c++")
     assert "skein: configuring CMake failed (exit 1): " in out, out
-    assert "is not a full path to an existing compiler tool" in out, out
+    error = out[out.index("error: skein: configuring CMake failed"):]
+    assert "Could not find compiler set in environment variable CC" in error, out
 
 
 def test_setup_refuses_a_build_folder_of_another_source_tree(tmp_path):

@@ -17,7 +17,8 @@ as a wheel").
    or SKEIN_* variables, and the same example in the build tree (PYTHONPATH=build/python), side
    by side; their outputs (the table with every variant's trajectory hash) must be equal;
 5. runs the `skein` entry point: --version, `check` of a packaged scenario, and a bad file's
-   exit code 2 passed through.
+   exit code 2 passed through; a missing mesh is looked for in the package's assets (there and
+   in Scenario.load), never in the source tree.
 
 Each step's wall time is printed. Everything is written to a temporary folder, removed after a
 pass (kept after a failure, and its path printed).
@@ -112,6 +113,12 @@ def check_wheel_contents(whl, version):
 INTROSPECT = r"""
 import json, os, site, sys, sysconfig
 import numpy, skein, skein._skein
+# where a mesh is looked for: the refusal of one that is not there names the folders tried
+try:
+    skein.Scenario.load(skein.scenarios.path("case1"), overrides={"obstacles.triangle.mesh": "nope.obj"})
+    missing_mesh = None
+except skein.InputError as e:
+    missing_mesh = str(e)
 print(json.dumps({
     "prefix": sys.prefix, "base_prefix": sys.base_prefix, "path": sys.path,
     "user_site_enabled": bool(site.ENABLE_USER_SITE),
@@ -121,6 +128,7 @@ print(json.dumps({
     "version": skein.__version__,
     "case3": str(skein.scenarios.path("case3")), "assets": str(skein.scenarios.assets_dir()),
     "names": skein.scenarios.names(),
+    "missing_mesh": missing_mesh,
 }))
 """
 
@@ -140,6 +148,17 @@ def check_isolation(info, venv, forbidden):
             check(not (real + os.sep).startswith(str(f) + os.sep),
                   f"{p} (inside {f}) is on the venv's sys.path")
     check(Path(info["case3"]).name == "case3.yaml", f"skein.scenarios.path('case3') = {info['case3']}")
+    check_mesh_lookup(info["missing_mesh"], info["assets"], "Scenario.load in the venv")
+
+
+def check_mesh_lookup(message, assets, who):
+    """A mesh named relative to the assets folder is looked for in the package's, never in the
+    source tree it was built from (a fresh machine has none)."""
+    tried = re.search(r"mesh file not found \(looked for ([^)]*)\)", message or "")
+    check(tried, f"{who}: a missing mesh was not refused as one: {message!r}")
+    places = tried.group(1).split(", ")
+    check(places[-1] == os.path.join(assets, "nope.obj") and all(str(SOURCE) not in p for p in places),
+          f"{who}: meshes looked for in {places}, not in the package's assets {assets}")
 
 
 def check_linking(files, forbidden):
@@ -245,6 +264,11 @@ def main():
         r = sh([skein, "check", info["case3"]], cwd=outside, env=venv_env, what="skein check (packaged)")
         check("robust" in r.stdout and "nominal" in r.stdout,
               f"skein check {info['case3']} does not list the variants:\n{r.stdout}")
+        mesh = subprocess.run([skein, "check", info["case3"].replace("case3", "case1"), "--set",
+                               "obstacles.triangle.mesh=nope.obj"], cwd=outside, env=venv_env,
+                              capture_output=True, text=True)
+        check(mesh.returncode == 2, f"skein check with a missing mesh: exit {mesh.returncode}")
+        check_mesh_lookup(mesh.stderr, info["assets"], "the skein console script")
         bad = subprocess.run([skein, "check", "nope.yaml"], cwd=outside, env=venv_env,
                              capture_output=True, text=True)
         check(bad.returncode == 2 and "nope.yaml: file not found" in bad.stderr,
