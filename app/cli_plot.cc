@@ -72,7 +72,8 @@ void check_plot_folder(const std::string& run) {
 
 // This replaces the process with the interpreter: SKEIN_PYTHON if set, else the one the package
 // was built for, with this build's package (or SKEIN_PYTHON_PACKAGE_DIR's) first on PYTHONPATH (as
-// scripts/setup.sh's skein.pth points at it). Returns only when the interpreter cannot be started (exit 2, said why).
+// scripts/setup.sh's skein.pth points at it). Returns only when the interpreter cannot be started
+// (exit 2, said why).
 int plot_main(const PlotCommand& c) {
   // options first, then "--": a run folder whose name starts with '-' stays a folder
   std::vector<std::string> args;

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from conftest import REPO
+from conftest import REPO, SKEIN, cli_run
 from skein import _installation, _launcher
 
 
@@ -93,3 +93,20 @@ def test_setup_refuses_a_folder_that_is_neither_empty_nor_a_build(tmp_path):
     out = build_wheel(tmp_path, other)
     assert f"skein: SKEIN_WHEEL_BUILD_DIR {other}: neither empty nor a configured CMake build folder" in out, out
     assert (other / "notes.txt").read_text() == "mine\n"
+
+
+def test_skein_plot_runs_the_package_named_by_skein_python_package_dir(tmp_path):
+    # the wheel's launcher sets SKEIN_PYTHON_PACKAGE_DIR to the installed package, so that the
+    # bundled tool's `skein plot` never imports the build tree it was made from: a stand-in
+    # package there is the one run
+    run = tmp_path / "run"
+    cli_run(run, "scenarios/case1.yaml")
+    fake = tmp_path / "pkg" / "skein"
+    fake.mkdir(parents=True)
+    (fake / "__init__.py").write_text("")
+    (fake / "plot.py").write_text("def main(argv, prog):\n    print('stand-in plot', prog, argv)\n"
+                                  "    return 0\n")
+    env = dict(os.environ, SKEIN_PYTHON_PACKAGE_DIR=str(tmp_path / "pkg"))
+    r = subprocess.run([SKEIN, "plot", str(run)], capture_output=True, text=True, env=env)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == f"stand-in plot skein plot ['--', '{run}']"
