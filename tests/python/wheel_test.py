@@ -14,10 +14,12 @@ as a wheel").
    user, source or build folder is on its sys.path, and that the shared libraries of the
    extension and the tool resolve to none of the build tree (ldd, RPATH);
 4. runs the example from a folder outside the repository, in an environment without PYTHONPATH
-   or SKEIN_* variables, and the same example in the build tree (PYTHONPATH=build/python), side
-   by side; their outputs (the table with every variant's trajectory hash) must be equal;
-5. runs the `skein` entry point: --version, `check` of a packaged scenario, and a bad file's
-   exit code 2 passed through; a missing mesh is looked for in the package's assets (there and
+   or SKEIN_* variables and with the repository (source and build tree) hidden under an empty
+   tmpfs in a mount namespace of its own (as root: as on a fresh machine), and the same example
+   in the build tree (PYTHONPATH=build/python), side by side; their outputs (the table with
+   every variant's trajectory hash) must be equal;
+5. runs the `skein` entry point, the repository hidden too: --version, `check` of a packaged
+   scenario, and a bad file's exit code 2 passed through; a missing mesh is looked for in the package's assets (there and
    in Scenario.load), never in the source tree.
 
 Each step's wall time is printed. Everything is written to a temporary folder, removed after a
@@ -173,6 +175,26 @@ def check_linking(files, forbidden):
             check(str(place) not in d.stdout, f"{f} has an RPATH/RUNPATH into {place}:\n{d.stdout}")
 
 
+def hiding(folders):
+    """A prefix that runs a command with these folders hidden under empty tmpfs mounts, in a
+    mount namespace of its own (nothing changes outside it): the command sees the machine as a
+    fresh one would, without the repository the wheel was built from. Needs root (CI is);
+    elsewhere the prefix is empty and the test says so."""
+    probe = subprocess.run(["unshare", "-m", "true"], capture_output=True, text=True)
+    if probe.returncode != 0:
+        if os.geteuid() == 0:
+            raise Failure(f"unshare -m fails as root: {probe.stderr.strip()}")
+        print(f"[wheel] not root: the repository stays visible to the installed package "
+              f"({probe.stderr.strip()})", flush=True)
+        return []
+    script = 'for d in "$@"; do [ "$d" = -- ] && break; mount -t tmpfs tmpfs "$d" || exit 97; ' \
+             'shift; done; shift; exec "$@"'
+    # the deepest first: a build folder inside the source tree is mounted over before it
+    # disappears under the source tree's mount
+    ordered = sorted({str(f) for f in folders}, key=len, reverse=True)
+    return ["unshare", "-m", "sh", "-c", script, "sh", *ordered, "--"]
+
+
 def table(output):
     """The example's rows with their hashes: {variant: hash}."""
     rows = re.findall(r"^(\S+)\s.*\(seed \d+, hash ([0-9a-f]+)\)$", output, re.M)
@@ -241,8 +263,12 @@ def main():
         example = outside / "case3_both_ways.py"
         shutil.copy(SOURCE / "examples" / "case3_both_ways.py", example)
         tree_env = dict(clean_env(), PYTHONPATH=str(build / "python"))
+        hidden = hiding(forbidden)
+        if hidden:  # the hiding hides: the repository's top CMakeLists.txt is not there
+            sh([*hidden, "sh", "-c", 'test ! -e "$0"', SOURCE / "CMakeLists.txt"], cwd=outside,
+               env=venv_env, what="hiding the repository")
         with concurrent.futures.ThreadPoolExecutor(2) as pool:
-            installed = pool.submit(sh, [vpy, example], cwd=outside, env=venv_env,
+            installed = pool.submit(sh, [*hidden, vpy, example], cwd=outside, env=venv_env,
                                     what="the example in the venv")
             tree = pool.submit(sh, [py, SOURCE / "examples" / "case3_both_ways.py"], cwd=SOURCE,
                                env=tree_env, what="the example in the build tree")
@@ -256,20 +282,20 @@ def main():
 
         # 5. the console script: the bundled tool, its exit codes passed through
         skein = venv / "bin" / "skein"
-        got = sh([skein, "--version"], cwd=outside, env=venv_env, what="skein --version").stdout
+        got = sh([*hidden, skein, "--version"], cwd=outside, env=venv_env, what="skein --version").stdout
         ref = sh([build / "app" / "skein", "--version"], cwd=outside, env=env,
                  what="build/app/skein --version").stdout
         check(got == ref and got.strip() == f"skein {version}", f"skein --version: {got!r}, build "
               f"tree {ref!r}")
-        r = sh([skein, "check", info["case3"]], cwd=outside, env=venv_env, what="skein check (packaged)")
+        r = sh([*hidden, skein, "check", info["case3"]], cwd=outside, env=venv_env, what="skein check (packaged)")
         check("robust" in r.stdout and "nominal" in r.stdout,
               f"skein check {info['case3']} does not list the variants:\n{r.stdout}")
-        mesh = subprocess.run([skein, "check", info["case3"].replace("case3", "case1"), "--set",
+        mesh = subprocess.run([*hidden, skein, "check", info["case3"].replace("case3", "case1"), "--set",
                                "obstacles.triangle.mesh=nope.obj"], cwd=outside, env=venv_env,
                               capture_output=True, text=True)
         check(mesh.returncode == 2, f"skein check with a missing mesh: exit {mesh.returncode}")
         check_mesh_lookup(mesh.stderr, info["assets"], "the skein console script")
-        bad = subprocess.run([skein, "check", "nope.yaml"], cwd=outside, env=venv_env,
+        bad = subprocess.run([*hidden, skein, "check", "nope.yaml"], cwd=outside, env=venv_env,
                              capture_output=True, text=True)
         check(bad.returncode == 2 and "nope.yaml: file not found" in bad.stderr,
               f"skein check nope.yaml: exit {bad.returncode}, {bad.stderr!r} (expected 2)")
