@@ -217,6 +217,13 @@ def main():
     ok = False
     try:
         env = clean_env()
+        # what the recipe needs of the interpreter the package was built for (Debian's python3
+        # has it all once scripts/setup.sh ran; a pyenv python3 chosen by CMake has not)
+        need = subprocess.run([py, "-c", "import build, setuptools, wheel, venv, ensurepip, numpy"],
+                              capture_output=True, text=True)
+        check(need.returncode == 0, f"{py} cannot run the recipe: {need.stderr.strip().splitlines()[-1:]} "
+              "(Debian: python3-build python3-setuptools python3-wheel python3-venv python3-numpy, "
+              "for /usr/bin/python3: configure with -DPython3_EXECUTABLE=/usr/bin/python3)")
         # 1. numpy for a venv without PyPI
         sh([py, SOURCE / "tools" / "debian_numpy_wheel.py", work / "wheelhouse"], cwd=work, env=env,
            what="packing Debian's numpy")
