@@ -13,14 +13,15 @@ as a wheel").
    only (--no-index), and checks that numpy and skein resolve inside the venv, that no system,
    user, source or build folder is on its sys.path, and that the shared libraries of the
    extension and the tool resolve to none of the build tree (ldd, RPATH);
-4. runs the example from a folder outside the repository, in an environment without PYTHONPATH
-   or SKEIN_* variables and with the repository (source and build tree) hidden under an empty
-   tmpfs in a mount namespace of its own (as root: as on a fresh machine), and the same example
-   in the build tree (PYTHONPATH=build/python), side by side; their outputs (the table with
-   every variant's trajectory hash) must be equal;
+4. runs the examples (case3_both_ways.py, pd_case1.py) from a folder outside the repository,
+   in an environment without PYTHONPATH or SKEIN_* variables and with the repository (source
+   and build tree) hidden under an empty tmpfs in a mount namespace of its own (as root: as on
+   a fresh machine), and the same examples in the build tree (PYTHONPATH=build/python), two at
+   a time; their outputs (case 3: the table with every variant's trajectory hash; pd_case1: its
+   table but for the speed column) must be equal;
 5. runs the `skein` entry point, the repository hidden too: --version, `check` of a packaged
-   scenario, and a bad file's exit code 2 passed through; a missing mesh is looked for in the package's assets (there and
-   in Scenario.load), never in the source tree.
+   scenario, and a bad file's exit code 2 passed through; a missing mesh is looked for in the
+   package's assets (there and in Scenario.load), never in the source tree.
 
 Each step's wall time is printed. Everything is written to a temporary folder, removed after a
 pass (kept after a failure, and its path printed).
@@ -267,25 +268,34 @@ def main():
         steps.done("isolation (sys.path, numpy, user site) and linking (ldd, readelf -d)")
 
         # 4. the example, installed and in the build tree, side by side (2 cores)
-        example = outside / "case3_both_ways.py"
-        shutil.copy(SOURCE / "examples" / "case3_both_ways.py", example)
+        examples = ("case3_both_ways.py", "pd_case1.py")
+        for name in examples:
+            shutil.copy(SOURCE / "examples" / name, outside / name)
         tree_env = dict(clean_env(), PYTHONPATH=str(build / "python"))
         hidden = hiding(forbidden)
         if hidden:  # the hiding hides: the repository's top CMakeLists.txt is not there
             sh([*hidden, "sh", "-c", 'test ! -e "$0"', SOURCE / "CMakeLists.txt"], cwd=outside,
                env=venv_env, what="hiding the repository")
         with concurrent.futures.ThreadPoolExecutor(2) as pool:
-            installed = pool.submit(sh, [*hidden, vpy, example], cwd=outside, env=venv_env,
-                                    what="the example in the venv")
-            tree = pool.submit(sh, [py, SOURCE / "examples" / "case3_both_ways.py"], cwd=SOURCE,
-                               env=tree_env, what="the example in the build tree")
-            installed, tree = installed.result().stdout, tree.result().stdout
-        print("[wheel] installed:\n" + installed + "[wheel] build tree:\n" + tree, end="")
+            runs = {(name, where): pool.submit(sh, cmd, cwd=cwd, env=e, what=f"{name} ({where})")
+                    for name in examples
+                    for where, cmd, cwd, e in (
+                        ("installed", [*hidden, vpy, outside / name], outside, venv_env),
+                        ("build tree", [py, SOURCE / "examples" / name], SOURCE, tree_env))}
+            out = {k: f.result().stdout for k, f in runs.items()}
+        for (name, where), text in out.items():
+            print(f"[wheel] {name}, {where}:\n{text}", end="")
+        installed, tree = out["case3_both_ways.py", "installed"], out["case3_both_ways.py", "build tree"]
         hashes = table(installed)
         check(set(hashes) == {"robust", "nominal"} and all(hashes.values()),
               f"the installed example's table has no hash per variant: {hashes}")
-        check(installed == tree, "the installed package's output differs from the build tree's")
-        steps.done(f"examples/case3_both_ways.py, installed and build tree: equal ({hashes})")
+        check(installed == tree, "case3_both_ways.py: the installed package's output differs from "
+              "the build tree's")
+        # pd_case1.py prints no hash; its rows are equal but for the speed (x real time) column
+        pd = [re.sub(r"\s+\d+x$", "", out["pd_case1.py", w], flags=re.M) for w in ("installed", "build tree")]
+        check("Python PD" in pd[0] and pd[0] == pd[1], "pd_case1.py: the installed package's output "
+              "differs from the build tree's (speeds aside)")
+        steps.done(f"the examples, installed and build tree: equal (case 3 {hashes}; pd_case1)")
 
         # 5. the console script: the bundled tool, its exit codes passed through
         skein = venv / "bin" / "skein"
