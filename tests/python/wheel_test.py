@@ -144,6 +144,8 @@ def check_isolation(info, venv, forbidden):
     check(info["prefix"] != info["base_prefix"], f"not a venv: sys.prefix {info['prefix']}")
     check(not info["user_site_enabled"], "the venv reads the user's site folder (a skein.pth there "
           "would point at a build tree)")
+    for p in info["site_packages"]:
+        check((p + os.sep).startswith(venv + os.sep), f"site.getsitepackages() has {p}, outside the venv")
     for p in info["path"]:
         real = os.path.realpath(p) if p else p
         check("dist-packages" not in real, f"a system site folder is on the venv's sys.path: {p}")
@@ -260,6 +262,9 @@ def main():
         info = json.loads(sh([vpy, "-c", INTROSPECT], cwd=outside, env=venv_env,
                              what="importing skein in the venv").stdout)
         check_isolation(info, venv, forbidden)
+        print(f"[wheel] in the venv: numpy {info['numpy']}, site packages {info['site_packages']}, "
+              f"user site {'on' if info['user_site_enabled'] else 'off'}, sys.flags no_site "
+              f"{info['no_site_flag']} no_user_site {info['no_user_site_flag']}", flush=True)
         check(info["version"] == version, f"skein.__version__ {info['version']}, expected {version}")
         check(info["names"] == sorted(p.stem for p in (SOURCE / "scenarios").glob("*.yaml")),
               f"skein.scenarios.names() = {info['names']}")
