@@ -18,7 +18,7 @@ that runs this build; it is reused, and only the two targets are brought up to d
 its build/, which is built already). An empty or new folder is configured here: Release, without
 tests and benchmarks, for this interpreter; SKEIN_WHEEL_CMAKE_ARGS adds arguments (e.g.
 -DCMAKE_CXX_COMPILER_LAUNCHER=ccache). Jobs: CMAKE_BUILD_PARALLEL_LEVEL, else SKEIN_JOBS, else
-every core.
+every core. CMAKE names another cmake program than the one on PATH.
 
 A wheel built here is for this machine's distribution (Debian 12): the extension and the tool
 link the shared libraries of Debian packages, which a machine installing it must have (the
