@@ -85,6 +85,16 @@ BoxDisturbance kick_residual_disturbance(const AutopilotModel& model, double tic
   if (w_bar_m > 0.0) {
     if (v.size() == 2) {
       cols = {0.5 * (v[0] + v[1]), 0.5 * (v[0] - v[1])};
+    } else if (v.size() > 2) {
+      // The chain zonotope of the lags' responses: generators (v_0 + v_L)/2 and (v_l - v_{l-1})/2,
+      // l = 1..L. Every v_k is in it (coefficients +1 up to k, -1 after: (v_0 + v_L)/2 +
+      // (v_k - v_0)/2 - (v_L - v_k)/2 = v_k), hence the hull of ±v_k (one kick at any lag). Its
+      // support on c is (|c'(v_0 + v_L)| + Σ_l |c'(v_l - v_{l-1})|)/2, which equals the hull's
+      // max_k |c'v_k| whenever c'v_k is unimodal in k (the position and velocity of a decaying
+      // kick are): robust_design.md §9.7. (Until 2026-12-24 the generators were the v_k
+      // themselves, the zonotope Σ_k α_k v_k: L + 1 kicks per step in the position direction.)
+      cols.push_back(0.5 * (v.front() + v.back()));
+      for (size_t l = 1; l < v.size(); ++l) cols.push_back(0.5 * (v[l] - v[l - 1]));
     } else {
       cols = v;
     }

@@ -36,8 +36,9 @@ BoxDisturbance position_disturbance(int dims, double w_bar_m, int state_blocks =
 //   kicks: a position kick |w| ≤ w_bar_m may land 0..kick_lag_ticks ticks before an update; it
 //     then reaches the update as e^{A_c·l·τ}[w; 0] (the hold law carries it on). lag 0 is the
 //     position-only W; lag 1 gives the parallelogram hull of ±[w; 0] and ±e^{A_c τ}[w; 0]
-//     exactly (generators (v0 ± v1)/2); more lags give the zonotope Σ_l α_l v_l, |α_l| ≤ 1,
-//     which contains their hull (conservative);
+//     exactly (generators (v0 ± v1)/2); more lags give the chain zonotope with generators
+//     (v_0 + v_L)/2 and (v_l − v_{l−1})/2, which contains their hull and has the hull's support
+//     in every direction along which the lags' responses are unimodal (robust_design.md §9.7);
 //   residual: the identified one-step model residual (skein identify), a box |e_p| ≤ r_p,
 //     |e_v| ≤ r_v (and with the lag state |e_a| ≤ r_a) on every axis (zero: no columns).
 // With the lag state (model.lag_s > 0) the columns have a third block per axis (the kick's

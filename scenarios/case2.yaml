@@ -21,9 +21,9 @@
 #     without kicks (`skein identify`) is at most 0.072 m, 0.155 m/s, kick-removed on kicked runs
 #     (seeds 101-103, tools/robust_study/identify.py) 0.073 m, 0.156 m/s (at w̄ = 0.03 m with the
 #     default cost-to-go: 0.081 m, 0.156 m/s); x 1.2, rounded up;
-#   - w̄ = 0.03 m, the largest the V's 2 m spacing holds the hover boxes for (at 0.04 m `skein
-#     check --set controller.robust.w_bar_m=0.04 --set disturbances.kicks.bound_m=0.04` refuses
-#     it: b = 0.75 m, d_safe + 2b = 2.01 m > 2 m). Until 2026-12-16 the file ran 0.02 m: at 0.03 m
+#   - w̄ = 0.03 m (b = 0.47 m since the chain zonotope, robust_design.md §9.7; 0.67 m before, when
+#     this was the largest w̄ the 2 m spacing held). The variant `tube` flies w̄ = 0.15 m (below).
+#     Until 2026-12-16 the file ran 0.02 m: at 0.03 m
 #     the controller lost feasibility on 2 of seeds 1-200 (wingman1 catching up with its slot past
 #     the hexagon while the leader flew on): connectivity was a row switched on by a state test,
 #     on the wingman only, so the leader could leave the wingman's shifted candidate out of range
@@ -100,3 +100,26 @@ success:
   expect_collisions: false
 
 outputs: {video: false, fps: 30, resolution: [1280, 720], camera: top}
+
+variants:
+  tube:
+    description: w̄ = 0.15 m, five times the file's kicks, robust with the lag state and the tube (robust_design.md §9.7)
+    # The lag state [p; v; a] (§9.2) and the tube u = r + K (x - [r; 0; 0]), K = (-0.8, -0.3) per
+    # axis (§9.3; b 0.488 / 0.458 / 0.433 m for K = (-0.5, -0.2) / (-0.8, -0.3) / (-1.2, -0.5): the
+    # middle one leaves the plan more of a_max than the last for a 6 % larger box). W = kicks of
+    # 0.15 m (one per 0.5 s step at any of its 5 ticks: the chain zonotope, §9.7) + the residual
+    # of this configuration, `skein identify --keep-kicks` seeds 1-5 x 1.2 = 0.049 m, 0.050 m/s,
+    # 0.87 m/s^2, rounded up. b = 0.458 m, d_safe + 2b = 1.42 m < the V's 2 m (`skein monodromy
+    # --variant tube`); the largest w̄ with a hover set here is 0.25 m (b = 0.626 m).
+    vehicle_defaults.model.lag_s: 0.045
+    controller.tube: {gain_p: -0.8, gain_v: -0.3}
+    controller.robust.w_bar_m: 0.15
+    controller.robust.residual_p_m: 0.05
+    controller.robust.residual_v_mps: 0.052
+    controller.robust.residual_a_mps2: 0.9
+    disturbances.kicks.bound_m: 0.15
+  tube_nominal:
+    description: the same kicks (w̄ = 0.15 m), the nominal MPC (W = {0}, no hover ingredient), as contrast
+    controller.robust.enabled: false
+    controller.terminal.hold_set: false
+    disturbances.kicks.bound_m: 0.15

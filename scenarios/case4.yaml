@@ -29,9 +29,13 @@
 #     without kicks (`skein identify --variant with_constraint`) is at most 0.062 m, 0.092 m/s,
 #     kick-removed on kicked runs (seeds 101-104, tools/robust_study/identify.py) 0.064 m,
 #     0.092 m/s (measured first with a 0.07 m, 0.18 m/s box: 0.066 m, 0.094 m/s); x 1.2, rounded up;
-#   - w̄ = 0.03 m is the largest w̄ (0.01 m steps) whose hover boxes (b = 0.72 m) the 2 m line
-#     spacing holds: at 0.04 m `skein check --set controller.robust.w_bar_m=0.04 --set
-#     disturbances.kicks.bound_m=0.04` refuses it (b = 0.81 m, d_safe + 2b = 2.11 m > 2 m).
+#   - W's w̄ = 0.045 m, 1.5x the kicks' 0.03 m: the extra is a margin for the pop-up pillar, which
+#     is outside the robust argument (robust_design.md A6). With W's w̄ equal to the kicks' (0.03 m)
+#     seed 66 of seeds 1-100 loses feasibility once (wingman1 at 3.1 s: after the pillar appears
+#     its shifted candidate violates the spatial horizon (27); the fallback flies, no collision);
+#     at 0.045 m seeds 1-200 are clean. Until 2026-12-24 W counted three kicks per step (the sum
+#     zonotope, robust_design.md §9.7) and gave this margin without saying so: margins m_1..m_3
+#     0.167 0.330 0.453 m then, 0.125 0.256 0.359 m now. The hover box stays 0.75 m (below).
 # The without_constraint variant is the paper's nominal controller without (27), W = {0}: it is
 # expected to fly through the pillar. Note: the robust controller with its hover boxes keeps the
 # leader off the pillar even without (27) (measured: seeds 1-10 with `--variant with_constraint
@@ -97,8 +101,9 @@ controller:
   limits: {v_max_mps: 5.0, a_max_mps2: 6.0}
   d_safe_m: 0.5
   d_com_m: 10.0
-  # W = kicks (w̄ = 0.03 m, landing up to 2 ticks before an update) + the identified residual box
-  robust: {enabled: true, w_bar_m: 0.03, kick_lag_ticks: 2, residual_p_m: 0.08, residual_v_mps: 0.12, eps: 0.0}
+  # W = kicks (w̄ 0.045 m > the kicks' 0.03 m: the pop-up margin, header; landing up to 2 ticks
+  # before an update) + the identified residual box
+  robust: {enabled: true, w_bar_m: 0.045, kick_lag_ticks: 2, residual_p_m: 0.08, residual_v_mps: 0.12, eps: 0.0}
   # the hover box b: 0.75 m, the largest the 2 m spacing holds (W's smallest + 0.1 m is 0.72 m;
   # header: measured)
   terminal: {hold_set: true, hold_radius_m: 0.75}

@@ -22,9 +22,11 @@
 #     robust controller on kicked runs (seeds 101-108, both variants,
 #     tools/robust_study/identify.py) is at most 0.040 m, 0.151 m/s, without kicks (`skein
 #     identify`) 0.036 m, 0.122 m/s; x 1.2, rounded up;
-#   - w̄ = 0.08 m is the largest w̄ (in 0.01 m steps) whose hover boxes the initial 3 m spacing
-#     holds: at 0.09 m `skein check --set controller.robust.w_bar_m=0.09 --set
-#     disturbances.kicks.bound_m=0.09` refuses it (d_safe + 2b > 3 m).
+#   - w̄ = 0.08 m was the largest w̄ (in 0.01 m steps) whose hover boxes the initial 3 m spacing
+#     held while W counted three kicks per step; since the chain zonotope (robust_design.md §9.7)
+#     the leader's b is 0.93 m (was 1.54 m) and `skein check --set controller.robust.w_bar_m=0.2
+#     --set disturbances.kicks.bound_m=0.2` admits 0.2 m too (not flown over seeds: the file keeps
+#     0.08 m).
 name: case5
 description: Leader re-targeted at 1.3 s; multiplexed (1,2,1,3) vs simultaneous
 dims: 2

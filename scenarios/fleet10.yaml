@@ -63,9 +63,10 @@ outputs: {video: false, fps: 30, resolution: [1280, 720], camera: top}
 # (docs/robust_design.md §8: also the variant the radio campaigns fly, docs/results.md "Radio
 # faults") takes case 2's W — kicks |w|inf <= 0.03 m every 5 ticks from the seed, landing up to 4
 # ticks before an update, plus the identified residual box 0.1 m, 0.19 m/s — and case 2's hover box
-# (b = 0.75 m from W). Two boxes need d_safe + 2b = 2.0 m, so its V is 2 m (not 1.5 m: `skein check`
-# refuses that, "d_safe + b_i + b_j = 2 m") and the vehicles start on the 2 m slots; robust plans
-# end at rest in their boxes, so the leader gets 24 s (deadline 23 s) instead of 16.
+# (b = 0.47 m from W since the chain zonotope, robust_design.md §9.7; 0.67 m before). Its V is 2 m
+# (chosen when two boxes needed about that; d_safe + 2b = 1.44 m now) and the vehicles start on
+# the 2 m slots; robust plans end at rest in their boxes, so the leader gets 24 s (deadline 23 s)
+# instead of 16.
 variants:
   robust:
     description: case 2's W and hover box, a 2 m V (the hover boxes need 2 m), kicks from the seed

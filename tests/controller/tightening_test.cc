@@ -6,9 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <random>
+#include <vector>
 
 #include "controller/periodic_lq.h"
 #include "controller/terminal_ingredients.h"
@@ -292,6 +294,51 @@ TEST(Tightening, LagStateDisturbanceAndHoverBoxMatchTheStudy) {
                  "residual_a_mps2", "1");
   expect_invalid([&] { kick_residual_disturbance(am, 0.1, 0.15, 1, 0, 0, -1.0); },
                  "residual_a_mps2", "-1");
+}
+
+// A kick that may land 0..L ticks before an update (L ≥ 2: case 2's kick_lag_ticks 4): W's kick
+// part must contain the hull of ±v_l (v_l the response after l ticks, computed here from
+// discretize() directly) and, since a kick's position and velocity decay unimodally, have the
+// hull's support along p and v — not L + 1 kicks' (the zonotope Σ_l α_l v_l used until
+// 2026-12-24). Checked in 2000 random directions (containment ⟺ support inequality everywhere).
+TEST(Tightening, KickLagZonotopeContainsTheHullAndHasItsSupportAlongPositionAndVelocity) {
+  for (const double lag_s : {0.0, 0.045}) {
+    AutopilotModel am;
+    am.lag_s = lag_s;
+    const double tick = 0.1;
+    const int L = 4;
+    const BoxDisturbance W = kick_residual_disturbance(am, tick, 1.0, L, 0, 0);
+    const int n = am.state_size(), d = am.dims;
+    ASSERT_EQ(W.D.cols(), (L + 1) * d);
+    std::vector<VectorXd> v;  // axis x's responses, the full state
+    for (int l = 0; l <= L; ++l) {
+      const MatrixXd A = l == 0 ? MatrixXd::Identity(n, n) : discretize(am, l * tick).A;
+      v.push_back(A.col(0));
+    }
+    const auto zono = [&](const VectorXd& c) { return (W.D.transpose() * c).cwiseAbs().sum(); };
+    const auto hull = [&](const VectorXd& c) {
+      double m = 0.0;
+      for (const VectorXd& vl : v) m = std::max(m, std::abs(c.dot(vl)));
+      return m;
+    };
+    std::mt19937 rng(7);
+    std::normal_distribution<double> g;
+    for (int k = 0; k < 2000; ++k) {
+      VectorXd c(n);
+      for (int i = 0; i < n; ++i) c(i) = g(rng);
+      ASSERT_GE(zono(c), hull(c) - 1e-12) << "direction " << k << ", lag_s " << lag_s;
+    }
+    for (const int block : {0, 1}) {  // p and v of axis x
+      VectorXd c = VectorXd::Zero(n);
+      c(block * d) = 1.0;
+      EXPECT_NEAR(zono(c), hull(c), 1e-12) << "block " << block << ", lag_s " << lag_s;
+    }
+    VectorXd cp = VectorXd::Zero(n);
+    cp(0) = 1.0;
+    double sum_old = 0.0;  // the old zonotope's position support: Σ_l |p_l|
+    for (const VectorXd& vl : v) sum_old += std::abs(vl(0));
+    EXPECT_GT(sum_old, 4.0 * zono(cp));  // ≈ 5 kicks before, one now
+  }
 }
 
 TEST(Tightening, KickResidualDisturbanceRejectsBadInput) {
