@@ -11,13 +11,23 @@
                                          posts 0.5 x 0.5 x 5 m with inner faces at y = +-2.5 m, a beam
                                          0.5 x 6 x 0.5 m on top; the opening is 5 m wide and 4.5 m
                                          tall; z from 0 (assets/gate.obj)
+  make_meshes.py gate_fused OUT.obj [LEVELS]
+                                         the same frame as ONE closed surface (posts and beam fused:
+                                         an inverted U, posts 0.5 m square, beam 0.5 m deep on top,
+                                         the same 5 m x 4.5 m opening; assets/gate_fused.obj), each
+                                         triangle split in 4 LEVELS times (0: 28 triangles; 4: 7 168,
+                                         5: 28 672: the same solid as a large non-convex mesh)
 
-Deterministic (no random numbers). Needs numpy, and scipy for `sphere`/`shuffled`.
+Deterministic (no random numbers). Needs numpy (but gate, gate_fused), and scipy for
+`sphere`/`shuffled`.
 """
 import struct
 import sys
 
-import numpy as np
+try:
+    import numpy as np
+except ImportError:  # gate and gate_fused need only the standard library
+    np = None
 
 
 def write_stl(path, vertices, triangles):
@@ -93,12 +103,53 @@ def gate(path):
                 f.write("f " + " ".join(str(8 * n + i + 1) for i in q) + "\n")
 
 
+def gate_fused(path, levels=0):
+    # the outline in (y, z), counter-clockwise seen from +x: an inverted U whose posts (|y| 2.5-3,
+    # z 0-4.5) and beam (z 4.5-5) are one polygon, extruded over x in [-0.25, 0.25]
+    yz = [(-3.0, 0.0), (-2.5, 0.0), (-2.5, 4.5), (2.5, 4.5), (2.5, 0.0), (3.0, 0.0), (3.0, 5.0),
+          (-3.0, 5.0)]
+    n = len(yz)
+    v = [(-0.25, y, z) for y, z in yz] + [(0.25, y, z) for y, z in yz]
+    # the outline's triangulation (no vertex of its own inside: the surface has no T-junction)
+    cap = [(0, 1, 2), (0, 2, 7), (7, 2, 3), (3, 6, 7), (3, 4, 5), (3, 5, 6)]
+    t = [(a + n, b + n, c + n) for a, b, c in cap]       # x = +0.25 faces +x: as the outline runs
+    t += [(a, c, b) for a, b, c in cap]                   # x = -0.25 faces -x: reversed
+    for i in range(n):
+        j = (i + 1) % n
+        t += [(i, j, j + n), (i, j + n, i + n)]           # the side walls, facing out of the U
+    v = [tuple(map(float, p)) for p in v]
+    for _ in range(levels):
+        mid = {}
+        def m(a, b):
+            k = (min(a, b), max(a, b))
+            if k not in mid:
+                v.append(tuple((v[a][i] + v[b][i]) / 2 for i in range(3)))
+                mid[k] = len(v) - 1
+            return mid[k]
+        nt = []
+        for a, b, c in t:
+            ab, bc, ca = m(a, b), m(b, c), m(c, a)
+            nt += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)]
+        t = nt
+    with open(path, "w") as f:
+        f.write("# gate frame as ONE closed surface: posts and beam fused (an inverted U extruded)\n")
+        f.write(f"# (tools/meshes/make_meshes.py gate_fused, {levels} levels); opening 5 m wide\n")
+        f.write("# (|y| < 2.5), 4.5 m tall; posts 0.5 x 0.5 m, beam 0.5 m deep at z 4.5-5; z from 0\n")
+        for p in v:
+            f.write("v %r %r %r\n" % p)
+        for a, b, c in t:
+            f.write(f"f {a + 1} {b + 1} {c + 1}\n")
+
+
 def main(argv):
-    if len(argv) < 3 or argv[1] not in ("sphere", "shuffled", "torus", "gate"):
+    if len(argv) < 3 or argv[1] not in ("sphere", "shuffled", "torus", "gate", "gate_fused"):
         sys.exit(__doc__)
     kind = argv[1]
     if kind == "gate":
         gate(argv[2])
+        return
+    if kind == "gate_fused":
+        gate_fused(argv[2], int(argv[3]) if len(argv) > 3 else 0)
         return
     if len(argv) != 4:
         sys.exit(__doc__)

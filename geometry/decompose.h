@@ -1,0 +1,65 @@
+// Exact convex decomposition of one closed, consistently oriented non-convex surface (an L, a U,
+// a gate frame whose posts and beam are one surface) by plane cuts through its reflex edges
+// (docs/geometry.md "Convex decomposition"). The solid is cut recursively, each cut by a plane
+// through the deepest remaining reflex (concave) edge, until every part is convex or the piece
+// limit is reached. The parts partition the solid and each piece is its part's convex hull, so
+// the union of the pieces always contains the solid; when every part is convex (`complete`) the
+// union is the solid: the pieces are exact.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/stop.h"
+#include "geometry/mesh.h"
+
+namespace skein::geometry {
+
+class ConvexPolytope;
+
+struct ConvexDecompositionOptions {
+  // more parts than this: stop cutting and report complete = false (a caller refuses or hulls)
+  std::size_t max_pieces = 32;
+  // an edge is reflex when a corner of the triangle across it lies more than this above the
+  // triangle's plane (metres; the same test as load_mesh's convexity check). 0: 1e-6 × diagonal.
+  double reflex_tol_m = 0.0;
+  // vertices within this distance of a cut plane are on it (metres). 0: 1e-7 × diagonal.
+  double plane_tol_m = 0.0;
+  // polled between cuts: a stop throws skein::Interrupted naming `stage`
+  StopToken stop;
+  std::string stage = "convex decomposition";
+};
+
+struct ConvexPiece {
+  TriangleMesh part;                           // the part of the solid: closed, outward
+  std::shared_ptr<const ConvexPolytope> hull;  // its convex hull (the piece)
+  double part_volume_m3 = 0.0;
+  double hull_volume_m3 = 0.0;
+  bool convex = false;  // the part has no reflex edge: the hull is the part
+};
+
+struct ConvexDecomposition {
+  std::vector<ConvexPiece> pieces;  // in a deterministic order (the order parts were finished)
+  // every part convex: the pieces' union is the solid (else it contains the solid)
+  bool complete = false;
+  // when complete, pieces.size(); otherwise the number of parts when the work stopped, a lower
+  // bound on what an exact decomposition by these cuts would need
+  std::size_t pieces_needed = 0;
+  int cuts = 0;                   // planes applied
+  double solid_volume_m3 = 0.0;   // the input's enclosed volume
+  double pieces_volume_m3 = 0.0;  // sum of the pieces' hull volumes (>= the solid's)
+  // why the work stopped short when !complete and the limit was not the reason (e.g. no cut
+  // plane through a reflex edge split the part); empty otherwise
+  std::string stopped_because;
+};
+
+// Decomposes `solid` (closed, consistently oriented outwards, one body). Throws
+// std::invalid_argument if the input is not closed and oriented or encloses no volume; never
+// returns an incomplete decomposition with more than max_pieces parts' worth of work.
+ConvexDecomposition decompose_convex(const TriangleMesh& solid,
+                                     const ConvexDecompositionOptions& options = {});
+
+}  // namespace skein::geometry

@@ -1,0 +1,361 @@
+// Convex decomposition of one connected non-convex surface (geometry/decompose.h, issue 24):
+// against references the test computes itself — analytic volumes, and point-in-solid by ray
+// parity over the input's triangles (Möller–Trumbore, written here), independent of the cutter,
+// the hulls and Qhull.
+#include "geometry/decompose.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "geometry/mesh.h"
+#include "geometry/polytope.h"
+#include "tests/geometry/reference_support.h"
+
+namespace skein::geometry {
+namespace {
+
+namespace fs = std::filesystem;
+using Vec3 = Eigen::Vector3d;
+
+// Does the ray from o along d cross triangle (a, b, c)? (Möller–Trumbore, t > 0)
+bool ray_hits(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 e1 = b - a, e2 = c - a, p = d.cross(e2);
+  const double det = e1.dot(p);
+  if (std::abs(det) < 1e-300) return false;
+  const Vec3 s = o - a;
+  const double u = s.dot(p) / det;
+  if (u < 0 || u > 1) return false;
+  const Vec3 q = s.cross(e1);
+  const double v = d.dot(q) / det;
+  if (v < 0 || u + v > 1) return false;
+  return e2.dot(q) / det > 0;
+}
+
+// Point in a closed surface by the parity of crossings along three random directions (majority,
+// so a ray through an edge cannot decide alone).
+bool inside_solid(const TriangleMesh& m, const Vec3& p, std::mt19937_64& rng) {
+  std::normal_distribution<double> g;
+  int votes = 0;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 d = Vec3(g(rng), g(rng), g(rng)).normalized();
+    int hits = 0;
+    for (const auto& t : m.triangles)
+      hits += ray_hits(p, d, m.vertices_m[t[0]], m.vertices_m[t[1]], m.vertices_m[t[2]]);
+    votes += hits % 2;
+  }
+  return votes >= 2;
+}
+
+bool in_some_piece(const ConvexDecomposition& d, const Vec3& p, double tol) {
+  for (const auto& piece : d.pieces)
+    if (((piece.hull->A() * p - piece.hull->b()).array() <= tol).all()) return true;
+  return false;
+}
+
+// Random points in the bounding box (grown by 10 %): every point inside the solid lies in some
+// piece, and (exact decompositions) every point in a piece lies in the solid. Points within
+// `margin` of a piece's boundary are not asked the second question (the ray test is not exact
+// there). Returns the number of points found inside the solid.
+int check_containment(const TriangleMesh& solid, const ConvexDecomposition& d, int n,
+                      bool exact, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const auto [lo, hi] = mesh_bounds(solid);
+  const Vec3 c = 0.5 * (lo + hi), h = 0.55 * (hi - lo);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double margin = 1e-9 * (hi - lo).norm();
+  int inside = 0;
+  for (int i = 0; i < n; ++i) {
+    const Vec3 p = c + Vec3(u(rng), u(rng), u(rng)).cwiseProduct(h);
+    const bool in = inside_solid(solid, p, rng);
+    inside += in;
+    if (in) {
+      EXPECT_TRUE(in_some_piece(d, p, margin)) << "a point of the solid in no piece: " << p.transpose();
+    } else if (exact) {
+      EXPECT_FALSE(in_some_piece(d, p, -margin))
+          << "a point of a piece outside the solid: " << p.transpose();
+    }
+  }
+  return inside;
+}
+
+TriangleMesh transformed_mesh(const TriangleMesh& m, const Eigen::Matrix3d& R, const Vec3& t) {
+  TriangleMesh out = m;
+  for (auto& v : out.vertices_m) v = R * v + t;
+  return out;
+}
+
+// A torus (major R, minor r) of m × k quads, outward.
+TriangleMesh torus(int m, int k, double R, double r) {
+  TriangleMesh t;
+  for (int a = 0; a < m; ++a)
+    for (int b = 0; b < k; ++b) {
+      const double u = 2 * M_PI * a / m, w = 2 * M_PI * b / k;
+      t.vertices_m.emplace_back((R + r * std::cos(w)) * std::cos(u),
+                                (R + r * std::cos(w)) * std::sin(u), r * std::sin(w));
+    }
+  auto id = [&](int a, int b) { return (a % m) * k + (b % k); };
+  for (int a = 0; a < m; ++a)
+    for (int b = 0; b < k; ++b) {
+      t.triangles.push_back({id(a, b), id(a + 1, b), id(a + 1, b + 1)});
+      t.triangles.push_back({id(a, b), id(a + 1, b + 1), id(a, b + 1)});
+    }
+  return t;
+}
+
+// Each triangle split into four, `levels` times (the same solid, more triangles and vertices on
+// every edge: collinear points on the cut lines).
+TriangleMesh subdivided(TriangleMesh m, int levels) {
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<int, int>, int> mid;
+    auto at = [&](int a, int b) {
+      const auto key = std::make_pair(std::min(a, b), std::max(a, b));
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      m.vertices_m.push_back(0.5 * (m.vertices_m[a] + m.vertices_m[b]));
+      return mid[key] = static_cast<int>(m.vertices_m.size()) - 1;
+    };
+    std::vector<std::array<int, 3>> out;
+    for (const auto& t : m.triangles) {
+      const int ab = at(t[0], t[1]), bc = at(t[1], t[2]), ca = at(t[2], t[0]);
+      out.push_back({t[0], ab, ca});
+      out.push_back({ab, t[1], bc});
+      out.push_back({ca, bc, t[2]});
+      out.push_back({ab, bc, ca});
+    }
+    m.triangles = std::move(out);
+  }
+  return m;
+}
+
+void expect_exact(const ConvexDecomposition& d, double volume, std::size_t pieces) {
+  EXPECT_TRUE(d.complete);
+  EXPECT_EQ(d.pieces.size(), pieces);
+  EXPECT_EQ(d.pieces_needed, pieces);
+  double sum = 0.0;
+  for (const auto& p : d.pieces) {
+    EXPECT_TRUE(p.convex);
+    EXPECT_TRUE(mesh_is_closed_and_oriented(p.part));
+    // the hull is the part (it is convex), and the part's own volume agrees
+    EXPECT_NEAR(p.hull_volume_m3, p.part_volume_m3, 1e-9 * volume);
+    EXPECT_NEAR(mesh_volume(p.part), p.part_volume_m3, 1e-12 * volume);
+    sum += p.hull_volume_m3;
+  }
+  EXPECT_NEAR(sum, volume, 1e-9 * volume);
+  EXPECT_NEAR(d.pieces_volume_m3, volume, 1e-9 * volume);
+  EXPECT_NEAR(d.solid_volume_m3, volume, 1e-9 * volume);
+}
+
+TEST(Decompose, LShapeIsTwoExactConvexPieces) {
+  const auto r = load_mesh(test::asset("l_shape.obj"));
+  const ConvexDecomposition d = decompose_convex(r.source_mesh);
+  expect_exact(d, 0.75, 2);  // 1 x 1 x 1 minus a 0.5 x 0.5 quadrant
+  EXPECT_EQ(d.cuts, 1);
+  const int inside = check_containment(r.source_mesh, d, 3000, true, 1);
+  EXPECT_GT(inside, 800);  // the solid is ~0.75 / 1.33 of the grown box: the test has teeth
+}
+
+TEST(Decompose, FusedGateIsThreeExactPiecesAndKeepsTheOpening) {
+  const auto r = load_mesh(test::asset("gate_fused.obj"));
+  ASSERT_FALSE(r.source_was_convex);
+  EXPECT_TRUE(mesh_is_closed_and_oriented(r.source_mesh));
+  const ConvexDecomposition d = decompose_convex(r.source_mesh);
+  // two posts 0.5 x 0.5 x 4.5 and a beam 0.5 x 6 x 0.5: 2.25 + 1.5 = 3.75 m³, by one cut (the
+  // beam's underside plane frees both posts at once)
+  expect_exact(d, 3.75, 3);
+  EXPECT_EQ(d.cuts, 1);
+  check_containment(r.source_mesh, d, 3000, true, 2);
+  // the opening: its centre and the points a vehicle flies through are in no piece
+  for (const Vec3& p : {Vec3(0, 0, 2.25), Vec3(0, 2.3, 4.3), Vec3(0, -2.3, 0.2), Vec3(0.4, 0, 4.4)})
+    EXPECT_FALSE(in_some_piece(d, p, 0.0)) << p.transpose();
+}
+
+TEST(Decompose, RotatedAndFinelyMeshedGateStaysThreeExactPieces) {
+  // general cut planes (no axis-aligned projection) and collinear points along every cut line
+  const auto r = load_mesh(test::asset("gate_fused.obj"));
+  std::mt19937_64 rng(7);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::Matrix3d R = test::random_rotation(rng);
+    const TriangleMesh m =
+        transformed_mesh(subdivided(r.source_mesh, trial), R, Vec3(1.0, -2.0, 0.5));
+    const ConvexDecomposition d = decompose_convex(m);
+    expect_exact(d, 3.75, 3);
+    check_containment(m, d, 600, true, 10 + trial);
+  }
+}
+
+TEST(Decompose, StairsAndAUAreExactWithFewPieces) {
+  // a staircase of three steps (x-z profile, extruded in y) and a U (a box with a slot)
+  auto extrude = [](const std::vector<Eigen::Vector2d>& xz, const std::vector<std::array<int, 3>>& cap) {
+    TriangleMesh m;
+    const int n = static_cast<int>(xz.size());
+    for (double y : {-0.5, 0.5})
+      for (const auto& p : xz) m.vertices_m.emplace_back(p.x(), y, p.y());
+    // the profile runs counter-clockwise seen from -y (x right, z up): the y = -0.5 face as is
+    for (const auto& t : cap) {
+      m.triangles.push_back({t[0], t[1], t[2]});
+      m.triangles.push_back({t[0] + n, t[2] + n, t[1] + n});
+    }
+    for (int i = 0; i < n; ++i) {
+      const int j = (i + 1) % n;
+      m.triangles.push_back({i, j + n, j});
+      m.triangles.push_back({i, i + n, j + n});
+    }
+    if (mesh_volume(m) < 0)
+      for (auto& t : m.triangles) std::swap(t[1], t[2]);
+    return m;
+  };
+  // stairs: (0,0) (3,0) (3,1) (2,1) (2,2) (1,2) (1,3) (0,3): volume 6 (y depth 1)
+  const TriangleMesh stairs =
+      extrude({{0, 0}, {3, 0}, {3, 1}, {2, 1}, {2, 2}, {1, 2}, {1, 3}, {0, 3}},
+              {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 5}, {0, 5, 6}, {0, 6, 7}});
+  ASSERT_TRUE(mesh_is_closed_and_oriented(stairs));
+  const ConvexDecomposition ds = decompose_convex(stairs);
+  expect_exact(ds, 6.0, 3);
+  check_containment(stairs, ds, 1500, true, 3);
+  // U: (0,0) (3,0) (3,2) (2,2) (2,1) (1,1) (1,2) (0,2): volume 6 - 1 = 5
+  const TriangleMesh u = extrude({{0, 0}, {3, 0}, {3, 2}, {2, 2}, {2, 1}, {1, 1}, {1, 2}, {0, 2}},
+                                 {{0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {0, 4, 5}, {0, 5, 7}, {5, 6, 7}});
+  ASSERT_TRUE(mesh_is_closed_and_oriented(u));
+  const ConvexDecomposition du = decompose_convex(u);
+  expect_exact(du, 5.0, 3);
+  check_containment(u, du, 1500, true, 4);
+}
+
+TEST(Decompose, ConvexMeshIsOnePiece) {
+  const auto r = load_mesh(test::asset("box.stl"));
+  const ConvexDecomposition d = decompose_convex(r.source_mesh);
+  expect_exact(d, 1.0, 1);
+  EXPECT_EQ(d.cuts, 0);
+  // and the loader leaves a convex body alone: no pieces, exactly load_mesh's result
+  MeshLoadOptions o;
+  o.decompose = true;
+  const auto bodies = load_mesh_bodies(test::asset("box.stl"), o);
+  ASSERT_EQ(bodies.size(), 1u);
+  EXPECT_EQ(bodies[0].pieces, 0);
+  EXPECT_FALSE(bodies[0].hulled);
+}
+
+TEST(Decompose, TorusHitsThePieceLimitAndIsRefusedNamingFileCountAndLimit) {
+  // a tessellated torus is a polyhedron: plane cuts do make it exactly convex, but in more pieces
+  // than the default limit (the count grows with the tessellation)
+  const TriangleMesh t = torus(16, 8, 0.35, 0.15);
+  ASSERT_TRUE(mesh_is_closed_and_oriented(t));
+  ConvexDecompositionOptions o;
+  o.max_pieces = 32;
+  const ConvexDecomposition d = decompose_convex(t, o);
+  EXPECT_FALSE(d.complete);
+  EXPECT_LE(d.pieces.size(), 32u);
+  EXPECT_GE(d.pieces_needed, 31u);  // cutting stops only when a cut would pass 32
+  EXPECT_TRUE(d.stopped_because.empty()) << d.stopped_because;
+  // incomplete, still conservative: every point of the torus is in some piece (part hulls)
+  const int inside = check_containment(t, d, 2000, false, 5);
+  EXPECT_GT(inside, 50);
+  EXPECT_GE(d.pieces_volume_m3, d.solid_volume_m3 * (1 - 1e-9));
+  // with room enough it completes, exactly: the pieces' union is the torus
+  o.max_pieces = 128;
+  const ConvexDecomposition full = decompose_convex(t, o);
+  ASSERT_TRUE(full.complete);
+  EXPECT_GT(full.pieces.size(), 32u);
+  expect_exact(full, mesh_volume(t), full.pieces.size());
+  check_containment(t, full, 2000, true, 6);
+  const std::size_t needed = full.pieces.size();
+
+  // through the loader: refused, naming the file, the count and the limit
+  const fs::path dir = fs::temp_directory_path() / ("skein_decompose_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string file = (dir / "torus.obj").string();
+  {
+    std::ofstream f(file);
+    for (const auto& v : t.vertices_m) f << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+    for (const auto& tr : t.triangles)
+      f << "f " << tr[0] + 1 << " " << tr[1] + 1 << " " << tr[2] + 1 << "\n";
+  }
+  MeshLoadOptions lo;
+  lo.decompose = true;
+  lo.max_pieces = 32;
+  try {
+    load_mesh_bodies(file, lo);
+    ADD_FAILURE() << "a torus was decomposed within 32 pieces";
+  } catch (const MeshLoadError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("torus.obj"), std::string::npos) << m;
+    // the loader looks on to twice the limit, so it names the count the full run needed
+    EXPECT_NE(m.find(needed <= 64 ? "needs " + std::to_string(needed) + " convex pieces"
+                                  : std::string("more than 64 convex pieces")),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("the limit is 32 (max_pieces)"), std::string::npos) << m;
+  }
+  // without decomposition: its hull, as before
+  lo.decompose = false;
+  const auto hulled = load_mesh_bodies(file, lo);
+  ASSERT_EQ(hulled.size(), 1u);
+  EXPECT_TRUE(hulled[0].hulled);
+  fs::remove_all(dir);
+}
+
+TEST(Decompose, LoaderGivesPiecesAndRefusesBeyondTheLimit) {
+  MeshLoadOptions o;
+  o.decompose = true;
+  const auto pieces = load_mesh_bodies(test::asset("gate_fused.obj"), o);
+  ASSERT_EQ(pieces.size(), 3u);
+  double sum = 0.0;
+  for (std::size_t k = 0; k < pieces.size(); ++k) {
+    EXPECT_EQ(pieces[k].piece, static_cast<int>(k) + 1);
+    EXPECT_EQ(pieces[k].pieces, 3);
+    EXPECT_FALSE(pieces[k].hulled);
+    EXPECT_TRUE(pieces[k].source_was_convex);
+    EXPECT_TRUE(pieces[k].warnings.empty());
+    EXPECT_TRUE(mesh_is_closed_and_oriented(pieces[k].mesh));
+    EXPECT_NEAR(mesh_volume(pieces[k].mesh), pieces[k].hull_volume_m3, 1e-9);
+    sum += pieces[k].hull_volume_m3;
+  }
+  EXPECT_NEAR(sum, 3.75, 1e-9);
+  EXPECT_NEAR(pieces[0].body_volume_m3, 3.75, 1e-9);
+  o.max_pieces = 2;
+  try {
+    load_mesh_bodies(test::asset("gate_fused.obj"), o);
+    ADD_FAILURE() << "3 pieces accepted with max_pieces 2";
+  } catch (const MeshLoadError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("gate_fused.obj"), std::string::npos) << m;
+    EXPECT_NE(m.find("needs 3 convex pieces"), std::string::npos) << m;
+    EXPECT_NE(m.find("the limit is 2"), std::string::npos) << m;
+  }
+}
+
+TEST(Decompose, BadInputIsRefused) {
+  // open: a box with a missing face
+  TriangleMesh open = load_mesh(test::asset("box.stl")).source_mesh;
+  open.triangles.pop_back();
+  EXPECT_THROW(decompose_convex(open), std::invalid_argument);
+  // inside out: encloses negative volume
+  TriangleMesh inv = load_mesh(test::asset("l_shape.obj")).source_mesh;
+  for (auto& t : inv.triangles) std::swap(t[1], t[2]);
+  EXPECT_THROW(decompose_convex(inv), std::invalid_argument);
+}
+
+TEST(Decompose, TenThousandFacesTakeSecondsNotMinutes) {
+  // the fused gate at 4 levels (7 168 triangles) and 5 (28 672) brackets 10 k faces; the
+  // figures go to docs/benchmarks.md "Large meshes" (this only guards against minutes)
+  const auto r = load_mesh(test::asset("gate_fused.obj"));
+  const TriangleMesh m = subdivided(r.source_mesh, 4);
+  const auto t0 = std::chrono::steady_clock::now();
+  const ConvexDecomposition d = decompose_convex(m);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  expect_exact(d, 3.75, 3);
+  std::printf("decomposition of %zu triangles: %.3f s\n", m.triangles.size(), s);
+  EXPECT_LT(s, 60.0);
+}
+
+}  // namespace
+}  // namespace skein::geometry
