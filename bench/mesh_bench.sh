@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Large meshes (issue 24; docs/benchmarks.md "Large meshes"). For convex spheres of 1 k, 10 k,
-# 100 k and 1 M triangles and a 100 k-triangle torus (non-convex, one body: hulled), each in place
+# 100 k and 1 M triangles and a 100 k-triangle torus (non-convex, one body: `pieces: hull`), each in place
 # of case 6's cube1 (scale 2: a ~2 m ellipsoid), REPS times each:
 #   check  `skein check` wall time and peak memory (max RSS of skein or its mesh reader process)
 #   run    `skein run --no-render`: wall time, real-time factor, solve p99
@@ -25,6 +25,9 @@ for m in cube sphere1000 sphere10000 sphere100000 sphere1000000 torus100000; do
     set_mesh=(--set "obstacles.0.mesh=$tmp/$m.stl")
     tris=$(( ( $(stat -c %s "$tmp/$m.stl") - 84 ) / 50 ))
   fi
+  # the torus row measures its hull: under the default `pieces: decompose` a 100 k-face torus is
+  # refused (its exact decomposition needs more than max_pieces; docs/geometry.md)
+  if [ "$m" = torus100000 ]; then set_mesh+=(--set obstacles.0.pieces=hull); fi
   cw=() cm=() rw=() rt=() p99=()
   for _ in $(seq "$reps"); do
     /usr/bin/time -f "%e %M" -o "$tmp/t" "$skein" check "$root/scenarios/case6.yaml" "${set_mesh[@]}" >/dev/null

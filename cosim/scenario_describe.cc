@@ -100,9 +100,10 @@ void describe_obstacles(std::ostringstream& o, const Scenario& s) {
     o << "    " << ob.name << ": " << ob.mesh << " at " << fmt_vec(ob.position_m) << " rpy "
       << fmt_vec(ob.rpy_rad) << " rad, scale " << fmt_vec(ob.scale)
       << (ob.known_in_advance ? "" : " (pop-up)")
-      << (ob.piece_of.empty() ? "" : ", a body of '" + ob.piece_of + "'");
+      << (ob.piece_of.empty() ? "" : ", a piece of '" + ob.piece_of + "'");
     if (ob.polytope_W) o << ", " << ob.polytope_W->num_faces() << " faces";
     o << "\n";
+    if (!ob.decomposition.empty()) o << "      " << ob.decomposition << "\n";
     for (const auto& w : ob.mesh_warnings) o << "      warning: " << w << "\n";
   }
   // what the controller's bounded polytopes give away (the ground truth keeps the exact shapes)

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cosim/scenario_loader.h"
+#include "geometry/decompose.h"
 #include "geometry/mesh.h"
 #include "sim/quadrotor.h"
 
@@ -256,16 +257,30 @@ void Loader::read_obstacles(Reader& root) {
     if (r.has("pieces")) {
       Reader p = r.child("pieces");
       const std::string v = p.as_string();
-      if (v == "bodies") {
+      if (v == "decompose") {
         o.split_bodies = true;
+        o.decompose = true;
+      } else if (v == "bodies") {
+        o.split_bodies = true;
+        o.decompose = false;
       } else if (v == "hull") {
         o.split_bodies = false;
+        o.decompose = false;
       } else {
         p.fail(
-            "must be 'bodies' (each closed body of the file a convex piece) or 'hull' (the "
-            "whole file one convex hull), got '" +
+            "must be 'decompose' (each closed body of the file a convex piece, a non-convex body "
+            "cut into exact convex pieces), 'bodies' (each closed body a convex piece, a "
+            "non-convex body its hull) or 'hull' (the whole file one convex hull), got '" +
             v + "'");
       }
+    }
+    if (r.has("max_pieces")) {
+      Reader mp = r.child("max_pieces");
+      const int64_t n = mp.as_int();
+      if (n < 1 || n > static_cast<int64_t>(kMaxObstacles))
+        mp.fail("must be an integer in [1, " + std::to_string(kMaxObstacles) +
+                "] (pieces of one body, each an obstacle)");
+      o.max_pieces = static_cast<std::size_t>(n);
     }
     r.finish();
     if (!check_meshes) {
@@ -292,14 +307,16 @@ double Loader::planar_band_half_height_m() const { return sc.planar_band_half_he
 std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
                                                          const ObstacleConfig& o) const {
   Reader mr(r.node()["mesh"], r.origin(), detail::join_path(r.path(), "mesh"));
-  std::vector<geometry::MeshLoadResult> bodies;
+  std::vector<geometry::MeshPiece> bodies;
   try {
     geometry::MeshLoadOptions mo;
     mo.stop = stop;
-    if (o.split_bodies)
-      bodies = geometry::load_mesh_bodies(o.mesh_path.string(), mo);
-    else
-      bodies.push_back(geometry::load_mesh(o.mesh_path.string(), mo));
+    if (o.split_bodies) {
+      bodies = geometry::load_mesh_pieces(o.mesh_path.string(), mo, o.decompose, o.max_pieces);
+    } else {
+      bodies.emplace_back();
+      bodies.back().load = geometry::load_mesh(o.mesh_path.string(), mo);
+    }
   } catch (const std::invalid_argument& e) {
     mr.fail(std::string("cannot be used: ") + e.what());
   }
@@ -310,7 +327,19 @@ std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
       piece.name = o.name + "#" + std::to_string(k + 1);
       piece.piece_of = o.name;
     }
-    place_obstacle_mesh(r, piece, bodies[k]);
+    const geometry::MeshPiece& b = bodies[k];
+    if (b.pieces > 0 && b.piece == 1) {
+      // what check prints once per decomposed body: the pieces, exactness, the volume given away
+      const double det = std::abs(o.scale.x() * o.scale.y() * o.scale.z());
+      const double body = b.body_volume_m3 * det, sum = b.body_pieces_volume_m3 * det;
+      piece.decomposition = (b.body_label.empty() ? std::string("the body") : b.body_label) +
+                            " is not convex: cut by " + std::to_string(b.body_cuts) +
+                            (b.body_cuts == 1 ? " plane" : " planes") + " into " +
+                            std::to_string(b.pieces) + " exact convex pieces (" + piece.name +
+                            " on): volume " + fmt(body) + " m³, pieces " + fmt(sum) + " m³ (" +
+                            fmt(sum - body) + " m³ given away)";
+    }
+    place_obstacle_mesh(r, piece, b.load);
     out.push_back(std::move(piece));
   }
   return out;

@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "geometry/hull_internal.h"
 #include "geometry/polytope.h"
 
 namespace skein::geometry {
@@ -44,21 +45,22 @@ std::vector<std::pair<uint64_t, int>> directed(const std::vector<Tri>& tris) {
 // The triangle running a -> b (-1 if none, -2 if more than one: not a manifold edge).
 int find_edge(const std::vector<std::pair<uint64_t, int>>& e, int a, int b) {
   const uint64_t k = key(a, b);
-  auto it = std::lower_bound(e.begin(), e.end(), std::make_pair(k, std::numeric_limits<int>::min()));
+  auto it =
+      std::lower_bound(e.begin(), e.end(), std::make_pair(k, std::numeric_limits<int>::min()));
   if (it == e.end() || it->first != k) return -1;
   if (it + 1 != e.end() && (it + 1)->first == k) return -2;
   return it->second;
 }
 
 struct Plane {
-  Vec3 n;  // unit
+  Vec3 n;          // unit
   double d = 0.0;  // n'x = d
 };
 
 struct Reflex {
-  int t = 0, u = 0;   // the triangle and its neighbour across the edge
-  int a = 0, b = 0;   // the edge, as t runs it
-  double score = 0.0; // depth below the part's hull (metres)
+  int t = 0, u = 0;    // the triangle and its neighbour across the edge
+  int a = 0, b = 0;    // the edge, as t runs it
+  double score = 0.0;  // depth below the part's hull (metres)
 };
 
 // --- cap triangulation (2D: outer loops counter-clockwise, holes clockwise) ------------------
@@ -223,7 +225,8 @@ bool triangulate(const std::vector<std::vector<int>>& loops, const std::vector<V
       for (const int v : l) m = std::max(m, xy[static_cast<std::size_t>(v)].x());
       return m;
     };
-    std::sort(hs.begin(), hs.end(), [&](const auto& a, const auto& b) { return max_x(a) > max_x(b); });
+    std::sort(hs.begin(), hs.end(),
+              [&](const auto& a, const auto& b) { return max_x(a) > max_x(b); });
     std::vector<int> poly = outers[o];
     for (std::size_t h = 0; h < hs.size(); ++h) {
       const std::vector<std::vector<int>> rest(hs.begin() + static_cast<std::ptrdiff_t>(h) + 1,
@@ -318,7 +321,8 @@ std::array<std::vector<TriangleMesh>, 2> cut(const TriangleMesh& m, const Plane&
   auto emit = [&](int s, const std::vector<int>& poly) {
     for (std::size_t k = 1; k + 1 < poly.size(); ++k) {
       const Tri t{poly[0], poly[k], poly[k + 1]};
-      if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) side[static_cast<std::size_t>(s)].push_back(t);
+      if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+        side[static_cast<std::size_t>(s)].push_back(t);
     }
   };
   for (const Tri& t : m.triangles) {
@@ -327,8 +331,9 @@ std::array<std::vector<TriangleMesh>, 2> cut(const TriangleMesh& m, const Plane&
     const bool has_pos = s0 > 0 || s1 > 0 || s2 > 0, has_neg = s0 < 0 || s1 < 0 || s2 < 0;
     if (!has_pos && !has_neg) {
       // in the plane: it bounds the side its normal points away from
-      const Vec3 nt = (V0[static_cast<std::size_t>(t[1])] - V0[static_cast<std::size_t>(t[0])])
-                          .cross(V0[static_cast<std::size_t>(t[2])] - V0[static_cast<std::size_t>(t[0])]);
+      const Vec3 nt =
+          (V0[static_cast<std::size_t>(t[1])] - V0[static_cast<std::size_t>(t[0])])
+              .cross(V0[static_cast<std::size_t>(t[2])] - V0[static_cast<std::size_t>(t[0])]);
       side[nt.dot(pl.n) > 0 ? 0 : 1].push_back(t);
       continue;
     }
@@ -421,8 +426,9 @@ std::vector<Reflex> reflex_edges(const TriangleMesh& m, double tol) {
   auto height_ok = [&](const Tri& t, const Vec3& n) {
     double longest = 0.0;
     for (int k = 0; k < 3; ++k)
-      longest = std::max(longest, (V[static_cast<std::size_t>(t[(k + 1) % 3])] -
-                                   V[static_cast<std::size_t>(t[k])]).norm());
+      longest = std::max(
+          longest,
+          (V[static_cast<std::size_t>(t[(k + 1) % 3])] - V[static_cast<std::size_t>(t[k])]).norm());
     return longest > 0 && n.norm() / longest > tol;
   };
   for (std::size_t t = 0; t < m.triangles.size(); ++t) {
@@ -438,7 +444,8 @@ std::vector<Reflex> reflex_edges(const TriangleMesh& m, double tol) {
       const Vec3 no = normal(m, ot);
       if (!height_ok(ot, no)) continue;
       double h = 0.0;
-      for (const int c : ot) h = std::max(h, nu.dot(V[static_cast<std::size_t>(c)] - V[static_cast<std::size_t>(a)]));
+      for (const int c : ot)
+        h = std::max(h, nu.dot(V[static_cast<std::size_t>(c)] - V[static_cast<std::size_t>(a)]));
       // each edge once: from its lower-numbered triangle, or from a sliver's neighbour
       if (h > tol && static_cast<int>(t) < u) out.push_back({static_cast<int>(t), u, a, b, h});
     }
@@ -446,9 +453,42 @@ std::vector<Reflex> reflex_edges(const TriangleMesh& m, double tol) {
   return out;
 }
 
+// The volume of the points' convex hull from Qhull's facets (sum of offset × area / 3), without
+// building a ConvexPolytope: candidate cuts are only compared by it. Throws
+// std::invalid_argument for flat points.
+double hull_volume(const std::vector<Vec3>& pts) {
+  const internal::RawHull h = internal::qhull_3d(pts);
+  double v = 0.0;
+  std::vector<std::pair<double, int>> ring;
+  for (std::size_t f = 0; f < h.normals.size(); ++f) {
+    const auto& ids = h.facet_vertices[f];
+    if (ids.size() < 3) continue;
+    const Vec3& n = h.normals[f];
+    Vec3 c = Vec3::Zero();
+    for (const int i : ids) c += h.vertices[static_cast<std::size_t>(i)];
+    c /= static_cast<double>(ids.size());
+    // the facet's vertices in angular order about its centre (Qhull gives them unordered)
+    const Vec3 e1 = (h.vertices[static_cast<std::size_t>(ids[0])] - c).normalized();
+    const Vec3 e2 = n.cross(e1);
+    ring.clear();
+    for (const int i : ids) {
+      const Vec3 d = h.vertices[static_cast<std::size_t>(i)] - c;
+      ring.emplace_back(std::atan2(d.dot(e2), d.dot(e1)), i);
+    }
+    std::sort(ring.begin(), ring.end());
+    double area = 0.0;
+    for (std::size_t k = 0; k < ring.size(); ++k) {
+      const Vec3& a = h.vertices[static_cast<std::size_t>(ring[k].second)];
+      const Vec3& b = h.vertices[static_cast<std::size_t>(ring[(k + 1) % ring.size()].second)];
+      area += 0.5 * n.dot((a - c).cross(b - c));
+    }
+    v += h.offsets[f] * area / 3.0;
+  }
+  return v;
+}
+
 struct Evaluated {
   std::vector<TriangleMesh> parts;
-  std::vector<std::shared_ptr<const ConvexPolytope>> hulls;
   double hull_sum = std::numeric_limits<double>::infinity();
 };
 
@@ -467,9 +507,7 @@ std::optional<Evaluated> evaluate(const TriangleMesh& m, const Plane& pl, double
     for (auto& p : s) {
       if (!mesh_is_closed_and_oriented(p) || !(mesh_volume(p) > min_volume)) return std::nullopt;
       try {
-        auto h = std::make_shared<const ConvexPolytope>(ConvexPolytope::from_points(p.vertices_m));
-        ev.hull_sum += h->volume();
-        ev.hulls.push_back(std::move(h));
+        ev.hull_sum += hull_volume(p.vertices_m);
       } catch (const std::invalid_argument&) {
         return std::nullopt;  // a flat sliver
       }
@@ -478,10 +516,12 @@ std::optional<Evaluated> evaluate(const TriangleMesh& m, const Plane& pl, double
   return ev;
 }
 
-// Up to this many of the deepest reflex edges offer their planes per cut: the plane of either
-// triangle and the two planes through the edge between them; the cut whose parts' hulls have the
-// least total volume wins (ties: the first, so the result is deterministic).
-constexpr std::size_t kCandidateEdges = 2;
+// The deepest reflex edge offers its planes per cut (the plane of either triangle and the two
+// planes through the edge between them); the cut whose parts' hulls have the least total volume
+// wins (ties: the first, so the result is deterministic). One edge, not the few deepest: the
+// second edge's planes changed no result in the tests and doubled the time of a refusal (a 10
+// k-face torus: 14 s → 7 s).
+constexpr std::size_t kCandidateEdges = 1;
 
 }  // namespace
 
@@ -544,8 +584,10 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
     for (std::size_t k = 0; k < std::min(kCandidateEdges, reflex.size()); ++k) {
       const Reflex& r = reflex[k];
       const Vec3 p = part.mesh.vertices_m[static_cast<std::size_t>(r.a)];
-      const Vec3 nt = normal(part.mesh, part.mesh.triangles[static_cast<std::size_t>(r.t)]).normalized();
-      const Vec3 nu = normal(part.mesh, part.mesh.triangles[static_cast<std::size_t>(r.u)]).normalized();
+      const Vec3 nt =
+          normal(part.mesh, part.mesh.triangles[static_cast<std::size_t>(r.t)]).normalized();
+      const Vec3 nu =
+          normal(part.mesh, part.mesh.triangles[static_cast<std::size_t>(r.u)]).normalized();
       for (const Vec3& n : {nt, nu, Vec3(nt - nu), Vec3(nt + nu)}) {
         if (!(n.norm() > 1e-9)) continue;
         const Vec3 nn = n.normalized();
@@ -564,13 +606,84 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
       continue;
     }
     ++out.cuts;
-    for (std::size_t k = 0; k < best->parts.size(); ++k)
-      todo.push_back({std::move(best->parts[k]), std::move(best->hulls[k])});
+    for (auto& p : best->parts) {
+      auto hull = std::make_shared<const ConvexPolytope>(ConvexPolytope::from_points(p.vertices_m));
+      todo.push_back({std::move(p), std::move(hull)});
+    }
   }
   out.complete = std::all_of(out.pieces.begin(), out.pieces.end(),
                              [](const ConvexPiece& p) { return p.convex; });
   out.pieces_needed = out.pieces.size();
   for (const auto& p : out.pieces) out.pieces_volume_m3 += p.hull_volume_m3;
+  return out;
+}
+
+std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadOptions& options,
+                                        bool decompose, std::size_t max_pieces) {
+  std::vector<MeshLoadResult> bodies = load_mesh_bodies(path, options);
+  std::vector<MeshPiece> out;
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    MeshLoadResult& r = bodies[b];
+    // a closed body encloses volume and has a finite growth; an open one is hulled (or refused)
+    const bool closed_solid = r.source_volume_m3 > 0 && std::isfinite(r.volume_growth_fraction);
+    if (!decompose || r.source_was_convex || !closed_solid) {
+      MeshPiece q;
+      q.load = std::move(r);
+      out.push_back(std::move(q));
+      continue;
+    }
+    const std::string body =
+        bodies.size() > 1 ? "body " + std::to_string(b + 1) + " of " + std::to_string(bodies.size())
+                          : "";
+    const std::string what = body.empty() ? "" : body + ": ";
+    ConvexDecompositionOptions d;
+    // look past the limit (to twice it) so that a refusal can say how many are needed
+    d.max_pieces = 2 * max_pieces;
+    d.stop = options.stop;
+    d.stage = "decomposing mesh file '" + path + "'";
+    ConvexDecomposition dec;
+    try {
+      dec = decompose_convex(r.source_mesh, d);
+    } catch (const std::invalid_argument& e) {
+      throw MeshLoadError(path, what + "cannot be decomposed: " + e.what());
+    }
+    if (!dec.complete || dec.pieces.size() > max_pieces) {
+      std::string need;
+      if (dec.complete)
+        need = "needs " + std::to_string(dec.pieces.size()) + " convex pieces";
+      else if (!dec.stopped_because.empty())
+        need = "could not be completed (" + dec.stopped_because + ")";
+      else
+        need = "needs more than " + std::to_string(d.max_pieces) + " convex pieces";
+      throw MeshLoadError(path, what + "not convex, and its exact convex decomposition " + need +
+                                    "; the limit is " + std::to_string(max_pieces) +
+                                    " (max_pieces): raise max_pieces, or take its convex hull "
+                                    "(pieces: hull)");
+    }
+    std::vector<std::string> notes = r.warnings;
+    if (!notes.empty()) notes.pop_back();  // the hull warning (kept last): the pieces replace it
+    for (std::size_t k = 0; k < dec.pieces.size(); ++k) {
+      const ConvexPiece& p = dec.pieces[k];
+      MeshPiece q;
+      q.load.hull = p.hull;
+      q.load.mesh = p.hull->mesh();
+      q.load.source_mesh = p.part;
+      q.load.source_was_convex = true;
+      q.load.hulled = false;
+      q.load.source_volume_m3 = p.part_volume_m3;
+      q.load.hull_volume_m3 = p.hull_volume_m3;
+      q.load.volume_growth_fraction = 0.0;
+      q.load.flipped_inwards = r.flipped_inwards;
+      if (k == 0) q.load.warnings = notes;  // orientation repairs, said once
+      q.piece = static_cast<int>(k) + 1;
+      q.pieces = static_cast<int>(dec.pieces.size());
+      q.body_label = body;
+      q.body_volume_m3 = dec.solid_volume_m3;
+      q.body_pieces_volume_m3 = dec.pieces_volume_m3;
+      q.body_cuts = dec.cuts;
+      out.push_back(std::move(q));
+    }
+  }
   return out;
 }
 

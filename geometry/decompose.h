@@ -62,4 +62,28 @@ struct ConvexDecomposition {
 ConvexDecomposition decompose_convex(const TriangleMesh& solid,
                                      const ConvexDecompositionOptions& options = {});
 
+// One convex piece of a mesh file: `load` is what load_mesh_bodies gives for a convex body (the
+// piece's hull as `mesh` and `hull`, its part as `source_mesh`, not hulled), and for a piece cut
+// from a non-convex body which one: `piece` (1-based) of `pieces`, of `body_label` ("body 2 of
+// 3", "" for a one-body file), the body's enclosed volume, the sum of its pieces' volumes (equal
+// up to rounding: the pieces are exact) and the number of plane cuts. pieces == 0: a body that
+// was convex as authored, or (decompose = false) hulled.
+struct MeshPiece {
+  MeshLoadResult load;
+  int piece = 0;
+  int pieces = 0;
+  std::string body_label;
+  double body_volume_m3 = 0.0;
+  double body_pieces_volume_m3 = 0.0;
+  int body_cuts = 0;
+};
+
+// load_mesh_bodies, and then (decompose) every closed body that is not convex cut into exact
+// convex pieces, in body order. A body whose exact decomposition needs more than max_pieces is
+// refused: MeshLoadError naming the file, the body, the count needed (the cutting looks on to
+// twice the limit) and the limit — never a silent hull. decompose = false: load_mesh_bodies as is
+// (a non-convex body hulled, with its warning). A stop request throws skein::Interrupted.
+std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadOptions& options,
+                                        bool decompose, std::size_t max_pieces = 32);
+
 }  // namespace skein::geometry

@@ -28,7 +28,6 @@
 #include <sstream>
 #include <utility>
 
-#include "geometry/decompose.h"
 #include "geometry/hull_internal.h"
 #include "geometry/polytope.h"
 
@@ -843,70 +842,6 @@ MeshLoadResult whole_file(const std::string& path, ReadResult read,
       [&](const TriangleMesh& m) { return ConvexPolytope::from_mesh_hull(m, raw, err); }, options);
 }
 
-// A loaded body that is closed and not convex, cut into exact convex pieces (geometry/decompose.h)
-// when options.decompose asks for it (refused if that needs more than max_pieces); otherwise the
-// body as loaded (hulled, with its warning). Appends to `out`.
-void decompose_or_keep(const std::string& path, const std::string& body, MeshLoadResult r,
-                       const MeshLoadOptions& options, std::vector<MeshLoadResult>& out) {
-  const bool closed_solid = r.source_volume_m3 > 0 && std::isfinite(r.volume_growth_fraction);
-  if (!options.decompose || r.source_was_convex || !closed_solid) {
-    out.push_back(std::move(r));
-    return;
-  }
-  const std::string what = body.empty() ? "" : body + ": ";
-  const std::string named = "mesh file '" + path + "'" + (body.empty() ? "" : " " + body);
-  ConvexDecompositionOptions d;
-  // look past the limit (to twice it) so that a refusal can say how many are needed
-  d.max_pieces = 2 * options.max_pieces;
-  d.reflex_tol_m = 0.0;  // 1e-6 x diagonal: load_mesh's convexity tolerance
-  d.stop = options.stop;
-  d.stage = "decomposing mesh file '" + path + "'";
-  ConvexDecomposition dec;
-  try {
-    dec = decompose_convex(r.source_mesh, d);
-  } catch (const std::invalid_argument& e) {
-    throw MeshLoadError(path, what + "cannot be decomposed: " + e.what());
-  }
-  const bool fits = dec.complete && dec.pieces.size() <= options.max_pieces;
-  if (!fits) {
-    std::string need;
-    if (dec.complete)
-      need = "needs " + std::to_string(dec.pieces.size()) + " convex pieces";
-    else if (!dec.stopped_because.empty())
-      need = "could not be completed (" + dec.stopped_because + ")";
-    else
-      need = "needs more than " + std::to_string(d.max_pieces) + " convex pieces";
-    const std::string why = "not convex, and its exact convex decomposition " + need +
-                            "; the limit is " + std::to_string(options.max_pieces) +
-                            " (max_pieces)";
-    throw MeshLoadError(path, what + why +
-                                  ": raise max_pieces, or take its convex hull (pieces: hull)");
-  }
-  std::vector<std::string> notes = r.warnings;
-  notes.pop_back();  // the hull warning: the pieces replace the hull
-  for (std::size_t k = 0; k < dec.pieces.size(); ++k) {
-    const ConvexPiece& p = dec.pieces[k];
-    MeshLoadResult q;
-    q.hull = p.hull;
-    q.mesh = p.hull->mesh();
-    q.source_mesh = p.part;
-    q.source_was_convex = true;
-    q.hulled = false;
-    q.source_volume_m3 = p.part_volume_m3;
-    q.hull_volume_m3 = p.hull_volume_m3;
-    q.volume_growth_fraction = 0.0;
-    q.flipped_inwards = r.flipped_inwards;
-    if (k == 0) q.warnings = notes;  // orientation repairs, said once
-    q.piece = static_cast<int>(k) + 1;
-    q.pieces = static_cast<int>(dec.pieces.size());
-    q.body_label = body;
-    q.body_volume_m3 = dec.solid_volume_m3;
-    q.body_pieces_volume_m3 = dec.pieces_volume_m3;
-    q.body_cuts = dec.cuts;
-    out.push_back(std::move(q));
-  }
-}
-
 }  // namespace
 
 MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options) {
@@ -920,7 +855,7 @@ std::vector<MeshLoadResult> load_mesh_bodies(const std::string& path,
   const auto [label, count] = body_labels(read.mesh);
   if (count <= 1) {
     std::vector<MeshLoadResult> one;
-    decompose_or_keep(path, "", whole_file(path, std::move(read), options), options, one);
+    one.push_back(whole_file(path, std::move(read), options));
     return one;
   }
   // counted before any body is copied: a file of a million loose triangles is refused cheaply
@@ -934,12 +869,9 @@ std::vector<MeshLoadResult> load_mesh_bodies(const std::string& path,
     const std::string label =
         "body " + std::to_string(b + 1) + " of " + std::to_string(bodies.size());
     const TriangleMesh& m = bodies[b];
-    decompose_or_keep(
-        path, label,
-        finish_load(
-            path, label, m, [](const TriangleMesh& b) { return ConvexPolytope::from_mesh(b); },
-            options),
-        options, out);
+    out.push_back(finish_load(
+        path, label, m, [](const TriangleMesh& b) { return ConvexPolytope::from_mesh(b); },
+        options));
   }
   return out;
 }

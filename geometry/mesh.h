@@ -62,12 +62,6 @@ struct MeshLoadOptions {
   // load_mesh_bodies: a file with more separate bodies than this is refused (each becomes an
   // obstacle piece, one disjunction of the MPC each)
   std::size_t max_bodies = 64;
-  // load_mesh_bodies: a closed body that is not convex is cut into exact convex pieces
-  // (geometry/decompose.h: every piece convex, their union the body) rather than hulled; if that
-  // needs more than max_pieces it is refused naming the file, the count and the limit (no
-  // silent hull). false: its convex hull, with a warning saying how much volume that adds.
-  bool decompose = false;
-  std::size_t max_pieces = 32;  // per body (decompose)
   // Polled while the file is read and between the stages after it: a stop throws
   // skein::Interrupted naming the file (core/stop.h). Default: never stops.
   StopToken stop;
@@ -92,16 +86,6 @@ struct MeshLoadResult {
   // Human-readable, each naming the file; volumes are the file's as authored (unscaled). When
   // `hulled`, the hull warning is warnings.back() (a loader printing placed volumes replaces it).
   std::vector<std::string> warnings;
-  // One convex piece of a body that was cut into pieces (MeshLoadOptions::decompose): piece
-  // `piece` (1-based) of `pieces`, of `body_label` ("body 2 of 3", "" for a one-body file); the
-  // body's enclosed volume, the sum of its pieces' volumes (equal up to rounding: the pieces are
-  // exact) and the number of plane cuts. pieces == 0: not a piece of a decomposition.
-  int piece = 0;
-  int pieces = 0;
-  std::string body_label;
-  double body_volume_m3 = 0.0;
-  double body_pieces_volume_m3 = 0.0;
-  int body_cuts = 0;
 };
 
 // Volumes of a loaded mesh as placed in the world, p_W = p_WB + R_WB diag(scale) p_B (any
@@ -127,8 +111,7 @@ MeshLoadResult load_mesh(const std::string& path, const MeshLoadOptions& options
 // connected set of triangles is loaded as load_mesh loads a file (closed, oriented, convex or
 // hulled, its messages naming "body k of n"), so a non-convex obstacle given as convex bodies
 // stays exact. One body: exactly load_mesh's result. Throws MeshLoadError as load_mesh, and for
-// more than options.max_bodies bodies. With options.decompose a non-convex body becomes several
-// results, one per convex piece (MeshLoadResult::piece), in body order.
+// more than options.max_bodies bodies.
 std::vector<MeshLoadResult> load_mesh_bodies(const std::string& path,
                                              const MeshLoadOptions& options = {});
 

@@ -86,104 +86,122 @@ void write_uv_sphere(const fs::path& file, int rings, int segments) {
 
 }  // namespace
 
+// The gate as three bodies in one file (gate.yaml) and as one fused non-convex surface cut into
+// three exact convex pieces (gate_fused.yaml, geometry/decompose.h): the same checks for both.
+struct GateFile {
+  const char* scenario;
+  const char* mesh;
+};
+const GateFile kGates[] = {{"scenarios/gate.yaml", "assets/gate.obj"},
+                           {"scenarios/gate_fused.yaml", "assets/gate_fused.obj"}};
+
 TEST(Gate, TheFormationFliesThroughTheOpeningAndTheHullClosesIt) {
-  for (int seed = 1; seed <= 10; ++seed) {
-    SCOPED_TRACE("seed " + std::to_string(seed));
-    LoadOptions lo;
-    lo.seed = static_cast<uint64_t>(seed);
-    Scenario s = load_scenario(kRepo / "scenarios/gate.yaml", lo);
-    ASSERT_EQ(s.obstacles.size(), 3u);  // the file's three bodies
-    EXPECT_EQ(s.obstacles[0].piece_of, "gate");
-    CoSimulation sim(s);
-    const RunMetrics m = sim.run();
-    EXPECT_EQ(m.collisions, 0);
-    EXPECT_TRUE(m.crashes.empty());
-    EXPECT_TRUE(m.all_targets_reached);
-    // every vehicle crosses the gate's plane inside the opening (|y| < 2.5 m, z < 4.5 m)
-    for (int v = 0; v < 3; ++v) {
-      const Eigen::Vector3d p = crossing(sim, v, 8.0);
-      EXPECT_LT(std::abs(p.y()), 2.5) << v;
-      EXPECT_LT(p.z(), 4.5) << v;
+  for (const GateFile& g : kGates)
+    for (int seed = 1; seed <= 10; ++seed) {
+      SCOPED_TRACE(std::string(g.scenario) + " seed " + std::to_string(seed));
+      LoadOptions lo;
+      lo.seed = static_cast<uint64_t>(seed);
+      Scenario s = load_scenario(kRepo / g.scenario, lo);
+      ASSERT_EQ(s.obstacles.size(), 3u);  // the file's three bodies, or the fused body's 3 pieces
+      EXPECT_EQ(s.obstacles[0].piece_of, "gate");
+      CoSimulation sim(s);
+      const RunMetrics m = sim.run();
+      EXPECT_EQ(m.collisions, 0);
+      EXPECT_TRUE(m.crashes.empty());
+      EXPECT_TRUE(m.all_targets_reached);
+      // every vehicle crosses the gate's plane inside the opening (|y| < 2.5 m, z < 4.5 m)
+      for (int v = 0; v < 3; ++v) {
+        const Eigen::Vector3d p = crossing(sim, v, 8.0);
+        EXPECT_LT(std::abs(p.y()), 2.5) << v;
+        EXPECT_LT(p.z(), 4.5) << v;
+      }
     }
-  }
-  for (int seed = 1; seed <= 5; ++seed) {
-    SCOPED_TRACE("hulled, seed " + std::to_string(seed));
-    LoadOptions lo;
-    lo.seed = static_cast<uint64_t>(seed);
-    lo.variant = "hulled";
-    Scenario s = load_scenario(kRepo / "scenarios/gate.yaml", lo);
-    ASSERT_EQ(s.obstacles.size(), 1u);
-    CoSimulation sim(s);
-    const RunMetrics m = sim.run();
-    EXPECT_EQ(m.collisions, 0);
-    EXPECT_TRUE(m.all_targets_reached);
-    // the hull spans |y| <= 3, z <= 5: the leader goes round or over it
-    const Eigen::Vector3d p = crossing(sim, 0, 8.0);
-    EXPECT_TRUE(std::abs(p.y()) > 3.0 || p.z() > 5.0) << p.transpose();
-  }
+  for (const GateFile& g : kGates)
+    for (int seed = 1; seed <= 5; ++seed) {
+      SCOPED_TRACE(std::string(g.scenario) + " hulled, seed " + std::to_string(seed));
+      LoadOptions lo;
+      lo.seed = static_cast<uint64_t>(seed);
+      lo.variant = "hulled";
+      Scenario s = load_scenario(kRepo / g.scenario, lo);
+      ASSERT_EQ(s.obstacles.size(), 1u);
+      CoSimulation sim(s);
+      const RunMetrics m = sim.run();
+      EXPECT_EQ(m.collisions, 0);
+      EXPECT_TRUE(m.all_targets_reached);
+      // the hull spans |y| <= 3, z <= 5: the leader goes round or over it
+      const Eigen::Vector3d p = crossing(sim, 0, 8.0);
+      EXPECT_TRUE(std::abs(p.y()) > 3.0 || p.z() > 5.0) << p.transpose();
+    }
 }
 
+// For the fused gate this is the decomposition's exactness seen from the run: the pieces' FCL
+// clearances, minimised, equal the exact distance to the one authored surface.
 TEST(Gate, GroundTruthOnThePiecesIsTheExactDistanceToTheAuthoredMesh) {
-  const fs::path out = skein::test::scratch_dir("meshes_gate_gt");
-  LoadOptions lo;
-  lo.seed = 3;
-  Scenario s = load_scenario(kRepo / "scenarios/gate.yaml", lo);
-  s.outputs.trajectory_every_steps = 4;
-  RunOptions ro;
-  ro.out_dir = out;
-  ro.overwrite = true;
-  ro.render = false;
-  ro.quiet = true;
-  run_scenario(s, ro);
-  // the authored triangles, as the file holds them, placed at the obstacle's position
-  skein::geometry::MeshLoadOptions mo;
-  mo.make_convex = false;
-  const skein::geometry::TriangleMesh raw =
-      skein::geometry::load_mesh((kRepo / "assets/gate.obj").string(), mo).source_mesh;
-  const Eigen::Vector3d at = s.obstacles[0].position_m;
-  // positions per (step, vehicle)
-  std::map<std::pair<long, int>, Eigen::Vector3d> pos;
-  {
-    std::ifstream f(out / "trajectory.csv");
+  for (const GateFile& g : kGates) {
+    SCOPED_TRACE(g.scenario);
+    const fs::path out = skein::test::scratch_dir("meshes_gate_gt");
+    LoadOptions lo;
+    lo.seed = 3;
+    Scenario s = load_scenario(kRepo / g.scenario, lo);
+    s.outputs.trajectory_every_steps = 4;
+    RunOptions ro;
+    ro.out_dir = out;
+    ro.overwrite = true;
+    ro.render = false;
+    ro.quiet = true;
+    run_scenario(s, ro);
+    // the authored triangles, as the file holds them, placed at the obstacle's position
+    skein::geometry::MeshLoadOptions mo;
+    mo.make_convex = false;
+    const skein::geometry::TriangleMesh raw =
+        skein::geometry::load_mesh((kRepo / g.mesh).string(), mo).source_mesh;
+    const Eigen::Vector3d at = s.obstacles[0].position_m;
+    // positions per (step, vehicle)
+    std::map<std::pair<long, int>, Eigen::Vector3d> pos;
+    {
+      std::ifstream f(out / "trajectory.csv");
+      std::string line;
+      std::getline(f, line);
+      while (std::getline(f, line)) {
+        const auto c = split(line);
+        pos[{std::stol(c[0]), std::stoi(c[2])}] =
+            Eigen::Vector3d(std::stod(c[4]), std::stod(c[5]), std::stod(c[6]));
+      }
+    }
+    std::ifstream f(out / "clearances.csv");
     std::string line;
     std::getline(f, line);
+    const auto header = split(line);
+    std::vector<std::size_t> obstacle_cols;
+    for (std::size_t k = 0; k < header.size(); ++k)
+      if (header[k].rfind("obstacle", 0) == 0) obstacle_cols.push_back(k);
+    ASSERT_EQ(obstacle_cols.size(), 3u);
+    long compared = 0, beyond = 0;
     while (std::getline(f, line)) {
       const auto c = split(line);
-      pos[{std::stol(c[0]), std::stoi(c[2])}] =
-          Eigen::Vector3d(std::stod(c[4]), std::stod(c[5]), std::stod(c[6]));
+      const int v = std::stoi(c[2]);
+      const auto it = pos.find({std::stol(c[0]), v});
+      ASSERT_NE(it, pos.end()) << line;
+      double fcl = std::numeric_limits<double>::infinity();
+      for (std::size_t k : obstacle_cols) fcl = std::min(fcl, std::stod(c[k]));
+      double exact = std::numeric_limits<double>::infinity();
+      for (const auto& t : raw.triangles)
+        exact =
+            std::min(exact, point_triangle_distance(it->second - at, raw.vertices_m[t[0]],
+                                                    raw.vertices_m[t[1]], raw.vertices_m[t[2]]));
+      exact -= s.vehicles[static_cast<std::size_t>(v)].radius_m;
+      if (std::isfinite(fcl)) {
+        EXPECT_NEAR(fcl, exact, 1e-6) << line;
+        ++compared;
+      } else {
+        EXPECT_GT(exact, 0.5) << line;  // beyond the ground truth's cutoff: far from every body
+        ++beyond;
+      }
     }
+    EXPECT_GT(compared, 100);  // the samples near the gate, where it matters
+    std::printf("  %s: %ld samples compared, %ld beyond the cutoff\n", g.scenario, compared,
+                beyond);
   }
-  std::ifstream f(out / "clearances.csv");
-  std::string line;
-  std::getline(f, line);
-  const auto header = split(line);
-  std::vector<std::size_t> obstacle_cols;
-  for (std::size_t k = 0; k < header.size(); ++k)
-    if (header[k].rfind("obstacle", 0) == 0) obstacle_cols.push_back(k);
-  ASSERT_EQ(obstacle_cols.size(), 3u);
-  long compared = 0, beyond = 0;
-  while (std::getline(f, line)) {
-    const auto c = split(line);
-    const int v = std::stoi(c[2]);
-    const auto it = pos.find({std::stol(c[0]), v});
-    ASSERT_NE(it, pos.end()) << line;
-    double fcl = std::numeric_limits<double>::infinity();
-    for (std::size_t k : obstacle_cols) fcl = std::min(fcl, std::stod(c[k]));
-    double exact = std::numeric_limits<double>::infinity();
-    for (const auto& t : raw.triangles)
-      exact = std::min(exact, point_triangle_distance(it->second - at, raw.vertices_m[t[0]],
-                                                      raw.vertices_m[t[1]], raw.vertices_m[t[2]]));
-    exact -= s.vehicles[static_cast<std::size_t>(v)].radius_m;
-    if (std::isfinite(fcl)) {
-      EXPECT_NEAR(fcl, exact, 1e-6) << line;
-      ++compared;
-    } else {
-      EXPECT_GT(exact, 0.5) << line;  // beyond the ground truth's cutoff: far from every body
-      ++beyond;
-    }
-  }
-  EXPECT_GT(compared, 100);  // the samples near the gate, where it matters
-  std::printf("  %ld samples compared, %ld beyond the cutoff\n", compared, beyond);
 }
 
 TEST(LargeMeshes, ATenThousandFaceSphereInCase6FliesCleanWithTheBoundedPolytope) {

@@ -65,8 +65,8 @@ bool in_some_piece(const ConvexDecomposition& d, const Vec3& p, double tol) {
 // piece, and (exact decompositions) every point in a piece lies in the solid. Points within
 // `margin` of a piece's boundary are not asked the second question (the ray test is not exact
 // there). Returns the number of points found inside the solid.
-int check_containment(const TriangleMesh& solid, const ConvexDecomposition& d, int n,
-                      bool exact, uint64_t seed) {
+int check_containment(const TriangleMesh& solid, const ConvexDecomposition& d, int n, bool exact,
+                      uint64_t seed) {
   std::mt19937_64 rng(seed);
   const auto [lo, hi] = mesh_bounds(solid);
   const Vec3 c = 0.5 * (lo + hi), h = 0.55 * (hi - lo);
@@ -78,7 +78,8 @@ int check_containment(const TriangleMesh& solid, const ConvexDecomposition& d, i
     const bool in = inside_solid(solid, p, rng);
     inside += in;
     if (in) {
-      EXPECT_TRUE(in_some_piece(d, p, margin)) << "a point of the solid in no piece: " << p.transpose();
+      EXPECT_TRUE(in_some_piece(d, p, margin))
+          << "a point of the solid in no piece: " << p.transpose();
     } else if (exact) {
       EXPECT_FALSE(in_some_piece(d, p, -margin))
           << "a point of a piece outside the solid: " << p.transpose();
@@ -194,7 +195,8 @@ TEST(Decompose, RotatedAndFinelyMeshedGateStaysThreeExactPieces) {
 
 TEST(Decompose, StairsAndAUAreExactWithFewPieces) {
   // a staircase of three steps (x-z profile, extruded in y) and a U (a box with a slot)
-  auto extrude = [](const std::vector<Eigen::Vector2d>& xz, const std::vector<std::array<int, 3>>& cap) {
+  auto extrude = [](const std::vector<Eigen::Vector2d>& xz,
+                    const std::vector<std::array<int, 3>>& cap) {
     TriangleMesh m;
     const int n = static_cast<int>(xz.size());
     for (double y : {-0.5, 0.5})
@@ -222,8 +224,9 @@ TEST(Decompose, StairsAndAUAreExactWithFewPieces) {
   expect_exact(ds, 6.0, 3);
   check_containment(stairs, ds, 1500, true, 3);
   // U: (0,0) (3,0) (3,2) (2,2) (2,1) (1,1) (1,2) (0,2): volume 6 - 1 = 5
-  const TriangleMesh u = extrude({{0, 0}, {3, 0}, {3, 2}, {2, 2}, {2, 1}, {1, 1}, {1, 2}, {0, 2}},
-                                 {{0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {0, 4, 5}, {0, 5, 7}, {5, 6, 7}});
+  const TriangleMesh u =
+      extrude({{0, 0}, {3, 0}, {3, 2}, {2, 2}, {2, 1}, {1, 1}, {1, 2}, {0, 2}},
+              {{0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {0, 4, 5}, {0, 5, 7}, {5, 6, 7}});
   ASSERT_TRUE(mesh_is_closed_and_oriented(u));
   const ConvexDecomposition du = decompose_convex(u);
   expect_exact(du, 5.0, 3);
@@ -236,12 +239,10 @@ TEST(Decompose, ConvexMeshIsOnePiece) {
   expect_exact(d, 1.0, 1);
   EXPECT_EQ(d.cuts, 0);
   // and the loader leaves a convex body alone: no pieces, exactly load_mesh's result
-  MeshLoadOptions o;
-  o.decompose = true;
-  const auto bodies = load_mesh_bodies(test::asset("box.stl"), o);
+  const auto bodies = load_mesh_pieces(test::asset("box.stl"), {}, true);
   ASSERT_EQ(bodies.size(), 1u);
   EXPECT_EQ(bodies[0].pieces, 0);
-  EXPECT_FALSE(bodies[0].hulled);
+  EXPECT_FALSE(bodies[0].load.hulled);
 }
 
 TEST(Decompose, TorusHitsThePieceLimitAndIsRefusedNamingFileCountAndLimit) {
@@ -270,7 +271,8 @@ TEST(Decompose, TorusHitsThePieceLimitAndIsRefusedNamingFileCountAndLimit) {
   const std::size_t needed = full.pieces.size();
 
   // through the loader: refused, naming the file, the count and the limit
-  const fs::path dir = fs::temp_directory_path() / ("skein_decompose_test_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("skein_decompose_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string file = (dir / "torus.obj").string();
   {
@@ -279,11 +281,8 @@ TEST(Decompose, TorusHitsThePieceLimitAndIsRefusedNamingFileCountAndLimit) {
     for (const auto& tr : t.triangles)
       f << "f " << tr[0] + 1 << " " << tr[1] + 1 << " " << tr[2] + 1 << "\n";
   }
-  MeshLoadOptions lo;
-  lo.decompose = true;
-  lo.max_pieces = 32;
   try {
-    load_mesh_bodies(file, lo);
+    load_mesh_pieces(file, {}, true, 32);
     ADD_FAILURE() << "a torus was decomposed within 32 pieces";
   } catch (const MeshLoadError& e) {
     const std::string m = e.what();
@@ -296,34 +295,38 @@ TEST(Decompose, TorusHitsThePieceLimitAndIsRefusedNamingFileCountAndLimit) {
     EXPECT_NE(m.find("the limit is 32 (max_pieces)"), std::string::npos) << m;
   }
   // without decomposition: its hull, as before
-  lo.decompose = false;
-  const auto hulled = load_mesh_bodies(file, lo);
+  const auto hulled = load_mesh_pieces(file, {}, false, 32);
   ASSERT_EQ(hulled.size(), 1u);
-  EXPECT_TRUE(hulled[0].hulled);
+  EXPECT_TRUE(hulled[0].load.hulled);
+  EXPECT_EQ(hulled[0].pieces, 0);
   fs::remove_all(dir);
 }
 
 TEST(Decompose, LoaderGivesPiecesAndRefusesBeyondTheLimit) {
-  MeshLoadOptions o;
-  o.decompose = true;
-  const auto pieces = load_mesh_bodies(test::asset("gate_fused.obj"), o);
+  const auto pieces = load_mesh_pieces(test::asset("gate_fused.obj"), {}, true);
   ASSERT_EQ(pieces.size(), 3u);
   double sum = 0.0;
   for (std::size_t k = 0; k < pieces.size(); ++k) {
+    const MeshLoadResult& p = pieces[k].load;
     EXPECT_EQ(pieces[k].piece, static_cast<int>(k) + 1);
     EXPECT_EQ(pieces[k].pieces, 3);
-    EXPECT_FALSE(pieces[k].hulled);
-    EXPECT_TRUE(pieces[k].source_was_convex);
-    EXPECT_TRUE(pieces[k].warnings.empty());
-    EXPECT_TRUE(mesh_is_closed_and_oriented(pieces[k].mesh));
-    EXPECT_NEAR(mesh_volume(pieces[k].mesh), pieces[k].hull_volume_m3, 1e-9);
-    sum += pieces[k].hull_volume_m3;
+    EXPECT_EQ(pieces[k].body_cuts, 1);
+    EXPECT_FALSE(p.hulled);
+    EXPECT_TRUE(p.source_was_convex);
+    EXPECT_TRUE(p.warnings.empty());
+    EXPECT_TRUE(mesh_is_closed_and_oriented(p.mesh));
+    EXPECT_NEAR(mesh_volume(p.mesh), p.hull_volume_m3, 1e-9);
+    sum += p.hull_volume_m3;
   }
   EXPECT_NEAR(sum, 3.75, 1e-9);
   EXPECT_NEAR(pieces[0].body_volume_m3, 3.75, 1e-9);
-  o.max_pieces = 2;
+  EXPECT_NEAR(pieces[0].body_pieces_volume_m3, 3.75, 1e-9);
+  // the separate-bodies gate is untouched: three convex bodies, no decomposition
+  const auto bodies = load_mesh_pieces(test::asset("gate.obj"), {}, true);
+  ASSERT_EQ(bodies.size(), 3u);
+  for (const auto& b : bodies) EXPECT_EQ(b.pieces, 0);
   try {
-    load_mesh_bodies(test::asset("gate_fused.obj"), o);
+    load_mesh_pieces(test::asset("gate_fused.obj"), {}, true, 2);
     ADD_FAILURE() << "3 pieces accepted with max_pieces 2";
   } catch (const MeshLoadError& e) {
     const std::string m = e.what();
