@@ -153,8 +153,21 @@ bool bridge(std::vector<int>& outer, const std::vector<int>& hole,
 // corner whose closed triangle holds no other vertex, so a vertex on a diagonal (collinear
 // points of a straight cap edge) is never skipped: every loop vertex is used and the cap meets
 // the clipped surface without T-junctions.
+// A triangle's height over its longest side (0 for coincident corners).
+double sliver_height(const Vec2& a, const Vec2& b, const Vec2& c) {
+  const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+  return longest > 0 ? std::abs(cross2(a, b, c)) / longest : 0.0;
+}
+
 bool ear_clip(std::vector<int> poly, const std::vector<Vec2>& xy, std::vector<Tri>& out) {
   auto P = [&](int id) -> const Vec2& { return xy[static_cast<std::size_t>(id)]; };
+  // degenerate means thinner than rounding: 1e-12 of the polygon's extent
+  Vec2 lo = P(poly.front()), hi = lo;
+  for (const int id : poly) {
+    lo = lo.cwiseMin(P(id));
+    hi = hi.cwiseMax(P(id));
+  }
+  const double height_tol = 1e-12 * (hi - lo).norm();
   std::size_t start = 0;
   while (poly.size() > 3) {
     bool found = false;
@@ -178,10 +191,29 @@ bool ear_clip(std::vector<int> poly, const std::vector<Vec2>& xy, std::vector<Tr
       start = i;
       found = true;
     }
-    if (!found) return false;
+    if (!found) {
+      // no strict ear: a corner that is degenerate up to rounding (a float-rounded file's cut
+      // crosses nearly collinear or coincident points) is cut off as a sliver, which keeps the
+      // cap closed (its two edges stay matched) and adds no area; anything else is a failure
+      std::size_t flat = n;
+      double flattest = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < n; ++i) {
+        const double h = sliver_height(P(poly[(i + n - 1) % n]), P(poly[i]), P(poly[(i + 1) % n]));
+        if (h <= height_tol && h < flattest) {
+          flattest = h;
+          flat = i;
+        }
+      }
+      if (flat == n) return false;
+      out.push_back({poly[(flat + n - 1) % n], poly[flat], poly[(flat + 1) % n]});
+      poly.erase(poly.begin() + static_cast<std::ptrdiff_t>(flat));
+      start = flat;
+    }
   }
   if (poly.size() == 3) {
-    if (!(cross2(P(poly[0]), P(poly[1]), P(poly[2])) > 0)) return false;
+    // the last corner: counter-clockwise, or degenerate up to rounding (a sliver, as above)
+    const Vec2 &a = P(poly[0]), &b = P(poly[1]), &c = P(poly[2]);
+    if (!(cross2(a, b, c) > 0) && !(sliver_height(a, b, c) <= height_tol)) return false;
     out.push_back({poly[0], poly[1], poly[2]});
   }
   return true;
@@ -492,8 +524,14 @@ struct Evaluated {
   double hull_sum = std::numeric_limits<double>::infinity();
 };
 
+double mesh_area(const TriangleMesh& m) {
+  double a = 0.0;
+  for (const Tri& t : m.triangles) a += 0.5 * normal(m, t).norm();
+  return a;
+}
+
 std::optional<Evaluated> evaluate(const TriangleMesh& m, const Plane& pl, double eps,
-                                  double min_volume) {
+                                  double min_volume, double min_thickness) {
   std::array<std::vector<TriangleMesh>, 2> sides;
   try {
     sides = cut(m, pl, eps);
@@ -506,6 +544,9 @@ std::optional<Evaluated> evaluate(const TriangleMesh& m, const Plane& pl, double
   for (auto& s : sides)
     for (auto& p : s) {
       if (!mesh_is_closed_and_oriented(p) || !(mesh_volume(p) > min_volume)) return std::nullopt;
+      // nor a part thinner than min_thickness (volume over surface area is half a slab's
+      // thickness): FCL refuses a sliver's hull as a Convex ("Found errors in the Convex mesh")
+      if (!(mesh_volume(p) > min_thickness * mesh_area(p))) return std::nullopt;
       try {
         ev.hull_sum += hull_volume(p.vertices_m);
       } catch (const std::invalid_argument&) {
@@ -518,10 +559,11 @@ std::optional<Evaluated> evaluate(const TriangleMesh& m, const Plane& pl, double
 
 // The deepest reflex edge offers its planes per cut (the plane of either triangle and the two
 // planes through the edge between them); the cut whose parts' hulls have the least total volume
-// wins (ties: the first, so the result is deterministic). One edge, not the few deepest: the
-// second edge's planes changed no result in the tests and doubled the time of a refusal (a 10
-// k-face torus: 14 s → 7 s).
+// wins (ties: the first, so the result is deterministic). The next edges are tried only when none
+// of those planes cuts cleanly (kFallbackEdges): evaluating the two deepest edges' planes every
+// time doubled the work per cut and changed no result in the tests.
 constexpr std::size_t kCandidateEdges = 1;
+constexpr std::size_t kFallbackEdges = 16;
 
 }  // namespace
 
@@ -537,8 +579,10 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
   const double diag = (hi - lo).norm();
   const double tol = options.reflex_tol_m > 0 ? options.reflex_tol_m : 1e-6 * diag;
   const double eps = options.plane_tol_m > 0 ? options.plane_tol_m : 1e-7 * diag;
-  // a part smaller than this is a sliver of rounding, not a piece
-  const double min_volume = 1e-9 * out.solid_volume_m3;
+  // a cut leaving a part smaller than this is refused: a sliver of rounding, not a piece (its
+  // hull is nearly flat, and Qhull may refuse it once placed)
+  const double min_volume = 1e-6 * out.solid_volume_m3;
+  const double min_thickness = 1e-4 * diag;
 
   struct Pending {
     TriangleMesh mesh;
@@ -561,7 +605,11 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
     Pending part = std::move(todo.front());
     todo.pop_front();
     std::vector<Reflex> reflex = reflex_edges(part.mesh, tol);
-    if (reflex.empty()) {
+    // convex: no reflex edge, or only folds so shallow that the hull adds at most
+    // volume_rel_tol of the part (load_mesh's convexity test allows the same: a float-rounded
+    // file's flat quads fold by ~1e-7 of its size, and such folds cannot be cut cleanly)
+    if (reflex.empty() || part.hull->volume() - mesh_volume(part.mesh) <=
+                              options.volume_rel_tol * part.hull->volume()) {
       finish(part, true);
       continue;
     }
@@ -580,8 +628,11 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
     }
     std::stable_sort(reflex.begin(), reflex.end(),
                      [](const Reflex& x, const Reflex& y) { return x.score > y.score; });
-    std::vector<Plane> planes;
-    for (std::size_t k = 0; k < std::min(kCandidateEdges, reflex.size()); ++k) {
+    // the deepest edge's planes; the next edges' only if none of those cuts cleanly (a cap that
+    // cannot be triangulated, a sliver part), at most kFallbackEdges of them
+    std::optional<Evaluated> best;
+    for (std::size_t k = 0; k < std::min(kFallbackEdges, reflex.size()); ++k) {
+      if (best && k >= kCandidateEdges) break;
       const Reflex& r = reflex[k];
       const Vec3 p = part.mesh.vertices_m[static_cast<std::size_t>(r.a)];
       const Vec3 nt =
@@ -591,14 +642,11 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
       for (const Vec3& n : {nt, nu, Vec3(nt - nu), Vec3(nt + nu)}) {
         if (!(n.norm() > 1e-9)) continue;
         const Vec3 nn = n.normalized();
-        planes.push_back({nn, nn.dot(p)});
+        options.stop.check(options.stage);
+        std::optional<Evaluated> ev =
+            evaluate(part.mesh, {nn, nn.dot(p)}, eps, min_volume, min_thickness);
+        if (ev && (!best || ev->hull_sum < best->hull_sum)) best = std::move(ev);
       }
-    }
-    std::optional<Evaluated> best;
-    for (const Plane& pl : planes) {
-      options.stop.check(options.stage);
-      std::optional<Evaluated> ev = evaluate(part.mesh, pl, eps, min_volume);
-      if (ev && (!best || ev->hull_sum < best->hull_sum)) best = std::move(ev);
     }
     if (!best) {
       out.stopped_because = "no plane through a reflex edge splits a part cleanly";
@@ -617,6 +665,29 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
   for (const auto& p : out.pieces) out.pieces_volume_m3 += p.hull_volume_m3;
   return out;
 }
+
+namespace {
+
+constexpr std::size_t kLookAheadTriangles = 20000;
+
+// The hull's faces close up as FCL's Convex requires (every edge of the face lists in exactly
+// two faces, every vertex in a face; fcl::Convex::ValidateTopology): a nearly flat piece of a
+// float-rounded file can give a hull whose merged faces do not, which FCL refuses at run start.
+bool faces_close(const ConvexPolytope& P) {
+  std::map<std::pair<int, int>, int> count;
+  std::vector<char> used(P.vertices().size(), 0);
+  for (const auto& f : P.face_vertices())
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const int a = f[i], b = f[(i + 1) % f.size()];
+      ++count[{std::min(a, b), std::max(a, b)}];
+      used[static_cast<std::size_t>(a)] = 1;
+    }
+  for (const auto& [e, c] : count)
+    if (c != 2) return false;
+  return std::all_of(used.begin(), used.end(), [](char u) { return u != 0; });
+}
+
+}  // namespace
 
 std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadOptions& options,
                                         bool decompose, std::size_t max_pieces) {
@@ -637,8 +708,11 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
                           : "";
     const std::string what = body.empty() ? "" : body + ": ";
     ConvexDecompositionOptions d;
-    // look past the limit (to twice it) so that a refusal can say how many are needed
-    d.max_pieces = 2 * max_pieces;
+    // look past the limit (to twice it) so that a refusal can say how many are needed; not for a
+    // large body, whose refusal would take longer (a 100 k-face torus: 28.6 s against 20.6 s, load
+    // average 8)
+    d.max_pieces =
+        r.source_mesh.triangles.size() <= kLookAheadTriangles ? 2 * max_pieces : max_pieces;
     d.stop = options.stop;
     d.stage = "decomposing mesh file '" + path + "'";
     ConvexDecomposition dec;
@@ -660,6 +734,12 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
                                     " (max_pieces): raise max_pieces, or take its convex hull "
                                     "(pieces: hull)");
     }
+    for (std::size_t k = 0; k < dec.pieces.size(); ++k)
+      if (!faces_close(*dec.pieces[k].hull))
+        throw MeshLoadError(path, what + "not convex, and piece " + std::to_string(k + 1) +
+                                      " of its convex decomposition has a degenerate hull (too "
+                                      "thin for the ground truth's FCL Convex): take its convex "
+                                      "hull (pieces: hull)");
     std::vector<std::string> notes = r.warnings;
     if (!notes.empty()) notes.pop_back();  // the hull warning (kept last): the pieces replace it
     for (std::size_t k = 0; k < dec.pieces.size(); ++k) {

@@ -28,6 +28,9 @@ struct ConvexDecompositionOptions {
   double reflex_tol_m = 0.0;
   // vertices within this distance of a cut plane are on it (metres). 0: 1e-7 × diagonal.
   double plane_tol_m = 0.0;
+  // a part whose hull exceeds its volume by at most this fraction is convex (load_mesh's
+  // convexity_rel_tol): shallow folds of a float-rounded file are not cut
+  double volume_rel_tol = 1e-6;
   // polled between cuts: a stop throws skein::Interrupted naming `stage`
   StopToken stop;
   std::string stage = "convex decomposition";
@@ -38,7 +41,9 @@ struct ConvexPiece {
   std::shared_ptr<const ConvexPolytope> hull;  // its convex hull (the piece)
   double part_volume_m3 = 0.0;
   double hull_volume_m3 = 0.0;
-  bool convex = false;  // the part has no reflex edge: the hull is the part
+  // the part has no reflex edge, or its hull adds at most volume_rel_tol of its volume: the hull
+  // is the part (to that tolerance)
+  bool convex = false;
 };
 
 struct ConvexDecomposition {
