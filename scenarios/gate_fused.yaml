@@ -12,6 +12,11 @@
 # spacing 1.5 m, N = 5, margin 0.3 m, inter-sample rows, cost-to-go weight 1), the gate at x = 8 m,
 # target (18, 0, 2.5), workspace z up to 8 m. Disturbances: position kicks |w|inf <= 0.01 m on x,
 # y, z every 3 ticks from t = 0.1 s, the sequence drawn from the seed (`--seed N`).
+# Measured 2026-12-24 (`skein sweep scenarios/gate_fused.yaml --variants base,hulled --seeds
+# 1..100`): base 0 collisions, 0 crashes, 0 infeasible solves, 0 missed targets, through the
+# opening (leader at y ~ 0, z ~ 2.5 at the gate), min clearance 0.923 m, target at 4.250 / 4.258 s
+# (median / max); hulled 0 / 0 / 0 / 0, round the block's side (y ~ +3.6 to +5.6 m), min clearance
+# 0.462 m, target at 6.255 / 6.263 s.
 name: gate_fused
 description: 3D V of three through a gate frame that is one non-convex surface, decomposed into convex pieces, to (18, 0, 2.5)
 dims: 3
