@@ -380,6 +380,13 @@ void Loader::place_obstacle_mesh(const Reader& r, ObstacleConfig& o,
     mr.fail(std::string("no convex polytope: ") + e.what());
   }
   const auto& P = *o.polytope_W;
+  // the ground truth builds an FCL Convex from these faces; one that does not close would stop
+  // the run with an internal error (exit 3), so it is refused here as the bad mesh it is
+  if (!geometry::faces_close(P))
+    mr.fail("obstacle '" + o.name +
+            "': its convex hull as placed is degenerate (its faces do not close up: a nearly "
+            "flat piece), which the FCL ground truth cannot check; take the whole hull (pieces: "
+            "hull) or fix the mesh");
   if (sc.dims == 2) {
     // any convex shape: the planar controller avoids its footprint over the vehicles' altitude
     // band (controller/obstacle.h); one that misses the band is refused as a likely mistake

@@ -670,9 +670,8 @@ namespace {
 
 constexpr std::size_t kLookAheadTriangles = 20000;
 
-// The hull's faces close up as FCL's Convex requires (every edge of the face lists in exactly
-// two faces, every vertex in a face; fcl::Convex::ValidateTopology): a nearly flat piece of a
-// float-rounded file can give a hull whose merged faces do not, which FCL refuses at run start.
+}  // namespace
+
 bool faces_close(const ConvexPolytope& P) {
   std::map<std::pair<int, int>, int> count;
   std::vector<char> used(P.vertices().size(), 0);
@@ -686,8 +685,6 @@ bool faces_close(const ConvexPolytope& P) {
     if (c != 2) return false;
   return std::all_of(used.begin(), used.end(), [](char u) { return u != 0; });
 }
-
-}  // namespace
 
 std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadOptions& options,
                                         bool decompose, std::size_t max_pieces) {

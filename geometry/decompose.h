@@ -83,6 +83,12 @@ struct MeshPiece {
   int body_cuts = 0;
 };
 
+// The polytope's faces close up as FCL's Convex requires (every edge of the face lists in
+// exactly two faces, every vertex in some face: fcl::Convex::ValidateTopology). A nearly flat
+// hull (a sliver piece of a float-rounded file) can fail it, and FCL would then stop the run
+// with an internal error; the loaders refuse such a piece by name instead.
+bool faces_close(const ConvexPolytope& P);
+
 // load_mesh_bodies, and then (decompose) every closed body that is not convex cut into exact
 // convex pieces, in body order. A body whose exact decomposition needs more than max_pieces is
 // refused: MeshLoadError naming the file, the body, the count needed (the cutting looks on to

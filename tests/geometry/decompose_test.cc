@@ -314,6 +314,7 @@ TEST(Decompose, LoaderGivesPiecesAndRefusesBeyondTheLimit) {
     EXPECT_TRUE(p.warnings.empty());
     EXPECT_TRUE(mesh_is_closed_and_oriented(p.mesh));
     EXPECT_NEAR(mesh_volume(p.mesh), p.hull_volume_m3, 1e-9);
+    EXPECT_TRUE(faces_close(*p.hull));  // what FCL's Convex will require of it
     sum += p.hull_volume_m3;
   }
   EXPECT_NEAR(sum, 3.75, 1e-9);
