@@ -57,12 +57,15 @@ struct ObstacleConfig {
   // and beam) becomes one obstacle per body, named "<name>#1", "#2", ... with piece_of = name, each
   // convex (or its own hull), so the union stays the authored shape; "hull" — the whole file is
   // replaced by one convex hull (as a single body always is when it is not convex).
-  // "decompose" (the default since issue 24's decomposition): as "bodies", and a body that is one
-  // connected non-convex closed surface (an L, a fused gate frame) is cut into exact convex
-  // pieces (geometry/decompose.h), at most `max_pieces` of them, else refused; "bodies": such a
-  // body is replaced by its hull (what "bodies" always did).
+  // "decompose": as "bodies", and a body that is one connected non-convex closed surface (an L, a
+  // fused gate frame) is cut into exact convex pieces (geometry/decompose.h), at most
+  // `max_pieces` of them, else refused; "bodies": such a body is replaced by its hull (what
+  // "bodies" always did). Without `pieces` (the default since issue 24's decomposition): cut into
+  // exact pieces where that works, else the body's hull with a warning that says why (a scanned
+  // rock, a torus: decompose_if_exact).
   bool split_bodies = true;
   bool decompose = true;
+  bool decompose_if_exact = true;  // the default: a body that cannot be cut exactly keeps its hull
   std::size_t max_pieces = 32;
   std::string piece_of;  // the obstacle as written in the file, when this is one of its pieces
   // for a piece of a decomposed body: "body 1 of 1 cut into 3 exact convex pieces ..." (check)

@@ -257,6 +257,7 @@ void Loader::read_obstacles(Reader& root) {
     if (r.has("pieces")) {
       Reader p = r.child("pieces");
       const std::string v = p.as_string();
+      o.decompose_if_exact = false;  // asked for by name: a body that cannot be cut is refused
       if (v == "decompose") {
         o.split_bodies = true;
         o.decompose = true;
@@ -312,7 +313,8 @@ std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
     geometry::MeshLoadOptions mo;
     mo.stop = stop;
     if (o.split_bodies) {
-      bodies = geometry::load_mesh_pieces(o.mesh_path.string(), mo, o.decompose, o.max_pieces);
+      bodies = geometry::load_mesh_pieces(o.mesh_path.string(), mo, o.decompose, o.max_pieces,
+                                          o.decompose_if_exact);
     } else {
       bodies.emplace_back();
       bodies.back().load = geometry::load_mesh(o.mesh_path.string(), mo);
@@ -340,6 +342,11 @@ std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
                             fmt(sum - body) + " m³ given away)";
     }
     place_obstacle_mesh(r, piece, b.load);
+    if (!b.not_decomposed_because.empty() && b.load.hulled && !piece.mesh_warnings.empty())
+      piece.mesh_warnings.back() +=
+          "; it was not cut into exact convex pieces: " +
+          (b.body_label.empty() ? std::string("the body is ") : b.body_label + " is ") +
+          b.not_decomposed_because + " (pieces: decompose written refuses such a body instead)";
     out.push_back(std::move(piece));
   }
   return out;

@@ -687,7 +687,8 @@ bool faces_close(const ConvexPolytope& P) {
 }
 
 std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadOptions& options,
-                                        bool decompose, std::size_t max_pieces) {
+                                        bool decompose, std::size_t max_pieces,
+                                        bool hull_if_not_exact) {
   std::vector<MeshLoadResult> bodies = load_mesh_bodies(path, options);
   std::vector<MeshPiece> out;
   for (std::size_t b = 0; b < bodies.size(); ++b) {
@@ -712,11 +713,20 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
         r.source_mesh.triangles.size() <= kLookAheadTriangles ? 2 * max_pieces : max_pieces;
     d.stop = options.stop;
     d.stage = "decomposing mesh file '" + path + "'";
+    // a failed exact decomposition: refused, or (hull_if_not_exact) the body stays its hull
+    const auto not_exact = [&](const std::string& why, const std::string& advice) {
+      if (!hull_if_not_exact) throw MeshLoadError(path, what + why + advice);
+      MeshPiece q;
+      q.load = std::move(r);
+      q.not_decomposed_because = why;
+      out.push_back(std::move(q));
+    };
     ConvexDecomposition dec;
     try {
       dec = decompose_convex(r.source_mesh, d);
     } catch (const std::invalid_argument& e) {
-      throw MeshLoadError(path, what + "cannot be decomposed: " + e.what());
+      not_exact(std::string("cannot be decomposed: ") + e.what(), "");
+      continue;
     }
     if (!dec.complete || dec.pieces.size() > max_pieces) {
       std::string need;
@@ -726,17 +736,21 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
         need = "could not be completed (" + dec.stopped_because + ")";
       else
         need = "needs more than " + std::to_string(d.max_pieces) + " convex pieces";
-      throw MeshLoadError(path, what + "not convex, and its exact convex decomposition " + need +
-                                    "; the limit is " + std::to_string(max_pieces) +
-                                    " (max_pieces): raise max_pieces, or take its convex hull "
-                                    "(pieces: hull)");
+      not_exact("not convex, and its exact convex decomposition " + need + "; the limit is " +
+                    std::to_string(max_pieces) + " (max_pieces)",
+                ": raise max_pieces, or take its convex hull (pieces: hull)");
+      continue;
     }
-    for (std::size_t k = 0; k < dec.pieces.size(); ++k)
-      if (!faces_close(*dec.pieces[k].hull))
-        throw MeshLoadError(path, what + "not convex, and piece " + std::to_string(k + 1) +
-                                      " of its convex decomposition has a degenerate hull (too "
-                                      "thin for the ground truth's FCL Convex): take its convex "
-                                      "hull (pieces: hull)");
+    bool degenerate = false;
+    for (std::size_t k = 0; k < dec.pieces.size() && !degenerate; ++k)
+      if (!faces_close(*dec.pieces[k].hull)) {
+        not_exact("not convex, and piece " + std::to_string(k + 1) +
+                      " of its convex decomposition has a degenerate hull (too thin for the "
+                      "ground truth's FCL Convex)",
+                  ": take its convex hull (pieces: hull)");
+        degenerate = true;
+      }
+    if (degenerate) continue;
     std::vector<std::string> notes = r.warnings;
     if (!notes.empty()) notes.pop_back();  // the hull warning (kept last): the pieces replace it
     for (std::size_t k = 0; k < dec.pieces.size(); ++k) {

@@ -81,6 +81,10 @@ struct MeshPiece {
   double body_volume_m3 = 0.0;
   double body_pieces_volume_m3 = 0.0;
   int body_cuts = 0;
+  // a body kept as its hull because its exact decomposition failed (only with hull_if_not_exact):
+  // why, as the refusal would have said it ("needs 40 convex pieces; the limit is 32 ..."); the
+  // hull's own warning stays in load.warnings
+  std::string not_decomposed_because;
 };
 
 // The polytope's faces close up as FCL's Convex requires (every edge of the face lists in
@@ -90,11 +94,15 @@ struct MeshPiece {
 bool faces_close(const ConvexPolytope& P);
 
 // load_mesh_bodies, and then (decompose) every closed body that is not convex cut into exact
-// convex pieces, in body order. A body whose exact decomposition needs more than max_pieces is
-// refused: MeshLoadError naming the file, the body, the count needed (the cutting looks on to
-// twice the limit) and the limit — never a silent hull. decompose = false: load_mesh_bodies as is
-// (a non-convex body hulled, with its warning). A stop request throws skein::Interrupted.
+// convex pieces, in body order. A body whose exact decomposition fails (needs more than
+// max_pieces, cannot be completed, or has a degenerate piece) is refused: MeshLoadError naming
+// the file, the body, the count needed (the cutting looks on to twice the limit) and the limit;
+// with hull_if_not_exact it is kept as its convex hull instead (conservative: the hull contains
+// it), with its hull warning, and `not_decomposed_because` says why — never a silent hull.
+// decompose = false: load_mesh_bodies as is (a non-convex body hulled, with its warning). A stop
+// request throws skein::Interrupted.
 std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadOptions& options,
-                                        bool decompose, std::size_t max_pieces = 32);
+                                        bool decompose, std::size_t max_pieces = 32,
+                                        bool hull_if_not_exact = false);
 
 }  // namespace skein::geometry

@@ -1,6 +1,6 @@
 # The gate of scenarios/gate.yaml as ONE connected closed surface (issue 24's last piece): the posts
 # and the beam of assets/gate_fused.obj (`tools/meshes/make_meshes.py gate_fused`) are fused into an
-# inverted U, one body, which is not convex. The default `pieces: decompose` cuts it by planes
+# inverted U, one body, which is not convex. The default (no `pieces` field, as `pieces: decompose`) cuts it by planes
 # through its reflex edges into exact convex pieces (geometry/decompose.h; here one cut, the beam's
 # underside, gives the beam and the two posts: obstacles gate#1..gate#3, the same solid, each exact
 # in the FCL ground truth, one disjunction (25) each), so the opening stays open: 5 m wide

@@ -270,3 +270,36 @@ TEST(StopRequests, SigtermDuringALargeLoadAndALongSolveWritesTheSummaryWithinTwo
     EXPECT_EQ(j["success"], false);
   }
 }
+
+// A body that cannot be cut into exact convex pieces (a float-rounded torus: a degenerate piece)
+// is flown as its convex hull by default, with a warning that says why — a mesh users have always
+// loads — and refused when `pieces: decompose` is written (the refusal names the file and why).
+TEST(Decomposition, ABodyThatCannotBeCutIsHulledByDefaultAndRefusedWhenDecomposeIsWritten) {
+  const fs::path tiny = kRepo / "tools/hostile_inputs/cases/tiny.yaml";
+  const std::vector<std::string> torus = {"obstacles.0.mesh=torus.obj",
+                                          "obstacles.0.position_m=[4, 0, 1]"};
+  LoadOptions lo;
+  lo.overrides = torus;
+  const Scenario s = load_scenario(tiny, lo);
+  ASSERT_EQ(s.obstacles.size(), 1u);  // one hull, not pieces
+  std::string warnings;
+  for (const std::string& w : s.obstacles[0].mesh_warnings) warnings += w + "\n";
+  EXPECT_NE(warnings.find("replaced by its convex hull"), std::string::npos) << warnings;
+  EXPECT_NE(warnings.find("not cut into exact convex pieces"), std::string::npos) << warnings;
+  lo.overrides.push_back("obstacles.0.pieces=decompose");
+  try {
+    (void)load_scenario(tiny, lo);
+    ADD_FAILURE() << "pieces: decompose accepted a body it cannot cut";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("torus.obj"), std::string::npos) << m;
+    EXPECT_NE(m.find("pieces: hull"), std::string::npos) << m;
+  }
+  // the fused gate is cut exactly under the default and under decompose: 3 pieces either way
+  for (const bool written : {false, true}) {
+    LoadOptions g;
+    if (written) g.overrides.push_back("obstacles.0.pieces=decompose");
+    EXPECT_EQ(load_scenario(kRepo / "scenarios/gate_fused.yaml", g).obstacles.size(), 3u)
+        << "written " << written;
+  }
+}
