@@ -3,8 +3,8 @@
 // help texts, defaults) and <command>_main runs it and returns its exit code. main.cc builds the
 // app, dispatches, and is the one place an exception becomes an exit code (its top comment lists
 // the codes). Files: cli_run.cc (run, check), cli_tools.cc (compare, monodromy, identify),
-// cli_sweep.cc (sweep), cli_generate.cc (generate), cli_plot.cc (plot), cli_common.cc (what several
-// commands share).
+// cli_sweep.cc (sweep), cli_generate.cc (generate), cli_plot.cc (plot), cli_export.cc (export),
+// cli_common.cc (what several commands share).
 #pragma once
 
 #include <atomic>
@@ -151,5 +151,16 @@ void add_plot(CLI::App& app, PlotCommand& c);
 // Refuses (std::invalid_argument) a RUN that is not a run folder, before Python is involved; then
 // replaces the process with skein.plot, and returns (2) only when the interpreter cannot start.
 int plot_main(const PlotCommand& c);
+
+struct ExportCommand {
+  CLI::App* cmd = nullptr;
+  std::string run, format, path = "flown", out, vehicles;
+  double tolerance_m = 0.02, piece_s = 2.0;
+  bool allow_over_limits = false, overwrite = false;
+};
+void add_export(CLI::App& app, ExportCommand& c);
+// 0 written; 1 a check failed (a vehicle not fitted within the tolerance, or over its limits
+// without --allow-over-limits): the report says which, nothing is written.
+int export_main(const ExportCommand& c);
 
 }  // namespace skein::cli

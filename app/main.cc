@@ -1,15 +1,16 @@
 // The `skein` command-line tool: run, compare, check, monodromy (docs/cosim.md) and identify
 // (docs/identify.md), sweep (docs/sweep.md), generate (docs/scenarios.md), plot (docs/python.md:
-// the Python package's skein.plot, run by the interpreter the package was built for). This file
-// builds the CLI11 app, dispatches to the commands (app/cli.h: one file per command group) and maps
-// exceptions to exit codes (exit_code_of).
+// the Python package's skein.plot, run by the interpreter the package was built for), export
+// (docs/export.md). This file builds the CLI11 app, dispatches to the commands (app/cli.h: one
+// file per command group) and maps exceptions to exit codes (exit_code_of).
 //
 // Exit codes: 0 the command ran (for `run`/`compare`: the simulation finished, whatever its
 // verdict, unless --strict); 1 --strict and a success criterion failed; 2 bad input (refused
 // before any run, the message says what and where; bad command lines too); 3 an unexpected
 // internal error; 130 a run stopped by SIGINT/SIGTERM (its outputs and summary are written).
 // `plot`: 0 written, 2 a bad run folder or no usable Python (numpy, matplotlib, the package), 3
-// an internal error of skein.plot.
+// an internal error of skein.plot. `export`: 0 written, 1 a check of the export failed (fit
+// tolerance, v_max / a_max without --allow-over-limits; nothing written), 2 bad input.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
@@ -24,8 +25,8 @@ namespace {
 
 using namespace skein::cli;
 
-const char* const kCommands[] = {"run",      "compare", "check",    "monodromy",
-                                 "identify", "sweep",   "generate", "plot"};
+const char* const kCommands[] = {"run",   "compare",  "check", "monodromy", "identify",
+                                 "sweep", "generate", "plot",  "export"};
 
 // The one place an exception of a command becomes its exit code (the contract above): bad input
 // (skein::InputError, core/input_error.h) 2, anything else an internal error, 3 — a broken
@@ -54,7 +55,7 @@ int parse_command_line(CLI::App& app, int argc, char** argv) {
     if (!known) {
       std::fprintf(stderr,
                    "skein: error: unknown command '%s' (commands: run, compare, check, monodromy, "
-                   "identify, sweep, generate, plot; see --help)\n",
+                   "identify, sweep, generate, plot, export; see --help)\n",
                    argv[1]);
       return 2;
     }
@@ -93,6 +94,7 @@ int run_cli(int argc, char** argv) {
   SweepCommand swp;
   GenerateCommand gen;
   PlotCommand plt;
+  ExportCommand exp;
   add_run(app, run);
   add_compare(app, cmp);
   add_check(app, chk);
@@ -101,6 +103,7 @@ int run_cli(int argc, char** argv) {
   add_sweep(app, swp);
   add_generate(app, gen);
   add_plot(app, plt);
+  add_export(app, exp);
 
   if (const int code = parse_command_line(app, argc, argv); code >= 0) return code;
   return exit_code_of([&] {
@@ -112,6 +115,7 @@ int run_cli(int argc, char** argv) {
     if (*swp.cmd) return sweep_main(swp);
     if (*idf.cmd) return identify_main(idf);
     if (*gen.cmd) return generate_main(gen);
+    if (*exp.cmd) return export_main(exp);
     return 0;
   });
 }

@@ -34,6 +34,9 @@ struct VehicleConfig {
   std::string name;
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // planar: z = altitude_m
   double yaw_rad = 0.0;
+  // `vehicles_from:` the Crazyswarm2 robot (crazyflies.yaml) whose initial_position this vehicle
+  // starts at; "" when the scenario gives position_m
+  std::string robot;
   std::string preset = "crazyflie2";  // sim/quadrotor.h preset name
   sim::QuadrotorParams quadrotor;     // the preset with the file's overrides
   sim::AutopilotParams autopilot;     // defaults with the file's overrides
@@ -189,7 +192,8 @@ struct Scenario {
   std::vector<std::string> notes;          // what the loader accepted but a user should hear of
   std::filesystem::path file;
   std::filesystem::path assets_dir;
-  int dims = 2;  // 2: planar at altitude_m; 3: full 3D
+  std::filesystem::path vehicles_from;  // the crazyflies.yaml the starts came from, "" if none
+  int dims = 2;                         // 2: planar at altitude_m; 3: full 3D
   double altitude_m = 1.0;
   double physics_step_s = 0.0025;
   ObstacleMode obstacle_mode = ObstacleMode::solid;  // physics.obstacles

@@ -61,10 +61,14 @@ void describe_aero(std::ostringstream& o, const Scenario& s) {
 // The workspace box and one line per vehicle.
 void describe_vehicles(std::ostringstream& o, const Scenario& s) {
   o << "  workspace " << fmt_vec(s.workspace_min_m) << " .. " << fmt_vec(s.workspace_max_m) << "\n";
-  o << "  vehicles (" << s.vehicles.size() << "):\n";
+  o << "  vehicles (" << s.vehicles.size() << ")";
+  if (!s.vehicles_from.empty())
+    o << ", starts from " << s.vehicles_from.string() << " (enabled robots in order)";
+  o << ":\n";
   for (const auto& v : s.vehicles)
-    o << "    " << v.name << " at " << fmt_vec(v.position_m) << " yaw " << v.yaw_rad << ", "
-      << v.preset << " (" << v.quadrotor.mass_kg << " kg), radius " << v.radius_m << " m, H "
+    o << "    " << v.name << (v.robot.empty() ? "" : " (robot " + v.robot + ")") << " at "
+      << fmt_vec(v.position_m) << " yaw " << v.yaw_rad << ", " << v.preset << " ("
+      << v.quadrotor.mass_kg << " kg), radius " << v.radius_m << " m, H "
       << v.controller.detection_range_m << " m, kp " << v.autopilot.k_p_per_s2(0) << " kd "
       << v.autopilot.k_d_per_s(0) << "\n";
 }

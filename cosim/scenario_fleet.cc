@@ -36,13 +36,31 @@ int Loader::vehicle_or_fail(const Reader& r, const std::string& name) const {
 }
 
 // --- sections ------------------------------------------------------------------------
-void Loader::read_vehicle_fields(Reader& r, VehicleConfig& v, bool is_default) {
+void Loader::read_vehicle_fields(Reader& r, VehicleConfig& v, bool is_default,
+                                 const RobotStart* robot) {
   if (!is_default) {
     v.name = r.child("name").as_string();
-    Reader p = r.child("position_m");
-    Eigen::VectorXd pos = read_point(p);
-    v.position_m = Eigen::Vector3d(pos(0), pos(1), sc.dims == 3 ? pos(2) : sc.altitude_m);
-    check_in_workspace(p, pos, "start position");
+    if (robot != nullptr) {
+      if (r.has("position_m"))
+        r.child("position_m")
+            .fail("vehicles_from gives this vehicle's start (robot '" + robot->name +
+                  "'): give one or the other");
+      const Eigen::Vector3d& q = robot->position_m;
+      // a planar scenario flies at altitude_m: a robot elsewhere is a mismatch, not a rounding
+      if (sc.dims == 2 && std::abs(q.z() - sc.altitude_m) > 1e-6)
+        robot->at.fail("robot '" + robot->name + "' (vehicle '" + v.name + "') starts at z = " +
+                       fmt(q.z()) + " m (initial_position + takeoff_height_m), the planar " +
+                       "scenario flies at altitude_m = " + fmt(sc.altitude_m));
+      v.position_m = Eigen::Vector3d(q.x(), q.y(), sc.dims == 3 ? q.z() : sc.altitude_m);
+      check_in_workspace(robot->at, q.head(sc.dims),
+                         "robot '" + robot->name + "' (vehicle '" + v.name + "') start position");
+      v.robot = robot->name;
+    } else {
+      Reader p = r.child("position_m");
+      Eigen::VectorXd pos = read_point(p);
+      v.position_m = Eigen::Vector3d(pos(0), pos(1), sc.dims == 3 ? pos(2) : sc.altitude_m);
+      check_in_workspace(p, pos, "start position");
+    }
     v.yaw_rad = r.get_double("yaw_rad", 0.0);
   }
   if (r.has("preset")) {
@@ -147,9 +165,25 @@ void Loader::read_vehicles(Reader& root) {
     d.require_map();
     read_vehicle_fields(d, def, true);
   }
+  std::vector<RobotStart> robots;
+  if (root.has("vehicles_from")) robots = read_vehicles_from(root);
   Reader vs = root.child("vehicles");
   vs.require_sequence();
   if (vs.size() == 0) vs.fail("must list at least one vehicle");
+  // vehicles_from: the enabled robots in the file's order, one per vehicle in the list's order
+  if (!robots.empty() && robots.size() != vs.size()) {
+    std::string list;
+    for (const auto& rb : robots) list += (list.empty() ? "" : ", ") + rb.name;
+    root.child("vehicles_from")
+        .fail_plain(sc.vehicles_from.string() + " has " + std::to_string(robots.size()) +
+                    " enabled robot(s) (" + list + "), the scenario lists " +
+                    std::to_string(vs.size()) +
+                    " vehicles: they are matched in order, one enabled robot per vehicle");
+  }
+  // where a start's error points: the vehicle's position_m, or its robot's initial_position
+  auto start_of = [&](std::size_t i) {
+    return robots.empty() ? vs.at(i).child("position_m") : robots[i].at;
+  };
   const std::size_t max_vehicles = allow_long ? kMaxVehiclesLong : kMaxVehicles;
   if (vs.size() > max_vehicles)
     vs.fail_plain("lists " + std::to_string(vs.size()) + " vehicles; at most " +
@@ -158,7 +192,7 @@ void Loader::read_vehicles(Reader& root) {
     Reader r = vs.at(i);
     r.require_map();
     VehicleConfig v = def;
-    read_vehicle_fields(r, v, false);
+    read_vehicle_fields(r, v, false, robots.empty() ? nullptr : &robots[i]);
     if (sc.vehicle_index(v.name) >= 0) r.child("name").fail("duplicate vehicle name");
     if (v.radius_m <= 0) v.radius_m = sim::bounding_radius_m(v.quadrotor);
     v.controller.name = v.name;
@@ -180,7 +214,7 @@ void Loader::read_vehicles(Reader& root) {
           " m); with physics.obstacles: solid the ground z = " + fmt(kGroundZ_m) +
           " is a body, start above it (or use ghost)";
       if (sc.dims == 3)
-        vs.at(i).child("position_m").fail(why);
+        start_of(i).fail(why);
       else
         detail::fail(origin, "altitude_m", why + ", got " + fmt(sc.altitude_m));
     }
@@ -189,11 +223,64 @@ void Loader::read_vehicles(Reader& root) {
     for (std::size_t j = i + 1; j < sc.vehicles.size(); ++j) {
       const double d = (sc.vehicles[i].position_m - sc.vehicles[j].position_m).norm();
       if (d <= sc.vehicles[i].radius_m + sc.vehicles[j].radius_m)
-        vs.at(j)
-            .child("position_m")
-            .fail("starts overlapping vehicle '" + sc.vehicles[i].name + "' (centres " + fmt(d) +
-                  " m apart)");
+        start_of(j).fail("starts overlapping vehicle '" + sc.vehicles[i].name + "' (centres " +
+                         fmt(d) + " m apart)");
     }
+}
+
+// Crazyswarm2's robots file (crazyflie/config/crazyflies.yaml: `robots: <name>: {enabled, uri,
+// initial_position: [x, y, z], type, …}`). Only `enabled` and `initial_position` are read, and
+// only those are validated: the other keys are Crazyswarm2's. Disabled robots are skipped, as
+// Crazyswarm2 skips them (it starts only the enabled ones).
+std::vector<Loader::RobotStart> Loader::read_vehicles_from(Reader& root) {
+  Reader vf = root.child("vehicles_from");
+  std::string written;
+  double takeoff_m = 0.0;
+  Reader file_r = vf;
+  if (vf.is_scalar()) {
+    written = vf.as_string();
+  } else {
+    vf.require_map();
+    file_r = vf.child("file");
+    written = file_r.as_string();
+    // the robots sit on the ground; the scenario starts in the air, after a take-off
+    takeoff_m = vf.get_double("takeoff_height_m", 0.0, detail::non_negative());
+    vf.finish();
+  }
+  // relative to the scenario file, as meshes are
+  std::filesystem::path p(written);
+  if (p.is_relative()) p = file.parent_path() / p;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(p, ec))
+    file_r.fail("crazyflies file not found (looked for " + p.string() + ")");
+  if (std::filesystem::file_size(p, ec) > (1u << 20))
+    file_r.fail("more than 1 MiB: not a crazyflies.yaml");
+  sc.vehicles_from = std::filesystem::weakly_canonical(p, ec);
+  if (ec) sc.vehicles_from = p;
+  const std::string cf_origin = origin + ": vehicles_from " + p.string();
+  YAML::Node doc;
+  try {
+    doc = YAML::LoadFile(p.string());
+  } catch (const YAML::Exception& e) {
+    detail::fail(cf_origin, "", std::string("not valid YAML: ") + e.what());
+  }
+  detail::check_no_duplicate_keys(doc, cf_origin, "");
+  Reader top(doc, cf_origin, "");
+  if (!top.is_map()) detail::fail(cf_origin, "", "must be a YAML mapping with a 'robots' mapping");
+  Reader robots = top.child("robots");
+  robots.require_map();
+  std::vector<RobotStart> out;
+  for (auto it = robots.node().begin(); it != robots.node().end(); ++it) {
+    const std::string name = it->first.Scalar();
+    Reader r = robots.child(name);
+    r.require_map();
+    if (!r.child("enabled").as_bool()) continue;
+    Reader ip = r.child("initial_position");
+    const Eigen::VectorXd q = ip.as_vector(3);
+    out.push_back(RobotStart{name, Eigen::Vector3d(q(0), q(1), q(2) + takeoff_m), ip});
+  }
+  if (out.empty()) robots.fail_plain("no robot is enabled: none to take a start from");
+  return out;
 }
 
 std::filesystem::path Loader::resolve_mesh(const Reader& r, const std::string& mesh) const {

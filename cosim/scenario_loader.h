@@ -70,7 +70,17 @@ struct Loader {
   controller::GroupSpec read_group(Reader r, std::set<std::string>* used);
   void note_target(const Eigen::VectorXd& t);
   // --- sections ------------------------------------------------------------------------
-  void read_vehicle_fields(Reader& r, VehicleConfig& v, bool is_default);
+  // An enabled robot of a Crazyswarm2 crazyflies.yaml (`vehicles_from:`): its name and start
+  // (initial_position + takeoff_height_m), and its initial_position's reader for messages.
+  struct RobotStart {
+    std::string name;
+    Eigen::Vector3d position_m;
+    Reader at;
+  };
+  std::vector<RobotStart> read_vehicles_from(Reader& root);  // scenario_fleet.cc
+  // `robot`: the vehicle's start comes from it (then position_m must not be given)
+  void read_vehicle_fields(Reader& r, VehicleConfig& v, bool is_default,
+                           const RobotStart* robot = nullptr);
   void read_vehicles(Reader& root);
   std::filesystem::path resolve_mesh(const Reader& r, const std::string& mesh) const;
   void read_obstacles(Reader& root);
