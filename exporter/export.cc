@@ -45,8 +45,8 @@ void write_text(const fs::path& file, const std::string& text) {
   if (!out) throw skein::InputError(file.string() + ": cannot be written");
 }
 
-// The output folder, checked before any work: not a file, empty unless `overwrite`, and its
-// parent creatable.
+// The output folder, checked before any work and without creating anything: not a file, empty
+// unless `overwrite`, and its nearest existing ancestor a folder this process can write in.
 void check_out_dir(const fs::path& out, bool overwrite) {
   std::error_code ec;
   if (fs::exists(out, ec)) {
@@ -56,9 +56,14 @@ void check_out_dir(const fs::path& out, bool overwrite) {
       throw skein::InputError(out.string() +
                               ": --out is not empty (a previous export?); --overwrite replaces it");
   }
-  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  fs::create_directories(parent, ec);
-  if (ec) throw skein::InputError(parent.string() + ": cannot create the folder: " + ec.message());
+  fs::path up = fs::absolute(out, ec).parent_path();
+  while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
+  if (!fs::is_directory(up, ec))
+    throw skein::InputError(out.string() + ": cannot be created (" + up.string() +
+                            " is not a folder)");
+  if (::access(up.c_str(), W_OK) != 0)
+    throw skein::InputError(out.string() + ": cannot be created (" + up.string() +
+                            " is not writable)");
 }
 
 // Everything is written into `tmp` first; then the old folder (if any) is moved aside, `tmp`
@@ -157,7 +162,12 @@ std::string crazyswarm2_csv(const PiecewisePolynomial& traj) {
   for (const auto& p : traj.pieces) {
     s += num(p.duration_s);
     for (int a = 0; a < 4; ++a)
-      for (int k = 0; k < 8; ++k) s += "," + num(p.coeffs(k, a));
+      for (int k = 0; k < 8; ++k) {
+        // two appends, not s += "," + num(…): gcc 12 -O3 warns -Wrestrict (a false positive)
+        // on the temporary of `"," + std::string`
+        s += ',';
+        s += num(p.coeffs(k, a));
+      }
     s += "\n";
   }
   return s;
@@ -184,6 +194,17 @@ ExportReport export_run(const fs::path& run_dir, const ExportOptions& options) {
       throw skein::InputError((run_dir / "plans.csv").string() + ": vehicle '" +
                               rep.run.vehicles[i] + "' has " + std::to_string(paths[i].t_s.size()) +
                               " planned points (a path needs at least 2; did it ever solve?)");
+  if (options.path == PathKind::flown) {
+    const std::vector<KickStats> kicks = read_kicks(rep.run);
+    for (std::size_t i : selected)
+      if (kicks[i].count > 0)
+        rep.notes.push_back(
+            rep.run.vehicles[i] + " was kicked " + std::to_string(kicks[i].count) +
+            " times (disturbances.csv, up to " + num(kicks[i].max_m, "%.3g") +
+            " m): a kick moves the simulated vehicle at once, so its flown path jumps there and "
+            "a C3 curve can follow it only with large accelerations; export a run without kicks, "
+            "or --path planned");
+  }
   if (rep.run.interrupted)
     rep.notes.push_back("the run was interrupted at t = " + num(rep.run.sim_time_s, "%.3f") +
                         " s: the paths end there");
@@ -233,11 +254,14 @@ ExportReport export_run(const fs::path& run_dir, const ExportOptions& options) {
     return rep;  // nothing written
 
   // write into a temporary sibling, then rename into place
-  const fs::path tmp = rep.out_dir.parent_path() / ("." + rep.out_dir.filename().string() +
-                                                    ".tmp-" + std::to_string(::getpid()));
+  // built by appends: `"." + std::string` makes gcc 12 -O3 warn -Wrestrict (a false positive)
+  std::string tmp_name = ".";
+  tmp_name += rep.out_dir.filename().string();
+  tmp_name += ".tmp-" + std::to_string(::getpid());
+  const fs::path tmp = rep.out_dir.parent_path() / tmp_name;
   std::error_code ec;
   fs::remove_all(tmp, ec);
-  fs::create_directories(tmp, ec);
+  fs::create_directories(tmp, ec);  // and the output folder's parents
   if (ec) throw skein::InputError(tmp.string() + ": cannot create the folder: " + ec.message());
   try {
     if (options.format == Format::crazyswarm2) {

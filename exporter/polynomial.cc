@@ -56,6 +56,22 @@ Vec8 powers(double tau) {
   return p;
 }
 
+// d/dτ of powers(τ)
+Vec8 powers_derivative(double tau) {
+  const Vec8 p = powers(tau);
+  Vec8 d = Vec8::Zero();
+  for (int k = 1; k < 8; ++k) d(k) = k * p(k - 1);
+  return d;
+}
+
+// d²/dτ² of powers(τ)
+Vec8 powers_second_derivative(double tau) {
+  const Vec8 p = powers(tau);
+  Vec8 d = Vec8::Zero();
+  for (int k = 2; k < 8; ++k) d(k) = k * (k - 1) * p(k - 2);
+  return d;
+}
+
 // Horner on coefficients lowest power first
 double horner(const Eigen::VectorXd& c, double x) {
   double v = 0.0;
@@ -153,7 +169,8 @@ namespace {
 // One least-squares fit of the C³ septic spline with the given joints (knots, times since the
 // first sample, knots.front() = 0, knots.back() = the path's span).
 PiecewisePolynomial fit_on_knots(const std::vector<double>& t, const SampledPath& path,
-                                 const std::vector<double>& knots, double smoothing_s) {
+                                 const std::vector<double>& knots, double smoothing_s,
+                                 double velocity_weight_s, double acceleration_weight_s2) {
   const Mat8 H = hermite_basis();
   const Eigen::Matrix<double, 4, 8> R = snap_root();
   const std::size_t P = knots.size() - 1;
@@ -177,7 +194,11 @@ PiecewisePolynomial fit_on_knots(const std::vector<double>& t, const SampledPath
     G[i] = H * s.asDiagonal();
   }
   const bool smooth = smoothing_s > 0;
-  const auto rows = static_cast<Eigen::Index>(n_samples + (smooth ? 4 * P : 0));
+  const bool with_v = velocity_weight_s > 0 && path.v_W_mps.size() == n_samples;
+  const bool with_a = with_v && acceleration_weight_s2 > 0;
+  const std::size_t v_row0 = n_samples + (smooth ? 4 * P : 0);
+  const std::size_t a_row0 = v_row0 + (with_v ? n_samples : 0);
+  const auto rows = static_cast<Eigen::Index>(a_row0 + (with_a ? n_samples : 0));
   const auto cols = static_cast<Eigen::Index>(4 * (P + 1));
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows, cols);
   Eigen::MatrixXd B = Eigen::MatrixXd::Zero(rows, 3);
@@ -189,6 +210,22 @@ PiecewisePolynomial fit_on_knots(const std::vector<double>& t, const SampledPath
     A.block(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(4 * piece), 1, 8) =
         powers(tau).transpose() * G[piece];
     B.row(static_cast<Eigen::Index>(r)) = path.p_W_m[r].transpose();
+    if (with_v) {
+      // p'(t) = q'(τ) / d
+      const auto vr = static_cast<Eigen::Index>(v_row0 + r);
+      A.block(vr, static_cast<Eigen::Index>(4 * piece), 1, 8) =
+          (velocity_weight_s / d) * powers_derivative(tau).transpose() * G[piece];
+      B.row(vr) = velocity_weight_s * path.v_W_mps[r].transpose();
+    }
+    if (with_a) {
+      // a_i by central differences of the velocities (one-sided at the ends); p''(t) = q''(τ) / d²
+      const std::size_t lo = r > 0 ? r - 1 : r, hi = r + 1 < n_samples ? r + 1 : r;
+      const Eigen::Vector3d a = (path.v_W_mps[hi] - path.v_W_mps[lo]) / (t[hi] - t[lo]);
+      const auto ar = static_cast<Eigen::Index>(a_row0 + r);
+      A.block(ar, static_cast<Eigen::Index>(4 * piece), 1, 8) =
+          (acceleration_weight_s2 / (d * d)) * powers_second_derivative(tau).transpose() * G[piece];
+      B.row(ar) = acceleration_weight_s2 * a.transpose();
+    }
   }
   if (smooth) {
     // (smoothing_s^8 / Δ) ∫ ‖p''''‖² dt, ∫₀^d p''''(t)² dt = d⁻⁷ ∫₀¹ q''''(τ)² dτ
@@ -248,7 +285,8 @@ FitResult fit_path(const SampledPath& path, const FitSettings& settings) {
 
   FitResult res;
   for (;;) {
-    res.trajectory = fit_on_knots(t, path, knots, settings.smoothing_s);
+    res.trajectory = fit_on_knots(t, path, knots, settings.smoothing_s, settings.velocity_weight_s,
+                                  settings.acceleration_weight_s2);
     const std::size_t P = knots.size() - 1;
     std::vector<double> worst(P, 0.0);
     res.max_deviation_m = 0.0;

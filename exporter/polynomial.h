@@ -35,10 +35,12 @@ Eigen::Vector3d evaluate_piece(const PolynomialPiece& piece, double t_s, int ord
 // to the piece it ends, as uav_trajectory.py's Trajectory.eval picks it).
 Eigen::Vector3d evaluate(const PiecewisePolynomial& traj, double t_s, int order = 0);
 
-// A sampled path: strictly increasing times (s) and the positions in W (m) at them.
+// A sampled path: strictly increasing times (s) and the positions in W (m) at them; optionally
+// the velocities (m/s) at the same times (a flown path has them: trajectory.csv), else empty.
 struct SampledPath {
   std::vector<double> t_s;
   std::vector<Eigen::Vector3d> p_W_m;
+  std::vector<Eigen::Vector3d> v_W_mps;  // empty, or one per sample
 };
 
 struct FitSettings {
@@ -52,6 +54,16 @@ struct FitSettings {
   // and shifts it by about smoothing_s⁴ × the snap where they are dense (1e-8 m per m/s⁴ at the
   // default). 0: none (the samples alone must determine every piece).
   double smoothing_s = 0.01;
+  // Velocity samples, when the path has them, enter the least squares as residuals
+  // velocity_weight_s × (p'(t_i) − v_i) (m): without them the curve may swing within the
+  // tolerance between samples, and its acceleration is the swing's (measured on case 2: 14-34
+  // m/s² where the flown path's is 6.5). 0: positions only. The tolerance is on positions.
+  double velocity_weight_s = 0.1;
+  // And the acceleration the velocities imply (central differences), as residuals
+  // acceleration_weight_s2 × (p''(t_i) − a_i) (m): a least-squares polynomial's second derivative
+  // is least determined at the path's two ends, where it swung to 10-18 m/s² on case 2 with the
+  // velocity rows alone. 0: none.
+  double acceleration_weight_s2 = 0.01;
   int max_pieces = 4096;  // a runaway split is refused long before memory is a question
 };
 
@@ -68,6 +80,8 @@ struct FitResult {
 // fitted again, until every sample is within the tolerance (or a piece would fall below
 // min_piece_s). The unknowns are the position and its first three derivatives at the joints
 // (septic Hermite pieces), so continuity holds by construction, not up to a solver tolerance.
+// With velocities, the residuals are of positions, velocities and their differenced
+// accelerations (weights above); the tolerance and the reported deviation are of positions.
 // Throws std::invalid_argument for fewer than 2 samples, non-increasing times or bad settings.
 FitResult fit_path(const SampledPath& path, const FitSettings& settings);
 

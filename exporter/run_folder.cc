@@ -204,13 +204,15 @@ std::vector<SampledPath> read_flown_paths(const RunInfo& run) {
   const fs::path file = run.dir / "trajectory.csv";
   const Table t(file, read_file(file, "the flown path; skein run writes it"));
   const std::size_t c_t = t.column("time_s"), c_v = t.column("vehicle"), c_n = t.column("name"),
-                    c_x = t.column("x_m"), c_y = t.column("y_m"), c_z = t.column("z_m");
+                    c_x = t.column("x_m"), c_y = t.column("y_m"), c_z = t.column("z_m"),
+                    c_vx = t.column("vx_mps"), c_vy = t.column("vy_mps"), c_vz = t.column("vz_mps");
   std::vector<SampledPath> paths(run.vehicles.size());
   std::vector<int> last_line(run.vehicles.size(), 0);
   for (std::size_t r = 0; r < t.rows(); ++r) {
     const std::size_t i = vehicle_of(t, r, c_v, c_n, run);
     const double time = t.number(r, c_t);
     const Eigen::Vector3d p(t.number(r, c_x), t.number(r, c_y), t.number(r, c_z));
+    const Eigen::Vector3d v(t.number(r, c_vx), t.number(r, c_vy), t.number(r, c_vz));
     auto& path = paths[i];
     if (!path.t_s.empty() && !(time > path.t_s.back())) {
       // the last row is written at the run's end, which may be a regular sample too: the same
@@ -222,6 +224,7 @@ std::vector<SampledPath> read_flown_paths(const RunInfo& run) {
     }
     path.t_s.push_back(time);
     path.p_W_m.push_back(p);
+    path.v_W_mps.push_back(v);
     last_line[i] = t.line(r);
   }
   for (std::size_t i = 0; i < paths.size(); ++i) {
@@ -306,6 +309,24 @@ std::vector<SampledPath> read_planned_paths(const RunInfo& run) {
     }
   }
   return paths;
+}
+
+std::vector<KickStats> read_kicks(const RunInfo& run) {
+  std::vector<KickStats> out(run.vehicles.size());
+  const fs::path file = run.dir / "disturbances.csv";
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return out;
+  const Table t(file, read_file(file, "the run's position kicks"));
+  const std::size_t c_v = t.column("vehicle"), c_n = t.column("name"), c_x = t.column("wx_m"),
+                    c_y = t.column("wy_m"), c_z = t.column("wz_m");
+  for (std::size_t r = 0; r < t.rows(); ++r) {
+    const std::size_t i = vehicle_of(t, r, c_v, c_n, run);
+    const double w = Eigen::Vector3d(t.number(r, c_x), t.number(r, c_y), t.number(r, c_z)).norm();
+    if (w == 0.0) continue;
+    ++out[i].count;
+    out[i].max_m = std::max(out[i].max_m, w);
+  }
+  return out;
 }
 
 }  // namespace skein::exporter

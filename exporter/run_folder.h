@@ -25,7 +25,7 @@ struct RunInfo {
 // summary.json of `dir`: the fields above, each checked (type, finiteness).
 RunInfo read_run_info(const std::filesystem::path& dir);
 
-// Every vehicle's flown path (trajectory.csv: time_s, x_m, y_m, z_m), indexed like
+// Every vehicle's flown path (trajectory.csv: time_s, x_m…z_m, vx_mps…vz_mps), indexed like
 // RunInfo::vehicles. Each vehicle's rows must be in increasing time and reach the run's end
 // (a file cut short at a line break is still refused).
 std::vector<SampledPath> read_flown_paths(const RunInfo& run);
@@ -37,5 +37,15 @@ std::vector<SampledPath> read_flown_paths(const RunInfo& run);
 // concatenated. Refused when plans.csv is missing (named) or a plan's points are not in
 // increasing k and t_s; a vehicle without any plan (it never solved) gets an empty path.
 std::vector<SampledPath> read_planned_paths(const RunInfo& run);
+
+// Position kicks (disturbances.csv: tick,time_s,vehicle,name,wx_m,wy_m,wz_m) per vehicle: how
+// many and the largest ‖w‖. The simulation applies a kick as a jump of the position
+// (sim::World::apply_position_kick), so a kicked flown path is not C³ where it was kicked.
+// All zero when the run folder has no disturbances.csv.
+struct KickStats {
+  std::size_t count = 0;
+  double max_m = 0.0;
+};
+std::vector<KickStats> read_kicks(const RunInfo& run);
 
 }  // namespace skein::exporter

@@ -33,6 +33,10 @@ Eigen::Vector3d path_of(int vehicle, double t) {
   return {0.8 * t + 0.4 * std::sin(1.5 * t), 2.0 * vehicle + 0.3 * std::cos(t), 1.0};
 }
 
+Eigen::Vector3d velocity_of(double t) {
+  return {0.8 + 0.6 * std::cos(1.5 * t), -0.3 * std::sin(t), 0.0};
+}
+
 std::string summary_json(double v_max, double a_max, double sim_time_s = 4.0) {
   std::ostringstream s;
   s << R"({"scenario": "synthetic", "variant": "", "trajectory_hash": "abc", "dims": 2,)"
@@ -51,9 +55,11 @@ std::string trajectory_csv(double until_s = 4.0) {
   for (int step = 0; step * 0.025 <= until_s + 1e-12; ++step)
     for (int v = 0; v < 2; ++v) {
       const double t = step * 0.025;
-      const Eigen::Vector3d p = path_of(v, t);
-      std::snprintf(b, sizeof b, "%d,%.17g,%d,%s,%.17g,%.17g,%.17g,0,0,0,1,0,0,0,0,0,0\n",
-                    step * 10, t, v, v == 0 ? "leader" : "wing", p.x(), p.y(), p.z());
+      const Eigen::Vector3d p = path_of(v, t), vel = velocity_of(t);
+      std::snprintf(b, sizeof b,
+                    "%d,%.17g,%d,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,1,0,0,0,0,0,0\n", step * 10,
+                    t, v, v == 0 ? "leader" : "wing", p.x(), p.y(), p.z(), vel.x(), vel.y(),
+                    vel.z());
       s += b;
     }
   return s;

@@ -218,3 +218,39 @@ TEST(Rates, NeverBelowDenseSamplingAndEqualToItsLimit) {
 
 }  // namespace
 }  // namespace skein::exporter
+
+namespace skein::exporter {
+namespace {
+
+// With the flown path's velocities in the fit, the polynomial's acceleration follows the path's
+// (analytic here) instead of whatever swing the position tolerance allows between samples.
+TEST(Fit, VelocitySamplesKeepTheAccelerationNearThePaths) {
+  const double w = 1.7;
+  SampledPath p;
+  for (int i = 0; i <= 320; ++i) {
+    const double t = 0.025 * i;
+    p.t_s.push_back(t);
+    p.p_W_m.emplace_back(std::sin(w * t), 0.5 * t * t, 1.0);
+    p.v_W_mps.emplace_back(w * std::cos(w * t), t, 0.0);
+  }
+  auto worst_accel_error = [&](const FitResult& r) {
+    double e = 0.0;
+    for (double t = 0.0; t <= 8.0; t += 0.001) {
+      const Eigen::Vector3d a(-w * w * std::sin(w * t), 1.0, 0.0);
+      e = std::max(e, (evaluate(r.trajectory, t, 2) - a).norm());
+    }
+    return e;
+  };
+  const FitResult with_v = fit_path(p, FitSettings{});
+  ASSERT_TRUE(with_v.within_tolerance);
+  EXPECT_LT(worst_accel_error(with_v), 0.05);
+  // the same path without its velocities: within the tolerance too, but the acceleration is off
+  SampledPath no_v = p;
+  no_v.v_W_mps.clear();
+  const FitResult without = fit_path(no_v, FitSettings{});
+  ASSERT_TRUE(without.within_tolerance);
+  EXPECT_GT(worst_accel_error(without), worst_accel_error(with_v));
+}
+
+}  // namespace
+}  // namespace skein::exporter
