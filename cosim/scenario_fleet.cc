@@ -234,15 +234,11 @@ void Loader::read_vehicles(Reader& root) {
 // Crazyswarm2 skips them (it starts only the enabled ones).
 std::vector<Loader::RobotStart> Loader::read_vehicles_from(Reader& root) {
   Reader vf = root.child("vehicles_from");
-  std::string written;
   double takeoff_m = 0.0;
-  Reader file_r = vf;
-  if (vf.is_scalar()) {
-    written = vf.as_string();
-  } else {
-    vf.require_map();
-    file_r = vf.child("file");
-    written = file_r.as_string();
+  // (no Reader is assigned to another: YAML::Node's operator= writes through to the node)
+  Reader file_r = vf.is_scalar() ? vf : (vf.require_map(), vf.child("file"));
+  const std::string written = file_r.as_string();
+  if (!vf.is_scalar()) {
     // the robots sit on the ground; the scenario starts in the air, after a take-off
     takeoff_m = vf.get_double("takeoff_height_m", 0.0, detail::non_negative());
     vf.finish();

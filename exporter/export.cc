@@ -201,9 +201,10 @@ ExportReport export_run(const fs::path& run_dir, const ExportOptions& options) {
         rep.notes.push_back(
             rep.run.vehicles[i] + " was kicked " + std::to_string(kicks[i].count) +
             " times (disturbances.csv, up to " + num(kicks[i].max_m, "%.3g") +
-            " m): a kick moves the simulated vehicle at once, so its flown path jumps there and "
-            "a C3 curve can follow it only with large accelerations; export a run without kicks, "
-            "or --path planned");
+            " m): a kick moves the simulated vehicle at once, so its flown path jumps there; the "
+            "fit smooths across the jumps within the tolerance (or splits around them); for the "
+            "path without the simulated disturbance export a run without kicks, or --path "
+            "planned");
   }
   if (rep.run.interrupted)
     rep.notes.push_back("the run was interrupted at t = " + num(rep.run.sim_time_s, "%.3f") +

@@ -61,9 +61,11 @@ struct FitSettings {
   double velocity_weight_s = 0.1;
   // And the acceleration the velocities imply (central differences), as residuals
   // acceleration_weight_s2 × (p''(t_i) − a_i) (m): a least-squares polynomial's second derivative
-  // is least determined at the path's two ends, where it swung to 10-18 m/s² on case 2 with the
-  // velocity rows alone. 0: none.
-  double acceleration_weight_s2 = 0.01;
+  // is least determined at the path's ends, where it swung to 10-18 m/s² on case 2 with the
+  // velocity rows alone (flown: 6.5). Measured on case 2 and crazyflies_lab: 0.01 leaves 2.4 m/s²
+  // at a start the flown path leaves at rest, 0.1 fights the position kicks (20-28 m/s², and more
+  // pieces), 0.03 stays within 1 m/s² below the differenced flown maxima. 0: none.
+  double acceleration_weight_s2 = 0.03;
   int max_pieces = 4096;  // a runaway split is refused long before memory is a question
 };
 

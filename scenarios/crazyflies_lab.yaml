@@ -8,7 +8,7 @@ name: crazyflies_lab
 description: Three Crazyflies from crazyflies.yaml in a V across a lab arena past a pillar
 dims: 2
 altitude_m: 1.0
-workspace: {min_m: [-2.5, -1.5, 0], max_m: [2.5, 1.5, 2.5]}
+workspace: {min_m: [-3, -2, 0], max_m: [3, 2, 2.5]}
 physics: {step_s: 0.0025}
 duration_s: 10
 
@@ -29,10 +29,11 @@ controller:
   d_safe_m: 0.3
   d_com_m: 5.0
   inter_sample: true
+  cost_to_go: {weight: 4}   # per metre of path beyond the horizon: around the pillar, not stuck at it
   solver: {node_limit: 2000}
 
 obstacles:
-  - {name: pillar, mesh: obstacles/box_prism.obj, position_m: [0.3, 0.0, 0], scale: [0.3, 0.3, 0.8]}
+  - {name: pillar, mesh: obstacles/box_prism.obj, position_m: [0.3, -0.6, 0], scale: [0.3, 0.3, 0.8]}
 
 groups:
   - {name: fleet, leader: leader, members: [wingman1, wingman2], shape: v, spacing_m: 0.6, target_m: [2.0, 0.0]}

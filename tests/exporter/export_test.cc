@@ -4,8 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "core/input_error.h"
@@ -26,6 +28,20 @@ std::string slurp(const fs::path& f) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// `text` with `n` characters at `offset` after the first `anchor` (at or after `from`) replaced
+// by `by`; the test fails if the anchor is missing. (Built from substrings, not
+// std::string::replace: gcc 12 -O3 warns -Wrestrict on replace at a computed position, a false
+// positive.)
+std::string edit(const std::string& text, const std::string& anchor, std::size_t offset,
+                 std::size_t n, const std::string& by, std::size_t from = 0) {
+  const std::size_t pos = text.find(anchor, from);
+  if (pos == std::string::npos || pos + offset + n > text.size()) {
+    ADD_FAILURE() << "test bug: '" << anchor << "' not found";
+    return text;
+  }
+  return text.substr(0, pos + offset) + by + text.substr(pos + offset + n);
 }
 
 // A vehicle's path in the synthetic runs: a smooth curve at ≤ 1.2 m/s, per vehicle offset in y.
@@ -228,6 +244,62 @@ TEST(Export, ThePlannedPathIsTheHeadOfEveryPlanUntilTheNext) {
   fs::remove_all(run);
 }
 
+#ifdef SKEIN_EXECUTABLE
+// The round trip on a real run: 8 s of case 2 flown by `skein run`, exported, the files read back
+// and evaluated by the test, against trajectory.csv as the test reads it.
+TEST(Export, RoundTripOfARealCase2Run) {
+  const fs::path d = test::scratch_dir("export_case2");
+  const auto run = test::run_skein(
+      "run scenarios/case2.yaml --set duration_s=8 --set "
+      "'success.targets=[]' --no-render --quiet --out '" +
+      (d / "run").string() + "'");
+  ASSERT_EQ(run.status, 0) << run.out;
+  ExportOptions o;
+  o.allow_over_limits = true;  // the flown path overshoots a_max a little (reported, below)
+  const ExportReport r = export_run(d / "run", o);
+  ASSERT_TRUE(r.written) << report_text(r);
+  // trajectory.csv: name (column 3) and x, y, z (columns 4-6) by the test's own split
+  std::map<std::string, std::vector<std::array<double, 4>>> flown;
+  std::istringstream in(slurp(d / "run" / "trajectory.csv"));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::istringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) f.push_back(cell);
+    flown[f[3]].push_back({std::stod(f[1]), std::stod(f[4]), std::stod(f[5]), std::stod(f[6])});
+  }
+  ASSERT_EQ(flown.size(), 5u);
+  for (const auto& v : r.vehicles) {
+    const auto rows = read_crazyswarm2(r.out_dir / v.file);
+    ASSERT_EQ(rows.size(), v.pieces);
+    double worst = 0.0;
+    for (const auto& s : flown[v.name])
+      worst = std::max(worst, (eval_rows(rows, s[0]) - Eigen::Vector3d(s[1], s[2], s[3])).norm());
+    EXPECT_LE(worst, o.fit.tolerance_m) << v.name;
+    // continuity at the joints, by the test's own derivatives of the file's coefficients
+    for (std::size_t i = 0; i + 1 < rows.size(); ++i)
+      for (int a = 0; a < 3; ++a)
+        for (int order = 0; order <= 3; ++order) {
+          auto deriv = [&](const Row& row, double t) {
+            double val = 0.0;
+            for (int k = 7; k >= order; --k) {
+              double f = 1.0;
+              for (int m = 0; m < order; ++m) f *= k - m;
+              val = val * t + f * row.c[a][k];
+            }
+            return val;
+          };
+          const double left = deriv(rows[i], rows[i].duration), right = deriv(rows[i + 1], 0.0);
+          EXPECT_NEAR(left, right, 1e-7 * (1.0 + std::abs(left)))
+              << v.name << " joint " << i << " axis " << a << " derivative " << order;
+        }
+  }
+  fs::remove_all(d);
+}
+#endif
+
 // --- bad input: an InputError naming the file (and line), nothing written
 
 std::string refusal(const fs::path& run, const ExportOptions& o) {
@@ -269,15 +341,11 @@ TEST(ExportRefuses, ATruncatedOrGarbledTrajectoryNamingTheLine) {
   EXPECT_NE(e.find("ends at t = 3.0"), std::string::npos) << e;
   EXPECT_NE(e.find("the file is truncated"), std::string::npos) << e;
   // a garbled number and a NaN, each named by line and column
-  std::string bad = full;
-  bad.replace(bad.find(",0,leader,") + 10, 1, "x");
-  write(run / "trajectory.csv", bad);
+  write(run / "trajectory.csv", edit(full, ",0,leader,", 10, 1, "x"));
   e = refusal(run, {});
   EXPECT_NE(e.find("line 2, column x_m: not a number"), std::string::npos) << e;
-  bad = full;
-  const std::size_t line3 = bad.find('\n', bad.find('\n') + 1) + 1;  // the third line
-  bad.replace(bad.find(",1,wing,", line3) + 8, 1, "nan");
-  write(run / "trajectory.csv", bad);
+  const std::size_t line3 = full.find('\n', full.find('\n') + 1) + 1;  // the third line
+  write(run / "trajectory.csv", edit(full, ",1,wing,", 8, 1, "nan", line3));
   e = refusal(run, {});
   EXPECT_NE(e.find("line 3, column x_m: not finite"), std::string::npos) << e;
   // a header without a position column
@@ -285,9 +353,7 @@ TEST(ExportRefuses, ATruncatedOrGarbledTrajectoryNamingTheLine) {
   e = refusal(run, {});
   EXPECT_NE(e.find("line 1: no column 'z_m'"), std::string::npos) << e;
   // a name that is not summary.json's
-  bad = full;
-  bad.replace(bad.find(",leader,"), 8, ",leadr,");
-  write(run / "trajectory.csv", bad);
+  write(run / "trajectory.csv", edit(full, ",leader,", 0, 8, ",leadr,"));
   e = refusal(run, {});
   EXPECT_NE(e.find("is 'leader' in summary.json, got 'leadr'"), std::string::npos) << e;
   expect_nothing_written(run);

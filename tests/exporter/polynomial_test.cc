@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace skein::exporter {
@@ -223,14 +224,18 @@ namespace skein::exporter {
 namespace {
 
 // With the flown path's velocities in the fit, the polynomial's acceleration follows the path's
-// (analytic here) instead of whatever swing the position tolerance allows between samples.
+// (analytic here) instead of the swing that position errors within the tolerance allow between
+// samples: positions carry a seeded ±5 mm error (as a kick or a log's rounding would), the
+// velocities are exact.
 TEST(Fit, VelocitySamplesKeepTheAccelerationNearThePaths) {
   const double w = 1.7;
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> noise(-0.005, 0.005);
   SampledPath p;
   for (int i = 0; i <= 320; ++i) {
     const double t = 0.025 * i;
     p.t_s.push_back(t);
-    p.p_W_m.emplace_back(std::sin(w * t), 0.5 * t * t, 1.0);
+    p.p_W_m.emplace_back(std::sin(w * t) + noise(rng), 0.5 * t * t + noise(rng), 1.0);
     p.v_W_mps.emplace_back(w * std::cos(w * t), t, 0.0);
   }
   auto worst_accel_error = [&](const FitResult& r) {
@@ -243,13 +248,15 @@ TEST(Fit, VelocitySamplesKeepTheAccelerationNearThePaths) {
   };
   const FitResult with_v = fit_path(p, FitSettings{});
   ASSERT_TRUE(with_v.within_tolerance);
-  EXPECT_LT(worst_accel_error(with_v), 0.05);
-  // the same path without its velocities: within the tolerance too, but the acceleration is off
+  // the same path without its velocities: within the tolerance too, the acceleration far off
   SampledPath no_v = p;
   no_v.v_W_mps.clear();
   const FitResult without = fit_path(no_v, FitSettings{});
   ASSERT_TRUE(without.within_tolerance);
-  EXPECT_GT(worst_accel_error(without), worst_accel_error(with_v));
+  std::printf("worst acceleration error: with velocities %.3f m/s^2, without %.3f m/s^2\n",
+              worst_accel_error(with_v), worst_accel_error(without));
+  EXPECT_LT(worst_accel_error(with_v), 0.3);
+  EXPECT_GT(worst_accel_error(without), 3.0 * worst_accel_error(with_v));
 }
 
 }  // namespace

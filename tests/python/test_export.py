@@ -1,4 +1,4 @@
-"""`skein export --format crazyswarm2` round trip (docs/export.md): a short real run of case 2,
+"""`skein export --format crazyswarm2` round trip (docs/export.md): a short real run of case 2 (8 s),
 exported, read back the way Crazyswarm2 reads a trajectory file
 (crazyflie_py/uav_trajectory.py: np.loadtxt(delimiter=",", skiprows=1, usecols=range(33)), one
 row per piece: duration, then 8 coefficients each of x, y, z, yaw, lowest power first), evaluated
@@ -46,8 +46,9 @@ def evaluate(durations, coeffs, t, order=0):
 @pytest.fixture(scope="module")
 def case2_export(tmp_path_factory):
     out = tmp_path_factory.mktemp("export") / "case2"
-    r = cli("run", "scenarios/case2.yaml", "--set", "duration_s=5", "--no-render", "--quiet",
-            "--out", out)
+    # 8 s: the split at 6 s included; the targets' deadlines (30 s) dropped with the rest
+    r = cli("run", "scenarios/case2.yaml", "--set", "duration_s=8", "--set", "success.targets=[]",
+            "--no-render", "--quiet", "--out", out)
     assert r.returncode == 0, r.stdout + r.stderr
     r = cli("export", out, "--format", "crazyswarm2", "--tolerance-m", TOLERANCE_M,
             "--allow-over-limits")
@@ -88,7 +89,7 @@ def test_position_velocity_acceleration_and_jerk_are_continuous_at_every_joint(c
     exp = case2_export / "export" / "crazyswarm2-flown"
     for f in sorted(exp.glob("*.csv")):
         durations, coeffs = load_pieces(f)
-        assert len(durations) >= 2, f  # 5 s of case 2 is more than one piece
+        assert len(durations) >= 2, f  # 8 s of case 2 is more than one piece
         for i in range(len(durations) - 1):
             for order in range(4):
                 left = np.array([horner(coeffs[i, a], durations[i], order) for a in range(3)])
