@@ -155,7 +155,7 @@ int plot_main(const PlotCommand& c);
 struct ExportCommand {
   CLI::App* cmd = nullptr;
   std::string run, format, path = "flown", out, vehicles;
-  double tolerance_m = 0.02, piece_s = 2.0;
+  double tolerance_m = 0.02, piece_s = 2.0, accel_tolerance_mps2 = 3.0;
   bool allow_over_limits = false, overwrite = false;
 };
 void add_export(CLI::App& app, ExportCommand& c);

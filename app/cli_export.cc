@@ -54,6 +54,18 @@ void add_export(CLI::App& app, ExportCommand& c) {
                  "crazyswarm2: longest piece; the path is cut into equal pieces no longer than "
                  "this, then pieces that miss the tolerance are halved (default 2 s)")
       ->check(positive_number("a duration in s"));
+  ex->add_option("--accel-tolerance-mps2", c.accel_tolerance_mps2,
+                 "crazyswarm2, flown path: also halve a piece while its acceleration misses the "
+                 "flown one (differenced velocities) by more than this (default 3; 0: off)")
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            char* end = nullptr;
+            const double v = std::strtod(text.c_str(), &end);
+            if (end == text.c_str() || *end != '\0' || !(v >= 0) || !std::isfinite(v))
+              return "must be an acceleration in m/s^2 >= 0, got '" + text + "'";
+            return std::string();
+          },
+          "NUMBER >= 0"));
   ex->add_flag("--allow-over-limits", c.allow_over_limits,
                "crazyswarm2: write the files even when a polynomial exceeds the run's v_max or "
                "a_max (reported either way)");
@@ -67,6 +79,7 @@ int export_main(const ExportCommand& c) {
   o.out = c.out;
   o.fit.tolerance_m = c.tolerance_m;
   o.fit.max_piece_s = c.piece_s;
+  o.fit.accel_tolerance_mps2 = c.accel_tolerance_mps2;
   o.vehicles = split_commas(c.vehicles);
   o.allow_over_limits = c.allow_over_limits;
   o.overwrite = c.overwrite;

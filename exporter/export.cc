@@ -137,6 +137,8 @@ nlohmann::json report_json(const ExportReport& r) {
       e["pieces"] = v.pieces;
       e["max_deviation_m"] = v.max_deviation_m;
       e["max_deviation_at_s"] = v.max_deviation_at_s;
+      if (r.options.path == PathKind::flown)
+        e["max_accel_deviation_mps2"] = v.max_accel_deviation_mps2;
       e["max_axis_speed_mps"] = extreme_json(v.rates.axis_speed_mps);
       e["max_speed_mps"] = extreme_json(v.rates.speed_mps);
       e["max_axis_accel_mps2"] = extreme_json(v.rates.axis_accel_mps2);
@@ -224,6 +226,7 @@ ExportReport export_run(const fs::path& run_dir, const ExportOptions& options) {
       v.pieces = fit.trajectory.pieces.size();
       v.max_deviation_m = fit.max_deviation_m;
       v.max_deviation_at_s = fit.max_deviation_at_s;
+      v.max_accel_deviation_mps2 = fit.max_accel_deviation_mps2;
       v.within_tolerance = fit.within_tolerance;
       v.fit_failure = fit.why;
       v.rates = rate_extremes(fit.trajectory);
@@ -235,7 +238,7 @@ ExportReport export_run(const fs::path& run_dir, const ExportOptions& options) {
         if (!bound || !(e.value > *bound)) return;
         char b[320];
         std::snprintf(b, sizeof b,
-                      "%s: piece %d (t = %.3f s after the start): |%s_%c| = %.4g %s > %s %.4g %s",
+                      "%s: piece %d (t = %.3f s after the start): |%s_%c| = %.6g %s > %s %g %s",
                       v.name.c_str(), e.piece, e.at_s, what, "xyz"[e.axis], e.value, unit, limit,
                       *bound, unit);
         rep.limit_violations.emplace_back(b);

@@ -39,6 +39,7 @@ struct VehicleExport {
   // crazyswarm2 only
   std::size_t pieces = 0;
   double max_deviation_m = 0.0, max_deviation_at_s = 0.0;
+  double max_accel_deviation_mps2 = 0.0;  // flown: against the differenced velocities
   bool within_tolerance = true;
   std::string fit_failure;
   RateExtremes rates;

@@ -166,6 +166,14 @@ Eigen::Vector3d evaluate(const PiecewisePolynomial& traj, double t_s, int order)
 
 namespace {
 
+// a_i by central differences of the velocities (one-sided at the ends)
+Eigen::Vector3d differenced_accel(const std::vector<double>& t, const SampledPath& path,
+                                  std::size_t r) {
+  const std::size_t n = t.size();
+  const std::size_t lo = r > 0 ? r - 1 : r, hi = r + 1 < n ? r + 1 : r;
+  return (path.v_W_mps[hi] - path.v_W_mps[lo]) / (t[hi] - t[lo]);
+}
+
 // One least-squares fit of the C³ septic spline with the given joints (knots, times since the
 // first sample, knots.front() = 0, knots.back() = the path's span).
 PiecewisePolynomial fit_on_knots(const std::vector<double>& t, const SampledPath& path,
@@ -218,9 +226,8 @@ PiecewisePolynomial fit_on_knots(const std::vector<double>& t, const SampledPath
       B.row(vr) = velocity_weight_s * path.v_W_mps[r].transpose();
     }
     if (with_a) {
-      // a_i by central differences of the velocities (one-sided at the ends); p''(t) = q''(τ) / d²
-      const std::size_t lo = r > 0 ? r - 1 : r, hi = r + 1 < n_samples ? r + 1 : r;
-      const Eigen::Vector3d a = (path.v_W_mps[hi] - path.v_W_mps[lo]) / (t[hi] - t[lo]);
+      // p''(t) = q''(τ) / d²
+      const Eigen::Vector3d a = differenced_accel(t, path, r);
       const auto ar = static_cast<Eigen::Index>(a_row0 + r);
       A.block(ar, static_cast<Eigen::Index>(4 * piece), 1, 8) =
           (acceleration_weight_s2 / (d * d)) * powers_second_derivative(tau).transpose() * G[piece];
@@ -288,28 +295,37 @@ FitResult fit_path(const SampledPath& path, const FitSettings& settings) {
     res.trajectory = fit_on_knots(t, path, knots, settings.smoothing_s, settings.velocity_weight_s,
                                   settings.acceleration_weight_s2);
     const std::size_t P = knots.size() - 1;
-    std::vector<double> worst(P, 0.0);
+    std::vector<double> worst(P, 0.0), worst_accel(P, 0.0);
+    const bool check_accel = settings.accel_tolerance_mps2 > 0 && path.v_W_mps.size() == n;
     res.max_deviation_m = 0.0;
+    res.max_accel_deviation_mps2 = 0.0;
     std::size_t piece = 0;
     for (std::size_t r = 0; r < n; ++r) {
       while (piece + 1 < P && t[r] > knots[piece + 1]) ++piece;
-      const double dev =
-          (evaluate_piece(res.trajectory.pieces[piece], t[r] - knots[piece]) - path.p_W_m[r])
-              .norm();
+      const auto& pc = res.trajectory.pieces[piece];
+      const double dev = (evaluate_piece(pc, t[r] - knots[piece]) - path.p_W_m[r]).norm();
       worst[piece] = std::max(worst[piece], dev);
       if (!(dev <= res.max_deviation_m)) {  // NaN propagates as the worst
         res.max_deviation_m = dev;
         res.max_deviation_at_s = path.t_s[r];
       }
+      if (path.v_W_mps.size() == n) {
+        const double da =
+            (evaluate_piece(pc, t[r] - knots[piece], 2) - differenced_accel(t, path, r)).norm();
+        worst_accel[piece] = std::max(worst_accel[piece], da);
+        res.max_accel_deviation_mps2 = std::max(res.max_accel_deviation_mps2, da);
+      }
     }
     std::vector<double> split;
     std::size_t stuck = P;
     for (std::size_t i = 0; i < P; ++i) {
-      if (worst[i] <= settings.tolerance_m) continue;
+      const bool misses = worst[i] > settings.tolerance_m;
+      const bool misses_accel = check_accel && worst_accel[i] > settings.accel_tolerance_mps2;
+      if (!misses && !misses_accel) continue;
       const double d = knots[i + 1] - knots[i];
       if (d / 2 >= min_piece_s)
         split.push_back(knots[i] + d / 2);
-      else if (stuck == P || worst[i] > worst[stuck])
+      else if (misses && (stuck == P || worst[i] > worst[stuck]))
         stuck = i;
     }
     if (split.empty()) {

@@ -66,6 +66,13 @@ struct FitSettings {
   // at a start the flown path leaves at rest, 0.1 fights the position kicks (20-28 m/s², and more
   // pieces), 0.03 stays within 1 m/s² below the differenced flown maxima. 0: none.
   double acceleration_weight_s2 = 0.03;
+  // With velocities, a piece is also halved while its acceleration misses the differenced one by
+  // more than this at a sample: the position tolerance alone left 7.5 m/s² at the end of a 2 s
+  // run whose flown acceleration there is 3.6 (one piece; 5.4 with this, two pieces). Measured on
+  // case 2: 1 m/s² doubles the pieces (66-75 for 27-38), 3 adds a few (35-43). Best effort: a
+  // piece too short to split keeps its miss (reported as max_accel_deviation_mps2); only
+  // positions can fail the fit. 0: off.
+  double accel_tolerance_mps2 = 3.0;
   int max_pieces = 4096;  // a runaway split is refused long before memory is a question
 };
 
@@ -75,6 +82,8 @@ struct FitResult {
   double max_deviation_at_s = 0.0;  // the sample's time (path time, not shifted)
   bool within_tolerance = false;
   std::string why;  // when not: which piece and why it could not be split further
+  // with velocities: the largest |p''(t_i) − a_i| (a_i the differenced velocities), else 0
+  double max_accel_deviation_mps2 = 0.0;
 };
 
 // Least-squares fit of a C³ piecewise 7th-order polynomial to the path, split adaptively: every
