@@ -188,6 +188,16 @@ ExportReport export_run(const fs::path& run_dir, const ExportOptions& options) {
       options.out.empty() ? default_export_dir(run_dir, options.format, options.path) : options.out;
   const auto selected = select_vehicles(rep.run, options.vehicles);
   for (std::size_t i : selected) check_file_name(rep.run.vehicles[i]);
+  {
+    // --overwrite replaces the output folder whole: never the run folder or a folder holding it
+    std::error_code ec;
+    const fs::path out = fs::weakly_canonical(fs::absolute(rep.out_dir), ec);
+    const fs::path run = fs::weakly_canonical(fs::absolute(run_dir), ec);
+    const auto rel = run.lexically_relative(out);
+    if (!rel.empty() && *rel.begin() != "..")
+      throw skein::InputError(rep.out_dir.string() +
+                              ": --out is the run folder or holds it; choose a folder of its own");
+  }
   check_out_dir(rep.out_dir, options.overwrite);
   const std::vector<SampledPath> paths =
       options.path == PathKind::flown ? read_flown_paths(rep.run) : read_planned_paths(rep.run);

@@ -82,7 +82,7 @@ std::string trajectory_csv(double until_s = 4.0) {
 }
 
 fs::path make_run(const std::string& tag, double v_max = 5.0, double a_max = 6.0) {
-  const fs::path d = test::scratch_dir("export_" + tag);
+  fs::path d = test::scratch_dir("export_" + tag);
   write(d / "summary.json", summary_json(v_max, a_max));
   write(d / "trajectory.csv", trajectory_csv());
   return d;
@@ -384,6 +384,16 @@ TEST(ExportRefuses, AnUnknownVehicleAMissingPlansFileAndAnOccupiedOutput) {
   EXPECT_TRUE(export_run(run, o).written);
   EXPECT_FALSE(fs::exists(o.out / "keep.txt"));
   EXPECT_TRUE(fs::exists(o.out / "leader.csv"));
+  // --out naming the run folder itself (or its parent) is refused even with --overwrite: it
+  // would replace the run
+  ExportOptions into_run = o;
+  into_run.out = run;
+  e = refusal(run, into_run);
+  EXPECT_NE(e.find("--out is the run folder or holds it"), std::string::npos) << e;
+  into_run.out = run.parent_path();
+  e = refusal(run, into_run);
+  EXPECT_NE(e.find("--out is the run folder or holds it"), std::string::npos) << e;
+  EXPECT_TRUE(fs::exists(run / "summary.json"));
   // no temporary folder left beside it
   for (const auto& entry : fs::directory_iterator(run))
     EXPECT_EQ(entry.path().filename().string().find(".mine.tmp"), std::string::npos);
