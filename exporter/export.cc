@@ -259,7 +259,7 @@ ExportReport export_run(const fs::path& run_dir, const ExportOptions& options) {
         rep.notes.push_back(v.name + ": " + std::to_string(v.pieces) + " pieces, more than the " +
                             std::to_string(kCrazyflieMaxPieces) +
                             " a Crazyflie's 4 KiB trajectory memory holds: raise --tolerance-m or "
-                            "--piece-s, or split the flight");
+                            "--accel-tolerance-mps2 (0: off), or split the flight");
     }
     rep.vehicles.push_back(v);
   }
