@@ -356,6 +356,22 @@ TEST(ExportRefuses, ATruncatedOrGarbledTrajectoryNamingTheLine) {
   write(run / "trajectory.csv", edit(full, ",leader,", 0, 8, ",leadr,"));
   e = refusal(run, {});
   EXPECT_NE(e.find("is 'leader' in summary.json, got 'leadr'"), std::string::npos) << e;
+  // rows of a vehicle out of time order (line 4 is leader at 0.025 s: made 0 s, a different row)
+  write(run / "trajectory.csv", edit(full, "10,0.025000000000000001,0,leader,", 3, 20, "0"));
+  e = refusal(run, {});
+  EXPECT_NE(e.find("line 4, column time_s: time 0 s of vehicle 'leader' does not come after its "
+                   "previous row's (line 2)"),
+            std::string::npos)
+      << e;
+  // a vehicle name that cannot be a file name
+  write(run / "summary.json", edit(summary_json(5, 6), "\"wing\"", 1, 4, "../wing"));
+  std::string renamed = full;
+  for (std::size_t p = renamed.find(",wing,"); p != std::string::npos;
+       p = renamed.find(",wing,", p + 1))
+    renamed = renamed.substr(0, p) + ",../wing," + renamed.substr(p + 6);
+  write(run / "trajectory.csv", renamed);
+  e = refusal(run, {});
+  EXPECT_NE(e.find("vehicle name '../wing' cannot be a file name"), std::string::npos) << e;
   expect_nothing_written(run);
   fs::remove_all(run);
 }
