@@ -3,8 +3,8 @@
 // help texts, defaults) and <command>_main runs it and returns its exit code. main.cc builds the
 // app, dispatches, and is the one place an exception becomes an exit code (its top comment lists
 // the codes). Files: cli_run.cc (run, check), cli_tools.cc (compare, monodromy, identify),
-// cli_sweep.cc (sweep), cli_generate.cc (generate), cli_plot.cc (plot), cli_common.cc (what several
-// commands share).
+// cli_sweep.cc (sweep), cli_generate.cc (generate), cli_plot.cc (plot), cli_view.cc (view),
+// cli_common.cc (what several commands share).
 #pragma once
 
 #include <atomic>
@@ -151,5 +151,14 @@ void add_plot(CLI::App& app, PlotCommand& c);
 // Refuses (std::invalid_argument) a RUN that is not a run folder, before Python is involved; then
 // replaces the process with skein.plot, and returns (2) only when the interpreter cannot start.
 int plot_main(const PlotCommand& c);
+
+struct ViewCommand {
+  CLI::App* cmd = nullptr;
+  std::string folder, out;
+};
+void add_view(CLI::App& app, ViewCommand& c);
+// A run folder → its viewer.html; a sweep folder → index.html and the kept runs' viewers. Bad
+// input (a missing or malformed file, a foreign run) throws skein::InputError: exit 2.
+int view_main(const ViewCommand& c);
 
 }  // namespace skein::cli

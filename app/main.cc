@@ -1,6 +1,7 @@
 // The `skein` command-line tool: run, compare, check, monodromy (docs/cosim.md) and identify
 // (docs/identify.md), sweep (docs/sweep.md), generate (docs/scenarios.md), plot (docs/python.md:
-// the Python package's skein.plot, run by the interpreter the package was built for). This file
+// the Python package's skein.plot, run by the interpreter the package was built for), view
+// (docs/viewer.md: the browser viewer of a run, the dashboard of a sweep). This file
 // builds the CLI11 app, dispatches to the commands (app/cli.h: one file per command group) and maps
 // exceptions to exit codes (exit_code_of).
 //
@@ -24,8 +25,8 @@ namespace {
 
 using namespace skein::cli;
 
-const char* const kCommands[] = {"run",      "compare", "check",    "monodromy",
-                                 "identify", "sweep",   "generate", "plot"};
+const char* const kCommands[] = {"run",   "compare",  "check", "monodromy", "identify",
+                                 "sweep", "generate", "plot",  "view"};
 
 // The one place an exception of a command becomes its exit code (the contract above): bad input
 // (skein::InputError, core/input_error.h) 2, anything else an internal error, 3 — a broken
@@ -54,7 +55,7 @@ int parse_command_line(CLI::App& app, int argc, char** argv) {
     if (!known) {
       std::fprintf(stderr,
                    "skein: error: unknown command '%s' (commands: run, compare, check, monodromy, "
-                   "identify, sweep, generate, plot; see --help)\n",
+                   "identify, sweep, generate, plot, view; see --help)\n",
                    argv[1]);
       return 2;
     }
@@ -93,6 +94,7 @@ int run_cli(int argc, char** argv) {
   SweepCommand swp;
   GenerateCommand gen;
   PlotCommand plt;
+  ViewCommand viw;
   add_run(app, run);
   add_compare(app, cmp);
   add_check(app, chk);
@@ -101,6 +103,7 @@ int run_cli(int argc, char** argv) {
   add_sweep(app, swp);
   add_generate(app, gen);
   add_plot(app, plt);
+  add_view(app, viw);
 
   if (const int code = parse_command_line(app, argc, argv); code >= 0) return code;
   return exit_code_of([&] {
@@ -112,6 +115,7 @@ int run_cli(int argc, char** argv) {
     if (*swp.cmd) return sweep_main(swp);
     if (*idf.cmd) return identify_main(idf);
     if (*gen.cmd) return generate_main(gen);
+    if (*viw.cmd) return view_main(viw);
     return 0;
   });
 }

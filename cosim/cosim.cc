@@ -294,11 +294,38 @@ void CoSimulation::Impl::run_controller(int64_t tick) {
     if (!solver::has_solution(s.status)) acc.add_infeasible_solve();
     logs.add_solve(s);
   }
+  log_new_plans(tick, out.solves);
   for (const auto& e : out.events) {
     if (e.kind == controller::ControllerEventKind::popup_detected && e.obstacle >= 0 &&
         e.obstacle < static_cast<int>(popup_detected.size()))
       popup_detected[static_cast<std::size_t>(e.obstacle)] = true;
     add_event(run_event_kind(e.kind), e.vehicle, e.detail, e.obstacle);
+  }
+}
+
+// plans.csv: the plan each solve with a solution produced (the centralized solve: every vehicle's).
+// Read-only: the controller's broadcast plans, as the renderer reads them. A plan the commit
+// protocol did not commit (or a fallback) leaves the broadcast plan as it was: it is logged once,
+// at the tick that produced it (its start tick is remembered per vehicle).
+void CoSimulation::Impl::log_new_plans(int64_t tick,
+                                       const std::vector<controller::SolveRecord>& solves) {
+  const auto& plans = ctrl->plans();
+  if (logged_plan_start.size() != plans.size()) logged_plan_start.assign(plans.size(), -1);
+  auto log_vehicle = [&](int v) {
+    if (v < 0 || v >= static_cast<int>(plans.size())) return;
+    const controller::Plan& p = plans[static_cast<std::size_t>(v)];
+    int64_t& last = logged_plan_start[static_cast<std::size_t>(v)];
+    if (p.empty() || p.from_fallback || p.start_tick == last) return;
+    last = p.start_tick;
+    logs.add_plan(sc, tick, p);
+  };
+  for (const auto& s : solves) {
+    if (!solver::has_solution(s.status)) continue;
+    if (s.vehicle >= 0) {
+      log_vehicle(s.vehicle);
+    } else {
+      for (int v = 0; v < static_cast<int>(plans.size()); ++v) log_vehicle(v);
+    }
   }
 }
 
@@ -465,6 +492,7 @@ const std::vector<KickLogRow>& CoSimulation::kicks() const { return impl_->logs.
 const std::vector<ClearanceLogRow>& CoSimulation::clearance_log() const {
   return impl_->logs.clearances;
 }
+const std::vector<PlanLogRow>& CoSimulation::plan_log() const { return impl_->logs.plans; }
 render::SceneSnapshot CoSimulation::snapshot() const { return impl_->make_snapshot(); }
 std::vector<std::shared_ptr<const geometry::TriangleMesh>> CoSimulation::obstacle_meshes() const {
   std::vector<std::shared_ptr<const geometry::TriangleMesh>> out;

@@ -112,6 +112,16 @@ struct KickLogRow {
   Eigen::Vector3d kick_m = Eigen::Vector3d::Zero();
 };
 
+// One plan of plans.csv: the predicted positions of a solve that produced a plan (world frame;
+// planar runs at their altitude), what the viewer draws at each controller tick.
+struct PlanLogRow {
+  int64_t tick = 0;  // the tick of the solve
+  int vehicle = 0;
+  std::vector<double> t_s;                  // the time each point is planned for, N+1
+  std::vector<Eigen::Vector3d> position_m;  // N+1 predicted positions, W
+  double hover_box_m = 0.0;  // half-width of the terminal hover box (∞-norm); 0: none
+};
+
 struct TrajectorySample {
   int64_t physics_step = 0;
   std::vector<sim::VehicleState> states;
@@ -304,6 +314,7 @@ class CoSimulation {
   const std::vector<CommandLogRow>& commands() const;
   const std::vector<KickLogRow>& kicks() const;
   const std::vector<ClearanceLogRow>& clearance_log() const;  // one row per vehicle per sample
+  const std::vector<PlanLogRow>& plan_log() const;  // every new plan of a solve with a solution
   // The scene at the current instant (what the frame hook receives).
   render::SceneSnapshot snapshot() const;
   // The static part of figures: obstacles (as FigureObstacle data) and targets.

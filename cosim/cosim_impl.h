@@ -36,6 +36,7 @@ struct CoSimulation::Impl {
   std::mt19937_64 rng;  // the position kicks'
   FaultInjector faults;
   LogSink logs;
+  std::vector<int64_t> logged_plan_start;  // per vehicle: start tick of its last plans.csv plan
   MetricsAccumulator acc;
   int dims = 2;
   int n = 0;
@@ -96,6 +97,7 @@ struct CoSimulation::Impl {
   void prepare_tick();                // at a boundary: the tick's rotor faults and kicks (once)
   void run_controller(int64_t tick);  // the controller's on_tick (once), logs, pending commands
   void command_tick(int64_t tick);    // the tick's commands to the autopilots
+  void log_new_plans(int64_t tick, const std::vector<controller::SolveRecord>& solves);
   void require_boundary(const char* what) const;
   void apply_rotor_faults(int64_t tick);
   void apply_kicks(int64_t tick);

@@ -1,6 +1,8 @@
 // The run's logs (log_sink.h) and the names their rows use (cosim.h's to_string).
 #include "cosim/log_sink.h"
 
+#include <algorithm>
+
 namespace skein::cosim {
 
 const char* to_string(RunEventKind kind) {
@@ -89,6 +91,20 @@ void LogSink::add_solve(const controller::SolveRecord& s) {
   r.cost = s.cost;
   r.disjunctions = s.disjunctions;
   solves.push_back(r);
+}
+
+void LogSink::add_plan(const Scenario& sc, int64_t tick, const controller::Plan& plan) {
+  PlanLogRow r;
+  r.tick = tick;
+  r.vehicle = plan.vehicle;
+  r.hover_box_m = plan.hold_box_m > 0.0 ? plan.hold_box_m : 0.0;
+  const std::size_t n = std::min(plan.x.size(), plan.t_ticks.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::VectorXd& x = plan.x[k];
+    r.t_s.push_back(static_cast<double>(plan.start_tick + plan.t_ticks[k]) * plan.tick_s);
+    r.position_m.emplace_back(x(0), x(1), sc.dims == 3 ? x(2) : sc.altitude_m);
+  }
+  plans.push_back(std::move(r));
 }
 
 }  // namespace skein::cosim

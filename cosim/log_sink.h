@@ -21,6 +21,7 @@ struct LogSink {
   std::vector<CommandLogRow> commands;
   std::vector<KickLogRow> kicks;
   std::vector<ClearanceLogRow> clearances;  // one row per vehicle per trajectory sample
+  std::vector<PlanLogRow> plans;            // every new plan of a solve with a solution
 
   void add_event(int64_t physics_step, double time_s, RunEventKind kind, int vehicle,
                  const std::string& detail, int other = -1);
@@ -28,6 +29,8 @@ struct LogSink {
   void add_collision(const Scenario& sc, const geometry::CollisionEvent& c);
   // one of the controller's solves as a row of solves.csv
   void add_solve(const controller::SolveRecord& s);
+  // the plan a solve at `tick` produced, lifted to the world frame (planar: at altitude_m)
+  void add_plan(const Scenario& sc, int64_t tick, const controller::Plan& plan);
 };
 
 }  // namespace skein::cosim

@@ -16,6 +16,7 @@
 #include "cosim/run_internal.h"
 #include "render/renderer.h"
 #include "render/video.h"
+#include "view/viewer.h"
 
 namespace skein::cosim {
 
@@ -25,7 +26,8 @@ namespace {
 const char* const kOutputFiles[] = {
     "trajectory.csv", "commands.csv",     "solves.csv",     "disturbances.csv", "events.jsonl",
     "summary.json",   "figure.png",       "video.mp4",      "ffmpeg.log",       "scenario.txt",
-    "figure_3d.png",  "summary.json.tmp", "clearances.csv", "figure_side.png"};
+    "figure_3d.png",  "summary.json.tmp", "clearances.csv", "figure_side.png",  "plans.csv",
+    "scene.json",     "viewer.html",      "viewer.html.tmp"};
 
 }  // namespace
 
@@ -218,7 +220,10 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& opt) {
     if (e.kind == RunEventKind::notice) res.notes.push_back(e.detail);
   if (streams)
     for (const auto& pbl : streams->problems()) res.notes.push_back(pbl);
-  if (files) write_scenario_txt(sc, opt.out_dir, res.notes);
+  if (files) {
+    write_scenario_txt(sc, opt.out_dir, res.notes);
+    write_scene_json(sim, opt.out_dir, res.notes);
+  }
   // the summary first, then the late stages (video, figures, analysis): a late stage that fails
   // or never ends costs a note, not the run
   auto write_summary = [&] {
@@ -248,6 +253,12 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& opt) {
     if (!opt.render || !files) return;
     res.figure_written =
         write_figures(sim, res.figure, opt.out_dir, rec.renderer, rec.image, res.notes);
+  });
+  // the browser viewer reads the folder back (view/viewer.h): after the summary, whose seed and
+  // verdict it shows; with figures on only, as the PNGs are
+  late("viewer", [&] {
+    if (!opt.render || !files) return;
+    view::write_run_viewer(opt.out_dir);
   });
   // a stop request skips the analysis (the video above is still closed: its frames are on disk
   // and closing only finishes the file; the figure is what the user looks at first, and takes
@@ -321,6 +332,7 @@ std::vector<std::string> write_outputs(const CoSimulation& sim, const RunMetrics
     for (const auto& pbl : streams.problems()) notes.push_back(pbl);
   }
   write_scenario_txt(sim.scenario(), dir, notes);
+  write_scene_json(sim, dir, notes);
   if (render) {
     std::unique_ptr<render::Renderer> renderer;
     render::Image image;
@@ -328,6 +340,13 @@ std::vector<std::string> write_outputs(const CoSimulation& sim, const RunMetrics
   }
   const std::string err = summary.write(summary_json(sim.scenario(), metrics, notes));
   if (!err.empty()) notes.push_back("summary.json: " + err);
+  if (render) {
+    try {
+      view::write_run_viewer(dir);
+    } catch (const std::exception& e) {
+      notes.push_back(std::string("viewer failed: ") + e.what());
+    }
+  }
   return notes;
 }
 

@@ -3,6 +3,7 @@
 //   run_logs.cc     — the logs streamed as the run goes (OutputStreams), events.jsonl's lines
 //   run_summary.cc  — summary.json's text and its atomic file (SummaryFile)
 //   run_figure.cc   — the figure: its spec, its formation snapshots, the PNGs (write_figures)
+//   run_scene.cc    — scene.json: what the viewer (view/) needs beyond the logs
 //   run.cc          — the run: the folder, the checks before the physics, the loop, the late stages
 #pragma once
 
@@ -29,7 +30,7 @@ std::string body_name(const Scenario& sc, CollisionWith kind, int index);
 class OutputStreams {
  public:
   using Writer = void (*)(const CoSimulation&, std::FILE*, std::size_t);
-  // opens trajectory.csv, commands.csv, solves.csv, disturbances.csv, events.jsonl and
+  // opens trajectory.csv, commands.csv, solves.csv, disturbances.csv, events.jsonl, plans.csv and
   // clearances.csv in `dir` and writes their headers
   OutputStreams(const std::filesystem::path& dir, const CoSimulation& sim);
   ~OutputStreams() { close(); }
@@ -81,5 +82,14 @@ class SummaryFile {
 bool write_figures(const CoSimulation& sim, const render::FigureSpec& spec,
                    const std::filesystem::path& dir, std::unique_ptr<render::Renderer>& renderer,
                    render::Image& image, std::vector<std::string>& notes);
+
+// scene.json (docs/cosim.md "Outputs"): dims, times, the obstacles as world-frame triangle meshes
+// (meshes over kSceneMaxTriangles drawn as their bounding box, said in the notes), the vehicles,
+// the targets, when each pop-up was first detected. Written after the run (the detections are
+// known then); a failure is a note.
+inline constexpr std::size_t kSceneMaxTriangles = 50000;
+std::string scene_json(const CoSimulation& sim);
+void write_scene_json(const CoSimulation& sim, const std::filesystem::path& dir,
+                      std::vector<std::string>& notes);
 
 }  // namespace skein::cosim

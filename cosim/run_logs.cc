@@ -124,6 +124,30 @@ void write_clearances(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   }
 }
 
+// plans.csv: one row per point of every plan (the colleague's exporter and the viewer read these
+// columns by name: keep them)
+const char* const kPlansHeader = "tick,time_s,vehicle,name,k,t_s,x_m,y_m,z_m,hover_box_m\n";
+void write_plans(const CoSimulation& sim, std::FILE* f, std::size_t from) {
+  const auto& sc = sim.scenario();
+  for (std::size_t r = from; r < sim.plan_log().size(); ++r) {
+    const PlanLogRow& p = sim.plan_log()[r];
+    const std::string& name = sc.vehicles[static_cast<std::size_t>(p.vehicle)].name;
+    for (std::size_t k = 0; k < p.position_m.size(); ++k) {
+      std::fprintf(f, "%" PRId64 ",", p.tick);
+      put(f, static_cast<double>(p.tick) * sc.controller.tick_s);
+      std::fprintf(f, ",%d,%s,%zu,", p.vehicle, name.c_str(), k);
+      put(f, p.t_s[k]);
+      for (int a = 0; a < 3; ++a) {
+        std::fputc(',', f);
+        put(f, p.position_m[k](a));
+      }
+      std::fputc(',', f);
+      put(f, p.hover_box_m);
+      std::fputc('\n', f);
+    }
+  }
+}
+
 void write_events(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   for (std::size_t r = from; r < sim.events().size(); ++r) {
     const std::string line = event_json(sim.scenario(), sim.events()[r]) + "\n";
@@ -156,6 +180,8 @@ OutputStreams::OutputStreams(const std::filesystem::path& dir, const CoSimulatio
       [](const CoSimulation& s) { return s.events().size(); });
   add(dir, "clearances.csv", clearances_header(sim.scenario()), write_clearances,
       [](const CoSimulation& s) { return s.clearance_log().size(); });
+  add(dir, "plans.csv", kPlansHeader, write_plans,
+      [](const CoSimulation& s) { return s.plan_log().size(); });
 }
 
 void OutputStreams::flush(const CoSimulation& sim) {

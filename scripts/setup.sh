@@ -7,6 +7,8 @@
 #                               should not wait for every test and benchmark)
 #   SKEIN_BUILD_DIR=dir         build folder (default: build)
 #   SKEIN_JOBS=n                parallel build jobs (default: nproc)
+#   SKEIN_TEST_PACKAGES=1       also the packages only the test suite needs (scripts/test.sh sets
+#                               it): chromium, for the viewer's browser test (ctest label browser)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
@@ -20,7 +22,14 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  libjs-three
 )
+# libjs-three: three.js r111, built into skein for viewer.html (view/CMakeLists.txt)
+# test-only (not for scripts/demo.sh: a newcomer's first run needs no browser): headless Chromium
+# opens the viewer in the `browser` tests (tests/view/browser_check.cc)
+if [ "${SKEIN_TEST_PACKAGES:-0}" = "1" ]; then
+  packages+=(chromium)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

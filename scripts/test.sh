@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's test command: installs what is missing, builds, and runs the whole test suite
-# (labels unit, integration, render, install, python and slow: about a minute of tests on 2 cores today;
+# (labels unit, integration, render, install, python, browser and slow: about a minute of tests on 2 cores today;
 # `install` installs the build into build/install-test/ and builds tests/consumer/ against it).
 # SKEIN_QUICK=1 leaves out the "slow" label (the 100 000-pose FCL and long MIQP campaigns).
 # CI=true (set by .ci/run) builds with -Werror (SKEIN_WERROR=ON, cmake/skein.cmake), unless
@@ -9,7 +9,8 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 if [ "${CI:-}" = "true" ]; then export SKEIN_WERROR="${SKEIN_WERROR:-ON}"; fi
-"$here/scripts/setup.sh"
+# the test-only packages too (chromium for the browser test)
+SKEIN_TEST_PACKAGES=1 "$here/scripts/setup.sh"
 build_dir="${SKEIN_BUILD_DIR:-build}"
 jobs="${SKEIN_JOBS:-$(nproc)}"
 exclude=()

@@ -519,6 +519,59 @@ void plot_rates(const SweepSpec& spec, const std::vector<std::vector<std::string
   }
 }
 
+// sweep_report.json: sweep.md's numbers (the same groups, counts and Wilson intervals) and the
+// per-run values of its distributions, for the dashboard of `skein view` (view/viewer.h), so
+// that it shows these very figures instead of computing its own.
+void write_report_json(const SweepSpec& spec, const std::vector<RunRecord>& records,
+                       const ReportInfo& info, const std::vector<Group>& groups) {
+  auto rate = [](long k, long n) {
+    const auto [lo, hi] = wilson_interval(k, n);
+    return json{{"count", k},
+                {"of", n},
+                {"rate", n > 0 ? json(static_cast<double>(k) / static_cast<double>(n)) : json()},
+                {"lo", lo},
+                {"hi", hi}};
+  };
+  json j;
+  j["format"] = "skein-sweep-report";
+  j["version"] = 1;
+  j["scenario"] = spec.scenario.string();
+  j["total_runs"] = info.total_runs;
+  j["runs_recorded"] = records.size();
+  j["partial"] = info.partial;
+  j["keep_runs"] = to_string(spec.keep_runs);
+  j["groups"] = json::array();
+  for (const auto& G : groups) {
+    json g;
+    g["label"] = G.label;
+    g["runs"] = G.runs;
+    g["finished"] = G.finished;
+    g["not_finished"] = G.not_finished;
+    g["collision"] = rate(G.collided, G.finished);
+    g["crash"] = rate(G.crashed, G.finished);
+    g["infeasible"] = rate(G.infeasible, G.finished);
+    g["missed_target"] = rate(G.missed, G.finished);
+    g["clearance_m"] = G.clearance;
+    g["clearance_lower_bound"] = G.clearance_bound;
+    g["target_s"] = G.target_s;
+    j["groups"].push_back(g);
+  }
+  j["runs"] = json::array();
+  for (const RunRecord& r : records) {
+    const RunFacts f = facts(r);
+    j["runs"].push_back({{"id", r.id},
+                         {"status", to_string(r.status)},
+                         {"seed", r.seed},
+                         {"variant", r.variant},
+                         {"collided", f.collided},
+                         {"crashed", f.crashed},
+                         {"infeasible", f.infeasible},
+                         {"missed", f.missed}});
+  }
+  write_file_atomic(spec.out_dir / "sweep_report.json",
+                    j.dump(1, ' ', false, json::error_handler_t::replace) + "\n");
+}
+
 }  // namespace
 
 std::vector<RunRecord> records_in_order(const SweepSpec& spec) {
@@ -536,6 +589,7 @@ std::string write_report(const SweepSpec& spec, const std::vector<RunRecord>& re
   const auto points = grid_points(spec);
   write_tables(spec, records);
   const std::vector<Group> groups = make_groups(spec, points, records);
+  write_report_json(spec, records, info, groups);
   std::ostringstream md;
   write_md_tables(md, spec, records, info, groups);
   std::vector<std::string> plots;

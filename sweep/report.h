@@ -9,6 +9,8 @@
 //                      solve, a missed target (count, rate, 95 % Wilson interval); clearance
 //                      min / p1 / median; time to each target; real-time factor
 //   clearance_cdf.png, target_time_cdf.png, rates_<grid key>.png (numeric grid axes)
+//   sweep_report.json  sweep.md's groups, counts and Wilson intervals, and the per-run values of
+//                      the distributions, as numbers: what `skein view SWEEP` draws (view/)
 #pragma once
 
 #include <filesystem>

@@ -5,6 +5,7 @@ add_subdirectory(controller)
 add_subdirectory(render)
 add_subdirectory(cosim)
 add_subdirectory(sweep)
+add_subdirectory(view)
 add_subdirectory(fuzz)
 add_subdirectory(python)
 
