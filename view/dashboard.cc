@@ -186,8 +186,9 @@ DashboardInfo write_sweep_dashboard(const fs::path& dir, const fs::path& out_arg
        "collapse}td,th{border:1px solid #ccc;padding:4px 8px;text-align:left;vertical-align:top}"
        "th{background:#f0f1f4}.chart text{font-size:11px}.charts{display:flex;flex-wrap:wrap;"
        "gap:24px}.bad{color:#c00}"
-    << "</style></head><body>\n<h1>Sweep of " << html_escape(scenario) << "</h1>\n<p>"
-    << rep.value("runs_recorded", 0) << " of " << rep.value("total_runs", 0) << " runs recorded"
+    << "</style></head><body>\n<h1>Sweep of " << html_escape(fs::path(scenario).filename().string())
+    << "</h1>\n<p>" << html_escape(scenario) << ": " << rep.value("runs_recorded", 0) << " of "
+    << rep.value("total_runs", 0) << " runs recorded"
     << (rep.value("partial", false) ? " (<b>partial</b>: interrupted; re-run the same command)"
                                     : "")
     << "; kept run folders: " << html_escape(rep.value("keep_runs", std::string("?")))

@@ -69,15 +69,18 @@
     // --- three.js scene, z up
     THREE.Object3D.DefaultUp.set(0, 0, 1);
     var container = document.getElementById('view');
-    var renderer;
+    var renderer, antialias;
     try {
-      renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+      // antialiasing costs a software renderer (SwiftShader) 2-3x per frame: on for small
+      // fleets, off above 30 vehicles; #aa=1 / #aa=0 force it
+      antialias = params.aa === '1' || (params.aa !== '0' && D.vehicles.length <= 30);
+      renderer = new THREE.WebGLRenderer({ antialias: antialias, preserveDrawingBuffer: true });
     } catch (e) {
       fail('WebGL is not available in this browser (' + e.message + ')');
       return;
     }
     renderer.setPixelRatio(window.devicePixelRatio || 1);
-    renderer.setSize(window.innerWidth, window.innerHeight);
+    renderer.setSize(container.clientWidth, container.clientHeight);
     renderer.setClearColor(0xf4f5f7);
     container.appendChild(renderer.domElement);
     var scene = new THREE.Scene();
@@ -92,51 +95,130 @@
 
     function vehicleColor(i) { return new THREE.Color().setHSL((i * 0.618034) % 1, 0.75, 0.45); }
 
+    // Few draw calls whatever the fleet (a software WebGL pays ~1-3 ms per call): the known
+    // obstacles are one mesh and their edges one set of lines, the vehicles one mesh whose
+    // vertices move, the trails one set of segments stored time-major so that one draw range
+    // shows every trail up to now, the targets one mesh.
+    function merged(parts) {  // parts: [{pos: Float32Array, idx: Uint32Array|null}]
+      var nPos = 0, nIdx = 0;
+      parts.forEach(function (q) { nPos += q.pos.length; nIdx += q.idx ? q.idx.length : q.pos.length / 3; });
+      var pos = new Float32Array(nPos), idx = new Uint32Array(nIdx), o = 0, k = 0;
+      parts.forEach(function (q) {
+        pos.set(q.pos, o);
+        var base = o / 3, n = q.idx ? q.idx.length : q.pos.length / 3;
+        for (var i = 0; i < n; i++) idx[k++] = base + (q.idx ? q.idx[i] : i);
+        o += q.pos.length;
+      });
+      var g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+      g.setIndex(new THREE.BufferAttribute(idx, 1));
+      g.computeVertexNormals();
+      return g;
+    }
     // obstacles: their meshes (scene.json), flat shaded with their edges; pop-ups faint until
     // the fleet first detected them
-    var popups = [], triangleCount = 0;
+    var popups = [], triangleCount = 0, known = [], edges = [];
     D.obstacles.forEach(function (ob, i) {
       var idx = new Uint32Array(bytes(ob.triangles));
       triangleCount += idx.length / 3;
       if (idx.length === 0) return;
-      var g = new THREE.BufferGeometry();
-      g.setAttribute('position', new THREE.BufferAttribute(obstacleVerts[i], 3));
-      g.setIndex(new THREE.BufferAttribute(idx, 1));
-      g.computeVertexNormals();
-      var m = new THREE.MeshPhongMaterial({ color: ob.popup ? 0xe08a2c : 0x8a93a3, flatShading: true,
-        transparent: true, opacity: ob.popup ? 0.25 : 0.9, side: THREE.DoubleSide });
-      var mesh = new THREE.Mesh(g, m);
-      scene.add(mesh);
-      scene.add(new THREE.LineSegments(new THREE.EdgesGeometry(g, 25),
-        new THREE.LineBasicMaterial({ color: 0x3b4250, transparent: true, opacity: 0.6 })));
-      if (ob.popup) popups.push({ material: m, at: ob.detected_s });
+      var part = { pos: obstacleVerts[i], idx: idx };
+      edges.push({ pos: new THREE.EdgesGeometry(merged([part]), 25).attributes.position.array, idx: null });
+      if (!ob.popup) { known.push(part); return; }
+      var m = new THREE.MeshPhongMaterial({ color: 0xe08a2c, flatShading: true, transparent: true,
+        opacity: 0.25, side: THREE.DoubleSide });
+      scene.add(new THREE.Mesh(merged([part]), m));
+      popups.push({ material: m, at: ob.detected_s });
     });
+    if (known.length)
+      // opaque: one merged transparent mesh would be drawn in one order, wrong from most views
+      scene.add(new THREE.Mesh(merged(known), new THREE.MeshPhongMaterial({ color: 0x8a93a3,
+        flatShading: true, side: THREE.DoubleSide })));
+    if (edges.length) {
+      var eg = new THREE.BufferGeometry();
+      var ep = merged(edges).attributes.position.array;
+      eg.setAttribute('position', new THREE.BufferAttribute(ep, 3));
+      scene.add(new THREE.LineSegments(eg, new THREE.LineBasicMaterial({ color: 0x3b4250,
+        transparent: true, opacity: 0.6 })));
+    }
 
     // targets
-    var targetGeom = new THREE.OctahedronBufferGeometry(Math.max(extent / 120, 0.08));
-    D.targets_m.forEach(function (t) {
-      var m = new THREE.Mesh(targetGeom, new THREE.MeshPhongMaterial({ color: 0x1a9e3a }));
-      m.position.set(t[0], t[1], t[2]);
-      scene.add(m);
-    });
-
-    // vehicles and trails
-    var sphere = new THREE.SphereBufferGeometry(1, 16, 10);
-    var bodies = [], trails = [];
-    for (v = 0; v < V; v++) {
-      var c = vehicleColor(v);
-      var b = new THREE.Mesh(sphere, new THREE.MeshPhongMaterial({ color: c }));
-      var r = Math.max(D.radius_m[v], extent / 400);
-      b.scale.set(r, r, r);
-      scene.add(b);
-      bodies.push(b);
-      var tg = new THREE.BufferGeometry();
-      tg.setAttribute('position', new THREE.BufferAttribute(trail[v], 3));
-      var tl = new THREE.Line(tg, new THREE.LineBasicMaterial({ color: c, transparent: true, opacity: 0.8 }));
-      tl.frustumCulled = false;
-      scene.add(tl);
-      trails.push(tl);
+    if (D.targets_m.length) {
+      var tgeo = new THREE.OctahedronBufferGeometry(Math.max(extent / 120, 0.08)).attributes.position.array;
+      scene.add(new THREE.Mesh(merged(D.targets_m.map(function (t) {
+        var q = new Float32Array(tgeo.length);
+        for (var i = 0; i < q.length; i++) q[i] = tgeo[i] + t[i % 3];
+        return { pos: q, idx: null };
+      })), new THREE.MeshPhongMaterial({ color: 0x1a9e3a, flatShading: true })));
     }
+
+    // vehicles: one mesh of V spheres (vertex colours), moved by rewriting its vertices
+    var sph = V > 20 ? new THREE.SphereBufferGeometry(1, 8, 6) : new THREE.SphereBufferGeometry(1, 12, 8);
+    var sphPos = sph.attributes.position.array, sphIdx = sph.index.array, nSph = sphPos.length / 3;
+    var vehicleRadius = [];
+    var vparts = [];
+    for (v = 0; v < V; v++) {
+      vehicleRadius.push(Math.max(D.radius_m[v], extent / 250));
+      vparts.push({ pos: sphPos, idx: sphIdx });
+    }
+    var fleetGeom = merged(vparts);
+    var fleetNormals = new Float32Array(V * sphPos.length);
+    var fleetColors = new Float32Array(V * sphPos.length);
+    for (v = 0; v < V; v++) {
+      var vc = vehicleColor(v);
+      fleetNormals.set(sph.attributes.normal.array, v * sphPos.length);
+      for (var i3 = 0; i3 < nSph; i3++) {
+        fleetColors[(v * nSph + i3) * 3] = vc.r;
+        fleetColors[(v * nSph + i3) * 3 + 1] = vc.g;
+        fleetColors[(v * nSph + i3) * 3 + 2] = vc.b;
+      }
+    }
+    fleetGeom.setAttribute('normal', new THREE.BufferAttribute(fleetNormals, 3));
+    fleetGeom.setAttribute('color', new THREE.BufferAttribute(fleetColors, 3));
+    var fleet = new THREE.Mesh(fleetGeom, new THREE.MeshPhongMaterial({ vertexColors: THREE.VertexColors }));
+    fleet.frustumCulled = false;
+    scene.add(fleet);
+    function placeVehicle(veh, q) {
+      var a = fleetGeom.attributes.position.array, r = vehicleRadius[veh], o = veh * sphPos.length;
+      for (var i = 0; i < sphPos.length; i += 3) {
+        a[o + i] = q[0] + r * sphPos[i];
+        a[o + i + 1] = q[1] + r * sphPos[i + 1];
+        a[o + i + 2] = q[2] + r * sphPos[i + 2];
+      }
+    }
+    // trails: segment (s, s+1) of every vehicle, time-major, vertex colours; drawn through every
+    // trailStride-th sample so that the whole fleet's trails stay under ~60 000 segments (fleet100
+    // × 30 s: every 2nd of 1201 samples; the vehicles themselves move on every sample)
+    var trailStride = Math.max(1, Math.ceil((S - 1) * V / 60000));
+    var trailKnots = [];
+    for (s = 0; s < S; s += trailStride) trailKnots.push(s);
+    if (trailKnots[trailKnots.length - 1] !== S - 1) trailKnots.push(S - 1);
+    var nSeg = trailKnots.length - 1;
+    var trailPos = new Float32Array(Math.max(1, nSeg * V * 6)), trailCol = new Float32Array(trailPos.length);
+    for (var kk = 0; kk < nSeg; kk++)
+      for (v = 0; v < V; v++) {
+        var tc = vehicleColor(v), to = (kk * V + v) * 6;
+        for (var e2 = 0; e2 < 2; e2++)
+          for (var ax2 = 0; ax2 < 3; ax2++) {
+            trailPos[to + e2 * 3 + ax2] = trail[v][trailKnots[kk + e2] * 3 + ax2];
+            trailCol[to + e2 * 3 + ax2] = ax2 === 0 ? tc.r : ax2 === 1 ? tc.g : tc.b;
+          }
+      }
+    function trailSegmentsUpTo(s0) {  // segments whose end sample is at or before s0
+      var a = 0, z = nSeg;
+      while (a < z) {
+        var mid = (a + z) >> 1;
+        if (trailKnots[mid + 1] <= s0) a = mid + 1; else z = mid;
+      }
+      return a;
+    }
+    var trailGeom = new THREE.BufferGeometry();
+    trailGeom.setAttribute('position', new THREE.BufferAttribute(trailPos, 3));
+    trailGeom.setAttribute('color', new THREE.BufferAttribute(trailCol, 3));
+    var trails = new THREE.LineSegments(trailGeom, new THREE.LineBasicMaterial({
+      vertexColors: THREE.VertexColors, transparent: true, opacity: 0.8 }));
+    trails.frustumCulled = false;
+    scene.add(trails);
 
     // plans: per vehicle, its plans in time order; one LineSegments for all plans, one for all
     // hover boxes, refilled when the time moves
@@ -205,17 +287,20 @@
       if (A.solve_vehicle[k] < 0) fleetSolves.push(k); else solvesOf[A.solve_vehicle[k]].push(k);
     }
 
+    var crashedAt = [];
+    for (v = 0; v < V; v++) crashedAt.push(Infinity);
+    D.marks.forEach(function (mk) {
+      if (mk.kind === 'crash') crashedAt[mk.vehicle] = Math.min(crashedAt[mk.vehicle], mk.time_s);
+    });
     var now = T0, visible = { plans: 0, boxes: 0, kicks: 0, crash: 0, collision: 0 };
     var showPlans = true, showTrails = true;
     function setTime(t) {
       now = Math.min(T1, Math.max(T0, t));
       var s0 = sampleAt(now);
-      for (var veh = 0; veh < V; veh++) {
-        var q = positionAt(veh, now);
-        bodies[veh].position.set(q[0], q[1], q[2]);
-        trails[veh].geometry.setDrawRange(0, s0 + 1);
-        trails[veh].visible = showTrails;
-      }
+      for (var veh = 0; veh < V; veh++) placeVehicle(veh, positionAt(veh, now));
+      fleetGeom.attributes.position.needsUpdate = true;
+      trailGeom.setDrawRange(0, trailSegmentsUpTo(s0) * V * 2);
+      trails.visible = showTrails;
       // plans and hover boxes in force now: each vehicle's latest plan, while it lasts
       var pp = planLines.geometry.attributes.position.array, pc = planLines.geometry.attributes.color.array;
       var bp = boxLines.geometry.attributes.position.array, bc = boxLines.geometry.attributes.color.array;
@@ -224,7 +309,7 @@
       visible.boxes = 0;
       for (veh = 0; veh < V && showPlans; veh++) {
         var pl = lastBefore(plansOf[veh], A.plan_at, now);
-        if (pl < 0) continue;
+        if (pl < 0 || crashedAt[veh] <= now) continue;  // a wreck's last plan is not flown
         var first = A.plan_first[pl], count = A.plan_count[pl];
         if (A.plan_t[first + count - 1] < now) continue;
         var col = vehicleColor(veh);
@@ -298,8 +383,9 @@
     var rows = [];
     (function () {
       var t = document.createElement('table');
-      t.innerHTML = '<thead><tr><th>vehicle</th><th>clearance m</th><th>formation error m</th>' +
-        '<th>last solve ms</th></tr></thead>';
+      t.innerHTML = '<thead><tr><th>vehicle</th><th title="FCL clearance to the nearest obstacle ' +
+        'or vehicle, m">clear. m</th><th title="formation error, m">form. err m</th>' +
+        '<th title="duration of the latest solve, ms">solve ms</th></tr></thead>';
       var tb = document.createElement('tbody');
       for (var veh = 0; veh < V; veh++) {
         var tr = document.createElement('tr');
@@ -328,23 +414,31 @@
     }
 
     // --- camera and controls
-    var camera = new THREE.PerspectiveCamera(40, window.innerWidth / window.innerHeight,
+    var camera = new THREE.PerspectiveCamera(40, container.clientWidth / container.clientHeight,
       extent / 2000, extent * 50);
     var controls = new THREE.OrbitControls(camera, renderer.domElement);
     controls.target.copy(center);
     var view = 'orbit';
+    // the camera distance that fits the scene's box (the table covers the right 350 px)
+    function fitDistance(w, h) {
+      var tanHalf = Math.tan(camera.fov * Math.PI / 360), aspect = Math.max(0.3, camera.aspect);
+      return 1.12 * Math.max(h / 2 / tanHalf, w / 2 / tanHalf / aspect);
+    }
     function setView(name) {
       view = name;
-      var R = extent * 1.25;
+      var dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
       if (name === 'top') {
         camera.up.set(0, 1, 0);
-        camera.position.set(center.x, center.y - 1e-3 * R, center.z + 1.9 * R);
+        camera.position.set(center.x, center.y - 1e-4 * extent, hi[2] + fitDistance(dx, dy));
       } else if (name === 'side') {
         camera.up.set(0, 0, 1);
-        camera.position.set(center.x, center.y - 2.0 * R, center.z + 0.05 * R);
+        camera.position.set(center.x, lo[1] - fitDistance(dx, Math.max(dz, 0.25 * dx)), center.z);
       } else {
         camera.up.set(0, 0, 1);
-        camera.position.set(center.x - 0.9 * R, center.y - 1.3 * R, center.z + (D.dims === 3 ? 0.8 : 1.2) * R);
+        // the bounding sphere in view
+        var d = 1.05 * 0.5 * Math.sqrt(dx * dx + dy * dy + dz * dz) / Math.sin(camera.fov * Math.PI / 360);
+        var dir = new THREE.Vector3(-0.55, -0.8, D.dims === 3 ? 0.55 : 0.75).normalize();
+        camera.position.copy(center).addScaledVector(dir, d);
       }
       controls.target.copy(center);
       camera.lookAt(center);
@@ -381,9 +475,9 @@
       '<span style="color:#e08a2c">■ pop-up (faint until detected)</span> · thin lines: plans, ' +
       'squares/boxes: hover boxes · drag: orbit, wheel: zoom, right-drag: pan';
     window.addEventListener('resize', function () {
-      camera.aspect = window.innerWidth / window.innerHeight;
+      camera.aspect = container.clientWidth / container.clientHeight;
       camera.updateProjectionMatrix();
-      renderer.setSize(window.innerWidth, window.innerHeight);
+      renderer.setSize(container.clientWidth, container.clientHeight);
       draw();
     });
     function draw() { renderer.render(scene, camera); }
@@ -408,6 +502,8 @@
     }
 
     // --- start: the time and view from the URL, one frame drawn, the state published
+    if (params.trails === '0') { showTrails = false; document.getElementById('showtrails').checked = false; }
+    if (params.plans === '0') { showPlans = false; document.getElementById('showplans').checked = false; }
     setView(params.view === 'top' || params.view === 'side' ? params.view : 'orbit');
     setTime(params.t !== undefined ? parseFloat(params.t) : T0);
     updateTable();
@@ -434,21 +530,28 @@
       collision_markers: marks.filter(function (m) { return m.kind === 'collision'; }).length,
       collision_markers_visible: visible.collision,
       table_rows: rows.length,
-      webgl_renderer: String(gl.getParameter(gl.RENDERER))
+      webgl_renderer: String(gl.getParameter(gl.RENDERER)),
+      antialias: antialias,
+      trail_stride: trailStride
     };
     // bench=N: N frames of the whole run (time moved, scene updated, drawn, and the GPU waited
     // for by a one-pixel read), timed: the frame rate of playback on this machine
     var nBench = parseInt(params.bench || '0', 10);
     if (nBench > 0) {
       var px = new Uint8Array(4), t0 = performance.now();
+      var msUpdate = 0;
       for (var f = 0; f < nBench; f++) {
+        var tu = performance.now();
         setTime(T0 + (T1 - T0) * (f + 1) / nBench);
         if (f % 10 === 0) updateTable();
+        msUpdate += performance.now() - tu;
         draw();
         gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
       }
       var ms = performance.now() - t0;
-      state.bench = { frames: nBench, ms: Math.round(ms), fps: Math.round(10 * nBench * 1000 / ms) / 10 };
+      state.bench = { frames: nBench, ms: Math.round(ms), ms_update: Math.round(msUpdate),
+        fps: Math.round(10 * nBench * 1000 / ms) / 10,
+        width_px: renderer.domElement.width, height_px: renderer.domElement.height };
       setTime(params.t !== undefined ? parseFloat(params.t) : T0);
       updateTable();
       draw();

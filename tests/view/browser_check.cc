@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -52,35 +53,43 @@ std::string chromium() {
 // GPU (Chromium 156 wants --enable-unsafe-swiftshader for it), no sandbox (root in CI), a profile
 // of its own, one window size for the screenshots.
 struct Page {
-  json state;
+  json state;  // null when the DOM held no state (then `problem` says why)
+  std::string problem;
   fs::path screenshot;
   double seconds = 0;
 };
+// Runs on a worker thread (several pages at once: each launch has its own profile folder), so it
+// reports instead of asserting; the test asserts on the result.
 Page open_page(const fs::path& html, const std::string& hash, const std::string& shot) {
-  const std::string exe = chromium();
-  EXPECT_FALSE(exe.empty()) << "chromium not found: the browser test needs Debian's chromium "
-                               "(apt-get install chromium; scripts/setup.sh --test installs it)";
   Page p;
-  if (exe.empty()) return p;
+  const std::string exe = chromium();
+  if (exe.empty()) {
+    p.problem = "chromium not found";
+    return p;
+  }
   fs::create_directories(kWork / "screenshots");
   p.screenshot = kWork / "screenshots" / shot;
   fs::remove(p.screenshot);
+  const fs::path profile = kWork / ("profile_" + shot);
   const std::string url =
       "file://" + fs::absolute(html).string() + (hash.empty() ? "" : "#" + hash);
   const std::string cmd = "'" + exe +
                           "' --headless --no-sandbox --use-angle=swiftshader "
                           "--enable-unsafe-swiftshader --disable-gpu-sandbox --no-first-run "
                           "--disable-extensions --hide-scrollbars --user-data-dir='" +
-                          (kWork / "profile").string() + "' --window-size=1280,800 --screenshot='" +
+                          profile.string() + "' --window-size=1280,800 --screenshot='" +
                           p.screenshot.string() + "' --dump-dom '" + url + "' 2>/dev/null";
   const auto t0 = clock_type::now();
   const auto r = skein::test::run_shell(cmd);
   p.seconds = seconds_since(t0);
+  std::error_code ec;
+  fs::remove_all(profile, ec);
   const std::string open = "<pre id=\"skein-state\" hidden=\"\">";
   const std::size_t a = r.out.find(open);
-  EXPECT_NE(a, std::string::npos) << "no #skein-state in the DOM of " << url << ":\n"
-                                  << r.out.substr(0, 2000);
-  if (a == std::string::npos) return p;
+  if (a == std::string::npos) {
+    p.problem = "no #skein-state in the DOM of " + url + ":\n" + r.out.substr(0, 2000);
+    return p;
+  }
   const std::size_t b = r.out.find("</pre>", a);
   std::string text = r.out.substr(a + open.size(), b - a - open.size());
   // the DOM dump escapes the state's text
@@ -90,8 +99,25 @@ Page open_page(const fs::path& html, const std::string& hash, const std::string&
       text.replace(k, from.size(), to);
   }
   p.state = json::parse(text, nullptr, false);
-  EXPECT_FALSE(p.state.is_discarded()) << text;
+  if (p.state.is_discarded()) {
+    p.problem = "the state is not JSON: " + text;
+    p.state = json();
+  }
   return p;
+}
+
+// Every page at once (Chromium's start-up dominates and is mostly waiting): the pages in order.
+struct PageJob {
+  fs::path html;
+  std::string hash, shot;
+};
+std::vector<Page> open_pages(const std::vector<PageJob>& jobs) {
+  std::vector<std::future<Page>> running;
+  for (const auto& j : jobs)
+    running.push_back(std::async(std::launch::async, open_page, j.html, j.hash, j.shot));
+  std::vector<Page> pages;
+  for (auto& f : running) pages.push_back(f.get());
+  return pages;
 }
 
 // Not blank: the luminance varies, and more than 3 % of the pixels differ from the commonest
@@ -210,72 +236,69 @@ TEST(Browser, ViewersAndDashboardInHeadlessChromium) {
   report["crash_run"] = crashed.filename().string();
 
   const auto t_browser = clock_type::now();
-  // case 2 at a quarter, half and three quarters of the run
+  // case 2 at a quarter, half and three quarters of the run; fleet100 with its frame rate
+  // (bench=30: 30 frames over the whole run, timed); case 6 in 3D; the crash (after it, and
+  // before it); the dashboard
   const json scene2 = json::parse(slurp(case2 / "scene.json"));
+  const json scene6 = json::parse(slurp(case6 / "scene.json"));
+  EXPECT_EQ(scene6["dims"].get<int>(), 3);
   const double d2 = scene2["duration_s"].get<double>();
-  int i = 0;
-  for (const double f : {0.25, 0.5, 0.75}) {
-    char hash[64];
-    std::snprintf(hash, sizeof(hash), "t=%.2f&view=top", f * d2);
-    const Page p =
-        open_page(case2 / "viewer.html", hash, "viewer_case2_t" + std::to_string(++i) + ".png");
-    expect_scene(p.state, case2);
-    EXPECT_NEAR(p.state["t"].get<double>(), std::round(f * d2 * 100) / 100, 1e-6);
-    EXPECT_GT(p.state["plans_visible"].get<int>(), 0) << "plans drawn at t = " << f * d2;
-    EXPECT_EQ(p.state["crash_markers"].get<int>(), 0);
-    expect_not_blank(p.screenshot);
-    report["pages"]["case2_" + std::to_string(i)] = p.seconds;
+  auto at = [](double t, const char* rest) {
+    char hash[96];
+    std::snprintf(hash, sizeof(hash), "t=%.2f%s", t, rest);
+    return std::string(hash);
+  };
+  std::vector<PageJob> jobs = {
+      {case2 / "viewer.html", at(0.25 * d2, "&view=top"), "viewer_case2_t1.png"},
+      {case2 / "viewer.html", at(0.50 * d2, "&view=top"), "viewer_case2_t2.png"},
+      {case2 / "viewer.html", at(0.75 * d2, "&view=top"), "viewer_case2_t3.png"},
+      {fleet / "viewer.html", "t=15&bench=30", "viewer_fleet100.png"},
+      {case6 / "viewer.html", at(0.6 * scene6["duration_s"].get<double>(), "&view=orbit"),
+       "viewer_case6_3d.png"},
+      {crashed / "viewer.html", at(crash_t + 0.5, "&view=top"), "viewer_case3_nominal_crash.png"},
+      {crashed / "viewer.html", at(std::max(0.0, crash_t - 0.5), ""), "before_crash.png"},
+      {sweep / "index.html", "", "sweep_dashboard.png"}};
+  const std::vector<Page> pages = open_pages(jobs);
+  for (std::size_t k = 0; k < pages.size(); ++k) {
+    ASSERT_TRUE(pages[k].problem.empty()) << jobs[k].shot << ": " << pages[k].problem;
+    report["pages"][jobs[k].shot] = pages[k].seconds;
+    if (jobs[k].shot != "before_crash.png") expect_not_blank(pages[k].screenshot);
   }
-  // fleet100: 100 vehicles, and the frame rate of playback (bench=120 frames over the run)
+  for (std::size_t k = 0; k < 3; ++k) {
+    const json& st = pages[k].state;
+    expect_scene(st, case2);
+    EXPECT_NEAR(st["t"].get<double>(),
+                std::round((0.25 * static_cast<double>(k + 1)) * d2 * 100) / 100, 1e-6);
+    EXPECT_GT(st["plans_visible"].get<int>(), 0) << "plans drawn at " << jobs[k].hash;
+    EXPECT_EQ(st["crash_markers"].get<int>(), 0);
+  }
   {
-    const Page p = open_page(fleet / "viewer.html", "t=15&bench=120", "viewer_fleet100.png");
-    expect_scene(p.state, fleet);
-    EXPECT_EQ(p.state["vehicles"].get<int>(), 100);
-    ASSERT_TRUE(p.state.contains("bench")) << p.state.dump();
-    EXPECT_GT(p.state["bench"]["fps"].get<double>(), 0.0);
+    const json& st = pages[3].state;
+    expect_scene(st, fleet);
+    EXPECT_EQ(st["vehicles"].get<int>(), 100);
+    ASSERT_TRUE(st.contains("bench")) << st.dump();
+    EXPECT_GT(st["bench"]["fps"].get<double>(), 0.0);
     report["fleet100"] = {{"viewer_bytes", fs::file_size(fleet / "viewer.html")},
-                          {"bench", p.state["bench"]},
-                          {"webgl_renderer", p.state["webgl_renderer"]}};
-    expect_not_blank(p.screenshot);
-    report["pages"]["fleet100"] = p.seconds;
+                          {"bench", st["bench"]},
+                          {"antialias", st["antialias"]},
+                          {"webgl_renderer", st["webgl_renderer"]}};
   }
-  // case 6 in 3D
+  expect_scene(pages[4].state, case6);
   {
-    const json scene6 = json::parse(slurp(case6 / "scene.json"));
-    EXPECT_EQ(scene6["dims"].get<int>(), 3);
-    char hash[64];
-    std::snprintf(hash, sizeof(hash), "t=%.2f&view=orbit",
-                  0.6 * scene6["duration_s"].get<double>());
-    const Page p = open_page(case6 / "viewer.html", hash, "viewer_case6_3d.png");
-    expect_scene(p.state, case6);
-    expect_not_blank(p.screenshot);
-    report["pages"]["case6"] = p.seconds;
+    const json& st = pages[5].state;
+    expect_scene(st, crashed);
+    EXPECT_EQ(st["crash_markers"].get<int>(), crash_events);
+    EXPECT_GE(st["crash_markers_visible"].get<int>(), 1);
+    EXPECT_EQ(pages[6].state["crash_markers_visible"].get<int>(), 0)
+        << "a crash marker before the crash";
   }
-  // the crash: its marker exists, and shows from the crash on
   {
-    char hash[64];
-    std::snprintf(hash, sizeof(hash), "t=%.2f&view=top", crash_t + 0.5);
-    const Page p = open_page(crashed / "viewer.html", hash, "viewer_case3_nominal_crash.png");
-    expect_scene(p.state, crashed);
-    EXPECT_EQ(p.state["crash_markers"].get<int>(), crash_events);
-    EXPECT_GE(p.state["crash_markers_visible"].get<int>(), 1);
-    expect_not_blank(p.screenshot);
-    const Page before =
-        open_page(crashed / "viewer.html", "t=" + std::to_string(std::max(0.0, crash_t - 0.5)),
-                  "before_crash.png");
-    EXPECT_EQ(before.state["crash_markers_visible"].get<int>(), 0);
-    report["pages"]["crash"] = p.seconds;
-  }
-  // the dashboard
-  {
-    const Page p = open_page(sweep / "index.html", "", "sweep_dashboard.png");
-    ASSERT_TRUE(p.state.value("ready", false));
-    EXPECT_EQ(p.state["groups"].get<int>(), 1);
+    const json& st = pages[7].state;
+    ASSERT_TRUE(st.value("ready", false));
+    EXPECT_EQ(st["groups"].get<int>(), 1);
     int kept = 0;
     for ([[maybe_unused]] const auto& e : fs::directory_iterator(sweep / "kept")) ++kept;
-    EXPECT_EQ(p.state["viewer_links"].get<int>(), kept);
-    expect_not_blank(p.screenshot);
-    report["pages"]["dashboard"] = p.seconds;
+    EXPECT_EQ(st["viewer_links"].get<int>(), kept);
   }
   report["browser_s"] = seconds_since(t_browser);
   report["total_s"] = seconds_since(t_all);

@@ -168,8 +168,8 @@ TEST(PlansCsv, PlanStartsAtTheMeasuredPositionWithinTheKick) {
 }
 
 TEST(PlansCsv, RobustPlansEndInTheirHoverBoxNominalOnesHaveNone) {
-  const fs::path robust = runs().run("case3.yaml", "robust", 3, {"duration_s=6"});
-  const fs::path nominal = runs().run("case3.yaml", "nominal", 3, {"duration_s=6"});
+  const fs::path robust = runs().run("case3.yaml", "robust", 3);
+  const fs::path nominal = runs().run("case3.yaml", "nominal", 3);
   const auto r = csv(robust / "plans.csv"), n = csv(nominal / "plans.csv");
   ASSERT_FALSE(r.empty());
   ASSERT_FALSE(n.empty());
@@ -307,8 +307,8 @@ TEST(ViewerBadInput, NotARunFolder) {
 TEST(SweepDashboard, RatesAreTheReportsAndForeignRunsAreRefused) {
   const fs::path sw = runs().root / "sweep";
   const auto s = skein::test::run_skein(
-      "sweep scenarios/case3.yaml --variants nominal --seeds 1..2 "
-      "--set duration_s=4 --keep-runs all --no-plots --quiet --jobs 2 --out '" +
+      "sweep scenarios/case2.yaml --seeds 1..2 "
+      "--keep-runs all --no-plots --quiet --jobs 2 --out '" +
       sw.string() + "'");
   ASSERT_EQ(s.status, 0) << s.out;
   const auto v = skein::test::run_skein("view '" + sw.string() + "'");
