@@ -2,7 +2,8 @@
 # and writes one self-contained HTML page. Reads files only: no physics, controller or renderer.
 skein_library(view
   PUBLIC_DEPS skein::core
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json
+  PRIVATE_HEADERS embedded_assets.h)
 # three.js (Debian: libjs-three, r111) and its OrbitControls are embedded into the library at build
 # time, with the page's own script and style (page.js, page.css): the skein binary (and the
 # installed library) then write a working viewer on a machine without the package, and nothing is

@@ -158,7 +158,7 @@
     var vehicleRadius = [];
     var vparts = [];
     for (v = 0; v < V; v++) {
-      vehicleRadius.push(Math.max(D.radius_m[v], extent / 250));
+      vehicleRadius.push(Math.max(D.radius_m[v], extent / (V > 20 ? 250 : 120)));
       vparts.push({ pos: sphPos, idx: sphIdx });
     }
     var fleetGeom = merged(vparts);
@@ -229,17 +229,21 @@
       plansOf[A.plan_vehicle[p]].push(p);
       maxPoints = Math.max(maxPoints, A.plan_count[p]);
     }
-    function segmentsBuffer(n) {
+    function segmentsBuffer(n, dashed) {
       var g = new THREE.BufferGeometry();
       g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(n * 3), 3));
       g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(n * 3), 3));
       g.setDrawRange(0, 0);
-      var l = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ vertexColors: THREE.VertexColors }));
+      var l = new THREE.LineSegments(g, dashed
+        ? new THREE.LineDashedMaterial({ vertexColors: THREE.VertexColors, dashSize: extent / 150,
+          gapSize: extent / 200 })
+        : new THREE.LineBasicMaterial({ vertexColors: THREE.VertexColors }));
       l.frustumCulled = false;
       scene.add(l);
       return l;
     }
-    var planLines = segmentsBuffer(V * (maxPoints - 1) * 2 + 2);
+    // plans dashed (trails are solid)
+    var planLines = segmentsBuffer(V * (maxPoints - 1) * 2 + 2, true);
     var boxLines = segmentsBuffer(V * 24 + 2);
     var kickLines = segmentsBuffer(Math.max(2, A.kick_at.length * 2));
 
@@ -343,6 +347,7 @@
       planLines.geometry.setDrawRange(0, np);
       planLines.geometry.attributes.position.needsUpdate = true;
       planLines.geometry.attributes.color.needsUpdate = true;
+      planLines.computeLineDistances();
       boxLines.geometry.setDrawRange(0, nb);
       boxLines.geometry.attributes.position.needsUpdate = true;
       boxLines.geometry.attributes.color.needsUpdate = true;
@@ -417,12 +422,14 @@
     var camera = new THREE.PerspectiveCamera(40, container.clientWidth / container.clientHeight,
       extent / 2000, extent * 50);
     var controls = new THREE.OrbitControls(camera, renderer.domElement);
+    var userMoved = false;
+    controls.addEventListener('start', function () { userMoved = true; });
     controls.target.copy(center);
     var view = 'orbit';
     // the camera distance that fits the scene's box (the table covers the right 350 px)
     function fitDistance(w, h) {
       var tanHalf = Math.tan(camera.fov * Math.PI / 360), aspect = Math.max(0.3, camera.aspect);
-      return 1.12 * Math.max(h / 2 / tanHalf, w / 2 / tanHalf / aspect);
+      return 1.2 * Math.max(h / 2 / tanHalf, w / 2 / tanHalf / aspect);
     }
     function setView(name) {
       view = name;
@@ -436,7 +443,7 @@
       } else {
         camera.up.set(0, 0, 1);
         // the bounding sphere in view
-        var d = 1.05 * 0.5 * Math.sqrt(dx * dx + dy * dy + dz * dz) / Math.sin(camera.fov * Math.PI / 360);
+        var d = 0.85 * 0.5 * Math.sqrt(dx * dx + dy * dy + dz * dz) / Math.sin(camera.fov * Math.PI / 360);
         var dir = new THREE.Vector3(-0.55, -0.8, D.dims === 3 ? 0.55 : 0.75).normalize();
         camera.position.copy(center).addScaledVector(dir, d);
       }
@@ -445,7 +452,11 @@
       controls.update();
     }
     document.querySelectorAll('button[data-view]').forEach(function (b) {
-      b.addEventListener('click', function () { setView(b.getAttribute('data-view')); draw(); });
+      b.addEventListener('click', function () {
+        userMoved = false;
+        setView(b.getAttribute('data-view'));
+        draw();
+      });
     });
 
     // --- UI
@@ -472,12 +483,14 @@
     document.getElementById('legend').innerHTML =
       '<span style="color:#e01010">◆ crash</span> <span style="color:#d020d0">▲ collision</span> ' +
       '<span style="color:#ff8000">— kick ×4</span> <span style="color:#1a9e3a">◆ target</span> ' +
-      '<span style="color:#e08a2c">■ pop-up (faint until detected)</span> · thin lines: plans, ' +
+      '<span style="color:#e08a2c">■ pop-up (faint until detected)</span> · dashed: plans, ' +
       'squares/boxes: hover boxes · drag: orbit, wheel: zoom, right-drag: pan';
     window.addEventListener('resize', function () {
       camera.aspect = container.clientWidth / container.clientHeight;
       camera.updateProjectionMatrix();
       renderer.setSize(container.clientWidth, container.clientHeight);
+      // refit the camera unless the user moved it (a screenshot resizes the window after load)
+      if (!userMoved) setView(view);
       draw();
     });
     function draw() { renderer.render(scene, camera); }

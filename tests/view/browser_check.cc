@@ -252,13 +252,16 @@ TEST(Browser, ViewersAndDashboardInHeadlessChromium) {
       {case2 / "viewer.html", at(0.25 * d2, "&view=top"), "viewer_case2_t1.png"},
       {case2 / "viewer.html", at(0.50 * d2, "&view=top"), "viewer_case2_t2.png"},
       {case2 / "viewer.html", at(0.75 * d2, "&view=top"), "viewer_case2_t3.png"},
-      {fleet / "viewer.html", "t=15&bench=30", "viewer_fleet100.png"},
+      {fleet / "viewer.html", "t=15", "viewer_fleet100.png"},
       {case6 / "viewer.html", at(0.6 * scene6["duration_s"].get<double>(), "&view=orbit"),
        "viewer_case6_3d.png"},
       {crashed / "viewer.html", at(crash_t + 0.5, "&view=top"), "viewer_case3_nominal_crash.png"},
       {crashed / "viewer.html", at(std::max(0.0, crash_t - 0.5), ""), "before_crash.png"},
       {sweep / "index.html", "", "sweep_dashboard.png"}};
   const std::vector<Page> pages = open_pages(jobs);
+  // the frame rate alone (not while the other pages load): 60 frames over the whole run
+  const Page bench = open_page(fleet / "viewer.html", "t=15&bench=60", "fleet100_bench.png");
+  ASSERT_TRUE(bench.problem.empty()) << bench.problem;
   for (std::size_t k = 0; k < pages.size(); ++k) {
     ASSERT_TRUE(pages[k].problem.empty()) << jobs[k].shot << ": " << pages[k].problem;
     report["pages"][jobs[k].shot] = pages[k].seconds;
@@ -276,12 +279,13 @@ TEST(Browser, ViewersAndDashboardInHeadlessChromium) {
     const json& st = pages[3].state;
     expect_scene(st, fleet);
     EXPECT_EQ(st["vehicles"].get<int>(), 100);
-    ASSERT_TRUE(st.contains("bench")) << st.dump();
-    EXPECT_GT(st["bench"]["fps"].get<double>(), 0.0);
+    ASSERT_TRUE(bench.state.contains("bench")) << bench.state.dump();
+    EXPECT_GT(bench.state["bench"]["fps"].get<double>(), 0.0);
     report["fleet100"] = {{"viewer_bytes", fs::file_size(fleet / "viewer.html")},
-                          {"bench", st["bench"]},
-                          {"antialias", st["antialias"]},
-                          {"webgl_renderer", st["webgl_renderer"]}};
+                          {"bench", bench.state["bench"]},
+                          {"bench_page_s", bench.seconds},
+                          {"antialias", bench.state["antialias"]},
+                          {"webgl_renderer", bench.state["webgl_renderer"]}};
   }
   expect_scene(pages[4].state, case6);
   {
