@@ -271,9 +271,9 @@ void read_trajectory(RunData& r) {
     expect = (v + 1) % nv;
   }
   if (expect != 0)
-    throw skein::InputError(f.where() + ": the last sample stops at vehicle " +
-                            std::to_string(expect - 1) + " of " + std::to_string(nv) +
-                            " (the file is truncated)");
+    throw skein::InputError(f.where() + ": the last sample (step " + std::to_string(step) +
+                            ") lists " + std::to_string(expect) + " of the " + std::to_string(nv) +
+                            " vehicles (the file is truncated)");
   if (r.times_s.empty()) throw skein::InputError(f.where() + ": no samples (header only)");
 }
 

@@ -28,7 +28,7 @@ fs::path temp_dir() { return skein::test::scratch_dir("cli_test"); }
 }  // namespace
 
 TEST(Cli, HelpOnEveryCommand) {
-  for (const char* c : {"", "run", "compare", "check", "monodromy", "generate", "plot"}) {
+  for (const char* c : {"", "run", "compare", "check", "monodromy", "generate", "plot", "view"}) {
     Result r = run(std::string(c) + " --help");
     EXPECT_EQ(r.status, 0) << c << "\n" << r.out;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << c << "\n" << r.out;
@@ -43,8 +43,9 @@ TEST(Cli, ReadmeMainJobWritesItsOutputs) {
   fs::path out = temp_dir() / "case1";
   Result r = run("run scenarios/case1.yaml --out '" + out.string() + "' --overwrite --quiet");
   ASSERT_EQ(r.status, 0) << r.out;
+  // with figures on, the browser viewer too (docs/viewer.md), and what it reads
   for (const char* f : {"trajectory.csv", "commands.csv", "solves.csv", "events.jsonl",
-                        "summary.json", "figure.png"})
+                        "summary.json", "figure.png", "plans.csv", "scene.json", "viewer.html"})
     EXPECT_TRUE(fs::exists(out / f)) << f << "\n" << r.out;
   EXPECT_NE(r.out.find("trajectory hash"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(out / "figure_3d.png")) << "planar runs have only the top-down figure";
