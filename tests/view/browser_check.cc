@@ -53,7 +53,7 @@ std::string chromium() {
 // GPU (Chromium 156 wants --enable-unsafe-swiftshader for it), no sandbox (root in CI), a profile
 // of its own, one window size for the screenshots.
 struct Page {
-  json state;  // null when the DOM held no state (then `problem` says why)
+  std::string state;  // #skein-state's JSON text; empty when the DOM held none (then `problem`)
   std::string problem;
   fs::path screenshot;
   double seconds = 0;
@@ -98,11 +98,10 @@ Page open_page(const fs::path& html, const std::string& hash, const std::string&
     for (std::size_t k; (k = text.find(from)) != std::string::npos;)
       text.replace(k, from.size(), to);
   }
-  p.state = json::parse(text, nullptr, false);
-  if (p.state.is_discarded()) {
+  if (json::parse(text, nullptr, false).is_discarded())
     p.problem = "the state is not JSON: " + text;
-    p.state = json();
-  }
+  else
+    p.state = text;
   return p;
 }
 
@@ -113,9 +112,11 @@ struct PageJob {
 };
 std::vector<Page> open_pages(const std::vector<PageJob>& jobs) {
   std::vector<std::future<Page>> running;
+  running.reserve(jobs.size());
   for (const auto& j : jobs)
     running.push_back(std::async(std::launch::async, open_page, j.html, j.hash, j.shot));
   std::vector<Page> pages;
+  pages.reserve(running.size());
   for (auto& f : running) pages.push_back(f.get());
   return pages;
 }
@@ -150,7 +151,7 @@ int count_lines(const fs::path& p) {
 json report;  // timings and measurements, written to <work>/browser_report.json at the end
 
 fs::path run(const std::string& name, const std::string& args) {
-  const fs::path dir = kWork / name;
+  fs::path dir = kWork / name;
   const auto t0 = clock_type::now();
   const auto r = skein::test::run_skein(args + " --out '" + dir.string() + "' --overwrite --quiet");
   report["runs"][name] = seconds_since(t0);
@@ -262,13 +263,17 @@ TEST(Browser, ViewersAndDashboardInHeadlessChromium) {
   // the frame rate alone (not while the other pages load): 60 frames over the whole run
   const Page bench = open_page(fleet / "viewer.html", "t=15&bench=60", "fleet100_bench.png");
   ASSERT_TRUE(bench.problem.empty()) << bench.problem;
+  const json bench_state = json::parse(bench.state);
+  std::vector<json> states;
+  states.reserve(pages.size());
+  for (const auto& pg : pages) states.push_back(pg.state.empty() ? json() : json::parse(pg.state));
   for (std::size_t k = 0; k < pages.size(); ++k) {
     ASSERT_TRUE(pages[k].problem.empty()) << jobs[k].shot << ": " << pages[k].problem;
     report["pages"][jobs[k].shot] = pages[k].seconds;
     if (jobs[k].shot != "before_crash.png") expect_not_blank(pages[k].screenshot);
   }
   for (std::size_t k = 0; k < 3; ++k) {
-    const json& st = pages[k].state;
+    const json& st = states[k];
     expect_scene(st, case2);
     EXPECT_NEAR(st["t"].get<double>(),
                 std::round((0.25 * static_cast<double>(k + 1)) * d2 * 100) / 100, 1e-6);
@@ -276,28 +281,28 @@ TEST(Browser, ViewersAndDashboardInHeadlessChromium) {
     EXPECT_EQ(st["crash_markers"].get<int>(), 0);
   }
   {
-    const json& st = pages[3].state;
+    const json& st = states[3];
     expect_scene(st, fleet);
     EXPECT_EQ(st["vehicles"].get<int>(), 100);
-    ASSERT_TRUE(bench.state.contains("bench")) << bench.state.dump();
-    EXPECT_GT(bench.state["bench"]["fps"].get<double>(), 0.0);
+    ASSERT_TRUE(bench_state.contains("bench")) << bench_state.dump();
+    EXPECT_GT(bench_state["bench"]["fps"].get<double>(), 0.0);
     report["fleet100"] = {{"viewer_bytes", fs::file_size(fleet / "viewer.html")},
-                          {"bench", bench.state["bench"]},
+                          {"bench", bench_state["bench"]},
                           {"bench_page_s", bench.seconds},
-                          {"antialias", bench.state["antialias"]},
-                          {"webgl_renderer", bench.state["webgl_renderer"]}};
+                          {"antialias", bench_state["antialias"]},
+                          {"webgl_renderer", bench_state["webgl_renderer"]}};
   }
-  expect_scene(pages[4].state, case6);
+  expect_scene(states[4], case6);
   {
-    const json& st = pages[5].state;
+    const json& st = states[5];
     expect_scene(st, crashed);
     EXPECT_EQ(st["crash_markers"].get<int>(), crash_events);
     EXPECT_GE(st["crash_markers_visible"].get<int>(), 1);
-    EXPECT_EQ(pages[6].state["crash_markers_visible"].get<int>(), 0)
+    EXPECT_EQ(states[6]["crash_markers_visible"].get<int>(), 0)
         << "a crash marker before the crash";
   }
   {
-    const json& st = pages[7].state;
+    const json& st = states[7];
     ASSERT_TRUE(st.value("ready", false));
     EXPECT_EQ(st["groups"].get<int>(), 1);
     int kept = 0;

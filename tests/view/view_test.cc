@@ -88,7 +88,7 @@ struct Runs {
   fs::path root = skein::test::scratch_dir("view");
   fs::path run(const std::string& file, const std::string& variant, uint64_t seed,
                std::vector<std::string> sets = {}) {
-    const fs::path dir = root / (file + "-" + variant + "-" + std::to_string(seed));
+    fs::path dir = root / (file + "-" + variant + "-" + std::to_string(seed));
     if (fs::exists(dir / "summary.json")) return dir;
     skein::cosim::LoadOptions lo;
     lo.variant = variant;
@@ -201,6 +201,41 @@ TEST(SceneJson, ObstacleMeshesLieOnTheGroundTruthsWorldPolytopes) {
   }
 }
 
+TEST(SceneJson, PopUpsCarryTheirFirstDetectionFromTheEvents) {
+  // case 4: a pop-up pillar, detected by the leader first; scene.json's detected_s is the time of
+  // the first popup_detected event naming it (events.jsonl)
+  const fs::path dir = runs().run("case4.yaml", "", 1);
+  const json scene = json::parse(slurp(dir / "scene.json"));
+  std::istringstream in(slurp(dir / "events.jsonl"));
+  std::string line;
+  int popups = 0;
+  for (const auto& o : scene["obstacles"]) {
+    if (o["known_in_advance"].get<bool>()) {
+      EXPECT_TRUE(o["detected_s"].is_null()) << o["name"];
+      continue;
+    }
+    ++popups;
+    double first = -1;
+    // the quoted name built by appends: gcc 12's -Wrestrict misfires on "'" + name + "'"
+    std::string quoted = "'";
+    quoted += o["name"].get<std::string>();
+    quoted += "'";
+    in.clear();
+    in.seekg(0);
+    while (std::getline(in, line)) {
+      const json e = json::parse(line);
+      if (e["kind"] == "popup_detected" &&
+          e["detail"].get<std::string>().find(quoted) != std::string::npos) {
+        first = e["time_s"].get<double>();
+        break;
+      }
+    }
+    ASSERT_GE(first, 0.0) << "case 4's pop-up is detected";
+    EXPECT_EQ(o["detected_s"].get<double>(), first) << o["name"];
+  }
+  EXPECT_EQ(popups, 1);
+}
+
 TEST(Viewer, PageHoldsTheRunFolderAndFetchesNothing) {
   const fs::path dir = runs().run("case2.yaml", "", 3);
   const skein::view::ViewerInfo info = skein::view::write_run_viewer(dir);
@@ -235,7 +270,7 @@ TEST(Viewer, PageHoldsTheRunFolderAndFetchesNothing) {
 
 // a copy of the run folder to damage
 fs::path damaged_copy(const fs::path& dir, const std::string& tag) {
-  const fs::path d = runs().root / ("bad-" + tag);
+  fs::path d = runs().root / ("bad-" + tag);
   fs::remove_all(d);
   fs::copy(dir, d, fs::copy_options::recursive);
   fs::remove(d / "viewer.html");
