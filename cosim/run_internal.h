@@ -86,9 +86,10 @@ bool write_figures(const CoSimulation& sim, const render::FigureSpec& spec,
 // scene.json (docs/cosim.md "Outputs"): dims, times, the obstacles as world-frame triangle meshes
 // (meshes over kSceneMaxTriangles drawn as their bounding box, said in the notes), the vehicles,
 // the targets, when each pop-up was first detected. Written after the run (the detections are
-// known then); a failure is a note.
+// known then); a failure is a note, and so is a mesh drawn as its box (also in scene.json's notes;
+// scene_json appends them to `run_notes` when given).
 inline constexpr std::size_t kSceneMaxTriangles = 50000;
-std::string scene_json(const CoSimulation& sim);
+std::string scene_json(const CoSimulation& sim, std::vector<std::string>* run_notes = nullptr);
 void write_scene_json(const CoSimulation& sim, const std::filesystem::path& dir,
                       std::vector<std::string>& notes);
 

@@ -75,7 +75,7 @@ json obstacle_json(const ObstacleConfig& o, std::size_t index, std::vector<std::
 
 }  // namespace
 
-std::string scene_json(const CoSimulation& sim) {
+std::string scene_json(const CoSimulation& sim, std::vector<std::string>* run_notes) {
   const Scenario& sc = sim.scenario();
   std::vector<std::string> notes;
   json j;
@@ -110,12 +110,13 @@ std::string scene_json(const CoSimulation& sim) {
   j["targets_m"] = json::array();
   for (const auto& t : sim.all_targets_m()) j["targets_m"].push_back(vec3(t));
   j["notes"] = notes;
+  if (run_notes) run_notes->insert(run_notes->end(), notes.begin(), notes.end());
   return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 void write_scene_json(const CoSimulation& sim, const std::filesystem::path& dir,
                       std::vector<std::string>& notes) {
-  const std::string text = scene_json(sim);
+  const std::string text = scene_json(sim, &notes);
   std::ofstream f(dir / "scene.json");
   f << text << "\n";
   if (!f) notes.push_back("could not write " + (dir / "scene.json").string());
