@@ -4,6 +4,7 @@
 // app, dispatches, and is the one place an exception becomes an exit code (its top comment lists
 // the codes). Files: cli_run.cc (run, check), cli_tools.cc (compare, monodromy, identify),
 // cli_sweep.cc (sweep), cli_generate.cc (generate), cli_plot.cc (plot), cli_export.cc (export),
+// cli_view.cc (view),
 // cli_common.cc (what several commands share).
 #pragma once
 
@@ -162,5 +163,13 @@ void add_export(CLI::App& app, ExportCommand& c);
 // 0 written; 1 a check failed (a vehicle not fitted within the tolerance, or over its limits
 // without --allow-over-limits): the report says which, nothing is written.
 int export_main(const ExportCommand& c);
+struct ViewCommand {
+  CLI::App* cmd = nullptr;
+  std::string folder, out;
+};
+void add_view(CLI::App& app, ViewCommand& c);
+// A run folder → its viewer.html; a sweep folder → index.html and the kept runs' viewers. Bad
+// input (a missing or malformed file, a foreign run) throws skein::InputError: exit 2.
+int view_main(const ViewCommand& c);
 
 }  // namespace skein::cli

@@ -1,8 +1,9 @@
 // The `skein` command-line tool: run, compare, check, monodromy (docs/cosim.md) and identify
 // (docs/identify.md), sweep (docs/sweep.md), generate (docs/scenarios.md), plot (docs/python.md:
 // the Python package's skein.plot, run by the interpreter the package was built for), export
-// (docs/export.md). This file builds the CLI11 app, dispatches to the commands (app/cli.h: one
-// file per command group) and maps exceptions to exit codes (exit_code_of).
+// (docs/export.md), view (docs/viewer.md: the browser viewer of a run, the dashboard of a sweep).
+// This file builds the CLI11 app, dispatches to the commands (app/cli.h: one file per command
+// group) and maps exceptions to exit codes (exit_code_of).
 //
 // Exit codes: 0 the command ran (for `run`/`compare`: the simulation finished, whatever its
 // verdict, unless --strict); 1 --strict and a success criterion failed; 2 bad input (refused
@@ -26,7 +27,7 @@ namespace {
 using namespace skein::cli;
 
 const char* const kCommands[] = {"run",   "compare",  "check", "monodromy", "identify",
-                                 "sweep", "generate", "plot",  "export"};
+                                 "sweep", "generate", "plot",  "export",    "view"};
 
 // The one place an exception of a command becomes its exit code (the contract above): bad input
 // (skein::InputError, core/input_error.h) 2, anything else an internal error, 3 — a broken
@@ -55,7 +56,7 @@ int parse_command_line(CLI::App& app, int argc, char** argv) {
     if (!known) {
       std::fprintf(stderr,
                    "skein: error: unknown command '%s' (commands: run, compare, check, monodromy, "
-                   "identify, sweep, generate, plot, export; see --help)\n",
+                   "identify, sweep, generate, plot, export, view; see --help)\n",
                    argv[1]);
       return 2;
     }
@@ -95,6 +96,7 @@ int run_cli(int argc, char** argv) {
   GenerateCommand gen;
   PlotCommand plt;
   ExportCommand exp;
+  ViewCommand viw;
   add_run(app, run);
   add_compare(app, cmp);
   add_check(app, chk);
@@ -104,6 +106,7 @@ int run_cli(int argc, char** argv) {
   add_generate(app, gen);
   add_plot(app, plt);
   add_export(app, exp);
+  add_view(app, viw);
 
   if (const int code = parse_command_line(app, argc, argv); code >= 0) return code;
   return exit_code_of([&] {
@@ -116,6 +119,7 @@ int run_cli(int argc, char** argv) {
     if (*idf.cmd) return identify_main(idf);
     if (*gen.cmd) return generate_main(gen);
     if (*exp.cmd) return export_main(exp);
+    if (*viw.cmd) return view_main(viw);
     return 0;
   });
 }

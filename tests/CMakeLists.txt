@@ -6,6 +6,7 @@ add_subdirectory(render)
 add_subdirectory(cosim)
 add_subdirectory(sweep)
 add_subdirectory(exporter)
+add_subdirectory(view)
 add_subdirectory(fuzz)
 add_subdirectory(python)
 
