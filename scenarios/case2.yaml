@@ -105,17 +105,20 @@ variants:
   tube:
     description: w̄ = 0.15 m, five times the file's kicks, robust with the lag state and the tube (robust_design.md §9.7)
     # The lag state [p; v; a] (§9.2) and the tube u = r + K (x - [r; 0; 0]), K = (-0.8, -0.3) per
-    # axis (§9.3; b 0.488 / 0.458 / 0.433 m for K = (-0.5, -0.2) / (-0.8, -0.3) / (-1.2, -0.5): the
+    # axis (§9.3; with the first residual box below b 0.488 / 0.458 / 0.433 m for K = (-0.5, -0.2) /
+    # (-0.8, -0.3) / (-1.2, -0.5): the
     # middle one leaves the plan more of a_max than the last for a 6 % larger box). W = kicks of
     # 0.15 m (one per 0.5 s step at any of its 5 ticks: the chain zonotope, §9.7) + the residual
-    # of this configuration, `skein identify --keep-kicks` seeds 1-5 x 1.2 = 0.049 m, 0.050 m/s,
-    # 0.87 m/s^2, rounded up. b = 0.458 m, d_safe + 2b = 1.42 m < the V's 2 m (`skein monodromy
-    # --variant tube`); the largest w̄ with a hover set here is 0.25 m (b = 0.626 m).
+    # of this configuration, `skein identify --variant tube --keep-kicks --seed S`, max over seeds
+    # 1-20 x 1.2 = 0.0527 m, 0.0557 m/s, 0.896 m/s^2, rounded up; held out on seeds 21-30: 0.0496 m,
+    # 0.0562 m/s, 0.836 m/s^2, inside. (A first box from seeds 1-5, 0.05 m, 0.052 m/s, was exceeded
+    # on seeds 9, 14 and 19 of 1-20.) b = 0.468 m, d_safe + 2b = 1.44 m < the V's 2 m (`skein monodromy
+    # --variant tube`); the largest w̄ with a hover set here is 0.25 m (b = 0.636 m).
     vehicle_defaults.model.lag_s: 0.045
     controller.tube: {gain_p: -0.8, gain_v: -0.3}
     controller.robust.w_bar_m: 0.15
-    controller.robust.residual_p_m: 0.05
-    controller.robust.residual_v_mps: 0.052
+    controller.robust.residual_p_m: 0.055
+    controller.robust.residual_v_mps: 0.058
     controller.robust.residual_a_mps2: 0.9
     disturbances.kicks.bound_m: 0.15
   tube_nominal:
