@@ -99,9 +99,12 @@ def check_wheel_contents(whl, version):
     check(len(ext) == 1, f"{whl.name}: expected one extension skein/_skein.cpython-*.so, has {ext}")
     mode = infos["skein/bin/skein"].external_attr >> 16
     check(mode & 0o111, f"{whl.name}: skein/bin/skein is not executable (mode {oct(mode)})")
-    # every scenario file of the repository, and nothing else, is packaged
-    packaged = sorted(n.split("/")[-1] for n in names if n.startswith("skein/data/scenarios/"))
-    repo = sorted(p.name for p in (SOURCE / "scenarios").iterdir() if p.is_file())
+    # every scenario file of the repository (subfolders too: scenarios/crazyswarm2/), and nothing
+    # else, is packaged
+    prefix = "skein/data/scenarios/"
+    packaged = sorted(n[len(prefix):] for n in names if n.startswith(prefix) and not n.endswith("/"))
+    repo = sorted(str(p.relative_to(SOURCE / "scenarios")) for p in (SOURCE / "scenarios").rglob("*")
+                  if p.is_file() and "__pycache__" not in p.parts and p.suffix != ".pyc")
     check(packaged == repo, f"{whl.name}: scenarios {packaged}, the repository has {repo}")
     requires = [ln for ln in metadata.splitlines() if ln.startswith("Requires-Dist:")]
     check(requires == ["Requires-Dist: numpy"], f"{whl.name}: run-time dependencies {requires}, "

@@ -342,7 +342,7 @@ TEST(ViewerBadInput, NotARunFolder) {
 TEST(SweepDashboard, RatesAreTheReportsAndForeignRunsAreRefused) {
   const fs::path sw = runs().root / "sweep";
   const auto s = skein::test::run_skein(
-      "sweep scenarios/case2.yaml --seeds 1..2 "
+      "sweep scenarios/case2.yaml --variants base --seeds 1..2 "
       "--keep-runs all --no-plots --quiet --jobs 2 --out '" +
       sw.string() + "'");
   ASSERT_EQ(s.status, 0) << s.out;
