@@ -86,3 +86,27 @@ variants:
     vehicles.w9.position_m: [-10, 10]
     duration_s: 24
     success.targets: [{vehicle: leader, position_m: [40, 0], tolerance_m: 0.5, deadline_s: 23}]
+  robust_tube:
+    description: the robust variant at w̄ = 0.15 m (five times its kicks) with case 2's lag state, tube and W (robust_design.md §9.7)
+    # As case2.yaml's variant tube: the lag state, K = (-0.8, -0.3), W = the kicks' chain zonotope
+    # + the residual box 0.055 m, 0.058 m/s, 0.9 m/s^2. Identified on this file (`skein identify
+    # --variant robust_tube --keep-kicks --seed S`, seeds 1-20, max x 1.2): 0.039 m, 0.046 m/s,
+    # 0.86 m/s^2, inside it. b = 0.468 m, d_safe + 2b = 1.44 m < the 2 m V.
+    controller.robust: {enabled: true, w_bar_m: 0.15, kick_lag_ticks: 4, residual_p_m: 0.055, residual_v_mps: 0.058, residual_a_mps2: 0.9}
+    controller.terminal: {hold_set: true, hold_radius_m: 0}
+    controller.cost_to_go: {weight: 4}
+    controller.tube: {gain_p: -0.8, gain_v: -0.3}
+    vehicle_defaults.model.lag_s: 0.045
+    disturbances.kicks: {bound_m: 0.15, every_ticks: 5}
+    groups.fleet.spacing_m: 2.0
+    vehicles.w1.position_m: [-2, 2]
+    vehicles.w2.position_m: [-2, -2]
+    vehicles.w3.position_m: [-4, 4]
+    vehicles.w4.position_m: [-4, -4]
+    vehicles.w5.position_m: [-6, 6]
+    vehicles.w6.position_m: [-6, -6]
+    vehicles.w7.position_m: [-8, 8]
+    vehicles.w8.position_m: [-8, -8]
+    vehicles.w9.position_m: [-10, 10]
+    duration_s: 24
+    success.targets: [{vehicle: leader, position_m: [40, 0], tolerance_m: 0.5, deadline_s: 23}]
