@@ -258,3 +258,28 @@ success:
   expect_collisions: false
 
 outputs: {video: false, fps: 30, resolution: [1280, 720], camera: top}
+
+variants:
+  robust:
+    description: robust at the file's kicks (w̄ 0.05 m) with the lag state, the tube and the hover terminal ingredient (robust_design.md §9.7)
+    # W = the kicks (one per 1 s step, landing up to 9 ticks before an update: the chain zonotope)
+    # + case 2's tube residual box 0.055 m, 0.058 m/s, 0.9 m/s^2, which contains this file's
+    # (`skein identify --variant robust --keep-kicks --seed 1`, x 1.2: 0.012 m, 0.023 m/s,
+    # 0.31 m/s^2; the wind is in it). b = 0.223 m: d_safe + 2b = 0.95 m inside the 1.5 m V.
+    # Every robust plan ends at rest in its box 3 s (N = 3 steps of 1 s) ahead, so the leaders
+    # average ~1 m/s instead of ~2: after 30 s they were 14.8 m short (seeds 1-20), hence 60 s.
+    controller.robust: {enabled: true, w_bar_m: 0.05, kick_lag_ticks: 9, residual_p_m: 0.055, residual_v_mps: 0.058, residual_a_mps2: 0.9}
+    controller.terminal: {hold_set: true, hold_radius_m: 0}
+    controller.tube: {gain_p: -0.8, gain_v: -0.3}
+    vehicle_defaults.model.lag_s: 0.045
+    duration_s: 60
+    success.targets.0.deadline_s: 58
+    success.targets.1.deadline_s: 58
+    success.targets.2.deadline_s: 58
+    success.targets.3.deadline_s: 58
+    success.targets.4.deadline_s: 58
+    success.targets.5.deadline_s: 58
+    success.targets.6.deadline_s: 58
+    success.targets.7.deadline_s: 58
+    success.targets.8.deadline_s: 58
+    success.targets.9.deadline_s: 58

@@ -188,9 +188,10 @@ def hiding(folders):
     elsewhere the prefix is empty and the test says so."""
     probe = subprocess.run(["unshare", "-m", "true"], capture_output=True, text=True)
     if probe.returncode != 0:
-        if os.geteuid() == 0:
-            raise Failure(f"unshare -m fails as root: {probe.stderr.strip()}")
-        print(f"[wheel] not root: the repository stays visible to the installed package "
+        # not root, or a container without CAP_SYS_ADMIN: the venv checks (sys.path, site folders,
+        # where numpy and skein resolve) still run; only the hiding of the tree is lost, said here
+        who = "root without mount namespaces" if os.geteuid() == 0 else "not root"
+        print(f"[wheel] {who}: the repository stays visible to the installed package "
               f"({probe.stderr.strip()})", flush=True)
         return []
     script = 'for d in "$@"; do [ "$d" = -- ] && break; mount -t tmpfs tmpfs "$d" || exit 97; ' \
