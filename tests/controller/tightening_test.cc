@@ -330,7 +330,7 @@ TEST(Tightening, KickLagZonotopeContainsTheHullAndHasItsSupportAlongPositionAndV
     }
     for (const int block : {0, 1}) {  // p and v of axis x
       VectorXd c = VectorXd::Zero(n);
-      c(block * d) = 1.0;
+      c(static_cast<Eigen::Index>(block) * d) = 1.0;
       EXPECT_NEAR(zono(c), hull(c), 1e-12) << "block " << block << ", lag_s " << lag_s;
     }
     VectorXd cp = VectorXd::Zero(n);
