@@ -14,6 +14,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SKEIN_BUILD_TESTS "Build the GoogleTest binaries" ON)
 option(SKEIN_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(SKEIN_BUILD_SLOW_TESTS "Build the slow-label test binaries (tests/*/*_slow_test.cc)" ON)
 
 # Sanitizer build (scripts/sanitize.sh, docs/fuzzing.md): every target, tests included, gets
 # ASan + UBSan, and any finding aborts (no recovery), so a test that triggers one fails.

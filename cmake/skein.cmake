@@ -82,7 +82,8 @@ endfunction()
 
 # skein_tests(<library> LABEL <label> [LIBS ...])
 # One GoogleTest binary per library from tests/<library>/*_test.cc, labelled <label>;
-# files named *_slow_test.cc go into a second binary labelled "slow" (kept out of the default run).
+# files named *_slow_test.cc go into a second binary labelled "slow" (kept out of the default run;
+# not built with SKEIN_BUILD_SLOW_TESTS=OFF).
 function(skein_tests lib)
   cmake_parse_arguments(A "" "LABEL" "LIBS" ${ARGN})
   file(GLOB all CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
@@ -91,6 +92,9 @@ function(skein_tests lib)
   set(fast ${all})
   if(slow)
     list(REMOVE_ITEM fast ${slow})
+  endif()
+  if(NOT SKEIN_BUILD_SLOW_TESTS)
+    set(slow "")  # the sanitizer build: its job runs no slow-label test (CMakePresets.json)
   endif()
   foreach(kind fast slow)
     if(NOT ${kind})

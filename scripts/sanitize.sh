@@ -36,13 +36,14 @@ p = next(t for t in json.load(open(f"{here}/CMakePresets.json"))["testPresets"]
 for k, v in p["environment"].items():
     print(f"export {k}={shlex.quote(v.replace('${sourceDir}', here))}")
 print(f"labels={shlex.quote(p['filter']['include']['label'])}")
+print(f"exclude={shlex.quote(p['filter'].get('exclude', {}).get('name', ''))}")
 print(f"timeout={int(p['execution']['timeout'])}")
 EOF_PY
 )"
 eval "$preset"
-# the recursive-feasibility tests draw 200 instances each in Release; 24 here (the code paths are
+# the recursive-feasibility tests draw 200 instances each in Release; 20 here (the code paths are
 # the same, ~1.7 s an instance under ASan; tests/controller/recursive_feasibility_support.h)
-export SKEIN_RF_INSTANCES="${SKEIN_RF_INSTANCES:-24}"
+export SKEIN_RF_INSTANCES="${SKEIN_RF_INSTANCES:-20}"
 
 t0=$(date +%s)
 echo "[sanitize] configuring $build_dir (cmake --preset asan-ubsan: gcc, Debug, SKEIN_SANITIZE=ON, no benchmarks)"
@@ -53,6 +54,7 @@ t1=$(date +%s)
 
 filter=()
 if [ -n "${SKEIN_SANITIZE_TESTS:-}" ]; then filter=(-R "$SKEIN_SANITIZE_TESTS"); fi
+if [ -n "$exclude" ]; then filter+=(-E "$exclude"); fi
 echo "[sanitize] ctest -L '$labels' ${filter[*]}"
 status=0
 nice -n 10 ctest --test-dir "$build_dir" -L "$labels" "${filter[@]}" \

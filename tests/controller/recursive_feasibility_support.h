@@ -1032,12 +1032,13 @@ void print_config(const Config& c) {
   std::printf("\n");
 }
 
-// Runs `count` solved instances over the settings (instance k uses configs[k % size]).
+// Runs `count` solved instances over the settings (instance k uses configs[k % size]), drawing
+// from instance `first` on (the slow label's slices start past the default tests' instances).
 Counts run_suite(const std::vector<Config>& configs, const Variant& v, int count, bool wingman_turn,
-                 bool incumbent_check, bool aimed_only = false) {
+                 bool incumbent_check, bool aimed_only = false, int first = 0) {
   auto bnb = solver::make_branch_and_bound_solver();
   Counts n;
-  for (int k = 0; n.solved < count; ++k) {
+  for (int k = first; n.solved < count; ++k) {
     const Config& c = configs[static_cast<size_t>(k) % configs.size()];
     const Instance I = draw_instance(k, c);
     if (aimed_only && !I.aimed) continue;
@@ -1047,7 +1048,7 @@ Counts run_suite(const std::vector<Config>& configs, const Variant& v, int count
 }
 
 // The instance count of the default tests: `count`, or SKEIN_RF_INSTANCES (≥ 20) when set — the
-// sanitizer job (scripts/sanitize.sh) sets 24, since under ASan one instance costs ~1.7 s; the
+// sanitizer job (scripts/sanitize.sh) sets 20, since under ASan one instance costs ~1.7 s; the
 // Release suite and the slow label always run the full counts.
 int instances(int count) {
   const char* env = std::getenv("SKEIN_RF_INSTANCES");
@@ -1062,9 +1063,9 @@ long failures_in(const Counts& n, const std::string& round) {
 }
 
 void candidate_feasible_over(int count, const std::vector<Config>& configs = main_configs(),
-                             const char* label = "hover ingredient on") {
+                             const char* label = "hover ingredient on", int first = 0) {
   const Counts n = run_suite(configs, Variant{}, count, /*wingman_turn=*/true,
-                             /*incumbent_check=*/true);
+                             /*incumbent_check=*/true, /*aimed_only=*/false, first);
   print_counts(label, n);
   EXPECT_GE(n.solved, count);
   // the one-vehicle argument (the other's plan unchanged)
@@ -1081,10 +1082,10 @@ void candidate_feasible_over(int count, const std::vector<Config>& configs = mai
 // Connectivity as an always-on pair constraint on both vehicles (robust_design.md A7, the
 // controller's plans_within_range latch): the candidates stay feasible; control (d), the rows on
 // the wingman only (the paper's rule), fails: the leader runs away from the wingman's candidate.
-void connectivity_over(int count, bool with_control) {
+void connectivity_over(int count, bool with_control, int first = 0) {
   Variant v;
   v.connect_extra_m = 1.0;
-  const Counts n = run_suite(main_configs(), v, count, true, true);
+  const Counts n = run_suite(main_configs(), v, count, true, true, false, first);
   print_counts("connectivity on both sides (d_com = gap + 2b + 2m_N + 1 m)", n);
   EXPECT_GE(n.solved, count / 2);
   EXPECT_EQ(n.failed_checks, 0);
@@ -1099,10 +1100,10 @@ void connectivity_over(int count, bool with_control) {
 
 // The test's independent implementation of the union-grid rows (union_grid_neighbour_rows) on the
 // same instances: the same verdict as production's.
-void union_grid_over(int count) {
+void union_grid_over(int count, int first = 0) {
   Variant v;
   v.union_grid = true;
-  const Counts n = run_suite(main_configs(), v, count, true, true);
+  const Counts n = run_suite(main_configs(), v, count, true, true, false, first);
   print_counts("prototype: neighbour rows on the union grid", n);
   EXPECT_EQ(n.failed_checks, 0);
   EXPECT_EQ(n.wingman_no_solution, 0);
