@@ -162,7 +162,12 @@ class FormationControllerImpl {
   // the tick from which vehicle j's plan made at `stamp` can act: j's next update
   int64_t acts_from(int j, int64_t stamp) const;
   // whether vehicle j's plans can come within d_safe of vehicle i's pending plan (§8.3)
-  bool commit_relevant(int i, int j, const std::vector<Eigen::VectorXd>& positions) const;
+  // i's plan's axis box from the check's tick on (neighbours.h plan_bounds_from)
+  struct OwnBounds {
+    Eigen::VectorXd lo, hi;
+  };
+  bool commit_relevant(int i, int j, const std::vector<Eigen::VectorXd>& positions,
+                       const OwnBounds* own = nullptr) const;
   // step 4: the messages of the vehicles that updated at `tick`
   void post_messages(const std::vector<int>& who, int64_t tick);
 

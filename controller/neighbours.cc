@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 namespace skein::controller {
@@ -267,6 +268,25 @@ bool plans_clear(const Plan& p, const std::vector<double>& margins_p, const Plan
         any = any || (s * (pa(ax) - e.a.q(ax)) >= ba && s * (pb(ax) - e.b.q(ax)) >= bb);
     if (!any) return false;
   }
+  return true;
+}
+
+bool plan_bounds_from(const Plan& p, const std::vector<double>& margins, int64_t from_tick,
+                      Eigen::VectorXd* lo, Eigen::VectorXd* hi) {
+  // the plan against itself: its own states at every instant of its grid from from_tick on
+  const std::vector<PairEdge> edges = fixed_pair_edges(p, margins, p, margins, from_tick);
+  if (edges.empty()) return false;
+  const int d = p.dims();
+  Eigen::VectorXd l = Eigen::VectorXd::Constant(d, std::numeric_limits<double>::infinity());
+  Eigen::VectorXd h = -l;
+  for (const PairEdge& e : edges)
+    for (const PairEnd* end : {&e.a, &e.b}) {
+      const Eigen::VectorXd c = own_position(p, *end);
+      l = l.cwiseMin((c.array() - end->own_m).matrix());
+      h = h.cwiseMax((c.array() + end->own_m).matrix());
+    }
+  *lo = l;
+  *hi = h;
   return true;
 }
 

@@ -80,6 +80,12 @@ std::vector<PairEdge> pair_edges(const OwnGrid& own, const Plan& q,
 // against Q with the commit rows passes it (to 1e-6). Plans without a hover box: false.
 bool plans_clear(const Plan& p, const std::vector<double>& margins_p, const Plan& q,
                  const std::vector<double>& margins_q, double d_safe_m, int64_t from_tick);
+// The axis box enclosing a fixed plan from absolute tick `from_tick` on, for ever: every state of
+// plans_clear's construction (positions linear between grid points, each with its margin, the
+// hover box beyond the horizon) lies inside [lo, hi]. The commit protocol's relevance test with
+// the own plan known (docs/robust_design.md §8.3). False (lo, hi untouched) without a box.
+bool plan_bounds_from(const Plan& p, const std::vector<double>& margins, int64_t from_tick,
+                      Eigen::VectorXd* lo, Eigen::VectorXd* hi);
 // The connectivity counterpart, for the commit protocol's check of an engaged pair: at the same
 // instants as plans_clear (both plans linear between grid points, boxes beyond their horizons),
 // |p_a − q_a| ≤ d_com − m_p − m_q on every axis. Plans without a hover box: false.

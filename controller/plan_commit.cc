@@ -51,10 +51,14 @@ void FormationControllerImpl::seed_radio(int64_t tick) {
 }
 
 bool FormationControllerImpl::commit_relevant(int i, int j,
-                                              const std::vector<Eigen::VectorXd>& positions) const {
-  // §8.3: the pending plan of i lies within ρ_i of p_i(now), any plan of j not yet checked against
-  // it within ρ_j of p_j(now) (∞-norm, per axis). A plan point moves at most v per axis: the
-  // velocity bound at the grid points plus half a step's acceleration in between.
+                                              const std::vector<Eigen::VectorXd>& positions,
+                                              const OwnBounds* own) const {
+  // §8.3: every plan of j not yet checked against i's plan — j's committed plan and its pending
+  // one, whose inputs up to now are the committed plan's — is at p_j(now) within its margin now
+  // and has at most a horizon left, so it lies within ρ_j = v T_N + r_j of p_j(now) (∞-norm, per
+  // axis; a plan point moves at most v per axis: the velocity bound at the grid points plus half a
+  // step's acceleration in between). i's plan: its own box from now on when it is made (`own`),
+  // else one about to be made from p_i(now), within v T_N + r_i.
   const Eigen::VectorXd& pi = positions[static_cast<size_t>(i)];
   const Eigen::VectorXd& pj = positions[static_cast<size_t>(j)];
   if (!pi.allFinite() || !pj.allFinite()) return true;  // unknown: relevant
@@ -72,9 +76,14 @@ bool FormationControllerImpl::commit_relevant(int i, int j,
     return r;
   };
   const double T = static_cast<double>(cfg.horizon);
-  const double rho_i = v * (T * gi + gi) + tube(i);
-  const double rho_j = v * (T * gj + 2.0 * gj) + tube(j);
-  return (pi - pj).cwiseAbs().maxCoeff() <= cfg.d_safe_m + rho_i + rho_j;
+  const double rho_j = v * T * gj + tube(j);
+  double gap = 0.0;  // ∞-distance from p_j to i's plan's box
+  if (own != nullptr) {
+    gap = ((own->lo - pj).cwiseMax(pj - own->hi)).cwiseMax(0.0).maxCoeff();
+  } else {
+    gap = std::max(0.0, (pi - pj).cwiseAbs().maxCoeff() - (v * T * gi + tube(i)));
+  }
+  return gap <= cfg.d_safe_m + rho_j;
 }
 
 bool FormationControllerImpl::commit_engaged(int a, int b) const {
@@ -138,8 +147,12 @@ bool FormationControllerImpl::commit_check(int i, int64_t tick,
   auto name = [&](int k) { return "'" + vehicles[static_cast<size_t>(k)].name + "'"; };
   std::string why;
   bool missing = false;
+  OwnBounds own;
+  const bool bounded = plan_bounds_from(P, mP, tick, &own.lo, &own.hi);
   for (int j = 0; j < m && why.empty(); ++j) {
-    if (j == i || lost[static_cast<size_t>(j)] || !commit_relevant(i, j, positions)) continue;
+    if (j == i || lost[static_cast<size_t>(j)] ||
+        !commit_relevant(i, j, positions, bounded ? &own : nullptr))
+      continue;
     // the message of j's latest update not after P was made
     int64_t need = 0;
     const PlanMessage* msg = message_of_update(i, j, made, &need);

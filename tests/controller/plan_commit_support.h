@@ -15,31 +15,33 @@
 
 namespace skein::controller::testing {
 
-// Four vehicles crossing through the middle of a square (each its own group, swapping corners),
-// robust against position kicks of 0.02 m, the linear model disturbed inside W.
+// Four vehicles crossing through the middle of a square of side `side` (each its own group,
+// swapping corners), robust against position kicks of 0.02 m, the linear model disturbed inside W.
 struct Crossing {
   ControllerConfig cfg;
   std::vector<VehicleSpec> veh;
   FormationController c;
   LinearFleet fleet;
-  static ControllerConfig config(bool commit, bool group_entry) {
+  static ControllerConfig config(bool commit, bool group_entry, double side) {
     ControllerConfig k = paper_config(4);
-    k.groups = {line_group("a", {0}, vec2(8, 8), 2.0), line_group("b", {1}, vec2(0, 8), 2.0),
-                line_group("c", {2}, vec2(8, 0), 2.0), line_group("d", {3}, vec2(0, 0), 2.0)};
+    k.groups = {line_group("a", {0}, vec2(side, side), 2.0),
+                line_group("b", {1}, vec2(0, side), 2.0), line_group("c", {2}, vec2(side, 0), 2.0),
+                line_group("d", {3}, vec2(0, 0), 2.0)};
     if (group_entry) k.update_sequence = UpdateSequence({{0, 1}, {2}, {3}}, 4);
     k.robust = true;
     k.disturbance = position_disturbance(2, 0.02);
     k.plan_commit = commit;
     k.stale_plan_margin = false;
     k.limits.workspace_lo_m = vec2(-6, -6);
-    k.limits.workspace_hi_m = vec2(14, 14);
+    k.limits.workspace_hi_m = vec2(side + 6, side + 6);
     return k;
   }
-  Crossing(bool commit, bool group_entry)
-      : cfg(config(commit, group_entry)),
+  Crossing(bool commit, bool group_entry, double side = 8.0)
+      : cfg(config(commit, group_entry, side)),
         veh(paper_vehicles(4)),
         c(cfg, veh, {}, nullptr),
-        fleet(veh[0].model, cfg.tick_s, {state2(0, 0), state2(8, 0), state2(0, 8), state2(8, 8)}) {
+        fleet(veh[0].model, cfg.tick_s,
+              {state2(0, 0), state2(side, 0), state2(0, side), state2(side, side)}) {
     fleet.w_bar = 0.02;
   }
 };
@@ -50,12 +52,13 @@ struct Outcome {
   double min_gap = 1e9;      // smallest ∞-distance between two vehicles, any tick (reported)
   double max_excess = -1e9;  // largest distance outside its committed tube at its own updates
   int64_t aborts = 0, commits = 0;
+  double least_moved_m = 0.0;  // the smallest ∞-distance a vehicle ended from its start
   std::string reasons;
 };
 
 inline Outcome fly(bool commit, bool group_entry, double loss, int max_delay, uint64_t pattern,
-                   bool vertex_kicks = false) {
-  Crossing s(commit, group_entry);
+                   bool vertex_kicks = false, double side = 8.0, int64_t ticks = 120) {
+  Crossing s(commit, group_entry, side);
   s.fleet.vertex_kicks = vertex_kicks;
   s.fleet.rng.seed(7919 * pattern + 1);  // the kicks vary with the pattern too
   std::mt19937_64 rng(pattern);
@@ -68,7 +71,9 @@ inline Outcome fly(bool commit, bool group_entry, double loss, int max_delay, ui
   std::vector<std::vector<double>> margin;
   for (const auto& r : s.c.robustness()) margin.push_back(r.position_margin_m);
   Outcome o;
-  for (int64_t k = 0; k < 120; ++k) {
+  std::vector<Eigen::VectorXd> start;
+  for (const auto& x : s.fleet.x) start.emplace_back(x.head(2));
+  for (int64_t k = 0; k < ticks; ++k) {
     const std::vector<int> upd = s.cfg.update_sequence.updating_at(k, s.cfg.scheme);
     const TickOutput out = s.fleet.step(s.c, k, upd);
     o.infeasible += testing::count_events(out.events, ControllerEventKind::infeasible);
@@ -109,6 +114,10 @@ inline Outcome fly(bool commit, bool group_entry, double loss, int max_delay, ui
       }
     if (!all_clear) ++o.unclear_ticks;
   }
+  o.least_moved_m = 1e9;
+  for (size_t i = 0; i < s.fleet.x.size(); ++i)
+    o.least_moved_m =
+        std::min(o.least_moved_m, (s.fleet.x[i].head(2) - start[i]).cwiseAbs().maxCoeff());
   o.aborts = s.c.radio_stats().aborts_missing + s.c.radio_stats().aborts_conflict;
   o.commits = s.c.radio_stats().commits;
   return o;

@@ -151,6 +151,34 @@ TEST(RadioCommit, CommittedPlansStayClearOverRandomLossAndDelayAndTodaysRuleDoes
               control_failures, control_gap);
 }
 
+// Relevance (robust_design.md §8.3): with no radio at all (every packet lost) a vehicle may only
+// commit plans that no plan of any other vehicle can come near — the others' plans bounded by
+// their current positions and one horizon of motion, its own by the plan's box. Four vehicles at
+// the corners of a 20 m square (the first bound, ≈ 26 m here, froze them: no message, so no
+// commit) fly towards the centre, committing while they are far apart, and stop, in their
+// committed plans, where they could meet: the committed plans stay clear at every tick, no solve
+// is infeasible, and every vehicle got somewhere. (A relevance bound without the horizon's motion
+// lets them commit into each other: the invariant check below fails.)
+TEST(RadioCommit, WithoutAnyRadioFarVehiclesStillMoveAndNeverMeet) {
+  for (bool group_entry : {false, true})
+    for (uint64_t pattern = 1; pattern <= 3; ++pattern) {
+      const std::string what =
+          "group entry " + std::to_string(group_entry) + " pattern " + std::to_string(pattern);
+      const Outcome o = fly(true, group_entry, /*loss=*/1.0, /*max_delay=*/0, pattern,
+                            /*vertex_kicks=*/pattern % 2 == 0, /*side=*/20.0, /*ticks=*/150);
+      EXPECT_EQ(o.infeasible, 0) << what << "\n" << o.reasons;
+      EXPECT_EQ(o.unclear_ticks, 0) << what;
+      EXPECT_LE(o.max_excess, 1e-9) << what;
+      EXPECT_GT(o.commits, 0) << what;
+      EXPECT_GT(o.aborts, 0) << what;  // and they did stop where the others could be
+      EXPECT_GE(o.least_moved_m, 2.0) << what;
+      EXPECT_GE(o.min_gap, 0.5) << what;
+      std::printf("[no radio] %s: %lld commits, %lld aborts, least moved %.2f m, closest %.2f m\n",
+                  what.c_str(), static_cast<long long>(o.commits), static_cast<long long>(o.aborts),
+                  o.least_moved_m, o.min_gap);
+    }
+}
+
 TEST(RadioCommit, EveryVehicleFallingBackAtOnceStaysClear) {
   Crossing s(true, false);
   s.c.set_plan_channel([](int, int, int64_t) { return PlanDelivery{true, 2}; });
