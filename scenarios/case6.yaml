@@ -27,6 +27,15 @@
 # controller is admissible, but only up to w̄ ≈ 0.02 m with that residual box (0.03 m is refused),
 # no stronger than the level here; measured once, seed 1, w̄ = 0.01 m: clean, target at 5.75 s.
 # Not adopted: it changes the case's layout and buys no larger disturbance.)
+# Variant robust_tube (2026-12-24, robust_design.md §9.8): robust in 3D at the file's 1.5 m, with
+# the lag state and the tube K = (-1.5, -0.6), N = 9, kicks of 0.085 m: W = those kicks (the chain
+# zonotope) + the residual box identified with this very W (`skein identify --variant robust_tube
+# --keep-kicks`, seeds 1-20 max x 1.2 = 0.042 m, 0.161 m/s, 1.07 m/s^2; held out on 21-30 0.050,
+# 0.170, 1.27), rounded up to 0.055 m, 0.19 m/s, 1.5 m/s^2; b = 0.481 m, d_safe + 2b = 1.46 m.
+# w_bar 0.1 m does not fit: its own residual (0.054, 0.195, 1.54) admits at most 0.089 m here.
+# The price is time: the leader arrives at about 13 s (nominal 5.4 s), hence its own duration
+# (20 s) and deadline (18 s).
+# Variant tube_nominal: the same kicks, the nominal MPC. Counts: docs/results.md.
 # Cost-to-go weight 1 (below), chosen here for issue 10's 15 % target-time criterion (first pass,
 # undisturbed: 4.69 s, so <= 5.39 s). With the default weight (2 q v_max T = 15 at N = 5, 0.3 s
 # steps) the leader reached its target at 5.812 s median / 5.825 s max over seeds 1-200 (+24 %):
@@ -99,3 +108,22 @@ success:
   expect_collisions: false
 
 outputs: {video: false, fps: 30, resolution: [1280, 720], camera: perspective}
+
+variants:
+  nominal:
+    description: the file as written (the nominal MPC, kicks of 0.01 m)
+  robust_tube:
+    description: robust in 3D with the lag state and the tube (robust_design.md §9.8)
+    vehicle_defaults.model.lag_s: 0.045
+    controller.horizon: 9
+    controller.tube: {gain_p: -1.5, gain_v: -0.6}
+    controller.robust: {enabled: true, w_bar_m: 0.085, kick_lag_ticks: 2, residual_p_m: 0.055, residual_v_mps: 0.19, residual_a_mps2: 1.5, eps: 0.0}
+    controller.terminal: {hold_set: true, hold_radius_m: 0}
+    disturbances.kicks.bound_m: 0.085
+    # the robust plans cruise at ~1.5 m/s (robust_design.md §9.8): 2.4x the nominal's time, so a
+    # longer run and deadline than the file's 13 s (the nominal's 5.4 s + margin)
+    duration_s: 20
+    success.targets.0.deadline_s: 18
+  tube_nominal:
+    description: the same kicks (w̄ = 0.085 m), the nominal MPC (W = {0}), as contrast
+    disturbances.kicks.bound_m: 0.085

@@ -7,7 +7,8 @@
 // still do so on some seeds (the contrast). Cases 2, 4 (with_constraint) and 5 run the robust
 // controller; cases 1 and 6 the nominal one with the hover ingredient (their spacing admits no
 // robust box): for those two the result is empirical, not a guarantee (docs/results.md, "Cases 1,
-// 2, 4, 5, 6 over seeds"). Label "slow"; 0.5-2 minutes per case on 2 (shared) threads.
+// 2, 4, 5, 6 over seeds"); case 6 also has a robust variant since 2026-12-24 (below). Label
+// "slow"; 0.5-2 minutes per case on 2 (shared) threads.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -29,8 +30,8 @@ constexpr int kSeeds = 200;
 fs::path scenario(const char* name) { return fs::path(SKEIN_SOURCE_DIR) / "scenarios" / name; }
 
 // 0 collisions, 0 infeasible solves, every target on every seed; prints the latest reach times.
-void expect_clean(const char* file, const std::string& variant) {
-  const std::vector<SeedResult> runs = sweep_seeds(scenario(file), variant, kSeeds);
+void expect_clean(const char* file, const std::string& variant, int seeds = kSeeds) {
+  const std::vector<SeedResult> runs = sweep_seeds(scenario(file), variant, seeds);
   int bad = 0;
   for (const auto& r : runs) {
     EXPECT_EQ(r.collisions, 0) << file << " " << variant << " seed " << r.seed;
@@ -39,7 +40,7 @@ void expect_clean(const char* file, const std::string& variant) {
     bad += r.collisions > 0 || r.infeasible > 0 || !r.targets;
   }
   std::printf("%s%s%s seeds 1-%d: %d not clean; latest reach", file, variant.empty() ? "" : " ",
-              variant.c_str(), kSeeds, bad);
+              variant.c_str(), seeds, bad);
   const size_t targets = runs.empty() ? 0 : runs.front().reached_s.size();
   for (size_t k = 0; k < targets; ++k) std::printf(" %.3f s", latest_reach_s(runs, k));
   std::printf("\n");
@@ -65,6 +66,13 @@ TEST(CasesSweep, Case5BothSchemesCleanOnSeeds1To200) {
 }
 
 TEST(CasesSweep, Case6CleanOnSeeds1To200) { expect_clean("case6.yaml", ""); }
+
+// Case 6 robust in 3D at its 1.5 m V (variant robust_tube: the lag state, the tube, w̄ 0.085 m,
+// robust_design.md §9.8): a guarantee, not an empirical result; seeds 1-100 here, 1-500 in
+// docs/results.md "Case 6 in 3D, robust".
+TEST(CasesSweep, Case6RobustInThreeDCleanOnSeeds1To100) {
+  expect_clean("case6.yaml", "robust_tube", 100);
+}
 
 // The issue's L-prism (its convex hull) in case 2's hexagon place, unrotated and turned 1.6 rad,
 // seeds 1-60 each: clean and every target reached — at yaw 0 only because a wingman at rest with
