@@ -1,14 +1,10 @@
 #include "exporter/run_folder.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
+#include "core/csv_reader.h"
 #include "core/input_error.h"
 
 namespace skein::exporter {
@@ -21,121 +17,22 @@ namespace {
   throw skein::InputError(file.string() + ": " + what);
 }
 
-std::string read_file(const fs::path& file, const std::string& what_for) {
-  std::error_code ec;
-  if (!fs::exists(file, ec)) fail(file, "no such file (" + what_for + ")");
-  if (!fs::is_regular_file(file, ec)) fail(file, "not a regular file");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) fail(file, "cannot be read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+// The exporter's wording of a refusal ("<file>: line 3, column x_m: not a number, got 'abc'",
+// core/csv_reader.h), and a last line without its newline read as a row (a file edited by hand).
+constexpr CsvOptions kCsv{CsvWording::column, /*whole_lines=*/false};
 
-// A CSV table with a header row: the columns a reader asks for by name, each data line split
-// into as many fields as the header has, numbers parsed strictly (the whole field, finite).
-class Table {
- public:
-  Table(fs::path file, const std::string& text) : file_(std::move(file)) {
-    std::size_t pos = 0;
-    int line_no = 0;
-    while (pos < text.size()) {
-      std::size_t end = text.find('\n', pos);
-      const bool last_without_newline = end == std::string::npos;
-      if (last_without_newline) end = text.size();
-      std::string line = text.substr(pos, end - pos);
-      if (!line.empty() && line.back() == '\r') line.pop_back();
-      ++line_no;
-      pos = end + 1;
-      if (line_no == 1) {
-        header_ = split(line);
-        if (header_.empty() || header_[0].empty()) fail(file_, "line 1: no header row");
-        continue;
-      }
-      if (line.empty()) {
-        if (pos >= text.size()) break;  // the newline that ends the file
-        fail(file_, "line " + std::to_string(line_no) + ": empty line");
-      }
-      std::vector<std::string> f = split(line);
-      if (f.size() != header_.size())
-        fail(file_, "line " + std::to_string(line_no) + ": " + std::to_string(f.size()) +
-                        " fields, the header has " + std::to_string(header_.size()) +
-                        (last_without_newline ? " (the file ends mid-line: truncated?)" : ""));
-      rows_.push_back(std::move(f));
-      lines_.push_back(line_no);
-    }
-    if (header_.empty()) fail(file_, "empty file (expected a header row and data)");
-  }
-
-  std::size_t column(const std::string& name) const {
-    const auto it = std::find(header_.begin(), header_.end(), name);
-    if (it == header_.end()) {
-      std::string h;
-      for (const auto& c : header_) h += (h.empty() ? "" : ",") + c;
-      if (h.size() > 160) h = h.substr(0, 157) + "...";
-      fail(file_, "line 1: no column '" + name + "' (header: " + h + ")");
-    }
-    return static_cast<std::size_t>(it - header_.begin());
-  }
-  std::size_t rows() const { return rows_.size(); }
-  int line(std::size_t r) const { return lines_[r]; }
-  const std::string& text(std::size_t r, std::size_t c) const { return rows_[r][c]; }
-
-  double number(std::size_t r, std::size_t c) const {
-    const std::string& s = rows_[r][c];
-    char* end = nullptr;
-    errno = 0;
-    const double v = std::strtod(s.c_str(), &end);
-    if (s.empty() || end != s.c_str() + s.size())
-      fail(file_, where(r, c) + ": not a number, got '" + s + "'");
-    if (!std::isfinite(v)) fail(file_, where(r, c) + ": not finite, got '" + s + "'");
-    return v;
-  }
-  long long integer(std::size_t r, std::size_t c) const {
-    const std::string& s = rows_[r][c];
-    char* end = nullptr;
-    errno = 0;
-    const long long v = std::strtoll(s.c_str(), &end, 10);
-    if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE)
-      fail(file_, where(r, c) + ": not a whole number, got '" + s + "'");
-    return v;
-  }
-  std::string where(std::size_t r, std::size_t c) const {
-    return "line " + std::to_string(lines_[r]) + ", column " + header_[c];
-  }
-  const fs::path& file() const { return file_; }
-
- private:
-  static std::vector<std::string> split(const std::string& line) {
-    std::vector<std::string> out;
-    std::size_t pos = 0;
-    for (;;) {
-      const std::size_t comma = line.find(',', pos);
-      out.push_back(line.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
-      if (comma == std::string::npos) break;
-      pos = comma + 1;
-    }
-    return out;
-  }
-
-  fs::path file_;
-  std::vector<std::string> header_;
-  std::vector<std::vector<std::string>> rows_;
-  std::vector<int> lines_;
-};
-
-// The vehicle index of a row, checked against summary.json's list and the row's name.
-std::size_t vehicle_of(const Table& t, std::size_t r, std::size_t c_vehicle, std::size_t c_name,
+// The vehicle index of the current row, checked against summary.json's list and the row's name.
+std::size_t vehicle_of(const CsvReader& t, std::size_t c_vehicle, std::size_t c_name,
                        const RunInfo& run) {
-  const long long v = t.integer(r, c_vehicle);
+  const long long v = t.integer(c_vehicle);
   if (v < 0 || v >= static_cast<long long>(run.vehicles.size()))
-    fail(t.file(), t.where(r, c_vehicle) + ": vehicle " + std::to_string(v) +
-                       " is not in summary.json's " + std::to_string(run.vehicles.size()) +
-                       " vehicles");
+    throw skein::InputError(t.where(c_vehicle) + ": vehicle " + std::to_string(v) +
+                            " is not in summary.json's " + std::to_string(run.vehicles.size()) +
+                            " vehicles");
   const auto i = static_cast<std::size_t>(v);
-  if (t.text(r, c_name) != run.vehicles[i])
-    fail(t.file(), t.where(r, c_name) + ": vehicle " + std::to_string(v) + " is '" +
-                       run.vehicles[i] + "' in summary.json, got '" + t.text(r, c_name) + "'");
+  if (t.text(c_name) != run.vehicles[i])
+    throw skein::InputError(t.where(c_name) + ": vehicle " + std::to_string(v) + " is '" +
+                            run.vehicles[i] + "' in summary.json, got '" + t.text(c_name) + "'");
   return i;
 }
 
@@ -156,8 +53,8 @@ RunInfo read_run_info(const fs::path& dir) {
     throw skein::InputError(
         dir.string() + ": not a folder (expected a run folder: skein run --out DIR writes one)");
   const fs::path file = dir / "summary.json";
-  const std::string text =
-      read_file(file, "a run folder holds summary.json: skein run --out DIR writes one");
+  const std::string text = read_text_file(
+      file, "a run folder holds summary.json: skein run --out DIR writes one", CsvWording::column);
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -202,30 +99,30 @@ RunInfo read_run_info(const fs::path& dir) {
 
 std::vector<SampledPath> read_flown_paths(const RunInfo& run) {
   const fs::path file = run.dir / "trajectory.csv";
-  const Table t(file, read_file(file, "the flown path; skein run writes it"));
+  CsvReader t(file, "the flown path; skein run writes it", kCsv);
   const std::size_t c_t = t.column("time_s"), c_v = t.column("vehicle"), c_n = t.column("name"),
                     c_x = t.column("x_m"), c_y = t.column("y_m"), c_z = t.column("z_m"),
                     c_vx = t.column("vx_mps"), c_vy = t.column("vy_mps"), c_vz = t.column("vz_mps");
   std::vector<SampledPath> paths(run.vehicles.size());
   std::vector<int> last_line(run.vehicles.size(), 0);
-  for (std::size_t r = 0; r < t.rows(); ++r) {
-    const std::size_t i = vehicle_of(t, r, c_v, c_n, run);
-    const double time = t.number(r, c_t);
-    const Eigen::Vector3d p(t.number(r, c_x), t.number(r, c_y), t.number(r, c_z));
-    const Eigen::Vector3d v(t.number(r, c_vx), t.number(r, c_vy), t.number(r, c_vz));
+  while (t.next_row()) {
+    const std::size_t i = vehicle_of(t, c_v, c_n, run);
+    const double time = t.number(c_t);
+    const Eigen::Vector3d p(t.number(c_x), t.number(c_y), t.number(c_z));
+    const Eigen::Vector3d v(t.number(c_vx), t.number(c_vy), t.number(c_vz));
     auto& path = paths[i];
     if (!path.t_s.empty() && !(time > path.t_s.back())) {
       // the last row is written at the run's end, which may be a regular sample too: the same
       // row twice is one sample, anything else out of order is a broken file
       if (time == path.t_s.back() && p == path.p_W_m.back()) continue;
-      fail(file, t.where(r, c_t) + ": time " + t.text(r, c_t) + " s of vehicle '" +
-                     run.vehicles[i] + "' does not come after its previous row's (line " +
-                     std::to_string(last_line[i]) + ")");
+      throw skein::InputError(t.where(c_t) + ": time " + t.text(c_t) + " s of vehicle '" +
+                              run.vehicles[i] + "' does not come after its previous row's (line " +
+                              std::to_string(last_line[i]) + ")");
     }
     path.t_s.push_back(time);
     path.p_W_m.push_back(p);
     path.v_W_mps.push_back(v);
-    last_line[i] = t.line(r);
+    last_line[i] = t.line();
   }
   for (std::size_t i = 0; i < paths.size(); ++i) {
     if (paths[i].t_s.size() < 2)
@@ -244,9 +141,8 @@ std::vector<SampledPath> read_flown_paths(const RunInfo& run) {
 
 std::vector<SampledPath> read_planned_paths(const RunInfo& run) {
   const fs::path file = run.dir / "plans.csv";
-  const Table t(file, read_file(file,
-                                "the MPC's plans, needed by --path planned; a run with plan "
-                                "logging writes it"));
+  CsvReader t(file, "the MPC's plans, needed by --path planned; a run with plan logging writes it",
+              kCsv);
   const std::size_t c_tick = t.column("tick"), c_time = t.column("time_s"),
                     c_v = t.column("vehicle"), c_n = t.column("name"), c_k = t.column("k"),
                     c_ts = t.column("t_s"), c_x = t.column("x_m"), c_y = t.column("y_m"),
@@ -261,34 +157,36 @@ std::vector<SampledPath> read_planned_paths(const RunInfo& run) {
   std::vector<std::vector<Plan>> plans(run.vehicles.size());
   std::vector<long long> open_tick(run.vehicles.size(), -1);
   std::vector<long long> last_k(run.vehicles.size(), -1);
-  for (std::size_t r = 0; r < t.rows(); ++r) {
-    const std::size_t i = vehicle_of(t, r, c_v, c_n, run);
-    const long long tick = t.integer(r, c_tick);
-    const long long k = t.integer(r, c_k);
-    const double time = t.number(r, c_time), ts = t.number(r, c_ts);
-    const Eigen::Vector3d p(t.number(r, c_x), t.number(r, c_y), t.number(r, c_z));
+  while (t.next_row()) {
+    const std::size_t i = vehicle_of(t, c_v, c_n, run);
+    const long long tick = t.integer(c_tick);
+    const long long k = t.integer(c_k);
+    const double time = t.number(c_time), ts = t.number(c_ts);
+    const Eigen::Vector3d p(t.number(c_x), t.number(c_y), t.number(c_z));
     auto& vp = plans[i];
     if (tick != open_tick[i]) {
       if (k != 0)
-        fail(file, t.where(r, c_k) + ": a plan of vehicle '" + run.vehicles[i] + "' (tick " +
-                       std::to_string(tick) + ") starts at k = " + std::to_string(k) + ", not 0");
+        throw skein::InputError(t.where(c_k) + ": a plan of vehicle '" + run.vehicles[i] +
+                                "' (tick " + std::to_string(tick) +
+                                ") starts at k = " + std::to_string(k) + ", not 0");
       if (!vp.empty() && !(time > vp.back().time_s))
-        fail(file, t.where(r, c_time) + ": vehicle '" + run.vehicles[i] + "' plans at " +
-                       t.text(r, c_time) + " s, not after its previous plan (line " +
-                       std::to_string(vp.back().line) + ")");
-      vp.push_back(Plan{time, t.line(r), {}, {}});
+        throw skein::InputError(t.where(c_time) + ": vehicle '" + run.vehicles[i] + "' plans at " +
+                                t.text(c_time) + " s, not after its previous plan (line " +
+                                std::to_string(vp.back().line) + ")");
+      vp.push_back(Plan{time, t.line(), {}, {}});
       open_tick[i] = tick;
     } else {
       if (k != last_k[i] + 1)
-        fail(file, t.where(r, c_k) + ": k = " + std::to_string(k) +
-                       " follows k = " + std::to_string(last_k[i]) + " in the plan of vehicle '" +
-                       run.vehicles[i] + "' at tick " + std::to_string(tick));
+        throw skein::InputError(t.where(c_k) + ": k = " + std::to_string(k) + " follows k = " +
+                                std::to_string(last_k[i]) + " in the plan of vehicle '" +
+                                run.vehicles[i] + "' at tick " + std::to_string(tick));
       if (time != vp.back().time_s)
-        fail(file, t.where(r, c_time) + ": the plan of tick " + std::to_string(tick) +
-                       " has time_s " + t.text(r, c_time) + " here, another on its first row");
+        throw skein::InputError(t.where(c_time) + ": the plan of tick " + std::to_string(tick) +
+                                " has time_s " + t.text(c_time) +
+                                " here, another on its first row");
       if (!(ts > vp.back().t_s.back()))
-        fail(file, t.where(r, c_ts) + ": t_s " + t.text(r, c_ts) +
-                       " does not come after the plan's previous point");
+        throw skein::InputError(t.where(c_ts) + ": t_s " + t.text(c_ts) +
+                                " does not come after the plan's previous point");
     }
     last_k[i] = k;
     vp.back().t_s.push_back(ts);
@@ -316,12 +214,12 @@ std::vector<KickStats> read_kicks(const RunInfo& run) {
   const fs::path file = run.dir / "disturbances.csv";
   std::error_code ec;
   if (!fs::exists(file, ec)) return out;
-  const Table t(file, read_file(file, "the run's position kicks"));
+  CsvReader t(file, "the run's position kicks", kCsv);
   const std::size_t c_v = t.column("vehicle"), c_n = t.column("name"), c_x = t.column("wx_m"),
                     c_y = t.column("wy_m"), c_z = t.column("wz_m");
-  for (std::size_t r = 0; r < t.rows(); ++r) {
-    const std::size_t i = vehicle_of(t, r, c_v, c_n, run);
-    const double w = Eigen::Vector3d(t.number(r, c_x), t.number(r, c_y), t.number(r, c_z)).norm();
+  while (t.next_row()) {
+    const std::size_t i = vehicle_of(t, c_v, c_n, run);
+    const double w = Eigen::Vector3d(t.number(c_x), t.number(c_y), t.number(c_z)).norm();
     if (w == 0.0) continue;
     ++out[i].count;
     out[i].max_m = std::max(out[i].max_m, w);

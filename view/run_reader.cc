@@ -3,15 +3,13 @@
 // becomes a page that fails in the browser).
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-#include <string_view>
 #include <vector>
 
+#include "core/csv_reader.h"
 #include "core/input_error.h"
 #include "run_data_internal.h"
 
@@ -22,112 +20,17 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-std::string read_text(const fs::path& file, const std::string& why_needed) {
-  std::error_code ec;
-  if (!fs::exists(file, ec))
-    throw skein::InputError(file.string() + ": missing (" + why_needed + ")");
-  std::ifstream f(file, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  if (!f && !f.eof()) throw skein::InputError(file.string() + ": cannot be read");
-  return s.str();
+// A CSV file of the run, its header checked column by column (core/csv_reader.h words the
+// refusals as "<file> line 3: field 'x_m': ...": docs/viewer.md quotes them).
+skein::CsvReader run_csv(const RunData& r, const char* name,
+                         const std::vector<std::string>& columns) {
+  skein::CsvReader f(r.dir / name, "every run writes it; re-run the scenario with this skein");
+  f.expect_columns(columns);
+  return f;
 }
 
-// A CSV file of the run, read whole, its header checked column by column.
-class CsvFile {
- public:
-  CsvFile(const fs::path& dir, const char* name, const std::vector<std::string>& columns,
-          bool more_columns_allowed = false)
-      : path_(dir / name) {
-    text_ = read_text(path_, "every run writes it; re-run the scenario with this skein");
-    if (text_.empty()) throw skein::InputError(path_.string() + ": empty (no header line)");
-    if (text_.back() != '\n') {
-      // a run always ends its rows with a newline: the last line was cut short
-      const std::size_t n = static_cast<std::size_t>(std::count(text_.begin(), text_.end(), '\n'));
-      throw skein::InputError(path_.string() + " line " + std::to_string(n + 1) +
-                              ": the line is cut short (no newline at the end of the file: the "
-                              "file is truncated)");
-    }
-    if (!next()) throw skein::InputError(path_.string() + ": no header line");
-    header_ = fields_;
-    const std::size_t need = columns.size();
-    if (header_.size() < need || (!more_columns_allowed && header_.size() != need))
-      throw skein::InputError(where() + ": header has " + std::to_string(header_.size()) +
-                              " columns, expected " + std::to_string(need) + " (" + join(columns) +
-                              ")");
-    for (std::size_t c = 0; c < need; ++c)
-      if (header_[c] != columns[c])
-        throw skein::InputError(where() + ": column " + std::to_string(c + 1) + " is '" +
-                                header_[c] + "', expected '" + columns[c] + "'");
-  }
-
-  // The next line's fields; false at the end. Every data line must have the header's count.
-  bool next_row() {
-    if (!next()) return false;
-    if (fields_.size() != header_.size())
-      throw skein::InputError(where() + ": " + std::to_string(fields_.size()) +
-                              " fields, expected " + std::to_string(header_.size()) + " (" +
-                              join(header_) + ")");
-    return true;
-  }
-  std::size_t columns() const { return header_.size(); }
-  const std::string& column(std::size_t c) const { return header_[c]; }
-  std::string where() const { return path_.string() + " line " + std::to_string(line_); }
-
-  double number(std::size_t c, bool finite = true) const {
-    const std::string& s = fields_[c];
-    char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (s.empty() || end != s.c_str() + s.size())
-      throw skein::InputError(where() + ": field '" + header_[c] + "': '" + s +
-                              "' is not a number");
-    if (finite && !std::isfinite(v))
-      throw skein::InputError(where() + ": field '" + header_[c] + "': " + s +
-                              " is not a finite number");
-    return v;
-  }
-  long integer(std::size_t c) const {
-    const double v = number(c);
-    if (v != std::floor(v) || std::fabs(v) > 9.0e15)
-      throw skein::InputError(where() + ": field '" + header_[c] + "': '" + fields_[c] +
-                              "' is not a whole number");
-    return static_cast<long>(v);
-  }
-  const std::string& text(std::size_t c) const { return fields_[c]; }
-
- private:
-  fs::path path_;
-  std::string text_;
-  std::size_t pos_ = 0;
-  int line_ = 0;
-  std::vector<std::string> header_, fields_;
-
-  static std::string join(const std::vector<std::string>& v) {
-    std::string s;
-    for (const auto& x : v) s += (s.empty() ? "" : ",") + x;
-    return s;
-  }
-  bool next() {
-    if (pos_ >= text_.size()) return false;
-    const std::size_t eol = text_.find('\n', pos_);
-    std::string_view line(text_.data() + pos_, eol - pos_);
-    pos_ = eol + 1;
-    ++line_;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    fields_.clear();
-    std::size_t a = 0;
-    for (;;) {
-      const std::size_t b = line.find(',', a);
-      fields_.emplace_back(line.substr(a, b == std::string_view::npos ? line.size() - a : b - a));
-      if (b == std::string_view::npos) break;
-      a = b + 1;
-    }
-    return true;
-  }
-};
-
 json read_json(const fs::path& file, const std::string& why_needed) {
-  const std::string text = read_text(file, why_needed);
+  const std::string text = skein::read_text_file(file, why_needed);
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {
@@ -243,29 +146,29 @@ void read_summary(RunData& r) {
 }
 
 void read_trajectory(RunData& r) {
-  CsvFile f(r.dir, "trajectory.csv",
-            {"step", "time_s", "vehicle", "name", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps",
-             "qw", "qx", "qy", "qz", "wx_B_radps", "wy_B_radps", "wz_B_radps"});
+  skein::CsvReader f =
+      run_csv(r, "trajectory.csv",
+              {"step", "time_s", "vehicle", "name", "x_m", "y_m", "z_m", "vx_mps", "vy_mps",
+               "vz_mps", "qw", "qx", "qy", "qz", "wx_B_radps", "wy_B_radps", "wz_B_radps"});
   const long nv = static_cast<long>(r.vehicle_names.size());
   long expect = 0, step = -1;
   double t = 0.0;
   while (f.next_row()) {
     const long v = f.integer(2);
     if (v != expect)
-      throw skein::InputError(f.where() + ": field 'vehicle': " + std::to_string(v) +
-                              ", expected " + std::to_string(expect) +
-                              " (every sample lists vehicles 0.." + std::to_string(nv - 1) +
-                              " of scene.json in order)");
+      throw skein::InputError(f.where(2) + ": " + std::to_string(v) + ", expected " +
+                              std::to_string(expect) + " (every sample lists vehicles 0.." +
+                              std::to_string(nv - 1) + " of scene.json in order)");
     if (v == 0) {
       step = f.integer(0);
       t = f.number(1);
       if (!r.times_s.empty() && t <= r.times_s.back())
-        throw skein::InputError(f.where() + ": field 'time_s': " + f.text(1) +
+        throw skein::InputError(f.where(1) + ": " + f.text(1) +
                                 " does not follow the previous sample's time");
       r.times_s.push_back(t);
     } else if (f.integer(0) != step) {
-      throw skein::InputError(f.where() + ": field 'step': " + f.text(0) + ", expected " +
-                              std::to_string(step) + " (the sample's other vehicles')");
+      throw skein::InputError(f.where(0) + ": " + f.text(0) + ", expected " + std::to_string(step) +
+                              " (the sample's other vehicles')");
     }
     for (std::size_t c = 4; c < 7; ++c) r.positions_m.push_back(static_cast<float>(f.number(c)));
     expect = (v + 1) % nv;
@@ -287,7 +190,7 @@ void read_clearances(RunData& r) {
                                    "nearest_vehicle_clearance_m"};
   for (std::size_t o = 0; o < r.obstacles.size(); ++o)
     cols.push_back("obstacle" + std::to_string(o) + "_clearance_m");
-  CsvFile f(r.dir, "clearances.csv", cols);
+  skein::CsvReader f = run_csv(r, "clearances.csv", cols);
   const std::size_t nv = r.vehicle_names.size();
   std::size_t row = 0;
   while (f.next_row()) {
@@ -303,7 +206,7 @@ void read_clearances(RunData& r) {
                               std::to_string(row % nv) + " at " +
                               std::to_string(r.times_s[sample]) + " s)");
     double c = f.number(6, false);
-    for (std::size_t k = 7; k < f.columns(); ++k) c = std::min(c, f.number(k, false));
+    for (std::size_t k = 7; k < f.header().size(); ++k) c = std::min(c, f.number(k, false));
     if (std::isnan(c)) c = std::numeric_limits<double>::infinity();
     r.clearance_m.push_back(static_cast<float>(c));
     r.formation_error_m.push_back(static_cast<float>(f.number(4, false)));
@@ -315,18 +218,18 @@ void read_clearances(RunData& r) {
                             " (trajectory.csv's samples × vehicles: one of the two is truncated)");
 }
 
-long vehicle_index(const CsvFile& f, std::size_t c, long nv, bool fleet_allowed) {
+long vehicle_index(const skein::CsvReader& f, std::size_t c, long nv, bool fleet_allowed) {
   const long v = f.integer(c);
   if (v >= nv || v < (fleet_allowed ? -1 : 0))
-    throw skein::InputError(f.where() + ": field '" + f.column(c) + "': " + f.text(c) +
-                            " is not a vehicle of scene.json (0.." + std::to_string(nv - 1) + ")");
+    throw skein::InputError(f.where(c) + ": " + f.text(c) + " is not a vehicle of scene.json (0.." +
+                            std::to_string(nv - 1) + ")");
   return v;
 }
 
 void read_solves(RunData& r) {
-  CsvFile f(r.dir, "solves.csv",
-            {"vehicle", "name", "tick", "time_s", "status", "nodes", "solve_time_s", "build_time_s",
-             "cost", "disjunctions"});
+  skein::CsvReader f = run_csv(r, "solves.csv",
+                               {"vehicle", "name", "tick", "time_s", "status", "nodes",
+                                "solve_time_s", "build_time_s", "cost", "disjunctions"});
   const long nv = static_cast<long>(r.vehicle_names.size());
   while (f.next_row()) {
     r.solve_vehicle.push_back(static_cast<float>(vehicle_index(f, 0, nv, true)));
@@ -338,8 +241,9 @@ void read_solves(RunData& r) {
 }
 
 void read_plans(RunData& r) {
-  CsvFile f(r.dir, "plans.csv",
-            {"tick", "time_s", "vehicle", "name", "k", "t_s", "x_m", "y_m", "z_m", "hover_box_m"});
+  skein::CsvReader f = run_csv(
+      r, "plans.csv",
+      {"tick", "time_s", "vehicle", "name", "k", "t_s", "x_m", "y_m", "z_m", "hover_box_m"});
   const long nv = static_cast<long>(r.vehicle_names.size());
   long tick = -1, vehicle = -1, next_k = 0;
   while (f.next_row()) {
@@ -353,7 +257,7 @@ void read_plans(RunData& r) {
       tick = t;
       vehicle = v;
     } else if (k != next_k || t != tick || v != vehicle) {
-      throw skein::InputError(f.where() + ": field 'k': " + f.text(4) + " of vehicle " + f.text(2) +
+      throw skein::InputError(f.where(4) + ": " + f.text(4) + " of vehicle " + f.text(2) +
                               " at tick " + f.text(0) + ", expected " +
                               (tick < 0 ? std::string("0 (a plan starts at k = 0)")
                                         : std::to_string(next_k) + " of vehicle " +
@@ -368,8 +272,8 @@ void read_plans(RunData& r) {
 }
 
 void read_kicks(RunData& r) {
-  CsvFile f(r.dir, "disturbances.csv",
-            {"tick", "time_s", "vehicle", "name", "wx_m", "wy_m", "wz_m"});
+  skein::CsvReader f =
+      run_csv(r, "disturbances.csv", {"tick", "time_s", "vehicle", "name", "wx_m", "wy_m", "wz_m"});
   const long nv = static_cast<long>(r.vehicle_names.size());
   while (f.next_row()) {
     r.kick_vehicle.push_back(static_cast<float>(vehicle_index(f, 2, nv, false)));
@@ -380,7 +284,7 @@ void read_kicks(RunData& r) {
 
 void read_events(RunData& r) {
   const fs::path file = r.dir / "events.jsonl";
-  const std::string text = read_text(file, "every run writes it");
+  const std::string text = skein::read_text_file(file, "every run writes it");
   if (!text.empty() && text.back() != '\n')
     throw skein::InputError(file.string() + " line " +
                             std::to_string(std::count(text.begin(), text.end(), '\n') + 1) +

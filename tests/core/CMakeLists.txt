@@ -1,0 +1,1 @@
+skein_tests(core LABEL unit)
