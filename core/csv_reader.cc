@@ -25,13 +25,9 @@ std::string joined(const std::vector<std::string>& names) {
 
 }  // namespace
 
-std::string read_text_file(const fs::path& file, const std::string& why_needed,
-                           CsvWording wording) {
+std::string read_text_file(const fs::path& file, const std::string& why_needed) {
   std::error_code ec;
-  if (!fs::exists(file, ec))
-    throw InputError(file.string() +
-                     (wording == CsvWording::field ? ": missing (" : ": no such file (") +
-                     why_needed + ")");
+  if (!fs::exists(file, ec)) throw InputError(file.string() + ": missing (" + why_needed + ")");
   if (!fs::is_regular_file(file, ec)) throw InputError(file.string() + ": not a regular file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(file.string() + ": cannot be read");
@@ -41,18 +37,16 @@ std::string read_text_file(const fs::path& file, const std::string& why_needed,
   return s.str();
 }
 
-CsvReader::CsvReader(fs::path file, const std::string& why_needed, CsvOptions options)
-    : file_(std::move(file)), options_(options) {
-  text_ = read_text_file(file_, why_needed, options_.wording);
-  if (text_.empty())
-    refuse(file_.string() + ": empty (no header line)",
-           file_.string() + ": empty file (expected a header row and data)");
-  if (options_.whole_lines && text_.back() != '\n') {
-    // a run always ends its rows with a newline: the last line was cut short
+CsvReader::CsvReader(fs::path file, const std::string& why_needed) : file_(std::move(file)) {
+  text_ = read_text_file(file_, why_needed);
+  if (text_.empty()) throw InputError(file_.string() + ": empty (no header line)");
+  if (text_.back() != '\n') {
+    // a run always ends its lines with a newline: the last line was cut short, perhaps inside
+    // its last field, whose value would be read as whole
     const auto lines = std::count(text_.begin(), text_.end(), '\n');
-    const std::string at = place(static_cast<int>(lines) + 1) + ": the line is cut short (";
-    refuse(at + "no newline at the end of the file: the file is truncated)",
-           at + "no newline at the end of the file: truncated?)");
+    throw InputError(place(static_cast<int>(lines) + 1) +
+                     ": the line is cut short (no newline at the end of the file: the file is "
+                     "truncated)");
   }
   next_line();  // there is one: the text is not empty
   header_ = fields_;
@@ -89,16 +83,11 @@ std::size_t CsvReader::column(const std::string& name) const {
 
 bool CsvReader::next_row() {
   if (!next_line()) return false;
-  if (!options_.whole_lines && line_empty_) {
-    if (pos_ >= text_.size()) return false;  // the newline that ends the file
-    throw InputError(where() + ": empty line");
-  }
-  if (fields_.size() != header_.size()) {
-    const std::string at = where() + ": " + std::to_string(fields_.size()) + " fields, ";
-    refuse(at + "expected " + std::to_string(header_.size()) + " (" + joined(header_) + ")",
-           at + "the header has " + std::to_string(header_.size()) +
-               (line_no_eol_ ? " (the file ends mid-line: truncated?)" : ""));
-  }
+  // a run writes no empty line, not even at the end of a file
+  if (line_empty_) throw InputError(where() + ": empty line");
+  if (fields_.size() != header_.size())
+    throw InputError(where() + ": " + std::to_string(fields_.size()) + " fields, expected " +
+                     std::to_string(header_.size()) + " (" + joined(header_) + ")");
   return true;
 }
 
@@ -107,11 +96,9 @@ double CsvReader::number(std::size_t c, bool finite_only) const {
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
   if (s.empty() || end != s.c_str() + s.size())
-    refuse(where(c) + ": '" + s + "' is not a number",
-           where(c) + ": not a number, got '" + s + "'");
+    throw InputError(where(c) + ": '" + s + "' is not a number");
   if (finite_only && !std::isfinite(v))
-    refuse(where(c) + ": " + s + " is not a finite number",
-           where(c) + ": not finite, got '" + s + "'");
+    throw InputError(where(c) + ": " + s + " is not a finite number");
   return v;
 }
 
@@ -121,23 +108,20 @@ long long CsvReader::integer(std::size_t c) const {
   errno = 0;
   const long long v = std::strtoll(s.c_str(), &end, 10);
   if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE)
-    refuse(where(c) + ": '" + s + "' is not a whole number",
-           where(c) + ": not a whole number, got '" + s + "'");
+    throw InputError(where(c) + ": '" + s + "' is not a whole number");
   return v;
 }
 
 std::string CsvReader::where() const { return place(line_); }
 
 std::string CsvReader::where(std::size_t c) const {
-  return options_.wording == CsvWording::field ? place(line_) + ": field '" + header_[c] + "'"
-                                               : place(line_) + ", column " + header_[c];
+  return place(line_) + ": field '" + header_[c] + "'";
 }
 
 bool CsvReader::next_line() {
   if (pos_ >= text_.size()) return false;
   std::size_t eol = text_.find('\n', pos_);
-  line_no_eol_ = eol == std::string::npos;
-  if (line_no_eol_) eol = text_.size();
+  if (eol == std::string::npos) eol = text_.size();  // (refused by the constructor)
   std::string_view line(text_.data() + pos_, eol - pos_);
   pos_ = eol + 1;
   ++line_;
@@ -155,12 +139,7 @@ bool CsvReader::next_line() {
 }
 
 std::string CsvReader::place(int line) const {
-  return file_.string() + (options_.wording == CsvWording::field ? " line " : ": line ") +
-         std::to_string(line);
-}
-
-void CsvReader::refuse(const std::string& field_text, const std::string& column_text) const {
-  throw InputError(options_.wording == CsvWording::field ? field_text : column_text);
+  return file_.string() + " line " + std::to_string(line);
 }
 
 }  // namespace skein

@@ -4,7 +4,8 @@
 // is read: a header line, then rows of fields separated by ',' (no quoting: a run writes none),
 // a '\r' before the '\n' dropped, every row with as many fields as the header, numbers parsed
 // whole. Every refusal is a skein::InputError naming the file, the line and, for a field, its
-// column and the text found there.
+// column and the text found there, worded the same for every caller:
+// "<file> line 3: field 'x_m': 'abc' is not a number".
 #pragma once
 
 #include <cstddef>
@@ -14,35 +15,19 @@
 
 namespace skein {
 
-// How the refusals are worded. The viewer and the exporter each worded theirs before they
-// shared this reader, and their tests and documentation quote them (docs/viewer.md,
-// docs/export.md); both name the same things: the file, the line, the column, the text found.
-enum class CsvWording {
-  field,   // "<file> line 3: field 'x_m': 'abc' is not a number"   (skein view)
-  column,  // "<file>: line 3, column x_m: not a number, got 'abc'" (skein export)
-};
-
-struct CsvOptions {
-  CsvWording wording = CsvWording::field;
-  // true: every line ends with '\n' and every line is a row, as a run writes them; a file whose
-  // last line has no '\n' was cut short and is refused as such. false (a file that may have been
-  // edited by hand): a last line without '\n' is read as a row (if it has too few fields, the
-  // refusal says the file ends mid-line), an empty last line is ignored, an empty line elsewhere
-  // refused.
-  bool whole_lines = true;
-};
-
 // The bytes of `file`. Refused when it does not exist (`why_needed` says why it should be
 // there), is not a regular file or cannot be read.
-std::string read_text_file(const std::filesystem::path& file, const std::string& why_needed,
-                           CsvWording wording = CsvWording::field);
+std::string read_text_file(const std::filesystem::path& file, const std::string& why_needed);
 
 // One CSV file, read row by row: construction reads the file (read_text_file) and its header
 // line; next_row() moves to the next row and checks its field count; the accessors read the
-// current row's fields.
+// current row's fields. Every line ends with '\n', as a run writes them (cosim/run_logs.cc): a
+// file whose last line has no '\n' was cut short and is refused as such, naming the file and that
+// line, before any row is read (so a value cut inside the last field is never read as whole). An
+// empty line is refused wherever it is, the end of the file included: a run writes none.
 class CsvReader {
  public:
-  CsvReader(std::filesystem::path file, const std::string& why_needed, CsvOptions options = {});
+  CsvReader(std::filesystem::path file, const std::string& why_needed);
 
   const std::filesystem::path& file() const { return file_; }
   const std::vector<std::string>& header() const { return header_; }
@@ -63,25 +48,20 @@ class CsvReader {
   // long long); refused otherwise.
   long long integer(std::size_t c) const;
 
-  // Where the current row is, in the reader's wording, to begin a caller's own refusal with:
-  // "<file> line 3" / "<file>: line 3"; with a column, "<file> line 3: field 'x_m'" /
-  // "<file>: line 3, column x_m".
+  // Where the current row is, to begin a caller's own refusal with: "<file> line 3"; with a
+  // column, "<file> line 3: field 'x_m'".
   std::string where() const;
   std::string where(std::size_t c) const;
 
  private:
   bool next_line();
   std::string place(int line) const;
-  // the refusal in the reader's wording: `field_text` or `column_text`
-  [[noreturn]] void refuse(const std::string& field_text, const std::string& column_text) const;
 
   std::filesystem::path file_;
-  CsvOptions options_;
   std::string text_;
-  std::size_t pos_ = 0;       // where the next line starts in text_
-  int line_ = 0;              // the line last read
-  bool line_empty_ = false;   // it was empty (after its '\r')
-  bool line_no_eol_ = false;  // it ended the file without '\n'
+  std::size_t pos_ = 0;      // where the next line starts in text_
+  int line_ = 0;             // the line last read
+  bool line_empty_ = false;  // it was empty (after its '\r')
   std::vector<std::string> header_, fields_;
 };
 

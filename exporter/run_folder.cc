@@ -17,10 +17,6 @@ namespace {
   throw skein::InputError(file.string() + ": " + what);
 }
 
-// The exporter's wording of a refusal ("<file>: line 3, column x_m: not a number, got 'abc'",
-// core/csv_reader.h), and a last line without its newline read as a row (a file edited by hand).
-constexpr CsvOptions kCsv{CsvWording::column, /*whole_lines=*/false};
-
 // The vehicle index of the current row, checked against summary.json's list and the row's name.
 std::size_t vehicle_of(const CsvReader& t, std::size_t c_vehicle, std::size_t c_name,
                        const RunInfo& run) {
@@ -53,8 +49,8 @@ RunInfo read_run_info(const fs::path& dir) {
     throw skein::InputError(
         dir.string() + ": not a folder (expected a run folder: skein run --out DIR writes one)");
   const fs::path file = dir / "summary.json";
-  const std::string text = read_text_file(
-      file, "a run folder holds summary.json: skein run --out DIR writes one", CsvWording::column);
+  const std::string text =
+      read_text_file(file, "a run folder holds summary.json: skein run --out DIR writes one");
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -99,7 +95,7 @@ RunInfo read_run_info(const fs::path& dir) {
 
 std::vector<SampledPath> read_flown_paths(const RunInfo& run) {
   const fs::path file = run.dir / "trajectory.csv";
-  CsvReader t(file, "the flown path; skein run writes it", kCsv);
+  CsvReader t(file, "the flown path; skein run writes it");
   const std::size_t c_t = t.column("time_s"), c_v = t.column("vehicle"), c_n = t.column("name"),
                     c_x = t.column("x_m"), c_y = t.column("y_m"), c_z = t.column("z_m"),
                     c_vx = t.column("vx_mps"), c_vy = t.column("vy_mps"), c_vz = t.column("vz_mps");
@@ -141,8 +137,7 @@ std::vector<SampledPath> read_flown_paths(const RunInfo& run) {
 
 std::vector<SampledPath> read_planned_paths(const RunInfo& run) {
   const fs::path file = run.dir / "plans.csv";
-  CsvReader t(file, "the MPC's plans, needed by --path planned; a run with plan logging writes it",
-              kCsv);
+  CsvReader t(file, "the MPC's plans, needed by --path planned; a run with plan logging writes it");
   const std::size_t c_tick = t.column("tick"), c_time = t.column("time_s"),
                     c_v = t.column("vehicle"), c_n = t.column("name"), c_k = t.column("k"),
                     c_ts = t.column("t_s"), c_x = t.column("x_m"), c_y = t.column("y_m"),
@@ -214,7 +209,7 @@ std::vector<KickStats> read_kicks(const RunInfo& run) {
   const fs::path file = run.dir / "disturbances.csv";
   std::error_code ec;
   if (!fs::exists(file, ec)) return out;
-  CsvReader t(file, "the run's position kicks", kCsv);
+  CsvReader t(file, "the run's position kicks");
   const std::size_t c_v = t.column("vehicle"), c_n = t.column("name"), c_x = t.column("wx_m"),
                     c_y = t.column("wy_m"), c_z = t.column("wz_m");
   while (t.next_row()) {

@@ -1,6 +1,7 @@
 // The shared reader of a run folder's CSV files (core/csv_reader.h): a good file read field by
 // field, and every bad input refused with a message that names the file, the line, the column
-// and the text found, in both wordings (the viewer's "field" and the exporter's "column").
+// and the text found, worded the same for every caller; a file whose last line has no newline
+// refused as cut short.
 #include "core/csv_reader.h"
 
 #include <gtest/gtest.h>
@@ -18,9 +19,6 @@ namespace skein {
 namespace {
 
 namespace fs = std::filesystem;
-
-constexpr CsvOptions kField{CsvWording::field, /*whole_lines=*/true};
-constexpr CsvOptions kColumn{CsvWording::column, /*whole_lines=*/false};
 
 class CsvReaderTest : public ::testing::Test {
  protected:
@@ -58,7 +56,7 @@ void read_all(CsvReader& r) {
 TEST_F(CsvReaderTest, ReadsRowsByNameAndPositionWithTheirLines) {
   const fs::path f =
       write("t.csv", "tick,time_s,name,x_m\r\n0,0.5,leader,-1.25\n7,1e-3,wing,nan\n");
-  CsvReader r(f, "a test file", kField);
+  CsvReader r(f, "a test file");
   r.expect_columns({"tick", "time_s", "name", "x_m"});
   EXPECT_EQ(r.column("name"), 2u);
   ASSERT_TRUE(r.next_row());
@@ -76,56 +74,43 @@ TEST_F(CsvReaderTest, ReadsRowsByNameAndPositionWithTheirLines) {
   EXPECT_TRUE(std::isnan(r.number(3, /*finite_only=*/false)));
   EXPECT_FALSE(r.next_row());
   EXPECT_FALSE(r.next_row());
-
-  CsvReader c(f, "a test file", kColumn);
-  ASSERT_TRUE(c.next_row());
-  EXPECT_EQ(c.where(), f.string() + ": line 2");
-  EXPECT_EQ(c.where(1), f.string() + ": line 2, column time_s");
 }
 
 TEST_F(CsvReaderTest, MissingFileNamesTheFileAndWhyItIsNeeded) {
   const fs::path f = dir_ / "plans.csv";
-  EXPECT_EQ(refusal([&] { CsvReader(f, "every run writes it", kField); }),
+  EXPECT_EQ(refusal([&] { CsvReader(f, "every run writes it"); }),
             f.string() + ": missing (every run writes it)");
-  EXPECT_EQ(refusal([&] { CsvReader(f, "every run writes it", kColumn); }),
-            f.string() + ": no such file (every run writes it)");
-  EXPECT_EQ(refusal([&] { read_text_file(f, "the summary", CsvWording::field); }),
+  EXPECT_EQ(refusal([&] { read_text_file(f, "the summary"); }),
             f.string() + ": missing (the summary)");
   // a folder where the file should be
   fs::create_directories(f);
-  EXPECT_EQ(refusal([&] { CsvReader(f, "every run writes it", kField); }),
+  EXPECT_EQ(refusal([&] { CsvReader(f, "every run writes it"); }),
             f.string() + ": not a regular file");
 }
 
 TEST_F(CsvReaderTest, EmptyFileOrEmptyHeaderNamesTheFile) {
   const fs::path f = write("empty.csv", "");
-  EXPECT_EQ(refusal([&] { CsvReader(f, "x", kField); }), f.string() + ": empty (no header line)");
-  EXPECT_EQ(refusal([&] { CsvReader(f, "x", kColumn); }),
-            f.string() + ": empty file (expected a header row and data)");
+  EXPECT_EQ(refusal([&] { CsvReader(f, "x"); }), f.string() + ": empty (no header line)");
   // an empty first line: no header to find a column in, nor the expected columns
   const fs::path g = write("blank_header.csv", "\n1,2\n");
-  EXPECT_EQ(refusal([&] { CsvReader(g, "x", kField).column("x_m"); }),
+  EXPECT_EQ(refusal([&] { CsvReader(g, "x").column("x_m"); }),
             g.string() + " line 1: no header row");
-  EXPECT_EQ(refusal([&] { CsvReader(g, "x", kColumn).column("x_m"); }),
-            g.string() + ": line 1: no header row");
   EXPECT_EQ(refusal([&] {
-              CsvReader(g, "x", kField).expect_columns({"x_m", "y_m"});
+              CsvReader(g, "x").expect_columns({"x_m", "y_m"});
             }),
             g.string() + " line 1: header has 1 columns, expected 2 (x_m,y_m)");
 }
 
 TEST_F(CsvReaderTest, MissingColumnNamesTheFileTheColumnAndTheHeader) {
   const fs::path f = write("t.csv", "step,time_s,x_m,y_m\n0,0,0,0\n");
-  EXPECT_EQ(refusal([&] { CsvReader(f, "x", kColumn).column("z_m"); }),
-            f.string() + ": line 1: no column 'z_m' (header: step,time_s,x_m,y_m)");
-  EXPECT_EQ(refusal([&] { CsvReader(f, "x", kField).column("z_m"); }),
+  EXPECT_EQ(refusal([&] { CsvReader(f, "x").column("z_m"); }),
             f.string() + " line 1: no column 'z_m' (header: step,time_s,x_m,y_m)");
   // a long header is quoted cut to 160 characters
   std::string wide = "c0";
   for (int c = 1; c < 60; ++c) wide += ",c" + std::to_string(c);
   const fs::path g = write("wide.csv", wide + "\n");
-  const std::string e = refusal([&] { CsvReader(g, "x", kColumn).column("z_m"); });
-  EXPECT_NE(e.find(g.string() + ": line 1: no column 'z_m' (header: c0,c1,"), std::string::npos)
+  const std::string e = refusal([&] { CsvReader(g, "x").column("z_m"); });
+  EXPECT_NE(e.find(g.string() + " line 1: no column 'z_m' (header: c0,c1,"), std::string::npos)
       << e;
   EXPECT_NE(e.find("...)"), std::string::npos) << e;
   EXPECT_LT(e.size(), g.string().size() + 220) << e;
@@ -133,7 +118,7 @@ TEST_F(CsvReaderTest, MissingColumnNamesTheFileTheColumnAndTheHeader) {
 
 TEST_F(CsvReaderTest, HeaderNotTheExpectedColumnsNamesTheColumn) {
   const fs::path f = write("t.csv", "step,time,x_m\n0,0,0\n");
-  CsvReader r(f, "x", kField);
+  CsvReader r(f, "x");
   EXPECT_EQ(refusal([&] {
               r.expect_columns({"step", "time_s", "x_m"});
             }),
@@ -147,19 +132,14 @@ TEST_F(CsvReaderTest, HeaderNotTheExpectedColumnsNamesTheColumn) {
 TEST_F(CsvReaderTest, NonNumericValueNamesTheFileLineColumnAndValue) {
   const fs::path f = write("t.csv", "step,x_m\n0,0.5\n1,abc\n");
   {
-    CsvReader r(f, "x", kField);
+    CsvReader r(f, "x");
     EXPECT_EQ(refusal([&] { read_all(r); }),
               f.string() + " line 3: field 'x_m': 'abc' is not a number");
-  }
-  {
-    CsvReader r(f, "x", kColumn);
-    EXPECT_EQ(refusal([&] { read_all(r); }),
-              f.string() + ": line 3, column x_m: not a number, got 'abc'");
   }
   // an empty field, a number with trailing text, two signs: not numbers either
   for (const std::string bad : {"", "1.5m", "--1"}) {
     const fs::path g = write("g.csv", "x_m,y_m\n" + bad + ",0\n");
-    CsvReader r(g, "x", kField);
+    CsvReader r(g, "x");
     ASSERT_TRUE(r.next_row());
     EXPECT_EQ(refusal([&] { r.number(0); }),
               g.string() + " line 2: field 'x_m': '" + bad + "' is not a number");
@@ -168,22 +148,16 @@ TEST_F(CsvReaderTest, NonNumericValueNamesTheFileLineColumnAndValue) {
 
 TEST_F(CsvReaderTest, NonFiniteAndNonWholeValuesNameTheColumnAndValue) {
   const fs::path f = write("t.csv", "vehicle,x_m\n1.5,inf\n");
-  CsvReader r(f, "x", kField);
+  CsvReader r(f, "x");
   ASSERT_TRUE(r.next_row());
   EXPECT_EQ(refusal([&] { r.number(1); }),
             f.string() + " line 2: field 'x_m': inf is not a finite number");
   EXPECT_TRUE(std::isinf(r.number(1, /*finite_only=*/false)));
   EXPECT_EQ(refusal([&] { r.integer(0); }),
             f.string() + " line 2: field 'vehicle': '1.5' is not a whole number");
-  CsvReader c(f, "x", kColumn);
-  ASSERT_TRUE(c.next_row());
-  EXPECT_EQ(refusal([&] { c.number(1); }),
-            f.string() + ": line 2, column x_m: not finite, got 'inf'");
-  EXPECT_EQ(refusal([&] { c.integer(0); }),
-            f.string() + ": line 2, column vehicle: not a whole number, got '1.5'");
   // beyond long long
   const fs::path g = write("big.csv", "tick\n99999999999999999999\n");
-  CsvReader b(g, "x", kField);
+  CsvReader b(g, "x");
   ASSERT_TRUE(b.next_row());
   EXPECT_EQ(refusal([&] { b.integer(0); }),
             g.string() + " line 2: field 'tick': '99999999999999999999' is not a whole number");
@@ -192,53 +166,53 @@ TEST_F(CsvReaderTest, NonFiniteAndNonWholeValuesNameTheColumnAndValue) {
 TEST_F(CsvReaderTest, RaggedRowNamesTheFileLineAndFieldCounts) {
   const fs::path f = write("t.csv", "step,x_m,y_m\n0,1,2\n1,3\n");
   {
-    CsvReader r(f, "x", kField);
+    CsvReader r(f, "x");
     EXPECT_EQ(refusal([&] { read_all(r); }),
               f.string() + " line 3: 2 fields, expected 3 (step,x_m,y_m)");
   }
-  {
-    CsvReader r(f, "x", kColumn);
-    EXPECT_EQ(refusal([&] { read_all(r); }), f.string() + ": line 3: 2 fields, the header has 3");
-  }
   // a row with too many fields
   const fs::path g = write("g.csv", "step,x_m\n0,1,2\n");
-  CsvReader r(g, "x", kField);
+  CsvReader r(g, "x");
   EXPECT_EQ(refusal([&] { read_all(r); }), g.string() + " line 2: 3 fields, expected 2 (step,x_m)");
 }
 
-TEST_F(CsvReaderTest, FileCutMidLine) {
+// A last line without its newline was cut short: refused before any row, naming the file and
+// the cut line, whether it has too few fields, all of them (its last one perhaps cut: "0.25" cut
+// to "0.2"), or is the header itself.
+TEST_F(CsvReaderTest, FileCutMidLineIsRefusedNamingTheLine) {
+  const std::string cut =
+      " line 3: the line is cut short (no newline at the end of the file: the file is truncated)";
   const fs::path f = write("t.csv", "step,x_m,y_m\n0,1,2\n1,3");
-  // whole lines (a run's logs): refused before any row, naming the cut line
-  EXPECT_EQ(refusal([&] { CsvReader(f, "x", kField); }),
-            f.string() +
-                " line 3: the line is cut short (no newline at the end of the file: the file is "
+  EXPECT_EQ(refusal([&] { CsvReader(f, "x"); }), f.string() + cut);
+  const fs::path g = write("g.csv", "step,x_m,wz_m\n0,1,2\n1,3,0.2");
+  EXPECT_EQ(refusal([&] { CsvReader(g, "x"); }), g.string() + cut);
+  const fs::path h = write("h.csv", "step,x_m");
+  EXPECT_EQ(refusal([&] { CsvReader(h, "x"); }),
+            h.string() +
+                " line 1: the line is cut short (no newline at the end of the file: the file is "
                 "truncated)");
-  // lenient: the last line is a row; too short, it is refused as a file ending mid-line
-  CsvReader r(f, "x", kColumn);
-  EXPECT_EQ(
-      refusal([&] { read_all(r); }),
-      f.string() + ": line 3: 2 fields, the header has 3 (the file ends mid-line: truncated?)");
-  // lenient, with all its fields: read
-  const fs::path g = write("g.csv", "step,x_m\n0,1\n1,3");
-  CsvReader c(g, "x", kColumn);
-  ASSERT_TRUE(c.next_row());
-  ASSERT_TRUE(c.next_row());
-  EXPECT_EQ(c.number(1), 3.0);
-  EXPECT_FALSE(c.next_row());
+  // a '\r' is not a newline
+  const fs::path k = write("k.csv", "step,x_m\r\n0,1\r");
+  EXPECT_EQ(refusal([&] { CsvReader(k, "x"); }),
+            k.string() +
+                " line 2: the line is cut short (no newline at the end of the file: the file is "
+                "truncated)");
 }
 
-TEST_F(CsvReaderTest, EmptyLines) {
+// A run writes no empty line (cosim/run_logs.cc): one is refused wherever it is, the end of the
+// file included.
+TEST_F(CsvReaderTest, EmptyLinesAreRefused) {
   const fs::path f = write("t.csv", "step,x_m\n0,1\n\n1,2\n");
-  CsvReader c(f, "x", kColumn);
-  EXPECT_EQ(refusal([&] { read_all(c); }), f.string() + ": line 3: empty line");
-  // whole lines: an empty line is a row with one (empty) field
-  CsvReader r(f, "x", kField);
-  EXPECT_EQ(refusal([&] { read_all(r); }), f.string() + " line 3: 1 fields, expected 2 (step,x_m)");
-  // lenient: one empty line at the very end is the file's last newline doubled, not a row
+  CsvReader r(f, "x");
+  EXPECT_EQ(refusal([&] { read_all(r); }), f.string() + " line 3: empty line");
   const fs::path g = write("g.csv", "step,x_m\n0,1\n\n");
-  CsvReader e(g, "x", kColumn);
+  CsvReader e(g, "x");
   ASSERT_TRUE(e.next_row());
-  EXPECT_FALSE(e.next_row());
+  EXPECT_EQ(refusal([&] { e.next_row(); }), g.string() + " line 3: empty line");
+  const fs::path h = write("h.csv", "step,x_m\r\n0,1\r\n\r\n");
+  CsvReader c(h, "x");
+  ASSERT_TRUE(c.next_row());
+  EXPECT_EQ(refusal([&] { c.next_row(); }), h.string() + " line 3: empty line");
 }
 
 }  // namespace

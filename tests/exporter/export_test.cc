@@ -318,9 +318,9 @@ void expect_nothing_written(const fs::path& run) {
 TEST(ExportRefuses, AFolderThatIsNotARun) {
   const fs::path d = test::scratch_dir("export_bad");
   EXPECT_NE(refusal(d / "nope", {}).find("nope: no such folder"), std::string::npos);
-  EXPECT_NE(refusal(d, {}).find("summary.json: no such file"), std::string::npos);
+  EXPECT_NE(refusal(d, {}).find("summary.json: missing"), std::string::npos);
   write(d / "summary.json", summary_json(5, 6));
-  EXPECT_NE(refusal(d, {}).find("trajectory.csv: no such file"), std::string::npos);
+  EXPECT_NE(refusal(d, {}).find("trajectory.csv: missing"), std::string::npos);
   write(d / "summary.json", "{\"dims\": 2, \"sim_time_s\": ");
   EXPECT_NE(refusal(d, {}).find("summary.json: not valid JSON"), std::string::npos);
   expect_nothing_written(d);
@@ -330,11 +330,13 @@ TEST(ExportRefuses, AFolderThatIsNotARun) {
 TEST(ExportRefuses, ATruncatedOrGarbledTrajectoryNamingTheLine) {
   const fs::path run = make_run("truncated");
   const std::string full = trajectory_csv();
-  // cut mid-line: the last line has fewer fields
+  // cut mid-line: the last line has no newline
   write(run / "trajectory.csv", full.substr(0, full.size() - 20));
   std::string e = refusal(run, {});
-  EXPECT_NE(e.find("trajectory.csv: line 323: "), std::string::npos) << e;
-  EXPECT_NE(e.find("truncated?"), std::string::npos) << e;
+  EXPECT_NE(e.find("trajectory.csv line 323: the line is cut short (no newline at the end of the "
+                   "file: the file is truncated)"),
+            std::string::npos)
+      << e;
   // cut at a line break: the vehicles end before the run did
   write(run / "trajectory.csv", trajectory_csv(3.0));
   e = refusal(run, {});
@@ -343,11 +345,11 @@ TEST(ExportRefuses, ATruncatedOrGarbledTrajectoryNamingTheLine) {
   // a garbled number and a NaN, each named by line and column
   write(run / "trajectory.csv", edit(full, ",0,leader,", 10, 1, "x"));
   e = refusal(run, {});
-  EXPECT_NE(e.find("line 2, column x_m: not a number"), std::string::npos) << e;
+  EXPECT_NE(e.find("line 2: field 'x_m': 'x' is not a number"), std::string::npos) << e;
   const std::size_t line3 = full.find('\n', full.find('\n') + 1) + 1;  // the third line
   write(run / "trajectory.csv", edit(full, ",1,wing,", 8, 1, "nan", line3));
   e = refusal(run, {});
-  EXPECT_NE(e.find("line 3, column x_m: not finite"), std::string::npos) << e;
+  EXPECT_NE(e.find("line 3: field 'x_m': nan is not a finite number"), std::string::npos) << e;
   // a header without a position column
   write(run / "trajectory.csv", "step,time_s,vehicle,name,x_m,y_m\n0,0,0,leader,0,0\n");
   e = refusal(run, {});
@@ -359,7 +361,7 @@ TEST(ExportRefuses, ATruncatedOrGarbledTrajectoryNamingTheLine) {
   // rows of a vehicle out of time order (line 4 is leader at 0.025 s: made 0 s, a different row)
   write(run / "trajectory.csv", edit(full, "10,0.025000000000000001,0,leader,", 3, 20, "0"));
   e = refusal(run, {});
-  EXPECT_NE(e.find("line 4, column time_s: time 0 s of vehicle 'leader' does not come after its "
+  EXPECT_NE(e.find("line 4: field 'time_s': time 0 s of vehicle 'leader' does not come after its "
                    "previous row's (line 2)"),
             std::string::npos)
       << e;
@@ -376,6 +378,46 @@ TEST(ExportRefuses, ATruncatedOrGarbledTrajectoryNamingTheLine) {
   fs::remove_all(run);
 }
 
+// A CSV whose last line has no newline was cut short, perhaps inside its last field: refused,
+// naming the file and the line. (The exporter used to read such a line as a row, so a kick cut
+// from 0.25 m to "0.2" in disturbances.csv was taken as whole; and to skip one blank line at the
+// end, which no run writes.)
+TEST(ExportRefuses, ACsvCutInsideItsLastFieldNamingTheFileAndLine) {
+  const fs::path run = make_run("cut_field");
+  const std::string kicks = "tick,time_s,vehicle,name,wx_m,wy_m,wz_m\n3,0.075,0,leader,0,0,0.25\n";
+  write(run / "disturbances.csv", kicks);
+  // whole: read, its kick quoted in full
+  ExportOptions o;
+  o.format = Format::csv;
+  o.out = run / "out";
+  const ExportReport r = export_run(run, o);
+  ASSERT_FALSE(r.notes.empty());
+  EXPECT_NE(r.notes[0].find("leader was kicked 1 times (disturbances.csv, up to 0.25 m)"),
+            std::string::npos)
+      << r.notes[0];
+  fs::remove_all(o.out);
+  // cut inside wz_m: "0.2" is not read as the kick
+  write(run / "disturbances.csv", kicks.substr(0, kicks.size() - 2));
+  std::string e = refusal(run, {});
+  EXPECT_EQ(e, (run / "disturbances.csv").string() +
+                   " line 2: the line is cut short (no newline at the end of the file: the file "
+                   "is truncated)");
+  // trajectory.csv without only its last newline: its last field may have been cut too
+  const std::string full = trajectory_csv();
+  write(run / "disturbances.csv", kicks);
+  write(run / "trajectory.csv", full.substr(0, full.size() - 1));
+  e = refusal(run, {});
+  EXPECT_EQ(e, (run / "trajectory.csv").string() +
+                   " line 323: the line is cut short (no newline at the end of the file: the file "
+                   "is truncated)");
+  // a blank line at the end: no run writes one
+  write(run / "trajectory.csv", full + "\n");
+  e = refusal(run, {});
+  EXPECT_EQ(e, (run / "trajectory.csv").string() + " line 324: empty line");
+  expect_nothing_written(run);
+  fs::remove_all(run);
+}
+
 TEST(ExportRefuses, AnUnknownVehicleAMissingPlansFileAndAnOccupiedOutput) {
   const fs::path run = make_run("names");
   ExportOptions o;
@@ -386,7 +428,7 @@ TEST(ExportRefuses, AnUnknownVehicleAMissingPlansFileAndAnOccupiedOutput) {
   o.vehicles = {};
   o.path = PathKind::planned;
   e = refusal(run, o);
-  EXPECT_NE(e.find("plans.csv: no such file"), std::string::npos) << e;
+  EXPECT_NE(e.find("plans.csv: missing"), std::string::npos) << e;
   expect_nothing_written(run);
   // an output folder with something in it, without --overwrite
   o.path = PathKind::flown;

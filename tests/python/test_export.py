@@ -118,5 +118,5 @@ def test_a_truncated_trajectory_is_refused_naming_the_file_and_writes_nothing(tm
     (run / "trajectory.csv").write_text(text[: len(text) // 2])
     r = cli("export", run, "--format", "crazyswarm2")
     assert r.returncode == 2, r.stdout + r.stderr
-    assert "trajectory.csv: line " in r.stderr
+    assert "trajectory.csv line " in r.stderr and "the line is cut short" in r.stderr, r.stderr
     assert not (run / "export").exists()
