@@ -120,6 +120,17 @@ int sweep_main(const SweepCommand& c) {
                    sw::enumerate_runs(spec).size(), spec.variants.size(),
                    sw::grid_points(spec).size(), spec.seeds.size(), spec.jobs,
                    spec.out_dir.c_str());
+    // no --variants and a file with variants: it flies those, not the file as written (a
+    // command written before the file had variants changes meaning; say so)
+    const bool defaulted = asked.empty() || (asked.size() == 1 && asked[0] == "all");
+    if (!c.quiet && defaulted && !spec.variants.empty() && !spec.variants.front().empty()) {
+      std::string names;
+      for (const auto& v : spec.variants) names += (names.empty() ? "" : ", ") + v;
+      std::fprintf(stderr,
+                   "[sweep] variants: %s (all of the file's; --variants base flies the file as "
+                   "written)\n",
+                   names.c_str());
+    }
     o = sw::run_local(spec, eo);
     engine = "local, " + std::to_string(spec.jobs) + " worker(s)";
   }

@@ -349,6 +349,25 @@ TEST(SweepCli, KeepGoingRecordsARefusedGridPointsRunsAsErrors) {
   fs::remove_all(d);
 }
 
+// A file with variants swept without --variants flies its variants, not the file as written: the
+// sweep says so, naming them (a command written before the file had variants changes meaning);
+// with --variants it says nothing.
+TEST(SweepCli, WithoutVariantsItNamesTheVariantsItFlies) {
+  const fs::path d = temp_dir("variants_note");
+  const std::string args =
+      "sweep scenarios/case3.yaml --set duration_s=1 --set 'timeline=[]' --set "
+      "'success={targets: []}' --no-plots --seeds 1 --jobs 1";
+  Result all = run_skein(args + " --out '" + (d / "all").string() + "'");
+  ASSERT_EQ(all.status, 0) << all.out;
+  EXPECT_NE(all.out.find("[sweep] variants: robust, nominal (all of the file's; --variants base "
+                         "flies the file as written)"),
+            std::string::npos)
+      << all.out;
+  Result base = run_skein(args + " --variants base --out '" + (d / "base").string() + "'");
+  ASSERT_EQ(base.status, 0) << base.out;
+  EXPECT_EQ(base.out.find("[sweep] variants:"), std::string::npos) << base.out;
+}
+
 TEST(SweepCli, BadInputIsRefusedBeforeAnyRun) {
   const fs::path d = temp_dir("bad");
   const std::string out = " --out '" + (d / "o").string() + "'";
