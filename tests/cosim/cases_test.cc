@@ -5,8 +5,10 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <string>
@@ -215,7 +217,14 @@ TEST(RunOutputs, OneFolderWithEveryFile) {
 }
 
 TEST(AllScenarios, EveryFileAndVariantRunsHeadless) {
-  // generic: whatever files scenarios/ holds, every variant runs to its end with usable outputs
+  // generic: whatever files scenarios/ holds, every variant runs to its end with usable outputs.
+  // SKEIN_ALL_SCENARIOS_MAX_S caps each flight (the sanitizer job sets it, CMakePresets.json: its
+  // point is the code each file reaches, not the whole mission — fleet100's robust minute alone
+  // took over ten minutes there); the run then ends at the cap through CoSimulation::stop().
+  const char* cap_env = std::getenv("SKEIN_ALL_SCENARIOS_MAX_S");
+  const double cap =
+      cap_env == nullptr ? std::numeric_limits<double>::infinity() : std::strtod(cap_env, nullptr);
+  ASSERT_GT(cap, 0.0) << "SKEIN_ALL_SCENARIOS_MAX_S=" << cap_env;
   for (const auto& e : fs::directory_iterator(kRepo / "scenarios")) {
     if (e.path().extension() != ".yaml") continue;
     std::vector<std::string> variants = list_variants(e.path());
@@ -226,9 +235,20 @@ TEST(AllScenarios, EveryFileAndVariantRunsHeadless) {
       lo.variant = v;
       Scenario s = load_scenario(e.path(), lo);
       CoSimulation sim(s);
-      RunMetrics m = sim.run();
-      EXPECT_EQ(sim.physics_step(), s.total_steps);
-      EXPECT_NEAR(m.sim_time_s, s.duration_s, 1e-9);
+      RunMetrics m;
+      if (cap < s.duration_s) {
+        while (sim.time_s() < cap && sim.step()) {
+        }
+        sim.stop();
+        m = sim.run();
+        EXPECT_TRUE(sim.done());
+        EXPECT_NEAR(m.sim_time_s, sim.time_s(), 1e-9);
+        EXPECT_GE(m.sim_time_s, cap - 1e-9);
+      } else {
+        m = sim.run();
+        EXPECT_EQ(sim.physics_step(), s.total_steps);
+        EXPECT_NEAR(m.sim_time_s, s.duration_s, 1e-9);
+      }
       EXPECT_EQ(m.autopilot_refused_steps, 0);
       EXPECT_EQ(m.trajectory_hash.size(), 16u);
       EXPECT_FALSE(sim.trajectory().empty());
