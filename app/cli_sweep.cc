@@ -122,8 +122,8 @@ int sweep_main(const SweepCommand& c) {
                    spec.out_dir.c_str());
     // no --variants and a file with variants: it flies those, not the file as written (a
     // command written before the file had variants changes meaning; say so)
-    const bool defaulted = asked.empty() || (asked.size() == 1 && asked[0] == "all");
-    if (!c.quiet && defaulted && !spec.variants.empty() && !spec.variants.front().empty()) {
+    if (!c.quiet && sw::asks_all_variants(asked) && !spec.variants.empty() &&
+        !spec.variants.front().empty()) {
       std::string names;
       for (const auto& v : spec.variants) names += (names.empty() ? "" : ", ") + v;
       std::fprintf(stderr,

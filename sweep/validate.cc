@@ -20,14 +20,17 @@ std::string number_text(double v) {
 
 }  // namespace
 
+bool asks_all_variants(const std::vector<std::string>& asked) {
+  return asked.empty() || (asked.size() == 1 && asked[0] == "all");
+}
+
 void resolve_spec(SweepSpec& spec, const std::vector<std::string>& asked) {
   if (!std::filesystem::exists(spec.scenario))
     throw skein::InputError(spec.scenario.string() + ": no such file");
   spec.scenario = std::filesystem::absolute(spec.scenario).lexically_normal();
   const std::vector<std::string> names = cosim::list_variants(spec.scenario);
   spec.variants.clear();
-  const bool all = asked.empty() || (asked.size() == 1 && asked[0] == "all");
-  if (all) {
+  if (asks_all_variants(asked)) {
     spec.variants = names;
     if (spec.variants.empty()) spec.variants.push_back("");
   } else {

@@ -12,6 +12,8 @@ namespace skein::sweep {
 // when it has none; "base" = the file as written; unknown names refused) and checks the options
 // (seeds, jobs, timeout, grid keys given twice). Cheap: only the file's variant names are read.
 void resolve_spec(SweepSpec& spec, const std::vector<std::string>& variant_names);
+// Whether --variants asked for every variant of the file: nothing given, or "all".
+bool asks_all_variants(const std::vector<std::string>& asked);
 
 // Loads and builds every (variant, grid point) once with the first seed, as `skein check` does.
 // keep_going = false: throws std::invalid_argument at the first refused point, with the loader's

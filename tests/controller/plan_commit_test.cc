@@ -154,8 +154,9 @@ TEST(RadioCommit, CommittedPlansStayClearOverRandomLossAndDelayAndTodaysRuleDoes
 // Relevance (robust_design.md §8.3): with no radio at all (every packet lost) a vehicle may only
 // commit plans that no plan of any other vehicle can come near — the others' plans bounded by
 // their current positions and one horizon of motion, its own by the plan's box. Four vehicles at
-// the corners of a 20 m square (the first bound, ≈ 26 m here, froze them: no message, so no
-// commit) fly towards the centre, committing while they are far apart, and stop, in their
+// the corners of a 20 m square (by its formula the first bound, d_safe + ρ_i + ρ_j ≈ 26 m here,
+// counted every one of them relevant: no message, so no commit) fly towards the centre,
+// committing while they are far apart, and stop, in their
 // committed plans, where they could meet: the committed plans stay clear at every tick, no solve
 // is infeasible, and every vehicle got somewhere. (A relevance bound without the horizon's motion
 // lets them commit into each other: the invariant check below fails.)
