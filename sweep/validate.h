@@ -11,7 +11,7 @@ namespace skein::sweep {
 // Resolves spec.scenario to an absolute path and `variants` ("all" or empty → the file's, {""}
 // when it has none; "base" = the file as written; unknown names refused) and checks the options
 // (seeds, jobs, timeout, grid keys given twice). Cheap: only the file's variant names are read.
-void resolve_spec(SweepSpec& spec, const std::vector<std::string>& variant_names);
+void resolve_spec(SweepSpec& spec, const std::vector<std::string>& asked);
 // Whether --variants asked for every variant of the file: nothing given, or "all".
 bool asks_all_variants(const std::vector<std::string>& asked);
 
