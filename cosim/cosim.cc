@@ -151,15 +151,26 @@ CoSimulation::Impl::Impl(const Scenario& s)
     }
     obstacle_boxes_W.emplace_back(lo, hi);
   }
-  // solid world: every obstacle a static body, the very polytope FCL and the controller use (a
-  // pop-up too: it is there whether or not the controller knows it yet), and the ground
+  // solid world: every obstacle a static body, the very shape FCL checks (its polytope, or an
+  // approximate piece's exact part; a pop-up too: it is there whether or not the controller
+  // knows it yet), and the ground
   if (solid) {
-    for (const auto& P : obstacles_W) world.add_obstacle(P.vertices());
+    for (std::size_t i = 0; i < obstacles_W.size(); ++i) {
+      const auto& part = sc.obstacles[i].exact_part_W;
+      if (part)
+        world.add_obstacle_mesh(part->vertices_m, part->triangles);  // the exact (concave) part
+      else
+        world.add_obstacle(obstacles_W[i].vertices());
+    }
     world.add_ground(kGroundZ_m);
   }
   geometry::GroundTruthOptions go;
   go.clearance_cutoff_m = std::max(1.0, 2 * sc.controller.d_safe_m);
   gt = std::make_unique<geometry::GroundTruth>(obstacles_W, shapes, go);
+  // a piece of an approximate decomposition: the ground truth checks its exact part
+  for (std::size_t i = 0; i < sc.obstacles.size(); ++i)
+    if (sc.obstacles[i].exact_part_W)
+      gt->set_exact_solid(static_cast<int>(i), *sc.obstacles[i].exact_part_W);
   popup_detected.assign(sc.obstacles.size(), false);
   acc.init_targets(sc.success);
   frames.trails.assign(static_cast<std::size_t>(n), {});

@@ -73,10 +73,7 @@ render::FigureSpec figure_spec(const CoSimulation& sim) {
     render::FigureObstacle fo;
     fo.name = o.name;
     fo.mesh = o.mesh_B;
-    fo.pose.R_WB = (Eigen::AngleAxisd(o.rpy_rad(2), Eigen::Vector3d::UnitZ()) *
-                    Eigen::AngleAxisd(o.rpy_rad(1), Eigen::Vector3d::UnitY()) *
-                    Eigen::AngleAxisd(o.rpy_rad(0), Eigen::Vector3d::UnitX()))
-                       .toRotationMatrix();
+    fo.pose.R_WB = o.rotation();
     fo.pose.p_WB_m = o.position_m;
     fo.pose.scale = o.scale;
     fo.popup = !o.known_in_advance;

@@ -34,10 +34,7 @@ json obstacle_json(const ObstacleConfig& o, std::size_t index, std::vector<std::
   std::vector<double> v;
   std::vector<int> t;
   if (o.mesh_B) {
-    const Eigen::Matrix3d R = (Eigen::AngleAxisd(o.rpy_rad(2), Eigen::Vector3d::UnitZ()) *
-                               Eigen::AngleAxisd(o.rpy_rad(1), Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(o.rpy_rad(0), Eigen::Vector3d::UnitX()))
-                                  .toRotationMatrix();
+    const Eigen::Matrix3d R = o.rotation();
     std::vector<Eigen::Vector3d> w;
     w.reserve(o.mesh_B->vertices_m.size());
     for (const auto& p : o.mesh_B->vertices_m)

@@ -21,6 +21,17 @@
 
 namespace skein::cosim {
 
+Eigen::Matrix3d ObstacleConfig::rotation() const {
+  return (Eigen::AngleAxisd(rpy_rad(2), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy_rad(1), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy_rad(0), Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+Eigen::Vector3d ObstacleConfig::to_world(const Eigen::Vector3d& p_B_m) const {
+  return position_m + rotation() * scale.cwiseProduct(p_B_m);
+}
+
 using detail::Reader;
 
 const char* to_string(ObstacleMode mode) { return mode == ObstacleMode::solid ? "solid" : "ghost"; }
@@ -46,9 +57,9 @@ double Scenario::planar_band_half_height_m() const {
 controller::ObstacleSpec Scenario::controller_obstacle(std::size_t i) const {
   const ObstacleConfig& o = obstacles.at(i);
   if (!o.polytope_W) throw std::logic_error("obstacle '" + o.name + "': mesh not loaded");
-  return controller::obstacle_from_polytope(o.name, *o.polytope_W, dims, o.known_in_advance,
-                                            altitude_m, planar_band_half_height_m(),
-                                            controller.bevel_faces, controller.obstacle_max_faces);
+  return controller::obstacle_from_polytope(
+      o.name, *o.polytope_W, dims, o.known_in_advance, altitude_m, planar_band_half_height_m(),
+      controller.bevel_faces || o.bevel_faces, controller.obstacle_max_faces);
 }
 
 std::vector<controller::VehicleSpec> Scenario::controller_vehicles() const {

@@ -64,20 +64,40 @@ struct ObstacleConfig {
   // fused gate frame) is cut into exact convex pieces (geometry/decompose.h), at most
   // `max_pieces` of them, else refused; "bodies": such a body is replaced by its hull (what
   // "bodies" always did). Without `pieces` (the default since issue 24's decomposition): cut into
-  // exact pieces where that works, else the body's hull with a warning that says why (a scanned
-  // rock, a torus: decompose_if_exact).
+  // exact pieces where that works, else (a scanned rock, a torus: decompose_if_exact) into at most
+  // `max_pieces` convex pieces that contain it (an approximate decomposition: the same cuts, most
+  // concave part first; the controller avoids the pieces, the ground truth checks the exact
+  // parts, exact_part_W below), with a warning that says why and how much volume it gives away;
+  // the body's hull only where even that fails. `pieces: approximate` is that default, named.
   bool split_bodies = true;
   bool decompose = true;
-  bool decompose_if_exact = true;  // the default: a body that cannot be cut exactly keeps its hull
+  bool decompose_if_exact = true;  // the default: a body that cannot be cut exactly is approximated
   std::size_t max_pieces = 32;
   std::string piece_of;  // the obstacle as written in the file, when this is one of its pieces
   // for a piece of a decomposed body: "body 1 of 1 cut into 3 exact convex pieces ..." (check)
   std::string decomposition;
   // Filled at load (LoadOptions::check_meshes): the convex mesh in its own frame, as loaded, and
   // the obstacle in the world frame (pose and scale applied).
+  // mesh_B is what figures and videos draw: the convex mesh, or for a piece of an approximate
+  // decomposition its exact (non-convex) part.
   std::shared_ptr<const geometry::TriangleMesh> mesh_B;
   std::shared_ptr<const geometry::ConvexPolytope> polytope_W;
+  // A piece of an approximate decomposition only: its part of the body in the world frame, a
+  // closed non-convex surface inside polytope_W. The FCL ground truth checks it (an FCL BVH
+  // model) instead of polytope_W, so a collision is one with the body as authored; the
+  // controller, the solid world's contact and the visibility tests use polytope_W (conservative).
+  std::shared_ptr<const geometry::TriangleMesh> exact_part_W;
+  // Every piece of an approximate decomposition: the controller adds the axis-aligned supporting
+  // faces (controller.bevel_faces, for this obstacle only). Plane cuts through a curved body leave
+  // thin wedges whose face-by-face inflation reaches metres along the wedge's edge (a ring gate's
+  // opening closed that way: measured, docs/geometry.md); the bevels cut those spikes back.
+  bool bevel_faces = false;
   std::vector<std::string> mesh_warnings;  // e.g. "hulled: volume grew 12%"
+
+  // R_WB of rpy_rad (z·y·x), and a point of the mesh's own frame placed in the world (scaled,
+  // rotated, moved): the one placement every user of the obstacle applies
+  Eigen::Matrix3d rotation() const;
+  Eigen::Vector3d to_world(const Eigen::Vector3d& p_B_m) const;
 };
 
 struct KickConfig {

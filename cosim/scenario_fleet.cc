@@ -341,7 +341,12 @@ void Loader::read_obstacles(Reader& root) {
       Reader p = r.child("pieces");
       const std::string v = p.as_string();
       o.decompose_if_exact = false;  // asked for by name: a body that cannot be cut is refused
-      if (v == "decompose") {
+      if (v == "approximate") {
+        // the default, named: exact pieces where the cuts get there, else pieces that contain it
+        o.split_bodies = true;
+        o.decompose = true;
+        o.decompose_if_exact = true;
+      } else if (v == "decompose") {
         o.split_bodies = true;
         o.decompose = true;
       } else if (v == "bodies") {
@@ -352,9 +357,11 @@ void Loader::read_obstacles(Reader& root) {
         o.decompose = false;
       } else {
         p.fail(
-            "must be 'decompose' (each closed body of the file a convex piece, a non-convex body "
-            "cut into exact convex pieces), 'bodies' (each closed body a convex piece, a "
-            "non-convex body its hull) or 'hull' (the whole file one convex hull), got '" +
+            "must be 'approximate' (the default: a non-convex body cut into exact convex pieces, "
+            "or else into at most max_pieces convex pieces that contain it), 'decompose' (each "
+            "closed body of the file a convex piece, a non-convex body cut into exact convex "
+            "pieces or refused), 'bodies' (each closed body a convex piece, a non-convex body its "
+            "hull) or 'hull' (the whole file one convex hull), got '" +
             v + "'");
       }
     }
@@ -413,18 +420,45 @@ std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
       piece.piece_of = o.name;
     }
     const geometry::MeshPiece& b = bodies[k];
+    // an approximate decomposition's pieces (some part not convex): b.body_hull_volume_m3 > 0
+    const bool approximate_body = b.pieces > 0 && b.body_hull_volume_m3 > 0;
+    const double det = std::abs(o.scale.x() * o.scale.y() * o.scale.z());
+    const std::string who = b.body_label.empty() ? std::string("the body") : b.body_label;
     if (b.pieces > 0 && b.piece == 1) {
       // what check prints once per decomposed body: the pieces, exactness, the volume given away
-      const double det = std::abs(o.scale.x() * o.scale.y() * o.scale.z());
       const double body = b.body_volume_m3 * det, sum = b.body_pieces_volume_m3 * det;
-      piece.decomposition = (b.body_label.empty() ? std::string("the body") : b.body_label) +
-                            " is not convex: cut by " + std::to_string(b.body_cuts) +
-                            (b.body_cuts == 1 ? " plane" : " planes") + " into " +
-                            std::to_string(b.pieces) + " exact convex pieces (" + piece.name +
-                            " on): volume " + fmt(body) + " m³, pieces " + fmt(sum) + " m³ (" +
-                            fmt(sum - body) + " m³ given away)";
+      piece.decomposition =
+          who + " is not convex: cut by " + std::to_string(b.body_cuts) +
+          (b.body_cuts == 1 ? " plane" : " planes") + " into " + std::to_string(b.pieces) +
+          (approximate_body ? " convex pieces that contain it, not all exact ("
+                            : " exact convex pieces (") +
+          piece.name + " on): volume " + fmt(body) + " m³, pieces " + fmt(sum) + " m³ (" +
+          fmt(sum - body) + " m³ given away" +
+          (approximate_body ? "; its convex hull: " + fmt(b.body_hull_volume_m3 * det) + " m³"
+                            : "") +
+          ")";
     }
     place_obstacle_mesh(r, piece, b.load);
+    piece.bevel_faces = approximate_body;
+    if (b.approximate) {
+      // the exact part, placed as the piece is: what the ground truth checks and the figures draw
+      geometry::TriangleMesh part = b.load.source_mesh;
+      for (auto& v : part.vertices_m) v = piece.to_world(v);
+      piece.exact_part_W = std::make_shared<geometry::TriangleMesh>(std::move(part));
+      piece.mesh_B = std::make_shared<geometry::TriangleMesh>(b.load.source_mesh);
+    }
+    if (approximate_body && b.piece == 1) {
+      const double body = b.body_volume_m3 * det, sum = b.body_pieces_volume_m3 * det,
+                   hull = b.body_hull_volume_m3 * det;
+      piece.mesh_warnings.push_back(
+          "obstacle '" + o.name + "' (file " + o.mesh + "): " + who + " is " +
+          b.not_decomposed_because + "; flown as " + std::to_string(b.pieces) +
+          " convex pieces that contain it (the controller avoids them; the ground truth checks "
+          "the exact surface): volume " +
+          fmt(body) + " m³ → " + fmt(sum) + " m³ (+" + fmt(100 * (sum - body) / body) +
+          " %; its convex hull would be +" + fmt(100 * (hull - body) / body) +
+          " %; raise max_pieces to give away less, pieces: decompose refuses such a body)");
+    }
     if (!b.not_decomposed_because.empty() && b.load.hulled && !piece.mesh_warnings.empty())
       piece.mesh_warnings.back() +=
           "; it was not cut into exact convex pieces: " +
@@ -432,7 +466,29 @@ std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
           b.not_decomposed_because + " (pieces: decompose written refuses such a body instead)";
     out.push_back(std::move(piece));
   }
+  if (out.size() > 1) {
+    std::vector<const geometry::ConvexPolytope*> pieces;
+    for (const auto& q : out) pieces.push_back(q.polytope_W.get());
+    check_reaches_band(r, pieces);
+  }
   return out;
+}
+
+void Loader::check_reaches_band(const Reader& r,
+                                const std::vector<const geometry::ConvexPolytope*>& pieces) const {
+  if (sc.dims != 2) return;
+  // any convex shape: the planar controller avoids its footprint over the vehicles' altitude
+  // band (controller/obstacle.h); an obstacle none of whose pieces reaches the band is refused as
+  // a likely mistake
+  const double h = planar_band_half_height_m();
+  Eigen::AlignedBox3d box;
+  for (const auto* P : pieces) {
+    if (P->footprint_xy(sc.altitude_m - h, sc.altitude_m + h)) return;
+    box.extend(P->bounding_box());
+  }
+  r.fail_plain("obstacle spans z in [" + fmt(box.min().z()) + ", " + fmt(box.max().z()) +
+               "] m and does not reach the vehicles' altitude band [" + fmt(sc.altitude_m - h) +
+               ", " + fmt(sc.altitude_m + h) + "] m");
 }
 
 void Loader::place_obstacle_mesh(const Reader& r, ObstacleConfig& o,
@@ -449,10 +505,7 @@ void Loader::place_obstacle_mesh(const Reader& r, ObstacleConfig& o,
                               " m³ (+" + fmt(100 * pv.volume_growth_fraction) + " %)");
   }
   o.mesh_B = std::make_shared<geometry::TriangleMesh>(res.mesh);
-  const Eigen::Matrix3d R = (Eigen::AngleAxisd(o.rpy_rad(2), Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(o.rpy_rad(1), Eigen::Vector3d::UnitY()) *
-                             Eigen::AngleAxisd(o.rpy_rad(0), Eigen::Vector3d::UnitX()))
-                                .toRotationMatrix();
+  const Eigen::Matrix3d R = o.rotation();
   try {
     if (res.hull &&
         static_cast<std::size_t>(res.hull->num_faces()) > geometry::ConvexPolytope::kScanFacets) {
@@ -477,17 +530,9 @@ void Loader::place_obstacle_mesh(const Reader& r, ObstacleConfig& o,
             "': its convex hull as placed is degenerate (its faces do not close up: a nearly "
             "flat piece), which the FCL ground truth cannot check; take the whole hull (pieces: "
             "hull) or fix the mesh");
-  if (sc.dims == 2) {
-    // any convex shape: the planar controller avoids its footprint over the vehicles' altitude
-    // band (controller/obstacle.h); one that misses the band is refused as a likely mistake
-    const double h = planar_band_half_height_m();
-    if (!P.footprint_xy(sc.altitude_m - h, sc.altitude_m + h)) {
-      const auto box = P.bounding_box();
-      r.fail_plain("obstacle spans z in [" + fmt(box.min().z()) + ", " + fmt(box.max().z()) +
-                   "] m and does not reach the vehicles' altitude band [" + fmt(sc.altitude_m - h) +
-                   ", " + fmt(sc.altitude_m + h) + "] m");
-    }
-  }
+  // a piece of a body may miss the band (a gate's beam above it): the controller leaves it out,
+  // and the body as a whole is checked (load_obstacle_pieces)
+  if (o.piece_of.empty()) check_reaches_band(r, {o.polytope_W.get()});
   for (const auto& v : sc.vehicles) {
     const double c = P.signed_distance(v.position_m);
     if (c <= v.radius_m)

@@ -90,6 +90,10 @@ struct Loader {
   std::vector<ObstacleConfig> load_obstacle_pieces(const Reader& r, const ObstacleConfig& o) const;
   void place_obstacle_mesh(const Reader& r, ObstacleConfig& o,
                            const geometry::MeshLoadResult& res) const;
+  // Planar runs: refuses (naming the band and the obstacle's span) an obstacle none of whose
+  // pieces reaches the vehicles' altitude band; 3D: nothing to check.
+  void check_reaches_band(const Reader& r,
+                          const std::vector<const geometry::ConvexPolytope*>& pieces) const;
   // The controller section fills the controller's own configuration (controller_config.h): its
   // defaults are the schema's defaults.
   void read_controller(Reader& root);

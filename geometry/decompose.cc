@@ -587,10 +587,26 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
   struct Pending {
     TriangleMesh mesh;
     std::shared_ptr<const ConvexPolytope> hull;
+    double excess_m3 = 0.0;  // hull volume − part volume (most_concave_first's order)
   };
   std::deque<Pending> todo;
-  todo.push_back({solid, std::make_shared<const ConvexPolytope>(
-                             ConvexPolytope::from_points(solid.vertices_m))});
+  const auto pending = [](TriangleMesh m) {
+    auto hull = std::make_shared<const ConvexPolytope>(ConvexPolytope::from_points(m.vertices_m));
+    const double excess = hull->volume() - mesh_volume(m);
+    return Pending{std::move(m), std::move(hull), excess};
+  };
+  todo.push_back(pending(solid));
+  // the next part to work on: the oldest, or (most_concave_first) the one whose hull gives away
+  // the most volume (the oldest of those on a tie: deterministic)
+  const auto next = [&]() {
+    auto it = todo.begin();
+    if (options.most_concave_first)
+      for (auto j = todo.begin(); j != todo.end(); ++j)
+        if (j->excess_m3 > it->excess_m3) it = j;
+    Pending p = std::move(*it);
+    todo.erase(it);
+    return p;
+  };
   auto finish = [&](Pending& p, bool convex) {
     ConvexPiece piece;
     piece.part_volume_m3 = mesh_volume(p.mesh);
@@ -602,8 +618,7 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
   };
   while (!todo.empty()) {
     options.stop.check(options.stage);
-    Pending part = std::move(todo.front());
-    todo.pop_front();
+    Pending part = next();
     std::vector<Reflex> reflex = reflex_edges(part.mesh, tol);
     // convex: no reflex edge, or only folds so shallow that the hull adds at most
     // volume_rel_tol of the part (load_mesh's convexity test allows the same: a float-rounded
@@ -653,11 +668,15 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
       finish(part, false);
       continue;
     }
-    ++out.cuts;
-    for (auto& p : best->parts) {
-      auto hull = std::make_shared<const ConvexPolytope>(ConvexPolytope::from_points(p.vertices_m));
-      todo.push_back({std::move(p), std::move(hull)});
+    if (options.most_concave_first &&
+        out.pieces.size() + todo.size() + best->parts.size() > options.max_pieces) {
+      // a cut into more than two parts (the plane meets the part in several places) that would
+      // pass the limit: the part stays as its hull (the approximation never passes the limit)
+      finish(part, false);
+      continue;
     }
+    ++out.cuts;
+    for (auto& p : best->parts) todo.push_back(pending(std::move(p)));
   }
   out.complete = std::all_of(out.pieces.begin(), out.pieces.end(),
                              [](const ConvexPiece& p) { return p.convex; });
@@ -672,19 +691,7 @@ constexpr std::size_t kLookAheadTriangles = 20000;
 
 }  // namespace
 
-bool faces_close(const ConvexPolytope& P) {
-  std::map<std::pair<int, int>, int> count;
-  std::vector<char> used(P.vertices().size(), 0);
-  for (const auto& f : P.face_vertices())
-    for (std::size_t i = 0; i < f.size(); ++i) {
-      const int a = f[i], b = f[(i + 1) % f.size()];
-      ++count[{std::min(a, b), std::max(a, b)}];
-      used[static_cast<std::size_t>(a)] = 1;
-    }
-  for (const auto& [e, c] : count)
-    if (c != 2) return false;
-  return std::all_of(used.begin(), used.end(), [](char u) { return u != 0; });
-}
+bool faces_close(const ConvexPolytope& P) { return P.faces_close(); }
 
 std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadOptions& options,
                                         bool decompose, std::size_t max_pieces,
@@ -713,9 +720,58 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
         r.source_mesh.triangles.size() <= kLookAheadTriangles ? 2 * max_pieces : max_pieces;
     d.stop = options.stop;
     d.stage = "decomposing mesh file '" + path + "'";
-    // a failed exact decomposition: refused, or (hull_if_not_exact) the body stays its hull
+    // the pieces of a decomposition of this body, in order (the hull warning, kept last by
+    // load_mesh, dropped: the pieces replace the hull; the other notes said once, on the first)
+    const auto emit = [&](const ConvexDecomposition& dec, const std::string& why) {
+      std::vector<std::string> notes = r.warnings;
+      if (!notes.empty()) notes.pop_back();
+      for (std::size_t k = 0; k < dec.pieces.size(); ++k) {
+        const ConvexPiece& p = dec.pieces[k];
+        MeshPiece q;
+        q.load.hull = p.hull;
+        q.load.mesh = p.hull->mesh();
+        q.load.source_mesh = p.part;
+        q.load.source_was_convex = p.convex;
+        q.load.hulled = false;
+        q.load.source_volume_m3 = p.part_volume_m3;
+        q.load.hull_volume_m3 = p.hull_volume_m3;
+        q.load.volume_growth_fraction =
+            p.convex ? 0.0 : (p.hull_volume_m3 - p.part_volume_m3) / p.part_volume_m3;
+        q.load.flipped_inwards = r.flipped_inwards;
+        if (k == 0) q.load.warnings = notes;
+        q.piece = static_cast<int>(k) + 1;
+        q.pieces = static_cast<int>(dec.pieces.size());
+        q.body_label = body;
+        q.body_volume_m3 = dec.solid_volume_m3;
+        q.body_pieces_volume_m3 = dec.pieces_volume_m3;
+        q.body_cuts = dec.cuts;
+        q.approximate = !p.convex;
+        q.not_decomposed_because = why;
+        if (!dec.complete) q.body_hull_volume_m3 = r.hull_volume_m3;
+        out.push_back(std::move(q));
+      }
+    };
+    // a failed exact decomposition: refused, or (hull_if_not_exact) the body is flown as the
+    // pieces of an approximate one (the most concave part cut first, up to max_pieces parts), or,
+    // where even that fails or gives a single piece, as its hull
     const auto not_exact = [&](const std::string& why, const std::string& advice) {
       if (!hull_if_not_exact) throw MeshLoadError(path, what + why + advice);
+      ConvexDecompositionOptions a = d;
+      a.max_pieces = max_pieces;
+      a.most_concave_first = true;
+      a.stage = "approximating mesh file '" + path + "' by convex pieces";
+      try {
+        const ConvexDecomposition dec = decompose_convex(r.source_mesh, a);
+        const bool usable = dec.pieces.size() >= 2 &&
+                            std::all_of(dec.pieces.begin(), dec.pieces.end(),
+                                        [](const ConvexPiece& p) { return faces_close(*p.hull); });
+        if (usable) {
+          emit(dec, why);
+          return;
+        }
+      } catch (const std::invalid_argument&) {
+        // not decomposable at all (the exact attempt said why): the hull below
+      }
       MeshPiece q;
       q.load = std::move(r);
       q.not_decomposed_because = why;
@@ -751,29 +807,7 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
         degenerate = true;
       }
     if (degenerate) continue;
-    std::vector<std::string> notes = r.warnings;
-    if (!notes.empty()) notes.pop_back();  // the hull warning (kept last): the pieces replace it
-    for (std::size_t k = 0; k < dec.pieces.size(); ++k) {
-      const ConvexPiece& p = dec.pieces[k];
-      MeshPiece q;
-      q.load.hull = p.hull;
-      q.load.mesh = p.hull->mesh();
-      q.load.source_mesh = p.part;
-      q.load.source_was_convex = true;
-      q.load.hulled = false;
-      q.load.source_volume_m3 = p.part_volume_m3;
-      q.load.hull_volume_m3 = p.hull_volume_m3;
-      q.load.volume_growth_fraction = 0.0;
-      q.load.flipped_inwards = r.flipped_inwards;
-      if (k == 0) q.load.warnings = notes;  // orientation repairs, said once
-      q.piece = static_cast<int>(k) + 1;
-      q.pieces = static_cast<int>(dec.pieces.size());
-      q.body_label = body;
-      q.body_volume_m3 = dec.solid_volume_m3;
-      q.body_pieces_volume_m3 = dec.pieces_volume_m3;
-      q.body_cuts = dec.cuts;
-      out.push_back(std::move(q));
-    }
+    emit(dec, "");
   }
   return out;
 }

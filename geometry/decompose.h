@@ -31,6 +31,11 @@ struct ConvexDecompositionOptions {
   // a part whose hull exceeds its volume by at most this fraction is convex (load_mesh's
   // convexity_rel_tol): shallow folds of a float-rounded file are not cut
   double volume_rel_tol = 1e-6;
+  // false (exact decomposition): parts are cut in the order they were made (breadth first).
+  // true (the conservative approximation of a body that cannot be cut exactly within the limit):
+  // the part whose hull exceeds it by the most volume is cut next, so the limit is spent where
+  // the hulls give away most (V-HACD's concavity order; the cuts themselves are the same)
+  bool most_concave_first = false;
   // polled between cuts: a stop throws skein::Interrupted naming `stage`
   StopToken stop;
   std::string stage = "convex decomposition";
@@ -83,8 +88,17 @@ struct MeshPiece {
   int body_cuts = 0;
   // a body kept as its hull because its exact decomposition failed (only with hull_if_not_exact):
   // why, as the refusal would have said it ("needs 40 convex pieces; the limit is 32 ..."); the
-  // hull's own warning stays in load.warnings
+  // hull's own warning stays in load.warnings. Also set on the pieces of an approximate
+  // decomposition (below), where it says why the pieces are not exact.
   std::string not_decomposed_because;
+  // A piece of an approximate decomposition (hull_if_not_exact, a body that cannot be cut into
+  // exact pieces within max_pieces): its hull `load.hull` contains its part `load.source_mesh`
+  // (closed, outward, a sub-solid of the body) but is not equal to it. The parts partition the
+  // body, so the union of the pieces contains the body and the union of the parts is the body:
+  // the controller avoids the hulls (conservative), the ground truth checks the parts (exact).
+  bool approximate = false;
+  // for every piece of an approximate decomposition: what the body's single hull would have had
+  double body_hull_volume_m3 = 0.0;
 };
 
 // The polytope's faces close up as FCL's Convex requires (every edge of the face lists in
@@ -97,8 +111,13 @@ bool faces_close(const ConvexPolytope& P);
 // convex pieces, in body order. A body whose exact decomposition fails (needs more than
 // max_pieces, cannot be completed, or has a degenerate piece) is refused: MeshLoadError naming
 // the file, the body, the count needed (the cutting looks on to twice the limit) and the limit;
-// with hull_if_not_exact it is kept as its convex hull instead (conservative: the hull contains
-// it), with its hull warning, and `not_decomposed_because` says why — never a silent hull.
+// with hull_if_not_exact it is flown as the pieces of an approximate decomposition instead: the
+// same plane cuts, most concave part first, up to max_pieces parts, each piece its part's hull
+// (conservative: the pieces contain the body, and give away no more volume than the body's hull,
+// since the cuts separate the parts' hulls); `approximate` marks the pieces whose part is not
+// convex and `not_decomposed_because` says why the pieces are not exact — never a silent
+// approximation. If even that fails (a degenerate piece, no clean cut), the body is kept as its
+// hull, with its hull warning.
 // decompose = false: load_mesh_bodies as is (a non-convex body hulled, with its warning). A stop
 // request throws skein::Interrupted.
 std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadOptions& options,

@@ -276,6 +276,36 @@ bool GroundTruth::is_retired(int vehicle) const {
   return vehicle >= 0 && vehicle < impl_->nv && impl_->retired[vehicle];
 }
 
+void GroundTruth::set_exact_solid(int obstacle, const TriangleMesh& solid_W) {
+  Impl& m = *impl_;
+  const std::string what = "GroundTruth::set_exact_solid: obstacle " + std::to_string(obstacle);
+  if (obstacle < 0 || obstacle >= m.no) throw std::invalid_argument(what + " out of range");
+  if (solid_W.triangles.empty())
+    throw std::invalid_argument(what + ": the surface has no triangles");
+  const ConvexPolytope& P = m.obstacles[obstacle];
+  const double tol = 1e-6 * std::max(1.0, P.bounding_box().diagonal().norm());
+  for (std::size_t k = 0; k < solid_W.vertices_m.size(); ++k) {
+    const Eigen::Vector3d& v = solid_W.vertices_m[k];
+    if (!v.allFinite())
+      throw std::invalid_argument(what + ": vertex " + std::to_string(k) + " is not finite");
+    const double out = (P.A() * v - P.b()).maxCoeff();
+    if (out > tol)
+      throw std::invalid_argument(what + ": vertex " + std::to_string(k) + " lies " +
+                                  std::to_string(out) + " m outside the obstacle's polytope");
+  }
+  for (const auto& t : solid_W.triangles)
+    for (int i : t)
+      if (i < 0 || static_cast<std::size_t>(i) >= solid_W.vertices_m.size())
+        throw std::invalid_argument(what + ": a triangle names vertex " + std::to_string(i) +
+                                    " of " + std::to_string(solid_W.vertices_m.size()));
+  m.obstacle_bodies[obstacle] = internal::make_solid_body(
+      &m.obstacles[obstacle], std::make_shared<const TriangleMesh>(solid_W));
+}
+
+bool GroundTruth::has_exact_solid(int obstacle) const {
+  return obstacle >= 0 && obstacle < impl_->no && impl_->obstacle_bodies[obstacle].solid != nullptr;
+}
+
 const std::vector<CollisionEvent>& GroundTruth::events() const { return impl_->events; }
 int GroundTruth::num_vehicles() const { return impl_->nv; }
 int GroundTruth::num_obstacles() const { return impl_->no; }

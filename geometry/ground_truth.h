@@ -127,6 +127,19 @@ class GroundTruth {
   StepReport step(int64_t physics_step, double time_s, const VehiclePoses& poses,
                   double physics_step_s);
 
+  // Obstacle `obstacle` is, exactly, the solid bounded by `solid_W` (world frame: a closed
+  // surface, e.g. a non-convex part of a body that an approximate convex decomposition replaced
+  // by its hull for the controller), which lies inside its polytope. From then on its
+  // narrowphase is FCL's distance to that surface (an FCL BVH model, OBBRSS), signed by whether
+  // the vehicle is inside the solid (ray parity over its triangles, only when inside the
+  // polytope); on overlap the depth is the polytope's (an upper bound on the depth out of the
+  // solid, which is inside the polytope): which pairs collide and when is exact, how deep is
+  // conservative. The polytope stays the broadphase's bound. Throws std::invalid_argument for a
+  // bad index, a surface without triangles, a non-finite vertex or one outside the polytope (by
+  // more than 1e-6 of its size).
+  void set_exact_solid(int obstacle, const TriangleMesh& solid_W);
+  bool has_exact_solid(int obstacle) const;
+
   // Exact signed clearance of one pair at the last evaluated poses (FCL), metres.
   double clearance(const PairId& pair) const;
   // FCL signed clearance of vehicle v at an arbitrary pose against obstacle o (or vehicle w at
@@ -162,9 +175,12 @@ class GroundTruth {
 };
 
 // One-shot signed clearance by the same narrowphase as GroundTruth (FCL distance when apart,
-// exact depth when overlapping), world frame. Exposed for tests and tools.
+// exact depth when overlapping), world frame. Exposed for tests and tools. The last: a sphere
+// against the closed surface `solid` (as set_exact_solid checks it), inside `bound`.
 double fcl_signed_distance(const ConvexPolytope& a, const ConvexPolytope& b);
 double fcl_signed_distance(const ConvexPolytope& a, const Eigen::Vector3d& sphere_center_m,
                            double radius_m);
+double fcl_signed_distance(const TriangleMesh& solid, const ConvexPolytope& bound,
+                           const Eigen::Vector3d& sphere_center_m, double radius_m);
 
 }  // namespace skein::geometry

@@ -28,16 +28,25 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // (an FCL sphere of radius 0) and the radius is subtracted afterwards: FCL's GJK on a curved
 // sphere stops up to ~1.3e-6 m short of the true distance even at distance_tolerance 1e-10,
 // while the point query is exact to rounding (measured, docs/geometry.md).
+// An obstacle with an exact solid (GroundTruth::set_exact_solid) keeps its polytope as `poly`
+// (the bound: the inside test's first reject, the overlap depth) and is given to FCL as a BVH
+// model of `solid`'s triangles.
 struct Body {
   bool is_sphere = true;
   double radius_m = 0.0;
   const ConvexPolytope* poly = nullptr;           // local frame (nullptr for a sphere)
-  std::shared_ptr<fcl::CollisionGeometryd> geom;  // FCL point or Convex
-  std::vector<Eigen::Vector3d> edge_dirs;  // unique edge directions (local), for the SAT depth
+  std::shared_ptr<fcl::CollisionGeometryd> geom;  // FCL point, Convex or BVH model
+  std::vector<Eigen::Vector3d> edge_dirs;     // unique edge directions (local), for the SAT depth
+  std::shared_ptr<const TriangleMesh> solid;  // the exact closed surface, or null
 };
 
 Body make_sphere_body(double r);
 Body make_poly_body(const ConvexPolytope* P);
+// `P` is the bound of `solid` (every vertex inside it)
+Body make_solid_body(const ConvexPolytope* P, std::shared_ptr<const TriangleMesh> solid);
+// Whether p (the solid's frame) is inside the closed surface: outside the bound is outside;
+// else ray parity along three fixed directions, the majority
+bool inside_solid(const Body& b, const Eigen::Vector3d& p);
 
 // Signed clearance between two bodies at their poses: FCL distance when apart; when FCL reports
 // an overlap (-1) the exact depth (sphere: from the half-spaces; polytopes: sat_depth). NaN if

@@ -7,12 +7,15 @@
 // signed distance, because unsigned distance returns -1 on overlap; never GST_INDEP (wrong
 // penetration depths); fcl::Convex built with throw_if_invalid = true; FCL exceptions caught,
 // because nothing may throw inside step().
+#include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/convex.h>
 #include <fcl/geometry/shape/sphere.h>
+#include <fcl/math/bv/OBBRSS.h>
 #include <fcl/narrowphase/distance.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -112,12 +115,70 @@ double sat_depth(const Body& a, const fcl::Transform3d& Ta, const Body& b,
   return std::max(0.0, depth);
 }
 
+// Whether the ray p + t d (t > 0) crosses triangle (a, b, c): Möller & Trumbore (1997).
+bool ray_crosses(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const Eigen::Vector3d& a,
+                 const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d e1 = b - a, e2 = c - a, h = d.cross(e2);
+  const double det = e1.dot(h);
+  if (std::abs(det) < 1e-300) return false;  // parallel to the triangle's plane
+  const double f = 1.0 / det;
+  const Eigen::Vector3d s = p - a;
+  const double u = f * s.dot(h);
+  if (u < 0.0 || u > 1.0) return false;
+  const Eigen::Vector3d q = s.cross(e1);
+  const double v = f * d.dot(q);
+  if (v < 0.0 || u + v > 1.0) return false;
+  return f * e2.dot(q) > 0.0;
+}
+
+// A sphere (its centre) or a convex body against an exact solid (b.solid, frame Tb): FCL's
+// distance to the surface, signed by the inside test; on overlap the bound's depth.
+double solid_clearance(const Body& a, const fcl::Transform3d& Ta, const Body& b,
+                       const fcl::Transform3d& Tb) {
+  if (a.is_sphere) {
+    fcl::Transform3d Tpa = Ta;
+    Tpa.linear().setIdentity();
+    const double d = fcl_distance(a.geom.get(), Tpa, b.geom.get(), Tb);
+    if (std::isnan(d)) return d;
+    if (!(d > 0.0)) return -a.radius_m;  // the centre on the surface
+    return inside_solid(b, Tb.inverse() * Ta.translation()) ? -d - a.radius_m : d - a.radius_m;
+  }
+  const double d = fcl_distance(a.geom.get(), Ta, b.geom.get(), Tb);
+  if (std::isnan(d)) return d;
+  // apart from the surface: outside, unless the whole body is inside the solid (one vertex is)
+  if (d > 0.0 && !inside_solid(b, Tb.inverse() * (Ta * a.poly->vertices().front()))) return d;
+  return -std::max(sat_depth(a, Ta, b, Tb), 0.0);
+}
+
 }  // namespace
 
+bool inside_solid(const Body& b, const Eigen::Vector3d& p) {
+  if ((b.poly->A() * p - b.poly->b()).maxCoeff() > 0.0) return false;  // outside the bound
+  // three fixed directions no mesh is likely to be aligned with; a ray grazing an edge or a
+  // vertex can count a crossing twice or not at all, the other two outvote it
+  static const std::array<Eigen::Vector3d, 3> kDirs = {
+      Eigen::Vector3d(0.5773502691896258, 0.6123724356957945, 0.5400617248673217).normalized(),
+      Eigen::Vector3d(-0.7071067811865476, 0.3162277660168379, 0.6324555320336759).normalized(),
+      Eigen::Vector3d(0.2672612419124244, -0.8017837257372732, 0.5345224838248488).normalized()};
+  const TriangleMesh& m = *b.solid;
+  int votes = 0;
+  for (const auto& d : kDirs) {
+    int crossings = 0;
+    for (const auto& t : m.triangles)
+      crossings +=
+          ray_crosses(p, d, m.vertices_m[t[0]], m.vertices_m[t[1]], m.vertices_m[t[2]]) ? 1 : 0;
+    votes += crossings % 2;
+  }
+  return votes >= 2;
+}
+
 // Signed clearance between two bodies at their poses: FCL distance when apart; when FCL reports
-// an overlap (-1) the exact depth (sphere: from the half-spaces; polytopes: sat_depth).
+// an overlap (-1) the exact depth (sphere: from the half-spaces; polytopes: sat_depth). An
+// obstacle with an exact solid: solid_clearance.
 double body_clearance(const Body& a, const fcl::Transform3d& Ta, const Body& b,
                       const fcl::Transform3d& Tb) {
+  if (b.solid) return solid_clearance(a, Ta, b, Tb);
+  if (a.solid) return solid_clearance(b, Tb, a, Ta);
   if (a.is_sphere && b.is_sphere) {
     return (Ta.translation() - Tb.translation()).norm() - a.radius_m - b.radius_m;
   }
@@ -152,7 +213,33 @@ Body make_poly_body(const ConvexPolytope* P) {
   return b;
 }
 
+Body make_solid_body(const ConvexPolytope* P, std::shared_ptr<const TriangleMesh> solid) {
+  Body b = make_poly_body(P);
+  auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  std::vector<fcl::Triangle> tris;
+  tris.reserve(solid->triangles.size());
+  for (const auto& t : solid->triangles)
+    tris.emplace_back(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]),
+                      static_cast<std::size_t>(t[2]));
+  bvh->beginModel(static_cast<int>(tris.size()), static_cast<int>(solid->vertices_m.size()));
+  bvh->addSubModel(solid->vertices_m, tris);
+  bvh->endModel();
+  b.geom = std::move(bvh);
+  b.solid = std::move(solid);
+  return b;
+}
+
 }  // namespace internal
+
+double fcl_signed_distance(const TriangleMesh& solid, const ConvexPolytope& bound,
+                           const Eigen::Vector3d& sphere_center_m, double radius_m) {
+  fcl::Transform3d t = fcl::Transform3d::Identity();
+  t.translation() = sphere_center_m;
+  return internal::body_clearance(
+      internal::make_sphere_body(radius_m), t,
+      internal::make_solid_body(&bound, std::make_shared<const TriangleMesh>(solid)),
+      fcl::Transform3d::Identity());
+}
 
 double fcl_signed_distance(const ConvexPolytope& a, const ConvexPolytope& b) {
   return internal::body_clearance(internal::make_poly_body(&a), fcl::Transform3d::Identity(),

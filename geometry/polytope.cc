@@ -9,9 +9,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "geometry/hull_internal.h"
 #include "geometry/polytope_internal.h"
@@ -90,9 +92,31 @@ ConvexPolytope ConvexPolytope::from_hull_points(const std::vector<Eigen::Vector3
   return from_raw_hull(points_m, internal::qhull_3d(points_m));
 }
 
+bool ConvexPolytope::faces_close() const {
+  std::map<std::pair<int, int>, int> count;
+  std::vector<char> used(vertices_m_.size(), 0);
+  for (const auto& f : faces_)
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const int a = f[i], b = f[(i + 1) % f.size()];
+      ++count[{std::min(a, b), std::max(a, b)}];
+      used[static_cast<std::size_t>(a)] = 1;
+    }
+  for (const auto& [e, c] : count)
+    if (c != 2) return false;
+  return std::all_of(used.begin(), used.end(), [](char u) { return u != 0; });
+}
+
 ConvexPolytope ConvexPolytope::from_raw_hull(const std::vector<Eigen::Vector3d>& points_m,
                                              const internal::RawHull& raw) {
   if (raw.normals.size() > kScanFacets) return from_hull_adjacency(raw);
+  ConvexPolytope P = from_hull_scan(points_m, raw);
+  if (!P.faces_close() && raw.facet_vertices.size() == raw.normals.size())
+    return from_hull_adjacency(raw);
+  return P;
+}
+
+ConvexPolytope ConvexPolytope::from_hull_scan(const std::vector<Eigen::Vector3d>& points_m,
+                                              const internal::RawHull& raw) {
   const double tol = 1e-9 * length_scale(points_m);
 
   // merge facets lying in the same plane (Qhull merges within its precision, this catches the

@@ -83,7 +83,15 @@ class ConvexPolytope {
   // rather than by the exact scan of every vertex against every plane (which also re-merges
   // planes Qhull left apart); below it the scan is cheap and its results are what every shipped
   // scenario was measured with. Other quadratic folds (ground truth's edge directions) use it too.
+  // When the scan's result does not close up (float-rounded curved input, e.g. a part cut from a
+  // scanned or tessellated body: Qhull merges nearly coplanar facets whose vertices lie off the
+  // merged plane by more than the scan's tolerance, so corners are lost), the hull is built from
+  // Qhull's adjacency instead, at any size.
   static constexpr std::size_t kScanFacets = 512;
+
+  // Every edge of the face lists is in exactly two faces and every vertex in some face: the
+  // topology FCL's Convex requires (fcl::Convex::ValidateTopology).
+  bool faces_close() const;
 
   // h(c) = max_{p in P} c' p.
   double support(const Eigen::Vector3d& c) const;
@@ -128,6 +136,8 @@ class ConvexPolytope {
   static ConvexPolytope from_raw_hull(const std::vector<Eigen::Vector3d>& points_m,
                                       const internal::RawHull& raw);
   static ConvexPolytope from_hull_adjacency(const internal::RawHull& raw);
+  static ConvexPolytope from_hull_scan(const std::vector<Eigen::Vector3d>& points_m,
+                                       const internal::RawHull& raw);
   void finish();  // the faces from (vertices, A, b) by scan, then finish_faces
   // faces_on[f]: the vertices on row f (any order): ordering, volume, centroid, bounds
   void finish_faces(std::vector<std::vector<int>> faces_on);

@@ -40,6 +40,8 @@ constexpr double kObstacleFriction = 0.5;
 constexpr double kGroundFriction = 1.0;
 
 struct StaticBody {
+  std::unique_ptr<btTriangleMesh>
+      triangles;  // a concave body's data (before its shape: outlives it)
   std::unique_ptr<btCollisionShape> shape;
   std::unique_ptr<btRigidBody> body;
 };
@@ -397,6 +399,40 @@ int World::add_obstacle(const std::vector<Eigen::Vector3d>& vertices_W_m) {
   const int index = static_cast<int>(impl_->obstacles.size());
   StaticBody sb;
   sb.shape = std::move(hull);
+  impl_->add_static(std::move(sb), X_WB, kObstacleGroup, ContactBody::obstacle, index,
+                    kObstacleFriction);
+  return index;
+}
+
+int World::add_obstacle_mesh(const std::vector<Eigen::Vector3d>& vertices_W_m,
+                             const std::vector<std::array<int, 3>>& triangles) {
+  const std::string what = "sim::World::add_obstacle_mesh: ";
+  if (triangles.empty()) throw std::invalid_argument(what + "no triangles");
+  for (std::size_t k = 0; k < vertices_W_m.size(); ++k)
+    if (!vertices_W_m[k].allFinite())
+      throw std::invalid_argument(what + "vertex " + std::to_string(k) + " is not finite");
+  auto mesh =
+      std::make_unique<btTriangleMesh>(/*use32bitIndices=*/true, /*use4componentVertices=*/false);
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    for (int i : triangles[t])
+      if (i < 0 || static_cast<std::size_t>(i) >= vertices_W_m.size())
+        throw std::invalid_argument(what + "triangle " + std::to_string(t) + " names vertex " +
+                                    std::to_string(i) + " of " +
+                                    std::to_string(vertices_W_m.size()));
+    mesh->addTriangle(to_bt(vertices_W_m[static_cast<std::size_t>(triangles[t][0])]),
+                      to_bt(vertices_W_m[static_cast<std::size_t>(triangles[t][1])]),
+                      to_bt(vertices_W_m[static_cast<std::size_t>(triangles[t][2])]),
+                      /*removeDuplicateVertices=*/false);
+  }
+  auto shape =
+      std::make_unique<btBvhTriangleMeshShape>(mesh.get(), /*useQuantizedAabbCompression=*/true);
+  shape->setMargin(0.0);
+  btTransform X_WB;
+  X_WB.setIdentity();
+  const int index = static_cast<int>(impl_->obstacles.size());
+  StaticBody sb;
+  sb.triangles = std::move(mesh);
+  sb.shape = std::move(shape);
   impl_->add_static(std::move(sb), X_WB, kObstacleGroup, ContactBody::obstacle, index,
                     kObstacleFriction);
   return index;

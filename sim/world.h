@@ -20,6 +20,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -94,6 +95,13 @@ class World {
   // calls). In a world that is not solid it is inert. Throws std::invalid_argument on fewer than 4
   // points or a non-finite one.
   int add_obstacle(const std::vector<Eigen::Vector3d>& vertices_W_m);
+  // A static obstacle that is not convex: the closed triangle surface (world frame), exactly
+  // (Bullet's BVH triangle mesh, no margin; a piece of an approximate convex decomposition,
+  // whose part the FCL ground truth checks too). Indexed with add_obstacle()'s. Throws
+  // std::invalid_argument on no triangles, a non-finite vertex or a triangle naming a vertex
+  // that does not exist.
+  int add_obstacle_mesh(const std::vector<Eigen::Vector3d>& vertices_W_m,
+                        const std::vector<std::array<int, 3>>& triangles);
   // The ground: a static plane z = z_m (normal +z). At most one; throws std::logic_error on a
   // second call, std::invalid_argument on a non-finite height.
   void add_ground(double z_m = 0.0);

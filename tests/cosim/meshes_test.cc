@@ -17,6 +17,7 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -46,29 +47,6 @@ Eigen::Vector3d crossing(const CoSimulation& sim, int vehicle, double x0) {
   return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 }
 
-// Exact distance from p to a triangle (Ericson, Real-Time Collision Detection §5.1.5).
-double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                               const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return (p - a).norm();
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return (p - b).norm();
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + d1 / (d1 - d3) * ab)).norm();
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return (p - c).norm();
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + d2 / (d2 - d6) * ac)).norm();
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-    return (p - (b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b))).norm();
-  const double denom = 1.0 / (va + vb + vc);
-  return (p - (a + ab * (vb * denom) + ac * (vc * denom))).norm();
-}
-
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;
   std::stringstream ss(line);
@@ -86,14 +64,29 @@ void write_uv_sphere(const fs::path& file, int rings, int segments) {
 
 }  // namespace
 
-// The gate as three bodies in one file (gate.yaml) and as one fused non-convex surface cut into
-// three exact convex pieces (gate_fused.yaml, geometry/decompose.h): the same checks for both.
+// The gate as three bodies in one file (gate.yaml), as one fused non-convex surface cut into
+// three exact convex pieces (gate_fused.yaml, geometry/decompose.h), and a ring gate, one curved
+// surface that no exact decomposition within the limit exists for, flown as 32 convex pieces that
+// contain it while the ground truth checks the ring itself (ring_gate.yaml): the same checks.
 struct GateFile {
   const char* scenario;
   const char* mesh;
+  std::size_t pieces;
+  bool ring;  // the opening is the disc of radius 2.25 m about (y, z) = (0, 2.75)
 };
-const GateFile kGates[] = {{"scenarios/gate.yaml", "assets/gate.obj"},
-                           {"scenarios/gate_fused.yaml", "assets/gate_fused.obj"}};
+const GateFile kGates[] = {{"scenarios/gate.yaml", "assets/gate.obj", 3, false},
+                           {"scenarios/gate_fused.yaml", "assets/gate_fused.obj", 3, false},
+                           {"scenarios/ring_gate.yaml", "assets/ring_gate.obj", 32, true}};
+
+// Where a vehicle crossing the gate's plane at p went: through the opening, or round the hull.
+bool in_opening(const GateFile& g, const Eigen::Vector3d& p) {
+  if (g.ring) return std::hypot(p.y(), p.z() - 2.75) < 2.25;
+  return std::abs(p.y()) < 2.5 && p.z() < 4.5;
+}
+bool outside_hull(const GateFile& g, const Eigen::Vector3d& p) {
+  if (g.ring) return std::hypot(p.y(), p.z() - 2.75) > 2.75;
+  return std::abs(p.y()) > 3.0 || p.z() > 5.0;
+}
 
 TEST(Gate, TheFormationFliesThroughTheOpeningAndTheHullClosesIt) {
   for (const GateFile& g : kGates)
@@ -102,18 +95,19 @@ TEST(Gate, TheFormationFliesThroughTheOpeningAndTheHullClosesIt) {
       LoadOptions lo;
       lo.seed = static_cast<uint64_t>(seed);
       Scenario s = load_scenario(kRepo / g.scenario, lo);
-      ASSERT_EQ(s.obstacles.size(), 3u);  // the file's three bodies, or the fused body's 3 pieces
-      EXPECT_EQ(s.obstacles[0].piece_of, "gate");
+      // the file's three bodies, the fused body's 3 pieces, or the ring's 32
+      ASSERT_EQ(s.obstacles.size(), g.pieces);
+      EXPECT_EQ(s.obstacles[0].piece_of, g.ring ? "ring" : "gate");
+      for (const auto& o : s.obstacles) EXPECT_EQ(o.bevel_faces, g.ring);
       CoSimulation sim(s);
       const RunMetrics m = sim.run();
       EXPECT_EQ(m.collisions, 0);
       EXPECT_TRUE(m.crashes.empty());
       EXPECT_TRUE(m.all_targets_reached);
-      // every vehicle crosses the gate's plane inside the opening (|y| < 2.5 m, z < 4.5 m)
+      // every vehicle crosses the gate's plane inside the opening
       for (int v = 0; v < 3; ++v) {
         const Eigen::Vector3d p = crossing(sim, v, 8.0);
-        EXPECT_LT(std::abs(p.y()), 2.5) << v;
-        EXPECT_LT(p.z(), 4.5) << v;
+        EXPECT_TRUE(in_opening(g, p)) << v << ": " << p.transpose();
       }
     }
   for (const GateFile& g : kGates)
@@ -128,14 +122,17 @@ TEST(Gate, TheFormationFliesThroughTheOpeningAndTheHullClosesIt) {
       const RunMetrics m = sim.run();
       EXPECT_EQ(m.collisions, 0);
       EXPECT_TRUE(m.all_targets_reached);
-      // the hull spans |y| <= 3, z <= 5: the leader goes round or over it
+      // the hull (gates: |y| <= 3, z <= 5; the ring's: a disc of radius 2.75 m): the leader goes
+      // round or over it
       const Eigen::Vector3d p = crossing(sim, 0, 8.0);
-      EXPECT_TRUE(std::abs(p.y()) > 3.0 || p.z() > 5.0) << p.transpose();
+      EXPECT_TRUE(outside_hull(g, p)) << p.transpose();
     }
 }
 
 // For the fused gate this is the decomposition's exactness seen from the run: the pieces' FCL
-// clearances, minimised, equal the exact distance to the one authored surface.
+// clearances, minimised, equal the exact signed distance to the one authored surface; for the
+// ring, whose pieces contain it, it is the ground truth checking each piece's exact part (the
+// parts partition the ring) instead of the piece.
 TEST(Gate, GroundTruthOnThePiecesIsTheExactDistanceToTheAuthoredMesh) {
   for (const GateFile& g : kGates) {
     SCOPED_TRACE(g.scenario);
@@ -175,7 +172,8 @@ TEST(Gate, GroundTruthOnThePiecesIsTheExactDistanceToTheAuthoredMesh) {
     std::vector<std::size_t> obstacle_cols;
     for (std::size_t k = 0; k < header.size(); ++k)
       if (header[k].rfind("obstacle", 0) == 0) obstacle_cols.push_back(k);
-    ASSERT_EQ(obstacle_cols.size(), 3u);
+    ASSERT_EQ(obstacle_cols.size(), g.pieces);
+    std::mt19937_64 rng(5);
     long compared = 0, beyond = 0;
     while (std::getline(f, line)) {
       const auto c = split(line);
@@ -184,23 +182,67 @@ TEST(Gate, GroundTruthOnThePiecesIsTheExactDistanceToTheAuthoredMesh) {
       ASSERT_NE(it, pos.end()) << line;
       double fcl = std::numeric_limits<double>::infinity();
       for (std::size_t k : obstacle_cols) fcl = std::min(fcl, std::stod(c[k]));
-      double exact = std::numeric_limits<double>::infinity();
-      for (const auto& t : raw.triangles)
-        exact =
-            std::min(exact, point_triangle_distance(it->second - at, raw.vertices_m[t[0]],
-                                                    raw.vertices_m[t[1]], raw.vertices_m[t[2]]));
-      exact -= s.vehicles[static_cast<std::size_t>(v)].radius_m;
-      if (std::isfinite(fcl)) {
+      const double exact = skein::test::signed_distance_to_solid(raw.vertices_m, raw.triangles,
+                                                                 it->second - at, rng) -
+                           s.vehicles[static_cast<std::size_t>(v)].radius_m;
+      // a piece is logged while the vehicle is within kClearanceLogRange_m of its box, so
+      // within that range of the surface every piece that could be nearest is: the minimum is
+      // the distance to the surface; further out it is over some pieces (or none), never less
+      if (exact < kClearanceLogRange_m) {
         EXPECT_NEAR(fcl, exact, 1e-6) << line;
         ++compared;
       } else {
-        EXPECT_GT(exact, 0.5) << line;  // beyond the ground truth's cutoff: far from every body
+        EXPECT_GE(fcl, exact - 1e-6) << line;
         ++beyond;
       }
     }
     EXPECT_GT(compared, 100);  // the samples near the gate, where it matters
-    std::printf("  %s: %ld samples compared, %ld beyond the cutoff\n", g.scenario, compared,
+    std::printf("  %s: %ld samples compared, %ld beyond the logged range\n", g.scenario, compared,
                 beyond);
+  }
+}
+
+// How the ring is loaded: by default (and as `pieces: approximate`) 32 convex pieces that contain
+// it, each with its exact part for the ground truth where that part is not convex, a warning that
+// says why and what it gives away; `pieces: decompose` refuses it by file, count and limit.
+TEST(RingGate, LoadsAsPiecesThatContainItWithTheirExactPartsOrIsRefusedWhenExactIsAsked) {
+  for (const char* pieces : {"", "approximate"}) {
+    SCOPED_TRACE(std::string("pieces: ") + pieces);
+    LoadOptions lo;
+    if (*pieces) lo.overrides = {std::string("obstacles.0.pieces=") + pieces};
+    const Scenario s = load_scenario(kRepo / "scenarios/ring_gate.yaml", lo);
+    ASSERT_EQ(s.obstacles.size(), 32u);
+    int with_part = 0;
+    for (const auto& o : s.obstacles) {
+      EXPECT_EQ(o.piece_of, "ring");
+      EXPECT_TRUE(o.bevel_faces);
+      if (!o.exact_part_W) continue;
+      ++with_part;
+      // the part lies inside its piece
+      for (const auto& v : o.exact_part_W->vertices_m)
+        EXPECT_LE((o.polytope_W->A() * v - o.polytope_W->b()).maxCoeff(), 1e-9);
+    }
+    EXPECT_GT(with_part, 16);
+    ASSERT_FALSE(s.obstacles[0].mesh_warnings.empty());
+    const std::string w = s.obstacles[0].mesh_warnings.back();
+    EXPECT_NE(w.find("obstacle 'ring' (file ring_gate.obj)"), std::string::npos) << w;
+    EXPECT_NE(w.find("the limit is 32 (max_pieces)"), std::string::npos) << w;
+    EXPECT_NE(w.find("flown as 32 convex pieces that contain it"), std::string::npos) << w;
+    EXPECT_NE(w.find("its convex hull would be +285"), std::string::npos) << w;
+    EXPECT_NE(s.obstacles[0].decomposition.find("32 convex pieces that contain it, not all exact"),
+              std::string::npos)
+        << s.obstacles[0].decomposition;
+  }
+  LoadOptions lo;
+  lo.overrides = {"obstacles.0.pieces=decompose"};
+  try {
+    load_scenario(kRepo / "scenarios/ring_gate.yaml", lo);
+    ADD_FAILURE()
+        << "pieces: decompose accepted a ring no exact decomposition within 32 exists for";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("ring_gate.obj"), std::string::npos) << m;
+    EXPECT_NE(m.find("the limit is 32 (max_pieces)"), std::string::npos) << m;
   }
 }
 

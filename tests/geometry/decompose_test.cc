@@ -19,6 +19,7 @@
 #include "geometry/mesh.h"
 #include "geometry/polytope.h"
 #include "tests/geometry/reference_support.h"
+#include "tests/mesh_support.h"
 
 namespace skein::geometry {
 namespace {
@@ -26,33 +27,9 @@ namespace {
 namespace fs = std::filesystem;
 using Vec3 = Eigen::Vector3d;
 
-// Does the ray from o along d cross triangle (a, b, c)? (Möller–Trumbore, t > 0)
-bool ray_hits(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 e1 = b - a, e2 = c - a, p = d.cross(e2);
-  const double det = e1.dot(p);
-  if (std::abs(det) < 1e-300) return false;
-  const Vec3 s = o - a;
-  const double u = s.dot(p) / det;
-  if (u < 0 || u > 1) return false;
-  const Vec3 q = s.cross(e1);
-  const double v = d.dot(q) / det;
-  if (v < 0 || u + v > 1) return false;
-  return e2.dot(q) / det > 0;
-}
-
-// Point in a closed surface by the parity of crossings along three random directions (majority,
-// so a ray through an edge cannot decide alone).
+// Point in a closed surface by ray parity (tests/mesh_support.h).
 bool inside_solid(const TriangleMesh& m, const Vec3& p, std::mt19937_64& rng) {
-  std::normal_distribution<double> g;
-  int votes = 0;
-  for (int k = 0; k < 3; ++k) {
-    const Vec3 d = Vec3(g(rng), g(rng), g(rng)).normalized();
-    int hits = 0;
-    for (const auto& t : m.triangles)
-      hits += ray_hits(p, d, m.vertices_m[t[0]], m.vertices_m[t[1]], m.vertices_m[t[2]]);
-    votes += hits % 2;
-  }
-  return votes >= 2;
+  return skein::test::inside_by_parity(m.vertices_m, m.triangles, p, rng);
 }
 
 bool in_some_piece(const ConvexDecomposition& d, const Vec3& p, double tol) {
@@ -94,21 +71,10 @@ TriangleMesh transformed_mesh(const TriangleMesh& m, const Eigen::Matrix3d& R, c
   return out;
 }
 
-// A torus (major R, minor r) of m × k quads, outward.
+// A torus (major R, minor r) of m × k quads, outward, about the z axis (tests/mesh_support.h).
 TriangleMesh torus(int m, int k, double R, double r) {
   TriangleMesh t;
-  for (int a = 0; a < m; ++a)
-    for (int b = 0; b < k; ++b) {
-      const double u = 2 * M_PI * a / m, w = 2 * M_PI * b / k;
-      t.vertices_m.emplace_back((R + r * std::cos(w)) * std::cos(u),
-                                (R + r * std::cos(w)) * std::sin(u), r * std::sin(w));
-    }
-  auto id = [&](int a, int b) { return (a % m) * k + (b % k); };
-  for (int a = 0; a < m; ++a)
-    for (int b = 0; b < k; ++b) {
-      t.triangles.push_back({id(a, b), id(a + 1, b), id(a + 1, b + 1)});
-      t.triangles.push_back({id(a, b), id(a + 1, b + 1), id(a, b + 1)});
-    }
+  skein::test::torus(m, k, R, r, Vec3::Zero(), 2, t.vertices_m, t.triangles);
   return t;
 }
 
@@ -357,6 +323,70 @@ TEST(Decompose, TenThousandFacesTakeSecondsNotMinutes) {
   expect_exact(d, 3.75, 3);
   std::printf("decomposition of %zu triangles: %.3f s\n", m.triangles.size(), s);
   EXPECT_LT(s, 60.0);
+}
+
+// A ring gate (a torus of 48 x 12 quads, R 1.6 m, r 0.25 m) cannot be cut exactly within 32
+// pieces; the approximate decomposition (most concave part first) stays within the limit,
+// contains the ring, gives away far less than the hull, and keeps the opening open.
+TEST(Decompose, ApproximateRingStaysWithinTheLimitContainsItAndKeepsTheOpening) {
+  const TriangleMesh t = torus(48, 12, 1.6, 0.25);
+  ASSERT_TRUE(mesh_is_closed_and_oriented(t));
+  ConvexDecompositionOptions o;
+  o.max_pieces = 32;
+  o.most_concave_first = true;
+  const ConvexDecomposition d = decompose_convex(t, o);
+  EXPECT_FALSE(d.complete);
+  EXPECT_LE(d.pieces.size(), 32u);
+  EXPECT_GE(d.pieces.size(), 16u);
+  const double hull = ConvexPolytope::from_points(t.vertices_m).volume();
+  std::printf("  ring: %zu pieces, %d cuts, solid %.4f m3, pieces %.4f m3, hull %.4f m3\n",
+              d.pieces.size(), d.cuts, d.solid_volume_m3, d.pieces_volume_m3, hull);
+  for (const auto& p : d.pieces) EXPECT_TRUE(faces_close(*p.hull));
+  // measured 1.97 m³ against the solid's 1.88 (+4.9 %) and the hull's 5.01 (+167 %)
+  EXPECT_LT(d.pieces_volume_m3, 1.15 * d.solid_volume_m3);
+  EXPECT_LT(d.pieces_volume_m3, 0.5 * hull);
+  // conservative: every point of the ring is in some piece
+  const int inside = check_containment(t, d, 4000, false, 7);
+  EXPECT_GT(inside, 20);
+  // the opening: a disc of radius 1.0 m about the axis is in no piece
+  for (int k = 0; k < 36; ++k)
+    for (double rho : {0.0, 0.5, 1.0}) {
+      const Vec3 p(rho * std::cos(k * M_PI / 18), rho * std::sin(k * M_PI / 18), 0.0);
+      EXPECT_FALSE(in_some_piece(d, p, 0.0)) << p.transpose();
+    }
+  // the order of cutting is deterministic
+  const ConvexDecomposition again = decompose_convex(t, o);
+  ASSERT_EQ(again.pieces.size(), d.pieces.size());
+  for (std::size_t k = 0; k < d.pieces.size(); ++k)
+    EXPECT_EQ(again.pieces[k].hull_volume_m3, d.pieces[k].hull_volume_m3);
+
+  // through the loader (the default, hull_if_not_exact): the approximate pieces, marked, with why
+  const fs::path dir =
+      fs::temp_directory_path() / ("skein_decompose_ring_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string file = (dir / "ring.obj").string();
+  {
+    std::ofstream f(file);
+    f.precision(17);
+    for (const auto& v : t.vertices_m) f << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+    for (const auto& tr : t.triangles)
+      f << "f " << tr[0] + 1 << " " << tr[1] + 1 << " " << tr[2] + 1 << "\n";
+  }
+  const auto pieces = load_mesh_pieces(file, {}, true, 32, true);
+  fs::remove_all(dir);
+  ASSERT_GE(pieces.size(), 16u);
+  ASSERT_LE(pieces.size(), 32u);
+  int approximate = 0;
+  for (const auto& q : pieces) {
+    EXPECT_FALSE(q.load.hulled);
+    EXPECT_EQ(q.pieces, static_cast<int>(pieces.size()));
+    EXPECT_NE(q.not_decomposed_because.find("the limit is 32"), std::string::npos)
+        << q.not_decomposed_because;
+    EXPECT_NEAR(q.body_hull_volume_m3, hull, 1e-6 * hull);
+    EXPECT_TRUE(mesh_is_closed_and_oriented(q.load.source_mesh));
+    approximate += q.approximate;
+  }
+  EXPECT_GT(approximate, 0);
 }
 
 }  // namespace

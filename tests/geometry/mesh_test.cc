@@ -55,9 +55,11 @@ TEST(Mesh, EveryAssetLoads) {
       // convex result, closed, outward
       EXPECT_TRUE(mesh_is_closed_and_oriented(r.mesh)) << f;
       EXPECT_NEAR(mesh_volume(r.mesh), r.hull_volume_m3, 1e-9) << f;
-      // the non-convex single bodies: the L and the fused gate (hulled unless decomposed)
-      const bool l_shape =
-          f.find("l_shape") != std::string::npos || f.find("gate_fused") != std::string::npos;
+      // the non-convex single bodies: the L, the fused gate and the ring gate (hulled unless
+      // decomposed)
+      const bool l_shape = f.find("l_shape") != std::string::npos ||
+                           f.find("gate_fused") != std::string::npos ||
+                           f.find("ring_gate") != std::string::npos;
       // a file of several convex bodies (the gate): as one solid it is their hull, body by body
       // each is convex as authored
       const std::vector<MeshLoadResult> bodies = load_mesh_bodies(f, opt);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -118,6 +119,71 @@ TEST(SolidWorld, AVehicleFlownIntoAnObstacleTouchesItAndDoesNotPassThrough) {
       EXPECT_GT(x_max, 2.5 + r);  // straight through
     }
   }
+}
+
+// A ring (torus, axis x, major radius 1.2 m, minor 0.2 m, at x = 2, centre z = 1.5) as Bullet's
+// concave triangle mesh: through the opening nothing touches; into the tube the vehicle stops at
+// its surface (not at its convex hull, a disc that would stop it at x = 1.8 on the axis).
+TEST(SolidWorld, AConcaveMeshStopsAVehicleAtItsSurfaceAndLetsItThroughItsOpening) {
+  const double R = 1.2, rt = 0.2, x0 = 2.0, zc = 1.5;
+  std::vector<Eigen::Vector3d> v;
+  std::vector<std::array<int, 3>> t;
+  const int m = 48, k = 12;
+  for (int a = 0; a < m; ++a)
+    for (int b = 0; b < k; ++b) {
+      const double u = 2 * M_PI * a / m, w = 2 * M_PI * b / k;
+      v.emplace_back(x0 + rt * std::sin(w), (R + rt * std::cos(w)) * std::cos(u),
+                     zc + (R + rt * std::cos(w)) * std::sin(u));
+    }
+  auto id = [&](int a, int b) { return (a % m) * k + (b % k); };
+  for (int a = 0; a < m; ++a)
+    for (int b = 0; b < k; ++b) {
+      t.push_back({id(a, b), id(a + 1, b), id(a + 1, b + 1)});
+      t.push_back({id(a, b), id(a + 1, b + 1), id(a, b + 1)});
+    }
+  const double r = bounding_radius_m(QuadrotorParams{});
+  for (bool through : {true, false}) {
+    SCOPED_TRACE(through ? "through the opening" : "into the tube");
+    World w(params(true));
+    EXPECT_EQ(w.add_obstacle_mesh(v, t), 0);
+    // the tube's top at y = 0 is z = zc + R (its centre line); fly at it, or on the axis
+    const double z = through ? zc : zc + R;
+    w.add_vehicle(QuadrotorParams{}, AutopilotParams{}, Eigen::Vector3d(0.0, 0.0, z), 0.0);
+    fly_to(w, 0, Eigen::Vector3d(4.0, 0.0, z));
+    double x_max = -1e9;
+    bool touched = false;
+    for (int s = 0; s < 3 * kStepsPerSecond; ++s) {
+      w.step();
+      x_max = std::max(x_max, w.state(0).position_W_m.x());
+      for (const Contact& c : w.contacts()) {
+        touched = true;
+        EXPECT_EQ(c.other_kind, ContactBody::obstacle);
+        EXPECT_EQ(c.other, 0);
+      }
+    }
+    if (through) {
+      EXPECT_FALSE(touched);
+      EXPECT_GT(x_max, 3.5);
+    } else {
+      EXPECT_TRUE(touched);
+      // stopped at the tube's surface x = x0 − rt (a sphere of radius r meets it at x0 − rt − r)
+      EXPECT_LT(x_max, x0 - rt - r + 0.03);
+      EXPECT_GT(x_max, x0 - rt - r - 0.02);
+    }
+  }
+  // bad input, by name
+  World w(params(true));
+  EXPECT_THROW(w.add_obstacle_mesh(v, {}), std::invalid_argument);
+  EXPECT_THROW(w.add_obstacle_mesh(v, {{0, 1, static_cast<int>(v.size())}}), std::invalid_argument);
+  std::vector<Eigen::Vector3d> bad = v;
+  bad[3].x() = std::numeric_limits<double>::quiet_NaN();
+  try {
+    w.add_obstacle_mesh(bad, t);
+    ADD_FAILURE() << "a NaN vertex was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("vertex 3 is not finite"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(w.obstacle_count(), 0);
 }
 
 TEST(SolidWorld, TheCollisionSphereIsTheGivenRadius) {

@@ -17,8 +17,12 @@
                                          the same 5 m x 4.5 m opening; assets/gate_fused.obj), each
                                          triangle split in 4 LEVELS times (0: 28 triangles; 4: 7 168,
                                          5: 28 672: the same solid as a large non-convex mesh)
+  make_meshes.py ring_gate OUT.obj       a ring gate: a torus standing in the plane x = 0 (axis x),
+                                         major radius 2.5 m, tube radius 0.25 m, 64 x 12 quads
+                                         (1 536 triangles), centre z = 2.75 (so z from 0 to 5.5);
+                                         the opening is a disc of radius 2.25 m (assets/ring_gate.obj)
 
-Deterministic (no random numbers). Needs numpy (but gate, gate_fused), and scipy for
+Deterministic (no random numbers). Needs numpy (but gate, gate_fused, ring_gate), and scipy for
 `sphere`/`shuffled`.
 """
 import struct
@@ -26,7 +30,7 @@ import sys
 
 try:
     import numpy as np
-except ImportError:  # gate and gate_fused need only the standard library
+except ImportError:  # gate, gate_fused and ring_gate need only the standard library
     np = None
 
 
@@ -141,8 +145,37 @@ def gate_fused(path, levels=0):
             f.write(f"f {a + 1} {b + 1} {c + 1}\n")
 
 
+def ring_gate(path, R=2.5, r=0.25, m=64, k=12, zc=2.75):
+    # the torus about the z axis, ((R + r cos w) cos u, (R + r cos w) sin u, r sin w), with its
+    # coordinates permuted cyclically (z -> x, x -> y, y -> z: the orientation is kept, outward)
+    import math
+    v = []
+    for a in range(m):
+        for b in range(k):
+            u, w = 2 * math.pi * a / m, 2 * math.pi * b / k
+            q = ((R + r * math.cos(w)) * math.cos(u), (R + r * math.cos(w)) * math.sin(u),
+                 r * math.sin(w))
+            v.append((q[2], q[0], zc + q[1]))
+    idx = lambda a, b: (a % m) * k + (b % k)
+    t = []
+    for a in range(m):
+        for b in range(k):
+            t += [(idx(a, b), idx(a + 1, b), idx(a + 1, b + 1)),
+                  (idx(a, b), idx(a + 1, b + 1), idx(a, b + 1))]
+    with open(path, "w") as f:
+        f.write("# ring gate: a torus standing in the plane x = 0 (axis x), major radius %g m, tube\n" % R)
+        f.write("# radius %g m, %d x %d quads, centre z = %g (tools/meshes/make_meshes.py ring_gate);\n"
+                % (r, m, k, zc))
+        f.write("# one closed curved non-convex surface; the opening is a disc of radius %g m\n" % (R - r))
+        for p in v:
+            f.write("v %.12f %.12f %.12f\n" % p)
+        for a, b, c in t:
+            f.write(f"f {a + 1} {b + 1} {c + 1}\n")
+
+
 def main(argv):
-    if len(argv) < 3 or argv[1] not in ("sphere", "shuffled", "torus", "gate", "gate_fused"):
+    if len(argv) < 3 or argv[1] not in ("sphere", "shuffled", "torus", "gate", "gate_fused",
+                                         "ring_gate"):
         sys.exit(__doc__)
     kind = argv[1]
     if kind == "gate":
@@ -150,6 +183,9 @@ def main(argv):
         return
     if kind == "gate_fused":
         gate_fused(argv[2], int(argv[3]) if len(argv) > 3 else 0)
+        return
+    if kind == "ring_gate":
+        ring_gate(argv[2])
         return
     if len(argv) != 4:
         sys.exit(__doc__)
