@@ -281,7 +281,10 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& opt) {
   return res;
 }
 
-std::string check_scenario(const std::filesystem::path& file, const LoadOptions& lo) {
+std::string check_scenario(const std::filesystem::path& file, const LoadOptions& options) {
+  // every variant's meshes, read (and decomposed) once
+  LoadOptions lo = options;
+  if (!lo.mesh_cache) lo.mesh_cache = std::make_shared<MeshCache>();
   Scenario sc = load_scenario(file, lo);
   // what `run` would refuse at start-up (the controller's checks of the initial state, e.g.
   // hover boxes that W makes too large for the spacing) is refused here first, per variant

@@ -74,7 +74,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
 // lo.variant), builds each one's simulation once (so the controller's start-up checks
 // refuse here what `run` would refuse), and returns the text `skein check` prints (description,
 // notes, the OK line). Throws std::invalid_argument with the message `skein check` prints.
-std::string check_scenario(const std::filesystem::path& file, const LoadOptions& lo);
+std::string check_scenario(const std::filesystem::path& file, const LoadOptions& options);
 
 // A run stopped before its physics began (SIGTERM while its meshes load): `dir` gets a
 // summary.json for `scenario` (its fields as loaded without meshes) with "interrupted": true, no

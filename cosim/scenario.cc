@@ -21,6 +21,15 @@
 
 namespace skein::cosim {
 
+const std::vector<geometry::MeshPiece>* MeshCache::find(const Key& key) const {
+  const auto it = entries_.find(key);
+  return it == entries_.end() ? nullptr : &it->second;
+}
+
+void MeshCache::insert(const Key& key, std::vector<geometry::MeshPiece> pieces) {
+  entries_[key] = std::move(pieces);
+}
+
 Eigen::Matrix3d ObstacleConfig::rotation() const {
   return (Eigen::AngleAxisd(rpy_rad(2), Eigen::Vector3d::UnitZ()) *
           Eigen::AngleAxisd(rpy_rad(1), Eigen::Vector3d::UnitY()) *
@@ -481,6 +490,7 @@ Scenario parse_checked(const YAML::Node& doc, const std::string& origin,
   l.assets_dir = opt.assets_dir.empty() ? default_assets_dir() : opt.assets_dir;
   l.check_meshes = opt.check_meshes;
   l.stop = opt.stop;
+  l.mesh_cache = opt.mesh_cache;
   l.allow_long = opt.allow_long;
   l.sc.file = file;
   l.sc.assets_dir = l.assets_dir;
@@ -503,8 +513,12 @@ std::vector<std::string> list_variants(const std::filesystem::path& file) {
   return out;
 }
 
-Scenario load_scenario(const std::filesystem::path& file, const LoadOptions& opt) {
+Scenario load_scenario(const std::filesystem::path& file, const LoadOptions& options) {
   const std::string name = file.string();
+  // the base, every variant and the overrides are each parsed with their meshes (below): one
+  // cache makes that one read of each mesh file per piece options (a 1 M-face file takes 11 s)
+  LoadOptions opt = options;
+  if (opt.check_meshes && !opt.mesh_cache) opt.mesh_cache = std::make_shared<MeshCache>();
   YAML::Node doc = read_yaml(file);
   if (!doc.IsMap())
     throw skein::InputError(name + ": the file must be a YAML mapping at the top level");

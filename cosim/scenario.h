@@ -21,6 +21,7 @@
 #include "controller/controller_config.h"
 #include "controller/obstacle.h"
 #include "core/stop.h"
+#include "geometry/decompose.h"
 #include "geometry/mesh.h"
 #include "geometry/polytope.h"
 #include "sim/aero.h"
@@ -265,6 +266,29 @@ struct Scenario {
   double tick_s() const { return controller.tick_s; }
 };
 
+// The obstacle meshes a process has loaded, by file (path, size, modification time) and the
+// options that shape the pieces: `skein check` and a sweep's validation load one file once per
+// variant and grid point, and a 100 k-face body's decomposition takes seconds. Hand one to every
+// load_scenario call that may share meshes (LoadOptions::mesh_cache); a file that changes on disk
+// is loaded again. Not thread-safe: one loader at a time.
+class MeshCache {
+ public:
+  struct Key {
+    std::string path;
+    std::uintmax_t size = 0;
+    std::int64_t mtime_ns = 0;
+    bool split_bodies = true, decompose = true, decompose_if_exact = true;
+    std::size_t max_pieces = 0;
+    friend auto operator<=>(const Key&, const Key&) = default;
+  };
+  const std::vector<geometry::MeshPiece>* find(const Key& key) const;
+  void insert(const Key& key, std::vector<geometry::MeshPiece> pieces);
+  std::size_t size() const { return entries_.size(); }
+
+ private:
+  std::map<Key, std::vector<geometry::MeshPiece>> entries_;
+};
+
 struct LoadOptions {
   std::string variant;                 // "" = base
   std::vector<std::string> overrides;  // "key.path=value" (value parsed as YAML)
@@ -275,6 +299,8 @@ struct LoadOptions {
   // polled while meshes load (a 1 M-triangle file takes seconds): a stop request throws
   // skein::Interrupted naming the file (core/stop.h)
   StopToken stop;
+  // meshes loaded before (MeshCache above); null: every load reads its files
+  std::shared_ptr<MeshCache> mesh_cache;
 };
 
 // Load, merge variant and overrides, validate. Throws std::invalid_argument (see top).

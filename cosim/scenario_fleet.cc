@@ -1,6 +1,7 @@
 // The fleet's sections of a scenario: vehicles (preset, quadrotor, autopilot, model) and obstacles
 // (mesh, pose, hull, planar footprint). Part of the loader (scenario_loader.h).
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <set>
 #include <string>
@@ -399,18 +400,41 @@ std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
                                                          const ObstacleConfig& o) const {
   Reader mr(r.node()["mesh"], r.origin(), detail::join_path(r.path(), "mesh"));
   std::vector<geometry::MeshPiece> bodies;
-  try {
-    geometry::MeshLoadOptions mo;
-    mo.stop = stop;
-    if (o.split_bodies) {
-      bodies = geometry::load_mesh_pieces(o.mesh_path.string(), mo, o.decompose, o.max_pieces,
-                                          o.decompose_if_exact);
-    } else {
-      bodies.emplace_back();
-      bodies.back().load = geometry::load_mesh(o.mesh_path.string(), mo);
+  // the same file with the same piece options, loaded before in this process (MeshCache)
+  MeshCache::Key key;
+  if (mesh_cache) {
+    std::error_code ec;
+    key.path = o.mesh_path.string();
+    key.size = std::filesystem::file_size(o.mesh_path, ec);
+    if (!ec)
+      key.mtime_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                         std::filesystem::last_write_time(o.mesh_path, ec).time_since_epoch())
+                         .count();
+    key.split_bodies = o.split_bodies;
+    key.decompose = o.decompose;
+    key.decompose_if_exact = o.decompose_if_exact;
+    key.max_pieces = o.max_pieces;
+    if (ec) key.path.clear();  // no size or time: not cached
+  }
+  const std::vector<geometry::MeshPiece>* cached =
+      mesh_cache && !key.path.empty() ? mesh_cache->find(key) : nullptr;
+  if (cached) {
+    bodies = *cached;
+  } else {
+    try {
+      geometry::MeshLoadOptions mo;
+      mo.stop = stop;
+      if (o.split_bodies) {
+        bodies = geometry::load_mesh_pieces(o.mesh_path.string(), mo, o.decompose, o.max_pieces,
+                                            o.decompose_if_exact);
+      } else {
+        bodies.emplace_back();
+        bodies.back().load = geometry::load_mesh(o.mesh_path.string(), mo);
+      }
+    } catch (const std::invalid_argument& e) {
+      mr.fail(std::string("cannot be used: ") + e.what());
     }
-  } catch (const std::invalid_argument& e) {
-    mr.fail(std::string("cannot be used: ") + e.what());
+    if (mesh_cache && !key.path.empty()) mesh_cache->insert(key, bodies);
   }
   std::vector<ObstacleConfig> out;
   for (std::size_t k = 0; k < bodies.size(); ++k) {

@@ -55,7 +55,8 @@ struct Loader {
   std::filesystem::path assets_dir;
 
   bool check_meshes = true;
-  StopToken stop;  // LoadOptions::stop
+  StopToken stop;                         // LoadOptions::stop
+  std::shared_ptr<MeshCache> mesh_cache;  // LoadOptions::mesh_cache
 
   Scenario sc;
   // --- helpers -------------------------------------------------------------------------

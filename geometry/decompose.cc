@@ -564,6 +564,10 @@ std::optional<Evaluated> evaluate(const TriangleMesh& m, const Plane& pl, double
 // time doubled the work per cut and changed no result in the tests.
 constexpr std::size_t kCandidateEdges = 1;
 constexpr std::size_t kFallbackEdges = 16;
+// Parts above this many triangles score only their kScoredEdges most folded reflex edges by
+// depth (below it every edge is: every shipped and tested decomposition is below it).
+constexpr std::size_t kScoreAllTriangles = 20000;
+constexpr std::size_t kScoredEdges = 256;
 
 }  // namespace
 
@@ -633,7 +637,17 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
       finish(part, false);
       continue;
     }
-    // deepest first: a reflex edge's depth below the part's hull (its midpoint's slack)
+    // deepest first: a reflex edge's depth below the part's hull (its midpoint's slack), O(R·F).
+    // A large part (a scanned rock's: tens of thousands of reflex edges against as many hull
+    // faces) has only its kScoredEdges most folded edges (their local height, the score
+    // reflex_edges gives) scored that way; the cut is taken from the deepest of those.
+    if (part.mesh.triangles.size() > kScoreAllTriangles && reflex.size() > kScoredEdges) {
+      std::partial_sort(reflex.begin(), reflex.begin() + kScoredEdges, reflex.end(),
+                        [](const Reflex& x, const Reflex& y) {
+                          return x.score > y.score || (x.score == y.score && x.t < y.t);
+                        });
+      reflex.resize(kScoredEdges);
+    }
     const auto& A = part.hull->A();
     const auto& b = part.hull->b();
     for (auto& r : reflex) {
@@ -754,14 +768,16 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
     // a failed exact decomposition: refused, or (hull_if_not_exact) the body is flown as the
     // pieces of an approximate one (the most concave part cut first, up to max_pieces parts), or,
     // where even that fails or gives a single piece, as its hull
-    const auto not_exact = [&](const std::string& why, const std::string& advice) {
+    // (`done`: the approximation already made, by a large body's single pass)
+    const auto not_exact = [&](const std::string& why, const std::string& advice,
+                               const ConvexDecomposition* done = nullptr) {
       if (!hull_if_not_exact) throw MeshLoadError(path, what + why + advice);
       ConvexDecompositionOptions a = d;
       a.max_pieces = max_pieces;
       a.most_concave_first = true;
       a.stage = "approximating mesh file '" + path + "' by convex pieces";
       try {
-        const ConvexDecomposition dec = decompose_convex(r.source_mesh, a);
+        const ConvexDecomposition dec = done ? *done : decompose_convex(r.source_mesh, a);
         const bool usable = dec.pieces.size() >= 2 &&
                             std::all_of(dec.pieces.begin(), dec.pieces.end(),
                                         [](const ConvexPiece& p) { return faces_close(*p.hull); });
@@ -777,6 +793,12 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
       q.not_decomposed_because = why;
       out.push_back(std::move(q));
     };
+    // A large body (a scanned rock) is cut once, most concave part first, to max_pieces: if that
+    // completes it is an exact decomposition (the same parts, in another order), and if not its
+    // pieces are the approximation not_exact would make again (an exact attempt first, then the
+    // approximation, took 2 × ~20 s for a 100 k-face torus)
+    const bool large = r.source_mesh.triangles.size() > kLookAheadTriangles;
+    if (large) d.most_concave_first = true;
     ConvexDecomposition dec;
     try {
       dec = decompose_convex(r.source_mesh, d);
@@ -794,7 +816,8 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
         need = "needs more than " + std::to_string(d.max_pieces) + " convex pieces";
       not_exact("not convex, and its exact convex decomposition " + need + "; the limit is " +
                     std::to_string(max_pieces) + " (max_pieces)",
-                ": raise max_pieces, or take its convex hull (pieces: hull)");
+                ": raise max_pieces, or take its convex hull (pieces: hull)",
+                large ? &dec : nullptr);
       continue;
     }
     bool degenerate = false;
@@ -803,7 +826,7 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
         not_exact("not convex, and piece " + std::to_string(k + 1) +
                       " of its convex decomposition has a degenerate hull (too thin for the "
                       "ground truth's FCL Convex)",
-                  ": take its convex hull (pieces: hull)");
+                  ": take its convex hull (pieces: hull)", large ? &dec : nullptr);
         degenerate = true;
       }
     if (degenerate) continue;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
 
 #include "core/input_error.h"
@@ -67,10 +68,13 @@ void resolve_spec(SweepSpec& spec, const std::vector<std::string>& asked) {
 std::vector<std::string> validate_runs(const SweepSpec& spec, bool keep_going) {
   const auto points = grid_points(spec);
   std::vector<std::string> refused;
+  // each mesh file read once for every (variant, grid point) that flies it as loaded
+  const auto meshes = std::make_shared<cosim::MeshCache>();
   for (size_t v = 0; v < spec.variants.size(); ++v) {
     for (size_t g = 0; g < points.size(); ++g) {
       RunKey key{0, static_cast<int>(v), static_cast<int>(g), spec.seeds.front()};
       cosim::LoadOptions lo;
+      lo.mesh_cache = meshes;
       lo.variant = spec.variants[v];
       lo.overrides = run_overrides(spec, key);
       lo.seed = spec.seeds.front();

@@ -246,6 +246,44 @@ TEST(RingGate, LoadsAsPiecesThatContainItWithTheirExactPartsOrIsRefusedWhenExact
   }
 }
 
+// LoadOptions::mesh_cache: the base, the variants and the overrides of one load, the variants of
+// `skein check` and a sweep's grid points share one load of each mesh file per piece options; the
+// same pieces come back; a file changed on disk, or other piece options, are loaded again.
+TEST(MeshCache, OneLoadPerFileAndOptionsTheSamePiecesAndAChangedFileIsReadAgain) {
+  const fs::path d = skein::test::scratch_dir("mesh_cache");
+  fs::copy_file(kRepo / "assets/ring_gate.obj", d / "ring.obj");
+  auto cache = std::make_shared<MeshCache>();
+  LoadOptions lo;
+  lo.mesh_cache = cache;
+  lo.overrides = {"obstacles.0.mesh=" + (d / "ring.obj").string()};
+  const Scenario a = load_scenario(kRepo / "scenarios/ring_gate.yaml", lo);
+  // the file as written (assets/ring_gate.obj), its variant `hulled` (the same file as a hull)
+  // and the override (the copy): three entries, each read once
+  const std::size_t n = cache->size();
+  EXPECT_EQ(n, 3u);
+  const Scenario b = load_scenario(kRepo / "scenarios/ring_gate.yaml", lo);
+  EXPECT_EQ(cache->size(), n);
+  ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
+  for (std::size_t k = 0; k < a.obstacles.size(); ++k) {
+    EXPECT_EQ(a.obstacles[k].polytope_W->A(), b.obstacles[k].polytope_W->A());
+    EXPECT_EQ(a.obstacles[k].polytope_W->b(), b.obstacles[k].polytope_W->b());
+    EXPECT_EQ(a.obstacles[k].mesh_warnings, b.obstacles[k].mesh_warnings);
+  }
+  // the copy under the hulled variant: other piece options, another entry
+  lo.variant = "hulled";
+  EXPECT_EQ(load_scenario(kRepo / "scenarios/ring_gate.yaml", lo).obstacles.size(), 1u);
+  EXPECT_EQ(cache->size(), n + 1);
+  // the copy rewritten (a hexagonal prism now, one convex piece): read again
+  lo.variant = "";
+  fs::copy_file(kRepo / "assets/hex_prism.obj", d / "ring.obj",
+                fs::copy_options::overwrite_existing);
+  fs::last_write_time(d / "ring.obj",
+                      fs::last_write_time(d / "ring.obj") + std::chrono::seconds(5));
+  EXPECT_EQ(load_scenario(kRepo / "scenarios/ring_gate.yaml", lo).obstacles.size(), 1u);
+  EXPECT_EQ(cache->size(), n + 2);
+  fs::remove_all(d);
+}
+
 TEST(LargeMeshes, ATenThousandFaceSphereInCase6FliesCleanWithTheBoundedPolytope) {
   const fs::path d = skein::test::scratch_dir("meshes_sphere");
   write_uv_sphere(d / "sphere.stl", 50, 100);  // 9 900 triangles
@@ -313,17 +351,21 @@ TEST(StopRequests, SigtermDuringALargeLoadAndALongSolveWritesTheSummaryWithinTwo
   }
 }
 
-// A body that cannot be cut into exact convex pieces (a float-rounded torus: a degenerate piece)
-// is flown as its convex hull by default, with a warning that says why — a mesh users have always
-// loads — and refused when `pieces: decompose` is written (the refusal names the file and why).
+// A body that cannot be cut into exact convex pieces, with no room for an approximation either
+// (the ring gate with max_pieces 1), is flown as its convex hull by default, with a warning that
+// says why — a mesh users have always loads — and refused when `pieces: decompose` is written (the
+// refusal names the file and why). With room (the default 32) it is the approximate pieces
+// (RingGate.*).
 TEST(Decomposition, ABodyThatCannotBeCutIsHulledByDefaultAndRefusedWhenDecomposeIsWritten) {
   const fs::path tiny = kRepo / "tools/hostile_inputs/cases/tiny.yaml";
-  const std::vector<std::string> torus = {"obstacles.0.mesh=torus.obj",
-                                          "obstacles.0.position_m=[4, 0, 1]"};
+  const std::vector<std::string> ring = {"obstacles.0.mesh=ring_gate.obj",
+                                         "obstacles.0.position_m=[4, 0, 0]",
+                                         "obstacles.0.max_pieces=1"};
   LoadOptions lo;
-  lo.overrides = torus;
+  lo.overrides = ring;
   const Scenario s = load_scenario(tiny, lo);
   ASSERT_EQ(s.obstacles.size(), 1u);  // one hull, not pieces
+  EXPECT_FALSE(s.obstacles[0].exact_part_W);
   std::string warnings;
   for (const std::string& w : s.obstacles[0].mesh_warnings) warnings += w + "\n";
   EXPECT_NE(warnings.find("replaced by its convex hull"), std::string::npos) << warnings;
@@ -334,7 +376,7 @@ TEST(Decomposition, ABodyThatCannotBeCutIsHulledByDefaultAndRefusedWhenDecompose
     ADD_FAILURE() << "pieces: decompose accepted a body it cannot cut";
   } catch (const std::invalid_argument& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("torus.obj"), std::string::npos) << m;
+    EXPECT_NE(m.find("ring_gate.obj"), std::string::npos) << m;
     EXPECT_NE(m.find("pieces: hull"), std::string::npos) << m;
   }
   // the fused gate is cut exactly under the default and under decompose: 3 pieces either way
