@@ -16,6 +16,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "controller/controller_config.h"
@@ -279,7 +280,11 @@ class MeshCache {
     std::int64_t mtime_ns = 0;
     bool split_bodies = true, decompose = true, decompose_if_exact = true;
     std::size_t max_pieces = 0;
-    friend auto operator<=>(const Key&, const Key&) = default;
+    friend bool operator<(const Key& a, const Key& b) {
+      return std::tie(a.path, a.size, a.mtime_ns, a.split_bodies, a.decompose, a.decompose_if_exact,
+                      a.max_pieces) < std::tie(b.path, b.size, b.mtime_ns, b.split_bodies,
+                                               b.decompose, b.decompose_if_exact, b.max_pieces);
+    }
   };
   const std::vector<geometry::MeshPiece>* find(const Key& key) const;
   void insert(const Key& key, std::vector<geometry::MeshPiece> pieces);

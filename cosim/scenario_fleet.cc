@@ -492,6 +492,7 @@ std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
   }
   if (out.size() > 1) {
     std::vector<const geometry::ConvexPolytope*> pieces;
+    pieces.reserve(out.size());
     for (const auto& q : out) pieces.push_back(q.polytope_W.get());
     check_reaches_band(r, pieces);
   }

@@ -569,6 +569,31 @@ constexpr std::size_t kFallbackEdges = 16;
 constexpr std::size_t kScoreAllTriangles = 20000;
 constexpr std::size_t kScoredEdges = 256;
 
+// Orders a part's reflex edges deepest first (see the comments inside).
+void deepest_first(std::vector<Reflex>& reflex, const TriangleMesh& mesh,
+                   const ConvexPolytope& hull) {
+  // deepest first: a reflex edge's depth below the part's hull (its midpoint's slack), O(R·F).
+  // A large part (a scanned rock's: tens of thousands of reflex edges against as many hull
+  // faces) has only its kScoredEdges most folded edges (their local height, the score
+  // reflex_edges gives) scored that way; the cut is taken from the deepest of those.
+  if (mesh.triangles.size() > kScoreAllTriangles && reflex.size() > kScoredEdges) {
+    std::partial_sort(reflex.begin(), reflex.begin() + kScoredEdges, reflex.end(),
+                      [](const Reflex& x, const Reflex& y) {
+                        return x.score > y.score || (x.score == y.score && x.t < y.t);
+                      });
+    reflex.resize(kScoredEdges);
+  }
+  const auto& A = hull.A();
+  const auto& b = hull.b();
+  for (auto& r : reflex) {
+    const Vec3 mid = 0.5 * (mesh.vertices_m[static_cast<std::size_t>(r.a)] +
+                            mesh.vertices_m[static_cast<std::size_t>(r.b)]);
+    r.score = (b - A * mid).minCoeff();
+  }
+  std::stable_sort(reflex.begin(), reflex.end(),
+                   [](const Reflex& x, const Reflex& y) { return x.score > y.score; });
+}
+
 }  // namespace
 
 ConvexDecomposition decompose_convex(const TriangleMesh& solid,
@@ -637,26 +662,7 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
       finish(part, false);
       continue;
     }
-    // deepest first: a reflex edge's depth below the part's hull (its midpoint's slack), O(R·F).
-    // A large part (a scanned rock's: tens of thousands of reflex edges against as many hull
-    // faces) has only its kScoredEdges most folded edges (their local height, the score
-    // reflex_edges gives) scored that way; the cut is taken from the deepest of those.
-    if (part.mesh.triangles.size() > kScoreAllTriangles && reflex.size() > kScoredEdges) {
-      std::partial_sort(reflex.begin(), reflex.begin() + kScoredEdges, reflex.end(),
-                        [](const Reflex& x, const Reflex& y) {
-                          return x.score > y.score || (x.score == y.score && x.t < y.t);
-                        });
-      reflex.resize(kScoredEdges);
-    }
-    const auto& A = part.hull->A();
-    const auto& b = part.hull->b();
-    for (auto& r : reflex) {
-      const Vec3 mid = 0.5 * (part.mesh.vertices_m[static_cast<std::size_t>(r.a)] +
-                              part.mesh.vertices_m[static_cast<std::size_t>(r.b)]);
-      r.score = (b - A * mid).minCoeff();
-    }
-    std::stable_sort(reflex.begin(), reflex.end(),
-                     [](const Reflex& x, const Reflex& y) { return x.score > y.score; });
+    deepest_first(reflex, part.mesh, *part.hull);
     // the deepest edge's planes; the next edges' only if none of those cuts cleanly (a cap that
     // cannot be triangulated, a sliver part), at most kFallbackEdges of them
     std::optional<Evaluated> best;
@@ -703,6 +709,41 @@ namespace {
 
 constexpr std::size_t kLookAheadTriangles = 20000;
 
+// The pieces of a decomposition of body `r`, in order, appended to `out` (the hull warning, kept
+// last by load_mesh, dropped: the pieces replace the hull; the other notes said once, on the
+// first). `why`: why the pieces are not exact ("" when they are).
+void append_pieces(std::vector<MeshPiece>& out, const MeshLoadResult& r,
+                   const ConvexDecomposition& dec, const std::string& body,
+                   const std::string& why) {
+  std::vector<std::string> notes = r.warnings;
+  if (!notes.empty()) notes.pop_back();
+  for (std::size_t k = 0; k < dec.pieces.size(); ++k) {
+    const ConvexPiece& p = dec.pieces[k];
+    MeshPiece q;
+    q.load.hull = p.hull;
+    q.load.mesh = p.hull->mesh();
+    q.load.source_mesh = p.part;
+    q.load.source_was_convex = p.convex;
+    q.load.hulled = false;
+    q.load.source_volume_m3 = p.part_volume_m3;
+    q.load.hull_volume_m3 = p.hull_volume_m3;
+    q.load.volume_growth_fraction =
+        p.convex ? 0.0 : (p.hull_volume_m3 - p.part_volume_m3) / p.part_volume_m3;
+    q.load.flipped_inwards = r.flipped_inwards;
+    if (k == 0) q.load.warnings = notes;
+    q.piece = static_cast<int>(k) + 1;
+    q.pieces = static_cast<int>(dec.pieces.size());
+    q.body_label = body;
+    q.body_volume_m3 = dec.solid_volume_m3;
+    q.body_pieces_volume_m3 = dec.pieces_volume_m3;
+    q.body_cuts = dec.cuts;
+    q.approximate = !p.convex;
+    q.not_decomposed_because = why;
+    if (!dec.complete) q.body_hull_volume_m3 = r.hull_volume_m3;
+    out.push_back(std::move(q));
+  }
+}
+
 }  // namespace
 
 bool faces_close(const ConvexPolytope& P) { return P.faces_close(); }
@@ -734,36 +775,8 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
         r.source_mesh.triangles.size() <= kLookAheadTriangles ? 2 * max_pieces : max_pieces;
     d.stop = options.stop;
     d.stage = "decomposing mesh file '" + path + "'";
-    // the pieces of a decomposition of this body, in order (the hull warning, kept last by
-    // load_mesh, dropped: the pieces replace the hull; the other notes said once, on the first)
     const auto emit = [&](const ConvexDecomposition& dec, const std::string& why) {
-      std::vector<std::string> notes = r.warnings;
-      if (!notes.empty()) notes.pop_back();
-      for (std::size_t k = 0; k < dec.pieces.size(); ++k) {
-        const ConvexPiece& p = dec.pieces[k];
-        MeshPiece q;
-        q.load.hull = p.hull;
-        q.load.mesh = p.hull->mesh();
-        q.load.source_mesh = p.part;
-        q.load.source_was_convex = p.convex;
-        q.load.hulled = false;
-        q.load.source_volume_m3 = p.part_volume_m3;
-        q.load.hull_volume_m3 = p.hull_volume_m3;
-        q.load.volume_growth_fraction =
-            p.convex ? 0.0 : (p.hull_volume_m3 - p.part_volume_m3) / p.part_volume_m3;
-        q.load.flipped_inwards = r.flipped_inwards;
-        if (k == 0) q.load.warnings = notes;
-        q.piece = static_cast<int>(k) + 1;
-        q.pieces = static_cast<int>(dec.pieces.size());
-        q.body_label = body;
-        q.body_volume_m3 = dec.solid_volume_m3;
-        q.body_pieces_volume_m3 = dec.pieces_volume_m3;
-        q.body_cuts = dec.cuts;
-        q.approximate = !p.convex;
-        q.not_decomposed_because = why;
-        if (!dec.complete) q.body_hull_volume_m3 = r.hull_volume_m3;
-        out.push_back(std::move(q));
-      }
+      append_pieces(out, r, dec, body, why);
     };
     // a failed exact decomposition: refused, or (hull_if_not_exact) the body is flown as the
     // pieces of an approximate one (the most concave part cut first, up to max_pieces parts), or,

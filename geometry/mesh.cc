@@ -589,6 +589,125 @@ ReadResult read_isolated(const std::string& path, const MeshLoadOptions& options
 
 namespace {
 
+// Small cracks (issue 24: a scan or an export with a missing triangle or a slit): the loops of
+// boundary edges (edges of exactly one triangle) are closed — one triangle for a 3-edge loop, else
+// a fan about the loop's centroid (a new vertex, inside the hull of the loop's vertices, so the
+// mesh's hull is unchanged) — wound against the triangle on the loop's first edge
+// (orient_consistently settles the rest), if the new surface is at most kCrackAreaFraction of the
+// mesh's: a crack, not a missing side (a box without its top, a file cut short). Nothing changes,
+// and the result says why, when the boundary is not a set of simple loops (a vertex on more than
+// two boundary edges, an edge of three triangles) or the openings are larger than that.
+constexpr double kCrackAreaFraction = 0.01;
+
+struct HoleFilling {
+  int holes = 0;                   // loops closed (0: nothing changed)
+  double largest_m = 0.0;          // the largest loop's perimeter (closed or not)
+  double new_area_m2 = 0.0;        // the surface the new triangles add
+  std::string not_filled_because;  // empty when every loop was closed
+};
+
+HoleFilling close_small_holes(TriangleMesh& mesh) {
+  HoleFilling out;
+  const EdgeTriangles by_edge = edge_triangles(mesh, /*directed=*/false);
+  // boundary edges (one triangle) and the vertices' boundary neighbours
+  std::vector<std::pair<int, int>> boundary;  // (a, b) as the triangle runs it
+  for (std::size_t i = 0; i < by_edge.size();) {
+    std::size_t j = i;
+    while (j < by_edge.size() && by_edge[j].first == by_edge[i].first) ++j;
+    if (j - i > 2) {
+      out.not_filled_because = "an edge is shared by more than two triangles";
+      return out;
+    }
+    if (j - i == 1) {
+      const auto& t = mesh.triangles[static_cast<std::size_t>(by_edge[i].second)];
+      const int lo = static_cast<int>(by_edge[i].first >> 32),
+                hi = static_cast<int>(by_edge[i].first & 0xffffffffu);
+      bool runs_lo_hi = false;
+      for (int k = 0; k < 3; ++k) runs_lo_hi = runs_lo_hi || (t[k] == lo && t[(k + 1) % 3] == hi);
+      boundary.emplace_back(runs_lo_hi ? lo : hi, runs_lo_hi ? hi : lo);
+    }
+    i = j;
+  }
+  if (boundary.empty()) return out;
+  std::map<int, std::vector<std::size_t>> at;  // vertex -> its boundary edges
+  for (std::size_t e = 0; e < boundary.size(); ++e) {
+    at[boundary[e].first].push_back(e);
+    at[boundary[e].second].push_back(e);
+  }
+  for (const auto& [v, es] : at)
+    if (es.size() != 2) {
+      out.not_filled_because = "vertex " + std::to_string(v) + " is on " +
+                               std::to_string(es.size()) + " open edges (not a simple loop)";
+      return out;
+    }
+  // walk each loop from its first edge, in that edge's direction
+  std::vector<char> used(boundary.size(), 0);
+  std::vector<std::vector<int>> loops;
+  for (std::size_t e0 = 0; e0 < boundary.size(); ++e0) {
+    if (used[e0]) continue;
+    std::vector<int> loop{boundary[e0].first};
+    std::size_t e = e0;
+    int v = boundary[e0].second;
+    used[e0] = 1;
+    while (v != loop.front()) {
+      loop.push_back(v);
+      const auto& es = at[v];
+      e = used[es[0]] ? es[1] : es[0];
+      if (used[e]) break;
+      used[e] = 1;
+      v = boundary[e].first == v ? boundary[e].second : boundary[e].first;
+    }
+    double perimeter = 0.0;
+    for (std::size_t k = 0; k < loop.size(); ++k)
+      perimeter += (mesh.vertices_m[static_cast<std::size_t>(loop[(k + 1) % loop.size()])] -
+                    mesh.vertices_m[static_cast<std::size_t>(loop[k])])
+                       .norm();
+    out.largest_m = std::max(out.largest_m, perimeter);
+    loops.push_back(std::move(loop));
+  }
+  // the new triangles (one for a 3-edge loop, else a fan about the loop's centroid), wound
+  // against the loop (it runs as the boundary triangles run their edges)
+  std::vector<Eigen::Vector3d> centres;
+  std::vector<std::array<int, 3>> fill;
+  const int first_new = static_cast<int>(mesh.vertices_m.size());
+  const auto vertex = [&](int i) -> const Eigen::Vector3d& {
+    return i < first_new ? mesh.vertices_m[static_cast<std::size_t>(i)]
+                         : centres[static_cast<std::size_t>(i - first_new)];
+  };
+  for (const auto& loop : loops) {
+    if (loop.size() == 3) {
+      fill.push_back({loop[1], loop[0], loop[2]});
+      continue;
+    }
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int v : loop) c += mesh.vertices_m[static_cast<std::size_t>(v)];
+    centres.push_back(c / static_cast<double>(loop.size()));
+    const int ci = first_new + static_cast<int>(centres.size()) - 1;
+    for (std::size_t k = 0; k < loop.size(); ++k)
+      fill.push_back({loop[(k + 1) % loop.size()], loop[k], ci});
+  }
+  // a crack, not an opening: the new surface is at most kCrackAreaFraction of the old
+  const auto area = [&](const std::array<int, 3>& t) {
+    return 0.5 * (vertex(t[1]) - vertex(t[0])).cross(vertex(t[2]) - vertex(t[0])).norm();
+  };
+  double old_area = 0.0, new_area = 0.0;
+  for (const auto& t : mesh.triangles) old_area += area(t);
+  for (const auto& t : fill) new_area += area(t);
+  if (!(new_area <= kCrackAreaFraction * old_area)) {
+    out.not_filled_because = std::to_string(loops.size()) +
+                             (loops.size() == 1 ? " opening" : " openings") + " (the largest " +
+                             fmt(out.largest_m) + " m round) would need " + fmt(new_area) +
+                             " m² of new surface, more than " + fmt(100 * kCrackAreaFraction) +
+                             " % of its " + fmt(old_area) + " m²: not cracks";
+    return out;
+  }
+  mesh.vertices_m.insert(mesh.vertices_m.end(), centres.begin(), centres.end());
+  mesh.triangles.insert(mesh.triangles.end(), fill.begin(), fill.end());
+  out.holes = static_cast<int>(loops.size());
+  out.new_area_m2 = new_area;
+  return out;
+}
+
 // The surface's triangles made consistently oriented where it is a closed 2-manifold whose
 // winding is mixed (a CAD export): every undirected edge in exactly two triangles. A breadth-first
 // walk over edge neighbours flips each triangle to run its shared edge opposite to the triangle it
@@ -773,6 +892,20 @@ MeshLoadResult finish_load(const std::string& path, const std::string& body, Tri
 
   options.stop.check(stage);
   bool closed = mesh_is_closed_and_oriented(r.source_mesh);
+  std::string not_closed_because;
+  if (!closed) {
+    // small cracks are closed first (the orientation repair needs a closed surface)
+    const HoleFilling filled = close_small_holes(r.source_mesh);
+    not_closed_because = filled.not_filled_because;
+    if (filled.holes > 0) {
+      closed = mesh_is_closed_and_oriented(r.source_mesh);
+      r.warnings.push_back(named + ": " + std::to_string(filled.holes) +
+                           (filled.holes == 1 ? " crack" : " cracks") +
+                           " (open edge loops, the largest " + fmt(filled.largest_m) +
+                           " m round) closed with new triangles (" + fmt(filled.new_area_m2) +
+                           " m² of surface added)");
+    }
+  }
   if (!closed) {
     // a closed surface whose triangles are wound both ways (a CAD export) is repaired
     const long flipped = orient_consistently(r.source_mesh);
@@ -783,10 +916,13 @@ MeshLoadResult finish_load(const std::string& path, const std::string& body, Tri
     }
   }
   if (!closed && options.make_convex && options.require_closed) {
-    throw MeshLoadError(path,
-                        what + "not a closed, consistently oriented surface (" +
-                            std::to_string(bad_edge_count(directed_edges(r.source_mesh))) +
-                            " edges without exactly one opposite; truncated file or not a solid?)");
+    throw MeshLoadError(
+        path,
+        what + "not a closed, consistently oriented surface (" +
+            std::to_string(bad_edge_count(directed_edges(r.source_mesh))) +
+            " edges without exactly one opposite; truncated file or not a solid?" +
+            (not_closed_because.empty() ? std::string() : "; not repaired: " + not_closed_because) +
+            ")");
   }
   const double diag = (hi - lo).norm();
   if (closed) {

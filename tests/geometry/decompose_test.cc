@@ -78,6 +78,18 @@ TriangleMesh torus(int m, int k, double R, double r) {
   return t;
 }
 
+// The mesh as an OBJ file (17 digits: the file holds the doubles, which assimp then rounds to
+// float), its folder made; returns the path.
+std::string write_obj(const TriangleMesh& t, const fs::path& file) {
+  fs::create_directories(file.parent_path());
+  std::ofstream f(file);
+  f.precision(17);
+  for (const auto& v : t.vertices_m) f << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+  for (const auto& tr : t.triangles)
+    f << "f " << tr[0] + 1 << " " << tr[1] + 1 << " " << tr[2] + 1 << "\n";
+  return file.string();
+}
+
 // Each triangle split into four, `levels` times (the same solid, more triangles and vertices on
 // every edge: collinear points on the cut lines).
 TriangleMesh subdivided(TriangleMesh m, int levels) {
@@ -238,15 +250,7 @@ TEST(Decompose, TorusHitsThePieceLimitAndIsRefusedNamingFileCountAndLimit) {
   // through the loader: refused, naming the file, the count and the limit
   const fs::path dir =
       fs::temp_directory_path() / ("skein_decompose_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const std::string file = (dir / "torus.obj").string();
-  {
-    std::ofstream f(file);
-    f.precision(17);
-    for (const auto& v : t.vertices_m) f << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
-    for (const auto& tr : t.triangles)
-      f << "f " << tr[0] + 1 << " " << tr[1] + 1 << " " << tr[2] + 1 << "\n";
-  }
+  const std::string file = write_obj(t, dir / "torus.obj");
   // (a limit far below the need: the file's float-rounded coordinates cut differently from the
   // doubles above, so the exact count is the file's own)
   try {
@@ -363,15 +367,7 @@ TEST(Decompose, ApproximateRingStaysWithinTheLimitContainsItAndKeepsTheOpening) 
   // through the loader (the default, hull_if_not_exact): the approximate pieces, marked, with why
   const fs::path dir =
       fs::temp_directory_path() / ("skein_decompose_ring_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const std::string file = (dir / "ring.obj").string();
-  {
-    std::ofstream f(file);
-    f.precision(17);
-    for (const auto& v : t.vertices_m) f << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
-    for (const auto& tr : t.triangles)
-      f << "f " << tr[0] + 1 << " " << tr[1] + 1 << " " << tr[2] + 1 << "\n";
-  }
+  const std::string file = write_obj(t, dir / "ring.obj");
   const auto pieces = load_mesh_pieces(file, {}, true, 32, true);
   fs::remove_all(dir);
   ASSERT_GE(pieces.size(), 16u);

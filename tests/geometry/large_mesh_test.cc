@@ -141,10 +141,70 @@ TEST_F(LargeMesh, TrianglesWoundBothWaysAreReorientedNotRefused) {
   EXPECT_NE(r.warnings[0].find("re-oriented"), std::string::npos) << r.warnings[0];
   EXPECT_NE(r.warnings[0].find(std::to_string(m.triangles.size() / 2)), std::string::npos)
       << r.warnings[0];
-  // an open surface stays refused: one triangle removed
-  TriangleMesh open = m;
-  open.triangles.pop_back();
-  EXPECT_THROW(load_mesh(write_binary_stl(dir_ / "open.stl", open, true)), MeshLoadError);
+}
+
+// Small cracks are closed (issue 24): a missing triangle in a surface also wound both ways, and
+// two missing neighbours (a 4-edge hole, filled about its centroid); the repaired surface is the
+// solid again (the one-triangle hole gets its triangle back: convex, the hull's volume). An
+// opening that is no crack (a band round a sphere: new surface more than 1 % of the old) is
+// refused, naming it.
+TEST_F(LargeMesh, SmallCracksAreClosedAndAnOpeningIsRefusedNamingIt) {
+  const ConvexPolytope hull = ConvexPolytope::from_points(ellipsoid_points(3000));
+  const TriangleMesh m = hull.mesh();
+  {
+    TriangleMesh open = m;
+    open.triangles.erase(open.triangles.begin() + 100);
+    const MeshLoadResult r = load_mesh(write_binary_stl(dir_ / "crack.stl", open, true));
+    EXPECT_TRUE(mesh_is_closed_and_oriented(r.source_mesh));
+    EXPECT_TRUE(r.source_was_convex);
+    EXPECT_NEAR(r.source_volume_m3, hull.volume(), 1e-6 * hull.volume());
+    ASSERT_EQ(r.warnings.size(), 2u);
+    EXPECT_NE(r.warnings[0].find("1 crack (open edge loops"), std::string::npos) << r.warnings[0];
+    EXPECT_NE(r.warnings[1].find("re-oriented"), std::string::npos) << r.warnings[1];
+  }
+  {
+    // two triangles that share an edge: a 4-edge hole
+    TriangleMesh open = m;
+    const auto t0 = open.triangles[0];
+    std::size_t other = 0;
+    for (std::size_t k = 1; k < open.triangles.size() && other == 0; ++k) {
+      int shared = 0;
+      for (int a : open.triangles[k])
+        for (int b : t0) shared += a == b;
+      if (shared == 2) other = k;
+    }
+    ASSERT_GT(other, 0u);
+    open.triangles.erase(open.triangles.begin() + static_cast<long>(other));
+    open.triangles.erase(open.triangles.begin());
+    const MeshLoadResult r = load_mesh(write_binary_stl(dir_ / "crack4.stl", open, false));
+    EXPECT_TRUE(mesh_is_closed_and_oriented(r.source_mesh));
+    EXPECT_EQ(r.source_mesh.vertices_m.size(), m.vertices_m.size() + 1);  // the fan's centre
+    EXPECT_NEAR(r.source_volume_m3, hull.volume(), 1e-3 * hull.volume());
+    EXPECT_LE(r.source_volume_m3, hull.volume() * (1 + 1e-9));
+  }
+  {
+    // a UV sphere without its band of quads at the equator: two loops of 48 edges, 3.1 m round
+    std::vector<Eigen::Vector3d> v;
+    std::vector<std::array<int, 3>> t;
+    test::uv_sphere(24, 48, v, t);
+    std::vector<std::array<int, 3>> kept;
+    for (const auto& tr : t) {
+      bool equator = true;
+      for (int i : tr) equator = equator && std::abs(v[static_cast<std::size_t>(i)].z()) < 0.07;
+      if (!equator) kept.push_back(tr);
+    }
+    ASSERT_LT(kept.size(), t.size());
+    test::write_binary_stl(dir_ / "band.stl", v, kept);
+    try {
+      load_mesh((dir_ / "band.stl").string());
+      ADD_FAILURE() << "a sphere open round its equator was accepted";
+    } catch (const MeshLoadError& e) {
+      const std::string w = e.what();
+      EXPECT_NE(w.find("band.stl"), std::string::npos) << w;
+      EXPECT_NE(w.find("not repaired: 2 openings"), std::string::npos) << w;
+      EXPECT_NE(w.find("% of its"), std::string::npos) << w;
+    }
+  }
 }
 
 TEST_F(LargeMesh, BodiesThatTouchComeApart) {
