@@ -646,13 +646,12 @@ HoleFilling close_small_holes(TriangleMesh& mesh) {
   for (std::size_t e0 = 0; e0 < boundary.size(); ++e0) {
     if (used[e0]) continue;
     std::vector<int> loop{boundary[e0].first};
-    std::size_t e = e0;
     int v = boundary[e0].second;
     used[e0] = 1;
     while (v != loop.front()) {
       loop.push_back(v);
       const auto& es = at[v];
-      e = used[es[0]] ? es[1] : es[0];
+      const std::size_t e = used[es[0]] ? es[1] : es[0];
       if (used[e]) break;
       used[e] = 1;
       v = boundary[e].first == v ? boundary[e].second : boundary[e].first;

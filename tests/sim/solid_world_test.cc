@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -25,6 +26,7 @@ using testing::bytes_of;
 // the 8 corners of the axis-aligned box [lo, hi]
 std::vector<Eigen::Vector3d> box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   std::vector<Eigen::Vector3d> v;
+  v.reserve(8);
   for (int k = 0; k < 8; ++k)
     v.emplace_back(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
   return v;
@@ -262,7 +264,7 @@ TEST(SolidWorld, AnObstacleInAWorldThatIsNotSolidIsInert) {
   w.add_ground(0.0);
   w.add_vehicle(QuadrotorParams{}, AutopilotParams{}, Eigen::Vector3d(0.0, 0.0, 1.0), 0.0);
   w.stop_motors(0);
-  w.step(2 * kStepsPerSecond);
+  w.step(std::int64_t{2} * kStepsPerSecond);
   EXPECT_TRUE(w.contacts().empty());
   EXPECT_LT(w.state(0).position_W_m.z(), -1.0);  // fell through the ground
 }
