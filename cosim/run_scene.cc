@@ -34,11 +34,7 @@ json obstacle_json(const ObstacleConfig& o, std::size_t index, std::vector<std::
   std::vector<double> v;
   std::vector<int> t;
   if (o.mesh_B) {
-    const Eigen::Matrix3d R = o.rotation();
-    std::vector<Eigen::Vector3d> w;
-    w.reserve(o.mesh_B->vertices_m.size());
-    for (const auto& p : o.mesh_B->vertices_m)
-      w.push_back(R * p.cwiseProduct(o.scale) + o.position_m);
+    const std::vector<Eigen::Vector3d> w = o.to_world(o.mesh_B->vertices_m);
     j["triangles_in_mesh"] = o.mesh_B->triangles.size();
     if (o.mesh_B->triangles.size() <= kSceneMaxTriangles) {
       for (const auto& p : w)

@@ -37,8 +37,13 @@ Eigen::Matrix3d ObstacleConfig::rotation() const {
       .toRotationMatrix();
 }
 
-Eigen::Vector3d ObstacleConfig::to_world(const Eigen::Vector3d& p_B_m) const {
-  return position_m + rotation() * scale.cwiseProduct(p_B_m);
+std::vector<Eigen::Vector3d> ObstacleConfig::to_world(
+    const std::vector<Eigen::Vector3d>& p_B_m) const {
+  const Eigen::Matrix3d R = rotation();
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(p_B_m.size());
+  for (const auto& p : p_B_m) out.push_back(position_m + R * scale.cwiseProduct(p));
+  return out;
 }
 
 using detail::Reader;

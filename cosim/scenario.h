@@ -96,10 +96,10 @@ struct ObstacleConfig {
   bool bevel_faces = false;
   std::vector<std::string> mesh_warnings;  // e.g. "hulled: volume grew 12%"
 
-  // R_WB of rpy_rad (z·y·x), and a point of the mesh's own frame placed in the world (scaled,
+  // R_WB of rpy_rad (z·y·x), and points of the mesh's own frame placed in the world (scaled,
   // rotated, moved): the one placement every user of the obstacle applies
   Eigen::Matrix3d rotation() const;
-  Eigen::Vector3d to_world(const Eigen::Vector3d& p_B_m) const;
+  std::vector<Eigen::Vector3d> to_world(const std::vector<Eigen::Vector3d>& p_B_m) const;
 };
 
 struct KickConfig {

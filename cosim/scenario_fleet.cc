@@ -399,7 +399,6 @@ double Loader::planar_band_half_height_m() const { return sc.planar_band_half_he
 std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
                                                          const ObstacleConfig& o) const {
   Reader mr(r.node()["mesh"], r.origin(), detail::join_path(r.path(), "mesh"));
-  std::vector<geometry::MeshPiece> bodies;
   // the same file with the same piece options, loaded before in this process (MeshCache)
   MeshCache::Key key;
   if (mesh_cache) {
@@ -416,26 +415,32 @@ std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
     key.max_pieces = o.max_pieces;
     if (ec) key.path.clear();  // no size or time: not cached
   }
-  const std::vector<geometry::MeshPiece>* cached =
+  // the pieces are read from the cache's entry, or from this load's own (nothing copied)
+  std::vector<geometry::MeshPiece> loaded;
+  const std::vector<geometry::MeshPiece>* found =
       mesh_cache && !key.path.empty() ? mesh_cache->find(key) : nullptr;
-  if (cached) {
-    bodies = *cached;
-  } else {
+  if (!found) {
     try {
       geometry::MeshLoadOptions mo;
       mo.stop = stop;
       if (o.split_bodies) {
-        bodies = geometry::load_mesh_pieces(o.mesh_path.string(), mo, o.decompose, o.max_pieces,
+        loaded = geometry::load_mesh_pieces(o.mesh_path.string(), mo, o.decompose, o.max_pieces,
                                             o.decompose_if_exact);
       } else {
-        bodies.emplace_back();
-        bodies.back().load = geometry::load_mesh(o.mesh_path.string(), mo);
+        loaded.emplace_back();
+        loaded.back().load = geometry::load_mesh(o.mesh_path.string(), mo);
       }
     } catch (const std::invalid_argument& e) {
       mr.fail(std::string("cannot be used: ") + e.what());
     }
-    if (mesh_cache && !key.path.empty()) mesh_cache->insert(key, bodies);
+    if (mesh_cache && !key.path.empty()) {
+      mesh_cache->insert(key, std::move(loaded));
+      found = mesh_cache->find(key);
+    } else {
+      found = &loaded;
+    }
   }
+  const std::vector<geometry::MeshPiece>& bodies = *found;
   std::vector<ObstacleConfig> out;
   for (std::size_t k = 0; k < bodies.size(); ++k) {
     ObstacleConfig piece = o;
@@ -444,8 +449,8 @@ std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
       piece.piece_of = o.name;
     }
     const geometry::MeshPiece& b = bodies[k];
-    // an approximate decomposition's pieces (some part not convex): b.body_hull_volume_m3 > 0
-    const bool approximate_body = b.pieces > 0 && b.body_hull_volume_m3 > 0;
+    // a piece of an approximate decomposition: pieces that are not exact, and why
+    const bool approximate_body = b.pieces > 0 && !b.not_decomposed_because.empty();
     const double det = std::abs(o.scale.x() * o.scale.y() * o.scale.z());
     const std::string who = b.body_label.empty() ? std::string("the body") : b.body_label;
     if (b.pieces > 0 && b.piece == 1) {
@@ -467,7 +472,7 @@ std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
     if (b.approximate) {
       // the exact part, placed as the piece is: what the ground truth checks and the figures draw
       geometry::TriangleMesh part = b.load.source_mesh;
-      for (auto& v : part.vertices_m) v = piece.to_world(v);
+      part.vertices_m = piece.to_world(part.vertices_m);
       piece.exact_part_W = std::make_shared<geometry::TriangleMesh>(std::move(part));
       piece.mesh_B = std::make_shared<geometry::TriangleMesh>(b.load.source_mesh);
     }
@@ -530,19 +535,15 @@ void Loader::place_obstacle_mesh(const Reader& r, ObstacleConfig& o,
                               " m³ (+" + fmt(100 * pv.volume_growth_fraction) + " %)");
   }
   o.mesh_B = std::make_shared<geometry::TriangleMesh>(res.mesh);
-  const Eigen::Matrix3d R = o.rotation();
   try {
     if (res.hull &&
         static_cast<std::size_t>(res.hull->num_faces()) > geometry::ConvexPolytope::kScanFacets) {
       // a large hull is placed, not hulled again (qhull takes seconds at 10⁶ points)
       o.polytope_W = std::make_shared<geometry::ConvexPolytope>(
-          res.hull->affine_image(R * o.scale.asDiagonal(), o.position_m));
+          res.hull->affine_image(o.rotation() * o.scale.asDiagonal(), o.position_m));
     } else {
-      std::vector<Eigen::Vector3d> pts;
-      for (const auto& v : res.mesh.vertices_m)
-        pts.push_back(o.position_m + R * o.scale.cwiseProduct(v));
-      o.polytope_W =
-          std::make_shared<geometry::ConvexPolytope>(geometry::ConvexPolytope::from_points(pts));
+      o.polytope_W = std::make_shared<geometry::ConvexPolytope>(
+          geometry::ConvexPolytope::from_points(o.to_world(res.mesh.vertices_m)));
     }
   } catch (const std::invalid_argument& e) {
     mr.fail(std::string("no convex polytope: ") + e.what());

@@ -739,7 +739,7 @@ void append_pieces(std::vector<MeshPiece>& out, const MeshLoadResult& r,
     q.body_cuts = dec.cuts;
     q.approximate = !p.convex;
     q.not_decomposed_because = why;
-    if (!dec.complete) q.body_hull_volume_m3 = r.hull_volume_m3;
+    q.body_hull_volume_m3 = r.hull_volume_m3;
     out.push_back(std::move(q));
   }
 }
@@ -775,9 +775,6 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
         r.source_mesh.triangles.size() <= kLookAheadTriangles ? 2 * max_pieces : max_pieces;
     d.stop = options.stop;
     d.stage = "decomposing mesh file '" + path + "'";
-    const auto emit = [&](const ConvexDecomposition& dec, const std::string& why) {
-      append_pieces(out, r, dec, body, why);
-    };
     // a failed exact decomposition: refused, or (hull_if_not_exact) the body is flown as the
     // pieces of an approximate one (the most concave part cut first, up to max_pieces parts), or,
     // where even that fails or gives a single piece, as its hull
@@ -790,12 +787,14 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
       a.most_concave_first = true;
       a.stage = "approximating mesh file '" + path + "' by convex pieces";
       try {
-        const ConvexDecomposition dec = done ? *done : decompose_convex(r.source_mesh, a);
+        ConvexDecomposition made;
+        if (!done) made = decompose_convex(r.source_mesh, a);
+        const ConvexDecomposition& dec = done ? *done : made;
         const bool usable = dec.pieces.size() >= 2 &&
                             std::all_of(dec.pieces.begin(), dec.pieces.end(),
                                         [](const ConvexPiece& p) { return faces_close(*p.hull); });
         if (usable) {
-          emit(dec, why);
+          append_pieces(out, r, dec, body, why);
           return;
         }
       } catch (const std::invalid_argument&) {
@@ -843,7 +842,7 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
         degenerate = true;
       }
     if (degenerate) continue;
-    emit(dec, "");
+    append_pieces(out, r, dec, body, "");
   }
   return out;
 }

@@ -97,7 +97,7 @@ struct MeshPiece {
   // body, so the union of the pieces contains the body and the union of the parts is the body:
   // the controller avoids the hulls (conservative), the ground truth checks the parts (exact).
   bool approximate = false;
-  // for every piece of an approximate decomposition: what the body's single hull would have had
+  // for every piece of a decomposed body: the volume of the body's single hull
   double body_hull_volume_m3 = 0.0;
 };
 

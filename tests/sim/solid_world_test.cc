@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "sim/world.h"
+#include "tests/mesh_support.h"
 #include "tests/sim/sim_test_support.h"
 
 namespace skein::sim {
@@ -130,19 +131,7 @@ TEST(SolidWorld, AConcaveMeshStopsAVehicleAtItsSurfaceAndLetsItThroughItsOpening
   const double R = 1.2, rt = 0.2, x0 = 2.0, zc = 1.5;
   std::vector<Eigen::Vector3d> v;
   std::vector<std::array<int, 3>> t;
-  const int m = 48, k = 12;
-  for (int a = 0; a < m; ++a)
-    for (int b = 0; b < k; ++b) {
-      const double u = 2 * M_PI * a / m, w = 2 * M_PI * b / k;
-      v.emplace_back(x0 + rt * std::sin(w), (R + rt * std::cos(w)) * std::cos(u),
-                     zc + (R + rt * std::cos(w)) * std::sin(u));
-    }
-  auto id = [&](int a, int b) { return (a % m) * k + (b % k); };
-  for (int a = 0; a < m; ++a)
-    for (int b = 0; b < k; ++b) {
-      t.push_back({id(a, b), id(a + 1, b), id(a + 1, b + 1)});
-      t.push_back({id(a, b), id(a + 1, b + 1), id(a, b + 1)});
-    }
+  skein::test::torus(48, 12, R, rt, Eigen::Vector3d(x0, 0, zc), 0, v, t);
   const double r = bounding_radius_m(QuadrotorParams{});
   for (bool through : {true, false}) {
     SCOPED_TRACE(through ? "through the opening" : "into the tube");
