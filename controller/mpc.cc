@@ -111,11 +111,18 @@ void check_input(const VehicleMpcInput& in) {
   for (size_t c = 0; c < in.cost_to_go.choices.size(); ++c)
     for (const auto& [k, f] : in.cost_to_go.choices[c].faces)
       if (k < 0 || k >= static_cast<int>(in.obstacles.size()) || f < 0 ||
-          f >= in.obstacles[static_cast<size_t>(k)].A.rows())
-        bad("cost_to_go.choices[" + std::to_string(c) + "].faces",
-            "(" + std::to_string(k) + ", " + std::to_string(f) + ")",
+          f >= in.obstacles[static_cast<size_t>(k)].A.rows()) {
+        // appended, not "(" + ...: GCC 12 warns -Wrestrict (a false positive) on that once
+        // inlined
+        std::string pair = "(";
+        pair += std::to_string(k);
+        pair += ", ";
+        pair += std::to_string(f);
+        pair += ")";
+        bad("cost_to_go.choices[" + std::to_string(c) + "].faces", pair,
             "names an obstacle or face not in obstacles (" + std::to_string(in.obstacles.size()) +
                 " obstacles)");
+      }
   if (in.polygon_sides < 3) bad("polygon_sides", std::to_string(in.polygon_sides), "need ≥ 3");
 }
 
@@ -137,7 +144,7 @@ void add_own_cost(const VehicleMpcInput& in, const Prediction& pr, bool with_sta
   }
 }
 
-solver::MiqpProblem finish(const Builder& B, const Cost& J, const Eigen::VectorXd& lb,
+solver::MiqpProblem finish(Builder& B, const Cost& J, const Eigen::VectorXd& lb,
                            const Eigen::VectorXd& ub) {
   solver::MiqpProblem p;
   p.H = 2.0 * J.Hq;
@@ -149,7 +156,8 @@ solver::MiqpProblem finish(const Builder& B, const Cost& J, const Eigen::VectorX
   p.equalities.b.resize(0);
   p.lb = lb;
   p.ub = ub;
-  p.disjunctions = B.disjunctions;
+  p.disjunctions = std::move(B.disjunctions);
+  B.disjunctions.clear();
   return p;
 }
 

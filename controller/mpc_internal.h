@@ -171,7 +171,9 @@ double candidate_tau(const VehicleMpcInput& in, const Eigen::VectorXd& U, double
 
 // mpc.cc: the own cost (15) (with_state_ref = false: inputs only), and the problem from the parts
 void add_own_cost(const VehicleMpcInput& in, const Prediction& pr, bool with_state_ref, Cost& J);
-solver::MiqpProblem finish(const Builder& B, const Cost& J, const Eigen::VectorXd& lb,
+// (B's disjunctions are moved into the problem: they are thousands of small blocks with many
+// obstacles, and copying them was a fifth of the build)
+solver::MiqpProblem finish(Builder& B, const Cost& J, const Eigen::VectorXd& lb,
                            const Eigen::VectorXd& ub);
 
 }  // namespace skein::controller::mpc_detail

@@ -13,14 +13,31 @@ namespace skein::controller::mpc_detail {
 // obstacles (25) with r_v and the tightening of each face; inter-sample option
 void add_obstacle_rows(const VehicleMpcInput& in, const Prediction& pr, Builder& B) {
   const int d = pr.d;
+  if (in.obstacles.empty()) return;
+  // the predicted positions once (each is a product through the horizon: making them per face
+  // and step was half of the rows' cost with a body of many pieces)
+  std::vector<Affine> positions;
+  positions.reserve(static_cast<size_t>(pr.N) + 1);
+  for (int t = 0; t <= pr.N; ++t) positions.push_back(pr.position(t));
   for (const auto& o : in.obstacles) {
     const int F = static_cast<int>(o.A.rows());
+    // every face's row at every step, once: the point and the segment alternatives share them
+    // (row t·F + f of rows/rhs)
+    Eigen::MatrixXd rows(static_cast<Eigen::Index>(F) * (pr.N + 1), B.n);
+    Eigen::VectorXd rhs_all(rows.rows());
+    for (int t = 1; t <= pr.N; ++t) {
+      const Affine& p = positions[static_cast<size_t>(t)];
+      for (int f = 0; f < F; ++f) {
+        // a_f' p_t ≥ b_f + r_v + m_t(a_f)   ⇔   −a_f' p_t ≤ −(b_f + r_v + m)
+        const Eigen::VectorXd a = o.A.row(f).transpose();
+        const Eigen::VectorXd row = -(p.G.transpose() * a);
+        rows.row(t * F + f) = row.transpose();
+        rhs_all(t * F + f) = -(o.b(f) + in.radius_m + position_margin(in, a, t)) + a.dot(p.g);
+      }
+    }
     auto face_row = [&](int f, int t, Eigen::VectorXd* row, double* rhs) {
-      // a_f' p_t ≥ b_f + r_v + m_t(a_f)   ⇔   −a_f' p_t ≤ −(b_f + r_v + m)
-      Affine p = pr.position(t);
-      Eigen::VectorXd a = o.A.row(f).transpose();
-      *row = -(p.G.transpose() * a);
-      *rhs = -(o.b(f) + in.radius_m + position_margin(in, a, t)) + a.dot(p.g);
+      *row = rows.row(t * F + f).transpose();
+      *rhs = rhs_all(t * F + f);
     };
     const Eigen::VectorXd p0 = in.x0.head(d);
     std::vector<bool> p0_clear(static_cast<size_t>(F));

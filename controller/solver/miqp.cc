@@ -55,6 +55,13 @@ void validate_rows(const LinearRows& rows, Eigen::Index n, const std::string& fi
   require_finite(rows.b, field + ".b");
 }
 
+// What validate_rows checks, without making a message: the common case of a valid block
+bool rows_valid(const LinearRows& rows, Eigen::Index n) {
+  if (rows.A.cols() != n && !(rows.A.rows() == 0 && rows.A.cols() == 0)) return false;
+  if (rows.b.size() != rows.A.rows()) return false;
+  return rows.A.allFinite() && rows.b.allFinite();
+}
+
 double row_violation(const LinearRows& rows, const Eigen::VectorXd& z, Eigen::Index* worst_row) {
   double worst = 0.0;
   if (worst_row) *worst_row = -1;
@@ -141,16 +148,20 @@ void validate(const MiqpProblem& p) {
       fail(os.str());
     }
   }
+  // the names are made only for a message: an MPC's problem has thousands of alternatives, and
+  // making each one's name took a tenth of the solve (measured, docs/benchmarks.md)
   for (size_t d = 0; d < p.disjunctions.size(); ++d) {
     const Disjunction& dj = p.disjunctions[d];
-    const std::string name = "disjunctions[" + std::to_string(d) + "]" +
-                             (dj.label.empty() ? std::string() : " (" + dj.label + ")");
-    if (dj.alternatives.empty()) fail(name + " has no alternatives (it could never hold)");
+    const auto name = [&]() {
+      return "disjunctions[" + std::to_string(d) + "]" +
+             (dj.label.empty() ? std::string() : " (" + dj.label + ")");
+    };
+    if (dj.alternatives.empty()) fail(name() + " has no alternatives (it could never hold)");
     for (size_t a = 0; a < dj.alternatives.size(); ++a) {
       const LinearRows& alt = dj.alternatives[a];
-      const std::string field = name + ".alternatives[" + std::to_string(a) + "]";
-      if (alt.A.rows() == 0) fail(field + " has no rows");
-      validate_rows(alt, n, field);
+      const auto field = [&]() { return name() + ".alternatives[" + std::to_string(a) + "]"; };
+      if (alt.A.rows() == 0) fail(field() + " has no rows");
+      if (!rows_valid(alt, n)) validate_rows(alt, n, field());
     }
   }
 }

@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <utility>
 
@@ -49,6 +50,10 @@ class Search {
     const double scale = std::max(1.0, p.H.cwiseAbs().maxCoeff());
     const bool pd = llt.info() == Eigen::Success &&
                     llt.matrixLLT().diagonal().minCoeff() > 1e-7 * std::sqrt(scale);
+    // a'H⁻¹a is made when a bound first needs it (hinv): most alternatives of an MPC's problem
+    // are never violated at a node (its obstacle faces far from the plan), and making all of them
+    // here was most of a solve with many obstacles (measured, docs/benchmarks.md)
+    if (pd) llt_ = std::move(llt);
     hinv_.resize(D);
     possible_.resize(D);
     for (int d = 0; d < D; ++d) {
@@ -57,12 +62,6 @@ class Search {
       possible_[d].resize(alts.size());
       for (size_t a = 0; a < alts.size(); ++a) {
         const LinearRows& alt = alts[a];
-        Eigen::VectorXd w = Eigen::VectorXd::Zero(alt.A.rows());
-        if (pd) {
-          const Eigen::MatrixXd X = llt.solve(alt.A.transpose());
-          for (Eigen::Index r = 0; r < alt.A.rows(); ++r) w(r) = alt.A.row(r).dot(X.col(r));
-        }
-        hinv_[d][a] = w;
         // an alternative whose row cannot hold anywhere in the box is never branched into
         bool ok = true;
         for (Eigen::Index r = 0; r < alt.A.rows() && ok; ++r) {
@@ -241,12 +240,15 @@ class Search {
   // Worst row violation of one alternative at z.
   double violation(int d, int a, const Eigen::VectorXd& z, double* raise) const {
     const LinearRows& alt = p_.disjunctions[d].alternatives[a];
-    const Eigen::VectorXd r = alt.A * z - alt.b;
+    Eigen::VectorXd& r = residual_;  // a buffer: this runs for every alternative at every node
+    r.noalias() = alt.A * z;
+    r -= alt.b;
     double worst = -kInf, up = 0.0;
     for (Eigen::Index i = 0; i < r.size(); ++i) {
       worst = std::max(worst, r(i));
-      const double w = hinv_[d][a](i);
-      if (r(i) > 0 && w > 0) up = std::max(up, 0.5 * r(i) * r(i) / w);
+      if (!raise || !(r(i) > 0)) continue;
+      const double w = hinv(d, a)(i);
+      if (w > 0) up = std::max(up, 0.5 * r(i) * r(i) / w);
     }
     if (raise) *raise = up;
     return worst;
@@ -260,13 +262,16 @@ class Search {
       if (fixed[d] >= 0) continue;
       const int K = static_cast<int>(p_.disjunctions[d].alternatives.size());
       double min_viol = kInf, min_raise = kInf;
-      for (int a = 0; a < K; ++a) {
-        double raise = 0.0;
-        const double v = violation(d, a, z, &raise);
-        min_viol = std::min(min_viol, v);
-        if (possible_[d][a]) min_raise = std::min(min_raise, raise);
-      }
+      for (int a = 0; a < K && min_viol > s_.feasibility_tol; ++a)
+        min_viol = std::min(min_viol, violation(d, a, z, nullptr));
       if (min_viol <= s_.feasibility_tol) continue;  // holds already: no branching needed
+      // the raises only for a disjunction that does not hold (most of an MPC's do)
+      for (int a = 0; a < K; ++a) {
+        if (!possible_[d][a]) continue;
+        double raise = 0.0;
+        violation(d, a, z, &raise);
+        min_raise = std::min(min_raise, raise);
+      }
       // the disjunction whose cheapest repair costs most; ties → most violated, then lowest index
       if (min_raise > best_score || (min_raise == best_score && min_viol > best_viol)) {
         best_score = min_raise;
@@ -387,9 +392,25 @@ class Search {
   std::vector<int> last_active_;                  // dense active set of the last optimal node
   bool last_active_valid_ = false;
   int64_t fallbacks_ = 0;
-  std::vector<int> prefer_;                         // warm start: preferred alternatives
-  std::vector<std::vector<Eigen::VectorXd>> hinv_;  // [d][a](row) = a'H⁻¹a (0: no bound)
-  std::vector<std::vector<bool>> possible_;         // [d][a]: can hold inside lb/ub
+  std::vector<int> prefer_;  // warm start: preferred alternatives
+  // [d][a](row) = a'H⁻¹a (0: no bound), made on first use (hinv); llt_: H's factor, if H is
+  // numerically definite
+  const Eigen::VectorXd& hinv(int d, int a) const {
+    Eigen::VectorXd& w = hinv_[d][a];
+    if (w.size() == 0) {
+      const LinearRows& alt = p_.disjunctions[d].alternatives[a];
+      w = Eigen::VectorXd::Zero(alt.A.rows());
+      if (llt_) {
+        const Eigen::MatrixXd X = llt_->solve(alt.A.transpose());
+        for (Eigen::Index r = 0; r < alt.A.rows(); ++r) w(r) = alt.A.row(r).dot(X.col(r));
+      }
+    }
+    return w;
+  }
+  std::optional<Eigen::LLT<Eigen::MatrixXd>> llt_;
+  mutable Eigen::VectorXd residual_;
+  mutable std::vector<std::vector<Eigen::VectorXd>> hinv_;
+  std::vector<std::vector<bool>> possible_;  // [d][a]: can hold inside lb/ub
   bool has_incumbent_ = false;
   double best_J_ = kInf;
   Eigen::VectorXd best_z_;
