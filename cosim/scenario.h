@@ -75,6 +75,10 @@ struct ObstacleConfig {
   bool decompose = true;
   bool decompose_if_exact = true;  // the default: a body that cannot be cut exactly is approximated
   std::size_t max_pieces = 32;
+  // The approximate decomposition's concavity threshold (metres, world frame): a part whose hull
+  // lies within this of it everywhere is not cut further (geometry::ConvexDecompositionOptions::
+  // concavity_m). 0 (the default): cut to max_pieces, the least clearance given away.
+  double concavity_m = 0.0;
   std::string piece_of;  // the obstacle as written in the file, when this is one of its pieces
   // for a piece of a decomposed body: "body 1 of 1 cut into 3 exact convex pieces ..." (check)
   std::string decomposition;
@@ -280,10 +284,12 @@ class MeshCache {
     std::int64_t mtime_ns = 0;
     bool split_bodies = true, decompose = true, decompose_if_exact = true;
     std::size_t max_pieces = 0;
+    double concavity = 0.0;  // in the file's units (ObstacleConfig::concavity_m / scale)
     friend bool operator<(const Key& a, const Key& b) {
       return std::tie(a.path, a.size, a.mtime_ns, a.split_bodies, a.decompose, a.decompose_if_exact,
-                      a.max_pieces) < std::tie(b.path, b.size, b.mtime_ns, b.split_bodies,
-                                               b.decompose, b.decompose_if_exact, b.max_pieces);
+                      a.max_pieces, a.concavity) <
+             std::tie(b.path, b.size, b.mtime_ns, b.split_bodies, b.decompose, b.decompose_if_exact,
+                      b.max_pieces, b.concavity);
     }
   };
   const std::vector<geometry::MeshPiece>* find(const Key& key) const;

@@ -14,6 +14,14 @@
 namespace skein::cosim::detail {
 
 // --- helpers -------------------------------------------------------------------------
+namespace {
+// The concavity threshold in the file's units: a distance in the mesh frame grows by at most the
+// largest scale factor once placed, so this keeps the placed pockets within concavity_m
+double mesh_concavity(const ObstacleConfig& o) {
+  return o.concavity_m / o.scale.cwiseAbs().maxCoeff();
+}
+}  // namespace
+
 Eigen::VectorXd Loader::read_point(const Reader& r) const {
   return r.as_vector(static_cast<std::size_t>(sc.dims));
 }
@@ -374,6 +382,8 @@ void Loader::read_obstacles(Reader& root) {
                 "] (pieces of one body, each an obstacle)");
       o.max_pieces = static_cast<std::size_t>(n);
     }
+    // the approximation's concavity threshold (0, the default: cut to max_pieces)
+    o.concavity_m = r.get_double("concavity_m", 0.0, detail::non_negative());
     r.finish();
     if (!check_meshes) {
       sc.obstacles.push_back(o);
@@ -413,6 +423,8 @@ std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
     key.decompose = o.decompose;
     key.decompose_if_exact = o.decompose_if_exact;
     key.max_pieces = o.max_pieces;
+    // (only the approximation reads it: under the other piece options one entry serves all)
+    key.concavity = o.decompose && o.decompose_if_exact ? mesh_concavity(o) : 0.0;
     if (ec) key.path.clear();  // no size or time: not cached
   }
   // the pieces are read from the cache's entry, or from this load's own (nothing copied)
@@ -425,7 +437,7 @@ std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
       mo.stop = stop;
       if (o.split_bodies) {
         loaded = geometry::load_mesh_pieces(o.mesh_path.string(), mo, o.decompose, o.max_pieces,
-                                            o.decompose_if_exact);
+                                            o.decompose_if_exact, mesh_concavity(o));
       } else {
         loaded.emplace_back();
         loaded.back().load = geometry::load_mesh(o.mesh_path.string(), mo);
@@ -479,14 +491,24 @@ std::vector<ObstacleConfig> Loader::load_obstacle_pieces(const Reader& r,
     if (approximate_body && b.piece == 1) {
       const double body = b.body_volume_m3 * det, sum = b.body_pieces_volume_m3 * det,
                    hull = b.body_hull_volume_m3 * det;
+      const std::string filled =
+          b.body_filled == 0
+              ? std::string()
+              : "; " + std::to_string(b.body_filled) +
+                    (b.body_filled == 1 ? " part is its hull, pockets"
+                                        : " parts are their hulls, "
+                                          "pockets") +
+                    " at most ~" + fmt(b.body_filled_depth * o.scale.cwiseAbs().maxCoeff()) +
+                    " m deep (concavity_m " + fmt(o.concavity_m) + " m)";
       piece.mesh_warnings.push_back(
           "obstacle '" + o.name + "' (file " + o.mesh + "): " + who + " is " +
           b.not_decomposed_because + "; flown as " + std::to_string(b.pieces) +
           " convex pieces that contain it (the controller avoids them; the ground truth checks "
           "the exact surface): volume " +
           fmt(body) + " m³ → " + fmt(sum) + " m³ (+" + fmt(100 * (sum - body) / body) +
-          " %; its convex hull would be +" + fmt(100 * (hull - body) / body) +
-          " %; raise max_pieces to give away less, pieces: decompose refuses such a body)");
+          " %; its convex hull would be +" + fmt(100 * (hull - body) / body) + " %" + filled +
+          "; raise max_pieces or lower concavity_m to give away less, pieces: decompose refuses "
+          "such a body)");
     }
     if (!b.not_decomposed_because.empty() && b.load.hulled && !piece.mesh_warnings.empty())
       piece.mesh_warnings.back() +=

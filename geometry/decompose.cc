@@ -657,6 +657,18 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
       finish(part, true);
       continue;
     }
+    if (options.concavity_m > 0) {
+      // a pocket narrower than the threshold (measured on a grid of half its spacing, so the
+      // depth filled is at most ~1.43 × it): not worth a piece, the part stays as its hull
+      const PocketDepth pd = pocket_depth(part.mesh, *part.hull, 0.5 * options.concavity_m,
+                                          options.concavity_m, options.stop, options.stage);
+      if (pd.depth_m <= options.concavity_m) {
+        ++out.filled;
+        out.filled_depth_m = std::max(out.filled_depth_m, pd.depth_m);
+        finish(part, false);
+        continue;
+      }
+    }
     if (out.pieces.size() + todo.size() + 2 > options.max_pieces) {
       // no room for another cut: the part stays as its hull, and the decomposition is incomplete
       finish(part, false);
@@ -740,6 +752,8 @@ void append_pieces(std::vector<MeshPiece>& out, const MeshLoadResult& r,
     q.approximate = !p.convex;
     q.not_decomposed_because = why;
     q.body_hull_volume_m3 = r.hull_volume_m3;
+    q.body_filled = dec.filled;
+    q.body_filled_depth = dec.filled_depth_m;
     out.push_back(std::move(q));
   }
 }
@@ -750,7 +764,7 @@ bool faces_close(const ConvexPolytope& P) { return P.faces_close(); }
 
 std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadOptions& options,
                                         bool decompose, std::size_t max_pieces,
-                                        bool hull_if_not_exact) {
+                                        bool hull_if_not_exact, double concavity_m) {
   std::vector<MeshLoadResult> bodies = load_mesh_bodies(path, options);
   std::vector<MeshPiece> out;
   for (std::size_t b = 0; b < bodies.size(); ++b) {
@@ -785,6 +799,7 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
       ConvexDecompositionOptions a = d;
       a.max_pieces = max_pieces;
       a.most_concave_first = true;
+      a.concavity_m = concavity_m;
       a.stage = "approximating mesh file '" + path + "' by convex pieces";
       try {
         ConvexDecomposition made;
@@ -809,8 +824,11 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
     // completes it is an exact decomposition (the same parts, in another order), and if not its
     // pieces are the approximation not_exact would make again (an exact attempt first, then the
     // approximation, took 2 × ~20 s for a 100 k-face torus)
+    // With hull_if_not_exact that pass also stops at concavity_m: a scan is never cut exactly
+    // within the limit, and its pockets narrower than a vehicle are not worth its pieces.
     const bool large = r.source_mesh.triangles.size() > kLookAheadTriangles;
     if (large) d.most_concave_first = true;
+    if (large && hull_if_not_exact) d.concavity_m = concavity_m;
     ConvexDecomposition dec;
     try {
       dec = decompose_convex(r.source_mesh, d);
@@ -820,6 +838,11 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
     }
     if (!dec.complete || dec.pieces.size() > max_pieces) {
       std::string need;
+      if (dec.filled > 0) {
+        not_exact("not convex, and cut only where its pockets are deeper than concavity_m", "",
+                  &dec);
+        continue;
+      }
       if (dec.complete)
         need = "needs " + std::to_string(dec.pieces.size()) + " convex pieces";
       else if (!dec.stopped_because.empty())

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,6 +37,12 @@ struct ConvexDecompositionOptions {
   // the part whose hull exceeds it by the most volume is cut next, so the limit is spent where
   // the hulls give away most (V-HACD's concavity order; the cuts themselves are the same)
   bool most_concave_first = false;
+  // > 0: a part whose hull lies within this distance of it everywhere (pocket_depth below: no
+  // point of the hull farther than this from the part) is not cut: it stays as its hull and the
+  // decomposition is not complete (the concavity threshold of V-HACD and CoACD, as a distance).
+  // A pocket narrower than a vehicle's radius is no room for one, and a cut costs the controller
+  // a disjunction. 0: cut while a part has a reflex edge (an exact decomposition).
+  double concavity_m = 0.0;
   // polled between cuts: a stop throws skein::Interrupted naming `stage`
   StopToken stop;
   std::string stage = "convex decomposition";
@@ -64,7 +71,36 @@ struct ConvexDecomposition {
   // why the work stopped short when !complete and the limit was not the reason (e.g. no cut
   // plane through a reflex edge split the part); empty otherwise
   std::string stopped_because;
+  // parts left as their hulls by concavity_m (their pocket_depth at most it), and the deepest
+  // pocket among them (metres, pocket_depth's estimate)
+  int filled = 0;
+  double filled_depth_m = 0.0;
 };
+
+// Grid cells along a hull's longest side that pocket_depth samples at most (the spacing grows
+// past the one asked for on a hull this many times larger than it).
+inline constexpr int kPocketMaxCells = 24;
+
+struct PocketDepth {
+  double depth_m = 0.0;    // the largest distance to the part of a grid point near the hull
+  double spacing_m = 0.0;  // the grid's spacing (its largest cell side)
+  int samples = 0;         // grid points outside the part and near the hull, measured
+};
+
+// The farthest a point of `hull` (a convex polytope containing the closed, outward surface
+// `part`) lies from the part: h = max over p in hull \ part of dist(p, part), the one-sided
+// Hausdorff distance from hull to part. h bounds the clearance the hull gives away anywhere
+// (d(p, hull) >= d(p, part) - h for every point p), and no ball of radius above h fits between
+// the part and its hull. Estimated on a grid over the hull's box with spacing `spacing_m` (coarser
+// on a hull more than kPocketMaxCells spacings long), points inside the part left out (ray
+// parity along each grid column) and the rest measured by FCL against a BVH of the part, then
+// climbed from the deepest grid points inside the hull (a compass search up the distance,
+// staying in the hull): the estimate is within spacing·√3/2 of h either way, and the climb
+// usually closes most of that (the torus of the test to 1e-4 of its analytic value). Returns as
+// soon as the estimate passes `stop_above_m`. O(F log F + cells); polls `stop` once per grid row.
+PocketDepth pocket_depth(const TriangleMesh& part, const ConvexPolytope& hull, double spacing_m,
+                         double stop_above_m = std::numeric_limits<double>::infinity(),
+                         const StopToken& stop = {}, const std::string& stage = "");
 
 // Decomposes `solid` (closed, consistently oriented outwards, one body). Throws
 // std::invalid_argument if the input is not closed and oriented or encloses no volume; never
@@ -99,6 +135,10 @@ struct MeshPiece {
   bool approximate = false;
   // for every piece of a decomposed body: the volume of the body's single hull
   double body_hull_volume_m3 = 0.0;
+  // of an approximate decomposition: its parts left as their hulls by concavity_m, and the
+  // deepest pocket among them (the file's units, pocket_depth's estimate)
+  int body_filled = 0;
+  double body_filled_depth = 0.0;
 };
 
 // The polytope's faces close up as FCL's Convex requires (every edge of the face lists in
@@ -116,12 +156,14 @@ bool faces_close(const ConvexPolytope& P);
 // (conservative: the pieces contain the body, and give away no more volume than the body's hull,
 // since the cuts separate the parts' hulls); `approximate` marks the pieces whose part is not
 // convex and `not_decomposed_because` says why the pieces are not exact — never a silent
-// approximation. If even that fails (a degenerate piece, no clean cut), the body is kept as its
+// approximation. The approximation cuts no part whose pieces lie within concavity_m of it
+// (ConvexDecompositionOptions::concavity_m; 0: cut to max_pieces): a large body first cut exactly
+// is unaffected. If even that fails (a degenerate piece, no clean cut), the body is kept as its
 // hull, with its hull warning.
 // decompose = false: load_mesh_bodies as is (a non-convex body hulled, with its warning). A stop
 // request throws skein::Interrupted.
 std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadOptions& options,
                                         bool decompose, std::size_t max_pieces = 32,
-                                        bool hull_if_not_exact = false);
+                                        bool hull_if_not_exact = false, double concavity_m = 0.0);
 
 }  // namespace skein::geometry

@@ -246,6 +246,45 @@ TEST(RingGate, LoadsAsPiecesThatContainItWithTheirExactPartsOrIsRefusedWhenExact
   }
 }
 
+// concavity_m: the approximation stops cutting where a piece lies within it of the ring (in the
+// world: a scaled obstacle's threshold is taken in the file's units through its largest scale
+// factor), says so, and the cache keeps the two apart.
+TEST(RingGate, ConcavityKeepsShallowPocketsAsHullsAndSaysHowDeep) {
+  auto cache = std::make_shared<MeshCache>();
+  LoadOptions lo;
+  lo.mesh_cache = cache;
+  lo.overrides = {"obstacles.0.concavity_m=0.3"};
+  const Scenario s = load_scenario(kRepo / "scenarios/ring_gate.yaml", lo);
+  EXPECT_LT(s.obstacles.size(), 32u);
+  EXPECT_GE(s.obstacles.size(), 4u);
+  ASSERT_FALSE(s.obstacles[0].mesh_warnings.empty());
+  const std::string w = s.obstacles[0].mesh_warnings.back();
+  EXPECT_NE(w.find("pockets at most ~"), std::string::npos) << w;
+  EXPECT_NE(w.find("(concavity_m 0.3 m)"), std::string::npos) << w;
+  // the opening's centre is clear of every piece by more than the ring's 2.25 m less the
+  // threshold, and every piece's part is inside it
+  const Eigen::Vector3d centre(8, 0, 2.75);
+  for (const auto& o : s.obstacles) {
+    EXPECT_GT((o.polytope_W->A() * centre - o.polytope_W->b()).maxCoeff(), 2.25 - 0.3 - 0.14)
+        << o.name;
+    if (!o.exact_part_W) continue;
+    for (const auto& v : o.exact_part_W->vertices_m)
+      EXPECT_LE((o.polytope_W->A() * v - o.polytope_W->b()).maxCoeff(), 1e-9);
+  }
+  // scaled 2×: the same world threshold is half as deep in the file, so more pieces
+  lo.overrides = {"obstacles.0.concavity_m=0.3", "obstacles.0.scale=2",
+                  "obstacles.0.position_m=[8, 0, -2.75]"};
+  const Scenario big = load_scenario(kRepo / "scenarios/ring_gate.yaml", lo);
+  EXPECT_GT(big.obstacles.size(), s.obstacles.size());
+  // the file as written, at 0.3 and at 0.15 (in the file: 0.3 / 2) are three entries, and the
+  // hulled variant one for all three (it does not read concavity_m)
+  EXPECT_EQ(cache->size(), 4u);
+  // without it (the default 0): the 32 pieces, the entry of the file as written
+  lo.overrides = {};
+  EXPECT_EQ(load_scenario(kRepo / "scenarios/ring_gate.yaml", lo).obstacles.size(), 32u);
+  EXPECT_EQ(cache->size(), 4u);
+}
+
 // LoadOptions::mesh_cache: the base, the variants and the overrides of one load, the variants of
 // `skein check` and a sweep's grid points share one load of each mesh file per piece options; the
 // same pieces come back; a file changed on disk, or other piece options, are loaded again.
