@@ -216,36 +216,42 @@ SolutionCheck check_solution(const MiqpProblem& p, const Eigen::VectorXd& z, dou
     c.worst_constraint = "z has a non-finite entry";
     return c;
   }
-  auto consider = [&](double v, const std::string& what) {
+  // the constraint's name is made only when it is the worst so far (the search checks every
+  // incumbent, and an MPC's problem has hundreds of disjunctions)
+  auto consider = [&](double v, const auto& what) {
     if (v > c.worst_violation) {
       c.worst_violation = v;
-      c.worst_constraint = what;
+      c.worst_constraint = what();
       c.worst_inequality = -1;
     }
   };
   for (Eigen::Index i = 0; i < n; ++i) {
-    consider(p.lb(i) - z(i), "lb[" + std::to_string(i) + "]");
-    consider(z(i) - p.ub(i), "ub[" + std::to_string(i) + "]");
+    consider(p.lb(i) - z(i), [&] { return "lb[" + std::to_string(i) + "]"; });
+    consider(z(i) - p.ub(i), [&] { return "ub[" + std::to_string(i) + "]"; });
   }
   Eigen::Index row = -1;
   double v = row_violation(p.inequalities, z, &row);
   if (row >= 0 && v > c.worst_violation) {
-    consider(v, "inequalities row " + std::to_string(row));
+    consider(v, [&] { return "inequalities row " + std::to_string(row); });
     c.worst_inequality = static_cast<int>(row);
   }
   if (p.equalities.A.rows() > 0) {
     const Eigen::VectorXd r = (p.equalities.A * z - p.equalities.b).cwiseAbs();
     Eigen::Index i = 0;
-    consider(r.maxCoeff(&i), "equalities row " + std::to_string(i));
+    const double worst = r.maxCoeff(&i);
+    consider(worst, [&] { return "equalities row " + std::to_string(i); });
   }
   for (size_t d = 0; d < p.disjunctions.size(); ++d) {
     double best = std::numeric_limits<double>::infinity();
+    // violations are ≥ 0: an alternative that holds ends the search
     for (const LinearRows& alt : p.disjunctions[d].alternatives) {
       best = std::min(best, row_violation(alt, z, nullptr));
+      if (best <= 0.0) break;
     }
-    consider(best,
-             "disjunction " + std::to_string(d) +
-                 (p.disjunctions[d].label.empty() ? "" : " (" + p.disjunctions[d].label + ")"));
+    consider(best, [&] {
+      return "disjunction " + std::to_string(d) +
+             (p.disjunctions[d].label.empty() ? "" : " (" + p.disjunctions[d].label + ")");
+    });
   }
   c.feasible = c.worst_violation <= tol;
   return c;

@@ -56,34 +56,21 @@ class Search {
     if (pd) llt_ = std::move(llt);
     hinv_.resize(D);
     possible_.resize(D);
+    hold_hint_.assign(static_cast<std::size_t>(D), 0);
     for (int d = 0; d < D; ++d) {
-      const auto& alts = p.disjunctions[d].alternatives;
-      hinv_[d].resize(alts.size());
-      possible_[d].resize(alts.size());
-      for (size_t a = 0; a < alts.size(); ++a) {
-        const LinearRows& alt = alts[a];
-        // an alternative whose row cannot hold anywhere in the box is never branched into
-        bool ok = true;
-        for (Eigen::Index r = 0; r < alt.A.rows() && ok; ++r) {
-          double lo = 0.0;
-          for (Eigen::Index j = 0; j < alt.A.cols(); ++j) {
-            const double c = alt.A(r, j);
-            if (c > 0)
-              lo += c * p.lb(j);
-            else if (c < 0)
-              lo += c * p.ub(j);
-          }
-          if (lo > alt.b(r) + s.feasibility_tol) ok = false;  // lo is −inf when unbounded
-        }
-        possible_[d][a] = ok;
-      }
+      const std::size_t K = p.disjunctions[d].alternatives.size();
+      hinv_[d].resize(K);
+      possible_[d].assign(K, kUnknown);  // made on first use (possible)
     }
   }
 
   MiqpResult run(const std::vector<int>& warm) {
     const int D = static_cast<int>(p_.disjunctions.size());
     for (int d = 0; d < D; ++d) {
-      if (std::none_of(possible_[d].begin(), possible_[d].end(), [](bool b) { return b; })) {
+      const int K = static_cast<int>(p_.disjunctions[d].alternatives.size());
+      bool any = false;
+      for (int a = 0; a < K && !any; ++a) any = possible(d, a);
+      if (!any) {
         return finish(MiqpStatus::infeasible,
                       "disjunction " + std::to_string(d) + " cannot hold anywhere inside lb/ub");
       }
@@ -262,12 +249,18 @@ class Search {
       if (fixed[d] >= 0) continue;
       const int K = static_cast<int>(p_.disjunctions[d].alternatives.size());
       double min_viol = kInf, min_raise = kInf;
-      for (int a = 0; a < K && min_viol > s_.feasibility_tol; ++a)
+      // the alternative that held last time first (from one node to the next most disjunctions
+      // hold by the same face), then the rest in order until one holds
+      int& hint = hold_hint_[static_cast<std::size_t>(d)];
+      if (hint < K && violation(d, hint, z, nullptr) <= s_.feasibility_tol) continue;
+      for (int a = 0; a < K && min_viol > s_.feasibility_tol; ++a) {
         min_viol = std::min(min_viol, violation(d, a, z, nullptr));
+        if (min_viol <= s_.feasibility_tol) hint = a;
+      }
       if (min_viol <= s_.feasibility_tol) continue;  // holds already: no branching needed
       // the raises only for a disjunction that does not hold (most of an MPC's do)
       for (int a = 0; a < K; ++a) {
-        if (!possible_[d][a]) continue;
+        if (!possible(d, a)) continue;
         double raise = 0.0;
         violation(d, a, z, &raise);
         min_raise = std::min(min_raise, raise);
@@ -284,7 +277,7 @@ class Search {
     const int K = static_cast<int>(p_.disjunctions[d].alternatives.size());
     std::vector<std::pair<std::pair<double, double>, int>> order;  // ((raise, violation), a)
     for (int a = 0; a < K; ++a) {
-      if (!possible_[d][a]) continue;
+      if (!possible(d, a)) continue;
       double raise = 0.0;
       const double v = violation(d, a, z, &raise);
       order.push_back({{raise, v}, a});
@@ -315,7 +308,7 @@ class Search {
   bool warm_dive(const std::vector<int>& warm) {
     std::vector<int> fixed = warm;
     for (size_t d = 0; d < fixed.size(); ++d) {
-      if (fixed[d] >= 0 && !possible_[d][fixed[d]]) fixed[d] = -1;
+      if (fixed[d] >= 0 && !possible(d, fixed[d])) fixed[d] = -1;
     }
     for (size_t step = 0; step <= fixed.size(); ++step) {
       if (nodes_ >= s_.node_limit || s_.stop.requested()) return true;
@@ -409,8 +402,33 @@ class Search {
   }
   std::optional<Eigen::LLT<Eigen::MatrixXd>> llt_;
   mutable Eigen::VectorXd residual_;
+  mutable std::vector<int>
+      hold_hint_;  // per disjunction: the alternative analyse last found holding
   mutable std::vector<std::vector<Eigen::VectorXd>> hinv_;
-  std::vector<std::vector<bool>> possible_;  // [d][a]: can hold inside lb/ub
+  // [d][a]: whether the alternative can hold anywhere inside lb/ub (an alternative that cannot
+  // is never branched into), made on first use: most are never asked
+  static constexpr signed char kUnknown = -1;
+  bool possible(int d, int a) const {
+    signed char& known = possible_[d][a];
+    if (known == kUnknown) {
+      const LinearRows& alt = p_.disjunctions[d].alternatives[a];
+      bool ok = true;
+      for (Eigen::Index r = 0; r < alt.A.rows() && ok; ++r) {
+        double lo = 0.0;
+        for (Eigen::Index j = 0; j < alt.A.cols(); ++j) {
+          const double c = alt.A(r, j);
+          if (c > 0)
+            lo += c * p_.lb(j);
+          else if (c < 0)
+            lo += c * p_.ub(j);
+        }
+        if (lo > alt.b(r) + s_.feasibility_tol) ok = false;  // lo is −inf when unbounded
+      }
+      known = ok ? 1 : 0;
+    }
+    return known == 1;
+  }
+  mutable std::vector<std::vector<signed char>> possible_;
   bool has_incumbent_ = false;
   double best_J_ = kInf;
   Eigen::VectorXd best_z_;

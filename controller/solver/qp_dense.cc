@@ -84,6 +84,11 @@ DenseNodeQp::DenseNodeQp(const MiqpProblem& p, double primal_tolerance, int max_
       }
     }
   }
+  // the rows switched on beyond the equalities, ascending: the inequalities and the bounds now,
+  // alternatives as set_alternative turns them on
+  on_rows_.clear();
+  for (int i = n_eq_; i < m; ++i)
+    if (on_[static_cast<std::size_t>(i)]) on_rows_.push_back(i);
   row_norm_.resize(m);
   for (int i = 0; i < m; ++i) row_norm_(i) = A_.row(i).norm();
   max_iterations_ = max_iterations > 0 ? max_iterations : 50 + 5 * (n + m);
@@ -135,7 +140,13 @@ void DenseNodeQp::set_alternative(int d, int a, bool on) {
   for (int i = 0; i < alt_count_[d][a]; ++i) {
     // an active row switched off: the state is no longer the optimum of a sub-problem
     if (!on && in_active_[r0 + i]) state_valid_ = false;
+    if (static_cast<bool>(on_[r0 + i]) == on) continue;
     on_[r0 + i] = on ? 1 : 0;
+    const auto at = std::lower_bound(on_rows_.begin(), on_rows_.end(), r0 + i);
+    if (on)
+      on_rows_.insert(at, r0 + i);
+    else
+      on_rows_.erase(at);
   }
 }
 
@@ -235,13 +246,13 @@ bool DenseNodeQp::rebuild(const std::vector<int>* start) {
 }
 
 QpStatus DenseNodeQp::iterate() {
-  const int n = n_, m = rows();
+  const int n = n_;
   while (true) {
     // the most violated switched-on row (violation relative to the row's norm)
     int p = -1;
     double worst = 0.0;
-    for (int i = n_eq_; i < m; ++i) {
-      if (!on_[i] || in_active_[i]) continue;
+    for (int i : on_rows_) {  // the rows switched on, in order (most rows are alternatives off)
+      if (in_active_[i]) continue;
       const double v = A_.row(i).dot(z_) - b_(i);
       if (!(v <= tol_ * (1.0 + std::abs(b_(i))))) {
         if (std::isnan(v)) return QpStatus::failed;
@@ -311,9 +322,8 @@ QpStatus DenseNodeQp::solve(Eigen::VectorXd& z, double& objective,
   iterations_ = 0;
   last_warm_ = false;
   if (!usable_) return QpStatus::failed;
-  if (state_valid_) {
-    last_warm_ = true;
-  } else if (start_active && !start_active->empty() && rebuild(start_active)) {
+  // warm: the state of the last solve, else a rebuild from the given active set
+  if (state_valid_ || (start_active && !start_active->empty() && rebuild(start_active))) {
     last_warm_ = true;
   } else if (!rebuild(nullptr)) {
     state_valid_ = false;

@@ -93,6 +93,7 @@ class DenseNodeQp {
   Eigen::VectorXd b_;
   Eigen::VectorXd row_norm_;
   std::vector<char> on_;         // row switched on (fixed rows always on)
+  std::vector<int> on_rows_;     // the rows switched on past the equalities, ascending
   std::vector<char> in_active_;  // row in the active set
   std::vector<std::vector<int>> alt_first_, alt_count_;
   Eigen::MatrixXd J0_;  // L⁻ᵀ
