@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <exception>
 #include <limits>
 #include <memory>
@@ -131,17 +132,59 @@ bool ray_crosses(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const Eigen
   return f * e2.dot(q) > 0.0;
 }
 
+// The side of the closed surface b.solid that p (b's frame) lies on, from its nearest point q on
+// triangle t (FCL's nearest point and primitive, the distance d): +1 outside, -1 inside, when q
+// lies inside the triangle (away from its edges by 1e-9 of its size), where the outward normal
+// decides exactly; 0 when q is on an edge or a vertex (there the normals of the triangles that
+// meet disagree; the caller then takes ray parity) or FCL's answer does not check out.
+int side_of_nearest_face(const Body& b, const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                         intptr_t t, double d) {
+  const TriangleMesh& m = *b.solid;
+  if (t < 0 || static_cast<std::size_t>(t) >= m.triangles.size()) return 0;
+  const auto& tri = m.triangles[static_cast<std::size_t>(t)];
+  const Eigen::Vector3d& A = m.vertices_m[static_cast<std::size_t>(tri[0])];
+  const Eigen::Vector3d& B = m.vertices_m[static_cast<std::size_t>(tri[1])];
+  const Eigen::Vector3d& C = m.vertices_m[static_cast<std::size_t>(tri[2])];
+  const Eigen::Vector3d n = (B - A).cross(C - A);
+  const double area2 = n.norm();
+  if (!(area2 > 0.0)) return 0;
+  const double size = std::max({(B - A).norm(), (C - A).norm(), (C - B).norm()});
+  // q on the triangle's plane and at distance d from p: FCL's nearest point checks out
+  if (std::abs(n.dot(q - A)) > 1e-9 * size * area2 ||
+      std::abs((p - q).norm() - d) > 1e-9 * (1.0 + d))
+    return 0;
+  // barycentric coordinates of q (twice the sub-areas over twice the area, signed by n)
+  const double u = n.dot((B - q).cross(C - q)) / (area2 * area2);
+  const double v = n.dot((C - q).cross(A - q)) / (area2 * area2);
+  const double w = 1.0 - u - v;
+  if (std::min({u, v, w}) <= 1e-9) return 0;  // on an edge or a vertex
+  return n.dot(p - q) > 0.0 ? 1 : -1;
+}
+
 // A sphere (its centre) or a convex body against an exact solid (b.solid, frame Tb): FCL's
-// distance to the surface, signed by the inside test; on overlap the bound's depth.
+// distance to the surface, signed by the side of its nearest face (side_of_nearest_face) or,
+// where the nearest point is on an edge or a vertex, by the inside test; on overlap the bound's
+// depth.
 double solid_clearance(const Body& a, const fcl::Transform3d& Ta, const Body& b,
                        const fcl::Transform3d& Tb) {
   if (a.is_sphere) {
     fcl::Transform3d Tpa = Ta;
     Tpa.linear().setIdentity();
-    const double d = fcl_distance(a.geom.get(), Tpa, b.geom.get(), Tb);
+    fcl::DistanceResultd res;
+    try {
+      fcl::DistanceRequestd req = distance_request();
+      req.enable_nearest_points = true;
+      fcl::distance(a.geom.get(), Tpa, b.geom.get(), Tb, req, res);
+    } catch (const std::exception&) {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+    const double d = res.min_distance;
     if (std::isnan(d)) return d;
     if (!(d > 0.0)) return -a.radius_m;  // the centre on the surface
-    return inside_solid(b, Tb.inverse() * Ta.translation()) ? -d - a.radius_m : d - a.radius_m;
+    const Eigen::Vector3d p = Tb.inverse() * Ta.translation();
+    const int side = side_of_nearest_face(b, p, Tb.inverse() * res.nearest_points[1], res.b2, d);
+    const bool inside = side != 0 ? side < 0 : inside_solid(b, p);
+    return inside ? -d - a.radius_m : d - a.radius_m;
   }
   const double d = fcl_distance(a.geom.get(), Ta, b.geom.get(), Tb);
   if (std::isnan(d)) return d;
