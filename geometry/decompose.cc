@@ -796,6 +796,7 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
     const auto not_exact = [&](const std::string& why, const std::string& advice,
                                const ConvexDecomposition* done = nullptr) {
       if (!hull_if_not_exact) throw MeshLoadError(path, what + why + advice);
+      std::string because = why;  // why the body is its hull, if it ends up so
       ConvexDecompositionOptions a = d;
       a.max_pieces = max_pieces;
       a.most_concave_first = true;
@@ -812,12 +813,15 @@ std::vector<MeshPiece> load_mesh_pieces(const std::string& path, const MeshLoadO
           append_pieces(out, r, dec, body, why);
           return;
         }
+        // the whole body within concavity_m of its hull: not cut at all, and the hull says why
+        if (dec.pieces.size() == 1 && dec.filled == 1)
+          because += "; its hull lies within concavity_m of it, so it was not cut";
       } catch (const std::invalid_argument&) {
         // not decomposable at all (the exact attempt said why): the hull below
       }
       MeshPiece q;
       q.load = std::move(r);
-      q.not_decomposed_because = why;
+      q.not_decomposed_because = because;
       out.push_back(std::move(q));
     };
     // A large body (a scanned rock) is cut once, most concave part first, to max_pieces: if that

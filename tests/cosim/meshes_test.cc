@@ -279,10 +279,19 @@ TEST(RingGate, ConcavityKeepsShallowPocketsAsHullsAndSaysHowDeep) {
   // the file as written, at 0.3 and at 0.15 (in the file: 0.3 / 2) are three entries, and the
   // hulled variant one for all three (it does not read concavity_m)
   EXPECT_EQ(cache->size(), 4u);
+  // a threshold above the ring's own pocket (its hull's farthest point, the centre, is 2.25 m
+  // away): not cut at all, its hull, and the warning says why
+  lo.overrides = {"obstacles.0.concavity_m=3"};
+  const Scenario hulled = load_scenario(kRepo / "scenarios/ring_gate.yaml", lo);
+  ASSERT_EQ(hulled.obstacles.size(), 1u);
+  ASSERT_FALSE(hulled.obstacles[0].mesh_warnings.empty());
+  EXPECT_NE(hulled.obstacles[0].mesh_warnings.back().find("so it was not cut"), std::string::npos)
+      << hulled.obstacles[0].mesh_warnings.back();
+  EXPECT_EQ(cache->size(), 5u);
   // without it (the default 0): the 32 pieces, the entry of the file as written
   lo.overrides = {};
   EXPECT_EQ(load_scenario(kRepo / "scenarios/ring_gate.yaml", lo).obstacles.size(), 32u);
-  EXPECT_EQ(cache->size(), 4u);
+  EXPECT_EQ(cache->size(), 5u);
 }
 
 // LoadOptions::mesh_cache: the base, the variants and the overrides of one load, the variants of
