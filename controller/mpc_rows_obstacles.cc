@@ -35,31 +35,27 @@ void add_obstacle_rows(const VehicleMpcInput& in, const Prediction& pr, Builder&
         rhs_all(t * F + f) = -(o.b(f) + in.radius_m + position_margin(in, a, t)) + a.dot(p.g);
       }
     }
-    auto face_row = [&](int f, int t, Eigen::VectorXd* row, double* rhs) {
-      *row = rows.row(t * F + f).transpose();
-      *rhs = rhs_all(t * F + f);
+    // row k of an alternative: face f at step t
+    auto put = [&](solver::LinearRows& alt, int k, int f, int t) {
+      alt.A.row(k) = rows.row(t * F + f);
+      alt.b(k) = rhs_all(t * F + f);
     };
     const Eigen::VectorXd p0 = in.x0.head(d);
     std::vector<bool> p0_clear(static_cast<size_t>(F));
-    bool any_clear = false;
-    for (int f = 0; f < F; ++f) {
+    for (int f = 0; f < F; ++f)
       p0_clear[static_cast<size_t>(f)] = o.A.row(f).dot(p0) >= o.b(f) + in.radius_m - 1e-9;
-      any_clear = any_clear || p0_clear[static_cast<size_t>(f)];
-    }
     for (int t = 1; t <= pr.N; ++t) {
       // point form: one disjunction per predicted point (25)
       solver::Disjunction dj;
       std::vector<int> ids;
+      dj.alternatives.reserve(static_cast<size_t>(F));
+      ids.reserve(static_cast<size_t>(F));
       for (int f = 0; f < F; ++f) {
         solver::LinearRows alt;
         alt.A.resize(1, B.n);
         alt.b.resize(1);
-        Eigen::VectorXd row;
-        double rhs;
-        face_row(f, t, &row, &rhs);
-        alt.A.row(0) = row.transpose();
-        alt.b(0) = rhs;
-        dj.alternatives.push_back(alt);
+        put(alt, 0, f, t);
+        dj.alternatives.push_back(std::move(alt));
         ids.push_back(f);
       }
       dj.label = "vehicle " + std::to_string(in.vehicle) + " obstacle " + std::to_string(o.id) +
@@ -77,21 +73,12 @@ void add_obstacle_rows(const VehicleMpcInput& in, const Prediction& pr, Builder&
         const int k = (t - 1 == 0) ? 1 : 2;
         alt.A.resize(k, B.n);
         alt.b.resize(k);
-        Eigen::VectorXd row;
-        double rhs;
-        face_row(f, t, &row, &rhs);
-        alt.A.row(0) = row.transpose();
-        alt.b(0) = rhs;
-        if (k == 2) {
-          face_row(f, t - 1, &row, &rhs);
-          alt.A.row(1) = row.transpose();
-          alt.b(1) = rhs;
-        }
-        sj.alternatives.push_back(alt);
+        put(alt, 0, f, t);
+        if (k == 2) put(alt, 1, f, t - 1);
+        sj.alternatives.push_back(std::move(alt));
         sids.push_back(f);
       }
       if (sj.alternatives.empty()) continue;  // p_0 inside the inflated obstacle: points only
-      (void)any_clear;
       sj.label = "vehicle " + std::to_string(in.vehicle) + " obstacle " + std::to_string(o.id) +
                  " segment t=" + std::to_string(t - 1);
       B.add_disjunction(std::move(sj), {DisjunctionKind::obstacle_segment, o.id, t - 1, -1},

@@ -657,9 +657,15 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
       finish(part, true);
       continue;
     }
+    if (out.pieces.size() + todo.size() + 2 > options.max_pieces) {
+      // no room for another cut: the part stays as its hull, and the decomposition is incomplete
+      finish(part, false);
+      continue;
+    }
     if (options.concavity_m > 0) {
-      // a pocket narrower than the threshold (measured on a grid of half its spacing, so the
-      // depth filled is at most ~1.43 × it): not worth a piece, the part stays as its hull
+      // a pocket shallower than the threshold is not worth a piece: the part stays as its hull
+      // (measured on a grid of half its spacing, so a filled pocket is at most ~1.43 × it deep;
+      // after the limit's test, since a part the limit keeps as its hull need not be measured)
       const PocketDepth pd = pocket_depth(part.mesh, *part.hull, 0.5 * options.concavity_m,
                                           options.concavity_m, options.stop, options.stage);
       if (pd.depth_m <= options.concavity_m) {
@@ -668,11 +674,6 @@ ConvexDecomposition decompose_convex(const TriangleMesh& solid,
         finish(part, false);
         continue;
       }
-    }
-    if (out.pieces.size() + todo.size() + 2 > options.max_pieces) {
-      // no room for another cut: the part stays as its hull, and the decomposition is incomplete
-      finish(part, false);
-      continue;
     }
     deepest_first(reflex, part.mesh, *part.hull);
     // the deepest edge's planes; the next edges' only if none of those cuts cleanly (a cap that

@@ -96,7 +96,8 @@ struct PocketDepth {
 // parity along each grid column) and the rest measured by FCL against a BVH of the part, then
 // climbed from the deepest grid points inside the hull (a compass search up the distance,
 // staying in the hull): the estimate is within spacing·√3/2 of h either way, and the climb
-// usually closes most of that (the torus of the test to 1e-4 of its analytic value). Returns as
+// usually closes most of that (the benchmark's 100 k-face torus to 1e-4 m of its analytic value,
+// against 0.06 m from the grid alone at spacing 0.09 m). Returns as
 // soon as the estimate passes `stop_above_m`. O(F log F + cells); polls `stop` once per grid row.
 PocketDepth pocket_depth(const TriangleMesh& part, const ConvexPolytope& hull, double spacing_m,
                          double stop_above_m = std::numeric_limits<double>::infinity(),

@@ -9,7 +9,9 @@
 #pragma once
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/convex.h>
+#include <fcl/math/bv/OBBRSS.h>
 
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -44,6 +46,8 @@ Body make_sphere_body(double r);
 Body make_poly_body(const ConvexPolytope* P);
 // `P` is the bound of `solid` (every vertex inside it)
 Body make_solid_body(const ConvexPolytope* P, std::shared_ptr<const TriangleMesh> solid);
+// An FCL BVH model of a triangle mesh's triangles (make_solid_body's, pocket_depth's)
+void build_bvh(const TriangleMesh& m, fcl::BVHModel<fcl::OBBRSSd>& bvh);
 // Whether p (the solid's frame) is inside the closed surface: outside the bound is outside;
 // else ray parity along three fixed directions, the majority
 bool inside_solid(const Body& b, const Eigen::Vector3d& p);

@@ -47,12 +47,17 @@ fcl::DistanceRequestd distance_request() {
                                /*distance_tolerance=*/1e-10, fcl::GST_LIBCCD);
 }
 
-// FCL signed distance; NaN if FCL failed (it throws on some degenerate configurations).
+// FCL signed distance; NaN if FCL failed (it throws on some degenerate configurations). With
+// `nearest`, also the nearest points (world frame) and primitives there.
 double fcl_distance(const fcl::CollisionGeometryd* g1, const fcl::Transform3d& tf1,
-                    const fcl::CollisionGeometryd* g2, const fcl::Transform3d& tf2) {
+                    const fcl::CollisionGeometryd* g2, const fcl::Transform3d& tf2,
+                    fcl::DistanceResultd* nearest = nullptr) {
   try {
+    fcl::DistanceRequestd req = distance_request();
+    req.enable_nearest_points = nearest != nullptr;
     fcl::DistanceResultd res;
-    fcl::distance(g1, tf1, g2, tf2, distance_request(), res);
+    fcl::distance(g1, tf1, g2, tf2, req, res);
+    if (nearest) *nearest = res;
     return res.min_distance;
   } catch (const std::exception&) {
     return std::numeric_limits<double>::quiet_NaN();
@@ -171,14 +176,7 @@ double solid_clearance(const Body& a, const fcl::Transform3d& Ta, const Body& b,
     fcl::Transform3d Tpa = Ta;
     Tpa.linear().setIdentity();
     fcl::DistanceResultd res;
-    try {
-      fcl::DistanceRequestd req = distance_request();
-      req.enable_nearest_points = true;
-      fcl::distance(a.geom.get(), Tpa, b.geom.get(), Tb, req, res);
-    } catch (const std::exception&) {
-      return std::numeric_limits<double>::quiet_NaN();
-    }
-    const double d = res.min_distance;
+    const double d = fcl_distance(a.geom.get(), Tpa, b.geom.get(), Tb, &res);
     if (std::isnan(d)) return d;
     if (!(d > 0.0)) return -a.radius_m;  // the centre on the surface
     const Eigen::Vector3d p = Tb.inverse() * Ta.translation();
@@ -256,17 +254,21 @@ Body make_poly_body(const ConvexPolytope* P) {
   return b;
 }
 
+void build_bvh(const TriangleMesh& m, fcl::BVHModel<fcl::OBBRSSd>& bvh) {
+  std::vector<fcl::Triangle> tris;
+  tris.reserve(m.triangles.size());
+  for (const auto& t : m.triangles)
+    tris.emplace_back(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]),
+                      static_cast<std::size_t>(t[2]));
+  bvh.beginModel(static_cast<int>(tris.size()), static_cast<int>(m.vertices_m.size()));
+  bvh.addSubModel(m.vertices_m, tris);
+  bvh.endModel();
+}
+
 Body make_solid_body(const ConvexPolytope* P, std::shared_ptr<const TriangleMesh> solid) {
   Body b = make_poly_body(P);
   auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-  std::vector<fcl::Triangle> tris;
-  tris.reserve(solid->triangles.size());
-  for (const auto& t : solid->triangles)
-    tris.emplace_back(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]),
-                      static_cast<std::size_t>(t[2]));
-  bvh->beginModel(static_cast<int>(tris.size()), static_cast<int>(solid->vertices_m.size()));
-  bvh->addSubModel(solid->vertices_m, tris);
-  bvh->endModel();
+  build_bvh(*solid, *bvh);
   b.geom = std::move(bvh);
   b.solid = std::move(solid);
   return b;

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "geometry/decompose.h"
+#include "geometry/ground_truth_internal.h"
 #include "geometry/polytope.h"
 
 namespace skein::geometry {
@@ -71,14 +72,7 @@ class PocketGrid {
       s_[a] = ext[a] / n_[a];
     }
     bin_triangles();
-    std::vector<fcl::Triangle> tris;
-    tris.reserve(part.triangles.size());
-    for (const auto& t : part.triangles)
-      tris.emplace_back(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]),
-                        static_cast<std::size_t>(t[2]));
-    bvh_.beginModel(static_cast<int>(tris.size()), static_cast<int>(part.vertices_m.size()));
-    bvh_.addSubModel(part.vertices_m, tris);
-    bvh_.endModel();
+    internal::build_bvh(part, bvh_);
   }
 
   double spacing() const { return s_.maxCoeff(); }
