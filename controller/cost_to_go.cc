@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 #include <utility>
 
@@ -147,7 +148,8 @@ CostToGoGraph CostToGoGraph::build(int dims, const Eigen::VectorXd& target,
 
   CostToGoGraph g;
   g.dims_ = dims;
-  g.obstacles_ = obstacles;
+  auto shared = std::make_shared<Shared>();
+  shared->obstacles = obstacles;
   std::vector<std::vector<Vertex>> verts;
   for (const CostToGoObstacle& o : obstacles) {
     verts.push_back(vertices(o, dims));
@@ -170,8 +172,10 @@ CostToGoGraph CostToGoGraph::build(int dims, const Eigen::VectorXd& target,
         }
       }
     }
-    g.faces_.push_back(std::move(f));
+    shared->faces.push_back(std::move(f));
   }
+  shared->grid = make_grid(dims, shared->faces);
+  g.s_ = shared;  // (its len is filled below, through `shared`)
 
   // Nodes: the target, then the pushed vertices that are outside every obstacle.
   std::vector<Eigen::VectorXd> pts{target};
@@ -202,12 +206,18 @@ CostToGoGraph CostToGoGraph::build(int dims, const Eigen::VectorXd& target,
   }
 
   // Edges (symmetric): V²/2 clipping tests; the lengths with them.
-  g.len_.assign(static_cast<size_t>(V) * V, kInf);
+  std::vector<double>& len = shared->len;
+  len.assign(static_cast<size_t>(V) * V, kInf);
+  g.len0_.assign(static_cast<size_t>(V), kInf);
   for (int i = 0; i < V; ++i)
     for (int j = i + 1; j < V; ++j)
-      if (g.visible_unchecked(pts[i].data(), pts[j].data()))
-        g.len_[static_cast<size_t>(i) * V + j] = g.len_[static_cast<size_t>(j) * V + i] =
-            (pts[i] - pts[j]).norm();
+      if (g.visible_unchecked(pts[i].data(), pts[j].data())) {
+        const double l = (pts[i] - pts[j]).norm();
+        if (i == 0)
+          g.len0_[static_cast<size_t>(j)] = l;
+        else
+          len[static_cast<size_t>(i) * V + j] = len[static_cast<size_t>(j) * V + i] = l;
+      }
   g.shortest_paths();
   return g;
 }
@@ -215,11 +225,12 @@ CostToGoGraph CostToGoGraph::build(int dims, const Eigen::VectorXd& target,
 CostToGoGraph CostToGoGraph::with_target(const Eigen::VectorXd& target) const {
   const std::string fn = "CostToGoGraph::with_target: ";
   check_point(target, "target");
-  for (size_t i = 0; i < obstacles_.size(); ++i) {
-    const double d = depth(obstacles_[i], target);
+  const std::vector<CostToGoObstacle>& obstacles = this->obstacles();
+  for (size_t i = 0; i < obstacles.size(); ++i) {
+    const double d = depth(obstacles[i], target);
     if (d > kCostToGoTolM)
       throw_invalid(fn + "target", point_text(target),
-                    "strictly inside " + where_obstacle(i, obstacles_[i].id) + " (by " +
+                    "strictly inside " + where_obstacle(i, obstacles[i].id) + " (by " +
                         num_text(d) + " m); project it out of the inflated obstacle first");
   }
   CostToGoGraph g = *this;
@@ -228,21 +239,33 @@ CostToGoGraph CostToGoGraph::with_target(const Eigen::VectorXd& target) const {
   g.set_clear_faces(g.nodes_[0]);
   for (int j = 1; j < V; ++j) {
     const Eigen::VectorXd& q = g.nodes_[j].p;
-    g.len_[j] = g.len_[static_cast<size_t>(j) * V] =
+    g.len0_[static_cast<size_t>(j)] =
         g.visible_unchecked(target.data(), q.data()) ? (target - q).norm() : kInf;
   }
   g.shortest_paths();
   return g;
 }
 
+const std::vector<CostToGoObstacle>& CostToGoGraph::obstacles() const {
+  static const std::vector<CostToGoObstacle> kNone;
+  return s_ ? s_->obstacles : kNone;
+}
+
+double CostToGoGraph::len(int u, int j) const {
+  if (u == 0) return len0_[static_cast<size_t>(j)];
+  if (j == 0) return len0_[static_cast<size_t>(u)];
+  return s_->len[static_cast<size_t>(u) * nodes_.size() + static_cast<size_t>(j)];
+}
+
 void CostToGoGraph::set_clear_faces(CostToGoNode& node) const {
-  node.clear_faces.assign(obstacles_.size(), {});
-  for (size_t k = 0; k < obstacles_.size(); ++k) {
-    const CostToGoObstacle& o = obstacles_[k];
+  const std::vector<CostToGoObstacle>& obs = obstacles();
+  std::vector<std::vector<int>> lists(obs.size());
+  for (size_t k = 0; k < obs.size(); ++k) {
+    const CostToGoObstacle& o = obs[k];
     for (Eigen::Index f = 0; f < o.A.rows(); ++f)
-      if (o.A.row(f).dot(node.p) >= o.b[f] - kCostToGoTolM)
-        node.clear_faces[k].push_back(static_cast<int>(f));
+      if (o.A.row(f).dot(node.p) >= o.b[f] - kCostToGoTolM) lists[k].push_back(static_cast<int>(f));
   }
+  node.clear_faces = FaceLists(std::move(lists));
 }
 
 // Dijkstra from the target, dense O(V²) (the graph is dense): settle the unsettled node of least
@@ -264,7 +287,7 @@ void CostToGoGraph::shortest_paths() {
     if (u < 0) break;  // the rest is unreachable
     settled[u] = 1;
     for (int j = 0; j < V; ++j) {
-      const double l = len_[static_cast<size_t>(u) * V + j];
+      const double l = len(u, j);
       if (settled[j] || l == kInf) continue;
       const double d = nodes_[u].dist_m + l;
       if (d < nodes_[j].dist_m) {
@@ -287,52 +310,177 @@ void CostToGoGraph::check_point(const Eigen::VectorXd& p, const char* name) cons
 // kCostToGoTolM, {x : a_f'x < b_f − tol ∀f}, iff the intersection of the open t-intervals of all
 // faces is non-empty. Exits at the first face that empties it (far obstacles: the first face that
 // has both ends outside).
+bool CostToGoGraph::enters(const Faces& F, const double* a, const double* d, const double* slo,
+                           const double* shi) const {
+  const int D = dims_;
+  if (F.has_box) {
+    bool apart = false;
+    for (int c = 0; c < D; ++c) apart = apart || shi[c] < F.lo[c] || slo[c] > F.hi[c];
+    if (apart) return false;
+  }
+  double lo = 0.0, hi = 1.0;
+  for (int f = 0; f < F.count; ++f) {
+    const double* n = &F.a[static_cast<size_t>(f) * D];
+    double na = 0.0, nd = 0.0;
+    for (int c = 0; c < D; ++c) {
+      na += n[c] * a[c];
+      nd += n[c] * d[c];
+    }
+    const double num = F.b[f] - kCostToGoTolM - na;  // need t·nd < num
+    if (nd == 0.0) {
+      if (num <= 0.0) return false;
+      continue;
+    }
+    const double t = num / nd;
+    if (nd > 0.0) {
+      if (t < hi) hi = t;
+    } else if (t > lo) {
+      lo = t;
+    }
+    if (lo >= hi) return false;
+  }
+  return true;
+}
+
+CostToGoGraph::Grid CostToGoGraph::make_grid(int dims, const std::vector<Faces>& faces) {
+  // a grid pays only for a field of obstacles; below that the plain loop is as fast
+  constexpr size_t kMinObstacles = 16;
+  constexpr int kMaxCellsPerAxis = 256;
+  Grid G;
+  const int D = dims;
+  double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+  size_t bounded = 0;
+  for (size_t k = 0; k < faces.size(); ++k) {
+    const Faces& F = faces[k];
+    if (!F.has_box) {
+      G.unbounded.push_back(static_cast<int>(k));
+      continue;
+    }
+    ++bounded;
+    for (int c = 0; c < D; ++c) {
+      lo[c] = std::min(lo[c], F.lo[c]);
+      hi[c] = std::max(hi[c], F.hi[c]);
+    }
+  }
+  if (bounded < kMinObstacles) return G;
+  // cubic cells, about two per obstacle over the field's box (an axis of no extent: one cell)
+  double volume = 1.0;
+  int spread = 0;
+  for (int c = 0; c < D; ++c)
+    if (hi[c] - lo[c] > 0.0) {
+      volume *= hi[c] - lo[c];
+      ++spread;
+    }
+  if (spread == 0) return G;
+  const double side = std::pow(volume / (2.0 * static_cast<double>(bounded)), 1.0 / spread);
+  size_t cells = 1;
+  for (int c = 0; c < D; ++c) {
+    const double ext = hi[c] - lo[c];
+    G.n[c] =
+        ext > 0.0 ? std::clamp(static_cast<int>(std::ceil(ext / side)), 1, kMaxCellsPerAxis) : 1;
+    G.origin[c] = lo[c];
+    G.cell[c] = ext > 0.0 ? ext / G.n[c] : 1.0;
+    cells *= static_cast<size_t>(G.n[c]);
+  }
+  // each obstacle in every cell its box, grown by a millionth of a cell, overlaps (a box that
+  // ends on a cell boundary is listed on both sides of it)
+  auto range = [&](const Faces& F, int c, int* first, int* last) {
+    const double g = 1e-6 * G.cell[c];
+    *first = std::clamp(static_cast<int>(std::floor((F.lo[c] - g - G.origin[c]) / G.cell[c])), 0,
+                        G.n[c] - 1);
+    *last = std::clamp(static_cast<int>(std::floor((F.hi[c] + g - G.origin[c]) / G.cell[c])), 0,
+                       G.n[c] - 1);
+  };
+  std::vector<int> count(cells + 1, 0);
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) {
+      G.start.assign(cells + 1, 0);
+      for (size_t c = 0; c < cells; ++c) G.start[c + 1] = G.start[c] + count[c];
+      G.items.assign(static_cast<size_t>(G.start[cells]), -1);
+      std::fill(count.begin(), count.end(), 0);
+    }
+    for (size_t k = 0; k < faces.size(); ++k) {
+      const Faces& F = faces[k];
+      if (!F.has_box) continue;
+      int f[3] = {0, 0, 0}, l[3] = {0, 0, 0};
+      for (int c = 0; c < D; ++c) range(F, c, &f[c], &l[c]);
+      for (int z = f[2]; z <= l[2]; ++z)
+        for (int y = f[1]; y <= l[1]; ++y)
+          for (int x = f[0]; x <= l[0]; ++x) {
+            const size_t cell = (static_cast<size_t>(z) * G.n[1] + y) * G.n[0] + x;
+            if (pass == 1)
+              G.items[static_cast<size_t>(G.start[cell] + count[cell])] = static_cast<int>(k);
+            ++count[cell];
+          }
+    }
+  }
+  G.on = true;
+  return G;
+}
+
 bool CostToGoGraph::visible_unchecked(const double* a, const double* b) const {
   const int D = dims_;
-  double d[3];
+  double d[3] = {0, 0, 0};
   for (int c = 0; c < D; ++c) d[c] = b[c] - a[c];
-  double slo[3], shi[3];
+  double slo[3] = {0, 0, 0}, shi[3] = {0, 0, 0};
   for (int c = 0; c < D; ++c) {
     slo[c] = std::min(a[c], b[c]);
     shi[c] = std::max(a[c], b[c]);
   }
-  for (const Faces& F : faces_) {
-    if (F.has_box) {
-      bool apart = false;
-      for (int c = 0; c < D; ++c) apart = apart || shi[c] < F.lo[c] || slo[c] > F.hi[c];
-      if (apart) continue;
-    }
-    double lo = 0.0, hi = 1.0;
-    bool enters = true;
-    for (int f = 0; f < F.count; ++f) {
-      const double* n = &F.a[static_cast<size_t>(f) * D];
-      double na = 0.0, nd = 0.0;
-      for (int c = 0; c < D; ++c) {
-        na += n[c] * a[c];
-        nd += n[c] * d[c];
-      }
-      const double num = F.b[f] - kCostToGoTolM - na;  // need t·nd < num
-      if (nd == 0.0) {
-        if (num <= 0.0) {
-          enters = false;
-          break;
-        }
-        continue;
-      }
-      const double t = num / nd;
-      if (nd > 0.0) {
-        if (t < hi) hi = t;
-      } else if (t > lo) {
-        lo = t;
-      }
-      if (lo >= hi) {
-        enters = false;
-        break;
-      }
-    }
-    if (enters) return false;
+  if (!s_) return true;  // a default graph: no obstacles
+  const std::vector<Faces>& faces = s_->faces;
+  const Grid& G = s_->grid;
+  if (!G.on) {
+    for (const Faces& F : faces)
+      if (enters(F, a, d, slo, shi)) return false;
+    return true;
   }
-  return true;
+  for (int k : G.unbounded)
+    if (enters(faces[static_cast<size_t>(k)], a, d, slo, shi)) return false;
+  // the part of the segment inside the grid's box (Liang–Barsky), then the cells it crosses
+  // (Amanatides & Woo 1987), from a towards b
+  double t0 = 0.0, t1 = 1.0;
+  for (int c = 0; c < D; ++c) {
+    const double lo = G.origin[c], hi = G.origin[c] + G.cell[c] * G.n[c];
+    if (d[c] == 0.0) {
+      if (a[c] < lo || a[c] > hi) return true;  // beside the grid: no bounded obstacle
+      continue;
+    }
+    double ta = (lo - a[c]) / d[c], tb = (hi - a[c]) / d[c];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  if (t0 > t1) return true;
+  int cell[3] = {0, 0, 0}, step[3] = {0, 0, 0};
+  double tnext[3] = {kInf, kInf, kInf}, tdelta[3] = {kInf, kInf, kInf};
+  for (int c = 0; c < D; ++c) {
+    const double x = a[c] + t0 * d[c];
+    cell[c] =
+        std::clamp(static_cast<int>(std::floor((x - G.origin[c]) / G.cell[c])), 0, G.n[c] - 1);
+    if (d[c] > 0.0) {
+      step[c] = 1;
+      tnext[c] = (G.origin[c] + (cell[c] + 1) * G.cell[c] - a[c]) / d[c];
+      tdelta[c] = G.cell[c] / d[c];
+    } else if (d[c] < 0.0) {
+      step[c] = -1;
+      tnext[c] = (G.origin[c] + cell[c] * G.cell[c] - a[c]) / d[c];
+      tdelta[c] = -G.cell[c] / d[c];
+    }
+  }
+  for (;;) {
+    const size_t id = (static_cast<size_t>(cell[2]) * G.n[1] + cell[1]) * G.n[0] + cell[0];
+    for (int s = G.start[id]; s < G.start[id + 1]; ++s)
+      if (enters(faces[static_cast<size_t>(G.items[static_cast<size_t>(s)])], a, d, slo, shi))
+        return false;
+    int c = 0;
+    for (int e = 1; e < D; ++e)
+      if (tnext[e] < tnext[c]) c = e;
+    if (tnext[c] > t1) return true;
+    cell[c] += step[c];
+    if (cell[c] < 0 || cell[c] >= G.n[c]) return true;
+    tnext[c] += tdelta[c];
+  }
 }
 
 bool CostToGoGraph::visible(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {

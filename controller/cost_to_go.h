@@ -6,6 +6,8 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cstddef>
+#include <memory>
 #include <vector>
 
 namespace skein::controller {
@@ -20,6 +22,24 @@ struct CostToGoObstacle {
   Eigen::VectorXd b;
 };
 
+// Per obstacle, a node's faces (CostToGoNode::clear_faces), immutable once made and shared by the
+// copies of a node (with_target copies every node of a graph at each solve: a city's 800 nodes
+// × 200 obstacles of small lists would be 160 000 allocations).
+class FaceLists {
+ public:
+  FaceLists() = default;
+  explicit FaceLists(std::vector<std::vector<int>> lists)
+      : p_(std::make_shared<const std::vector<std::vector<int>>>(std::move(lists))) {}
+  std::size_t size() const { return p_ ? p_->size() : 0; }
+  const std::vector<int>& operator[](std::size_t k) const { return (*p_)[k]; }
+  bool operator==(const FaceLists& o) const {
+    return size() == o.size() && (size() == 0 || *p_ == *o.p_);
+  }
+
+ private:
+  std::shared_ptr<const std::vector<std::vector<int>>> p_;
+};
+
 struct CostToGoNode {
   Eigen::VectorXd p;  // position (dims)
   double dist_m = 0;  // shortest-path length to the target; +inf if the target is unreachable
@@ -29,7 +49,7 @@ struct CostToGoNode {
   // Per obstacle (input order): the faces f, ascending, with a_f'p ≥ b_f − kCostToGoTolM, i.e. p on
   // their outer side. A point c on the same side of one of these faces as p, for every obstacle,
   // sees p (the MIQP's "c sees node n" rows). Never empty: no node is strictly inside an obstacle.
-  std::vector<std::vector<int>> clear_faces;
+  FaceLists clear_faces;
 };
 
 // Geometric tolerance (metres): a segment "enters" an obstacle only if it goes deeper than this
@@ -69,7 +89,7 @@ class CostToGoGraph {
 
   int dims() const { return dims_; }
   const std::vector<CostToGoNode>& nodes() const { return nodes_; }
-  const std::vector<CostToGoObstacle>& obstacles() const { return obstacles_; }
+  const std::vector<CostToGoObstacle>& obstacles() const;
 
   // True if the open segment (a, b) enters no obstacle's interior by more than kCostToGoTolM
   // (exact Cyrus–Beck clipping against each H-polytope). a == b: true unless a is inside.
@@ -101,16 +121,46 @@ class CostToGoGraph {
     double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
   };
 
+  // A uniform grid over the bounded obstacles' boxes, so that a segment tests only the obstacles
+  // in the cells it crosses (a city of 200 buildings costs what its neighbourhood does, not 200
+  // box tests per segment). Each obstacle is listed in every cell its box (grown by a millionth of
+  // a cell) overlaps; the unbounded ones are tested by every segment. Only a speed-up: a segment
+  // is blocked by an obstacle only inside the obstacle's box, every cell of that box lists it, and
+  // the walk visits every cell the segment crosses, so the answer is the plain loop's.
+  struct Grid {
+    bool on = false;
+    int n[3] = {1, 1, 1};
+    double origin[3] = {0, 0, 0}, cell[3] = {1, 1, 1};
+    std::vector<int> start;      // cell c's obstacles: items[start[c] .. start[c + 1])
+    std::vector<int> items;      // obstacle indices
+    std::vector<int> unbounded;  // obstacles without a box
+  };
+
   void check_point(const Eigen::VectorXd& p, const char* name) const;
   void set_clear_faces(CostToGoNode& node) const;  // from node.p
-  void shortest_paths();                           // dist_m, next from len_ (Dijkstra)
+  void shortest_paths();                           // dist_m, next from len() (Dijkstra)
+  static Grid make_grid(int dims, const std::vector<Faces>& faces);
   bool visible_unchecked(const double* a, const double* b) const;
+  // whether the segment a + t (b − a), t in (0, 1), enters obstacle k (its box already known to
+  // overlap the segment's box or not: `slo`, `shi` are the segment's box)
+  bool enters(const Faces& F, const double* a, const double* d, const double* slo,
+              const double* shi) const;
+
+  // What does not depend on the target, built once by build() and shared read-only by the graphs
+  // with_target makes from it (so a retargeted graph copies no matrix of V² lengths)
+  struct Shared {
+    std::vector<CostToGoObstacle> obstacles;
+    std::vector<Faces> faces;
+    Grid grid;
+    std::vector<double> len;  // V × V edge lengths between vertex nodes (row and column 0 unused)
+  };
+  // the edge length between nodes u and j (+inf where they do not see each other)
+  double len(int u, int j) const;
 
   int dims_ = 2;
-  std::vector<CostToGoObstacle> obstacles_;
-  std::vector<Faces> faces_;
+  std::shared_ptr<const Shared> s_;
   std::vector<CostToGoNode> nodes_;
-  std::vector<double> len_;  // V × V edge lengths, +inf where two nodes do not see each other
+  std::vector<double> len0_;  // node 0's (the target's) edge lengths, V
 };
 
 }  // namespace skein::controller

@@ -3,6 +3,7 @@
 // can reach, the spatial horizon (27), the terminal constraints; and the plan it broadcasts.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "controller/formation_controller_impl.h"
 #include "controller/neighbours.h"
@@ -10,13 +11,13 @@
 namespace skein::controller {
 namespace {
 
-// The cost-to-go's node choices (mpc.h CostToGoChoice) for graph g seen from p0, into
-// in.cost_to_go.choices; false if no node is a candidate.
-bool add_node_choices(const CostToGoGraph& g, const Eigen::VectorXd& p0,
+// The cost-to-go's node choices (mpc.h CostToGoChoice) for graph g, into in.cost_to_go.choices;
+// false if no node is a candidate. `best`: the 3 best nodes visible from p0 (best_visible).
+bool add_node_choices(const CostToGoGraph& g, const std::vector<int>& best,
                       const std::vector<DisjunctionChoice>& previous, VehicleMpcInput& in) {
   // candidate nodes: the 3 best visible from p0, and the node the previous plan chose (so the
   // shifted candidate keeps an alternative it satisfies)
-  std::vector<int> nodes = g.best_visible(p0, 3);
+  std::vector<int> nodes = best;
   for (const auto& ch : previous)
     if (ch.kind == DisjunctionKind::cost_to_go && ch.alternative_id >= 0 &&
         ch.alternative_id < static_cast<int>(g.nodes().size()) &&
@@ -50,10 +51,10 @@ bool add_node_choices(const CostToGoGraph& g, const Eigen::VectorXd& p0,
   return true;
 }
 
-// The stage references along p0's shortest path on g (add_cost_to_go).
-void follow_path_references(const CostToGoGraph& g, const Eigen::VectorXd& p0, double v_max_mps,
-                            VehicleMpcInput& in) {
-  int node = g.carrot(p0);
+// The stage references along p0's shortest path on g (add_cost_to_go), whose first node is
+// `node` (g.carrot(p0)).
+void follow_path_references(const CostToGoGraph& g, const Eigen::VectorXd& p0, int node,
+                            double v_max_mps, VehicleMpcInput& in) {
   if (node >= 0) {
     std::vector<Eigen::VectorXd> path{p0};
     for (int k = 0; node >= 0 && k < static_cast<int>(g.nodes().size()); ++k) {
@@ -435,20 +436,27 @@ void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& targe
     }
   }
   const CostToGoGraph& g = moving ? retargeted : base;
-  if (!add_node_choices(g, p0, choices[static_cast<size_t>(i)], in)) return;
+  // one visibility scan from p0 for the choices, the fallback and the path (carrot(p0) is best[0],
+  // cost_to_go(p0) its length: the same doubles as the three separate queries)
+  const std::vector<int> best = g.best_visible(p0, 3);
+  const int carrot = best.empty() ? -1 : best.front();
+  if (!add_node_choices(g, best, choices[static_cast<size_t>(i)], in)) return;
   if (in.cost_to_go.choices.empty()) return;
   const double T = horizon_s;
   in.cost_to_go.weight = cfg.cost_to_go_weight > 0.0
                              ? cfg.cost_to_go_weight
                              : 2.0 * in.Q.diagonal().maxCoeff() * cfg.limits.v_max_mps * T;
   // "no node": dominated by every node c can see (τ ≤ cost_to_go(p0) + reach there)
-  in.cost_to_go.fallback_tau = g.cost_to_go(p0) + 2.0 * cfg.limits.v_max_mps * T + 1.0;
+  const double to_go = carrot < 0 ? std::numeric_limits<double>::infinity()
+                                  : (p0 - g.nodes()[static_cast<size_t>(carrot)].p).norm() +
+                                        g.nodes()[static_cast<size_t>(carrot)].dist_m;
+  in.cost_to_go.fallback_tau = to_go + 2.0 * cfg.limits.v_max_mps * T + 1.0;
   if (!std::isfinite(in.cost_to_go.fallback_tau)) in.cost_to_go.fallback_tau = 1e5;
   // stage references: a point running along p0's shortest path at 0.9 v_max (p0 → first node,
   // visible from p0 → … → target), not the target behind the obstacle: a fixed "carrot" at the
   // next node would make every plan brake towards that corner. The terminal LQ cost about the
   // target gives way to weight·τ.
-  follow_path_references(g, p0, cfg.limits.v_max_mps, in);
+  follow_path_references(g, p0, carrot, cfg.limits.v_max_mps, in);
   in.P.setZero();
 }
 

@@ -1,11 +1,14 @@
 // The run's logs as files (run.h): trajectory.csv, commands.csv, solves.csv, disturbances.csv,
 // clearances.csv and events.jsonl, streamed by OutputStreams (run_internal.h) as the run goes.
 #include <cerrno>
+#include <charconv>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "cosim/run.h"
 #include "cosim/run_internal.h"
@@ -14,8 +17,19 @@ namespace skein::cosim {
 
 namespace {
 
-// %.17g: round-trips every double exactly
-void put(std::FILE* f, double v) { std::fprintf(f, "%.17g", v); }
+// %.17g: round-trips every double exactly. std::to_chars with that format and precision writes
+// what printf does in the C locale, byte for byte (inf, nan included), without parsing a format
+// per number: a 200-building city logs 200 clearances per vehicle and sample.
+void append(std::string& out, double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, 17);
+  out.append(buf, static_cast<std::size_t>(r.ptr - buf));
+}
+void put(std::FILE* f, double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, 17);
+  std::fwrite(buf, 1, static_cast<std::size_t>(r.ptr - buf), f);
+}
 
 const char* const kTrajectoryHeader =
     "step,time_s,vehicle,name,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,qw,qx,qy,qz,wx_B_radps,wy_B_radps,"
@@ -107,6 +121,7 @@ std::string clearances_header(const Scenario& sc) {
 }
 void write_clearances(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
+  std::string row;
   for (std::size_t r = from; r < sim.clearance_log().size(); ++r) {
     const auto& c = sim.clearance_log()[r];
     std::fprintf(f, "%" PRId64 ",", c.physics_step);
@@ -116,11 +131,18 @@ void write_clearances(const CoSimulation& sim, std::FILE* f, std::size_t from) {
     put(f, c.formation_error_m);
     std::fprintf(f, ",%d,", c.nearest_vehicle);
     put(f, c.nearest_vehicle_clearance_m);
+    // one write per row: a city's row is 200 columns, most of them "inf"
+    row.clear();
     for (double v : c.obstacle_clearance_m) {
-      std::fputc(',', f);
-      put(f, v);
+      if (v == std::numeric_limits<double>::infinity()) {  // not measured: far (the common case)
+        row.append(",inf");
+        continue;
+      }
+      row.push_back(',');
+      append(row, v);
     }
-    std::fputc('\n', f);
+    row.push_back('\n');
+    std::fwrite(row.data(), 1, row.size(), f);
   }
 }
 

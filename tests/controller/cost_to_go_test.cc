@@ -304,6 +304,68 @@ TEST(CostToGo, VisibilityAgreesWithDenseSampling) {
   }
 }
 
+// A field of many obstacles (a city) is searched through a grid of cells; the answer must be the
+// one of every obstacle alone (each single-obstacle graph tests its obstacle directly), for random
+// segments and for the ones a grid gets wrong first: along cell boundaries and obstacle faces,
+// through cell corners, from outside the grid, of zero length; with unbounded obstacles mixed in.
+TEST(CostToGo, AFieldOfObstaclesSeesWhatEachObstacleAloneSees) {
+  int checked = 0, blocked = 0;
+  for (int dims : {2, 3}) {
+    std::mt19937 rng(dims == 2 ? 20261225u : 4242u);
+    for (int inst = 0; inst < 12; ++inst) {
+      std::vector<CostToGoObstacle> obs;
+      const int m = std::uniform_int_distribution<int>(16, 220)(rng);
+      const bool lattice = inst % 3 == 0;  // buildings on a lattice: faces on common lines
+      for (int k = 0; k < m; ++k) {
+        if (lattice) {
+          const double x = 4.0 * (k % 15), y = 4.0 * (k / 15);
+          obs.push_back(dims == 2
+                            ? box2(k, x, x + 2, y, y + 2, 0.0)
+                            : box3(k, Eigen::Vector3d(x, y, 0), Eigen::Vector3d(x + 2, y + 2, 3)));
+        } else {
+          obs.push_back(dims == 2 ? random_polygon(rng, k, 0, 60) : random_box3(rng, k, 0, 60));
+        }
+      }
+      if (inst % 4 == 1) {  // an unbounded one: a half-space below y = −5
+        CostToGoObstacle half{m, Eigen::MatrixXd::Zero(1, dims), Eigen::VectorXd(1)};
+        half.A(0, 1) = 1;
+        half.b << -5;
+        obs.push_back(half);
+      }
+      const Eigen::VectorXd far = Eigen::VectorXd::Constant(dims, 1e3);
+      const CostToGoGraph g = CostToGoGraph::build(dims, far, obs);
+      std::vector<CostToGoGraph> alone;
+      for (const auto& o : obs) alone.push_back(CostToGoGraph::build(dims, far, {o}));
+      auto point = [&](int kind) {
+        Eigen::VectorXd p(dims);
+        for (int c = 0; c < dims; ++c) {
+          if (kind == 0)
+            p[c] = uni(rng, -10, 70);
+          else
+            p[c] = 2.0 * std::uniform_int_distribution<int>(-3, 32)(rng);  // on lattice lines
+        }
+        return p;
+      };
+      for (int s = 0; s < 400; ++s) {
+        const int kind = s % 4 == 0 ? 1 : 0;
+        Eigen::VectorXd a = point(kind), b = point(kind);
+        if (s % 7 == 3) b = a;                         // zero length
+        if (s % 11 == 5) b[0] = a[0];                  // axis-aligned
+        if (s % 13 == 6) b = a + (b - a).cwiseSign();  // diagonal through corners
+        bool ref = true;
+        for (const auto& one : alone) ref = ref && one.visible(a, b);
+        ASSERT_EQ(g.visible(a, b), ref)
+            << "dims " << dims << " instance " << inst << " segment " << s << " from "
+            << a.transpose() << " to " << b.transpose();
+        ++checked;
+        blocked += ref ? 0 : 1;
+      }
+    }
+  }
+  EXPECT_GT(blocked, checked / 5);
+  EXPECT_LT(blocked, checked * 4 / 5);
+}
+
 // The tangency conventions, exactly: a face or vertex touched, or a face run along, is not entered;
 // 1 µm deeper is.
 TEST(CostToGo, TouchingOrRunningAlongAFaceIsNotEntering) {
