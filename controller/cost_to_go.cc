@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
+#include <queue>
 #include <string>
 #include <utility>
 
@@ -206,18 +208,21 @@ CostToGoGraph CostToGoGraph::build(int dims, const Eigen::VectorXd& target,
   }
 
   // Edges (symmetric): V²/2 clipping tests; the lengths with them.
-  std::vector<double>& len = shared->len;
-  len.assign(static_cast<size_t>(V) * V, kInf);
+  auto& adj = shared->adj;
+  adj.assign(static_cast<size_t>(V), {});
   g.len0_.assign(static_cast<size_t>(V), kInf);
   for (int i = 0; i < V; ++i)
     for (int j = i + 1; j < V; ++j)
       if (g.visible_unchecked(pts[i].data(), pts[j].data())) {
         const double l = (pts[i] - pts[j]).norm();
-        if (i == 0)
+        if (i == 0) {
           g.len0_[static_cast<size_t>(j)] = l;
-        else
-          len[static_cast<size_t>(i) * V + j] = len[static_cast<size_t>(j) * V + i] = l;
+        } else {
+          adj[static_cast<size_t>(i)].emplace_back(j, l);  // i < j: each list ends ascending
+          adj[static_cast<size_t>(j)].emplace_back(i, l);
+        }
       }
+  for (auto& a : adj) std::sort(a.begin(), a.end());
   g.shortest_paths();
   return g;
 }
@@ -251,12 +256,6 @@ const std::vector<CostToGoObstacle>& CostToGoGraph::obstacles() const {
   return s_ ? s_->obstacles : kNone;
 }
 
-double CostToGoGraph::len(int u, int j) const {
-  if (u == 0) return len0_[static_cast<size_t>(j)];
-  if (j == 0) return len0_[static_cast<size_t>(u)];
-  return s_->len[static_cast<size_t>(u) * nodes_.size() + static_cast<size_t>(j)];
-}
-
 void CostToGoGraph::set_clear_faces(CostToGoNode& node) const {
   const std::vector<CostToGoObstacle>& obs = obstacles();
   std::vector<std::vector<int>> lists(obs.size());
@@ -268,32 +267,42 @@ void CostToGoGraph::set_clear_faces(CostToGoNode& node) const {
   node.clear_faces = FaceLists(std::move(lists));
 }
 
-// Dijkstra from the target, dense O(V²) (the graph is dense): settle the unsettled node of least
-// distance, lowest index on ties, and relax with a strict < so the first settled predecessor keeps
-// a tie. Deterministic by construction.
+// Dijkstra from the target over the edge lists (a binary heap, O(E log V): a city's visibility
+// graph is far from complete): settle the unsettled node of least distance, lowest index on ties
+// (the heap's order is (distance, index)), and relax with a strict < so the first settled
+// predecessor keeps a tie. Deterministic by construction; the same settling order, hence the
+// same doubles, as the dense O(V²) scan it replaced.
 void CostToGoGraph::shortest_paths() {
   const int V = static_cast<int>(nodes_.size());
   for (CostToGoNode& n : nodes_) {
     n.dist_m = kInf;
     n.next = -1;
   }
-  std::vector<char> settled(V, 0);
+  if (V == 0) return;
+  std::vector<char> settled(static_cast<size_t>(V), 0);
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap;
   nodes_[0].dist_m = 0.0;
-  for (int round = 0; round < V; ++round) {
-    int u = -1;
-    for (int i = 0; i < V; ++i)
-      if (!settled[i] && nodes_[i].dist_m < kInf && (u < 0 || nodes_[i].dist_m < nodes_[u].dist_m))
-        u = i;
-    if (u < 0) break;  // the rest is unreachable
-    settled[u] = 1;
-    for (int j = 0; j < V; ++j) {
-      const double l = len(u, j);
-      if (settled[j] || l == kInf) continue;
-      const double d = nodes_[u].dist_m + l;
-      if (d < nodes_[j].dist_m) {
-        nodes_[j].dist_m = d;
-        nodes_[j].next = u;
-      }
+  heap.emplace(0.0, 0);
+  auto relax = [&](int u, int j, double l) {
+    if (settled[static_cast<size_t>(j)] || l == kInf) return;
+    const double d = nodes_[static_cast<size_t>(u)].dist_m + l;
+    if (d < nodes_[static_cast<size_t>(j)].dist_m) {
+      nodes_[static_cast<size_t>(j)].dist_m = d;
+      nodes_[static_cast<size_t>(j)].next = u;
+      heap.emplace(d, j);
+    }
+  };
+  while (!heap.empty()) {
+    const auto [du, u] = heap.top();
+    heap.pop();
+    if (settled[static_cast<size_t>(u)] || du != nodes_[static_cast<size_t>(u)].dist_m) continue;
+    settled[static_cast<size_t>(u)] = 1;
+    if (u == 0) {
+      for (int j = 1; j < V; ++j) relax(0, j, len0_[static_cast<size_t>(j)]);
+    } else {
+      // (the edge back to node 0 never relaxes: node 0 is settled first)
+      for (const auto& [j, l] : s_->adj[static_cast<size_t>(u)]) relax(u, j, l);
     }
   }
 }

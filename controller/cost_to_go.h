@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <cstddef>
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace skein::controller {
@@ -138,7 +139,7 @@ class CostToGoGraph {
 
   void check_point(const Eigen::VectorXd& p, const char* name) const;
   void set_clear_faces(CostToGoNode& node) const;  // from node.p
-  void shortest_paths();                           // dist_m, next from len() (Dijkstra)
+  void shortest_paths();                           // dist_m, next (Dijkstra)
   static Grid make_grid(int dims, const std::vector<Faces>& faces);
   bool visible_unchecked(const double* a, const double* b) const;
   // whether the segment a + t (b − a), t in (0, 1), enters obstacle k (its box already known to
@@ -152,10 +153,10 @@ class CostToGoGraph {
     std::vector<CostToGoObstacle> obstacles;
     std::vector<Faces> faces;
     Grid grid;
-    std::vector<double> len;  // V × V edge lengths between vertex nodes (row and column 0 unused)
+    // vertex node u's edges to the other vertex nodes (j ascending, with their lengths); node 0's
+    // edges are the graph's own (len0_)
+    std::vector<std::vector<std::pair<int, double>>> adj;
   };
-  // the edge length between nodes u and j (+inf where they do not see each other)
-  double len(int u, int j) const;
 
   int dims_ = 2;
   std::shared_ptr<const Shared> s_;

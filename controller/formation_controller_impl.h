@@ -16,6 +16,7 @@
 
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -87,6 +88,11 @@ class FormationControllerImpl {
   // 1000 with 100 pillars built 1000 graphs of 100 obstacles at its first updates)
   std::map<std::tuple<double, std::vector<double>, std::vector<bool>, double>, CostToGoGraph>
       ctg_graphs;
+  // the solves of one tick may run on the worker pool (vehicle_solve.cc), and each may add a
+  // graph: the look-up and insertion hold this lock (a std::map's elements stay where they are,
+  // so a graph found is read outside it). Which vehicle builds a graph first does not matter:
+  // every use moves it to its own target (with_target, node for node build()'s graph there).
+  std::mutex ctg_mutex;
   // fills in.cost_to_go for vehicle i when `target` is hidden (hover ingredient on): a leader's
   // target (moving = false: one graph per target, cached), or a wingman's slot (moving = true:
   // the graph cached without a target and moved to the slot at each solve, with_target)

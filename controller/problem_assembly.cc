@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 
 #include "controller/formation_controller_impl.h"
 #include "controller/neighbours.h"
@@ -369,14 +370,14 @@ void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& targe
   for (size_t o = 0; o < obstacles.size(); ++o)
     known_now[o] =
         obstacles[o].present && (obstacles[o].known_in_advance || known[static_cast<size_t>(i)][o]);
-  // (the graph reads of vehicle i only its radius, below)
-  auto key =
-      std::make_tuple(v.radius_m,
-                      moving ? std::vector<double>{}
-                             : std::vector<double>(target.data(), target.data() + target.size()),
-                      known_now, b);
-  auto it = ctg_graphs.find(key);
-  if (it == ctg_graphs.end()) {
+  // (the graph reads of vehicle i only its radius, below). One graph per radius, known
+  // obstacles and box, built once at the first target asked for; a fixed target (a leader's) gets
+  // its own copy moved there (with_target: node for node the graph build() makes at that target,
+  // sharing the vertex graph — a fleet of 100 lanes builds one graph, not 100).
+  std::unique_lock<std::mutex> lock(ctg_mutex);
+  auto base_key = std::make_tuple(v.radius_m, std::vector<double>{}, known_now, b);
+  auto bit = ctg_graphs.find(base_key);
+  if (bit == ctg_graphs.end()) {
     std::vector<CostToGoObstacle> inflated;
     for (size_t o = 0; o < obstacles.size(); ++o) {
       if (!known_now[o]) continue;
@@ -387,11 +388,26 @@ void FormationControllerImpl::add_cost_to_go(int i, const Eigen::VectorXd& targe
       inflated.push_back(std::move(c));
     }
     try {
-      it = ctg_graphs.emplace(key, CostToGoGraph::build(d, target, inflated)).first;
+      bit = ctg_graphs.emplace(base_key, CostToGoGraph::build(d, target, inflated)).first;
     } catch (const std::invalid_argument&) {
       return;  // e.g. the target inside an inflated obstacle: no cost-to-go (check refuses it)
     }
   }
+  auto it = bit;
+  if (!moving) {
+    auto key = std::make_tuple(v.radius_m,
+                               std::vector<double>(target.data(), target.data() + target.size()),
+                               known_now, b);
+    it = ctg_graphs.find(key);
+    if (it == ctg_graphs.end()) {
+      try {
+        it = ctg_graphs.emplace(key, bit->second.with_target(target)).first;
+      } catch (const std::invalid_argument&) {
+        return;  // the target inside an inflated obstacle, as above
+      }
+    }
+  }
+  lock.unlock();
   const CostToGoGraph& base = it->second;
   // The vehicle itself may be inside an inflated obstacle (only its hover box must be outside:
   // plan points keep r_v + m_t), from where no node is visible: query from p0 pushed out of it

@@ -112,7 +112,12 @@ struct CoSimulation::Impl {
 
   // cosim_metrics.cc
   void record_sample(const std::vector<sim::VehicleState>& states);
-  ClearanceLogRow clearance_row(const std::vector<sim::VehicleState>& states, int i) const;
+  // vehicle i's row; `nearest` its closest other vehicle by the spheres' gap (nearest_vehicles)
+  ClearanceLogRow clearance_row(const std::vector<sim::VehicleState>& states, int i,
+                                int nearest) const;
+  // every vehicle's closest other vehicle by the spheres' gap ‖p_j − p_i‖ − r_i − r_j, the lowest
+  // index on ties, −1 when alone
+  std::vector<int> nearest_vehicles(const std::vector<sim::VehicleState>& states) const;
   void update_targets(const std::vector<sim::VehicleState>& states);
   void finish();
 

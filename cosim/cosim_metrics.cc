@@ -218,7 +218,9 @@ void CoSimulation::Impl::record_sample(const std::vector<sim::VehicleState>& sta
   frames.trail_steps.push_back(step);
   // clearances.csv's rows of this sample (the formation errors are filled below)
   const std::size_t first_row = logs.clearances.size();
-  for (int i = 0; i < n; ++i) logs.clearances.push_back(clearance_row(states, i));
+  const std::vector<int> nearest = nearest_vehicles(states);
+  for (int i = 0; i < n; ++i)
+    logs.clearances.push_back(clearance_row(states, i, nearest[static_cast<std::size_t>(i)]));
   // formation error of every wingman against its slot relative to its leader, in the groups the
   // controller flies now
   double sum_now = 0;
@@ -243,7 +245,7 @@ void CoSimulation::Impl::record_sample(const std::vector<sim::VehicleState>& sta
 // spheres): to every obstacle, and to the closest other vehicle (chosen by the spheres' gap, then
 // measured by FCL). Read-only queries: the run does not depend on them.
 ClearanceLogRow CoSimulation::Impl::clearance_row(const std::vector<sim::VehicleState>& states,
-                                                  int i) const {
+                                                  int i, int nearest) const {
   const auto iu = static_cast<std::size_t>(i);
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
   const Eigen::Vector3d& p = states[iu].position_W_m;
@@ -256,22 +258,85 @@ ClearanceLogRow CoSimulation::Impl::clearance_row(const std::vector<sim::Vehicle
     r.obstacle_clearance_m.push_back(
         box_gap > kClearanceLogRange_m ? kInf : gt->vehicle_obstacle_clearance(i, p, I, o));
   }
-  double best = kInf;
-  for (int j = 0; j < n; ++j) {
-    if (j == i) continue;
-    const auto ju = static_cast<std::size_t>(j);
-    const double gap =
-        (states[ju].position_W_m - p).norm() - sc.vehicles[iu].radius_m - sc.vehicles[ju].radius_m;
-    if (gap < best) {
-      best = gap;
-      r.nearest_vehicle = j;
-    }
-  }
+  r.nearest_vehicle = nearest;
   if (r.nearest_vehicle >= 0)
     r.nearest_vehicle_clearance_m = gt->vehicle_vehicle_clearance(
         i, p, I, r.nearest_vehicle,
         states[static_cast<std::size_t>(r.nearest_vehicle)].position_W_m, I);
   return r;
+}
+
+std::vector<int> CoSimulation::Impl::nearest_vehicles(
+    const std::vector<sim::VehicleState>& states) const {
+  std::vector<int> nearest(static_cast<std::size_t>(n), -1);
+  auto gap = [&](int i, int j) {
+    const auto iu = static_cast<std::size_t>(i), ju = static_cast<std::size_t>(j);
+    return (states[ju].position_W_m - states[iu].position_W_m).norm() - sc.vehicles[iu].radius_m -
+           sc.vehicles[ju].radius_m;
+  };
+  double r_max = 0.0;
+  bool finite = true;
+  for (int i = 0; i < n; ++i) {
+    r_max = std::max(r_max, sc.vehicles[static_cast<std::size_t>(i)].radius_m);
+    finite = finite && states[static_cast<std::size_t>(i)].position_W_m.allFinite();
+  }
+  if (!finite || n < 32) {
+    // every pair (a NaN gap never wins)
+    for (int i = 0; i < n; ++i) {
+      double best = kInf;
+      for (int j = 0; j < n; ++j) {
+        if (j == i) continue;
+        const double g = gap(i, j);
+        if (g < best) {
+          best = g;
+          nearest[static_cast<std::size_t>(i)] = j;
+        }
+      }
+    }
+    return nearest;
+  }
+  // a fleet: sweep outwards along the axis the fleet spreads most along (lanes side by side: y)
+  // from each vehicle, stopping where even the distance along it alone leaves a gap above the
+  // best one (|Δx| − r_i − r_max > best); the same pairs' gaps, so the same vehicle as the loop
+  // over all pairs, ties to the lowest index
+  Eigen::Vector3d lo = states.front().position_W_m, hi = lo;
+  for (const auto& st : states) {
+    lo = lo.cwiseMin(st.position_W_m);
+    hi = hi.cwiseMax(st.position_W_m);
+  }
+  Eigen::Index axis = 0;
+  (hi - lo).maxCoeff(&axis);
+  std::vector<int> by_x(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) by_x[static_cast<std::size_t>(i)] = i;
+  auto x = [&](int i) { return states[static_cast<std::size_t>(i)].position_W_m(axis); };
+  std::sort(by_x.begin(), by_x.end(),
+            [&](int a, int b) { return x(a) < x(b) || (x(a) == x(b) && a < b); });
+  for (int k = 0; k < n; ++k) {
+    const int i = by_x[static_cast<std::size_t>(k)];
+    const double ri = sc.vehicles[static_cast<std::size_t>(i)].radius_m;
+    double best = kInf;
+    int best_j = -1;
+    auto consider = [&](int j) {
+      const double g = gap(i, j);
+      if (g < best || (g == best && j < best_j)) {
+        best = g;
+        best_j = j;
+      }
+    };
+    for (int l = k - 1, h = k + 1; l >= 0 || h < n;) {
+      const double dl = l >= 0 ? x(i) - x(by_x[static_cast<std::size_t>(l)]) : kInf;
+      const double dh = h < n ? x(by_x[static_cast<std::size_t>(h)]) - x(i) : kInf;
+      const double d = std::min(dl, dh);
+      // (a nanometre of slack: |Δx| and the norm are rounded separately)
+      if (d - ri - r_max > best + 1e-9) break;
+      if (dl <= dh)
+        consider(by_x[static_cast<std::size_t>(l--)]);
+      else
+        consider(by_x[static_cast<std::size_t>(h++)]);
+    }
+    nearest[static_cast<std::size_t>(i)] = best_j;
+  }
+  return nearest;
 }
 
 void CoSimulation::Impl::finish() {

@@ -22,6 +22,8 @@ namespace {
 constexpr double kDSafeM = 0.5;
 constexpr double kVMaxMps = 3.0;
 constexpr double kHexRadiusM = 1.5;  // the hexagon pillars' circumradius
+// above this many vehicles the logs sample every 40 physics steps (10 Hz) instead of every 10
+constexpr int kLogFullRateVehicles = 200;
 
 std::string mm(double v) {
   char b[32];
@@ -107,13 +109,22 @@ struct Target {
   double x, y;
 };
 
-void write_success(std::ostringstream& y, const std::vector<Target>& targets, double deadline_s) {
+void write_success(std::ostringstream& y, const std::vector<Target>& targets, double deadline_s,
+                   int vehicles) {
   y << "success:\n  targets:\n";
   for (const Target& t : targets)
     y << "    - {vehicle: " << t.vehicle << ", position_m: [" << mm(t.x) << ", " << mm(t.y)
       << "], tolerance_m: 0.5, deadline_s: " << mm(deadline_s) << "}\n";
-  y << "  expect_collisions: false\n\noutputs: {video: false, fps: 30, resolution: [1280, 720], "
-       "camera: top}\n";
+  y << "  expect_collisions: false\n\n";
+  // above 200 vehicles the logs sample at 10 Hz instead of 40 Hz: a thousand vehicles' 30 s at
+  // 40 Hz is 1 GB of CSV (trajectory and clearances), and writing it a fifth of the run
+  const bool many = vehicles > kLogFullRateVehicles;
+  if (many)
+    y << "# more than " << kLogFullRateVehicles
+      << " vehicles: trajectory.csv and clearances.csv at 10 Hz (at 40 Hz, 30 s of 1000 vehicles "
+         "is 1 GB)\n";
+  y << "outputs: {video: false, fps: 30, resolution: [1280, 720], camera: top"
+    << (many ? ", trajectory_every_steps: 40" : "") << "}\n";
 }
 
 // --duration-s, 0 meaning twice the flight of `distance_m` at v_max (at least 30 s, whole 10 s)
@@ -210,7 +221,7 @@ std::string generate_fleet(const FleetGenSpec& s) {
   }
   y << "\n";
   write_disturbances(y, s.seed, slots_max);
-  write_success(y, targets, std::max(duration_s - 2.0, 0.9 * duration_s));
+  write_success(y, targets, std::max(duration_s - 2.0, 0.9 * duration_s), s.vehicles);
   return y.str();
 }
 
@@ -297,7 +308,8 @@ std::string generate_city(const CityGenSpec& s) {
   y << "], shape: v, spacing_m: " << mm(s.spacing_m) << ", target_m: [" << mm(target_x)
     << ", 0]}\n\n";
   write_disturbances(y, s.seed, s.vehicles);
-  write_success(y, {{"leader", target_x, 0.0}}, std::max(duration_s - 2.0, 0.9 * duration_s));
+  write_success(y, {{"leader", target_x, 0.0}}, std::max(duration_s - 2.0, 0.9 * duration_s),
+                s.vehicles);
   return y.str();
 }
 

@@ -13,6 +13,8 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <limits>
+#include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -177,6 +179,41 @@ TEST(Generate, AGeneratedFleetFlies) {
   EXPECT_EQ(m.collisions, 0);
   EXPECT_EQ(m.infeasible_solves, 0);
   EXPECT_GT(m.solves, 20 * 3);
+}
+
+// clearances.csv's nearest vehicle in a fleet comes from a sweep along the fleet's widest axis
+// (cosim_metrics.cc nearest_vehicles, from 32 vehicles on): at every sample of a 60-vehicle
+// fleet it must be the vehicle the loop over all pairs picks, the lowest index on ties
+TEST(Generate, AFleetsNearestVehiclesAreTheOnesEveryPairGives) {
+  FleetGenSpec s;
+  s.vehicles = 60;
+  s.group_size = 4;  // V's of 4 in lanes 8 m apart: nearest neighbours across lanes too
+  s.lane_m = 8;
+  s.duration_s = 2;
+  CoSimulation sim(load_text(generate_fleet(s), "nearest60"));
+  (void)sim.run();
+  const auto& sc = sim.scenario();
+  std::map<int64_t, const std::vector<skein::sim::VehicleState>*> at;
+  for (const auto& t : sim.trajectory()) at[t.physics_step] = &t.states;
+  int rows = 0;
+  for (const auto& r : sim.clearance_log()) {
+    const auto& st = *at.at(r.physics_step);
+    const auto i = static_cast<std::size_t>(r.vehicle);
+    int best_j = -1;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < st.size(); ++j) {
+      if (j == i) continue;
+      const double g = (st[j].position_W_m - st[i].position_W_m).norm() - sc.vehicles[i].radius_m -
+                       sc.vehicles[j].radius_m;
+      if (g < best) {
+        best = g;
+        best_j = static_cast<int>(j);
+      }
+    }
+    ASSERT_EQ(r.nearest_vehicle, best_j) << "vehicle " << i << " step " << r.physics_step;
+    ++rows;
+  }
+  EXPECT_GT(rows, 60 * 10);
 }
 
 TEST(Generate, TheCliWritesRefusesAndLoadsBack) {
