@@ -61,21 +61,34 @@ nlohmann::json faults_json(const Scenario& sc, const RunMetrics& m) {
 }
 
 nlohmann::json min_clearance_json(const RunMetrics& m) {
+  // Every pair that came within the broadphase cutoff (exact); the far pairs' lower bounds too
+  // unless there are more than kFarPairsListed of them: a fleet of 1000 has ~600 000 pairs, an
+  // 86 MB summary of bounds nobody reads (`far_pairs_not_listed` counts them)
+  constexpr std::size_t kFarPairsListed = 1000;
+  std::size_t far = 0;
+  for (const auto& p : m.pair_minima) far += p.exact ? 0 : 1;
+  const bool list_far = far <= kFarPairsListed;
   nlohmann::json pairs = nlohmann::json::array();
-  for (const auto& p : m.pair_minima)
+  for (const auto& p : m.pair_minima) {
+    if (!p.exact && !list_far) continue;
     pairs.push_back({{"a", p.a},
                      {"b", p.b},
                      {"min_clearance_m", num(p.min_clearance_m)},
                      {"exact", p.exact},
                      {"time_s", p.time_s}});
-  return {{"vehicle_vehicle_m", num(m.min_clearance_vehicle_vehicle_m)},
-          {"vehicle_obstacle_m", num(m.min_clearance_vehicle_obstacle_m)},
-          {"vehicle_vehicle_exact", m.min_clearance_vehicle_vehicle_exact},
-          {"vehicle_obstacle_exact", m.min_clearance_vehicle_obstacle_exact},
-          {"pairs", pairs},
-          {"note",
-           "FCL signed clearance; pairs with exact=false never came within the "
-           "broadphase cutoff and carry a lower bound"}};
+  }
+  nlohmann::json j = {{"vehicle_vehicle_m", num(m.min_clearance_vehicle_vehicle_m)},
+                      {"vehicle_obstacle_m", num(m.min_clearance_vehicle_obstacle_m)},
+                      {"vehicle_vehicle_exact", m.min_clearance_vehicle_vehicle_exact},
+                      {"vehicle_obstacle_exact", m.min_clearance_vehicle_obstacle_exact},
+                      {"pairs", pairs},
+                      {"far_pairs_not_listed", list_far ? 0 : far},
+                      {"note",
+                       "FCL signed clearance; pairs with exact=false never came within the "
+                       "broadphase cutoff and carry a lower bound (not listed when there are more "
+                       "than " +
+                           std::to_string(kFarPairsListed) + " of them: far_pairs_not_listed)"}};
+  return j;
 }
 
 nlohmann::json targets_json(const RunMetrics& m) {

@@ -15,12 +15,14 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "cosim/cosim.h"
+#include "cosim/run.h"
 #include "cosim/scenario.h"
 #include "tests/cli_support.h"
 
@@ -191,8 +193,17 @@ TEST(Generate, AFleetsNearestVehiclesAreTheOnesEveryPairGives) {
   s.lane_m = 8;
   s.duration_s = 2;
   CoSimulation sim(load_text(generate_fleet(s), "nearest60"));
-  (void)sim.run();
+  const RunMetrics metrics = sim.run();
   const auto& sc = sim.scenario();
+  // (and its summary lists the pairs that came near, but not the ~2 000 far pairs' bounds)
+  const auto summary = nlohmann::json::parse(summary_json(sc, metrics, {}));
+  const auto& mc = summary.at("min_clearance");
+  std::size_t far = 0, exact = 0;
+  for (const auto& p : metrics.pair_minima) (p.exact ? exact : far)++;
+  EXPECT_GT(far, 1000u);
+  EXPECT_EQ(mc.at("far_pairs_not_listed").get<std::size_t>(), far);
+  EXPECT_EQ(mc.at("pairs").size(), exact);
+  for (const auto& p : mc.at("pairs")) EXPECT_TRUE(p.at("exact").get<bool>()) << p.dump();
   std::map<int64_t, const std::vector<skein::sim::VehicleState>*> at;
   for (const auto& t : sim.trajectory()) at[t.physics_step] = &t.states;
   int rows = 0;
