@@ -122,11 +122,6 @@ struct World::Impl {
     world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), broadphase.get(),
                                                       solver.get(), collision_config.get());
     world->setGravity(btVector3(0.0, 0.0, -params.gravity_mps2));
-    // Only active bodies' bounds are refreshed each step: the obstacles and the ground are static
-    // (Bullet keeps them ISLAND_SLEEPING, and nothing moves them) and the vehicles never sleep
-    // (DISABLE_DEACTIVATION), so this skips exactly the bounds that cannot change — by default
-    // Bullet recomputes every static body's box every step, 10 % of a 200-building city's run.
-    world->setForceUpdateAllAabbs(false);
   }
 
   ~Impl() {
