@@ -71,7 +71,9 @@ class CostToGoGraph {
   // each face (box inflated by ε), which is push_m = ε·√2 here.
   // Edges: node pairs whose open segment enters no obstacle's interior (visible()).
   // Dijkstra from the target gives dist_m and next.
-  // Cost: vertex enumeration O(F² · F) per 2D obstacle (F⁴ in 3D), edges O(V² · ΣF).
+  // Cost: vertex enumeration O(F² · F) per 2D obstacle (F⁴ in 3D), edges O(V²) segment tests,
+  // each over the obstacles of the grid cells the segment crosses (from 16 obstacles on; below,
+  // over all), Dijkstra O(E log V).
   // Note on 3D: shortest paths around polyhedra pass through edge interiors, so a vertex graph
   // gives an upper bound of the true 3D geodesic (exact in 2D up to the push).
   // Throws std::invalid_argument naming the field and value: dims not 2/3, target of the wrong size
