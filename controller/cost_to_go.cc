@@ -418,7 +418,8 @@ CostToGoGraph::Grid CostToGoGraph::make_grid(int dims, const std::vector<Faces>&
           for (int x = f[0]; x <= l[0]; ++x) {
             const size_t cell = (static_cast<size_t>(z) * G.n[1] + y) * G.n[0] + x;
             if (pass == 1)
-              G.items[static_cast<size_t>(G.start[cell] + count[cell])] = static_cast<int>(k);
+              G.items[static_cast<size_t>(G.start[cell]) + static_cast<size_t>(count[cell])] =
+                  static_cast<int>(k);
             ++count[cell];
           }
     }

@@ -51,7 +51,7 @@ CostToGoObstacle box3(int id, const Eigen::Vector3d& lo, const Eigen::Vector3d& 
   o.id = id;
   o.A = Eigen::MatrixXd::Zero(6, 3);
   o.b.resize(6);
-  for (int k = 0; k < 3; ++k) {
+  for (Eigen::Index k = 0; k < 3; ++k) {
     o.A(2 * k, k) = 1;
     o.b[2 * k] = hi[k];
     o.A(2 * k + 1, k) = -1;
@@ -273,6 +273,7 @@ TEST(CostToGo, VisibilityAgreesWithDenseSampling) {
       // 3D boxes fill less of their cube than 2D polygons of their square: more of them
       const int m = dims == 2 ? std::uniform_int_distribution<int>(1, 4)(rng)
                               : std::uniform_int_distribution<int>(3, 8)(rng);
+      obs.reserve(static_cast<size_t>(m));
       for (int k = 0; k < m; ++k)
         obs.push_back(dims == 2 ? random_polygon(rng, k, 0, 10) : random_box3(rng, k, 0, 10));
       const Eigen::VectorXd far = Eigen::VectorXd::Constant(dims, 1e3);
@@ -318,7 +319,8 @@ TEST(CostToGo, AFieldOfObstaclesSeesWhatEachObstacleAloneSees) {
       const bool lattice = inst % 3 == 0;  // buildings on a lattice: faces on common lines
       for (int k = 0; k < m; ++k) {
         if (lattice) {
-          const double x = 4.0 * (k % 15), y = 4.0 * (k / 15);
+          const int col = k % 15, row = k / 15;
+          const double x = 4.0 * col, y = 4.0 * row;
           obs.push_back(dims == 2
                             ? box2(k, x, x + 2, y, y + 2, 0.0)
                             : box3(k, Eigen::Vector3d(x, y, 0), Eigen::Vector3d(x + 2, y + 2, 3)));
@@ -335,6 +337,7 @@ TEST(CostToGo, AFieldOfObstaclesSeesWhatEachObstacleAloneSees) {
       const Eigen::VectorXd far = Eigen::VectorXd::Constant(dims, 1e3);
       const CostToGoGraph g = CostToGoGraph::build(dims, far, obs);
       std::vector<CostToGoGraph> alone;
+      alone.reserve(obs.size());
       for (const auto& o : obs) alone.push_back(CostToGoGraph::build(dims, far, {o}));
       auto point = [&](int kind) {
         Eigen::VectorXd p(dims);
@@ -441,6 +444,7 @@ TEST(CostToGo, UnboundedObstaclesBlockFarFromTheirVertices) {
 // Dijkstra vs Floyd–Warshall on the same graph (edges rebuilt from visible() over node pairs).
 std::vector<CostToGoObstacle> random_field(std::mt19937& rng, int m, double lo, double hi) {
   std::vector<CostToGoObstacle> obs;
+  obs.reserve(static_cast<size_t>(std::max(m, 0)));
   for (int k = 0; k < m; ++k) obs.push_back(random_polygon(rng, 100 + k, lo, hi));
   return obs;
 }
@@ -448,7 +452,7 @@ std::vector<CostToGoObstacle> random_field(std::mt19937& rng, int m, double lo, 
 Eigen::VectorXd random_free_point(std::mt19937& rng, const std::vector<CostToGoObstacle>& obs,
                                   double lo, double hi) {
   for (;;) {
-    const Eigen::VectorXd p = v2(uni(rng, lo, hi), uni(rng, lo, hi));
+    Eigen::VectorXd p = v2(uni(rng, lo, hi), uni(rng, lo, hi));
     bool free = true;
     for (const auto& o : obs) free = free && depth_of(o, p) <= 0;
     if (free) return p;
