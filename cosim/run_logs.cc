@@ -17,40 +17,63 @@ namespace skein::cosim {
 
 namespace {
 
-// %.17g: round-trips every double exactly. std::to_chars with that format and precision writes
-// what printf does in the C locale, byte for byte (inf, nan included), without parsing a format
-// per number: a 200-building city logs 200 clearances per vehicle and sample.
-void append(std::string& out, double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, 17);
-  out.append(buf, static_cast<std::size_t>(r.ptr - buf));
-}
-void put(std::FILE* f, double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, 17);
-  std::fwrite(buf, 1, static_cast<std::size_t>(r.ptr - buf), f);
-}
+// One CSV row, built in memory and written with one fwrite: numbers by std::to_chars — doubles
+// as printf's %.17g (round-trips every double; inf and nan as printf writes them), integers as
+// %d — byte for byte what fprintf wrote, without parsing a format per field (a city's
+// clearances row is 200 numbers, a fleet's trajectory 17 per vehicle and sample).
+class Row {
+ public:
+  Row& num(double v) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, 17);
+    s_.append(buf, static_cast<std::size_t>(r.ptr - buf));
+    return *this;
+  }
+  Row& integer(int64_t v) {
+    char buf[24];
+    const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+    s_.append(buf, static_cast<std::size_t>(r.ptr - buf));
+    return *this;
+  }
+  Row& text(const std::string& t) {
+    s_.append(t);
+    return *this;
+  }
+  Row& sep() {
+    s_.push_back(',');
+    return *this;
+  }
+  // ends the row and writes it; the buffer is kept for the next one
+  void write(std::FILE* f) {
+    s_.push_back('\n');
+    std::fwrite(s_.data(), 1, s_.size(), f);
+    s_.clear();
+  }
+
+ private:
+  std::string s_;
+};
 
 const char* const kTrajectoryHeader =
     "step,time_s,vehicle,name,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,qw,qx,qy,qz,wx_B_radps,wy_B_radps,"
     "wz_B_radps\n";
 void write_trajectory(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
+  Row row;
   for (std::size_t r = from; r < sim.trajectory().size(); ++r) {
     const auto& s = sim.trajectory()[r];
     for (std::size_t i = 0; i < s.states.size(); ++i) {
       const auto& x = s.states[i];
-      std::fprintf(f, "%" PRId64 ",", s.physics_step);
-      put(f, static_cast<double>(s.physics_step) * sc.physics_step_s);
-      std::fprintf(f, ",%zu,%s", i, sc.vehicles[i].name.c_str());
+      row.integer(s.physics_step)
+          .sep()
+          .num(static_cast<double>(s.physics_step) * sc.physics_step_s);
+      row.sep().integer(static_cast<int64_t>(i)).sep().text(sc.vehicles[i].name);
       for (double v : {x.position_W_m.x(), x.position_W_m.y(), x.position_W_m.z(),
                        x.velocity_W_mps.x(), x.velocity_W_mps.y(), x.velocity_W_mps.z(), x.q_WB.w(),
                        x.q_WB.x(), x.q_WB.y(), x.q_WB.z(), x.angular_velocity_B_radps.x(),
-                       x.angular_velocity_B_radps.y(), x.angular_velocity_B_radps.z()}) {
-        std::fputc(',', f);
-        put(f, v);
-      }
-      std::fputc('\n', f);
+                       x.angular_velocity_B_radps.y(), x.angular_velocity_B_radps.z()})
+        row.sep().num(v);
+      row.write(f);
     }
   }
 }
@@ -58,16 +81,13 @@ void write_trajectory(const CoSimulation& sim, std::FILE* f, std::size_t from) {
 const char* const kCommandsHeader = "tick,time_s,vehicle,name,ux_m,uy_m,uz_m\n";
 void write_commands(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
+  Row row;
   for (std::size_t r = from; r < sim.commands().size(); ++r) {
     const auto& c = sim.commands()[r];
-    std::fprintf(f, "%" PRId64 ",", c.tick);
-    put(f, static_cast<double>(c.tick) * sc.controller.tick_s);
-    std::fprintf(f, ",%d,%s", c.vehicle, sc.vehicles[c.vehicle].name.c_str());
-    for (int a = 0; a < 3; ++a) {
-      std::fputc(',', f);
-      put(f, c.command_m(a));
-    }
-    std::fputc('\n', f);
+    row.integer(c.tick).sep().num(static_cast<double>(c.tick) * sc.controller.tick_s);
+    row.sep().integer(c.vehicle).sep().text(sc.vehicles[c.vehicle].name);
+    for (int a = 0; a < 3; ++a) row.sep().num(c.command_m(a));
+    row.write(f);
   }
 }
 
@@ -75,37 +95,32 @@ const char* const kSolvesHeader =
     "vehicle,name,tick,time_s,status,nodes,solve_time_s,build_time_s,cost,disjunctions\n";
 void write_solves(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
+  Row row;
   for (std::size_t r = from; r < sim.solves().size(); ++r) {
     const auto& s = sim.solves()[r];
     const std::string name = s.vehicle >= 0 ? sc.vehicles[s.vehicle].name : std::string("fleet");
-    std::fprintf(f, "%d,%s,%" PRId64 ",", s.vehicle, name.c_str(), s.tick);
-    put(f, static_cast<double>(s.tick) * sc.controller.tick_s);
-    std::fprintf(f, ",%s,%" PRId64 ",", solver::to_string(s.status), s.nodes);
-    put(f, s.solve_time_s);
-    std::fputc(',', f);
-    put(f, s.build_time_s);
-    std::fputc(',', f);
+    row.integer(s.vehicle).sep().text(name).sep().integer(s.tick).sep();
+    row.num(static_cast<double>(s.tick) * sc.controller.tick_s).sep();
+    row.text(solver::to_string(s.status)).sep().integer(s.nodes).sep();
+    row.num(s.solve_time_s).sep().num(s.build_time_s).sep();
     if (std::isfinite(s.cost))
-      put(f, s.cost);
+      row.num(s.cost);
     else
-      std::fprintf(f, "inf");
-    std::fprintf(f, ",%d\n", s.disjunctions);
+      row.text("inf");
+    row.sep().integer(s.disjunctions).write(f);
   }
 }
 
 const char* const kKicksHeader = "tick,time_s,vehicle,name,wx_m,wy_m,wz_m\n";
 void write_kicks(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
+  Row row;
   for (std::size_t r = from; r < sim.kicks().size(); ++r) {
     const auto& k = sim.kicks()[r];
-    std::fprintf(f, "%" PRId64 ",", k.tick);
-    put(f, static_cast<double>(k.tick) * sc.controller.tick_s);
-    std::fprintf(f, ",%d,%s", k.vehicle, sc.vehicles[k.vehicle].name.c_str());
-    for (int a = 0; a < 3; ++a) {
-      std::fputc(',', f);
-      put(f, k.kick_m(a));
-    }
-    std::fputc('\n', f);
+    row.integer(k.tick).sep().num(static_cast<double>(k.tick) * sc.controller.tick_s);
+    row.sep().integer(k.vehicle).sep().text(sc.vehicles[k.vehicle].name);
+    for (int a = 0; a < 3; ++a) row.sep().num(k.kick_m(a));
+    row.write(f);
   }
 }
 
@@ -121,28 +136,15 @@ std::string clearances_header(const Scenario& sc) {
 }
 void write_clearances(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
-  std::string row;
+  Row row;
   for (std::size_t r = from; r < sim.clearance_log().size(); ++r) {
     const auto& c = sim.clearance_log()[r];
-    std::fprintf(f, "%" PRId64 ",", c.physics_step);
-    put(f, static_cast<double>(c.physics_step) * sc.physics_step_s);
-    std::fprintf(f, ",%d,%s,", c.vehicle,
-                 sc.vehicles[static_cast<std::size_t>(c.vehicle)].name.c_str());
-    put(f, c.formation_error_m);
-    std::fprintf(f, ",%d,", c.nearest_vehicle);
-    put(f, c.nearest_vehicle_clearance_m);
-    // one write per row: a city's row is 200 columns, most of them "inf"
-    row.clear();
-    for (double v : c.obstacle_clearance_m) {
-      if (v == std::numeric_limits<double>::infinity()) {  // not measured: far (the common case)
-        row.append(",inf");
-        continue;
-      }
-      row.push_back(',');
-      append(row, v);
-    }
-    row.push_back('\n');
-    std::fwrite(row.data(), 1, row.size(), f);
+    row.integer(c.physics_step).sep().num(static_cast<double>(c.physics_step) * sc.physics_step_s);
+    row.sep().integer(c.vehicle).sep().text(sc.vehicles[static_cast<std::size_t>(c.vehicle)].name);
+    row.sep().num(c.formation_error_m).sep().integer(c.nearest_vehicle).sep();
+    row.num(c.nearest_vehicle_clearance_m);
+    for (double v : c.obstacle_clearance_m) row.sep().num(v);
+    row.write(f);
   }
 }
 
@@ -151,21 +153,16 @@ void write_clearances(const CoSimulation& sim, std::FILE* f, std::size_t from) {
 const char* const kPlansHeader = "tick,time_s,vehicle,name,k,t_s,x_m,y_m,z_m,hover_box_m\n";
 void write_plans(const CoSimulation& sim, std::FILE* f, std::size_t from) {
   const auto& sc = sim.scenario();
+  Row row;
   for (std::size_t r = from; r < sim.plan_log().size(); ++r) {
     const PlanLogRow& p = sim.plan_log()[r];
     const std::string& name = sc.vehicles[static_cast<std::size_t>(p.vehicle)].name;
     for (std::size_t k = 0; k < p.position_m.size(); ++k) {
-      std::fprintf(f, "%" PRId64 ",", p.tick);
-      put(f, static_cast<double>(p.tick) * sc.controller.tick_s);
-      std::fprintf(f, ",%d,%s,%zu,", p.vehicle, name.c_str(), k);
-      put(f, p.t_s[k]);
-      for (int a = 0; a < 3; ++a) {
-        std::fputc(',', f);
-        put(f, p.position_m[k](a));
-      }
-      std::fputc(',', f);
-      put(f, p.hover_box_m);
-      std::fputc('\n', f);
+      row.integer(p.tick).sep().num(static_cast<double>(p.tick) * sc.controller.tick_s);
+      row.sep().integer(p.vehicle).sep().text(name).sep().integer(static_cast<int64_t>(k));
+      row.sep().num(p.t_s[k]);
+      for (int a = 0; a < 3; ++a) row.sep().num(p.position_m[k](a));
+      row.sep().num(p.hover_box_m).write(f);
     }
   }
 }
