@@ -218,11 +218,11 @@ CostToGoGraph CostToGoGraph::build(int dims, const Eigen::VectorXd& target,
         if (i == 0) {
           g.len0_[static_cast<size_t>(j)] = l;
         } else {
-          adj[static_cast<size_t>(i)].emplace_back(j, l);  // i < j: each list ends ascending
+          // (each list comes out ascending: j's entries from the rows i < j first, then its own)
+          adj[static_cast<size_t>(i)].emplace_back(j, l);
           adj[static_cast<size_t>(j)].emplace_back(i, l);
         }
       }
-  for (auto& a : adj) std::sort(a.begin(), a.end());
   g.shortest_paths();
   return g;
 }
@@ -400,7 +400,7 @@ CostToGoGraph::Grid CostToGoGraph::make_grid(int dims, const std::vector<Faces>&
     *last = std::clamp(static_cast<int>(std::floor((F.hi[c] + g - G.origin[c]) / G.cell[c])), 0,
                        G.n[c] - 1);
   };
-  std::vector<int> count(cells + 1, 0);
+  std::vector<int> count(cells, 0);
   for (int pass = 0; pass < 2; ++pass) {
     if (pass == 1) {
       G.start.assign(cells + 1, 0);

@@ -280,8 +280,8 @@ std::vector<int> CoSimulation::Impl::nearest_vehicles(
     r_max = std::max(r_max, sc.vehicles[static_cast<std::size_t>(i)].radius_m);
     finite = finite && states[static_cast<std::size_t>(i)].position_W_m.allFinite();
   }
-  if (!finite || n < 32) {
-    // every pair (a NaN gap never wins)
+  if (!finite || n < 2) {
+    // every pair (a NaN gap never wins; a NaN cannot be sorted by)
     for (int i = 0; i < n; ++i) {
       double best = kInf;
       for (int j = 0; j < n; ++j) {
@@ -295,7 +295,7 @@ std::vector<int> CoSimulation::Impl::nearest_vehicles(
     }
     return nearest;
   }
-  // a fleet: sweep outwards along the axis the fleet spreads most along (lanes side by side: y)
+  // sweep outwards along the axis the vehicles spread most along (a fleet's lanes side by side: y)
   // from each vehicle, stopping where even the distance along it alone leaves a gap above the
   // best one (|Δx| − r_i − r_max > best); the same pairs' gaps, so the same vehicle as the loop
   // over all pairs, ties to the lowest index

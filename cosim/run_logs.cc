@@ -2,11 +2,9 @@
 // clearances.csv and events.jsonl, streamed by OutputStreams (run_internal.h) as the run goes.
 #include <cerrno>
 #include <charconv>
-#include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 

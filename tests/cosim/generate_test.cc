@@ -184,8 +184,8 @@ TEST(Generate, AGeneratedFleetFlies) {
 }
 
 // clearances.csv's nearest vehicle in a fleet comes from a sweep along the fleet's widest axis
-// (cosim_metrics.cc nearest_vehicles, from 32 vehicles on): at every sample of a 60-vehicle
-// fleet it must be the vehicle the loop over all pairs picks, the lowest index on ties
+// (cosim_metrics.cc nearest_vehicles, whenever every position is finite): at every sample of a
+// 60-vehicle fleet it must be the vehicle the loop over all pairs picks, the lowest index on ties
 TEST(Generate, AFleetsNearestVehiclesAreTheOnesEveryPairGives) {
   FleetGenSpec s;
   s.vehicles = 60;
