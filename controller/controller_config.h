@@ -79,6 +79,7 @@ void visit_settings(Config& c, Visitor&& v) {
   v("stale_plan_margin", c.stale_plan_margin, Bound::any());
   v("plan_commit.enabled", c.plan_commit, Bound::any());
   v("plan_commit.relay", c.plan_relay, Bound::any());
+  v("plan_commit.velocities", c.plan_velocities, Bound::any());
   v("cost_to_go.enabled", c.cost_to_go, Bound::any());
   v("cost_to_go.weight", c.cost_to_go_weight, Bound::at_least(0));
   v("cost_to_go.wingmen", c.cost_to_go_wingmen, Bound::any());
@@ -140,9 +141,12 @@ struct ControllerConfig {
   // and only if it is clear of every relevant vehicle's latest message (else it is aborted), and
   // messages are re-sent every tick. Off: the plans are used as received (with
   // stale_plan_margin), for comparison. plan_relay: every vehicle also relays the newest message
-  // it holds of each other vehicle (a mesh).
+  // it holds of each other vehicle (a mesh). plan_velocities: which neighbours are relevant to a
+  // check is decided from their measured states (robust_design.md §8.8); false: from the speed
+  // bound alone (every neighbour may be at v_max), for comparison.
   bool plan_commit = true;
   bool plan_relay = true;
+  bool plan_velocities = true;
   // The tube (docs/robust_design.md §9.3): at every tick each vehicle's setpoint corrects its
   // measured state against its own plan, u = r + K (x − [r; 0; 0]), K = [gain_p, gain_v, gain_a]
   // per axis (gain_a with the lag state); the vehicles' models become that closed loop. All

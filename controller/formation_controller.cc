@@ -235,7 +235,13 @@ TickOutput FormationController::tick_body(FormationControllerImpl& I, int64_t ti
       if (!usable[static_cast<size_t>(i)]) positions[static_cast<size_t>(i)] = x.head(d);
     }
     I.started = true;
-    if (I.mailbox.has_channel()) I.seed_radio(tick);
+    if (I.mailbox.has_channel()) {
+      I.seed_radio(tick);
+      // every vehicle's state at the tick of the plans known to all (relevance, §8.8)
+      std::vector<int> all(static_cast<size_t>(m));
+      for (int i = 0; i < m; ++i) all[static_cast<size_t>(i)] = i;
+      I.record_update_states(all, tick, measured, usable);
+    }
   }
   for (int i = 0; i < m; ++i)
     if (!positions[static_cast<size_t>(i)].allFinite())
@@ -282,16 +288,16 @@ TickOutput FormationController::tick_body(FormationControllerImpl& I, int64_t ti
   if (I.commit) {
     // the commit protocol (robust_design.md §8.2): check each updating vehicle's pending plan
     // first (in the order of `who`), then solve, then send the messages
-    for (int i : who) I.commit_update(i, tick, positions, out);
-    for (int i : who)
-      I.commit_now[static_cast<size_t>(i)] = I.commit_ready(i, tick, who, positions);
+    I.record_update_states(who, tick, measured, usable);
+    for (int i : who) I.commit_update(i, tick, out);
+    for (int i : who) I.commit_now[static_cast<size_t>(i)] = I.commit_ready(i, tick, who);
     I.solve_group(who, usable, tick, meas, positions, out);
     // a plan made with every relevant message in is checked at once and acts at once; if the
     // check refuses it the vehicle flies its committed plan
     for (int i : who) {
       const size_t si = static_cast<size_t>(i);
       if (!I.commit_now[si] || I.pending[si].empty() || I.pending_stamp[si] != tick) continue;
-      if (I.commit_check(i, tick, positions, out)) continue;
+      if (I.commit_check(i, tick, out)) continue;
       const Eigen::VectorXd u = command_at(I.plans[si], tick);
       I.commands[si] = u;
       for (auto& [v, c] : out.new_commands)

@@ -27,6 +27,7 @@
 #include "controller/formation_controller.h"
 #include "controller/mpc.h"
 #include "controller/plan_mailbox.h"
+#include "controller/plan_reach.h"
 #include "controller/terminal_ingredients.h"
 #include "controller/worker_pool.h"
 
@@ -44,6 +45,7 @@ struct Ingredients {
   Polyhedron hold;                 // hold-law invariant set about the origin (dx)
   double hold_radius_m = 0.0;      // b: the bound on the actual deviation from the held point
   double hold_radius_min_m = 0.0;  // robust: the smallest b with a non-empty set (bisection)
+  PlanReach reach;                 // how far its plans get from a grid state (§8.8, relevance)
 };
 
 // wall clock for the solve logs only (nothing may depend on it)
@@ -135,21 +137,27 @@ class FormationControllerImpl {
   std::vector<std::vector<double>> pending_margin;
   std::vector<int64_t> pending_stamp;
   std::vector<std::vector<int64_t>> update_ticks;  // per vehicle, its recent update ticks (R4)
+  // per vehicle, its measured state at its latest update (R5′; NaN: unusable) and that tick, and
+  // the widest reach of the ingredients its plans came from (relevance, robust_design.md §8.8)
+  std::vector<Eigen::VectorXd> update_state;
+  std::vector<int64_t> update_state_tick;
+  std::vector<PlanReach> reach_of;
+  // records the measured states of the vehicles updating at `tick` (before any check)
+  void record_update_states(const std::vector<int>& who, int64_t tick,
+                            const std::vector<VehicleMeasurement>& measured,
+                            const std::vector<bool>& usable);
   // per vehicle, at this tick: its plan can be checked as soon as it is made (every relevant
   // vehicle's latest message is in; commit_ready), so it acts at once with a free first input
   std::vector<char> commit_now;
   // records the update and decides the pending plan made at an earlier update (step 1 of §8.2)
-  void commit_update(int i, int64_t tick, const std::vector<Eigen::VectorXd>& positions,
-                     TickOutput& out);
+  void commit_update(int i, int64_t tick, TickOutput& out);
   // whether a plan made by vehicle i now could be checked now: no relevant vehicle updates at this
   // tick too, and from each the message of its latest update is in
-  bool commit_ready(int i, int64_t tick, const std::vector<int>& who,
-                    const std::vector<Eigen::VectorXd>& positions) const;
+  bool commit_ready(int i, int64_t tick, const std::vector<int>& who) const;
   // seeds the mailbox, and switches the commit protocol on when it applies
   void seed_radio(int64_t tick);
   // the check of vehicle i's pending plan (step 1 of §8.2); commits or aborts it; true: committed
-  bool commit_check(int i, int64_t tick, const std::vector<Eigen::VectorXd>& positions,
-                    TickOutput& out);
+  bool commit_check(int i, int64_t tick, TickOutput& out);
   // what vehicle i solves against (step 3): per vehicle the committed plan of its newest message,
   // and its pending plan unless that conflicts with i's committed one (empty: none)
   void commit_view(int i, int64_t tick, std::vector<Plan>* view,
@@ -167,13 +175,13 @@ class FormationControllerImpl {
                               const Plan& q, const std::vector<double>& mq, int64_t from) const;
   // the tick from which vehicle j's plan made at `stamp` can act: j's next update
   int64_t acts_from(int j, int64_t stamp) const;
-  // whether vehicle j's plans can come within d_safe of vehicle i's pending plan (§8.3)
-  // i's plan's axis box from the check's tick on (neighbours.h plan_bounds_from)
+  // whether vehicle j's plans can come within d_safe of vehicle i's pending plan (§8.3, §8.8);
+  // `own`: i's plan's axis box from the check's tick on (neighbours.h plan_bounds_from), else the
+  // bound of a plan i makes now
   struct OwnBounds {
     Eigen::VectorXd lo, hi;
   };
-  bool commit_relevant(int i, int j, const std::vector<Eigen::VectorXd>& positions,
-                       const OwnBounds* own = nullptr) const;
+  bool commit_relevant(int i, int j, const OwnBounds* own = nullptr) const;
   // step 4: the messages of the vehicles that updated at `tick`
   void post_messages(const std::vector<int>& who, int64_t tick);
 

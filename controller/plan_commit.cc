@@ -4,6 +4,8 @@
 // committed plan flies on. The invariant "committed plans are pairwise clear" (§8.4) then holds
 // for any loss and delay pattern, and the shifted committed plan is always a feasible point (§8.5).
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -17,12 +19,6 @@ namespace {
 // R4: the updates each vehicle remembers of the others (a few periods are enough: a check looks
 // back one update of its own)
 constexpr size_t kUpdatesKept = 16;
-
-int64_t max_gap_ticks(const UpdateSequence& schedule, int vehicle) {
-  int64_t g = 1;
-  for (int64_t s : schedule.gaps(vehicle)) g = std::max(g, s);
-  return g;
-}
 
 // a vehicle's latest update not after `tick`, from the ones remembered (R4; −1: none, the tick-0
 // plans known to all)
@@ -48,42 +44,75 @@ void FormationControllerImpl::seed_radio(int64_t tick) {
   pending_stamp.assign(static_cast<size_t>(m), -1);
   update_ticks.assign(static_cast<size_t>(m), {});
   commit_now.assign(static_cast<size_t>(m), 0);
+  update_state.assign(static_cast<size_t>(m), Eigen::VectorXd::Constant(nx, std::nan("")));
+  update_state_tick.assign(static_cast<size_t>(m), tick);
+  reach_of.assign(static_cast<size_t>(m), PlanReach{});
+  for (int i = 0; i < m && commit; ++i) {
+    if (lost[static_cast<size_t>(i)]) continue;
+    try {
+      reach_of[static_cast<size_t>(i)] = first_ingredients(i).reach;
+    } catch (const std::exception&) {
+      // no ingredients: relevant to everyone (an invalid reach) until it solves
+      reach_of[static_cast<size_t>(i)].valid = false;
+      reach_of[static_cast<size_t>(i)].steps = 1;
+    }
+  }
 }
 
-bool FormationControllerImpl::commit_relevant(int i, int j,
-                                              const std::vector<Eigen::VectorXd>& positions,
-                                              const OwnBounds* own) const {
-  // §8.3: every plan of j not yet checked against i's plan — j's committed plan and its pending
-  // one, whose inputs up to now are the committed plan's — is at p_j(now) within its margin now
-  // and has at most a horizon left, so it lies within ρ_j = v T_N + r_j of p_j(now) (∞-norm, per
-  // axis; a plan point moves at most v per axis: the velocity bound at the grid points plus half a
-  // step's acceleration in between). i's plan: its own box from now on when it is made (`own`),
-  // else one about to be made from p_i(now), within v T_N + r_i.
-  const Eigen::VectorXd& pi = positions[static_cast<size_t>(i)];
-  const Eigen::VectorXd& pj = positions[static_cast<size_t>(j)];
-  if (!pi.allFinite() || !pj.allFinite()) return true;  // unknown: relevant
-  const double gi = static_cast<double>(max_gap_ticks(schedule, i)) * cfg.tick_s;
-  const double gj = static_cast<double>(max_gap_ticks(schedule, j)) * cfg.tick_s;
-  const double v = cfg.limits.v_max_mps + 0.5 * cfg.limits.a_max_mps2 * std::max(gi, gj);
-  auto tube = [&](int k) {
-    const Plan& c = plans[static_cast<size_t>(k)];
-    const auto& mk = plan_margin[static_cast<size_t>(k)];
-    double r = std::max(c.hold_box_m, 0.0);
-    for (double x : mk) r = std::max(r, x);
-    const Plan& p = pending[static_cast<size_t>(k)];
-    if (!p.empty()) r = std::max(r, p.hold_box_m);
-    for (double x : pending_margin[static_cast<size_t>(k)]) r = std::max(r, x);
-    return r;
+void FormationControllerImpl::record_update_states(const std::vector<int>& who, int64_t tick,
+                                                   const std::vector<VehicleMeasurement>& measured,
+                                                   const std::vector<bool>& usable) {
+  if (!commit) return;
+  for (int i : who) {
+    const size_t si = static_cast<size_t>(i);
+    update_state[si] = usable[si] ? measured[si].x : Eigen::VectorXd::Constant(nx, std::nan(""));
+    update_state_tick[si] = tick;
+  }
+}
+
+bool FormationControllerImpl::commit_relevant(int i, int j, const OwnBounds* own) const {
+  // §8.8: every plan of j not yet checked against i's plan — j's committed plan and its pending
+  // one — has a grid instant at j's latest update s, where its nominal state is within R_N of the
+  // state measured then; from there it travels at most D_j by its own model and rows and extends
+  // by its margin and box: it lies within ρ_j of p_j(s). i's plan: its own box from now on when it
+  // is made (`own`), else one about to be made from i's state now, within ρ_i of p_i(now).
+  const size_t si = static_cast<size_t>(i), sj = static_cast<size_t>(j);
+  // an engaged (wingman, parent) pair is checked for range whatever its distance (A7, §8.2 step
+  // 1): the connectivity rows of both sides rest on it
+  if (commit_engaged(i, j)) return true;
+  const Eigen::VectorXd& xj = update_state[sj];
+  if (!xj.allFinite() || !reach_of[sj].valid) return true;  // unknown: relevant
+  // the reference instant must be a grid instant (or beyond the horizon) of both plans: a changed
+  // schedule can leave an older plan's grid elsewhere
+  const int64_t s = update_state_tick[sj];
+  auto on_grid = [s](const Plan& p) {
+    if (p.empty() || p.t_ticks.empty()) return true;
+    const int64_t rel = s - p.start_tick;
+    return rel >= p.t_ticks.back() ||
+           std::find(p.t_ticks.begin(), p.t_ticks.end(), rel) != p.t_ticks.end();
   };
-  const double T = static_cast<double>(cfg.horizon);
-  const double rho_j = v * T * gj + tube(j);
-  double gap = 0.0;  // ∞-distance from p_j to i's plan's box
+  if (!on_grid(plans[sj]) || !on_grid(pending[sj])) return true;
+  const AutopilotModel& mj = vehicles[sj].model;
+  auto speed = [&](const AutopilotModel& mod, const Eigen::VectorXd& x, double* acc) {
+    *acc = mod.has_lag() ? x.segment(2 * d, d).cwiseAbs().maxCoeff() : 0.0;
+    return cfg.plan_velocities ? velocity_of(mod, x).cwiseAbs().maxCoeff() : -1.0;
+  };
+  double aj = 0.0;
+  const double vj = speed(mj, xj, &aj);
+  const double rho_j = reach_radius(reach_of[sj], vj, aj, /*from_measurement=*/false);
+  const Eigen::VectorXd pj = xj.head(d);
+  double gap = 0.0;  // ∞-distance from p_j(s) to i's plan's box
   if (own != nullptr) {
     gap = ((own->lo - pj).cwiseMax(pj - own->hi)).cwiseMax(0.0).maxCoeff();
   } else {
-    gap = std::max(0.0, (pi - pj).cwiseAbs().maxCoeff() - (v * T * gi + tube(i)));
+    const Eigen::VectorXd& xi = update_state[si];
+    if (!xi.allFinite() || !reach_of[si].valid) return true;
+    double ai = 0.0;
+    const double vi = speed(vehicles[si].model, xi, &ai);
+    const double rho_i = reach_radius(reach_of[si], vi, ai, /*from_measurement=*/true);
+    gap = std::max(0.0, (xi.head(d) - pj).cwiseAbs().maxCoeff() - rho_i);
   }
-  return gap <= cfg.d_safe_m + rho_j;
+  return !(gap > cfg.d_safe_m + rho_j);
 }
 
 bool FormationControllerImpl::commit_engaged(int a, int b) const {
@@ -98,13 +127,11 @@ int64_t FormationControllerImpl::acts_from(int j, int64_t stamp) const {
   return stamp + (next.empty() ? 1 : next.front());
 }
 
-void FormationControllerImpl::commit_update(int i, int64_t tick,
-                                            const std::vector<Eigen::VectorXd>& positions,
-                                            TickOutput& out) {
+void FormationControllerImpl::commit_update(int i, int64_t tick, TickOutput& out) {
   auto& ticks = update_ticks[static_cast<size_t>(i)];
   ticks.push_back(tick);
   if (ticks.size() > kUpdatesKept) ticks.erase(ticks.begin());
-  commit_check(i, tick, positions, out);
+  commit_check(i, tick, out);
 }
 
 const PlanMessage* FormationControllerImpl::message_of_update(int i, int j, int64_t tick,
@@ -124,10 +151,9 @@ std::string FormationControllerImpl::commit_conflict(int i, const Plan& p,
   return "";
 }
 
-bool FormationControllerImpl::commit_ready(int i, int64_t tick, const std::vector<int>& who,
-                                           const std::vector<Eigen::VectorXd>& positions) const {
+bool FormationControllerImpl::commit_ready(int i, int64_t tick, const std::vector<int>& who) const {
   for (int j = 0; j < m; ++j) {
-    if (j == i || lost[static_cast<size_t>(j)] || !commit_relevant(i, j, positions)) continue;
+    if (j == i || lost[static_cast<size_t>(j)] || !commit_relevant(i, j)) continue;
     if (std::find(who.begin(), who.end(), j) != who.end()) return false;  // its plan is not in
     int64_t need = 0;
     if (message_of_update(i, j, tick, &need) == nullptr) return false;
@@ -135,9 +161,7 @@ bool FormationControllerImpl::commit_ready(int i, int64_t tick, const std::vecto
   return true;
 }
 
-bool FormationControllerImpl::commit_check(int i, int64_t tick,
-                                           const std::vector<Eigen::VectorXd>& positions,
-                                           TickOutput& out) {
+bool FormationControllerImpl::commit_check(int i, int64_t tick, TickOutput& out) {
   const size_t si = static_cast<size_t>(i);
   Plan& P = pending[si];
   if (P.empty()) return false;
@@ -150,8 +174,7 @@ bool FormationControllerImpl::commit_check(int i, int64_t tick,
   OwnBounds own;
   const bool bounded = plan_bounds_from(P, mP, tick, &own.lo, &own.hi);
   for (int j = 0; j < m && why.empty(); ++j) {
-    if (j == i || lost[static_cast<size_t>(j)] ||
-        !commit_relevant(i, j, positions, bounded ? &own : nullptr))
+    if (j == i || lost[static_cast<size_t>(j)] || !commit_relevant(i, j, bounded ? &own : nullptr))
       continue;
     // the message of j's latest update not after P was made
     int64_t need = 0;

@@ -140,12 +140,19 @@ VehicleMpcInput FormationControllerImpl::make_input(
         pending_views != nullptr && !pending_views->plans[static_cast<size_t>(parent)].empty();
     const Plan& pj = has_pending ? pending_views->plans[static_cast<size_t>(parent)]
                                  : snapshot[static_cast<size_t>(parent)];
+    // over a radio the plan held of the parent can be one whose horizon has passed (a partition,
+    // a long loss): the wingman then follows the parent's measured position (R5′), which it
+    // knows; only the cost sees the reference, so this changes nothing the argument uses
+    const Eigen::VectorXd& pp = positions[static_cast<size_t>(parent)];
+    const bool measured_parent = commit && pp.allFinite() && (pj.empty() || pj.end_tick() < tick);
     for (int t = 0; t < N; ++t) {
-      Eigen::VectorXd r = sample_position(pj, times[static_cast<size_t>(t)]) + L;
+      Eigen::VectorXd r =
+          (measured_parent ? pp : sample_position(pj, times[static_cast<size_t>(t)])) + L;
       in.p_ref.push_back(r);
       in.u_ref.push_back(r);
     }
-    in.x_e.head(d) = sample_position(pj, times[static_cast<size_t>(N)]) + L;
+    in.x_e.head(d) =
+        (measured_parent ? pp : sample_position(pj, times[static_cast<size_t>(N)])) + L;
   }
   in.own_times = times;
   add_neighbours(i, parent, ing, steps, horizon_s, times, snapshot, snap_margin, positions, in,
@@ -257,7 +264,15 @@ void FormationControllerImpl::add_neighbours(int i, int parent, const Ingredient
                                               pending_views->plans[sp], pending_views->margins[sp],
                                               cfg.d_com_m, pending_views->from_tick[sp]));
       };
-      if (e < 0 && in_range()) {
+      // over a radio the view must be the parent's latest update's message: an older one may not
+      // show the plan the parent flies now, which was not checked for range against this
+      // wingman (the pair was not engaged then), and the parent's candidate would then break the
+      // rows it switches on from the wingman's next message (robust_design.md §8.7)
+      int64_t need = 0;
+      const bool latest =
+          pending_views == nullptr ||
+          message_of_update(i, parent, static_cast<int64_t>(times.front()), &need) != nullptr;
+      if (e < 0 && latest && in_range()) {
         e = parent;
         connect_since[si] = static_cast<int64_t>(times.front());
       }

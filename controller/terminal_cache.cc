@@ -62,6 +62,8 @@ const Ingredients& FormationControllerImpl::ingredients(int i, bool leader,
       ing.hold_radius_min_m = h.box_min_m;
     }
   }
+  ing.reach = plan_reach(v.model, ing.t.models, ing.t.constraints, ing.t.tightening,
+                         ing.have_hold ? ing.hold_radius_m : 0.0, cfg.limits, cfg.horizon);
   return cache.emplace(key, std::move(ing)).first->second;
 }
 

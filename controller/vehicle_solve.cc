@@ -187,6 +187,7 @@ void FormationControllerImpl::solve_vehicle(int i, int64_t tick, const std::vect
       // pending until the check at the next update; the vehicle flies its committed plan
       pending[static_cast<size_t>(i)] = make_plan(i, tick, s, grid, *ing, in.x_e);
       pending_margin[static_cast<size_t>(i)] = ing->inf_margin;
+      reach_of[static_cast<size_t>(i)] = widest(reach_of[static_cast<size_t>(i)], ing->reach);
       pending_stamp[static_cast<size_t>(i)] = tick;
       choices[static_cast<size_t>(i)] = s.choices;
       commands[static_cast<size_t>(i)] = s.u.front();

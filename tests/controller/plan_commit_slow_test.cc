@@ -6,6 +6,7 @@
 // committed tube at its updates, no infeasible solve.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -38,6 +39,41 @@ TEST(RadioCommitSlow, TheInvariantHoldsOver400RandomRadioPatterns) {
   std::printf("[commit, 400 patterns] %lld commits, %lld aborts\n", static_cast<long long>(commits),
               static_cast<long long>(aborts));
   EXPECT_GT(commits, 0);
+}
+
+// Relevance from the states (robust_design.md §8.8) where it decides most: no radio at all, four
+// vehicles crossing a square of random side (6-20 m) towards each other's corners, kicks inside W
+// (every second run at its vertices), relevance by the states and by the speed bound. A vehicle may
+// only commit plans that no plan of a vehicle it cannot hear can come near, so the invariant is
+// the whole test: (I) at every tick, A1 at every update, no infeasible solve.
+TEST(RadioCommitSlow, WithoutAnyRadioTheStateBoundKeepsTheInvariantOver100Squares) {
+  std::mt19937_64 draw(2027);
+  std::uniform_real_distribution<double> side(6.0, 20.0);
+  int64_t commits[2] = {0, 0};
+  double closest[2] = {1e9, 1e9};
+  for (uint64_t pattern = 1; pattern <= 100; ++pattern) {
+    const double s = side(draw);
+    const bool group_entry = pattern % 3 == 0;
+    for (int velocities = 0; velocities < 2; ++velocities) {
+      const std::string what = std::string(velocities ? "states" : "speed bound") + " side " +
+                               std::to_string(s) + " pattern " + std::to_string(pattern);
+      const testing::Outcome o =
+          testing::fly(true, group_entry, /*loss=*/1.0, /*max_delay=*/0, 2000 + pattern,
+                       pattern % 2 == 0, s, 150, velocities == 1);
+      EXPECT_EQ(o.infeasible, 0) << what << "\n" << o.reasons;
+      EXPECT_EQ(o.unclear_ticks, 0) << what;
+      EXPECT_LE(o.max_excess, 1e-9) << what;
+      commits[velocities] += o.commits;
+      closest[velocities] = std::min(closest[velocities], o.min_gap);
+    }
+  }
+  std::printf(
+      "[no radio, 100 squares] commits: states %lld, speed bound %lld; closest (any "
+      "tick): %.3f / %.3f m\n",
+      static_cast<long long>(commits[1]), static_cast<long long>(commits[0]), closest[1],
+      closest[0]);
+  // the state bound lets the vehicles commit more (they come closer before they stop)
+  EXPECT_GT(commits[1], commits[0]);
 }
 
 }  // namespace

@@ -31,6 +31,11 @@ using testing::Crossing;
 using testing::fly;
 using testing::Outcome;
 
+// the lanes' spacing (∞-norm) in the paper's configuration: hovering vehicles find each other
+// relevant up to 4.5-5 m by their states and beyond 6 m by the speed bound (measured with this
+// test at 3-7 m)
+constexpr double kLaneGap = 5.5;
+
 // A plan flying straight from p0 at velocity v for n steps of `step` ticks, then boxed.
 Plan straight_plan(const Eigen::Vector2d& p0, const Eigen::Vector2d& v, int64_t start, int n,
                    int64_t step, double box) {
@@ -178,6 +183,104 @@ TEST(RadioCommit, WithoutAnyRadioFarVehiclesStillMoveAndNeverMeet) {
                   what.c_str(), static_cast<long long>(o.commits), static_cast<long long>(o.aborts),
                   o.least_moved_m, o.min_gap);
     }
+}
+
+// Relevance from the neighbours' states (robust_design.md §8.8): two vehicles hovering `gap`
+// apart in parallel lanes, each its own group with a target 12 m ahead in its lane, every packet
+// between them lost (a partition). By the speed bound each finds the other relevant — its plans
+// could be anywhere within v_max-speed travel — so every check aborts and both wait for ever; by
+// their states (at rest) neither can reach the other's plans within a horizon, so both fly. Either
+// way the committed plans stay clear at every tick and no solve is infeasible.
+Outcome fly_lanes(bool velocities, double gap, uint64_t pattern) {
+  ControllerConfig k = testing::paper_config(2);
+  k.groups = {testing::line_group("a", {0}, testing::vec2(12, 0), 2.0),
+              testing::line_group("b", {1}, testing::vec2(12, gap), 2.0)};
+  k.robust = true;
+  k.disturbance = position_disturbance(2, 0.02);
+  k.stale_plan_margin = false;
+  k.plan_velocities = velocities;
+  k.limits.workspace_lo_m = testing::vec2(-6, -6);
+  k.limits.workspace_hi_m = testing::vec2(20, gap + 6);
+  const std::vector<VehicleSpec> veh = testing::paper_vehicles(2);
+  FormationController c(k, veh, {}, nullptr);
+  testing::LinearFleet fleet(veh[0].model, k.tick_s,
+                             {testing::state2(0, 0), testing::state2(0, gap)});
+  fleet.w_bar = 0.02;
+  fleet.vertex_kicks = pattern % 2 == 0;
+  fleet.rng.seed(31 * pattern + 5);
+  c.set_plan_channel([](int, int, int64_t) { return PlanDelivery{false, 0}; });
+  return testing::run_commit(c, fleet, k, 120);
+}
+
+TEST(RadioCommit, TwoHoveringGroupsOutOfRangeMoveWithTheStatesAndWaitWithout) {
+  const double gap = kLaneGap;
+  for (uint64_t pattern = 1; pattern <= 4; ++pattern) {
+    for (bool velocities : {true, false}) {
+      const std::string what = std::string(velocities ? "states" : "speed bound") + " pattern " +
+                               std::to_string(pattern);
+      const Outcome o = fly_lanes(velocities, gap, pattern);
+      EXPECT_EQ(o.infeasible, 0) << what << "\n" << o.reasons;
+      EXPECT_EQ(o.unclear_ticks, 0) << what;
+      EXPECT_LE(o.max_excess, 1e-9) << what;
+      std::printf(
+          "[lanes %.1f m] %s: %lld commits, %lld aborts, least moved %.2f m, closest %.2f m\n", gap,
+          what.c_str(), static_cast<long long>(o.commits), static_cast<long long>(o.aborts),
+          o.least_moved_m, o.min_gap);
+      if (velocities) {
+        EXPECT_GE(o.least_moved_m, 6.0) << what;  // both fly most of their 12 m
+      } else {
+        EXPECT_LE(o.least_moved_m, 0.5) << what;  // both wait in their boxes
+        // (one commit: the first plan of the vehicle updating first, checked against the tick-0
+        // plans known to all, acts at once)
+        EXPECT_LE(o.commits, 1) << what;
+      }
+    }
+  }
+}
+
+// An engaged pair's plans must stay within d_com of each other (A7), and a commit of either side
+// is checked for range against the other's latest message. Two holes this closes, each measured
+// on case 2 before it was: relevance by distance skipped that check for a wingman too far to
+// matter for safety, and the leader's shifted plan broke the connectivity rows (loss 0.9, seed
+// 33; 355 infeasible solves here without the rule); and a wingman engaged from an old message of
+// its parent, whose current plan had never been checked for range against it, so the parent's
+// candidate broke the rows it then switched on (d_com 4.2 m with a 6 m radio range; 461
+// infeasible solves here without the rule). A leader and its wingman (a line, 2 m) fly 20 m,
+// d_com 6 m, over heavy random loss; every second pattern the wingman starts out of range.
+TEST(RadioCommit, AnEngagedPairIsCheckedForRangeAndEngagesOnTheParentsLatestPlan) {
+  int infeasible = 0;
+  std::string why;
+  for (uint64_t pattern = 1; pattern <= 24; ++pattern) {
+    ControllerConfig k = testing::paper_config(2);
+    k.groups = {testing::line_group("g", {0, 1}, testing::vec2(20, 0), 2.0)};
+    k.robust = true;
+    k.disturbance = position_disturbance(2, 0.02);
+    k.stale_plan_margin = false;
+    k.d_com_m = 6.0;
+    const std::vector<VehicleSpec> veh = testing::paper_vehicles(2);
+    FormationController c(k, veh, {}, nullptr);
+    // every second pattern the wingman starts out of range (9 m behind), so that the pair
+    // engages during the lossy flight
+    const double behind = pattern % 2 == 0 ? 2.0 : 9.0;
+    testing::LinearFleet fleet(veh[0].model, k.tick_s,
+                               {testing::state2(0, 0), testing::state2(-behind, 0)});
+    fleet.w_bar = 0.02;
+    fleet.vertex_kicks = pattern % 4 < 2;
+    fleet.rng.seed(97 * pattern);
+    std::mt19937_64 rng(pattern);
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    const double loss = 0.5 + 0.02 * static_cast<double>(pattern);  // 0.52 … 0.98
+    c.set_plan_channel([&](int, int, int64_t) {
+      return PlanDelivery{U(rng) >= loss, static_cast<int64_t>(pattern % 3)};
+    });
+    const Outcome o = testing::run_commit(c, fleet, k, 200);
+    infeasible += o.infeasible;
+    if (why.empty() && !o.reasons.empty())
+      why = "pattern " + std::to_string(pattern) + ": " + o.reasons;
+    EXPECT_EQ(o.unclear_ticks, 0) << "pattern " << pattern;
+    EXPECT_LE(o.max_excess, 1e-9) << "pattern " << pattern;
+  }
+  EXPECT_EQ(infeasible, 0) << why;
 }
 
 TEST(RadioCommit, EveryVehicleFallingBackAtOnceStaysClear) {
