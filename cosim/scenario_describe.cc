@@ -1,8 +1,10 @@
 // The one-screen description of a validated scenario (`skein check`, scenario.txt).
 #include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 
+#include "controller/errors.h"
 #include "cosim/scenario_loader.h"
 
 namespace skein::cosim {
@@ -223,6 +225,22 @@ void describe_faults(std::ostringstream& o, const Scenario& s) {
         << (s.controller.stale_plan_margin ? "on" : "off")
         << (s.controller.plan_commit ? " (the commit protocol needs robust with the hover box)"
                                      : " (controller.plan_commit: false)");
+    // a formation may stretch to d_com per axis (up to d_com √d apart): beyond the radio's
+    // range an engaged pair loses its link, and the commit protocol then waits (safe, not live;
+    // docs/results.md "Radio faults")
+    const double reach = s.controller.d_com_m * std::sqrt(static_cast<double>(s.dims));
+    for (const FaultConfig& f : s.faults)
+      if (f.kind == FaultKind::radio_range && f.range_m < reach) {
+        o << "\n  note: radio_range " << controller::num_text(f.range_m)
+          << " m is shorter than what the connectivity limit lets a pair drift apart (d_com "
+          << controller::num_text(s.controller.d_com_m) << " m per axis, up to "
+          << controller::num_text(reach)
+          << " m): a pair out of range waits for the other's message in its hover boxes; "
+             "controller.d_com_m ≤ "
+          << controller::num_text(f.range_m / std::sqrt(static_cast<double>(s.dims)))
+          << " m keeps every engaged pair within range";
+        break;
+      }
   }
 }
 

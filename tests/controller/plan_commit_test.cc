@@ -36,6 +36,18 @@ using testing::Outcome;
 // test at 3-7 m)
 constexpr double kLaneGap = 5.5;
 
+// A leader and its wingman (a line, 2 m) to `target`, robust against 0.02 m kicks, connectivity
+// limit d_com.
+ControllerConfig robust_pair(const Eigen::VectorXd& target, double d_com) {
+  ControllerConfig k = testing::paper_config(2);
+  k.groups = {testing::line_group("g", {0, 1}, target, 2.0)};
+  k.robust = true;
+  k.disturbance = position_disturbance(2, 0.02);
+  k.stale_plan_margin = false;
+  k.d_com_m = d_com;
+  return k;
+}
+
 // A plan flying straight from p0 at velocity v for n steps of `step` ticks, then boxed.
 Plan straight_plan(const Eigen::Vector2d& p0, const Eigen::Vector2d& v, int64_t start, int n,
                    int64_t step, double box) {
@@ -251,12 +263,7 @@ TEST(RadioCommit, AnEngagedPairIsCheckedForRangeAndEngagesOnTheParentsLatestPlan
   int infeasible = 0;
   std::string why;
   for (uint64_t pattern = 1; pattern <= 24; ++pattern) {
-    ControllerConfig k = testing::paper_config(2);
-    k.groups = {testing::line_group("g", {0, 1}, testing::vec2(20, 0), 2.0)};
-    k.robust = true;
-    k.disturbance = position_disturbance(2, 0.02);
-    k.stale_plan_margin = false;
-    k.d_com_m = 6.0;
+    const ControllerConfig k = robust_pair(testing::vec2(20, 0), 6.0);
     const std::vector<VehicleSpec> veh = testing::paper_vehicles(2);
     FormationController c(k, veh, {}, nullptr);
     // every second pattern the wingman starts out of range (9 m behind), so that the pair
@@ -316,12 +323,7 @@ TEST(RadioCommit, EveryVehicleFallingBackAtOnceStaysClear) {
 // waited for a message the wingman sent since switching the pair on: 24 infeasible solves here,
 // and in case 2 group 2's pair after the split at loss 0.5).
 TEST(RadioCommit, APairComesIntoRangeWhileTheParentHoldsAnOldMessageOfTheWingman) {
-  ControllerConfig k = testing::paper_config(2);
-  k.groups = {testing::line_group("g", {0, 1}, testing::vec2(0, 0), 2.0)};  // the leader holds
-  k.robust = true;
-  k.disturbance = position_disturbance(2, 0.02);
-  k.stale_plan_margin = false;
-  k.d_com_m = 5.0;
+  const ControllerConfig k = robust_pair(testing::vec2(0, 0), 5.0);  // the leader holds
   const std::vector<VehicleSpec> veh = testing::paper_vehicles(2);
   FormationController c(k, veh, {}, nullptr);
   testing::LinearFleet fleet(veh[0].model, k.tick_s,

@@ -149,6 +149,18 @@ TEST(Cli, CheckNamesTheRadioProtocolAndRefusesARangeBelowDSafe) {
             std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("got 0.2"), std::string::npos) << r.out;
+  // a range shorter than what d_com lets a pair drift apart is flown, with a note saying so
+  r = run("check scenarios/case2.yaml --set 'faults=[{kind: radio_range, range_m: 6}]'");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("note: radio_range 6 m is shorter than what the connectivity limit lets a "
+                       "pair drift apart (d_com 10 m per axis"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("controller.d_com_m ≤ 4.24"), std::string::npos) << r.out;
+  r = run("check scenarios/case2.yaml --set 'faults=[{kind: radio_range, range_m: 6}]' --set "
+          "controller.d_com_m=4");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.find("note: radio_range"), std::string::npos) << r.out;
 }
 
 TEST(Cli, CompareWritesOneTableAndOneFigure) {
