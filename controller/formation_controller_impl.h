@@ -215,6 +215,10 @@ class FormationControllerImpl {
                       const std::vector<std::vector<double>>& snap_margin,
                       const std::vector<Eigen::VectorXd>& positions, VehicleMpcInput& in,
                       const PendingViews* pending_views);
+  void update_engagement(int i, int parent, const std::vector<double>& times,
+                         const std::vector<Plan>& snapshot,
+                         const std::vector<std::vector<double>>& snap_margin,
+                         const PendingViews* pending_views);
   void add_obstacles(int i, int64_t tick, const Ingredients& ing, double horizon_s, double b_own,
                      TickOutput& out, VehicleMpcInput& in);
   // vehicle i's solve, its retries, its plan; or its fallback (vehicle_solve.cc)

@@ -94,7 +94,8 @@ bool FormationControllerImpl::commit_relevant(int i, int j, const OwnBounds* own
   if (!on_grid(plans[sj]) || !on_grid(pending[sj])) return true;
   const AutopilotModel& mj = vehicles[sj].model;
   auto speed = [&](const AutopilotModel& mod, const Eigen::VectorXd& x, double* acc) {
-    *acc = mod.has_lag() ? x.segment(2 * d, d).cwiseAbs().maxCoeff() : 0.0;
+    *acc =
+        mod.has_lag() ? x.segment(2 * static_cast<Eigen::Index>(d), d).cwiseAbs().maxCoeff() : 0.0;
     return cfg.plan_velocities ? velocity_of(mod, x).cwiseAbs().maxCoeff() : -1.0;
   };
   double aj = 0.0;

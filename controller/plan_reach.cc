@@ -26,7 +26,8 @@ PlanReach plan_reach(const AutopilotModel& model, const std::vector<LinearModel>
   r.v_max_mps = limits.v_max_mps;
   r.a_max_mps2 = limits.a_max_mps2;
   r.box_m = std::max(box_m, 0.0);
-  const int d = model.dims, blocks = model.state_blocks();
+  const Eigen::Index d = model.dims;
+  const int blocks = model.state_blocks();
   // the acceleration row (6) of axis 0, sign +: after the 2d velocity rows
   if (rows.acceleration_rows == 0 || !std::isfinite(limits.a_max_mps2) || steps.empty() ||
       horizon < 1)
@@ -67,7 +68,7 @@ PlanReach plan_reach(const AutopilotModel& model, const std::vector<LinearModel>
   // R_N's supports (the error sets grow with the step: 0 ∈ W), largest over the axes
   const int N = std::min(horizon, static_cast<int>(tightening.error_maps.size()) - 1);
   if (N >= 0 && tightening.state_size == model.state_size()) {
-    for (int a = 0; a < d; ++a) {
+    for (Eigen::Index a = 0; a < d; ++a) {
       Eigen::VectorXd e = Eigen::VectorXd::Zero(model.state_size());
       for (int b = 0; b < blocks; ++b) {
         e.setZero();

@@ -208,6 +208,46 @@ VehicleMpcInput FormationControllerImpl::make_input(
 
 // neighbour graph (P4): two closest visible within d_com, plus the formation parent; with the
 // hover ingredient also the engaged pairs and (robust) every vehicle that could come near
+// A7 over the pair (i, its parent): switches the pair on once both plans keep it within range
+// (and, over a radio, from the parent's latest message), off when the parent changes.
+void FormationControllerImpl::update_engagement(int i, int parent, const std::vector<double>& times,
+                                                const std::vector<Plan>& snapshot,
+                                                const std::vector<std::vector<double>>& snap_margin,
+                                                const PendingViews* pending_views) {
+  if (parent >= 0) {
+    int& e = connect_engaged[static_cast<size_t>(i)];
+    if (e != parent) e = -1;
+    // (the commit protocol: on its own pair edges, the construction its rows use, robust_design
+    // §8.2; and against the parent's pending plan too, which it may fly next)
+    const size_t si = static_cast<size_t>(i), sp = static_cast<size_t>(parent);
+    auto in_range = [&] {
+      return pending_views == nullptr
+                 ? plans_within_range(snapshot[si], snap_margin[si], snapshot[sp], snap_margin[sp],
+                                      cfg.d_com_m)
+                 : plans_in_range_from(snapshot[si], snap_margin[si], snapshot[sp], snap_margin[sp],
+                                       cfg.d_com_m, static_cast<int64_t>(times.front())) &&
+                       (pending_views->plans[sp].empty() ||
+                        plans_in_range_from(snapshot[si], snap_margin[si], pending_views->plans[sp],
+                                            pending_views->margins[sp], cfg.d_com_m,
+                                            pending_views->from_tick[sp]));
+    };
+    // over a radio the view must be the parent's latest update's message: an older one may not
+    // show the plan the parent flies now, which was not checked for range against this
+    // wingman (the pair was not engaged then), and the parent's candidate would then break the
+    // rows it switches on from the wingman's next message (robust_design.md §8.7)
+    int64_t need = 0;
+    const bool latest =
+        pending_views == nullptr ||
+        message_of_update(i, parent, static_cast<int64_t>(times.front()), &need) != nullptr;
+    if (e < 0 && latest && in_range()) {
+      e = parent;
+      connect_since[si] = static_cast<int64_t>(times.front());
+    }
+  } else {
+    connect_engaged[static_cast<size_t>(i)] = -1;
+  }
+}
+
 void FormationControllerImpl::add_neighbours(int i, int parent, const Ingredients& ing,
                                              const std::vector<int64_t>& steps, double horizon_s,
                                              const std::vector<double>& times,
@@ -246,39 +286,7 @@ void FormationControllerImpl::add_neighbours(int i, int parent, const Ingredient
     return msg != nullptr && msg->stamp >= connect_since[static_cast<size_t>(k)];
   };
   if (hover) {
-    if (parent >= 0) {
-      int& e = connect_engaged[static_cast<size_t>(i)];
-      if (e != parent) e = -1;
-      // (the commit protocol: on its own pair edges, the construction its rows use, robust_design
-      // §8.2; and against the parent's pending plan too, which it may fly next)
-      const size_t si = static_cast<size_t>(i), sp = static_cast<size_t>(parent);
-      auto in_range = [&] {
-        return pending_views == nullptr
-                   ? plans_within_range(snapshot[si], snap_margin[si], snapshot[sp],
-                                        snap_margin[sp], cfg.d_com_m)
-                   : plans_in_range_from(snapshot[si], snap_margin[si], snapshot[sp],
-                                         snap_margin[sp], cfg.d_com_m,
-                                         static_cast<int64_t>(times.front())) &&
-                         (pending_views->plans[sp].empty() ||
-                          plans_in_range_from(snapshot[si], snap_margin[si],
-                                              pending_views->plans[sp], pending_views->margins[sp],
-                                              cfg.d_com_m, pending_views->from_tick[sp]));
-      };
-      // over a radio the view must be the parent's latest update's message: an older one may not
-      // show the plan the parent flies now, which was not checked for range against this
-      // wingman (the pair was not engaged then), and the parent's candidate would then break the
-      // rows it switches on from the wingman's next message (robust_design.md §8.7)
-      int64_t need = 0;
-      const bool latest =
-          pending_views == nullptr ||
-          message_of_update(i, parent, static_cast<int64_t>(times.front()), &need) != nullptr;
-      if (e < 0 && latest && in_range()) {
-        e = parent;
-        connect_since[si] = static_cast<int64_t>(times.front());
-      }
-    } else {
-      connect_engaged[static_cast<size_t>(i)] = -1;
-    }
+    update_engagement(i, parent, times, snapshot, snap_margin, pending_views);
     for (int k = 0; k < static_cast<int>(vehicles.size()); ++k)
       if (engaged_child(k) && std::find(nb.begin(), nb.end(), k) == nb.end()) nb.push_back(k);
   }

@@ -65,7 +65,8 @@ VehicleTerminalIngredients ingredients(const AutopilotModel& model) {
 // random in [−a_max, a_max] (re-drawn while the next velocity row fails).
 double farthest(const AutopilotModel& model, const VehicleTerminalIngredients& ing, double v0,
                 double a0, bool greedy, std::mt19937_64& rng, int runs) {
-  const int d = model.dims, n = model.state_size();
+  const Eigen::Index d = model.dims;
+  const int n = model.state_size();
   const LinearModel& L = ing.models.front();
   const StageConstraints& sc = ing.constraints;
   const VehicleLimits lim = limits();
@@ -152,7 +153,8 @@ TEST(PlanReach, ErrorSupportsAreTheLargestErrorOverWsVertices) {
     const PlanReach r =
         plan_reach(k.model, ing.models, ing.constraints, ing.tightening, 0.4, limits(), 3);
     const BoxDisturbance& W = ing.disturbance;
-    const int q = static_cast<int>(W.w_bar.size()), n = k.model.state_size(), d = k.model.dims;
+    const int q = static_cast<int>(W.w_bar.size()), n = k.model.state_size();
+    const Eigen::Index d = k.model.dims;
     const Eigen::MatrixXd& A = ing.models.front().A;
     double ep = 0.0, ev = 0.0, ea = 0.0;
     const long sequences = 1L << (3 * q);

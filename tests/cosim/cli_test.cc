@@ -157,7 +157,8 @@ TEST(Cli, CheckNamesTheRadioProtocolAndRefusesARangeBelowDSafe) {
             std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("controller.d_com_m ≤ 4.24"), std::string::npos) << r.out;
-  r = run("check scenarios/case2.yaml --set 'faults=[{kind: radio_range, range_m: 6}]' --set "
+  r =
+      run("check scenarios/case2.yaml --set 'faults=[{kind: radio_range, range_m: 6}]' --set "
           "controller.d_com_m=4");
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_EQ(r.out.find("note: radio_range"), std::string::npos) << r.out;
