@@ -396,6 +396,7 @@ std::vector<VehicleRobustness> FormationController::robustness() {
       r.terminal_set_nonempty = ing.have_hold;
       r.terminal_hold_radius_m = ing.hold_radius_m;
       r.terminal_hold_radius_min_m = ing.hold_radius_min_m;
+      r.radio_reach_hover_m = reach_radius(ing.reach, 0.0, 0.0, /*from_measurement=*/false);
     } catch (const std::exception&) {
       r.schur_all_vertices = false;
     }

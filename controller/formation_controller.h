@@ -87,6 +87,9 @@ struct VehicleRobustness {
   double terminal_hold_radius_m = 0.0;      // b used: the hover box's half-width (actual position)
   double terminal_hold_radius_min_m = 0.0;  // robust: the smallest b with a non-empty set, when
                                             // the configured radius was too small (b = it + 0.1)
+  // over a radio (the commit protocol): how far a hovering vehicle's unchecked plans can reach
+  // from it, ρ of robust_design.md §8.8 at rest (+inf: no bound, e.g. no acceleration rows)
+  double radio_reach_hover_m = 0.0;
 };
 
 class FormationControllerImpl;

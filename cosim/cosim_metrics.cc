@@ -407,6 +407,10 @@ std::vector<std::string> CoSimulation::robustness_lines() {
       << r.terminal_hold_radius_m << " m";
     if (r.terminal_hold_radius_min_m > 0)
       o << " (smallest with a set " << r.terminal_hold_radius_min_m << " m, + 0.1 m)";
+    if (impl_->sc.controller.robust && r.terminal_set_nonempty &&
+        std::isfinite(r.radio_reach_hover_m))
+      o << "; over a radio its plans, hovering, reach " << r.radio_reach_hover_m
+        << " m (robust_design.md §8.8)";
     out.push_back(o.str());
   }
   return out;

@@ -123,6 +123,15 @@ TEST(Cli, CheckAndMonodromyPrintOneScreen) {
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("sequence (1,2,1,3)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("stable (< 1)"), std::string::npos) << r.out;
+  // robust with the hover box: how far a hovering vehicle's plans reach over a radio (§8.8),
+  // between the box's 2b and §8.3's speed bound
+  r = run("monodromy scenarios/case2.yaml");
+  EXPECT_EQ(r.status, 0) << r.out;
+  const size_t at = r.out.find("over a radio its plans, hovering, reach ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const double rho = std::stod(r.out.substr(at + 40));
+  EXPECT_GT(rho, 2.0);
+  EXPECT_LT(rho, 9.75);
 }
 
 // `skein check` says which radio protocol a file with radio faults flies, and refuses a range
