@@ -5,7 +5,6 @@
 // for any loss and delay pattern, and the shifted committed plan is always a feasible point (§8.5).
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <string>
 #include <utility>
 
@@ -52,9 +51,8 @@ void FormationControllerImpl::seed_radio(int64_t tick) {
     try {
       reach_of[static_cast<size_t>(i)] = first_ingredients(i).reach;
     } catch (const std::exception&) {
-      // no ingredients: relevant to everyone (an invalid reach) until it solves
-      reach_of[static_cast<size_t>(i)].valid = false;
-      reach_of[static_cast<size_t>(i)].steps = 1;
+      // no ingredients: the empty reach (not valid) keeps it relevant to everyone until its first
+      // plan's ingredients widen it (vehicle_solve.cc)
     }
   }
 }

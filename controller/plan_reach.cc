@@ -56,13 +56,13 @@ PlanReach plan_reach(const AutopilotModel& model, const std::vector<LinearModel>
     step(0, 0) -= 1.0;
     const Eigen::RowVectorXd chord = step.row(0) * M;
     const Eigen::RowVectorXd next_v = A1.row(1) * M;
+    const Eigen::RowVectorXd next_a =
+        blocks == 3 ? Eigen::RowVectorXd(A1.row(2) * M) : Eigen::RowVectorXd::Zero(blocks);
     for (int b = 0; b < blocks; ++b) {
-      r.chord[static_cast<size_t>(b)] =
-          std::max(r.chord[static_cast<size_t>(b)], std::abs(chord(b)));
-      r.dv[static_cast<size_t>(b)] = std::max(r.dv[static_cast<size_t>(b)], std::abs(next_v(b)));
-      if (blocks == 3)
-        r.da[static_cast<size_t>(b)] =
-            std::max(r.da[static_cast<size_t>(b)], std::abs((A1.row(2) * M)(b)));
+      const size_t k = static_cast<size_t>(b);
+      r.chord[k] = std::max(r.chord[k], std::abs(chord(b)));
+      r.dv[k] = std::max(r.dv[k], std::abs(next_v(b)));
+      r.da[k] = std::max(r.da[k], std::abs(next_a(b)));
     }
   }
   // R_N's supports (the error sets grow with the step: 0 ∈ W), largest over the axes

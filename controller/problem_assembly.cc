@@ -206,8 +206,6 @@ VehicleMpcInput FormationControllerImpl::make_input(
   return in;
 }
 
-// neighbour graph (P4): two closest visible within d_com, plus the formation parent; with the
-// hover ingredient also the engaged pairs and (robust) every vehicle that could come near
 // A7 over the pair (i, its parent): switches the pair on once both plans keep it within range
 // (and, over a radio, from the parent's latest message), off when the parent changes.
 void FormationControllerImpl::update_engagement(int i, int parent, const std::vector<double>& times,
@@ -248,6 +246,8 @@ void FormationControllerImpl::update_engagement(int i, int parent, const std::ve
   }
 }
 
+// neighbour graph (P4): two closest visible within d_com, plus the formation parent; with the
+// hover ingredient also the engaged pairs and (robust) every vehicle that could come near
 void FormationControllerImpl::add_neighbours(int i, int parent, const Ingredients& ing,
                                              const std::vector<int64_t>& steps, double horizon_s,
                                              const std::vector<double>& times,
